@@ -1,0 +1,476 @@
+"""The evaluated asset as plain data: the one thing every consumer reads.
+
+A :class:`Scene` is what an aDSL program *produces*. It holds no live
+``Asset`` objects and no code: only numpy arrays, numbers and strings, so it
+can cross the sandbox boundary, be stored on disk and be rendered, checked
+and exported by trusted code.
+
+Frames and poses
+----------------
+* World frame: ``+x`` right, ``+y`` into the screen (back), ``+z`` up.
+* Every :class:`Part` mesh is in world coordinates **at the initial pose**
+  (each joint at its ``initial`` value). ``Scene.posed(values)`` re-poses it.
+* A :class:`Link` is one rigid body. The root link is called ``"base"``; any
+  other link is named by the hierarchy path of the node a joint attaches.
+* A :class:`JointSpec` follows the DSL's kinematics: the child link frame is
+  ``parent_frame @ origin @ motion(q)``, where ``motion`` is a right-handed
+  rotation by ``q`` radians (revolute / continuous) or a translation by ``q``
+  (prismatic) along ``axis_local``. ``origin`` is expressed in the parent
+  link frame; ``axis`` is stored in the parent link frame (as the DSL does)
+  and ``axis_local`` is the same axis in the joint frame (as URDF wants).
+  At ``q = 0`` every link frame is the world identity composed of origins,
+  so the construction ("zero") pose places geometry where it was built.
+
+Paths
+-----
+Parts are named by the chain of part names below the root, joined by ``/``
+(``table/leg_1``). A link attached by a joint contributes the joint name as
+its path segment (``lid``, ``cabinet/door``). When the root itself carries
+geometry, that part's path is the root's label.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import zipfile
+from dataclasses import dataclass, field, replace
+from typing import Iterable, Mapping, Sequence
+
+import numpy as np
+
+__all__ = ["Part", "Link", "JointSpec", "Scene", "SCENE_FORMAT_VERSION"]
+
+SCENE_FORMAT_VERSION = 1
+ROOT_LINK = "base"
+JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed")
+
+
+def _rotation(axis: np.ndarray, angle: float) -> np.ndarray:
+    """Right-handed 3x3 rotation by ``angle`` radians about unit ``axis``."""
+    x, y, z = axis
+    c, s = np.cos(angle), np.sin(angle)
+    C = 1.0 - c
+    return np.array(
+        [
+            [c + x * x * C, x * y * C - z * s, x * z * C + y * s],
+            [y * x * C + z * s, c + y * y * C, y * z * C - x * s],
+            [z * x * C - y * s, z * y * C + x * s, c + z * z * C],
+        ]
+    )
+
+
+@dataclass(frozen=True, eq=False)
+class Part:
+    """One leaf solid: a primitive or an evaluated boolean, in world frame."""
+
+    path: str
+    link: str
+    vertices: np.ndarray  # (n, 3) float64, world frame at the initial pose
+    faces: np.ndarray  # (m, 3) int64, outward (counter-clockwise) winding
+    color: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    alpha: float = 1.0
+    bounds: np.ndarray = field(default=None)  # (2, 3) exact world AABB of the solid
+    kind: str = "mesh"  # cube | sphere | cylinder | rounded_cube | boolean | mesh
+    label: str = ""
+    deviation: float = 0.0  # max distance between mesh and true surface
+
+    def __post_init__(self) -> None:
+        v = np.ascontiguousarray(self.vertices, dtype=np.float64).reshape(-1, 3)
+        f = np.ascontiguousarray(self.faces, dtype=np.int64).reshape(-1, 3)
+        object.__setattr__(self, "vertices", v)
+        object.__setattr__(self, "faces", f)
+        if self.bounds is None:
+            b = (
+                np.stack([v.min(axis=0), v.max(axis=0)])
+                if len(v)
+                else np.zeros((2, 3))
+            )
+        else:
+            b = np.asarray(self.bounds, dtype=np.float64).reshape(2, 3)
+        object.__setattr__(self, "bounds", b)
+        object.__setattr__(self, "color", tuple(float(c) for c in self.color))
+        object.__setattr__(self, "alpha", float(self.alpha))
+
+    @property
+    def name(self) -> str:
+        """The last path segment."""
+        return self.path.rsplit("/", 1)[-1]
+
+    @property
+    def triangle_count(self) -> int:
+        return int(len(self.faces))
+
+    def trimesh(self):
+        """This part as a ``trimesh.Trimesh`` (imported lazily)."""
+        import trimesh
+
+        return trimesh.Trimesh(self.vertices, self.faces, process=False)
+
+    def volume(self) -> float:
+        """Signed volume of the closed mesh (divergence theorem)."""
+        if not len(self.faces):
+            return 0.0
+        tri = self.vertices[self.faces]
+        return float(np.einsum("ij,ij->i", tri[:, 0], np.cross(tri[:, 1], tri[:, 2])).sum() / 6.0)
+
+
+@dataclass(frozen=True)
+class Link:
+    """A rigid body: every part with this link name moves together."""
+
+    name: str
+    path: str  # hierarchy path of the node that starts the link ("" for base)
+    parent_joint: str | None = None  # None for the root link
+
+
+@dataclass(frozen=True, eq=False)
+class JointSpec:
+    """A joint between two links, with the DSL's kinematic meaning."""
+
+    name: str
+    joint_type: str  # revolute | continuous | prismatic | fixed
+    parent: str  # parent link name
+    child: str  # child link name
+    origin: np.ndarray  # (4, 4) joint frame in the parent link frame (at zero pose)
+    axis: np.ndarray  # (3,) unit axis in the parent link frame
+    limit: tuple[float, float] | None = None  # None: continuous / fixed
+    initial: float = 0.0
+    effort: float | None = None
+    velocity: float | None = None
+    path: str = ""  # hierarchy path of the child node
+
+    def __post_init__(self) -> None:
+        if self.joint_type not in JOINT_TYPES:
+            raise ValueError(
+                f"joint {self.name!r}: joint_type {self.joint_type!r} is not one of {JOINT_TYPES}"
+            )
+        object.__setattr__(self, "origin", np.asarray(self.origin, dtype=np.float64).reshape(4, 4))
+        object.__setattr__(self, "axis", np.asarray(self.axis, dtype=np.float64).reshape(3))
+        if self.limit is not None:
+            object.__setattr__(self, "limit", (float(self.limit[0]), float(self.limit[1])))
+        object.__setattr__(self, "initial", float(self.initial))
+
+    @property
+    def axis_local(self) -> np.ndarray:
+        """The axis in the joint (child) frame: ``R_originᵀ · axis``."""
+        return self.origin[:3, :3].T @ self.axis
+
+    def motion(self, q: float) -> np.ndarray:
+        """4x4 motion of the child frame at joint value ``q`` (joint frame)."""
+        m = np.eye(4)
+        if self.joint_type in ("revolute", "continuous"):
+            a = self.axis_local
+            n = np.linalg.norm(a)
+            if n > 0:
+                m[:3, :3] = _rotation(a / n, float(q))
+        elif self.joint_type == "prismatic":
+            a = self.axis_local
+            n = np.linalg.norm(a)
+            if n > 0:
+                m[:3, 3] = a / n * float(q)
+        return m
+
+    def clamp(self, q: float) -> float:
+        if self.limit is None:
+            return float(q)
+        return float(min(max(q, self.limit[0]), self.limit[1]))
+
+
+@dataclass(frozen=True, eq=False)
+class Scene:
+    """An evaluated asset: leaf parts, links, joints and node labels."""
+
+    label: str
+    parts: tuple[Part, ...]
+    links: tuple[Link, ...] = (Link(ROOT_LINK, ""),)
+    joints: tuple[JointSpec, ...] = ()
+    labels: Mapping[str, str] = field(default_factory=dict)  # node path -> label ("" = root)
+    units: str = "m"
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "parts", tuple(self.parts))
+        object.__setattr__(self, "links", tuple(self.links))
+        object.__setattr__(self, "joints", tuple(self.joints))
+        object.__setattr__(self, "labels", dict(self.labels))
+
+    # -- lookups -------------------------------------------------------
+    def part(self, path: str) -> Part:
+        for p in self.parts:
+            if p.path == path:
+                return p
+        raise KeyError(f"no part {path!r}; parts are {[p.path for p in self.parts]}")
+
+    def joint(self, name: str) -> JointSpec:
+        for j in self.joints:
+            if j.name == name:
+                return j
+        raise KeyError(f"no joint {name!r}; joints are {[j.name for j in self.joints]}")
+
+    @property
+    def paths(self) -> list[str]:
+        return [p.path for p in self.parts]
+
+    @property
+    def node_paths(self) -> list[str]:
+        """Every node path: leaf parts and all their container prefixes."""
+        seen: dict[str, None] = {}
+        for p in self.parts:
+            segments = p.path.split("/")
+            for i in range(1, len(segments) + 1):
+                seen.setdefault("/".join(segments[:i]), None)
+        return list(seen)
+
+    @property
+    def is_empty(self) -> bool:
+        return not any(len(p.faces) for p in self.parts)
+
+    @property
+    def bounds(self) -> np.ndarray:
+        """(2, 3) world AABB of all parts (exact boxes), zeros when empty."""
+        if not self.parts:
+            return np.zeros((2, 3))
+        b = np.stack([p.bounds for p in self.parts])
+        return np.stack([b[:, 0].min(axis=0), b[:, 1].max(axis=0)])
+
+    @property
+    def triangle_count(self) -> int:
+        return sum(p.triangle_count for p in self.parts)
+
+    def parts_of_link(self, link: str) -> list[Part]:
+        return [p for p in self.parts if p.link == link]
+
+    # -- kinematics ----------------------------------------------------
+    def joint_values(self, overrides: Mapping[str, float] | None = None) -> dict[str, float]:
+        """Initial values of every joint, with ``overrides`` applied (unchecked)."""
+        values = {j.name: j.initial for j in self.joints}
+        for name, q in (overrides or {}).items():
+            if name not in values:
+                raise KeyError(
+                    f"joint_values names unknown joint {name!r}; joints are {sorted(values)}"
+                )
+            values[name] = float(q)
+        return values
+
+    def link_frames(self, joint_values: Mapping[str, float] | None = None) -> dict[str, np.ndarray]:
+        """World 4x4 frame of every link at the given joint values.
+
+        Unnamed joints take their ``initial`` value; pass ``{}``-like
+        overrides only for the joints you want to move.
+        """
+        values = self.joint_values(joint_values)
+        by_child = {j.child: j for j in self.joints}
+        frames: dict[str, np.ndarray] = {}
+
+        def frame(link: str, depth: int = 0) -> np.ndarray:
+            if link in frames:
+                return frames[link]
+            if depth > len(self.links) + 1:
+                raise ValueError(f"joint cycle through link {link!r}")
+            j = by_child.get(link)
+            if j is None:
+                f = np.eye(4)
+            else:
+                f = frame(j.parent, depth + 1) @ j.origin @ j.motion(values[j.name])
+            frames[link] = f
+            return f
+
+        for link in self.links:
+            frame(link.name)
+        return frames
+
+    def posed(self, joint_values: Mapping[str, float] | None) -> "Scene":
+        """A copy with every link moved to ``joint_values`` (others at initial)."""
+        if not joint_values:
+            return self
+        rest = self.link_frames(None)
+        now = self.link_frames(joint_values)
+        moved = {}
+        for name in rest:
+            delta = now[name] @ np.linalg.inv(rest[name])
+            if not np.allclose(delta, np.eye(4), atol=1e-12):
+                moved[name] = delta
+        if not moved:
+            return self
+        parts = []
+        for p in self.parts:
+            delta = moved.get(p.link)
+            if delta is None:
+                parts.append(p)
+                continue
+            v = p.vertices @ delta[:3, :3].T + delta[:3, 3]
+            parts.append(replace(p, vertices=v, bounds=_moved_bounds(p, delta, v)))
+        initial = self.joint_values(joint_values)
+        joints = tuple(replace(j, initial=initial[j.name]) for j in self.joints)
+        return replace(self, parts=tuple(parts), joints=joints)
+
+    # -- serialisation -------------------------------------------------
+    def to_bytes(self) -> bytes:
+        """Compact, pickle-free encoding (a zip of one JSON header + arrays)."""
+        header = {
+            "format": "adsl-scene",
+            "version": SCENE_FORMAT_VERSION,
+            "label": self.label,
+            "units": self.units,
+            "labels": self.labels,
+            "links": [[l.name, l.path, l.parent_joint] for l in self.links],
+            "joints": [
+                {
+                    "name": j.name,
+                    "joint_type": j.joint_type,
+                    "parent": j.parent,
+                    "child": j.child,
+                    "origin": j.origin.tolist(),
+                    "axis": j.axis.tolist(),
+                    "limit": list(j.limit) if j.limit is not None else None,
+                    "initial": j.initial,
+                    "effort": j.effort,
+                    "velocity": j.velocity,
+                    "path": j.path,
+                }
+                for j in self.joints
+            ],
+            "parts": [
+                {
+                    "path": p.path,
+                    "link": p.link,
+                    "color": list(p.color),
+                    "alpha": p.alpha,
+                    "bounds": p.bounds.tolist(),
+                    "kind": p.kind,
+                    "label": p.label,
+                    "deviation": p.deviation,
+                }
+                for p in self.parts
+            ],
+        }
+        buf = io.BytesIO()
+        with zipfile.ZipFile(buf, "w", compression=zipfile.ZIP_DEFLATED, compresslevel=1) as z:
+            z.writestr("scene.json", json.dumps(header, allow_nan=True))
+            for i, p in enumerate(self.parts):
+                z.writestr(f"{i}.v", p.vertices.astype("<f8").tobytes())
+                z.writestr(f"{i}.f", p.faces.astype("<i4" if len(p.vertices) < 2**31 else "<i8").tobytes())
+        return buf.getvalue()
+
+    @classmethod
+    def from_bytes(cls, data: bytes) -> "Scene":
+        """Decode :meth:`to_bytes` output; raises ``ValueError`` on anything else."""
+        try:
+            z = zipfile.ZipFile(io.BytesIO(data))
+            header = json.loads(z.read("scene.json"))
+        except (zipfile.BadZipFile, KeyError, json.JSONDecodeError) as exc:
+            raise ValueError(f"not an adsl scene file: {exc}") from None
+        if header.get("format") != "adsl-scene":
+            raise ValueError("not an adsl scene file: missing format marker")
+        if header.get("version") != SCENE_FORMAT_VERSION:
+            raise ValueError(
+                f"scene format version {header.get('version')} is not supported "
+                f"(this build reads version {SCENE_FORMAT_VERSION})"
+            )
+        parts = []
+        for i, p in enumerate(header["parts"]):
+            v = np.frombuffer(z.read(f"{i}.v"), dtype="<f8").reshape(-1, 3)
+            raw = z.read(f"{i}.f")
+            dtype = "<i4" if len(v) < 2**31 else "<i8"
+            f = np.frombuffer(raw, dtype=dtype).reshape(-1, 3)
+            parts.append(
+                Part(
+                    path=p["path"],
+                    link=p["link"],
+                    vertices=v.astype(np.float64),
+                    faces=f.astype(np.int64),
+                    color=tuple(p["color"]),
+                    alpha=p["alpha"],
+                    bounds=np.asarray(p["bounds"], dtype=np.float64),
+                    kind=p["kind"],
+                    label=p.get("label", ""),
+                    deviation=p.get("deviation", 0.0),
+                )
+            )
+        joints = [
+            JointSpec(
+                name=j["name"],
+                joint_type=j["joint_type"],
+                parent=j["parent"],
+                child=j["child"],
+                origin=np.asarray(j["origin"]),
+                axis=np.asarray(j["axis"]),
+                limit=tuple(j["limit"]) if j["limit"] is not None else None,
+                initial=j["initial"],
+                effort=j["effort"],
+                velocity=j["velocity"],
+                path=j.get("path", ""),
+            )
+            for j in header["joints"]
+        ]
+        links = [Link(name, path, parent) for name, path, parent in header["links"]]
+        return cls(
+            label=header["label"],
+            parts=tuple(parts),
+            links=tuple(links),
+            joints=tuple(joints),
+            labels=header.get("labels", {}),
+            units=header.get("units", "m"),
+        )
+
+    def save(self, path) -> str:
+        """Write :meth:`to_bytes` atomically to ``path``; returns the path."""
+        import os
+        import tempfile
+
+        path = os.fspath(path)
+        directory = os.path.dirname(os.path.abspath(path))
+        fd, tmp = tempfile.mkstemp(dir=directory, prefix=".scene-", suffix=".tmp")
+        try:
+            with os.fdopen(fd, "wb") as fh:
+                fh.write(self.to_bytes())
+            os.replace(tmp, path)
+        except BaseException:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+            raise
+        return path
+
+    @classmethod
+    def load(cls, path) -> "Scene":
+        with open(path, "rb") as fh:
+            return cls.from_bytes(fh.read())
+
+    # -- construction helpers (tests, importers) ------------------------
+    @classmethod
+    def from_meshes(
+        cls,
+        meshes: Mapping[str, object] | Iterable[tuple[str, object]],
+        *,
+        label: str = "Scene",
+        colors: Mapping[str, Sequence[float]] | None = None,
+    ) -> "Scene":
+        """A single-link scene from ``{path: trimesh-like}`` (anything with
+        ``vertices`` and ``faces``). Meant for tests and imported meshes."""
+        items = meshes.items() if isinstance(meshes, Mapping) else meshes
+        parts = []
+        for path, mesh in items:
+            rgba = list((colors or {}).get(path, (0.8, 0.8, 0.8)))
+            parts.append(
+                Part(
+                    path=path,
+                    link=ROOT_LINK,
+                    vertices=np.asarray(mesh.vertices),
+                    faces=np.asarray(mesh.faces),
+                    color=tuple(rgba[:3]),
+                    alpha=rgba[3] if len(rgba) > 3 else 1.0,
+                )
+            )
+        return cls(label=label, parts=tuple(parts))
+
+
+def _moved_bounds(part: Part, delta: np.ndarray, moved_vertices: np.ndarray) -> np.ndarray:
+    """Bounds after a rigid move: exact for pure translation, else from the mesh
+    grown by the part's tessellation deviation."""
+    if np.allclose(delta[:3, :3], np.eye(3), atol=1e-12):
+        return part.bounds + delta[:3, 3]
+    if not len(moved_vertices):
+        return part.bounds
+    lo = moved_vertices.min(axis=0) - part.deviation
+    hi = moved_vertices.max(axis=0) + part.deviation
+    return np.stack([lo, hi])
