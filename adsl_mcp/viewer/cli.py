@@ -1,0 +1,124 @@
+"""``adsl view ASSET_OR_FILE``: open the interactive viewer in a browser.
+
+ASSET_OR_FILE is an aDSL program (``.py``, run in the sandbox), a saved scene
+(``.adsl``), or the id of an asset in the store (all its versions can then be
+picked in the page).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import sys
+from pathlib import Path
+
+from .sources import SceneSource, StaticSource, StoreSource, ViewerError
+
+__all__ = ["main", "resolve_target"]
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="adsl view",
+        description="Serve an interactive 3D viewer (orbit, part tree, joint sliders) on 127.0.0.1.",
+    )
+    p.add_argument("target", metavar="ASSET_OR_FILE", help="a program .py, a scene .adsl, or a stored asset id")
+    p.add_argument("--port", type=int, default=0, help="port to listen on (default: a free one)")
+    p.add_argument("--host", default="127.0.0.1", help="address to bind (default: 127.0.0.1, local only)")
+    p.add_argument("--no-browser", action="store_true", help="only print the URL")
+    p.add_argument("--workspace", type=Path, default=None, help="store directory for asset ids")
+    return p
+
+
+def _slug(name: str) -> str:
+    return re.sub(r"[^a-z0-9_-]+", "-", name.lower()).strip("-")[:64] or "scene"
+
+
+def _run_program(path: Path):
+    """Evaluate an untrusted program in the sandbox; never in this process."""
+    try:
+        from adsl_mcp.sandbox import Sandbox, SandboxConfig
+    except ImportError as exc:
+        raise ViewerError(f"cannot run {path}: the sandbox is not available ({exc})") from None
+    sandbox = Sandbox(SandboxConfig())
+    try:
+        result = sandbox.run(path.read_text("utf-8"))
+    finally:
+        sandbox.close()
+    if not result.ok or result.scene is None:
+        err = result.error
+        where = f" (line {err.line})" if err is not None and err.line else ""
+        what = f"{err.type}: {err.message}{where}" if err is not None else "the program produced no scene"
+        hint = f"\nhint: {err.hint}" if err is not None and err.hint else ""
+        raise ViewerError(f"{path} failed: {what}{hint}")
+    return result.scene
+
+
+def resolve_target(target: str, workspace: Path | None = None) -> SceneSource:
+    """Turn ASSET_OR_FILE into a scene source, with an error saying what was tried."""
+    path = Path(target)
+    if path.is_file():
+        if path.suffix == ".py":
+            return StaticSource(_run_program(path), _slug(path.stem))
+        if path.suffix == ".adsl":
+            from adsl.scene import Scene
+
+            try:
+                return StaticSource(Scene.load(path), _slug(path.stem))
+            except ValueError as exc:
+                raise ViewerError(f"{path} is not a readable scene file: {exc}") from None
+        raise ViewerError(f"{path}: expected an aDSL program (.py) or a saved scene (.adsl), got {path.suffix or 'no suffix'!r}")
+    if path.suffix in (".py", ".adsl") or os.sep in target:
+        raise ViewerError(f"no such file: {target}")
+    from adsl_mcp.store import Store, default_workspace
+
+    root = workspace or default_workspace()
+    if not (Path(root) / "index.sqlite").exists():
+        raise ViewerError(
+            f"{target!r} is not a file, and there is no asset store at {root} "
+            "(pass --workspace DIR, or a .py/.adsl file)"
+        )
+    return StoreSource(Store(root), target)
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        source = resolve_target(args.target, args.workspace)
+        if isinstance(source, StoreSource):
+            from .server import store_lookup
+
+            lookup = store_lookup(source.store)
+        else:
+            from .server import single_scene_lookup
+
+            lookup = single_scene_lookup(source)
+        source.manifest()  # fail now, not in the browser
+        has_screen = sys.platform in ("darwin", "win32") or bool(
+            os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
+        )
+        from .server import serve
+
+        def ready(url: str) -> None:
+            print(f"aDSL viewer for {source.asset_id}: {url}", flush=True)
+            print("press Ctrl+C to stop", file=sys.stderr, flush=True)
+
+        serve(
+            lookup,
+            source.asset_id,
+            host=args.host,
+            port=args.port,
+            open_browser=not args.no_browser and has_screen,
+            on_ready=ready,
+        )
+    except ViewerError as exc:
+        print(f"adsl view: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        pass
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,162 @@
+"""HTTP routes of the viewer page, and a small local server for ``adsl view``.
+
+Routes (``prefix`` defaults to ``/view``)::
+
+    {prefix}/{asset_id}/                the page
+    {prefix}/{asset_id}/manifest.json   the viewer manifest (?version=N)
+    {prefix}/_static/...                viewer.js, CSS and the vendored three.js
+
+The same route list serves the stand-alone ``adsl view`` server and is added
+to the MCP server's streamable-HTTP app by :func:`adsl_mcp.viewer.register`.
+"""
+
+from __future__ import annotations
+
+import json
+import socket
+import threading
+import webbrowser
+from pathlib import Path
+from typing import Callable
+
+from starlette.applications import Starlette
+from starlette.requests import Request
+from starlette.responses import FileResponse, JSONResponse, PlainTextResponse, RedirectResponse, Response
+from starlette.routing import Route
+
+from .sources import SceneSource, StaticSource, StoreSource, ViewerError
+
+__all__ = ["STATIC_DIR", "viewer_routes", "routes_for", "viewer_app", "page_html", "serve"]
+
+STATIC_DIR = Path(__file__).parent / "static"
+Lookup = Callable[[str], SceneSource]
+
+
+def page_html(*, static: str, manifest: str = "manifest.json", version: int | None = None) -> str:
+    """The viewer page with its static base URL and manifest URL filled in."""
+    config = json.dumps({"manifest": manifest, "version": version}).replace("<", "\\u003c")
+    template = (STATIC_DIR / "index.html").read_text("utf-8")
+    return template.replace("{{static}}", static).replace("{{config}}", config)
+
+
+def _version_param(request: Request) -> int | None:
+    raw = request.query_params.get("version")
+    if raw in (None, "", "latest"):
+        return None
+    try:
+        value = int(raw)
+    except ValueError:
+        raise ViewerError(f"version must be a positive integer or 'latest', got {raw!r}") from None
+    if value < 1:
+        raise ViewerError(f"version must be a positive integer or 'latest', got {raw!r}")
+    return value
+
+
+def routes_for(lookup: Lookup, prefix: str = "/view") -> list[Route]:
+    """Starlette routes serving the viewer for any asset ``lookup`` resolves."""
+    prefix = prefix.rstrip("/")
+    static_root = STATIC_DIR.resolve()
+
+    async def static(request: Request) -> Response:
+        rel = request.path_params["path"]
+        path = (static_root / rel).resolve()
+        if not path.is_file() or static_root not in path.parents:
+            return PlainTextResponse(f"no viewer file {rel!r}", status_code=404)
+        media = "text/javascript" if path.suffix == ".js" else None
+        return FileResponse(path, media_type=media, headers={"Cache-Control": "max-age=3600"})
+
+    async def page_redirect(request: Request) -> Response:
+        return RedirectResponse(f"{prefix}/{request.path_params['asset_id']}/", status_code=307)
+
+    async def page(request: Request) -> Response:
+        try:
+            lookup(request.path_params["asset_id"])
+            version = _version_param(request)
+        except ViewerError as exc:
+            return PlainTextResponse(str(exc), status_code=exc.status)
+        html = page_html(static="../_static", version=version)
+        return Response(html, media_type="text/html; charset=utf-8", headers={"Cache-Control": "no-store"})
+
+    async def manifest(request: Request) -> Response:
+        try:
+            source = lookup(request.path_params["asset_id"])
+            body = source.manifest(_version_param(request))
+        except ViewerError as exc:
+            return PlainTextResponse(str(exc), status_code=exc.status)
+        return JSONResponse(body, headers={"Cache-Control": "no-store"})
+
+    return [
+        Route(f"{prefix}/_static/{{path:path}}", static, methods=["GET"]),
+        Route(f"{prefix}/{{asset_id}}", page_redirect, methods=["GET"]),
+        Route(f"{prefix}/{{asset_id}}/", page, methods=["GET"]),
+        Route(f"{prefix}/{{asset_id}}/manifest.json", manifest, methods=["GET"]),
+    ]
+
+
+def store_lookup(store) -> Lookup:
+    """Resolve asset ids against an :class:`adsl_mcp.store.Store`."""
+    return lambda asset_id: StoreSource(store, asset_id)
+
+
+def viewer_routes(app, prefix: str = "/view") -> list[Route]:
+    """Routes for the MCP server's HTTP app: ``app`` is the server's ``App``
+    (anything with a ``store``) or a ``Store`` itself."""
+    store = getattr(app, "store", app)
+    if not hasattr(store, "get_asset"):
+        raise TypeError(f"viewer_routes needs the server App or a Store, got {type(app).__name__}")
+    return routes_for(store_lookup(store), prefix)
+
+
+def viewer_app(lookup: Lookup, *, home: str | None = None) -> Starlette:
+    """A Starlette app with the viewer routes; ``/`` redirects to ``home``."""
+    routes = routes_for(lookup)
+    if home is not None:
+
+        async def root(request: Request) -> Response:
+            return RedirectResponse(f"/view/{home}/", status_code=307)
+
+        routes.append(Route("/", root, methods=["GET"]))
+    return Starlette(routes=routes)
+
+
+def single_scene_lookup(source: StaticSource) -> Lookup:
+    def lookup(asset_id: str) -> SceneSource:
+        if asset_id != source.asset_id:
+            raise ViewerError(f"this viewer serves only {source.asset_id!r}, not {asset_id!r}", status=404)
+        return source
+
+    return lookup
+
+
+def serve(
+    lookup: Lookup,
+    home: str,
+    *,
+    host: str = "127.0.0.1",
+    port: int = 0,
+    open_browser: bool = False,
+    on_ready: Callable[[str], None] | None = None,
+) -> None:
+    """Serve the viewer until interrupted. ``port=0`` picks a free port;
+    ``on_ready(url)`` is called once the socket listens."""
+    import uvicorn
+
+    sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+    sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+    try:
+        sock.bind((host, port))
+    except OSError as exc:
+        sock.close()
+        raise ViewerError(f"cannot listen on {host}:{port} ({exc.strerror}); pick another --port or omit it") from None
+    sock.listen(64)
+    url = f"http://{host}:{sock.getsockname()[1]}/view/{home}/"
+    config = uvicorn.Config(viewer_app(lookup, home=home), log_level="warning", lifespan="off")
+    server = uvicorn.Server(config)
+    if on_ready is not None:
+        on_ready(url)
+    if open_browser:
+        threading.Timer(0.5, webbrowser.open, args=(url,)).start()
+    try:
+        server.run(sockets=[sock])
+    finally:
+        sock.close()

@@ -1,0 +1,129 @@
+"""Where the viewer's scenes come from: one in-memory scene, or a stored asset.
+
+A source answers two questions, both cheap after the first call: which
+versions exist, and the viewer manifest of one of them.
+"""
+
+from __future__ import annotations
+
+import threading
+from collections import OrderedDict
+from pathlib import Path
+from typing import Any
+
+from adsl.scene import Scene
+
+from .manifest import viewer_manifest
+
+__all__ = ["SceneSource", "StaticSource", "StoreSource", "ViewerError"]
+
+
+class ViewerError(Exception):
+    """A request the viewer cannot serve; ``status`` is the HTTP status to send."""
+
+    def __init__(self, message: str, status: int = 400):
+        super().__init__(message)
+        self.status = status
+
+
+class SceneSource:
+    """Base class: an asset id, its versions and the manifest of each."""
+
+    asset_id: str
+
+    def versions(self) -> list[dict[str, Any]]:
+        raise NotImplementedError
+
+    def manifest(self, version: int | None = None) -> dict[str, Any]:
+        raise NotImplementedError
+
+
+class StaticSource(SceneSource):
+    """A single scene (a file given on the command line, or a test scene)."""
+
+    def __init__(self, scene: Scene, asset_id: str = "scene"):
+        self.scene = scene
+        self.asset_id = asset_id
+        self._manifest: dict[str, Any] | None = None
+
+    def versions(self) -> list[dict[str, Any]]:
+        return []
+
+    def manifest(self, version: int | None = None) -> dict[str, Any]:
+        if version is not None:
+            raise ViewerError(f"{self.asset_id!r} is a single scene with no versions; drop ?version={version}")
+        if self._manifest is None:
+            self._manifest = viewer_manifest(self.scene, asset_id=self.asset_id)
+        return self._manifest
+
+
+# Stored versions are immutable, so their manifests can be cached by key for
+# as long as memory allows; a small LRU keeps the big mesh payloads bounded.
+_CACHE: OrderedDict[tuple, dict[str, Any]] = OrderedDict()
+_CACHE_SIZE = 8
+_CACHE_LOCK = threading.Lock()
+
+
+class StoreSource(SceneSource):
+    """One asset of an :class:`adsl_mcp.store.Store`, with its version history."""
+
+    def __init__(self, store, asset_id: str):
+        from adsl_mcp.store import UnknownAssetError
+
+        self.store = store
+        self.asset_id = asset_id
+        try:
+            self.record = store.get_asset(asset_id)
+        except (UnknownAssetError, ValueError) as exc:
+            raise ViewerError(str(exc), status=404) from None
+
+    def versions(self) -> list[dict[str, Any]]:
+        return [
+            {"version": v.version, "status": v.status, "created": v.created}
+            for v in self.store.versions(self.asset_id)
+        ]
+
+    def latest_ok(self) -> int:
+        ok = [v["version"] for v in self.versions() if v["status"] == "ok"]
+        if not ok:
+            raise ViewerError(
+                f"asset {self.asset_id!r} has no version that ran successfully; "
+                "fix the program with edit_program or run_program first",
+                status=404,
+            )
+        return ok[-1]
+
+    def scene_path(self, version: int) -> Path:
+        return self.store.artifact_path(self.asset_id, version, "scene.adsl")
+
+    def manifest(self, version: int | None = None) -> dict[str, Any]:
+        from adsl_mcp.store import UnknownVersionError
+
+        if version is None:
+            version = self.latest_ok()
+        try:
+            record = self.store.get_version(self.asset_id, version)
+        except UnknownVersionError as exc:
+            raise ViewerError(str(exc), status=404) from None
+        if not record.ok:
+            raise ViewerError(
+                f"version {version} of {self.asset_id!r} failed to run ({record.error_type}: "
+                f"{record.error_message}); pick a version marked ok",
+                status=404,
+            )
+        key = (str(self.store.root), self.asset_id, version)
+        with _CACHE_LOCK:
+            cached = _CACHE.get(key)
+            if cached is not None:
+                _CACHE.move_to_end(key)
+        if cached is None:
+            path = self.scene_path(version)
+            if not path.exists():
+                raise ViewerError(f"version {version} of {self.asset_id!r} has no stored scene", status=404)
+            cached = viewer_manifest(Scene.load(path), asset_id=self.asset_id, version=version)
+            with _CACHE_LOCK:
+                _CACHE[key] = cached
+                while len(_CACHE) > _CACHE_SIZE:
+                    _CACHE.popitem(last=False)
+        # the history grows, so it is attached fresh on every request
+        return {**cached, "versions": self.versions()}

@@ -1,0 +1,584 @@
+// The aDSL asset viewer: draws a viewer manifest (see adsl_mcp/viewer/manifest.py)
+// in three.js, Z-up like aDSL, with a part tree, one slider per joint, picking,
+// a shaded / part-colour toggle and a version picker.
+//
+// State for tests and scripts lives on window.adslViewer (see exposeApi()).
+
+import * as THREE from 'three';
+import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+import { linkFrames, invertRigid, multiply, isPureTranslation } from './kinematics.js';
+
+const BACKGROUND = 0xf3f4f6;
+const HOVER_EMISSIVE = new THREE.Color(0x2f6fff);
+const SELECT_EMISSIVE = new THREE.Color(0xff7a00);
+
+function decode(base64, Type) {
+  const bin = atob(base64);
+  const bytes = new Uint8Array(bin.length);
+  for (let i = 0; i < bin.length; i++) bytes[i] = bin.charCodeAt(i);
+  return new Type(bytes.buffer);
+}
+
+// Distinct, stable colours per part (golden-angle hues), for part-colour mode.
+function partColour(index) {
+  const c = new THREE.Color();
+  c.setHSL(((index * 0.618033988749895) % 1 + 1) % 1, 0.65, 0.55, THREE.SRGBColorSpace);
+  return c;
+}
+
+// Non-indexed geometry with normals averaged only across edges sharper than
+// `crease` (flat faces stay flat, cylinders and spheres look smooth).
+function creasedGeometry(positions, indices, crease = Math.PI / 6) {
+  const n = indices.length;
+  const pos = new Float32Array(n * 3);
+  for (let i = 0; i < n; i++) {
+    const v = indices[i] * 3;
+    pos[i * 3] = positions[v]; pos[i * 3 + 1] = positions[v + 1]; pos[i * 3 + 2] = positions[v + 2];
+  }
+  const faceNormals = new Float32Array(n); // one normal per triangle, stored at corner 0..2
+  const a = new THREE.Vector3(), b = new THREE.Vector3(), c = new THREE.Vector3();
+  const byVertex = new Map(); // original vertex index -> triangles touching it
+  for (let t = 0; t < n / 3; t++) {
+    a.fromArray(pos, t * 9); b.fromArray(pos, t * 9 + 3); c.fromArray(pos, t * 9 + 6);
+    c.sub(b); a.sub(b); c.cross(a); // area-weighted normal
+    faceNormals[t * 3] = c.x; faceNormals[t * 3 + 1] = c.y; faceNormals[t * 3 + 2] = c.z;
+    for (let k = 0; k < 3; k++) {
+      const v = indices[t * 3 + k];
+      let list = byVertex.get(v);
+      if (!list) byVertex.set(v, (list = []));
+      list.push(t);
+    }
+  }
+  const cosCrease = Math.cos(crease);
+  const normals = new Float32Array(n * 3);
+  const own = new THREE.Vector3(), other = new THREE.Vector3(), sum = new THREE.Vector3();
+  for (let t = 0; t < n / 3; t++) {
+    own.fromArray(faceNormals, t * 3).normalize();
+    for (let k = 0; k < 3; k++) {
+      sum.set(0, 0, 0);
+      for (const s of byVertex.get(indices[t * 3 + k])) {
+        other.fromArray(faceNormals, s * 3);
+        const len = other.length();
+        if (len > 0 && other.dot(own) / len >= cosCrease) sum.add(other);
+      }
+      if (sum.lengthSq() === 0) sum.copy(own);
+      sum.normalize().toArray(normals, (t * 3 + k) * 3);
+    }
+  }
+  const g = new THREE.BufferGeometry();
+  g.setAttribute('position', new THREE.BufferAttribute(pos, 3));
+  g.setAttribute('normal', new THREE.BufferAttribute(normals, 3));
+  g.computeBoundingSphere();
+  return g;
+}
+
+function matrix4(rowMajor) {
+  return new THREE.Matrix4().set(...rowMajor);
+}
+
+function fmt(x) {
+  return (Math.abs(x) < 5e-5 ? 0 : x).toFixed(4);
+}
+
+function el(tag, attrs = {}, ...children) {
+  const e = document.createElement(tag);
+  for (const [k, v] of Object.entries(attrs)) {
+    if (k === 'class') e.className = v;
+    else if (k === 'text') e.textContent = v;
+    else e.setAttribute(k, v);
+  }
+  for (const ch of children) e.append(ch);
+  return e;
+}
+
+export class Viewer {
+  constructor(root, { loadVersion } = {}) {
+    this.root = root;
+    this.loadVersionHook = loadVersion;
+    this.manifest = null;
+    this.values = {};
+    this.mode = 'shaded';
+    this.selected = null;
+    this.hovered = null;
+    this.ready = false;
+    this.meshes = new Map(); // part path -> THREE.Mesh
+    this.frames = new Map();
+    this.restFrames = new Map();
+    this._needsRender = true;
+    this._buildDom();
+    this._buildThree();
+  }
+
+  // -- DOM ------------------------------------------------------------------
+  _buildDom() {
+    const r = this.root;
+    r.classList.add('adsl-viewer');
+    this.viewport = el('div', { class: 'viewport' });
+    this.side = el('aside', { class: 'side' });
+    this.title = el('h1', { class: 'title', text: 'aDSL viewer' });
+    this.stats = el('div', { class: 'stats' });
+    this.versionBox = el('label', { class: 'versions hidden' }, 'version ');
+    this.versionSelect = el('select', { id: 'version-select' });
+    this.versionBox.append(this.versionSelect);
+    this.versionSelect.addEventListener('change', () => this.loadVersion(Number(this.versionSelect.value)));
+    this.modeButton = el('button', { id: 'mode-toggle', type: 'button', text: 'part colours' });
+    this.modeButton.addEventListener('click', () => this.setMode(this.mode === 'shaded' ? 'parts' : 'shaded'));
+    this.resetButton = el('button', { id: 'reset-joints', type: 'button', text: 'reset pose' });
+    this.resetButton.addEventListener('click', () => this.resetJoints());
+    this.jointsBox = el('section', { class: 'joints' });
+    this.treeBox = el('section', { class: 'tree' });
+    this.info = el('section', { class: 'info', id: 'selection-info' });
+    this.status = el('div', { class: 'status', id: 'status', text: 'loading…' });
+    const tools = el('div', { class: 'tools' }, this.modeButton, this.resetButton);
+    this.side.append(this.title, this.stats, this.versionBox, tools, this.jointsBox, this.treeBox);
+    this.viewport.append(this.info, this.status);
+    r.append(this.side, this.viewport);
+  }
+
+  _buildThree() {
+    const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+    renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 2));
+    renderer.setClearColor(BACKGROUND, 1);
+    this.renderer = renderer;
+    this.canvas = renderer.domElement;
+    this.canvas.id = 'viewer-canvas';
+    this.viewport.prepend(this.canvas);
+
+    this.scene = new THREE.Scene();
+    this.camera = new THREE.PerspectiveCamera(35, 1, 0.01, 1000);
+    this.camera.up.set(0, 0, 1); // aDSL is Z-up; set before the controls read it
+    this.camera.position.set(2, -3, 2);
+    this.scene.add(this.camera);
+    const hemi = new THREE.HemisphereLight(0xffffff, 0x8a8f99, 1.6);
+    hemi.position.set(0, 0, 1);
+    this.scene.add(hemi);
+    const key = new THREE.DirectionalLight(0xffffff, 1.6);
+    key.position.set(0.4, 0.2, 1); // follows the camera, slightly above-right of it
+    this.camera.add(key);
+    this.camera.add(key.target);
+    key.target.position.set(0, 0, -1);
+
+    this.assetGroup = new THREE.Group();
+    this.scene.add(this.assetGroup);
+    this.helpers = new THREE.Group();
+    this.scene.add(this.helpers);
+
+    this.controls = new OrbitControls(this.camera, this.canvas);
+    this.controls.addEventListener('change', () => this.requestRender());
+
+    this.raycaster = new THREE.Raycaster();
+    this._pointer = null;
+    let down = null;
+    this.canvas.addEventListener('pointermove', (e) => {
+      this._pointer = e;
+      this.requestRender();
+    });
+    this.canvas.addEventListener('pointerleave', () => { this._pointer = null; this.hover(null); });
+    this.canvas.addEventListener('pointerdown', (e) => { down = [e.clientX, e.clientY]; });
+    this.canvas.addEventListener('pointerup', (e) => {
+      if (down && Math.hypot(e.clientX - down[0], e.clientY - down[1]) < 4) this.select(this.pick(e));
+      down = null;
+    });
+    new ResizeObserver(() => this._resize()).observe(this.viewport);
+    this._resize();
+    const loop = () => {
+      if (this._pointer) {
+        this.hover(this.pick(this._pointer));
+        this._pointer = null;
+      }
+      if (this._needsRender) {
+        this._needsRender = false;
+        this.renderer.render(this.scene, this.camera);
+        if (this.manifest && !this.ready) this._markReady();
+      }
+      requestAnimationFrame(loop);
+    };
+    requestAnimationFrame(loop);
+  }
+
+  _markReady() {
+    this.ready = true;
+    this.status.textContent = '';
+    this.root.dispatchEvent(new CustomEvent('adsl-ready'));
+  }
+
+  _resize() {
+    const w = Math.max(1, this.viewport.clientWidth), h = Math.max(1, this.viewport.clientHeight);
+    this.renderer.setSize(w, h, true);
+    this.camera.aspect = w / h;
+    this.camera.updateProjectionMatrix();
+    this.requestRender();
+  }
+
+  requestRender() { this._needsRender = true; }
+
+  showError(message) {
+    this.status.textContent = message;
+    this.status.classList.add('error');
+  }
+
+  // -- loading --------------------------------------------------------------
+  load(manifest, { keepView = false } = {}) {
+    if (!manifest || manifest.format !== 'adsl-viewer') throw new Error('not an adsl-viewer manifest');
+    const previous = this.values;
+    this.manifest = manifest;
+    this.ready = false;
+    this.status.classList.remove('error');
+    for (const m of this.meshes.values()) { m.geometry.dispose(); m.material.dispose(); }
+    this.assetGroup.clear();
+    this.meshes.clear();
+    this.selected = null;
+    this.hovered = null;
+    this.values = {};
+    for (const j of manifest.joints) {
+      this.values[j.name] = keepView && previous[j.name] !== undefined ? previous[j.name] : j.initial;
+    }
+    this.restFrames = linkFrames(manifest, null);
+    manifest.parts.forEach((p, i) => {
+      const geometry = creasedGeometry(decode(p.positions, Float32Array), decode(p.indices, Uint32Array));
+      const material = new THREE.MeshStandardMaterial({ roughness: 0.65, metalness: 0.05 });
+      const mesh = new THREE.Mesh(geometry, material);
+      mesh.matrixAutoUpdate = false;
+      mesh.userData = { path: p.path, part: p, index: i };
+      mesh.name = p.path;
+      this.meshes.set(p.path, mesh);
+      this.assetGroup.add(mesh);
+    });
+    this._applyMode();
+    this._pose();
+    this._buildHelpers();
+    if (!keepView) this.frameAll();
+    this._buildHeader();
+    this._buildJoints();
+    this._buildTree();
+    this._showInfo();
+    this.requestRender();
+  }
+
+  async loadVersion(version) {
+    if (!this.loadVersionHook) return;
+    this.status.textContent = `loading version ${version}…`;
+    try {
+      const manifest = await this.loadVersionHook(version);
+      this.load(manifest, { keepView: true });
+    } catch (err) {
+      this.showError(String(err.message || err));
+    }
+  }
+
+  _buildHeader() {
+    const m = this.manifest;
+    this.title.textContent = m.label || m.asset_id || 'asset';
+    const where = m.asset_id ? `${m.asset_id}${m.asset_version ? ' v' + m.asset_version : ''} · ` : '';
+    this.stats.textContent = `${where}${m.parts.length} parts · ${m.joints.length} joints · ${m.triangles} triangles · ${m.units}`;
+    const versions = m.versions || [];
+    this.versionBox.classList.toggle('hidden', versions.length < 2 || !this.loadVersionHook);
+    this.versionSelect.replaceChildren(...versions.map((v) => {
+      const o = el('option', { value: String(v.version), text: `v${v.version}${v.status && v.status !== 'ok' ? ' (' + v.status + ')' : ''}` });
+      if (v.status && v.status !== 'ok') o.disabled = true;
+      if (v.version === m.asset_version) o.selected = true;
+      return o;
+    }));
+  }
+
+  _buildHelpers() {
+    this.helpers.clear();
+    const b = this.manifest.bounds;
+    const size = Math.max(b[1][0] - b[0][0], b[1][1] - b[0][1], b[1][2] - b[0][2], 1e-3);
+    const step = Math.pow(10, Math.floor(Math.log10(size / 2)));
+    const half = Math.ceil((Math.max(Math.abs(b[0][0]), Math.abs(b[1][0]), Math.abs(b[0][1]), Math.abs(b[1][1])) * 1.5 + step) / step) * step;
+    const divisions = Math.round((2 * half) / step);
+    const grid = new THREE.GridHelper(2 * half, divisions, 0x9aa1ad, 0xd5d9e0);
+    grid.rotation.x = Math.PI / 2; // GridHelper lies in XZ; aDSL's ground is the XY plane
+    grid.name = 'ground-grid';
+    this.helpers.add(grid);
+    const axes = new THREE.AxesHelper(Math.max(step, size * 0.35));
+    axes.name = 'axes';
+    axes.material.depthTest = false;
+    axes.renderOrder = 2;
+    this.helpers.add(axes);
+    this.selectionBox = new THREE.Box3Helper(new THREE.Box3(), 0xff7a00);
+    this.selectionBox.visible = false;
+    this.helpers.add(this.selectionBox);
+  }
+
+  frameAll() {
+    const b = this.manifest.bounds;
+    const center = new THREE.Vector3((b[0][0] + b[1][0]) / 2, (b[0][1] + b[1][1]) / 2, (b[0][2] + b[1][2]) / 2);
+    const radius = Math.max(0.5 * Math.hypot(b[1][0] - b[0][0], b[1][1] - b[0][1], b[1][2] - b[0][2]), 1e-3);
+    const distance = (radius / Math.sin(THREE.MathUtils.degToRad(this.camera.fov) / 2)) * 1.05;
+    const dir = new THREE.Vector3(0.55, -1, 0.6).normalize(); // front (-y), right, above
+    this.camera.position.copy(center).addScaledVector(dir, distance);
+    this.camera.near = distance / 100;
+    this.camera.far = distance * 100;
+    this.camera.updateProjectionMatrix();
+    this.controls.target.copy(center);
+    this.controls.update();
+    this.requestRender();
+  }
+
+  // -- kinematics -----------------------------------------------------------
+  _pose() {
+    this.frames = linkFrames(this.manifest, this.values);
+    for (const mesh of this.meshes.values()) {
+      const f = this.frames.get(mesh.userData.part.link) || this.restFrames.get(mesh.userData.part.link);
+      mesh.matrix.copy(matrix4(f));
+      mesh.matrixWorldNeedsUpdate = true;
+    }
+    if (this.selected) this._updateSelectionBox();
+    this.requestRender();
+  }
+
+  jointRange(j) {
+    if (j.range) return j.range;
+    const v = this.values[j.name] ?? 0;
+    return [v - 1, v + 1]; // unlimited prismatic: a metre either way
+  }
+
+  setJoint(name, value) {
+    const j = this.manifest.joints.find((x) => x.name === name);
+    if (!j) throw new Error(`no joint ${JSON.stringify(name)}; joints are ${JSON.stringify(this.manifest.joints.map((x) => x.name))}`);
+    if (j.type === 'fixed') throw new Error(`joint ${name} is fixed and cannot move`);
+    let q = Number(value);
+    if (!Number.isFinite(q)) throw new Error(`joint ${name}: value ${value} is not a number`);
+    if (j.limit) q = Math.min(Math.max(q, j.limit[0]), j.limit[1]);
+    this.values[name] = q;
+    const slider = this.jointsBox.querySelector(`input[data-joint="${CSS.escape(name)}"]`);
+    if (slider && Number(slider.value) !== q) slider.value = String(q);
+    this._updateJointLabel(name);
+    this._pose();
+    return q;
+  }
+
+  resetJoints() {
+    for (const j of this.manifest.joints) if (j.type !== 'fixed') this.setJoint(j.name, j.initial);
+  }
+
+  _updateJointLabel(name) {
+    const out = this.jointsBox.querySelector(`output[data-joint="${CSS.escape(name)}"]`);
+    if (!out) return;
+    const j = this.manifest.joints.find((x) => x.name === name);
+    const q = this.values[name];
+    out.textContent = j.type === 'prismatic' ? `${fmt(q)} ${this.manifest.units}` : `${(q * 180 / Math.PI).toFixed(1)}°`;
+  }
+
+  _buildJoints() {
+    const joints = this.manifest.joints;
+    this.jointsBox.replaceChildren(el('h2', { text: joints.length ? 'Joints' : 'No joints' }));
+    for (const j of joints) {
+      const row = el('div', { class: 'joint' });
+      const head = el('div', { class: 'joint-head' }, el('span', { class: 'joint-name', text: j.name }), el('span', { class: 'joint-type', text: j.type }));
+      row.append(head);
+      if (j.type !== 'fixed') {
+        const [lo, hi] = this.jointRange(j);
+        const slider = el('input', { type: 'range', min: String(lo), max: String(hi), step: String((hi - lo) / 1000 || 0.001), value: String(this.values[j.name]), 'data-joint': j.name, 'aria-label': `joint ${j.name}` });
+        slider.addEventListener('input', () => this.setJoint(j.name, Number(slider.value)));
+        row.append(el('div', { class: 'joint-row' }, slider, el('output', { 'data-joint': j.name })));
+      }
+      this.jointsBox.append(row);
+      this._updateJointLabel(j.name);
+    }
+  }
+
+  // -- part tree, hover and selection ---------------------------------------
+  _buildTree() {
+    const root = { name: '', path: '', children: new Map(), part: null };
+    for (const p of this.manifest.parts) {
+      let node = root;
+      const segments = p.path.split('/');
+      segments.forEach((seg, i) => {
+        const path = segments.slice(0, i + 1).join('/');
+        if (!node.children.has(seg)) node.children.set(seg, { name: seg, path, children: new Map(), part: null });
+        node = node.children.get(seg);
+      });
+      node.part = p;
+    }
+    const render = (node) => {
+      const ul = el('ul');
+      for (const child of node.children.values()) {
+        const mesh = child.part ? this.meshes.get(child.part.path) : null;
+        const swatch = el('span', { class: 'swatch' });
+        if (mesh) swatch.style.background = '#' + this._displayColour(mesh).getHexString(THREE.SRGBColorSpace);
+        const label = el('span', { class: 'node', 'data-path': child.path, title: child.path }, swatch, el('span', { text: child.name }));
+        label.addEventListener('mouseenter', () => this.hover(child.path));
+        label.addEventListener('mouseleave', () => this.hover(null));
+        label.addEventListener('click', () => this.select(child.path));
+        const li = el('li', {}, label);
+        if (child.children.size) li.append(render(child));
+        ul.append(li);
+      }
+      return ul;
+    };
+    this.treeBox.replaceChildren(el('h2', { text: 'Parts' }), render(root));
+  }
+
+  // Part paths at or below a tree node path.
+  partsUnder(path) {
+    if (path === null || path === undefined) return [];
+    return this.manifest.parts.filter((p) => p.path === path || p.path.startsWith(path + '/')).map((p) => p.path);
+  }
+
+  pick(event) {
+    const rect = this.canvas.getBoundingClientRect();
+    const ndc = new THREE.Vector2(((event.clientX - rect.left) / rect.width) * 2 - 1, -((event.clientY - rect.top) / rect.height) * 2 + 1);
+    this.raycaster.setFromCamera(ndc, this.camera);
+    this.assetGroup.updateMatrixWorld(true);
+    const hits = this.raycaster.intersectObjects([...this.meshes.values()], false);
+    return hits.length ? hits[0].object.userData.path : null;
+  }
+
+  hover(path) {
+    if (path === this.hovered) return;
+    this.hovered = path;
+    this._applyHighlight();
+    for (const n of this.treeBox.querySelectorAll('.node.hovered')) n.classList.remove('hovered');
+    if (path) this.treeBox.querySelector(`.node[data-path="${CSS.escape(path)}"]`)?.classList.add('hovered');
+  }
+
+  select(path) {
+    if (path !== null && !this.partsUnder(path).length) throw new Error(`no part or node ${JSON.stringify(path)}`);
+    this.selected = path;
+    this._applyHighlight();
+    for (const n of this.treeBox.querySelectorAll('.node.selected')) n.classList.remove('selected');
+    if (path) this.treeBox.querySelector(`.node[data-path="${CSS.escape(path)}"]`)?.classList.add('selected');
+    this._updateSelectionBox();
+    this._showInfo();
+  }
+
+  _applyHighlight() {
+    const hovered = new Set(this.partsUnder(this.hovered));
+    const selected = new Set(this.partsUnder(this.selected));
+    for (const [path, mesh] of this.meshes) {
+      const e = selected.has(path) ? SELECT_EMISSIVE : hovered.has(path) ? HOVER_EMISSIVE : null;
+      mesh.material.emissive.set(e || 0x000000);
+      mesh.material.emissiveIntensity = e ? 0.45 : 0;
+    }
+    this.requestRender();
+  }
+
+  _updateSelectionBox() {
+    if (!this.selectionBox) return;
+    const box = this.selected ? this.partBox(this.selected) : null;
+    this.selectionBox.visible = !!box;
+    if (box) this.selectionBox.box.set(new THREE.Vector3(...box[0]), new THREE.Vector3(...box[1]));
+    this.requestRender();
+  }
+
+  _showInfo() {
+    const path = this.selected;
+    if (!path) {
+      this.info.replaceChildren(el('div', { class: 'hint', text: 'click a part to select it' }));
+      return;
+    }
+    const parts = this.partsUnder(path).map((p) => this.meshes.get(p).userData.part);
+    const box = this.partBox(path);
+    const size = box[1].map((hi, i) => hi - box[0][i]);
+    const rows = [
+      ['path', path],
+      ['link', [...new Set(parts.map((p) => p.link))].join(', ')],
+      [parts.length === 1 ? 'kind' : 'parts', parts.length === 1 ? parts[0].kind : String(parts.length)],
+      ['min', box[0].map(fmt).join(', ')],
+      ['max', box[1].map(fmt).join(', ')],
+      ['size', size.map(fmt).join(' × ')],
+      ['triangles', String(parts.reduce((s, p) => s + p.triangles, 0))],
+    ];
+    const table = el('table');
+    for (const [k, v] of rows) table.append(el('tr', {}, el('th', { text: k }), el('td', { text: v, 'data-field': k })));
+    this.info.replaceChildren(table);
+  }
+
+  // World AABB of a part or node at the current pose, in aDSL Z-up
+  // coordinates, computed as Scene.posed does: exact boxes shifted under a
+  // pure translation, else the moved mesh grown by the part's deviation.
+  partBox(path) {
+    const paths = this.partsUnder(path);
+    if (!paths.length) return null;
+    const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
+    for (const pp of paths) {
+      const mesh = this.meshes.get(pp);
+      const p = mesh.userData.part;
+      const now = this.frames.get(p.link), rest = this.restFrames.get(p.link);
+      const delta = multiply(now, invertRigid(rest));
+      let b;
+      if (isPureTranslation(delta)) {
+        b = [0, 1].map((k) => [0, 1, 2].map((i) => p.box[k][i] + delta[i * 4 + 3]));
+      } else {
+        const pos = mesh.geometry.attributes.position.array;
+        const bl = [Infinity, Infinity, Infinity], bh = [-Infinity, -Infinity, -Infinity];
+        for (let v = 0; v < pos.length; v += 3) {
+          for (let i = 0; i < 3; i++) {
+            const w = now[i * 4] * pos[v] + now[i * 4 + 1] * pos[v + 1] + now[i * 4 + 2] * pos[v + 2] + now[i * 4 + 3];
+            if (w < bl[i]) bl[i] = w;
+            if (w > bh[i]) bh[i] = w;
+          }
+        }
+        b = [bl.map((x) => x - p.deviation), bh.map((x) => x + p.deviation)];
+      }
+      for (let i = 0; i < 3; i++) { lo[i] = Math.min(lo[i], b[0][i]); hi[i] = Math.max(hi[i], b[1][i]); }
+    }
+    return [lo, hi];
+  }
+
+  // Where a part's box centre lands on screen (client pixels), for scripted clicks.
+  screenPoint(path) {
+    const b = this.partBox(path);
+    if (!b) return null;
+    const v = new THREE.Vector3((b[0][0] + b[1][0]) / 2, (b[0][1] + b[1][1]) / 2, (b[0][2] + b[1][2]) / 2).project(this.camera);
+    const rect = this.canvas.getBoundingClientRect();
+    return [rect.left + ((v.x + 1) / 2) * rect.width, rect.top + ((1 - v.y) / 2) * rect.height];
+  }
+
+  // -- display modes --------------------------------------------------------
+  _displayColour(mesh) {
+    const p = mesh.userData.part;
+    if (this.mode === 'parts') return partColour(mesh.userData.index);
+    return new THREE.Color().setRGB(p.color[0], p.color[1], p.color[2], THREE.SRGBColorSpace);
+  }
+
+  _applyMode() {
+    for (const mesh of this.meshes.values()) {
+      const p = mesh.userData.part;
+      mesh.material.color.copy(this._displayColour(mesh));
+      const see = this.mode === 'shaded' && p.alpha < 1;
+      mesh.material.transparent = see;
+      mesh.material.opacity = see ? p.alpha : 1;
+      mesh.material.depthWrite = !see;
+      mesh.material.needsUpdate = true;
+    }
+  }
+
+  setMode(mode) {
+    if (mode !== 'shaded' && mode !== 'parts') throw new Error(`mode must be "shaded" or "parts", got ${JSON.stringify(mode)}`);
+    this.mode = mode;
+    this.modeButton.textContent = mode === 'shaded' ? 'part colours' : 'shaded';
+    this.root.dataset.mode = mode;
+    this._applyMode();
+    if (this.manifest) this._buildTree();
+    if (this.selected) this.select(this.selected);
+    this.requestRender();
+  }
+}
+
+// The scripting surface tests and users drive (window.adslViewer).
+export function exposeApi(viewer) {
+  const api = {
+    viewer,
+    get ready() { return viewer.ready; },
+    get manifest() { return viewer.manifest; },
+    get selected() { return viewer.selected; },
+    get hovered() { return viewer.hovered; },
+    get mode() { return viewer.mode; },
+    get joints() { return { ...viewer.values }; },
+    get paths() { return viewer.manifest ? viewer.manifest.parts.map((p) => p.path) : []; },
+    setJoint: (name, value) => viewer.setJoint(name, value),
+    partBox: (path) => viewer.partBox(path),
+    select: (path) => viewer.select(path),
+    hover: (path) => viewer.hover(path),
+    setMode: (mode) => viewer.setMode(mode),
+    screenPoint: (path) => viewer.screenPoint(path),
+    loadVersion: (v) => viewer.loadVersion(v),
+    frameAll: () => viewer.frameAll(),
+  };
+  window.adslViewer = api;
+  return api;
+}
