@@ -1,0 +1,176 @@
+"""The one thread that owns the OpenGL context.
+
+An EGL context is bound to the thread that made it current: pyrender's
+``OffscreenRenderer`` created in one thread fails with ``EGL_BAD_ACCESS`` when
+used from another, and deleting one renderer terminates the EGL display for
+every other renderer in the process. So the process has exactly one renderer,
+created, used, resized and cleaned by one daemon thread; every caller hands
+it a job and waits on a future. Any thread may call (the main thread, an
+anyio worker thread behind ``asyncio.to_thread``); jobs run one at a time.
+
+Fork: a child forked while a context is live hangs on its first GL call
+(Mesa's threads do not survive ``fork``). The child therefore refuses to
+render with a clear error; use ``spawn``/``forkserver`` or a subprocess for
+parallel rendering. The sandbox's zygote never imports pyrender, so forking
+sandbox workers is safe.
+
+System packages (Debian/Ubuntu): ``libegl1 libegl-mesa0 libgl1-mesa-dri
+libgles2`` give EGL with Mesa's llvmpipe CPU rasteriser; no GPU or display
+is needed.
+"""
+
+from __future__ import annotations
+
+import os
+import queue
+import threading
+from concurrent.futures import Future
+from typing import Any, Callable
+
+__all__ = ["load_pyrender", "run_on_gl_thread", "GLContext"]
+
+_pyrender = None
+_import_lock = threading.Lock()
+
+
+def load_pyrender():
+    """Import pyrender for offscreen EGL use (once; thread-safe).
+
+    Sets ``PYOPENGL_PLATFORM=egl`` unless the caller chose a platform, and
+    restores ``np.infty``, which pyrender 0.1.45 still uses (numpy 2 removed it).
+    """
+    global _pyrender
+    if _pyrender is not None:
+        return _pyrender
+    with _import_lock:
+        if _pyrender is None:
+            os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
+            import numpy as np
+
+            if not hasattr(np, "infty"):
+                np.infty = np.inf
+            try:
+                import pyrender
+            except ImportError as exc:  # pragma: no cover - depends on the machine
+                raise ImportError(
+                    f"adsl.render needs pyrender and an EGL driver ({exc}); install "
+                    "'pyrender' with pip and the Debian packages libegl1 libegl-mesa0 "
+                    "libgl1-mesa-dri libgles2"
+                ) from exc
+            _pyrender = pyrender
+    return _pyrender
+
+
+class GLContext:
+    """What a job sees on the GL thread: the shared, reusable renderer."""
+
+    def __init__(self) -> None:
+        self._renderer = None
+
+    def renderer(self, width: int, height: int):
+        """The process's ``OffscreenRenderer``, resized to ``width x height``.
+
+        Resizing reallocates the framebuffers but keeps the context; a new
+        renderer is made only the first time (or after a failure).
+        """
+        if self._renderer is None:
+            pyrender = load_pyrender()
+            self._renderer = pyrender.OffscreenRenderer(width, height)
+        elif (self._renderer.viewport_width, self._renderer.viewport_height) != (width, height):
+            self._renderer.viewport_width = width
+            self._renderer.viewport_height = height
+        return self._renderer
+
+    def release_buffers(self) -> None:
+        """Free the GPU copies of the last job's meshes and textures now,
+        rather than at the next job (they can be hundreds of MB)."""
+        r = self._renderer
+        if r is None:
+            return
+        inner = getattr(r, "_renderer", None)
+        if inner is None or not hasattr(inner, "_update_context"):
+            return
+        pyrender = load_pyrender()
+        # pyrender frees every buffer not in the scene it is given; an empty
+        # scene therefore frees them all without drawing anything.
+        inner._update_context(pyrender.Scene(), pyrender.RenderFlags.NONE)
+
+    def discard(self) -> None:
+        """Drop the renderer after an error so the next job starts clean."""
+        r, self._renderer = self._renderer, None
+        if r is not None:
+            try:
+                r.delete()
+            except Exception:  # the context may already be unusable
+                pass
+
+    @property
+    def live(self) -> bool:
+        return self._renderer is not None
+
+
+class _GLThread:
+    def __init__(self) -> None:
+        self.context = GLContext()
+        self._jobs: queue.SimpleQueue = queue.SimpleQueue()
+        self.thread = threading.Thread(target=self._loop, name="adsl-render-gl", daemon=True)
+        self.thread.start()
+
+    def submit(self, fn: Callable[..., Any], *args: Any) -> Future:
+        future: Future = Future()
+        self._jobs.put((future, fn, args))
+        return future
+
+    def _loop(self) -> None:
+        while True:
+            future, fn, args = self._jobs.get()
+            if not future.set_running_or_notify_cancel():
+                continue
+            try:
+                result = fn(self.context, *args)
+            except BaseException as exc:  # hand every failure to the caller
+                if not isinstance(exc, (ValueError, TypeError)):
+                    self.context.discard()
+                future.set_exception(exc)
+            else:
+                future.set_result(result)
+
+
+_worker: _GLThread | None = None
+_worker_lock = threading.Lock()
+_forked_with_context = False
+
+
+def _after_fork_in_child() -> None:
+    global _worker, _forked_with_context, _worker_lock
+    if _worker is not None and _worker.context.live:
+        _forked_with_context = True
+    # The parent's thread does not exist in the child; never wait on it.
+    _worker = None
+    _worker_lock = threading.Lock()
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_after_fork_in_child)
+
+
+def run_on_gl_thread(fn: Callable[..., Any], *args: Any) -> Any:
+    """Run ``fn(context, *args)`` on the GL thread and return its result.
+
+    Blocks the calling thread only; called from the GL thread itself (a job
+    that renders again) it runs inline instead of deadlocking.
+    """
+    global _worker
+    if _forked_with_context:
+        raise RuntimeError(
+            "adsl.render: this process was forked from one holding a live OpenGL "
+            "context, which cannot be used after fork; render in the parent, or start "
+            "workers with the 'spawn' or 'forkserver' method"
+        )
+    with _worker_lock:
+        if _worker is None:
+            _worker = _GLThread()
+        worker = _worker
+    if threading.current_thread() is worker.thread:
+        return fn(worker.context, *args)
+    return worker.submit(fn, *args).result()

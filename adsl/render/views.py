@@ -1,0 +1,328 @@
+"""``render_views``: the multi-view turntable of one asset."""
+
+from __future__ import annotations
+
+import difflib
+import fnmatch
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from adsl.render._gl import load_pyrender, run_on_gl_thread
+from adsl.render._scene import GlScene, PartStyle, build_gl_scene, gizmo_extent, ground_radii
+from adsl.render.camera import Framing, frame_points, orbit_azimuths, orbit_direction, orbit_pose
+from adsl.render.colors import GHOST_ALPHA, GHOST_RGB, HIGHLIGHT_RGB, id_palette, parse_color
+from adsl.scene import Scene
+
+__all__ = ["RenderedViews", "render_views", "MODES"]
+
+MODES = ("shaded", "parts", "depth")
+MAX_VIEWS = 64
+SIZE_RANGE = (16, 4096)
+ELEVATION_RANGE = (-89.0, 89.0)
+# Depth images: near surfaces dark, far ones light (they fade toward the
+# background the way distant things do).
+_DEPTH_NEAR_GREY, _DEPTH_FAR_GREY = 0.12, 0.82
+
+
+@dataclass(frozen=True)
+class RenderedViews(Sequence):
+    """The images of one render call; indexable and iterable like ``images``.
+
+    Attributes
+    ----------
+    images : list of (size, size, 3) uint8
+    azimuths : list of float, degrees (view ``k`` at ``azimuths[k]``)
+    elevation : float, degrees
+    mode : "shaded" | "parts" | "depth"
+    legend : dict path -> (r, g, b) uint8 in parts mode (every leaf part), else None
+    depths : list of (size, size) float32 in depth mode (camera distance along
+        the view axis, scene units; 0 where nothing was hit), else None
+    highlighted : the part paths drawn in the highlight colour
+    """
+
+    images: list
+    azimuths: list
+    elevation: float
+    mode: str
+    size: int
+    legend: dict | None = None
+    depths: list | None = None
+    highlighted: tuple = field(default=())
+
+    def __len__(self) -> int:
+        return len(self.images)
+
+    def __getitem__(self, index):
+        return self.images[index]
+
+    def __iter__(self):
+        return iter(self.images)
+
+    def labels(self) -> list[str]:
+        """One caption per view, as the grid prints them."""
+        return [f"view {k}  az {az:g}°  el {self.elevation:g}°" for k, az in enumerate(self.azimuths)]
+
+
+def _as_scene(obj) -> Scene:
+    if isinstance(obj, Scene):
+        return obj
+    try:
+        from adsl.evaluate import as_scene
+    except ImportError as exc:
+        raise TypeError(
+            f"render_views: expected a Scene or an Asset, got {type(obj).__name__} "
+            f"(adsl.evaluate is unavailable: {exc})"
+        ) from None
+    return as_scene(obj)
+
+
+def _check_int(name: str, value, lo: int, hi: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise ValueError(f"render_views: {name} must be an integer in [{lo}, {hi}], got {value!r}")
+    if not lo <= int(value) <= hi:
+        raise ValueError(f"render_views: {name} must be in [{lo}, {hi}], got {value}")
+    return int(value)
+
+
+def _check_elevation(value) -> float:
+    lo, hi = ELEVATION_RANGE
+    try:
+        el = float(value)
+    except (TypeError, ValueError):
+        el = math.nan
+    if not math.isfinite(el) or not lo <= el <= hi:
+        raise ValueError(
+            f"render_views: elevation must be a number of degrees in [{lo:g}, {hi:g}], got {value!r}"
+        )
+    return el
+
+
+def _pose(scene: Scene, joint_values) -> Scene:
+    """``scene`` at ``joint_values``, after checking names, numbers and limits."""
+    if not joint_values:
+        return scene
+    if not isinstance(joint_values, Mapping):
+        raise ValueError(
+            f"render_views: joint_values must be a mapping of joint name to value, got {joint_values!r}"
+        )
+    names = [j.name for j in scene.joints]
+    for name, q in joint_values.items():
+        if name not in names:
+            close = difflib.get_close_matches(str(name), names, n=3)
+            hint = f"; did you mean {', '.join(map(repr, close))}?" if close else ""
+            listing = ", ".join(map(repr, names)) if names else "none (the asset has no joints)"
+            raise ValueError(
+                f"render_views: joint_values names unknown joint {name!r}{hint} joints are: {listing}"
+            )
+        joint = scene.joint(name)
+        try:
+            value = float(q)
+        except (TypeError, ValueError):
+            value = math.nan
+        if not math.isfinite(value):
+            raise ValueError(f"render_views: joint_values[{name!r}] must be a finite number, got {q!r}")
+        if joint.limit is not None and not joint.limit[0] - 1e-9 <= value <= joint.limit[1] + 1e-9:
+            lo, hi = joint.limit
+            unit = "m" if joint.joint_type == "prismatic" else "rad"
+            raise ValueError(
+                f"render_views: joint_values[{name!r}] = {value:g} {unit} is outside the joint's "
+                f"limit [{lo:g}, {hi:g}]"
+            )
+    return scene.posed(dict(joint_values))
+
+
+def match_parts(scene: Scene, highlight) -> list[str]:
+    """Leaf part paths selected by a path, a container path, or a glob (or a list of them).
+
+    ``"table"`` selects every part under ``table/``; ``"table/leg_*"`` is a
+    glob over node paths. Raises ``ValueError`` naming close paths when a
+    pattern matches nothing.
+    """
+    patterns = [highlight] if isinstance(highlight, str) else list(highlight)
+    if not patterns or not all(isinstance(p, str) and p for p in patterns):
+        raise ValueError(f"render_views: highlight must be a part path or glob, got {highlight!r}")
+    nodes = scene.node_paths
+    chosen: dict[str, None] = {}
+    for pattern in patterns:
+        hits = [n for n in nodes if n == pattern or fnmatch.fnmatchcase(n, pattern)]
+        if not hits:
+            close = difflib.get_close_matches(pattern, nodes, n=5, cutoff=0.5)
+            if not close:
+                close = nodes[:8]
+            raise ValueError(
+                f"render_views: highlight {pattern!r} matches no part; close paths: "
+                f"{', '.join(map(repr, close))}"
+            )
+        for p in scene.paths:
+            if any(p == h or p.startswith(h + "/") for h in hits):
+                chosen.setdefault(p, None)
+    return list(chosen)
+
+
+def _styles(scene: Scene, mode: str, highlighted: list[str], background) -> list[PartStyle]:
+    ids = id_palette(len(scene.parts), avoid=[background])
+    lit = set(highlighted)
+    styles = []
+    for part, id_rgb in zip(scene.parts, ids):
+        rgb, alpha = part.color, part.alpha
+        if highlighted:
+            rgb, alpha = (HIGHLIGHT_RGB, 1.0) if part.path in lit else (GHOST_RGB, GHOST_ALPHA)
+        styles.append(PartStyle(part.path, part.vertices, part.faces, rgb, alpha, id_rgb))
+    return styles
+
+
+def _framing(scene: Scene, azimuths, elevation: float, gizmo: bool) -> Framing:
+    """One framing for every view of the call, holding the asset, its
+    ground disk (and the gizmo). It is the same in every mode, so shaded,
+    parts and depth images of one asset line up pixel for pixel."""
+    z, _, r1 = ground_radii(scene)
+    lo, hi = scene.bounds
+    c = (lo + hi) / 2.0
+    theta = np.linspace(0.0, 2.0 * math.pi, 48, endpoint=False)
+    rim = np.column_stack([c[0] + r1 * np.cos(theta), c[1] + r1 * np.sin(theta), np.full(48, z)])
+    points = [rim] + [p.vertices for p in scene.parts if len(p.faces)]
+    if gizmo:
+        points.append(gizmo_extent(scene))
+    directions = np.array([orbit_direction(az, elevation) for az in azimuths])
+    return frame_points(np.vstack(points), directions)
+
+
+def _depth_image(depth: np.ndarray, framing: Framing, background) -> np.ndarray:
+    near = framing.distance - framing.radius
+    far = framing.distance + framing.radius
+    t = np.clip((depth - near) / (far - near), 0.0, 1.0)
+    grey = (_DEPTH_NEAR_GREY + (_DEPTH_FAR_GREY - _DEPTH_NEAR_GREY) * t) * 255.0
+    image = np.repeat(np.round(grey).astype(np.uint8)[..., None], 3, axis=2)
+    image[depth <= 0] = background
+    return image
+
+
+def _render_job(ctx, gl: GlScene, framing: Framing, azimuths, elevation, size, mode, shadows, background):
+    pyrender = load_pyrender()
+    flags = pyrender.RenderFlags
+    renderer = ctx.renderer(size, size)
+    images, depths = [], []
+    try:
+        for k, az in enumerate(azimuths):
+            gl.place_camera(orbit_pose(framing, az, elevation), framing, az, elevation)
+            gizmo_node = gl.scene.add(gl.gizmo) if (gl.gizmo is not None and k == 0) else None
+            try:
+                if mode == "parts":
+                    # SEG draws exact colours (no multisampling, no lighting):
+                    # every pixel is one part's colour or the background.
+                    color, depth = renderer.render(gl.scene, flags=flags.SEG, seg_node_map=gl.seg_map)
+                    color = np.array(color[..., :3])
+                    color[depth <= 0] = background
+                elif mode == "depth":
+                    depth = renderer.render(gl.scene, flags=flags.DEPTH_ONLY)
+                    color = _depth_image(depth, framing, background)
+                    depths.append(np.array(depth, dtype=np.float32))
+                else:
+                    f = flags.SHADOWS_DIRECTIONAL if shadows else flags.NONE
+                    color, _ = renderer.render(gl.scene, flags=f)
+                    color = np.array(color[..., :3])
+            finally:
+                if gizmo_node is not None:
+                    gl.scene.remove_node(gizmo_node)
+            images.append(color)
+    finally:
+        ctx.release_buffers()
+    return images, depths
+
+
+def render_views(
+    asset_or_scene,
+    views: int = 8,
+    elevation: float = 15.0,
+    size: int = 1024,
+    mode: str = "shaded",
+    joint_values: Mapping[str, float] | None = None,
+    highlight: str | Sequence[str] | None = None,
+    background="white",
+    gizmo: bool = False,
+) -> RenderedViews:
+    """Render ``views`` turntable images of an asset.
+
+    Parameters
+    ----------
+    asset_or_scene : Asset or Scene
+    views : int, 1..64
+        View ``k`` looks from azimuth ``360/views * k`` degrees; view 0 from
+        the front (``-y``, ``+x`` to the right), turning counter-clockwise
+        seen from above (view 2 of 8 from ``+x``, view 4 from ``+y``).
+    elevation : float, degrees in [-89, 89]
+    size : int, pixels (square images), 16..4096
+    mode : "shaded" (lit colours, alpha, ground and shadow), "parts" (one flat
+        colour per leaf part, see ``legend``; no ground) or "depth" (grey by
+        distance, near dark; see ``depths``; no ground)
+    joint_values : {joint name: value}, radians or metres
+        Render this pose (other joints at their initial value).
+    highlight : part path, container path or glob (or a list of them)
+        Draw those parts in a strong orange and the rest ghosted.
+    background : colour name, "#rrggbb" or (r, g, b)
+    gizmo : bool
+        Draw an x/y/z axis triad (red/green/blue) in view 0.
+
+    Returns
+    -------
+    RenderedViews
+
+    Raises
+    ------
+    ValueError
+        For any out-of-range argument, an unknown joint or highlight path,
+        or a scene without geometry.
+    """
+    scene = _as_scene(asset_or_scene)
+    views = _check_int("views", views, 1, MAX_VIEWS)
+    size = _check_int("size", size, *SIZE_RANGE)
+    elevation = _check_elevation(elevation)
+    if mode not in MODES:
+        close = difflib.get_close_matches(str(mode), MODES, n=1)
+        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        raise ValueError(f"render_views: mode must be one of {', '.join(MODES)}; got {mode!r}{hint}")
+    if not isinstance(gizmo, bool):
+        raise ValueError(f"render_views: gizmo must be True or False, got {gizmo!r}")
+    bg = parse_color(background, argument="render_views: background")
+    scene = _pose(scene, joint_values)
+    if scene.is_empty:
+        raise ValueError(
+            f"render_views: scene {scene.label!r} has no geometry to render "
+            f"({len(scene.parts)} parts, 0 triangles); attach at least one part"
+        )
+    highlighted: list[str] = []
+    if highlight is not None:
+        if mode != "shaded":
+            raise ValueError(f"render_views: highlight needs mode='shaded', got mode={mode!r}")
+        highlighted = match_parts(scene, highlight)
+
+    azimuths = orbit_azimuths(views)
+    framing = _framing(scene, azimuths, elevation, gizmo)
+    styles = _styles(scene, mode, highlighted, bg)
+    gl = build_gl_scene(
+        scene,
+        styles,
+        framing,
+        background=bg,
+        ground=mode == "shaded",
+        gizmo=gizmo and mode == "shaded",
+    )
+    # Ghosts would cast full shadows; a highlight reads better without them.
+    shadows = mode == "shaded" and not highlighted
+    images, depths = run_on_gl_thread(
+        _render_job, gl, framing, azimuths, elevation, size, mode, shadows, bg
+    )
+    legend = {s.path: s.id_rgb for s in styles} if mode == "parts" else None
+    return RenderedViews(
+        images=images,
+        azimuths=azimuths,
+        elevation=elevation,
+        mode=mode,
+        size=size,
+        legend=legend,
+        depths=depths if mode == "depth" else None,
+        highlighted=tuple(highlighted),
+    )
