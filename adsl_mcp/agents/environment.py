@@ -1,0 +1,156 @@
+"""What the loop needs from the rest of the product, as a small protocol.
+
+The loop only ever executes a program, renders and checks the result,
+stores a version and saves its trace. :class:`AppEnvironment` provides that
+over the server's ``App`` (sandbox, renderer, checker, store); any object
+with the same five coroutines works.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+import anyio
+
+from adsl_mcp.agents.backends import ImagePart
+from adsl_mcp.agents.memory import CheckSummary
+
+__all__ = ["Execution", "Environment", "AppEnvironment", "TRACE_FILE", "read_trace", "summarize_verdicts"]
+
+TRACE_FILE = "trace.json"
+
+
+@dataclass
+class Execution:
+    """One program run, already stored as a version (failed runs too)."""
+
+    ok: bool
+    asset_id: str
+    version: int
+    scene: Any = None  # adsl.scene.Scene when ok
+    error: str = ""  # full error text for the Debugger (type, message, line, hint, traceback)
+    error_summary: str = ""  # one line for the Coder
+    default_report: dict[str, Any] | None = None  # the default checks, as stored
+    seconds: float = 0.0
+
+
+class Environment(Protocol):
+    async def execute(self, source: str, *, asset_id: str | None, name: str | None) -> Execution: ...
+
+    async def check(self, run: Execution, constraints: list[dict[str, Any]]) -> CheckSummary: ...
+
+    async def render(self, run: Execution) -> ImagePart: ...
+
+    async def save_trace(self, asset_id: str, run: dict[str, Any]) -> None: ...
+
+
+def error_texts(err: Any) -> tuple[str, str]:
+    """(full, one-line) texts of a program error (``type``, ``message``, ``line``, ``hint``, ...)."""
+    get = (lambda k: err.get(k)) if isinstance(err, dict) else (lambda k: getattr(err, k, None))
+    where = f" at line {get('line')}" if get("line") else ""
+    summary = f"{get('type') or 'Error'}{where}: {get('message') or ''}"
+    full = [summary]
+    if get("code"):
+        full.append(f"code: {get('code')}")
+    if get("hint"):
+        full.append(f"hint: {get('hint')}")
+        summary += f" (hint: {get('hint')})"
+    if get("traceback"):
+        full.append(f"traceback:\n{get('traceback')}")
+    return "\n".join(full), summary
+
+
+def summarize_verdicts(verdicts: list[dict[str, Any]]) -> CheckSummary:
+    """Split checker verdicts into failing errors and warnings, keeping what a model reads."""
+    failing, warnings, passed = [], [], 0
+    for d in verdicts:
+        keep = {k: d[k] for k in ("id", "kind", "message", "hint", "parts", "measured", "expected")
+                if d.get(k) not in (None, "", [])}
+        if d.get("passed"):
+            passed += 1
+        elif d.get("severity", "error") == "warning":
+            warnings.append(keep)
+        else:
+            failing.append(keep)
+    summary = f"{passed}/{len(verdicts)} checks passed"
+    return CheckSummary(passed=not failing, failing=failing, warnings=warnings, passed_count=passed,
+                        summary=summary)
+
+
+class AppEnvironment:
+    """The loop's environment over the server's ``App``: real sandbox, store, checker and renderer."""
+
+    def __init__(self, app: Any, *, view_size: int = 256):
+        self.app = app
+        self.view_size = view_size
+
+    async def execute(self, source: str, *, asset_id: str | None, name: str | None) -> Execution:
+        app = self.app
+        app.check_source(source)
+        result = await app.sandbox.arun(source)
+        rec = await anyio.to_thread.run_sync(
+            lambda: app.record_run(source, result, asset_id=asset_id, name=name))
+        if rec.ok:
+            return Execution(True, rec.record.asset_id, rec.record.version, scene=rec.scene,
+                             default_report=rec.report, seconds=rec.seconds)
+        # The sandbox's error carries the traceback; the stored ErrorInfo does not. A
+        # program that ran but assigned no `scene` has only the stored one.
+        full, summary = error_texts(result.error if result.error is not None else rec.error)
+        return Execution(False, rec.record.asset_id, rec.record.version, error=full, error_summary=summary,
+                         seconds=rec.seconds)
+
+    async def check(self, run: Execution, constraints: list[dict[str, Any]]) -> CheckSummary:
+        verdicts = list((run.default_report or {}).get("verdicts", []))
+        if constraints:
+            from adsl.checks import check_constraints
+
+            report = await anyio.to_thread.run_sync(
+                lambda: check_constraints(run.scene, constraints, defaults=False))
+            verdicts += report.model_dump(mode="json")["verdicts"]
+        summary = summarize_verdicts(verdicts)
+        data = json.dumps({"passed": summary.passed, "summary": summary.summary, "verdicts": verdicts}, indent=1)
+        await anyio.to_thread.run_sync(
+            lambda: self.app.store.write_artifact(run.asset_id, run.version, "plan_report.json", data))
+        return summary
+
+    async def render(self, run: Execution) -> ImagePart:
+        def work() -> ImagePart:
+            from PIL import Image
+
+            out = self.app.render(run.asset_id, run.version, views=8, size=self.view_size, composite=True)
+            data = out.composite.read_bytes()
+            with Image.open(out.composite) as img:
+                width, height = img.size
+            return ImagePart(data, "image/png", width=width, height=height)
+
+        return await anyio.to_thread.run_sync(work)
+
+    async def save_trace(self, asset_id: str, run: dict[str, Any]) -> None:
+        path = self.app.store.asset_dir(asset_id) / TRACE_FILE
+
+        def work() -> None:
+            from adsl_mcp.store import atomic_write
+
+            runs = []
+            if path.is_file():
+                try:
+                    runs = json.loads(path.read_text(encoding="utf-8")).get("runs", [])
+                except (ValueError, AttributeError):
+                    runs = []  # a damaged trace must not block the next run
+            runs.append(run)
+            atomic_write(path, json.dumps({"asset_id": asset_id, "runs": runs}, indent=1, default=str))
+
+        await anyio.to_thread.run_sync(work)
+
+
+def read_trace(store: Any, asset_id: str) -> dict[str, Any] | None:
+    """The asset's stored trace (``{"asset_id", "runs": [...]}``), or None."""
+    path = store.asset_dir(asset_id) / TRACE_FILE
+    if not path.is_file():
+        return None
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except ValueError:
+        return None

@@ -1,0 +1,342 @@
+"""The Plan - Execute - Critic loop.
+
+::
+
+    plan -> code -> execute --fail--> debugger -> code (next round)
+                       | ok
+                       v
+               render + checks -> image critic -> code critic
+                       | approved and no error-severity check fails -> stop
+                       v
+                     code (next round)
+
+A *round* is one Coder answer, its execution and, when it runs, its
+critique; ``max_rounds`` bounds the Coder answers and the last round is
+critiqued too. The result is the best round (approved first, then the
+fewest failing constraints). Bad answers go back to the model with the
+reason (a bounded number of times); a model endpoint that stops answering
+ends the loop with the best round so far.
+"""
+
+from __future__ import annotations
+
+import logging
+import re
+from dataclasses import asdict, dataclass, field
+from functools import lru_cache
+from typing import Any, Awaitable, Callable
+
+import anyio
+from pydantic import BaseModel
+
+from adsl_mcp.agents.backends import Backend, BackendError, ImagePart, Message
+from adsl_mcp.agents.environment import Environment, Execution
+from adsl_mcp.agents.memory import CheckSummary, Memory
+from adsl_mcp.agents.roles import (ROLES, AnswerError, CodeCritique, DebugDecision, ImageCritique,
+                                   ObjectPlan, extract_program, parse_answer, system_prompt)
+from adsl_mcp.agents.trace import Trace
+
+__all__ = ["AgentLoop", "LoopResult", "RoundRecord", "Critique", "PlanningFailed", "dsl_reference"]
+
+log = logging.getLogger(__name__)
+
+Progress = Callable[[str], Awaitable[None]]
+
+
+@lru_cache(maxsize=4)
+def dsl_reference(articulated: bool) -> str:
+    """The DSL reference for the Planner and Coder; without its joint section for rigid assets."""
+    from adsl_mcp import docs
+
+    text = docs.reference()
+    if articulated:
+        return text
+    # Drop the "## ...Articulation..." section (up to the next level-2 heading): a
+    # rigid asset never needs it, and it is a large share of the reference.
+    return re.sub(r"^## [^\n]*[Aa]rticulat[^\n]*\n.*?(?=^## |\Z)", "", text, flags=re.DOTALL | re.MULTILINE)
+
+
+class PlanningFailed(RuntimeError):
+    """The Planner gave no valid plan within its retries."""
+
+
+@dataclass
+class Critique:
+    """One round's review: checker verdicts and both critics."""
+
+    approved: bool  # the Code Critic approved and no error-severity check failed
+    checks: CheckSummary
+    image_critic: ImageCritique | None
+    code_critic: CodeCritique | None
+    error: str | None = None  # why a stage could not run
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "approved": self.approved,
+            "checks": asdict(self.checks),
+            "image_critic": self.image_critic.model_dump() if self.image_critic else None,
+            "code_critic": self.code_critic.model_dump() if self.code_critic else None,
+            "error": self.error,
+        }
+
+
+@dataclass
+class RoundRecord:
+    round: int
+    asset_id: str | None = None
+    version: int | None = None
+    executed: bool = False
+    error: str | None = None  # execution error summary, or why no program came back
+    debugger: DebugDecision | None = None
+    critique: Critique | None = None
+
+    @property
+    def approved(self) -> bool:
+        return bool(self.critique and self.critique.approved)
+
+    @property
+    def failing(self) -> list[dict[str, Any]]:
+        return list(self.critique.checks.failing) if self.critique else []
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "round": self.round, "asset_id": self.asset_id, "version": self.version,
+            "executed": self.executed, "error": self.error, "approved": self.approved,
+            "debugger": self.debugger.model_dump() if self.debugger else None,
+            "critique": self.critique.to_json() if self.critique else None,
+        }
+
+
+@dataclass
+class LoopResult:
+    asset_id: str | None
+    version: int | None
+    approved: bool
+    rounds: int
+    best_round: int | None
+    failing: list[dict[str, Any]]
+    stopped: str  # approved | max_rounds | model_error: ...
+    plan: ObjectPlan | None
+    history: list[RoundRecord] = field(default_factory=list)
+    trace: Trace | None = None
+
+
+class AgentLoop:
+    """Runs the roles against one backend and one environment."""
+
+    def __init__(self, backend: Backend, env: Environment, *, progress: Progress | None = None,
+                 answer_retries: int = 2):
+        self.backend = backend
+        self.env = env
+        self.progress = progress
+        self.answer_retries = answer_retries
+
+    # -- plumbing ------------------------------------------------------------
+    async def _note(self, message: str) -> None:
+        log.info(message)
+        if self.progress is not None:
+            await self.progress(message)
+
+    async def _ask(self, trace: Trace, role: str, round_no: int, messages: list[Message],
+                   articulated: bool) -> BaseModel | str:
+        """One role call, re-asked with the reason when the answer has the wrong shape.
+
+        Returns the validated answer (a program string for the Coder).
+
+        Raises:
+            AnswerError: still malformed after ``answer_retries`` re-asks.
+            BackendError: the endpoint failed.
+        """
+        spec = ROLES[role]
+        reference = dsl_reference(articulated) if spec.gets_reference else ""
+        system = system_prompt(role, reference=reference, articulated=articulated)
+        convo = list(messages)
+        for attempt in range(1, self.answer_retries + 2):
+            completion = await self.backend.complete(system, convo, spec.max_tokens)
+            record = trace.record(role, round_no, attempt, system, convo, completion)
+            try:
+                if spec.schema is None:
+                    return extract_program(completion.text)
+                return parse_answer(spec, completion.text)
+            except AnswerError as exc:
+                record.error = str(exc)
+                if attempt > self.answer_retries:
+                    raise
+                await self._note(f"round {round_no}: {role} answer rejected ({exc}); asking again")
+                convo = convo + [Message("assistant", [completion.text or "(empty answer)"]),
+                                 Message("user", [f"Your answer could not be used: {exc}"])]
+        raise AssertionError("unreachable")
+
+    # -- stages ----------------------------------------------------------------
+    async def make_plan(self, memory: Memory, trace: Trace) -> ObjectPlan:
+        await self._note("planning")
+        try:
+            plan = await self._ask(trace, "planner", 0, memory.planner_input(), memory.articulated)
+        except AnswerError as exc:
+            raise PlanningFailed(f"the Planner gave no valid plan: {exc}") from None
+        assert isinstance(plan, ObjectPlan)
+        memory.plan = plan
+        trace.plan = plan.model_dump()
+        return plan
+
+    async def critique(self, memory: Memory, trace: Trace, round_no: int, run: Execution) -> Critique:
+        """Check and render a successful run, then ask the Image Critic and the Code Critic."""
+        constraints = list(memory.plan.relations) if memory.plan else []
+        await self._note(f"round {round_no}: checking {len(constraints)} constraints and rendering")
+        try:
+            checks = await self.env.check(run, constraints)
+        except Exception as exc:  # a checker bug must not end the loop; the model hears of it
+            log.exception("checker failed")
+            checks = CheckSummary(passed=False, failing=[{"id": "checker", "message": f"the checker failed: {exc}"}])
+        try:
+            memory.renders = await self.env.render(run)
+        except Exception as exc:
+            log.exception("render failed")
+            return Critique(False, checks, None, None, error=f"rendering failed: {exc}")
+        image: ImageCritique | None = None
+        code: CodeCritique | None = None
+        errors = []
+        await self._note(f"round {round_no}: image critic")
+        try:
+            image = await self._ask(trace, "image_critic", round_no,
+                                    memory.image_critic_input(round_no, checks), memory.articulated)
+        except AnswerError as exc:
+            errors.append(f"image critic: {exc}")
+        await self._note(f"round {round_no}: code critic")
+        try:
+            code = await self._ask(trace, "code_critic", round_no,
+                                   memory.code_critic_input(round_no, checks, image), memory.articulated)
+        except AnswerError as exc:
+            errors.append(f"code critic: {exc}")
+        approved = bool(code is not None and code.approved and checks.passed)
+        return Critique(approved, checks, image, code, error="; ".join(errors) or None)
+
+    async def _debug(self, memory: Memory, trace: Trace, round_no: int, run: Execution) -> DebugDecision | None:
+        await self._note(f"round {round_no}: debugger")
+        try:
+            decision = await self._ask(trace, "debugger", round_no, memory.debugger_input(run.error),
+                                       memory.articulated)
+        except AnswerError:
+            decision = None  # the Coder still gets the raw error
+        memory.after_debug(run.error_summary or run.error, decision)
+        return decision
+
+    # -- the loop --------------------------------------------------------------
+    async def run_rounds(self, memory: Memory, trace: Trace, *, asset_id: str | None, name: str) -> LoopResult:
+        """Coder rounds until approval or ``memory.max_rounds`` Coder answers."""
+        history: list[RoundRecord] = []
+        stopped = "max_rounds"
+        try:
+            for round_no in range(1, memory.max_rounds + 1):
+                record = RoundRecord(round_no)
+                history.append(record)
+                await self._note(f"round {round_no}/{memory.max_rounds}: coder")
+                try:
+                    program = await self._ask(trace, "coder", round_no, memory.coder_input(round_no),
+                                              memory.articulated)
+                except AnswerError as exc:
+                    record.error = f"no usable program: {exc}"
+                    memory.feedback = f"Your last answer could not be used: {exc}"
+                    continue
+                memory.set_program(program)
+                await self._note(f"round {round_no}: executing")
+                try:
+                    run = await self.env.execute(program, asset_id=asset_id, name=name)
+                except Exception as exc:  # e.g. an over-long program; the Coder can fix that
+                    log.warning("round %d could not run: %s", round_no, exc)
+                    record.error = f"the program could not be run: {exc}"
+                    memory.feedback = record.error
+                    continue
+                asset_id = record.asset_id = trace.asset_id = run.asset_id
+                record.version, record.executed = run.version, run.ok
+                if not run.ok:
+                    record.error = run.error_summary or run.error
+                    await self._note(f"round {round_no}: execution failed: {record.error}")
+                    if round_no < memory.max_rounds:
+                        record.debugger = await self._debug(memory, trace, round_no, run)
+                    continue
+                record.critique = await self.critique(memory, trace, round_no, run)
+                checks = record.critique.checks
+                memory.after_critique(round_no, checks, record.critique.image_critic,
+                                      record.critique.code_critic)
+                if record.critique.error:
+                    memory.feedback = (memory.feedback or "") + f"\n({record.critique.error})"
+                memory.end_round()
+                if record.approved:
+                    stopped = "approved"
+                    await self._note(f"round {round_no}: approved")
+                    break
+                await self._note(f"round {round_no}: revision requested, "
+                                 f"{len(checks.failing)} failing constraints")
+        except BackendError as exc:
+            stopped = f"model_error: {exc}"
+            await self._note(f"stopping: {exc}")
+        finally:
+            trace.rounds = [r.to_json() for r in history]
+        return self._result(memory, trace, history, stopped)
+
+    @staticmethod
+    def _result(memory: Memory, trace: Trace, history: list[RoundRecord], stopped: str) -> LoopResult:
+        executed = [r for r in history if r.executed and r.version is not None]
+        stored = [r for r in history if r.version is not None]
+        if executed:
+            best = max(executed, key=lambda r: (r.approved, -len(r.failing), r.round))
+        else:
+            best = stored[-1] if stored else None
+        result = LoopResult(
+            asset_id=best.asset_id if best else None, version=best.version if best else None,
+            approved=bool(best and best.approved), rounds=len(history),
+            best_round=best.round if best else None, failing=best.failing if best else [],
+            stopped=stopped, plan=memory.plan, history=history, trace=trace)
+        trace.result = {"asset_id": result.asset_id, "version": result.version, "approved": result.approved,
+                        "rounds": result.rounds, "best_round": result.best_round, "stopped": stopped}
+        return result
+
+    async def _finish(self, trace: Trace, result: LoopResult | None, asset_id: str | None) -> None:
+        target = (result.asset_id if result else None) or trace.asset_id or asset_id
+        if target is None:
+            return
+        with anyio.CancelScope(shield=True):  # a cancelled run still leaves its trace
+            try:
+                await self.env.save_trace(target, trace.to_json())
+            except Exception:
+                log.exception("could not save the trace of %s", target)
+
+    async def create(self, request: str, *, images: list[ImagePart] | None = None, max_rounds: int = 10,
+                     articulated: bool = False) -> LoopResult:
+        """Plan, then run rounds from an empty program."""
+        memory = Memory(request=request, max_rounds=max_rounds, reference_images=list(images or []),
+                        articulated=articulated)
+        trace = Trace("create", request, self.backend.name, articulated=articulated)
+        result: LoopResult | None = None
+        try:
+            plan = await self.make_plan(memory, trace)
+            result = await self.run_rounds(memory, trace, asset_id=None, name=plan.object_name)
+            return result
+        finally:
+            await self._finish(trace, result, None)
+
+    async def edit(self, asset_id: str, program: str, instruction: str, *, max_rounds: int = 3,
+                   plan: ObjectPlan | None = None, request: str | None = None,
+                   articulated: bool = False) -> LoopResult:
+        """Rewrite ``program`` for ``instruction``, keeping the rest; store new versions of ``asset_id``."""
+        full_request = f"{request}\n\nEdit: {instruction}" if request else instruction
+        if plan is not None:
+            plan = plan.model_copy(update={"critic_checklist": [
+                f"the edit is done: {instruction}", *plan.critic_checklist,
+                "everything the edit does not mention is unchanged"]})
+        else:
+            plan = ObjectPlan(object_name=asset_id, components=[{"name": asset_id, "description": "as in the program"}],
+                              critic_checklist=[f"the edit is done: {instruction}",
+                                                "everything the edit does not mention is unchanged"])
+        memory = Memory(request=full_request, max_rounds=max_rounds, plan=plan, articulated=articulated)
+        memory.program = program
+        memory.feedback = (f"Edit request: {instruction}\nChange only what this needs; keep every other "
+                           f"part, name and placement as it is.")
+        trace = Trace("edit", full_request, self.backend.name, plan=plan.model_dump(), articulated=articulated)
+        result: LoopResult | None = None
+        try:
+            result = await self.run_rounds(memory, trace, asset_id=asset_id, name=plan.object_name)
+            return result
+        finally:
+            await self._finish(trace, result, asset_id)

@@ -1,0 +1,243 @@
+"""MCP tools of the built-in agent loop: plan, critique, create, edit.
+
+They need a model (see :mod:`adsl_mcp.agents.backends`); without one they
+return a clear error and the rest of the server works as before.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any
+
+from mcp.server.mcpserver import Context, MCPServer
+from mcp.server.mcpserver.exceptions import ToolError
+from mcp.types import ToolAnnotations
+from pydantic import BaseModel, Field
+
+from adsl_mcp.agents.backends import Backend, NotConfigured, backend_from_env
+from adsl_mcp.agents.environment import TRACE_FILE, AppEnvironment, Execution, read_trace
+from adsl_mcp.agents.images import ImageInputError, load_image
+from adsl_mcp.agents.loop import AgentLoop, LoopResult, PlanningFailed
+from adsl_mcp.agents.memory import Memory
+from adsl_mcp.agents.roles import CodeCritique, ImageCritique, ObjectPlan
+from adsl_mcp.agents.trace import Trace
+from adsl_mcp.errors import resource_errors, tool_errors
+from adsl_mcp.store import ASSET_ID_PATTERN
+
+__all__ = ["register", "AgentResult", "CritiqueResult", "RoundSummary"]
+
+# Calls an outside model and writes new versions: not read-only, not idempotent.
+AGENT = ToolAnnotations(read_only_hint=False, destructive_hint=False, idempotent_hint=False, open_world_hint=True)
+THINKS = ToolAnnotations(read_only_hint=True, destructive_hint=False, idempotent_hint=False, open_world_hint=True)
+
+AssetId = Annotated[str, Field(pattern=ASSET_ID_PATTERN, description="Asset id from create_asset, run_program or list_assets.")]
+Request = Annotated[str, Field(min_length=1, max_length=20_000, description="What to model, in words.")]
+ImageArg = Annotated[str | None, Field(description=(
+    "Optional reference image: base64 PNG/JPEG, a data: URL, or a resource URI such as "
+    "adsl://assets/<id>/v/<n>/views/0.png."))]
+
+
+class RoundSummary(BaseModel):
+    round: int
+    version: int | None
+    executed: bool
+    approved: bool
+    failing: int = Field(description="failing error-severity constraints")
+    error: str | None = None
+    required_changes: list[str] = Field(default_factory=list)
+
+
+class AgentResult(BaseModel):
+    asset_id: str | None = Field(description="the asset holding every round's version")
+    version: int | None = Field(description="the best round's version (approved, else fewest failing constraints)")
+    approved: bool
+    rounds: int = Field(description="Coder answers used")
+    best_round: int | None
+    stopped: str = Field(description="approved | max_rounds | model_error: ...")
+    failing: list[dict[str, Any]] = Field(description="failing constraints of the best round, with hints")
+    plan: ObjectPlan | None
+    history: list[RoundSummary]
+    input_tokens_per_round: dict[str, int] = Field(description="estimated model input tokens per round (0 = plan)")
+    trace_uri: str | None
+
+
+class CritiqueResult(BaseModel):
+    asset_id: str
+    version: int
+    approved: bool = Field(description="the Code Critic approved and no error-severity constraint fails")
+    checks_passed: bool
+    failing: list[dict[str, Any]]
+    warnings: list[dict[str, Any]]
+    image_critic: ImageCritique | None
+    code_critic: CodeCritique | None
+    error: str | None = None
+
+
+def _backend(ctx: Context) -> Backend:
+    try:
+        return backend_from_env(ctx)
+    except NotConfigured as exc:
+        raise ToolError(str(exc)) from None
+
+
+class _Progress:
+    """The loop's stage messages as MCP progress notifications."""
+
+    def __init__(self, ctx: Context, total: int):
+        self.ctx, self.total, self.done = ctx, total, 0
+
+    async def __call__(self, message: str) -> None:
+        self.done += 1
+        self.total = max(self.total, self.done)
+        await self.ctx.report_progress(self.done, self.total, message)
+
+
+async def _images(image: str | None, ctx: Context) -> list:
+    if image is None:
+        return []
+    try:
+        return [await load_image(image, ctx, what="image")]
+    except ImageInputError as exc:
+        raise ToolError(str(exc)) from None
+
+
+def _summary(result: LoopResult) -> AgentResult:
+    history = []
+    for r in result.history:
+        changes = []
+        if r.critique and r.critique.code_critic:
+            changes = list(r.critique.code_critic.required_changes)
+        history.append(RoundSummary(round=r.round, version=r.version, executed=r.executed, approved=r.approved,
+                                    failing=len(r.failing), error=r.error, required_changes=changes))
+    tokens = {str(k): v["total"] for k, v in result.trace.input_by_round().items()} if result.trace else {}
+    return AgentResult(
+        asset_id=result.asset_id, version=result.version, approved=result.approved, rounds=result.rounds,
+        best_round=result.best_round, stopped=result.stopped, failing=result.failing, plan=result.plan,
+        history=history, input_tokens_per_round=tokens,
+        trace_uri=f"adsl://assets/{result.asset_id}/{TRACE_FILE}" if result.asset_id else None)
+
+
+def _stored_context(app: Any, asset_id: str) -> tuple[ObjectPlan | None, str | None, bool]:
+    """The latest plan, request and articulation flag recorded in the asset's trace."""
+    trace = read_trace(app.store, asset_id) or {}
+    for run in reversed(trace.get("runs", [])):
+        if run.get("plan"):
+            try:
+                plan = ObjectPlan.model_validate(run["plan"])
+            except ValueError:
+                continue
+            return plan, run.get("request"), bool(run.get("articulated"))
+    return None, None, False
+
+
+def register(mcp: MCPServer, app: Any) -> None:
+    """Add ``plan_asset``, ``critique_asset``, ``create_asset``, ``edit_asset`` and the trace resource."""
+
+    @mcp.tool(title="Plan an asset (agent)", annotations=THINKS)
+    async def plan_asset(request: Request, ctx: Context, image: ImageArg = None) -> ObjectPlan:
+        """Ask the built-in Planner for a checkable modelling plan: components, relations as
+        constraints (the check_constraints vocabulary) and a critic checklist. Needs a model
+        (ADSL_LLM_PROVIDER or a client with MCP sampling)."""
+        with tool_errors("plan_asset"):
+            backend = _backend(ctx)
+            memory = Memory(request=request, max_rounds=1, reference_images=await _images(image, ctx))
+            loop = AgentLoop(backend, AppEnvironment(app), progress=_Progress(ctx, 1))
+            try:
+                return await loop.make_plan(memory, Trace("plan", request, backend.name))
+            except PlanningFailed as exc:
+                raise ToolError(str(exc)) from None
+
+    @mcp.tool(title="Critique an asset (agent)", annotations=AGENT)
+    async def critique_asset(
+        asset_id: AssetId,
+        ctx: Context,
+        plan: Annotated[ObjectPlan | None, Field(description=(
+            "Plan to judge against (from plan_asset); default: the plan stored with the asset, if any."))] = None,
+        version: Annotated[int | None, Field(ge=1, description="Version to critique; default the latest.")] = None,
+    ) -> CritiqueResult:
+        """Render a stored version, check the plan's constraints and the default checks, then ask the
+        Image Critic and the Code Critic (which always has the last word). Returns the verdict,
+        the required changes and every failing check with its repair hint."""
+        with tool_errors("critique_asset"):
+            backend = _backend(ctx)
+            import anyio
+
+            rec = await anyio.to_thread.run_sync(lambda: app.ok_version(asset_id, version))
+            program = await anyio.to_thread.run_sync(lambda: app.store.read_program(rec.asset_id, rec.version))
+            scene = await anyio.to_thread.run_sync(lambda: app.scene(rec.asset_id, rec.version))
+            report = await anyio.to_thread.run_sync(lambda: app.report(rec.asset_id, rec.version))
+            stored_plan, request, articulated = _stored_context(app, asset_id)
+            plan = plan or stored_plan
+            memory = Memory(request=request or (f"Model a {plan.object_name}." if plan else
+                                                "Judge the asset as a well-formed, plausible object."),
+                            max_rounds=1, plan=plan, articulated=articulated or bool(scene.joints))
+            memory.program = program
+            env = AppEnvironment(app)
+            loop = AgentLoop(backend, env, progress=_Progress(ctx, 3))
+            trace = Trace("critique", memory.request, backend.name, plan=plan.model_dump() if plan else None)
+            run = Execution(True, rec.asset_id, rec.version, scene=scene, default_report=report)
+            try:
+                verdict = await loop.critique(memory, trace, 1, run)
+            finally:
+                await env.save_trace(rec.asset_id, trace.to_json())
+            return CritiqueResult(
+                asset_id=rec.asset_id, version=rec.version, approved=verdict.approved,
+                checks_passed=verdict.checks.passed, failing=verdict.checks.failing,
+                warnings=verdict.checks.warnings, image_critic=verdict.image_critic,
+                code_critic=verdict.code_critic, error=verdict.error)
+
+    @mcp.tool(title="Create an asset (agent loop)", annotations=AGENT)
+    async def create_asset(
+        request: Request,
+        ctx: Context,
+        image: ImageArg = None,
+        max_rounds: Annotated[int, Field(ge=1, le=30, description="Most Coder answers to use.")] = 10,
+        articulated: Annotated[bool, Field(description="Model moving parts with joints.")] = False,
+    ) -> AgentResult:
+        """Run the whole Plan-Execute-Critic loop: plan, write the program, run it in the sandbox
+        (debugging failures), render and check it, have the critics review it, revise; stop when
+        the critics approve and no error-severity constraint fails, or after max_rounds. Every
+        round is stored as a version; returns the best one and the per-round history. The trace
+        of every model call is at adsl://assets/<id>/trace.json."""
+        with tool_errors("create_asset"):
+            backend = _backend(ctx)
+            loop = AgentLoop(backend, AppEnvironment(app), progress=_Progress(ctx, 1 + 6 * max_rounds))
+            try:
+                result = await loop.create(request, images=await _images(image, ctx), max_rounds=max_rounds,
+                                           articulated=articulated)
+            except PlanningFailed as exc:
+                raise ToolError(str(exc)) from None
+            return _summary(result)
+
+    @mcp.tool(title="Edit an asset (agent loop)", annotations=AGENT)
+    async def edit_asset(
+        asset_id: AssetId,
+        instruction: Annotated[str, Field(min_length=1, max_length=20_000, description="The change, in words.")],
+        ctx: Context,
+        max_rounds: Annotated[int, Field(ge=1, le=30, description="Most Coder answers to use.")] = 3,
+    ) -> AgentResult:
+        """Have the Coder revise the asset's latest program for one instruction, changing only what
+        it needs, then run, check and critique it like create_asset. New versions go on the same asset."""
+        with tool_errors("edit_asset"):
+            backend = _backend(ctx)
+            import anyio
+
+            latest = await anyio.to_thread.run_sync(lambda: app.store.get_version(asset_id))
+            program = await anyio.to_thread.run_sync(lambda: app.store.read_program(asset_id, latest.version))
+            plan, request, articulated = _stored_context(app, asset_id)
+            loop = AgentLoop(backend, AppEnvironment(app), progress=_Progress(ctx, 6 * max_rounds))
+            result = await loop.edit(asset_id, program, instruction, max_rounds=max_rounds, plan=plan,
+                                     request=request, articulated=articulated)
+            return _summary(result)
+
+    @mcp.resource(f"adsl://assets/{{asset_id}}/{TRACE_FILE}", name="asset_trace", mime_type="application/json",
+                  description="Every agent run on the asset: each model call (role, prompt size, answer, tokens) and round.")
+    def asset_trace(asset_id: str) -> str:
+        from mcp.server.mcpserver.exceptions import ResourceNotFoundError
+
+        with resource_errors(f"adsl://assets/{asset_id}/{TRACE_FILE}"):
+            app.store.get_asset(asset_id)
+            path = app.store.asset_dir(asset_id) / TRACE_FILE
+            if not path.is_file():
+                raise ResourceNotFoundError(
+                    f"asset {asset_id!r} has no agent trace: it was not made by create_asset/edit_asset/critique_asset")
+            return path.read_text(encoding="utf-8")

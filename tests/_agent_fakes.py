@@ -1,0 +1,163 @@
+"""Scripted model endpoints for the agent tests.
+
+Two loopback HTTP servers speak the real wire formats (OpenAI chat
+completions, Anthropic Messages) so the real ``openai`` / ``anthropic`` SDKs
+talk to them; a sampling callback does the same for MCP. All three answer
+from one :class:`Script`: per-role queues of answers, the role read from the
+first line of the system prompt (``role: coder``).
+"""
+
+from __future__ import annotations
+
+import json
+import threading
+from collections import defaultdict, deque
+from dataclasses import dataclass, field
+from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
+from typing import Any, Callable
+
+Answer = str | Callable[[dict[str, Any]], str]
+
+
+@dataclass
+class Call:
+    role: str
+    system: str
+    texts: list[str]  # every text part, in order
+    images: int  # image parts received
+
+
+@dataclass
+class Script:
+    """Answers by role; each call pops the next one (the last one repeats)."""
+
+    answers: dict[str, list[Answer]]
+    calls: list[Call] = field(default_factory=list)
+    _queues: dict[str, deque] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        self._queues = {role: deque(items) for role, items in self.answers.items()}
+        self._lock = threading.Lock()
+
+    def answer(self, system: str, texts: list[str], images: int) -> str:
+        first = system.splitlines()[0] if system else ""
+        assert first.startswith("role: "), f"system prompt must start with 'role: ', got {first!r}"
+        role = first.removeprefix("role: ").strip()
+        with self._lock:
+            call = Call(role, system, texts, images)
+            self.calls.append(call)
+            queue = self._queues.get(role)
+            assert queue, f"the script has no answer for role {role!r}"
+            item = queue[0] if len(queue) == 1 else queue.popleft()
+        return item(call.__dict__) if callable(item) else item
+
+    def roles(self) -> list[str]:
+        return [c.role for c in self.calls]
+
+    def by_role(self, role: str) -> list[Call]:
+        return [c for c in self.calls if c.role == role]
+
+
+def _openai_texts(messages: list[dict]) -> tuple[str, list[str], int]:
+    system, texts, images = "", [], 0
+    for m in messages:
+        content = m["content"]
+        parts = [{"type": "text", "text": content}] if isinstance(content, str) else content
+        for p in parts:
+            if p["type"] == "text":
+                if m["role"] == "system":
+                    system = p["text"]
+                else:
+                    texts.append(p["text"])
+            elif p["type"] == "image_url":
+                assert p["image_url"]["url"].startswith("data:image/"), "images go as base64 data URLs"
+                images += 1
+    return system, texts, images
+
+
+def _anthropic_texts(body: dict) -> tuple[str, list[str], int]:
+    texts, images = [], 0
+    for m in body["messages"]:
+        for p in m["content"]:
+            if p["type"] == "text":
+                texts.append(p["text"])
+            elif p["type"] == "image":
+                assert p["source"]["type"] == "base64"
+                images += 1
+    system = body.get("system") or ""
+    return system if isinstance(system, str) else system[0]["text"], texts, images
+
+
+class _Handler(BaseHTTPRequestHandler):
+    script: Script
+    flavour: str
+
+    def log_message(self, *args: Any) -> None:  # keep test output clean
+        pass
+
+    def do_POST(self) -> None:
+        body = json.loads(self.rfile.read(int(self.headers["Content-Length"])))
+        if self.flavour == "openai":
+            assert self.path.endswith("/chat/completions"), self.path
+            system, texts, images = _openai_texts(body["messages"])
+            text = self.script.answer(system, texts, images)
+            reply = {"id": "chatcmpl-1", "object": "chat.completion", "created": 0, "model": body["model"],
+                     "choices": [{"index": 0, "finish_reason": "stop",
+                                  "message": {"role": "assistant", "content": text}}],
+                     "usage": {"prompt_tokens": 11, "completion_tokens": 7, "total_tokens": 18}}
+        else:
+            assert self.path.endswith("/v1/messages"), self.path
+            system, texts, images = _anthropic_texts(body)
+            text = self.script.answer(system, texts, images)
+            reply = {"id": "msg_1", "type": "message", "role": "assistant", "model": body["model"],
+                     "content": [{"type": "text", "text": text}], "stop_reason": "end_turn",
+                     "stop_sequence": None, "usage": {"input_tokens": 13, "output_tokens": 5}}
+        data = json.dumps(reply).encode()
+        self.send_response(200)
+        self.send_header("Content-Type", "application/json")
+        self.send_header("Content-Length", str(len(data)))
+        self.end_headers()
+        self.wfile.write(data)
+
+
+class FakeEndpoint:
+    """A scripted OpenAI- or Anthropic-compatible server on 127.0.0.1 (context manager)."""
+
+    def __init__(self, script: Script, flavour: str):
+        assert flavour in ("openai", "anthropic")
+        handler = type("Handler", (_Handler,), {"script": script, "flavour": flavour})
+        self.server = ThreadingHTTPServer(("127.0.0.1", 0), handler)
+        self.flavour = flavour
+        self.thread = threading.Thread(target=self.server.serve_forever, daemon=True)
+
+    @property
+    def base_url(self) -> str:
+        host, port = self.server.server_address[:2]
+        return f"http://{host}:{port}" + ("/v1" if self.flavour == "openai" else "")
+
+    def env(self) -> dict[str, str]:
+        return {"ADSL_LLM_PROVIDER": self.flavour, "ADSL_LLM_BASE_URL": self.base_url,
+                "ADSL_LLM_API_KEY": "test-key", "ADSL_LLM_MODEL": "scripted"}
+
+    def __enter__(self) -> "FakeEndpoint":
+        self.thread.start()
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.server.shutdown()
+        self.server.server_close()
+        self.thread.join(5)
+
+
+def sampling_callback(script: Script):
+    """An MCP client ``sampling_callback`` answering from ``script``."""
+    from mcp.types import CreateMessageResult, TextContent
+
+    async def callback(ctx: Any, params: Any) -> CreateMessageResult:
+        texts = [m.content.text for m in params.messages if m.content.type == "text"]
+        images = sum(1 for m in params.messages if m.content.type == "image")
+        text = script.answer(params.system_prompt or "", texts, images)
+        return CreateMessageResult(role="assistant", model="scripted", stop_reason="endTurn",
+                                   content=TextContent(type="text", text=text))
+
+    return callback

@@ -1,0 +1,62 @@
+"""Model backends through the real SDKs against scripted loopback endpoints."""
+
+from __future__ import annotations
+
+import io
+
+import pytest
+from PIL import Image
+
+from _agent_fakes import FakeEndpoint, Script
+from adsl_mcp.agents.backends import (AnthropicBackend, BackendError, ImagePart, Message, NotConfigured,
+                                      OpenAIBackend, backend_from_env)
+
+SYSTEM = "role: planner\nYou plan."
+
+
+def _png(w: int = 8, h: int = 6) -> ImagePart:
+    buf = io.BytesIO()
+    Image.new("RGB", (w, h), (200, 10, 10)).save(buf, format="PNG")
+    return ImagePart(buf.getvalue(), "image/png", width=w, height=h)
+
+
+@pytest.mark.parametrize("flavour", ["openai", "anthropic"])
+async def test_backend_round_trip_with_image(flavour):
+    script = Script({"planner": ["hello from the model"]})
+    with FakeEndpoint(script, flavour) as fake:
+        backend = backend_from_env(env=fake.env())
+        assert isinstance(backend, OpenAIBackend if flavour == "openai" else AnthropicBackend)
+        reply = await backend.complete(SYSTEM, [Message("user", ["describe this", _png()])], max_tokens=64)
+    assert reply.text == "hello from the model"
+    assert reply.input_tokens in (11, 13) and reply.output_tokens in (7, 5)
+    (call,) = script.calls
+    assert call.role == "planner" and call.system == SYSTEM
+    assert call.texts == ["describe this"] and call.images == 1
+
+
+@pytest.mark.parametrize("flavour", ["openai", "anthropic"])
+async def test_unreachable_endpoint_is_a_backend_error(flavour):
+    env = {"ADSL_LLM_PROVIDER": flavour, "ADSL_LLM_BASE_URL": "http://127.0.0.1:9", "ADSL_LLM_MODEL": "m",
+           "ADSL_LLM_API_KEY": "k"}
+    backend = backend_from_env(env=env)
+    backend._client = backend._client.with_options(max_retries=0, timeout=2.0)
+    with pytest.raises(BackendError, match=f"{flavour} endpoint failed"):
+        await backend.complete(SYSTEM, [Message("user", ["hi"])], max_tokens=8)
+
+
+def test_nothing_configured_names_the_variables():
+    with pytest.raises(NotConfigured) as exc:
+        backend_from_env(ctx=None, env={})
+    text = str(exc.value)
+    for name in ("ADSL_LLM_PROVIDER", "ADSL_LLM_MODEL", "ADSL_LLM_API_KEY", "ADSL_LLM_BASE_URL", "sampling"):
+        assert name in text
+
+
+@pytest.mark.parametrize("env, needle", [
+    ({"ADSL_LLM_PROVIDER": "gemini"}, "'gemini' is not one of openai, anthropic, sampling"),
+    ({"ADSL_LLM_PROVIDER": "openai"}, "needs ADSL_LLM_MODEL"),
+    ({"ADSL_LLM_PROVIDER": "sampling"}, "ADSL_LLM_PROVIDER=sampling, but no MCP client request"),
+])
+def test_bad_configuration_is_explained(env, needle):
+    with pytest.raises(NotConfigured, match=needle):
+        backend_from_env(env=env)
