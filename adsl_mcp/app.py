@@ -1,0 +1,393 @@
+"""The application core behind the MCP tools and the ``adsl`` CLI.
+
+``App`` holds the store, the sandbox and the caches, and does the work of
+every tool as plain (blocking) methods, so they are testable without MCP and
+shared by the CLI. Tools call them off the event loop.
+
+Caching: each stored version's Scene is decoded once (LRU in memory); every
+render and export is written once into the version's directory and served
+from there afterwards (per-key locks stop two concurrent calls from doing the
+same work twice in one process; atomic writes make it safe across processes).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import logging
+import os
+import shutil
+import tempfile
+import threading
+import time
+from collections import OrderedDict
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Callable, Mapping, Sequence
+
+from adsl_mcp.config import ServerConfig
+from adsl_mcp.models import ErrorInfo
+from adsl_mcp.store import Store, VersionRecord, atomic_write
+
+if TYPE_CHECKING:
+    from adsl.scene import Scene
+
+log = logging.getLogger("adsl_mcp")
+
+__all__ = ["App", "Execution", "Rendered", "Exported", "UserError", "EXPORT_FORMATS", "apply_edits"]
+
+EXPORT_FORMATS = ("glb", "obj", "stl", "ply", "urdf")
+MIME = {
+    ".glb": "model/gltf-binary", ".obj": "model/obj", ".stl": "model/stl", ".ply": "application/ply",
+    ".urdf": "application/xml", ".png": "image/png", ".json": "application/json", ".py": "text/x-python",
+    ".mtl": "text/plain", ".dae": "model/vnd.collada+xml",
+}
+RENDER_MODES = ("shaded", "parts", "wireframe", "normals")
+STANDARD_VIEWS = dict(views=8, elevation=15.0, size=512, mode="shaded")
+
+Progress = Callable[[float, str], None]
+
+
+class UserError(Exception):
+    """A request the caller can fix; the message says how."""
+
+
+@dataclass
+class Execution:
+    """A program run and the version it was stored as."""
+
+    record: VersionRecord
+    error: ErrorInfo | None
+    stdout: str
+    seconds: float
+    scene: "Scene | None" = None
+    report: dict | None = None
+    layers: list[str] = field(default_factory=list)
+
+    @property
+    def ok(self) -> bool:
+        return self.error is None
+
+
+@dataclass
+class Rendered:
+    files: list[Path]  # one PNG per view
+    composite: Path | None
+    azimuths: list[float]
+    legend: dict[str, tuple[int, int, int]] | None
+    key: str
+
+
+@dataclass
+class Exported:
+    format: str
+    files: list[Path]  # main file first
+    root: Path  # directory the files are relative to
+
+
+def apply_edits(source: str, edits: Sequence[Mapping[str, str]]) -> str:
+    """Apply exact ``{old, new}`` replacements in order; each ``old`` must match once."""
+    if not edits:
+        raise UserError("edits is empty: pass at least one {old, new} replacement")
+    text = source
+    for i, edit in enumerate(edits):
+        old, new = edit["old"], edit["new"]
+        count = text.count(old)
+        if count != 1:
+            where = "does not occur" if count == 0 else f"occurs {count} times"
+            preview = old if len(old) <= 80 else old[:77] + "..."
+            fix = (
+                "copy the text exactly from get_program (whitespace and quotes matter)"
+                if count == 0 else "include more surrounding lines so it matches exactly once"
+            )
+            raise UserError(
+                f"edits[{i}].old {where} in the program (match count {count}): {preview!r}. "
+                f"Nothing was stored; {fix}."
+            )
+        text = text.replace(old, new, 1)
+    return text
+
+
+def _key(**params: Any) -> str:
+    blob = json.dumps(params, sort_keys=True, default=str)
+    return hashlib.sha256(blob.encode()).hexdigest()[:12]
+
+
+class App:
+    """Store + sandbox + caches; one per server process."""
+
+    def __init__(self, config: ServerConfig | None = None, store: Store | None = None):
+        self.config = config or ServerConfig()
+        self.store = store or Store(self.config.workspace)
+        self._sandbox = None
+        self._sandbox_lock = threading.Lock()
+        self._scenes: OrderedDict[tuple[str, int], Scene] = OrderedDict()
+        self._scenes_lock = threading.Lock()
+        self._locks: dict[str, threading.Lock] = {}
+        self._locks_guard = threading.Lock()
+
+    # -- lifecycle -------------------------------------------------------
+    @property
+    def sandbox(self):
+        with self._sandbox_lock:
+            if self._sandbox is None:
+                from adsl_mcp.sandbox import Sandbox, SandboxConfig
+
+                self._sandbox = Sandbox(_sandbox_config(SandboxConfig, self.config))
+            return self._sandbox
+
+    def close(self) -> None:
+        with self._sandbox_lock:
+            if self._sandbox is not None:
+                self._sandbox.close()
+                self._sandbox = None
+
+    def _lock(self, key: str) -> threading.Lock:
+        with self._locks_guard:
+            return self._locks.setdefault(key, threading.Lock())
+
+    # -- running programs --------------------------------------------------
+    def check_source(self, source: str) -> None:
+        if not isinstance(source, str) or not source.strip():
+            raise UserError("source is empty: pass an aDSL program that assigns `scene`")
+        if len(source) > self.config.max_source_chars:
+            raise UserError(
+                f"source is {len(source)} characters, over the limit of {self.config.max_source_chars}; "
+                "split repeated geometry into loops or helper functions"
+            )
+
+    def record_run(
+        self, source: str, result: Any, *, asset_id: str | None, name: str | None,
+        parent: int | None = None, progress: Progress | None = None,
+    ) -> Execution:
+        """Check and store a finished sandbox ``RunResult`` as a new version (blocking)."""
+        error = _error_info(result.error) if not result.ok else None
+        scene = result.scene if result.ok else None
+        if result.ok and scene is None:
+            error = ErrorInfo(type="NoScene", message="the program finished without assigning `scene`",
+                              hint="end the program with `scene = <your root asset>`")
+        report = None
+        files: dict[str, bytes | str] = {}
+        if scene is not None and error is None:
+            if progress:
+                progress(0.5, "running default checks")
+            report = _default_report(scene)
+            files["scene.adsl"] = scene.to_bytes()
+            files["report.json"] = json.dumps(report, indent=1)
+        run_info = {
+            "stdout": result.stdout or "", "seconds": result.seconds,
+            "error": error.model_dump() if error else None,
+            "layers": list(getattr(result, "layers", []) or []),
+        }
+        files["run.json"] = json.dumps(run_info, indent=1)
+        rec = self.store.add_version(
+            source, asset_id=asset_id, name=name or (scene.label if scene is not None and scene.label else None),
+            parent=parent, status="ok" if error is None else "failed", files=files,
+            error_type=error.type if error else None, error_message=error.message if error else None,
+            checks_passed=report["passed"] if report else None, check_summary=report["summary"] if report else None,
+            seconds=float(result.seconds or 0.0), parts=len(scene.parts) if scene is not None and error is None else 0,
+            triangles=scene.triangle_count if scene is not None and error is None else 0,
+        )
+        if scene is not None and error is None:
+            self._remember(rec.asset_id, rec.version, scene)
+        return Execution(rec, error, result.stdout or "", float(result.seconds or 0.0),
+                         scene if error is None else None, report, run_info["layers"])
+
+    def run(self, source: str, *, asset_id: str | None = None, name: str | None = None,
+            parent: int | None = None, progress: Progress | None = None) -> Execution:
+        """Run ``source`` in the sandbox and store it (blocking; used by the CLI)."""
+        self.check_source(source)
+        if asset_id is not None:
+            self.store.get_asset(asset_id)
+        if progress:
+            progress(0.0, "running program in the sandbox")
+        result = self.sandbox.run(source)
+        return self.record_run(source, result, asset_id=asset_id, name=name, parent=parent, progress=progress)
+
+    # -- stored versions ---------------------------------------------------
+    def version(self, asset_id: str, version: int | None = None) -> VersionRecord:
+        return self.store.get_version(asset_id, version)
+
+    def ok_version(self, asset_id: str, version: int | None = None) -> VersionRecord:
+        """The version, which must have run successfully."""
+        rec = self.store.get_version(asset_id, version)
+        if rec.ok:
+            return rec
+        ok = [v.version for v in self.store.versions(asset_id) if v.ok]
+        alt = f" Its last working version is {ok[-1]}." if ok else " It has no working version yet."
+        raise UserError(
+            f"asset {asset_id!r} version {rec.version} failed ({rec.error_type}: {rec.error_message}), "
+            f"so it has no geometry.{alt} Fix it with edit_program or run_program, or pass version=."
+        )
+
+    def scene(self, asset_id: str, version: int | None = None) -> "Scene":
+        rec = self.ok_version(asset_id, version)
+        key = (rec.asset_id, rec.version)
+        with self._scenes_lock:
+            if key in self._scenes:
+                self._scenes.move_to_end(key)
+                return self._scenes[key]
+        with self._lock(f"scene:{key}"):
+            with self._scenes_lock:
+                if key in self._scenes:
+                    return self._scenes[key]
+            from adsl.scene import Scene
+
+            scene = Scene.load(self.store.artifact_path(*key, "scene.adsl"))
+            self._remember(*key, scene)
+            return scene
+
+    def _remember(self, asset_id: str, version: int, scene: "Scene") -> None:
+        with self._scenes_lock:
+            self._scenes[(asset_id, version)] = scene
+            self._scenes.move_to_end((asset_id, version))
+            while len(self._scenes) > 32:
+                self._scenes.popitem(last=False)
+
+    def report(self, asset_id: str, version: int | None = None) -> dict:
+        rec = self.ok_version(asset_id, version)
+        data = self.store.read_json(rec.asset_id, rec.version, "report.json")
+        if data is None:  # stored by an older build, or the checker crashed then
+            data = _default_report(self.scene(rec.asset_id, rec.version))
+            self.store.write_artifact(rec.asset_id, rec.version, "report.json", json.dumps(data, indent=1))
+        return data
+
+    # -- rendering ---------------------------------------------------------
+    def render(
+        self, asset_id: str, version: int | None = None, *, views: int = 8, elevation: float = 15.0,
+        size: int = 512, mode: str = "shaded", joint_values: Mapping[str, float] | None = None,
+        highlight: Sequence[str] | None = None, composite: bool = True,
+    ) -> Rendered:
+        """Render (or fetch the cached) views of a stored version."""
+        rec = self.ok_version(asset_id, version)
+        if mode not in RENDER_MODES:
+            raise UserError(f"mode must be one of {', '.join(RENDER_MODES)}; got {mode!r}")
+        scene = self.scene(rec.asset_id, rec.version)
+        joint_values = dict(joint_values or {})
+        _check_joints(scene, joint_values)
+        highlight = list(highlight or [])
+        params = dict(views=views, elevation=float(elevation), size=size, mode=mode,
+                      joint_values=joint_values, highlight=highlight)
+        key = "std" if params == dict(STANDARD_VIEWS, joint_values={}, highlight=[]) else _key(**params)
+        folder = self.store.artifact_path(rec.asset_id, rec.version, f"views/{key}" if key != "std" else "views")
+        meta_path = folder / ("meta.json" if key == "std" else "meta.json")
+        with self._lock(f"render:{rec.asset_id}:{rec.version}:{key}"):
+            meta = json.loads(meta_path.read_text()) if meta_path.exists() else None
+            if meta is None:
+                from adsl.render import render_views, to_png
+
+                out = render_views(scene, views=views, elevation=float(elevation), size=size, mode=mode,
+                                   joint_values=joint_values or None, highlight=highlight or None)
+                for i, image in enumerate(out.images):
+                    atomic_write(folder / f"{i}.png", to_png(image))
+                legend = getattr(out, "legend", None)
+                meta = {"azimuths": [float(a) for a in out.azimuths], "count": len(out.images),
+                        "legend": {k: [int(c) for c in rgb] for k, rgb in legend.items()} if legend else None}
+                atomic_write(meta_path, json.dumps(meta))
+            comp = folder / "composite.png"
+            if composite and not comp.exists():
+                import numpy as np
+                from PIL import Image as PILImage
+                from adsl.render import compose_grid, to_png
+
+                images = [np.asarray(PILImage.open(folder / f"{i}.png").convert("RGB")) for i in range(meta["count"])]
+                atomic_write(comp, to_png(compose_grid(images)))
+        legend = {k: tuple(v) for k, v in meta["legend"].items()} if meta.get("legend") else None
+        return Rendered([folder / f"{i}.png" for i in range(meta["count"])], comp if composite else None,
+                        meta["azimuths"], legend, key)
+
+    # -- checks --------------------------------------------------------------
+    def check(self, asset_id: str, constraints: list[dict], version: int | None = None,
+              defaults: bool = False) -> dict:
+        rec = self.ok_version(asset_id, version)
+        from adsl.checks import check_constraints
+
+        try:
+            report = check_constraints(self.scene(rec.asset_id, rec.version), constraints, defaults=defaults)
+        except (ValueError, TypeError, KeyError) as exc:
+            raise UserError(f"constraints are invalid: {exc}. See the constraint vocabulary in the "
+                            "check_constraints description (or adsl://docs/reference).") from exc
+        return report.model_dump(mode="json")
+
+    # -- exports -------------------------------------------------------------
+    def export(self, asset_id: str, fmt: str, version: int | None = None) -> Exported:
+        fmt = fmt.lower().lstrip(".")
+        if fmt not in EXPORT_FORMATS:
+            raise UserError(f"format must be one of {', '.join(EXPORT_FORMATS)}; got {fmt!r}")
+        rec = self.ok_version(asset_id, version)
+        exports = self.store.artifact_path(rec.asset_id, rec.version, "exports")
+        with self._lock(f"export:{rec.asset_id}:{rec.version}:{fmt}"):
+            if fmt == "urdf":
+                root = exports / "urdf"
+                if not (root / "robot.urdf").exists():
+                    self._export_dir(rec, root)
+                files = sorted(p for p in root.rglob("*") if p.is_file())
+                files.sort(key=lambda p: p.name != "robot.urdf")
+                return Exported(fmt, files, root)
+            target = exports / f"scene.{fmt}"
+            if not target.exists():
+                self._export_file(rec, target)
+            return Exported(fmt, [target], exports)
+
+    def _export_file(self, rec: VersionRecord, target: Path) -> None:
+        from adsl.export import export_glb, export_mesh
+
+        target.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=".export-", suffix=target.suffix)
+        os.close(fd)
+        try:
+            scene = self.scene(rec.asset_id, rec.version)
+            (export_glb if target.suffix == ".glb" else export_mesh)(scene, tmp)
+            os.replace(tmp, target)
+        finally:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+
+    def _export_dir(self, rec: VersionRecord, root: Path) -> None:
+        from adsl.export import export_urdf
+
+        root.parent.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(dir=root.parent, prefix=".urdf-"))
+        try:
+            export_urdf(self.scene(rec.asset_id, rec.version), tmp / "robot.urdf")
+            if root.exists():  # a half-made directory from a killed process
+                shutil.rmtree(root)
+            os.replace(tmp, root)
+        finally:
+            if tmp.exists():
+                shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _check_joints(scene: "Scene", values: Mapping[str, float]) -> None:
+    names = [j.name for j in scene.joints]
+    for name, q in values.items():
+        if name not in names:
+            raise UserError(f"joint_values names unknown joint {name!r}; this asset's joints are {names or 'none'}")
+        j = scene.joint(name)
+        if j.limit is not None and not (j.limit[0] - 1e-9 <= q <= j.limit[1] + 1e-9):
+            raise UserError(f"joint_values[{name!r}] = {q} is outside its limit [{j.limit[0]:.4g}, {j.limit[1]:.4g}]")
+
+
+def _default_report(scene: "Scene") -> dict:
+    from adsl.checks import default_checks
+
+    return default_checks(scene).model_dump(mode="json")
+
+
+def _error_info(error: Any) -> ErrorInfo:
+    if error is None:
+        return ErrorInfo(type="Error", message="the program failed without an error report")
+    data = error.model_dump() if hasattr(error, "model_dump") else dict(error)
+    return ErrorInfo(type=data.get("type") or "Error", message=data.get("message") or "",
+                     line=data.get("line"), code=data.get("code"), hint=data.get("hint"))
+
+
+def _sandbox_config(cls: type, config: ServerConfig):
+    """Map our config onto the sandbox's (names per its dataclass/pydantic fields)."""
+    wanted = {
+        "timeout": config.timeout, "wall_timeout": config.timeout, "memory_mb": config.memory_mb,
+        "workers": config.workers, "pool_size": config.workers, "unsafe": config.unsafe_no_sandbox,
+        "unsafe_in_process": config.unsafe_no_sandbox,
+    }
+    fields = getattr(cls, "model_fields", None) or getattr(cls, "__dataclass_fields__", {})
+    return cls(**{k: v for k, v in wanted.items() if k in fields})

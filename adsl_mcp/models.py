@@ -1,0 +1,233 @@
+"""Pydantic models of tool inputs and results (they generate the MCP schemas)."""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+Vec3 = tuple[float, float, float]
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+# -- inputs ------------------------------------------------------------------
+class Edit(_Model):
+    """One exact search/replace on the program text."""
+
+    old: str = Field(min_length=1, description="Exact text to find; it must occur exactly once in the program.")
+    new: str = Field(description="Replacement text (may be empty to delete).")
+
+
+# -- shared pieces -----------------------------------------------------------
+class ErrorInfo(_Model):
+    """Why a program failed, pointing back into its source."""
+
+    type: str = Field(description="Exception type, e.g. NameError, DslArgumentError, Timeout.")
+    message: str
+    line: int | None = Field(None, description="1-based line in the program where it failed.")
+    code: str | None = Field(None, description="The source line at `line`.")
+    hint: str | None = Field(None, description="How to fix it, in DSL terms.")
+
+
+class PartBox(_Model):
+    """A leaf part and its exact world box at the initial pose."""
+
+    path: str
+    link: str
+    kind: str
+    min: Vec3
+    max: Vec3
+    size: Vec3
+    triangles: int
+
+
+class JointInfo(_Model):
+    name: str
+    type: str
+    parent: str
+    child: str
+    axis: Vec3 = Field(description="Unit axis in the parent link frame.")
+    origin: Vec3 = Field(description="Joint position in the parent link frame.")
+    limit: tuple[float, float] | None = Field(None, description="(lower, upper): radians or metres.")
+    initial: float
+
+
+class Verdict(BaseModel):
+    """One constraint's result (fields per the constraint vocabulary)."""
+
+    model_config = ConfigDict(extra="allow")
+    kind: str
+    passed: bool
+    id: str | None = None
+    severity: str | None = None
+    message: str = ""
+    hint: str | None = None
+
+
+class ChecksSummary(_Model):
+    passed: bool = Field(description="True when no error-severity verdict failed.")
+    summary: str
+    failed: list[Verdict] = Field(default_factory=list, description="Failed verdicts (errors and warnings).")
+    total: int = 0
+
+
+class ResourceLinks(_Model):
+    program: str
+    report: str | None = None
+    scene_glb: str | None = None
+    robot_urdf: str | None = None
+    views: list[str] = Field(default_factory=list)
+
+
+# -- results -----------------------------------------------------------------
+class RunResult(_Model):
+    """Result of run_program / edit_program."""
+
+    ok: bool = Field(description="False when the program failed; `error` then says why and where.")
+    asset_id: str
+    version: int
+    parent: int | None
+    status: Literal["ok", "failed"]
+    error: ErrorInfo | None = None
+    stdout: str = ""
+    seconds: float
+    part_count: int = 0
+    triangle_count: int = 0
+    bounds: tuple[Vec3, Vec3] | None = Field(None, description="World box of the asset (min, max).")
+    parts: list[PartBox] = Field(default_factory=list, description="Per-part boxes (capped; see parts_truncated).")
+    parts_truncated: int = Field(0, description="Parts left out of `parts`; call inspect_asset to page.")
+    joints: list[JointInfo] = Field(default_factory=list)
+    checks: ChecksSummary | None = None
+    resources: ResourceLinks
+    rendered: bool = False
+
+
+class RenderResult(_Model):
+    asset_id: str
+    version: int
+    mode: str
+    size: int
+    elevation: float
+    azimuths: list[float]
+    joint_values: dict[str, float] = Field(default_factory=dict)
+    legend: dict[str, tuple[int, int, int]] | None = Field(None, description="parts mode: part path -> RGB.")
+    view_uris: list[str]
+    composite: bool
+
+
+class CheckResult(_Model):
+    asset_id: str
+    version: int
+    passed: bool
+    summary: str
+    verdicts: list[Verdict]
+
+
+class AnchorSet(_Model):
+    center: Vec3
+    top: Vec3
+    bottom: Vec3
+    left: Vec3
+    right: Vec3
+    front: Vec3
+    back: Vec3
+
+
+class NodeInfo(_Model):
+    path: str
+    label: str = ""
+    is_part: bool
+    link: str | None = None
+    kind: str | None = None
+    children: list[str] = Field(default_factory=list)
+    min: Vec3
+    max: Vec3
+    size: Vec3
+    anchors: AnchorSet
+    triangles: int
+    parts: int
+
+
+class InspectResult(_Model):
+    asset_id: str
+    version: int
+    label: str
+    part_count: int
+    triangle_count: int
+    bounds: tuple[Vec3, Vec3]
+    links: list[str]
+    joints: list[JointInfo]
+    nodes: list[NodeInfo] = Field(description="Hierarchy nodes (containers and parts) in tree order.")
+    nodes_truncated: int = Field(0, description="Nodes not listed; pass offset to page.")
+    next_offset: int | None = None
+
+
+class ExportFile(_Model):
+    name: str
+    uri: str
+    mime_type: str
+    bytes: int
+
+
+class ExportResult(_Model):
+    asset_id: str
+    version: int
+    format: str
+    files: list[ExportFile]
+
+
+class AssetSummary(_Model):
+    asset_id: str
+    name: str
+    latest: int
+    latest_status: str
+    versions: int
+    updated: float
+    uri: str
+
+
+class AssetList(_Model):
+    assets: list[AssetSummary]
+    total: int
+    next_offset: int | None = None
+
+
+class VersionSummary(_Model):
+    version: int
+    parent: int | None
+    status: str
+    created: float
+    checks_passed: bool | None
+    check_summary: str | None
+    error_type: str | None
+    error_message: str | None
+
+
+class ProgramResult(_Model):
+    asset_id: str
+    version: int
+    status: str
+    source: str
+    error: ErrorInfo | None = None
+    versions: list[VersionSummary] = Field(default_factory=list, description="The asset's version history.")
+
+
+class DslReference(_Model):
+    reference: str
+    example: str
+    uris: dict[str, str]
+    examples: list[str] = Field(default_factory=list, description="Names for adsl://examples/{name}.")
+
+
+def jsonable(value: Any) -> Any:
+    """Numbers and arrays in a form pydantic and JSON accept."""
+    import numpy as np
+
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, (np.floating, np.integer)):
+        return value.item()
+    return value

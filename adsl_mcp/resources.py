@@ -1,0 +1,146 @@
+"""MCP resources: the docs, the example programs and every stored artifact.
+
+Per-version artifacts are produced on first read (render, export) and then
+served from the store, so a host can fetch ``scene.glb`` or a view PNG
+without calling a tool first.
+"""
+
+from __future__ import annotations
+
+import json
+
+from mcp.server.mcpserver import MCPServer
+from mcp.server.mcpserver.exceptions import ResourceNotFoundError
+
+from adsl_mcp import docs
+from adsl_mcp.app import App
+from adsl_mcp.errors import resource_errors
+from adsl_mcp.tools._common import version_uri
+
+V = "adsl://assets/{asset_id}/v/{n}"
+
+
+def _version(n: str) -> int:
+    try:
+        value = int(n)
+    except ValueError:
+        raise ResourceNotFoundError(f"version {n!r} is not a number; use adsl://assets/<id>/v/<n>/...") from None
+    if value < 1:
+        raise ResourceNotFoundError(f"version {value} does not exist; versions start at 1")
+    return value
+
+
+def register(mcp: MCPServer, app: App) -> None:
+    @mcp.resource(docs.REFERENCE_URI, name="dsl_reference", title="aDSL language reference", mime_type="text/markdown")
+    def dsl_reference() -> str:
+        """The aDSL reference: primitives, booleans, transforms, layout, joints."""
+        with resource_errors(docs.REFERENCE_URI):
+            return docs.reference()
+
+    @mcp.resource(docs.EXAMPLE_URI, name="dsl_example", title="aDSL worked example", mime_type="text/markdown")
+    def dsl_example() -> str:
+        """A worked example: from a request to a checked program."""
+        with resource_errors(docs.EXAMPLE_URI):
+            return docs.example()
+
+    for example_name in docs.example_names():
+        _register_example(mcp, example_name)
+
+    @mcp.resource("adsl://examples/{name}", name="example", title="Example program", mime_type="text/x-python")
+    def example(name: str) -> str:
+        """An example aDSL program by name (see get_dsl_reference for the list)."""
+        try:
+            return docs.example_source(name)
+        except KeyError as exc:
+            raise ResourceNotFoundError(str(exc.args[0])) from None
+
+    @mcp.resource("adsl://assets/{asset_id}", name="asset", title="Asset summary", mime_type="application/json")
+    def asset(asset_id: str) -> str:
+        """The asset's latest version, its history and the URIs of its artifacts."""
+        with resource_errors(f"adsl://assets/{asset_id}"):
+            rec = app.store.get_asset(asset_id)
+            history = [v.to_dict() for v in app.store.versions(asset_id)]
+            latest = history[-1]
+            uris = {"program": version_uri(asset_id, rec.latest, "program.py")}
+            if latest["status"] == "ok":
+                uris |= {k: version_uri(asset_id, rec.latest, rel) for k, rel in
+                         (("report", "report.json"), ("scene_glb", "scene.glb"), ("robot_urdf", "robot.urdf"),
+                          ("view_0", "views/0.png"))}
+            return json.dumps({"asset": rec.to_dict(), "latest": latest, "uris": uris, "versions": history}, indent=1)
+
+    @mcp.resource(f"{V}/program.py", name="program", title="Program of a version", mime_type="text/x-python")
+    def program(asset_id: str, n: str) -> str:
+        with resource_errors(f"{asset_id} v{n} program.py"):
+            return app.store.read_program(asset_id, _version(n))
+
+    @mcp.resource(f"{V}/report.json", name="report", title="Default-check report", mime_type="application/json")
+    def report(asset_id: str, n: str) -> str:
+        with resource_errors(f"{asset_id} v{n} report.json"):
+            return json.dumps(app.report(asset_id, _version(n)), indent=1)
+
+    @mcp.resource(f"{V}/scene.glb", name="scene_glb", title="Binary glTF of a version", mime_type="model/gltf-binary")
+    def scene_glb(asset_id: str, n: str) -> bytes:
+        with resource_errors(f"{asset_id} v{n} scene.glb"):
+            return app.export(asset_id, "glb", _version(n)).files[0].read_bytes()
+
+    @mcp.resource(f"{V}/robot.urdf", name="robot_urdf", title="URDF of a version", mime_type="application/xml")
+    def robot_urdf(asset_id: str, n: str) -> str:
+        with resource_errors(f"{asset_id} v{n} robot.urdf"):
+            return app.export(asset_id, "urdf", _version(n)).files[0].read_text("utf-8")
+
+    @mcp.resource(f"{V}/urdf/{{file}}", name="urdf_file", title="URDF link mesh", mime_type="application/octet-stream")
+    def urdf_file(asset_id: str, n: str, file: str) -> bytes:
+        with resource_errors(f"{asset_id} v{n} urdf/{file}"):
+            return _urdf_member(app, asset_id, _version(n), file)
+
+    @mcp.resource(f"{V}/urdf/{{folder}}/{{file}}", name="urdf_mesh", title="URDF link mesh",
+                  mime_type="application/octet-stream")
+    def urdf_mesh(asset_id: str, n: str, folder: str, file: str) -> bytes:
+        with resource_errors(f"{asset_id} v{n} urdf/{folder}/{file}"):
+            return _urdf_member(app, asset_id, _version(n), f"{folder}/{file}")
+
+    @mcp.resource(f"{V}/exports/{{file}}", name="export_file", title="Exported mesh", mime_type="application/octet-stream")
+    def export_file(asset_id: str, n: str, file: str) -> bytes:
+        with resource_errors(f"{asset_id} v{n} exports/{file}"):
+            stem, _, ext = file.rpartition(".")
+            if stem != "scene" or ext not in ("obj", "stl", "ply", "glb"):
+                raise ResourceNotFoundError(f"exports/{file}: expected scene.obj, scene.stl, scene.ply or scene.glb")
+            return app.export(asset_id, ext, _version(n)).files[0].read_bytes()
+
+    @mcp.resource(f"{V}/views/{{i}}.png", name="view", title="Standard view (512 px, shaded)", mime_type="image/png")
+    def view(asset_id: str, n: str, i: str) -> bytes:
+        with resource_errors(f"{asset_id} v{n} views/{i}.png"):
+            out = app.render(asset_id, _version(n), composite=False)
+            return _pick(out.files, i).read_bytes()
+
+    @mcp.resource(f"{V}/views/{{key}}/{{i}}.png", name="custom_view", title="View from a render_views call",
+                  mime_type="image/png")
+    def custom_view(asset_id: str, n: str, key: str, i: str) -> bytes:
+        with resource_errors(f"{asset_id} v{n} views/{key}/{i}.png"):
+            app.ok_version(asset_id, _version(n))
+            path = app.store.artifact_path(asset_id, _version(n), f"views/{key}/{i}.png")
+            if not path.exists():
+                raise ResourceNotFoundError(f"no rendered view views/{key}/{i}.png; call render_views first")
+            return path.read_bytes()
+
+
+def _register_example(mcp: MCPServer, name: str) -> None:
+    @mcp.resource(f"adsl://examples/{name}", name=f"example_{name}", title=f"Example: {name}", mime_type="text/x-python")
+    def example_program() -> str:
+        return docs.example_source(name)
+
+
+def _pick(files, i: str):
+    try:
+        return files[int(i)]
+    except (ValueError, IndexError):
+        raise ResourceNotFoundError(f"view {i!r} does not exist; standard views are 0..{len(files) - 1}") from None
+
+
+def _urdf_member(app: App, asset_id: str, version: int, rel: str) -> bytes:
+    out = app.export(asset_id, "urdf", version)
+    for path in out.files:
+        if path.relative_to(out.root).as_posix() == rel:
+            return path.read_bytes()
+    names = [p.relative_to(out.root).as_posix() for p in out.files]
+    raise ResourceNotFoundError(f"the URDF export has no file {rel!r}; it has {names}")

@@ -1,0 +1,153 @@
+"""The aDSL MCP server: ``build_server(config)`` and the ``adsl-mcp`` entry point.
+
+Transports: stdio (default; what desktop hosts launch) and streamable HTTP
+(``--transport http``), bound to 127.0.0.1 with DNS-rebinding protection
+unless told otherwise. Logs go to stderr only: on stdio, stdout carries
+nothing but protocol messages.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+import warnings
+from pathlib import Path
+
+from mcp import MCPDeprecationWarning
+from mcp.server.mcpserver import MCPServer
+
+from adsl_mcp import __version__
+from adsl_mcp.app import App
+from adsl_mcp.config import ServerConfig
+
+__all__ = ["build_server", "main", "INSTRUCTIONS", "TOOL_NAMES"]
+
+log = logging.getLogger("adsl_mcp")
+
+TOOL_NAMES = (
+    "get_dsl_reference", "run_program", "edit_program", "render_views", "check_constraints",
+    "inspect_asset", "export_asset", "list_assets", "get_program",
+)
+
+INSTRUCTIONS = """\
+aDSL builds 3D assets (furniture, props, articulated objects) from short Python programs.
+Loop: get_dsl_reference once -> plan parts, relations and constraints -> run_program(source)
+-> read the error (line, hint) or the part boxes, default checks and 8-view image ->
+check_constraints(asset_id, constraints) -> fix with edit_program(asset_id, edits) -> repeat ->
+export_asset(asset_id, "glb" | "urdf"). Every run is stored as a new version; nothing is overwritten.
+The `workflow` prompt spells the loop out; axes are +x right, +y back, +z up, metres."""
+
+
+def build_server(config: ServerConfig | None = None, *, app: App | None = None) -> MCPServer:
+    """A ready MCP server over one ``App`` (store + sandbox); the app is ``server.adsl_app``."""
+    config = config or ServerConfig()
+    app = app or App(config)
+    server = MCPServer(
+        "adsl", title="aDSL 3D modelling", version=__version__, instructions=INSTRUCTIONS,
+        log_level=config.log_level.upper(),
+    )
+    from adsl_mcp import resources, roles
+    from adsl_mcp.tools import register_all
+
+    register_all(server, app)
+    resources.register(server, app)
+    roles.register(server)
+    _register_addons(server, app)
+    server.adsl_app = app  # for callers that need to close it (main, tests)
+    return server
+
+
+def _register_addons(server: MCPServer, app: App) -> None:
+    """Optional add-ons (agent loop, viewer) register themselves when installed."""
+    import importlib
+
+    for module in ("adsl_mcp.agents", "adsl_mcp.viewer"):
+        try:
+            addon = importlib.import_module(module)
+        except ImportError as exc:
+            if exc.name and module.startswith(exc.name):
+                continue  # not present in this build
+            # Present but broken: serve the core tools anyway, and say why.
+            log.warning("add-on %s not loaded: %s", module, exc)
+            continue
+        register = getattr(addon, "register", None)
+        if register is not None:
+            register(server, app)
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="adsl-mcp",
+        description="MCP server for aDSL: run, render, check and export 3D-asset programs.",
+        epilog="Example Claude Desktop entry: {\"command\": \"/path/to/adsl-mcp\", \"args\": []}",
+    )
+    p.add_argument("--transport", choices=["stdio", "http"], default="stdio",
+                   help="stdio (default; for desktop hosts) or streamable HTTP")
+    p.add_argument("--workspace", type=Path, default=None,
+                   help="store directory (default: $ADSL_MCP_HOME, else the per-user data dir)")
+    p.add_argument("--host", default="127.0.0.1",
+                   help="HTTP bind address (default 127.0.0.1; loopback gets DNS-rebinding protection)")
+    p.add_argument("--port", type=int, default=8765, help="HTTP port (default 8765)")
+    p.add_argument("--path", default="/mcp", help="HTTP endpoint path (default /mcp)")
+    p.add_argument("--allowed-host", action="append", default=[], metavar="HOST[:PORT]",
+                   help="extra Host header to accept over HTTP (repeatable; e.g. myhost:8765)")
+    p.add_argument("--stateless", action="store_true",
+                   help="HTTP without sessions (any worker serves any request; no server-to-client requests)")
+    p.add_argument("--timeout", type=float, default=30.0, help="seconds one program may run (default 30)")
+    p.add_argument("--memory", type=int, default=2048, metavar="MIB",
+                   help="memory limit of one sandbox worker, MiB (default 2048)")
+    p.add_argument("--workers", type=int, default=2, help="sandbox worker processes (default 2)")
+    p.add_argument("--unsafe-no-sandbox", action="store_true",
+                   help="DANGEROUS: run programs in the server process without isolation (trusted programs only)")
+    p.add_argument("--log-level", default="warning", choices=["debug", "info", "warning", "error"],
+                   help="stderr log level (default warning)")
+    p.add_argument("--version", action="version", version=f"adsl-mcp {__version__}")
+    return p
+
+
+def config_from_args(args: argparse.Namespace) -> ServerConfig:
+    return ServerConfig(
+        workspace=args.workspace, timeout=args.timeout, memory_mb=args.memory, workers=args.workers,
+        unsafe_no_sandbox=args.unsafe_no_sandbox, log_level=args.log_level,
+    )
+
+
+def _transport_security(args: argparse.Namespace):
+    from mcp.server.transport_security import TransportSecuritySettings
+
+    loopback = ["127.0.0.1:*", "localhost:*", "[::1]:*"]
+    if args.host in ("127.0.0.1", "localhost", "::1") and not args.allowed_host:
+        return None  # the SDK's loopback allowlist
+    hosts = loopback + [h if ":" in h else f"{h}:*" for h in args.allowed_host]
+    if args.host not in ("0.0.0.0", "::") and args.host not in ("127.0.0.1", "localhost", "::1"):
+        hosts.append(f"{args.host}:*")
+    origins = [f"http://{h}" for h in hosts] + [f"https://{h}" for h in hosts]
+    return TransportSecuritySettings(enable_dns_rebinding_protection=True, allowed_hosts=hosts,
+                                     allowed_origins=origins)
+
+
+def main(argv: list[str] | None = None) -> None:
+    args = _parser().parse_args(argv)
+    logging.basicConfig(stream=sys.stderr, level=args.log_level.upper(),
+                        format="%(asctime)s %(levelname)s %(name)s: %(message)s")
+    warnings.filterwarnings("ignore", category=MCPDeprecationWarning)
+    if args.unsafe_no_sandbox:
+        log.warning("--unsafe-no-sandbox: programs run in this process with your permissions")
+    server = build_server(config_from_args(args))
+    try:
+        if args.transport == "stdio":
+            server.run("stdio")
+        else:
+            print(f"adsl-mcp: serving http://{args.host}:{args.port}{args.path} "
+                  f"(workspace {server.adsl_app.store.root})", file=sys.stderr, flush=True)
+            server.run("streamable-http", host=args.host, port=args.port, streamable_http_path=args.path,
+                       stateless_http=args.stateless, transport_security=_transport_security(args))
+    except KeyboardInterrupt:
+        pass
+    finally:
+        server.adsl_app.close()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,96 @@
+"""Analysis tools: check constraints and inspect the evaluated hierarchy."""
+
+from __future__ import annotations
+
+from typing import Annotated, Any
+
+from mcp.server.mcpserver import Context, MCPServer
+from mcp.types import CallToolResult
+from pydantic import Field
+
+from adsl_mcp.app import App
+from adsl_mcp.errors import tool_errors
+from adsl_mcp.models import CheckResult, InspectResult, Verdict
+from adsl_mcp.summaries import fmt_vec, joint_infos, nodes, verdict_lines
+from adsl_mcp.tools._common import READ_ONLY, Steps, in_thread, respond
+from adsl_mcp.tools.programs import AssetId
+from adsl_mcp.tools.views import Version
+
+CONSTRAINTS_HELP = (
+    "Constraints to verify, each a JSON object with a `kind` (optional `id`, `tol`). Parts are path "
+    "selectors with globs ('table/leg_*', '**'). Kinds: exists{part}; count{part,n|min,max}; contact{a,b}; "
+    "supported_by{a,b,axis?}; above/below/left_of/right_of/in_front_of/behind{a,b,gap_min?,gap_max?}; "
+    "aligned{a,b,axes,anchor?}; inside{a,b}; no_overlap{a,b,max_volume?}; connected{part?}; grounded{part?,z?}; "
+    "stable{part?}; symmetric{part,plane,about?}; size{part,axis,min?,max?}; evenly_spaced{part,axis}; "
+    "joint{name,type?,axis?}; joint_motion{name,part,direction,at?}; joint_clearance{name,samples?}; "
+    "attached{name}. Directions: +x right, +y back, +z up."
+)
+
+
+def register(mcp: MCPServer, app: App) -> None:
+    @mcp.tool(title="Check constraints", annotations=READ_ONLY)
+    async def check_constraints(
+        asset_id: AssetId,
+        constraints: Annotated[list[dict[str, Any]], Field(min_length=1, description=CONSTRAINTS_HELP)],
+        ctx: Context,
+        version: Version = None,
+        include_defaults: Annotated[bool, Field(description="Also run the default checks.")] = False,
+    ) -> Annotated[CallToolResult, CheckResult]:
+        """Verify constraints (a plan's relations and checklist) on a stored version. Each verdict
+        has passed, the measured and expected values and, when failed, a repair hint in DSL terms."""
+        with tool_errors("check_constraints"):
+            steps = Steps(ctx, 1)
+            await steps(0, f"checking {len(constraints)} constraint(s)")
+            rec = await in_thread(app.ok_version, asset_id, version)
+            report = await in_thread(app.check, asset_id, constraints, rec.version, include_defaults)
+            verdicts = [Verdict(**v) for v in report.get("verdicts", [])]
+            model = CheckResult(asset_id=asset_id, version=rec.version, passed=bool(report["passed"]),
+                                summary=report.get("summary", ""), verdicts=verdicts)
+            failed = [v for v in verdicts if not v.passed]
+            lines = [f"{asset_id} v{rec.version}: {'PASSED' if model.passed else 'FAILED'}: {model.summary}"]
+            lines += verdict_lines(failed or verdicts, limit=20)
+            return respond(model, "\n".join(lines))
+
+    @mcp.tool(title="Inspect an asset", annotations=READ_ONLY)
+    async def inspect_asset(
+        asset_id: AssetId,
+        version: Version = None,
+        part: Annotated[str | None, Field(description=(
+            "Only this node and its descendants (a path selector with globs, e.g. 'table/leg_*').")) ] = None,
+        offset: Annotated[int, Field(ge=0, description="Skip this many nodes (paging).")] = 0,
+        limit: Annotated[int, Field(ge=1, le=1000, description="List at most this many nodes.")] = 200,
+    ) -> Annotated[CallToolResult, InspectResult]:
+        """The evaluated hierarchy of a stored version: every node's box, size and anchors (center,
+        top, bottom, left, right, front, back), links, joints, part and triangle counts."""
+        with tool_errors("inspect_asset"):
+            rec = await in_thread(app.ok_version, asset_id, version)
+            scene = await in_thread(app.scene, asset_id, rec.version)
+            listed = await in_thread(nodes, scene, part)
+            if part and not listed:
+                import difflib
+
+                close = difflib.get_close_matches(part, scene.node_paths, n=5, cutoff=0.3)
+                from adsl_mcp.app import UserError
+
+                raise UserError(f"part {part!r} matches no node; closest paths: {close or scene.node_paths[:8]}")
+            page = listed[offset:offset + limit]
+            nxt = offset + len(page) if offset + len(page) < len(listed) else None
+            b = scene.bounds
+            model = InspectResult(
+                asset_id=asset_id, version=rec.version, label=scene.label, part_count=len(scene.parts),
+                triangle_count=scene.triangle_count, bounds=(tuple(map(float, b[0])), tuple(map(float, b[1]))),
+                links=[l.name for l in scene.links], joints=joint_infos(scene), nodes=page,
+                nodes_truncated=len(listed) - len(page), next_offset=nxt,
+            )
+            lines = [f"{asset_id} v{rec.version} {scene.label!r}: {len(scene.parts)} parts, "
+                     f"{scene.triangle_count} triangles, links {model.links}"]
+            for n in page[:60]:
+                depth = n.path.count("/")
+                tag = f"{n.kind}, link {n.link}" if n.is_part else f"group of {n.parts}"
+                lines.append(f"{'  ' * depth}{n.path.rsplit('/', 1)[-1]} [{tag}] size {fmt_vec(n.size)} "
+                             f"bottom {fmt_vec(n.anchors.bottom)} top {fmt_vec(n.anchors.top)}")
+            for j in model.joints:
+                lines.append(f"joint {j.name}: {j.type} {j.parent} -> {j.child} axis {j.axis} limit {j.limit}")
+            if nxt is not None:
+                lines.append(f"more: inspect_asset(asset_id={asset_id!r}, offset={nxt})")
+            return respond(model, "\n".join(lines))

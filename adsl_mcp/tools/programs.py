@@ -1,0 +1,200 @@
+"""Program tools: the DSL reference, run/edit a program, read the store."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+from mcp.server.mcpserver import Context, MCPServer
+from mcp.types import CallToolResult
+from pydantic import Field
+
+from adsl_mcp import docs
+from adsl_mcp.app import App, Execution, apply_edits
+from adsl_mcp.errors import tool_errors
+from adsl_mcp.models import (
+    AssetList, AssetSummary, ChecksSummary, DslReference, Edit, ErrorInfo, ProgramResult, ResourceLinks,
+    RunResult, Verdict, VersionSummary,
+)
+from adsl_mcp.store import ASSET_ID_PATTERN
+from adsl_mcp.summaries import error_text, joint_infos, part_boxes, part_lines, verdict_lines
+from adsl_mcp.tools._common import APPENDS, READ_ONLY, Steps, asset_uri, in_thread, png_content, respond, version_uri
+
+AssetId = Annotated[str, Field(pattern=ASSET_ID_PATTERN, description="Asset id from run_program or list_assets.")]
+Source = Annotated[str, Field(min_length=1, description=(
+    "A complete aDSL program (Python): `from adsl import *`, build the asset, and end by assigning "
+    "the root to `scene`. See get_dsl_reference."))]
+Render = Annotated[bool, Field(description="Also return the 8-view composite image of the result.")]
+ViewSize = Annotated[int, Field(ge=64, le=1024, description="Pixel size of each view in the composite.")]
+
+
+def register(mcp: MCPServer, app: App) -> None:
+    @mcp.tool(title="aDSL reference", annotations=READ_ONLY)
+    async def get_dsl_reference() -> Annotated[CallToolResult, DslReference]:
+        """The aDSL language reference and a worked example. Read this before writing a program
+        (also available as resources adsl://docs/reference and adsl://docs/example)."""
+        with tool_errors("get_dsl_reference"):
+            ref, example = docs.reference(), docs.example()
+            model = DslReference(reference=ref, example=example, examples=docs.example_names(),
+                                 uris={"reference": docs.REFERENCE_URI, "example": docs.EXAMPLE_URI})
+            return respond(model, f"{ref}\n\n---\n\n{example}")
+
+    @mcp.tool(title="Run an aDSL program", annotations=APPENDS)
+    async def run_program(
+        source: Source,
+        ctx: Context,
+        asset_id: Annotated[str | None, Field(pattern=ASSET_ID_PATTERN, description=(
+            "Store the result as a new version of this asset; omit to create a new asset."))] = None,
+        name: Annotated[str | None, Field(max_length=120, description="Human name for a new asset.")] = None,
+        render: Render = True,
+        view_size: ViewSize = 512,
+    ) -> Annotated[CallToolResult, RunResult]:
+        """Execute an aDSL program in the sandbox and store it as a new version. Returns diagnostics
+        (error type, line, hint) when it fails, else the part boxes, joints, the default checks
+        (floating parts, interpenetration, grounding, joints) and, with render, the 8-view image.
+        A failed run is stored too (status failed) and returned with isError, so edit_program can fix it."""
+        with tool_errors("run_program"):
+            return await _run(app, ctx, source, asset_id=asset_id, name=name, parent=None,
+                              render=render, view_size=view_size)
+
+    @mcp.tool(title="Edit and re-run a program", annotations=APPENDS)
+    async def edit_program(
+        asset_id: AssetId,
+        edits: Annotated[list[Edit], Field(min_length=1, description=(
+            "Exact replacements applied in order to the asset's latest program; each `old` must "
+            "occur exactly once."))],
+        ctx: Context,
+        render: Render = True,
+        view_size: ViewSize = 512,
+    ) -> Annotated[CallToolResult, RunResult]:
+        """Apply exact search/replace edits to the asset's latest program, then run it like
+        run_program and store the result as a new version. If an edit does not match exactly
+        once, nothing runs and nothing is stored."""
+        with tool_errors("edit_program"):
+            latest = await in_thread(app.store.get_version, asset_id)
+            source = await in_thread(app.store.read_program, asset_id, latest.version)
+            new_source = apply_edits(source, [e.model_dump() for e in edits])
+            return await _run(app, ctx, new_source, asset_id=asset_id, name=None, parent=latest.version,
+                              render=render, view_size=view_size)
+
+    @mcp.tool(title="Get a stored program", annotations=READ_ONLY)
+    async def get_program(
+        asset_id: AssetId,
+        version: Annotated[int | None, Field(ge=1, description="Version number; omit for the latest.")] = None,
+    ) -> Annotated[CallToolResult, ProgramResult]:
+        """The program text of a stored version (the latest by default) and the asset's history."""
+        with tool_errors("get_program"):
+            rec = await in_thread(app.store.get_version, asset_id, version)
+            source = await in_thread(app.store.read_program, asset_id, rec.version)
+            history = await in_thread(app.store.versions, asset_id)
+            run = await in_thread(app.store.read_json, asset_id, rec.version, "run.json") or {}
+            err = ErrorInfo(**run["error"]) if run.get("error") else None
+            model = ProgramResult(
+                asset_id=asset_id, version=rec.version, status=rec.status, source=source, error=err,
+                versions=[VersionSummary(
+                    version=v.version, parent=v.parent, status=v.status, created=v.created,
+                    checks_passed=v.checks_passed, check_summary=v.check_summary,
+                    error_type=v.error_type, error_message=v.error_message) for v in history],
+            )
+            head = f"# {asset_id} v{rec.version} ({rec.status}" + (f": {err.type} line {err.line}" if err else "") + ")"
+            return respond(model, f"{head}\n{source}")
+
+    @mcp.tool(title="List stored assets", annotations=READ_ONLY)
+    async def list_assets(
+        offset: Annotated[int, Field(ge=0, description="Skip this many (most recently updated first).")] = 0,
+        limit: Annotated[int, Field(ge=1, le=500, description="Return at most this many.")] = 50,
+    ) -> Annotated[CallToolResult, AssetList]:
+        """Stored assets, most recently updated first, with their latest version and status."""
+        with tool_errors("list_assets"):
+            assets, total = await in_thread(app.store.list_assets, limit=limit, offset=offset)
+            rows = [AssetSummary(asset_id=a.asset_id, name=a.name, latest=a.latest, latest_status=a.latest_status,
+                                 versions=a.versions, updated=a.updated, uri=asset_uri(a.asset_id)) for a in assets]
+            nxt = offset + len(rows) if offset + len(rows) < total else None
+            model = AssetList(assets=rows, total=total, next_offset=nxt)
+            lines = [f"{total} asset(s)" + (f"; showing {offset + 1}-{offset + len(rows)}" if rows else "")]
+            lines += [f"  {r.asset_id}  {r.name!r}  v{r.latest} {r.latest_status}" for r in rows]
+            if nxt is not None:
+                lines.append(f"more: list_assets(offset={nxt})")
+            return respond(model, "\n".join(lines))
+
+
+async def _run(app: App, ctx: Context, source: str, *, asset_id: str | None, name: str | None,
+               parent: int | None, render: bool, view_size: int) -> CallToolResult:
+    steps = Steps(ctx, 4 if render else 3)
+    app.check_source(source)
+    if asset_id is not None:
+        await in_thread(app.store.get_asset, asset_id)
+    await steps(0, "running the program in the sandbox")
+    sandbox = await in_thread(lambda: app.sandbox)  # first use starts the worker pool
+    result = await sandbox.arun(source)
+    await steps(1, "checking and storing")
+    ex = await in_thread(app.record_run, source, result, asset_id=asset_id, name=name, parent=parent,
+                         progress=steps.threaded(1.0))
+    await steps(2, "stored")
+    return await finish_run(app, ex, steps, render=render, view_size=view_size)
+
+
+async def finish_run(app: App, ex: Execution, steps: Steps, *, render: bool, view_size: int) -> CallToolResult:
+    """The run_program result for a stored execution (shared with the agent tools)."""
+    rec = ex.record
+    links = ResourceLinks(program=version_uri(rec.asset_id, rec.version, "program.py"))
+    if not ex.ok:
+        model = RunResult(ok=False, asset_id=rec.asset_id, version=rec.version, parent=rec.parent, status="failed",
+                          error=ex.error, stdout=_clip(ex.stdout), seconds=ex.seconds, resources=links)
+        text = (f"FAILED: the program raised an error; stored as {rec.asset_id} v{rec.version} (status failed).\n"
+                f"{error_text(ex.error)}\n"
+                f"Fix it with edit_program(asset_id={rec.asset_id!r}, edits=[{{old, new}}]) "
+                "or run_program with the corrected source.")
+        if ex.stdout.strip():
+            text += f"\nstdout:\n{_clip(ex.stdout, 2000)}"
+        return respond(model, text, is_error=True)
+
+    scene, report = ex.scene, ex.report or {}
+    boxes = part_boxes(scene)
+    limit = app.config.max_parts_listed
+    verdicts = [Verdict(**v) for v in report.get("verdicts", [])]
+    failed = [v for v in verdicts if not v.passed]
+    checks = ChecksSummary(passed=bool(report.get("passed", True)), summary=report.get("summary", ""),
+                           failed=failed, total=len(verdicts))
+    links.report = version_uri(rec.asset_id, rec.version, "report.json")
+    links.scene_glb = version_uri(rec.asset_id, rec.version, "scene.glb")
+    if scene.joints:
+        links.robot_urdf = version_uri(rec.asset_id, rec.version, "robot.urdf")
+    links.views = [version_uri(rec.asset_id, rec.version, f"views/{i}.png") for i in range(8)]
+    b = scene.bounds
+    model = RunResult(
+        ok=True, asset_id=rec.asset_id, version=rec.version, parent=rec.parent, status="ok", stdout=_clip(ex.stdout),
+        seconds=ex.seconds, part_count=len(scene.parts), triangle_count=scene.triangle_count,
+        bounds=(tuple(map(float, b[0])), tuple(map(float, b[1]))), parts=boxes[:limit],
+        parts_truncated=max(0, len(boxes) - limit), joints=joint_infos(scene), checks=checks, resources=links,
+    )
+    size = b[1] - b[0]
+    lines = [f"OK: stored {rec.asset_id} v{rec.version}" + (f" (parent v{rec.parent})" if rec.parent else "")
+             + f": {len(scene.parts)} parts, {scene.triangle_count} triangles, {ex.seconds:.2f} s.",
+             f"overall size (x, y, z) = ({size[0]:.3f}, {size[1]:.3f}, {size[2]:.3f}), min corner "
+             f"({b[0][0]:.3f}, {b[0][1]:.3f}, {b[0][2]:.3f})", "parts:"]
+    lines += part_lines(boxes, min(limit, 25))
+    for j in model.joints:
+        lim = f" limit [{j.limit[0]:.3f}, {j.limit[1]:.3f}]" if j.limit else ""
+        lines.append(f"joint {j.name}: {j.type} {j.parent} -> {j.child}, axis {j.axis}{lim}")
+    lines.append(f"default checks: {'PASSED' if checks.passed else 'FAILED'}: {checks.summary}")
+    lines += verdict_lines(failed)
+    images = []
+    if render:
+        await steps(3, "rendering 8 views")
+        try:
+            rendered = await in_thread(app.render, rec.asset_id, rec.version, size=view_size, composite=True)
+            images.append(png_content(rendered.composite.read_bytes()))
+            model.rendered = True
+            lines.append(f"image: 8 views (azimuths {', '.join(f'{a:g}' for a in rendered.azimuths)} deg, "
+                         "elevation 15 deg), left to right, top to bottom.")
+        except Exception as exc:  # the run itself succeeded; say why there is no picture
+            lines.append(f"render failed ({type(exc).__name__}: {exc}); call render_views to retry.")
+    if ex.stdout.strip():
+        lines.append(f"stdout:\n{_clip(ex.stdout, 2000)}")
+    if not checks.passed:
+        lines.append("Next: fix the failed checks with edit_program, then re-check.")
+    return respond(model, "\n".join(lines), images)
+
+
+def _clip(text: str, limit: int = 8000) -> str:
+    return text if len(text) <= limit else text[:limit] + f"\n... ({len(text) - limit} more characters)"

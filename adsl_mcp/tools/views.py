@@ -1,0 +1,62 @@
+"""The render_views tool: multi-view images of a stored version."""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from mcp.server.mcpserver import Context, MCPServer
+from mcp.types import CallToolResult
+from pydantic import Field
+
+from adsl_mcp.app import App
+from adsl_mcp.errors import tool_errors
+from adsl_mcp.models import RenderResult
+from adsl_mcp.tools._common import CACHES, Steps, in_thread, png_content, respond, version_uri
+from adsl_mcp.tools.programs import AssetId
+
+Version = Annotated[int | None, Field(ge=1, description="Version number; omit for the latest.")]
+
+
+def register(mcp: MCPServer, app: App) -> None:
+    @mcp.tool(title="Render views", annotations=CACHES)
+    async def render_views(
+        asset_id: AssetId,
+        ctx: Context,
+        version: Version = None,
+        views: Annotated[int, Field(ge=1, le=16, description="Number of views, evenly spaced in azimuth.")] = 8,
+        elevation: Annotated[float, Field(ge=-89, le=89, description="Camera elevation, degrees.")] = 15.0,
+        size: Annotated[int, Field(ge=64, le=2048, description="Pixel size of each (square) view.")] = 1024,
+        mode: Annotated[Literal["shaded", "parts", "wireframe", "normals"], Field(description=(
+            "shaded: material colours; parts: one flat colour per part (legend in the result); "
+            "wireframe; normals."))] = "shaded",
+        joint_values: Annotated[dict[str, float] | None, Field(description=(
+            "Pose to render, joint name -> value (radians or metres); others stay at rest."))] = None,
+        highlight: Annotated[list[str] | None, Field(description=(
+            "Part path selectors (globs like 'cabinet/door_*') to highlight; the rest is dimmed."))] = None,
+        composite: Annotated[bool, Field(description="One grid image of all views instead of one image each.")] = True,
+    ) -> Annotated[CallToolResult, RenderResult]:
+        """Render a stored version from several directions (optionally posed, part-coloured or with
+        parts highlighted). Images are cached per version; view PNGs are also resources."""
+        with tool_errors("render_views"):
+            steps = Steps(ctx, 2)
+            await steps(0, f"rendering {views} views at {size}px")
+            rec = await in_thread(app.ok_version, asset_id, version)
+            out = await in_thread(app.render, asset_id, rec.version, views=views, elevation=elevation, size=size,
+                                  mode=mode, joint_values=joint_values, highlight=highlight, composite=composite)
+            await steps(1, "encoding")
+            if out.key == "std":
+                uris = [version_uri(asset_id, rec.version, f"views/{i}.png") for i in range(len(out.files))]
+            else:
+                uris = [version_uri(asset_id, rec.version, f"views/{out.key}/{i}.png") for i in range(len(out.files))]
+            model = RenderResult(asset_id=asset_id, version=rec.version, mode=mode, size=size, elevation=elevation,
+                                 azimuths=out.azimuths, joint_values=dict(joint_values or {}), legend=out.legend,
+                                 view_uris=uris, composite=composite)
+            files = [out.composite] if composite else out.files
+            images = [png_content(p.read_bytes()) for p in files]
+            pose = f", pose {dict(joint_values)}" if joint_values else ""
+            text = (f"{asset_id} v{rec.version}: {len(out.files)} {mode} views at elevation {elevation:g} deg, "
+                    f"azimuths {', '.join(f'{a:g}' for a in out.azimuths)}{pose}"
+                    + (" (one grid, left to right, top to bottom)" if composite else ""))
+            if out.legend:
+                text += "\nlegend: " + "; ".join(f"{k} = rgb{tuple(v)}" for k, v in list(out.legend.items())[:40])
+            return respond(model, text, images)
