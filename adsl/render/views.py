@@ -159,7 +159,7 @@ def match_parts(scene: Scene, highlight) -> list[str]:
         for p in scene.paths:
             if any(p == h or p.startswith(h + "/") for h in hits):
                 chosen.setdefault(p, None)
-    return list(chosen)
+    return [p for p in scene.paths if p in chosen]  # scene order
 
 
 def _styles(scene: Scene, mode: str, highlighted: list[str], background) -> list[PartStyle]:
