@@ -1,0 +1,76 @@
+"""Atomic file output: an export either appears complete or not at all.
+
+Every file is first written to a temporary name in its final directory (so
+``os.replace`` is a same-filesystem rename) and renamed over the target only
+once all its bytes are on disk. A multi-file export (OBJ + MTL, a URDF
+bundle) writes every temporary first and renames them afterwards, so a
+failure while producing any of them leaves no file behind.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+from typing import Mapping
+
+__all__ = ["output_path", "write_files", "publish_tree"]
+
+
+def output_path(path, suffixes: tuple[str, ...], what: str) -> str:
+    """Check an export target and return it as an absolute ``str``.
+
+    ``suffixes`` are the accepted lower-case file endings (``(".glb",)``).
+    The parent directory is created when missing.
+    """
+    if not isinstance(path, (str, os.PathLike)):
+        raise TypeError(f"{what}: path must be a str or os.PathLike, got {type(path).__name__}")
+    path = os.path.abspath(os.fspath(path))
+    suffix = os.path.splitext(path)[1].lower()
+    if suffix not in suffixes:
+        raise ValueError(
+            f"{what}: path {path!r} has suffix {suffix or '(none)'!r}; "
+            f"use one of {', '.join(suffixes)}"
+        )
+    if os.path.isdir(path):
+        raise ValueError(f"{what}: path {path!r} is a directory; give a file name")
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    return path
+
+
+def write_files(files: Mapping[str, bytes]) -> list[str]:
+    """Write ``{absolute path: bytes}`` so that either all appear or none do."""
+    staged: list[tuple[str, str]] = []
+    try:
+        for path, data in files.items():
+            fd, tmp = tempfile.mkstemp(
+                dir=os.path.dirname(path), prefix="." + os.path.basename(path) + ".", suffix=".tmp"
+            )
+            staged.append((tmp, path))
+            with os.fdopen(fd, "wb") as fh:
+                fh.write(data)
+        for tmp, path in staged:
+            os.replace(tmp, path)
+    except BaseException:
+        for tmp, _ in staged:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+        raise
+    return [path for _, path in staged]
+
+
+def publish_tree(staging: str, target: str, relpaths: list[str]) -> None:
+    """Move files of a finished bundle from ``staging`` into ``target``.
+
+    ``relpaths`` lists the files in the order they should appear; put the
+    file that references the others (the URDF) last, so a reader never sees
+    it before its meshes. ``staging`` must be on the same filesystem (make it
+    with ``tempfile.mkdtemp(dir=target)``) and is removed afterwards.
+    """
+    try:
+        for rel in relpaths:
+            dest = os.path.join(target, rel)
+            os.makedirs(os.path.dirname(dest), exist_ok=True)
+            os.replace(os.path.join(staging, rel), dest)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)

@@ -1,0 +1,346 @@
+"""URDF export: one link per rigid body, meshes and inertials included.
+
+The bundle written for ``robot.urdf``::
+
+    robot.urdf                      the robot description
+    robot.joint_states.json         {"version": 1, "joints": {urdf joint: initial value}, ...}
+    meshes/robot/<link>.obj/.mtl    visual mesh with part colours, in the link frame
+    meshes/robot/<link>.stl         collision mesh (binary STL), in the link frame
+
+Kinematics match the DSL exactly: a URDF joint's child frame is
+``parent @ origin @ motion(q)`` with ``axis`` in the joint frame, which is the
+DSL's ``JointSpec`` rule. Links joined by a ``fixed`` joint are merged into
+their parent link (one URDF link per rigid body), with the fixed offset folded
+into the outgoing joints' origins. The URDF's zero pose is the DSL's
+construction pose; the sidecar JSON holds the ``initial`` values, and at any
+joint values the URDF places each link where ``Scene.posed`` does.
+
+Inertials come from each link's closed meshes and a uniform ``density``
+(kg/m^3): mass, centre of mass and the inertia tensor about it, in the link
+frame. Overlapping parts are counted once per part (no union is taken).
+Everything is written in metres; ``units`` names the scene's unit.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import re
+import tempfile
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from adsl.export._frames import apply, fmt, rpy
+from adsl.export._io import output_path, publish_tree
+from adsl.export._prepare import scene_for_export
+from adsl.export.lint import lint_urdf
+from adsl.export.mesh import Piece, obj_and_mtl, stl_bytes
+from adsl.scene import ROOT_LINK, Scene
+
+__all__ = ["export_urdf", "UNIT_SCALE", "DEFAULT_EFFORT", "DEFAULT_VELOCITY"]
+
+UNIT_SCALE = {"m": 1.0, "cm": 0.01, "mm": 0.001, "in": 0.0254, "ft": 0.3048}
+DEFAULT_EFFORT = 10.0  # N (prismatic) or N*m (revolute), when the DSL gives none
+DEFAULT_VELOCITY = 1.0  # m/s or rad/s
+MESH_DIR = "meshes"
+
+
+def export_urdf(
+    obj, path, *, density: float = 1000.0, units: str | None = None, merge_fixed: bool = True
+) -> str:
+    """Write ``obj`` (Asset or Scene) as a URDF bundle at ``path`` (``.urdf``).
+
+    ``density`` (kg/m^3, default water) sets the link masses; ``units`` is the
+    unit of the scene's coordinates (default: ``scene.units``, metres), one of
+    ``m``, ``cm``, ``mm``, ``in``, ``ft``. ``merge_fixed=False`` keeps every
+    DSL link as its own URDF link, joined by ``fixed`` joints. Returns the
+    URDF path.
+    """
+    path = output_path(path, (".urdf",), "export_urdf")
+    scene = scene_for_export(obj, "export_urdf")
+    if not (isinstance(density, (int, float)) and math.isfinite(density) and density > 0):
+        raise ValueError(f"export_urdf: density must be a positive number in kg/m^3, got {density!r}")
+    unit = units if units is not None else scene.units
+    if unit not in UNIT_SCALE:
+        raise ValueError(f"export_urdf: units {unit!r} is not one of {sorted(UNIT_SCALE)}")
+    stem = os.path.splitext(os.path.basename(path))[0]
+    model = build_model(
+        scene, scale=UNIT_SCALE[unit], density=float(density), merge_fixed=merge_fixed
+    )
+    target = os.path.dirname(path)
+    staging = tempfile.mkdtemp(dir=target, prefix=f".{stem}.urdf-")
+    try:
+        relpaths = _write_bundle(model, staging, stem)
+        lint_urdf(os.path.join(staging, stem + ".urdf"))
+    except BaseException:
+        import shutil
+
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
+    publish_tree(staging, target, relpaths)
+    return path
+
+
+# -- model ---------------------------------------------------------------
+@dataclass
+class UrdfLink:
+    name: str
+    pieces: list[Piece] = field(default_factory=list)  # link frame, metres
+    mass: float = 0.0
+    center: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    inertia: np.ndarray = field(default_factory=lambda: np.zeros((3, 3)))
+
+
+@dataclass
+class UrdfJoint:
+    name: str
+    dsl_name: str
+    joint_type: str
+    parent: str
+    child: str
+    origin: np.ndarray  # (4, 4), metres
+    axis: np.ndarray
+    limit: tuple[float, float] | None
+    effort: float
+    velocity: float
+    initial: float
+
+
+@dataclass
+class UrdfModel:
+    name: str
+    links: list[UrdfLink]
+    joints: list[UrdfJoint]
+    link_names: dict[str, str]  # DSL link -> URDF link it was merged into
+    link_frames: dict[str, str]  # URDF link -> DSL link whose frame it uses
+
+
+def sanitize(name: str) -> str:
+    """A URDF/ROS-friendly name: letters, digits, ``_`` and ``-`` only."""
+    return re.sub(r"[^A-Za-z0-9_-]", "_", name).strip("_")
+
+
+class _Names:
+    def __init__(self):
+        self.used: set[str] = set()
+
+    def take(self, raw: str, fallback: str) -> str:
+        base = sanitize(raw) or fallback
+        name, i = base, 1
+        while name in self.used:
+            name, i = f"{base}_{i}", i + 1
+        self.used.add(name)
+        return name
+
+
+def build_model(
+    scene: Scene, *, scale: float = 1.0, density: float = 1000.0, merge_fixed: bool = True
+) -> UrdfModel:
+    """The URDF structure of ``scene`` (no files written)."""
+    joint_of = _parent_joints(scene)
+    frames = scene.link_frames()
+    body: dict[str, str] = {}
+
+    def body_of(link: str) -> str:
+        if link not in body:
+            j = joint_of.get(link)
+            merged = merge_fixed and j is not None and j.joint_type == "fixed"
+            body[link] = body_of(j.parent) if merged else link
+        return body[link]
+
+    for link in scene.links:
+        body_of(link.name)
+    link_names, joint_names = _Names(), _Names()
+    urdf_name = {}
+    for link in scene.links:
+        if body[link.name] == link.name:
+            if link.name == ROOT_LINK:
+                urdf_name[link.name] = link_names.take(scene.label, "base_link")
+            else:
+                urdf_name[link.name] = link_names.take(link.name, "link")
+    links = {name: UrdfLink(urdf_name[name]) for name in urdf_name}
+    for part in scene.parts:
+        owner = body[part.link]
+        local = apply(np.linalg.inv(frames[owner]), part.vertices) * scale
+        links[owner].pieces.append(Piece(part.path, local, part.faces, part.color, part.alpha))
+    for link in links.values():
+        _mass_properties(link, density)
+    joints = []
+    for j in scene.joints:
+        if body[j.child] != j.child:
+            continue  # merged into its parent's link
+        parent = body[j.parent]
+        # Fold the fixed chain between the parent body and the joint's parent link.
+        origin = np.linalg.inv(frames[parent]) @ frames[j.parent] @ j.origin
+        origin[:3, 3] *= scale
+        norm = np.linalg.norm(j.axis_local)
+        axis = j.axis_local / norm if norm > 0 else np.array([0.0, 0.0, 1.0])
+        kind = j.joint_type
+        limit = j.limit
+        if kind == "revolute" and limit is None:
+            kind = "continuous"
+        if kind in ("continuous", "fixed"):
+            limit = None
+        if kind == "prismatic":
+            if limit is None:
+                raise ValueError(
+                    f"export_urdf: prismatic joint {j.name!r} has no limit; URDF needs one, "
+                    "give it limit=(lower, upper)"
+                )
+            limit = (limit[0] * scale, limit[1] * scale)
+        initial = j.initial * scale if kind == "prismatic" else j.initial
+        joints.append(
+            UrdfJoint(
+                name=joint_names.take(j.name, "joint"),
+                dsl_name=j.name,
+                joint_type=kind,
+                parent=urdf_name[parent],
+                child=urdf_name[j.child],
+                origin=origin,
+                axis=axis,
+                limit=limit,
+                effort=_positive(j.effort, DEFAULT_EFFORT),
+                velocity=_positive(j.velocity, DEFAULT_VELOCITY),
+                initial=initial,
+            )
+        )
+    return UrdfModel(
+        name=sanitize(scene.label) or "robot",
+        links=[links[name] for name in urdf_name],
+        joints=joints,
+        link_names={link: urdf_name[body[link]] for link in body},
+        link_frames={urdf: dsl for dsl, urdf in urdf_name.items()},
+    )
+
+
+def _parent_joints(scene: Scene) -> dict:
+    joint_of = {}
+    for j in scene.joints:
+        if j.child in joint_of:
+            raise ValueError(
+                f"export_urdf: link {j.child!r} is the child of two joints "
+                f"({joint_of[j.child].name!r} and {j.name!r}); a URDF must be a tree"
+            )
+        joint_of[j.child] = j
+    for link in scene.links:
+        if link.name != ROOT_LINK and link.name not in joint_of:
+            raise ValueError(
+                f"export_urdf: link {link.name!r} is not attached to the tree by any joint"
+            )
+    if ROOT_LINK in joint_of:
+        raise ValueError(f"export_urdf: the root link {ROOT_LINK!r} cannot be a joint child")
+    return joint_of
+
+
+def _positive(value, default: float) -> float:
+    if value is None:
+        return default
+    value = float(value)
+    return value if math.isfinite(value) and value >= 0 else default
+
+
+def _mass_properties(link: UrdfLink, density: float) -> None:
+    if not link.pieces:
+        # A frame without geometry: a tiny mass keeps physics engines happy.
+        link.mass, link.inertia = 1e-6, np.eye(3) * 1e-9
+        return
+    from trimesh.triangles import mass_properties
+
+    tri = np.concatenate([p.vertices[p.faces] for p in link.pieces])
+    props = mass_properties(tri, density=density)
+    if not props.volume > 0:
+        raise ValueError(
+            f"export_urdf: link {link.name!r} has non-positive volume {props.volume:.3g} "
+            "(inside-out or flat parts); it cannot get a mass"
+        )
+    link.mass = float(props.mass)
+    link.center = np.asarray(props.center_mass, dtype=float)
+    link.inertia = np.asarray(props.inertia, dtype=float)
+
+
+# -- files ---------------------------------------------------------------
+def _write_bundle(model: UrdfModel, staging: str, stem: str) -> list[str]:
+    files: dict[str, bytes] = {}
+    mesh_files: dict[str, tuple[str, str]] = {}
+    for link in model.links:
+        if not link.pieces:
+            continue
+        base = f"{MESH_DIR}/{stem}/{link.name}"
+        obj, mtl = obj_and_mtl(link.pieces, f"{link.name}.mtl", link.name)
+        files[base + ".mtl"] = mtl
+        files[base + ".obj"] = obj
+        files[base + ".stl"] = stl_bytes(link.pieces, link.name)
+        mesh_files[link.name] = (base + ".obj", base + ".stl")
+    files[stem + ".joint_states.json"] = json.dumps(
+        {
+            "version": 1,
+            "joints": {j.name: j.initial for j in model.joints if j.joint_type != "fixed"},
+            "dsl_joint_names": {j.name: j.dsl_name for j in model.joints},
+            "links": model.link_names,
+            "link_frames": model.link_frames,
+        },
+        indent=2,
+    ).encode("utf-8")
+    files[stem + ".urdf"] = urdf_xml(model, mesh_files)
+    for rel, data in files.items():
+        full = os.path.join(staging, rel)
+        os.makedirs(os.path.dirname(full), exist_ok=True)
+        with open(full, "wb") as fh:
+            fh.write(data)
+    return list(files)  # the URDF last: it appears only once its meshes are in place
+
+
+def urdf_xml(model: UrdfModel, mesh_files: dict[str, tuple[str, str]]) -> bytes:
+    """The URDF document for ``model``; ``mesh_files`` maps link -> (visual, collision)."""
+    robot = ET.Element("robot", name=model.name)
+    for link in model.links:
+        el = ET.SubElement(robot, "link", name=link.name)
+        inertial = ET.SubElement(el, "inertial")
+        ET.SubElement(inertial, "origin", xyz=fmt(*link.center), rpy="0 0 0")
+        ET.SubElement(inertial, "mass", value=fmt(link.mass))
+        i = link.inertia
+        ET.SubElement(
+            inertial, "inertia",
+            ixx=fmt(i[0, 0]), ixy=fmt(i[0, 1]), ixz=fmt(i[0, 2]),
+            iyy=fmt(i[1, 1]), iyz=fmt(i[1, 2]), izz=fmt(i[2, 2]),
+        )
+        if link.name in mesh_files:
+            visual_file, collision_file = mesh_files[link.name]
+            visual = ET.SubElement(el, "visual", name=f"{link.name}_visual")
+            ET.SubElement(visual, "origin", xyz="0 0 0", rpy="0 0 0")
+            ET.SubElement(ET.SubElement(visual, "geometry"), "mesh", filename=visual_file)
+            color, alpha = _dominant_color(link.pieces)
+            hexa = "".join(f"{round(c * 255):02x}" for c in (*color, alpha))
+            material = ET.SubElement(visual, "material", name=f"rgba_{hexa}")
+            ET.SubElement(material, "color", rgba=fmt(*color, alpha))
+            collision = ET.SubElement(el, "collision", name=f"{link.name}_collision")
+            ET.SubElement(collision, "origin", xyz="0 0 0", rpy="0 0 0")
+            ET.SubElement(ET.SubElement(collision, "geometry"), "mesh", filename=collision_file)
+    for j in model.joints:
+        el = ET.SubElement(robot, "joint", name=j.name, type=j.joint_type)
+        ET.SubElement(el, "origin", xyz=fmt(*j.origin[:3, 3]), rpy=fmt(*rpy(j.origin[:3, :3])))
+        ET.SubElement(el, "parent", link=j.parent)
+        ET.SubElement(el, "child", link=j.child)
+        if j.joint_type == "fixed":
+            continue
+        ET.SubElement(el, "axis", xyz=fmt(*j.axis))
+        limit = {"effort": fmt(j.effort), "velocity": fmt(j.velocity)}
+        if j.limit is not None:
+            limit = {"lower": fmt(j.limit[0]), "upper": fmt(j.limit[1]), **limit}
+        ET.SubElement(el, "limit", **limit)
+    ET.indent(robot)
+    return b'<?xml version="1.0"?>\n' + ET.tostring(robot, encoding="utf-8") + b"\n"
+
+
+def _dominant_color(pieces: list[Piece]) -> tuple[tuple[float, ...], float]:
+    """The colour covering the largest surface area of a link (URDF allows one)."""
+    area: dict[tuple, float] = {}
+    for p in pieces:
+        tri = p.vertices[p.faces]
+        a = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1).sum()
+        key = (tuple(p.color), p.alpha)
+        area[key] = area.get(key, 0.0) + float(a)
+    return max(area, key=area.get)

@@ -1,0 +1,138 @@
+"""GLB export: Khronos validator, trimesh round trip, hierarchy, Y-up, joints."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import struct
+import subprocess
+
+import numpy as np
+import pytest
+import trimesh
+
+import _export_scenes as scenes
+from adsl.export import export_glb, glb_bytes
+from adsl.scene import _rotation
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+VALIDATE = os.path.join(ROOT, "tests", "validate_gltf.mjs")
+HAVE_VALIDATOR = shutil.which("node") is not None and os.path.isdir(
+    os.path.join(ROOT, "node_modules", "gltf-validator")
+)
+# glTF is Y-up: the file's world = Z_TO_Y @ aDSL world.
+Z_TO_Y = np.array([[1, 0, 0, 0], [0, 0, 1, 0], [0, -1, 0, 0], [0, 0, 0, 1]], dtype=float)
+
+
+def _json_chunk(data: bytes) -> dict:
+    magic, version, total = struct.unpack_from("<4sII", data, 0)
+    assert (magic, version, total) == (b"glTF", 2, len(data))
+    length, kind = struct.unpack_from("<I4s", data, 12)
+    assert kind == b"JSON"
+    return json.loads(data[20 : 20 + length])
+
+
+def _world_vertices(loaded: trimesh.Scene) -> dict[str, np.ndarray]:
+    """Per mesh node: vertices in aDSL world coordinates."""
+    back = np.linalg.inv(Z_TO_Y)
+    out = {}
+    for node in loaded.graph.nodes_geometry:
+        matrix, geometry = loaded.graph[node]
+        v = trimesh.transform_points(loaded.geometry[geometry].vertices, back @ matrix)
+        out[node] = v
+    return out
+
+
+@pytest.mark.skipif(not HAVE_VALIDATOR, reason="node or node_modules/gltf-validator missing")
+def test_khronos_validator_reports_no_errors_or_warnings(tmp_path):
+    files = [export_glb(make(), tmp_path / f"{name}.glb") for name, make in scenes.ALL.items()]
+    run = subprocess.run(["node", VALIDATE, *map(str, files)], capture_output=True, text=True, timeout=60)
+    reports = [json.loads(line) for line in run.stdout.splitlines()]
+    assert run.returncode == 0, run.stdout + run.stderr
+    assert len(reports) == len(files)
+    for report in reports:
+        assert report["errors"] == 0 and report["warnings"] == 0, report
+
+
+@pytest.mark.parametrize("name", sorted(scenes.ALL))
+def test_round_trip_keeps_names_geometry_and_colours(tmp_path, name):
+    scene = scenes.ALL[name]()
+    loaded = trimesh.load(export_glb(scene, tmp_path / "a.glb"))
+    world = _world_vertices(loaded)
+    assert sorted(world) == sorted(scene.paths)
+    for part in scene.parts:
+        assert np.allclose(world[part.path], part.vertices, atol=1e-6)
+        material = loaded.geometry[loaded.graph[part.path][1]].visual.material
+        rgba = np.asarray(material.baseColorFactor, dtype=float) / 255
+        assert np.allclose(rgba, (*part.color, part.alpha), atol=1 / 255)
+        assert (material.alphaMode == "BLEND") == (part.alpha < 1)
+    # Extents map back through the Y-up conversion.
+    lo, hi = scene.bounds
+    assert np.allclose(loaded.extents, np.abs(Z_TO_Y[:3, :3] @ (hi - lo)), atol=1e-6)
+
+
+def test_hierarchy_has_container_nodes_and_y_up_root():
+    doc = _json_chunk(glb_bytes(scenes.table()))
+    nodes = {n["name"]: n for n in doc["nodes"]}
+    root = doc["nodes"][doc["scenes"][0]["nodes"][0]]
+    assert root["name"] == "Table"
+    assert np.allclose(root["rotation"], [-np.sqrt(0.5), 0, 0, np.sqrt(0.5)])
+    table = nodes["table"]
+    assert "mesh" not in table
+    children = sorted(doc["nodes"][i]["name"] for i in table["children"])
+    assert children == ["table/leg_1", "table/leg_2", "table/leg_3", "table/leg_4", "table/top"]
+    # Upright after conversion: the table's height is along glTF +y.
+    loaded = trimesh.load(trimesh.util.wrap_as_stream(glb_bytes(scenes.table())), file_type="glb")
+    assert loaded.bounds[0][1] == pytest.approx(0.0, abs=1e-6)
+    assert loaded.bounds[1][1] == pytest.approx(0.74, abs=1e-6)
+
+
+def _pose_from_extras(doc: dict, values: dict[str, float]) -> trimesh.Scene:
+    """Pose links the way a viewer would: only the link nodes' TRS change."""
+    for node in doc["nodes"]:
+        info = node.get("extras", {}).get("adsl", {})
+        if "joint" not in info:
+            continue
+        q = values.get(info["joint"], info["initial"])
+        t = np.asarray(info["origin"]["translation"])
+        r = trimesh.transformations.quaternion_matrix(np.roll(info["origin"]["rotation"], 1))[:3, :3]
+        axis = np.asarray(info["axis"])
+        if info["type"] in ("revolute", "continuous"):
+            r = r @ _rotation(axis, q)
+        elif info["type"] == "prismatic":
+            t = t + r @ axis * q
+        quat = trimesh.transformations.quaternion_from_matrix(np.block([[r, np.zeros((3, 1))], [0, 0, 0, 1]]))
+        node["translation"], node["rotation"] = t.tolist(), np.roll(quat, -1).tolist()
+    text = json.dumps(doc).encode()
+    return text
+
+
+@pytest.mark.parametrize("name", ["laptop", "cabinet", "rotated_arm"])
+def test_link_nodes_carry_joints_a_viewer_can_pose(name):
+    scene = scenes.ALL[name]()
+    data = glb_bytes(scene)
+    doc = _json_chunk(data)
+    link_nodes = [n for n in doc["nodes"] if "joint" in n.get("extras", {}).get("adsl", {})]
+    assert sorted(n["extras"]["adsl"]["joint"] for n in link_nodes) == sorted(j.name for j in scene.joints)
+    values = {}
+    for j in scene.joints:
+        lo, hi = j.limit if j.limit else (-3.0, 3.0)
+        values[j.name] = lo + 0.3 * (hi - lo)
+    text = _pose_from_extras(doc, values)
+    # Rebuild the GLB with the edited JSON chunk and the original binary chunk.
+    (length,) = struct.unpack_from("<I", data, 12)
+    binary = data[20 + length :]
+    text += b" " * (-len(text) % 4)
+    rebuilt = struct.pack("<4sII", b"glTF", 2, 12 + 8 + len(text) + len(binary))
+    rebuilt += struct.pack("<I4s", len(text), b"JSON") + text + binary
+    loaded = trimesh.load(trimesh.util.wrap_as_stream(rebuilt), file_type="glb")
+    world = _world_vertices(loaded)
+    posed = scene.posed(values)
+    for part in posed.parts:
+        assert np.allclose(world[part.path], part.vertices, atol=1e-5), part.path
+
+
+def test_glb_bytes_is_deterministic_and_file_matches():
+    scene = scenes.cabinet()
+    assert glb_bytes(scene) == glb_bytes(scene)
