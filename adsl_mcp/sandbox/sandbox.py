@@ -1,0 +1,197 @@
+"""The public API: ``Sandbox(config).run(source) -> RunResult``."""
+
+from __future__ import annotations
+
+import asyncio
+import logging
+import os
+import signal
+import threading
+import time
+
+from adsl_mcp.sandbox import diagnostics, protocol
+from adsl_mcp.sandbox.config import SandboxConfig
+from adsl_mcp.sandbox.result import ProgramError, RunResult
+from adsl_mcp.sandbox.supervisor import Outcome, Zygote, ZygoteDied, supervise
+
+log = logging.getLogger("adsl_mcp.sandbox")
+
+MANDATORY_LAYERS = ("rlimits", "landlock", "seccomp")
+MAX_SOURCE = 1 << 20
+
+
+class Sandbox:
+    """Runs untrusted aDSL programs, one fresh sealed process per run.
+
+    Thread-safe; at most ``config.workers`` programs run at once (callers
+    beyond that wait). Use as a context manager or call :meth:`close`.
+    """
+
+    def __init__(self, config: SandboxConfig | None = None):
+        self.config = config or SandboxConfig.from_env()
+        self._slots = threading.BoundedSemaphore(self.config.workers)
+        self._lock = threading.Lock()
+        self._zygote: Zygote | None = None
+        self._closed = False
+        if self.config.unsafe_no_sandbox:
+            log.warning(
+                "SANDBOX DISABLED (--unsafe-no-sandbox): programs run without Landlock, seccomp "
+                "or dropped privileges and can read and write your files. Trusted use only."
+            )
+        self._ensure_zygote()
+
+    # -- state -------------------------------------------------------------
+    def _ensure_zygote(self) -> Zygote:
+        with self._lock:
+            if self._closed:
+                raise RuntimeError("the sandbox is closed")
+            if self._zygote is None or not self._zygote.alive:
+                if self._zygote is not None:
+                    log.warning("sandbox zygote died; restarting it")
+                    self._zygote.close()
+                self._zygote = Zygote(self.config)
+                info = self._zygote.info
+                if self.problems:
+                    log.error("sandbox unavailable: %s", "; ".join(self.problems))
+                else:
+                    log.info("sandbox ready, layers: %s", ", ".join(self.layers))
+                for missing in info.get("missing", []):
+                    log.debug("zygote could not preload %s", missing)
+            return self._zygote
+
+    @property
+    def layers(self) -> list[str]:
+        """Layers every child establishes on this machine (from the start-up probe)."""
+        zygote = self._zygote
+        if zygote is None:
+            return []
+        return ["supervisor", "zygote"] + [l for l in zygote.info.get("layers", []) if l != "process"]
+
+    @property
+    def problems(self) -> list[str]:
+        """Why mandatory layers are missing (empty when the sandbox is whole)."""
+        zygote = self._zygote
+        if zygote is None or self.config.unsafe_no_sandbox:
+            return []
+        problems = list(zygote.info.get("problems", []))
+        have = set(zygote.info.get("layers", []))
+        for layer in MANDATORY_LAYERS:
+            if layer not in have and not problems:
+                problems.append(f"the {layer} layer is not available")
+        return problems
+
+    @property
+    def zygote_pid(self) -> int | None:
+        return self._zygote.proc.pid if self._zygote is not None and self._zygote.alive else None
+
+    # -- running -------------------------------------------------------------
+    def run(self, source: str, *, timeout: float | None = None) -> RunResult:
+        """Execute ``source`` in a fresh sandboxed process and return its scene
+        or a diagnosed error. Never raises for anything the program does."""
+        if not isinstance(source, str):
+            raise TypeError(f"run: source must be a str of Python code, got {type(source).__name__}")
+        timeout = self.config.timeout if timeout is None else float(timeout)
+        if not 0 < timeout <= 3600:
+            raise ValueError(f"run: timeout must be in (0, 3600] seconds, got {timeout}")
+        started = time.monotonic()
+        if len(source.encode("utf-8", errors="replace")) > MAX_SOURCE:
+            return self._failed("ProgramTooLarge", f"the program is larger than {MAX_SOURCE} bytes", started,
+                                hint="aDSL programs are a few hundred lines; generate repeated parts with loops")
+        with self._slots:
+            problems = self.problems
+            if problems:
+                return self._failed(
+                    "SandboxUnavailable",
+                    "refusing to run: the sandbox cannot be established on this machine: " + "; ".join(problems),
+                    started,
+                    hint="run on Linux >= 5.13 with Landlock and seccomp enabled, or start the server with "
+                    "--unsafe-no-sandbox on a trusted single-user machine",
+                )
+            for attempt in range(2):
+                zygote = self._ensure_zygote()
+                try:
+                    outcome = supervise(zygote, source, self.config, timeout)
+                    break
+                except ZygoteDied:
+                    if attempt:
+                        return self._failed("SandboxError", "the sandbox worker process died twice in a row", started)
+        return self._result(outcome, source, timeout, started)
+
+    async def arun(self, source: str, *, timeout: float | None = None) -> RunResult:
+        """:meth:`run` without blocking the event loop."""
+        return await asyncio.to_thread(self.run, source, timeout=timeout)
+
+    def close(self) -> None:
+        with self._lock:
+            self._closed = True
+            if self._zygote is not None:
+                self._zygote.close()
+                self._zygote = None
+
+    def __enter__(self) -> "Sandbox":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def __del__(self):  # best effort: the zygote also exits when its socket closes
+        try:
+            self.close()
+        except Exception:
+            pass
+
+    # -- classification --------------------------------------------------------
+    def _failed(self, kind: str, message: str, started: float, hint: str | None = None) -> RunResult:
+        return RunResult(ok=False, error=ProgramError(type=kind, message=message, hint=hint),
+                         seconds=time.monotonic() - started, layers=self.layers)
+
+    def _result(self, outcome: Outcome, source: str, timeout: float, started: float) -> RunResult:
+        stdout = outcome.stdout.decode("utf-8", errors="replace")
+        if outcome.stdout_truncated:
+            stdout += f"\n[output truncated: the program printed more than {self.config.max_output} bytes]"
+        header = outcome.header or {}
+        child_layers = header.get("layers") if isinstance(header.get("layers"), list) else []
+        if child_layers:
+            layers = ["supervisor", "zygote"] + [str(l) for l in child_layers if l != "process"][:16]
+            if "bubblewrap" in self.layers:
+                layers.append("bubblewrap")
+        else:  # killed before reporting: the probe says what every child gets
+            layers = self.layers + ["python-guard"]
+        error = self._classify(outcome, header, source, timeout)
+        scene = None
+        if error is None:
+            try:
+                scene = protocol.decode_scene(
+                    outcome.scene_bytes, max_unpacked=self.config.max_result,
+                    max_parts=self.config.max_parts, max_triangles=self.config.max_triangles,
+                )
+            except protocol.BadResult as exc:
+                error = ProgramError(type="SandboxError", message=f"the sandboxed process returned an unreadable scene: {exc}")
+        return RunResult(ok=error is None, scene=scene, stdout=stdout, error=error,
+                         seconds=time.monotonic() - started, layers=layers)
+
+    def _classify(self, outcome: Outcome, header: dict, source: str, timeout: float) -> ProgramError | None:
+        line, code = diagnostics.line_from_dump(outcome.diag, source)
+        if outcome.killed_for == "timeout":
+            return ProgramError(**diagnostics.timeout_error(timeout, line, code))
+        if outcome.killed_for == "output":
+            return ProgramError(**diagnostics.output_error(self.config.max_output))
+        if outcome.killed_for == "result":
+            return ProgramError(type="SandboxError", message="the sandboxed process sent more data than any allowed scene")
+        if header:
+            if header.get("ok") is True and header.get("error") is None:
+                return None
+            return ProgramError.from_untrusted(header.get("error"))
+        status = outcome.status
+        if status is not None and os.WIFSIGNALED(status):
+            number = os.WTERMSIG(status)
+            name = signal.Signals(number).name if number in signal.Signals._value2member_map_ else f"signal {number}"
+            if number == signal.SIGXCPU or (number == signal.SIGKILL and outcome.seconds >= timeout * 0.9):
+                return ProgramError(**diagnostics.timeout_error(timeout, line, code, cpu=True))
+            if number == signal.SIGKILL:
+                return ProgramError(**diagnostics.killed_error(self.config.memory, line, code))
+            return ProgramError(**diagnostics.crash_error(name, line, code))
+        if status is not None and os.WIFEXITED(status):
+            return ProgramError(**diagnostics.exited_error(os.WEXITSTATUS(status)))
+        return ProgramError(type="Crash", message="the sandboxed process ended without a result (the sandbox worker restarted)",
+                            hint="run the program again; if this repeats, simplify it")
