@@ -25,7 +25,10 @@ GROUND_RGB = (0.90, 0.90, 0.89)
 # Lights, in linear units: a key from above one shoulder of the camera
 # (casting the shadows), a weaker fill from the other side, plus ambient.
 _KEY_INTENSITY = 2.4
-_KEY_OFFSET_DEG = (40.0, 55.0)  # (azimuth offset from the camera, elevation)
+# (azimuth offset from the camera, elevation). 22.5° keeps the light well
+# away from grazing any face of an axis-aligned box in the 8 standard views
+# (grazing light shows shadow-map acne as streaks).
+_KEY_OFFSET_DEG = (22.5, 50.0)
 _FILL_INTENSITY = 1.0
 _FILL_OFFSET_DEG = (-60.0, 10.0)
 _AMBIENT = 0.30
