@@ -1,7 +1,7 @@
 // Drives the aDSL viewer page in headless Chromium for tests/test_viewer_*.py.
 // usage: node viewer_driver.mjs plan.json   (prints one JSON object on stdout)
 // plan: {url, viewport?: [w, h], steps: [{op, ...}]}; ops: wait, eval, input,
-// click, mouse, frame, screenshot. Results of eval steps go under their name.
+// click, mouse, frame, screenshot; `frame` (plan or step) names an iframe. Results of eval steps go under their name.
 import { readFileSync } from 'node:fs';
 import { createRequire } from 'node:module';
 
@@ -26,25 +26,28 @@ try {
   page.on('pageerror', (e) => out.errors.push(String(e)));
   await page.goto(plan.url, { waitUntil: 'load' });
   for (const step of plan.steps) {
+    const frameName = 'frame' in step ? step.frame : plan.frame; // a named iframe (MCP App test); null: the page
+    const ctx = frameName ? page.frame({ name: frameName }) : page;
+    if (!ctx) throw new Error(`no frame named ${frameName}`);
     switch (step.op) {
       case 'wait':
-        await page.waitForFunction(step.expr, null, { timeout: step.timeout || 20000 });
+        await ctx.waitForFunction(step.expr, null, { timeout: step.timeout || 20000 });
         break;
       case 'eval':
-        out[step.name] = await page.evaluate(step.expr);
+        out[step.name] = await ctx.evaluate(step.expr);
         break;
       case 'input':
-        await page.$eval(step.selector, (e, v) => { e.value = String(v); e.dispatchEvent(new Event('input', { bubbles: true })); }, step.value);
+        await ctx.$eval(step.selector, (e, v) => { e.value = String(v); e.dispatchEvent(new Event('input', { bubbles: true })); }, step.value);
         break;
       case 'click':
-        await page.click(step.selector);
+        await ctx.click(step.selector);
         break;
       case 'mouse':
         if (step.move_only) await page.mouse.move(step.x, step.y);
         else await page.mouse.click(step.x, step.y);
         break;
       case 'frame':
-        await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
+        await ctx.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
         break;
       case 'screenshot':
         await (step.selector ? page.locator(step.selector) : page).screenshot({ path: step.path });
