@@ -1,0 +1,80 @@
+"""The public aDSL surface: ``from adsl.core import *`` (or ``from adsl import *``).
+
+Grouped as the paper's operator families. Exporters are thin wrappers that
+import :mod:`adsl.export` only when called, so importing the language stays
+light.
+"""
+
+from __future__ import annotations
+
+from adsl.asset import Asset, concat_shapes, get_link_rgba, set_link_color
+from adsl.axes import P, T, as_vec3, axis_index, parse_axis, unsigned_axis_name
+from adsl.booleans import boolean_difference, boolean_intersection, boolean_union, boolean_xor
+from adsl.bounds import (
+    shape_aabb,
+    shape_anchor,
+    shape_bounds_along,
+    shape_center,
+    shape_extent_along,
+    shape_max,
+    shape_min,
+    shape_size,
+    shape_support,
+)
+from adsl.joints import Joint
+from adsl.layout import (
+    align_anchors,
+    align_centers,
+    distribute_along_axis,
+    grid_shapes,
+    offset_from,
+    place_on_axis,
+    radial_shapes,
+    stack_shapes,
+)
+from adsl.primitives import Cube, Cylinder, RoundedCube, Sphere, cube, cylinder, rounded_cube, sphere
+from adsl.transforms import (
+    rotate_shape,
+    rotation_matrix,
+    scale_shape,
+    scaling_matrix,
+    transform_shape,
+    translate_shape,
+    translation_matrix,
+)
+
+__all__ = [
+    # types and hierarchy
+    "P", "T", "Asset", "Joint", "concat_shapes",
+    # primitives
+    "Cube", "Sphere", "Cylinder", "RoundedCube", "cube", "sphere", "cylinder", "rounded_cube",
+    # appearance and axis helpers
+    "set_link_color", "get_link_rgba", "as_vec3", "parse_axis", "unsigned_axis_name", "axis_index",
+    # booleans
+    "boolean_union", "boolean_intersection", "boolean_difference", "boolean_xor",
+    # transforms
+    "translation_matrix", "scaling_matrix", "rotation_matrix",
+    "transform_shape", "translate_shape", "scale_shape", "rotate_shape",
+    # bounds, anchors, support
+    "shape_aabb", "shape_min", "shape_max", "shape_size", "shape_center", "shape_anchor",
+    "shape_support", "shape_bounds_along", "shape_extent_along",
+    # placement and layouts
+    "align_centers", "align_anchors", "place_on_axis", "offset_from",
+    "distribute_along_axis", "stack_shapes", "grid_shapes", "radial_shapes",
+    # exporters (lazy)
+    "export_glb", "export_urdf",
+]  # fmt: skip
+
+
+def export_glb(shape, path, **kwargs) -> str:
+    """Write ``shape`` as a binary glTF file at ``path`` (see :mod:`adsl.export`)."""
+    from adsl.export import export_glb as _export_glb
+
+    return _export_glb(shape, path, **kwargs)
+
+
+def export_urdf(shape, path, **kwargs) -> str:
+    """Write ``shape`` as URDF plus link meshes at ``path`` (see :mod:`adsl.export`)."""
+    from adsl.export import export_urdf as _export_urdf
+
+    return _export_urdf(shape, path, **kwargs)

@@ -1,0 +1,143 @@
+"""Asset -> Scene: tessellate every leaf solid, derive links and joints.
+
+``evaluate(asset)`` is cached on the asset per tolerance and recomputed only
+after the tree changes. Part meshes are in world coordinates at the initial
+pose; joint origins and axes are re-expressed in their parent link frame as
+:mod:`adsl.scene` specifies.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from adsl.asset import Asset
+from adsl.errors import DslTypeError
+from adsl.scene import ROOT_LINK, JointSpec, Link, Part, Scene
+from adsl.solids import DEFAULT_TOLERANCE, boolean_solid, check_tolerance, primitive_mesh
+
+__all__ = ["evaluate", "as_scene"]
+
+
+def evaluate(asset: Asset, tolerance: float = DEFAULT_TOLERANCE) -> Scene:
+    """The :class:`~adsl.scene.Scene` of ``asset`` (cached until the tree changes).
+
+    ``tolerance`` bounds the mesh-to-surface distance of curved solids
+    relative to their radius (0.005 = 0.5 %).
+    """
+    if not isinstance(asset, Asset):
+        raise DslTypeError(f"evaluate: expected an Asset, got {type(asset).__name__}")
+    tol = check_tolerance(tolerance)
+    key = ("scene", tol)
+    cached = asset._cache.get(key)
+    if cached is None:
+        cached = _Builder(asset, tol).scene()
+        asset._cache[key] = cached
+    return cached
+
+
+def as_scene(obj: Any, tolerance: float = DEFAULT_TOLERANCE) -> Scene:
+    """A Scene passes through; an Asset is evaluated."""
+    if isinstance(obj, Scene):
+        return obj
+    if isinstance(obj, Asset):
+        return evaluate(obj, tolerance)
+    raise DslTypeError(
+        f"expected an Asset or a Scene, got {type(obj).__name__}; build the model with the DSL "
+        f"and pass the Asset (e.g. the program's `scene` variable)"
+    )
+
+
+def _readonly(a: np.ndarray) -> np.ndarray:
+    a = np.ascontiguousarray(a)
+    a.setflags(write=False)
+    return a
+
+
+class _Builder:
+    def __init__(self, root: Asset, tolerance: float) -> None:
+        self.root = root
+        self.tol = tolerance
+        self.parts: list[Part] = []
+        self.links: list[Link] = [Link(ROOT_LINK, "")]
+        self.joints: list[JointSpec] = []
+        self.labels: dict[str, str] = {}
+
+    def scene(self) -> Scene:
+        self.walk(self.root, (), ROOT_LINK, None, np.eye(4))
+        return Scene(label=self.root.label, parts=tuple(self.parts), links=tuple(self.links),
+                     joints=tuple(self.joints), labels=self.labels)
+
+    def walk(self, node: Asset, path: tuple[str, ...], link: str, pose: np.ndarray | None,
+             link_frame: np.ndarray) -> None:
+        """``pose``: world move of this subtree at the initial joint values;
+        ``link_frame``: zero-pose world frame of the link the node belongs to."""
+        key = "/".join(path)
+        self.labels[key] = node.label
+        if node.is_solid:
+            self.add_part(node, key or node.label, link, pose)
+        if node._boolean is not None:
+            return  # operands live inside the boolean's solid
+        for name, child in node._parts.items():
+            self.walk(child, path + (name,), link, pose, link_frame)
+        for name, joint in node._joints.items():
+            child_path = path + (name,)
+            child_link = "/".join(child_path)
+            origin = joint.origin  # zero-pose world frame of the joint (= child link frame)
+            parent_inv = np.linalg.inv(link_frame)
+            joint_type = joint.joint_type
+            if joint.is_continuous:
+                joint_type = "continuous"
+            self.links.append(Link(child_link, child_link, parent_joint=child_link))
+            self.joints.append(
+                JointSpec(
+                    name=child_link,
+                    joint_type=joint_type,
+                    parent=link,
+                    child=child_link,
+                    origin=_readonly(parent_inv @ origin),
+                    axis=_readonly(link_frame[:3, :3].T @ joint.axis),
+                    limit=joint.limit,
+                    initial=joint.initial,
+                    effort=joint.effort,
+                    velocity=joint.velocity,
+                    path=child_link,
+                )
+            )
+            move = joint.motion_matrix(joint.initial)
+            child_pose = move if pose is None else pose @ move
+            self.walk(joint.child, child_path, child_link, child_pose, origin)
+
+    def add_part(self, node: Asset, path: str, link: str, pose: np.ndarray | None) -> None:
+        if node._primitive is not None:
+            prim = node._primitive
+            verts, faces, deviation = primitive_mesh(prim, pose, self.tol)
+            bounds = prim.bounds(pose)
+            color, alpha, kind = prim.color, prim.alpha, prim.kind
+        else:
+            solid = boolean_solid(node, self.tol)
+            if pose is not None:
+                solid = solid.transformed(pose)
+            verts, faces = solid.arrays
+            bounds = solid.bounds()
+            if bounds is None:
+                bounds = np.zeros((2, 3))
+            deviation = solid.deviation
+            rgba = node.get_link_rgba()  # link colour if set, else the base operand's
+            color, alpha, kind = rgba[:3], rgba[3], "boolean"
+        self.parts.append(
+            Part(
+                path=path,
+                link=link,
+                vertices=_readonly(np.asarray(verts, dtype=np.float64)),
+                faces=_readonly(np.asarray(faces, dtype=np.int64)),
+                color=tuple(color),
+                alpha=1.0 if alpha is None else float(alpha),
+                bounds=_readonly(np.asarray(bounds, dtype=np.float64)),
+                kind=kind,
+                label=node.label,
+                deviation=float(deviation),
+            )
+        )
+

@@ -1,0 +1,250 @@
+"""Primitive solids: Cube, Sphere, Cylinder, RoundedCube.
+
+Each primitive node holds one immutable :class:`Primitive` record: the
+construction parameters plus one affine ``xform`` accumulated by transforms.
+Internally every primitive is an affine image ``matrix`` of a canonical
+*unit shape* (unit cube centred at the origin, unit sphere, unit cylinder of
+radius 1 from z=0 to z=1, or a rounded box), which gives exact support
+functions, and therefore exact bounds, under any transform.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from types import MappingProxyType
+from typing import Any, Mapping
+
+import numpy as np
+
+from adsl.asset import Asset
+from adsl.axes import alpha01, as_vec3, color3, is_number, parse_axis, positive
+from adsl.errors import DslArgumentError, DslTypeError
+
+__all__ = [
+    "Primitive", "Cube", "Sphere", "Cylinder", "RoundedCube",
+    "cube", "sphere", "cylinder", "rounded_cube",
+]  # fmt: skip
+
+KINDS = ("cube", "sphere", "cylinder", "rounded_cube")
+
+
+@dataclass(frozen=True, eq=False)
+class Primitive:
+    """One primitive solid: ``world = xform @ local`` (read-only values)."""
+
+    kind: str
+    params: Mapping[str, Any]  # construction parameters, local frame
+    xform: np.ndarray  # (4, 4) accumulated transform
+    matrix: np.ndarray  # (4, 4) unit shape -> world
+    color: tuple[float, float, float]
+    alpha: float | None
+
+    @classmethod
+    def make(cls, kind: str, params: dict, color, alpha, func: str) -> "Primitive":
+        local = _local_matrix(kind, params)
+        for v in params.values():
+            if isinstance(v, np.ndarray):
+                v.setflags(write=False)
+        xform = np.eye(4)
+        xform.setflags(write=False)
+        local.setflags(write=False)
+        return cls(kind, MappingProxyType(params), xform, local,
+                   color3(color, "color", func), alpha01(alpha, "alpha", func))
+
+    def transformed(self, m: np.ndarray) -> "Primitive":
+        xform = m @ self.xform
+        matrix = m @ self.matrix
+        xform.setflags(write=False)
+        matrix.setflags(write=False)
+        return Primitive(self.kind, self.params, xform, matrix, self.color, self.alpha)
+
+    def describe(self) -> str:
+        bits = []
+        for k, v in self.params.items():
+            if k == "half":
+                continue
+            bits.append(f"{k}={_fmt(v)}")
+        if not np.allclose(self.xform, np.eye(4)):
+            bits.append("transformed")
+        return ", ".join(bits)
+
+    # -- exact geometry -----------------------------------------------------
+    def support(self, directions: np.ndarray, pose: np.ndarray | None = None):
+        """Support values and points for ``(k, 3)`` world directions.
+
+        ``pose`` (4x4) moves the solid first (a joint pose). Ties are broken by
+        the centroid of the supporting face, edge or rim segment.
+        """
+        a = self.matrix if pose is None else pose @ self.matrix
+        lin, t = a[:3, :3], a[:3, 3]
+        local_dirs = directions @ lin  # rows: L^T d
+        local_pts = _unit_support(self.kind, self.params, local_dirs)
+        pts = local_pts @ lin.T + t
+        return np.einsum("ij,ij->i", pts, directions), pts
+
+    def bounds(self, pose: np.ndarray | None = None) -> np.ndarray:
+        """(2, 3) exact world box of the solid."""
+        vals, _ = self.support(_BOX_DIRS, pose)
+        return np.stack([-vals[3:], vals[:3]])
+
+    def surface_scale(self, pose: np.ndarray | None = None) -> float:
+        """Largest stretch of the curved directions (turns relative tessellation
+        error into scene units)."""
+        a = self.matrix if pose is None else pose @ self.matrix
+        lin = a[:3, :3]
+        if self.kind == "cylinder":
+            lin = lin[:, :2]  # only the radial directions are curved
+        return float(np.linalg.norm(lin, 2))
+
+
+_BOX_DIRS = np.vstack([np.eye(3), -np.eye(3)])
+
+
+def _fmt(v: Any) -> str:
+    if isinstance(v, np.ndarray):
+        return "(" + ", ".join(f"{x:g}" for x in v.tolist()) + ")"
+    return f"{v:g}" if isinstance(v, float) else repr(v)
+
+
+def _local_matrix(kind: str, p: dict) -> np.ndarray:
+    m = np.eye(4)
+    if kind == "cube":
+        m[:3, :3] = np.diag(p["size"])
+        m[:3, 3] = p["center"]
+    elif kind == "sphere":
+        m[:3, :3] *= p["radius"]
+        m[:3, 3] = p["center"]
+    elif kind == "cylinder":
+        p0, p1, r = p["p0"], p["p1"], p["radius"]
+        u = p1 - p0
+        e1, e2 = _perpendicular_pair(u / np.linalg.norm(u))
+        m[:3, 0], m[:3, 1], m[:3, 2], m[:3, 3] = r * e1, r * e2, u, p0
+    elif kind == "rounded_cube":
+        m[:3, 3] = p["center"]
+    return m
+
+
+def _perpendicular_pair(u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Two unit vectors completing ``u`` to a right-handed frame (e1, e2, u)."""
+    helper = np.array([1.0, 0, 0]) if abs(u[0]) < 0.9 else np.array([0, 1.0, 0])
+    e1 = np.cross(helper, u)
+    e1 /= np.linalg.norm(e1)
+    return e1, np.cross(u, e1)
+
+
+def _tie_sign(v: np.ndarray, scale: np.ndarray) -> np.ndarray:
+    """sign(v) with components that are ~0 relative to ``scale`` set to 0."""
+    return np.where(np.abs(v) > 1e-12 * scale[:, None], np.sign(v), 0.0)
+
+
+def _unit_support(kind: str, p: Mapping[str, Any], dirs: np.ndarray) -> np.ndarray:
+    """Support points of the unit shape for ``(k, 3)`` local directions."""
+    norm = np.linalg.norm(dirs, axis=1)
+    safe = np.where(norm > 0, norm, 1.0)[:, None]
+    if kind == "cube":
+        return 0.5 * _tie_sign(dirs, norm)
+    if kind == "sphere":
+        return np.where(norm[:, None] > 0, dirs / safe, 0.0)
+    if kind == "cylinder":
+        radial = dirs[:, :2]
+        rn = np.linalg.norm(radial, axis=1)
+        keep = rn > 1e-12 * norm
+        xy = np.where(keep[:, None], radial / np.where(keep, rn, 1.0)[:, None], 0.0)
+        z = np.where(dirs[:, 2] > 1e-12 * norm, 1.0, np.where(dirs[:, 2] < -1e-12 * norm, 0.0, 0.5))
+        return np.column_stack([xy, z])
+    if kind == "rounded_cube":
+        inner = p["half"] - p["radius"]
+        return _tie_sign(dirs, norm) * inner + p["radius"] * np.where(norm[:, None] > 0, dirs / safe, 0.0)
+    raise DslArgumentError(f"unknown primitive kind {kind!r}")
+
+
+# -- constructors --------------------------------------------------------------
+def _size3(scale: Any, func: str, name: str = "scale") -> np.ndarray:
+    if is_number(scale):
+        size = np.full(3, positive(scale, name, func))
+    else:
+        size = as_vec3(scale, name, func)
+        if np.any(size <= 0):
+            raise DslArgumentError(
+                f"{func}: every {name} entry must be > 0 (full edge lengths), got {tuple(size.tolist())}"
+            )
+    return size
+
+
+class Cube(Asset):
+    """A box with full edge lengths ``scale`` (a number for a cube) centred at ``center``."""
+
+    def __init__(self, scale: Any = 1.0, center: Any = (0, 0, 0), color: Any = (1, 1, 1),
+                 alpha: float | None = None) -> None:
+        super().__init__(label="Cube")
+        params = {"center": as_vec3(center, "center", "Cube"), "size": _size3(scale, "Cube")}
+        self._primitive = Primitive.make("cube", params, color, alpha, "Cube")
+
+
+class Sphere(Asset):
+    """A sphere of ``radius`` centred at ``center``."""
+
+    def __init__(self, radius: float, center: Any = (0, 0, 0), color: Any = (1, 1, 1),
+                 alpha: float | None = None) -> None:
+        super().__init__(label="Sphere")
+        params = {"center": as_vec3(center, "center", "Sphere"),
+                  "radius": positive(radius, "radius", "Sphere")}
+        self._primitive = Primitive.make("sphere", params, color, alpha, "Sphere")
+
+
+class Cylinder(Asset):
+    """A flat-capped cylinder between cap centres ``p0`` and ``p1``, or of
+    ``height`` centred at ``center`` along ``axis`` (``'x'``, ``'-y'``, a vector)."""
+
+    def __init__(self, radius: float, p0: Any = None, p1: Any = None, *,
+                 height: float | None = None, center: Any = (0, 0, 0), axis: Any = "z",
+                 color: Any = (1, 1, 1), alpha: float | None = None) -> None:
+        super().__init__(label="Cylinder")
+        f = "Cylinder"
+        r = positive(radius, "radius", f)
+        if p0 is not None or p1 is not None:
+            if height is not None:
+                raise DslTypeError(f"{f}: give either p0/p1 or height (with axis), not both")
+            if p0 is None or p1 is None:
+                raise DslTypeError(f"{f}: p0 and p1 must be given together (the two cap centres)")
+            a, b = as_vec3(p0, "p0", f), as_vec3(p1, "p1", f)
+            if np.linalg.norm(b - a) <= 1e-12:
+                raise DslArgumentError(
+                    f"{f}: p0 and p1 must differ (zero-length cylinder), both are {tuple(a.tolist())}"
+                )
+        elif height is not None:
+            h = positive(height, "height", f)
+            u = parse_axis(axis, "axis", f)
+            c = as_vec3(center, "center", f)
+            a, b = c - u * h / 2, c + u * h / 2
+        else:
+            raise DslTypeError(f"{f}: give the cap centres p0 and p1, or height= (and axis=)")
+        params = {"p0": a, "p1": b, "radius": r}
+        self._primitive = Primitive.make("cylinder", params, color, alpha, f)
+
+
+class RoundedCube(Asset):
+    """A box of full edge lengths ``scale`` whose edges and corners are rounded
+    with ``radius`` (``0 < radius <= min(scale) / 2``; the maximum gives a capsule-like box)."""
+
+    def __init__(self, scale: Any, radius: float, center: Any = (0, 0, 0),
+                 color: Any = (1, 1, 1), alpha: float | None = None) -> None:
+        super().__init__(label="RoundedCube")
+        f = "RoundedCube"
+        size = _size3(scale, f)
+        r = positive(radius, "radius", f)
+        if r > size.min() / 2 * (1 + 1e-12):
+            raise DslArgumentError(
+                f"{f}: radius must be <= min(scale)/2 = {size.min() / 2:g}, got {radius!r}"
+            )
+        r = min(r, float(size.min() / 2))
+        params = {"center": as_vec3(center, "center", f), "size": size, "radius": r,
+                  "half": size / 2}
+        self._primitive = Primitive.make("rounded_cube", params, color, alpha, f)
+
+
+# The paper exposes both spellings; they are the same classes.
+cube = Cube
+sphere = Sphere
+cylinder = Cylinder
+rounded_cube = RoundedCube

@@ -1,0 +1,216 @@
+"""Tessellation and CSG through manifold3d.
+
+Primitive meshes come from cached unit templates mapped by the primitive's
+affine matrix (no kernel call per part). Boolean nodes are evaluated once per
+tolerance with ``Manifold.batch_boolean`` and cached on the node as a
+:class:`Solid`; transforming a boolean maps the cached solid instead of
+recomputing the CSG.
+
+``tolerance`` is relative: the mesh of a curved surface stays within
+``tolerance * radius`` of the true surface.
+"""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+
+import numpy as np
+from manifold3d import Manifold, OpType
+
+from adsl.errors import DslArgumentError, GeometryError
+
+__all__ = ["DEFAULT_TOLERANCE", "Solid", "segments_for", "primitive_mesh", "primitive_manifold",
+           "boolean_solid", "check_tolerance"]
+
+DEFAULT_TOLERANCE = 0.005
+_MAX_SEGMENTS = 512
+
+
+def check_tolerance(tolerance: float) -> float:
+    t = float(tolerance)
+    if not (math.isfinite(t) and 1e-5 <= t <= 0.2):
+        raise DslArgumentError(
+            f"evaluate: tolerance is relative to the radius and must be in [1e-05, 0.2], got {tolerance!r}"
+        )
+    return t
+
+
+@lru_cache(maxsize=64)
+def segments_for(kind: str, tolerance: float) -> int:
+    """Circular segment count (a multiple of 4) keeping ``kind``'s relative
+    tessellation error within ``tolerance``."""
+    n = 4 * max(2, math.ceil(math.pi / math.acos(1.0 - tolerance) / 4))
+    if kind == "cylinder":
+        return n
+    while n < _MAX_SEGMENTS and _unit_template("sphere", n)[2] > tolerance:
+        n += 4
+    return n
+
+
+@lru_cache(maxsize=128)
+def _unit_template(kind: str, n: int):
+    """(vertices, faces, relative deviation, manifold) of a unit shape."""
+    if kind == "cube":
+        man = Manifold.cube((1.0, 1.0, 1.0), center=True)
+    elif kind == "sphere":
+        man = Manifold.sphere(1.0, n)
+    elif kind == "cylinder":
+        man = Manifold.cylinder(1.0, 1.0, 1.0, n)
+    else:
+        raise DslArgumentError(f"no template for {kind!r}")
+    v, f = _arrays(man)
+    return v, f, _inscribed_deviation(v, f, kind), man
+
+
+@lru_cache(maxsize=512)
+def _rounded_template(hx: float, hy: float, hz: float, r: float, n: int):
+    """Rounded box as the hull of eight tessellated corner spheres."""
+    sv = _unit_template("sphere", n)[0] * r
+    corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+    inner = np.array([hx, hy, hz]) - r
+    pts = (sv[None, :, :] + (corners * inner)[:, None, :]).reshape(-1, 3)
+    man = Manifold.hull_points(pts)
+    v, f = _arrays(man)
+    return v, f, _unit_template("sphere", n)[2] * r, man
+
+
+def _arrays(man: Manifold) -> tuple[np.ndarray, np.ndarray]:
+    mesh = man.to_mesh64()
+    v = np.ascontiguousarray(np.asarray(mesh.vert_properties)[:, :3], dtype=np.float64)
+    f = np.ascontiguousarray(np.asarray(mesh.tri_verts), dtype=np.int64)
+    v.setflags(write=False)
+    f.setflags(write=False)
+    return v, f
+
+
+def _inscribed_deviation(v: np.ndarray, f: np.ndarray, kind: str) -> float:
+    """Largest gap between a unit template (vertices on the surface) and the surface."""
+    if kind == "cube":
+        return 0.0
+    tri = v[f]
+    normal = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    if kind == "cylinder":
+        normal[:, 2] = 0.0  # caps are exact; side faces are vertical
+    length = np.linalg.norm(normal, axis=1)
+    side = length > 1e-12
+    normal = normal[side] / length[side, None]
+    dist = np.einsum("ij,ij->i", normal, tri[side, 0])
+    return float(max(0.0, 1.0 - dist.min()))
+
+
+def _template(prim, tolerance: float):
+    if prim.kind == "rounded_cube":
+        h, r = prim.params["half"], prim.params["radius"]
+        return _rounded_template(float(h[0]), float(h[1]), float(h[2]), float(r),
+                                 segments_for("sphere", tolerance))
+    return _unit_template(prim.kind, segments_for(prim.kind, tolerance) if prim.kind != "cube" else 0)
+
+
+def primitive_mesh(prim, pose: np.ndarray | None, tolerance: float):
+    """World (vertices, faces, deviation) of a primitive, outward winding."""
+    v, f, dev, _ = _template(prim, tolerance)
+    a = prim.matrix if pose is None else pose @ prim.matrix
+    verts = v @ a[:3, :3].T + a[:3, 3]
+    faces = f[:, ::-1] if np.linalg.det(a[:3, :3]) < 0 else f
+    return verts, np.ascontiguousarray(faces), primitive_mesh_deviation(prim, pose, tolerance)
+
+
+def primitive_manifold(prim, pose: np.ndarray | None, tolerance: float) -> Manifold:
+    a = prim.matrix if pose is None else pose @ prim.matrix
+    return _template(prim, tolerance)[3].transform(np.ascontiguousarray(a[:3, :4]))
+
+
+class Solid:
+    """An evaluated boolean: a manifold plus its tessellation error (scene units)."""
+
+    def __init__(self, manifold: Manifold, deviation: float) -> None:
+        self.manifold = manifold
+        self.deviation = float(deviation)
+        self._arrays: tuple[np.ndarray, np.ndarray] | None = None
+
+    def transformed(self, m: np.ndarray) -> "Solid":
+        stretch = float(np.linalg.norm(m[:3, :3], 2))
+        return Solid(self.manifold.transform(np.ascontiguousarray(m[:3, :4])), self.deviation * stretch)
+
+    @property
+    def arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        if self._arrays is None:
+            self._arrays = _arrays(self.manifold)
+        return self._arrays
+
+    @property
+    def is_empty(self) -> bool:
+        return self.manifold.is_empty()
+
+    def bounds(self) -> np.ndarray | None:
+        if self.manifold.is_empty():
+            return None
+        b = self.manifold.bounding_box()
+        return np.array([b[:3], b[3:]], dtype=np.float64)
+
+
+_OPS = {"union": OpType.Add, "intersection": OpType.Intersect}
+
+
+def boolean_solid(node, tolerance: float) -> Solid:
+    """The cached solid of a boolean node (operands are every leaf below each
+    operand, joint children posed at their initial value)."""
+    key = ("solid", tolerance)
+    cached = node._cache.get(key)
+    if cached is not None:
+        return cached
+    from adsl.bounds import leaves  # late: bounds imports this module
+
+    operands, deviation = [], 0.0
+    for child in node._parts.values():
+        pieces = []
+        for leaf, pose in leaves(child):
+            if leaf._boolean is not None:
+                sub = boolean_solid(leaf, tolerance)
+                pieces.append(sub.manifold if pose is None else sub.transformed(pose).manifold)
+                deviation = max(deviation, sub.deviation)
+            else:
+                prim = leaf._primitive
+                pieces.append(primitive_manifold(prim, pose, tolerance))
+                deviation = max(deviation, primitive_mesh_deviation(prim, pose, tolerance))
+        operands.append(_combine(pieces, OpType.Add))
+    result = _apply(node._boolean, operands)
+    status = result.status()
+    if status.name != "NoError":
+        raise GeometryError(
+            f"boolean_{node._boolean} on {node.label!r} failed in the geometry kernel: {status.name}",
+            status=status.name,
+        )
+    solid = Solid(result, deviation)
+    node._cache[key] = solid
+    return solid
+
+
+def primitive_mesh_deviation(prim, pose, tolerance: float) -> float:
+    # Unit templates carry a relative error; the rounded box's is already in
+    # local units (its matrix has no scale), so one stretch factor fits both.
+    return _template(prim, tolerance)[2] * prim.surface_scale(pose)
+
+
+def _combine(pieces: list[Manifold], op: OpType) -> Manifold:
+    if not pieces:
+        return Manifold()
+    if len(pieces) == 1:
+        return pieces[0]
+    return Manifold.batch_boolean(pieces, op)
+
+
+def _apply(mode: str, operands: list[Manifold]) -> Manifold:
+    if mode in _OPS:
+        return _combine(operands, _OPS[mode])
+    if mode == "difference":
+        base, rest = operands[0], operands[1:]
+        return base if not rest else base - _combine(rest, OpType.Add)
+    if mode == "xor":  # odd-parity region: fold pairwise symmetric differences
+        out = operands[0]
+        for other in operands[1:]:
+            out = (out - other) + (other - out)
+        return out
+    raise DslArgumentError(f"unknown boolean mode {mode!r}")
+
