@@ -1,0 +1,84 @@
+"""What every kind's checker gets: the scene geometry, the tolerance and the
+constraint, plus small helpers to select parts and build verdicts."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from adsl.checks.geometry import Geometry
+from adsl.checks.hints import fmt
+from adsl.checks.schema import Verdict
+from adsl.checks.select import Node
+
+__all__ = ["Context", "MAX_LISTED"]
+
+MAX_LISTED = 8  # parts named in one message before "... and N more"
+
+
+@dataclass
+class Context:
+    geo: Geometry
+    constraint: object
+    tol: float
+
+    @classmethod
+    def of(cls, geo: Geometry, constraint) -> "Context":
+        tol = getattr(constraint, "tol", None)
+        return cls(geo, constraint, float(tol) if tol else geo.tol)
+
+    # -- selection ------------------------------------------------------
+    def nodes(self, selector: str) -> list[Node]:
+        return self.geo.index.select(selector)
+
+    def leaves(self, selector: str) -> list[int]:
+        out: list[int] = []
+        for node in self.nodes(selector):
+            out.extend(node.leaves)
+        return sorted(set(out))
+
+    def path(self, i: int) -> str:
+        return self.geo.scene.parts[i].path
+
+    def box(self, leaves) -> np.ndarray:
+        return self.geo.union_bounds(list(leaves))
+
+    def deviation(self, leaves) -> float:
+        return float(self.geo.deviation[list(leaves)].max(initial=0.0))
+
+    def f(self, x: float) -> str:
+        """Format a length at this tolerance."""
+        return fmt(x, self.tol)
+
+    # -- verdicts -------------------------------------------------------
+    def verdict(
+        self,
+        passed: bool,
+        message: str,
+        *,
+        measured=None,
+        expected: str | None = None,
+        parts: list[str] | None = None,
+        hint: str | None = None,
+    ) -> Verdict:
+        c = self.constraint
+        if isinstance(measured, (np.floating, np.integer)):
+            measured = measured.item()
+        return Verdict(
+            id=getattr(c, "id", None),
+            kind=getattr(c, "kind", "invalid"),
+            passed=bool(passed),
+            severity=getattr(c, "severity", "error"),
+            measured=measured,
+            expected=expected,
+            parts=list(dict.fromkeys(parts or [])),
+            message=message,
+            hint=None if passed else hint,
+        )
+
+
+def listing(paths: list[str], limit: int = MAX_LISTED) -> str:
+    """``a, b, c ... and 4 more``."""
+    shown = ", ".join(paths[:limit])
+    return shown + (f" ... and {len(paths) - limit} more" if len(paths) > limit else "")

@@ -1,0 +1,161 @@
+"""The default checks run on every execution without a plan.
+
+Each yields verdicts with a ``severity``: errors fail the report, warnings do
+not. The list follows CONSTRAINTS.md: not empty, no degenerate part, nothing
+floats, no deep interpenetration (shallow ones warn), resting on z = 0
+(warning), and every joint well formed and attached.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from adsl.checks.context import Context, listing
+from adsl.checks.geometry import Geometry
+from adsl.checks.hints import fmt_volume, unpenetrate_hint
+from adsl.checks.joints import attached_verdict
+from adsl.checks.schema import Severity, Verdict
+from adsl.checks.structure import floating_verdict
+
+__all__ = ["default_verdicts", "DEEP_OVERLAP"]
+
+DEEP_OVERLAP = 0.10  # overlap above this fraction of the smaller part is an error
+
+
+@dataclass(frozen=True)
+class _Default:
+    """Stands in for a constraint so default verdicts share the plumbing."""
+
+    kind: str
+    id: str
+    severity: Severity = "error"
+    tol: float | None = None
+
+
+def _ctx(geo: Geometry, kind: str, id: str, severity: Severity = "error") -> Context:
+    return Context.of(geo, _Default(kind, f"default:{id}", severity))
+
+
+def default_verdicts(geo: Geometry) -> list[Verdict]:
+    out = [_not_empty(geo)]
+    if geo.scene.is_empty:
+        return out
+    out.append(_degenerate(geo))
+    out.append(floating_verdict(_ctx(geo, "connected", "connected"), list(range(geo.n)), ground=True))
+    out.extend(_overlaps(geo))
+    out.append(_on_floor(geo))
+    for j in geo.scene.joints:
+        out.append(_joint_form(geo, j))
+        out.append(attached_verdict(_ctx(geo, "attached", f"attached:{j.name}"), j))
+    return out
+
+
+def _not_empty(geo: Geometry) -> Verdict:
+    ctx = _ctx(geo, "not_empty", "not_empty")
+    if geo.scene.is_empty:
+        return ctx.verdict(False, "the asset is empty: no part has any geometry.", measured=0,
+                           expected=">= 1 part", hint="Attach at least one shape to the root asset.")  # fmt: skip
+    return ctx.verdict(True, f"{geo.n} parts.", measured=geo.n, expected=">= 1 part")
+
+
+def _degenerate(geo: Geometry) -> Verdict:
+    ctx = _ctx(geo, "degenerate", "degenerate")
+    eps = ctx.tol**3
+    bad = []
+    for i, p in enumerate(geo.scene.parts):
+        if not len(p.faces):
+            bad.append((p.path, "no triangles"))
+        elif not np.isfinite(p.vertices).all() or not np.isfinite(p.bounds).all():
+            bad.append((p.path, "non-finite vertices"))
+        elif geo.volumes[i] < -eps:
+            bad.append((p.path, f"inverted (volume {fmt_volume(geo.volumes[i])})"))
+        elif geo.volumes[i] <= eps:
+            ext = p.bounds[1] - p.bounds[0]
+            bad.append((p.path, f"zero volume (extent {', '.join(ctx.f(e) for e in ext)})"))
+    if not bad:
+        return ctx.verdict(True, "every part is a finite solid with volume.", expected=f"volume > {fmt_volume(eps)}")
+    return ctx.verdict(
+        False, f"{len(bad)} degenerate part{'s' if len(bad) > 1 else ''}: "
+        + "; ".join(f"{p} ({why})" for p, why in bad[:8]) + ".",
+        measured=len(bad), expected=f"volume > {fmt_volume(eps)}", parts=[p for p, _ in bad],
+        hint="Give every size a positive, finite value (no zero extents, NaN or inf), and do not "
+             "subtract a shape from itself.",
+    )  # fmt: skip
+
+
+def _overlaps(geo: Geometry) -> list[Verdict]:
+    ctx = _ctx(geo, "no_overlap", "overlap")
+    floor = ctx.tol**3 * 1000.0
+    deep, shallow = [], []
+    for i, j in geo.near_pairs(range(geo.n)):
+        vol, depth, inter = geo.overlap_box(i, j)
+        if vol <= floor:
+            continue
+        smaller = min(abs(geo.volumes[i]), abs(geo.volumes[j]))
+        frac = vol / smaller if smaller > 0 else math.inf
+        (deep if frac > DEEP_OVERLAP else shallow).append((i, j, vol, depth, frac, inter))
+    out = []
+    for i, j, vol, depth, frac, inter in deep:
+        a, b = geo.scene.parts[i].path, geo.scene.parts[j].path
+        whole = " (one lies inside the other)" if frac > 0.999 else ""
+        out.append(_ctx(geo, "no_overlap", f"overlap:{a}|{b}").verdict(
+            False, f"{a} and {b} interpenetrate: {frac:.0%} of the smaller part{whole}, volume "
+                   f"{fmt_volume(vol)}, depth {ctx.f(depth)}.",
+            measured=vol, expected=f"<= {DEEP_OVERLAP:.0%} of the smaller part", parts=[a, b],
+            hint=unpenetrate_hint(a, b, geo.bounds[i], geo.bounds[j], inter)
+            + " If they are meant to be one solid, union them.",
+        ))  # fmt: skip
+    if not deep:
+        out.append(ctx.verdict(True, "no two parts interpenetrate deeply.",
+                               expected=f"<= {DEEP_OVERLAP:.0%} of the smaller part"))  # fmt: skip
+    if shallow:
+        w = _ctx(geo, "no_overlap", "overlap:shallow", "warning")
+        pairs = [f"{geo.scene.parts[i].path} / {geo.scene.parts[j].path} ({frac:.1%}, depth {ctx.f(d)})"
+                 for i, j, _, d, frac, _ in shallow]  # fmt: skip
+        i, j, _, _, _, inter = max(shallow, key=lambda s: s[2])
+        a, b = geo.scene.parts[i].path, geo.scene.parts[j].path
+        out.append(w.verdict(False, f"{len(shallow)} shallow overlap{'s' if len(shallow) > 1 else ''}: "
+                             f"{listing(pairs, 5)}.", measured=max(s[2] for s in shallow),
+                             expected=f"<= {fmt_volume(floor)}",
+                             parts=[geo.scene.parts[k].path for s in shallow for k in s[:2]],
+                             hint=unpenetrate_hint(a, b, geo.bounds[i], geo.bounds[j], inter)))  # fmt: skip
+    return out
+
+
+def _on_floor(geo: Geometry) -> Verdict:
+    ctx = _ctx(geo, "grounded", "grounded", "warning")
+    zmin = float(geo.bounds[:, 0, 2].min())
+    expected = f"lowest z = 0 +/- {ctx.f(ctx.tol)}"
+    if abs(zmin) <= ctx.tol:
+        return ctx.verdict(True, "the asset rests on z = 0.", measured=zmin, expected=expected)
+    return ctx.verdict(False, f"the asset's lowest point is z = {ctx.f(zmin)}, not 0.", measured=zmin,
+                       expected=expected,
+                       hint=f"Stand it on the floor: place_on_axis(asset, 0.0, axis='+z') "
+                            f"(or translate_shape(asset, (0, 0, {-zmin:.6g}))).")  # fmt: skip
+
+
+def _joint_form(geo: Geometry, j) -> Verdict:
+    ctx = _ctx(geo, "joint", f"joint:{j.name}")
+    problems = []
+    if j.joint_type != "fixed" and not (np.isfinite(j.axis).all() and np.linalg.norm(j.axis) > 1e-9):
+        problems.append(f"axis {tuple(float(a) for a in j.axis)} is zero or not finite")
+    if j.joint_type == "prismatic" and j.limit is None:
+        problems.append("a prismatic joint needs a limit (lower, upper)")
+    if j.limit is not None:
+        lo, hi = j.limit
+        if not (math.isfinite(lo) and math.isfinite(hi)):
+            problems.append(f"limit ({lo:g}, {hi:g}) is not finite")
+        elif lo > hi:
+            problems.append(f"limit lower {lo:g} > upper {hi:g}")
+        elif not (lo - 1e-9 <= j.initial <= hi + 1e-9):
+            problems.append(f"initial {j.initial:g} is outside limit ({lo:g}, {hi:g})")
+    if not math.isfinite(j.initial):
+        problems.append(f"initial {j.initial} is not finite")
+    if not problems:
+        return ctx.verdict(True, f"joint {j.name!r} ({j.joint_type}) is well formed.", parts=[j.path] if j.path else [])
+    return ctx.verdict(False, f"joint {j.name!r}: " + "; ".join(problems) + ".", parts=[j.path] if j.path else [],
+                       hint="Give the joint a unit axis such as axis='+x', a limit with lower <= upper "
+                            "(radians for revolute, scene units for prismatic) and an initial value inside it.")  # fmt: skip

@@ -1,0 +1,368 @@
+"""Exact geometric queries on a Scene, computed once and cached per scene.
+
+* Surface distance: coal BVH distance (exact for separated meshes), or the
+  closed form when both parts are axis-aligned boxes.
+* Interpenetration: manifold3d intersection volume (exact, also when one
+  part lies wholly inside another), or the box-box closed form.
+* Broad phase: sort-and-sweep over the parts' exact world boxes, so the cost
+  grows with the number of nearby pairs, not with all pairs.
+
+A posed view (:meth:`Geometry.at`) reuses the rest-pose solids and moves them
+by rigid transforms; nothing is re-tessellated or rebuilt.
+"""
+
+from __future__ import annotations
+
+import weakref
+from typing import Iterable, Mapping, Sequence
+
+import numpy as np
+
+from adsl.checks.select import PathIndex
+from adsl.scene import Scene
+
+__all__ = ["Geometry", "geometry_of", "box_distance"]
+
+_CACHE: "weakref.WeakKeyDictionary[Scene, Geometry]" = weakref.WeakKeyDictionary()
+
+
+def geometry_of(scene: Scene) -> "Geometry":
+    """The cached :class:`Geometry` of ``scene`` (built on first use)."""
+    geo = _CACHE.get(scene)
+    if geo is None:
+        geo = _CACHE[scene] = Geometry(scene)
+    return geo
+
+
+def box_distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Euclidean distance between boxes ``(..., 2, 3)``; 0 when they touch or overlap."""
+    gap = np.maximum(0.0, np.maximum(a[..., 0, :] - b[..., 1, :], b[..., 0, :] - a[..., 1, :]))
+    return np.sqrt((gap * gap).sum(axis=-1))
+
+
+def box_overlap(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Extents ``(..., 3)`` of the intersection of boxes (negative: apart)."""
+    return np.minimum(a[..., 1, :], b[..., 1, :]) - np.maximum(a[..., 0, :], b[..., 0, :])
+
+
+class Geometry:
+    """Cached solids, distances and overlaps of one scene (optionally posed)."""
+
+    def __init__(self, scene: Scene):
+        self.scene = scene
+        parts = scene.parts
+        self.n = len(parts)
+        self.bounds = np.stack([p.bounds for p in parts]) if parts else np.zeros((0, 2, 3))
+        self.deviation = np.array([max(p.deviation, 0.0) for p in parts], dtype=float)
+        self.index = PathIndex(scene.paths, scene.label)
+        box = scene.bounds
+        diag = float(np.linalg.norm(box[1] - box[0])) if parts else 0.0
+        self.tol = max(1e-3 * diag, 1e-6) if np.isfinite(diag) else 1e-6
+        self.links = np.array([p.link for p in parts], dtype=object)
+        self._base = self
+        self._delta: dict[int, np.ndarray] = {}
+        self._volumes: np.ndarray | None = None
+        self._centroids: np.ndarray | None = None
+        self._is_box: np.ndarray | None = None
+        self._manifolds: dict[int, object] = {}
+        self._bvhs: dict[int, object] = {}
+        self._dist: dict[tuple[int, int], float] = {}
+        self._overlap: dict[tuple[int, int], tuple[float, float, np.ndarray | None]] = {}
+        self._poses: dict[tuple, Geometry] = {}
+
+    # -- posing ----------------------------------------------------------
+    def at(self, joint_values: Mapping[str, float]) -> "Geometry":
+        """This scene with joints moved to ``joint_values`` (shares solids)."""
+        base = self._base
+        key = tuple(sorted((k, round(float(v), 12)) for k, v in joint_values.items()))
+        if key in base._poses:
+            return base._poses[key]
+        posed = base.scene.posed(dict(joint_values))
+        geo = object.__new__(Geometry)
+        geo.__dict__.update(base.__dict__)
+        geo.scene = posed
+        geo.bounds = np.stack([p.bounds for p in posed.parts]) if posed.parts else base.bounds
+        geo._base = base
+        geo._dist, geo._overlap, geo._poses = {}, {}, {}
+        rest, now = base.scene.link_frames(None), base.scene.link_frames(dict(joint_values))
+        delta_of = {k: now[k] @ np.linalg.inv(rest[k]) for k in rest}
+        geo._delta = {
+            i: delta_of[p.link]
+            for i, p in enumerate(base.scene.parts)
+            if p.link in delta_of and not np.allclose(delta_of[p.link], np.eye(4), atol=1e-12)
+        }
+        geo._centroids = None
+        geo._is_box = base.is_box.copy()
+        for i, d in geo._delta.items():
+            if not np.allclose(d[:3, :3], np.eye(3), atol=1e-12):
+                geo._is_box[i] = False
+        base._poses[key] = geo
+        return geo
+
+    # -- per-part properties ----------------------------------------------
+    @property
+    def volumes(self) -> np.ndarray:
+        """Signed mesh volume of every part (rigid motion does not change it)."""
+        base = self._base
+        if base._volumes is None:
+            base._volumes = np.array([p.volume() for p in base.scene.parts], dtype=float)
+        return base._volumes
+
+    @property
+    def is_box(self) -> np.ndarray:
+        """True where a part is exactly its own axis-aligned box."""
+        if self._is_box is None:
+            flags = []
+            for p, v in zip(self.scene.parts, self.volumes):
+                ext = p.bounds[1] - p.bounds[0]
+                bvol = float(np.prod(ext))
+                vb = np.stack([p.vertices.min(0), p.vertices.max(0)]) if len(p.vertices) else None
+                flags.append(
+                    vb is not None
+                    and bvol > 0
+                    and abs(v - bvol) <= 1e-9 * bvol
+                    and np.allclose(vb, p.bounds, atol=1e-12 * max(1.0, float(np.abs(vb).max())))
+                )
+            self._is_box = np.array(flags, dtype=bool)
+        return self._is_box
+
+    @property
+    def centroids(self) -> np.ndarray:
+        """Volume centroid of every part at this pose."""
+        if self._centroids is None:
+            out = np.zeros((self.n, 3))
+            for i, p in enumerate(self.scene.parts):
+                tri = p.vertices[p.faces]
+                if not len(tri):
+                    continue
+                w = np.einsum("ij,ij->i", tri[:, 0], np.cross(tri[:, 1], tri[:, 2]))
+                total = w.sum()
+                out[i] = (
+                    (w[:, None] * tri.sum(axis=1)).sum(axis=0) / (4.0 * total)
+                    if abs(total) > 1e-300
+                    else p.vertices.mean(axis=0)
+                )
+            self._centroids = out
+        return self._centroids
+
+    def manifold(self, i: int):
+        """The part's solid as a ``manifold3d.Manifold`` at this pose."""
+        base = self._base
+        m = base._manifolds.get(i)
+        if m is None:
+            from manifold3d import Manifold, Mesh64
+
+            p = base.scene.parts[i]
+            m = Manifold(
+                Mesh64(
+                    vert_properties=np.ascontiguousarray(p.vertices, dtype=np.float64),
+                    tri_verts=np.ascontiguousarray(p.faces, dtype=np.uint64),
+                )
+            )
+            base._manifolds[i] = m
+        d = self._delta.get(i)
+        return m if d is None else m.transform(np.ascontiguousarray(d[:3, :4]))
+
+    def _bvh(self, i: int):
+        base = self._base
+        g = base._bvhs.get(i)
+        if g is None:
+            import coal
+
+            p = base.scene.parts[i]
+            g = coal.BVHModelOBBRSS()
+            g.beginModel(len(p.faces), len(p.vertices))
+            g.addVertices(p.vertices)
+            g.addTriangles(p.faces)
+            g.endModel()
+            base._bvhs[i] = g
+        return g
+
+    def _transform(self, i: int):
+        import coal
+
+        d = self._delta.get(i)
+        if d is None:
+            return coal.Transform3s()
+        return coal.Transform3s(np.ascontiguousarray(d[:3, :3]), np.ascontiguousarray(d[:3, 3]))
+
+    # -- pair queries ------------------------------------------------------
+    def distance(self, i: int, j: int) -> float:
+        """Surface distance between parts ``i`` and ``j`` (0 when they meet)."""
+        key = (i, j) if i < j else (j, i)
+        d = self._dist.get(key)
+        if d is None:
+            if self.is_box[i] and self.is_box[j]:
+                d = float(box_distance(self.bounds[i], self.bounds[j]))
+            elif not (len(self.scene.parts[i].faces) and len(self.scene.parts[j].faces)):
+                d = float(box_distance(self.bounds[i], self.bounds[j]))
+            else:
+                import coal
+
+                d = coal.distance(
+                    self._bvh(i), self._transform(i), self._bvh(j), self._transform(j),
+                    coal.DistanceRequest(), coal.DistanceResult(),
+                )  # fmt: skip
+                d = max(0.0, float(d))
+            self._dist[key] = d
+        return d
+
+    def overlap(self, i: int, j: int) -> tuple[float, float]:
+        """``(volume, depth)`` of the interpenetration of parts ``i`` and ``j``.
+
+        ``depth`` is the smallest extent of the intersection's bounding box:
+        how far one part would have to move, roughly, to clear the other.
+        """
+        vol, depth, _ = self.overlap_box(i, j)
+        return vol, depth
+
+    def overlap_box(self, i: int, j: int) -> tuple[float, float, np.ndarray | None]:
+        """``(volume, depth, box)`` where ``box`` bounds the intersection."""
+        key = (i, j) if i < j else (j, i)
+        hit = self._overlap.get(key)
+        if hit is None:
+            ext = box_overlap(self.bounds[i], self.bounds[j])
+            if (ext <= 0).any():
+                hit = (0.0, 0.0, None)
+            elif self.is_box[i] and self.is_box[j]:
+                lo = np.maximum(self.bounds[i][0], self.bounds[j][0])
+                hit = (float(np.prod(ext)), float(ext.min()), np.stack([lo, lo + ext]))
+            else:
+                inter = self.manifold(i) ^ self.manifold(j)
+                vol = float(inter.volume())
+                if vol <= 0.0:
+                    hit = (0.0, 0.0, None)
+                else:
+                    bb = np.asarray(inter.bounding_box(), dtype=float).reshape(2, 3)
+                    hit = (vol, float((bb[1] - bb[0]).min()), bb)
+            self._overlap[key] = hit
+        return hit
+
+    def near_pairs(
+        self, a: Iterable[int], b: Iterable[int] | None = None, margin: float = 0.0
+    ) -> list[tuple[int, int]]:
+        """Pairs ``(i, j)`` whose boxes, grown by ``margin``, meet.
+
+        With ``b`` omitted: unordered pairs within ``a`` (``i < j``).
+        Otherwise: ``i`` from ``a``, ``j`` from ``b``, ``i != j``.
+        Sort-and-sweep along x; cost is near-linear for sparse scenes.
+        """
+        a = np.unique(np.fromiter(a, dtype=np.int64))
+        within = b is None
+        b = a if within else np.unique(np.fromiter(b, dtype=np.int64))
+        if not len(a) or not len(b):
+            return []
+        ids = np.union1d(a, b)
+        in_a = np.isin(ids, a)
+        in_b = np.isin(ids, b)
+        lo = self.bounds[ids, 0] - margin
+        hi = self.bounds[ids, 1] + margin
+        order = np.argsort(lo[:, 0], kind="stable")
+        ids, in_a, in_b, lo, hi = ids[order], in_a[order], in_b[order], lo[order], hi[order]
+        starts = lo[:, 0]
+        out: list[tuple[int, int]] = []
+        for k in range(len(ids)):
+            end = int(np.searchsorted(starts, hi[k, 0], side="right"))
+            if end <= k + 1:
+                continue
+            cand = np.arange(k + 1, end)
+            ok = (lo[cand, 1] <= hi[k, 1]) & (hi[cand, 1] >= lo[k, 1])
+            ok &= (lo[cand, 2] <= hi[k, 2]) & (hi[cand, 2] >= lo[k, 2])
+            if within:
+                ok &= in_a[cand] & in_a[k]
+            else:
+                ok &= (in_a[k] & in_b[cand]) | (in_b[k] & in_a[cand])
+            for c in cand[ok]:
+                i, j = int(ids[k]), int(ids[c])
+                out.append((i, j) if i < j else (j, i))
+        return out
+
+    # -- group queries (containers are the union of their leaves) ---------
+    def group_distance(
+        self, a: Sequence[int], b: Sequence[int]
+    ) -> tuple[float, tuple[int, int] | None]:
+        """Exact minimum surface distance between two sets of parts.
+
+        Box distances are lower bounds of mesh distances, so pairs are
+        visited nearest box first and the search stops as soon as no box can
+        beat the best exact distance found.
+        """
+        a = [i for i in a if i not in set(b)]
+        if not a or not b:
+            return 0.0, None
+        ia, ib = np.asarray(a), np.asarray(b)
+        bd = box_distance(self.bounds[ia][:, None], self.bounds[ib][None, :]).ravel()
+        best, pair = np.inf, None
+        for k in np.argsort(bd, kind="stable"):
+            if bd[k] >= best:
+                break
+            i, j = int(ia[k // len(ib)]), int(ib[k % len(ib)])
+            d = self.distance(i, j)
+            if d < best:
+                best, pair = d, (i, j)
+            if best <= 0.0:
+                break
+        return float(best), pair
+
+    def group_overlap(
+        self, a: Sequence[int], b: Sequence[int]
+    ) -> tuple[float, float, tuple[int, int] | None]:
+        """``(total volume, worst depth, worst pair)`` of interpenetration
+        between two sets (leaves within one set are not compared)."""
+        sb = set(b)
+        a = [i for i in a if i not in sb]
+        total, depth, worst, worst_vol = 0.0, 0.0, None, 0.0
+        for i, j in self.near_pairs(a, b):
+            vol, dep = self.overlap(i, j)
+            total += vol
+            depth = max(depth, dep)
+            if vol > worst_vol:
+                worst, worst_vol = ((i, j) if i in set(a) else (j, i)), vol
+        return total, depth, worst
+
+    def union_bounds(self, leaves: Sequence[int]) -> np.ndarray:
+        """(2, 3) box of a set of parts."""
+        b = self.bounds[np.asarray(leaves)]
+        return np.stack([b[:, 0].min(axis=0), b[:, 1].max(axis=0)])
+
+    # -- contact graph -------------------------------------------------------
+    def contact_tol(self, i: int, j: int, tol: float) -> float:
+        """Contact tolerance for a pair: ``tol`` plus both tessellation errors."""
+        return tol + float(self.deviation[i]) + float(self.deviation[j])
+
+    def touching(self, i: int, j: int, tol: float) -> bool:
+        """Surfaces within tolerance, or one solid inside the other."""
+        if self.distance(i, j) <= self.contact_tol(i, j, tol):
+            return True
+        return self.overlap(i, j)[0] > 0.0
+
+    def components(self, tol: float, ground: float | None = 0.0) -> list[list[int]]:
+        """Connected components of the contact graph over all parts.
+
+        With ``ground`` a z value, parts resting on that plane (lowest point
+        within tolerance of it) are joined through the floor.
+        """
+        parent = list(range(self.n + 1))  # index n is the floor
+
+        def find(x: int) -> int:
+            while parent[x] != x:
+                parent[x] = parent[parent[x]]
+                x = parent[x]
+            return x
+
+        margin = tol + 2.0 * float(self.deviation.max(initial=0.0))
+        for i, j in self.near_pairs(range(self.n), margin=margin):
+            if find(i) != find(j) and self.touching(i, j, tol):
+                parent[find(i)] = find(j)
+        if ground is not None:
+            for i in range(self.n):
+                lo, hi = self.bounds[i, 0, 2], self.bounds[i, 1, 2]
+                t = tol + float(self.deviation[i])
+                if lo <= ground + t and hi >= ground - t:
+                    parent[find(i)] = find(self.n)
+        groups: dict[int, list[int]] = {}
+        for i in range(self.n):
+            groups.setdefault(find(i), []).append(i)
+        floor = find(self.n)
+        # The floor's component (or the largest) first: the others "float".
+        return sorted(groups.values(), key=lambda g: (find(g[0]) != floor, -len(g), g[0]))

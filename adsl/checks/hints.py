@@ -1,0 +1,101 @@
+"""Repair hints phrased with aDSL layout operators.
+
+The checker measures; this module turns a measurement into the operator call
+an agent would write to fix it (``place_on_axis``, ``align_anchors``,
+``distribute_along_axis``, ``scale_shape``, joint ``axis``/``limit``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+__all__ = ["fmt", "name_of", "side_words", "separation", "place_hint", "unpenetrate_hint"]
+
+_AXES = "xyz"
+# (word when a is on the negative side, word when on the positive side)
+_SIDE_WORDS = {0: ("left of", "right of"), 1: ("in front of", "behind"), 2: ("below", "above")}
+
+
+def fmt(x: float, tol: float) -> str:
+    """A length printed with enough decimals to show the tolerance."""
+    if not math.isfinite(x):
+        return str(x)
+    if x != 0 and abs(x) < 1e-3 and tol < 1e-4:
+        return f"{x:.3g}"
+    digits = min(8, max(3, math.ceil(-math.log10(max(tol, 1e-12)))))
+    return f"{x:.{digits}f}"
+
+
+def fmt_volume(v: float) -> str:
+    return f"{v:.3g}"
+
+
+def name_of(path: str) -> str:
+    """The variable name an agent most likely uses for a part: its last segment."""
+    return path.rsplit("/", 1)[-1] or path
+
+
+def side_words(axis: int, positive: bool) -> str:
+    return _SIDE_WORDS[axis][1 if positive else 0]
+
+
+def separation(a: np.ndarray, b: np.ndarray) -> tuple[int, float, bool]:
+    """The axis along which box ``a`` is most clearly apart from box ``b``.
+
+    Returns ``(axis, gap, a_on_positive_side)``; ``gap`` may be <= 0 when the
+    boxes overlap on every axis.
+    """
+    pos = a[0] - b[1]  # a beyond b on +k
+    neg = b[0] - a[1]  # a beyond b on -k
+    gaps = np.maximum(pos, neg)
+    k = int(np.argmax(gaps))
+    return k, float(gaps[k]), bool(pos[k] >= neg[k])
+
+
+def place_hint(a: str, b: str, axis: int, a_positive: bool, gap: float | None = None) -> str:
+    """``place_on_axis`` call putting ``a`` flush against ``b`` on its current side."""
+    sign = "+" if a_positive else "-"
+    extra = f", gap={gap:g}" if gap else ""
+    return f"place_on_axis({name_of(a)}, {name_of(b)}, axis='{sign}{_AXES[axis]}'{extra})"
+
+
+def anchors_for(axis: int, a_positive: bool) -> tuple[str, str]:
+    """(anchor of a, anchor of b) that meet when a sits on that side of b."""
+    lo, hi = {0: ("left", "right"), 1: ("front", "back"), 2: ("bottom", "top")}[axis]
+    return (lo, hi) if a_positive else (hi, lo)
+
+
+def gap_hint(
+    a: str, b: str, a_box: np.ndarray, b_box: np.ndarray, tol: float, dist: float
+) -> tuple[str, str]:
+    """(message, hint) for ``a`` standing ``dist`` apart from ``b``."""
+    k, gap, positive = separation(a_box, b_box)
+    if gap <= 0:  # boxes overlap, surfaces do not: no single direction to name
+        msg = f"{a} is {fmt(dist, tol)} away from {b} (gap)"
+    else:
+        msg = f"{a} is {fmt(dist, tol)} {side_words(k, positive)} {b} (gap)"
+    anchor, target = anchors_for(k, positive)
+    hint = (
+        f"Close the gap with {place_hint(a, b, k, positive)} (moves it along {_AXES[k]} only), "
+        f"or align_anchors({name_of(a)}, {name_of(b)}, anchor='{anchor}', target_anchor='{target}') "
+        "if it should also be centred; or lengthen it by the gap."
+    )
+    return msg, hint
+
+
+def unpenetrate_hint(
+    a: str, b: str, a_box: np.ndarray, b_box: np.ndarray, inter: np.ndarray | None
+) -> str:
+    """Hint to pull ``a`` out of ``b`` along the intersection's thinnest axis."""
+    if inter is None:
+        inter = np.stack([np.maximum(a_box[0], b_box[0]), np.minimum(a_box[1], b_box[1])])
+    ext = inter[1] - inter[0]
+    k = int(np.argmin(ext))
+    positive = bool((a_box[0, k] + a_box[1, k]) >= (b_box[0, k] + b_box[1, k]))
+    return (
+        f"Separate them along {_AXES[k]} (the overlap is thinnest there): "
+        f"{place_hint(a, b, k, positive)} makes them touch without overlapping; "
+        "or shorten the part that pokes through."
+    )

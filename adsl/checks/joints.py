@@ -1,0 +1,272 @@
+"""Joint kinds: joint, joint_motion, joint_clearance, attached.
+
+Motion is sampled through ``Scene.posed`` (via :meth:`Geometry.at`), so the
+same kinematics drive the checks, the renders and the URDF export.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+
+import numpy as np
+
+from adsl.checks.context import Context, listing
+from adsl.checks.hints import fmt_volume, name_of, place_hint, separation
+from adsl.checks.schema import Verdict
+from adsl.scene import JointSpec, Scene
+
+__all__ = ["check_joint", "check_joint_motion", "check_joint_clearance", "check_attached",
+           "find_joint", "JointError", "moving_links", "axis_name", "world_axis"]  # fmt: skip
+
+_AXIS_VECTORS = {"+x": (1, 0, 0), "-x": (-1, 0, 0), "+y": (0, 1, 0), "-y": (0, -1, 0),
+                 "+z": (0, 0, 1), "-z": (0, 0, -1)}  # fmt: skip
+
+
+class JointError(ValueError):
+    """No joint of that name; the message lists the closest names."""
+
+
+def find_joint(scene: Scene, name: str) -> JointSpec:
+    for j in scene.joints:
+        if j.name == name:
+            return j
+    names = [j.name for j in scene.joints]
+    if not names:
+        raise JointError(f"joint {name!r} does not exist: the asset has no joints")
+    close = difflib.get_close_matches(name, names, n=3, cutoff=0.3)
+    raise JointError(
+        f"joint {name!r} does not exist; "
+        + (f"closest: {', '.join(close)}; " if close else "")
+        + f"joints are {listing(names)}"
+    )
+
+
+def moving_links(scene: Scene, joint: JointSpec) -> set[str]:
+    """The joint's child link and every link below it."""
+    children: dict[str, list[str]] = {}
+    for j in scene.joints:
+        children.setdefault(j.parent, []).append(j.child)
+    out, todo = set(), [joint.child]
+    while todo:
+        link = todo.pop()
+        if link not in out:
+            out.add(link)
+            todo.extend(children.get(link, []))
+    return out
+
+
+def world_axis(scene: Scene, joint: JointSpec) -> np.ndarray:
+    """The joint axis in world coordinates at the zero (construction) pose."""
+    frames = scene.link_frames({j.name: 0.0 for j in scene.joints})
+    a = frames[joint.parent][:3, :3] @ joint.axis
+    n = np.linalg.norm(a)
+    return a / n if n > 0 else a
+
+
+def axis_name(v: np.ndarray) -> str:
+    """'+x' for a cardinal direction, else the rounded vector."""
+    for name, u in _AXIS_VECTORS.items():
+        if np.dot(v, u) > 1 - 1e-9:
+            return name
+    return str(tuple(round(float(c), 4) for c in v))
+
+
+def _value(joint: JointSpec, which, start: float) -> float:
+    if not isinstance(which, str):
+        return float(which)
+    if which == "rest":
+        return joint.initial
+    if joint.limit is not None:
+        return joint.limit[1] if which == "upper" else joint.limit[0]
+    step = math.pi / 2 if joint.joint_type in ("revolute", "continuous") else 1.0
+    return start + (step if which == "upper" else -step)
+
+
+def _flip_advice(joint: JointSpec) -> str:
+    local = joint.axis_local
+    n = np.linalg.norm(local)
+    name = axis_name(local / n) if n > 0 else "?"
+    flipped = ("-" + name[1:] if name.startswith("+") else "+" + name[1:]) if name[0] in "+-" else "the negated axis"
+    lim = joint.limit
+    neg = f"limit=({-lim[1]:g}, {-lim[0]:g}), initial={-joint.initial:g}" if lim else "negated joint values"
+    call = "prismatic" if joint.joint_type == "prismatic" else "revolute"
+    extra = " or pick the sign with towards=<target part>" if call == "prismatic" else ""
+    return (f"Reverse the motion of joint {joint.name!r}: {call}(..., axis='{flipped}') with the same limits, "
+            f"or keep axis='{name}' with {neg}{extra}.")  # fmt: skip
+
+
+def check_joint(ctx: Context) -> Verdict:
+    c, scene = ctx.constraint, ctx.geo.scene
+    j = find_joint(scene, c.name)
+    problems, hints = [], []
+    if c.type is not None:
+        same = j.joint_type == c.type or (c.type == "revolute" and j.joint_type == "continuous")
+        same |= c.type == "continuous" and j.joint_type == "revolute" and j.limit is None
+        if not same:
+            problems.append(f"type is {j.joint_type}, expected {c.type}")
+            hints.append(f"create it with {c.type}(...)" if c.type != "continuous" else "use revolute(..., limit=None)")
+    measured = None
+    if c.axis is not None:
+        want = np.asarray(_AXIS_VECTORS[c.axis] if isinstance(c.axis, str) else c.axis, dtype=float)
+        want /= np.linalg.norm(want)
+        got = world_axis(scene, j)
+        angle = math.degrees(math.acos(float(np.clip(np.dot(got, want), -1.0, 1.0))))
+        measured = angle
+        if angle > 0.5:
+            problems.append(f"axis is {axis_name(got)} (world, zero pose), expected {axis_name(want)} ({angle:.1f} deg off)")
+            hints.append(f"pass axis='{axis_name(want)}'" if isinstance(c.axis, str) else f"pass axis={tuple(want)}")
+    if not problems:
+        return ctx.verdict(True, f"joint {c.name!r} ({j.joint_type}, axis {axis_name(world_axis(scene, j))}) as expected.",
+                           measured=measured, parts=[j.path] if j.path else [])  # fmt: skip
+    return ctx.verdict(False, f"joint {c.name!r}: " + "; ".join(problems) + ".", measured=measured,
+                       expected=", ".join(filter(None, [c.type, c.axis if isinstance(c.axis, str) else None])) or None,
+                       parts=[j.path] if j.path else [], hint="; ".join(hints).capitalize() + ".")  # fmt: skip
+
+
+def _centre(geo, leaves) -> np.ndarray:
+    return geo.union_bounds(list(leaves)).mean(axis=0)
+
+
+def check_joint_motion(ctx: Context) -> Verdict:
+    c, geo = ctx.constraint, ctx.geo
+    j = find_joint(geo.scene, c.name)
+    nodes = ctx.nodes(c.part)
+    if j.joint_type == "fixed":
+        return ctx.verdict(False, f"joint {c.name!r} is fixed: nothing moves.", parts=[n.path for n in nodes],
+                           hint="Use revolute(...) or prismatic(...) for a moving part.")  # fmt: skip
+    q0 = _value(j, c.start, j.initial)
+    q1 = _value(j, c.at, q0)
+    if abs(q1 - q0) <= 1e-12:
+        return ctx.verdict(False, f"joint {c.name!r} starts at {q0:g}, which is also the target {c.at!r}: no motion to test.",
+                           parts=[n.path for n in nodes],
+                           hint="Pass at='lower' or an explicit value, or start='lower'.")  # fmt: skip
+    g0 = geo.at({c.name: q0}) if abs(q0 - j.initial) > 1e-12 else geo
+    g1 = geo.at({c.name: q1})
+    d = np.asarray(_AXIS_VECTORS[c.direction], dtype=float)
+    moving = moving_links(geo.scene, j)
+    failures = []
+    for node in nodes:
+        move = _centre(g1, node.leaves) - _centre(g0, node.leaves)
+        along = float(move @ d)
+        if along > ctx.tol:
+            continue
+        if not any(geo.scene.parts[i].link in moving for i in node.leaves):
+            failures.append((0.0, f"{node.path} does not move with joint {c.name!r} (it is not in the joint's child link)",
+                             f"Make {name_of(node.path)} part of the child that {c.name!r} moves."))  # fmt: skip
+            continue
+        back = geo.at({c.name: 2 * q0 - q1})
+        reverse = float((_centre(back, node.leaves) - _centre(g0, node.leaves)) @ d)
+        vec = ", ".join(ctx.f(v) for v in move)
+        msg = (f"moving {c.name!r} from {q0:g} to {q1:g} moves {node.path}'s centre by ({vec}): "
+               f"{ctx.f(along)} along {c.direction}")
+        hint = _flip_advice(j) if reverse > ctx.tol else (
+            f"The motion is sideways to {c.direction}: choose the joint axis so it moves toward {c.direction} "
+            "(revolute: the right-hand rule around the axis; prismatic: along the axis).")  # fmt: skip
+        failures.append((along, msg, hint))
+    expected = f"displacement along {c.direction} > {ctx.f(ctx.tol)}"
+    if not failures:
+        return ctx.verdict(True, f"{listing([n.path for n in nodes])} move{'s' if len(nodes) == 1 else ''} "
+                           f"toward {c.direction} when {c.name!r} goes to {q1:g}.",
+                           expected=expected, parts=[n.path for n in nodes])  # fmt: skip
+    measured, msg, hint = min(failures, key=lambda f: f[0])
+    return ctx.verdict(False, msg + ".", measured=measured, expected=expected,
+                       parts=[n.path for n in nodes], hint=hint)  # fmt: skip
+
+
+def _samples(j: JointSpec, n: int) -> np.ndarray:
+    if j.limit is not None:
+        return np.linspace(j.limit[0], j.limit[1], n)
+    if j.joint_type in ("revolute", "continuous"):
+        return j.initial + np.linspace(0.0, 2 * math.pi, n, endpoint=False)
+    return np.array([j.initial])
+
+
+def check_joint_clearance(ctx: Context) -> Verdict:
+    c, geo = ctx.constraint, ctx.geo
+    j = find_joint(geo.scene, c.name)
+    limit = c.max_volume if c.max_volume is not None else ctx.tol**3 * 1000.0
+    moving = moving_links(geo.scene, j)
+    mov = [i for i, p in enumerate(geo.scene.parts) if p.link in moving]
+    rest = [i for i, p in enumerate(geo.scene.parts) if p.link not in moving]
+    expected = f"new overlap volume <= {fmt_volume(limit)}"
+    if not mov or not rest or j.joint_type == "fixed":
+        return ctx.verdict(True, f"joint {c.name!r}: nothing to collide ({'fixed' if j.joint_type == 'fixed' else 'no moving or static parts'}).",
+                           expected=expected)  # fmt: skip
+    at_rest = {pair: geo.overlap(*pair)[0] for pair in geo.near_pairs(mov, rest)}
+    hits = []  # (q, excess volume, moving part, static part)
+    qs = _samples(j, c.samples)
+    for q in qs:
+        g = geo.at({c.name: float(q)})
+        worst = None
+        for pair in g.near_pairs(mov, rest):
+            excess = g.overlap(*pair)[0] - at_rest.get(pair, 0.0)
+            if excess > limit and (worst is None or excess > worst[1]):
+                worst = (float(q), excess, pair)
+        if worst:
+            hits.append(worst)
+    if not hits:
+        return ctx.verdict(True, f"joint {c.name!r} moves through [{qs[0]:g}, {qs[-1]:g}] without hitting anything "
+                           f"({len(qs)} poses).", measured=0.0, expected=expected)  # fmt: skip
+    q, vol, (i, k) = max(hits, key=lambda h: h[1])
+    a, b = geo.scene.parts[i].path, geo.scene.parts[k].path
+    if geo.scene.parts[i].link not in moving:
+        a, b = b, a
+    bad = sorted(h[0] for h in hits)
+    hint = _flip_advice(j)
+    if j.limit is not None:
+        hint += _safe_range(j, [float(s) for s in qs], set(bad))
+    return ctx.verdict(
+        False,
+        f"joint {c.name!r} at {q:.4g} drives {a} into {b} (new overlap volume {fmt_volume(vol)}); "
+        f"{len(hits)} of {len(qs)} sampled poses collide (at {', '.join(f'{x:.3g}' for x in bad[:6])}).",
+        measured=vol, expected=expected, parts=[a, b], hint=hint,
+    )
+
+
+def _safe_range(j: JointSpec, qs: list[float], bad: set[float]) -> str:
+    """Advice to shrink the limit to the collision-free samples around rest."""
+    hi = lo = None
+    for s in (q for q in qs if q >= j.initial):
+        if s in bad:
+            break
+        hi = s
+    for s in (q for q in reversed(qs) if q <= j.initial):
+        if s in bad:
+            break
+        lo = s
+    if hi is None or lo is None or hi - lo <= 1e-12:
+        return ""
+    return f" Or keep the axis and shrink the range to limit=({lo:.4g}, {hi:.4g}) (collision-free samples)."
+
+
+def check_attached(ctx: Context) -> Verdict:
+    c, geo = ctx.constraint, ctx.geo
+    j = find_joint(geo.scene, c.name)
+    return attached_verdict(ctx, j)
+
+
+def attached_verdict(ctx: Context, j: JointSpec) -> Verdict:
+    geo = ctx.geo
+    child = [i for i, p in enumerate(geo.scene.parts) if p.link == j.child]
+    parent = [i for i, p in enumerate(geo.scene.parts) if p.link == j.parent]
+    if not child or not parent:
+        which = "child" if not child else "parent"
+        return ctx.verdict(False, f"joint {j.name!r}: its {which} link {getattr(j, which)!r} has no geometry.",
+                           hint="Give both links at least one part.")  # fmt: skip
+    dist, pair = geo.group_distance(child, parent)
+    vol = geo.group_overlap(child, parent)[0]
+    t = geo.contact_tol(pair[0], pair[1], ctx.tol) if pair else ctx.tol
+    expected = f"distance <= {ctx.f(t)}"
+    a = geo.scene.parts[pair[0]].path if pair else j.child
+    b = geo.scene.parts[pair[1]].path if pair else j.parent
+    if dist <= t or vol > 0:
+        return ctx.verdict(True, f"joint {j.name!r}: {a} touches {b} at rest.", measured=dist,
+                           expected=expected, parts=[a, b])  # fmt: skip
+    k, _, positive = separation(geo.bounds[pair[0]], geo.bounds[pair[1]])
+    return ctx.verdict(
+        False, f"joint {j.name!r}: the moving part {a} floats {ctx.f(dist)} from {b} at rest.",
+        measured=dist, expected=expected, parts=[a, b],
+        hint=f"Build the child touching its parent (e.g. {place_hint(a, b, k, positive)}) and put the joint "
+             "origin on the hinge or slide line where they meet.",
+    )  # fmt: skip

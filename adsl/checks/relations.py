@@ -1,0 +1,237 @@
+"""Pairwise kinds: contact, supported_by, the six directions, aligned, inside,
+no_overlap.
+
+Quantifiers: every match of ``a`` is checked; ``b`` stands for the union of
+all its matches (a container for the union of its leaves). So
+``contact(a='table/leg_*', b='table/top')`` asks every leg to touch the top.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from adsl.checks.context import Context, listing
+from adsl.checks.hints import (
+    anchors_for,
+    fmt_volume,
+    gap_hint,
+    name_of,
+    place_hint,
+    unpenetrate_hint,
+)
+from adsl.checks.schema import Verdict, anchor_fractions
+
+__all__ = ["check_contact", "check_supported_by", "check_direction", "check_aligned",
+           "check_inside", "check_no_overlap", "DIRECTIONS"]  # fmt: skip
+
+# kind -> (axis index, True if a lies on the positive side of b)
+DIRECTIONS = {
+    "above": (2, True), "below": (2, False),
+    "right_of": (0, True), "left_of": (0, False),
+    "behind": (1, True), "in_front_of": (1, False),
+}  # fmt: skip
+_AXES = "xyz"
+
+
+def _first_failure(ctx: Context, failures: list[tuple[float, str, str, list[str]]], total: int,
+                   expected: str, passed_msg: str, parts: list[str]) -> Verdict:  # fmt: skip
+    """One verdict from per-match failures ``(measured, message, hint, parts)``."""
+    if not failures:
+        return ctx.verdict(True, passed_msg, measured=0.0, expected=expected, parts=parts)
+    failures.sort(key=lambda f: -abs(f[0]))
+    measured, message, hint, fparts = failures[0]
+    if len(failures) > 1:
+        others = [f[3][0] for f in failures[1:]]
+        message += f" ({len(failures)} of {total} fail; also {listing(others, 4)})"
+    return ctx.verdict(False, message + ".", measured=measured, expected=expected,
+                       parts=fparts + [p for f in failures[1:] for p in f[3]], hint=hint)  # fmt: skip
+
+
+def check_contact(ctx: Context) -> Verdict:
+    c, geo = ctx.constraint, ctx.geo
+    a_nodes, b_leaves = ctx.nodes(c.a), ctx.leaves(c.b)
+    failures = []
+    for node in a_nodes:
+        dist, pair = geo.group_distance(node.leaves, b_leaves)
+        if pair is None:
+            failures.append((0.0, f"{node.path} is part of {c.b}", "Name two different parts.", [node.path]))
+            continue
+        t = geo.contact_tol(pair[0], pair[1], ctx.tol)
+        vol, depth, worst = geo.group_overlap(node.leaves, b_leaves)
+        near = ctx.path(pair[1])
+        a_box = ctx.box(node.leaves)
+        if vol > 0 and depth > t:
+            _, _, inter = geo.overlap_box(*worst)
+            other = ctx.path(worst[1])
+            failures.append((depth, f"{node.path} penetrates {other} by {ctx.f(depth)} "
+                             f"(overlap volume {fmt_volume(vol)})",
+                             unpenetrate_hint(node.path, other, a_box, geo.bounds[worst[1]], inter),
+                             [node.path, other]))  # fmt: skip
+        elif dist > t and vol <= 0:
+            msg, hint = gap_hint(node.path, near, a_box, geo.bounds[pair[1]], ctx.tol, dist)
+            failures.append((dist, msg, hint, [node.path, near]))
+    expected = f"gap <= {ctx.f(ctx.tol)} and depth <= {ctx.f(ctx.tol)}"
+    return _first_failure(ctx, failures, len(a_nodes), expected,
+                          f"{listing([n.path for n in a_nodes])} touch{'es' if len(a_nodes) == 1 else ''} {c.b}.",
+                          [n.path for n in a_nodes] + [c.b])  # fmt: skip
+
+
+def check_supported_by(ctx: Context) -> Verdict:
+    c, geo = ctx.constraint, ctx.geo
+    k, s = _AXES.index(c.axis[1]), (1.0 if c.axis[0] == "+" else -1.0)
+    perp = [i for i in range(3) if i != k]
+    a_nodes, b_leaves = ctx.nodes(c.a), ctx.leaves(c.b)
+    up = "above" if s > 0 else "below"
+    failures = []
+    for node in a_nodes:
+        a_box = ctx.box(node.leaves)
+        low = a_box[0, k] if s > 0 else a_box[1, k]
+        best = None  # (score, gap, leaf, footprint ok, touching)
+        for j in b_leaves:
+            if j in node.leaves:
+                continue
+            bb = geo.bounds[j]
+            high = bb[1, k] if s > 0 else bb[0, k]
+            gap = s * (low - high)
+            foot = bool(all(min(a_box[1, p], bb[1, p]) - max(a_box[0, p], bb[0, p]) > 0 for p in perp))
+            t = ctx.tol + ctx.deviation(node.leaves) + float(geo.deviation[j])
+            ok_height = abs(gap) <= t
+            touching = ok_height and foot and geo.group_distance(node.leaves, [j])[0] <= t
+            if touching:
+                best = None
+                break
+            score = (not foot, abs(gap))
+            if best is None or score < best[0]:
+                best = (score, gap, j, foot)
+        else:
+            if best is None:
+                failures.append((0.0, f"{node.path}: {c.b} has no other part to rest on", "Name a supporting part.", [node.path]))  # fmt: skip
+                continue
+            _, gap, j, foot = best
+            other = ctx.path(j)
+            if not foot:
+                msg = f"{node.path} is not over {other}: their footprints across {c.axis[1]} do not overlap"
+                hint = (f"Centre it over the support: align_anchors({name_of(node.path)}, {name_of(other)}, "
+                        f"anchor='{anchors_for(k, s > 0)[0]}', target_anchor='{anchors_for(k, s > 0)[1]}').")  # fmt: skip
+            elif gap > 0:
+                msg = f"{node.path} hovers {ctx.f(gap)} {up} {other}"
+                hint = f"Rest it on the support with {place_hint(node.path, other, k, s > 0)} (or stack_shapes for a pile)."
+            else:
+                msg = f"{node.path} sinks {ctx.f(-gap)} into {other} (its lowest point along {c.axis} is below {other}'s surface)"
+                hint = f"Rest it on the surface with {place_hint(node.path, other, k, s > 0)}."
+            failures.append((gap, msg, hint, [node.path, other]))
+    return _first_failure(ctx, failures, len(a_nodes), f"|gap| <= {ctx.f(ctx.tol)} with overlapping footprints",
+                          f"{listing([n.path for n in a_nodes])} rest{'s' if len(a_nodes) == 1 else ''} on {c.b}.",
+                          [n.path for n in a_nodes] + [c.b])  # fmt: skip
+
+
+def check_direction(ctx: Context) -> Verdict:
+    c = ctx.constraint
+    k, positive = DIRECTIONS[c.kind]
+    word = c.kind.replace("_", " ")
+    a_nodes = ctx.nodes(c.a)
+    b_box = ctx.box(ctx.leaves(c.b))
+    lo = -ctx.tol if c.gap_min is None else c.gap_min - ctx.tol
+    hi = None if c.gap_max is None else c.gap_max + ctx.tol
+    expected = f"gap >= {ctx.f(c.gap_min or 0.0)}" + ("" if c.gap_max is None else f" and <= {ctx.f(c.gap_max)}")
+    failures = []
+    for node in a_nodes:
+        a_box = ctx.box(node.leaves)
+        gap = float(a_box[0, k] - b_box[1, k]) if positive else float(b_box[0, k] - a_box[1, k])
+        if gap >= lo and (hi is None or gap <= hi):
+            continue
+        want = c.gap_min if gap < lo and c.gap_min else (c.gap_max if hi is not None and gap > hi else 0.0)
+        if gap < lo:
+            msg = f"{node.path} is not {word} {c.b}: they overlap {ctx.f(-gap)} along {_AXES[k]}" if gap < 0 \
+                else f"{node.path} is only {ctx.f(gap)} {word} {c.b}"  # fmt: skip
+        else:
+            msg = f"{node.path} is {ctx.f(gap)} {word} {c.b}, more than gap_max {ctx.f(c.gap_max)}"
+        hint = f"Use {place_hint(node.path, c.b, k, positive, want)}."
+        failures.append((gap, msg, hint, [node.path]))
+    return _first_failure(ctx, failures, len(a_nodes), expected,
+                          f"{listing([n.path for n in a_nodes])} {'is' if len(a_nodes) == 1 else 'are'} {word} {c.b}.",
+                          [n.path for n in a_nodes] + [c.b])  # fmt: skip
+
+
+def check_aligned(ctx: Context) -> Verdict:
+    c = ctx.constraint
+    fa = np.array(anchor_fractions(c.anchor))
+    target = c.target_anchor or c.anchor
+    fb = np.array(anchor_fractions(target))
+    axes = sorted({_AXES.index(a) for a in c.axes})
+    b_box = ctx.box(ctx.leaves(c.b))
+    pb = b_box[0] + (b_box[1] - b_box[0]) * fb
+    failures = []
+    for node in ctx.nodes(c.a):
+        a_box = ctx.box(node.leaves)
+        pa = a_box[0] + (a_box[1] - a_box[0]) * fa
+        diff = pa - pb
+        err = max(abs(diff[k]) for k in axes)
+        if err <= ctx.tol:
+            continue
+        bad = ", ".join(f"{_AXES[k]} by {ctx.f(diff[k])}" for k in axes if abs(diff[k]) > ctx.tol)
+        offset = tuple(0.0 if k in axes else round(float(diff[k]), 6) for k in range(3))
+        hint = (f"align_anchors({name_of(node.path)}, {name_of(c.b)}, anchor='{c.anchor}', "
+                f"target_anchor='{target}', offset={offset}) fixes {'/'.join(c.axes)} and keeps the other axes.")  # fmt: skip
+        failures.append((err, f"{node.path}'s {c.anchor} is off {c.b}'s {target}: {bad}", hint, [node.path]))
+    nodes = ctx.nodes(c.a)
+    return _first_failure(ctx, failures, len(nodes), f"|difference| <= {ctx.f(ctx.tol)} on {'/'.join(c.axes)}",
+                          f"{listing([n.path for n in nodes])} aligned with {c.b} on {'/'.join(c.axes)}.",
+                          [n.path for n in nodes] + [c.b])  # fmt: skip
+
+
+def check_inside(ctx: Context) -> Verdict:
+    c = ctx.constraint
+    b_box = ctx.box(ctx.leaves(c.b))
+    failures = []
+    nodes = ctx.nodes(c.a)
+    for node in nodes:
+        a_box = ctx.box(node.leaves)
+        out = np.concatenate([b_box[0] - a_box[0], a_box[1] - b_box[1]])  # -x -y -z +x +y +z
+        k = int(np.argmax(out))
+        if out[k] <= ctx.tol:
+            continue
+        side = ("-" if k < 3 else "+") + _AXES[k % 3]
+        move = [0.0, 0.0, 0.0]
+        move[k % 3] = round(float(out[k] if k < 3 else -out[k]), 6)
+        failures.append((float(out[k]), f"{node.path} sticks out of {c.b} by {ctx.f(out[k])} on {side}",
+                         f"Move it in with translate_shape({name_of(node.path)}, {tuple(move)}) "
+                         "or make it smaller with scale_shape.", [node.path]))  # fmt: skip
+    return _first_failure(ctx, failures, len(nodes), f"protrusion <= {ctx.f(ctx.tol)}",
+                          f"{listing([n.path for n in nodes])} inside {c.b}.",
+                          [n.path for n in nodes] + [c.b])  # fmt: skip
+
+
+def check_no_overlap(ctx: Context) -> Verdict:
+    c, geo = ctx.constraint, ctx.geo
+    limit = c.max_volume if c.max_volume is not None else ctx.tol**3 * 1000.0
+    a_nodes, b_nodes = ctx.nodes(c.a), ctx.nodes(c.b)
+    of_a = {i: n.path for n in a_nodes for i in n.leaves}
+    of_b = {i: n.path for n in b_nodes for i in n.leaves}
+    totals: dict[tuple[str, str], list] = {}
+    for i, j in geo.near_pairs(of_a, of_b):
+        for x, y in ((i, j), (j, i)):
+            na, nb = of_a.get(x), of_b.get(y)
+            if na is None or nb is None or na == nb or nb.startswith(na + "/") or na.startswith(nb + "/"):
+                continue
+            key = (na, nb) if na < nb else (nb, na)
+            if key in totals and (x, y) in totals[key][2]:
+                continue
+            vol, depth, inter = geo.overlap_box(x, y)
+            entry = totals.setdefault(key, [0.0, 0.0, set(), None])
+            entry[2].update({(x, y), (y, x)})
+            if vol > 0:
+                entry[0] += vol
+                if depth >= entry[1]:
+                    entry[1], entry[3] = depth, (x, y, inter)
+    failures = []
+    for (na, nb), (vol, depth, _, worst) in totals.items():
+        if vol <= limit:
+            continue
+        x, y, inter = worst
+        pa, pb = ctx.path(x), ctx.path(y)
+        failures.append((vol, f"{na} and {nb} interpenetrate: volume {fmt_volume(vol)}, depth {ctx.f(depth)}",
+                         unpenetrate_hint(pa, pb, geo.bounds[x], geo.bounds[y], inter), [na, nb]))  # fmt: skip
+    expected = f"overlap volume <= {fmt_volume(limit)} per pair"
+    return _first_failure(ctx, failures, max(1, len(totals)), expected,
+                          f"no interpenetration among {c.a} / {c.b}.", [])  # fmt: skip

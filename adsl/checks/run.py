@@ -1,0 +1,128 @@
+"""Validate constraints, dispatch each to its kind's checker, build the report."""
+
+from __future__ import annotations
+
+import json
+from typing import Any, Iterable
+
+from adsl.checks import joints, relations, structure
+from adsl.checks.context import Context
+from adsl.checks.defaults import default_verdicts
+from adsl.checks.geometry import Geometry, geometry_of
+from adsl.checks.schema import Report, Verdict, parse_constraint
+from adsl.checks.select import SelectorError
+from adsl.scene import Scene
+
+__all__ = ["check_constraints", "default_checks", "run_constraint", "as_scene"]
+
+CHECKERS = {
+    "exists": structure.check_exists,
+    "count": structure.check_count,
+    "contact": relations.check_contact,
+    "supported_by": relations.check_supported_by,
+    "aligned": relations.check_aligned,
+    "inside": relations.check_inside,
+    "no_overlap": relations.check_no_overlap,
+    "connected": structure.check_connected,
+    "grounded": structure.check_grounded,
+    "stable": structure.check_stable,
+    "symmetric": structure.check_symmetric,
+    "size": structure.check_size,
+    "evenly_spaced": structure.check_evenly_spaced,
+    "joint": joints.check_joint,
+    "joint_motion": joints.check_joint_motion,
+    "joint_clearance": joints.check_joint_clearance,
+    "attached": joints.check_attached,
+    **{kind: relations.check_direction for kind in relations.DIRECTIONS},
+}
+
+
+def as_scene(asset_or_scene: Any) -> Scene:
+    """A Scene passes through; an Asset is evaluated (cached) by ``adsl.evaluate``."""
+    if isinstance(asset_or_scene, Scene):
+        return asset_or_scene
+    try:
+        from adsl.evaluate import as_scene as evaluate_as_scene
+    except ImportError:  # the language package is not importable
+        raise TypeError(
+            f"check_constraints needs a Scene or an Asset, got {type(asset_or_scene).__name__}"
+        ) from None
+    return evaluate_as_scene(asset_or_scene)
+
+
+def run_constraint(geo: Geometry, constraint) -> Verdict:
+    """One verdict for one validated constraint; selector and joint-name
+    errors become failed verdicts listing the closest names."""
+    ctx = Context.of(geo, constraint)
+    try:
+        return CHECKERS[constraint.kind](ctx)
+    except SelectorError as exc:
+        return ctx.verdict(False, str(exc) + ".", parts=[], expected="at least one matching part",
+                           hint="Use an existing path (segments joined by '/', globs like leg_* and ** "
+                                "allowed); the part tree lists every path.")  # fmt: skip
+    except joints.JointError as exc:
+        return ctx.verdict(False, str(exc) + ".", expected="an existing joint",
+                           hint="Name the joint as created (joint_name= or the child part's name).")  # fmt: skip
+
+
+def _invalid(item: Any, message: str) -> Verdict:
+    return Verdict(
+        id=item.get("id") if isinstance(item, dict) and isinstance(item.get("id"), str) else None,
+        kind="invalid",
+        passed=False,
+        message=message,
+        hint="Fix the named field; constraint_schema() gives the JSON shape of every kind.",
+    )
+
+
+def _items(constraints: Any) -> list[Any]:
+    if constraints is None:
+        return []
+    if isinstance(constraints, (str, bytes)):
+        try:
+            constraints = json.loads(constraints)
+        except json.JSONDecodeError as exc:
+            raise ValueError(f"constraints: not valid JSON ({exc})") from None
+    if isinstance(constraints, dict) or hasattr(constraints, "kind"):
+        return [constraints]
+    if not isinstance(constraints, Iterable):
+        raise ValueError(
+            f"constraints must be a list of constraint objects, got {type(constraints).__name__}"
+        )
+    return list(constraints)
+
+
+def check_constraints(asset_or_scene: Any, constraints: Any = (), defaults: bool = True) -> Report:
+    """Check constraints (dicts, JSON text or models) on an asset or scene.
+
+    Parameters
+    ----------
+    asset_or_scene : Asset or Scene
+        An Asset is evaluated first (cached).
+    constraints : list of dict or constraint models
+        Each is validated; a malformed one yields a failed verdict of kind
+        ``"invalid"`` whose message names the field, and the others still run.
+    defaults : bool
+        Also run the default checks (empty, degenerate, floating, overlaps,
+        floor, joints).
+
+    Returns
+    -------
+    Report
+        ``passed`` is true when no verdict of severity ``error`` failed.
+    """
+    geo = geometry_of(as_scene(asset_or_scene))
+    verdicts = default_verdicts(geo) if defaults else []
+    for item in _items(constraints):
+        try:
+            constraint = parse_constraint(item)
+        except ValueError as exc:
+            verdicts.append(_invalid(item, str(exc)))
+            continue
+        verdicts.append(run_constraint(geo, constraint))
+    return Report.from_verdicts(verdicts)
+
+
+def default_checks(asset_or_scene: Any) -> Report:
+    """Only the default checks (what runs after every execution without a plan)."""
+    return Report.from_verdicts(default_verdicts(geometry_of(as_scene(asset_or_scene))))

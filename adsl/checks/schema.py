@@ -1,0 +1,443 @@
+"""The constraint vocabulary as pydantic models, plus verdicts and reports.
+
+One model per ``kind``; :data:`Constraint` is the discriminated union the
+Planner emits and :func:`parse_constraint` validates. The JSON shapes follow
+``CONSTRAINTS.md``; fields marked *extension* are optional extras this checker
+accepts on top of that contract.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from typing import Annotated, Any, Literal, Union
+
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    TypeAdapter,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
+
+__all__ = [
+    "Constraint",
+    "ConstraintAdapter",
+    "KINDS",
+    "Report",
+    "Severity",
+    "Verdict",
+    "constraint_schema",
+    "parse_constraint",
+]
+
+Severity = Literal["error", "warning"]
+SIGNED_AXES = ("+x", "-x", "+y", "-y", "+z", "-z")
+ANCHOR_WORDS = {"left": (0, 0.0), "right": (0, 1.0), "front": (1, 0.0), "back": (1, 1.0),
+                "bottom": (2, 0.0), "top": (2, 1.0)}  # fmt: skip
+_CENTRE_WORDS = ("center", "centre", "middle")
+
+
+def _signed_axis(value: Any) -> Any:
+    """Accept ``x``/``+X``/`` -z `` and return the canonical signed name."""
+    if isinstance(value, str):
+        v = value.strip().lower()
+        return "+" + v if v in ("x", "y", "z") else v
+    return value
+
+
+def _unsigned_axis(value: Any) -> Any:
+    """Accept ``x``, ``+x`` or ``-x`` (the sign is meaningless here) as ``x``."""
+    if isinstance(value, str):
+        return value.strip().lower().lstrip("+-")
+    return value
+
+
+SignedAxis = Annotated[Literal["+x", "-x", "+y", "-y", "+z", "-z"], BeforeValidator(_signed_axis)]
+Axis = Annotated[Literal["x", "y", "z"], BeforeValidator(_unsigned_axis)]
+Selector = Annotated[str, Field(min_length=1, description="path selector: 'table/leg_*', '**/handle'")]
+Length = Annotated[float, Field(allow_inf_nan=False)]
+
+
+def anchor_fractions(anchor: str) -> tuple[float, float, float]:
+    """Box fractions of an anchor name (``top_left`` -> (0, 0.5, 1)), DSL grammar.
+
+    Raises ``ValueError`` naming the bad word.
+    """
+    if not isinstance(anchor, str) or not anchor.strip():
+        raise ValueError(f"anchor must be a non-empty string, got {anchor!r}")
+    f = [0.5, 0.5, 0.5]
+    seen: dict[int, str] = {}
+    text = anchor.strip().lower()
+    if text in _CENTRE_WORDS:
+        return (0.5, 0.5, 0.5)
+    for word in text.replace(" ", "_").split("_"):
+        if not word or word in _CENTRE_WORDS:
+            continue
+        if word not in ANCHOR_WORDS:
+            close = difflib.get_close_matches(word, list(ANCHOR_WORDS) + ["center"], n=1)
+            extra = f" (did you mean {close[0]!r}?)" if close else ""
+            raise ValueError(
+                f"anchor {anchor!r}: unknown word {word!r}{extra}; use left/right, front/back, "
+                "bottom/top or center, joined by '_' (e.g. 'top_left')"
+            )
+        axis, frac = ANCHOR_WORDS[word]
+        if axis in seen and seen[axis] != word:
+            raise ValueError(f"anchor {anchor!r}: {seen[axis]!r} and {word!r} conflict")
+        seen[axis] = word
+        f[axis] = frac
+    return (f[0], f[1], f[2])
+
+
+class _Base(BaseModel):
+    """Fields every kind carries."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    id: str | None = Field(None, description="echoed in the verdict")
+    tol: Length | None = Field(
+        None, gt=0, description="length tolerance (scene units); default 0.1% of the asset diagonal"
+    )
+    severity: Severity = Field("error", description="extension: 'warning' never fails the report")
+    description: str | None = Field(None, description="extension: free text, ignored by the checker")
+
+
+class _Pair(_Base):
+    a: Selector
+    b: Selector
+
+
+class Exists(_Base):
+    """The selector matches at least one part."""
+
+    kind: Literal["exists"]
+    part: Selector
+
+
+class Count(_Base):
+    """The number of matched parts is ``n`` (or within ``[min, max]``)."""
+
+    kind: Literal["count"]
+    part: Selector
+    n: int | None = Field(None, ge=0)
+    min: int | None = Field(None, ge=0)
+    max: int | None = Field(None, ge=0)
+
+    @model_validator(mode="after")
+    def _needs_a_bound(self) -> "Count":
+        if self.n is None and self.min is None and self.max is None:
+            raise ValueError("count needs 'n' or 'min'/'max'")
+        if self.n is not None and (self.min is not None or self.max is not None):
+            raise ValueError("count takes either 'n' or 'min'/'max', not both")
+        if self.min is not None and self.max is not None and self.min > self.max:
+            raise ValueError(f"count: min ({self.min}) is greater than max ({self.max})")
+        return self
+
+
+class Contact(_Pair):
+    """Every match of ``a`` touches ``b`` without interpenetrating."""
+
+    kind: Literal["contact"]
+
+
+class SupportedBy(_Pair):
+    """Every match of ``a`` rests on ``b`` along ``axis``."""
+
+    kind: Literal["supported_by"]
+    axis: SignedAxis = "+z"
+
+
+class _Directional(_Pair):
+    gap_min: Length | None = None
+    gap_max: Length | None = None
+
+    @model_validator(mode="after")
+    def _gap_order(self):
+        if self.gap_min is not None and self.gap_max is not None and self.gap_min > self.gap_max:
+            raise ValueError(f"gap_min ({self.gap_min}) is greater than gap_max ({self.gap_max})")
+        return self
+
+
+class Above(_Directional):
+    kind: Literal["above"]
+
+
+class Below(_Directional):
+    kind: Literal["below"]
+
+
+class LeftOf(_Directional):
+    kind: Literal["left_of"]
+
+
+class RightOf(_Directional):
+    kind: Literal["right_of"]
+
+
+class InFrontOf(_Directional):
+    kind: Literal["in_front_of"]
+
+
+class Behind(_Directional):
+    kind: Literal["behind"]
+
+
+class Aligned(_Pair):
+    """The anchor of ``a`` equals that of ``b`` on each listed axis."""
+
+    kind: Literal["aligned"]
+    axes: list[Axis] = Field(min_length=1)
+    anchor: str = "center"
+    target_anchor: str | None = Field(None, description="extension: b's anchor (default: anchor)")
+
+    @field_validator("anchor", "target_anchor")
+    @classmethod
+    def _anchor_grammar(cls, v):
+        if v is not None:
+            anchor_fractions(v)
+        return v
+
+
+class Inside(_Pair):
+    """``a`` lies within ``b``'s bounding box."""
+
+    kind: Literal["inside"]
+
+
+class NoOverlap(_Base):
+    """No two distinct matched parts interpenetrate by more than ``max_volume``."""
+
+    kind: Literal["no_overlap"]
+    a: Selector = "**"
+    b: Selector = "**"
+    max_volume: Length | None = Field(None, ge=0)
+
+
+class Connected(_Base):
+    """The matched parts lie in one component of the contact graph."""
+
+    kind: Literal["connected"]
+    part: Selector = "**"
+    ground: bool = Field(True, description="extension: parts resting on z = 0 are joined by the floor")
+
+
+class Grounded(_Base):
+    """The lowest point is at ``z``."""
+
+    kind: Literal["grounded"]
+    part: Selector | None = None
+    z: Length = 0.0
+
+
+class Stable(_Base):
+    """The centre of mass projects inside the ground contact polygon."""
+
+    kind: Literal["stable"]
+    part: Selector | None = None
+
+
+class Symmetric(_Base):
+    """The matched set is its own mirror image across a plane."""
+
+    kind: Literal["symmetric"]
+    part: Selector
+    plane: Axis = Field(description="normal of the mirror plane")
+    about: Length | None = Field(None, description="plane coordinate; default the set's centre")
+
+
+class Size(_Base):
+    """The extent along ``axis`` lies in ``[min, max]``."""
+
+    kind: Literal["size"]
+    part: Selector
+    axis: Axis
+    min: Length | None = Field(None, ge=0)
+    max: Length | None = Field(None, ge=0)
+
+    @model_validator(mode="after")
+    def _needs_a_bound(self) -> "Size":
+        if self.min is None and self.max is None:
+            raise ValueError("size needs 'min' and/or 'max'")
+        if self.min is not None and self.max is not None and self.min > self.max:
+            raise ValueError(f"size: min ({self.min}) is greater than max ({self.max})")
+        return self
+
+
+class EvenlySpaced(_Base):
+    """The matched parts' centres along ``axis`` have equal gaps."""
+
+    kind: Literal["evenly_spaced"]
+    part: Selector
+    axis: Axis
+
+
+JointType = Literal["revolute", "continuous", "prismatic", "fixed"]
+
+
+class Joint(_Base):
+    """A joint with this name exists, with this type and axis."""
+
+    kind: Literal["joint"]
+    name: str = Field(min_length=1)
+    type: JointType | None = None
+    axis: SignedAxis | tuple[float, float, float] | None = Field(
+        None, description="world direction at the zero pose: '+x' or a 3-vector"
+    )
+
+    @field_validator("axis")
+    @classmethod
+    def _nonzero(cls, v):
+        if isinstance(v, tuple) and not (
+            all(math.isfinite(c) for c in v) and any(abs(c) > 0 for c in v)
+        ):
+            raise ValueError(f"axis must be a finite non-zero vector, got {v}")
+        return v
+
+
+JointValue = Union[Literal["upper", "lower"], Length]
+
+
+class JointMotion(_Base):
+    """Moving the joint from rest to ``at`` moves the part along ``direction``."""
+
+    kind: Literal["joint_motion"]
+    name: str = Field(min_length=1)
+    part: Selector
+    direction: SignedAxis
+    at: JointValue = "upper"
+    start: Union[Literal["rest", "upper", "lower"], Length] = Field(
+        "rest", description="extension: where the motion starts (default the rest pose)"
+    )
+
+
+class JointClearance(_Base):
+    """Over the joint's range the moving link does not run into the rest."""
+
+    kind: Literal["joint_clearance"]
+    name: str = Field(min_length=1)
+    samples: int = Field(8, ge=2, le=256)
+    max_volume: Length | None = Field(None, ge=0, description="extension: allowed new overlap volume")
+
+
+class Attached(_Base):
+    """At rest the joint's child link touches its parent link."""
+
+    kind: Literal["attached"]
+    name: str = Field(min_length=1)
+
+
+_MODELS = (
+    Exists, Count, Contact, SupportedBy, Above, Below, LeftOf, RightOf, InFrontOf, Behind,
+    Aligned, Inside, NoOverlap, Connected, Grounded, Stable, Symmetric, Size, EvenlySpaced,
+    Joint, JointMotion, JointClearance, Attached,
+)  # fmt: skip
+KINDS: tuple[str, ...] = tuple(m.model_fields["kind"].annotation.__args__[0] for m in _MODELS)
+
+Constraint = Annotated[Union[_MODELS], Field(discriminator="kind")]  # type: ignore[valid-type]
+ConstraintAdapter: TypeAdapter = TypeAdapter(Constraint)
+
+
+def parse_constraint(obj: Any):
+    """Validate one constraint (a dict, JSON text or model) into its model.
+
+    Raises
+    ------
+    ValueError
+        With every problem named by field, and a "did you mean" for a
+        misspelt ``kind``.
+    """
+    if isinstance(obj, _Base):
+        return obj
+    try:
+        if isinstance(obj, (str, bytes)):
+            return ConstraintAdapter.validate_json(obj)
+        return ConstraintAdapter.validate_python(obj)
+    except ValidationError as exc:
+        raise ValueError(describe_validation_error(obj, exc)) from None
+
+
+def describe_validation_error(obj: Any, exc: ValidationError) -> str:
+    """A short, agent-readable account of a pydantic error for one constraint."""
+    kind = obj.get("kind") if isinstance(obj, dict) else None
+    if isinstance(obj, dict) and "kind" not in obj:
+        return f"invalid constraint: missing field 'kind'; kinds are {', '.join(KINDS)}"
+    problems = []
+    for err in exc.errors(include_url=False):
+        where = ".".join(str(p) for p in err["loc"] if p != kind) or "constraint"
+        if err["type"] == "union_tag_invalid" or (err["type"] == "union_tag_not_found"):
+            close = difflib.get_close_matches(str(kind), KINDS, n=2, cutoff=0.5)
+            hint = f" (did you mean {' or '.join(map(repr, close))}?)" if close else ""
+            problems.append(f"kind {kind!r} is not a known kind{hint}; kinds are {', '.join(KINDS)}")
+            continue
+        if err["type"] == "extra_forbidden":
+            model = _model_of(kind)
+            fields = sorted(model.model_fields) if model else []
+            close = difflib.get_close_matches(str(err["loc"][-1]), fields, n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            problems.append(f"{where}: unknown field{hint}; {kind} takes {', '.join(fields)}")
+            continue
+        msg = err["msg"].removeprefix("Value error, ")
+        whole = where == "constraint" or err["type"] == "missing"
+        got = "" if whole else f", got {err['input']!r}"
+        problems.append(f"{where}: {msg}{got}")
+    label = f"{kind} constraint" if kind else "constraint"
+    return f"invalid {label}: " + "; ".join(problems)
+
+
+def _model_of(kind: Any):
+    for m in _MODELS:
+        if m.model_fields["kind"].annotation.__args__[0] == kind:
+            return m
+    return None
+
+
+def constraint_schema() -> dict:
+    """JSON schema of one constraint (a ``oneOf`` over kinds, tagged by ``kind``)."""
+    return ConstraintAdapter.json_schema()
+
+
+class Verdict(BaseModel):
+    """The outcome of one constraint or default check."""
+
+    id: str | None = None
+    kind: str
+    passed: bool
+    severity: Severity = "error"
+    measured: float | int | list[float] | None = None
+    expected: str | None = None
+    parts: list[str] = Field(default_factory=list)
+    message: str
+    hint: str | None = None
+
+
+class Report(BaseModel):
+    """Every verdict of one check run; ``passed`` ignores failed warnings."""
+
+    passed: bool
+    verdicts: list[Verdict]
+    summary: str
+
+    @property
+    def failures(self) -> list[Verdict]:
+        """Failed verdicts, errors first."""
+        bad = [v for v in self.verdicts if not v.passed]
+        return sorted(bad, key=lambda v: v.severity != "error")
+
+    @classmethod
+    def from_verdicts(cls, verdicts: list[Verdict]) -> "Report":
+        errors = [v for v in verdicts if not v.passed and v.severity == "error"]
+        warnings = [v for v in verdicts if not v.passed and v.severity == "warning"]
+        ok = len(verdicts) - len(errors) - len(warnings)
+        summary = f"{ok}/{len(verdicts)} checks passed"
+        if errors:
+            summary += f"; {len(errors)} error{'s' if len(errors) != 1 else ''}: " + "; ".join(
+                v.message.rstrip(".") for v in errors[:3]
+            )
+            if len(errors) > 3:
+                summary += f"; ... {len(errors) - 3} more"
+        if warnings:
+            summary += f"; {len(warnings)} warning{'s' if len(warnings) != 1 else ''}"
+        return cls(passed=not errors, verdicts=verdicts, summary=summary)

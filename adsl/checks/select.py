@@ -1,0 +1,127 @@
+"""Path selectors: ``table/leg_*``, ``*/handle``, ``books/**``.
+
+A selector is split on ``/``; each segment is a case-sensitive glob
+(``*``, ``?``, ``[abc]``) matching one path segment, and ``**`` matches any
+number of segments (zero included). Selectors match *node* paths: leaf parts
+and every container above them. A container stands for the union of its
+leaves.
+"""
+
+from __future__ import annotations
+
+import difflib
+from dataclasses import dataclass
+from fnmatch import fnmatchcase
+from functools import lru_cache
+
+__all__ = ["SelectorError", "Node", "PathIndex", "match_path"]
+
+
+class SelectorError(ValueError):
+    """A selector matched nothing; the message lists the closest paths."""
+
+    def __init__(self, selector: str, message: str, closest: list[str]):
+        super().__init__(message)
+        self.selector = selector
+        self.closest = closest
+
+
+@dataclass(frozen=True)
+class Node:
+    """One matched node: its path and the indices of its leaf parts."""
+
+    path: str
+    leaves: tuple[int, ...]
+
+
+@lru_cache(maxsize=4096)
+def _segments(selector: str) -> tuple[str, ...]:
+    parts = [s for s in selector.strip().strip("/").split("/") if s]
+    # Consecutive '**' mean the same as one.
+    out: list[str] = []
+    for s in parts:
+        if not (s == "**" and out and out[-1] == "**"):
+            out.append(s)
+    return tuple(out)
+
+
+def match_path(selector: str, path: str) -> bool:
+    """True when ``selector`` matches the node path ``path``."""
+    return _match(_segments(selector), tuple(path.split("/")))
+
+
+def _match(pattern: tuple[str, ...], segs: tuple[str, ...]) -> bool:
+    if not pattern:
+        return not segs
+    head = pattern[0]
+    if head == "**":
+        rest = pattern[1:]
+        return any(_match(rest, segs[i:]) for i in range(len(segs) + 1))
+    return bool(segs) and fnmatchcase(segs[0], head) and _match(pattern[1:], segs[1:])
+
+
+class PathIndex:
+    """Node paths of a scene and the leaf parts under each."""
+
+    def __init__(self, part_paths: list[str], label: str = ""):
+        self.label = label
+        self.part_paths = list(part_paths)
+        leaves: dict[str, list[int]] = {}
+        for i, path in enumerate(self.part_paths):
+            segs = path.split("/")
+            for k in range(1, len(segs) + 1):
+                leaves.setdefault("/".join(segs[:k]), []).append(i)
+        self.leaves = {p: tuple(v) for p, v in leaves.items()}
+        self._cache: dict[str, list[Node]] = {}
+
+    @property
+    def node_paths(self) -> list[str]:
+        return list(self.leaves)
+
+    def select(self, selector: str) -> list[Node]:
+        """The innermost nodes matching ``selector``, in scene order.
+
+        When both a container and something inside it match (``**`` matches
+        everything), only the inner one is kept, so ``**`` means "every leaf
+        part" and pairs never compare a container with its own content.
+
+        Raises
+        ------
+        SelectorError
+            When nothing matches; the message names the closest paths.
+        """
+        if selector in self._cache:
+            return self._cache[selector]
+        segs = _segments(selector)
+        if not segs:
+            raise SelectorError(selector, "empty selector: name a part path such as 'leg_1' or '**'", [])
+        hits = [p for p in self.leaves if _match(segs, tuple(p.split("/")))]
+        if not hits and len(segs) > 1 and self.label and fnmatchcase(self.label.lower(), segs[0].lower()):
+            # Agents often prefix the root asset's own label ("table/leg_1"),
+            # which is not a path segment: accept that spelling too.
+            hits = [p for p in self.leaves if _match(segs[1:], tuple(p.split("/")))]
+        if not hits:
+            closest = self.closest(selector)
+            shown = ", ".join(closest) if closest else "(the scene has no parts)"
+            raise SelectorError(
+                selector, f"selector {selector!r} matches no part; closest paths: {shown}", closest
+            )
+        ancestors = {"/".join(p.split("/")[:k]) for p in hits for k in range(1, p.count("/") + 1)}
+        inner = [p for p in hits if p not in ancestors]
+        nodes = [Node(p, self.leaves[p]) for p in inner]
+        self._cache[selector] = nodes
+        return nodes
+
+    def closest(self, selector: str, n: int = 5) -> list[str]:
+        """Existing node paths that look most like ``selector``."""
+        paths = list(self.leaves)
+        plain = selector.replace("*", "").replace("?", "")
+        close = difflib.get_close_matches(plain, paths, n=n, cutoff=0.3)
+        if len(close) < n:
+            # Also compare last segments, so 'legg_1' finds 'table/legs/leg_1'.
+            tail = plain.rsplit("/", 1)[-1]
+            by_name = {p.rsplit("/", 1)[-1]: p for p in paths}
+            for name in difflib.get_close_matches(tail, list(by_name), n=n, cutoff=0.5):
+                if by_name[name] not in close:
+                    close.append(by_name[name])
+        return close[:n] if close else paths[:n]

@@ -1,0 +1,301 @@
+"""Kinds about sets of parts and the asset as a whole: exists, count, size,
+evenly_spaced, symmetric, connected, grounded, stable."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from adsl.checks.context import Context, listing
+from adsl.checks.hints import gap_hint, name_of
+from adsl.checks.schema import Verdict
+from adsl.checks.select import SelectorError
+
+__all__ = ["check_exists", "check_count", "check_size", "check_evenly_spaced", "check_symmetric",
+           "check_connected", "check_grounded", "check_stable", "floating_verdict"]  # fmt: skip
+_AXES = "xyz"
+
+
+def check_exists(ctx: Context) -> Verdict:
+    nodes = ctx.nodes(ctx.constraint.part)  # raises SelectorError (-> failed verdict) when empty
+    return ctx.verdict(True, f"{ctx.constraint.part} matches {listing([n.path for n in nodes])}.",
+                       measured=len(nodes), expected=">= 1", parts=[n.path for n in nodes])  # fmt: skip
+
+
+def check_count(ctx: Context) -> Verdict:
+    c = ctx.constraint
+    try:
+        nodes = ctx.nodes(c.part)
+        closest: list[str] = []
+    except SelectorError as exc:
+        nodes, closest = [], exc.closest
+    n = len(nodes)
+    lo, hi = (c.n, c.n) if c.n is not None else (c.min, c.max)
+    expected = str(c.n) if c.n is not None else f"in [{lo if lo is not None else 0}, {hi if hi is not None else 'inf'}]"
+    ok = (lo is None or n >= lo) and (hi is None or n <= hi)
+    found = listing([x.path for x in nodes]) if nodes else "none"
+    if ok:
+        return ctx.verdict(True, f"{c.part} matches {n} part{'s' if n != 1 else ''}.", measured=n,
+                           expected=expected, parts=[x.path for x in nodes])  # fmt: skip
+    if lo is not None and n < lo:
+        want = lo - n
+        hint = (f"Add {want} more (e.g. copy one and place it with align_anchors / distribute_along_axis"
+                f"{'; closest existing paths: ' + ', '.join(closest) if closest else ''}).")  # fmt: skip
+    else:
+        hint = f"Remove {n - hi} of them, or narrow the selector."
+    return ctx.verdict(False, f"{c.part} matches {n} part{'s' if n != 1 else ''} ({found}), expected {expected}.",
+                       measured=n, expected=expected, parts=[x.path for x in nodes], hint=hint)  # fmt: skip
+
+
+def check_size(ctx: Context) -> Verdict:
+    c = ctx.constraint
+    k = _AXES.index(c.axis)
+    nodes = ctx.nodes(c.part)
+    expected = " and ".join(s for s in (f">= {c.min}" if c.min is not None else "",
+                                          f"<= {c.max}" if c.max is not None else "") if s)  # fmt: skip
+    worst, bad = None, []
+    for node in nodes:
+        box = ctx.box(node.leaves)
+        ext = float(box[1, k] - box[0, k])
+        target = c.min if c.min is not None and ext < c.min - ctx.tol else (
+            c.max if c.max is not None and ext > c.max + ctx.tol else None)  # fmt: skip
+        if target is None:
+            continue
+        bad.append(node.path)
+        if worst is None or abs(ext - target) > abs(worst[0] - worst[1]):
+            worst = (ext, target, node.path)
+    if worst is None:
+        return ctx.verdict(True, f"{listing([n.path for n in nodes])} size along {c.axis} in range.",
+                           expected=expected, parts=[n.path for n in nodes])  # fmt: skip
+    ext, target, path = worst
+    factor = [1.0, 1.0, 1.0]
+    factor[k] = round(target / ext, 4) if ext > 0 else 1.0
+    return ctx.verdict(False, f"{path} is {ctx.f(ext)} along {c.axis}, expected {expected}"
+                       + (f" ({len(bad)} parts out of range)" if len(bad) > 1 else "") + ".",
+                       measured=ext, expected=expected, parts=bad,
+                       hint=f"Resize it: scale_shape({name_of(path)}, {tuple(factor)}) gives {ctx.f(target)}, "
+                            "or build it with that size.")  # fmt: skip
+
+
+def check_evenly_spaced(ctx: Context) -> Verdict:
+    c = ctx.constraint
+    k = _AXES.index(c.axis)
+    nodes = ctx.nodes(c.part)
+    centres = sorted(((float(ctx.box(n.leaves)[:, k].mean()), n.path) for n in nodes))
+    # Parts sharing a position along the axis (a grid's row) count once.
+    rows: list[tuple[float, str]] = []
+    for v, p in centres:
+        if not rows or v - rows[-1][0] > ctx.tol:
+            rows.append((v, p))
+    paths = [p for _, p in rows]
+    if len(rows) < 3:
+        return ctx.verdict(True, f"{len(rows)} position(s) along {c.axis}: spacing is trivially even.",
+                           measured=0.0, expected=f"gap spread <= {ctx.f(ctx.tol)}",
+                           parts=[p for _, p in centres])  # fmt: skip
+    x = np.array([v for v, _ in rows])
+    gaps = np.diff(x)
+    spread = float(gaps.max() - gaps.min())
+    expected = f"gap spread <= {ctx.f(ctx.tol)}"
+    if spread <= ctx.tol:
+        return ctx.verdict(True, f"{len(x)} parts evenly spaced {ctx.f(gaps.mean())} along {c.axis}.",
+                           measured=spread, expected=expected, parts=paths)  # fmt: skip
+    ideal = x[0] + np.arange(len(x)) * (x[-1] - x[0]) / (len(x) - 1)
+    off = x - ideal
+    w = int(np.argmax(np.abs(off)))
+    move = [0.0, 0.0, 0.0]
+    move[k] = round(float(-off[w]), 6)
+    names = ", ".join(name_of(p) for p in paths)
+    return ctx.verdict(
+        False,
+        f"gaps along {c.axis} range from {ctx.f(gaps.min())} to {ctx.f(gaps.max())}; "
+        f"{paths[w]} is {ctx.f(off[w])} off the even position.",
+        measured=spread, expected=expected, parts=paths,
+        hint=f"Respace them: distribute_along_axis([{names}], axis='+{c.axis}', spacing={float(ideal[1] - ideal[0]):.6g}), "
+             f"or move the outlier with translate_shape({name_of(paths[w])}, {tuple(move)}).",
+    )  # fmt: skip
+
+
+def _mirror_box(box: np.ndarray, k: int, about: float) -> np.ndarray:
+    out = box.copy()
+    out[0, k], out[1, k] = 2 * about - box[1, k], 2 * about - box[0, k]
+    return out
+
+
+def check_symmetric(ctx: Context) -> Verdict:
+    c, geo = ctx.constraint, ctx.geo
+    k = _AXES.index(c.plane)
+    nodes = ctx.nodes(c.part)
+    boxes = [ctx.box(n.leaves) for n in nodes]
+    whole = ctx.box([i for n in nodes for i in n.leaves])
+    about = float(c.about) if c.about is not None else float(whole[:, k].mean())
+    expected = f"mirror mismatch <= {ctx.f(ctx.tol)}"
+    worst = (0.0, None, None)
+    for n, box in zip(nodes, boxes):
+        mb = _mirror_box(box, k, about)
+        errs = [float(np.abs(mb - b).max()) for b in boxes]
+        m = int(np.argmin(errs))
+        t = ctx.tol + ctx.deviation(n.leaves) + ctx.deviation(nodes[m].leaves)
+        err = errs[m]
+        if err <= t:
+            err = _solid_mismatch(ctx, n.leaves, nodes[m].leaves, k, about, t)
+        if err > t and err > worst[0]:
+            worst = (err, n, nodes[m])
+    if worst[1] is None:
+        return ctx.verdict(True, f"{c.part} is symmetric across {c.plane} = {ctx.f(about)}.", measured=0.0,
+                           expected=expected, parts=[n.path for n in nodes])  # fmt: skip
+    err, n, m = worst
+    scale = ["1", "1", "1"]
+    scale[k] = "-1"
+    centre = ["0", "0", "0"]
+    centre[k] = f"{about:.6g}"
+    partner = f"; its nearest mirror partner is {m.path}" if m is not n else ""
+    return ctx.verdict(
+        False,
+        f"{n.path} has no mirror image across {c.plane} = {ctx.f(about)} (off by {ctx.f(err)}){partner}.",
+        measured=err, expected=expected, parts=[n.path] + ([m.path] if m is not n else []),
+        hint=f"Make the partner a mirrored copy: scale_shape({name_of(n.path)}.copy(), ({', '.join(scale)}), "
+             f"center=({', '.join(centre)})), or align it to the mirrored position with align_anchors.",
+    )  # fmt: skip
+
+
+def _solid_mismatch(ctx: Context, a: tuple[int, ...], b: tuple[int, ...], k: int, about: float, t: float) -> float:
+    """Volume mismatch of mirror(a) against b, expressed as a shell thickness."""
+    geo = ctx.geo
+    if all(geo.is_box[i] for i in a + b):
+        return 0.0  # boxes that match as boxes are the same solid
+    from manifold3d import Manifold, OpType
+
+    def union(ids):
+        ms = [geo.manifold(i) for i in ids]
+        return ms[0] if len(ms) == 1 else Manifold.batch_boolean(ms, OpType.Add)
+
+    normal = [0.0, 0.0, 0.0]
+    normal[k] = 1.0
+    shift = [0.0, 0.0, 0.0]
+    shift[k] = about
+    ma = union(a).translate([-s for s in shift]).mirror(normal).translate(shift)
+    mb = union(b)
+    sym_diff = ma.volume() + mb.volume() - 2.0 * (ma ^ mb).volume()
+    area = max(mb.surface_area(), 1e-300)
+    return max(0.0, float(sym_diff) / area)
+
+
+def floating_verdict(ctx: Context, leaves: list[int], ground: bool) -> Verdict:
+    """One verdict naming every group of parts that floats free of the rest."""
+    geo = ctx.geo
+    wanted = set(leaves)
+    comps = [[i for i in comp if i in wanted] for comp in geo.components(ctx.tol, 0.0 if ground else None)]
+    comps = [cp for cp in comps if cp]
+    if len(comps) <= 1:
+        return ctx.verdict(True, "every part touches the rest (one connected piece).", measured=1,
+                           expected="1 component", parts=[])  # fmt: skip
+    main, floating = comps[0], comps[1:]
+    groups = "; ".join("[" + listing([ctx.path(i) for i in cp], 4) + "]" for cp in floating[:5])
+    dist, pair = geo.group_distance(floating[0], main)
+    if pair is not None:
+        a, b = ctx.path(pair[0]), ctx.path(pair[1])
+        _, hint = gap_hint(a, b, geo.bounds[pair[0]], geo.bounds[pair[1]], ctx.tol, dist)
+        hint = f"{a} is {ctx.f(dist)} from {b}, the nearest part of the main piece. {hint}"
+    else:
+        hint = "Attach every part to the main body with align_anchors or place_on_axis."
+    return ctx.verdict(False, f"{len(floating)} group{'s' if len(floating) > 1 else ''} of parts float free of "
+                       f"the main piece: {groups}.", measured=len(comps), expected="1 component",
+                       parts=[ctx.path(i) for cp in floating for i in cp], hint=hint)  # fmt: skip
+
+
+def check_connected(ctx: Context) -> Verdict:
+    c = ctx.constraint
+    return floating_verdict(ctx, ctx.leaves(c.part), c.ground)
+
+
+def _target_leaves(ctx: Context, selector: str | None) -> list[int]:
+    return ctx.leaves(selector) if selector else list(range(ctx.geo.n))
+
+
+def check_grounded(ctx: Context) -> Verdict:
+    c = ctx.constraint
+    leaves = _target_leaves(ctx, c.part)
+    what = c.part or "the asset"
+    zmin = float(ctx.box(leaves)[0, 2])
+    dz = zmin - c.z
+    expected = f"lowest z = {c.z:g} +/- {ctx.f(ctx.tol)}"
+    if abs(dz) <= ctx.tol:
+        return ctx.verdict(True, f"{what} rests on z = {c.z:g}.", measured=zmin, expected=expected)
+    where = "above" if dz > 0 else "below"
+    return ctx.verdict(False, f"{what}'s lowest point is z = {ctx.f(zmin)}, {ctx.f(abs(dz))} {where} z = {c.z:g}.",
+                       measured=zmin, expected=expected, parts=[c.part] if c.part else [],
+                       hint=f"Put it on the floor with place_on_axis({name_of(c.part) if c.part else 'asset'}, "
+                            f"{c.z:g}, axis='+z') or translate_shape(..., (0, 0, {-dz:.6g})).")  # fmt: skip
+
+
+def _hull(points: np.ndarray) -> np.ndarray:
+    """2D convex hull (counter-clockwise, monotone chain)."""
+    pts = np.unique(np.round(points, 12), axis=0)
+    if len(pts) <= 2:
+        return pts
+    pts = pts[np.lexsort((pts[:, 1], pts[:, 0]))]
+
+    def cross(o, a, b):
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    lower: list = []
+    for p in pts:
+        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0:
+            lower.pop()
+        lower.append(p)
+    upper: list = []
+    for p in pts[::-1]:
+        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
+            upper.pop()
+        upper.append(p)
+    return np.array(lower[:-1] + upper[:-1])
+
+
+def _margin(hull: np.ndarray, p: np.ndarray) -> float:
+    """Signed distance from ``p`` to the hull's boundary (positive inside)."""
+    if len(hull) == 1:
+        return -float(np.linalg.norm(p - hull[0]))
+
+    def seg_dist(a, b):
+        ab = b - a
+        t = np.clip(np.dot(p - a, ab) / max(np.dot(ab, ab), 1e-300), 0.0, 1.0)
+        return float(np.linalg.norm(p - (a + t * ab)))
+
+    edges = [(hull[i], hull[(i + 1) % len(hull)]) for i in range(len(hull))]
+    dist = min(seg_dist(a, b) for a, b in edges)
+    if len(hull) == 2:
+        return -dist
+    inside = all((b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]) >= 0 for a, b in edges)
+    return dist if inside else -dist
+
+
+def check_stable(ctx: Context) -> Verdict:
+    c, geo = ctx.constraint, ctx.geo
+    leaves = _target_leaves(ctx, c.part)
+    vols = np.abs(geo.volumes[leaves])
+    if vols.sum() <= 0:
+        return ctx.verdict(False, "no volume to weigh.", parts=[c.part] if c.part else [],
+                           hint="Give the parts positive volume.")  # fmt: skip
+    com = (geo.centroids[leaves] * vols[:, None]).sum(axis=0) / vols.sum()
+    zmin = float(ctx.box(leaves)[0, 2])
+    pts = []
+    for i in leaves:
+        v = geo.scene.parts[i].vertices
+        t = ctx.tol + float(geo.deviation[i])
+        pts.append(v[v[:, 2] <= zmin + t, :2])
+    hull = _hull(np.concatenate(pts))
+    margin = _margin(hull, com[:2])
+    expected = f"margin >= {ctx.f(-ctx.tol)}"
+    what = c.part or "the asset"
+    if margin >= -ctx.tol:
+        return ctx.verdict(True, f"{what}'s centre of mass is {ctx.f(margin)} inside its support polygon.",
+                           measured=margin, expected=expected)  # fmt: skip
+    return ctx.verdict(
+        False,
+        f"{what} would tip: its centre of mass (x={ctx.f(com[0])}, y={ctx.f(com[1])}) lies {ctx.f(-margin)} "
+        f"outside the polygon of its ground contacts at z = {ctx.f(zmin)}.",
+        measured=margin, expected=expected, parts=[c.part] if c.part else [],
+        hint="Move the supports under the centre of mass (e.g. legs at the top's corners with "
+             "align_anchors(leg, top, anchor='bottom_left_front', target_anchor='bottom_left_front')), "
+             "widen the base with scale_shape, or shift the heavy part back over the base.",
+    )  # fmt: skip
+
