@@ -48,7 +48,11 @@ def dsl_reference(articulated: bool) -> str:
     """The DSL reference for the Planner and Coder; without its joint section for rigid assets."""
     from adsl_mcp import docs
 
-    text = docs.reference()
+    try:
+        text = docs.reference()
+    except FileNotFoundError as exc:  # an incomplete install; the Coder still gets the error hints
+        log.warning("%s", exc)
+        return "(the aDSL reference is not installed; use `from adsl import *` names only)"
     if articulated:
         return text
     # Drop the "## ...Articulation..." section (up to the next level-2 heading): a

@@ -180,10 +180,7 @@ def extract_program(text: str) -> str:
 
 # -- system prompts ----------------------------------------------------------
 
-_PROMPT_DIRS = (
-    Path(__file__).resolve().parent.parent / "prompts",  # shared with the MCP prompts, when present
-    Path(__file__).resolve().parent / "prompts",
-)
+PROMPT_DIR = Path(__file__).resolve().parent / "prompts"
 
 
 @lru_cache(maxsize=None)
@@ -191,13 +188,10 @@ def prompt_template(role: str) -> str:
     """The role's prompt file text. The first line is always ``role: <role>``."""
     if role not in ROLES:
         raise ValueError(f"role {role!r} is not one of {sorted(ROLES)}")
-    for folder in _PROMPT_DIRS:
-        path = folder / f"{role}.md"
-        if path.is_file():
-            text = path.read_text(encoding="utf-8")
-            if text.splitlines()[:1] == [f"role: {role}"] and "{{" in text:
-                return text
-    raise FileNotFoundError(f"no prompt file for role {role!r} in {[str(d) for d in _PROMPT_DIRS]}")
+    text = (PROMPT_DIR / f"{role}.md").read_text(encoding="utf-8")
+    if text.splitlines()[:1] != [f"role: {role}"]:
+        raise ValueError(f"{PROMPT_DIR / role}.md must start with the line 'role: {role}'")
+    return text
 
 
 def _schema_text(schema: type[BaseModel]) -> str:

@@ -1,0 +1,254 @@
+"""The Plan-Execute-Critic loop end to end through MCP: real sandbox, renderer,
+checker and store; only the model is scripted (behind the real SDKs)."""
+
+from __future__ import annotations
+
+import base64
+import io
+import json
+import warnings
+
+import pytest
+from mcp import Client, MCPDeprecationWarning
+from mcp.server.mcpserver import MCPServer
+from PIL import Image
+
+from _agent_fakes import FakeEndpoint, Script, sampling_callback
+from adsl_mcp.agents import register
+from adsl_mcp.app import App
+from adsl_mcp.config import ServerConfig
+
+pytestmark = pytest.mark.anyio
+ENV_VARS = ("ADSL_LLM_PROVIDER", "ADSL_LLM_BASE_URL", "ADSL_LLM_API_KEY", "ADSL_LLM_MODEL")
+
+
+@pytest.fixture
+def anyio_backend():
+    return "asyncio"
+
+
+@pytest.fixture(scope="module")
+def app(tmp_path_factory):
+    from adsl_mcp.sandbox import Sandbox, SandboxConfig
+
+    app = App(ServerConfig(workspace=tmp_path_factory.mktemp("agents")))
+    # The real sandbox, minus bubblewrap: inside bwrap this CI container cannot
+    # drop root (every other layer stays on).
+    app._sandbox = Sandbox(SandboxConfig(workers=2, bubblewrap=False))
+    yield app
+    app.close()
+
+
+@pytest.fixture
+def server(app, monkeypatch):
+    for name in ENV_VARS:
+        monkeypatch.delenv(name, raising=False)
+    mcp = MCPServer("adsl-agents-test")
+    register(mcp, app)
+    return mcp
+
+
+def use(monkeypatch, fake: FakeEndpoint) -> None:
+    for key, value in fake.env().items():
+        monkeypatch.setenv(key, value)
+
+
+def table(legs: int = 4, *, typo: bool = False, floating: bool = False) -> str:
+    corners = ((-0.45, -0.25), (0.45, -0.25), (0.45, 0.25), (-0.45, 0.25))[:legs]
+    cube = "Cub" if typo else "Cube"
+    lines = [
+        "from adsl import *",
+        "",
+        'table = Asset("table")',
+        f'table.attach_part("top", {cube}((1.0, 0.6, 0.05), center=(0, 0, 0.725)))',
+        f"for i, (x, y) in enumerate({corners!r}, 1):",
+        '    table.attach_part(f"leg_{i}", Cube((0.05, 0.05, 0.7), center=(x, y, 0.35)))',
+    ]
+    if floating:
+        lines.append('table.attach_part("lamp", Sphere(0.1, center=(0, 0, 1.5)))')
+    lines.append("scene = table")
+    return "\n".join(lines) + "\n"
+
+
+def coder(program: str) -> str:
+    return f"Here is the program.\n\n```python\n{program}```\n"
+
+
+PLAN = json.dumps({
+    "object_name": "table",
+    "components": [{"name": "top", "description": "1.0 x 0.6 x 0.05 m slab at 0.75 m"},
+                   {"name": "leg_1", "description": "four 0.05 m square legs, 0.7 m tall, under the corners"}],
+    "relations": [{"kind": "count", "part": "leg_*", "n": 4, "id": "four-legs"},
+                  {"kind": "grounded"}],
+    "critic_checklist": ["four legs, one under each corner", "the top rests on the legs"],
+})
+APPROVE = json.dumps({"approved": True, "observations": ["looks right"], "required_changes": []})
+APPROVE_CODE = json.dumps({"approved": True, "observations": ["the code matches"], "required_changes": [],
+                           "image_critic_corrections": []})
+ADD_LEG = json.dumps({"approved": False, "observations": ["one corner has no leg"],
+                      "required_changes": ["add the fourth leg under the back-left corner"]})
+ADD_LEG_CODE = json.dumps({"approved": False, "observations": ["only three corners are listed"],
+                           "required_changes": ["add (-0.45, 0.25) to the corner list"],
+                           "image_critic_corrections": []})
+DEBUG = json.dumps({"bug_description": "line 4 calls Cub, which does not exist",
+                    "suggested_fix": "call Cube instead of Cub"})
+
+
+async def test_failed_program_goes_to_the_debugger_and_the_fix_runs(server, app, monkeypatch):
+    script = Script({"planner": [PLAN], "coder": [coder(table(typo=True)), coder(table())],
+                     "debugger": [DEBUG], "image_critic": [APPROVE], "code_critic": [APPROVE_CODE]})
+    progress = []
+
+    async def on_progress(done, total, message):
+        progress.append(message)
+
+    with FakeEndpoint(script, "openai") as fake:
+        use(monkeypatch, fake)
+        async with Client(server) as client:
+            r = await client.call_tool("create_asset", {"request": "a simple four-legged table", "max_rounds": 4},
+                                       progress_callback=on_progress)
+            assert not r.is_error, r.content[0].text
+            out = r.structured_content
+            trace = json.loads((await client.read_resource(out["trace_uri"])).contents[0].text)
+
+    assert script.roles() == ["planner", "coder", "debugger", "coder", "image_critic", "code_critic"]
+    debugger_input = "\n".join(script.by_role("debugger")[0].texts)
+    assert "NameError" in debugger_input and "Cub" in debugger_input
+    # The repair Coder sees the diagnosis and only its latest program.
+    repair = "\n".join(script.by_role("coder")[1].texts)
+    assert "call Cube instead of Cub" in repair and repair.count("```python") == 1
+    assert out["approved"] and out["rounds"] == 2 and out["best_round"] == 2 and out["stopped"] == "approved"
+    versions = app.store.versions(out["asset_id"])
+    assert [v.status for v in versions] == ["failed", "ok"] and out["version"] == versions[1].version
+    assert out["history"][0]["executed"] is False and "NameError" in out["history"][0]["error"]
+    # Both critics saw the render (one composite grid image each).
+    assert [c.images for c in script.calls if c.role.endswith("critic")] == [1, 1]
+    assert any("debugger" in m for m in progress) and any("code critic" in m for m in progress)
+    assert [c["role"] for c in trace["runs"][-1]["calls"]] == script.roles()
+    assert all(c["input_tokens_est"] > 0 for c in trace["runs"][-1]["calls"])
+
+
+async def test_critic_change_request_is_revised_and_approved(server, app, monkeypatch):
+    script = Script({"planner": [PLAN], "coder": [coder(table(legs=3)), coder(table())],
+                     "image_critic": [ADD_LEG, APPROVE], "code_critic": [ADD_LEG_CODE, APPROVE_CODE]})
+    with FakeEndpoint(script, "anthropic") as fake:
+        use(monkeypatch, fake)
+        async with Client(server) as client:
+            r = await client.call_tool("create_asset", {"request": "a simple four-legged table", "max_rounds": 3})
+    assert not r.is_error, r.content[0].text
+    out = r.structured_content
+    assert out["approved"] and out["rounds"] == 2 and out["version"] == 2
+    first = out["history"][0]
+    assert first["executed"] and not first["approved"] and first["failing"] == 1
+    assert first["required_changes"] == ["add (-0.45, 0.25) to the corner list"]
+    # The measured verdict reached the critics and, with the change, the Coder.
+    assert "four-legs" in "\n".join(script.by_role("image_critic")[0].texts)
+    revision = "\n".join(script.by_role("coder")[1].texts)
+    assert "add (-0.45, 0.25) to the corner list" in revision and "four-legs" in revision
+    # Renders are transient: the second Image Critic call carries one image, not two.
+    assert [c.images for c in script.by_role("image_critic")] == [1, 1]
+    # Earlier verdicts stay available to the Image Critic as text.
+    assert "add the fourth leg" in "\n".join(script.by_role("image_critic")[1].texts)
+
+
+async def test_max_rounds_returns_the_best_round_unapproved(server, app, monkeypatch):
+    script = Script({"planner": [PLAN], "coder": [coder(table(legs=3)), coder(table(legs=2, floating=True))],
+                     "image_critic": [ADD_LEG], "code_critic": [ADD_LEG_CODE]})
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", MCPDeprecationWarning)
+        async with Client(server, mode="legacy", sampling_callback=sampling_callback(script)) as client:
+            r = await client.call_tool("create_asset", {"request": "a simple four-legged table", "max_rounds": 2})
+    assert not r.is_error, r.content[0].text
+    out = r.structured_content
+    assert not out["approved"] and out["stopped"] == "max_rounds" and out["rounds"] == 2
+    # The last round is critiqued too, and the better first round is returned.
+    assert script.roles() == ["planner", "coder", "image_critic", "code_critic", "coder", "image_critic", "code_critic"]
+    assert [h["failing"] for h in out["history"]] == [1, 2]
+    assert out["best_round"] == 1 and out["version"] == out["history"][0]["version"]
+    assert [f["id"] for f in out["failing"]] == ["four-legs"]
+
+
+async def test_malformed_json_is_sent_back_and_retried(server, monkeypatch):
+    script = Script({"planner": ["Sure! {object_name: table, components: [", PLAN]})
+    with FakeEndpoint(script, "openai") as fake:
+        use(monkeypatch, fake)
+        async with Client(server) as client:
+            r = await client.call_tool("plan_asset", {"request": "a simple four-legged table"})
+    assert not r.is_error, r.content[0].text
+    assert r.structured_content["object_name"] == "table"
+    assert r.structured_content["relations"][1]["id"] == "r2-grounded"
+    first, second = script.by_role("planner")
+    assert "could not be used" in second.texts[-1] and "JSON" in second.texts[-1]
+    assert first.texts[0] in second.texts  # the retry keeps the original request
+
+
+async def test_invalid_constraint_in_plan_is_explained_to_the_planner(server, monkeypatch):
+    bad = json.loads(PLAN)
+    bad["relations"] = [{"kind": "touching", "a": "top", "b": "leg_*"}]
+    script = Script({"planner": [json.dumps(bad), PLAN]})
+    with FakeEndpoint(script, "openai") as fake:
+        use(monkeypatch, fake)
+        async with Client(server) as client:
+            r = await client.call_tool("plan_asset", {"request": "a table"})
+    assert not r.is_error
+    feedback = script.by_role("planner")[1].texts[-1]
+    assert "relations" in feedback and "touching" in feedback
+
+
+async def test_no_model_configured_is_a_clear_error(server):
+    async with Client(server) as client:
+        for tool, args in (("create_asset", {"request": "a table"}), ("plan_asset", {"request": "a table"}),
+                           ("critique_asset", {"asset_id": "nothing-here"})):
+            r = await client.call_tool(tool, args)
+            assert r.is_error
+            text = r.content[0].text
+            assert "ADSL_LLM_PROVIDER" in text and "ADSL_LLM_MODEL" in text and "sampling" in text
+
+
+async def test_critique_asks_the_code_critic_even_when_the_image_critic_approves(server, app, monkeypatch):
+    rec = app.run(table(legs=3), name="table").record
+    script = Script({"image_critic": [APPROVE], "code_critic": [ADD_LEG_CODE]})
+    plan = json.loads(PLAN)
+    with FakeEndpoint(script, "anthropic") as fake:
+        use(monkeypatch, fake)
+        async with Client(server) as client:
+            r = await client.call_tool("critique_asset", {"asset_id": rec.asset_id, "plan": plan})
+    assert not r.is_error, r.content[0].text
+    out = r.structured_content
+    assert script.roles() == ["image_critic", "code_critic"]
+    assert out["image_critic"]["approved"] and not out["code_critic"]["approved"] and not out["approved"]
+    assert [f["id"] for f in out["failing"]] == ["four-legs"] and not out["checks_passed"]
+    program_seen = "\n".join(script.by_role("code_critic")[0].texts)
+    assert "attach_part" in program_seen and "four-legs" in program_seen
+
+
+async def test_edit_rewrites_the_latest_program_into_new_versions(server, app, monkeypatch):
+    rec = app.run(table(legs=3), name="table").record
+    script = Script({"coder": [coder(table())], "image_critic": [APPROVE], "code_critic": [APPROVE_CODE]})
+    with FakeEndpoint(script, "openai") as fake:
+        use(monkeypatch, fake)
+        async with Client(server) as client:
+            r = await client.call_tool("edit_asset", {"asset_id": rec.asset_id, "instruction": "give it a fourth leg"})
+    assert not r.is_error, r.content[0].text
+    out = r.structured_content
+    assert out["asset_id"] == rec.asset_id and out["version"] == rec.version + 1 and out["approved"]
+    edit_input = "\n".join(script.by_role("coder")[0].texts)
+    assert "give it a fourth leg" in edit_input and table(legs=3).strip() in edit_input
+    assert app.store.read_program(rec.asset_id) == table()
+
+
+def _png_b64() -> str:
+    buf = io.BytesIO()
+    Image.new("RGB", (1200, 600), (30, 120, 200)).save(buf, format="PNG")
+    return base64.b64encode(buf.getvalue()).decode()
+
+
+async def test_reference_image_reaches_the_planner_downscaled(server, monkeypatch):
+    script = Script({"planner": [PLAN]})
+    with FakeEndpoint(script, "openai") as fake:
+        use(monkeypatch, fake)
+        async with Client(server) as client:
+            r = await client.call_tool("plan_asset", {"request": "a table like this", "image": _png_b64()})
+            bad = await client.call_tool("plan_asset", {"request": "a table", "image": "not an image!"})
+    assert not r.is_error and script.by_role("planner")[0].images == 1
+    assert bad.is_error and "image: not valid base64" in bad.content[0].text
