@@ -140,4 +140,27 @@ def table(n_legs: int = 4) -> Scene:
     return Scene(label="Table", parts=tuple(parts))
 
 
-ALL = {"laptop": laptop, "cabinet": cabinet, "rotated_arm": rotated_arm, "table": table}
+HAND_BUILT = {"laptop": laptop, "cabinet": cabinet, "rotated_arm": rotated_arm, "table": table}
+
+
+def _evaluated(make):
+    def build() -> Scene:
+        from adsl.evaluate import evaluate
+
+        return evaluate(make())
+
+    build.__name__ = make.__name__
+    return build
+
+
+def _dsl_cases() -> dict:
+    import _export_programs as programs
+
+    cases = {f"dsl_{name}": _evaluated(make) for name, make in programs.ARTICULATED.items()}
+    cases["dsl_table_with_books"] = _evaluated(programs.table_with_books)
+    return cases
+
+
+# Every case the exporter tests run: hand-built Scenes and evaluated aDSL programs.
+ALL = {**HAND_BUILT, **_dsl_cases()}
+ARTICULATED = ["laptop", "cabinet", "rotated_arm", "dsl_laptop", "dsl_cabinet", "dsl_tilted_flap"]

@@ -108,7 +108,7 @@ def _pose_from_extras(doc: dict, values: dict[str, float]) -> trimesh.Scene:
     return text
 
 
-@pytest.mark.parametrize("name", ["laptop", "cabinet", "rotated_arm"])
+@pytest.mark.parametrize("name", scenes.ARTICULATED)
 def test_link_nodes_carry_joints_a_viewer_can_pose(name):
     scene = scenes.ALL[name]()
     data = glb_bytes(scene)

@@ -18,7 +18,7 @@ import _export_scenes as scenes
 from adsl.export import URDFLintError, export_urdf, lint_urdf
 from adsl.scene import Part
 
-ARTICULATED = ["laptop", "cabinet", "rotated_arm"]
+ARTICULATED = scenes.ARTICULATED
 
 
 @pytest.fixture(scope="module")
