@@ -207,6 +207,12 @@ class Asset:
         """A deep copy of this subtree (same classes, joints and attributes), unparented."""
         return rebuild(self, None)
 
+    def __copy__(self) -> "Asset":
+        return rebuild(self, None)
+
+    def __deepcopy__(self, memo: dict) -> "Asset":
+        return rebuild(self, None)
+
     def _check_new_child_name(self, name: Any, func: str, *, allow: str | None = None) -> None:
         if not isinstance(name, str) or not name.strip():
             raise DslTypeError(f"{func}: name must be a non-empty string, got {name!r}")

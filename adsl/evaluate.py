@@ -83,13 +83,14 @@ class _Builder:
             self.walk(child, path + (name,), link, pose, link_frame)
         for name, joint in node._joints.items():
             child_path = path + (name,)
-            child_link = "/".join(child_path)
+            node_path = "/".join(child_path)
+            child_link = self.link_name(node_path)
             origin = joint.origin  # zero-pose world frame of the joint (= child link frame)
             parent_inv = np.linalg.inv(link_frame)
             joint_type = joint.joint_type
             if joint.is_continuous:
                 joint_type = "continuous"
-            self.links.append(Link(child_link, child_link, parent_joint=child_link))
+            self.links.append(Link(child_link, node_path, parent_joint=child_link))
             self.joints.append(
                 JointSpec(
                     name=child_link,
@@ -102,12 +103,20 @@ class _Builder:
                     initial=joint.initial,
                     effort=joint.effort,
                     velocity=joint.velocity,
-                    path=child_link,
+                    path=node_path,
                 )
             )
             move = joint.motion_matrix(joint.initial)
             child_pose = move if pose is None else pose @ move
             self.walk(joint.child, child_path, child_link, child_pose, origin)
+
+    def link_name(self, path: str) -> str:
+        """The link's name: its path, made unique against the root link 'base'."""
+        used = {link.name for link in self.links}
+        name = path
+        while name in used:
+            name += "_link"
+        return name
 
     def add_part(self, node: Asset, path: str, link: str, pose: np.ndarray | None) -> None:
         if node._primitive is not None:

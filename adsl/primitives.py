@@ -125,11 +125,15 @@ def _local_matrix(kind: str, p: dict) -> np.ndarray:
 
 
 def _perpendicular_pair(u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Two unit vectors completing ``u`` to a right-handed frame (e1, e2, u)."""
-    helper = np.array([1.0, 0, 0]) if abs(u[0]) < 0.9 else np.array([0, 1.0, 0])
-    e1 = np.cross(helper, u)
-    e1 /= np.linalg.norm(e1)
-    return e1, np.cross(u, e1)
+    """Two unit vectors completing unit ``u`` to a right-handed frame (e1, e2, u)."""
+    x, y, z = u  # plain arithmetic: np.cross costs more than the rest of a constructor
+    if abs(x) < 0.9:  # e1 = (1, 0, 0) x u
+        e1 = np.array([0.0, -z, y])
+    else:  # e1 = (0, 1, 0) x u
+        e1 = np.array([z, 0.0, -x])
+    e1 /= np.sqrt(e1 @ e1)
+    a, b, c = e1
+    return e1, np.array([y * c - z * b, z * a - x * c, x * b - y * a])
 
 
 def _tie_sign(v: np.ndarray, scale: np.ndarray) -> np.ndarray:
