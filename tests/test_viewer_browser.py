@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from adsl.scene import JointSpec, Link, Part, Scene
+from adsl.scene import Scene
 
 ROOT = Path(__file__).resolve().parents[1]
 DRIVER = ROOT / "tests" / "viewer_driver.mjs"
@@ -33,30 +33,32 @@ pytestmark = pytest.mark.skipif(
 
 
 # -- the asset ---------------------------------------------------------------
-def _box(path, link, lo, hi, color):
-    import trimesh
+def laptop_source(opening: float = 1.9, keyboard: bool = True) -> str:
+    """An aDSL laptop: the lid hinges on the back edge of the base (axis -x, so
+    a positive angle opens it) and starts ``opening`` radians open."""
+    keys = ('laptop.attach_part("keyboard", cube((0.26, 0.1, 0.002), center=(0, -0.02, 0.021), '
+            "color=(0.08, 0.08, 0.09)))\n") if keyboard else ""
+    return (
+        "from adsl import *\n"
+        'laptop = Asset(label="Laptop")\n'
+        'laptop.attach_part("base", cube((0.32, 0.22, 0.02), center=(0, 0, 0.01), color=(0.28, 0.29, 0.33)))\n'
+        f"{keys}"
+        'lid = Asset(label="Lid")\n'
+        'lid.attach_part("shell", cube((0.32, 0.22, 0.01), center=(0, 0, 0.025), color=(0.62, 0.64, 0.68)))\n'
+        'lid.attach_part("screen", cube((0.28, 0.18, 0.0005), center=(0, 0.005, 0.01975), color=(0.1, 0.25, 0.6)))\n'
+        'laptop.attach_part("lid", lid)\n'
+        f'laptop.revolute("lid", axis="-x", origin=(0, 0.11, 0.02), limit=(0.0, 2.0), initial={opening})\n'
+        "scene = laptop\n"
+    )
 
-    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
-    mesh = trimesh.creation.box(extents=hi - lo)
-    mesh.apply_translation((lo + hi) / 2)
-    return Part(path, link, mesh.vertices, mesh.faces, color=color, bounds=np.stack([lo, hi]), kind="cube")
 
+def laptop(opening: float = 1.9, keyboard: bool = True) -> Scene:
+    """The same program evaluated in this process (trusted test code)."""
+    from adsl.evaluate import evaluate
 
-def laptop(opening: float = 1.2, with_keyboard: bool = True) -> Scene:
-    """A laptop whose lid hinges on the back edge of the base (axis -x, so a
-    positive angle opens it), stored at ``opening`` radians."""
-    parts = [
-        _box("laptop/base", "base", (-0.15, -0.1, 0.0), (0.15, 0.1, 0.02), (0.25, 0.26, 0.3)),
-        _box("lid/shell", "lid", (-0.15, -0.1, 0.02), (0.15, 0.1, 0.03), (0.62, 0.64, 0.68)),
-        _box("lid/screen", "lid", (-0.13, -0.08, 0.0195), (0.13, 0.08, 0.02), (0.1, 0.25, 0.6)),
-    ]
-    if with_keyboard:
-        parts.append(_box("laptop/keyboard", "base", (-0.12, -0.02, 0.02), (0.12, 0.08, 0.022), (0.08, 0.08, 0.09)))
-    origin = np.eye(4)
-    origin[:3, 3] = (0.0, 0.1, 0.02)
-    hinge = JointSpec("lid", "revolute", "base", "lid", origin, (-1.0, 0.0, 0.0), limit=(0.0, 2.2), path="lid")
-    scene = Scene("laptop", tuple(parts), links=(Link("base", ""), Link("lid", "lid", "lid")), joints=(hinge,))
-    return scene.posed({"lid": opening})
+    namespace: dict = {}
+    exec(compile(laptop_source(opening, keyboard), "laptop.py", "exec"), namespace)
+    return evaluate(namespace["scene"])
 
 
 # -- helpers -----------------------------------------------------------------
@@ -111,23 +113,20 @@ class Served:
 
 
 @pytest.fixture(scope="module")
-def laptop_file(tmp_path_factory) -> Path:
-    path = tmp_path_factory.mktemp("viewer") / "laptop.adsl"
-    laptop().save(path)
-    return path
-
-
-@pytest.fixture(scope="module")
-def served(laptop_file):
-    server = Served(str(laptop_file))
+def served(tmp_path_factory):
+    """`adsl view laptop.py`: the program runs in the sandbox (its OS layers
+    off, as this trusted test program may run where they cannot be set up)."""
+    path = tmp_path_factory.mktemp("viewer") / "laptop.py"
+    path.write_text(laptop_source())
+    server = Served(str(path), "--unsafe-no-sandbox")
     yield server
     server.close()
 
 
 # -- tests -------------------------------------------------------------------
-def test_lid_slider_poses_the_lid_as_the_dsl_does(served, laptop_file, tmp_path):
-    scene = Scene.load(laptop_file)
-    targets = [0.0, 0.45, 1.2, 2.2, 3.0]  # 3.0 is past the limit and must clamp to 2.2
+def test_lid_slider_poses_the_lid_as_the_dsl_does(served, tmp_path):
+    scene = laptop()
+    targets = [0.0, 0.45, 1.2, 2.0, 3.0]  # 3.0 is past the limit and must clamp to 2.0
     out = drive({"url": served.url, "steps": [
         READY,
         {"op": "screenshot", "selector": "#viewer-canvas", "path": str(tmp_path / "rest.png")},
@@ -139,7 +138,7 @@ def test_lid_slider_poses_the_lid_as_the_dsl_does(served, laptop_file, tmp_path)
         {"op": "eval", "name": "slider_q", "expr": "adslViewer.joints.lid"},
         {"op": "eval", "name": "slider_box", "expr": "adslViewer.partBox('lid/shell')"},
         {"op": "eval", "name": "poses", "expr": f"{json.dumps(targets)}.map(v => [adslViewer.setJoint('lid', v), adslViewer.partBox('lid/shell'), adslViewer.partBox('lid')])"},
-        {"op": "eval", "name": "base_box", "expr": "adslViewer.partBox('laptop/base')"},
+        {"op": "eval", "name": "base_box", "expr": "adslViewer.partBox('base')"},
         {"op": "eval", "name": "up", "expr": "adslViewer.viewer.camera.up.toArray()"},
         {"op": "eval", "name": "z_on_screen", "expr": "(() => { const v = adslViewer.viewer; const T = v.camera.position.constructor; const a = new T(0, 0, 0).project(v.camera), b = new T(0, 0, 0.2).project(v.camera); return [a.y, b.y]; })()"},
     ]}, tmp_path)
@@ -149,18 +148,18 @@ def test_lid_slider_poses_the_lid_as_the_dsl_does(served, laptop_file, tmp_path)
     changed = (np.abs(rest - closed).sum(axis=2) > 30).mean()
     assert changed > 0.01, f"moving the lid slider changed only {changed:.2%} of the picture"
 
-    assert out["sliders"] == [["lid", 0.0, 2.2]]
+    assert out["sliders"] == [["lid", 0.0, 2.0]]
     np.testing.assert_allclose(out["rest_box"], scene.part("lid/shell").bounds, atol=1e-6)
     q = out["slider_q"]
     assert abs(q - 0.1) < 0.003  # the slider's step snaps the value
     np.testing.assert_allclose(out["slider_box"], scene.posed({"lid": q}).part("lid/shell").bounds, atol=1e-5)
     for v, (q, shell, lid) in zip(targets, out["poses"]):
-        assert q == pytest.approx(min(v, 2.2))
+        assert q == pytest.approx(min(v, 2.0))
         posed = scene.posed({"lid": q})
         np.testing.assert_allclose(shell, posed.part("lid/shell").bounds, atol=1e-5)
         union = np.stack([posed.part("lid/shell").bounds, posed.part("lid/screen").bounds])
         np.testing.assert_allclose(lid, [union[:, 0].min(0), union[:, 1].max(0)], atol=1e-5)
-    np.testing.assert_allclose(out["base_box"], scene.part("laptop/base").bounds, atol=1e-9)
+    np.testing.assert_allclose(out["base_box"], scene.part("base").bounds, atol=1e-9)
     assert out["up"] == [0, 0, 1]
     low, high = out["z_on_screen"]
     assert high > low, "a point higher in z must be drawn higher on screen (Z-up)"
@@ -173,16 +172,16 @@ def test_picking_and_the_tree_select_parts(served, tmp_path):
         {"op": "click", "selector": ".node[data-path='lid/screen']"},
         {"op": "eval", "name": "tree_selected", "expr": "adslViewer.selected"},
         {"op": "eval", "name": "info", "expr": "document.getElementById('selection-info').innerText"},
-        {"op": "eval", "name": "point", "expr": "adslViewer.screenPoint('laptop/base')"},
+        {"op": "eval", "name": "point", "expr": "adslViewer.screenPoint('base')"},
     ]}, tmp_path)
-    assert out["tree"] == ["laptop", "laptop/base", "laptop/keyboard", "lid", "lid/shell", "lid/screen"]
+    assert out["tree"] == ["base", "keyboard", "lid", "lid/shell", "lid/screen"]
     assert out["tree_selected"] == "lid/screen"
     assert "lid/screen" in out["info"] and "cube" in out["info"]
     x, y = out["point"]
     # base box centre, nudged to the front face, which faces the camera
     picked = drive({"url": served.url, "steps": [
         READY,
-        {"op": "eval", "name": "front", "expr": "(() => { const v = adslViewer.viewer; const T = v.camera.position.constructor; const p = new T(0.05, -0.1, 0.01).project(v.camera); const r = v.canvas.getBoundingClientRect(); return [r.left + (p.x + 1) / 2 * r.width, r.top + (1 - p.y) / 2 * r.height]; })()"},
+        {"op": "eval", "name": "front", "expr": "(() => { const v = adslViewer.viewer; const T = v.camera.position.constructor; const p = new T(0.08, -0.11, 0.01).project(v.camera); const r = v.canvas.getBoundingClientRect(); return [r.left + (p.x + 1) / 2 * r.width, r.top + (1 - p.y) / 2 * r.height]; })()"},
     ]}, tmp_path)["front"]
     out = drive({"url": served.url, "steps": [
         READY,
@@ -197,12 +196,12 @@ def test_picking_and_the_tree_select_parts(served, tmp_path):
         {"op": "mouse", "x": 5, "y": 5},  # the side panel: selection stays
         {"op": "eval", "name": "still", "expr": "adslViewer.selected"},
     ]}, tmp_path)
-    assert out["hovered"] == "laptop/base"
-    assert out["selected"] == "laptop/base"
-    assert out["highlighted"] == "laptop/base"
-    assert "laptop/base" in out["info"]
-    assert "0.3000 × 0.2000 × 0.0200" in out["info"]
-    assert out["still"] == "laptop/base"
+    assert out["hovered"] == "base"
+    assert out["selected"] == "base"
+    assert out["highlighted"] == "base"
+    assert "base" in out["info"]
+    assert "0.3200 × 0.2200 × 0.0200" in out["info"]
+    assert out["still"] == "base"
 
 
 def test_part_colour_mode_recolours_the_picture(served, tmp_path):
@@ -227,7 +226,7 @@ def test_version_picker_walks_the_store_history(tmp_path):
     from adsl_mcp.store import Store
 
     store = Store(tmp_path / "ws")
-    v1 = store.add_version("# v1", name="laptop", files={"scene.adsl": laptop(0.3, with_keyboard=False).to_bytes()})
+    v1 = store.add_version("# v1", name="laptop", files={"scene.adsl": laptop(0.3, keyboard=False).to_bytes()})
     store.add_version("# broken", asset_id=v1.asset_id, status="failed", error_type="SyntaxError", error_message="bad")
     store.add_version("# v3", asset_id=v1.asset_id, files={"scene.adsl": laptop(1.0).to_bytes()})
     server = Served(v1.asset_id, "--workspace", str(tmp_path / "ws"))
@@ -289,7 +288,7 @@ def test_mcp_app_reads_the_asset_through_the_host(tmp_path):
     versions = [{"version": 1, "status": "ok"}, {"version": 2, "status": "ok"}]
     resources = {
         viewer_resource_uri("laptop", 2): json.dumps(viewer_manifest(scene, asset_id="laptop", version=2, versions=versions)),
-        viewer_resource_uri("laptop", 1): json.dumps(viewer_manifest(laptop(0.2, False), asset_id="laptop", version=1, versions=versions)),
+        viewer_resource_uri("laptop", 1): json.dumps(viewer_manifest(laptop(0.2, keyboard=False), asset_id="laptop", version=1, versions=versions)),
     }
     result = {"content": [{"type": "text", "text": "ran laptop v2"}], "structuredContent": {"asset_id": "laptop", "version": 2}, "isError": False}
     url = _host_page(tmp_path, result, resources)
@@ -318,7 +317,7 @@ def test_mcp_app_shows_inline_manifests_and_errors(tmp_path):
     out = drive({"url": _host_page(tmp_path, inline, {}), "frame": "app", "steps": [
         READY, {"op": "eval", "name": "paths", "expr": "adslViewer.paths"},
     ]}, tmp_path)
-    assert out["paths"] == ["laptop/base", "lid/shell", "lid/screen", "laptop/keyboard"]
+    assert out["paths"] == ["base", "keyboard", "lid/shell", "lid/screen"]
 
     failed = {"content": [{"type": "text", "text": "NameError: name 'cubee' is not defined (line 3)"}], "isError": True}
     out = drive({"url": _host_page(tmp_path, failed, {}), "frame": "app", "steps": [

@@ -28,6 +28,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--host", default="127.0.0.1", help="address to bind (default: 127.0.0.1, local only)")
     p.add_argument("--no-browser", action="store_true", help="only print the URL")
     p.add_argument("--workspace", type=Path, default=None, help="store directory for asset ids")
+    p.add_argument("--unsafe-no-sandbox", action="store_true", help="run a .py program without isolation (trusted code only)")
     return p
 
 
@@ -35,13 +36,13 @@ def _slug(name: str) -> str:
     return re.sub(r"[^a-z0-9_-]+", "-", name.lower()).strip("-")[:64] or "scene"
 
 
-def _run_program(path: Path):
+def _run_program(path: Path, unsafe: bool = False):
     """Evaluate an untrusted program in the sandbox; never in this process."""
     try:
         from adsl_mcp.sandbox import Sandbox, SandboxConfig
     except ImportError as exc:
         raise ViewerError(f"cannot run {path}: the sandbox is not available ({exc})") from None
-    sandbox = Sandbox(SandboxConfig())
+    sandbox = Sandbox(SandboxConfig(workers=1, unsafe_no_sandbox=unsafe))
     try:
         result = sandbox.run(path.read_text("utf-8"))
     finally:
@@ -55,12 +56,12 @@ def _run_program(path: Path):
     return result.scene
 
 
-def resolve_target(target: str, workspace: Path | None = None) -> SceneSource:
+def resolve_target(target: str, workspace: Path | None = None, *, unsafe: bool = False) -> SceneSource:
     """Turn ASSET_OR_FILE into a scene source, with an error saying what was tried."""
     path = Path(target)
     if path.is_file():
         if path.suffix == ".py":
-            return StaticSource(_run_program(path), _slug(path.stem))
+            return StaticSource(_run_program(path, unsafe), _slug(path.stem))
         if path.suffix == ".adsl":
             from adsl.scene import Scene
 
@@ -85,7 +86,7 @@ def resolve_target(target: str, workspace: Path | None = None) -> SceneSource:
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
-        source = resolve_target(args.target, args.workspace)
+        source = resolve_target(args.target, args.workspace, unsafe=args.unsafe_no_sandbox)
         if isinstance(source, StoreSource):
             from .server import store_lookup
 
