@@ -140,7 +140,7 @@ def _lint_mesh(filename: str, base_dir: str, what: str, problems: list[str]) -> 
     import trimesh
 
     try:
-        mesh = trimesh.load(full, force="mesh")
+        mesh = trimesh.load(full, force="mesh", process=False)
     except Exception as exc:  # any loader failure is a lint finding, not a crash
         problems.append(f"{what} mesh {filename!r} cannot be read: {exc}")
         return
@@ -157,8 +157,10 @@ def is_closed(vertices: np.ndarray, faces: np.ndarray) -> bool:
     ``is_watertight`` it also holds for closed parts that touch at an edge or
     a vertex (where an edge is shared by four faces, not two).
     """
-    _, inverse = np.unique(np.round(vertices, 9), axis=0, return_inverse=True)
-    f = inverse.reshape(-1)[faces]
+    from trimesh.grouping import unique_rows
+
+    _, inverse = unique_rows(np.asarray(vertices, dtype=np.float64), digits=9)
+    f = np.asarray(inverse).reshape(-1)[faces]
     f = f[(f[:, 0] != f[:, 1]) & (f[:, 1] != f[:, 2]) & (f[:, 2] != f[:, 0])]
     edges = np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]).astype(np.int64)
     n = int(f.max()) + 1 if len(f) else 1

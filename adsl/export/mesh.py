@@ -72,8 +72,9 @@ def obj_and_mtl(pieces: Sequence[Piece], mtl_filename: str, title: str = "") -> 
         name = _material_name(piece.color, piece.alpha)
         materials.setdefault(name, (piece.color, piece.alpha))
         out.write(f"o {_obj_name(piece.name)}\nusemtl {name}\n")
-        np.savetxt(out, piece.vertices, fmt="v %.9g %.9g %.9g")
-        np.savetxt(out, piece.faces + offset, fmt="f %d %d %d")
+        # One %-format per block is much faster than numpy.savetxt's per-row loop.
+        out.write("v %.9g %.9g %.9g\n" * len(piece.vertices) % tuple(piece.vertices.ravel().tolist()))
+        out.write("f %d %d %d\n" * len(piece.faces) % tuple((piece.faces + offset).ravel().tolist()))
         offset += len(piece.vertices)
     mtl = io.StringIO()
     mtl.write("# materials written by adsl-mcp\n")
