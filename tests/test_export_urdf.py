@@ -13,6 +13,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 import trimesh
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import _export_scenes as scenes
 from adsl.export import URDFLintError, export_urdf, lint_urdf
@@ -259,3 +261,50 @@ def test_geometry_free_link_gets_a_tiny_positive_mass(tmp_path):
     assert 0 < float(lid.find("inertial/mass").get("value")) < 1e-3
     assert math.isclose(float(robot.find("link/inertial/mass").get("value")),
                         1000 * scene.parts[0].volume(), rel_tol=1e-9)
+
+
+_angle = st.floats(-math.pi, math.pi, allow_nan=False)
+_coord = st.floats(-1.0, 1.0, allow_nan=False)
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    st.tuples(_angle, _angle, _angle), st.tuples(_coord, _coord, _coord),
+    st.tuples(_coord, _coord, _coord).filter(lambda a: np.linalg.norm(a) > 0.1),
+    st.sampled_from(["revolute", "prismatic", "continuous"]), st.floats(-0.9, 0.9),
+)
+def test_random_joint_frames_match_in_mujoco(tmp_path_factory, euler, offset, axis, kind, q):
+    mujoco = pytest.importorskip("mujoco")
+    origin = trimesh.transformations.euler_matrix(*euler, "sxyz")
+    origin[:3, 3] = offset
+    arm = trimesh.creation.box(extents=(0.1, 0.2, 0.3))
+    arm.apply_translation((0.05, 0, 0.15))
+    arm.apply_transform(origin)
+    scene = replace(
+        scenes.table(),
+        parts=scenes.table().parts + (Part("arm", "arm", arm.vertices, arm.faces),),
+        links=(scenes.Link("base", ""), scenes.Link("arm", "arm", "arm")),
+        joints=(scenes.joint("arm", kind, "base", "arm", origin, axis,
+                             None if kind == "continuous" else (-1.0, 1.0)),),
+    )
+    path = export_urdf(scene, tmp_path_factory.mktemp("prop") / "p.urdf")
+    model = mujoco.MjModel.from_xml_path(path)
+    data = mujoco.MjData(model)
+    data.qpos[0] = q
+    mujoco.mj_kinematics(model, data)
+    want = scene.link_frames({"arm": q})["arm"]
+    body = model.body("arm").id
+    assert np.allclose(data.xpos[body], want[:3, 3], atol=1e-9)
+    assert np.allclose(data.xmat[body].reshape(3, 3), want[:3, :3], atol=1e-9)
+
+
+def test_unnamed_asset_gets_base_link_and_unique_names(tmp_path):
+    scene = scenes.cabinet()
+    # A label that sanitises to nothing, and a link whose name collides with the root's.
+    renamed = replace(scene, label="***")
+    robot = ET.parse(export_urdf(renamed, tmp_path / "c.urdf")).getroot()
+    assert robot.get("name") == "robot"
+    assert robot.find("link").get("name") == "base_link"
+    clash = replace(scene, label="cabinet/door")
+    names = [l.get("name") for l in ET.parse(export_urdf(clash, tmp_path / "d.urdf")).getroot().findall("link")]
+    assert names[:2] == ["cabinet_door", "cabinet_door_1"] and len(set(names)) == len(names)
