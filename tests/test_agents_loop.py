@@ -10,13 +10,12 @@ import warnings
 
 import pytest
 from mcp import Client, MCPDeprecationWarning
-from mcp.server.mcpserver import MCPServer
 from PIL import Image
 
 from _agent_fakes import FakeEndpoint, Script, sampling_callback
-from adsl_mcp.agents import register
 from adsl_mcp.app import App
 from adsl_mcp.config import ServerConfig
+from adsl_mcp.server import build_server
 
 pytestmark = pytest.mark.anyio
 ENV_VARS = ("ADSL_LLM_PROVIDER", "ADSL_LLM_BASE_URL", "ADSL_LLM_API_KEY", "ADSL_LLM_MODEL")
@@ -43,9 +42,7 @@ def app(tmp_path_factory):
 def server(app, monkeypatch):
     for name in ENV_VARS:
         monkeypatch.delenv(name, raising=False)
-    mcp = MCPServer("adsl-agents-test")
-    register(mcp, app)
-    return mcp
+    return build_server(app.config, app=app)  # the agent tools arrive through the add-on hook
 
 
 def use(monkeypatch, fake: FakeEndpoint) -> None:
@@ -252,3 +249,45 @@ async def test_reference_image_reaches_the_planner_downscaled(server, monkeypatc
             bad = await client.call_tool("plan_asset", {"request": "a table", "image": "not an image!"})
     assert not r.is_error and script.by_role("planner")[0].images == 1
     assert bad.is_error and "image: not valid base64" in bad.content[0].text
+
+
+async def test_sampling_on_a_modern_connection_explains_the_limit(server):
+    script = Script({"planner": [PLAN]})
+    async with Client(server, sampling_callback=sampling_callback(script)) as client:  # 2026-07-28
+        r = await client.call_tool("plan_asset", {"request": "a table"})
+    assert r.is_error and "back-channel" in r.content[0].text and "ADSL_LLM_PROVIDER" in r.content[0].text
+    assert script.calls == []
+
+
+async def test_cancelled_run_stops_and_keeps_its_trace(app):
+    import threading
+    import time
+
+    import anyio
+
+    from adsl_mcp.agents.backends import backend_from_env
+    from adsl_mcp.agents.environment import AppEnvironment, read_trace
+    from adsl_mcp.agents.loop import AgentLoop
+
+    waiting = threading.Event()
+
+    def slow(call):  # the second Coder answer never comes in time
+        waiting.set()
+        time.sleep(3)
+        return coder(table())
+
+    script = Script({"planner": [PLAN], "coder": [coder(table(legs=3)), slow],
+                     "image_critic": [ADD_LEG], "code_critic": [ADD_LEG_CODE]})
+    with FakeEndpoint(script, "openai") as fake:
+        loop = AgentLoop(backend_from_env(env=fake.env()), AppEnvironment(app))
+        async with anyio.create_task_group() as tg:
+            tg.start_soon(loop.create, "a simple four-legged table")
+            await anyio.to_thread.run_sync(waiting.wait, 60)
+            cancelled_at = time.perf_counter()
+            tg.cancel_scope.cancel()
+        assert time.perf_counter() - cancelled_at < 2.0  # did not wait for the slow answer
+    assert script.roles() == ["planner", "coder", "image_critic", "code_critic", "coder"]
+    newest = max(app.store.list_assets(limit=1000)[0], key=lambda a: a.created)
+    run = read_trace(app.store, newest.asset_id)["runs"][-1]
+    assert run["kind"] == "create" and [c["role"] for c in run["calls"]] == script.roles()[:4]
+    assert run["rounds"][0]["executed"] and run["result"] is None

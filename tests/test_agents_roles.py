@@ -1,0 +1,99 @@
+"""Role prompts, answer parsing and the memory policy (no model, no sandbox)."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from adsl_mcp.agents.backends import ImagePart
+from adsl_mcp.agents.memory import CheckSummary, Memory
+from adsl_mcp.agents.roles import (ROLES, AnswerError, CodeCritique, ImageCritique, ObjectPlan, extract_program,
+                                   parse_answer, system_prompt)
+
+PLAN = ObjectPlan(object_name="stool", components=[{"name": "seat", "description": "disc"}],
+                  relations=[{"kind": "count", "part": "leg_*", "n": 3}], critic_checklist=["three legs"])
+
+
+@pytest.mark.parametrize("role", sorted(ROLES))
+def test_every_system_prompt_starts_with_its_role_line(role):
+    text = system_prompt(role, reference="REFERENCE-TEXT")
+    assert text.splitlines()[0] == f"role: {role}"
+    assert ("REFERENCE-TEXT" in text) == ROLES[role].gets_reference
+    assert "{{" not in text
+
+
+def test_planner_prompt_lists_the_checker_vocabulary():
+    from adsl.checks.schema import KINDS
+
+    text = system_prompt("planner")
+    for kind in KINDS:
+        assert f"- {kind}(" in text
+    assert "- supported_by(a, b; optional axis)" in text
+
+
+def test_articulation_guidance_only_when_asked():
+    assert "do not add joints" in system_prompt("coder")
+    jointed = system_prompt("coder", articulated=True)
+    assert "joint" in jointed and "do not add joints" not in jointed
+
+
+def test_program_is_the_block_that_assigns_scene():
+    text = "Use it like `x`:\n```python\nprint(1)\n```\nProgram:\n```python\nfrom adsl import *\nscene = Cube(1)\n```"
+    assert extract_program(text) == "from adsl import *\nscene = Cube(1)\n"
+    with pytest.raises(AnswerError, match="no fenced Python block"):
+        extract_program("scene = Cube(1)")
+
+
+def test_json_answers_in_fences_or_prose_are_found():
+    spec = ROLES["image_critic"]
+    answer = parse_answer(spec, 'Verdict:\n```json\n{"approved": false, "required_changes": ["x"]}\n```')
+    assert isinstance(answer, ImageCritique) and answer.required_changes == ["x"]
+    assert parse_answer(spec, 'I think {"approved": true} fits').approved
+    with pytest.raises(AnswerError, match="approved: Field required"):
+        parse_answer(spec, '{"observations": []}')
+    with pytest.raises(AnswerError, match="no JSON object|does not parse"):
+        parse_answer(spec, "looks fine to me")
+
+
+def test_code_critic_cannot_approve_while_asking_for_changes():
+    c = CodeCritique(approved=True, required_changes=["move the lid"])
+    assert c.approved is False
+
+
+def test_plan_relations_are_validated_by_the_checker():
+    with pytest.raises(ValueError, match=r"relations\[0\].*did you mean 'contact'"):
+        ObjectPlan(object_name="x", components=[{"name": "a", "description": "b"}],
+                   relations=[{"kind": "contakt", "a": "a", "b": "b"}])
+    assert PLAN.relations[0]["id"] == "r1-count"
+
+
+def test_memory_keeps_only_the_latest_program_and_drops_renders():
+    m = Memory(request="a stool", max_rounds=3, plan=PLAN)
+    checks = CheckSummary(passed=False, failing=[{"id": "r1-count", "message": "2 legs, expected 3",
+                                                  "hint": "add a leg"}])
+    for n in range(1, 4):
+        m.set_program(f"from adsl import *\nscene = Cube({n})  # round {n}\n")
+        m.renders = ImagePart(b"\x89PNG", width=10, height=10)
+        m.image_critic_input(n, checks)
+        m.after_critique(n, checks, ImageCritique(approved=False, required_changes=[f"fix {n}"]),
+                         CodeCritique(approved=False, required_changes=[f"change {n}"]))
+        m.end_round()
+        assert m.renders is None
+    text = m.coder_input(4)[0].text
+    assert "round 3" in text and "round 2" not in text and "round 1" not in text
+    assert "change 3" in text and "change 2" not in text and "add a leg" in text
+    # The critics keep the textual record of every earlier verdict.
+    m.renders = ImagePart(b"\x89PNG", width=10, height=10)
+    critic = m.image_critic_input(4, checks)[0].text
+    assert all(f"fix {n}" in critic for n in (1, 2, 3))
+    assert "a stool" in critic and "three legs" in critic  # persistent: request + checklist
+
+
+def test_check_summary_text_carries_ids_messages_and_hints():
+    s = CheckSummary(passed=False, failing=[{"id": "legs", "message": "leg_3 floats", "hint": "align_anchors(...)"}],
+                     warnings=[{"kind": "grounded", "message": "lowest point at z=0.1"}], passed_count=4)
+    text = s.text()
+    assert "4 passed, 1 failed, 1 warnings" in text
+    assert "FAILED [legs] leg_3 floats Hint: align_anchors(...)" in text and "warning [grounded]" in text
+    assert json.loads(json.dumps(s.failing)) == s.failing
