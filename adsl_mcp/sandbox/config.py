@@ -45,6 +45,7 @@ class SandboxConfig(BaseModel):
     workers: int = Field(default_factory=lambda: os.cpu_count() or 1, ge=1, le=256, description="programs run at the same time")
     unsafe_no_sandbox: bool = Field(False, description="run without the OS layers (rlimits, Landlock, seccomp); trusted single-user setups only")
     bubblewrap: bool = Field(True, description="wrap the zygote in bubblewrap when the kernel allows it")
+    python_guard: bool = Field(True, description="import allowlist and audit hook (friendly errors, not a boundary); off only to test the OS layers alone")
 
     @field_validator("memory", mode="before")
     @classmethod

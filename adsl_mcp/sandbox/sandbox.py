@@ -156,7 +156,7 @@ class Sandbox:
             if "bubblewrap" in self.layers:
                 layers.append("bubblewrap")
         else:  # killed before reporting: the probe says what every child gets
-            layers = self.layers + ["python-guard"]
+            layers = self.layers + (["python-guard"] if self.config.python_guard else [])
         error = self._classify(outcome, header, source, timeout)
         scene = None
         if error is None:

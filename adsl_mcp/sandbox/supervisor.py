@@ -86,6 +86,7 @@ class Zygote:
         self._runs: dict[str, _Run] = {}
         self._runs_lock = threading.Lock()
         self.alive = False
+        self.bubblewrap_problem: str | None = None
         self._start()
 
     # -- lifecycle ---------------------------------------------------------
@@ -122,12 +123,14 @@ class Zygote:
         except (OSError, ValueError):
             ready = {}
         parent.settimeout(None)
-        if ready.get("op") != "ready":
+        if ready.get("op") != "ready" or (wrapper and ready.get("problems")):
             self.proc.kill()
             self.proc.wait()
             parent.close()
             if wrapper:  # bubblewrap refused (e.g. no user namespaces): run without it
-                log.info("bubblewrap could not start the zygote; continuing without it")
+                why = "; ".join(ready.get("problems", [])) or "it did not start"
+                log.info("not using bubblewrap around the sandbox zygote: %s", why)
+                self.bubblewrap_problem = why
                 self.config = self.config.model_copy(update={"bubblewrap": False})
                 return self._start()
             raise RuntimeError("the sandbox zygote failed to start (see stderr)")
@@ -234,6 +237,7 @@ def supervise(zygote: Zygote, source: str, config: SandboxConfig, timeout: float
         request = {
             "timeout": timeout, "memory": config.memory,
             "max_parts": config.max_parts, "max_triangles": config.max_triangles,
+            "python_guard": config.python_guard,
         }
         run, pidfd = zygote.spawn(request, child_ends)
     finally:

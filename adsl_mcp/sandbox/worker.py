@@ -65,7 +65,8 @@ def run_child(request: dict, fds: list[int], *, ruleset, paths: list[str], estab
             "with --unsafe-no-sandbox on a trusted single-user machine",
         }
         _finish(res_fd, header, b"")
-    header["layers"].append("python-guard")
+    if request.get("python_guard", True):
+        header["layers"].append("python-guard")
     try:
         header["error"], scene_bytes = _execute(source, request, started, diag_fd, paths)
     except BaseException as exc:  # a failure of ours, not the program's
@@ -93,7 +94,8 @@ def _execute(source: str, request: dict, started: float, diag_fd: int, paths: li
     module = types.ModuleType("__main__")
     module.__file__ = PROGRAM_FILE
     namespace = module.__dict__
-    namespace["__builtins__"] = guard.safe_builtins(namespace)
+    guarded = request.get("python_guard", True)
+    namespace["__builtins__"] = guard.safe_builtins(namespace) if guarded else __builtins__
     sys.modules["__main__"] = module
     linecache.cache[PROGRAM_FILE] = (len(source), None, source.splitlines(True), PROGRAM_FILE)
     limits = {k: request[k] for k in ("timeout", "memory", "max_parts", "max_triangles")}
@@ -103,7 +105,7 @@ def _execute(source: str, request: dict, started: float, diag_fd: int, paths: li
     except (SyntaxError, ValueError) as exc:
         return diagnostics.describe(exc, source, namespace, limits), b""
 
-    disarm = guard.install_audit_hook(tuple(paths))
+    disarm = guard.install_audit_hook(tuple(paths)) if guarded else (lambda: None)
     remaining = timeout - (time.perf_counter() - started)
     signal.setitimer(signal.ITIMER_REAL, max(remaining, 0.01))
     try:
@@ -142,6 +144,9 @@ def _evaluate(namespace: dict, limits: dict):
         asset_type = _asset_type()
         if asset_type is None or not isinstance(value, asset_type):
             return diagnostics.not_an_asset(value)
+        solids = _count_solids(value)
+        if solids > limits["max_parts"]:  # refuse before spending time on geometry
+            return diagnostics.too_big("PartLimit", solids, limits["max_parts"], "parts")
         from adsl.evaluate import evaluate
 
         scene = evaluate(value)
@@ -150,6 +155,12 @@ def _evaluate(namespace: dict, limits: dict):
     if scene.triangle_count > limits["max_triangles"]:
         return diagnostics.too_big("TriangleLimit", scene.triangle_count, limits["max_triangles"], "triangles")
     return scene
+
+
+def _count_solids(asset) -> int:
+    from adsl.asset import iter_nodes
+
+    return sum(1 for node in iter_nodes(asset) if node.is_solid)
 
 
 def _asset_type():
