@@ -128,10 +128,10 @@ class _Builder:
             solid = boolean_solid(node, self.tol)
             if pose is not None:
                 solid = solid.transformed(pose)
-            verts, faces = solid.arrays
             bounds = solid.bounds()
             if bounds is None:
-                bounds = np.zeros((2, 3))
+                return  # the boolean removed everything: no part (its label stays in labels)
+            verts, faces = solid.arrays
             deviation = solid.deviation
             rgba = node.get_link_rgba()  # link colour if set, else the base operand's
             color, alpha, kind = rgba[:3], rgba[3], "boolean"

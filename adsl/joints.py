@@ -122,6 +122,8 @@ class Joint:
             )
         self.effort = _optional_rate(effort, "effort", func)
         self.velocity = _optional_rate(velocity, "velocity", func)
+        self.axis.setflags(write=False)  # shared with cached Scenes: never edit in place
+        self.origin.setflags(write=False)
         self.child: Asset | None = None
         self.parent: Asset | None = None
 
@@ -156,6 +158,8 @@ class Joint:
             axis = matrix[:3, :3] @ self.axis
             n = np.linalg.norm(axis)
             new.axis = axis / n if n > 1e-12 else self.axis.copy()
+            new.axis.setflags(write=False)
+            new.origin.setflags(write=False)
         return new
 
     def to_dict(self) -> dict:
