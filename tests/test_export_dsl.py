@@ -15,6 +15,7 @@ from hypothesis import strategies as st
 
 import _export_programs as programs
 import adsl
+from adsl.evaluate import evaluate
 from adsl.export import export_mesh, export_urdf, glb_bytes
 from adsl.export._frames import quaternion_xyzw, rpy
 from adsl.export.lint import is_closed
@@ -32,7 +33,7 @@ def test_assets_export_through_the_lazy_package_names(tmp_path):
     urdf = adsl.export_urdf(asset, tmp_path / "cabinet.urdf")
     obj = adsl.export_mesh(asset, tmp_path / "cabinet.obj")
     assert trimesh.load(glb).graph.nodes_geometry
-    assert len(trimesh.load(obj, force="mesh").faces) == adsl.evaluate.evaluate(asset).triangle_count
+    assert len(trimesh.load(obj, force="mesh").faces) == evaluate(asset).triangle_count
     robot = ET.parse(urdf).getroot()
     assert [l.get("name") for l in robot.findall("link")] == ["Cabinet", "door", "door_handle", "drawer"]
     joints = {j.get("name"): (j.get("type"), j.find("parent").get("link")) for j in robot.findall("joint")}
@@ -67,7 +68,7 @@ def test_empty_boolean_from_the_dsl_is_refused(tmp_path):
     asset.attach_part("a", cube((1, 1, 1)))
     asset.attach_part("gone", boolean_intersection(cube((1, 1, 1)), cube((1, 1, 1), center=(5, 0, 0))))
     try:
-        scene = adsl.evaluate.evaluate(asset)
+        scene = evaluate(asset)
     except ValueError:
         pytest.skip("evaluation already refuses empty booleans")
     assert any(not len(p.faces) for p in scene.parts) or scene.is_empty
@@ -79,7 +80,7 @@ def test_empty_boolean_from_the_dsl_is_refused(tmp_path):
 def test_urdf_units_from_a_centimetre_scene(tmp_path):
     from dataclasses import replace
 
-    scene = adsl.evaluate.evaluate(programs.laptop())
+    scene = evaluate(programs.laptop())
     cm = replace(scene, units="cm")
     robot = ET.parse(export_urdf(cm, tmp_path / "l.urdf")).getroot()
     joint = robot.find("joint/origin")
