@@ -65,6 +65,8 @@ class Context:
         c = self.constraint
         if isinstance(measured, (np.floating, np.integer)):
             measured = measured.item()
+        if isinstance(measured, float) and np.isfinite(measured):
+            measured = float(f"{measured:.10g}")  # drop float noise: 0.020000000000000018
         return Verdict(
             id=getattr(c, "id", None),
             kind=getattr(c, "kind", "invalid"),

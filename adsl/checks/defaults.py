@@ -94,14 +94,16 @@ def _overlaps(geo: Geometry) -> list[Verdict]:
         vol, depth, inter = geo.overlap_box(i, j)
         if vol <= floor:
             continue
-        smaller = min(abs(geo.volumes[i]), abs(geo.volumes[j]))
+        if abs(geo.volumes[i]) > abs(geo.volumes[j]):
+            i, j = j, i  # the smaller part first: hints suggest moving it
+        smaller = abs(geo.volumes[i])
         frac = vol / smaller if smaller > 0 else math.inf
         (deep if frac > DEEP_OVERLAP else shallow).append((i, j, vol, depth, frac, inter))
     out = []
     for i, j, vol, depth, frac, inter in deep:
         a, b = geo.scene.parts[i].path, geo.scene.parts[j].path
         whole = " (one lies inside the other)" if frac > 0.999 else ""
-        out.append(_ctx(geo, "no_overlap", f"overlap:{a}|{b}").verdict(
+        out.append(_ctx(geo, "no_overlap", "overlap:" + "|".join(sorted((a, b)))).verdict(
             False, f"{a} and {b} interpenetrate: {frac:.0%} of the smaller part{whole}, volume "
                    f"{fmt_volume(vol)}, depth {ctx.f(depth)}.",
             measured=vol, expected=f"<= {DEEP_OVERLAP:.0%} of the smaller part", parts=[a, b],

@@ -155,8 +155,9 @@ class Geometry:
             p = base.scene.parts[i]
             m = Manifold(
                 Mesh64(
-                    vert_properties=np.ascontiguousarray(p.vertices, dtype=np.float64),
-                    tri_verts=np.ascontiguousarray(p.faces, dtype=np.uint64),
+                    # copies: nanobind refuses the scene's read-only arrays
+                    vert_properties=np.array(p.vertices, dtype=np.float64, order="C"),
+                    tri_verts=np.array(p.faces, dtype=np.uint64, order="C"),
                 )
             )
             base._manifolds[i] = m
@@ -197,15 +198,25 @@ class Geometry:
             elif not (len(self.scene.parts[i].faces) and len(self.scene.parts[j].faces)):
                 d = float(box_distance(self.bounds[i], self.bounds[j]))
             else:
-                import coal
-
-                d = coal.distance(
-                    self._bvh(i), self._transform(i), self._bvh(j), self._transform(j),
-                    coal.DistanceRequest(), coal.DistanceResult(),
-                )  # fmt: skip
-                d = max(0.0, float(d))
+                d = max(0.0, self._coal_distance(i, j)[0])
             self._dist[key] = d
         return d
+
+    def _coal_distance(self, i: int, j: int) -> tuple[float, np.ndarray, np.ndarray]:
+        import coal
+
+        res = coal.DistanceResult()
+        d = coal.distance(self._bvh(i), self._transform(i), self._bvh(j), self._transform(j),
+                          coal.DistanceRequest(), res)  # fmt: skip
+        return float(d), np.array(res.getNearestPoint1()), np.array(res.getNearestPoint2())
+
+    def closing_move(self, i: int, j: int) -> np.ndarray:
+        """Translation of part ``i`` that brings its nearest point onto part ``j``."""
+        if self.is_box[i] and self.is_box[j]:
+            a, b = self.bounds[i], self.bounds[j]
+            return np.maximum(0.0, b[0] - a[1]) - np.maximum(0.0, a[0] - b[1])
+        d, p1, p2 = self._coal_distance(i, j)
+        return p2 - p1 if d > 0 else np.zeros(3)
 
     def overlap(self, i: int, j: int) -> tuple[float, float]:
         """``(volume, depth)`` of the interpenetration of parts ``i`` and ``j``.

@@ -58,7 +58,8 @@ def place_hint(a: str, b: str, axis: int, a_positive: bool, gap: float | None = 
     """``place_on_axis`` call putting ``a`` flush against ``b`` on its current side."""
     sign = "+" if a_positive else "-"
     extra = f", gap={gap:g}" if gap else ""
-    return f"place_on_axis({name_of(a)}, {name_of(b)}, axis='{sign}{_AXES[axis]}'{extra})"
+    na, nb = names(a, b)
+    return f"place_on_axis({na}, {nb}, axis='{sign}{_AXES[axis]}'{extra})"
 
 
 def anchors_for(axis: int, a_positive: bool) -> tuple[str, str]:
@@ -68,21 +69,39 @@ def anchors_for(axis: int, a_positive: bool) -> tuple[str, str]:
 
 
 def gap_hint(
-    a: str, b: str, a_box: np.ndarray, b_box: np.ndarray, tol: float, dist: float
+    a: str, b: str, a_box: np.ndarray, b_box: np.ndarray, tol: float, dist: float,
+    move: np.ndarray | None = None,
 ) -> tuple[str, str]:
-    """(message, hint) for ``a`` standing ``dist`` apart from ``b``."""
+    """(message, hint) for ``a`` standing ``dist`` apart from ``b``.
+
+    ``move`` is the translation of ``a`` that closes the gap (from the
+    nearest surface points), used when the boxes alone show no direction.
+    """
     k, gap, positive = separation(a_box, b_box)
-    if gap <= 0:  # boxes overlap, surfaces do not: no single direction to name
-        msg = f"{a} is {fmt(dist, tol)} away from {b} (gap)"
-    else:
+    na, nb = names(a, b)
+    if gap > 0:
+        anchor, target = anchors_for(k, positive)
         msg = f"{a} is {fmt(dist, tol)} {side_words(k, positive)} {b} (gap)"
-    anchor, target = anchors_for(k, positive)
-    hint = (
-        f"Close the gap with {place_hint(a, b, k, positive)} (moves it along {_AXES[k]} only), "
-        f"or align_anchors({name_of(a)}, {name_of(b)}, anchor='{anchor}', target_anchor='{target}') "
-        "if it should also be centred; or lengthen it by the gap."
-    )
-    return msg, hint
+        hint = (
+            f"Close the gap with {place_hint(a, b, k, positive)} (moves it along {_AXES[k]} only), "
+            f"or align_anchors({na}, {nb}, anchor='{anchor}', target_anchor='{target}') "
+            "if it should also be centred; or lengthen it by the gap."
+        )
+        return msg, hint
+    msg = f"{a} is {fmt(dist, tol)} away from {b} (gap)"
+    if move is None or not np.any(move):
+        return msg, f"Move {na} toward {nb} by {fmt(dist, tol)}, or make it larger so they meet."
+    offset = tuple(round(float(v), 6) + 0.0 for v in move)
+    return msg, (f"translate_shape({na}, {offset}) brings its nearest point onto {nb}; "
+                 "or make it larger so they meet.")  # fmt: skip
+
+
+def names(a: str, b: str) -> tuple[str, str]:
+    """Short names for two parts, kept distinct when their last segments clash."""
+    na, nb = name_of(a), name_of(b)
+    if na == nb and a != b:
+        return a.replace("/", "_"), b.replace("/", "_")
+    return na, nb
 
 
 def unpenetrate_hint(

@@ -89,9 +89,10 @@ def _flip_advice(joint: JointSpec) -> str:
     name = axis_name(local / n) if n > 0 else "?"
     flipped = ("-" + name[1:] if name.startswith("+") else "+" + name[1:]) if name[0] in "+-" else "the negated axis"
     lim = joint.limit
-    neg = f"limit=({-lim[1]:g}, {-lim[0]:g}), initial={-joint.initial:g}" if lim else "negated joint values"
+    neg = (f"limit=({0.0 - lim[1]:g}, {0.0 - lim[0]:g}) and initial={0.0 - joint.initial:g}"
+           if lim else "negated joint values")  # fmt: skip
     call = "prismatic" if joint.joint_type == "prismatic" else "revolute"
-    extra = " or pick the sign with towards=<target part>" if call == "prismatic" else ""
+    extra = "; or let towards=<target part> pick the sign" if call == "prismatic" else ""
     return (f"Reverse the motion of joint {joint.name!r}: {call}(..., axis='{flipped}') with the same limits, "
             f"or keep axis='{name}' with {neg}{extra}.")  # fmt: skip
 
@@ -194,17 +195,8 @@ def check_joint_clearance(ctx: Context) -> Verdict:
         return ctx.verdict(True, f"joint {c.name!r}: nothing to collide ({'fixed' if j.joint_type == 'fixed' else 'no moving or static parts'}).",
                            expected=expected)  # fmt: skip
     at_rest = {pair: geo.overlap(*pair)[0] for pair in geo.near_pairs(mov, rest)}
-    hits = []  # (q, excess volume, moving part, static part)
     qs = _samples(j, c.samples)
-    for q in qs:
-        g = geo.at({c.name: float(q)})
-        worst = None
-        for pair in g.near_pairs(mov, rest):
-            excess = g.overlap(*pair)[0] - at_rest.get(pair, 0.0)
-            if excess > limit and (worst is None or excess > worst[1]):
-                worst = (float(q), excess, pair)
-        if worst:
-            hits.append(worst)
+    hits = _collisions(geo, c.name, qs, mov, rest, at_rest, limit)
     if not hits:
         return ctx.verdict(True, f"joint {c.name!r} moves through [{qs[0]:g}, {qs[-1]:g}] without hitting anything "
                            f"({len(qs)} poses).", measured=0.0, expected=expected)  # fmt: skip
@@ -213,15 +205,36 @@ def check_joint_clearance(ctx: Context) -> Verdict:
     if geo.scene.parts[i].link not in moving:
         a, b = b, a
     bad = sorted(h[0] for h in hits)
-    hint = _flip_advice(j)
+    first = min(bad, key=lambda x: abs(x - j.initial))
+    # Advise flipping only when the mirrored motion is actually free.
+    mirrored = _collisions(geo, c.name, 2 * j.initial - qs, mov, rest, at_rest, limit)
+    hint = _flip_advice(j) if not mirrored else (
+        f"The joint collides in both directions: move its origin (the hinge or slide line) to the edge "
+        f"where {name_of(a)} meets {name_of(b)}, or add clearance.")  # fmt: skip
     if j.limit is not None:
         hint += _safe_range(j, [float(s) for s in qs], set(bad))
     return ctx.verdict(
         False,
-        f"joint {c.name!r} at {q:.4g} drives {a} into {b} (new overlap volume {fmt_volume(vol)}); "
-        f"{len(hits)} of {len(qs)} sampled poses collide (at {', '.join(f'{x:.3g}' for x in bad[:6])}).",
+        f"joint {c.name!r} drives {a} into {b}: {len(hits)} of {len(qs)} sampled poses collide, the nearest "
+        f"to rest at {first:.4g}, the worst at {q:.4g} (new overlap volume {fmt_volume(vol)}).",
         measured=vol, expected=expected, parts=[a, b], hint=hint,
     )
+
+
+def _collisions(geo, name, qs, mov, rest, at_rest, limit) -> list[tuple[float, float, tuple[int, int]]]:
+    """``(q, excess volume, pair)`` for each sampled value where moving parts
+    run into static ones beyond their rest-pose overlap."""
+    hits = []
+    for q in qs:
+        g = geo.at({name: float(q)})
+        worst = None
+        for pair in g.near_pairs(mov, rest):
+            excess = g.overlap(*pair)[0] - at_rest.get(pair, 0.0)
+            if excess > limit and (worst is None or excess > worst[1]):
+                worst = (float(q), excess, pair)
+        if worst:
+            hits.append(worst)
+    return hits
 
 
 def _safe_range(j: JointSpec, qs: list[float], bad: set[float]) -> str:

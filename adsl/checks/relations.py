@@ -68,7 +68,8 @@ def check_contact(ctx: Context) -> Verdict:
                              unpenetrate_hint(node.path, other, a_box, geo.bounds[worst[1]], inter),
                              [node.path, other]))  # fmt: skip
         elif dist > t and vol <= 0:
-            msg, hint = gap_hint(node.path, near, a_box, geo.bounds[pair[1]], ctx.tol, dist)
+            msg, hint = gap_hint(node.path, near, a_box, geo.bounds[pair[1]], ctx.tol, dist,
+                                 geo.closing_move(*pair))
             failures.append((dist, msg, hint, [node.path, near]))
     expected = f"gap <= {ctx.f(ctx.tol)} and depth <= {ctx.f(ctx.tol)}"
     return _first_failure(ctx, failures, len(a_nodes), expected,
@@ -229,6 +230,8 @@ def check_no_overlap(ctx: Context) -> Verdict:
         if vol <= limit:
             continue
         x, y, inter = worst
+        if abs(geo.volumes[x]) > abs(geo.volumes[y]):
+            x, y = y, x  # suggest moving the smaller part
         pa, pb = ctx.path(x), ctx.path(y)
         failures.append((vol, f"{na} and {nb} interpenetrate: volume {fmt_volume(vol)}, depth {ctx.f(depth)}",
                          unpenetrate_hint(pa, pb, geo.bounds[x], geo.bounds[y], inter), [na, nb]))  # fmt: skip

@@ -114,31 +114,41 @@ def check_evenly_spaced(ctx: Context) -> Verdict:
     )  # fmt: skip
 
 
-def _mirror_box(box: np.ndarray, k: int, about: float) -> np.ndarray:
-    out = box.copy()
-    out[0, k], out[1, k] = 2 * about - box[1, k], 2 * about - box[0, k]
-    return out
+def _mirror_errors(boxes: np.ndarray, k: int, about: float) -> tuple[np.ndarray, np.ndarray]:
+    """For each box: the index of the box nearest its mirror image, and that error."""
+    mirrored = boxes.copy()
+    mirrored[:, 0, k], mirrored[:, 1, k] = 2 * about - boxes[:, 1, k], 2 * about - boxes[:, 0, k]
+    err = np.abs(mirrored[:, None] - boxes[None, :]).max(axis=(2, 3))
+    best = err.argmin(axis=1)
+    return best, err[np.arange(len(boxes)), best]
 
 
 def check_symmetric(ctx: Context) -> Verdict:
-    c, geo = ctx.constraint, ctx.geo
+    c = ctx.constraint
     k = _AXES.index(c.plane)
     nodes = ctx.nodes(c.part)
-    boxes = [ctx.box(n.leaves) for n in nodes]
-    whole = ctx.box([i for n in nodes for i in n.leaves])
-    about = float(c.about) if c.about is not None else float(whole[:, k].mean())
+    boxes = np.stack([ctx.box(n.leaves) for n in nodes])
+    tols = np.array([ctx.tol + 2 * ctx.deviation(n.leaves) for n in nodes])
+    if c.about is not None:
+        about = float(c.about)
+    else:
+        # The set's centre, unless one misplaced part drags it: then the
+        # plane through a part's own centre that pairs up the most parts.
+        centre = (boxes[:, 0, k].min() + boxes[:, 1, k].max()) / 2
+        vols = [abs(ctx.geo.volumes[list(n.leaves)].sum()) for n in nodes]
+        candidates = [centre] + [float(boxes[i, :, k].mean()) for i in np.argsort(vols)[::-1][:5]]
+        scores = [(int((_mirror_errors(boxes, k, a)[1] > tols).sum()), i) for i, a in enumerate(candidates)]
+        about = candidates[min(scores)[1]]
     expected = f"mirror mismatch <= {ctx.f(ctx.tol)}"
+    partners, errs = _mirror_errors(boxes, k, about)
     worst = (0.0, None, None)
-    for n, box in zip(nodes, boxes):
-        mb = _mirror_box(box, k, about)
-        errs = [float(np.abs(mb - b).max()) for b in boxes]
-        m = int(np.argmin(errs))
-        t = ctx.tol + ctx.deviation(n.leaves) + ctx.deviation(nodes[m].leaves)
-        err = errs[m]
-        if err <= t:
-            err = _solid_mismatch(ctx, n.leaves, nodes[m].leaves, k, about, t)
-        if err > t and err > worst[0]:
-            worst = (err, n, nodes[m])
+    for idx, n in enumerate(nodes):
+        m = nodes[int(partners[idx])]
+        err = float(errs[idx])
+        if err <= tols[idx]:
+            err = _solid_mismatch(ctx, n.leaves, m.leaves, k, about)
+        if err > tols[idx] and err > worst[0]:
+            worst = (err, n, m)
     if worst[1] is None:
         return ctx.verdict(True, f"{c.part} is symmetric across {c.plane} = {ctx.f(about)}.", measured=0.0,
                            expected=expected, parts=[n.path for n in nodes])  # fmt: skip
@@ -157,7 +167,7 @@ def check_symmetric(ctx: Context) -> Verdict:
     )  # fmt: skip
 
 
-def _solid_mismatch(ctx: Context, a: tuple[int, ...], b: tuple[int, ...], k: int, about: float, t: float) -> float:
+def _solid_mismatch(ctx: Context, a: tuple[int, ...], b: tuple[int, ...], k: int, about: float) -> float:
     """Volume mismatch of mirror(a) against b, expressed as a shell thickness."""
     geo = ctx.geo
     if all(geo.is_box[i] for i in a + b):
@@ -193,7 +203,8 @@ def floating_verdict(ctx: Context, leaves: list[int], ground: bool) -> Verdict:
     dist, pair = geo.group_distance(floating[0], main)
     if pair is not None:
         a, b = ctx.path(pair[0]), ctx.path(pair[1])
-        _, hint = gap_hint(a, b, geo.bounds[pair[0]], geo.bounds[pair[1]], ctx.tol, dist)
+        _, hint = gap_hint(a, b, geo.bounds[pair[0]], geo.bounds[pair[1]], ctx.tol, dist,
+                           geo.closing_move(*pair))
         hint = f"{a} is {ctx.f(dist)} from {b}, the nearest part of the main piece. {hint}"
     else:
         hint = "Attach every part to the main body with align_anchors or place_on_axis."
