@@ -61,19 +61,15 @@ def test_laptop_glb_link_node_is_also_the_lid_mesh():
     assert info["axis"] == pytest.approx([-1, 0, 0]) and info["limit"] == pytest.approx([0, 2.18])
 
 
-def test_empty_boolean_from_the_dsl_is_refused(tmp_path):
+def test_asset_left_empty_by_a_boolean_is_refused(tmp_path):
     from adsl.core import Asset, boolean_intersection, cube
 
     asset = Asset(label="Nothing left")
-    asset.attach_part("a", cube((1, 1, 1)))
     asset.attach_part("gone", boolean_intersection(cube((1, 1, 1)), cube((1, 1, 1), center=(5, 0, 0))))
-    try:
-        scene = evaluate(asset)
-    except ValueError:
-        pytest.skip("evaluation already refuses empty booleans")
-    assert any(not len(p.faces) for p in scene.parts) or scene.is_empty
-    with pytest.raises(ValueError, match="no triangles|no geometry"):
-        export_mesh(scene, tmp_path / "x.stl")
+    for export in (adsl.export_glb, adsl.export_mesh, adsl.export_urdf):
+        suffix = {"export_glb": ".glb", "export_mesh": ".stl", "export_urdf": ".urdf"}[export.__name__]
+        with pytest.raises(ValueError, match="no triangles|no geometry|empty"):
+            export(asset, tmp_path / f"x{suffix}")
     assert list(tmp_path.iterdir()) == []
 
 
