@@ -163,6 +163,7 @@ export class Viewer {
     this.helpers = new THREE.Group();
     this.scene.add(this.helpers);
 
+    this._buildGizmo();
     this.controls = new OrbitControls(this.camera, this.canvas);
     this.controls.addEventListener('change', () => this.requestRender());
 
@@ -188,12 +189,52 @@ export class Viewer {
       }
       if (this._needsRender) {
         this._needsRender = false;
-        this.renderer.render(this.scene, this.camera);
+        this._render();
         if (this.manifest && !this.ready) this._markReady();
       }
       requestAnimationFrame(loop);
     };
     requestAnimationFrame(loop);
+  }
+
+  // A small axes gizmo in the lower-left corner turns with the view, so the
+  // Z-up orientation stays readable however the asset is orbited.
+  _buildGizmo() {
+    this.gizmoScene = new THREE.Scene();
+    this.gizmoCamera = new THREE.OrthographicCamera(-1.5, 1.5, 1.5, -1.5, 0.1, 10);
+    this.gizmoScene.add(new THREE.AxesHelper(1));
+    for (const [text, dir, colour] of [['x', [1, 0, 0], '#d43c3c'], ['y', [0, 1, 0], '#2f9e44'], ['z', [0, 0, 1], '#2f6fff']]) {
+      const canvas = document.createElement('canvas');
+      canvas.width = canvas.height = 64;
+      const g = canvas.getContext('2d');
+      g.font = 'bold 44px sans-serif';
+      g.textAlign = 'center';
+      g.textBaseline = 'middle';
+      g.fillStyle = colour;
+      g.fillText(text, 32, 34);
+      const sprite = new THREE.Sprite(new THREE.SpriteMaterial({ map: new THREE.CanvasTexture(canvas), depthTest: false }));
+      sprite.position.set(...dir).multiplyScalar(1.3);
+      sprite.scale.setScalar(0.6);
+      this.gizmoScene.add(sprite);
+    }
+  }
+
+  _render() {
+    const r = this.renderer;
+    const w = this.viewport.clientWidth, h = this.viewport.clientHeight;
+    r.setViewport(0, 0, w, h);
+    r.render(this.scene, this.camera);
+    const size = Math.min(96, Math.floor(Math.min(w, h) / 3));
+    const dir = new THREE.Vector3().subVectors(this.camera.position, this.controls.target).normalize();
+    this.gizmoCamera.position.copy(dir).multiplyScalar(4);
+    this.gizmoCamera.up.copy(this.camera.up);
+    this.gizmoCamera.lookAt(0, 0, 0);
+    r.autoClear = false;
+    r.clearDepth();
+    r.setViewport(6, 6, size, size);
+    r.render(this.gizmoScene, this.gizmoCamera);
+    r.autoClear = true;
+    r.setViewport(0, 0, w, h);
   }
 
   _markReady() {
@@ -294,8 +335,6 @@ export class Viewer {
     this.helpers.add(grid);
     const axes = new THREE.AxesHelper(Math.max(step, size * 0.35));
     axes.name = 'axes';
-    axes.material.depthTest = false;
-    axes.renderOrder = 2;
     this.helpers.add(axes);
     this.selectionBox = new THREE.Box3Helper(new THREE.Box3(), 0xff7a00);
     this.selectionBox.visible = false;
@@ -451,7 +490,7 @@ export class Viewer {
     for (const [path, mesh] of this.meshes) {
       const e = selected.has(path) ? SELECT_EMISSIVE : hovered.has(path) ? HOVER_EMISSIVE : null;
       mesh.material.emissive.set(e || 0x000000);
-      mesh.material.emissiveIntensity = e ? 0.45 : 0;
+      mesh.material.emissiveIntensity = e === SELECT_EMISSIVE ? 0.45 : e ? 0.25 : 0;
     }
     this.requestRender();
   }
