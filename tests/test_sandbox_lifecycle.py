@@ -1,0 +1,162 @@
+"""The sandbox as a service: restarts, no leaks, bounded concurrency, config."""
+
+from __future__ import annotations
+
+import asyncio
+import logging
+import os
+import signal
+import threading
+import time
+
+import psutil
+import pytest
+
+from adsl_mcp.sandbox import Sandbox, SandboxConfig
+from adsl_mcp.sandbox.config import parse_bytes
+from sandbox_helpers import BENIGN, REAL_OS, require_layers
+
+SPIN = "import math\nt = 0.0\nfor i in range(1_000_000):\n    t += math.sqrt(i)\n"
+
+
+@pytest.fixture(scope="module")
+def sandbox():
+    with Sandbox(SandboxConfig(timeout=5, workers=2)) as sb:
+        require_layers(sb)
+        yield sb
+
+
+def test_program_runs_in_a_separate_unprivileged_process(sandbox):
+    r = sandbox.run(REAL_OS + "print(os.getpid(), os.getppid(), os.getuid(), os.getgid())\n" + BENIGN)
+    assert r.ok, r.error
+    pid, ppid, uid, gid = map(int, r.stdout.split())
+    assert pid not in (os.getpid(), sandbox.zygote_pid)
+    assert ppid == sandbox.zygote_pid
+    assert uid != 0 and gid != 0
+    if os.geteuid() == 0:
+        assert (uid, gid) == (65534, 65534)
+        assert "drop-root" in r.layers
+
+
+def test_crashed_zygote_is_restarted(sandbox):
+    old = sandbox.zygote_pid
+    os.kill(old, signal.SIGKILL)
+    deadline = time.monotonic() + 5
+    while psutil.pid_exists(old) and psutil.Process(old).status() != psutil.STATUS_ZOMBIE and time.monotonic() < deadline:
+        time.sleep(0.01)
+    r = sandbox.run(BENIGN)
+    assert r.ok, r.error
+    assert sandbox.zygote_pid not in (None, old)
+    assert not psutil.pid_exists(old) or psutil.Process(old).status() != psutil.STATUS_ZOMBIE
+
+
+def test_no_zombies_and_no_descriptor_leaks(sandbox):
+    sandbox.run(BENIGN)
+    me = psutil.Process()
+    fds_before = me.num_fds()
+    for source in (BENIGN, "raise ValueError('x')\n", "while True: pass\n", REAL_OS + "os._exit(1)\n"):
+        sandbox.run(source, timeout=1)
+    time.sleep(0.1)
+    assert me.num_fds() == fds_before
+    zygote = psutil.Process(sandbox.zygote_pid)
+    assert [c for c in zygote.children() if c.status() == psutil.STATUS_ZOMBIE] == []
+    assert [c for c in me.children() if c.status() == psutil.STATUS_ZOMBIE] == []
+
+
+def test_no_files_are_left_behind(sandbox):
+    def owned_by_nobody():
+        found = set()
+        for root in ("/tmp", "/dev/shm"):
+            for name in os.listdir(root):
+                try:
+                    if os.lstat(os.path.join(root, name)).st_uid == 65534:
+                        found.add(os.path.join(root, name))
+                except FileNotFoundError:
+                    pass
+        return found
+
+    before = owned_by_nobody()
+    for _ in range(3):
+        assert sandbox.run(BENIGN).ok
+    sandbox.run("import numpy as np\nnp.save('/tmp/x.npy', np.zeros(2))\n")
+    assert owned_by_nobody() == before
+
+
+def test_concurrency_is_bounded_by_workers(sandbox):
+    zygote = psutil.Process(sandbox.zygote_pid)
+    seen = []
+    stop = threading.Event()
+
+    def sample():
+        while not stop.is_set():
+            try:
+                seen.append(len(zygote.children()))
+            except psutil.Error:
+                pass
+            time.sleep(0.005)
+
+    poller = threading.Thread(target=sample)
+    poller.start()
+    results = []
+    threads = [threading.Thread(target=lambda: results.append(sandbox.run(SPIN + BENIGN))) for _ in range(5)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    stop.set()
+    poller.join()
+    assert all(r.ok for r in results), [r.error for r in results]
+    assert max(seen) == 2
+
+
+async def test_arun(sandbox):
+    results = await asyncio.gather(sandbox.arun(BENIGN), sandbox.arun("x = 1\n"))
+    assert results[0].ok
+    assert results[1].error.type == "MissingScene"
+
+
+def test_close_stops_the_zygote():
+    sb = Sandbox(SandboxConfig(timeout=2, workers=1))
+    pid = sb.zygote_pid
+    assert sb.run(BENIGN).ok
+    sb.close()
+    deadline = time.monotonic() + 5
+    while psutil.pid_exists(pid) and time.monotonic() < deadline:
+        time.sleep(0.01)
+    assert not psutil.pid_exists(pid)
+    with pytest.raises(RuntimeError, match="the sandbox is closed"):
+        sb.run(BENIGN)
+
+
+def test_unsafe_mode_is_loud_and_really_unconfined(caplog):
+    with caplog.at_level(logging.WARNING, logger="adsl_mcp.sandbox"):
+        sb = Sandbox(SandboxConfig(timeout=3, workers=1, unsafe_no_sandbox=True, python_guard=False))
+    with sb:
+        assert "SANDBOX DISABLED (--unsafe-no-sandbox)" in caplog.text
+        assert "landlock" not in sb.layers and "seccomp" not in sb.layers
+        r = sb.run(REAL_OS + "print(real_open('/etc/hostname').read().strip() != '')\n" + BENIGN)
+        assert r.ok and r.stdout.strip() == "True"
+        assert "rlimits" in r.layers
+        assert sb.run("while True: pass\n", timeout=1).error.type == "Timeout"
+
+
+def test_run_rejects_bad_arguments(sandbox):
+    with pytest.raises(TypeError, match="run: source must be a str of Python code, got bytes"):
+        sandbox.run(b"x = 1")
+    with pytest.raises(ValueError, match=r"run: timeout must be in \(0, 3600\] seconds, got -1.0"):
+        sandbox.run("x = 1", timeout=-1)
+    r = sandbox.run("x = 1\n" * 300_000)
+    assert r.error.type == "ProgramTooLarge"
+
+
+def test_config_from_env():
+    cfg = SandboxConfig.from_env({"ADSL_MCP_TIMEOUT": "12.5", "ADSL_MCP_MEMORY": "1G"}, workers=3)
+    assert (cfg.timeout, cfg.memory, cfg.workers) == (12.5, 1 << 30, 3)
+    assert SandboxConfig.from_env({}).timeout == 30.0
+    assert SandboxConfig.from_env({}).memory == 2 << 30
+    assert SandboxConfig().workers == (os.cpu_count() or 1)
+    with pytest.raises(ValueError, match="ADSL_MCP_TIMEOUT must be a number of seconds, got 'soon'"):
+        SandboxConfig.from_env({"ADSL_MCP_TIMEOUT": "soon"})
+    with pytest.raises(ValueError, match="memory size must be a number of bytes or like '2G' / '512M', got 'lots'"):
+        SandboxConfig(memory="lots")
+    assert parse_bytes("512M") == 512 << 20 and parse_bytes("1.5GiB") == int(1.5 * (1 << 30))
