@@ -21,6 +21,8 @@ VALIDATE = os.path.join(ROOT, "tests", "validate_gltf.mjs")
 HAVE_VALIDATOR = shutil.which("node") is not None and os.path.isdir(
     os.path.join(ROOT, "node_modules", "gltf-validator")
 )
+THREE_LOAD = os.path.join(ROOT, "tests", "three_load_glb.mjs")
+HAVE_THREE = shutil.which("node") is not None and os.path.isdir(os.path.join(ROOT, "node_modules", "three"))
 # glTF is Y-up: the file's world = Z_TO_Y @ aDSL world.
 Z_TO_Y = np.array([[1, 0, 0, 0], [0, 0, 1, 0], [0, -1, 0, 0], [0, 0, 0, 1]], dtype=float)
 
@@ -53,6 +55,26 @@ def test_khronos_validator_reports_no_errors_or_warnings(tmp_path):
     assert len(reports) == len(files)
     for report in reports:
         assert report["errors"] == 0 and report["warnings"] == 0, report
+
+
+@pytest.mark.skipif(not HAVE_THREE, reason="node or node_modules/three missing")
+def test_three_js_loads_upright_with_paths_and_transparency(tmp_path):
+    names = sorted(scenes.ALL)
+    files = [export_glb(scenes.ALL[name](), tmp_path / f"{name}.glb") for name in names]
+    run = subprocess.run(["node", THREE_LOAD, *map(str, files)], capture_output=True, text=True, timeout=60)
+    assert run.returncode == 0, run.stderr
+    for name, line in zip(names, run.stdout.splitlines()):
+        scene, report = scenes.ALL[name](), json.loads(line)
+        lo, hi = scene.bounds
+        # aDSL (x, y, z) is three.js (x, z, -y).
+        assert np.allclose(report["min"], [lo[0], lo[2], -hi[1]], atol=1e-5), name
+        assert np.allclose(report["max"], [hi[0], hi[2], -lo[1]], atol=1e-5), name
+        meshes = {m["path"]: m for m in report["meshes"]}
+        assert sorted(meshes) == sorted(scene.paths)
+        for part in scene.parts:
+            mesh = meshes[part.path]
+            assert mesh["transparent"] == (part.alpha < 1) and mesh["opacity"] == pytest.approx(part.alpha)
+            assert np.allclose(mesh["color"], part.color, atol=1e-6)
 
 
 @pytest.mark.parametrize("name", sorted(scenes.ALL))

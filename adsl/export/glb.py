@@ -30,12 +30,16 @@ Node structure
   ``[x, y, z, w]``). To pose a link at ``q``: rotation = origin.rotation *
   axis_angle(axis, q) for revolute/continuous; translation =
   origin.translation + origin.rotation * (axis * q) for prismatic.
-  Mesh nodes: ``{"path", "link", "kind", "label"}``.
+  Mesh nodes: ``{"path", "link", "kind", "label"}``. three.js copies
+  extras to ``object.userData`` and strips ``/`` from node names
+  (``door/panel`` becomes ``doorpanel``), so viewers should key parts by
+  ``userData.adsl.path``.
 
 Meshes carry positions and indices only (no normals): glTF viewers then
 shade each triangle flat, which is what CAD-like solids want. Each part gets
 a material with its colour (``baseColorFactor``, the DSL's RGB values as
-given), metallic 0, and ``alphaMode: BLEND`` when its alpha is below 1.
+given; glTF reads them as linear, as Blender's base colour does), metallic 0,
+and ``alphaMode: BLEND`` when its alpha is below 1.
 """
 
 from __future__ import annotations
