@@ -28,12 +28,7 @@ def anyio_backend():
 
 @pytest.fixture(scope="module")
 def app(tmp_path_factory):
-    from adsl_mcp.sandbox import Sandbox, SandboxConfig
-
-    app = App(ServerConfig(workspace=tmp_path_factory.mktemp("agents")))
-    # The real sandbox, minus bubblewrap: inside bwrap this CI container cannot
-    # drop root (every other layer stays on).
-    app._sandbox = Sandbox(SandboxConfig(workers=2, bubblewrap=False))
+    app = App(ServerConfig(workspace=tmp_path_factory.mktemp("agents"), workers=2))
     yield app
     app.close()
 

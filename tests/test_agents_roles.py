@@ -17,10 +17,17 @@ PLAN = ObjectPlan(object_name="stool", components=[{"name": "seat", "description
 
 @pytest.mark.parametrize("role", sorted(ROLES))
 def test_every_system_prompt_starts_with_its_role_line(role):
-    text = system_prompt(role, reference="REFERENCE-TEXT")
+    text = system_prompt(role)
     assert text.splitlines()[0] == f"role: {role}"
-    assert ("REFERENCE-TEXT" in text) == ROLES[role].gets_reference
     assert "{{" not in text
+    # Full docs for the Planner and Coder, the signature summary for the Debugger
+    # and Code Critic, none for the Image Critic; never the notes on the paper.
+    has_prose = "Children are reachable as" in text  # prose of the hierarchy section
+    has_signatures = "Asset.attach_part(name, shape)" in text
+    level = ROLES[role].reference
+    assert (has_prose, has_signatures) == {"full": (True, True), "summary": (False, True), "none": (False, False)}[level]
+    assert "Differences from the paper" not in text
+    assert ("Worked example" in text) == (role == "coder")
 
 
 def test_planner_prompt_lists_the_checker_vocabulary():
@@ -32,10 +39,12 @@ def test_planner_prompt_lists_the_checker_vocabulary():
     assert "- supported_by(a, b; optional axis)" in text
 
 
-def test_articulation_guidance_only_when_asked():
-    assert "do not add joints" in system_prompt("coder")
-    jointed = system_prompt("coder", articulated=True)
-    assert "joint" in jointed and "do not add joints" not in jointed
+def test_articulation_guidance_and_docs_only_when_asked():
+    rigid, jointed = system_prompt("coder"), system_prompt("coder", articulated=True)
+    assert "do not add joints" in rigid and "## Articulation" not in rigid
+    assert "do not add joints" not in jointed and "## Articulation" in jointed
+    assert "Asset.revolute(" in system_prompt("code_critic", articulated=True)
+    assert "Asset.revolute(" not in system_prompt("code_critic")
 
 
 def test_program_is_the_block_that_assigns_scene():

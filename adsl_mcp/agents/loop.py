@@ -21,9 +21,7 @@ ends the loop with the best round so far.
 from __future__ import annotations
 
 import logging
-import re
 from dataclasses import asdict, dataclass, field
-from functools import lru_cache
 from typing import Any, Awaitable, Callable
 
 import anyio
@@ -36,28 +34,11 @@ from adsl_mcp.agents.roles import (ROLES, AnswerError, CodeCritique, DebugDecisi
                                    ObjectPlan, extract_program, parse_answer, system_prompt)
 from adsl_mcp.agents.trace import Trace
 
-__all__ = ["AgentLoop", "LoopResult", "RoundRecord", "Critique", "PlanningFailed", "dsl_reference"]
+__all__ = ["AgentLoop", "LoopResult", "RoundRecord", "Critique", "PlanningFailed"]
 
 log = logging.getLogger(__name__)
 
 Progress = Callable[[str], Awaitable[None]]
-
-
-@lru_cache(maxsize=4)
-def dsl_reference(articulated: bool) -> str:
-    """The DSL reference for the Planner and Coder; without its joint section for rigid assets."""
-    from adsl_mcp import docs
-
-    try:
-        text = docs.reference()
-    except FileNotFoundError as exc:  # an incomplete install; the Coder still gets the error hints
-        log.warning("%s", exc)
-        return "(the aDSL reference is not installed; use `from adsl import *` names only)"
-    if articulated:
-        return text
-    # Drop the "## ...Articulation..." section (up to the next level-2 heading): a
-    # rigid asset never needs it, and it is a large share of the reference.
-    return re.sub(r"^## [^\n]*[Aa]rticulat[^\n]*\n.*?(?=^## |\Z)", "", text, flags=re.DOTALL | re.MULTILINE)
 
 
 class PlanningFailed(RuntimeError):
@@ -152,8 +133,7 @@ class AgentLoop:
             BackendError: the endpoint failed.
         """
         spec = ROLES[role]
-        reference = dsl_reference(articulated) if spec.gets_reference else ""
-        system = system_prompt(role, reference=reference, articulated=articulated)
+        system = system_prompt(role, articulated=articulated)
         convo = list(messages)
         for attempt in range(1, self.answer_retries + 2):
             completion = await self.backend.complete(system, convo, spec.max_tokens)

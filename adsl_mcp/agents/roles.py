@@ -94,16 +94,16 @@ class Role:
 
     name: str
     schema: type[BaseModel] | None  # None: answers with a Python block (Coder)
-    gets_reference: bool  # the full DSL reference goes into its system prompt
+    reference: str  # DSL docs in its system prompt: full | summary | none
     max_tokens: int
 
 
 ROLES: dict[str, Role] = {
-    "planner": Role("planner", ObjectPlan, True, 4096),
-    "coder": Role("coder", None, True, 8192),
-    "debugger": Role("debugger", DebugDecision, False, 2048),
-    "image_critic": Role("image_critic", ImageCritique, False, 2048),
-    "code_critic": Role("code_critic", CodeCritique, False, 2048),
+    "planner": Role("planner", ObjectPlan, "full", 4096),
+    "coder": Role("coder", None, "full", 8192),
+    "debugger": Role("debugger", DebugDecision, "summary", 2048),
+    "image_critic": Role("image_critic", ImageCritique, "none", 2048),
+    "code_critic": Role("code_critic", CodeCritique, "summary", 2048),
 }
 
 
@@ -200,27 +200,33 @@ def _schema_text(schema: type[BaseModel]) -> str:
     return json.dumps(js, separators=(",", ":"))
 
 
-def system_prompt(role: str, *, reference: str = "", articulated: bool = False, extra: dict[str, str] | None = None) -> str:
-    """Fill the role's template.
+@lru_cache(maxsize=32)
+def system_prompt(role: str, *, articulated: bool = False, reference: str | None = None) -> str:
+    """The role's system prompt: its template with the placeholders filled.
 
-    Placeholders: ``{{reference}}`` (the DSL reference or, for roles without
-    it, nothing), ``{{articulation}}`` (joint guidance or a note that the asset
-    is rigid), ``{{answer_format}}`` (the JSON schema of the answer) and any
-    key of ``extra``.
+    Placeholders: ``{{reference}}`` (the DSL docs at the role's level, or
+    ``reference`` when given), ``{{example}}`` (the worked example),
+    ``{{articulation}}`` (joint guidance, or a note that the asset is rigid),
+    ``{{answer_format}}`` (the JSON schema of the answer) and
+    ``{{constraint_vocabulary}}``. The prompt is the same in every round, so
+    providers can cache it.
     """
+    from adsl_mcp.agents.reference import reference_for, worked_example
+
     spec = ROLES[role]
     text = prompt_template(role)
     values = {
-        "reference": reference if spec.gets_reference else "",
+        "reference": reference if reference is not None else reference_for(spec.reference, articulated),
+        "example": worked_example(),
         "articulation": _articulation_text(role, articulated),
         "answer_format": _answer_format(spec),
-        "constraint_vocabulary": _vocabulary_text(),
-        **(extra or {}),
+        "constraint_vocabulary": _vocabulary_text() if "{{constraint_vocabulary}}" in text else "",
     }
     for key, value in values.items():
         text = text.replace("{{" + key + "}}", value)
     leftover = re.findall(r"\{\{(\w+)\}\}", text)
-    assert not leftover, f"prompt {role!r} has unfilled placeholders {leftover}"
+    if leftover:
+        raise ValueError(f"prompt {role!r} has unknown placeholders {leftover}")
     return text.strip() + "\n"
 
 
@@ -245,7 +251,7 @@ def _articulation_text(role: str, articulated: bool) -> str:
 @lru_cache(maxsize=None)
 def prompt_section(name: str, role: str) -> str | None:
     """A ``## <role>`` section of the shared ``<name>.md`` prompt fragment."""
-    path = Path(__file__).resolve().parent / "prompts" / f"{name}.md"
+    path = PROMPT_DIR / f"{name}.md"
     if not path.is_file():
         return None
     sections = re.split(r"^## ", path.read_text(encoding="utf-8"), flags=re.MULTILINE)
