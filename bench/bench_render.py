@@ -3,6 +3,7 @@
 Run from the repo root::
 
     python bench/bench_render.py [--repeat 5]
+    python bench/bench_render.py --figures docs   # the README figures, no timing
 
 For each asset and image size it times ``render_views`` (validation, framing,
 scene building, the GL-thread hop, rendering, read-back) and a bare loop
@@ -131,10 +132,33 @@ def timed(fn, repeat: int) -> tuple[float, float]:
     return statistics.median(wall), statistics.median(cpu)
 
 
+def figures(out_dir: str) -> None:
+    """The README figures: the 8-view grid of TableWithBooks, and one view
+    in each mode (shaded, parts, depth, highlight)."""
+    from adsl.render import compose_grid, to_png
+
+    scene = table_with_books()
+    grid = compose_grid(render_views(scene, size=512, gizmo=True))
+    modes = [
+        render_views(scene, size=384, views=8, mode=mode)[1]
+        for mode in ("shaded", "parts", "depth")
+    ] + [render_views(scene, size=384, highlight="table/leg_*")[1]]
+    strip = compose_grid(modes, labels=False, columns=4)
+    for name, image in (("table_with_books_views.png", grid), ("render_modes.png", strip)):
+        path = os.path.join(out_dir, name)
+        with open(path, "wb") as fh:
+            fh.write(to_png(image, compress_level=9))
+        print(f"wrote {path} ({os.path.getsize(path) // 1024} KB)")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--figures", metavar="DIR", help="write the README figures to DIR and exit")
     args = parser.parse_args()
+    if args.figures:
+        figures(args.figures)
+        return
 
     assets = [("TableWithBooks", table_with_books()), ("100k-tri balls", hundred_k())]
     t = time.perf_counter()
