@@ -197,6 +197,10 @@ def attach_joint(parent: Asset, joint_name: str, child_link: Any, *, joint_type:
         raise DslArgumentError(f"{func}: {parent.label!r} is a boolean result; joints go on a container")
     joint = Joint(joint_name, joint_type, axis, origin, limit, initial, effort, velocity)
     child = ensure_asset(child_link, func, "child_link", default_label=joint_name)
+    part_name = next((n for n, c in parent._parts.items() if c is child), None)
+    if part_name is not None:  # one of our own parts becomes the link: move it, do not copy
+        del parent._parts[part_name]
+        child._parent = None
     if replacing is not None and parent._joints[replacing].child is child:
         child._parent = None  # re-specifying an existing joint keeps its child
     if replacing is not None:

@@ -21,6 +21,19 @@ def test_language_public_surface_matches():
     assert cube is Cube and sphere is Sphere and cylinder is Cylinder and rounded_cube is RoundedCube
 
 
+PAPER_TABLE = """P T Asset attach_part detach_part copy concat_shapes Cube cube Sphere sphere Cylinder
+cylinder boolean_union boolean_intersection boolean_difference boolean_xor translation_matrix
+scaling_matrix rotation_matrix transform_shape translate_shape scale_shape rotate_shape shape_aabb
+shape_min shape_max shape_size shape_center shape_anchor shape_support shape_bounds_along
+shape_extent_along align_centers align_anchors place_on_axis offset_from distribute_along_axis
+stack_shapes grid_shapes radial_shapes revolute prismatic fixed attach_joint""".split()
+
+
+def test_language_every_paper_name_exists():
+    for name in PAPER_TABLE:
+        assert name in adsl.core.__all__ or hasattr(Asset, name), name
+
+
 def test_language_import_is_light():
     import subprocess
     import sys
@@ -308,3 +321,51 @@ def test_language_evaluate_cache_invalidation_and_roundtrip():
         assert p.color == q.color and p.kind == q.kind
     solo = evaluate(Cube(1))
     assert solo.paths == ["Cube"] and solo.label == "Cube"
+
+
+def test_language_joint_objects_and_low_level_attach(tmp_path):
+    j = Joint("hinge", "revolute", axis="+y", origin=(1, 0, 0), limit=(-1, 1), initial=0.5, effort=2, velocity=1)
+    assert j.joint_type == "revolute" and j.limit == (-1.0, 1.0) and j.effort == 2.0
+    np.testing.assert_allclose(j.origin[:3, 3], [1, 0, 0])
+    assert Joint("spin", "continuous").limit is None
+    with pytest.raises(ValueError, match="continuous joint takes no limit"):
+        Joint("spin", "continuous", limit=(0, 1))
+    with pytest.raises(ValueError, match="prismatic joint needs a finite limit"):
+        Joint("slide", "prismatic")
+    with pytest.raises(ValueError, match="initial must be 0"):
+        Joint("weld", "fixed", initial=0.3)
+    with pytest.raises(ValueError, match="effort must be >= 0"):
+        Joint("hinge", effort=-1)
+    with pytest.raises(TypeError, match="velocity must be a number"):
+        Joint("hinge", velocity="fast")
+    with pytest.raises(ValueError, match="initial must be finite"):
+        Joint("hinge", initial=float("nan"))
+    with pytest.raises(TypeError, match="limit must be"):
+        Joint("hinge", limit=1.0)
+    # attach_joint with one of the parent's own parts moves it instead of copying it
+    a = Asset("a")
+    wheel = a.attach_part("wheel", Cylinder(0.3, height=0.1, axis="y"))
+    got = a.attach_joint("axle", wheel, joint_type="continuous", axis="+y")
+    assert got is wheel and "wheel" not in a.parts and a.axle is wheel
+    assert a.joints["axle"].child is wheel and a.joints["axle"].parent is a
+    s = evaluate(a)
+    assert s.joint("axle").joint_type == "continuous" and s.part("axle").link == "axle"
+    a.fixed("axle", origin=(0, 0, 0))  # re-specifying replaces the joint, same child
+    assert a.joints["axle"].joint_type == "fixed" and a.axle is wheel
+    assert a.detach_joint("axle") is wheel and not a.joints
+    with pytest.raises(KeyError, match="no joint 'axle'"):
+        a.detach_joint("axle")
+    # a joint named 'base' at the root still gets a distinct link name
+    b = Asset("turntable")
+    b.attach_part("base", Cylinder(0.5, height=0.05))
+    b.revolute("base", limit=None)
+    assert [l.name for l in evaluate(b).links] == ["base", "base_link"]
+
+
+def test_language_export_wrappers_write_files(tmp_path):
+    box = Asset("box")
+    box.attach_part("body", Cube(0.5))
+    glb = export_glb(box, tmp_path / "box.glb")
+    assert open(glb, "rb").read(4) == b"glTF"
+    urdf = export_urdf(box, tmp_path / "box.urdf")
+    assert "<robot" in open(urdf).read()
