@@ -100,8 +100,8 @@ EXPORTERS = {
 def test_bad_input_raises_and_writes_nothing(tmp_path, bad, fmt):
     make, message = BAD[bad]
     with pytest.raises(ValueError, match=message):
-        EXPORTERS[fmt](make(), tmp_path)
-    assert os.listdir(tmp_path) == []
+        EXPORTERS[fmt](make(), tmp_path / "new_dir")
+    assert os.listdir(tmp_path) == []  # not even the target directory
 
 
 def test_failed_write_leaves_old_file_and_no_temp(tmp_path, monkeypatch):

@@ -21,7 +21,7 @@ def output_path(path, suffixes: tuple[str, ...], what: str) -> str:
     """Check an export target and return it as an absolute ``str``.
 
     ``suffixes`` are the accepted lower-case file endings (``(".glb",)``).
-    The parent directory is created when missing.
+    Nothing is created here: directories appear only when files are written.
     """
     if not isinstance(path, (str, os.PathLike)):
         raise TypeError(f"{what}: path must be a str or os.PathLike, got {type(path).__name__}")
@@ -34,7 +34,6 @@ def output_path(path, suffixes: tuple[str, ...], what: str) -> str:
         )
     if os.path.isdir(path):
         raise ValueError(f"{what}: path {path!r} is a directory; give a file name")
-    os.makedirs(os.path.dirname(path), exist_ok=True)
     return path
 
 
@@ -43,6 +42,7 @@ def write_files(files: Mapping[str, bytes]) -> list[str]:
     staged: list[tuple[str, str]] = []
     try:
         for path, data in files.items():
+            os.makedirs(os.path.dirname(path), exist_ok=True)
             fd, tmp = tempfile.mkstemp(
                 dir=os.path.dirname(path), prefix="." + os.path.basename(path) + ".", suffix=".tmp"
             )

@@ -12,9 +12,18 @@ import numpy as np
 
 from adsl.scene import Scene
 
-__all__ = ["scene_for_export"]
+__all__ = ["scene_for_export", "unit_scale", "UNIT_SCALE"]
 
 RIGID_TOL = 1e-6
+# Metres per scene unit (URDF and glTF are both in metres).
+UNIT_SCALE = {"m": 1.0, "cm": 0.01, "mm": 0.001, "in": 0.0254, "ft": 0.3048}
+
+
+def unit_scale(units: str, what: str) -> float:
+    """Metres per ``units``; a clear error for an unknown unit."""
+    if units not in UNIT_SCALE:
+        raise ValueError(f"{what}: units {units!r} is not one of {sorted(UNIT_SCALE)}")
+    return UNIT_SCALE[units]
 
 
 def scene_for_export(obj, what: str) -> Scene:

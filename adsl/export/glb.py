@@ -6,8 +6,10 @@ aDSL is Z-up (``+x`` right, ``+y`` back, ``+z`` up); glTF is Y-up with
 ``+z`` towards the viewer. Vertices keep aDSL coordinates and the single
 root node carries the conversion, a rotation of -90 degrees about ``x``
 (quaternion ``[-0.7071068, 0, 0, 0.7071068]``): aDSL ``+z`` becomes glTF
-``+y`` and aDSL front (``-y``) becomes glTF front (``+z``). Units are the
-scene's (metres by default), as glTF expects.
+``+y`` and aDSL front (``-y``) becomes glTF front (``+z``). glTF lengths
+are metres: a scene in other units (``Scene.units``, e.g. ``"mm"``) gets a
+uniform ``scale`` on the root node as well, so vertices and joint data stay in
+scene units.
 
 Node structure
 --------------
@@ -53,7 +55,7 @@ import numpy as np
 
 from adsl.export._frames import apply, quaternion_xyzw
 from adsl.export._io import output_path, write_files
-from adsl.export._prepare import scene_for_export
+from adsl.export._prepare import scene_for_export, unit_scale
 from adsl.scene import ROOT_LINK, Scene
 
 __all__ = ["export_glb", "glb_bytes", "Y_UP_ROTATION"]
@@ -205,6 +207,9 @@ class _GlbWriter:
                 entry["children"] = [index[c] for c in node.children]
             if name == root:
                 entry["rotation"] = Y_UP_ROTATION
+                scale = unit_scale(self.scene.units, "glb_bytes")
+                if scale != 1.0:
+                    entry["scale"] = [scale] * 3
                 entry["extras"] = {"adsl": self._root_extras(root, nodes)}
             elif node.is_link:
                 t, q = _trs(node.local)

@@ -27,6 +27,7 @@ import json
 import math
 import os
 import re
+import shutil
 import tempfile
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
@@ -35,14 +36,13 @@ import numpy as np
 
 from adsl.export._frames import apply, fmt, rpy
 from adsl.export._io import output_path, publish_tree
-from adsl.export._prepare import scene_for_export
+from adsl.export._prepare import scene_for_export, unit_scale
 from adsl.export.lint import lint_urdf
 from adsl.export.mesh import Piece, obj_and_mtl, stl_bytes
 from adsl.scene import ROOT_LINK, Scene
 
-__all__ = ["export_urdf", "UNIT_SCALE", "DEFAULT_EFFORT", "DEFAULT_VELOCITY"]
+__all__ = ["export_urdf", "build_model", "DEFAULT_EFFORT", "DEFAULT_VELOCITY"]
 
-UNIT_SCALE = {"m": 1.0, "cm": 0.01, "mm": 0.001, "in": 0.0254, "ft": 0.3048}
 DEFAULT_EFFORT = 10.0  # N (prismatic) or N*m (revolute), when the DSL gives none
 DEFAULT_VELOCITY = 1.0  # m/s or rad/s
 MESH_DIR = "meshes"
@@ -63,21 +63,18 @@ def export_urdf(
     scene = scene_for_export(obj, "export_urdf")
     if not (isinstance(density, (int, float)) and math.isfinite(density) and density > 0):
         raise ValueError(f"export_urdf: density must be a positive number in kg/m^3, got {density!r}")
-    unit = units if units is not None else scene.units
-    if unit not in UNIT_SCALE:
-        raise ValueError(f"export_urdf: units {unit!r} is not one of {sorted(UNIT_SCALE)}")
+    scale = unit_scale(units if units is not None else scene.units, "export_urdf")
     stem = os.path.splitext(os.path.basename(path))[0]
     model = build_model(
-        scene, scale=UNIT_SCALE[unit], density=float(density), merge_fixed=merge_fixed
+        scene, scale=scale, density=float(density), merge_fixed=merge_fixed
     )
     target = os.path.dirname(path)
+    os.makedirs(target, exist_ok=True)
     staging = tempfile.mkdtemp(dir=target, prefix=f".{stem}.urdf-")
     try:
         relpaths = _write_bundle(model, staging, stem)
         lint_urdf(os.path.join(staging, stem + ".urdf"))
     except BaseException:
-        import shutil
-
         shutil.rmtree(staging, ignore_errors=True)
         raise
     publish_tree(staging, target, relpaths)
