@@ -19,6 +19,7 @@ from pydantic import (
     Field,
     TypeAdapter,
     ValidationError,
+    WithJsonSchema,
     field_validator,
     model_validator,
 )
@@ -56,7 +57,12 @@ def _unsigned_axis(value: Any) -> Any:
     return value
 
 
-SignedAxis = Annotated[Literal["+x", "-x", "+y", "-y", "+z", "-z"], BeforeValidator(_signed_axis)]
+SignedAxis = Annotated[
+    Literal["+x", "-x", "+y", "-y", "+z", "-z"],
+    BeforeValidator(_signed_axis),
+    WithJsonSchema({"type": "string", "enum": [*SIGNED_AXES, "x", "y", "z"],
+                    "description": "signed axis; bare 'x' means '+x'"}),
+]  # fmt: skip
 Axis = Annotated[Literal["x", "y", "z"], BeforeValidator(_unsigned_axis)]
 Selector = Annotated[str, Field(min_length=1, description="path selector: 'table/leg_*', '**/handle'")]
 Length = Annotated[float, Field(allow_inf_nan=False)]
