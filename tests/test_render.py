@@ -11,6 +11,9 @@ import threading
 import numpy as np
 import pytest
 import trimesh
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
 from PIL import Image
 
 from adsl.render import RenderedViews, compose_grid, render_views, save_views, to_png
@@ -20,6 +23,7 @@ from adsl.render.views import match_parts
 from adsl.scene import JointSpec, Link, Part, Scene
 
 SIZE = 128
+ROOT = str(__import__("pathlib").Path(__file__).resolve().parents[1])
 WHITE = np.array([255, 255, 255], dtype=np.uint8)
 
 
@@ -106,20 +110,28 @@ def test_all_views_share_one_scale():
     assert max(areas) - min(areas) <= 0.01 * max(areas)
 
 
-def test_framing_fits_points_from_every_direction():
-    rng = np.random.default_rng(3)
-    points = rng.normal(size=(200, 3)) * [2.0, 0.5, 1.0]
-    directions = np.array([orbit_direction(a, 20) for a in range(0, 360, 45)])
-    framing = frame_points(points, directions, margin=1.0)
-    from adsl.render.camera import look_at
+@settings(max_examples=60, deadline=None)
+@given(
+    points=hnp.arrays(
+        np.float64,
+        st.tuples(st.integers(1, 40), st.just(3)),
+        elements=st.floats(-50, 50, allow_nan=False, allow_subnormal=False),
+    ),
+    views=st.integers(1, 12),
+    elevation=st.floats(-80, 80),
+)
+def test_framing_keeps_every_point_in_every_view(points, views, elevation):
+    from adsl.render.camera import look_at, orbit_azimuths
 
+    directions = np.array([orbit_direction(a, elevation) for a in orbit_azimuths(views)])
+    framing = frame_points(points, directions)
+    t = np.tan(framing.yfov / 2)
     for u in directions:
         pose = look_at(framing.center + framing.distance * u, framing.center)
         local = (points - pose[:3, 3]) @ pose[:3, :3]  # camera frame, looking down -z
         depth = -local[:, 2]
-        assert (depth > 0).all()
-        t = np.tan(framing.yfov / 2)
-        assert (np.abs(local[:, :2]) <= t * depth[:, None] + 1e-9).all()
+        assert (depth >= framing.znear - 1e-9).all() and (depth <= framing.zfar + 1e-9).all()
+        assert (np.abs(local[:, :2]) <= t * depth[:, None] + 1e-6 * framing.radius).all()
 
 
 # -- modes -----------------------------------------------------------------
@@ -284,9 +296,34 @@ def test_any_thread_can_render(markers, shaded):
     assert ticks > 3  # the event loop kept running during the render
 
 
+FORK_SCRIPT = """
+import os, sys, trimesh
+from adsl.render import render_views
+from adsl.scene import Scene
+scene = Scene.from_meshes({"c": trimesh.creation.box((1, 1, 1))})
+render_views(scene, size=32, views=1)
+pid = os.fork()
+if pid == 0:
+    try:
+        render_views(scene, size=32, views=1)
+    except RuntimeError as exc:
+        os._exit(0 if "forked from one holding a live OpenGL context" in str(exc) else 2)
+    os._exit(3)
+_, status = os.waitpid(pid, 0)
+sys.exit(os.waitstatus_to_exitcode(status))
+"""
+
+
+def test_forked_child_refuses_to_render_instead_of_hanging():
+    out = subprocess.run(
+        [sys.executable, "-W", "ignore", "-c", FORK_SCRIPT], capture_output=True, text=True, timeout=120, cwd=ROOT
+    )
+    assert out.returncode == 0, out.stderr
+
+
 def test_importing_adsl_does_not_load_pyrender():
     code = "import adsl, adsl.render, sys; print('pyrender' in sys.modules, 'OpenGL' in sys.modules)"
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT)
     assert out.stdout.split() == ["False", "False"]
 
 
