@@ -360,6 +360,21 @@ def test_bad_joint_values(chest):
         render_views(chest, joint_values={"hinge": float("nan")})
 
 
+def test_an_asset_renders_like_its_scene():
+    from adsl.core import Asset, cube
+    from adsl.evaluate import evaluate
+
+    asset = Asset(label="Pair")
+    asset.attach_part("left", cube((0.3, 0.3, 0.3), center=(-0.3, 0, 0.15), color=(0.9, 0.1, 0.1)))
+    asset.attach_part("right", cube((0.3, 0.3, 0.6), center=(0.3, 0, 0.3), color=(0.1, 0.2, 0.9)))
+    direct = render_views(asset, size=64, views=2, mode="parts")
+    via_scene = render_views(evaluate(asset), size=64, views=2, mode="parts")
+    assert set(direct.legend) == {"left", "right"}
+    assert all(np.array_equal(a, b) for a, b in zip(direct, via_scene))
+    with pytest.raises(TypeError, match="expected an Asset or a Scene"):
+        render_views("not an asset")
+
+
 def test_empty_scene_is_refused():
     with pytest.raises(ValueError, match="has no geometry"):
         render_views(Scene(label="Nothing", parts=()))

@@ -19,6 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from adsl.errors import DslArgumentError
+
 __all__ = ["Framing", "frame_points", "orbit_azimuths", "orbit_direction", "look_at", "orbit_pose"]
 
 #: Vertical (and, for square images, horizontal) field of view, degrees.
@@ -67,7 +69,7 @@ def frame_points(
     """
     pts = np.asarray(points, dtype=np.float64).reshape(-1, 3)
     if not len(pts) or not np.isfinite(pts).all():
-        raise ValueError("frame_points: need at least one finite point")
+        raise DslArgumentError("frame_points: need at least one finite point")
     lo, hi = pts.min(axis=0), pts.max(axis=0)
     center = (lo + hi) / 2.0
     rel = pts - center

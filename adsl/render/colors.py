@@ -7,6 +7,8 @@ from typing import Sequence
 
 import numpy as np
 
+from adsl.errors import DslArgumentError
+
 __all__ = [
     "parse_color",
     "id_palette",
@@ -40,7 +42,7 @@ def parse_color(value, *, argument: str = "background") -> tuple[int, int, int]:
         try:
             rgb = ImageColor.getrgb(value)
         except ValueError:
-            raise ValueError(
+            raise DslArgumentError(
                 f"{argument}: unknown colour {value!r}; use a name like 'white', "
                 "'#rrggbb' or an (r, g, b) tuple"
             ) from None
@@ -48,11 +50,11 @@ def parse_color(value, *, argument: str = "background") -> tuple[int, int, int]:
     try:
         seq = [float(c) for c in value]
     except TypeError:
-        raise ValueError(
+        raise DslArgumentError(
             f"{argument}: expected a colour name or an (r, g, b) tuple, got {value!r}"
         ) from None
     if len(seq) not in (3, 4) or not all(np.isfinite(seq)) or min(seq) < 0 or max(seq) > 255:
-        raise ValueError(
+        raise DslArgumentError(
             f"{argument}: expected 3 values in [0, 1] or [0, 255], got {value!r}"
         )
     scale = 255.0 if max(seq[:3]) <= 1.0 else 1.0
@@ -79,7 +81,7 @@ def id_palette(n: int, avoid: Sequence[Sequence[int]] = ()) -> list[tuple[int, i
         i += 1
         if rgb in seen or np.sqrt(((avoid_arr - rgb) ** 2).sum(axis=1)).min() < 60:
             if i > 50 * n + 1000:  # cannot happen for sane n; never loop forever
-                raise ValueError(f"id_palette: cannot find {n} distinct colours")
+                raise DslArgumentError(f"id_palette: cannot find {n} distinct colours")
             continue
         seen.add(rgb)
         out.append(rgb)

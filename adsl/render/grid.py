@@ -9,6 +9,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from adsl.errors import DslArgumentError
+
 __all__ = ["compose_grid", "to_png", "save_views"]
 
 _GAP = 4  # pixels between tiles
@@ -56,10 +58,10 @@ def compose_grid(views_or_images, labels: bool = True, columns: int | None = Non
     """
     images, captions = _images_and_labels(views_or_images)
     if not images:
-        raise ValueError("compose_grid: no images to tile")
+        raise DslArgumentError("compose_grid: no images to tile")
     shape = images[0].shape
     if len(shape) != 3 or shape[2] != 3 or any(im.shape != shape for im in images):
-        raise ValueError(
+        raise DslArgumentError(
             "compose_grid: images must all be HxWx3 with the same shape, got "
             f"{sorted({im.shape for im in images})}"
         )
@@ -67,7 +69,7 @@ def compose_grid(views_or_images, labels: bool = True, columns: int | None = Non
     if columns is None:
         columns = min(n, 4) if n <= 8 else math.ceil(math.sqrt(n))
     if isinstance(columns, bool) or not isinstance(columns, int) or columns < 1:
-        raise ValueError(f"compose_grid: columns must be a positive integer, got {columns!r}")
+        raise DslArgumentError(f"compose_grid: columns must be a positive integer, got {columns!r}")
     columns = min(columns, n)
     rows = math.ceil(n / columns)
     h, w = shape[:2]
@@ -95,7 +97,7 @@ def to_png(image: np.ndarray, compress_level: int = 6) -> bytes:
 
     array = np.asarray(image)
     if array.dtype != np.uint8 or array.ndim not in (2, 3) or (array.ndim == 3 and array.shape[2] not in (3, 4)):
-        raise ValueError(
+        raise DslArgumentError(
             f"to_png: expected an HxWx3 uint8 image, got shape {array.shape} dtype {array.dtype}"
         )
     buf = io.BytesIO()

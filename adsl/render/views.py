@@ -14,6 +14,7 @@ from adsl.render._gl import load_pyrender, run_on_gl_thread
 from adsl.render._scene import GlScene, PartStyle, build_gl_scene, gizmo_extent, ground_radii
 from adsl.render.camera import Framing, frame_points, orbit_azimuths, orbit_direction, orbit_pose
 from adsl.render.colors import GHOST_ALPHA, GHOST_RGB, HIGHLIGHT_RGB, id_palette, parse_color
+from adsl.errors import DslArgumentError, DslLookupError
 from adsl.scene import Scene
 
 __all__ = ["RenderedViews", "render_views", "MODES"]
@@ -69,21 +70,16 @@ class RenderedViews(Sequence):
 def _as_scene(obj) -> Scene:
     if isinstance(obj, Scene):
         return obj
-    try:
-        from adsl.evaluate import as_scene
-    except ImportError as exc:
-        raise TypeError(
-            f"render_views: expected a Scene or an Asset, got {type(obj).__name__} "
-            f"(adsl.evaluate is unavailable: {exc})"
-        ) from None
+    from adsl.evaluate import as_scene  # only Assets need the geometry kernel
+
     return as_scene(obj)
 
 
 def _check_int(name: str, value, lo: int, hi: int) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise ValueError(f"render_views: {name} must be an integer in [{lo}, {hi}], got {value!r}")
+        raise DslArgumentError(f"render_views: {name} must be an integer in [{lo}, {hi}], got {value!r}")
     if not lo <= int(value) <= hi:
-        raise ValueError(f"render_views: {name} must be in [{lo}, {hi}], got {value}")
+        raise DslArgumentError(f"render_views: {name} must be in [{lo}, {hi}], got {value}")
     return int(value)
 
 
@@ -94,7 +90,7 @@ def _check_elevation(value) -> float:
     except (TypeError, ValueError):
         el = math.nan
     if not math.isfinite(el) or not lo <= el <= hi:
-        raise ValueError(
+        raise DslArgumentError(
             f"render_views: elevation must be a number of degrees in [{lo:g}, {hi:g}], got {value!r}"
         )
     return el
@@ -105,7 +101,7 @@ def _pose(scene: Scene, joint_values) -> Scene:
     if not joint_values:
         return scene
     if not isinstance(joint_values, Mapping):
-        raise ValueError(
+        raise DslArgumentError(
             f"render_views: joint_values must be a mapping of joint name to value, got {joint_values!r}"
         )
     names = [j.name for j in scene.joints]
@@ -114,7 +110,7 @@ def _pose(scene: Scene, joint_values) -> Scene:
             close = difflib.get_close_matches(str(name), names, n=3)
             hint = f"; did you mean {', '.join(map(repr, close))}?" if close else ""
             listing = ", ".join(map(repr, names)) if names else "none (the asset has no joints)"
-            raise ValueError(
+            raise DslLookupError(
                 f"render_views: joint_values names unknown joint {name!r}{hint} joints are: {listing}"
             )
         joint = scene.joint(name)
@@ -123,11 +119,11 @@ def _pose(scene: Scene, joint_values) -> Scene:
         except (TypeError, ValueError):
             value = math.nan
         if not math.isfinite(value):
-            raise ValueError(f"render_views: joint_values[{name!r}] must be a finite number, got {q!r}")
+            raise DslArgumentError(f"render_views: joint_values[{name!r}] must be a finite number, got {q!r}")
         if joint.limit is not None and not joint.limit[0] - 1e-9 <= value <= joint.limit[1] + 1e-9:
             lo, hi = joint.limit
             unit = "m" if joint.joint_type == "prismatic" else "rad"
-            raise ValueError(
+            raise DslArgumentError(
                 f"render_views: joint_values[{name!r}] = {value:g} {unit} is outside the joint's "
                 f"limit [{lo:g}, {hi:g}]"
             )
@@ -143,7 +139,7 @@ def match_parts(scene: Scene, highlight) -> list[str]:
     """
     patterns = [highlight] if isinstance(highlight, str) else list(highlight)
     if not patterns or not all(isinstance(p, str) and p for p in patterns):
-        raise ValueError(f"render_views: highlight must be a part path or glob, got {highlight!r}")
+        raise DslArgumentError(f"render_views: highlight must be a part path or glob, got {highlight!r}")
     nodes = scene.node_paths
     chosen: dict[str, None] = {}
     for pattern in patterns:
@@ -152,7 +148,7 @@ def match_parts(scene: Scene, highlight) -> list[str]:
             close = difflib.get_close_matches(pattern, nodes, n=5, cutoff=0.5)
             if not close:
                 close = nodes[:8]
-            raise ValueError(
+            raise DslLookupError(
                 f"render_views: highlight {pattern!r} matches no part; close paths: "
                 f"{', '.join(map(repr, close))}"
             )
@@ -283,20 +279,20 @@ def render_views(
     if mode not in MODES:
         close = difflib.get_close_matches(str(mode), MODES, n=1)
         hint = f" (did you mean {close[0]!r}?)" if close else ""
-        raise ValueError(f"render_views: mode must be one of {', '.join(MODES)}; got {mode!r}{hint}")
+        raise DslArgumentError(f"render_views: mode must be one of {', '.join(MODES)}; got {mode!r}{hint}")
     if not isinstance(gizmo, bool):
-        raise ValueError(f"render_views: gizmo must be True or False, got {gizmo!r}")
+        raise DslArgumentError(f"render_views: gizmo must be True or False, got {gizmo!r}")
     bg = parse_color(background, argument="render_views: background")
     scene = _pose(scene, joint_values)
     if scene.is_empty:
-        raise ValueError(
+        raise DslArgumentError(
             f"render_views: scene {scene.label!r} has no geometry to render "
             f"({len(scene.parts)} parts, 0 triangles); attach at least one part"
         )
     highlighted: list[str] = []
     if highlight is not None:
         if mode != "shaded":
-            raise ValueError(f"render_views: highlight needs mode='shaded', got mode={mode!r}")
+            raise DslArgumentError(f"render_views: highlight needs mode='shaded', got mode={mode!r}")
         highlighted = match_parts(scene, highlight)
 
     azimuths = orbit_azimuths(views)
