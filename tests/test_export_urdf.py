@@ -308,3 +308,14 @@ def test_unnamed_asset_gets_base_link_and_unique_names(tmp_path):
     clash = replace(scene, label="cabinet/door")
     names = [l.get("name") for l in ET.parse(export_urdf(clash, tmp_path / "d.urdf")).getroot().findall("link")]
     assert names[:2] == ["cabinet_door", "cabinet_door_1"] and len(set(names)) == len(names)
+
+
+def test_odd_file_names_and_bad_rates(tmp_path):
+    path = export_urdf(scenes.laptop(), tmp_path / "my laptop (v2).urdf")
+    meshes = [m.get("filename") for m in ET.parse(path).getroot().iter("mesh")]
+    assert meshes and all(m.startswith("meshes/my_laptop__v2/") for m in meshes)
+    assert os.path.isfile(tmp_path / "my laptop (v2).joint_states.json")
+    scene = scenes.laptop()
+    bad = replace(scene, joints=(replace(scene.joints[0], effort=-3.0),))
+    with pytest.raises(ValueError, match="joint 'lid' has effort -3.0"):
+        export_urdf(bad, tmp_path / "bad.urdf")

@@ -196,6 +196,11 @@ class _GlbWriter:
 
         walk(root)
         index = {name: i for i, name in enumerate(order)}
+        if len(index) != len(nodes):
+            raise ValueError(
+                "glb_bytes: the scene's part paths and its link tree contradict each other "
+                "(a link hangs below one of its own descendants)"
+            )
         materials: list[dict] = []
         material_index: dict[tuple, int] = {}
         meshes: list[dict] = []

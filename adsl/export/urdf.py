@@ -7,6 +7,9 @@ The bundle written for ``robot.urdf``::
     meshes/robot/<link>.obj/.mtl    visual mesh with part colours, in the link frame
     meshes/robot/<link>.stl         collision mesh (binary STL), in the link frame
 
+(the mesh folder is named after the URDF file, so several bundles can share
+a directory).
+
 Kinematics match the DSL exactly: a URDF joint's child frame is
 ``parent @ origin @ motion(q)`` with ``axis`` in the joint frame, which is the
 DSL's ``JointSpec`` rule. Links joined by a ``fixed`` joint are merged into
@@ -25,6 +28,7 @@ from __future__ import annotations
 
 import json
 import math
+import numbers
 import os
 import re
 import shutil
@@ -61,7 +65,8 @@ def export_urdf(
     """
     path = output_path(path, (".urdf",), "export_urdf")
     scene = scene_for_export(obj, "export_urdf")
-    if not (isinstance(density, (int, float)) and math.isfinite(density) and density > 0):
+    real = isinstance(density, numbers.Real) and not isinstance(density, bool)
+    if not (real and math.isfinite(density) and density > 0):
         raise ValueError(f"export_urdf: density must be a positive number in kg/m^3, got {density!r}")
     scale = unit_scale(units if units is not None else scene.units, "export_urdf")
     stem = os.path.splitext(os.path.basename(path))[0]
@@ -199,8 +204,8 @@ def build_model(
                 origin=origin,
                 axis=axis,
                 limit=limit,
-                effort=_positive(j.effort, DEFAULT_EFFORT),
-                velocity=_positive(j.velocity, DEFAULT_VELOCITY),
+                effort=_rate(j.effort, DEFAULT_EFFORT, "effort", j.name),
+                velocity=_rate(j.velocity, DEFAULT_VELOCITY, "velocity", j.name),
                 initial=initial,
             )
         )
@@ -232,11 +237,16 @@ def _parent_joints(scene: Scene) -> dict:
     return joint_of
 
 
-def _positive(value, default: float) -> float:
+def _rate(value, default: float, name: str, joint: str) -> float:
     if value is None:
         return default
     value = float(value)
-    return value if math.isfinite(value) and value >= 0 else default
+    if not (math.isfinite(value) and value >= 0):
+        raise ValueError(
+            f"export_urdf: joint {joint!r} has {name} {value}; URDF needs a finite value >= 0 "
+            "(or leave it unset for the default)"
+        )
+    return value
 
 
 def _mass_properties(link: UrdfLink, density: float) -> None:
@@ -265,7 +275,7 @@ def _write_bundle(model: UrdfModel, staging: str, stem: str) -> list[str]:
     for link in model.links:
         if not link.pieces:
             continue
-        base = f"{MESH_DIR}/{stem}/{link.name}"
+        base = f"{MESH_DIR}/{sanitize(stem) or 'robot'}/{link.name}"
         obj, mtl = obj_and_mtl(link.pieces, f"{link.name}.mtl", link.name)
         files[base + ".mtl"] = mtl
         files[base + ".obj"] = obj
