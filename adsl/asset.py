@@ -42,6 +42,22 @@ _INTERNAL = frozenset(
 )  # fmt: skip
 
 
+class _view:
+    """A read-only computed attribute that an instance attribute of the same
+    name may shadow (so a subclass writing ``self.parts = [...]`` still works;
+    the library itself only reads the private fields)."""
+
+    def __init__(self, func):
+        self.func = func
+        self.__doc__ = func.__doc__
+
+    def __set_name__(self, owner, name):
+        self.name = name
+
+    def __get__(self, obj, owner=None):
+        return self if obj is None else self.func(obj)
+
+
 class Asset:
     """A hierarchical geometry container with uniquely named parts and joints.
 
@@ -75,48 +91,53 @@ class Asset:
         self._label = value
         self._touch()
 
-    @property
+    @_view
     def parts(self) -> Mapping[str, "Asset"]:
         """Read-only ordered mapping of part name -> rigidly attached child."""
         return MappingProxyType(self._parts)
 
-    @property
+    @_view
     def joints(self) -> Mapping[str, "Joint"]:
         """Read-only ordered mapping of joint name -> :class:`Joint` (``.child`` is the link)."""
         return MappingProxyType(self._joints)
 
-    @property
+    @_view
     def joint_children(self) -> dict[str, "Asset"]:
         """Joint name -> child Asset (a new dict)."""
         return {name: j.child for name, j in self._joints.items()}
 
-    @property
+    @_view
     def children(self) -> dict[str, "Asset"]:
         """Every direct child, parts first then joint children (a new dict)."""
         return {**self._parts, **self.joint_children}
 
-    @property
+    @_view
     def parent(self) -> "Asset | None":
         """The node this one is attached to (as a part, operand or joint child)."""
         return self._parent
 
-    @property
+    @_view
     def kind(self) -> str:
         """``'cube'``, ``'sphere'``, ``'cylinder'``, ``'rounded_cube'``, ``'boolean'`` or ``'group'``."""
         if self._primitive is not None:
             return self._primitive.kind
         return "boolean" if self._boolean else "group"
 
-    @property
+    @_view
     def is_solid(self) -> bool:
         """True for a primitive or boolean node (one leaf solid of the Scene)."""
-        return self._primitive is not None or self._boolean is not None
+        return is_solid(self)
 
     def __getitem__(self, name: str) -> "Asset":
-        children = self.children
+        children = _children(self)
         if name in children:
             return children[name]
         raise DslLookupError(self._missing(name, children))
+
+    def __iter__(self):
+        raise TypeError(
+            f"{type(self).__name__} is not iterable; use .parts / .joints (or a list of shapes)"
+        )
 
     def __contains__(self, name: object) -> bool:
         return name in self._parts or name in self._joints
@@ -186,7 +207,7 @@ class Asset:
         elif name in self._joints:
             child = self._joints.pop(name).child
         else:
-            raise DslLookupError(f"detach_part: {self._missing(name, self.children)}")
+            raise DslLookupError(f"detach_part: {self._missing(name, _children(self))}")
         child._parent = None
         if self.__dict__.get(name) is child:
             del self.__dict__[name]
@@ -237,7 +258,7 @@ class Asset:
                 )
             node = node._parent
         if shape._parent is not None:
-            shape = shape.copy()
+            shape = rebuild(shape, None)
         shape._parent = self
         return shape
 
@@ -304,13 +325,16 @@ class Asset:
 
     def get_link_rgba(self) -> tuple[float, float, float, float]:
         """The link colour if set, else the first solid's colour, else light grey."""
-        if self._link_color is not None:
-            return (*self._link_color, float(self._link_alpha))
-        for node in iter_nodes(self):
-            if node._primitive is not None:
-                prim = node._primitive
-                return (*prim.color, 1.0 if prim.alpha is None else prim.alpha)
-        return (0.7, 0.7, 0.7, 1.0)
+        return link_rgba(self)
+
+
+def is_solid(node: Asset) -> bool:
+    """True for a primitive or boolean node."""
+    return node._primitive is not None or node._boolean is not None
+
+
+def _children(node: Asset) -> dict[str, Asset]:
+    return {**node._parts, **{n: j.child for n, j in node._joints.items()}}
 
 
 def ensure_asset(shape: Any, func: str, name: str = "shape", *, default_label: str = "Empty") -> Asset:
@@ -352,7 +376,17 @@ def set_link_color(asset: Asset, color=(1.0, 1.0, 1.0), *, alpha: float = 1.0) -
 
 def get_link_rgba(asset: Asset) -> tuple[float, float, float, float]:
     """Function form of :meth:`Asset.get_link_rgba`."""
-    return ensure_asset(asset, "get_link_rgba", "asset").get_link_rgba()
+    return link_rgba(ensure_asset(asset, "get_link_rgba", "asset"))
+
+
+def link_rgba(node: Asset) -> tuple[float, float, float, float]:
+    if node._link_color is not None:
+        return (*node._link_color, float(node._link_alpha))
+    for n in iter_nodes(node):
+        if n._primitive is not None:
+            prim = n._primitive
+            return (*prim.color, 1.0 if prim.alpha is None else prim.alpha)
+    return (0.7, 0.7, 0.7, 1.0)
 
 
 # -- copying and transforming whole trees -------------------------------------

@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from adsl.asset import Asset, ensure_asset
+from adsl.asset import Asset, ensure_asset, is_solid
 from adsl.axes import parse_axis, suggest
 from adsl.errors import DslArgumentError, DslTypeError
 from adsl.solids import DEFAULT_TOLERANCE, boolean_solid
@@ -38,7 +38,7 @@ def leaves(node: Asset) -> list[tuple[Asset, np.ndarray | None]]:
     if cached is not None:
         return cached
     out: list[tuple[Asset, np.ndarray | None]] = []
-    if node.is_solid:
+    if is_solid(node):
         out.append((node, None))
     if node._boolean is None:
         for child in node._parts.values():

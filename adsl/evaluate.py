@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from adsl.asset import Asset
+from adsl.asset import Asset, is_solid, link_rgba
 from adsl.errors import DslTypeError
 from adsl.scene import ROOT_LINK, JointSpec, Link, Part, Scene
 from adsl.solids import DEFAULT_TOLERANCE, boolean_solid, check_tolerance, primitive_mesh
@@ -75,7 +75,7 @@ class _Builder:
         ``link_frame``: zero-pose world frame of the link the node belongs to."""
         key = "/".join(path)
         self.labels[key] = node.label
-        if node.is_solid:
+        if is_solid(node):
             self.add_part(node, key or node.label, link, pose)
         if node._boolean is not None:
             return  # operands live inside the boolean's solid
@@ -133,7 +133,7 @@ class _Builder:
                 return  # the boolean removed everything: no part (its label stays in labels)
             verts, faces = solid.arrays
             deviation = solid.deviation
-            rgba = node.get_link_rgba()  # link colour if set, else the base operand's
+            rgba = link_rgba(node)  # link colour if set, else the base operand's
             color, alpha, kind = rgba[:3], rgba[3], "boolean"
         self.parts.append(
             Part(

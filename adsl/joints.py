@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from adsl.asset import Asset, ensure_asset
+from adsl.asset import Asset, _children, ensure_asset
 from adsl.axes import as_matrix4, as_vec3, finite, parse_axis, rotation3, suggest
 from adsl.errors import DslArgumentError, DslLookupError, DslTypeError
 
@@ -229,7 +229,7 @@ def ergonomic_joint(parent: Asset, joint_type: str, child: Any, *, axis: Any, li
         elif name in parent._joints:
             link = parent._joints[name].child
         else:
-            names = list(parent.children)
+            names = list(_children(parent))
             raise DslLookupError(
                 f"{func}: {parent.label!r} has no part {name!r} to joint; parts are {names}"
                 f"{suggest(name, names)} (attach it first or pass the Asset with joint_name=)"
@@ -276,7 +276,7 @@ def _toward(parent: Asset, axis: np.ndarray, frame: np.ndarray, towards: Any, li
         elif key in parent._joints and parent._joints[key].child is not link:
             target = shape_center(parent._joints[key].child)
         else:
-            names = [n for n, c in parent.children.items() if c is not link]
+            names = [n for n, c in _children(parent).items() if c is not link]
             raise DslLookupError(
                 f"{func}: towards={towards!r} names no sibling; use 'origin', a sibling name "
                 f"{names}, an Asset or a point{suggest(key, names)}"

@@ -369,3 +369,22 @@ def test_language_export_wrappers_write_files(tmp_path):
     assert open(glb, "rb").read(4) == b"glTF"
     urdf = export_urdf(box, tmp_path / "box.urdf")
     assert "<robot" in open(urdf).read()
+
+
+def test_language_subclass_attributes_may_shadow_views():
+    class Rack(Asset):
+        def __init__(self):
+            super().__init__(label="Rack")
+            self.parts = []  # a user list named like the read-only view
+            for i in range(2):
+                self.parts.append(self.attach_part(f"shelf_{i}", Cube((1, 0.3, 0.02), center=(0, 0, i))))
+            self.kind = "furniture"
+
+    rack = Rack()
+    assert len(rack.parts) == 2 and rack.kind == "furniture"
+    assert evaluate(rack).paths == ["shelf_0", "shelf_1"]
+    moved = translate_shape(rack, (0, 0, 1))
+    assert moved.parts[1] is moved["shelf_1"]  # the list was remapped to the copies
+    assert shape_min(moved)[2] == pytest.approx(0.99)
+    with pytest.raises(TypeError, match="not iterable"):
+        list(Asset("x"))
