@@ -325,3 +325,30 @@ def test_mcp_app_shows_inline_manifests_and_errors(tmp_path):
         {"op": "eval", "name": "status", "expr": "document.getElementById('status').textContent"},
     ]}, tmp_path)
     assert "cubee" in out["status"]
+
+
+def test_exported_glb_keeps_its_joints_in_the_viewer(tmp_path):
+    """`adsl view laptop.glb`: the page reads adsl/export's node extras and
+    poses the lid like Scene.posed (a cross-check of the GLB's kinematics)."""
+    from adsl.export import glb_bytes
+
+    scene = laptop(1.3)
+    (tmp_path / "laptop.glb").write_bytes(glb_bytes(scene))
+    server = Served(str(tmp_path / "laptop.glb"))
+    try:
+        out = drive({"url": server.url, "steps": [
+            READY,
+            {"op": "eval", "name": "paths", "expr": "[...adslViewer.paths].sort()"},
+            {"op": "eval", "name": "joint", "expr": "[adslViewer.manifest.joints[0].name, adslViewer.manifest.joints[0].range, adslViewer.joints.lid]"},
+            {"op": "eval", "name": "poses", "expr": "[0, 0.7, 2.0].map(v => (adslViewer.setJoint('lid', v), Object.fromEntries(adslViewer.paths.map(p => [p, adslViewer.partBox(p)]))))"},
+            {"op": "eval", "name": "download", "expr": "document.querySelector('a.download').getAttribute('href')"},
+        ]}, tmp_path)
+    finally:
+        server.close()
+    assert out["paths"] == sorted(scene.paths)
+    assert out["joint"] == ["lid", [0.0, 2.0], pytest.approx(1.3)]
+    for v, boxes in zip([0, 0.7, 2.0], out["poses"]):
+        posed = scene.posed({"lid": v})
+        for path, box in boxes.items():
+            np.testing.assert_allclose(box, posed.part(path).bounds, atol=1e-5, err_msg=f"{path} at {v}")
+    assert out["download"].endswith("/view/laptop/asset.glb")

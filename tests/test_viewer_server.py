@@ -149,6 +149,9 @@ def test_routes_serve_page_manifest_and_vendored_three(client):
         assert r.status_code == 200, rel
         assert r.headers["content-type"].startswith("text/javascript"), rel
     assert "SPDX-License-Identifier: MIT" in client.get("/view/_static/vendor/three.module.js").text[:300]
+    glb = client.get("/view/thing/asset.glb")
+    assert glb.status_code == 200 and glb.content[:4] == b"glTF"
+    assert glb.headers["content-type"] == "model/gltf-binary"
 
 
 def test_routes_refuse_bad_requests_with_reasons(client):
@@ -160,6 +163,15 @@ def test_routes_refuse_bad_requests_with_reasons(client):
     assert r.status_code == 400 and "version must be a positive integer or 'latest', got 'x'" in r.text
     r = client.get("/view/thing/manifest.json?version=2")
     assert r.status_code == 400 and "single scene with no versions" in r.text
+    assert client.get("/view/thing/asset.glb?version=0").status_code == 400
+
+
+def test_a_file_that_is_not_glb_is_refused(tmp_path):
+    from adsl_mcp.viewer.sources import GlbSource, ViewerError
+
+    (tmp_path / "fake.glb").write_bytes(b"PK\x03\x04")
+    with pytest.raises(ViewerError, match="is not a binary glTF file \\(it starts with b'PK"):
+        GlbSource(tmp_path / "fake.glb")
 
 
 # -- the store source -----------------------------------------------------------
@@ -213,7 +225,7 @@ def test_cli_says_what_it_could_not_open(tmp_path, capsys):
     assert "no such file" in capsys.readouterr().err
     (tmp_path / "model.stl").write_text("solid")
     assert main([str(tmp_path / "model.stl"), "--no-browser"]) == 2
-    assert "expected an aDSL program (.py) or a saved scene (.adsl), got '.stl'" in capsys.readouterr().err
+    assert "expected an aDSL program (.py), a saved scene (.adsl) or a binary glTF (.glb), got '.stl'" in capsys.readouterr().err
     (tmp_path / "bad.adsl").write_bytes(b"not a zip")
     assert main([str(tmp_path / "bad.adsl"), "--no-browser"]) == 2
     assert "is not a readable scene file" in capsys.readouterr().err

@@ -1,8 +1,9 @@
 """``adsl view ASSET_OR_FILE``: open the interactive viewer in a browser.
 
 ASSET_OR_FILE is an aDSL program (``.py``, run in the sandbox), a saved scene
-(``.adsl``), or the id of an asset in the store (all its versions can then be
-picked in the page).
+(``.adsl``), a binary glTF (``.glb``; aDSL's exports keep their joints), or
+the id of an asset in the store (all its versions can then be picked in the
+page).
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ import re
 import sys
 from pathlib import Path
 
-from .sources import SceneSource, StaticSource, StoreSource, ViewerError
+from .sources import GlbSource, SceneSource, StaticSource, StoreSource, ViewerError
 
 __all__ = ["main", "resolve_target"]
 
@@ -23,7 +24,7 @@ def _parser() -> argparse.ArgumentParser:
         prog="adsl view",
         description="Serve an interactive 3D viewer (orbit, part tree, joint sliders) on 127.0.0.1.",
     )
-    p.add_argument("target", metavar="ASSET_OR_FILE", help="a program .py, a scene .adsl, or a stored asset id")
+    p.add_argument("target", metavar="ASSET_OR_FILE", help="a program .py, a scene .adsl, a .glb, or a stored asset id")
     p.add_argument("--port", type=int, default=0, help="port to listen on (default: a free one)")
     p.add_argument("--host", default="127.0.0.1", help="address to bind (default: 127.0.0.1, local only)")
     p.add_argument("--no-browser", action="store_true", help="only print the URL")
@@ -69,8 +70,13 @@ def resolve_target(target: str, workspace: Path | None = None, *, unsafe: bool =
                 return StaticSource(Scene.load(path), _slug(path.stem))
             except ValueError as exc:
                 raise ViewerError(f"{path} is not a readable scene file: {exc}") from None
-        raise ViewerError(f"{path}: expected an aDSL program (.py) or a saved scene (.adsl), got {path.suffix or 'no suffix'!r}")
-    if path.suffix in (".py", ".adsl") or os.sep in target:
+        if path.suffix == ".glb":
+            return GlbSource(path, _slug(path.stem))
+        raise ViewerError(
+            f"{path}: expected an aDSL program (.py), a saved scene (.adsl) or a binary glTF (.glb), "
+            f"got {path.suffix or 'no suffix'!r}"
+        )
+    if path.suffix in (".py", ".adsl", ".glb") or os.sep in target:
         raise ViewerError(f"no such file: {target}")
     from adsl_mcp.store import Store, default_workspace
 
@@ -95,7 +101,8 @@ def main(argv: list[str] | None = None) -> int:
             from .server import single_scene_lookup
 
             lookup = single_scene_lookup(source)
-        source.manifest()  # fail now, not in the browser
+        if not source.is_glb:
+            source.manifest()  # fail now, not in the browser
         has_screen = sys.platform in ("darwin", "win32") or bool(
             os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
         )

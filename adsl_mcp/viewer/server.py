@@ -4,6 +4,7 @@ Routes (``prefix`` defaults to ``/view``)::
 
     {prefix}/{asset_id}/                the page
     {prefix}/{asset_id}/manifest.json   the viewer manifest (?version=N)
+    {prefix}/{asset_id}/asset.glb       the asset as binary glTF (?version=N)
     {prefix}/_static/...                viewer.js, CSS and the vendored three.js
 
 The same route list serves the stand-alone ``adsl view`` server and is added
@@ -20,6 +21,7 @@ from pathlib import Path
 from typing import Callable
 
 from starlette.applications import Starlette
+from starlette.concurrency import run_in_threadpool
 from starlette.requests import Request
 from starlette.responses import FileResponse, JSONResponse, PlainTextResponse, RedirectResponse, Response
 from starlette.routing import Route
@@ -32,9 +34,13 @@ STATIC_DIR = Path(__file__).parent / "static"
 Lookup = Callable[[str], SceneSource]
 
 
-def page_html(*, static: str, manifest: str = "manifest.json", version: int | None = None) -> str:
-    """The viewer page with its static base URL and manifest URL filled in."""
-    config = json.dumps({"manifest": manifest, "version": version}).replace("<", "\\u003c")
+def page_html(*, static: str, asset_id: str, version: int | None = None, glb: bool = False) -> str:
+    """The viewer page with its static base URL and data URLs filled in; with
+    ``glb`` the page loads ``asset.glb`` itself instead of the manifest."""
+    config = {"asset_id": asset_id, "manifest": "manifest.json", "download": "asset.glb", "version": version}
+    if glb:
+        config["glb"] = "asset.glb"
+    config = json.dumps(config).replace("<", "\\u003c")
     template = (STATIC_DIR / "index.html").read_text("utf-8")
     return template.replace("{{static}}", static).replace("{{config}}", config)
 
@@ -70,26 +76,37 @@ def routes_for(lookup: Lookup, prefix: str = "/view") -> list[Route]:
 
     async def page(request: Request) -> Response:
         try:
-            lookup(request.path_params["asset_id"])
+            source = lookup(request.path_params["asset_id"])
             version = _version_param(request)
         except ViewerError as exc:
             return PlainTextResponse(str(exc), status_code=exc.status)
-        html = page_html(static="../_static", version=version)
+        html = page_html(static="../_static", asset_id=source.asset_id, version=version, glb=source.is_glb)
         return Response(html, media_type="text/html; charset=utf-8", headers={"Cache-Control": "no-store"})
 
     async def manifest(request: Request) -> Response:
         try:
             source = lookup(request.path_params["asset_id"])
-            body = source.manifest(_version_param(request))
+            body = await run_in_threadpool(source.manifest, _version_param(request))
         except ViewerError as exc:
             return PlainTextResponse(str(exc), status_code=exc.status)
         return JSONResponse(body, headers={"Cache-Control": "no-store"})
+
+    async def glb(request: Request) -> Response:
+        try:
+            source = lookup(request.path_params["asset_id"])
+            data = await run_in_threadpool(source.glb, _version_param(request))
+        except ViewerError as exc:
+            return PlainTextResponse(str(exc), status_code=exc.status)
+        name = f"{source.asset_id}.glb"
+        return Response(data, media_type="model/gltf-binary",
+                        headers={"Content-Disposition": f'attachment; filename="{name}"', "Cache-Control": "no-store"})
 
     return [
         Route(f"{prefix}/_static/{{path:path}}", static, methods=["GET"]),
         Route(f"{prefix}/{{asset_id}}", page_redirect, methods=["GET"]),
         Route(f"{prefix}/{{asset_id}}/", page, methods=["GET"]),
         Route(f"{prefix}/{{asset_id}}/manifest.json", manifest, methods=["GET"]),
+        Route(f"{prefix}/{{asset_id}}/asset.glb", glb, methods=["GET"]),
     ]
 
 

@@ -15,7 +15,7 @@ from adsl.scene import Scene
 
 from .manifest import viewer_manifest
 
-__all__ = ["SceneSource", "StaticSource", "StoreSource", "ViewerError"]
+__all__ = ["SceneSource", "StaticSource", "StoreSource", "GlbSource", "ViewerError"]
 
 
 class ViewerError(Exception):
@@ -27,15 +27,25 @@ class ViewerError(Exception):
 
 
 class SceneSource:
-    """Base class: an asset id, its versions and the manifest of each."""
+    """Base class: an asset id, its versions, and the manifest and GLB of each."""
 
     asset_id: str
+    is_glb = False  # True: the page loads the GLB itself (no manifest)
 
     def versions(self) -> list[dict[str, Any]]:
         raise NotImplementedError
 
     def manifest(self, version: int | None = None) -> dict[str, Any]:
         raise NotImplementedError
+
+    def glb(self, version: int | None = None) -> bytes:
+        raise NotImplementedError
+
+
+def _glb_of(scene: Scene) -> bytes:
+    from adsl.export import glb_bytes
+
+    return glb_bytes(scene)
 
 
 class StaticSource(SceneSource):
@@ -55,6 +65,35 @@ class StaticSource(SceneSource):
         if self._manifest is None:
             self._manifest = viewer_manifest(self.scene, asset_id=self.asset_id)
         return self._manifest
+
+    def glb(self, version: int | None = None) -> bytes:
+        self.manifest(version)  # same version check
+        return _glb_of(self.scene)
+
+
+class GlbSource(SceneSource):
+    """A ``.glb`` file: served as it is; the page reads links and joints from
+    aDSL's node extras, and shows any other glTF as rigid parts."""
+
+    is_glb = True
+
+    def __init__(self, path: Path, asset_id: str = "model"):
+        self.path = Path(path)
+        self.asset_id = asset_id
+        head = self.path.read_bytes()[:4]
+        if head != b"glTF":
+            raise ViewerError(f"{self.path} is not a binary glTF file (it starts with {head!r}, not b'glTF')")
+
+    def versions(self) -> list[dict[str, Any]]:
+        return []
+
+    def manifest(self, version: int | None = None) -> dict[str, Any]:
+        raise ViewerError(f"{self.asset_id!r} is a GLB file; the page reads asset.glb instead of a manifest", status=404)
+
+    def glb(self, version: int | None = None) -> bytes:
+        if version is not None:
+            raise ViewerError(f"{self.asset_id!r} is a single GLB file with no versions; drop ?version={version}")
+        return self.path.read_bytes()
 
 
 # Stored versions are immutable, so their manifests can be cached by key for
@@ -96,7 +135,17 @@ class StoreSource(SceneSource):
     def scene_path(self, version: int) -> Path:
         return self.store.artifact_path(self.asset_id, version, "scene.adsl")
 
-    def manifest(self, version: int | None = None) -> dict[str, Any]:
+    def _scene(self, version: int) -> Scene:
+        path = self.scene_path(version)
+        if not path.exists():
+            raise ViewerError(f"version {version} of {self.asset_id!r} has no stored scene", status=404)
+        return Scene.load(path)
+
+    def glb(self, version: int | None = None) -> bytes:
+        version = self._ok_version(version)
+        return _glb_of(self._scene(version))
+
+    def _ok_version(self, version: int | None) -> int:
         from adsl_mcp.store import UnknownVersionError
 
         if version is None:
@@ -111,16 +160,17 @@ class StoreSource(SceneSource):
                 f"{record.error_message}); pick a version marked ok",
                 status=404,
             )
+        return version
+
+    def manifest(self, version: int | None = None) -> dict[str, Any]:
+        version = self._ok_version(version)
         key = (str(self.store.root), self.asset_id, version)
         with _CACHE_LOCK:
             cached = _CACHE.get(key)
             if cached is not None:
                 _CACHE.move_to_end(key)
         if cached is None:
-            path = self.scene_path(version)
-            if not path.exists():
-                raise ViewerError(f"version {version} of {self.asset_id!r} has no stored scene", status=404)
-            cached = viewer_manifest(Scene.load(path), asset_id=self.asset_id, version=version)
+            cached = viewer_manifest(self._scene(version), asset_id=self.asset_id, version=version)
             with _CACHE_LOCK:
                 _CACHE[key] = cached
                 while len(_CACHE) > _CACHE_SIZE:

@@ -130,6 +130,7 @@ export class Viewer {
     this.info = el('section', { class: 'info', id: 'selection-info' });
     this.status = el('div', { class: 'status', id: 'status', text: 'loading…' });
     const tools = el('div', { class: 'tools' }, this.modeButton, this.resetButton);
+    this.tools = tools;
     this.side.append(this.title, this.stats, this.versionBox, tools, this.jointsBox, this.treeBox);
     this.viewport.append(this.info, this.status);
     r.append(this.side, this.viewport);
@@ -253,6 +254,12 @@ export class Viewer {
 
   requestRender() { this._needsRender = true; }
 
+  // A link in the tool row (e.g. the asset as .glb); `href` null removes it.
+  setDownload(href, label = 'download .glb') {
+    this.tools.querySelector('a.download')?.remove();
+    if (href) this.tools.append(el('a', { class: 'download', href, download: '', text: label }));
+  }
+
   showError(message) {
     this.status.textContent = message;
     this.status.classList.add('error');
@@ -276,7 +283,10 @@ export class Viewer {
     }
     this.restFrames = linkFrames(manifest, null);
     manifest.parts.forEach((p, i) => {
-      const geometry = creasedGeometry(decode(p.positions, Float32Array), decode(p.indices, Uint32Array));
+      // base64 from a served manifest, typed arrays from a loaded glTF
+      const positions = typeof p.positions === 'string' ? decode(p.positions, Float32Array) : p.positions;
+      const indices = typeof p.indices === 'string' ? decode(p.indices, Uint32Array) : p.indices;
+      const geometry = creasedGeometry(positions, indices);
       const material = new THREE.MeshStandardMaterial({ roughness: 0.65, metalness: 0.05 });
       const mesh = new THREE.Mesh(geometry, material);
       mesh.matrixAutoUpdate = false;
