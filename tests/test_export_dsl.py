@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 import _export_programs as programs
 import adsl
 from adsl.evaluate import evaluate
-from adsl.export import export_mesh, export_urdf, glb_bytes
+from adsl.export import export_urdf, glb_bytes
 from adsl.export._frames import quaternion_xyzw, rpy
 from adsl.export.lint import is_closed
 from adsl.scene import _rotation
