@@ -388,3 +388,16 @@ def test_language_subclass_attributes_may_shadow_views():
     assert shape_min(moved)[2] == pytest.approx(0.99)
     with pytest.raises(TypeError, match="not iterable"):
         list(Asset("x"))
+
+
+def test_language_boolean_solid_cached_once_and_invalidated():
+    from adsl.solids import DEFAULT_TOLERANCE, boolean_solid
+
+    cutter = Cube(0.5, center=(0.5, 0, 0))
+    block = boolean_difference(Cube(1), cutter)
+    first = boolean_solid(block, DEFAULT_TOLERANCE)
+    assert boolean_solid(block, DEFAULT_TOLERANCE) is first  # asked twice, evaluated once
+    assert shape_max(block)[0] == pytest.approx(0.5)
+    block["base"].attach_part("knob", Sphere(0.2, center=(0.7, 0, 0)))  # an operand changes
+    assert boolean_solid(block, DEFAULT_TOLERANCE) is not first
+    assert shape_max(block)[0] == pytest.approx(0.9)  # no stale bounds
