@@ -26,6 +26,14 @@ def estimate_tokens(chars: int) -> int:
     return (chars + 3) // 4
 
 
+def _prompt_text(messages: Sequence[Message]) -> str:
+    out = []
+    for m in messages:
+        parts = [p if isinstance(p, str) else f"[image {p.width}x{p.height}]" for p in m.parts]
+        out.append(f"<{m.role}>\n" + "\n\n".join(parts))
+    return "\n\n".join(out)
+
+
 @dataclass
 class CallRecord:
     role: str
@@ -37,6 +45,7 @@ class CallRecord:
     image_tokens_est: int
     text_tokens_est: int
     response: str
+    prompt: str = ""  # the messages' text, images shown as [image WxH]; the system prompt is per role
     model: str = ""
     input_tokens: int | None = None
     output_tokens: int | None = None
@@ -70,7 +79,7 @@ class Trace:
             system_chars=len(system), message_chars=chars, images=len(images),
             image_tokens_est=sum(i.estimated_tokens() for i in images),
             text_tokens_est=estimate_tokens(len(system) + chars),
-            response=completion.text, model=completion.model,
+            response=completion.text, prompt=_prompt_text(messages), model=completion.model,
             input_tokens=completion.input_tokens, output_tokens=completion.output_tokens,
             seconds=round(completion.seconds, 3),
         )
