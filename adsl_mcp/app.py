@@ -42,8 +42,12 @@ MIME = {
     ".urdf": "application/xml", ".png": "image/png", ".json": "application/json", ".py": "text/x-python",
     ".mtl": "text/plain", ".dae": "model/vnd.collada+xml",
 }
-RENDER_MODES = ("shaded", "parts", "wireframe", "normals")
+RENDER_MODES = ("shaded", "parts", "depth")
+MAX_COMPOSITE = 2048  # px, longest side of a composite handed to a model
 STANDARD_VIEWS = dict(views=8, elevation=15.0, size=512, mode="shaded")
+
+# Sandbox failures that say nothing about the program itself.
+INFRASTRUCTURE_ERRORS = ("SandboxUnavailable", "SandboxError")
 
 Progress = Callable[[float, str], None]
 
@@ -162,6 +166,10 @@ class App:
     ) -> Execution:
         """Check and store a finished sandbox ``RunResult`` as a new version (blocking)."""
         error = _error_info(result.error) if not result.ok else None
+        if error is not None and error.type in INFRASTRUCTURE_ERRORS:
+            # Not the program's fault: store nothing, tell the caller what is wrong.
+            raise UserError(f"{error.type}: {error.message}. Nothing was stored."
+                            + (f" {error.hint}" if error.hint else ""))
         scene = result.scene if result.ok else None
         if result.ok and scene is None:
             error = ErrorInfo(type="NoScene", message="the program finished without assigning `scene`",
@@ -269,15 +277,18 @@ class App:
         params = dict(views=views, elevation=float(elevation), size=size, mode=mode,
                       joint_values=joint_values, highlight=highlight)
         key = "std" if params == dict(STANDARD_VIEWS, joint_values={}, highlight=[]) else _key(**params)
-        folder = self.store.artifact_path(rec.asset_id, rec.version, f"views/{key}" if key != "std" else "views")
-        meta_path = folder / ("meta.json" if key == "std" else "meta.json")
+        folder = self.store.artifact_path(rec.asset_id, rec.version, "views" if key == "std" else f"views/{key}")
+        meta_path = folder / "meta.json"
         with self._lock(f"render:{rec.asset_id}:{rec.version}:{key}"):
             meta = json.loads(meta_path.read_text()) if meta_path.exists() else None
             if meta is None:
                 from adsl.render import render_views, to_png
 
-                out = render_views(scene, views=views, elevation=float(elevation), size=size, mode=mode,
-                                   joint_values=joint_values or None, highlight=highlight or None)
+                try:
+                    out = render_views(scene, views=views, elevation=float(elevation), size=size, mode=mode,
+                                       joint_values=joint_values or None, highlight=highlight or None)
+                except ValueError as exc:  # bad highlight selector, mode/highlight clash, empty scene
+                    raise UserError(str(exc)) from exc
                 for i, image in enumerate(out.images):
                     atomic_write(folder / f"{i}.png", to_png(image))
                 legend = getattr(out, "legend", None)
@@ -291,7 +302,13 @@ class App:
                 from adsl.render import compose_grid, to_png
 
                 images = [np.asarray(PILImage.open(folder / f"{i}.png").convert("RGB")) for i in range(meta["count"])]
-                atomic_write(comp, to_png(compose_grid(images)))
+                grid = compose_grid(images)
+                scale = MAX_COMPOSITE / max(grid.shape[:2])
+                if scale < 1:  # keep the image a model sees within sane pixel and byte budgets
+                    small = PILImage.fromarray(grid).resize(
+                        (round(grid.shape[1] * scale), round(grid.shape[0] * scale)), PILImage.LANCZOS)
+                    grid = np.asarray(small)
+                atomic_write(comp, to_png(grid))
         legend = {k: tuple(v) for k, v in meta["legend"].items()} if meta.get("legend") else None
         return Rendered([folder / f"{i}.png" for i in range(meta["count"])], comp if composite else None,
                         meta["azimuths"], legend, key)
@@ -383,11 +400,9 @@ def _error_info(error: Any) -> ErrorInfo:
 
 
 def _sandbox_config(cls: type, config: ServerConfig):
-    """Map our config onto the sandbox's (names per its dataclass/pydantic fields)."""
-    wanted = {
-        "timeout": config.timeout, "wall_timeout": config.timeout, "memory_mb": config.memory_mb,
-        "workers": config.workers, "pool_size": config.workers, "unsafe": config.unsafe_no_sandbox,
-        "unsafe_in_process": config.unsafe_no_sandbox,
-    }
-    fields = getattr(cls, "model_fields", None) or getattr(cls, "__dataclass_fields__", {})
-    return cls(**{k: v for k, v in wanted.items() if k in fields})
+    """The sandbox's config: our explicit settings over its environment defaults."""
+    return cls.from_env(
+        timeout=config.timeout, workers=config.workers, unsafe_no_sandbox=config.unsafe_no_sandbox or None,
+        bubblewrap=config.bubblewrap,
+        memory=None if config.memory_mb is None else int(config.memory_mb) << 20,
+    )

@@ -88,16 +88,23 @@ def register(mcp: MCPServer, app: App) -> None:
         with resource_errors(f"{asset_id} v{n} robot.urdf"):
             return app.export(asset_id, "urdf", _version(n)).files[0].read_text("utf-8")
 
-    @mcp.resource(f"{V}/urdf/{{file}}", name="urdf_file", title="URDF link mesh", mime_type="application/octet-stream")
+    @mcp.resource(f"{V}/urdf/{{file}}", name="urdf_file", title="Other file of the URDF export",
+                  mime_type="application/octet-stream")
     def urdf_file(asset_id: str, n: str, file: str) -> bytes:
         with resource_errors(f"{asset_id} v{n} urdf/{file}"):
             return _urdf_member(app, asset_id, _version(n), file)
 
-    @mcp.resource(f"{V}/urdf/{{folder}}/{{file}}", name="urdf_mesh", title="URDF link mesh",
+    @mcp.resource(f"{V}/meshes/{{file}}", name="urdf_mesh", title="URDF link mesh",
                   mime_type="application/octet-stream")
-    def urdf_mesh(asset_id: str, n: str, folder: str, file: str) -> bytes:
-        with resource_errors(f"{asset_id} v{n} urdf/{folder}/{file}"):
-            return _urdf_member(app, asset_id, _version(n), f"{folder}/{file}")
+    def urdf_mesh(asset_id: str, n: str, file: str) -> bytes:
+        with resource_errors(f"{asset_id} v{n} meshes/{file}"):
+            return _urdf_member(app, asset_id, _version(n), f"meshes/{file}")
+
+    @mcp.resource(f"{V}/meshes/{{folder}}/{{file}}", name="urdf_link_mesh", title="URDF link mesh",
+                  mime_type="application/octet-stream")
+    def urdf_link_mesh(asset_id: str, n: str, folder: str, file: str) -> bytes:
+        with resource_errors(f"{asset_id} v{n} meshes/{folder}/{file}"):
+            return _urdf_member(app, asset_id, _version(n), f"meshes/{folder}/{file}")
 
     @mcp.resource(f"{V}/exports/{{file}}", name="export_file", title="Exported mesh", mime_type="application/octet-stream")
     def export_file(asset_id: str, n: str, file: str) -> bytes:

@@ -94,10 +94,12 @@ def _parser() -> argparse.ArgumentParser:
                    help="extra Host header to accept over HTTP (repeatable; e.g. myhost:8765)")
     p.add_argument("--stateless", action="store_true",
                    help="HTTP without sessions (any worker serves any request; no server-to-client requests)")
-    p.add_argument("--timeout", type=float, default=30.0, help="seconds one program may run (default 30)")
-    p.add_argument("--memory", type=int, default=2048, metavar="MIB",
-                   help="memory limit of one sandbox worker, MiB (default 2048)")
-    p.add_argument("--workers", type=int, default=2, help="sandbox worker processes (default 2)")
+    p.add_argument("--timeout", type=float, default=None, metavar="SECONDS",
+                   help="wall-clock limit per program run (default $ADSL_MCP_TIMEOUT, else 30)")
+    p.add_argument("--memory", type=int, default=None, metavar="MIB",
+                   help="memory limit per program run, MiB (default $ADSL_MCP_MEMORY, else 2048)")
+    p.add_argument("--workers", type=int, default=None,
+                   help="programs run at the same time (default: one per CPU)")
     p.add_argument("--unsafe-no-sandbox", action="store_true",
                    help="DANGEROUS: run programs in the server process without isolation (trusted programs only)")
     p.add_argument("--log-level", default="warning", choices=["debug", "info", "warning", "error"],

@@ -17,9 +17,15 @@ from adsl_mcp.tools.views import Version
 
 
 def export_uri(asset_id: str, version: int, fmt: str, rel: str) -> str:
-    """Resource URI of one exported file (URDF meshes live under urdf/)."""
+    """Resource URI of one exported file.
+
+    URDF meshes keep their path relative to ``robot.urdf`` (``meshes/...``), so a
+    client resolving the URDF's mesh filenames against its URI finds them.
+    """
     if fmt == "urdf":
-        return version_uri(asset_id, version, "robot.urdf" if rel == "robot.urdf" else f"urdf/{rel}")
+        if rel == "robot.urdf" or rel.startswith("meshes/"):
+            return version_uri(asset_id, version, rel)
+        return version_uri(asset_id, version, f"urdf/{rel}")
     if fmt == "glb":
         return version_uri(asset_id, version, "scene.glb")
     return version_uri(asset_id, version, f"exports/{rel}")

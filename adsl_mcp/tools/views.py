@@ -26,13 +26,13 @@ def register(mcp: MCPServer, app: App) -> None:
         views: Annotated[int, Field(ge=1, le=16, description="Number of views, evenly spaced in azimuth.")] = 8,
         elevation: Annotated[float, Field(ge=-89, le=89, description="Camera elevation, degrees.")] = 15.0,
         size: Annotated[int, Field(ge=64, le=2048, description="Pixel size of each (square) view.")] = 1024,
-        mode: Annotated[Literal["shaded", "parts", "wireframe", "normals"], Field(description=(
-            "shaded: material colours; parts: one flat colour per part (legend in the result); "
-            "wireframe; normals."))] = "shaded",
+        mode: Annotated[Literal["shaded", "parts", "depth"], Field(description=(
+            "shaded: lit material colours with ground shadow; parts: one flat colour per part (legend "
+            "in the result); depth: grey by distance (near is dark)."))] = "shaded",
         joint_values: Annotated[dict[str, float] | None, Field(description=(
             "Pose to render, joint name -> value (radians or metres); others stay at rest."))] = None,
         highlight: Annotated[list[str] | None, Field(description=(
-            "Part path selectors (globs like 'cabinet/door_*') to highlight; the rest is dimmed."))] = None,
+            "Part paths or globs (like 'cabinet/door_*') drawn in orange, the rest ghosted (shaded mode only)."))] = None,
         composite: Annotated[bool, Field(description="One grid image of all views instead of one image each.")] = True,
     ) -> Annotated[CallToolResult, RenderResult]:
         """Render a stored version from several directions (optionally posed, part-coloured or with

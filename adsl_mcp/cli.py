@@ -1,0 +1,226 @@
+"""The ``adsl`` command line: run programs, list examples, open the viewer.
+
+``adsl run FILE --out DIR [--render] [--export glb,urdf] [--check c.json]``
+runs a program through the same sandbox as the MCP server and writes::
+
+    DIR/program.py   DIR/scene.adsl   DIR/report.json
+    DIR/views/view_0.png .. view_7.png   DIR/views.png   (--render)
+    DIR/scene.glb  DIR/scene.obj  DIR/urdf/robot.urdf + meshes   (--export)
+
+Exit status: 0 success, 1 the program failed, 2 bad usage, 3 a check
+failed (an error-severity default check, or a --check constraint).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from adsl_mcp import docs
+
+__all__ = ["main"]
+
+EXIT_OK, EXIT_PROGRAM, EXIT_USAGE, EXIT_CHECKS = 0, 1, 2, 3
+
+
+class Progress:
+    """Step lines on stderr; redrawn in place with timings on a terminal."""
+
+    def __init__(self, enabled: bool):
+        self.enabled = enabled
+        self.tty = enabled and sys.stderr.isatty()
+        self.start = time.perf_counter()
+        self.step_start = self.start
+        self.label = ""
+
+    def step(self, label: str) -> None:
+        self.done()
+        self.label, self.step_start = label, time.perf_counter()
+        if self.tty:
+            print(f"  .. {label}", end="\r", file=sys.stderr, flush=True)
+
+    def done(self, status: str = "ok") -> None:
+        if self.label and self.enabled:
+            elapsed = time.perf_counter() - self.step_start
+            print(f"  {status:>4} {self.label} ({elapsed:.2f} s)" + (" " * 10 if self.tty else ""),
+                  file=sys.stderr, flush=True)
+        self.label = ""
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="adsl", description="aDSL: run, render, check and export 3D-asset programs.")
+    sub = p.add_subparsers(dest="command", required=True, metavar="{run,examples,view}")
+
+    run = sub.add_parser("run", help="run a program and write its scene, views, exports and report",
+                         description="Run an aDSL program in the sandbox and write the results to --out.")
+    run.add_argument("file", help="program file, or the name of a bundled example (see `adsl examples`)")
+    run.add_argument("--out", required=True, type=Path, help="output directory (created if missing)")
+    run.add_argument("--render", action="store_true", help="write 8 views and a composite image")
+    run.add_argument("--size", type=int, default=512, help="pixel size of each view (default 512)")
+    run.add_argument("--mode", default="shaded", choices=["shaded", "parts", "depth"],
+                     help="render mode (default shaded)")
+    run.add_argument("--export", default="", metavar="FORMATS",
+                     help="comma-separated export formats: glb,urdf,obj,stl,ply")
+    run.add_argument("--check", type=Path, metavar="CONSTRAINTS.json",
+                     help="JSON list of constraints to verify (added to report.json)")
+    run.add_argument("--workspace", type=Path, help="also keep the run in this asset store")
+    run.add_argument("--timeout", type=float, help="wall-clock limit for the program, seconds")
+    run.add_argument("--memory", type=int, metavar="MIB", help="memory limit for the program, MiB")
+    run.add_argument("--unsafe-no-sandbox", action="store_true", help="run without isolation (trusted code only)")
+    run.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
+
+    ex = sub.add_parser("examples", help="list the bundled example programs (or print one)")
+    ex.add_argument("name", nargs="?", help="print this example's program")
+
+    sub.add_parser("view", help="open the interactive 3D viewer (see `adsl view --help`)", add_help=False)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv[:1] == ["view"]:
+        return _view(argv[1:])
+    args = _parser().parse_args(argv)
+    if args.command == "examples":
+        return _examples(args.name)
+    return _run(args)
+
+
+def _view(argv: list[str]) -> int:
+    try:
+        from adsl_mcp.viewer.cli import main as view_main
+    except ImportError as exc:
+        print(f"adsl view: the viewer is not available in this build ({exc})", file=sys.stderr)
+        return EXIT_USAGE
+    return int(view_main(argv) or 0)
+
+
+def _examples(name: str | None) -> int:
+    if name:
+        try:
+            sys.stdout.write(docs.example_source(name))
+        except KeyError as exc:
+            print(f"adsl examples: {exc.args[0]}", file=sys.stderr)
+            return EXIT_USAGE
+        return EXIT_OK
+    for stem in docs.example_names():
+        path = docs.examples_dir() / f"{stem}.py"
+        first = path.read_text("utf-8").lstrip().splitlines()[0].strip('"# ') if path.stat().st_size else ""
+        print(f"{stem:<22} {first}")
+    print(f"\nrun one: adsl run {docs.examples_dir() / 'NAME.py'} --out out --render", file=sys.stderr)
+    return EXIT_OK
+
+
+def resolve_program(spec: str) -> Path:
+    """A path, the same path plus ``.py``, or a bundled example's name."""
+    path = Path(spec)
+    for candidate in (path, path.with_name(path.name + ".py")):
+        if candidate.is_file():
+            return candidate
+    if spec.removesuffix(".py") in docs.example_names():
+        return docs.examples_dir() / f"{spec.removesuffix('.py')}.py"
+    names = ", ".join(docs.example_names())
+    raise FileNotFoundError(f"no program file {spec!r} (and no example of that name; examples: {names})")
+
+
+def _run(args: argparse.Namespace) -> int:
+    from adsl_mcp.app import EXPORT_FORMATS, App, UserError
+    from adsl_mcp.config import ServerConfig
+
+    formats = [f.strip().lower().lstrip(".") for f in args.export.split(",") if f.strip()]
+    bad = [f for f in formats if f not in EXPORT_FORMATS]
+    if bad:
+        print(f"adsl run: --export {','.join(bad)} is not supported; choose from {','.join(EXPORT_FORMATS)}",
+              file=sys.stderr)
+        return EXIT_USAGE
+    try:
+        program = resolve_program(args.file)
+        constraints = json.loads(args.check.read_text("utf-8")) if args.check else None
+    except (OSError, json.JSONDecodeError) as exc:
+        print(f"adsl run: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    if constraints is not None and not isinstance(constraints, list):
+        print(f"adsl run: {args.check} must hold a JSON list of constraints", file=sys.stderr)
+        return EXIT_USAGE
+
+    progress = Progress(not args.quiet)
+    scratch = None if args.workspace else tempfile.mkdtemp(prefix="adsl-run-")
+    config = ServerConfig(workspace=args.workspace or Path(scratch), timeout=args.timeout, memory_mb=args.memory,
+                          workers=1, unsafe_no_sandbox=args.unsafe_no_sandbox)
+    app = App(config)
+    out: Path = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    try:
+        source = program.read_text("utf-8")
+        progress.step(f"running {program.name} in the sandbox")
+        ex = app.run(source, name=program.stem)
+        shutil.copyfile(app.store.artifact_path(ex.record.asset_id, ex.record.version, "program.py"),
+                        out / "program.py")
+        if not ex.ok:
+            progress.done("FAIL")
+            from adsl_mcp.summaries import error_text
+
+            print(error_text(ex.error), file=sys.stderr)
+            if ex.stdout.strip():
+                print(f"stdout:\n{ex.stdout}", file=sys.stderr)
+            return EXIT_PROGRAM
+        rid, ver = ex.record.asset_id, ex.record.version
+        shutil.copyfile(app.store.artifact_path(rid, ver, "scene.adsl"), out / "scene.adsl")
+        report = ex.report
+        if constraints is not None:
+            progress.step(f"checking {len(constraints)} constraint(s)")
+            report = app.check(rid, constraints, ver, defaults=True)
+        (out / "report.json").write_text(json.dumps(report, indent=1))
+        if args.render:
+            progress.step(f"rendering 8 views at {args.size}px")
+            rendered = app.render(rid, ver, size=args.size, mode=args.mode, composite=True)
+            (out / "views").mkdir(exist_ok=True)
+            for i, path in enumerate(rendered.files):
+                shutil.copyfile(path, out / "views" / f"view_{i}.png")
+            shutil.copyfile(rendered.composite, out / "views.png")
+        for fmt in formats:
+            progress.step(f"exporting {fmt}")
+            exported = app.export(rid, fmt, ver)
+            if fmt == "urdf":
+                shutil.copytree(exported.root, out / "urdf", dirs_exist_ok=True)
+            else:
+                shutil.copyfile(exported.files[0], out / exported.files[0].name)
+        progress.done()
+        return _summary(ex, report, out, constraints is not None, args.workspace)
+    except (UserError, FileNotFoundError) as exc:
+        progress.done("FAIL")
+        print(f"adsl run: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    finally:
+        app.close()
+        if scratch:
+            shutil.rmtree(scratch, ignore_errors=True)
+
+
+def _summary(ex, report: dict, out: Path, checked: bool, workspace: Path | None) -> int:
+    from adsl_mcp.models import Verdict
+    from adsl_mcp.summaries import verdict_lines
+
+    scene = ex.scene
+    b = scene.bounds
+    size = b[1] - b[0]
+    print(f"{len(scene.parts)} parts, {scene.triangle_count} triangles, {len(scene.joints)} joints, "
+          f"size {size[0]:.3f} x {size[1]:.3f} x {size[2]:.3f} m, ran in {ex.seconds:.2f} s")
+    verdicts = [Verdict(**v) for v in report.get("verdicts", [])]
+    failed = [v for v in verdicts if not v.passed]
+    print(f"checks: {'PASSED' if report.get('passed') else 'FAILED'}: {report.get('summary', '')}")
+    for line in verdict_lines(failed, limit=20):
+        print(line)
+    if workspace:
+        print(f"stored as {ex.record.asset_id} v{ex.record.version} in {workspace}")
+    print(f"wrote {out}/: " + ", ".join(sorted(p.name for p in out.iterdir())))
+    return EXIT_OK if report.get("passed", True) else EXIT_CHECKS
+
+
+if __name__ == "__main__":
+    sys.exit(main())

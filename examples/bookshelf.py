@@ -1,0 +1,33 @@
+"""Bookshelf: shelves spread with distribute_along_axis, rows of books with stack_shapes."""
+
+from adsl import *
+
+W, D, H, T = 0.9, 0.3, 1.5, 0.02  # outer size and board thickness
+WOOD = (0.6, 0.42, 0.26)
+COLORS = [(0.7, 0.15, 0.15), (0.15, 0.35, 0.65), (0.2, 0.55, 0.3), (0.85, 0.7, 0.25), (0.4, 0.25, 0.5)]
+
+shelf = Asset("bookshelf")
+shelf.attach_part("left_side", Cube((T, D, H), center=(-W / 2 + T / 2, 0, H / 2), color=WOOD))
+shelf.attach_part("right_side", Cube((T, D, H), center=(W / 2 - T / 2, 0, H / 2), color=WOOD))
+inner_w = W - 2 * T
+shelf.attach_part("back", Cube((inner_w, T, H), center=(0, D / 2 - T / 2, H / 2), color=WOOD))
+
+# Bottom, three middle shelves and the top, evenly spaced between the sides and in front of the back.
+boards = distribute_along_axis(
+    [Cube((inner_w, D - T, T), center=(0, -T / 2, T / 2), color=WOOD) for _ in range(5)],
+    axis="+z", spacing=(H - T) / 4,
+)
+shelf.attach_part("boards", boards)
+
+# Books standing on the bottom three boards, pushed against the left side.
+books = Asset("books")
+for row, board in enumerate(list(boards.parts.values())[:3], 1):
+    volumes = [Cube((0.03 + 0.008 * (k % 3), 0.2 - 0.01 * (k % 2), 0.22 + 0.03 * ((k * 7 + row) % 4)),
+                    color=COLORS[(k + row) % len(COLORS)]) for k in range(8 + row)]
+    line = stack_shapes(volumes, axis="+x")
+    line = align_anchors(line, board, anchor="left_front_bottom", target_anchor="left_front_top",
+                         offset=(0, 0.03, 0))
+    books.attach_part(f"row_{row}", line)
+shelf.attach_part("books", books)
+
+scene = shelf

@@ -1,0 +1,27 @@
+"""Table lamp: a hollow shade (boolean_difference), stem and bulb placed with place_on_axis."""
+
+from adsl import *
+
+BRASS, CLOTH, GLASS = (0.78, 0.62, 0.3), (0.93, 0.88, 0.75), (1.0, 0.97, 0.8)
+
+lamp = Asset("lamp")
+base = lamp.attach_part("base", Cylinder(0.09, height=0.025, center=(0, 0, 0.0125), color=BRASS))
+stem = lamp.attach_part("stem", place_on_axis(Cylinder(0.008, height=0.36, color=BRASS), base, axis="+z"))
+socket = lamp.attach_part("socket", place_on_axis(Cylinder(0.016, height=0.03, color=(0.2, 0.2, 0.2)), stem,
+                                                  axis="+z"))
+bulb = lamp.attach_part("bulb", place_on_axis(Sphere(0.03, color=GLASS, alpha=0.9), socket, axis="+z"))
+
+# The shade is an open tube centred on the bulb, held by a cross bar (the harp)
+# that rests on the socket and reaches the shade's inner wall on both sides.
+outer, wall, tall = 0.13, 0.004, 0.2
+shade = boolean_difference(
+    Cylinder(outer, height=tall, color=CLOTH),
+    Cylinder(outer - wall, height=tall * 1.5),
+)
+shade = align_centers(shade, bulb, axes=("x", "y", "z"))
+lamp.attach_part("shade", shade)
+harp = Cube((2 * (outer - wall), 0.008, 0.006), color=BRASS)
+harp = align_anchors(harp, socket, anchor="bottom", target_anchor="top", offset=(0, 0.02, 0))
+lamp.attach_part("harp", harp)
+
+scene = lamp

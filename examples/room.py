@@ -1,0 +1,59 @@
+"""A small living room: walls, a rug, a sofa, a coffee table, a lamp and a gallery wall (grid_shapes)."""
+
+from adsl import *
+
+ROOM_W, ROOM_D, WALL_H, T = 4.0, 3.0, 2.4, 0.1
+FLOOR, WALL, RUG = (0.62, 0.48, 0.34), (0.92, 0.9, 0.86), (0.55, 0.2, 0.2)
+FABRIC, WOOD = (0.3, 0.38, 0.5), (0.45, 0.3, 0.18)
+
+room = Asset("living_room")
+floor = room.attach_part("floor", Cube((ROOM_W, ROOM_D, 0.05), center=(0, 0, 0.025), color=FLOOR))
+back_wall = room.attach_part("back_wall", place_on_axis(
+    Cube((ROOM_W, T, WALL_H), center=(0, ROOM_D / 2 - T / 2, 0), color=WALL), floor, axis="+z"))
+left_wall = room.attach_part("left_wall", place_on_axis(
+    Cube((T, ROOM_D - T, WALL_H), center=(-ROOM_W / 2 + T / 2, -T / 2, 0), color=WALL), floor, axis="+z"))
+
+rug = room.attach_part("rug", place_on_axis(Cube((2.0, 1.4, 0.01), center=(0.2, -0.2, 0), color=RUG), floor,
+                                            axis="+z"))
+
+# Sofa against the back wall: a seat block, a back cushion and two arms.
+sofa = Asset("sofa")
+seat = sofa.attach_part("seat", Cube((1.8, 0.8, 0.42), center=(0.2, 0, 0.21), color=FABRIC))
+sofa.attach_part("backrest", align_anchors(Cube((1.8, 0.2, 0.4), color=FABRIC), seat,
+                                           anchor="back_bottom", target_anchor="back_top"))
+for side in ("left", "right"):
+    other = "right" if side == "left" else "left"
+    sofa.attach_part(f"arm_{side}", align_anchors(Cube((0.18, 0.8, 0.22), color=FABRIC), seat,
+                                                  anchor=f"{other}_bottom", target_anchor=f"{side}_bottom",
+                                                  offset=(0, 0, 0.2)))
+sofa = place_on_axis(sofa, floor, axis="+z")
+sofa = place_on_axis(sofa, back_wall, axis="-y")  # its back against the wall's front face
+room.attach_part("sofa", sofa)
+
+# Coffee table standing on the rug in front of the sofa.
+table = Asset("coffee_table")
+top = table.attach_part("top", Cube((1.0, 0.5, 0.03), center=(0, 0, 0.385), color=WOOD))
+for i, corner in enumerate(("left_front", "right_front", "right_back", "left_back"), 1):
+    table.attach_part(f"leg_{i}", align_anchors(Cube((0.04, 0.04, 0.37), color=WOOD), top,
+                                                anchor=f"{corner}_top", target_anchor=f"{corner}_bottom"))
+table = place_on_axis(table, rug, axis="+z")
+table = offset_from(table, None, (0.2, -0.55, shape_center(table)[2]))
+room.attach_part("coffee_table", table)
+
+# Floor lamp in the corner between the sofa and the left wall.
+lamp = Asset("floor_lamp")
+foot = lamp.attach_part("foot", Cylinder(0.15, height=0.03, center=(0, 0, 0.015), color=(0.2, 0.2, 0.2)))
+pole = lamp.attach_part("pole", place_on_axis(Cylinder(0.015, height=1.5, color=(0.2, 0.2, 0.2)), foot, axis="+z"))
+lamp.attach_part("shade", place_on_axis(Cylinder(0.2, height=0.3, color=(0.95, 0.9, 0.75)), pole, axis="+z"))
+lamp = place_on_axis(lamp, floor, axis="+z")
+lamp = offset_from(lamp, None, (-1.5, 1.0, shape_center(lamp)[2]))
+room.attach_part("floor_lamp", lamp)
+
+# Gallery wall: six frames in a 2 x 3 grid hanging flat on the back wall (xz plane).
+frames = grid_shapes([Cube((0.4, 0.03, 0.3), color=c) for c in
+                      [(0.8, 0.3, 0.2), (0.2, 0.4, 0.7), (0.9, 0.8, 0.3), (0.3, 0.6, 0.4), (0.6, 0.3, 0.6),
+                       (0.9, 0.5, 0.2)]],
+                     rows=2, cols=3, spacing=(0.55, 0.45), plane="xz", center=(0.2, 0, 1.6))
+room.attach_part("gallery", place_on_axis(frames, back_wall, axis="-y"))
+
+scene = room

@@ -1,0 +1,261 @@
+"""Every tool and resource through the SDK's in-memory client, in both protocol eras.
+
+The server runs real programs in the real sandbox, renders with pyrender and
+exports with adsl.export; small view sizes keep it quick.
+"""
+
+from __future__ import annotations
+
+import base64
+import io
+import json
+import warnings
+
+import pytest
+from mcp import Client, MCPDeprecationWarning, MCPError
+from PIL import Image
+
+from adsl_mcp import docs
+from adsl_mcp.app import App
+from adsl_mcp.config import ServerConfig
+from adsl_mcp.server import build_server
+
+warnings.filterwarnings("ignore", category=MCPDeprecationWarning)
+MODES = pytest.mark.parametrize("mode", ["legacy", "auto"])
+
+LAPTOP = docs.example_source("laptop")
+BROKEN = "from adsl import *\nbox = Cube((1, 1, 1), center=(0, 0, 0.5))\nscene = boxx\n"
+
+
+@pytest.fixture(scope="module")
+def app(tmp_path_factory):
+    app = App(ServerConfig(workspace=tmp_path_factory.mktemp("ws"), workers=2, timeout=3))
+    yield app
+    app.close()
+
+
+@pytest.fixture(scope="module")
+def laptop(app):
+    """One stored articulated asset shared by the read-only tests."""
+    ex = app.run(LAPTOP, name="laptop")
+    assert ex.ok, ex.error
+    return ex.record.asset_id
+
+
+@pytest.fixture
+def server(app):
+    return build_server(app.config, app=app)
+
+
+def png(block) -> Image.Image:
+    assert block.type == "image" and block.mime_type == "image/png"
+    return Image.open(io.BytesIO(base64.b64decode(block.data)))
+
+
+@MODES
+async def test_run_program_returns_boxes_checks_image_and_progress(server, mode):
+    seen = []
+
+    async def on_progress(progress, total, message):
+        seen.append((progress, total, message))
+
+    async with Client(server, mode=mode) as c:
+        r = await c.call_tool("run_program", {"source": LAPTOP, "name": "my laptop", "view_size": 128},
+                              progress_callback=on_progress)
+    assert not r.is_error
+    out = r.structured_content
+    assert out["ok"] is True and out["version"] == 1 and out["parent"] is None and out["status"] == "ok"
+    assert out["asset_id"].startswith("my-laptop-")
+    assert out["part_count"] == 5 and {p["path"] for p in out["parts"]} >= {"base", "keyboard", "lid/screen"}
+    lid = [j for j in out["joints"] if j["name"] == "lid"][0]
+    assert lid["type"] == "revolute" and lid["limit"] == [0.0, 2.0]
+    assert out["checks"]["passed"] is True and out["checks"]["total"] >= 5
+    assert out["resources"]["robot_urdf"].endswith("/v/1/robot.urdf")
+    assert r.content[0].type == "text" and r.content[0].text.startswith("OK: stored")
+    image = png(r.content[1])
+    assert image.size[0] >= 4 * 128 * 0.9 and image.size[1] >= 2 * 128 * 0.9  # a 4 x 2 grid of views
+    assert len(seen) >= 3 and all(t is not None for _, t, _ in seen)
+    assert [p for p, _, _ in seen] == sorted(p for p, _, _ in seen)
+
+
+@MODES
+async def test_failed_program_is_an_error_stored_and_fixable(server, mode):
+    async with Client(server, mode=mode) as c:
+        r = await c.call_tool("run_program", {"source": BROKEN, "render": False})
+        assert r.is_error  # no client can mistake it for success
+        out = r.structured_content
+        assert out["ok"] is False and out["status"] == "failed" and out["version"] == 1
+        assert out["error"]["type"] == "NameError" and out["error"]["line"] == 3
+        assert "scene = boxx" in out["error"]["code"]
+        assert "FAILED" in r.content[0].text and "line 3" in r.content[0].text
+        asset = out["asset_id"]
+
+        r = await c.call_tool("get_program", {"asset_id": asset})
+        assert r.structured_content["status"] == "failed" and r.structured_content["source"] == BROKEN
+        r = await c.call_tool("render_views", {"asset_id": asset, "size": 64})
+        assert r.is_error and "failed" in r.content[0].text and "edit_program" in r.content[0].text
+
+        r = await c.call_tool("edit_program", {"asset_id": asset, "render": False,
+                                               "edits": [{"old": "scene = boxx", "new": "scene = box"}]})
+        assert not r.is_error
+        assert r.structured_content["ok"] and r.structured_content["version"] == 2
+        assert r.structured_content["parent"] == 1
+        r = await c.call_tool("get_program", {"asset_id": asset})
+        assert r.structured_content["source"].endswith("scene = box\n")
+        assert [v["status"] for v in r.structured_content["versions"]] == ["failed", "ok"]
+
+
+@MODES
+async def test_edit_that_does_not_match_once_stores_nothing(server, app, mode):
+    async with Client(server, mode=mode) as c:
+        r = await c.call_tool("run_program", {"source": "from adsl import *\n# a\n# a\nscene = Cube(1, center=(0, 0, 0.5))\n",
+                                              "render": False})
+        asset = r.structured_content["asset_id"]
+        r = await c.call_tool("edit_program", {"asset_id": asset, "edits": [
+            {"old": "Cube(1,", "new": "Cube(2,"}, {"old": "# a", "new": "# b"}]})
+        assert r.is_error and "edits[1].old occurs 2 times" in r.content[0].text
+        assert "Nothing was stored" in r.content[0].text
+        r = await c.call_tool("edit_program", {"asset_id": asset, "edits": [{"old": "Sphere(", "new": "x"}]})
+        assert r.is_error and "edits[0].old does not occur" in r.content[0].text and "match count 0" in r.content[0].text
+        r = await c.call_tool("edit_program", {"asset_id": asset, "edits": []})
+        assert r.is_error
+    assert [v.version for v in app.store.versions(asset)] == [1]
+
+
+async def test_timeout_is_reported_with_its_kind(server):
+    async with Client(server) as c:
+        r = await c.call_tool("run_program", {"source": "from adsl import *\nwhile True:\n    pass\n",
+                                              "render": False})
+    assert r.is_error and r.structured_content["error"]["type"] == "Timeout"
+
+
+@MODES
+async def test_render_views_modes_pose_and_errors(server, laptop, mode):
+    async with Client(server, mode=mode) as c:
+        r = await c.call_tool("render_views", {"asset_id": laptop, "views": 4, "size": 96, "composite": False})
+        assert not r.is_error and [b.type for b in r.content] == ["text"] + ["image"] * 4
+        assert png(r.content[1]).size == (96, 96)
+        out = r.structured_content
+        assert out["azimuths"] == [0.0, 90.0, 180.0, 270.0] and len(out["view_uris"]) == 4
+        # the per-call views are resources too
+        blob = (await c.read_resource(out["view_uris"][2])).contents[0]
+        assert base64.b64decode(blob.blob)[:4] == b"\x89PNG"
+
+        r = await c.call_tool("render_views", {"asset_id": laptop, "size": 64, "mode": "parts"})
+        assert not r.is_error and "keyboard" in r.structured_content["legend"]
+        r = await c.call_tool("render_views", {"asset_id": laptop, "size": 64, "joint_values": {"lid": 0.5},
+                                               "highlight": ["keyboard"]})
+        assert not r.is_error and r.structured_content["joint_values"] == {"lid": 0.5}
+
+        r = await c.call_tool("render_views", {"asset_id": laptop, "size": 64, "joint_values": {"lid": 9}})
+        assert r.is_error and "outside its limit" in r.content[0].text
+        r = await c.call_tool("render_views", {"asset_id": laptop, "size": 64, "joint_values": {"door": 1}})
+        assert r.is_error and "unknown joint 'door'" in r.content[0].text and "lid" in r.content[0].text
+        r = await c.call_tool("render_views", {"asset_id": laptop, "size": 64, "mode": "xray"})
+        assert r.is_error  # rejected by the input schema
+        r = await c.call_tool("render_views", {"asset_id": laptop, "version": 99})
+        assert r.is_error and "no version 99" in r.content[0].text
+
+
+@MODES
+async def test_check_constraints_verdicts_and_bad_input(server, laptop, mode):
+    constraints = [
+        {"id": "hinge", "kind": "joint", "name": "lid", "type": "revolute"},
+        {"id": "five", "kind": "count", "part": "**", "n": 5},
+        {"id": "too-tall", "kind": "size", "part": "base", "axis": "z", "min": 0.5},
+    ]
+    async with Client(server, mode=mode) as c:
+        r = await c.call_tool("check_constraints", {"asset_id": laptop, "constraints": constraints})
+        assert not r.is_error
+        out = r.structured_content
+        by_id = {v["id"]: v for v in out["verdicts"]}
+        assert by_id["hinge"]["passed"] and by_id["five"]["passed"] and not by_id["too-tall"]["passed"]
+        assert out["passed"] is False and "too-tall" in r.content[0].text
+        # an unknown kind is a failed verdict that says what the valid kinds are
+        r = await c.call_tool("check_constraints", {"asset_id": laptop, "constraints": [{"kind": "levitates"}]})
+        verdict = r.structured_content["verdicts"][0]
+        assert not r.structured_content["passed"] and not verdict["passed"]
+        assert "levitates" in verdict["message"] and "supported_by" in verdict["message"] + (verdict["hint"] or "")
+
+
+@MODES
+async def test_inspect_asset_hierarchy_anchors_and_filter(server, laptop, mode):
+    async with Client(server, mode=mode) as c:
+        r = await c.call_tool("inspect_asset", {"asset_id": laptop})
+        out = r.structured_content
+        assert not r.is_error and out["part_count"] == 5 and out["links"] == ["base", "lid"]
+        nodes = {n["path"]: n for n in out["nodes"]}
+        base = nodes["base"]
+        assert base["is_part"] and base["anchors"]["bottom"][2] == pytest.approx(0.0, abs=1e-6)
+        assert base["anchors"]["top"][2] == pytest.approx(0.018, abs=1e-6)
+        assert not nodes["lid"]["is_part"] and nodes["lid"]["children"] == ["lid/shell", "lid/screen"]
+        assert nodes["lid"]["parts"] == 2
+        r = await c.call_tool("inspect_asset", {"asset_id": laptop, "part": "key*"})
+        assert [n["path"] for n in r.structured_content["nodes"]] == ["keyboard"]
+        r = await c.call_tool("inspect_asset", {"asset_id": laptop, "limit": 2})
+        assert r.structured_content["next_offset"] == 2 and "offset=2" in r.content[0].text
+        r = await c.call_tool("inspect_asset", {"asset_id": laptop, "part": "keybord"})
+        assert r.is_error and "keyboard" in r.content[0].text
+
+
+@MODES
+async def test_export_every_format_as_readable_resource_links(server, laptop, mode):
+    async with Client(server, mode=mode) as c:
+        for fmt, magic in [("glb", b"glTF"), ("obj", b""), ("stl", b""), ("ply", b"ply")]:
+            r = await c.call_tool("export_asset", {"asset_id": laptop, "format": fmt})
+            assert not r.is_error, r.content[0].text
+            link = r.content[1]
+            assert link.type == "resource_link" and link.uri == r.structured_content["files"][0]["uri"]
+            data = base64.b64decode((await c.read_resource(link.uri)).contents[0].blob)
+            assert data.startswith(magic) and len(data) == r.structured_content["files"][0]["bytes"]
+        r = await c.call_tool("export_asset", {"asset_id": laptop, "format": "urdf"})
+        files = r.structured_content["files"]
+        assert files[0]["name"] == "robot.urdf" and len(files) > 2
+        urdf = (await c.read_resource(files[0]["uri"])).contents[0].text
+        assert "<robot" in urdf and 'type="revolute"' in urdf
+        for f in files[1:]:
+            contents = (await c.read_resource(f["uri"])).contents[0]
+            assert (contents.blob if hasattr(contents, "blob") else contents.text)
+
+
+@MODES
+async def test_store_tools_and_reference(server, laptop, mode):
+    async with Client(server, mode=mode) as c:
+        r = await c.call_tool("list_assets", {"limit": 500})
+        assert laptop in {a["asset_id"] for a in r.structured_content["assets"]}
+        r = await c.call_tool("list_assets", {"limit": 1})
+        assert len(r.structured_content["assets"]) == 1 and r.structured_content["next_offset"] == 1
+        r = await c.call_tool("get_program", {"asset_id": laptop, "version": 1})
+        assert r.structured_content["source"] == LAPTOP
+        r = await c.call_tool("get_dsl_reference", {})
+        assert not r.is_error and r.structured_content["reference"] == docs.reference()
+        assert "laptop" in r.structured_content["examples"]
+        assert "align_anchors" in r.content[0].text
+
+
+@MODES
+async def test_resources(server, laptop, mode):
+    async with Client(server, mode=mode) as c:
+        listed = {r.uri for r in (await c.list_resources()).resources}
+        assert {"adsl://docs/reference", "adsl://docs/example", "adsl://examples/cabinet"} <= listed
+        templates = {t.uri_template for t in (await c.list_resource_templates()).resource_templates}
+        for suffix in ("program.py", "scene.glb", "robot.urdf", "views/{i}.png", "report.json"):
+            assert f"adsl://assets/{{asset_id}}/v/{{n}}/{suffix}" in templates
+        ref = (await c.read_resource("adsl://docs/reference")).contents[0]
+        assert ref.mime_type == "text/markdown" and ref.text == docs.reference()
+        ex = (await c.read_resource("adsl://examples/cabinet")).contents[0]
+        assert "prismatic" in ex.text
+        summary = json.loads((await c.read_resource(f"adsl://assets/{laptop}")).contents[0].text)
+        assert summary["latest"]["status"] == "ok" and summary["uris"]["robot_urdf"].endswith("robot.urdf")
+        base = f"adsl://assets/{laptop}/v/1"
+        assert (await c.read_resource(f"{base}/program.py")).contents[0].text == LAPTOP
+        report = json.loads((await c.read_resource(f"{base}/report.json")).contents[0].text)
+        assert report["passed"] is True
+        view = base64.b64decode((await c.read_resource(f"{base}/views/3.png")).contents[0].blob)
+        assert Image.open(io.BytesIO(view)).size == (512, 512)
+        glb = base64.b64decode((await c.read_resource(f"{base}/scene.glb")).contents[0].blob)
+        assert glb[:4] == b"glTF"
+        with pytest.raises(MCPError, match="views are 0..7"):
+            await c.read_resource(f"{base}/views/8.png")
+        with pytest.raises(MCPError, match="no version 7"):
+            await c.read_resource(f"adsl://assets/{laptop}/v/7/program.py")
