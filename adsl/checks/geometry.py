@@ -85,16 +85,16 @@ class Geometry:
         geo._base = base
         geo._dist, geo._overlap, geo._poses = {}, {}, {}
         rest, now = base.scene.link_frames(None), base.scene.link_frames(dict(joint_values))
-        delta_of = {k: now[k] @ np.linalg.inv(rest[k]) for k in rest}
-        geo._delta = {
-            i: delta_of[p.link]
-            for i, p in enumerate(base.scene.parts)
-            if p.link in delta_of and not np.allclose(delta_of[p.link], np.eye(4), atol=1e-12)
-        }
+        moved = {}
+        for link in rest:
+            d = now[link] @ np.linalg.inv(rest[link])
+            if np.abs(d - np.eye(4)).max() > 1e-12:
+                moved[link] = d
+        geo._delta = {i: moved[p.link] for i, p in enumerate(base.scene.parts) if p.link in moved}
         geo._centroids = None
         geo._is_box = base.is_box.copy()
         for i, d in geo._delta.items():
-            if not np.allclose(d[:3, :3], np.eye(3), atol=1e-12):
+            if np.abs(d[:3, :3] - np.eye(3)).max() > 1e-12:
                 geo._is_box[i] = False
         base._poses[key] = geo
         return geo
@@ -256,7 +256,8 @@ class Geometry:
 
         With ``b`` omitted: unordered pairs within ``a`` (``i < j``).
         Otherwise: ``i`` from ``a``, ``j`` from ``b``, ``i != j``.
-        Sort-and-sweep along x; cost is near-linear for sparse scenes.
+        Sort-and-sweep (vectorised); cost grows with the number of boxes that
+        meet along the sweep axis, near-linear for furniture-like scenes.
         """
         a = np.unique(np.fromiter(a, dtype=np.int64))
         within = b is None
@@ -264,29 +265,29 @@ class Geometry:
         if not len(a) or not len(b):
             return []
         ids = np.union1d(a, b)
-        in_a = np.isin(ids, a)
-        in_b = np.isin(ids, b)
+        in_a, in_b = np.isin(ids, a), np.isin(ids, b)
         lo = self.bounds[ids, 0] - margin
         hi = self.bounds[ids, 1] + margin
-        order = np.argsort(lo[:, 0], kind="stable")
+        # Sweep along the axis where the boxes are most spread out.
+        axis = int(np.argmax((lo + hi).std(axis=0)))
+        order = np.argsort(lo[:, axis], kind="stable")
         ids, in_a, in_b, lo, hi = ids[order], in_a[order], in_b[order], lo[order], hi[order]
-        starts = lo[:, 0]
-        out: list[tuple[int, int]] = []
-        for k in range(len(ids)):
-            end = int(np.searchsorted(starts, hi[k, 0], side="right"))
-            if end <= k + 1:
-                continue
-            cand = np.arange(k + 1, end)
-            ok = (lo[cand, 1] <= hi[k, 1]) & (hi[cand, 1] >= lo[k, 1])
-            ok &= (lo[cand, 2] <= hi[k, 2]) & (hi[cand, 2] >= lo[k, 2])
-            if within:
-                ok &= in_a[cand] & in_a[k]
-            else:
-                ok &= (in_a[k] & in_b[cand]) | (in_b[k] & in_a[cand])
-            for c in cand[ok]:
-                i, j = int(ids[k]), int(ids[c])
-                out.append((i, j) if i < j else (j, i))
-        return out
+        n = len(ids)
+        ends = np.searchsorted(lo[:, axis], hi[:, axis], side="right")
+        counts = np.maximum(ends - np.arange(1, n + 1), 0)
+        if not counts.sum():
+            return []
+        # Every (k, c) with k < c whose intervals meet along the sweep axis,
+        # generated without a Python loop; then filter on the other axes.
+        k = np.repeat(np.arange(n), counts)
+        c = k + 1 + np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
+        ok = ((lo[c] <= hi[k]) & (hi[c] >= lo[k])).all(axis=1)
+        if within:
+            ok &= in_a[k] & in_a[c]
+        else:
+            ok &= (in_a[k] & in_b[c]) | (in_b[k] & in_a[c])
+        i, j = ids[k[ok]], ids[c[ok]]
+        return list(zip(np.minimum(i, j).tolist(), np.maximum(i, j).tolist()))
 
     # -- group queries (containers are the union of their leaves) ---------
     def group_distance(

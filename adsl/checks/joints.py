@@ -28,10 +28,17 @@ class JointError(ValueError):
 
 
 def find_joint(scene: Scene, name: str) -> JointSpec:
+    """The joint called ``name``; a nested joint (``cabinet/drawer``) may also
+    be named by its last segment (``drawer``) when that is unambiguous."""
     for j in scene.joints:
         if j.name == name:
             return j
+    short = [j for j in scene.joints if j.name.rsplit("/", 1)[-1] == name]
+    if len(short) == 1:
+        return short[0]
     names = [j.name for j in scene.joints]
+    if len(short) > 1:
+        raise JointError(f"joint {name!r} is ambiguous: it could be {', '.join(j.name for j in short)}")
     if not names:
         raise JointError(f"joint {name!r} does not exist: the asset has no joints")
     close = difflib.get_close_matches(name, names, n=3, cutoff=0.3)
@@ -142,8 +149,8 @@ def check_joint_motion(ctx: Context) -> Verdict:
         return ctx.verdict(False, f"joint {c.name!r} starts at {q0:g}, which is also the target {c.at!r}: no motion to test.",
                            parts=[n.path for n in nodes],
                            hint="Pass at='lower' or an explicit value, or start='lower'.")  # fmt: skip
-    g0 = geo.at({c.name: q0}) if abs(q0 - j.initial) > 1e-12 else geo
-    g1 = geo.at({c.name: q1})
+    g0 = geo.at({j.name: q0}) if abs(q0 - j.initial) > 1e-12 else geo
+    g1 = geo.at({j.name: q1})
     d = np.asarray(_AXIS_VECTORS[c.direction], dtype=float)
     moving = moving_links(geo.scene, j)
     failures = []
@@ -156,7 +163,7 @@ def check_joint_motion(ctx: Context) -> Verdict:
             failures.append((0.0, f"{node.path} does not move with joint {c.name!r} (it is not in the joint's child link)",
                              f"Make {name_of(node.path)} part of the child that {c.name!r} moves."))  # fmt: skip
             continue
-        back = geo.at({c.name: 2 * q0 - q1})
+        back = geo.at({j.name: 2 * q0 - q1})
         reverse = float((_centre(back, node.leaves) - _centre(g0, node.leaves)) @ d)
         vec = ", ".join(ctx.f(v) for v in move)
         msg = (f"moving {c.name!r} from {q0:g} to {q1:g} moves {node.path}'s centre by ({vec}): "
@@ -196,7 +203,7 @@ def check_joint_clearance(ctx: Context) -> Verdict:
                            expected=expected)  # fmt: skip
     at_rest = {pair: geo.overlap(*pair)[0] for pair in geo.near_pairs(mov, rest)}
     qs = _samples(j, c.samples)
-    hits = _collisions(geo, c.name, qs, mov, rest, at_rest, limit)
+    hits = _collisions(geo, j.name, qs, mov, rest, at_rest, limit)
     if not hits:
         return ctx.verdict(True, f"joint {c.name!r} moves through [{qs[0]:g}, {qs[-1]:g}] without hitting anything "
                            f"({len(qs)} poses).", measured=0.0, expected=expected)  # fmt: skip
@@ -207,7 +214,7 @@ def check_joint_clearance(ctx: Context) -> Verdict:
     bad = sorted(h[0] for h in hits)
     first = min(bad, key=lambda x: abs(x - j.initial))
     # Advise flipping only when the mirrored motion is actually free.
-    mirrored = _collisions(geo, c.name, 2 * j.initial - qs, mov, rest, at_rest, limit)
+    mirrored = _collisions(geo, j.name, 2 * j.initial - qs, mov, rest, at_rest, limit)
     hint = _flip_advice(j) if not mirrored else (
         f"The joint collides in both directions: move its origin (the hinge or slide line) to the edge "
         f"where {name_of(a)} meets {name_of(b)}, or add clearance.")  # fmt: skip

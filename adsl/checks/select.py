@@ -10,6 +10,8 @@ leaves.
 from __future__ import annotations
 
 import difflib
+import fnmatch
+import re
 from dataclasses import dataclass
 from fnmatch import fnmatchcase
 from functools import lru_cache
@@ -50,6 +52,14 @@ def match_path(selector: str, path: str) -> bool:
     return _match(_segments(selector), tuple(path.split("/")))
 
 
+@lru_cache(maxsize=4096)
+def _glob(segment: str):
+    """A compiled matcher for one segment (plain names skip the regex)."""
+    if not any(ch in segment for ch in "*?["):
+        return segment.__eq__
+    return re.compile(fnmatch.translate(segment)).match
+
+
 def _match(pattern: tuple[str, ...], segs: tuple[str, ...]) -> bool:
     if not pattern:
         return not segs
@@ -57,7 +67,7 @@ def _match(pattern: tuple[str, ...], segs: tuple[str, ...]) -> bool:
     if head == "**":
         rest = pattern[1:]
         return any(_match(rest, segs[i:]) for i in range(len(segs) + 1))
-    return bool(segs) and fnmatchcase(segs[0], head) and _match(pattern[1:], segs[1:])
+    return bool(segs) and bool(_glob(head)(segs[0])) and _match(pattern[1:], segs[1:])
 
 
 class PathIndex:
