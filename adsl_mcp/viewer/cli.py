@@ -109,6 +109,8 @@ def main(argv: list[str] | None = None) -> int:
         from .server import serve
 
         def ready(url: str) -> None:
+            if args.host not in ("127.0.0.1", "localhost", "::1"):
+                print(f"warning: serving on {args.host}: anyone who can reach it sees the asset", file=sys.stderr)
             print(f"aDSL viewer for {source.asset_id}: {url}", flush=True)
             print("press Ctrl+C to stop", file=sys.stderr, flush=True)
 

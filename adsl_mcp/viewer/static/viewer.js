@@ -240,6 +240,7 @@ export class Viewer {
 
   _markReady() {
     this.ready = true;
+    this.readyAt = performance.now(); // ms since navigation, for benchmarks
     this.status.textContent = '';
     this.root.dispatchEvent(new CustomEvent('adsl-ready'));
   }
@@ -613,6 +614,7 @@ export function exposeApi(viewer) {
   const api = {
     viewer,
     get ready() { return viewer.ready; },
+    get readyAt() { return viewer.readyAt; },
     get manifest() { return viewer.manifest; },
     get selected() { return viewer.selected; },
     get hovered() { return viewer.hovered; },
