@@ -266,7 +266,8 @@ def _host_page(tmp_path: Path, result: dict, resources: dict[str, str]) -> str:
           const m = ev.data; window.hostLog.push(m.method || ('reply ' + m.id));
           if (m.method === 'ui/initialize') send({id: m.id, result: {protocolVersion: '2026-01-26',
               hostInfo: {name: 'test-host', version: '0'}, hostCapabilities: {serverResources: {}},
-              hostContext: {containerDimensions: {height: 600}}}});
+              hostContext: {containerDimensions: {height: 600}, theme: 'light',
+                            styles: {variables: {'--color-background-primary': 'rgb(250, 240, 230)'}}}}});
           else if (m.method === 'ui/notifications/initialized') {
             send({method: 'ui/notifications/tool-input', params: {arguments: {}}});
             send({method: 'ui/notifications/tool-result', params: RESULT});
@@ -295,6 +296,7 @@ def test_mcp_app_reads_the_asset_through_the_host(tmp_path):
     out = drive({"url": url, "frame": "app", "viewport": [900, 600], "steps": [
         READY,
         {"op": "eval", "name": "shown", "expr": "[adslViewer.manifest.asset_version, adslViewer.paths.length]"},
+        {"op": "eval", "name": "themed", "expr": "getComputedStyle(document.body).backgroundColor"},
         {"op": "eval", "name": "box", "expr": "(adslViewer.setJoint('lid', 1.5), adslViewer.partBox('lid/shell'))"},
         {"op": "frame"},
         {"op": "screenshot", "path": str(tmp_path / "app.png")},
@@ -302,6 +304,7 @@ def test_mcp_app_reads_the_asset_through_the_host(tmp_path):
         {"op": "eval", "name": "log", "expr": "window.parent.hostLog", "frame": None},
     ]}, tmp_path)
     assert out["shown"] == [2, 4]
+    assert out["themed"] == "rgb(250, 240, 230)"  # the host's theme variables are applied
     np.testing.assert_allclose(out["box"], scene.posed({"lid": 1.5}).part("lid/shell").bounds, atol=1e-5)
     assert drawn_fraction(image(tmp_path / "app.png")) > 0.03
     assert out["other"] == [1, 3]

@@ -69,6 +69,16 @@ async function showResult(result) {
   }
 }
 
+// Take the host's theme variables (SEP-1865 "Theming"); viewer.css falls
+// back to its own values for any the host leaves out.
+function applyHostStyles(context) {
+  const vars = context && context.styles && context.styles.variables;
+  for (const [name, value] of Object.entries(vars || {})) {
+    if (name.startsWith('--') && typeof value === 'string') document.documentElement.style.setProperty(name, value);
+  }
+  if (context && context.theme) document.documentElement.style.colorScheme = context.theme;
+}
+
 function fitContainer(context) {
   const dims = (context && context.containerDimensions) || {};
   const height = dims.height || Math.min(dims.maxHeight || 560, 560);
@@ -93,6 +103,7 @@ window.addEventListener('message', (event) => {
       showResult(msg.params);
       break;
     case 'ui/notifications/host-context-changed':
+      applyHostStyles(msg.params);
       if (msg.params && msg.params.containerDimensions) fitContainer(msg.params);
       break;
     case 'ui/notifications/tool-cancelled':
@@ -115,6 +126,7 @@ if (window.parent === window) {
     appInfo: { name: 'adsl-viewer', version: '1.0.0' },
     appCapabilities: { availableDisplayModes: ['inline', 'fullscreen'] },
   }).then((init) => {
+    applyHostStyles(init && init.hostContext);
     fitContainer(init && init.hostContext);
     post({ method: 'ui/notifications/initialized', params: {} });
   }).catch((err) => viewer.showError(`the host refused to initialise the viewer: ${err.message || err}`));
