@@ -42,7 +42,7 @@ def laptop(app):
     return ex.record.asset_id
 
 
-@pytest.fixture
+@pytest.fixture(scope="module")
 def server(app):
     return build_server(app.config, app=app)
 

@@ -1,0 +1,83 @@
+"""The ``adsl`` CLI: run programs to a directory, list examples, delegate to the viewer."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+from PIL import Image
+
+from adsl_mcp import docs
+from adsl_mcp.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_run_writes_program_scene_views_exports_and_report(tmp_path, capsys):
+    checks = tmp_path / "constraints.json"
+    checks.write_text(json.dumps([
+        {"id": "lid-hinge", "kind": "joint", "name": "lid", "type": "revolute"},
+        {"id": "on-floor", "kind": "grounded"},
+    ]))
+    out = tmp_path / "out"
+    rc = main(["run", str(ROOT / "examples" / "laptop"), "--out", str(out), "--render", "--size", "64",
+               "--export", "glb,urdf,obj,stl", "--check", str(checks), "-q"])
+    assert rc == 0, capsys.readouterr()
+    assert (out / "program.py").read_text() == docs.example_source("laptop")
+    assert (out / "scene.adsl").stat().st_size > 0
+    assert sorted(p.name for p in (out / "views").iterdir()) == [f"view_{i}.png" for i in range(8)]
+    assert Image.open(out / "views" / "view_0.png").size == (64, 64)
+    assert Image.open(out / "views.png").size[0] > 4 * 60
+    assert (out / "scene.glb").read_bytes()[:4] == b"glTF"
+    assert (out / "scene.obj").exists() and (out / "scene.stl").exists()
+    assert 'type="revolute"' in (out / "urdf" / "robot.urdf").read_text()
+    report = json.loads((out / "report.json").read_text())
+    ids = {v["id"] for v in report["verdicts"]}
+    assert {"lid-hinge", "on-floor"} <= ids and any(i.startswith("default:") for i in ids)
+    assert "checks: PASSED" in capsys.readouterr().out
+
+
+def test_failed_program_exits_1_with_the_line(tmp_path, capsys):
+    program = tmp_path / "bad.py"
+    program.write_text("from adsl import *\nscene = Cube(-1)\n")
+    assert main(["run", str(program), "--out", str(tmp_path / "o"), "-q"]) == 1
+    err = capsys.readouterr().err
+    assert "DslArgumentError at line 2" in err and "scale must be > 0" in err
+    assert (tmp_path / "o" / "program.py").exists() and not (tmp_path / "o" / "scene.adsl").exists()
+
+
+def test_failed_constraint_exits_3(tmp_path, capsys):
+    checks = tmp_path / "c.json"
+    checks.write_text(json.dumps([{"id": "tall", "kind": "size", "part": "**", "axis": "z", "min": 5}]))
+    assert main(["run", "chair", "--out", str(tmp_path / "o"), "--check", str(checks), "-q"]) == 3
+    assert "FAIL" in capsys.readouterr().out
+
+
+def test_usage_errors_exit_2(tmp_path, capsys):
+    assert main(["run", "chair", "--out", str(tmp_path), "--export", "fbx"]) == 2
+    assert "fbx" in capsys.readouterr().err
+    assert main(["run", "no_such_program", "--out", str(tmp_path)]) == 2
+    assert "examples:" in capsys.readouterr().err
+    assert main(["examples", "chiar"]) == 2
+    assert "Did you mean chair" in capsys.readouterr().err
+
+
+def test_examples_lists_and_prints(capsys):
+    assert main(["examples"]) == 0
+    listed = capsys.readouterr().out
+    for name in docs.example_names():
+        assert name in listed
+    assert len(docs.example_names()) >= 10
+    assert main(["examples", "cabinet"]) == 0
+    assert capsys.readouterr().out == docs.example_source("cabinet")
+
+
+def test_console_entry_and_view_delegation():
+    r = subprocess.run([sys.executable, "-m", "adsl_mcp.cli", "view", "--help"], capture_output=True, text=True,
+                       cwd=ROOT, timeout=60)
+    assert r.returncode == 0 and "view" in r.stdout
+    r = subprocess.run([sys.executable, "-m", "adsl_mcp.cli", "--help"], capture_output=True, text=True,
+                       cwd=ROOT, timeout=60)
+    assert r.returncode == 0 and all(cmd in r.stdout for cmd in ("run", "examples", "view"))
