@@ -10,7 +10,7 @@ import numpy as np
 from adsl.checks.geometry import Geometry
 from adsl.checks.hints import fmt
 from adsl.checks.schema import Verdict
-from adsl.checks.select import Node
+from adsl.checks.select import Node, SelectorError
 
 __all__ = ["Context", "MAX_LISTED"]
 
@@ -29,8 +29,23 @@ class Context:
         return cls(geo, constraint, float(tol) if tol else geo.tol)
 
     # -- selection ------------------------------------------------------
-    def nodes(self, selector: str) -> list[Node]:
-        return self.geo.index.select(selector)
+    def nodes(self, selector: str, solid: bool = True) -> list[Node]:
+        """Matched nodes; with ``solid``, only their valid (finite, non-empty)
+        leaves, so degenerate parts never poison a measurement."""
+        nodes = self.geo.index.select(selector)
+        if not solid or self.geo.valid.all():
+            return nodes
+        valid = self.geo.valid
+        kept = [Node(n.path, tuple(i for i in n.leaves if valid[i])) for n in nodes]
+        kept = [n for n in kept if n.leaves]
+        if not kept:
+            raise SelectorError(
+                selector,
+                f"selector {selector!r} matches only degenerate parts ({', '.join(n.path for n in nodes)}): "
+                "no finite geometry to measure",
+                [],
+            )
+        return kept
 
     def leaves(self, selector: str) -> list[int]:
         out: list[int] = []

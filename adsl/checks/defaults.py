@@ -70,6 +70,8 @@ def _degenerate(geo: Geometry) -> Verdict:
             bad.append((p.path, "no triangles"))
         elif not np.isfinite(p.vertices).all() or not np.isfinite(p.bounds).all():
             bad.append((p.path, "non-finite vertices"))
+        elif (opened := geo.open_edges(i)) > 0:
+            bad.append((p.path, f"not a closed surface: {opened} open or unpaired edges"))
         elif geo.volumes[i] < -eps:
             bad.append((p.path, f"inverted (volume {fmt_volume(geo.volumes[i])})"))
         elif geo.volumes[i] <= eps:
@@ -82,7 +84,7 @@ def _degenerate(geo: Geometry) -> Verdict:
         + "; ".join(f"{p} ({why})" for p, why in bad[:8]) + ".",
         measured=len(bad), expected=f"volume > {fmt_volume(eps)}", parts=[p for p, _ in bad],
         hint="Give every size a positive, finite value (no zero extents, NaN or inf), and do not "
-             "subtract a shape from itself.",
+             "subtract a shape from itself; an imported mesh must be closed (watertight).",
     )  # fmt: skip
 
 

@@ -45,6 +45,16 @@ def box_overlap(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.minimum(a[..., 1, :], b[..., 1, :]) - np.maximum(a[..., 0, :], b[..., 0, :])
 
 
+def _merged(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices with exact duplicates merged, and faces remapped onto them."""
+    if not len(vertices):
+        return vertices, faces
+    unique, inverse = np.unique(vertices, axis=0, return_inverse=True)
+    f = inverse.reshape(-1)[faces]
+    keep = (f[:, 0] != f[:, 1]) & (f[:, 1] != f[:, 2]) & (f[:, 2] != f[:, 0])
+    return unique, f[keep]
+
+
 class Geometry:
     """Cached solids, distances and overlaps of one scene (optionally posed)."""
 
@@ -55,9 +65,15 @@ class Geometry:
         self.bounds = np.stack([p.bounds for p in parts]) if parts else np.zeros((0, 2, 3))
         self.deviation = np.array([max(p.deviation, 0.0) for p in parts], dtype=float)
         self.index = PathIndex(scene.paths, scene.label)
-        box = scene.bounds
-        diag = float(np.linalg.norm(box[1] - box[0])) if parts else 0.0
-        self.tol = max(1e-3 * diag, 1e-6) if np.isfinite(diag) else 1e-6
+        # Parts with no triangles or non-finite numbers are reported by the
+        # default checks and left out of every geometric query.
+        self.valid = np.array(
+            [len(p.faces) > 0 and np.isfinite(p.vertices).all() and np.isfinite(p.bounds).all() for p in parts],
+            dtype=bool,
+        )
+        good = self.bounds[self.valid]
+        diag = float(np.linalg.norm(good[:, 1].max(axis=0) - good[:, 0].min(axis=0))) if len(good) else 0.0
+        self.tol = max(1e-3 * diag, 1e-6)
         self.links = np.array([p.link for p in parts], dtype=object)
         self._base = self
         self._delta: dict[int, np.ndarray] = {}
@@ -69,6 +85,8 @@ class Geometry:
         self._dist: dict[tuple[int, int], float] = {}
         self._overlap: dict[tuple[int, int], tuple[float, float, np.ndarray | None]] = {}
         self._poses: dict[tuple, Geometry] = {}
+        self._components: dict[tuple, list[list[int]]] = {}
+        self._open: dict[int, int] = {}
 
     # -- posing ----------------------------------------------------------
     def at(self, joint_values: Mapping[str, float]) -> "Geometry":
@@ -83,7 +101,7 @@ class Geometry:
         geo.scene = posed
         geo.bounds = np.stack([p.bounds for p in posed.parts]) if posed.parts else base.bounds
         geo._base = base
-        geo._dist, geo._overlap, geo._poses = {}, {}, {}
+        geo._dist, geo._overlap, geo._poses, geo._components = {}, {}, {}, {}
         rest, now = base.scene.link_frames(None), base.scene.link_frames(dict(joint_values))
         moved = {}
         for link in rest:
@@ -146,23 +164,48 @@ class Geometry:
         return self._centroids
 
     def manifold(self, i: int):
-        """The part's solid as a ``manifold3d.Manifold`` at this pose."""
+        """The part's solid as a ``manifold3d.Manifold`` at this pose.
+
+        A mesh that is not closed as given (an STL-style triangle soup) is
+        retried with coincident vertices merged; one that is still open
+        yields an empty solid, and :meth:`open_edges` reports it.
+        """
         base = self._base
         m = base._manifolds.get(i)
         if m is None:
-            from manifold3d import Manifold, Mesh64
+            from manifold3d import Error, Manifold, Mesh64
 
             p = base.scene.parts[i]
-            m = Manifold(
-                Mesh64(
-                    # copies: nanobind refuses the scene's read-only arrays
-                    vert_properties=np.array(p.vertices, dtype=np.float64, order="C"),
-                    tri_verts=np.array(p.faces, dtype=np.uint64, order="C"),
-                )
-            )
+
+            def build(v, f):
+                # copies: nanobind refuses the scene's read-only arrays
+                return Manifold(Mesh64(vert_properties=np.array(v, dtype=np.float64, order="C"),
+                                       tri_verts=np.array(f, dtype=np.uint64, order="C")))  # fmt: skip
+
+            m = build(p.vertices, p.faces)
+            if m.status() != Error.NoError:
+                m = build(*_merged(p.vertices, p.faces))
             base._manifolds[i] = m
         d = self._delta.get(i)
         return m if d is None else m.transform(np.ascontiguousarray(d[:3, :4]))
+
+    def open_edges(self, i: int) -> int:
+        """Edges of the part's mesh not matched by an opposite edge (0 when
+        closed and consistently oriented), after merging coincident vertices."""
+        cache = self._base._open
+        if i not in cache:
+            p = self._base.scene.parts[i]
+            _, f = _merged(p.vertices, p.faces)
+            if not len(f):
+                cache[i] = 0
+            else:
+                edges = np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]])
+                n = int(edges.max()) + 1
+                fwd = edges[:, 0] * n + edges[:, 1]
+                rev = edges[:, 1] * n + edges[:, 0]
+                keys, counts = np.unique(fwd, return_counts=True)
+                cache[i] = int((~np.isin(rev, keys)).sum() + (counts - 1).sum())
+        return cache[i]
 
     def _bvh(self, i: int):
         base = self._base
@@ -259,9 +302,9 @@ class Geometry:
         Sort-and-sweep (vectorised); cost grows with the number of boxes that
         meet along the sweep axis, near-linear for furniture-like scenes.
         """
-        a = np.unique(np.fromiter(a, dtype=np.int64))
+        a = self._valid_only(a)
         within = b is None
-        b = a if within else np.unique(np.fromiter(b, dtype=np.int64))
+        b = a if within else self._valid_only(b)
         if not len(a) or not len(b):
             return []
         ids = np.union1d(a, b)
@@ -289,6 +332,10 @@ class Geometry:
         i, j = ids[k[ok]], ids[c[ok]]
         return list(zip(np.minimum(i, j).tolist(), np.maximum(i, j).tolist()))
 
+    def _valid_only(self, ids: Iterable[int]) -> np.ndarray:
+        ids = np.unique(np.fromiter(ids, dtype=np.int64))
+        return ids[self.valid[ids]] if len(ids) else ids
+
     # -- group queries (containers are the union of their leaves) ---------
     def group_distance(
         self, a: Sequence[int], b: Sequence[int]
@@ -299,10 +346,10 @@ class Geometry:
         visited nearest box first and the search stops as soon as no box can
         beat the best exact distance found.
         """
-        a = [i for i in a if i not in set(b)]
-        if not a or not b:
+        ia, ib = self._valid_only(a), self._valid_only(b)
+        ia = ia[~np.isin(ia, ib)]
+        if not len(ia) or not len(ib):
             return 0.0, None
-        ia, ib = np.asarray(a), np.asarray(b)
         bd = box_distance(self.bounds[ia][:, None], self.bounds[ib][None, :]).ravel()
         best, pair = np.inf, None
         for k in np.argsort(bd, kind="stable"):
@@ -333,8 +380,9 @@ class Geometry:
         return total, depth, worst
 
     def union_bounds(self, leaves: Sequence[int]) -> np.ndarray:
-        """(2, 3) box of a set of parts."""
-        b = self.bounds[np.asarray(leaves)]
+        """(2, 3) box of a set of parts (ignoring invalid ones, unless all are)."""
+        ids = np.asarray(leaves, dtype=np.int64)
+        b = self.bounds[ids[self.valid[ids]]] if self.valid[ids].any() else self.bounds[ids]
         return np.stack([b[:, 0].min(axis=0), b[:, 1].max(axis=0)])
 
     # -- contact graph -------------------------------------------------------
@@ -354,6 +402,9 @@ class Geometry:
         With ``ground`` a z value, parts resting on that plane (lowest point
         within tolerance of it) are joined through the floor.
         """
+        key = (tol, ground)
+        if key in self._components:
+            return self._components[key]
         parent = list(range(self.n + 1))  # index n is the floor
 
         def find(x: int) -> int:
@@ -367,14 +418,16 @@ class Geometry:
             if find(i) != find(j) and self.touching(i, j, tol):
                 parent[find(i)] = find(j)
         if ground is not None:
-            for i in range(self.n):
+            for i in np.flatnonzero(self.valid).tolist():
                 lo, hi = self.bounds[i, 0, 2], self.bounds[i, 1, 2]
                 t = tol + float(self.deviation[i])
                 if lo <= ground + t and hi >= ground - t:
                     parent[find(i)] = find(self.n)
         groups: dict[int, list[int]] = {}
-        for i in range(self.n):
+        for i in np.flatnonzero(self.valid).tolist():
             groups.setdefault(find(i), []).append(i)
         floor = find(self.n)
         # The floor's component (or the largest) first: the others "float".
-        return sorted(groups.values(), key=lambda g: (find(g[0]) != floor, -len(g), g[0]))
+        out = sorted(groups.values(), key=lambda g: (find(g[0]) != floor, -len(g), g[0]))
+        self._components[key] = out
+        return out

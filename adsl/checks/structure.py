@@ -16,7 +16,7 @@ _AXES = "xyz"
 
 
 def check_exists(ctx: Context) -> Verdict:
-    nodes = ctx.nodes(ctx.constraint.part)  # raises SelectorError (-> failed verdict) when empty
+    nodes = ctx.nodes(ctx.constraint.part, solid=False)  # raises SelectorError (-> failed verdict) when empty
     return ctx.verdict(True, f"{ctx.constraint.part} matches {listing([n.path for n in nodes])}.",
                        measured=len(nodes), expected=">= 1", parts=[n.path for n in nodes])  # fmt: skip
 
@@ -24,7 +24,7 @@ def check_exists(ctx: Context) -> Verdict:
 def check_count(ctx: Context) -> Verdict:
     c = ctx.constraint
     try:
-        nodes = ctx.nodes(c.part)
+        nodes = ctx.nodes(c.part, solid=False)
         closest: list[str] = []
     except SelectorError as exc:
         nodes, closest = [], exc.closest
@@ -281,7 +281,7 @@ def _margin(hull: np.ndarray, p: np.ndarray) -> float:
 
 def check_stable(ctx: Context) -> Verdict:
     c, geo = ctx.constraint, ctx.geo
-    leaves = _target_leaves(ctx, c.part)
+    leaves = [i for i in _target_leaves(ctx, c.part) if geo.valid[i]]
     vols = np.abs(geo.volumes[leaves])
     if vols.sum() <= 0:
         return ctx.verdict(False, "no volume to weigh.", parts=[c.part] if c.part else [],
