@@ -18,7 +18,7 @@ from adsl.render.camera import Framing, look_at, orbit_direction
 from adsl.render.colors import srgb_to_linear
 from adsl.scene import Scene
 
-__all__ = ["PartStyle", "GlScene", "build_gl_scene", "ground_radii", "GROUND_RGB"]
+__all__ = ["PartStyle", "GlScene", "build_gl_scene", "part_nodes", "ground_radii", "GROUND_RGB"]
 
 #: Light grey ground, shown where nothing shadows it.
 GROUND_RGB = (0.90, 0.90, 0.89)
@@ -54,7 +54,6 @@ class GlScene:
     camera: object  # pyrender.Node
     key_light: object
     fill_light: object
-    part_nodes: dict = field(default_factory=dict)  # path -> node
     gizmo: object | None = None  # pyrender.Mesh, added for view 0 only
     seg_map: dict = field(default_factory=dict)  # node -> (r, g, b) uint8
 
@@ -107,25 +106,72 @@ def _material(pyrender, rgb, alpha: float, double_sided: bool = False, emissive=
     )
 
 
-def _part_node(pyrender, style: PartStyle):
-    # Vertices are stored relative to the part's centre and the node sits at
-    # that centre: pyrender orders translucent meshes by node position, so
-    # back-to-front blending needs real positions.
-    center = (style.vertices.min(axis=0) + style.vertices.max(axis=0)) / 2.0
+def _part_arrays(style: PartStyle, center: np.ndarray):
+    """Flat-shaded corners, normals and linear RGBA vertex colours of one part."""
     positions, normals = _flat_mesh_arrays(style.vertices, style.faces, center)
+    rgba = np.float32([*srgb_to_linear(style.rgb), style.alpha])
+    return positions, normals, np.tile(rgba, (len(positions), 1))
+
+
+def _is_closed_outward(style: PartStyle) -> bool:
+    """A positive signed volume: back faces are hidden, so they can be culled.
+    Open or inside-out meshes would vanish under culling."""
     tri = style.vertices[style.faces]
-    signed_volume = np.einsum("ij,ij->i", tri[:, 0], np.cross(tri[:, 1], tri[:, 2])).sum()
-    # Open or inside-out meshes would vanish under back-face culling.
-    double_sided = bool(signed_volume <= 0)
+    return bool(np.einsum("ij,ij->i", tri[:, 0], np.cross(tri[:, 1], tri[:, 2])).sum() > 0)
+
+
+def _node(pyrender, name, arrays, pose, *, translucent: bool, double_sided: bool):
+    positions, normals, colors = arrays
+    # Colours ride on the vertices over one white material, so parts of any
+    # colour can share a draw call; the shader multiplies them in linear space.
+    material = pyrender.MetallicRoughnessMaterial(
+        baseColorFactor=[1.0, 1.0, 1.0, 1.0],
+        metallicFactor=0.0,
+        roughnessFactor=0.8,
+        alphaMode="BLEND" if translucent else "OPAQUE",
+        doubleSided=double_sided,
+    )
     primitive = pyrender.Primitive(
-        positions=positions,
-        normals=normals,
-        material=_material(pyrender, style.rgb, style.alpha, double_sided),
+        positions=positions, normals=normals, color_0=colors, material=material,
         mode=pyrender.constants.GLTF.TRIANGLES,
     )
-    pose = np.eye(4)
-    pose[:3, 3] = center
-    return pyrender.Node(name=style.path, mesh=pyrender.Mesh([primitive], name=style.path), matrix=pose)
+    return pyrender.Node(name=name, mesh=pyrender.Mesh([primitive], name=name), matrix=pose)
+
+
+def part_nodes(pyrender, styles: list[PartStyle], *, merge_opaque: bool) -> list[tuple[object, PartStyle | None]]:
+    """pyrender nodes for the parts, each with its style (None when merged).
+
+    Every translucent part gets its own node placed at its centre: pyrender
+    sorts translucent meshes back to front by node position. With
+    ``merge_opaque`` the opaque parts share one node (per culling mode), which
+    saves a draw call per part and view in both the shadow and colour passes.
+    """
+    out = []
+    merged: dict[bool, list] = {True: [], False: []}
+    for style in styles:
+        if not len(style.faces):
+            continue
+        double_sided = not _is_closed_outward(style)
+        translucent = style.alpha < 1.0
+        if merge_opaque and not translucent:
+            merged[double_sided].append(_part_arrays(style, np.zeros(3)))
+            continue
+        center = (style.vertices.min(axis=0) + style.vertices.max(axis=0)) / 2.0
+        pose = np.eye(4)
+        pose[:3, 3] = center
+        node = _node(
+            pyrender, style.path, _part_arrays(style, center), pose,
+            translucent=translucent, double_sided=double_sided,
+        )
+        out.append((node, style))
+    for double_sided, chunks in merged.items():
+        if chunks:
+            arrays = tuple(np.concatenate(column) for column in zip(*chunks))
+            name = "_opaque_parts_2sided" if double_sided else "_opaque_parts"
+            out.append(
+                (_node(pyrender, name, arrays, np.eye(4), translucent=False, double_sided=double_sided), None)
+            )
+    return out
 
 
 def _disk(z: float, center_xy, r0: float, r1: float, segments: int = 96):
@@ -221,20 +267,21 @@ def build_gl_scene(
     background: tuple[int, int, int],
     ground: bool,
     gizmo: bool,
+    merge_opaque: bool,
 ) -> GlScene:
-    """Build the pyrender scene for one call."""
+    """Build the pyrender scene for one call.
+
+    ``merge_opaque`` (for shaded images) draws all opaque parts in one call;
+    parts mode needs one node per part for its ID colours.
+    """
     pyrender = load_pyrender()
     bg = [c / 255.0 for c in background] + [1.0]
     gl = pyrender.Scene(bg_color=bg, ambient_light=[_AMBIENT] * 3)
-    part_nodes = {}
     seg_map = {}
-    for style in styles:
-        if not len(style.faces):
-            continue
-        node = _part_node(pyrender, style)
+    for node, style in part_nodes(pyrender, styles, merge_opaque=merge_opaque):
         gl.add_node(node)
-        part_nodes[style.path] = node
-        seg_map[node] = style.id_rgb
+        if style is not None:
+            seg_map[node] = style.id_rgb
     if ground:
         for node in _ground_nodes(pyrender, scene):
             gl.add_node(node)
@@ -255,7 +302,6 @@ def build_gl_scene(
         camera=camera,
         key_light=key,
         fill_light=fill,
-        part_nodes=part_nodes,
         gizmo=_gizmo_mesh(pyrender, scene) if gizmo else None,
         seg_map=seg_map,
     )

@@ -158,7 +158,7 @@ def match_parts(scene: Scene, highlight) -> list[str]:
     return [p for p in scene.paths if p in chosen]  # scene order
 
 
-def _styles(scene: Scene, mode: str, highlighted: list[str], background) -> list[PartStyle]:
+def _styles(scene: Scene, highlighted: list[str], background) -> list[PartStyle]:
     ids = id_palette(len(scene.parts), avoid=[background])
     lit = set(highlighted)
     styles = []
@@ -297,7 +297,7 @@ def render_views(
 
     azimuths = orbit_azimuths(views)
     framing = _framing(scene, azimuths, elevation, gizmo)
-    styles = _styles(scene, mode, highlighted, bg)
+    styles = _styles(scene, highlighted, bg)
     gl = build_gl_scene(
         scene,
         styles,
@@ -305,6 +305,7 @@ def render_views(
         background=bg,
         ground=mode == "shaded",
         gizmo=gizmo and mode == "shaded",
+        merge_opaque=mode != "parts",
     )
     # Ghosts would cast full shadows; a highlight reads better without them.
     shadows = mode == "shaded" and not highlighted
