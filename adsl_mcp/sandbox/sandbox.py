@@ -38,7 +38,12 @@ class Sandbox:
                 "SANDBOX DISABLED (--unsafe-no-sandbox): programs run without Landlock, seccomp "
                 "or dropped privileges and can read and write your files. Trusted use only."
             )
-        self._ensure_zygote()
+        self._start_error: str | None = None
+        try:
+            self._ensure_zygote()
+        except (RuntimeError, OSError) as exc:  # reported by run(); retried on the next run
+            self._start_error = str(exc)
+            log.error("sandbox zygote failed to start: %s", exc)
 
     # -- state -------------------------------------------------------------
     def _ensure_zygote(self) -> Zygote:
@@ -49,7 +54,9 @@ class Sandbox:
                 if self._zygote is not None:
                     log.warning("sandbox zygote died; restarting it")
                     self._zygote.close()
+                self._zygote = None
                 self._zygote = Zygote(self.config)
+                self._start_error = None
                 info = self._zygote.info
                 if self.problems:
                     log.error("sandbox unavailable: %s", "; ".join(self.problems))
@@ -72,7 +79,7 @@ class Sandbox:
         """Why mandatory layers are missing (empty when the sandbox is whole)."""
         zygote = self._zygote
         if zygote is None or self.config.unsafe_no_sandbox:
-            return []
+            return [self._start_error] if getattr(self, "_start_error", None) else []
         problems = list(zygote.info.get("problems", []))
         have = set(zygote.info.get("layers", []))
         for layer in MANDATORY_LAYERS:
@@ -98,7 +105,7 @@ class Sandbox:
             return self._failed("ProgramTooLarge", f"the program is larger than {MAX_SOURCE} bytes", started,
                                 hint="aDSL programs are a few hundred lines; generate repeated parts with loops")
         with self._slots:
-            problems = self.problems
+            problems = [] if self._zygote is None and not self._closed else self.problems
             if problems:
                 return self._failed(
                     "SandboxUnavailable",
@@ -108,7 +115,14 @@ class Sandbox:
                     "--unsafe-no-sandbox on a trusted single-user machine",
                 )
             for attempt in range(2):
-                zygote = self._ensure_zygote()
+                try:
+                    zygote = self._ensure_zygote()
+                except (RuntimeError, OSError) as exc:
+                    if self._closed:
+                        raise
+                    self._start_error = str(exc)
+                    return self._failed("SandboxError", f"the sandbox worker could not be started: {exc}", started,
+                                        hint="this is a server problem, not a program error; try again shortly")
                 try:
                     outcome = supervise(zygote, source, self.config, timeout)
                     break

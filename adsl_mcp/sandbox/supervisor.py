@@ -113,9 +113,11 @@ class Zygote:
         cmd = cmd + [str(child.fileno())]
         self.proc = subprocess.Popen(
             cmd, env=env, cwd="/", stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
-            pass_fds=(child.fileno(),), start_new_session=True,
+            stderr=subprocess.PIPE, pass_fds=(child.fileno(),), start_new_session=True,
         )
         child.close()
+        self._stderr_tail: list[str] = []
+        threading.Thread(target=self._drain_stderr, args=(self.proc,), name="adsl-sandbox-stderr", daemon=True).start()
         self.control = parent
         parent.settimeout(_ZYGOTE_START_TIMEOUT)
         try:
@@ -133,13 +135,23 @@ class Zygote:
                 self.bubblewrap_problem = why
                 self.config = self.config.model_copy(update={"bubblewrap": False})
                 return self._start()
-            raise RuntimeError("the sandbox zygote failed to start (see stderr)")
+            time.sleep(0.05)  # let the drain thread collect the traceback
+            tail = "".join(self._stderr_tail[-6:]).strip() or "no output"
+            raise RuntimeError(f"the sandbox zygote failed to start: {tail}")
         if wrapper:
             ready["layers"] = ready.get("layers", []) + [wrapper]
         self.info = ready
         self.alive = True
         self._reader = threading.Thread(target=self._read_loop, name="adsl-sandbox-zygote", daemon=True)
         self._reader.start()
+
+    def _drain_stderr(self, proc: subprocess.Popen) -> None:
+        """The zygote's own stderr (never a program's): log it, keep a tail."""
+        for raw in proc.stderr:
+            line = raw.decode("utf-8", errors="replace")
+            self._stderr_tail = (self._stderr_tail + [line])[-50:]
+            log.warning("zygote: %s", line.rstrip())
+        proc.stderr.close()
 
     def close(self) -> None:
         self.alive = False
