@@ -25,6 +25,7 @@ _MODULES = (
     ("three", "vendor/three.module.min.js"),
     ("OrbitControls", "vendor/addons/controls/OrbitControls.js"),
     ("kinematics", "kinematics.js"),
+    ("mesh", "mesh.js"),
     ("viewer", "viewer.js"),
     ("mcp-app", "mcp-app.js"),
 )
