@@ -116,6 +116,8 @@ async def test_failed_program_goes_to_the_debugger_and_the_fix_runs(server, app,
     # Both critics saw the render (one composite grid image each).
     assert [c.images for c in script.calls if c.role.endswith("critic")] == [1, 1]
     assert any("debugger" in m for m in progress) and any("code critic" in m for m in progress)
+    # Hosts that read only content get a text account and the best version's render.
+    assert [b.type for b in r.content] == ["text", "image"] and "approved" in r.content[0].text
     assert [c["role"] for c in trace["runs"][-1]["calls"]] == script.roles()
     assert all(c["input_tokens_est"] > 0 for c in trace["runs"][-1]["calls"])
 
@@ -286,3 +288,78 @@ async def test_cancelled_run_stops_and_keeps_its_trace(app):
     run = read_trace(app.store, newest.asset_id)["runs"][-1]
     assert run["kind"] == "create" and [c["role"] for c in run["calls"]] == script.roles()[:4]
     assert run["rounds"][0]["executed"] and run["result"] is None
+
+
+def chest(axis: str) -> str:
+    return "\n".join([
+        "from adsl import *",
+        'chest = Asset("chest")',
+        'chest.attach_part("body", Cube((0.4, 0.3, 0.2), center=(0, 0, 0.1)))',
+        'chest.attach_part("lid", Cube((0.4, 0.3, 0.02), center=(0, 0, 0.21)))',
+        f'chest.revolute("lid", axis="{axis}", origin=(0, 0.15, 0.2), limit=(0.0, 1.5))',
+        "scene = chest",
+    ]) + "\n"
+
+
+async def test_articulated_run_checks_the_joint_and_fixes_its_direction(server, monkeypatch):
+    plan = {"object_name": "chest", "components": [{"name": "body", "description": "box"},
+                                                    {"name": "lid", "description": "hinged at the back"}],
+            "relations": [{"id": "lid-hinge", "kind": "joint", "name": "lid", "type": "revolute"},
+                          {"id": "lid-opens-up", "kind": "joint_motion", "name": "lid", "part": "lid",
+                           "direction": "+z"}],
+            "critic_checklist": ["the lid opens upward about the back edge"]}
+    flip = json.dumps({"approved": False, "observations": ["positive values turn the lid into the body"],
+                       "required_changes": ["use axis='-x' so positive values open the lid upward"],
+                       "image_critic_corrections": []})
+    script = Script({"planner": [json.dumps(plan)], "coder": [coder(chest("+x")), coder(chest("-x"))],
+                     "image_critic": [APPROVE], "code_critic": [flip, APPROVE_CODE]})
+    with FakeEndpoint(script, "openai") as fake:
+        use(monkeypatch, fake)
+        async with Client(server) as client:
+            r = await client.call_tool("create_asset", {"request": "a chest with a lid", "articulated": True,
+                                                        "max_rounds": 3})
+    assert not r.is_error, r.content[0].text
+    out = r.structured_content
+    assert out["approved"] and out["rounds"] == 2
+    coder_system = script.by_role("coder")[0].system
+    assert "## Articulation" in coder_system and "do not add joints" not in coder_system
+    first_round_checks = "\n".join(script.by_role("code_critic")[0].texts)
+    assert "FAILED [lid-opens-up]" in first_round_checks
+
+
+async def test_reference_image_may_be_a_resource_uri(server, app, monkeypatch):
+    rec = app.run(table(), name="table").record
+    script = Script({"planner": [PLAN]})
+    with FakeEndpoint(script, "openai") as fake:
+        use(monkeypatch, fake)
+        async with Client(server) as client:
+            uri = f"adsl://assets/{rec.asset_id}/v/{rec.version}/views/0.png"
+            r = await client.call_tool("plan_asset", {"request": "a table like this one", "image": uri})
+            missing = await client.call_tool("plan_asset", {"request": "a table",
+                                                            "image": "adsl://assets/nope-000000/v/1/views/0.png"})
+    assert not r.is_error, r.content[0].text
+    assert script.by_role("planner")[0].images == 1
+    assert missing.is_error and "could not read resource" in missing.content[0].text
+
+
+async def test_timeout_goes_to_the_debugger(tmp_path, monkeypatch):
+    for name in ENV_VARS:
+        monkeypatch.delenv(name, raising=False)
+    quick = App(ServerConfig(workspace=tmp_path, timeout=2.0, workers=1))
+    server = build_server(quick.config, app=quick)
+    hang = "from adsl import *\nwhile True:\n    pass\nscene = Cube(1.0)\n"
+    debug = json.dumps({"bug_description": "the while loop on line 2 never ends",
+                        "suggested_fix": "remove the loop"})
+    script = Script({"planner": [PLAN], "coder": [coder(hang), coder(table())], "debugger": [debug],
+                     "image_critic": [APPROVE], "code_critic": [APPROVE_CODE]})
+    try:
+        with FakeEndpoint(script, "anthropic") as fake:
+            use(monkeypatch, fake)
+            async with Client(server) as client:
+                r = await client.call_tool("create_asset", {"request": "a table", "max_rounds": 2})
+    finally:
+        quick.close()
+    assert not r.is_error, r.content[0].text
+    out = r.structured_content
+    assert out["approved"] and out["history"][0]["error"].startswith("Timeout")
+    assert "Timeout" in "\n".join(script.by_role("debugger")[0].texts)

@@ -82,7 +82,9 @@ def summarize_verdicts(verdicts: list[dict[str, Any]]) -> CheckSummary:
 class AppEnvironment:
     """The loop's environment over the server's ``App``: real sandbox, store, checker and renderer."""
 
-    def __init__(self, app: Any, *, view_size: int = 256):
+    VIEW_SIZE = 256  # pixels per view; the 8-view grid is then about 1036 x 516 (~700 image tokens)
+
+    def __init__(self, app: Any, *, view_size: int = VIEW_SIZE):
         self.app = app
         self.view_size = view_size
 

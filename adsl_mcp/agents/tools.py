@@ -10,10 +10,10 @@ from typing import Annotated, Any
 
 from mcp.server.mcpserver import Context, MCPServer
 from mcp.server.mcpserver.exceptions import ToolError
-from mcp.types import ToolAnnotations
+from mcp.types import CallToolResult, ToolAnnotations
 from pydantic import BaseModel, Field
 
-from adsl_mcp.agents.backends import Backend, NotConfigured, backend_from_env
+from adsl_mcp.agents.backends import Backend, BackendError, NotConfigured, backend_from_env
 from adsl_mcp.agents.environment import TRACE_FILE, AppEnvironment, Execution, read_trace
 from adsl_mcp.agents.images import ImageInputError, load_image
 from adsl_mcp.agents.loop import AgentLoop, LoopResult, PlanningFailed
@@ -22,6 +22,7 @@ from adsl_mcp.agents.roles import CodeCritique, ImageCritique, ObjectPlan
 from adsl_mcp.agents.trace import Trace
 from adsl_mcp.errors import resource_errors, tool_errors
 from adsl_mcp.store import ASSET_ID_PATTERN
+from adsl_mcp.tools._common import png_content, respond
 
 __all__ = ["register", "AgentResult", "CritiqueResult", "RoundSummary"]
 
@@ -116,6 +117,38 @@ def _summary(result: LoopResult) -> AgentResult:
         trace_uri=f"adsl://assets/{result.asset_id}/{TRACE_FILE}" if result.asset_id else None)
 
 
+def _text(out: AgentResult) -> str:
+    """A short account of the run for hosts that read only text."""
+    verdict = "approved" if out.approved else f"not approved ({out.stopped})"
+    lines = [f"{verdict}: asset {out.asset_id} version {out.version} (round {out.best_round} of {out.rounds})."]
+    for h in out.history:
+        state = "ran" if h.executed else f"failed: {h.error}"
+        extra = f", {h.failing} failing constraints" if h.executed else ""
+        lines.append(f"- round {h.round}: v{h.version} {state}{extra}" + (", approved" if h.approved else ""))
+    for f in out.failing:
+        lines.append(f"  failing [{f.get('id') or f.get('kind')}] {f.get('message', '')}")
+    if out.trace_uri:
+        lines.append(f"Trace of every model call: {out.trace_uri}")
+    return "\n".join(lines)
+
+
+async def _respond(app: Any, result: LoopResult) -> CallToolResult:
+    """Structured result, its text account and the best version's 8-view grid (already rendered)."""
+    import anyio
+
+    out = _summary(result)
+    extra = []
+    best = next((r for r in result.history if r.version == out.version and r.executed), None)
+    if best is not None:
+        try:
+            rendered = await anyio.to_thread.run_sync(
+                lambda: app.render(out.asset_id, out.version, views=8, size=AppEnvironment.VIEW_SIZE))
+            extra.append(png_content(rendered.composite.read_bytes()))
+        except Exception:  # the image is a courtesy; the result stands without it
+            pass
+    return respond(out, _text(out), extra)
+
+
 def _stored_context(app: Any, asset_id: str) -> tuple[ObjectPlan | None, str | None, bool]:
     """The latest plan, request and articulation flag recorded in the asset's trace."""
     trace = read_trace(app.store, asset_id) or {}
@@ -143,7 +176,7 @@ def register(mcp: MCPServer, app: Any) -> None:
             loop = AgentLoop(backend, AppEnvironment(app), progress=_Progress(ctx, 1))
             try:
                 return await loop.make_plan(memory, Trace("plan", request, backend.name))
-            except PlanningFailed as exc:
+            except (PlanningFailed, BackendError) as exc:
                 raise ToolError(str(exc)) from None
 
     @mcp.tool(title="Critique an asset (agent)", annotations=AGENT)
@@ -177,6 +210,8 @@ def register(mcp: MCPServer, app: Any) -> None:
             run = Execution(True, rec.asset_id, rec.version, scene=scene, default_report=report)
             try:
                 verdict = await loop.critique(memory, trace, 1, run)
+            except BackendError as exc:
+                raise ToolError(str(exc)) from None
             finally:
                 await env.save_trace(rec.asset_id, trace.to_json())
             return CritiqueResult(
@@ -192,7 +227,7 @@ def register(mcp: MCPServer, app: Any) -> None:
         image: ImageArg = None,
         max_rounds: Annotated[int, Field(ge=1, le=30, description="Most Coder answers to use.")] = 10,
         articulated: Annotated[bool, Field(description="Model moving parts with joints.")] = False,
-    ) -> AgentResult:
+    ) -> Annotated[CallToolResult, AgentResult]:
         """Run the whole Plan-Execute-Critic loop: plan, write the program, run it in the sandbox
         (debugging failures), render and check it, have the critics review it, revise; stop when
         the critics approve and no error-severity constraint fails, or after max_rounds. Every
@@ -204,9 +239,9 @@ def register(mcp: MCPServer, app: Any) -> None:
             try:
                 result = await loop.create(request, images=await _images(image, ctx), max_rounds=max_rounds,
                                            articulated=articulated)
-            except PlanningFailed as exc:
+            except (PlanningFailed, BackendError) as exc:
                 raise ToolError(str(exc)) from None
-            return _summary(result)
+            return await _respond(app, result)
 
     @mcp.tool(title="Edit an asset (agent loop)", annotations=AGENT)
     async def edit_asset(
@@ -214,7 +249,7 @@ def register(mcp: MCPServer, app: Any) -> None:
         instruction: Annotated[str, Field(min_length=1, max_length=20_000, description="The change, in words.")],
         ctx: Context,
         max_rounds: Annotated[int, Field(ge=1, le=30, description="Most Coder answers to use.")] = 3,
-    ) -> AgentResult:
+    ) -> Annotated[CallToolResult, AgentResult]:
         """Have the Coder revise the asset's latest program for one instruction, changing only what
         it needs, then run, check and critique it like create_asset. New versions go on the same asset."""
         with tool_errors("edit_asset"):
@@ -227,7 +262,7 @@ def register(mcp: MCPServer, app: Any) -> None:
             loop = AgentLoop(backend, AppEnvironment(app), progress=_Progress(ctx, 6 * max_rounds))
             result = await loop.edit(asset_id, program, instruction, max_rounds=max_rounds, plan=plan,
                                      request=request, articulated=articulated)
-            return _summary(result)
+            return await _respond(app, result)
 
     @mcp.resource(f"adsl://assets/{{asset_id}}/{TRACE_FILE}", name="asset_trace", mime_type="application/json",
                   description="Every agent run on the asset: each model call (role, prompt size, answer, tokens) and round.")
