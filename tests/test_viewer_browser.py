@@ -95,7 +95,7 @@ class Served:
         env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
         env.pop("DISPLAY", None)
         self.proc = subprocess.Popen(
-            [sys.executable, "-m", "adsl_mcp.viewer.cli", *args, "--no-browser"],
+            [sys.executable, "-m", "adsl_mcp.cli", "view", *args, "--no-browser"],
             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, cwd=ROOT,
         )
         line = self.proc.stdout.readline()
@@ -172,12 +172,14 @@ def test_picking_and_the_tree_select_parts(served, tmp_path):
         {"op": "click", "selector": ".node[data-path='lid/screen']"},
         {"op": "eval", "name": "tree_selected", "expr": "adslViewer.selected"},
         {"op": "eval", "name": "info", "expr": "document.getElementById('selection-info').innerText"},
-        {"op": "eval", "name": "point", "expr": "adslViewer.screenPoint('base')"},
+        {"op": "eval", "name": "tree_hover", "expr": "(document.querySelector(\".node[data-path='lid']\").dispatchEvent(new MouseEvent('mouseenter')), [adslViewer.hovered, Object.fromEntries([...adslViewer.viewer.meshes].map(([p, m]) => [p, m.material.emissiveIntensity > 0]))])"},
     ]}, tmp_path)
     assert out["tree"] == ["base", "keyboard", "lid", "lid/shell", "lid/screen"]
     assert out["tree_selected"] == "lid/screen"
     assert "lid/screen" in out["info"] and "cube" in out["info"]
-    x, y = out["point"]
+    hovered, lit = out["tree_hover"]
+    assert hovered == "lid"  # hovering a tree node lights every part below it
+    assert lit == {"base": False, "keyboard": False, "lid/shell": True, "lid/screen": True}
     # base box centre, nudged to the front face, which faces the camera
     picked = drive({"url": served.url, "steps": [
         READY,
