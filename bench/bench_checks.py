@@ -104,9 +104,10 @@ def main() -> None:
     args = ap.parse_args()
 
     t0 = time.perf_counter()
-    from adsl.checks import check_constraints, default_checks  # noqa: F401  (import cost)
     import coal  # noqa: F401
     import manifold3d  # noqa: F401
+
+    from adsl.checks import check_constraints, default_checks
 
     t_import = time.perf_counter() - t0
     asset = room()

@@ -68,11 +68,11 @@ def bookcase(shelf_z=(0.3, 0.6, 0.9)):
 
 
 def lamp(shade_z=0.55):
-    l = Asset("Lamp")
-    l.attach_part("base", Cylinder(0.12, height=0.04, center=(0, 0, 0.02)))
-    l.attach_part("pole", Cylinder(0.015, height=0.51, center=(0, 0, 0.295)))
-    l.attach_part("shade", Cylinder(0.15, height=0.2, center=(0, 0, shade_z + 0.1)))
-    return l
+    lamp = Asset("Lamp")
+    lamp.attach_part("base", Cylinder(0.12, height=0.04, center=(0, 0, 0.02)))
+    lamp.attach_part("pole", Cylinder(0.015, height=0.51, center=(0, 0, 0.295)))
+    lamp.attach_part("shade", Cylinder(0.15, height=0.2, center=(0, 0, shade_z + 0.1)))
+    return lamp
 
 
 def lidded_box(axis="-x"):
@@ -116,7 +116,9 @@ def clean_table():
 @case
 def floating_leg():
     # leg_3 is shorter and hangs in the air: 0.02 below the top, 0.05 above the floor
-    short = lambda leg: translate_shape(Cylinder(0.03, height=0.63, center=(0.45, 0.25, 0.365)), (0, 0, 0))
+    def short(leg):
+        return Cylinder(0.03, height=0.63, center=(0.45, 0.25, 0.365))
+
     return table(leg_overrides={3: short}), [
         ({"kind": "contact", "a": "leg_*", "b": "top"}, False),
         ({"kind": "contact", "a": "leg_0", "b": "top"}, True),
@@ -126,7 +128,9 @@ def floating_leg():
 
 @case
 def leg_through_top():
-    long = lambda leg: Cylinder(0.03, height=0.8, center=(-0.45, 0.25, 0.4))
+    def long(leg):
+        return Cylinder(0.03, height=0.8, center=(-0.45, 0.25, 0.4))
+
     return table(leg_overrides={2: long}), [
         ({"kind": "contact", "a": "leg_2", "b": "top"}, False),
         ({"kind": "contact", "a": "leg_1", "b": "top"}, True),
@@ -242,10 +246,10 @@ def clean_lamp():
 
 @case
 def lamp_shade_below_base():
-    l = lamp()
-    l.detach_part("shade")
-    l.attach_part("shade", Cylinder(0.15, height=0.2, center=(0.4, 0, 0.1)))
-    return l, [
+    moved = lamp()
+    moved.detach_part("shade")
+    moved.attach_part("shade", Cylinder(0.15, height=0.2, center=(0.4, 0, 0.1)))
+    return moved, [
         ({"kind": "above", "a": "shade", "b": "base"}, False),
         ({"kind": "aligned", "a": "shade", "b": "base", "axes": ["x", "y"]}, False),
         ({"kind": "aligned", "a": "shade", "b": "base", "axes": ["y"]}, True),
@@ -270,7 +274,8 @@ def lid_opens_into_base():
         ({"kind": "joint_clearance", "name": "lid"}, False),
         ({"kind": "joint", "name": "lid", "axis": "-x"}, False),
         ({"kind": "joint", "name": "lid", "type": "prismatic"}, False),
-        ({"kind": "joint_motion", "name": "lid", "part": "lid", "direction": "+z", "at": "lower", "start": "upper"}, True),
+        ({"kind": "joint_motion", "name": "lid", "part": "lid", "direction": "+z",
+          "at": "lower", "start": "upper"}, True),
     ], set()
 
 
@@ -393,7 +398,8 @@ def sizes_and_anchors():
         ({"kind": "size", "part": "top", "axis": "x", "min": 0.9, "max": 1.1}, True),
         ({"kind": "size", "part": "leg_*", "axis": "z", "max": 0.5}, False),
         ({"kind": "size", "part": "**", "axis": "z", "min": 0.74}, False),
-        ({"kind": "aligned", "a": "leg_0", "b": "top", "axes": ["z"], "anchor": "top", "target_anchor": "bottom"}, True),
+        ({"kind": "aligned", "a": "leg_0", "b": "top", "axes": ["z"],
+          "anchor": "top", "target_anchor": "bottom"}, True),
         ({"kind": "aligned", "a": "leg_0", "b": "top", "axes": ["x", "y"], "anchor": "left_front"}, False),
         ({"kind": "inside", "a": "leg_*", "b": "top"}, False),
     ], set()

@@ -56,7 +56,6 @@ def test_box_pairs_match_closed_form(b1, b2):
 def test_mesh_path_agrees_with_closed_form(b1, b2, angle):
     # Rotating both boxes by the same angle about z keeps their overlap
     # volume and distance, but forces the manifold3d / coal code path.
-    (c1, e1), (c2, e2) = b1, b2
     rot = trimesh.transformations.rotation_matrix(angle, (0, 0, 1))
     meshes = {}
     for name, (c, e) in (("a", b1), ("b", b2)):

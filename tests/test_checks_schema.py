@@ -163,7 +163,8 @@ def test_report_shape_and_severity():
     assert v.severity == "warning" and not v.passed
     data = json.loads(report.model_dump_json())
     assert set(data) == {"passed", "verdicts", "summary"}
-    assert set(data["verdicts"][0]) >= {"id", "kind", "passed", "measured", "expected", "parts", "message", "hint", "severity"}
+    fields = {"id", "kind", "passed", "measured", "expected", "parts", "message", "hint", "severity"}
+    assert set(data["verdicts"][0]) >= fields
     assert "warning" in report.summary
     assert Report.model_validate(data) == report
 

@@ -23,14 +23,14 @@ from adsl.checks.schema import (
 from adsl.checks.select import SelectorError
 
 __all__ = [
-    "check_constraints",
-    "default_checks",
-    "constraint_schema",
-    "parse_constraint",
+    "KINDS",
     "Constraint",
     "ConstraintAdapter",
     "Report",
-    "Verdict",
-    "KINDS",
     "SelectorError",
+    "Verdict",
+    "check_constraints",
+    "constraint_schema",
+    "default_checks",
+    "parse_constraint",
 ]

@@ -12,7 +12,7 @@ from adsl.checks.hints import fmt
 from adsl.checks.schema import Verdict
 from adsl.checks.select import Node, SelectorError
 
-__all__ = ["Context", "MAX_LISTED"]
+__all__ = ["MAX_LISTED", "Context"]
 
 MAX_LISTED = 8  # parts named in one message before "... and N more"
 
@@ -24,7 +24,7 @@ class Context:
     tol: float
 
     @classmethod
-    def of(cls, geo: Geometry, constraint) -> "Context":
+    def of(cls, geo: Geometry, constraint) -> Context:
         tol = getattr(constraint, "tol", None)
         return cls(geo, constraint, float(tol) if tol else geo.tol)
 

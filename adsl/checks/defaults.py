@@ -20,7 +20,7 @@ from adsl.checks.joints import attached_verdict
 from adsl.checks.schema import Severity, Verdict
 from adsl.checks.structure import floating_verdict
 
-__all__ = ["default_verdicts", "DEEP_OVERLAP"]
+__all__ = ["DEEP_OVERLAP", "default_verdicts"]
 
 DEEP_OVERLAP = 0.10  # overlap above this fraction of the smaller part is an error
 
@@ -162,4 +162,5 @@ def _joint_form(geo: Geometry, j) -> Verdict:
         return ctx.verdict(True, f"joint {j.name!r} ({j.joint_type}) is well formed.", parts=[j.path] if j.path else [])
     return ctx.verdict(False, f"joint {j.name!r}: " + "; ".join(problems) + ".", parts=[j.path] if j.path else [],
                        hint="Give the joint a unit axis such as axis='+x', a limit with lower <= upper "
-                            "(radians for revolute, scene units for prismatic) and an initial value inside it.")  # fmt: skip
+                            "(radians for revolute, scene units for prismatic) and an initial value "
+                            "inside it.")  # fmt: skip

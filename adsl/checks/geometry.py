@@ -14,19 +14,19 @@ by rigid transforms; nothing is re-tessellated or rebuilt.
 from __future__ import annotations
 
 import weakref
-from typing import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 
 import numpy as np
 
 from adsl.checks.select import PathIndex
 from adsl.scene import Scene
 
-__all__ = ["Geometry", "geometry_of", "box_distance"]
+__all__ = ["Geometry", "box_distance", "geometry_of"]
 
-_CACHE: "weakref.WeakKeyDictionary[Scene, Geometry]" = weakref.WeakKeyDictionary()
+_CACHE: weakref.WeakKeyDictionary[Scene, Geometry] = weakref.WeakKeyDictionary()
 
 
-def geometry_of(scene: Scene) -> "Geometry":
+def geometry_of(scene: Scene) -> Geometry:
     """The cached :class:`Geometry` of ``scene`` (built on first use)."""
     geo = _CACHE.get(scene)
     if geo is None:
@@ -89,7 +89,7 @@ class Geometry:
         self._open: dict[int, int] = {}
 
     # -- posing ----------------------------------------------------------
-    def at(self, joint_values: Mapping[str, float]) -> "Geometry":
+    def at(self, joint_values: Mapping[str, float]) -> Geometry:
         """This scene with joints moved to ``joint_values`` (shares solids)."""
         base = self._base
         key = tuple(sorted((k, round(float(v), 12)) for k, v in joint_values.items()))
@@ -131,7 +131,7 @@ class Geometry:
         """True where a part is exactly its own axis-aligned box."""
         if self._is_box is None:
             flags = []
-            for p, v in zip(self.scene.parts, self.volumes):
+            for p, v in zip(self.scene.parts, self.volumes, strict=True):
                 ext = p.bounds[1] - p.bounds[0]
                 bvol = float(np.prod(ext))
                 vb = np.stack([p.vertices.min(0), p.vertices.max(0)]) if len(p.vertices) else None
@@ -330,7 +330,7 @@ class Geometry:
         else:
             ok &= (in_a[k] & in_b[c]) | (in_b[k] & in_a[c])
         i, j = ids[k[ok]], ids[c[ok]]
-        return list(zip(np.minimum(i, j).tolist(), np.maximum(i, j).tolist()))
+        return list(zip(np.minimum(i, j).tolist(), np.maximum(i, j).tolist(), strict=True))
 
     def _valid_only(self, ids: Iterable[int]) -> np.ndarray:
         ids = np.unique(np.fromiter(ids, dtype=np.int64))

@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-__all__ = ["fmt", "name_of", "side_words", "separation", "place_hint", "unpenetrate_hint"]
+__all__ = ["fmt", "name_of", "place_hint", "separation", "side_words", "unpenetrate_hint"]
 
 _AXES = "xyz"
 # (word when a is on the negative side, word when on the positive side)

@@ -16,8 +16,17 @@ from adsl.checks.hints import fmt_volume, name_of, place_hint, separation
 from adsl.checks.schema import Verdict
 from adsl.scene import JointSpec, Scene
 
-__all__ = ["check_joint", "check_joint_motion", "check_joint_clearance", "check_attached",
-           "find_joint", "JointError", "moving_links", "axis_name", "world_axis"]  # fmt: skip
+__all__ = [
+    "JointError",
+    "axis_name",
+    "check_attached",
+    "check_joint",
+    "check_joint_clearance",
+    "check_joint_motion",
+    "find_joint",
+    "moving_links",
+    "world_axis",
+]  # fmt: skip
 
 _AXIS_VECTORS = {"+x": (1, 0, 0), "-x": (-1, 0, 0), "+y": (0, 1, 0), "-y": (0, -1, 0),
                  "+z": (0, 0, 1), "-z": (0, 0, -1)}  # fmt: skip
@@ -122,10 +131,12 @@ def check_joint(ctx: Context) -> Verdict:
         angle = math.degrees(math.acos(float(np.clip(np.dot(got, want), -1.0, 1.0))))
         measured = angle
         if angle > 0.5:
-            problems.append(f"axis is {axis_name(got)} (world, zero pose), expected {axis_name(want)} ({angle:.1f} deg off)")
+            problems.append(f"axis is {axis_name(got)} (world, zero pose), expected {axis_name(want)} "
+                            f"({angle:.1f} deg off)")
             hints.append(f"pass axis='{axis_name(want)}'" if isinstance(c.axis, str) else f"pass axis={tuple(want)}")
     if not problems:
-        return ctx.verdict(True, f"joint {c.name!r} ({j.joint_type}, axis {axis_name(world_axis(scene, j))}) as expected.",
+        axis = axis_name(world_axis(scene, j))
+        return ctx.verdict(True, f"joint {c.name!r} ({j.joint_type}, axis {axis}) as expected.",
                            measured=measured, parts=[j.path] if j.path else [])  # fmt: skip
     return ctx.verdict(False, f"joint {c.name!r}: " + "; ".join(problems) + ".", measured=measured,
                        expected=", ".join(filter(None, [c.type, c.axis if isinstance(c.axis, str) else None])) or None,
@@ -146,7 +157,8 @@ def check_joint_motion(ctx: Context) -> Verdict:
     q0 = _value(j, c.start, j.initial)
     q1 = _value(j, c.at, q0)
     if abs(q1 - q0) <= 1e-12:
-        return ctx.verdict(False, f"joint {c.name!r} starts at {q0:g}, which is also the target {c.at!r}: no motion to test.",
+        return ctx.verdict(False, f"joint {c.name!r} starts at {q0:g}, which is also the target {c.at!r}: "
+                           "no motion to test.",
                            parts=[n.path for n in nodes],
                            hint="Pass at='lower' or an explicit value, or start='lower'.")  # fmt: skip
     g0 = geo.at({j.name: q0}) if abs(q0 - j.initial) > 1e-12 else geo
@@ -160,7 +172,8 @@ def check_joint_motion(ctx: Context) -> Verdict:
         if along > ctx.tol:
             continue
         if not any(geo.scene.parts[i].link in moving for i in node.leaves):
-            failures.append((0.0, f"{node.path} does not move with joint {c.name!r} (it is not in the joint's child link)",
+            failures.append((0.0, f"{node.path} does not move with joint {c.name!r} "
+                             "(it is not in the joint's child link)",
                              f"Make {name_of(node.path)} part of the child that {c.name!r} moves."))  # fmt: skip
             continue
         back = geo.at({j.name: 2 * q0 - q1})
@@ -199,7 +212,8 @@ def check_joint_clearance(ctx: Context) -> Verdict:
     rest = [i for i, p in enumerate(geo.scene.parts) if p.link not in moving]
     expected = f"new overlap volume <= {fmt_volume(limit)}"
     if not mov or not rest or j.joint_type == "fixed":
-        return ctx.verdict(True, f"joint {c.name!r}: nothing to collide ({'fixed' if j.joint_type == 'fixed' else 'no moving or static parts'}).",
+        why = "fixed" if j.joint_type == "fixed" else "no moving or static parts"
+        return ctx.verdict(True, f"joint {c.name!r}: nothing to collide ({why}).",
                            expected=expected)  # fmt: skip
     at_rest = {pair: geo.overlap(*pair)[0] for pair in geo.near_pairs(mov, rest)}
     qs = _samples(j, c.samples)

@@ -21,8 +21,15 @@ from adsl.checks.hints import (
 )
 from adsl.checks.schema import Verdict, anchor_fractions
 
-__all__ = ["check_contact", "check_supported_by", "check_direction", "check_aligned",
-           "check_inside", "check_no_overlap", "DIRECTIONS"]  # fmt: skip
+__all__ = [
+    "DIRECTIONS",
+    "check_aligned",
+    "check_contact",
+    "check_direction",
+    "check_inside",
+    "check_no_overlap",
+    "check_supported_by",
+]  # fmt: skip
 
 # kind -> (axis index, True if a lies on the positive side of b)
 DIRECTIONS = {
@@ -106,19 +113,23 @@ def check_supported_by(ctx: Context) -> Verdict:
                 best = (score, gap, j, foot)
         else:
             if best is None:
-                failures.append((0.0, f"{node.path}: {c.b} has no other part to rest on", "Name a supporting part.", [node.path]))  # fmt: skip
+                failures.append((0.0, f"{node.path}: {c.b} has no other part to rest on",
+                                 "Name a supporting part.", [node.path]))  # fmt: skip
                 continue
             _, gap, j, foot = best
             other = ctx.path(j)
             if not foot:
                 msg = f"{node.path} is not over {other}: their footprints across {c.axis[1]} do not overlap"
+                mine, theirs = anchors_for(k, s > 0)
                 hint = (f"Centre it over the support: align_anchors({name_of(node.path)}, {name_of(other)}, "
-                        f"anchor='{anchors_for(k, s > 0)[0]}', target_anchor='{anchors_for(k, s > 0)[1]}').")  # fmt: skip
+                        f"anchor='{mine}', target_anchor='{theirs}').")  # fmt: skip
             elif gap > 0:
                 msg = f"{node.path} hovers {ctx.f(gap)} {up} {other}"
-                hint = f"Rest it on the support with {place_hint(node.path, other, k, s > 0)} (or stack_shapes for a pile)."
+                hint = (f"Rest it on the support with {place_hint(node.path, other, k, s > 0)} "
+                        "(or stack_shapes for a pile).")
             else:
-                msg = f"{node.path} sinks {ctx.f(-gap)} into {other} (its lowest point along {c.axis} is below {other}'s surface)"
+                msg = (f"{node.path} sinks {ctx.f(-gap)} into {other} "
+                       f"(its lowest point along {c.axis} is below {other}'s surface)")
                 hint = f"Rest it on the surface with {place_hint(node.path, other, k, s > 0)}."
             failures.append((gap, msg, hint, [node.path, other]))
     return _first_failure(ctx, failures, len(a_nodes), f"|gap| <= {ctx.f(ctx.tol)} with overlapping footprints",
@@ -173,7 +184,8 @@ def check_aligned(ctx: Context) -> Verdict:
         bad = ", ".join(f"{_AXES[k]} by {ctx.f(diff[k])}" for k in axes if abs(diff[k]) > ctx.tol)
         offset = tuple(0.0 if k in axes else round(float(diff[k]), 6) for k in range(3))
         hint = (f"align_anchors({name_of(node.path)}, {name_of(c.b)}, anchor='{c.anchor}', "
-                f"target_anchor='{target}', offset={offset}) fixes {'/'.join(c.axes)} and keeps the other axes.")  # fmt: skip
+                f"target_anchor='{target}', offset={offset}) fixes {'/'.join(c.axes)} "
+                "and keeps the other axes.")  # fmt: skip
         failures.append((err, f"{node.path}'s {c.anchor} is off {c.b}'s {target}: {bad}", hint, [node.path]))
     nodes = ctx.nodes(c.a)
     return _first_failure(ctx, failures, len(nodes), f"|difference| <= {ctx.f(ctx.tol)} on {'/'.join(c.axes)}",

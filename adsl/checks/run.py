@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 import json
-from typing import Any, Iterable
+from collections.abc import Iterable
+from typing import Any
 
 from adsl.checks import joints, relations, structure
 from adsl.checks.context import Context
@@ -13,7 +14,7 @@ from adsl.checks.schema import Report, Verdict, parse_constraint
 from adsl.checks.select import SelectorError
 from adsl.scene import Scene
 
-__all__ = ["check_constraints", "default_checks", "run_constraint", "as_scene"]
+__all__ = ["as_scene", "check_constraints", "default_checks", "run_constraint"]
 
 CHECKERS = {
     "exists": structure.check_exists,

@@ -25,9 +25,9 @@ from pydantic import (
 )
 
 __all__ = [
+    "KINDS",
     "Constraint",
     "ConstraintAdapter",
-    "KINDS",
     "Report",
     "Severity",
     "Verdict",
@@ -84,7 +84,7 @@ def anchor_fractions(anchor: str) -> tuple[float, float, float]:
         if not word or word in _CENTRE_WORDS:
             continue
         if word not in ANCHOR_WORDS:
-            close = difflib.get_close_matches(word, list(ANCHOR_WORDS) + ["center"], n=1)
+            close = difflib.get_close_matches(word, [*ANCHOR_WORDS, "center"], n=1)
             extra = f" (did you mean {close[0]!r}?)" if close else ""
             raise ValueError(
                 f"anchor {anchor!r}: unknown word {word!r}{extra}; use left/right, front/back, "
@@ -133,7 +133,7 @@ class Count(_Base):
     max: int | None = Field(None, ge=0)
 
     @model_validator(mode="after")
-    def _needs_a_bound(self) -> "Count":
+    def _needs_a_bound(self) -> Count:
         if self.n is None and self.min is None and self.max is None:
             raise ValueError("count needs 'n' or 'min'/'max'")
         if self.n is not None and (self.min is not None or self.max is not None):
@@ -264,7 +264,7 @@ class Size(_Base):
     max: Length | None = Field(None, ge=0)
 
     @model_validator(mode="after")
-    def _needs_a_bound(self) -> "Size":
+    def _needs_a_bound(self) -> Size:
         if self.min is None and self.max is None:
             raise ValueError("size needs 'min' and/or 'max'")
         if self.min is not None and self.max is not None and self.min > self.max:
@@ -303,7 +303,7 @@ class Joint(_Base):
         return v
 
 
-JointValue = Union[Literal["upper", "lower"], Length]
+JointValue = Literal["upper", "lower"] | Length
 
 
 class JointMotion(_Base):
@@ -314,7 +314,7 @@ class JointMotion(_Base):
     part: Selector
     direction: SignedAxis
     at: JointValue = "upper"
-    start: Union[Literal["rest", "upper", "lower"], Length] = Field(
+    start: Literal["rest", "upper", "lower"] | Length = Field(
         "rest", description="extension: where the motion starts (default the rest pose)"
     )
 
@@ -342,7 +342,7 @@ _MODELS = (
 )  # fmt: skip
 KINDS: tuple[str, ...] = tuple(m.model_fields["kind"].annotation.__args__[0] for m in _MODELS)
 
-Constraint = Annotated[Union[_MODELS], Field(discriminator="kind")]  # type: ignore[valid-type]
+Constraint = Annotated[Union[_MODELS], Field(discriminator="kind")]  # type: ignore[valid-type]  # noqa: UP007
 ConstraintAdapter: TypeAdapter = TypeAdapter(Constraint)
 
 
@@ -433,7 +433,7 @@ class Report(BaseModel):
         return sorted(bad, key=lambda v: v.severity != "error")
 
     @classmethod
-    def from_verdicts(cls, verdicts: list[Verdict]) -> "Report":
+    def from_verdicts(cls, verdicts: list[Verdict]) -> Report:
         errors = [v for v in verdicts if not v.passed and v.severity == "error"]
         warnings = [v for v in verdicts if not v.passed and v.severity == "warning"]
         ok = len(verdicts) - len(errors) - len(warnings)

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from fnmatch import fnmatchcase
 from functools import lru_cache
 
-__all__ = ["SelectorError", "Node", "PathIndex", "match_path"]
+__all__ = ["Node", "PathIndex", "SelectorError", "match_path"]
 
 
 class SelectorError(ValueError):

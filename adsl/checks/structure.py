@@ -10,8 +10,17 @@ from adsl.checks.hints import gap_hint, name_of
 from adsl.checks.schema import Verdict
 from adsl.checks.select import SelectorError
 
-__all__ = ["check_exists", "check_count", "check_size", "check_evenly_spaced", "check_symmetric",
-           "check_connected", "check_grounded", "check_stable", "floating_verdict"]  # fmt: skip
+__all__ = [
+    "check_connected",
+    "check_count",
+    "check_evenly_spaced",
+    "check_exists",
+    "check_grounded",
+    "check_size",
+    "check_stable",
+    "check_symmetric",
+    "floating_verdict",
+]  # fmt: skip
 _AXES = "xyz"
 
 
@@ -80,7 +89,7 @@ def check_evenly_spaced(ctx: Context) -> Verdict:
     c = ctx.constraint
     k = _AXES.index(c.axis)
     nodes = ctx.nodes(c.part)
-    centres = sorted(((float(ctx.box(n.leaves)[:, k].mean()), n.path) for n in nodes))
+    centres = sorted((float(ctx.box(n.leaves)[:, k].mean()), n.path) for n in nodes)
     # Parts sharing a position along the axis (a grid's row) count once.
     rows: list[tuple[float, str]] = []
     for v, p in centres:
@@ -109,7 +118,8 @@ def check_evenly_spaced(ctx: Context) -> Verdict:
         f"gaps along {c.axis} range from {ctx.f(gaps.min())} to {ctx.f(gaps.max())}; "
         f"{paths[w]} is {ctx.f(off[w])} off the even position.",
         measured=spread, expected=expected, parts=paths,
-        hint=f"Respace them: distribute_along_axis([{names}], axis='+{c.axis}', spacing={float(ideal[1] - ideal[0]):.6g}), "
+        hint=f"Respace them: distribute_along_axis([{names}], axis='+{c.axis}', "
+             f"spacing={float(ideal[1] - ideal[0]):.6g}), "
              f"or move the outlier with translate_shape({name_of(paths[w])}, {tuple(move)}).",
     )  # fmt: skip
 
