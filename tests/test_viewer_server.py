@@ -230,7 +230,23 @@ def test_cli_says_what_it_could_not_open(tmp_path, capsys):
     assert main([str(tmp_path / "bad.adsl"), "--no-browser"]) == 2
     assert "is not a readable scene file" in capsys.readouterr().err
     assert main(["some-asset", "--workspace", str(tmp_path / "empty"), "--no-browser"]) == 2
-    assert "there is no asset store at" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "'some-asset' is not a file, a stored asset or a bundled example (there is no asset store at" in err
+    assert "laptop" in err  # the examples are listed
+
+
+def test_cli_resolves_stored_assets_then_examples(tmp_path):
+    from adsl_mcp.store import Store
+    from adsl_mcp.viewer.cli import resolve_target
+    from adsl_mcp.viewer.sources import StaticSource, StoreSource, ViewerError
+
+    store = Store(tmp_path / "ws")
+    rec = store.add_version("# box", name="box", files={"scene.adsl": _hinged_scene().to_bytes()})
+    assert isinstance(resolve_target(rec.asset_id, tmp_path / "ws"), StoreSource)
+    example = resolve_target("laptop", tmp_path / "ws", unsafe=True)  # bundled, trusted
+    assert isinstance(example, StaticSource) and example.scene.joints
+    with pytest.raises(ViewerError, match="the store at .* says: unknown asset_id 'nope'"):
+        resolve_target("nope", tmp_path / "ws")
 
 
 def test_cli_reports_the_program_error_with_its_line(tmp_path, capsys):

@@ -1,9 +1,9 @@
 """``adsl view ASSET_OR_FILE``: open the interactive viewer in a browser.
 
 ASSET_OR_FILE is an aDSL program (``.py``, run in the sandbox), a saved scene
-(``.adsl``), a binary glTF (``.glb``; aDSL's exports keep their joints), or
-the id of an asset in the store (all its versions can then be picked in the
-page).
+(``.adsl``), a binary glTF (``.glb``; aDSL's exports keep their joints), the
+id of an asset in the store (all its versions can then be picked in the
+page), or the name of a bundled example (``adsl examples``).
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ def _parser() -> argparse.ArgumentParser:
         prog="adsl view",
         description="Serve an interactive 3D viewer (orbit, part tree, joint sliders) on 127.0.0.1.",
     )
-    p.add_argument("target", metavar="ASSET_OR_FILE", help="a program .py, a scene .adsl, a .glb, or a stored asset id")
+    p.add_argument("target", metavar="ASSET_OR_FILE", help="a program .py, a scene .adsl, a .glb, a stored asset id, or an example name")
     p.add_argument("--port", type=int, default=0, help="port to listen on (default: a free one)")
     p.add_argument("--host", default="127.0.0.1", help="address to bind (default: 127.0.0.1, local only)")
     p.add_argument("--no-browser", action="store_true", help="only print the URL")
@@ -76,17 +76,26 @@ def resolve_target(target: str, workspace: Path | None = None, *, unsafe: bool =
             f"{path}: expected an aDSL program (.py), a saved scene (.adsl) or a binary glTF (.glb), "
             f"got {path.suffix or 'no suffix'!r}"
         )
-    if path.suffix in (".py", ".adsl", ".glb") or os.sep in target:
+    if path.suffix in (".adsl", ".glb") or os.sep in target:
         raise ViewerError(f"no such file: {target}")
+    from adsl_mcp import docs
     from adsl_mcp.store import Store, default_workspace
 
-    root = workspace or default_workspace()
-    if not (Path(root) / "index.sqlite").exists():
-        raise ViewerError(
-            f"{target!r} is not a file, and there is no asset store at {root} "
-            "(pass --workspace DIR, or a .py/.adsl file)"
-        )
-    return StoreSource(Store(root), target)
+    root = Path(workspace or default_workspace())
+    tried = f"there is no asset store at {root}"
+    if (root / "index.sqlite").exists():
+        try:
+            return StoreSource(Store(root), target)
+        except ViewerError as exc:
+            tried = f"the store at {root} says: {exc}"
+    example = target.removesuffix(".py")
+    if example in docs.example_names():
+        return StaticSource(_run_program(docs.examples_dir() / f"{example}.py", unsafe), _slug(example))
+    raise ViewerError(
+        f"{target!r} is not a file, a stored asset or a bundled example ({tried}). "
+        f"Pass a .py/.adsl/.glb file, --workspace DIR for another store, or an example: "
+        f"{', '.join(docs.example_names())}"
+    )
 
 
 def main(argv: list[str] | None = None) -> int:
