@@ -335,7 +335,7 @@ def test_importing_adsl_does_not_load_pyrender():
     [
         ({"views": 0}, r"views must be in \[1, 64\], got 0"),
         ({"views": 2.5}, r"views must be an integer"),
-        ({"size": -1}, r"size must be in \[16, 4096\], got -1"),
+        ({"size": -1}, r"size must be in \[16, 2048\], got -1"),
         ({"mode": "xray"}, r"mode must be one of shaded, parts, depth; got 'xray'"),
         ({"mode": "part"}, r"did you mean 'parts'"),
         ({"elevation": 95}, r"elevation must be a number of degrees in \[-89, 89\], got 95"),

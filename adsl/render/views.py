@@ -21,14 +21,15 @@ __all__ = ["RenderedViews", "render_views", "MODES"]
 
 MODES = ("shaded", "parts", "depth")
 MAX_VIEWS = 64
-SIZE_RANGE = (16, 4096)
+# 4x multisampled colour + depth at 2048² is already ~130 MB on the CPU.
+SIZE_RANGE = (16, 2048)
 ELEVATION_RANGE = (-89.0, 89.0)
 # Depth images: near surfaces dark, far ones light (they fade toward the
 # background the way distant things do).
 _DEPTH_NEAR_GREY, _DEPTH_FAR_GREY = 0.12, 0.82
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class RenderedViews(Sequence):
     """The images of one render call; indexable and iterable like ``images``.
 
@@ -250,7 +251,7 @@ def render_views(
         the front (``-y``, ``+x`` to the right), turning counter-clockwise
         seen from above (view 2 of 8 from ``+x``, view 4 from ``+y``).
     elevation : float, degrees in [-89, 89]
-    size : int, pixels (square images), 16..4096
+    size : int, pixels (square images), 16..2048
     mode : "shaded" (lit colours, alpha, ground and shadow), "parts" (one flat
         colour per leaf part, see ``legend``; no ground) or "depth" (grey by
         distance, near dark; see ``depths``; no ground)
