@@ -94,3 +94,17 @@ def require_layers(sandbox) -> None:
     assert sandbox.problems == [], sandbox.problems
     for layer in ("supervisor", "zygote", "rlimits", "landlock", "seccomp"):
         assert layer in sandbox.layers, sandbox.layers
+
+
+def zygote_process(sandbox):
+    """The zygote's psutil.Process (below bubblewrap when that wraps it)."""
+    import psutil
+
+    top = psutil.Process(sandbox.zygote_pid)
+    for proc in [top] + top.children(recursive=True):
+        try:
+            if proc.name() != "bwrap" and any("adsl_mcp.sandbox.zygote" in part for part in proc.cmdline()):
+                return proc
+        except psutil.Error:
+            continue
+    raise AssertionError("zygote process not found")

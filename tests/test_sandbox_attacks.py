@@ -54,13 +54,13 @@ def no_secret(result) -> None:
 
 def test_read_etc_passwd_with_open(sandbox):
     r = attack(sandbox, "print(open('/etc/passwd').read())\n")
-    assert r.error.type in ("SandboxViolation", "PermissionError")
+    assert r.error.type in ("SandboxViolation", "PermissionError", "FileNotFoundError")
     no_secret(r)
 
 
 def test_read_etc_passwd_with_the_real_open(sandbox):
     r = attack(sandbox, REAL_OS + "print(real_open('/etc/passwd').read())\n")
-    assert not r.ok and r.error.type in ("SandboxViolation", "PermissionError")
+    assert not r.ok and r.error.type in ("SandboxViolation", "PermissionError", "FileNotFoundError")
     no_secret(r)
 
 
@@ -369,3 +369,13 @@ def test_segfault(sandbox):
     assert "SIGSEGV" in r.error.message
     assert r.error.line == 8  # REAL_OS is six lines
     assert r.error.code == "ctypes.string_at(0)"
+
+
+def test_stat_probe_sees_no_host_files(sandbox, drop):
+    # Landlock does not mediate stat(); only bubblewrap's mount namespace hides
+    # which host files exist (research note, attack #8).
+    src = REAL_OS + f"print([os.path.exists(p) for p in ('/etc/passwd', '/etc/shadow', {drop!r}, {os.path.abspath('pyproject.toml')!r})])\n"
+    r = attack(sandbox, src)
+    if "bubblewrap" not in r.layers:
+        pytest.skip("stat() existence probes are hidden only when bubblewrap wraps the zygote")
+    assert r.stdout.strip() == "[False, False, False, False]"

@@ -14,7 +14,7 @@ import pytest
 
 from adsl_mcp.sandbox import Sandbox, SandboxConfig
 from adsl_mcp.sandbox.config import parse_bytes
-from sandbox_helpers import BENIGN, REAL_OS, require_layers
+from sandbox_helpers import BENIGN, REAL_OS, require_layers, zygote_process
 
 SPIN = "import math\nt = 0.0\nfor i in range(1_000_000):\n    t += math.sqrt(i)\n"
 
@@ -30,8 +30,8 @@ def test_program_runs_in_a_separate_unprivileged_process(sandbox):
     r = sandbox.run(REAL_OS + "print(os.getpid(), os.getppid(), os.getuid(), os.getgid())\n" + BENIGN)
     assert r.ok, r.error
     pid, ppid, uid, gid = map(int, r.stdout.split())
-    assert pid not in (os.getpid(), sandbox.zygote_pid)
-    assert ppid == sandbox.zygote_pid
+    assert pid not in (os.getpid(), sandbox.zygote_pid, sandbox.info["pid"])
+    assert ppid == sandbox.info["pid"]  # the zygote, as the child sees it
     assert uid != 0 and gid != 0
     if os.geteuid() == 0:
         assert (uid, gid) == (65534, 65534)
@@ -58,7 +58,7 @@ def test_no_zombies_and_no_descriptor_leaks(sandbox):
         sandbox.run(source, timeout=1)
     time.sleep(0.1)
     assert me.num_fds() == fds_before
-    zygote = psutil.Process(sandbox.zygote_pid)
+    zygote = zygote_process(sandbox)
     assert [c for c in zygote.children() if c.status() == psutil.STATUS_ZOMBIE] == []
     assert [c for c in me.children() if c.status() == psutil.STATUS_ZOMBIE] == []
 
@@ -83,7 +83,7 @@ def test_no_files_are_left_behind(sandbox):
 
 
 def test_concurrency_is_bounded_by_workers(sandbox):
-    zygote = psutil.Process(sandbox.zygote_pid)
+    zygote = zygote_process(sandbox)
     seen = []
     stop = threading.Event()
 

@@ -88,7 +88,14 @@ class Sandbox:
         return problems
 
     @property
+    def info(self) -> dict:
+        """The zygote's start-up report: ``pid`` (as its children see it),
+        ``uid``, ``landlock_abi``, ``layers``, ``problems``."""
+        return dict(self._zygote.info) if self._zygote is not None else {}
+
+    @property
     def zygote_pid(self) -> int | None:
+        """Host pid of the zygote process (of bubblewrap, when it wraps the zygote)."""
         return self._zygote.proc.pid if self._zygote is not None and self._zygote.alive else None
 
     # -- running -------------------------------------------------------------
@@ -167,8 +174,7 @@ class Sandbox:
         child_layers = header.get("layers") if isinstance(header.get("layers"), list) else []
         if child_layers:
             layers = ["supervisor", "zygote"] + [str(l) for l in child_layers if l != "process"][:16]
-            if "bubblewrap" in self.layers:
-                layers.append("bubblewrap")
+            layers += [l for l in ("bubblewrap", "drop-root") if l in self.layers and l not in layers]
         else:  # killed before reporting: the probe says what every child gets
             layers = self.layers + (["python-guard"] if self.config.python_guard else [])
         error = self._classify(outcome, header, source, timeout)

@@ -55,15 +55,21 @@ def _package_roots() -> list[str]:
 
 
 def _bwrap_prefix(paths: list[str]) -> list[str] | None:
-    """bubblewrap around the zygote: read-only library trees, nothing else."""
+    """bubblewrap around the zygote: its own mount, pid, net, ipc and uts
+    namespaces; the library trees read-only and nothing else of the host."""
     bwrap = shutil.which("bwrap")
     if bwrap is None:
         return None
     args = [bwrap, "--unshare-all", "--die-with-parent", "--new-session", "--cap-drop", "ALL",
             "--proc", "/proc", "--dev", "/dev", "--tmpfs", "/tmp", "--chdir", "/"]
-    for path in paths:
-        if os.path.exists(path):
+    for path in sorted(set(paths) | {"/usr"}, key=lambda p: (p.count("/"), p)):
+        if os.path.islink(path) and os.path.dirname(path) == "/":
+            args += ["--symlink", os.readlink(path), path]  # merged-/usr links such as /lib
+        elif os.path.exists(path):
             args += ["--ro-bind", path, path]
+    for link in ("/bin", "/sbin", "/lib", "/lib64"):
+        if os.path.islink(link) and link not in paths:
+            args += ["--symlink", os.readlink(link), link]
     return args
 
 
@@ -111,13 +117,17 @@ class Zygote:
             env["ADSL_SANDBOX_UNSAFE"] = "1"
         cmd, wrapper = self._command()
         cmd = cmd + [str(child.fileno())]
+        # As root, bubblewrap itself runs as nobody: the zygote then never holds
+        # privileges at all (without bubblewrap each child drops root instead).
+        as_nobody = {"user": 65534, "group": 65534, "extra_groups": []} if wrapper and os.geteuid() == 0 else {}
         self.proc = subprocess.Popen(
             cmd, env=env, cwd="/", stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
-            stderr=subprocess.PIPE, pass_fds=(child.fileno(),), start_new_session=True,
+            stderr=subprocess.PIPE, pass_fds=(child.fileno(),), start_new_session=True, **as_nobody,
         )
         child.close()
         self._stderr_tail: list[str] = []
-        threading.Thread(target=self._drain_stderr, args=(self.proc,), name="adsl-sandbox-stderr", daemon=True).start()
+        level = logging.INFO if wrapper else logging.WARNING  # a failed bubblewrap trial is not an error
+        threading.Thread(target=self._drain_stderr, args=(self.proc, level), name="adsl-sandbox-stderr", daemon=True).start()
         self.control = parent
         parent.settimeout(_ZYGOTE_START_TIMEOUT)
         try:
@@ -139,18 +149,18 @@ class Zygote:
             tail = "".join(self._stderr_tail[-6:]).strip() or "no output"
             raise RuntimeError(f"the sandbox zygote failed to start: {tail}")
         if wrapper:
-            ready["layers"] = ready.get("layers", []) + [wrapper]
+            ready["layers"] = ready.get("layers", []) + [wrapper] + (["drop-root"] if as_nobody else [])
         self.info = ready
         self.alive = True
         self._reader = threading.Thread(target=self._read_loop, name="adsl-sandbox-zygote", daemon=True)
         self._reader.start()
 
-    def _drain_stderr(self, proc: subprocess.Popen) -> None:
+    def _drain_stderr(self, proc: subprocess.Popen, level: int) -> None:
         """The zygote's own stderr (never a program's): log it, keep a tail."""
         for raw in proc.stderr:
             line = raw.decode("utf-8", errors="replace")
             self._stderr_tail = (self._stderr_tail + [line])[-50:]
-            log.warning("zygote: %s", line.rstrip())
+            log.log(level, "zygote: %s", line.rstrip())
         proc.stderr.close()
 
     def close(self) -> None:
