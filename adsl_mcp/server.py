@@ -59,7 +59,11 @@ def build_server(config: ServerConfig | None = None, *, app: App | None = None) 
 
 
 def _register_addons(server: MCPServer, app: App) -> None:
-    """Optional add-ons (agent loop, viewer) register themselves when installed."""
+    """Optional add-ons (agent loop, viewer) register themselves when installed.
+
+    A broken add-on is logged (with its traceback, on stderr) and skipped: the
+    core tools keep working without it.
+    """
     import importlib
 
     for module in ("adsl_mcp.agents", "adsl_mcp.viewer"):
@@ -68,12 +72,15 @@ def _register_addons(server: MCPServer, app: App) -> None:
         except ImportError as exc:
             if exc.name and module.startswith(exc.name):
                 continue  # not present in this build
-            # Present but broken: serve the core tools anyway, and say why.
-            log.warning("add-on %s not loaded: %s", module, exc)
+            log.error("add-on %s not loaded: %s", module, exc, exc_info=True)
             continue
         register = getattr(addon, "register", None)
-        if register is not None:
+        if register is None:
+            continue
+        try:
             register(server, app)
+        except Exception as exc:
+            log.error("add-on %s failed to register: %s", module, exc, exc_info=True)
 
 
 def _parser() -> argparse.ArgumentParser:

@@ -108,7 +108,7 @@ def _match(parts: list[str], pats: list[str]) -> bool:
 
 
 def fmt_vec(v: Iterable[float]) -> str:
-    return "(" + ", ".join(f"{x:.3f}" for x in v) + ")"
+    return "(" + ", ".join(f"{float(x) + 0.0:.3f}" for x in v) + ")"  # + 0.0: no "-0.000"
 
 
 def part_lines(boxes: list[PartBox], limit: int) -> list[str]:

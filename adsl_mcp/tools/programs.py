@@ -16,7 +16,7 @@ from adsl_mcp.models import (
     RunResult, Verdict, VersionSummary,
 )
 from adsl_mcp.store import ASSET_ID_PATTERN
-from adsl_mcp.summaries import error_text, joint_infos, part_boxes, part_lines, verdict_lines
+from adsl_mcp.summaries import error_text, fmt_vec, joint_infos, part_boxes, part_lines, verdict_lines
 from adsl_mcp.tools._common import APPENDS, READ_ONLY, Steps, asset_uri, in_thread, png_content, respond, version_uri
 
 AssetId = Annotated[str, Field(pattern=ASSET_ID_PATTERN, description="Asset id from run_program or list_assets.")]
@@ -170,8 +170,8 @@ async def finish_run(app: App, ex: Execution, steps: Steps, *, render: bool, vie
     size = b[1] - b[0]
     lines = [f"OK: stored {rec.asset_id} v{rec.version}" + (f" (parent v{rec.parent})" if rec.parent else "")
              + f": {len(scene.parts)} parts, {scene.triangle_count} triangles, {ex.seconds:.2f} s.",
-             f"overall size (x, y, z) = ({size[0]:.3f}, {size[1]:.3f}, {size[2]:.3f}), min corner "
-             f"({b[0][0]:.3f}, {b[0][1]:.3f}, {b[0][2]:.3f})", "parts:"]
+             f"overall size (x, y, z) = {fmt_vec(size)}, min corner {fmt_vec(b[0])}, max corner {fmt_vec(b[1])}",
+             "parts:"]
     lines += part_lines(boxes, min(limit, 25))
     for j in model.joints:
         lim = f" limit [{j.limit[0]:.3f}, {j.limit[1]:.3f}]" if j.limit else ""
