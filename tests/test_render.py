@@ -203,7 +203,8 @@ def test_highlight_selectors():
     assert match_parts(scene, "table/leg_*") == ["table/leg_1", "table/leg_2", "table/leg_3"]
     assert set(match_parts(scene, "table")) == {"table/leg_1", "table/leg_2", "table/leg_3", "table/top"}
     assert match_parts(scene, ["lamp", "table/top"]) == ["table/top", "lamp"]
-    with pytest.raises(ValueError, match=r"'table/leg_7' matches no part; close paths: .*'table/leg_1'"):
+    assert match_parts(scene, "**/leg_3") == ["table/leg_3"]
+    with pytest.raises(ValueError, match=r"'table/leg_7' matches no part; closest paths: .*'table/leg_1'"):
         match_parts(scene, "table/leg_7")
 
 
@@ -340,7 +341,7 @@ def test_importing_adsl_does_not_load_pyrender():
         ({"mode": "part"}, r"did you mean 'parts'"),
         ({"elevation": 95}, r"elevation must be a number of degrees in \[-89, 89\], got 95"),
         ({"background": "notacolour"}, r"unknown colour 'notacolour'"),
-        ({"highlight": "rde"}, r"highlight 'rde' matches no part; close paths: 'red'"),
+        ({"highlight": "rde"}, r"highlight 'rde' matches no part; closest paths: 'red'"),
         ({"highlight": "red", "mode": "parts"}, r"highlight needs mode='shaded'"),
         ({"joint_values": {"lid": 1.0}}, r"unknown joint 'lid'.*none \(the asset has no joints\)"),
         ({"gizmo": "yes"}, r"gizmo must be True or False"),

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import difflib
-import fnmatch
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -132,31 +131,33 @@ def _pose(scene: Scene, joint_values) -> Scene:
 
 
 def match_parts(scene: Scene, highlight) -> list[str]:
-    """Leaf part paths selected by a path, a container path, or a glob (or a list of them).
+    """Leaf part paths selected by ``highlight``, in scene order.
 
-    ``"table"`` selects every part under ``table/``; ``"table/leg_*"`` is a
-    glob over node paths. Raises ``ValueError`` naming close paths when a
-    pattern matches nothing.
+    ``highlight`` is one selector or a list of them, in the constraint
+    checker's selector language (``table/leg_2``, ``table`` for everything
+    under it, ``table/leg_*``, ``**/handle``). Raises ``DslLookupError`` naming
+    the closest paths when a selector matches nothing.
     """
-    patterns = [highlight] if isinstance(highlight, str) else list(highlight)
-    if not patterns or not all(isinstance(p, str) and p for p in patterns):
-        raise DslArgumentError(f"render_views: highlight must be a part path or glob, got {highlight!r}")
-    nodes = scene.node_paths
-    chosen: dict[str, None] = {}
-    for pattern in patterns:
-        hits = [n for n in nodes if n == pattern or fnmatch.fnmatchcase(n, pattern)]
-        if not hits:
-            close = difflib.get_close_matches(pattern, nodes, n=5, cutoff=0.5)
-            if not close:
-                close = nodes[:8]
+    from adsl.checks.select import PathIndex, SelectorError
+
+    selectors = [highlight] if isinstance(highlight, str) else list(highlight)
+    if not selectors or not all(isinstance(p, str) and p.strip("/ ") for p in selectors):
+        raise DslArgumentError(
+            f"render_views: highlight must be a part path or selector like 'table/leg_*', got {highlight!r}"
+        )
+    index = PathIndex(scene.paths, scene.label)
+    chosen: set[int] = set()
+    for selector in selectors:
+        try:
+            nodes = index.select(selector)
+        except SelectorError as exc:
+            shown = ", ".join(map(repr, exc.closest)) or "(the scene has no parts)"
             raise DslLookupError(
-                f"render_views: highlight {pattern!r} matches no part; close paths: "
-                f"{', '.join(map(repr, close))}"
-            )
-        for p in scene.paths:
-            if any(p == h or p.startswith(h + "/") for h in hits):
-                chosen.setdefault(p, None)
-    return [p for p in scene.paths if p in chosen]  # scene order
+                f"render_views: highlight {selector!r} matches no part; closest paths: {shown}"
+            ) from None
+        for node in nodes:
+            chosen.update(node.leaves)
+    return [p for i, p in enumerate(scene.paths) if i in chosen]
 
 
 def _styles(scene: Scene, highlighted: list[str], background) -> list[PartStyle]:
