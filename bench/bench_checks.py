@@ -65,12 +65,15 @@ def cabinet(x0: float) -> Asset:
     return c
 
 
-def room() -> Asset:
+def room(cases: int = 2) -> Asset:
+    """Two bookcases give ~210 parts; each extra one adds ~90."""
     r = Asset("Room")
     r.attach_part("case_a", bookcase("A", -1.0))
     r.attach_part("case_b", bookcase("B", 1.0))
+    for k in range(2, cases):
+        r.attach_part(f"case_{k}", bookcase(f"C{k}", 1.0 + 1.4 * (k - 1)))
     r.attach_part("table", table(0.0))
-    r.attach_part("cabinet", cabinet(2.5))
+    r.attach_part("cabinet", cabinet(-2.5))
     return r
 
 
@@ -98,9 +101,16 @@ CONSTRAINTS = [
 ]
 
 
+def _time(fn) -> float:
+    t = time.perf_counter()
+    fn()
+    return time.perf_counter() - t
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--cases", default="2,5,10", help="bookcases per room, comma-separated (2 = ~210 parts)")
     args = ap.parse_args()
 
     t0 = time.perf_counter()
@@ -110,41 +120,34 @@ def main() -> None:
     from adsl.checks import check_constraints, default_checks
 
     t_import = time.perf_counter() - t0
-    asset = room()
-    scene = evaluate(asset)
-    tri = scene.triangle_count
     assert len(CONSTRAINTS) == 20
-
-    cold_defaults, cold_all, warm_all, fails = [], [], [], None
-    for _ in range(args.repeat):
-        fresh = evaluate(room())  # a new Scene: nothing cached
-        t = time.perf_counter()
-        default_checks(fresh)
-        cold_defaults.append(time.perf_counter() - t)
-        fresh = evaluate(room())
-        t = time.perf_counter()
+    print(f"\nimport adsl.checks + coal + manifold3d: {t_import * 1000:.0f} ms; repeat={args.repeat}; "
+          "median (min-max) ms\n")
+    print("| parts | triangles | default checks, cold | defaults + 20 constraints, cold | same, warm (cached) |")
+    print("|------:|----------:|---------------------:|--------------------------------:|--------------------:|")
+    first = None
+    for cases in (int(c) for c in args.cases.split(",")):
+        cold_d, cold_all, warm = [], [], []
+        for _ in range(args.repeat):
+            fresh = evaluate(room(cases))  # a new Scene: nothing cached
+            cold_d.append(_time(lambda s=fresh: default_checks(s)))
+            fresh = evaluate(room(cases))
+            cold_all.append(_time(lambda s=fresh: check_constraints(s, CONSTRAINTS)))
+            warm.append(_time(lambda s=fresh: check_constraints(s, CONSTRAINTS)))
         report = check_constraints(fresh, CONSTRAINTS)
-        cold_all.append(time.perf_counter() - t)
-        t = time.perf_counter()
-        check_constraints(fresh, CONSTRAINTS)
-        warm_all.append(time.perf_counter() - t)
-        fails = [v for v in report.verdicts if not v.passed]
+        first = first or (fresh, report, statistics.median(cold_all))
 
-    def row(name, xs):
-        print(f"| {name:<42} | {statistics.median(xs) * 1000:8.1f} | {min(xs) * 1000:8.1f} | {max(xs) * 1000:8.1f} |")
+        def cell(xs):
+            return f"{statistics.median(xs) * 1000:.0f} ({min(xs) * 1000:.0f}-{max(xs) * 1000:.0f})"
 
-    print(f"\nasset: {len(scene.parts)} parts, {tri} triangles, {len(scene.joints)} joints; "
-          f"{len(report.verdicts)} verdicts; repeat={args.repeat}\n")  # fmt: skip
-    print(f"| {'phase':<42} | {'median ms':>8} | {'min ms':>8} | {'max ms':>8} |")
-    print(f"|{'-' * 44}|{'-' * 10}|{'-' * 10}|{'-' * 10}|")
-    print(f"| {'import adsl.checks + coal + manifold3d':<42} | {t_import * 1000:8.1f} | {'':>8} | {'':>8} |")
-    row("default checks only, cold scene", cold_defaults)
-    row("defaults + 20 constraints, cold scene", cold_all)
-    row("defaults + 20 constraints, warm (cached)", warm_all)
-    verdict = "OK" if statistics.median(cold_all) < 1.0 else "SLOWER THAN TARGET"
-    print(f"\ntarget < 1000 ms cold: {verdict}")
-    for v in fails:
-        print(f"  failed [{v.severity}] {v.kind}: {v.message}")
+        print(f"| {len(fresh.parts)} | {fresh.triangle_count} | {cell(cold_d)} | {cell(cold_all)} | {cell(warm)} |")
+    scene, report, cold = first
+    verdict = "OK" if cold < 1.0 else "SLOWER THAN TARGET"
+    print(f"\ntarget: {len(scene.parts)} parts, defaults + 20 constraints < 1000 ms cold: {verdict} "
+          f"({len(report.verdicts)} verdicts, {sum(not v.passed for v in report.verdicts)} failed)")
+    for v in report.verdicts:
+        if not v.passed:
+            print(f"  failed [{v.severity}] {v.kind}: {v.message}")
 
 
 if __name__ == "__main__":

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
 from adsl.checks import check_constraints
@@ -27,6 +28,8 @@ from adsl.core import (
 )
 
 CASES: dict[str, callable] = {}
+JOINTED = {"lid_opens_up", "lid_opens_into_base", "drawer_slides_out", "drawer_into_back_wall",
+           "detached_drawer", "hinged_door_free"}  # fmt: skip
 
 
 def case(fn):
@@ -528,3 +531,24 @@ def test_case(name):
     failed = {v.id for v in defaults if not v.passed}
     assert not wrong, "\n".join(wrong)
     assert failed == failing_defaults, [v.message for v in defaults if not v.passed]
+
+
+def _shifted(scene, offset):
+    from dataclasses import replace
+
+    offset = np.asarray(offset, dtype=float)
+    parts = tuple(replace(p, vertices=p.vertices + offset, bounds=p.bounds + offset) for p in scene.parts)
+    return replace(scene, parts=parts)
+
+
+@pytest.mark.parametrize("name", sorted(n for n in CASES if n not in JOINTED))
+def test_verdicts_do_not_depend_on_where_the_asset_stands(name):
+    # Sliding the whole asset across the floor (x, y) must not change any verdict.
+    from adsl.evaluate import evaluate
+
+    asset, labelled, _ = CASES[name]()
+    scene = evaluate(asset)
+    constraints = [c for c, _ in labelled]
+    here = check_constraints(scene, constraints)
+    there = check_constraints(_shifted(scene, (12.25, -3.5, 0.0)), constraints)
+    assert [v.passed for v in here.verdicts] == [v.passed for v in there.verdicts]

@@ -13,6 +13,7 @@ by rigid transforms; nothing is re-tessellated or rebuilt.
 
 from __future__ import annotations
 
+import threading
 import weakref
 from collections.abc import Iterable, Mapping, Sequence
 
@@ -24,14 +25,16 @@ from adsl.scene import Scene
 __all__ = ["Geometry", "box_distance", "geometry_of"]
 
 _CACHE: weakref.WeakKeyDictionary[Scene, Geometry] = weakref.WeakKeyDictionary()
+_LOCK = threading.Lock()
 
 
 def geometry_of(scene: Scene) -> Geometry:
     """The cached :class:`Geometry` of ``scene`` (built on first use)."""
-    geo = _CACHE.get(scene)
-    if geo is None:
-        geo = _CACHE[scene] = Geometry(scene)
-    return geo
+    with _LOCK:  # the MCP server checks from worker threads
+        geo = _CACHE.get(scene)
+        if geo is None:
+            geo = _CACHE[scene] = Geometry(scene)
+        return geo
 
 
 def box_distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
