@@ -133,8 +133,9 @@ def timed(fn, repeat: int) -> tuple[float, float]:
 
 
 def figures(out_dir: str) -> None:
-    """The README figures: the 8-view grid of TableWithBooks, and one view
-    in each mode (shaded, parts, depth, highlight)."""
+    """The README figures: the 8-view grid of TableWithBooks, one view in
+    each mode (shaded, parts, depth, highlight), and view 1 of every example
+    in the gallery (``adsl_mcp/examples``)."""
     from adsl.render import compose_grid, to_png
 
     scene = table_with_books()
@@ -144,7 +145,19 @@ def figures(out_dir: str) -> None:
         for mode in ("shaded", "parts", "depth")
     ] + [render_views(scene, size=384, highlight="table/leg_*")[1]]
     strip = compose_grid(modes, labels=False, columns=4)
-    for name, image in (("table_with_books_views.png", grid), ("render_modes.png", strip)):
+    out = [("table_with_books_views.png", grid), ("render_modes.png", strip)]
+    try:
+        from adsl_mcp import docs
+    except ImportError:  # the gallery lives in the server package
+        docs = None
+    if docs is not None:
+        tiles = []
+        for example in docs.example_names():
+            namespace: dict = {}
+            exec(docs.example_source(example), namespace)
+            tiles.append(render_views(namespace["scene"], size=256)[1])
+        out.append(("render_gallery.png", compose_grid(tiles, labels=False, columns=5)))
+    for name, image in out:
         path = os.path.join(out_dir, name)
         with open(path, "wb") as fh:
             fh.write(to_png(image, compress_level=9))
