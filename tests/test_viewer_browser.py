@@ -14,6 +14,7 @@ import os
 import shutil
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -94,14 +95,16 @@ class Served:
     def __init__(self, *args: str):
         env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
         env.pop("DISPLAY", None)
+        self.log = tempfile.TemporaryFile("w+")  # a file, not a pipe: nothing can block on it
         self.proc = subprocess.Popen(
             [sys.executable, "-m", "adsl_mcp.cli", "view", *args, "--no-browser"],
-            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, cwd=ROOT,
+            stdout=subprocess.PIPE, stderr=self.log, text=True, env=env, cwd=ROOT,
         )
         line = self.proc.stdout.readline()
         if "http://" not in line:
             self.close()
-            raise AssertionError(f"adsl view printed {line!r}; stderr: {self.proc.stderr.read()}")
+            self.log.seek(0)
+            raise AssertionError(f"adsl view printed {line!r}; stderr: {self.log.read()}")
         self.url = line.split()[-1]
 
     def close(self) -> None:
@@ -110,6 +113,8 @@ class Served:
             self.proc.wait(10)
         except subprocess.TimeoutExpired:
             self.proc.kill()
+            self.proc.wait(10)
+        self.proc.stdout.close()
 
 
 @pytest.fixture(scope="module")
