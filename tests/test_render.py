@@ -376,9 +376,15 @@ def test_an_asset_renders_like_its_scene():
         render_views("not an asset")
 
 
-def test_empty_scene_is_refused():
+def test_empty_or_broken_scenes_are_refused():
     with pytest.raises(ValueError, match="has no geometry"):
         render_views(Scene(label="Nothing", parts=()))
+    bad = box((1, 1, 1), (0, 0, 0))
+    vertices = np.array(bad.vertices)
+    vertices[0, 0] = np.nan
+    scene = Scene(label="Bad", parts=(Part("blob", "base", vertices, bad.faces),))
+    with pytest.raises(ValueError, match="part 'blob' has non-finite"):
+        render_views(scene)
 
 
 # -- grid and files ------------------------------------------------------------------

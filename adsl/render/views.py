@@ -291,6 +291,12 @@ def render_views(
             f"render_views: scene {scene.label!r} has no geometry to render "
             f"({len(scene.parts)} parts, 0 triangles); attach at least one part"
         )
+    for part in scene.parts:
+        if not np.isfinite(part.vertices).all():
+            raise DslArgumentError(
+                f"render_views: part {part.path!r} has non-finite (NaN or infinite) vertices; "
+                "check the numbers that size and place it"
+            )
     highlighted: list[str] = []
     if highlight is not None:
         if mode != "shaded":
