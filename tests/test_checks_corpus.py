@@ -29,7 +29,7 @@ from adsl.core import (
 
 CASES: dict[str, callable] = {}
 JOINTED = {"lid_opens_up", "lid_opens_into_base", "drawer_slides_out", "drawer_into_back_wall",
-           "detached_drawer", "hinged_door_free"}  # fmt: skip
+           "detached_drawer", "hinged_door_free", "laptop_resting_open"}  # fmt: skip
 
 
 def case(fn):
@@ -506,6 +506,21 @@ def leg_aligned_to_corner():
         ({"kind": "contact", "a": "leg", "b": "top"}, True),
         ({"kind": "stable"}, False),
     ], set()
+
+
+@case
+def laptop_resting_open():
+    # The DSL guide's laptop: the lid rests open at 1.83 rad, past vertical.
+    laptop = Asset("Laptop")
+    laptop.attach_part("base", Cube((0.3, 0.2, 0.02), center=(0, 0, 0.01)))
+    laptop.attach_part("lid", Cube((0.3, 0.2, 0.01), center=(0, -0.1, 0.025)))
+    laptop.revolute("lid", axis="-x", origin=(0, 0, 0.02), limit=(0.0, 2.18), initial=1.83)
+    return laptop, [
+        ({"kind": "joint_motion", "name": "lid", "part": "lid", "direction": "+z", "start": "lower"}, True),
+        ({"kind": "joint_motion", "name": "lid", "part": "lid", "direction": "+z"}, False),  # from rest
+        ({"kind": "joint_motion", "name": "lid", "part": "lid", "direction": "+y", "at": "lower"}, False),
+        ({"kind": "joint", "name": "lid", "type": "revolute", "axis": "-x"}, True),
+    ], {"default:overlap:shallow"}  # the lid's back edge dips 0.0026 into the base when open
 
 
 # -- the test -------------------------------------------------------------------

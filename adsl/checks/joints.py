@@ -176,15 +176,10 @@ def check_joint_motion(ctx: Context) -> Verdict:
                              "(it is not in the joint's child link)",
                              f"Make {name_of(node.path)} part of the child that {c.name!r} moves."))  # fmt: skip
             continue
-        back = geo.at({j.name: 2 * q0 - q1})
-        reverse = float((_centre(back, node.leaves) - _centre(g0, node.leaves)) @ d)
         vec = ", ".join(ctx.f(v) for v in move)
         msg = (f"moving {c.name!r} from {q0:g} to {q1:g} moves {node.path}'s centre by ({vec}): "
                f"{ctx.f(along)} along {c.direction}")
-        hint = _flip_advice(j) if reverse > ctx.tol else (
-            f"The motion is sideways to {c.direction}: choose the joint axis so it moves toward {c.direction} "
-            "(revolute: the right-hand rule around the axis; prismatic: along the axis).")  # fmt: skip
-        failures.append((along, msg, hint))
+        failures.append((along, msg, _motion_hint(ctx, j, node.leaves, q0, q1, d)))
     expected = f"displacement along {c.direction} > {ctx.f(ctx.tol)}"
     if not failures:
         return ctx.verdict(True, f"{listing([n.path for n in nodes])} move{'s' if len(nodes) == 1 else ''} "
@@ -193,6 +188,27 @@ def check_joint_motion(ctx: Context) -> Verdict:
     measured, msg, hint = min(failures, key=lambda f: f[0])
     return ctx.verdict(False, msg + ".", measured=measured, expected=expected,
                        parts=[n.path for n in nodes], hint=hint)  # fmt: skip
+
+
+def _motion_hint(ctx: Context, j: JointSpec, leaves, q0: float, q1: float, d: np.ndarray) -> str:
+    """Why the motion went wrong: the rest pose is already past the turn,
+    the axis sign is reversed, or the axis is perpendicular to the intent."""
+    geo, c = ctx.geo, ctx.constraint
+
+    def along(a: float, b: float) -> float:
+        ga = geo if abs(a - j.initial) <= 1e-12 else geo.at({j.name: a})
+        return float((_centre(geo.at({j.name: b}), leaves) - _centre(ga, leaves)) @ d)
+
+    lower = j.limit[0] if j.limit is not None else None
+    if c.start == "rest" and lower is not None and abs(q0 - lower) > 1e-9 and abs(q1 - lower) > 1e-9 \
+            and along(lower, q1) > ctx.tol:  # fmt: skip
+        return (f"From the lower limit ({lower:g}) to {q1:g} the part does move toward {c.direction}; "
+                f"it rests at {q0:g}, already past that motion. Pass start='lower' to test the whole "
+                "range, or set initial to the closed pose.")
+    if along(q0, -q1 if abs(q0) <= 1e-12 else 2 * q0 - q1) > ctx.tol:
+        return _flip_advice(j)
+    return (f"The motion is sideways to {c.direction}: choose the joint axis so it moves toward {c.direction} "
+            "(revolute: the right-hand rule around the axis; prismatic: along the axis).")
 
 
 def _samples(j: JointSpec, n: int) -> np.ndarray:
@@ -228,7 +244,7 @@ def check_joint_clearance(ctx: Context) -> Verdict:
     bad = sorted(h[0] for h in hits)
     first = min(bad, key=lambda x: abs(x - j.initial))
     # Advise flipping only when the mirrored motion is actually free.
-    mirrored = _collisions(geo, j.name, 2 * j.initial - qs, mov, rest, at_rest, limit)
+    mirrored = _collisions(geo, j.name, -qs, mov, rest, at_rest, limit)  # the same range, axis negated
     hint = _flip_advice(j) if not mirrored else (
         f"The joint collides in both directions: move its origin (the hinge or slide line) to the edge "
         f"where {name_of(a)} meets {name_of(b)}, or add clearance.")  # fmt: skip
