@@ -189,7 +189,9 @@ def main() -> None:
                 ours.append(timed(lambda: render_views(scene, size=size), 1))
                 bare.append(timed(lambda: floor(scene, size), 1))
             med = lambda xs, i: statistics.median(x[i] for x in xs)  # noqa: E731
-            rows.append((name, scene.triangle_count, size, med(ours, 0), med(bare, 0), med(ours, 1), med(bare, 1)))
+            rows.append(
+                (name, scene.triangle_count, size, med(ours, 0), med(bare, 0), med(ours, 1), med(bare, 1))
+            )
 
     print(f"cold first call (import pyrender, EGL context, shaders, 8 views 1024²): {cold:.2f} s")
     print(f"median of {args.repeat} warm runs, 8 views, shaded with shadows\n")

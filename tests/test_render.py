@@ -317,7 +317,8 @@ sys.exit(os.waitstatus_to_exitcode(status))
 
 def test_forked_child_refuses_to_render_instead_of_hanging():
     out = subprocess.run(
-        [sys.executable, "-W", "ignore", "-c", FORK_SCRIPT], capture_output=True, text=True, timeout=120, cwd=ROOT
+        [sys.executable, "-W", "ignore", "-c", FORK_SCRIPT],
+        capture_output=True, text=True, timeout=120, cwd=ROOT,
     )
     assert out.returncode == 0, out.stderr
 

@@ -138,7 +138,9 @@ def _node(pyrender, name, arrays, pose, *, translucent: bool, double_sided: bool
     return pyrender.Node(name=name, mesh=pyrender.Mesh([primitive], name=name), matrix=pose)
 
 
-def part_nodes(pyrender, styles: list[PartStyle], *, merge_opaque: bool) -> list[tuple[object, PartStyle | None]]:
+def part_nodes(
+    pyrender, styles: list[PartStyle], *, merge_opaque: bool
+) -> list[tuple[object, PartStyle | None]]:
     """pyrender nodes for the parts, each with its style (None when merged).
 
     Every translucent part gets its own node placed at its centre: pyrender

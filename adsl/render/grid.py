@@ -96,7 +96,8 @@ def to_png(image: np.ndarray, compress_level: int = 6) -> bytes:
     from PIL import Image
 
     array = np.asarray(image)
-    if array.dtype != np.uint8 or array.ndim not in (2, 3) or (array.ndim == 3 and array.shape[2] not in (3, 4)):
+    channels_ok = array.ndim == 2 or (array.ndim == 3 and array.shape[2] in (3, 4))
+    if array.dtype != np.uint8 or not channels_ok:
         raise DslArgumentError(
             f"to_png: expected an HxWx3 uint8 image, got shape {array.shape} dtype {array.dtype}"
         )
