@@ -26,6 +26,11 @@ class Call:
     texts: list[str]  # every text part, in order
     images: int  # image parts received
 
+    @property
+    def seen(self) -> str:
+        """Everything the model read: the system prompt and every text part."""
+        return "\n".join([self.system, *self.texts])
+
 
 @dataclass
 class Script:

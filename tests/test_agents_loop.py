@@ -104,11 +104,11 @@ async def test_failed_program_goes_to_the_debugger_and_the_fix_runs(server, app,
             trace = json.loads((await client.read_resource(out["trace_uri"])).contents[0].text)
 
     assert script.roles() == ["planner", "coder", "debugger", "coder", "image_critic", "code_critic"]
-    debugger_input = "\n".join(script.by_role("debugger")[0].texts)
+    debugger_input = script.by_role("debugger")[0].seen
     assert "NameError" in debugger_input and "Cub" in debugger_input
     # The repair Coder sees the diagnosis and only its latest program.
-    repair = "\n".join(script.by_role("coder")[1].texts)
-    assert "call Cube instead of Cub" in repair and repair.count("```python") == 1
+    repair = script.by_role("coder")[1].seen
+    assert "call Cube instead of Cub" in repair and repair.count("Your latest program") == 1
     assert out["approved"] and out["rounds"] == 2 and out["best_round"] == 2 and out["stopped"] == "approved"
     versions = app.store.versions(out["asset_id"])
     assert [v.status for v in versions] == ["failed", "ok"] and out["version"] == versions[1].version
@@ -136,13 +136,13 @@ async def test_critic_change_request_is_revised_and_approved(server, app, monkey
     assert first["executed"] and not first["approved"] and first["failing"] == 1
     assert first["required_changes"] == ["add (-0.45, 0.25) to the corner list"]
     # The measured verdict reached the critics and, with the change, the Coder.
-    assert "four-legs" in "\n".join(script.by_role("image_critic")[0].texts)
-    revision = "\n".join(script.by_role("coder")[1].texts)
+    assert "four-legs" in script.by_role("image_critic")[0].seen
+    revision = script.by_role("coder")[1].seen
     assert "add (-0.45, 0.25) to the corner list" in revision and "four-legs" in revision
     # Renders are transient: the second Image Critic call carries one image, not two.
     assert [c.images for c in script.by_role("image_critic")] == [1, 1]
     # Earlier verdicts stay available to the Image Critic as text.
-    assert "add the fourth leg" in "\n".join(script.by_role("image_critic")[1].texts)
+    assert "add the fourth leg" in script.by_role("image_critic")[1].seen
 
 
 async def test_max_rounds_returns_the_best_round_unapproved(server, app, monkeypatch):
@@ -212,7 +212,7 @@ async def test_critique_asks_the_code_critic_even_when_the_image_critic_approves
     assert script.roles() == ["image_critic", "code_critic"]
     assert out["image_critic"]["approved"] and not out["code_critic"]["approved"] and not out["approved"]
     assert [f["id"] for f in out["failing"]] == ["four-legs"] and not out["checks_passed"]
-    program_seen = "\n".join(script.by_role("code_critic")[0].texts)
+    program_seen = script.by_role("code_critic")[0].seen
     assert "attach_part" in program_seen and "four-legs" in program_seen
 
 
@@ -226,7 +226,7 @@ async def test_edit_rewrites_the_latest_program_into_new_versions(server, app, m
     assert not r.is_error, r.content[0].text
     out = r.structured_content
     assert out["asset_id"] == rec.asset_id and out["version"] == rec.version + 1 and out["approved"]
-    edit_input = "\n".join(script.by_role("coder")[0].texts)
+    edit_input = script.by_role("coder")[0].seen
     assert "give it a fourth leg" in edit_input and table(legs=3).strip() in edit_input
     assert app.store.read_program(rec.asset_id) == table()
 
@@ -323,7 +323,7 @@ async def test_articulated_run_checks_the_joint_and_fixes_its_direction(server, 
     assert out["approved"] and out["rounds"] == 2
     coder_system = script.by_role("coder")[0].system
     assert "## Articulation" in coder_system and "do not add joints" not in coder_system
-    first_round_checks = "\n".join(script.by_role("code_critic")[0].texts)
+    first_round_checks = script.by_role("code_critic")[0].seen
     assert "FAILED [lid-opens-up]" in first_round_checks
 
 
@@ -362,4 +362,4 @@ async def test_timeout_goes_to_the_debugger(tmp_path, monkeypatch):
     assert not r.is_error, r.content[0].text
     out = r.structured_content
     assert out["approved"] and out["history"][0]["error"].startswith("Timeout")
-    assert "Timeout" in "\n".join(script.by_role("debugger")[0].texts)
+    assert "Timeout" in script.by_role("debugger")[0].seen

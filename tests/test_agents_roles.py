@@ -8,18 +8,24 @@ import pytest
 
 from adsl_mcp.agents.backends import ImagePart
 from adsl_mcp.agents.memory import CheckSummary, Memory
-from adsl_mcp.agents.roles import (ROLES, AnswerError, CodeCritique, ImageCritique, ObjectPlan, extract_program,
-                                   parse_answer, system_prompt)
+from adsl_mcp.agents.answers import AnswerError, extract_program, extract_revision, parse_answer
+from adsl_mcp.agents.roles import ROLES, CodeCritique, ImageCritique, ObjectPlan, system_prompt
 
 PLAN = ObjectPlan(object_name="stool", components=[{"name": "seat", "description": "disc"}],
-                  relations=[{"kind": "count", "part": "leg_*", "n": 3}], critic_checklist=["three legs"])
+                  relations=["the legs splay outwards", {"kind": "count", "part": "leg_*", "n": 3}],
+                  constraints=[{"kind": "grounded"}], critic_checklist=["three legs"])
 
 
 @pytest.mark.parametrize("role", sorted(ROLES))
-def test_every_system_prompt_starts_with_its_role_line(role):
-    text = system_prompt(role)
+def test_system_prompts_come_from_the_shared_prompt_files(role):
+    from adsl_mcp.roles import load_prompt
+
+    text = system_prompt(role, {"request": "REQUEST-TEXT"})
     assert text.splitlines()[0] == f"role: {role}"
-    assert "{{" not in text
+    first_line = load_prompt(role).body.splitlines()[0]
+    assert first_line in text  # the server's MCP prompt for this role, not a copy
+    assert "REQUEST-TEXT" in text or role == "debugger" and "$request" not in text
+    assert "Answer format:" in text
     # Full docs for the Planner and Coder, the signature summary for the Debugger
     # and Code Critic, none for the Image Critic; never the notes on the paper.
     has_prose = "Children are reachable as" in text  # prose of the hierarchy section
@@ -27,24 +33,24 @@ def test_every_system_prompt_starts_with_its_role_line(role):
     level = ROLES[role].reference
     assert (has_prose, has_signatures) == {"full": (True, True), "summary": (False, True), "none": (False, False)}[level]
     assert "Differences from the paper" not in text
-    assert ("Worked example" in text) == (role == "coder")
 
 
-def test_planner_prompt_lists_the_checker_vocabulary():
+def test_planner_prompt_lists_every_kind_with_its_fields():
     from adsl.checks.schema import KINDS
 
-    text = system_prompt("planner")
+    text = system_prompt("planner", {"request": "a stool"})
     for kind in KINDS:
         assert f"- {kind}(" in text
     assert "- supported_by(a, b; optional axis)" in text
 
 
-def test_articulation_guidance_and_docs_only_when_asked():
-    rigid, jointed = system_prompt("coder"), system_prompt("coder", articulated=True)
-    assert "do not add joints" in rigid and "## Articulation" not in rigid
-    assert "do not add joints" not in jointed and "## Articulation" in jointed
-    assert "Asset.revolute(" in system_prompt("code_critic", articulated=True)
-    assert "Asset.revolute(" not in system_prompt("code_critic")
+def test_articulation_docs_only_when_asked():
+    rigid = system_prompt("coder", {"request": "r"})
+    jointed = system_prompt("coder", {"request": "r"}, articulated=True)
+    assert "rigid: add no joints" in rigid and "## Articulation" not in rigid
+    assert "add no joints" not in jointed and "## Articulation" in jointed
+    assert "Asset.revolute(" in system_prompt("code_critic", {}, articulated=True)
+    assert "Asset.revolute(" not in system_prompt("code_critic", {})
 
 
 def test_program_is_the_block_that_assigns_scene():
@@ -65,16 +71,28 @@ def test_json_answers_in_fences_or_prose_are_found():
         parse_answer(spec, "looks fine to me")
 
 
+def test_revision_may_be_exact_edits_of_the_latest_program():
+    program = "from adsl import *\nscene = Cube(1.0)\n"
+    edits = '```json\n[{"old": "Cube(1.0)", "new": "Cube(2.0)"}]\n```'
+    assert extract_revision(edits, program) == "from adsl import *\nscene = Cube(2.0)\n"
+    with pytest.raises(AnswerError, match="does not occur"):
+        extract_revision('```json\n[{"old": "Sphere", "new": "Cube"}]\n```', program)
+    assert extract_revision("```python\nscene = Sphere(1)\n```", program) == "scene = Sphere(1)\n"
+
+
 def test_code_critic_cannot_approve_while_asking_for_changes():
     c = CodeCritique(approved=True, required_changes=["move the lid"])
     assert c.approved is False
 
 
 def test_plan_relations_are_validated_by_the_checker():
-    with pytest.raises(ValueError, match=r"relations\[0\].*did you mean 'contact'"):
+    with pytest.raises(ValueError, match=r"relations\[1\].*did you mean 'contact'"):
         ObjectPlan(object_name="x", components=[{"name": "a", "description": "b"}],
-                   relations=[{"kind": "contakt", "a": "a", "b": "b"}])
-    assert PLAN.relations[0]["id"] == "r1-count"
+                   relations=["a sits on b", {"kind": "contakt", "a": "a", "b": "b"}])
+    with pytest.raises(ValueError, match=r"constraints\[0\].*count"):
+        ObjectPlan(object_name="x", components=[{"name": "a", "description": "b"}],
+                   constraints=[{"kind": "count", "part": "a"}])
+    assert [c["id"] for c in PLAN.checks()] == ["c1-grounded", "r2-count"]
 
 
 def test_memory_keeps_only_the_latest_program_and_drops_renders():
@@ -89,12 +107,13 @@ def test_memory_keeps_only_the_latest_program_and_drops_renders():
                          CodeCritique(approved=False, required_changes=[f"change {n}"]))
         m.end_round()
         assert m.renders is None
-    text = m.coder_input(4)[0].text
+    given = m.coder_input(4)
+    text = "\n".join(given.values.values()) + given.messages[0].text
     assert "round 3" in text and "round 2" not in text and "round 1" not in text
     assert "change 3" in text and "change 2" not in text and "add a leg" in text
     # The critics keep the textual record of every earlier verdict.
     m.renders = ImagePart(b"\x89PNG", width=10, height=10)
-    critic = m.image_critic_input(4, checks)[0].text
+    critic = "\n".join(m.image_critic_input(4, checks).values.values())
     assert all(f"fix {n}" in critic for n in (1, 2, 3))
     assert "a stool" in critic and "three legs" in critic  # persistent: request + checklist
 

@@ -12,30 +12,34 @@ from __future__ import annotations
 from functools import lru_cache
 from typing import Any
 
-__all__ = ["validate_constraints", "vocabulary_text"]
+__all__ = ["validate_constraint", "validate_constraints", "vocabulary_text"]
 
 # Fields every kind accepts; left out of the per-kind lines to save tokens.
 _COMMON = {"kind", "id", "tol", "severity", "description"}
 
 
-def validate_constraints(items: list[Any]) -> list[dict[str, Any]]:
-    """Validate each relation with the checker's parser; give each an ``id``.
+def validate_constraint(item: Any, label: str, default_id: str) -> dict[str, Any]:
+    """Validate one constraint with the checker's parser; give it ``default_id`` when it has no ``id``.
 
     Raises:
-        ValueError: naming the relation's index and the checker's account of the problem.
+        ValueError: naming ``label`` and the checker's account of the problem.
     """
     from adsl.checks.schema import parse_constraint
 
-    out: list[dict[str, Any]] = []
-    for i, item in enumerate(items):
-        try:
-            parse_constraint(item)
-        except ValueError as exc:
-            raise ValueError(f"relations[{i}]: {exc} (put relations the vocabulary cannot express in 'notes')") from None
-        checked = dict(item)
-        checked.setdefault("id", f"r{i + 1}-{checked['kind']}")
-        out.append(checked)
-    return out
+    try:
+        parse_constraint(item)
+    except ValueError as exc:
+        raise ValueError(f"{label}: {exc} (write a relation the vocabulary cannot express as plain "
+                         "text in 'relations')") from None
+    checked = dict(item)
+    checked.setdefault("id", default_id)
+    return checked
+
+
+def validate_constraints(items: list[Any], *, field: str = "constraints") -> list[dict[str, Any]]:
+    """:func:`validate_constraint` on each entry, labelled ``field[index]``."""
+    return [validate_constraint(item, f"{field}[{i}]", f"{field[0]}{i + 1}-{item.get('kind') if isinstance(item, dict) else 'x'}")
+            for i, item in enumerate(items)]
 
 
 @lru_cache(maxsize=1)

@@ -29,10 +29,11 @@ from pydantic import BaseModel
 
 from adsl_mcp.agents.backends import Backend, BackendError, ImagePart, Message
 from adsl_mcp.agents.environment import Environment, Execution
-from adsl_mcp.agents.memory import CheckSummary, Memory
-from adsl_mcp.agents.roles import (ROLES, AnswerError, CodeCritique, DebugDecision, ImageCritique,
-                                   ObjectPlan, extract_program, parse_answer, system_prompt)
+from adsl_mcp.agents.answers import AnswerError, extract_revision, parse_answer
+from adsl_mcp.agents.memory import CheckSummary, Memory, RoleInput
+from adsl_mcp.agents.roles import ROLES, CodeCritique, DebugDecision, ImageCritique, ObjectPlan, system_prompt
 from adsl_mcp.agents.trace import Trace
+from adsl_mcp.app import UserError
 
 __all__ = ["AgentLoop", "LoopResult", "RoundRecord", "Critique", "PlanningFailed"]
 
@@ -100,7 +101,7 @@ class LoopResult:
     rounds: int
     best_round: int | None
     failing: list[dict[str, Any]]
-    stopped: str  # approved | max_rounds | model_error: ...
+    stopped: str  # approved | max_rounds | model_error: ... | server_error: ...
     plan: ObjectPlan | None
     history: list[RoundRecord] = field(default_factory=list)
     trace: Trace | None = None
@@ -122,25 +123,26 @@ class AgentLoop:
         if self.progress is not None:
             await self.progress(message)
 
-    async def _ask(self, trace: Trace, role: str, round_no: int, messages: list[Message],
-                   articulated: bool) -> BaseModel | str:
+    async def _ask(self, trace: Trace, role: str, round_no: int, given: RoleInput, articulated: bool,
+                   *, program: str | None = None) -> BaseModel | str:
         """One role call, re-asked with the reason when the answer has the wrong shape.
 
-        Returns the validated answer (a program string for the Coder).
+        Returns the validated answer; for the Coder the new program (a Python
+        block, or its edits applied to ``program``).
 
         Raises:
             AnswerError: still malformed after ``answer_retries`` re-asks.
             BackendError: the endpoint failed.
         """
         spec = ROLES[role]
-        system = system_prompt(role, articulated=articulated)
-        convo = list(messages)
+        system = system_prompt(role, given.values, articulated=articulated)
+        convo = list(given.messages)
         for attempt in range(1, self.answer_retries + 2):
             completion = await self.backend.complete(system, convo, spec.max_tokens)
-            record = trace.record(role, round_no, attempt, system, convo, completion)
+            record = trace.record(role, round_no, attempt, system, convo, completion, values=given.values)
             try:
                 if spec.schema is None:
-                    return extract_program(completion.text)
+                    return extract_revision(completion.text, program)
                 return parse_answer(spec, completion.text)
             except AnswerError as exc:
                 record.error = str(exc)
@@ -165,7 +167,7 @@ class AgentLoop:
 
     async def critique(self, memory: Memory, trace: Trace, round_no: int, run: Execution) -> Critique:
         """Check and render a successful run, then ask the Image Critic and the Code Critic."""
-        constraints = list(memory.plan.relations) if memory.plan else []
+        constraints = memory.plan.checks() if memory.plan else []
         await self._note(f"round {round_no}: checking {len(constraints)} constraints and rendering")
         try:
             checks = await self.env.check(run, constraints)
@@ -217,7 +219,7 @@ class AgentLoop:
                 await self._note(f"round {round_no}/{memory.max_rounds}: coder")
                 try:
                     program = await self._ask(trace, "coder", round_no, memory.coder_input(round_no),
-                                              memory.articulated)
+                                              memory.articulated, program=memory.program)
                 except AnswerError as exc:
                     record.error = f"no usable program: {exc}"
                     memory.feedback = f"Your last answer could not be used: {exc}"
@@ -226,11 +228,15 @@ class AgentLoop:
                 await self._note(f"round {round_no}: executing")
                 try:
                     run = await self.env.execute(program, asset_id=asset_id, name=name)
-                except Exception as exc:  # e.g. an over-long program; the Coder can fix that
-                    log.warning("round %d could not run: %s", round_no, exc)
-                    record.error = f"the program could not be run: {exc}"
+                except UserError as exc:  # e.g. an over-long program: the Coder can fix that
+                    record.error = f"the program was refused: {exc}"
                     memory.feedback = record.error
                     continue
+                except Exception as exc:  # our failure, not the program's: stop, keep what we have
+                    log.exception("round %d: the environment failed", round_no)
+                    record.error = f"server error while running the program: {type(exc).__name__}: {exc}"
+                    stopped = f"server_error: {exc}"
+                    break
                 asset_id = record.asset_id = trace.asset_id = run.asset_id
                 record.version, record.executed = run.version, run.ok
                 if not run.ok:

@@ -7,8 +7,9 @@ and old renders are never sent again. The critics keep a short textual
 record of their earlier verdicts so their advice stays consistent, and the
 renders of a round are dropped when the round ends.
 
-Each ``*_input`` function builds one role's user message from the memory;
-the system prompt (role instructions, DSL reference) is added by the caller.
+Each ``*_input`` method gives one role's prompt values (the placeholders of
+its prompt file: request, plan, program, feedback, ...) and its user turn
+(images and a one-line instruction).
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ from typing import Any
 from adsl_mcp.agents.backends import ImagePart, Message
 from adsl_mcp.agents.roles import CodeCritique, DebugDecision, ImageCritique, ObjectPlan
 
-__all__ = ["CheckSummary", "Memory", "numbered"]
+__all__ = ["CheckSummary", "Memory", "RoleInput", "numbered"]
 
 MAX_ERROR_CHARS = 3000  # a traceback beyond this is noise for the model
 
@@ -60,6 +61,14 @@ def _clip(text: str, limit: int = MAX_ERROR_CHARS) -> str:
 
 
 @dataclass
+class RoleInput:
+    """What one role call gets: its prompt's placeholder values and the user turn."""
+
+    values: dict[str, str]
+    messages: list[Message]
+
+
+@dataclass
 class Memory:
     request: str
     max_rounds: int
@@ -77,29 +86,32 @@ class Memory:
     # -- persistent context --------------------------------------------
     def plan_text(self, *, checklist_only: bool = False) -> str:
         if self.plan is None:
-            return ""
+            return "(no plan: judge against the request)"
         p = self.plan
         lines = [f"Plan for `{p.object_name}`."]
         if not checklist_only:
             lines.append("Components:")
-            lines += [f"- {c.name}: {c.description}" for c in p.components]
-            if p.relations:
-                lines.append("Relations (checked on every run):")
-                lines += [f"- {json.dumps(r, separators=(',', ':'))}" for r in p.relations]
-            if p.notes:
-                lines.append("Notes:")
-                lines += [f"- {n}" for n in p.notes]
+            for c in p.components:
+                extra = ", ".join(x for x in (f"in {c.parent}" if c.parent else "",
+                                             f"x{c.count}" if c.count else "") if x)
+                lines.append(f"- {c.name}{f' ({extra})' if extra else ''}: {c.description}")
+            words = [r for r in p.relations if isinstance(r, str)]
+            if words:
+                lines.append("Relations:")
+                lines += [f"- {r}" for r in words]
+            checks = p.checks()
+            if checks:
+                lines.append("Constraints (checked on every run):")
+                lines += [f"- {json.dumps(c, separators=(',', ':'))}" for c in checks]
         if p.critic_checklist:
             lines.append("Checklist:")
             lines += [f"- {c}" for c in p.critic_checklist]
         return "\n".join(lines)
 
-    def _persistent(self, *, checklist_only: bool = False) -> list[str]:
-        parts = [f"Request:\n{self.request}"]
-        plan = self.plan_text(checklist_only=checklist_only)
-        if plan:
-            parts.append(plan)
-        return parts
+    def _images(self, intro: str) -> list[str | ImagePart]:
+        if not self.reference_images:
+            return []
+        return [f"{intro} ({len(self.reference_images)}):", *self.reference_images]
 
     # -- transient state updates -----------------------------------------
     def set_program(self, program: str) -> None:
@@ -111,65 +123,51 @@ class Memory:
         self.renders = None
 
     # -- per-role inputs -------------------------------------------------
-    def planner_input(self) -> list[Message]:
-        parts: list[str | ImagePart] = [f"Request:\n{self.request}"]
-        if self.reference_images:
-            parts.append(f"{len(self.reference_images)} reference image(s) follow.")
-            parts += self.reference_images
-        return [Message("user", parts)]
+    def planner_input(self) -> RoleInput:
+        parts: list[str | ImagePart] = ["Write the plan for the request above."]
+        return RoleInput({"request": self.request}, [Message("user", parts + self._images("Reference images"))])
 
-    def coder_input(self, round_no: int) -> list[Message]:
-        parts: list[str | ImagePart] = list(self._persistent())
+    def coder_input(self, round_no: int) -> RoleInput:
         if self.program is None:
-            parts.append("Write the complete program for this plan.")
-            if self.reference_images:
-                parts.append("Reference image(s):")
-                parts += self.reference_images
+            feedback = "(first attempt: write the complete program)"
+            images = self._images("Reference images")
         else:
-            parts.append(f"Your latest program:\n```python\n{self.program.rstrip()}\n```")
-            parts.append(f"Feedback on it:\n{self.feedback or '(none)'}")
-            parts.append("Answer with the complete revised program.")
-        parts.append(f"Round {round_no} of {self.max_rounds}.")
-        return [Message("user", parts)]
+            feedback = (f"Your latest program:\n```python\n{self.program.rstrip()}\n```\n\n"
+                        f"{self.feedback or '(no feedback)'}")
+            images = []
+        values = {"request": self.request, "plan": self.plan_text(), "feedback": feedback}
+        turn = f"Round {round_no} of {self.max_rounds}. Answer in the format given above."
+        return RoleInput(values, [Message("user", [turn, *images])])
 
-    def debugger_input(self, error: str) -> list[Message]:
+    def debugger_input(self, error: str) -> RoleInput:
         assert self.program is not None
-        return [Message("user", self._persistent(checklist_only=True) + [
-            f"Program:\n{numbered(self.program)}",
-            f"Execution failed:\n{_clip(error)}",
-        ])]
+        values = {"request": self.request, "program": numbered(self.program), "error": _clip(error)}
+        return RoleInput(values, [Message("user", ["Diagnose the failure above (program lines are numbered)."])])
 
-    def image_critic_input(self, round_no: int, checks: CheckSummary) -> list[Message]:
+    def image_critic_input(self, round_no: int, checks: CheckSummary) -> RoleInput:
         assert self.renders is not None
-        parts: list[str | ImagePart] = self._persistent(checklist_only=True)
-        parts.append(f"Round {round_no} of {self.max_rounds}.")
+        earlier = []
         if self.critic_log:
-            parts.append("Your earlier reviews:\n" + "\n".join(self.critic_log))
+            earlier.append("Your earlier reviews:\n" + "\n".join(self.critic_log))
         if self.corrections:
-            parts.append("Code Critic corrections (authoritative):\n"
-                         + "\n".join(f"- {c}" for c in self.corrections))
-        parts.append(checks.text())
-        if self.reference_images:
-            parts.append("Reference image(s):")
-            parts += self.reference_images
-        parts += ["Renders:", self.renders]
-        return [Message("user", parts)]
+            earlier.append("Code Critic rulings (authoritative):\n" + "\n".join(f"- {c}" for c in self.corrections))
+        values = {"round": str(round_no), "max_rounds": str(self.max_rounds), "request": self.request,
+                  "plan": self.plan_text(checklist_only=True), "checks": checks.text(),
+                  "feedback": "\n\n".join(earlier) or "(none: first review)"}
+        parts: list[str | ImagePart] = [*self._images("Reference images"), "The renders:", self.renders]
+        return RoleInput(values, [Message("user", parts)])
 
-    def code_critic_input(self, round_no: int, checks: CheckSummary, image: ImageCritique | None) -> list[Message]:
+    def code_critic_input(self, round_no: int, checks: CheckSummary, image: ImageCritique | None) -> RoleInput:
         assert self.program is not None and self.renders is not None
-        parts: list[str | ImagePart] = self._persistent()
-        parts.append(f"Round {round_no} of {self.max_rounds}.")
-        parts.append(f"Program:\n{numbered(self.program)}")
-        parts.append(checks.text())
         review = image.model_dump_json() if image is not None else "(the Image Critic gave no usable review)"
-        parts.append(f"Image Critic review:\n{review}")
-        parts += ["Renders:", self.renders]
-        return [Message("user", parts)]
+        values = {"request": self.request, "plan": self.plan_text(), "program": numbered(self.program),
+                  "checks": checks.text(), "feedback": review}
+        turn = f"Round {round_no} of {self.max_rounds} (program lines are numbered). The renders:"
+        return RoleInput(values, [Message("user", [turn, self.renders])])
 
     # -- feedback from each stage ----------------------------------------
     def after_debug(self, error: str, decision: DebugDecision | None) -> None:
-        first_line = error.strip().splitlines()[-1] if error.strip() else "unknown error"
-        text = f"The program failed to run: {_clip(first_line, 400)}"
+        text = f"It failed to run: {_clip(error.strip() or 'unknown error', 600)}"
         if decision is not None:
             text += f"\nDiagnosis: {decision.bug_description}\nFix: {decision.suggested_fix}"
         self.feedback = text

@@ -1,46 +1,39 @@
-"""The five agent roles, their system prompts and their answer schemas.
+"""The five agent roles: their answer schemas and their system prompts.
 
-Each role is a system prompt (a Markdown file whose first line is
-``role: <name>``) plus, for every role but the Coder, a pydantic model that
-its JSON answer must validate against. The Coder answers with one fenced
-Python block instead.
+The role instructions are the project's one set of role prompts,
+``adsl_mcp/prompts/<role>.md`` (also served as MCP prompts by the server):
+a template whose first line is ``role: <name>``. The loop fills the
+template's placeholders from its memory, puts the role line first, and
+appends the JSON schema the answer must match (validated with the pydantic
+models below). The Coder answers with a fenced Python block instead.
 """
 
 from __future__ import annotations
 
 import json
-import re
 from dataclasses import dataclass
 from functools import lru_cache
-from pathlib import Path
-from typing import Any
+from typing import Any, Mapping
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 __all__ = [
-    "Component",
-    "ObjectPlan",
-    "DebugDecision",
-    "ImageCritique",
-    "CodeCritique",
-    "Role",
-    "ROLES",
-    "AnswerError",
-    "parse_answer",
-    "extract_program",
-    "system_prompt",
+    "Component", "ObjectPlan", "DebugDecision", "ImageCritique", "CodeCritique",
+    "Role", "ROLES", "system_prompt",
 ]
 
 
 class _Answer(BaseModel):
-    # Models often add a stray key ("reasoning", "notes"); ignoring it is kinder
-    # than a retry, and nothing downstream reads unknown keys.
+    # Models often add a stray key ("reasoning"); ignoring it is kinder than a
+    # retry, and nothing downstream reads unknown keys.
     model_config = ConfigDict(extra="ignore")
 
 
 class Component(_Answer):
-    name: str = Field(min_length=1, description="part name, used as the part's name in the program")
-    description: str = Field(min_length=1, description="shape, size and placement in words")
+    name: str = Field(min_length=1, description="part name, as the program names it")
+    description: str = Field(min_length=1, description="shape, size in metres, placement, colour")
+    parent: str | None = Field(None, description="the component it belongs to, if any")
+    count: int | None = Field(None, ge=1, description="how many identical copies")
 
 
 class ObjectPlan(_Answer):
@@ -48,21 +41,31 @@ class ObjectPlan(_Answer):
 
     object_name: str = Field(min_length=1)
     components: list[Component] = Field(min_length=1)
-    relations: list[dict[str, Any]] = Field(
+    relations: list[str | dict[str, Any]] = Field(
         default_factory=list,
-        description="constraints in the shared vocabulary (kind + fields); checked on every execution",
-    )
+        description="how components sit relative to each other; an entry written as a constraint object is checked too")
+    constraints: list[dict[str, Any]] = Field(
+        default_factory=list, description="constraints in the shared vocabulary, checked on every execution")
     critic_checklist: list[str] = Field(default_factory=list, description="criteria the critics verify")
-    notes: list[str] = Field(
-        default_factory=list, description="relations that the constraint vocabulary cannot express"
-    )
 
     @field_validator("relations")
     @classmethod
-    def _relations_are_constraints(cls, value: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    def _checkable_relations(cls, value: list[str | dict[str, Any]]) -> list[str | dict[str, Any]]:
+        from adsl_mcp.agents.constraints import validate_constraint
+
+        return [r if isinstance(r, str) else validate_constraint(r, f"relations[{i}]", f"r{i + 1}-{r.get('kind')}")
+                for i, r in enumerate(value)]
+
+    @field_validator("constraints")
+    @classmethod
+    def _valid_constraints(cls, value: list[dict[str, Any]]) -> list[dict[str, Any]]:
         from adsl_mcp.agents.constraints import validate_constraints
 
-        return validate_constraints(value)
+        return validate_constraints(value, field="constraints")
+
+    def checks(self) -> list[dict[str, Any]]:
+        """Every constraint the plan states: its constraints and its relations written as constraints."""
+        return list(self.constraints) + [r for r in self.relations if isinstance(r, dict)]
 
 
 class DebugDecision(_Answer):
@@ -81,8 +84,8 @@ class CodeCritique(ImageCritique):
 
     @model_validator(mode="after")
     def _no_approval_with_changes(self) -> "CodeCritique":
-        # An approval that still asks for changes is not an approval: the loop
-        # would stop while the critic wants another revision.
+        # An approval that still asks for changes is not one: the loop would
+        # stop while the critic wants another revision.
         if self.approved and self.required_changes:
             self.approved = False
         return self
@@ -90,11 +93,11 @@ class CodeCritique(ImageCritique):
 
 @dataclass(frozen=True)
 class Role:
-    """One agent role: its prompt file, answer schema and token budget."""
+    """One agent role: its answer schema, DSL docs level and answer budget."""
 
     name: str
     schema: type[BaseModel] | None  # None: answers with a Python block (Coder)
-    reference: str  # DSL docs in its system prompt: full | summary | none
+    reference: str  # DSL docs in its prompt: full | summary | none
     max_tokens: int
 
 
@@ -106,163 +109,47 @@ ROLES: dict[str, Role] = {
     "code_critic": Role("code_critic", CodeCritique, "summary", 2048),
 }
 
-
-class AnswerError(ValueError):
-    """A model answer that does not have the required shape; the text tells the model how to fix it."""
-
-
-_FENCE = re.compile(r"```([A-Za-z0-9_+-]*)[ \t]*\n(.*?)```", re.DOTALL)
-
-
-def _json_candidates(text: str) -> list[str]:
-    """Fenced blocks first, then the outermost braces, then the whole text."""
-    out = [body for lang, body in _FENCE.findall(text) if lang.lower() in ("", "json")]
-    start, end = text.find("{"), text.rfind("}")
-    if 0 <= start < end:
-        out.append(text[start : end + 1])
-    out.append(text)
-    return out
-
-
-def parse_answer(role: Role, text: str) -> BaseModel:
-    """Validate a JSON answer against ``role.schema``.
-
-    Raises:
-        AnswerError: with the JSON or schema error, phrased for the model.
-    """
-    assert role.schema is not None, f"role {role.name!r} answers with code, not JSON"
-    data, problem = None, "the answer contains no JSON object"
-    for candidate in _json_candidates(text):
-        try:
-            data = json.loads(candidate)
-        except json.JSONDecodeError as exc:
-            problem = f"the JSON does not parse: {exc}"
-            continue
-        if isinstance(data, dict):
-            break
-        problem, data = "the JSON is not an object", None
-    if data is None:
-        raise AnswerError(f"{problem}. Answer with one JSON object matching the schema.")
-    try:
-        return role.schema.model_validate(data)
-    except ValidationError as exc:
-        lines = [
-            f"- {'.'.join(str(p) for p in err['loc']) or '(root)'}: {err['msg']}"
-            for err in exc.errors(include_url=False)
-        ]
-        raise AnswerError(
-            "the JSON object does not match the schema:\n" + "\n".join(lines[:12])
-            + "\nAnswer again with the corrected JSON object only."
-        ) from None
-
-
-def extract_program(text: str) -> str:
-    """The program from a Coder answer: its fenced Python block.
-
-    When the answer holds several Python blocks, the last one that assigns
-    ``scene`` wins (models sometimes quote a snippet before the program).
-
-    Raises:
-        AnswerError: when there is no Python block.
-    """
-    blocks = [body for lang, body in _FENCE.findall(text) if lang.lower() in ("python", "py", "")]
-    if not blocks:
-        raise AnswerError(
-            "the answer has no fenced Python block. Answer with the complete program in one "
-            "```python ... ``` block."
-        )
-    with_scene = [b for b in blocks if re.search(r"^\s*scene\s*=", b, re.MULTILINE)]
-    program = (with_scene or blocks)[-1].strip("\n") + "\n"
-    if not program.strip():
-        raise AnswerError("the Python block is empty. Answer with the complete program.")
-    return program
-
-
-# -- system prompts ----------------------------------------------------------
-
-PROMPT_DIR = Path(__file__).resolve().parent / "prompts"
+_RIGID = "This asset is rigid: add no joints."
+_CODER_FORMAT = (
+    "Answer format: the complete program in exactly one ```python fenced block (text outside it is "
+    "ignored). When revising, you may instead answer with one ```json block holding a list of exact "
+    'edits to your latest program, [{"old": "...", "new": "..."}], each `old` copied exactly and '
+    "occurring exactly once. There are no tools in this conversation: edit_program here means that list."
+)
 
 
 @lru_cache(maxsize=None)
-def prompt_template(role: str) -> str:
-    """The role's prompt file text. The first line is always ``role: <role>``."""
-    if role not in ROLES:
-        raise ValueError(f"role {role!r} is not one of {sorted(ROLES)}")
-    text = (PROMPT_DIR / f"{role}.md").read_text(encoding="utf-8")
-    if text.splitlines()[:1] != [f"role: {role}"]:
-        raise ValueError(f"{PROMPT_DIR / role}.md must start with the line 'role: {role}'")
-    return text
-
-
 def _schema_text(schema: type[BaseModel]) -> str:
-    """A compact JSON schema of the answer, for the prompt."""
-    js = schema.model_json_schema()
-    return json.dumps(js, separators=(",", ":"))
+    return json.dumps(schema.model_json_schema(), separators=(",", ":"))
 
 
-@lru_cache(maxsize=32)
-def system_prompt(role: str, *, articulated: bool = False, reference: str | None = None) -> str:
-    """The role's system prompt: its template with the placeholders filled.
+def answer_format(role: str) -> str:
+    spec = ROLES[role]
+    if spec.schema is None:
+        return _CODER_FORMAT
+    return ("Answer format: one JSON object, no prose around it, matching this JSON schema:\n"
+            + _schema_text(spec.schema))
 
-    Placeholders: ``{{reference}}`` (the DSL docs at the role's level, or
-    ``reference`` when given), ``{{example}}`` (the worked example),
-    ``{{articulation}}`` (joint guidance, or a note that the asset is rigid),
-    ``{{answer_format}}`` (the JSON schema of the answer) and
-    ``{{constraint_vocabulary}}``. The prompt is the same in every round, so
-    providers can cache it.
+
+def system_prompt(role: str, values: Mapping[str, Any], *, articulated: bool = False) -> str:
+    """The role's prompt file filled with ``values``, its role line first, its answer format last.
+
+    The DSL docs are filled at the role's level (see :mod:`adsl_mcp.agents.reference`);
+    the Planner also gets the constraint vocabulary with every kind's fields.
     """
     from adsl_mcp.agents.reference import reference_for, worked_example
+    from adsl_mcp.roles import load_prompt
 
     spec = ROLES[role]
-    text = prompt_template(role)
-    values = {
-        "reference": reference if reference is not None else reference_for(spec.reference, articulated),
-        "example": worked_example(),
-        "articulation": _articulation_text(role, articulated),
-        "answer_format": _answer_format(spec),
-        "constraint_vocabulary": _vocabulary_text() if "{{constraint_vocabulary}}" in text else "",
-    }
-    for key, value in values.items():
-        text = text.replace("{{" + key + "}}", value)
-    leftover = re.findall(r"\{\{(\w+)\}\}", text)
-    if leftover:
-        raise ValueError(f"prompt {role!r} has unknown placeholders {leftover}")
-    return text.strip() + "\n"
+    filled = {"dsl_reference": reference_for(spec.reference, articulated) or "(not needed for this role)",
+              "dsl_example": worked_example(), **values}
+    parts = [f"role: {role}", load_prompt(role).render(**filled).strip()]
+    if role == "planner":
+        from adsl_mcp.agents.constraints import vocabulary_text
 
-
-def _answer_format(spec: Role) -> str:
-    if spec.schema is None:
-        return (
-            "Answer with the complete program in exactly one ```python fenced block. "
-            "Text outside the block is ignored."
-        )
-    return (
-        "Answer with one JSON object (no prose around it) that matches this JSON schema:\n"
-        + _schema_text(spec.schema)
-    )
-
-
-def _articulation_text(role: str, articulated: bool) -> str:
-    if not articulated:
-        return "The asset is rigid: do not add joints."
-    return (prompt_section("articulation", role) or "").strip()
-
-
-@lru_cache(maxsize=None)
-def prompt_section(name: str, role: str) -> str | None:
-    """A ``## <role>`` section of the shared ``<name>.md`` prompt fragment."""
-    path = PROMPT_DIR / f"{name}.md"
-    if not path.is_file():
-        return None
-    sections = re.split(r"^## ", path.read_text(encoding="utf-8"), flags=re.MULTILINE)
-    for section in sections[1:]:
-        title, _, body = section.partition("\n")
-        if title.strip() == role:
-            return body
-    return None
-
-
-def _vocabulary_text() -> str:
-    from adsl_mcp.agents.constraints import vocabulary_text
-
-    return vocabulary_text()
+        parts.append("Constraint kinds and their fields (`kind(required; optional ...)`), valid in "
+                     "`constraints` (and in `relations` when written as objects):\n" + vocabulary_text())
+    if role in ("planner", "coder") and not articulated:
+        parts.append(_RIGID)
+    parts.append(answer_format(role))
+    return "\n\n".join(parts) + "\n"

@@ -53,7 +53,7 @@ class AgentResult(BaseModel):
     approved: bool
     rounds: int = Field(description="Coder answers used")
     best_round: int | None
-    stopped: str = Field(description="approved | max_rounds | model_error: ...")
+    stopped: str = Field(description="approved | max_rounds | model_error: ... | server_error: ...")
     failing: list[dict[str, Any]] = Field(description="failing constraints of the best round, with hints")
     plan: ObjectPlan | None
     history: list[RoundSummary]

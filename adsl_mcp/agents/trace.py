@@ -12,7 +12,7 @@ import json
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any, Mapping, Sequence
 
 from adsl_mcp.agents.backends import Completion, Message
 
@@ -26,8 +26,8 @@ def estimate_tokens(chars: int) -> int:
     return (chars + 3) // 4
 
 
-def _prompt_text(messages: Sequence[Message]) -> str:
-    out = []
+def _prompt_text(messages: Sequence[Message], values: Mapping[str, str] | None) -> str:
+    out = [f"<{key}>\n{value}" for key, value in (values or {}).items()]
     for m in messages:
         parts = [p if isinstance(p, str) else f"[image {p.width}x{p.height}]" for p in m.parts]
         out.append(f"<{m.role}>\n" + "\n\n".join(parts))
@@ -45,7 +45,7 @@ class CallRecord:
     image_tokens_est: int
     text_tokens_est: int
     response: str
-    prompt: str = ""  # the messages' text, images shown as [image WxH]; the system prompt is per role
+    prompt: str = ""  # the prompt's values and the messages' text (images as [image WxH]), no DSL docs
     model: str = ""
     input_tokens: int | None = None
     output_tokens: int | None = None
@@ -71,7 +71,7 @@ class Trace:
     articulated: bool = False
 
     def record(self, role: str, round_no: int, attempt: int, system: str, messages: Sequence[Message],
-               completion: Completion) -> CallRecord:
+               completion: Completion, *, values: Mapping[str, str] | None = None) -> CallRecord:
         chars = sum(len(m.text) for m in messages)
         images = [img for m in messages for img in m.images]
         rec = CallRecord(
@@ -79,7 +79,7 @@ class Trace:
             system_chars=len(system), message_chars=chars, images=len(images),
             image_tokens_est=sum(i.estimated_tokens() for i in images),
             text_tokens_est=estimate_tokens(len(system) + chars),
-            response=completion.text, prompt=_prompt_text(messages), model=completion.model,
+            response=completion.text, prompt=_prompt_text(messages, values), model=completion.model,
             input_tokens=completion.input_tokens, output_tokens=completion.output_tokens,
             seconds=round(completion.seconds, 3),
         )
