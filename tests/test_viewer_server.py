@@ -128,7 +128,7 @@ def client():
     from adsl_mcp.viewer.sources import StaticSource
 
     source = StaticSource(_hinged_scene(), "thing")
-    with TestClient(viewer_app(single_scene_lookup(source), home="thing")) as c:
+    with TestClient(viewer_app(single_scene_lookup(source), home="thing"), base_url="http://127.0.0.1:8000") as c:
         yield c
 
 
@@ -152,6 +152,11 @@ def test_routes_serve_page_manifest_and_vendored_three(client):
     glb = client.get("/view/thing/asset.glb")
     assert glb.status_code == 200 and glb.content[:4] == b"glTF"
     assert glb.headers["content-type"] == "model/gltf-binary"
+
+
+def test_local_viewer_refuses_foreign_host_headers(client):
+    assert client.get("/view/thing/manifest.json", headers={"host": "evil.example"}).status_code == 400
+    assert client.get("/view/thing/manifest.json", headers={"host": "localhost:8000"}).status_code == 200
 
 
 def test_routes_refuse_bad_requests_with_reasons(client):

@@ -124,8 +124,18 @@ def viewer_routes(app, prefix: str = "/view") -> list[Route]:
     return routes_for(store_lookup(store), prefix)
 
 
-def viewer_app(lookup: Lookup, *, home: str | None = None) -> Starlette:
-    """A Starlette app with the viewer routes; ``/`` redirects to ``home``."""
+LOOPBACK = ("127.0.0.1", "localhost", "::1")
+
+
+def viewer_app(lookup: Lookup, *, home: str | None = None, host: str = "127.0.0.1") -> Starlette:
+    """A Starlette app with the viewer routes; ``/`` redirects to ``home``.
+
+    Bound to a loopback address, it answers only requests whose Host header
+    is a loopback name, so a web page cannot reach it by DNS rebinding.
+    """
+    from starlette.middleware import Middleware
+    from starlette.middleware.trustedhost import TrustedHostMiddleware
+
     routes = routes_for(lookup)
     if home is not None:
 
@@ -133,7 +143,8 @@ def viewer_app(lookup: Lookup, *, home: str | None = None) -> Starlette:
             return RedirectResponse(f"/view/{home}/", status_code=307)
 
         routes.append(Route("/", root, methods=["GET"]))
-    return Starlette(routes=routes)
+    middleware = [Middleware(TrustedHostMiddleware, allowed_hosts=list(LOOPBACK))] if host in LOOPBACK else []
+    return Starlette(routes=routes, middleware=middleware)
 
 
 def single_scene_lookup(source: StaticSource) -> Lookup:
@@ -167,7 +178,7 @@ def serve(
         raise ViewerError(f"cannot listen on {host}:{port} ({exc.strerror}); pick another --port or omit it") from None
     sock.listen(64)
     url = f"http://{host}:{sock.getsockname()[1]}/view/{home}/"
-    config = uvicorn.Config(viewer_app(lookup, home=home), log_level="warning", lifespan="off")
+    config = uvicorn.Config(viewer_app(lookup, home=home, host=host), log_level="warning", lifespan="off")
     server = uvicorn.Server(config)
     if on_ready is not None:
         on_ready(url)
