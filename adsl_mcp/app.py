@@ -135,10 +135,20 @@ class App:
     def sandbox(self):
         with self._sandbox_lock:
             if self._sandbox is None:
-                from adsl_mcp.sandbox import Sandbox, SandboxConfig
+                from adsl_mcp.sandbox import Sandbox
 
-                self._sandbox = Sandbox(_sandbox_config(SandboxConfig, self.config))
+                self._sandbox = Sandbox(sandbox_config(self.config))
             return self._sandbox
+
+    def warm_up(self) -> None:
+        """Start the sandbox in the background so the first program runs fast."""
+        def start() -> None:
+            try:
+                self.sandbox
+            except Exception:  # reported again, with context, on first use
+                log.exception("sandbox start-up failed")
+
+        threading.Thread(target=start, name="adsl-warm-up", daemon=True).start()
 
     def close(self) -> None:
         with self._sandbox_lock:
@@ -399,9 +409,24 @@ def _error_info(error: Any) -> ErrorInfo:
                      line=data.get("line"), code=data.get("code"), hint=data.get("hint"))
 
 
-def _sandbox_config(cls: type, config: ServerConfig):
+def limits_problem(config: ServerConfig) -> str | None:
+    """Why the configured sandbox limits are invalid, or None when they are fine."""
+    from pydantic import ValidationError
+
+    try:
+        sandbox_config(config)
+    except ValidationError as exc:
+        return "; ".join(f"{'.'.join(map(str, e['loc']))}: {e['msg']}" for e in exc.errors())
+    except ValueError as exc:
+        return str(exc)
+    return None
+
+
+def sandbox_config(config: ServerConfig):
     """The sandbox's config: our explicit settings over its environment defaults."""
-    return cls.from_env(
+    from adsl_mcp.sandbox import SandboxConfig
+
+    return SandboxConfig.from_env(
         timeout=config.timeout, workers=config.workers, unsafe_no_sandbox=config.unsafe_no_sandbox or None,
         bubblewrap=config.bubblewrap,
         memory=None if config.memory_mb is None else int(config.memory_mb) << 20,

@@ -148,10 +148,20 @@ def _run(args: argparse.Namespace) -> int:
         print(f"adsl run: {args.check} must hold a JSON list of constraints", file=sys.stderr)
         return EXIT_USAGE
 
+    from adsl_mcp.app import limits_problem
+
     progress = Progress(not args.quiet)
-    scratch = None if args.workspace else tempfile.mkdtemp(prefix="adsl-run-")
-    config = ServerConfig(workspace=args.workspace or Path(scratch), timeout=args.timeout, memory_mb=args.memory,
+    config = ServerConfig(workspace=args.workspace, timeout=args.timeout, memory_mb=args.memory,
                           workers=1, unsafe_no_sandbox=args.unsafe_no_sandbox)
+    problem = limits_problem(config)
+    if problem:
+        print(f"adsl run: invalid --timeout/--memory ({problem})", file=sys.stderr)
+        return EXIT_USAGE
+    scratch = None if args.workspace else tempfile.mkdtemp(prefix="adsl-run-")
+    if scratch:
+        from dataclasses import replace
+
+        config = replace(config, workspace=Path(scratch))
     app = App(config)
     out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)

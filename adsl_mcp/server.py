@@ -104,11 +104,12 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--timeout", type=float, default=None, metavar="SECONDS",
                    help="wall-clock limit per program run (default $ADSL_MCP_TIMEOUT, else 30)")
     p.add_argument("--memory", type=int, default=None, metavar="MIB",
-                   help="memory limit per program run, MiB (default $ADSL_MCP_MEMORY, else 2048)")
+                   help="memory limit per program run, MiB, at least 256 (default $ADSL_MCP_MEMORY, else 2048)")
     p.add_argument("--workers", type=int, default=None,
                    help="programs run at the same time (default: one per CPU)")
     p.add_argument("--unsafe-no-sandbox", action="store_true",
-                   help="DANGEROUS: run programs in the server process without isolation (trusted programs only)")
+                   help="DANGEROUS: run programs without the OS isolation layers (Landlock, seccomp, dropped "
+                        "privileges, no network); only for trusted programs on a single-user machine")
     p.add_argument("--log-level", default="warning", choices=["debug", "info", "warning", "error"],
                    help="stderr log level (default warning)")
     p.add_argument("--version", action="version", version=f"adsl-mcp {__version__}")
@@ -137,13 +138,22 @@ def _transport_security(args: argparse.Namespace):
 
 
 def main(argv: list[str] | None = None) -> None:
-    args = _parser().parse_args(argv)
+    parser = _parser()
+    args = parser.parse_args(argv)
     logging.basicConfig(stream=sys.stderr, level=args.log_level.upper(),
                         format="%(asctime)s %(levelname)s %(name)s: %(message)s")
     warnings.filterwarnings("ignore", category=MCPDeprecationWarning)
-    if args.unsafe_no_sandbox:
-        log.warning("--unsafe-no-sandbox: programs run in this process with your permissions")
-    server = build_server(config_from_args(args))
+    config = config_from_args(args)
+    from adsl_mcp.app import limits_problem
+
+    problem = limits_problem(config)
+    if problem:
+        parser.error(f"invalid sandbox limit ({problem})")
+    if args.transport == "http" and args.host in ("0.0.0.0", "::") and not args.allowed_host:
+        log.warning("listening on %s, but only loopback Host headers are accepted; add --allowed-host "
+                    "NAME:PORT for each name clients use (HTTP mode has no authentication)", args.host)
+    server = build_server(config)
+    server.adsl_app.warm_up()
     try:
         if args.transport == "stdio":
             server.run("stdio")

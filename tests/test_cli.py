@@ -60,6 +60,8 @@ def test_usage_errors_exit_2(tmp_path, capsys):
     assert "fbx" in capsys.readouterr().err
     assert main(["run", "no_such_program", "--out", str(tmp_path)]) == 2
     assert "examples:" in capsys.readouterr().err
+    assert main(["run", "chair", "--out", str(tmp_path), "--timeout", "-1"]) == 2
+    assert "timeout" in capsys.readouterr().err
     assert main(["examples", "chiar"]) == 2
     assert "Did you mean chair" in capsys.readouterr().err
 

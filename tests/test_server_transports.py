@@ -100,6 +100,9 @@ def test_help_documents_every_option():
     for option in ("--workspace", "--transport", "--host", "--port", "--timeout", "--memory", "--workers",
                    "--unsafe-no-sandbox", "--log-level"):
         assert option in out
+    bad = subprocess.run([sys.executable, "-m", "adsl_mcp", "--workers", "0"], capture_output=True, text=True,
+                         env=_env(), timeout=60)
+    assert bad.returncode == 2 and "workers" in bad.stderr and bad.stdout == ""
 
 
 @pytest.mark.skipif(shutil.which("node") is None or not INSPECTOR.exists(), reason="needs node and npm install")
