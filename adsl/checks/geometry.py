@@ -58,6 +58,18 @@ def _merged(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.nda
     return unique, f[keep]
 
 
+def _unpaired_edges(faces: np.ndarray) -> int:
+    """Directed edges with no reversed twin, plus duplicated directed edges."""
+    if not len(faces):
+        return 0
+    edges = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]).astype(np.int64)
+    n = int(edges.max()) + 1
+    fwd = np.sort(edges[:, 0] * n + edges[:, 1])
+    rev = edges[:, 1] * n + edges[:, 0]
+    pos = np.minimum(np.searchsorted(fwd, rev), len(fwd) - 1)
+    return int((fwd[pos] != rev).sum() + (np.diff(fwd) == 0).sum())
+
+
 class Geometry:
     """Cached solids, distances and overlaps of one scene (optionally posed)."""
 
@@ -194,20 +206,20 @@ class Geometry:
 
     def open_edges(self, i: int) -> int:
         """Edges of the part's mesh not matched by an opposite edge (0 when
-        closed and consistently oriented), after merging coincident vertices."""
+        closed and consistently oriented), after merging coincident vertices.
+
+        Solids the evaluator produced through manifold3d are closed by
+        construction; only raw meshes (``kind == "mesh"``) are inspected.
+        """
         cache = self._base._open
         if i not in cache:
             p = self._base.scene.parts[i]
-            _, f = _merged(p.vertices, p.faces)
-            if not len(f):
+            if p.kind != "mesh" or not len(p.faces):
                 cache[i] = 0
             else:
-                edges = np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]])
-                n = int(edges.max()) + 1
-                fwd = edges[:, 0] * n + edges[:, 1]
-                rev = edges[:, 1] * n + edges[:, 0]
-                keys, counts = np.unique(fwd, return_counts=True)
-                cache[i] = int((~np.isin(rev, keys)).sum() + (counts - 1).sum())
+                cache[i] = _unpaired_edges(p.faces)
+                if cache[i]:  # maybe only a triangle soup: merge and look again
+                    cache[i] = _unpaired_edges(_merged(p.vertices, p.faces)[1])
         return cache[i]
 
     def _bvh(self, i: int):

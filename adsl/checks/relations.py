@@ -91,47 +91,42 @@ def check_supported_by(ctx: Context) -> Verdict:
     a_nodes, b_leaves = ctx.nodes(c.a), ctx.leaves(c.b)
     up = "above" if s > 0 else "below"
     failures = []
+    b_all = np.asarray(b_leaves, dtype=np.int64)
     for node in a_nodes:
         a_box = ctx.box(node.leaves)
         low = a_box[0, k] if s > 0 else a_box[1, k]
-        best = None  # (score, gap, leaf, footprint ok, touching)
-        for j in b_leaves:
-            if j in node.leaves:
-                continue
-            bb = geo.bounds[j]
-            high = bb[1, k] if s > 0 else bb[0, k]
-            gap = s * (low - high)
-            foot = bool(all(min(a_box[1, p], bb[1, p]) - max(a_box[0, p], bb[0, p]) > 0 for p in perp))
-            t = ctx.tol + ctx.deviation(node.leaves) + float(geo.deviation[j])
-            ok_height = abs(gap) <= t
-            touching = ok_height and foot and geo.group_distance(node.leaves, [j])[0] <= t
-            if touching:
-                best = None
-                break
-            score = (not foot, abs(gap))
-            if best is None or score < best[0]:
-                best = (score, gap, j, foot)
+        bs = b_all[~np.isin(b_all, node.leaves)]
+        if not len(bs):
+            failures.append((0.0, f"{node.path}: {c.b} has no other part to rest on",
+                             "Name a supporting part.", [node.path]))  # fmt: skip
+            continue
+        # Every candidate support at once: height gap, footprint overlap, tolerance.
+        bb = geo.bounds[bs]
+        gaps = s * (low - (bb[:, 1, k] if s > 0 else bb[:, 0, k]))
+        foot = np.ones(len(bs), dtype=bool)
+        for p in perp:
+            foot &= np.minimum(a_box[1, p], bb[:, 1, p]) - np.maximum(a_box[0, p], bb[:, 0, p]) > 0
+        t = ctx.tol + ctx.deviation(node.leaves) + geo.deviation[bs]
+        near = np.flatnonzero(foot & (np.abs(gaps) <= t))
+        if any(geo.group_distance(node.leaves, [int(bs[m])])[0] <= t[m] for m in near):
+            continue
+        best = int(np.lexsort((np.abs(gaps), ~foot))[0])
+        gap, j, foot = float(gaps[best]), int(bs[best]), bool(foot[best])
+        other = ctx.path(j)
+        if not foot:
+            msg = f"{node.path} is not over {other}: their footprints across {c.axis[1]} do not overlap"
+            mine, theirs = anchors_for(k, s > 0)
+            hint = (f"Centre it over the support: align_anchors({name_of(node.path)}, {name_of(other)}, "
+                    f"anchor='{mine}', target_anchor='{theirs}').")  # fmt: skip
+        elif gap > 0:
+            msg = f"{node.path} hovers {ctx.f(gap)} {up} {other}"
+            hint = (f"Rest it on the support with {place_hint(node.path, other, k, s > 0)} "
+                    "(or stack_shapes for a pile).")
         else:
-            if best is None:
-                failures.append((0.0, f"{node.path}: {c.b} has no other part to rest on",
-                                 "Name a supporting part.", [node.path]))  # fmt: skip
-                continue
-            _, gap, j, foot = best
-            other = ctx.path(j)
-            if not foot:
-                msg = f"{node.path} is not over {other}: their footprints across {c.axis[1]} do not overlap"
-                mine, theirs = anchors_for(k, s > 0)
-                hint = (f"Centre it over the support: align_anchors({name_of(node.path)}, {name_of(other)}, "
-                        f"anchor='{mine}', target_anchor='{theirs}').")  # fmt: skip
-            elif gap > 0:
-                msg = f"{node.path} hovers {ctx.f(gap)} {up} {other}"
-                hint = (f"Rest it on the support with {place_hint(node.path, other, k, s > 0)} "
-                        "(or stack_shapes for a pile).")
-            else:
-                msg = (f"{node.path} sinks {ctx.f(-gap)} into {other} "
-                       f"(its lowest point along {c.axis} is below {other}'s surface)")
-                hint = f"Rest it on the surface with {place_hint(node.path, other, k, s > 0)}."
-            failures.append((gap, msg, hint, [node.path, other]))
+            msg = (f"{node.path} sinks {ctx.f(-gap)} into {other} "
+                   f"(its lowest point along {c.axis} is below {other}'s surface)")
+            hint = f"Rest it on the surface with {place_hint(node.path, other, k, s > 0)}."
+        failures.append((gap, msg, hint, [node.path, other]))
     return _first_failure(ctx, failures, len(a_nodes), f"|gap| <= {ctx.f(ctx.tol)} with overlapping footprints",
                           f"{listing([n.path for n in a_nodes])} rest{'s' if len(a_nodes) == 1 else ''} on {c.b}.",
                           [n.path for n in a_nodes] + [c.b])  # fmt: skip
