@@ -27,9 +27,9 @@ from typing import Any, Awaitable, Callable
 import anyio
 from pydantic import BaseModel
 
+from adsl_mcp.agents.answers import AnswerError, extract_revision, parse_answer
 from adsl_mcp.agents.backends import Backend, BackendError, ImagePart, Message
 from adsl_mcp.agents.environment import Environment, Execution
-from adsl_mcp.agents.answers import AnswerError, extract_revision, parse_answer
 from adsl_mcp.agents.memory import CheckSummary, Memory, RoleInput
 from adsl_mcp.agents.roles import ROLES, CodeCritique, DebugDecision, ImageCritique, ObjectPlan, system_prompt
 from adsl_mcp.agents.trace import Trace
@@ -208,7 +208,8 @@ class AgentLoop:
         return decision
 
     # -- the loop --------------------------------------------------------------
-    async def run_rounds(self, memory: Memory, trace: Trace, *, asset_id: str | None, name: str) -> LoopResult:
+    async def run_rounds(self, memory: Memory, trace: Trace, *, asset_id: str | None,
+                         name: str | None) -> LoopResult:
         """Coder rounds until approval or ``memory.max_rounds`` Coder answers."""
         history: list[RoundRecord] = []
         stopped = "max_rounds"
@@ -311,14 +312,14 @@ class AgentLoop:
                    articulated: bool = False) -> LoopResult:
         """Rewrite ``program`` for ``instruction``, keeping the rest; store new versions of ``asset_id``."""
         full_request = f"{request}\n\nEdit: {instruction}" if request else instruction
-        if plan is not None:
-            plan = plan.model_copy(update={"critic_checklist": [
-                f"the edit is done: {instruction}", *plan.critic_checklist,
-                "everything the edit does not mention is unchanged"]})
+        done = f"the edit is done: {instruction}"
+        keep = "everything the edits do not mention is unchanged"
+        if plan is not None:  # earlier edits stay on the checklist; the catch-all comes once, last
+            earlier = [c for c in plan.critic_checklist if c != keep]
+            plan = plan.model_copy(update={"critic_checklist": [done, *earlier, keep]})
         else:
             plan = ObjectPlan(object_name=asset_id, components=[{"name": asset_id, "description": "as in the program"}],
-                              critic_checklist=[f"the edit is done: {instruction}",
-                                                "everything the edit does not mention is unchanged"])
+                              critic_checklist=[done, keep])
         memory = Memory(request=full_request, max_rounds=max_rounds, plan=plan, articulated=articulated)
         memory.program = program
         memory.feedback = (f"Edit request: {instruction}\nChange only what this needs; keep every other "
@@ -326,7 +327,7 @@ class AgentLoop:
         trace = Trace("edit", full_request, self.backend.name, plan=plan.model_dump(), articulated=articulated)
         result: LoopResult | None = None
         try:
-            result = await self.run_rounds(memory, trace, asset_id=asset_id, name=plan.object_name)
+            result = await self.run_rounds(memory, trace, asset_id=asset_id, name=None)
             return result
         finally:
             await self._finish(trace, result, asset_id)
