@@ -356,6 +356,7 @@ export class Viewer {
   _buildJoints() {
     const joints = this.manifest.joints;
     this.jointsBox.replaceChildren(el('h2', { text: joints.length ? 'Joints' : 'No joints' }));
+    this.resetButton.classList.toggle('hidden', !joints.some((j) => j.type !== 'fixed'));
     for (const j of joints) {
       const row = el('div', { class: 'joint' });
       const head = el('div', { class: 'joint-head' }, el('span', { class: 'joint-name', text: j.name }), el('span', { class: 'joint-type', text: j.type }));
