@@ -96,6 +96,7 @@ def _anthropic_texts(body: dict) -> tuple[str, list[str], int]:
 class _Handler(BaseHTTPRequestHandler):
     script: Script
     flavour: str
+    strict_limits: bool = False
 
     def log_message(self, *args: Any) -> None:  # keep test output clean
         pass
@@ -104,6 +105,11 @@ class _Handler(BaseHTTPRequestHandler):
         body = json.loads(self.rfile.read(int(self.headers["Content-Length"])))
         if self.flavour == "openai":
             assert self.path.endswith("/chat/completions"), self.path
+            if self.strict_limits and "max_tokens" in body:  # as OpenAI's reasoning models answer
+                return self._send(400, {"error": {
+                    "message": "Unsupported parameter: 'max_tokens' is not supported with this model. "
+                               "Use 'max_completion_tokens' instead.",
+                    "type": "invalid_request_error", "param": "max_tokens", "code": "unsupported_parameter"}})
             system, texts, images = _openai_texts(body["messages"])
             text = self.script.answer(system, texts, images)
             reply = {"id": "chatcmpl-1", "object": "chat.completion", "created": 0, "model": body["model"],
@@ -117,9 +123,12 @@ class _Handler(BaseHTTPRequestHandler):
             reply = {"id": "msg_1", "type": "message", "role": "assistant", "model": body["model"],
                      "content": [{"type": "text", "text": text}], "stop_reason": "end_turn",
                      "stop_sequence": None, "usage": {"input_tokens": 13, "output_tokens": 5}}
+        self._send(200, reply)
+
+    def _send(self, status: int, reply: dict) -> None:
         data = json.dumps(reply).encode()
         try:
-            self.send_response(200)
+            self.send_response(status)
             self.send_header("Content-Type", "application/json")
             self.send_header("Content-Length", str(len(data)))
             self.end_headers()
@@ -131,9 +140,10 @@ class _Handler(BaseHTTPRequestHandler):
 class FakeEndpoint:
     """A scripted OpenAI- or Anthropic-compatible server on 127.0.0.1 (context manager)."""
 
-    def __init__(self, script: Script, flavour: str):
+    def __init__(self, script: Script, flavour: str, *, strict_limits: bool = False):
         assert flavour in ("openai", "anthropic")
-        handler = type("Handler", (_Handler,), {"script": script, "flavour": flavour})
+        handler = type("Handler", (_Handler,), {"script": script, "flavour": flavour,
+                                                "strict_limits": strict_limits})
         self.server = ThreadingHTTPServer(("127.0.0.1", 0), handler)
         self.flavour = flavour
         self.thread = threading.Thread(target=self.server.serve_forever, daemon=True)

@@ -60,3 +60,12 @@ def test_nothing_configured_names_the_variables():
 def test_bad_configuration_is_explained(env, needle):
     with pytest.raises(NotConfigured, match=needle):
         backend_from_env(env=env)
+
+
+async def test_openai_reasoning_models_get_max_completion_tokens():
+    script = Script({"planner": ["ok"]})
+    with FakeEndpoint(script, "openai", strict_limits=True) as fake:
+        backend = backend_from_env(env=fake.env())
+        for _ in range(2):
+            assert (await backend.complete(SYSTEM, [Message("user", ["hi"])], max_tokens=8)).text == "ok"
+    assert len(script.calls) == 2 and backend._limit_param == "max_completion_tokens"

@@ -123,6 +123,8 @@ class OpenAIBackend:
         self._client = openai.AsyncOpenAI(base_url=base_url, api_key=key, timeout=timeout,
                                           max_retries=max_retries)
         self._errors = (openai.OpenAIError,)
+        self._bad_request = openai.BadRequestError
+        self._limit_param = "max_tokens"
 
     @staticmethod
     def _content(message: Message) -> Any:
@@ -142,8 +144,16 @@ class OpenAIBackend:
         payload += [{"role": m.role, "content": self._content(m)} for m in messages]
         start = time.perf_counter()
         try:
-            reply = await self._client.chat.completions.create(
-                model=self.model, messages=payload, max_tokens=max_tokens)
+            try:
+                reply = await self._client.chat.completions.create(
+                    model=self.model, messages=payload, **{self._limit_param: max_tokens})
+            except self._bad_request as exc:
+                # OpenAI's reasoning models refuse `max_tokens`; other servers only know it.
+                if self._limit_param != "max_tokens" or "max_completion_tokens" not in str(exc):
+                    raise
+                self._limit_param = "max_completion_tokens"
+                reply = await self._client.chat.completions.create(
+                    model=self.model, messages=payload, max_completion_tokens=max_tokens)
         except self._errors as exc:
             raise BackendError(f"openai endpoint failed: {exc}") from exc
         if not reply.choices:
