@@ -156,30 +156,62 @@ def enforce_landlock(ruleset) -> None:
         raise SealError(f"cannot enforce Landlock: {exc}") from None
 
 
-def load_seccomp() -> None:
-    """Deny the syscalls in :data:`DENIED_SYSCALLS`, new processes (threads are
-    fine), signals to other processes and writable+executable memory."""
-    try:
-        import pyseccomp as sc
+# A stand-in for the child's pid in the compiled filter; patched per child.
+_PID_PLACEHOLDER = 0x7EADBEEF
+_PR_SET_NO_NEW_PRIVS = 38
+_PR_SET_SECCOMP = 22
+_SECCOMP_MODE_FILTER = 2
 
-        deny = sc.ERRNO(errno.EPERM)
-        policy = sc.SyscallFilter(defaction=sc.ALLOW)
-        for name in DENIED_SYSCALLS:
-            try:
-                policy.add_rule(deny, name)
-            except (OSError, ValueError, RuntimeError):
-                pass  # not a syscall on this architecture
-        policy.add_rule(deny, "clone", sc.Arg(0, sc.MASKED_EQ, _CLONE_THREAD, 0))
-        policy.add_rule(sc.ERRNO(errno.ENOSYS), "clone3")  # glibc falls back to clone
-        me = os.getpid()
-        policy.add_rule(deny, "kill", sc.Arg(0, sc.NE, me))
-        policy.add_rule(deny, "tgkill", sc.Arg(0, sc.NE, me))
-        policy.add_rule(deny, "tkill", sc.Arg(0, sc.NE, me))
-        policy.add_rule(deny, "rt_sigqueueinfo", sc.Arg(0, sc.NE, me))
-        policy.add_rule(deny, "rt_tgsigqueueinfo", sc.Arg(0, sc.NE, me))
-        for name in ("mmap", "mprotect", "pkey_mprotect"):
-            policy.add_rule(deny, name, sc.Arg(2, sc.MASKED_EQ, _PROT_WRITE_EXEC, _PROT_WRITE_EXEC))
-        policy.add_rule(deny, "ioctl", sc.Arg(1, sc.EQ, _TIOCSTI))
-        policy.load()
+
+class _SockFprog(ctypes.Structure):
+    _fields_ = [("len", ctypes.c_ushort), ("filter", ctypes.c_void_p)]
+
+
+def compile_seccomp() -> bytes:
+    """The seccomp program as raw BPF, compiled once in the zygote (libseccomp
+    takes ~10 ms per compile; a child only patches in its pid and loads it).
+
+    Denies :data:`DENIED_SYSCALLS`, new processes (threads are fine), signals
+    to other processes and writable+executable memory."""
+    import pyseccomp as sc
+
+    deny = sc.ERRNO(errno.EPERM)
+    policy = sc.SyscallFilter(defaction=sc.ALLOW)
+    for name in DENIED_SYSCALLS:
+        try:
+            policy.add_rule(deny, name)
+        except (OSError, ValueError, RuntimeError):
+            pass  # not a syscall on this architecture
+    policy.add_rule(deny, "clone", sc.Arg(0, sc.MASKED_EQ, _CLONE_THREAD, 0))
+    policy.add_rule(sc.ERRNO(errno.ENOSYS), "clone3")  # glibc falls back to clone
+    for name in ("kill", "tgkill", "tkill", "rt_sigqueueinfo", "rt_tgsigqueueinfo"):
+        policy.add_rule(deny, name, sc.Arg(0, sc.NE, _PID_PLACEHOLDER))
+    for name in ("mmap", "mprotect", "pkey_mprotect"):
+        policy.add_rule(deny, name, sc.Arg(2, sc.MASKED_EQ, _PROT_WRITE_EXEC, _PROT_WRITE_EXEC))
+    policy.add_rule(deny, "ioctl", sc.Arg(1, sc.EQ, _TIOCSTI))
+    fd = os.memfd_create("seccomp-bpf")
+    with os.fdopen(fd, "w+b") as fh:
+        policy.export_bpf(fh)
+        fh.seek(0)
+        program = fh.read()
+    if len(program) % 8 or program.count(_PID_PLACEHOLDER.to_bytes(4, "little")) == 0:
+        raise SealError("unexpected seccomp program layout")
+    return program
+
+
+def load_seccomp(program: bytes) -> None:
+    """Load :func:`compile_seccomp`'s program with this process's pid patched in."""
+    try:
+        code = bytearray(program)
+        old, new = _PID_PLACEHOLDER.to_bytes(4, "little"), os.getpid().to_bytes(4, "little")
+        for offset in range(4, len(code), 8):  # struct sock_filter {u16 code; u8 jt, jf; u32 k}
+            if code[offset : offset + 4] == old:
+                code[offset : offset + 4] = new
+        buffer = (ctypes.c_char * len(code)).from_buffer(code)
+        fprog = _SockFprog(len(code) // 8, ctypes.addressof(buffer))
+        if _libc.prctl(_PR_SET_NO_NEW_PRIVS, 1, 0, 0, 0) != 0:
+            raise OSError(ctypes.get_errno(), "PR_SET_NO_NEW_PRIVS failed")
+        if _libc.prctl(_PR_SET_SECCOMP, _SECCOMP_MODE_FILTER, ctypes.byref(fprog), 0, 0) != 0:
+            raise OSError(ctypes.get_errno(), os.strerror(ctypes.get_errno()))
     except Exception as exc:
         raise SealError(f"cannot load the seccomp filter: {exc}") from None

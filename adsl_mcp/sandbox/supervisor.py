@@ -317,7 +317,7 @@ def _watch(outcome: Outcome, fds: list[int], pidfd: int, deadline: float, config
             if fd == pidfd:
                 exited = True
                 continue
-            chunk = os.read(fd, 1 << 16)
+            chunk = os.read(fd, 1 << 20 if fd == res_fd else 1 << 16)
             if not chunk:
                 open_fds.discard(fd)
             elif fd == out_fd:

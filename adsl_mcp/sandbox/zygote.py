@@ -46,7 +46,7 @@ def preload() -> list[str]:
     return missing
 
 
-def probe(ruleset, *, unsafe: bool) -> dict:
+def probe(ruleset, bpf, *, unsafe: bool) -> dict:
     """Seal a throw-away child with every layer and report what held."""
     r, w = os.pipe()
     pid = os.fork()
@@ -54,7 +54,7 @@ def probe(ruleset, *, unsafe: bool) -> dict:
         os.close(r)
         report: dict = {"layers": [], "problems": []}
         try:
-            report["layers"] += _establish(ruleset, memory=1 << 31, cpu_seconds=5, unsafe=unsafe)
+            report["layers"] += _establish(ruleset, bpf, memory=1 << 31, cpu_seconds=5, unsafe=unsafe)
         except seal.SealError as exc:
             report["problems"].append(str(exc))
         os.write(w, json.dumps(report).encode())
@@ -77,7 +77,7 @@ _LANDLOCK_MISSING = (
 )
 
 
-def _establish(ruleset, *, memory: int, cpu_seconds: int, unsafe: bool) -> list[str]:
+def _establish(ruleset, bpf, *, memory: int, cpu_seconds: int, unsafe: bool) -> list[str]:
     """Apply the OS layers in order; returns their names. Raises SealError."""
     layers = ["process"]
     if unsafe:
@@ -94,7 +94,9 @@ def _establish(ruleset, *, memory: int, cpu_seconds: int, unsafe: bool) -> list[
         raise seal.SealError(_LANDLOCK_MISSING if seal.landlock_abi() == 0 else "the Landlock ruleset could not be built")
     seal.enforce_landlock(ruleset)
     layers.append("landlock")
-    seal.load_seccomp()
+    if bpf is None:
+        raise seal.SealError("seccomp is not available (libseccomp could not be loaded)")
+    seal.load_seccomp(bpf)
     layers.append("seccomp")
     return layers
 
@@ -110,8 +112,13 @@ def serve(control: socket.socket) -> None:
             ruleset = seal.build_landlock(paths)
         except Exception as exc:
             problems.append(f"cannot build the Landlock ruleset: {exc}")
+    bpf = None
+    try:
+        bpf = seal.compile_seccomp()
+    except Exception as exc:
+        problems.append(f"cannot compile the seccomp filter: {exc}")
     unsafe = os.environ.get("ADSL_SANDBOX_UNSAFE") == "1"
-    report = probe(ruleset, unsafe=unsafe)
+    report = probe(ruleset, bpf, unsafe=unsafe)
     problems += report["problems"]
     control.send(protocol.pack({
         "op": "ready", "pid": os.getpid(), "layers": report["layers"], "problems": problems,
@@ -155,7 +162,7 @@ def serve(control: socket.socket) -> None:
                 keep.add(ruleset.fileno())
             _close_all_except(keep)
             worker.run_child(request, fds, ruleset=ruleset, paths=paths,
-                             establish=lambda **kw: _establish(ruleset, unsafe=unsafe, **kw))
+                             establish=lambda **kw: _establish(ruleset, bpf, unsafe=unsafe, **kw))
             os._exit(70)
         for fd in fds:
             os.close(fd)

@@ -1,0 +1,109 @@
+"""The OS layers on their own, applied in a forked child of the test."""
+
+from __future__ import annotations
+
+import json
+import mmap
+import os
+import socket
+import threading
+
+import pytest
+
+from adsl_mcp.sandbox import SandboxConfig, Sandbox, seal
+from sandbox_helpers import BENIGN, require_layers
+
+pytestmark = pytest.mark.skipif(seal.landlock_abi() == 0, reason="needs Landlock (Linux >= 5.13)")
+
+
+def in_sealed_child(checks) -> dict:
+    """Fork, seal with every layer, run ``checks()`` -> dict, return it."""
+    paths = seal.library_paths()
+    ruleset = seal.build_landlock(paths)
+    bpf = seal.compile_seccomp()
+    r, w = os.pipe()
+    pid = os.fork()
+    if pid == 0:
+        try:
+            os.close(r)
+            seal.parent_death_signal()
+            seal.isolate_network()
+            if os.geteuid() == 0:
+                seal.drop_root()
+            seal.set_rlimits(memory=1 << 30, cpu_seconds=5)
+            seal.enforce_landlock(ruleset)
+            seal.load_seccomp(bpf)
+            out = checks()
+        except BaseException as exc:  # report, never return into pytest
+            out = {"error": repr(exc)}
+        os.write(w, json.dumps(out).encode())
+        os._exit(0)
+    os.close(w)
+    data = b""
+    while chunk := os.read(r, 65536):
+        data += chunk
+    os.close(r)
+    os.waitpid(pid, 0)
+    ruleset.close()
+    return json.loads(data)
+
+
+def attempt(fn) -> str:
+    try:
+        fn()
+        return "allowed"
+    except OSError as exc:
+        return os.strerror(exc.errno) if exc.errno else type(exc).__name__
+    except ValueError as exc:
+        return f"ValueError: {exc}"
+
+
+def test_each_layer_denies_what_it_should():
+    parent = os.getpid()
+
+    def checks():
+        t = threading.Thread(target=lambda: None)
+        t.start()
+        t.join()
+        return {
+            "thread": "allowed",
+            "read_etc": attempt(lambda: open("/etc/hostname").read()),
+            "read_stdlib": attempt(lambda: open(os.__file__).read(10)),
+            "write_tmp": attempt(lambda: open("/tmp/adsl-seal-test", "w")),
+            "socket": attempt(lambda: socket.socket()),
+            "fork": attempt(os.fork),
+            "exec": attempt(lambda: os.execv("/bin/true", ["true"])),
+            "signal_parent": attempt(lambda: os.kill(parent, 0)),
+            "signal_self": attempt(lambda: os.kill(os.getpid(), 0)),
+            "wx_memory": attempt(lambda: mmap.mmap(-1, 4096, prot=mmap.PROT_READ | mmap.PROT_WRITE | mmap.PROT_EXEC)),
+            "raise_limit": attempt(lambda: __import__("resource").setrlimit(__import__("resource").RLIMIT_AS, (-1, -1))),
+            "uid": os.getuid(),
+        }
+
+    got = in_sealed_child(checks)
+    assert "error" not in got, got["error"] if "error" in got else ""
+    assert got == {
+        "thread": "allowed",
+        "read_etc": "Permission denied",
+        "read_stdlib": "allowed",
+        "write_tmp": "Permission denied",
+        "socket": "Operation not permitted",
+        "fork": "Operation not permitted",
+        "exec": "Operation not permitted",
+        "signal_parent": "Operation not permitted",
+        "signal_self": "allowed",
+        "wx_memory": "Operation not permitted",
+        "raise_limit": "ValueError: not allowed to raise maximum limit",  # how Python reports EPERM
+        "uid": got["uid"],
+    }
+    assert got["uid"] != 0
+    assert not os.path.exists("/tmp/adsl-seal-test")
+
+
+def test_without_bubblewrap_every_child_drops_root_itself():
+    with Sandbox(SandboxConfig(timeout=3, workers=1, bubblewrap=False)) as sb:
+        require_layers(sb)
+        r = sb.run(BENIGN)
+    assert r.ok, r.error
+    assert "bubblewrap" not in r.layers
+    assert ("drop-root" in r.layers) == (os.geteuid() == 0)
