@@ -9,10 +9,12 @@ it a job and waits on a future. Any thread may call (the main thread, an
 anyio worker thread behind ``asyncio.to_thread``); jobs run one at a time.
 
 Fork: a child forked while a context is live hangs on its first GL call
-(Mesa's threads do not survive ``fork``). The child therefore refuses to
-render with a clear error; use ``spawn``/``forkserver`` or a subprocess for
-parallel rendering. The sandbox's zygote never imports pyrender, so forking
-sandbox workers is safe.
+(Mesa's threads do not survive ``fork``), so such a child refuses to render
+with a clear error. It can also hang at interpreter exit (seen here: numpy
+work, then ``sys.exit``); end it with ``os._exit`` or, better, never fork a
+process that has rendered: use ``spawn``/``forkserver`` or a subprocess
+(``fork`` + ``exec`` is fine). The sandbox starts its zygote with
+``subprocess`` and the zygote never imports pyrender, so its forks are safe.
 
 System packages (Debian/Ubuntu): ``libegl1 libegl-mesa0 libgl1-mesa-dri
 libgles2`` give EGL with Mesa's llvmpipe CPU rasteriser; no GPU or display
