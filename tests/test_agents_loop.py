@@ -363,3 +363,27 @@ async def test_timeout_goes_to_the_debugger(tmp_path, monkeypatch):
     out = r.structured_content
     assert out["approved"] and out["history"][0]["error"].startswith("Timeout")
     assert "Timeout" in script.by_role("debugger")[0].seen
+
+
+async def test_adsl_mcp_over_stdio_reads_the_model_from_its_environment(tmp_path):
+    """The real entry point in a subprocess, configured only by ADSL_LLM_* variables."""
+    import os
+    import sys
+    from pathlib import Path
+
+    from mcp import StdioServerParameters
+
+    script = Script({"planner": [PLAN], "coder": [coder(table())], "image_critic": [APPROVE],
+                     "code_critic": [APPROVE_CODE]})
+    root = str(Path(__file__).resolve().parents[1])
+    with FakeEndpoint(script, "anthropic") as fake:
+        env = {**fake.env(), "PYTHONPATH": root, "PATH": os.environ.get("PATH", ""),
+               "HOME": os.environ.get("HOME", str(tmp_path))}
+        params = StdioServerParameters(command=sys.executable, args=["-m", "adsl_mcp", "--workspace", str(tmp_path)],
+                                       env=env, cwd=root)
+        async with Client(params) as client:
+            names = {t.name for t in (await client.list_tools()).tools}
+            assert {"plan_asset", "critique_asset", "create_asset", "edit_asset"} <= names
+            r = await client.call_tool("create_asset", {"request": "a table", "max_rounds": 1})
+    assert not r.is_error, r.content[0].text
+    assert r.structured_content["approved"] and script.roles() == ["planner", "coder", "image_critic", "code_critic"]
