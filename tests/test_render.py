@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 from PIL import Image
 
-from adsl.render import RenderedViews, compose_grid, render_views, save_views, to_png
+from adsl.render import RenderedViews, compose_grid, render_views, save_views, to_png, warm_up
 from adsl.render.camera import frame_points, orbit_direction
 from adsl.render.colors import HIGHLIGHT_RGB, id_palette
 from adsl.render.views import match_parts
@@ -321,6 +321,11 @@ def test_forked_child_refuses_to_render_instead_of_hanging():
         capture_output=True, text=True, timeout=120, cwd=ROOT,
     )
     assert out.returncode == 0, out.stderr
+
+
+def test_warm_up_prepares_every_mode(markers):
+    assert warm_up(size=64) > 0
+    assert render_views(markers, size=64, views=1)[0].shape == (64, 64, 3)
 
 
 def test_importing_adsl_does_not_load_pyrender():

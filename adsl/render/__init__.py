@@ -17,6 +17,14 @@ the renderer, so these functions are safe to call from any thread. Do not
 """
 
 from adsl.render.grid import compose_grid, save_views, to_png
-from adsl.render.views import MODES, RenderedViews, render_views
+from adsl.render.views import MODES, RenderedViews, render_views, warm_up
 
-__all__ = ["render_views", "compose_grid", "to_png", "save_views", "RenderedViews", "MODES"]
+__all__ = [
+    "render_views",
+    "compose_grid",
+    "to_png",
+    "save_views",
+    "warm_up",
+    "RenderedViews",
+    "MODES",
+]

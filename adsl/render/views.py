@@ -16,7 +16,7 @@ from adsl.render.colors import GHOST_ALPHA, GHOST_RGB, HIGHLIGHT_RGB, id_palette
 from adsl.errors import DslArgumentError, DslLookupError
 from adsl.scene import Scene
 
-__all__ = ["RenderedViews", "render_views", "MODES"]
+__all__ = ["RenderedViews", "render_views", "warm_up", "MODES"]
 
 MODES = ("shaded", "parts", "depth")
 MAX_VIEWS = 64
@@ -331,3 +331,30 @@ def render_views(
         depths=depths if mode == "depth" else None,
         highlighted=tuple(highlighted),
     )
+
+
+def warm_up(size: int = 1024) -> float:
+    """Import pyrender, create the GL context and compile the shaders now.
+
+    A server can call this at start-up (in a thread) so that the first real
+    ``render_views`` does not pay the 1-2 s of one-time setup. Returns the
+    seconds it took.
+    """
+    import time
+
+    start = time.perf_counter()
+    half = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
+    faces = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])
+    from adsl.scene import Part
+
+    scene = Scene(
+        label="warm_up",
+        parts=(
+            Part("solid", "base", half, faces),
+            Part("glass", "base", half + [1.5, 0.0, 0.0], faces, alpha=0.5),
+        ),
+    )
+    for mode in MODES:
+        render_views(scene, views=1, size=size, mode=mode)
+    render_views(scene, views=1, size=size, highlight="solid")
+    return time.perf_counter() - start
