@@ -226,6 +226,9 @@ def _ground_nodes(pyrender, scene: Scene):
             positions=(world - pose[:3, 3]).astype(np.float32),
             normals=np.tile(np.float32([0.0, 0.0, 1.0]), (len(world), 1)),
             color_0=colors,
+            # pyrender 0.1.45 multiplies by the emissive factor twice, hence
+            # the square root; alpha just under 1 selects blending, so the
+            # ring's per-vertex alpha takes effect.
             material=_material(pyrender, base, 0.999 if fade else 1.0, emissive=np.sqrt(emissive)),
             mode=pyrender.constants.GLTF.TRIANGLES,
         )
