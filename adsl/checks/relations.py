@@ -72,7 +72,9 @@ def check_contact(ctx: Context) -> Verdict:
             other = ctx.path(worst[1])
             failures.append((depth, f"{node.path} penetrates {other} by {ctx.f(depth)} "
                              f"(overlap volume {fmt_volume(vol)})",
-                             unpenetrate_hint(node.path, other, a_box, geo.bounds[worst[1]], inter),
+                             unpenetrate_hint(node.path, other, a_box, geo.bounds[worst[1]], inter)
+                             + f" If the overlap is intended (a part set into another), give this "
+                               f"constraint tol >= {depth:.4g}.",
                              [node.path, other]))  # fmt: skip
         elif dist > t and vol <= 0:
             msg, hint = gap_hint(node.path, near, a_box, geo.bounds[pair[1]], ctx.tol, dist,
