@@ -189,9 +189,13 @@ class App:
         if scene is not None and error is None:
             if progress:
                 progress(0.5, "running default checks")
-            report = _default_report(scene)
+            try:
+                report = _default_report(scene)
+            except Exception:  # a checker bug must not lose the program's result
+                log.exception("default checks crashed; storing the version without a report")
             files["scene.adsl"] = scene.to_bytes()
-            files["report.json"] = json.dumps(report, indent=1)
+            if report is not None:
+                files["report.json"] = json.dumps(report, indent=1)
         run_info = {
             "stdout": result.stdout or "", "seconds": result.seconds,
             "error": error.model_dump() if error else None,

@@ -112,7 +112,7 @@ def fmt_vec(v: Iterable[float]) -> str:
 
 
 def part_lines(boxes: list[PartBox], limit: int) -> list[str]:
-    lines = [f"  {b.path} [{b.kind}, link {b.link}]: size {fmt_vec(b.size)} min {fmt_vec(b.min)}" for b in boxes[:limit]]
+    lines = [f"  {b.path} [{b.kind}, link {b.link}]: min {fmt_vec(b.min)} max {fmt_vec(b.max)}" for b in boxes[:limit]]
     if len(boxes) > limit:
         lines.append(f"  ... {len(boxes) - limit} more parts (inspect_asset lists them all)")
     return lines

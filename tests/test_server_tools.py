@@ -259,3 +259,21 @@ async def test_resources(server, laptop, mode):
             await c.read_resource(f"{base}/views/8.png")
         with pytest.raises(MCPError, match="no version 7"):
             await c.read_resource(f"adsl://assets/{laptop}/v/7/program.py")
+
+
+async def test_edit_from_an_earlier_version_and_viewer_meta(server):
+    source = "from adsl import *\nscene = Cube(0.4, center=(0, 0, 0.2))\n"
+    async with Client(server) as c:
+        tools = {t.name: t for t in (await c.list_tools()).tools}
+        for name in ("run_program", "edit_program", "inspect_asset"):  # MCP-Apps hosts show the 3D viewer
+            assert tools[name].meta == {"ui": {"resourceUri": "ui://adsl/viewer"}}
+        r = await c.call_tool("run_program", {"source": source, "render": False})
+        asset = r.structured_content["asset_id"]
+        r = await c.call_tool("edit_program", {"asset_id": asset, "render": False,
+                                               "edits": [{"old": "Cube(0.4", "new": "Cube(-0.4"}]})
+        assert r.is_error and r.structured_content["version"] == 2
+        r = await c.call_tool("edit_program", {"asset_id": asset, "render": False, "from_version": 1,
+                                               "edits": [{"old": "Cube(0.4", "new": "Cube(0.5"}]})
+        out = r.structured_content
+        assert out["ok"] and (out["version"], out["parent"]) == (3, 1)
+        assert out["bounds"][1][0] == pytest.approx(0.25)

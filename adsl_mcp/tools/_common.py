@@ -17,6 +17,15 @@ APPENDS = ToolAnnotations(read_only_hint=False, destructive_hint=False, idempote
 CACHES = ToolAnnotations(read_only_hint=False, destructive_hint=False, idempotent_hint=True, open_world_hint=False)
 
 
+def viewer_meta() -> dict | None:
+    """Tool ``meta`` that lets MCP-Apps hosts show results in the 3D viewer (None without it)."""
+    try:
+        from adsl_mcp.viewer import ui_meta
+    except ImportError:
+        return None
+    return ui_meta()
+
+
 def asset_uri(asset_id: str) -> str:
     return f"adsl://assets/{asset_id}"
 

@@ -12,7 +12,7 @@ from adsl_mcp.app import App
 from adsl_mcp.errors import tool_errors
 from adsl_mcp.models import CheckResult, InspectResult, Verdict
 from adsl_mcp.summaries import fmt_vec, joint_infos, nodes, verdict_lines
-from adsl_mcp.tools._common import READ_ONLY, Steps, in_thread, respond
+from adsl_mcp.tools._common import READ_ONLY, Steps, in_thread, respond, viewer_meta
 from adsl_mcp.tools.programs import AssetId
 from adsl_mcp.tools.views import Version
 
@@ -51,7 +51,7 @@ def register(mcp: MCPServer, app: App) -> None:
             lines += verdict_lines(failed or verdicts, limit=20)
             return respond(model, "\n".join(lines))
 
-    @mcp.tool(title="Inspect an asset", annotations=READ_ONLY)
+    @mcp.tool(title="Inspect an asset", annotations=READ_ONLY, meta=viewer_meta())
     async def inspect_asset(
         asset_id: AssetId,
         version: Version = None,

@@ -17,7 +17,9 @@ from adsl_mcp.models import (
 )
 from adsl_mcp.store import ASSET_ID_PATTERN
 from adsl_mcp.summaries import error_text, fmt_vec, joint_infos, part_boxes, part_lines, verdict_lines
-from adsl_mcp.tools._common import APPENDS, READ_ONLY, Steps, asset_uri, in_thread, png_content, respond, version_uri
+from adsl_mcp.tools._common import (
+    APPENDS, READ_ONLY, Steps, asset_uri, in_thread, png_content, respond, version_uri, viewer_meta,
+)
 
 AssetId = Annotated[str, Field(pattern=ASSET_ID_PATTERN, description="Asset id from run_program or list_assets.")]
 Source = Annotated[str, Field(min_length=1, description=(
@@ -38,7 +40,7 @@ def register(mcp: MCPServer, app: App) -> None:
                                  uris={"reference": docs.REFERENCE_URI, "example": docs.EXAMPLE_URI})
             return respond(model, f"{ref}\n\n---\n\n{example}")
 
-    @mcp.tool(title="Run an aDSL program", annotations=APPENDS)
+    @mcp.tool(title="Run an aDSL program", annotations=APPENDS, meta=viewer_meta())
     async def run_program(
         source: Source,
         ctx: Context,
@@ -56,7 +58,7 @@ def register(mcp: MCPServer, app: App) -> None:
             return await _run(app, ctx, source, asset_id=asset_id, name=name, parent=None,
                               render=render, view_size=view_size)
 
-    @mcp.tool(title="Edit and re-run a program", annotations=APPENDS)
+    @mcp.tool(title="Edit and re-run a program", annotations=APPENDS, meta=viewer_meta())
     async def edit_program(
         asset_id: AssetId,
         edits: Annotated[list[Edit], Field(min_length=1, description=(
@@ -65,15 +67,17 @@ def register(mcp: MCPServer, app: App) -> None:
         ctx: Context,
         render: Render = True,
         view_size: ViewSize = 512,
+        from_version: Annotated[int | None, Field(ge=1, description=(
+            "Edit this version's program instead of the latest (e.g. to go back to the last working one)."))] = None,
     ) -> Annotated[CallToolResult, RunResult]:
         """Apply exact search/replace edits to the asset's latest program, then run it like
-        run_program and store the result as a new version. If an edit does not match exactly
-        once, nothing runs and nothing is stored."""
+        run_program and store the result as a new version (its parent is the edited version).
+        If an edit does not match exactly once, nothing runs and nothing is stored."""
         with tool_errors("edit_program"):
-            latest = await in_thread(app.store.get_version, asset_id)
-            source = await in_thread(app.store.read_program, asset_id, latest.version)
+            base = await in_thread(app.store.get_version, asset_id, from_version)
+            source = await in_thread(app.store.read_program, asset_id, base.version)
             new_source = apply_edits(source, [e.model_dump() for e in edits])
-            return await _run(app, ctx, new_source, asset_id=asset_id, name=None, parent=latest.version,
+            return await _run(app, ctx, new_source, asset_id=asset_id, name=None, parent=base.version,
                               render=render, view_size=view_size)
 
     @mcp.tool(title="Get a stored program", annotations=READ_ONLY)
@@ -148,7 +152,8 @@ async def finish_run(app: App, ex: Execution, steps: Steps, *, render: bool, vie
             text += f"\nstdout:\n{_clip(ex.stdout, 2000)}"
         return respond(model, text, is_error=True)
 
-    scene, report = ex.scene, ex.report or {}
+    scene, report = ex.scene, ex.report or {"passed": False, "verdicts": [],
+                                             "summary": "default checks unavailable (server error, see its log)"}
     boxes = part_boxes(scene)
     limit = app.config.max_parts_listed
     verdicts = [Verdict(**v) for v in report.get("verdicts", [])]
