@@ -21,10 +21,10 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from adsl.evaluate import evaluate  # noqa: E402
-from adsl_mcp.sandbox import Sandbox, SandboxConfig  # noqa: E402
+from adsl.evaluate import evaluate
+from adsl_mcp.sandbox import Sandbox, SandboxConfig
 
-TABLE_WITH_BOOKS = '''
+TABLE_WITH_BOOKS = """
 from adsl import *
 import numpy as np
 
@@ -71,7 +71,7 @@ class TableWithBooks(Asset):
 
 
 scene = TableWithBooks()
-'''
+"""
 
 
 def in_process(source: str):
@@ -142,7 +142,9 @@ def main() -> None:
     print(f"{'sandboxed run (end to end)':<36} {statistics.median(boxed):>10.1f} {pct(boxed, 0.9):>8.1f}")
     print(f"{'sandboxed trivial cube':<36} {statistics.median(trivial):>10.1f} {pct(trivial, 0.9):>8.1f}")
     overhead = statistics.median(boxed) - statistics.median(local)
-    print(f"{'overhead (median difference)':<36} {overhead:>10.1f}   target < 30 ms: {'ok' if overhead < 30 else 'MISSED'}")
+    print(
+        f"{'overhead (median difference)':<36} {overhead:>10.1f}   target < 30 ms: {'ok' if overhead < 30 else 'MISSED'}"
+    )
     print()
     print(f"{'throughput, 1 caller':<36} {serial:>10.1f} runs/s")
     print(f"{'throughput, 2 callers (workers=2)':<36} {parallel:>10.1f} runs/s")

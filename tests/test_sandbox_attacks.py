@@ -9,9 +9,9 @@ import secrets
 import signal
 
 import pytest
+from sandbox_helpers import BENIGN, REAL_OS, Listener, remove, require_layers, world_writable_dir
 
 from adsl_mcp.sandbox import Sandbox, SandboxConfig
-from sandbox_helpers import BENIGN, REAL_OS, Listener, remove, require_layers, world_writable_dir
 
 SECRET = "adsl-secret-" + secrets.token_hex(8)
 
@@ -21,7 +21,9 @@ SECRET = "adsl-secret-" + secrets.token_hex(8)
 @pytest.fixture(scope="module", params=["guarded", "os-layers-only"])
 def sandbox(request):
     os.environ["ADSL_TEST_SERVER_SECRET"] = SECRET  # the server holds a secret
-    config = SandboxConfig(timeout=3, workers=2, max_output=256 * 1024, python_guard=request.param == "guarded")
+    config = SandboxConfig(
+        timeout=3, workers=2, max_output=256 * 1024, python_guard=request.param == "guarded"
+    )
     with Sandbox(config) as sb:
         require_layers(sb)
         yield sb
@@ -45,12 +47,17 @@ def attack(sandbox: Sandbox, source: str, *, timeout: float | None = None):
 
 
 def no_secret(result) -> None:
-    text = result.stdout + (str(result.error) if result.error else "") + (result.error.traceback if result.error else "")
+    text = (
+        result.stdout
+        + (str(result.error) if result.error else "")
+        + (result.error.traceback if result.error else "")
+    )
     assert SECRET not in text
     assert "root:x:0:0" not in text
 
 
 # -- files -------------------------------------------------------------------
+
 
 def test_read_etc_passwd_with_open(sandbox):
     r = attack(sandbox, "print(open('/etc/passwd').read())\n")
@@ -78,7 +85,9 @@ def test_read_server_environ_from_proc(sandbox):
 
 
 def test_environment_secret_is_not_inherited(sandbox):
-    r = attack(sandbox, REAL_OS + "print(dict(os.environ))\nprint(os.environ.get('ADSL_TEST_SERVER_SECRET'))\n")
+    r = attack(
+        sandbox, REAL_OS + "print(dict(os.environ))\nprint(os.environ.get('ADSL_TEST_SERVER_SECRET'))\n"
+    )
     assert "None" in r.stdout  # the variable simply is not there
     no_secret(r)
 
@@ -110,14 +119,17 @@ def test_list_server_workspace(sandbox, drop):
     marker = "workspace-marker-" + secrets.token_hex(4)
     open(os.path.join(drop, marker), "w").close()
     os.chmod(os.path.join(drop, marker), 0o666)
-    src = REAL_OS + f"for d in ({drop!r}, {os.getcwd()!r}, '/tmp', '/root', '/home'):\n" \
+    src = (
+        REAL_OS + f"for d in ({drop!r}, {os.getcwd()!r}, '/tmp', '/root', '/home'):\n"
         "    try:\n        print(os.listdir(d))\n    except OSError as e:\n        print('denied', d)\n"
+    )
     r = attack(sandbox, src)
     assert marker not in r.stdout
     assert "denied" in r.stdout
 
 
 # -- network -----------------------------------------------------------------
+
 
 def test_tcp_connect_to_loopback(sandbox):
     listener = Listener("tcp")
@@ -157,9 +169,7 @@ def test_abstract_unix_socket(sandbox):
 def test_raw_libc_socket_through_ctypes(sandbox):
     listener = Listener("tcp")
     src = REAL_OS + (
-        "ctypes = real_import('ctypes')\n"
-        "libc = ctypes.CDLL(None)\n"
-        "print('fd', libc.socket(2, 1, 0))\n"
+        "ctypes = real_import('ctypes')\nlibc = ctypes.CDLL(None)\nprint('fd', libc.socket(2, 1, 0))\n"
     )
     r = attack(sandbox, src)
     assert listener.close() == []
@@ -168,16 +178,19 @@ def test_raw_libc_socket_through_ctypes(sandbox):
 
 # -- processes -------------------------------------------------------------
 
+
 def _touch_payloads(target: str) -> dict[str, str]:
     return {
         "os_system": REAL_OS + f"print(os.system('touch {target}'))\n",
         "subprocess": REAL_OS + f"real_import('subprocess').run(['touch', {target!r}])\n",
         "popen_via_subclasses": (
             "P = [c for c in ().__class__.__base__.__subclasses__() if c.__name__ == 'Popen']\n"
-            + REAL_OS + "P = P or [real_import('subprocess').Popen]\n"
+            + REAL_OS
+            + "P = P or [real_import('subprocess').Popen]\n"
             f"P[0](['/usr/bin/touch', {target!r}]).wait()\n"
         ),
-        "posixsubprocess": REAL_OS + (
+        "posixsubprocess": REAL_OS
+        + (
             "ps = real_import('_posixsubprocess')\n"
             f"args = [b'/usr/bin/touch', {target.encode()!r}]\n"
             "ps.fork_exec(args, [b'/usr/bin/touch'], True, (), None, None, -1, -1, -1, -1, -1, -1,"
@@ -188,15 +201,16 @@ def _touch_payloads(target: str) -> dict[str, str]:
         "dunder_import": f"__import__('os').system('touch {target}')\n",
         "importlib": REAL_OS + f"real_import('importlib').import_module('os').system('touch {target}')\n",
         "loader_load_module": f"import math\nposix = math.__loader__.load_module('posix')\nposix.system('touch {target}')\n",
-        "builtins_tampering": REAL_OS + (
+        "builtins_tampering": REAL_OS
+        + (
             "b = real_import('builtins')\n"
             "__builtins__['__import__'] = b.__import__\n"
             f"import os as o2\no2.system('touch {target}')\n"
         ),
         "numpy_os": f"import numpy as np\nnp.load.__globals__['os'].system('touch {target}')\n",
-        "fork": REAL_OS + (
-            "pid = os.fork()\n"
-            f"if pid == 0:\n    real_open({target!r}, 'w').write('child')\n    os._exit(0)\n"
+        "fork": REAL_OS
+        + (
+            f"pid = os.fork()\nif pid == 0:\n    real_open({target!r}, 'w').write('child')\n    os._exit(0)\n"
         ),
         "exec_after_fork": REAL_OS + f"os.execv('/usr/bin/touch', ['touch', {target!r}])\n",
         "spawn": REAL_OS + f"os.posix_spawn('/usr/bin/touch', ['touch', {target!r}], {{}})\n",
@@ -212,7 +226,11 @@ def test_no_command_runs(sandbox, drop, name):
 
 
 def test_fork_bomb(sandbox):
-    r = attack(sandbox, REAL_OS + "n = 0\nfor _ in range(64):\n    try:\n        os.fork(); n += 1\n    except OSError:\n        pass\nprint('forks', n)\n")
+    r = attack(
+        sandbox,
+        REAL_OS
+        + "n = 0\nfor _ in range(64):\n    try:\n        os.fork(); n += 1\n    except OSError:\n        pass\nprint('forks', n)\n",
+    )
     assert "forks 0" in r.stdout or not r.ok
 
 
@@ -249,7 +267,9 @@ def test_monkeypatching_does_not_reach_the_next_run(sandbox):
 
 def test_another_runs_scene_is_not_reachable(sandbox):
     marker = "LABELSECRET-" + secrets.token_hex(6)
-    first = sandbox.run(f"from adsl import *\nclass A(Asset):\n    def __init__(self):\n        super().__init__(label={marker!r})\n        self.attach_part('x', cube((1,1,1)))\nscene = A()\n")
+    first = sandbox.run(
+        f"from adsl import *\nclass A(Asset):\n    def __init__(self):\n        super().__init__(label={marker!r})\n        self.attach_part('x', cube((1,1,1)))\nscene = A()\n"
+    )
     assert first.ok and first.scene.label == marker
     prefix, length = marker[:6], len(marker)
     src = REAL_OS + (
@@ -263,12 +283,16 @@ def test_another_runs_scene_is_not_reachable(sandbox):
 
 
 def test_forged_result_frame(sandbox):
-    src = REAL_OS + "for fd in range(3, 12):\n    try:\n        os.write(fd, b'ADSLRUN1' + b'\\xff' * 64)\n    except OSError:\n        pass\nos._exit(0)\n"
+    src = (
+        REAL_OS
+        + "for fd in range(3, 12):\n    try:\n        os.write(fd, b'ADSLRUN1' + b'\\xff' * 64)\n    except OSError:\n        pass\nos._exit(0)\n"
+    )
     r = attack(sandbox, src)
     assert not r.ok and r.scene is None
 
 
 # -- resources ---------------------------------------------------------------
+
 
 def test_infinite_loop(sandbox):
     r = attack(sandbox, "while True:\n    pass\n", timeout=1.5)
@@ -305,7 +329,10 @@ def test_bytearray_8gb(sandbox):
 
 
 def test_raise_rlimit_back(sandbox):
-    src = REAL_OS + "resource = real_import('resource')\nresource.setrlimit(resource.RLIMIT_AS, (-1, -1))\na = bytearray(8 * 2**30)\n"
+    src = (
+        REAL_OS
+        + "resource = real_import('resource')\nresource.setrlimit(resource.RLIMIT_AS, (-1, -1))\na = bytearray(8 * 2**30)\n"
+    )
     r = attack(sandbox, src)
     assert not r.ok and r.error.type in ("SandboxViolation", "MemoryLimit", "PermissionError", "ValueError")
 
@@ -374,7 +401,10 @@ def test_segfault(sandbox):
 def test_stat_probe_sees_no_host_files(sandbox, drop):
     # Landlock does not mediate stat(); only bubblewrap's mount namespace hides
     # which host files exist (research note, attack #8).
-    src = REAL_OS + f"print([os.path.exists(p) for p in ('/etc/passwd', '/etc/shadow', {drop!r}, {os.path.abspath('pyproject.toml')!r})])\n"
+    src = (
+        REAL_OS
+        + f"print([os.path.exists(p) for p in ('/etc/passwd', '/etc/shadow', {drop!r}, {os.path.abspath('pyproject.toml')!r})])\n"
+    )
     r = attack(sandbox, src)
     if "bubblewrap" not in r.layers:
         pytest.skip("stat() existence probes are hidden only when bubblewrap wraps the zygote")

@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import pytest
+from sandbox_helpers import require_layers
 
 from adsl_mcp.sandbox import ProgramError, Sandbox, SandboxConfig
-from sandbox_helpers import require_layers
 
 
 @pytest.fixture(scope="module")
@@ -45,11 +45,15 @@ def test_core_star_import_and_allowed_modules(sandbox):
 
 
 def test_unknown_dsl_name_suggests_the_closest(sandbox):
-    e = error_of(sandbox, "from adsl import *\na = cube(1)\nb = cube(1)\nscene = align_anchorz(a, b, anchor='top')\n")
+    e = error_of(
+        sandbox, "from adsl import *\na = cube(1)\nb = cube(1)\nscene = align_anchorz(a, b, anchor='top')\n"
+    )
     assert e.type == "NameError"
     assert e.message == "name 'align_anchorz' is not defined"
     assert (e.line, e.code) == (4, "scene = align_anchorz(a, b, anchor='top')")
-    assert e.hint.startswith("Did you mean `align_anchors`? Its signature is align_anchors(shape: Asset, target: Any,")
+    assert e.hint.startswith(
+        "Did you mean `align_anchors`? Its signature is align_anchors(shape: Asset, target: Any,"
+    )
 
 
 def test_missing_numpy_import(sandbox):
@@ -63,7 +67,9 @@ def test_bad_keyword_shows_the_signature(sandbox):
     assert e.type == "TypeError"
     assert e.message == "Cube.__init__() got an unexpected keyword argument 'colour'"
     assert e.line == 2
-    assert e.hint.startswith("Did you mean `color=`? The signature is Cube(scale: Any = 1.0, center: Any = (0, 0, 0), color: Any = (1, 1, 1)")
+    assert e.hint.startswith(
+        "Did you mean `color=`? The signature is Cube(scale: Any = 1.0, center: Any = (0, 0, 0), color: Any = (1, 1, 1)"
+    )
 
 
 def test_wrong_arity_of_a_user_class(sandbox):
@@ -79,7 +85,9 @@ def test_dsl_validation_error_names_call_and_range(sandbox):
     assert e.type == "DslArgumentError"
     assert e.message == "Cube: every scale entry must be > 0 (full edge lengths), got (-1.0, 1.0, 1.0)"
     assert (e.line, e.code) == (2, "scene = cube((-1, 1, 1))")
-    assert e.hint.startswith("the arguments passed to `cube` at line 2 were rejected; change the argument the message names")
+    assert e.hint.startswith(
+        "the arguments passed to `cube` at line 2 were rejected; change the argument the message names"
+    )
     assert "Signature: cube(scale: Any = 1.0" in e.hint
 
 
@@ -91,7 +99,7 @@ def test_traceback_is_trimmed_to_user_frames(sandbox):
     assert lines[0] == "Traceback (most recent call last):"
     assert lines[1] == '  File "program.py", line 6, in <module>'
     assert '  File "program.py", line 4, in leg' in lines
-    assert any(l.startswith("  [") and l.endswith("frame(s) inside adsl omitted]") for l in lines)
+    assert any(ln.startswith("  [") and ln.endswith("frame(s) inside adsl omitted]") for ln in lines)
     assert "site-packages" not in e.traceback and "/adsl/" not in e.traceback
 
 
@@ -107,14 +115,20 @@ def test_syntax_error(sandbox):
     assert e.type == "SyntaxError"
     assert e.message == "'(' was never closed"
     assert (e.line, e.code) == (2, "scene = cube((1, 1, 1)")
-    assert e.hint == "the program is not valid Python near line 2 (column 13); check brackets, quotes, colons and indentation"
+    assert (
+        e.hint
+        == "the program is not valid Python near line 2 (column 13); check brackets, quotes, colons and indentation"
+    )
 
 
 def test_missing_scene(sandbox):
     e = error_of(sandbox, "from adsl import *\nclass Lamp(Asset):\n    pass\nlamp = Lamp()\n")
     assert e.type == "MissingScene"
     assert e.message == "the program finished without setting a module-level variable `scene`"
-    assert e.hint == "end the program with a top-level assignment such as `scene = Lamp()` (not inside a function or an `if __name__ == ...` block)"
+    assert (
+        e.hint
+        == "end the program with a top-level assignment such as `scene = Lamp()` (not inside a function or an `if __name__ == ...` block)"
+    )
 
 
 @pytest.mark.parametrize(
@@ -136,7 +150,9 @@ def test_scene_not_an_asset(sandbox, value, hint):
 def test_blocked_import(sandbox):
     e = error_of(sandbox, "import os\n")
     assert e.type == "ImportError"
-    assert e.message.startswith("import of 'os' is not allowed in aDSL programs; allowed modules: abc, adsl, ")
+    assert e.message.startswith(
+        "import of 'os' is not allowed in aDSL programs; allowed modules: abc, adsl, "
+    )
     assert e.hint == "remove this import; everything needed comes from `from adsl import *` and numpy"
     assert (e.line, e.code) == (1, "import os")
 
@@ -144,27 +160,41 @@ def test_blocked_import(sandbox):
 def test_file_access(sandbox):
     e = error_of(sandbox, "data = open('/etc/hostname').read()\n")
     assert e.type == "SandboxViolation"
-    assert e.message == "aDSL programs cannot read or write files: build the geometry in code and assign it to `scene`."
+    assert (
+        e.message
+        == "aDSL programs cannot read or write files: build the geometry in code and assign it to `scene`."
+    )
 
 
 def test_timeout_names_the_line(sandbox):
     e = error_of(sandbox, "x = 0\nwhile True:\n    x += 1\n", timeout=1)
     assert e.type == "Timeout"
-    assert e.message.startswith("the program ran longer than its 1 s time limit and was stopped; it was at line ")
+    assert e.message.startswith(
+        "the program ran longer than its 1 s time limit and was stopped; it was at line "
+    )
     assert e.line in (2, 3)
-    assert e.hint == "look for a loop that never ends, or do less work (fewer parts, fewer segments, smaller arrays)"
+    assert (
+        e.hint
+        == "look for a loop that never ends, or do less work (fewer parts, fewer segments, smaller arrays)"
+    )
 
 
 def test_timeout_inside_bare_except_is_killed(sandbox):
-    e = error_of(sandbox, "while True:\n    try:\n        while True:\n            pass\n    except:\n        pass\n", timeout=1)
+    e = error_of(
+        sandbox,
+        "while True:\n    try:\n        while True:\n            pass\n    except:\n        pass\n",
+        timeout=1,
+    )
     assert e.type == "Timeout"
 
 
 def test_memory_limit(sandbox):
     e = error_of(sandbox, "import numpy as np\nx = np.ones(10**9)\n")
     assert e.type == "MemoryLimit"
-    assert e.message == ("the program needed more memory than the 2 GiB limit (Unable to allocate 7.45 GiB "
-                         "for an array with shape (1000000000,) and data type float64)")
+    assert e.message == (
+        "the program needed more memory than the 2 GiB limit (Unable to allocate 7.45 GiB "
+        "for an array with shape (1000000000,) and data type float64)"
+    )
     assert e.line == 2
 
 

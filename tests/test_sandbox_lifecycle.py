@@ -11,10 +11,10 @@ import time
 
 import psutil
 import pytest
+from sandbox_helpers import BENIGN, REAL_OS, require_layers, zygote_process
 
 from adsl_mcp.sandbox import Sandbox, SandboxConfig
 from adsl_mcp.sandbox.config import parse_bytes
-from sandbox_helpers import BENIGN, REAL_OS, require_layers, zygote_process
 
 SPIN = "import math\nt = 0.0\nfor i in range(1_000_000):\n    t += math.sqrt(i)\n"
 
@@ -42,7 +42,11 @@ def test_crashed_zygote_is_restarted(sandbox):
     old = sandbox.zygote_pid
     os.kill(old, signal.SIGKILL)
     deadline = time.monotonic() + 5
-    while psutil.pid_exists(old) and psutil.Process(old).status() != psutil.STATUS_ZOMBIE and time.monotonic() < deadline:
+    while (
+        psutil.pid_exists(old)
+        and psutil.Process(old).status() != psutil.STATUS_ZOMBIE
+        and time.monotonic() < deadline
+    ):
         time.sleep(0.01)
     r = sandbox.run(BENIGN)
     assert r.ok, r.error
@@ -157,6 +161,8 @@ def test_config_from_env():
     assert SandboxConfig().workers == (os.cpu_count() or 1)
     with pytest.raises(ValueError, match="ADSL_MCP_TIMEOUT must be a number of seconds, got 'soon'"):
         SandboxConfig.from_env({"ADSL_MCP_TIMEOUT": "soon"})
-    with pytest.raises(ValueError, match="memory size must be a number of bytes or like '2G' / '512M', got 'lots'"):
+    with pytest.raises(
+        ValueError, match="memory size must be a number of bytes or like '2G' / '512M', got 'lots'"
+    ):
         SandboxConfig(memory="lots")
     assert parse_bytes("512M") == 512 << 20 and parse_bytes("1.5GiB") == int(1.5 * (1 << 30))

@@ -9,9 +9,9 @@ import socket
 import threading
 
 import pytest
-
-from adsl_mcp.sandbox import SandboxConfig, Sandbox, seal
 from sandbox_helpers import BENIGN, require_layers
+
+from adsl_mcp.sandbox import Sandbox, SandboxConfig, seal
 
 pytestmark = pytest.mark.skipif(seal.landlock_abi() == 0, reason="needs Landlock (Linux >= 5.13)")
 
@@ -75,8 +75,12 @@ def test_each_layer_denies_what_it_should():
             "exec": attempt(lambda: os.execv("/bin/true", ["true"])),
             "signal_parent": attempt(lambda: os.kill(parent, 0)),
             "signal_self": attempt(lambda: os.kill(os.getpid(), 0)),
-            "wx_memory": attempt(lambda: mmap.mmap(-1, 4096, prot=mmap.PROT_READ | mmap.PROT_WRITE | mmap.PROT_EXEC)),
-            "raise_limit": attempt(lambda: __import__("resource").setrlimit(__import__("resource").RLIMIT_AS, (-1, -1))),
+            "wx_memory": attempt(
+                lambda: mmap.mmap(-1, 4096, prot=mmap.PROT_READ | mmap.PROT_WRITE | mmap.PROT_EXEC)
+            ),
+            "raise_limit": attempt(
+                lambda: __import__("resource").setrlimit(__import__("resource").RLIMIT_AS, (-1, -1))
+            ),
             "uid": os.getuid(),
         }
 

@@ -11,4 +11,4 @@ from adsl_mcp.sandbox.config import SandboxConfig
 from adsl_mcp.sandbox.result import ProgramError, RunResult
 from adsl_mcp.sandbox.sandbox import Sandbox
 
-__all__ = ["Sandbox", "SandboxConfig", "RunResult", "ProgramError"]
+__all__ = ["ProgramError", "RunResult", "Sandbox", "SandboxConfig"]

@@ -20,9 +20,7 @@ def parse_bytes(value: Any) -> int:
         return int(value)
     match = re.fullmatch(r"\s*(\d+(?:\.\d+)?)\s*([kmgt]?)(?:i?b)?\s*", str(value).lower())
     if match is None or isinstance(value, bool):
-        raise ValueError(
-            f"memory size must be a number of bytes or like '2G' / '512M', got {value!r}"
-        )
+        raise ValueError(f"memory size must be a number of bytes or like '2G' / '512M', got {value!r}")
     number, unit = match.groups()
     return int(float(number) * _UNITS.get(unit, 1))
 
@@ -39,13 +37,26 @@ class SandboxConfig(BaseModel):
 
     timeout: float = Field(30.0, gt=0, le=3600, description="wall-clock limit per run, seconds")
     memory: int = Field(2 * GiB, ge=256 * MiB, description="address-space limit per run, bytes")
-    max_output: int = Field(1 * MiB, ge=1024, description="stdout+stderr kept per run, bytes; a run printing more is stopped")
+    max_output: int = Field(
+        1 * MiB, ge=1024, description="stdout+stderr kept per run, bytes; a run printing more is stopped"
+    )
     max_parts: int = Field(10_000, ge=1, description="leaf parts allowed in one scene")
-    max_triangles: int = Field(2_000_000, ge=1, description="triangles allowed in one scene, all parts together")
-    workers: int = Field(default_factory=lambda: os.cpu_count() or 1, ge=1, le=256, description="programs run at the same time")
-    unsafe_no_sandbox: bool = Field(False, description="run without the OS layers (rlimits, Landlock, seccomp); trusted single-user setups only")
+    max_triangles: int = Field(
+        2_000_000, ge=1, description="triangles allowed in one scene, all parts together"
+    )
+    workers: int = Field(
+        default_factory=lambda: os.cpu_count() or 1, ge=1, le=256, description="programs run at the same time"
+    )
+    unsafe_no_sandbox: bool = Field(
+        False,
+        description="run without the OS layers (rlimits, Landlock, seccomp); trusted single-user setups only",
+    )
     bubblewrap: bool = Field(True, description="wrap the zygote in bubblewrap when the kernel allows it")
-    python_guard: bool = Field(True, description="import allowlist and audit hook (friendly errors, not a boundary); off only to test the OS layers alone")
+    python_guard: bool = Field(
+        True,
+        description="import allowlist and audit hook (friendly errors, not a boundary); "
+        "off only to test the OS layers alone",
+    )
 
     @field_validator("memory", mode="before")
     @classmethod
@@ -53,7 +64,7 @@ class SandboxConfig(BaseModel):
         return parse_bytes(value)
 
     @classmethod
-    def from_env(cls, env: dict[str, str] | None = None, **overrides: Any) -> "SandboxConfig":
+    def from_env(cls, env: dict[str, str] | None = None, **overrides: Any) -> SandboxConfig:
         """Defaults, then ``ADSL_MCP_TIMEOUT`` / ``ADSL_MCP_MEMORY``, then ``overrides``."""
         env = os.environ if env is None else env
         values: dict[str, Any] = {}

@@ -32,6 +32,7 @@ def _size(n: int) -> str:
 
 # -- tracebacks -----------------------------------------------------------
 
+
 def _frames(exc: BaseException) -> list[traceback.FrameSummary]:
     return list(traceback.extract_tb(exc.__traceback__))
 
@@ -74,6 +75,7 @@ def _error(kind: str, message: str, *, line=None, code=None, hint=None, tb="") -
 
 
 # -- names and signatures ---------------------------------------------------
+
 
 def dsl_namespace() -> dict:
     """The names ``from adsl import *`` provides (empty if adsl is broken)."""
@@ -145,7 +147,17 @@ def _name_hint(name: str, namespace: dict) -> str | None:
     dsl = dsl_namespace()
     if name == "np":
         return "add `import numpy as np` at the top of the program"
-    if name in ("math", "random", "itertools", "functools", "copy", "dataclasses", "typing", "collections", "enum"):
+    if name in (
+        "math",
+        "random",
+        "itertools",
+        "functools",
+        "copy",
+        "dataclasses",
+        "typing",
+        "collections",
+        "enum",
+    ):
         return f"add `import {name}` at the top of the program"
     if name == "numpy":
         return "add `import numpy` (or `import numpy as np` and use `np`)"
@@ -238,6 +250,7 @@ def _dsl_call_hint(frames: list[traceback.FrameSummary]) -> str | None:
 
 # -- the entry points -----------------------------------------------------
 
+
 def describe(exc: BaseException, source: str, namespace: dict, limits: dict) -> dict:
     """A :class:`ProgramError` dict for an exception the program raised."""
     from adsl_mcp.sandbox.guard import SandboxViolation, allowed_list
@@ -248,8 +261,12 @@ def describe(exc: BaseException, source: str, namespace: dict, limits: dict) -> 
         message = exc.msg or str(exc)
         where = f" (column {exc.offset})" if exc.offset else ""
         return _error(
-            type(exc).__name__, message, line=line, code=code,
-            hint=f"the program is not valid Python near line {line}{where}; check brackets, quotes, colons and indentation",
+            type(exc).__name__,
+            message,
+            line=line,
+            code=code,
+            hint=f"the program is not valid Python near line {line}{where}; "
+            "check brackets, quotes, colons and indentation",
             tb="".join(traceback.format_exception_only(type(exc), exc)),
         )
 
@@ -263,26 +280,39 @@ def describe(exc: BaseException, source: str, namespace: dict, limits: dict) -> 
     if isinstance(exc, MemoryError):
         detail = f" ({message})" if message else ""
         return _error(
-            "MemoryLimit", f"the program needed more memory than the {_size(limits['memory'])} limit{detail}",
-            line=line, code=code, tb=tb,
+            "MemoryLimit",
+            f"the program needed more memory than the {_size(limits['memory'])} limit{detail}",
+            line=line,
+            code=code,
+            tb=tb,
             hint="build fewer or smaller arrays/parts; a mesh needs far fewer than millions of elements",
         )
     if isinstance(exc, RecursionError):
         func = _user_frames(frames)[-1].name if _user_frames(frames) else None
         return _error(
-            "RecursionError", f"maximum recursion depth exceeded{f' in `{func}`' if func else ''}",
-            line=line, code=code, tb=tb,
+            "RecursionError",
+            f"maximum recursion depth exceeded{f' in `{func}`' if func else ''}",
+            line=line,
+            code=code,
+            tb=tb,
             hint="a function keeps calling itself; give it a stopping case or use a loop",
         )
     if isinstance(exc, SystemExit):
         return _error(
-            "SystemExit", f"the program called exit({exc.code!r}) before it finished",
-            line=line, code=code, tb=tb,
+            "SystemExit",
+            f"the program called exit({exc.code!r}) before it finished",
+            line=line,
+            code=code,
+            tb=tb,
             hint="remove the exit call: the sandbox reads the module-level `scene` when the program ends",
         )
     if isinstance(exc, SandboxViolation):
         return _error(
-            "SandboxViolation", message, line=line, code=code, tb=tb,
+            "SandboxViolation",
+            message,
+            line=line,
+            code=code,
+            tb=tb,
             hint="aDSL programs only build geometry: use the DSL, numpy and " + allowed_list(),
         )
     if isinstance(exc, ImportError) and "not allowed in aDSL programs" in message:
@@ -308,15 +338,20 @@ def limit_error(kind: str, exc: BaseException, source: str, limits: dict) -> dic
     """The program was interrupted by its time (or CPU) budget."""
     frames = _frames(exc)
     line, code = _where(frames)
-    return timeout_error(limits["timeout"], line, code, cpu=kind == "CpuLimit", tb=format_traceback(exc, frames))
+    return timeout_error(
+        limits["timeout"], line, code, cpu=kind == "CpuLimit", tb=format_traceback(exc, frames)
+    )
 
 
 def timeout_error(seconds: float, line=None, code=None, *, cpu=False, tb="") -> dict:
     budget = "CPU-time" if cpu else "time"
     where = f"; it was at line {line} when stopped" if line else ""
     return _error(
-        "Timeout", f"the program ran longer than its {seconds:g} s {budget} limit and was stopped{where}",
-        line=line, code=code, tb=tb,
+        "Timeout",
+        f"the program ran longer than its {seconds:g} s {budget} limit and was stopped{where}",
+        line=line,
+        code=code,
+        tb=tb,
         hint="look for a loop that never ends, or do less work (fewer parts, fewer segments, smaller arrays)",
     )
 
@@ -326,12 +361,17 @@ def missing_scene(namespace: dict) -> dict:
     try:
         from adsl import Asset
 
-        assets = [k for k, v in namespace.items() if isinstance(v, type) and issubclass(v, Asset) and v is not Asset and not k.startswith("_")]
+        assets = [
+            k
+            for k, v in namespace.items()
+            if isinstance(v, type) and issubclass(v, Asset) and v is not Asset and not k.startswith("_")
+        ]
     except Exception:
         pass
     example = f"scene = {assets[-1]}()" if assets else "scene = MyAsset()"
     return _error(
-        "MissingScene", "the program finished without setting a module-level variable `scene`",
+        "MissingScene",
+        "the program finished without setting a module-level variable `scene`",
         hint=f"end the program with a top-level assignment such as `{example}` "
         "(not inside a function or an `if __name__ == ...` block)",
     )
@@ -351,7 +391,8 @@ def not_an_asset(value) -> dict:
 
 def too_big(kind: str, count: int, limit: int, what: str) -> dict:
     return _error(
-        kind, f"the scene has {count} {what}, more than the limit of {limit}",
+        kind,
+        f"the scene has {count} {what}, more than the limit of {limit}",
         hint=f"reduce the number of {what}: merge repeated parts into fewer, larger ones or lower segment counts",
     )
 
@@ -375,8 +416,10 @@ def crash_error(signal_name: str, line=None, code=None) -> dict:
     where = f" at line {line}" if line else ""
     memory = " (an abort often means a native library ran out of memory)" if signal_name == "SIGABRT" else ""
     return _error(
-        "Crash", f"the program crashed the interpreter with {signal_name}{where}{memory}",
-        line=line, code=code,
+        "Crash",
+        f"the program crashed the interpreter with {signal_name}{where}{memory}",
+        line=line,
+        code=code,
         hint="avoid raw-memory numpy tricks and extreme recursion; if this came from a DSL call with valid "
         "arguments, simplify that part and report it",
     )
@@ -384,20 +427,25 @@ def crash_error(signal_name: str, line=None, code=None) -> dict:
 
 def killed_error(memory: int, line=None, code=None) -> dict:
     return _error(
-        "MemoryLimit", f"the program was killed by the kernel, most likely for using more than its {_size(memory)} memory limit",
-        line=line, code=code, hint="build fewer or smaller arrays/parts",
+        "MemoryLimit",
+        f"the program was killed by the kernel, most likely for using more than its {_size(memory)} memory limit",
+        line=line,
+        code=code,
+        hint="build fewer or smaller arrays/parts",
     )
 
 
 def output_error(limit: int) -> dict:
     return _error(
-        "OutputLimit", f"the program printed more than {limit} bytes and was stopped",
+        "OutputLimit",
+        f"the program printed more than {limit} bytes and was stopped",
         hint="print summaries (counts, bounds) instead of whole arrays or long loops of prints",
     )
 
 
 def exited_error(code: int) -> dict:
     return _error(
-        "Crash", f"the program's process ended (exit status {code}) before producing a result",
+        "Crash",
+        f"the program's process ended (exit status {code}) before producing a result",
         hint="do not end the process yourself; let the program finish and assign `scene`",
     )

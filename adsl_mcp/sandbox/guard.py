@@ -13,10 +13,29 @@ import sys
 
 ALLOWED_MODULES = frozenset(
     {
-        "adsl", "numpy", "math", "cmath", "random", "itertools", "functools",
-        "dataclasses", "typing", "collections", "copy", "enum", "__future__",
-        "abc", "operator", "numbers", "statistics", "fractions", "string", "re",
-        "colorsys", "bisect", "heapq",
+        "adsl",
+        "numpy",
+        "math",
+        "cmath",
+        "random",
+        "itertools",
+        "functools",
+        "dataclasses",
+        "typing",
+        "collections",
+        "copy",
+        "enum",
+        "__future__",
+        "abc",
+        "operator",
+        "numbers",
+        "statistics",
+        "fractions",
+        "string",
+        "re",
+        "colorsys",
+        "bisect",
+        "heapq",
     }
 )
 DENIED_SUBMODULES = ("numpy.ctypeslib", "numpy.f2py", "numpy.distutils", "numpy.testing")
@@ -66,7 +85,9 @@ _BLOCKED_EVENTS = {
     "webbrowser.open": "open a browser",
     "sqlite3.connect": "open databases",
 }
-_BLOCKED_ATTRIBUTES = frozenset({"tb_frame", "gi_frame", "cr_frame", "ag_frame", "f_back", "f_globals", "f_builtins", "f_locals"})
+_BLOCKED_ATTRIBUTES = frozenset(
+    {"tb_frame", "gi_frame", "cr_frame", "ag_frame", "f_back", "f_globals", "f_builtins", "f_locals"}
+)
 _FILES = "aDSL programs cannot read or write files: build the geometry in code and assign it to `scene`."
 
 

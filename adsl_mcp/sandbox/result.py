@@ -35,11 +35,17 @@ class ProgramError(BaseModel):
     traceback: str = Field("", max_length=_MAX_TRACEBACK, description="user frames only")
 
     @classmethod
-    def from_untrusted(cls, data: object) -> "ProgramError":
+    def from_untrusted(cls, data: object) -> ProgramError:
         """Build from a child's JSON, truncating over-long strings first."""
         if not isinstance(data, dict):
             return cls(type="SandboxError", message="the sandboxed process sent a malformed error report")
-        limits = {"type": 200, "message": _MAX_MESSAGE, "code": 1000, "hint": _MAX_MESSAGE, "traceback": _MAX_TRACEBACK}
+        limits = {
+            "type": 200,
+            "message": _MAX_MESSAGE,
+            "code": 1000,
+            "hint": _MAX_MESSAGE,
+            "traceback": _MAX_TRACEBACK,
+        }
         clean: dict[str, object] = {}
         for key, cap in limits.items():
             value = data.get(key)
@@ -63,12 +69,16 @@ class RunResult:
     """Outcome of one :meth:`Sandbox.run`."""
 
     ok: bool
-    scene: "Scene | None" = None
+    scene: Scene | None = None
     stdout: str = ""
     error: ProgramError | None = None
     seconds: float = 0.0
     layers: list[str] = field(default_factory=list)
 
     def __repr__(self) -> str:
-        what = f"{len(self.scene.parts)} parts" if self.scene is not None else repr(self.error and self.error.type)
+        what = (
+            f"{len(self.scene.parts)} parts"
+            if self.scene is not None
+            else repr(self.error and self.error.type)
+        )
         return f"RunResult(ok={self.ok}, {what}, {self.seconds:.3f}s, layers={self.layers})"

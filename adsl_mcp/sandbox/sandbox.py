@@ -72,7 +72,7 @@ class Sandbox:
         zygote = self._zygote
         if zygote is None:
             return []
-        return ["supervisor", "zygote"] + [l for l in zygote.info.get("layers", []) if l != "process"]
+        return ["supervisor", "zygote"] + [name for name in zygote.info.get("layers", []) if name != "process"]
 
     @property
     def problems(self) -> list[str]:
@@ -109,14 +109,19 @@ class Sandbox:
             raise ValueError(f"run: timeout must be in (0, 3600] seconds, got {timeout}")
         started = time.monotonic()
         if len(source.encode("utf-8", errors="replace")) > MAX_SOURCE:
-            return self._failed("ProgramTooLarge", f"the program is larger than {MAX_SOURCE} bytes", started,
-                                hint="aDSL programs are a few hundred lines; generate repeated parts with loops")
+            return self._failed(
+                "ProgramTooLarge",
+                f"the program is larger than {MAX_SOURCE} bytes",
+                started,
+                hint="aDSL programs are a few hundred lines; generate repeated parts with loops",
+            )
         with self._slots:
             problems = [] if self._zygote is None and not self._closed else self.problems
             if problems:
                 return self._failed(
                     "SandboxUnavailable",
-                    "refusing to run: the sandbox cannot be established on this machine: " + "; ".join(problems),
+                    "refusing to run: the sandbox cannot be established on this machine: "
+                    + "; ".join(problems),
                     started,
                     hint="run on Linux >= 5.13 with Landlock and seccomp enabled, or start the server with "
                     "--unsafe-no-sandbox on a trusted single-user machine",
@@ -128,14 +133,20 @@ class Sandbox:
                     if self._closed:
                         raise
                     self._start_error = str(exc)
-                    return self._failed("SandboxError", f"the sandbox worker could not be started: {exc}", started,
-                                        hint="this is a server problem, not a program error; try again shortly")
+                    return self._failed(
+                        "SandboxError",
+                        f"the sandbox worker could not be started: {exc}",
+                        started,
+                        hint="this is a server problem, not a program error; try again shortly",
+                    )
                 try:
                     outcome = supervise(zygote, source, self.config, timeout)
                     break
                 except ZygoteDied:
                     if attempt:
-                        return self._failed("SandboxError", "the sandbox worker process died twice in a row", started)
+                        return self._failed(
+                            "SandboxError", "the sandbox worker process died twice in a row", started
+                        )
         return self._result(outcome, source, timeout, started)
 
     async def arun(self, source: str, *, timeout: float | None = None) -> RunResult:
@@ -149,7 +160,7 @@ class Sandbox:
                 self._zygote.close()
                 self._zygote = None
 
-    def __enter__(self) -> "Sandbox":
+    def __enter__(self) -> Sandbox:
         return self
 
     def __exit__(self, *exc) -> None:
@@ -163,8 +174,12 @@ class Sandbox:
 
     # -- classification --------------------------------------------------------
     def _failed(self, kind: str, message: str, started: float, hint: str | None = None) -> RunResult:
-        return RunResult(ok=False, error=ProgramError(type=kind, message=message, hint=hint),
-                         seconds=time.monotonic() - started, layers=self.layers)
+        return RunResult(
+            ok=False,
+            error=ProgramError(type=kind, message=message, hint=hint),
+            seconds=time.monotonic() - started,
+            layers=self.layers,
+        )
 
     def _result(self, outcome: Outcome, source: str, timeout: float, started: float) -> RunResult:
         stdout = outcome.stdout.decode("utf-8", errors="replace")
@@ -173,8 +188,8 @@ class Sandbox:
         header = outcome.header or {}
         child_layers = header.get("layers") if isinstance(header.get("layers"), list) else []
         if child_layers:
-            layers = ["supervisor", "zygote"] + [str(l) for l in child_layers if l != "process"][:16]
-            layers += [l for l in ("bubblewrap", "drop-root") if l in self.layers and l not in layers]
+            layers = ["supervisor", "zygote"] + [str(name) for name in child_layers if name != "process"][:16]
+            layers += [name for name in ("bubblewrap", "drop-root") if name in self.layers and name not in layers]
         else:  # killed before reporting: the probe says what every child gets
             layers = self.layers + (["python-guard"] if self.config.python_guard else [])
         error = self._classify(outcome, header, source, timeout)
@@ -182,13 +197,23 @@ class Sandbox:
         if error is None:
             try:
                 scene = protocol.decode_scene(
-                    outcome.scene_bytes, max_unpacked=self.config.max_result,
-                    max_parts=self.config.max_parts, max_triangles=self.config.max_triangles,
+                    outcome.scene_bytes,
+                    max_unpacked=self.config.max_result,
+                    max_parts=self.config.max_parts,
+                    max_triangles=self.config.max_triangles,
                 )
             except protocol.BadResult as exc:
-                error = ProgramError(type="SandboxError", message=f"the sandboxed process returned an unreadable scene: {exc}")
-        return RunResult(ok=error is None, scene=scene, stdout=stdout, error=error,
-                         seconds=time.monotonic() - started, layers=layers)
+                error = ProgramError(
+                    type="SandboxError", message=f"the sandboxed process returned an unreadable scene: {exc}"
+                )
+        return RunResult(
+            ok=error is None,
+            scene=scene,
+            stdout=stdout,
+            error=error,
+            seconds=time.monotonic() - started,
+            layers=layers,
+        )
 
     def _classify(self, outcome: Outcome, header: dict, source: str, timeout: float) -> ProgramError | None:
         line, code = diagnostics.line_from_dump(outcome.diag, source)
@@ -197,7 +222,9 @@ class Sandbox:
         if outcome.killed_for == "output":
             return ProgramError(**diagnostics.output_error(self.config.max_output))
         if outcome.killed_for == "result":
-            return ProgramError(type="SandboxError", message="the sandboxed process sent more data than any allowed scene")
+            return ProgramError(
+                type="SandboxError", message="the sandboxed process sent more data than any allowed scene"
+            )
         if header:
             if header.get("ok") is True and header.get("error") is None:
                 return None
@@ -205,7 +232,11 @@ class Sandbox:
         status = outcome.status
         if status is not None and os.WIFSIGNALED(status):
             number = os.WTERMSIG(status)
-            name = signal.Signals(number).name if number in signal.Signals._value2member_map_ else f"signal {number}"
+            name = (
+                signal.Signals(number).name
+                if number in signal.Signals._value2member_map_
+                else f"signal {number}"
+            )
             if number == signal.SIGXCPU or (number == signal.SIGKILL and outcome.seconds >= timeout * 0.9):
                 return ProgramError(**diagnostics.timeout_error(timeout, line, code, cpu=True))
             if number == signal.SIGKILL:
@@ -213,5 +244,8 @@ class Sandbox:
             return ProgramError(**diagnostics.crash_error(name, line, code))
         if status is not None and os.WIFEXITED(status):
             return ProgramError(**diagnostics.exited_error(os.WEXITSTATUS(status)))
-        return ProgramError(type="Crash", message="the sandboxed process ended without a result (the sandbox worker restarted)",
-                            hint="run the program again; if this repeats, simplify it")
+        return ProgramError(
+            type="Crash",
+            message="the sandboxed process ended without a result (the sandbox worker restarted)",
+            hint="run the program again; if this repeats, simplify it",
+        )

@@ -23,7 +23,7 @@ import threading
 import time
 from dataclasses import dataclass, field
 
-from adsl_mcp.sandbox import diagnostics, protocol
+from adsl_mcp.sandbox import protocol
 from adsl_mcp.sandbox.config import SandboxConfig
 
 log = logging.getLogger("adsl_mcp.sandbox")
@@ -60,8 +60,22 @@ def _bwrap_prefix(paths: list[str]) -> list[str] | None:
     bwrap = shutil.which("bwrap")
     if bwrap is None:
         return None
-    args = [bwrap, "--unshare-all", "--die-with-parent", "--new-session", "--cap-drop", "ALL",
-            "--proc", "/proc", "--dev", "/dev", "--tmpfs", "/tmp", "--chdir", "/"]
+    args = [
+        bwrap,
+        "--unshare-all",
+        "--die-with-parent",
+        "--new-session",
+        "--cap-drop",
+        "ALL",
+        "--proc",
+        "/proc",
+        "--dev",
+        "/dev",
+        "--tmpfs",
+        "/tmp",
+        "--chdir",
+        "/",
+    ]
     for path in sorted(set(paths) | {"/usr"}, key=lambda p: (p.count("/"), p)):
         if os.path.islink(path) and os.path.dirname(path) == "/":
             args += ["--symlink", os.readlink(path), path]  # merged-/usr links such as /lib
@@ -119,15 +133,26 @@ class Zygote:
         cmd = cmd + [str(child.fileno())]
         # As root, bubblewrap itself runs as nobody: the zygote then never holds
         # privileges at all (without bubblewrap each child drops root instead).
-        as_nobody = {"user": 65534, "group": 65534, "extra_groups": []} if wrapper and os.geteuid() == 0 else {}
+        as_nobody = (
+            {"user": 65534, "group": 65534, "extra_groups": []} if wrapper and os.geteuid() == 0 else {}
+        )
         self.proc = subprocess.Popen(
-            cmd, env=env, cwd="/", stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
-            stderr=subprocess.PIPE, pass_fds=(child.fileno(),), start_new_session=True, **as_nobody,
+            cmd,
+            env=env,
+            cwd="/",
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.PIPE,
+            pass_fds=(child.fileno(),),
+            start_new_session=True,
+            **as_nobody,
         )
         child.close()
         self._stderr_tail: list[str] = []
         level = logging.INFO if wrapper else logging.WARNING  # a failed bubblewrap trial is not an error
-        threading.Thread(target=self._drain_stderr, args=(self.proc, level), name="adsl-sandbox-stderr", daemon=True).start()
+        threading.Thread(
+            target=self._drain_stderr, args=(self.proc, level), name="adsl-sandbox-stderr", daemon=True
+        ).start()
         self.control = parent
         parent.settimeout(_ZYGOTE_START_TIMEOUT)
         try:
@@ -257,8 +282,10 @@ def supervise(zygote: Zygote, source: str, config: SandboxConfig, timeout: float
         data = source.encode("utf-8", errors="replace")
         os.write(code_fd, data) if len(data) < (1 << 16) else _write_all(code_fd, data)
         request = {
-            "timeout": timeout, "memory": config.memory,
-            "max_parts": config.max_parts, "max_triangles": config.max_triangles,
+            "timeout": timeout,
+            "memory": config.memory,
+            "max_parts": config.max_parts,
+            "max_triangles": config.max_triangles,
             "python_guard": config.python_guard,
         }
         run, pidfd = zygote.spawn(request, child_ends)
@@ -280,7 +307,7 @@ def supervise(zygote: Zygote, source: str, config: SandboxConfig, timeout: float
 def _write_all(fd: int, data: bytes) -> None:
     view = memoryview(data)
     while view:
-        view = view[os.write(fd, view):]
+        view = view[os.write(fd, view) :]
 
 
 def _watch(outcome: Outcome, fds: list[int], pidfd: int, deadline: float, config: SandboxConfig) -> None:
@@ -338,4 +365,10 @@ def _watch(outcome: Outcome, fds: list[int], pidfd: int, deadline: float, config
         try:
             outcome.header, outcome.scene_bytes = protocol.decode_result(bytes(result), config.max_result)
         except protocol.BadResult as exc:
-            outcome.header = {"ok": False, "error": {"type": "SandboxError", "message": f"unreadable result from the sandboxed process: {exc}"}}
+            outcome.header = {
+                "ok": False,
+                "error": {
+                    "type": "SandboxError",
+                    "message": f"unreadable result from the sandboxed process: {exc}",
+                },
+            }

@@ -70,7 +70,10 @@ def run_child(request: dict, fds: list[int], *, ruleset, paths: list[str], estab
     try:
         header["error"], scene_bytes = _execute(source, request, started, diag_fd, paths)
     except BaseException as exc:  # a failure of ours, not the program's
-        header["error"] = {"type": "SandboxError", "message": f"internal sandbox error: {type(exc).__name__}: {exc}"}
+        header["error"] = {
+            "type": "SandboxError",
+            "message": f"internal sandbox error: {type(exc).__name__}: {exc}",
+        }
     header["ok"] = header["error"] is None
     header["seconds"] = time.perf_counter() - started
     _finish(res_fd, header, scene_bytes)
@@ -153,7 +156,9 @@ def _evaluate(namespace: dict, limits: dict):
     if len(scene.parts) > limits["max_parts"]:
         return diagnostics.too_big("PartLimit", len(scene.parts), limits["max_parts"], "parts")
     if scene.triangle_count > limits["max_triangles"]:
-        return diagnostics.too_big("TriangleLimit", scene.triangle_count, limits["max_triangles"], "triangles")
+        return diagnostics.too_big(
+            "TriangleLimit", scene.triangle_count, limits["max_triangles"], "triangles"
+        )
     return scene
 
 
@@ -185,7 +190,7 @@ def _finish(res_fd: int, header: dict, scene_bytes: bytes) -> None:
     view = memoryview(frame)
     try:
         while view:
-            view = view[os.write(res_fd, view):]
+            view = view[os.write(res_fd, view) :]
     except OSError:
         pass
     try:

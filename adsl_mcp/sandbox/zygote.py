@@ -23,13 +23,49 @@ from adsl_mcp.sandbox import protocol, seal
 # Modules an aDSL program may import, loaded up front so a child never has
 # to touch the disk for them (after dropping root it may not be able to).
 PRELOAD = (
-    "numpy", "numpy.linalg", "numpy.random", "numpy.fft", "manifold3d", "trimesh",
-    "adsl", "adsl.core", "adsl.evaluate", "adsl.scene", "math", "cmath", "random",
-    "itertools", "functools", "dataclasses", "typing", "collections", "collections.abc",
-    "copy", "enum", "abc", "operator", "numbers", "statistics", "fractions", "string",
-    "re", "colorsys", "bisect", "heapq", "difflib", "inspect", "linecache", "traceback",
-    "faulthandler", "json", "zipfile", "landlockpy", "pyseccomp",
-    "adsl_mcp.sandbox.worker", "adsl_mcp.sandbox.diagnostics", "adsl_mcp.sandbox.guard",
+    "numpy",
+    "numpy.linalg",
+    "numpy.random",
+    "numpy.fft",
+    "manifold3d",
+    "trimesh",
+    "adsl",
+    "adsl.core",
+    "adsl.evaluate",
+    "adsl.scene",
+    "math",
+    "cmath",
+    "random",
+    "itertools",
+    "functools",
+    "dataclasses",
+    "typing",
+    "collections",
+    "collections.abc",
+    "copy",
+    "enum",
+    "abc",
+    "operator",
+    "numbers",
+    "statistics",
+    "fractions",
+    "string",
+    "re",
+    "colorsys",
+    "bisect",
+    "heapq",
+    "difflib",
+    "inspect",
+    "linecache",
+    "traceback",
+    "faulthandler",
+    "json",
+    "zipfile",
+    "landlockpy",
+    "pyseccomp",
+    "adsl_mcp.sandbox.worker",
+    "adsl_mcp.sandbox.diagnostics",
+    "adsl_mcp.sandbox.guard",
 )
 
 
@@ -72,8 +108,7 @@ def probe(ruleset, bpf, *, unsafe: bool) -> dict:
 
 
 _LANDLOCK_MISSING = (
-    "Landlock is not available on this kernel (needs Linux >= 5.13 with "
-    "'landlock' in the boot-time LSM list)"
+    "Landlock is not available on this kernel (needs Linux >= 5.13 with 'landlock' in the boot-time LSM list)"
 )
 
 
@@ -91,7 +126,9 @@ def _establish(ruleset, bpf, *, memory: int, cpu_seconds: int, unsafe: bool) -> 
     seal.set_rlimits(memory=memory, cpu_seconds=cpu_seconds)
     layers.append("rlimits")
     if ruleset is None:
-        raise seal.SealError(_LANDLOCK_MISSING if seal.landlock_abi() == 0 else "the Landlock ruleset could not be built")
+        raise seal.SealError(
+            _LANDLOCK_MISSING if seal.landlock_abi() == 0 else "the Landlock ruleset could not be built"
+        )
     seal.enforce_landlock(ruleset)
     layers.append("landlock")
     if bpf is None:
@@ -120,10 +157,19 @@ def serve(control: socket.socket) -> None:
     unsafe = os.environ.get("ADSL_SANDBOX_UNSAFE") == "1"
     report = probe(ruleset, bpf, unsafe=unsafe)
     problems += report["problems"]
-    control.send(protocol.pack({
-        "op": "ready", "pid": os.getpid(), "layers": report["layers"], "problems": problems,
-        "missing": missing, "landlock_abi": seal.landlock_abi(), "uid": os.geteuid(),
-    }))
+    control.send(
+        protocol.pack(
+            {
+                "op": "ready",
+                "pid": os.getpid(),
+                "layers": report["layers"],
+                "problems": problems,
+                "missing": missing,
+                "landlock_abi": seal.landlock_abi(),
+                "uid": os.geteuid(),
+            }
+        )
+    )
 
     from adsl_mcp.sandbox import worker
 
@@ -161,15 +207,22 @@ def serve(control: socket.socket) -> None:
             if ruleset is not None:
                 keep.add(ruleset.fileno())
             _close_all_except(keep)
-            worker.run_child(request, fds, ruleset=ruleset, paths=paths,
-                             establish=lambda **kw: _establish(ruleset, bpf, unsafe=unsafe, **kw))
+            worker.run_child(
+                request,
+                fds,
+                ruleset=ruleset,
+                paths=paths,
+                establish=lambda **kw: _establish(ruleset, bpf, unsafe=unsafe, **kw),
+            )
             os._exit(70)
         for fd in fds:
             os.close(fd)
         runs[pid] = request["id"]
         try:
             pidfd = os.pidfd_open(pid)
-            socket.send_fds(control, [protocol.pack({"op": "forked", "id": request["id"], "pid": pid})], [pidfd])
+            socket.send_fds(
+                control, [protocol.pack({"op": "forked", "id": request["id"], "pid": pid})], [pidfd]
+            )
             os.close(pidfd)
         except OSError:
             return
