@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from typing import Annotated, Any
 
+import anyio
 from mcp.server.mcpserver import Context, MCPServer
 from mcp.server.mcpserver.exceptions import ToolError
 from mcp.types import CallToolResult, ToolAnnotations
@@ -134,8 +135,6 @@ def _text(out: AgentResult) -> str:
 
 async def _respond(app: Any, result: LoopResult) -> CallToolResult:
     """Structured result, its text account and the best version's 8-view grid (already rendered)."""
-    import anyio
-
     out = _summary(result)
     extra = []
     best = next((r for r in result.history if r.version == out.version and r.executed), None)
@@ -167,9 +166,10 @@ def register(mcp: MCPServer, app: Any) -> None:
 
     @mcp.tool(title="Plan an asset (agent)", annotations=THINKS)
     async def plan_asset(request: Request, ctx: Context, image: ImageArg = None) -> ObjectPlan:
-        """Ask the built-in Planner for a checkable modelling plan: components, relations as
-        constraints (the check_constraints vocabulary) and a critic checklist. Needs a model
-        (ADSL_LLM_PROVIDER or a client with MCP sampling)."""
+        """Ask the built-in Planner for a checkable modelling plan: components, relations,
+        constraints in the check_constraints vocabulary (pass them to check_constraints or
+        critique_asset) and a critic checklist. Needs a model (ADSL_LLM_PROVIDER, or a client
+        with MCP sampling)."""
         with tool_errors("plan_asset"):
             backend = _backend(ctx)
             memory = Memory(request=request, max_rounds=1, reference_images=await _images(image, ctx))
@@ -192,8 +192,6 @@ def register(mcp: MCPServer, app: Any) -> None:
         the required changes and every failing check with its repair hint."""
         with tool_errors("critique_asset"):
             backend = _backend(ctx)
-            import anyio
-
             rec = await anyio.to_thread.run_sync(lambda: app.ok_version(asset_id, version))
             program = await anyio.to_thread.run_sync(lambda: app.store.read_program(rec.asset_id, rec.version))
             scene = await anyio.to_thread.run_sync(lambda: app.scene(rec.asset_id, rec.version))
@@ -254,8 +252,6 @@ def register(mcp: MCPServer, app: Any) -> None:
         it needs, then run, check and critique it like create_asset. New versions go on the same asset."""
         with tool_errors("edit_asset"):
             backend = _backend(ctx)
-            import anyio
-
             latest = await anyio.to_thread.run_sync(lambda: app.store.get_version(asset_id))
             program = await anyio.to_thread.run_sync(lambda: app.store.read_program(asset_id, latest.version))
             plan, request, articulated = _stored_context(app, asset_id)
