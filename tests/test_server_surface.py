@@ -75,6 +75,12 @@ async def test_prompts_cover_every_role(server, mode):
         assert "scene = Cube(1)" in r.messages[0].content.text and "NameError" in r.messages[0].content.text
         r = await c.get_prompt("image_critic", {"request": "a lamp", "round": "2", "max_rounds": "5"})
         assert "round 2 of at most 5" in r.messages[0].content.text
+        for role, args in [("planner", {"request": "a bunk bed"}),
+                           ("coder", {"request": "a bunk bed", "plan": "two beds stacked"}),
+                           ("code_critic", {"request": "a bunk bed", "program": "scene = Bed()"})]:
+            text = (await c.get_prompt(role, args)).messages[0].content.text
+            assert "a bunk bed" in text and "$" not in text.replace("$ADSL", "")  # every placeholder filled
+            assert "align_anchors" in text  # the DSL reference is included
 
 
 def test_prompt_files_declare_their_role():
