@@ -112,7 +112,7 @@ def _examples(name: str | None) -> int:
         path = docs.examples_dir() / f"{stem}.py"
         first = path.read_text("utf-8").lstrip().splitlines()[0].strip('"# ') if path.stat().st_size else ""
         print(f"{stem:<22} {first}")
-    print(f"\nrun one: adsl run {docs.examples_dir() / 'NAME.py'} --out out --render", file=sys.stderr)
+    print("\nrun one: adsl run NAME --out out --render   (files: " + str(docs.examples_dir()) + ")", file=sys.stderr)
     return EXIT_OK
 
 

@@ -27,9 +27,7 @@ rail = back.attach_part("top_rail", align_anchors(
     Cube((rail_w, 0.03, 0.08), color=WOOD), left_post, anchor="left_top", target_anchor="right_top"))
 slat_h = shape_min(rail)[2] - shape_max(seat)[2]
 slats = distribute_along_axis([Cube((0.04, 0.02, slat_h), color=WOOD) for _ in range(3)], axis="+x", spacing=0.11)
-slats = align_centers(slats, rail, axes=("x", "y"))
-slats = align_anchors(slats, seat, anchor="bottom", target_anchor="top",
-                      offset=(shape_center(rail)[0] - shape_center(seat)[0], shape_center(rail)[1] - shape_center(seat)[1], 0))
+slats = align_anchors(slats, rail, anchor="top", target_anchor="bottom")  # hang them from the rail's centre
 back.attach_part("slats", slats)
 chair.attach_part("back", back)
 
