@@ -277,3 +277,18 @@ async def test_edit_from_an_earlier_version_and_viewer_meta(server):
         out = r.structured_content
         assert out["ok"] and (out["version"], out["parent"]) == (3, 1)
         assert out["bounds"][1][0] == pytest.approx(0.25)
+
+
+async def test_bad_sources_are_refused_before_running(app, tmp_path):
+    small = build_server(ServerConfig(workspace=tmp_path, max_source_chars=100), app=App(
+        ServerConfig(workspace=tmp_path, max_source_chars=100), store=app.store))
+    try:
+        async with Client(small) as c:
+            r = await c.call_tool("run_program", {"source": "   \n"})
+            assert r.is_error and "source is empty" in r.content[0].text
+            r = await c.call_tool("run_program", {"source": "x = 1\n" * 50})
+            assert r.is_error and "over the limit of 100" in r.content[0].text
+            r = await c.call_tool("run_program", {"source": "scene = 1", "asset_id": "Not An Id"})
+            assert r.is_error  # rejected by the input schema's pattern
+    finally:
+        small.adsl_app.close()
