@@ -85,6 +85,15 @@ def test_code_critic_cannot_approve_while_asking_for_changes():
     assert c.approved is False
 
 
+def test_near_miss_answer_shapes_are_accepted():
+    from adsl_mcp.agents.roles import DebugDecision
+
+    c = CodeCritique(approved=False, required_changes="lower the lid", image_critic_corrections="the leg exists")
+    assert c.required_changes == ["lower the lid"] and c.image_critic_corrections == ["the leg exists"]
+    d = DebugDecision(bug_description="typo", suggested_fix=[{"old": "Cub(", "new": "Cube("}])
+    assert '"old": "Cub("' in d.suggested_fix
+
+
 def test_plan_relations_are_validated_by_the_checker():
     with pytest.raises(ValueError, match=r"relations\[1\].*did you mean 'contact'"):
         ObjectPlan(object_name="x", components=[{"name": "a", "description": "b"}],

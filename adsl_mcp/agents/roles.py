@@ -68,9 +68,20 @@ class ObjectPlan(_Answer):
         return list(self.constraints) + [r for r in self.relations if isinstance(r, dict)]
 
 
+def _as_list(value: Any) -> Any:
+    """A lone string where a list of strings belongs is that one item."""
+    return [value] if isinstance(value, str) else value
+
+
 class DebugDecision(_Answer):
     bug_description: str = Field(min_length=1)
     suggested_fix: str = Field(min_length=1)
+
+    @field_validator("suggested_fix", mode="before")
+    @classmethod
+    def _edits_as_text(cls, value: Any) -> Any:
+        # The debugger prompt asks for {old, new} edits "when possible": keep them, as JSON text.
+        return value if isinstance(value, str) else json.dumps(value)
 
 
 class ImageCritique(_Answer):
@@ -78,9 +89,13 @@ class ImageCritique(_Answer):
     observations: list[str] = Field(default_factory=list)
     required_changes: list[str] = Field(default_factory=list)
 
+    _lists = field_validator("observations", "required_changes", mode="before")(_as_list)
+
 
 class CodeCritique(ImageCritique):
     image_critic_corrections: list[str] = Field(default_factory=list)
+
+    _corrections = field_validator("image_critic_corrections", mode="before")(_as_list)
 
     @model_validator(mode="after")
     def _no_approval_with_changes(self) -> "CodeCritique":
