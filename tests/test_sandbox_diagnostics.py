@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
+import numpy as np
 import pytest
 from sandbox_helpers import require_layers
 
@@ -237,3 +240,22 @@ def test_stdout_survives_an_error(sandbox):
     r = sandbox.run("print('step 1')\nraise ValueError('bad width 3')\n")
     assert r.stdout == "step 1\n"
     assert r.error.type == "ValueError" and r.error.message == "bad width 3" and r.error.line == 2
+
+
+EXAMPLES = sorted((Path(__file__).resolve().parents[1] / "examples").glob("*.py"))
+
+
+@pytest.mark.parametrize("path", EXAMPLES, ids=[p.stem for p in EXAMPLES])
+def test_examples_give_the_same_scene_as_in_process(sandbox, path):
+    from adsl.evaluate import evaluate
+
+    source = path.read_text()
+    namespace: dict = {"__name__": "__main__"}
+    exec(compile(source, str(path), "exec"), namespace)
+    expected = evaluate(namespace["scene"])
+    r = sandbox.run(source, timeout=20)
+    assert r.ok, r.error
+    assert r.scene.paths == expected.paths
+    assert [j.name for j in r.scene.joints] == [j.name for j in expected.joints]
+    assert np.allclose(r.scene.bounds, expected.bounds)
+    assert r.scene.triangle_count == expected.triangle_count

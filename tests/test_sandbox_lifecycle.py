@@ -166,3 +166,21 @@ def test_config_from_env():
     ):
         SandboxConfig(memory="lots")
     assert parse_bytes("512M") == 512 << 20 and parse_bytes("1.5GiB") == int(1.5 * (1 << 30))
+
+
+def test_refuses_to_run_when_a_mandatory_layer_is_missing():
+    with Sandbox(SandboxConfig(timeout=2, workers=1)) as sb:
+        # as the zygote reports it on a kernel without Landlock
+        sb._zygote.info["problems"] = ["Landlock is not available on this kernel"]
+        sb._zygote.info["layers"] = [x for x in sb._zygote.info["layers"] if x != "landlock"]
+        r = sb.run(BENIGN)
+    assert not r.ok and r.scene is None
+    assert r.error.type == "SandboxUnavailable"
+    assert r.error.message == (
+        "refusing to run: the sandbox cannot be established on this machine: "
+        "Landlock is not available on this kernel"
+    )
+    assert r.error.hint == (
+        "run on Linux >= 5.13 with Landlock and seccomp enabled, or start the server with "
+        "--unsafe-no-sandbox on a trusted single-user machine"
+    )

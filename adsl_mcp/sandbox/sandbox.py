@@ -116,6 +116,7 @@ class Sandbox:
                 hint="aDSL programs are a few hundred lines; generate repeated parts with loops",
             )
         with self._slots:
+            started = time.monotonic()  # time in the sandbox, not in the queue
             problems = [] if self._zygote is None and not self._closed else self.problems
             if problems:
                 return self._failed(

@@ -27,6 +27,8 @@ PRELOAD = (
     "numpy.linalg",
     "numpy.random",
     "numpy.fft",
+    "numpy.polynomial",
+    "numpy.ma",
     "manifold3d",
     "trimesh",
     "adsl",
