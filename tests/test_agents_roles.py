@@ -134,3 +134,19 @@ def test_check_summary_text_carries_ids_messages_and_hints():
     assert "4 passed, 1 failed, 1 warnings" in text
     assert "FAILED [legs] leg_3 floats Hint: align_anchors(...)" in text and "warning [grounded]" in text
     assert json.loads(json.dumps(s.failing)) == s.failing
+
+
+def test_memory_fills_every_placeholder_of_every_role_prompt():
+    import re
+
+    m = Memory(request="a stool", max_rounds=2, plan=PLAN)
+    m.set_program("from adsl import *\nscene = Cube(1.0)\n")
+    m.renders = ImagePart(b"\x89PNG", width=10, height=10)
+    checks = CheckSummary(passed=True, passed_count=3)
+    inputs = {"planner": m.planner_input(), "coder": m.coder_input(1), "debugger": m.debugger_input("NameError"),
+              "image_critic": m.image_critic_input(1, checks),
+              "code_critic": m.code_critic_input(1, checks, ImageCritique(approved=True))}
+    for role, given in inputs.items():
+        text = system_prompt(role, given.values)
+        left = re.findall(r"\$(?!defs\b|ref\b)[a-z_]+\b", text)  # $defs/$ref belong to the JSON schema
+        assert not left, (role, left)
