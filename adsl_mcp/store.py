@@ -29,6 +29,7 @@ import secrets
 import shutil
 import sqlite3
 import tempfile
+import threading
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -182,6 +183,7 @@ class Store:
         (self.root / "assets").mkdir(exist_ok=True)
         (self.root / "staging").mkdir(exist_ok=True)
         self.index_path = self.root / "index.sqlite"
+        self._local = threading.local()
         self._sweep_staging()
         with self._connect() as db:
             db.execute("PRAGMA journal_mode=WAL")
@@ -191,14 +193,22 @@ class Store:
             )
 
     # -- connections -----------------------------------------------------
-    def _connect(self) -> sqlite3.Connection:
-        # One short-lived connection per operation: safe from any thread or
-        # process, and cheap next to the work each operation guards.
-        db = sqlite3.connect(self.index_path, timeout=60.0, isolation_level=None)
-        db.row_factory = sqlite3.Row
-        db.execute("PRAGMA busy_timeout=60000")
-        db.execute("PRAGMA synchronous=NORMAL")
-        return _Closing(db)
+    def _connect(self) -> "_Borrowed":
+        """This thread's connection (opened once per thread and process).
+
+        Connections are kept rather than closed: closing the last one in WAL
+        mode checkpoints and deletes the log, which made every write several
+        times slower. A forked child opens its own (SQLite handles must not
+        cross ``fork``).
+        """
+        db = getattr(self._local, "db", None)
+        if db is None or self._local.pid != os.getpid():
+            db = sqlite3.connect(self.index_path, timeout=60.0, isolation_level=None, check_same_thread=False)
+            db.row_factory = sqlite3.Row
+            db.execute("PRAGMA busy_timeout=60000")
+            db.execute("PRAGMA synchronous=NORMAL")
+            self._local.db, self._local.pid = db, os.getpid()
+        return _Borrowed(db)
 
     def _sweep_staging(self, older_than: float = 3600.0) -> None:
         """Drop staging directories left by writers that died long ago."""
@@ -397,8 +407,8 @@ class Store:
         )
 
 
-class _Closing:
-    """``with`` support that closes the connection (sqlite3's own only commits)."""
+class _Borrowed:
+    """``with`` support for a kept connection: never leaves a transaction open."""
 
     def __init__(self, db: sqlite3.Connection):
         self.db = db
@@ -407,7 +417,8 @@ class _Closing:
         return self.db
 
     def __exit__(self, *exc) -> None:
-        self.db.close()
+        if self.db.in_transaction:  # only after an error inside BEGIN ... COMMIT
+            self.db.execute("ROLLBACK")
 
 
 def _check_id(asset_id: str) -> None:
