@@ -81,8 +81,12 @@ async def test_http_transport(http_server, mode):
         assert set(TOOL_NAMES) <= {t.name for t in (await c.list_tools()).tools}
         r = await c.call_tool("run_program", {"source": CUBE, "render": False})
         assert r.structured_content["ok"]
-        r = await c.call_tool("inspect_asset", {"asset_id": r.structured_content["asset_id"]})
+        asset = r.structured_content["asset_id"]
+        r = await c.call_tool("inspect_asset", {"asset_id": asset})
         assert r.structured_content["part_count"] == 1
+    # the viewer add-on's page is served by the same HTTP server
+    page = urllib.request.urlopen(http_server.removesuffix("/mcp") + f"/view/{asset}/", timeout=10)
+    assert page.status == 200 and b"<html" in page.read().lower()
 
 
 def test_http_rejects_foreign_host_headers(http_server):
