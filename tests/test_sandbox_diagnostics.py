@@ -126,6 +126,9 @@ def test_syntax_error(sandbox):
 
 def test_missing_scene(sandbox):
     e = error_of(sandbox, "from adsl import *\nclass Lamp(Asset):\n    pass\nlamp = Lamp()\n")
+    assert error_of(sandbox, "from adsl import *\nx = cube(1)\n").hint.startswith(
+        "end the program with a top-level assignment such as `scene = MyAsset()`"
+    )
     assert e.type == "MissingScene"
     assert e.message == "the program finished without setting a module-level variable `scene`"
     assert (

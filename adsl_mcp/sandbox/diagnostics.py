@@ -364,8 +364,8 @@ def missing_scene(namespace: dict) -> dict:
         assets = [
             k
             for k, v in namespace.items()
-            if isinstance(v, type) and issubclass(v, Asset) and v is not Asset and not k.startswith("_")
-        ]
+            if isinstance(v, type) and issubclass(v, Asset) and v.__module__ == "__main__"
+        ]  # only the program's own classes, not the DSL's shapes
     except Exception:
         pass
     example = f"scene = {assets[-1]}()" if assets else "scene = MyAsset()"

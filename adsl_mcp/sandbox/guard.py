@@ -36,6 +36,10 @@ ALLOWED_MODULES = frozenset(
         "colorsys",
         "bisect",
         "heapq",
+        "warnings",
+        "decimal",
+        "textwrap",
+        "pprint",
     }
 )
 DENIED_SUBMODULES = ("numpy.ctypeslib", "numpy.f2py", "numpy.distutils", "numpy.testing")

@@ -165,7 +165,9 @@ class Zygote:
             self.proc.wait()
             parent.close()
             if wrapper:  # bubblewrap refused (e.g. no user namespaces): run without it
-                why = "; ".join(ready.get("problems", [])) or "it did not start"
+                time.sleep(0.05)  # let the drain thread collect bubblewrap's complaint
+                tail = self._stderr_tail[-1].strip() if self._stderr_tail else "it did not start"
+                why = "; ".join(ready.get("problems", [])) or tail
                 log.info("not using bubblewrap around the sandbox zygote: %s", why)
                 self.bubblewrap_problem = why
                 self.config = self.config.model_copy(update={"bubblewrap": False})
