@@ -16,8 +16,8 @@ from adsl.scene import JointSpec, Link, Part, Scene
 
 def _box(center, extents):
     m = trimesh.creation.box(extents=extents)
-    m.apply_translation(center)
-    return m
+    # (not apply_translation: trimesh skips moves below 1e-8 as "identity")
+    return trimesh.Trimesh(m.vertices + np.asarray(center, dtype=float), m.faces, process=False)
 
 
 def _rotated_box(center, extents, angle):
@@ -180,3 +180,18 @@ def test_centroids_and_volumes():
     assert geo.volumes[0] == pytest.approx(6.0)
     np.testing.assert_allclose(geo.centroids[0], (1, 2, 3), atol=1e-12)
     assert math.isfinite(geo.tol)
+
+
+def test_cache_does_not_keep_scenes_alive():
+    import gc
+
+    from adsl.checks import check_constraints
+    from adsl.checks.geometry import _CACHE
+
+    scene = _hinged()
+    check_constraints(scene, [{"kind": "joint_clearance", "name": "lid"}])
+    assert scene in _CACHE
+    before = len(_CACHE)
+    del scene
+    gc.collect()
+    assert len(_CACHE) == before - 1

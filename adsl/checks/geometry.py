@@ -33,7 +33,7 @@ def geometry_of(scene: Scene) -> Geometry:
     with _LOCK:  # the MCP server checks from worker threads
         geo = _CACHE.get(scene)
         if geo is None:
-            geo = _CACHE[scene] = Geometry(scene)
+            geo = _CACHE[scene] = Geometry(scene, weak=True)
         return geo
 
 
@@ -73,8 +73,11 @@ def _unpaired_edges(faces: np.ndarray) -> int:
 class Geometry:
     """Cached solids, distances and overlaps of one scene (optionally posed)."""
 
-    def __init__(self, scene: Scene):
-        self.scene = scene
+    def __init__(self, scene: Scene, *, weak: bool = False):
+        """``weak``: hold the scene only weakly (the per-scene cache does, since
+        a cached value that kept its own key alive would never be freed)."""
+        self._scene_ref = weakref.ref(scene)
+        self._posed_scene: Scene | None = None if weak else scene
         parts = scene.parts
         self.n = len(parts)
         self.bounds = np.stack([p.bounds for p in parts]) if parts else np.zeros((0, 2, 3))
@@ -103,6 +106,17 @@ class Geometry:
         self._components: dict[tuple, list[list[int]]] = {}
         self._open: dict[int, int] = {}
 
+    @property
+    def scene(self) -> Scene:
+        """The scene measured: the original one, or the posed copy."""
+        # (_posed_scene also holds the original strongly for a Geometry built directly)
+        if self._posed_scene is not None:
+            return self._posed_scene
+        scene = self._scene_ref()
+        if scene is None:
+            raise ReferenceError("the Scene of this Geometry was garbage-collected")
+        return scene
+
     # -- posing ----------------------------------------------------------
     def at(self, joint_values: Mapping[str, float]) -> Geometry:
         """This scene with joints moved to ``joint_values`` (shares solids)."""
@@ -113,7 +127,8 @@ class Geometry:
         posed = base.scene.posed(dict(joint_values))
         geo = object.__new__(Geometry)
         geo.__dict__.update(base.__dict__)
-        geo.scene = posed
+        # posed() may return the scene itself: then keep base's (weak) hold
+        geo._posed_scene = base._posed_scene if posed is base.scene else posed
         geo.bounds = np.stack([p.bounds for p in posed.parts]) if posed.parts else base.bounds
         geo._base = base
         geo._dist, geo._overlap, geo._poses, geo._components = {}, {}, {}, {}
