@@ -21,9 +21,10 @@ import tempfile
 import threading
 import time
 from collections import OrderedDict
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Callable, Mapping, Sequence
+from typing import TYPE_CHECKING, Any, Callable, Iterator, Mapping, Sequence
 
 from adsl_mcp.config import ServerConfig
 from adsl_mcp.models import ErrorInfo
@@ -347,7 +348,7 @@ class App:
             raise UserError(f"format must be one of {', '.join(EXPORT_FORMATS)}; got {fmt!r}")
         rec = self.ok_version(asset_id, version)
         exports = self.store.artifact_path(rec.asset_id, rec.version, "exports")
-        with self._lock(f"export:{rec.asset_id}:{rec.version}:{fmt}"):
+        with self._lock(f"export:{rec.asset_id}:{rec.version}:{fmt}"), _refusals_as_user_errors(f"export {fmt}"):
             if fmt == "urdf":
                 root = exports / "urdf"
                 if not (root / "robot.urdf").exists():
@@ -387,6 +388,17 @@ class App:
         finally:
             if tmp.exists():
                 shutil.rmtree(tmp, ignore_errors=True)
+
+
+@contextmanager
+def _refusals_as_user_errors(what: str) -> Iterator[None]:
+    """Exporters raise ValueError for assets they cannot write (e.g. no geometry): the caller's to fix."""
+    try:
+        yield
+    except UserError:
+        raise
+    except ValueError as exc:
+        raise UserError(f"{what}: {exc}") from exc
 
 
 def _check_joints(scene: "Scene", values: Mapping[str, float]) -> None:

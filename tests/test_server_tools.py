@@ -292,3 +292,13 @@ async def test_bad_sources_are_refused_before_running(app, tmp_path):
             assert r.is_error  # rejected by the input schema's pattern
     finally:
         small.adsl_app.close()
+
+
+async def test_empty_asset_runs_but_fails_checks_and_cannot_export(server):
+    async with Client(server) as c:
+        r = await c.call_tool("run_program", {"source": "from adsl import *\nscene = Asset('nothing')\n"})
+        out = r.structured_content
+        assert out["ok"] and out["part_count"] == 0 and out["checks"]["passed"] is False
+        assert "render failed" in r.content[0].text and len(r.content) == 1
+        r = await c.call_tool("export_asset", {"asset_id": out["asset_id"], "format": "glb"})
+        assert r.is_error and "internal error" not in r.content[0].text
