@@ -102,6 +102,15 @@ def test_every_view_frames_the_whole_asset(markers, shaded, parts):
             assert (image != WHITE).any(axis=-1).mean() > 0.05  # and it is not tiny
 
 
+@pytest.mark.parametrize("mode", ["shaded", "parts", "depth"])
+def test_background_colour_fills_the_empty_pixels(markers, mode):
+    views = render_views(markers, size=64, views=2, mode=mode, background=(0.0, 0.2, 0.4))
+    corner = views[1][:4, :4].reshape(-1, 3)
+    assert (corner == [0, 51, 102]).all()
+    if views.legend:
+        assert (0, 51, 102) not in views.legend.values()
+
+
 def test_all_views_share_one_scale():
     # A ball seen from 8 sides covers the same pixels: one distance, one lens.
     ball = Scene.from_meshes({"b": trimesh.creation.icosphere(4, radius=0.5).apply_translation((0, 0, 0.5))})
