@@ -25,6 +25,7 @@ class Call:
     system: str
     texts: list[str]  # every text part, in order
     images: int  # image parts received
+    cached: int = 0  # characters of the system prompt marked for the prompt cache
 
     @property
     def seen(self) -> str:
@@ -44,12 +45,12 @@ class Script:
         self._queues = {role: deque(items) for role, items in self.answers.items()}
         self._lock = threading.Lock()
 
-    def answer(self, system: str, texts: list[str], images: int) -> str:
+    def answer(self, system: str, texts: list[str], images: int, cached: int = 0) -> str:
         first = system.splitlines()[0] if system else ""
         assert first.startswith("role: "), f"system prompt must start with 'role: ', got {first!r}"
         role = first.removeprefix("role: ").strip()
         with self._lock:
-            call = Call(role, system, texts, images)
+            call = Call(role, system, texts, images, cached)
             self.calls.append(call)
             queue = self._queues.get(role)
             assert queue, f"the script has no answer for role {role!r}"
@@ -80,7 +81,7 @@ def _openai_texts(messages: list[dict]) -> tuple[str, list[str], int]:
     return system, texts, images
 
 
-def _anthropic_texts(body: dict) -> tuple[str, list[str], int]:
+def _anthropic_texts(body: dict) -> tuple[str, list[str], int, int]:
     texts, images = [], 0
     for m in body["messages"]:
         for p in m["content"]:
@@ -89,8 +90,11 @@ def _anthropic_texts(body: dict) -> tuple[str, list[str], int]:
             elif p["type"] == "image":
                 assert p["source"]["type"] == "base64"
                 images += 1
-    system = body.get("system") or ""
-    return system if isinstance(system, str) else system[0]["text"], texts, images
+    system, cached = body.get("system") or "", 0
+    if not isinstance(system, str):  # blocks; the stable head marked for the prompt cache
+        cached = sum(len(b["text"]) for b in system if b.get("cache_control") == {"type": "ephemeral"})
+        system = "".join(block["text"] for block in system)
+    return system, texts, images, cached
 
 
 class _Handler(BaseHTTPRequestHandler):
@@ -118,8 +122,8 @@ class _Handler(BaseHTTPRequestHandler):
                      "usage": {"prompt_tokens": 11, "completion_tokens": 7, "total_tokens": 18}}
         else:
             assert self.path.endswith("/v1/messages"), self.path
-            system, texts, images = _anthropic_texts(body)
-            text = self.script.answer(system, texts, images)
+            system, texts, images, cached = _anthropic_texts(body)
+            text = self.script.answer(system, texts, images, cached)
             reply = {"id": "msg_1", "type": "message", "role": "assistant", "model": body["model"],
                      "content": [{"type": "text", "text": text}], "stop_reason": "end_turn",
                      "stop_sequence": None, "usage": {"input_tokens": 13, "output_tokens": 5}}

@@ -139,6 +139,8 @@ async def test_critic_change_request_is_revised_and_approved(server, app, monkey
     assert "four-legs" in script.by_role("image_critic")[0].seen
     revision = script.by_role("coder")[1].seen
     assert "add (-0.45, 0.25) to the corner list" in revision and "four-legs" in revision
+    # The DSL docs head of the Planner, Coder and Code Critic prompts is marked for the prompt cache.
+    assert all(c.cached > 4000 for c in script.calls if c.role in ("planner", "coder", "code_critic"))
     # Renders are transient: the second Image Critic call carries one image, not two.
     assert [c.images for c in script.by_role("image_critic")] == [1, 1]
     # Earlier verdicts stay available to the Image Critic as text.

@@ -150,3 +150,12 @@ def test_memory_fills_every_placeholder_of_every_role_prompt():
         text = system_prompt(role, given.values)
         left = re.findall(r"\$(?!defs\b|ref\b)[a-z_]+\b", text)  # $defs/$ref belong to the JSON schema
         assert not left, (role, left)
+
+
+def test_the_docs_head_is_identical_across_calls_so_providers_can_cache_it():
+    first = system_prompt("coder", {"request": "a stool", "plan": "p1", "feedback": "f1"})
+    second = system_prompt("coder", {"request": "a stool", "plan": "p2", "feedback": "f2"})
+    assert first.stable == second.stable > 10_000
+    assert first[: first.stable] == second[: second.stable]
+    assert "a stool" not in first[: first.stable] and "# aDSL reference" in first[: first.stable]
+    assert system_prompt("image_critic", {}).stable < 100  # no docs, nothing worth caching

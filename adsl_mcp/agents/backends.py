@@ -34,6 +34,9 @@ __all__ = [
     "ENV_VARS",
 ]
 
+# Anthropic caches prompt prefixes from 1024 tokens (2048 on Haiku); a shorter marked prefix is
+# simply not cached, so mark anything that may reach the smaller minimum.
+CACHE_MIN_CHARS = 4 * 1024
 ENV_VARS = ("ADSL_LLM_PROVIDER", "ADSL_LLM_BASE_URL", "ADSL_LLM_API_KEY", "ADSL_LLM_MODEL")
 PROVIDERS = ("openai", "anthropic", "sampling")
 
@@ -183,6 +186,16 @@ class AnthropicBackend:
         self._errors = (anthropic.AnthropicError,)
 
     @staticmethod
+    def _system(system: str) -> str | list[dict[str, Any]]:
+        """A prompt whose head is stable across calls (``system.stable`` characters) is sent as two
+        blocks, the head marked for Anthropic's prompt cache (billed at a tenth when reused)."""
+        stable = getattr(system, "stable", 0)
+        if stable < CACHE_MIN_CHARS:
+            return str(system)
+        return [{"type": "text", "text": system[:stable], "cache_control": {"type": "ephemeral"}},
+                {"type": "text", "text": system[stable:]}]
+
+    @staticmethod
     def _content(message: Message) -> list[dict[str, Any]]:
         parts: list[dict[str, Any]] = []
         for p in message.parts:
@@ -197,7 +210,7 @@ class AnthropicBackend:
         start = time.perf_counter()
         try:
             reply = await self._client.messages.create(
-                model=self.model, system=system, max_tokens=max_tokens,
+                model=self.model, system=self._system(system), max_tokens=max_tokens,
                 messages=[{"role": m.role, "content": self._content(m)} for m in messages])
         except self._errors as exc:
             raise BackendError(f"anthropic endpoint failed: {exc}") from exc

@@ -19,7 +19,7 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator, model_valida
 
 __all__ = [
     "Component", "ObjectPlan", "DebugDecision", "ImageCritique", "CodeCritique",
-    "Role", "ROLES", "system_prompt",
+    "Role", "ROLES", "SystemPrompt", "system_prompt",
 ]
 
 
@@ -146,25 +146,55 @@ def answer_format(role: str) -> str:
             + _schema_text(spec.schema))
 
 
-def system_prompt(role: str, values: Mapping[str, Any], *, articulated: bool = False) -> str:
-    """The role's prompt file filled with ``values``, its role line first, its answer format last.
+class SystemPrompt(str):
+    """A system prompt whose first ``stable`` characters are the same in every call of a role.
 
-    The DSL docs are filled at the role's level (see :mod:`adsl_mcp.agents.reference`);
-    the Planner also gets the constraint vocabulary with every kind's fields.
+    The stable head (role line, DSL docs) comes first so providers can cache
+    it as a prompt prefix; the per-call template follows.
     """
-    from adsl_mcp.agents.reference import reference_for, worked_example
-    from adsl_mcp.roles import load_prompt
 
-    spec = ROLES[role]
-    filled = {"dsl_reference": reference_for(spec.reference, articulated) or "(not needed for this role)",
-              "dsl_example": worked_example(), **values}
-    parts = [f"role: {role}", load_prompt(role).render(**filled).strip()]
+    stable: int
+
+    def __new__(cls, head: str, tail: str) -> "SystemPrompt":
+        obj = super().__new__(cls, head + tail)
+        obj.stable = len(head)
+        return obj
+
+
+_POINTER = "(given at the top of this prompt)"
+
+
+def _docs_block(role: str, articulated: bool) -> str:
+    from adsl_mcp.agents.reference import reference_for, worked_example
+
+    level = ROLES[role].reference
+    if level == "none":
+        return ""
+    title = "aDSL reference" if level == "full" else "aDSL API summary (signatures, conventions, pitfalls)"
+    block = f"# {title}\n\n{reference_for(level, articulated).strip()}\n"
+    if role == "coder":
+        block += f"\n# Worked example (its classes are illustrations; write your own)\n\n{worked_example().strip()}\n"
     if role == "planner":
         from adsl_mcp.agents.constraints import vocabulary_text
 
-        parts.append("Constraint kinds and their fields (`kind(required; optional ...)`), valid in "
-                     "`constraints` (and in `relations` when written as objects):\n" + vocabulary_text())
+        block += ("\n# Constraint kinds and their fields\n\n`kind(required; optional ...)`, valid in "
+                  "`constraints` (and in `relations` when written as objects):\n" + vocabulary_text() + "\n")
+    return block
+
+
+def system_prompt(role: str, values: Mapping[str, Any], *, articulated: bool = False) -> SystemPrompt:
+    """The role's system prompt: ``role: <name>``, the DSL docs at the role's level, then
+    the role's prompt file filled with ``values``, then the answer format.
+
+    The docs sit in the stable head (see :class:`SystemPrompt`); the template's own
+    ``$dsl_reference`` / ``$dsl_example`` slots point there.
+    """
+    from adsl_mcp.roles import load_prompt
+
+    head = f"role: {role}\n\n" + _docs_block(role, articulated) + "\n---\n\n"
+    filled = {"dsl_reference": _POINTER, "dsl_example": _POINTER, **values}
+    tail = [load_prompt(role).render(**filled).strip()]
     if role in ("planner", "coder") and not articulated:
-        parts.append(_RIGID)
-    parts.append(answer_format(role))
-    return "\n\n".join(parts) + "\n"
+        tail.append(_RIGID)
+    tail.append(answer_format(role))
+    return SystemPrompt(head, "\n\n".join(tail) + "\n")
