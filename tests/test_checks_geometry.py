@@ -184,6 +184,7 @@ def test_centroids_and_volumes():
 
 def test_cache_does_not_keep_scenes_alive():
     import gc
+    import weakref
 
     from adsl.checks import check_constraints
     from adsl.checks.geometry import _CACHE
@@ -191,7 +192,7 @@ def test_cache_does_not_keep_scenes_alive():
     scene = _hinged()
     check_constraints(scene, [{"kind": "joint_clearance", "name": "lid"}])
     assert scene in _CACHE
-    before = len(_CACHE)
+    alive = weakref.ref(scene)
     del scene
     gc.collect()
-    assert len(_CACHE) == before - 1
+    assert alive() is None
