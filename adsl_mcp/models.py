@@ -70,8 +70,9 @@ class Verdict(BaseModel):
 class ChecksSummary(_Model):
     passed: bool = Field(description="True when no error-severity verdict failed.")
     summary: str
-    failed: list[Verdict] = Field(default_factory=list, description="Failed verdicts (errors and warnings).")
     total: int = 0
+    failed: int = Field(0, description="How many verdicts failed (errors and warnings).")
+    verdicts: list[Verdict] = Field(default_factory=list, description="Every default check's verdict.")
 
 
 class ResourceLinks(_Model):

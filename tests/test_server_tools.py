@@ -69,7 +69,8 @@ async def test_run_program_returns_boxes_checks_image_and_progress(server, mode)
     assert out["part_count"] == 5 and {p["path"] for p in out["parts"]} >= {"base", "keyboard", "lid/screen"}
     lid = [j for j in out["joints"] if j["name"] == "lid"][0]
     assert lid["type"] == "revolute" and lid["limit"] == [0.0, 2.0]
-    assert out["checks"]["passed"] is True and out["checks"]["total"] >= 5
+    assert out["checks"]["passed"] is True and out["checks"]["total"] >= 5 and out["checks"]["failed"] == 0
+    assert {v["kind"] for v in out["checks"]["verdicts"]} >= {"connected", "no_overlap", "grounded"}
     assert out["resources"]["robot_urdf"].endswith("/v/1/robot.urdf")
     assert r.content[0].type == "text" and r.content[0].text.startswith("OK: stored")
     image = png(r.content[1])

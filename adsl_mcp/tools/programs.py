@@ -159,7 +159,7 @@ async def finish_run(app: App, ex: Execution, steps: Steps, *, render: bool, vie
     verdicts = [Verdict(**v) for v in report.get("verdicts", [])]
     failed = [v for v in verdicts if not v.passed]
     checks = ChecksSummary(passed=bool(report.get("passed", True)), summary=report.get("summary", ""),
-                           failed=failed, total=len(verdicts))
+                           total=len(verdicts), failed=len(failed), verdicts=verdicts)
     links.report = version_uri(rec.asset_id, rec.version, "report.json")
     links.scene_glb = version_uri(rec.asset_id, rec.version, "scene.glb")
     if scene.joints:
