@@ -6,7 +6,9 @@ sandbox, checker, renderer and store; only the model is scripted. Input
 size is what the loop sends each call: system prompt plus messages, text
 estimated at characters / 4 tokens, images at width * height / 750 tokens
 (the usual vision-API rate). The paper reports about 31k input tokens per
-round; our target is at most 15k.
+round; our target is at most 15k. "cacheable" is the part of the input that
+is the same prompt head (role line + DSL docs) in every call of a role,
+which providers bill at a fraction when cached.
 
     python bench/bench_agent_tokens.py [--view-size 256]
 """
@@ -28,6 +30,7 @@ from adsl_mcp import docs  # noqa: E402
 from adsl_mcp.agents.backends import Completion  # noqa: E402
 from adsl_mcp.agents.environment import AppEnvironment  # noqa: E402
 from adsl_mcp.agents.loop import AgentLoop  # noqa: E402
+from adsl_mcp.agents.trace import estimate_tokens  # noqa: E402
 from adsl_mcp.app import App  # noqa: E402
 from adsl_mcp.config import ServerConfig  # noqa: E402
 
@@ -133,14 +136,16 @@ async def run(view_size: int, trace_path: str | None) -> None:
         print(f"{c.round:>5} {c.role:<13} {c.system_chars:>7} {c.message_chars:>8} {c.images:>6} "
               f"{c.image_tokens_est:>7} {c.input_tokens_est:>9}")
     print("\nper round (0 = plan), estimated input tokens:")
-    print(f"{'round':>5} {'text':>7} {'images':>7} {'total':>7}  vs paper {PAPER_TOKENS_PER_ROUND} / target {TARGET}")
+    print(f"{'round':>5} {'text':>7} {'images':>7} {'total':>7} {'cacheable':>9}  "
+          f"vs paper {PAPER_TOKENS_PER_ROUND} / target {TARGET}")
     for r in sorted({c.round for c in trace.calls}):
         calls = [c for c in trace.calls if c.round == r]
         text = sum(c.text_tokens_est for c in calls)
         img = sum(c.image_tokens_est for c in calls)
+        head = sum(estimate_tokens(c.stable_chars) for c in calls)
         kind = ", ".join(dict.fromkeys(c.role for c in calls))
         flag = "" if r == 0 else ("  ok" if text + img <= TARGET else "  OVER")
-        print(f"{r:>5} {text:>7} {img:>7} {text + img:>7}  ({kind}){flag}")
+        print(f"{r:>5} {text:>7} {img:>7} {text + img:>7} {head:>9}  ({kind}){flag}")
     rounds = [r for r in {c.round for c in trace.calls} if r > 0]
     mean = sum(c.input_tokens_est for c in trace.calls if c.round > 0) / max(1, len(rounds))
     print(f"\nmean per round: {mean:.0f} tokens ({mean / PAPER_TOKENS_PER_ROUND:.0%} of the paper's ~31k)")

@@ -40,6 +40,7 @@ class CallRecord:
     round: int  # 0 for the plan
     attempt: int  # 1 for the first try, 2+ for retries after a bad answer
     system_chars: int
+    stable_chars: int  # leading system characters identical in every call of this role (cacheable)
     message_chars: int
     images: int
     image_tokens_est: int
@@ -76,7 +77,8 @@ class Trace:
         images = [img for m in messages for img in m.images]
         rec = CallRecord(
             role=role, round=round_no, attempt=attempt,
-            system_chars=len(system), message_chars=chars, images=len(images),
+            system_chars=len(system), stable_chars=getattr(system, "stable", 0), message_chars=chars,
+            images=len(images),
             image_tokens_est=sum(i.estimated_tokens() for i in images),
             text_tokens_est=estimate_tokens(len(system) + chars),
             response=completion.text, prompt=_prompt_text(messages, values), model=completion.model,
