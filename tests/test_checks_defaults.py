@@ -189,3 +189,13 @@ def test_cylinder_legs_touch_a_top_within_deviation():
     t.attach_part("leg", Cylinder(0.02, height=0.45, center=(0.1, 0.1, 0.225)))
     report = check_constraints(t, [{"kind": "supported_by", "a": "top", "b": "leg"}])
     assert report.passed, report.summary
+
+
+def test_many_deep_overlaps_are_capped():
+    parts = [_box("slab", (0, 0, 0.05), (30, 1, 0.1))]
+    parts += [_box(f"peg_{i}", (i - 14.5, 0, 0.1), (0.2, 0.2, 0.2)) for i in range(30)]
+    report = default_checks(Scene("S", tuple(parts)))
+    deep = [v for v in report.verdicts if v.id.startswith("default:overlap:") and v.id != "default:overlap:more"]
+    more = _by_id(report)["default:overlap:more"]
+    assert len(deep) == 20 and more.measured == 10 and not more.passed
+    assert len(more.parts) == 11  # ten pegs and the slab

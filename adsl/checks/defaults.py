@@ -20,9 +20,11 @@ from adsl.checks.joints import attached_verdict
 from adsl.checks.schema import Severity, Verdict
 from adsl.checks.structure import floating_verdict
 
-__all__ = ["DEEP_OVERLAP", "default_verdicts"]
+__all__ = ["DEEP_OVERLAP", "MAX_PAIR_VERDICTS", "default_verdicts"]
 
 DEEP_OVERLAP = 0.10  # overlap above this fraction of the smaller part is an error
+SHALLOW_OVERLAP = 0.05  # ... above this fraction (or tol^3 * 1000 in volume), a warning
+MAX_PAIR_VERDICTS = 20  # deep-overlap pairs reported one by one; the rest in one verdict
 
 
 @dataclass(frozen=True)
@@ -94,15 +96,19 @@ def _overlaps(geo: Geometry) -> list[Verdict]:
     deep, shallow = [], []
     for i, j in geo.near_pairs(range(geo.n)):
         vol, depth, inter = geo.overlap_box(i, j)
-        if vol <= floor:
+        if vol <= 0.0:
             continue
         if abs(geo.volumes[i]) > abs(geo.volumes[j]):
             i, j = j, i  # the smaller part first: hints suggest moving it
         smaller = abs(geo.volumes[i])
         frac = vol / smaller if smaller > 0 else math.inf
-        (deep if frac > DEEP_OVERLAP else shallow).append((i, j, vol, depth, frac, inter))
+        if frac > DEEP_OVERLAP:
+            deep.append((i, j, vol, depth, frac, inter))
+        elif vol > floor or frac > SHALLOW_OVERLAP:  # below both: numerical contact, not worth a word
+            shallow.append((i, j, vol, depth, frac, inter))
     out = []
-    for i, j, vol, depth, frac, inter in deep:
+    deep.sort(key=lambda d: -d[4])  # the worst first
+    for i, j, vol, depth, frac, inter in deep[:MAX_PAIR_VERDICTS]:
         a, b = geo.scene.parts[i].path, geo.scene.parts[j].path
         whole = " (one lies inside the other)" if frac > 0.999 else ""
         out.append(_ctx(geo, "no_overlap", "overlap:" + "|".join(sorted((a, b)))).verdict(
@@ -111,6 +117,15 @@ def _overlaps(geo: Geometry) -> list[Verdict]:
             measured=vol, expected=f"<= {DEEP_OVERLAP:.0%} of the smaller part", parts=[a, b],
             hint=unpenetrate_hint(a, b, geo.bounds[i], geo.bounds[j], inter)
             + " If they are meant to be one solid, union them.",
+        ))  # fmt: skip
+    if len(deep) > MAX_PAIR_VERDICTS:
+        rest = deep[MAX_PAIR_VERDICTS:]
+        pairs = [f"{geo.scene.parts[i].path} / {geo.scene.parts[j].path}" for i, j, *_ in rest]
+        out.append(_ctx(geo, "no_overlap", "overlap:more").verdict(
+            False, f"{len(rest)} more deeply interpenetrating pairs: {listing(pairs, 5)}.",
+            measured=len(rest), expected=f"<= {DEEP_OVERLAP:.0%} of the smaller part",
+            parts=[geo.scene.parts[k].path for d in rest for k in d[:2]],
+            hint="Fix the pairs above first; these follow the same pattern.",
         ))  # fmt: skip
     if not deep:
         out.append(ctx.verdict(True, "no two parts interpenetrate deeply.",
@@ -123,7 +138,7 @@ def _overlaps(geo: Geometry) -> list[Verdict]:
         a, b = geo.scene.parts[i].path, geo.scene.parts[j].path
         out.append(w.verdict(False, f"{len(shallow)} shallow overlap{'s' if len(shallow) > 1 else ''}: "
                              f"{listing(pairs, 5)}.", measured=max(s[2] for s in shallow),
-                             expected=f"<= {fmt_volume(floor)}",
+                             expected=f"<= {fmt_volume(floor)} and <= {SHALLOW_OVERLAP:.0%} of the smaller part",
                              parts=[geo.scene.parts[k].path for s in shallow for k in s[:2]],
                              hint=unpenetrate_hint(a, b, geo.bounds[i], geo.bounds[j], inter)))  # fmt: skip
     return out
