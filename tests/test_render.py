@@ -405,6 +405,14 @@ def test_empty_or_broken_scenes_are_refused():
 # -- grid and files ------------------------------------------------------------------
 
 
+def test_captions_name_the_side_seen():
+    from adsl.render.views import view_caption
+
+    assert view_caption(0, 0.0, 15.0) == "view 0  front (-y)  az 0°  el 15°"
+    assert view_caption(2, 90.0) == "view 2  right (+x)  az 90°"
+    assert view_caption(1, 30.0) == "view 1  az 30°"
+
+
 def test_compose_grid_layout_and_labels(shaded):
     grid = compose_grid(shaded)
     assert grid.shape == (2 * SIZE + 4, 4 * SIZE + 3 * 4, 3)

@@ -21,8 +21,10 @@ def _images_and_labels(views) -> tuple[list[np.ndarray], list[str]]:
     images = [np.asarray(im) for im in views]
     labels = views.labels() if hasattr(views, "labels") else None
     if labels is None:
+        from adsl.render.views import view_caption
+
         n = len(images)
-        labels = [f"view {k}  az {360.0 * k / n:g}°" for k in range(n)]
+        labels = [view_caption(k, 360.0 * k / n) for k in range(n)]
     return images, labels
 
 

@@ -16,7 +16,7 @@ from adsl.render.colors import GHOST_ALPHA, GHOST_RGB, HIGHLIGHT_RGB, id_palette
 from adsl.errors import DslArgumentError, DslLookupError
 from adsl.scene import Scene
 
-__all__ = ["RenderedViews", "render_views", "warm_up", "MODES"]
+__all__ = ["RenderedViews", "render_views", "view_caption", "warm_up", "MODES"]
 
 MODES = ("shaded", "parts", "depth")
 MAX_VIEWS = 64
@@ -64,7 +64,32 @@ class RenderedViews(Sequence):
 
     def labels(self) -> list[str]:
         """One caption per view, as the grid prints them."""
-        return [f"view {k}  az {az:g}°  el {self.elevation:g}°" for k, az in enumerate(self.azimuths)]
+        return [view_caption(k, az, self.elevation) for k, az in enumerate(self.azimuths)]
+
+
+# Which side of the asset a camera at this azimuth sees (front is -y).
+_SIDES = {
+    0.0: "front (-y)",
+    45.0: "front-right",
+    90.0: "right (+x)",
+    135.0: "back-right",
+    180.0: "back (+y)",
+    225.0: "back-left",
+    270.0: "left (-x)",
+    315.0: "front-left",
+}
+
+
+def view_caption(index: int, azimuth: float, elevation: float | None = None) -> str:
+    """``"view 2  right (+x)  az 90°  el 15°"``: what a grid tile is labelled."""
+    parts = [f"view {index}"]
+    side = _SIDES.get(round(azimuth % 360.0, 6))
+    if side:
+        parts.append(side)
+    parts.append(f"az {azimuth:g}°")
+    if elevation is not None:
+        parts.append(f"el {elevation:g}°")
+    return "  ".join(parts)
 
 
 def _as_scene(obj) -> Scene:
