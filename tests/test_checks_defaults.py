@@ -199,3 +199,11 @@ def test_many_deep_overlaps_are_capped():
     more = _by_id(report)["default:overlap:more"]
     assert len(deep) == 20 and more.measured == 10 and not more.passed
     assert len(more.parts) == 11  # ten pegs and the slab
+
+
+def test_no_overlap_catches_small_parts_in_a_large_scene():
+    scene = Scene("S", (_box("slab", (0, 0, 0.05), (30, 1, 0.1)), _box("peg", (0, 0, 0.1), (0.2, 0.2, 0.2))))
+    (v,) = check_constraints(scene, [{"kind": "no_overlap"}], defaults=False).verdicts
+    assert not v.passed and v.measured == pytest.approx(0.004)
+    (v,) = check_constraints(scene, [{"kind": "no_overlap", "max_volume": 0.01}], defaults=False).verdicts
+    assert v.passed

@@ -235,8 +235,12 @@ def check_no_overlap(ctx: Context) -> Verdict:
                 if depth >= entry[1]:
                     entry[1], entry[3] = depth, (x, y, inter)
     failures = []
+    node_volume = {n.path: float(np.abs(geo.volumes[list(n.leaves)]).sum()) for n in a_nodes + b_nodes}
     for (na, nb), (vol, depth, _, worst) in totals.items():
-        if vol <= limit:
+        # With the default limit, small parts still fail when a tenth of the
+        # smaller one is buried (tol^3 * 1000 can exceed a small part's volume).
+        smaller = min(node_volume[na], node_volume[nb])
+        if vol <= limit and (c.max_volume is not None or vol <= 0.1 * smaller):
             continue
         x, y, inter = worst
         if abs(geo.volumes[x]) > abs(geo.volumes[y]):
@@ -244,6 +248,7 @@ def check_no_overlap(ctx: Context) -> Verdict:
         pa, pb = ctx.path(x), ctx.path(y)
         failures.append((vol, f"{na} and {nb} interpenetrate: volume {fmt_volume(vol)}, depth {ctx.f(depth)}",
                          unpenetrate_hint(pa, pb, geo.bounds[x], geo.bounds[y], inter), [na, nb]))  # fmt: skip
-    expected = f"overlap volume <= {fmt_volume(limit)} per pair"
+    expected = f"overlap volume <= {fmt_volume(limit)} per pair" + (
+        "" if c.max_volume is not None else " and <= 10% of the smaller part")
     return _first_failure(ctx, failures, max(1, len(totals)), expected,
                           f"no interpenetration among {c.a} / {c.b}.", [])  # fmt: skip
