@@ -88,6 +88,30 @@ def preload() -> list[str]:
     return missing
 
 
+def warm_up() -> str | None:
+    """Evaluate a fixed little scene once, so that one-time lazy set-up in
+    numpy, abc caches, zipfile and adsl is paid here instead of in every
+    child. Only operations that start no threads (a fork must not inherit a
+    half-copied thread pool); returns a problem description or None."""
+    try:
+        from adsl import Asset, align_anchors, cube, rotate_shape, translate_shape
+        from adsl.evaluate import evaluate
+        from adsl.scene import Scene
+
+        root = Asset(label="warm-up")
+        base = root.attach_part("base", translate_shape(cube((1.0, 0.5, 0.2)), (0.1, 0.0, 0.0)))
+        top = rotate_shape(cube((0.2, 0.2, 0.2), color=(0.5, 0.5, 0.5)), axis="+z", angle=15.0)
+        root.attach_part("top", align_anchors(top, base, anchor="bottom", target_anchor="top"))
+        Scene.from_bytes(evaluate(root).to_bytes())
+        import numpy as np
+
+        np.random.default_rng(0).uniform(-1.0, 1.0, 3)
+    except Exception as exc:  # a broken warm-up costs speed only
+        return f"warm-up failed: {type(exc).__name__}: {exc}"
+    threads = len(os.listdir("/proc/self/task"))
+    return None if threads == 1 else f"warm-up left {threads} threads in the zygote"
+
+
 def probe(ruleset, bpf, *, unsafe: bool) -> dict:
     """Seal a throw-away child with every layer and report what held."""
     r, w = os.pipe()
@@ -147,6 +171,9 @@ def _establish(ruleset, bpf, *, memory: int, cpu_seconds: int, unsafe: bool) -> 
 def serve(control: socket.socket) -> None:
     """The request loop; returns when the supervisor closes the socket."""
     missing = preload()
+    warm = warm_up()
+    if warm:
+        missing.append(warm)
     paths = seal.library_paths()
     ruleset = None
     problems = []
