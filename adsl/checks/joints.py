@@ -233,7 +233,9 @@ def check_joint_clearance(ctx: Context) -> Verdict:
                            expected=expected)  # fmt: skip
     at_rest = {pair: geo.overlap(*pair)[0] for pair in geo.near_pairs(mov, rest)}
     qs = _samples(j, c.samples)
-    hits = _collisions(geo, j.name, qs, mov, rest, at_rest, limit)
+    # With the default limit, also a tenth of the smaller part (see no_overlap).
+    relative = None if c.max_volume is not None else 0.1
+    hits = _collisions(geo, j.name, qs, mov, rest, at_rest, limit, relative)
     if not hits:
         return ctx.verdict(True, f"joint {c.name!r} moves through [{qs[0]:g}, {qs[-1]:g}] without hitting anything "
                            f"({len(qs)} poses).", measured=0.0, expected=expected)  # fmt: skip
@@ -244,7 +246,7 @@ def check_joint_clearance(ctx: Context) -> Verdict:
     bad = sorted(h[0] for h in hits)
     first = min(bad, key=lambda x: abs(x - j.initial))
     # Advise flipping only when the mirrored motion is actually free.
-    mirrored = _collisions(geo, j.name, -qs, mov, rest, at_rest, limit)  # the same range, axis negated
+    mirrored = _collisions(geo, j.name, -qs, mov, rest, at_rest, limit, relative)  # the same range, axis negated
     hint = _flip_advice(j) if not mirrored else (
         f"The joint collides in both directions: move its origin (the hinge or slide line) to the edge "
         f"where {name_of(a)} meets {name_of(b)}, or add clearance.")  # fmt: skip
@@ -258,7 +260,8 @@ def check_joint_clearance(ctx: Context) -> Verdict:
     )
 
 
-def _collisions(geo, name, qs, mov, rest, at_rest, limit) -> list[tuple[float, float, tuple[int, int]]]:
+def _collisions(geo, name, qs, mov, rest, at_rest, limit,
+                relative: float | None = None) -> list[tuple[float, float, tuple[int, int]]]:
     """``(q, excess volume, pair)`` for each sampled value where moving parts
     run into static ones beyond their rest-pose overlap."""
     hits = []
@@ -267,7 +270,8 @@ def _collisions(geo, name, qs, mov, rest, at_rest, limit) -> list[tuple[float, f
         worst = None
         for pair in g.near_pairs(mov, rest):
             excess = g.overlap(*pair)[0] - at_rest.get(pair, 0.0)
-            if excess > limit and (worst is None or excess > worst[1]):
+            bar = limit if relative is None else min(limit, relative * float(np.abs(geo.volumes[list(pair)]).min()))
+            if excess > bar and (worst is None or excess > worst[1]):
                 worst = (float(q), excess, pair)
         if worst:
             hits.append(worst)
