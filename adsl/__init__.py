@@ -14,11 +14,15 @@ from adsl.scene import Scene  # noqa: F401
 _LAZY = {
     "render_views": "adsl.render",
     "compose_grid": "adsl.render",
+    "save_views": "adsl.render",
+    "to_png": "adsl.render",
     "check_constraints": "adsl.checks",
+    "default_checks": "adsl.checks",
     "constraint_schema": "adsl.checks",
     "export_glb": "adsl.export",
     "export_mesh": "adsl.export",
     "export_urdf": "adsl.export",
+    "evaluate": "adsl.evaluate",
 }
 
 # The lazy names stay out of __all__: a star-import would otherwise load the
