@@ -20,7 +20,7 @@ from adsl.core import Asset, Cube, Cylinder, Sphere, place_on_axis, rotate_shape
 from adsl.evaluate import evaluate
 
 
-def bookcase(label: str, x0: float, books_per_shelf: int = 22) -> Asset:
+def bookcase(label: str, x0: float, books_per_shelf: int = 21) -> Asset:
     b = Asset(label)
     b.attach_part("side_l", Cube((0.02, 0.3, 1.8), center=(x0 - 0.61, 0, 0.9)))
     b.attach_part("side_r", Cube((0.02, 0.3, 1.8), center=(x0 + 0.61, 0, 0.9)))
@@ -30,14 +30,18 @@ def bookcase(label: str, x0: float, books_per_shelf: int = 22) -> Asset:
         if s == 4:
             continue
         row = Asset(f"row_{s}")
+        x = x0 - 0.58
         for k in range(books_per_shelf):
             h = 0.2 + 0.01 * ((k * 7) % 9)
-            book = Cube((0.04, 0.22, h), center=(x0 - 0.57 + k * 0.045, 0, 0))
-            if k % 5 == 4:  # a tilted book leaning on nothing in particular
+            leaning = k % 5 == 4  # every fifth book leans, in a wider slot
+            slot = 0.075 if leaning else 0.045
+            book = Cube((0.04, 0.22, h), center=(x + slot / 2, 0, 0))
+            if leaning:
                 book = rotate_shape(book, axis="y", angle=8.0)
             row.attach_part(f"book_{k}", place_on_axis(book, shelf, axis="+z"))
+            x += slot
         b.attach_part(f"books_{s}", row)
-        ball = place_on_axis(Sphere(0.04, center=(x0 + 0.5, 0, 0)), shelf, axis="+z")
+        ball = place_on_axis(Sphere(0.04, center=(x + 0.045, 0, 0)), shelf, axis="+z")
         b.attach_part(f"ornament_{s}", ball)
     return b
 
@@ -66,7 +70,7 @@ def cabinet(x0: float) -> Asset:
 
 
 def room(cases: int = 2) -> Asset:
-    """Two bookcases give ~210 parts; each extra one adds ~90."""
+    """Two bookcases give ~205 parts; each extra one adds ~95."""
     r = Asset("Room")
     r.attach_part("case_a", bookcase("A", -1.0))
     r.attach_part("case_b", bookcase("B", 1.0))
@@ -110,7 +114,7 @@ def _time(fn) -> float:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=5)
-    ap.add_argument("--cases", default="2,5,10", help="bookcases per room, comma-separated (2 = ~210 parts)")
+    ap.add_argument("--cases", default="2,5,10", help="bookcases per room, comma-separated (2 = ~205 parts)")
     args = ap.parse_args()
 
     t0 = time.perf_counter()
