@@ -184,3 +184,20 @@ def test_refuses_to_run_when_a_mandatory_layer_is_missing():
         "run on Linux >= 5.13 with Landlock and seccomp enabled, or start the server with "
         "--unsafe-no-sandbox on a trusted single-user machine"
     )
+
+
+def test_works_when_the_server_holds_many_descriptors(sandbox):
+    import resource
+
+    soft, hard = resource.getrlimit(resource.RLIMIT_NOFILE)
+    if hard != resource.RLIM_INFINITY and hard < 1300:
+        pytest.skip(f"RLIMIT_NOFILE hard limit {hard} is too low for this check")
+    resource.setrlimit(resource.RLIMIT_NOFILE, (max(soft, 1300), hard))
+    fds = [os.open("/dev/null", os.O_RDONLY) for _ in range(1100)]  # pushes pipe fds past 1024
+    try:
+        r = sandbox.run(BENIGN)
+        assert r.ok, r.error
+    finally:
+        for fd in fds:
+            os.close(fd)
+        resource.setrlimit(resource.RLIMIT_NOFILE, (soft, hard))

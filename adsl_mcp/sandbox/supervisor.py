@@ -340,8 +340,10 @@ def _watch(outcome: Outcome, fds: list[int], pidfd: int, deadline: float, config
             if now - killed_at > 5.0:
                 break  # should never happen: a SIGKILLed child closes its pipes at once
             remaining = 0.2
-        watch = list(open_fds) + ([] if exited else [pidfd])
-        ready, _, _ = select.select(watch, [], [], min(remaining, 1.0))
+        poller = select.poll()  # not select(): a busy server may hold fds >= 1024
+        for fd in list(open_fds) + ([] if exited else [pidfd]):
+            poller.register(fd, select.POLLIN)
+        ready = [fd for fd, _ in poller.poll(max(min(remaining, 1.0), 0.0) * 1000)]
         for fd in ready:
             if fd == pidfd:
                 exited = True
