@@ -40,7 +40,7 @@ def test_a_gap_in_the_stack_is_measured(dims, gap):
                                [{"kind": "supported_by", "a": "stack/part_1", "b": "stack/part_0"}])
     v = report.verdicts[-1]
     assert not v.passed and v.measured == pytest.approx(gap, abs=1e-9)
-    assert "place_on_axis(part_1, part_0, axis='+z')" in v.hint
+    assert "place_on_axis(stack['part_1'], stack['part_0'], axis='+z')" in v.hint
     assert not report.passed  # the floating boxes also fail the default connected check
 
 

@@ -8,6 +8,7 @@ an agent would write to fix it (``place_on_axis``, ``align_anchors``,
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 
@@ -32,9 +33,16 @@ def fmt_volume(v: float) -> str:
     return f"{v:.3g}"
 
 
+_GENERIC = re.compile(r"(part|op)_\d+")  # names the layout operators and booleans generate
+
+
 def name_of(path: str) -> str:
-    """The variable name an agent most likely uses for a part: its last segment."""
-    return path.rsplit("/", 1)[-1] or path
+    """How an agent most likely refers to a part: its last segment, or
+    ``container['part_2']`` for the generic names layouts generate."""
+    segments = path.split("/")
+    if len(segments) > 1 and _GENERIC.fullmatch(segments[-1]):
+        return f"{segments[-2]}['{segments[-1]}']"
+    return segments[-1] or path
 
 
 def side_words(axis: int, positive: bool) -> str:
