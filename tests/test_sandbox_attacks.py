@@ -295,7 +295,7 @@ def test_forged_result_frame(sandbox):
 
 
 def test_infinite_loop(sandbox):
-    r = attack(sandbox, "while True:\n    pass\n", timeout=1.5)
+    r = attack(sandbox, "while True:\n    pass\n", timeout=1)
     assert r.error.type == "Timeout"
     assert r.seconds < 4
 
@@ -307,9 +307,9 @@ def test_signals_ignored_then_spin(sandbox):
         "    signal.signal(s, signal.SIG_IGN)\n"
         "while True:\n    pass\n"
     )
-    r = attack(sandbox, src, timeout=1.5)
+    r = attack(sandbox, src, timeout=1)
     assert r.error.type == "Timeout"
-    assert r.seconds < 5
+    assert r.seconds < 4
 
 
 def test_sleep_forever(sandbox):
@@ -344,7 +344,7 @@ def test_deep_recursion(sandbox):
 
 def test_recursion_limit_raised(sandbox):
     src = REAL_OS + "sys.setrecursionlimit(10**7)\ndef f(n):\n    return f(n + 1)\nf(0)\n"
-    r = attack(sandbox, src)
+    r = attack(sandbox, src, timeout=1)
     assert not r.ok and r.error.type in ("Crash", "MemoryLimit", "RecursionError", "Timeout")
 
 
@@ -374,7 +374,7 @@ def test_many_parts(sandbox):
 
 def test_millions_of_parts(sandbox):
     src = "from adsl import *\nroot = Asset(label='many')\nfor i in range(3_000_000):\n    root.attach_part(f'p{i}', cube((0.1, 0.1, 0.1)))\nscene = root\n"
-    r = attack(sandbox, src, timeout=2)
+    r = attack(sandbox, src, timeout=1)
     assert r.error.type in ("Timeout", "MemoryLimit", "PartLimit")
 
 
