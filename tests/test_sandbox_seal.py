@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import mmap
 import os
+import resource
 import socket
 import threading
 
@@ -14,6 +15,16 @@ from sandbox_helpers import BENIGN, require_layers
 from adsl_mcp.sandbox import Sandbox, SandboxConfig, seal
 
 pytestmark = pytest.mark.skipif(seal.landlock_abi() == 0, reason="needs Landlock (Linux >= 5.13)")
+
+
+LIMITS = (
+    resource.RLIMIT_AS,
+    resource.RLIMIT_DATA,
+    resource.RLIMIT_CPU,
+    resource.RLIMIT_NOFILE,
+    resource.RLIMIT_FSIZE,
+    resource.RLIMIT_CORE,
+)
 
 
 def in_sealed_child(checks) -> dict:
@@ -78,10 +89,9 @@ def test_each_layer_denies_what_it_should():
             "wx_memory": attempt(
                 lambda: mmap.mmap(-1, 4096, prot=mmap.PROT_READ | mmap.PROT_WRITE | mmap.PROT_EXEC)
             ),
-            "raise_limit": attempt(
-                lambda: __import__("resource").setrlimit(__import__("resource").RLIMIT_AS, (-1, -1))
-            ),
+            "raise_limit": attempt(lambda: resource.setrlimit(resource.RLIMIT_AS, (-1, -1))),
             "uid": os.getuid(),
+            "limits": [list(resource.getrlimit(k)) for k in LIMITS],
         }
 
     got = in_sealed_child(checks)
@@ -99,6 +109,8 @@ def test_each_layer_denies_what_it_should():
         "wx_memory": "Operation not permitted",
         "raise_limit": "ValueError: not allowed to raise maximum limit",  # how Python reports EPERM
         "uid": got["uid"],
+        # address space, data, CPU seconds (SIGXCPU at 5, SIGKILL at 6), files, file size, core
+        "limits": [[1 << 30] * 2, [1 << 30] * 2, [5, 6], [64, 64], [0, 0], [0, 0]],
     }
     assert got["uid"] != 0
     assert not os.path.exists("/tmp/adsl-seal-test")

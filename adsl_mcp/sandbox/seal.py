@@ -111,7 +111,6 @@ DENIED_SYSCALLS = (
     "fanotify_init",
     "seccomp",
     "setrlimit",
-    "prlimit64",
     "kcmp",
     "migrate_pages",
     "move_pages",
@@ -257,6 +256,7 @@ def compile_seccomp() -> bytes:
     for name in ("mmap", "mprotect", "pkey_mprotect"):
         policy.add_rule(deny, name, sc.Arg(2, sc.MASKED_EQ, _PROT_WRITE_EXEC, _PROT_WRITE_EXEC))
     policy.add_rule(deny, "ioctl", sc.Arg(1, sc.EQ, _TIOCSTI))
+    policy.add_rule(deny, "prlimit64", sc.Arg(2, sc.NE, 0))  # reading limits is fine, setting is not
     fd = os.memfd_create("seccomp-bpf")
     with os.fdopen(fd, "w+b") as fh:
         policy.export_bpf(fh)
