@@ -262,3 +262,20 @@ def test_examples_give_the_same_scene_as_in_process(sandbox, path):
     assert [j.name for j in r.scene.joints] == [j.name for j in expected.joints]
     assert np.allclose(r.scene.bounds, expected.bounds)
     assert r.scene.triangle_count == expected.triangle_count
+
+
+def test_method_style_call_points_to_the_dsl_function(sandbox):
+    e = error_of(sandbox, "from adsl import *\nscene = cube(1).translate((1, 0, 0))\n")
+    assert e.type == "AttributeError"
+    assert e.hint == (
+        "aDSL operations are functions, not methods: use `translate_shape(...)`; "
+        "its signature is translate_shape(shape: Asset, offset: Any)"
+    )
+
+
+def test_asset_method_rejection_names_the_method(sandbox):
+    src = "from adsl import *\na = Asset(label='a')\na.attach_part('x', cube(1))\na.attach_part('x', cube(1))\n"
+    e = error_of(sandbox, src)
+    assert e.line == 4
+    assert e.hint.startswith("the arguments passed to `attach_part` at line 4 were rejected")
+    assert e.hint.endswith("Signature: attach_part(name: str, shape: Asset | None = None)")

@@ -114,6 +114,7 @@ def signature_of(func, name: str | None = None) -> str | None:
         text = {p.VAR_POSITIONAL: "*", p.VAR_KEYWORD: "**"}.get(p.kind, "") + p.name
         if p.annotation is not p.empty:
             note = p.annotation if isinstance(p.annotation, str) else inspect.formatannotation(p.annotation)
+            note = note.strip("'\"")  # a quoted forward reference
             text += f": {note}"
         if p.default is not p.empty:
             text += f" = {p.default!r}"
@@ -196,6 +197,16 @@ def _attribute_hint(exc: AttributeError) -> str | None:
         return f"Did you mean `.{close[0]}`?" + (
             " Other close names: " + ", ".join(f"`.{c}`" for c in close[1:]) if len(close) > 1 else ""
         )
+    dsl = dsl_namespace()
+    asset = dsl.get("Asset")
+    if isinstance(asset, type) and isinstance(obj, asset):
+        # shape.translate(...) -> translate_shape(shape, ...): the DSL's verbs are functions
+        verbs = [n for n in dsl if callable(dsl[n]) and (n.startswith(f"{name}_") or n.endswith(f"_{name}"))]
+        if verbs:
+            sig = signature_of(dsl[verbs[0]], verbs[0])
+            return f"aDSL operations are functions, not methods: use `{verbs[0]}(...)`" + (
+                f"; its signature is {sig}" if sig else ""
+            )
     return None
 
 
@@ -233,7 +244,11 @@ def _dsl_call_hint(frames: list[traceback.FrameSummary]) -> str | None:
         return None
     dsl = dsl_namespace()
     name = entry.name
-    if name not in dsl:  # e.g. a class's __init__: take the DSL call on the program's line
+    asset = dsl.get("Asset")
+    method = getattr(asset, name, None) if name not in dsl and not name.startswith("_") else None
+    if method is not None:  # an Asset method such as attach_part
+        dsl = {**dsl, name: method}
+    elif name not in dsl:  # e.g. a class's __init__: take the DSL call on the program's line
         on_line = [n for n in dsl if re.search(rf"\b{re.escape(n)}\s*\(", user[-1].line or "")]
         name = on_line[0] if on_line else name
     func = dsl.get(name)
