@@ -8,7 +8,9 @@ import numpy as np
 import pytest
 from sandbox_helpers import require_layers
 
+import adsl
 from adsl_mcp.sandbox import ProgramError, Sandbox, SandboxConfig
+from adsl_mcp.sandbox.diagnostics import signature_of
 
 
 @pytest.fixture(scope="module")
@@ -16,6 +18,20 @@ def sandbox():
     with Sandbox(SandboxConfig(timeout=3, workers=2, max_output=64 * 1024)) as sb:
         require_layers(sb)
         yield sb
+
+
+def sig(name: str) -> str:
+    """The signature text the hints use, from the live DSL (not a copy)."""
+    return signature_of(getattr(adsl, name), name)
+
+
+def in_process_error(expression: str) -> str:
+    """The DSL's own message for a bad call, raised here in process."""
+    try:
+        eval(expression, vars(adsl))
+    except (TypeError, ValueError) as exc:
+        return str(exc)
+    raise AssertionError(f"{expression} did not fail")
 
 
 def error_of(sandbox, source: str, **kw) -> ProgramError:
@@ -54,9 +70,7 @@ def test_unknown_dsl_name_suggests_the_closest(sandbox):
     assert e.type == "NameError"
     assert e.message == "name 'align_anchorz' is not defined"
     assert (e.line, e.code) == (4, "scene = align_anchorz(a, b, anchor='top')")
-    assert e.hint.startswith(
-        "Did you mean `align_anchors`? Its signature is align_anchors(shape: Asset, target: Any,"
-    )
+    assert e.hint.startswith(f"Did you mean `align_anchors`? Its signature is {sig('align_anchors')}.")
 
 
 def test_missing_numpy_import(sandbox):
@@ -68,11 +82,10 @@ def test_missing_numpy_import(sandbox):
 def test_bad_keyword_shows_the_signature(sandbox):
     e = error_of(sandbox, "from adsl import *\nscene = cube((1, 1, 1), colour=(1, 0, 0))\n")
     assert e.type == "TypeError"
-    assert e.message == "Cube.__init__() got an unexpected keyword argument 'colour'"
+    assert e.message == in_process_error("cube((1, 1, 1), colour=(1, 0, 0))")
     assert e.line == 2
-    assert e.hint.startswith(
-        "Did you mean `color=`? The signature is Cube(scale: Any = 1.0, center: Any = (0, 0, 0), color: Any = (1, 1, 1)"
-    )
+    assert e.hint == f"Did you mean `color=`? The signature is {sig(adsl.cube.__name__)}."
+    assert "color" in e.hint
 
 
 def test_wrong_arity_of_a_user_class(sandbox):
@@ -86,12 +99,13 @@ def test_wrong_arity_of_a_user_class(sandbox):
 def test_dsl_validation_error_names_call_and_range(sandbox):
     e = error_of(sandbox, "from adsl import *\nscene = cube((-1, 1, 1))\n")
     assert e.type == "DslArgumentError"
-    assert e.message == "Cube: every scale entry must be > 0 (full edge lengths), got (-1.0, 1.0, 1.0)"
+    assert e.message == in_process_error("cube((-1, 1, 1))")
+    assert "scale" in e.message and "-1" in e.message
     assert (e.line, e.code) == (2, "scene = cube((-1, 1, 1))")
     assert e.hint.startswith(
         "the arguments passed to `cube` at line 2 were rejected; change the argument the message names"
     )
-    assert "Signature: cube(scale: Any = 1.0" in e.hint
+    assert e.hint.endswith(f"Signature: {sig('cube')}")
 
 
 def test_traceback_is_trimmed_to_user_frames(sandbox):
@@ -269,7 +283,7 @@ def test_method_style_call_points_to_the_dsl_function(sandbox):
     assert e.type == "AttributeError"
     assert e.hint == (
         "aDSL operations are functions, not methods: use `translate_shape(...)`; "
-        "its signature is translate_shape(shape: Asset, offset: Any)"
+        f"its signature is {sig('translate_shape')}"
     )
 
 
@@ -278,4 +292,5 @@ def test_asset_method_rejection_names_the_method(sandbox):
     e = error_of(sandbox, src)
     assert e.line == 4
     assert e.hint.startswith("the arguments passed to `attach_part` at line 4 were rejected")
-    assert e.hint.endswith("Signature: attach_part(name: str, shape: Asset | None = None)")
+    assert e.hint.endswith(f"Signature: {signature_of(adsl.Asset.attach_part, 'attach_part')}")
+    assert "Signature: attach_part(name" in e.hint
