@@ -59,6 +59,14 @@ def in_sealed_child(checks) -> dict:
     return json.loads(data)
 
 
+def _prctl(option: int, value: int) -> None:
+    import ctypes
+
+    libc = ctypes.CDLL(None, use_errno=True)
+    if libc.prctl(option, value, 0, 0, 0) != 0:
+        raise OSError(ctypes.get_errno(), "prctl")
+
+
 def attempt(fn) -> str:
     try:
         fn()
@@ -90,6 +98,8 @@ def test_each_layer_denies_what_it_should():
                 lambda: mmap.mmap(-1, 4096, prot=mmap.PROT_READ | mmap.PROT_WRITE | mmap.PROT_EXEC)
             ),
             "raise_limit": attempt(lambda: resource.setrlimit(resource.RLIMIT_AS, (-1, -1))),
+            "undo_pdeathsig": attempt(lambda: _prctl(1, 0)),
+            "make_dumpable": attempt(lambda: _prctl(4, 1)),
             "uid": os.getuid(),
             "limits": [list(resource.getrlimit(k)) for k in LIMITS],
         }
@@ -108,6 +118,8 @@ def test_each_layer_denies_what_it_should():
         "signal_self": "allowed",
         "wx_memory": "Operation not permitted",
         "raise_limit": "ValueError: not allowed to raise maximum limit",  # how Python reports EPERM
+        "undo_pdeathsig": "Operation not permitted",
+        "make_dumpable": "Operation not permitted",
         "uid": got["uid"],
         # address space, data, CPU seconds (SIGXCPU at 5, SIGKILL at 6), files, file size, core
         "limits": [[1 << 30] * 2, [1 << 30] * 2, [5, 6], [64, 64], [0, 0], [0, 0]],

@@ -187,12 +187,13 @@ class Sandbox:
         if outcome.stdout_truncated:
             stdout += f"\n[output truncated: the program printed more than {self.config.max_output} bytes]"
         header = outcome.header or {}
-        child_layers = header.get("layers") if isinstance(header.get("layers"), list) else []
-        if child_layers:
-            layers = ["supervisor", "zygote"] + [str(name) for name in child_layers if name != "process"][:16]
-            layers += [name for name in ("bubblewrap", "drop-root") if name in self.layers and name not in layers]
-        else:  # killed before reporting: the probe says what every child gets
-            layers = self.layers + (["python-guard"] if self.config.python_guard else [])
+        # What the start-up probe proved every child gets; a child's own report
+        # (untrusted) can only narrow it, e.g. when an optional layer failed.
+        layers = self.layers + (["python-guard"] if self.config.python_guard else [])
+        reported = header.get("layers")
+        if isinstance(reported, list) and reported:
+            claimed = {str(name) for name in reported} | {"supervisor", "zygote", "bubblewrap", "drop-root"}
+            layers = [name for name in layers if name in claimed]
         error = self._classify(outcome, header, source, timeout)
         scene = None
         if error is None:

@@ -257,6 +257,9 @@ def compile_seccomp() -> bytes:
         policy.add_rule(deny, name, sc.Arg(2, sc.MASKED_EQ, _PROT_WRITE_EXEC, _PROT_WRITE_EXEC))
     policy.add_rule(deny, "ioctl", sc.Arg(1, sc.EQ, _TIOCSTI))
     policy.add_rule(deny, "prlimit64", sc.Arg(2, sc.NE, 0))  # reading limits is fine, setting is not
+    # keep dying with the zygote and staying undumpable (no ptrace / /proc/pid/mem by our uid)
+    policy.add_rule(deny, "prctl", sc.Arg(0, sc.EQ, _PR_SET_PDEATHSIG))
+    policy.add_rule(deny, "prctl", sc.Arg(0, sc.EQ, _PR_SET_DUMPABLE))
     fd = os.memfd_create("seccomp-bpf")
     with os.fdopen(fd, "w+b") as fh:
         policy.export_bpf(fh)
