@@ -29,7 +29,7 @@ BROKEN = "from adsl import *\nbox = Cube((1, 1, 1), center=(0, 0, 0.5))\nscene =
 
 @pytest.fixture(scope="module")
 def app(tmp_path_factory):
-    app = App(ServerConfig(workspace=tmp_path_factory.mktemp("ws"), workers=2, timeout=3))
+    app = App(ServerConfig(workspace=tmp_path_factory.mktemp("ws"), workers=2))
     yield app
     app.close()
 
@@ -62,7 +62,7 @@ async def test_run_program_returns_boxes_checks_image_and_progress(server, mode)
     async with Client(server, mode=mode) as c:
         r = await c.call_tool("run_program", {"source": LAPTOP, "name": "my laptop", "view_size": 128},
                               progress_callback=on_progress)
-    assert not r.is_error
+    assert not r.is_error, r.content[0].text
     out = r.structured_content
     assert out["ok"] is True and out["version"] == 1 and out["parent"] is None and out["status"] == "ok"
     assert out["asset_id"].startswith("my-laptop-")
@@ -85,6 +85,7 @@ async def test_failed_program_is_an_error_stored_and_fixable(server, mode):
         r = await c.call_tool("run_program", {"source": BROKEN, "render": False})
         assert r.is_error  # no client can mistake it for success
         out = r.structured_content
+        assert out is not None, r.content[0].text
         assert out["ok"] is False and out["status"] == "failed" and out["version"] == 1
         assert out["error"]["type"] == "NameError" and out["error"]["line"] == 3
         assert "scene = boxx" in out["error"]["code"]
@@ -111,6 +112,7 @@ async def test_edit_that_does_not_match_once_stores_nothing(server, app, mode):
     async with Client(server, mode=mode) as c:
         r = await c.call_tool("run_program", {"source": "from adsl import *\n# a\n# a\nscene = Cube(1, center=(0, 0, 0.5))\n",
                                               "render": False})
+        assert not r.is_error, r.content[0].text
         asset = r.structured_content["asset_id"]
         r = await c.call_tool("edit_program", {"asset_id": asset, "edits": [
             {"old": "Cube(1,", "new": "Cube(2,"}, {"old": "# a", "new": "# b"}]})
@@ -123,11 +125,15 @@ async def test_edit_that_does_not_match_once_stores_nothing(server, app, mode):
     assert [v.version for v in app.store.versions(asset)] == [1]
 
 
-async def test_timeout_is_reported_with_its_kind(server):
-    async with Client(server) as c:
-        r = await c.call_tool("run_program", {"source": "from adsl import *\nwhile True:\n    pass\n",
-                                              "render": False})
-    assert r.is_error and r.structured_content["error"]["type"] == "Timeout"
+async def test_timeout_is_reported_with_its_kind(tmp_path):
+    quick = build_server(ServerConfig(workspace=tmp_path, timeout=1.5, workers=1))
+    try:
+        async with Client(quick) as c:
+            r = await c.call_tool("run_program", {"source": "from adsl import *\nwhile True:\n    pass\n",
+                                                  "render": False})
+    finally:
+        quick.adsl_app.close()
+    assert r.is_error and r.structured_content["error"]["type"] == "Timeout", r.content[0].text
 
 
 @MODES
