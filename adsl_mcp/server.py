@@ -112,8 +112,28 @@ def _parser() -> argparse.ArgumentParser:
                         "privileges, no network); only for trusted programs on a single-user machine")
     p.add_argument("--log-level", default="warning", choices=["debug", "info", "warning", "error"],
                    help="stderr log level (default warning)")
+    p.add_argument("--claude-desktop-config", action="store_true",
+                   help="print a claude_desktop_config.json entry for this installation and exit")
     p.add_argument("--version", action="version", version=f"adsl-mcp {__version__}")
     return p
+
+
+def desktop_config(args: argparse.Namespace) -> dict:
+    """A Claude Desktop ``mcpServers`` entry with absolute paths (hosts start servers elsewhere)."""
+    import shutil
+
+    from adsl_mcp.store import default_workspace
+
+    beside = Path(sys.executable).with_name("adsl-mcp")  # the script of this very environment
+    script = str(beside) if beside.exists() else shutil.which("adsl-mcp")
+    command, prefix = (script, []) if script else (sys.executable, ["-m", "adsl_mcp"])
+    workspace = (args.workspace or default_workspace()).expanduser().resolve()
+    extra = []
+    for flag, value in (("--timeout", args.timeout), ("--memory", args.memory), ("--workers", args.workers)):
+        if value is not None:
+            extra += [flag, str(value)]
+    return {"mcpServers": {"adsl": {"command": str(Path(command).resolve()),
+                                    "args": prefix + ["--workspace", str(workspace)] + extra}}}
 
 
 def config_from_args(args: argparse.Namespace) -> ServerConfig:
@@ -140,6 +160,11 @@ def _transport_security(args: argparse.Namespace):
 def main(argv: list[str] | None = None) -> None:
     parser = _parser()
     args = parser.parse_args(argv)
+    if args.claude_desktop_config:
+        import json
+
+        print(json.dumps(desktop_config(args), indent=2))
+        return
     logging.basicConfig(stream=sys.stderr, level=args.log_level.upper(),
                         format="%(asctime)s %(levelname)s %(name)s: %(message)s")
     warnings.filterwarnings("ignore", category=MCPDeprecationWarning)

@@ -98,3 +98,17 @@ async def test_unknown_resources_are_not_found(server, mode):
             await c.read_resource("adsl://assets/nope-123456")
         with pytest.raises(MCPError, match="no example named"):
             await c.read_resource("adsl://examples/no_such_thing")
+
+
+def test_claude_desktop_config_is_absolute_and_runnable(tmp_path, capsys):
+    import json
+    import os
+
+    from adsl_mcp.server import main
+
+    main(["--claude-desktop-config", "--workspace", str(tmp_path / "ws"), "--timeout", "45"])
+    entry = json.loads(capsys.readouterr().out)["mcpServers"]["adsl"]
+    assert os.path.isabs(entry["command"]) and os.path.exists(entry["command"])
+    args = entry["args"]
+    assert args[args.index("--workspace") + 1] == str((tmp_path / "ws").resolve())
+    assert args[args.index("--timeout") + 1] == "45.0"
