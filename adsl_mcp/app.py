@@ -185,9 +185,10 @@ class App:
         if result.ok and scene is None:
             error = ErrorInfo(type="NoScene", message="the program finished without assigning `scene`",
                               hint="end the program with `scene = <your root asset>`")
+        good = error is None  # ran and produced a scene
         report = None
         files: dict[str, bytes | str] = {}
-        if scene is not None and error is None:
+        if good:
             if progress:
                 progress(0.5, "running default checks")
             try:
@@ -197,24 +198,21 @@ class App:
             files["scene.adsl"] = scene.to_bytes()
             if report is not None:
                 files["report.json"] = json.dumps(report, indent=1)
-        run_info = {
-            "stdout": result.stdout or "", "seconds": result.seconds,
-            "error": error.model_dump() if error else None,
-            "layers": list(getattr(result, "layers", []) or []),
-        }
-        files["run.json"] = json.dumps(run_info, indent=1)
+        layers = list(getattr(result, "layers", []) or [])
+        files["run.json"] = json.dumps({"stdout": result.stdout or "", "seconds": result.seconds,
+                                        "error": error.model_dump() if error else None, "layers": layers}, indent=1)
         rec = self.store.add_version(
-            source, asset_id=asset_id, name=name or (scene.label if scene is not None and scene.label else None),
-            parent=parent, status="ok" if error is None else "failed", files=files,
+            source, asset_id=asset_id, name=name or (scene.label if good and scene.label else None),
+            parent=parent, status="ok" if good else "failed", files=files,
             error_type=error.type if error else None, error_message=error.message if error else None,
             checks_passed=report["passed"] if report else None, check_summary=report["summary"] if report else None,
-            seconds=float(result.seconds or 0.0), parts=len(scene.parts) if scene is not None and error is None else 0,
-            triangles=scene.triangle_count if scene is not None and error is None else 0,
+            seconds=float(result.seconds or 0.0), parts=len(scene.parts) if good else 0,
+            triangles=scene.triangle_count if good else 0,
         )
-        if scene is not None and error is None:
+        if good:
             self._remember(rec.asset_id, rec.version, scene)
         return Execution(rec, error, result.stdout or "", float(result.seconds or 0.0),
-                         scene if error is None else None, report, run_info["layers"])
+                         scene if good else None, report, layers)
 
     def run(self, source: str, *, asset_id: str | None = None, name: str | None = None,
             parent: int | None = None, progress: Progress | None = None) -> Execution:
