@@ -97,7 +97,7 @@ def apply_edits(source: str, edits: Sequence[Mapping[str, str]]) -> str:
     text = source
     for i, edit in enumerate(edits):
         old, new = edit["old"], edit["new"]
-        count = text.count(old)
+        count = _occurrences(text, old)
         if count != 1:
             where = "does not occur" if count == 0 else f"occurs {count} times"
             preview = old if len(old) <= 80 else old[:77] + "..."
@@ -111,6 +111,15 @@ def apply_edits(source: str, edits: Sequence[Mapping[str, str]]) -> str:
             )
         text = text.replace(old, new, 1)
     return text
+
+
+def _occurrences(text: str, old: str) -> int:
+    """Matches of ``old`` in ``text``, overlapping ones included ('==' is twice in '===')."""
+    count, at = 0, text.find(old)
+    while at != -1:
+        count += 1
+        at = text.find(old, at + 1)
+    return count
 
 
 def _key(**params: Any) -> str:

@@ -89,6 +89,29 @@ async def test_http_transport(http_server, mode):
     assert page.status == 200 and b"<html" in page.read().lower()
 
 
+async def test_http_stateless_mode_serves_legacy_clients(tmp_path):
+    port = _free_port()
+    proc = subprocess.Popen([sys.executable, "-m", "adsl_mcp", "--transport", "http", "--stateless", "--port",
+                             str(port), "--workspace", str(tmp_path)], env=_env(), stderr=subprocess.DEVNULL)
+    url = f"http://127.0.0.1:{port}/mcp"
+    try:
+        for _ in range(300):
+            try:
+                urllib.request.urlopen(url, timeout=1)
+            except urllib.error.HTTPError:
+                break
+            except OSError:
+                time.sleep(0.2)
+        async with Client(url, mode="legacy") as c:
+            r = await c.call_tool("run_program", {"source": CUBE, "render": False})
+            assert r.structured_content["ok"]
+            r = await c.call_tool("list_assets", {})
+            assert r.structured_content["total"] == 1
+    finally:
+        proc.terminate()
+        proc.wait(20)
+
+
 def test_http_rejects_foreign_host_headers(http_server):
     body = json.dumps({"jsonrpc": "2.0", "id": 1, "method": "tools/list"}).encode()
     request = urllib.request.Request(http_server, data=body, method="POST", headers={
