@@ -44,6 +44,8 @@ MIME = {
     ".mtl": "text/plain", ".dae": "model/vnd.collada+xml",
 }
 RENDER_MODES = ("shaded", "parts", "depth")
+SCENE_CACHE_COUNT = 32  # decoded scenes kept in memory ...
+SCENE_CACHE_TRIANGLES = 4_000_000  # ... and at most this many triangles between them (~300 MB)
 MAX_COMPOSITE = 2048  # px, longest side of a composite handed to a model
 STANDARD_VIEWS = dict(views=8, elevation=15.0, size=512, mode="shaded")
 
@@ -268,10 +270,14 @@ class App:
             return scene
 
     def _remember(self, asset_id: str, version: int, scene: "Scene") -> None:
+        """Keep decoded scenes, newest last, within a count and a triangle budget."""
         with self._scenes_lock:
             self._scenes[(asset_id, version)] = scene
             self._scenes.move_to_end((asset_id, version))
-            while len(self._scenes) > 32:
+            while len(self._scenes) > 1 and (
+                len(self._scenes) > SCENE_CACHE_COUNT
+                or sum(s.triangle_count for s in self._scenes.values()) > SCENE_CACHE_TRIANGLES
+            ):
                 self._scenes.popitem(last=False)
 
     def report(self, asset_id: str, version: int | None = None) -> dict:
