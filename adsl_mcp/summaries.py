@@ -131,7 +131,7 @@ def error_text(err: ErrorInfo) -> str:
 def verdict_lines(verdicts: list[Verdict], limit: int = 12) -> list[str]:
     lines = []
     for v in verdicts[:limit]:
-        sev = f"{v.severity} " if v.severity else ""
+        sev = f"{v.severity} " if v.severity and not v.passed else ""
         ident = f" [{v.id}]" if v.id else ""
         line = f"  {'PASS' if v.passed else 'FAIL'} {sev}{v.kind}{ident}: {v.message}"
         if not v.passed and v.hint:
