@@ -6,11 +6,19 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
-Vec3 = tuple[float, float, float]
+# Points and sizes are [x, y, z] lists: a fixed-length tuple would spell out three
+# item schemas in every output schema, and hosts pay for schema bytes in context.
+Vec3 = list[float]
+
+
+def _drop_property_titles(schema: dict[str, Any]) -> None:
+    """Property titles only repeat the names; leaving them out keeps tools/list small."""
+    for prop in schema.get("properties", {}).values():
+        prop.pop("title", None)
 
 
 class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", json_schema_extra=_drop_property_titles)
 
 
 # -- inputs ------------------------------------------------------------------
@@ -51,14 +59,14 @@ class JointInfo(_Model):
     child: str
     axis: Vec3 = Field(description="Unit axis in the parent link frame.")
     origin: Vec3 = Field(description="Joint position in the parent link frame.")
-    limit: tuple[float, float] | None = Field(None, description="(lower, upper): radians or metres.")
+    limit: list[float] | None = Field(None, description="[lower, upper]: radians or metres.")
     initial: float
 
 
 class Verdict(BaseModel):
     """One constraint's result (fields per the constraint vocabulary)."""
 
-    model_config = ConfigDict(extra="allow")
+    model_config = ConfigDict(extra="allow", json_schema_extra=_drop_property_titles)
     kind: str
     passed: bool
     id: str | None = None
@@ -97,7 +105,7 @@ class RunResult(_Model):
     seconds: float
     part_count: int = 0
     triangle_count: int = 0
-    bounds: tuple[Vec3, Vec3] | None = Field(None, description="World box of the asset (min, max).")
+    bounds: list[Vec3] | None = Field(None, description="World box of the asset: [min, max].")
     parts: list[PartBox] = Field(default_factory=list, description="Per-part boxes (capped; see parts_truncated).")
     parts_truncated: int = Field(0, description="Parts left out of `parts`; call inspect_asset to page.")
     joints: list[JointInfo] = Field(default_factory=list)
@@ -114,7 +122,7 @@ class RenderResult(_Model):
     elevation: float
     azimuths: list[float]
     joint_values: dict[str, float] = Field(default_factory=dict)
-    legend: dict[str, tuple[int, int, int]] | None = Field(None, description="parts mode: part path -> RGB.")
+    legend: dict[str, list[int]] | None = Field(None, description="parts mode: part path -> [r, g, b].")
     view_uris: list[str]
     composite: bool
 
@@ -158,7 +166,7 @@ class InspectResult(_Model):
     label: str
     part_count: int
     triangle_count: int
-    bounds: tuple[Vec3, Vec3]
+    bounds: list[Vec3] = Field(description="[min, max] world box.")
     links: list[str]
     joints: list[JointInfo]
     nodes: list[NodeInfo] = Field(description="Hierarchy nodes (containers and parts) in tree order.")
