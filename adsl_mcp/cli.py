@@ -117,13 +117,15 @@ def _examples(name: str | None) -> int:
 
 
 def resolve_program(spec: str) -> Path:
-    """A path, the same path plus ``.py``, or a bundled example's name."""
+    """A path, the same path plus ``.py``, or a bundled example's name
+    (``examples/laptop`` finds the bundled laptop from any directory)."""
     path = Path(spec)
     for candidate in (path, path.with_name(path.name + ".py")):
         if candidate.is_file():
             return candidate
-    if spec.removesuffix(".py") in docs.example_names():
-        return docs.examples_dir() / f"{spec.removesuffix('.py')}.py"
+    stem = path.name.removesuffix(".py")
+    if stem in docs.example_names() and (len(path.parts) == 1 or path.parent.name == "examples"):
+        return docs.examples_dir() / f"{stem}.py"
     names = ", ".join(docs.example_names())
     raise FileNotFoundError(f"no program file {spec!r} (and no example of that name; examples: {names})")
 

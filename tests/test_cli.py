@@ -66,6 +66,16 @@ def test_usage_errors_exit_2(tmp_path, capsys):
     assert "Did you mean chair" in capsys.readouterr().err
 
 
+def test_example_names_resolve_from_any_directory(tmp_path, monkeypatch):
+    from adsl_mcp.cli import resolve_program
+
+    monkeypatch.chdir(tmp_path)
+    for spec in ("laptop", "laptop.py", "examples/laptop", "examples/laptop.py"):
+        assert resolve_program(spec) == docs.examples_dir() / "laptop.py"
+    (tmp_path / "laptop.py").write_text("scene = None\n")  # a local file wins
+    assert resolve_program("laptop").resolve() == (tmp_path / "laptop.py").resolve()
+
+
 def test_examples_lists_and_prints(capsys):
     assert main(["examples"]) == 0
     listed = capsys.readouterr().out
