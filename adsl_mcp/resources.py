@@ -54,6 +54,14 @@ def register(mcp: MCPServer, app: App) -> None:
         except KeyError as exc:
             raise ResourceNotFoundError(str(exc.args[0])) from None
 
+    @mcp.resource("adsl://assets", name="assets", title="Stored assets", mime_type="application/json")
+    def assets() -> str:
+        """The 100 most recently updated assets (list_assets pages through all of them)."""
+        with resource_errors("adsl://assets"):
+            rows, total = app.store.list_assets(limit=100)
+            return json.dumps({"total": total, "assets": [
+                dict(a.to_dict(), uri=f"adsl://assets/{a.asset_id}") for a in rows]}, indent=1)
+
     @mcp.resource("adsl://assets/{asset_id}", name="asset", title="Asset summary", mime_type="application/json")
     def asset(asset_id: str) -> str:
         """The asset's latest version, its history and the URIs of its artifacts."""

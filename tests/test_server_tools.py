@@ -244,7 +244,7 @@ async def test_store_tools_and_reference(server, laptop, mode):
 async def test_resources(server, laptop, mode):
     async with Client(server, mode=mode) as c:
         listed = {r.uri for r in (await c.list_resources()).resources}
-        assert {"adsl://docs/reference", "adsl://docs/example", "adsl://examples/cabinet"} <= listed
+        assert {"adsl://docs/reference", "adsl://docs/example", "adsl://examples/cabinet", "adsl://assets"} <= listed
         templates = {t.uri_template for t in (await c.list_resource_templates()).resource_templates}
         for suffix in ("program.py", "scene.glb", "robot.urdf", "views/{i}.png", "report.json"):
             assert f"adsl://assets/{{asset_id}}/v/{{n}}/{suffix}" in templates
@@ -252,6 +252,8 @@ async def test_resources(server, laptop, mode):
         assert ref.mime_type == "text/markdown" and ref.text == docs.reference()
         ex = (await c.read_resource("adsl://examples/cabinet")).contents[0]
         assert "prismatic" in ex.text
+        listing = json.loads((await c.read_resource("adsl://assets")).contents[0].text)
+        assert f"adsl://assets/{laptop}" in {a["uri"] for a in listing["assets"]}
         summary = json.loads((await c.read_resource(f"adsl://assets/{laptop}")).contents[0].text)
         assert summary["latest"]["status"] == "ok" and summary["uris"]["robot_urdf"].endswith("robot.urdf")
         base = f"adsl://assets/{laptop}/v/1"
