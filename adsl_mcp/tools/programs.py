@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 from typing import Annotated
 
 from mcp.server.mcpserver import Context, MCPServer
@@ -9,7 +10,7 @@ from mcp.types import CallToolResult
 from pydantic import Field
 
 from adsl_mcp import docs
-from adsl_mcp.app import App, Execution, apply_edits
+from adsl_mcp.app import App, Execution, UserError, apply_edits
 from adsl_mcp.errors import tool_errors
 from adsl_mcp.models import (
     AssetList, AssetSummary, ChecksSummary, DslReference, Edit, ErrorInfo, ProgramResult, ResourceLinks,
@@ -20,6 +21,8 @@ from adsl_mcp.summaries import error_text, fmt_vec, joint_infos, part_boxes, par
 from adsl_mcp.tools._common import (
     APPENDS, READ_ONLY, Steps, asset_uri, in_thread, png_content, respond, version_uri, viewer_meta,
 )
+
+log = logging.getLogger("adsl_mcp")
 
 AssetId = Annotated[str, Field(pattern=ASSET_ID_PATTERN, description="Asset id from run_program or list_assets.")]
 Source = Annotated[str, Field(min_length=1, description=(
@@ -139,66 +142,78 @@ async def _run(app: App, ctx: Context, source: str, *, asset_id: str | None, nam
 
 async def finish_run(app: App, ex: Execution, steps: Steps, *, render: bool, view_size: int) -> CallToolResult:
     """The run_program result for a stored execution (shared with the agent tools)."""
-    rec = ex.record
-    links = ResourceLinks(program=version_uri(rec.asset_id, rec.version, "program.py"))
     if not ex.ok:
-        model = RunResult(ok=False, asset_id=rec.asset_id, version=rec.version, parent=rec.parent, status="failed",
-                          error=ex.error, stdout=_clip(ex.stdout), seconds=ex.seconds, resources=links)
-        text = (f"FAILED: the program raised an error; stored as {rec.asset_id} v{rec.version} (status failed).\n"
-                f"{error_text(ex.error)}\n"
-                f"Fix it with edit_program(asset_id={rec.asset_id!r}, edits=[{{old, new}}]) "
-                "or run_program with the corrected source.")
-        if ex.stdout.strip():
-            text += f"\nstdout:\n{_clip(ex.stdout, 2000)}"
-        return respond(model, text, is_error=True)
-
-    scene, report = ex.scene, ex.report or {"passed": False, "verdicts": [],
-                                             "summary": "default checks unavailable (server error, see its log)"}
-    boxes = part_boxes(scene)
-    limit = app.config.max_parts_listed
-    verdicts = [Verdict(**v) for v in report.get("verdicts", [])]
-    failed = [v for v in verdicts if not v.passed]
-    checks = ChecksSummary(passed=bool(report.get("passed", True)), summary=report.get("summary", ""),
-                           total=len(verdicts), failed=len(failed), verdicts=verdicts)
-    links.report = version_uri(rec.asset_id, rec.version, "report.json")
-    links.scene_glb = version_uri(rec.asset_id, rec.version, "scene.glb")
-    if scene.joints:
-        links.robot_urdf = version_uri(rec.asset_id, rec.version, "robot.urdf")
-    links.views = [version_uri(rec.asset_id, rec.version, f"views/{i}.png") for i in range(8)]
-    b = scene.bounds
-    model = RunResult(
-        ok=True, asset_id=rec.asset_id, version=rec.version, parent=rec.parent, status="ok", stdout=_clip(ex.stdout),
-        seconds=ex.seconds, part_count=len(scene.parts), triangle_count=scene.triangle_count,
-        bounds=(tuple(map(float, b[0])), tuple(map(float, b[1]))), parts=boxes[:limit],
-        parts_truncated=max(0, len(boxes) - limit), joints=joint_infos(scene), checks=checks, resources=links,
-    )
-    size = b[1] - b[0]
-    lines = [f"OK: stored {rec.asset_id} v{rec.version}" + (f" (parent v{rec.parent})" if rec.parent else "")
-             + f": {len(scene.parts)} parts, {scene.triangle_count} triangles, {ex.seconds:.2f} s.",
-             f"overall size (x, y, z) = {fmt_vec(size)}, min corner {fmt_vec(b[0])}, max corner {fmt_vec(b[1])}",
-             "parts:"]
-    lines += part_lines(boxes, min(limit, 25))
-    for j in model.joints:
-        lim = f" limit [{j.limit[0]:.3f}, {j.limit[1]:.3f}]" if j.limit else ""
-        lines.append(f"joint {j.name}: {j.type} {j.parent} -> {j.child}, axis {j.axis}{lim}")
-    lines.append(f"default checks: {'PASSED' if checks.passed else 'FAILED'}: {checks.summary}")
-    lines += verdict_lines(failed)
+        return _failed_result(ex)
+    model, lines = _ok_result(app, ex)
     images = []
     if render:
         await steps(3, "rendering 8 views")
         try:
-            rendered = await in_thread(app.render, rec.asset_id, rec.version, size=view_size, composite=True)
+            rendered = await in_thread(app.render, model.asset_id, model.version, size=view_size, composite=True)
+        except Exception as exc:  # the run itself succeeded; say why there is no picture
+            log.warning("render after run failed: %s", exc, exc_info=not isinstance(exc, UserError))
+            lines.append(f"render failed ({type(exc).__name__}: {exc}); call render_views to retry.")
+        else:
             images.append(png_content(rendered.composite.read_bytes()))
             model.rendered = True
-            lines.append(f"image: 8 views (azimuths {', '.join(f'{a:g}' for a in rendered.azimuths)} deg, "
-                         "elevation 15 deg), left to right, top to bottom.")
-        except Exception as exc:  # the run itself succeeded; say why there is no picture
-            lines.append(f"render failed ({type(exc).__name__}: {exc}); call render_views to retry.")
+            lines.append(f"image: {len(rendered.files)} views (azimuths "
+                         f"{', '.join(f'{a:g}' for a in rendered.azimuths)} deg, elevation 15 deg), "
+                         "left to right, top to bottom.")
     if ex.stdout.strip():
         lines.append(f"stdout:\n{_clip(ex.stdout, 2000)}")
-    if not checks.passed:
+    if not model.checks.passed:
         lines.append("Next: fix the failed checks with edit_program, then re-check.")
     return respond(model, "\n".join(lines), images)
+
+
+def _failed_result(ex: Execution) -> CallToolResult:
+    rec = ex.record
+    model = RunResult(ok=False, asset_id=rec.asset_id, version=rec.version, parent=rec.parent, status="failed",
+                      error=ex.error, stdout=_clip(ex.stdout), seconds=ex.seconds,
+                      resources=ResourceLinks(program=version_uri(rec.asset_id, rec.version, "program.py")))
+    text = (f"FAILED: the program did not produce a scene; stored as {rec.asset_id} v{rec.version} "
+            f"(status failed).\n{error_text(ex.error)}\n"
+            f"Fix it with edit_program(asset_id={rec.asset_id!r}, edits=[{{old, new}}]) "
+            "or run_program with the corrected source.")
+    if ex.stdout.strip():
+        text += f"\nstdout:\n{_clip(ex.stdout, 2000)}"
+    return respond(model, text, is_error=True)
+
+
+def _ok_result(app: App, ex: Execution) -> tuple[RunResult, list[str]]:
+    """Structured result and text lines for a run that produced a scene."""
+    rec, scene = ex.record, ex.scene
+    report = ex.report or {"passed": False, "verdicts": [],
+                           "summary": "default checks unavailable (server error, see its log)"}
+    verdicts = [Verdict(**v) for v in report.get("verdicts", [])]
+    failed = [v for v in verdicts if not v.passed]
+    checks = ChecksSummary(passed=bool(report.get("passed", True)), summary=report.get("summary", ""),
+                           total=len(verdicts), failed=len(failed), verdicts=verdicts)
+
+    def uri(rel: str) -> str:
+        return version_uri(rec.asset_id, rec.version, rel)
+
+    links = ResourceLinks(program=uri("program.py"), report=uri("report.json"), scene_glb=uri("scene.glb"),
+                          robot_urdf=uri("robot.urdf") if scene.joints else None,
+                          views=[uri(f"views/{i}.png") for i in range(8)])
+    boxes, limit, b = part_boxes(scene), app.config.max_parts_listed, scene.bounds
+    model = RunResult(
+        ok=True, asset_id=rec.asset_id, version=rec.version, parent=rec.parent, status="ok", stdout=_clip(ex.stdout),
+        seconds=ex.seconds, part_count=len(scene.parts), triangle_count=scene.triangle_count,
+        bounds=[list(map(float, b[0])), list(map(float, b[1]))], parts=boxes[:limit],
+        parts_truncated=max(0, len(boxes) - limit), joints=joint_infos(scene), checks=checks, resources=links,
+    )
+    lines = [f"OK: stored {rec.asset_id} v{rec.version}" + (f" (parent v{rec.parent})" if rec.parent else "")
+             + f": {len(scene.parts)} parts, {scene.triangle_count} triangles, {ex.seconds:.2f} s.",
+             f"overall size (x, y, z) = {fmt_vec(b[1] - b[0])}, min corner {fmt_vec(b[0])}, "
+             f"max corner {fmt_vec(b[1])}", "parts:"]
+    lines += part_lines(boxes, min(limit, 25))
+    for j in model.joints:
+        lim = f" limit [{j.limit[0]:.3f}, {j.limit[1]:.3f}]" if j.limit else ""
+        lines.append(f"joint {j.name}: {j.type} {j.parent} -> {j.child}, axis {fmt_vec(j.axis)}{lim}")
+    lines.append(f"default checks: {'PASSED' if checks.passed else 'FAILED'}: {checks.summary}")
+    lines += verdict_lines(failed)
+    return model, lines
 
 
 def _clip(text: str, limit: int = 8000) -> str:
