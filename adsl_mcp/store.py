@@ -364,16 +364,23 @@ class Store:
             rows = db.execute("SELECT * FROM versions WHERE asset_id=? ORDER BY n", (asset_id,)).fetchall()
         return [_version(r) for r in rows]
 
-    def list_assets(self, *, limit: int = 100, offset: int = 0) -> tuple[list[AssetRecord], int]:
-        """Assets, most recently updated first, and the total count."""
+    def list_assets(self, *, limit: int = 100, offset: int = 0, query: str | None = None
+                    ) -> tuple[list[AssetRecord], int]:
+        """Assets, most recently updated first, and the total count; ``query``
+        keeps those whose id or name contains it (case-insensitive)."""
+        where, args = "", []
+        if query:
+            literal = query.lower().replace("\\", "\\\\").replace("%", "\\%").replace("_", "\\_")
+            where = " WHERE lower(a.id) LIKE ? ESCAPE '\\' OR lower(a.name) LIKE ? ESCAPE '\\'"
+            args = [f"%{literal}%"] * 2
         with self._connect() as db:
-            total = db.execute("SELECT COUNT(*) FROM assets").fetchone()[0]
+            total = db.execute(f"SELECT COUNT(*) FROM assets a{where}", args).fetchone()[0]
             rows = db.execute(
                 "SELECT a.*, v.status AS latest_status,"
                 " (SELECT COUNT(*) FROM versions WHERE asset_id=a.id) AS nver"
-                " FROM assets a LEFT JOIN versions v ON v.asset_id=a.id AND v.n=a.latest"
+                f" FROM assets a LEFT JOIN versions v ON v.asset_id=a.id AND v.n=a.latest{where}"
                 " ORDER BY a.updated DESC, a.id LIMIT ? OFFSET ?",
-                (int(limit), int(offset)),
+                (*args, int(limit), int(offset)),
             ).fetchall()
         return [_asset(r) for r in rows], int(total)
 

@@ -230,6 +230,8 @@ async def test_store_tools_and_reference(server, laptop, mode):
     async with Client(server, mode=mode) as c:
         r = await c.call_tool("list_assets", {"limit": 500})
         assert laptop in {a["asset_id"] for a in r.structured_content["assets"]}
+        r = await c.call_tool("list_assets", {"query": laptop})
+        assert [a["asset_id"] for a in r.structured_content["assets"]] == [laptop]
         r = await c.call_tool("list_assets", {"limit": 1})
         assert len(r.structured_content["assets"]) == 1 and r.structured_content["next_offset"] == 1
         r = await c.call_tool("get_program", {"asset_id": laptop, "version": 1})

@@ -40,6 +40,17 @@ def test_reopen_sees_everything(tmp_path):
     assert total == 3 and {a.asset_id for a in assets} == set(ids)
 
 
+def test_list_assets_filters_by_id_or_name(tmp_path):
+    store = Store(tmp_path)
+    for name in ("Oak Table", "Lamp", "table_50%_off"):
+        store.add_version("scene = 1\n", name=name)
+    assets, total = store.list_assets(query="TABLE")
+    assert total == 2 and {a.name for a in assets} == {"Oak Table", "table_50%_off"}
+    assert [a.name for a in store.list_assets(query="50%")[0]] == ["table_50%_off"]  # % is literal
+    assert store.list_assets(query="_")[1] == 1  # _ is literal too (ids use '-')
+    assert store.list_assets(query="chair") == ([], 0)
+
+
 def test_unknown_asset_names_close_ids(tmp_path):
     store = Store(tmp_path)
     rec = store.add_version("scene = 1\n", name="lamp")

@@ -109,10 +109,12 @@ def register(mcp: MCPServer, app: App) -> None:
     async def list_assets(
         offset: Annotated[int, Field(ge=0, description="Skip this many (most recently updated first).")] = 0,
         limit: Annotated[int, Field(ge=1, le=500, description="Return at most this many.")] = 50,
+        query: Annotated[str | None, Field(max_length=120, description=(
+            "Only assets whose id or name contains this text (case-insensitive)."))] = None,
     ) -> Annotated[CallToolResult, AssetList]:
         """Stored assets, most recently updated first, with their latest version and status."""
         with tool_errors("list_assets"):
-            assets, total = await in_thread(app.store.list_assets, limit=limit, offset=offset)
+            assets, total = await in_thread(app.store.list_assets, limit=limit, offset=offset, query=query)
             rows = [AssetSummary(asset_id=a.asset_id, name=a.name, latest=a.latest, latest_status=a.latest_status,
                                  versions=a.versions, updated=a.updated, uri=asset_uri(a.asset_id)) for a in assets]
             nxt = offset + len(rows) if offset + len(rows) < total else None
@@ -120,7 +122,8 @@ def register(mcp: MCPServer, app: App) -> None:
             lines = [f"{total} asset(s)" + (f"; showing {offset + 1}-{offset + len(rows)}" if rows else "")]
             lines += [f"  {r.asset_id}  {r.name!r}  v{r.latest} {r.latest_status}" for r in rows]
             if nxt is not None:
-                lines.append(f"more: list_assets(offset={nxt})")
+                more = f", query={query!r}" if query else ""
+                lines.append(f"more: list_assets(offset={nxt}{more})")
             return respond(model, "\n".join(lines))
 
 
