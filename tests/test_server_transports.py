@@ -152,6 +152,11 @@ def test_mcp_inspector_cli_lists_and_calls_tools(tmp_path):
     result = json.loads(called.stdout)
     assert result["structuredContent"]["ok"] is True and not result.get("isError")
     assert result["content"][0]["text"].startswith("OK: stored")
+    prompt = subprocess.run(base + ["--method", "prompts/get", "--prompt-name", "workflow",
+                                    "--prompt-args", "request=a garden bench"],
+                            capture_output=True, text=True, timeout=120)
+    assert prompt.returncode == 0, prompt.stderr
+    assert "a garden bench" in json.loads(prompt.stdout)["messages"][0]["content"]["text"]
 
 
 def test_stdio_stdout_carries_only_protocol_messages(tmp_path):
