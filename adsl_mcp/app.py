@@ -309,34 +309,17 @@ class App:
         meta_path = folder / "meta.json"
         with self._lock(f"render:{rec.asset_id}:{rec.version}:{key}"):
             meta = json.loads(meta_path.read_text()) if meta_path.exists() else None
+            fresh = None  # the RenderedViews when rendered now (saves decoding the PNGs again)
             if meta is None:
-                from adsl.render import render_views, to_png
-
-                try:
-                    out = render_views(scene, views=views, elevation=float(elevation), size=size, mode=mode,
-                                       joint_values=joint_values or None, highlight=highlight or None)
-                except ValueError as exc:  # bad highlight selector, mode/highlight clash, empty scene
-                    raise UserError(str(exc)) from exc
-                for i, image in enumerate(out.images):
-                    atomic_write(folder / f"{i}.png", to_png(image))
-                legend = getattr(out, "legend", None)
-                meta = {"azimuths": [float(a) for a in out.azimuths], "count": len(out.images),
+                fresh = _render(scene, folder, views=views, elevation=float(elevation), size=size, mode=mode,
+                                joint_values=joint_values or None, highlight=highlight or None)
+                legend = getattr(fresh, "legend", None)
+                meta = {"azimuths": [float(a) for a in fresh.azimuths], "count": len(fresh.images),
                         "legend": {k: [int(c) for c in rgb] for k, rgb in legend.items()} if legend else None}
                 atomic_write(meta_path, json.dumps(meta))
             comp = folder / "composite.png"
             if composite and not comp.exists():
-                import numpy as np
-                from PIL import Image as PILImage
-                from adsl.render import compose_grid, to_png
-
-                images = [np.asarray(PILImage.open(folder / f"{i}.png").convert("RGB")) for i in range(meta["count"])]
-                grid = compose_grid(images)
-                scale = MAX_COMPOSITE / max(grid.shape[:2])
-                if scale < 1:  # keep the image a model sees within sane pixel and byte budgets
-                    small = PILImage.fromarray(grid).resize(
-                        (round(grid.shape[1] * scale), round(grid.shape[0] * scale)), PILImage.LANCZOS)
-                    grid = np.asarray(small)
-                atomic_write(comp, to_png(grid))
+                atomic_write(comp, _composite_png(fresh, folder, meta["count"]))
         legend = {k: tuple(v) for k, v in meta["legend"].items()} if meta.get("legend") else None
         return Rendered([folder / f"{i}.png" for i in range(meta["count"])], comp if composite else None,
                         meta["azimuths"], legend, key)
@@ -401,6 +384,37 @@ class App:
         finally:
             if tmp.exists():
                 shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _render(scene: "Scene", folder: Path, **params: Any):
+    """Render views and write them as ``folder/<i>.png``; returns the RenderedViews."""
+    from adsl.render import render_views, to_png
+
+    try:
+        out = render_views(scene, **params)
+    except ValueError as exc:  # bad highlight selector, mode/highlight clash, empty scene
+        raise UserError(str(exc)) from exc
+    for i, image in enumerate(out.images):
+        atomic_write(folder / f"{i}.png", to_png(image))
+    return out
+
+
+def _composite_png(fresh: Any, folder: Path, count: int) -> bytes:
+    """One labelled grid of the views, scaled to at most MAX_COMPOSITE pixels."""
+    import numpy as np
+    from PIL import Image as PILImage
+
+    from adsl.render import compose_grid, to_png
+
+    if fresh is not None:
+        grid = compose_grid(fresh)
+    else:
+        grid = compose_grid([np.asarray(PILImage.open(folder / f"{i}.png").convert("RGB")) for i in range(count)])
+    scale = MAX_COMPOSITE / max(grid.shape[:2])
+    if scale < 1:  # keep the image a model sees within sane pixel and byte budgets
+        size = (round(grid.shape[1] * scale), round(grid.shape[0] * scale))
+        grid = np.asarray(PILImage.fromarray(grid).resize(size, PILImage.LANCZOS))
+    return to_png(grid)
 
 
 @contextmanager
