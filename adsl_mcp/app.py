@@ -19,12 +19,12 @@ import os
 import shutil
 import tempfile
 import threading
-import time
 from collections import OrderedDict
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Callable, Iterator, Mapping, Sequence
+from typing import TYPE_CHECKING, Any
 
 from adsl_mcp.config import ServerConfig
 from adsl_mcp.models import ErrorInfo
@@ -156,7 +156,7 @@ class App:
         """Start the sandbox in the background so the first program runs fast."""
         def start() -> None:
             try:
-                self.sandbox
+                _ = self.sandbox  # the property starts the zygote
             except Exception:  # reported again, with context, on first use
                 log.exception("sandbox start-up failed")
 

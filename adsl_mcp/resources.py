@@ -114,7 +114,8 @@ def register(mcp: MCPServer, app: App) -> None:
         with resource_errors(f"{asset_id} v{n} meshes/{folder}/{file}"):
             return _urdf_member(app, asset_id, _version(n), f"meshes/{folder}/{file}")
 
-    @mcp.resource(f"{V}/exports/{{file}}", name="export_file", title="Exported mesh", mime_type="application/octet-stream")
+    @mcp.resource(f"{V}/exports/{{file}}", name="export_file", title="Exported mesh",
+                  mime_type="application/octet-stream")
     def export_file(asset_id: str, n: str, file: str) -> bytes:
         with resource_errors(f"{asset_id} v{n} exports/{file}"):
             stem, _, ext = file.rpartition(".")
@@ -140,7 +141,8 @@ def register(mcp: MCPServer, app: App) -> None:
 
 
 def _register_example(mcp: MCPServer, name: str) -> None:
-    @mcp.resource(f"adsl://examples/{name}", name=f"example_{name}", title=f"Example: {name}", mime_type="text/x-python")
+    @mcp.resource(f"adsl://examples/{name}", name=f"example_{name}", title=f"Example: {name}",
+                  mime_type="text/x-python")
     def example_program() -> str:
         return docs.example_source(name)
 

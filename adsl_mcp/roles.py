@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import string
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 from typing import Annotated
 
@@ -47,7 +47,7 @@ def _doc(which: str) -> str:
         return "(the DSL reference is not installed; call the get_dsl_reference tool)"
 
 
-@lru_cache(maxsize=None)
+@cache
 def load_prompt(role: str) -> PromptTemplate:
     path = _DIR / f"{role}.md"
     if not path.exists():

@@ -59,7 +59,7 @@ def start_server(port: int, workspace: str, workers: int | None) -> subprocess.P
             return proc
         except OSError:
             if proc.poll() is not None:
-                raise SystemExit(f"server exited: {proc.stderr.read().decode()}")
+                raise SystemExit(f"server exited: {proc.stderr.read().decode()}") from None
             time.sleep(0.2)
     proc.kill()
     raise SystemExit("server did not start within 90 s")
@@ -131,7 +131,8 @@ def main() -> int:
           f"(render={'on' if args.render else 'off'}, {os.cpu_count()} CPUs)")
     print(f"{'calls':>6} {'errors':>6} {'p50 ms':>8} {'p95 ms':>8} {'max ms':>8} {'mean ms':>8} {'calls/s':>8}")
     if latencies:
-        print(f"{total:>6} {len(errors):>6} {percentile(latencies, 50) * 1e3:>8.0f} {percentile(latencies, 95) * 1e3:>8.0f} "
+        p50, p95 = percentile(latencies, 50) * 1e3, percentile(latencies, 95) * 1e3
+        print(f"{total:>6} {len(errors):>6} {p50:>8.0f} {p95:>8.0f} "
               f"{max(latencies) * 1e3:>8.0f} {statistics.mean(latencies) * 1e3:>8.0f} {len(latencies) / wall:>8.1f}")
     for e in errors[:10]:
         print("error:", e)

@@ -18,7 +18,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from adsl_mcp.store import Store  # noqa: E402
+from adsl_mcp.store import Store
 
 FILES = {"scene.adsl": b"x" * 100_000, "report.json": "{}", "run.json": "{}"}
 
@@ -54,7 +54,8 @@ def main() -> None:
     print(f"{'writers':<12} {'versions':>8} {'versions/s':>11} {'ms/version':>11}")
     for kind, workers in (("thread", 1), ("thread", 4), ("process", 2), ("process", 4)):
         rate = measure(kind, workers, args.versions // workers)
-        print(f"{workers} {kind + 'es' if kind == 'process' else kind + 's':<10} {args.versions:>8} {rate:>11.0f} {1e3 / rate:>11.2f}")
+        label = f"{workers} {kind}{'es' if kind == 'process' else 's'}"
+        print(f"{label:<12} {args.versions:>8} {rate:>11.0f} {1e3 / rate:>11.2f}")
 
 
 if __name__ == "__main__":

@@ -110,8 +110,8 @@ async def test_failed_program_is_an_error_stored_and_fixable(server, mode):
 @MODES
 async def test_edit_that_does_not_match_once_stores_nothing(server, app, mode):
     async with Client(server, mode=mode) as c:
-        r = await c.call_tool("run_program", {"source": "from adsl import *\n# a\n# a\nscene = Cube(1, center=(0, 0, 0.5))\n",
-                                              "render": False})
+        source = "from adsl import *\n# a\n# a\nscene = Cube(1, center=(0, 0, 0.5))\n"
+        r = await c.call_tool("run_program", {"source": source, "render": False})
         assert not r.is_error, r.content[0].text
         asset = r.structured_content["asset_id"]
         r = await c.call_tool("edit_program", {"asset_id": asset, "edits": [
@@ -119,7 +119,8 @@ async def test_edit_that_does_not_match_once_stores_nothing(server, app, mode):
         assert r.is_error and "edits[1].old occurs 2 times" in r.content[0].text
         assert "Nothing was stored" in r.content[0].text
         r = await c.call_tool("edit_program", {"asset_id": asset, "edits": [{"old": "Sphere(", "new": "x"}]})
-        assert r.is_error and "edits[0].old does not occur" in r.content[0].text and "match count 0" in r.content[0].text
+        assert r.is_error and "edits[0].old does not occur" in r.content[0].text
+        assert "match count 0" in r.content[0].text
         r = await c.call_tool("edit_program", {"asset_id": asset, "edits": []})
         assert r.is_error
     assert [v.version for v in app.store.versions(asset)] == [1]
@@ -266,7 +267,7 @@ async def test_resources(server, laptop, mode):
         assert Image.open(io.BytesIO(view)).size == (512, 512)
         glb = base64.b64decode((await c.read_resource(f"{base}/scene.glb")).contents[0].blob)
         assert glb[:4] == b"glTF"
-        with pytest.raises(MCPError, match="views are 0..7"):
+        with pytest.raises(MCPError, match=r"views are 0\.\.7"):
             await c.read_resource(f"{base}/views/8.png")
         with pytest.raises(MCPError, match="no version 7"):
             await c.read_resource(f"adsl://assets/{laptop}/v/7/program.py")

@@ -67,7 +67,7 @@ def http_server(tmp_path_factory):
             break  # up: a bare GET without a session is refused
         except OSError:
             if proc.poll() is not None:
-                raise RuntimeError(proc.stderr.read().decode())
+                raise RuntimeError(proc.stderr.read().decode()) from None
             time.sleep(0.2)
     yield url
     proc.terminate()

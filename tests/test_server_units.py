@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, strategies as st
+from hypothesis import given
+from hypothesis import strategies as st
 
 from adsl_mcp.app import UserError, apply_edits
 from adsl_mcp.summaries import anchors, glob_match

@@ -59,7 +59,7 @@ def test_unknown_asset_names_close_ids(tmp_path):
     assert "list_assets" in str(exc.value)
     with pytest.raises(UnknownAssetError, match="not a valid id"):
         store.get_asset("../etc")
-    with pytest.raises(UnknownVersionError, match="versions are 1..1"):
+    with pytest.raises(UnknownVersionError, match=r"versions are 1\.\.1"):
         store.get_version(rec.asset_id, 7)
     with pytest.raises(UnknownAssetError):
         store.add_version("x", asset_id="nope-000000")

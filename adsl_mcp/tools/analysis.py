@@ -79,7 +79,7 @@ def register(mcp: MCPServer, app: App) -> None:
             model = InspectResult(
                 asset_id=asset_id, version=rec.version, label=scene.label, part_count=len(scene.parts),
                 triangle_count=scene.triangle_count, bounds=(tuple(map(float, b[0])), tuple(map(float, b[1]))),
-                links=[l.name for l in scene.links], joints=joint_infos(scene), nodes=page,
+                links=[link.name for link in scene.links], joints=joint_infos(scene), nodes=page,
                 nodes_truncated=len(listed) - len(page), next_offset=nxt,
             )
             lines = [f"{asset_id} v{rec.version} {scene.label!r}: {len(scene.parts)} parts, "

@@ -13,13 +13,30 @@ from adsl_mcp import docs
 from adsl_mcp.app import App, Execution, UserError, apply_edits
 from adsl_mcp.errors import tool_errors
 from adsl_mcp.models import (
-    AssetList, AssetSummary, ChecksSummary, DslReference, Edit, ErrorInfo, ProgramResult, ResourceLinks,
-    RunResult, Verdict, VersionSummary,
+    AssetList,
+    AssetSummary,
+    ChecksSummary,
+    DslReference,
+    Edit,
+    ErrorInfo,
+    ProgramResult,
+    ResourceLinks,
+    RunResult,
+    Verdict,
+    VersionSummary,
 )
 from adsl_mcp.store import ASSET_ID_PATTERN
 from adsl_mcp.summaries import error_text, fmt_vec, joint_infos, part_boxes, part_lines, verdict_lines
 from adsl_mcp.tools._common import (
-    APPENDS, READ_ONLY, Steps, asset_uri, in_thread, png_content, respond, version_uri, viewer_meta,
+    APPENDS,
+    READ_ONLY,
+    Steps,
+    asset_uri,
+    in_thread,
+    png_content,
+    respond,
+    version_uri,
+    viewer_meta,
 )
 
 log = logging.getLogger("adsl_mcp")

@@ -32,7 +32,8 @@ def register(mcp: MCPServer, app: App) -> None:
         joint_values: Annotated[dict[str, float] | None, Field(description=(
             "Pose to render, joint name -> value (radians or metres); others stay at rest."))] = None,
         highlight: Annotated[list[str] | None, Field(description=(
-            "Part paths or globs (like 'cabinet/door_*') drawn in orange, the rest ghosted (shaded mode only)."))] = None,
+            "Part paths or globs (like 'cabinet/door_*') drawn in orange, the rest ghosted "
+            "(shaded mode only)."))] = None,
         composite: Annotated[bool, Field(description="One grid image of all views instead of one image each.")] = True,
     ) -> Annotated[CallToolResult, RenderResult]:
         """Render a stored version from several directions (optionally posed, part-coloured or with
