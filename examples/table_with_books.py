@@ -19,22 +19,22 @@ class Table(Asset):
             self.attach_part(f"leg_{i}", leg_part)
 
 
-def book_stack(sizes, colors, twists):
-    """Books piled bottom-up, each turned a little about the vertical axis."""
-    books = [rotate_shape(Cube(size, color=color), axis="+z", angle=twist)
-             for size, color, twist in zip(sizes, colors, twists)]
-    return stack_shapes(books, axis="+z")
+def book_stack(books):
+    """Books piled bottom-up from (size, colour, twist in degrees) triples."""
+    volumes = [rotate_shape(Cube(size, color=color), axis="+z", angle=twist) for size, color, twist in books]
+    return stack_shapes(volumes, axis="+z")
 
 
 class TableWithBooks(Asset):
     def __init__(self):
         super().__init__("table_with_books")
         table = self.attach_part("table", Table())
-        stack = book_stack(
-            sizes=[(0.24, 0.17, 0.045), (0.22, 0.15, 0.03), (0.2, 0.14, 0.05), (0.17, 0.12, 0.025)],
-            colors=[(0.15, 0.3, 0.6), (0.7, 0.2, 0.15), (0.2, 0.5, 0.3), (0.85, 0.75, 0.3)],
-            twists=[0, 8, -6, 14],
-        )
+        stack = book_stack([
+            ((0.24, 0.17, 0.045), (0.15, 0.3, 0.6), 0),
+            ((0.22, 0.15, 0.03), (0.7, 0.2, 0.15), 8),
+            ((0.2, 0.14, 0.05), (0.2, 0.5, 0.3), -6),
+            ((0.17, 0.12, 0.025), (0.85, 0.75, 0.3), 14),
+        ])
         stack = align_anchors(stack, table.tabletop, anchor="bottom", target_anchor="top", offset=(0.3, 0.05, 0))
         self.attach_part("books", stack)
 
