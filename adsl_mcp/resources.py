@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import json
 
+import anyio
+
 from mcp.server.mcpserver import MCPServer
 from mcp.server.mcpserver.exceptions import ResourceNotFoundError
 
@@ -138,6 +140,36 @@ def register(mcp: MCPServer, app: App) -> None:
             if not path.exists():
                 raise ResourceNotFoundError(f"no rendered view views/{key}/{i}.png; call render_views first")
             return path.read_bytes()
+
+
+def register_completions(mcp: MCPServer, app: App) -> None:
+    """Argument completion for the resource templates: asset ids, versions, views, examples."""
+    from mcp.types import Completion, ResourceTemplateReference
+
+    @mcp.completion()
+    async def complete(ref, argument, context) -> Completion | None:
+        if not isinstance(ref, ResourceTemplateReference):
+            return None
+        known = dict(getattr(context, "arguments", None) or {})
+        values = await anyio.to_thread.run_sync(lambda: _candidates(app, ref.uri, argument.name, known))
+        matches = [v for v in values if v.startswith(argument.value or "")]
+        return Completion(values=matches[:100], total=len(matches), has_more=len(matches) > 100)
+
+
+def _candidates(app: App, template: str, name: str, known: dict[str, str]) -> list[str]:
+    if name == "asset_id":
+        return [a.asset_id for a in app.store.list_assets(limit=500)[0]]
+    if name == "name" and template.startswith("adsl://examples/"):
+        return docs.example_names()
+    asset_id = known.get("asset_id")
+    if name == "n" and asset_id:
+        try:
+            return [str(v.version) for v in reversed(app.store.versions(asset_id))]
+        except KeyError:
+            return []
+    if name == "i":
+        return [str(i) for i in range(8)]
+    return []
 
 
 def _register_example(mcp: MCPServer, name: str) -> None:

@@ -52,6 +52,7 @@ def build_server(config: ServerConfig | None = None, *, app: App | None = None) 
 
     register_all(server, app)
     resources.register(server, app)
+    resources.register_completions(server, app)
     roles.register(server)
     _register_addons(server, app)
     server.adsl_app = app  # for callers that need to close it (main, tests)

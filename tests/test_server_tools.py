@@ -13,6 +13,7 @@ import warnings
 
 import pytest
 from mcp import Client, MCPDeprecationWarning, MCPError
+from mcp.types import ResourceTemplateReference
 from PIL import Image
 
 from adsl_mcp import docs
@@ -267,6 +268,13 @@ async def test_resources(server, laptop, mode):
         assert Image.open(io.BytesIO(view)).size == (512, 512)
         glb = base64.b64decode((await c.read_resource(f"{base}/scene.glb")).contents[0].blob)
         assert glb[:4] == b"glTF"
+        ref = ResourceTemplateReference(type="ref/resource", uri="adsl://assets/{asset_id}/v/{n}/program.py")
+        done = await c.complete(ref, {"name": "asset_id", "value": laptop[:4]})
+        assert laptop in done.completion.values
+        done = await c.complete(ref, {"name": "n", "value": ""}, {"asset_id": laptop})
+        assert done.completion.values == ["1"]
+        ref = ResourceTemplateReference(type="ref/resource", uri="adsl://examples/{name}")
+        assert (await c.complete(ref, {"name": "name", "value": "ca"})).completion.values == ["cabinet"]
         with pytest.raises(MCPError, match=r"views are 0\.\.7"):
             await c.read_resource(f"{base}/views/8.png")
         with pytest.raises(MCPError, match="no version 7"):
