@@ -10,7 +10,6 @@ from __future__ import annotations
 import json
 
 import anyio
-
 from mcp.server.mcpserver import MCPServer
 from mcp.server.mcpserver.exceptions import ResourceNotFoundError
 
