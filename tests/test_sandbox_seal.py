@@ -7,6 +7,8 @@ import mmap
 import os
 import resource
 import socket
+import subprocess
+import sys
 import threading
 
 import pytest
@@ -77,34 +79,43 @@ def attempt(fn) -> str:
         return f"ValueError: {exc}"
 
 
+def _layer_checks() -> dict:
+    """What the sealed child may and may not do (runs inside the child)."""
+    parent = os.getppid()
+    t = threading.Thread(target=lambda: None)
+    t.start()
+    t.join()
+    return {
+        "thread": "allowed",
+        "read_etc": attempt(lambda: open("/etc/hostname").read()),
+        "read_stdlib": attempt(lambda: open(os.__file__).read(10)),
+        "write_tmp": attempt(lambda: open("/tmp/adsl-seal-test", "w")),
+        "socket": attempt(lambda: socket.socket()),
+        "fork": attempt(os.fork),
+        "exec": attempt(lambda: os.execv("/bin/true", ["true"])),
+        "signal_parent": attempt(lambda: os.kill(parent, 0)),
+        "signal_self": attempt(lambda: os.kill(os.getpid(), 0)),
+        "wx_memory": attempt(
+            lambda: mmap.mmap(-1, 4096, prot=mmap.PROT_READ | mmap.PROT_WRITE | mmap.PROT_EXEC)
+        ),
+        "raise_limit": attempt(lambda: resource.setrlimit(resource.RLIMIT_AS, (-1, -1))),
+        "undo_pdeathsig": attempt(lambda: _prctl(1, 0)),
+        "make_dumpable": attempt(lambda: _prctl(4, 1)),
+        "uid": os.getuid(),
+        "limits": [list(resource.getrlimit(k)) for k in LIMITS],
+    }
+
+
 def test_each_layer_denies_what_it_should():
-    parent = os.getpid()
-
-    def checks():
-        t = threading.Thread(target=lambda: None)
-        t.start()
-        t.join()
-        return {
-            "thread": "allowed",
-            "read_etc": attempt(lambda: open("/etc/hostname").read()),
-            "read_stdlib": attempt(lambda: open(os.__file__).read(10)),
-            "write_tmp": attempt(lambda: open("/tmp/adsl-seal-test", "w")),
-            "socket": attempt(lambda: socket.socket()),
-            "fork": attempt(os.fork),
-            "exec": attempt(lambda: os.execv("/bin/true", ["true"])),
-            "signal_parent": attempt(lambda: os.kill(parent, 0)),
-            "signal_self": attempt(lambda: os.kill(os.getpid(), 0)),
-            "wx_memory": attempt(
-                lambda: mmap.mmap(-1, 4096, prot=mmap.PROT_READ | mmap.PROT_WRITE | mmap.PROT_EXEC)
-            ),
-            "raise_limit": attempt(lambda: resource.setrlimit(resource.RLIMIT_AS, (-1, -1))),
-            "undo_pdeathsig": attempt(lambda: _prctl(1, 0)),
-            "make_dumpable": attempt(lambda: _prctl(4, 1)),
-            "uid": os.getuid(),
-            "limits": [list(resource.getrlimit(k)) for k in LIMITS],
-        }
-
-    got = in_sealed_child(checks)
+    # Fork from a fresh interpreter: this pytest process may already own
+    # threads (the renderer's GL thread) whose locks a forked child inherits.
+    here = os.path.dirname(os.path.abspath(__file__))
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([here, os.environ.get("PYTHONPATH", "")])}
+    proc = subprocess.run(
+        [sys.executable, os.path.abspath(__file__)], capture_output=True, text=True, env=env, timeout=60
+    )
+    assert proc.returncode == 0, proc.stderr
+    got = json.loads(proc.stdout.strip().splitlines()[-1])
     assert "error" not in got, got["error"] if "error" in got else ""
     assert got == {
         "thread": "allowed",
@@ -135,3 +146,7 @@ def test_without_bubblewrap_every_child_drops_root_itself():
     assert r.ok, r.error
     assert "bubblewrap" not in r.layers
     assert ("drop-root" in r.layers) == (os.geteuid() == 0)
+
+
+if __name__ == "__main__":
+    print(json.dumps(in_sealed_child(_layer_checks)))
