@@ -8,6 +8,11 @@ load too). Prints latency percentiles and checks that every call succeeded
 and every version was stored exactly once.
 
     python bench/bench_server_load.py [--clients 8] [--calls 25] [--render] [--workers N]
+                                      [--servers 2 --shared-asset]
+
+``--servers N`` starts N server processes on one workspace (clients spread
+round-robin); ``--shared-asset`` makes every client add versions to one
+asset, so version numbering is contended across processes.
 """
 
 from __future__ import annotations
@@ -65,11 +70,12 @@ def start_server(port: int, workspace: str, workers: int | None) -> subprocess.P
     raise SystemExit("server did not start within 90 s")
 
 
-async def one_client(url: str, k: int, calls: int, render: bool, latencies: list, errors: list, ids: list) -> None:
+async def one_client(url: str, k: int, calls: int, render: bool, latencies: list, errors: list, ids: list,
+                     shared: str | None = None) -> None:
     from mcp import Client
 
     async with Client(url) as client:
-        asset_id = None
+        asset_id = shared
         for i in range(calls):
             args = {"source": PROGRAM.format(w=1.0 + 0.01 * (k * calls + i)), "render": render, "view_size": 256}
             if asset_id:
@@ -88,14 +94,15 @@ async def one_client(url: str, k: int, calls: int, render: bool, latencies: list
             ids.append((asset_id, r.structured_content["version"]))
 
 
-async def run(url: str, clients: int, calls: int, render: bool) -> tuple[list, list, list, float]:
+async def run(urls: list[str], clients: int, calls: int, render: bool,
+              shared: str | None = None) -> tuple[list, list, list, float]:
     latencies: list[float] = []
     errors: list[str] = []
     ids: list[tuple[str, int]] = []
     t0 = time.perf_counter()
     async with anyio.create_task_group() as tg:
         for k in range(clients):
-            tg.start_soon(one_client, url, k, calls, render, latencies, errors, ids)
+            tg.start_soon(one_client, urls[k % len(urls)], k, calls, render, latencies, errors, ids, shared)
     return latencies, errors, ids, time.perf_counter() - t0
 
 
@@ -109,26 +116,33 @@ def main() -> int:
     p.add_argument("--clients", type=int, default=8)
     p.add_argument("--calls", type=int, default=25)
     p.add_argument("--render", action="store_true", help="also render the 8-view image (256 px) on every call")
-    p.add_argument("--workers", type=int, default=None, help="sandbox workers (default: one per CPU)")
+    p.add_argument("--workers", type=int, default=None, help="sandbox workers per server (default: one per CPU)")
+    p.add_argument("--servers", type=int, default=1, help="server processes sharing one workspace")
+    p.add_argument("--shared-asset", action="store_true", help="all clients add versions to one asset")
     args = p.parse_args()
     warnings.filterwarnings("ignore")
     with tempfile.TemporaryDirectory(prefix="adsl-bench-") as workspace:
-        port = free_port()
-        server = start_server(port, workspace, args.workers)
+        ports = [free_port() for _ in range(args.servers)]
+        servers = [start_server(port, workspace, args.workers) for port in ports]
         try:
-            url = f"http://127.0.0.1:{port}/mcp"
-            anyio.run(run, url, 1, 1, args.render)  # warm-up: sandbox zygote, renderer
-            latencies, errors, ids, wall = anyio.run(run, url, args.clients, args.calls, args.render)
+            urls = [f"http://127.0.0.1:{port}/mcp" for port in ports]
+            for url in urls:  # warm-up: sandbox zygote, renderer
+                _, _, warm, _ = anyio.run(run, [url], 1, 1, args.render)
+            shared = warm[0][0] if args.shared_asset and warm else None
+            latencies, errors, ids, wall = anyio.run(run, urls, args.clients, args.calls, args.render, shared)
         finally:
-            server.terminate()
-            server.wait(30)
+            for server in servers:
+                server.terminate()
+                server.wait(30)
         total = args.clients * args.calls
         per_asset: dict[str, list[int]] = {}
         for asset_id, version in ids:
             per_asset.setdefault(asset_id, []).append(version)
-        gaps = [a for a, v in per_asset.items() if sorted(v) != list(range(1, len(v) + 1))]
-    print(f"adsl-mcp HTTP load: {args.clients} clients x {args.calls} run_program calls "
-          f"(render={'on' if args.render else 'off'}, {os.cpu_count()} CPUs)")
+        first = {a: (2 if a == shared else 1) for a in per_asset}  # the shared asset's v1 is the warm-up
+        gaps = [a for a, v in per_asset.items() if sorted(v) != list(range(first[a], first[a] + len(v)))]
+    print(f"adsl-mcp HTTP load: {args.clients} clients x {args.calls} run_program calls on {args.servers} "
+          f"server(s){', one shared asset' if shared else ''} (render={'on' if args.render else 'off'}, "
+          f"{os.cpu_count()} CPUs)")
     print(f"{'calls':>6} {'errors':>6} {'p50 ms':>8} {'p95 ms':>8} {'max ms':>8} {'mean ms':>8} {'calls/s':>8}")
     if latencies:
         p50, p95 = percentile(latencies, 50) * 1e3, percentile(latencies, 95) * 1e3
