@@ -355,21 +355,18 @@ class App:
             target = exports / f"scene.{fmt}"
             if not target.exists():
                 self._export_file(rec, target)
-            return Exported(fmt, [target], exports)
+            # OBJ colours live in a material library written beside it.
+            companions = [target.with_suffix(".mtl")] if fmt == "obj" else []
+            return Exported(fmt, [target, *(p for p in companions if p.exists())], exports)
 
     def _export_file(self, rec: VersionRecord, target: Path) -> None:
         from adsl.export import export_glb, export_mesh
 
+        # The exporters write atomically themselves (temp file + rename), and
+        # an OBJ must keep its own name so its .mtl reference stays valid.
         target.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=".export-", suffix=target.suffix)
-        os.close(fd)
-        try:
-            scene = self.scene(rec.asset_id, rec.version)
-            (export_glb if target.suffix == ".glb" else export_mesh)(scene, tmp)
-            os.replace(tmp, target)
-        finally:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
+        scene = self.scene(rec.asset_id, rec.version)
+        (export_glb if target.suffix == ".glb" else export_mesh)(scene, target)
 
     def _export_dir(self, rec: VersionRecord, root: Path) -> None:
         from adsl.export import export_urdf

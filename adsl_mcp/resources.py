@@ -120,9 +120,12 @@ def register(mcp: MCPServer, app: App) -> None:
     def export_file(asset_id: str, n: str, file: str) -> bytes:
         with resource_errors(f"{asset_id} v{n} exports/{file}"):
             stem, _, ext = file.rpartition(".")
-            if stem != "scene" or ext not in ("obj", "stl", "ply", "glb"):
-                raise ResourceNotFoundError(f"exports/{file}: expected scene.obj, scene.stl, scene.ply or scene.glb")
-            return app.export(asset_id, ext, _version(n)).files[0].read_bytes()
+            if stem != "scene" or ext not in ("obj", "mtl", "stl", "ply", "glb"):
+                raise ResourceNotFoundError(
+                    f"exports/{file}: expected scene.obj, scene.mtl, scene.stl, scene.ply or scene.glb")
+            # scene.mtl is the material library written with scene.obj
+            files = app.export(asset_id, "obj" if ext == "mtl" else ext, _version(n)).files
+            return next(f for f in files if f.suffix == f".{ext}").read_bytes()
 
     @mcp.resource(f"{V}/views/{{i}}.png", name="view", title="Standard view (512 px, shaded)", mime_type="image/png")
     def view(asset_id: str, n: str, i: str) -> bytes:

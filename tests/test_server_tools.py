@@ -217,6 +217,12 @@ async def test_export_every_format_as_readable_resource_links(server, laptop, mo
             assert link.type == "resource_link" and link.uri == r.structured_content["files"][0]["uri"]
             data = base64.b64decode((await c.read_resource(link.uri)).contents[0].blob)
             assert data.startswith(magic) and len(data) == r.structured_content["files"][0]["bytes"]
+            if fmt == "obj":  # the material library comes along, under the name the OBJ cites
+                names = [f["name"] for f in r.structured_content["files"]]
+                assert names == ["scene.obj", "scene.mtl"], names
+                assert b"mtllib scene.mtl" in data
+                mtl = (await c.read_resource(r.structured_content["files"][1]["uri"])).contents[0]
+                assert b"newmtl" in base64.b64decode(mtl.blob)
         r = await c.call_tool("export_asset", {"asset_id": laptop, "format": "urdf"})
         files = r.structured_content["files"]
         assert files[0]["name"] == "robot.urdf" and len(files) > 2
