@@ -22,8 +22,12 @@ shelf.attach_part("boards", boards)
 # Books standing on the bottom three boards, pushed against the left side.
 books = Asset("books")
 for row, board in enumerate(list(boards.parts.values())[:3], 1):
-    volumes = [Cube((0.03 + 0.008 * (k % 3), 0.2 - 0.01 * (k % 2), 0.22 + 0.03 * ((k * 7 + row) % 4)),
-                    color=COLORS[(k + row) % len(COLORS)]) for k in range(8 + row)]
+    sizes = [(0.03 + 0.008 * (k % 3), 0.2 - 0.01 * (k % 2), 0.22 + 0.03 * ((k * 7 + row) % 4))
+             for k in range(8 + row)]
+    # stack_shapes only moves along its axis, so give every book its bottom at z=0 first:
+    # books of different heights then all stand on the board instead of hovering.
+    volumes = [Cube(size, center=(0, 0, size[2] / 2), color=COLORS[(k + row) % len(COLORS)])
+               for k, size in enumerate(sizes)]
     line = stack_shapes(volumes, axis="+x")
     line = align_anchors(line, board, anchor="left_front_bottom", target_anchor="left_front_top",
                          offset=(0, 0.03, 0))

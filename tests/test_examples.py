@@ -35,3 +35,23 @@ def test_example_runs_and_passes_default_checks(app, name):
     errors = [v for v in ex.report["verdicts"] if not v["passed"] and v.get("severity") == "error"]
     assert not errors, errors
     assert ex.scene.bounds[0][2] == pytest.approx(0.0, abs=1e-3)  # stands on the floor
+
+
+# What each example promises beyond the default checks (the default checks cannot see a
+# book hovering beside a touching neighbour, for instance).
+PROMISES = {
+    "bookshelf": [{"kind": "supported_by", "a": "books/**", "b": "boards/*"}],
+    "table_with_books": [{"kind": "supported_by", "a": "books", "b": "table/tabletop"},
+                         {"kind": "count", "part": "table/leg_*", "n": 4}],
+    "laptop": [{"kind": "joint", "name": "lid", "type": "revolute"},
+               {"kind": "joint_motion", "name": "lid", "part": "lid", "direction": "+z", "start": "lower", "at": 1.5}],
+}
+
+
+@pytest.mark.parametrize("name", sorted(PROMISES))
+def test_example_keeps_its_promises(app, name):
+    from adsl.checks import check_constraints
+
+    ex = app.run(docs.example_source(name), name=name)
+    report = check_constraints(ex.scene, PROMISES[name], defaults=False)
+    assert report.passed, [v.message for v in report.verdicts if not v.passed]
