@@ -369,7 +369,9 @@ def test_many_parts(sandbox):
     src = "from adsl import *\nroot = Asset(label='many')\nc = cube((0.1, 0.1, 0.1))\nfor i in range(10_001):\n    root.attach_part(f'p{i}', c.copy())\nscene = root\n"
     r = attack(sandbox, src, timeout=10)
     assert r.error.type == "PartLimit"
-    assert r.error.message == "the scene has 10001 parts, more than the limit of 10000"
+    assert r.error.message == (
+        "the scene has 10001 solids (primitives and boolean operands), more than the limit of 10000"
+    )
 
 
 def test_millions_of_parts(sandbox):

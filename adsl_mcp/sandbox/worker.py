@@ -149,7 +149,11 @@ def _evaluate(namespace: dict, limits: dict):
             return diagnostics.not_an_asset(value)
         solids = _count_solids(value)
         if solids > limits["max_parts"]:  # refuse before spending time on geometry
-            return diagnostics.too_big("PartLimit", solids, limits["max_parts"], "parts")
+            # Counted before evaluation, boolean operands included: each one costs
+            # evaluation time even though a boolean becomes a single part.
+            return diagnostics.too_big(
+                "PartLimit", solids, limits["max_parts"], "solids (primitives and boolean operands)"
+            )
         from adsl.evaluate import evaluate
 
         scene = evaluate(value)
