@@ -291,7 +291,7 @@ async def test_edit_from_an_earlier_version_and_viewer_meta(server):
     source = "from adsl import *\nscene = Cube(0.4, center=(0, 0, 0.2))\n"
     async with Client(server) as c:
         tools = {t.name: t for t in (await c.list_tools()).tools}
-        for name in ("run_program", "edit_program", "inspect_asset"):  # MCP-Apps hosts show the 3D viewer
+        for name in ("run_program", "edit_program", "inspect_asset", "create_asset", "edit_asset"):  # MCP Apps
             assert tools[name].meta == {"ui": {"resourceUri": "ui://adsl/viewer"}}
         r = await c.call_tool("run_program", {"source": source, "render": False})
         asset = r.structured_content["asset_id"]

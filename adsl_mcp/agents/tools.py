@@ -23,7 +23,7 @@ from adsl_mcp.agents.roles import CodeCritique, ImageCritique, ObjectPlan
 from adsl_mcp.agents.trace import Trace
 from adsl_mcp.errors import resource_errors, tool_errors
 from adsl_mcp.store import ASSET_ID_PATTERN
-from adsl_mcp.tools._common import png_content, respond
+from adsl_mcp.tools._common import png_content, respond, viewer_meta
 
 __all__ = ["register", "AgentResult", "CritiqueResult", "RoundSummary"]
 
@@ -218,7 +218,7 @@ def register(mcp: MCPServer, app: Any) -> None:
                 warnings=verdict.checks.warnings, image_critic=verdict.image_critic,
                 code_critic=verdict.code_critic, error=verdict.error)
 
-    @mcp.tool(title="Create an asset (agent loop)", annotations=AGENT)
+    @mcp.tool(title="Create an asset (agent loop)", annotations=AGENT, meta=viewer_meta())
     async def create_asset(
         request: Request,
         ctx: Context,
@@ -241,7 +241,7 @@ def register(mcp: MCPServer, app: Any) -> None:
                 raise ToolError(str(exc)) from None
             return await _respond(app, result)
 
-    @mcp.tool(title="Edit an asset (agent loop)", annotations=AGENT)
+    @mcp.tool(title="Edit an asset (agent loop)", annotations=AGENT, meta=viewer_meta())
     async def edit_asset(
         asset_id: AssetId,
         instruction: Annotated[str, Field(min_length=1, max_length=20_000, description="The change, in words.")],
