@@ -33,31 +33,20 @@ from __future__ import annotations
 
 import io
 import json
+import math
 import zipfile
 from dataclasses import dataclass, field, replace
 from typing import Iterable, Mapping, Sequence
 
 import numpy as np
 
+from adsl.axes import rotation3
+
 __all__ = ["Part", "Link", "JointSpec", "Scene", "SCENE_FORMAT_VERSION"]
 
 SCENE_FORMAT_VERSION = 1
 ROOT_LINK = "base"
 JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed")
-
-
-def _rotation(axis: np.ndarray, angle: float) -> np.ndarray:
-    """Right-handed 3x3 rotation by ``angle`` radians about unit ``axis``."""
-    x, y, z = axis
-    c, s = np.cos(angle), np.sin(angle)
-    C = 1.0 - c
-    return np.array(
-        [
-            [c + x * x * C, x * y * C - z * s, x * z * C + y * s],
-            [y * x * C + z * s, c + y * y * C, y * z * C - x * s],
-            [z * x * C - y * s, z * y * C + x * s, c + z * z * C],
-        ]
-    )
 
 
 @dataclass(frozen=True, eq=False)
@@ -163,7 +152,7 @@ class JointSpec:
             a = self.axis_local
             n = np.linalg.norm(a)
             if n > 0:
-                m[:3, :3] = _rotation(a / n, float(q))
+                m[:3, :3] = rotation3(a / n, math.degrees(float(q)))
         elif self.joint_type == "prismatic":
             a = self.axis_local
             n = np.linalg.norm(a)
@@ -415,21 +404,9 @@ class Scene:
 
     def save(self, path) -> str:
         """Write :meth:`to_bytes` atomically to ``path``; returns the path."""
-        import os
-        import tempfile
+        from adsl.atomic import atomic_write
 
-        path = os.fspath(path)
-        directory = os.path.dirname(os.path.abspath(path))
-        fd, tmp = tempfile.mkstemp(dir=directory, prefix=".scene-", suffix=".tmp")
-        try:
-            with os.fdopen(fd, "wb") as fh:
-                fh.write(self.to_bytes())
-            os.replace(tmp, path)
-        except BaseException:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-            raise
-        return path
+        return str(atomic_write(path, self.to_bytes()))
 
     @classmethod
     def load(cls, path) -> "Scene":

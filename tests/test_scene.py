@@ -102,7 +102,7 @@ def test_bytes_round_trip_is_lossless(tmp_path):
     ja, jb = scene.joints[0], back.joints[0]
     assert np.array_equal(ja.origin, jb.origin) and ja.limit == jb.limit
     assert jb.initial == 0.7
-    assert not list(tmp_path.glob(".scene-*"))
+    assert [p.name for p in tmp_path.iterdir()] == ["s.adsl"]  # no temporary left behind
 
 
 @pytest.mark.parametrize("payload", [b"", b"not a zip", b"PK\x03\x04garbage"])
