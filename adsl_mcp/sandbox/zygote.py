@@ -19,11 +19,13 @@ import socket
 import sys
 
 from adsl_mcp.sandbox import protocol, seal
+from adsl_mcp.sandbox.guard import ALLOWED_MODULES
 
 # Modules an aDSL program may import, loaded up front so a child never has
 # to touch the disk for them (after dropping root it may not be able to).
+# What a program may import (the guard's allowlist), plus what the worker,
+# the seal and the diagnostics need: all imported once, before any fork.
 PRELOAD = (
-    "numpy",
     "numpy.linalg",
     "numpy.random",
     "numpy.fft",
@@ -31,35 +33,11 @@ PRELOAD = (
     "numpy.ma",
     "manifold3d",
     "trimesh",
-    "adsl",
     "adsl.core",
     "adsl.evaluate",
     "adsl.scene",
-    "math",
-    "cmath",
-    "random",
-    "itertools",
-    "functools",
-    "dataclasses",
-    "typing",
-    "collections",
+    *sorted(ALLOWED_MODULES),
     "collections.abc",
-    "copy",
-    "enum",
-    "abc",
-    "operator",
-    "numbers",
-    "statistics",
-    "fractions",
-    "string",
-    "re",
-    "colorsys",
-    "bisect",
-    "heapq",
-    "warnings",
-    "decimal",
-    "textwrap",
-    "pprint",
     "difflib",
     "inspect",
     "linecache",
