@@ -6,6 +6,8 @@ versions exist, and the viewer manifest of one of them.
 
 from __future__ import annotations
 
+import abc
+
 import threading
 from collections import OrderedDict
 from pathlib import Path
@@ -26,20 +28,23 @@ class ViewerError(Exception):
         self.status = status
 
 
-class SceneSource:
-    """Base class: an asset id, its versions, and the manifest and GLB of each."""
+class SceneSource(abc.ABC):
+    """What the viewer serves: an asset id, its versions, and the manifest and GLB of each."""
 
     asset_id: str
     is_glb = False  # True: the page loads the GLB itself (no manifest)
 
+    @abc.abstractmethod
     def versions(self) -> list[dict[str, Any]]:
-        raise NotImplementedError
+        """The asset's versions, newest last (empty for a single scene)."""
 
+    @abc.abstractmethod
     def manifest(self, version: int | None = None) -> dict[str, Any]:
-        raise NotImplementedError
+        """The viewer manifest of one version (the latest when None)."""
 
+    @abc.abstractmethod
     def glb(self, version: int | None = None) -> bytes:
-        raise NotImplementedError
+        """The binary glTF of one version (the latest when None)."""
 
 
 def _glb_of(scene: Scene) -> bytes:
