@@ -19,7 +19,7 @@ from adsl.evaluate import evaluate
 from adsl.export import export_urdf, glb_bytes
 from adsl.export._frames import quaternion_xyzw, rpy
 from adsl.export.lint import is_closed
-from adsl.scene import _rotation
+from adsl.axes import rotation3
 
 
 def _doc(data: bytes) -> dict:
@@ -101,7 +101,7 @@ def test_quaternion_reproduces_the_rotation(axis, angle):
     axis = np.asarray(axis)
     if np.linalg.norm(axis) < 1e-3:
         axis = np.array([0.0, 0.0, 1.0])
-    rot = _rotation(axis / np.linalg.norm(axis), angle)
+    rot = rotation3(axis / np.linalg.norm(axis), np.degrees(angle))
     x, y, z, w = quaternion_xyzw(rot)
     back = trimesh.transformations.quaternion_matrix([w, x, y, z])[:3, :3]
     assert np.allclose(back, rot, atol=1e-9) and w >= 0

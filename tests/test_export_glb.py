@@ -14,7 +14,7 @@ import trimesh
 
 import _export_scenes as scenes
 from adsl.export import export_glb, glb_bytes
-from adsl.scene import _rotation
+from adsl.axes import rotation3
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 VALIDATE = os.path.join(ROOT, "tests", "validate_gltf.mjs")
@@ -121,7 +121,7 @@ def _pose_from_extras(doc: dict, values: dict[str, float]) -> trimesh.Scene:
         r = trimesh.transformations.quaternion_matrix(np.roll(info["origin"]["rotation"], 1))[:3, :3]
         axis = np.asarray(info["axis"])
         if info["type"] in ("revolute", "continuous"):
-            r = r @ _rotation(axis, q)
+            r = r @ rotation3(axis, np.degrees(q))
         elif info["type"] == "prismatic":
             t = t + r @ axis * q
         quat = trimesh.transformations.quaternion_from_matrix(np.block([[r, np.zeros((3, 1))], [0, 0, 0, 1]]))
