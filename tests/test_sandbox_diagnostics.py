@@ -140,14 +140,19 @@ def test_syntax_error(sandbox):
 
 def test_missing_scene(sandbox):
     e = error_of(sandbox, "from adsl import *\nclass Lamp(Asset):\n    pass\nlamp = Lamp()\n")
-    assert error_of(sandbox, "from adsl import *\nx = cube(1)\n").hint.startswith(
+    assert error_of(sandbox, "from adsl import *\nx = 1\n").hint.startswith(
         "end the program with a top-level assignment such as `scene = MyAsset()`"
+    )
+    assert "such as `scene = Lamp()`" in error_of(sandbox, "from adsl import *\nclass Lamp(Asset):\n    pass\n").hint
+    # an Asset built under another name is named in the hint
+    assert error_of(sandbox, "from adsl import *\nx = cube(1)\n").hint.startswith(
+        "end the program with a top-level assignment such as `scene = x`"
     )
     assert e.type == "MissingScene"
     assert e.message == "the program finished without setting a module-level variable `scene`"
     assert (
         e.hint
-        == "end the program with a top-level assignment such as `scene = Lamp()` (not inside a function or an `if __name__ == ...` block)"
+        == "end the program with a top-level assignment such as `scene = lamp` (not inside a function or an `if __name__ == ...` block)"
     )
 
 

@@ -372,7 +372,7 @@ def timeout_error(seconds: float, line=None, code=None, *, cpu=False, tb="") -> 
 
 
 def missing_scene(namespace: dict) -> dict:
-    assets = []
+    assets, built = [], []
     try:
         from adsl import Asset
 
@@ -381,9 +381,14 @@ def missing_scene(namespace: dict) -> dict:
             for k, v in namespace.items()
             if isinstance(v, type) and issubclass(v, Asset) and v.__module__ == "__main__"
         ]  # only the program's own classes, not the DSL's shapes
+        # an Asset the program built under another name is the likeliest root
+        built = [k for k, v in namespace.items() if isinstance(v, Asset) and not k.startswith("_")]
     except Exception:
         pass
-    example = f"scene = {assets[-1]}()" if assets else "scene = MyAsset()"
+    if built:
+        example = f"scene = {built[-1]}"
+    else:
+        example = f"scene = {assets[-1]}()" if assets else "scene = MyAsset()"
     return _error(
         "MissingScene",
         "the program finished without setting a module-level variable `scene`",
