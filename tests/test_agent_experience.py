@@ -40,3 +40,56 @@ async def test_missing_scene_names_the_asset_the_program_built(server):
     assert r.is_error
     assert r.structured_content["error"]["type"] == "MissingScene"
     assert "such as `scene = chair`" in text_of(r)
+
+
+CHAIR = """from adsl import *
+
+class Chair(Asset):
+    def __init__(self):
+        super().__init__(label="Chair")
+        self.seat = self.attach_part("seat", Cube((0.45, 0.45, 0.04), center=(0, 0, 0.45)))
+        for i, corner in enumerate(("left_front", "right_front", "right_back", "left_back"), 1):
+            leg = align_anchors(Cube((0.04, 0.04, 0.43)), self.seat, f"{corner}_top", f"{corner}_bottom")
+            self.attach_part(f"leg_{i}", leg)
+        back = align_anchors(Cube((0.45, 0.03, 0.45)), self.seat, "back_bottom", "back_top")
+        self.backrest = self.attach_part("backrest", back)
+
+scene = Chair()
+"""
+
+
+@pytest.fixture(scope="module")
+def chair(app):
+    ex = app.run(CHAIR, name="chair")
+    assert ex.ok, ex.error
+    return ex.record.asset_id
+
+
+async def check(server, asset_id, *constraints):
+    async with Client(server) as c:
+        r = await c.call_tool("check_constraints", {"asset_id": asset_id, "constraints": list(constraints)})
+    assert not r.is_error
+    return r.structured_content["verdicts"]
+
+
+async def test_constraint_missing_field_hint_lists_the_kinds_fields(server, chair):
+    (v,) = await check(server, chair, {"kind": "supported_by", "a": "seat"})
+    assert v["kind"] == "invalid" and v["message"] == "invalid supported_by constraint: b: Field required"
+    # constraint_schema() is a Python function an MCP agent cannot call: name the fields instead
+    assert v["hint"] == (
+        "Fix the named field. supported_by needs a, b; optional: axis, id, tol, severity, description. "
+        "(Every match of `a` rests on `b` along `axis`.)"
+    )
+
+
+async def test_unknown_kind_suggests_the_kind_that_means_it(server, chair):
+    (v,) = await check(server, chair, {"kind": "on_top_of", "a": "backrest", "b": "seat"})
+    assert "(did you mean 'supported_by' or 'above'?)" in v["message"]
+    assert "check_constraints tool description" in v["hint"]
+
+
+async def test_count_with_misspelt_selector_says_fix_the_selector(server, chair):
+    (v,) = await check(server, chair, {"kind": "count", "part": "legs_*", "n": 4})
+    assert not v["passed"] and v["measured"] == 0
+    assert v["hint"].startswith("No part path matches 'legs_*'; fix the selector (closest existing paths: leg_")
+    assert "Add 4 more" not in v["hint"]

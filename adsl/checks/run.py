@@ -10,7 +10,7 @@ from adsl.checks import joints, relations, structure
 from adsl.checks.context import Context
 from adsl.checks.defaults import default_verdicts
 from adsl.checks.geometry import Geometry, geometry_of
-from adsl.checks.schema import Report, Verdict, parse_constraint
+from adsl.checks.schema import Report, Verdict, _Base, _model_of, parse_constraint
 from adsl.checks.select import SelectorError
 from adsl.scene import Scene
 
@@ -72,8 +72,23 @@ def _invalid(item: Any, message: str) -> Verdict:
         kind="invalid",
         passed=False,
         message=message,
-        hint="Fix the named field; constraint_schema() gives the JSON shape of every kind.",
+        hint=_fields_hint(item),
     )
+
+
+def _fields_hint(item: Any) -> str:
+    """How to write the constraint right: the fields its kind takes, required first."""
+    model = _model_of(item.get("kind")) if isinstance(item, dict) else None
+    if model is None:
+        return ("Set `kind` to one of the kinds listed; each kind's fields are in the "
+                "check_constraints tool description (or constraint_schema()).")  # fmt: skip
+    fields = {n: f for n, f in model.model_fields.items() if n != "kind"}
+    required = [n for n, f in fields.items() if f.is_required()]
+    # the kind's own options first, then the ones every kind shares
+    optional = sorted((n for n, f in fields.items() if not f.is_required()), key=lambda n: n in _Base.model_fields)
+    purpose = " ".join((model.__doc__ or "").replace("``", "`").split())
+    return (f"Fix the named field. {item['kind']} needs {', '.join(required)}; optional: "
+            f"{', '.join(optional)}. ({purpose})")  # fmt: skip
 
 
 def _items(constraints: Any) -> list[Any]:

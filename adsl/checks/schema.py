@@ -365,6 +365,16 @@ def parse_constraint(obj: Any):
         raise ValueError(describe_validation_error(obj, exc)) from None
 
 
+# words agents reach for that are not kinds -> the kinds that express them
+KIND_SYNONYMS = {
+    "on_top_of": ["supported_by", "above"], "on_top": ["supported_by", "above"], "on": ["supported_by", "above"],
+    "rests_on": ["supported_by"], "under": ["below"], "beneath": ["below"], "touching": ["contact"],
+    "touches": ["contact"], "adjacent": ["contact"], "in_front": ["in_front_of"], "front_of": ["in_front_of"],
+    "within": ["inside"], "contains": ["inside"], "no_collision": ["no_overlap"], "collision": ["no_overlap"],
+    "floating": ["connected"], "on_ground": ["grounded"], "on_floor": ["grounded"], "hinge": ["joint"],
+}  # fmt: skip
+
+
 def describe_validation_error(obj: Any, exc: ValidationError) -> str:
     """A short, agent-readable account of a pydantic error for one constraint."""
     kind = obj.get("kind") if isinstance(obj, dict) else None
@@ -374,7 +384,7 @@ def describe_validation_error(obj: Any, exc: ValidationError) -> str:
     for err in exc.errors(include_url=False):
         where = ".".join(str(p) for p in err["loc"] if p != kind) or "constraint"
         if err["type"] == "union_tag_invalid" or (err["type"] == "union_tag_not_found"):
-            close = difflib.get_close_matches(str(kind), KINDS, n=2, cutoff=0.5)
+            close = KIND_SYNONYMS.get(str(kind).lower()) or difflib.get_close_matches(str(kind), KINDS, n=2, cutoff=0.5)
             hint = f" (did you mean {' or '.join(map(repr, close))}?)" if close else ""
             problems.append(f"kind {kind!r} is not a known kind{hint}; kinds are {', '.join(KINDS)}")
             continue

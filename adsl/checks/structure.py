@@ -45,7 +45,10 @@ def check_count(ctx: Context) -> Verdict:
     if ok:
         return ctx.verdict(True, f"{c.part} matches {n} part{'s' if n != 1 else ''}.", measured=n,
                            expected=expected, parts=[x.path for x in nodes])  # fmt: skip
-    if lo is not None and n < lo:
+    if not nodes and closest:  # most often a misspelt selector, not missing parts
+        hint = (f"No part path matches {c.part!r}; fix the selector (closest existing paths: "
+                f"{', '.join(closest)}) or, if the parts are really missing, add {lo}.")  # fmt: skip
+    elif lo is not None and n < lo:
         want = lo - n
         hint = (f"Add {want} more (e.g. copy one and place it with align_anchors / distribute_along_axis"
                 f"{'; closest existing paths: ' + ', '.join(closest) if closest else ''}).")  # fmt: skip
