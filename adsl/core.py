@@ -22,6 +22,7 @@ from adsl.bounds import (
     shape_support,
 )
 from adsl.joints import Joint
+from adsl.manifest import export_manifest
 from adsl.layout import (
     align_anchors,
     align_centers,
@@ -61,8 +62,8 @@ __all__ = [
     # placement and layouts
     "align_centers", "align_anchors", "place_on_axis", "offset_from",
     "distribute_along_axis", "stack_shapes", "grid_shapes", "radial_shapes",
-    # exporters (lazy)
-    "export_glb", "export_urdf",
+    # exporters (URDF and GLB load adsl.export on first call)
+    "export_glb", "export_urdf", "to_urdf", "export_manifest",
 ]  # fmt: skip
 
 
@@ -78,3 +79,12 @@ def export_urdf(shape, path, **kwargs) -> str:
     from adsl.export import export_urdf as _export_urdf
 
     return _export_urdf(shape, path, **kwargs)
+
+
+def to_urdf(shape, **kwargs) -> str:
+    """The URDF text ``export_urdf`` would write, without writing files; its
+    mesh paths are relative to where ``export_urdf`` would put the URDF (see
+    :func:`adsl.export.to_urdf`)."""
+    from adsl.export import to_urdf as _to_urdf
+
+    return _to_urdf(shape, **kwargs)

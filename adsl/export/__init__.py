@@ -8,6 +8,6 @@ a :class:`~adsl.scene.Scene`, refuses unexportable input with a
 from adsl.export.glb import export_glb, glb_bytes
 from adsl.export.lint import URDFLintError, lint_urdf
 from adsl.export.mesh import export_mesh
-from adsl.export.urdf import export_urdf
+from adsl.export.urdf import export_urdf, to_urdf
 
-__all__ = ["export_glb", "glb_bytes", "export_mesh", "export_urdf", "lint_urdf", "URDFLintError"]
+__all__ = ["export_glb", "glb_bytes", "export_mesh", "export_urdf", "to_urdf", "lint_urdf", "URDFLintError"]

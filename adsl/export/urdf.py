@@ -64,15 +64,8 @@ def export_urdf(
     URDF path.
     """
     path = output_path(path, (".urdf",), "export_urdf")
-    scene = scene_for_export(obj, "export_urdf")
-    real = isinstance(density, numbers.Real) and not isinstance(density, bool)
-    if not (real and math.isfinite(density) and density > 0):
-        raise ValueError(f"export_urdf: density must be a positive number in kg/m^3, got {density!r}")
-    scale = unit_scale(units if units is not None else scene.units, "export_urdf")
+    model = _model_for(obj, "export_urdf", density, units, merge_fixed)
     stem = os.path.splitext(os.path.basename(path))[0]
-    model = build_model(
-        scene, scale=scale, density=float(density), merge_fixed=merge_fixed
-    )
     target = os.path.dirname(path)
     os.makedirs(target, exist_ok=True)
     staging = tempfile.mkdtemp(dir=target, prefix=f".{stem}.urdf-")
@@ -84,6 +77,39 @@ def export_urdf(
         raise
     publish_tree(staging, target, relpaths)
     return path
+
+
+def to_urdf(
+    obj, *, name: str = "robot", density: float = 1000.0, units: str | None = None,
+    merge_fixed: bool = True,
+) -> str:
+    """The URDF text :func:`export_urdf` would write as ``<name>.urdf``, without
+    writing anything. Its mesh filenames (``meshes/<name>/<link>.obj``/``.stl``)
+    are relative to where that URDF would be written, so they resolve only
+    once :func:`export_urdf` has written the bundle there."""
+    if not isinstance(name, str) or not name.strip():
+        raise ValueError(f"to_urdf: name must be a non-empty file stem, got {name!r}")
+    model = _model_for(obj, "to_urdf", density, units, merge_fixed)
+    return urdf_xml(model, _mesh_paths(model, name)).decode("utf-8")
+
+
+def _model_for(obj, func: str, density, units, merge_fixed: bool) -> "UrdfModel":
+    scene = scene_for_export(obj, func)
+    real = isinstance(density, numbers.Real) and not isinstance(density, bool)
+    if not (real and math.isfinite(density) and density > 0):
+        raise ValueError(f"{func}: density must be a positive number in kg/m^3, got {density!r}")
+    scale = unit_scale(units if units is not None else scene.units, func)
+    return build_model(scene, scale=scale, density=float(density), merge_fixed=merge_fixed)
+
+
+def _mesh_paths(model: "UrdfModel", stem: str) -> dict[str, tuple[str, str]]:
+    """Link -> (visual, collision) mesh paths relative to ``<stem>.urdf``."""
+    folder = f"{MESH_DIR}/{sanitize(stem) or 'robot'}"
+    return {
+        link.name: (f"{folder}/{link.name}.obj", f"{folder}/{link.name}.stl")
+        for link in model.links
+        if link.pieces
+    }
 
 
 # -- model ---------------------------------------------------------------
@@ -271,16 +297,15 @@ def _mass_properties(link: UrdfLink, density: float) -> None:
 # -- files ---------------------------------------------------------------
 def _write_bundle(model: UrdfModel, staging: str, stem: str) -> list[str]:
     files: dict[str, bytes] = {}
-    mesh_files: dict[str, tuple[str, str]] = {}
+    mesh_files = _mesh_paths(model, stem)
     for link in model.links:
-        if not link.pieces:
+        if link.name not in mesh_files:
             continue
-        base = f"{MESH_DIR}/{sanitize(stem) or 'robot'}/{link.name}"
+        visual, collision = mesh_files[link.name]
         obj, mtl = obj_and_mtl(link.pieces, f"{link.name}.mtl", link.name)
-        files[base + ".mtl"] = mtl
-        files[base + ".obj"] = obj
-        files[base + ".stl"] = stl_bytes(link.pieces, link.name)
-        mesh_files[link.name] = (base + ".obj", base + ".stl")
+        files[visual[: -len(".obj")] + ".mtl"] = mtl
+        files[visual] = obj
+        files[collision] = stl_bytes(link.pieces, link.name)
     files[stem + ".joint_states.json"] = json.dumps(
         {
             "version": 1,
