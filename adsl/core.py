@@ -81,10 +81,11 @@ def export_urdf(shape, path, **kwargs) -> str:
     return _export_urdf(shape, path, **kwargs)
 
 
-def to_urdf(shape, **kwargs) -> str:
-    """The URDF text ``export_urdf`` would write, without writing files; its
-    mesh paths are relative to where ``export_urdf`` would put the URDF (see
-    :func:`adsl.export.to_urdf`)."""
+def to_urdf(shape, *, name: str = "robot", density: float = 1000.0, units: str | None = None,
+            merge_fixed: bool = True) -> str:
+    """The URDF text ``export_urdf`` would write as ``<name>.urdf``, without
+    writing files; its mesh paths are relative to where ``export_urdf`` would
+    put that URDF (see :func:`adsl.export.to_urdf`)."""
     from adsl.export import to_urdf as _to_urdf
 
-    return _to_urdf(shape, **kwargs)
+    return _to_urdf(shape, name=name, density=density, units=units, merge_fixed=merge_fixed)
