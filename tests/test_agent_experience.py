@@ -93,3 +93,17 @@ async def test_count_with_misspelt_selector_says_fix_the_selector(server, chair)
     assert not v["passed"] and v["measured"] == 0
     assert v["hint"].startswith("No part path matches 'legs_*'; fix the selector (closest existing paths: leg_")
     assert "Add 4 more" not in v["hint"]
+
+
+async def test_aligned_axes_and_symmetric_plane_accept_the_words_agents_use(server, chair):
+    aligned, mirror = await check(
+        server, chair,
+        {"kind": "aligned", "a": "backrest", "b": "seat", "axes": "y", "anchor": "back"},  # not ["y"]
+        {"kind": "symmetric", "part": "**", "plane": "yz"},  # the plane itself, meaning normal x
+    )  # fmt: skip
+    assert aligned["passed"], aligned
+    assert mirror["passed"], mirror
+    async with Client(server) as c:
+        tools = {t.name: t for t in (await c.list_tools()).tools}
+    help_text = tools["check_constraints"].input_schema["properties"]["constraints"]["description"]
+    assert "symmetric{part,plane (mirror normal: x|y|z),about?}" in help_text

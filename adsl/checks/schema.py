@@ -64,6 +64,23 @@ SignedAxis = Annotated[
                     "description": "signed axis; bare 'x' means '+x'"}),
 ]  # fmt: skip
 Axis = Annotated[Literal["x", "y", "z"], BeforeValidator(_unsigned_axis)]
+
+
+def _axes_list(value: Any) -> Any:
+    """Accept ``"xz"`` (as align_centers does) besides ``["x", "z"]``."""
+    if isinstance(value, str):
+        return [c for c in value.lower() if c in "xyz"] or [value]
+    return value
+
+
+_PLANE_NORMALS = {"yz": "x", "zy": "x", "xz": "y", "zx": "y", "xy": "z", "yx": "z"}
+
+
+def _plane_normal(value: Any) -> Any:
+    """A plane named by the two axes it spans (``"yz"``) means its normal (``"x"``)."""
+    if isinstance(value, str):
+        return _PLANE_NORMALS.get(value.strip().lower(), value)
+    return value
 Selector = Annotated[str, Field(min_length=1, description="path selector: 'table/leg_*', '**/handle'")]
 Length = Annotated[float, Field(allow_inf_nan=False)]
 
@@ -195,7 +212,7 @@ class Aligned(_Pair):
     """The anchor of ``a`` equals that of ``b`` on each listed axis."""
 
     kind: Literal["aligned"]
-    axes: list[Axis] = Field(min_length=1)
+    axes: Annotated[list[Axis], BeforeValidator(_axes_list)] = Field(min_length=1)
     anchor: str = "center"
     target_anchor: str | None = Field(None, description="extension: b's anchor (default: anchor)")
 
@@ -250,7 +267,9 @@ class Symmetric(_Base):
 
     kind: Literal["symmetric"]
     part: Selector
-    plane: Axis = Field(description="normal of the mirror plane")
+    plane: Annotated[Axis, BeforeValidator(_plane_normal)] = Field(
+        description="normal of the mirror plane ('x' mirrors left/right); 'yz' also means 'x'"
+    )
     about: Length | None = Field(None, description="plane coordinate; default the set's centre")
 
 

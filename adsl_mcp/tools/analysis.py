@@ -20,8 +20,9 @@ CONSTRAINTS_HELP = (
     "Constraints to verify, each a JSON object with a `kind` (optional `id`, `tol`). Parts are path "
     "selectors with globs ('table/leg_*', '**'). Kinds: exists{part}; count{part,n|min,max}; contact{a,b}; "
     "supported_by{a,b,axis?}; above/below/left_of/right_of/in_front_of/behind{a,b,gap_min?,gap_max?}; "
-    "aligned{a,b,axes,anchor?}; inside{a,b}; no_overlap{a,b,max_volume?}; connected{part?}; grounded{part?,z?}; "
-    "stable{part?}; symmetric{part,plane,about?}; size{part,axis,min?,max?}; evenly_spaced{part,axis}; "
+    "aligned{a,b,axes ('xz' or ['x','z']),anchor?}; inside{a,b}; no_overlap{a,b,max_volume?}; "
+    "connected{part?}; grounded{part?,z?}; stable{part?}; symmetric{part,plane (mirror normal: x|y|z),about?}; "
+    "size{part,axis,min?,max?}; evenly_spaced{part,axis}; "
     "joint{name,type?,axis?}; joint_motion{name,part,direction,at?}; joint_clearance{name,samples?}; "
     "attached{name}. Directions: +x right, +y back, +z up."
 )
