@@ -324,7 +324,8 @@ class Asset:
         return self
 
     def get_link_rgba(self) -> tuple[float, float, float, float]:
-        """The link colour if set, else the first solid's colour, else light grey."""
+        """The link colour if set, else the colour of this link's first solid
+        (jointed children are other links), else light grey."""
         return link_rgba(self)
 
 
@@ -382,7 +383,7 @@ def get_link_rgba(asset: Asset) -> tuple[float, float, float, float]:
 def link_rgba(node: Asset) -> tuple[float, float, float, float]:
     if node._link_color is not None:
         return (*node._link_color, float(node._link_alpha))
-    for n in iter_nodes(node):
+    for n in iter_nodes(node, joints=False):  # jointed children are other links
         if n._primitive is not None:
             prim = n._primitive
             return (*prim.color, 1.0 if prim.alpha is None else prim.alpha)

@@ -529,6 +529,14 @@ def test_paper_link_color_and_rgba_defaults():
     assert get_link_rgba(tinted) == (1.0, 0.0, 0.0, 1.0)  # alpha defaults to 1
     assert set_link_color(tinted, (0, 1, 0), alpha=0.5).get_link_rgba() == (0.0, 1.0, 0.0, 0.5)
     assert Asset("empty").get_link_rgba() == (0.7, 0.7, 0.7, 1.0)
+    # a jointed child is another link: its colour is not the parent link's
+    hinged = Asset("h")
+    hinged.attach_part("door", Cube(1, color=(0, 0, 1)))
+    hinged.revolute("door")
+    assert get_link_rgba(hinged) == (0.7, 0.7, 0.7, 1.0)
+    assert get_link_rgba(hinged.door) == (0.0, 0.0, 1.0, 1.0)
+    hinged.attach_part("frame", Cube(2, color=(0, 1, 0)))
+    assert get_link_rgba(hinged) == (0.0, 1.0, 0.0, 1.0)
 
 
 def test_paper_mutating_vs_pure_operations():
