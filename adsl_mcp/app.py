@@ -8,6 +8,9 @@ Caching: each stored version's Scene is decoded once (LRU in memory); every
 render and export is written once into the version's directory and served
 from there afterwards (per-key locks stop two concurrent calls from doing the
 same work twice in one process; atomic writes make it safe across processes).
+A version whose scene is byte-identical to one already rendered in this
+process (a re-run with unchanged geometry) gets that render's files linked in
+instead of rendering again.
 """
 
 from __future__ import annotations
@@ -46,6 +49,7 @@ MIME = {
 RENDER_MODES = ("shaded", "parts", "depth")
 SCENE_CACHE_COUNT = 32  # decoded scenes kept in memory ...
 SCENE_CACHE_TRIANGLES = 4_000_000  # ... and at most this many triangles between them (~300 MB)
+DIGEST_CACHE_COUNT = 4096  # scene digests and finished renders remembered for reuse across versions
 MAX_COMPOSITE = 2048  # px, longest side of a composite handed to a model
 STANDARD_VIEWS = dict(views=8, elevation=15.0, size=512, mode="shaded")
 
@@ -139,6 +143,8 @@ class App:
         self._sandbox_lock = threading.Lock()
         self._scenes: OrderedDict[tuple[str, int], Scene] = OrderedDict()
         self._scenes_lock = threading.Lock()
+        self._digests: dict[tuple[str, int], str] = {}  # (asset, version) -> scene.adsl sha256
+        self._rendered: dict[tuple[str, str], Path] = {}  # (scene digest, render key) -> finished views folder
         self._locks: dict[str, threading.Lock] = {}
         self._locks_guard = threading.Lock()
 
@@ -310,6 +316,9 @@ class App:
         with self._lock(f"render:{rec.asset_id}:{rec.version}:{key}"):
             meta = json.loads(meta_path.read_text()) if meta_path.exists() else None
             fresh = None  # the RenderedViews when rendered now (saves decoding the PNGs again)
+            content = None if meta else (self._scene_digest(rec.asset_id, rec.version), key)
+            if meta is None:
+                meta = self._reuse_render(content, folder)
             if meta is None:
                 fresh = _render(scene, folder, views=views, elevation=float(elevation), size=size, mode=mode,
                                 joint_values=joint_values or None, highlight=highlight or None)
@@ -320,9 +329,50 @@ class App:
             comp = folder / "composite.png"
             if composite and not comp.exists():
                 atomic_write(comp, _composite_png(fresh, folder, meta["count"]))
+            if content is not None:
+                with self._scenes_lock:
+                    _bounded_put(self._rendered, content, folder)
         legend = {k: tuple(v) for k, v in meta["legend"].items()} if meta.get("legend") else None
         return Rendered([folder / f"{i}.png" for i in range(meta["count"])], comp if composite else None,
                         meta["azimuths"], legend, key)
+
+    def _scene_digest(self, asset_id: str, version: int) -> str:
+        """Hash of a version's stored scene content: versions with equal digests render identically."""
+        key = (asset_id, version)
+        with self._scenes_lock:
+            digest = self._digests.get(key)
+        if digest is None:
+            digest = _content_digest(self.store.artifact_path(asset_id, version, "scene.adsl"))
+            with self._scenes_lock:
+                _bounded_put(self._digests, key, digest)
+        return digest
+
+    def _reuse_render(self, content: tuple[str, str], folder: Path) -> dict | None:
+        """Link the finished views of another version with the same scene into ``folder``.
+
+        Agents often re-run a program whose geometry did not change (an edit to a
+        print, a comment, a name, or the same source again); its images are the
+        same, so the GL render and PNG encoding are skipped. Version files are
+        immutable, so hard links are safe; meta.json is written last, as the
+        marker that the folder is complete.
+        """
+        with self._scenes_lock:
+            donor = self._rendered.get(content)
+        if donor is None or donor == folder:
+            return None
+        try:
+            meta = json.loads((donor / "meta.json").read_text())
+            names = [f"{i}.png" for i in range(meta["count"])]
+            if (donor / "composite.png").exists():
+                names.append("composite.png")
+            folder.mkdir(parents=True, exist_ok=True)
+            for name in names:
+                _link_or_copy(donor / name, folder / name)
+        except (OSError, ValueError, KeyError):  # the donor went away or is damaged: render afresh
+            log.debug("could not reuse the render in %s", donor, exc_info=True)
+            return None
+        atomic_write(folder / "meta.json", json.dumps(meta))
+        return meta
 
     # -- checks --------------------------------------------------------------
     def check(self, asset_id: str, constraints: list[dict], version: int | None = None,
@@ -381,6 +431,40 @@ class App:
         finally:
             if tmp.exists():
                 shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _bounded_put(table: dict, key: Any, value: Any, limit: int = DIGEST_CACHE_COUNT) -> None:
+    """Insert into a small in-memory index, dropping the oldest entries past ``limit``."""
+    table.pop(key, None)
+    table[key] = value
+    while len(table) > limit:
+        del table[next(iter(table))]
+
+
+def _content_digest(path: Path) -> str:
+    """SHA-256 of a stored scene's entries (names and uncompressed data).
+
+    Not of the file itself: the zip records when it was written, so equal
+    scenes stored a second apart differ byte for byte.
+    """
+    import zipfile
+
+    h = hashlib.sha256()
+    with zipfile.ZipFile(path) as z:
+        for info in sorted(z.infolist(), key=lambda i: i.filename):
+            h.update(f"{info.filename}\0{info.file_size}\0".encode())
+            h.update(z.read(info))
+    return h.hexdigest()
+
+
+def _link_or_copy(src: Path, dst: Path) -> None:
+    """Hard-link ``src`` to ``dst`` (replacing it), copying where links are not possible."""
+    tmp = dst.with_name(f".{dst.name}.{os.getpid()}.{threading.get_ident()}.tmp")
+    try:
+        os.link(src, tmp)
+    except OSError:
+        shutil.copyfile(src, tmp)
+    os.replace(tmp, dst)
 
 
 def _render(scene: "Scene", folder: Path, **params: Any):
