@@ -610,3 +610,50 @@ def test_paper_export_manifest_describes_the_tree(tmp_path):
     assert export_manifest(tinted)["link_color"] == [1, 0, 0, 0.5]
     with pytest.raises(TypeError, match="must be an Asset"):
         export_manifest({"label": "x"})
+
+
+# -- numbered cases of the reference semantics ------------------------------------------
+def test_paper_case_t50_tilted_cylinder_box_is_exact():
+    rod = Cylinder(0.1, (0, 0, 0), (1, 1, 0))
+    h = 0.1 * math.sqrt(0.5)
+    close(shape_aabb(rod), [[-h, -h, -0.1], [1 + h, 1 + h, 0.1]], 1e-12)
+    # and stays exact when the tilt comes from a rotation about two axes (ours, not T50's boxes)
+    turned = rotate_shape(Cylinder(0.1, height=1.0, axis="x"), euler=(0, 30, 45), center=(0, 0, 0))
+    u = rotation_matrix("z", 45)[:3, :3] @ rotation_matrix("y", 30)[:3, :3] @ [1, 0, 0]
+    half = 0.5 * np.abs(u) + 0.1 * np.sqrt(1 - u**2)
+    close(shape_aabb(turned), [-half, half], 1e-12)
+
+
+def test_paper_cases_t65_t66_rejointing_and_passing_a_part():
+    box = Asset("box")
+    box.attach_part("body", Cube((1, 1, 0.5), center=(0, 0, 0.25)))
+    lid = box.attach_part("lid", Cube((1, 1, 0.02), center=(0, 0, 0.51)))
+    hinge = dict(axis="-x", origin=(0, 0.5, 0.5), limit=(0, 2), initial=1.0)
+    box.revolute("lid", **hinge)
+    first = evaluate(box).posed({"lid": 0.0}).part("lid").bounds
+    box.revolute("lid", **hinge)  # T65: a second call replaces the joint, no second rebase
+    close(evaluate(box).posed({"lid": 0.0}).part("lid").bounds, first, 0)
+    assert list(box.joints) == ["lid"]
+    other = Asset("other")
+    other.attach_part("body", Cube((1, 1, 0.5), center=(0, 0, 0.25)))
+    part = other.attach_part("lid", Cube((1, 1, 0.02), center=(0, 0, 0.51)))
+    got = other.revolute(part, joint_name="hinge", **hinge)  # T66: the part moves to the joint
+    assert got is part and list(other.parts) == ["body"] and list(other.joints) == ["hinge"]
+    assert len(evaluate(other).parts) == 2  # not also drawn as a rigid part
+    close(evaluate(other).part("hinge").bounds, evaluate(box).part("lid").bounds, 1e-12)
+    assert lid is box.lid
+
+
+@pytest.mark.parametrize("matrix", [
+    scaling_matrix(2.0, center=(1, 0, 0)),
+    rotation_matrix("+z", 30) @ translation_matrix((1, 2, 3)),
+    rotation_matrix((1, 1, 0), 70, center=(0, 1, 0)) @ scaling_matrix(0.5),
+], ids=["scale", "rigid", "similarity"])
+def test_paper_case_t78_transforming_an_articulated_asset_moves_every_pose(matrix):
+    ns = run(PRELUDE, LAPTOP_SETUP, LAPTOP)
+    laptop = ns["laptop"]
+    moved = evaluate(transform_shape(laptop, matrix))
+    for q in (0.0, 1.0, 1.83):
+        want = evaluate(laptop).posed({"lid": q}).part("lid").vertices
+        want = want @ matrix[:3, :3].T + matrix[:3, 3]
+        close(moved.posed({"lid": q}).part("lid").vertices, want, 1e-12)
