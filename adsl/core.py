@@ -22,7 +22,6 @@ from adsl.bounds import (
     shape_support,
 )
 from adsl.joints import Joint
-from adsl.manifest import export_manifest
 from adsl.layout import (
     align_anchors,
     align_centers,
@@ -33,6 +32,7 @@ from adsl.layout import (
     radial_shapes,
     stack_shapes,
 )
+from adsl.manifest import export_manifest
 from adsl.primitives import Cube, Cylinder, RoundedCube, Sphere, cube, cylinder, rounded_cube, sphere
 from adsl.transforms import (
     rotate_shape,

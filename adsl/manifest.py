@@ -32,7 +32,7 @@ import numpy as np
 
 from adsl.asset import Asset, ensure_asset
 
-__all__ = ["export_manifest", "asset_manifest"]
+__all__ = ["asset_manifest", "export_manifest"]
 
 _MODES = {"union": "UNION", "intersection": "INTERSECT", "difference": "DIFFERENCE", "xor": "XOR"}
 _PARAM_NAMES = {"size": "scale"}  # our internal name -> the constructor argument
@@ -52,8 +52,8 @@ def asset_manifest(asset: Asset, *, include_primitives: bool = True, include_tra
                    include_joints: bool = True, include_children: bool = True) -> dict:
     """The manifest of ``asset`` as a plain dict (see the module docstring)."""
     asset = ensure_asset(asset, "export_manifest", "asset")
-    flags = dict(include_primitives=include_primitives, include_transforms=include_transforms,
-                 include_joints=include_joints, include_children=include_children)
+    flags = {"include_primitives": include_primitives, "include_transforms": include_transforms,
+             "include_joints": include_joints, "include_children": include_children}
     primitives = []
     if include_primitives and asset._primitive is not None:
         prim = asset._primitive

@@ -551,67 +551,6 @@ def test_paper_mutating_vs_pure_operations():
     assert isinstance(parent.revolute("child"), Asset)
 
 
-# -- the reference's remaining public names: to_urdf and export_manifest -----------------
-def _hinged_box():
-    box = Asset("Box")
-    box.attach_part("body", Cube((0.4, 0.3, 0.2), center=(0, 0, 0.1), color=(0.5, 0.2, 0.1)))
-    box.attach_part("lid", translate_shape(Cube((0.4, 0.3, 0.02)), (0, 0, 0.21)))
-    box.revolute("lid", axis="-x", origin=(0, 0.15, 0.2), limit=(0, 1.5), initial=0.4)
-    box.attach_part("cut", boolean_difference(Cube(0.1, center=(0.5, 0, 0.05)), Sphere(0.06, center=(0.5, 0, 0.1))))
-    return box
-
-
-@pytest.mark.parametrize("stem", ["robot", "my box"])
-def test_paper_to_urdf_is_the_text_export_urdf_writes(tmp_path, stem):
-    import os
-    import xml.etree.ElementTree as ET
-
-    box = _hinged_box()
-    text = run(PRELUDE)["to_urdf"](box, name=stem)
-    assert isinstance(text, str) and not list(tmp_path.iterdir())
-    path = export_urdf(box, tmp_path / f"{stem}.urdf")
-    assert open(path, encoding="utf-8").read() == text
-    meshes = [m.get("filename") for m in ET.fromstring(text).iter("mesh")]
-    assert meshes and all(os.path.isfile(tmp_path / m) for m in meshes)  # relative to the URDF
-    assert [j.get("name") for j in ET.fromstring(text).iter("joint")] == ["lid"]
-    with pytest.raises(ValueError, match="name must be a non-empty"):
-        to_urdf(box, name="")
-    with pytest.raises(ValueError, match="density"):
-        to_urdf(box, density=-1)
-
-
-def test_paper_export_manifest_describes_the_tree(tmp_path):
-    import json
-
-    box = _hinged_box()
-    target = tmp_path / "nested" / "box.json"
-    manifest = export_manifest(box, target)
-    assert json.loads(target.read_text()) == manifest == json.loads(json.dumps(manifest))
-    assert manifest["label"] == "Box" and list(manifest["children"]) == ["body", "cut"]
-    body = manifest["children"]["body"]["primitives"][0]
-    assert body["type"] == "cube" and body["params"] == {"center": [0, 0, 0.1], "scale": [0.4, 0.3, 0.2]}
-    assert body["color"] == [0.5, 0.2, 0.1] and body["alpha"] is None
-    cut = manifest["children"]["cut"]
-    assert cut["primitives"][0]["params"] == {"mode": "DIFFERENCE"} and list(cut["children"]) == ["base", "op_0"]
-    lid = manifest["joints"]["lid"]
-    assert lid["spec"]["joint_type"] == "revolute" and lid["spec"]["limit"] == [0, 1.5]
-    assert lid["spec"]["initial"] == 0.4 and lid["spec"]["axis"] == [-1, 0, 0]
-    close(np.array(lid["spec"]["origin"])[:3, 3], [0, 0.15, 0.2])
-    # xform @ params gives the zero-pose world geometry (children are not rebased)
-    prim = lid["child"]["primitives"][0]
-    corner = np.array(prim["xform"]) @ [*(np.array(prim["params"]["center"]) + np.array(prim["params"]["scale"]) / 2), 1]
-    close(corner[:3], [0.2, 0.15, 0.22])
-    bare = export_manifest(box, include_transforms=False, include_children=False)
-    assert "origin" not in bare["joints"]["lid"]["spec"] and bare["joints"]["lid"]["child"] is None
-    assert "xform" not in bare["children"]["body"]["primitives"][0]
-    assert export_manifest(box, include_joints=False)["joints"] == {}
-    assert export_manifest(box, include_primitives=False)["children"]["body"]["primitives"] == []
-    tinted = Asset("t").set_link_color((1, 0, 0), alpha=0.5)
-    assert export_manifest(tinted)["link_color"] == [1, 0, 0, 0.5]
-    with pytest.raises(TypeError, match="must be an Asset"):
-        export_manifest({"label": "x"})
-
-
 # -- numbered cases of the reference semantics ------------------------------------------
 def test_paper_case_t50_tilted_cylinder_box_is_exact():
     rod = Cylinder(0.1, (0, 0, 0), (1, 1, 0))

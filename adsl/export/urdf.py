@@ -93,7 +93,7 @@ def to_urdf(
     return urdf_xml(model, _mesh_paths(model, name)).decode("utf-8")
 
 
-def _model_for(obj, func: str, density, units, merge_fixed: bool) -> "UrdfModel":
+def _model_for(obj, func: str, density, units, merge_fixed: bool) -> UrdfModel:
     scene = scene_for_export(obj, func)
     real = isinstance(density, numbers.Real) and not isinstance(density, bool)
     if not (real and math.isfinite(density) and density > 0):
@@ -102,7 +102,7 @@ def _model_for(obj, func: str, density, units, merge_fixed: bool) -> "UrdfModel"
     return build_model(scene, scale=scale, density=float(density), merge_fixed=merge_fixed)
 
 
-def _mesh_paths(model: "UrdfModel", stem: str) -> dict[str, tuple[str, str]]:
+def _mesh_paths(model: UrdfModel, stem: str) -> dict[str, tuple[str, str]]:
     """Link -> (visual, collision) mesh paths relative to ``<stem>.urdf``."""
     folder = f"{MESH_DIR}/{sanitize(stem) or 'robot'}"
     return {
