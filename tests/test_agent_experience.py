@@ -107,3 +107,21 @@ async def test_aligned_axes_and_symmetric_plane_accept_the_words_agents_use(serv
         tools = {t.name: t for t in (await c.list_tools()).tools}
     help_text = tools["check_constraints"].input_schema["properties"]["constraints"]["description"]
     assert "symmetric{part,plane (mirror normal: x|y|z),about?}" in help_text
+
+
+async def test_a_floating_container_is_named_as_one_group(server):
+    source = """from adsl import *
+shelf = Asset("Shelf")
+board = shelf.attach_part("board", Cube((0.8, 0.25, 0.02), center=(0, 0, 0.01)))
+books = distribute_along_axis([Cube((0.03, 0.18, 0.22)) for _ in range(4)], axis="+x", spacing=0.04)
+shelf.attach_part("books", align_anchors(books, board, "bottom", "top", offset=(0, 0, 0.01)))
+scene = shelf
+"""
+    r = await run(server, source)
+    (v,) = [v for v in r.structured_content["checks"]["verdicts"] if v["kind"] == "connected"]
+    assert not v["passed"]
+    # one move of the container fixes all four books; the hint must not point at books['part_0'] alone
+    assert v["hint"].startswith(
+        "the whole group books floats; it is 0.0100 from board, the nearest part of the main piece. "
+        "Close the gap with place_on_axis(books, board, axis='+z')"
+    )

@@ -216,14 +216,33 @@ def floating_verdict(ctx: Context, leaves: list[int], ground: bool) -> Verdict:
     dist, pair = geo.group_distance(floating[0], main)
     if pair is not None:
         a, b = ctx.path(pair[0]), ctx.path(pair[1])
-        _, hint = gap_hint(a, b, geo.bounds[pair[0]], geo.bounds[pair[1]], ctx.tol, dist,
-                           geo.closing_move(*pair))
-        hint = f"{a} is {ctx.f(dist)} from {b}, the nearest part of the main piece. {hint}"
+        a_box = geo.bounds[pair[0]]
+        group = _floating_group(ctx, a, {i for cp in floating for i in cp})
+        if group is not None:  # a whole container was placed wrong: move it, not each part
+            a, a_box = group[0], ctx.box(group[1])
+        _, hint = gap_hint(a, b, a_box, geo.bounds[pair[1]], ctx.tol, dist, geo.closing_move(*pair))
+        what = f"the whole group {a} floats; it" if group is not None else a
+        hint = f"{what} is {ctx.f(dist)} from {b}, the nearest part of the main piece. {hint}"
     else:
         hint = "Attach every part to the main body with align_anchors or place_on_axis."
     return ctx.verdict(False, f"{len(floating)} group{'s' if len(floating) > 1 else ''} of parts float free of "
                        f"the main piece: {groups}.", measured=len(comps), expected="1 component",
                        parts=[ctx.path(i) for cp in floating for i in cp], hint=hint)  # fmt: skip
+
+
+def _floating_group(ctx: Context, path: str, floating: set[int]) -> tuple[str, list[int]] | None:
+    """The outermost container above ``path`` whose every part floats, or None."""
+    segments, best = path.split("/"), None
+    for k in range(len(segments) - 1, 0, -1):
+        prefix = "/".join(segments[:k])
+        try:
+            ids = ctx.leaves(prefix)
+        except SelectorError:
+            break
+        if not set(ids) <= floating:
+            break
+        best = (prefix, ids)
+    return best
 
 
 def check_connected(ctx: Context) -> Verdict:
