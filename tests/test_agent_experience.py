@@ -125,3 +125,14 @@ scene = shelf
         "the whole group books floats; it is 0.0100 from board, the nearest part of the main piece. "
         "Close the gap with place_on_axis(books, board, axis='+z')"
     )
+
+
+async def test_render_text_says_views_and_mode_in_plain_words(server, chair):
+    async with Client(server) as c:
+        one = await c.call_tool("render_views", {"asset_id": chair, "views": 1, "size": 64, "mode": "parts"})
+        four = await c.call_tool("render_views", {"asset_id": chair, "views": 4, "size": 64})
+    assert text_of(one).splitlines()[0] == f"{chair} v1: 1 view in parts mode at elevation 15 deg, azimuth 0"
+    assert text_of(four) == (
+        f"{chair} v1: 4 views in shaded mode at elevation 15 deg, azimuths 0, 90, 180, 270 "
+        "(one grid, left to right, top to bottom)"
+    )

@@ -55,9 +55,11 @@ def register(mcp: MCPServer, app: App) -> None:
             files = [out.composite] if composite else out.files
             images = [png_content(p.read_bytes()) for p in files]
             pose = f", pose {dict(joint_values)}" if joint_values else ""
-            text = (f"{asset_id} v{rec.version}: {len(out.files)} {mode} views at elevation {elevation:g} deg, "
-                    f"azimuths {', '.join(f'{a:g}' for a in out.azimuths)}{pose}"
-                    + (" (one grid, left to right, top to bottom)" if composite else ""))
+            count = len(out.files)
+            grid = " (one grid, left to right, top to bottom)" if composite and count > 1 else ""
+            text = (f"{asset_id} v{rec.version}: {count} view{'s' if count != 1 else ''} in {mode} mode "
+                    f"at elevation {elevation:g} deg, azimuth{'s' if count != 1 else ''} "
+                    f"{', '.join(f'{a:g}' for a in out.azimuths)}{pose}{grid}")
             if out.legend:
                 text += "\nlegend: " + "; ".join(f"{k} = rgb{tuple(v)}" for k, v in list(out.legend.items())[:40])
             return respond(model, text, images)
