@@ -335,10 +335,15 @@ class Scene:
         }
         buf = io.BytesIO()
         with zipfile.ZipFile(buf, "w", compression=zipfile.ZIP_DEFLATED, compresslevel=1) as z:
-            z.writestr("scene.json", json.dumps(header, allow_nan=True))
+
+            def put(name: str, data: bytes | str) -> None:
+                # A fixed timestamp: the same scene always encodes to the same bytes.
+                z.writestr(zipfile.ZipInfo(name, date_time=(1980, 1, 1, 0, 0, 0)), data, zipfile.ZIP_DEFLATED, 1)
+
+            put("scene.json", json.dumps(header, allow_nan=True))
             for i, p in enumerate(self.parts):
-                z.writestr(f"{i}.v", p.vertices.astype("<f8").tobytes())
-                z.writestr(f"{i}.f", p.faces.astype("<i4" if len(p.vertices) < 2**31 else "<i8").tobytes())
+                put(f"{i}.v", p.vertices.astype("<f8").tobytes())
+                put(f"{i}.f", p.faces.astype("<i4" if len(p.vertices) < 2**31 else "<i8").tobytes())
         return buf.getvalue()
 
     @classmethod

@@ -119,3 +119,13 @@ def test_node_paths_include_containers():
     assert scene.triangle_count == 24
     assert Part("x", "base", np.zeros((0, 3)), np.zeros((0, 3))).volume() == 0.0
     assert scene.part("table/top").volume() == pytest.approx(1.0)
+
+
+def test_encoding_is_deterministic(monkeypatch):
+    import time
+
+    first = _hinged_scene(initial=0.3).to_bytes()
+    later = time.time() + 3600
+    monkeypatch.setattr(time, "time", lambda: later)
+    monkeypatch.setattr(time, "localtime", lambda *a: __import__("time").gmtime(later))
+    assert _hinged_scene(initial=0.3).to_bytes() == first
