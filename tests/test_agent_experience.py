@@ -136,3 +136,23 @@ async def test_render_text_says_views_and_mode_in_plain_words(server, chair):
         f"{chair} v1: 4 views in shaded mode at elevation 15 deg, azimuths 0, 90, 180, 270 "
         "(one grid, left to right, top to bottom)"
     )
+
+
+async def test_revolute_limit_in_degrees_is_flagged(server):
+    source = """from adsl import *
+box = Asset("Box")
+box.attach_part("body", Cube((0.4, 0.3, 0.2), center=(0, 0, 0.1)))
+box.attach_part("lid", Cube((0.4, 0.3, 0.01), center=(0, 0, 0.205)))
+box.revolute("lid", axis="-x", origin=(0, 0.15, 0.2), limit=(0, 110))
+scene = box
+"""
+    r = await run(server, source)
+    checks = r.structured_content["checks"]
+    (v,) = [v for v in checks["verdicts"] if v["id"] == "default:joint_units:lid"]
+    assert checks["passed"] and v["severity"] == "warning" and not v["passed"]
+    assert v["message"] == "joint 'lid' turns through 110 rad (17.5 turns): revolute limits are radians."
+    assert v["hint"].startswith("If you meant degrees, convert them: limit=(0, 1.92) (math.radians)")
+    assert "default:joint_units:lid" in text_of(r)
+    # an ordinary hinge gets no such verdict
+    r = await run(server, source.replace("limit=(0, 110)", "limit=(0, 1.9)"))
+    assert not [v for v in r.structured_content["checks"]["verdicts"] if "joint_units" in (v["id"] or "")]

@@ -51,6 +51,8 @@ def default_verdicts(geo: Geometry) -> list[Verdict]:
     out.append(_on_floor(geo))
     for j in geo.scene.joints:
         out.append(_joint_form(geo, j))
+        if (units := _degrees_for_radians(geo, j)) is not None:  # listed only when it fires
+            out.append(units)
         out.append(attached_verdict(_ctx(geo, "attached", f"attached:{j.name}"), j))
     return out
 
@@ -179,3 +181,19 @@ def _joint_form(geo: Geometry, j) -> Verdict:
                        hint="Give the joint a unit axis such as axis='+x', a limit with lower <= upper "
                             "(radians for revolute, scene units for prismatic) and an initial value "
                             "inside it.")  # fmt: skip
+
+
+def _degrees_for_radians(geo: Geometry, j) -> Verdict | None:
+    """A warning for a revolute limit wider than one turn: almost always degrees typed as radians."""
+    if j.joint_type != "revolute" or j.limit is None:
+        return None
+    lo, hi = j.limit
+    if not (math.isfinite(lo) and math.isfinite(hi)) or hi - lo <= 2 * math.pi + 1e-6:
+        return None
+    ctx = _ctx(geo, "joint", f"joint_units:{j.name}", "warning")
+    return ctx.verdict(False, f"joint {j.name!r} turns through {hi - lo:g} rad ({(hi - lo) / (2 * math.pi):.3g} "
+                       "turns): revolute limits are radians.", measured=hi - lo, expected="span <= 2 pi",
+                       parts=[j.path] if j.path else [],
+                       hint=f"If you meant degrees, convert them: limit=({math.radians(lo):.4g}, {math.radians(hi):.4g}) "
+                            "(math.radians); for a joint that spins freely use limit=None.")  # fmt: skip
+
