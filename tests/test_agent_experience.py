@@ -156,3 +156,11 @@ scene = box
     # an ordinary hinge gets no such verdict
     r = await run(server, source.replace("limit=(0, 110)", "limit=(0, 1.9)"))
     assert not [v for v in r.structured_content["checks"]["verdicts"] if "joint_units" in (v["id"] or "")]
+
+
+async def test_asset_method_from_another_api_points_at_the_dsl_method(server):
+    r = await run(server, 'from adsl import *\nbox = Asset("Box")\nbox.attach_part("lid", Cube(0.1))\n'
+                          'box.hinge("lid", axis="-x")\nscene = box\n')  # fmt: skip
+    error = r.structured_content["error"]
+    assert (error["type"], error["line"]) == ("AttributeError", 4)
+    assert error["hint"].startswith("Did you mean `.revolute(...)`? Its signature is Asset.revolute(child, *, axis")

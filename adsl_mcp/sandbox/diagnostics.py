@@ -184,6 +184,15 @@ def _name_hint(name: str, namespace: dict) -> str | None:
     return hint
 
 
+_ASSET_SYNONYMS = {
+    "hinge": "revolute", "add_hinge": "revolute", "add_revolute": "revolute", "rotary": "revolute",
+    "slide": "prismatic", "slider": "prismatic", "add_prismatic": "prismatic", "add_slider": "prismatic",
+    "add_joint": "attach_joint", "joint": "attach_joint", "add_fixed": "fixed",
+    "add": "attach_part", "add_part": "attach_part", "add_child": "attach_part", "attach": "attach_part",
+    "remove": "detach_part", "remove_part": "detach_part",
+}  # fmt: skip
+
+
 def _attribute_hint(exc: AttributeError) -> str | None:
     obj, name = getattr(exc, "obj", None), getattr(exc, "name", None)
     if name is None or obj is None:
@@ -199,6 +208,11 @@ def _attribute_hint(exc: AttributeError) -> str | None:
         )
     dsl = dsl_namespace()
     asset = dsl.get("Asset")
+    if isinstance(asset, type) and isinstance(obj, asset) and name.lower() in _ASSET_SYNONYMS:
+        # words from other CAD/robotics APIs for what an Asset method does
+        method = _ASSET_SYNONYMS[name.lower()]
+        sig = signature_of(getattr(asset, method), f"Asset.{method}")
+        return f"Did you mean `.{method}(...)`?" + (f" Its signature is {sig}." if sig else "")
     if isinstance(asset, type) and isinstance(obj, asset):
         # shape.translate(...) -> translate_shape(shape, ...): the DSL's verbs are functions
         verbs = [n for n in dsl if callable(dsl[n]) and (n.startswith(f"{name}_") or n.endswith(f"_{name}"))]
