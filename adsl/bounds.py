@@ -29,6 +29,7 @@ ANCHOR_TOKENS = {
     "bottom": (2, 0.0), "top": (2, 1.0),
 }  # fmt: skip
 _CENTER_WORDS = ("center", "centre", "middle")
+_ANCHOR_SYNONYMS = {"under": "bottom", "below": "bottom", "lower": "bottom", "base": "bottom", "up": "top", "upper": "top", "above": "top", "over": "top", "rear": "back", "behind": "back"}  # fmt: skip
 
 
 def leaves(node: Asset) -> list[tuple[Asset, np.ndarray | None]]:
@@ -120,7 +121,7 @@ def anchor_fractions(anchor: Any, func: str = "shape_anchor", name: str = "ancho
             valid = list(ANCHOR_TOKENS) + ["center"]
             raise DslArgumentError(
                 f"{func}: {name} {anchor!r} has unknown token {token!r}; combine "
-                f"{', '.join(valid)} with '_' (e.g. 'left_front_top'){suggest(token, valid)}"
+                f"{', '.join(valid)} with '_' (e.g. 'left_front_top'){suggest(_ANCHOR_SYNONYMS.get(token, token), valid)}"
             )
         k, f = ANCHOR_TOKENS[token]
         if k in seen and seen[k] != token:

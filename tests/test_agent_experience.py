@@ -164,3 +164,11 @@ async def test_asset_method_from_another_api_points_at_the_dsl_method(server):
     error = r.structured_content["error"]
     assert (error["type"], error["line"]) == ("AttributeError", 4)
     assert error["hint"].startswith("Did you mean `.revolute(...)`? Its signature is Asset.revolute(child, *, axis")
+
+
+async def test_anchor_word_from_everyday_speech_suggests_the_dsl_token(server):
+    r = await run(server, 'from adsl import *\nseat = Cube((0.45, 0.45, 0.04))\n'
+                          'scene = align_anchors(Cube(0.04), seat, "top", "under")\n')  # fmt: skip
+    error = r.structured_content["error"]
+    assert error["line"] == 3
+    assert error["message"].endswith("(did you mean 'bottom'?)")  # not 'center'
