@@ -172,3 +172,9 @@ async def test_anchor_word_from_everyday_speech_suggests_the_dsl_token(server):
     error = r.structured_content["error"]
     assert error["line"] == 3
     assert error["message"].endswith("(did you mean 'bottom'?)")  # not 'center'
+
+
+async def test_a_passing_direction_check_reports_the_gap_it_measured(server, chair):
+    (v,) = await check(server, chair, {"kind": "above", "a": "backrest", "b": "leg_*"})
+    assert v["passed"] and v["measured"] == pytest.approx(0.04)  # the seat lies between them
+    assert v["message"] == "backrest is above leg_* (gap 0.040)."

@@ -41,10 +41,10 @@ _AXES = "xyz"
 
 
 def _first_failure(ctx: Context, failures: list[tuple[float, str, str, list[str]]], total: int,
-                   expected: str, passed_msg: str, parts: list[str]) -> Verdict:  # fmt: skip
+                   expected: str, passed_msg: str, parts: list[str], ok_measured: float = 0.0) -> Verdict:  # fmt: skip
     """One verdict from per-match failures ``(measured, message, hint, parts)``."""
     if not failures:
-        return ctx.verdict(True, passed_msg, measured=0.0, expected=expected, parts=parts)
+        return ctx.verdict(True, passed_msg, measured=ok_measured, expected=expected, parts=parts)
     failures.sort(key=lambda f: -abs(f[0]))
     measured, message, hint, fparts = failures[0]
     if len(failures) > 1:
@@ -143,10 +143,11 @@ def check_direction(ctx: Context) -> Verdict:
     lo = -ctx.tol if c.gap_min is None else c.gap_min - ctx.tol
     hi = None if c.gap_max is None else c.gap_max + ctx.tol
     expected = f"gap >= {ctx.f(c.gap_min or 0.0)}" + ("" if c.gap_max is None else f" and <= {ctx.f(c.gap_max)}")
-    failures = []
+    failures, gaps = [], []
     for node in a_nodes:
         a_box = ctx.box(node.leaves)
         gap = float(a_box[0, k] - b_box[1, k]) if positive else float(b_box[0, k] - a_box[1, k])
+        gaps.append(gap)
         if gap >= lo and (hi is None or gap <= hi):
             continue
         want = c.gap_min if gap < lo and c.gap_min else (c.gap_max if hi is not None and gap > hi else 0.0)
@@ -158,8 +159,9 @@ def check_direction(ctx: Context) -> Verdict:
         hint = f"Use {place_hint(node.path, c.b, k, positive, want)}."
         failures.append((gap, msg, hint, [node.path]))
     return _first_failure(ctx, failures, len(a_nodes), expected,
-                          f"{listing([n.path for n in a_nodes])} {'is' if len(a_nodes) == 1 else 'are'} {word} {c.b}.",
-                          [n.path for n in a_nodes] + [c.b])  # fmt: skip
+                          f"{listing([n.path for n in a_nodes])} {'is' if len(a_nodes) == 1 else 'are'} {word} {c.b}"
+                          f" (gap {ctx.f(min(gaps))}).",
+                          [n.path for n in a_nodes] + [c.b], ok_measured=round(min(gaps), 9))  # fmt: skip
 
 
 def check_aligned(ctx: Context) -> Verdict:
