@@ -178,3 +178,15 @@ async def test_a_passing_direction_check_reports_the_gap_it_measured(server, cha
     (v,) = await check(server, chair, {"kind": "above", "a": "backrest", "b": "leg_*"})
     assert v["passed"] and v["measured"] == pytest.approx(0.04)  # the seat lies between them
     assert v["message"] == "backrest is above leg_* (gap 0.040)."
+
+
+async def test_everyday_direction_and_joint_words_get_the_schema_value(server, chair):
+    up, hinge, gap = await check(
+        server, chair,
+        {"kind": "joint_motion", "name": "lid", "part": "lid", "direction": "up"},
+        {"kind": "joint", "name": "lid", "type": "hinge"},
+        {"kind": "above", "a": "backrest", "b": "seat", "gap": 0.1},
+    )  # fmt: skip
+    assert up["message"].endswith("got 'up' (for 'up' write '+z')")
+    assert hinge["message"].endswith("got 'hinge' (for 'hinge' write 'revolute')")
+    assert gap["hint"] == "Fix the named field. above needs a, b; optional: gap_min, gap_max, id, tol, severity, description."

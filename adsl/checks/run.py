@@ -88,7 +88,7 @@ def _fields_hint(item: Any) -> str:
     optional = sorted((n for n, f in fields.items() if not f.is_required()), key=lambda n: n in _Base.model_fields)
     purpose = " ".join((model.__doc__ or "").replace("``", "`").split())
     return (f"Fix the named field. {item['kind']} needs {', '.join(required)}; optional: "
-            f"{', '.join(optional)}. ({purpose})")  # fmt: skip
+            f"{', '.join(optional)}." + (f" ({purpose})" if purpose else ""))  # fmt: skip
 
 
 def _items(constraints: Any) -> list[Any]:

@@ -394,6 +394,14 @@ KIND_SYNONYMS = {
 }  # fmt: skip
 
 
+# everyday words for a direction or joint type -> the value the schema takes
+VALUE_SYNONYMS = {
+    "up": "+z", "down": "-z", "right": "+x", "left": "-x", "back": "+y", "backward": "+y",
+    "front": "-y", "forward": "-y", "hinge": "revolute", "rotary": "revolute", "slider": "prismatic",
+    "sliding": "prismatic", "linear": "prismatic", "rigid": "fixed",
+}  # fmt: skip
+
+
 def describe_validation_error(obj: Any, exc: ValidationError) -> str:
     """A short, agent-readable account of a pydantic error for one constraint."""
     kind = obj.get("kind") if isinstance(obj, dict) else None
@@ -417,6 +425,9 @@ def describe_validation_error(obj: Any, exc: ValidationError) -> str:
         msg = err["msg"].removeprefix("Value error, ")
         whole = where == "constraint" or err["type"] == "missing"
         got = "" if whole else f", got {err['input']!r}"
+        word = err["input"].strip().lower() if isinstance(err.get("input"), str) else None
+        if err["type"] == "literal_error" and word in VALUE_SYNONYMS:
+            got += f" (for {err['input']!r} write {VALUE_SYNONYMS[word]!r})"
         problems.append(f"{where}: {msg}{got}")
     label = f"{kind} constraint" if kind else "constraint"
     return f"invalid {label}: " + "; ".join(problems)
