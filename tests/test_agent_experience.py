@@ -190,3 +190,12 @@ async def test_everyday_direction_and_joint_words_get_the_schema_value(server, c
     assert up["message"].endswith("got 'up' (for 'up' write '+z')")
     assert hinge["message"].endswith("got 'hinge' (for 'hinge' write 'revolute')")
     assert gap["hint"] == "Fix the named field. above needs a, b; optional: gap_min, gap_max, id, tol, severity, description."
+
+
+async def test_workflow_prompt_says_to_check_joint_motion(server):
+    # a lid hinged the wrong way passes every default check at rest; only motion checks catch it
+    async with Client(server) as c:
+        r = await c.get_prompt("workflow", {"request": "a box with a hinged lid"})
+    text = r.messages[0].content.text
+    assert '"kind": "joint_motion", "name": "lid", "part": "lid", "direction": "+z"' in text
+    assert '"kind": "joint_clearance"' in text and "Revolute limits are radians" in text
