@@ -199,3 +199,11 @@ async def test_workflow_prompt_says_to_check_joint_motion(server):
     text = r.messages[0].content.text
     assert '"kind": "joint_motion", "name": "lid", "part": "lid", "direction": "+z"' in text
     assert '"kind": "joint_clearance"' in text and "Revolute limits are radians" in text
+
+
+async def test_missing_child_lookup_explains_names_not_arguments(server):
+    r = await run(server, "from adsl import *\nc = Asset('Chair')\nc.attach_part('seat', Cube(0.4))\n"
+                          "scene = c['legs']\n")  # fmt: skip
+    error = r.structured_content["error"]
+    assert error["message"] == "'Chair' has no child 'legs'; children are ['seat']"
+    assert error["hint"].startswith("asset['leg_1'] (or asset.leg_1) reaches a direct child by the name given to attach_part")

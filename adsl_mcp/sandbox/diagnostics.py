@@ -351,6 +351,10 @@ def describe(exc: BaseException, source: str, namespace: dict, limits: dict) -> 
         hint = _name_hint(name, namespace) if name else None
     elif isinstance(exc, AttributeError):
         hint = _attribute_hint(exc)
+    elif isinstance(exc, LookupError) and " has no child " in message:  # asset['name'] of a missing part
+        hint = ("asset['leg_1'] (or asset.leg_1) reaches a direct child by the name given to attach_part; "
+                "use one of the names the message lists, or index step by step for deeper parts "
+                "(asset['table']['leg_1'])")
     if hint is None and isinstance(exc, TypeError):
         hint = _signature_hint(message, namespace)
     if hint is None and isinstance(exc, (ValueError, TypeError, LookupError)):
