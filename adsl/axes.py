@@ -26,6 +26,7 @@ __all__ = [
 ]
 
 AXIS_NAMES = ("+x", "-x", "+y", "-y", "+z", "-z")
+_DIRECTION_WORDS = {"up": "+z", "down": "-z", "right": "+x", "left": "-x", "back": "+y", "front": "-y"}
 _AXIS_VECTORS = {
     "x": (0, 1.0), "+x": (0, 1.0), "-x": (0, -1.0),
     "y": (1, 1.0), "+y": (1, 1.0), "-y": (1, -1.0),
@@ -142,7 +143,7 @@ def signed_axis(axis: Any, name: str = "axis", func: str | None = None) -> tuple
             return _AXIS_VECTORS[key]
         raise DslArgumentError(
             f"{_where(func, name)} must be one of {', '.join(AXIS_NAMES)} "
-            f"(or x, y, z), got {axis!r}{suggest(axis, AXIS_NAMES)}"
+            f"(or x, y, z), got {axis!r}{f' (did you mean {_DIRECTION_WORDS[key]!r}?)' if key in _DIRECTION_WORDS else suggest(axis, AXIS_NAMES)}"
         )
     vec = as_vec3(axis, name, func)
     nonzero = np.flatnonzero(np.abs(vec) > 1e-12)

@@ -207,3 +207,10 @@ async def test_missing_child_lookup_explains_names_not_arguments(server):
     error = r.structured_content["error"]
     assert error["message"] == "'Chair' has no child 'legs'; children are ['seat']"
     assert error["hint"].startswith("asset['leg_1'] (or asset.leg_1) reaches a direct child by the name given to attach_part")
+
+
+async def test_direction_word_as_axis_suggests_the_signed_axis(server):
+    r = await run(server, "from adsl import *\nscene = Cylinder(0.1, height=0.5, axis='up')\n")
+    assert r.structured_content["error"]["message"] == (
+        "Cylinder: axis must be one of +x, -x, +y, -y, +z, -z (or x, y, z), got 'up' (did you mean '+z'?)"
+    )
