@@ -214,3 +214,13 @@ async def test_direction_word_as_axis_suggests_the_signed_axis(server):
     assert r.structured_content["error"]["message"] == (
         "Cylinder: axis must be one of +x, -x, +y, -y, +z, -z (or x, y, z), got 'up' (did you mean '+z'?)"
     )
+
+
+async def test_one_constraint_object_or_json_text_is_accepted(server, chair):
+    async with Client(server) as c:
+        one = await c.call_tool("check_constraints", {"asset_id": chair, "constraints": {"kind": "count", "part": "leg_*", "n": 4}})
+        text = await c.call_tool("check_constraints", {"asset_id": chair, "constraints": '[{"kind": "grounded"}]'})
+        schema = {t.name: t for t in (await c.list_tools()).tools}["check_constraints"].input_schema
+    assert not one.is_error and one.structured_content["verdicts"][0]["passed"]
+    assert not text.is_error and text.structured_content["verdicts"][0]["kind"] == "grounded"
+    assert schema["properties"]["constraints"]["type"] == "array"  # the advertised shape stays a list

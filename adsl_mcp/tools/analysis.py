@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+import json
 from typing import Annotated, Any
 
 from mcp.server.mcpserver import Context, MCPServer
 from mcp.types import CallToolResult
-from pydantic import Field
+from pydantic import BeforeValidator, Field
 
 from adsl_mcp.app import App
 from adsl_mcp.errors import tool_errors
@@ -15,6 +16,16 @@ from adsl_mcp.summaries import fmt_vec, joint_infos, nodes, verdict_lines
 from adsl_mcp.tools._common import READ_ONLY, Steps, in_thread, respond, viewer_meta
 from adsl_mcp.tools.programs import AssetId
 from adsl_mcp.tools.views import Version
+
+def _as_list(value: Any) -> Any:
+    """One constraint object, or the list sent as JSON text, is taken as the list it means."""
+    if isinstance(value, str):
+        try:
+            value = json.loads(value)
+        except json.JSONDecodeError:
+            return value  # the list check then names the problem
+    return [value] if isinstance(value, dict) else value
+
 
 CONSTRAINTS_HELP = (
     "Constraints to verify, each a JSON object with a `kind` (optional `id`, `tol`). Parts are path "
@@ -32,7 +43,9 @@ def register(mcp: MCPServer, app: App) -> None:
     @mcp.tool(title="Check constraints", annotations=READ_ONLY)
     async def check_constraints(
         asset_id: AssetId,
-        constraints: Annotated[list[dict[str, Any]], Field(min_length=1, description=CONSTRAINTS_HELP)],
+        constraints: Annotated[
+            list[dict[str, Any]], BeforeValidator(_as_list), Field(min_length=1, description=CONSTRAINTS_HELP)
+        ],
         ctx: Context,
         version: Version = None,
         include_defaults: Annotated[bool, Field(description="Also run the default checks.")] = False,
