@@ -224,3 +224,9 @@ async def test_one_constraint_object_or_json_text_is_accepted(server, chair):
     assert not one.is_error and one.structured_content["verdicts"][0]["passed"]
     assert not text.is_error and text.structured_content["verdicts"][0]["kind"] == "grounded"
     assert schema["properties"]["constraints"]["type"] == "array"  # the advertised shape stays a list
+
+
+async def test_selector_with_the_root_name_in_front_says_drop_it(server, chair):
+    (v,) = await check(server, chair, {"kind": "contact", "a": "scene/seat", "b": "leg_1"})
+    assert not v["passed"] and v["message"] == "selector 'scene/seat' matches no part; closest paths: seat."
+    assert v["hint"] == "Paths start below the root asset: drop the leading 'scene/' and write 'seat'."

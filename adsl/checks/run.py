@@ -58,12 +58,22 @@ def run_constraint(geo: Geometry, constraint) -> Verdict:
     try:
         return CHECKERS[constraint.kind](ctx)
     except SelectorError as exc:
-        return ctx.verdict(False, str(exc) + ".", parts=[], expected="at least one matching part",
-                           hint="Use an existing path (segments joined by '/', globs like leg_* and ** "
-                                "allowed); the part tree lists every path.")  # fmt: skip
+        hint = ("Use an existing path (segments joined by '/', globs like leg_* and ** "
+                "allowed); the part tree lists every path.")  # fmt: skip
+        head, _, rest = exc.selector.partition("/")
+        if rest and _matches(geo, rest):  # 'Chair/seat' or 'scene/seat': the root has no segment
+            hint = f"Paths start below the root asset: drop the leading '{head}/' and write {rest!r}."
+        return ctx.verdict(False, str(exc) + ".", parts=[], expected="at least one matching part", hint=hint)
     except joints.JointError as exc:
         return ctx.verdict(False, str(exc) + ".", expected="an existing joint",
                            hint="Name the joint as created (joint_name= or the child part's name).")  # fmt: skip
+
+
+def _matches(geo: Geometry, selector: str) -> bool:
+    try:
+        return bool(geo.index.select(selector))
+    except SelectorError:
+        return False
 
 
 def _invalid(item: Any, message: str) -> Verdict:
