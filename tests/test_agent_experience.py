@@ -230,3 +230,10 @@ async def test_selector_with_the_root_name_in_front_says_drop_it(server, chair):
     (v,) = await check(server, chair, {"kind": "contact", "a": "scene/seat", "b": "leg_1"})
     assert not v["passed"] and v["message"] == "selector 'scene/seat' matches no part; closest paths: seat."
     assert v["hint"] == "Paths start below the root asset: drop the leading 'scene/' and write 'seat'."
+
+
+async def test_grounded_warning_allows_wall_mounted_objects(server):
+    r = await run(server, "from adsl import *\nscene = Cube((0.8, 0.25, 0.02), center=(0, 0, 1.2))\n")
+    (v,) = [v for v in r.structured_content["checks"]["verdicts"] if v["id"] == "default:grounded"]
+    assert v["severity"] == "warning" and r.structured_content["checks"]["passed"]
+    assert v["hint"].endswith("A wall-mounted or hanging object may stay where it is: this is only a warning.")

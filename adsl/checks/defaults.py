@@ -155,7 +155,8 @@ def _on_floor(geo: Geometry) -> Verdict:
     return ctx.verdict(False, f"the asset's lowest point is z = {ctx.f(zmin)}, not 0.", measured=zmin,
                        expected=expected,
                        hint=f"Stand it on the floor: place_on_axis(asset, 0.0, axis='+z') "
-                            f"(or translate_shape(asset, (0, 0, {-zmin:.6g}))).")  # fmt: skip
+                            f"(or translate_shape(asset, (0, 0, {-zmin:.6g}))). A wall-mounted or hanging "
+                            "object may stay where it is: this is only a warning.")  # fmt: skip
 
 
 def _joint_form(geo: Geometry, j) -> Verdict:
