@@ -103,29 +103,33 @@ def apply_edits(source: str, edits: Sequence[Mapping[str, str]]) -> str:
     text = source
     for i, edit in enumerate(edits):
         old, new = edit["old"], edit["new"]
-        count = _occurrences(text, old)
+        starts = _occurrences(text, old)
+        count = len(starts)
         if count != 1:
-            where = "does not occur" if count == 0 else f"occurs {count} times"
+            if count == 0:
+                where = "does not occur in the program"
+                fix = "copy the text exactly from get_program (whitespace and quotes matter)"
+            else:
+                lines = [text.count("\n", 0, at) + 1 for at in starts]
+                shown = ", ".join(map(str, lines[:10])) + (", ..." if count > 10 else "")
+                where = f"matches at lines {shown} of the program"
+                fix = "include more of the surrounding line(s) so it matches exactly once"
             preview = old if len(old) <= 80 else old[:77] + "..."
-            fix = (
-                "copy the text exactly from get_program (whitespace and quotes matter)"
-                if count == 0 else "include more surrounding lines so it matches exactly once"
-            )
             raise UserError(
-                f"edits[{i}].old {where} in the program (match count {count}): {preview!r}. "
+                f"edits[{i}].old {where} (match count {count}): {preview!r}. "
                 f"Nothing was stored; {fix}."
             )
         text = text.replace(old, new, 1)
     return text
 
 
-def _occurrences(text: str, old: str) -> int:
-    """Matches of ``old`` in ``text``, overlapping ones included ('==' is twice in '===')."""
-    count, at = 0, text.find(old)
+def _occurrences(text: str, old: str) -> list[int]:
+    """Start offsets of ``old`` in ``text``, overlapping ones included ('==' is twice in '===')."""
+    starts, at = [], text.find(old)
     while at != -1:
-        count += 1
+        starts.append(at)
         at = text.find(old, at + 1)
-    return count
+    return starts
 
 
 def _key(**params: Any) -> str:

@@ -117,7 +117,7 @@ async def test_edit_that_does_not_match_once_stores_nothing(server, app, mode):
         asset = r.structured_content["asset_id"]
         r = await c.call_tool("edit_program", {"asset_id": asset, "edits": [
             {"old": "Cube(1,", "new": "Cube(2,"}, {"old": "# a", "new": "# b"}]})
-        assert r.is_error and "edits[1].old occurs 2 times" in r.content[0].text
+        assert r.is_error and "edits[1].old matches at lines 2, 3 of the program (match count 2)" in r.content[0].text
         assert "Nothing was stored" in r.content[0].text
         r = await c.call_tool("edit_program", {"asset_id": asset, "edits": [{"old": "Sphere(", "new": "x"}]})
         assert r.is_error and "edits[0].old does not occur" in r.content[0].text

@@ -33,8 +33,14 @@ def test_an_edit_that_does_not_match_once_is_refused_with_its_count(source, old)
 
 
 def test_overlapping_matches_are_ambiguous():
-    with pytest.raises(UserError, match="occurs 2 times"):
+    with pytest.raises(UserError, match="match count 2"):
         apply_edits("x = a === b", [{"old": "==", "new": "!="}])
+
+
+def test_an_ambiguous_edit_names_the_lines_it_matches():
+    source = "a = Cube(1)\nb = 2\nc = Cube(1)\n"
+    with pytest.raises(UserError, match=r"matches at lines 1, 3 of the program \(match count 2\)"):
+        apply_edits(source, [{"old": "Cube(1)", "new": "Cube(2)"}])
 
 
 def test_edits_apply_in_order():
