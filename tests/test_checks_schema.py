@@ -110,7 +110,7 @@ def test_constraint_type_works_in_pydantic_models():
         ({"kind": "size", "part": "x", "axis": "w", "min": 1}, ["axis", "'w'"]),
         ({"kind": "size", "part": "x", "axis": "x"}, ["needs 'min' and/or 'max'"]),
         ({"kind": "above", "a": "x", "b": "y", "gap_min": 2, "gap_max": 1}, ["gap_min (2.0) is greater"]),
-        ({"kind": "aligned", "a": "x", "b": "y", "axes": ["x"], "anchor": "up"}, ["unknown word 'up'"]),
+        ({"kind": "aligned", "a": "x", "b": "y", "axes": ["x"], "anchor": "up"}, ["unknown token 'up'"]),
         ({"kind": "aligned", "a": "x", "b": "y", "axes": []}, ["axes"]),
         ({"kind": "contact", "a": "", "b": "y"}, ["a:"]),
         ({"kind": "contact", "a": "x", "b": "y", "tol": -1}, ["tol"]),

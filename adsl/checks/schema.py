@@ -37,9 +37,6 @@ __all__ = [
 
 Severity = Literal["error", "warning"]
 SIGNED_AXES = ("+x", "-x", "+y", "-y", "+z", "-z")
-ANCHOR_WORDS = {"left": (0, 0.0), "right": (0, 1.0), "front": (1, 0.0), "back": (1, 1.0),
-                "bottom": (2, 0.0), "top": (2, 1.0)}  # fmt: skip
-_CENTRE_WORDS = ("center", "centre", "middle")
 
 
 def _signed_axis(value: Any) -> Any:
@@ -86,33 +83,18 @@ Length = Annotated[float, Field(allow_inf_nan=False)]
 
 
 def anchor_fractions(anchor: str) -> tuple[float, float, float]:
-    """Box fractions of an anchor name (``top_left`` -> (0, 0.5, 1)), DSL grammar.
+    """Box fractions of an anchor name (``top_left`` -> (0, 0.5, 1)): the DSL's own
+    grammar and messages, so constraints accept exactly what ``shape_anchor`` does.
 
-    Raises ``ValueError`` naming the bad word.
+    Raises ``ValueError`` naming the bad token.
     """
-    if not isinstance(anchor, str) or not anchor.strip():
-        raise ValueError(f"anchor must be a non-empty string, got {anchor!r}")
-    f = [0.5, 0.5, 0.5]
-    seen: dict[int, str] = {}
-    text = anchor.strip().lower()
-    if text in _CENTRE_WORDS:
-        return (0.5, 0.5, 0.5)
-    for word in text.replace(" ", "_").split("_"):
-        if not word or word in _CENTRE_WORDS:
-            continue
-        if word not in ANCHOR_WORDS:
-            close = difflib.get_close_matches(word, [*ANCHOR_WORDS, "center"], n=1)
-            extra = f" (did you mean {close[0]!r}?)" if close else ""
-            raise ValueError(
-                f"anchor {anchor!r}: unknown word {word!r}{extra}; use left/right, front/back, "
-                "bottom/top or center, joined by '_' (e.g. 'top_left')"
-            )
-        axis, frac = ANCHOR_WORDS[word]
-        if axis in seen and seen[axis] != word:
-            raise ValueError(f"anchor {anchor!r}: {seen[axis]!r} and {word!r} conflict")
-        seen[axis] = word
-        f[axis] = frac
-    return (f[0], f[1], f[2])
+    from adsl.bounds import anchor_fractions as dsl_anchor_fractions
+
+    try:
+        f = dsl_anchor_fractions(anchor, func="constraint", name="anchor")
+    except ValueError as exc:  # drop the DSL's "function:" prefix; the field is named already
+        raise ValueError(str(exc).split(": ", 1)[-1]) from None
+    return (float(f[0]), float(f[1]), float(f[2]))
 
 
 class _Base(BaseModel):
