@@ -14,7 +14,7 @@ import threading
 import pytest
 from sandbox_helpers import BENIGN, require_layers
 
-from adsl_mcp.sandbox import Sandbox, SandboxConfig, seal
+from adsl_mcp.sandbox import Sandbox, SandboxConfig, seal, zygote
 
 pytestmark = pytest.mark.skipif(seal.landlock_abi() == 0, reason="needs Landlock (Linux >= 5.13)")
 
@@ -30,33 +30,22 @@ LIMITS = (
 
 
 def in_sealed_child(checks) -> dict:
-    """Fork, seal with every layer, run ``checks()`` -> dict, return it."""
+    """Fork, seal with every layer by hand, run ``checks()`` -> dict, return it."""
     paths = seal.library_paths()
     ruleset = seal.build_landlock(paths)
     bpf = seal.compile_seccomp()
-    r, w = os.pipe()
-    pid = os.fork()
-    if pid == 0:
-        try:
-            os.close(r)
-            seal.parent_death_signal()
-            seal.isolate_network()
-            if os.geteuid() == 0:
-                seal.drop_root()
-            seal.set_rlimits(memory=1 << 30, cpu_seconds=5)
-            seal.enforce_landlock(ruleset)
-            seal.load_seccomp(bpf)
-            out = checks()
-        except BaseException as exc:  # report, never return into pytest
-            out = {"error": repr(exc)}
-        os.write(w, json.dumps(out).encode())
-        os._exit(0)
-    os.close(w)
-    data = b""
-    while chunk := os.read(r, 65536):
-        data += chunk
-    os.close(r)
-    os.waitpid(pid, 0)
+
+    def child() -> dict:
+        seal.parent_death_signal()
+        seal.isolate_network()
+        if os.geteuid() == 0:
+            seal.drop_root()
+        seal.set_rlimits(memory=1 << 30, cpu_seconds=5)
+        seal.enforce_landlock(ruleset)
+        seal.load_seccomp(bpf)
+        return checks()
+
+    data = zygote.in_forked_child(child)
     ruleset.close()
     return json.loads(data)
 

@@ -90,17 +90,17 @@ def warm_up() -> str | None:
     return None if threads == 1 else f"warm-up left {threads} threads in the zygote"
 
 
-def probe(ruleset, bpf, *, unsafe: bool) -> dict:
-    """Seal a throw-away child with every layer and report what held."""
+def in_forked_child(child) -> bytes:
+    """Run ``child() -> dict`` in a forked child and return its JSON report
+    (b"" if the child died before reporting). The child never returns here."""
     r, w = os.pipe()
     pid = os.fork()
-    if pid == 0:  # pragma: no cover - runs in the probe child
+    if pid == 0:  # pragma: no cover - runs in the child
         os.close(r)
-        report: dict = {"layers": [], "problems": []}
         try:
-            report["layers"] += _establish(ruleset, bpf, memory=1 << 31, cpu_seconds=5, unsafe=unsafe)
-        except seal.SealError as exc:
-            report["problems"].append(str(exc))
+            report = child()
+        except BaseException as exc:  # report, never return into the caller's stack
+            report = {"error": repr(exc)}
         os.write(w, json.dumps(report).encode())
         os._exit(0)
     os.close(w)
@@ -109,8 +109,22 @@ def probe(ruleset, bpf, *, unsafe: bool) -> dict:
         data += chunk
     os.close(r)
     os.waitpid(pid, 0)
+    return data
+
+
+def probe(ruleset, bpf, *, unsafe: bool) -> dict:
+    """Seal a throw-away child with every layer and report what held."""
+
+    def child() -> dict:
+        report: dict = {"layers": [], "problems": []}
+        try:
+            report["layers"] += _establish(ruleset, bpf, memory=1 << 31, cpu_seconds=5, unsafe=unsafe)
+        except seal.SealError as exc:
+            report["problems"].append(str(exc))
+        return report
+
     try:
-        return json.loads(data)
+        return json.loads(in_forked_child(child))
     except json.JSONDecodeError:
         return {"layers": [], "problems": ["the layer probe crashed"]}
 
