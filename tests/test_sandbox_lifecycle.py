@@ -54,6 +54,57 @@ def test_crashed_zygote_is_restarted(sandbox):
     assert not psutil.pid_exists(old) or psutil.Process(old).status() != psutil.STATUS_ZOMBIE
 
 
+def test_a_killed_zygote_is_replaced_even_when_the_next_run_comes_at_once(sandbox):
+    # No waiting for the reader thread to notice: the very next run must not
+    # find the dead zygote "alive" twice and give up.
+    old = sandbox.zygote_pid
+    os.kill(old, signal.SIGKILL)
+    psutil.Process(old).wait(timeout=5)
+    r = sandbox.run(BENIGN)
+    assert r.ok, r.error
+    assert sandbox.zygote_pid not in (None, old)
+
+
+def test_the_zygote_outlives_the_thread_that_started_it():
+    # Servers start the sandbox lazily, often from a worker thread that then
+    # exits (asyncio.to_thread). The zygote must not die with that thread.
+    started = {}
+    t = threading.Thread(target=lambda: started.setdefault("sb", Sandbox(SandboxConfig(timeout=5, workers=1))))
+    t.start()
+    t.join()
+    with started["sb"] as sb:
+        pid = sb.zygote_pid
+        time.sleep(0.3)  # what a thread-bound parent-death signal would need to strike
+        assert psutil.pid_exists(pid) and psutil.Process(pid).status() != psutil.STATUS_ZOMBIE
+        r = sb.run(BENIGN)
+        assert r.ok, r.error
+        assert sb.zygote_pid == pid
+
+
+def test_the_zygote_goes_when_the_server_is_killed(tmp_path):
+    import subprocess
+    import sys
+
+    server = subprocess.Popen(
+        [sys.executable, "-c",
+         "import sys, time\n"
+         "from adsl_mcp.sandbox import Sandbox, SandboxConfig\n"
+         "sb = Sandbox(SandboxConfig(timeout=5, workers=1))\n"
+         "print(sb.zygote_pid, flush=True)\n"
+         "time.sleep(60)\n"],
+        stdout=subprocess.PIPE, text=True,
+    )
+    try:
+        zygote = psutil.Process(int(server.stdout.readline()))
+        family = [zygote] + zygote.children(recursive=True)
+        server.kill()
+        server.wait(timeout=5)
+        gone, alive = psutil.wait_procs(family, timeout=10)
+        assert alive == []
+    finally:
+        server.kill()
+
+
 def test_no_zombies_and_no_descriptor_leaks(sandbox):
     sandbox.run(BENIGN)
     me = psutil.Process()

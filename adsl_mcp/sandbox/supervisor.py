@@ -21,6 +21,7 @@ import subprocess
 import sys
 import threading
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
 from adsl_mcp.sandbox import protocol
@@ -87,6 +88,24 @@ def _bwrap_prefix(paths: list[str]) -> list[str] | None:
     return args
 
 
+_launcher: ThreadPoolExecutor | None = None
+_launcher_lock = threading.Lock()
+
+
+def _launch(cmd: list[str], **popen) -> subprocess.Popen:
+    """``Popen`` from one thread that lives as long as the process.
+
+    bubblewrap's ``--die-with-parent`` is PR_SET_PDEATHSIG, which fires when
+    the *thread* that started it exits, and servers start the sandbox lazily
+    from short-lived worker threads (``asyncio.to_thread``). Starting every
+    zygote here ties it to the server process instead."""
+    global _launcher
+    with _launcher_lock:
+        if _launcher is None:
+            _launcher = ThreadPoolExecutor(max_workers=1, thread_name_prefix="adsl-sandbox-launcher")
+    return _launcher.submit(subprocess.Popen, cmd, **popen).result()
+
+
 @dataclass
 class _Run:
     id: str
@@ -136,7 +155,7 @@ class Zygote:
         as_nobody = (
             {"user": 65534, "group": 65534, "extra_groups": []} if wrapper and os.geteuid() == 0 else {}
         )
-        self.proc = subprocess.Popen(
+        self.proc = _launch(
             cmd,
             env=env,
             cwd="/",
@@ -245,6 +264,9 @@ class Zygote:
             try:
                 socket.send_fds(self.control, [protocol.pack(request)], fds)
             except OSError as exc:
+                # The reader thread may not have seen the EOF yet; say so now,
+                # or an immediate retry would find this dead zygote "alive".
+                self.alive = False
                 raise ZygoteDied(str(exc)) from None
             reply = self._forked.get()
         if reply is None:
