@@ -14,8 +14,10 @@ import sys
 import warnings
 from pathlib import Path
 
-from mcp import MCPDeprecationWarning
+from mcp import MCPDeprecationWarning, MCPError
 from mcp.server.mcpserver import MCPServer
+from mcp.server.mcpserver.exceptions import ToolError, UnexpectedToolError
+from pydantic import ValidationError
 
 from adsl_mcp import __version__
 from adsl_mcp.app import App
@@ -39,11 +41,54 @@ export_asset(asset_id, "glb" | "urdf"). Every run is stored as a new version; no
 The `workflow` prompt spells the loop out; axes are +x right, +y back, +z up, metres."""
 
 
+_INVALID_PARAMS = -32602
+
+
+class AdslServer(MCPServer):
+    """``MCPServer`` whose argument errors tell an agent how to fix the call.
+
+    The SDK's own texts for a rejected argument, an unknown tool and a prompt
+    called without a required argument are pydantic dumps or a bare
+    "Internal server error"; these overrides say what was wrong, what is
+    accepted and which name was meant."""
+
+    async def call_tool(self, name, arguments, context=None):
+        from adsl_mcp.tools.arguments import explain_tool_arguments, explain_unknown
+
+        try:
+            return await super().call_tool(name, arguments, context)
+        except UnexpectedToolError:
+            raise
+        except ToolError as exc:
+            tool = self._tool_manager.get_tool(name)
+            if tool is None:
+                raise ToolError(explain_unknown("tool", name, (t.name for t in self._tool_manager.list_tools()))) \
+                    from exc
+            cause = exc.__cause__
+            # Only the SDK's own argument check (its generated model is "<tool>Arguments");
+            # a ValidationError a tool raises on purpose keeps its text.
+            if isinstance(cause, ValidationError) and cause.title == f"{name}Arguments":
+                raise ToolError(explain_tool_arguments(name, tool.parameters, arguments, cause)) from cause
+            raise
+
+    async def get_prompt(self, name, arguments=None, context=None):
+        from adsl_mcp.tools.arguments import explain_prompt_arguments, explain_unknown
+
+        prompt = self._prompt_manager.get_prompt(name)
+        if prompt is None:
+            known = (p.name for p in self._prompt_manager.list_prompts())
+            raise MCPError(_INVALID_PARAMS, explain_unknown("prompt", name, known))
+        problem = explain_prompt_arguments(name, prompt.arguments or [], arguments or {})
+        if problem:
+            raise MCPError(_INVALID_PARAMS, problem)
+        return await super().get_prompt(name, arguments, context)
+
+
 def build_server(config: ServerConfig | None = None, *, app: App | None = None) -> MCPServer:
     """A ready MCP server over one ``App`` (store + sandbox); the app is ``server.adsl_app``."""
     config = config or ServerConfig()
     app = app or App(config)
-    server = MCPServer(
+    server = AdslServer(
         "adsl", title="aDSL 3D modelling", version=__version__, instructions=INSTRUCTIONS,
         log_level=config.log_level.upper(),
     )
