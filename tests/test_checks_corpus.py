@@ -279,7 +279,7 @@ def lid_opens_into_base():
         ({"kind": "joint", "name": "lid", "type": "prismatic"}, False),
         ({"kind": "joint_motion", "name": "lid", "part": "lid", "direction": "+z",
           "at": "lower", "start": "upper"}, True),
-    ], set()
+    ], {"default:clearance:lid"}
 
 
 @case
@@ -298,7 +298,7 @@ def drawer_into_back_wall():
         ({"kind": "joint_motion", "name": "drawer", "part": "drawer", "direction": "-y"}, False),
         ({"kind": "joint_clearance", "name": "drawer", "samples": 6}, False),
         ({"kind": "joint_motion", "name": "drawer", "part": "bottom", "direction": "-y"}, False),
-    ], set()
+    ], {"default:clearance:drawer"}  # the default sweep sees it too (a warning)
 
 
 @case
@@ -520,7 +520,7 @@ def laptop_resting_open():
         ({"kind": "joint_motion", "name": "lid", "part": "lid", "direction": "+z"}, False),  # from rest
         ({"kind": "joint_motion", "name": "lid", "part": "lid", "direction": "+y", "at": "lower"}, False),
         ({"kind": "joint", "name": "lid", "type": "revolute", "axis": "-x"}, True),
-    ], {"default:overlap:shallow"}  # the lid's back edge dips 0.0026 into the base when open
+    ], {"default:overlap:shallow", "default:clearance:lid"}  # its back edge dips into the base when open
 
 
 # -- the test -------------------------------------------------------------------

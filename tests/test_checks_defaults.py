@@ -146,6 +146,21 @@ def test_revolute_into_the_body_gets_axis_advice():
     assert "axis='-x'" in clearance.hint
 
 
+def test_defaults_sweep_each_joint_and_warn_when_it_runs_into_the_body():
+    # The rest pose is clean; only opening the lid shows the wrong axis.
+    report = default_checks(_jointed())
+    v = _by_id(report)["default:clearance:lid"]
+    assert not v.passed and v.severity == "warning" and v.kind == "joint_clearance"
+    assert v.parts == ["lid", "base"] and "axis='-x'" in v.hint
+    assert report.passed and "1 warning" in report.summary  # a warning never fails the report
+
+
+def test_defaults_pass_a_joint_that_moves_freely():
+    # The same hinge, opened the right way round.
+    v = _by_id(default_checks(_jointed(axis=(-1, 0, 0))))["default:clearance:lid"]
+    assert v.passed and "without hitting anything (5 poses)" in v.message
+
+
 def test_clearance_without_a_free_direction_suggests_the_origin():
     # A lid hinged in the middle of the base collides whichever way it turns.
     origin = np.eye(4)

@@ -3,7 +3,8 @@
 Each yields verdicts with a ``severity``: errors fail the report, warnings do
 not. The list follows CONSTRAINTS.md: not empty, no degenerate part, nothing
 floats, no deep interpenetration (shallow ones warn), resting on z = 0
-(warning), and every joint well formed and attached.
+(warning), every joint well formed and attached, and each moving joint
+swept through its range without running into the body (warning).
 """
 
 from __future__ import annotations
@@ -16,8 +17,8 @@ import numpy as np
 from adsl.checks.context import Context, listing
 from adsl.checks.geometry import Geometry
 from adsl.checks.hints import fmt_volume, unpenetrate_hint
-from adsl.checks.joints import attached_verdict
-from adsl.checks.schema import Severity, Verdict
+from adsl.checks.joints import attached_verdict, check_joint_clearance
+from adsl.checks.schema import JointClearance, Severity, Verdict
 from adsl.checks.structure import floating_verdict
 
 __all__ = ["DEEP_OVERLAP", "MAX_PAIR_VERDICTS", "default_verdicts"]
@@ -25,6 +26,7 @@ __all__ = ["DEEP_OVERLAP", "MAX_PAIR_VERDICTS", "default_verdicts"]
 DEEP_OVERLAP = 0.10  # overlap above this fraction of the smaller part is an error
 SHALLOW_OVERLAP = 0.05  # ... above this fraction (or tol^3 * 1000 in volume), a warning
 MAX_PAIR_VERDICTS = 20  # deep-overlap pairs reported one by one; the rest in one verdict
+MOTION_SAMPLES = 5  # poses per joint in the default clearance sweep: both limits and three between
 
 
 @dataclass(frozen=True)
@@ -50,11 +52,22 @@ def default_verdicts(geo: Geometry) -> list[Verdict]:
     out.extend(_overlaps(geo))
     out.append(_on_floor(geo))
     for j in geo.scene.joints:
-        out.append(_joint_form(geo, j))
+        form = _joint_form(geo, j)
+        out.append(form)
         if (units := _degrees_for_radians(geo, j)) is not None:  # listed only when it fires
             out.append(units)
         out.append(attached_verdict(_ctx(geo, "attached", f"attached:{j.name}"), j))
+        if form.passed and j.joint_type != "fixed":
+            out.append(_motion_clearance(geo, j))
     return out
+
+
+def _motion_clearance(geo: Geometry, j) -> Verdict:
+    """A warning when moving the joint through its range drives its link
+    into the rest: the rest pose alone would never show it."""
+    sweep = JointClearance(kind="joint_clearance", name=j.name, samples=MOTION_SAMPLES,
+                           severity="warning", id=f"default:clearance:{j.name}")  # fmt: skip
+    return check_joint_clearance(Context.of(geo, sweep))
 
 
 def _not_empty(geo: Geometry) -> Verdict:
