@@ -21,7 +21,7 @@ from manifold3d import Manifold, OpType
 from adsl.errors import DslArgumentError, GeometryError
 
 __all__ = ["DEFAULT_TOLERANCE", "Solid", "segments_for", "primitive_mesh", "primitive_manifold",
-           "boolean_solid", "check_tolerance"]
+           "boolean_solid", "check_tolerance", "manifold_from_mesh", "merge_duplicate_vertices", "union_mesh"]
 
 DEFAULT_TOLERANCE = 0.005
 _MAX_SEGMENTS = 512
@@ -82,6 +82,46 @@ def _arrays(man: Manifold) -> tuple[np.ndarray, np.ndarray]:
     v.setflags(write=False)
     f.setflags(write=False)
     return v, f
+
+
+def manifold_from_mesh(vertices: np.ndarray, faces: np.ndarray) -> Manifold:
+    """A triangle mesh as a float64 ``Manifold``.
+
+    A mesh that is not closed as given (an STL-style triangle soup) is
+    retried with exact duplicate vertices merged; one that is still open
+    comes back with ``status() != Error.NoError`` (an empty solid)."""
+    from manifold3d import Error, Mesh64
+
+    def build(v, f):
+        # copies: nanobind refuses read-only arrays
+        return Manifold(Mesh64(vert_properties=np.array(v, dtype=np.float64, order="C"),
+                               tri_verts=np.array(f, dtype=np.uint64, order="C")))  # fmt: skip
+
+    m = build(vertices, faces)
+    if m.status() != Error.NoError:
+        m = build(*merge_duplicate_vertices(vertices, faces))
+    return m
+
+
+def merge_duplicate_vertices(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices with exact duplicates merged, and faces remapped onto them."""
+    if not len(vertices):
+        return vertices, faces
+    unique, inverse = np.unique(vertices, axis=0, return_inverse=True)
+    f = inverse.reshape(-1)[faces]
+    keep = (f[:, 0] != f[:, 1]) & (f[:, 1] != f[:, 2]) & (f[:, 2] != f[:, 0])
+    return unique, f[keep]
+
+
+def union_mesh(meshes: list[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, np.ndarray] | None:
+    """The boolean union of closed meshes as one mesh, or None when any of
+    them is not a closed solid (the union would be meaningless)."""
+    from manifold3d import Error
+
+    solids = [manifold_from_mesh(v, f) for v, f in meshes]
+    if any(m.status() != Error.NoError for m in solids):
+        return None
+    return _arrays(_combine(solids, OpType.Add))
 
 
 def _inscribed_deviation(v: np.ndarray, f: np.ndarray, kind: str) -> float:

@@ -252,6 +252,23 @@ def test_fixed_joints_kept_when_not_merging(tmp_path):
         assert np.allclose(got[link], want[link], atol=1e-6), link
 
 
+def test_interpenetrating_parts_of_one_link_are_weighed_once(tmp_path):
+    from adsl import Asset, Cube
+    from adsl.evaluate import evaluate
+
+    door = Asset("Door")
+    door.attach_part("slab", Cube((1, 1, 1), center=(0, 0, 0.5)))
+    door.attach_part("knob", Cube((1, 1, 1), center=(0.5, 0, 0.5)))  # half sunk into the slab
+    link = ET.parse(export_urdf(evaluate(door), tmp_path / "door.urdf")).getroot().find("link")
+    assert float(link.find("inertial/mass").get("value")) == pytest.approx(1500.0, rel=1e-6)  # not 2000
+    com = [float(c) for c in link.find("inertial/origin").get("xyz").split()]
+    assert np.allclose(com, (0.25, 0, 0.5), atol=1e-9)
+    izz = float(link.find("inertial/inertia").get("izz"))
+    union = trimesh.creation.box(extents=(1.5, 1, 1))
+    union.density = 1000.0
+    assert izz == pytest.approx(union.moment_inertia[2, 2], rel=1e-6)
+
+
 def test_geometry_free_link_gets_a_tiny_positive_mass(tmp_path):
     scene = scenes.laptop()
     frameless = replace(scene, parts=(scene.parts[0],))  # the lid link keeps no geometry

@@ -48,16 +48,6 @@ def box_overlap(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.minimum(a[..., 1, :], b[..., 1, :]) - np.maximum(a[..., 0, :], b[..., 0, :])
 
 
-def _merged(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Vertices with exact duplicates merged, and faces remapped onto them."""
-    if not len(vertices):
-        return vertices, faces
-    unique, inverse = np.unique(vertices, axis=0, return_inverse=True)
-    f = inverse.reshape(-1)[faces]
-    keep = (f[:, 0] != f[:, 1]) & (f[:, 1] != f[:, 2]) & (f[:, 2] != f[:, 0])
-    return unique, f[keep]
-
-
 def _unpaired_edges(faces: np.ndarray) -> int:
     """Directed edges with no reversed twin, plus duplicated directed edges."""
     if not len(faces):
@@ -203,19 +193,10 @@ class Geometry:
         base = self._base
         m = base._manifolds.get(i)
         if m is None:
-            from manifold3d import Error, Manifold, Mesh64
+            from adsl.solids import manifold_from_mesh  # manifold3d loads on first use
 
             p = base.scene.parts[i]
-
-            def build(v, f):
-                # copies: nanobind refuses the scene's read-only arrays
-                return Manifold(Mesh64(vert_properties=np.array(v, dtype=np.float64, order="C"),
-                                       tri_verts=np.array(f, dtype=np.uint64, order="C")))  # fmt: skip
-
-            m = build(p.vertices, p.faces)
-            if m.status() != Error.NoError:
-                m = build(*_merged(p.vertices, p.faces))
-            base._manifolds[i] = m
+            m = base._manifolds[i] = manifold_from_mesh(p.vertices, p.faces)
         d = self._delta.get(i)
         return m if d is None else m.transform(np.ascontiguousarray(d[:3, :4]))
 
@@ -234,7 +215,9 @@ class Geometry:
             else:
                 cache[i] = _unpaired_edges(p.faces)
                 if cache[i]:  # maybe only a triangle soup: merge and look again
-                    cache[i] = _unpaired_edges(_merged(p.vertices, p.faces)[1])
+                    from adsl.solids import merge_duplicate_vertices
+
+                    cache[i] = _unpaired_edges(merge_duplicate_vertices(p.vertices, p.faces)[1])
         return cache[i]
 
     def _bvh(self, i: int):

@@ -282,7 +282,15 @@ def _mass_properties(link: UrdfLink, density: float) -> None:
         return
     from trimesh.triangles import mass_properties
 
-    tri = np.concatenate([p.vertices[p.faces] for p in link.pieces])
+    from adsl.solids import union_mesh
+
+    meshes = [(p.vertices, p.faces) for p in link.pieces]
+    # Parts that interpenetrate (a knob sunk into a door) would count the shared
+    # volume twice; weigh their union instead. Disjoint or touching parts add up exactly.
+    merged = union_mesh(meshes) if _any_overlap([p.vertices for p in link.pieces]) else None
+    if merged is not None:
+        meshes = [merged]
+    tri = np.concatenate([v[f] for v, f in meshes])
     props = mass_properties(tri, density=density)
     if not props.volume > 0:
         raise ValueError(
@@ -292,6 +300,23 @@ def _mass_properties(link: UrdfLink, density: float) -> None:
     link.mass = float(props.mass)
     link.center = np.asarray(props.center_mass, dtype=float)
     link.inertia = np.asarray(props.inertia, dtype=float)
+
+
+def _any_overlap(pieces: list[np.ndarray]) -> bool:
+    """Whether any two pieces' boxes overlap with positive volume (touching is not overlap)."""
+    if len(pieces) < 2:
+        return False
+    lo = np.array([v.min(axis=0) for v in pieces])
+    hi = np.array([v.max(axis=0) for v in pieces])
+    eps = 1e-9 * max(float(np.ptp(np.concatenate([lo, hi]), axis=0).max()), 1e-12)
+    for start in range(0, len(pieces), 256):  # rows in blocks: memory stays O(256 n)
+        a_lo, a_hi = lo[start:start + 256, None, :], hi[start:start + 256, None, :]
+        both = ((a_lo < hi[None] - eps) & (lo[None] < a_hi - eps)).all(axis=2)
+        rows = np.arange(both.shape[0])
+        both[rows, rows + start] = False  # a piece against itself
+        if both.any():
+            return True
+    return False
 
 
 # -- files ---------------------------------------------------------------
