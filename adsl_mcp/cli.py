@@ -200,8 +200,9 @@ def _run(args: argparse.Namespace) -> int:
             exported = app.export(rid, fmt, ver)
             if fmt == "urdf":
                 shutil.copytree(exported.root, out / "urdf", dirs_exist_ok=True)
-            else:
-                shutil.copyfile(exported.files[0], out / exported.files[0].name)
+            else:  # every file: an OBJ comes with its .mtl
+                for path in exported.files:
+                    shutil.copyfile(path, out / path.name)
         progress.done()
         return _summary(ex, report, out, constraints is not None, args.workspace)
     except (UserError, FileNotFoundError) as exc:

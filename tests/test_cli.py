@@ -32,6 +32,8 @@ def test_run_writes_program_scene_views_exports_and_report(tmp_path, capsys):
     assert Image.open(out / "views.png").size[0] > 4 * 60
     assert (out / "scene.glb").read_bytes()[:4] == b"glTF"
     assert (out / "scene.obj").exists() and (out / "scene.stl").exists()
+    assert "mtllib scene.mtl" in (out / "scene.obj").read_text()
+    assert "newmtl" in (out / "scene.mtl").read_text()  # the OBJ's colours travel with it
     assert 'type="revolute"' in (out / "urdf" / "robot.urdf").read_text()
     report = json.loads((out / "report.json").read_text())
     ids = {v["id"] for v in report["verdicts"]}
