@@ -130,6 +130,20 @@ def floating_leg():
 
 
 @case
+def leg_sunk_into_the_floor():
+    # leg_3 slid down: 0.02 short of the top and 0.02 into the floor. Poking
+    # through the floor is not resting on it, so the leg still floats.
+    def sunk(leg):
+        return translate_shape(leg, (0, 0, -0.02))
+
+    return table(leg_overrides={3: sunk}), [
+        ({"kind": "contact", "a": "leg_3", "b": "top"}, False),
+        ({"kind": "connected"}, False),
+        ({"kind": "grounded"}, False),
+    ], {"default:connected", "default:grounded"}
+
+
+@case
 def leg_through_top():
     def long(leg):
         return Cylinder(0.03, height=0.8, center=(-0.45, 0.25, 0.4))

@@ -432,9 +432,9 @@ class Geometry:
                 parent[find(i)] = find(j)
         if ground is not None:
             for i in np.flatnonzero(self.valid).tolist():
-                lo, hi = self.bounds[i, 0, 2], self.bounds[i, 1, 2]
-                t = tol + float(self.deviation[i])
-                if lo <= ground + t and hi >= ground - t:
+                # Resting means the lowest point is at the floor: a part that pokes
+                # through it (a leg sunk into the ground, short of the top) is not held.
+                if abs(self.bounds[i, 0, 2] - ground) <= tol + float(self.deviation[i]):
                     parent[find(i)] = find(self.n)
         groups: dict[int, list[int]] = {}
         for i in np.flatnonzero(self.valid).tolist():
