@@ -63,11 +63,12 @@ class _Builder:
         self.links: list[Link] = [Link(ROOT_LINK, "")]
         self.joints: list[JointSpec] = []
         self.labels: dict[str, str] = {}
+        self.emptied: list[str] = []
 
     def scene(self) -> Scene:
         self.walk(self.root, (), ROOT_LINK, None, np.eye(4))
         return Scene(label=self.root.label, parts=tuple(self.parts), links=tuple(self.links),
-                     joints=tuple(self.joints), labels=self.labels)
+                     joints=tuple(self.joints), labels=self.labels, emptied=tuple(self.emptied))
 
     def walk(self, node: Asset, path: tuple[str, ...], link: str, pose: np.ndarray | None,
              link_frame: np.ndarray) -> None:
@@ -129,8 +130,9 @@ class _Builder:
             if pose is not None:
                 solid = solid.transformed(pose)
             bounds = solid.bounds()
-            if bounds is None:
-                return  # the boolean removed everything: no part (its label stays in labels)
+            if bounds is None:  # the boolean removed everything: no part, but the checks say so
+                self.emptied.append(path)
+                return
             verts, faces = solid.arrays
             deviation = solid.deviation
             rgba = link_rgba(node)  # link colour if set, else the base operand's

@@ -176,9 +176,11 @@ class Scene:
     joints: tuple[JointSpec, ...] = ()
     labels: Mapping[str, str] = field(default_factory=dict)  # node path -> label ("" = root)
     units: str = "m"
+    emptied: tuple[str, ...] = ()  # paths of boolean parts that left no solid (not in parts)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "parts", tuple(self.parts))
+        object.__setattr__(self, "emptied", tuple(self.emptied))
         object.__setattr__(self, "links", tuple(self.links))
         object.__setattr__(self, "joints", tuple(self.joints))
         object.__setattr__(self, "labels", dict(self.labels))
@@ -302,6 +304,7 @@ class Scene:
             "label": self.label,
             "units": self.units,
             "labels": self.labels,
+            "emptied": list(self.emptied),
             "links": [[l.name, l.path, l.parent_joint] for l in self.links],
             "joints": [
                 {
@@ -405,6 +408,7 @@ class Scene:
             joints=tuple(joints),
             labels=header.get("labels", {}),
             units=header.get("units", "m"),
+            emptied=tuple(header.get("emptied", ())),
         )
 
     def save(self, path) -> str:

@@ -8,6 +8,7 @@ import trimesh
 
 from adsl.checks import check_constraints, default_checks
 from adsl.core import Asset, Cube, Cylinder
+from adsl.evaluate import evaluate
 from adsl.scene import JointSpec, Link, Part, Scene
 
 
@@ -93,6 +94,25 @@ def test_degenerate_parts_are_listed_by_path():
     assert not v.passed and v.parts == ["flat", "nan", "open"]
     assert "flat (zero volume" in v.message and "nan (non-finite vertices)" in v.message
     assert "open (not a closed surface" in v.message
+
+
+def test_a_boolean_that_removed_everything_is_a_degenerate_part():
+    from adsl.core import boolean_difference, boolean_intersection
+
+    a = Asset("Shelf")
+    a.attach_part("board", Cube((1, 0.3, 0.02), center=(0, 0, 0.01)))
+    a.attach_part("ghost", boolean_difference(Cube(0.2, center=(0, 0, 0.12)), Cube(0.5, center=(0, 0, 0.12))))
+    scene = evaluate(a)
+    assert scene.paths == ["board"] and scene.emptied == ("ghost",)
+    assert Scene.from_bytes(scene.to_bytes()).emptied == ("ghost",)
+    report = default_checks(scene)
+    v = _by_id(report)["default:degenerate"]
+    assert not report.passed and not v.passed and v.parts == ["ghost"]
+    assert "ghost (an empty boolean result: it removed everything)" in v.message
+    alone = Asset("Nothing")
+    alone.attach_part("ghost", boolean_intersection(Cube(0.2), Cube(0.2, center=(5, 0, 0))))
+    v = default_checks(alone).verdicts[0]
+    assert v.id == "default:not_empty" and "(ghost: boolean results that removed everything)" in v.message
 
 
 def test_empty_asset():

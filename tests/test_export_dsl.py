@@ -41,6 +41,17 @@ def test_assets_export_through_the_lazy_package_names(tmp_path):
                       "drawer": ("prismatic", "Cabinet")}
 
 
+@pytest.mark.parametrize("fmt", ["glb", "obj", "stl", "ply", "urdf"])
+def test_an_empty_boolean_part_stops_every_export_by_name(tmp_path, fmt):
+    a = adsl.Asset("Shelf")
+    a.attach_part("board", adsl.Cube((1, 0.3, 0.02), center=(0, 0, 0.01)))
+    a.attach_part("ghost", adsl.boolean_difference(adsl.Cube(0.2), adsl.Cube(0.5)))
+    export = adsl.export_urdf if fmt == "urdf" else adsl.export_mesh if fmt != "glb" else adsl.export_glb
+    with pytest.raises(ValueError, match=r"part 'ghost' is an empty boolean result .*fix or remove it"):
+        export(a, tmp_path / f"shelf.{fmt}")
+    assert not list(tmp_path.iterdir())  # nothing half-written
+
+
 def test_table_with_books_glb_keeps_the_hierarchy():
     doc = _doc(glb_bytes(programs.table_with_books()))
     by_name = {n["name"]: n for n in doc["nodes"]}

@@ -73,7 +73,9 @@ def _motion_clearance(geo: Geometry, j) -> Verdict:
 def _not_empty(geo: Geometry) -> Verdict:
     ctx = _ctx(geo, "not_empty", "not_empty")
     if geo.scene.is_empty:
-        return ctx.verdict(False, "the asset is empty: no part has any geometry.", measured=0,
+        emptied = geo.scene.emptied
+        why = f" ({listing(list(emptied), 4)}: boolean results that removed everything)" if emptied else ""
+        return ctx.verdict(False, f"the asset is empty: no part has any geometry{why}.", measured=0,
                            expected=">= 1 part", hint="Attach at least one shape to the root asset.")  # fmt: skip
     return ctx.verdict(True, f"{geo.n} parts.", measured=geo.n, expected=">= 1 part")
 
@@ -81,7 +83,7 @@ def _not_empty(geo: Geometry) -> Verdict:
 def _degenerate(geo: Geometry) -> Verdict:
     ctx = _ctx(geo, "degenerate", "degenerate")
     eps = ctx.tol**3
-    bad = []
+    bad = [(path, "an empty boolean result: it removed everything") for path in geo.scene.emptied]
     for i, p in enumerate(geo.scene.parts):
         if not len(p.faces):
             bad.append((p.path, "no triangles"))
@@ -101,7 +103,9 @@ def _degenerate(geo: Geometry) -> Verdict:
         + "; ".join(f"{p} ({why})" for p, why in bad[:8]) + ".",
         measured=len(bad), expected=f"volume > {fmt_volume(eps)}", parts=[p for p, _ in bad],
         hint="Give every size a positive, finite value (no zero extents, NaN or inf), and do not "
-             "subtract a shape from itself; an imported mesh must be closed (watertight).",
+             "subtract a shape from itself; an intersection needs operands that overlap, and a "
+             "difference must leave something of its first operand; an imported mesh must be closed "
+             "(watertight).",
     )  # fmt: skip
 
 

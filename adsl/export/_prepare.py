@@ -37,6 +37,13 @@ def scene_for_export(obj, what: str) -> Scene:
         from adsl.evaluate import as_scene
 
         scene = as_scene(obj)
+    if scene.emptied:
+        raise ValueError(
+            f"{what}: part {scene.emptied[0]!r} is an empty boolean result (a difference that removed "
+            "everything or an intersection of disjoint shapes)"
+            + (f", and so are {list(scene.emptied[1:])}" if len(scene.emptied) > 1 else "")
+            + "; fix or remove it before exporting"
+        )
     if not scene.parts or scene.is_empty:
         raise ValueError(
             f"{what}: asset {scene.label!r} has no geometry; attach at least one part "
