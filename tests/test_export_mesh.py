@@ -123,3 +123,19 @@ def test_non_scene_input_is_a_clear_type_error(tmp_path):
     pytest.importorskip("adsl.evaluate")
     with pytest.raises((TypeError, ValueError), match="Scene|Asset"):
         export_glb(42, tmp_path / "x.glb")
+
+
+def test_exported_files_get_the_modes_open_would_give(tmp_path):
+    # mkstemp's private 0600 must not leak into files meant for other tools and users.
+    old = os.umask(0o027)
+    try:
+        scene = scenes.table()
+        export_glb(scene, tmp_path / "t.glb")
+        export_mesh(scene, tmp_path / "t.obj")
+        export_mesh(scene, tmp_path / "t.stl")
+        urdf = export_urdf(scene, tmp_path / "bundle" / "robot.urdf")
+    finally:
+        os.umask(old)
+    for path in [*tmp_path.glob("t.*"), tmp_path / "bundle" / "robot.urdf"]:
+        assert os.stat(path).st_mode & 0o777 == 0o640, (path, oct(os.stat(path).st_mode))
+    assert os.path.exists(urdf)

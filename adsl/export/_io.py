@@ -11,8 +11,9 @@ from __future__ import annotations
 
 import os
 import shutil
-import tempfile
 from typing import Mapping
+
+from adsl.atomic import temp_beside
 
 __all__ = ["output_path", "write_files", "publish_tree"]
 
@@ -43,9 +44,7 @@ def write_files(files: Mapping[str, bytes]) -> list[str]:
     try:
         for path, data in files.items():
             os.makedirs(os.path.dirname(path), exist_ok=True)
-            fd, tmp = tempfile.mkstemp(
-                dir=os.path.dirname(path), prefix="." + os.path.basename(path) + ".", suffix=".tmp"
-            )
+            fd, tmp = temp_beside(path)
             staged.append((tmp, path))
             with os.fdopen(fd, "wb") as fh:
                 fh.write(data)
