@@ -19,9 +19,6 @@ _LAZY = {
     "check_constraints": "adsl.checks",
     "default_checks": "adsl.checks",
     "constraint_schema": "adsl.checks",
-    "export_glb": "adsl.export",
-    "export_mesh": "adsl.export",
-    "export_urdf": "adsl.export",
     "evaluate": "adsl.evaluate",
 }
 

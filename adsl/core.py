@@ -63,7 +63,7 @@ __all__ = [
     "align_centers", "align_anchors", "place_on_axis", "offset_from",
     "distribute_along_axis", "stack_shapes", "grid_shapes", "radial_shapes",
     # exporters (URDF and GLB load adsl.export on first call)
-    "export_glb", "export_urdf", "to_urdf", "export_manifest",
+    "export_glb", "export_mesh", "export_urdf", "to_urdf", "export_manifest",
 ]  # fmt: skip
 
 
@@ -72,6 +72,14 @@ def export_glb(shape, path, **kwargs) -> str:
     from adsl.export import export_glb as _export_glb
 
     return _export_glb(shape, path, **kwargs)
+
+
+def export_mesh(shape, path) -> str:
+    """Write ``shape`` as one mesh file whose format follows the suffix of
+    ``path``: ``.obj`` (with its ``.mtl``), ``.stl``, ``.ply`` or ``.glb``."""
+    from adsl.export import export_mesh as _export_mesh
+
+    return _export_mesh(shape, path)
 
 
 def export_urdf(shape, path, **kwargs) -> str:
