@@ -87,6 +87,9 @@ def _optional_rate(value: Any, name: str, func: str) -> float | None:
     return out
 
 
+_SPEC_FIELDS = ("name", "joint_type", "axis", "origin", "limit", "initial", "effort", "velocity")
+
+
 class Joint:
     """A joint spec: type, unit ``axis`` and ``origin`` (4x4) in the parent's
     zero-pose coordinates, ``limit`` (radians or scene units, ``None`` when
@@ -127,6 +130,27 @@ class Joint:
         self.child: Asset | None = None
         self.parent: Asset | None = None
 
+    def __setattr__(self, key: str, value: Any) -> None:
+        """Editing a field of an attached joint re-validates the whole spec and
+        drops the cached geometry of the assets above it, so the next
+        evaluation sees the change (cached Scenes share the old arrays)."""
+        if key not in _SPEC_FIELDS or "velocity" not in self.__dict__:  # not a spec field, or in __init__
+            object.__setattr__(self, key, value)
+            return
+        if key == "name":
+            raise DslArgumentError(
+                f"joint {self.name!r}: name cannot be changed after creation; attach the child again "
+                f"under the new name (e.g. asset.revolute(child, ..., joint_name=...))"
+            )
+        spec = {field: self.__dict__[field] for field in _SPEC_FIELDS if field != "name"}
+        if key == "joint_type" and value == "continuous":
+            spec["limit"] = None
+        spec[key] = value
+        checked = Joint(self.name, **spec)
+        self.__dict__.update({field: checked.__dict__[field] for field in _SPEC_FIELDS})
+        if self.parent is not None:
+            self.parent._touch()
+
     @property
     def is_continuous(self) -> bool:
         return self.joint_type == "revolute" and self.limit is None
@@ -153,13 +177,14 @@ class Joint:
         new = object.__new__(Joint)
         new.__dict__.update(self.__dict__)
         new.child, new.parent = child, parent
-        if matrix is not None:
-            new.origin = _rigid(matrix @ self.origin)
+        if matrix is not None:  # straight into __dict__: a derived copy, not an edit to validate
+            origin = _rigid(matrix @ self.origin)
             axis = matrix[:3, :3] @ self.axis
             n = np.linalg.norm(axis)
-            new.axis = axis / n if n > 1e-12 else self.axis.copy()
-            new.axis.setflags(write=False)
-            new.origin.setflags(write=False)
+            axis = axis / n if n > 1e-12 else self.axis.copy()
+            axis.setflags(write=False)
+            origin.setflags(write=False)
+            new.__dict__.update(origin=origin, axis=axis)
         return new
 
     def to_dict(self) -> dict:

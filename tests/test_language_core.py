@@ -401,3 +401,21 @@ def test_language_boolean_solid_cached_once_and_invalidated():
     block["base"].attach_part("knob", Sphere(0.2, center=(0.7, 0, 0)))  # an operand changes
     assert boolean_solid(block, DEFAULT_TOLERANCE) is not first
     assert shape_max(block)[0] == pytest.approx(0.9)  # no stale bounds
+
+
+def test_editing_an_attached_joint_validates_and_reaches_the_next_evaluation():
+    box = Asset("Box")
+    box.attach_part("base", Cube(1, center=(0, 0, 0.5)))
+    box.attach_part("lid", Cube((1, 1, 0.1), center=(0, 0, 1.05)))
+    box.revolute("lid", axis="-x", origin=(0, 0.5, 1.0), limit=(0, 2), initial=0.3)
+    before = evaluate(box)
+    joint = box.joints["lid"]
+    joint.initial = 1.0
+    after = evaluate(box)
+    assert (before.joints[0].initial, after.joints[0].initial) == (0.3, 1.0)
+    assert after.part("lid").bounds[1, 2] > before.part("lid").bounds[1, 2]  # opened further
+    with pytest.raises(ValueError, match=r"joint 'lid': initial 5 is outside limit \(0.0, 2.0\)"):
+        joint.initial = 5.0
+    with pytest.raises(ValueError, match="name cannot be changed"):
+        joint.name = "top"
+    assert joint.initial == 1.0 and joint.name == "lid"  # a refused edit changes nothing
