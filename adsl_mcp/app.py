@@ -473,11 +473,11 @@ def _link_or_copy(src: Path, dst: Path) -> None:
 
 def _render(scene: "Scene", folder: Path, **params: Any):
     """Render views and write them as ``folder/<i>.png``; returns the RenderedViews."""
-    from adsl.render import render_views, to_png
+    from adsl.render import RenderUnavailable, render_views, to_png
 
     try:
         out = render_views(scene, **params)
-    except ValueError as exc:  # bad highlight selector, mode/highlight clash, empty scene
+    except (ValueError, RenderUnavailable) as exc:  # bad selector, mode clash, empty scene; no EGL here
         raise UserError(str(exc)) from exc
     for i, image in enumerate(out.images):
         atomic_write(folder / f"{i}.png", to_png(image))
@@ -558,4 +558,5 @@ def sandbox_config(config: ServerConfig):
         timeout=config.timeout, workers=config.workers, unsafe_no_sandbox=config.unsafe_no_sandbox or None,
         bubblewrap=config.bubblewrap,
         memory=None if config.memory_mb is None else int(config.memory_mb) << 20,
+        max_output=config.max_output, max_parts=config.max_parts, max_triangles=config.max_triangles,
     )

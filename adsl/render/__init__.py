@@ -16,6 +16,7 @@ the renderer, so these functions are safe to call from any thread. Do not
 ``fork`` a process after it has rendered (see :mod:`adsl.render._gl`).
 """
 
+from adsl.render._gl import RenderUnavailable
 from adsl.render.grid import compose_grid, save_views, to_png
 from adsl.render.views import MODES, RenderedViews, render_views, warm_up
 
@@ -27,4 +28,5 @@ __all__ = [
     "warm_up",
     "RenderedViews",
     "MODES",
+    "RenderUnavailable",
 ]

@@ -29,10 +29,18 @@ import threading
 from concurrent.futures import Future
 from typing import Any, Callable
 
-__all__ = ["load_pyrender", "run_on_gl_thread", "GLContext"]
+__all__ = ["load_pyrender", "run_on_gl_thread", "GLContext", "RenderUnavailable", "EGL_HELP"]
 
 _pyrender = None
 _import_lock = threading.Lock()
+
+
+EGL_HELP = ("install 'pyrender' with pip and the Debian packages libegl1 libegl-mesa0 libgl1-mesa-dri "
+            "libgles2 (Mesa's CPU renderer; no GPU or display needed)")
+
+
+class RenderUnavailable(RuntimeError):
+    """The machine cannot render offscreen (no usable EGL driver)."""
 
 
 def load_pyrender():
@@ -54,11 +62,7 @@ def load_pyrender():
             try:
                 import pyrender
             except ImportError as exc:  # pragma: no cover - depends on the machine
-                raise ImportError(
-                    f"adsl.render needs pyrender and an EGL driver ({exc}); install "
-                    "'pyrender' with pip and the Debian packages libegl1 libegl-mesa0 "
-                    "libgl1-mesa-dri libgles2"
-                ) from exc
+                raise ImportError(f"adsl.render needs pyrender and an EGL driver ({exc}); {EGL_HELP}") from exc
             _pyrender = pyrender
     return _pyrender
 
@@ -77,7 +81,13 @@ class GLContext:
         """
         if self._renderer is None:
             pyrender = load_pyrender()
-            self._renderer = pyrender.OffscreenRenderer(width, height)
+            try:
+                self._renderer = pyrender.OffscreenRenderer(width, height)
+            except Exception as exc:  # no EGL device or driver: pyrender's own words are cryptic
+                raise RenderUnavailable(
+                    f"offscreen rendering is not available on this machine: EGL could not be set up "
+                    f"({type(exc).__name__}: {exc}); {EGL_HELP}. Everything except images works without it"
+                ) from exc
         elif (self._renderer.viewport_width, self._renderer.viewport_height) != (width, height):
             self._renderer.viewport_width = width
             self._renderer.viewport_height = height
