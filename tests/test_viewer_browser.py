@@ -27,10 +27,30 @@ DRIVER = ROOT / "tests" / "viewer_driver.mjs"
 CHROMIUM = os.environ.get("CHROMIUM", "/usr/bin/chromium")
 BACKGROUND = np.array([0xF3, 0xF4, 0xF6])
 
-pytestmark = pytest.mark.skipif(
-    not (Path(CHROMIUM).exists() and shutil.which("node") and (ROOT / "node_modules" / "playwright-core").is_dir()),
-    reason="needs /usr/bin/chromium, node and node_modules/playwright-core (npm install)",
-)
+# CI sets this, so that a missing tool fails these tests instead of skipping them.
+REQUIRE_BROWSER = os.environ.get("ADSL_REQUIRE_BROWSER", "") not in ("", "0")
+
+
+def _missing_tools() -> list[str]:
+    missing = []
+    if not Path(CHROMIUM).exists():
+        missing.append(f"Chromium at {CHROMIUM} (apt-get install chromium, or set $CHROMIUM)")
+    if not shutil.which("node"):
+        missing.append("node on PATH (apt-get install nodejs npm)")
+    if not (ROOT / "node_modules" / "playwright-core").is_dir():
+        missing.append(f"{ROOT / 'node_modules' / 'playwright-core'} (npm ci)")
+    return missing
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _browser_tools():
+    missing = _missing_tools()
+    if missing:
+        reason = "the browser tests need " + "; ".join(missing)
+        if REQUIRE_BROWSER:
+            pytest.fail(f"{reason} (ADSL_REQUIRE_BROWSER={os.environ['ADSL_REQUIRE_BROWSER']} forbids skipping)",
+                        pytrace=False)
+        pytest.skip(reason)
 
 
 # -- the asset ---------------------------------------------------------------

@@ -155,8 +155,22 @@ def test_routes_serve_page_manifest_and_vendored_three(client):
 
 
 def test_local_viewer_refuses_foreign_host_headers(client):
-    assert client.get("/view/thing/manifest.json", headers={"host": "evil.example"}).status_code == 400
+    for path in ("/", "/view/thing/", "/view/thing/manifest.json", "/view/thing/asset.glb", "/view/_static/main.js"):
+        assert client.get(path, headers={"host": "evil.example:8000"}, follow_redirects=False).status_code == 421
     assert client.get("/view/thing/manifest.json", headers={"host": "localhost:8000"}).status_code == 200
+    assert client.get("/view/thing/manifest.json", headers={"origin": "http://evil.example"}).status_code == 403
+    assert client.get("/view/thing/manifest.json", headers={"origin": "http://127.0.0.1:8000"}).status_code == 200
+
+
+def test_viewer_bound_to_all_interfaces_takes_any_host():
+    from starlette.testclient import TestClient
+
+    from adsl_mcp.viewer.server import single_scene_lookup, viewer_app
+    from adsl_mcp.viewer.sources import StaticSource
+
+    app = viewer_app(single_scene_lookup(StaticSource(_hinged_scene(), "thing")), host="0.0.0.0")
+    with TestClient(app, base_url="http://lan-name:8000") as c:
+        assert c.get("/view/thing/manifest.json").status_code == 200
 
 
 def test_routes_refuse_bad_requests_with_reasons(client):
@@ -310,5 +324,6 @@ def test_http_app_of_the_server_serves_the_page(tmp_path):
             assert c.get(f"/view/{rec.asset_id}/").status_code == 200
             assert c.get(f"/view/{rec.asset_id}/manifest.json").json()["asset_version"] == 1
             assert c.get("/view/nope/manifest.json").status_code == 404
+            assert c.get(f"/view/{rec.asset_id}/", headers={"host": "evil.example:8000"}).status_code == 421
     finally:
         server.adsl_app.close()

@@ -51,20 +51,23 @@ def viewer_resource_uri(asset_id: str, version: int) -> str:
     return VIEWER_RESOURCE.format(asset_id=asset_id, version=int(version))
 
 
-def viewer_routes(app, prefix: str = "/view"):
-    """Starlette routes for ``/view/{asset_id}/`` (see :mod:`.server`)."""
+def viewer_routes(app, prefix: str = "/view", *, security=None):
+    """Starlette routes for ``/view/{asset_id}/`` (see :mod:`.server`);
+    ``security`` returns the Host/Origin allowlist each request must pass."""
     from .server import viewer_routes as routes
 
-    return routes(app, prefix)
+    return routes(app, prefix, security=security)
 
 
 def register(mcp, app) -> None:
     """Add the viewer to an ``MCPServer``: the ``ui://adsl/viewer`` App, the
     per-version manifest resource it reads, and the ``/view`` HTTP routes
-    (served by the streamable-HTTP transport only)."""
+    (served by the streamable-HTTP transport only, behind the Host/Origin
+    allowlist of its ``/mcp`` endpoint)."""
     from mcp.server.mcpserver.exceptions import ResourceError, ResourceNotFoundError
 
     from .app_html import app_html
+    from .server import mcp_security
 
     store = getattr(app, "store", None)
     if store is None:
@@ -98,5 +101,5 @@ def register(mcp, app) -> None:
         except ViewerError as exc:
             raise ResourceNotFoundError(str(exc)) from None
 
-    for route in viewer_routes(app):
+    for route in viewer_routes(app, security=mcp_security(mcp)):
         mcp.custom_route(route.path, methods=["GET"], include_in_schema=False)(route.endpoint)

@@ -115,10 +115,10 @@ def main(argv: list[str] | None = None) -> int:
         has_screen = sys.platform in ("darwin", "win32") or bool(
             os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
         )
-        from .server import serve
+        from .server import LOOPBACK, serve
 
         def ready(url: str) -> None:
-            if args.host not in ("127.0.0.1", "localhost", "::1"):
+            if args.host not in LOOPBACK:
                 print(f"warning: serving on {args.host}: anyone who can reach it sees the asset", file=sys.stderr)
             print(f"aDSL viewer for {source.asset_id}: {url}", flush=True)
             print("press Ctrl+C to stop", file=sys.stderr, flush=True)

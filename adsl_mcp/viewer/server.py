@@ -9,6 +9,9 @@ Routes (``prefix`` defaults to ``/view``)::
 
 The same route list serves the stand-alone ``adsl view`` server and is added
 to the MCP server's streamable-HTTP app by :func:`adsl_mcp.viewer.register`.
+Both guard every route with the MCP SDK's own Host/Origin check (421 for a
+foreign Host, 403 for a foreign Origin), so a web page cannot reach the viewer
+by DNS rebinding; on the MCP server the check uses the allowlist ``/mcp`` uses.
 """
 
 from __future__ import annotations
@@ -18,8 +21,9 @@ import socket
 import threading
 import webbrowser
 from pathlib import Path
-from typing import Callable
+from typing import Awaitable, Callable
 
+from mcp.server.transport_security import TransportSecurityMiddleware, TransportSecuritySettings
 from starlette.applications import Starlette
 from starlette.concurrency import run_in_threadpool
 from starlette.requests import Request
@@ -28,10 +32,37 @@ from starlette.routing import Route
 
 from .sources import SceneSource, StaticSource, StoreSource, ViewerError
 
-__all__ = ["STATIC_DIR", "viewer_routes", "routes_for", "viewer_app", "page_html", "serve"]
+__all__ = ["STATIC_DIR", "LOOPBACK", "loopback_security", "mcp_security", "viewer_routes", "routes_for", "viewer_app",
+           "page_html", "serve"]
 
 STATIC_DIR = Path(__file__).parent / "static"
+LOOPBACK = ("127.0.0.1", "localhost", "::1")
 Lookup = Callable[[str], SceneSource]
+# Called on every request, so a server's allowlist is read once it exists;
+# ``None`` means no Host/Origin check, exactly as for the SDK's transports.
+Security = Callable[[], "TransportSecuritySettings | None"]
+Endpoint = Callable[[Request], Awaitable[Response]]
+
+
+def loopback_security() -> TransportSecuritySettings:
+    """Loopback Host names on any port, and pages served from them: what the
+    SDK allows on ``/mcp`` when bound to a loopback address."""
+    hosts = ["127.0.0.1:*", "localhost:*", "[::1]:*"]
+    return TransportSecuritySettings(enable_dns_rebinding_protection=True, allowed_hosts=hosts,
+                                     allowed_origins=[f"http://{h}" for h in hosts])
+
+
+def _guarded(endpoint: Endpoint, security: Security | None) -> Endpoint:
+    """``endpoint`` behind the SDK's DNS-rebinding check, with the settings
+    ``security()`` returns at request time (no ``security``: unchanged)."""
+    if security is None:
+        return endpoint
+
+    async def checked(request: Request) -> Response:
+        refused = await TransportSecurityMiddleware(security()).validate_request(request)
+        return refused if refused is not None else await endpoint(request)
+
+    return checked
 
 
 def page_html(*, static: str, asset_id: str, version: int | None = None, glb: bool = False) -> str:
@@ -58,8 +89,9 @@ def _version_param(request: Request) -> int | None:
     return value
 
 
-def routes_for(lookup: Lookup, prefix: str = "/view") -> list[Route]:
-    """Starlette routes serving the viewer for any asset ``lookup`` resolves."""
+def routes_for(lookup: Lookup, prefix: str = "/view", *, security: Security | None = None) -> list[Route]:
+    """Starlette routes serving the viewer for any asset ``lookup`` resolves;
+    with ``security`` each request first passes the Host/Origin check."""
     prefix = prefix.rstrip("/")
     static_root = STATIC_DIR.resolve()
 
@@ -101,13 +133,14 @@ def routes_for(lookup: Lookup, prefix: str = "/view") -> list[Route]:
         return Response(data, media_type="model/gltf-binary",
                         headers={"Content-Disposition": f'attachment; filename="{name}"', "Cache-Control": "no-store"})
 
-    return [
-        Route(f"{prefix}/_static/{{path:path}}", static, methods=["GET"]),
-        Route(f"{prefix}/{{asset_id}}", page_redirect, methods=["GET"]),
-        Route(f"{prefix}/{{asset_id}}/", page, methods=["GET"]),
-        Route(f"{prefix}/{{asset_id}}/manifest.json", manifest, methods=["GET"]),
-        Route(f"{prefix}/{{asset_id}}/asset.glb", glb, methods=["GET"]),
-    ]
+    endpoints = {
+        f"{prefix}/_static/{{path:path}}": static,
+        f"{prefix}/{{asset_id}}": page_redirect,
+        f"{prefix}/{{asset_id}}/": page,
+        f"{prefix}/{{asset_id}}/manifest.json": manifest,
+        f"{prefix}/{{asset_id}}/asset.glb": glb,
+    }
+    return [Route(path, _guarded(endpoint, security), methods=["GET"]) for path, endpoint in endpoints.items()]
 
 
 def store_lookup(store) -> Lookup:
@@ -115,36 +148,48 @@ def store_lookup(store) -> Lookup:
     return lambda asset_id: StoreSource(store, asset_id)
 
 
-def viewer_routes(app, prefix: str = "/view") -> list[Route]:
+def viewer_routes(app, prefix: str = "/view", *, security: Security | None = None) -> list[Route]:
     """Routes for the MCP server's HTTP app: ``app`` is the server's ``App``
-    (anything with a ``store``) or a ``Store`` itself."""
+    (anything with a ``store``) or a ``Store`` itself; ``security`` as in
+    :func:`routes_for`."""
     store = getattr(app, "store", app)
     if not hasattr(store, "get_asset"):
         raise TypeError(f"viewer_routes needs the server App or a Store, got {type(app).__name__}")
-    return routes_for(store_lookup(store), prefix)
+    return routes_for(store_lookup(store), prefix, security=security)
 
 
-LOOPBACK = ("127.0.0.1", "localhost", "::1")
+def mcp_security(mcp) -> Security:
+    """The Host/Origin allowlist of ``mcp``'s streamable-HTTP transport (its
+    ``--allowed-host`` values included), read per request because the
+    transport builds it only when it starts. Served some other way (the SSE
+    app), the viewer falls back to loopback names only."""
+
+    def current() -> TransportSecuritySettings | None:
+        try:
+            manager = mcp.session_manager
+        except RuntimeError:  # no streamable-HTTP app was built
+            return loopback_security()
+        return manager.security_settings
+
+    return current
 
 
 def viewer_app(lookup: Lookup, *, home: str | None = None, host: str = "127.0.0.1") -> Starlette:
     """A Starlette app with the viewer routes; ``/`` redirects to ``home``.
 
     Bound to a loopback address, it answers only requests whose Host header
-    is a loopback name, so a web page cannot reach it by DNS rebinding.
+    is a loopback name (the check the MCP server's ``/view`` routes use), so
+    a web page cannot reach it by DNS rebinding.
     """
-    from starlette.middleware import Middleware
-    from starlette.middleware.trustedhost import TrustedHostMiddleware
-
-    routes = routes_for(lookup)
+    security = loopback_security if host in LOOPBACK else None
+    routes = routes_for(lookup, security=security)
     if home is not None:
 
         async def root(request: Request) -> Response:
             return RedirectResponse(f"/view/{home}/", status_code=307)
 
-        routes.append(Route("/", root, methods=["GET"]))
-    middleware = [Middleware(TrustedHostMiddleware, allowed_hosts=list(LOOPBACK))] if host in LOOPBACK else []
-    return Starlette(routes=routes, middleware=middleware)
+        routes.append(Route("/", _guarded(root, security), methods=["GET"]))
+    return Starlette(routes=routes)
 
 
 def single_scene_lookup(source: StaticSource) -> Lookup:
