@@ -22,6 +22,7 @@ import time
 from pathlib import Path
 
 from adsl_mcp import docs
+from adsl_mcp.config import add_limit_arguments
 
 __all__ = ["main"]
 
@@ -69,8 +70,7 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--check", type=Path, metavar="CONSTRAINTS.json",
                      help="JSON list of constraints to verify (added to report.json)")
     run.add_argument("--workspace", type=Path, help="also keep the run in this asset store")
-    run.add_argument("--timeout", type=float, help="wall-clock limit for the program, seconds")
-    run.add_argument("--memory", type=int, metavar="MIB", help="memory limit for the program, MiB")
+    add_limit_arguments(run)
     run.add_argument("--unsafe-no-sandbox", action="store_true", help="run without isolation (trusted code only)")
     run.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
 
@@ -85,7 +85,10 @@ def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv[:1] == ["view"]:
         return _view(argv[1:])
-    args = _parser().parse_args(argv)
+    try:
+        args = _parser().parse_args(argv)
+    except SystemExit as exc:  # --help (0) or a usage error (2), already printed
+        return exc.code if isinstance(exc.code, int) else EXIT_USAGE
     if args.command == "examples":
         return _examples(args.name)
     return _run(args)
@@ -132,7 +135,7 @@ def resolve_program(spec: str) -> Path:
 
 def _run(args: argparse.Namespace) -> int:
     from adsl_mcp.app import EXPORT_FORMATS, App, UserError
-    from adsl_mcp.config import ServerConfig
+    from adsl_mcp.config import ServerConfig, limits_from_args
 
     formats = [f.strip().lower().lstrip(".") for f in args.export.split(",") if f.strip()]
     bad = [f for f in formats if f not in EXPORT_FORMATS]
@@ -153,11 +156,11 @@ def _run(args: argparse.Namespace) -> int:
     from adsl_mcp.app import limits_problem
 
     progress = Progress(not args.quiet)
-    config = ServerConfig(workspace=args.workspace, timeout=args.timeout, memory_mb=args.memory,
-                          workers=1, unsafe_no_sandbox=args.unsafe_no_sandbox)
-    problem = limits_problem(config)
+    config = ServerConfig(workspace=args.workspace, workers=1, unsafe_no_sandbox=args.unsafe_no_sandbox,
+                          **limits_from_args(args))
+    problem = limits_problem(config)  # the flags are checked already; this finds bad ADSL_MCP_* variables
     if problem:
-        print(f"adsl run: invalid --timeout/--memory ({problem})", file=sys.stderr)
+        print(f"adsl run: invalid sandbox limit ({problem})", file=sys.stderr)
         return EXIT_USAGE
     scratch = None if args.workspace else tempfile.mkdtemp(prefix="adsl-run-")
     if scratch:

@@ -21,7 +21,7 @@ from pydantic import ValidationError
 
 from adsl_mcp import __version__
 from adsl_mcp.app import App
-from adsl_mcp.config import ServerConfig
+from adsl_mcp.config import LIMIT_FLAGS, ServerConfig, add_limit_arguments, limits_from_args
 
 __all__ = ["build_server", "main", "INSTRUCTIONS", "TOOL_NAMES"]
 
@@ -147,10 +147,7 @@ def _parser() -> argparse.ArgumentParser:
                    help="extra Host header to accept over HTTP (repeatable; e.g. myhost:8765)")
     p.add_argument("--stateless", action="store_true",
                    help="HTTP without sessions (any worker serves any request; no server-to-client requests)")
-    p.add_argument("--timeout", type=float, default=None, metavar="SECONDS",
-                   help="wall-clock limit per program run (default $ADSL_MCP_TIMEOUT, else 30)")
-    p.add_argument("--memory", type=int, default=None, metavar="MIB",
-                   help="memory limit per program run, MiB, at least 256 (default $ADSL_MCP_MEMORY, else 2048)")
+    add_limit_arguments(p)
     p.add_argument("--workers", type=int, default=None,
                    help="programs run at the same time (default: one per CPU)")
     p.add_argument("--unsafe-no-sandbox", action="store_true",
@@ -175,7 +172,8 @@ def desktop_config(args: argparse.Namespace) -> dict:
     command, prefix = (script, []) if script else (sys.executable, ["-m", "adsl_mcp"])
     workspace = (args.workspace or default_workspace()).expanduser().resolve()
     extra = []
-    for flag, value in (("--timeout", args.timeout), ("--memory", args.memory), ("--workers", args.workers)):
+    settings = [(limit.flag, getattr(args, limit.dest)) for limit in LIMIT_FLAGS] + [("--workers", args.workers)]
+    for flag, value in settings:
         if value is not None:
             extra += [flag, str(value)]
     return {"mcpServers": {"adsl": {"command": str(Path(command).resolve()),
@@ -184,8 +182,8 @@ def desktop_config(args: argparse.Namespace) -> dict:
 
 def config_from_args(args: argparse.Namespace) -> ServerConfig:
     return ServerConfig(
-        workspace=args.workspace, timeout=args.timeout, memory_mb=args.memory, workers=args.workers,
-        unsafe_no_sandbox=args.unsafe_no_sandbox, log_level=args.log_level,
+        workspace=args.workspace, workers=args.workers, unsafe_no_sandbox=args.unsafe_no_sandbox,
+        log_level=args.log_level, **limits_from_args(args),
     )
 
 

@@ -210,13 +210,51 @@ def test_config_from_env():
     assert SandboxConfig.from_env({}).timeout == 30.0
     assert SandboxConfig.from_env({}).memory == 2 << 30
     assert SandboxConfig().workers == (os.cpu_count() or 1)
-    with pytest.raises(ValueError, match="ADSL_MCP_TIMEOUT must be a number of seconds, got 'soon'"):
-        SandboxConfig.from_env({"ADSL_MCP_TIMEOUT": "soon"})
     with pytest.raises(
         ValueError, match="memory size must be a number of bytes or like '2G' / '512M', got 'lots'"
     ):
         SandboxConfig(memory="lots")
     assert parse_bytes("512M") == 512 << 20 and parse_bytes("1.5GiB") == int(1.5 * (1 << 30))
+    assert parse_bytes("300", bare=1 << 20) == 300 << 20 and parse_bytes("300B", bare=1 << 20) == 300
+
+
+@pytest.mark.parametrize("variable, text, field, expected", [
+    ("ADSL_MCP_MEMORY", "1024", "memory", 1 << 30),  # a bare number is MiB, like --memory
+    ("ADSL_MCP_MEMORY", "512M", "memory", 512 << 20),
+    ("ADSL_MCP_MEMORY", "1073741824B", "memory", 1 << 30),
+    ("ADSL_MCP_MAX_OUTPUT", "64K", "max_output", 64 << 10),
+    ("ADSL_MCP_MAX_OUTPUT", "1M", "max_output", 1 << 20),
+    ("ADSL_MCP_MAX_OUTPUT", "5000", "max_output", 5000),  # a bare number is bytes
+    ("ADSL_MCP_MAX_PARTS", "25", "max_parts", 25),
+    ("ADSL_MCP_MAX_TRIANGLES", " 4000 ", "max_triangles", 4000),
+])
+def test_each_limit_variable_is_read(variable, text, field, expected):
+    cfg = SandboxConfig.from_env({variable: text})
+    assert getattr(cfg, field) == expected
+    assert getattr(SandboxConfig.from_env({variable: text}, **{field: 7_777_777_777}), field) == 7_777_777_777
+
+
+@pytest.mark.parametrize("variable, text, message", [
+    ("ADSL_MCP_TIMEOUT", "soon",
+     "ADSL_MCP_TIMEOUT='soon' is not a number: give a number of seconds, more than 0 and at most 3600"),
+    ("ADSL_MCP_TIMEOUT", "7200",
+     "ADSL_MCP_TIMEOUT='7200' is out of range: give a number of seconds, more than 0 and at most 3600"),
+    ("ADSL_MCP_MEMORY", "100",
+     "ADSL_MCP_MEMORY='100' is out of range: give MiB, or a size like '512M' or '2G', at least 256 MiB"),
+    ("ADSL_MCP_MEMORY", "lots",
+     "ADSL_MCP_MEMORY='lots' is not a size: give MiB, or a size like '512M' or '2G', at least 256 MiB"),
+    ("ADSL_MCP_MAX_OUTPUT", "1000",
+     "ADSL_MCP_MAX_OUTPUT='1000' is out of range: give bytes, or a size like '64K' or '1M', at least 1024 bytes"),
+    ("ADSL_MCP_MAX_PARTS", "0", "ADSL_MCP_MAX_PARTS='0' is out of range: give a whole number of parts, at least 1"),
+    ("ADSL_MCP_MAX_PARTS", "ten",
+     "ADSL_MCP_MAX_PARTS='ten' is not a whole number: give a whole number of parts, at least 1"),
+    ("ADSL_MCP_MAX_TRIANGLES", "-5",
+     "ADSL_MCP_MAX_TRIANGLES='-5' is out of range: give a whole number of triangles, at least 1"),
+])
+def test_a_bad_limit_variable_names_itself_its_value_and_the_range(variable, text, message):
+    with pytest.raises(ValueError) as exc:
+        SandboxConfig.from_env({variable: text})
+    assert str(exc.value) == message
 
 
 def test_refuses_to_run_when_a_mandatory_layer_is_missing():
