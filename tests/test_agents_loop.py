@@ -18,7 +18,10 @@ from adsl_mcp.config import ServerConfig
 from adsl_mcp.server import build_server
 
 pytestmark = pytest.mark.anyio
-ENV_VARS = ("ADSL_LLM_PROVIDER", "ADSL_LLM_BASE_URL", "ADSL_LLM_API_KEY", "ADSL_LLM_MODEL")
+ENV_VARS = ("ADSL_LLM_PROVIDER", "ADSL_LLM_BASE_URL", "ADSL_LLM_API_KEY", "ADSL_LLM_MODEL", "ADSL_LLM_TIMEOUT",
+            # credentials the SDKs find on their own
+            "OPENAI_API_KEY", "OPENAI_ADMIN_KEY", "ANTHROPIC_API_KEY", "ANTHROPIC_AUTH_TOKEN", "ANTHROPIC_PROFILE",
+            "ANTHROPIC_CONFIG_DIR", "ANTHROPIC_IDENTITY_TOKEN", "ANTHROPIC_IDENTITY_TOKEN_FILE")
 
 
 @pytest.fixture
@@ -191,6 +194,73 @@ async def test_invalid_constraint_in_plan_is_explained_to_the_planner(server, mo
     assert "relations" in feedback and "touching" in feedback
 
 
+async def test_plan_without_a_checkable_constraint_goes_back_to_the_planner(server, monkeypatch):
+    words = json.loads(PLAN)
+    words["relations"] = ["the top rests on the four legs", "the legs stand under the corners"]
+    good = json.loads(PLAN)
+    good["relations"].append("the top overhangs the legs a little")  # a note beside the constraints
+    script = Script({"planner": [json.dumps(words), json.dumps(good)]})
+    with FakeEndpoint(script, "openai") as fake:
+        use(monkeypatch, fake)
+        async with Client(server) as client:
+            r = await client.call_tool("plan_asset", {"request": "a simple four-legged table"})
+    assert not r.is_error, r.content[0].text
+    assert len(script.by_role("planner")) == 2
+    feedback = script.by_role("planner")[1].texts[-1]
+    assert "nothing to check" in feedback and "constraint objects" in feedback
+    assert "supported_by" in feedback and "joint_motion" in feedback  # the kinds are listed
+    relations = r.structured_content["relations"]
+    assert relations[-1] == "the top overhangs the legs a little" and relations[0]["id"] == "four-legs"
+
+
+async def test_planner_that_never_gives_a_checkable_plan_fails_clearly(server, monkeypatch):
+    words = json.loads(PLAN)
+    words["relations"] = ["the top rests on the four legs"]
+    script = Script({"planner": [json.dumps(words)]})
+    with FakeEndpoint(script, "anthropic") as fake:
+        use(monkeypatch, fake)
+        async with Client(server) as client:
+            r = await client.call_tool("create_asset", {"request": "a simple four-legged table"})
+    assert r.is_error and "no valid plan" in r.content[0].text and "nothing to check" in r.content[0].text
+    assert script.roles() == ["planner"] * 3  # the answer and its two re-asks; no Coder
+
+
+async def test_coder_calls_never_exceed_max_rounds(server, monkeypatch):
+    script = Script({"planner": [PLAN], "coder": ["I would build the table from five cubes."]})
+    with FakeEndpoint(script, "openai") as fake:
+        use(monkeypatch, fake)
+        async with Client(server) as client:
+            r = await client.call_tool("create_asset", {"request": "a simple four-legged table", "max_rounds": 2})
+    assert not r.is_error, r.content[0].text
+    out = r.structured_content
+    assert script.roles() == ["planner", "coder", "coder"]
+    assert out["rounds"] == 2 and out["stopped"] == "max_rounds" and not out["approved"] and out["version"] is None
+    assert all(h["error"].startswith("no usable program: the answer has no fenced Python block")
+               for h in out["history"])
+    # The second call is told why the first answer was of no use.
+    assert "Your last answer could not be used: the answer has no fenced Python block" in \
+        script.by_role("coder")[1].seen
+
+
+async def test_unusable_coder_answer_uses_its_round_and_keeps_the_critique(server, monkeypatch):
+    script = Script({"planner": [PLAN],
+                     "coder": [coder(table(legs=3)), "Sure, I will add the missing leg.", coder(table())],
+                     "image_critic": [ADD_LEG, APPROVE], "code_critic": [ADD_LEG_CODE, APPROVE_CODE]})
+    with FakeEndpoint(script, "anthropic") as fake:
+        use(monkeypatch, fake)
+        async with Client(server) as client:
+            r = await client.call_tool("create_asset", {"request": "a simple four-legged table", "max_rounds": 3})
+    assert not r.is_error, r.content[0].text
+    out = r.structured_content
+    assert script.roles() == ["planner", "coder", "image_critic", "code_critic", "coder", "coder",
+                              "image_critic", "code_critic"]
+    assert out["approved"] and out["rounds"] == 3 and out["best_round"] == 3
+    assert out["history"][1]["error"].startswith("no usable program") and out["history"][1]["version"] is None
+    # The round after the unusable answer hears why, and still has the critics' change request.
+    third = script.by_role("coder")[2].seen
+    assert "Your last answer could not be used" in third and "add (-0.45, 0.25) to the corner list" in third
+
+
 async def test_no_model_configured_is_a_clear_error(server):
     async with Client(server) as client:
         for tool, args in (("create_asset", {"request": "a table"}), ("plan_asset", {"request": "a table"}),
@@ -199,6 +269,25 @@ async def test_no_model_configured_is_a_clear_error(server):
             assert r.is_error
             text = r.content[0].text
             assert "ADSL_LLM_PROVIDER" in text and "ADSL_LLM_MODEL" in text and "sampling" in text
+
+
+@pytest.mark.parametrize("env, needles", [
+    ({"ADSL_LLM_PROVIDER": "openai", "ADSL_LLM_MODEL": "m"}, ["no API key", "ADSL_LLM_API_KEY", "OPENAI_API_KEY"]),
+    ({"ADSL_LLM_PROVIDER": "anthropic", "ADSL_LLM_MODEL": "m"}, ["no API key", "ADSL_LLM_API_KEY", "ANTHROPIC_API_KEY"]),
+    ({"ADSL_LLM_PROVIDER": "openai", "ADSL_LLM_MODEL": "m", "ADSL_LLM_API_KEY": "k", "ADSL_LLM_TIMEOUT": "abc"},
+     ["ADSL_LLM_TIMEOUT='abc'", "positive number"]),
+])
+async def test_half_configured_model_is_a_clear_error(server, monkeypatch, tmp_path, env, needles):
+    monkeypatch.setenv("HOME", str(tmp_path))  # no anthropic credential profile on disk
+    for key, value in env.items():
+        monkeypatch.setenv(key, value)
+    async with Client(server) as client:
+        for tool, args in (("plan_asset", {"request": "a table"}), ("create_asset", {"request": "a table"})):
+            r = await client.call_tool(tool, args)
+            assert r.is_error
+            text = r.content[0].text
+            assert "internal error" not in text and "server bug" not in text, text
+            assert all(n in text for n in needles), text
 
 
 async def test_critique_asks_the_code_critic_even_when_the_image_critic_approves(server, app, monkeypatch):

@@ -104,6 +104,18 @@ def test_plan_relations_are_validated_by_the_checker():
     assert [c["id"] for c in PLAN.checks()] == ["c1-grounded", "r2-count"]
 
 
+def test_only_the_planner_must_state_a_checkable_constraint():
+    from adsl_mcp.agents.roles import PlannerAnswer
+
+    words = dict(object_name="x", components=[{"name": "a", "description": "b"}], relations=["a sits on b"])
+    assert ObjectPlan(**words).checks() == []  # a plan given to critique_asset, or an edit's stand-in
+    with pytest.raises(ValueError, match="nothing to check.*constraint objects.*supported_by"):
+        PlannerAnswer(**words)
+    assert ROLES["planner"].schema is PlannerAnswer
+    both = PlannerAnswer(**{**words, "relations": ["a sits on b", {"kind": "contact", "a": "a", "b": "b"}]})
+    assert both.relations[0] == "a sits on b" and [c["kind"] for c in both.checks()] == ["contact"]
+
+
 def test_memory_keeps_only_the_latest_program_and_drops_renders():
     m = Memory(request="a stool", max_rounds=3, plan=PLAN)
     checks = CheckSummary(passed=False, failing=[{"id": "r1-count", "message": "2 legs, expected 3",

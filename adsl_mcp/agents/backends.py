@@ -6,15 +6,20 @@ Three backends, chosen by ``ADSL_LLM_PROVIDER``:
 ``anthropic``  the Anthropic Messages API (``anthropic`` SDK)
 ``sampling``   MCP sampling: the host's own model, through the client
 
-``ADSL_LLM_BASE_URL``, ``ADSL_LLM_API_KEY`` and ``ADSL_LLM_MODEL`` configure
-the first two. With no provider set, sampling is used when the client offers
-it. Every backend takes the same neutral messages (text and PNG/JPEG parts)
-and returns a :class:`Completion`.
+``ADSL_LLM_BASE_URL``, ``ADSL_LLM_API_KEY``, ``ADSL_LLM_MODEL`` and
+``ADSL_LLM_TIMEOUT`` (seconds per request) configure the first two; the SDK's
+own key variable (``OPENAI_API_KEY``, ``ANTHROPIC_API_KEY``, ...) stands in
+for ``ADSL_LLM_API_KEY``. With no provider set, sampling is used when the
+client offers it. Every backend takes the same neutral messages (text and
+PNG/JPEG parts) and returns a :class:`Completion`. A configuration that
+cannot work is a :class:`NotConfigured` before any request; a request that
+fails, for whatever reason the SDK gives, is a :class:`BackendError`.
 """
 
 from __future__ import annotations
 
 import base64
+import math
 import os
 import time
 from dataclasses import dataclass, field
@@ -37,7 +42,8 @@ __all__ = [
 # Anthropic caches prompt prefixes from 1024 tokens (2048 on Haiku); a shorter marked prefix is
 # simply not cached, so mark anything that may reach the smaller minimum.
 CACHE_MIN_CHARS = 4 * 1024
-ENV_VARS = ("ADSL_LLM_PROVIDER", "ADSL_LLM_BASE_URL", "ADSL_LLM_API_KEY", "ADSL_LLM_MODEL")
+ENV_VARS = ("ADSL_LLM_PROVIDER", "ADSL_LLM_BASE_URL", "ADSL_LLM_API_KEY", "ADSL_LLM_MODEL", "ADSL_LLM_TIMEOUT")
+DEFAULT_TIMEOUT = 300.0
 PROVIDERS = ("openai", "anthropic", "sampling")
 
 
@@ -111,21 +117,38 @@ def _not_configured(reason: str) -> NotConfigured:
     )
 
 
+def _no_key(provider: str, sdk_variable: str, detail: str = "") -> NotConfigured:
+    return NotConfigured(
+        f"ADSL_LLM_PROVIDER={provider}, but no API key is set (ADSL_LLM_API_KEY is empty and so is "
+        f"{sdk_variable}){detail}. Set ADSL_LLM_API_KEY to the endpoint's key; a local server that "
+        "ignores keys accepts any value.")
+
+
+def _failure(provider: str, exc: Exception) -> BackendError:
+    # The SDKs raise their own errors for HTTP trouble, but TypeError/ValueError for a client
+    # they cannot use (no credentials resolved at request time); all mean the endpoint failed.
+    return BackendError(f"{provider} endpoint failed: {type(exc).__name__}: {exc}")
+
+
 class OpenAIBackend:
     """Chat completions through the ``openai`` SDK (OpenAI, vLLM, Ollama, OpenRouter, ...)."""
 
     name = "openai"
 
     def __init__(self, model: str, *, base_url: str | None = None, api_key: str | None = None,
-                 timeout: float = 300.0, max_retries: int = 2):
+                 timeout: float = DEFAULT_TIMEOUT, max_retries: int = 2):
         import openai
 
         self.model = model
         # Local servers ignore the key, but the SDK insists on one.
         key = api_key or os.environ.get("OPENAI_API_KEY") or ("unused" if base_url else None)
-        self._client = openai.AsyncOpenAI(base_url=base_url, api_key=key, timeout=timeout,
-                                          max_retries=max_retries)
-        self._errors = (openai.OpenAIError,)
+        try:
+            self._client = openai.AsyncOpenAI(base_url=base_url, api_key=key, timeout=timeout,
+                                              max_retries=max_retries)
+        except openai.OpenAIError:
+            if key is None:  # nor any other credential the SDK looks for
+                raise _no_key("openai", "OPENAI_API_KEY", " and ADSL_LLM_BASE_URL is not set") from None
+            raise
         self._bad_request = openai.BadRequestError
         self._limit_param = "max_tokens"
 
@@ -157,8 +180,8 @@ class OpenAIBackend:
                 self._limit_param = "max_completion_tokens"
                 reply = await self._client.chat.completions.create(
                     model=self.model, messages=payload, max_completion_tokens=max_tokens)
-        except self._errors as exc:
-            raise BackendError(f"openai endpoint failed: {exc}") from exc
+        except Exception as exc:
+            raise _failure("openai", exc) from exc
         if not reply.choices:
             raise BackendError("openai endpoint returned no choices")
         usage = reply.usage
@@ -177,13 +200,23 @@ class AnthropicBackend:
     name = "anthropic"
 
     def __init__(self, model: str, *, base_url: str | None = None, api_key: str | None = None,
-                 timeout: float = 300.0, max_retries: int = 2):
+                 timeout: float = DEFAULT_TIMEOUT, max_retries: int = 2):
         import anthropic
 
         self.model = model
-        self._client = anthropic.AsyncAnthropic(base_url=base_url, api_key=api_key, timeout=timeout,
-                                                max_retries=max_retries)
-        self._errors = (anthropic.AnthropicError,)
+        try:
+            client = anthropic.AsyncAnthropic(base_url=base_url, api_key=api_key, timeout=timeout,
+                                              max_retries=max_retries)
+        except anthropic.AnthropicError as exc:  # e.g. a credential profile it was pointed at is missing
+            if api_key is None:
+                raise _no_key("anthropic", "ANTHROPIC_API_KEY",
+                              f" and the SDK found no other credential ({exc})") from None
+            raise
+        # The SDK finds keys, tokens and credential profiles itself, but only says it found none at
+        # the first request; ask it now. (`_token_cache` holds profile or federation credentials.)
+        if not (client.api_key or client.auth_token or getattr(client, "_token_cache", None) is not None):
+            raise _no_key("anthropic", "ANTHROPIC_API_KEY")
+        self._client = client
 
     @staticmethod
     def _system(system: str) -> str | list[dict[str, Any]]:
@@ -212,8 +245,8 @@ class AnthropicBackend:
             reply = await self._client.messages.create(
                 model=self.model, system=self._system(system), max_tokens=max_tokens,
                 messages=[{"role": m.role, "content": self._content(m)} for m in messages])
-        except self._errors as exc:
-            raise BackendError(f"anthropic endpoint failed: {exc}") from exc
+        except Exception as exc:
+            raise _failure("anthropic", exc) from exc
         text = "".join(block.text for block in reply.content if getattr(block, "type", "") == "text")
         return Completion(
             text=text,
@@ -276,6 +309,8 @@ class SamplingBackend:
                     related_request_id=self._ctx.request_id)
         except MCPError as exc:
             raise BackendError(f"MCP sampling failed: {exc}") from exc
+        except Exception as exc:  # e.g. a reply that is not a CreateMessageResult
+            raise BackendError(f"MCP sampling failed: {type(exc).__name__}: {exc}") from exc
         content = reply.content
         text = content.text if getattr(content, "type", "") == "text" else ""
         return Completion(text=text, model=reply.model or "", seconds=time.perf_counter() - start)
@@ -292,7 +327,6 @@ def backend_from_env(ctx: Any = None, env: Mapping[str, str] | None = None) -> B
     model = env.get("ADSL_LLM_MODEL", "").strip()
     base_url = env.get("ADSL_LLM_BASE_URL", "").strip() or None
     api_key = env.get("ADSL_LLM_API_KEY", "").strip() or None
-    timeout = float(env.get("ADSL_LLM_TIMEOUT", "300"))
     if provider in ("", "sampling"):
         reason = SamplingBackend.available(ctx)
         if reason is None:
@@ -304,5 +338,30 @@ def backend_from_env(ctx: Any = None, env: Mapping[str, str] | None = None) -> B
         raise _not_configured(f"ADSL_LLM_PROVIDER={provider!r} is not one of {', '.join(PROVIDERS)}")
     if not model:
         raise _not_configured(f"ADSL_LLM_PROVIDER={provider} needs ADSL_LLM_MODEL (the model name)")
+    timeout = _timeout(env.get("ADSL_LLM_TIMEOUT", ""))
     cls = OpenAIBackend if provider == "openai" else AnthropicBackend
-    return cls(model, base_url=base_url, api_key=api_key, timeout=timeout)
+    try:
+        return cls(model, base_url=base_url, api_key=api_key, timeout=timeout)
+    except NotConfigured:
+        raise
+    except ImportError as exc:
+        raise NotConfigured(f"ADSL_LLM_PROVIDER={provider} needs the {provider} package ({exc}); "
+                            "install adsl-mcp[llm]") from None
+    except Exception as exc:  # the SDK refuses a setting, most likely the URL
+        raise NotConfigured(f"ADSL_LLM_PROVIDER={provider}: the {provider} SDK refuses its settings "
+                            f"(ADSL_LLM_BASE_URL={base_url!r}, ADSL_LLM_MODEL={model!r}): "
+                            f"{type(exc).__name__}: {exc}") from None
+
+
+def _timeout(raw: str) -> float:
+    """``ADSL_LLM_TIMEOUT`` as seconds; empty means the default."""
+    if not raw.strip():
+        return DEFAULT_TIMEOUT
+    try:
+        seconds = float(raw)
+    except ValueError:
+        seconds = math.nan
+    if not (math.isfinite(seconds) and seconds > 0):
+        raise NotConfigured(f"ADSL_LLM_TIMEOUT={raw!r} is not a number of seconds: set a positive number "
+                            f"such as 300, or leave it unset for the default of {DEFAULT_TIMEOUT:g}")
+    return seconds

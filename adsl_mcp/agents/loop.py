@@ -13,9 +13,12 @@
 A *round* is one Coder answer, its execution and, when it runs, its
 critique; ``max_rounds`` bounds the Coder answers and the last round is
 critiqued too. The result is the best round (approved first, then the
-fewest failing constraints). Bad answers go back to the model with the
-reason (a bounded number of times); a model endpoint that stops answering
-ends the loop with the best round so far.
+fewest failing constraints). An answer of the wrong shape goes back to the
+model with the reason: the other roles are re-asked at once (a bounded
+number of times), while a Coder answer without a usable program uses up
+its round and the next round starts with the reason, so there are never
+more than ``max_rounds`` Coder calls. A model endpoint that stops
+answering ends the loop with the best round so far.
 """
 
 from __future__ import annotations
@@ -124,20 +127,21 @@ class AgentLoop:
             await self.progress(message)
 
     async def _ask(self, trace: Trace, role: str, round_no: int, given: RoleInput, articulated: bool,
-                   *, program: str | None = None) -> BaseModel | str:
+                   *, program: str | None = None, retries: int | None = None) -> BaseModel | str:
         """One role call, re-asked with the reason when the answer has the wrong shape.
 
         Returns the validated answer; for the Coder the new program (a Python
         block, or its edits applied to ``program``).
 
         Raises:
-            AnswerError: still malformed after ``answer_retries`` re-asks.
+            AnswerError: still malformed after ``retries`` (default ``answer_retries``) re-asks.
             BackendError: the endpoint failed.
         """
         spec = ROLES[role]
+        retries = self.answer_retries if retries is None else retries
         system = system_prompt(role, given.values, articulated=articulated)
         convo = list(given.messages)
-        for attempt in range(1, self.answer_retries + 2):
+        for attempt in range(1, retries + 2):
             completion = await self.backend.complete(system, convo, spec.max_tokens)
             record = trace.record(role, round_no, attempt, system, convo, completion, values=given.values)
             try:
@@ -146,7 +150,7 @@ class AgentLoop:
                 return parse_answer(spec, completion.text)
             except AnswerError as exc:
                 record.error = str(exc)
-                if attempt > self.answer_retries:
+                if attempt > retries:
                     raise
                 await self._note(f"round {round_no}: {role} answer rejected ({exc}); asking again")
                 convo = convo + [Message("assistant", [completion.text or "(empty answer)"]),
@@ -218,12 +222,12 @@ class AgentLoop:
                 record = RoundRecord(round_no)
                 history.append(record)
                 await self._note(f"round {round_no}/{memory.max_rounds}: coder")
-                try:
+                try:  # no re-ask inside the round: every Coder call is a round
                     program = await self._ask(trace, "coder", round_no, memory.coder_input(round_no),
-                                              memory.articulated, program=memory.program)
+                                              memory.articulated, program=memory.program, retries=0)
                 except AnswerError as exc:
                     record.error = f"no usable program: {exc}"
-                    memory.feedback = f"Your last answer could not be used: {exc}"
+                    memory.unusable_answer(str(exc))
                     continue
                 memory.set_program(program)
                 await self._note(f"round {round_no}: executing")

@@ -78,6 +78,7 @@ class Memory:
     # transient working state: only the latest of each
     program: str | None = None
     feedback: str | None = None
+    rejected: str | None = None  # why the Coder's last answer held no usable program
     renders: ImagePart | None = None
     # the critics' textual record across rounds
     critic_log: list[str] = field(default_factory=list)
@@ -117,6 +118,11 @@ class Memory:
     def set_program(self, program: str) -> None:
         self.program = program
         self.feedback = None
+        self.rejected = None
+
+    def unusable_answer(self, reason: str) -> None:
+        """The Coder's answer held no program: say why next round, keeping the feedback it missed."""
+        self.rejected = reason
 
     def end_round(self) -> None:
         """Drop the data-heavy state of the finished round."""
@@ -135,6 +141,8 @@ class Memory:
             feedback = (f"Your latest program:\n```python\n{self.program.rstrip()}\n```\n\n"
                         f"{self.feedback or '(no feedback)'}")
             images = []
+        if self.rejected:
+            feedback = f"Your last answer could not be used: {self.rejected}\n\n{feedback}"
         values = {"request": self.request, "plan": self.plan_text(), "feedback": feedback}
         turn = f"Round {round_no} of {self.max_rounds}. Answer in the format given above."
         return RoleInput(values, [Message("user", [turn, *images])])

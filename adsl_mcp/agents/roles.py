@@ -18,7 +18,7 @@ from typing import Any, Mapping
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 __all__ = [
-    "Component", "ObjectPlan", "DebugDecision", "ImageCritique", "CodeCritique",
+    "Component", "ObjectPlan", "PlannerAnswer", "DebugDecision", "ImageCritique", "CodeCritique",
     "Role", "ROLES", "SystemPrompt", "system_prompt",
 ]
 
@@ -43,7 +43,8 @@ class ObjectPlan(_Answer):
     components: list[Component] = Field(min_length=1)
     relations: list[str | dict[str, Any]] = Field(
         default_factory=list,
-        description="how components sit relative to each other; an entry written as a constraint object is checked too")
+        description=("how components sit relative to each other, as constraint objects (checked on every "
+                     "execution); a plain-text entry is a note that nothing checks"))
     constraints: list[dict[str, Any]] = Field(
         default_factory=list, description="constraints in the shared vocabulary, checked on every execution")
     critic_checklist: list[str] = Field(default_factory=list, description="criteria the critics verify")
@@ -66,6 +67,27 @@ class ObjectPlan(_Answer):
     def checks(self) -> list[dict[str, Any]]:
         """Every constraint the plan states: its constraints and its relations written as constraints."""
         return list(self.constraints) + [r for r in self.relations if isinstance(r, dict)]
+
+
+class PlannerAnswer(ObjectPlan):
+    """What the Planner must answer: a plan with at least one checkable constraint.
+
+    A plan passed to critique_asset, or stood in for an edit, may have none (the
+    default checks still run); a Planner's plan is where the asset's own checks
+    come from, so one made of text alone goes back to the Planner.
+    """
+
+    @model_validator(mode="after")
+    def _something_to_check(self) -> "PlannerAnswer":
+        if not self.checks():
+            from adsl.checks.schema import KINDS
+
+            raise ValueError(
+                "the plan has nothing to check: no relation or constraint is a constraint object "
+                "(plain-text relations are notes that nothing checks). Write the relations as constraint "
+                'objects, e.g. {"kind": "contact", "a": "top", "b": "leg_*"}, with one of the kinds '
+                f"{', '.join(KINDS)}; text may stay beside them as notes, but not on its own")
+        return self
 
 
 def _as_list(value: Any) -> Any:
@@ -117,7 +139,7 @@ class Role:
 
 
 ROLES: dict[str, Role] = {
-    "planner": Role("planner", ObjectPlan, "full", 4096),
+    "planner": Role("planner", PlannerAnswer, "full", 4096),
     "coder": Role("coder", None, "full", 8192),
     "debugger": Role("debugger", DebugDecision, "summary", 2048),
     "image_critic": Role("image_critic", ImageCritique, "none", 2048),

@@ -33,6 +33,8 @@ THINKS = ToolAnnotations(read_only_hint=True, destructive_hint=False, idempotent
 
 AssetId = Annotated[str, Field(pattern=ASSET_ID_PATTERN, description="Asset id from create_asset, run_program or list_assets.")]
 Request = Annotated[str, Field(min_length=1, max_length=20_000, description="What to model, in words.")]
+MAX_ROUNDS = ("Most Coder answers to use, one per round: an answer without a usable program uses up its "
+              "round too (the next round tells the Coder why), so the Coder is never called more often.")
 ImageArg = Annotated[str | None, Field(description=(
     "Optional reference image: base64 PNG/JPEG, a data: URL, or a resource URI such as "
     "adsl://assets/<id>/v/<n>/views/0.png."))]
@@ -166,10 +168,10 @@ def register(mcp: MCPServer, app: Any) -> None:
 
     @mcp.tool(title="Plan an asset (agent)", annotations=THINKS)
     async def plan_asset(request: Request, ctx: Context, image: ImageArg = None) -> ObjectPlan:
-        """Ask the built-in Planner for a checkable modelling plan: components, relations,
-        constraints in the check_constraints vocabulary (pass them to check_constraints or
-        critique_asset) and a critic checklist. Needs a model (ADSL_LLM_PROVIDER, or a client
-        with MCP sampling)."""
+        """Ask the built-in Planner for a checkable modelling plan: components, relations and
+        constraints in the check_constraints vocabulary (at least one; a plan of text alone goes
+        back to the Planner; pass them to check_constraints or critique_asset) and a critic
+        checklist. Needs a model (ADSL_LLM_PROVIDER, or a client with MCP sampling)."""
         with tool_errors("plan_asset"):
             backend = _backend(ctx)
             memory = Memory(request=request, max_rounds=1, reference_images=await _images(image, ctx))
@@ -223,14 +225,15 @@ def register(mcp: MCPServer, app: Any) -> None:
         request: Request,
         ctx: Context,
         image: ImageArg = None,
-        max_rounds: Annotated[int, Field(ge=1, le=30, description="Most Coder answers to use.")] = 10,
+        max_rounds: Annotated[int, Field(ge=1, le=30, description=MAX_ROUNDS)] = 10,
         articulated: Annotated[bool, Field(description="Model moving parts with joints.")] = False,
     ) -> Annotated[CallToolResult, AgentResult]:
         """Run the whole Plan-Execute-Critic loop: plan, write the program, run it in the sandbox
         (debugging failures), render and check it, have the critics review it, revise; stop when
-        the critics approve and no error-severity constraint fails, or after max_rounds. Every
-        round is stored as a version; returns the best one and the per-round history. The trace
-        of every model call is at adsl://assets/<id>/trace.json."""
+        the critics approve and no error-severity constraint fails, or after max_rounds Coder
+        answers (each Coder call is a round, even one that brings no usable program). Each
+        round's program is stored as a version; returns the best one and the per-round history.
+        The trace of every model call is at adsl://assets/<id>/trace.json."""
         with tool_errors("create_asset"):
             backend = _backend(ctx)
             loop = AgentLoop(backend, AppEnvironment(app), progress=_Progress(ctx, 1 + 6 * max_rounds))
@@ -246,7 +249,7 @@ def register(mcp: MCPServer, app: Any) -> None:
         asset_id: AssetId,
         instruction: Annotated[str, Field(min_length=1, max_length=20_000, description="The change, in words.")],
         ctx: Context,
-        max_rounds: Annotated[int, Field(ge=1, le=30, description="Most Coder answers to use.")] = 3,
+        max_rounds: Annotated[int, Field(ge=1, le=30, description=MAX_ROUNDS)] = 3,
     ) -> Annotated[CallToolResult, AgentResult]:
         """Have the Coder revise the asset's latest program for one instruction, changing only what
         it needs, then run, check and critique it like create_asset. New versions go on the same asset."""
