@@ -10,6 +10,7 @@ import subprocess
 
 import numpy as np
 import pytest
+from external_tools import needs
 import trimesh
 
 import _export_scenes as scenes
@@ -46,7 +47,7 @@ def _world_vertices(loaded: trimesh.Scene) -> dict[str, np.ndarray]:
     return out
 
 
-@pytest.mark.skipif(not HAVE_VALIDATOR, reason="node or node_modules/gltf-validator missing")
+@needs(HAVE_VALIDATOR, "node or node_modules/gltf-validator missing (npm ci)")
 def test_khronos_validator_reports_no_errors_or_warnings(tmp_path):
     files = [export_glb(make(), tmp_path / f"{name}.glb") for name, make in scenes.ALL.items()]
     run = subprocess.run(["node", VALIDATE, *map(str, files)], capture_output=True, text=True, timeout=60)
@@ -57,7 +58,7 @@ def test_khronos_validator_reports_no_errors_or_warnings(tmp_path):
         assert report["errors"] == 0 and report["warnings"] == 0, report
 
 
-@pytest.mark.skipif(not HAVE_THREE, reason="node or node_modules/three missing")
+@needs(HAVE_THREE, "node or node_modules/three missing (npm ci)")
 def test_three_js_loads_upright_with_paths_and_transparency(tmp_path):
     names = sorted(scenes.ALL)
     files = [export_glb(scenes.ALL[name](), tmp_path / f"{name}.glb") for name in names]

@@ -12,6 +12,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from external_tools import needs
 import trimesh
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -37,7 +38,7 @@ def _sidecar(urdf: str) -> dict:
     return json.load(open(urdf[: -len(".urdf")] + ".joint_states.json"))
 
 
-@pytest.mark.skipif(shutil.which("check_urdf") is None, reason="check_urdf (liburdfdom-tools) missing")
+@needs(shutil.which("check_urdf") is not None, "check_urdf missing (apt-get install liburdfdom-tools)")
 @pytest.mark.parametrize("name", sorted(scenes.ALL))
 def test_check_urdf_accepts(bundles, name):
     run = subprocess.run(["check_urdf", bundles[name][1]], capture_output=True, text=True, timeout=30)

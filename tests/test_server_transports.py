@@ -15,6 +15,7 @@ import warnings
 from pathlib import Path
 
 import pytest
+from external_tools import needs
 from mcp import Client, MCPDeprecationWarning, StdioServerParameters
 
 from adsl_mcp.server import TOOL_NAMES
@@ -132,7 +133,7 @@ def test_help_documents_every_option():
     assert bad.returncode == 2 and "workers" in bad.stderr and bad.stdout == ""
 
 
-@pytest.mark.skipif(shutil.which("node") is None or not INSPECTOR.exists(), reason="needs node and npm install")
+@needs(shutil.which("node") is not None and INSPECTOR.exists(), "the MCP Inspector needs node and npm ci")
 def test_mcp_inspector_cli_lists_and_calls_tools(tmp_path):
     # A Claude-Desktop-shaped config file, as users write it.
     config = tmp_path / "claude_desktop_config.json"

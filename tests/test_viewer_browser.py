@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from external_tools import missing_tool
 
 from adsl.scene import Scene
 
@@ -26,10 +27,6 @@ ROOT = Path(__file__).resolve().parents[1]
 DRIVER = ROOT / "tests" / "viewer_driver.mjs"
 CHROMIUM = os.environ.get("CHROMIUM", "/usr/bin/chromium")
 BACKGROUND = np.array([0xF3, 0xF4, 0xF6])
-
-# CI sets this, so that a missing tool fails these tests instead of skipping them.
-REQUIRE_BROWSER = os.environ.get("ADSL_REQUIRE_BROWSER", "") not in ("", "0")
-
 
 def _missing_tools() -> list[str]:
     missing = []
@@ -46,11 +43,7 @@ def _missing_tools() -> list[str]:
 def _browser_tools():
     missing = _missing_tools()
     if missing:
-        reason = "the browser tests need " + "; ".join(missing)
-        if REQUIRE_BROWSER:
-            pytest.fail(f"{reason} (ADSL_REQUIRE_BROWSER={os.environ['ADSL_REQUIRE_BROWSER']} forbids skipping)",
-                        pytrace=False)
-        pytest.skip(reason)
+        missing_tool("the browser tests need " + "; ".join(missing))
 
 
 # -- the asset ---------------------------------------------------------------

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from external_tools import needs
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -88,7 +89,7 @@ def test_manifest_rejects_what_is_not_a_scene():
         viewer_manifest({"parts": []})
 
 
-@pytest.mark.skipif(shutil.which("node") is None, reason="needs node")
+@needs(shutil.which("node") is not None, "node missing (apt-get install nodejs)")
 def test_javascript_kinematics_match_scene_link_frames(tmp_path):
     cases, expected = [], []
     for seed in range(60):
