@@ -148,8 +148,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--stateless", action="store_true",
                    help="HTTP without sessions (any worker serves any request; no server-to-client requests)")
     add_limit_arguments(p)
-    p.add_argument("--workers", type=int, default=None,
-                   help="programs run at the same time (default: one per CPU)")
+    p.add_argument("--workers", type=_workers, default=None,
+                   help="programs run at the same time, 1 to 256 (default: one per CPU)")
     p.add_argument("--unsafe-no-sandbox", action="store_true",
                    help="DANGEROUS: run programs without the OS isolation layers (Landlock, seccomp, dropped "
                         "privileges, no network); only for trusted programs on a single-user machine")
@@ -159,6 +159,16 @@ def _parser() -> argparse.ArgumentParser:
                    help="print a claude_desktop_config.json entry for this installation and exit")
     p.add_argument("--version", action="version", version=f"adsl-mcp {__version__}")
     return p
+
+
+def _workers(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number of programs: give 1 to 256") from None
+    if not 1 <= value <= 256:
+        raise argparse.ArgumentTypeError(f"{text!r} is out of range: give 1 to 256 programs at once")
+    return value
 
 
 def desktop_config(args: argparse.Namespace) -> dict:

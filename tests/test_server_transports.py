@@ -130,7 +130,8 @@ def test_help_documents_every_option():
         assert option in out
     bad = subprocess.run([sys.executable, "-m", "adsl_mcp", "--workers", "0"], capture_output=True, text=True,
                          env=_env(), timeout=60)
-    assert bad.returncode == 2 and "workers" in bad.stderr and bad.stdout == ""
+    assert bad.returncode == 2 and bad.stdout == ""
+    assert "argument --workers: '0' is out of range: give 1 to 256 programs at once" in bad.stderr
 
 
 @needs(shutil.which("node") is not None and INSPECTOR.exists(), "the MCP Inspector needs node and npm ci")
