@@ -58,6 +58,12 @@ class Primitive:
         matrix.setflags(write=False)
         return Primitive(self.kind, self.params, xform, matrix, self.color, self.alpha)
 
+    @property
+    def local_matrix(self) -> np.ndarray:
+        """Unit shape -> the primitive's own frame, before any transform (exact,
+        where ``matrix`` carries the rounding of every transform applied)."""
+        return _local_matrix(self.kind, self.params)
+
     def describe(self) -> str:
         bits = []
         for k, v in self.params.items():

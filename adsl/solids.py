@@ -3,8 +3,8 @@
 Primitive meshes come from cached unit templates mapped by the primitive's
 affine matrix (no kernel call per part). Boolean nodes are evaluated once per
 tolerance with ``Manifold.batch_boolean`` and cached on the node as a
-:class:`Solid`; transforming a boolean maps the cached solid instead of
-recomputing the CSG.
+:class:`Solid`, kept in the frame the CSG ran in; transforming a boolean only
+changes that frame's matrix instead of recomputing the CSG.
 
 ``tolerance`` is relative: the mesh of a curved surface stays within
 ``tolerance * radius`` of the true surface.
@@ -14,13 +14,14 @@ from __future__ import annotations
 
 import math
 from functools import lru_cache
+from typing import NamedTuple
 
 import numpy as np
 from manifold3d import Manifold, OpType
 
 from adsl.errors import DslArgumentError, GeometryError
 
-__all__ = ["DEFAULT_TOLERANCE", "Solid", "segments_for", "primitive_mesh", "primitive_manifold",
+__all__ = ["DEFAULT_TOLERANCE", "Solid", "segments_for", "primitive_mesh",
            "boolean_solid", "check_tolerance", "manifold_from_mesh", "merge_duplicate_vertices", "union_mesh"]
 
 DEFAULT_TOLERANCE = 0.005
@@ -156,22 +157,28 @@ def primitive_mesh(prim, pose: np.ndarray | None, tolerance: float):
     return verts, np.ascontiguousarray(faces), primitive_mesh_deviation(prim, pose, tolerance)
 
 
-def primitive_manifold(prim, pose: np.ndarray | None, tolerance: float) -> Manifold:
-    a = prim.matrix if pose is None else pose @ prim.matrix
-    return _template(prim, tolerance)[3].transform(np.ascontiguousarray(a[:3, :4]))
-
-
 class Solid:
-    """An evaluated boolean: a manifold plus its tessellation error (scene units)."""
+    """An evaluated boolean: a manifold in its own frame, the ``frame`` matrix
+    taking it to the world (``None``: already there), and its tessellation
+    error in scene units."""
 
-    def __init__(self, manifold: Manifold, deviation: float) -> None:
-        self.manifold = manifold
+    def __init__(self, local: Manifold, frame: np.ndarray | None, deviation: float) -> None:
+        self.local = local
+        self.frame = frame
         self.deviation = float(deviation)
+        self._world: Manifold | None = None
         self._arrays: tuple[np.ndarray, np.ndarray] | None = None
 
     def transformed(self, m: np.ndarray) -> "Solid":
         stretch = float(np.linalg.norm(m[:3, :3], 2))
-        return Solid(self.manifold.transform(np.ascontiguousarray(m[:3, :4])), self.deviation * stretch)
+        frame = m if self.frame is None else m @ self.frame
+        return Solid(self.local, frame, self.deviation * stretch)
+
+    @property
+    def manifold(self) -> Manifold:
+        if self._world is None:
+            self._world = self.local if self.frame is None else self.local.transform(_affine(self.frame))
+        return self._world
 
     @property
     def arrays(self) -> tuple[np.ndarray, np.ndarray]:
@@ -181,13 +188,17 @@ class Solid:
 
     @property
     def is_empty(self) -> bool:
-        return self.manifold.is_empty()
+        return self.local.is_empty()
 
     def bounds(self) -> np.ndarray | None:
-        if self.manifold.is_empty():
+        if self.local.is_empty():
             return None
         b = self.manifold.bounding_box()
         return np.array([b[:3], b[3:]], dtype=np.float64)
+
+
+def _affine(m: np.ndarray) -> np.ndarray:
+    return np.ascontiguousarray(m[:3, :4])
 
 
 _OPS = {"union": OpType.Add, "intersection": OpType.Intersect}
@@ -195,26 +206,32 @@ _OPS = {"union": OpType.Add, "intersection": OpType.Intersect}
 
 def boolean_solid(node, tolerance: float) -> Solid:
     """The cached solid of a boolean node (operands are every leaf below each
-    operand, joint children posed at their initial value)."""
+    operand, joint children posed at their initial value).
+
+    The CSG runs in the frame of the first operand's first leaf when that
+    frame rotates: faces the program made coplanar are then exactly coplanar
+    again (rotated world coordinates differ in the last bits, and the kernel
+    answers such near-coincident faces with zero-thickness fins), and a
+    boolean rotated before its first evaluation gives the same solid as one
+    rotated after. Fins the frame cannot prevent are collapsed afterwards."""
     key = ("solid", tolerance)
     cached = node._cache.get(key)
     if cached is not None:
         return cached
     from adsl.bounds import leaves  # late: bounds imports this module
 
-    operands, deviation = [], 0.0
-    for child in node._parts.values():
-        pieces = []
-        for leaf, pose in leaves(child):
-            if leaf._boolean is not None:
-                sub = boolean_solid(leaf, tolerance)
-                pieces.append(sub.manifold if pose is None else sub.transformed(pose).manifold)
-                deviation = max(deviation, sub.deviation)
-            else:
-                prim = leaf._primitive
-                pieces.append(primitive_manifold(prim, pose, tolerance))
-                deviation = max(deviation, primitive_mesh_deviation(prim, pose, tolerance))
-        operands.append(_combine(pieces, OpType.Add))
+    placed = [[_placed(leaf, pose, tolerance) for leaf, pose in leaves(child)] for child in node._parts.values()]
+    frame = _working_frame(placed)
+    to_frame = None if frame is None else np.linalg.inv(frame)
+    operands, deviation, rounded = [], 0.0, False
+    for pieces in placed:
+        manifolds = []
+        for piece in pieces:
+            m = _matrix_in_frame(piece, frame, to_frame)
+            manifolds.append(piece.body if m is None else piece.body.transform(_affine(m)))
+            rounded = rounded or (m is not None and not _axis_aligned(m))
+            deviation = max(deviation, piece.deviation)
+        operands.append(_combine(manifolds, OpType.Add))
     result = _apply(node._boolean, operands)
     status = result.status()
     if status.name != "NoError":
@@ -222,9 +239,67 @@ def boolean_solid(node, tolerance: float) -> Solid:
             f"boolean_{node._boolean} on {node.label!r} failed in the geometry kernel: {status.name}",
             status=status.name,
         )
-    solid = Solid(result, deviation)
+    # Leftovers come from operands placed through rounded (rotated)
+    # coordinates, and from intersections of exactly touching faces (a flat
+    # sheet); elsewhere skipping the clean-up saves time.
+    if rounded or node._boolean == "intersection":
+        result = _without_slivers(result)
+    solid = Solid(result, frame, deviation)
     node._cache[key] = solid
     return solid
+
+
+class _Piece(NamedTuple):
+    """One operand leaf; ``None`` matrices are the identity."""
+
+    frame: np.ndarray | None  # the leaf's own frame (the transforms applied to it)
+    world: np.ndarray | None  # its unit manifold -> world
+    body: Manifold
+    deviation: float
+    primitive: object | None  # a primitive leaf's Primitive; None for a boolean
+
+
+def _placed(leaf, pose, tolerance: float) -> _Piece:
+    if leaf._boolean is not None:
+        sub = boolean_solid(leaf, tolerance)
+        if pose is not None:
+            sub = sub.transformed(pose)
+        return _Piece(sub.frame, sub.frame, sub.local, sub.deviation, None)
+    prim = leaf._primitive
+    return _Piece(prim.xform if pose is None else pose @ prim.xform,
+                  prim.matrix if pose is None else pose @ prim.matrix, _template(prim, tolerance)[3],
+                  primitive_mesh_deviation(prim, pose, tolerance), prim)
+
+
+def _working_frame(placed) -> np.ndarray | None:
+    """The first leaf's frame when it rotates or shears; ``None`` (world)
+    when it only moves, scales or swaps axes, which keeps faces exact."""
+    first = next((pieces[0].frame for pieces in placed if pieces), None)
+    return None if first is None or _axis_aligned(first) else first
+
+
+def _axis_aligned(m: np.ndarray) -> bool:
+    """True when ``m`` maps the axes onto the axes (one non-zero per row)."""
+    return bool(np.all(np.count_nonzero(m[:3, :3], axis=1) == 1))
+
+
+def _matrix_in_frame(piece: _Piece, frame, to_frame) -> np.ndarray | None:
+    """A leaf's matrix in the working frame (``None``: the identity); its own
+    local matrix, unrounded, when its frame is the working frame."""
+    if frame is None:
+        return piece.world
+    if piece.frame is not None and np.array_equal(piece.frame, frame):
+        prim = piece.primitive  # a boolean's manifold is already in its frame
+        return None if prim is None else prim.local_matrix
+    return to_frame if piece.world is None else to_frame @ piece.world
+
+
+def _without_slivers(result: Manifold) -> Manifold:
+    """``result`` with zero-thickness leftovers of near-coincident faces
+    collapsed: ``as_original`` rejoins coplanar triangles that came from
+    different operands, so ``simplify`` (at the kernel's own tolerance) may
+    merge across them."""
+    return result.as_original().simplify()
 
 
 def primitive_mesh_deviation(prim, pose, tolerance: float) -> float:
