@@ -18,6 +18,7 @@ from __future__ import annotations
 import hashlib
 import json
 import logging
+import math
 import os
 import shutil
 import tempfile
@@ -34,7 +35,7 @@ from adsl_mcp.models import ErrorInfo
 from adsl_mcp.store import Store, VersionRecord, atomic_write
 
 if TYPE_CHECKING:
-    from adsl.scene import Scene
+    from adsl.scene import JointSpec, Scene
 
 log = logging.getLogger("adsl_mcp")
 
@@ -87,6 +88,7 @@ class Rendered:
     azimuths: list[float]
     legend: dict[str, tuple[int, int, int]] | None
     key: str
+    joint_values: dict[str, float] = field(default_factory=dict)  # the pose, by full joint name
 
 
 @dataclass
@@ -96,39 +98,60 @@ class Exported:
     root: Path  # directory the files are relative to
 
 
-def apply_edits(source: str, edits: Sequence[Mapping[str, str]]) -> str:
-    """Apply exact ``{old, new}`` replacements in order; each ``old`` must match once."""
+def apply_edits(source: str, edits: Sequence[Mapping[str, Any]]) -> str:
+    """Apply exact ``{old, new}`` replacements in order; each ``old`` must match once, or
+    ``count`` times when the edit has a ``count`` (n or ``"all"``; every match is replaced)."""
     if not edits:
         raise UserError("edits is empty: pass at least one {old, new} replacement")
     text = source
     for i, edit in enumerate(edits):
-        old, new = edit["old"], edit["new"]
-        starts = _occurrences(text, old)
-        count = len(starts)
-        if count != 1:
-            if count == 0:
-                where = "does not occur in the program"
-                fix = "copy the text exactly from get_program (whitespace and quotes matter)"
-            else:
-                lines = [text.count("\n", 0, at) + 1 for at in starts]
-                shown = ", ".join(map(str, lines[:10])) + (", ..." if count > 10 else "")
-                where = f"matches at lines {shown} of the program"
-                fix = "include more of the surrounding line(s) so it matches exactly once"
-            preview = old if len(old) <= 80 else old[:77] + "..."
-            raise UserError(
-                f"edits[{i}].old {where} (match count {count}): {preview!r}. "
-                f"Nothing was stored; {fix}."
-            )
-        text = text.replace(old, new, 1)
+        old, new, count = edit["old"], edit["new"], edit.get("count")
+        if count is None:
+            _require_matches(text, old, i, 1, _occurrences(text, old))
+            text = text.replace(old, new, 1)
+            continue
+        if not (count == "all" or (type(count) is int and count >= 1)):
+            raise UserError(f'edits[{i}].count is {count!r}; pass a whole number of at least 1, or "all"')
+        starts = _occurrences(text, old, overlapping=False)  # the matches str.replace replaces
+        wanted = (len(starts) or 1) if count == "all" else count  # "all" still needs one match
+        _require_matches(text, old, i, wanted, starts)
+        text = text.replace(old, new)
     return text
 
 
-def _occurrences(text: str, old: str) -> list[int]:
-    """Start offsets of ``old`` in ``text``, overlapping ones included ('==' is twice in '===')."""
+def _require_matches(text: str, old: str, i: int, wanted: int, starts: list[int]) -> None:
+    """Raise the UserError that says where ``edits[i].old`` matched when it is not ``wanted`` times."""
+    count = len(starts)
+    if count == wanted:
+        return
+    if count == 0:
+        where = "does not occur in the program"
+        fix = "copy the text exactly from get_program (whitespace and quotes matter)"
+    else:
+        lines = [text.count("\n", 0, at) + 1 for at in starts]
+        shown = ", ".join(map(str, lines[:10])) + (", ..." if count > 10 else "")
+        where = f"matches at lines {shown} of the program"
+        if wanted == 1:
+            fix = ('include more of the surrounding line(s) so it matches exactly once, or add "count": '
+                   f'{count} (or "all") to that edit to replace every match')
+        else:
+            fix = f'set "count": {count} (or "all") to replace them all, or make `old` more specific'
+    expected = "" if wanted == 1 else f", expected {wanted}"
+    preview = old if len(old) <= 80 else old[:77] + "..."
+    raise UserError(
+        f"edits[{i}].old {where} (match count {count}{expected}): {preview!r}. "
+        f"Nothing was stored; {fix}."
+    )
+
+
+def _occurrences(text: str, old: str, overlapping: bool = True) -> list[int]:
+    """Start offsets of ``old`` in ``text``; overlapping ones count unless told not to
+    ('==' is twice in '===', once without overlaps)."""
     starts, at = [], text.find(old)
+    step = 1 if overlapping else max(len(old), 1)
     while at != -1:
         starts.append(at)
-        at = text.find(old, at + 1)
+        at = text.find(old, at + step)
     return starts
 
 
@@ -309,8 +332,7 @@ class App:
         if mode not in RENDER_MODES:
             raise UserError(f"mode must be one of {', '.join(RENDER_MODES)}; got {mode!r}")
         scene = self.scene(rec.asset_id, rec.version)
-        joint_values = dict(joint_values or {})
-        _check_joints(scene, joint_values)
+        joint_values = _resolve_joints(scene, joint_values or {})
         highlight = list(highlight or [])
         params = dict(views=views, elevation=float(elevation), size=size, mode=mode,
                       joint_values=joint_values, highlight=highlight)
@@ -338,7 +360,7 @@ class App:
                     _bounded_put(self._rendered, content, folder)
         legend = {k: tuple(v) for k, v in meta["legend"].items()} if meta.get("legend") else None
         return Rendered([folder / f"{i}.png" for i in range(meta["count"])], comp if composite else None,
-                        meta["azimuths"], legend, key)
+                        meta["azimuths"], legend, key, joint_values)
 
     def _scene_digest(self, asset_id: str, version: int) -> str:
         """Hash of a version's stored scene content: versions with equal digests render identically."""
@@ -404,7 +426,8 @@ class App:
                 if not (root / "robot.urdf").exists():
                     self._export_dir(rec, root)
                 files = sorted(p for p in root.rglob("*") if p.is_file())
-                files.sort(key=lambda p: p.name != "robot.urdf")
+                # robot.urdf first, then its sidecar JSON beside it, then the meshes
+                files.sort(key=lambda p: (p.name != "robot.urdf", p.parent != root))
                 return Exported(fmt, files, root)
             target = exports / f"scene.{fmt}"
             if not target.exists():
@@ -513,14 +536,45 @@ def _refusals_as_user_errors(what: str) -> Iterator[None]:
         raise UserError(f"{what}: {exc}") from exc
 
 
-def _check_joints(scene: "Scene", values: Mapping[str, float]) -> None:
-    names = [j.name for j in scene.joints]
+def _resolve_joints(scene: "Scene", values: Mapping[str, float]) -> dict[str, float]:
+    """``values`` keyed by full joint names, after checking each name and limit.
+
+    A nested joint may be named by its last segment (``elbow`` for
+    ``arm/elbow``) when that is unambiguous, the same rule the checks use.
+    """
+    from adsl.checks.joints import find_joint
+
+    resolved: dict[str, float] = {}
     for name, q in values.items():
-        if name not in names:
-            raise UserError(f"joint_values names unknown joint {name!r}; this asset's joints are {names or 'none'}")
-        j = scene.joint(name)
-        if j.limit is not None and not (j.limit[0] - 1e-9 <= q <= j.limit[1] + 1e-9):
-            raise UserError(f"joint_values[{name!r}] = {q} is outside its limit [{j.limit[0]:.4g}, {j.limit[1]:.4g}]")
+        try:
+            joint = find_joint(scene, name)
+        except ValueError as exc:
+            names = [j.name for j in scene.joints]
+            if any(n.rsplit("/", 1)[-1] == name for n in names):  # ambiguous: the message lists the candidates
+                raise UserError(f"joint_values[{name!r}]: {exc}; give the full name") from None
+            raise UserError(f"joint_values names unknown joint {name!r}; this asset's joints are "
+                            f"{names or 'none'} (a nested one may be named by its last segment)") from None
+        if joint.name in resolved:
+            raise UserError(f"joint_values names joint {joint.name!r} twice (the last time as {name!r}); "
+                            "give each joint one value")
+        q = float(q)
+        if joint.limit is not None and not (joint.limit[0] - 1e-9 <= q <= joint.limit[1] + 1e-9):
+            raise UserError(_outside_limit(name, joint, q))
+        resolved[joint.name] = q
+    return resolved
+
+
+def _outside_limit(name: str, joint: "JointSpec", q: float) -> str:
+    """Why ``q`` is refused, with the unit, and the radians when ``q`` looks like degrees."""
+    lo, hi = joint.limit
+    unit = "metres"
+    if joint.joint_type != "prismatic":
+        unit = "radians"
+        if abs(q) > 2 * math.pi:  # beyond a full turn: most likely meant in degrees
+            unit += f"; {q:g} degrees = {math.radians(q):.4g}"
+    of = f" for joint {joint.name!r}" if name != joint.name else ""  # named by its last segment
+    return (f"joint_values[{name!r}] = {q:g} is outside its limit [{lo:.4g}, {hi:.4g}] ({unit}){of}; "
+            f"pass a value from {lo:.4g} to {hi:.4g}")
 
 
 def _default_report(scene: "Scene") -> dict:

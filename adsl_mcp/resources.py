@@ -47,9 +47,11 @@ def register(mcp: MCPServer, app: App) -> None:
     for example_name in docs.example_names():
         _register_example(mcp, example_name)
 
-    @mcp.resource("adsl://examples/{name}", name="example", title="Example program", mime_type="text/x-python")
+    names = ", ".join(docs.example_names()) or "none installed"
+
+    @mcp.resource("adsl://examples/{name}", name="example", title="Example program", mime_type="text/x-python",
+                  description=f"An example aDSL program by name, one of: {names}.")
     def example(name: str) -> str:
-        """An example aDSL program by name (see get_dsl_reference for the list)."""
         try:
             return docs.example_source(name)
         except KeyError as exc:
@@ -97,11 +99,12 @@ def register(mcp: MCPServer, app: App) -> None:
         with resource_errors(f"{asset_id} v{n} robot.urdf"):
             return app.export(asset_id, "urdf", _version(n)).files[0].read_text("utf-8")
 
-    @mcp.resource(f"{V}/urdf/{{file}}", name="urdf_file", title="Other file of the URDF export",
-                  mime_type="application/octet-stream")
-    def urdf_file(asset_id: str, n: str, file: str) -> bytes:
-        with resource_errors(f"{asset_id} v{n} urdf/{file}"):
-            return _urdf_member(app, asset_id, _version(n), file)
+    @mcp.resource(f"{V}/robot.joint_states.json", name="urdf_joint_states", title="Joint states beside robot.urdf",
+                  mime_type="application/json")
+    def urdf_joint_states(asset_id: str, n: str) -> str:
+        """Initial joint values and the DSL -> URDF link and joint name maps of the URDF export."""
+        with resource_errors(f"{asset_id} v{n} robot.joint_states.json"):
+            return _urdf_member(app, asset_id, _version(n), "robot.joint_states.json").decode("utf-8")
 
     @mcp.resource(f"{V}/meshes/{{file}}", name="urdf_mesh", title="URDF link mesh",
                   mime_type="application/octet-stream")

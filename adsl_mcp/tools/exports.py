@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+from pathlib import Path
 from typing import Annotated, Literal
 
 from mcp.server.mcpserver import Context, MCPServer
@@ -19,13 +21,12 @@ from adsl_mcp.tools.views import Version
 def export_uri(asset_id: str, version: int, fmt: str, rel: str) -> str:
     """Resource URI of one exported file.
 
-    URDF meshes keep their path relative to ``robot.urdf`` (``meshes/...``), so a
-    client resolving the URDF's mesh filenames against its URI finds them.
+    Every URDF file keeps its path relative to ``robot.urdf`` (``meshes/...``,
+    ``robot.joint_states.json``), so a client resolving the URDF's mesh
+    filenames against its URI finds them, and the sidecar sits beside it.
     """
     if fmt == "urdf":
-        if rel == "robot.urdf" or rel.startswith("meshes/"):
-            return version_uri(asset_id, version, rel)
-        return version_uri(asset_id, version, f"urdf/{rel}")
+        return version_uri(asset_id, version, rel)
     if fmt == "glb":
         return version_uri(asset_id, version, "scene.glb")
     return version_uri(asset_id, version, f"exports/{rel}")
@@ -61,4 +62,34 @@ def register(mcp: MCPServer, app: App) -> None:
                 f"{f.name} ({f.bytes} bytes) -> {f.uri}" for f in files[:12])
             if len(files) > 12:
                 text += f", ... {len(files) - 12} more"
+            if format == "urdf":
+                text += "\n" + urdf_names(out.files)
             return respond(model, text, links)
+
+
+def urdf_names(files: list[Path]) -> str:
+    """How the DSL's link and joint names became URDF names, from the export's sidecar JSON.
+
+    URDF names allow no '/', and the root link takes the asset's name, so an
+    agent needs this map to find its joints in robot.urdf.
+    """
+    from adsl.scene import ROOT_LINK
+
+    sidecar = next((p for p in files if p.name.endswith(".joint_states.json")), None)
+    if sidecar is None:
+        return "names: no joint-states sidecar was written, so the name map is unknown"
+    data = json.loads(sidecar.read_text("utf-8"))
+    links = data.get("links", {})  # DSL link -> URDF link (fixed joints merge links)
+    joints = {dsl: urdf for urdf, dsl in data.get("dsl_joint_names", {}).items()}
+    lines = []
+    for kind, table in (("links", links), ("joints", joints)):
+        notes = {ROOT_LINK: " (the root link, named after the asset)"} if kind == "links" else {}
+        renamed = [f"{dsl} -> {urdf}{notes.get(dsl, '')}" for dsl, urdf in table.items() if dsl != urdf]
+        if renamed:
+            lines.append(f"  {kind}: " + ", ".join(renamed[:20]) + (", ..." if len(renamed) > 20 else ""))
+    if len(set(links.values())) < len(links):
+        lines.append("  links joined by a fixed joint are merged into one URDF link")
+    head = f"URDF names (DSL -> URDF; full map in {sidecar.name}: links, dsl_joint_names):"
+    if not lines:
+        return f"{head} every link and joint keeps its DSL name"
+    return "\n".join([head, *lines, "  other names are unchanged"])

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import logging
-from typing import Annotated
+from typing import Annotated, Literal
 
 from mcp.server.mcpserver import Context, MCPServer
 from mcp.types import CallToolResult
@@ -49,6 +49,15 @@ Render = Annotated[bool, Field(description="Also return the 8-view composite ima
 ViewSize = Annotated[int, Field(ge=64, le=1024, description="Pixel size of each view in the composite.")]
 
 
+class CountedEdit(Edit):
+    """An edit that may replace several matches of ``old`` at once."""
+
+    old: str = Field(min_length=1, description="Exact text to find; it must occur exactly once unless count is set.")
+    count: Annotated[int, Field(ge=1)] | Literal["all"] | None = Field(None, description=(
+        'Replace every match: a number n (old must occur exactly n times) or "all". '
+        "Omit to require exactly one match."))
+
+
 def register(mcp: MCPServer, app: App) -> None:
     @mcp.tool(title="aDSL reference", annotations=READ_ONLY)
     async def get_dsl_reference() -> Annotated[CallToolResult, DslReference]:
@@ -58,7 +67,9 @@ def register(mcp: MCPServer, app: App) -> None:
             ref, example = docs.reference(), docs.example()
             model = DslReference(reference=ref, example=example, examples=docs.example_names(),
                                  uris={"reference": docs.REFERENCE_URI, "example": docs.EXAMPLE_URI})
-            return respond(model, f"{ref}\n\n---\n\n{example}")
+            listing = ", ".join(model.examples) or "none installed"
+            return respond(model, f"{ref}\n\n---\n\n{example}\n\n---\n\nExample programs (read "
+                                  f"adsl://examples/<name>): {listing}")
 
     @mcp.tool(title="Run an aDSL program", annotations=APPENDS, meta=viewer_meta())
     async def run_program(
@@ -81,9 +92,9 @@ def register(mcp: MCPServer, app: App) -> None:
     @mcp.tool(title="Edit and re-run a program", annotations=APPENDS, meta=viewer_meta())
     async def edit_program(
         asset_id: AssetId,
-        edits: Annotated[list[Edit], Field(min_length=1, description=(
+        edits: Annotated[list[CountedEdit], Field(min_length=1, description=(
             "Exact replacements applied in order to the asset's latest program; each `old` must "
-            "occur exactly once."))],
+            'occur exactly once, unless the edit sets "count" (n or "all") to replace every match.'))],
         ctx: Context,
         render: Render = True,
         view_size: ViewSize = 512,
@@ -92,11 +103,12 @@ def register(mcp: MCPServer, app: App) -> None:
     ) -> Annotated[CallToolResult, RunResult]:
         """Apply exact search/replace edits to the asset's latest program, then run it like
         run_program and store the result as a new version (its parent is the edited version).
-        If an edit does not match exactly once, nothing runs and nothing is stored."""
+        An edit with "count": "all" (or a number) replaces every match, e.g. a name used five times.
+        If an edit does not match as often as required (once by default), nothing runs and nothing is stored."""
         with tool_errors("edit_program"):
             base = await in_thread(app.store.get_version, asset_id, from_version)
             source = await in_thread(app.store.read_program, asset_id, base.version)
-            new_source = apply_edits(source, [e.model_dump() for e in edits])
+            new_source = apply_edits(source, [e.model_dump(exclude_none=True) for e in edits])
             return await _run(app, ctx, new_source, asset_id=asset_id, name=None, parent=base.version,
                               render=render, view_size=view_size)
 

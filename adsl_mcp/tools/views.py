@@ -30,7 +30,9 @@ def register(mcp: MCPServer, app: App) -> None:
             "shaded: lit material colours with ground shadow; parts: one flat colour per part (legend "
             "in the result); depth: grey by distance (near is dark)."))] = "shaded",
         joint_values: Annotated[dict[str, float] | None, Field(description=(
-            "Pose to render, joint name -> value (radians or metres); others stay at rest."))] = None,
+            "Pose to render, joint name -> value: radians for revolute joints (90 degrees = 1.571), metres "
+            "for prismatic ones; others stay at rest. A nested joint may be named by its last segment "
+            "('elbow' for 'arm/elbow') when that is unambiguous."))] = None,
         highlight: Annotated[list[str] | None, Field(description=(
             "Part paths or globs (like 'cabinet/door_*') drawn in orange, the rest ghosted "
             "(shaded mode only)."))] = None,
@@ -50,11 +52,11 @@ def register(mcp: MCPServer, app: App) -> None:
             else:
                 uris = [version_uri(asset_id, rec.version, f"views/{out.key}/{i}.png") for i in range(len(out.files))]
             model = RenderResult(asset_id=asset_id, version=rec.version, mode=mode, size=size, elevation=elevation,
-                                 azimuths=out.azimuths, joint_values=dict(joint_values or {}), legend=out.legend,
+                                 azimuths=out.azimuths, joint_values=out.joint_values, legend=out.legend,
                                  view_uris=uris, composite=composite)
             files = [out.composite] if composite else out.files
             images = [png_content(p.read_bytes()) for p in files]
-            pose = f", pose {dict(joint_values)}" if joint_values else ""
+            pose = f", pose {out.joint_values}" if out.joint_values else ""  # by full joint name
             count = len(out.files)
             grid = " (one grid, left to right, top to bottom)" if composite and count > 1 else ""
             text = (f"{asset_id} v{rec.version}: {count} view{'s' if count != 1 else ''} in {mode} mode "

@@ -1,0 +1,198 @@
+"""Tool replies an agent found unclear or inconsistent, through the in-memory MCP client.
+
+Each test is one reviewer finding: a joint value given in degrees, a nested
+joint named by its last segment, a repeated edit, the URDF name map and
+URIs, and the list of example programs.
+"""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from mcp import Client
+
+from adsl_mcp import docs
+from adsl_mcp.app import App
+from adsl_mcp.config import ServerConfig
+from adsl_mcp.server import build_server
+
+# A lamp whose upper arm hangs on the lower arm: joints "lower_arm" and "lower_arm/upper_arm".
+DESK_LAMP = """from adsl import *
+
+lamp = Asset("DeskLamp")
+lamp.attach_part("foot", Cylinder(0.08, height=0.02, center=(0, 0, 0.01)))
+arm = Asset("lower_arm")
+arm.attach_part("rod", Cube((0.02, 0.02, 0.3), center=(0, 0, 0.17)))
+arm.attach_part("upper_arm", Cube((0.02, 0.02, 0.25), center=(0, 0, 0.445)))
+arm.revolute("upper_arm", axis="+x", origin=(0, 0, 0.32), limit=(-1.0, 1.0))
+lamp.attach_part("lower_arm", arm)
+lamp.revolute("lower_arm", axis="+y", origin=(0, 0, 0.02), limit=(0.0, 1.92))
+scene = lamp
+"""
+
+# Two doors whose joints share the last segment: "left/door" and "right/door".
+TWO_DOORS = """from adsl import *
+
+box = Asset("Wardrobe")
+box.attach_part("body", Cube((0.8, 0.4, 1.0), center=(0, 0, 0.5)))
+for side, x in (("left", -0.2), ("right", 0.2)):
+    wing = Asset(side)
+    wing.attach_part("door", Cube((0.4, 0.02, 1.0), center=(x, -0.21, 0.5)))
+    wing.revolute("door", axis="+z", origin=(2 * x, -0.21, 0.5), limit=(0.0, 1.5))
+    box.attach_part(side, wing)
+scene = box
+"""
+
+
+@pytest.fixture(scope="module")
+def app(tmp_path_factory):
+    app = App(ServerConfig(workspace=tmp_path_factory.mktemp("ws"), workers=1))
+    yield app
+    app.close()
+
+
+@pytest.fixture(scope="module")
+def server(app):
+    return build_server(app.config, app=app)
+
+
+def stored(app, source: str) -> str:
+    ex = app.run(source)
+    assert ex.ok, ex.error
+    return ex.record.asset_id
+
+
+@pytest.fixture(scope="module")
+def lamp(app):
+    return stored(app, DESK_LAMP)
+
+
+def text_of(result) -> str:
+    return "\n".join(c.text for c in result.content if c.type == "text")
+
+
+async def call(server, tool: str, args: dict):
+    async with Client(server) as c:
+        return await c.call_tool(tool, args)
+
+
+async def render(server, asset_id: str, joint_values: dict):
+    return await call(server, "render_views", {"asset_id": asset_id, "views": 1, "size": 64,
+                                               "joint_values": joint_values})
+
+
+# -- 1. a revolute value in degrees ---------------------------------------------
+async def test_joint_value_in_degrees_gets_the_radians(server, lamp):
+    r = await render(server, lamp, {"lower_arm": 90})
+    assert r.is_error
+    text = text_of(r)
+    assert "joint_values['lower_arm'] = 90 is outside its limit [0, 1.92] (radians; 90 degrees = 1.571)" in text
+    assert "pass a value from 0 to 1.92" in text
+    r = await render(server, lamp, {"upper_arm": -45})  # by its last segment: the reply names the full one
+    assert "= -45 is outside its limit [-1, 1] (radians; -45 degrees = -0.7854) for joint 'lower_arm/upper_arm'" \
+        in text_of(r)
+
+
+async def test_value_just_past_the_limit_is_not_called_degrees(server, lamp):
+    r = await render(server, lamp, {"lower_arm": 2.5})
+    assert r.is_error
+    assert "(radians)" in text_of(r) and "degrees" not in text_of(r)
+
+
+# -- 2. a nested joint by its last segment --------------------------------------
+async def test_render_accepts_a_nested_joint_by_its_last_segment(server, lamp):
+    r = await render(server, lamp, {"upper_arm": 0.6})
+    assert not r.is_error, text_of(r)
+    assert r.structured_content["joint_values"] == {"lower_arm/upper_arm": 0.6}
+    assert "pose {'lower_arm/upper_arm': 0.6}" in text_of(r)
+    full = await render(server, lamp, {"lower_arm/upper_arm": 0.6})
+    assert full.structured_content["view_uris"] == r.structured_content["view_uris"]  # one pose, one cache entry
+
+
+async def test_ambiguous_last_segment_lists_the_candidates(app, server):
+    doors = stored(app, TWO_DOORS)
+    r = await render(server, doors, {"door": 0.3})
+    assert r.is_error
+    assert "joint_values['door']: joint 'door' is ambiguous: it could be left/door, right/door" in text_of(r)
+    assert text_of(r).endswith("; give the full name")
+
+
+async def test_unknown_joint_names_the_joints(server, lamp):
+    r = await render(server, lamp, {"elbow": 0.3})
+    assert r.is_error
+    text = text_of(r)
+    assert "joint_values names unknown joint 'elbow'; this asset's joints are ['lower_arm', 'lower_arm/upper_arm']" in text
+
+
+# -- 3. one edit, every match ---------------------------------------------------
+REPEATED = """from adsl import *
+
+shelf = Asset("Shelf")
+for i in range(3):
+    shelf.attach_part(f"board_{i}", Cube((0.6, 0.3, 0.02), center=(0, 0, 0.01 + 0.3 * i)))
+shelf.attach_part("post_l", Cube((0.02, 0.3, 0.62), center=(-0.31, 0, 0.31)))
+shelf.attach_part("post_r", Cube((0.02, 0.3, 0.62), center=(0.31, 0, 0.31)))
+scene = shelf
+"""
+
+
+async def test_edit_count_all_replaces_every_match(app, server):
+    shelf = stored(app, REPEATED)
+    edit = {"old": "Cube((0.02, 0.3, ", "new": "Cube((0.03, 0.3, "}
+    r = await call(server, "edit_program", {"asset_id": shelf, "edits": [edit], "render": False})
+    assert r.is_error
+    assert 'add "count": 2 (or "all") to that edit' in text_of(r)  # the ambiguity error names the flag
+    r = await call(server, "edit_program", {"asset_id": shelf, "edits": [dict(edit, count=3)], "render": False})
+    assert r.is_error and "(match count 2, expected 3)" in text_of(r)
+    for count in ("all", 2):
+        r = await call(server, "edit_program", {"asset_id": shelf, "edits": [dict(edit, count=count)],
+                                                "render": False, "from_version": 1})
+        assert not r.is_error, text_of(r)
+        program = await call(server, "get_program", {"asset_id": shelf, "version": r.structured_content["version"]})
+        source = program.structured_content["source"]
+        assert source.count("Cube((0.03, 0.3, ") == 2 and "Cube((0.02, 0.3, " not in source
+
+
+async def test_edit_program_describes_the_count_flag(server):
+    async with Client(server) as c:
+        tool = {t.name: t for t in (await c.list_tools()).tools}["edit_program"]
+    assert '"count": "all"' in tool.description
+    assert '"count" (n or "all")' in tool.input_schema["properties"]["edits"]["description"]
+
+
+# -- 4. the URDF names and URIs -------------------------------------------------
+async def test_urdf_export_says_how_names_were_mapped_and_its_uris_agree(server, lamp):
+    async with Client(server) as c:
+        r = await c.call_tool("export_asset", {"asset_id": lamp, "format": "urdf"})
+        assert not r.is_error, text_of(r)
+        text = text_of(r)
+        assert "base -> DeskLamp (the root link, named after the asset)" in text
+        assert "joints: lower_arm/upper_arm -> lower_arm_upper_arm" in text
+        names = [f["name"] for f in r.structured_content["files"]]
+        assert names[:2] == ["robot.urdf", "robot.joint_states.json"]  # listed before the capped mesh list
+        uris = {f["name"]: f["uri"] for f in r.structured_content["files"]}
+        base = f"adsl://assets/{lamp}/v/1"
+        assert uris["robot.urdf"] == f"{base}/robot.urdf"
+        assert uris["robot.joint_states.json"] == f"{base}/robot.joint_states.json"  # beside robot.urdf
+        for name, uri in uris.items():
+            assert uri == f"{base}/{name}", (name, uri)  # each file where robot.urdf's relative paths say
+            contents = (await c.read_resource(uri)).contents[0]
+            assert contents.blob if hasattr(contents, "blob") else contents.text
+        states = json.loads((await c.read_resource(uris["robot.joint_states.json"])).contents[0].text)
+        assert states["dsl_joint_names"]["lower_arm_upper_arm"] == "lower_arm/upper_arm"
+        urdf = (await c.read_resource(uris["robot.urdf"])).contents[0].text
+        assert '<joint name="lower_arm_upper_arm"' in urdf and '<link name="DeskLamp"' in urdf
+
+
+# -- 5. the example programs are listed -----------------------------------------
+async def test_example_template_and_reference_list_the_examples(server):
+    names = docs.example_names()
+    assert len(names) >= 5
+    async with Client(server) as c:
+        templates = {t.uri_template: t for t in (await c.list_resource_templates()).resource_templates}
+        r = await c.call_tool("get_dsl_reference", {})
+    description = templates["adsl://examples/{name}"].description
+    assert all(name in description for name in names), description
+    assert "get_dsl_reference" not in description
+    assert f"Example programs (read adsl://examples/<name>): {', '.join(names)}" in text_of(r)
