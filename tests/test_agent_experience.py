@@ -121,9 +121,9 @@ scene = shelf
     (v,) = [v for v in r.structured_content["checks"]["verdicts"] if v["kind"] == "connected"]
     assert not v["passed"]
     # one move of the container fixes all four books; the hint must not point at books['part_0'] alone
-    assert v["hint"].startswith(
-        "the whole group books floats; it is 0.0100 from board, the nearest part of the main piece. "
-        "Close the gap with place_on_axis(books, board, axis='+z')"
+    assert v["hint"] == (
+        "the whole group books floats 0.0100 above board: drop it onto board with "
+        "place_on_axis(books, board, axis='+z')."
     )
 
 
@@ -149,10 +149,14 @@ scene = box
     r = await run(server, source)
     checks = r.structured_content["checks"]
     (v,) = [v for v in checks["verdicts"] if v["id"] == "default:joint_units:lid"]
-    assert checks["passed"] and v["severity"] == "warning" and not v["passed"]
+    # an error: a limited hinge never means 17 turns (a free spin is limit=None)
+    assert not checks["passed"] and v["severity"] == "error" and not v["passed"]
     assert v["message"] == "joint 'lid' turns through 110 rad (17.5 turns): revolute limits are radians."
     assert v["hint"].startswith("If you meant degrees, convert them: limit=(0, 1.92) (math.radians)")
     assert "default:joint_units:lid" in text_of(r)
+    # the sweeps would pose the lid at 110 rad and advise limits in degrees: they are left out
+    ids = {v["id"] for v in checks["verdicts"]}
+    assert "default:clearance:lid" not in ids and "default:detaches:lid" not in ids
     # an ordinary hinge gets no such verdict
     r = await run(server, source.replace("limit=(0, 110)", "limit=(0, 1.9)"))
     assert not [v for v in r.structured_content["checks"]["verdicts"] if "joint_units" in (v["id"] or "")]
@@ -237,3 +241,16 @@ async def test_grounded_warning_allows_wall_mounted_objects(server):
     (v,) = [v for v in r.structured_content["checks"]["verdicts"] if v["id"] == "default:grounded"]
     assert v["severity"] == "warning" and r.structured_content["checks"]["passed"]
     assert v["hint"].endswith("A wall-mounted or hanging object may stay where it is: this is only a warning.")
+
+
+async def test_a_failing_check_reply_still_lists_what_passed(server, chair):
+    async with Client(server) as c:
+        r = await c.call_tool("check_constraints", {"asset_id": chair, "constraints": [
+            {"kind": "count", "part": "leg_*", "n": 4, "id": "four-legs"},
+            {"kind": "count", "part": "leg_*", "n": 3, "id": "three-legs"},
+            {"kind": "grounded"},
+        ]})  # fmt: skip
+    lines = text_of(r).splitlines()
+    assert "FAILED" in lines[0] and any("three-legs" in line for line in lines)
+    # the failure alone would hide that the agent's other checks ran
+    assert lines[-1] == "  passed (2): four-legs, grounded"

@@ -166,13 +166,27 @@ def test_revolute_into_the_body_gets_axis_advice():
     assert "axis='-x'" in clearance.hint
 
 
-def test_defaults_sweep_each_joint_and_warn_when_it_runs_into_the_body():
-    # The rest pose is clean; only opening the lid shows the wrong axis.
+def test_defaults_sweep_each_joint_and_fail_when_it_runs_deep_into_the_body():
+    # The rest pose is clean; only opening the lid shows the wrong axis. The lid
+    # swings almost wholly into the base: far beyond 10% of it, so an error.
     report = default_checks(_jointed())
     v = _by_id(report)["default:clearance:lid"]
-    assert not v.passed and v.severity == "warning" and v.kind == "joint_clearance"
+    assert not v.passed and v.severity == "error" and v.kind == "joint_clearance"
     assert v.parts == ["lid", "base"] and "axis='-x'" in v.hint
-    assert report.passed and "1 warning" in report.summary  # a warning never fails the report
+    assert "% of the smaller part)" in v.message
+    assert not report.passed
+
+
+def test_a_sweep_that_only_grazes_the_body_is_a_warning():
+    # The laptop lid opened past its stop dips its back edge 1% into the base.
+    laptop = Asset("Laptop")
+    laptop.attach_part("base", Cube((0.3, 0.2, 0.02), center=(0, 0, 0.01)))
+    laptop.attach_part("lid", Cube((0.3, 0.2, 0.01), center=(0, -0.1, 0.025)))
+    laptop.revolute("lid", axis="-x", origin=(0, 0, 0.02), limit=(0.0, 2.18), initial=1.83)
+    report = default_checks(laptop)
+    v = _by_id(report)["default:clearance:lid"]
+    assert not v.passed and v.severity == "warning" and "1% of the smaller part" in v.message
+    assert report.passed
 
 
 def test_defaults_pass_a_joint_that_moves_freely():
@@ -242,3 +256,90 @@ def test_no_overlap_catches_small_parts_in_a_large_scene():
     assert not v.passed and v.measured == pytest.approx(0.004)
     (v,) = check_constraints(scene, [{"kind": "no_overlap", "max_volume": 0.01}], defaults=False).verdicts
     assert v.passed
+
+
+def _connected(asset, ground=True):
+    return check_constraints(asset, [{"kind": "connected", "ground": ground}], defaults=False).verdicts[0]
+
+
+def test_a_book_above_its_shelf_is_dropped_onto_it_not_pushed_to_the_wall():
+    case = Asset("Bookcase")
+    case.attach_part("side_left", Cube((0.02, 0.3, 1.0), center=(-0.41, 0, 0.5)))
+    case.attach_part("side_right", Cube((0.02, 0.3, 1.0), center=(0.41, 0, 0.5)))
+    case.attach_part("shelf", Cube((0.8, 0.3, 0.02), center=(0, 0, 0.3)))
+    case.attach_part("book", Cube((0.03, 0.2, 0.2), center=(-0.375, 0, 0.446)))  # 0.036 up, 0.010 off the wall
+    v = _connected(case)
+    assert not v.passed
+    assert v.hint.startswith("book floats 0.036 above shelf: drop it onto shelf with "
+                             "place_on_axis(book, shelf, axis='+z').")  # fmt: skip
+    assert v.hint.endswith("If it belongs against side_left instead (0.010 away): "
+                           "place_on_axis(book, side_left, axis='+x').")  # fmt: skip
+
+
+def test_a_part_with_nothing_under_it_is_dropped_onto_the_floor():
+    s = Asset("S")
+    s.attach_part("b", Cube(0.4, center=(0, 0, 0.2)))
+    s.attach_part("c", Cube(0.2, center=(0.35, 0, 0.5)))  # 0.4 above the floor, 0.05 beside b
+    v = _connected(s)
+    assert v.hint.startswith("c floats 0.4000 above the floor: drop it onto the floor with "
+                             "place_on_axis(c, 0.0, axis='+z').")  # fmt: skip
+    # without the floor in the contact graph, only the neighbour can hold it
+    assert "floor" not in _connected(s, ground=False).hint
+
+
+def test_a_short_leg_under_its_top_is_still_sent_to_the_top():
+    t = Asset("Table")
+    t.attach_part("top", Cube((1, 0.6, 0.05), center=(0, 0, 0.725)))
+    t.attach_part("leg", Cube((0.05, 0.05, 0.6), center=(0, 0, 0.35)))  # 0.05 short of both
+    v = _connected(t)
+    assert "floor" not in v.hint and "place_on_axis(leg, top, axis='-z')" in v.hint
+
+
+def test_connected_says_when_only_the_floor_joins_the_parts():
+    s = Asset("S")
+    s.attach_part("a", Cube(0.4, center=(0, 0, 0.2)))
+    s.attach_part("b", Cube(0.4, center=(1, 0, 0.2)))
+    assert _connected(s).message == "all parts connect, through contact or the floor."
+    s.attach_part("c", Cube((1.4, 0.4, 0.1), center=(0.5, 0, 0.45)))  # a bridge across both
+    assert _connected(s).message == "every part touches the rest (one connected piece)."
+
+
+def _wall_cabinet():
+    w = Asset("WallCabinet")
+    for name, x in (("side_left", -0.391), ("side_right", 0.391)):
+        w.attach_part(name, Cube((0.018, 0.3, 0.7), center=(x, 0, 1.5)))
+    w.attach_part("top", Cube((0.764, 0.3, 0.018), center=(0, 0, 1.841)))
+    w.attach_part("bottom", Cube((0.764, 0.3, 0.018), center=(0, 0, 1.159)))
+    return w
+
+
+@pytest.mark.parametrize("selector", [".", "WallCabinet", "wallcabinet", "./"])
+def test_the_root_label_or_a_dot_is_the_whole_asset(selector):
+    report = check_constraints(_wall_cabinet(), [
+        {"kind": "size", "part": selector, "axis": "x", "min": 0.79, "max": 0.81},
+        {"kind": "count", "part": selector, "n": 1},
+    ], defaults=False)  # fmt: skip
+    assert report.passed, report.summary
+    assert report.verdicts[0].parts == ["WallCabinet"]
+
+
+def test_a_size_over_many_parts_points_at_the_whole_asset_not_a_40x_rescale():
+    (v,) = check_constraints(_wall_cabinet(), [{"kind": "size", "part": "**", "axis": "x", "min": 0.79}],
+                             defaults=False).verdicts  # fmt: skip
+    assert not v.passed and "(4 of the 4 matched parts are out of range)" in v.message
+    assert "scale_shape" not in v.hint
+    assert v.hint == ("'**' matched 4 parts, each measured on its own; together they span 0.800 along x, in "
+                      "range. To check the asset as one node, write part '.' (or 'WallCabinet').")  # fmt: skip
+    (v,) = check_constraints(_wall_cabinet(), [{"kind": "size", "part": "**", "axis": "x", "min": 0.9}],
+                             defaults=False).verdicts  # fmt: skip
+    assert "scale_shape" not in v.hint and "would need 50 times its size" in v.hint and "part '.'" in v.hint
+    # one part a little short still gets its exact rescale
+    (v,) = check_constraints(_wall_cabinet(), [{"kind": "size", "part": "top", "axis": "x", "min": 0.79}],
+                             defaults=False).verdicts  # fmt: skip
+    assert v.hint.startswith("Resize it: scale_shape(top, (1.034, 1.0, 1.0)) gives 0.790")
+
+
+def test_an_empty_selector_names_the_whole_asset_spelling():
+    (v,) = check_constraints(_wall_cabinet(), [{"kind": "size", "part": "", "axis": "x", "min": 1}],
+                             defaults=False).verdicts  # fmt: skip
+    assert v.kind == "invalid" and "(write '.' for the whole asset, '**' for every part)" in v.message

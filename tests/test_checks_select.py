@@ -100,3 +100,14 @@ def test_double_star_selects_disjoint_innermost_nodes(path_list):
     nodes = index.select("**")
     seen = [i for n in nodes for i in n.leaves]
     assert sorted(seen) == list(range(len(leaves)))  # each leaf exactly once
+
+
+def test_dot_and_the_root_label_select_the_whole_asset(index):
+    for selector in (".", "Scene", "scene", "./"):
+        (node,) = index.select(selector)
+        assert node.path == "Scene" and node.leaves == tuple(range(len(PATHS)))
+    assert [n.path for n in index.select("./lamp")] == ["lamp"]
+    (node,) = PathIndex(["a", "b"]).select(".")  # an unlabelled root is named '.'
+    assert node.path == "." and node.leaves == (0, 1)
+    # a part that really has the label's name wins over the whole asset
+    assert [n.path for n in PathIndex(["scene", "b"], label="Scene").select("scene")] == ["scene"]

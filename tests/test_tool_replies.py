@@ -196,3 +196,20 @@ async def test_example_template_and_reference_list_the_examples(server):
     assert all(name in description for name in names), description
     assert "get_dsl_reference" not in description
     assert f"Example programs (read adsl://examples/<name>): {', '.join(names)}" in text_of(r)
+
+
+async def test_inspect_asset_description_matches_its_text(server, lamp):
+    async with Client(server) as c:
+        tool = {t.name: t for t in (await c.list_tools()).tools}["inspect_asset"]
+        r = await c.call_tool("inspect_asset", {"asset_id": lamp})
+    assert "text shows each node's size and its bottom and top" in tool.description
+    assert " bottom (" in text_of(r) and " top (" in text_of(r)
+    anchors = set(r.structured_content["nodes"][0]["anchors"])
+    assert anchors >= {"center", "top", "bottom", "left", "right", "front", "back"}
+
+
+async def test_constraint_help_names_the_new_options(server):
+    async with Client(server) as c:
+        tool = {t.name: t for t in (await c.list_tools()).tools}["check_constraints"]
+    text = str(tool.input_schema)
+    assert "'.' is the whole asset" in text and "rest|limits|range" in text and "'z' either sense" in text

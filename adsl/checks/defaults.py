@@ -4,7 +4,8 @@ Each yields verdicts with a ``severity``: errors fail the report, warnings do
 not. The list follows CONSTRAINTS.md: not empty, no degenerate part, nothing
 floats, no deep interpenetration (shallow ones warn), resting on z = 0
 (warning), every joint well formed and attached, and each moving joint
-swept through its range without running into the body (warning).
+swept through its range without running deep into the body (shallow
+collisions warn) and still attached at both ends of its limit (warning).
 """
 
 from __future__ import annotations
@@ -16,8 +17,8 @@ import numpy as np
 
 from adsl.checks.context import Context, listing
 from adsl.checks.geometry import Geometry
-from adsl.checks.hints import fmt_volume, unpenetrate_hint
-from adsl.checks.joints import attached_verdict, check_joint_clearance
+from adsl.checks.hints import fmt_volume, names, unpenetrate_hint
+from adsl.checks.joints import attached_verdict, clearance_verdict
 from adsl.checks.schema import JointClearance, Severity, Verdict
 from adsl.checks.structure import floating_verdict
 
@@ -56,18 +57,24 @@ def default_verdicts(geo: Geometry) -> list[Verdict]:
         out.append(form)
         if (units := _degrees_for_radians(geo, j)) is not None:  # listed only when it fires
             out.append(units)
-        out.append(attached_verdict(_ctx(geo, "attached", f"attached:{j.name}"), j))
-        if form.passed and j.joint_type != "fixed":
+        attached = attached_verdict(_ctx(geo, "attached", f"attached:{j.name}"), j)
+        out.append(attached)
+        # A limit in degrees would make every pose below, and its advice, wrong too.
+        if form.passed and units is None and j.joint_type != "fixed":
             out.append(_motion_clearance(geo, j))
+            if attached.passed:
+                out.append(attached_verdict(_ctx(geo, "attached", f"detaches:{j.name}", "warning"), j, "limits"))
     return out
 
 
 def _motion_clearance(geo: Geometry, j) -> Verdict:
-    """A warning when moving the joint through its range drives its link
-    into the rest: the rest pose alone would never show it."""
+    """Moving the joint through its range drives its link into the rest: the
+    rest pose alone would never show it. An error when the collision buries
+    more than DEEP_OVERLAP of a part (as at rest), else a warning, since the
+    agent may have chosen a range that grazes on purpose."""
     sweep = JointClearance(kind="joint_clearance", name=j.name, samples=MOTION_SAMPLES,
                            severity="warning", id=f"default:clearance:{j.name}")  # fmt: skip
-    return check_joint_clearance(Context.of(geo, sweep))
+    return clearance_verdict(Context.of(geo, sweep), j, deep=DEEP_OVERLAP)
 
 
 def _not_empty(geo: Geometry) -> Verdict:
@@ -134,8 +141,7 @@ def _overlaps(geo: Geometry) -> list[Verdict]:
             False, f"{a} and {b} interpenetrate: {frac:.0%} of the smaller part{whole}, volume "
                    f"{fmt_volume(vol)}, depth {ctx.f(depth)}.",
             measured=vol, expected=f"<= {DEEP_OVERLAP:.0%} of the smaller part", parts=[a, b],
-            hint=unpenetrate_hint(a, b, geo.bounds[i], geo.bounds[j], inter)
-            + " If they are meant to be one solid, union them.",
+            hint=_deep_overlap_hint(geo, i, j, inter),
         ))  # fmt: skip
     if len(deep) > MAX_PAIR_VERDICTS:
         rest = deep[MAX_PAIR_VERDICTS:]
@@ -161,6 +167,51 @@ def _overlaps(geo: Geometry) -> list[Verdict]:
                              parts=[geo.scene.parts[k].path for s in shallow for k in s[:2]],
                              hint=unpenetrate_hint(a, b, geo.bounds[i], geo.bounds[j], inter)))  # fmt: skip
     return out
+
+
+def _deep_overlap_hint(geo: Geometry, i: int, j: int, inter) -> str:
+    """Pull them apart, or union them; unless a joint lies between them: a
+    union across a joint is impossible, and a part running inside another
+    along the joint axis (a piston in its column) needs a bore instead."""
+    scene = geo.scene
+    a, b = scene.parts[i].path, scene.parts[j].path
+    apart = unpenetrate_hint(a, b, geo.bounds[i], geo.bounds[j], inter)
+    if scene.parts[i].link == scene.parts[j].link:
+        return apart + " If they are meant to be one solid, union them."
+    joint = _joint_between(scene, scene.parts[i].link, scene.parts[j].link)
+    moves = f" (joint {joint.name!r} moves one against the other)" if joint else ""
+    links = f"They are on different links{moves}, so they cannot be unioned into one solid"
+    if joint is None or joint.joint_type == "fixed":
+        return f"{apart} {links}."
+    axis = scene.link_frames(None)[joint.parent][:3, :3] @ joint.axis
+    k = int(np.argmax(np.abs(axis)))
+    inner, outer = (i, j) if abs(geo.volumes[i]) <= abs(geo.volumes[j]) else (j, i)
+    bi, bo, t = geo.bounds[inner], geo.bounds[outer], geo.tol
+    nested = abs(axis[k]) > 1 - 1e-6 and all(
+        bi[0, m] >= bo[0, m] - t and bi[1, m] <= bo[1, m] + t for m in range(3) if m != k)
+    if not nested:
+        return f"{apart} {links}."
+    ni, no = names(scene.parts[inner].path, scene.parts[outer].path)
+    return (f"{links}. {ni} runs inside {no} along the joint axis: hollow {no} so {ni} slides or turns in a "
+            f"bore: {no} = boolean_difference({no}, <a copy of {ni}>) (the same size keeps their surfaces "
+            "in contact).")
+
+
+def _joint_between(scene, a: str, b: str):
+    """The joint nearest ``a`` or ``b`` on the chain of links between them."""
+    by_child = {j.child: j for j in scene.joints}
+
+    def chain(link: str) -> list:
+        out = []
+        while link in by_child and len(out) <= len(by_child):
+            out.append(by_child[link])
+            link = by_child[link].parent
+        return out
+
+    ca, cb = chain(a), chain(b)
+    shared = {j.name for j in ca} & {j.name for j in cb}
+    between = [j for j in ca + cb if j.name not in shared]
+    return between[0] if between else None
 
 
 def _on_floor(geo: Geometry) -> Verdict:
@@ -202,13 +253,14 @@ def _joint_form(geo: Geometry, j) -> Verdict:
 
 
 def _degrees_for_radians(geo: Geometry, j) -> Verdict | None:
-    """A warning for a revolute limit wider than one turn: almost always degrees typed as radians."""
+    """An error for a revolute limit wider than one turn: degrees typed as
+    radians (a joint that spins freely is continuous, with limit=None)."""
     if j.joint_type != "revolute" or j.limit is None:
         return None
     lo, hi = j.limit
     if not (math.isfinite(lo) and math.isfinite(hi)) or hi - lo <= 2 * math.pi + 1e-6:
         return None
-    ctx = _ctx(geo, "joint", f"joint_units:{j.name}", "warning")
+    ctx = _ctx(geo, "joint", f"joint_units:{j.name}")
     return ctx.verdict(False, f"joint {j.name!r} turns through {hi - lo:g} rad ({(hi - lo) / (2 * math.pi):.3g} "
                        "turns): revolute limits are radians.", measured=hi - lo, expected="span <= 2 pi",
                        parts=[j.path] if j.path else [],

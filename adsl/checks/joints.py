@@ -23,6 +23,7 @@ __all__ = [
     "check_joint",
     "check_joint_clearance",
     "check_joint_motion",
+    "clearance_verdict",
     "find_joint",
     "moving_links",
     "world_axis",
@@ -123,24 +124,49 @@ def check_joint(ctx: Context) -> Verdict:
         if not same:
             problems.append(f"type is {j.joint_type}, expected {c.type}")
             hints.append(f"create it with {c.type}(...)" if c.type != "continuous" else "use revolute(..., limit=None)")
-    measured = None
+    measured, sense = None, ""
     if c.axis is not None:
-        want = np.asarray(_AXIS_VECTORS[c.axis] if isinstance(c.axis, str) else c.axis, dtype=float)
+        line = isinstance(c.axis, str) and c.axis in ("x", "y", "z")
+        signed = "+" + c.axis if line else c.axis
+        want = np.asarray(_AXIS_VECTORS[signed] if isinstance(c.axis, str) else c.axis, dtype=float)
         want /= np.linalg.norm(want)
         got = world_axis(scene, j)
-        angle = math.degrees(math.acos(float(np.clip(np.dot(got, want), -1.0, 1.0))))
+        cos = float(np.clip(np.dot(got, want), -1.0, 1.0))
+        angle = math.degrees(math.acos(abs(cos) if line else cos))  # a bare 'z' is a line: either sense
         measured = angle
+        if line:
+            sense = f": the {c.axis} line in its {'positive' if cos > 0 else 'negative'} sense"
         if angle > 0.5:
-            problems.append(f"axis is {axis_name(got)} (world, zero pose), expected {axis_name(want)} "
-                            f"({angle:.1f} deg off)")
-            hints.append(f"pass axis='{axis_name(want)}'" if isinstance(c.axis, str) else f"pass axis={tuple(want)}")
+            wanted = f"the {c.axis} line (either sense)" if line else axis_name(want)
+            problems.append(f"axis is {axis_name(got)} (world, zero pose), expected {wanted} ({angle:.1f} deg off)")
+            hints.append(_axis_hint(c.axis, want, got, angle))
     if not problems:
         axis = axis_name(world_axis(scene, j))
-        return ctx.verdict(True, f"joint {c.name!r} ({j.joint_type}, axis {axis}) as expected.",
+        return ctx.verdict(True, f"joint {c.name!r} ({j.joint_type}, axis {axis}{sense}) as expected.",
                            measured=measured, parts=[j.path] if j.path else [])  # fmt: skip
     return ctx.verdict(False, f"joint {c.name!r}: " + "; ".join(problems) + ".", measured=measured,
                        expected=", ".join(filter(None, [c.type, c.axis if isinstance(c.axis, str) else None])) or None,
-                       parts=[j.path] if j.path else [], hint="; ".join(hints).capitalize() + ".")  # fmt: skip
+                       parts=[j.path] if j.path else [], hint=_sentence("; ".join(hints)))  # fmt: skip
+
+
+def _axis_hint(axis, want: np.ndarray, got: np.ndarray, angle: float) -> str:
+    """How to match the axis; a reversed one is the same line, and flipping
+    it changes which way the part opens, so confirm the motion first."""
+    if not isinstance(axis, str):
+        return f"pass axis={tuple(want)}"
+    name = axis_name(want)
+    if axis in ("x", "y", "z"):
+        return f"pass axis='{name}' (or '-{axis}' for the opposite sense)"
+    if angle > 179.5:
+        return (f"{axis_name(got)} is the same line as {name} with the opposite sense, so the joint turns or slides "
+                f"the other way round. Confirm the opening direction with a joint_motion check before changing "
+                f"anything; if it does open the wrong way, pass axis='{name}' (or write axis '{name[1]}' here "
+                "to accept either sense)")  # fmt: skip
+    return f"pass axis='{name}'"
+
+
+def _sentence(text: str) -> str:
+    return text[:1].upper() + text[1:] + "."
 
 
 def _centre(geo, leaves) -> np.ndarray:
@@ -220,8 +246,13 @@ def _samples(j: JointSpec, n: int) -> np.ndarray:
 
 
 def check_joint_clearance(ctx: Context) -> Verdict:
+    return clearance_verdict(ctx, find_joint(ctx.geo.scene, ctx.constraint.name))
+
+
+def clearance_verdict(ctx: Context, j: JointSpec, deep: float | None = None) -> Verdict:
+    """The sweep's verdict; with ``deep``, a failure is an error when the worst
+    new overlap exceeds that fraction of the smaller part, else a warning."""
     c, geo = ctx.constraint, ctx.geo
-    j = find_joint(geo.scene, c.name)
     limit = c.max_volume if c.max_volume is not None else ctx.tol**3 * 1000.0
     moving = moving_links(geo.scene, j)
     mov = [i for i, p in enumerate(geo.scene.parts) if p.link in moving]
@@ -252,12 +283,18 @@ def check_joint_clearance(ctx: Context) -> Verdict:
         f"where {name_of(a)} meets {name_of(b)}, or add clearance.")  # fmt: skip
     if j.limit is not None:
         hint += _safe_range(j, [float(s) for s in qs], set(bad))
-    return ctx.verdict(
+    smaller = float(np.abs(geo.volumes[[i, k]]).min())
+    frac = vol / smaller if smaller > 0 else math.inf
+    verdict = ctx.verdict(
         False,
         f"joint {c.name!r} drives {a} into {b}: {len(hits)} of {len(qs)} sampled poses collide, the nearest "
-        f"to rest at {first:.4g}, the worst at {q:.4g} (new overlap volume {fmt_volume(vol)}).",
+        f"to rest at {first:.4g}, the worst at {q:.4g} (new overlap volume {fmt_volume(vol)}, "
+        f"{frac:.0%} of the smaller part).",
         measured=vol, expected=expected, parts=[a, b], hint=hint,
     )
+    if deep is not None:
+        verdict = verdict.model_copy(update={"severity": "error" if frac > deep else "warning"})
+    return verdict
 
 
 def _collisions(geo, name, qs, mov, rest, at_rest, limit,
@@ -295,12 +332,40 @@ def _safe_range(j: JointSpec, qs: list[float], bad: set[float]) -> str:
 
 
 def check_attached(ctx: Context) -> Verdict:
-    c, geo = ctx.constraint, ctx.geo
-    j = find_joint(geo.scene, c.name)
-    return attached_verdict(ctx, j)
+    c = ctx.constraint
+    return attached_verdict(ctx, find_joint(ctx.geo.scene, c.name), c.at)
 
 
-def attached_verdict(ctx: Context, j: JointSpec) -> Verdict:
+RANGE_SAMPLES = 9  # poses of attached(at="range"): both limits and seven between
+_BISECTIONS = 12  # steps when searching the last attached value of a limit
+
+
+def _attach_poses(j: JointSpec, at: str) -> list[float]:
+    """Joint values ``attached`` tests besides rest: the ends of the limit
+    (quarter turns for a continuous joint), or samples over the whole range."""
+    if at == "rest" or j.joint_type == "fixed" or (j.limit is None and j.joint_type == "prismatic"):
+        return []  # (a prismatic joint without a limit is malformed: default:joint says so)
+    if j.limit is None:
+        turns = (1, 2, 3) if at == "limits" else range(1, RANGE_SAMPLES)
+        step = math.pi / 2 if at == "limits" else 2 * math.pi / RANGE_SAMPLES
+        return [j.initial + k * step for k in turns]
+    lo, hi = j.limit
+    qs = [lo, hi] if at == "limits" else np.linspace(lo, hi, RANGE_SAMPLES).tolist()
+    return [float(q) for q in qs if abs(q - j.initial) > 1e-12]
+
+
+def _gap(ctx: Context, j: JointSpec, q: float, child: list[int], parent: list[int]):
+    """``(touching, distance, pair)`` between the child and parent links at ``q``."""
+    geo = ctx.geo if abs(q - j.initial) <= 1e-12 else ctx.geo.at({j.name: q})
+    dist, pair = geo.group_distance(child, parent)
+    t = geo.contact_tol(pair[0], pair[1], ctx.tol) if pair else ctx.tol
+    touching = dist <= t or geo.group_overlap(child, parent)[0] > 0
+    return touching, dist, pair
+
+
+def attached_verdict(ctx: Context, j: JointSpec, at: str = "rest") -> Verdict:
+    """The child link touches the parent link at rest and, with ``at``, at
+    the ends of the limit (``"limits"``) or all over it (``"range"``)."""
     geo = ctx.geo
     child = [i for i, p in enumerate(geo.scene.parts) if p.link == j.child]
     parent = [i for i, p in enumerate(geo.scene.parts) if p.link == j.parent]
@@ -308,19 +373,67 @@ def attached_verdict(ctx: Context, j: JointSpec) -> Verdict:
         which = "child" if not child else "parent"
         return ctx.verdict(False, f"joint {j.name!r}: its {which} link {getattr(j, which)!r} has no geometry.",
                            hint="Give both links at least one part.")  # fmt: skip
-    dist, pair = geo.group_distance(child, parent)
-    vol = geo.group_overlap(child, parent)[0]
+    touching, dist, pair = _gap(ctx, j, j.initial, child, parent)
     t = geo.contact_tol(pair[0], pair[1], ctx.tol) if pair else ctx.tol
-    expected = f"distance <= {ctx.f(t)}"
+    expected = f"distance <= {ctx.f(t)}" + ("" if at == "rest" else f" at rest and {_AT_WORDS[at]}")
     a = geo.scene.parts[pair[0]].path if pair else j.child
     b = geo.scene.parts[pair[1]].path if pair else j.parent
-    if dist <= t or vol > 0:
-        return ctx.verdict(True, f"joint {j.name!r}: {a} touches {b} at rest.", measured=dist,
+    if not touching:
+        k, _, positive = separation(geo.bounds[pair[0]], geo.bounds[pair[1]])
+        return ctx.verdict(
+            False, f"joint {j.name!r}: the moving part {a} floats {ctx.f(dist)} from {b} at rest.",
+            measured=dist, expected=expected, parts=[a, b],
+            hint=f"Build the child touching its parent (e.g. {place_hint(a, b, k, positive)}) and put the joint "
+                 "origin on the hinge or slide line where they meet.",
+        )  # fmt: skip
+    qs = _attach_poses(j, at)
+    loose = [(q, d, p) for q in qs for ok, d, p in [_gap(ctx, j, q, child, parent)] if not ok]
+    if not loose:
+        return ctx.verdict(True, f"joint {j.name!r}: {a} touches {b} {_where(j, at)}.", measured=dist,
                            expected=expected, parts=[a, b])  # fmt: skip
-    k, _, positive = separation(geo.bounds[pair[0]], geo.bounds[pair[1]])
+    q, gap, (i, k) = max(loose, key=lambda x: x[1])
+    a, b = geo.scene.parts[i].path, geo.scene.parts[k].path
+    others = [f"{x[0]:.4g}" for x in loose if x[0] != q]
+    also = f"; also detached at {', '.join(others)}" if others else ""
     return ctx.verdict(
-        False, f"joint {j.name!r}: the moving part {a} floats {ctx.f(dist)} from {b} at rest.",
-        measured=dist, expected=expected, parts=[a, b],
-        hint=f"Build the child touching its parent (e.g. {place_hint(a, b, k, positive)}) and put the joint "
-             "origin on the hinge or slide line where they meet.",
+        False, f"joint {j.name!r} at {q:.4g}: {a} no longer touches {b} (gap {ctx.f(gap)}){also}.",
+        measured=gap, expected=expected, parts=[a, b], hint=_detach_hint(ctx, j, a, b, loose, child, parent),
     )  # fmt: skip
+
+
+_AT_WORDS = {"limits": "at both ends of its limit", "range": "over its whole range"}
+
+
+def _where(j: JointSpec, at: str) -> str:
+    """The poses an attached verdict covered, in words."""
+    if not _attach_poses(j, at):
+        return "at rest"
+    if j.limit is None:
+        return ("at rest and a quarter, half and three-quarter turn from it" if at == "limits"
+                else f"at {RANGE_SAMPLES} poses over a full turn")  # fmt: skip
+    span = f"({j.limit[0]:.4g}, {j.limit[1]:.4g})"
+    if at == "limits":
+        return f"at rest and at both ends of its limit {span}"
+    return f"at rest and at {RANGE_SAMPLES} poses over its limit {span}"
+
+
+def _detach_hint(ctx: Context, j: JointSpec, a: str, b: str, loose, child, parent) -> str:
+    """Lengthen the overlap, or the limit that keeps the child attached (found by bisection)."""
+    na, nb = name_of(a), name_of(b)
+    if j.limit is None:
+        return (f"{na} swings away from {nb} as the joint turns, so the joint axis misses where they meet: put "
+                f"the joint origin on the axle or pivot line through their contact.")  # fmt: skip
+    def last_attached(bad: float) -> float:
+        ok = j.initial
+        for _ in range(_BISECTIONS):
+            mid = (ok + bad) / 2
+            ok, bad = (mid, bad) if _gap(ctx, j, mid, child, parent)[0] else (ok, mid)
+        return ok
+
+    # from rest towards the nearest detached pose on each side
+    up = [x[0] for x in loose if x[0] > j.initial]
+    down = [x[0] for x in loose if x[0] < j.initial]
+    new_lo = last_attached(max(down)) if down else j.limit[0]
+    new_hi = last_attached(min(up)) if up else j.limit[1]
+    return (f"Lengthen the overlap between {na} and {nb} (or the guide it runs in) so they still meet over the "
+            f"whole range, or shrink the range to what stays attached: limit=({new_lo:.4g}, {new_hi:.4g}).")

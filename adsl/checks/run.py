@@ -59,7 +59,7 @@ def run_constraint(geo: Geometry, constraint) -> Verdict:
         return CHECKERS[constraint.kind](ctx)
     except SelectorError as exc:
         hint = ("Use an existing path (segments joined by '/', globs like leg_* and ** "
-                "allowed); the part tree lists every path.")  # fmt: skip
+                "allowed, '.' for the whole asset); the part tree lists every path.")  # fmt: skip
         head, _, rest = exc.selector.partition("/")
         if rest and _matches(geo, rest):  # 'Chair/seat' or 'scene/seat': the root has no segment
             hint = f"Paths start below the root asset: drop the leading '{head}/' and write {rest!r}."

@@ -63,6 +63,19 @@ SignedAxis = Annotated[
 Axis = Annotated[Literal["x", "y", "z"], BeforeValidator(_unsigned_axis)]
 
 
+def _joint_axis(value: Any) -> Any:
+    """Keep a bare ``z`` bare (a line, either sense); normalise the spelling only."""
+    return value.strip().lower() if isinstance(value, str) else value
+
+
+JointAxis = Annotated[
+    Literal["+x", "-x", "+y", "-y", "+z", "-z", "x", "y", "z"],
+    BeforeValidator(_joint_axis),
+    WithJsonSchema({"type": "string", "enum": [*SIGNED_AXES, "x", "y", "z"],
+                    "description": "'+z' is strict; a bare 'z' accepts either sense of the line"}),
+]  # fmt: skip
+
+
 def _axes_list(value: Any) -> Any:
     """Accept ``"xz"`` (as align_centers does) besides ``["x", "z"]``."""
     if isinstance(value, str):
@@ -78,7 +91,8 @@ def _plane_normal(value: Any) -> Any:
     if isinstance(value, str):
         return _PLANE_NORMALS.get(value.strip().lower(), value)
     return value
-Selector = Annotated[str, Field(min_length=1, description="path selector: 'table/leg_*', '**/handle'")]
+Selector = Annotated[str, Field(min_length=1, description="path selector: 'table/leg_*', '**/handle'; "
+                                                      "'.' or the root's label is the whole asset")]
 Length = Annotated[float, Field(allow_inf_nan=False)]
 
 
@@ -290,8 +304,8 @@ class Joint(_Base):
     kind: Literal["joint"]
     name: str = Field(min_length=1)
     type: JointType | None = None
-    axis: SignedAxis | tuple[float, float, float] | None = Field(
-        None, description="world direction at the zero pose: '+x' or a 3-vector"
+    axis: JointAxis | tuple[float, float, float] | None = Field(
+        None, description="world direction at the zero pose: '+x', 'x' (either sense) or a 3-vector"
     )
 
     @field_validator("axis")
@@ -330,10 +344,13 @@ class JointClearance(_Base):
 
 
 class Attached(_Base):
-    """At rest the joint's child link touches its parent link."""
+    """At rest (and, with ``at``, over the range) the joint's child link touches its parent link."""
 
     kind: Literal["attached"]
     name: str = Field(min_length=1)
+    at: Literal["rest", "limits", "range"] = Field(
+        "rest", description="extension: also at both ends of the limit, or at samples over the whole range"
+    )
 
 
 _MODELS = (
@@ -410,6 +427,8 @@ def describe_validation_error(obj: Any, exc: ValidationError) -> str:
         word = err["input"].strip().lower() if isinstance(err.get("input"), str) else None
         if err["type"] == "literal_error" and word in VALUE_SYNONYMS:
             got += f" (for {err['input']!r} write {VALUE_SYNONYMS[word]!r})"
+        if err["type"] == "string_too_short" and where in ("part", "a", "b"):
+            got += " (write '.' for the whole asset, '**' for every part)"
         problems.append(f"{where}: {msg}{got}")
     label = f"{kind} constraint" if kind else "constraint"
     return f"invalid {label}: " + "; ".join(problems)

@@ -4,7 +4,7 @@ A selector is split on ``/``; each segment is a case-sensitive glob
 (``*``, ``?``, ``[abc]``) matching one path segment, and ``**`` matches any
 number of segments (zero included). Selectors match *node* paths: leaf parts
 and every container above them. A container stands for the union of its
-leaves.
+leaves, and ``.`` (or the root asset's label alone) for the whole asset.
 """
 
 from __future__ import annotations
@@ -39,6 +39,8 @@ class Node:
 @lru_cache(maxsize=4096)
 def _segments(selector: str) -> tuple[str, ...]:
     parts = [s for s in selector.strip().strip("/").split("/") if s]
+    while len(parts) > 1 and parts[0] == ".":  # './leg_1' is 'leg_1'
+        parts.pop(0)
     # Consecutive '**' mean the same as one.
     out: list[str] = []
     for s in parts:
@@ -104,8 +106,14 @@ class PathIndex:
             return self._cache[selector]
         segs = _segments(selector)
         if not segs:
-            raise SelectorError(selector, "empty selector: name a part path such as 'leg_1' or '**'", [])
+            raise SelectorError(selector, "empty selector: name a part path such as 'leg_1', '**' for every "
+                                "part, or '.' for the whole asset", [])  # fmt: skip
         hits = [p for p in self.leaves if _match(segs, tuple(p.split("/")))]
+        if not hits and self.part_paths and self._is_root(segs):
+            # '.' or the root's own label: the whole asset as one node
+            root = [Node(self.label or ".", tuple(range(len(self.part_paths))))]
+            self._cache[selector] = root
+            return root
         if not hits and len(segs) > 1 and self.label and fnmatchcase(self.label.lower(), segs[0].lower()):
             # Agents often prefix the root asset's own label ("table/leg_1"),
             # which is not a path segment: accept that spelling too.
@@ -121,6 +129,11 @@ class PathIndex:
         nodes = [Node(p, self.leaves[p]) for p in inner]
         self._cache[selector] = nodes
         return nodes
+
+    def _is_root(self, segs: tuple[str, ...]) -> bool:
+        if segs == (".",):
+            return True
+        return len(segs) == 1 and bool(self.label) and segs[0].lower() == self.label.lower()
 
     def closest(self, selector: str, n: int = 5) -> list[str]:
         """Existing node paths that look most like ``selector``."""

@@ -3,10 +3,12 @@ evenly_spaced, symmetric, connected, grounded, stable."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from adsl.checks.context import Context, listing
-from adsl.checks.hints import gap_hint, name_of
+from adsl.checks.hints import gap_hint, name_of, names, place_hint, separation
 from adsl.checks.schema import Verdict
 from adsl.checks.select import SelectorError
 
@@ -79,13 +81,41 @@ def check_size(ctx: Context) -> Verdict:
         return ctx.verdict(True, f"{listing([n.path for n in nodes])} size along {c.axis} in range.",
                            expected=expected, parts=[n.path for n in nodes])  # fmt: skip
     ext, target, path = worst
-    factor = [1.0, 1.0, 1.0]
-    factor[k] = round(target / ext, 4) if ext > 0 else 1.0
     return ctx.verdict(False, f"{path} is {ctx.f(ext)} along {c.axis}, expected {expected}"
-                       + (f" ({len(bad)} parts out of range)" if len(bad) > 1 else "") + ".",
-                       measured=ext, expected=expected, parts=bad,
-                       hint=f"Resize it: scale_shape({name_of(path)}, {tuple(factor)}) gives {ctx.f(target)}, "
-                            "or build it with that size.")  # fmt: skip
+                       + (f" ({len(bad)} of the {len(nodes)} matched parts are out of range)" if len(bad) > 1 else "")
+                       + ".", measured=ext, expected=expected, parts=bad,
+                       hint=_size_hint(ctx, nodes, bad, k, ext, target, path))  # fmt: skip
+
+
+MAX_RESCALE = 4.0  # a per-part scale factor beyond this (or below its inverse) is not a resize
+
+
+def _size_hint(ctx: Context, nodes, bad: list[str], k: int, ext: float, target: float, path: str) -> str:
+    """The scale_shape fix for the worst part. When the selector matched many
+    parts that all miss, measuring the whole asset as one node ('.') is the
+    likelier intent, and a per-part factor would be absurd advice."""
+    c = ctx.constraint
+    factor = target / ext if ext > 0 else math.inf
+    sane = 1 / MAX_RESCALE <= factor <= MAX_RESCALE
+    if len(nodes) > 1 and len(bad) > 1:
+        box = ctx.box([i for n in nodes for i in n.leaves])
+        span = float(box[1, k] - box[0, k])
+        fits = (c.min is None or span >= c.min - ctx.tol) and (c.max is None or span <= c.max + ctx.tol)
+        root = ctx.geo.index.label
+        whole = "part '.'" + (f" (or {root!r})" if root else "")
+        matched = f"{c.part!r} matched {len(nodes)} parts, each measured on its own"
+        if fits:
+            return (f"{matched}; together they span {ctx.f(span)} along {c.axis}, in range. To check the asset "
+                    f"as one node, write {whole}.")  # fmt: skip
+        if not sane:
+            return (f"{matched}, and {path} would need {factor:.3g} times its size. To size the whole asset "
+                    f"(it spans {ctx.f(span)} along {c.axis}), write {whole}.")  # fmt: skip
+    if not sane:
+        return (f"{path} would need {factor:.3g} times its size along {c.axis}: more likely the selector names "
+                "the wrong part than the part needs a resize.")  # fmt: skip
+    scale = [1.0, 1.0, 1.0]
+    scale[k] = round(factor, 4)
+    return f"Resize it: scale_shape({name_of(path)}, {tuple(scale)}) gives {ctx.f(target)}, or build it with that size."
 
 
 def check_evenly_spaced(ctx: Context) -> Verdict:
@@ -206,28 +236,90 @@ def floating_verdict(ctx: Context, leaves: list[int], ground: bool) -> Verdict:
     """One verdict naming every group of parts that floats free of the rest."""
     geo = ctx.geo
     wanted = set(leaves)
-    comps = [[i for i in comp if i in wanted] for comp in geo.components(ctx.tol, 0.0 if ground else None)]
-    comps = [cp for cp in comps if cp]
+
+    def pieces(floor):
+        comps = [[i for i in comp if i in wanted] for comp in geo.components(ctx.tol, floor)]
+        return [cp for cp in comps if cp]
+
+    comps = pieces(0.0 if ground else None)
     if len(comps) <= 1:
-        return ctx.verdict(True, "every part touches the rest (one connected piece).", measured=1,
-                           expected="1 component", parts=[])  # fmt: skip
+        # Say so when only the floor joins them (two chairs): "touching" would overstate it.
+        via_floor = ground and len(pieces(None)) > 1
+        msg = ("all parts connect, through contact or the floor." if via_floor
+               else "every part touches the rest (one connected piece).")  # fmt: skip
+        return ctx.verdict(True, msg, measured=1, expected="1 component", parts=[])
     main, floating = comps[0], comps[1:]
     groups = "; ".join("[" + listing([ctx.path(i) for i in cp], 4) + "]" for cp in floating[:5])
     dist, pair = geo.group_distance(floating[0], main)
     if pair is not None:
+        everything_floating = {i for cp in floating for i in cp}
         a, b = ctx.path(pair[0]), ctx.path(pair[1])
-        a_box = geo.bounds[pair[0]]
-        group = _floating_group(ctx, a, {i for cp in floating for i in cp})
-        if group is not None:  # a whole container was placed wrong: move it, not each part
-            a, a_box = group[0], ctx.box(group[1])
-        _, hint = gap_hint(a, b, a_box, geo.bounds[pair[1]], ctx.tol, dist, geo.closing_move(*pair))
-        what = f"the whole group {a} floats; it" if group is not None else a
-        hint = f"{what} is {ctx.f(dist)} from {b}, the nearest part of the main piece. {hint}"
+        a, a_box, whole = _mover(ctx, a, geo.bounds[pair[0]], everything_floating)
+        _, side = gap_hint(a, b, a_box, geo.bounds[pair[1]], ctx.tol, dist, geo.closing_move(*pair))
+        what = f"the whole group {a} floats; it" if whole else a
+        hint = f"{what} is {ctx.f(dist)} from {b}, the nearest part of the main piece. {side}"
+        drop = _drop_hint(ctx, floating[0], main, everything_floating, ground)
+        if drop is not None:
+            text, support = drop
+            # when the nearest part is the one below, the side fix is the same move
+            if support != b:
+                k, gap, positive = separation(a_box, geo.bounds[pair[1]])
+                alt = place_hint(a, b, k, positive) if gap > 0 else side[:1].lower() + side[1:].rstrip(".")
+                text += f" If it belongs against {b} instead ({ctx.f(dist)} away): {alt}."
+            hint = text
     else:
         hint = "Attach every part to the main body with align_anchors or place_on_axis."
     return ctx.verdict(False, f"{len(floating)} group{'s' if len(floating) > 1 else ''} of parts float free of "
                        f"the main piece: {groups}.", measured=len(comps), expected="1 component",
                        parts=[ctx.path(i) for cp in floating for i in cp], hint=hint)  # fmt: skip
+
+
+def _mover(ctx: Context, path: str, box: np.ndarray, floating: set[int]) -> tuple[str, np.ndarray, bool]:
+    """What to move: the outermost container of ``path`` that floats as a
+    whole (one move fixes it all), else the part itself."""
+    group = _floating_group(ctx, path, floating)
+    return (group[0], ctx.box(group[1]), True) if group is not None else (path, box, False)
+
+
+_DROP_CANDIDATES = 20  # lowest floating parts tried as the one to drop onto a support
+
+
+def _drop_hint(ctx: Context, comp: list[int], main: list[int], floating: set[int],
+               ground: bool) -> tuple[str, str] | None:
+    """``(hint, support)`` dropping the floating piece straight down
+    onto the main part under it (or the floor), or None when nothing is below.
+
+    A part hanging over something is most often meant to rest on it, so the
+    vertical fix beats a nearer neighbour at its side (a book by the wall)."""
+    geo, t = ctx.geo, ctx.tol
+    below = geo.bounds[np.asarray(main, dtype=np.int64)]
+    best = None
+
+    def over(box):  # main parts whose plan view (xy) overlaps the box's
+        return (np.minimum(box[1, :2], below[:, 1, :2]) - np.maximum(box[0, :2], below[:, 0, :2]) > 0).all(axis=1)
+
+    for i in sorted(comp, key=lambda i: geo.bounds[i, 0, 2])[:_DROP_CANDIDATES]:
+        path, box, whole = _mover(ctx, ctx.path(i), geo.bounds[i], floating)
+        under = over(box) & (below[:, 1, 2] <= box[0, 2] + t)
+        if under.any():
+            k = int(np.argmax(np.where(under, below[:, 1, 2], -np.inf)))
+            gap = float(box[0, 2] - below[k, 1, 2])
+            if best is None or gap < best[0]:
+                best = (gap, path, whole, ctx.path(main[k]))
+    if best is not None:
+        gap, path, whole, support = best
+        na, nb = names(path, support)
+        text = (f"{'the whole group ' * whole}{path} floats {ctx.f(gap)} above {support}: drop it onto "
+                f"{support} with place_on_axis({na}, {nb}, axis='+z').")  # fmt: skip
+        return text, support
+    low = min(comp, key=lambda i: geo.bounds[i, 0, 2])
+    path, box, whole = _mover(ctx, ctx.path(low), geo.bounds[low], floating)
+    # Something of the main piece overhead (a short leg under its top) is the likelier anchor.
+    if ground and box[0, 2] > t and not (over(box) & (below[:, 0, 2] >= box[1, 2] - t)).any():
+        text = (f"{'the whole group ' * whole}{path} floats {ctx.f(float(box[0, 2]))} above the floor: drop it "
+                f"onto the floor with place_on_axis({name_of(path)}, 0.0, axis='+z').")  # fmt: skip
+        return text, "the floor"
+    return None
 
 
 def _floating_group(ctx: Context, path: str, floating: set[int]) -> tuple[str, list[int]] | None:

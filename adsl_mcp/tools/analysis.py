@@ -29,14 +29,25 @@ def _as_list(value: Any) -> Any:
 
 CONSTRAINTS_HELP = (
     "Constraints to verify, each a JSON object with a `kind` (optional `id`, `tol`). Parts are path "
-    "selectors with globs ('table/leg_*', '**'). Kinds: exists{part}; count{part,n|min,max}; contact{a,b}; "
+    "selectors with globs ('table/leg_*', '**'; '.' is the whole asset). Kinds: exists{part}; count{part,n|min,max}; contact{a,b}; "
     "supported_by{a,b,axis?}; above/below/left_of/right_of/in_front_of/behind{a,b,gap_min?,gap_max?}; "
     "aligned{a,b,axes ('xz' or ['x','z']),anchor?}; inside{a,b}; no_overlap{a,b,max_volume?}; "
     "connected{part?}; grounded{part?,z?}; stable{part?}; symmetric{part,plane (mirror normal: x|y|z),about?}; "
     "size{part,axis,min?,max?}; evenly_spaced{part,axis}; "
-    "joint{name,type?,axis?}; joint_motion{name,part,direction,at?}; joint_clearance{name,samples?}; "
-    "attached{name}. Directions: +x right, +y back, +z up."
+    "joint{name,type?,axis? ('+z' strict, 'z' either sense)}; joint_motion{name,part,direction,at?}; joint_clearance{name,samples?}; "
+    "attached{name,at? (rest|limits|range)}. Directions: +x right, +y back, +z up."
 )
+
+
+MAX_PASSED_NAMED = 30  # passing checks named on the one summary line
+
+
+def _passed_line(passed: list[Verdict]) -> str:
+    """``  passed (3): legs-touch, count, grounded``: ids, or kinds where a check has no id."""
+    names = [v.id or v.kind for v in passed]
+    shown = ", ".join(names[:MAX_PASSED_NAMED])
+    more = f" ... and {len(names) - MAX_PASSED_NAMED} more" if len(names) > MAX_PASSED_NAMED else ""
+    return f"  passed ({len(names)}): {shown}{more}"
 
 
 def register(mcp: MCPServer, app: App) -> None:
@@ -63,6 +74,8 @@ def register(mcp: MCPServer, app: App) -> None:
             failed = [v for v in verdicts if not v.passed]
             lines = [f"{asset_id} v{rec.version}: {'PASSED' if model.passed else 'FAILED'}: {model.summary}"]
             lines += verdict_lines(failed or verdicts, limit=20)
+            if failed and len(failed) < len(verdicts):  # so the agent sees its passing checks were evaluated too
+                lines.append(_passed_line([v for v in verdicts if v.passed]))
             return respond(model, "\n".join(lines))
 
     @mcp.tool(title="Inspect an asset", annotations=READ_ONLY, meta=viewer_meta())
@@ -74,8 +87,9 @@ def register(mcp: MCPServer, app: App) -> None:
         offset: Annotated[int, Field(ge=0, description="Skip this many nodes (paging).")] = 0,
         limit: Annotated[int, Field(ge=1, le=1000, description="List at most this many nodes.")] = 200,
     ) -> Annotated[CallToolResult, InspectResult]:
-        """The evaluated hierarchy of a stored version: every node's box, size and anchors (center,
-        top, bottom, left, right, front, back), links, joints, part and triangle counts."""
+        """The evaluated hierarchy of a stored version: every node's box, size and anchors, links,
+        joints, part and triangle counts. The text shows each node's size and its bottom and top
+        anchors; the structured result has all seven (center, top, bottom, left, right, front, back)."""
         with tool_errors("inspect_asset"):
             rec = await in_thread(app.ok_version, asset_id, version)
             scene = await in_thread(app.scene, asset_id, rec.version)
