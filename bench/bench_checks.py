@@ -65,7 +65,7 @@ def cabinet(x0: float) -> Asset:
     c.attach_part("drawer", Cube((0.5, 0.45, 0.15), center=(x0, -3.0, 0.095)))
     c.prismatic("drawer", axis="-y", limit=(0.0, 0.35))
     c.attach_part("door", Cube((0.02, 0.5, 0.4), center=(x0 - 0.31, -3, 0.4)))
-    c.revolute("door", axis="+z", origin=(x0 - 0.31, -3.25, 0.4), limit=(-1.5, 0.0))
+    c.revolute("door", axis="-z", origin=(x0 - 0.30, -2.75, 0.4), limit=(0.0, 1.5))  # hinged on the back board
     return c
 
 
