@@ -18,10 +18,24 @@ from adsl.render.camera import Framing, look_at, orbit_direction
 from adsl.render.colors import srgb_to_linear
 from adsl.scene import Scene
 
-__all__ = ["PartStyle", "GlScene", "build_gl_scene", "part_nodes", "ground_radii", "GROUND_RGB"]
+__all__ = [
+    "PartStyle", "GlScene", "Ground", "build_gl_scene", "part_nodes", "ground_for", "ground_radii",
+    "GROUND_RGB", "FLOOR_Z",
+]
 
 #: Light grey ground, shown where nothing shadows it.
 GROUND_RGB = (0.90, 0.90, 0.89)
+#: The floor's height: scenes stand on z = 0.
+FLOOR_Z = 0.0
+# How far below (or above) the asset a view reaches to keep the floor in
+# the picture, as a fraction of the asset's diagonal.
+_FLOOR_REACH = 0.5
+# What parts under the floor fade toward, and by how much.
+_BURIED_RGB = (0.42, 0.44, 0.50)
+_BURIED_MIX = 0.6
+# Opacity of the floor when parts poke through it: enough to read as a
+# floor, little enough that what is under it still shows.
+_SEE_THROUGH_ALPHA = 0.55
 # Lights, in linear units: a key from above one shoulder of the camera
 # (casting the shadows), a weaker fill from the other side, plus ambient.
 _KEY_INTENSITY = 2.4
@@ -72,27 +86,107 @@ class GlScene:
             self.scene.set_pose(node, look_at(eye, framing.center))
 
 
-def ground_radii(scene: Scene) -> tuple[float, float, float]:
-    """(height z, inner radius, outer radius) of the ground disk under ``scene``.
+@dataclass(frozen=True)
+class Ground:
+    """Where the ground disk lies and which part of it every view must show.
 
-    The disk is centred under the asset's box, opaque out to the inner
-    radius and fading to nothing at the outer one.
+    The disk always stands for the floor at z = 0 (what the ``grounded``
+    check measures against), never for the asset's lowest point: an asset
+    that floats then shows a gap and an offset shadow, one that sinks shows
+    its lower part through the floor.
     """
+
+    z: float  # drawn height: a hair under z = 0, so resting faces do not z-fight it
+    center_xy: np.ndarray  # (2,), under the middle of the asset's box
+    inner: float  # opaque out to here,
+    outer: float  # fading to nothing here
+    framed_z: float  # height of the rim the framing holds (FLOOR_Z when the floor is in view)
+    see_through: bool  # parts reach under the floor: it turns translucent, they dim
+
+    @property
+    def in_view(self) -> bool:
+        return self.framed_z == FLOOR_Z
+
+
+def ground_for(scene: Scene) -> Ground:
+    """The floor disk for ``scene``: at z = 0, widened by the shadow's offset
+    when the asset floats a little; framed only within reach of the asset."""
     lo, hi = scene.bounds
+    size = max(float(np.linalg.norm(hi - lo)), 1e-9)
+    z = FLOOR_Z - 1e-4 * size
     half_xy = 0.5 * float(np.hypot(*(hi - lo)[:2]))
-    size = float(np.linalg.norm(hi - lo))
+    # A view reaches this far past the asset for the floor; beyond it (a
+    # wall cabinet at 1.4 m) the floor may leave the picture rather than
+    # the asset shrinking to a dot.
+    reach = _FLOOR_REACH * size
+    framed_z = float(np.clip(FLOOR_Z, lo[2] - reach, hi[2] + reach))
+    # The key light's shadow of a floating underside lands gap / tan(elevation)
+    # away, mostly behind the asset as the camera sees it. Half that on the
+    # radius keeps the shadow's near edge, the one that shows the gap, on
+    # the disk without widening every view by the whole shift.
+    gap = min(max(float(lo[2]) - FLOOR_Z, 0.0), reach)
+    shadow_shift = 0.5 * gap / math.tan(math.radians(_KEY_OFFSET_DEG[1]))
     # Tall thin assets still get a readable floor.
-    inner = max(1.02 * half_xy, 0.25 * size)
-    return float(lo[2]), inner, 1.22 * inner
+    inner = max(1.02 * half_xy, 0.25 * size) + shadow_shift
+    return Ground(
+        z=z,
+        center_xy=((lo + hi) / 2.0)[:2],
+        inner=inner,
+        outer=1.22 * inner,
+        framed_z=framed_z,
+        see_through=bool(lo[2] < z),
+    )
 
 
-def _flat_mesh_arrays(vertices: np.ndarray, faces: np.ndarray, center: np.ndarray):
-    """Unshared corners and per-face normals, as pyrender draws flat faces."""
-    tri = (vertices - center)[faces].astype(np.float32)  # (m, 3, 3)
+def ground_radii(scene: Scene) -> tuple[float, float, float]:
+    """(height z, inner radius, outer radius) of the ground disk under ``scene``."""
+    ground = ground_for(scene)
+    return ground.z, ground.inner, ground.outer
+
+
+def _flat_triangles(vertices: np.ndarray, faces: np.ndarray, center: np.ndarray):
+    """(m, 3, 3) corners relative to ``center`` and (m, 3) unit face normals."""
+    tri = (vertices - center)[faces].astype(np.float32)
     normals = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
     length = np.linalg.norm(normals, axis=1, keepdims=True)
     normals = np.divide(normals, length, out=np.zeros_like(normals), where=length > 0)
-    return tri.reshape(-1, 3), np.repeat(normals, 3, axis=0)
+    return tri, normals
+
+
+def split_at_height(tri: np.ndarray, normals: np.ndarray, z: float):
+    """Cut (m, 3, 3) triangles by the plane at height ``z``.
+
+    Returns (triangles, normals, below): every triangle out lies wholly on
+    one side, in the winding of the one it came from, and ``below`` flags
+    those under the plane (a corner exactly on it counts as above).
+    """
+    under = tri[:, :, 2] < z
+    count = under.sum(axis=1)
+    mixed = (count == 1) | (count == 2)
+    if not mixed.any():
+        return tri, normals, count == 3
+    t, n, u = tri[mixed], normals[mixed], under[mixed]
+    lone_under = count[mixed] == 1
+    # Rotate each triangle so the corner alone on its side comes first;
+    # a rotation keeps the winding.
+    lone = np.argmax(np.where(lone_under[:, None], u, ~u), axis=1)
+    order = (lone[:, None] + np.arange(3)) % 3
+    a, b, c = np.moveaxis(np.take_along_axis(t, order[:, :, None], axis=1), 1, 0)
+
+    def crossing(p, q):  # p and q lie on opposite sides, so q_z != p_z
+        s = (z - p[:, 2]) / (q[:, 2] - p[:, 2])
+        point = p + s[:, None] * (q - p)
+        point[:, 2] = z
+        return point
+
+    ab, ac = crossing(a, b), crossing(a, c)
+    pieces = np.concatenate([np.stack(x, axis=1) for x in ((a, ab, ac), (ab, b, c), (ab, c, ac))])
+    whole = ~mixed
+    return (
+        np.concatenate([tri[whole], pieces]),
+        np.concatenate([normals[whole], n, n, n]),
+        np.concatenate([count[whole] == 3, lone_under, ~lone_under, ~lone_under]),
+    )
 
 
 def _material(pyrender, rgb, alpha: float, double_sided: bool = False, emissive=None):
@@ -106,11 +200,33 @@ def _material(pyrender, rgb, alpha: float, double_sided: bool = False, emissive=
     )
 
 
-def _part_arrays(style: PartStyle, center: np.ndarray):
-    """Flat-shaded corners, normals and linear RGBA vertex colours of one part."""
-    positions, normals = _flat_mesh_arrays(style.vertices, style.faces, center)
+def _unlit_by_key(normals: np.ndarray) -> np.ndarray:
+    """Tilt (n, 3) normals down until the key light, from any azimuth at its
+    elevation, cannot reach them: under the floor only the ambient and the
+    fill (which casts no shadow) shade a face, so the floor's own shadow
+    does not draw its rim across buried parts."""
+    horizontal = np.linalg.norm(normals[:, :2], axis=1)
+    cot = 1.0 / math.tan(math.radians(_KEY_OFFSET_DEG[1]))
+    tilted = np.column_stack([normals[:, :2], -(cot * horizontal + 0.2)])
+    return (tilted / np.linalg.norm(tilted, axis=1, keepdims=True)).astype(normals.dtype)
+
+
+def _part_arrays(style: PartStyle, center: np.ndarray, floor_z: float | None = None):
+    """Flat-shaded corners, normals and linear RGBA vertex colours of one part.
+
+    With ``floor_z``, what lies under the floor is cut off and drawn in the
+    buried colour, so a sunk part reads as sunk from any side."""
+    tri, normals = _flat_triangles(style.vertices, style.faces, center)
     rgba = np.float32([*srgb_to_linear(style.rgb), style.alpha])
-    return positions, normals, np.tile(rgba, (len(positions), 1))
+    if floor_z is None:
+        colors = np.tile(rgba, (3 * len(tri), 1))
+    else:
+        tri, normals, below = split_at_height(tri, normals, floor_z - float(center[2]))
+        normals[below] = _unlit_by_key(normals[below])
+        buried = (1.0 - _BURIED_MIX) * np.asarray(style.rgb) + _BURIED_MIX * np.asarray(_BURIED_RGB)
+        buried_rgba = np.float32([*srgb_to_linear(buried), style.alpha])
+        colors = np.repeat(np.where(below[:, None], buried_rgba, rgba), 3, axis=0)
+    return tri.reshape(-1, 3), np.repeat(normals, 3, axis=0), colors
 
 
 def _is_closed_outward(style: PartStyle) -> bool:
@@ -139,7 +255,7 @@ def _node(pyrender, name, arrays, pose, *, translucent: bool, double_sided: bool
 
 
 def part_nodes(
-    pyrender, styles: list[PartStyle], *, merge_opaque: bool
+    pyrender, styles: list[PartStyle], *, merge_opaque: bool, floor_z: float | None = None
 ) -> list[tuple[object, PartStyle | None]]:
     """pyrender nodes for the parts, each with its style (None when merged).
 
@@ -147,6 +263,7 @@ def part_nodes(
     sorts translucent meshes back to front by node position. With
     ``merge_opaque`` the opaque parts share one node (per culling mode), which
     saves a draw call per part and view in both the shadow and colour passes.
+    With ``floor_z``, whatever lies under that height is drawn buried.
     """
     out = []
     merged: dict[bool, list] = {True: [], False: []}
@@ -156,13 +273,13 @@ def part_nodes(
         double_sided = not _is_closed_outward(style)
         translucent = style.alpha < 1.0
         if merge_opaque and not translucent:
-            merged[double_sided].append(_part_arrays(style, np.zeros(3)))
+            merged[double_sided].append(_part_arrays(style, np.zeros(3), floor_z))
             continue
         center = (style.vertices.min(axis=0) + style.vertices.max(axis=0)) / 2.0
         pose = np.eye(4)
         pose[:3, 3] = center
         node = _node(
-            pyrender, style.path, _part_arrays(style, center), pose,
+            pyrender, style.path, _part_arrays(style, center, floor_z), pose,
             translucent=translucent, double_sided=double_sided,
         )
         out.append((node, style))
@@ -196,40 +313,43 @@ def _disk(z: float, center_xy, r0: float, r1: float, segments: int = 96):
     return (disk_v, disk_f), (ring_v, ring_f)
 
 
-def _ground_nodes(pyrender, scene: Scene):
-    z, r0, r1 = ground_radii(scene)
-    lo, hi = scene.bounds
-    # A hair below the lowest point so resting faces do not z-fight the floor.
-    z -= 1e-4 * max(float(np.linalg.norm(hi - lo)), 1e-9)
-    (dv, df), (rv, rf) = _disk(z, ((lo + hi) / 2.0)[:2], r0, r1)
+def _ground_nodes(pyrender, scene: Scene, ground: Ground):
+    z, r0, r1 = ground.z, ground.inner, ground.outer
+    (dv, df), (rv, rf) = _disk(z, ground.center_xy, r0, r1)
     # Emission keeps the floor light at grazing light angles; its diffuse
     # part is what the key light's shadow darkens.
     emissive = 0.55 * srgb_to_linear(GROUND_RGB)
     base = 0.55 * np.asarray(GROUND_RGB)
+    lo, hi = scene.bounds
     size = max(float(np.linalg.norm(hi - lo)), 1e-9)
+    opacity = _SEE_THROUGH_ALPHA if ground.see_through else 1.0
     nodes = []
     for v, f, fade in ((dv, df, False), (rv, rf, True)):
         world = v[f].reshape(-1, 3)
         pose = np.eye(4)
         colors = None
         if fade:
-            # Alpha 1 on the inner circle to 0 on the outer one.
-            radial = np.hypot(*(world[:, :2] - ((lo + hi) / 2.0)[:2]).T)
-            alpha = np.clip((r1 - radial) / (r1 - r0), 0.0, 1.0)
+            # Alpha full on the inner circle to 0 on the outer one.
+            radial = np.hypot(*(world[:, :2] - ground.center_xy).T)
+            alpha = opacity * np.clip((r1 - radial) / (r1 - r0), 0.0, 1.0)
             colors = np.column_stack([np.ones((len(world), 3)), alpha]).astype(np.float32)
+        if fade or ground.see_through:
             # pyrender draws translucent meshes far-to-near by node position.
-            # Anchoring the ring's node far below the scene makes it the
+            # Anchoring the floor's node far below the scene makes it the
             # first one drawn, so translucent parts blend over the floor
-            # instead of punching holes in it.
+            # instead of punching holes in it (and opaque parts under a
+            # see-through floor, drawn before any of them, show through it).
             pose[2, 3] = z - 100.0 * size
+        # alpha just under 1 selects blending, so the ring's per-vertex alpha
+        # takes effect.
+        alpha = 0.999 if fade else opacity
         primitive = pyrender.Primitive(
             positions=(world - pose[:3, 3]).astype(np.float32),
             normals=np.tile(np.float32([0.0, 0.0, 1.0]), (len(world), 1)),
             color_0=colors,
             # pyrender 0.1.45 multiplies by the emissive factor twice, hence
-            # the square root; alpha just under 1 selects blending, so the
-            # ring's per-vertex alpha takes effect.
-            material=_material(pyrender, base, 0.999 if fade else 1.0, emissive=np.sqrt(emissive)),
+            # the square root.
+            material=_material(pyrender, base, alpha, emissive=np.sqrt(emissive)),
             mode=pyrender.constants.GLTF.TRIANGLES,
         )
         name = "_ground_fade" if fade else "_ground"
@@ -242,7 +362,10 @@ def _gizmo_frame(scene: Scene) -> tuple[np.ndarray, float]:
     the asset's front-left corner, so it never hides inside a part."""
     lo, hi = scene.bounds
     size = max(float(np.linalg.norm(hi - lo)), 1e-9)
-    origin = np.array([lo[0] - 0.06 * size, lo[1] - 0.06 * size, lo[2]])
+    ground = ground_for(scene)
+    # Under an asset floating out of the floor's reach, stay level with it.
+    z = FLOOR_Z if ground.in_view else lo[2]
+    origin = np.array([lo[0] - 0.06 * size, lo[1] - 0.06 * size, z])
     return origin, 0.2 * size
 
 
@@ -283,12 +406,15 @@ def build_gl_scene(
     bg = [c / 255.0 for c in background] + [1.0]
     gl = pyrender.Scene(bg_color=bg, ambient_light=[_AMBIENT] * 3)
     seg_map = {}
-    for node, style in part_nodes(pyrender, styles, merge_opaque=merge_opaque):
+    ground_plan = ground_for(scene) if ground else None
+    # Parts mode and depth have no floor, so nothing there is buried.
+    floor_z = ground_plan.z if ground_plan is not None and ground_plan.see_through else None
+    for node, style in part_nodes(pyrender, styles, merge_opaque=merge_opaque, floor_z=floor_z):
         gl.add_node(node)
         if style is not None:
             seg_map[node] = style.id_rgb
-    if ground:
-        for node in _ground_nodes(pyrender, scene):
+    if ground_plan is not None:
+        for node in _ground_nodes(pyrender, scene, ground_plan):
             gl.add_node(node)
     camera = gl.add(
         pyrender.PerspectiveCamera(

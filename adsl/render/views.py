@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from adsl.render._gl import load_pyrender, run_on_gl_thread
-from adsl.render._scene import GlScene, PartStyle, build_gl_scene, gizmo_extent, ground_radii
+from adsl.render._scene import GlScene, PartStyle, build_gl_scene, gizmo_extent, ground_for
 from adsl.render.camera import Framing, frame_points, orbit_azimuths, orbit_direction, orbit_pose
 from adsl.render.colors import GHOST_ALPHA, GHOST_RGB, HIGHLIGHT_RGB, id_palette, parse_color
 from adsl.errors import DslArgumentError, DslLookupError
@@ -200,12 +200,16 @@ def _styles(scene: Scene, highlighted: list[str], background) -> list[PartStyle]
 def _framing(scene: Scene, azimuths, elevation: float, gizmo: bool) -> Framing:
     """One framing for every view of the call, holding the asset, its
     ground disk (and the gizmo). It is the same in every mode, so shaded,
-    parts and depth images of one asset line up pixel for pixel."""
-    z, _, r1 = ground_radii(scene)
-    lo, hi = scene.bounds
-    c = (lo + hi) / 2.0
+    parts and depth images of one asset line up pixel for pixel.
+
+    The disk lies at z = 0; when that is farther from the asset than the
+    floor's reach, the framing holds a rim of the same size at the edge of
+    that reach instead, so the floor may leave the picture but the asset
+    keeps its size."""
+    ground = ground_for(scene)
+    (cx, cy), r1 = ground.center_xy, ground.outer
     theta = np.linspace(0.0, 2.0 * math.pi, 48, endpoint=False)
-    rim = np.column_stack([c[0] + r1 * np.cos(theta), c[1] + r1 * np.sin(theta), np.full(48, z)])
+    rim = np.column_stack([cx + r1 * np.cos(theta), cy + r1 * np.sin(theta), np.full(48, ground.framed_z)])
     points = [rim] + [p.vertices for p in scene.parts if len(p.faces)]
     if gizmo:
         points.append(gizmo_extent(scene))
@@ -278,9 +282,10 @@ def render_views(
         seen from above (view 2 of 8 from ``+x``, view 4 from ``+y``).
     elevation : float, degrees in [-89, 89]
     size : int, pixels (square images), 16..2048
-    mode : "shaded" (lit colours, alpha, ground and shadow), "parts" (one flat
-        colour per leaf part, see ``legend``; no ground) or "depth" (grey by
-        distance, near dark; see ``depths``; no ground)
+    mode : "shaded" (lit colours, alpha, a floor at z = 0 with the shadow;
+        what lies under z = 0 is drawn dimmed below a see-through floor),
+        "parts" (one flat colour per leaf part, see ``legend``; no ground) or
+        "depth" (grey by distance, near dark; see ``depths``; no ground)
     joint_values : {joint name: value}, radians or metres
         Render this pose (other joints at their initial value).
     highlight : part path, container path or glob (or a list of them)

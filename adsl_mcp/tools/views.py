@@ -27,7 +27,8 @@ def register(mcp: MCPServer, app: App) -> None:
         elevation: Annotated[float, Field(ge=-89, le=89, description="Camera elevation, degrees.")] = 15.0,
         size: Annotated[int, Field(ge=64, le=2048, description="Pixel size of each (square) view.")] = 1024,
         mode: Annotated[Literal["shaded", "parts", "depth"], Field(description=(
-            "shaded: lit material colours with ground shadow; parts: one flat colour per part (legend "
+            "shaded: lit material colours on a floor at z = 0 with shadows (a gap under a part means it "
+            "floats; anything below z = 0 is dimmed under a see-through floor); parts: one flat colour per part (legend "
             "in the result); depth: grey by distance (near is dark)."))] = "shaded",
         joint_values: Annotated[dict[str, float] | None, Field(description=(
             "Pose to render, joint name -> value: radians for revolute joints (90 degrees = 1.571), metres "
