@@ -118,7 +118,7 @@ class Asset:
 
     @_view
     def kind(self) -> str:
-        """``'cube'``, ``'sphere'``, ``'cylinder'``, ``'rounded_cube'``, ``'boolean'`` or ``'group'``."""
+        """``'cube'``, ``'sphere'``, ``'cylinder'``, ``'cone'``, ``'rounded_cube'``, ``'boolean'`` or ``'group'``."""
         if self._primitive is not None:
             return self._primitive.kind
         return "boolean" if self._boolean else "group"

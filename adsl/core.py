@@ -33,7 +33,7 @@ from adsl.layout import (
     stack_shapes,
 )
 from adsl.manifest import export_manifest
-from adsl.primitives import Cube, Cylinder, RoundedCube, Sphere, cube, cylinder, rounded_cube, sphere
+from adsl.primitives import Cone, Cube, Cylinder, RoundedCube, Sphere, cone, cube, cylinder, rounded_cube, sphere
 from adsl.transforms import (
     rotate_shape,
     rotation_matrix,
@@ -48,7 +48,7 @@ __all__ = [
     # types and hierarchy
     "P", "T", "Asset", "Joint", "concat_shapes",
     # primitives
-    "Cube", "Sphere", "Cylinder", "RoundedCube", "cube", "sphere", "cylinder", "rounded_cube",
+    "Cube", "Sphere", "Cylinder", "Cone", "RoundedCube", "cube", "sphere", "cylinder", "cone", "rounded_cube",
     # appearance and axis helpers
     "set_link_color", "get_link_rgba", "as_vec3", "parse_axis", "unsigned_axis_name", "axis_index",
     # booleans

@@ -1,11 +1,12 @@
-"""Primitive solids: Cube, Sphere, Cylinder, RoundedCube.
+"""Primitive solids: Cube, Sphere, Cylinder, Cone, RoundedCube.
 
 Each primitive node holds one immutable :class:`Primitive` record: the
 construction parameters plus one affine ``xform`` accumulated by transforms.
 Internally every primitive is an affine image ``matrix`` of a canonical
 *unit shape* (unit cube centred at the origin, unit sphere, unit cylinder of
-radius 1 from z=0 to z=1, or a rounded box), which gives exact support
-functions, and therefore exact bounds, under any transform.
+radius 1 from z=0 to z=1, a unit frustum from z=0 to z=1 whose larger end
+radius is 1, or a rounded box), which gives exact support functions, and
+therefore exact bounds, under any transform.
 """
 
 from __future__ import annotations
@@ -17,15 +18,15 @@ from typing import Any, Mapping
 import numpy as np
 
 from adsl.asset import Asset
-from adsl.axes import alpha01, as_vec3, color3, is_number, parse_axis, positive
+from adsl.axes import alpha01, as_vec3, color3, is_number, non_negative, parse_axis, positive
 from adsl.errors import DslArgumentError, DslTypeError
 
 __all__ = [
-    "Primitive", "Cube", "Sphere", "Cylinder", "RoundedCube",
-    "cube", "sphere", "cylinder", "rounded_cube",
+    "Primitive", "Cube", "Sphere", "Cylinder", "Cone", "RoundedCube",
+    "cube", "sphere", "cylinder", "cone", "rounded_cube",
 ]  # fmt: skip
 
-KINDS = ("cube", "sphere", "cylinder", "rounded_cube")
+KINDS = ("cube", "sphere", "cylinder", "cone", "rounded_cube")
 
 
 @dataclass(frozen=True, eq=False)
@@ -98,7 +99,7 @@ class Primitive:
         error into scene units)."""
         a = self.matrix if pose is None else pose @ self.matrix
         lin = a[:3, :3]
-        if self.kind == "cylinder":
+        if self.kind in ("cylinder", "cone"):
             lin = lin[:, :2]  # only the radial directions are curved
         return float(np.linalg.norm(lin, 2))
 
@@ -120,8 +121,9 @@ def _local_matrix(kind: str, p: dict) -> np.ndarray:
     elif kind == "sphere":
         m[:3, :3] *= p["radius"]
         m[:3, 3] = p["center"]
-    elif kind == "cylinder":
-        p0, p1, r = p["p0"], p["p1"], p["radius"]
+    elif kind in ("cylinder", "cone"):
+        p0, p1 = p["p0"], p["p1"]
+        r = p["radius"] if kind == "cylinder" else max(p["radius_bottom"], p["radius_top"])
         u = p1 - p0
         e1, e2 = _perpendicular_pair(u / np.linalg.norm(u))
         m[:3, 0], m[:3, 1], m[:3, 2], m[:3, 3] = r * e1, r * e2, u, p0
@@ -140,6 +142,13 @@ def _perpendicular_pair(u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     e1 /= np.sqrt(e1 @ e1)
     a, b, c = e1
     return e1, np.array([y * c - z * b, z * a - x * c, x * b - y * a])
+
+
+def cone_end_radii(p: Mapping[str, Any]) -> tuple[float, float]:
+    """The unit frustum's radii at z=0 and z=1 (the larger one is 1)."""
+    r0, r1 = p["radius_bottom"], p["radius_top"]
+    big = max(r0, r1)
+    return r0 / big, r1 / big
 
 
 def _tie_sign(v: np.ndarray, scale: np.ndarray) -> np.ndarray:
@@ -162,6 +171,18 @@ def _unit_support(kind: str, p: Mapping[str, Any], dirs: np.ndarray) -> np.ndarr
         xy = np.where(keep[:, None], radial / np.where(keep, rn, 1.0)[:, None], 0.0)
         z = np.where(dirs[:, 2] > 1e-12 * norm, 1.0, np.where(dirs[:, 2] < -1e-12 * norm, 0.0, 0.5))
         return np.column_stack([xy, z])
+    if kind == "cone":  # the hull of two rims: the better rim wins, a tie is the slant line between them
+        low, high = cone_end_radii(p)
+        radial = dirs[:, :2]
+        rn = np.linalg.norm(radial, axis=1)
+        keep = rn > 1e-12 * norm
+        xy = np.where(keep[:, None], radial / np.where(keep, rn, 1.0)[:, None], 0.0)
+        lead = (high - low) * rn + dirs[:, 2]  # top rim's support minus the bottom rim's
+        top = lead > 1e-12 * norm
+        bottom = lead < -1e-12 * norm
+        r = np.where(top, high, np.where(bottom, low, (low + high) / 2))
+        z = np.where(top, 1.0, np.where(bottom, 0.0, 0.5))
+        return np.column_stack([xy * r[:, None], z])
     if kind == "rounded_cube":
         inner = p["half"] - p["radius"]
         return _tie_sign(dirs, norm) * inner + p["radius"] * np.where(norm[:, None] > 0, dirs / safe, 0.0)
@@ -202,6 +223,27 @@ class Sphere(Asset):
         self._primitive = Primitive.make("sphere", params, color, alpha, "Sphere")
 
 
+def _axis_ends(f: str, p0: Any, p1: Any, height: Any, center: Any, axis: Any) -> tuple[np.ndarray, np.ndarray]:
+    """The two end centres of a round solid, from ``p0``/``p1`` or ``height``/``center``/``axis``."""
+    if p0 is not None or p1 is not None:
+        if height is not None:
+            raise DslTypeError(f"{f}: give either p0/p1 or height (with axis), not both")
+        if p0 is None or p1 is None:
+            raise DslTypeError(f"{f}: p0 and p1 must be given together (the two cap centres)")
+        a, b = as_vec3(p0, "p0", f), as_vec3(p1, "p1", f)
+        if np.linalg.norm(b - a) <= 1e-12:
+            raise DslArgumentError(
+                f"{f}: p0 and p1 must differ (zero-length {f.lower()}), both are {tuple(a.tolist())}"
+            )
+        return a, b
+    if height is not None:
+        h = positive(height, "height", f)
+        u = parse_axis(axis, "axis", f)
+        c = as_vec3(center, "center", f)
+        return c - u * h / 2, c + u * h / 2
+    raise DslTypeError(f"{f}: give the cap centres p0 and p1, or height= (and axis=)")
+
+
 class Cylinder(Asset):
     """A flat-capped cylinder between cap centres ``p0`` and ``p1``, or of
     ``height`` centred at ``center`` along ``axis`` (``'x'``, ``'-y'``, a vector)."""
@@ -212,25 +254,31 @@ class Cylinder(Asset):
         super().__init__(label="Cylinder")
         f = "Cylinder"
         r = positive(radius, "radius", f)
-        if p0 is not None or p1 is not None:
-            if height is not None:
-                raise DslTypeError(f"{f}: give either p0/p1 or height (with axis), not both")
-            if p0 is None or p1 is None:
-                raise DslTypeError(f"{f}: p0 and p1 must be given together (the two cap centres)")
-            a, b = as_vec3(p0, "p0", f), as_vec3(p1, "p1", f)
-            if np.linalg.norm(b - a) <= 1e-12:
-                raise DslArgumentError(
-                    f"{f}: p0 and p1 must differ (zero-length cylinder), both are {tuple(a.tolist())}"
-                )
-        elif height is not None:
-            h = positive(height, "height", f)
-            u = parse_axis(axis, "axis", f)
-            c = as_vec3(center, "center", f)
-            a, b = c - u * h / 2, c + u * h / 2
-        else:
-            raise DslTypeError(f"{f}: give the cap centres p0 and p1, or height= (and axis=)")
+        a, b = _axis_ends(f, p0, p1, height, center, axis)
         params = {"p0": a, "p1": b, "radius": r}
         self._primitive = Primitive.make("cylinder", params, color, alpha, f)
+
+
+class Cone(Asset):
+    """A cone or frustum: ``radius_bottom`` at ``p0`` (the ``-axis`` end),
+    ``radius_top`` at ``p1``; either radius may be 0 (a pointed end). Placed
+    like :class:`Cylinder`: by ``p0``/``p1`` or by ``height``, ``center``, ``axis``."""
+
+    def __init__(self, radius_bottom: float, radius_top: float, p0: Any = None, p1: Any = None, *,
+                 height: float | None = None, center: Any = (0, 0, 0), axis: Any = "z",
+                 color: Any = (1, 1, 1), alpha: float | None = None) -> None:
+        super().__init__(label="Cone")
+        f = "Cone"
+        r0 = non_negative(radius_bottom, "radius_bottom", f)
+        r1 = non_negative(radius_top, "radius_top", f)
+        if r0 == 0 and r1 == 0:
+            raise DslArgumentError(
+                f"{f}: radius_bottom and radius_top are both 0 (no solid); give at least one "
+                f"radius > 0, e.g. Cone(0.1, 0, height=0.2) for a pointed cone"
+            )
+        a, b = _axis_ends(f, p0, p1, height, center, axis)
+        params = {"p0": a, "p1": b, "radius_bottom": r0, "radius_top": r1}
+        self._primitive = Primitive.make("cone", params, color, alpha, f)
 
 
 class RoundedCube(Asset):
@@ -257,4 +305,5 @@ class RoundedCube(Asset):
 cube = Cube
 sphere = Sphere
 cylinder = Cylinder
+cone = Cone
 rounded_cube = RoundedCube

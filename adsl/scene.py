@@ -60,7 +60,7 @@ class Part:
     color: tuple[float, float, float] = (1.0, 1.0, 1.0)
     alpha: float = 1.0
     bounds: np.ndarray = field(default=None)  # (2, 3) exact world AABB of the solid
-    kind: str = "mesh"  # cube | sphere | cylinder | rounded_cube | boolean | mesh
+    kind: str = "mesh"  # cube | sphere | cylinder | cone | rounded_cube | boolean | mesh
     label: str = ""
     deviation: float = 0.0  # max distance between mesh and true surface
 

@@ -20,6 +20,7 @@ import numpy as np
 from manifold3d import Manifold, OpType
 
 from adsl.errors import DslArgumentError, GeometryError
+from adsl.primitives import cone_end_radii
 
 __all__ = ["DEFAULT_TOLERANCE", "Solid", "segments_for", "primitive_mesh",
            "boolean_solid", "check_tolerance", "manifold_from_mesh", "merge_duplicate_vertices", "union_mesh"]
@@ -42,7 +43,7 @@ def segments_for(kind: str, tolerance: float) -> int:
     """Circular segment count (a multiple of 4) keeping ``kind``'s relative
     tessellation error within ``tolerance``."""
     n = 4 * max(2, math.ceil(math.pi / math.acos(1.0 - tolerance) / 4))
-    if kind == "cylinder":
+    if kind in ("cylinder", "cone"):  # flat facets: only the rim polygon deviates
         return n
     while n < _MAX_SEGMENTS and _unit_template("sphere", n)[2] > tolerance:
         n += 4
@@ -74,6 +75,17 @@ def _rounded_template(hx: float, hy: float, hz: float, r: float, n: int):
     man = Manifold.hull_points(pts)
     v, f = _arrays(man)
     return v, f, _unit_template("sphere", n)[2] * r, man
+
+
+@lru_cache(maxsize=512)
+def _cone_template(low: float, high: float, n: int):
+    """Unit frustum (end radii ``low`` at z=0 and ``high`` at z=1, the larger
+    being 1). Both rims have their vertices at the same angles, so every side
+    facet is a flat trapezoid and the widest gap to the true surface is the
+    chord sag of the unit rim, ``1 - cos(pi / n)``."""
+    man = Manifold.cylinder(1.0, low, high, n)
+    v, f = _arrays(man)
+    return v, f, 1.0 - math.cos(math.pi / n), man
 
 
 def _arrays(man: Manifold) -> tuple[np.ndarray, np.ndarray]:
@@ -141,6 +153,8 @@ def _inscribed_deviation(v: np.ndarray, f: np.ndarray, kind: str) -> float:
 
 
 def _template(prim, tolerance: float):
+    if prim.kind == "cone":
+        return _cone_template(*cone_end_radii(prim.params), segments_for("cone", tolerance))
     if prim.kind == "rounded_cube":
         h, r = prim.params["half"], prim.params["radius"]
         return _rounded_template(float(h[0]), float(h[1]), float(h[2]), float(r),

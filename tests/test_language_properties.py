@@ -25,7 +25,7 @@ directions = st.tuples(st.floats(-1, 1), st.floats(-1, 1), st.floats(-1, 1)).fil
 @st.composite
 def solids(draw):
     """A random primitive, possibly non-uniformly scaled, then rotated."""
-    kind = draw(st.sampled_from(["cube", "sphere", "cylinder", "rounded_cube"]))
+    kind = draw(st.sampled_from(["cube", "sphere", "cylinder", "cone", "rounded_cube"]))
     center = draw(points)
     if kind == "cube":
         shape = Cube((draw(sizes), draw(sizes), draw(sizes)), center=center)
@@ -33,6 +33,9 @@ def solids(draw):
         shape = Sphere(draw(sizes), center=center)
     elif kind == "cylinder":
         shape = Cylinder(draw(sizes), height=draw(sizes), center=center, axis=draw(directions))
+    elif kind == "cone":
+        ends = (draw(sizes), draw(st.one_of(st.just(0.0), sizes)))
+        shape = Cone(*draw(st.permutations(ends)), height=draw(sizes), center=center, axis=draw(directions))
     else:
         size = (draw(sizes), draw(sizes), draw(sizes))
         shape = RoundedCube(size, min(size) / 2 * draw(st.floats(0.1, 1.0)), center=center)

@@ -73,6 +73,33 @@ def test_unknown_dsl_name_suggests_the_closest(sandbox):
     assert e.hint.startswith(f"Did you mean `align_anchors`? Its signature is {sig('align_anchors')}.")
 
 
+@pytest.mark.parametrize("name, stand_in, advice", [
+    ("Torus", None, "radial_shapes"), ("Donut", None, "radial_shapes"),
+    ("Pyramid", "Cone", "Cone(r, 0, height=h)"), ("Capsule", "Cylinder", "Sphere"),
+    ("Prism", "Cube", "rotate_shape"), ("Box", "Cube", "full edge lengths"), ("Ball", "Sphere", "Sphere(radius"),
+    ("Tube", "Cylinder", "boolean_difference(Cylinder("), ("Disc", "Cylinder", "thin cylinder"),
+    ("Disk", "Cylinder", "thin cylinder"), ("Plane", "Cube", "thin box"), ("Frustum", "Cone", "radius_top"),
+    ("torus", None, "radial_shapes"),  # lower case too, when it is called like a constructor
+])  # fmt: skip
+def test_a_shape_adsl_lacks_gets_its_primitives_and_a_stand_in(sandbox, name, stand_in, advice):
+    e = error_of(sandbox, f"from adsl import *\nshade = {name}(0.1, height=0.2)\nscene = shade\n")
+    assert e.type == "NameError" and e.line == 2
+    assert e.hint.startswith(
+        f"aDSL has no `{name}`; its primitives are Cube, Sphere, Cylinder, Cone, RoundedCube (also in lower case). "
+    )
+    assert advice in e.hint and "`None`" not in e.hint
+    if stand_in:
+        assert e.hint.endswith(f" {stand_in}'s signature is {sig(stand_in)}.")
+
+
+def test_a_shape_word_yields_to_the_programs_own_names(sandbox):
+    # the program's own near-miss comes first, and a lower-case variable is not taken for a shape call
+    e = error_of(sandbox, "from adsl import *\nBoxes = [cube(1)]\nscene = Box\n")
+    assert e.hint.startswith("Did you mean `Boxes`?")
+    e = error_of(sandbox, "from adsl import *\nscene = translate_shape(plate, (1, 0, 0))\n")
+    assert e.type == "NameError" and not e.hint.startswith("aDSL has no")
+
+
 def test_missing_numpy_import(sandbox):
     e = error_of(sandbox, "x = np.zeros(3)\n")
     assert e.type == "NameError"

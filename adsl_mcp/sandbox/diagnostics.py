@@ -144,7 +144,66 @@ def _closest(name: str, candidates, n: int = 3) -> list[str]:
     return difflib.get_close_matches(name, sorted(set(candidates)), n=n, cutoff=0.6)
 
 
-def _name_hint(name: str, namespace: dict) -> str | None:
+# Shapes other modelling tools have built in, by a normalised name (lower
+# case, no underscores): the aDSL primitive that stands in for it, or None,
+# and how to build it. Without this difflib answers `Torus` with `None`.
+_SHAPE_STAND_INS = {
+    **dict.fromkeys(("box", "cuboid", "block", "brick", "rectangle"),
+                    ("Cube", "use `Cube((sx, sy, sz), center=...)`, which takes full edge lengths")),
+    **dict.fromkeys(("plane", "slab", "sheet", "plate", "panel", "board"),
+                    ("Cube", "there are no infinite planes: use a thin box, `Cube((sx, sy, 0.01))`")),
+    **dict.fromkeys(("roundedbox", "roundbox", "roundedcuboid"),
+                    ("RoundedCube", "use `RoundedCube((sx, sy, sz), radius)`")),
+    **dict.fromkeys(("ball", "orb", "globe"), ("Sphere", "use `Sphere(radius, center=...)`")),
+    **dict.fromkeys(("ellipsoid", "spheroid", "egg"),
+                    ("Sphere", "stretch a sphere: `scale_shape(Sphere(1.0), (a, b, c))`")),
+    **dict.fromkeys(("hemisphere", "dome"),
+                    ("Sphere", "cut a sphere in half: "
+                     "`boolean_difference(Sphere(r), Cube(2 * r, center=(0, 0, -r)))`")),
+    **dict.fromkeys(("disc", "disk", "coin"), ("Cylinder", "use a thin cylinder: `Cylinder(r, height=0.01)`")),
+    **dict.fromkeys(("rod", "shaft", "post"), ("Cylinder", "use `Cylinder(r, height=h)` or `Cylinder(r, p0, p1)`")),
+    **dict.fromkeys(("tube", "pipe", "hollowcylinder", "annulus", "washer"),
+                    ("Cylinder", "subtract a thinner, slightly longer cylinder: "
+                     "`boolean_difference(Cylinder(r_out, height=h), Cylinder(r_in, height=h * 1.01))`")),
+    **dict.fromkeys(("frustum", "truncatedcone"), ("Cone", "use `Cone(radius_bottom, radius_top, height=h)`")),
+    **dict.fromkeys(("torus", "donut", "doughnut", "ring"),
+                    (None, "there is no torus: place small spheres or short cylinders around a circle "
+                     "with `radial_shapes(..., rotate_with_layout=True)`, or use a flat ring (the "
+                     "difference of two Cylinders)")),
+    **dict.fromkeys(("pyramid", "spike"),
+                    ("Cone", "a pointed cone is `Cone(r, 0, height=h)`; for a square pyramid cut a box "
+                     "with four tilted boxes (`boolean_difference` with `rotate_shape`d Cubes)")),
+    **dict.fromkeys(("capsule", "pill"),
+                    ("Cylinder", "`boolean_union` a Cylinder with a Sphere of the same radius at each end "
+                     "(or a `RoundedCube` with radius = min(scale)/2)")),
+    **dict.fromkeys(("prism", "wedge", "ramp"),
+                    ("Cube", "a rectangular prism is a `Cube`; for a wedge cut a Cube with a rotated Cube "
+                     "(`boolean_difference` and `rotate_shape`)")),
+    **dict.fromkeys(("mesh", "polygon", "polyhedron", "extrude", "extrusion", "revolve", "sweep"),
+                    (None, "there are no free-form meshes, extrusions or sweeps: compose primitives with booleans, "
+                     "transforms and layouts")),
+}  # fmt: skip
+
+
+def _shape_hint(name: str, dsl: dict, code: str | None) -> str | None:
+    """For a shape aDSL does not have (``Torus``, ``Box``): its primitives and
+    how to build or approximate that shape from them. A lower-case name
+    (``box``) counts only where the line calls it: elsewhere it is more
+    likely a variable of the program's own."""
+    entry = _SHAPE_STAND_INS.get(name.lower().replace("_", ""))
+    called = re.search(rf"\b{re.escape(name)}\s*\(", code or "") is not None
+    if entry is None or not dsl or not (name[:1].isupper() or called):
+        return None
+    stand_in, how = entry
+    primitives = [n for n, v in dsl.items() if isinstance(v, type) and v.__module__ == "adsl.primitives"
+                  and n[:1].isupper()]  # the classes, not their lower-case aliases
+    hint = (f"aDSL has no `{name}`; its primitives are {', '.join(primitives)} (also in lower case). "
+            f"For this shape, {how}.")
+    sig = signature_of(dsl[stand_in], stand_in) if stand_in in dsl else None
+    return hint + (f" {stand_in}'s signature is {sig}." if sig else "")
+
+
+def _name_hint(name: str, namespace: dict, code: str | None = None) -> str | None:
     dsl = dsl_namespace()
     if name == "np":
         return "add `import numpy as np` at the top of the program"
@@ -163,6 +222,10 @@ def _name_hint(name: str, namespace: dict) -> str | None:
     if name == "numpy":
         return "add `import numpy` (or `import numpy as np` and use `np`)"
     user = [k for k in namespace if not k.startswith("__")]
+    own = [k for k in user if k not in dsl and not hasattr(builtins, k)]
+    shape = None if _closest(name, own) else _shape_hint(name, dsl, code)  # a misspelt own name comes first
+    if shape:
+        return shape
     close = _closest(name, list(dsl) + user + dir(builtins))
     if not close:
         if dsl and name[:1].isalpha():
@@ -348,7 +411,7 @@ def describe(exc: BaseException, source: str, namespace: dict, limits: dict) -> 
         hint = "remove this import; everything needed comes from `from adsl import *` and numpy"
     elif isinstance(exc, NameError):
         name = getattr(exc, "name", None) or _quoted(message)
-        hint = _name_hint(name, namespace) if name else None
+        hint = _name_hint(name, namespace, code) if name else None
     elif isinstance(exc, AttributeError):
         hint = _attribute_hint(exc)
     elif isinstance(exc, LookupError) and " has no child " in message:  # asset['name'] of a missing part
