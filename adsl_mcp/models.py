@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -25,8 +25,11 @@ class _Model(BaseModel):
 class Edit(_Model):
     """One exact search/replace on the program text."""
 
-    old: str = Field(min_length=1, description="Exact text to find; it must occur exactly once in the program.")
+    old: str = Field(min_length=1, description="Exact text to find; it must occur exactly once unless count is set.")
     new: str = Field(description="Replacement text (may be empty to delete).")
+    count: Annotated[int, Field(ge=1)] | Literal["all"] | None = Field(None, description=(
+        'Replace every match: a number n (old must occur exactly n times) or "all". '
+        "Omit to require exactly one match."))
 
 
 # -- shared pieces -----------------------------------------------------------

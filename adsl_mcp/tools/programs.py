@@ -49,15 +49,6 @@ Render = Annotated[bool, Field(description="Also return the 8-view composite ima
 ViewSize = Annotated[int, Field(ge=64, le=1024, description="Pixel size of each view in the composite.")]
 
 
-class CountedEdit(Edit):
-    """An edit that may replace several matches of ``old`` at once."""
-
-    old: str = Field(min_length=1, description="Exact text to find; it must occur exactly once unless count is set.")
-    count: Annotated[int, Field(ge=1)] | Literal["all"] | None = Field(None, description=(
-        'Replace every match: a number n (old must occur exactly n times) or "all". '
-        "Omit to require exactly one match."))
-
-
 def register(mcp: MCPServer, app: App) -> None:
     @mcp.tool(title="aDSL reference", annotations=READ_ONLY)
     async def get_dsl_reference() -> Annotated[CallToolResult, DslReference]:
@@ -92,7 +83,7 @@ def register(mcp: MCPServer, app: App) -> None:
     @mcp.tool(title="Edit and re-run a program", annotations=APPENDS, meta=viewer_meta())
     async def edit_program(
         asset_id: AssetId,
-        edits: Annotated[list[CountedEdit], Field(min_length=1, description=(
+        edits: Annotated[list[Edit], Field(min_length=1, description=(
             "Exact replacements applied in order to the asset's latest program; each `old` must "
             'occur exactly once, unless the edit sets "count" (n or "all") to replace every match.'))],
         ctx: Context,
