@@ -17,7 +17,7 @@ from contextlib import contextmanager
 
 from mcp.server.mcpserver.exceptions import ResourceError, ResourceNotFoundError, ToolError
 
-from adsl_mcp.app import UserError
+from adsl_mcp.exceptions import UserError
 from adsl_mcp.store import StoreError
 
 log = logging.getLogger("adsl_mcp")

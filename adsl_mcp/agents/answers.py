@@ -92,7 +92,8 @@ def extract_revision(text: str, program: str | None) -> str:
     edits = _edits(text) if program is not None else None
     if edits is None:
         return extract_program(text)
-    from adsl_mcp.app import UserError, apply_edits
+    from adsl_mcp.edits import apply_edits
+    from adsl_mcp.exceptions import UserError
 
     try:
         return apply_edits(program, [{"old": str(e["old"]), "new": str(e["new"])} for e in edits])
