@@ -98,6 +98,18 @@ def door(axis="-z"):
     return c
 
 
+def test_a_door_hinged_on_its_front_corner_is_told_to_move_the_hinge_line():
+    # The hinge line 0.02 in front of the body: the open door hangs free of it.
+    c = Asset("Cupboard")
+    c.attach_part("body", Cube((0.5, 0.4, 0.8), center=(0, 0, 0.4)))
+    c.attach_part("left_door", Cube((0.5, 0.02, 0.8), center=(0, -0.21, 0.4)))
+    c.revolute("left_door", axis="-z", origin=(0.25, -0.22, 0.4), limit=(0.0, math.radians(100)))
+    v = _by_id(default_checks(c))["default:detaches:left_door"]
+    assert not v.passed and v.severity == "warning" and "left_door no longer touches body (gap" in v.message
+    assert v.hint.startswith("Put the hinge line on the edge where left_door meets body at rest")
+    assert _by_id(default_checks(door()))["default:detaches:left_door"].passed  # hinged on that edge
+
+
 def test_an_unsigned_axis_is_a_line_and_passes_either_sense():
     v = check_constraints(door("-z"), [{"kind": "joint", "name": "left_door", "axis": "z"}], defaults=False).verdicts[0]
     assert v.passed and v.measured == pytest.approx(0.0)

@@ -435,5 +435,9 @@ def _detach_hint(ctx: Context, j: JointSpec, a: str, b: str, loose, child, paren
     down = [x[0] for x in loose if x[0] < j.initial]
     new_lo = last_attached(max(down)) if down else j.limit[0]
     new_hi = last_attached(min(up)) if up else j.limit[1]
+    shrink = f"shrink the range to what stays attached: limit=({new_lo:.4g}, {new_hi:.4g})"
+    if j.joint_type == "revolute":  # a hinge keeps contact only if its line lies on both parts
+        return (f"Put the hinge line on the edge where {na} meets {nb} at rest (the joint origin must lie on "
+                f"both parts, e.g. the door's back edge against the side, not its front corner), or {shrink}.")
     return (f"Lengthen the overlap between {na} and {nb} (or the guide it runs in) so they still meet over the "
-            f"whole range, or shrink the range to what stays attached: limit=({new_lo:.4g}, {new_hi:.4g}).")
+            f"whole range, or {shrink}.")
