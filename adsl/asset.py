@@ -1,4 +1,4 @@
-"""The asset tree: named geometry parts, jointed children, labels, colours.
+"""The asset tree: named geometry parts, jointed children, labels, colours, densities.
 
 An :class:`Asset` is a node with
 
@@ -26,19 +26,19 @@ from typing import TYPE_CHECKING, Any, Iterable, Mapping
 
 import numpy as np
 
-from adsl.axes import alpha01, color3, suggest
+from adsl.axes import alpha01, color3, is_number, suggest
 from adsl.errors import DslArgumentError, DslLookupError, DslTypeError
 
 if TYPE_CHECKING:
     from adsl.joints import Joint
 
-__all__ = ["Asset", "concat_shapes", "set_link_color", "get_link_rgba", "ensure_asset"]
+__all__ = ["Asset", "concat_shapes", "set_link_color", "get_link_rgba", "set_density", "ensure_asset"]
 
 # Instance fields owned by Asset itself; everything else in __dict__ belongs to
 # user subclasses and is carried over (with Asset references remapped) by copies.
 _INTERNAL = frozenset(
     ("_label", "_primitive", "_boolean", "_parts", "_joints", "_link_color",
-     "_link_alpha", "_parent", "_cache")
+     "_link_alpha", "_density", "_parent", "_cache")
 )  # fmt: skip
 
 
@@ -75,6 +75,7 @@ class Asset:
         self._joints: dict[str, Joint] = {}
         self._link_color: tuple[float, float, float] | None = None
         self._link_alpha: float | None = None
+        self._density: float | None = None  # kg/m^3 for the solids below; None: inherited
         self._parent: Asset | None = None
         self._cache: dict[Any, Any] = {}
 
@@ -390,6 +391,40 @@ def link_rgba(node: Asset) -> tuple[float, float, float, float]:
     return (0.7, 0.7, 0.7, 1.0)
 
 
+# -- material --------------------------------------------------------------
+_DENSITY_EXAMPLES = "wood ~600, water 1000, aluminium ~2700, steel ~7850"
+
+
+def set_density(shape: Asset, density: float) -> Asset:
+    """A copy of ``shape`` whose solids weigh ``density`` kg/m^3, except those
+    below that already have their own (the nearest setting wins)."""
+    shape = ensure_asset(shape, "set_density")
+    if not is_number(density):
+        raise DslTypeError(
+            f"set_density: density must be a number in kg/m^3 ({_DENSITY_EXAMPLES}), got {density!r}"
+        )
+    value = float(density)
+    if not (math.isfinite(value) and value > 0):
+        raise DslArgumentError(
+            f"set_density: density must be a finite number > 0 in kg/m^3 ({_DENSITY_EXAMPLES}), "
+            f"got {density!r}"
+        )
+    out = rebuild(shape, None)
+    out._density = value
+    return out
+
+
+def solid_density(node: Asset, inherited: float | None) -> float | None:
+    """The density of the solid ``node``: its own, else (for a boolean) its
+    first operand's, as a boolean's colour is, else ``inherited``."""
+    n: Asset | None = node
+    while n is not None:
+        if n._density is not None:
+            return n._density
+        n = next(iter(n._parts.values()), None)
+    return inherited
+
+
 # -- copying and transforming whole trees -------------------------------------
 def rebuild(node: Asset, matrix: np.ndarray | None) -> Asset:
     """A new tree equal to ``node``'s, with every coordinate mapped by ``matrix``
@@ -415,6 +450,7 @@ def _rebuild(node: Asset, matrix: np.ndarray | None, memo: dict[int, Asset]) -> 
     new._boolean = node._boolean
     new._link_color = node._link_color
     new._link_alpha = node._link_alpha
+    new._density = node._density
     new._parent = None
     new._primitive = (
         node._primitive if matrix is None or node._primitive is None

@@ -7,7 +7,7 @@ light.
 
 from __future__ import annotations
 
-from adsl.asset import Asset, concat_shapes, get_link_rgba, set_link_color
+from adsl.asset import Asset, concat_shapes, get_link_rgba, set_density, set_link_color
 from adsl.axes import P, T, as_vec3, axis_index, parse_axis, unsigned_axis_name
 from adsl.booleans import boolean_difference, boolean_intersection, boolean_union, boolean_xor
 from adsl.bounds import (
@@ -49,8 +49,8 @@ __all__ = [
     "P", "T", "Asset", "Joint", "concat_shapes",
     # primitives
     "Cube", "Sphere", "Cylinder", "Cone", "RoundedCube", "cube", "sphere", "cylinder", "cone", "rounded_cube",
-    # appearance and axis helpers
-    "set_link_color", "get_link_rgba", "as_vec3", "parse_axis", "unsigned_axis_name", "axis_index",
+    # appearance, material and axis helpers
+    "set_link_color", "get_link_rgba", "set_density", "as_vec3", "parse_axis", "unsigned_axis_name", "axis_index",
     # booleans
     "boolean_union", "boolean_intersection", "boolean_difference", "boolean_xor",
     # transforms

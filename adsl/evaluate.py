@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from adsl.asset import Asset, is_solid, link_rgba
+from adsl.asset import Asset, is_solid, link_rgba, solid_density
 from adsl.errors import DslTypeError
 from adsl.scene import ROOT_LINK, JointSpec, Link, Part, Scene
 from adsl.solids import DEFAULT_TOLERANCE, boolean_solid, check_tolerance, primitive_mesh
@@ -66,22 +66,25 @@ class _Builder:
         self.emptied: list[str] = []
 
     def scene(self) -> Scene:
-        self.walk(self.root, (), ROOT_LINK, None, np.eye(4))
+        self.walk(self.root, (), ROOT_LINK, None, np.eye(4), None)
         return Scene(label=self.root.label, parts=tuple(self.parts), links=tuple(self.links),
                      joints=tuple(self.joints), labels=self.labels, emptied=tuple(self.emptied))
 
     def walk(self, node: Asset, path: tuple[str, ...], link: str, pose: np.ndarray | None,
-             link_frame: np.ndarray) -> None:
+             link_frame: np.ndarray, density: float | None) -> None:
         """``pose``: world move of this subtree at the initial joint values;
-        ``link_frame``: zero-pose world frame of the link the node belongs to."""
+        ``link_frame``: zero-pose world frame of the link the node belongs to;
+        ``density``: the nearest ancestor's (jointed children inherit it too)."""
         key = "/".join(path)
         self.labels[key] = node.label
         if is_solid(node):
-            self.add_part(node, key or node.label, link, pose)
+            self.add_part(node, key or node.label, link, pose, solid_density(node, density))
         if node._boolean is not None:
             return  # operands live inside the boolean's solid
+        if node._density is not None:
+            density = node._density
         for name, child in node._parts.items():
-            self.walk(child, path + (name,), link, pose, link_frame)
+            self.walk(child, path + (name,), link, pose, link_frame, density)
         for name, joint in node._joints.items():
             child_path = path + (name,)
             node_path = "/".join(child_path)
@@ -109,7 +112,7 @@ class _Builder:
             )
             move = joint.motion_matrix(joint.initial)
             child_pose = move if pose is None else pose @ move
-            self.walk(joint.child, child_path, child_link, child_pose, origin)
+            self.walk(joint.child, child_path, child_link, child_pose, origin, density)
 
     def link_name(self, path: str) -> str:
         """The link's name: its path, made unique against the root link 'base'."""
@@ -119,7 +122,8 @@ class _Builder:
             name += "_link"
         return name
 
-    def add_part(self, node: Asset, path: str, link: str, pose: np.ndarray | None) -> None:
+    def add_part(self, node: Asset, path: str, link: str, pose: np.ndarray | None,
+                 density: float | None) -> None:
         if node._primitive is not None:
             prim = node._primitive
             verts, faces, deviation = primitive_mesh(prim, pose, self.tol)
@@ -149,6 +153,7 @@ class _Builder:
                 kind=kind,
                 label=node.label,
                 deviation=float(deviation),
+                density=density,
             )
         )
 

@@ -63,6 +63,7 @@ class Part:
     kind: str = "mesh"  # cube | sphere | cylinder | cone | rounded_cube | boolean | mesh
     label: str = ""
     deviation: float = 0.0  # max distance between mesh and true surface
+    density: float | None = None  # kg/m^3 from set_density; None: the consumer's default
 
     def __post_init__(self) -> None:
         v = np.ascontiguousarray(self.vertices, dtype=np.float64).reshape(-1, 3)
@@ -80,6 +81,8 @@ class Part:
         object.__setattr__(self, "bounds", b)
         object.__setattr__(self, "color", tuple(float(c) for c in self.color))
         object.__setattr__(self, "alpha", float(self.alpha))
+        if self.density is not None:
+            object.__setattr__(self, "density", float(self.density))
 
     @property
     def name(self) -> str:
@@ -332,6 +335,7 @@ class Scene:
                     "kind": p.kind,
                     "label": p.label,
                     "deviation": p.deviation,
+                    "density": p.density,
                 }
                 for p in self.parts
             ],
@@ -382,6 +386,7 @@ class Scene:
                     kind=p["kind"],
                     label=p.get("label", ""),
                     deviation=p.get("deviation", 0.0),
+                    density=p.get("density"),  # absent in files written before densities
                 )
             )
         joints = [

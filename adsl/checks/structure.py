@@ -24,6 +24,7 @@ __all__ = [
     "floating_verdict",
 ]  # fmt: skip
 _AXES = "xyz"
+WATER = 1000.0  # kg/m^3: the density of a part without one (as export_urdf's default)
 
 
 def check_exists(ctx: Context) -> Verdict:
@@ -410,7 +411,12 @@ def check_stable(ctx: Context) -> Verdict:
     if vols.sum() <= 0:
         return ctx.verdict(False, "no volume to weigh.", parts=[c.part] if c.part else [],
                            hint="Give the parts positive volume.")  # fmt: skip
-    com = (geo.centroids[leaves] * vols[:, None]).sum(axis=0) / vols.sum()
+    # Weigh each part by its density relative to water, the default, so an asset
+    # without densities gets exactly the volume-weighted centre it always had.
+    relative = np.array([1.0 if d is None else d / WATER for d in
+                         (geo.scene.parts[i].density for i in leaves)])
+    weights = vols * relative
+    com = (geo.centroids[leaves] * weights[:, None]).sum(axis=0) / weights.sum()
     zmin = float(ctx.box(leaves)[0, 2])
     pts = []
     for i in leaves:
@@ -431,6 +437,7 @@ def check_stable(ctx: Context) -> Verdict:
         measured=margin, expected=expected, parts=[c.part] if c.part else [],
         hint="Move the supports under the centre of mass (e.g. legs at the top's corners with "
              "align_anchors(leg, top, anchor='bottom_left_front', target_anchor='bottom_left_front')), "
-             "widen the base with scale_shape, or shift the heavy part back over the base.",
+             "widen the base with scale_shape, shift the heavy part back over the base, or build the base "
+             "heavier: attach set_density(base_shape, 7850) (steel; it returns a copy).",
     )  # fmt: skip
 

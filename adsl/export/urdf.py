@@ -18,9 +18,10 @@ into the outgoing joints' origins. The URDF's zero pose is the DSL's
 construction pose; the sidecar JSON holds the ``initial`` values, and at any
 joint values the URDF places each link where ``Scene.posed`` does.
 
-Inertials come from each link's closed meshes and a uniform ``density``
-(kg/m^3): mass, centre of mass and the inertia tensor about it, in the link
-frame. Overlapping parts are counted once per part (no union is taken).
+Inertials come from each link's closed meshes: mass, centre of mass and the
+inertia tensor about it, in the link frame. A part weighs its own density
+(``set_density``) or else the export's ``density`` (kg/m^3); parts of one
+density that interpenetrate are weighed as their union.
 Everything is written in metres; ``units`` names the scene's unit.
 """
 
@@ -57,9 +58,10 @@ def export_urdf(
 ) -> str:
     """Write ``obj`` (Asset or Scene) as a URDF bundle at ``path`` (``.urdf``).
 
-    ``density`` (kg/m^3, default water) sets the link masses; ``units`` is the
-    unit of the scene's coordinates (default: ``scene.units``, metres), one of
-    ``m``, ``cm``, ``mm``, ``in``, ``ft``. ``merge_fixed=False`` keeps every
+    ``density`` (kg/m^3, default water) weighs every part without a density
+    of its own (``set_density``); ``units`` is the unit of the scene's
+    coordinates (default: ``scene.units``, metres), one of ``m``, ``cm``,
+    ``mm``, ``in``, ``ft``. ``merge_fixed=False`` keeps every
     DSL link as its own URDF link, joined by ``fixed`` joints. Returns the
     URDF path.
     """
@@ -117,6 +119,7 @@ def _mesh_paths(model: UrdfModel, stem: str) -> dict[str, tuple[str, str]]:
 class UrdfLink:
     name: str
     pieces: list[Piece] = field(default_factory=list)  # link frame, metres
+    densities: list[float] = field(default_factory=list)  # kg/m^3, one per piece
     mass: float = 0.0
     center: np.ndarray = field(default_factory=lambda: np.zeros(3))
     inertia: np.ndarray = field(default_factory=lambda: np.zeros((3, 3)))
@@ -194,8 +197,9 @@ def build_model(
         owner = body[part.link]
         local = apply(np.linalg.inv(frames[owner]), part.vertices) * scale
         links[owner].pieces.append(Piece(part.path, local, part.faces, part.color, part.alpha))
+        links[owner].densities.append(density if part.density is None else part.density)
     for link in links.values():
-        _mass_properties(link, density)
+        _mass_properties(link)
     joints = []
     for j in scene.joints:
         if body[j.child] != j.child:
@@ -275,7 +279,7 @@ def _rate(value, default: float, name: str, joint: str) -> float:
     return value
 
 
-def _mass_properties(link: UrdfLink, density: float) -> None:
+def _mass_properties(link: UrdfLink) -> None:
     if not link.pieces:
         # A frame without geometry: a tiny mass keeps physics engines happy.
         link.mass, link.inertia = 1e-6, np.eye(3) * 1e-9
@@ -284,22 +288,39 @@ def _mass_properties(link: UrdfLink, density: float) -> None:
 
     from adsl.solids import union_mesh
 
-    meshes = [(p.vertices, p.faces) for p in link.pieces]
-    # Parts that interpenetrate (a knob sunk into a door) would count the shared
-    # volume twice; weigh their union instead. Disjoint or touching parts add up exactly.
-    merged = union_mesh(meshes) if _any_overlap([p.vertices for p in link.pieces]) else None
-    if merged is not None:
-        meshes = [merged]
-    tri = np.concatenate([v[f] for v, f in meshes])
-    props = mass_properties(tri, density=density)
-    if not props.volume > 0:
-        raise ValueError(
-            f"export_urdf: link {link.name!r} has non-positive volume {props.volume:.3g} "
-            "(inside-out or flat parts); it cannot get a mass"
-        )
-    link.mass = float(props.mass)
-    link.center = np.asarray(props.center_mass, dtype=float)
-    link.inertia = np.asarray(props.inertia, dtype=float)
+    by_density: dict[float, list[Piece]] = {}
+    for piece, density in zip(link.pieces, link.densities, strict=True):
+        by_density.setdefault(density, []).append(piece)
+    bodies = []  # (mass, centre, inertia about that centre), one per density
+    for density, pieces in by_density.items():
+        meshes = [(p.vertices, p.faces) for p in pieces]
+        # Parts that interpenetrate (a knob sunk into a door) would count the shared
+        # volume twice; weigh their union instead. Disjoint or touching parts add up
+        # exactly. Only parts of one density are united: where a steel part sinks
+        # into a wooden one, neither density owns the shared volume, so each part
+        # keeps its whole volume (the sum over parts) rather than guessing.
+        merged = union_mesh(meshes) if _any_overlap([p.vertices for p in pieces]) else None
+        if merged is not None:
+            meshes = [merged]
+        props = mass_properties(np.concatenate([v[f] for v, f in meshes]), density=density)
+        if not props.volume > 0:
+            raise ValueError(
+                f"export_urdf: link {link.name!r} has non-positive volume {props.volume:.3g} "
+                "(inside-out or flat parts); it cannot get a mass"
+            )
+        bodies.append((float(props.mass), np.asarray(props.center_mass, dtype=float),
+                       np.asarray(props.inertia, dtype=float)))
+    if len(bodies) == 1:
+        link.mass, link.center, link.inertia = bodies[0]
+        return
+    link.mass = sum(m for m, _, _ in bodies)
+    link.center = sum(m * c for m, c, _ in bodies) / link.mass
+    # trimesh gives each inertia about that body's own centre of mass: move each
+    # to the link's centre (parallel-axis theorem) before adding them up.
+    link.inertia = np.zeros((3, 3))
+    for m, c, inertia in bodies:
+        r = c - link.center
+        link.inertia += inertia + m * (np.dot(r, r) * np.eye(3) - np.outer(r, r))
 
 
 def _any_overlap(pieces: list[np.ndarray]) -> bool:
