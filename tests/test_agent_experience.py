@@ -9,21 +9,6 @@ from __future__ import annotations
 import pytest
 from mcp import Client
 
-from adsl_mcp.app import App
-from adsl_mcp.config import ServerConfig
-from adsl_mcp.server import build_server
-
-
-@pytest.fixture(scope="module")
-def app(tmp_path_factory):
-    app = App(ServerConfig(workspace=tmp_path_factory.mktemp("ws"), workers=1))
-    yield app
-    app.close()
-
-
-@pytest.fixture(scope="module")
-def server(app):
-    return build_server(app.config, app=app)
 
 
 def text_of(result) -> str:

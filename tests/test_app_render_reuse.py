@@ -4,23 +4,13 @@ from __future__ import annotations
 
 import os
 
-import pytest
 
-from adsl_mcp.app import App
-from adsl_mcp.config import ServerConfig
 
 PROGRAM = """from adsl import *
 box = Asset("box")
 box.attach_part("body", Cube(({w}, 0.2, 0.1), center=(0, 0, 0.05), color=(0.2, 0.5, 0.8)))
 scene = box
 """
-
-
-@pytest.fixture(scope="module")
-def app(tmp_path_factory):
-    app = App(ServerConfig(workspace=tmp_path_factory.mktemp("ws"), workers=1))
-    yield app
-    app.close()
 
 
 def test_unchanged_geometry_gets_the_same_views_without_rendering(app):

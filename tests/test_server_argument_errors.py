@@ -9,17 +9,7 @@ from __future__ import annotations
 import pytest
 from mcp import Client, MCPError
 
-from adsl_mcp.app import App
-from adsl_mcp.config import ServerConfig
-from adsl_mcp.server import build_server
 from adsl_mcp.tools.arguments import describe
-
-
-@pytest.fixture(scope="module")
-def server(tmp_path_factory):
-    app = App(ServerConfig(workspace=tmp_path_factory.mktemp("ws"), workers=1))
-    yield build_server(app.config, app=app)
-    app.close()
 
 
 async def call(server, tool: str, arguments: dict) -> str:

@@ -23,16 +23,10 @@ from adsl_mcp.server import build_server
 
 warnings.filterwarnings("ignore", category=MCPDeprecationWarning)
 MODES = pytest.mark.parametrize("mode", ["legacy", "auto"])
+APP_WORKERS = 2  # the conftest app fixture: concurrent calls need two sandbox workers
 
 LAPTOP = docs.example_source("laptop")
 BROKEN = "from adsl import *\nbox = Cube((1, 1, 1), center=(0, 0, 0.5))\nscene = boxx\n"
-
-
-@pytest.fixture(scope="module")
-def app(tmp_path_factory):
-    app = App(ServerConfig(workspace=tmp_path_factory.mktemp("ws"), workers=2))
-    yield app
-    app.close()
 
 
 @pytest.fixture(scope="module")
@@ -41,11 +35,6 @@ def laptop(app):
     ex = app.run(LAPTOP, name="laptop")
     assert ex.ok, ex.error
     return ex.record.asset_id
-
-
-@pytest.fixture(scope="module")
-def server(app):
-    return build_server(app.config, app=app)
 
 
 def png(block) -> Image.Image:

@@ -13,9 +13,6 @@ import pytest
 from mcp import Client
 
 from adsl_mcp import docs
-from adsl_mcp.app import App
-from adsl_mcp.config import ServerConfig
-from adsl_mcp.server import build_server
 
 # A lamp whose upper arm hangs on the lower arm: joints "lower_arm" and "lower_arm/upper_arm".
 DESK_LAMP = """from adsl import *
@@ -43,18 +40,6 @@ for side, x in (("left", -0.2), ("right", 0.2)):
     box.attach_part(side, wing)
 scene = box
 """
-
-
-@pytest.fixture(scope="module")
-def app(tmp_path_factory):
-    app = App(ServerConfig(workspace=tmp_path_factory.mktemp("ws"), workers=1))
-    yield app
-    app.close()
-
-
-@pytest.fixture(scope="module")
-def server(app):
-    return build_server(app.config, app=app)
 
 
 def stored(app, source: str) -> str:
