@@ -10,7 +10,8 @@ its manifests can read ours::
      "joints": {"hinge": {"spec": {"name", "joint_type", "axis", "origin", "limit",
                                    "initial", "effort", "velocity"},
                           "child": {...}}},
-     "link_color": null or [r, g, b, a]}
+     "link_color": null or [r, g, b, a],
+     "density": kg/m^3}                      # only on nodes given one by set_density
 
 A primitive's world geometry is ``xform @ params`` (``scale`` is the full edge
 length of a cube). A boolean node lists one marker primitive ``{"type":
@@ -81,13 +82,16 @@ def asset_manifest(asset: Asset, *, include_primitives: bool = True, include_tra
     link_color = None
     if asset._link_color is not None:
         link_color = [*asset._link_color, float(asset._link_alpha)]
-    return {
+    out = {
         "label": asset.label,
         "primitives": primitives,
         "children": {name: asset_manifest(part, **flags) for name, part in asset.parts.items()},
         "joints": joints,
         "link_color": link_color,
     }
+    if asset._density is not None:  # an extension: only where set_density put one
+        out["density"] = float(asset._density)
+    return out
 
 
 def export_manifest(asset: Asset, filepath: str | os.PathLike | None = None, *,

@@ -66,3 +66,12 @@ def test_export_manifest_describes_the_tree(tmp_path):
     assert export_manifest(tinted)["link_color"] == [1, 0, 0, 0.5]
     with pytest.raises(TypeError, match="must be an Asset"):
         export_manifest({"label": "x"})
+
+
+def test_manifest_records_densities_only_where_set():
+    lamp = Asset("Lamp")
+    lamp.attach_part("base", set_density(Cylinder(0.1, height=0.02, center=(0, 0, 0.01)), 7850))
+    lamp.attach_part("pole", Cylinder(0.01, height=0.4, center=(0, 0, 0.22)))
+    m = export_manifest(lamp)
+    assert m["children"]["base"]["density"] == 7850.0
+    assert "density" not in m["children"]["pole"] and "density" not in m  # the paper's layout otherwise
