@@ -216,8 +216,16 @@ def attach_joint(parent: Asset, joint_name: str, child_link: Any, *, joint_type:
                  effort: float | None = None, velocity: float | None = None) -> Asset:
     """Attach ``child_link`` through a new joint; ``axis`` in the parent frame."""
     func = "attach_joint"
+    if isinstance(child_link, str):
+        raise DslTypeError(
+            f"{func}: child_link must be the Asset to attach (attach_joint attaches it itself), got the name "
+            f"{child_link!r}; to put a joint on a part that is already attached, call "
+            f"asset.revolute({child_link!r}, ...) (limit=None makes it continuous), .prismatic or .fixed"
+        )
     replacing = joint_name if isinstance(joint_name, str) and joint_name in parent._joints else None
-    parent._check_new_child_name(joint_name, func, allow=replacing)
+    # The attached part of that very name may become the joint's link, as revolute() allows.
+    own_part = isinstance(joint_name, str) and parent._parts.get(joint_name) is child_link
+    parent._check_new_child_name(joint_name, func, allow=joint_name if own_part else replacing)
     if parent._boolean is not None:
         raise DslArgumentError(f"{func}: {parent.label!r} is a boolean result; joints go on a container")
     joint = Joint(joint_name, joint_type, axis, origin, limit, initial, effort, velocity)

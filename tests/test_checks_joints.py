@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
 from adsl.checks import check_constraints, default_checks, parse_constraint
@@ -36,10 +37,28 @@ def test_a_part_that_comes_off_at_the_end_of_its_range_is_flagged():
     assert v.message == "joint 'lift' at 0.12: lift/piston no longer touches column (gap 0.0700)."
     assert v.measured == pytest.approx(0.07)
     assert v.parts == ["lift/piston", "column"]
-    # the largest upper limit that keeps it attached: 0.05 plus the contact tolerance
+    # the largest upper limit that keeps it attached: 0.05 plus the play allowed in motion
     assert "Lengthen the overlap between piston and column" in v.hint
     upper = float(v.hint.rsplit("limit=(0, ", 1)[1].rstrip(").").strip())
-    assert 0.05 <= upper <= 0.05 + 2 * report_tol(gas_lift())
+    assert 0.05 <= upper <= 0.05 + motion_play(gas_lift()) + report_tol(gas_lift())
+
+
+def motion_play(asset) -> float:
+    from adsl.checks.joints import MOTION_PLAY
+    from adsl.evaluate import as_scene
+
+    box = as_scene(asset).bounds
+    return MOTION_PLAY * float(np.linalg.norm(box[1] - box[0]))
+
+
+def test_a_small_gap_in_motion_is_hinge_play_not_a_part_coming_off():
+    # A wardrobe-sized door hinged 2 mm proud of the body: open, it stands 2 mm off.
+    c = Asset("Wardrobe")
+    c.attach_part("body", Cube((1.0, 0.6, 2.0), center=(0, 0, 1.0)))
+    c.attach_part("door", Cube((1.0, 0.02, 2.0), center=(0, -0.312, 1.0)))
+    c.revolute("door", axis="-z", origin=(0.5, -0.302, 1.0), limit=(0.0, math.radians(90)))
+    v = _by_id(default_checks(c))["default:detaches:door"]
+    assert v.passed, v.message
 
 
 def report_tol(asset) -> float:
@@ -99,11 +118,11 @@ def door(axis="-z"):
 
 
 def test_a_door_hinged_on_its_front_corner_is_told_to_move_the_hinge_line():
-    # The hinge line 0.02 in front of the body: the open door hangs free of it.
+    # The hinge line 2 cm in front of the door: opened, it stands 27 mm off the body.
     c = Asset("Cupboard")
     c.attach_part("body", Cube((0.5, 0.4, 0.8), center=(0, 0, 0.4)))
     c.attach_part("left_door", Cube((0.5, 0.02, 0.8), center=(0, -0.21, 0.4)))
-    c.revolute("left_door", axis="-z", origin=(0.25, -0.22, 0.4), limit=(0.0, math.radians(100)))
+    c.revolute("left_door", axis="-z", origin=(0.25, -0.24, 0.4), limit=(0.0, math.radians(100)))
     v = _by_id(default_checks(c))["default:detaches:left_door"]
     assert not v.passed and v.severity == "warning" and "left_door no longer touches body (gap" in v.message
     assert v.hint.startswith("Put the hinge line on the edge where left_door meets body at rest")
@@ -149,7 +168,8 @@ def test_overlap_within_one_link_still_suggests_a_union():
     a.attach_part("base", Cube((1, 1, 0.2), center=(0, 0, 0.1)))
     a.attach_part("peg", Cube((0.2, 0.2, 0.2), center=(0, 0, 0.2)))
     (v,) = [v for v in default_checks(a).verdicts if v.id == "default:overlap:base|peg"]
-    assert v.hint.endswith("If they are meant to be one solid, union them.")
+    assert v.hint.startswith("If peg and base belong together (a boss in an arm, a bar through a pole), "
+                             "make them one solid: boolean_union(peg, base). Otherwise: ")
 
 
 def test_degrees_for_radians_is_an_error_and_skips_the_sweeps():
@@ -161,3 +181,20 @@ def test_degrees_for_radians_is_an_error_and_skips_the_sweeps():
     ids = _by_id(report)
     assert not report.passed and ids["default:joint_units:lid"].severity == "error"
     assert "default:clearance:lid" not in ids and "default:detaches:lid" not in ids
+
+
+def test_a_drawer_stuck_in_a_solid_body_is_told_to_open_its_pocket():
+    # The pocket was cut with a same-size copy of the drawer: a 5 mm skin of the body is left in
+    # front of it, and its back wall behind, so it cannot slide either way.
+    from adsl.core import boolean_difference
+
+    drawer = Cube((0.5, 0.45, 0.15), center=(0, -0.02, 0.2))
+    chest = Asset("Chest")
+    chest.attach_part("body", boolean_difference(Cube((0.6, 0.5, 0.4), center=(0, 0, 0.2)), drawer))
+    chest.attach_part("drawer", drawer)
+    chest.prismatic("drawer", axis="-y", limit=(0.0, 0.3))
+    v = check_constraints(chest, [{"kind": "joint_clearance", "name": "drawer"}], defaults=False).verdicts[0]
+    assert not v.passed
+    assert v.hint.startswith("drawer runs into body whichever way it slides: open the pocket it moves in "
+                             "along the joint axis")
+    assert "origin" not in v.hint  # where a slide's origin sits does not matter

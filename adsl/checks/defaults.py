@@ -17,7 +17,7 @@ import numpy as np
 
 from adsl.checks.context import Context, listing
 from adsl.checks.geometry import Geometry
-from adsl.checks.hints import fmt_volume, names, unpenetrate_hint
+from adsl.checks.hints import fmt_volume, name_of, names, unpenetrate_hint
 from adsl.checks.joints import attached_verdict, clearance_verdict
 from adsl.checks.schema import JointClearance, Severity, Verdict
 from adsl.checks.structure import floating_verdict
@@ -165,8 +165,22 @@ def _overlaps(geo: Geometry) -> list[Verdict]:
                              f"{listing(pairs, 5)}.", measured=max(s[2] for s in shallow),
                              expected=f"<= {fmt_volume(floor)} and <= {SHALLOW_OVERLAP:.0%} of the smaller part",
                              parts=[geo.scene.parts[k].path for s in shallow for k in s[:2]],
-                             hint=unpenetrate_hint(a, b, geo.bounds[i], geo.bounds[j], inter)))  # fmt: skip
+                             hint=_shallow_hint(geo, i, j, inter)))  # fmt: skip
     return out
+
+
+def _same_link_union(a: str, b: str) -> str:
+    return (f"If {name_of(a)} and {name_of(b)} belong together (a boss in an arm, a bar through a pole), "
+            f"make them one solid: boolean_union({name_of(a)}, {name_of(b)}).")
+
+
+def _shallow_hint(geo: Geometry, i: int, j: int, inter) -> str:
+    """Pull them apart; for two parts of one rigid link, first offer the union."""
+    a, b = geo.scene.parts[i].path, geo.scene.parts[j].path
+    apart = unpenetrate_hint(a, b, geo.bounds[i], geo.bounds[j], inter)
+    if geo.scene.parts[i].link == geo.scene.parts[j].link:
+        return _same_link_union(a, b) + " Otherwise: " + apart
+    return apart
 
 
 def _deep_overlap_hint(geo: Geometry, i: int, j: int, inter) -> str:
@@ -177,7 +191,7 @@ def _deep_overlap_hint(geo: Geometry, i: int, j: int, inter) -> str:
     a, b = scene.parts[i].path, scene.parts[j].path
     apart = unpenetrate_hint(a, b, geo.bounds[i], geo.bounds[j], inter)
     if scene.parts[i].link == scene.parts[j].link:
-        return apart + " If they are meant to be one solid, union them."
+        return _same_link_union(a, b) + " Otherwise: " + apart
     joint = _joint_between(scene, scene.parts[i].link, scene.parts[j].link)
     moves = f" (joint {joint.name!r} moves one against the other)" if joint else ""
     links = f"They are on different links{moves}, so they cannot be unioned into one solid"

@@ -278,9 +278,15 @@ def clearance_verdict(ctx: Context, j: JointSpec, deep: float | None = None) -> 
     first = min(bad, key=lambda x: abs(x - j.initial))
     # Advise flipping only when the mirrored motion is actually free.
     mirrored = _collisions(geo, j.name, -qs, mov, rest, at_rest, limit, relative)  # the same range, axis negated
-    hint = _flip_advice(j) if not mirrored else (
-        f"The joint collides in both directions: move its origin (the hinge or slide line) to the edge "
-        f"where {name_of(a)} meets {name_of(b)}, or add clearance.")  # fmt: skip
+    if not mirrored:
+        hint = _flip_advice(j)
+    elif j.joint_type == "prismatic":  # where a slide's origin sits does not matter, only its path
+        hint = (f"{name_of(a)} runs into {name_of(b)} whichever way it slides: open the pocket it moves in "
+                f"along the joint axis (cut it with a copy of {name_of(a)} extended past {name_of(b)}'s face), "
+                "or add clearance.")  # fmt: skip
+    else:
+        hint = (f"The joint collides in both directions: move its origin (the hinge line) to the edge where "
+                f"{a} meets {b}, or add clearance (round the ends, leave a gap).")  # fmt: skip
     if j.limit is not None:
         hint += _safe_range(j, [float(s) for s in qs], set(bad))
     smaller = float(np.abs(geo.volumes[[i, k]]).min())
@@ -354,11 +360,22 @@ def _attach_poses(j: JointSpec, at: str) -> list[float]:
     return [float(q) for q in qs if abs(q - j.initial) > 1e-12]
 
 
+MOTION_PLAY = 0.005  # away from rest, a gap up to this fraction of the asset's diagonal is a hinge's play
+
+
 def _gap(ctx: Context, j: JointSpec, q: float, child: list[int], parent: list[int]):
-    """``(touching, distance, pair)`` between the child and parent links at ``q``."""
-    geo = ctx.geo if abs(q - j.initial) <= 1e-12 else ctx.geo.at({j.name: q})
+    """``(touching, distance, pair)`` between the child and parent links at ``q``.
+
+    At rest they must touch within tol; posed, a gap of a few millimetres on a
+    wardrobe (``MOTION_PLAY`` of its size) is the play real hinges and slides
+    have, not a part coming off."""
+    at_rest = abs(q - j.initial) <= 1e-12
+    geo = ctx.geo if at_rest else ctx.geo.at({j.name: q})
     dist, pair = geo.group_distance(child, parent)
     t = geo.contact_tol(pair[0], pair[1], ctx.tol) if pair else ctx.tol
+    if not at_rest:
+        box = ctx.geo.scene.bounds
+        t = max(t, MOTION_PLAY * float(np.linalg.norm(box[1] - box[0])))
     touching = dist <= t or geo.group_overlap(child, parent)[0] > 0
     return touching, dist, pair
 
