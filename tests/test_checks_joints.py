@@ -198,3 +198,15 @@ def test_a_drawer_stuck_in_a_solid_body_is_told_to_open_its_pocket():
     assert v.hint.startswith("drawer runs into body whichever way it slides: open the pocket it moves in "
                              "along the joint axis")
     assert "origin" not in v.hint  # where a slide's origin sits does not matter
+
+
+def test_the_default_sweep_and_an_eight_pose_check_advise_the_same_limit():
+    # 5 and 8 samples bracket the first collision differently; bisection meets at one value.
+    post = Asset("Post")
+    post.attach_part("base", Cube((1, 1, 1), center=(0, 0, 0.5)))
+    post.attach_part("arm", Cube((0.1, 0.1, 1.0), center=(0, 0, 1.55)))
+    post.revolute("arm", axis="+x", origin=(0, 0, 1.05), limit=(-2.5, 2.5))
+    swept = _by_id(default_checks(post))["default:clearance:arm"]
+    checked = check_constraints(post, [{"kind": "joint_clearance", "name": "arm"}], defaults=False).verdicts[0]
+    advice = [v.hint.rsplit("limit=", 1)[1] for v in (swept, checked)]
+    assert advice[0] == advice[1] and advice[0].startswith("(-1.57")

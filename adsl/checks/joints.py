@@ -288,7 +288,10 @@ def clearance_verdict(ctx: Context, j: JointSpec, deep: float | None = None) -> 
         hint = (f"The joint collides in both directions: move its origin (the hinge line) to the edge where "
                 f"{a} meets {b}, or add clearance (round the ends, leave a gap).")  # fmt: skip
     if j.limit is not None:
-        hint += _safe_range(j, [float(s) for s in qs], set(bad))
+        def collides(q: float) -> bool:
+            return bool(_collisions(geo, j.name, [q], mov, rest, at_rest, limit, relative))
+
+        hint += _safe_range(j, [float(s) for s in qs], set(bad), collides)
     smaller = float(np.abs(geo.volumes[[i, k]]).min())
     frac = vol / smaller if smaller > 0 else math.inf
     verdict = ctx.verdict(
@@ -321,20 +324,31 @@ def _collisions(geo, name, qs, mov, rest, at_rest, limit,
     return hits
 
 
-def _safe_range(j: JointSpec, qs: list[float], bad: set[float]) -> str:
-    """Advice to shrink the limit to the collision-free samples around rest."""
-    hi = lo = None
-    for s in (q for q in qs if q >= j.initial):
-        if s in bad:
-            break
-        hi = s
-    for s in (q for q in reversed(qs) if q <= j.initial):
-        if s in bad:
-            break
-        lo = s
-    if hi is None or lo is None or hi - lo <= 1e-12:
+def _safe_range(j: JointSpec, qs: list[float], bad: set[float], collides) -> str:
+    """Advice to shrink the limit to the collision-free range around rest: the
+    free samples, each end pushed by bisection up to where the collision
+    starts, so a 5-pose default sweep and an 8-pose check advise the same limit."""
+
+    def free_end(samples: list[float]) -> float | None:
+        last = None
+        for q in samples:
+            if q in bad:
+                if last is None:
+                    return None
+                ok, hit = last, q
+                for _ in range(_BISECTIONS):
+                    mid = (ok + hit) / 2
+                    ok, hit = (ok, mid) if collides(mid) else (mid, hit)
+                return ok
+            last = q
+        return last
+
+    hi = free_end([q for q in qs if q >= j.initial])
+    lo = free_end([q for q in reversed(qs) if q <= j.initial])
+    span = qs[-1] - qs[0]
+    if hi is None or lo is None or hi - lo <= 0.05 * span:  # a sliver of the range is no advice
         return ""
-    return f" Or keep the axis and shrink the range to limit=({lo:.4g}, {hi:.4g}) (collision-free samples)."
+    return f" Or keep the axis and shrink the range to limit=({lo:.4g}, {hi:.4g}) (collision-free)."
 
 
 def check_attached(ctx: Context) -> Verdict:
