@@ -148,7 +148,8 @@ def cone_end_radii(p: Mapping[str, Any]) -> tuple[float, float]:
     """The unit frustum's radii at z=0 and z=1 (the larger one is 1)."""
     r0, r1 = p["radius_bottom"], p["radius_top"]
     big = max(r0, r1)
-    return r0 / big, r1 / big
+    # A radius a billionth of the other is an apex; the kernel refuses subnormal radii outright.
+    return tuple(0.0 if r / big < 1e-9 else r / big for r in (r0, r1))
 
 
 def _tie_sign(v: np.ndarray, scale: np.ndarray) -> np.ndarray:

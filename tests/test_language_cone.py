@@ -265,3 +265,11 @@ def test_cone_goes_through_booleans_checks_and_exports(tmp_path):
     robot = ET.parse(adsl.export_urdf(asset, tmp_path / "urdf" / "lamp.urdf")).getroot()
     assert [link.get("name") for link in robot.findall("link")] == ["Lamp", "shade"]
     assert export_manifest(asset)["children"]["pole"]["primitives"][0]["type"] == "cylinder"
+
+
+@pytest.mark.parametrize("radii", [(1e-320, 0.5), (0.5, 5e-324), (1e-12, 0.3)])
+def test_a_vanishingly_small_radius_is_an_apex_not_an_empty_mesh(radii):
+    # manifold3d refuses a subnormal radius and returns nothing; the cone must still be a solid.
+    part = evaluate(Cone(*radii, height=1.0)).parts[0]
+    assert len(part.faces) > 0
+    assert frustum_volume(*radii, 1.0) == pytest.approx(trimesh.Trimesh(part.vertices, part.faces).volume, rel=0.02)
