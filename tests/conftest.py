@@ -7,7 +7,16 @@ sets ``APP_WORKERS = n`` for more sandbox workers, or defines its own
 
 from __future__ import annotations
 
+import os
+
 import pytest
+from hypothesis import settings
+
+# CI runs the property tests on fixed examples (derived from each test's name),
+# so a landing never depends on a lucky draw; locally they explore at random.
+settings.register_profile("ci", derandomize=True, print_blob=True)
+if os.environ.get("HYPOTHESIS_PROFILE"):
+    settings.load_profile(os.environ["HYPOTHESIS_PROFILE"])
 
 
 @pytest.fixture(scope="module")
