@@ -85,12 +85,12 @@ class _Builder:
             density = node._density
         for name, child in node._parts.items():
             self.walk(child, path + (name,), link, pose, link_frame, density)
+        parent_inv = np.linalg.inv(link_frame) if node._joints else None
         for name, joint in node._joints.items():
             child_path = path + (name,)
             node_path = "/".join(child_path)
             child_link = self.link_name(node_path)
             origin = joint.origin  # zero-pose world frame of the joint (= child link frame)
-            parent_inv = np.linalg.inv(link_frame)
             joint_type = joint.joint_type
             if joint.is_continuous:
                 joint_type = "continuous"

@@ -234,9 +234,7 @@ def attach_joint(parent: Asset, joint_name: str, child_link: Any, *, joint_type:
     if part_name is not None:  # one of our own parts becomes the link: move it, do not copy
         del parent._parts[part_name]
         child._parent = None
-    if replacing is not None and parent._joints[replacing].child is child:
-        child._parent = None  # re-specifying an existing joint keeps its child
-    if replacing is not None:
+    if replacing is not None:  # re-specifying an existing joint may keep its child
         parent._joints.pop(replacing).child._parent = None
     child = parent._adopt(child)
     joint.child, joint.parent = child, parent

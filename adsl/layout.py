@@ -12,22 +12,16 @@ from typing import Any, Iterable, Sequence
 
 import numpy as np
 
-from adsl.asset import Asset, ensure_asset
+from adsl.asset import Asset, concat_shapes, ensure_asset
 from adsl.axes import as_vec3, finite, is_number, non_negative, signed_axis, suggest
 from adsl.bounds import _aabb, anchor_fractions
 from adsl.errors import DslArgumentError, DslTypeError
-from adsl.transforms import _translated, rotate_shape
+from adsl.transforms import rotate_shape, translated
 
 __all__ = [
     "align_centers", "align_anchors", "place_on_axis", "offset_from",
     "distribute_along_axis", "stack_shapes", "grid_shapes", "radial_shapes",
 ]  # fmt: skip
-
-
-def _moved(shape: Asset, delta: np.ndarray) -> Asset:
-    m = np.eye(4)
-    m[:3, 3] = delta
-    return _translated(shape, m)
 
 
 def _point_or_shape(value: Any, func: str, name: str) -> tuple[np.ndarray | None, Asset | None]:
@@ -61,7 +55,7 @@ def align_centers(shape: Asset, target: Any, axes: Any = ("x", "y", "z")) -> Ass
     delta = np.zeros(3)
     for k in _axes_list(axes, func):
         delta[k] = point[k] - (own[0][k] + own[1][k]) / 2
-    return _moved(shape, delta)
+    return translated(shape, delta)
 
 
 def align_anchors(shape: Asset, target: Any, anchor: str = "center",
@@ -81,7 +75,7 @@ def align_anchors(shape: Asset, target: Any, anchor: str = "center",
         raise DslTypeError(f"{func}: target_anchor applies to an Asset target, not to the point {target!r}")
     own = _aabb(shape, func)
     source = own[0] + (own[1] - own[0]) * src_frac
-    return _moved(shape, point + as_vec3(offset, "offset", func) - source)
+    return translated(shape, point + as_vec3(offset, "offset", func) - source)
 
 
 def place_on_axis(shape: Asset, target: Any, axis: Any = "+z", gap: float = 0.0) -> Asset:
@@ -103,7 +97,7 @@ def place_on_axis(shape: Asset, target: Any, axis: Any = "+z", gap: float = 0.0)
     own = _aabb(shape, func)
     delta = np.zeros(3)
     delta[k] = boundary + s * g - (own[0][k] if s > 0 else own[1][k])
-    return _moved(shape, delta)
+    return translated(shape, delta)
 
 
 def offset_from(shape: Asset, reference: Any, offset: Sequence[float | None]) -> Asset:
@@ -126,7 +120,7 @@ def offset_from(shape: Asset, reference: Any, offset: Sequence[float | None]) ->
     for k in range(3):
         if ref[k] is not None and off[k] is not None:
             delta[k] = ref[k] + off[k] - center[k]
-    return _moved(shape, delta)
+    return translated(shape, delta)
 
 
 def _optional3(value: Any, func: str, name: str) -> list[float | None]:
@@ -145,13 +139,6 @@ def _shape_list(shapes: Any, func: str) -> list[Asset]:
     return [ensure_asset(s, func, f"shapes[{i}]") for i, s in enumerate(items)]
 
 
-def _container(label: str, shapes: list[Asset]) -> Asset:
-    out = Asset(label)
-    for i, shape in enumerate(shapes):
-        out.attach_part(f"part_{i}", shape)
-    return out
-
-
 def distribute_along_axis(shapes: Iterable[Asset], axis: Any = "+x", spacing: float = 1.0) -> Asset:
     """Container of copies whose centres are ``spacing`` apart along the signed
     ``axis``; the first shape stays fixed, only that axis changes."""
@@ -166,8 +153,8 @@ def distribute_along_axis(shapes: Iterable[Asset], axis: Any = "+x", spacing: fl
         target = c if target is None else target + s * step
         delta = np.zeros(3)
         delta[k] = target - c
-        placed.append(_moved(shape, delta))
-    return _container("Axis Layout", placed)
+        placed.append(translated(shape, delta))
+    return concat_shapes(placed, label="Axis Layout")
 
 
 def stack_shapes(shapes: Iterable[Asset], axis: Any = "+z", gap: float = 0.0) -> Asset:
@@ -185,8 +172,8 @@ def stack_shapes(shapes: Iterable[Asset], axis: Any = "+z", gap: float = 0.0) ->
         if edge is not None:  # leading face of this one goes `gap` past the previous trailing face
             delta[k] = edge + s * g - (lo if s > 0 else hi)
         edge = (hi if s > 0 else lo) + delta[k]
-        placed.append(_moved(shape, delta))
-    return _container("Axis Layout", placed)
+        placed.append(translated(shape, delta))
+    return concat_shapes(placed, label="Axis Layout")
 
 
 def _plane_axes(plane: Any, func: str) -> tuple[int, int]:
@@ -247,8 +234,8 @@ def grid_shapes(shapes: Iterable[Asset], rows: int | None = None, cols: int | No
         target[u] += (col - (cols - 1) / 2) * pitch[0]
         target[v] += ((rows - 1) / 2 - row) * pitch[1]
         box = _aabb(shape, func)
-        placed.append(_moved(shape, target - (box[0] + box[1]) / 2))
-    return _container("Grid Shapes", placed)
+        placed.append(translated(shape, target - (box[0] + box[1]) / 2))
+    return concat_shapes(placed, label="Grid Shapes")
 
 
 _RADIAL_ZERO = {0: np.array([0, 1.0, 0]), 1: np.array([0, 0, 1.0]), 2: np.array([1.0, 0, 0])}
@@ -291,5 +278,5 @@ def radial_shapes(shapes: Iterable[Asset], radius: float, axis: Any = "+z", cent
         t = math.radians(theta)
         target = c + r * (math.cos(t) * first + math.sin(t) * second)
         box = _aabb(shape, func)
-        placed.append(_moved(shape, target - (box[0] + box[1]) / 2))
-    return _container("Radial Shapes", placed)
+        placed.append(translated(shape, target - (box[0] + box[1]) / 2))
+    return concat_shapes(placed, label="Radial Shapes")

@@ -107,10 +107,7 @@ def export_manifest(asset: Asset, filepath: str | os.PathLike | None = None, *,
                               include_transforms=include_transforms,
                               include_joints=include_joints, include_children=include_children)
     if filepath is not None:
-        path = os.fspath(filepath)
-        if os.path.dirname(path):
-            os.makedirs(os.path.dirname(path), exist_ok=True)
-        with open(path, "w", encoding="utf-8") as fh:
-            json.dump(manifest, fh, indent=indent, sort_keys=True, ensure_ascii=False)
-            fh.write("\n")
+        from adsl.atomic import atomic_write
+
+        atomic_write(filepath, json.dumps(manifest, indent=indent, sort_keys=True, ensure_ascii=False) + "\n")
     return manifest

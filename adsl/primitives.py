@@ -26,9 +26,6 @@ __all__ = [
     "cube", "sphere", "cylinder", "cone", "rounded_cube",
 ]  # fmt: skip
 
-KINDS = ("cube", "sphere", "cylinder", "cone", "rounded_cube")
-
-
 @dataclass(frozen=True, eq=False)
 class Primitive:
     """One primitive solid: ``world = xform @ local`` (read-only values)."""

@@ -163,11 +163,6 @@ class JointSpec:
                 m[:3, 3] = a / n * float(q)
         return m
 
-    def clamp(self, q: float) -> float:
-        if self.limit is None:
-            return float(q)
-        return float(min(max(q, self.limit[0]), self.limit[1]))
-
 
 @dataclass(frozen=True, eq=False)
 class Scene:
@@ -230,9 +225,6 @@ class Scene:
     @property
     def triangle_count(self) -> int:
         return sum(p.triangle_count for p in self.parts)
-
-    def parts_of_link(self, link: str) -> list[Part]:
-        return [p for p in self.parts if p.link == link]
 
     # -- kinematics ----------------------------------------------------
     def joint_values(self, overrides: Mapping[str, float] | None = None) -> dict[str, float]:

@@ -168,7 +168,7 @@ def primitive_mesh(prim, pose: np.ndarray | None, tolerance: float):
     a = prim.matrix if pose is None else pose @ prim.matrix
     verts = v @ a[:3, :3].T + a[:3, 3]
     faces = f[:, ::-1] if np.linalg.det(a[:3, :3]) < 0 else f
-    return verts, np.ascontiguousarray(faces), primitive_mesh_deviation(prim, pose, tolerance)
+    return verts, np.ascontiguousarray(faces), dev * prim.surface_scale(pose)
 
 
 class Solid:

@@ -95,12 +95,13 @@ def transform_shape(shape: Asset, matrix: Any) -> Asset:
 def translate_shape(shape: Asset, offset: Any) -> Asset:
     """A copy of ``shape`` moved by ``offset``."""
     shape = ensure_asset(shape, "translate_shape")
+    return translated(shape, as_vec3(offset, "offset", "translate_shape"))
+
+
+def translated(shape: Asset, delta: np.ndarray) -> Asset:
+    """``shape`` moved by the (checked) vector ``delta``, its cached box moved along."""
     m = np.eye(4)
-    m[:3, 3] = as_vec3(offset, "offset", "translate_shape")
-    return _translated(shape, m)
-
-
-def _translated(shape: Asset, m: np.ndarray) -> Asset:
+    m[:3, 3] = delta
     out = rebuild(shape, m)
     box = shape._cache.get("bounds")
     if box is not None:  # a translation moves the exact box exactly
