@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import fnmatch
 from collections.abc import Iterable
 from typing import TYPE_CHECKING
 
@@ -62,8 +61,11 @@ def nodes(scene: "Scene", selector: str | None = None) -> list[NodeInfo]:
     ``selector`` keeps the nodes whose path matches the glob (per segment,
     ``**`` for any depth) and their descendants.
     """
+    from adsl.checks.select import PathIndex
+
     leaves = {p.path: p for p in scene.parts}
-    order = scene.node_paths
+    index = PathIndex(scene.paths, scene.label)  # node path -> the leaf parts under it, built once
+    order = index.node_paths
     children: dict[str, list[str]] = {path: [] for path in order}
     for path in order:
         if "/" in path:
@@ -72,9 +74,7 @@ def nodes(scene: "Scene", selector: str | None = None) -> list[NodeInfo]:
     for path in order:
         if selector and not _selected(path, selector):
             continue
-        under = [p for q, p in leaves.items() if q == path or q.startswith(path + "/")]
-        if not under:
-            continue
+        under = [scene.parts[i] for i in index.leaves[path]]
         lo = np.min([p.bounds[0] for p in under], axis=0)
         hi = np.max([p.bounds[1] for p in under], axis=0)
         leaf = leaves.get(path)
@@ -90,22 +90,18 @@ def nodes(scene: "Scene", selector: str | None = None) -> list[NodeInfo]:
 
 
 def _selected(path: str, selector: str) -> bool:
-    """``selector`` matches ``path`` or one of its ancestors."""
+    """``selector`` matches ``path`` or one of its ancestors (the checker's own glob rules)."""
+    from adsl.checks.select import match_path
+
     segments = path.split("/")
-    return any(glob_match("/".join(segments[:i]), selector) for i in range(1, len(segments) + 1))
+    return any(match_path(selector, "/".join(segments[:i])) for i in range(1, len(segments) + 1))
 
 
 def glob_match(path: str, selector: str) -> bool:
     """Per-segment glob with ``**`` spanning any number of segments."""
-    return _match(path.split("/"), selector.split("/"))
+    from adsl.checks.select import match_path
 
-
-def _match(parts: list[str], pats: list[str]) -> bool:
-    if not pats:
-        return not parts
-    if pats[0] == "**":
-        return any(_match(parts[i:], pats[1:]) for i in range(len(parts) + 1))
-    return bool(parts) and fnmatch.fnmatchcase(parts[0], pats[0]) and _match(parts[1:], pats[1:])
+    return match_path(selector, path)
 
 
 def fmt_vec(v: Iterable[float]) -> str:
