@@ -196,6 +196,8 @@ class App:
         )
         if good:
             self._remember(rec.asset_id, rec.version, scene)
+            with self._scenes_lock:  # the bytes are in hand: no need to read the file back to hash it
+                _bounded_put(self._digests, (rec.asset_id, rec.version), _content_digest(files["scene.adsl"]))
         return Execution(rec, error, result.stdout or "", float(result.seconds or 0.0),
                          scene if good else None, report, layers)
 
@@ -211,9 +213,6 @@ class App:
         return self.record_run(source, result, asset_id=asset_id, name=name, parent=parent, progress=progress)
 
     # -- stored versions ---------------------------------------------------
-    def version(self, asset_id: str, version: int | None = None) -> VersionRecord:
-        return self.store.get_version(asset_id, version)
-
     def ok_version(self, asset_id: str, version: int | None = None) -> VersionRecord:
         """The version, which must have run successfully."""
         rec = self.store.get_version(asset_id, version)
@@ -309,7 +308,7 @@ class App:
         with self._scenes_lock:
             digest = self._digests.get(key)
         if digest is None:
-            digest = _content_digest(self.store.artifact_path(asset_id, version, "scene.adsl"))
+            digest = _content_digest(self.store.artifact_path(asset_id, version, "scene.adsl").read_bytes())
             with self._scenes_lock:
                 _bounded_put(self._digests, key, digest)
         return digest
@@ -409,20 +408,10 @@ def _bounded_put(table: dict, key: Any, value: Any, limit: int = DIGEST_CACHE_CO
         del table[next(iter(table))]
 
 
-def _content_digest(path: Path) -> str:
-    """SHA-256 of a stored scene's entries (names and uncompressed data).
-
-    Not of the file itself: the zip records when it was written, so equal
-    scenes stored a second apart differ byte for byte.
-    """
-    import zipfile
-
-    h = hashlib.sha256()
-    with zipfile.ZipFile(path) as z:
-        for info in sorted(z.infolist(), key=lambda i: i.filename):
-            h.update(f"{info.filename}\0{info.file_size}\0".encode())
-            h.update(z.read(info))
-    return h.hexdigest()
+def _content_digest(data: bytes) -> str:
+    """SHA-256 of a scene file: ``Scene.to_bytes`` is deterministic (fixed zip
+    timestamps), so equal scenes have equal files."""
+    return hashlib.sha256(data).hexdigest()
 
 
 def _link_or_copy(src: Path, dst: Path) -> None:

@@ -234,12 +234,3 @@ class DslReference(_Model):
     examples: list[str] = Field(default_factory=list, description="Names for adsl://examples/{name}.")
 
 
-def jsonable(value: Any) -> Any:
-    """Numbers and arrays in a form pydantic and JSON accept."""
-    import numpy as np
-
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, (np.floating, np.integer)):
-        return value.item()
-    return value

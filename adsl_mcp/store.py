@@ -373,10 +373,6 @@ class Store:
         rec = self.get_version(asset_id, version)
         return (self.version_dir(asset_id, rec.version) / "program.py").read_text("utf-8")
 
-    def read_file(self, asset_id: str, version: int, rel: str) -> bytes:
-        path = self.artifact_path(asset_id, version, rel)
-        return path.read_bytes()
-
     def read_json(self, asset_id: str, version: int, rel: str) -> Any:
         path = self.artifact_path(asset_id, version, rel)
         if not path.exists():

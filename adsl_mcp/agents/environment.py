@@ -8,6 +8,7 @@ with the same five coroutines works.
 
 from __future__ import annotations
 
+import io
 import json
 from dataclasses import dataclass
 from typing import Any, Protocol
@@ -123,7 +124,7 @@ class AppEnvironment:
 
             out = self.app.render(run.asset_id, run.version, views=8, size=self.view_size, composite=True)
             data = out.composite.read_bytes()
-            with Image.open(out.composite) as img:
+            with Image.open(io.BytesIO(data)) as img:  # the bytes in hand, not a second read
                 width, height = img.size
             return ImagePart(data, "image/png", width=width, height=height)
 

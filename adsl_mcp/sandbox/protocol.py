@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import io
 import json
+import os
 import struct
 import zipfile
 
@@ -89,3 +90,10 @@ def unpack(data: bytes) -> dict:
     if not isinstance(message, dict):
         raise ValueError("control message is not an object")
     return message
+
+
+def write_all(fd: int, data: bytes) -> None:
+    """Write every byte of ``data`` to ``fd`` (a pipe takes a bounded amount per call)."""
+    view = memoryview(data)
+    while view:
+        view = view[os.write(fd, view) :]

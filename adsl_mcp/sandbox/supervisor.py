@@ -304,7 +304,7 @@ def supervise(zygote: Zygote, source: str, config: SandboxConfig, timeout: float
     started = time.monotonic()
     try:
         data = source.encode("utf-8", errors="replace")
-        os.write(code_fd, data) if len(data) < (1 << 16) else _write_all(code_fd, data)
+        protocol.write_all(code_fd, data)
         request = {
             "timeout": timeout,
             "memory": config.memory,
@@ -326,12 +326,6 @@ def supervise(zygote: Zygote, source: str, config: SandboxConfig, timeout: float
         os.close(pidfd)
     outcome.seconds = time.monotonic() - started
     return outcome
-
-
-def _write_all(fd: int, data: bytes) -> None:
-    view = memoryview(data)
-    while view:
-        view = view[os.write(fd, view) :]
 
 
 def _watch(outcome: Outcome, fds: list[int], pidfd: int, deadline: float, config: SandboxConfig) -> None:

@@ -190,11 +190,8 @@ def _read_all(fd: int) -> str:
 
 
 def _finish(res_fd: int, header: dict, scene_bytes: bytes) -> None:
-    frame = protocol.encode_result(header, scene_bytes)
-    view = memoryview(frame)
     try:
-        while view:
-            view = view[os.write(res_fd, view) :]
+        protocol.write_all(res_fd, protocol.encode_result(header, scene_bytes))
     except OSError:
         pass
     try:

@@ -85,7 +85,8 @@ class GlbSource(SceneSource):
     def __init__(self, path: Path, asset_id: str = "model"):
         self.path = Path(path)
         self.asset_id = asset_id
-        head = self.path.read_bytes()[:4]
+        with self.path.open("rb") as fh:  # the magic number only, not the whole model
+            head = fh.read(4)
         if head != b"glTF":
             raise ViewerError(f"{self.path} is not a binary glTF file (it starts with {head!r}, not b'glTF')")
 
