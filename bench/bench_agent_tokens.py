@@ -146,9 +146,11 @@ async def run(view_size: int, trace_path: str | None) -> None:
         kind = ", ".join(dict.fromkeys(c.role for c in calls))
         flag = "" if r == 0 else ("  ok" if text + img <= TARGET else "  OVER")
         print(f"{r:>5} {text:>7} {img:>7} {text + img:>7} {head:>9}  ({kind}){flag}")
-    rounds = [r for r in {c.round for c in trace.calls} if r > 0]
-    mean = sum(c.input_tokens_est for c in trace.calls if c.round > 0) / max(1, len(rounds))
-    print(f"\nmean per round: {mean:.0f} tokens ({mean / PAPER_TOKENS_PER_ROUND:.0%} of the paper's ~31k)")
+    totals = [sum(c.input_tokens_est for c in trace.calls if c.round == r)
+              for r in sorted({c.round for c in trace.calls}) if r > 0]
+    mean = sum(totals) / max(1, len(totals))
+    print(f"\nmean per round: {mean:.0f} tokens, max {max(totals, default=0)} "
+          f"({mean / PAPER_TOKENS_PER_ROUND:.0%} of the paper's ~31k)")
     print("\nper role, mean estimated input tokens per call:")
     for role in dict.fromkeys(c.role for c in trace.calls):
         calls = [c for c in trace.calls if c.role == role]
