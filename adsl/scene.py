@@ -46,6 +46,7 @@ __all__ = ["Part", "Link", "JointSpec", "Scene", "SCENE_FORMAT_VERSION"]
 
 SCENE_FORMAT_VERSION = 1
 ROOT_LINK = "base"
+DEFAULT_DENSITY = 1000.0  # kg/m^3 (water) for a part without its own density
 JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed")
 
 

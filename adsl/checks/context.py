@@ -14,6 +14,7 @@ from adsl.checks.select import Node, SelectorError
 
 __all__ = ["MAX_LISTED", "Context"]
 
+DEEP_OVERLAP = 0.10  # overlap above this fraction of the smaller part is always a failure
 MAX_LISTED = 8  # parts named in one message before "... and N more"
 
 

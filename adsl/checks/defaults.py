@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from adsl.checks.context import Context, listing
+from adsl.checks.context import DEEP_OVERLAP, Context, listing
 from adsl.checks.geometry import Geometry
 from adsl.checks.hints import fmt_volume, name_of, names, unpenetrate_hint
 from adsl.checks.joints import attached_verdict, clearance_verdict
@@ -24,7 +24,6 @@ from adsl.checks.structure import floating_verdict
 
 __all__ = ["DEEP_OVERLAP", "MAX_PAIR_VERDICTS", "default_verdicts"]
 
-DEEP_OVERLAP = 0.10  # overlap above this fraction of the smaller part is an error
 SHALLOW_OVERLAP = 0.05  # ... above this fraction (or tol^3 * 1000 in volume), a warning
 MAX_PAIR_VERDICTS = 20  # deep-overlap pairs reported one by one; the rest in one verdict
 MOTION_SAMPLES = 5  # poses per joint in the default clearance sweep: both limits and three between

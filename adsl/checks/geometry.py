@@ -383,13 +383,14 @@ class Geometry:
         between two sets (leaves within one set are not compared)."""
         sb = set(b)
         a = [i for i in a if i not in sb]
+        sa = set(a)
         total, depth, worst, worst_vol = 0.0, 0.0, None, 0.0
         for i, j in self.near_pairs(a, b):
             vol, dep = self.overlap(i, j)
             total += vol
             depth = max(depth, dep)
             if vol > worst_vol:
-                worst, worst_vol = ((i, j) if i in set(a) else (j, i)), vol
+                worst, worst_vol = ((i, j) if i in sa else (j, i)), vol
         return total, depth, worst
 
     def union_bounds(self, leaves: Sequence[int]) -> np.ndarray:

@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from adsl.checks.context import Context, listing
+from adsl.checks.context import DEEP_OVERLAP, Context, listing
 from adsl.checks.hints import fmt_volume, name_of, place_hint, separation
 from adsl.checks.schema import Verdict
 from adsl.scene import JointSpec, Scene
@@ -265,7 +265,7 @@ def clearance_verdict(ctx: Context, j: JointSpec, deep: float | None = None) -> 
     at_rest = {pair: geo.overlap(*pair)[0] for pair in geo.near_pairs(mov, rest)}
     qs = _samples(j, c.samples)
     # With the default limit, also a tenth of the smaller part (see no_overlap).
-    relative = None if c.max_volume is not None else 0.1
+    relative = None if c.max_volume is not None else DEEP_OVERLAP
     hits = _collisions(geo, j.name, qs, mov, rest, at_rest, limit, relative)
     if not hits:
         return ctx.verdict(True, f"joint {c.name!r} moves through [{qs[0]:g}, {qs[-1]:g}] without hitting anything "
@@ -333,13 +333,7 @@ def _safe_range(j: JointSpec, qs: list[float], bad: set[float], collides) -> str
         last = None
         for q in samples:
             if q in bad:
-                if last is None:
-                    return None
-                ok, hit = last, q
-                for _ in range(_BISECTIONS):
-                    mid = (ok + hit) / 2
-                    ok, hit = (ok, mid) if collides(mid) else (mid, hit)
-                return ok
+                return None if last is None else _last_good(last, q, collides)
             last = q
         return last
 
@@ -357,7 +351,16 @@ def check_attached(ctx: Context) -> Verdict:
 
 
 RANGE_SAMPLES = 9  # poses of attached(at="range"): both limits and seven between
-_BISECTIONS = 12  # steps when searching the last attached value of a limit
+_BISECTIONS = 12  # halvings when searching where a joint's trouble starts
+
+
+def _last_good(ok: float, bad: float, fails) -> float:
+    """The value nearest ``bad`` (to 1/4096 of the interval) from which ``ok`` is
+    reached without ``fails``: where a collision or a detachment begins."""
+    for _ in range(_BISECTIONS):
+        mid = (ok + bad) / 2
+        ok, bad = (ok, mid) if fails(mid) else (mid, bad)
+    return ok
 
 
 def _attach_poses(j: JointSpec, at: str) -> list[float]:
@@ -455,11 +458,7 @@ def _detach_hint(ctx: Context, j: JointSpec, a: str, b: str, loose, child, paren
         return (f"{na} swings away from {nb} as the joint turns, so the joint axis misses where they meet: put "
                 f"the joint origin on the axle or pivot line through their contact.")  # fmt: skip
     def last_attached(bad: float) -> float:
-        ok = j.initial
-        for _ in range(_BISECTIONS):
-            mid = (ok + bad) / 2
-            ok, bad = (mid, bad) if _gap(ctx, j, mid, child, parent)[0] else (ok, mid)
-        return ok
+        return _last_good(j.initial, bad, lambda q: not _gap(ctx, j, q, child, parent)[0])
 
     # from rest towards the nearest detached pose on each side
     up = [x[0] for x in loose if x[0] > j.initial]

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from adsl.checks.context import Context, listing
+from adsl.checks.context import DEEP_OVERLAP, Context, listing
 from adsl.checks.hints import (
     anchors_for,
     fmt_volume,
@@ -242,7 +242,7 @@ def check_no_overlap(ctx: Context) -> Verdict:
         # With the default limit, small parts still fail when a tenth of the
         # smaller one is buried (tol^3 * 1000 can exceed a small part's volume).
         smaller = min(node_volume[na], node_volume[nb])
-        if vol <= limit and (c.max_volume is not None or vol <= 0.1 * smaller):
+        if vol <= limit and (c.max_volume is not None or vol <= DEEP_OVERLAP * smaller):
             continue
         x, y, inter = worst
         if abs(geo.volumes[x]) > abs(geo.volumes[y]):

@@ -11,6 +11,7 @@ from adsl.checks.context import Context, listing
 from adsl.checks.hints import gap_hint, name_of, names, place_hint, separation
 from adsl.checks.schema import Verdict
 from adsl.checks.select import SelectorError
+from adsl.scene import DEFAULT_DENSITY
 
 __all__ = [
     "check_connected",
@@ -24,7 +25,6 @@ __all__ = [
     "floating_verdict",
 ]  # fmt: skip
 _AXES = "xyz"
-WATER = 1000.0  # kg/m^3: the density of a part without one (as export_urdf's default)
 
 
 def check_exists(ctx: Context) -> Verdict:
@@ -413,7 +413,7 @@ def check_stable(ctx: Context) -> Verdict:
                            hint="Give the parts positive volume.")  # fmt: skip
     # Weigh each part by its density relative to water, the default, so an asset
     # without densities gets exactly the volume-weighted centre it always had.
-    relative = np.array([1.0 if d is None else d / WATER for d in
+    relative = np.array([1.0 if d is None else d / DEFAULT_DENSITY for d in
                          (geo.scene.parts[i].density for i in leaves)])
     weights = vols * relative
     com = (geo.centroids[leaves] * weights[:, None]).sum(axis=0) / weights.sum()

@@ -56,6 +56,7 @@ import numpy as np
 from adsl.export._frames import apply, quaternion_xyzw
 from adsl.export._io import output_path, write_files
 from adsl.export._prepare import scene_for_export, unit_scale
+from adsl.export.mesh import material_name
 from adsl.scene import ROOT_LINK, Scene
 
 __all__ = ["export_glb", "glb_bytes", "Y_UP_ROTATION"]
@@ -283,9 +284,8 @@ def _trs(matrix: np.ndarray) -> tuple[list[float], list[float]]:
 
 
 def _material(color, alpha: float) -> dict:
-    hexa = "".join(f"{round(c * 255):02x}" for c in (*color, alpha))
     mat = {
-        "name": f"rgba_{hexa}",
+        "name": material_name(color, alpha),
         "pbrMetallicRoughness": {
             "baseColorFactor": [*map(float, color), float(alpha)],
             "metallicFactor": 0.0,

@@ -57,7 +57,8 @@ def export_mesh(obj, path) -> str:
     return path
 
 
-def _material_name(color, alpha: float) -> str:
+def material_name(color, alpha: float) -> str:
+    """The name every exporter gives the material of one colour: ``rgba_<8 hex digits>``."""
     return "rgba_" + "".join(f"{round(c * 255):02x}" for c in (*color, alpha))
 
 
@@ -69,7 +70,7 @@ def obj_and_mtl(pieces: Sequence[Piece], mtl_filename: str, title: str = "") -> 
     materials: dict[str, tuple] = {}
     offset = 1  # OBJ indices are 1-based and global across objects
     for piece in pieces:
-        name = _material_name(piece.color, piece.alpha)
+        name = material_name(piece.color, piece.alpha)
         materials.setdefault(name, (piece.color, piece.alpha))
         out.write(f"o {_obj_name(piece.name)}\nusemtl {name}\n")
         # One %-format per block is much faster than numpy.savetxt's per-row loop.

@@ -43,8 +43,8 @@ from adsl.export._frames import apply, fmt, rpy
 from adsl.export._io import output_path, publish_tree
 from adsl.export._prepare import scene_for_export, unit_scale
 from adsl.export.lint import lint_urdf
-from adsl.export.mesh import Piece, obj_and_mtl, stl_bytes
-from adsl.scene import ROOT_LINK, Scene
+from adsl.export.mesh import Piece, material_name, obj_and_mtl, stl_bytes
+from adsl.scene import DEFAULT_DENSITY, ROOT_LINK, Scene
 
 __all__ = ["export_urdf", "build_model", "DEFAULT_EFFORT", "DEFAULT_VELOCITY"]
 
@@ -54,7 +54,7 @@ MESH_DIR = "meshes"
 
 
 def export_urdf(
-    obj, path, *, density: float = 1000.0, units: str | None = None, merge_fixed: bool = True
+    obj, path, *, density: float = DEFAULT_DENSITY, units: str | None = None, merge_fixed: bool = True
 ) -> str:
     """Write ``obj`` (Asset or Scene) as a URDF bundle at ``path`` (``.urdf``).
 
@@ -82,7 +82,7 @@ def export_urdf(
 
 
 def to_urdf(
-    obj, *, name: str = "robot", density: float = 1000.0, units: str | None = None,
+    obj, *, name: str = "robot", density: float = DEFAULT_DENSITY, units: str | None = None,
     merge_fixed: bool = True,
 ) -> str:
     """The URDF text :func:`export_urdf` would write as ``<name>.urdf``, without
@@ -168,7 +168,7 @@ class _Names:
 
 
 def build_model(
-    scene: Scene, *, scale: float = 1.0, density: float = 1000.0, merge_fixed: bool = True
+    scene: Scene, *, scale: float = 1.0, density: float = DEFAULT_DENSITY, merge_fixed: bool = True
 ) -> UrdfModel:
     """The URDF structure of ``scene`` (no files written)."""
     joint_of = _parent_joints(scene)
@@ -391,8 +391,7 @@ def urdf_xml(model: UrdfModel, mesh_files: dict[str, tuple[str, str]]) -> bytes:
             ET.SubElement(visual, "origin", xyz="0 0 0", rpy="0 0 0")
             ET.SubElement(ET.SubElement(visual, "geometry"), "mesh", filename=visual_file)
             color, alpha = _dominant_color(link.pieces)
-            hexa = "".join(f"{round(c * 255):02x}" for c in (*color, alpha))
-            material = ET.SubElement(visual, "material", name=f"rgba_{hexa}")
+            material = ET.SubElement(visual, "material", name=material_name(color, alpha))
             ET.SubElement(material, "color", rgba=fmt(*color, alpha))
             collision = ET.SubElement(el, "collision", name=f"{link.name}_collision")
             ET.SubElement(collision, "origin", xyz="0 0 0", rpy="0 0 0")
