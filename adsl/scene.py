@@ -270,13 +270,7 @@ class Scene:
         """A copy with every link moved to ``joint_values`` (others at initial)."""
         if not joint_values:
             return self
-        rest = self.link_frames(None)
-        now = self.link_frames(joint_values)
-        moved = {}
-        for name in rest:
-            delta = now[name] @ np.linalg.inv(rest[name])
-            if not np.allclose(delta, np.eye(4), atol=1e-12):
-                moved[name] = delta
+        moved = self.link_moves(joint_values)
         if not moved:
             return self
         parts = []
@@ -290,6 +284,17 @@ class Scene:
         initial = self.joint_values(joint_values)
         joints = tuple(replace(j, initial=initial[j.name]) for j in self.joints)
         return replace(self, parts=tuple(parts), joints=joints)
+
+    def link_moves(self, joint_values: Mapping[str, float] | None) -> dict[str, np.ndarray]:
+        """``{link: 4x4}`` world moves from the initial pose to ``joint_values``,
+        for the links that move at all."""
+        rest, now = self.link_frames(None), self.link_frames(joint_values)
+        moves = {}
+        for name in rest:
+            delta = now[name] @ np.linalg.inv(rest[name])
+            if np.abs(delta - np.eye(4)).max() > 1e-12:
+                moves[name] = delta
+        return moves
 
     # -- serialisation -------------------------------------------------
     def to_bytes(self) -> bytes:

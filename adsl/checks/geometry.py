@@ -122,12 +122,7 @@ class Geometry:
         geo.bounds = np.stack([p.bounds for p in posed.parts]) if posed.parts else base.bounds
         geo._base = base
         geo._dist, geo._overlap, geo._poses, geo._components = {}, {}, {}, {}
-        rest, now = base.scene.link_frames(None), base.scene.link_frames(dict(joint_values))
-        moved = {}
-        for link in rest:
-            d = now[link] @ np.linalg.inv(rest[link])
-            if np.abs(d - np.eye(4)).max() > 1e-12:
-                moved[link] = d
+        moved = base.scene.link_moves(dict(joint_values))
         geo._delta = {i: moved[p.link] for i, p in enumerate(base.scene.parts) if p.link in moved}
         geo._centroids = None
         geo._is_box = base.is_box.copy()

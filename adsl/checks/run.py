@@ -42,12 +42,8 @@ def as_scene(asset_or_scene: Any) -> Scene:
     """A Scene passes through; an Asset is evaluated (cached) by ``adsl.evaluate``."""
     if isinstance(asset_or_scene, Scene):
         return asset_or_scene
-    try:
-        from adsl.evaluate import as_scene as evaluate_as_scene
-    except ImportError:  # the language package is not importable
-        raise TypeError(
-            f"check_constraints needs a Scene or an Asset, got {type(asset_or_scene).__name__}"
-        ) from None
+    from adsl.evaluate import as_scene as evaluate_as_scene  # only Assets need the geometry kernel
+
     return evaluate_as_scene(asset_or_scene)
 
 
