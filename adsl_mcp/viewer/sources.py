@@ -128,8 +128,8 @@ class StoreSource(SceneSource):
             for v in self.store.versions(self.asset_id)
         ]
 
-    def latest_ok(self) -> int:
-        ok = [v["version"] for v in self.versions() if v["status"] == "ok"]
+    def latest_ok(self, history: list[dict[str, Any]] | None = None) -> int:
+        ok = [v["version"] for v in (history or self.versions()) if v["status"] == "ok"]
         if not ok:
             raise ViewerError(
                 f"asset {self.asset_id!r} has no version that ran successfully; "
@@ -169,7 +169,8 @@ class StoreSource(SceneSource):
         return version
 
     def manifest(self, version: int | None = None) -> dict[str, Any]:
-        version = self._ok_version(version)
+        history = self.versions()  # once: it picks the latest and goes out with the manifest
+        version = self._ok_version(self.latest_ok(history) if version is None else version)
         key = (str(self.store.root), self.asset_id, version)
         with _CACHE_LOCK:
             cached = _CACHE.get(key)
@@ -182,4 +183,4 @@ class StoreSource(SceneSource):
                 while len(_CACHE) > _CACHE_SIZE:
                     _CACHE.popitem(last=False)
         # the history grows, so it is attached fresh on every request
-        return {**cached, "versions": self.versions()}
+        return {**cached, "versions": history}
