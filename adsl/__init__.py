@@ -6,9 +6,9 @@ own modules and are loaded on first use, so importing the language stays
 cheap inside the sandbox.
 """
 
-from adsl.core import *  # noqa: F401,F403
+from adsl.core import *  # noqa: F403
 from adsl.core import __all__ as _core_all
-from adsl.scene import Scene  # noqa: F401
+from adsl.scene import Scene
 
 # name -> module that defines it; imported lazily by __getattr__.
 _LAZY = {
@@ -24,7 +24,7 @@ _LAZY = {
 
 # The lazy names stay out of __all__: a star-import would otherwise load the
 # renderer and exporters into every sandboxed program.
-__all__ = list(_core_all) + ["Scene"]
+__all__ = [*list(_core_all), "Scene"]
 
 
 def __getattr__(name):

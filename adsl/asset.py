@@ -21,8 +21,9 @@ when the node or anything below it changes.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable, Mapping
 from types import MappingProxyType
-from typing import TYPE_CHECKING, Any, Iterable, Mapping
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -32,7 +33,7 @@ from adsl.errors import DslArgumentError, DslLookupError, DslTypeError
 if TYPE_CHECKING:
     from adsl.joints import Joint
 
-__all__ = ["Asset", "concat_shapes", "set_link_color", "get_link_rgba", "set_density", "ensure_asset"]
+__all__ = ["Asset", "concat_shapes", "ensure_asset", "get_link_rgba", "set_density", "set_link_color"]
 
 # Instance fields owned by Asset itself; everything else in __dict__ belongs to
 # user subclasses and is carried over (with Asset references remapped) by copies.
@@ -93,27 +94,27 @@ class Asset:
         self._touch()
 
     @_view
-    def parts(self) -> Mapping[str, "Asset"]:
+    def parts(self) -> Mapping[str, Asset]:
         """Read-only ordered mapping of part name -> rigidly attached child."""
         return MappingProxyType(self._parts)
 
     @_view
-    def joints(self) -> Mapping[str, "Joint"]:
+    def joints(self) -> Mapping[str, Joint]:
         """Read-only ordered mapping of joint name -> :class:`Joint` (``.child`` is the link)."""
         return MappingProxyType(self._joints)
 
     @_view
-    def joint_children(self) -> dict[str, "Asset"]:
+    def joint_children(self) -> dict[str, Asset]:
         """Joint name -> child Asset (a new dict)."""
         return {name: j.child for name, j in self._joints.items()}
 
     @_view
-    def children(self) -> dict[str, "Asset"]:
+    def children(self) -> dict[str, Asset]:
         """Every direct child, parts first then joint children (a new dict)."""
         return {**self._parts, **self.joint_children}
 
     @_view
-    def parent(self) -> "Asset | None":
+    def parent(self) -> Asset | None:
         """The node this one is attached to (as a part, operand or joint child)."""
         return self._parent
 
@@ -129,7 +130,7 @@ class Asset:
         """True for a primitive or boolean node (one leaf solid of the Scene)."""
         return is_solid(self)
 
-    def __getitem__(self, name: str) -> "Asset":
+    def __getitem__(self, name: str) -> Asset:
         children = _children(self)
         if name in children:
             return children[name]
@@ -182,7 +183,7 @@ class Asset:
         )
 
     # -- hierarchy (mutating) -------------------------------------------------
-    def attach_part(self, name: str, shape: "Asset | None" = None) -> "Asset":
+    def attach_part(self, name: str, shape: Asset | None = None) -> Asset:
         """Attach ``shape`` as the rigid part ``name`` and return the attached part.
 
         Mutates the receiver. A shape that already has a parent is copied first
@@ -201,7 +202,7 @@ class Asset:
         self._touch()
         return child
 
-    def detach_part(self, name: str) -> "Asset":
+    def detach_part(self, name: str) -> Asset:
         """Remove the part (or jointed child) ``name`` and return it, unparented."""
         if name in self._parts:
             child = self._parts.pop(name)
@@ -215,7 +216,7 @@ class Asset:
         self._touch()
         return child
 
-    def detach_joint(self, name: str) -> "Asset":
+    def detach_joint(self, name: str) -> Asset:
         """Remove the joint ``name`` and return its child link, unparented."""
         if name not in self._joints:
             names = list(self._joints)
@@ -225,14 +226,14 @@ class Asset:
             )
         return self.detach_part(name)
 
-    def copy(self) -> "Asset":
+    def copy(self) -> Asset:
         """A deep copy of this subtree (same classes, joints and attributes), unparented."""
         return rebuild(self, None)
 
-    def __copy__(self) -> "Asset":
+    def __copy__(self) -> Asset:
         return rebuild(self, None)
 
-    def __deepcopy__(self, memo: dict) -> "Asset":
+    def __deepcopy__(self, memo: dict) -> Asset:
         return rebuild(self, None)
 
     def _check_new_child_name(self, name: Any, func: str, *, allow: str | None = None) -> None:
@@ -249,7 +250,7 @@ class Asset:
                 f"unique among a parent's children: choose another name or detach_part({name!r}) first"
             )
 
-    def _adopt(self, shape: "Asset") -> "Asset":
+    def _adopt(self, shape: Asset) -> Asset:
         """Take ownership of ``shape``: copy it when it already has a parent."""
         node: Asset | None = self
         while node is not None:
@@ -272,7 +273,7 @@ class Asset:
 
     # -- joints (mutating; implemented in adsl.joints) -------------------------
     def revolute(self, child, *, axis=(0, 0, 1), limit=(-math.pi, math.pi), origin=(0, 0, 0),
-                 initial=0.0, joint_name=None, effort=None, velocity=None) -> "Asset":
+                 initial=0.0, joint_name=None, effort=None, velocity=None) -> Asset:
         """Joint ``child`` (a part name or an Asset) by a hinge; returns the child link.
 
         ``axis`` is in the joint frame (``origin``'s rotation applied); angles in
@@ -285,7 +286,7 @@ class Asset:
                                velocity=velocity)
 
     def prismatic(self, child, *, axis=(0, 0, 1), limit=(0.0, 1.0), origin=None, initial=0.0,
-                  towards=None, joint_name=None, effort=None, velocity=None) -> "Asset":
+                  towards=None, joint_name=None, effort=None, velocity=None) -> Asset:
         """Joint ``child`` by a slider along ``axis`` (joint frame); returns the child link.
 
         ``towards`` (a sibling name, an Asset, a point or ``'origin'``) flips the
@@ -297,7 +298,7 @@ class Asset:
                                initial=initial, joint_name=joint_name, effort=effort,
                                velocity=velocity, towards=towards)
 
-    def fixed(self, child, *, joint_name=None, origin=None) -> "Asset":
+    def fixed(self, child, *, joint_name=None, origin=None) -> Asset:
         """Make ``child`` its own rigidly fixed link; returns the child link."""
         from adsl.joints import ergonomic_joint
 
@@ -306,7 +307,7 @@ class Asset:
 
     def attach_joint(self, joint_name, child_link, *, joint_type="revolute", axis=(0, 0, 1),
                      origin=None, limit=None, initial=0.0, effort=None,
-                     velocity=None) -> "Asset":
+                     velocity=None) -> Asset:
         """Low-level joint: ``axis`` is in the **parent** frame; returns the child link."""
         from adsl.joints import attach_joint
 
@@ -315,7 +316,7 @@ class Asset:
                             velocity=velocity)
 
     # -- appearance ------------------------------------------------------------
-    def set_link_color(self, color=(1.0, 1.0, 1.0), *, alpha: float = 1.0) -> "Asset":
+    def set_link_color(self, color=(1.0, 1.0, 1.0), *, alpha: float = 1.0) -> Asset:
         """Set this node's link colour (used for link-level exports); returns self."""
         self._link_color = color3(color, "color", "set_link_color")
         self._link_alpha = alpha01(alpha, "alpha", "set_link_color")
@@ -432,7 +433,7 @@ def rebuild(node: Asset, matrix: np.ndarray | None) -> Asset:
     are remapped to the new nodes; the inputs are never touched."""
     memo: dict[int, Asset] = {}
     out = _rebuild(node, matrix, memo)
-    for old_id, new in memo.items():
+    for _old_id, new in memo.items():
         for key, value in list(new.__dict__.items()):
             if key not in _INTERNAL:
                 new.__dict__[key] = _remap(value, memo)

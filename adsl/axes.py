@@ -7,22 +7,23 @@ from __future__ import annotations
 
 import difflib
 import math
+from collections.abc import Sequence
 from numbers import Real
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 
 from adsl.errors import DslArgumentError, DslTypeError
 
 __all__ = [
+    "AXIS_NAMES",
     "P",
     "T",
     "as_vec3",
+    "axis_index",
     "parse_axis",
     "signed_axis",
     "unsigned_axis_name",
-    "axis_index",
-    "AXIS_NAMES",
 ]
 
 AXIS_NAMES = ("+x", "-x", "+y", "-y", "+z", "-z")
@@ -41,7 +42,7 @@ class P(np.ndarray):
     sequence of three numbers.
     """
 
-    def __new__(cls, *values: Any) -> "P":
+    def __new__(cls, *values: Any) -> P:
         data = values[0] if len(values) == 1 else values
         return as_vec3(data, "P").view(cls)
 
@@ -49,7 +50,7 @@ class P(np.ndarray):
 class T(np.ndarray):
     """A 4x4 affine transform (a float ndarray); ``T()`` is the identity."""
 
-    def __new__(cls, matrix: Any = None) -> "T":
+    def __new__(cls, matrix: Any = None) -> T:
         if matrix is None:
             return np.eye(4).view(cls)
         return as_matrix4(matrix, "T").view(cls)

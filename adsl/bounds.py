@@ -18,9 +18,18 @@ from adsl.errors import DslArgumentError, DslTypeError
 from adsl.solids import DEFAULT_TOLERANCE, boolean_solid
 
 __all__ = [
-    "leaves", "shape_aabb", "shape_min", "shape_max", "shape_size", "shape_center",
-    "shape_anchor", "shape_support", "shape_bounds_along", "shape_extent_along",
-    "anchor_fractions", "ANCHOR_TOKENS",
+    "ANCHOR_TOKENS",
+    "anchor_fractions",
+    "leaves",
+    "shape_aabb",
+    "shape_anchor",
+    "shape_bounds_along",
+    "shape_center",
+    "shape_extent_along",
+    "shape_max",
+    "shape_min",
+    "shape_size",
+    "shape_support",
 ]  # fmt: skip
 
 ANCHOR_TOKENS = {
@@ -60,7 +69,7 @@ def _leaf_bounds(leaf: Asset, pose: np.ndarray | None) -> np.ndarray | None:
 
 
 def _boxes(shape: Asset) -> np.ndarray:
-    return np.array([b for b in (_leaf_bounds(l, p) for l, p in leaves(shape)) if b is not None])
+    return np.array([b for b in (_leaf_bounds(leaf, path) for leaf, path in leaves(shape)) if b is not None])
 
 
 def _aabb(shape: Any, func: str) -> np.ndarray:
@@ -118,7 +127,7 @@ def anchor_fractions(anchor: Any, func: str = "shape_anchor", name: str = "ancho
         if not token or token in _CENTER_WORDS:
             continue
         if token not in ANCHOR_TOKENS:
-            valid = list(ANCHOR_TOKENS) + ["center"]
+            valid = [*list(ANCHOR_TOKENS), "center"]
             raise DslArgumentError(
                 f"{func}: {name} {anchor!r} has unknown token {token!r}; combine "
                 f"{', '.join(valid)} with '_' (e.g. 'left_front_top'){suggest(_ANCHOR_SYNONYMS.get(token, token), valid)}"

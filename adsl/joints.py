@@ -21,7 +21,7 @@ from adsl.asset import Asset, _children, ensure_asset
 from adsl.axes import as_matrix4, as_vec3, finite, parse_axis, rotation3, suggest
 from adsl.errors import DslArgumentError, DslLookupError, DslTypeError
 
-__all__ = ["Joint", "JOINT_TYPES", "normalize_limit", "as_origin"]
+__all__ = ["JOINT_TYPES", "Joint", "as_origin", "normalize_limit"]
 
 JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed")
 _SLACK = 1e-9
@@ -172,7 +172,7 @@ class Joint:
             m[:3, 3] = self.axis * q
         return m
 
-    def rebuilt(self, child: Asset, parent: Asset, matrix: np.ndarray | None) -> "Joint":
+    def rebuilt(self, child: Asset, parent: Asset, matrix: np.ndarray | None) -> Joint:
         """A copy bound to ``child``/``parent``, with its frame mapped by ``matrix``."""
         new = object.__new__(Joint)
         new.__dict__.update(self.__dict__)

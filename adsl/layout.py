@@ -8,7 +8,8 @@ round parts and booleans touch what they are placed against.
 from __future__ import annotations
 
 import math
-from typing import Any, Iterable, Sequence
+from collections.abc import Iterable, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -19,8 +20,14 @@ from adsl.errors import DslArgumentError, DslTypeError
 from adsl.transforms import rotate_shape, translated
 
 __all__ = [
-    "align_centers", "align_anchors", "place_on_axis", "offset_from",
-    "distribute_along_axis", "stack_shapes", "grid_shapes", "radial_shapes",
+    "align_anchors",
+    "align_centers",
+    "distribute_along_axis",
+    "grid_shapes",
+    "offset_from",
+    "place_on_axis",
+    "radial_shapes",
+    "stack_shapes",
 ]  # fmt: skip
 
 

@@ -11,9 +11,10 @@ therefore exact bounds, under any transform.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -22,8 +23,17 @@ from adsl.axes import alpha01, as_vec3, color3, is_number, non_negative, parse_a
 from adsl.errors import DslArgumentError, DslTypeError
 
 __all__ = [
-    "Primitive", "Cube", "Sphere", "Cylinder", "Cone", "RoundedCube",
-    "cube", "sphere", "cylinder", "cone", "rounded_cube",
+    "Cone",
+    "Cube",
+    "Cylinder",
+    "Primitive",
+    "RoundedCube",
+    "Sphere",
+    "cone",
+    "cube",
+    "cylinder",
+    "rounded_cube",
+    "sphere",
 ]  # fmt: skip
 
 @dataclass(frozen=True, eq=False)
@@ -38,7 +48,7 @@ class Primitive:
     alpha: float | None
 
     @classmethod
-    def make(cls, kind: str, params: dict, color, alpha, func: str) -> "Primitive":
+    def make(cls, kind: str, params: dict, color, alpha, func: str) -> Primitive:
         local = _local_matrix(kind, params)
         for v in params.values():
             if isinstance(v, np.ndarray):
@@ -49,7 +59,7 @@ class Primitive:
         return cls(kind, MappingProxyType(params), xform, local,
                    color3(color, "color", func), alpha01(alpha, "alpha", func))
 
-    def transformed(self, m: np.ndarray) -> "Primitive":
+    def transformed(self, m: np.ndarray) -> Primitive:
         xform = m @ self.xform
         matrix = m @ self.matrix
         xform.setflags(write=False)

@@ -35,14 +35,14 @@ import io
 import json
 import math
 import zipfile
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
-from typing import Iterable, Mapping, Sequence
 
 import numpy as np
 
 from adsl.axes import rotation3
 
-__all__ = ["Part", "Link", "JointSpec", "Scene", "SCENE_FORMAT_VERSION"]
+__all__ = ["SCENE_FORMAT_VERSION", "JointSpec", "Link", "Part", "Scene"]
 
 SCENE_FORMAT_VERSION = 1
 ROOT_LINK = "base"
@@ -92,7 +92,7 @@ class Part:
 
     @property
     def triangle_count(self) -> int:
-        return int(len(self.faces))
+        return len(self.faces)
 
     def trimesh(self):
         """This part as a ``trimesh.Trimesh`` (imported lazily)."""
@@ -266,7 +266,7 @@ class Scene:
             frame(link.name)
         return frames
 
-    def posed(self, joint_values: Mapping[str, float] | None) -> "Scene":
+    def posed(self, joint_values: Mapping[str, float] | None) -> Scene:
         """A copy with every link moved to ``joint_values`` (others at initial)."""
         if not joint_values:
             return self
@@ -306,7 +306,7 @@ class Scene:
             "units": self.units,
             "labels": self.labels,
             "emptied": list(self.emptied),
-            "links": [[l.name, l.path, l.parent_joint] for l in self.links],
+            "links": [[link.name, link.path, link.parent_joint] for link in self.links],
             "joints": [
                 {
                     "name": j.name,
@@ -352,7 +352,7 @@ class Scene:
         return buf.getvalue()
 
     @classmethod
-    def from_bytes(cls, data: bytes) -> "Scene":
+    def from_bytes(cls, data: bytes) -> Scene:
         """Decode :meth:`to_bytes` output; raises ``ValueError`` on anything else."""
         try:
             z = zipfile.ZipFile(io.BytesIO(data))
@@ -421,7 +421,7 @@ class Scene:
         return str(atomic_write(path, self.to_bytes()))
 
     @classmethod
-    def load(cls, path) -> "Scene":
+    def load(cls, path) -> Scene:
         with open(path, "rb") as fh:
             return cls.from_bytes(fh.read())
 
@@ -433,7 +433,7 @@ class Scene:
         *,
         label: str = "Scene",
         colors: Mapping[str, Sequence[float]] | None = None,
-    ) -> "Scene":
+    ) -> Scene:
         """A single-link scene from ``{path: trimesh-like}`` (anything with
         ``vertices`` and ``faces``). Meant for tests and imported meshes."""
         items = meshes.items() if isinstance(meshes, Mapping) else meshes

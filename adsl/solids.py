@@ -22,8 +22,17 @@ from manifold3d import Manifold, OpType
 from adsl.errors import DslArgumentError, GeometryError
 from adsl.primitives import cone_end_radii
 
-__all__ = ["DEFAULT_TOLERANCE", "Solid", "segments_for", "primitive_mesh",
-           "boolean_solid", "check_tolerance", "manifold_from_mesh", "merge_duplicate_vertices", "union_mesh"]
+__all__ = [
+    "DEFAULT_TOLERANCE",
+    "Solid",
+    "boolean_solid",
+    "check_tolerance",
+    "manifold_from_mesh",
+    "merge_duplicate_vertices",
+    "primitive_mesh",
+    "segments_for",
+    "union_mesh",
+]
 
 DEFAULT_TOLERANCE = 0.005
 _MAX_SEGMENTS = 512
@@ -183,7 +192,7 @@ class Solid:
         self._world: Manifold | None = None
         self._arrays: tuple[np.ndarray, np.ndarray] | None = None
 
-    def transformed(self, m: np.ndarray) -> "Solid":
+    def transformed(self, m: np.ndarray) -> Solid:
         stretch = float(np.linalg.norm(m[:3, :3], 2))
         frame = m if self.frame is None else m @ self.frame
         return Solid(self.local, frame, self.deviation * stretch)

@@ -41,7 +41,7 @@ if TYPE_CHECKING:
 
 log = logging.getLogger("adsl_mcp")
 
-__all__ = ["App", "Execution", "Rendered", "Exported", "UserError", "EXPORT_FORMATS", "apply_edits"]
+__all__ = ["EXPORT_FORMATS", "App", "Execution", "Exported", "Rendered", "UserError", "apply_edits"]
 
 EXPORT_FORMATS = ("glb", "obj", "stl", "ply", "urdf")
 MIME = {
@@ -70,7 +70,7 @@ class Execution:
     error: ErrorInfo | None
     stdout: str
     seconds: float
-    scene: "Scene | None" = None
+    scene: Scene | None = None
     report: dict | None = None
     layers: list[str] = field(default_factory=list)
 
@@ -225,7 +225,7 @@ class App:
             f"so it has no geometry.{alt} Fix it with edit_program or run_program, or pass version=."
         )
 
-    def scene(self, asset_id: str, version: int | None = None) -> "Scene":
+    def scene(self, asset_id: str, version: int | None = None) -> Scene:
         rec = self.ok_version(asset_id, version)
         key = (rec.asset_id, rec.version)
         with self._scenes_lock:
@@ -242,7 +242,7 @@ class App:
             self._remember(*key, scene)
             return scene
 
-    def _remember(self, asset_id: str, version: int, scene: "Scene") -> None:
+    def _remember(self, asset_id: str, version: int, scene: Scene) -> None:
         """Keep decoded scenes, newest last, within a count and a triangle budget."""
         with self._scenes_lock:
             self._scenes[(asset_id, version)] = scene
@@ -424,7 +424,7 @@ def _link_or_copy(src: Path, dst: Path) -> None:
     os.replace(tmp, dst)
 
 
-def _render(scene: "Scene", folder: Path, **params: Any):
+def _render(scene: Scene, folder: Path, **params: Any):
     """Render views and write them as ``folder/<i>.png``; returns the RenderedViews."""
     from adsl.render import RenderUnavailable, render_views, to_png
 
@@ -466,7 +466,7 @@ def _refusals_as_user_errors(what: str) -> Iterator[None]:
         raise UserError(f"{what}: {exc}") from exc
 
 
-def _resolve_joints(scene: "Scene", values: Mapping[str, float]) -> dict[str, float]:
+def _resolve_joints(scene: Scene, values: Mapping[str, float]) -> dict[str, float]:
     """``values`` keyed by full joint names, after checking each name and limit.
 
     A nested joint may be named by its last segment (``elbow`` for
@@ -494,7 +494,7 @@ def _resolve_joints(scene: "Scene", values: Mapping[str, float]) -> dict[str, fl
     return resolved
 
 
-def _outside_limit(name: str, joint: "JointSpec", q: float) -> str:
+def _outside_limit(name: str, joint: JointSpec, q: float) -> str:
     """Why ``q`` is refused, with the unit, and the radians when ``q`` looks like degrees."""
     lo, hi = joint.limit
     unit = "metres"
@@ -507,7 +507,7 @@ def _outside_limit(name: str, joint: "JointSpec", q: float) -> str:
             f"pass a value from {lo:.4g} to {hi:.4g}")
 
 
-def _default_report(scene: "Scene") -> dict:
+def _default_report(scene: Scene) -> dict:
     from adsl.checks import default_checks
 
     return default_checks(scene).model_dump(mode="json")

@@ -4,8 +4,15 @@ from __future__ import annotations
 
 from pathlib import Path
 
-__all__ = ["reference", "example", "example_names", "example_source", "examples_dir",
-           "REFERENCE_URI", "EXAMPLE_URI"]
+__all__ = [
+    "EXAMPLE_URI",
+    "REFERENCE_URI",
+    "example",
+    "example_names",
+    "example_source",
+    "examples_dir",
+    "reference",
+]
 
 REFERENCE_URI = "adsl://docs/reference"
 EXAMPLE_URI = "adsl://docs/example"

@@ -39,15 +39,15 @@ from typing import Any
 from adsl.atomic import atomic_write
 
 __all__ = [
-    "Store",
+    "ASSET_ID_PATTERN",
     "AssetRecord",
-    "VersionRecord",
+    "Store",
     "StoreError",
     "UnknownAssetError",
     "UnknownVersionError",
-    "ASSET_ID_PATTERN",
-    "default_workspace",
+    "VersionRecord",
     "atomic_write",
+    "default_workspace",
 ]
 
 ASSET_ID_PATTERN = r"^[a-z0-9][a-z0-9_-]{0,63}$"
@@ -178,7 +178,7 @@ class Store:
             )
 
     # -- connections -----------------------------------------------------
-    def _connect(self) -> "_Borrowed":
+    def _connect(self) -> _Borrowed:
         """This thread's connection (opened once per thread and process).
 
         Connections are kept rather than closed: closing the last one in WAL

@@ -19,7 +19,7 @@ def _v(a) -> tuple[float, float, float]:
     return tuple(round(float(x), _DIGITS) + 0.0 for x in a)  # + 0.0 drops -0.0
 
 
-def part_boxes(scene: "Scene") -> list[PartBox]:
+def part_boxes(scene: Scene) -> list[PartBox]:
     return [
         PartBox(
             path=p.path, link=p.link, kind=p.kind, min=_v(p.bounds[0]), max=_v(p.bounds[1]),
@@ -29,7 +29,7 @@ def part_boxes(scene: "Scene") -> list[PartBox]:
     ]
 
 
-def joint_infos(scene: "Scene") -> list[JointInfo]:
+def joint_infos(scene: Scene) -> list[JointInfo]:
     return [
         JointInfo(
             name=j.name, type=j.joint_type, parent=j.parent, child=j.child, axis=_v(j.axis),
@@ -55,7 +55,7 @@ def anchors(lo: np.ndarray, hi: np.ndarray) -> AnchorSet:
     )
 
 
-def nodes(scene: "Scene", selector: str | None = None) -> list[NodeInfo]:
+def nodes(scene: Scene, selector: str | None = None) -> list[NodeInfo]:
     """Every hierarchy node (containers and leaf parts) in tree order.
 
     ``selector`` keeps the nodes whose path matches the glob (per segment,

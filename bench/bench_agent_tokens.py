@@ -26,13 +26,13 @@ import anyio
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from adsl_mcp import docs  # noqa: E402
-from adsl_mcp.agents.backends import Completion  # noqa: E402
-from adsl_mcp.agents.environment import AppEnvironment  # noqa: E402
-from adsl_mcp.agents.loop import AgentLoop  # noqa: E402
-from adsl_mcp.agents.trace import estimate_tokens  # noqa: E402
-from adsl_mcp.app import App  # noqa: E402
-from adsl_mcp.config import ServerConfig  # noqa: E402
+from adsl_mcp import docs
+from adsl_mcp.agents.backends import Completion
+from adsl_mcp.agents.environment import AppEnvironment
+from adsl_mcp.agents.loop import AgentLoop
+from adsl_mcp.agents.trace import estimate_tokens
+from adsl_mcp.app import App
+from adsl_mcp.config import ServerConfig
 
 PAPER_TOKENS_PER_ROUND = 31_000
 TARGET = 15_000

@@ -15,10 +15,10 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-import numpy as np  # noqa: E402
+import numpy as np
 
-from adsl import *  # noqa: E402,F403
-from adsl.evaluate import evaluate  # noqa: E402
+from adsl import *
+from adsl.evaluate import evaluate
 
 REPEATS = 5
 

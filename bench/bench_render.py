@@ -24,12 +24,12 @@ import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 
-import numpy as np  # noqa: E402
+import numpy as np
 
-from adsl.render import render_views  # noqa: E402
-from adsl.render._gl import load_pyrender, run_on_gl_thread  # noqa: E402
-from adsl.render.camera import orbit_azimuths  # noqa: E402
-from adsl.scene import Scene  # noqa: E402
+from adsl.render import render_views
+from adsl.render._gl import load_pyrender, run_on_gl_thread
+from adsl.render.camera import orbit_azimuths
+from adsl.scene import Scene
 
 
 def table_with_books() -> Scene:
@@ -186,8 +186,8 @@ def main() -> None:
             # Interleave so both sides see the same background load.
             ours, bare = [], []
             for _ in range(args.repeat):
-                ours.append(timed(lambda: render_views(scene, size=size), 1))
-                bare.append(timed(lambda: floor(scene, size), 1))
+                ours.append(timed(lambda scene=scene, size=size: render_views(scene, size=size), 1))
+                bare.append(timed(lambda scene=scene, size=size: floor(scene, size), 1))
             med = lambda xs, i: statistics.median(x[i] for x in xs)  # noqa: E731
             rows.append(
                 (name, scene.triangle_count, size, med(ours, 0), med(bare, 0), med(ours, 1), med(bare, 1))

@@ -60,7 +60,7 @@ async def bench(examples: list[str], repeat: int) -> dict[str, dict[str, float]]
                 await c.call_tool("render_views", {"asset_id": asset, "size": 512})
                 fresh = iter(range(10_000))
                 calls = {
-                    "run_program (render, new geometry)": ("run_program", lambda: {
+                    "run_program (render, new geometry)": ("run_program", lambda source=source, fresh=fresh: {
                         "source": source + MARKER.format(z=0.005 + next(fresh) * 1e-4), "render": True,
                         "view_size": 512}),
                     "run_program (render, same geometry)": ("run_program", {

@@ -12,9 +12,10 @@ from __future__ import annotations
 import json
 import threading
 from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
-from typing import Any, Callable
+from typing import Any
 
 Answer = str | Callable[[dict[str, Any]], str]
 
@@ -161,7 +162,7 @@ class FakeEndpoint:
         return {"ADSL_LLM_PROVIDER": self.flavour, "ADSL_LLM_BASE_URL": self.base_url,
                 "ADSL_LLM_API_KEY": "test-key", "ADSL_LLM_MODEL": "scripted"}
 
-    def __enter__(self) -> "FakeEndpoint":
+    def __enter__(self) -> FakeEndpoint:
         self.thread.start()
         return self
 

@@ -12,7 +12,7 @@ import math
 import numpy as np
 import trimesh
 
-from adsl.scene import JointSpec, Link, Part, Scene  # noqa: F401 (re-exported for tests)
+from adsl.scene import JointSpec, Link, Part, Scene
 
 
 def box(path, link, center, extents, color=(0.8, 0.8, 0.8), alpha=1.0):

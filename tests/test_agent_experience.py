@@ -10,7 +10,6 @@ import pytest
 from mcp import Client
 
 
-
 def text_of(result) -> str:
     return "\n".join(c.text for c in result.content if c.type == "text")
 

@@ -5,11 +5,18 @@ from __future__ import annotations
 import io
 
 import pytest
+from _agent_fakes import FakeEndpoint, Script
 from PIL import Image
 
-from _agent_fakes import FakeEndpoint, Script
-from adsl_mcp.agents.backends import (AnthropicBackend, BackendError, ImagePart, Message, NotConfigured,
-                                      OpenAIBackend, backend_from_env)
+from adsl_mcp.agents.backends import (
+    AnthropicBackend,
+    BackendError,
+    ImagePart,
+    Message,
+    NotConfigured,
+    OpenAIBackend,
+    backend_from_env,
+)
 
 SYSTEM = "role: planner\nYou plan."
 

@@ -9,10 +9,10 @@ import json
 import warnings
 
 import pytest
+from _agent_fakes import FakeEndpoint, Script, sampling_callback
 from mcp import Client, MCPDeprecationWarning
 from PIL import Image
 
-from _agent_fakes import FakeEndpoint, Script, sampling_callback
 from adsl_mcp.app import App
 from adsl_mcp.config import ServerConfig
 from adsl_mcp.server import build_server

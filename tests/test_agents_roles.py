@@ -6,9 +6,9 @@ import json
 
 import pytest
 
+from adsl_mcp.agents.answers import AnswerError, extract_program, extract_revision, parse_answer
 from adsl_mcp.agents.backends import ImagePart
 from adsl_mcp.agents.memory import CheckSummary, Memory
-from adsl_mcp.agents.answers import AnswerError, extract_program, extract_revision, parse_answer
 from adsl_mcp.agents.roles import ROLES, CodeCritique, ImageCritique, ObjectPlan, system_prompt
 
 PLAN = ObjectPlan(object_name="stool", components=[{"name": "seat", "description": "disc"}],
@@ -24,7 +24,7 @@ def test_system_prompts_come_from_the_shared_prompt_files(role):
     assert text.splitlines()[0] == f"role: {role}"
     first_line = load_prompt(role).body.splitlines()[0]
     assert first_line in text  # the server's MCP prompt for this role, not a copy
-    assert "REQUEST-TEXT" in text or role == "debugger" and "$request" not in text
+    assert "REQUEST-TEXT" in text or (role == "debugger" and "$request" not in text)
     assert "Answer format:" in text
     # Full docs for the Planner and Coder, the signature summary for the Debugger
     # and Code Critic, none for the Image Critic; never the notes on the paper.

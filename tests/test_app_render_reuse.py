@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import os
 
-
-
 PROGRAM = """from adsl import *
 box = Asset("box")
 box.attach_part("body", Cube(({w}, 0.2, 0.1), center=(0, 0, 0.05), color=(0.2, 0.5, 0.8)))

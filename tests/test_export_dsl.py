@@ -7,19 +7,19 @@ import math
 import struct
 import xml.etree.ElementTree as ET
 
+import _export_programs as programs
 import numpy as np
 import pytest
 import trimesh
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-import _export_programs as programs
 import adsl
+from adsl.axes import rotation3
 from adsl.evaluate import evaluate
 from adsl.export import export_urdf, glb_bytes
 from adsl.export._frames import quaternion_xyzw, rpy
 from adsl.export.lint import is_closed
-from adsl.axes import rotation3
 
 
 def _doc(data: bytes) -> dict:

@@ -8,14 +8,14 @@ import shutil
 import struct
 import subprocess
 
+import _export_scenes as scenes
 import numpy as np
 import pytest
-from external_tools import needs
 import trimesh
+from external_tools import needs
 
-import _export_scenes as scenes
-from adsl.export import export_glb, glb_bytes
 from adsl.axes import rotation3
+from adsl.export import export_glb, glb_bytes
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 VALIDATE = os.path.join(ROOT, "tests", "validate_gltf.mjs")
@@ -64,7 +64,7 @@ def test_three_js_loads_upright_with_paths_and_transparency(tmp_path):
     files = [export_glb(scenes.ALL[name](), tmp_path / f"{name}.glb") for name in names]
     run = subprocess.run(["node", THREE_LOAD, *map(str, files)], capture_output=True, text=True, timeout=60)
     assert run.returncode == 0, run.stderr
-    for name, line in zip(names, run.stdout.splitlines()):
+    for name, line in zip(names, run.stdout.splitlines(), strict=False):
         scene, report = scenes.ALL[name](), json.loads(line)
         lo, hi = scene.bounds
         # aDSL (x, y, z) is three.js (x, z, -y).

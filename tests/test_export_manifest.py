@@ -10,7 +10,7 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
-from adsl.core import *  # noqa: F403
+from adsl.core import *
 
 
 def _hinged_box():

@@ -10,14 +10,14 @@ import subprocess
 import xml.etree.ElementTree as ET
 from dataclasses import replace
 
+import _export_scenes as scenes
 import numpy as np
 import pytest
-from external_tools import needs
 import trimesh
+from external_tools import needs
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-import _export_scenes as scenes
 from adsl.export import URDFLintError, export_urdf, lint_urdf
 from adsl.scene import Part
 
@@ -47,7 +47,7 @@ def test_check_urdf_accepts(bundles, name):
 
 
 def test_structure_and_names(bundles):
-    scene, path = bundles["cabinet"]
+    _scene, path = bundles["cabinet"]
     robot = ET.parse(path).getroot()
     links = [l.get("name") for l in robot.findall("link")]
     # The knob's fixed joint is merged into the drawer: 4 rigid bodies.
@@ -241,7 +241,7 @@ def test_fixed_joints_kept_when_not_merging(tmp_path):
     scene = scenes.cabinet()
     path = export_urdf(scene, tmp_path / "c.urdf", merge_fixed=False)
     robot = ET.parse(path).getroot()
-    knob = [j for j in robot.findall("joint") if j.get("name") == "knob"][0]
+    knob = next(j for j in robot.findall("joint") if j.get("name") == "knob")
     assert knob.get("type") == "fixed" and knob.find("axis") is None
     assert subprocess.run(["check_urdf", path], capture_output=True).returncode == 0
     values = _test_values(scene)
@@ -274,7 +274,7 @@ def test_geometry_free_link_gets_a_tiny_positive_mass(tmp_path):
     scene = scenes.laptop()
     frameless = replace(scene, parts=(scene.parts[0],))  # the lid link keeps no geometry
     robot = ET.parse(export_urdf(frameless, tmp_path / "l.urdf")).getroot()
-    lid = [l for l in robot.findall("link") if l.get("name") == "lid"][0]
+    lid = next(l for l in robot.findall("link") if l.get("name") == "lid")
     assert lid.find("visual") is None
     assert 0 < float(lid.find("inertial/mass").get("value")) < 1e-3
     assert math.isclose(float(robot.find("link/inertial/mass").get("value")),
@@ -300,7 +300,7 @@ def test_random_joint_frames_match_in_mujoco(tmp_path_factory, euler, offset, ax
     arm.apply_transform(origin)
     scene = replace(
         scenes.table(),
-        parts=scenes.table().parts + (Part("arm", "arm", arm.vertices, arm.faces),),
+        parts=(*scenes.table().parts, Part("arm", "arm", arm.vertices, arm.faces)),
         links=(scenes.Link("base", ""), scenes.Link("arm", "arm", "arm")),
         joints=(scenes.joint("arm", kind, "base", "arm", origin, axis,
                              None if kind == "continuous" else (-1.0, 1.0)),),

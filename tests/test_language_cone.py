@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 
 import adsl
 import adsl.core
-from adsl import *  # noqa: F403
+from adsl import *
 from adsl.evaluate import evaluate
 
 FAST = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])

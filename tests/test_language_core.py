@@ -9,7 +9,7 @@ import pytest
 
 import adsl
 import adsl.core
-from adsl import *  # noqa: F403
+from adsl import *
 from adsl.evaluate import evaluate
 from adsl.scene import Scene
 
@@ -268,7 +268,7 @@ def test_language_nested_joint_order_independent():
 
     a, b = cabinet(True), cabinet(False)
     assert [j.name for j in a.joints] == ["door", "door/knob"]
-    for pa, pb in zip(a.parts, b.parts):
+    for pa, pb in zip(a.parts, b.parts, strict=False):
         assert pa.path == pb.path and pa.link == pb.link
         np.testing.assert_allclose(pa.vertices, pb.vertices, atol=1e-12)
     for values in ({}, {"door": 0.3, "door/knob": 2.0}):
@@ -315,7 +315,7 @@ def test_language_evaluate_cache_invalidation_and_roundtrip():
     assert evaluate(a).paths == ["s", "s/inner", "c"]
     back = Scene.from_bytes(s2.to_bytes())
     assert back.paths == s2.paths
-    for p, q in zip(back.parts, s2.parts):
+    for p, q in zip(back.parts, s2.parts, strict=False):
         np.testing.assert_array_equal(p.vertices, q.vertices)
         np.testing.assert_array_equal(p.faces, q.faces)
         assert p.color == q.color and p.kind == q.kind

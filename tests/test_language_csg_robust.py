@@ -15,7 +15,7 @@ import numpy as np
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from adsl import *  # noqa: F403
+from adsl import *
 from adsl.evaluate import evaluate
 from adsl.transforms import rotation_matrix
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from adsl import *  # noqa: F403
+from adsl import *
 from adsl.evaluate import as_scene, evaluate
 from adsl.scene import Scene
 

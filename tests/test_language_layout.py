@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from adsl import *  # noqa: F403
+from adsl import *
 from adsl.evaluate import evaluate
 
 
@@ -62,7 +62,7 @@ def test_language_bounds_queries_and_empty():
     close(shape_max(shape), [2, 0.5, 0.5])
     close(shape_size(shape), [2, 1, 1])
     close(shape_center(shape), [1, 0, 0])
-    lo, hi = shape_aabb(shape)
+    lo, _hi = shape_aabb(shape)
     lo[0] = 99  # results are fresh arrays
     assert shape_min(shape)[0] == 0
     with pytest.raises(ValueError, match="has no geometry"):

@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 import adsl.core
-from adsl.core import *  # noqa: F403
+from adsl.core import *
 from adsl.evaluate import evaluate
 
 PRELUDE = "from adsl.core import *\n"
@@ -224,8 +224,8 @@ def _stub_params():
     for node in ast.parse(SIGNATURES).body:
         a = node.args
         positional = [p.arg for p in a.args]
-        defaults = dict(zip(positional[len(positional) - len(a.defaults):], a.defaults))
-        defaults.update({p.arg: d for p, d in zip(a.kwonlyargs, a.kw_defaults) if d is not None})
+        defaults = dict(zip(positional[len(positional) - len(a.defaults):], a.defaults, strict=False))
+        defaults.update({p.arg: d for p, d in zip(a.kwonlyargs, a.kw_defaults, strict=False) if d is not None})
         yield node.name, positional, [p.arg for p in a.kwonlyargs], a.vararg, defaults
 
 
@@ -281,7 +281,7 @@ def test_paper_desk_snippet_legs_stand_under_the_desktop_corners():
     close(shape_aabb(top), [[-0.7, -0.35, 0.70], [0.7, 0.35, 0.76]])
     assert list(scene.parts) == ["desktop", "legs"] and list(scene.legs.parts) == [
         "leg_1", "leg_2", "leg_3", "leg_4"]
-    for leg, (sx, sy) in zip(scene.legs.parts.values(), ((-1, -1), (-1, 1), (1, -1), (1, 1))):
+    for leg, (sx, sy) in zip(scene.legs.parts.values(), ((-1, -1), (-1, 1), (1, -1), (1, 1)), strict=False):
         lo, hi = shape_aabb(leg)
         assert lo[2] == pytest.approx(0.0) and hi[2] == pytest.approx(shape_min(top)[2])
         # inside the footprint, in the corner named by the signs

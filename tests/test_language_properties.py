@@ -8,7 +8,7 @@ import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from adsl import *  # noqa: F403
+from adsl import *
 from adsl.evaluate import evaluate
 
 FAST = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -79,7 +79,7 @@ def test_language_stack_gaps(shapes, gap, axis):
     pile = stack_shapes(shapes, axis=axis, gap=gap)
     boxes = [shape_aabb(p) for p in pile.parts.values()]
     np.testing.assert_allclose(shape_center(pile.part_0), shape_center(shapes[0]), atol=1e-12)
-    for prev, nxt, src in zip(boxes, boxes[1:], shapes[1:]):
+    for prev, nxt, src in zip(boxes, boxes[1:], shapes[1:], strict=False):
         lead = nxt[0][k] if sign > 0 else -nxt[1][k]
         trail = prev[1][k] if sign > 0 else -prev[0][k]
         assert abs(lead - trail - gap) < 1e-9
@@ -147,7 +147,7 @@ def test_language_scene_pose_matches_joint_meaning(frame_axis, frame_angle, axis
     origin = translation_matrix(pivot) @ rotation_matrix(frame_axis, frame_angle)
     robot = Asset("robot")
     robot.attach_part("base_plate", Cube((1, 1, 0.1)))
-    robot.attach_part("arm", Cube((0.2, 0.6, 0.1), center=np.asarray(pivot) + (0, 0.3, 0)))
+    robot.attach_part("arm", Cube((0.2, 0.6, 0.1), center=(*np.asarray(pivot), 0, 0.3, 0)))
     lim = (-2.0, 2.0)
     if kind == "revolute":
         robot.revolute("arm", axis=axis, origin=origin, limit=lim)

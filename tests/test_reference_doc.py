@@ -15,7 +15,7 @@ FENCE = re.compile(r"^```python\n(.*?)^```", re.S | re.M)
 def _blocks():
     for name in ("reference.md", "example.md"):
         text = (DOCS / name).read_text()
-        for i, match in enumerate(FENCE.finditer(text)):
+        for _i, match in enumerate(FENCE.finditer(text)):
             line = text[: match.start()].count("\n") + 2
             yield pytest.param(name, line, match.group(1), id=f"{name}:{line}")
 

@@ -170,7 +170,7 @@ def test_id_palette_is_distinct_and_avoids_the_background():
 def test_depth_mode_matches_the_part_silhouettes(markers, parts):
     depth = render_views(markers, size=SIZE, mode="depth")
     assert depth.depths is not None and len(depth.depths) == 8
-    for d, ids in zip(depth.depths, parts):
+    for d, ids in zip(depth.depths, parts, strict=False):
         covered = (ids != WHITE).any(axis=-1)
         assert d.dtype == np.float32
         assert ((d > 0) != covered).mean() < 0.01
@@ -263,7 +263,7 @@ def test_joint_values_render_the_pose(chest):
 
 def test_renders_are_deterministic(markers, shaded):
     again = render_views(markers, size=SIZE)
-    assert all(np.array_equal(a, b) for a, b in zip(shaded, again))
+    assert all(np.array_equal(a, b) for a, b in zip(shaded, again, strict=False))
 
 
 # -- threads -------------------------------------------------------------------
@@ -285,7 +285,7 @@ def test_any_thread_can_render(markers, shaded):
         t.join()
     assert not errors
     for views in results:
-        assert all(np.array_equal(a, b) for a, b in zip(views, shaded))
+        assert all(np.array_equal(a, b) for a, b in zip(views, shaded, strict=False))
 
     async def from_event_loop():
         ticks = 0
@@ -386,7 +386,7 @@ def test_an_asset_renders_like_its_scene():
     direct = render_views(asset, size=64, views=2, mode="parts")
     via_scene = render_views(evaluate(asset), size=64, views=2, mode="parts")
     assert set(direct.legend) == {"left", "right"}
-    assert all(np.array_equal(a, b) for a, b in zip(direct, via_scene))
+    assert all(np.array_equal(a, b) for a, b in zip(direct, via_scene, strict=False))
     with pytest.raises(TypeError, match="expected an Asset or a Scene"):
         render_views("not an asset")
 

@@ -118,7 +118,7 @@ def test_floor_renders_are_deterministic():
     for bottom in (0.3, -0.2):
         first = render_views(cube_at(bottom), size=64, views=3)
         again = render_views(cube_at(bottom), size=64, views=3)
-        assert all(np.array_equal(a, b) for a, b in zip(first, again))
+        assert all(np.array_equal(a, b) for a, b in zip(first, again, strict=False))
 
 
 def test_the_floor_sits_at_zero_and_turns_see_through_only_when_pierced():

@@ -94,7 +94,7 @@ def test_bytes_round_trip_is_lossless(tmp_path):
     back = Scene.load(path)
     assert back.label == scene.label
     assert [l for l in back.links] == list(scene.links)
-    for a, b in zip(scene.parts, back.parts):
+    for a, b in zip(scene.parts, back.parts, strict=False):
         assert a.path == b.path and a.link == b.link and a.color == b.color
         assert np.array_equal(a.vertices, b.vertices)
         assert np.array_equal(a.faces, b.faces)

@@ -57,7 +57,7 @@ async def test_run_program_returns_boxes_checks_image_and_progress(server, mode)
     assert out["ok"] is True and out["version"] == 1 and out["parent"] is None and out["status"] == "ok"
     assert out["asset_id"].startswith("my-laptop-")
     assert out["part_count"] == 5 and {p["path"] for p in out["parts"]} >= {"base", "keyboard", "lid/screen"}
-    lid = [j for j in out["joints"] if j["name"] == "lid"][0]
+    lid = next(j for j in out["joints"] if j["name"] == "lid")
     assert lid["type"] == "revolute" and lid["limit"] == [0.0, 2.0]
     assert out["checks"]["passed"] is True and out["checks"]["total"] >= 5 and out["checks"]["failed"] == 0
     assert {v["kind"] for v in out["checks"]["verdicts"]} >= {"connected", "no_overlap", "grounded"}

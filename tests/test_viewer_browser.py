@@ -171,7 +171,7 @@ def test_lid_slider_poses_the_lid_as_the_dsl_does(served, tmp_path):
     q = out["slider_q"]
     assert abs(q - 0.1) < 0.003  # the slider's step snaps the value
     np.testing.assert_allclose(out["slider_box"], scene.posed({"lid": q}).part("lid/shell").bounds, atol=1e-5)
-    for v, (q, shell, lid) in zip(targets, out["poses"]):
+    for v, (q, shell, lid) in zip(targets, out["poses"], strict=False):
         assert q == pytest.approx(min(v, 2.0))
         posed = scene.posed({"lid": q})
         np.testing.assert_allclose(shell, posed.part("lid/shell").bounds, atol=1e-5)
@@ -370,7 +370,7 @@ def test_exported_glb_keeps_its_joints_in_the_viewer(tmp_path):
         server.close()
     assert out["paths"] == sorted(scene.paths)
     assert out["joint"] == ["lid", [0.0, 2.0], pytest.approx(1.3)]
-    for v, boxes in zip([0, 0.7, 2.0], out["poses"]):
+    for v, boxes in zip([0, 0.7, 2.0], out["poses"], strict=False):
         posed = scene.posed({"lid": v})
         for path, box in boxes.items():
             np.testing.assert_allclose(box, posed.part(path).bounds, atol=1e-5, err_msg=f"{path} at {v}")

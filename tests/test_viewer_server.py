@@ -71,13 +71,13 @@ def test_manifest_meshes_are_link_local_and_json_clean(seed, links):
     text = json.dumps(manifest, allow_nan=False)  # strict JSON: the browser must parse it
     assert json.loads(text)["asset_version"] == 3
     frames = scene.link_frames()
-    for part, entry in zip(scene.parts, manifest["parts"]):
+    for part, entry in zip(scene.parts, manifest["parts"], strict=False):
         local = decode_array(entry["positions"], "<f4", 3).astype(float)
         world = local @ frames[part.link][:3, :3].T + frames[part.link][:3, 3]
         np.testing.assert_allclose(world, part.vertices, atol=1e-5)
         np.testing.assert_array_equal(decode_array(entry["indices"], "<u4", 3), part.faces)
         assert entry["box"] == part.bounds.tolist()
-    for j, entry in zip(scene.joints, manifest["joints"]):
+    for j, entry in zip(scene.joints, manifest["joints"], strict=False):
         np.testing.assert_allclose(np.reshape(entry["origin"], (4, 4)), j.origin)
         np.testing.assert_allclose(entry["axis_local"], j.axis_local)
         expected = {"fixed": None, "continuous": [-np.pi, np.pi]}.get(j.joint_type, list(j.limit or ()))
@@ -109,7 +109,7 @@ def test_javascript_kinematics_match_scene_link_frames(tmp_path):
     )
     proc = subprocess.run(["node", str(tmp_path / "run.mjs")], capture_output=True, text=True, timeout=60)
     assert proc.returncode == 0, proc.stderr
-    for (posed, rest), (want_posed, want_rest) in zip(json.loads(proc.stdout), expected):
+    for (posed, rest), (want_posed, want_rest) in zip(json.loads(proc.stdout), expected, strict=False):
         for name, frame in want_posed.items():
             np.testing.assert_allclose(np.reshape(posed[name], (4, 4)), frame, atol=1e-9)
             np.testing.assert_allclose(np.reshape(rest[name], (4, 4)), want_rest[name], atol=1e-9)

@@ -11,11 +11,11 @@ from __future__ import annotations
 
 import os
 import shutil
-from typing import Mapping
+from collections.abc import Mapping
 
 from adsl.atomic import temp_beside
 
-__all__ = ["output_path", "write_files", "publish_tree"]
+__all__ = ["output_path", "publish_tree", "write_files"]
 
 
 def output_path(path, suffixes: tuple[str, ...], what: str) -> str:

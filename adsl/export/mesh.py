@@ -12,14 +12,15 @@ from __future__ import annotations
 
 import io
 import os
-from typing import NamedTuple, Sequence
+from collections.abc import Sequence
+from typing import NamedTuple
 
 import numpy as np
 
 from adsl.export._io import output_path, write_files
 from adsl.export._prepare import scene_for_export
 
-__all__ = ["export_mesh", "Piece", "obj_and_mtl", "stl_bytes", "ply_bytes", "MESH_SUFFIXES"]
+__all__ = ["MESH_SUFFIXES", "Piece", "export_mesh", "obj_and_mtl", "ply_bytes", "stl_bytes"]
 
 MESH_SUFFIXES = (".obj", ".stl", ".ply", ".glb")
 
@@ -96,7 +97,7 @@ def _obj_name(name: str) -> str:
 def _concatenate(pieces: Sequence[Piece]) -> tuple[np.ndarray, np.ndarray]:
     vertices = np.concatenate([p.vertices for p in pieces]).astype(np.float64)
     offsets = np.cumsum([0] + [len(p.vertices) for p in pieces[:-1]])
-    faces = np.concatenate([p.faces + o for p, o in zip(pieces, offsets)])
+    faces = np.concatenate([p.faces + o for p, o in zip(pieces, offsets, strict=False)])
     return vertices, faces
 
 

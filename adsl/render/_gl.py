@@ -26,10 +26,11 @@ from __future__ import annotations
 import os
 import queue
 import threading
+from collections.abc import Callable
 from concurrent.futures import Future
-from typing import Any, Callable
+from typing import Any
 
-__all__ = ["load_pyrender", "run_on_gl_thread", "GLContext", "RenderUnavailable", "EGL_HELP"]
+__all__ = ["EGL_HELP", "GLContext", "RenderUnavailable", "load_pyrender", "run_on_gl_thread"]
 
 _pyrender = None
 _import_lock = threading.Lock()

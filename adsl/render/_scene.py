@@ -19,8 +19,15 @@ from adsl.render.colors import srgb_to_linear
 from adsl.scene import Scene
 
 __all__ = [
-    "PartStyle", "GlScene", "Ground", "build_gl_scene", "part_nodes", "ground_for", "ground_radii",
-    "GROUND_RGB", "FLOOR_Z",
+    "FLOOR_Z",
+    "GROUND_RGB",
+    "GlScene",
+    "Ground",
+    "PartStyle",
+    "build_gl_scene",
+    "ground_for",
+    "ground_radii",
+    "part_nodes",
 ]
 
 #: Light grey ground, shown where nothing shadows it.
@@ -285,7 +292,7 @@ def part_nodes(
         out.append((node, style))
     for double_sided, chunks in merged.items():
         if chunks:
-            arrays = tuple(np.concatenate(column) for column in zip(*chunks))
+            arrays = tuple(np.concatenate(column) for column in zip(*chunks, strict=False))
             name = "_opaque_parts_2sided" if double_sided else "_opaque_parts"
             out.append(
                 (_node(pyrender, name, arrays, np.eye(4), translucent=False, double_sided=double_sided), None)

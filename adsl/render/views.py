@@ -9,14 +9,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from adsl.errors import DslArgumentError, DslLookupError
 from adsl.render._gl import load_pyrender, run_on_gl_thread
 from adsl.render._scene import GlScene, PartStyle, build_gl_scene, gizmo_extent, ground_for
 from adsl.render.camera import Framing, frame_points, orbit_azimuths, orbit_direction, orbit_pose
 from adsl.render.colors import GHOST_ALPHA, GHOST_RGB, HIGHLIGHT_RGB, id_palette, parse_color
-from adsl.errors import DslArgumentError, DslLookupError
 from adsl.scene import Scene
 
-__all__ = ["RenderedViews", "render_views", "view_caption", "warm_up", "MODES"]
+__all__ = ["MODES", "RenderedViews", "render_views", "view_caption", "warm_up"]
 
 MODES = ("shaded", "parts", "depth")
 MAX_VIEWS = 64
@@ -189,7 +189,7 @@ def _styles(scene: Scene, highlighted: list[str], background) -> list[PartStyle]
     ids = id_palette(len(scene.parts), avoid=[background])
     lit = set(highlighted)
     styles = []
-    for part, id_rgb in zip(scene.parts, ids):
+    for part, id_rgb in zip(scene.parts, ids, strict=False):
         rgb, alpha = part.color, part.alpha
         if highlighted:
             rgb, alpha = (HIGHLIGHT_RGB, 1.0) if part.path in lit else (GHOST_RGB, GHOST_ALPHA)
@@ -381,7 +381,7 @@ def warm_up(size: int = 1024) -> float:
         label="warm_up",
         parts=(
             Part("solid", "base", half, faces),
-            Part("glass", "base", half + [1.5, 0.0, 0.0], faces, alpha=0.5),
+            Part("glass", "base", [*half, 1.5, 0.0, 0.0], faces, alpha=0.5),
         ),
     )
     for mode in MODES:

@@ -22,21 +22,22 @@ import base64
 import math
 import os
 import time
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Mapping, Protocol, Sequence
+from typing import Any, Protocol
 
 __all__ = [
-    "ImagePart",
-    "Message",
-    "Completion",
+    "ENV_VARS",
+    "AnthropicBackend",
     "Backend",
     "BackendError",
+    "Completion",
+    "ImagePart",
+    "Message",
     "NotConfigured",
     "OpenAIBackend",
-    "AnthropicBackend",
     "SamplingBackend",
     "backend_from_env",
-    "ENV_VARS",
 ]
 
 # Anthropic caches prompt prefixes from 1024 tokens (2048 on Haiku); a shorter marked prefix is

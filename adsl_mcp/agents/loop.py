@@ -24,8 +24,9 @@ answering ends the loop with the best round so far.
 from __future__ import annotations
 
 import logging
+from collections.abc import Awaitable, Callable
 from dataclasses import asdict, dataclass, field
-from typing import Any, Awaitable, Callable
+from typing import Any
 
 import anyio
 from pydantic import BaseModel
@@ -38,7 +39,7 @@ from adsl_mcp.agents.roles import ROLES, CodeCritique, DebugDecision, ImageCriti
 from adsl_mcp.agents.trace import Trace
 from adsl_mcp.app import UserError
 
-__all__ = ["AgentLoop", "LoopResult", "RoundRecord", "Critique", "PlanningFailed"]
+__all__ = ["AgentLoop", "Critique", "LoopResult", "PlanningFailed", "RoundRecord"]
 
 log = logging.getLogger(__name__)
 
@@ -153,8 +154,7 @@ class AgentLoop:
                 if attempt > retries:
                     raise
                 await self._note(f"round {round_no}: {role} answer rejected ({exc}); asking again")
-                convo = convo + [Message("assistant", [completion.text or "(empty answer)"]),
-                                 Message("user", [f"Your answer could not be used: {exc}"])]
+                convo = [*convo, Message("assistant", [completion.text or "(empty answer)"]), Message("user", [f"Your answer could not be used: {exc}"])]
         raise AssertionError("unreachable")
 
     # -- stages ----------------------------------------------------------------

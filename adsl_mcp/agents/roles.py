@@ -11,15 +11,24 @@ models below). The Coder answers with a fenced Python block instead.
 from __future__ import annotations
 
 import json
+from collections.abc import Mapping
 from dataclasses import dataclass
-from functools import lru_cache
-from typing import Any, Mapping
+from functools import cache
+from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 __all__ = [
-    "Component", "ObjectPlan", "PlannerAnswer", "DebugDecision", "ImageCritique", "CodeCritique",
-    "Role", "ROLES", "SystemPrompt", "system_prompt",
+    "ROLES",
+    "CodeCritique",
+    "Component",
+    "DebugDecision",
+    "ImageCritique",
+    "ObjectPlan",
+    "PlannerAnswer",
+    "Role",
+    "SystemPrompt",
+    "system_prompt",
 ]
 
 
@@ -78,7 +87,7 @@ class PlannerAnswer(ObjectPlan):
     """
 
     @model_validator(mode="after")
-    def _something_to_check(self) -> "PlannerAnswer":
+    def _something_to_check(self) -> PlannerAnswer:
         if not self.checks():
             from adsl.checks.schema import KINDS
 
@@ -120,7 +129,7 @@ class CodeCritique(ImageCritique):
     _corrections = field_validator("image_critic_corrections", mode="before")(_as_list)
 
     @model_validator(mode="after")
-    def _no_approval_with_changes(self) -> "CodeCritique":
+    def _no_approval_with_changes(self) -> CodeCritique:
         # An approval that still asks for changes is not one: the loop would
         # stop while the critic wants another revision.
         if self.approved and self.required_changes:
@@ -155,7 +164,7 @@ _CODER_FORMAT = (
 )
 
 
-@lru_cache(maxsize=None)
+@cache
 def _schema_text(schema: type[BaseModel]) -> str:
     return json.dumps(schema.model_json_schema(), separators=(",", ":"))
 
@@ -177,7 +186,7 @@ class SystemPrompt(str):
 
     stable: int
 
-    def __new__(cls, head: str, tail: str) -> "SystemPrompt":
+    def __new__(cls, head: str, tail: str) -> SystemPrompt:
         obj = super().__new__(cls, head + tail)
         obj.stable = len(head)
         return obj

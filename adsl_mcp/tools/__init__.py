@@ -10,7 +10,7 @@ if TYPE_CHECKING:
     from adsl_mcp.app import App
 
 
-def register_all(mcp: "MCPServer", app: "App") -> None:
+def register_all(mcp: MCPServer, app: App) -> None:
     from adsl_mcp.tools import analysis, exports, programs, views
 
     programs.register(mcp, app)

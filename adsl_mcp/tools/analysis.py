@@ -17,6 +17,7 @@ from adsl_mcp.tools._common import READ_ONLY, Steps, in_thread, respond, viewer_
 from adsl_mcp.tools.programs import AssetId
 from adsl_mcp.tools.views import Version
 
+
 def _as_list(value: Any) -> Any:
     """One constraint object, or the list sent as JSON text, is taken as the list it means."""
     if isinstance(value, str):

@@ -14,13 +14,14 @@ indices: compact, and decoded with one ``Float32Array`` view in the page.
 from __future__ import annotations
 
 import base64
-from typing import Any, Iterable, Mapping
+from collections.abc import Iterable, Mapping
+from typing import Any
 
 import numpy as np
 
 from adsl.scene import Scene
 
-__all__ = ["MANIFEST_FORMAT", "MANIFEST_VERSION", "viewer_manifest", "decode_array"]
+__all__ = ["MANIFEST_FORMAT", "MANIFEST_VERSION", "decode_array", "viewer_manifest"]
 
 MANIFEST_FORMAT = "adsl-viewer"
 MANIFEST_VERSION = 1

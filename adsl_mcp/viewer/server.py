@@ -20,8 +20,8 @@ import json
 import socket
 import threading
 import webbrowser
+from collections.abc import Awaitable, Callable
 from pathlib import Path
-from typing import Awaitable, Callable
 
 from mcp.server.transport_security import TransportSecurityMiddleware, TransportSecuritySettings
 from starlette.applications import Starlette
@@ -32,8 +32,17 @@ from starlette.routing import Route
 
 from .sources import SceneSource, StaticSource, StoreSource, ViewerError
 
-__all__ = ["STATIC_DIR", "LOOPBACK", "loopback_security", "mcp_security", "viewer_routes", "routes_for", "viewer_app",
-           "page_html", "serve"]
+__all__ = [
+    "LOOPBACK",
+    "STATIC_DIR",
+    "loopback_security",
+    "mcp_security",
+    "page_html",
+    "routes_for",
+    "serve",
+    "viewer_app",
+    "viewer_routes",
+]
 
 STATIC_DIR = Path(__file__).parent / "static"
 LOOPBACK = ("127.0.0.1", "localhost", "::1")

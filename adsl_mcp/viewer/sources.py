@@ -7,7 +7,6 @@ versions exist, and the viewer manifest of one of them.
 from __future__ import annotations
 
 import abc
-
 import threading
 from collections import OrderedDict
 from pathlib import Path
@@ -17,7 +16,7 @@ from adsl.scene import Scene
 
 from .manifest import viewer_manifest
 
-__all__ = ["SceneSource", "StaticSource", "StoreSource", "GlbSource", "ViewerError"]
+__all__ = ["GlbSource", "SceneSource", "StaticSource", "StoreSource", "ViewerError"]
 
 
 class ViewerError(Exception):
