@@ -24,7 +24,7 @@ _LAZY = {
 
 # The lazy names stay out of __all__: a star-import would otherwise load the
 # renderer and exporters into every sandboxed program.
-__all__ = [*list(_core_all), "Scene"]
+__all__ = list(_core_all) + ["Scene"]
 
 
 def __getattr__(name):

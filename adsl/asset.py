@@ -33,7 +33,7 @@ from adsl.errors import DslArgumentError, DslLookupError, DslTypeError
 if TYPE_CHECKING:
     from adsl.joints import Joint
 
-__all__ = ["Asset", "concat_shapes", "ensure_asset", "get_link_rgba", "set_density", "set_link_color"]
+__all__ = ["Asset", "concat_shapes", "set_link_color", "get_link_rgba", "set_density", "ensure_asset"]
 
 # Instance fields owned by Asset itself; everything else in __dict__ belongs to
 # user subclasses and is carried over (with Asset references remapped) by copies.

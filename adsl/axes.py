@@ -16,14 +16,14 @@ import numpy as np
 from adsl.errors import DslArgumentError, DslTypeError
 
 __all__ = [
-    "AXIS_NAMES",
     "P",
     "T",
     "as_vec3",
-    "axis_index",
     "parse_axis",
     "signed_axis",
     "unsigned_axis_name",
+    "axis_index",
+    "AXIS_NAMES",
 ]
 
 AXIS_NAMES = ("+x", "-x", "+y", "-y", "+z", "-z")

@@ -11,7 +11,7 @@ from __future__ import annotations
 from adsl.asset import Asset, ensure_asset
 from adsl.errors import DslTypeError
 
-__all__ = ["boolean_difference", "boolean_intersection", "boolean_union", "boolean_xor"]
+__all__ = ["boolean_union", "boolean_intersection", "boolean_difference", "boolean_xor"]
 
 _LABELS = {
     "union": "BooleanUnion",

@@ -18,18 +18,9 @@ from adsl.errors import DslArgumentError, DslTypeError
 from adsl.solids import DEFAULT_TOLERANCE, boolean_solid
 
 __all__ = [
-    "ANCHOR_TOKENS",
-    "anchor_fractions",
-    "leaves",
-    "shape_aabb",
-    "shape_anchor",
-    "shape_bounds_along",
-    "shape_center",
-    "shape_extent_along",
-    "shape_max",
-    "shape_min",
-    "shape_size",
-    "shape_support",
+    "leaves", "shape_aabb", "shape_min", "shape_max", "shape_size", "shape_center",
+    "shape_anchor", "shape_support", "shape_bounds_along", "shape_extent_along",
+    "anchor_fractions", "ANCHOR_TOKENS",
 ]  # fmt: skip
 
 ANCHOR_TOKENS = {
@@ -127,7 +118,7 @@ def anchor_fractions(anchor: Any, func: str = "shape_anchor", name: str = "ancho
         if not token or token in _CENTER_WORDS:
             continue
         if token not in ANCHOR_TOKENS:
-            valid = [*list(ANCHOR_TOKENS), "center"]
+            valid = list(ANCHOR_TOKENS) + ["center"]
             raise DslArgumentError(
                 f"{func}: {name} {anchor!r} has unknown token {token!r}; combine "
                 f"{', '.join(valid)} with '_' (e.g. 'left_front_top'){suggest(_ANCHOR_SYNONYMS.get(token, token), valid)}"

@@ -45,69 +45,25 @@ from adsl.transforms import (
 )
 
 __all__ = [
-    "Asset",
-    "Cone",
-    # primitives
-    "Cube",
-    "Cylinder",
-    "Joint",
     # types and hierarchy
-    "P",
-    "RoundedCube",
-    "Sphere",
-    "T",
-    "align_anchors",
-    # placement and layouts
-    "align_centers",
-    "as_vec3",
-    "axis_index",
-    "boolean_difference",
-    "boolean_intersection",
-    # booleans
-    "boolean_union",
-    "boolean_xor",
-    "concat_shapes",
-    "cone",
-    "cube",
-    "cylinder",
-    "distribute_along_axis",
-    # exporters (URDF and GLB load adsl.export on first call)
-    "export_glb",
-    "export_manifest",
-    "export_mesh",
-    "export_urdf",
-    "get_link_rgba",
-    "grid_shapes",
-    "offset_from",
-    "parse_axis",
-    "place_on_axis",
-    "radial_shapes",
-    "rotate_shape",
-    "rotation_matrix",
-    "rounded_cube",
-    "scale_shape",
-    "scaling_matrix",
-    "set_density",
+    "P", "T", "Asset", "Joint", "concat_shapes",
+    # primitives
+    "Cube", "Sphere", "Cylinder", "Cone", "RoundedCube", "cube", "sphere", "cylinder", "cone", "rounded_cube",
     # appearance, material and axis helpers
-    "set_link_color",
-    # bounds, anchors, support
-    "shape_aabb",
-    "shape_anchor",
-    "shape_bounds_along",
-    "shape_center",
-    "shape_extent_along",
-    "shape_max",
-    "shape_min",
-    "shape_size",
-    "shape_support",
-    "sphere",
-    "stack_shapes",
-    "to_urdf",
-    "transform_shape",
-    "translate_shape",
+    "set_link_color", "get_link_rgba", "set_density", "as_vec3", "parse_axis", "unsigned_axis_name", "axis_index",
+    # booleans
+    "boolean_union", "boolean_intersection", "boolean_difference", "boolean_xor",
     # transforms
-    "translation_matrix",
-    "unsigned_axis_name",
+    "translation_matrix", "scaling_matrix", "rotation_matrix",
+    "transform_shape", "translate_shape", "scale_shape", "rotate_shape",
+    # bounds, anchors, support
+    "shape_aabb", "shape_min", "shape_max", "shape_size", "shape_center", "shape_anchor",
+    "shape_support", "shape_bounds_along", "shape_extent_along",
+    # placement and layouts
+    "align_centers", "align_anchors", "place_on_axis", "offset_from",
+    "distribute_along_axis", "stack_shapes", "grid_shapes", "radial_shapes",
+    # exporters (URDF and GLB load adsl.export on first call)
+    "export_glb", "export_mesh", "export_urdf", "to_urdf", "export_manifest",
 ]  # fmt: skip
 
 

@@ -7,7 +7,7 @@ the MCP server) tell a DSL usage error from a bug.
 
 from __future__ import annotations
 
-__all__ = ["AdslError", "DslArgumentError", "DslLookupError", "DslTypeError", "GeometryError"]
+__all__ = ["AdslError", "DslArgumentError", "DslTypeError", "DslLookupError", "GeometryError"]
 
 
 class AdslError(Exception):

@@ -17,7 +17,7 @@ from adsl.errors import DslTypeError
 from adsl.scene import ROOT_LINK, JointSpec, Link, Part, Scene
 from adsl.solids import DEFAULT_TOLERANCE, boolean_solid, check_tolerance, primitive_mesh
 
-__all__ = ["as_scene", "evaluate"]
+__all__ = ["evaluate", "as_scene"]
 
 
 def evaluate(asset: Asset, tolerance: float = DEFAULT_TOLERANCE) -> Scene:
@@ -84,10 +84,10 @@ class _Builder:
         if node._density is not None:
             density = node._density
         for name, child in node._parts.items():
-            self.walk(child, (*path, name), link, pose, link_frame, density)
+            self.walk(child, path + (name,), link, pose, link_frame, density)
         parent_inv = np.linalg.inv(link_frame) if node._joints else None
         for name, joint in node._joints.items():
-            child_path = (*path, name)
+            child_path = path + (name,)
             node_path = "/".join(child_path)
             child_link = self.link_name(node_path)
             origin = joint.origin  # zero-pose world frame of the joint (= child link frame)

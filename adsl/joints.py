@@ -21,7 +21,7 @@ from adsl.asset import Asset, _children, ensure_asset
 from adsl.axes import as_matrix4, as_vec3, finite, parse_axis, rotation3, suggest
 from adsl.errors import DslArgumentError, DslLookupError, DslTypeError
 
-__all__ = ["JOINT_TYPES", "Joint", "as_origin", "normalize_limit"]
+__all__ = ["Joint", "JOINT_TYPES", "normalize_limit", "as_origin"]
 
 JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed")
 _SLACK = 1e-9

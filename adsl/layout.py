@@ -20,14 +20,8 @@ from adsl.errors import DslArgumentError, DslTypeError
 from adsl.transforms import rotate_shape, translated
 
 __all__ = [
-    "align_anchors",
-    "align_centers",
-    "distribute_along_axis",
-    "grid_shapes",
-    "offset_from",
-    "place_on_axis",
-    "radial_shapes",
-    "stack_shapes",
+    "align_centers", "align_anchors", "place_on_axis", "offset_from",
+    "distribute_along_axis", "stack_shapes", "grid_shapes", "radial_shapes",
 ]  # fmt: skip
 
 

@@ -23,17 +23,8 @@ from adsl.axes import alpha01, as_vec3, color3, is_number, non_negative, parse_a
 from adsl.errors import DslArgumentError, DslTypeError
 
 __all__ = [
-    "Cone",
-    "Cube",
-    "Cylinder",
-    "Primitive",
-    "RoundedCube",
-    "Sphere",
-    "cone",
-    "cube",
-    "cylinder",
-    "rounded_cube",
-    "sphere",
+    "Primitive", "Cube", "Sphere", "Cylinder", "Cone", "RoundedCube",
+    "cube", "sphere", "cylinder", "cone", "rounded_cube",
 ]  # fmt: skip
 
 @dataclass(frozen=True, eq=False)

@@ -42,7 +42,7 @@ import numpy as np
 
 from adsl.axes import rotation3
 
-__all__ = ["SCENE_FORMAT_VERSION", "JointSpec", "Link", "Part", "Scene"]
+__all__ = ["Part", "Link", "JointSpec", "Scene", "SCENE_FORMAT_VERSION"]
 
 SCENE_FORMAT_VERSION = 1
 ROOT_LINK = "base"
@@ -92,7 +92,7 @@ class Part:
 
     @property
     def triangle_count(self) -> int:
-        return len(self.faces)
+        return int(len(self.faces))
 
     def trimesh(self):
         """This part as a ``trimesh.Trimesh`` (imported lazily)."""

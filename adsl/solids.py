@@ -22,17 +22,8 @@ from manifold3d import Manifold, OpType
 from adsl.errors import DslArgumentError, GeometryError
 from adsl.primitives import cone_end_radii
 
-__all__ = [
-    "DEFAULT_TOLERANCE",
-    "Solid",
-    "boolean_solid",
-    "check_tolerance",
-    "manifold_from_mesh",
-    "merge_duplicate_vertices",
-    "primitive_mesh",
-    "segments_for",
-    "union_mesh",
-]
+__all__ = ["DEFAULT_TOLERANCE", "Solid", "segments_for", "primitive_mesh",
+           "boolean_solid", "check_tolerance", "manifold_from_mesh", "merge_duplicate_vertices", "union_mesh"]
 
 DEFAULT_TOLERANCE = 0.005
 _MAX_SEGMENTS = 512

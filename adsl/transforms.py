@@ -16,14 +16,8 @@ from adsl.axes import T, as_matrix4, as_vec3, finite, is_number, parse_axis, rot
 from adsl.errors import DslArgumentError, DslTypeError
 
 __all__ = [
-    "euler_matrix",
-    "rotate_shape",
-    "rotation_matrix",
-    "scale_shape",
-    "scaling_matrix",
-    "transform_shape",
-    "translate_shape",
-    "translation_matrix",
+    "translation_matrix", "scaling_matrix", "rotation_matrix", "euler_matrix",
+    "transform_shape", "translate_shape", "scale_shape", "rotate_shape",
 ]  # fmt: skip
 
 

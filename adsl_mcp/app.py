@@ -41,7 +41,7 @@ if TYPE_CHECKING:
 
 log = logging.getLogger("adsl_mcp")
 
-__all__ = ["EXPORT_FORMATS", "App", "Execution", "Exported", "Rendered", "UserError", "apply_edits"]
+__all__ = ["App", "Execution", "Rendered", "Exported", "UserError", "EXPORT_FORMATS", "apply_edits"]
 
 EXPORT_FORMATS = ("glb", "obj", "stl", "ply", "urdf")
 MIME = {

@@ -4,15 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-__all__ = [
-    "EXAMPLE_URI",
-    "REFERENCE_URI",
-    "example",
-    "example_names",
-    "example_source",
-    "examples_dir",
-    "reference",
-]
+__all__ = ["reference", "example", "example_names", "example_source", "examples_dir",
+           "REFERENCE_URI", "EXAMPLE_URI"]
 
 REFERENCE_URI = "adsl://docs/reference"
 EXAMPLE_URI = "adsl://docs/example"

@@ -22,7 +22,7 @@ from adsl_mcp.store import StoreError
 
 log = logging.getLogger("adsl_mcp")
 
-__all__ = ["USER_ERRORS", "resource_errors", "tool_errors"]
+__all__ = ["tool_errors", "resource_errors", "USER_ERRORS"]
 
 USER_ERRORS = (UserError, StoreError)
 

@@ -17,7 +17,7 @@ from typing import Annotated
 
 from pydantic import Field
 
-__all__ = ["ROLES", "PromptTemplate", "load_prompt", "prompt_names", "register"]
+__all__ = ["PromptTemplate", "load_prompt", "prompt_names", "register", "ROLES"]
 
 ROLES = ("planner", "coder", "debugger", "image_critic", "code_critic", "workflow")
 _DIR = Path(__file__).parent / "prompts"

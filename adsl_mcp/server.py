@@ -23,7 +23,7 @@ from adsl_mcp import __version__
 from adsl_mcp.app import App
 from adsl_mcp.config import LIMIT_FLAGS, ServerConfig, add_limit_arguments, limits_from_args
 
-__all__ = ["INSTRUCTIONS", "TOOL_NAMES", "build_server", "main"]
+__all__ = ["build_server", "main", "INSTRUCTIONS", "TOOL_NAMES"]
 
 log = logging.getLogger("adsl_mcp")
 
@@ -187,7 +187,7 @@ def desktop_config(args: argparse.Namespace) -> dict:
         if value is not None:
             extra += [flag, str(value)]
     return {"mcpServers": {"adsl": {"command": str(Path(command).resolve()),
-                                    "args": [*prefix, "--workspace", str(workspace), *extra]}}}
+                                    "args": prefix + ["--workspace", str(workspace)] + extra}}}
 
 
 def config_from_args(args: argparse.Namespace) -> ServerConfig:

@@ -39,15 +39,15 @@ from typing import Any
 from adsl.atomic import atomic_write
 
 __all__ = [
-    "ASSET_ID_PATTERN",
-    "AssetRecord",
     "Store",
+    "AssetRecord",
+    "VersionRecord",
     "StoreError",
     "UnknownAssetError",
     "UnknownVersionError",
-    "VersionRecord",
-    "atomic_write",
+    "ASSET_ID_PATTERN",
     "default_workspace",
+    "atomic_write",
 ]
 
 ASSET_ID_PATTERN = r"^[a-z0-9][a-z0-9_-]{0,63}$"

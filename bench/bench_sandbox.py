@@ -111,7 +111,7 @@ def throughput(sandbox: Sandbox, source: str, total: int, threads: int) -> float
 
 def pct(values: list[float], q: float) -> float:
     values = sorted(values)
-    return values[min(len(values) - 1, round(q * (len(values) - 1)))]
+    return values[min(len(values) - 1, int(round(q * (len(values) - 1))))]
 
 
 def main() -> None:

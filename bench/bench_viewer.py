@@ -41,7 +41,7 @@ def scene_with(triangles: int) -> Scene:
     parts = []
     for i in range(count):
         x, y = divmod(i, side)
-        v = (*ball.vertices, x * 0.1, y * 0.1, 0.06)
+        v = ball.vertices + (x * 0.1, y * 0.1, 0.06)
         parts.append(Part(f"panel/ball_{i}", "panel", v, ball.faces, color=(0.2, 0.5, 0.8), kind="sphere"))
     hinge = JointSpec("panel", "revolute", "base", "panel", np.eye(4), (0, 1, 0), limit=(0.0, 1.0), path="panel")
     return Scene("bench", tuple(parts), links=(Link("base", ""), Link("panel", "panel", "panel")), joints=(hinge,))

@@ -101,7 +101,7 @@ def zygote_process(sandbox):
     import psutil
 
     top = psutil.Process(sandbox.zygote_pid)
-    for proc in [top, *top.children(recursive=True)]:
+    for proc in [top] + top.children(recursive=True):
         try:
             if proc.name() != "bwrap" and any("adsl_mcp.sandbox.zygote" in part for part in proc.cmdline()):
                 return proc

@@ -50,7 +50,7 @@ def test_ply_keeps_vertex_colours(tmp_path):
     assert len(mesh.faces) == scene.triangle_count
     assert len(mesh.vertices) == sum(len(p.vertices) for p in scene.parts)
     colours = {tuple(c) for c in mesh.visual.vertex_colors.tolist()}
-    expected = {tuple(round(c * 255) for c in (*p.color, p.alpha)) for p in scene.parts}
+    expected = {tuple(int(round(c * 255)) for c in (*p.color, p.alpha)) for p in scene.parts}
     assert colours == expected
 
 
@@ -69,7 +69,7 @@ def test_unknown_suffix_names_the_valid_ones(tmp_path):
 def _empty_part_scene():
     good = scenes.table()
     hole = Part("table/cutout", "base", np.zeros((0, 3)), np.zeros((0, 3), dtype=int), kind="boolean")
-    return replace(good, parts=(*good.parts, hole))
+    return replace(good, parts=good.parts + (hole,))
 
 
 def _nan_scene():
@@ -77,7 +77,7 @@ def _nan_scene():
     bad = good.parts[0]
     v = bad.vertices.copy()
     v[0, 0] = np.nan
-    return replace(good, parts=(replace(bad, vertices=v), *good.parts[1:]))
+    return replace(good, parts=(replace(bad, vertices=v),) + good.parts[1:])
 
 
 BAD = {

@@ -300,7 +300,7 @@ def test_random_joint_frames_match_in_mujoco(tmp_path_factory, euler, offset, ax
     arm.apply_transform(origin)
     scene = replace(
         scenes.table(),
-        parts=(*scenes.table().parts, Part("arm", "arm", arm.vertices, arm.faces)),
+        parts=scenes.table().parts + (Part("arm", "arm", arm.vertices, arm.faces),),
         links=(scenes.Link("base", ""), scenes.Link("arm", "arm", "arm")),
         joints=(scenes.joint("arm", kind, "base", "arm", origin, axis,
                              None if kind == "continuous" else (-1.0, 1.0)),),

@@ -147,7 +147,7 @@ def test_language_scene_pose_matches_joint_meaning(frame_axis, frame_angle, axis
     origin = translation_matrix(pivot) @ rotation_matrix(frame_axis, frame_angle)
     robot = Asset("robot")
     robot.attach_part("base_plate", Cube((1, 1, 0.1)))
-    robot.attach_part("arm", Cube((0.2, 0.6, 0.1), center=(*np.asarray(pivot), 0, 0.3, 0)))
+    robot.attach_part("arm", Cube((0.2, 0.6, 0.1), center=np.asarray(pivot) + (0, 0.3, 0)))
     lim = (-2.0, 2.0)
     if kind == "revolute":
         robot.revolute("arm", axis=axis, origin=origin, limit=lim)

@@ -96,7 +96,7 @@ def test_the_zygote_goes_when_the_server_is_killed(tmp_path):
     )
     try:
         zygote = psutil.Process(int(server.stdout.readline()))
-        family = [zygote, *zygote.children(recursive=True)]
+        family = [zygote] + zygote.children(recursive=True)
         server.kill()
         server.wait(timeout=5)
         _gone, alive = psutil.wait_procs(family, timeout=10)

@@ -142,18 +142,20 @@ def test_mcp_inspector_cli_lists_and_calls_tools(tmp_path):
         "command": sys.executable, "args": ["-m", "adsl_mcp", "--workspace", str(tmp_path / "ws")],
         "env": {"PYTHONPATH": str(ROOT)}}}}))
     base = [str(INSPECTOR), "--cli", "--config", str(config), "--server", "adsl"]
-    listed = subprocess.run([*base, "--method", "tools/list"], capture_output=True, text=True, timeout=120)
+    listed = subprocess.run(base + ["--method", "tools/list"], capture_output=True, text=True, timeout=120)
     assert listed.returncode == 0, listed.stderr
     tools = {t["name"]: t for t in json.loads(listed.stdout)["tools"]}
     assert set(TOOL_NAMES) <= set(tools)
     assert tools["list_assets"]["annotations"]["readOnlyHint"] is True
-    called = subprocess.run([*base, "--method", "tools/call", "--tool-name", "run_program", "--tool-arg", f"source={CUBE}", "render=false"],
+    called = subprocess.run(base + ["--method", "tools/call", "--tool-name", "run_program",
+                                    "--tool-arg", f"source={CUBE}", "render=false"],
                             capture_output=True, text=True, timeout=120)
     assert called.returncode == 0, called.stderr
     result = json.loads(called.stdout)
     assert result["structuredContent"]["ok"] is True and not result.get("isError")
     assert result["content"][0]["text"].startswith("OK: stored")
-    prompt = subprocess.run([*base, "--method", "prompts/get", "--prompt-name", "workflow", "--prompt-args", "request=a garden bench"],
+    prompt = subprocess.run(base + ["--method", "prompts/get", "--prompt-name", "workflow",
+                                    "--prompt-args", "request=a garden bench"],
                             capture_output=True, text=True, timeout=120)
     assert prompt.returncode == 0, prompt.stderr
     assert "a garden bench" in json.loads(prompt.stdout)["messages"][0]["content"]["text"]

@@ -93,7 +93,7 @@ def test_viewer_answers_the_hosts_mcp_answers(served):
         assert _status(port, "/mcp", Host=host) != 421, host  # /mcp accepts it too (and wants a session)
     for host in foreign:
         assert _status(port, "/mcp", Host=host) == 421, host
-        for path in [*_viewer_paths(asset), "/view/nope/manifest.json"]:
+        for path in _viewer_paths(asset) + ["/view/nope/manifest.json"]:
             assert _status(port, path, Host=host) == 421, (host, path)
 
 

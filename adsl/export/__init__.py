@@ -10,4 +10,4 @@ from adsl.export.lint import URDFLintError, lint_urdf
 from adsl.export.mesh import export_mesh
 from adsl.export.urdf import export_urdf, to_urdf
 
-__all__ = ["URDFLintError", "export_glb", "export_mesh", "export_urdf", "glb_bytes", "lint_urdf", "to_urdf"]
+__all__ = ["export_glb", "glb_bytes", "export_mesh", "export_urdf", "to_urdf", "lint_urdf", "URDFLintError"]

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-__all__ = ["apply", "fmt", "quaternion_xyzw", "rpy"]
+__all__ = ["apply", "quaternion_xyzw", "rpy", "fmt"]
 
 
 def apply(matrix: np.ndarray, vertices: np.ndarray) -> np.ndarray:

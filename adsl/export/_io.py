@@ -15,7 +15,7 @@ from collections.abc import Mapping
 
 from adsl.atomic import temp_beside
 
-__all__ = ["output_path", "publish_tree", "write_files"]
+__all__ = ["output_path", "write_files", "publish_tree"]
 
 
 def output_path(path, suffixes: tuple[str, ...], what: str) -> str:

@@ -12,7 +12,7 @@ import numpy as np
 
 from adsl.scene import Scene
 
-__all__ = ["UNIT_SCALE", "scene_for_export", "unit_scale"]
+__all__ = ["scene_for_export", "unit_scale", "UNIT_SCALE"]
 
 RIGID_TOL = 1e-6
 # Metres per scene unit (URDF and glTF are both in metres).

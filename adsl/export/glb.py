@@ -59,7 +59,7 @@ from adsl.export._prepare import scene_for_export, unit_scale
 from adsl.export.mesh import material_name
 from adsl.scene import ROOT_LINK, Scene
 
-__all__ = ["Y_UP_ROTATION", "export_glb", "glb_bytes"]
+__all__ = ["export_glb", "glb_bytes", "Y_UP_ROTATION"]
 
 # -90 deg about x: aDSL Z-up -> glTF Y-up.
 Y_UP_ROTATION = [-math.sqrt(0.5), 0.0, 0.0, math.sqrt(0.5)]

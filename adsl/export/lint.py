@@ -15,7 +15,7 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 
-__all__ = ["URDFLintError", "is_closed", "lint_urdf"]
+__all__ = ["lint_urdf", "URDFLintError", "is_closed"]
 
 JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
 

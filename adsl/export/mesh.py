@@ -20,7 +20,7 @@ import numpy as np
 from adsl.export._io import output_path, write_files
 from adsl.export._prepare import scene_for_export
 
-__all__ = ["MESH_SUFFIXES", "Piece", "export_mesh", "obj_and_mtl", "ply_bytes", "stl_bytes"]
+__all__ = ["export_mesh", "Piece", "obj_and_mtl", "stl_bytes", "ply_bytes", "MESH_SUFFIXES"]
 
 MESH_SUFFIXES = (".obj", ".stl", ".ply", ".glb")
 

@@ -46,7 +46,7 @@ from adsl.export.lint import lint_urdf
 from adsl.export.mesh import Piece, material_name, obj_and_mtl, stl_bytes
 from adsl.scene import DEFAULT_DENSITY, ROOT_LINK, Scene
 
-__all__ = ["DEFAULT_EFFORT", "DEFAULT_VELOCITY", "build_model", "export_urdf"]
+__all__ = ["export_urdf", "build_model", "DEFAULT_EFFORT", "DEFAULT_VELOCITY"]
 
 DEFAULT_EFFORT = 10.0  # N (prismatic) or N*m (revolute), when the DSL gives none
 DEFAULT_VELOCITY = 1.0  # m/s or rad/s

@@ -23,12 +23,12 @@ from adsl.render.grid import compose_grid, save_views, to_png
 from adsl.render.views import MODES, RenderedViews, render_views, warm_up
 
 __all__ = [
+    "render_views",
+    "compose_grid",
+    "to_png",
+    "save_views",
+    "warm_up",
+    "RenderedViews",
     "MODES",
     "RenderUnavailable",
-    "RenderedViews",
-    "compose_grid",
-    "render_views",
-    "save_views",
-    "to_png",
-    "warm_up",
 ]

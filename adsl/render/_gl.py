@@ -30,7 +30,7 @@ from collections.abc import Callable
 from concurrent.futures import Future
 from typing import Any
 
-__all__ = ["EGL_HELP", "GLContext", "RenderUnavailable", "load_pyrender", "run_on_gl_thread"]
+__all__ = ["load_pyrender", "run_on_gl_thread", "GLContext", "RenderUnavailable", "EGL_HELP"]
 
 _pyrender = None
 _import_lock = threading.Lock()

@@ -19,15 +19,8 @@ from adsl.render.colors import srgb_to_linear
 from adsl.scene import Scene
 
 __all__ = [
-    "FLOOR_Z",
-    "GROUND_RGB",
-    "GlScene",
-    "Ground",
-    "PartStyle",
-    "build_gl_scene",
-    "ground_for",
-    "ground_radii",
-    "part_nodes",
+    "PartStyle", "GlScene", "Ground", "build_gl_scene", "part_nodes", "ground_for", "ground_radii",
+    "GROUND_RGB", "FLOOR_Z",
 ]
 
 #: Light grey ground, shown where nothing shadows it.

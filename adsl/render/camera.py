@@ -21,7 +21,7 @@ import numpy as np
 
 from adsl.errors import DslArgumentError
 
-__all__ = ["Framing", "frame_points", "look_at", "orbit_azimuths", "orbit_direction", "orbit_pose"]
+__all__ = ["Framing", "frame_points", "orbit_azimuths", "orbit_direction", "look_at", "orbit_pose"]
 
 #: Vertical (and, for square images, horizontal) field of view, degrees.
 DEFAULT_YFOV = 35.0

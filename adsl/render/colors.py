@@ -10,12 +10,12 @@ import numpy as np
 from adsl.errors import DslArgumentError
 
 __all__ = [
-    "GHOST_ALPHA",
-    "GHOST_RGB",
-    "HIGHLIGHT_RGB",
-    "id_palette",
     "parse_color",
+    "id_palette",
     "srgb_to_linear",
+    "HIGHLIGHT_RGB",
+    "GHOST_RGB",
+    "GHOST_ALPHA",
 ]
 
 #: The part(s) picked by ``highlight=``: a vivid orange no ghost can reach.
@@ -58,7 +58,7 @@ def parse_color(value, *, argument: str = "background") -> tuple[int, int, int]:
             f"{argument}: expected 3 values in [0, 1] or [0, 255], got {value!r}"
         )
     scale = 255.0 if max(seq[:3]) <= 1.0 else 1.0
-    return tuple(round(c * scale) for c in seq[:3])
+    return tuple(int(round(c * scale)) for c in seq[:3])
 
 
 def id_palette(n: int, avoid: Sequence[Sequence[int]] = ()) -> list[tuple[int, int, int]]:
@@ -68,7 +68,7 @@ def id_palette(n: int, avoid: Sequence[Sequence[int]] = ()) -> list[tuple[int, i
     background, black) are skipped, so every colour in a parts image maps
     back to exactly one part.
     """
-    avoid_arr = np.asarray([*list(avoid), (0, 0, 0)], dtype=float).reshape(-1, 3)
+    avoid_arr = np.asarray(list(avoid) + [(0, 0, 0)], dtype=float).reshape(-1, 3)
     out: list[tuple[int, int, int]] = []
     seen: set[tuple[int, int, int]] = set()
     i = 0
@@ -77,7 +77,7 @@ def id_palette(n: int, avoid: Sequence[Sequence[int]] = ()) -> list[tuple[int, i
         s, v = _SV_LEVELS[(i // 7) % len(_SV_LEVELS)]
         # Past a few hundred parts the cycle repeats; nudge value so colours stay unique.
         v = max(0.3, v - 0.03 * (i // (7 * len(_SV_LEVELS))))
-        rgb = tuple(round(c * 255) for c in colorsys.hsv_to_rgb(hue, s, v))
+        rgb = tuple(int(round(c * 255)) for c in colorsys.hsv_to_rgb(hue, s, v))
         i += 1
         if rgb in seen or np.sqrt(((avoid_arr - rgb) ** 2).sum(axis=1)).min() < 60:
             if i > 50 * n + 1000:  # cannot happen for sane n; never loop forever

@@ -11,7 +11,7 @@ import numpy as np
 
 from adsl.errors import DslArgumentError
 
-__all__ = ["compose_grid", "save_views", "to_png"]
+__all__ = ["compose_grid", "to_png", "save_views"]
 
 _GAP = 4  # pixels between tiles
 _GAP_RGB = (200, 200, 200)

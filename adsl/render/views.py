@@ -16,7 +16,7 @@ from adsl.render.camera import Framing, frame_points, orbit_azimuths, orbit_dire
 from adsl.render.colors import GHOST_ALPHA, GHOST_RGB, HIGHLIGHT_RGB, id_palette, parse_color
 from adsl.scene import Scene
 
-__all__ = ["MODES", "RenderedViews", "render_views", "view_caption", "warm_up"]
+__all__ = ["RenderedViews", "render_views", "view_caption", "warm_up", "MODES"]
 
 MODES = ("shaded", "parts", "depth")
 MAX_VIEWS = 64
@@ -381,7 +381,7 @@ def warm_up(size: int = 1024) -> float:
         label="warm_up",
         parts=(
             Part("solid", "base", half, faces),
-            Part("glass", "base", [*half, 1.5, 0.0, 0.0], faces, alpha=0.5),
+            Part("glass", "base", half + [1.5, 0.0, 0.0], faces, alpha=0.5),
         ),
     )
     for mode in MODES:

@@ -14,7 +14,7 @@ from pydantic import BaseModel, ValidationError
 
 from adsl_mcp.agents.roles import Role
 
-__all__ = ["AnswerError", "extract_program", "extract_revision", "parse_answer"]
+__all__ = ["AnswerError", "parse_answer", "extract_program", "extract_revision"]
 
 _FENCE = re.compile(r"```([A-Za-z0-9_+-]*)[ \t]*\n(.*?)```", re.DOTALL)
 

@@ -27,17 +27,17 @@ from dataclasses import dataclass, field
 from typing import Any, Protocol
 
 __all__ = [
-    "ENV_VARS",
-    "AnthropicBackend",
-    "Backend",
-    "BackendError",
-    "Completion",
     "ImagePart",
     "Message",
+    "Completion",
+    "Backend",
+    "BackendError",
     "NotConfigured",
     "OpenAIBackend",
+    "AnthropicBackend",
     "SamplingBackend",
     "backend_from_env",
+    "ENV_VARS",
 ]
 
 # Anthropic caches prompt prefixes from 1024 tokens (2048 on Haiku); a shorter marked prefix is

@@ -18,7 +18,7 @@ import anyio
 from adsl_mcp.agents.backends import ImagePart
 from adsl_mcp.agents.memory import CheckSummary
 
-__all__ = ["TRACE_FILE", "AppEnvironment", "Environment", "Execution", "read_trace", "summarize_verdicts"]
+__all__ = ["Execution", "Environment", "AppEnvironment", "TRACE_FILE", "read_trace", "summarize_verdicts"]
 
 TRACE_FILE = "trace.json"
 

@@ -39,7 +39,7 @@ from adsl_mcp.agents.roles import ROLES, CodeCritique, DebugDecision, ImageCriti
 from adsl_mcp.agents.trace import Trace
 from adsl_mcp.app import UserError
 
-__all__ = ["AgentLoop", "Critique", "LoopResult", "PlanningFailed", "RoundRecord"]
+__all__ = ["AgentLoop", "LoopResult", "RoundRecord", "Critique", "PlanningFailed"]
 
 log = logging.getLogger(__name__)
 
@@ -154,7 +154,8 @@ class AgentLoop:
                 if attempt > retries:
                     raise
                 await self._note(f"round {round_no}: {role} answer rejected ({exc}); asking again")
-                convo = [*convo, Message("assistant", [completion.text or "(empty answer)"]), Message("user", [f"Your answer could not be used: {exc}"])]
+                convo = convo + [Message("assistant", [completion.text or "(empty answer)"]),
+                                 Message("user", [f"Your answer could not be used: {exc}"])]
         raise AssertionError("unreachable")
 
     # -- stages ----------------------------------------------------------------

@@ -14,7 +14,7 @@ import logging
 import re
 from functools import lru_cache
 
-__all__ = ["api_summary", "full_reference", "reference_for", "worked_example"]
+__all__ = ["full_reference", "api_summary", "worked_example", "reference_for"]
 
 log = logging.getLogger(__name__)
 

@@ -19,16 +19,8 @@ from typing import Any
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 __all__ = [
-    "ROLES",
-    "CodeCritique",
-    "Component",
-    "DebugDecision",
-    "ImageCritique",
-    "ObjectPlan",
-    "PlannerAnswer",
-    "Role",
-    "SystemPrompt",
-    "system_prompt",
+    "Component", "ObjectPlan", "PlannerAnswer", "DebugDecision", "ImageCritique", "CodeCritique",
+    "Role", "ROLES", "SystemPrompt", "system_prompt",
 ]
 
 

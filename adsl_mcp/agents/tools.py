@@ -25,7 +25,7 @@ from adsl_mcp.errors import resource_errors, tool_errors
 from adsl_mcp.store import ASSET_ID_PATTERN
 from adsl_mcp.tools._common import png_content, respond, viewer_meta
 
-__all__ = ["AgentResult", "CritiqueResult", "RoundSummary", "register"]
+__all__ = ["register", "AgentResult", "CritiqueResult", "RoundSummary"]
 
 # Calls an outside model and writes new versions: not read-only, not idempotent.
 AGENT = ToolAnnotations(read_only_hint=False, destructive_hint=False, idempotent_hint=False, open_world_hint=True)

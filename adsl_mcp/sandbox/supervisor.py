@@ -149,7 +149,7 @@ class Zygote:
         if self.config.unsafe_no_sandbox:
             env["ADSL_SANDBOX_UNSAFE"] = "1"
         cmd, wrapper = self._command()
-        cmd = [*cmd, str(child.fileno())]
+        cmd = cmd + [str(child.fileno())]
         # As root, bubblewrap itself runs as nobody: the zygote then never holds
         # privileges at all (without bubblewrap each child drops root instead).
         as_nobody = (
@@ -205,7 +205,7 @@ class Zygote:
         """The zygote's own stderr (never a program's): log it, keep a tail."""
         for raw in proc.stderr:
             line = raw.decode("utf-8", errors="replace")
-            self._stderr_tail = ([*self._stderr_tail, line])[-50:]
+            self._stderr_tail = (self._stderr_tail + [line])[-50:]
             log.log(level, "zygote: %s", line.rstrip())
         proc.stderr.close()
 

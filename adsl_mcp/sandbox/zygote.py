@@ -139,7 +139,7 @@ def _establish(ruleset, bpf, *, memory: int, cpu_seconds: int, unsafe: bool) -> 
     layers = ["process"]
     if unsafe:
         seal.set_rlimits(memory=memory, cpu_seconds=cpu_seconds)
-        return [*layers, "rlimits"]
+        return layers + ["rlimits"]
     if seal.isolate_network():
         layers.append("netns")
     if os.geteuid() == 0:
@@ -271,7 +271,7 @@ def _reap(control: socket.socket, runs: dict[int, str]) -> None:
 
 def _close_all_except(keep: set[int]) -> None:
     low = 0
-    for fd in [*sorted(keep), None]:
+    for fd in sorted(keep) + [None]:
         high = 1 << 20 if fd is None else fd
         if high > low:
             os.closerange(low, high)

@@ -15,7 +15,7 @@ from typing import Any
 
 from pydantic import ValidationError
 
-__all__ = ["explain_prompt_arguments", "explain_tool_arguments", "explain_unknown"]
+__all__ = ["explain_tool_arguments", "explain_prompt_arguments", "explain_unknown"]
 
 _TYPE_WORDS = {
     "string": "a string",

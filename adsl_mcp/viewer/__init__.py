@@ -18,18 +18,18 @@ from .manifest import viewer_manifest
 from .sources import SceneSource, StaticSource, StoreSource, ViewerError
 
 __all__ = [
-    "UI_MIME_TYPE",
     "UI_URI",
+    "UI_MIME_TYPE",
     "VIEWER_RESOURCE",
+    "register",
+    "ui_meta",
+    "viewer_manifest",
+    "viewer_routes",
+    "viewer_resource_uri",
     "SceneSource",
     "StaticSource",
     "StoreSource",
     "ViewerError",
-    "register",
-    "ui_meta",
-    "viewer_manifest",
-    "viewer_resource_uri",
-    "viewer_routes",
 ]
 
 UI_URI = "ui://adsl/viewer"

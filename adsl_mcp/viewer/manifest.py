@@ -21,7 +21,7 @@ import numpy as np
 
 from adsl.scene import Scene
 
-__all__ = ["MANIFEST_FORMAT", "MANIFEST_VERSION", "decode_array", "viewer_manifest"]
+__all__ = ["MANIFEST_FORMAT", "MANIFEST_VERSION", "viewer_manifest", "decode_array"]
 
 MANIFEST_FORMAT = "adsl-viewer"
 MANIFEST_VERSION = 1

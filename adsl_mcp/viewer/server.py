@@ -32,17 +32,8 @@ from starlette.routing import Route
 
 from .sources import SceneSource, StaticSource, StoreSource, ViewerError
 
-__all__ = [
-    "LOOPBACK",
-    "STATIC_DIR",
-    "loopback_security",
-    "mcp_security",
-    "page_html",
-    "routes_for",
-    "serve",
-    "viewer_app",
-    "viewer_routes",
-]
+__all__ = ["STATIC_DIR", "LOOPBACK", "loopback_security", "mcp_security", "viewer_routes", "routes_for", "viewer_app",
+           "page_html", "serve"]
 
 STATIC_DIR = Path(__file__).parent / "static"
 LOOPBACK = ("127.0.0.1", "localhost", "::1")

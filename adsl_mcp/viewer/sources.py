@@ -16,7 +16,7 @@ from adsl.scene import Scene
 
 from .manifest import viewer_manifest
 
-__all__ = ["GlbSource", "SceneSource", "StaticSource", "StoreSource", "ViewerError"]
+__all__ = ["SceneSource", "StaticSource", "StoreSource", "GlbSource", "ViewerError"]
 
 
 class ViewerError(Exception):
