@@ -352,67 +352,12 @@ class Scene:
         return buf.getvalue()
 
     @classmethod
-    def from_bytes(cls, data: bytes) -> Scene:
-        """Decode :meth:`to_bytes` output; raises ``ValueError`` on anything else."""
-        try:
-            z = zipfile.ZipFile(io.BytesIO(data))
-            header = json.loads(z.read("scene.json"))
-        except (zipfile.BadZipFile, KeyError, json.JSONDecodeError) as exc:
-            raise ValueError(f"not an adsl scene file: {exc}") from None
-        if header.get("format") != "adsl-scene":
-            raise ValueError("not an adsl scene file: missing format marker")
-        if header.get("version") != SCENE_FORMAT_VERSION:
-            raise ValueError(
-                f"scene format version {header.get('version')} is not supported "
-                f"(this build reads version {SCENE_FORMAT_VERSION})"
-            )
-        parts = []
-        for i, p in enumerate(header["parts"]):
-            v = np.frombuffer(z.read(f"{i}.v"), dtype="<f8").reshape(-1, 3)
-            raw = z.read(f"{i}.f")
-            dtype = "<i4" if len(v) < 2**31 else "<i8"
-            f = np.frombuffer(raw, dtype=dtype).reshape(-1, 3)
-            parts.append(
-                Part(
-                    path=p["path"],
-                    link=p["link"],
-                    vertices=v.astype(np.float64),
-                    faces=f.astype(np.int64),
-                    color=tuple(p["color"]),
-                    alpha=p["alpha"],
-                    bounds=np.asarray(p["bounds"], dtype=np.float64),
-                    kind=p["kind"],
-                    label=p.get("label", ""),
-                    deviation=p.get("deviation", 0.0),
-                    density=p.get("density"),  # absent in files written before densities
-                )
-            )
-        joints = [
-            JointSpec(
-                name=j["name"],
-                joint_type=j["joint_type"],
-                parent=j["parent"],
-                child=j["child"],
-                origin=np.asarray(j["origin"]),
-                axis=np.asarray(j["axis"]),
-                limit=tuple(j["limit"]) if j["limit"] is not None else None,
-                initial=j["initial"],
-                effort=j["effort"],
-                velocity=j["velocity"],
-                path=j.get("path", ""),
-            )
-            for j in header["joints"]
-        ]
-        links = [Link(name, path, parent) for name, path, parent in header["links"]]
-        return cls(
-            label=header["label"],
-            parts=tuple(parts),
-            links=tuple(links),
-            joints=tuple(joints),
-            labels=header.get("labels", {}),
-            units=header.get("units", "m"),
-            emptied=tuple(header.get("emptied", ())),
-        )
+    def from_bytes(cls, data: bytes, *, max_parts: int | None = None, max_triangles: int | None = None) -> Scene:
+        """Decode :meth:`to_bytes` output, checking every field (the bytes may
+        come from an untrusted program); raises ``ValueError`` on anything else."""
+        from adsl.scene_decode import decode_scene
+
+        return decode_scene(data, max_parts=max_parts, max_triangles=max_triangles)
 
     def save(self, path) -> str:
         """Write :meth:`to_bytes` atomically to ``path``; returns the path."""

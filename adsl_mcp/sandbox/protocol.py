@@ -14,10 +14,12 @@ import struct
 import zipfile
 
 from adsl.scene import Scene
+from adsl.scene_decode import SceneRejected, loads_bounded
 
 MAGIC = b"ADSLRUN1"
 _HEAD = struct.Struct("<8sII")  # magic, json length, scene length
 MAX_HEADER = 256 * 1024
+MAX_HEADER_DEPTH = 8  # {"error": {...}, "layers": [...]}: two levels are used
 
 
 def encode_result(header: dict, scene_bytes: bytes = b"") -> bytes:
@@ -50,16 +52,23 @@ def decode_result(frame: bytes, max_scene: int) -> tuple[dict, bytes]:
     if len(frame) != _HEAD.size + n_json + n_scene:
         raise BadResult("result frame length does not match its header")
     try:
-        header = json.loads(frame[_HEAD.size : _HEAD.size + n_json])
-    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise BadResult(f"result header is not JSON: {exc}") from None
+        header = loads_bounded(frame[_HEAD.size : _HEAD.size + n_json], max_depth=MAX_HEADER_DEPTH,
+                               what="the result header")
+    except SceneRejected as exc:
+        raise BadResult(str(exc)) from None
     if not isinstance(header, dict):
         raise BadResult("result header is not an object")
     return header, frame[_HEAD.size + n_json :]
 
 
+class InvalidScene(BadResult):
+    """The scene decodes but breaks a bound the program chose to break (an
+    out-of-range face index, an over-long label): the program's error."""
+
+
 def decode_scene(data: bytes, *, max_unpacked: int, max_parts: int, max_triangles: int) -> Scene:
-    """``Scene.from_bytes`` with the zip measured first (no zip bombs)."""
+    """``Scene.from_bytes`` with the zip measured first (no zip bombs) and the
+    counts checked against the limits before any array is read."""
     try:
         infos = zipfile.ZipFile(io.BytesIO(data)).infolist()
     except zipfile.BadZipFile as exc:
@@ -68,12 +77,11 @@ def decode_scene(data: bytes, *, max_unpacked: int, max_parts: int, max_triangle
     if unpacked > max_unpacked:
         raise BadResult(f"scene unpacks to {unpacked} bytes, more than the {max_unpacked} allowed")
     try:
-        scene = Scene.from_bytes(data)
-    except (ValueError, KeyError, TypeError) as exc:
-        raise BadResult(f"scene bytes do not decode: {exc}") from None
-    if len(scene.parts) > max_parts or scene.triangle_count > max_triangles:
-        raise BadResult("scene exceeds the part or triangle limit")
-    return scene
+        return Scene.from_bytes(data, max_parts=max_parts, max_triangles=max_triangles)
+    except SceneRejected as exc:
+        raise InvalidScene(str(exc)) from None
+    except (ValueError, KeyError, TypeError, zipfile.BadZipFile, RecursionError, MemoryError) as exc:
+        raise BadResult(f"scene bytes do not decode: {type(exc).__name__}: {exc}") from None
 
 
 # -- zygote control channel (SOCK_SEQPACKET: one datagram per message) -------
@@ -86,7 +94,7 @@ def pack(message: dict) -> bytes:
 
 
 def unpack(data: bytes) -> dict:
-    message = json.loads(data)
+    message = loads_bounded(data, max_depth=MAX_HEADER_DEPTH, what="a control message")
     if not isinstance(message, dict):
         raise ValueError("control message is not an object")
     return message

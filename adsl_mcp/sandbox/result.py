@@ -21,7 +21,7 @@ class ProgramError(BaseModel):
     ``type`` is the Python exception name (``NameError``, ``ValueError``...)
     or one of the sandbox's own kinds: ``Timeout``, ``MemoryLimit``,
     ``Crash``, ``OutputLimit``, ``PartLimit``, ``TriangleLimit``,
-    ``MissingScene``, ``NotAnAsset``, ``SandboxViolation``, ``SystemExit``,
+    ``MissingScene``, ``NotAnAsset``, ``InvalidScene``, ``SandboxViolation``, ``SystemExit``,
     ``SandboxUnavailable``, ``SandboxError``.
     """
 

@@ -148,7 +148,12 @@ class Sandbox:
                         return self._failed(
                             "SandboxError", "the sandbox worker process died twice in a row", started
                         )
-        return self._result(outcome, source, timeout, started)
+        try:
+            return self._result(outcome, source, timeout, started)
+        except Exception as exc:  # whatever a child sends, run() answers
+            log.exception("could not read a sandboxed run's result")
+            return self._failed("SandboxError", f"the sandboxed process's result could not be read: "
+                                f"{type(exc).__name__}", started)
 
     async def arun(self, source: str, *, timeout: float | None = None) -> RunResult:
         """:meth:`run` without blocking the event loop."""
@@ -204,7 +209,13 @@ class Sandbox:
                     max_parts=self.config.max_parts,
                     max_triangles=self.config.max_triangles,
                 )
-            except protocol.BadResult as exc:
+            except protocol.InvalidScene as exc:
+                error = ProgramError(
+                    type="InvalidScene", message=f"the program's scene was refused: {exc}",
+                    hint="build the scene from aDSL shapes and assets; keep names and labels short "
+                    "and nesting shallow",
+                )
+            except Exception as exc:  # run() never raises for what a child sends
                 error = ProgramError(
                     type="SandboxError", message=f"the sandboxed process returned an unreadable scene: {exc}"
                 )
