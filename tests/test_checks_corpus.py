@@ -531,7 +531,10 @@ def laptop_resting_open():
     laptop.revolute("lid", axis="-x", origin=(0, 0, 0.02), limit=(0.0, 2.18), initial=1.83)
     return laptop, [
         ({"kind": "joint_motion", "name": "lid", "part": "lid", "direction": "+z", "start": "lower"}, True),
-        ({"kind": "joint_motion", "name": "lid", "part": "lid", "direction": "+z"}, False),  # from rest
+        # from the lower limit by default, whatever the rest pose: opens up, not down
+        ({"kind": "joint_motion", "name": "lid", "part": "lid", "direction": "+z"}, True),
+        ({"kind": "joint_motion", "name": "lid", "part": "lid", "direction": "-z"}, False),
+        ({"kind": "joint_motion", "name": "lid", "part": "lid", "direction": "+z", "start": "rest"}, False),
         ({"kind": "joint_motion", "name": "lid", "part": "lid", "direction": "+y", "at": "lower"}, False),
         ({"kind": "joint", "name": "lid", "type": "revolute", "axis": "-x"}, True),
     ], {"default:overlap:shallow", "default:clearance:lid"}  # its back edge dips into the base when open

@@ -30,7 +30,7 @@ def test_clean_asset_passes_every_default():
     report = default_checks(t)
     assert report.passed and all(v.passed for v in report.verdicts), report.summary
     assert set(_by_id(report)) == {"default:not_empty", "default:degenerate", "default:connected",
-                                   "default:overlap", "default:grounded"}  # fmt: skip
+                                   "default:overlap", "default:grounded", "default:near_floor"}  # fmt: skip
 
 
 def test_floating_part_is_named_with_the_gap_and_an_operator_hint():
@@ -227,7 +227,7 @@ def test_summary_names_errors():
     scene = Scene("S", (_box("a", (0, 0, 0.5), (1, 1, 1)), _box("b", (3, 0, 3), (1, 1, 1))))
     report = check_constraints(scene, [{"kind": "count", "part": "*", "n": 3}])
     assert not report.passed
-    assert report.summary.startswith("4/6 checks passed; 2 errors:")
+    assert report.summary.startswith("5/7 checks passed; 2 errors:")
     assert "* matches 2 parts" in report.summary
     assert [v.severity for v in report.failures][:2] == ["error", "error"]
 

@@ -24,6 +24,7 @@ from adsl.checks.structure import floating_verdict
 
 __all__ = ["DEEP_OVERLAP", "MAX_PAIR_VERDICTS", "default_verdicts"]
 
+NEAR_FLOOR = 0.15  # a part this close to the floor (fraction of the asset's height) likely meant to reach it
 SHALLOW_OVERLAP = 0.05  # ... above this fraction (or tol^3 * 1000 in volume), a warning
 MAX_PAIR_VERDICTS = 20  # deep-overlap pairs reported one by one; the rest in one verdict
 MOTION_SAMPLES = 5  # poses per joint in the default clearance sweep: both limits and three between
@@ -51,6 +52,7 @@ def default_verdicts(geo: Geometry) -> list[Verdict]:
     out.append(floating_verdict(_ctx(geo, "connected", "connected"), list(range(geo.n)), ground=True))
     out.extend(_overlaps(geo))
     out.append(_on_floor(geo))
+    out.append(_near_floor(geo))
     for j in geo.scene.joints:
         form = _joint_form(geo, j)
         out.append(form)
@@ -238,6 +240,52 @@ def _on_floor(geo: Geometry) -> Verdict:
                        hint=f"Stand it on the floor: place_on_axis(asset, 0.0, axis='+z') "
                             f"(or translate_shape(asset, (0, 0, {-zmin:.6g}))). A wall-mounted or hanging "
                             "object may stay where it is: this is only a warning.")  # fmt: skip
+
+
+def _near_floor(geo: Geometry) -> Verdict:
+    """A part that almost reaches the floor while others stand on it: the
+    short leg, the hanging tail wheel. It is held by the rest (so nothing
+    floats) and the asset's lowest point is at 0 (so the asset is grounded),
+    yet it stops just short. Parts with anything lower at their footprint
+    (a hub inside its tyre, a book on the bottom shelf, a stretcher between
+    legs) are left alone, and so are parts touching one that stands on the
+    floor (an axle strut beside its wheel)."""
+    ctx = _ctx(geo, "grounded", "near_floor", "warning")
+    ok = np.flatnonzero(geo.valid)
+    b = geo.bounds
+    low = b[:, 0, 2]
+    height = float(b[ok, 1, 2].max() - low[ok].min()) if len(ok) else 0.0
+    reach = NEAR_FLOOR * height
+    expected = f"every part within {ctx.f(ctx.tol)} of z = 0 or higher than {ctx.f(reach)} above it"
+    slack = ctx.tol + geo.deviation
+    if not len(ok) or not (np.abs(low[ok]) <= slack[ok]).any():
+        return ctx.verdict(True, "no part rests on the floor, so none falls short of it.", expected=expected)
+    hanging, held = [], set(geo.components(ctx.tol, 0.0)[0])  # floating parts are default:connected's
+    standing = ok[np.abs(low[ok]) <= slack[ok]]
+    for i in ok[(low[ok] > slack[ok]) & (low[ok] <= reach)].tolist():
+        if i not in held:
+            continue
+        # held by a part that stands on the floor (an axle strut beside its wheel): at that height on purpose
+        pairs = geo.near_pairs([i], standing, margin=ctx.tol)
+        if any(geo.touching(a, b, ctx.tol) for a, b in pairs):
+            continue
+        foot = (np.minimum(b[ok, 1, :2], b[i, 1, :2]) - np.maximum(b[ok, 0, :2], b[i, 0, :2]) > 0).all(axis=1)
+        if not (foot & (low[ok] < low[i] - slack[i])).any():
+            hanging.append(i)
+    if not hanging:
+        return ctx.verdict(True, "no part stops just short of the floor.", expected=expected)
+    hanging.sort(key=lambda i: low[i])
+    paths = [geo.scene.parts[i].path for i in hanging]
+    listed = listing([f"{p} {ctx.f(float(low[i]))} above it" for p, i in zip(paths, hanging, strict=True)], 5)
+    first = paths[0]
+    return ctx.verdict(
+        False, f"{len(hanging)} part{'s' if len(hanging) > 1 else ''} almost reach{'es' if len(hanging) == 1 else ''}"
+        f" the floor while others stand on it: {listed} (tol {ctx.f(ctx.tol)}).",
+        measured=float(low[hanging[0]]), expected=expected, parts=paths,
+        hint=f"If {name_of(first)} should stand on the floor, make it {low[hanging[0]]:.4g} longer at its bottom "
+             "(keeping its top where it is, so it stays attached), or lower what holds it with it; if it is meant "
+             "to hang clear, ignore this warning.",
+    )  # fmt: skip
 
 
 def _joint_form(geo: Geometry, j) -> Verdict:

@@ -14,6 +14,7 @@ import numpy as np
 from adsl.checks.context import DEEP_OVERLAP, Context, listing
 from adsl.checks.hints import fmt_volume, name_of, place_hint, separation
 from adsl.checks.schema import Verdict
+from adsl.checks.select import match_path
 from adsl.scene import JointSpec, Scene
 
 __all__ = [
@@ -25,6 +26,7 @@ __all__ = [
     "check_joint_motion",
     "clearance_verdict",
     "find_joint",
+    "find_joints",
     "moving_links",
     "world_axis",
 ]  # fmt: skip
@@ -57,6 +59,52 @@ def find_joint(scene: Scene, name: str) -> JointSpec:
         + (f"closest: {', '.join(close)}; " if close else "")
         + f"joints are {listing(names)}"
     )
+
+
+def find_joints(scene: Scene, name: str) -> list[JointSpec]:
+    """Every joint ``name`` selects: an exact name, or a glob in the part
+    selector grammar (``wheel_*``, ``**/door``), matched against the joint's
+    full name and, for names without ``/``, its last segment."""
+    if not is_glob(name):
+        return [find_joint(scene, name)]
+    hits = [j for j in scene.joints
+            if match_path(name, j.name) or ("/" not in name and match_path(name, j.name.rsplit("/", 1)[-1]))]
+    if hits:
+        return hits
+    names = [j.name for j in scene.joints]
+    if not names:
+        raise JointError(f"joint selector {name!r} matches nothing: the asset has no joints")
+    raise JointError(f"joint selector {name!r} matches no joint; joints are {listing(names)}")
+
+
+def is_glob(name: str) -> bool:
+    return any(ch in name for ch in "*?[")
+
+
+def joint_label(ctx: Context, j: JointSpec) -> str:
+    """How a verdict names the joint: as the constraint did, or (for a glob) in full."""
+    name = getattr(ctx.constraint, "name", None)
+    return j.name if not name or is_glob(name) else name
+
+
+def over_joints(ctx: Context, check) -> Verdict:
+    """Run ``check(ctx, joint)`` for every joint the constraint's ``name``
+    selects: it passes when every one passes, and a failure names the others."""
+    joints = find_joints(ctx.geo.scene, ctx.constraint.name)
+    verdicts = [check(ctx, j) for j in joints]
+    if len(verdicts) == 1:
+        return verdicts[0]
+    bad = [(j, v) for j, v in zip(joints, verdicts, strict=True) if not v.passed]
+    if not bad:
+        return ctx.verdict(True, f"all {len(joints)} joints matching {ctx.constraint.name!r} pass "
+                           f"({listing([j.name for j in joints])}).", expected=verdicts[0].expected,
+                           parts=[p for v in verdicts for p in v.parts])  # fmt: skip
+    first = bad[0][1]
+    message = first.message.rstrip(".")
+    if len(bad) > 1:
+        message += f" ({len(bad)} of {len(joints)} joints fail; also {listing([j.name for j, _ in bad[1:]], 4)})"
+    return first.model_copy(update={"message": message + ".", "parts": list(dict.fromkeys(
+        p for _, v in bad for p in v.parts))})
 
 
 def moving_links(scene: Scene, joint: JointSpec) -> set[str]:
@@ -100,6 +148,29 @@ def _value(joint: JointSpec, which, start: float) -> float:
     return start + (step if which == "upper" else -step)
 
 
+def motion_start(joint: JointSpec, start, at) -> float:
+    """Where ``joint_motion`` starts. By default the end of the limit opposite
+    to ``at`` (the lower limit for the default ``at='upper'``: the shut lid,
+    the closed door), whatever pose the joint rests in; without a limit, rest."""
+    if start is not None:
+        return _value(joint, start, joint.initial)
+    if joint.limit is None:
+        return joint.initial
+    lo, hi = joint.limit
+    target = _value(joint, at, joint.initial)
+    return hi if abs(target - lo) <= 1e-12 else lo
+
+
+def pose_words(joint: JointSpec, q: float) -> str:
+    """``0 (lower limit)``, ``1.85 (rest)``: a joint value and what it is."""
+    what = []
+    if joint.limit is not None:
+        what += [w for w, v in zip(("lower limit", "upper limit"), joint.limit, strict=True) if abs(q - v) <= 1e-12]
+    if abs(q - joint.initial) <= 1e-12:
+        what.append("rest")
+    return f"{q:.4g}" + (f" ({', '.join(what)})" if what else "")
+
+
 def _flip_advice(joint: JointSpec) -> str:
     local = joint.axis_local
     n = np.linalg.norm(local)
@@ -115,8 +186,11 @@ def _flip_advice(joint: JointSpec) -> str:
 
 
 def check_joint(ctx: Context) -> Verdict:
+    return over_joints(ctx, _joint_one)
+
+
+def _joint_one(ctx: Context, j: JointSpec) -> Verdict:
     c, scene = ctx.constraint, ctx.geo.scene
-    j = find_joint(scene, c.name)
     problems, hints = [], []
     if c.type is not None:
         same = j.joint_type == c.type or (c.type == "revolute" and j.joint_type == "continuous")
@@ -142,9 +216,9 @@ def check_joint(ctx: Context) -> Verdict:
             hints.append(_axis_hint(c.axis, want, got, angle))
     if not problems:
         axis = axis_name(world_axis(scene, j))
-        return ctx.verdict(True, f"joint {c.name!r} ({j.joint_type}, axis {axis}{sense}) as expected.",
+        return ctx.verdict(True, f"joint {joint_label(ctx, j)!r} ({j.joint_type}, axis {axis}{sense}) as expected.",
                            measured=measured, parts=[j.path] if j.path else [])  # fmt: skip
-    return ctx.verdict(False, f"joint {c.name!r}: " + "; ".join(problems) + ".", measured=measured,
+    return ctx.verdict(False, f"joint {joint_label(ctx, j)!r}: " + "; ".join(problems) + ".", measured=measured,
                        expected=", ".join(filter(None, [c.type, c.axis if isinstance(c.axis, str) else None])) or None,
                        parts=[j.path] if j.path else [], hint=_sentence("; ".join(hints)))  # fmt: skip
 
@@ -174,23 +248,29 @@ def _centre(geo, leaves) -> np.ndarray:
 
 
 def check_joint_motion(ctx: Context) -> Verdict:
+    return over_joints(ctx, _motion_one)
+
+
+def _motion_one(ctx: Context, j: JointSpec) -> Verdict:
     c, geo = ctx.constraint, ctx.geo
-    j = find_joint(geo.scene, c.name)
+    label = joint_label(ctx, j)
     nodes = ctx.nodes(c.part)
+    moving = moving_links(geo.scene, j)
+    if is_glob(c.name):  # a joint glob: each joint moves its own matches
+        nodes = [n for n in nodes if any(geo.scene.parts[i].link in moving for i in n.leaves)] or nodes
     if j.joint_type == "fixed":
-        return ctx.verdict(False, f"joint {c.name!r} is fixed: nothing moves.", parts=[n.path for n in nodes],
+        return ctx.verdict(False, f"joint {label!r} is fixed: nothing moves.", parts=[n.path for n in nodes],
                            hint="Use revolute(...) or prismatic(...) for a moving part.")  # fmt: skip
-    q0 = _value(j, c.start, j.initial)
+    q0 = motion_start(j, c.start, c.at)
     q1 = _value(j, c.at, q0)
     if abs(q1 - q0) <= 1e-12:
-        return ctx.verdict(False, f"joint {c.name!r} starts at {q0:g}, which is also the target {c.at!r}: "
-                           "no motion to test.",
-                           parts=[n.path for n in nodes],
-                           hint="Pass at='lower' or an explicit value, or start='lower'.")  # fmt: skip
+        return ctx.verdict(False, f"joint {label!r} starts at {pose_words(j, q0)}, which is also the target "
+                           f"{c.at!r}: no motion to test.", parts=[n.path for n in nodes],
+                           hint="Pass a different at= (or start=), e.g. start='lower', at='upper'.")  # fmt: skip
     g0 = geo.at({j.name: q0}) if abs(q0 - j.initial) > 1e-12 else geo
-    g1 = geo.at({j.name: q1})
+    g1 = geo.at({j.name: q1}) if abs(q1 - j.initial) > 1e-12 else geo
     d = np.asarray(_AXIS_VECTORS[c.direction], dtype=float)
-    moving = moving_links(geo.scene, j)
+    span = f"from {pose_words(j, q0)} to {pose_words(j, q1)}"
     failures = []
     for node in nodes:
         move = _centre(g1, node.leaves) - _centre(g0, node.leaves)
@@ -198,18 +278,18 @@ def check_joint_motion(ctx: Context) -> Verdict:
         if along > ctx.tol:
             continue
         if not any(geo.scene.parts[i].link in moving for i in node.leaves):
-            failures.append((0.0, f"{node.path} does not move with joint {c.name!r} "
+            failures.append((0.0, f"{node.path} does not move with joint {label!r} "
                              "(it is not in the joint's child link)",
-                             f"Make {name_of(node.path)} part of the child that {c.name!r} moves."))  # fmt: skip
+                             f"Make {name_of(node.path)} part of the child that {label!r} moves."))  # fmt: skip
             continue
         vec = ", ".join(ctx.f(v) for v in move)
-        msg = (f"moving {c.name!r} from {q0:g} to {q1:g} moves {node.path}'s centre by ({vec}): "
-               f"{ctx.f(along)} along {c.direction}")
+        msg = (f"moving {label!r} {span} moves {node.path}'s centre by ({vec}): "
+               f"{ctx.f(along)} along {c.direction}, expected > {ctx.f(ctx.tol)}")
         failures.append((along, msg, _motion_hint(ctx, j, node.leaves, q0, q1, d)))
-    expected = f"displacement along {c.direction} > {ctx.f(ctx.tol)}"
+    expected = f"displacement along {c.direction} > {ctx.f(ctx.tol)} {span}"
     if not failures:
         return ctx.verdict(True, f"{listing([n.path for n in nodes])} move{'s' if len(nodes) == 1 else ''} "
-                           f"toward {c.direction} when {c.name!r} goes to {q1:g}.",
+                           f"toward {c.direction} when {label!r} goes {span}.",
                            expected=expected, parts=[n.path for n in nodes])  # fmt: skip
     measured, msg, hint = min(failures, key=lambda f: f[0])
     return ctx.verdict(False, msg + ".", measured=measured, expected=expected,
@@ -217,24 +297,39 @@ def check_joint_motion(ctx: Context) -> Verdict:
 
 
 def _motion_hint(ctx: Context, j: JointSpec, leaves, q0: float, q1: float, d: np.ndarray) -> str:
-    """Why the motion went wrong: the rest pose is already past the turn,
-    the axis sign is reversed, or the axis is perpendicular to the intent."""
+    """Why the motion went wrong: the start is already past the turn, the
+    range runs the other way (a limit whose closed end is the upper one), the
+    axis sign is reversed, or the axis is perpendicular to the intent."""
     geo, c = ctx.geo, ctx.constraint
 
     def along(a: float, b: float) -> float:
         ga = geo if abs(a - j.initial) <= 1e-12 else geo.at({j.name: a})
-        return float((_centre(geo.at({j.name: b}), leaves) - _centre(ga, leaves)) @ d)
+        gb = geo if abs(b - j.initial) <= 1e-12 else geo.at({j.name: b})
+        return float((_centre(gb, leaves) - _centre(ga, leaves)) @ d)
 
     lower = j.limit[0] if j.limit is not None else None
-    if c.start == "rest" and lower is not None and abs(q0 - lower) > 1e-9 and abs(q1 - lower) > 1e-9 \
+    if c.start is not None and lower is not None and abs(q0 - lower) > 1e-9 and abs(q1 - lower) > 1e-9 \
             and along(lower, q1) > ctx.tol:  # fmt: skip
         return (f"From the lower limit ({lower:g}) to {q1:g} the part does move toward {c.direction}; "
-                f"it rests at {q0:g}, already past that motion. Pass start='lower' to test the whole "
-                "range, or set initial to the closed pose.")
-    if along(q0, -q1 if abs(q0) <= 1e-12 else 2 * q0 - q1) > ctx.tol:
+                f"it starts at {q0:g}, already past that motion. Leave start out to test the whole "
+                "range from the lower limit.")
+    flip = along(q0, -q1 if abs(q0) <= 1e-12 else 2 * q0 - q1) > ctx.tol
+    if j.limit is not None and along(q1, q0) > ctx.tol:
+        back = (f"From {pose_words(j, q1)} to {pose_words(j, q0)} it does move toward {c.direction}: if "
+                f"{q1:g} is the closed pose, test at={_end_word(j, q0)!r} (start={_end_word(j, q1)!r}).")
+        return back + (" If it should open the other way from the closed pose: " + _flip_advice(j) if flip else "")
+    if flip:
         return _flip_advice(j)
     return (f"The motion is sideways to {c.direction}: choose the joint axis so it moves toward {c.direction} "
             "(revolute: the right-hand rule around the axis; prismatic: along the axis).")
+
+
+def _end_word(j: JointSpec, q: float):
+    if j.limit is not None and abs(q - j.limit[0]) <= 1e-12:
+        return "lower"
+    if j.limit is not None and abs(q - j.limit[1]) <= 1e-12:
+        return "upper"
+    return round(q, 6)
 
 
 def _samples(j: JointSpec, n: int) -> np.ndarray:
@@ -246,7 +341,7 @@ def _samples(j: JointSpec, n: int) -> np.ndarray:
 
 
 def check_joint_clearance(ctx: Context) -> Verdict:
-    return clearance_verdict(ctx, find_joint(ctx.geo.scene, ctx.constraint.name))
+    return over_joints(ctx, clearance_verdict)
 
 
 def clearance_verdict(ctx: Context, j: JointSpec, deep: float | None = None) -> Verdict:
@@ -260,7 +355,7 @@ def clearance_verdict(ctx: Context, j: JointSpec, deep: float | None = None) -> 
     expected = f"new overlap volume <= {fmt_volume(limit)}"
     if not mov or not rest or j.joint_type == "fixed":
         why = "fixed" if j.joint_type == "fixed" else "no moving or static parts"
-        return ctx.verdict(True, f"joint {c.name!r}: nothing to collide ({why}).",
+        return ctx.verdict(True, f"joint {joint_label(ctx, j)!r}: nothing to collide ({why}).",
                            expected=expected)  # fmt: skip
     at_rest = {pair: geo.overlap(*pair)[0] for pair in geo.near_pairs(mov, rest)}
     qs = _samples(j, c.samples)
@@ -268,7 +363,7 @@ def clearance_verdict(ctx: Context, j: JointSpec, deep: float | None = None) -> 
     relative = None if c.max_volume is not None else DEEP_OVERLAP
     hits = _collisions(geo, j.name, qs, mov, rest, at_rest, limit, relative)
     if not hits:
-        return ctx.verdict(True, f"joint {c.name!r} moves through [{qs[0]:g}, {qs[-1]:g}] without hitting anything "
+        return ctx.verdict(True, f"joint {joint_label(ctx, j)!r} moves through [{qs[0]:g}, {qs[-1]:g}] without hitting anything "
                            f"({len(qs)} poses).", measured=0.0, expected=expected)  # fmt: skip
     q, vol, (i, k) = max(hits, key=lambda h: h[1])
     a, b = geo.scene.parts[i].path, geo.scene.parts[k].path
@@ -296,7 +391,7 @@ def clearance_verdict(ctx: Context, j: JointSpec, deep: float | None = None) -> 
     frac = vol / smaller if smaller > 0 else math.inf
     verdict = ctx.verdict(
         False,
-        f"joint {c.name!r} drives {a} into {b}: {len(hits)} of {len(qs)} sampled poses collide, the nearest "
+        f"joint {joint_label(ctx, j)!r} drives {a} into {b}: {len(hits)} of {len(qs)} sampled poses collide, the nearest "
         f"to rest at {first:.4g}, the worst at {q:.4g} (new overlap volume {fmt_volume(vol)}, "
         f"{frac:.0%} of the smaller part).",
         measured=vol, expected=expected, parts=[a, b], hint=hint,
@@ -347,7 +442,7 @@ def _safe_range(j: JointSpec, qs: list[float], bad: set[float], collides) -> str
 
 def check_attached(ctx: Context) -> Verdict:
     c = ctx.constraint
-    return attached_verdict(ctx, find_joint(ctx.geo.scene, c.name), c.at)
+    return over_joints(ctx, lambda ctx, j: attached_verdict(ctx, j, c.at))
 
 
 RANGE_SAMPLES = 9  # poses of attached(at="range"): both limits and seven between

@@ -302,7 +302,7 @@ class Joint(_Base):
     """A joint with this name exists, with this type and axis."""
 
     kind: Literal["joint"]
-    name: str = Field(min_length=1)
+    name: str = Field(min_length=1, description="joint name or glob ('wheel_*'): each match is checked")
     type: JointType | None = None
     axis: JointAxis | tuple[float, float, float] | None = Field(
         None, description="world direction at the zero pose: '+x', 'x' (either sense) or a 3-vector"
@@ -322,15 +322,16 @@ JointValue = Literal["upper", "lower"] | Length
 
 
 class JointMotion(_Base):
-    """Moving the joint from rest to ``at`` moves the part along ``direction``."""
+    """Moving the joint from ``start`` to ``at`` moves each match of ``part`` along ``direction``."""
 
     kind: Literal["joint_motion"]
-    name: str = Field(min_length=1)
+    name: str = Field(min_length=1, description="joint name or glob ('door_*')")
     part: Selector
     direction: SignedAxis
-    at: JointValue = "upper"
-    start: Literal["rest", "upper", "lower"] | Length = Field(
-        "rest", description="extension: where the motion starts (default the rest pose)"
+    at: JointValue = Field("upper", description="the pose the motion goes to")
+    start: JointValue | Literal["rest"] | None = Field(
+        None, description="where the motion starts: 'lower', 'upper', 'rest' or a value; default the end of "
+        "the limit opposite to at (the lower limit for at='upper'), whatever the rest pose; rest without a limit"
     )
 
 
@@ -338,7 +339,7 @@ class JointClearance(_Base):
     """Over the joint's range the moving link does not run into the rest."""
 
     kind: Literal["joint_clearance"]
-    name: str = Field(min_length=1)
+    name: str = Field(min_length=1, description="joint name or glob ('wheel_*'): each match is checked")
     samples: int = Field(8, ge=2, le=256)
     max_volume: Length | None = Field(None, ge=0, description="extension: allowed new overlap volume")
 
@@ -347,7 +348,7 @@ class Attached(_Base):
     """At rest (and, with ``at``, over the range) the joint's child link touches its parent link."""
 
     kind: Literal["attached"]
-    name: str = Field(min_length=1)
+    name: str = Field(min_length=1, description="joint name or glob ('wheel_*'): each match is checked")
     at: Literal["rest", "limits", "range"] = Field(
         "rest", description="extension: also at both ends of the limit, or at samples over the whole range"
     )

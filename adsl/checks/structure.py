@@ -348,19 +348,44 @@ def _target_leaves(ctx: Context, selector: str | None) -> list[int]:
 
 
 def check_grounded(ctx: Context) -> Verdict:
+    """Each match of ``part`` (the whole asset when omitted) has its lowest point at ``z``."""
     c = ctx.constraint
-    leaves = _target_leaves(ctx, c.part)
-    what = c.part or "the asset"
-    zmin = float(ctx.box(leaves)[0, 2])
-    dz = zmin - c.z
+    nodes = ctx.nodes(c.part) if c.part else [None]
     expected = f"lowest z = {c.z:g} +/- {ctx.f(ctx.tol)}"
-    if abs(dz) <= ctx.tol:
-        return ctx.verdict(True, f"{what} rests on z = {c.z:g}.", measured=zmin, expected=expected)
+    lows = []
+    for node in nodes:
+        leaves = node.leaves if node is not None else list(range(ctx.geo.n))
+        lows.append((float(ctx.box(leaves)[0, 2]), node.path if node is not None else None))
+    bad = [(z, path) for z, path in lows if abs(z - c.z) > ctx.tol]
+    if not bad:
+        what = c.part or "the asset"
+        each = f" (each of {len(nodes)})" if len(nodes) > 1 else ""
+        return ctx.verdict(True, f"{what}{each} rests on z = {c.z:g}.", measured=min(z for z, _ in lows),
+                           expected=expected, parts=[p for _, p in lows if p])  # fmt: skip
+    bad.sort(key=lambda b: -abs(b[0] - c.z))
+    zmin, path = bad[0]
+    dz = zmin - c.z
     where = "above" if dz > 0 else "below"
-    return ctx.verdict(False, f"{what}'s lowest point is z = {ctx.f(zmin)}, {ctx.f(abs(dz))} {where} z = {c.z:g}.",
-                       measured=zmin, expected=expected, parts=[c.part] if c.part else [],
-                       hint=f"Put it on the floor with place_on_axis({name_of(c.part) if c.part else 'asset'}, "
-                            f"{c.z:g}, axis='+z') or translate_shape(..., (0, 0, {-dz:.6g})).")  # fmt: skip
+    what = path or "the asset"
+    message = f"{what}'s lowest point is z = {ctx.f(zmin)}, {ctx.f(abs(dz))} {where} z = {c.z:g} (tol {ctx.f(ctx.tol)})"
+    if len(nodes) > 1:
+        others = [f"{p} by {ctx.f(z - c.z)}" for z, p in bad[1:]]
+        message += (f"; {len(bad)} of the {len(nodes)} matches of {c.part!r} miss it" if len(bad) > 1 else
+                    f"; the other {len(nodes) - 1} matches of {c.part!r} rest on it")
+        if others:
+            message += f" (also {listing(others, 4)})"
+    if path is None or (len(nodes) == 1 and len(bad) == 1 and path == (ctx.geo.index.label or ".")):
+        hint = (f"Put it on the floor with place_on_axis(asset, {c.z:g}, axis='+z') "
+                f"or translate_shape(asset, (0, 0, {-dz:.6g})).")
+    elif len(nodes) > 1 and len(bad) < len(nodes):
+        hint = (f"{name_of(path)} stops {ctx.f(abs(dz))} {where} where the others reach: make it "
+                f"{'longer' if dz > 0 else 'shorter'} by {abs(dz):.4g} at its bottom (keep its top where it is, "
+                "so it stays attached), or move what holds it.")
+    else:
+        hint = (f"Put it on the floor with place_on_axis({name_of(path)}, {c.z:g}, axis='+z') "
+                f"or translate_shape({name_of(path)}, (0, 0, {-dz:.6g})), and move what it is attached to with it.")
+    return ctx.verdict(False, message + ".", measured=zmin, expected=expected,
+                       parts=[p for _, p in bad if p], hint=hint)  # fmt: skip
 
 
 def _hull(points: np.ndarray) -> np.ndarray:

@@ -1,0 +1,115 @@
+"""Verdicts that cannot be fooled: the probes from issue 14 that passed what
+was wrong (a glob tested as one lump, a lid tested from its open rest pose, a
+symmetric-by-box desk), each as a model a user built and the check it needs."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from adsl.checks import check_constraints, default_checks
+from adsl.core import Asset, Cube, Cylinder
+
+
+def _one(asset, constraint, defaults=False):
+    report = check_constraints(asset, [dict(constraint, id="c")], defaults=defaults)
+    return {v.id: v for v in report.verdicts}["c"]
+
+
+def short_leg_table(short=0.01):
+    t = Asset("Table")
+    t.attach_part("top", Cube((1.0, 0.6, 0.05), center=(0, 0, 0.725)))
+    for i, (sx, sy) in enumerate([(-1, -1), (1, -1), (-1, 1), (1, 1)]):
+        h = 0.7 - (short if i == 2 else 0.0)
+        t.attach_part(f"leg_{i}", Cylinder(0.03, height=h, center=(sx * 0.45, sy * 0.25, 0.7 - h / 2)))
+    return t
+
+
+def toy_plane(tail_gap=0.041):
+    """Main wheels on the floor; the tail wheel hangs ``tail_gap`` above it on its strut."""
+    p = Asset("Plane")
+    p.attach_part("fuselage", Cube((0.6, 0.1, 0.1), center=(0, 0, 0.16)))
+    p.attach_part("wing", Cube((0.12, 0.7, 0.02), center=(0.05, 0, 0.22)))  # a high wing
+    p.attach_part("fin", Cube((0.08, 0.01, 0.12), center=(-0.26, 0, 0.27)))
+    gear = Asset("gear")
+    for name, y in (("wheel_l", -0.12), ("wheel_r", 0.12)):
+        side = 0.135 if y > 0 else -0.135  # beside the wheel, up to the wing
+        p.attach_part(f"strut_{name[-1]}", Cube((0.01, 0.01, 0.17), center=(0.08, side, 0.125)))
+        gear.attach_part(name, Cylinder(0.04, height=0.02, center=(0.08, y, 0.04), axis="y"))
+    p.attach_part("tail_strut", Cube((0.01, 0.01, 0.11 - 0.02 - tail_gap), center=(-0.27, 0, (0.11 + 0.02 + tail_gap) / 2)))
+    gear.attach_part("tail_wheel", Cylinder(0.01, height=0.01, center=(-0.27, 0, 0.01 + tail_gap), axis="y"))
+    p.attach_part("gear", gear)
+    return p
+
+
+@pytest.mark.parametrize("make, selector, culprit, passing", [
+    (short_leg_table, "leg_*", "leg_2", "leg_0"),
+    (toy_plane, "gear/*", "gear/tail_wheel", "gear"),  # the container as one node: its lowest point
+])  # fmt: skip
+def test_a_glob_grounded_needs_every_match_on_the_floor(make, selector, culprit, passing):
+    v = _one(make(), {"kind": "grounded", "part": selector})
+    assert not v.passed
+    assert v.parts == [culprit]
+    assert v.message.startswith(f"{culprit}'s lowest point is z = ")
+    assert "tol 0.0" in v.message and "other" in v.message
+    # the asset as a whole does stand on the floor
+    assert _one(make(), {"kind": "grounded"}).passed
+    assert _one(make(), {"kind": "grounded", "part": passing}).passed
+
+
+@pytest.mark.parametrize("make, culprit", [(short_leg_table, "leg_2"), (toy_plane, "gear/tail_wheel")])
+def test_the_defaults_warn_about_a_part_that_stops_just_short_of_the_floor(make, culprit):
+    report = default_checks(make())
+    v = {v.id: v for v in report.verdicts}["default:near_floor"]
+    assert not v.passed and v.severity == "warning"
+    assert v.parts == [culprit]
+    assert report.passed  # a warning only
+    fixed = default_checks(make(0.0))
+    assert {v.id: v for v in fixed.verdicts}["default:near_floor"].passed
+
+
+def laptop(initial):
+    lap = Asset("Laptop")
+    lap.attach_part("base", Cube((0.3, 0.2, 0.02), center=(0, 0, 0.01)))
+    lap.attach_part("lid", Cube((0.3, 0.2, 0.008), center=(0, 0, 0.024)))
+    lap.revolute("lid", axis="-x", origin=(0, 0.1, 0.02), limit=(0.0, 2.0), initial=initial)
+    return lap
+
+
+@pytest.mark.parametrize("initial", [0.0, 0.5, math.radians(110), 1.85, 2.0])
+def test_joint_motion_verdicts_do_not_depend_on_the_rest_pose(initial):
+    up = _one(laptop(initial), {"kind": "joint_motion", "name": "lid", "part": "lid", "direction": "+z"})
+    down = _one(laptop(initial), {"kind": "joint_motion", "name": "lid", "part": "lid", "direction": "-z"})
+    assert up.passed, up.message
+    assert not down.passed
+    assert "from 0 (lower limit" in up.message and "to 2 (upper limit" in up.message
+    assert "from 0 (lower limit" in down.message
+
+
+def test_joint_motion_start_is_in_the_schema():
+    from adsl.checks import constraint_schema
+
+    text = str(constraint_schema())
+    assert "where the motion starts" in text
+
+
+def wheeled_cart(bad_wheel=None):
+    c = Asset("Cart")
+    c.attach_part("body", Cube((0.6, 0.3, 0.1), center=(0, 0, 0.15)))
+    for name, (x, y) in {"wheel_fl": (0.2, -0.17), "wheel_fr": (0.2, 0.17),
+                         "wheel_bl": (-0.2, -0.17), "wheel_br": (-0.2, 0.17)}.items():
+        c.attach_part(name, Cylinder(0.05, height=0.04, center=(x, y, 0.05), axis="y"))
+        axis = "+x" if name == bad_wheel else "+y"
+        c.revolute(name, axis=axis, origin=(x, y, 0.05), limit=None)
+    return c
+
+
+def test_joint_selectors_take_globs():
+    ok = _one(wheeled_cart(), {"kind": "joint", "name": "wheel_*", "axis": "y"})
+    assert ok.passed and "all 4 joints" in ok.message
+    bad = _one(wheeled_cart("wheel_br"), {"kind": "joint", "name": "wheel_*", "axis": "y"})
+    assert not bad.passed and bad.message.startswith("joint 'wheel_br'")
+    assert _one(wheeled_cart(), {"kind": "joint_clearance", "name": "wheel_*"}).passed
+    none = _one(wheeled_cart(), {"kind": "joint", "name": "door_*"})
+    assert not none.passed and "matches no joint" in none.message
