@@ -11,10 +11,12 @@ collisions warn) and still attached at both ends of its limit (warning).
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass
 
 import numpy as np
 
+from adsl.checks import budget
 from adsl.checks.context import DEEP_OVERLAP, Context, listing
 from adsl.checks.geometry import Geometry
 from adsl.checks.hints import fmt_volume, name_of, names, unpenetrate_hint
@@ -45,12 +47,19 @@ def _ctx(geo: Geometry, kind: str, id: str, severity: Severity = "error") -> Con
 
 
 def default_verdicts(geo: Geometry) -> list[Verdict]:
+    with budget.limit():  # one time budget for the pairwise tests of the whole report
+        return _default_verdicts(geo)
+
+
+def _default_verdicts(geo: Geometry) -> list[Verdict]:
     out = [_not_empty(geo)]
     if geo.scene.is_empty:
         return out
     out.append(_degenerate(geo))
-    out.append(floating_verdict(_ctx(geo, "connected", "connected"), list(range(geo.n)), ground=True))
-    out.extend(_overlaps(geo))
+    overlaps = _overlaps(geo)  # first: under a budget, interpenetration matters most (and primes contacts)
+    out.append(_within_budget(geo, floating_verdict(_ctx(geo, "connected", "connected"), list(range(geo.n)),
+                                                    ground=True)))  # fmt: skip
+    out.extend(overlaps)
     out.append(_on_floor(geo))
     out.append(_near_floor(geo))
     for j in geo.scene.joints:
@@ -121,8 +130,17 @@ def _overlaps(geo: Geometry) -> list[Verdict]:
     ctx = _ctx(geo, "no_overlap", "overlap")
     floor = ctx.tol**3 * 1000.0
     deep, shallow = [], []
-    for i, j in geo.near_pairs(range(geo.n)):
+    pairs, _ = budget.ranked_overlap_pairs(geo, geo.near_pair_array(range(geo.n)), min_volume=floor,
+                                           min_fraction=SHALLOW_OVERLAP)  # fmt: skip
+    limit, untested = budget.current(), pairs[:0]
+    tris = np.array([len(p.faces) for p in geo.scene.parts], dtype=np.int64)
+    for k, (i, j) in enumerate(budget.rows(pairs)):
+        if limit.spent:
+            untested = pairs[k:]
+            break
+        tick = time.perf_counter()
         vol, depth, inter = geo.overlap_box(i, j)
+        limit.record(int(tris[i] + tris[j]), time.perf_counter() - tick)
         if vol <= 0.0:
             continue
         if abs(geo.volumes[i]) > abs(geo.volumes[j]):
@@ -153,7 +171,9 @@ def _overlaps(geo: Geometry) -> list[Verdict]:
             parts=[geo.scene.parts[k].path for d in rest for k in d[:2]],
             hint="Fix the pairs above first; these follow the same pattern.",
         ))  # fmt: skip
-    if not deep:
+    if len(untested):
+        out.append(_cut_off(geo, limit, untested, int(tris[untested].sum())))
+    elif not deep:
         out.append(ctx.verdict(True, "no two parts interpenetrate deeply.",
                                expected=f"<= {DEEP_OVERLAP:.0%} of the smaller part"))  # fmt: skip
     if shallow:
@@ -168,6 +188,30 @@ def _overlaps(geo: Geometry) -> list[Verdict]:
                              parts=[geo.scene.parts[k].path for s in shallow for k in s[:2]],
                              hint=_shallow_hint(geo, i, j, inter)))  # fmt: skip
     return out
+
+
+def _within_budget(geo: Geometry, verdict: Verdict) -> Verdict:
+    """A connectivity pass that rests on untested contacts becomes a warning."""
+    assumed = budget.current().assumed
+    if not assumed or not verdict.passed:
+        return verdict
+    return _ctx(geo, "connected", "connected", "warning").verdict(
+        False, f"too many touching parts to check in {budget.current().seconds:g} s: {assumed} pairs were taken "
+               "as touching because their boxes meet, so a part may still float.", measured=assumed,
+        expected="every contact tested", hint="Union parts that form one solid (boolean_union), or use fewer parts.",
+    )  # fmt: skip
+
+
+def _cut_off(geo: Geometry, limit: budget.Budget, untested: np.ndarray, triangles: int) -> Verdict:
+    """The pairs the budget left untested: a warning, never a pass."""
+    paths = [p.path for p in geo.scene.parts]
+    worst = [f"{paths[i]} / {paths[j]}" for i, j in untested[:5].tolist()]
+    return _ctx(geo, "no_overlap", "overlap:budget", "warning").verdict(
+        False, budget.cut_off_message(limit, len(untested), triangles, worst), measured=len(untested),
+        expected="every overlapping pair tested", parts=[paths[k] for k in untested[:5].ravel().tolist()],
+        hint="Parts that all overlap one another are usually one solid: boolean_union them, or space them "
+             "apart; fewer, coarser parts also check faster.",
+    )  # fmt: skip
 
 
 def _same_link_union(a: str, b: str) -> str:

@@ -19,6 +19,7 @@ from collections.abc import Iterable, Mapping, Sequence
 
 import numpy as np
 
+from adsl.checks import budget
 from adsl.checks.select import PathIndex
 from adsl.scene import Scene
 
@@ -303,18 +304,27 @@ class Geometry:
     def near_pairs(
         self, a: Iterable[int], b: Iterable[int] | None = None, margin: float = 0.0
     ) -> list[tuple[int, int]]:
+        """Pairs ``(i, j)`` whose boxes, grown by ``margin``, meet (see :meth:`near_pair_array`)."""
+        ij = self.near_pair_array(a, b, margin)
+        return list(zip(ij[:, 0].tolist(), ij[:, 1].tolist(), strict=True))
+
+    def near_pair_array(
+        self, a: Iterable[int], b: Iterable[int] | None = None, margin: float = 0.0
+    ) -> np.ndarray:
         """Pairs ``(i, j)`` whose boxes, grown by ``margin``, meet.
 
         With ``b`` omitted: unordered pairs within ``a`` (``i < j``).
         Otherwise: ``i`` from ``a``, ``j`` from ``b``, ``i != j``.
         Sort-and-sweep (vectorised); cost grows with the number of boxes that
         meet along the sweep axis, near-linear for furniture-like scenes.
+        Returns an ``(k, 2)`` int array with ``i < j`` in each row.
         """
+        none = np.zeros((0, 2), dtype=np.int64)
         a = self._valid_only(a)
         within = b is None
         b = a if within else self._valid_only(b)
         if not len(a) or not len(b):
-            return []
+            return none
         ids = np.union1d(a, b)
         in_a, in_b = np.isin(ids, a), np.isin(ids, b)
         lo = self.bounds[ids, 0] - margin
@@ -327,7 +337,7 @@ class Geometry:
         ends = np.searchsorted(lo[:, axis], hi[:, axis], side="right")
         counts = np.maximum(ends - np.arange(1, n + 1), 0)
         if not counts.sum():
-            return []
+            return none
         # Every (k, c) with k < c whose intervals meet along the sweep axis,
         # generated without a Python loop; then filter on the other axes.
         k = np.repeat(np.arange(n), counts)
@@ -338,7 +348,7 @@ class Geometry:
         else:
             ok &= (in_a[k] & in_b[c]) | (in_b[k] & in_a[c])
         i, j = ids[k[ok]], ids[c[ok]]
-        return list(zip(np.minimum(i, j).tolist(), np.maximum(i, j).tolist(), strict=True))
+        return np.stack([np.minimum(i, j), np.maximum(i, j)], axis=1)
 
     def _valid_only(self, ids: Iterable[int]) -> np.ndarray:
         ids = np.unique(np.fromiter(ids, dtype=np.int64))
@@ -401,6 +411,9 @@ class Geometry:
 
     def touching(self, i: int, j: int, tol: float) -> bool:
         """Surfaces within tolerance, or one solid inside the other."""
+        known = self._overlap.get((i, j) if i < j else (j, i))
+        if known is not None and known[0] > 0.0:  # already measured interpenetrating
+            return True
         if self.distance(i, j) <= self.contact_tol(i, j, tol):
             return True
         return self.overlap(i, j)[0] > 0.0
@@ -423,7 +436,13 @@ class Geometry:
             return x
 
         margin = tol + 2.0 * float(self.deviation.max(initial=0.0))
-        for i, j in self.near_pairs(range(self.n), margin=margin):
+        limit = budget.current()
+        assumed = limit.assumed
+        pairs = budget.deepest_first(self, self.near_pair_array(range(self.n), margin=margin))
+        for k, (i, j) in enumerate(budget.rows(pairs)):
+            if limit.spent:  # out of time: boxes that meet are taken as touching (and counted)
+                parent = budget.join_untested(limit, [find(x) for x in parent], pairs[k:])
+                break
             if find(i) != find(j) and self.touching(i, j, tol):
                 parent[find(i)] = find(j)
         if ground is not None:
@@ -438,5 +457,6 @@ class Geometry:
         floor = find(self.n)
         # The floor's component (or the largest) first: the others "float".
         out = sorted(groups.values(), key=lambda g: (find(g[0]) != floor, -len(g), g[0]))
-        self._components[key] = out
+        if limit.assumed == assumed:  # a cut-off graph is not kept for later checks
+            self._components[key] = out
         return out
