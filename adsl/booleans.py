@@ -18,6 +18,7 @@ _LABELS = {
     "intersection": "BooleanIntersection",
     "difference": "BooleanDifference",
     "xor": "BooleanXor",
+    "hull": "Hull",  # adsl.profile_solids.hull
 }
 
 

@@ -21,6 +21,7 @@ from adsl.bounds import (
     shape_size,
     shape_support,
 )
+from adsl.curves import spline_points
 from adsl.joints import Joint
 from adsl.layout import (
     align_anchors,
@@ -32,8 +33,19 @@ from adsl.layout import (
     radial_shapes,
     stack_shapes,
 )
+from adsl.lofts import loft, sweep
 from adsl.manifest import export_manifest
 from adsl.primitives import Cone, Cube, Cylinder, RoundedCube, Sphere, cone, cube, cylinder, rounded_cube, sphere
+from adsl.profile_solids import extrude, hull, revolve
+from adsl.profiles import (
+    Circle,
+    Polygon,
+    Rectangle,
+    offset_profile,
+    profile_difference,
+    profile_intersection,
+    profile_union,
+)
 from adsl.transforms import (
     rotate_shape,
     rotation_matrix,
@@ -64,6 +76,9 @@ __all__ = [
     "distribute_along_axis", "stack_shapes", "grid_shapes", "radial_shapes",
     # exporters (URDF and GLB load adsl.export on first call)
     "export_glb", "export_mesh", "export_urdf", "to_urdf", "export_manifest",
+    # profiles and the solids made from them (adsl/docs/shapes.md)
+    "Polygon", "Circle", "Rectangle", "offset_profile", "profile_union", "profile_difference",
+    "profile_intersection", "spline_points", "extrude", "revolve", "loft", "sweep", "hull",
 ]  # fmt: skip
 
 

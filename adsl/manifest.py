@@ -35,7 +35,7 @@ from adsl.asset import Asset, ensure_asset
 
 __all__ = ["asset_manifest", "export_manifest"]
 
-_MODES = {"union": "UNION", "intersection": "INTERSECT", "difference": "DIFFERENCE", "xor": "XOR"}
+_MODES = {"union": "UNION", "intersection": "INTERSECT", "difference": "DIFFERENCE", "xor": "XOR", "hull": "HULL"}
 _PARAM_NAMES = {"size": "scale"}  # our internal name -> the constructor argument
 
 

@@ -153,6 +153,9 @@ def _inscribed_deviation(v: np.ndarray, f: np.ndarray, kind: str) -> float:
 
 
 def _template(prim, tolerance: float):
+    own = getattr(prim, "template", None)  # profile solids carry their own mesh
+    if own is not None:
+        return own(tolerance)
     if prim.kind == "cone":
         return _cone_template(*cone_end_radii(prim.params), segments_for("cone", tolerance))
     if prim.kind == "rounded_cube":
@@ -336,6 +339,8 @@ def _apply(mode: str, operands: list[Manifold]) -> Manifold:
     if mode == "difference":
         base, rest = operands[0], operands[1:]
         return base if not rest else base - _combine(rest, OpType.Add)
+    if mode == "hull":
+        return Manifold.batch_hull(operands)
     if mode == "xor":  # odd-parity region: fold pairwise symmetric differences
         out = operands[0]
         for other in operands[1:]:
