@@ -179,10 +179,49 @@ _SHAPE_STAND_INS = {
     **dict.fromkeys(("prism", "wedge", "ramp"),
                     ("Cube", "a rectangular prism is a `Cube`; for a wedge cut a Cube with a rotated Cube "
                      "(`boolean_difference` and `rotate_shape`)")),
-    **dict.fromkeys(("mesh", "polygon", "polyhedron", "extrude", "extrusion", "revolve", "sweep"),
-                    (None, "there are no free-form meshes, extrusions or sweeps: compose primitives with booleans, "
-                     "transforms and layouts")),
+    **dict.fromkeys(("mesh", "polyhedron"),
+                    (None, "there are no free-form meshes: compose primitives and profile solids (`extrude`, "
+                     "`revolve`, `loft`, `sweep`, `hull`) with booleans, transforms and layouts")),
 }  # fmt: skip
+
+# Names other CAD tools (OpenSCAD, build123d, CadQuery, three.js) give the
+# profile operations: the aDSL function to use instead, and how. Looked up
+# before _SHAPE_STAND_INS, by the same normalised name.
+_PROFILE_NAMES = {
+    **dict.fromkeys(("linearextrude", "extrusion", "extrude", "prism", "extrudegeometry"),
+                    ("extrude", "`extrude(profile, height, scale_top=..., twist=...)` with a `Polygon`, `Circle` "
+                     "or `Rectangle` profile")),
+    **dict.fromkeys(("rotateextrude", "lathe", "lathegeometry", "revolve", "revolution", "spin"),
+                    ("revolve", "`revolve(profile, angle=360)` with the profile in the (r, z) half-plane; "
+                     "`wall=` hollows an open curve into a vase or cup")),
+    **dict.fromkeys(("loft", "skin", "thrusections"),
+                    ("loft", "`loft([profile, ...], [height, ...], smooth=True)`")),
+    **dict.fromkeys(("sweep", "pipe", "hose", "pipeshell", "tubegeometry", "extrudealongpath"),
+                    ("sweep", "`sweep(profile, path)` along a 3D polyline, e.g. "
+                     "`sweep(Circle(r) - Circle(r_in), spline_points(points))` for a bent pipe")),
+    **dict.fromkeys(("hull", "convexhull", "chull"), ("hull", "`hull(*shapes)` makes one convex solid")),
+    **dict.fromkeys(("polygon", "polyline2d", "sketch"),
+                    ("Polygon", "a 2D profile is `Polygon(points, holes=())`, `Circle` or `Rectangle`")),
+    **dict.fromkeys(("circle2d", "circle"), ("Circle", "a 2D disk profile is `Circle(radius, center=(0, 0))`")),
+    **dict.fromkeys(("square", "rect", "rectangle2d"),
+                    ("Rectangle", "a 2D profile is `Rectangle(size, center=(0, 0), radius=0)`; a 3D box is `Cube`")),
+    **dict.fromkeys(("offset", "offset2d", "inset", "minkowski"),
+                    ("offset_profile", "`offset_profile(profile, delta)` grows (> 0) or shrinks (< 0) a profile")),
+    **dict.fromkeys(("spline", "bspline", "bezier", "catmullrom", "interpolate", "splinecurve"),
+                    ("spline_points", "`spline_points(points, samples=None)` gives a smooth curve through the points")),
+}  # fmt: skip
+
+
+def _profile_hint(name: str, dsl: dict, code: str | None) -> str | None:
+    """For another tool's name of a profile operation (``linear_extrude``,
+    ``lathe``, ``Pipe``): ours, how to call it and its signature."""
+    entry = _PROFILE_NAMES.get(name.lower().replace("_", ""))
+    called = re.search(rf"\b{re.escape(name)}\s*\(", code or "") is not None
+    if entry is None or entry[0] not in dsl or not (name[:1].isupper() or called or "_" in name):
+        return None
+    ours, how = entry
+    sig = signature_of(dsl[ours], ours)
+    return f"aDSL has no `{name}`; use `{ours}`: {how}." + (f" Its signature is {sig}." if sig else "")
 
 
 def _shape_hint(name: str, dsl: dict, code: str | None) -> str | None:
@@ -190,6 +229,9 @@ def _shape_hint(name: str, dsl: dict, code: str | None) -> str | None:
     how to build or approximate that shape from them. A lower-case name
     (``box``) counts only where the line calls it: elsewhere it is more
     likely a variable of the program's own."""
+    profile = _profile_hint(name, dsl, code)
+    if profile:
+        return profile
     entry = _SHAPE_STAND_INS.get(name.lower().replace("_", ""))
     called = re.search(rf"\b{re.escape(name)}\s*\(", code or "") is not None
     if entry is None or not dsl or not (name[:1].isupper() or called):
