@@ -43,18 +43,6 @@ class ErrorInfo(_Model):
     hint: str | None = Field(None, description="How to fix it, in DSL terms.")
 
 
-class PartBox(_Model):
-    """A leaf part and its exact world box at the initial pose."""
-
-    path: str
-    link: str
-    kind: str
-    min: Vec3
-    max: Vec3
-    size: Vec3
-    triangles: int
-
-
 class JointInfo(_Model):
     name: str
     type: str
@@ -67,7 +55,7 @@ class JointInfo(_Model):
 
 
 class Verdict(BaseModel):
-    """One constraint's result (fields per the constraint vocabulary)."""
+    """One constraint's result as the checker reports it (read from reports; not sent as is)."""
 
     model_config = ConfigDict(extra="allow", json_schema_extra=_drop_property_titles)
     kind: str
@@ -78,12 +66,31 @@ class Verdict(BaseModel):
     hint: str | None = None
 
 
-class ChecksSummary(_Model):
-    passed: bool = Field(description="True when no error-severity verdict failed.")
-    summary: str
+class FailedCheck(BaseModel):
+    """A failed check's data. Its message and fix are in the text; the other
+    fields the checker measured (measured, expected, parts, ...) are kept."""
+
+    model_config = ConfigDict(extra="allow", json_schema_extra=_drop_property_titles)
+    id: str = Field(description="The check's id; kind#i for the i-th constraint (0-based) when it has none.")
+    kind: str
+    severity: str = "error"
+
+
+class Checks(_Model):
+    """Check outcomes in brief: passed checks by id, failed ones with their data."""
+
+    passed: bool = Field(description="True when no error-severity check failed (failed warnings do not count).")
     total: int = 0
-    failed: int = Field(0, description="How many verdicts failed (errors and warnings).")
-    verdicts: list[Verdict] = Field(default_factory=list, description="Every default check's verdict.")
+    passed_ids: list[str] = Field(default_factory=list, description=(
+        "Ids of the checks that passed (kind#i for the i-th constraint when it has no id)."))
+    failed: list[FailedCheck] = Field(default_factory=list, description="Every failed check, errors first.")
+
+
+class ErrorRef(_Model):
+    """Where a program failed; the text has the message, the source line and the hint."""
+
+    type: str = Field(description="Exception type, e.g. NameError, DslArgumentError, Timeout.")
+    line: int | None = Field(None, description="1-based line in the program where it failed.")
 
 
 class ResourceLinks(_Model):
@@ -96,25 +103,32 @@ class ResourceLinks(_Model):
 
 # -- results -----------------------------------------------------------------
 class RunResult(_Model):
-    """Result of run_program / edit_program."""
+    """Result of run_program / edit_program. The text lists the parts, joints, failed checks and
+    stdout; inspect_asset has every part's box and anchors."""
 
-    ok: bool = Field(description="False when the program failed; `error` then says why and where.")
+    ok: bool = Field(description="False when the program failed; `error` then says where.")
     asset_id: str
     version: int
     parent: int | None
     status: Literal["ok", "failed"]
-    error: ErrorInfo | None = None
-    stdout: str = ""
+    error: ErrorRef | None = None
     seconds: float
     part_count: int = 0
+    joint_count: int = 0
     triangle_count: int = 0
     bounds: list[Vec3] | None = Field(None, description="World box of the asset: [min, max].")
-    parts: list[PartBox] = Field(default_factory=list, description="Per-part boxes (capped; see parts_truncated).")
-    parts_truncated: int = Field(0, description="Parts left out of `parts`; call inspect_asset to page.")
-    joints: list[JointInfo] = Field(default_factory=list)
-    checks: ChecksSummary | None = None
+    checks: Checks | None = Field(None, description="The default checks.")
     resources: ResourceLinks
     rendered: bool = False
+
+
+class Frame(_Model):
+    """The box render_views framed instead of the whole asset."""
+
+    selector: str
+    parts: int = Field(description="Parts the selector matched.")
+    min: Vec3
+    max: Vec3
 
 
 class RenderResult(_Model):
@@ -125,17 +139,18 @@ class RenderResult(_Model):
     elevation: float
     azimuths: list[float]
     joint_values: dict[str, float] = Field(default_factory=dict)
-    legend: dict[str, list[int]] | None = Field(None, description="parts mode: part path -> [r, g, b].")
+    legend: dict[str, list[int]] | None = Field(None, description=(
+        "parts mode: part path -> [r, g, b] (the image draws the same legend)."))
+    frame: Frame | None = Field(None, description="What the camera framed when `frame` was given.")
     view_uris: list[str]
     composite: bool
 
 
-class CheckResult(_Model):
+class CheckResult(Checks):
+    """Outcome of check_constraints; the text has each failed check's message and fix."""
+
     asset_id: str
     version: int
-    passed: bool
-    summary: str
-    verdicts: list[Verdict]
 
 
 class AnchorSet(_Model):
@@ -213,23 +228,23 @@ class VersionSummary(_Model):
     status: str
     created: float
     checks_passed: bool | None
-    check_summary: str | None
     error_type: str | None
-    error_message: str | None
 
 
 class ProgramResult(_Model):
+    """A stored program: the text is the source; this is its version data."""
+
     asset_id: str
     version: int
     status: str
-    source: str
-    error: ErrorInfo | None = None
+    uri: str = Field(description="The program as a resource.")
+    error: ErrorRef | None = None
     versions: list[VersionSummary] = Field(default_factory=list, description="The asset's version history.")
 
 
 class DslReference(_Model):
-    reference: str
-    example: str
+    """Where the docs live; the reference itself is the text."""
+
     uris: dict[str, str]
     examples: list[str] = Field(default_factory=list, description="Names for adsl://examples/{name}.")
 

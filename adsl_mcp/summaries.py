@@ -2,31 +2,24 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterable
-from typing import TYPE_CHECKING
+from collections.abc import Iterable, Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from adsl_mcp.models import AnchorSet, ErrorInfo, JointInfo, NodeInfo, PartBox, Verdict
+from adsl_mcp.models import AnchorSet, Checks, ErrorInfo, FailedCheck, JointInfo, NodeInfo, Verdict
 
 if TYPE_CHECKING:
     from adsl.scene import Scene
 
 _DIGITS = 4
+PROSE_FIELDS = ("message", "hint")  # said in the text; structured content carries the rest of a verdict
+MAX_LIST_ITEMS = 12  # longest list field kept in a failed check's data (the count says how many there were)
+GROUP_MIN = 3  # sibling parts listed as one line when a long part list is summarised
 
 
 def _v(a) -> tuple[float, float, float]:
     return tuple(round(float(x), _DIGITS) + 0.0 for x in a)  # + 0.0 drops -0.0
-
-
-def part_boxes(scene: Scene) -> list[PartBox]:
-    return [
-        PartBox(
-            path=p.path, link=p.link, kind=p.kind, min=_v(p.bounds[0]), max=_v(p.bounds[1]),
-            size=_v(p.bounds[1] - p.bounds[0]), triangles=p.triangle_count,
-        )
-        for p in scene.parts
-    ]
 
 
 def joint_infos(scene: Scene) -> list[JointInfo]:
@@ -108,10 +101,77 @@ def fmt_vec(v: Iterable[float]) -> str:
     return "(" + ", ".join(f"{float(x) + 0.0:.3f}" for x in v) + ")"  # + 0.0: no "-0.000"
 
 
-def part_lines(boxes: list[PartBox], limit: int) -> list[str]:
-    lines = [f"  {b.path} [{b.kind}, link {b.link}]: min {fmt_vec(b.min)} max {fmt_vec(b.max)}" for b in boxes[:limit]]
-    if len(boxes) > limit:
-        lines.append(f"  ... {len(boxes) - limit} more parts (inspect_asset lists them all)")
+def box(bounds) -> list[list[float]]:
+    """A [min, max] world box without float noise (4 decimals, as everywhere in replies)."""
+    return [list(_v(bounds[0])), list(_v(bounds[1]))]
+
+
+def part_lines(scene: Scene, limit: int) -> list[str]:
+    """One line per part with its box; past ``limit`` parts, siblings are summed up as groups.
+
+    The link is named only when the asset has more than one. When even the
+    groups do not fit in ``limit`` lines, the rest is counted and left to
+    inspect_asset.
+    """
+    parts = scene.parts
+    linked = len({p.link for p in parts}) > 1
+    if len(parts) <= limit:
+        rows = [(p.path, p.kind + (f", link {p.link}" if linked else ""), p.bounds[0], p.bounds[1]) for p in parts]
+    else:
+        rows = _grouped_rows(parts, linked, limit)
+    lines = [f"  {path} [{tag}]: min {fmt_vec(lo)} max {fmt_vec(hi)}" for path, tag, lo, hi in rows[:limit]]
+    if len(rows) > limit:
+        rest = rows[limit:]
+        lines.append(f"  ... {len(rest)} more line(s) of parts; inspect_asset(part=...) lists every part")
+    elif len(parts) > limit:
+        lines.append("  (siblings summed up as path/*; inspect_asset(part='path/*') lists each part)")
+    return lines
+
+
+def _grouped_rows(parts: Sequence[Any], linked: bool, limit: int) -> list[tuple[str, str, np.ndarray, np.ndarray]]:
+    """Rows of (path, tag, min, max), the largest sibling groups summed up first until ``limit`` rows
+    are enough: groups of one size go together, so like rows (of books, of slats) read alike."""
+    siblings: dict[str, list[Any]] = {}
+    for p in parts:
+        siblings.setdefault(p.path.rpartition("/")[0], []).append(p)
+    collapsed: set[str] = set()
+    rows = len(parts)
+    for size in sorted({len(g) for g in siblings.values() if len(g) >= GROUP_MIN}, reverse=True):
+        if rows <= limit:
+            break
+        same = [parent for parent, g in siblings.items() if len(g) == size]
+        collapsed.update(same)
+        rows -= len(same) * (size - 1)
+    out, done = [], set()
+    for p in parts:
+        parent = p.path.rpartition("/")[0]
+        if parent not in collapsed:
+            out.append((p.path, p.kind + (f", link {p.link}" if linked else ""), p.bounds[0], p.bounds[1]))
+        elif parent not in done:
+            done.add(parent)
+            out.append(_group_row(parent, siblings[parent], linked))
+    return out
+
+
+def _group_row(parent: str, group: Sequence[Any], linked: bool) -> tuple[str, str, np.ndarray, np.ndarray]:
+    kinds = {q.kind for q in group}
+    links = {q.link for q in group}
+    tag = f"{len(group)} parts" + (f", {next(iter(kinds))}" if len(kinds) == 1 else "")
+    if linked:
+        tag += f", link {next(iter(links))}" if len(links) == 1 else f", {len(links)} links"
+    lo = np.min([q.bounds[0] for q in group], axis=0)
+    hi = np.max([q.bounds[1] for q in group], axis=0)
+    return (f"{parent}/*" if parent else "*", tag, lo, hi)
+
+
+def joint_lines(joints: Iterable[JointInfo]) -> list[str]:
+    """``joint lid: revolute base -> lid at (...), axis (...), limit [lo, hi], initial q``."""
+    lines = []
+    for j in joints:
+        lim = f", limit [{j.limit[0]:.4g}, {j.limit[1]:.4g}]" if j.limit else ""
+        rest = f", initial {j.initial:.4g}" if j.initial else ""
+        lines.append(f"joint {j.name}: {j.type} {j.parent} -> {j.child} at {fmt_vec(j.origin)}, "
+                     f"axis {fmt_vec(j.axis)}{lim}{rest}")
     return lines
 
 
@@ -125,15 +185,90 @@ def error_text(err: ErrorInfo) -> str:
     return "\n".join(lines)
 
 
-def verdict_lines(verdicts: list[Verdict], limit: int = 12) -> list[str]:
+def check_name(v: Verdict, index: int | None) -> str:
+    """How a check is named in replies: its id, else ``kind#i`` (the i-th constraint sent)."""
+    if v.id:
+        return v.id
+    return f"{v.kind}#{index}" if index is not None else v.kind
+
+
+def named(verdicts: Sequence[Verdict], constraints: int | None = None) -> list[tuple[str, Verdict]]:
+    """Each verdict with the name replies use for it.
+
+    ``constraints``: how many of the verdicts, at the end, answer constraints
+    the caller sent (the rest are default checks), so an unnamed one is
+    called by the index of its constraint.
+    """
+    first = max(0, len(verdicts) - constraints) if constraints is not None else None
+    return [(check_name(v, i - first if first is not None and i >= first else None), v)
+            for i, v in enumerate(verdicts)]
+
+
+def failures(checks: Sequence[tuple[str, Verdict]]) -> list[tuple[str, Verdict]]:
+    """The failed ones, errors first (the order the text and ``Checks.failed`` share)."""
+    return sorted(((n, v) for n, v in checks if not v.passed), key=lambda nv: nv[1].severity == "warning")
+
+
+def tally(checks: Sequence[tuple[str, Verdict]]) -> Checks:
+    """Passed checks by name; failed ones with their data but not their prose.
+
+    Generic over the checker's verdict fields: only ``PROSE_FIELDS`` (in the
+    text) and ``passed`` (the list says it) are left out; long lists are cut
+    to ``MAX_LIST_ITEMS`` with a ``<field>_total`` count.
+    """
+    failed = []
+    for name, v in failures(checks):
+        data = {k: _brief(val) for k, val in v.model_dump(exclude={"passed", "id", *PROSE_FIELDS}).items()
+                if val is not None and val != [] and val != {}}
+        for key, val in list(data.items()):
+            if isinstance(val, list) and len(val) > MAX_LIST_ITEMS and not _is_vector(val):
+                data[key], data[f"{key}_total"] = val[:MAX_LIST_ITEMS], len(val)
+        failed.append(FailedCheck(id=name, **data))
+    return Checks(passed=not any(f.severity == "error" for f in failed), total=len(checks),
+                  passed_ids=[n for n, v in checks if v.passed], failed=failed)
+
+
+def noted(checks: Sequence[tuple[str, Verdict]]) -> list[tuple[str, Verdict]]:
+    """Passed checks that still have something to say (a hint such as "this cannot fail")."""
+    return [(n, v) for n, v in checks if v.passed and v.hint]
+
+
+def _brief(value: Any) -> Any:
+    """Floats to 6 significant digits (the checker's noise is not data)."""
+    if isinstance(value, float):
+        return float(f"{value:.6g}")
+    if isinstance(value, list):
+        return [_brief(x) for x in value]
+    if isinstance(value, dict):
+        return {k: _brief(x) for k, x in value.items()}
+    return value
+
+
+def _is_vector(value: list) -> bool:
+    return len(value) <= 4 and all(isinstance(x, (int, float)) for x in value)
+
+
+def checks_head(checks: Checks) -> str:
+    """``5/6 passed; 1 error, 2 warnings`` without repeating any message."""
+    errors = sum(f.severity == "error" for f in checks.failed)
+    warnings = len(checks.failed) - errors
+    words = [f"{n} {w}{'s' if n != 1 else ''}" for n, w in ((errors, "error"), (warnings, "warning")) if n]
+    return f"{len(checks.passed_ids)}/{checks.total} passed" + (f"; {', '.join(words)}" if words else "")
+
+
+def verdict_lines(verdicts: Sequence[Verdict | tuple[str, Verdict]], limit: int = 12, *,
+                  rest: str = "report.json has them all") -> list[str]:
+    """``FAIL error kind [name]: message`` and its fix, for at most ``limit`` verdicts
+    (given as verdicts, or as the (name, verdict) pairs of ``named``)."""
     lines = []
-    for v in verdicts[:limit]:
+    for item in verdicts[:limit]:
+        name, v = item if isinstance(item, tuple) else (item.id, item)
         sev = f"{v.severity} " if v.severity and not v.passed else ""
-        ident = f" [{v.id}]" if v.id else ""
+        ident = f" [{name}]" if name else ""
         line = f"  {'PASS' if v.passed else 'FAIL'} {sev}{v.kind}{ident}: {v.message}"
-        if not v.passed and v.hint:
-            line += f"\n      fix: {v.hint}"
+        if v.hint:
+            line += f"\n      {'note' if v.passed else 'fix'}: {v.hint}"
         lines.append(line)
     if len(verdicts) > limit:
-        lines.append(f"  ... {len(verdicts) - limit} more (see structured content / report.json)")
+        lines.append(f"  ... {len(verdicts) - limit} more ({rest})")
     return lines

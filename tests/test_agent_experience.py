@@ -6,12 +6,41 @@ tools; it pins the reply that tells the agent how to fix it.
 
 from __future__ import annotations
 
+import re
+
 import pytest
 from mcp import Client
 
 
 def text_of(result) -> str:
     return "\n".join(c.text for c in result.content if c.type == "text")
+
+
+def read_failure(result, failed: dict) -> dict:
+    """A failed check as the agent gets it: its data from the structured content, its message
+    and fix from the text (each is sent once)."""
+    line = re.search(rf"^  FAIL \w+ {re.escape(failed['kind'])} \[{re.escape(failed['id'])}\]: (.*)$"
+                     r"(?:\n      fix: (.*)$)?", text_of(result), re.M)
+    assert line, (failed, text_of(result))
+    return {**failed, "passed": False, "message": line[1], "hint": line[2]}
+
+
+def read_error(result) -> dict:
+    """A failed run's error: type and line from the structured content, the rest from the text."""
+    error = dict(result.structured_content["error"])
+    text = text_of(result)
+    error["message"] = re.search(rf"^{error['type']}(?: at line \d+)?: (.*)$", text, re.M)[1]
+    hint = re.search(r"^hint: (.*)$", text, re.M)
+    error["hint"] = hint[1] if hint else None
+    return error
+
+
+def default_check(result, check_id: str) -> dict | None:
+    """One default check of a run_program reply: None when it passed, else as read_failure."""
+    checks = result.structured_content["checks"]
+    failed = [f for f in checks["failed"] if f["id"] == check_id]
+    assert failed or check_id in checks["passed_ids"], (check_id, checks)
+    return read_failure(result, failed[0]) if failed else None
 
 
 async def run(server, source: str, **kw):
@@ -50,10 +79,19 @@ def chair(app):
 
 
 async def check(server, asset_id, *constraints):
+    """Each constraint's verdict as the agent gets it: passed (by name only), or failed with its data,
+    message and fix."""
     async with Client(server) as c:
         r = await c.call_tool("check_constraints", {"asset_id": asset_id, "constraints": list(constraints)})
     assert not r.is_error
-    return r.structured_content["verdicts"]
+    out = r.structured_content
+    failed = {f["id"]: f for f in out["failed"]}
+    verdicts = []
+    for i, constraint in enumerate(constraints):
+        names = [n for n in [*out["passed_ids"], *failed] if n == constraint.get("id") or n.endswith(f"#{i}")]
+        assert len(names) == 1, (i, names, out)
+        verdicts.append(read_failure(r, failed[names[0]]) if names[0] in failed else {"id": names[0], "passed": True})
+    return verdicts
 
 
 async def test_constraint_missing_field_hint_lists_the_kinds_fields(server, chair):
@@ -102,7 +140,7 @@ shelf.attach_part("books", align_anchors(books, board, "bottom", "top", offset=(
 scene = shelf
 """
     r = await run(server, source)
-    (v,) = [v for v in r.structured_content["checks"]["verdicts"] if v["kind"] == "connected"]
+    v = default_check(r, "default:connected")
     assert not v["passed"]
     # one move of the container fixes all four books; the hint must not point at books['part_0'] alone
     assert v["hint"] == (
@@ -132,24 +170,24 @@ scene = box
 """
     r = await run(server, source)
     checks = r.structured_content["checks"]
-    (v,) = [v for v in checks["verdicts"] if v["id"] == "default:joint_units:lid"]
+    v = default_check(r, "default:joint_units:lid")
     # an error: a limited hinge never means 17 turns (a free spin is limit=None)
     assert not checks["passed"] and v["severity"] == "error" and not v["passed"]
     assert v["message"] == "joint 'lid' turns through 110 rad (17.5 turns): revolute limits are radians."
     assert v["hint"].startswith("If you meant degrees, convert them: limit=(0, 1.92) (math.radians)")
-    assert "default:joint_units:lid" in text_of(r)
     # the sweeps would pose the lid at 110 rad and advise limits in degrees: they are left out
-    ids = {v["id"] for v in checks["verdicts"]}
+    ids = {f["id"] for f in checks["failed"]} | set(checks["passed_ids"])
     assert "default:clearance:lid" not in ids and "default:detaches:lid" not in ids
     # an ordinary hinge gets no such verdict
     r = await run(server, source.replace("limit=(0, 110)", "limit=(0, 1.9)"))
-    assert not [v for v in r.structured_content["checks"]["verdicts"] if "joint_units" in (v["id"] or "")]
+    checks = r.structured_content["checks"]
+    assert not [i for i in [*checks["passed_ids"], *(f["id"] for f in checks["failed"])] if "joint_units" in i]
 
 
 async def test_asset_method_from_another_api_points_at_the_dsl_method(server):
     r = await run(server, 'from adsl import *\nbox = Asset("Box")\nbox.attach_part("lid", Cube(0.1))\n'
                           'box.hinge("lid", axis="-x")\nscene = box\n')  # fmt: skip
-    error = r.structured_content["error"]
+    error = read_error(r)
     assert (error["type"], error["line"]) == ("AttributeError", 4)
     assert error["hint"].startswith("Did you mean `.revolute(...)`? Its signature is Asset.revolute(child, *, axis")
 
@@ -157,13 +195,15 @@ async def test_asset_method_from_another_api_points_at_the_dsl_method(server):
 async def test_anchor_word_from_everyday_speech_suggests_the_dsl_token(server):
     r = await run(server, 'from adsl import *\nseat = Cube((0.45, 0.45, 0.04))\n'
                           'scene = align_anchors(Cube(0.04), seat, "top", "under")\n')  # fmt: skip
-    error = r.structured_content["error"]
+    error = read_error(r)
     assert error["line"] == 3
     assert error["message"].endswith("(did you mean 'bottom'?)")  # not 'center'
 
 
-async def test_a_passing_direction_check_reports_the_gap_it_measured(server, chair):
+async def test_a_passing_direction_check_reports_the_gap_it_measured(app, server, chair):
     (v,) = await check(server, chair, {"kind": "above", "a": "backrest", "b": "leg_*"})
+    assert v == {"id": "above#0", "passed": True}  # a passed check is named, not spelt out, in the reply
+    (v,) = app.check(chair, [{"kind": "above", "a": "backrest", "b": "leg_*"}])["verdicts"]  # the report has it
     assert v["passed"] and v["measured"] == pytest.approx(0.04)  # the seat lies between them
     assert v["message"] == "backrest is above leg_* (gap 0.040)."
 
@@ -192,14 +232,14 @@ async def test_workflow_prompt_says_to_check_joint_motion(server):
 async def test_missing_child_lookup_explains_names_not_arguments(server):
     r = await run(server, "from adsl import *\nc = Asset('Chair')\nc.attach_part('seat', Cube(0.4))\n"
                           "scene = c['legs']\n")  # fmt: skip
-    error = r.structured_content["error"]
+    error = read_error(r)
     assert error["message"] == "'Chair' has no child 'legs'; children are ['seat']"
     assert error["hint"].startswith("asset['leg_1'] (or asset.leg_1) reaches a direct child by the name given to attach_part")
 
 
 async def test_direction_word_as_axis_suggests_the_signed_axis(server):
     r = await run(server, "from adsl import *\nscene = Cylinder(0.1, height=0.5, axis='up')\n")
-    assert r.structured_content["error"]["message"] == (
+    assert read_error(r)["message"] == (
         "Cylinder: axis must be one of +x, -x, +y, -y, +z, -z (or x, y, z), got 'up' (did you mean '+z'?)"
     )
 
@@ -209,8 +249,10 @@ async def test_one_constraint_object_or_json_text_is_accepted(server, chair):
         one = await c.call_tool("check_constraints", {"asset_id": chair, "constraints": {"kind": "count", "part": "leg_*", "n": 4}})
         text = await c.call_tool("check_constraints", {"asset_id": chair, "constraints": '[{"kind": "grounded"}]'})
         schema = {t.name: t for t in (await c.list_tools()).tools}["check_constraints"].input_schema
-    assert not one.is_error and one.structured_content["verdicts"][0]["passed"]
-    assert not text.is_error and text.structured_content["verdicts"][0]["kind"] == "grounded"
+    assert not one.is_error and one.structured_content["passed_ids"] == ["count#0"]
+    assert not text.is_error and text.structured_content["total"] == 1
+    assert (text.structured_content["passed_ids"] or [f["id"] for f in text.structured_content["failed"]]) == [
+        "grounded#0"]
     assert schema["properties"]["constraints"]["type"] == "array"  # the advertised shape stays a list
 
 
@@ -222,7 +264,7 @@ async def test_selector_with_the_root_name_in_front_says_drop_it(server, chair):
 
 async def test_grounded_warning_allows_wall_mounted_objects(server):
     r = await run(server, "from adsl import *\nscene = Cube((0.8, 0.25, 0.02), center=(0, 0, 1.2))\n")
-    (v,) = [v for v in r.structured_content["checks"]["verdicts"] if v["id"] == "default:grounded"]
+    v = default_check(r, "default:grounded")
     assert v["severity"] == "warning" and r.structured_content["checks"]["passed"]
     assert v["hint"].endswith("A wall-mounted or hanging object may stay where it is: this is only a warning.")
 
@@ -237,4 +279,5 @@ async def test_a_failing_check_reply_still_lists_what_passed(server, chair):
     lines = text_of(r).splitlines()
     assert "FAILED" in lines[0] and any("three-legs" in line for line in lines)
     # the failure alone would hide that the agent's other checks ran
-    assert lines[-1] == "  passed (2): four-legs, grounded"
+    assert lines[-1] == "  passed (2): four-legs, grounded#2"  # an unnamed check by its index
+    assert r.structured_content["passed_ids"] == ["four-legs", "grounded#2"]

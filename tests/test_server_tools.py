@@ -56,13 +56,19 @@ async def test_run_program_returns_boxes_checks_image_and_progress(server, mode)
     out = r.structured_content
     assert out["ok"] is True and out["version"] == 1 and out["parent"] is None and out["status"] == "ok"
     assert out["asset_id"].startswith("my-laptop-")
-    assert out["part_count"] == 5 and {p["path"] for p in out["parts"]} >= {"base", "keyboard", "lid/screen"}
-    lid = next(j for j in out["joints"] if j["name"] == "lid")
-    assert lid["type"] == "revolute" and lid["limit"] == [0.0, 2.0]
-    assert out["checks"]["passed"] is True and out["checks"]["total"] >= 5 and out["checks"]["failed"] == 0
-    assert {v["kind"] for v in out["checks"]["verdicts"]} >= {"connected", "no_overlap", "grounded"}
+    assert out["part_count"] == 5 and out["joint_count"] == 1
+    text = r.content[0].text
+    assert r.content[0].type == "text" and text.startswith("OK: stored")
+    # the text carries the parts and joints (each once); the structured content only counts them
+    for path in ("base", "keyboard", "lid/screen"):
+        assert f"\n  {path} [" in text
+    assert "joint lid: revolute base -> lid at (" in text and "limit [0, 2]" in text
+    assert "parts" not in out and "joints" not in out
+    checks = out["checks"]
+    assert checks["passed"] is True and checks["total"] >= 5 and checks["failed"] == []
+    assert {"default:connected", "default:overlap", "default:grounded", "default:joint:lid"} <= set(checks["passed_ids"])
+    assert len(checks["passed_ids"]) == checks["total"]
     assert out["resources"]["robot_urdf"].endswith("/v/1/robot.urdf")
-    assert r.content[0].type == "text" and r.content[0].text.startswith("OK: stored")
     image = png(r.content[1])
     assert image.size[0] >= 4 * 128 * 0.9 and image.size[1] >= 2 * 128 * 0.9  # a 4 x 2 grid of views
     assert len(seen) >= 3 and all(t is not None for _, t, _ in seen)
@@ -77,13 +83,15 @@ async def test_failed_program_is_an_error_stored_and_fixable(server, mode):
         out = r.structured_content
         assert out is not None, r.content[0].text
         assert out["ok"] is False and out["status"] == "failed" and out["version"] == 1
-        assert out["error"]["type"] == "NameError" and out["error"]["line"] == 3
-        assert "scene = boxx" in out["error"]["code"]
-        assert "FAILED" in r.content[0].text and "line 3" in r.content[0].text
+        assert out["error"] == {"type": "NameError", "line": 3}  # where; the text says what and how to fix it
+        assert "FAILED" in r.content[0].text and "NameError at line 3" in r.content[0].text
+        assert "    3: scene = boxx" in r.content[0].text
         asset = out["asset_id"]
 
         r = await c.call_tool("get_program", {"asset_id": asset})
-        assert r.structured_content["status"] == "failed" and r.structured_content["source"] == BROKEN
+        assert r.structured_content["status"] == "failed" and r.structured_content["error"]["type"] == "NameError"
+        assert r.content[0].text.endswith(BROKEN)
+        assert (await c.read_resource(r.structured_content["uri"])).contents[0].text == BROKEN
         r = await c.call_tool("render_views", {"asset_id": asset, "size": 64})
         assert r.is_error and "failed" in r.content[0].text and "edit_program" in r.content[0].text
 
@@ -93,7 +101,8 @@ async def test_failed_program_is_an_error_stored_and_fixable(server, mode):
         assert r.structured_content["ok"] and r.structured_content["version"] == 2
         assert r.structured_content["parent"] == 1
         r = await c.call_tool("get_program", {"asset_id": asset})
-        assert r.structured_content["source"].endswith("scene = box\n")
+        assert r.content[0].text.endswith("scene = box\n")
+        assert "# history: v1 failed (NameError), v2 ok\n" in r.content[0].text
         assert [v["status"] for v in r.structured_content["versions"]] == ["failed", "ok"]
 
 
@@ -166,14 +175,18 @@ async def test_check_constraints_verdicts_and_bad_input(server, laptop, mode):
         r = await c.call_tool("check_constraints", {"asset_id": laptop, "constraints": constraints})
         assert not r.is_error
         out = r.structured_content
-        by_id = {v["id"]: v for v in out["verdicts"]}
-        assert by_id["hinge"]["passed"] and by_id["five"]["passed"] and not by_id["too-tall"]["passed"]
-        assert out["passed"] is False and "too-tall" in r.content[0].text
+        assert out["passed_ids"] == ["hinge", "five"] and out["total"] == 3
+        (failed,) = out["failed"]
+        assert (failed["id"], failed["kind"], failed["severity"]) == ("too-tall", "size", "error")
+        assert "message" not in failed and "hint" not in failed  # the prose is in the text, once
+        assert out["passed"] is False and "FAIL error size [too-tall]: " in r.content[0].text
+        assert r.content[0].text.endswith("  passed (2): hinge, five")
         # an unknown kind is a failed verdict that says what the valid kinds are
         r = await c.call_tool("check_constraints", {"asset_id": laptop, "constraints": [{"kind": "levitates"}]})
-        verdict = r.structured_content["verdicts"][0]
-        assert not r.structured_content["passed"] and not verdict["passed"]
-        assert "levitates" in verdict["message"] and "supported_by" in verdict["message"] + (verdict["hint"] or "")
+        (failed,) = r.structured_content["failed"]
+        assert not r.structured_content["passed"] and failed["id"] == "invalid#0"
+        text = r.content[0].text
+        assert "FAIL error invalid [invalid#0]: " in text and "levitates" in text and "supported_by" in text
 
 
 @MODES
@@ -232,11 +245,12 @@ async def test_store_tools_and_reference(server, laptop, mode):
         r = await c.call_tool("list_assets", {"limit": 1})
         assert len(r.structured_content["assets"]) == 1 and r.structured_content["next_offset"] == 1
         r = await c.call_tool("get_program", {"asset_id": laptop, "version": 1})
-        assert r.structured_content["source"] == LAPTOP
+        assert r.content[0].text.endswith(LAPTOP)
         r = await c.call_tool("get_dsl_reference", {})
-        assert not r.is_error and r.structured_content["reference"] == docs.reference()
-        assert "laptop" in r.structured_content["examples"]
-        assert "align_anchors" in r.content[0].text
+        assert not r.is_error and r.content[0].text.startswith(docs.reference())
+        assert docs.example() in r.content[0].text
+        # the reference is sent once, as text: the structured content only says where the docs live
+        assert set(r.structured_content) == {"uris", "examples"} and "laptop" in r.structured_content["examples"]
 
 
 @MODES

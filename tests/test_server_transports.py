@@ -40,7 +40,7 @@ async def test_stdio_entry_point_serves_tools_images_and_resources(tmp_path):
         r = await c.call_tool("run_program", {"source": CUBE, "view_size": 64})
         assert not r.is_error, r.content[0].text
         assert [b.type for b in r.content] == ["text", "image"]
-        assert r.structured_content["stdout"].strip() == "hello from the program"  # program output, not the wire
+        assert "\nstdout:\nhello from the program" in r.content[0].text  # program output, not the wire
         program = await c.read_resource(r.structured_content["resources"]["program"])
         assert program.contents[0].text == CUBE
     assert (tmp_path / "index.sqlite").exists()
@@ -194,4 +194,4 @@ def test_stdio_stdout_carries_only_protocol_messages(tmp_path):
     assert all(m.get("jsonrpc") == "2.0" for m in messages)
     result = next(m for m in messages if m.get("id") == 2)["result"]
     assert result["structuredContent"]["ok"] and not result.get("isError")
-    assert result["structuredContent"]["stdout"].strip() == "hello from the program"
+    assert "\nstdout:\nhello from the program" in result["content"][0]["text"]

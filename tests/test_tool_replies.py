@@ -134,8 +134,10 @@ async def test_edit_count_all_replaces_every_match(app, server):
         r = await call(server, "edit_program", {"asset_id": shelf, "edits": [dict(edit, count=count)],
                                                 "render": False, "from_version": 1})
         assert not r.is_error, text_of(r)
-        program = await call(server, "get_program", {"asset_id": shelf, "version": r.structured_content["version"]})
-        source = program.structured_content["source"]
+        async with Client(server) as c:
+            program = await c.call_tool("get_program", {"asset_id": shelf, "version": r.structured_content["version"]})
+            source = (await c.read_resource(program.structured_content["uri"])).contents[0].text
+        assert text_of(program).endswith(source)  # the text is the program, sent once
         assert source.count("Cube((0.03, 0.3, ") == 2 and "Cube((0.02, 0.3, " not in source
 
 

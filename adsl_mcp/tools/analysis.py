@@ -12,7 +12,7 @@ from pydantic import BeforeValidator, Field
 from adsl_mcp.app import App
 from adsl_mcp.errors import tool_errors
 from adsl_mcp.models import CheckResult, InspectResult, Verdict
-from adsl_mcp.summaries import fmt_vec, joint_infos, nodes, verdict_lines
+from adsl_mcp.summaries import checks_head, failures, fmt_vec, joint_infos, named, nodes, noted, tally, verdict_lines
 from adsl_mcp.tools._common import READ_ONLY, Steps, in_thread, respond, viewer_meta
 from adsl_mcp.tools.programs import AssetId
 from adsl_mcp.tools.views import Version
@@ -40,12 +40,12 @@ CONSTRAINTS_HELP = (
 )
 
 
-MAX_PASSED_NAMED = 30  # passing checks named on the one summary line
+MAX_FAILED_LISTED = 40  # failed checks spelt out in the text; the structured list has them all
+MAX_PASSED_NAMED = 40  # passing checks named on the one summary line
 
 
-def _passed_line(passed: list[Verdict]) -> str:
-    """``  passed (3): legs-touch, count, grounded``: ids, or kinds where a check has no id."""
-    names = [v.id or v.kind for v in passed]
+def _passed_line(names: list[str]) -> str:
+    """``  passed (3): legs-touch, count#1, grounded``: ids, or kind#i where a check has no id."""
     shown = ", ".join(names[:MAX_PASSED_NAMED])
     more = f" ... and {len(names) - MAX_PASSED_NAMED} more" if len(names) > MAX_PASSED_NAMED else ""
     return f"  passed ({len(names)}): {shown}{more}"
@@ -69,14 +69,13 @@ def register(mcp: MCPServer, app: App) -> None:
             await steps(0, f"checking {len(constraints)} constraint(s)")
             rec = await in_thread(app.ok_version, asset_id, version)
             report = await in_thread(app.check, asset_id, constraints, rec.version, include_defaults)
-            verdicts = [Verdict(**v) for v in report.get("verdicts", [])]
-            model = CheckResult(asset_id=asset_id, version=rec.version, passed=bool(report["passed"]),
-                                summary=report.get("summary", ""), verdicts=verdicts)
-            failed = [v for v in verdicts if not v.passed]
-            lines = [f"{asset_id} v{rec.version}: {'PASSED' if model.passed else 'FAILED'}: {model.summary}"]
-            lines += verdict_lines(failed or verdicts, limit=20)
-            if failed and len(failed) < len(verdicts):  # so the agent sees its passing checks were evaluated too
-                lines.append(_passed_line([v for v in verdicts if v.passed]))
+            checks = named([Verdict(**v) for v in report.get("verdicts", [])], len(constraints))
+            model = CheckResult(asset_id=asset_id, version=rec.version, **dict(tally(checks)))
+            lines = [f"{asset_id} v{rec.version}: {'PASSED' if model.passed else 'FAILED'}: {checks_head(model)}"]
+            lines += verdict_lines(failures(checks), limit=MAX_FAILED_LISTED, rest="their ids are in `failed`")
+            lines += verdict_lines(noted(checks), limit=MAX_FAILED_LISTED, rest="passed with a note")
+            if model.passed_ids:
+                lines.append(_passed_line(model.passed_ids))
             return respond(model, "\n".join(lines))
 
     @mcp.tool(title="Inspect an asset", annotations=READ_ONLY, meta=viewer_meta())

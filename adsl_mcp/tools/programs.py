@@ -17,10 +17,10 @@ from adsl_mcp.exceptions import UserError
 from adsl_mcp.models import (
     AssetList,
     AssetSummary,
-    ChecksSummary,
     DslReference,
     Edit,
     ErrorInfo,
+    ErrorRef,
     ProgramResult,
     ResourceLinks,
     RunResult,
@@ -28,7 +28,19 @@ from adsl_mcp.models import (
     VersionSummary,
 )
 from adsl_mcp.store import ASSET_ID_PATTERN
-from adsl_mcp.summaries import error_text, fmt_vec, joint_infos, part_boxes, part_lines, verdict_lines
+from adsl_mcp.summaries import (
+    box,
+    checks_head,
+    error_text,
+    failures,
+    fmt_vec,
+    joint_infos,
+    joint_lines,
+    named,
+    part_lines,
+    tally,
+    verdict_lines,
+)
 from adsl_mcp.tools._common import (
     APPENDS,
     READ_ONLY,
@@ -48,6 +60,9 @@ Source = Annotated[str, Field(min_length=1, description=(
     "A complete aDSL program (Python): `from adsl import *`, build the asset, and end by assigning "
     "the root to `scene`. See get_dsl_reference."))]
 Render = Annotated[bool, Field(description="Also return the 8-view composite image of the result.")]
+TEXT_PARTS = 25  # part lines in a run's text; past that, sibling parts are summed up as groups
+STDOUT_CHARS = 4000  # of the program's own output, in the text (the only place it is sent)
+
 ViewSize = Annotated[int, Field(ge=64, le=1024, description="Pixel size of each view in the composite.")]
 
 
@@ -58,7 +73,7 @@ def register(mcp: MCPServer, app: App) -> None:
         (also available as resources adsl://docs/reference and adsl://docs/example)."""
         with tool_errors("get_dsl_reference"):
             ref, example = docs.reference(), docs.example()
-            model = DslReference(reference=ref, example=example, examples=docs.example_names(),
+            model = DslReference(examples=docs.example_names(),
                                  uris={"reference": docs.REFERENCE_URI, "example": docs.EXAMPLE_URI})
             listing = ", ".join(model.examples) or "none installed"
             return respond(model, f"{ref}\n\n---\n\n{example}\n\n---\n\nExample programs (read "
@@ -118,14 +133,14 @@ def register(mcp: MCPServer, app: App) -> None:
             run = await in_thread(app.store.read_json, asset_id, rec.version, "run.json") or {}
             err = ErrorInfo(**run["error"]) if run.get("error") else None
             model = ProgramResult(
-                asset_id=asset_id, version=rec.version, status=rec.status, source=source, error=err,
+                asset_id=asset_id, version=rec.version, status=rec.status, error=_error_ref(err),
+                uri=version_uri(asset_id, rec.version, "program.py"),
                 versions=[VersionSummary(
                     version=v.version, parent=v.parent, status=v.status, created=v.created,
-                    checks_passed=v.checks_passed, check_summary=v.check_summary,
-                    error_type=v.error_type, error_message=v.error_message) for v in history],
+                    checks_passed=v.checks_passed, error_type=v.error_type) for v in history],
             )
             head = f"# {asset_id} v{rec.version} ({rec.status}" + (f": {err.type} line {err.line}" if err else "") + ")"
-            return respond(model, f"{head}\n{source}")
+            return respond(model, f"{head}\n# history: {_history(history)}\n{source}")
 
     @mcp.tool(title="List stored assets", annotations=READ_ONLY)
     async def list_assets(
@@ -185,23 +200,37 @@ async def finish_run(app: App, ex: Execution, steps: Steps, *, render: bool, vie
                          f"{', '.join(f'{a:g}' for a in rendered.azimuths)} deg, elevation 15 deg), "
                          "left to right, top to bottom.")
     if ex.stdout.strip():
-        lines.append(f"stdout:\n{_clip(ex.stdout, 2000)}")
+        lines.append(f"stdout:\n{_clip(ex.stdout, STDOUT_CHARS)}")
     if not model.checks.passed:
         lines.append("Next: fix the failed checks with edit_program, then re-check.")
     return respond(model, "\n".join(lines), images)
 
 
+def _error_ref(err: ErrorInfo | None) -> ErrorRef | None:
+    return None if err is None else ErrorRef(type=err.type, line=err.line)
+
+
+def _history(versions) -> str:
+    """``v1 failed (NameError), v2 ok, v3 ok (checks failed)``: the last 10 versions."""
+    def one(v) -> str:
+        note = v.error_type or ("checks failed" if v.checks_passed is False else "")
+        return f"v{v.version} {v.status}" + (f" ({note})" if note else "")
+
+    shown = versions[-10:]
+    return ("... " if len(versions) > len(shown) else "") + ", ".join(one(v) for v in shown)
+
+
 def _failed_result(ex: Execution) -> CallToolResult:
     rec = ex.record
     model = RunResult(ok=False, asset_id=rec.asset_id, version=rec.version, parent=rec.parent, status="failed",
-                      error=ex.error, stdout=_clip(ex.stdout), seconds=ex.seconds,
+                      error=_error_ref(ex.error), seconds=round(ex.seconds, 3),
                       resources=ResourceLinks(program=version_uri(rec.asset_id, rec.version, "program.py")))
     text = (f"FAILED: the program did not produce a scene; stored as {rec.asset_id} v{rec.version} "
             f"(status failed).\n{error_text(ex.error)}\n"
             f"Fix it with edit_program(asset_id={rec.asset_id!r}, edits=[{{old, new}}]) "
             "or run_program with the corrected source.")
     if ex.stdout.strip():
-        text += f"\nstdout:\n{_clip(ex.stdout, 2000)}"
+        text += f"\nstdout:\n{_clip(ex.stdout, STDOUT_CHARS)}"
     return respond(model, text, is_error=True)
 
 
@@ -210,10 +239,10 @@ def _ok_result(app: App, ex: Execution) -> tuple[RunResult, list[str]]:
     rec, scene = ex.record, ex.scene
     report = ex.report or {"passed": False, "verdicts": [],
                            "summary": "default checks unavailable (server error, see its log)"}
-    verdicts = [Verdict(**v) for v in report.get("verdicts", [])]
-    failed = [v for v in verdicts if not v.passed]
-    checks = ChecksSummary(passed=bool(report.get("passed", True)), summary=report.get("summary", ""),
-                           total=len(verdicts), failed=len(failed), verdicts=verdicts)
+    verdicts = named([Verdict(**v) for v in report.get("verdicts", [])])
+    checks = tally(verdicts)
+    if not ex.report:
+        checks.passed = False
 
     def uri(rel: str) -> str:
         return version_uri(rec.asset_id, rec.version, rel)
@@ -221,23 +250,24 @@ def _ok_result(app: App, ex: Execution) -> tuple[RunResult, list[str]]:
     links = ResourceLinks(program=uri("program.py"), report=uri("report.json"), scene_glb=uri("scene.glb"),
                           robot_urdf=uri("robot.urdf") if scene.joints else None,
                           views=[uri(f"views/{i}.png") for i in range(8)])
-    boxes, limit, b = part_boxes(scene), app.config.max_parts_listed, scene.bounds
+    b = scene.bounds
     model = RunResult(
-        ok=True, asset_id=rec.asset_id, version=rec.version, parent=rec.parent, status="ok", stdout=_clip(ex.stdout),
-        seconds=ex.seconds, part_count=len(scene.parts), triangle_count=scene.triangle_count,
-        bounds=[list(map(float, b[0])), list(map(float, b[1]))], parts=boxes[:limit],
-        parts_truncated=max(0, len(boxes) - limit), joints=joint_infos(scene), checks=checks, resources=links,
+        ok=True, asset_id=rec.asset_id, version=rec.version, parent=rec.parent, status="ok",
+        seconds=round(ex.seconds, 3), part_count=len(scene.parts), joint_count=len(scene.joints),
+        triangle_count=scene.triangle_count, bounds=box(b),
+        checks=checks, resources=links,
     )
     lines = [f"OK: stored {rec.asset_id} v{rec.version}" + (f" (parent v{rec.parent})" if rec.parent else "")
              + f": {len(scene.parts)} parts, {scene.triangle_count} triangles, {ex.seconds:.2f} s.",
              f"overall size (x, y, z) = {fmt_vec(b[1] - b[0])}, min corner {fmt_vec(b[0])}, "
              f"max corner {fmt_vec(b[1])}", "parts:"]
-    lines += part_lines(boxes, min(limit, 25))
-    for j in model.joints:
-        lim = f" limit [{j.limit[0]:.3f}, {j.limit[1]:.3f}]" if j.limit else ""
-        lines.append(f"joint {j.name}: {j.type} {j.parent} -> {j.child}, axis {fmt_vec(j.axis)}{lim}")
-    lines.append(f"default checks: {'PASSED' if checks.passed else 'FAILED'}: {checks.summary}")
-    lines += verdict_lines(failed)
+    lines += part_lines(scene, min(app.config.max_parts_listed, TEXT_PARTS))
+    lines += joint_lines(joint_infos(scene))
+    if not ex.report:
+        lines.append(f"default checks: FAILED: {report['summary']}")
+    else:
+        lines.append(f"default checks: {'PASSED' if checks.passed else 'FAILED'}: {checks_head(checks)}")
+    lines += verdict_lines(failures(verdicts))
     return model, lines
 
 
