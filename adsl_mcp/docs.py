@@ -4,11 +4,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-__all__ = ["reference", "example", "example_names", "example_source", "examples_dir",
-           "REFERENCE_URI", "EXAMPLE_URI"]
+__all__ = ["reference", "example", "shapes", "example_names", "example_source", "examples_dir",
+           "REFERENCE_URI", "EXAMPLE_URI", "SHAPES_URI"]
 
 REFERENCE_URI = "adsl://docs/reference"
 EXAMPLE_URI = "adsl://docs/example"
+SHAPES_URI = "adsl://docs/shapes"
 
 
 def _adsl_docs() -> Path:
@@ -30,6 +31,11 @@ def reference() -> str:
 
 def example() -> str:
     return _read_doc("example.md")
+
+
+def shapes() -> str:
+    """Profiles and profile solids (extrude, revolve, loft, sweep, hull), with examples."""
+    return _read_doc("shapes.md")
 
 
 def examples_dir() -> Path:

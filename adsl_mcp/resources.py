@@ -38,6 +38,13 @@ def register(mcp: MCPServer, app: App) -> None:
         with resource_errors(docs.REFERENCE_URI):
             return docs.reference()
 
+    @mcp.resource(docs.SHAPES_URI, name="dsl_shapes", title="aDSL profiles and profile solids",
+                  mime_type="text/markdown")
+    def dsl_shapes() -> str:
+        """Profiles (Polygon, Circle, Rectangle), extrude, revolve, loft, sweep, hull and wall=, with examples."""
+        with resource_errors(docs.SHAPES_URI):
+            return docs.shapes()
+
     @mcp.resource(docs.EXAMPLE_URI, name="dsl_example", title="aDSL worked example", mime_type="text/markdown")
     def dsl_example() -> str:
         """A worked example: from a request to a checked program."""

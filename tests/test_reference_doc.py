@@ -13,7 +13,7 @@ FENCE = re.compile(r"^```python\n(.*?)^```", re.S | re.M)
 
 
 def _blocks():
-    for name in ("reference.md", "example.md"):
+    for name in ("reference.md", "example.md", "shapes.md"):
         text = (DOCS / name).read_text()
         for _i, match in enumerate(FENCE.finditer(text)):
             line = text[: match.start()].count("\n") + 2
@@ -34,3 +34,12 @@ def test_reference_doc_is_compact_and_complete():
     missing = [n for n in adsl.core.__all__ if n not in text and n not in ("export_glb", "export_urdf")]
     assert not missing, f"reference.md does not mention {missing}"
     assert len(list(_blocks())) >= 10
+
+
+def test_shapes_doc_covers_the_profile_vocabulary():
+    text = (DOCS / "shapes.md").read_text()
+    for name in ("Polygon", "Circle", "Rectangle", "offset_profile", "profile_union", "profile_difference",
+                 "profile_intersection", "spline_points", "extrude", "revolve", "loft", "sweep", "hull", "wall="):
+        assert f"{name}" in text, name
+    assert len([b for b in _blocks() if b.values[0] == "shapes.md"]) >= 8
+

@@ -251,6 +251,7 @@ async def test_store_tools_and_reference(server, laptop, mode):
         assert docs.example() in r.content[0].text
         # the reference is sent once, as text: the structured content only says where the docs live
         assert set(r.structured_content) == {"uris", "examples"} and "laptop" in r.structured_content["examples"]
+        assert r.structured_content["uris"]["shapes"] == docs.SHAPES_URI
 
 
 @MODES
@@ -263,6 +264,8 @@ async def test_resources(server, laptop, mode):
             assert f"adsl://assets/{{asset_id}}/v/{{n}}/{suffix}" in templates
         ref = (await c.read_resource("adsl://docs/reference")).contents[0]
         assert ref.mime_type == "text/markdown" and ref.text == docs.reference()
+        shapes = (await c.read_resource(docs.SHAPES_URI)).contents[0]  # the profile vocabulary, its own doc
+        assert shapes.mime_type == "text/markdown" and shapes.text == docs.shapes() and "revolve(" in shapes.text
         ex = (await c.read_resource("adsl://examples/cabinet")).contents[0]
         assert "prismatic" in ex.text
         listing = json.loads((await c.read_resource("adsl://assets")).contents[0].text)

@@ -74,7 +74,8 @@ def register(mcp: MCPServer, app: App) -> None:
         with tool_errors("get_dsl_reference"):
             ref, example = docs.reference(), docs.example()
             model = DslReference(examples=docs.example_names(),
-                                 uris={"reference": docs.REFERENCE_URI, "example": docs.EXAMPLE_URI})
+                                 uris={"reference": docs.REFERENCE_URI, "example": docs.EXAMPLE_URI,
+                                       "shapes": docs.SHAPES_URI})
             listing = ", ".join(model.examples) or "none installed"
             return respond(model, f"{ref}\n\n---\n\n{example}\n\n---\n\nExample programs (read "
                                   f"adsl://examples/<name>): {listing}")
