@@ -47,7 +47,7 @@ EXPORT_FORMATS = ("glb", "obj", "stl", "ply", "urdf")
 MIME = {
     ".glb": "model/gltf-binary", ".obj": "model/obj", ".stl": "model/stl", ".ply": "application/ply",
     ".urdf": "application/xml", ".png": "image/png", ".json": "application/json", ".py": "text/x-python",
-    ".mtl": "text/plain", ".dae": "model/vnd.collada+xml",
+    ".mtl": "text/plain", ".dae": "model/vnd.collada+xml", ".xml": "application/xml",
 }
 RENDER_MODES = ("shaded", "parts", "depth")
 SCENE_CACHE_COUNT = 32  # decoded scenes kept in memory ...

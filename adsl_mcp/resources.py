@@ -14,11 +14,12 @@ from mcp.server.mcpserver import MCPServer
 from mcp.server.mcpserver.exceptions import ResourceNotFoundError
 
 from adsl_mcp import docs
-from adsl_mcp.app import App
+from adsl_mcp.app import MIME, App
 from adsl_mcp.errors import resource_errors
 from adsl_mcp.tools._common import version_uri
 
 V = "adsl://assets/{asset_id}/v/{n}"
+TEXT_EXPORTS = ("obj", "mtl")  # exported files that are text (served as text resources)
 
 
 def _version(n: str) -> int:
@@ -113,6 +114,8 @@ def register(mcp: MCPServer, app: App) -> None:
         with resource_errors(f"{asset_id} v{n} robot.joint_states.json"):
             return _urdf_member(app, asset_id, _version(n), "robot.joint_states.json").decode("utf-8")
 
+    _register_typed_exports(mcp, app)  # before the catch-all templates below, which would match them too
+
     @mcp.resource(f"{V}/meshes/{{file}}", name="urdf_mesh", title="URDF link mesh",
                   mime_type="application/octet-stream")
     def urdf_mesh(asset_id: str, n: str, file: str) -> bytes:
@@ -152,6 +155,38 @@ def register(mcp: MCPServer, app: App) -> None:
             if not path.exists():
                 raise ResourceNotFoundError(f"no rendered view views/{key}/{i}.png; call render_views first")
             return path.read_bytes()
+
+
+def _register_typed_exports(mcp: MCPServer, app: App) -> None:
+    """Each exported file under its own media type (OBJ and MTL as text, so hosts can show them),
+    for the mesh exports and for the URDF's link meshes."""
+    for ext in ("obj", "mtl", "stl", "ply", "glb"):
+        export_file, link_mesh = _readers(app, ext)
+        mime = MIME[f".{ext}"]
+        mcp.resource(f"{V}/exports/scene.{ext}", name=f"export_{ext}", title=f"Exported scene.{ext}",
+                     mime_type=mime)(export_file)
+        if ext in ("obj", "mtl", "stl"):
+            mcp.resource(f"{V}/meshes/{{folder}}/{{stem}}.{ext}", name=f"urdf_mesh_{ext}",
+                         title=f"URDF link mesh (.{ext})", mime_type=mime)(link_mesh)
+
+
+def _readers(app: App, ext: str):
+    """Resource functions for ``exports/scene.<ext>`` and ``meshes/<folder>/<stem>.<ext>``."""
+    text = ext in TEXT_EXPORTS
+
+    def export_file(asset_id: str, n: str) -> str | bytes:
+        with resource_errors(f"{asset_id} v{n} exports/scene.{ext}"):
+            files = app.export(asset_id, "obj" if ext == "mtl" else ext, _version(n)).files  # .mtl comes with .obj
+            path = next(f for f in files if f.suffix == f".{ext}")
+            return path.read_text("utf-8") if text else path.read_bytes()
+
+    def link_mesh(asset_id: str, n: str, folder: str, stem: str) -> str | bytes:
+        rel = f"meshes/{folder}/{stem}.{ext}"
+        with resource_errors(f"{asset_id} v{n} {rel}"):
+            data = _urdf_member(app, asset_id, _version(n), rel)
+            return data.decode("utf-8") if text else data
+
+    return export_file, link_mesh
 
 
 def register_completions(mcp: MCPServer, app: App) -> None:

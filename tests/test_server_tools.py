@@ -217,14 +217,18 @@ async def test_export_every_format_as_readable_resource_links(server, laptop, mo
             assert not r.is_error, r.content[0].text
             link = r.content[1]
             assert link.type == "resource_link" and link.uri == r.structured_content["files"][0]["uri"]
-            data = base64.b64decode((await c.read_resource(link.uri)).contents[0].blob)
+            contents = (await c.read_resource(link.uri)).contents[0]
+            assert contents.mime_type == link.mime_type  # served as the link says
+            # text formats come as text, so hosts can show them; meshes as blobs
+            data = contents.text.encode() if fmt == "obj" else base64.b64decode(contents.blob)
             assert data.startswith(magic) and len(data) == r.structured_content["files"][0]["bytes"]
             if fmt == "obj":  # the material library comes along, under the name the OBJ cites
+                assert contents.mime_type == "model/obj"
                 names = [f["name"] for f in r.structured_content["files"]]
                 assert names == ["scene.obj", "scene.mtl"], names
                 assert b"mtllib scene.mtl" in data
                 mtl = (await c.read_resource(r.structured_content["files"][1]["uri"])).contents[0]
-                assert b"newmtl" in base64.b64decode(mtl.blob)
+                assert mtl.mime_type == "text/plain" and "newmtl" in mtl.text
         r = await c.call_tool("export_asset", {"asset_id": laptop, "format": "urdf"})
         files = r.structured_content["files"]
         assert files[0]["name"] == "robot.urdf" and len(files) > 2
@@ -232,7 +236,8 @@ async def test_export_every_format_as_readable_resource_links(server, laptop, mo
         assert "<robot" in urdf and 'type="revolute"' in urdf
         for f in files[1:]:
             contents = (await c.read_resource(f["uri"])).contents[0]
-            assert (contents.blob if hasattr(contents, "blob") else contents.text)
+            assert contents.mime_type == f["mime_type"], f  # link meshes: OBJ/MTL as text, STL as a blob
+            assert contents.text if f["name"].endswith((".obj", ".mtl", ".json")) else contents.blob
 
 
 @MODES

@@ -200,3 +200,29 @@ async def test_constraint_help_names_the_new_options(server):
         tool = {t.name: t for t in (await c.list_tools()).tools}["check_constraints"]
     text = str(tool.input_schema)
     assert "'.' is the whole asset" in text and "rest|limits|range" in text and "'z' either sense" in text
+
+
+# -- 6. an edit that misses by a space, a quote or a digit ------------------------
+@pytest.mark.parametrize("old, says", [
+    ('shelf.attach_part("post_l", Cube((0.02, 0.3, 0.62), center=(-0.31, 0, 0.31)))',  # an extra space
+     "it differs only in whitespace: yours has an extra ' ' near "),
+    ("Asset('Shelf')", "it differs only in quotes: the program uses double quotes there"),
+    ('center=(0.31, 0, 0.32)', "it differs in a number: 0.32 in yours is 0.31 in the program"),
+])
+async def test_edit_that_misses_shows_the_closest_passage(app, server, old, says):
+    shelf = stored(app, REPEATED)
+    old = old.replace("Cube((0.02", "Cube( (0.02")  # (only the first case contains it)
+    r = await call(server, "edit_program", {"asset_id": shelf, "edits": [{"old": old, "new": "x"}], "render": False})
+    assert r.is_error and "edits[0].old does not occur in the program" in text_of(r)
+    assert "The closest passage, at line " in text_of(r) and says in text_of(r), text_of(r)
+    assert [v.version for v in app.store.versions(shelf)] == [1]  # nothing was stored
+
+
+def test_near_miss_names_the_line_and_passage():
+    from adsl_mcp.edits import near_miss
+
+    program = REPEATED.replace('"post_r"', '"post_r" ')
+    assert near_miss(program, 'shelf.attach_part("post_r", Cube') == (
+        "The closest passage, at line 7, is 'shelf.attach_part(\"post_r\" , Cube'; it differs only in whitespace: "
+        "the program has ' ' that yours lacks near 'art(\"post_r\" , Cube'")
+    assert near_miss(program, "nothing like it at all") is None
