@@ -106,13 +106,20 @@ def _sample(c: np.ndarray, params: np.ndarray) -> np.ndarray:
 
 
 def _common_params(outlines: list[np.ndarray]) -> np.ndarray:
-    """Arc-length positions holding every section's corners (capped at 2048)."""
-    allp = np.sort(np.concatenate([_arc_params(c) for c in outlines]))
-    keep = np.concatenate([[True], np.diff(allp) > 1e-9])
-    allp = allp[keep]
-    if len(allp) > 2048:
-        allp = np.arange(2048) / 2048
-    return allp
+    """Arc-length positions for every section: as many as the busiest section
+    has vertices, evenly spread, plus every section's corners (vertices
+    turning by more than 20 degrees), so no section loses a corner."""
+    count = max(len(c) for c in outlines)
+    params = [np.arange(count) / count]
+    for c in outlines:
+        before, after = c - np.roll(c, 1, axis=0), np.roll(c, -1, axis=0) - c
+        cos = np.einsum("ij,ij->i", before, after) / np.maximum(
+            np.linalg.norm(before, axis=1) * np.linalg.norm(after, axis=1), 1e-300)
+        params.append(_arc_params(c)[cos < math.cos(math.radians(20))])
+    allp = np.sort(np.concatenate(params))
+    gap = 0.25 / count  # an even position this close to a corner gives way to it
+    keep = np.concatenate([[True], np.diff(allp) > gap])
+    return allp[keep]
 
 
 def _heights(heights: Any, count: int, func: str) -> np.ndarray:
