@@ -110,16 +110,19 @@ def _common_params(outlines: list[np.ndarray]) -> np.ndarray:
     has vertices, evenly spread, plus every section's corners (vertices
     turning by more than 20 degrees), so no section loses a corner."""
     count = max(len(c) for c in outlines)
-    params = [np.arange(count) / count]
+    corners = [np.zeros(1)]  # every section starts at its +x point
     for c in outlines:
         before, after = c - np.roll(c, 1, axis=0), np.roll(c, -1, axis=0) - c
         cos = np.einsum("ij,ij->i", before, after) / np.maximum(
             np.linalg.norm(before, axis=1) * np.linalg.norm(after, axis=1), 1e-300)
-        params.append(_arc_params(c)[cos < math.cos(math.radians(20))])
-    allp = np.sort(np.concatenate(params))
-    gap = 0.25 / count  # an even position this close to a corner gives way to it
-    keep = np.concatenate([[True], np.diff(allp) > gap])
-    return allp[keep]
+        corners.append(_arc_params(c)[cos < math.cos(math.radians(20))])
+    fixed = np.sort(np.concatenate(corners))
+    fixed = fixed[np.concatenate([[True], np.diff(fixed) > 1e-9])]
+    even = np.arange(count) / count
+    # an even position this close to a corner gives way to it (the loop wraps at 1)
+    near = np.abs(even[:, None] - fixed[None, :])
+    near = np.minimum(near, 1 - near).min(axis=1) < 0.25 / count
+    return np.sort(np.concatenate([fixed, even[~near]]))
 
 
 def _heights(heights: Any, count: int, func: str) -> np.ndarray:
