@@ -205,7 +205,7 @@ async def test_a_passing_direction_check_reports_the_gap_it_measured(app, server
     assert v == {"id": "above#0", "passed": True}  # a passed check is named, not spelt out, in the reply
     (v,) = app.check(chair, [{"kind": "above", "a": "backrest", "b": "leg_*"}])["verdicts"]  # the report has it
     assert v["passed"] and v["measured"] == pytest.approx(0.04)  # the seat lies between them
-    assert v["message"] == "backrest is above leg_* (gap 0.040)."
+    assert v["message"] == "backrest is above leg_* (gap 0.0400)."
 
 
 async def test_everyday_direction_and_joint_words_get_the_schema_value(server, chair):

@@ -43,7 +43,7 @@ def test_floating_part_is_named_with_the_gap_and_an_operator_hint():
     assert floating.measured == 2 and "[leg]" in floating.message
     contact = _by_id(report)["c"]
     assert contact.measured == pytest.approx(0.05)
-    assert contact.message == "leg is 0.050 below top (gap)."
+    assert contact.message == "leg is 0.0500 below top (gap; tol 0.0014)."
     assert "place_on_axis(leg, top, axis='-z')" in contact.hint
     assert "align_anchors(leg, top, anchor='top', target_anchor='bottom')" in contact.hint
     assert not report.passed
@@ -270,9 +270,9 @@ def test_a_book_above_its_shelf_is_dropped_onto_it_not_pushed_to_the_wall():
     case.attach_part("book", Cube((0.03, 0.2, 0.2), center=(-0.375, 0, 0.446)))  # 0.036 up, 0.010 off the wall
     v = _connected(case)
     assert not v.passed
-    assert v.hint.startswith("book floats 0.036 above shelf: drop it onto shelf with "
+    assert v.hint.startswith("book floats 0.0360 above shelf: drop it onto shelf with "
                              "place_on_axis(book, shelf, axis='+z').")  # fmt: skip
-    assert v.hint.endswith("If it belongs against side_left instead (0.010 away): "
+    assert v.hint.endswith("If it belongs against side_left instead (0.0100 away): "
                            "place_on_axis(book, side_left, axis='+x').")  # fmt: skip
 
 
@@ -326,9 +326,9 @@ def test_the_root_label_or_a_dot_is_the_whole_asset(selector):
 def test_a_size_over_many_parts_points_at_the_whole_asset_not_a_40x_rescale():
     (v,) = check_constraints(_wall_cabinet(), [{"kind": "size", "part": "**", "axis": "x", "min": 0.79}],
                              defaults=False).verdicts  # fmt: skip
-    assert not v.passed and "(4 of the 4 matched parts are out of range)" in v.message
+    assert not v.passed and "(4 of the 4 matched parts are out of range; tol " in v.message
     assert "scale_shape" not in v.hint
-    assert v.hint == ("'**' matched 4 parts, each measured on its own; together they span 0.800 along x, in "
+    assert v.hint == ("'**' matched 4 parts, each measured on its own; together they span 0.8000 along x, in "
                       "range. To check the asset as one node, write part '.' (or 'WallCabinet').")  # fmt: skip
     (v,) = check_constraints(_wall_cabinet(), [{"kind": "size", "part": "**", "axis": "x", "min": 0.9}],
                              defaults=False).verdicts  # fmt: skip
@@ -336,7 +336,7 @@ def test_a_size_over_many_parts_points_at_the_whole_asset_not_a_40x_rescale():
     # one part a little short still gets its exact rescale
     (v,) = check_constraints(_wall_cabinet(), [{"kind": "size", "part": "top", "axis": "x", "min": 0.79}],
                              defaults=False).verdicts  # fmt: skip
-    assert v.hint.startswith("Resize it: scale_shape(top, (1.034, 1.0, 1.0)) gives 0.790")
+    assert v.hint.startswith("Resize it: scale_shape(top, (1.034, 1.0, 1.0)) gives 0.7900")
 
 
 def test_an_empty_selector_names_the_whole_asset_spelling():

@@ -75,7 +75,9 @@ def test_containment_has_the_full_volume_and_depth():
                                       "gem": _rotated_box((0, 0, 0), (0.5, 0.5, 0.5), 0.7)}))  # fmt: skip
     vol, depth = geo.overlap(0, 1)
     assert vol == pytest.approx(0.125, rel=1e-9)
-    assert depth >= 0.5 - 1e-9
+    # depth is the mean thickness along the world axis where the overlap is thinnest:
+    # the gem (0.5 thick along z) turned 0.7 rad about z is 0.125 / 0.352 thick along y
+    assert depth == pytest.approx(0.125 / (0.5 * 0.5 * (np.cos(0.7) + np.sin(0.7))), rel=1e-6)
     assert geo.distance(0, 1) > 0.3  # surfaces are apart: only the volume sees it
     assert geo.touching(0, 1, 1e-3)
 

@@ -34,7 +34,7 @@ def test_a_part_that_comes_off_at_the_end_of_its_range_is_flagged():
     assert ids["default:attached:lift"].passed  # at rest it does touch
     v = ids["default:detaches:lift"]
     assert not v.passed and v.severity == "warning" and v.kind == "attached"
-    assert v.message == "joint 'lift' at 0.12: lift/piston no longer touches column (gap 0.0700)."
+    assert v.message == "joint 'lift' at 0.12: lift/piston no longer touches column (gap 0.0700; tol 0.0008)."
     assert v.measured == pytest.approx(0.07)
     assert v.parts == ["lift/piston", "column"]
     # the largest upper limit that keeps it attached: 0.05 plus the play allowed in motion

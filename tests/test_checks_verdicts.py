@@ -113,3 +113,86 @@ def test_joint_selectors_take_globs():
     assert _one(wheeled_cart(), {"kind": "joint_clearance", "name": "wheel_*"}).passed
     none = _one(wheeled_cart(), {"kind": "joint", "name": "door_*"})
     assert not none.passed and "matches no joint" in none.message
+
+
+def lopsided_desk():
+    """A 5 cm leg on the left and a 45 cm drawer pedestal on the right: the
+    desk's box is symmetric across x, its geometry is not."""
+    d = Asset("Desk")
+    d.attach_part("top", Cube((1.2, 0.6, 0.03), center=(0, 0, 0.735)))
+    d.attach_part("leg", Cube((0.05, 0.6, 0.72), center=(-0.575, 0, 0.36)))
+    d.attach_part("pedestal", Cube((0.45, 0.6, 0.72), center=(0.375, 0, 0.36)))
+    return d
+
+
+def chair_with_back():
+    c = Asset("Chair")
+    c.attach_part("seat", Cube((0.45, 0.45, 0.04), center=(0, 0, 0.47)))
+    c.attach_part("back", Cube((0.45, 0.04, 0.5), center=(0, 0.205, 0.74)))
+    for i, (sx, sy) in enumerate([(-1, -1), (1, -1), (-1, 1), (1, 1)]):
+        c.attach_part(f"leg_{i}", Cube((0.04, 0.04, 0.45), center=(sx * 0.2, sy * 0.2, 0.225)))
+    return c
+
+
+@pytest.mark.parametrize("make, plane, low, high", [
+    (lopsided_desk, "x", 0.15, 0.45),  # the missing pedestal: up to ~0.2 from any surface
+    (chair_with_back, "y", 0.2, 0.6),  # the backrest mirrored to the front hangs in the air
+    (lopsided_desk, "y", None, None),  # front/back it is symmetric
+])  # fmt: skip
+def test_symmetric_measures_the_geometry_not_the_box(make, plane, low, high):
+    v = _one(make(), {"kind": "symmetric", "part": ".", "plane": plane})
+    if low is None:
+        assert v.passed, v.message
+        return
+    assert not v.passed
+    assert low <= v.measured <= high, v.message
+    assert "e-1" not in v.hint and "center=(0, 0, 0)" in v.hint, v.hint  # no float noise
+
+
+def test_one_box_is_trivially_symmetric_and_says_so():
+    v = _one(lopsided_desk(), {"kind": "symmetric", "part": "top", "plane": "x"})
+    assert v.passed and "cannot fail" in v.message
+
+
+def car_and_shelf():
+    s = Asset("Scene")
+    s.attach_part("cabin", Cube((1.0, 0.6, 0.5), center=(0, 0, 0.75)))
+    s.attach_part("wheel", Cylinder(0.25, height=0.1, center=(0.3, -0.35, 0.25), axis="y"))
+    s.attach_part("board_a", Cube((0.6, 0.3, 0.02), center=(2.0, 0, 0.3)))
+    s.attach_part("board_b", Cube((0.6, 0.3, 0.02), center=(2.0, 0.64, 0.31)))  # side by side, 0.34 apart
+    s.attach_part("peg", Cube((0.1, 0.1, 0.3), center=(0, 0, 0.55)))  # poking up into the cabin
+    return s
+
+
+@pytest.mark.parametrize("constraint, words", [
+    ({"kind": "above", "a": "wheel", "b": "cabin"}, "wheel is below cabin, not above it: 0.0000 apart along z"),
+    ({"kind": "above", "a": "board_b", "b": "board_a"}, "do not touch (0.3400 apart: side by side"),
+    ({"kind": "below", "a": "peg", "b": "cabin"}, "they interpenetrate (overlap volume"),
+])  # fmt: skip
+def test_directional_verdicts_never_call_a_separation_an_overlap(constraint, words):
+    v = _one(car_and_shelf(), constraint)
+    assert not v.passed and words in v.message, v.message
+
+
+def test_size_reports_what_it_measured_and_prints_digits_that_compare_with_the_tolerance():
+    v = _one(short_leg_table(), {"kind": "size", "part": "top", "axis": "x", "min": 0.9})
+    assert v.passed and v.measured == pytest.approx(1.0) and "is 1.0000 along x" in v.message
+    many = _one(short_leg_table(), {"kind": "size", "part": "leg_*", "axis": "z", "min": 0.6})
+    assert many.passed and many.measured == pytest.approx([0.69, 0.7])
+    # a 1.4 mm gap against a 1 mm tolerance is not printed as 0.001
+    from adsl.checks.hints import fmt
+
+    assert fmt(0.0014, 0.001) == "0.0014" and fmt(0.0009, 0.001) == "0.0009" and fmt(0.02, 0.001) == "0.020"
+
+
+def test_a_part_inside_the_whole_asset_passes_but_says_it_cannot_fail():
+    v = _one(short_leg_table(), {"kind": "inside", "a": "leg_*", "b": "."})
+    assert v.passed and "cannot fail" in v.message
+    assert not _one(short_leg_table(), {"kind": "inside", "a": "leg_*", "b": "top"}).passed
+
+
+def test_a_selector_that_matches_nothing_never_passes():
+    for c in ({"kind": "grounded", "part": "legs_*"}, {"kind": "inside", "a": "book_*", "b": "."},
+              {"kind": "symmetric", "part": "nothing", "plane": "x"},
+              {"kind": "size", "part": "x*", "axis": "x", "max": 1}):
+        assert not _one(short_leg_table(), c).passed

@@ -16,6 +16,10 @@ __all__ = ["MAX_LISTED", "Context"]
 
 DEEP_OVERLAP = 0.10  # overlap above this fraction of the smaller part is always a failure
 MAX_LISTED = 8  # parts named in one message before "... and N more"
+# kinds whose failures compare a length with the tolerance: their messages state it
+LENGTH_KINDS = frozenset({"contact", "supported_by", "above", "below", "left_of", "right_of", "in_front_of",
+                          "behind", "aligned", "inside", "symmetric", "size", "evenly_spaced", "grounded",
+                          "attached", "connected"})  # fmt: skip
 
 
 @dataclass
@@ -79,6 +83,10 @@ class Context:
         hint: str | None = None,
     ) -> Verdict:
         c = self.constraint
+        if not passed and measured is not None and getattr(c, "kind", None) in LENGTH_KINDS and "tol " not in message:
+            note = f"tol {self.f(self.tol)}"
+            body = message.rstrip(".")
+            message = (body[:-1] + f"; {note})." if body.endswith(")") else body + f" ({note}).")
         if isinstance(measured, (np.floating, np.integer)):
             measured = measured.item()
         if isinstance(measured, float) and np.isfinite(measured):

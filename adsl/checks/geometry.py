@@ -49,6 +49,19 @@ def box_overlap(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.minimum(a[..., 1, :], b[..., 1, :]) - np.maximum(a[..., 0, :], b[..., 0, :])
 
 
+def mean_thickness(volume: float, vertices: np.ndarray, faces: np.ndarray) -> float:
+    """Penetration depth consistent with the overlap volume: the overlap's
+    mean thickness along the world axis where it is thinnest (its volume over
+    its shadow's area on the plane across that axis). A box-shaped overlap
+    gets its smallest extent; a spoke's tip set 0.8 mm into a curved shade
+    gets about 0.8 mm, where its mostly empty bounding box would say 5."""
+    tri = vertices[faces]
+    normals = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])  # length = twice the area
+    shadow = np.abs(normals).sum(axis=0) / 4.0  # each axis' shadow is covered twice by a closed surface
+    shadow = shadow[shadow > 0]
+    return float(volume / shadow.max()) if len(shadow) else 0.0
+
+
 def _unpaired_edges(faces: np.ndarray) -> int:
     """Directed edges with no reversed twin, plus duplicated directed edges."""
     if not len(faces):
@@ -273,8 +286,8 @@ class Geometry:
     def overlap(self, i: int, j: int) -> tuple[float, float]:
         """``(volume, depth)`` of the interpenetration of parts ``i`` and ``j``.
 
-        ``depth`` is the smallest extent of the intersection's bounding box:
-        how far one part would have to move, roughly, to clear the other.
+        ``depth`` is :func:`mean_thickness`: the intersection's volume over
+        its largest shadow on an axis plane.
         """
         vol, depth, _ = self.overlap_box(i, j)
         return vol, depth
@@ -297,7 +310,10 @@ class Geometry:
                     hit = (0.0, 0.0, None)
                 else:
                     bb = np.asarray(inter.bounding_box(), dtype=float).reshape(2, 3)
-                    hit = (vol, float((bb[1] - bb[0]).min()), bb)
+                    mesh = inter.to_mesh()
+                    verts = np.asarray(mesh.vert_properties, dtype=float)[:, :3]
+                    depth = mean_thickness(vol, verts, np.asarray(mesh.tri_verts, dtype=np.int64))
+                    hit = (vol, min(depth, float((bb[1] - bb[0]).min())), bb)
             self._overlap[key] = hit
         return hit
 
@@ -397,6 +413,51 @@ class Geometry:
             if vol > worst_vol:
                 worst, worst_vol = ((i, j) if i in sa else (j, i)), vol
         return total, depth, worst
+
+    def surface_distance(self, points: np.ndarray, leaves: Sequence[int]) -> tuple[np.ndarray, np.ndarray]:
+        """``(distance, part)`` from each point to the nearest surface of the
+        given parts: exact, in closed form for axis-aligned boxes and by coal
+        BVH queries otherwise. Parts are visited nearest box first, and a part
+        is queried only for points its box could bring closer."""
+        points = np.asarray(points, dtype=float).reshape(-1, 3)
+        best = np.full(len(points), np.inf)
+        owner = np.full(len(points), -1, dtype=np.int64)
+        ids = self._valid_only(leaves)
+        if not len(ids) or not len(points):
+            return best, owner
+        lo, hi = self.bounds[ids, 0][None], self.bounds[ids, 1][None]
+        outside = np.maximum(0.0, np.maximum(lo - points[:, None], points[:, None] - hi))
+        box_lb = np.sqrt((outside**2).sum(axis=-1))  # (points, parts): a lower bound of the surface distance
+        for col in np.argsort(box_lb.min(axis=0), kind="stable"):
+            j = int(ids[col])
+            todo = np.flatnonzero(box_lb[:, col] < best)
+            if not len(todo):
+                continue
+            d = self._box_surface_distance(points[todo], j) if self.is_box[j] else self._mesh_point_distance(points[todo], j)
+            closer = d < best[todo]
+            best[todo[closer]], owner[todo[closer]] = d[closer], j
+        return best, owner
+
+    def _box_surface_distance(self, points: np.ndarray, j: int) -> np.ndarray:
+        lo, hi = self.bounds[j]
+        out = np.maximum(0.0, np.maximum(lo - points, points - hi))
+        outside = np.sqrt((out**2).sum(axis=1))
+        inside = np.minimum(points - lo, hi - points).min(axis=1)  # to the nearest face, from within
+        return np.where((out > 0).any(axis=1), outside, np.maximum(inside, 0.0))
+
+    def _mesh_point_distance(self, points: np.ndarray, j: int) -> np.ndarray:
+        import coal
+
+        bvh, tj = self._bvh(j), self._transform(j)
+        probe, req = coal.Sphere(1e-12), coal.DistanceRequest()
+        out = np.empty(len(points))
+        eye = np.eye(3)
+        for k, p in enumerate(points):
+            res = coal.DistanceResult()
+            # a BVH is a triangle soup: from inside the solid this is the distance to its surface too
+            d = coal.distance(probe, coal.Transform3s(eye, p), bvh, tj, req, res)
+            out[k] = max(float(d), 0.0)
+        return out
 
     def union_bounds(self, leaves: Sequence[int]) -> np.ndarray:
         """(2, 3) box of a set of parts (ignoring invalid ones, unless all are)."""

@@ -19,14 +19,30 @@ _AXES = "xyz"
 _SIDE_WORDS = {0: ("left of", "right of"), 1: ("in front of", "behind"), 2: ("below", "above")}
 
 
+def _decimals(tol: float) -> int:
+    """Decimals that show the tolerance itself to within 5 %."""
+    d = min(8, max(3, math.ceil(-math.log10(max(tol, 1e-12)))))
+    while d < 8 and abs(round(tol, d) - tol) > 0.05 * tol:
+        d += 1
+    return d
+
+
 def fmt(x: float, tol: float) -> str:
-    """A length printed with enough decimals to show the tolerance."""
+    """A length printed with enough decimals to compare it with the
+    tolerance: 0.0014 against a tolerance of 0.001 prints as ``0.0014``, not
+    ``0.001``, so a failure never reads like rounding noise."""
     if not math.isfinite(x):
         return str(x)
     if x != 0 and abs(x) < 1e-3 and tol < 1e-4:
         return f"{x:.3g}"
-    digits = min(8, max(3, math.ceil(-math.log10(max(tol, 1e-12)))))
-    return f"{x:.{digits}f}"
+    d = _decimals(tol)
+    def ambiguous(d: int) -> bool:  # the printed value compares with the printed tolerance unlike the true one
+        shown, limit = round(abs(x), d), round(tol, d)
+        return (shown > limit) != (abs(x) > tol) or (shown == limit and abs(abs(x) - tol) > 1e-9 * tol)
+
+    while d < 8 and ambiguous(d):
+        d += 1
+    return f"{x:.{d}f}"
 
 
 def fmt_volume(v: float) -> str:

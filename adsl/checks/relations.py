@@ -139,7 +139,8 @@ def check_direction(ctx: Context) -> Verdict:
     k, positive = DIRECTIONS[c.kind]
     word = c.kind.replace("_", " ")
     a_nodes = ctx.nodes(c.a)
-    b_box = ctx.box(ctx.leaves(c.b))
+    b_leaves = ctx.leaves(c.b)
+    b_box = ctx.box(b_leaves)
     lo = -ctx.tol if c.gap_min is None else c.gap_min - ctx.tol
     hi = None if c.gap_max is None else c.gap_max + ctx.tol
     expected = f"gap >= {ctx.f(c.gap_min or 0.0)}" + ("" if c.gap_max is None else f" and <= {ctx.f(c.gap_max)}")
@@ -152,7 +153,7 @@ def check_direction(ctx: Context) -> Verdict:
             continue
         want = c.gap_min if gap < lo and c.gap_min else (c.gap_max if hi is not None and gap > hi else 0.0)
         if gap < lo:
-            msg = f"{node.path} is not {word} {c.b}: they overlap {ctx.f(-gap)} along {_AXES[k]}" if gap < 0 \
+            msg = _wrong_side(ctx, node, c.b, b_leaves, a_box, b_box, k, positive, gap) if gap < 0 \
                 else f"{node.path} is only {ctx.f(gap)} {word} {c.b}"  # fmt: skip
         else:
             msg = f"{node.path} is {ctx.f(gap)} {word} {c.b}, more than gap_max {ctx.f(c.gap_max)}"
@@ -162,6 +163,30 @@ def check_direction(ctx: Context) -> Verdict:
                           f"{listing([n.path for n in a_nodes])} {'is' if len(a_nodes) == 1 else 'are'} {word} {c.b}"
                           f" (gap {ctx.f(min(gaps))}).",
                           [n.path for n in a_nodes] + [c.b], ok_measured=round(min(gaps), 9))  # fmt: skip
+
+
+_OPPOSITE = {"above": "below", "below": "above", "left_of": "right of", "right_of": "left of",
+             "in_front_of": "behind", "behind": "in front of"}  # fmt: skip
+
+
+def _wrong_side(ctx: Context, node, b: str, b_leaves, a_box, b_box, k: int, positive: bool, gap: float) -> str:
+    """Why a directional relation fails, without calling a separation an
+    overlap: wholly on the other side, side by side (their ranges along the
+    axis overlap but the parts are apart), or truly interpenetrating."""
+    c = ctx.constraint
+    word = c.kind.replace("_", " ")
+    # how far a lies on the wrong side: its far face beyond b's near face
+    beyond = float(b_box[0, k] - a_box[1, k]) if positive else float(a_box[0, k] - b_box[1, k])
+    if beyond >= -ctx.tol:
+        return f"{node.path} is {_OPPOSITE[c.kind]} {b}, not {word} it: {ctx.f(max(beyond, 0.0))} apart along {_AXES[k]}"
+    shared = float(min(a_box[1, k], b_box[1, k]) - max(a_box[0, k], b_box[0, k]))
+    vol = ctx.geo.group_overlap(node.leaves, b_leaves)[0]
+    if vol > 0:
+        return (f"{node.path} is not {word} {b}: they interpenetrate (overlap volume {fmt_volume(vol)}); "
+                f"their {_AXES[k]} ranges share {ctx.f(shared)}")
+    dist = ctx.geo.group_distance(node.leaves, b_leaves)[0]
+    return (f"{node.path} is not {word} {b}: their {_AXES[k]} ranges share {ctx.f(shared)}, but they do not "
+            f"touch ({ctx.f(dist)} apart: side by side, not stacked)")
 
 
 def check_aligned(ctx: Context) -> Verdict:
@@ -194,9 +219,15 @@ def check_aligned(ctx: Context) -> Verdict:
 
 def check_inside(ctx: Context) -> Verdict:
     c = ctx.constraint
-    b_box = ctx.box(ctx.leaves(c.b))
+    b_leaves = ctx.leaves(c.b)
+    b_box = ctx.box(b_leaves)
     failures = []
     nodes = ctx.nodes(c.a)
+    if all(set(n.leaves) <= set(b_leaves) for n in nodes):
+        return ctx.verdict(True, f"{listing([n.path for n in nodes])} {'is' if len(nodes) == 1 else 'are'} part of "
+                           f"{c.b}, so inside its box: this check cannot fail. Name the part that should hold "
+                           "them as b (a cavity, a shelf).", measured=0.0, expected=f"protrusion <= {ctx.f(ctx.tol)}",
+                           parts=[n.path for n in nodes])  # fmt: skip
     for node in nodes:
         a_box = ctx.box(node.leaves)
         out = np.concatenate([b_box[0] - a_box[0], a_box[1] - b_box[1]])  # -x -y -z +x +y +z

@@ -79,7 +79,12 @@ def check_size(ctx: Context) -> Verdict:
         if worst is None or abs(ext - target) > abs(worst[0] - worst[1]):
             worst = (ext, target, node.path)
     if worst is None:
-        return ctx.verdict(True, f"{listing([n.path for n in nodes])} size along {c.axis} in range.",
+        exts = [float(ctx.box(n.leaves)[1, k] - ctx.box(n.leaves)[0, k]) for n in nodes]
+        if len(nodes) == 1:
+            return ctx.verdict(True, f"{nodes[0].path} is {ctx.f(exts[0])} along {c.axis}, in range.",
+                               measured=exts[0], expected=expected, parts=[nodes[0].path])  # fmt: skip
+        return ctx.verdict(True, f"{listing([n.path for n in nodes])}: {ctx.f(min(exts))} to {ctx.f(max(exts))} "
+                           f"along {c.axis}, each in range.", measured=[min(exts), max(exts)],
                            expected=expected, parts=[n.path for n in nodes])  # fmt: skip
     ext, target, path = worst
     return ctx.verdict(False, f"{path} is {ctx.f(ext)} along {c.axis}, expected {expected}"
@@ -167,70 +172,104 @@ def _mirror_errors(boxes: np.ndarray, k: int, about: float) -> tuple[np.ndarray,
     return best, err[np.arange(len(boxes)), best]
 
 
+SYMMETRY_SAMPLES = 3000  # points spread by area over the mirrored surfaces, besides their vertices
+_VERTICES_PER_PART = 200
+_FACE_POINTS_PER_MESH = 64  # a fine mesh is mostly sampled by its vertices; each point costs a BVH query
+
+
+def surface_points(geo, leaves, budget: int = SYMMETRY_SAMPLES) -> tuple[np.ndarray, np.ndarray]:
+    """``(points, part)``: every part's vertices (thinned to a few hundred)
+    plus points spread over its faces by area, so the middle of a large face
+    is sampled too. Deterministic."""
+    rng = np.random.default_rng(0)
+    parts = [geo.scene.parts[i] for i in leaves]
+    areas = []
+    for p in parts:
+        tri = p.vertices[p.faces]
+        areas.append(np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1) / 2)
+    total = float(sum(a.sum() for a in areas)) or 1.0
+    pts, owner = [], []
+    for i, p, area in zip(leaves, parts, areas, strict=True):
+        v = p.vertices[:: max(1, len(p.vertices) // _VERTICES_PER_PART)]
+        n = int(max(16, budget * float(area.sum()) / total))
+        if not geo.is_box[i]:
+            n = min(n, _FACE_POINTS_PER_MESH)
+        if len(area) and area.sum() > 0:
+            t = rng.choice(len(area), size=n, p=area / area.sum())
+            r = rng.random((n, 2))
+            flip = r.sum(axis=1) > 1
+            r[flip] = 1 - r[flip]
+            tri = p.vertices[p.faces[t]]
+            v = np.concatenate([v, tri[:, 0] + r[:, :1] * (tri[:, 1] - tri[:, 0]) + r[:, 1:] * (tri[:, 2] - tri[:, 0])])
+        pts.append(v)
+        owner.append(np.full(len(v), i))
+    return np.concatenate(pts), np.concatenate(owner)
+
+
 def check_symmetric(ctx: Context) -> Verdict:
-    c = ctx.constraint
+    """The matched set against its mirror image: the largest distance from a
+    point of the mirrored surfaces to the nearest original surface (a
+    one-sided Hausdorff distance, which for a mirror equals the two-sided one)."""
+    c, geo = ctx.constraint, ctx.geo
     k = _AXES.index(c.plane)
     nodes = ctx.nodes(c.part)
     boxes = np.stack([ctx.box(n.leaves) for n in nodes])
-    tols = np.array([ctx.tol + 2 * ctx.deviation(n.leaves) for n in nodes])
+    leaves = sorted({i for n in nodes for i in n.leaves})
+    tol = ctx.tol + 2 * ctx.deviation(leaves)
     if c.about is not None:
         about = float(c.about)
     else:
         # The set's centre, unless one misplaced part drags it: then the
         # plane through a part's own centre that pairs up the most parts.
         centre = (boxes[:, 0, k].min() + boxes[:, 1, k].max()) / 2
-        vols = [abs(ctx.geo.volumes[list(n.leaves)].sum()) for n in nodes]
+        vols = [abs(geo.volumes[list(n.leaves)].sum()) for n in nodes]
+        tols = np.full(len(nodes), tol)
         candidates = [centre] + [float(boxes[i, :, k].mean()) for i in np.argsort(vols)[::-1][:5]]
         scores = [(int((_mirror_errors(boxes, k, a)[1] > tols).sum()), i) for i, a in enumerate(candidates)]
         about = candidates[min(scores)[1]]
-    expected = f"mirror mismatch <= {ctx.f(ctx.tol)}"
-    partners, errs = _mirror_errors(boxes, k, about)
-    worst = (0.0, None, None)
-    for idx, n in enumerate(nodes):
-        m = nodes[int(partners[idx])]
-        err = float(errs[idx])
-        if err <= tols[idx]:
-            err = _solid_mismatch(ctx, n.leaves, m.leaves, k, about)
-        if err > tols[idx] and err > worst[0]:
-            worst = (err, n, m)
-    if worst[1] is None:
-        return ctx.verdict(True, f"{c.part} is symmetric across {c.plane} = {ctx.f(about)}.", measured=0.0,
-                           expected=expected, parts=[n.path for n in nodes])  # fmt: skip
-    err, n, m = worst
-    scale = ["1", "1", "1"]
-    scale[k] = "-1"
-    centre = ["0", "0", "0"]
-    centre[k] = f"{about:.6g}"
-    partner = f"; its nearest mirror partner is {m.path}" if m is not n else ""
+    plane = f"{c.plane} = {_plain(about, ctx.tol)}"
+    expected = f"mirror distance <= {ctx.f(tol)}"
+    if c.about is None and len(leaves) == 1 and geo.is_box[leaves[0]]:
+        return ctx.verdict(True, f"{c.part} is one box, symmetric about its own centre ({plane}): this check "
+                           "cannot fail; give about= or select several parts to compare.",
+                           measured=0.0, expected=expected, parts=[n.path for n in nodes])  # fmt: skip
+    points, owner = surface_points(geo, leaves)
+    points[:, k] = 2 * about - points[:, k]
+    dist, nearest = geo.surface_distance(points, leaves)
+    w = int(np.argmax(dist))
+    err = float(dist[w])
+    if err <= tol:
+        return ctx.verdict(True, f"{c.part} is symmetric across {plane} (mirror distance {ctx.f(err)}).",
+                           measured=err, expected=expected, parts=[n.path for n in nodes])  # fmt: skip
+    # name leaf parts: "pedestal", not the whole desk, when a container was selected
+    def named(i: int) -> str:
+        return ctx.path(i)
+
+    culprit = named(int(owner[w]))
+    nearest_path = named(int(nearest[w])) if nearest[w] >= 0 else None
+    bad = list(dict.fromkeys(named(int(i)) for i in owner[np.argsort(-dist)][: int((dist > tol).sum())]))
+    mirrored_at = ", ".join(_plain(v, ctx.tol) for v in points[w])
+    partner = f"; the nearest surface there is {nearest_path}'s" if nearest_path not in (None, culprit) else ""
+    others = [p for p in bad if p != culprit]
+    also = f"; also unmatched: {listing(others, 4)}" if others else ""
+    whole = "the asset" if c.part in (".", geo.index.label) else c.part
+    scale, centre = ["1", "1", "1"], ["0", "0", "0"]
+    scale[k], centre[k] = "-1", _plain(about, ctx.tol)
     return ctx.verdict(
         False,
-        f"{n.path} has no mirror image across {c.plane} = {ctx.f(about)} (off by {ctx.f(err)}){partner}.",
-        measured=err, expected=expected, parts=[n.path] + ([m.path] if m is not n else []),
-        hint=f"Make the partner a mirrored copy: scale_shape({name_of(n.path)}.copy(), ({', '.join(scale)}), "
-             f"center=({', '.join(centre)})), or align it to the mirrored position with align_anchors.",
+        f"{culprit} has no mirror image across {plane}: mirrored, its surface lies up to {ctx.f(err)} from any "
+        f"surface of {whole} (at ({mirrored_at})){partner}{also}.",
+        measured=err, expected=expected, parts=[culprit] + others,
+        hint=f"Give {name_of(culprit)} a mirrored partner: scale_shape({name_of(culprit)}.copy(), "
+             f"({', '.join(scale)}), center=({', '.join(centre)})) in place of the part on the other side, or move "
+             "and resize that part to the mirrored position.",
     )  # fmt: skip
 
 
-def _solid_mismatch(ctx: Context, a: tuple[int, ...], b: tuple[int, ...], k: int, about: float) -> float:
-    """Volume mismatch of mirror(a) against b, expressed as a shell thickness."""
-    geo = ctx.geo
-    if all(geo.is_box[i] for i in a + b):
-        return 0.0  # boxes that match as boxes are the same solid
-    from manifold3d import Manifold, OpType
-
-    def union(ids):
-        ms = [geo.manifold(i) for i in ids]
-        return ms[0] if len(ms) == 1 else Manifold.batch_boolean(ms, OpType.Add)
-
-    normal = [0.0, 0.0, 0.0]
-    normal[k] = 1.0
-    shift = [0.0, 0.0, 0.0]
-    shift[k] = about
-    ma = union(a).translate([-s for s in shift]).mirror(normal).translate(shift)
-    mb = union(b)
-    sym_diff = ma.volume() + mb.volume() - 2.0 * (ma ^ mb).volume()
-    area = max(mb.surface_area(), 1e-300)
-    return max(0.0, float(sym_diff) / area)
+def _plain(x: float, tol: float) -> str:
+    """A coordinate rounded to the tolerance, without float noise: 1.4e-17 is 0."""
+    digits = max(0, min(8, math.ceil(-math.log10(max(tol, 1e-12)))))
+    return f"{round(float(x), digits) + 0.0:g}"
 
 
 def floating_verdict(ctx: Context, leaves: list[int], ground: bool) -> Verdict:
