@@ -187,21 +187,33 @@ def rotation_minimising_frames(path: np.ndarray, tangents: np.ndarray, first: np
     """(n, 3) reference vectors perpendicular to ``tangents`` that turn as
     little as possible along ``path`` (Wang et al.'s double reflection),
     starting from ``first`` (perpendicular to ``tangents[0]``)."""
-    out = np.zeros_like(path)
-    r = first
-    out[0] = r
-    for i in range(len(path) - 1):
-        v1 = path[i + 1] - path[i]
-        c1 = v1 @ v1
+    # plain floats: the recurrence is sequential, and numpy's per-call cost
+    # on 3-vectors would dominate
+    pts, tans = path.tolist(), tangents.tolist()
+    r = [float(x) for x in first]
+    out = [r]
+
+    def dot(a, b):
+        return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+    def reflect(v, n, c):
+        k = 2.0 * dot(n, v) / c
+        return [v[0] - k * n[0], v[1] - k * n[1], v[2] - k * n[2]]
+
+    for i in range(len(pts) - 1):
+        v1 = [pts[i + 1][j] - pts[i][j] for j in range(3)]
+        c1 = dot(v1, v1)
         if c1 < 1e-300:
-            out[i + 1] = r
+            out.append(r)
             continue
-        r_l = r - (2.0 / c1) * (v1 @ r) * v1
-        t_l = tangents[i] - (2.0 / c1) * (v1 @ tangents[i]) * v1
-        v2 = tangents[i + 1] - t_l
-        c2 = v2 @ v2
-        r = r_l if c2 < 1e-300 else r_l - (2.0 / c2) * (v2 @ r_l) * v2
-        r = r - (r @ tangents[i + 1]) * tangents[i + 1]
-        r /= np.linalg.norm(r)
-        out[i + 1] = r
-    return out
+        r_l, t_l = reflect(r, v1, c1), reflect(tans[i], v1, c1)
+        t = tans[i + 1]
+        v2 = [t[j] - t_l[j] for j in range(3)]
+        c2 = dot(v2, v2)
+        r = r_l if c2 < 1e-300 else reflect(r_l, v2, c2)
+        k = dot(r, t)
+        r = [r[j] - k * t[j] for j in range(3)]
+        norm = math.sqrt(dot(r, r))
+        r = [x / norm for x in r]
+        out.append(r)
+    return np.array(out)
