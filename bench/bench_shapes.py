@@ -57,23 +57,27 @@ def hull_10() -> Asset:
     return hull(*shapes)
 
 
-def timed(fn) -> float:
-    t = time.perf_counter()
+def timed(fn) -> tuple[float, float]:
+    """(wall, CPU) seconds of one build + evaluate; CPU time (all threads)
+    is the steadier figure on a shared, overloaded machine."""
+    t, c = time.perf_counter(), time.process_time()
     evaluate(fn())
-    return time.perf_counter() - t
+    return time.perf_counter() - t, time.process_time() - c
 
 
-def row(name: str, fn, target: float) -> tuple[str, float]:
+def row(name: str, fn, target: float) -> None:
     timed(fn)  # warm
-    times = [timed(fn) for _ in range(REPEATS)]
-    med = statistics.median(times) * 1e3
-    print(f"| {name:<44} | {med:9.1f} | {min(times) * 1e3:9.1f} | {f'< {target:g}':>8} |")
-    return name, med
+    runs = [timed(fn) for _ in range(REPEATS)]
+    wall = [w for w, _ in runs]
+    cpu = statistics.median(c for _, c in runs) * 1e3
+    print(f"| {name:<44} | {statistics.median(wall) * 1e3:9.1f} | {min(wall) * 1e3:9.1f} | {cpu:7.1f} "
+          f"| {f'< {target:g}':>8} |")
 
 
 def main() -> None:
-    print(f"| {'case (warm, build + evaluate)':<44} | {'median ms':>9} | {'best ms':>9} | {'target':>8} |")
-    print(f"|{'-' * 46}|{'-' * 11}|{'-' * 11}|{'-' * 10}|")
+    print(f"| {'case (warm, build + evaluate)':<44} | {'median ms':>9} | {'best ms':>9} | {'cpu ms':>7} "
+          f"| {'target':>8} |")
+    print(f"|{'-' * 46}|{'-' * 11}|{'-' * 11}|{'-' * 9}|{'-' * 10}|")
     row("hollow vase, 64-point spline profile, wall=", hollow_vase, 30)
     row("loft through 20 sections", loft_20, 50)
     row("sweep along a 100-point path", sweep_100, 50)
