@@ -35,7 +35,24 @@ from adsl.layout import (
 )
 from adsl.lofts import loft, sweep
 from adsl.manifest import export_manifest
-from adsl.primitives import Cone, Cube, Cylinder, RoundedCube, Sphere, cone, cube, cylinder, rounded_cube, sphere
+from adsl.primitives import (
+    Capsule,
+    Cone,
+    Cube,
+    Cylinder,
+    RoundedCube,
+    Sphere,
+    Torus,
+    Tube,
+    capsule,
+    cone,
+    cube,
+    cylinder,
+    rounded_cube,
+    sphere,
+    torus,
+    tube,
+)
 from adsl.profile_solids import extrude, hull, revolve
 from adsl.profiles import (
     Circle,
@@ -61,6 +78,7 @@ __all__ = [
     "P", "T", "Asset", "Joint", "concat_shapes",
     # primitives
     "Cube", "Sphere", "Cylinder", "Cone", "RoundedCube", "cube", "sphere", "cylinder", "cone", "rounded_cube",
+    "Torus", "Capsule", "Tube", "torus", "capsule", "tube",
     # appearance, material and axis helpers
     "set_link_color", "get_link_rgba", "set_density", "as_vec3", "parse_axis", "unsigned_axis_name", "axis_index",
     # booleans

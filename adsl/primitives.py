@@ -1,12 +1,15 @@
-"""Primitive solids: Cube, Sphere, Cylinder, Cone, RoundedCube.
+"""Primitive solids: Cube, Sphere, Cylinder, Cone, RoundedCube, Torus, Capsule, Tube.
 
 Each primitive node holds one immutable :class:`Primitive` record: the
 construction parameters plus one affine ``xform`` accumulated by transforms.
 Internally every primitive is an affine image ``matrix`` of a canonical
 *unit shape* (unit cube centred at the origin, unit sphere, unit cylinder of
 radius 1 from z=0 to z=1, a unit frustum from z=0 to z=1 whose larger end
-radius is 1, or a rounded box), which gives exact support functions, and
-therefore exact bounds, under any transform.
+radius is 1, a rounded box, a torus of major radius 1 around z, a capsule of
+radius 1 from z=0 to z=length/radius, or a tube of outer radius 1 from z=0 to
+z=1), which gives exact support functions, and therefore exact bounds, under
+any transform. A torus is a circle swept by a ball and a capsule a segment
+swept by one, so their supports are sums of two simple supports.
 """
 
 from __future__ import annotations
@@ -23,8 +26,8 @@ from adsl.axes import alpha01, as_vec3, color3, is_number, non_negative, parse_a
 from adsl.errors import DslArgumentError, DslTypeError
 
 __all__ = [
-    "Primitive", "Cube", "Sphere", "Cylinder", "Cone", "RoundedCube",
-    "cube", "sphere", "cylinder", "cone", "rounded_cube",
+    "Primitive", "Cube", "Sphere", "Cylinder", "Cone", "RoundedCube", "Torus", "Capsule", "Tube",
+    "cube", "sphere", "cylinder", "cone", "rounded_cube", "torus", "capsule", "tube",
 ]  # fmt: skip
 
 @dataclass(frozen=True, eq=False)
@@ -97,7 +100,7 @@ class Primitive:
         error into scene units)."""
         a = self.matrix if pose is None else pose @ self.matrix
         lin = a[:3, :3]
-        if self.kind in ("cylinder", "cone"):
+        if self.kind in ("cylinder", "cone", "tube"):
             lin = lin[:, :2]  # only the radial directions are curved
         return float(np.linalg.norm(lin, 2))
 
@@ -119,12 +122,20 @@ def _local_matrix(kind: str, p: dict) -> np.ndarray:
     elif kind == "sphere":
         m[:3, :3] *= p["radius"]
         m[:3, 3] = p["center"]
-    elif kind in ("cylinder", "cone"):
+    elif kind in ("cylinder", "cone", "tube"):
         p0, p1 = p["p0"], p["p1"]
-        r = p["radius"] if kind == "cylinder" else max(p["radius_bottom"], p["radius_top"])
+        r = {"cylinder": "radius", "tube": "outer_radius"}.get(kind)
+        r = p[r] if r else max(p["radius_bottom"], p["radius_top"])
         u = p1 - p0
         e1, e2 = _perpendicular_pair(u / np.linalg.norm(u))
         m[:3, 0], m[:3, 1], m[:3, 2], m[:3, 3] = r * e1, r * e2, u, p0
+    elif kind in ("torus", "capsule"):  # round in every direction: one uniform scale
+        r = p["major_radius"] if kind == "torus" else p["radius"]
+        u = p["axis"] if kind == "torus" else p["p1"] - p["p0"]
+        u = u / np.linalg.norm(u)
+        e1, e2 = _perpendicular_pair(u)
+        m[:3, 0], m[:3, 1], m[:3, 2] = r * e1, r * e2, r * u
+        m[:3, 3] = p["center"] if kind == "torus" else p["p0"]
     elif kind == "rounded_cube":
         m[:3, 3] = p["center"]
     return m
@@ -150,6 +161,16 @@ def cone_end_radii(p: Mapping[str, Any]) -> tuple[float, float]:
     return tuple(0.0 if r / big < 1e-9 else r / big for r in (r0, r1))
 
 
+def unit_ratios(kind: str, p: Mapping[str, Any]) -> float:
+    """The one shape number of a unit torus (minor / major radius), capsule
+    (length / radius) or tube (inner / outer radius)."""
+    if kind == "torus":
+        return p["minor_radius"] / p["major_radius"]
+    if kind == "capsule":
+        return float(np.linalg.norm(p["p1"] - p["p0"])) / p["radius"]
+    return p["inner_radius"] / p["outer_radius"]
+
+
 def _tie_sign(v: np.ndarray, scale: np.ndarray) -> np.ndarray:
     """sign(v) with components that are ~0 relative to ``scale`` set to 0."""
     return np.where(np.abs(v) > 1e-12 * scale[:, None], np.sign(v), 0.0)
@@ -163,7 +184,7 @@ def _unit_support(kind: str, p: Mapping[str, Any], dirs: np.ndarray) -> np.ndarr
         return 0.5 * _tie_sign(dirs, norm)
     if kind == "sphere":
         return np.where(norm[:, None] > 0, dirs / safe, 0.0)
-    if kind == "cylinder":
+    if kind in ("cylinder", "tube"):  # a tube's hull is its outer cylinder
         radial = dirs[:, :2]
         rn = np.linalg.norm(radial, axis=1)
         keep = rn > 1e-12 * norm
@@ -185,6 +206,17 @@ def _unit_support(kind: str, p: Mapping[str, Any], dirs: np.ndarray) -> np.ndarr
     if kind == "rounded_cube":
         inner = p["half"] - p["radius"]
         return _tie_sign(dirs, norm) * inner + p["radius"] * np.where(norm[:, None] > 0, dirs / safe, 0.0)
+    ball = np.where(norm[:, None] > 0, dirs / safe, 0.0)
+    if kind == "torus":  # unit circle in the xy plane + ball of the minor radius
+        radial = dirs[:, :2]
+        rn = np.linalg.norm(radial, axis=1)
+        keep = rn > 1e-12 * norm  # along the axis the whole circle ties: its centre
+        xy = np.where(keep[:, None], radial / np.where(keep, rn, 1.0)[:, None], 0.0)
+        return np.column_stack([xy, np.zeros(len(dirs))]) + unit_ratios(kind, p) * ball
+    if kind == "capsule":  # segment from z=1 to z=length-1 + unit ball
+        top = unit_ratios(kind, p) - 1.0
+        z = np.where(dirs[:, 2] > 1e-12 * norm, top, np.where(dirs[:, 2] < -1e-12 * norm, 1.0, (1.0 + top) / 2))
+        return np.column_stack([np.zeros((len(dirs), 2)), z]) + ball
     raise DslArgumentError(f"unknown primitive kind {kind!r}")
 
 
@@ -300,9 +332,83 @@ class RoundedCube(Asset):
         self._primitive = Primitive.make("rounded_cube", params, color, alpha, f)
 
 
+class Torus(Asset):
+    """A ring: a circle of ``major_radius`` (from ``center`` to the middle of the
+    tube) around ``axis``, swept by a disc of ``minor_radius < major_radius``."""
+
+    def __init__(self, major_radius: float, minor_radius: float, center: Any = (0, 0, 0), *,
+                 axis: Any = "z", color: Any = (1, 1, 1), alpha: float | None = None) -> None:
+        super().__init__(label="Torus")
+        f = "Torus"
+        big = positive(major_radius, "major_radius", f)
+        small = positive(minor_radius, "minor_radius", f)
+        if small >= big:
+            raise DslArgumentError(
+                f"{f}: minor_radius must be < major_radius (the ring would cross its own axis), got "
+                f"minor_radius={minor_radius!r} with major_radius={major_radius!r}; for a flat ring use "
+                f"Tube(outer_radius, inner_radius, height=h)"
+            )
+        params = {"center": as_vec3(center, "center", f), "axis": parse_axis(axis, "axis", f),
+                  "major_radius": big, "minor_radius": small}
+        self._primitive = Primitive.make("torus", params, color, alpha, f)
+
+
+class Capsule(Asset):
+    """A rod with hemispherical ends of ``radius``. ``p0``/``p1`` are its two
+    tips (the ends of the rounded caps), or ``height`` is its full length
+    centred at ``center`` along ``axis``: it fills the same length as the
+    Cylinder given the same arguments. ``height = 2 * radius`` is a sphere."""
+
+    def __init__(self, radius: float, p0: Any = None, p1: Any = None, *,
+                 height: float | None = None, center: Any = (0, 0, 0), axis: Any = "z",
+                 color: Any = (1, 1, 1), alpha: float | None = None) -> None:
+        super().__init__(label="Capsule")
+        f = "Capsule"
+        r = positive(radius, "radius", f)
+        a, b = _axis_ends(f, p0, p1, height, center, axis)
+        length = float(np.linalg.norm(b - a))
+        if length < 2 * r * (1 - 1e-12):
+            raise DslArgumentError(
+                f"{f}: the length from tip to tip ({length:g}) must be >= 2 * radius = {2 * r:g} (the two "
+                f"rounded ends); use a longer height/p0-p1, a smaller radius, or Sphere(radius) for a ball"
+            )
+        if length < 2 * r:
+            b = a + (b - a) * (2 * r / length)
+        params = {"p0": a, "p1": b, "radius": r}
+        self._primitive = Primitive.make("capsule", params, color, alpha, f)
+
+
+class Tube(Asset):
+    """A hollow cylinder (pipe, rim, ring, cup wall without a floor): the
+    space between ``outer_radius`` and ``inner_radius``, placed like
+    :class:`Cylinder` by ``p0``/``p1`` or by ``height``, ``center``, ``axis``."""
+
+    def __init__(self, outer_radius: float, inner_radius: float, p0: Any = None, p1: Any = None, *,
+                 height: float | None = None, center: Any = (0, 0, 0), axis: Any = "z",
+                 color: Any = (1, 1, 1), alpha: float | None = None) -> None:
+        super().__init__(label="Tube")
+        f = "Tube"
+        outer = positive(outer_radius, "outer_radius", f)
+        inner = non_negative(inner_radius, "inner_radius", f)
+        if inner == 0:
+            raise DslArgumentError(f"{f}: inner_radius must be > 0, got {inner_radius!r}; a solid rod is "
+                                   f"Cylinder(radius, height=h)")
+        if inner >= outer:
+            raise DslArgumentError(
+                f"{f}: inner_radius must be < outer_radius, got inner_radius={inner_radius!r} with "
+                f"outer_radius={outer_radius!r} (the wall thickness is outer_radius - inner_radius)"
+            )
+        a, b = _axis_ends(f, p0, p1, height, center, axis)
+        params = {"p0": a, "p1": b, "outer_radius": outer, "inner_radius": inner}
+        self._primitive = Primitive.make("tube", params, color, alpha, f)
+
+
 # The paper exposes both spellings; they are the same classes.
 cube = Cube
 sphere = Sphere
 cylinder = Cylinder
 cone = Cone
 rounded_cube = RoundedCube
+torus = Torus
+capsule = Capsule
+tube = Tube

@@ -17,10 +17,10 @@ from functools import lru_cache
 from typing import NamedTuple
 
 import numpy as np
-from manifold3d import Manifold, OpType
+from manifold3d import CrossSection, Manifold, OpType
 
 from adsl.errors import DslArgumentError, GeometryError
-from adsl.primitives import cone_end_radii
+from adsl.primitives import cone_end_radii, unit_ratios
 
 __all__ = ["DEFAULT_TOLERANCE", "Solid", "segments_for", "primitive_mesh",
            "boolean_solid", "check_tolerance", "manifold_from_mesh", "merge_duplicate_vertices", "union_mesh"]
@@ -48,6 +48,47 @@ def segments_for(kind: str, tolerance: float) -> int:
     while n < _MAX_SEGMENTS and _unit_template("sphere", n)[2] > tolerance:
         n += 4
     return n
+
+
+def _circle_segments(tolerance: float) -> int:
+    """Segments (a multiple of 4, at most the cap) of a regular polygon
+    inscribed in a unit circle whose chord sag ``1 - cos(pi / n)`` is within ``tolerance``."""
+    n = 4 * max(2, math.ceil(math.pi / math.acos(1.0 - min(tolerance, 0.5)) / 4))
+    return min(n, _MAX_SEGMENTS)
+
+
+def _sag(n: int) -> float:
+    return 1.0 - math.cos(math.pi / n)
+
+
+@lru_cache(maxsize=256)
+def _revolved_template(kind: str, ratio: float, tolerance: float):
+    """A unit torus, capsule or tube revolved from its (r, z) profile with
+    manifold3d. The profile's vertices lie on the true outline and every
+    revolved band is a ring of flat trapezoids, so the gap to the surface is
+    at most the profile's chord sag plus the revolution's sag at the widest
+    radius; the segment counts split the tolerance between the two."""
+    if kind == "tube":  # flat profile: only the revolution sags
+        n = _circle_segments(tolerance)
+        outline = [(ratio, 0.0), (1.0, 0.0), (1.0, 1.0), (ratio, 1.0)]
+        deviation = _sag(n)
+    elif kind == "torus":  # relative to the minor radius, which ``ratio`` is
+        m = _circle_segments(tolerance / 2)
+        n = _circle_segments(ratio * tolerance / (2 * (1 + ratio)))
+        a = 2 * math.pi * np.arange(m) / m
+        outline = np.column_stack([1 + ratio * np.cos(a), ratio * np.sin(a)])
+        deviation = ratio * _sag(m) + (1 + ratio) * _sag(n)
+    else:  # capsule of radius 1 and length ``ratio``: two quarter arcs joined by the side
+        n = m = _circle_segments(tolerance / 2)
+        a = np.linspace(-math.pi / 2, 0.0, m // 4 + 1)
+        bottom = np.column_stack([np.cos(a), 1 + np.sin(a)])
+        top = np.column_stack([np.cos(a[::-1]), ratio - 1 - np.sin(a[::-1])])
+        outline = np.vstack([bottom, top[1:] if ratio - 2 <= 1e-12 else top])
+        outline[np.abs(outline[:, 0]) < 1e-12, 0] = 0.0
+        deviation = _sag(m) + _sag(n)
+    man = Manifold.revolve(CrossSection([np.asarray(outline, dtype=np.float64)]), n)
+    v, f = _arrays(man)
+    return v, f, deviation, man
 
 
 @lru_cache(maxsize=128)
@@ -158,6 +199,8 @@ def _template(prim, tolerance: float):
         return own(tolerance)
     if prim.kind == "cone":
         return _cone_template(*cone_end_radii(prim.params), segments_for("cone", tolerance))
+    if prim.kind in ("torus", "capsule", "tube"):
+        return _revolved_template(prim.kind, unit_ratios(prim.kind, prim.params), tolerance)
     if prim.kind == "rounded_cube":
         h, r = prim.params["half"], prim.params["radius"]
         return _rounded_template(float(h[0]), float(h[1]), float(h[2]), float(r),

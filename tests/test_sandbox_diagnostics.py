@@ -74,18 +74,20 @@ def test_unknown_dsl_name_suggests_the_closest(sandbox):
 
 
 @pytest.mark.parametrize("name, stand_in, advice", [
-    ("Torus", None, "radial_shapes"), ("Donut", None, "radial_shapes"),
-    ("Pyramid", "Cone", "Cone(r, 0, height=h)"), ("Capsule", "Cylinder", "Sphere"),
+    ("Donut", "Torus", "Torus(major_radius, minor_radius"), ("Ring", "Torus", "Tube"),
+    ("Pyramid", "Cone", "Cone(r, 0, height=h)"), ("Pill", "Capsule", "Capsule(radius, height=h)"),
     ("Prism", "Cube", "rotate_shape"), ("Box", "Cube", "full edge lengths"), ("Ball", "Sphere", "Sphere(radius"),
-    ("Tube", "Cylinder", "boolean_difference(Cylinder("), ("Disc", "Cylinder", "thin cylinder"),
+    ("Pipe", "Tube", "Tube(outer_radius, inner_radius"), ("Washer", "Tube", "Tube("),
+    ("Disc", "Cylinder", "thin cylinder"),
     ("Disk", "Cylinder", "thin cylinder"), ("Plane", "Cube", "thin box"), ("Frustum", "Cone", "radius_top"),
-    ("torus", None, "radial_shapes"),  # lower case too, when it is called like a constructor
+    ("donut", "Torus", "Torus("),  # lower case too, when it is called like a constructor
 ])  # fmt: skip
 def test_a_shape_adsl_lacks_gets_its_primitives_and_a_stand_in(sandbox, name, stand_in, advice):
     e = error_of(sandbox, f"from adsl import *\nshade = {name}(0.1, height=0.2)\nscene = shade\n")
     assert e.type == "NameError" and e.line == 2
     assert e.hint.startswith(
-        f"aDSL has no `{name}`; its primitives are Cube, Sphere, Cylinder, Cone, RoundedCube (also in lower case). "
+        f"aDSL has no `{name}`; its primitives are Capsule, Cone, Cube, Cylinder, RoundedCube, Sphere, Torus, Tube "
+        "(also in lower case). "
     )
     assert advice in e.hint and "`None`" not in e.hint
     if stand_in:

@@ -162,20 +162,16 @@ _SHAPE_STAND_INS = {
                      "`boolean_difference(Sphere(r), Cube(2 * r, center=(0, 0, -r)))`")),
     **dict.fromkeys(("disc", "disk", "coin"), ("Cylinder", "use a thin cylinder: `Cylinder(r, height=0.01)`")),
     **dict.fromkeys(("rod", "shaft", "post"), ("Cylinder", "use `Cylinder(r, height=h)` or `Cylinder(r, p0, p1)`")),
-    **dict.fromkeys(("tube", "pipe", "hollowcylinder", "annulus", "washer"),
-                    ("Cylinder", "subtract a thinner, slightly longer cylinder: "
-                     "`boolean_difference(Cylinder(r_out, height=h), Cylinder(r_in, height=h * 1.01))`")),
+    **dict.fromkeys(("pipe", "hollowcylinder", "annulus", "washer"),
+                    ("Tube", "use `Tube(outer_radius, inner_radius, height=h)` (or with end centres p0, p1)")),
     **dict.fromkeys(("frustum", "truncatedcone"), ("Cone", "use `Cone(radius_bottom, radius_top, height=h)`")),
-    **dict.fromkeys(("torus", "donut", "doughnut", "ring"),
-                    (None, "there is no torus: place small spheres or short cylinders around a circle "
-                     "with `radial_shapes(..., rotate_with_layout=True)`, or use a flat ring (the "
-                     "difference of two Cylinders)")),
+    **dict.fromkeys(("donut", "doughnut", "ring"),
+                    ("Torus", "use `Torus(major_radius, minor_radius, center, axis=...)`; a flat ring is a `Tube`")),
     **dict.fromkeys(("pyramid", "spike"),
                     ("Cone", "a pointed cone is `Cone(r, 0, height=h)`; for a square pyramid cut a box "
                      "with four tilted boxes (`boolean_difference` with `rotate_shape`d Cubes)")),
-    **dict.fromkeys(("capsule", "pill"),
-                    ("Cylinder", "`boolean_union` a Cylinder with a Sphere of the same radius at each end "
-                     "(or a `RoundedCube` with radius = min(scale)/2)")),
+    **dict.fromkeys(("pill", "stadium"),
+                    ("Capsule", "use `Capsule(radius, height=h)` (h is the tip-to-tip length) or `Capsule(radius, p0, p1)`")),
     **dict.fromkeys(("prism", "wedge", "ramp"),
                     ("Cube", "a rectangular prism is a `Cube`; for a wedge cut a Cube with a rotated Cube "
                      "(`boolean_difference` and `rotate_shape`)")),
