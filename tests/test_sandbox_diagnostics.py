@@ -86,7 +86,7 @@ def test_a_shape_adsl_lacks_gets_its_primitives_and_a_stand_in(sandbox, name, st
     e = error_of(sandbox, f"from adsl import *\nshade = {name}(0.1, height=0.2)\nscene = shade\n")
     assert e.type == "NameError" and e.line == 2
     assert e.hint.startswith(
-        f"aDSL has no `{name}`; its primitives are Capsule, Cone, Cube, Cylinder, RoundedCube, Sphere, Torus, Tube "
+        f"aDSL has no `{name}`; its primitives are Cube, Sphere, Cylinder, Cone, RoundedCube, Torus, Capsule, Tube "
         "(also in lower case). "
     )
     assert advice in e.hint and "`None`" not in e.hint
