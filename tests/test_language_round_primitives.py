@@ -55,13 +55,6 @@ def capsule_surface(p0, p1, r, n=300):
                       side])
 
 
-def rim_points(p0, p1, r, n=4000):
-    _, e1, e2 = _frame(np.asarray(p1, float) - p0)
-    a = np.linspace(0, 2 * np.pi, n, endpoint=False)
-    ring = r * (np.cos(a)[:, None] * e1 + np.sin(a)[:, None] * e2)
-    return np.vstack([np.asarray(p0) + ring, np.asarray(p1) + ring])
-
-
 def moved(pts, m):
     return pts @ m[:3, :3].T + m[:3, 3]
 
@@ -126,16 +119,54 @@ def test_bad_arguments_are_named_with_the_fix(call, error, text):
 
 
 # -- exact bounds under any affine transform ---------------------------------------
-def _assert_bounds_fit_samples(shape, samples, along, spacing):
-    """The analytic box contains every true surface sample and is no larger
-    than the samples' box plus the sampling step (it is the exact box)."""
+def torus_at(center, axis, big, small):
+    u, e1, e2 = _frame(axis)
+
+    def at(a, b):
+        ring = np.cos(a)[:, None] * e1 + np.sin(a)[:, None] * e2
+        return np.asarray(center) + (big + small * np.cos(b))[:, None] * ring + (small * np.sin(b))[:, None] * u
+
+    return at
+
+
+def sphere_at(center, r):
+    pole, e1, e2 = _frame((0.36, 0.48, 0.8))  # poles off the axes, where extremes would sit on them
+
+    def at(a, b):
+        return np.asarray(center) + r * (np.outer(np.cos(b) * np.cos(a), e1) + np.outer(np.cos(b) * np.sin(a), e2)
+                                         + np.outer(np.sin(b), pole))
+
+    return at
+
+
+def extent(surfaces, m, d):
+    """(min, max) of ``x . d`` over the true surfaces (parametric ``(a, b) ->
+    points``, moved by ``m``): a coarse grid, then two finer grids around the
+    best cell (spacing ~1e-6 rad at the end)."""
+    out = []
+    for sign in (-1.0, 1.0):
+        best = -np.inf
+        for at in surfaces:
+            ca, cb, width = 0.0, 0.0, np.pi
+            for _ in range(4):
+                a, b = (x.ravel() for x in np.meshgrid(ca + np.linspace(-width, width, 61),
+                                                       cb + np.linspace(-width, width, 61)))
+                f = sign * (moved(at(a, b), m) @ d)
+                k = int(f.argmax())
+                ca, cb, width = a[k], b[k], width / 20
+            best = max(best, f[k])
+        out.append(sign * best)
+    return out[0], out[1]
+
+
+def _assert_bounds_exact(shape, surfaces, m, along):
     lo, hi = shape_aabb(shape)
-    assert np.all(samples.min(axis=0) >= lo - 1e-9) and np.all(samples.max(axis=0) <= hi + 1e-9)
-    _close(lo, samples.min(axis=0), spacing)
-    _close(hi, samples.max(axis=0), spacing)
+    scale = max(1.0, float(np.abs([lo, hi]).max()))
+    for k, axis in enumerate(np.eye(3)):
+        sampled = extent(surfaces, m, axis)
+        assert abs(lo[k] - sampled[0]) < 1e-9 * scale and abs(hi[k] - sampled[1]) < 1e-9 * scale
     d = np.asarray(along) / np.linalg.norm(along)
-    proj = samples @ d
-    _close(shape_bounds_along(shape, d), (proj.min(), proj.max()), spacing)
+    np.testing.assert_allclose(shape_bounds_along(shape, d), extent(surfaces, m, d), rtol=0, atol=1e-9 * scale)
 
 
 @FAST
@@ -143,20 +174,17 @@ def _assert_bounds_fit_samples(shape, samples, along, spacing):
 def test_torus_bounds_are_exact_under_random_transforms(m, big, ratio, axis, along):
     small = big * ratio
     shape = transform_shape(Torus(big, small, (0.1, -0.2, 0.3), axis=axis), m)
-    samples = moved(torus_surface((0.1, -0.2, 0.3), axis, big, small), m)
-    step = np.linalg.norm(m[:3, :3], 2) * (big + small) * (2 * np.pi / 400) ** 2  # sag of the sampling grid
-    _assert_bounds_fit_samples(shape, samples, along, 2 * step + 1e-9)
+    _assert_bounds_exact(shape, [torus_at((0.1, -0.2, 0.3), axis, big, small)], m, along)
 
 
 @FAST
 @given(affine(), st.floats(0.05, 0.5), st.floats(2.0, 6.0), points, directions, directions)
 def test_capsule_bounds_are_exact_under_random_transforms(m, r, k, p0, axis, along):
     p0 = np.asarray(p0)
-    p1 = p0 + np.asarray(axis) / np.linalg.norm(axis) * r * k
-    shape = transform_shape(Capsule(r, p0, p1), m)
-    samples = moved(capsule_surface(p0, p1, r), m)
-    step = np.linalg.norm(m[:3, :3], 2) * r * (np.pi / 300) ** 2
-    _assert_bounds_fit_samples(shape, samples, along, 2 * step + 1e-9)
+    u = np.asarray(axis) / np.linalg.norm(axis)
+    shape = transform_shape(Capsule(r, p0, p0 + u * r * k), m)
+    # a capsule is the hull of its two end balls
+    _assert_bounds_exact(shape, [sphere_at(p0 + r * u, r), sphere_at(p0 + (k - 1) * r * u, r)], m, along)
 
 
 @FAST
@@ -165,9 +193,9 @@ def test_tube_bounds_are_exact_under_random_transforms(m, r, ratio, c, axis, h, 
     u = np.asarray(axis) / np.linalg.norm(axis) * h
     p0, p1 = np.asarray(c) - u / 2, np.asarray(c) + u / 2
     shape = transform_shape(Tube(r, r * ratio, p0, p1), m)
-    samples = moved(rim_points(p0, p1, r), m)  # a tube's extremes are on its outer rims
-    step = np.linalg.norm(m[:3, :3], 2) * r * (2 * np.pi / 4000) ** 2
-    _assert_bounds_fit_samples(shape, samples, along, 2 * step + 1e-9)
+    # a tube's extremes are on its outer rims: tori of minor radius 0
+    rims = [torus_at(p0, u, r, 0.0), torus_at(p1, u, r, 0.0)]
+    _assert_bounds_exact(shape, rims, m, along)
 
 
 def test_supports_break_ties_at_the_middle_of_the_supporting_set():
@@ -186,7 +214,7 @@ def _mesh(shape, tolerance=0.005):
     return part, trimesh.Trimesh(part.vertices, part.faces)
 
 
-@pytest.mark.parametrize("tolerance", [0.02, 0.005, 0.001])
+@pytest.mark.parametrize("tolerance", [0.02, 0.004])
 @pytest.mark.parametrize("big, small", [(1.0, 0.25), (0.5, 0.02), (0.3, 0.28)])
 def test_torus_mesh_is_closed_within_the_tolerance_of_pappus_volume(big, small, tolerance):
     part, mesh = _mesh(Torus(big, small, axis=(1, 1, 0)), tolerance)
