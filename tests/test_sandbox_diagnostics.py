@@ -76,8 +76,8 @@ def test_unknown_dsl_name_suggests_the_closest(sandbox):
 @pytest.mark.parametrize("name, stand_in, advice", [
     ("Donut", "Torus", "Torus(major_radius, minor_radius"), ("Ring", "Torus", "Tube"),
     ("Pyramid", "Cone", "Cone(r, 0, height=h)"), ("Pill", "Capsule", "Capsule(radius, height=h)"),
-    ("Prism", "Cube", "rotate_shape"), ("Box", "Cube", "full edge lengths"), ("Ball", "Sphere", "Sphere(radius"),
-    ("Pipe", "Tube", "Tube(outer_radius, inner_radius"), ("Washer", "Tube", "Tube("),
+    ("Wedge", "Cube", "rotate_shape"), ("Box", "Cube", "full edge lengths"), ("Ball", "Sphere", "Sphere(radius"),
+    ("Annulus", "Tube", "Tube(outer_radius, inner_radius"), ("Washer", "Tube", "Tube("),
     ("Disc", "Cylinder", "thin cylinder"),
     ("Disk", "Cylinder", "thin cylinder"), ("Plane", "Cube", "thin box"), ("Frustum", "Cone", "radius_top"),
     ("donut", "Torus", "Torus("),  # lower case too, when it is called like a constructor

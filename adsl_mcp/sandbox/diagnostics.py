@@ -162,7 +162,7 @@ _SHAPE_STAND_INS = {
                      "`boolean_difference(Sphere(r), Cube(2 * r, center=(0, 0, -r)))`")),
     **dict.fromkeys(("disc", "disk", "coin"), ("Cylinder", "use a thin cylinder: `Cylinder(r, height=0.01)`")),
     **dict.fromkeys(("rod", "shaft", "post"), ("Cylinder", "use `Cylinder(r, height=h)` or `Cylinder(r, p0, p1)`")),
-    **dict.fromkeys(("pipe", "hollowcylinder", "annulus", "washer"),
+    **dict.fromkeys(("hollowcylinder", "annulus", "washer"),
                     ("Tube", "use `Tube(outer_radius, inner_radius, height=h)` (or with end centres p0, p1)")),
     **dict.fromkeys(("frustum", "truncatedcone"), ("Cone", "use `Cone(radius_bottom, radius_top, height=h)`")),
     **dict.fromkeys(("donut", "doughnut", "ring"),
