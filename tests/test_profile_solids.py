@@ -242,3 +242,20 @@ def test_bounds_stay_exact_under_rotation(name, axis, angle, stretch):
 def test_errors_name_argument_value_and_fix(call, match):
     with pytest.raises((DslArgumentError, DslTypeError), match=match):
         call()
+
+
+def test_checks_see_the_real_surfaces():
+    from adsl.checks import check_constraints
+
+    table = Cube((0.4, 0.4, 0.02), center=(0, 0, 0.01))
+    vase = place_on_axis(revolve(vase_curve(), wall=0.004, color=(0.2, 0.4, 0.8)), table, "+z")
+    lifted = translate_shape(vase, (0.12, 0, 0.01))  # floats 1 cm above the table
+    scene = Asset("Still")
+    scene.attach_part("table", table)
+    scene.attach_part("vase", vase)
+    scene.attach_part("lifted", lifted)
+    report = check_constraints(scene, [{"id": "rests", "kind": "supported_by", "a": "vase", "b": "table"},
+                                       {"id": "floats", "kind": "supported_by", "a": "lifted", "b": "table"}],
+                               defaults=False)
+    verdicts = {v.id: v.passed for v in report.verdicts}
+    assert verdicts == {"rests": True, "floats": False}

@@ -436,3 +436,20 @@ def test_png_round_trip_and_save_views(shaded, tmp_path):
     assert grid.shape == (2 * SIZE + 4, 4 * SIZE + 12, 3)
     with pytest.raises(ValueError, match="expected an HxWx3 uint8 image"):
         to_png(np.zeros((4, 4), dtype=np.float32))
+
+
+def test_profile_solids_render_in_their_colour():
+    """A lathed vase and a swept handle reach the picture (adsl/profile_solids.py, adsl/lofts.py)."""
+    from adsl import Circle, revolve, spline_points, sweep
+
+    vase = revolve(spline_points([(0, 0), (0.05, 0), (0.08, 0.06), (0.04, 0.2), (0.05, 0.25)]), wall=0.004,
+                   color=(0.1, 0.2, 0.9))
+    ring = sweep(Circle(0.01), [(0.1, 0, 0.1), (0.2, 0, 0.1), (0.2, 0, 0.2)], color=(0.9, 0.1, 0.1))
+    from adsl import Asset
+
+    scene = Asset("Vase")
+    scene.attach_part("vase", vase)
+    scene.attach_part("handle", ring)
+    image = np.asarray(render_views(scene, views=1, size=96).images[0]).astype(int)
+    assert (image[..., 2] > image[..., 0] + 60).sum() > 100  # blue vase
+    assert (image[..., 0] > image[..., 2] + 60).sum() > 10  # red handle
