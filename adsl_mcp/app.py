@@ -294,7 +294,7 @@ class App:
                 atomic_write(meta_path, json.dumps(meta))
             comp = folder / "composite.png"
             if composite and not comp.exists():
-                atomic_write(comp, _composite_png(fresh, folder, meta["count"]))
+                atomic_write(comp, _composite_png(fresh, folder, meta["count"], meta.get("legend")))
             if content is not None:
                 with self._scenes_lock:
                     _bounded_put(self._rendered, content, folder)
@@ -437,8 +437,9 @@ def _render(scene: Scene, folder: Path, **params: Any):
     return out
 
 
-def _composite_png(fresh: Any, folder: Path, count: int) -> bytes:
-    """One labelled grid of the views, scaled to at most MAX_COMPOSITE pixels."""
+def _composite_png(fresh: Any, folder: Path, count: int, legend: dict | None = None) -> bytes:
+    """One labelled grid of the views (parts mode: with the parts' key), scaled to at most
+    MAX_COMPOSITE pixels."""
     import numpy as np
     from PIL import Image as PILImage
 
@@ -447,7 +448,8 @@ def _composite_png(fresh: Any, folder: Path, count: int) -> bytes:
     if fresh is not None:
         grid = compose_grid(fresh)
     else:
-        grid = compose_grid([np.asarray(PILImage.open(folder / f"{i}.png").convert("RGB")) for i in range(count)])
+        grid = compose_grid([np.asarray(PILImage.open(folder / f"{i}.png").convert("RGB")) for i in range(count)],
+                            legend=legend)
     scale = MAX_COMPOSITE / max(grid.shape[:2])
     if scale < 1:  # keep the image a model sees within sane pixel and byte budgets
         size = (round(grid.shape[1] * scale), round(grid.shape[0] * scale))

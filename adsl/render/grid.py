@@ -5,11 +5,12 @@ from __future__ import annotations
 import io
 import math
 import os
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 
 from adsl.errors import DslArgumentError
+from adsl.render.legend import legend_panel, mark_parts, numbered
 
 __all__ = ["compose_grid", "to_png", "save_views"]
 
@@ -51,14 +52,19 @@ def _label_tile(tile: np.ndarray, text: str) -> np.ndarray:
     return np.asarray(image)
 
 
-def compose_grid(views_or_images, labels: bool = True, columns: int | None = None) -> np.ndarray:
+def compose_grid(views_or_images, labels: bool = True, columns: int | None = None,
+                 legend: Mapping[str, Sequence[int]] | None = None) -> np.ndarray:
     """Tile views into one image (2 x 4 for 8 views), each tile captioned
     with its view index and azimuth when ``labels``.
 
     ``views_or_images`` is a :class:`RenderedViews` or a list of HxWx3 uint8
-    images (then azimuths are assumed evenly spaced from 0).
+    images (then azimuths are assumed evenly spaced from 0). A parts-mode
+    ``legend`` (path -> ID colour; a RenderedViews brings its own) numbers
+    the parts on every tile and adds a panel of swatches and names on the right.
     """
     images, captions = _images_and_labels(views_or_images)
+    if legend is None:
+        legend = getattr(views_or_images, "legend", None)
     if not images:
         raise DslArgumentError("compose_grid: no images to tile")
     shape = images[0].shape
@@ -78,8 +84,11 @@ def compose_grid(views_or_images, labels: bool = True, columns: int | None = Non
     sheet = np.full(
         (rows * h + (rows - 1) * _GAP, columns * w + (columns - 1) * _GAP, 3), _GAP_RGB, dtype=np.uint8
     )
+    numbers = numbered(legend) if legend else {}
     for k, image in enumerate(images):
         tile = image.astype(np.uint8, copy=False)
+        if numbers:
+            tile = mark_parts(tile, legend, numbers)
         if labels:
             tile = _label_tile(tile, captions[k])
         r, c = divmod(k, columns)
@@ -90,7 +99,18 @@ def compose_grid(views_or_images, labels: bool = True, columns: int | None = Non
             r, c = divmod(k, columns)
             y, x = r * (h + _GAP), c * (w + _GAP)
             sheet[y : y + h, x : x + w] = images[0][0, 0]
+    if numbers:
+        sheet = _beside(sheet, legend_panel(legend, numbers, sheet.shape[0]))
     return sheet
+
+
+def _beside(sheet: np.ndarray, panel: np.ndarray) -> np.ndarray:
+    """``panel`` to the right of ``sheet`` after a gap, the shorter one padded below."""
+    height = max(sheet.shape[0], panel.shape[0])
+    out = np.full((height, sheet.shape[1] + _GAP + panel.shape[1], 3), _GAP_RGB, dtype=np.uint8)
+    out[: sheet.shape[0], : sheet.shape[1]] = sheet
+    out[: panel.shape[0], sheet.shape[1] + _GAP :] = panel
+    return out
 
 
 def to_png(image: np.ndarray, compress_level: int = 6) -> bytes:

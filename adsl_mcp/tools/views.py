@@ -17,6 +17,27 @@ from adsl_mcp.tools.programs import AssetId
 Version = Annotated[int | None, Field(ge=1, description="Version number; omit for the latest.")]
 
 
+def legend_note(parts: int, composite: bool) -> str:
+    """Where a parts-mode image says which colour is which part."""
+    from adsl.render.legend import MAX_KEYED
+
+    keyed = min(parts, MAX_KEYED)
+    where = "on the right" if composite else "in the last image"
+    listed = "" if keyed == parts else f" (the first {keyed}; the structured legend has all {parts})"
+    return f"legend: numbers on the parts in the image, named in the key {where}{listed}"
+
+
+def _keyed_pngs(files, legend) -> list[bytes]:
+    import numpy as np
+    from PIL import Image
+
+    from adsl.render import to_png
+    from adsl.render.legend import keyed_views
+
+    views = [np.asarray(Image.open(p).convert("RGB")) for p in files]
+    return [to_png(image) for image in keyed_views(views, legend)]
+
+
 def register(mcp: MCPServer, app: App) -> None:
     @mcp.tool(title="Render views", annotations=CACHES)
     async def render_views(
@@ -55,8 +76,10 @@ def register(mcp: MCPServer, app: App) -> None:
             model = RenderResult(asset_id=asset_id, version=rec.version, mode=mode, size=size, elevation=elevation,
                                  azimuths=out.azimuths, joint_values=out.joint_values, legend=out.legend,
                                  view_uris=uris, composite=composite)
-            files = [out.composite] if composite else out.files
-            images = [png_content(p.read_bytes()) for p in files]
+            if composite or not out.legend:
+                images = [png_content(p.read_bytes()) for p in ([out.composite] if composite else out.files)]
+            else:  # parts mode, one image a view: number the parts on each, and add the key
+                images = [png_content(data) for data in await in_thread(_keyed_pngs, out.files, out.legend)]
             pose = f", pose {out.joint_values}" if out.joint_values else ""  # by full joint name
             count = len(out.files)
             grid = " (one grid, left to right, top to bottom)" if composite and count > 1 else ""
@@ -64,5 +87,5 @@ def register(mcp: MCPServer, app: App) -> None:
                     f"at elevation {elevation:g} deg, azimuth{'s' if count != 1 else ''} "
                     f"{', '.join(f'{a:g}' for a in out.azimuths)}{pose}{grid}")
             if out.legend:
-                text += "\nlegend: " + "; ".join(f"{k} = rgb{tuple(v)}" for k, v in list(out.legend.items())[:40])
+                text += "\n" + legend_note(len(out.legend), composite)
             return respond(model, text, images)
