@@ -94,6 +94,18 @@ def test_a_shape_adsl_lacks_gets_its_primitives_and_a_stand_in(sandbox, name, st
         assert e.hint.endswith(f" {stand_in}'s signature is {sig(stand_in)}.")
 
 
+@pytest.mark.parametrize("name, ours", [
+    ("linear_extrude", "extrude"), ("rotate_extrude", "revolve"), ("lathe", "revolve"), ("Revolve", "revolve"),
+    ("Pipe", "sweep"), ("Sweep", "sweep"), ("Loft", "loft"), ("convex_hull", "hull"), ("polygon", "Polygon"),
+    ("bezier", "spline_points"), ("Extrude", "extrude"),
+])  # fmt: skip
+def test_other_tools_profile_names_point_at_ours(sandbox, name, ours):
+    e = error_of(sandbox, f"from adsl import *\nshape = {name}([(0, 0), (1, 0), (0, 1)], 1)\nscene = shape\n")
+    assert e.type == "NameError" and e.line == 2
+    assert e.hint.startswith(f"aDSL has no `{name}`; use `{ours}`: ")
+    assert e.hint.endswith(f" Its signature is {sig(ours)}.")
+
+
 def test_a_shape_word_yields_to_the_programs_own_names(sandbox):
     # the program's own near-miss comes first, and a lower-case variable is not taken for a shape call
     e = error_of(sandbox, "from adsl import *\nBoxes = [cube(1)]\nscene = Box\n")
