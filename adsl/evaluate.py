@@ -129,6 +129,7 @@ class _Builder:
             verts, faces, deviation = primitive_mesh(prim, pose, self.tol)
             bounds = prim.bounds(pose)
             color, alpha, kind = prim.color, prim.alpha, prim.kind
+            unit_frame = prim.matrix if pose is None else pose @ prim.matrix
         else:
             solid = boolean_solid(node, self.tol)
             if pose is not None:
@@ -141,6 +142,7 @@ class _Builder:
             deviation = solid.deviation
             rgba = link_rgba(node)  # link colour if set, else the base operand's
             color, alpha, kind = rgba[:3], rgba[3], "boolean"
+            unit_frame = None
         self.parts.append(
             Part(
                 path=path,
@@ -154,6 +156,7 @@ class _Builder:
                 label=node.label,
                 deviation=float(deviation),
                 density=density,
+                primitive=unit_frame,
             )
         )
 

@@ -65,6 +65,10 @@ class Part:
     label: str = ""
     deviation: float = 0.0  # max distance between mesh and true surface
     density: float | None = None  # kg/m^3 from set_density; None: the consumer's default
+    # Unit shape -> world (4, 4) of a primitive part at the initial pose (the unit cube
+    # centred at 0, unit sphere, or unit cylinder z in [0, 1]); None for other parts.
+    # Exporters turn it into exact collision shapes.
+    primitive: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         v = np.ascontiguousarray(self.vertices, dtype=np.float64).reshape(-1, 3)
@@ -84,6 +88,11 @@ class Part:
         object.__setattr__(self, "alpha", float(self.alpha))
         if self.density is not None:
             object.__setattr__(self, "density", float(self.density))
+        if self.primitive is not None:
+            m = np.asarray(self.primitive, dtype=np.float64)
+            if m.shape != (4, 4) or not np.isfinite(m).all():
+                raise ValueError(f"part {self.path!r}: primitive must be a finite 4x4 matrix, got shape {m.shape}")
+            object.__setattr__(self, "primitive", m)
 
     @property
     def name(self) -> str:
@@ -280,7 +289,8 @@ class Scene:
                 parts.append(p)
                 continue
             v = p.vertices @ delta[:3, :3].T + delta[:3, 3]
-            parts.append(replace(p, vertices=v, bounds=_moved_bounds(p, delta, v)))
+            prim = None if p.primitive is None else delta @ p.primitive
+            parts.append(replace(p, vertices=v, bounds=_moved_bounds(p, delta, v), primitive=prim))
         initial = self.joint_values(joint_values)
         joints = tuple(replace(j, initial=initial[j.name]) for j in self.joints)
         return replace(self, parts=tuple(parts), joints=joints)
@@ -334,6 +344,7 @@ class Scene:
                     "label": p.label,
                     "deviation": p.deviation,
                     "density": p.density,
+                    "primitive": None if p.primitive is None else p.primitive.tolist(),
                 }
                 for p in self.parts
             ],

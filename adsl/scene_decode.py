@@ -235,6 +235,7 @@ def decode_scene(data: bytes, *, max_parts: int | None = None, max_triangles: in
             kind=text(p.get("kind", "mesh"), f"{where}: kind"), label=text(p.get("label", ""), f"{where}: label"),
             deviation=number(p.get("deviation", 0.0), f"{where}: deviation", low=0.0),
             density=optional_number(p.get("density"), f"{where}: density", low=0.0),
+            primitive=None if p.get("primitive") is None else numbers(p["primitive"], f"{where}: primitive", (4, 4)),
         ))  # fmt: skip
         if max_triangles is not None and sum(len(q.faces) for q in parts) > max_triangles:
             raise SceneRejected(f"the scene has more than the limit of {max_triangles} triangles")

@@ -43,7 +43,8 @@ log = logging.getLogger("adsl_mcp")
 
 __all__ = ["App", "Execution", "Rendered", "Exported", "UserError", "EXPORT_FORMATS", "apply_edits"]
 
-EXPORT_FORMATS = ("glb", "obj", "stl", "ply", "urdf")
+EXPORT_FORMATS = ("glb", "obj", "stl", "ply", "urdf", "mjcf")
+BUNDLE_FORMATS = {"urdf": "robot.urdf", "mjcf": "robot.xml"}  # directories: the main file, meshes, sidecar
 MIME = {
     ".glb": "model/gltf-binary", ".obj": "model/obj", ".stl": "model/stl", ".ply": "application/ply",
     ".urdf": "application/xml", ".png": "image/png", ".json": "application/json", ".py": "text/x-python",
@@ -354,20 +355,28 @@ class App:
         return report.model_dump(mode="json")
 
     # -- exports -------------------------------------------------------------
-    def export(self, asset_id: str, fmt: str, version: int | None = None) -> Exported:
+    def export(self, asset_id: str, fmt: str, version: int | None = None, collision: str = "auto") -> Exported:
+        """``collision`` (URDF/MJCF only): ``auto`` exact primitives else convex pieces,
+        ``convex`` or ``mesh`` (one hull-colliding mesh per link)."""
+        from adsl.export.collision import COLLISION_MODES
+
         fmt = fmt.lower().lstrip(".")
         if fmt not in EXPORT_FORMATS:
             raise UserError(f"format must be one of {', '.join(EXPORT_FORMATS)}; got {fmt!r}")
+        if collision not in COLLISION_MODES:
+            raise UserError(f"collision must be one of {', '.join(COLLISION_MODES)}; got {collision!r}")
         rec = self.ok_version(asset_id, version)
         exports = self.store.artifact_path(rec.asset_id, rec.version, "exports")
-        with self._lock(f"export:{rec.asset_id}:{rec.version}:{fmt}"), _refusals_as_user_errors(f"export {fmt}"):
-            if fmt == "urdf":
-                root = exports / "urdf"
-                if not (root / "robot.urdf").exists():
-                    self._export_dir(rec, root)
+        lock = f"export:{rec.asset_id}:{rec.version}:{fmt}:{collision}"
+        with self._lock(lock), _refusals_as_user_errors(f"export {fmt}"):
+            if fmt in BUNDLE_FORMATS:
+                main = BUNDLE_FORMATS[fmt]
+                root = exports / (fmt if collision == "auto" else f"{fmt}-{collision}")
+                if not (root / main).exists():
+                    self._export_dir(rec, root, main, collision)
                 files = sorted(p for p in root.rglob("*") if p.is_file())
-                # robot.urdf first, then its sidecar JSON beside it, then the meshes
-                files.sort(key=lambda p: (p.name != "robot.urdf", p.parent != root))
+                # the main file first, then its sidecar JSON beside it, then the meshes
+                files.sort(key=lambda p: (p.name != main, p.parent != root))
                 return Exported(fmt, files, root)
             target = exports / f"scene.{fmt}"
             if not target.exists():
@@ -385,13 +394,14 @@ class App:
         scene = self.scene(rec.asset_id, rec.version)
         (export_glb if target.suffix == ".glb" else export_mesh)(scene, target)
 
-    def _export_dir(self, rec: VersionRecord, root: Path) -> None:
-        from adsl.export import export_urdf
+    def _export_dir(self, rec: VersionRecord, root: Path, main: str, collision: str) -> None:
+        from adsl.export import export_mjcf, export_urdf
 
         root.parent.mkdir(parents=True, exist_ok=True)
-        tmp = Path(tempfile.mkdtemp(dir=root.parent, prefix=".urdf-"))
+        tmp = Path(tempfile.mkdtemp(dir=root.parent, prefix=f".{root.name}-"))
         try:
-            export_urdf(self.scene(rec.asset_id, rec.version), tmp / "robot.urdf")
+            writer = export_urdf if main.endswith(".urdf") else export_mjcf
+            writer(self.scene(rec.asset_id, rec.version), tmp / main, collision=collision)
             if root.exists():  # a half-made directory from a killed process
                 shutil.rmtree(root)
             os.replace(tmp, root)

@@ -5,7 +5,7 @@ runs a program through the same sandbox as the MCP server and writes::
 
     DIR/program.py   DIR/scene.adsl   DIR/report.json
     DIR/views/view_0.png .. view_7.png   DIR/views.png   (--render)
-    DIR/scene.glb  DIR/scene.obj  DIR/urdf/robot.urdf + meshes   (--export)
+    DIR/scene.glb  DIR/scene.obj  DIR/urdf/robot.urdf + meshes  DIR/mjcf/robot.xml + meshes   (--export)
 
 Exit status: 0 success, 1 the program failed, 2 bad usage, 3 a check
 failed (an error-severity default check, or a --check constraint).
@@ -66,7 +66,10 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--mode", default="shaded", choices=["shaded", "parts", "depth"],
                      help="render mode (default shaded)")
     run.add_argument("--export", default="", metavar="FORMATS",
-                     help="comma-separated export formats: glb,urdf,obj,stl,ply")
+                     help="comma-separated export formats: glb,urdf,mjcf,obj,stl,ply")
+    run.add_argument("--collision", default="auto", choices=("auto", "convex", "mesh"),
+                     help="URDF/MJCF collision shapes: auto (exact primitives, else convex pieces; default), "
+                          "convex (convex meshes only) or mesh (one mesh per link, as simulators' hulls)")
     run.add_argument("--check", type=Path, metavar="CONSTRAINTS.json",
                      help="JSON list of constraints to verify (added to report.json)")
     run.add_argument("--workspace", type=Path, help="also keep the run in this asset store")
@@ -200,9 +203,9 @@ def _run(args: argparse.Namespace) -> int:
             shutil.copyfile(rendered.composite, out / "views.png")
         for fmt in formats:
             progress.step(f"exporting {fmt}")
-            exported = app.export(rid, fmt, ver)
-            if fmt == "urdf":
-                shutil.copytree(exported.root, out / "urdf", dirs_exist_ok=True)
+            exported = app.export(rid, fmt, ver, args.collision if fmt in ("urdf", "mjcf") else "auto")
+            if fmt in ("urdf", "mjcf"):
+                shutil.copytree(exported.root, out / fmt, dirs_exist_ok=True)
             else:  # every file: an OBJ comes with its .mtl
                 for path in exported.files:
                     shutil.copyfile(path, out / path.name)

@@ -107,6 +107,23 @@ def register(mcp: MCPServer, app: App) -> None:
         with resource_errors(f"{asset_id} v{n} robot.urdf"):
             return app.export(asset_id, "urdf", _version(n)).files[0].read_text("utf-8")
 
+    @mcp.resource(f"{V}/robot.xml", name="robot_mjcf", title="MJCF (MuJoCo) of a version", mime_type="application/xml")
+    def robot_mjcf(asset_id: str, n: str) -> str:
+        with resource_errors(f"{asset_id} v{n} robot.xml"):
+            return app.export(asset_id, "mjcf", _version(n)).files[0].read_text("utf-8")
+
+    @mcp.resource(f"{V}/collision/{{mode}}/{{file}}", name="sim_bundle_file", title="URDF/MJCF with another collision mode",
+                  mime_type="application/octet-stream")
+    def sim_bundle_file(asset_id: str, n: str, mode: str, file: str) -> bytes:
+        with resource_errors(f"{asset_id} v{n} collision/{mode}/{file}"):
+            return _urdf_member(app, asset_id, _version(n), file, mode)
+
+    @mcp.resource(f"{V}/collision/{{mode}}/meshes/{{folder}}/{{file}}", name="sim_bundle_mesh",
+                  title="URDF/MJCF mesh with another collision mode", mime_type="application/octet-stream")
+    def sim_bundle_mesh(asset_id: str, n: str, mode: str, folder: str, file: str) -> bytes:
+        with resource_errors(f"{asset_id} v{n} collision/{mode}/meshes/{folder}/{file}"):
+            return _urdf_member(app, asset_id, _version(n), f"meshes/{folder}/{file}", mode)
+
     @mcp.resource(f"{V}/robot.joint_states.json", name="urdf_joint_states", title="Joint states beside robot.urdf",
                   mime_type="application/json")
     def urdf_joint_states(asset_id: str, n: str) -> str:
@@ -233,8 +250,9 @@ def _pick(files, i: str):
         raise ResourceNotFoundError(f"view {i!r} does not exist; standard views are 0..{len(files) - 1}") from None
 
 
-def _urdf_member(app: App, asset_id: str, version: int, rel: str) -> bytes:
-    out = app.export(asset_id, "urdf", version)
+def _urdf_member(app: App, asset_id: str, version: int, rel: str, collision: str = "auto") -> bytes:
+    """A file of the URDF bundle (the MJCF bundle's meshes and sidecar are the same files)."""
+    out = app.export(asset_id, "mjcf" if rel == "robot.xml" else "urdf", version, collision)
     for path in out.files:
         if path.relative_to(out.root).as_posix() == rel:
             return path.read_bytes()

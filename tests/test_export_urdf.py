@@ -63,8 +63,11 @@ def test_structure_and_names(bundles):
     assert side["joints"] == {"door": 0.4, "handle": 0.2, "drawer": 0.15}
     assert side["links"]["cabinet/drawer/knob"] == "cabinet_drawer"
     for link in robot.findall("link"):
-        for kind, suffix in (("visual", ".obj"), ("collision", ".stl")):
-            filename = link.find(f"{kind}/geometry/mesh").get("filename")
+        meshes = [(link.find("visual/geometry/mesh"), ".obj")]
+        meshes += [(m, ".stl") for m in link.findall("collision/geometry/mesh")]
+        assert meshes[0][0] is not None and link.find("collision/geometry") is not None
+        for mesh, suffix in meshes:
+            filename = mesh.get("filename")
             assert not os.path.isabs(filename) and filename.endswith(suffix)
             assert os.path.isfile(os.path.join(os.path.dirname(path), filename))
     arm = ET.parse(bundles["rotated_arm"][1]).getroot()
@@ -88,7 +91,7 @@ def test_inertials_follow_volume_and_density(tmp_path):
     # Millimetre scenes are written in metres: 1000x smaller lengths, 1e9x smaller volume.
     mm = replace(scene, parts=tuple(replace(p, vertices=p.vertices * 1000, bounds=p.bounds * 1000)
                                    for p in scene.parts))
-    small = ET.parse(export_urdf(mm, tmp_path / "mm.urdf", density=2500.0, units="mm")).getroot()
+    small = ET.parse(export_urdf(mm, tmp_path / "mm.urdf", density=2500.0, units="mm", collision="mesh")).getroot()
     assert float(small.find("link/inertial/mass").get("value")) == pytest.approx(mass, rel=1e-9)
     stl = small.find("link/collision/geometry/mesh").get("filename")
     assert np.allclose(trimesh.load(tmp_path / stl).bounds, scene.bounds, atol=1e-6)
@@ -136,10 +139,10 @@ def _urdf_link_boxes(path, cfg):
     base = robot.base_link
     boxes = {}
     for link in robot.robot.links:
-        mesh_el = link.collisions[0].geometry.mesh if link.collisions else None
+        mesh_el = link.visuals[0].geometry.mesh if link.visuals else None
         if mesh_el is None:
             continue
-        mesh = trimesh.load(os.path.join(os.path.dirname(path), mesh_el.filename))
+        mesh = trimesh.load(os.path.join(os.path.dirname(path), mesh_el.filename), force="mesh")
         v = trimesh.transform_points(mesh.vertices, robot.get_transform(link.name, base))
         boxes[link.name] = np.stack([v.min(0), v.max(0)])
     return boxes
@@ -184,19 +187,19 @@ def test_lint_names_the_faulty_link_and_joint(bundles, tmp_path):
     text = text.replace('<axis xyz="0 -1 0" />', '<axis xyz="0 0 0" />', 1)
     text = text.replace('<mass value="', '<mass value="-', 1)
     target.write_text(text)
-    os.remove(bundle / "meshes" / "cabinet" / "cabinet_door_handle.stl")
+    os.remove(bundle / "meshes" / "cabinet" / "cabinet_door_handle.obj")
     with pytest.raises(URDFLintError) as err:
         lint_urdf(target)
     message = str(err.value)
     assert "joint 'door' limit lower 1.6 > upper 0" in message
     assert "joint 'drawer' has a zero axis" in message
     assert "link 'Cabinet' has non-positive mass" in message
-    assert "cabinet_door_handle.stl' does not exist" in message
+    assert "cabinet_door_handle.obj' does not exist" in message
     assert len(err.value.problems) == 4
 
 
-def test_lint_rejects_duplicates_orphans_and_open_meshes(bundles, tmp_path):
-    _, path = bundles["laptop"]
+def test_lint_rejects_duplicates_orphans_and_open_meshes(tmp_path):
+    path = export_urdf(scenes.ALL["laptop"](), tmp_path / "src" / "laptop.urdf", collision="mesh")
     bundle = tmp_path / "b"
     shutil.copytree(os.path.dirname(path), bundle)
     target = bundle / os.path.basename(path)

@@ -241,6 +241,26 @@ async def test_export_every_format_as_readable_resource_links(server, laptop, mo
 
 
 @MODES
+async def test_export_mjcf_and_collision_modes(server, laptop, mode):
+    async with Client(server, mode=mode) as c:
+        r = await c.call_tool("export_asset", {"asset_id": laptop, "format": "mjcf"})
+        assert not r.is_error, r.content[0].text
+        files = r.structured_content["files"]
+        assert files[0]["name"] == "robot.xml"
+        assert "<mujoco" in (await c.read_resource(files[0]["uri"])).contents[0].text
+        text = r.content[0].text
+        assert "collision geoms: " in text and " box" in text and "total mass" in text
+        r = await c.call_tool("export_asset", {"asset_id": laptop, "format": "urdf", "collision": "mesh"})
+        files = r.structured_content["files"]
+        assert "/collision/mesh/" in files[0]["uri"] and "mesh" in r.content[0].text
+        for f in files:
+            contents = (await c.read_resource(f["uri"])).contents[0]
+            assert (contents.blob if hasattr(contents, "blob") else contents.text)
+        r = await c.call_tool("export_asset", {"asset_id": laptop, "format": "urdf", "collision": "hull"})
+        assert r.is_error and "collision" in r.content[0].text
+
+
+@MODES
 async def test_store_tools_and_reference(server, laptop, mode):
     async with Client(server, mode=mode) as c:
         r = await c.call_tool("list_assets", {"limit": 500})

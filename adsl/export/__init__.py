@@ -1,4 +1,4 @@
-"""Exporters: GLB, single-file meshes (OBJ/STL/PLY) and URDF bundles.
+"""Exporters: GLB, single-file meshes (OBJ/STL/PLY), URDF and MJCF bundles.
 
 Each takes an ``Asset`` (evaluated through :func:`adsl.evaluate.as_scene`) or
 a :class:`~adsl.scene.Scene`, refuses unexportable input with a
@@ -8,6 +8,8 @@ a :class:`~adsl.scene.Scene`, refuses unexportable input with a
 from adsl.export.glb import export_glb, glb_bytes
 from adsl.export.lint import URDFLintError, lint_urdf
 from adsl.export.mesh import export_mesh
+from adsl.export.mjcf import export_mjcf, to_mjcf
 from adsl.export.urdf import export_urdf, to_urdf
 
-__all__ = ["export_glb", "glb_bytes", "export_mesh", "export_urdf", "to_urdf", "lint_urdf", "URDFLintError"]
+__all__ = ["export_glb", "glb_bytes", "export_mesh", "export_urdf", "to_urdf", "export_mjcf", "to_mjcf", "lint_urdf",
+           "URDFLintError"]

@@ -5,7 +5,8 @@ The bundle written for ``robot.urdf``::
     robot.urdf                      the robot description
     robot.joint_states.json         {"version": 1, "joints": {urdf joint: initial value}, ...}
     meshes/robot/<link>.obj/.mtl    visual mesh with part colours, in the link frame
-    meshes/robot/<link>.stl         collision mesh (binary STL), in the link frame
+    meshes/robot/<link>_hull_<i>.stl  convex collision pieces (binary STL), in the link frame
+    meshes/robot/<link>.stl         the whole link as one collision mesh (``collision="mesh"`` only)
 
 (the mesh folder is named after the URDF file, so several bundles can share
 a directory).
@@ -23,6 +24,10 @@ inertia tensor about it, in the link frame. A part weighs its own density
 (``set_density``) or else the export's ``density`` (kg/m^3); parts of one
 density that interpenetrate are weighed as their union.
 Everything is written in metres; ``units`` names the scene's unit.
+
+Collision geometry follows ``collision`` (:mod:`adsl.export.collision`):
+``"auto"`` writes exact boxes, cylinders and spheres where the parts are
+such, and convex pieces elsewhere; the sidecar JSON counts them.
 """
 
 from __future__ import annotations
@@ -42,11 +47,12 @@ import numpy as np
 from adsl.export._frames import apply, fmt, rpy
 from adsl.export._io import output_path, publish_tree
 from adsl.export._prepare import scene_for_export, unit_scale
+from adsl.export.collision import Geom, check_mode, geom_counts, part_geoms
 from adsl.export.lint import lint_urdf
 from adsl.export.mesh import Piece, material_name, obj_and_mtl, stl_bytes
 from adsl.scene import DEFAULT_DENSITY, ROOT_LINK, Scene
 
-__all__ = ["export_urdf", "build_model", "DEFAULT_EFFORT", "DEFAULT_VELOCITY"]
+__all__ = ["export_urdf", "to_urdf", "build_model", "model_for", "DEFAULT_EFFORT", "DEFAULT_VELOCITY"]
 
 DEFAULT_EFFORT = 10.0  # N (prismatic) or N*m (revolute), when the DSL gives none
 DEFAULT_VELOCITY = 1.0  # m/s or rad/s
@@ -54,7 +60,8 @@ MESH_DIR = "meshes"
 
 
 def export_urdf(
-    obj, path, *, density: float = DEFAULT_DENSITY, units: str | None = None, merge_fixed: bool = True
+    obj, path, *, density: float = DEFAULT_DENSITY, units: str | None = None, merge_fixed: bool = True,
+    collision: str = "auto",
 ) -> str:
     """Write ``obj`` (Asset or Scene) as a URDF bundle at ``path`` (``.urdf``).
 
@@ -62,11 +69,12 @@ def export_urdf(
     of its own (``set_density``); ``units`` is the unit of the scene's
     coordinates (default: ``scene.units``, metres), one of ``m``, ``cm``,
     ``mm``, ``in``, ``ft``. ``merge_fixed=False`` keeps every
-    DSL link as its own URDF link, joined by ``fixed`` joints. Returns the
-    URDF path.
+    DSL link as its own URDF link, joined by ``fixed`` joints. ``collision``
+    is ``"auto"`` (exact primitives, else convex pieces), ``"convex"`` or
+    ``"mesh"`` (one mesh per link). Returns the URDF path.
     """
     path = output_path(path, (".urdf",), "export_urdf")
-    model = _model_for(obj, "export_urdf", density, units, merge_fixed)
+    model = model_for(obj, "export_urdf", density, units, merge_fixed, collision)
     stem = os.path.splitext(os.path.basename(path))[0]
     target = os.path.dirname(path)
     os.makedirs(target, exist_ok=True)
@@ -83,35 +91,42 @@ def export_urdf(
 
 def to_urdf(
     obj, *, name: str = "robot", density: float = DEFAULT_DENSITY, units: str | None = None,
-    merge_fixed: bool = True,
+    merge_fixed: bool = True, collision: str = "auto",
 ) -> str:
     """The URDF text :func:`export_urdf` would write as ``<name>.urdf``, without
-    writing anything. Its mesh filenames (``meshes/<name>/<link>.obj``/``.stl``)
+    writing anything. Its mesh filenames (``meshes/<name>/<link>...``)
     are relative to where that URDF would be written, so they resolve only
     once :func:`export_urdf` has written the bundle there."""
     if not isinstance(name, str) or not name.strip():
         raise ValueError(f"to_urdf: name must be a non-empty file stem, got {name!r}")
-    model = _model_for(obj, "to_urdf", density, units, merge_fixed)
-    return urdf_xml(model, _mesh_paths(model, name)).decode("utf-8")
+    model = model_for(obj, "to_urdf", density, units, merge_fixed, collision)
+    return urdf_xml(model, mesh_paths(model, name)).decode("utf-8")
 
 
-def _model_for(obj, func: str, density, units, merge_fixed: bool) -> UrdfModel:
+def model_for(obj, func: str, density, units, merge_fixed: bool, collision: str = "auto") -> UrdfModel:
+    """Check the exporters' common arguments and build the model."""
+    check_mode(collision, func)
     scene = scene_for_export(obj, func)
     real = isinstance(density, numbers.Real) and not isinstance(density, bool)
     if not (real and math.isfinite(density) and density > 0):
         raise ValueError(f"{func}: density must be a positive number in kg/m^3, got {density!r}")
     scale = unit_scale(units if units is not None else scene.units, func)
-    return build_model(scene, scale=scale, density=float(density), merge_fixed=merge_fixed)
+    return build_model(scene, scale=scale, density=float(density), merge_fixed=merge_fixed, collision=collision)
 
 
-def _mesh_paths(model: UrdfModel, stem: str) -> dict[str, tuple[str, str]]:
-    """Link -> (visual, collision) mesh paths relative to ``<stem>.urdf``."""
+def mesh_paths(model: UrdfModel, stem: str) -> dict[str, tuple[str, list[str | None]]]:
+    """Link -> (visual mesh, one path or None per collision geom), relative to ``<stem>.urdf``."""
     folder = f"{MESH_DIR}/{sanitize(stem) or 'robot'}"
-    return {
-        link.name: (f"{folder}/{link.name}.obj", f"{folder}/{link.name}.stl")
-        for link in model.links
-        if link.pieces
-    }
+    out = {}
+    for link in model.links:
+        if not link.pieces:
+            continue
+        files: list[str | None] = []
+        for i, g in enumerate(link.geoms):
+            files.append(f"{folder}/{link.name}.stl" if g.kind == "mesh"
+                         else f"{folder}/{link.name}_hull_{i}.stl" if g.kind == "convex" else None)
+        out[link.name] = (f"{folder}/{link.name}.obj", files)
+    return out
 
 
 # -- model ---------------------------------------------------------------
@@ -123,6 +138,7 @@ class UrdfLink:
     mass: float = 0.0
     center: np.ndarray = field(default_factory=lambda: np.zeros(3))
     inertia: np.ndarray = field(default_factory=lambda: np.zeros((3, 3)))
+    geoms: list[Geom] = field(default_factory=list)  # collision, link frame, metres
 
 
 @dataclass
@@ -148,6 +164,14 @@ class UrdfModel:
     link_names: dict[str, str]  # DSL link -> URDF link it was merged into
     link_frames: dict[str, str]  # URDF link -> DSL link whose frame it uses
 
+    @property
+    def collision_counts(self) -> dict[str, int]:
+        return geom_counts(g for link in self.links for g in link.geoms)
+
+    @property
+    def mass(self) -> float:
+        return sum(link.mass for link in self.links if link.pieces)
+
 
 def sanitize(name: str) -> str:
     """A URDF/ROS-friendly name: letters, digits, ``_`` and ``-`` only."""
@@ -168,7 +192,8 @@ class _Names:
 
 
 def build_model(
-    scene: Scene, *, scale: float = 1.0, density: float = DEFAULT_DENSITY, merge_fixed: bool = True
+    scene: Scene, *, scale: float = 1.0, density: float = DEFAULT_DENSITY, merge_fixed: bool = True,
+    collision: str = "auto",
 ) -> UrdfModel:
     """The URDF structure of ``scene`` (no files written)."""
     joint_of = _parent_joints(scene)
@@ -195,11 +220,20 @@ def build_model(
     links = {name: UrdfLink(urdf_name[name]) for name in urdf_name}
     for part in scene.parts:
         owner = body[part.link]
-        local = apply(np.linalg.inv(frames[owner]), part.vertices) * scale
+        to_link = np.linalg.inv(frames[owner])
+        local = apply(to_link, part.vertices) * scale
         links[owner].pieces.append(Piece(part.path, local, part.faces, part.color, part.alpha))
         links[owner].densities.append(density if part.density is None else part.density)
+        if collision != "mesh":
+            unit = None
+            if part.primitive is not None:
+                unit = np.diag([scale, scale, scale, 1.0]) @ to_link @ part.primitive
+            links[owner].geoms += part_geoms(part.path, part.kind, unit, local, part.faces, collision)
     for link in links.values():
         _mass_properties(link)
+        if collision == "mesh" and link.pieces:
+            v, f = _concatenated(link.pieces)
+            link.geoms = [Geom("mesh", link.name, np.eye(4), (), v, f)]
     joints = []
     for j in scene.joints:
         if body[j.child] != j.child:
@@ -246,6 +280,12 @@ def build_model(
         link_names={link: urdf_name[body[link]] for link in body},
         link_frames={urdf: dsl for dsl, urdf in urdf_name.items()},
     )
+
+
+def _concatenated(pieces: list[Piece]) -> tuple[np.ndarray, np.ndarray]:
+    offsets = np.cumsum([0] + [len(p.vertices) for p in pieces[:-1]])
+    return (np.concatenate([p.vertices for p in pieces]),
+            np.concatenate([p.faces + o for p, o in zip(pieces, offsets, strict=True)]))
 
 
 def _parent_joints(scene: Scene) -> dict:
@@ -343,7 +383,7 @@ def _any_overlap(pieces: list[np.ndarray]) -> bool:
 # -- files ---------------------------------------------------------------
 def _write_bundle(model: UrdfModel, staging: str, stem: str) -> list[str]:
     files: dict[str, bytes] = {}
-    mesh_files = _mesh_paths(model, stem)
+    mesh_files = mesh_paths(model, stem)
     for link in model.links:
         if link.name not in mesh_files:
             continue
@@ -351,17 +391,10 @@ def _write_bundle(model: UrdfModel, staging: str, stem: str) -> list[str]:
         obj, mtl = obj_and_mtl(link.pieces, f"{link.name}.mtl", link.name)
         files[visual[: -len(".obj")] + ".mtl"] = mtl
         files[visual] = obj
-        files[collision] = stl_bytes(link.pieces, link.name)
-    files[stem + ".joint_states.json"] = json.dumps(
-        {
-            "version": 1,
-            "joints": {j.name: j.initial for j in model.joints if j.joint_type != "fixed"},
-            "dsl_joint_names": {j.name: j.dsl_name for j in model.joints},
-            "links": model.link_names,
-            "link_frames": model.link_frames,
-        },
-        indent=2,
-    ).encode("utf-8")
+        for geom, rel in zip(link.geoms, collision, strict=True):
+            if rel is not None:
+                files[rel] = stl_bytes([Piece(geom.part, geom.vertices, geom.faces, (1, 1, 1), 1.0)], link.name)
+    files[stem + ".joint_states.json"] = sidecar_json(model)
     files[stem + ".urdf"] = urdf_xml(model, mesh_files)
     for rel, data in files.items():
         full = os.path.join(staging, rel)
@@ -371,8 +404,25 @@ def _write_bundle(model: UrdfModel, staging: str, stem: str) -> list[str]:
     return list(files)  # the URDF last: it appears only once its meshes are in place
 
 
-def urdf_xml(model: UrdfModel, mesh_files: dict[str, tuple[str, str]]) -> bytes:
-    """The URDF document for ``model``; ``mesh_files`` maps link -> (visual, collision)."""
+def sidecar_json(model: UrdfModel) -> bytes:
+    """The ``<stem>.joint_states.json`` beside a URDF or MJCF: initial joint
+    values, DSL -> file names, collision geom counts and total mass."""
+    return json.dumps(
+        {
+            "version": 1,
+            "joints": {j.name: j.initial for j in model.joints if j.joint_type != "fixed"},
+            "dsl_joint_names": {j.name: j.dsl_name for j in model.joints},
+            "links": model.link_names,
+            "link_frames": model.link_frames,
+            "collision": model.collision_counts,
+            "mass_kg": round(model.mass, 6),
+        },
+        indent=2,
+    ).encode("utf-8")
+
+
+def urdf_xml(model: UrdfModel, mesh_files: dict[str, tuple[str, list[str | None]]]) -> bytes:
+    """The URDF document for ``model``; ``mesh_files`` is :func:`mesh_paths`."""
     robot = ET.Element("robot", name=model.name)
     for link in model.links:
         el = ET.SubElement(robot, "link", name=link.name)
@@ -390,12 +440,11 @@ def urdf_xml(model: UrdfModel, mesh_files: dict[str, tuple[str, str]]) -> bytes:
             visual = ET.SubElement(el, "visual", name=f"{link.name}_visual")
             ET.SubElement(visual, "origin", xyz="0 0 0", rpy="0 0 0")
             ET.SubElement(ET.SubElement(visual, "geometry"), "mesh", filename=visual_file)
-            color, alpha = _dominant_color(link.pieces)
+            color, alpha = dominant_color(link.pieces)
             material = ET.SubElement(visual, "material", name=material_name(color, alpha))
             ET.SubElement(material, "color", rgba=fmt(*color, alpha))
-            collision = ET.SubElement(el, "collision", name=f"{link.name}_collision")
-            ET.SubElement(collision, "origin", xyz="0 0 0", rpy="0 0 0")
-            ET.SubElement(ET.SubElement(collision, "geometry"), "mesh", filename=collision_file)
+            for i, (geom, rel) in enumerate(zip(link.geoms, collision_file, strict=True)):
+                _collision_xml(el, f"{link.name}_collision_{i}", geom, rel)
     for j in model.joints:
         el = ET.SubElement(robot, "joint", name=j.name, type=j.joint_type)
         ET.SubElement(el, "origin", xyz=fmt(*j.origin[:3, 3]), rpy=fmt(*rpy(j.origin[:3, :3])))
@@ -412,7 +461,21 @@ def urdf_xml(model: UrdfModel, mesh_files: dict[str, tuple[str, str]]) -> bytes:
     return b'<?xml version="1.0"?>\n' + ET.tostring(robot, encoding="utf-8") + b"\n"
 
 
-def _dominant_color(pieces: list[Piece]) -> tuple[tuple[float, ...], float]:
+def _collision_xml(link_el, name: str, geom: Geom, rel: str | None) -> None:
+    el = ET.SubElement(link_el, "collision", name=name)
+    ET.SubElement(el, "origin", xyz=fmt(*geom.pose[:3, 3]), rpy=fmt(*rpy(geom.pose[:3, :3])))
+    shape = ET.SubElement(el, "geometry")
+    if geom.kind == "box":
+        ET.SubElement(shape, "box", size=fmt(*geom.size))
+    elif geom.kind == "cylinder":
+        ET.SubElement(shape, "cylinder", radius=fmt(geom.size[0]), length=fmt(geom.size[1]))
+    elif geom.kind == "sphere":
+        ET.SubElement(shape, "sphere", radius=fmt(geom.size[0]))
+    else:
+        ET.SubElement(shape, "mesh", filename=rel)
+
+
+def dominant_color(pieces: list[Piece]) -> tuple[tuple[float, ...], float]:
     """The colour covering the largest surface area of a link (URDF allows one)."""
     area: dict[tuple, float] = {}
     for p in pieces:

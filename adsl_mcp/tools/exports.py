@@ -1,4 +1,4 @@
-"""The export_asset tool: GLB / OBJ / STL / PLY / URDF files as resource links."""
+"""The export_asset tool: GLB / OBJ / STL / PLY / URDF / MJCF files as resource links."""
 
 from __future__ import annotations
 
@@ -18,15 +18,17 @@ from adsl_mcp.tools.programs import AssetId
 from adsl_mcp.tools.views import Version
 
 
-def export_uri(asset_id: str, version: int, fmt: str, rel: str) -> str:
+def export_uri(asset_id: str, version: int, fmt: str, rel: str, collision: str = "auto") -> str:
     """Resource URI of one exported file.
 
     Every URDF file keeps its path relative to ``robot.urdf`` (``meshes/...``,
     ``robot.joint_states.json``), so a client resolving the URDF's mesh
     filenames against its URI finds them, and the sidecar sits beside it.
+    An MJCF bundle has the same mesh files as the URDF, so it shares their
+    URIs; bundles with another ``collision`` mode live under ``collision/<mode>/``.
     """
-    if fmt == "urdf":
-        return version_uri(asset_id, version, rel)
+    if fmt in ("urdf", "mjcf"):
+        return version_uri(asset_id, version, rel if collision == "auto" else f"collision/{collision}/{rel}")
     if fmt == "glb":
         return version_uri(asset_id, version, "scene.glb")
     return version_uri(asset_id, version, f"exports/{rel}")
@@ -36,11 +38,16 @@ def register(mcp: MCPServer, app: App) -> None:
     @mcp.tool(title="Export an asset", annotations=CACHES)
     async def export_asset(
         asset_id: AssetId,
-        format: Annotated[Literal["glb", "obj", "stl", "ply", "urdf"], Field(description=(
+        format: Annotated[Literal["glb", "obj", "stl", "ply", "urdf", "mjcf"], Field(description=(
             "glb: one binary glTF with colours and the part hierarchy; obj/stl/ply: a single mesh; "
-            "urdf: robot.urdf plus one mesh per link, with joints, limits and inertials."))],
+            "urdf: robot.urdf plus meshes, with joints, limits and inertials; mjcf: robot.xml for MuJoCo, "
+            "the same bodies with damping and a position actuator per joint."))],
         ctx: Context,
         version: Version = None,
+        collision: Annotated[Literal["auto", "convex", "mesh"], Field(description=(
+            "urdf/mjcf collision shapes: auto = exact boxes/cylinders/spheres, else convex pieces (things "
+            "can go into drawers); convex = convex meshes only; mesh = one mesh per link (simulators "
+            "collide with its hull)."))] = "auto",
     ) -> Annotated[CallToolResult, ExportResult]:
         """Export a stored version; returns resource links to the files (read them with
         resources/read). Exports are written once per version and then reused."""
@@ -48,11 +55,11 @@ def register(mcp: MCPServer, app: App) -> None:
             steps = Steps(ctx, 1)
             await steps(0, f"exporting {format}")
             rec = await in_thread(app.ok_version, asset_id, version)
-            out = await in_thread(app.export, asset_id, format, rec.version)
+            out = await in_thread(app.export, asset_id, format, rec.version, collision)
             files = []
             for path in out.files:
                 rel = path.relative_to(out.root).as_posix()
-                files.append(ExportFile(name=rel, uri=export_uri(asset_id, rec.version, format, rel),
+                files.append(ExportFile(name=rel, uri=export_uri(asset_id, rec.version, format, rel, collision),
                                         mime_type=MIME.get(path.suffix.lower(), "application/octet-stream"),
                                         bytes=path.stat().st_size))
             model = ExportResult(asset_id=asset_id, version=rec.version, format=format, files=files)
@@ -62,9 +69,19 @@ def register(mcp: MCPServer, app: App) -> None:
                 f"{f.name} ({f.bytes} bytes) -> {f.uri}" for f in files[:12])
             if len(files) > 12:
                 text += f", ... {len(files) - 12} more"
-            if format == "urdf":
-                text += "\n" + urdf_names(out.files)
+            if format in ("urdf", "mjcf"):
+                text += "\n" + sim_summary(out.files) + "\n" + urdf_names(out.files)
             return respond(model, text, links)
+
+
+def sim_summary(files: list[Path]) -> str:
+    """Collision geoms by kind and the total mass, from the bundle's sidecar JSON."""
+    sidecar = next((p for p in files if p.name.endswith(".joint_states.json")), None)
+    if sidecar is None:
+        return "collision: unknown (no sidecar)"
+    data = json.loads(sidecar.read_text("utf-8"))
+    counts = ", ".join(f"{n} {kind}" for kind, n in data.get("collision", {}).items()) or "none"
+    return f"collision geoms: {counts}; total mass {data.get('mass_kg', 0):.3g} kg"
 
 
 def urdf_names(files: list[Path]) -> str:

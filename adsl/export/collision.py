@@ -1,0 +1,294 @@
+"""Collision geometry that simulators use as intended.
+
+MuJoCo, PyBullet and most engines collide with the *convex hull* of a mesh,
+so one concave link mesh (a carcass of eight boards, an open drawer) turns
+into a solid block. :func:`part_geoms` gives each part shapes an engine
+collides with exactly:
+
+* a cube, sphere or cylinder under a rigid (or box-preserving) transform
+  becomes an exact ``box`` / ``sphere`` / ``cylinder`` with its pose;
+* a solid whose faces all lie on three perpendicular plane families (an open
+  drawer, a notched board) is cut into exact boxes along those planes;
+* a convex solid (a cone, a rounded cube, a squashed sphere) is its own hull;
+* anything else is split into convex pieces by CoACD (V-HACD when CoACD is
+  missing), bounded to :data:`MAX_HULLS` hulls of :data:`MAX_HULL_VERTICES`
+  vertices and cached per part geometry.
+
+Modes: ``"auto"`` (the above), ``"convex"`` (the same pieces, all written as
+convex meshes) and ``"mesh"`` (one mesh per link, the old behaviour).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+from collections import Counter, OrderedDict
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["COLLISION_MODES", "GEOM_KINDS", "Geom", "check_mode", "geom_counts", "part_geoms"]
+
+COLLISION_MODES = ("auto", "convex", "mesh")
+GEOM_KINDS = ("box", "cylinder", "sphere", "convex", "mesh")
+MAX_HULLS = 16  # convex pieces per part from the decomposition
+MAX_HULL_VERTICES = 64
+MAX_BOXES = 64  # exact boxes per rectilinear part before falling back to hulls
+MAX_GRID = 40  # distinct plane positions per axis for the box split
+COACD_THRESHOLD = 0.08  # concavity per hull, relative to the part's size
+_ORTHO_TOL = 1e-9
+_CACHE: OrderedDict[str, list[tuple[np.ndarray, np.ndarray]]] = OrderedDict()
+_CACHE_SIZE = 512
+
+
+@dataclass(frozen=True, eq=False)
+class Geom:
+    """One collision shape in a link frame (metres).
+
+    ``pose`` places the shape's centre and axes (a cylinder runs along its
+    local z). ``size``: box full extents, cylinder ``(radius, length)``,
+    sphere ``(radius,)``. Convex and mesh geoms carry triangles in the link
+    frame instead (``pose`` is the identity).
+    """
+
+    kind: str
+    part: str
+    pose: np.ndarray
+    size: tuple[float, ...] = ()
+    vertices: np.ndarray | None = None
+    faces: np.ndarray | None = None
+
+
+def check_mode(mode, what: str) -> str:
+    if mode not in COLLISION_MODES:
+        raise ValueError(
+            f"{what}: collision must be one of {', '.join(map(repr, COLLISION_MODES))}, got {mode!r} "
+            "('auto': exact primitives, else convex pieces; 'convex': convex meshes only; "
+            "'mesh': one mesh per link)"
+        )
+    return mode
+
+
+def geom_counts(geoms) -> dict[str, int]:
+    """``{kind: count}`` in :data:`GEOM_KINDS` order, kinds that occur only."""
+    counts = Counter(g.kind for g in geoms)
+    return {k: counts[k] for k in GEOM_KINDS if counts[k]}
+
+
+def part_geoms(path: str, kind: str, unit_frame: np.ndarray | None, vertices: np.ndarray,
+               faces: np.ndarray, mode: str) -> list[Geom]:
+    """Collision geoms of one part already in its link frame (metres).
+
+    ``unit_frame`` is the part's unit-shape matrix in that frame
+    (:attr:`adsl.scene.Part.primitive`), ``kind`` its primitive kind.
+    """
+    exact = exact_primitive(kind, unit_frame) if unit_frame is not None else None
+    if exact is not None:
+        if mode == "auto":
+            return [Geom(exact[0], path, exact[1], exact[2])]
+        return [_hull_geom(path, vertices, faces)]
+    boxes = box_split(vertices, faces)
+    if boxes is not None:
+        if mode == "auto":
+            return [Geom("box", path, pose, size) for pose, size in boxes]
+        return [_box_mesh(path, pose, size) for pose, size in boxes]
+    return [Geom("convex", path, np.eye(4), (), v, f) for v, f in convex_pieces(vertices, faces)]
+
+
+# -- exact primitives ------------------------------------------------------
+def exact_primitive(kind: str, m: np.ndarray):
+    """``(geom kind, pose, size)`` when the unit shape under ``m`` is still a
+    box, sphere or cylinder; None when the transform skews or squashes it."""
+    if kind not in ("cube", "sphere", "cylinder"):
+        return None
+    cols = m[:3, :3].T.copy()  # rows: the images of the unit axes
+    norms = np.linalg.norm(cols, axis=1)
+    if not norms.min() > 0:
+        return None
+    unit = cols / norms[:, None]
+    gram = unit @ unit.T
+    if np.abs(gram - np.eye(3)).max() > _ORTHO_TOL:
+        return None
+    rot = unit.T
+    if np.linalg.det(rot) < 0:  # a mirror image of a symmetric shape is the same shape
+        rot[:, 0] = -rot[:, 0]
+    pose = np.eye(4)
+    pose[:3, :3] = rot
+    pose[:3, 3] = m[:3, 3]
+    if kind == "cube":
+        return "box", pose, tuple(float(n) for n in norms)
+    if kind == "sphere":
+        if abs(norms[0] - norms[1]) > _ORTHO_TOL * norms.max() or abs(norms[0] - norms[2]) > _ORTHO_TOL * norms.max():
+            return None
+        return "sphere", pose, (float(norms[0]),)
+    if abs(norms[0] - norms[1]) > _ORTHO_TOL * norms[:2].max():
+        return None  # an elliptic cylinder
+    pose[:3, 3] = m[:3, 3] + 0.5 * m[:3, 2]  # the unit cylinder runs z in [0, 1]
+    return "cylinder", pose, (float(norms[0]), float(norms[2]))
+
+
+# -- exact boxes for rectilinear solids ------------------------------------
+def box_split(vertices: np.ndarray, faces: np.ndarray):
+    """Exact boxes ``[(pose, size)]`` filling a solid whose faces all lie on
+    three perpendicular plane families; None for any other solid.
+
+    The solid's planes cut space into a grid of cells; cells whose centre is
+    inside (by winding number) are merged greedily into maximal boxes.
+    """
+    tri = vertices[faces]
+    normal = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    area = np.linalg.norm(normal, axis=1)
+    keep = area > 1e-12 * max(float(area.max()), 1e-300)
+    if not keep.any():
+        return None
+    n = normal[keep] / area[keep, None]
+    e1 = n[np.argmax(area[keep])]
+    across = np.abs(n @ e1) < 1e-6
+    if not across.any():
+        return None
+    e2 = n[np.argmax(across)]
+    frame = np.column_stack([e1, e2, np.cross(e1, e2)])
+    if (np.abs(n @ frame).max(axis=1) < 1 - 1e-6).any():
+        return None
+    q = vertices @ frame
+    extent = float(np.ptp(q, axis=0).max())
+    planes = [_distinct(q[:, k], 1e-9 * extent) for k in range(3)]
+    if any(len(p) < 2 or len(p) > MAX_GRID for p in planes):
+        return None
+    centres = [(p[1:] + p[:-1]) / 2 for p in planes]
+    grid = np.stack(np.meshgrid(*centres, indexing="ij"), axis=-1).reshape(-1, 3)
+    inside = (winding_numbers(grid @ frame.T, tri) > 0.5).reshape([len(c) for c in centres])
+    boxes = []
+    for lo, hi in _merge_cells(inside):
+        if len(boxes) >= MAX_BOXES:
+            return None
+        a = np.array([planes[k][lo[k]] for k in range(3)])
+        b = np.array([planes[k][hi[k]] for k in range(3)])
+        pose = np.eye(4)
+        pose[:3, :3] = frame if np.linalg.det(frame) > 0 else frame * [1, 1, -1]
+        pose[:3, 3] = frame @ ((a + b) / 2)
+        boxes.append((pose, tuple(float(s) for s in b - a)))
+    return boxes or None
+
+
+def _distinct(values: np.ndarray, tol: float) -> np.ndarray:
+    v = np.sort(values)
+    return v[np.concatenate([[True], np.diff(v) > tol])]
+
+
+def _merge_cells(inside: np.ndarray):
+    """Greedy maximal boxes over a boolean cell grid: ``[(lo, hi)]`` index corners (hi exclusive)."""
+    free = inside.copy()
+    nx, ny, nz = free.shape
+    for i, j, k in zip(*np.nonzero(inside), strict=True):
+        if not free[i, j, k]:
+            continue
+        i1 = i + 1
+        while i1 < nx and free[i1, j, k]:
+            i1 += 1
+        j1 = j + 1
+        while j1 < ny and free[i:i1, j1, k].all():
+            j1 += 1
+        k1 = k + 1
+        while k1 < nz and free[i:i1, j:j1, k1].all():
+            k1 += 1
+        free[i:i1, j:j1, k:k1] = False
+        yield (i, j, k), (i1, j1, k1)
+
+
+def winding_numbers(points: np.ndarray, tri: np.ndarray) -> np.ndarray:
+    """Generalised winding number of each point w.r.t. closed triangles ``(m, 3, 3)``."""
+    out = np.empty(len(points))
+    step = max(1, 2_000_000 // max(len(tri), 1))
+    for s in range(0, len(points), step):
+        d = tri[None, :, :, :] - points[s:s + step, None, None, :]
+        a, b, c = d[:, :, 0], d[:, :, 1], d[:, :, 2]
+        la, lb, lc = (np.linalg.norm(x, axis=-1) for x in (a, b, c))
+        det = np.einsum("...i,...i", a, np.cross(b, c))
+        den = (la * lb * lc + np.einsum("...i,...i", a, b) * lc
+               + np.einsum("...i,...i", b, c) * la + np.einsum("...i,...i", c, a) * lb)
+        out[s:s + step] = np.arctan2(det, den).sum(axis=1) / (2 * math.pi)
+    return out
+
+
+def _box_mesh(path: str, pose: np.ndarray, size) -> Geom:
+    corners = np.array([[x, y, z] for x in (-0.5, 0.5) for y in (-0.5, 0.5) for z in (-0.5, 0.5)]) * size
+    v = corners @ pose[:3, :3].T + pose[:3, 3]
+    return _hull_geom(path, v, None)
+
+
+def _hull_geom(path: str, vertices: np.ndarray, faces) -> Geom:
+    v, f = _hull(vertices)
+    return Geom("convex", path, np.eye(4), (), v, f)
+
+
+# -- convex pieces ---------------------------------------------------------
+def convex_pieces(vertices: np.ndarray, faces: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Convex hulls covering the solid: itself when convex, else a bounded
+    decomposition (cached by geometry, translation-invariant)."""
+    origin = vertices.min(axis=0)
+    local = np.ascontiguousarray(vertices - origin)
+    key = hashlib.sha256(local.round(12).tobytes() + np.ascontiguousarray(faces).tobytes()).hexdigest()
+    hulls = _CACHE.get(key)
+    if hulls is None:
+        hulls = _decompose(local, faces)
+        _CACHE[key] = hulls
+        while len(_CACHE) > _CACHE_SIZE:
+            _CACHE.popitem(last=False)
+    else:
+        _CACHE.move_to_end(key)
+    return [(v + origin, f) for v, f in hulls]
+
+
+def _decompose(vertices: np.ndarray, faces: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+    hv, hf = _hull(vertices)
+    volume = _volume(vertices, faces)
+    if volume > 0 and _volume(hv, hf) <= volume * (1 + 1e-6):
+        return [_capped(hv, hf)]
+    try:
+        import coacd
+    except ImportError:
+        raw = _vhacd(vertices, faces)
+    else:
+        coacd.set_log_level("error")
+        raw = coacd.run_coacd(
+            coacd.Mesh(vertices, faces), threshold=COACD_THRESHOLD, max_convex_hull=MAX_HULLS,
+            max_ch_vertex=MAX_HULL_VERTICES, preprocess_mode="off", resolution=800,
+            mcts_iterations=30, mcts_nodes=8, mcts_max_depth=2, seed=0,
+        )
+    hulls = [_capped(*_hull(np.asarray(v, dtype=np.float64))) for v, _ in raw if len(v) >= 4]
+    return hulls or [_capped(hv, hf)]
+
+
+def _vhacd(vertices, faces):
+    from vhacdx import compute_vhacd
+
+    flat = np.column_stack([np.full(len(faces), 3), faces]).ravel().astype(np.uint32)
+    return compute_vhacd(vertices, flat, maxConvexHulls=MAX_HULLS, resolution=100_000,
+                         maxNumVerticesPerCH=MAX_HULL_VERTICES)
+
+
+def _hull(vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    from manifold3d import Manifold
+
+    mesh = Manifold.hull_points(np.asarray(vertices, dtype=np.float64)).to_mesh64()
+    return (np.asarray(mesh.vert_properties, dtype=np.float64)[:, :3],
+            np.asarray(mesh.tri_verts, dtype=np.int64))
+
+
+def _capped(v: np.ndarray, f: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A hull with at most :data:`MAX_HULL_VERTICES` vertices (farthest-point subset, re-hulled)."""
+    if len(v) <= MAX_HULL_VERTICES:
+        return v, f
+    chosen = [int(np.argmax(np.linalg.norm(v - v.mean(axis=0), axis=1)))]
+    dist = np.linalg.norm(v - v[chosen[0]], axis=1)
+    while len(chosen) < MAX_HULL_VERTICES:
+        i = int(np.argmax(dist))
+        chosen.append(i)
+        dist = np.minimum(dist, np.linalg.norm(v - v[i], axis=1))
+    return _hull(v[chosen])
+
+
+def _volume(v: np.ndarray, f: np.ndarray) -> float:
+    tri = v[f]
+    return float(np.einsum("ij,ij->i", tri[:, 0], np.cross(tri[:, 1], tri[:, 2])).sum() / 6.0)

@@ -1,0 +1,227 @@
+"""Simulation-ready exports: exact collision geometry, MJCF, and what MuJoCo/PyBullet make of them."""
+
+from __future__ import annotations
+
+import glob
+import json
+import math
+import os
+import runpy
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from adsl import Asset, Cone, Cube, Cylinder, Sphere, boolean_difference, scale_shape, translate_shape
+from adsl.evaluate import evaluate
+from adsl.export import export_mjcf, export_urdf
+from adsl.export.collision import exact_primitive, part_geoms, winding_numbers
+from adsl.transforms import rotate_shape
+
+mujoco = pytest.importorskip("mujoco")
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+EXAMPLES = sorted(glob.glob(os.path.join(ROOT, "examples", "*.py")))
+BALL = 0.02
+
+
+def _example(name: str):
+    return evaluate(runpy.run_path(os.path.join(ROOT, "examples", f"{name}.py"))["scene"])
+
+
+@pytest.fixture(scope="module")
+def cabinet(tmp_path_factory):
+    """The cabinet example exported three ways: name -> path."""
+    scene = _example("cabinet")
+    out = tmp_path_factory.mktemp("cabinet")
+    return {
+        "urdf": export_urdf(scene, out / "auto" / "robot.urdf"),
+        "mjcf": export_mjcf(scene, out / "auto" / "robot.xml"),
+        "urdf_mesh": export_urdf(scene, out / "mesh" / "robot.urdf", collision="mesh"),
+        "mjcf_mesh": export_mjcf(scene, out / "mesh" / "robot.xml", collision="mesh"),
+    }
+
+
+def drop_ball(path: str, at, joints: dict[str, float], seconds: float = 2.0) -> np.ndarray:
+    """Where a 2 cm ball dropped at ``at`` rests after ``seconds``, the joints held at ``joints``."""
+    spec = mujoco.MjSpec.from_file(str(path))
+    body = spec.worldbody.add_body(name="probe_ball", pos=list(at))
+    body.add_freejoint()
+    body.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[BALL, 0, 0], density=1000)
+    model = spec.compile()
+    data = mujoco.MjData(model)
+    for name, q in joints.items():
+        data.qpos[model.jnt_qposadr[model.joint(name).id]] = q
+        if model.nu:  # an MJCF's position servos hold the pose
+            data.ctrl[model.actuator(name).id] = q
+    for _ in range(int(seconds / model.opt.timestep)):
+        mujoco.mj_step(model, data)
+    return data.xpos[model.body("probe_ball").id].copy()
+
+
+# The cabinet's numbers (examples/cabinet.py): upper drawer floor top at 0.259 + 0.012,
+# the middle board's top at 0.5 + 0.009.
+DRAWER = ((0.0, -0.3, 0.6), {"drawer_upper": 0.25}, 0.271 + BALL)
+COMPARTMENT = ((-0.1, -0.1, 0.65), {"door_left": 1.5, "door_right": 1.5}, 0.509 + BALL)
+
+
+@pytest.mark.parametrize("fmt", ["urdf", "mjcf"])
+@pytest.mark.parametrize("experiment", [DRAWER, COMPARTMENT], ids=["ball_in_drawer", "ball_in_compartment"])
+def test_ball_rests_inside_with_auto_collision(cabinet, fmt, experiment):
+    at, joints, rest_z = experiment
+    where = drop_ball(cabinet[fmt], at, joints)
+    assert where[2] == pytest.approx(rest_z, abs=2e-3), where
+    assert np.hypot(where[0] - at[0], where[1] - at[1]) < 0.01, where
+
+
+@pytest.mark.parametrize("fmt", ["urdf_mesh", "mjcf_mesh"])
+@pytest.mark.parametrize("experiment", [DRAWER, COMPARTMENT], ids=["ball_in_drawer", "ball_in_compartment"])
+def test_one_mesh_per_link_keeps_the_ball_out(cabinet, fmt, experiment):
+    """Why the default exists: a link's single mesh collides as its convex hull."""
+    at, joints, rest_z = experiment
+    where = drop_ball(cabinet[fmt], at, joints)
+    assert abs(where[2] - rest_z) > 0.05, where
+
+
+def test_sidecar_counts_collision_geoms_and_mass(cabinet):
+    side = json.load(open(cabinet["urdf"][: -len(".urdf")] + ".joint_states.json"))
+    # 7 carcass boards + 2 doors x (panel, handle) + 2 drawers x (5 box walls, panel, handle).
+    assert side["collision"] == {"box": 7 + 4 + 2 * 7}
+    mesh = json.load(open(cabinet["urdf_mesh"][: -len(".urdf")] + ".joint_states.json"))
+    assert mesh["collision"] == {"mesh": 5}
+    volume = sum(p.volume() for p in _example("cabinet").parts)
+    assert side["mass_kg"] == pytest.approx(1000 * volume, rel=1e-6)
+
+
+def _single(shape):
+    asset = Asset("a")
+    asset.attach_part("p", shape)
+    part = evaluate(asset).parts[0]
+    return part, part_geoms(part.path, part.kind, part.primitive, part.vertices, part.faces, "auto")
+
+
+def test_open_box_splits_into_floor_and_walls():
+    box = Cube((0.4, 0.3, 0.2), center=(0, 0, 0.1))
+    cavity = translate_shape(scale_shape(box, (0.9, 0.9, 1.0)), (0, 0, 0.02))
+    part, geoms = _single(boolean_difference(box, cavity))
+    assert [g.kind for g in geoms] == ["box"] * 5
+    assert sum(np.prod(g.size) for g in geoms) == pytest.approx(part.volume(), rel=1e-9)
+    centre = np.array([[0.0, 0.0, 0.12]])  # inside the cavity: no piece may cover it
+    for g in geoms:
+        local = (centre - g.pose[:3, 3]) @ g.pose[:3, :3]
+        assert (np.abs(local) > np.asarray(g.size) / 2 + 1e-9).any()
+
+
+def test_convex_and_concave_parts():
+    _, cone = _single(Cone(0.1, 0.02, height=0.2))
+    assert [g.kind for g in cone] == ["convex"]  # a cone is its own hull
+    _, egg = _single(scale_shape(Sphere(0.1), (1.0, 1.0, 1.5)))
+    assert [g.kind for g in egg] == ["convex"]  # squashed: no longer a sphere
+    ring = boolean_difference(Cylinder(0.1, height=0.05), Cylinder(0.06, height=0.2))
+    _, pieces = _single(ring)
+    assert 3 <= len(pieces) <= 16 and {g.kind for g in pieces} == {"convex"}
+    hole = np.array([[0.0, 0.0, 0.0]])  # the ring's hole stays open
+    for g in pieces:
+        tri = g.vertices[g.faces]
+        assert winding_numbers(hole, tri)[0] < 0.5
+    # Every piece stays close to the ring: no hull reaches across the hole.
+    assert max(np.linalg.norm(g.vertices[:, :2], axis=1).max() for g in pieces) < 0.1 + 1e-3
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    angles=st.tuples(*[st.floats(-math.pi, math.pi)] * 3),
+    size=st.tuples(*[st.floats(0.01, 2.0)] * 3),
+    offset=st.tuples(*[st.floats(-5, 5)] * 3),
+)
+def test_rotated_cube_is_an_exact_box(angles, size, offset):
+    shape = Cube(size, center=offset)
+    for axis, angle in zip("xyz", angles, strict=True):
+        shape = rotate_shape(shape, axis=axis, angle=math.degrees(angle))
+    part, geoms = _single(shape)
+    (g,) = geoms
+    assert g.kind == "box"
+    assert np.allclose(g.size, size, rtol=1e-9)
+    corners = np.array([[x, y, z] for x in (-0.5, 0.5) for y in (-0.5, 0.5) for z in (-0.5, 0.5)]) * g.size
+    placed = corners @ g.pose[:3, :3].T + g.pose[:3, 3]
+    assert np.allclose(np.sort(placed, axis=0), np.sort(part.vertices, axis=0), atol=1e-9)
+    assert np.linalg.det(g.pose[:3, :3]) == pytest.approx(1.0)
+
+
+def test_cylinder_and_sphere_keep_their_axes():
+    _, (cyl,) = _single(Cylinder(0.05, p0=(0, 0, 0), p1=(0.3, 0.4, 0)))
+    assert cyl.kind == "cylinder" and cyl.size == pytest.approx((0.05, 0.5))
+    assert cyl.pose[:3, 2] == pytest.approx(np.array([0.6, 0.8, 0]))
+    assert cyl.pose[:3, 3] == pytest.approx(np.array([0.15, 0.2, 0]))
+    _, (ball,) = _single(Sphere(0.2, center=(1, 2, 3)))
+    assert ball.kind == "sphere" and ball.size == pytest.approx((0.2,))
+    sheared = np.eye(4)
+    sheared[0, 1] = 0.3
+    assert exact_primitive("cube", sheared) is None
+
+
+def test_bad_collision_mode_is_named(tmp_path):
+    with pytest.raises(ValueError, match=r"collision must be one of 'auto', 'convex', 'mesh', got 'hull'"):
+        export_urdf(_example("chair"), tmp_path / "a.urdf", collision="hull")
+    with pytest.raises(ValueError, match="export_mjcf: collision"):
+        export_mjcf(_example("chair"), tmp_path / "a.xml", collision=3)
+
+
+def _link_poses(model, data, names):
+    mujoco.mj_kinematics(model, data)
+    return {n: (data.xpos[model.body(n).id].copy(), data.xmat[model.body(n).id].reshape(3, 3).copy())
+            for n in names}
+
+
+@pytest.mark.parametrize("name", ["cabinet", "laptop"])
+def test_urdf_and_mjcf_agree_on_forward_kinematics(tmp_path, name):
+    scene = _example(name)
+    urdf = mujoco.MjModel.from_xml_path(export_urdf(scene, tmp_path / "r.urdf"))
+    mjcf = mujoco.MjModel.from_xml_path(export_mjcf(scene, tmp_path / "r.xml"))
+    rng = np.random.default_rng(1)
+    for _ in range(3):
+        values = {j.name: rng.uniform(*(j.limit or (-3, 3))) for j in scene.joints if j.joint_type != "fixed"}
+        poses = []
+        for model in (urdf, mjcf):
+            data = mujoco.MjData(model)
+            for j, q in values.items():
+                data.qpos[model.jnt_qposadr[model.joint(j).id]] = q
+            names = [model.body(i).name for i in range(1, model.nbody) if model.body(i).name in values]
+            poses.append(_link_poses(model, data, names))
+        frames = scene.link_frames(values)
+        assert sorted(poses[0]) == sorted(poses[1]) == sorted(values)
+        for link, (pos, rot) in poses[1].items():
+            assert np.allclose(pos, poses[0][link][0], atol=1e-9) and np.allclose(rot, poses[0][link][1], atol=1e-9)
+            assert np.allclose(pos, frames[link][:3, 3], atol=1e-9)
+    # The same masses and collision geoms in both files (MuJoCo fuses a URDF's static root into the world).
+    for link in values:
+        assert urdf.body(link).mass[0] == pytest.approx(mjcf.body(link).mass[0], rel=1e-12)
+    moving = [mjcf.body(link).id for link in values]
+    assert sorted(urdf.geom_type[urdf.geom_bodyid > 0]) == sorted(
+        t for t, b, c in zip(mjcf.geom_type, mjcf.geom_bodyid, mjcf.geom_contype, strict=True) if b in moving and c)
+
+
+@pytest.mark.parametrize("path", EXAMPLES, ids=[os.path.basename(p)[:-3] for p in EXAMPLES])
+def test_every_example_loads_in_mujoco_and_pybullet(tmp_path, path):
+    scene = evaluate(runpy.run_path(path)["scene"])
+    urdf = export_urdf(scene, tmp_path / "robot.urdf")
+    mjcf = export_mjcf(scene, tmp_path / "robot.xml")
+    for file in (urdf, mjcf):
+        model = mujoco.MjModel.from_xml_path(file)
+        data = mujoco.MjData(model)
+        if model.nkey:
+            mujoco.mj_resetDataKeyframe(model, data, 0)
+        for _ in range(200):
+            mujoco.mj_step(model, data)
+        assert not any(w.number for w in data.warning), (file, [w.number for w in data.warning])
+        assert np.isfinite(data.qpos).all()
+    pybullet = pytest.importorskip("pybullet")
+    client = pybullet.connect(pybullet.DIRECT)
+    try:
+        body = pybullet.loadURDF(urdf, physicsClientId=client)
+        assert body >= 0
+        assert pybullet.getNumJoints(body, physicsClientId=client) == sum(j.joint_type != "fixed" for j in scene.joints)
+        pybullet.stepSimulation(physicsClientId=client)
+    finally:
+        pybullet.disconnect(client)
