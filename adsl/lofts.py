@@ -22,11 +22,11 @@ from adsl.profiles import Profile, as_profile, offset_profile
 __all__ = ["loft", "sweep"]
 
 
-def _ring_mesh(rings: list[np.ndarray], contours_2d: list[np.ndarray] | None, closed: bool) -> Manifold:
+def _ring_mesh(rings: list[np.ndarray], caps: tuple[list, list] | None, closed: bool) -> Manifold:
     """A closed solid from ``rings``: each an ``(m, k_c, 3)`` stack (m rings of
     one contour, outer contours counter-clockwise, holes clockwise, seen along
-    the direction the rings advance). ``contours_2d`` are the first ring's
-    outlines in 2D, triangulated for both end caps (None when ``closed``)."""
+    the direction the rings advance). ``caps`` are the first and the last
+    ring's outlines in 2D, triangulated for the end caps (None when ``closed``)."""
     verts, faces, offset = [], [], 0
     m = rings[0].shape[0]
     for stack in rings:
@@ -41,16 +41,16 @@ def _ring_mesh(rings: list[np.ndarray], contours_2d: list[np.ndarray] | None, cl
         verts.append(stack.reshape(-1, 3))
         offset += m * k
     if not closed:
-        tri = np.asarray(triangulate([np.ascontiguousarray(c) for c in contours_2d]), dtype=np.int64)
         # triangulate numbers the contours' points end to end: map them to ring 0 and ring m-1
+        low, high = (np.asarray(triangulate([np.ascontiguousarray(c) for c in cap]), dtype=np.int64) for cap in caps)
         sizes = np.array([s.shape[1] for s in rings])
         first = np.concatenate([[0], np.cumsum(m * sizes)[:-1]])
         which = np.repeat(np.arange(len(sizes)), sizes)
         local = np.concatenate([np.arange(k) for k in sizes])
         bottom = first[which] + local
         top = bottom + (m - 1) * sizes[which]
-        faces.append(bottom[tri][:, ::-1])
-        faces.append(top[tri])
+        faces.append(bottom[low][:, ::-1])
+        faces.append(top[high])
     v = np.ascontiguousarray(np.vstack(verts), dtype=np.float64)
     f = np.ascontiguousarray(np.vstack(faces), dtype=np.uint64)
     return Manifold(Mesh64(vert_properties=v, tri_verts=f))
@@ -227,15 +227,16 @@ def loft(profiles: Any, heights: Any, *, smooth: bool = True, center: Any = (0, 
     def build(tolerance: float):
         outer = stack(sections, tolerance, "profiles")
         rings, _ = _smooth_stack(outer, z, smooth, tolerance)
-        parts, caps = [rings], [rings[0, :, :2]]
+        parts, bottom, top = [rings], [rings[0, :, :2]], [rings[-1, :, :2]]
         if inner is not None:
             hole = stack(inner, tolerance, "inner sections")[:, ::-1]
             hole_rings, _ = _smooth_stack(hole, z, smooth, tolerance)
             if hole_rings.shape[0] != rings.shape[0]:  # same ring heights for both walls
                 hole_rings = _resample_heights(hole_rings, rings[:, 0, 2])
             parts.append(hole_rings)
-            caps.append(hole_rings[0, :, :2])
-        man = _ring_mesh(parts, caps, closed=False)
+            bottom.append(hole_rings[0, :, :2])
+            top.append(hole_rings[-1, :, :2])
+        man = _ring_mesh(parts, (bottom, top), closed=False)
         return man, max(p.deviation(tolerance) for p in sections) + tolerance * float(np.abs(outer).max())
 
     params = {"heights": z.tolist(), "smooth": smooth, "profiles": [p.describe() for p in sections]}
@@ -328,7 +329,7 @@ def sweep(profile: Any, path: Any, *, color: Any = (1, 1, 1), alpha: float | Non
             q = q + np.einsum("ikj,ij->ik", q, bend)[:, :, None] * stretch[:, None, None] * bend[:, None, :]
             rings.append(pts[:, None, :] + q)
         _check_folds(rings, d, pts, length, before, after, reach, closed, f)
-        man = _ring_mesh(rings, None if closed else contours, closed)
+        man = _ring_mesh(rings, None if closed else (contours, contours), closed)
         return man, prof.deviation(tolerance) * float(1 + stretch.max())
 
     params = {"path": pts.tolist(), "closed": closed, "profile": prof.describe()}

@@ -259,3 +259,14 @@ def test_checks_see_the_real_surfaces():
                                defaults=False)
     verdicts = {v.id: v.passed for v in report.verdicts}
     assert verdicts == {"rests": True, "floats": False}
+
+
+def test_loft_between_a_disk_and_a_concave_star_is_a_closed_solid():
+    angles = np.arange(10) * np.pi / 5
+    radii = np.where(np.arange(10) % 2, 0.1, 0.04)
+    star = Polygon(np.column_stack([radii * np.cos(angles), radii * np.sin(angles)]))
+    for smooth in (True, False):
+        shape = loft([Circle(0.1), star, Circle(0.05)], [0, 0.2, 0.3], smooth=smooth)
+        part = evaluate(shape).parts[0]
+        assert closed_edges(part.vertices, part.faces)
+        assert 0 < manifold_from_mesh(part.vertices, part.faces).volume() < math.pi * 0.01 * 0.3
