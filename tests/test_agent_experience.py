@@ -144,8 +144,8 @@ scene = shelf
     assert not v["passed"]
     # one move of the container fixes all four books; the hint must not point at books['part_0'] alone
     assert v["hint"] == (
-        "the whole group books floats 0.0100 above board: drop it onto board with "
-        "place_on_axis(books, board, axis='+z')."
+        "the whole group books floats 0.0100 above board: rest it on board's surface: "
+        "scene.attach_part('books', translate_shape(scene.detach_part('books'), (0.0, 0.0, -0.01)))"
     )
 
 

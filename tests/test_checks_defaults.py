@@ -44,8 +44,7 @@ def test_floating_part_is_named_with_the_gap_and_an_operator_hint():
     contact = _by_id(report)["c"]
     assert contact.measured == pytest.approx(0.05)
     assert contact.message == "leg is 0.0500 below top (gap; tol 0.0014)."
-    assert "place_on_axis(leg, top, axis='-z')" in contact.hint
-    assert "align_anchors(leg, top, anchor='top', target_anchor='bottom')" in contact.hint
+    assert contact.hint.endswith("translate_shape(scene.detach_part('leg'), (0.0, 0.0, 0.05)))")
     assert not report.passed
 
 
@@ -61,7 +60,7 @@ def test_deep_overlap_is_an_error_and_shallow_a_warning():
     assert not deep.passed and deep.severity == "error"
     assert deep.parts == ["deep", "slab"] and deep.measured == pytest.approx(0.004)
     assert "50% of the smaller part" in deep.message
-    assert "place_on_axis(deep, slab, axis='+z')" in deep.hint
+    assert "scene.attach_part('deep', translate_shape(scene.detach_part('deep'), (0.0, 0.0, 0.1)))" in deep.hint
     shallow = ids["default:overlap:shallow"]
     assert not shallow.passed and shallow.severity == "warning"
     assert "shallow / slab" in shallow.message or "slab / shallow" in shallow.message
@@ -270,21 +269,25 @@ def test_a_book_above_its_shelf_is_dropped_onto_it_not_pushed_to_the_wall():
     case.attach_part("book", Cube((0.03, 0.2, 0.2), center=(-0.375, 0, 0.446)))  # 0.036 up, 0.010 off the wall
     v = _connected(case)
     assert not v.passed
-    assert v.hint.startswith("book floats 0.0360 above shelf: drop it onto shelf with "
-                             "place_on_axis(book, shelf, axis='+z').")  # fmt: skip
-    assert v.hint.endswith("If it belongs against side_left instead (0.0100 away): "
-                           "place_on_axis(book, side_left, axis='+x').")  # fmt: skip
+    # the wall is nearer, but the book hangs over the shelf: rest it there (exactly 0.036 down)
+    assert v.hint == ("book floats 0.0360 above shelf (the nearest part, side_left, is 0.0100 away at its side): "
+                      "rest it on shelf's surface: "
+                      "scene.attach_part('book', translate_shape(scene.detach_part('book'), (0.0, 0.0, -0.036)))")
 
 
-def test_a_part_with_nothing_under_it_is_dropped_onto_the_floor():
+def test_a_floating_part_is_sent_to_its_nearest_neighbour_and_to_the_floor_only_when_nearer():
     s = Asset("S")
     s.attach_part("b", Cube(0.4, center=(0, 0, 0.2)))
     s.attach_part("c", Cube(0.2, center=(0.35, 0, 0.5)))  # 0.4 above the floor, 0.05 beside b
     v = _connected(s)
-    assert v.hint.startswith("c floats 0.4000 above the floor: drop it onto the floor with "
-                             "place_on_axis(c, 0.0, axis='+z').")  # fmt: skip
+    assert v.hint == ("c is 0.0500 from b, the nearest part of the main piece: move it against b: "
+                      "scene.attach_part('c', translate_shape(scene.detach_part('c'), (-0.05, 0.0, 0.0)))")
+    low = Asset("S")
+    low.attach_part("b", Cube(0.4, center=(0, 0, 0.2)))
+    low.attach_part("c", Cube(0.2, center=(0.6, 0, 0.13)))  # 0.03 above the floor, 0.3 from b
+    assert _connected(low).hint.startswith("c is nearest the floor (0.0300 above it; the nearest part, b, is")
     # without the floor in the contact graph, only the neighbour can hold it
-    assert "floor" not in _connected(s, ground=False).hint
+    assert "floor" not in _connected(low, ground=False).hint
 
 
 def test_a_short_leg_under_its_top_is_still_sent_to_the_top():
@@ -292,7 +295,7 @@ def test_a_short_leg_under_its_top_is_still_sent_to_the_top():
     t.attach_part("top", Cube((1, 0.6, 0.05), center=(0, 0, 0.725)))
     t.attach_part("leg", Cube((0.05, 0.05, 0.6), center=(0, 0, 0.35)))  # 0.05 short of both
     v = _connected(t)
-    assert "floor" not in v.hint and "place_on_axis(leg, top, axis='-z')" in v.hint
+    assert "floor" not in v.hint and v.hint.endswith("translate_shape(scene.detach_part('leg'), (0.0, 0.0, 0.05)))")
 
 
 def test_connected_says_when_only_the_floor_joins_the_parts():

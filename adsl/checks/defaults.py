@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from adsl.checks import budget
+from adsl.checks import budget, moves
 from adsl.checks.context import DEEP_OVERLAP, Context, listing
 from adsl.checks.geometry import Geometry
 from adsl.checks.hints import fmt_volume, name_of, names, unpenetrate_hint
@@ -28,6 +28,8 @@ __all__ = ["DEEP_OVERLAP", "MAX_PAIR_VERDICTS", "default_verdicts"]
 
 NEAR_FLOOR = 0.15  # a part this close to the floor (fraction of the asset's height) likely meant to reach it
 SHALLOW_OVERLAP = 0.05  # ... above this fraction (or tol^3 * 1000 in volume), a warning
+EXACT_PLAN_TRIANGLES = 4000  # ... of pairs this small (larger ones get the box-based advice)
+EXACT_PLANS = 3  # deep pairs whose hint is searched on the solids (each costs a few hundred booleans)
 MAX_PAIR_VERDICTS = 20  # deep-overlap pairs reported one by one; the rest in one verdict
 MOTION_SAMPLES = 5  # poses per joint in the default clearance sweep: both limits and three between
 
@@ -153,14 +155,14 @@ def _overlaps(geo: Geometry) -> list[Verdict]:
             shallow.append((i, j, vol, depth, frac, inter))
     out = []
     deep.sort(key=lambda d: -d[4])  # the worst first
-    for i, j, vol, depth, frac, inter in deep[:MAX_PAIR_VERDICTS]:
+    for rank, (i, j, vol, depth, frac, inter) in enumerate(deep[:MAX_PAIR_VERDICTS]):
         a, b = geo.scene.parts[i].path, geo.scene.parts[j].path
         whole = " (one lies inside the other)" if frac > 0.999 else ""
         out.append(_ctx(geo, "no_overlap", "overlap:" + "|".join(sorted((a, b)))).verdict(
             False, f"{a} and {b} interpenetrate: {frac:.0%} of the smaller part{whole}, volume "
                    f"{fmt_volume(vol)}, depth {ctx.f(depth)}.",
             measured=vol, expected=f"<= {DEEP_OVERLAP:.0%} of the smaller part", parts=[a, b],
-            hint=_deep_overlap_hint(geo, i, j, inter),
+            hint=_deep_overlap_hint(geo, i, j, inter, exact=rank < EXACT_PLANS and frac <= 0.999),
         ))  # fmt: skip
     if len(deep) > MAX_PAIR_VERDICTS:
         rest = deep[MAX_PAIR_VERDICTS:]
@@ -186,7 +188,7 @@ def _overlaps(geo: Geometry) -> list[Verdict]:
                              f"{listing(pairs, 5)}.", measured=max(s[2] for s in shallow),
                              expected=f"<= {fmt_volume(floor)} and <= {SHALLOW_OVERLAP:.0%} of the smaller part",
                              parts=[geo.scene.parts[k].path for s in shallow for k in s[:2]],
-                             hint=_shallow_hint(geo, i, j, inter)))  # fmt: skip
+                             hint=_shallow_hint(geo, i, j, inter, exact=True)))  # fmt: skip
     return out
 
 
@@ -219,22 +221,32 @@ def _same_link_union(a: str, b: str) -> str:
             f"make them one solid: boolean_union({name_of(a)}, {name_of(b)}).")
 
 
-def _shallow_hint(geo: Geometry, i: int, j: int, inter) -> str:
+def _apart(geo: Geometry, i: int, j: int, inter, exact: bool) -> str:
+    """The exact move that separates them (searched on the solids), or the box-based advice."""
+    a, b = geo.scene.parts[i].path, geo.scene.parts[j].path
+    parts = geo.scene.parts
+    small = len(parts[i].faces) + len(parts[j].faces) <= EXACT_PLAN_TRIANGLES
+    if exact and small and not budget.current().spent:
+        return moves.penetration_plan(geo, geo.tol, (a, [i]), (b, [j]))[0]
+    return unpenetrate_hint(a, b, geo.bounds[i], geo.bounds[j], inter)
+
+
+def _shallow_hint(geo: Geometry, i: int, j: int, inter, exact: bool = False) -> str:
     """Pull them apart; for two parts of one rigid link, first offer the union."""
     a, b = geo.scene.parts[i].path, geo.scene.parts[j].path
-    apart = unpenetrate_hint(a, b, geo.bounds[i], geo.bounds[j], inter)
+    apart = _apart(geo, i, j, inter, exact)
     if geo.scene.parts[i].link == geo.scene.parts[j].link:
         return _same_link_union(a, b) + " Otherwise: " + apart
     return apart
 
 
-def _deep_overlap_hint(geo: Geometry, i: int, j: int, inter) -> str:
+def _deep_overlap_hint(geo: Geometry, i: int, j: int, inter, exact: bool = False) -> str:
     """Pull them apart, or union them; unless a joint lies between them: a
     union across a joint is impossible, and a part running inside another
     along the joint axis (a piston in its column) needs a bore instead."""
     scene = geo.scene
     a, b = scene.parts[i].path, scene.parts[j].path
-    apart = unpenetrate_hint(a, b, geo.bounds[i], geo.bounds[j], inter)
+    apart = _apart(geo, i, j, inter, exact)
     if scene.parts[i].link == scene.parts[j].link:
         return _same_link_union(a, b) + " Otherwise: " + apart
     joint = _joint_between(scene, scene.parts[i].link, scene.parts[j].link)

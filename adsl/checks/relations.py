@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from adsl.checks import moves
 from adsl.checks.context import DEEP_OVERLAP, Context, listing
 from adsl.checks.hints import (
     anchors_for,
@@ -17,7 +18,6 @@ from adsl.checks.hints import (
     gap_hint,
     name_of,
     place_hint,
-    unpenetrate_hint,
 )
 from adsl.checks.schema import Verdict, anchor_fractions
 
@@ -68,22 +68,49 @@ def check_contact(ctx: Context) -> Verdict:
         near = ctx.path(pair[1])
         a_box = ctx.box(node.leaves)
         if vol > 0 and depth > t:
-            _, _, inter = geo.overlap_box(*worst)
             other = ctx.path(worst[1])
+            plan, _ = moves.penetration_plan(geo, ctx.tol, (node.path, list(node.leaves)), (other, [worst[1]]),
+                                             movable_b=False)  # fmt: skip
             failures.append((depth, f"{node.path} penetrates {other} by {ctx.f(depth)} "
                              f"(overlap volume {fmt_volume(vol)})",
-                             unpenetrate_hint(node.path, other, a_box, geo.bounds[worst[1]], inter)
-                             + f" If the overlap is intended (a part set into another), give this "
-                               f"constraint tol >= {depth:.4g}.",
+                             f"If the overlap is intended (a part set into another), give this constraint "
+                             f"tol >= {depth:.4g}. Otherwise: {plan}",
                              [node.path, other]))  # fmt: skip
         elif dist > t and vol <= 0:
             msg, hint = gap_hint(node.path, near, a_box, geo.bounds[pair[1]], ctx.tol, dist,
                                  geo.closing_move(*pair))
+            closing = geo.closing_move(*pair)
+            n = float(np.linalg.norm(closing))
+            t = moves.advance(geo, list(node.leaves), b_leaves, closing / n, 2 * dist + ctx.tol, ctx.tol) if n else None
+            if t is not None:
+                hint = _close_gap(ctx, node, near, b_leaves, closing / n * t)
             failures.append((dist, msg, hint, [node.path, near]))
     expected = f"gap <= {ctx.f(ctx.tol)} and depth <= {ctx.f(ctx.tol)}"
     return _first_failure(ctx, failures, len(a_nodes), expected,
                           f"{listing([n.path for n in a_nodes])} touch{'es' if len(a_nodes) == 1 else ''} {c.b}.",
                           [n.path for n in a_nodes] + [c.b])  # fmt: skip
+
+
+def _close_gap(ctx: Context, node, near: str, b_leaves, offset: np.ndarray) -> str:
+    """Move the part onto ``near`` by ``offset``; but a part that stands on the
+    floor or touches another part would come off it, so stretch it instead,
+    keeping its other end where it is (a short leg grows up to the top)."""
+    geo = ctx.geo
+    box = ctx.box(node.leaves)
+    k = int(np.argmax(np.abs(offset)))
+    held = abs(box[0, 2]) <= ctx.tol and offset[2] > ctx.tol
+    held |= any(j not in b_leaves for j in moves._touching(geo, list(node.leaves), ctx.tol))
+    ext = float(box[1, k] - box[0, k])
+    if held and ext > 0 and np.abs(np.delete(offset, k)).max(initial=0.0) <= ctx.tol:
+        scale = [1.0, 1.0, 1.0]
+        scale[k] = (ext + abs(offset[k])) / ext
+        centre = box.mean(axis=0)
+        centre[k] = box[0, k] if offset[k] > 0 else box[1, k]  # the end that stays
+        return (f"Lengthen it by {ctx.f(abs(offset[k]))} towards {near}, keeping its other end where it is "
+                f"(moving it would pull it off what holds it): "
+                f"{moves.scale_statement(node.path, scale, centre)}")
+    return (f"Move it against {near} (exactly, along the nearest points): "
+            f"{moves.Move(node.path, tuple(offset)).code()}")
 
 
 def check_supported_by(ctx: Context) -> Verdict:
@@ -122,8 +149,13 @@ def check_supported_by(ctx: Context) -> Verdict:
                     f"anchor='{mine}', target_anchor='{theirs}').")  # fmt: skip
         elif gap > 0:
             msg = f"{node.path} hovers {ctx.f(gap)} {up} {other}"
-            hint = (f"Rest it on the support with {place_hint(node.path, other, k, s > 0)} "
-                    "(or stack_shapes for a pile).")
+            down = np.zeros(3)
+            down[k] = -s
+            t = moves.advance(geo, list(node.leaves), [j], down, 2 * gap + ctx.tol, ctx.tol)
+            hint = (f"Rest it on {other}'s surface (exactly {ctx.f(t)} along {'-' if s > 0 else '+'}{c.axis[1]}): "
+                    f"{moves.Move(node.path, tuple(down * t)).code()}" if t is not None else
+                    f"Rest it on the support with {place_hint(node.path, other, k, s > 0)} "
+                    "(or stack_shapes for a pile).")  # fmt: skip
         else:
             msg = (f"{node.path} sinks {ctx.f(-gap)} into {other} "
                    f"(its lowest point along {c.axis} is below {other}'s surface)")
@@ -279,8 +311,9 @@ def check_no_overlap(ctx: Context) -> Verdict:
         if abs(geo.volumes[x]) > abs(geo.volumes[y]):
             x, y = y, x  # suggest moving the smaller part
         pa, pb = ctx.path(x), ctx.path(y)
+        plan, _ = moves.penetration_plan(geo, ctx.tol, (pa, [x]), (pb, [y]))
         failures.append((vol, f"{na} and {nb} interpenetrate: volume {fmt_volume(vol)}, depth {ctx.f(depth)}",
-                         unpenetrate_hint(pa, pb, geo.bounds[x], geo.bounds[y], inter), [na, nb]))  # fmt: skip
+                         plan, [na, nb]))  # fmt: skip
     expected = f"overlap volume <= {fmt_volume(limit)} per pair" + (
         "" if c.max_volume is not None else " and <= 10% of the smaller part")
     return _first_failure(ctx, failures, max(1, len(totals)), expected,

@@ -7,8 +7,9 @@ import math
 
 import numpy as np
 
+from adsl.checks import moves
 from adsl.checks.context import Context, listing
-from adsl.checks.hints import gap_hint, name_of, names, place_hint, separation
+from adsl.checks.hints import name_of
 from adsl.checks.schema import Verdict
 from adsl.checks.select import SelectorError
 from adsl.scene import DEFAULT_DENSITY
@@ -290,25 +291,16 @@ def floating_verdict(ctx: Context, leaves: list[int], ground: bool) -> Verdict:
         return ctx.verdict(True, msg, measured=1, expected="1 component", parts=[])
     main, floating = comps[0], comps[1:]
     groups = "; ".join("[" + listing([ctx.path(i) for i in cp], 4) + "]" for cp in floating[:5])
-    dist, pair = geo.group_distance(floating[0], main)
-    if pair is not None:
-        everything_floating = {i for cp in floating for i in cp}
-        a, b = ctx.path(pair[0]), ctx.path(pair[1])
-        a, a_box, whole = _mover(ctx, a, geo.bounds[pair[0]], everything_floating)
-        _, side = gap_hint(a, b, a_box, geo.bounds[pair[1]], ctx.tol, dist, geo.closing_move(*pair))
-        what = f"the whole group {a} floats; it" if whole else a
-        hint = f"{what} is {ctx.f(dist)} from {b}, the nearest part of the main piece. {side}"
-        drop = _drop_hint(ctx, floating[0], main, everything_floating, ground)
-        if drop is not None:
-            text, support = drop
-            # when the nearest part is the one below, the side fix is the same move
-            if support != b:
-                k, gap, positive = separation(a_box, geo.bounds[pair[1]])
-                alt = place_hint(a, b, k, positive) if gap > 0 else side[:1].lower() + side[1:].rstrip(".")
-                text += f" If it belongs against {b} instead ({ctx.f(dist)} away): {alt}."
-            hint = text
-    else:
-        hint = "Attach every part to the main body with align_anchors or place_on_axis."
+    everything_floating = {i for cp in floating for i in cp}
+    comp = floating[0]
+    # one move for the whole piece: its outermost containers that float as a whole
+    paths = list(dict.fromkeys(_mover(ctx, ctx.path(i), geo.bounds[i], everything_floating)[0] for i in comp))
+    whole = len(paths) > 1 or paths[0] != ctx.path(comp[0])
+    label = f"the whole group {' + '.join(paths)}" if whole else paths[0]
+    movers = sorted({i for p in paths for i in ctx.leaves(p)})
+    hint, move = moves.floating_plan(geo, ctx.tol, movers, paths[0], main, ground, label=label)
+    if move is not None and len(paths) > 1:
+        hint += "; " + "; ".join(moves.Move(p, move.offset).code() for p in paths[1:])
     return ctx.verdict(False, f"{len(floating)} group{'s' if len(floating) > 1 else ''} of parts float free of "
                        f"the main piece: {groups}.", measured=len(comps), expected="1 component",
                        parts=[ctx.path(i) for cp in floating for i in cp], hint=hint)  # fmt: skip
@@ -319,47 +311,6 @@ def _mover(ctx: Context, path: str, box: np.ndarray, floating: set[int]) -> tupl
     whole (one move fixes it all), else the part itself."""
     group = _floating_group(ctx, path, floating)
     return (group[0], ctx.box(group[1]), True) if group is not None else (path, box, False)
-
-
-_DROP_CANDIDATES = 20  # lowest floating parts tried as the one to drop onto a support
-
-
-def _drop_hint(ctx: Context, comp: list[int], main: list[int], floating: set[int],
-               ground: bool) -> tuple[str, str] | None:
-    """``(hint, support)`` dropping the floating piece straight down
-    onto the main part under it (or the floor), or None when nothing is below.
-
-    A part hanging over something is most often meant to rest on it, so the
-    vertical fix beats a nearer neighbour at its side (a book by the wall)."""
-    geo, t = ctx.geo, ctx.tol
-    below = geo.bounds[np.asarray(main, dtype=np.int64)]
-    best = None
-
-    def over(box):  # main parts whose plan view (xy) overlaps the box's
-        return (np.minimum(box[1, :2], below[:, 1, :2]) - np.maximum(box[0, :2], below[:, 0, :2]) > 0).all(axis=1)
-
-    for i in sorted(comp, key=lambda i: geo.bounds[i, 0, 2])[:_DROP_CANDIDATES]:
-        path, box, whole = _mover(ctx, ctx.path(i), geo.bounds[i], floating)
-        under = over(box) & (below[:, 1, 2] <= box[0, 2] + t)
-        if under.any():
-            k = int(np.argmax(np.where(under, below[:, 1, 2], -np.inf)))
-            gap = float(box[0, 2] - below[k, 1, 2])
-            if best is None or gap < best[0]:
-                best = (gap, path, whole, ctx.path(main[k]))
-    if best is not None:
-        gap, path, whole, support = best
-        na, nb = names(path, support)
-        text = (f"{'the whole group ' * whole}{path} floats {ctx.f(gap)} above {support}: drop it onto "
-                f"{support} with place_on_axis({na}, {nb}, axis='+z').")  # fmt: skip
-        return text, support
-    low = min(comp, key=lambda i: geo.bounds[i, 0, 2])
-    path, box, whole = _mover(ctx, ctx.path(low), geo.bounds[low], floating)
-    # Something of the main piece overhead (a short leg under its top) is the likelier anchor.
-    if ground and box[0, 2] > t and not (over(box) & (below[:, 0, 2] >= box[1, 2] - t)).any():
-        text = (f"{'the whole group ' * whole}{path} floats {ctx.f(float(box[0, 2]))} above the floor: drop it "
-                f"onto the floor with place_on_axis({name_of(path)}, 0.0, axis='+z').")  # fmt: skip
-        return text, "the floor"
-    return None
 
 
 def _floating_group(ctx: Context, path: str, floating: set[int]) -> tuple[str, list[int]] | None:
