@@ -16,7 +16,7 @@ from manifold3d import Manifold, Mesh64, triangulate
 from adsl.axes import finite
 from adsl.curves import point_array, rotation_minimising_frames
 from adsl.errors import DslArgumentError, DslTypeError
-from adsl.profile_solids import SolidLeaf, _Body, placement
+from adsl.profile_solids import MeshBody, SolidLeaf, placement
 from adsl.profiles import Profile, as_profile, offset_profile
 
 __all__ = ["loft", "sweep"]
@@ -242,7 +242,7 @@ def loft(profiles: Any, heights: Any, *, smooth: bool = True, center: Any = (0, 
     params = {"heights": z.tolist(), "smooth": smooth, "profiles": [p.describe() for p in sections]}
     if wall is not None:
         params["wall"] = float(wall)
-    return SolidLeaf("loft", params, _Body(f, build), placement(center, axis, f), color, alpha, f)
+    return SolidLeaf("loft", params, MeshBody(f, build), placement(center, axis, f), color, alpha, f)
 
 
 def _resample_heights(rings: np.ndarray, z: np.ndarray) -> np.ndarray:
@@ -333,7 +333,7 @@ def sweep(profile: Any, path: Any, *, color: Any = (1, 1, 1), alpha: float | Non
         return man, prof.deviation(tolerance) * float(1 + stretch.max())
 
     params = {"path": pts.tolist(), "closed": closed, "profile": prof.describe()}
-    return SolidLeaf("sweep", params, _Body(f, build), np.eye(4), color, alpha, f)
+    return SolidLeaf("sweep", params, MeshBody(f, build), np.eye(4), color, alpha, f)
 
 
 def _check_folds(rings, d, pts, length, before, after, reach, closed, func):

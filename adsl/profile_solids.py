@@ -30,10 +30,10 @@ from adsl.curves import point_array
 from adsl.errors import DslArgumentError, DslTypeError, GeometryError
 from adsl.profiles import Profile, as_profile, offset_profile, polygon, profile_union
 
-__all__ = ["ProfileSolid", "SolidLeaf", "extrude", "hull", "placement", "revolve", "shell_profile"]
+__all__ = ["MeshBody", "ProfileSolid", "SolidLeaf", "extrude", "hull", "placement", "revolve", "shell_profile"]
 
 
-class _Body:
+class MeshBody:
     """The canonical-frame solid behind a ProfileSolid: built per tolerance, cached."""
 
     def __init__(self, func: str, build: Callable[[float], tuple[Manifold, float]],
@@ -92,7 +92,7 @@ class ProfileSolid:
     local_matrix: np.ndarray
     color: tuple[float, float, float]
     alpha: float | None
-    body: _Body
+    body: MeshBody
 
     def transformed(self, m: np.ndarray) -> ProfileSolid:
         xform, matrix = m @ self.xform, m @ self.matrix
@@ -132,7 +132,7 @@ _BOX_DIRS = np.vstack([np.eye(3), -np.eye(3)])
 class SolidLeaf(Asset):
     """An Asset holding one profile solid (``kind`` is ``'extrude'``, ``'revolve'``, ``'loft'`` or ``'sweep'``)."""
 
-    def __init__(self, kind: str, params: dict, body: _Body, local: np.ndarray, color: Any,
+    def __init__(self, kind: str, params: dict, body: MeshBody, local: np.ndarray, color: Any,
                  alpha: Any, func: str) -> None:
         super().__init__(label=func[:1].upper() + func[1:])
         eye = np.eye(4)
@@ -305,7 +305,7 @@ def extrude(profile: Any, height: float, *, scale_top: Any = 1.0, twist: float =
     params = {"height": h, "scale_top": st[0] if st[0] == st[1] else list(st), "twist": tw, "profile": prof.describe()}
     if wall is not None:
         params["wall"] = float(wall)
-    return SolidLeaf("extrude", params, _Body(f, build), placement(center, axis, f), color, alpha, f)
+    return SolidLeaf("extrude", params, MeshBody(f, build), placement(center, axis, f), color, alpha, f)
 
 
 def _subdivided(section, longest: float):
@@ -387,7 +387,7 @@ def revolve(profile: Any, *, angle: float = 360.0, center: Any = (0, 0, 0), axis
     params = {"angle": a, "profile": prof.describe()}
     if wall is not None:
         params["wall"] = float(wall)
-    body = _Body(f, build, support if a == 360 else None)
+    body = MeshBody(f, build, support if a == 360 else None)
     return SolidLeaf("revolve", params, body, placement(center, axis, f), color, alpha, f)
 
 
