@@ -175,7 +175,7 @@ def test_exports_and_manifest_take_profile_solids(tmp_path):
     for suffix in ("glb", "obj", "stl", "ply"):
         export_mesh(scene, str(tmp_path / f"s.{suffix}"))
         assert (tmp_path / f"s.{suffix}").stat().st_size > 1000
-    export_urdf(scene, str(tmp_path / "u" / "robot.urdf"))
+    export_urdf(scene, str(tmp_path / "u" / "robot.urdf"), collision="mesh")  # (convex pieces: CoACD, slow)
     assert (tmp_path / "u" / "robot.urdf").read_text().count("<mesh") >= 1
     manifest = export_manifest(scene)
     types = [c["primitives"][0]["type"] for c in manifest["children"].values()]
