@@ -39,7 +39,7 @@ __all__ = ["Asset", "concat_shapes", "set_link_color", "get_link_rgba", "set_den
 # user subclasses and is carried over (with Asset references remapped) by copies.
 _INTERNAL = frozenset(
     ("_label", "_primitive", "_boolean", "_parts", "_joints", "_link_color",
-     "_link_alpha", "_density", "_parent", "_cache")
+     "_link_alpha", "_density", "_material", "_parent", "_cache")
 )  # fmt: skip
 
 
@@ -66,9 +66,12 @@ class Asset:
     ``__init__`` after calling ``super().__init__(label=...)``.
     """
 
-    def __init__(self, label: str = "Asset") -> None:
+    def __init__(self, label: str = "Asset", material: str | None = None) -> None:
         if not isinstance(label, str):
             raise DslTypeError(f"Asset: label must be a string, got {label!r}")
+        from adsl.materials import material_name
+
+        self._material: str | None = material_name(material, label)  # preset for the solids below
         self._label = label
         self._primitive = None  # adsl.primitives.Primitive | None
         self._boolean: str | None = None  # union | intersection | difference | xor
@@ -452,6 +455,7 @@ def _rebuild(node: Asset, matrix: np.ndarray | None, memo: dict[int, Asset]) -> 
     new._link_color = node._link_color
     new._link_alpha = node._link_alpha
     new._density = node._density
+    new._material = node._material
     new._parent = None
     new._primitive = (
         node._primitive if matrix is None or node._primitive is None

@@ -35,6 +35,7 @@ from adsl.layout import (
 )
 from adsl.lofts import loft, sweep
 from adsl.manifest import export_manifest
+from adsl.materials import set_material
 from adsl.primitives import (
     Capsule,
     Cone,
@@ -80,7 +81,7 @@ __all__ = [
     "Cube", "Sphere", "Cylinder", "Cone", "RoundedCube", "cube", "sphere", "cylinder", "cone", "rounded_cube",
     "Torus", "Capsule", "Tube", "torus", "capsule", "tube",
     # appearance, material and axis helpers
-    "set_link_color", "get_link_rgba", "set_density", "as_vec3", "parse_axis", "unsigned_axis_name", "axis_index",
+    "set_link_color", "get_link_rgba", "set_density", "set_material", "as_vec3", "parse_axis", "unsigned_axis_name", "axis_index",
     # booleans
     "boolean_union", "boolean_intersection", "boolean_difference", "boolean_xor",
     # transforms

@@ -14,6 +14,7 @@ import numpy as np
 
 from adsl.asset import Asset, is_solid, link_rgba, solid_density
 from adsl.errors import DslTypeError
+from adsl.materials import DEFAULT_COLOR, MATERIALS, solid_material
 from adsl.scene import ROOT_LINK, JointSpec, Link, Part, Scene
 from adsl.solids import DEFAULT_TOLERANCE, boolean_solid, check_tolerance, primitive_mesh
 
@@ -71,20 +72,23 @@ class _Builder:
                      joints=tuple(self.joints), labels=self.labels, emptied=tuple(self.emptied))
 
     def walk(self, node: Asset, path: tuple[str, ...], link: str, pose: np.ndarray | None,
-             link_frame: np.ndarray, density: float | None) -> None:
+             link_frame: np.ndarray, density: float | None, material: str | None = None) -> None:
         """``pose``: world move of this subtree at the initial joint values;
         ``link_frame``: zero-pose world frame of the link the node belongs to;
-        ``density``: the nearest ancestor's (jointed children inherit it too)."""
+        ``density``, ``material``: the nearest ancestor's (jointed children inherit them too)."""
         key = "/".join(path)
         self.labels[key] = node.label
         if is_solid(node):
-            self.add_part(node, key or node.label, link, pose, solid_density(node, density))
+            self.add_part(node, key or node.label, link, pose, solid_density(node, density),
+                          solid_material(node, material))
         if node._boolean is not None:
             return  # operands live inside the boolean's solid
         if node._density is not None:
             density = node._density
+        if node._material is not None:
+            material = node._material
         for name, child in node._parts.items():
-            self.walk(child, path + (name,), link, pose, link_frame, density)
+            self.walk(child, path + (name,), link, pose, link_frame, density, material)
         parent_inv = np.linalg.inv(link_frame) if node._joints else None
         for name, joint in node._joints.items():
             child_path = path + (name,)
@@ -112,7 +116,7 @@ class _Builder:
             )
             move = joint.motion_matrix(joint.initial)
             child_pose = move if pose is None else pose @ move
-            self.walk(joint.child, child_path, child_link, child_pose, origin, density)
+            self.walk(joint.child, child_path, child_link, child_pose, origin, density, material)
 
     def link_name(self, path: str) -> str:
         """The link's name: its path, made unique against the root link 'base'."""
@@ -123,7 +127,7 @@ class _Builder:
         return name
 
     def add_part(self, node: Asset, path: str, link: str, pose: np.ndarray | None,
-                 density: float | None) -> None:
+                 density: float | None, material: str | None = None) -> None:
         if node._primitive is not None:
             prim = node._primitive
             verts, faces, deviation = primitive_mesh(prim, pose, self.tol)
@@ -143,6 +147,12 @@ class _Builder:
             rgba = link_rgba(node)  # link colour if set, else the base operand's
             color, alpha, kind = rgba[:3], rgba[3], "boolean"
             unit_frame = None
+        if material is not None:  # the preset's look where the program kept the defaults
+            preset = MATERIALS[material]
+            if tuple(color) == DEFAULT_COLOR and node._link_color is None:
+                color = preset.color
+            if alpha is None or (kind == "boolean" and alpha == 1.0):
+                alpha = preset.alpha
         self.parts.append(
             Part(
                 path=path,
@@ -155,8 +165,9 @@ class _Builder:
                 kind=kind,
                 label=node.label,
                 deviation=float(deviation),
-                density=density,
+                density=density if density is not None or material is None else MATERIALS[material].density,
                 primitive=unit_frame,
+                material=material,
             )
         )
 

@@ -237,8 +237,9 @@ class Cube(Asset):
     """A box with full edge lengths ``scale`` (a number for a cube) centred at ``center``."""
 
     def __init__(self, scale: Any = 1.0, center: Any = (0, 0, 0), color: Any = (1, 1, 1),
-                 alpha: float | None = None) -> None:
-        super().__init__(label="Cube")
+                 alpha: float | None = None,
+                 material: str | None = None) -> None:
+        super().__init__(label="Cube", material=material)
         params = {"center": as_vec3(center, "center", "Cube"), "size": _size3(scale, "Cube")}
         self._primitive = Primitive.make("cube", params, color, alpha, "Cube")
 
@@ -247,8 +248,9 @@ class Sphere(Asset):
     """A sphere of ``radius`` centred at ``center``."""
 
     def __init__(self, radius: float, center: Any = (0, 0, 0), color: Any = (1, 1, 1),
-                 alpha: float | None = None) -> None:
-        super().__init__(label="Sphere")
+                 alpha: float | None = None,
+                 material: str | None = None) -> None:
+        super().__init__(label="Sphere", material=material)
         params = {"center": as_vec3(center, "center", "Sphere"),
                   "radius": positive(radius, "radius", "Sphere")}
         self._primitive = Primitive.make("sphere", params, color, alpha, "Sphere")
@@ -281,8 +283,9 @@ class Cylinder(Asset):
 
     def __init__(self, radius: float, p0: Any = None, p1: Any = None, *,
                  height: float | None = None, center: Any = (0, 0, 0), axis: Any = "z",
-                 color: Any = (1, 1, 1), alpha: float | None = None) -> None:
-        super().__init__(label="Cylinder")
+                 color: Any = (1, 1, 1), alpha: float | None = None,
+                 material: str | None = None) -> None:
+        super().__init__(label="Cylinder", material=material)
         f = "Cylinder"
         r = positive(radius, "radius", f)
         a, b = _axis_ends(f, p0, p1, height, center, axis)
@@ -297,8 +300,9 @@ class Cone(Asset):
 
     def __init__(self, radius_bottom: float, radius_top: float, p0: Any = None, p1: Any = None, *,
                  height: float | None = None, center: Any = (0, 0, 0), axis: Any = "z",
-                 color: Any = (1, 1, 1), alpha: float | None = None) -> None:
-        super().__init__(label="Cone")
+                 color: Any = (1, 1, 1), alpha: float | None = None,
+                 material: str | None = None) -> None:
+        super().__init__(label="Cone", material=material)
         f = "Cone"
         r0 = non_negative(radius_bottom, "radius_bottom", f)
         r1 = non_negative(radius_top, "radius_top", f)
@@ -317,8 +321,9 @@ class RoundedCube(Asset):
     with ``radius`` (``0 < radius <= min(scale) / 2``; the maximum gives a capsule-like box)."""
 
     def __init__(self, scale: Any, radius: float, center: Any = (0, 0, 0),
-                 color: Any = (1, 1, 1), alpha: float | None = None) -> None:
-        super().__init__(label="RoundedCube")
+                 color: Any = (1, 1, 1), alpha: float | None = None,
+                 material: str | None = None) -> None:
+        super().__init__(label="RoundedCube", material=material)
         f = "RoundedCube"
         size = _size3(scale, f)
         r = positive(radius, "radius", f)
@@ -337,8 +342,9 @@ class Torus(Asset):
     tube) around ``axis``, swept by a disc of ``minor_radius < major_radius``."""
 
     def __init__(self, major_radius: float, minor_radius: float, center: Any = (0, 0, 0), *,
-                 axis: Any = "z", color: Any = (1, 1, 1), alpha: float | None = None) -> None:
-        super().__init__(label="Torus")
+                 axis: Any = "z", color: Any = (1, 1, 1), alpha: float | None = None,
+                 material: str | None = None) -> None:
+        super().__init__(label="Torus", material=material)
         f = "Torus"
         big = positive(major_radius, "major_radius", f)
         small = positive(minor_radius, "minor_radius", f)
@@ -361,8 +367,9 @@ class Capsule(Asset):
 
     def __init__(self, radius: float, p0: Any = None, p1: Any = None, *,
                  height: float | None = None, center: Any = (0, 0, 0), axis: Any = "z",
-                 color: Any = (1, 1, 1), alpha: float | None = None) -> None:
-        super().__init__(label="Capsule")
+                 color: Any = (1, 1, 1), alpha: float | None = None,
+                 material: str | None = None) -> None:
+        super().__init__(label="Capsule", material=material)
         f = "Capsule"
         r = positive(radius, "radius", f)
         a, b = _axis_ends(f, p0, p1, height, center, axis)
@@ -385,8 +392,9 @@ class Tube(Asset):
 
     def __init__(self, outer_radius: float, inner_radius: float, p0: Any = None, p1: Any = None, *,
                  height: float | None = None, center: Any = (0, 0, 0), axis: Any = "z",
-                 color: Any = (1, 1, 1), alpha: float | None = None) -> None:
-        super().__init__(label="Tube")
+                 color: Any = (1, 1, 1), alpha: float | None = None,
+                 material: str | None = None) -> None:
+        super().__init__(label="Tube", material=material)
         f = "Tube"
         outer = positive(outer_radius, "outer_radius", f)
         inner = non_negative(inner_radius, "inner_radius", f)

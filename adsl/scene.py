@@ -69,6 +69,7 @@ class Part:
     # centred at 0, unit sphere, or unit cylinder z in [0, 1]); None for other parts.
     # Exporters turn it into exact collision shapes.
     primitive: np.ndarray | None = None
+    material: str | None = None  # preset name (adsl.materials); its density is already in ``density``
 
     def __post_init__(self) -> None:
         v = np.ascontiguousarray(self.vertices, dtype=np.float64).reshape(-1, 3)
@@ -345,6 +346,7 @@ class Scene:
                     "deviation": p.deviation,
                     "density": p.density,
                     "primitive": None if p.primitive is None else p.primitive.tolist(),
+                    "material": p.material,
                 }
                 for p in self.parts
             ],

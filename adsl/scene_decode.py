@@ -236,6 +236,7 @@ def decode_scene(data: bytes, *, max_parts: int | None = None, max_triangles: in
             deviation=number(p.get("deviation", 0.0), f"{where}: deviation", low=0.0),
             density=optional_number(p.get("density"), f"{where}: density", low=0.0),
             primitive=None if p.get("primitive") is None else numbers(p["primitive"], f"{where}: primitive", (4, 4)),
+            material=_material(p.get("material"), where),
         ))  # fmt: skip
         if max_triangles is not None and sum(len(q.faces) for q in parts) > max_triangles:
             raise SceneRejected(f"the scene has more than the limit of {max_triangles} triangles")
@@ -247,6 +248,17 @@ def decode_scene(data: bytes, *, max_parts: int | None = None, max_triangles: in
         joints=tuple(joints), labels=labels, units=text(header.get("units", "m"), "units"),
         emptied=tuple(path(e, f"emptied[{k}]") for k, e in enumerate(emptied)),
     )  # fmt: skip
+
+
+def _material(value: object, where: str) -> str | None:
+    """A preset name from :data:`adsl.materials.MATERIALS`, or None."""
+    from adsl.materials import MATERIALS
+
+    if value is None:
+        return None
+    if not (isinstance(value, str) and value in MATERIALS):
+        raise SceneRejected(f"{where}: material {_short(value)} is not one of {', '.join(MATERIALS)}")
+    return value
 
 
 def _joint(JointSpec, j: object, k: int, link_names: set[str]):

@@ -190,6 +190,7 @@ class InspectResult(_Model):
     nodes: list[NodeInfo] = Field(description="Hierarchy nodes (containers and parts) in tree order.")
     nodes_truncated: int = Field(0, description="Nodes not listed; pass offset to page.")
     next_offset: int | None = None
+    mass_kg: float | None = Field(None, description="Total mass from materials/densities (default 1000 kg/m^3).")
 
 
 class ExportFile(_Model):
@@ -204,6 +205,8 @@ class ExportResult(_Model):
     version: int
     format: str
     files: list[ExportFile]
+    collision: dict[str, int] | None = Field(None, description="URDF/MJCF: collision geoms written, by kind.")
+    mass_kg: float | None = Field(None, description="URDF/MJCF: total mass of the bodies.")
 
 
 class AssetSummary(_Model):

@@ -57,6 +57,7 @@ class Geom:
     size: tuple[float, ...] = ()
     vertices: np.ndarray | None = None
     faces: np.ndarray | None = None
+    friction: float | None = None  # sliding coefficient from the part's material; None: the engine's default
 
 
 def check_mode(mode, what: str) -> str:

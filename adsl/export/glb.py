@@ -41,7 +41,9 @@ Meshes carry positions and indices only (no normals): glTF viewers then
 shade each triangle flat, which is what CAD-like solids want. Each part gets
 a material with its colour (``baseColorFactor``, the DSL's RGB values as
 given; glTF reads them as linear, as Blender's base colour does), metallic 0,
-and ``alphaMode: BLEND`` when its alpha is below 1.
+and ``alphaMode: BLEND`` when its alpha is below 1. A part with a material
+preset gets the preset's roughness and metalness, emission for a bulb and
+``KHR_materials_transmission`` for glass.
 """
 
 from __future__ import annotations
@@ -57,12 +59,14 @@ from adsl.export._frames import apply, quaternion_xyzw
 from adsl.export._io import output_path, write_files
 from adsl.export._prepare import scene_for_export, unit_scale
 from adsl.export.mesh import material_name
+from adsl.materials import MATERIALS
 from adsl.scene import ROOT_LINK, Scene
 
 __all__ = ["export_glb", "glb_bytes", "Y_UP_ROTATION"]
 
 # -90 deg about x: aDSL Z-up -> glTF Y-up.
 Y_UP_ROTATION = [-math.sqrt(0.5), 0.0, 0.0, math.sqrt(0.5)]
+TRANSMISSION = "KHR_materials_transmission"  # glass: light passes through
 
 _ARRAY_BUFFER = 34962
 _ELEMENT_ARRAY_BUFFER = 34963
@@ -227,10 +231,10 @@ class _GlbWriter:
                 # scene's paths and links disagree), so the world pose is exact.
                 local = apply(np.linalg.inv(self.frames[node.link]), part.vertices)
                 prim = self._primitive(local, part.faces)
-                key = (*part.color, part.alpha)
+                key = (*part.color, part.alpha, part.material)
                 if key not in material_index:
                     material_index[key] = len(materials)
-                    materials.append(_material(part.color, part.alpha))
+                    materials.append(_material(part.color, part.alpha, part.material))
                 prim["material"] = material_index[key]
                 entry["mesh"] = len(meshes)
                 meshes.append({"name": part.path, "primitives": [prim]})
@@ -244,6 +248,7 @@ class _GlbWriter:
             "nodes": gltf_nodes,
             "meshes": meshes,
             "materials": materials,
+            **({"extensionsUsed": [TRANSMISSION]} if any("extensions" in m for m in materials) else {}),
             "accessors": self.accessors,
             "bufferViews": self.buffer_views,
             "buffers": [{"byteLength": len(self.bin)}],
@@ -283,17 +288,24 @@ def _trs(matrix: np.ndarray) -> tuple[list[float], list[float]]:
     return [float(c) for c in matrix[:3, 3]], quaternion_xyzw(matrix[:3, :3])
 
 
-def _material(color, alpha: float) -> dict:
+def _material(color, alpha: float, preset: str | None = None) -> dict:
+    """A glTF material; a preset (:mod:`adsl.materials`) adds its roughness,
+    metalness, emission and transmission."""
+    look = MATERIALS[preset] if preset is not None else None
     mat = {
-        "name": material_name(color, alpha),
+        "name": material_name(color, alpha) + (f"_{preset}" if preset else ""),
         "pbrMetallicRoughness": {
             "baseColorFactor": [*map(float, color), float(alpha)],
-            "metallicFactor": 0.0,
-            "roughnessFactor": 0.6,
+            "metallicFactor": look.metalness if look else 0.0,
+            "roughnessFactor": look.roughness if look else 0.6,
         },
     }
     if alpha < 1.0:
         mat["alphaMode"] = "BLEND"
+    if look and any(look.emissive):
+        mat["emissiveFactor"] = [float(c) for c in look.emissive]
+    if look and look.transmission > 0:
+        mat["extensions"] = {TRANSMISSION: {"transmissionFactor": look.transmission}}
     return mat
 
 

@@ -188,6 +188,8 @@ def _body(parent_el, link, pose: np.ndarray, paths) -> ET.Element:
 
 def _geom_attrs(geom: Geom, mesh: str, name: str) -> dict[str, str]:
     attrs = {"name": name, "class": "collision"}
+    if geom.friction is not None:
+        attrs["friction"] = fmt(geom.friction, *DEFAULT_FRICTION[1:])
     if geom.kind in ("convex", "mesh"):
         return {**attrs, "type": "mesh", "mesh": mesh}
     x, y, z, w = quaternion_xyzw(geom.pose[:3, :3])

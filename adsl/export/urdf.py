@@ -25,6 +25,7 @@ inertia tensor about it, in the link frame. A part weighs its own density
 density that interpenetrate are weighed as their union.
 Everything is written in metres; ``units`` names the scene's unit.
 
+Friction from the parts' materials goes into PyBullet's ``<contact>`` extension.
 Collision geometry follows ``collision`` (:mod:`adsl.export.collision`):
 ``"auto"`` writes exact boxes, cylinders and spheres where the parts are
 such, and convex pieces elsewhere; the sidecar JSON counts them.
@@ -40,7 +41,7 @@ import re
 import shutil
 import tempfile
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -50,6 +51,7 @@ from adsl.export._prepare import scene_for_export, unit_scale
 from adsl.export.collision import Geom, check_mode, geom_counts, part_geoms
 from adsl.export.lint import lint_urdf
 from adsl.export.mesh import Piece, material_name, obj_and_mtl, stl_bytes
+from adsl.materials import MATERIALS
 from adsl.scene import DEFAULT_DENSITY, ROOT_LINK, Scene
 
 __all__ = ["export_urdf", "to_urdf", "build_model", "model_for", "DEFAULT_EFFORT", "DEFAULT_VELOCITY"]
@@ -163,6 +165,7 @@ class UrdfModel:
     joints: list[UrdfJoint]
     link_names: dict[str, str]  # DSL link -> URDF link it was merged into
     link_frames: dict[str, str]  # URDF link -> DSL link whose frame it uses
+    default_density_parts: list[str] = field(default_factory=list)  # parts weighed at the export's density
 
     @property
     def collision_counts(self) -> dict[str, int]:
@@ -228,7 +231,10 @@ def build_model(
             unit = None
             if part.primitive is not None:
                 unit = np.diag([scale, scale, scale, 1.0]) @ to_link @ part.primitive
-            links[owner].geoms += part_geoms(part.path, part.kind, unit, local, part.faces, collision)
+            geoms = part_geoms(part.path, part.kind, unit, local, part.faces, collision)
+            if part.material is not None:
+                geoms = [replace(g, friction=MATERIALS[part.material].friction) for g in geoms]
+            links[owner].geoms += geoms
     for link in links.values():
         _mass_properties(link)
         if collision == "mesh" and link.pieces:
@@ -279,6 +285,7 @@ def build_model(
         joints=joints,
         link_names={link: urdf_name[body[link]] for link in body},
         link_frames={urdf: dsl for dsl, urdf in urdf_name.items()},
+        default_density_parts=[p.path for p in scene.parts if p.density is None],
     )
 
 
@@ -416,6 +423,7 @@ def sidecar_json(model: UrdfModel) -> bytes:
             "link_frames": model.link_frames,
             "collision": model.collision_counts,
             "mass_kg": round(model.mass, 6),
+            "default_density_parts": model.default_density_parts,
         },
         indent=2,
     ).encode("utf-8")
@@ -445,6 +453,10 @@ def urdf_xml(model: UrdfModel, mesh_files: dict[str, tuple[str, list[str | None]
             ET.SubElement(material, "color", rgba=fmt(*color, alpha))
             for i, (geom, rel) in enumerate(zip(link.geoms, collision_file, strict=True)):
                 _collision_xml(el, f"{link.name}_collision_{i}", geom, rel)
+            friction = [g.friction for g in link.geoms if g.friction is not None]
+            if friction:  # PyBullet's extension (one value per link): the most common among the geoms
+                contact = ET.SubElement(el, "contact")
+                ET.SubElement(contact, "lateral_friction", value=fmt(max(set(friction), key=friction.count)))
     for j in model.joints:
         el = ET.SubElement(robot, "joint", name=j.name, type=j.joint_type)
         ET.SubElement(el, "origin", xyz=fmt(*j.origin[:3, 3]), rpy=fmt(*rpy(j.origin[:3, :3])))

@@ -58,6 +58,7 @@ class PartStyle:
     rgb: tuple[float, float, float]  # display colour in [0, 1]
     alpha: float
     id_rgb: tuple[int, int, int] = (0, 0, 0)  # parts-mode colour
+    look: tuple = (0.0, 0.8, None)  # (metalness, roughness, emissive rgb or None) from a material preset
 
 
 @dataclass
@@ -236,16 +237,18 @@ def _is_closed_outward(style: PartStyle) -> bool:
     return bool(np.einsum("ij,ij->i", tri[:, 0], np.cross(tri[:, 1], tri[:, 2])).sum() > 0)
 
 
-def _node(pyrender, name, arrays, pose, *, translucent: bool, double_sided: bool):
+def _node(pyrender, name, arrays, pose, *, translucent: bool, double_sided: bool, look=(0.0, 0.8, None)):
     positions, normals, colors = arrays
     # Colours ride on the vertices over one white material, so parts of any
-    # colour can share a draw call; the shader multiplies them in linear space.
+    # colour and the same look share a draw call; the shader multiplies them in linear space.
+    metalness, roughness, emissive = look
     material = pyrender.MetallicRoughnessMaterial(
         baseColorFactor=[1.0, 1.0, 1.0, 1.0],
-        metallicFactor=0.0,
-        roughnessFactor=0.8,
+        metallicFactor=metalness,
+        roughnessFactor=roughness,
         alphaMode="BLEND" if translucent else "OPAQUE",
         doubleSided=double_sided,
+        emissiveFactor=None if emissive is None else [float(e) for e in emissive],
     )
     primitive = pyrender.Primitive(
         positions=positions, normals=normals, color_0=colors, material=material,
@@ -266,30 +269,28 @@ def part_nodes(
     With ``floor_z``, whatever lies under that height is drawn buried.
     """
     out = []
-    merged: dict[bool, list] = {True: [], False: []}
+    merged: dict[tuple, list] = {}
     for style in styles:
         if not len(style.faces):
             continue
         double_sided = not _is_closed_outward(style)
         translucent = style.alpha < 1.0
         if merge_opaque and not translucent:
-            merged[double_sided].append(_part_arrays(style, np.zeros(3), floor_z))
+            merged.setdefault((double_sided, style.look), []).append(_part_arrays(style, np.zeros(3), floor_z))
             continue
         center = (style.vertices.min(axis=0) + style.vertices.max(axis=0)) / 2.0
         pose = np.eye(4)
         pose[:3, 3] = center
         node = _node(
             pyrender, style.path, _part_arrays(style, center, floor_z), pose,
-            translucent=translucent, double_sided=double_sided,
+            translucent=translucent, double_sided=double_sided, look=style.look,
         )
         out.append((node, style))
-    for double_sided, chunks in merged.items():
-        if chunks:
-            arrays = tuple(np.concatenate(column) for column in zip(*chunks, strict=False))
-            name = "_opaque_parts_2sided" if double_sided else "_opaque_parts"
-            out.append(
-                (_node(pyrender, name, arrays, np.eye(4), translucent=False, double_sided=double_sided), None)
-            )
+    for i, ((double_sided, look), chunks) in enumerate(sorted(merged.items(), key=lambda kv: repr(kv[0]))):
+        arrays = tuple(np.concatenate(column) for column in zip(*chunks, strict=False))
+        name = ("_opaque_parts_2sided" if double_sided else "_opaque_parts") + (f"_{i}" if i else "")
+        out.append((_node(pyrender, name, arrays, np.eye(4), translucent=False, double_sided=double_sided,
+                          look=look), None))
     return out
 
 

@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from adsl.errors import DslArgumentError, DslLookupError
+from adsl.materials import MATERIALS
 from adsl.render._gl import load_pyrender, run_on_gl_thread
 from adsl.render._scene import GlScene, PartStyle, build_gl_scene, gizmo_extent, ground_for
 from adsl.render.camera import Framing, frame_points, orbit_azimuths, orbit_direction, orbit_pose
@@ -193,7 +194,11 @@ def _styles(scene: Scene, highlighted: list[str], background) -> list[PartStyle]
         rgb, alpha = part.color, part.alpha
         if highlighted:
             rgb, alpha = (HIGHLIGHT_RGB, 1.0) if part.path in lit else (GHOST_RGB, GHOST_ALPHA)
-        styles.append(PartStyle(part.path, part.vertices, part.faces, rgb, alpha, id_rgb))
+        look = (0.0, 0.8, None)
+        if part.material is not None and not highlighted:
+            preset = MATERIALS[part.material]
+            look = (preset.metalness, preset.roughness, preset.emissive if any(preset.emissive) else None)
+        styles.append(PartStyle(part.path, part.vertices, part.faces, rgb, alpha, id_rgb, look))
     return styles
 
 

@@ -110,8 +110,11 @@ def register(mcp: MCPServer, app: App) -> None:
                 links=[link.name for link in scene.links], joints=joint_infos(scene), nodes=page,
                 nodes_truncated=len(listed) - len(page), next_offset=nxt,
             )
+            from adsl.materials import mass_note
+
+            model.mass_kg, mass_text = mass_note(scene)
             lines = [f"{asset_id} v{rec.version} {scene.label!r}: {len(scene.parts)} parts, "
-                     f"{scene.triangle_count} triangles, links {model.links}"]
+                     f"{scene.triangle_count} triangles, links {model.links}; {mass_text}"]
             for n in page[:60]:
                 depth = n.path.count("/")
                 tag = f"{n.kind}, link {n.link}" if n.is_part else f"group of {n.parts}"

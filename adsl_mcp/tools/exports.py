@@ -63,6 +63,9 @@ def register(mcp: MCPServer, app: App) -> None:
                                         mime_type=MIME.get(path.suffix.lower(), "application/octet-stream"),
                                         bytes=path.stat().st_size))
             model = ExportResult(asset_id=asset_id, version=rec.version, format=format, files=files)
+            if format in ("urdf", "mjcf"):
+                side = _sidecar(out.files)
+                model.collision, model.mass_kg = side.get("collision"), side.get("mass_kg")
             links = [ResourceLink(type="resource_link", name=f.name, uri=f.uri, mime_type=f.mime_type, size=f.bytes)
                      for f in files]
             text = f"{asset_id} v{rec.version} exported as {format}: " + ", ".join(
@@ -70,18 +73,25 @@ def register(mcp: MCPServer, app: App) -> None:
             if len(files) > 12:
                 text += f", ... {len(files) - 12} more"
             if format in ("urdf", "mjcf"):
-                text += "\n" + sim_summary(out.files) + "\n" + urdf_names(out.files)
+                text += "\n" + sim_summary(side) + "\n" + urdf_names(out.files)
             return respond(model, text, links)
 
 
-def sim_summary(files: list[Path]) -> str:
-    """Collision geoms by kind and the total mass, from the bundle's sidecar JSON."""
+def _sidecar(files: list[Path]) -> dict:
     sidecar = next((p for p in files if p.name.endswith(".joint_states.json")), None)
-    if sidecar is None:
-        return "collision: unknown (no sidecar)"
-    data = json.loads(sidecar.read_text("utf-8"))
-    counts = ", ".join(f"{n} {kind}" for kind, n in data.get("collision", {}).items()) or "none"
-    return f"collision geoms: {counts}; total mass {data.get('mass_kg', 0):.3g} kg"
+    return json.loads(sidecar.read_text("utf-8")) if sidecar is not None else {}
+
+
+def sim_summary(side: dict) -> str:
+    """Collision geoms by kind, the total mass and (once) the parts weighed at the default density."""
+    counts = ", ".join(f"{n} {kind}" for kind, n in side.get("collision", {}).items()) or "unknown"
+    text = f"collision geoms: {counts}; total mass {side.get('mass_kg', 0):.3g} kg"
+    unset = side.get("default_density_parts", [])
+    if unset:
+        names = ", ".join(unset[:3]) + (f" and {len(unset) - 3} more" if len(unset) > 3 else "")
+        text += (f"; {len(unset)} parts weigh the default 1000 kg/m^3 (no material or density): {names}; "
+                 "give them material= or set_density")
+    return text
 
 
 def urdf_names(files: list[Path]) -> str:
