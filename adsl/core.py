@@ -21,6 +21,7 @@ from adsl.bounds import (
     shape_size,
     shape_support,
 )
+from adsl.contact import drop_onto
 from adsl.curves import spline_points
 from adsl.joints import Joint
 from adsl.layout import (
@@ -91,6 +92,7 @@ __all__ = [
     "shape_aabb", "shape_min", "shape_max", "shape_size", "shape_center", "shape_anchor",
     "shape_support", "shape_bounds_along", "shape_extent_along",
     # placement and layouts
+    "drop_onto",
     "align_centers", "align_anchors", "place_on_axis", "offset_from",
     "distribute_along_axis", "stack_shapes", "grid_shapes", "radial_shapes",
     # exporters (URDF and GLB load adsl.export on first call)

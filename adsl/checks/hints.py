@@ -12,7 +12,7 @@ import re
 
 import numpy as np
 
-__all__ = ["fmt", "name_of", "place_hint", "separation", "side_words", "unpenetrate_hint"]
+__all__ = ["drop_hint", "fmt", "name_of", "place_hint", "separation", "side_words", "unpenetrate_hint"]
 
 _AXES = "xyz"
 # (word when a is on the negative side, word when on the positive side)
@@ -86,6 +86,13 @@ def place_hint(a: str, b: str, axis: int, a_positive: bool, gap: float | None = 
     return f"place_on_axis({na}, {nb}, axis='{sign}{_AXES[axis]}'{extra})"
 
 
+def drop_hint(a: str, b: str, axis: int, positive: bool) -> str:
+    """``drop_onto`` call sliding ``a`` along the signed ``axis`` until its
+    surface meets ``b``'s (real surfaces, not boxes)."""
+    na, nb = names(a, b)
+    return f"drop_onto({na}, {nb}, axis='{'+' if positive else '-'}{_AXES[axis]}')"
+
+
 def anchors_for(axis: int, a_positive: bool) -> tuple[str, str]:
     """(anchor of a, anchor of b) that meet when a sits on that side of b."""
     lo, hi = {0: ("left", "right"), 1: ("front", "back"), 2: ("bottom", "top")}[axis]
@@ -116,7 +123,9 @@ def gap_hint(
     if move is None or not np.any(move):
         return msg, f"Move {na} toward {nb} by {fmt(dist, tol)}, or make it larger so they meet."
     offset = tuple(round(float(v), 6) + 0.0 for v in move)
-    return msg, (f"translate_shape({na}, {offset}) brings its nearest point onto {nb}; "
+    k = int(np.argmax(np.abs(move)))  # their boxes overlap: a sloped, curved or rotated surface
+    return msg, (f"{drop_hint(a, b, k, bool(move[k] > 0))} slides it until the surfaces touch; or "
+                 f"translate_shape({na}, {offset}) brings its nearest point onto {nb}; "
                  "or make it larger so they meet.")  # fmt: skip
 
 

@@ -14,6 +14,7 @@ from adsl.checks import moves
 from adsl.checks.context import DEEP_OVERLAP, Context, listing
 from adsl.checks.hints import (
     anchors_for,
+    drop_hint,
     fmt_volume,
     gap_hint,
     name_of,
@@ -110,7 +111,8 @@ def _close_gap(ctx: Context, node, near: str, b_leaves, offset: np.ndarray) -> s
                 f"(moving it would pull it off what holds it): "
                 f"{moves.scale_statement(node.path, scale, centre)}")
     return (f"Move it against {near} (exactly, along the nearest points): "
-            f"{moves.Move(node.path, tuple(offset)).code()}")
+            f"{moves.Move(node.path, tuple(offset)).code()}; or in the program "
+            f"{drop_hint(node.path, near, k, bool(offset[k] > 0))}, which follows sloped and curved surfaces")
 
 
 def check_supported_by(ctx: Context) -> Verdict:
@@ -152,14 +154,16 @@ def check_supported_by(ctx: Context) -> Verdict:
             down = np.zeros(3)
             down[k] = -s
             t = moves.advance(geo, list(node.leaves), [j], down, 2 * gap + ctx.tol, ctx.tol)
+            drop = drop_hint(node.path, other, k, s < 0)
             hint = (f"Rest it on {other}'s surface (exactly {ctx.f(t)} along {'-' if s > 0 else '+'}{c.axis[1]}): "
-                    f"{moves.Move(node.path, tuple(down * t)).code()}" if t is not None else
+                    f"{moves.Move(node.path, tuple(down * t)).code()}, or {drop} in the program" if t is not None else
                     f"Rest it on the support with {place_hint(node.path, other, k, s > 0)} "
-                    "(or stack_shapes for a pile).")  # fmt: skip
+                    f"(or stack_shapes for a pile); {drop} meets its real surface where it is sloped or curved.")  # fmt: skip
         else:
             msg = (f"{node.path} sinks {ctx.f(-gap)} into {other} "
                    f"(its lowest point along {c.axis} is below {other}'s surface)")
-            hint = f"Rest it on the surface with {place_hint(node.path, other, k, s > 0)}."
+            hint = (f"Rest it on the surface with {place_hint(node.path, other, k, s > 0)}, or with "
+                    f"{drop_hint(node.path, other, k, s < 0)} where that surface is sloped or curved.")
         failures.append((gap, msg, hint, [node.path, other]))
     return _first_failure(ctx, failures, len(a_nodes), f"|gap| <= {ctx.f(ctx.tol)} with overlapping footprints",
                           f"{listing([n.path for n in a_nodes])} rest{'s' if len(a_nodes) == 1 else ''} on {c.b}.",
