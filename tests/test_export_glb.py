@@ -37,14 +37,25 @@ def _json_chunk(data: bytes) -> dict:
 
 
 def _world_vertices(loaded: trimesh.Scene) -> dict[str, np.ndarray]:
-    """Per mesh node: vertices in aDSL world coordinates."""
+    """Per mesh node: its triangles' corners in aDSL world coordinates (a
+    vertex on a crease is stored once per normal, so compare corners)."""
     back = np.linalg.inv(Z_TO_Y)
     out = {}
     for node in loaded.graph.nodes_geometry:
         matrix, geometry = loaded.graph[node]
-        v = trimesh.transform_points(loaded.geometry[geometry].vertices, back @ matrix)
-        out[node] = v
+        mesh = loaded.geometry[geometry]
+        out[node] = trimesh.transform_points(mesh.vertices, back @ matrix)[mesh.faces]
     return out
+
+
+def _accessor(data: bytes, doc: dict, index: int) -> np.ndarray:
+    """A float VEC3 accessor's values from the GLB's binary chunk."""
+    length = struct.unpack_from("<I", data, 12)[0]
+    binary = data[20 + length + 8 :]
+    acc = doc["accessors"][index]
+    view = doc["bufferViews"][acc["bufferView"]]
+    start = view["byteOffset"] + acc.get("byteOffset", 0)
+    return np.frombuffer(binary, dtype="<f4", count=3 * acc["count"], offset=start).reshape(-1, 3)
 
 
 @needs(HAVE_VALIDATOR, "node or node_modules/gltf-validator missing (npm ci)")
@@ -85,7 +96,7 @@ def test_round_trip_keeps_names_geometry_and_colours(tmp_path, name):
     world = _world_vertices(loaded)
     assert sorted(world) == sorted(scene.paths)
     for part in scene.parts:
-        assert np.allclose(world[part.path], part.vertices, atol=1e-6)
+        assert np.allclose(world[part.path], part.vertices[part.faces], atol=1e-6)
         material = loaded.geometry[loaded.graph[part.path][1]].visual.material
         rgba = np.asarray(material.baseColorFactor, dtype=float) / 255
         assert np.allclose(rgba, (*part.color, part.alpha), atol=1 / 255)
@@ -153,7 +164,7 @@ def test_link_nodes_carry_joints_a_viewer_can_pose(name):
     world = _world_vertices(loaded)
     posed = scene.posed(values)
     for part in posed.parts:
-        assert np.allclose(world[part.path], part.vertices, atol=1e-5), part.path
+        assert np.allclose(world[part.path], part.vertices[part.faces], atol=1e-5), part.path
 
 
 def test_glb_bytes_is_deterministic_and_file_matches():
@@ -171,3 +182,35 @@ def test_millimetre_scene_is_scaled_to_metres_at_the_root():
     assert np.allclose(loaded.extents, np.abs(Z_TO_Y[:3, :3] @ (scene.bounds[1] - scene.bounds[0])), atol=1e-6)
     with pytest.raises(ValueError, match="units 'furlong' is not one of"):
         glb_bytes(replace(scene, units="furlong"))
+
+
+def test_normals_are_smooth_on_curves_and_split_at_creases():
+    from adsl import Asset, Cube, Cylinder, Sphere
+
+    asset = Asset("Shapes")
+    asset.attach_part("box", Cube(0.2, center=(1, 0, 0.1)))
+    asset.attach_part("ball", Sphere(0.1, center=(0, 0, 0.1)))
+    asset.attach_part("can", Cylinder(0.1, height=0.2, center=(-1, 0, 0.1)))
+    data = glb_bytes(asset)
+    doc = _json_chunk(data)
+    meshes = {m["name"]: m["primitives"][0]["attributes"] for m in doc["meshes"]}
+    got = {}
+    for name, attributes in meshes.items():
+        normal, position = (_accessor(data, doc, attributes[k]) for k in ("NORMAL", "POSITION"))
+        assert len(normal) == len(position)
+        assert np.allclose(np.linalg.norm(normal, axis=1), 1, atol=1e-5)
+        got[name] = position.astype(float), normal.astype(float)
+    # the box: each corner once per face, normals along the axes
+    position, normal = got["box"]
+    assert len(position) == 24 and np.allclose(np.abs(normal).max(axis=1), 1, atol=1e-6)
+    # the ball: one vertex each, normals radial
+    position, normal = got["ball"]
+    radial = position - (0, 0, 0.1)
+    radial /= np.linalg.norm(radial, axis=1, keepdims=True)
+    assert np.degrees(np.arccos(np.clip(np.einsum("ij,ij->i", normal, radial), -1, 1))).max() < 2
+    # the can: the side smooth (horizontal radial normals), rims split, caps flat
+    position, normal = got["can"]
+    side = np.abs(normal[:, 2]) < 1e-6
+    assert np.allclose(np.abs(normal[~side, 2]), 1)
+    ring = position[side, :2] - (-1, 0)
+    assert np.allclose(normal[side, :2], ring / np.linalg.norm(ring, axis=1, keepdims=True), atol=1e-2)

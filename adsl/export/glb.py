@@ -37,8 +37,10 @@ Node structure
   (``door/panel`` becomes ``doorpanel``), so viewers should key parts by
   ``userData.adsl.path``.
 
-Meshes carry positions and indices only (no normals): glTF viewers then
-shade each triangle flat, which is what CAD-like solids want. Each part gets
+Meshes carry positions, normals and indices. The normals are smooth across
+curved surfaces and split at creases (:mod:`adsl.shading`): a vertex on a
+box edge or a rim is stored once per face direction, so viewers shade a lathe
+or a sphere smoothly and keep edges sharp. Each part gets
 a material with its colour (``baseColorFactor``, the DSL's RGB values as
 given; glTF reads them as linear, as Blender's base colour does), metallic 0,
 and ``alphaMode: BLEND`` when its alpha is below 1. A part with a material
@@ -61,6 +63,7 @@ from adsl.export._prepare import scene_for_export, unit_scale
 from adsl.export.mesh import material_name
 from adsl.materials import MATERIALS
 from adsl.scene import ROOT_LINK, Scene
+from adsl.shading import split_by_normals
 
 __all__ = ["export_glb", "glb_bytes", "Y_UP_ROTATION"]
 
@@ -163,7 +166,12 @@ class _GlbWriter:
         self.bin.extend(data)
         return len(self.buffer_views) - 1
 
-    def _primitive(self, vertices: np.ndarray, faces: np.ndarray) -> dict:
+    def _primitive(self, vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray) -> dict:
+        n = np.ascontiguousarray(normals, dtype="<f4")
+        self.accessors.append(
+            {"bufferView": self._view(n.tobytes(), _ARRAY_BUFFER), "componentType": _FLOAT, "count": len(n),
+             "type": "VEC3"}
+        )
         v = np.ascontiguousarray(vertices, dtype="<f4")
         pos = self._view(v.tobytes(), _ARRAY_BUFFER)
         self.accessors.append(
@@ -187,7 +195,8 @@ class _GlbWriter:
                 "type": "SCALAR",
             }
         )
-        return {"attributes": {"POSITION": len(self.accessors) - 2}, "indices": len(self.accessors) - 1}
+        count = len(self.accessors)
+        return {"attributes": {"POSITION": count - 2, "NORMAL": count - 3}, "indices": count - 1}
 
     # -- document ------------------------------------------------------
     def build(self) -> bytes:
@@ -229,8 +238,9 @@ class _GlbWriter:
             if part is not None:
                 # Stored in the frame of the node's link (the part's, unless the
                 # scene's paths and links disagree), so the world pose is exact.
-                local = apply(np.linalg.inv(self.frames[node.link]), part.vertices)
-                prim = self._primitive(local, part.faces)
+                to_link = np.linalg.inv(self.frames[node.link])
+                vertices, faces, normals = split_by_normals(part.vertices, part.faces)
+                prim = self._primitive(apply(to_link, vertices), faces, normals @ to_link[:3, :3].T)
                 key = (*part.color, part.alpha, part.material)
                 if key not in material_index:
                     material_index[key] = len(materials)

@@ -17,6 +17,7 @@ from adsl.render._gl import load_pyrender
 from adsl.render.camera import Framing, look_at, orbit_direction
 from adsl.render.colors import srgb_to_linear
 from adsl.scene import Scene
+from adsl.shading import corner_normals
 
 __all__ = [
     "PartStyle", "GlScene", "Ground", "build_gl_scene", "part_nodes", "ground_for", "ground_radii",
@@ -145,18 +146,18 @@ def ground_radii(scene: Scene) -> tuple[float, float, float]:
     return ground.z, ground.inner, ground.outer
 
 
-def _flat_triangles(vertices: np.ndarray, faces: np.ndarray, center: np.ndarray):
-    """(m, 3, 3) corners relative to ``center`` and (m, 3) unit face normals."""
+def _shaded_triangles(vertices: np.ndarray, faces: np.ndarray, center: np.ndarray):
+    """(m, 3, 3) corners relative to ``center`` and (m, 3, 3) unit corner
+    normals: smooth across curved surfaces, sharp at creases."""
     tri = (vertices - center)[faces].astype(np.float32)
-    normals = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
-    length = np.linalg.norm(normals, axis=1, keepdims=True)
-    normals = np.divide(normals, length, out=np.zeros_like(normals), where=length > 0)
-    return tri, normals
+    return tri, corner_normals(vertices, faces).astype(np.float32)
 
 
 def split_at_height(tri: np.ndarray, normals: np.ndarray, z: float):
     """Cut (m, 3, 3) triangles by the plane at height ``z``.
 
+    ``normals`` are per face (m, 3) or per corner (m, 3, 3); a corner made
+    by the cut gets the normal interpolated along the cut edge.
     Returns (triangles, normals, below): every triangle out lies wholly on
     one side, in the winding of the one it came from, and ``below`` flags
     those under the plane (a corner exactly on it counts as above).
@@ -178,14 +179,22 @@ def split_at_height(tri: np.ndarray, normals: np.ndarray, z: float):
         s = (z - p[:, 2]) / (q[:, 2] - p[:, 2])
         point = p + s[:, None] * (q - p)
         point[:, 2] = z
-        return point
+        return point, s[:, None]
 
-    ab, ac = crossing(a, b), crossing(a, c)
+    (ab, s_ab), (ac, s_ac) = crossing(a, b), crossing(a, c)
     pieces = np.concatenate([np.stack(x, axis=1) for x in ((a, ab, ac), (ab, b, c), (ab, c, ac))])
+    if n.ndim == 3:
+        na, nb, nc = np.moveaxis(np.take_along_axis(n, order[:, :, None], axis=1), 1, 0)
+        nab, nac = na + s_ab * (nb - na), na + s_ac * (nc - na)
+        nab /= np.maximum(np.linalg.norm(nab, axis=1, keepdims=True), 1e-12)
+        nac /= np.maximum(np.linalg.norm(nac, axis=1, keepdims=True), 1e-12)
+        piece_normals = np.concatenate([np.stack(x, axis=1) for x in ((na, nab, nac), (nab, nb, nc), (nab, nc, nac))])
+    else:
+        piece_normals = np.concatenate([n, n, n])
     whole = ~mixed
     return (
         np.concatenate([tri[whole], pieces]),
-        np.concatenate([normals[whole], n, n, n]),
+        np.concatenate([normals[whole], piece_normals.astype(normals.dtype)]),
         np.concatenate([count[whole] == 3, lone_under, ~lone_under, ~lone_under]),
     )
 
@@ -213,21 +222,21 @@ def _unlit_by_key(normals: np.ndarray) -> np.ndarray:
 
 
 def _part_arrays(style: PartStyle, center: np.ndarray, floor_z: float | None = None):
-    """Flat-shaded corners, normals and linear RGBA vertex colours of one part.
+    """Corners, smooth-with-creases normals and linear RGBA vertex colours of one part.
 
     With ``floor_z``, what lies under the floor is cut off and drawn in the
     buried colour, so a sunk part reads as sunk from any side."""
-    tri, normals = _flat_triangles(style.vertices, style.faces, center)
+    tri, normals = _shaded_triangles(style.vertices, style.faces, center)
     rgba = np.float32([*srgb_to_linear(style.rgb), style.alpha])
     if floor_z is None:
         colors = np.tile(rgba, (3 * len(tri), 1))
     else:
         tri, normals, below = split_at_height(tri, normals, floor_z - float(center[2]))
-        normals[below] = _unlit_by_key(normals[below])
+        normals[below] = _unlit_by_key(normals[below].reshape(-1, 3)).reshape(-1, 3, 3)
         buried = (1.0 - _BURIED_MIX) * np.asarray(style.rgb) + _BURIED_MIX * np.asarray(_BURIED_RGB)
         buried_rgba = np.float32([*srgb_to_linear(buried), style.alpha])
         colors = np.repeat(np.where(below[:, None], buried_rgba, rgba), 3, axis=0)
-    return tri.reshape(-1, 3), np.repeat(normals, 3, axis=0), colors
+    return tri.reshape(-1, 3), normals.reshape(-1, 3), colors
 
 
 def _is_closed_outward(style: PartStyle) -> bool:

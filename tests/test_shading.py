@@ -1,0 +1,105 @@
+"""Smooth shading with sharp creases: corner normals follow the true surface
+on curves, stay flat on faces and split at edges; the renderer uses them and
+its images of coarse meshes come closer to a fine mesh's than flat shading."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from adsl import *
+from adsl.evaluate import evaluate
+from adsl.shading import CREASE_DEGREES, corner_normals, split_by_normals
+
+
+def _mesh(shape, tolerance=0.005):
+    part = evaluate(shape, tolerance).parts[0]
+    return part.vertices, part.faces
+
+
+def _angle(a, b):
+    return np.degrees(np.arccos(np.clip(np.einsum("...k,...k->...", a, b), -1, 1)))
+
+
+def test_a_box_keeps_its_faces_flat_and_its_edges_sharp():
+    v, f = _mesh(Cube((1, 2, 3)))
+    n = corner_normals(v, f)
+    face = np.cross(v[f][:, 1] - v[f][:, 0], v[f][:, 2] - v[f][:, 0])
+    face /= np.linalg.norm(face, axis=1, keepdims=True)
+    assert _angle(n, face[:, None, :]).max() < 1e-9  # every corner has its own face's normal
+    sv, sf, sn = split_by_normals(v, f)
+    assert len(sv) == 24 and np.allclose(sv[sf], v[f])
+
+
+def test_round_surfaces_get_their_true_normals_and_rims_stay_sharp():
+    v, f = _mesh(Cylinder(0.5, height=1.0))
+    n = corner_normals(v, f)
+    corner = v[f]
+    side = np.abs(n[..., 2]) < 1e-9
+    radial = corner[..., :2] / np.linalg.norm(corner[..., :2], axis=-1, keepdims=True)
+    assert np.allclose(n[side][:, :2], radial[side], atol=1e-12)  # exactly radial on the side
+    assert np.allclose(np.abs(n[~side][:, 2]), 1.0)  # the caps flat: the rim is a crease
+    for shape, center in [(Sphere(0.3, center=(1, 2, 3)), np.array([1, 2, 3.0])),
+                          (Capsule(0.2, height=1.0), None), (Torus(1.0, 0.2), None)]:  # fmt: skip
+        v, f = _mesh(shape)
+        n = corner_normals(v, f)
+        if center is not None:
+            true = v[f] - center
+        elif shape.kind == "capsule":
+            p = v[f]
+            true = p - np.stack([np.zeros_like(p[..., 0])] * 2 + [np.clip(p[..., 2], -0.3, 0.3)], axis=-1)
+        else:
+            p = v[f]
+            ring = p.copy()
+            ring[..., 2] = 0
+            true = p - ring / np.linalg.norm(ring, axis=-1, keepdims=True)
+        true /= np.linalg.norm(true, axis=-1, keepdims=True)
+        assert _angle(n, true).max() < 2.5, shape  # well within a facet step (7.5 degrees) of the surface
+
+
+@pytest.mark.parametrize("crease", [10.0, CREASE_DEGREES])
+def test_the_crease_angle_decides_what_is_smoothed(crease):
+    v, f = _mesh(Cylinder(0.5, height=1.0), tolerance=0.05)  # 12 segments: 30 degrees per facet
+    sv, _, _ = split_by_normals(v, f, crease)
+    # below a facet step every facet is flat (3 copies of a rim vertex: two facets and the cap); else 2
+    assert len(sv) == (3 if crease < 30 else 2) * len(v)
+
+
+def test_a_sunk_part_split_at_the_floor_keeps_smooth_interpolated_normals():
+    from adsl.render._scene import split_at_height
+
+    v, f = _mesh(Sphere(0.3))
+    tri = v[f].astype(np.float32)
+    n = corner_normals(v, f).astype(np.float32)
+    pieces, normals, below = split_at_height(tri, n, 0.05)
+    assert normals.shape == pieces.shape
+    true = pieces / np.linalg.norm(pieces, axis=-1, keepdims=True)
+    assert _angle(normals, true).max() < 3.0  # cut corners interpolate between their ends
+    assert np.allclose(np.linalg.norm(normals, axis=-1), 1, atol=1e-5)
+
+
+def test_rendered_curves_come_closer_to_the_fine_mesh_than_flat_shading(monkeypatch):
+    import adsl.render._scene as scene_module
+    from adsl.render import render_views
+
+    shapes = Asset("Round")
+    shapes.attach_part("can", Cylinder(0.3, height=0.6, center=(-0.35, 0, 0.3)))
+    shapes.attach_part("ball", Sphere(0.3, center=(0.35, 0, 0.3)))
+
+    def image(tolerance):
+        views = render_views(evaluate(shapes, tolerance), views=1, size=160, elevation=20)
+        return np.asarray(views.images[0], dtype=float)[..., :3]
+
+    def error():
+        coarse, fine = image(0.005), image(0.0008)
+        on = fine.mean(axis=2) < 240
+        return np.abs(coarse - fine).mean(axis=2)[on].mean()
+
+    smooth = error()
+
+    def flat(v, f, *args):
+        face = np.cross(v[f][:, 1] - v[f][:, 0], v[f][:, 2] - v[f][:, 0])
+        return np.repeat((face / np.linalg.norm(face, axis=1, keepdims=True))[:, None], 3, axis=1)
+
+    monkeypatch.setattr(scene_module, "corner_normals", flat)
+    assert smooth < 0.75 * error()
