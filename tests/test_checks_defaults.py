@@ -271,7 +271,7 @@ def test_a_book_above_its_shelf_is_dropped_onto_it_not_pushed_to_the_wall():
     assert not v.passed
     # the wall is nearer, but the book hangs over the shelf: rest it there (exactly 0.036 down)
     assert v.hint == ("book floats 0.0360 above shelf (the nearest part, side_left, is 0.0100 away at its side): "
-                      "rest it on shelf's surface: "
+                      "rest it on shelf's surface (in a program, drop_onto(book, shelf, axis='-z')): "
                       "scene.attach_part('book', translate_shape(scene.detach_part('book'), (0.0, 0.0, -0.036)))")
 
 

@@ -27,7 +27,7 @@ def test_a_box_keeps_its_faces_flat_and_its_edges_sharp():
     face = np.cross(v[f][:, 1] - v[f][:, 0], v[f][:, 2] - v[f][:, 0])
     face /= np.linalg.norm(face, axis=1, keepdims=True)
     assert _angle(n, face[:, None, :]).max() < 1e-9  # every corner has its own face's normal
-    sv, sf, sn = split_by_normals(v, f)
+    sv, sf, _sn = split_by_normals(v, f)
     assert len(sv) == 24 and np.allclose(sv[sf], v[f])
 
 
@@ -71,7 +71,7 @@ def test_a_sunk_part_split_at_the_floor_keeps_smooth_interpolated_normals():
     v, f = _mesh(Sphere(0.3))
     tri = v[f].astype(np.float32)
     n = corner_normals(v, f).astype(np.float32)
-    pieces, normals, below = split_at_height(tri, n, 0.05)
+    pieces, normals, _below = split_at_height(tri, n, 0.05)
     assert normals.shape == pieces.shape
     true = pieces / np.linalg.norm(pieces, axis=-1, keepdims=True)
     assert _angle(normals, true).max() < 3.0  # cut corners interpolate between their ends

@@ -15,6 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from adsl.checks.hints import drop_hint
+
 __all__ = ["Move", "advance", "clear_overlap", "overlap_after", "reach", "touches_after"]
 
 _ADVANCE_STEPS = 64  # conservative-advancement iterations before giving up
@@ -210,8 +212,8 @@ def floating_plan(geo, tol: float, movers: list[int], path: str, main: list[int]
         where = geo.scene.parts[onto].path if onto is not None else nearest
         move = Move(path, tuple(offset))
         side = "" if where == nearest else f" (the nearest part, {nearest}, is {_fmt(dist, tol)} away at its side)"
-        return (f"{what} floats {_fmt(down, tol)} above {where}{side}: rest it on {where}'s surface: "
-                f"{move.code()}", move)  # fmt: skip
+        return (f"{what} floats {_fmt(down, tol)} above {where}{side}: rest it on {where}'s surface "
+                f"(in a program, {drop_hint(path, where, 2, False)}): {move.code()}", move)  # fmt: skip
     closing = geo.closing_move(*pair)
     n = float(np.linalg.norm(closing))
     if n > 0:

@@ -110,9 +110,9 @@ def _close_gap(ctx: Context, node, near: str, b_leaves, offset: np.ndarray) -> s
         return (f"Lengthen it by {ctx.f(abs(offset[k]))} towards {near}, keeping its other end where it is "
                 f"(moving it would pull it off what holds it): "
                 f"{moves.scale_statement(node.path, scale, centre)}")
-    return (f"Move it against {near} (exactly, along the nearest points): "
-            f"{moves.Move(node.path, tuple(offset)).code()}; or in the program "
-            f"{drop_hint(node.path, near, k, bool(offset[k] > 0))}, which follows sloped and curved surfaces")
+    return (f"Move it against {near} (exactly, along the nearest points; in a program "
+            f"{drop_hint(node.path, near, k, bool(offset[k] > 0))} follows sloped and curved surfaces): "
+            f"{moves.Move(node.path, tuple(offset)).code()}")
 
 
 def check_supported_by(ctx: Context) -> Verdict:
@@ -155,8 +155,8 @@ def check_supported_by(ctx: Context) -> Verdict:
             down[k] = -s
             t = moves.advance(geo, list(node.leaves), [j], down, 2 * gap + ctx.tol, ctx.tol)
             drop = drop_hint(node.path, other, k, s < 0)
-            hint = (f"Rest it on {other}'s surface (exactly {ctx.f(t)} along {'-' if s > 0 else '+'}{c.axis[1]}): "
-                    f"{moves.Move(node.path, tuple(down * t)).code()}, or {drop} in the program" if t is not None else
+            hint = (f"Rest it on {other}'s surface (exactly {ctx.f(t)} along {'-' if s > 0 else '+'}{c.axis[1]}; "
+                    f"in a program, {drop}): {moves.Move(node.path, tuple(down * t)).code()}" if t is not None else
                     f"Rest it on the support with {place_hint(node.path, other, k, s > 0)} "
                     f"(or stack_shapes for a pile); {drop} meets its real surface where it is sloped or curved.")  # fmt: skip
         else:
