@@ -266,9 +266,9 @@ class App:
     def render(
         self, asset_id: str, version: int | None = None, *, views: int = 8, elevation: float = 15.0,
         size: int = 512, mode: str = "shaded", joint_values: Mapping[str, float] | None = None,
-        highlight: Sequence[str] | None = None, composite: bool = True,
+        highlight: Sequence[str] | None = None, composite: bool = True, frame: str | None = None,
     ) -> Rendered:
-        """Render (or fetch the cached) views of a stored version."""
+        """Render (or fetch the cached) views of a stored version (``frame``: zoom onto a selector)."""
         rec = self.ok_version(asset_id, version)
         if mode not in RENDER_MODES:
             raise UserError(f"mode must be one of {', '.join(RENDER_MODES)}; got {mode!r}")
@@ -277,6 +277,8 @@ class App:
         highlight = list(highlight or [])
         params = dict(views=views, elevation=float(elevation), size=size, mode=mode,
                       joint_values=joint_values, highlight=highlight)
+        if frame:
+            params["frame"] = frame  # only when set: the keys of earlier renders stay valid
         key = "std" if params == dict(STANDARD_VIEWS, joint_values={}, highlight=[]) else _key(**params)
         folder = self.store.artifact_path(rec.asset_id, rec.version, "views" if key == "std" else f"views/{key}")
         meta_path = folder / "meta.json"
@@ -288,7 +290,7 @@ class App:
                 meta = self._reuse_render(content, folder)
             if meta is None:
                 fresh = _render(scene, folder, views=views, elevation=float(elevation), size=size, mode=mode,
-                                joint_values=joint_values or None, highlight=highlight or None)
+                                joint_values=joint_values or None, highlight=highlight or None, frame=frame or None)
                 legend = getattr(fresh, "legend", None)
                 meta = {"azimuths": [float(a) for a in fresh.azimuths], "count": len(fresh.images),
                         "legend": {k: [int(c) for c in rgb] for k, rgb in legend.items()} if legend else None}

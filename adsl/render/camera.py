@@ -34,22 +34,32 @@ class Framing:
     """Where every camera of one render call looks and from how far.
 
     All views share ``center``, ``distance`` and ``yfov``, so one scene unit
-    has the same size in every view. ``radius`` bounds everything drawn
-    (a sphere around ``center``) and sets the clipping planes.
+    has the same size in every view. ``radius`` bounds what is framed (a
+    sphere around ``center``); ``reach``, when set, bounds everything drawn
+    (a zoomed framing shows more than it frames, and the near plane cuts
+    away what lies in front of the framed parts); together they set the
+    clipping planes.
     """
 
     center: np.ndarray  # (3,) float, scene units
     radius: float  # scene units
     distance: float  # camera to center, scene units
     yfov: float  # radians
+    reach: float | None = None  # scene units; None: the same as radius
+
+    @property
+    def drawn_radius(self) -> float:
+        return self.radius if self.reach is None else max(self.radius, self.reach)
 
     @property
     def znear(self) -> float:
+        if self.reach is not None:  # zoomed: cut away what lies between the camera and the framed parts
+            return max(self.distance - 1.05 * self.radius, self.distance * 1e-3)
         return max(0.5 * (self.distance - self.radius), self.distance * 1e-3)
 
     @property
     def zfar(self) -> float:
-        return self.distance + 1.5 * self.radius
+        return self.distance + 1.5 * self.drawn_radius
 
 
 def frame_points(

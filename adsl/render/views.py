@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
 import math
 from collections.abc import Mapping, Sequence
@@ -43,6 +44,7 @@ class RenderedViews(Sequence):
     depths : list of (size, size) float32 in depth mode (camera distance along
         the view axis, scene units; 0 where nothing was hit), else None
     highlighted : the part paths drawn in the highlight colour
+    framed : the part paths the views are framed on (empty: the whole asset)
     """
 
     images: list
@@ -53,6 +55,7 @@ class RenderedViews(Sequence):
     legend: dict | None = None
     depths: list | None = None
     highlighted: tuple = field(default=())
+    framed: tuple = field(default=())
 
     def __len__(self) -> int:
         return len(self.images)
@@ -156,20 +159,21 @@ def _pose(scene: Scene, joint_values) -> Scene:
     return scene.posed(dict(joint_values))
 
 
-def match_parts(scene: Scene, highlight) -> list[str]:
+def match_parts(scene: Scene, highlight, argument: str = "highlight") -> list[str]:
     """Leaf part paths selected by ``highlight``, in scene order.
 
     ``highlight`` is one selector or a list of them, in the constraint
     checker's selector language (``table/leg_2``, ``table`` for everything
     under it, ``table/leg_*``, ``**/handle``). Raises ``DslLookupError`` naming
-    the closest paths when a selector matches nothing.
+    the closest paths when a selector matches nothing; messages call the
+    selectors by ``argument``.
     """
     from adsl.checks.select import PathIndex, SelectorError
 
     selectors = [highlight] if isinstance(highlight, str) else list(highlight)
     if not selectors or not all(isinstance(p, str) and p.strip("/ ") for p in selectors):
         raise DslArgumentError(
-            f"render_views: highlight must be a part path or selector like 'table/leg_*', got {highlight!r}"
+            f"render_views: {argument} must be a part path or selector like 'table/leg_*', got {highlight!r}"
         )
     index = PathIndex(scene.paths, scene.label)
     chosen: set[int] = set()
@@ -179,7 +183,7 @@ def match_parts(scene: Scene, highlight) -> list[str]:
         except SelectorError as exc:
             shown = ", ".join(map(repr, exc.closest)) or "(the scene has no parts)"
             raise DslLookupError(
-                f"render_views: highlight {selector!r} matches no part; closest paths: {shown}"
+                f"render_views: {argument} {selector!r} matches no part; closest paths: {shown}"
             ) from None
         for node in nodes:
             chosen.update(node.leaves)
@@ -202,7 +206,7 @@ def _styles(scene: Scene, highlighted: list[str], background) -> list[PartStyle]
     return styles
 
 
-def _framing(scene: Scene, azimuths, elevation: float, gizmo: bool) -> Framing:
+def _framing(scene: Scene, azimuths, elevation: float, gizmo: bool, focus: Sequence[str] = ()) -> Framing:
     """One framing for every view of the call, holding the asset, its
     ground disk (and the gizmo). It is the same in every mode, so shaded,
     parts and depth images of one asset line up pixel for pixel.
@@ -210,7 +214,10 @@ def _framing(scene: Scene, azimuths, elevation: float, gizmo: bool) -> Framing:
     The disk lies at z = 0; when that is farther from the asset than the
     floor's reach, the framing holds a rim of the same size at the edge of
     that reach instead, so the floor may leave the picture but the asset
-    keeps its size."""
+    keeps its size.
+
+    With ``focus`` (part paths) the views fill with those parts alone; the
+    rest is still drawn around them (the clipping planes reach everything)."""
     ground = ground_for(scene)
     (cx, cy), r1 = ground.center_xy, ground.outer
     theta = np.linspace(0.0, 2.0 * math.pi, 48, endpoint=False)
@@ -219,7 +226,13 @@ def _framing(scene: Scene, azimuths, elevation: float, gizmo: bool) -> Framing:
     if gizmo:
         points.append(gizmo_extent(scene))
     directions = np.array([orbit_direction(az, elevation) for az in azimuths])
-    return frame_points(np.vstack(points), directions)
+    everything = np.vstack(points)
+    if not focus:
+        return frame_points(everything, directions)
+    chosen = set(focus)
+    framing = frame_points(np.vstack([p.vertices for p in scene.parts if p.path in chosen]), directions)
+    reach = float(np.sqrt(((everything - framing.center) ** 2).sum(axis=1).max()))
+    return dataclasses.replace(framing, reach=max(reach, framing.radius))
 
 
 def _depth_image(depth: np.ndarray, framing: Framing, background) -> np.ndarray:
@@ -275,6 +288,7 @@ def render_views(
     highlight: str | Sequence[str] | None = None,
     background="white",
     gizmo: bool = False,
+    frame: str | Sequence[str] | None = None,
 ) -> RenderedViews:
     """Render ``views`` turntable images of an asset.
 
@@ -298,6 +312,9 @@ def render_views(
     background : colour name, "#rrggbb" or (r, g, b)
     gizmo : bool
         Draw an x/y/z axis triad (red/green/blue) in view 0.
+    frame : part path, container path or glob (or a list of them)
+        Zoom: frame the views on those parts instead of the whole asset (the
+        rest is still drawn, cut off at the image edges).
 
     Returns
     -------
@@ -338,8 +355,9 @@ def render_views(
             raise DslArgumentError(f"render_views: highlight needs mode='shaded', got mode={mode!r}")
         highlighted = match_parts(scene, highlight)
 
+    framed = match_parts(scene, frame, argument="frame") if frame is not None else []
     azimuths = orbit_azimuths(views)
-    framing = _framing(scene, azimuths, elevation, gizmo)
+    framing = _framing(scene, azimuths, elevation, gizmo, framed)
     styles = _styles(scene, highlighted, bg)
     gl = build_gl_scene(
         scene,
@@ -365,6 +383,7 @@ def render_views(
         legend=legend,
         depths=depths if mode == "depth" else None,
         highlighted=tuple(highlighted),
+        framed=tuple(framed),
     )
 
 

@@ -4,13 +4,15 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
+import numpy as np
 from mcp.server.mcpserver import Context, MCPServer
 from mcp.types import CallToolResult
 from pydantic import Field
 
 from adsl_mcp.app import App
 from adsl_mcp.errors import tool_errors
-from adsl_mcp.models import RenderResult
+from adsl_mcp.models import Frame, RenderResult
+from adsl_mcp.summaries import fmt_vec
 from adsl_mcp.tools._common import CACHES, Steps, in_thread, png_content, respond, version_uri
 from adsl_mcp.tools.programs import AssetId
 
@@ -25,6 +27,20 @@ def legend_note(parts: int, composite: bool) -> str:
     where = "on the right" if composite else "in the last image"
     listed = "" if keyed == parts else f" (the first {keyed}; the structured legend has all {parts})"
     return f"legend: numbers on the parts in the image, named in the key {where}{listed}"
+
+
+def _frame(app: App, asset_id: str, version: int, selector: str, pose: dict[str, float]) -> Frame:
+    """The parts ``selector`` framed (at the rendered pose) and their box."""
+    from adsl.render.views import match_parts
+
+    scene = app.scene(asset_id, version)
+    scene = scene.posed(pose) if pose else scene
+    chosen = set(match_parts(scene, selector, argument="frame"))
+    parts = [p for p in scene.parts if p.path in chosen]
+    lo = np.min([p.bounds[0] for p in parts], axis=0)
+    hi = np.max([p.bounds[1] for p in parts], axis=0)
+    return Frame(selector=selector, parts=len(parts), min=[round(float(x), 4) for x in lo],
+                 max=[round(float(x), 4) for x in hi])
 
 
 def _keyed_pngs(files, legend) -> list[bytes]:
@@ -59,15 +75,22 @@ def register(mcp: MCPServer, app: App) -> None:
             "Part paths or globs (like 'cabinet/door_*') drawn in orange, the rest ghosted "
             "(shaded mode only)."))] = None,
         composite: Annotated[bool, Field(description="One grid image of all views instead of one image each.")] = True,
+        frame: Annotated[str | None, Field(min_length=1, max_length=300, description=(
+            "Zoom: a part path, group or glob ('drawers/drawer_1/handle', 'lid', 'wheel_*') to fill the views "
+            "with instead of the whole asset; the rest is drawn around it, and what lies in front of it is "
+            "cut away."))] = None,
     ) -> Annotated[CallToolResult, RenderResult]:
-        """Render a stored version from several directions (optionally posed, part-coloured or with
-        parts highlighted). Images are cached per version; view PNGs are also resources."""
+        """Render a stored version from several directions (optionally posed, part-coloured, with
+        parts highlighted, or zoomed onto a part with frame). Images are cached per version; view
+        PNGs are also resources."""
         with tool_errors("render_views"):
             steps = Steps(ctx, 2)
             await steps(0, f"rendering {views} views at {size}px")
             rec = await in_thread(app.ok_version, asset_id, version)
             out = await in_thread(app.render, asset_id, rec.version, views=views, elevation=elevation, size=size,
-                                  mode=mode, joint_values=joint_values, highlight=highlight, composite=composite)
+                                  mode=mode, joint_values=joint_values, highlight=highlight, composite=composite,
+                                  frame=frame)
+            framed = await in_thread(_frame, app, asset_id, rec.version, frame, out.joint_values) if frame else None
             await steps(1, "encoding")
             if out.key == "std":
                 uris = [version_uri(asset_id, rec.version, f"views/{i}.png") for i in range(len(out.files))]
@@ -75,7 +98,7 @@ def register(mcp: MCPServer, app: App) -> None:
                 uris = [version_uri(asset_id, rec.version, f"views/{out.key}/{i}.png") for i in range(len(out.files))]
             model = RenderResult(asset_id=asset_id, version=rec.version, mode=mode, size=size, elevation=elevation,
                                  azimuths=out.azimuths, joint_values=out.joint_values, legend=out.legend,
-                                 view_uris=uris, composite=composite)
+                                 frame=framed, view_uris=uris, composite=composite)
             if composite or not out.legend:
                 images = [png_content(p.read_bytes()) for p in ([out.composite] if composite else out.files)]
             else:  # parts mode, one image a view: number the parts on each, and add the key
@@ -86,6 +109,11 @@ def register(mcp: MCPServer, app: App) -> None:
             text = (f"{asset_id} v{rec.version}: {count} view{'s' if count != 1 else ''} in {mode} mode "
                     f"at elevation {elevation:g} deg, azimuth{'s' if count != 1 else ''} "
                     f"{', '.join(f'{a:g}' for a in out.azimuths)}{pose}{grid}")
+            if framed is not None:
+                text += (f"\nframed on {framed.selector!r} ({framed.parts} part{'s' if framed.parts != 1 else ''}, "
+                         f"box min {fmt_vec(framed.min)} max {fmt_vec(framed.max)}, size "
+                         f"{fmt_vec(np.subtract(framed.max, framed.min))}); the rest of the asset is cut off at "
+                         "the image edges, and what lies in front of it is cut away")
             if out.legend:
                 text += "\n" + legend_note(len(out.legend), composite)
             return respond(model, text, images)
