@@ -112,6 +112,8 @@ def register(mcp: MCPServer, app: App) -> None:
         with resource_errors(f"{asset_id} v{n} robot.xml"):
             return app.export(asset_id, "mjcf", _version(n)).files[0].read_text("utf-8")
 
+    _register_typed_exports(mcp, app)  # before the catch-all templates below, which would match them too
+
     @mcp.resource(f"{V}/collision/{{mode}}/{{file}}", name="sim_bundle_file", title="URDF/MJCF with another collision mode",
                   mime_type="application/octet-stream")
     def sim_bundle_file(asset_id: str, n: str, mode: str, file: str) -> bytes:
@@ -130,8 +132,6 @@ def register(mcp: MCPServer, app: App) -> None:
         """Initial joint values and the DSL -> URDF link and joint name maps of the URDF export."""
         with resource_errors(f"{asset_id} v{n} robot.joint_states.json"):
             return _urdf_member(app, asset_id, _version(n), "robot.joint_states.json").decode("utf-8")
-
-    _register_typed_exports(mcp, app)  # before the catch-all templates below, which would match them too
 
     @mcp.resource(f"{V}/meshes/{{file}}", name="urdf_mesh", title="URDF link mesh",
                   mime_type="application/octet-stream")
@@ -175,20 +175,28 @@ def register(mcp: MCPServer, app: App) -> None:
 
 
 def _register_typed_exports(mcp: MCPServer, app: App) -> None:
-    """Each exported file under its own media type (OBJ and MTL as text, so hosts can show them),
-    for the mesh exports and for the URDF's link meshes."""
+    """Each exported file under its own media type (OBJ, MTL, URDF, MJCF and JSON as text, so
+    hosts can show them): the mesh exports, the robot bundles' link meshes, and the bundles
+    written with another collision mode."""
     for ext in ("obj", "mtl", "stl", "ply", "glb"):
-        export_file, link_mesh = _readers(app, ext)
+        export_file, link_mesh, other_mesh = _readers(app, ext)
         mime = MIME[f".{ext}"]
         mcp.resource(f"{V}/exports/scene.{ext}", name=f"export_{ext}", title=f"Exported scene.{ext}",
                      mime_type=mime)(export_file)
         if ext in ("obj", "mtl", "stl"):
             mcp.resource(f"{V}/meshes/{{folder}}/{{stem}}.{ext}", name=f"urdf_mesh_{ext}",
-                         title=f"URDF link mesh (.{ext})", mime_type=mime)(link_mesh)
+                         title=f"URDF/MJCF link mesh (.{ext})", mime_type=mime)(link_mesh)
+            mcp.resource(f"{V}/collision/{{mode}}/meshes/{{folder}}/{{stem}}.{ext}", name=f"sim_bundle_mesh_{ext}",
+                         title=f"URDF/MJCF link mesh (.{ext}) with another collision mode", mime_type=mime)(other_mesh)
+    for name in ("robot.urdf", "robot.xml", "robot.joint_states.json"):
+        mcp.resource(f"{V}/collision/{{mode}}/{name}", name=f"sim_bundle_{name.replace('.', '_')}",
+                     title=f"{name} with another collision mode",
+                     mime_type=MIME[name[name.rindex("."):]])(_bundle_text(app, name))
 
 
 def _readers(app: App, ext: str):
-    """Resource functions for ``exports/scene.<ext>`` and ``meshes/<folder>/<stem>.<ext>``."""
+    """Resource functions for ``exports/scene.<ext>``, ``meshes/<folder>/<stem>.<ext>`` and
+    ``collision/<mode>/meshes/<folder>/<stem>.<ext>``."""
     text = ext in TEXT_EXPORTS
 
     def export_file(asset_id: str, n: str) -> str | bytes:
@@ -203,7 +211,21 @@ def _readers(app: App, ext: str):
             data = _urdf_member(app, asset_id, _version(n), rel)
             return data.decode("utf-8") if text else data
 
-    return export_file, link_mesh
+    def other_mesh(asset_id: str, n: str, mode: str, folder: str, stem: str) -> str | bytes:
+        rel = f"meshes/{folder}/{stem}.{ext}"
+        with resource_errors(f"{asset_id} v{n} collision/{mode}/{rel}"):
+            data = _urdf_member(app, asset_id, _version(n), rel, mode)
+            return data.decode("utf-8") if text else data
+
+    return export_file, link_mesh, other_mesh
+
+
+def _bundle_text(app: App, name: str):
+    def bundle_file(asset_id: str, n: str, mode: str) -> str:
+        with resource_errors(f"{asset_id} v{n} collision/{mode}/{name}"):
+            return _urdf_member(app, asset_id, _version(n), name, mode).decode("utf-8")
+
+    return bundle_file
 
 
 def register_completions(mcp: MCPServer, app: App) -> None:

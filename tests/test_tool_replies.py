@@ -7,6 +7,7 @@ URIs, and the list of example programs.
 
 from __future__ import annotations
 
+import base64
 import json
 
 import pytest
@@ -226,3 +227,24 @@ def test_near_miss_names_the_line_and_passage():
         "The closest passage, at line 7, is 'shelf.attach_part(\"post_r\" , Cube'; it differs only in whitespace: "
         "the program has ' ' that yours lacks near 'art(\"post_r\" , Cube'")
     assert near_miss(program, "nothing like it at all") is None
+
+
+# -- 7. exported files are served under the media type their links give ---------
+TEXT_TYPES = ("model/obj", "text/plain", "application/xml", "application/json")
+
+
+@pytest.mark.parametrize("fmt, collision", [("obj", "auto"), ("stl", "auto"), ("urdf", "auto"), ("mjcf", "auto"),
+                                            ("urdf", "mesh")])
+async def test_every_exported_file_is_served_as_its_link_says(server, lamp, fmt, collision):
+    async with Client(server) as c:
+        r = await c.call_tool("export_asset", {"asset_id": lamp, "format": fmt, "collision": collision})
+        assert not r.is_error, text_of(r)
+        links = [b for b in r.content if b.type == "resource_link"]
+        assert len(links) == len(r.structured_content["files"]) >= 1
+        for link in links:
+            contents = (await c.read_resource(link.uri)).contents[0]
+            assert contents.mime_type == link.mime_type, link.uri
+            if link.mime_type in TEXT_TYPES:  # text formats are text resources, so hosts can show them
+                assert contents.text and len(contents.text.encode()) == link.size, link.uri
+            else:
+                assert len(base64.b64decode(contents.blob)) == link.size, link.uri
