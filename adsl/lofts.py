@@ -178,7 +178,8 @@ def _smooth_stack(sections: np.ndarray, z: np.ndarray, smooth: bool, tolerance: 
 
 
 def loft(profiles: Any, heights: Any, *, smooth: bool = True, center: Any = (0, 0, 0), axis: Any = "z",
-         wall: float | None = None, color: Any = (1, 1, 1), alpha: float | None = None):
+         wall: float | None = None, color: Any = (1, 1, 1), alpha: float | None = None,
+         material: str | None = None):
     """A solid through cross-sections ``profiles`` placed at ``heights`` along ``axis``.
 
     Parameters
@@ -242,7 +243,7 @@ def loft(profiles: Any, heights: Any, *, smooth: bool = True, center: Any = (0, 
     params = {"heights": z.tolist(), "smooth": smooth, "profiles": [p.describe() for p in sections]}
     if wall is not None:
         params["wall"] = float(wall)
-    return SolidLeaf("loft", params, MeshBody(f, build), placement(center, axis, f), color, alpha, f)
+    return SolidLeaf("loft", params, MeshBody(f, build), placement(center, axis, f), color, alpha, f, material)
 
 
 def _resample_heights(rings: np.ndarray, z: np.ndarray) -> np.ndarray:
@@ -268,7 +269,8 @@ def _path(path: Any, func: str) -> tuple[np.ndarray, bool]:
     return (p[:-1] if closed else p), closed
 
 
-def sweep(profile: Any, path: Any, *, color: Any = (1, 1, 1), alpha: float | None = None):
+def sweep(profile: Any, path: Any, *, color: Any = (1, 1, 1), alpha: float | None = None,
+          material: str | None = None):
     """``profile`` carried along the 3D polyline ``path``, kept perpendicular to it.
 
     Parameters
@@ -333,7 +335,7 @@ def sweep(profile: Any, path: Any, *, color: Any = (1, 1, 1), alpha: float | Non
         return man, prof.deviation(tolerance) * float(1 + stretch.max())
 
     params = {"path": pts.tolist(), "closed": closed, "profile": prof.describe()}
-    return SolidLeaf("sweep", params, MeshBody(f, build), np.eye(4), color, alpha, f)
+    return SolidLeaf("sweep", params, MeshBody(f, build), np.eye(4), color, alpha, f, material)
 
 
 def _check_folds(rings, d, pts, length, before, after, reach, closed, func):

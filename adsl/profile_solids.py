@@ -133,8 +133,8 @@ class SolidLeaf(Asset):
     """An Asset holding one profile solid (``kind`` is ``'extrude'``, ``'revolve'``, ``'loft'`` or ``'sweep'``)."""
 
     def __init__(self, kind: str, params: dict, body: MeshBody, local: np.ndarray, color: Any,
-                 alpha: Any, func: str) -> None:
-        super().__init__(label=func[:1].upper() + func[1:])
+                 alpha: Any, func: str, material: str | None = None) -> None:
+        super().__init__(label=func[:1].upper() + func[1:], material=material)
         eye = np.eye(4)
         eye.setflags(write=False)
         local = np.array(local, dtype=np.float64)
@@ -262,7 +262,8 @@ def _scale2(value: Any, func: str) -> tuple[float, float]:
 
 def extrude(profile: Any, height: float, *, scale_top: Any = 1.0, twist: float = 0.0,
             center: Any = (0, 0, 0), axis: Any = "z", wall: float | None = None,
-            color: Any = (1, 1, 1), alpha: float | None = None) -> Asset:
+            color: Any = (1, 1, 1), alpha: float | None = None,
+            material: str | None = None) -> Asset:
     """A prism: ``profile`` (xy) swept ``height`` along ``axis``, centred on ``center``.
 
     Parameters
@@ -305,7 +306,7 @@ def extrude(profile: Any, height: float, *, scale_top: Any = 1.0, twist: float =
     params = {"height": h, "scale_top": st[0] if st[0] == st[1] else list(st), "twist": tw, "profile": prof.describe()}
     if wall is not None:
         params["wall"] = float(wall)
-    return SolidLeaf("extrude", params, MeshBody(f, build), placement(center, axis, f), color, alpha, f)
+    return SolidLeaf("extrude", params, MeshBody(f, build), placement(center, axis, f), color, alpha, f, material)
 
 
 def _subdivided(section, longest: float):
@@ -331,7 +332,8 @@ def _wall_profile(profile: Any, wall: Any, func: str, *, axis_closes: bool) -> P
 
 # -- revolve --------------------------------------------------------------------------------
 def revolve(profile: Any, *, angle: float = 360.0, center: Any = (0, 0, 0), axis: Any = "z",
-            wall: float | None = None, color: Any = (1, 1, 1), alpha: float | None = None) -> Asset:
+            wall: float | None = None, color: Any = (1, 1, 1), alpha: float | None = None,
+            material: str | None = None) -> Asset:
     """A lathe: ``profile`` in the (r, z) half-plane turned ``angle`` degrees about ``axis``.
 
     Parameters
@@ -388,7 +390,7 @@ def revolve(profile: Any, *, angle: float = 360.0, center: Any = (0, 0, 0), axis
     if wall is not None:
         params["wall"] = float(wall)
     body = MeshBody(f, build, support if a == 360 else None)
-    return SolidLeaf("revolve", params, body, placement(center, axis, f), color, alpha, f)
+    return SolidLeaf("revolve", params, body, placement(center, axis, f), color, alpha, f, material)
 
 
 def _check_half_plane(pts: np.ndarray, func: str) -> None:

@@ -156,6 +156,21 @@ def test_profile_solids_work_with_layouts_booleans_and_transforms():
     assert vase.kind == "revolve" and vase.is_solid and "angle=360" in repr(vase)
 
 
+def test_profile_solids_take_colour_alpha_and_material():
+    from adsl.errors import AdslError
+
+    for make in (lambda **kw: extrude(Rectangle(0.1), 0.1, **kw), lambda **kw: revolve(vase_curve(), wall=0.004, **kw),
+                 lambda **kw: loft([Circle(0.05), Circle(0.03)], [0, 0.1], **kw),
+                 lambda **kw: sweep(Circle(0.01), [(0, 0, 0), (0, 0, 0.1)], **kw)):
+        part = evaluate(make(color=(0.5, 0.25, 0), alpha=0.5, material="ceramic")).parts[0]
+        assert part.color == (0.5, 0.25, 0.0) and part.alpha == 0.5 and part.material == "ceramic"
+        assert part.density == 2400.0
+        with pytest.raises(AdslError, match="unknown material 'marble'"):
+            make(material="marble")
+        with pytest.raises(AdslError, match="color"):
+            make(color=(2, 0, 0))
+
+
 def test_extrude_and_revolve_axis_and_center():
     up = extrude(Rectangle((0.2, 0.1)), 1.0, center=(1, 2, 3))
     assert shape_aabb(up)[0] == pytest.approx([0.9, 1.95, 2.5]) and shape_aabb(up)[1] == pytest.approx([1.1, 2.05, 3.5])
