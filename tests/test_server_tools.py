@@ -359,3 +359,21 @@ async def test_empty_asset_runs_but_fails_checks_and_cannot_export(server):
         assert "render failed" in r.content[0].text and len(r.content) == 1
         r = await c.call_tool("export_asset", {"asset_id": out["asset_id"], "format": "glb"})
         assert r.is_error and "internal error" not in r.content[0].text
+
+
+async def test_run_program_physics_flag_adds_mujoco_checks(server):
+    pytest.importorskip("mujoco")
+    source = ("from adsl import *\nbox = Asset('box')\nbox.attach_part('body', Cube((0.4, 0.3, 0.2), "
+              "center=(0, 0, 0.1), material='wood'))\nbox.attach_part('lid', Cube((0.4, 0.3, 0.02), "
+              "center=(0, 0, 0.21)))\nbox.revolute('lid', axis='-x', origin=(0, 0.15, 0.2), limit=(0, 1.5))\n"
+              "scene = box\n")
+    async with Client(server) as c:
+        plain = await c.call_tool("run_program", {"source": source, "render": False})
+        assert "sim_stands" not in json.dumps(plain.structured_content)
+        r = await c.call_tool("run_program", {"source": source, "render": False, "physics": True})
+        assert not r.is_error, r.content[0].text
+        text = json.dumps(r.structured_content)
+        assert "sim_stands" in text and "sim_joint" in text
+        r = await c.call_tool("inspect_asset", {"asset_id": r.structured_content["asset_id"]})
+        assert r.structured_content["mass_kg"] == pytest.approx(700 * 0.4 * 0.3 * 0.2 + 1000 * 0.4 * 0.3 * 0.02)
+        assert "1 of 2 parts have no material or density" in r.content[0].text

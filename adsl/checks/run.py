@@ -35,7 +35,18 @@ CHECKERS = {
     "joint_clearance": joints.check_joint_clearance,
     "attached": joints.check_attached,
     **{kind: relations.check_direction for kind in relations.DIRECTIONS},
+    **{kind: (lambda ctx, k=kind: _physics(k, ctx)) for kind in ("sim_stands", "sim_joint", "sim_contains")},
 }
+
+
+def _physics(kind: str, ctx: Context) -> Verdict:
+    """The MuJoCo checks, imported on first use (MuJoCo is an optional extra)."""
+    from adsl.checks import physics
+
+    try:
+        return getattr(physics, f"check_{kind}")(ctx)
+    except physics.PhysicsUnavailable as exc:
+        return ctx.verdict(False, f"{exc}.", parts=[], hint="Install the [sim] extra, or drop the sim_* checks.")
 
 
 def as_scene(asset_or_scene: Any) -> Scene:

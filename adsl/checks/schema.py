@@ -354,11 +354,41 @@ class Attached(_Base):
     )
 
 
+class SimStands(_Base):
+    """Physics (MuJoCo): dropped 1 cm onto a floor, joints locked at rest, the asset settles upright in place."""
+
+    kind: Literal["sim_stands"]
+    max_tilt_deg: float = Field(3.0, gt=0, le=90, description="allowed tilt after settling")
+    max_shift: Length | None = Field(None, gt=0, description="allowed sliding (scene units); default 5 mm")
+    seconds: float = Field(2.0, gt=0, le=10, description="simulated time")
+
+
+class SimJoint(_Base):
+    """Physics (MuJoCo): a position servo drives each matched joint through its range; it reaches every
+    target without pressing into other parts (a jam names the parts in contact)."""
+
+    kind: Literal["sim_joint"]
+    name: str = Field("*", min_length=1, description="joint name or glob; '*' is every joint")
+    samples: int = Field(6, ge=2, le=32, description="targets from the lower to the upper limit")
+
+
+class SimContains(_Base):
+    """Physics (MuJoCo): a small ball dropped above the container part comes to rest inside it (or on it)."""
+
+    kind: Literal["sim_contains"]
+    part: Selector
+    at: dict[str, Length] = Field(default_factory=dict, description="joint values first, e.g. {'drawer': 0.25}")
+    drop: tuple[Length, Length, Length] | None = Field(None, description="drop point; default above the part's centre")
+    radius: Length | None = Field(None, gt=0, description="ball radius; default min(2 cm, 15% of the part's width)")
+    mode: Literal["inside", "on"] = Field("inside", description="'inside': below its rim; 'on': on top (a shelf)")
+
+
 _MODELS = (
     Exists, Count, Contact, SupportedBy, Above, Below, LeftOf, RightOf, InFrontOf, Behind,
     Aligned, Inside, NoOverlap, Connected, Grounded, Stable, Symmetric, Size, EvenlySpaced,
-    Joint, JointMotion, JointClearance, Attached,
+    Joint, JointMotion, JointClearance, Attached, SimStands, SimJoint, SimContains,
 )  # fmt: skip
+PHYSICS_KINDS = ("sim_stands", "sim_joint", "sim_contains")  # need MuJoCo; off unless asked for
 KINDS: tuple[str, ...] = tuple(m.model_fields["kind"].annotation.__args__[0] for m in _MODELS)
 
 Constraint = Annotated[Union[_MODELS], Field(discriminator="kind")]  # type: ignore[valid-type]  # noqa: UP007

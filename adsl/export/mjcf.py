@@ -85,7 +85,8 @@ def to_mjcf(
     return mjcf_xml(model, mesh_paths(model, name), actuators=actuators, free_base=free_base).decode("utf-8")
 
 
-def mjcf_files(model: UrdfModel, stem: str, *, actuators: bool = True, free_base: bool = False) -> dict[str, bytes]:
+def mjcf_files(model: UrdfModel, stem: str, *, actuators: bool = True, free_base: bool = False,
+               servo_hz: float = SERVO_HZ) -> dict[str, bytes]:
     """``{relative path: bytes}`` of the bundle; the MJCF last (it names the others)."""
     files: dict[str, bytes] = {}
     paths = mesh_paths(model, stem)
@@ -100,11 +101,12 @@ def mjcf_files(model: UrdfModel, stem: str, *, actuators: bool = True, free_base
             if rel is not None:
                 files[rel] = stl_bytes([Piece(geom.part, geom.vertices, geom.faces, (1, 1, 1), 1.0)], link.name)
     files[stem + ".joint_states.json"] = sidecar_json(model)
-    files[stem + ".xml"] = mjcf_xml(model, paths, actuators=actuators, free_base=free_base)
+    files[stem + ".xml"] = mjcf_xml(model, paths, actuators=actuators, free_base=free_base, servo_hz=servo_hz)
     return files
 
 
-def mjcf_xml(model: UrdfModel, paths, *, actuators: bool = True, free_base: bool = False) -> bytes:
+def mjcf_xml(model: UrdfModel, paths, *, actuators: bool = True, free_base: bool = False,
+             servo_hz: float = SERVO_HZ) -> bytes:
     """The MJCF document for ``model``; ``paths`` is :func:`~adsl.export.urdf.mesh_paths`."""
     root = ET.Element("mujoco", model=model.name)
     ET.SubElement(root, "compiler", angle="radian", autolimits="true", meshdir=".")
@@ -133,7 +135,7 @@ def mjcf_xml(model: UrdfModel, paths, *, actuators: bool = True, free_base: bool
     for j in model.joints:
         children.setdefault(j.parent, []).append(j)
     links = {link.name: link for link in model.links}
-    servo = _servo_gains(model)
+    servo = servo_gains(model, servo_hz)
     base = model.links[0]
     base_el = _body(world, base, np.eye(4), paths)
     if free_base:
@@ -201,8 +203,8 @@ def _geom_attrs(geom: Geom, mesh: str, name: str) -> dict[str, str]:
     return {**attrs, "type": "sphere", "size": fmt(geom.size[0])}
 
 
-def _servo_gains(model: UrdfModel) -> dict[str, tuple[float, float]]:
-    """Joint -> (kp, damping): a critically damped servo of :data:`SERVO_HZ` on
+def servo_gains(model: UrdfModel, hz: float = SERVO_HZ) -> dict[str, tuple[float, float]]:
+    """Joint -> (kp, damping): a critically damped servo of ``hz`` on
     the mass (prismatic) or inertia about the axis (revolute) the joint moves."""
     frames = _zero_frames(model)
     links = {link.name: link for link in model.links}
@@ -213,7 +215,7 @@ def _servo_gains(model: UrdfModel) -> dict[str, tuple[float, float]]:
     def subtree(name: str) -> list[str]:
         return [name, *(n for child in below.get(name, []) for n in subtree(child))]
 
-    omega = 2 * math.pi * SERVO_HZ
+    omega = 2 * math.pi * hz
     gains = {}
     for j in model.joints:
         frame = frames[j.child]

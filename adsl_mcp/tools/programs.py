@@ -64,6 +64,8 @@ TEXT_PARTS = 25  # part lines in a run's text; past that, sibling parts are summ
 STDOUT_CHARS = 4000  # of the program's own output, in the text (the only place it is sent)
 
 ViewSize = Annotated[int, Field(ge=64, le=1024, description="Pixel size of each view in the composite.")]
+Physics = Annotated[bool, Field(description=(
+    "Also run the MuJoCo physics checks (sim_stands; sim_joint on every joint): slower, off by default."))]
 
 
 def register(mcp: MCPServer, app: App) -> None:
@@ -89,6 +91,7 @@ def register(mcp: MCPServer, app: App) -> None:
         name: Annotated[str | None, Field(max_length=120, description="Human name for a new asset.")] = None,
         render: Render = True,
         view_size: ViewSize = 512,
+        physics: Physics = False,
     ) -> Annotated[CallToolResult, RunResult]:
         """Execute an aDSL program in the sandbox and store it as a new version. Returns diagnostics
         (error type, line, hint) when it fails, else the part boxes, joints, the default checks
@@ -96,7 +99,7 @@ def register(mcp: MCPServer, app: App) -> None:
         A failed run is stored too (status failed) and returned with isError, so edit_program can fix it."""
         with tool_errors("run_program"):
             return await _run(app, ctx, source, asset_id=asset_id, name=name, parent=None,
-                              render=render, view_size=view_size)
+                              render=render, view_size=view_size, physics=physics)
 
     @mcp.tool(title="Edit and re-run a program", annotations=APPENDS, meta=viewer_meta())
     async def edit_program(
@@ -166,7 +169,7 @@ def register(mcp: MCPServer, app: App) -> None:
 
 
 async def _run(app: App, ctx: Context, source: str, *, asset_id: str | None, name: str | None,
-               parent: int | None, render: bool, view_size: int) -> CallToolResult:
+               parent: int | None, render: bool, view_size: int, physics: bool = False) -> CallToolResult:
     steps = Steps(ctx, 4 if render else 3)
     app.check_source(source)
     if asset_id is not None:
@@ -178,6 +181,13 @@ async def _run(app: App, ctx: Context, source: str, *, asset_id: str | None, nam
     ex = await in_thread(app.record_run, source, result, asset_id=asset_id, name=name, parent=parent,
                          progress=steps.threaded(1.0))
     await steps(2, "stored")
+    if physics and ex.ok:
+        from dataclasses import replace
+
+        await steps(2, "physics checks in MuJoCo")
+        sims = [{"kind": "sim_stands"}] + ([{"kind": "sim_joint", "name": "*"}]
+                                           if any(j.joint_type != "fixed" for j in ex.scene.joints) else [])
+        ex = replace(ex, report=await in_thread(app.check, ex.record.asset_id, sims, ex.record.version, True))
     return await finish_run(app, ex, steps, render=render, view_size=view_size)
 
 

@@ -1,0 +1,329 @@
+"""Physics checks in MuJoCo: the asset as a simulator sees it.
+
+Each builds the MJCF export's model in memory (the same bodies, masses and
+collision geoms; contacts between a link and its parent are kept, so a door
+hitting its carcass counts) and answers in the usual verdict format:
+
+* ``sim_stands``: the asset, its joints locked at rest, dropped 1 cm onto a
+  floor as a free body, settles: it tilts less than ``max_tilt_deg``, slides
+  less than ``max_shift`` and neither sinks nor flies off.
+* ``sim_joint``: a stiff position servo drives each selected joint from its
+  lower to its upper limit in ``samples`` steps (the other joints held at
+  rest); at every step the joint must reach its target without its links
+  pressing into the rest. A jam names the pose and the parts in contact.
+* ``sim_contains``: with the joints posed at ``at``, a small ball dropped
+  above the container part comes to rest in it (``mode="inside"``: below its
+  rim, touching it) or on it (``mode="on"``: a shelf board).
+
+MuJoCo is optional (``pip install 'adsl-mcp[sim]'``) and imported on first use.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from adsl.checks.context import Context, listing
+from adsl.checks.joints import find_joints, joint_label, moving_links, pose_words
+from adsl.checks.schema import Verdict
+
+__all__ = ["PhysicsUnavailable", "check_sim_contains", "check_sim_joint", "check_sim_stands"]
+
+STIFF_HZ = 20.0  # the checks' servos: stiff enough that friction and gravity barely deflect them
+DROP = 0.01  # m: sim_stands starts this far above the floor
+SETTLE = 2.0  # s of simulated time for a drop
+PRESS_DEPTH = 0.003  # m: contacts deeper than this between a moving link and the rest count as collisions
+STEP_RAMP, STEP_HOLD = 0.15, 0.15  # s per sim_joint target: ramp there, then hold
+
+
+class PhysicsUnavailable(RuntimeError):
+    """MuJoCo is not installed."""
+
+
+def _mujoco():
+    try:
+        import mujoco
+    except ImportError:
+        raise PhysicsUnavailable(
+            "physics checks need MuJoCo, which is not installed: pip install 'adsl-mcp[sim]'"
+        ) from None
+    return mujoco
+
+
+@dataclass
+class _Sim:
+    model: object
+    data: object
+    scale: float  # metres per scene unit
+    geom_part: dict[int, str]  # geom id -> part path (collision geoms only)
+    body_links: dict[int, str]  # body id -> DSL link merged into it (the body's own)
+    link_body: dict[str, int]  # DSL link -> body id
+
+
+def _build(scene, *, free_base: bool = False, rigid: bool = False, edit=None) -> _Sim:
+    """MuJoCo model of ``scene`` through the MJCF exporter, plus a floor plane."""
+    mujoco = _mujoco()
+    from adsl.export._prepare import UNIT_SCALE
+    from adsl.export.mjcf import mjcf_files
+    from adsl.export.urdf import build_model
+
+    scale = UNIT_SCALE.get(scene.units, 1.0)
+    if rigid:  # every joint locked at its rest value: one rigid body
+        scene = replace(scene, joints=tuple(replace(j, joint_type="fixed", limit=None) for j in scene.joints))
+    model = build_model(scene, scale=scale)
+    files = mjcf_files(model, "sim", actuators=True, free_base=free_base, servo_hz=STIFF_HZ)
+    xml = files.pop("sim.xml").decode("utf-8")
+    spec = mujoco.MjSpec.from_string(xml, assets={k: v for k, v in files.items() if not k.endswith(".json")})
+    spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_FILTERPARENT
+    spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 1])
+    if edit is not None:
+        edit(spec, mujoco)
+    compiled = spec.compile()
+    data = mujoco.MjData(compiled)
+    geom_part = {}
+    for link in model.links:
+        for i, geom in enumerate(link.geoms):
+            geom_part[compiled.geom(f"{link.name}_collision_{i}").id] = geom.part
+    link_body = {dsl: compiled.body(urdf).id for dsl, urdf in model.link_names.items()}
+    body_links = {compiled.body(urdf).id: dsl for urdf, dsl in model.link_frames.items()}
+    if compiled.nkey:
+        mujoco.mj_resetDataKeyframe(compiled, data, 0)
+    return _Sim(compiled, data, scale, geom_part, body_links, link_body)
+
+
+def _step(sim: _Sim, seconds: float) -> None:
+    mujoco = _mujoco()
+    for _ in range(max(1, int(round(seconds / sim.model.opt.timestep)))):
+        mujoco.mj_step(sim.model, sim.data)
+
+
+def _contacts(sim: _Sim, moving_bodies: set[int] | None = None, min_depth: float = 0.0):
+    """``[(depth m, part a, part b)]`` of current contacts deeper than ``min_depth``,
+    deepest first; with ``moving_bodies``, only those between that set and the rest."""
+    out = []
+    m, d = sim.model, sim.data
+    for k in range(d.ncon):
+        c = d.contact[k]
+        g1, g2 = int(c.geom1), int(c.geom2)
+        if moving_bodies is not None:
+            inside = (m.geom_bodyid[g1] in moving_bodies, m.geom_bodyid[g2] in moving_bodies)
+            if inside[0] == inside[1]:
+                continue
+            if inside[1]:
+                g1, g2 = g2, g1
+        if -c.dist > min_depth:
+            out.append((-float(c.dist), sim.geom_part.get(g1, "floor"), sim.geom_part.get(g2, "floor")))
+    return sorted(out, reverse=True)
+
+
+def _contact_words(contacts, scale: float, ctx: Context) -> str:
+    pairs = list(dict.fromkeys(f"{a} against {b}" for _, a, b in contacts))
+    return f"{listing(pairs, 4)} (deepest {ctx.f(contacts[0][0] / scale)})"
+
+
+# -- sim_stands --------------------------------------------------------------
+def check_sim_stands(ctx: Context) -> Verdict:
+    c, scene = ctx.constraint, ctx.geo.scene
+    lift = {}
+
+    def raise_up(spec, mujoco):
+        body = spec.worldbody.first_body()
+        lift["body"] = body.name
+        body.pos = [body.pos[0], body.pos[1], body.pos[2] + lift["dz"]]
+
+    scale = _scale(scene)
+    lift["dz"] = DROP - float(scene.bounds[0][2]) * scale
+    sim = _build(scene, free_base=True, rigid=True, edit=raise_up)
+    base = sim.model.body(lift["body"]).id
+    _mujoco().mj_forward(sim.model, sim.data)
+    start_pos, start_rot = sim.data.xpos[base].copy(), sim.data.xmat[base].reshape(3, 3).copy()
+    _step(sim, c.seconds)
+    pos, rot = sim.data.xpos[base], sim.data.xmat[base].reshape(3, 3)
+    tilt = math.degrees(math.acos(np.clip(((start_rot.T @ rot).trace() - 1) / 2, -1.0, 1.0)))
+    shift = float(np.linalg.norm((pos - start_pos)[:2])) / sim.scale
+    sink = (start_pos[2] - DROP - pos[2]) / sim.scale  # below resting on the floor
+    speed = float(np.linalg.norm(sim.data.qvel[:3])) / sim.scale
+    max_shift = c.max_shift if c.max_shift is not None else 0.005 / sim.scale
+    parts = [p.path for p in scene.parts]
+    expected = f"tilt < {c.max_tilt_deg:g} deg, slide < {ctx.f(max_shift)}, at rest after {c.seconds:g} s"
+    measured = [round(tilt, 3), shift]
+    if not np.isfinite(pos).all() or pos[2] - start_pos[2] > 0.05 or speed > 1.0 / sim.scale:
+        return ctx.verdict(False, f"in MuJoCo the asset flies off or never settles (moving at {speed:.3g} units/s "
+                           f"after {c.seconds:g} s).", measured=measured, expected=expected, parts=parts,
+                           hint="Parts that interpenetrate push each other apart in a simulator: separate them "
+                                "(the no_overlap default check names them).")  # fmt: skip
+    if sink > 0.02 / sim.scale:
+        return ctx.verdict(False, f"in MuJoCo the asset sinks {ctx.f(sink)} into the floor.", measured=measured,
+                           expected=expected, parts=parts,
+                           hint="Its collision geometry misses its lowest parts; export with collision='auto'.")
+    if tilt > c.max_tilt_deg or shift > max_shift:
+        axis = rot[:, 2] - start_rot[:, 2]
+        toward = _compass(axis)
+        low = _contacts(sim)
+        feet = listing(sorted({a for _, a, b in low if b == "floor"} | {b for _, a, b in low if a == "floor"}) or
+                       ["none"], 4)
+        return ctx.verdict(False, f"in MuJoCo the asset tips over: dropped 1 cm onto a floor it tilts "
+                           f"{tilt:.1f} deg towards {toward} and slides {ctx.f(shift)} (standing on: {feet}).",
+                           measured=measured, expected=expected, parts=parts,
+                           hint="Its centre of mass is outside what it stands on: widen or weigh down the base "
+                                "(material='steel' or set_density on it), or lighten the top.")  # fmt: skip
+    return ctx.verdict(True, f"in MuJoCo, dropped 1 cm onto a floor, the asset settles: tilt {tilt:.2f} deg, "
+                       f"slide {ctx.f(shift)}.", measured=measured, expected=expected, parts=parts)
+
+
+def _compass(v: np.ndarray) -> str:
+    if np.linalg.norm(v[:2]) < 1e-9:
+        return "nowhere"
+    names = [("+x (right)", (1, 0)), ("-x (left)", (-1, 0)), ("+y (back)", (0, 1)), ("-y (front)", (0, -1))]
+    return max(names, key=lambda n: float(np.dot(v[:2], n[1])))[0]
+
+
+def _scale(scene) -> float:
+    from adsl.export._prepare import UNIT_SCALE
+
+    return UNIT_SCALE.get(scene.units, 1.0)
+
+
+# -- sim_joint ---------------------------------------------------------------
+def check_sim_joint(ctx: Context) -> Verdict:
+    scene = ctx.geo.scene
+    joints = [j for j in find_joints(scene, ctx.constraint.name) if j.joint_type != "fixed"]
+    if not joints:
+        return ctx.verdict(False, f"no moving joint matches {ctx.constraint.name!r}.", parts=[],
+                           hint="Name a revolute or prismatic joint (or '*' for all).")
+    sim = _build(scene)
+    # Frictionless contacts: a joint guides its link, so a drawer resting on its board
+    # must not jam on friction the joint's own constraint makes unbounded; what
+    # blocks a motion is a part in its way, and that still pushes back.
+    sim.model.geom_condim[:] = 1
+    verdicts = [_drive(ctx, sim, j) for j in joints]
+    bad = [v for v in verdicts if not v.passed]
+    if len(verdicts) == 1:
+        return verdicts[0]
+    if not bad:
+        return ctx.verdict(True, f"in MuJoCo all {len(joints)} joints reach every target through their range "
+                           f"({listing([j.name for j in joints])}).", parts=[p for v in verdicts for p in v.parts])
+    first = bad[0]
+    more = f" ({len(bad) - 1} more joint(s) fail too)" if len(bad) > 1 else ""
+    return ctx.verdict(False, first.message.rstrip(".") + more + ".", measured=first.measured,
+                       expected=first.expected, parts=[p for v in bad for p in v.parts], hint=first.hint)
+
+
+def _drive(ctx: Context, sim: _Sim, j) -> Verdict:
+    mujoco = _mujoco()
+    m, d = sim.model, sim.data
+    label = joint_label(ctx, j)
+    mujoco.mj_resetDataKeyframe(m, d, 0) if m.nkey else mujoco.mj_resetData(m, d)
+    jid = m.joint(_urdf_joint(sim, j)).id
+    act = m.actuator(m.joint(jid).name).id
+    adr = m.jnt_qposadr[jid]
+    lo, hi = j.limit if j.limit is not None else (0.0, 2 * math.pi)
+    unit = 1.0 if j.joint_type != "prismatic" else sim.scale
+    lo_m, hi_m = lo * unit, hi * unit
+    tol = max(0.035 if j.joint_type != "prismatic" else 0.002, 0.03 * (hi_m - lo_m))
+    moving = {sim.link_body[name] for name in moving_links(ctx.geo.scene, j)}
+    d.qpos[adr], d.ctrl[act] = lo_m, lo_m
+    mujoco.mj_forward(m, d)
+    start = _contacts(sim, moving, PRESS_DEPTH)
+    parts = sorted({p.path for p in ctx.geo.scene.parts if p.link in moving_links(ctx.geo.scene, j)})
+    expected = f"reaches every target from {pose_words(j, lo)} to {pose_words(j, hi)} within {tol:.3g}"
+    if start:
+        return ctx.verdict(False, f"joint {label!r} at {pose_words(j, lo)} already presses "
+                           f"{_contact_words(start, sim.scale, ctx)}.", parts=parts, expected=expected,
+                           hint="Its links interpenetrate at the lower limit: move them apart or change the limit.")
+    _step(sim, 0.2)
+    samples = ctx.constraint.samples
+    previous = lo_m
+    for k in range(1, samples + 1):
+        target = lo_m + (hi_m - lo_m) * k / samples
+        steps = max(1, int(STEP_RAMP / m.opt.timestep))
+        for s in range(steps):
+            d.ctrl[act] = previous + (target - previous) * (s + 1) / steps
+            mujoco.mj_step(m, d)
+        _step(sim, STEP_HOLD)
+        previous = target
+        q = float(d.qpos[adr])
+        pressing = _contacts(sim, moving, PRESS_DEPTH)
+        if abs(q - target) > tol or pressing:
+            q_dsl, t_dsl = q / unit, target / unit
+            what = (f"stops at {q_dsl:.4g} short of the target {t_dsl:.4g}" if abs(q - target) > tol
+                    else f"reaches {t_dsl:.4g} only by pushing into the rest")
+            contacts = pressing or _contacts(sim, moving, 0.0)
+            against = f": {_contact_words(contacts, sim.scale, ctx)}" if contacts else " (no contact: the drive is too weak)"
+            return ctx.verdict(False, f"in MuJoCo joint {label!r} jams: driven from {pose_words(j, lo)} towards "
+                               f"{pose_words(j, hi)}, it {what}{against}.", measured=q_dsl, expected=expected,
+                               parts=parts + sorted({b for _, _, b in contacts}),
+                               hint="The moving part runs into the named part: check the hinge edge and axis sign "
+                                    "(a door hinges on its outer edge and swings away from the carcass), the "
+                                    "limit, or the clearance around it.")  # fmt: skip
+    return ctx.verdict(True, f"in MuJoCo joint {label!r} reaches all {samples} targets from {pose_words(j, lo)} "
+                       f"to {pose_words(j, hi)}.", measured=float(d.qpos[adr]) / unit, expected=expected, parts=parts)
+
+
+def _urdf_joint(sim: _Sim, j) -> str:
+    """The MJCF joint name of DSL joint ``j`` (sanitised and made unique like URDF names)."""
+    m = sim.model
+    child = sim.link_body[j.child]
+    for k in range(m.njnt):
+        if m.jnt_bodyid[k] == child and m.jnt_type[k] in (2, 3):  # slide, hinge
+            return m.joint(k).name
+    raise ValueError(f"joint {j.name!r} has no MuJoCo joint")
+
+
+# -- sim_contains ------------------------------------------------------------
+def check_sim_contains(ctx: Context) -> Verdict:
+    c, geo = ctx.constraint, ctx.geo
+    scene = geo.scene
+    for name in c.at:
+        find_joints(scene, name)  # a clear error for a bad joint name
+    values = {find_joints(scene, n)[0].name: float(q) for n, q in c.at.items()}
+    posed = scene.posed(values) if values else scene
+    leaves = ctx.leaves(c.part)
+    box = np.stack([np.min([posed.parts[i].bounds[0] for i in leaves], axis=0),
+                    np.max([posed.parts[i].bounds[1] for i in leaves], axis=0)])
+    size = box[1] - box[0]
+    radius = c.radius if c.radius is not None else min(0.02 / _scale(scene), 0.15 * float(min(size[:2])))
+    drop = np.asarray(c.drop, dtype=float) if c.drop is not None else np.array(
+        [*(box[0][:2] + box[1][:2]) / 2, box[1][2] + 2 * radius])
+    scale = _scale(scene)
+
+    def add_probe(spec, mujoco):
+        body = spec.worldbody.add_body(name="probe", pos=(drop * scale).tolist())
+        body.add_freejoint()
+        body.add_geom(name="probe", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[radius * scale, 0, 0], density=1000)
+
+    sim = _build(posed, edit=add_probe)
+    m, d = sim.model, sim.data
+    for jname, q in values.items():
+        j = scene.joint(jname)
+        unit = scale if j.joint_type == "prismatic" else 1.0
+        jid = m.joint(_urdf_joint(sim, j)).id
+        d.qpos[m.jnt_qposadr[jid]] = q * unit
+        d.ctrl[m.actuator(m.joint(jid).name).id] = q * unit
+    # The posed scene already moved the parts; its joints' rest values are the posed ones.
+    probe = m.body("probe").id
+    _step(sim, SETTLE)
+    at = d.xpos[probe] / scale
+    container = {scene.parts[i].path for i in leaves}
+    touching = [b for _, a, b in _contacts(sim, {probe}, -1e-4)]
+    in_xy = bool(((at[:2] >= box[0][:2]) & (at[:2] <= box[1][:2])).all())
+    top_ok = at[2] < box[1][2] if c.mode == "inside" else at[2] < box[1][2] + 1.5 * radius
+    rests = bool(np.linalg.norm(d.qvel[m.jnt_dofadr[m.body_jntadr[probe]]:][:3]) < 0.05)
+    ok = in_xy and top_ok and at[2] > box[0][2] and any(t in container for t in touching) and rests
+    where = f"({', '.join(ctx.f(x) for x in at)})"
+    on = listing(sorted(set(touching)), 3) if touching else "nothing"
+    expected = f"a ball of radius {ctx.f(radius)} dropped at ({', '.join(ctx.f(x) for x in drop)}) rests " + (
+        f"inside {c.part}" if c.mode == "inside" else f"on {c.part}")
+    if ok:
+        return ctx.verdict(True, f"in MuJoCo the ball comes to rest {'in' if c.mode == 'inside' else 'on'} "
+                           f"{c.part} at {where}, touching {on}.", measured=at.tolist(), expected=expected,
+                           parts=sorted(container))
+    drift = float(np.linalg.norm(at[:2] - drop[:2]))
+    return ctx.verdict(False, f"in MuJoCo the ball dropped into {c.part} ends at {where}, {ctx.f(drift)} from "
+                       f"where it fell, resting on {on}.", measured=at.tolist(), expected=expected,
+                       parts=sorted(container),
+                       hint="The container's collision shape is closed over its opening (export with "
+                            "collision='auto'), the opening is covered at this pose (pass at= to open it), or "
+                            "the drop point misses it (pass drop=).")  # fmt: skip

@@ -1,0 +1,110 @@
+"""Physics checks in MuJoCo: sim_stands, sim_joint, sim_contains."""
+
+from __future__ import annotations
+
+import glob
+import os
+import runpy
+
+import pytest
+
+from adsl import Asset, Cube, Cylinder, Sphere
+from adsl.checks import check_constraints
+from adsl.evaluate import evaluate
+
+pytest.importorskip("mujoco")
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+EXAMPLES = sorted(glob.glob(os.path.join(ROOT, "examples", "*.py")))
+CABINET = os.path.join(ROOT, "examples", "cabinet.py")
+
+
+def _verdict(scene, constraint):
+    (verdict,) = check_constraints(scene, [constraint], defaults=False).verdicts
+    return verdict
+
+
+@pytest.fixture(scope="module")
+def cabinet():
+    return evaluate(runpy.run_path(CABINET)["scene"])
+
+
+def test_cabinet_stands_and_every_joint_moves(cabinet):
+    stands = _verdict(cabinet, {"kind": "sim_stands"})
+    assert stands.passed, stands.message
+    assert stands.measured[0] < 1.0
+    joints = _verdict(cabinet, {"kind": "sim_joint"})
+    assert joints.passed, joints.message
+    assert "all 4 joints" in joints.message
+
+
+def test_ball_rests_in_the_open_drawer_and_the_compartment(cabinet):
+    drawer = _verdict(cabinet, {"kind": "sim_contains", "part": "drawer_upper/box", "at": {"drawer_upper": 0.25}})
+    assert drawer.passed, drawer.message
+    assert drawer.measured[2] == pytest.approx(0.271 + 0.02, abs=2e-3)  # on the drawer's floor
+    shelf = _verdict(cabinet, {"kind": "sim_contains", "part": "middle", "mode": "on",
+                               "at": {"door_left": 1.5, "door_right": 1.5}})
+    assert shelf.passed, shelf.message
+
+
+def test_a_closed_drawer_keeps_the_ball_out(cabinet):
+    """Closed, the drawer sits under the board: the ball lands on the board above, not in the drawer."""
+    closed = _verdict(cabinet, {"kind": "sim_contains", "part": "drawer_upper/box", "drop": (0.0, -0.05, 0.6)})
+    assert not closed.passed
+    assert "middle" in closed.message and closed.hint
+
+
+def _wrong_hinge_cabinet():
+    source = open(CABINET).read()
+    right = 'cabinet.revolute("door_left", axis="-z", origin=(-W / 2 + GAP, FRONT_Y, 0)'
+    assert right in source
+    ns: dict = {}
+    exec(compile(source.replace(right, 'cabinet.revolute("door_left", axis="-z", origin=(-GAP, FRONT_Y, 0)'),
+                 "cabinet_wrong_hinge.py", "exec"), ns)
+    return evaluate(ns["scene"])
+
+
+def test_door_hinged_on_the_wrong_edge_jams_against_the_carcass():
+    verdict = _verdict(_wrong_hinge_cabinet(), {"kind": "sim_joint", "name": "door_left"})
+    assert not verdict.passed
+    assert "jams" in verdict.message and "door_left/panel against " in verdict.message
+    carcass = {"side_left", "top", "middle", "back"}
+    assert carcass & set(verdict.parts), verdict.parts
+    assert "hinge" in verdict.hint
+
+
+def _lamp(base_radius: float, head: float):
+    lamp = Asset("lamp")
+    lamp.attach_part("base", Cylinder(base_radius, height=0.02, center=(0, 0, 0.01), material="plastic"))
+    lamp.attach_part("post", Cylinder(0.01, height=0.5, center=(0, 0, 0.27), material="aluminium"))
+    lamp.attach_part("arm", Cube((head, 0.02, 0.02), center=(head / 2, 0, 0.53), material="steel"))
+    lamp.attach_part("shade", Sphere(0.06, center=(head, 0, 0.48), material="steel"))
+    return evaluate(lamp)
+
+
+def test_top_heavy_lamp_fails_sim_stands_and_stable():
+    heavy = _lamp(0.06, 0.35)
+    stands = _verdict(heavy, {"kind": "sim_stands"})
+    assert not stands.passed and "tips over" in stands.message and "+x" in stands.message
+    assert not _verdict(heavy, {"kind": "stable"}).passed
+    fine = _lamp(0.2, 0.1)
+    assert _verdict(fine, {"kind": "sim_stands"}).passed
+    assert _verdict(fine, {"kind": "stable"}).passed
+
+
+@pytest.mark.parametrize("path", EXAMPLES, ids=[os.path.basename(p)[:-3] for p in EXAMPLES])
+def test_every_example_that_is_stable_stands_in_mujoco(path):
+    scene = evaluate(runpy.run_path(path)["scene"])
+    if not _verdict(scene, {"kind": "stable"}).passed:
+        pytest.skip("its stable check fails")
+    stands = _verdict(scene, {"kind": "sim_stands"})
+    assert stands.passed, stands.message
+
+
+def test_bad_physics_constraints_are_named(cabinet):
+    report = check_constraints(cabinet, [{"kind": "sim_contains"}, {"kind": "sim_joint", "name": "drawr"},
+                                         {"kind": "sim_stands", "max_tilt_deg": -1}], defaults=False)
+    invalid, missing, negative = report.verdicts
+    assert invalid.kind == "invalid" and "part" in invalid.message
+    assert not missing.passed and "drawer" in missing.message
+    assert negative.kind == "invalid" and "max_tilt_deg" in negative.message
