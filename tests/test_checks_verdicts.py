@@ -196,3 +196,22 @@ def test_a_selector_that_matches_nothing_never_passes():
               {"kind": "symmetric", "part": "nothing", "plane": "x"},
               {"kind": "size", "part": "x*", "axis": "x", "max": 1}):
         assert not _one(short_leg_table(), c).passed
+
+
+def test_penetration_depth_agrees_with_the_overlap_volume():
+    # a 6 x 6 mm spoke 0.8 mm into a curved lampshade wall, tilted so its overlap's box is mostly empty
+    from adsl.core import boolean_difference, rotate_shape
+
+    lamp = Asset("Lamp")
+    lamp.attach_part("shade", boolean_difference(Cylinder(0.15, height=0.2, center=(0, 0, 0.5)),
+                                                 Cylinder(0.145, height=0.3, center=(0, 0, 0.5))))  # fmt: skip
+    spoke = Cube((0.1358, 0.006, 0.006), center=(0.01 + 0.1358 / 2, 0, 0.5))
+    lamp.attach_part("spoke", rotate_shape(spoke, euler=(0, 0, 30), center=(0, 0, 0.5)))
+    v = _one(lamp, {"kind": "contact", "a": "spoke", "b": "shade", "tol": 1e-4})
+    assert not v.passed
+    depth = v.measured
+    volume = float(v.message.split("overlap volume ")[1].split(";")[0].rstrip(")"))
+    # the tip is 0.8 mm past the true wall, a little more past the tessellated one; the
+    # overlap's bounding box is about 5 mm across, which the old depth reported
+    assert 0.0005 <= depth <= 0.002, v.message
+    assert volume / 0.006**2 == pytest.approx(depth, rel=0.2)

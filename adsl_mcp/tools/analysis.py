@@ -35,8 +35,10 @@ CONSTRAINTS_HELP = (
     "aligned{a,b,axes ('xz' or ['x','z']),anchor?}; inside{a,b}; no_overlap{a,b,max_volume?}; "
     "connected{part?}; grounded{part?,z?}; stable{part?}; symmetric{part,plane (mirror normal: x|y|z),about?}; "
     "size{part,axis,min?,max?}; evenly_spaced{part,axis}; "
-    "joint{name,type?,axis? ('+z' strict, 'z' either sense)}; joint_motion{name,part,direction,at?}; joint_clearance{name,samples?}; "
-    "attached{name,at? (rest|limits|range)}. Directions: +x right, +y back, +z up."
+    "joint{name,type?,axis? ('+z' strict, 'z' either sense)}; joint_motion{name,part,direction,at?,start? "
+    "(default: from the lower limit to the upper, whatever the rest pose)}; joint_clearance{name,samples?}; "
+    "attached{name,at? (rest|limits|range)}; joint names take globs ('wheel_*'). A glob checks every match. "
+    "Directions: +x right, +y back, +z up."
 )
 
 
