@@ -118,6 +118,18 @@ CASES.update({
 })
 
 
+LOPSIDED_DESK = HEAD + """
+d = Asset("Desk")
+d.attach_part("top", Cube((1.2, 0.6, 0.03), center=(0, 0, 0.735)))
+d.attach_part("leg", Cube((0.05, 0.6, 0.72), center=(-0.575, 0, 0.36)))
+d.attach_part("pedestal", Cube((0.45, 0.6, 0.72), center=(0.375, 0, 0.36)))
+scene = d
+"""
+
+CASES["lopsided_desk"] = (LOPSIDED_DESK, {"kind": "symmetric", "part": ".", "plane": "x"}, "c",
+                          "mirror it in place of leg")
+
+
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_every_hint_applied_fixes_its_check_and_breaks_nothing(name):
     program, constraint, check_id, words = CASES[name]

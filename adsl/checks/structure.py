@@ -261,10 +261,22 @@ def check_symmetric(ctx: Context) -> Verdict:
         f"{culprit} has no mirror image across {plane}: mirrored, its surface lies up to {ctx.f(err)} from any "
         f"surface of {whole} (at ({mirrored_at})){partner}{also}.",
         measured=err, expected=expected, parts=[culprit] + others,
-        hint=f"Give {name_of(culprit)} a mirrored partner: scale_shape({name_of(culprit)}.copy(), "
-             f"({', '.join(scale)}), center=({', '.join(centre)})) in place of the part on the other side, or move "
-             "and resize that part to the mirrored position.",
+        hint=_mirror_hint(culprit, others, scale, centre),
     )  # fmt: skip
+
+
+def _mirror_hint(culprit: str, others: list[str], scale: list[str], centre: list[str]) -> str:
+    """Mirror the unmatched part onto the other side, in place of the part
+    there that has no partner either (the thin leg facing a pedestal)."""
+    parent, name = moves._parent(culprit)
+    mirrored = (f"{parent}.attach_part({name + '_mirrored'!r}, scale_shape({moves.reach(culprit)}, "
+                f"({', '.join(scale)}), center=({', '.join(centre)})))")
+    if others:
+        o_parent, o_name = moves._parent(others[0])
+        return (f"If {culprit} is right, mirror it in place of {others[0]} (or move and resize that part to the "
+                f"mirrored position): {o_parent}.detach_part({o_name!r}); {mirrored}")
+    return (f"If {culprit} is right, give it a mirrored partner (or move it onto the plane; a part meant to be "
+            f"one-sided, such as a backrest across y, needs no such check): {mirrored}")
 
 
 def _plain(x: float, tol: float) -> str:
@@ -367,6 +379,9 @@ def check_grounded(ctx: Context) -> Verdict:
     if path is None or (len(nodes) == 1 and len(bad) == 1 and path == (ctx.geo.index.label or ".")):
         hint = (f"Put it on the floor with place_on_axis(asset, {c.z:g}, axis='+z') "
                 f"or translate_shape(asset, (0, 0, {-dz:.6g})).")
+    elif len(nodes) > 1 and abs(dz) > 0.5 * float(np.ptp(ctx.box(_leaves_of(ctx, path))[:, 2])):
+        hint = (f"{path} is {ctx.f(abs(dz))} {where} the floor, more than half its own height: it is likely not "
+                f"meant to stand there, so narrow the selector {c.part!r} to the parts that should (e.g. the legs).")
     elif len(nodes) > 1 and len(bad) < len(nodes):
         hint = (f"{name_of(path)} stops {ctx.f(abs(dz))} {where} where the others reach: make it "
                 f"{'longer' if dz > 0 else 'shorter'} by {abs(dz):.4g} at its bottom (keep its top where it is, "
@@ -376,6 +391,10 @@ def check_grounded(ctx: Context) -> Verdict:
                 f"or translate_shape({name_of(path)}, (0, 0, {-dz:.6g})), and move what it is attached to with it.")
     return ctx.verdict(False, message + ".", measured=zmin, expected=expected,
                        parts=[p for _, p in bad if p], hint=hint)  # fmt: skip
+
+
+def _leaves_of(ctx: Context, path: str) -> list[int]:
+    return ctx.leaves(path)
 
 
 def _hull(points: np.ndarray) -> np.ndarray:
