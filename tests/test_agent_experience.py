@@ -144,7 +144,8 @@ scene = shelf
     assert not v["passed"]
     # one move of the container fixes all four books; the hint must not point at books['part_0'] alone
     assert v["hint"] == (
-        "the whole group books floats 0.0100 above board: rest it on board's surface: "
+        "the whole group books floats 0.0100 above board: rest it on board's surface "
+        "(in a program, drop_onto(books, board, axis='-z')): "
         "scene.attach_part('books', translate_shape(scene.detach_part('books'), (0.0, 0.0, -0.01)))"
     )
 
