@@ -83,9 +83,11 @@ def register(mcp) -> None:
         request: Annotated[str, Field(description="What to model.")],
         plan: Annotated[str, Field(description="The planner's output.")] = "",
         feedback: Annotated[str, Field(description="Critic or debugger feedback to address.")] = "",
+        program: Annotated[str, Field(description="The latest program, when revising.")] = "",
     ) -> list:
         """Write (or revise) an aDSL program for a request and plan."""
-        return say("coder", request=request, plan=plan, feedback=feedback)
+        return say("coder", request=request, plan=plan, feedback=feedback,
+                   program=program or "(none yet: write the complete program)")
 
     @mcp.prompt(title="Debugger: diagnose a failed program")
     def debugger(

@@ -9,6 +9,7 @@ first line of the system prompt (``role: coder``).
 
 from __future__ import annotations
 
+import base64
 import json
 import threading
 from collections import deque
@@ -27,6 +28,7 @@ class Call:
     texts: list[str]  # every text part, in order
     images: int  # image parts received
     cached: int = 0  # characters of the system prompt marked for the prompt cache
+    pictures: list[bytes] = field(default_factory=list)  # the decoded image bytes, in order
 
     @property
     def seen(self) -> str:
@@ -46,12 +48,12 @@ class Script:
         self._queues = {role: deque(items) for role, items in self.answers.items()}
         self._lock = threading.Lock()
 
-    def answer(self, system: str, texts: list[str], images: int, cached: int = 0) -> str:
+    def answer(self, system: str, texts: list[str], images: list[bytes], cached: int = 0) -> str:
         first = system.splitlines()[0] if system else ""
         assert first.startswith("role: "), f"system prompt must start with 'role: ', got {first!r}"
         role = first.removeprefix("role: ").strip()
         with self._lock:
-            call = Call(role, system, texts, images, cached)
+            call = Call(role, system, texts, len(images), cached, list(images))
             self.calls.append(call)
             queue = self._queues.get(role)
             assert queue, f"the script has no answer for role {role!r}"
@@ -65,8 +67,8 @@ class Script:
         return [c for c in self.calls if c.role == role]
 
 
-def _openai_texts(messages: list[dict]) -> tuple[str, list[str], int]:
-    system, texts, images = "", [], 0
+def _openai_texts(messages: list[dict]) -> tuple[str, list[str], list[bytes]]:
+    system, texts, images = "", [], []
     for m in messages:
         content = m["content"]
         parts = [{"type": "text", "text": content}] if isinstance(content, str) else content
@@ -77,20 +79,21 @@ def _openai_texts(messages: list[dict]) -> tuple[str, list[str], int]:
                 else:
                     texts.append(p["text"])
             elif p["type"] == "image_url":
-                assert p["image_url"]["url"].startswith("data:image/"), "images go as base64 data URLs"
-                images += 1
+                url = p["image_url"]["url"]
+                assert url.startswith("data:image/"), "images go as base64 data URLs"
+                images.append(base64.b64decode(url.partition(",")[2]))
     return system, texts, images
 
 
-def _anthropic_texts(body: dict) -> tuple[str, list[str], int, int]:
-    texts, images = [], 0
+def _anthropic_texts(body: dict) -> tuple[str, list[str], list[bytes], int]:
+    texts, images = [], []
     for m in body["messages"]:
         for p in m["content"]:
             if p["type"] == "text":
                 texts.append(p["text"])
             elif p["type"] == "image":
                 assert p["source"]["type"] == "base64"
-                images += 1
+                images.append(base64.b64decode(p["source"]["data"]))
     system, cached = body.get("system") or "", 0
     if not isinstance(system, str):  # blocks; the stable head marked for the prompt cache
         cached = sum(len(b["text"]) for b in system if b.get("cache_control") == {"type": "ephemeral"})
@@ -178,7 +181,7 @@ def sampling_callback(script: Script):
 
     async def callback(ctx: Any, params: Any) -> CreateMessageResult:
         texts = [m.content.text for m in params.messages if m.content.type == "text"]
-        images = sum(1 for m in params.messages if m.content.type == "image")
+        images = [base64.b64decode(m.content.data) for m in params.messages if m.content.type == "image"]
         text = script.answer(params.system_prompt or "", texts, images)
         return CreateMessageResult(role="assistant", model="scripted", stop_reason="endTurn",
                                    content=TextContent(type="text", text=text))

@@ -13,6 +13,7 @@ from _agent_fakes import FakeEndpoint, Script, sampling_callback
 from mcp import Client, MCPDeprecationWarning
 from PIL import Image
 
+from adsl_mcp.agents.memory import numbered
 from adsl_mcp.app import App
 from adsl_mcp.config import ServerConfig
 from adsl_mcp.server import build_server
@@ -318,7 +319,7 @@ async def test_edit_rewrites_the_latest_program_into_new_versions(server, app, m
     out = r.structured_content
     assert out["asset_id"] == rec.asset_id and out["version"] == rec.version + 1 and out["approved"]
     edit_input = script.by_role("coder")[0].seen
-    assert "give it a fourth leg" in edit_input and table(legs=3).strip() in edit_input
+    assert "give it a fourth leg" in edit_input and numbered(table(legs=3)) in edit_input
     assert app.store.read_program(rec.asset_id) == table()
 
 

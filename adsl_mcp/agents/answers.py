@@ -87,15 +87,36 @@ def _edits(text: str) -> list[dict[str, Any]] | None:
     return None
 
 
+_LINE_NUMBER = re.compile(r"^ *\d+\| ?", re.MULTILINE)
+
+
+def _unnumbered(text: str) -> str:
+    """``text`` without the ``  12| `` prefixes of a numbered listing, when every line has one."""
+    lines = text.splitlines()
+    if lines and all(_LINE_NUMBER.match(line) for line in lines):
+        return _LINE_NUMBER.sub("", text)
+    return text
+
+
 def extract_revision(text: str, program: str | None) -> str:
-    """The Coder's new program: a Python block, or exact edits applied to ``program``."""
+    """The Coder's new program: a Python block, or exact edits applied to ``program``.
+
+    The Coder sees its program with line numbers; an edit that copied them
+    along is read without them.
+    """
     edits = _edits(text) if program is not None else None
     if edits is None:
         return extract_program(text)
     from adsl_mcp.edits import apply_edits
     from adsl_mcp.exceptions import UserError
 
+    def plain(edit: dict[str, Any]) -> dict[str, str]:
+        old, new = str(edit["old"]), str(edit["new"])
+        if old not in program and _unnumbered(old) != old:
+            old, new = _unnumbered(old), _unnumbered(new)
+        return {"old": old, "new": new}
+
     try:
-        return apply_edits(program, [{"old": str(e["old"]), "new": str(e["new"])} for e in edits])
+        return apply_edits(program, [plain(e) for e in edits])
     except UserError as exc:
         raise AnswerError(f"{exc} Answer with corrected edits or with the complete program.") from None

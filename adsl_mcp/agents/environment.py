@@ -1,6 +1,7 @@
 """What the loop needs from the rest of the product, as a small protocol.
 
-The loop only ever executes a program, renders and checks the result,
+The loop only ever executes a program, renders and checks the result (the
+renders being the critics' :class:`~adsl_mcp.agents.memory.Looks`),
 stores a version and saves its trace. :class:`AppEnvironment` provides that
 over the server's ``App`` (sandbox, renderer, checker, store); any object
 with the same five coroutines works.
@@ -10,17 +11,21 @@ from __future__ import annotations
 
 import io
 import json
+import logging
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, Protocol
 
 import anyio
 
 from adsl_mcp.agents.backends import ImagePart
-from adsl_mcp.agents.memory import CheckSummary
+from adsl_mcp.agents.critic_views import joint_poses, posed_composite, reference_pair
+from adsl_mcp.agents.memory import CheckSummary, Looks
 
 __all__ = ["Execution", "Environment", "AppEnvironment", "TRACE_FILE", "read_trace", "summarize_verdicts"]
 
 TRACE_FILE = "trace.json"
+log = logging.getLogger(__name__)
 
 
 @dataclass
@@ -42,7 +47,8 @@ class Environment(Protocol):
 
     async def check(self, run: Execution, constraints: list[dict[str, Any]]) -> CheckSummary: ...
 
-    async def render(self, run: Execution) -> ImagePart: ...
+    async def render(self, run: Execution, *, constraints: Sequence[dict[str, Any]] = (),
+                     reference: ImagePart | None = None, reference_view: int = 0) -> Looks: ...
 
     async def save_trace(self, asset_id: str, run: dict[str, Any]) -> None: ...
 
@@ -63,21 +69,29 @@ def error_texts(err: Any) -> tuple[str, str]:
     return "\n".join(full), summary
 
 
-def summarize_verdicts(verdicts: list[dict[str, Any]]) -> CheckSummary:
-    """Split checker verdicts into failing errors and warnings, keeping what a model reads."""
-    failing, warnings, passed = [], [], 0
+def summarize_verdicts(verdicts: list[dict[str, Any]], size: list[float] | None = None) -> CheckSummary:
+    """Split checker verdicts into failing errors, warnings and passes, keeping what a model reads."""
+    failing, warnings, passing = [], [], []
     for d in verdicts:
+        if d.get("passed"):
+            passing.append({k: d[k] for k in ("id", "kind", "measured", "expected", "message")
+                            if d.get(k) not in (None, "", [])})
+            continue
         keep = {k: d[k] for k in ("id", "kind", "message", "hint", "parts", "measured", "expected")
                 if d.get(k) not in (None, "", [])}
-        if d.get("passed"):
-            passed += 1
-        elif d.get("severity", "error") == "warning":
-            warnings.append(keep)
-        else:
-            failing.append(keep)
-    summary = f"{passed}/{len(verdicts)} checks passed"
-    return CheckSummary(passed=not failing, failing=failing, warnings=warnings, passed_count=passed,
-                        summary=summary)
+        (warnings if d.get("severity", "error") == "warning" else failing).append(keep)
+    summary = f"{len(passing)}/{len(verdicts)} checks passed"
+    return CheckSummary(passed=not failing, failing=failing, warnings=warnings, passed_count=len(passing),
+                        summary=summary, passing=passing, size=size)
+
+
+def overall_size(scene: Any) -> list[float] | None:
+    """The scene's box extent (x, y, z) in metres, rounded to what a model needs."""
+    try:
+        lo, hi = scene.bounds
+    except Exception:  # an empty scene has no box; the checks say so
+        return None
+    return [round(float(h - lo_), 4) for lo_, h in zip(lo, hi, strict=True)]
 
 
 class AppEnvironment:
@@ -112,21 +126,42 @@ class AppEnvironment:
             report = await anyio.to_thread.run_sync(
                 lambda: check_constraints(run.scene, constraints, defaults=False))
             verdicts += report.model_dump(mode="json")["verdicts"]
-        summary = summarize_verdicts(verdicts)
-        data = json.dumps({"passed": summary.passed, "summary": summary.summary, "verdicts": verdicts}, indent=1)
+        summary = summarize_verdicts(verdicts, overall_size(run.scene))
+        data = json.dumps({"passed": summary.passed, "summary": summary.summary, "size": summary.size,
+                           "verdicts": verdicts}, indent=1)
         await anyio.to_thread.run_sync(
             lambda: self.app.store.write_artifact(run.asset_id, run.version, "plan_report.json", data))
         return summary
 
-    async def render(self, run: Execution) -> ImagePart:
-        def work() -> ImagePart:
+    async def render(self, run: Execution, *, constraints: Sequence[dict[str, Any]] = (),
+                     reference: ImagePart | None = None, reference_view: int = 0) -> Looks:
+        """The 8-view grid at rest; with moving joints, their posed views (limits and the values
+        ``constraints`` name); with a ``reference``, the reference beside view ``reference_view``."""
+        app, asset_id, version = self.app, run.asset_id, run.version
+
+        def work() -> Looks:
             from PIL import Image
 
-            out = self.app.render(run.asset_id, run.version, views=8, size=self.view_size, composite=True)
+            out = app.render(asset_id, version, views=8, size=self.view_size, composite=True)
             data = out.composite.read_bytes()
             with Image.open(io.BytesIO(data)) as img:  # the bytes in hand, not a second read
                 width, height = img.size
-            return ImagePart(data, "image/png", width=width, height=height)
+            looks = Looks(ImagePart(data, "image/png", width=width, height=height))
+            try:  # the extra views help the critics; a failure leaves them with the grid
+                poses = joint_poses(run.scene, constraints)
+                looks.posed = posed_composite(app, asset_id, version, poses)
+                looks.poses = [p.label for p in poses]
+            except Exception:
+                log.exception("posed views of %s v%s failed", asset_id, version)
+            if reference is not None:
+                try:
+                    mask = app.render(asset_id, version, views=8, size=self.view_size, mode="parts",
+                                      composite=False)
+                    looks.pair = reference_pair(reference, out.files[reference_view],
+                                                mask.files[reference_view], reference_view)
+                except Exception:
+                    log.exception("reference view of %s v%s failed", asset_id, version)
+            return looks
 
         return await anyio.to_thread.run_sync(work)
 

@@ -33,6 +33,7 @@ from pydantic import BaseModel
 
 from adsl_mcp.agents.answers import AnswerError, extract_revision, parse_answer
 from adsl_mcp.agents.backends import Backend, BackendError, ImagePart, Message
+from adsl_mcp.agents.critic_views import camera_text
 from adsl_mcp.agents.environment import Environment, Execution
 from adsl_mcp.agents.memory import CheckSummary, Memory, RoleInput
 from adsl_mcp.agents.roles import ROLES, CodeCritique, DebugDecision, ImageCritique, ObjectPlan, system_prompt
@@ -76,6 +77,7 @@ class RoundRecord:
     asset_id: str | None = None
     version: int | None = None
     executed: bool = False
+    joints: int = 0  # moving and fixed joints of the executed scene
     error: str | None = None  # execution error summary, or why no program came back
     debugger: DebugDecision | None = None
     critique: Critique | None = None
@@ -162,7 +164,8 @@ class AgentLoop:
     async def make_plan(self, memory: Memory, trace: Trace) -> ObjectPlan:
         await self._note("planning")
         try:
-            plan = await self._ask(trace, "planner", 0, memory.planner_input(), memory.articulated)
+            camera = camera_text(view_size=getattr(self.env, "view_size", 256))
+            plan = await self._ask(trace, "planner", 0, memory.planner_input(camera), memory.articulated)
         except AnswerError as exc:
             raise PlanningFailed(f"the Planner gave no valid plan: {exc}") from None
         assert isinstance(plan, ObjectPlan)
@@ -180,7 +183,9 @@ class AgentLoop:
             log.exception("checker failed")
             checks = CheckSummary(passed=False, failing=[{"id": "checker", "message": f"the checker failed: {exc}"}])
         try:
-            memory.renders = await self.env.render(run)
+            memory.looks = await self.env.render(
+                run, constraints=constraints, reference=memory.reference_images[0] if memory.reference_images
+                else None, reference_view=memory.reference_view)
         except Exception as exc:
             log.exception("render failed")
             return Critique(False, checks, None, None, error=f"rendering failed: {exc}")
@@ -245,6 +250,7 @@ class AgentLoop:
                     break
                 asset_id = record.asset_id = trace.asset_id = run.asset_id
                 record.version, record.executed = run.version, run.ok
+                record.joints = len(getattr(run.scene, "joints", ()) or ())
                 if not run.ok:
                     record.error = run.error_summary or run.error
                     await self._note(f"round {round_no}: execution failed: {record.error}")

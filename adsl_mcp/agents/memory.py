@@ -14,6 +14,7 @@ its prompt file: request, plan, program, feedback, ...) and its user turn
 
 from __future__ import annotations
 
+import difflib
 import json
 from dataclasses import dataclass, field
 from typing import Any
@@ -21,9 +22,10 @@ from typing import Any
 from adsl_mcp.agents.backends import ImagePart, Message
 from adsl_mcp.agents.roles import CodeCritique, DebugDecision, ImageCritique, ObjectPlan
 
-__all__ = ["CheckSummary", "Memory", "RoleInput", "numbered"]
+__all__ = ["CheckSummary", "Looks", "Memory", "RoleInput", "numbered", "program_diff"]
 
 MAX_ERROR_CHARS = 3000  # a traceback beyond this is noise for the model
+MAX_DIFF_CHARS = 1500  # the critics need what changed, not a second copy of the program
 
 
 @dataclass
@@ -35,17 +37,47 @@ class CheckSummary:
     warnings: list[dict[str, Any]] = field(default_factory=list)
     passed_count: int = 0
     summary: str = ""
+    passing: list[dict[str, Any]] = field(default_factory=list)  # id, measured, expected (or message)
+    size: list[float] | None = None  # the asset's overall box extent, x, y, z in metres
 
     def text(self) -> str:
         lines = [f"Checker: {self.passed_count} passed, {len(self.failing)} failed, "
                  f"{len(self.warnings)} warnings."]
+        if self.size:
+            lines.append("Overall size: " + " x ".join(f"{v:.3g}" for v in self.size) + " m (x, y, z).")
         for label, items in (("FAILED", self.failing), ("warning", self.warnings)):
             for v in items:
                 line = f"- {label} [{v.get('id') or v.get('kind')}] {v.get('message', '')}".rstrip()
+                measured = _value(v["measured"]) if v.get("measured") is not None else None
+                if measured is not None and measured not in v.get("message", ""):
+                    line += f" (measured {measured}, expected {v.get('expected', '?')})"
                 if v.get("hint"):
                     line += f" Hint: {v['hint']}"
                 lines.append(line)
+        if self.passing:
+            lines.append("Passed: " + "; ".join(_passed_text(v) for v in self.passing) + ".")
         return "\n".join(lines)
+
+
+def _value(x: Any) -> str:
+    if isinstance(x, float):
+        return f"{x + 0.0:.4g}" if x else "0"  # no "-0"
+    if isinstance(x, list):
+        return "[" + ", ".join(_value(v) for v in x) + "]"
+    return str(x)
+
+
+def _short(text: str, limit: int = 60) -> str:
+    return text if len(text) <= limit else text[:limit - 3].rstrip() + "..."
+
+
+def _passed_text(v: dict[str, Any]) -> str:
+    """``id measured (expected)``, or ``id (message)`` when nothing was measured."""
+    name = v.get("id") or v.get("kind")
+    if v.get("measured") is not None:
+        expected = f" ({_short(v['expected'], 48)})" if v.get("expected") else ""
+        return f"{name} {_value(v['measured'])}{expected}"
+    return f"{name} ({_short(v.get('message', ''))})" if v.get("message") else str(name)
 
 
 def numbered(source: str) -> str:
@@ -69,6 +101,36 @@ class RoleInput:
 
 
 @dataclass
+class Looks:
+    """One round's images for the models: the 8-view grid at rest, the posed views of the
+    moving joints, and the reference beside its matching view (each None when not made)."""
+
+    grid: ImagePart
+    posed: ImagePart | None = None
+    poses: list[str] = field(default_factory=list)  # the posed tiles' captions, one per pose
+    pair: ImagePart | None = None
+
+    def parts(self, reference: list[ImagePart]) -> list[str | ImagePart]:
+        out: list[str | ImagePart] = []
+        if self.pair is not None:
+            out += ["The reference image (left) beside the matching view of the asset (right), both cropped "
+                    "to the object and padded to one aspect ratio:", self.pair]
+        elif reference:
+            out += [f"Reference images ({len(reference)}):", *reference]
+        out += ["The renders (8 views at rest):", self.grid]
+        if self.posed is not None:
+            out += ["Posed views (each moving joint at its limits, front and right view, every tile captioned "
+                    f"with its pose): {'; '.join(self.poses)}", self.posed]
+        return out
+
+
+def program_diff(old: str, new: str, limit: int = MAX_DIFF_CHARS) -> str:
+    """A short unified diff of ``old`` to ``new`` (new line numbers in the hunk headers)."""
+    lines = list(difflib.unified_diff(old.splitlines(), new.splitlines(), "reviewed", "now", n=1, lineterm=""))[2:]
+    return _clip("\n".join(lines), limit) if lines else "(no change)"
+
+
+@dataclass
 class Memory:
     request: str
     max_rounds: int
@@ -79,31 +141,35 @@ class Memory:
     program: str | None = None
     feedback: str | None = None
     rejected: str | None = None  # why the Coder's last answer held no usable program
-    renders: ImagePart | None = None
+    looks: Looks | None = None  # this round's images, for the critics
+    coder_looks: Looks | None = None  # the last critiqued round's images, for the revising Coder
+    reviewed: str | None = None  # the program the critics last reviewed (for the next round's diff)
     # the critics' textual record across rounds
     critic_log: list[str] = field(default_factory=list)
     corrections: list[str] = field(default_factory=list)
 
     # -- persistent context --------------------------------------------
     def plan_text(self, *, checklist_only: bool = False) -> str:
+        """The plan for a prompt; ``checklist_only`` gives the bare checklist items."""
         if self.plan is None:
             return "(no plan: judge against the request)"
         p = self.plan
-        lines = [f"Plan for `{p.object_name}`."]
-        if not checklist_only:
-            lines.append("Components:")
-            for c in p.components:
-                extra = ", ".join(x for x in (f"in {c.parent}" if c.parent else "",
-                                             f"x{c.count}" if c.count else "") if x)
-                lines.append(f"- {c.name}{f' ({extra})' if extra else ''}: {c.description}")
-            words = [r for r in p.relations if isinstance(r, str)]
-            if words:
-                lines.append("Relations:")
-                lines += [f"- {r}" for r in words]
-            checks = p.checks()
-            if checks:
-                lines.append("Constraints (checked on every run):")
-                lines += [f"- {json.dumps(c, separators=(',', ':'))}" for c in checks]
+        if checklist_only:
+            return "\n".join(f"- {c}" for c in p.critic_checklist) or f"(no checklist: judge `{p.object_name}` "\
+                "against the request)"
+        lines = [f"Plan for `{p.object_name}`.", "Components:"]
+        for c in p.components:
+            extra = ", ".join(x for x in (f"in {c.parent}" if c.parent else "",
+                                         f"x{c.count}" if c.count else "") if x)
+            lines.append(f"- {c.name}{f' ({extra})' if extra else ''}: {c.description}")
+        words = [r for r in p.relations if isinstance(r, str)]
+        if words:
+            lines.append("Relations:")
+            lines += [f"- {r}" for r in words]
+        checks = p.checks()
+        if checks:
+            lines.append("Constraints (checked on every run):")
+            lines += [f"- {json.dumps(c, separators=(',', ':'))}" for c in checks]
         if p.critic_checklist:
             lines.append("Checklist:")
             lines += [f"- {c}" for c in p.critic_checklist]
@@ -114,37 +180,50 @@ class Memory:
             return []
         return [f"{intro} ({len(self.reference_images)}):", *self.reference_images]
 
+    @property
+    def reference_view(self) -> int:
+        return (self.plan.reference_view if self.plan else None) or 0
+
     # -- transient state updates -----------------------------------------
     def set_program(self, program: str) -> None:
         self.program = program
         self.feedback = None
         self.rejected = None
+        self.coder_looks = None
 
     def unusable_answer(self, reason: str) -> None:
         """The Coder's answer held no program: say why next round, keeping the feedback it missed."""
         self.rejected = reason
 
     def end_round(self) -> None:
-        """Drop the data-heavy state of the finished round."""
-        self.renders = None
+        """The critics are done: their images go to the next Coder call only, then are dropped."""
+        self.coder_looks, self.looks = self.looks, None
+        self.reviewed = self.program
 
     # -- per-role inputs -------------------------------------------------
-    def planner_input(self) -> RoleInput:
+    def planner_input(self, camera: str | None = None) -> RoleInput:
         parts: list[str | ImagePart] = ["Write the plan for the request above."]
+        if self.reference_images and camera:
+            parts.append(camera)
         return RoleInput({"request": self.request}, [Message("user", parts + self._images("Reference images"))])
 
     def coder_input(self, round_no: int) -> RoleInput:
         if self.program is None:
-            feedback = "(first attempt: write the complete program)"
-            images = self._images("Reference images")
+            program = "(none yet: write the complete program)"
+            feedback = "(none: first attempt)"
         else:
-            feedback = (f"Your latest program:\n```python\n{self.program.rstrip()}\n```\n\n"
-                        f"{self.feedback or '(no feedback)'}")
-            images = []
+            program = ("Lines are numbered as the critics saw them; the numbers are not part of the "
+                       f"program.\n{numbered(self.program)}")
+            feedback = self.feedback or "(no feedback)"
         if self.rejected:
             feedback = f"Your last answer could not be used: {self.rejected}\n\n{feedback}"
-        values = {"request": self.request, "plan": self.plan_text(), "feedback": feedback}
-        turn = f"Round {round_no} of {self.max_rounds}. Answer in the format given above."
+        values = {"request": self.request, "plan": self.plan_text(), "program": program, "feedback": feedback}
+        turn = f"Round {round_no} (of at most {self.max_rounds}). Answer in the format given above."
+        if self.coder_looks is not None:
+            images = ["What the critics saw of your latest program:", *self.coder_looks.parts([])]
+            images += self._images("Reference images")
+        else:
+            images = self._images("Reference images")
         return RoleInput(values, [Message("user", [turn, *images])])
 
     def debugger_input(self, error: str) -> RoleInput:
@@ -152,26 +231,35 @@ class Memory:
         values = {"request": self.request, "program": numbered(self.program), "error": _clip(error)}
         return RoleInput(values, [Message("user", ["Diagnose the failure above (program lines are numbered)."])])
 
+    def _changes(self) -> str:
+        if self.reviewed is None or self.program is None:
+            return ""
+        return f"Changed since the last review:\n{program_diff(self.reviewed, self.program)}"
+
     def image_critic_input(self, round_no: int, checks: CheckSummary) -> RoleInput:
-        assert self.renders is not None
+        assert self.looks is not None
         earlier = []
         if self.critic_log:
             earlier.append("Your earlier reviews:\n" + "\n".join(self.critic_log))
         if self.corrections:
             earlier.append("Code Critic rulings (authoritative):\n" + "\n".join(f"- {c}" for c in self.corrections))
+        if changes := self._changes():
+            earlier.append(changes)
         values = {"round": str(round_no), "max_rounds": str(self.max_rounds), "request": self.request,
                   "plan": self.plan_text(checklist_only=True), "checks": checks.text(),
                   "feedback": "\n\n".join(earlier) or "(none: first review)"}
-        parts: list[str | ImagePart] = [*self._images("Reference images"), "The renders:", self.renders]
-        return RoleInput(values, [Message("user", parts)])
+        return RoleInput(values, [Message("user", self.looks.parts(self.reference_images))])
 
     def code_critic_input(self, round_no: int, checks: CheckSummary, image: ImageCritique | None) -> RoleInput:
-        assert self.program is not None and self.renders is not None
+        assert self.program is not None and self.looks is not None
         review = image.model_dump_json() if image is not None else "(the Image Critic gave no usable review)"
-        values = {"request": self.request, "plan": self.plan_text(), "program": numbered(self.program),
+        program = numbered(self.program)
+        if changes := self._changes():
+            program += f"\n\n{changes}"
+        values = {"request": self.request, "plan": self.plan_text(), "program": program,
                   "checks": checks.text(), "feedback": review}
-        turn = f"Round {round_no} of {self.max_rounds} (program lines are numbered). The renders:"
-        return RoleInput(values, [Message("user", [turn, self.renders])])
+        turn = f"Round {round_no} (of at most {self.max_rounds}); program lines are numbered."
+        return RoleInput(values, [Message("user", [turn, *self.looks.parts(self.reference_images)])])
 
     # -- feedback from each stage ----------------------------------------
     def after_debug(self, error: str, decision: DebugDecision | None) -> None:
@@ -184,7 +272,8 @@ class Memory:
                        code: CodeCritique | None) -> None:
         if image is not None:
             verdict = "approved" if image.approved else "; ".join(image.required_changes) or "revise"
-            self.critic_log.append(f"- round {round_no}: {verdict}")
+            seen = f" (saw: {_short('; '.join(image.observations), 240)})" if image.observations else ""
+            self.critic_log.append(f"- round {round_no}: {verdict}{seen}")
         self.corrections = list(code.image_critic_corrections) if code is not None else []
         lines = []
         if code is not None and code.required_changes:
@@ -193,6 +282,12 @@ class Memory:
         elif code is None and image is not None and image.required_changes:
             lines.append("Required changes:")
             lines += [f"- {c}" for c in image.required_changes]
+        if image is not None and image.observations:
+            lines.append("The Image Critic observed:")
+            lines += [f"- {o}" for o in image.observations]
+        if code is not None and code.image_critic_corrections:
+            lines.append("The Code Critic overruled:")
+            lines += [f"- {c}" for c in code.image_critic_corrections]
         if not checks.passed or checks.warnings:
             lines.append(checks.text())
         self.feedback = "\n".join(lines) or "No changes requested."

@@ -44,15 +44,18 @@ class ObjectPlan(_Answer):
     components: list[Component] = Field(min_length=1)
     relations: list[str | dict[str, Any]] = Field(
         default_factory=list,
-        description=("how components sit relative to each other, as constraint objects (checked on every "
-                     "execution); a plain-text entry is a note that nothing checks"))
+        description=("how components sit relative to each other, in words (notes that nothing checks); "
+                     "write each checkable rule once, in `constraints`"))
     constraints: list[dict[str, Any]] = Field(
         default_factory=list, description="constraints in the shared vocabulary, checked on every execution")
     critic_checklist: list[str] = Field(default_factory=list, description="criteria the critics verify")
+    reference_view: int | None = Field(
+        None, ge=0, le=7, description="for a reference image: the render view (0-7) closest to its viewpoint")
 
     @field_validator("relations")
     @classmethod
     def _checkable_relations(cls, value: list[str | dict[str, Any]]) -> list[str | dict[str, Any]]:
+        # Older plans (and models that ignore the format) put constraint objects here: still checked.
         from adsl_mcp.agents.constraints import validate_constraint
 
         return [r if isinstance(r, str) else validate_constraint(r, f"relations[{i}]", f"r{i + 1}-{r.get('kind')}")
@@ -66,9 +69,11 @@ class ObjectPlan(_Answer):
         return validate_constraints(value, field="constraints")
 
     def checks(self) -> list[dict[str, Any]]:
-        """Every constraint the plan states: its constraints and its relations written as constraints."""
-        return list(self.constraints) + [r for r in self.relations if isinstance(r, dict)]
+        """Every constraint the plan states, each rule once: identical rules written twice (say as a
+        relation and again as a constraint) are merged, so they are neither run nor counted twice."""
+        from adsl_mcp.agents.constraints import merge_duplicates
 
+        return merge_duplicates([*self.constraints, *(r for r in self.relations if isinstance(r, dict))])
 
 class PlannerAnswer(ObjectPlan):
     """What the Planner must answer: a plan with at least one checkable constraint.

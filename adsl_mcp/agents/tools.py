@@ -23,9 +23,12 @@ from adsl_mcp.agents.roles import CodeCritique, ImageCritique, ObjectPlan
 from adsl_mcp.agents.trace import Trace
 from adsl_mcp.errors import resource_errors, tool_errors
 from adsl_mcp.store import ASSET_ID_PATTERN
-from adsl_mcp.tools._common import png_content, respond, viewer_meta
+from adsl_mcp.tools._common import png_content, respond, version_uri, viewer_meta
+from adsl_mcp.tools.exports import export_uri
 
-__all__ = ["register", "AgentResult", "CritiqueResult", "RoundSummary"]
+__all__ = ["register", "AgentResult", "CritiqueResult", "RoundSummary", "plan_summary"]
+
+PLAN_FILE = "plan.json"
 
 # Calls an outside model and writes new versions: not read-only, not idempotent.
 AGENT = ToolAnnotations(read_only_hint=False, destructive_hint=False, idempotent_hint=False, open_world_hint=True)
@@ -55,12 +58,18 @@ class AgentResult(BaseModel):
     version: int | None = Field(description="the best round's version (approved, else fewest failing constraints)")
     approved: bool
     rounds: int = Field(description="Coder answers used")
+    max_rounds: int = Field(description="the most Coder answers the run could use")
     best_round: int | None
     stopped: str = Field(description="approved | max_rounds | model_error: ... | server_error: ...")
+    program_uri: str | None = Field(description="the best version's program")
+    exports: dict[str, str] = Field(default_factory=dict, description="format -> resource URI (made on first read)")
+    size: list[float] | None = Field(None, description="the best version's overall size, x, y, z in metres")
     failing: list[dict[str, Any]] = Field(description="failing constraints of the best round, with hints")
-    plan: ObjectPlan | None
+    plan: str | None = Field(description="the plan in one line; the whole plan is at plan_uri")
+    plan_uri: str | None
     history: list[RoundSummary]
-    input_tokens_per_round: dict[str, int] = Field(description="estimated model input tokens per round (0 = plan)")
+    input_tokens: dict[str, dict[str, int]] = Field(
+        description="estimated model input tokens (text + images) per stage ('plan', 'round 1', ...) and role")
     trace_uri: str | None
 
 
@@ -104,7 +113,19 @@ async def _images(image: str | None, ctx: Context) -> list:
         raise ToolError(str(exc)) from None
 
 
-def _summary(result: LoopResult) -> AgentResult:
+def plan_summary(plan: ObjectPlan) -> str:
+    """One line: the object, its parts and how much is checked."""
+    names = [c.name for c in plan.components]
+    shown = ", ".join(names[:6]) + (f" and {len(names) - 6} more" if len(names) > 6 else "")
+    return (f"{plan.object_name}: {len(names)} components ({shown}), {len(plan.checks())} constraints, "
+            f"{len(plan.critic_checklist)} checklist items")
+
+
+def _stage(round_no: int) -> str:
+    return "plan" if round_no == 0 else f"round {round_no}"
+
+
+def _summary(result: LoopResult, max_rounds: int) -> AgentResult:
     history = []
     for r in result.history:
         changes = []
@@ -112,32 +133,64 @@ def _summary(result: LoopResult) -> AgentResult:
             changes = list(r.critique.code_critic.required_changes)
         history.append(RoundSummary(round=r.round, version=r.version, executed=r.executed, approved=r.approved,
                                     failing=len(r.failing), error=r.error, required_changes=changes))
-    tokens = {str(k): v["total"] for k, v in result.trace.input_by_round().items()} if result.trace else {}
+    tokens = {_stage(k): v for k, v in result.trace.input_by_round().items()} if result.trace else {}
+    best = next((r for r in result.history if r.round == result.best_round), None)
+    aid, version = result.asset_id, result.version
+    ran = bool(best and best.executed and aid and version)
+    exports = {}
+    if ran:
+        exports["glb"] = export_uri(aid, version, "glb", "scene.glb")
+        if best.joints:
+            exports["urdf"] = export_uri(aid, version, "urdf", "robot.urdf")
     return AgentResult(
-        asset_id=result.asset_id, version=result.version, approved=result.approved, rounds=result.rounds,
-        best_round=result.best_round, stopped=result.stopped, failing=result.failing, plan=result.plan,
-        history=history, input_tokens_per_round=tokens,
-        trace_uri=f"adsl://assets/{result.asset_id}/{TRACE_FILE}" if result.asset_id else None)
+        asset_id=aid, version=version, approved=result.approved, rounds=result.rounds, max_rounds=max_rounds,
+        best_round=result.best_round, stopped=result.stopped,
+        program_uri=version_uri(aid, version, "program.py") if aid and version else None,
+        exports=exports, size=best.critique.checks.size if ran and best.critique else None,
+        failing=result.failing, plan=plan_summary(result.plan) if result.plan else None,
+        plan_uri=f"adsl://assets/{aid}/{PLAN_FILE}" if aid and result.plan else None,
+        history=history, input_tokens=tokens,
+        trace_uri=f"adsl://assets/{aid}/{TRACE_FILE}" if aid else None)
+
+
+def _tokens_text(tokens: dict[str, dict[str, int]]) -> str:
+    def k(n: int) -> str:
+        return f"{n / 1000:.1f}k"
+
+    stages = [f"{stage}: " + ", ".join(f"{role} {k(n)}" for role, n in row.items() if role != "total")
+              + (f" (total {k(row['total'])})" if len(row) > 2 else "") for stage, row in tokens.items()]
+    return "Input tokens (estimated, images included): " + "; ".join(stages) + "."
 
 
 def _text(out: AgentResult) -> str:
     """A short account of the run for hosts that read only text."""
     verdict = "approved" if out.approved else f"not approved ({out.stopped})"
-    lines = [f"{verdict}: asset {out.asset_id} version {out.version} (round {out.best_round} of {out.rounds})."]
+    where = f"round {out.best_round} (of at most {out.max_rounds})" if out.best_round else "no round ran"
+    lines = [f"{verdict}: asset {out.asset_id} version {out.version}, {where}; {out.rounds} rounds used."]
+    if out.program_uri:
+        lines.append(f"Program: {out.program_uri}")
+    if out.exports:
+        lines.append("Exports: " + ", ".join(f"{fmt} {uri}" for fmt, uri in out.exports.items()))
+    if out.size:
+        lines.append("Size: " + " x ".join(f"{v:.3g}" for v in out.size) + " m (x, y, z)")
     for h in out.history:
         state = "ran" if h.executed else f"failed: {h.error}"
         extra = f", {h.failing} failing constraints" if h.executed else ""
         lines.append(f"- round {h.round}: v{h.version} {state}{extra}" + (", approved" if h.approved else ""))
     for f in out.failing:
         lines.append(f"  failing [{f.get('id') or f.get('kind')}] {f.get('message', '')}")
+    if out.plan:
+        lines.append(f"Plan: {out.plan}" + (f" ({out.plan_uri})" if out.plan_uri else ""))
+    if out.input_tokens:
+        lines.append(_tokens_text(out.input_tokens))
     if out.trace_uri:
         lines.append(f"Trace of every model call: {out.trace_uri}")
     return "\n".join(lines)
 
 
-async def _respond(app: Any, result: LoopResult) -> CallToolResult:
+async def _respond(app: Any, result: LoopResult, max_rounds: int) -> CallToolResult:
     """Structured result, its text account and the best version's 8-view grid (already rendered)."""
-    out = _summary(result)
+    out = _summary(result, max_rounds)
     extra = []
     best = next((r for r in result.history if r.version == out.version and r.executed), None)
     if best is not None:
@@ -242,7 +295,7 @@ def register(mcp: MCPServer, app: Any) -> None:
                                            articulated=articulated)
             except (PlanningFailed, BackendError) as exc:
                 raise ToolError(str(exc)) from None
-            return await _respond(app, result)
+            return await _respond(app, result, max_rounds)
 
     @mcp.tool(title="Edit an asset (agent loop)", annotations=AGENT, meta=viewer_meta())
     async def edit_asset(
@@ -261,7 +314,19 @@ def register(mcp: MCPServer, app: Any) -> None:
             loop = AgentLoop(backend, AppEnvironment(app), progress=_Progress(ctx, 6 * max_rounds))
             result = await loop.edit(asset_id, program, instruction, max_rounds=max_rounds, plan=plan,
                                      request=request, articulated=articulated)
-            return await _respond(app, result)
+            return await _respond(app, result, max_rounds)
+
+    @mcp.resource(f"adsl://assets/{{asset_id}}/{PLAN_FILE}", name="asset_plan", mime_type="application/json",
+                  description="The latest agent plan of the asset: components, relations, constraints, checklist.")
+    def asset_plan(asset_id: str) -> str:
+        from mcp.server.mcpserver.exceptions import ResourceNotFoundError
+
+        with resource_errors(f"adsl://assets/{asset_id}/{PLAN_FILE}"):
+            app.store.get_asset(asset_id)
+            plan, _, _ = _stored_context(app, asset_id)
+            if plan is None:
+                raise ResourceNotFoundError(f"asset {asset_id!r} has no agent plan: it was not made by create_asset")
+            return plan.model_dump_json(indent=1, exclude_none=True)
 
     @mcp.resource(f"adsl://assets/{{asset_id}}/{TRACE_FILE}", name="asset_trace", mime_type="application/json",
                   description="Every agent run on the asset: each model call (role, prompt size, answer, tokens) and round.")

@@ -1,0 +1,167 @@
+"""What each role of the loop sees: posed views, the reference image, verdict details, the
+revising Coder's material, round-2 diffs, and the reply. Real sandbox, renderer, checker and
+store; only the model is scripted (behind the real SDKs)."""
+
+from __future__ import annotations
+
+import io
+import json
+
+import numpy as np
+import pytest
+from _agent_fakes import FakeEndpoint, Script
+from mcp import Client
+from PIL import Image
+from test_agents_loop import (
+    ADD_LEG,
+    ADD_LEG_CODE,
+    APPROVE,
+    APPROVE_CODE,
+    ENV_VARS,
+    PLAN,
+    chest,
+    coder,
+    table,
+    use,
+)
+
+from adsl_mcp.app import App
+from adsl_mcp.config import ServerConfig
+from adsl_mcp.server import build_server
+
+pytestmark = pytest.mark.anyio
+
+
+@pytest.fixture
+def anyio_backend():
+    return "asyncio"
+
+
+@pytest.fixture(scope="module")
+def app(tmp_path_factory):
+    app = App(ServerConfig(workspace=tmp_path_factory.mktemp("agent-views"), workers=2))
+    yield app
+    app.close()
+
+
+@pytest.fixture
+def server(app, monkeypatch):
+    for name in ENV_VARS:
+        monkeypatch.delenv(name, raising=False)
+    return build_server(app.config, app=app)
+
+
+def _image(data: bytes) -> np.ndarray:
+    with Image.open(io.BytesIO(data)) as img:
+        return np.asarray(img.convert("RGB"))
+
+
+CHEST_PLAN = {
+    "object_name": "chest",
+    "components": [{"name": "body", "description": "box"}, {"name": "lid", "description": "hinged at the back"}],
+    "relations": ["the lid turns about the back top edge"],
+    "constraints": [{"id": "lid-hinge", "kind": "joint", "name": "lid", "type": "revolute"},
+                    {"id": "lid-opens-up", "kind": "joint_motion", "name": "lid", "part": "lid",
+                     "direction": "+z", "at": 1.2}],
+    "critic_checklist": ["the lid opens upward about the back edge"],
+}
+
+
+async def test_critics_of_an_articulated_asset_see_each_joint_posed(server, monkeypatch):
+    script = Script({"planner": [json.dumps(CHEST_PLAN)], "coder": [coder(chest("-x"))],
+                     "image_critic": [APPROVE], "code_critic": [APPROVE_CODE]})
+    with FakeEndpoint(script, "openai") as fake:
+        use(monkeypatch, fake)
+        async with Client(server) as client:
+            r = await client.call_tool("create_asset", {"request": "a chest with a lid", "articulated": True,
+                                                        "max_rounds": 2})
+    assert not r.is_error, r.content[0].text
+    for role in ("image_critic", "code_critic"):
+        call = script.by_role(role)[0]
+        assert call.images == 2, role  # the 8-view grid at rest, then the posed composite
+        seen = "\n".join(call.texts)
+        # the limit the main grid does not show, and the value the plan's joint_motion names
+        assert "Posed views" in seen and "lid 1.5 rad (upper)" in seen and "lid 1.2 rad (plan)" in seen, seen
+        grid, posed = (_image(p) for p in call.pictures)
+        assert posed.shape[0] < grid.shape[0] and posed.shape[1] < grid.shape[1]  # the smaller second image
+        assert posed.shape[:2] == (192, 4 * 192 + 3 * 4)  # two poses, front and right view each
+        upper_front, plan_front = posed[:, :192], posed[:, 2 * 196:2 * 196 + 192]
+        assert np.abs(upper_front.astype(int) - plan_front.astype(int)).sum() > 0  # really two poses
+    text = r.content[0].text
+    assert "round 1 (of at most 2)" in text
+    out = r.structured_content
+    assert set(out["exports"]) == {"glb", "urdf"} and out["exports"]["urdf"].endswith("/robot.urdf")
+
+
+def _reference() -> str:
+    """A tall blue object on a grey backdrop: what a photo of a vase reduces to."""
+    import base64
+
+    img = np.full((300, 400, 3), 200, dtype=np.uint8)
+    img[40:260, 150:250] = (20, 40, 220)
+    buf = io.BytesIO()
+    Image.fromarray(img).save(buf, format="PNG")
+    return base64.b64encode(buf.getvalue()).decode()
+
+
+def _blue(image: np.ndarray) -> np.ndarray:
+    return (image[..., 2] > 180) & (image[..., 0] < 80)
+
+
+async def test_an_image_request_shows_the_reference_to_every_judging_role(server, app, monkeypatch):
+    plan = dict(json.loads(PLAN), reference_view=1)
+    script = Script({"planner": [json.dumps(plan)], "coder": [coder(table(legs=3)), coder(table())],
+                     "image_critic": [ADD_LEG, APPROVE], "code_critic": [ADD_LEG_CODE, APPROVE_CODE]})
+    with FakeEndpoint(script, "anthropic") as fake:
+        use(monkeypatch, fake)
+        async with Client(server) as client:
+            r = await client.call_tool("create_asset", {"request": "recreate the table in the image",
+                                                        "image": _reference(), "max_rounds": 3})
+            assert not r.is_error, r.content[0].text
+            out = r.structured_content
+            stored_plan = json.loads((await client.read_resource(out["plan_uri"])).contents[0].text)
+            trace = json.loads((await client.read_resource(out["trace_uri"])).contents[0].text)
+    assert script.roles() == ["planner", "coder", "image_critic", "code_critic", "coder", "image_critic",
+                              "code_critic"]
+    planner = script.by_role("planner")[0]
+    reference = planner.pictures[0]
+    assert planner.images == 1 and "35° field of view" in planner.seen and "15° above the horizon" in planner.seen
+    assert "reference_view" in planner.seen
+    first_coder, revising_coder = script.by_role("coder")
+    assert first_coder.pictures == [reference]
+    # Both critics get the reference beside view 1, both cropped to the object, then the grid.
+    for call in script.by_role("image_critic") + script.by_role("code_critic"):
+        assert call.images == 2 and "The reference image (left)" in "\n".join(call.texts)
+        pair = _image(call.pictures[0])
+        left, right = pair[:, : pair.shape[1] // 2], pair[:, pair.shape[1] // 2:]
+        assert _blue(left).mean() > 0.3 and not _blue(right).any()  # the reference cropped to its object
+        assert pair.shape[0] == 320
+    # The revising Coder sees what the critics saw, the reference, the observations and numbered lines.
+    assert revising_coder.images == 3 and revising_coder.pictures[-1] == reference
+    assert "What the critics saw" in revising_coder.seen
+    assert "one corner has no leg" in revising_coder.seen  # the Image Critic's observation
+    assert "   4| table.attach_part(\"top\"" in revising_coder.seen
+    # Critics get verdicts, not counts: failures with measured values, passes, the overall size.
+    first_review = script.by_role("code_critic")[0].seen
+    assert "FAILED [four-legs] leg_* matches 3 parts" in first_review
+    assert "Passed:" in first_review and "default:grounded" in first_review
+    assert "Overall size: 1 x 0.6 x 0.75 m" in first_review
+    # Round-2 critics get a short diff of what changed.
+    for role in ("image_critic", "code_critic"):
+        second = script.by_role(role)[1].seen
+        assert "Changed since the last review" in second and "+for i, (x, y) in enumerate(" in second
+    assert "Changed since the last review" not in script.by_role("code_critic")[0].seen
+    # The reply: the round against the bound, where things are, and labelled token counts.
+    text = r.content[0].text
+    assert "round 2 (of at most 3)" in text and len(text) <= 4000
+    assert out["program_uri"] == f"adsl://assets/{out['asset_id']}/v/{out['version']}/program.py"
+    assert set(out["exports"]) == {"glb"} and out["size"] == pytest.approx([1.0, 0.6, 0.75], abs=1e-3)
+    assert out["plan"].startswith("table: 2 components") and stored_plan["reference_view"] == 1
+    assert list(out["input_tokens"]) == ["plan", "round 1", "round 2"]
+    round1 = out["input_tokens"]["round 1"]
+    assert set(round1) == {"coder", "image_critic", "code_critic", "total"}
+    assert round1["image_critic"] > 300  # the images are counted
+    # The trace keeps each round's observations.
+    rounds = trace["runs"][-1]["rounds"]
+    assert rounds[0]["critique"]["image_critic"]["observations"] == ["one corner has no leg"]
+    assert rounds[1]["critique"]["image_critic"]["observations"] == ["looks right"]
