@@ -36,6 +36,8 @@ def test_system_prompts_come_from_the_shared_prompt_files(role):
 
 
 def test_planner_prompt_lists_every_kind_with_its_fields_values_and_defaults():
+    import re
+
     from adsl.checks.schema import KINDS
 
     text = system_prompt("planner", {"request": "a stool"})
@@ -43,9 +45,9 @@ def test_planner_prompt_lists_every_kind_with_its_fields_values_and_defaults():
         assert f"- {kind}(" in text
     assert '- supported_by(a (selector), b (selector); optional axis (signed axis; default "+z"))' in text
     # the values the first capable-model run had to guess, generated from the checker's schema
-    assert 'attached(name (string); optional at ("rest"|"limits"|"range"; default "rest"' in text
-    assert 'at ("upper"|"lower" or number, joint value: rad (revolute) or m (prismatic); default "upper")' in text
-    assert 'start ("rest"|"upper"|"lower" or number' in text
+    assert '- attached(name (string' in text and 'at ("rest"|"limits"|"range"; default "rest"' in text
+    assert 'at ("upper"|"lower" or number, joint value: rad (revolute) or m (prismatic); default "upper"' in text
+    assert re.search(r'start \("(rest|upper|lower)"\|"(rest|upper|lower)"\|"(rest|upper|lower)" or number', text)
     assert "plane (\"x\"|\"y\"|\"z\"; normal of the mirror plane" in text
     assert 'axes (list of "x"|"y"|"z")' in text
     assert "tol (number, m; length tolerance (scene units); default 0.1% of the asset diagonal)" in text

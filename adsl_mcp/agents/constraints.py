@@ -67,7 +67,14 @@ _POSE_WORDS = {"upper", "lower", "rest"}
 
 
 def _alternatives(prop: dict[str, Any]) -> list[dict[str, Any]]:
-    return [p for p in prop.get("anyOf", [prop]) if p.get("type") != "null"]
+    """The non-null alternatives of a field, its fixed string values (enums, consts) as one enum."""
+    alts = [p for p in prop.get("anyOf", [prop]) if p.get("type") != "null"]
+    words = [v for p in alts for v in p.get("enum", [p["const"]] if "const" in p else [])]
+    rest = [p for p in alts if "enum" not in p and "const" not in p]
+    if not words:
+        return rest
+    first = next(p for p in alts if "enum" in p or "const" in p)
+    return [{**{k: v for k, v in first.items() if k != "const"}, "enum": words}, *rest]
 
 
 def _type_text(name: str, prop: dict[str, Any]) -> str:

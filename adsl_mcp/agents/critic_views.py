@@ -18,6 +18,7 @@ import io
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
+from fnmatch import fnmatchcase
 from typing import Any
 
 import numpy as np
@@ -49,7 +50,10 @@ def _named_values(constraints: Iterable[dict[str, Any]], joint: Any) -> list[flo
     out = []
     short = joint.name.rsplit("/", 1)[-1]
     for c in constraints:
-        if c.get("kind") != "joint_motion" or c.get("name") not in (joint.name, short):
+        name = c.get("name")
+        if c.get("kind") != "joint_motion" or not isinstance(name, str):
+            continue
+        if not (fnmatchcase(joint.name, name) or fnmatchcase(short, name)):  # names may be globs
             continue
         out += [float(c[k]) for k in ("at", "start") if isinstance(c.get(k), (int, float))
                 and not isinstance(c.get(k), bool)]
