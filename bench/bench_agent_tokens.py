@@ -1,22 +1,31 @@
-"""Model input size per role and per round of the agent loop.
+"""Model input size per role and per round of the agent loop, images included.
 
-Runs one scripted ``create_asset`` loop (three rounds: a program that fails
-to run, one the critics send back, one they approve) through the real
-sandbox, checker, renderer and store; only the model is scripted. Input
-size is what the loop sends each call: system prompt plus messages, text
-estimated at characters / 4 tokens, images at width * height / 750 tokens
-(the usual vision-API rate). The paper reports about 31k input tokens per
-round; our target is at most 15k. "cacheable" is the part of the input that
-is the same prompt head (role line + DSL docs) in every call of a role,
-which providers bill at a fraction when cached.
+Replays scripted ``create_asset`` runs through the real sandbox, checker,
+renderer and store; only the model is scripted. Three scenarios:
 
-    python bench/bench_agent_tokens.py [--view-size 256]
+* ``table``   rigid: a program that fails to run, one the critics send back, one they approve;
+* ``cabinet`` articulated (two doors, two drawers): the critics also get the posed views;
+* ``image``   image-conditioned: a 768 px reference goes to the Planner, both critics (beside
+  the matching view) and every Coder call.
+
+Input size is what the loop sends each call: system prompt plus messages,
+text estimated at characters / 4 tokens, each image at width * height / 750
+tokens (Anthropic's published rule for images within 1568 px; OpenAI's
+high-detail rule, 85 + 170 per 512 px tile after scaling the short side to
+at most 768 px, is printed beside it for the per-round totals). The paper
+reports about 31k input tokens per round; our target is at most 15k with
+posed views, and a ``create_asset`` reply (its text and its structured
+content) of at most 4k characters. "cacheable" is the part of the input that
+is the same prompt head (role line + DSL docs) in every call of a role.
+
+    python bench/bench_agent_tokens.py [--scenario table|cabinet|image|all] [--view-size 256]
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import re
 import sys
 import tempfile
@@ -27,7 +36,7 @@ import anyio
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from adsl_mcp import docs
-from adsl_mcp.agents.backends import Completion
+from adsl_mcp.agents.backends import Completion, ImagePart
 from adsl_mcp.agents.environment import AppEnvironment
 from adsl_mcp.agents.loop import AgentLoop
 from adsl_mcp.agents.trace import estimate_tokens
@@ -36,18 +45,22 @@ from adsl_mcp.config import ServerConfig
 
 PAPER_TOKENS_PER_ROUND = 31_000
 TARGET = 15_000
+REPLY_TARGET = 4_000
+ROOT = Path(__file__).resolve().parents[1]
 
-REQUEST = ("A wooden table, 1.0 m by 0.6 m and 0.75 m tall, with four square legs at the corners and a pile "
-           "of three hardcover books lying on the middle of the top, each slightly turned.")
+TABLE_REQUEST = ("A wooden table, 1.0 m by 0.6 m and 0.75 m tall, with four square legs at the corners and a pile "
+                 "of three hardcover books lying on the middle of the top, each slightly turned.")
+CABINET_REQUEST = ("A cabinet 0.8 m wide, 0.45 m deep and 0.9 m tall: two hinged doors on top that swing "
+                   "outwards, two drawers below that slide out to the front.")
+IMAGE_REQUEST = "Recreate the object in the reference image: a table with a pile of books on it."
 
 
 def example_program() -> str:
     """The worked example's program (a realistic ~70-line answer)."""
-    text = docs.example()
-    return re.search(r"```python\n(.*?)```", text, re.DOTALL).group(1)
+    return re.search(r"```python\n(.*?)```", docs.example(), re.DOTALL).group(1)
 
 
-PLAN = {
+TABLE_PLAN = {
     "object_name": "table_with_books",
     "components": [
         {"name": "table", "description": "the table assembly, standing on the floor"},
@@ -58,7 +71,9 @@ PLAN = {
         {"name": "leg_4", "description": "same leg under the left-back corner"},
         {"name": "books", "description": "pile of three 0.21 x 0.29 x 0.05 m books centred on the top"},
     ],
-    "relations": [
+    "relations": ["the legs stand under the corners of the top (align_anchors)",
+                  "the books are stacked on the middle of the top (stack_shapes), each turned a little"],
+    "constraints": [
         {"id": "legs", "kind": "count", "part": "table/leg_*", "n": 4},
         {"id": "top-on-legs", "kind": "supported_by", "a": "table/tabletop", "b": "table/leg_*"},
         {"id": "books-on-top", "kind": "supported_by", "a": "books/stack/part_0/cover", "b": "table/tabletop"},
@@ -67,6 +82,7 @@ PLAN = {
         {"id": "legs-symmetric", "kind": "symmetric", "part": "table/leg_*", "plane": "x"},
         {"id": "on-floor", "kind": "grounded"},
         {"id": "one-piece", "kind": "connected"},
+        {"id": "legs-again", "kind": "count", "part": "table/leg_*", "n": 4},  # a duplicate: merged, run once
     ],
     "critic_checklist": [
         "four legs, one under each corner of the top",
@@ -75,33 +91,89 @@ PLAN = {
         "each book is turned a little about the vertical axis",
         "nothing floats and nothing cuts through another part",
     ],
-    "notes": ["the books are hardcover: a single box each is enough"],
+}
+
+CABINET_PLAN = {
+    "object_name": "cabinet",
+    "components": [
+        {"name": "side_left", "description": "0.018 m board, full height, left side"},
+        {"name": "side_right", "description": "same board, right side"},
+        {"name": "back", "description": "back board between the sides"},
+        {"name": "door_left", "description": "overlay door over the upper compartment, hinged on its left edge"},
+        {"name": "door_right", "description": "overlay door, hinged on its right edge"},
+        {"name": "drawer_lower", "description": "drawer box with a front and a bar handle, slides along -y"},
+        {"name": "drawer_upper", "description": "same drawer above it"},
+    ],
+    "relations": ["doors hinge on their outer vertical edges at the front plane and open outwards",
+                  "drawers slide out towards the viewer (-y) by up to 0.3 m"],
+    "constraints": [
+        {"id": "width", "kind": "size", "part": ".", "axis": "x", "min": 0.79, "max": 0.81},
+        {"id": "height", "kind": "size", "part": ".", "axis": "z", "min": 0.89, "max": 0.91},
+        {"id": "doors", "kind": "joint", "name": "door_*", "type": "revolute", "axis": "z"},
+        {"id": "drawers", "kind": "joint", "name": "drawer_*", "type": "prismatic", "axis": "-y"},
+        {"id": "left-door-out", "kind": "joint_motion", "name": "door_left", "part": "door_left",
+         "direction": "-y"},
+        {"id": "right-door-out", "kind": "joint_motion", "name": "door_right", "part": "door_right",
+         "direction": "-y"},
+        {"id": "drawers-out", "kind": "joint_motion", "name": "drawer_*", "part": "drawer_*", "direction": "-y"},
+        {"id": "doors-clear", "kind": "joint_clearance", "name": "door_*"},
+        {"id": "drawers-clear", "kind": "joint_clearance", "name": "drawer_*"},
+        {"id": "stays-on", "kind": "attached", "name": "drawer_*", "at": "limits"},
+        {"id": "on-floor", "kind": "grounded"},
+    ],
+    "critic_checklist": ["both doors swing outwards about their outer edges",
+                         "both drawers slide straight out to the front", "nothing floats"],
 }
 
 
-def answers() -> dict[str, list[str]]:
+def fence(program: str) -> str:
+    return f"Here is the program:\n\n```python\n{program}```\n"
+
+
+OK = {"approved": True, "observations": ["all checklist items hold"], "required_changes": []}
+OK_CODE = dict(OK, image_critic_corrections=[])
+
+
+def table_answers() -> dict[str, list[str]]:
     good = example_program()
     broken = good.replace("align_anchors(leg, self.tabletop", "align_anchor(leg, self.tabletop", 1)
     three_legs = good.replace('("left_front", "right_front", "right_back", "left_back")',
                               '("left_front", "right_front", "right_back")').replace(
                                   "range(1, 5)", "range(1, 4)")
-    fence = "Here is the program:\n\n```python\n{}```\n"
     revise_img = {"approved": False, "observations": ["the back-left corner of the top has no leg",
                                                       "the books are stacked and turned as asked"],
                   "required_changes": ["add the fourth leg under the left-back corner"]}
     revise_code = {"approved": False,
                    "observations": ["the corner loop lists three corners", "the pile is aligned to the top"],
-                   "required_changes": ["add \"left_back\" to the corner tuple in Table.__init__"],
+                   "required_changes": ["add \"left_back\" to the corner tuple in Table.__init__ (line 16)"],
                    "image_critic_corrections": []}
-    ok = {"approved": True, "observations": ["all checklist items hold"], "required_changes": []}
     return {
-        "planner": [json.dumps(PLAN, indent=1)],
-        "coder": [fence.format(broken), fence.format(three_legs), fence.format(good)],
+        "planner": [json.dumps(TABLE_PLAN, indent=1)],
+        "coder": [fence(broken), fence(three_legs), fence(good)],
         "debugger": [json.dumps({"bug_description": "line 23 calls align_anchor, which is not an aDSL function",
                                  "suggested_fix": "call align_anchors(leg, self.tabletop, ...) instead"})],
-        "image_critic": [json.dumps(revise_img), json.dumps(ok)],
-        "code_critic": [json.dumps(revise_code), json.dumps(dict(ok, image_critic_corrections=[]))],
+        "image_critic": [json.dumps(revise_img), json.dumps(OK)],
+        "code_critic": [json.dumps(revise_code), json.dumps(OK_CODE)],
     }
+
+
+def cabinet_answers() -> dict[str, list[str]]:
+    good = (ROOT / "examples" / "cabinet.py").read_text()
+    wrong = good.replace('cabinet.revolute("door_right", axis="+z"', 'cabinet.revolute("door_right", axis="-z"')
+    revise_img = {"approved": False, "observations": ["the left door and both drawers open outwards",
+                                                      "at 1.9 rad the right door swings into the cabinet"],
+                  "required_changes": ["flip the right door's hinge axis so it opens outwards"]}
+    revise_code = {"approved": False, "observations": ["door_right uses axis '-z' at the right edge"],
+                   "required_changes": ["line 46: use axis=\"+z\" for door_right"], "image_critic_corrections": []}
+    return {"planner": [json.dumps(CABINET_PLAN, indent=1)], "coder": [fence(wrong), fence(good)],
+            "image_critic": [json.dumps(revise_img), json.dumps(OK)],
+            "code_critic": [json.dumps(revise_code), json.dumps(OK_CODE)]}
+
+
+def image_answers() -> dict[str, list[str]]:
+    answers = table_answers()
+    plan = dict(TABLE_PLAN, reference_view=1)
+    return {**answers, "planner": [json.dumps(plan, indent=1)], "coder": answers["coder"][1:]}
 
 
 class ScriptedBackend:
@@ -118,51 +190,107 @@ class ScriptedBackend:
         return Completion(queue.pop(0) if len(queue) > 1 else queue[0], model="scripted")
 
 
-async def run(view_size: int, trace_path: str | None) -> None:
+def openai_image_tokens(width: int, height: int) -> int:
+    """OpenAI's high-detail count: fit in 2048, short side to at most 768, 85 + 170 per 512 px tile."""
+    scale = min(1.0, 2048 / max(width, height))
+    w, h = width * scale, height * scale
+    scale = min(1.0, 768 / min(w, h))
+    w, h = w * scale, h * scale
+    return 85 + 170 * math.ceil(w / 512) * math.ceil(h / 512)
+
+
+def reference_image(app: App) -> ImagePart:
+    """A 768 px 'photo' of the finished table from view 1, as an image request would bring."""
+    from adsl_mcp.agents.images import decode_image
+
+    rec = app.run(example_program(), name="reference").record
+    rendered = app.render(rec.asset_id, rec.version, views=8, size=768, composite=False)
+    return decode_image(rendered.files[1].read_bytes(), what="reference")
+
+
+async def run(scenario: str, view_size: int, trace_path: str | None) -> dict:
+    from adsl_mcp.agents.tools import _summary, _text
+
     with tempfile.TemporaryDirectory() as tmp:
         app = App(ServerConfig(workspace=Path(tmp)))
         try:
-            loop = AgentLoop(ScriptedBackend(answers()), AppEnvironment(app, view_size=view_size))
-            result = await loop.create(REQUEST, max_rounds=5)
+            env = AppEnvironment(app, view_size=view_size)
+            if scenario == "table":
+                loop = AgentLoop(ScriptedBackend(table_answers()), env)
+                result = await loop.create(TABLE_REQUEST, max_rounds=5)
+            elif scenario == "cabinet":
+                loop = AgentLoop(ScriptedBackend(cabinet_answers()), env)
+                result = await loop.create(CABINET_REQUEST, max_rounds=4, articulated=True)
+            else:
+                ref = await anyio.to_thread.run_sync(reference_image, app)
+                loop = AgentLoop(ScriptedBackend(image_answers()), env)
+                result = await loop.create(IMAGE_REQUEST, images=[ref], max_rounds=4)
+            max_rounds = {"table": 5, "cabinet": 4, "image": 4}[scenario]
+            out = _summary(result, max_rounds)
         finally:
             app.close()
     trace = result.trace
     if trace_path:
-        trace.save(trace_path)
-    print(f"loop: approved={result.approved} rounds={result.rounds} best_round={result.best_round} "
-          f"stopped={result.stopped}; views {view_size}px each, one 8-view grid image per critic\n")
+        trace.save(trace_path.replace(".json", f".{scenario}.json"))
+    print(f"== {scenario}: approved={result.approved} rounds={result.rounds} best_round={result.best_round} "
+          f"stopped={result.stopped}; views {view_size}px each\n")
     print(f"{'round':>5} {'role':<13} {'system':>7} {'messages':>8} {'images':>6} {'img tok':>7} {'input tok':>9}")
     for c in trace.calls:
         print(f"{c.round:>5} {c.role:<13} {c.system_chars:>7} {c.message_chars:>8} {c.images:>6} "
               f"{c.image_tokens_est:>7} {c.input_tokens_est:>9}")
-    print("\nper round (0 = plan), estimated input tokens:")
-    print(f"{'round':>5} {'text':>7} {'images':>7} {'total':>7} {'cacheable':>9}  "
-          f"vs paper {PAPER_TOKENS_PER_ROUND} / target {TARGET}")
+    openai_images = {}
+    for record, call_images in zip(trace.calls, _images_per_call(trace), strict=True):
+        openai_images[record.round] = openai_images.get(record.round, 0) + sum(
+            openai_image_tokens(w, h) for w, h in call_images)
+    print("\nper round, estimated input tokens (images by w*h/750; OpenAI's tile rule for comparison):")
+    print(f"{'round':>5} {'text':>7} {'images':>7} {'total':>7} {'openai':>7} {'cacheable':>9}  per role")
+    totals = {}
     for r in sorted({c.round for c in trace.calls}):
         calls = [c for c in trace.calls if c.round == r]
         text = sum(c.text_tokens_est for c in calls)
         img = sum(c.image_tokens_est for c in calls)
         head = sum(estimate_tokens(c.stable_chars) for c in calls)
-        kind = ", ".join(dict.fromkeys(c.role for c in calls))
+        roles = {}
+        for c in calls:
+            roles[c.role] = roles.get(c.role, 0) + c.input_tokens_est
         flag = "" if r == 0 else ("  ok" if text + img <= TARGET else "  OVER")
-        print(f"{r:>5} {text:>7} {img:>7} {text + img:>7} {head:>9}  ({kind}){flag}")
-    totals = [sum(c.input_tokens_est for c in trace.calls if c.round == r)
-              for r in sorted({c.round for c in trace.calls}) if r > 0]
-    mean = sum(totals) / max(1, len(totals))
-    print(f"\nmean per round: {mean:.0f} tokens, max {max(totals, default=0)} "
-          f"({mean / PAPER_TOKENS_PER_ROUND:.0%} of the paper's ~31k)")
-    print("\nper role, mean estimated input tokens per call:")
-    for role in dict.fromkeys(c.role for c in trace.calls):
-        calls = [c for c in trace.calls if c.role == role]
-        print(f"  {role:<13} {sum(c.input_tokens_est for c in calls) / len(calls):>7.0f}  ({len(calls)} calls)")
+        if r:
+            totals[r] = text + img
+        per_role = ", ".join(f"{k} {v}" for k, v in roles.items())
+        print(f"{r:>5} {text:>7} {img:>7} {text + img:>7} {text + openai_images[r]:>7} {head:>9}  "
+              f"({per_role}){flag}")
+    mean = sum(totals.values()) / max(1, len(totals))
+    reply_text = _text(out)
+    reply_json = out.model_dump_json()
+    print(f"\nmean per round: {mean:.0f} tokens, max {max(totals.values(), default=0)} "
+          f"({mean / PAPER_TOKENS_PER_ROUND:.0%} of the paper's ~31k; target {TARGET})")
+    print(f"create_asset reply: text {len(reply_text)} chars, structured {len(reply_json)} chars "
+          f"(target {REPLY_TARGET} each)\n")
+    return {"scenario": scenario, "mean": mean, "max": max(totals.values(), default=0),
+            "reply_text": len(reply_text), "reply_json": len(reply_json)}
+
+
+def _images_per_call(trace) -> list[list[tuple[int, int]]]:
+    """(width, height) of every image of every call, read back from the prompt record."""
+    return [[(int(w), int(h)) for w, h in re.findall(r"\[image (\d+)x(\d+)\]", c.prompt)] for c in trace.calls]
+
+
+async def run_all(scenarios: list[str], view_size: int, trace_path: str | None) -> None:
+    rows = [await run(s, view_size, trace_path) for s in scenarios]
+    print("| scenario | mean tokens/round | max tokens/round | reply text chars | reply JSON chars |")
+    print("| --- | ---: | ---: | ---: | ---: |")
+    for r in rows:
+        print(f"| {r['scenario']} | {r['mean']:.0f} | {r['max']} | {r['reply_text']} | {r['reply_json']} |")
 
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--scenario", choices=("table", "cabinet", "image", "all"), default="all")
     p.add_argument("--view-size", type=int, default=256, help="pixels per view in the critics' grid")
-    p.add_argument("--trace", default=None, help="also write the run's trace JSON here")
+    p.add_argument("--trace", default=None, help="also write each run's trace JSON here (.<scenario> added)")
     args = p.parse_args()
-    anyio.run(run, args.view_size, args.trace)
+    scenarios = ["table", "cabinet", "image"] if args.scenario == "all" else [args.scenario]
+    anyio.run(run_all, scenarios, args.view_size, args.trace)
 
 
 if __name__ == "__main__":

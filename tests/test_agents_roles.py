@@ -294,3 +294,21 @@ def test_no_prompt_rule_forbids_what_the_reference_does():
         assert module.split(".")[0] in ALLOWED_MODULES, module
         assert module.split(".")[0] in rules or (module.startswith("adsl.") and "adsl's own modules" in rules), module
     assert "nothing else is importable" not in rules and "only what `from adsl import *` provides" not in rules
+
+
+def test_check_summary_says_each_thing_once():
+    hint = "Reverse the motion of joint 'door': revolute(..., axis='+z')"
+    s = CheckSummary(passed=False, size=[0.8, 0.45, 0.9], passed_count=4,
+                     failing=[{"id": "default:clearance:door", "message": "door hits the side", "hint": hint},
+                              {"id": "door-clear", "message": "door hits the side at 1.2", "hint": hint}],
+                     passing=[{"id": "width", "measured": 0.8, "expected": ">= 0.79 and <= 0.81"},
+                              {"id": "doors", "message": "all 2 joints pass"},
+                              {"id": "default:joint:door"}, {"id": "default:joint:drawer"},
+                              {"id": "default:grounded", "measured": -0.0}])
+    text = s.text()
+    assert "Overall size: 0.8 x 0.45 x 0.9 m (x, y, z)." in text
+    assert text.count(hint) == 1 and "Hint: as for [default:clearance:door]." in text
+    assert "Passed: width 0.8 (>= 0.79 and <= 0.81); doors." in text
+    assert "Default checks passed: joint (door, drawer), grounded." in text
+    assert "Default checks passed" not in s.text(default_passes=False)
+    assert "Passed" not in s.text(passes=False)

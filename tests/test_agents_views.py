@@ -140,11 +140,11 @@ async def test_an_image_request_shows_the_reference_to_every_judging_role(server
     assert revising_coder.images == 3 and revising_coder.pictures[-1] == reference
     assert "What the critics saw" in revising_coder.seen
     assert "one corner has no leg" in revising_coder.seen  # the Image Critic's observation
-    assert "   4| table.attach_part(\"top\"" in revising_coder.seen
+    assert "4| table.attach_part(\"top\"" in revising_coder.seen
     # Critics get verdicts, not counts: failures with measured values, passes, the overall size.
     first_review = script.by_role("code_critic")[0].seen
     assert "FAILED [four-legs] leg_* matches 3 parts" in first_review
-    assert "Passed:" in first_review and "default:grounded" in first_review
+    assert "Passed: r2-grounded 0 (lowest z = 0" in first_review and "Default checks passed: not_empty" in first_review
     assert "Overall size: 1 x 0.6 x 0.75 m" in first_review
     # Round-2 critics get a short diff of what changed.
     for role in ("image_critic", "code_critic"):

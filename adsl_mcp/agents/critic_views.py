@@ -3,7 +3,8 @@
 * **Posed views**: a small second composite showing each moving joint at its
   limits (and at any value the plan's ``joint_motion`` checks name), every
   tile captioned with its pose, so "the lid opens upward" is judged on a
-  picture of the open lid rather than on the closed one.
+  picture of the open lid rather than on the closed one. Front and side view
+  of each pose for one or two poses, the side view alone for more.
 * **Reference pair**: for an image-conditioned request, the reference next
   to the asset's view that the plan says matches it, both cropped to the
   object and padded to one aspect ratio, so proportions compare directly.
@@ -28,7 +29,7 @@ from adsl_mcp.agents.backends import ImagePart
 __all__ = ["POSE_SIZE", "POSE_VIEWS", "Pose", "camera_text", "joint_poses", "posed_composite", "reference_pair"]
 
 POSE_SIZE = 192  # pixels per posed tile: enough to read an angle, about 50 image tokens each
-POSE_VIEWS = (0, 1)  # of a 4-view orbit: the front, and the right side where hinges show their angle
+POSE_VIEWS = (0, 1)  # of a 4-view orbit: the front, and the right side (+x) where hinges show their angle
 MAX_POSES = 6
 PAIR_HEIGHT = 320  # pixels of the reference pair
 _SAME = 1e-6
@@ -116,9 +117,12 @@ def posed_composite(app: Any, asset_id: str, version: int, poses: Sequence[Pose]
     if not poses:
         return None
     images, captions = [], []
+    # Two views of each pose while that fits in one row; past two poses, the side view alone,
+    # where hinges show their angle and slides their travel.
+    views = POSE_VIEWS if len(poses) <= 2 else POSE_VIEWS[1:]
     for pose in poses:
         rendered = app.render(asset_id, version, views=4, size=size, joint_values=pose.values, composite=False)
-        for k in POSE_VIEWS:
+        for k in views:
             images.append(_load(rendered.files[k]))
             captions.append(f"{pose.label} {'front' if k == 0 else 'right'}")
     return _png_part(compose_grid(_Captioned(images, captions), columns=min(4, len(images))))

@@ -142,7 +142,8 @@ class AgentLoop:
         """
         spec = ROLES[role]
         retries = self.answer_retries if retries is None else retries
-        system = system_prompt(role, given.values, articulated=articulated)
+        system = system_prompt(role, given.values, articulated=articulated,
+                               revising=role == "coder" and program is not None)
         convo = list(given.messages)
         for attempt in range(1, retries + 2):
             completion = await self.backend.complete(system, convo, spec.max_tokens)

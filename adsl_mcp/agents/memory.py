@@ -25,6 +25,7 @@ from adsl_mcp.agents.roles import CodeCritique, DebugDecision, ImageCritique, Ob
 __all__ = ["CheckSummary", "Looks", "Memory", "RoleInput", "numbered", "program_diff"]
 
 MAX_ERROR_CHARS = 3000  # a traceback beyond this is noise for the model
+_DEFAULT = "default:"  # the id prefix of the checks every run gets
 MAX_DIFF_CHARS = 1500  # the critics need what changed, not a second copy of the program
 
 
@@ -40,22 +41,31 @@ class CheckSummary:
     passing: list[dict[str, Any]] = field(default_factory=list)  # id, measured, expected (or message)
     size: list[float] | None = None  # the asset's overall box extent, x, y, z in metres
 
-    def text(self) -> str:
+    def text(self, *, passes: bool = True, default_passes: bool = True) -> str:
+        """The verdicts for a prompt: failures with messages and hints, warnings, and with
+        ``passes`` the passed checks with their measured values (the default checks by name,
+        with ``default_passes``)."""
         lines = [f"Checker: {self.passed_count} passed, {len(self.failing)} failed, "
                  f"{len(self.warnings)} warnings."]
         if self.size:
             lines.append("Overall size: " + " x ".join(f"{v:.3g}" for v in self.size) + " m (x, y, z).")
+        hints: dict[str, str] = {}  # hint -> the first check that gave it
         for label, items in (("FAILED", self.failing), ("warning", self.warnings)):
             for v in items:
-                line = f"- {label} [{v.get('id') or v.get('kind')}] {v.get('message', '')}".rstrip()
-                measured = _value(v["measured"]) if v.get("measured") is not None else None
-                if measured is not None and measured not in v.get("message", ""):
-                    line += f" (measured {measured}, expected {v.get('expected', '?')})"
+                name = v.get("id") or v.get("kind")
+                line = f"- {label} [{name}] {v.get('message', '')}".rstrip()
+                if v.get("measured") is not None and not any(ch.isdigit() for ch in v.get("message", "")):
+                    line += f" (measured {_value(v['measured'])}, expected {v.get('expected', '?')})"
                 if v.get("hint"):
-                    line += f" Hint: {v['hint']}"
+                    first = hints.setdefault(v["hint"], name)
+                    line += f" Hint: {v['hint']}" if first == name else f" Hint: as for [{first}]."
                 lines.append(line)
-        if self.passing:
-            lines.append("Passed: " + "; ".join(_passed_text(v) for v in self.passing) + ".")
+        defaults = [str(v.get("id"))[len(_DEFAULT):] for v in self.passing if str(v.get("id")).startswith(_DEFAULT)]
+        own = [v for v in self.passing if not str(v.get("id")).startswith(_DEFAULT)]
+        if passes and own:
+            lines.append("Passed: " + "; ".join(_passed_text(v) for v in own) + ".")
+        if passes and default_passes and defaults:
+            lines.append("Default checks passed: " + _grouped(defaults) + ".")
         return "\n".join(lines)
 
 
@@ -72,17 +82,29 @@ def _short(text: str, limit: int = 60) -> str:
 
 
 def _passed_text(v: dict[str, Any]) -> str:
-    """``id measured (expected)``, or ``id (message)`` when nothing was measured."""
+    """``id measured (expected)``, or the bare id when nothing was measured."""
     name = v.get("id") or v.get("kind")
     if v.get("measured") is not None:
-        expected = f" ({_short(v['expected'], 48)})" if v.get("expected") else ""
+        expected = f" ({_short(v['expected'], 40)})" if v.get("expected") else ""
         return f"{name} {_value(v['measured'])}{expected}"
-    return f"{name} ({_short(v.get('message', ''))})" if v.get("message") else str(name)
+    return str(name)
+
+
+def _grouped(ids: list[str]) -> str:
+    """``joint:lid``, ``joint:door`` -> ``joint (lid, door)``: each check kind named once."""
+    groups: dict[str, list[str]] = {}
+    for i in ids:
+        kind, _, target = i.partition(":")
+        groups.setdefault(kind, []).append(target)
+    return ", ".join(k if targets == [""] else f"{k} ({', '.join(t for t in targets if t)})"
+                     for k, targets in groups.items())
 
 
 def numbered(source: str) -> str:
     """The program with line numbers, so errors and critiques can cite lines."""
-    return "\n".join(f"{i:4d}| {line}" for i, line in enumerate(source.splitlines(), 1))
+    lines = source.splitlines()
+    width = len(str(len(lines)))
+    return "\n".join(f"{i:>{width}}| {line}" for i, line in enumerate(lines, 1))
 
 
 def _clip(text: str, limit: int = MAX_ERROR_CHARS) -> str:
@@ -119,8 +141,8 @@ class Looks:
             out += [f"Reference images ({len(reference)}):", *reference]
         out += ["The renders (8 views at rest):", self.grid]
         if self.posed is not None:
-            out += ["Posed views (each moving joint at its limits, front and right view, every tile captioned "
-                    f"with its pose): {'; '.join(self.poses)}", self.posed]
+            out += ["Posed views (each moving joint at its limits, every tile captioned with its pose and "
+                    f"view, 'right' looking from +x): {'; '.join(self.poses)}", self.posed]
         return out
 
 
@@ -149,8 +171,9 @@ class Memory:
     corrections: list[str] = field(default_factory=list)
 
     # -- persistent context --------------------------------------------
-    def plan_text(self, *, checklist_only: bool = False) -> str:
-        """The plan for a prompt; ``checklist_only`` gives the bare checklist items."""
+    def plan_text(self, *, checklist_only: bool = False, constraints: bool = True) -> str:
+        """The plan for a prompt; ``checklist_only`` gives the bare checklist items; without
+        ``constraints`` the constraint objects are left out (a critic reads their verdicts)."""
         if self.plan is None:
             return "(no plan: judge against the request)"
         p = self.plan
@@ -166,7 +189,7 @@ class Memory:
         if words:
             lines.append("Relations:")
             lines += [f"- {r}" for r in words]
-        checks = p.checks()
+        checks = p.checks() if constraints else []
         if checks:
             lines.append("Constraints (checked on every run):")
             lines += [f"- {json.dumps(c, separators=(',', ':'))}" for c in checks]
@@ -246,7 +269,7 @@ class Memory:
         if changes := self._changes():
             earlier.append(changes)
         values = {"round": str(round_no), "max_rounds": str(self.max_rounds), "request": self.request,
-                  "plan": self.plan_text(checklist_only=True), "checks": checks.text(),
+                  "plan": self.plan_text(checklist_only=True), "checks": checks.text(default_passes=False),
                   "feedback": "\n\n".join(earlier) or "(none: first review)"}
         return RoleInput(values, [Message("user", self.looks.parts(self.reference_images))])
 
@@ -256,7 +279,7 @@ class Memory:
         program = numbered(self.program)
         if changes := self._changes():
             program += f"\n\n{changes}"
-        values = {"request": self.request, "plan": self.plan_text(), "program": program,
+        values = {"request": self.request, "plan": self.plan_text(constraints=False), "program": program,
                   "checks": checks.text(), "feedback": review}
         turn = f"Round {round_no} (of at most {self.max_rounds}); program lines are numbered."
         return RoleInput(values, [Message("user", [turn, *self.looks.parts(self.reference_images)])])
@@ -289,5 +312,5 @@ class Memory:
             lines.append("The Code Critic overruled:")
             lines += [f"- {c}" for c in code.image_critic_corrections]
         if not checks.passed or checks.warnings:
-            lines.append(checks.text())
+            lines.append(checks.text(passes=False))  # the Coder fixes failures; the passes are for the critics
         self.feedback = "\n".join(lines) or "No changes requested."

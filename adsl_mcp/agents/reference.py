@@ -1,7 +1,8 @@
 """The DSL documentation each role gets, cut to what it needs.
 
 The Planner and the Coder get the full reference (the Coder also the
-worked example); the Debugger and the Code Critic get an API summary (the
+worked example; revising a program it wrote, the reference without its
+example programs); the Debugger and the Code Critic get an API summary (the
 conventions, every signature block and the pitfalls), about a fifth of the
 size; the Image Critic gets none. Sections no model needs (how we differ from
 the paper's implementation) are always left out, and the articulation
@@ -58,9 +59,19 @@ def full_reference(articulated: bool) -> str:
     return (preamble + "".join(kept)).strip() + "\n"
 
 
+_EXAMPLES = re.compile(r"```python\n.*?```\n?", flags=re.DOTALL)
+
+
+@lru_cache(maxsize=2)
+def prose_reference(articulated: bool) -> str:
+    """The full reference without its example programs: every rule and signature, no illustrations
+    (for a Coder revising a program it already wrote)."""
+    return re.sub(r"\n{3,}", "\n\n", _EXAMPLES.sub("", full_reference(articulated)))
+
+
 @lru_cache(maxsize=2)
 def api_summary(articulated: bool) -> str:
-    """Conventions, signatures and pitfalls; the joint section whole when articulated."""
+    """Conventions, signatures and pitfalls; the joint section's rules (not its examples) when articulated."""
     text = _read("reference")
     if text is None:
         return "(the aDSL reference is not installed)"
@@ -69,8 +80,11 @@ def api_summary(articulated: bool) -> str:
     for title, body in sections:
         if not _keep(title, articulated):
             continue
-        if title.startswith(_ALWAYS_WHOLE) or "rticulat" in title:
+        if title.startswith(_ALWAYS_WHOLE):
             out.append(f"## {title}\n{body.strip()}")
+            continue
+        if "rticulat" in title:
+            out.append(f"## {title}\n{_EXAMPLES.sub('', body).strip()}")
             continue
         blocks = re.findall(r"```text\n(.*?)```", body, flags=re.DOTALL)
         if blocks:
@@ -84,9 +98,11 @@ def worked_example() -> str:
 
 
 def reference_for(level: str, articulated: bool) -> str:
-    """``full`` | ``summary`` | ``none``."""
+    """``full`` | ``prose`` | ``summary`` | ``none``."""
     if level == "full":
         return full_reference(articulated)
+    if level == "prose":
+        return prose_reference(articulated)
     if level == "summary":
         return api_summary(articulated)
     return ""

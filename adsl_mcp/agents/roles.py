@@ -161,9 +161,19 @@ _CODER_FORMAT = (
 )
 
 
+def _untitled(node: Any) -> Any:
+    """A JSON schema without pydantic's ``title`` keys (the property names say it already)."""
+    if isinstance(node, dict):
+        return {k: _untitled(v) for k, v in node.items()
+                if not (k == "title" and isinstance(v, str))}
+    if isinstance(node, list):
+        return [_untitled(v) for v in node]
+    return node
+
+
 @cache
 def _schema_text(schema: type[BaseModel]) -> str:
-    return json.dumps(schema.model_json_schema(), separators=(",", ":"))
+    return json.dumps(_untitled(schema.model_json_schema()), separators=(",", ":"))
 
 
 def answer_format(role: str) -> str:
@@ -192,15 +202,18 @@ class SystemPrompt(str):
 _POINTER = "(given at the top of this prompt)"
 
 
-def _docs_block(role: str, articulated: bool) -> str:
+def _docs_block(role: str, articulated: bool, revising: bool = False) -> str:
     from adsl_mcp.agents.reference import reference_for, worked_example
 
     level = ROLES[role].reference
     if level == "none":
         return ""
-    title = "aDSL reference" if level == "full" else "aDSL API summary (signatures, conventions, pitfalls)"
+    if revising and level == "full":  # it has followed the examples once already
+        level = "prose"
+    title = {"full": "aDSL reference", "prose": "aDSL reference (rules and signatures; example programs left out)",
+             "summary": "aDSL API summary (signatures, conventions, pitfalls)"}[level]
     block = f"# {title}\n\n{reference_for(level, articulated).strip()}\n"
-    if role == "coder":
+    if role == "coder" and level == "full":
         block += f"\n# Worked example (its classes are illustrations; write your own)\n\n{worked_example().strip()}\n"
     if role == "planner":
         from adsl_mcp.agents.constraints import vocabulary_text
@@ -210,17 +223,20 @@ def _docs_block(role: str, articulated: bool) -> str:
     return block
 
 
-def system_prompt(role: str, values: Mapping[str, Any], *, articulated: bool = False) -> SystemPrompt:
+def system_prompt(role: str, values: Mapping[str, Any], *, articulated: bool = False,
+                  revising: bool = False) -> SystemPrompt:
     """The role's system prompt: ``role: <name>``, the DSL docs at the role's level, then
     the role's prompt file filled with ``values``, then the answer format.
 
     The docs sit in the stable head (see :class:`SystemPrompt`); the template's own
-    ``$dsl_reference`` / ``$dsl_example`` slots point there.
+    ``$dsl_reference`` / ``$dsl_example`` slots point there. A Coder ``revising`` its
+    own program gets the reference without its example programs and no worked example.
     """
     from adsl_mcp.roles import load_prompt
 
-    head = f"role: {role}\n\n" + _docs_block(role, articulated) + "\n---\n\n"
-    filled = {"dsl_reference": _POINTER, "dsl_example": _POINTER, **values}
+    head = f"role: {role}\n\n" + _docs_block(role, articulated, revising) + "\n---\n\n"
+    example = _POINTER if role != "coder" or not revising else "(left out: you have written your program)"
+    filled = {"dsl_reference": _POINTER, "dsl_example": example, **values}
     tail = [load_prompt(role).render(**filled).strip()]
     if role in ("planner", "coder") and not articulated:
         tail.append(_RIGID)
