@@ -239,7 +239,7 @@ def _opposite(d: np.ndarray):
 def _never_message(a: _Body, b: _Body, d, events, axis_text, func: str, e1, e2) -> str:
     where = _name(d, axis_text)
     head = f"{func}: {a.label!r} moving along {where} never touches {b.label!r}"
-    if len(events):
+    if len(events) and events.max() < 0:
         return (f"{head}: the target is behind it (it would touch moving the other way, axis={_opposite(d)!r}); "
                 f"or move the shape to the other side of the target first")
 
@@ -254,5 +254,11 @@ def _never_message(a: _Body, b: _Body, d, events, axis_text, func: str, e1, e2) 
     else:
         names, ends = ["u", "v"], [e1, e2]
     spans = "; ".join(f"{n} {span(a.vertices, e)} vs {span(b.vertices, e)}" for n, e in zip(names, ends, strict=True))
+    apart = any(min((a.vertices @ e).max(), (b.vertices @ e).max()) < max((a.vertices @ e).min(), (b.vertices @ e).min())
+                for e in ends)
+    if not apart:
+        return (f"{head}: it passes the target without meeting its surface (through an opening, or around "
+                f"it; shape vs target: {spans}); make the shape wider than the opening, or move it over solid "
+                f"material of the target")
     return (f"{head}: seen along the axis their outlines do not overlap (shape vs target: {spans}); "
             f"move the shape over the target first, e.g. with align_centers(shape, target, axes='xy')")

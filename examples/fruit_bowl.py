@@ -1,0 +1,29 @@
+"""Fruit bowl: a lathed bowl (wall=) on a foot ring (Tube), fruit dropped in one by one with
+drop_onto onto the bowl and the fruit already in it: oranges, a pear (hull of two spheres),
+a plum (Capsule) and a banana swept along a spline arc."""
+
+from adsl import *
+
+bowl_set = Asset("fruit_bowl")
+foot = bowl_set.attach_part("foot", Tube(0.06, 0.05, height=0.012, center=(0, 0, 0.006), color=(0.55, 0.35, 0.2)))
+outline = [(0, 0), *spline_points([(0.07, 0), (0.13, 0.03), (0.16, 0.075), (0.17, 0.085)])]
+bowl = bowl_set.attach_part("bowl", place_on_axis(revolve(outline, wall=0.006, color=(0.62, 0.4, 0.24)), foot,
+                                                  axis="+z"))
+
+fruit = [
+    ("orange_1", Sphere(0.038, center=(0.04, 0.02, 0.4), color=(0.95, 0.55, 0.1))),
+    ("orange_2", Sphere(0.036, center=(-0.05, 0.03, 0.4), color=(0.95, 0.5, 0.08))),
+    ("pear", hull(Sphere(0.032, center=(0.0, -0.05, 0.4)), Sphere(0.02, center=(0.0, -0.05, 0.45)))),
+    ("plum", rotate_shape(Capsule(0.022, height=0.06, center=(0.06, -0.04, 0.5), color=(0.45, 0.15, 0.4)), "x", 70)),
+    ("banana", sweep(Circle(0.015), spline_points([(-0.09, -0.05, 0.5), (-0.05, 0.0, 0.47), (0.0, 0.06, 0.48),
+                                                   (0.03, 0.09, 0.52)]), color=(0.95, 0.85, 0.25))),
+]
+# Each piece falls straight down onto whatever is already in the bowl.
+for name, piece in fruit:
+    resting = Asset("resting")
+    for existing in ["bowl", *(n for n, _ in fruit if n in bowl_set.parts)]:
+        resting.attach_part(existing, bowl_set[existing])
+    bowl_set.attach_part(name, drop_onto(piece, resting))
+bowl_set["pear"].set_link_color((0.7, 0.8, 0.25))
+
+scene = bowl_set

@@ -1,0 +1,41 @@
+"""Toy propeller plane: a lofted fuselage, tapered extruded wings and tail with airfoil
+sections, all one solid (boolean_union); torus wheels; a spinner and twisted blades on a
+continuous joint about the nose."""
+
+from adsl import *
+
+PAINT, TRIM, RUBBER = (0.85, 0.2, 0.15), (0.95, 0.95, 0.92), (0.12, 0.12, 0.12)
+Z = 0.25  # height of the fuselage axis
+
+# Sections along x from the nose (x = 0) to the tail: round in front, flattened behind the cockpit.
+sections = [Circle(0.045), Circle(0.07), Rectangle((0.13, 0.15), radius=0.06), Rectangle((0.09, 0.1), radius=0.04),
+            Rectangle((0.03, 0.05), radius=0.012)]
+fuselage = loft(sections, [0, 0.08, 0.3, 0.6, 0.9], axis="x", center=(0, 0, Z), color=PAINT)
+
+# A cambered airfoil; extruding along y maps the profile's y to world -z, so the camber is drawn downward.
+airfoil = spline_points([(0.0, 0.0), (0.04, -0.018), (0.16, 0.0), (0.04, 0.008)], closed=True)
+# Each wing starts inside the fuselage and tapers to half its chord at the tip.
+wings = [extrude(airfoil, 0.55, scale_top=0.5, axis=axis, center=(0.2, side * 0.275, Z - 0.02))
+         for axis, side in (("y", 1), ("-y", -1))]
+stabilisers = [extrude(airfoil, 0.22, scale_top=0.6, axis=axis, center=(0.78, side * 0.11, Z + 0.01))
+               for axis, side in (("y", 1), ("-y", -1))]
+fin = extrude([(0.74, 0.0), (0.9, 0.0), (0.9, 0.14), (0.84, 0.14)], 0.012, axis="-y", center=(0, 0, Z))
+# Main gear struts down to the axles, and a tail skid that reaches the floor.
+struts = [Cylinder(0.008, (0.16, s * 0.09, Z), (0.16, s * 0.12, 0.14)) for s in (1, -1)]
+skid = Cylinder(0.006, (0.82, 0, Z), (0.86, 0, 0.006))
+
+plane = Asset("propeller_plane")
+plane.attach_part("airframe", boolean_union(fuselage, *wings, *stabilisers, fin, *struts, skid))  # the loft's colour
+for side, s in (("left", 1), ("right", -1)):
+    # the tyre's top touches the strut's end; its bottom is on the floor
+    plane.attach_part(f"wheel_{side}", Torus(0.05, 0.02, (0.16, s * 0.12, 0.07), axis="y", color=RUBBER))
+
+# The propeller: a spinner cone against the flat nose and three twisted, tapered blades.
+spinner = Cone(0.04, 0.0, (0, 0, Z), (-0.07, 0, Z), color=TRIM)
+blade = extrude(Rectangle((0.035, 0.008), radius=0.003), 0.17, scale_top=0.5, twist=25,
+                center=(-0.025, 0, Z + 0.085))
+blades = [rotate_shape(blade, "x", 120 * k, center=(0, 0, Z)) for k in range(3)]
+plane.attach_part("propeller", boolean_union(spinner, *blades))
+plane.revolute("propeller", axis="-x", origin=(0, 0, Z), limit=None)
+
+scene = plane
