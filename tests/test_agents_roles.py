@@ -312,3 +312,12 @@ def test_check_summary_says_each_thing_once():
     assert "Default checks passed: joint (door, drawer), grounded." in text
     assert "Default checks passed" not in s.text(default_passes=False)
     assert "Passed" not in s.text(passes=False)
+
+
+def test_planner_and_coder_prompts_name_the_curved_shape_vocabulary():
+    from adsl_mcp.roles import load_prompt
+
+    for role in ("planner", "coder"):
+        body = load_prompt(role).body
+        for name in ("revolve", "extrude", "loft", "sweep", "hull", "Torus", "Capsule", "Tube", "drop_onto"):
+            assert f"`{name}" in body, (role, name)
