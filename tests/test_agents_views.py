@@ -121,13 +121,16 @@ async def test_an_image_request_shows_the_reference_to_every_judging_role(server
             out = r.structured_content
             stored_plan = json.loads((await client.read_resource(out["plan_uri"])).contents[0].text)
             trace = json.loads((await client.read_resource(out["trace_uri"])).contents[0].text)
-    assert script.roles() == ["planner", "coder", "image_critic", "code_critic", "coder", "image_critic",
-                              "code_critic"]
+            calls_before_edit = len(script.calls)
+            edit = await client.call_tool("edit_asset", {"asset_id": out["asset_id"],
+                                                         "instruction": "make the top darker"})
+    assert script.roles()[:calls_before_edit] == ["planner", "coder", "image_critic", "code_critic", "coder",
+                                                  "image_critic", "code_critic"]
     planner = script.by_role("planner")[0]
     reference = planner.pictures[0]
     assert planner.images == 1 and "35° field of view" in planner.seen and "15° above the horizon" in planner.seen
     assert "reference_view" in planner.seen
-    first_coder, revising_coder = script.by_role("coder")
+    first_coder, revising_coder, edit_coder = script.by_role("coder")
     assert first_coder.pictures == [reference]
     # Both critics get the reference beside view 1, both cropped to the object, then the grid.
     for call in script.by_role("image_critic") + script.by_role("code_critic"):
@@ -165,3 +168,7 @@ async def test_an_image_request_shows_the_reference_to_every_judging_role(server
     rounds = trace["runs"][-1]["rounds"]
     assert rounds[0]["critique"]["image_critic"]["observations"] == ["one corner has no leg"]
     assert rounds[1]["critique"]["image_critic"]["observations"] == ["looks right"]
+    # An edit of the asset is judged against the same reference, kept with the asset.
+    assert not edit.is_error, edit.content[0].text
+    assert edit_coder.pictures[-1] == reference
+    assert "The reference image (left)" in "\n".join(script.by_role("code_critic")[-1].texts)

@@ -321,7 +321,7 @@ class AgentLoop:
 
     async def edit(self, asset_id: str, program: str, instruction: str, *, max_rounds: int = 3,
                    plan: ObjectPlan | None = None, request: str | None = None,
-                   articulated: bool = False) -> LoopResult:
+                   articulated: bool = False, images: list[ImagePart] | None = None) -> LoopResult:
         """Rewrite ``program`` for ``instruction``, keeping the rest; store new versions of ``asset_id``."""
         full_request = f"{request}\n\nEdit: {instruction}" if request else instruction
         done = f"the edit is done: {instruction}"
@@ -332,7 +332,8 @@ class AgentLoop:
         else:
             plan = ObjectPlan(object_name=asset_id, components=[{"name": asset_id, "description": "as in the program"}],
                               critic_checklist=[done, keep])
-        memory = Memory(request=full_request, max_rounds=max_rounds, plan=plan, articulated=articulated)
+        memory = Memory(request=full_request, max_rounds=max_rounds, plan=plan, articulated=articulated,
+                        reference_images=list(images or []))
         memory.program = program
         memory.feedback = (f"Edit request: {instruction}\nChange only what this needs; keep every other "
                            f"part, name and placement as it is.")

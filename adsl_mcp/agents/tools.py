@@ -14,7 +14,7 @@ from mcp.server.mcpserver.exceptions import ToolError
 from mcp.types import CallToolResult, ToolAnnotations
 from pydantic import BaseModel, Field
 
-from adsl_mcp.agents.backends import Backend, BackendError, NotConfigured, backend_from_env
+from adsl_mcp.agents.backends import Backend, BackendError, ImagePart, NotConfigured, backend_from_env
 from adsl_mcp.agents.environment import TRACE_FILE, AppEnvironment, Execution, read_trace
 from adsl_mcp.agents.images import ImageInputError, load_image
 from adsl_mcp.agents.loop import AgentLoop, LoopResult, PlanningFailed
@@ -29,6 +29,7 @@ from adsl_mcp.tools.exports import export_uri
 __all__ = ["register", "AgentResult", "CritiqueResult", "RoundSummary", "plan_summary"]
 
 PLAN_FILE = "plan.json"
+REFERENCE_PREFIX = "reference_"  # the create_asset run's reference images, kept beside the trace
 
 # Calls an outside model and writes new versions: not read-only, not idempotent.
 AGENT = ToolAnnotations(read_only_hint=False, destructive_hint=False, idempotent_hint=False, open_world_hint=True)
@@ -118,7 +119,7 @@ def plan_summary(plan: ObjectPlan) -> str:
     names = [c.name for c in plan.components]
     shown = ", ".join(names[:6]) + (f" and {len(names) - 6} more" if len(names) > 6 else "")
     return (f"{plan.object_name}: {len(names)} components ({shown}), {len(plan.checks())} constraints, "
-            f"{len(plan.critic_checklist)} checklist items")
+            f"{len(plan.critic_checklist)} checklist item{'s' if len(plan.critic_checklist) != 1 else ''}")
 
 
 def _stage(round_no: int) -> str:
@@ -203,6 +204,33 @@ async def _respond(app: Any, result: LoopResult, max_rounds: int) -> CallToolRes
     return respond(out, _text(out), extra)
 
 
+def _save_references(app: Any, asset_id: str | None, images: list[ImagePart]) -> None:
+    """Keep a create_asset run's reference images with the asset, for later edits and critiques."""
+    if not asset_id or not images:
+        return
+    from adsl_mcp.store import atomic_write
+
+    folder = app.store.asset_dir(asset_id)
+    for old in folder.glob(f"{REFERENCE_PREFIX}*"):
+        old.unlink()
+    for i, img in enumerate(images):
+        atomic_write(folder / f"{REFERENCE_PREFIX}{i}.{img.mime_type.rsplit('/', 1)[-1]}", img.data)
+
+
+def _stored_references(app: Any, asset_id: str) -> list[ImagePart]:
+    """The reference images the asset was created from (none when it had none)."""
+    from adsl_mcp.agents.images import decode_image
+
+    folder = app.store.asset_dir(asset_id)
+    out = []
+    for path in sorted(folder.glob(f"{REFERENCE_PREFIX}*")):
+        try:
+            out.append(decode_image(path.read_bytes(), what=path.name))
+        except (OSError, ImageInputError):
+            continue  # a damaged file is no reference; the run goes on without it
+    return out
+
+
 def _stored_context(app: Any, asset_id: str) -> tuple[ObjectPlan | None, str | None, bool]:
     """The latest plan, request and articulation flag recorded in the asset's trace."""
     trace = read_trace(app.store, asset_id) or {}
@@ -255,7 +283,9 @@ def register(mcp: MCPServer, app: Any) -> None:
             plan = plan or stored_plan
             memory = Memory(request=request or (f"Model a {plan.object_name}." if plan else
                                                 "Judge the asset as a well-formed, plausible object."),
-                            max_rounds=1, plan=plan, articulated=articulated or bool(scene.joints))
+                            max_rounds=1, plan=plan, articulated=articulated or bool(scene.joints),
+                            reference_images=await anyio.to_thread.run_sync(
+                                lambda: _stored_references(app, rec.asset_id)))
             memory.program = program
             env = AppEnvironment(app)
             loop = AgentLoop(backend, env, progress=_Progress(ctx, 3))
@@ -290,11 +320,13 @@ def register(mcp: MCPServer, app: Any) -> None:
         with tool_errors("create_asset"):
             backend = _backend(ctx)
             loop = AgentLoop(backend, AppEnvironment(app), progress=_Progress(ctx, 1 + 6 * max_rounds))
+            images = await _images(image, ctx)
             try:
-                result = await loop.create(request, images=await _images(image, ctx), max_rounds=max_rounds,
+                result = await loop.create(request, images=images, max_rounds=max_rounds,
                                            articulated=articulated)
             except (PlanningFailed, BackendError) as exc:
                 raise ToolError(str(exc)) from None
+            await anyio.to_thread.run_sync(lambda: _save_references(app, result.asset_id, images))
             return await _respond(app, result, max_rounds)
 
     @mcp.tool(title="Edit an asset (agent loop)", annotations=AGENT, meta=viewer_meta())
@@ -305,15 +337,17 @@ def register(mcp: MCPServer, app: Any) -> None:
         max_rounds: Annotated[int, Field(ge=1, le=30, description=MAX_ROUNDS)] = 3,
     ) -> Annotated[CallToolResult, AgentResult]:
         """Have the Coder revise the asset's latest program for one instruction, changing only what
-        it needs, then run, check and critique it like create_asset. New versions go on the same asset."""
+        it needs, then run, check and critique it like create_asset (against the reference image the
+        asset was created from, if any). New versions go on the same asset."""
         with tool_errors("edit_asset"):
             backend = _backend(ctx)
             latest = await anyio.to_thread.run_sync(lambda: app.store.get_version(asset_id))
             program = await anyio.to_thread.run_sync(lambda: app.store.read_program(asset_id, latest.version))
             plan, request, articulated = _stored_context(app, asset_id)
             loop = AgentLoop(backend, AppEnvironment(app), progress=_Progress(ctx, 6 * max_rounds))
+            images = await anyio.to_thread.run_sync(lambda: _stored_references(app, asset_id))
             result = await loop.edit(asset_id, program, instruction, max_rounds=max_rounds, plan=plan,
-                                     request=request, articulated=articulated)
+                                     request=request, articulated=articulated, images=images)
             return await _respond(app, result, max_rounds)
 
     @mcp.resource(f"adsl://assets/{{asset_id}}/{PLAN_FILE}", name="asset_plan", mime_type="application/json",
