@@ -2,20 +2,26 @@
 
 An :class:`Asset` is a node with
 
-* at most one solid of its own (a primitive, see :mod:`adsl.primitives`, or a
-  boolean, see :mod:`adsl.booleans`);
+* at most one leaf solid of its own (a primitive, see :mod:`adsl.primitives`,
+  or a boolean, see :mod:`adsl.booleans`);
 * ordered, uniquely named **parts** (rigidly attached children);
 * ordered, uniquely named **joints**, each carrying a child Asset that moves
-  as its own link (see :mod:`adsl.joints`).
+  as its own link (see :mod:`adsl.joints` for the joint values).
 
 Every coordinate in one tree is in the same frame: the zero-pose
 (construction) frame of the tree's root. Joints never rebase their child;
 link frames are derived when the tree is evaluated, so nested joints can be
 created in any order.
 
-Hierarchy, joint and appearance methods mutate the receiver; every derived
-value (bounds, solids, the evaluated Scene) is cached on the node and dropped
-when the node or anything below it changes.
+This module owns the tree: every edit of a node's fields goes through it and
+bumps the version numbers :mod:`adsl.derived` keys its cache by.
+
+A leaf solid is any object with the **leaf protocol**: ``kind`` (a string),
+``boolean_mode`` (``None`` except for booleans), ``transformed(matrix)`` and
+``leaf_bounds(node, pose)``, ``leaf_support(node, directions, pose)``,
+``leaf_piece(node, pose, tolerance)``, ``leaf_part(node, pose, tolerance)``.
+:class:`adsl.primitives.Primitive` and :class:`adsl.solids.BooleanLeaf`
+implement it; a new kind of solid implements it and is found everywhere.
 """
 
 from __future__ import annotations
@@ -23,24 +29,24 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Mapping
 from types import MappingProxyType
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
-from adsl.axes import alpha01, color3, is_number, suggest
+from adsl import derived
+from adsl.axes import alpha01, as_vec3, color3, is_number, parse_axis, suggest
 from adsl.errors import DslArgumentError, DslLookupError, DslTypeError
+from adsl.joints import Joint, as_origin
+from adsl.materials import material as material_preset
+from adsl.materials import material_name
+from adsl.walks import box_center, iter_nodes
 
-if TYPE_CHECKING:
-    from adsl.joints import Joint
+__all__ = ["Asset", "concat_shapes", "set_link_color", "get_link_rgba", "set_density", "set_material", "ensure_asset"]
 
-__all__ = ["Asset", "concat_shapes", "set_link_color", "get_link_rgba", "set_density", "ensure_asset"]
-
-# Instance fields owned by Asset itself; everything else in __dict__ belongs to
-# user subclasses and is carried over (with Asset references remapped) by copies.
-_INTERNAL = frozenset(
-    ("_label", "_primitive", "_boolean", "_parts", "_joints", "_link_color",
-     "_link_alpha", "_density", "_material", "_parent", "_cache")
-)  # fmt: skip
+# The tree's own fields; every other instance attribute belongs to a user
+# subclass and is carried over (with Asset references remapped) by copies.
+_TREE = ("_parts", "_joints", "_parent", "_leaf", "_version", "_derived")
+_INTERNAL = frozenset((*_TREE, "_label", "_link_color", "_link_alpha", "_density", "_material"))
 
 
 class _view:
@@ -69,19 +75,16 @@ class Asset:
     def __init__(self, label: str = "Asset", material: str | None = None) -> None:
         if not isinstance(label, str):
             raise DslTypeError(f"Asset: label must be a string, got {label!r}")
-        from adsl.materials import material_name
-
         self._material: str | None = material_name(material, label)  # preset for the solids below
         self._label = label
-        self._primitive = None  # adsl.primitives.Primitive | None
-        self._boolean: str | None = None  # union | intersection | difference | xor
+        self._leaf = None  # the leaf solid (see the module docstring) or None
         self._parts: dict[str, Asset] = {}
         self._joints: dict[str, Joint] = {}
         self._link_color: tuple[float, float, float] | None = None
         self._link_alpha: float | None = None
         self._density: float | None = None  # kg/m^3 for the solids below; None: inherited
         self._parent: Asset | None = None
-        self._cache: dict[Any, Any] = {}
+        self._version = 0
 
     # -- identity and introspection -----------------------------------------
     @property
@@ -95,6 +98,17 @@ class Asset:
             raise DslTypeError(f"Asset.label must be a string, got {value!r}")
         self._label = value
         self._touch()
+
+    @property
+    def _primitive(self):
+        """The node's primitive solid (``adsl.primitives.Primitive``) or None."""
+        leaf = self._leaf
+        return leaf if leaf is not None and leaf.boolean_mode is None else None
+
+    @property
+    def _boolean(self) -> str | None:
+        """``'union'``, ``'intersection'``, ``'difference'``, ``'xor'`` or None."""
+        return None if self._leaf is None else self._leaf.boolean_mode
 
     @_view
     def parts(self) -> Mapping[str, Asset]:
@@ -124,14 +138,12 @@ class Asset:
     @_view
     def kind(self) -> str:
         """``'cube'``, ``'sphere'``, ``'cylinder'``, ``'cone'``, ``'rounded_cube'``, ``'boolean'`` or ``'group'``."""
-        if self._primitive is not None:
-            return self._primitive.kind
-        return "boolean" if self._boolean else "group"
+        return "group" if self._leaf is None else self._leaf.kind
 
     @_view
     def is_solid(self) -> bool:
         """True for a primitive or boolean node (one leaf solid of the Scene)."""
-        return is_solid(self)
+        return self._leaf is not None
 
     def __getitem__(self, name: str) -> Asset:
         children = _children(self)
@@ -207,17 +219,9 @@ class Asset:
 
     def detach_part(self, name: str) -> Asset:
         """Remove the part (or jointed child) ``name`` and return it, unparented."""
-        if name in self._parts:
-            child = self._parts.pop(name)
-        elif name in self._joints:
-            child = self._joints.pop(name).child
-        else:
+        if name not in self._parts and name not in self._joints:
             raise DslLookupError(f"detach_part: {self._missing(name, _children(self))}")
-        child._parent = None
-        if self.__dict__.get(name) is child:
-            del self.__dict__[name]
-        self._touch()
-        return child
+        return self._release(name)
 
     def detach_joint(self, name: str) -> Asset:
         """Remove the joint ``name`` and return its child link, unparented."""
@@ -227,7 +231,7 @@ class Asset:
                 f"detach_joint: {self._label!r} has no joint {name!r}; joints are {names}"
                 f"{suggest(name, names)}"
             )
-        return self.detach_part(name)
+        return self._release(name)
 
     def copy(self) -> Asset:
         """A deep copy of this subtree (same classes, joints and attributes), unparented."""
@@ -238,6 +242,144 @@ class Asset:
 
     def __deepcopy__(self, memo: dict) -> Asset:
         return rebuild(self, None)
+
+    # -- joints (mutating) ----------------------------------------------------
+    def revolute(self, child, *, axis=(0, 0, 1), limit=(-math.pi, math.pi), origin=(0, 0, 0),
+                 initial=0.0, joint_name=None, effort=None, velocity=None) -> Asset:
+        """Joint ``child`` (a part name or an Asset) by a hinge; returns the child link.
+
+        ``axis`` is in the joint frame (``origin``'s rotation applied); angles in
+        radians; ``limit=None`` or ``(-inf, inf)`` makes it continuous.
+        """
+        return self._ergonomic_joint("revolute", child, axis=axis, limit=limit, origin=origin,
+                                     initial=initial, joint_name=joint_name, effort=effort,
+                                     velocity=velocity)
+
+    def prismatic(self, child, *, axis=(0, 0, 1), limit=(0.0, 1.0), origin=None, initial=0.0,
+                  towards=None, joint_name=None, effort=None, velocity=None) -> Asset:
+        """Joint ``child`` by a slider along ``axis`` (joint frame); returns the child link.
+
+        ``towards`` (a sibling name, an Asset, a point or ``'origin'``) flips the
+        axis so positive motion heads toward that target.
+        """
+        return self._ergonomic_joint("prismatic", child, axis=axis, limit=limit, origin=origin,
+                                     initial=initial, joint_name=joint_name, effort=effort,
+                                     velocity=velocity, towards=towards)
+
+    def fixed(self, child, *, joint_name=None, origin=None) -> Asset:
+        """Make ``child`` its own rigidly fixed link; returns the child link."""
+        return self._ergonomic_joint("fixed", child, axis=(0, 0, 1), limit=None, origin=origin,
+                                     initial=0.0, joint_name=joint_name)
+
+    def attach_joint(self, joint_name, child_link, *, joint_type="revolute", axis=(0, 0, 1),
+                     origin=None, limit=None, initial=0.0, effort=None,
+                     velocity=None) -> Asset:
+        """Low-level joint: ``axis`` is in the **parent** frame; returns the child link."""
+        func = "attach_joint"
+        if isinstance(child_link, str):
+            raise DslTypeError(
+                f"{func}: child_link must be the Asset to attach (attach_joint attaches it itself), got the "
+                f"name {child_link!r}; to put a joint on a part that is already attached, call "
+                f"asset.revolute({child_link!r}, ...) (limit=None makes it continuous), .prismatic or .fixed"
+            )
+        replacing = joint_name if isinstance(joint_name, str) and joint_name in self._joints else None
+        # The attached part of that very name may become the joint's link, as revolute() allows.
+        own_part = isinstance(joint_name, str) and self._parts.get(joint_name) is child_link
+        self._check_new_child_name(joint_name, func, allow=joint_name if own_part else replacing)
+        if self._boolean is not None:
+            raise DslArgumentError(f"{func}: {self._label!r} is a boolean result; joints go on a container")
+        joint = Joint(joint_name, joint_type, axis, origin, limit, initial, effort, velocity)
+        child = ensure_asset(child_link, func, "child_link", default_label=joint_name)
+        part_name = next((n for n, c in self._parts.items() if c is child), None)
+        if part_name is not None:  # one of our own parts becomes the link: move it, do not copy
+            del self._parts[part_name]
+            child._parent = None
+        if replacing is not None:  # re-specifying an existing joint may keep its child
+            self._joints.pop(replacing).child._parent = None
+        child = self._adopt(child)
+        self._joints[joint_name] = joint.bound(child, self, self._touch)
+        self._touch()
+        return child
+
+    def _ergonomic_joint(self, joint_type: str, child: Any, *, axis: Any, limit: Any, origin: Any,
+                         initial: float, joint_name: str | None = None, effort: float | None = None,
+                         velocity: float | None = None, towards: Any = None) -> Asset:
+        """``revolute``/``prismatic``/``fixed``: ``child`` is a part name or an
+        Asset, ``axis`` is in the joint frame."""
+        func = f"Asset.{joint_type}"
+        frame = as_origin(origin, func)
+        parent_axis = frame[:3, :3] @ parse_axis(axis, "axis", func)
+        if isinstance(child, str):
+            name = child
+            if name not in self._parts and name not in self._joints:
+                names = list(_children(self))
+                raise DslLookupError(
+                    f"{func}: {self._label!r} has no part {name!r} to joint; parts are {names}"
+                    f"{suggest(name, names)} (attach it first or pass the Asset with joint_name=)"
+                )
+            link = self._parts[name] if name in self._parts else self._joints[name].child
+            joint_name = name if joint_name is None else joint_name
+        else:
+            link = ensure_asset(child, func, "child")
+            if joint_name is None:
+                raise DslTypeError(f"{func}: joint_name= is required when child is an Asset")
+            name = next((n for n, c in _children(self).items() if c is link), None)
+        if towards is not None:
+            parent_axis = self._toward(parent_axis, frame, towards, link, func)
+        # Validate everything before touching the tree, so a bad call changes nothing.
+        Joint(joint_name, joint_type, parent_axis, frame, limit, initial, effort, velocity)
+        if name is not None and name != joint_name:  # renaming: free the old name first
+            self._check_new_child_name(joint_name, func)
+            self._release(name)
+        elif name is not None and name in self._parts:
+            del self._parts[name]
+            link._parent = None
+        return self.attach_joint(joint_name, link, joint_type=joint_type, axis=parent_axis,
+                                 origin=frame, limit=limit, initial=initial, effort=effort,
+                                 velocity=velocity)
+
+    def _toward(self, axis: np.ndarray, frame: np.ndarray, towards: Any, link: Asset,
+                func: str) -> np.ndarray:
+        """Flip ``axis`` so that it points from the joint origin toward ``towards``."""
+        if isinstance(towards, str):
+            key = towards.strip()
+            siblings = {n: c for n, c in _children(self).items() if c is not link}
+            if key.lower() in ("origin", "parent", "parent_origin"):
+                target = np.zeros(3)
+            elif key in siblings:
+                target = box_center(siblings[key])
+            else:
+                names = list(siblings)
+                raise DslLookupError(
+                    f"{func}: towards={towards!r} names no sibling; use 'origin', a sibling name "
+                    f"{names}, an Asset or a point{suggest(key, names)}"
+                )
+        elif isinstance(towards, Asset):
+            target = box_center(towards)
+        else:
+            target = as_vec3(towards, "towards", func)
+        return -axis if float(axis @ (target - frame[:3, 3])) < 0 else axis
+
+    # -- appearance ------------------------------------------------------------
+    def set_link_color(self, color=(1.0, 1.0, 1.0), *, alpha: float = 1.0) -> Asset:
+        """Set this node's link colour (used for link-level exports); returns self."""
+        self._link_color = color3(color, "color", "set_link_color")
+        self._link_alpha = alpha01(alpha, "alpha", "set_link_color")
+        if self._link_alpha is None:
+            raise DslTypeError("set_link_color: alpha must be a number in [0, 1], got None")
+        self._touch()
+        return self
+
+    def get_link_rgba(self) -> tuple[float, float, float, float]:
+        """The link colour if set, else the colour of this link's first solid
+        (jointed children are other links), else light grey."""
+        return link_rgba(self)
+
+    # -- the internal tree API (every edit of the fields above is here) --------
+    def _set_leaf(self, leaf: Any) -> None:
+        """Make this node the leaf solid ``leaf`` (constructors of leaf kinds)."""
+        self._leaf = leaf
+        self._touch()
 
     def _check_new_child_name(self, name: Any, func: str, *, allow: str | None = None) -> None:
         if not isinstance(name, str) or not name.strip():
@@ -267,80 +409,30 @@ class Asset:
         shape._parent = self
         return shape
 
+    def _release(self, name: str) -> Asset:
+        """Remove the part or joint child ``name`` and return it, unparented."""
+        child = self._parts.pop(name) if name in self._parts else self._joints.pop(name).child
+        child._parent = None
+        if self.__dict__.get(name) is child:
+            del self.__dict__[name]
+        self._touch()
+        return child
+
     def _touch(self) -> None:
-        """Drop cached derived values here and in every ancestor."""
+        """A new version of this node and of every ancestor (their derived values are stale)."""
         node: Asset | None = self
         while node is not None:
-            node._cache.clear()
+            node._version += 1
             node = node._parent
-
-    # -- joints (mutating; implemented in adsl.joints) -------------------------
-    def revolute(self, child, *, axis=(0, 0, 1), limit=(-math.pi, math.pi), origin=(0, 0, 0),
-                 initial=0.0, joint_name=None, effort=None, velocity=None) -> Asset:
-        """Joint ``child`` (a part name or an Asset) by a hinge; returns the child link.
-
-        ``axis`` is in the joint frame (``origin``'s rotation applied); angles in
-        radians; ``limit=None`` or ``(-inf, inf)`` makes it continuous.
-        """
-        from adsl.joints import ergonomic_joint
-
-        return ergonomic_joint(self, "revolute", child, axis=axis, limit=limit, origin=origin,
-                               initial=initial, joint_name=joint_name, effort=effort,
-                               velocity=velocity)
-
-    def prismatic(self, child, *, axis=(0, 0, 1), limit=(0.0, 1.0), origin=None, initial=0.0,
-                  towards=None, joint_name=None, effort=None, velocity=None) -> Asset:
-        """Joint ``child`` by a slider along ``axis`` (joint frame); returns the child link.
-
-        ``towards`` (a sibling name, an Asset, a point or ``'origin'``) flips the
-        axis so positive motion heads toward that target.
-        """
-        from adsl.joints import ergonomic_joint
-
-        return ergonomic_joint(self, "prismatic", child, axis=axis, limit=limit, origin=origin,
-                               initial=initial, joint_name=joint_name, effort=effort,
-                               velocity=velocity, towards=towards)
-
-    def fixed(self, child, *, joint_name=None, origin=None) -> Asset:
-        """Make ``child`` its own rigidly fixed link; returns the child link."""
-        from adsl.joints import ergonomic_joint
-
-        return ergonomic_joint(self, "fixed", child, axis=(0, 0, 1), limit=None, origin=origin,
-                               initial=0.0, joint_name=joint_name)
-
-    def attach_joint(self, joint_name, child_link, *, joint_type="revolute", axis=(0, 0, 1),
-                     origin=None, limit=None, initial=0.0, effort=None,
-                     velocity=None) -> Asset:
-        """Low-level joint: ``axis`` is in the **parent** frame; returns the child link."""
-        from adsl.joints import attach_joint
-
-        return attach_joint(self, joint_name, child_link, joint_type=joint_type, axis=axis,
-                            origin=origin, limit=limit, initial=initial, effort=effort,
-                            velocity=velocity)
-
-    # -- appearance ------------------------------------------------------------
-    def set_link_color(self, color=(1.0, 1.0, 1.0), *, alpha: float = 1.0) -> Asset:
-        """Set this node's link colour (used for link-level exports); returns self."""
-        self._link_color = color3(color, "color", "set_link_color")
-        self._link_alpha = alpha01(alpha, "alpha", "set_link_color")
-        if self._link_alpha is None:
-            raise DslTypeError("set_link_color: alpha must be a number in [0, 1], got None")
-        self._touch()
-        return self
-
-    def get_link_rgba(self) -> tuple[float, float, float, float]:
-        """The link colour if set, else the colour of this link's first solid
-        (jointed children are other links), else light grey."""
-        return link_rgba(self)
-
-
-def is_solid(node: Asset) -> bool:
-    """True for a primitive or boolean node."""
-    return node._primitive is not None or node._boolean is not None
 
 
 def _children(node: Asset) -> dict[str, Asset]:
     return {**node._parts, **{n: j.child for n, j in node._joints.items()}}
+
+
+def is_solid(node: Asset) -> bool:
+    """True for a primitive or boolean node."""
+    return node._leaf is not None
 
 
 def ensure_asset(shape: Any, func: str, name: str = "shape", *, default_label: str = "Empty") -> Asset:
@@ -355,18 +447,6 @@ def ensure_asset(shape: Any, func: str, name: str = "shape", *, default_label: s
     return shape
 
 
-def iter_nodes(node: Asset, *, joints: bool = True) -> Iterable[Asset]:
-    """Depth-first pre-order over a subtree (operands and joint children included)."""
-    stack = [node]
-    while stack:
-        n = stack.pop()
-        yield n
-        kids = list(n._parts.values())
-        if joints:
-            kids += [j.child for j in n._joints.values()]
-        stack.extend(reversed(kids))
-
-
 def concat_shapes(shapes: Iterable[Asset], *, label: str | None = None) -> Asset:
     """A new container holding ``shapes`` as parts ``part_0``, ``part_1``, ..."""
     out = Asset("Concatenated" if label is None else label)
@@ -375,6 +455,7 @@ def concat_shapes(shapes: Iterable[Asset], *, label: str | None = None) -> Asset
     return out
 
 
+# -- appearance and material ----------------------------------------------------
 def set_link_color(asset: Asset, color=(1.0, 1.0, 1.0), *, alpha: float = 1.0) -> Asset:
     """Function form of :meth:`Asset.set_link_color`."""
     return ensure_asset(asset, "set_link_color", "asset").set_link_color(color, alpha=alpha)
@@ -389,13 +470,12 @@ def link_rgba(node: Asset) -> tuple[float, float, float, float]:
     if node._link_color is not None:
         return (*node._link_color, float(node._link_alpha))
     for n in iter_nodes(node, joints=False):  # jointed children are other links
-        if n._primitive is not None:
-            prim = n._primitive
+        prim = n._primitive
+        if prim is not None:
             return (*prim.color, 1.0 if prim.alpha is None else prim.alpha)
     return (0.7, 0.7, 0.7, 1.0)
 
 
-# -- material --------------------------------------------------------------
 _DENSITY_EXAMPLES = "wood ~600, water 1000, aluminium ~2700, steel ~7850"
 
 
@@ -415,6 +495,19 @@ def set_density(shape: Asset, density: float) -> Asset:
         )
     out = rebuild(shape, None)
     out._density = value
+    out._touch()
+    return out
+
+
+def set_material(shape: Asset, name: str) -> Asset:
+    """A copy of ``shape`` whose solids are made of the preset ``name``, except
+    those below with a material of their own (an explicit ``set_density`` or
+    colour still wins over the preset's)."""
+    shape = ensure_asset(shape, "set_material")
+    preset = material_preset(name, "set_material")
+    out = rebuild(shape, None)
+    out._material = preset.name
+    out._touch()
     return out
 
 
@@ -436,7 +529,7 @@ def rebuild(node: Asset, matrix: np.ndarray | None) -> Asset:
     are remapped to the new nodes; the inputs are never touched."""
     memo: dict[int, Asset] = {}
     out = _rebuild(node, matrix, memo)
-    for _old_id, new in memo.items():
+    for new in memo.values():
         for key, value in list(new.__dict__.items()):
             if key not in _INTERNAL:
                 new.__dict__[key] = _remap(value, memo)
@@ -444,23 +537,23 @@ def rebuild(node: Asset, matrix: np.ndarray | None) -> Asset:
     return out
 
 
+def translated(shape: Asset, delta: np.ndarray) -> Asset:
+    """``shape`` moved by the (checked) vector ``delta``, its cached box moved along."""
+    m = np.eye(4)
+    m[:3, 3] = delta
+    out = rebuild(shape, m)
+    derived.carry_translated_bounds(shape, out, m[:3, 3])
+    return out
+
+
 def _rebuild(node: Asset, matrix: np.ndarray | None, memo: dict[int, Asset]) -> Asset:
     new = object.__new__(type(node))
     memo[id(node)] = new
-    for key, value in node.__dict__.items():
-        if key not in _INTERNAL:
-            new.__dict__[key] = value
-    new._label = node._label
-    new._boolean = node._boolean
-    new._link_color = node._link_color
-    new._link_alpha = node._link_alpha
-    new._density = node._density
-    new._material = node._material
+    new.__dict__.update({k: v for k, v in node.__dict__.items() if k not in _TREE})
+    leaf = node._leaf
+    new._leaf = leaf if matrix is None or leaf is None else leaf.transformed(matrix)
     new._parent = None
-    new._primitive = (
-        node._primitive if matrix is None or node._primitive is None
-        else node._primitive.transformed(matrix)
-    )
+    new._version = 0
     new._parts = {}
     for name, child in node._parts.items():
         c = _rebuild(child, matrix, memo)
@@ -470,21 +563,9 @@ def _rebuild(node: Asset, matrix: np.ndarray | None, memo: dict[int, Asset]) -> 
     for name, joint in node._joints.items():
         c = _rebuild(joint.child, matrix, memo)
         c._parent = new
-        new._joints[name] = joint.rebuilt(c, new, matrix)
-    new._cache = _carry_cache(node._cache, matrix)
+        new._joints[name] = (joint if matrix is None else joint.transformed(matrix)).bound(c, new, new._touch)
+    derived.carry(node, new, matrix)
     return new
-
-
-def _carry_cache(cache: dict, matrix: np.ndarray | None) -> dict:
-    """Derived values that stay valid (plain copy) or are cheap to map (a
-    transformed boolean solid is the old solid transformed)."""
-    out = {}
-    for key, value in cache.items():
-        if isinstance(key, tuple) and key[0] == "solid":
-            out[key] = value if matrix is None else value.transformed(matrix)
-        elif matrix is None and key == "bounds":
-            out[key] = value
-    return out
 
 
 def _remap(value: Any, memo: dict[int, Asset]) -> Any:

@@ -215,3 +215,19 @@ def rotation3(axis: np.ndarray, degrees: float) -> np.ndarray:
             [z * x * C - y * s, z * y * C + x * s, c + z * z * C],
         ]
     )
+
+
+def joint_motion(joint_type: str, axis: np.ndarray, q: float, pivot: np.ndarray | None = None) -> np.ndarray:
+    """4x4 forward kinematics of one joint at value ``q``: a right-handed
+    rotation by ``q`` radians about the unit ``axis`` through ``pivot``
+    (revolute, continuous) or a move by ``q`` along it (prismatic); fixed
+    joints do not move. The language's joints and the Scene's both use it."""
+    m = np.eye(4)
+    if joint_type in ("revolute", "continuous") and q != 0.0:
+        r = rotation3(axis, math.degrees(float(q)))
+        m[:3, :3] = r
+        if pivot is not None:
+            m[:3, 3] = pivot - r @ pivot
+    elif joint_type == "prismatic":
+        m[:3, 3] = axis * float(q)
+    return m

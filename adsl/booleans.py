@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from adsl.asset import Asset, ensure_asset
 from adsl.errors import DslTypeError
+from adsl.solids import BooleanLeaf
 
 __all__ = ["boolean_union", "boolean_intersection", "boolean_difference", "boolean_xor"]
 
@@ -26,7 +27,7 @@ def _boolean(mode: str, named: list[tuple[str, Asset]]) -> Asset:
     node = Asset(_LABELS[mode])
     for name, shape in named:
         node.attach_part(name, shape)
-    node._boolean = mode  # set after attaching: boolean nodes refuse new parts
+    node._set_leaf(BooleanLeaf(mode))  # after attaching: boolean nodes refuse new parts
     return node
 
 

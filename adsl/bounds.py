@@ -12,10 +12,10 @@ from typing import Any
 
 import numpy as np
 
-from adsl.asset import Asset, ensure_asset, is_solid
+from adsl.asset import Asset, ensure_asset
 from adsl.axes import parse_axis, suggest
 from adsl.errors import DslArgumentError, DslTypeError
-from adsl.solids import DEFAULT_TOLERANCE, boolean_solid
+from adsl.walks import exact_box, posed_leaves
 
 __all__ = [
     "leaves", "shape_aabb", "shape_min", "shape_max", "shape_size", "shape_center",
@@ -35,48 +35,18 @@ _ANCHOR_SYNONYMS = {"under": "bottom", "below": "bottom", "lower": "bottom", "ba
 def leaves(node: Asset) -> list[tuple[Asset, np.ndarray | None]]:
     """Every leaf solid below ``node`` with its joint pose at ``initial``
     (``None`` when not moved). Boolean operands are inside their boolean."""
-    cached = node._cache.get("leaves")
-    if cached is not None:
-        return cached
-    out: list[tuple[Asset, np.ndarray | None]] = []
-    if is_solid(node):
-        out.append((node, None))
-    if node._boolean is None:
-        for child in node._parts.values():
-            out.extend(leaves(child))
-        for joint in node._joints.values():
-            move = joint.motion_matrix(joint.initial)
-            for leaf, pose in leaves(joint.child):
-                out.append((leaf, move if pose is None else move @ pose))
-    node._cache["leaves"] = out
-    return out
-
-
-def _leaf_bounds(leaf: Asset, pose: np.ndarray | None) -> np.ndarray | None:
-    if leaf._primitive is not None:
-        return leaf._primitive.bounds(pose)
-    solid = boolean_solid(leaf, DEFAULT_TOLERANCE)
-    return (solid if pose is None else solid.transformed(pose)).bounds()
-
-
-def _boxes(shape: Asset) -> np.ndarray:
-    return np.array([b for b in (_leaf_bounds(leaf, path) for leaf, path in leaves(shape)) if b is not None])
+    return posed_leaves(node)
 
 
 def _aabb(shape: Any, func: str) -> np.ndarray:
     shape = ensure_asset(shape, func)
-    cached = shape._cache.get("bounds")
-    if cached is None:
-        boxes = _boxes(shape)
-        if not len(boxes):
-            raise DslArgumentError(
-                f"{func}: {shape.label!r} has no geometry (an empty Asset or an empty boolean "
-                f"result); attach a primitive before querying or placing it"
-            )
-        cached = np.stack([boxes[:, 0].min(axis=0), boxes[:, 1].max(axis=0)])
-        cached.setflags(write=False)
-        shape._cache["bounds"] = cached
-    return cached
+    out = exact_box(shape)
+    if out is None:
+        raise DslArgumentError(
+            f"{func}: {shape.label!r} has no geometry (an empty Asset or an empty boolean "
+            f"result); attach a primitive before querying or placing it"
+        )
+    return out
 
 
 def shape_aabb(shape: Asset) -> tuple[np.ndarray, np.ndarray]:
@@ -146,23 +116,11 @@ def _support(shape: Asset, direction: np.ndarray, func: str) -> tuple[float, np.
     shape = ensure_asset(shape, func)
     d = direction[None, :]
     values, points = [], []
-    for leaf, pose in leaves(shape):
-        if leaf._primitive is not None:
-            v, p = leaf._primitive.support(d, pose)
-            values.append(float(v[0]))
-            points.append(p[0])
-            continue
-        solid = boolean_solid(leaf, DEFAULT_TOLERANCE)
-        if solid.is_empty:
-            continue
-        verts = solid.arrays[0]
-        if pose is not None:
-            verts = verts @ pose[:3, :3].T + pose[:3, 3]
-        proj = verts @ direction
-        best = proj.max()
-        scale = max(1.0, float(np.abs(proj).max()))
-        values.append(float(best))
-        points.append(verts[proj >= best - 1e-9 * scale].mean(axis=0))
+    for leaf, pose in posed_leaves(shape):
+        found = leaf._leaf.leaf_support(leaf, d, pose)
+        if found is not None:
+            values.append(float(found[0][0]))
+            points.append(found[1][0])
     if not values:
         raise DslArgumentError(f"{func}: {shape.label!r} has no geometry to query")
     vals = np.array(values)

@@ -7,7 +7,7 @@ light.
 
 from __future__ import annotations
 
-from adsl.asset import Asset, concat_shapes, get_link_rgba, set_density, set_link_color
+from adsl.asset import Asset, concat_shapes, get_link_rgba, set_density, set_link_color, set_material
 from adsl.axes import P, T, as_vec3, axis_index, parse_axis, unsigned_axis_name
 from adsl.booleans import boolean_difference, boolean_intersection, boolean_union, boolean_xor
 from adsl.bounds import (
@@ -36,7 +36,6 @@ from adsl.layout import (
 )
 from adsl.lofts import loft, sweep
 from adsl.manifest import export_manifest
-from adsl.materials import set_material
 from adsl.primitives import (
     Capsule,
     Cone,

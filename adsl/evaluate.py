@@ -12,11 +12,13 @@ from typing import Any
 
 import numpy as np
 
-from adsl.asset import Asset, is_solid, link_rgba, solid_density
+from adsl import derived
+from adsl.asset import Asset, solid_density
 from adsl.errors import DslTypeError
 from adsl.materials import DEFAULT_COLOR, MATERIALS, solid_material
 from adsl.scene import ROOT_LINK, JointSpec, Link, Part, Scene
-from adsl.solids import DEFAULT_TOLERANCE, boolean_solid, check_tolerance, primitive_mesh
+from adsl.solids import DEFAULT_TOLERANCE, check_tolerance
+from adsl.walks import walk_posed
 
 __all__ = ["evaluate", "as_scene"]
 
@@ -30,12 +32,7 @@ def evaluate(asset: Asset, tolerance: float = DEFAULT_TOLERANCE) -> Scene:
     if not isinstance(asset, Asset):
         raise DslTypeError(f"evaluate: expected an Asset, got {type(asset).__name__}")
     tol = check_tolerance(tolerance)
-    key = ("scene", tol)
-    cached = asset._cache.get(key)
-    if cached is None:
-        cached = _Builder(asset, tol).scene()
-        asset._cache[key] = cached
-    return cached
+    return derived.memo(asset, derived.scene_key(tol), lambda: _Builder(asset, tol).scene())
 
 
 def as_scene(obj: Any, tolerance: float = DEFAULT_TOLERANCE) -> Scene:
@@ -67,56 +64,50 @@ class _Builder:
         self.emptied: list[str] = []
 
     def scene(self) -> Scene:
-        self.walk(self.root, (), ROOT_LINK, None, np.eye(4), None)
+        # Per visited path: (link name, zero-pose world frame of that link, density and
+        # material inherited below; jointed children inherit them too).
+        context: dict[tuple[str, ...], tuple[str, np.ndarray, float | None, str | None]] = {}
+        for visit in walk_posed(self.root):
+            node, path = visit.node, visit.path
+            link, link_frame, density, material = (context[path[:-1]] if path
+                                                   else (ROOT_LINK, np.eye(4), None, None))
+            key = "/".join(path)
+            if visit.joint is not None:
+                link = self.add_joint(visit.joint, key, link, link_frame)
+                link_frame = visit.joint.origin  # zero-pose world frame of the joint (= child link frame)
+            self.labels[key] = node.label
+            if node._leaf is not None:
+                self.add_part(node, key or node.label, link, visit.pose, solid_density(node, density),
+                              solid_material(node, material))
+            if node._density is not None:
+                density = node._density
+            if node._material is not None:
+                material = node._material
+            context[path] = (link, link_frame, density, material)
         return Scene(label=self.root.label, parts=tuple(self.parts), links=tuple(self.links),
                      joints=tuple(self.joints), labels=self.labels, emptied=tuple(self.emptied))
 
-    def walk(self, node: Asset, path: tuple[str, ...], link: str, pose: np.ndarray | None,
-             link_frame: np.ndarray, density: float | None, material: str | None = None) -> None:
-        """``pose``: world move of this subtree at the initial joint values;
-        ``link_frame``: zero-pose world frame of the link the node belongs to;
-        ``density``, ``material``: the nearest ancestor's (jointed children inherit them too)."""
-        key = "/".join(path)
-        self.labels[key] = node.label
-        if is_solid(node):
-            self.add_part(node, key or node.label, link, pose, solid_density(node, density),
-                          solid_material(node, material))
-        if node._boolean is not None:
-            return  # operands live inside the boolean's solid
-        if node._density is not None:
-            density = node._density
-        if node._material is not None:
-            material = node._material
-        for name, child in node._parts.items():
-            self.walk(child, path + (name,), link, pose, link_frame, density, material)
-        parent_inv = np.linalg.inv(link_frame) if node._joints else None
-        for name, joint in node._joints.items():
-            child_path = path + (name,)
-            node_path = "/".join(child_path)
-            child_link = self.link_name(node_path)
-            origin = joint.origin  # zero-pose world frame of the joint (= child link frame)
-            joint_type = joint.joint_type
-            if joint.is_continuous:
-                joint_type = "continuous"
-            self.links.append(Link(child_link, node_path, parent_joint=child_link))
-            self.joints.append(
-                JointSpec(
-                    name=child_link,
-                    joint_type=joint_type,
-                    parent=link,
-                    child=child_link,
-                    origin=_readonly(parent_inv @ origin),
-                    axis=_readonly(link_frame[:3, :3].T @ joint.axis),
-                    limit=joint.limit,
-                    initial=joint.initial,
-                    effort=joint.effort,
-                    velocity=joint.velocity,
-                    path=node_path,
-                )
+    def add_joint(self, joint, node_path: str, parent_link: str, parent_frame: np.ndarray) -> str:
+        """Record the link below ``joint`` and the joint itself (origin and axis
+        re-expressed in the parent link's frame); returns the new link's name."""
+        child_link = self.link_name(node_path)
+        self.links.append(Link(child_link, node_path, parent_joint=child_link))
+        self.joints.append(
+            JointSpec(
+                name=child_link,
+                joint_type="continuous" if joint.is_continuous else joint.joint_type,
+                parent=parent_link,
+                child=child_link,
+                origin=_readonly(np.linalg.inv(parent_frame) @ joint.origin),
+                axis=_readonly(parent_frame[:3, :3].T @ joint.axis),
+                limit=joint.limit,
+                initial=joint.initial,
+                effort=joint.effort,
+                velocity=joint.velocity,
+                path=node_path,
             )
-            move = joint.motion_matrix(joint.initial)
-            child_pose = move if pose is None else pose @ move
-            self.walk(joint.child, child_path, child_link, child_pose, origin, density, material)
+        )
+        return child_link
 
     def link_name(self, path: str) -> str:
         """The link's name: its path, made unique against the root link 'base'."""
@@ -128,46 +119,31 @@ class _Builder:
 
     def add_part(self, node: Asset, path: str, link: str, pose: np.ndarray | None,
                  density: float | None, material: str | None = None) -> None:
-        if node._primitive is not None:
-            prim = node._primitive
-            verts, faces, deviation = primitive_mesh(prim, pose, self.tol)
-            bounds = prim.bounds(pose)
-            color, alpha, kind = prim.color, prim.alpha, prim.kind
-            unit_frame = prim.matrix if pose is None else pose @ prim.matrix
-        else:
-            solid = boolean_solid(node, self.tol)
-            if pose is not None:
-                solid = solid.transformed(pose)
-            bounds = solid.bounds()
-            if bounds is None:  # the boolean removed everything: no part, but the checks say so
-                self.emptied.append(path)
-                return
-            verts, faces = solid.arrays
-            deviation = solid.deviation
-            rgba = link_rgba(node)  # link colour if set, else the base operand's
-            color, alpha, kind = rgba[:3], rgba[3], "boolean"
-            unit_frame = None
+        mesh = node._leaf.leaf_part(node, pose, self.tol)
+        if mesh is None:  # the solid is empty (a boolean removed everything): no part, but the checks say so
+            self.emptied.append(path)
+            return
+        color, alpha = mesh.color, mesh.alpha
         if material is not None:  # the preset's look where the program kept the defaults
             preset = MATERIALS[material]
             if tuple(color) == DEFAULT_COLOR and node._link_color is None:
                 color = preset.color
-            if alpha is None or (kind == "boolean" and alpha == 1.0):
+            if alpha is None or (mesh.kind == "boolean" and alpha == 1.0):
                 alpha = preset.alpha
         self.parts.append(
             Part(
                 path=path,
                 link=link,
-                vertices=_readonly(np.asarray(verts, dtype=np.float64)),
-                faces=_readonly(np.asarray(faces, dtype=np.int64)),
+                vertices=_readonly(np.asarray(mesh.vertices, dtype=np.float64)),
+                faces=_readonly(np.asarray(mesh.faces, dtype=np.int64)),
                 color=tuple(color),
                 alpha=1.0 if alpha is None else float(alpha),
-                bounds=_readonly(np.asarray(bounds, dtype=np.float64)),
-                kind=kind,
+                bounds=_readonly(np.asarray(mesh.bounds, dtype=np.float64)),
+                kind=mesh.kind,
                 label=node.label,
-                deviation=float(deviation),
+                deviation=float(mesh.deviation),
                 density=density if density is not None or material is None else MATERIALS[material].density,
-                primitive=unit_frame,
+                primitive=mesh.unit_frame,
                 material=material,
             )
         )
-

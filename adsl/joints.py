@@ -12,14 +12,18 @@ Kinematics: at value ``q`` the child moves by ``O · motion(q) · O⁻¹`` where
 
 from __future__ import annotations
 
+import copy
 import math
-from typing import Any
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from adsl.asset import Asset, _children, ensure_asset
-from adsl.axes import as_matrix4, as_vec3, finite, parse_axis, rotation3, suggest
-from adsl.errors import DslArgumentError, DslLookupError, DslTypeError
+from adsl.axes import as_matrix4, as_vec3, finite, joint_motion, parse_axis, suggest
+from adsl.errors import DslArgumentError, DslTypeError
+
+if TYPE_CHECKING:
+    from adsl.asset import Asset
 
 __all__ = ["Joint", "JOINT_TYPES", "normalize_limit", "as_origin"]
 
@@ -129,12 +133,14 @@ class Joint:
         self.origin.setflags(write=False)
         self.child: Asset | None = None
         self.parent: Asset | None = None
+        self._on_edit: Callable[[], None] | None = None
+        self._validated = True
 
     def __setattr__(self, key: str, value: Any) -> None:
         """Editing a field of an attached joint re-validates the whole spec and
-        drops the cached geometry of the assets above it, so the next
+        tells the tree it hangs in (``on_edit`` of :meth:`bound`), so the next
         evaluation sees the change (cached Scenes share the old arrays)."""
-        if key not in _SPEC_FIELDS or "velocity" not in self.__dict__:  # not a spec field, or in __init__
+        if key not in _SPEC_FIELDS or not getattr(self, "_validated", False):  # not a spec field, or in __init__
             object.__setattr__(self, key, value)
             return
         if key == "name":
@@ -142,14 +148,15 @@ class Joint:
                 f"joint {self.name!r}: name cannot be changed after creation; attach the child again "
                 f"under the new name (e.g. asset.revolute(child, ..., joint_name=...))"
             )
-        spec = {field: self.__dict__[field] for field in _SPEC_FIELDS if field != "name"}
+        spec = {field: getattr(self, field) for field in _SPEC_FIELDS if field != "name"}
         if key == "joint_type" and value == "continuous":
             spec["limit"] = None
         spec[key] = value
         checked = Joint(self.name, **spec)
-        self.__dict__.update({field: checked.__dict__[field] for field in _SPEC_FIELDS})
-        if self.parent is not None:
-            self.parent._touch()
+        for field in _SPEC_FIELDS:
+            object.__setattr__(self, field, getattr(checked, field))
+        if self._on_edit is not None:
+            self._on_edit()
 
     @property
     def is_continuous(self) -> bool:
@@ -162,29 +169,26 @@ class Joint:
 
     def motion_matrix(self, q: float) -> np.ndarray:
         """4x4 move of the child (in the parent's coordinates) at value ``q``."""
-        m = np.eye(4)
-        if self.joint_type == "revolute" and q != 0.0:
-            pivot = self.origin[:3, 3]
-            r = rotation3(self.axis, math.degrees(q))
-            m[:3, :3] = r
-            m[:3, 3] = pivot - r @ pivot
-        elif self.joint_type == "prismatic":
-            m[:3, 3] = self.axis * q
-        return m
+        return joint_motion(self.joint_type, self.axis, q, pivot=self.origin[:3, 3])
 
-    def rebuilt(self, child: Asset, parent: Asset, matrix: np.ndarray | None) -> Joint:
-        """A copy bound to ``child``/``parent``, with its frame mapped by ``matrix``."""
-        new = object.__new__(Joint)
-        new.__dict__.update(self.__dict__)
-        new.child, new.parent = child, parent
-        if matrix is not None:  # straight into __dict__: a derived copy, not an edit to validate
-            origin = _rigid(matrix @ self.origin)
-            axis = matrix[:3, :3] @ self.axis
-            n = np.linalg.norm(axis)
-            axis = axis / n if n > 1e-12 else self.axis.copy()
-            axis.setflags(write=False)
-            origin.setflags(write=False)
-            new.__dict__.update(origin=origin, axis=axis)
+    def transformed(self, matrix: np.ndarray) -> Joint:
+        """An unbound copy with its frame mapped by ``matrix`` (made rigid again)."""
+        origin = _rigid(matrix @ self.origin)
+        axis = matrix[:3, :3] @ self.axis
+        n = np.linalg.norm(axis)
+        axis = axis / n if n > 1e-12 else self.axis.copy()
+        axis.setflags(write=False)
+        origin.setflags(write=False)
+        new = copy.copy(self)  # a derived copy, not an edit to validate
+        object.__setattr__(new, "origin", origin)
+        object.__setattr__(new, "axis", axis)
+        return new
+
+    def bound(self, child: Asset, parent: Asset, on_edit: Callable[[], None]) -> Joint:
+        """A copy attached between ``parent`` and ``child``; ``on_edit`` runs after each field edit."""
+        new = copy.copy(self)
+        for key, value in (("child", child), ("parent", parent), ("_on_edit", on_edit)):
+            object.__setattr__(new, key, value)
         return new
 
     def to_dict(self) -> dict:
@@ -209,111 +213,3 @@ def _rigid(m: np.ndarray) -> np.ndarray:
     out = np.eye(4)
     out[:3, :3], out[:3, 3] = r, m[:3, 3]
     return out
-
-
-def attach_joint(parent: Asset, joint_name: str, child_link: Any, *, joint_type: str = "revolute",
-                 axis: Any = (0, 0, 1), origin: Any = None, limit: Any = None, initial: float = 0.0,
-                 effort: float | None = None, velocity: float | None = None) -> Asset:
-    """Attach ``child_link`` through a new joint; ``axis`` in the parent frame."""
-    func = "attach_joint"
-    if isinstance(child_link, str):
-        raise DslTypeError(
-            f"{func}: child_link must be the Asset to attach (attach_joint attaches it itself), got the name "
-            f"{child_link!r}; to put a joint on a part that is already attached, call "
-            f"asset.revolute({child_link!r}, ...) (limit=None makes it continuous), .prismatic or .fixed"
-        )
-    replacing = joint_name if isinstance(joint_name, str) and joint_name in parent._joints else None
-    # The attached part of that very name may become the joint's link, as revolute() allows.
-    own_part = isinstance(joint_name, str) and parent._parts.get(joint_name) is child_link
-    parent._check_new_child_name(joint_name, func, allow=joint_name if own_part else replacing)
-    if parent._boolean is not None:
-        raise DslArgumentError(f"{func}: {parent.label!r} is a boolean result; joints go on a container")
-    joint = Joint(joint_name, joint_type, axis, origin, limit, initial, effort, velocity)
-    child = ensure_asset(child_link, func, "child_link", default_label=joint_name)
-    part_name = next((n for n, c in parent._parts.items() if c is child), None)
-    if part_name is not None:  # one of our own parts becomes the link: move it, do not copy
-        del parent._parts[part_name]
-        child._parent = None
-    if replacing is not None:  # re-specifying an existing joint may keep its child
-        parent._joints.pop(replacing).child._parent = None
-    child = parent._adopt(child)
-    joint.child, joint.parent = child, parent
-    parent._joints[joint_name] = joint
-    parent._touch()
-    return child
-
-
-def ergonomic_joint(parent: Asset, joint_type: str, child: Any, *, axis: Any, limit: Any,
-                    origin: Any, initial: float, joint_name: str | None = None,
-                    effort: float | None = None, velocity: float | None = None,
-                    towards: Any = None) -> Asset:
-    """``revolute``/``prismatic``/``fixed``: ``child`` is a part name or an Asset,
-    ``axis`` is in the joint frame."""
-    func = f"Asset.{joint_type}"
-    frame = as_origin(origin, func)
-    local_axis = parse_axis(axis, "axis", func)
-    parent_axis = frame[:3, :3] @ local_axis
-    if isinstance(child, str):
-        name = child
-        if name in parent._parts:
-            link = parent._parts[name]
-        elif name in parent._joints:
-            link = parent._joints[name].child
-        else:
-            names = list(_children(parent))
-            raise DslLookupError(
-                f"{func}: {parent.label!r} has no part {name!r} to joint; parts are {names}"
-                f"{suggest(name, names)} (attach it first or pass the Asset with joint_name=)"
-            )
-        joint_name = name if joint_name is None else joint_name
-    else:
-        link = ensure_asset(child, func, "child")
-        if joint_name is None:
-            raise DslTypeError(f"{func}: joint_name= is required when child is an Asset")
-        name = next((n for n, c in parent._parts.items() if c is link), None)
-        if name is None:
-            name = next((n for n, j in parent._joints.items() if j.child is link), None)
-    if towards is not None:
-        parent_axis = _toward(parent, parent_axis, frame, towards, link, func)
-    # Validate everything before touching the tree, so a bad call changes nothing.
-    Joint(joint_name, joint_type, parent_axis, frame, limit, initial, effort, velocity)
-    if name is not None and name in parent._parts:
-        if joint_name != name:
-            parent._check_new_child_name(joint_name, func)
-        del parent._parts[name]
-        link._parent = None
-        if parent.__dict__.get(name) is link and name != joint_name:
-            del parent.__dict__[name]
-    elif name is not None and name != joint_name:  # renaming an existing joint child
-        parent._check_new_child_name(joint_name, func)
-        parent._joints.pop(name)
-        link._parent = None
-    return attach_joint(parent, joint_name, link, joint_type=joint_type, axis=parent_axis,
-                        origin=frame, limit=limit, initial=initial, effort=effort,
-                        velocity=velocity)
-
-
-def _toward(parent: Asset, axis: np.ndarray, frame: np.ndarray, towards: Any, link: Asset,
-            func: str) -> np.ndarray:
-    """Flip ``axis`` so that it points from the joint origin toward ``towards``."""
-    from adsl.bounds import shape_center
-
-    if isinstance(towards, str):
-        key = towards.strip()
-        if key.lower() in ("origin", "parent", "parent_origin"):
-            target = np.zeros(3)
-        elif key in parent._parts and parent._parts[key] is not link:
-            target = shape_center(parent._parts[key])
-        elif key in parent._joints and parent._joints[key].child is not link:
-            target = shape_center(parent._joints[key].child)
-        else:
-            names = [n for n, c in _children(parent).items() if c is not link]
-            raise DslLookupError(
-                f"{func}: towards={towards!r} names no sibling; use 'origin', a sibling name "
-                f"{names}, an Asset or a point{suggest(key, names)}"
-            )
-    elif isinstance(towards, Asset):
-        target = shape_center(towards)
-    else:
-        target = as_vec3(towards, "towards", func)
-    return -axis if float(axis @ (target - frame[:3, 3])) < 0 else axis

@@ -20,7 +20,7 @@ from types import MappingProxyType
 from adsl.axes import suggest
 from adsl.errors import DslArgumentError
 
-__all__ = ["DEFAULT_COLOR", "MATERIALS", "Material", "mass_note", "material", "material_name", "set_material", "solid_material"]
+__all__ = ["DEFAULT_COLOR", "MATERIALS", "Material", "mass_note", "material", "material_name", "solid_material"]  # set_material: adsl.asset
 
 DEFAULT_COLOR = (1.0, 1.0, 1.0)  # a primitive's colour when the program gives none
 
@@ -80,19 +80,6 @@ def material(name, func: str = "material") -> Material:
 def material_name(value, func: str) -> str | None:
     """The preset name for a ``material=`` argument (None stays None)."""
     return None if value is None else material(value, func).name
-
-
-def set_material(shape, name):
-    """A copy of ``shape`` whose solids are made of the preset ``name``, except
-    those below with a material of their own (an explicit ``set_density`` or
-    colour still wins over the preset's)."""
-    from adsl.asset import ensure_asset, rebuild
-
-    shape = ensure_asset(shape, "set_material")
-    preset = material(name, "set_material")
-    out = rebuild(shape, None)
-    out._material = preset.name
-    return out
 
 
 def mass_note(scene, density: float = 1000.0) -> tuple[float, str]:

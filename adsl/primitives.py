@@ -17,13 +17,22 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
 from adsl.asset import Asset
 from adsl.axes import alpha01, as_vec3, color3, is_number, non_negative, parse_axis, positive
 from adsl.errors import DslArgumentError, DslTypeError
+from adsl.solids import (
+    AffineLeaf,
+    Template,
+    cone_template,
+    revolved_template,
+    rounded_template,
+    segments_for,
+    unit_template,
+)
 
 __all__ = [
     "Primitive", "Cube", "Sphere", "Cylinder", "Cone", "RoundedCube", "Torus", "Capsule", "Tube",
@@ -31,40 +40,67 @@ __all__ = [
 ]  # fmt: skip
 
 @dataclass(frozen=True, eq=False)
-class Primitive:
-    """One primitive solid: ``world = xform @ local`` (read-only values)."""
+class Primitive(AffineLeaf):
+    """One primitive solid: ``world = xform @ local`` (read-only values).
 
-    kind: str
+    The base of every analytic leaf kind, and the extension point for new
+    ones: a kind is one subclass naming its ``kind`` and giving
+    :meth:`local_frame` (unit shape -> own frame), :meth:`unit_support`
+    (exact support points, hence exact bounds under any transform) and
+    :meth:`template` (its tessellated unit solid). Bounds, CSG, the Scene and
+    every export reach a leaf only through the leaf protocol that
+    :class:`adsl.solids.AffineLeaf` implements from those, so a new kind
+    needs no edit anywhere else.
+    """
+
     params: Mapping[str, Any]  # construction parameters, local frame
     xform: np.ndarray  # (4, 4) accumulated transform
     matrix: np.ndarray  # (4, 4) unit shape -> world
     color: tuple[float, float, float]
     alpha: float | None
 
+    kind: ClassVar[str] = ""
+    curved_columns: ClassVar[int] = 3  # leading columns of ``matrix`` that stretch a curved surface
+
     @classmethod
-    def make(cls, kind: str, params: dict, color, alpha, func: str) -> Primitive:
-        local = _local_matrix(kind, params)
+    def make(cls, params: dict, color, alpha, func: str) -> Primitive:
+        local = cls.local_frame(params)
         for v in params.values():
             if isinstance(v, np.ndarray):
                 v.setflags(write=False)
         xform = np.eye(4)
         xform.setflags(write=False)
         local.setflags(write=False)
-        return cls(kind, MappingProxyType(params), xform, local,
+        return cls(MappingProxyType(params), xform, local,
                    color3(color, "color", func), alpha01(alpha, "alpha", func))
 
+    # -- what a kind provides -------------------------------------------------
+    @staticmethod
+    def local_frame(params: Mapping[str, Any]) -> np.ndarray:
+        """4x4 from the unit shape to the primitive's own frame."""
+        raise NotImplementedError
+
+    def unit_support(self, dirs: np.ndarray) -> np.ndarray:
+        """Support points of the unit shape for ``(k, 3)`` local directions."""
+        raise NotImplementedError
+
+    def template(self, tolerance: float) -> Template:
+        """The unit shape tessellated within ``tolerance`` (relative)."""
+        raise NotImplementedError
+
+    # -- shared by every kind -------------------------------------------------
     def transformed(self, m: np.ndarray) -> Primitive:
         xform = m @ self.xform
         matrix = m @ self.matrix
         xform.setflags(write=False)
         matrix.setflags(write=False)
-        return Primitive(self.kind, self.params, xform, matrix, self.color, self.alpha)
+        return type(self)(self.params, xform, matrix, self.color, self.alpha)
 
     @property
     def local_matrix(self) -> np.ndarray:
         """Unit shape -> the primitive's own frame, before any transform (exact,
         where ``matrix`` carries the rounding of every transform applied)."""
-        return _local_matrix(self.kind, self.params)
+        return self.local_frame(self.params)
 
     def describe(self) -> str:
         bits = []
@@ -76,7 +112,6 @@ class Primitive:
             bits.append("transformed")
         return ", ".join(bits)
 
-    # -- exact geometry -----------------------------------------------------
     def support(self, directions: np.ndarray, pose: np.ndarray | None = None):
         """Support values and points for ``(k, 3)`` world directions.
 
@@ -86,7 +121,7 @@ class Primitive:
         a = self.matrix if pose is None else pose @ self.matrix
         lin, t = a[:3, :3], a[:3, 3]
         local_dirs = directions @ lin  # rows: L^T d
-        local_pts = _unit_support(self.kind, self.params, local_dirs)
+        local_pts = self.unit_support(local_dirs)
         pts = local_pts @ lin.T + t
         return np.einsum("ij,ij->i", pts, directions), pts
 
@@ -99,10 +134,7 @@ class Primitive:
         """Largest stretch of the curved directions (turns relative tessellation
         error into scene units)."""
         a = self.matrix if pose is None else pose @ self.matrix
-        lin = a[:3, :3]
-        if self.kind in ("cylinder", "cone", "tube"):
-            lin = lin[:, :2]  # only the radial directions are curved
-        return float(np.linalg.norm(lin, 2))
+        return float(np.linalg.norm(a[:3, : self.curved_columns], 2))
 
 
 _BOX_DIRS = np.vstack([np.eye(3), -np.eye(3)])
@@ -114,30 +146,12 @@ def _fmt(v: Any) -> str:
     return f"{v:g}" if isinstance(v, float) else repr(v)
 
 
-def _local_matrix(kind: str, p: dict) -> np.ndarray:
+def _round_frame(p0: np.ndarray, p1: np.ndarray, r: float) -> np.ndarray:
+    """Unit round solid (radius 1, z from 0 to 1) -> the one from ``p0`` to ``p1`` of radius ``r``."""
     m = np.eye(4)
-    if kind == "cube":
-        m[:3, :3] = np.diag(p["size"])
-        m[:3, 3] = p["center"]
-    elif kind == "sphere":
-        m[:3, :3] *= p["radius"]
-        m[:3, 3] = p["center"]
-    elif kind in ("cylinder", "cone", "tube"):
-        p0, p1 = p["p0"], p["p1"]
-        r = {"cylinder": "radius", "tube": "outer_radius"}.get(kind)
-        r = p[r] if r else max(p["radius_bottom"], p["radius_top"])
-        u = p1 - p0
-        e1, e2 = _perpendicular_pair(u / np.linalg.norm(u))
-        m[:3, 0], m[:3, 1], m[:3, 2], m[:3, 3] = r * e1, r * e2, u, p0
-    elif kind in ("torus", "capsule"):  # round in every direction: one uniform scale
-        r = p["major_radius"] if kind == "torus" else p["radius"]
-        u = p["axis"] if kind == "torus" else p["p1"] - p["p0"]
-        u = u / np.linalg.norm(u)
-        e1, e2 = _perpendicular_pair(u)
-        m[:3, 0], m[:3, 1], m[:3, 2] = r * e1, r * e2, r * u
-        m[:3, 3] = p["center"] if kind == "torus" else p["p0"]
-    elif kind == "rounded_cube":
-        m[:3, 3] = p["center"]
+    u = p1 - p0
+    e1, e2 = _perpendicular_pair(u / np.linalg.norm(u))
+    m[:3, 0], m[:3, 1], m[:3, 2], m[:3, 3] = r * e1, r * e2, u, p0
     return m
 
 
@@ -161,63 +175,207 @@ def cone_end_radii(p: Mapping[str, Any]) -> tuple[float, float]:
     return tuple(0.0 if r / big < 1e-9 else r / big for r in (r0, r1))
 
 
-def unit_ratios(kind: str, p: Mapping[str, Any]) -> float:
-    """The one shape number of a unit torus (minor / major radius), capsule
-    (length / radius) or tube (inner / outer radius)."""
-    if kind == "torus":
-        return p["minor_radius"] / p["major_radius"]
-    if kind == "capsule":
-        return float(np.linalg.norm(p["p1"] - p["p0"])) / p["radius"]
-    return p["inner_radius"] / p["outer_radius"]
-
-
 def _tie_sign(v: np.ndarray, scale: np.ndarray) -> np.ndarray:
     """sign(v) with components that are ~0 relative to ``scale`` set to 0."""
     return np.where(np.abs(v) > 1e-12 * scale[:, None], np.sign(v), 0.0)
 
 
-def _unit_support(kind: str, p: Mapping[str, Any], dirs: np.ndarray) -> np.ndarray:
-    """Support points of the unit shape for ``(k, 3)`` local directions."""
+def _unit_dirs(dirs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Row norms of ``dirs`` and ``dirs`` normalised (zero rows stay zero)."""
     norm = np.linalg.norm(dirs, axis=1)
     safe = np.where(norm > 0, norm, 1.0)[:, None]
-    if kind == "cube":
-        return 0.5 * _tie_sign(dirs, norm)
-    if kind == "sphere":
-        return np.where(norm[:, None] > 0, dirs / safe, 0.0)
-    if kind in ("cylinder", "tube"):  # a tube's hull is its outer cylinder
-        radial = dirs[:, :2]
-        rn = np.linalg.norm(radial, axis=1)
-        keep = rn > 1e-12 * norm
-        xy = np.where(keep[:, None], radial / np.where(keep, rn, 1.0)[:, None], 0.0)
+    return norm, np.where(norm[:, None] > 0, dirs / safe, 0.0)
+
+
+def _radial(dirs: np.ndarray, norm: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Unit xy direction of each row (zero when the row is along z) and its xy length."""
+    radial = dirs[:, :2]
+    rn = np.linalg.norm(radial, axis=1)
+    keep = rn > 1e-12 * norm
+    return np.where(keep[:, None], radial / np.where(keep, rn, 1.0)[:, None], 0.0), rn
+
+
+@dataclass(frozen=True, eq=False)
+class _CubeSolid(Primitive):
+    """Unit cube centred at the origin."""
+
+    kind: ClassVar[str] = "cube"
+
+    @staticmethod
+    def local_frame(p):
+        m = np.eye(4)
+        m[:3, :3] = np.diag(p["size"])
+        m[:3, 3] = p["center"]
+        return m
+
+    def unit_support(self, dirs):
+        return 0.5 * _tie_sign(dirs, np.linalg.norm(dirs, axis=1))
+
+    def template(self, tolerance):
+        return unit_template("cube", 0)
+
+
+@dataclass(frozen=True, eq=False)
+class _SphereSolid(Primitive):
+    """Unit sphere."""
+
+    kind: ClassVar[str] = "sphere"
+
+    @staticmethod
+    def local_frame(p):
+        m = np.eye(4)
+        m[:3, :3] *= p["radius"]
+        m[:3, 3] = p["center"]
+        return m
+
+    def unit_support(self, dirs):
+        return _unit_dirs(dirs)[1]
+
+    def template(self, tolerance):
+        return unit_template("sphere", segments_for("sphere", tolerance))
+
+
+@dataclass(frozen=True, eq=False)
+class _CylinderSolid(Primitive):
+    """Unit cylinder of radius 1 from z=0 to z=1."""
+
+    kind: ClassVar[str] = "cylinder"
+    curved_columns: ClassVar[int] = 2  # only the radial directions are curved
+
+    @staticmethod
+    def local_frame(p):
+        return _round_frame(p["p0"], p["p1"], p["radius"])
+
+    def unit_support(self, dirs):
+        norm = np.linalg.norm(dirs, axis=1)
+        xy, _ = _radial(dirs, norm)
         z = np.where(dirs[:, 2] > 1e-12 * norm, 1.0, np.where(dirs[:, 2] < -1e-12 * norm, 0.0, 0.5))
         return np.column_stack([xy, z])
-    if kind == "cone":  # the hull of two rims: the better rim wins, a tie is the slant line between them
-        low, high = cone_end_radii(p)
-        radial = dirs[:, :2]
-        rn = np.linalg.norm(radial, axis=1)
-        keep = rn > 1e-12 * norm
-        xy = np.where(keep[:, None], radial / np.where(keep, rn, 1.0)[:, None], 0.0)
+
+    def template(self, tolerance):
+        return unit_template("cylinder", segments_for("cylinder", tolerance))
+
+
+@dataclass(frozen=True, eq=False)
+class _ConeSolid(Primitive):
+    """Unit frustum from z=0 to z=1 whose larger end radius is 1."""
+
+    kind: ClassVar[str] = "cone"
+    curved_columns: ClassVar[int] = 2
+
+    @staticmethod
+    def local_frame(p):
+        return _round_frame(p["p0"], p["p1"], max(p["radius_bottom"], p["radius_top"]))
+
+    def unit_support(self, dirs):
+        # the hull of two rims: the better rim wins, a tie is the slant line between them
+        low, high = cone_end_radii(self.params)
+        norm = np.linalg.norm(dirs, axis=1)
+        xy, rn = _radial(dirs, norm)
         lead = (high - low) * rn + dirs[:, 2]  # top rim's support minus the bottom rim's
         top = lead > 1e-12 * norm
         bottom = lead < -1e-12 * norm
         r = np.where(top, high, np.where(bottom, low, (low + high) / 2))
         z = np.where(top, 1.0, np.where(bottom, 0.0, 0.5))
         return np.column_stack([xy * r[:, None], z])
-    if kind == "rounded_cube":
-        inner = p["half"] - p["radius"]
-        return _tie_sign(dirs, norm) * inner + p["radius"] * np.where(norm[:, None] > 0, dirs / safe, 0.0)
-    ball = np.where(norm[:, None] > 0, dirs / safe, 0.0)
-    if kind == "torus":  # unit circle in the xy plane + ball of the minor radius
-        radial = dirs[:, :2]
-        rn = np.linalg.norm(radial, axis=1)
-        keep = rn > 1e-12 * norm  # along the axis the whole circle ties: its centre
-        xy = np.where(keep[:, None], radial / np.where(keep, rn, 1.0)[:, None], 0.0)
-        return np.column_stack([xy, np.zeros(len(dirs))]) + unit_ratios(kind, p) * ball
-    if kind == "capsule":  # segment from z=1 to z=length-1 + unit ball
-        top = unit_ratios(kind, p) - 1.0
+
+    def template(self, tolerance):
+        return cone_template(*cone_end_radii(self.params), segments_for("cone", tolerance))
+
+
+@dataclass(frozen=True, eq=False)
+class _RoundedCubeSolid(Primitive):
+    """A rounded box in its own frame (the matrix only places it)."""
+
+    kind: ClassVar[str] = "rounded_cube"
+
+    @staticmethod
+    def local_frame(p):
+        m = np.eye(4)
+        m[:3, 3] = p["center"]
+        return m
+
+    def unit_support(self, dirs):
+        p = self.params
+        norm, unit = _unit_dirs(dirs)
+        return _tie_sign(dirs, norm) * (p["half"] - p["radius"]) + p["radius"] * unit
+
+    def template(self, tolerance):
+        h, r = self.params["half"], self.params["radius"]
+        return rounded_template(float(h[0]), float(h[1]), float(h[2]), float(r),
+                                segments_for("sphere", tolerance))
+
+
+def _uniform_frame(origin: np.ndarray, axis: np.ndarray, r: float) -> np.ndarray:
+    """Unit shape around +z -> one around ``axis`` at ``origin``, scaled by ``r`` in every direction."""
+    m = np.eye(4)
+    u = axis / np.linalg.norm(axis)
+    e1, e2 = _perpendicular_pair(u)
+    m[:3, 0], m[:3, 1], m[:3, 2] = r * e1, r * e2, r * u
+    m[:3, 3] = origin
+    return m
+
+
+@dataclass(frozen=True, eq=False)
+class _TorusSolid(Primitive):
+    """Unit circle of radius 1 in the xy plane swept by a ball of radius minor / major
+    (a torus is a circle plus a ball, so its support is the sum of theirs)."""
+
+    kind: ClassVar[str] = "torus"
+
+    @staticmethod
+    def local_frame(p):
+        return _uniform_frame(p["center"], p["axis"], p["major_radius"])
+
+    @property
+    def ratio(self) -> float:
+        return self.params["minor_radius"] / self.params["major_radius"]
+
+    def unit_support(self, dirs):
+        norm, ball = _unit_dirs(dirs)
+        xy, _ = _radial(dirs, norm)  # along the axis the whole circle ties: its centre
+        return np.column_stack([xy, np.zeros(len(dirs))]) + self.ratio * ball
+
+    def template(self, tolerance):
+        return revolved_template("torus", self.ratio, tolerance)
+
+
+@dataclass(frozen=True, eq=False)
+class _CapsuleSolid(Primitive):
+    """Segment from z=1 to z=length/radius - 1 swept by the unit ball."""
+
+    kind: ClassVar[str] = "capsule"
+
+    @staticmethod
+    def local_frame(p):
+        return _uniform_frame(p["p0"], p["p1"] - p["p0"], p["radius"])
+
+    @property
+    def ratio(self) -> float:
+        return float(np.linalg.norm(self.params["p1"] - self.params["p0"])) / self.params["radius"]
+
+    def unit_support(self, dirs):
+        norm, ball = _unit_dirs(dirs)
+        top = self.ratio - 1.0
         z = np.where(dirs[:, 2] > 1e-12 * norm, top, np.where(dirs[:, 2] < -1e-12 * norm, 1.0, (1.0 + top) / 2))
         return np.column_stack([np.zeros((len(dirs), 2)), z]) + ball
-    raise DslArgumentError(f"unknown primitive kind {kind!r}")
+
+    def template(self, tolerance):
+        return revolved_template("capsule", self.ratio, tolerance)
+
+
+@dataclass(frozen=True, eq=False)
+class _TubeSolid(_CylinderSolid):
+    """Unit cylinder with a coaxial hole of radius inner / outer (its hull is the cylinder's)."""
+
+    kind: ClassVar[str] = "tube"
+
+    @staticmethod
+    def local_frame(p):
+        return _round_frame(p["p0"], p["p1"], p["outer_radius"])
+
+    def template(self, tolerance):
+        return revolved_template("tube", self.params["inner_radius"] / self.params["outer_radius"], tolerance)
 
 
 # -- constructors --------------------------------------------------------------
@@ -241,7 +399,7 @@ class Cube(Asset):
                  material: str | None = None) -> None:
         super().__init__(label="Cube", material=material)
         params = {"center": as_vec3(center, "center", "Cube"), "size": _size3(scale, "Cube")}
-        self._primitive = Primitive.make("cube", params, color, alpha, "Cube")
+        self._set_leaf(_CubeSolid.make(params, color, alpha, "Cube"))
 
 
 class Sphere(Asset):
@@ -253,7 +411,7 @@ class Sphere(Asset):
         super().__init__(label="Sphere", material=material)
         params = {"center": as_vec3(center, "center", "Sphere"),
                   "radius": positive(radius, "radius", "Sphere")}
-        self._primitive = Primitive.make("sphere", params, color, alpha, "Sphere")
+        self._set_leaf(_SphereSolid.make(params, color, alpha, "Sphere"))
 
 
 def _axis_ends(f: str, p0: Any, p1: Any, height: Any, center: Any, axis: Any) -> tuple[np.ndarray, np.ndarray]:
@@ -290,7 +448,7 @@ class Cylinder(Asset):
         r = positive(radius, "radius", f)
         a, b = _axis_ends(f, p0, p1, height, center, axis)
         params = {"p0": a, "p1": b, "radius": r}
-        self._primitive = Primitive.make("cylinder", params, color, alpha, f)
+        self._set_leaf(_CylinderSolid.make(params, color, alpha, f))
 
 
 class Cone(Asset):
@@ -313,7 +471,7 @@ class Cone(Asset):
             )
         a, b = _axis_ends(f, p0, p1, height, center, axis)
         params = {"p0": a, "p1": b, "radius_bottom": r0, "radius_top": r1}
-        self._primitive = Primitive.make("cone", params, color, alpha, f)
+        self._set_leaf(_ConeSolid.make(params, color, alpha, f))
 
 
 class RoundedCube(Asset):
@@ -334,7 +492,7 @@ class RoundedCube(Asset):
         r = min(r, float(size.min() / 2))
         params = {"center": as_vec3(center, "center", f), "size": size, "radius": r,
                   "half": size / 2}
-        self._primitive = Primitive.make("rounded_cube", params, color, alpha, f)
+        self._set_leaf(_RoundedCubeSolid.make(params, color, alpha, f))
 
 
 class Torus(Asset):
@@ -356,7 +514,7 @@ class Torus(Asset):
             )
         params = {"center": as_vec3(center, "center", f), "axis": parse_axis(axis, "axis", f),
                   "major_radius": big, "minor_radius": small}
-        self._primitive = Primitive.make("torus", params, color, alpha, f)
+        self._set_leaf(_TorusSolid.make(params, color, alpha, f))
 
 
 class Capsule(Asset):
@@ -382,7 +540,7 @@ class Capsule(Asset):
         if length < 2 * r:
             b = a + (b - a) * (2 * r / length)
         params = {"p0": a, "p1": b, "radius": r}
-        self._primitive = Primitive.make("capsule", params, color, alpha, f)
+        self._set_leaf(_CapsuleSolid.make(params, color, alpha, f))
 
 
 class Tube(Asset):
@@ -408,7 +566,7 @@ class Tube(Asset):
             )
         a, b = _axis_ends(f, p0, p1, height, center, axis)
         params = {"p0": a, "p1": b, "outer_radius": outer, "inner_radius": inner}
-        self._primitive = Primitive.make("tube", params, color, alpha, f)
+        self._set_leaf(_TubeSolid.make(params, color, alpha, f))
 
 
 # The paper exposes both spellings; they are the same classes.

@@ -29,6 +29,7 @@ from adsl.axes import alpha01, as_vec3, color3, finite, is_number, parse_axis, p
 from adsl.curves import point_array
 from adsl.errors import DslArgumentError, DslTypeError, GeometryError
 from adsl.profiles import Profile, as_profile, offset_profile, polygon, profile_union
+from adsl.solids import AffineLeaf
 
 __all__ = ["MeshBody", "ProfileSolid", "SolidLeaf", "extrude", "hull", "placement", "revolve", "shell_profile"]
 
@@ -82,7 +83,7 @@ def vertex_support(v: np.ndarray, dirs: np.ndarray) -> np.ndarray:
 
 
 @dataclass(frozen=True, eq=False)
-class ProfileSolid:
+class ProfileSolid(AffineLeaf):
     """One profile solid: ``world = xform @ local_matrix @ canonical`` (read-only)."""
 
     kind: str
@@ -139,8 +140,8 @@ class SolidLeaf(Asset):
         eye.setflags(write=False)
         local = np.array(local, dtype=np.float64)
         local.setflags(write=False)
-        self._primitive = ProfileSolid(kind, MappingProxyType(params), eye, local, local,
-                                       color3(color, "color", func), alpha01(alpha, "alpha", func), body)
+        self._set_leaf(ProfileSolid(kind, MappingProxyType(params), eye, local, local,
+                                    color3(color, "color", func), alpha01(alpha, "alpha", func), body))
         from adsl.solids import DEFAULT_TOLERANCE
 
         body.template(DEFAULT_TOLERANCE)  # built now, so a bad solid fails at the call that made it

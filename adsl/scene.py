@@ -33,14 +33,13 @@ from __future__ import annotations
 
 import io
 import json
-import math
 import zipfile
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from adsl.axes import rotation3
+from adsl.axes import joint_motion
 
 __all__ = ["Part", "Link", "JointSpec", "Scene", "SCENE_FORMAT_VERSION"]
 
@@ -161,18 +160,9 @@ class JointSpec:
 
     def motion(self, q: float) -> np.ndarray:
         """4x4 motion of the child frame at joint value ``q`` (joint frame)."""
-        m = np.eye(4)
-        if self.joint_type in ("revolute", "continuous"):
-            a = self.axis_local
-            n = np.linalg.norm(a)
-            if n > 0:
-                m[:3, :3] = rotation3(a / n, math.degrees(float(q)))
-        elif self.joint_type == "prismatic":
-            a = self.axis_local
-            n = np.linalg.norm(a)
-            if n > 0:
-                m[:3, 3] = a / n * float(q)
-        return m
+        a = self.axis_local
+        n = np.linalg.norm(a)
+        return joint_motion(self.joint_type, a / n, q) if n > 0 else np.eye(4)
 
 
 @dataclass(frozen=True, eq=False)

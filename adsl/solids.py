@@ -14,16 +14,33 @@ from __future__ import annotations
 
 import math
 from functools import lru_cache
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 from manifold3d import CrossSection, Manifold, OpType
 
+from adsl import derived
 from adsl.errors import DslArgumentError, GeometryError
-from adsl.primitives import cone_end_radii, unit_ratios
+from adsl.walks import posed_leaves
 
-__all__ = ["DEFAULT_TOLERANCE", "Solid", "segments_for", "primitive_mesh",
-           "boolean_solid", "check_tolerance", "manifold_from_mesh", "merge_duplicate_vertices", "union_mesh"]
+__all__ = [
+    "DEFAULT_TOLERANCE",
+    "AffineLeaf",
+    "BooleanLeaf",
+    "PartMesh",
+    "Piece",
+    "Solid",
+    "Template",
+    "boolean_solid",
+    "check_tolerance",
+    "manifold_from_mesh",
+    "merge_duplicate_vertices",
+    "primitive_mesh",
+    "revolved_template",
+    "segments_for",
+    "union_mesh",
+    "unit_template",
+]
 
 DEFAULT_TOLERANCE = 0.005
 _MAX_SEGMENTS = 512
@@ -38,6 +55,39 @@ def check_tolerance(tolerance: float) -> float:
     return t
 
 
+class Template(NamedTuple):
+    """A tessellated unit solid: its mesh, its largest gap to the true surface
+    (relative to the unit size) and the same solid as a manifold."""
+
+    vertices: np.ndarray
+    faces: np.ndarray
+    deviation: float
+    manifold: Manifold
+
+
+class Piece(NamedTuple):
+    """One leaf placed for a boolean; ``None`` matrices are the identity."""
+
+    frame: np.ndarray | None  # the leaf's own frame (the transforms applied to it)
+    world: np.ndarray | None  # its unit manifold -> world
+    body: Manifold
+    deviation: float
+    source: Any  # has ``local_matrix`` (unit manifold -> own frame, unrounded); None: body is already in ``frame``
+
+
+class PartMesh(NamedTuple):
+    """One leaf as a Scene part: world mesh, error, exact box and appearance."""
+
+    vertices: np.ndarray
+    faces: np.ndarray
+    deviation: float
+    bounds: np.ndarray
+    color: tuple[float, float, float]
+    alpha: float | None
+    kind: str
+    unit_frame: np.ndarray | None = None  # template -> world of an affine leaf (exporters' exact shapes)
+
+
 @lru_cache(maxsize=64)
 def segments_for(kind: str, tolerance: float) -> int:
     """Circular segment count (a multiple of 4) keeping ``kind``'s relative
@@ -45,7 +95,7 @@ def segments_for(kind: str, tolerance: float) -> int:
     n = 4 * max(2, math.ceil(math.pi / math.acos(1.0 - tolerance) / 4))
     if kind in ("cylinder", "cone"):  # flat facets: only the rim polygon deviates
         return n
-    while n < _MAX_SEGMENTS and _unit_template("sphere", n)[2] > tolerance:
+    while n < _MAX_SEGMENTS and unit_template("sphere", n).deviation > tolerance:
         n += 4
     return n
 
@@ -62,7 +112,7 @@ def _sag(n: int) -> float:
 
 
 @lru_cache(maxsize=256)
-def _revolved_template(kind: str, ratio: float, tolerance: float):
+def revolved_template(kind: str, ratio: float, tolerance: float) -> Template:
     """A unit torus, capsule or tube revolved from its (r, z) profile with
     manifold3d. The profile's vertices lie on the true outline and every
     revolved band is a ring of flat trapezoids, so the gap to the surface is
@@ -88,12 +138,13 @@ def _revolved_template(kind: str, ratio: float, tolerance: float):
         deviation = _sag(m) + _sag(n)
     man = Manifold.revolve(CrossSection([np.asarray(outline, dtype=np.float64)]), n)
     v, f = _arrays(man)
-    return v, f, deviation, man
+    return Template(v, f, deviation, man)
 
 
 @lru_cache(maxsize=128)
-def _unit_template(kind: str, n: int):
-    """(vertices, faces, relative deviation, manifold) of a unit shape."""
+def unit_template(kind: str, n: int) -> Template:
+    """The unit ``'cube'`` (centred), ``'sphere'`` or ``'cylinder'`` (radius 1,
+    z from 0 to 1) with ``n`` segments around."""
     if kind == "cube":
         man = Manifold.cube((1.0, 1.0, 1.0), center=True)
     elif kind == "sphere":
@@ -103,30 +154,31 @@ def _unit_template(kind: str, n: int):
     else:
         raise DslArgumentError(f"no template for {kind!r}")
     v, f = _arrays(man)
-    return v, f, _inscribed_deviation(v, f, kind), man
+    return Template(v, f, _inscribed_deviation(v, f, kind), man)
 
 
 @lru_cache(maxsize=512)
-def _rounded_template(hx: float, hy: float, hz: float, r: float, n: int):
+def rounded_template(hx: float, hy: float, hz: float, r: float, n: int) -> Template:
     """Rounded box as the hull of eight tessellated corner spheres."""
-    sv = _unit_template("sphere", n)[0] * r
+    sphere = unit_template("sphere", n)
+    sv = sphere.vertices * r
     corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
     inner = np.array([hx, hy, hz]) - r
     pts = (sv[None, :, :] + (corners * inner)[:, None, :]).reshape(-1, 3)
     man = Manifold.hull_points(pts)
     v, f = _arrays(man)
-    return v, f, _unit_template("sphere", n)[2] * r, man
+    return Template(v, f, sphere.deviation * r, man)
 
 
 @lru_cache(maxsize=512)
-def _cone_template(low: float, high: float, n: int):
+def cone_template(low: float, high: float, n: int) -> Template:
     """Unit frustum (end radii ``low`` at z=0 and ``high`` at z=1, the larger
     being 1). Both rims have their vertices at the same angles, so every side
     facet is a flat trapezoid and the widest gap to the true surface is the
     chord sag of the unit rim, ``1 - cos(pi / n)``."""
     man = Manifold.cylinder(1.0, low, high, n)
     v, f = _arrays(man)
-    return v, f, 1.0 - math.cos(math.pi / n), man
+    return Template(v, f, 1.0 - math.cos(math.pi / n), man)
 
 
 def _arrays(man: Manifold) -> tuple[np.ndarray, np.ndarray]:
@@ -193,28 +245,51 @@ def _inscribed_deviation(v: np.ndarray, f: np.ndarray, kind: str) -> float:
     return float(max(0.0, 1.0 - dist.min()))
 
 
-def _template(prim, tolerance: float):
-    own = getattr(prim, "template", None)  # profile solids carry their own mesh
-    if own is not None:
-        return own(tolerance)
-    if prim.kind == "cone":
-        return _cone_template(*cone_end_radii(prim.params), segments_for("cone", tolerance))
-    if prim.kind in ("torus", "capsule", "tube"):
-        return _revolved_template(prim.kind, unit_ratios(prim.kind, prim.params), tolerance)
-    if prim.kind == "rounded_cube":
-        h, r = prim.params["half"], prim.params["radius"]
-        return _rounded_template(float(h[0]), float(h[1]), float(h[2]), float(r),
-                                 segments_for("sphere", tolerance))
-    return _unit_template(prim.kind, segments_for(prim.kind, tolerance) if prim.kind != "cube" else 0)
+class AffineLeaf:
+    """The leaf protocol (see :mod:`adsl.asset`) for a solid that is a fixed
+    mesh mapped by one affine ``matrix``: primitives, profile solids.
+
+    A subclass gives ``kind``, ``xform`` (the transforms applied), ``matrix``
+    (template -> world), ``local_matrix`` (template -> own frame, unrounded),
+    ``color``, ``alpha``, ``template(tolerance)`` (vertices, faces, relative
+    deviation, manifold), ``support(directions, pose)``, ``bounds(pose)``
+    and ``surface_scale(pose)``; the rest follows."""
+
+    boolean_mode = None  # only boolean leaves have a mode
+
+    def mesh(self, pose: np.ndarray | None, tolerance: float):
+        """World (vertices, faces, deviation), outward winding."""
+        v, f, dev, _ = self.template(tolerance)
+        a = self.matrix if pose is None else pose @ self.matrix
+        verts = v @ a[:3, :3].T + a[:3, 3]
+        faces = f[:, ::-1] if np.linalg.det(a[:3, :3]) < 0 else f
+        return verts, np.ascontiguousarray(faces), dev * self.surface_scale(pose)
+
+    def mesh_deviation(self, pose: np.ndarray | None, tolerance: float) -> float:
+        # Templates carry a relative error; the rounded box's is already in
+        # local units (its matrix has no scale), so one stretch factor fits both.
+        return self.template(tolerance)[2] * self.surface_scale(pose)
+
+    def leaf_bounds(self, node, pose: np.ndarray | None) -> np.ndarray | None:
+        return self.bounds(pose)
+
+    def leaf_support(self, node, directions: np.ndarray, pose: np.ndarray | None):
+        return self.support(directions, pose)
+
+    def leaf_piece(self, node, pose: np.ndarray | None, tolerance: float) -> Piece:
+        return Piece(self.xform if pose is None else pose @ self.xform,
+                     self.matrix if pose is None else pose @ self.matrix,
+                     self.template(tolerance)[3], self.mesh_deviation(pose, tolerance), self)
+
+    def leaf_part(self, node, pose: np.ndarray | None, tolerance: float) -> PartMesh:
+        verts, faces, deviation = self.mesh(pose, tolerance)
+        return PartMesh(verts, faces, deviation, self.bounds(pose), self.color, self.alpha, self.kind,
+                        self.matrix if pose is None else pose @ self.matrix)
 
 
 def primitive_mesh(prim, pose: np.ndarray | None, tolerance: float):
     """World (vertices, faces, deviation) of a primitive, outward winding."""
-    v, f, dev, _ = _template(prim, tolerance)
-    a = prim.matrix if pose is None else pose @ prim.matrix
-    verts = v @ a[:3, :3].T + a[:3, 3]
-    faces = f[:, ::-1] if np.linalg.det(a[:3, :3]) < 0 else f
-    return verts, np.ascontiguousarray(faces), dev * prim.surface_scale(pose)
+    return prim.mesh(pose, tolerance)
 
 
 class Solid:
@@ -228,6 +303,12 @@ class Solid:
         self.deviation = float(deviation)
         self._world: Manifold | None = None
         self._arrays: tuple[np.ndarray, np.ndarray] | None = None
+
+    def copy(self) -> Solid:
+        """The same solid as a new object (the kernel's manifold is immutable and shared)."""
+        out = Solid(self.local, self.frame, self.deviation)
+        out._world, out._arrays = self._world, self._arrays
+        return out
 
     def transformed(self, m: np.ndarray) -> Solid:
         stretch = float(np.linalg.norm(m[:3, :3], 2))
@@ -262,6 +343,7 @@ def _affine(m: np.ndarray) -> np.ndarray:
 
 
 _OPS = {"union": OpType.Add, "intersection": OpType.Intersect}
+_MODES = ("union", "intersection", "difference", "xor", "hull")
 
 
 def boolean_solid(node, tolerance: float) -> Solid:
@@ -274,13 +356,12 @@ def boolean_solid(node, tolerance: float) -> Solid:
     answers such near-coincident faces with zero-thickness fins), and a
     boolean rotated before its first evaluation gives the same solid as one
     rotated after. Fins the frame cannot prevent are collapsed afterwards."""
-    key = ("solid", tolerance)
-    cached = node._cache.get(key)
-    if cached is not None:
-        return cached
-    from adsl.bounds import leaves  # late: bounds imports this module
+    return derived.memo(node, derived.solid_key(tolerance), lambda: _evaluate_boolean(node, tolerance))
 
-    placed = [[_placed(leaf, pose, tolerance) for leaf, pose in leaves(child)] for child in node._parts.values()]
+
+def _evaluate_boolean(node, tolerance: float) -> Solid:
+    placed = [[leaf._leaf.leaf_piece(leaf, pose, tolerance) for leaf, pose in posed_leaves(child)]
+              for child in node._parts.values()]
     frame = _working_frame(placed)
     to_frame = None if frame is None else np.linalg.inv(frame)
     operands, deviation, rounded = [], 0.0, False
@@ -304,31 +385,58 @@ def boolean_solid(node, tolerance: float) -> Solid:
     # sheet); elsewhere skipping the clean-up saves time.
     if rounded or node._boolean == "intersection":
         result = _without_slivers(result)
-    solid = Solid(result, frame, deviation)
-    node._cache[key] = solid
-    return solid
+    return Solid(result, frame, deviation)
 
 
-class _Piece(NamedTuple):
-    """One operand leaf; ``None`` matrices are the identity."""
+class BooleanLeaf:
+    """The leaf kind of a boolean node: one solid made of its operands (the
+    node's parts), evaluated by the kernel and cached per tolerance."""
 
-    frame: np.ndarray | None  # the leaf's own frame (the transforms applied to it)
-    world: np.ndarray | None  # its unit manifold -> world
-    body: Manifold
-    deviation: float
-    primitive: object | None  # a primitive leaf's Primitive; None for a boolean
+    kind = "boolean"
 
+    def __init__(self, mode: str) -> None:
+        if mode not in _MODES:
+            raise DslArgumentError(f"unknown boolean mode {mode!r}; valid: {', '.join(_MODES)}")
+        self.boolean_mode = mode
 
-def _placed(leaf, pose, tolerance: float) -> _Piece:
-    if leaf._boolean is not None:
-        sub = boolean_solid(leaf, tolerance)
+    def transformed(self, m: np.ndarray) -> BooleanLeaf:
+        return self  # the geometry is the operands'; they carry the transform
+
+    def _posed(self, node, pose: np.ndarray | None, tolerance: float = DEFAULT_TOLERANCE) -> Solid:
+        solid = boolean_solid(node, tolerance)
+        return solid if pose is None else solid.transformed(pose)
+
+    def leaf_bounds(self, node, pose: np.ndarray | None) -> np.ndarray | None:
+        return self._posed(node, pose).bounds()
+
+    def leaf_support(self, node, directions: np.ndarray, pose: np.ndarray | None):
+        solid = boolean_solid(node, DEFAULT_TOLERANCE)
+        if solid.is_empty:
+            return None
+        verts = solid.arrays[0]
         if pose is not None:
-            sub = sub.transformed(pose)
-        return _Piece(sub.frame, sub.frame, sub.local, sub.deviation, None)
-    prim = leaf._primitive
-    return _Piece(prim.xform if pose is None else pose @ prim.xform,
-                  prim.matrix if pose is None else pose @ prim.matrix, _template(prim, tolerance)[3],
-                  primitive_mesh_deviation(prim, pose, tolerance), prim)
+            verts = verts @ pose[:3, :3].T + pose[:3, 3]
+        values, points = [], []
+        for direction in directions:
+            proj = verts @ direction
+            best = proj.max()
+            scale = max(1.0, float(np.abs(proj).max()))
+            values.append(float(best))
+            points.append(verts[proj >= best - 1e-9 * scale].mean(axis=0))
+        return np.array(values), np.array(points)
+
+    def leaf_piece(self, node, pose: np.ndarray | None, tolerance: float) -> Piece:
+        sub = self._posed(node, pose, tolerance)
+        return Piece(sub.frame, sub.frame, sub.local, sub.deviation, None)
+
+    def leaf_part(self, node, pose: np.ndarray | None, tolerance: float) -> PartMesh | None:
+        solid = self._posed(node, pose, tolerance)
+        bounds = solid.bounds()
+        if bounds is None:  # the boolean removed everything
+            return None
+        verts, faces = solid.arrays
+        rgba = node.get_link_rgba()  # link colour if set, else the base operand's
+        return PartMesh(verts, faces, solid.deviation, bounds, rgba[:3], rgba[3], "boolean")
 
 
 def _working_frame(placed) -> np.ndarray | None:
@@ -343,14 +451,14 @@ def _axis_aligned(m: np.ndarray) -> bool:
     return bool(np.all(np.count_nonzero(m[:3, :3], axis=1) == 1))
 
 
-def _matrix_in_frame(piece: _Piece, frame, to_frame) -> np.ndarray | None:
+def _matrix_in_frame(piece: Piece, frame, to_frame) -> np.ndarray | None:
     """A leaf's matrix in the working frame (``None``: the identity); its own
     local matrix, unrounded, when its frame is the working frame."""
     if frame is None:
         return piece.world
     if piece.frame is not None and np.array_equal(piece.frame, frame):
-        prim = piece.primitive  # a boolean's manifold is already in its frame
-        return None if prim is None else prim.local_matrix
+        own = piece.source  # a boolean's manifold is already in its frame
+        return None if own is None else own.local_matrix
     return to_frame if piece.world is None else to_frame @ piece.world
 
 
@@ -360,12 +468,6 @@ def _without_slivers(result: Manifold) -> Manifold:
     different operands, so ``simplify`` (at the kernel's own tolerance) may
     merge across them."""
     return result.as_original().simplify()
-
-
-def primitive_mesh_deviation(prim, pose, tolerance: float) -> float:
-    # Unit templates carry a relative error; the rounded box's is already in
-    # local units (its matrix has no scale), so one stretch factor fits both.
-    return _template(prim, tolerance)[2] * prim.surface_scale(pose)
 
 
 def _combine(pieces: list[Manifold], op: OpType) -> Manifold:

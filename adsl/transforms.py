@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from adsl.asset import Asset, ensure_asset, rebuild
+from adsl.asset import Asset, ensure_asset, rebuild, translated
 from adsl.axes import T, as_matrix4, as_vec3, finite, is_number, parse_axis, rotation3
 from adsl.errors import DslArgumentError, DslTypeError
 
@@ -96,19 +96,6 @@ def translate_shape(shape: Asset, offset: Any) -> Asset:
     """A copy of ``shape`` moved by ``offset``."""
     shape = ensure_asset(shape, "translate_shape")
     return translated(shape, as_vec3(offset, "offset", "translate_shape"))
-
-
-def translated(shape: Asset, delta: np.ndarray) -> Asset:
-    """``shape`` moved by the (checked) vector ``delta``, its cached box moved along."""
-    m = np.eye(4)
-    m[:3, 3] = delta
-    out = rebuild(shape, m)
-    box = shape._cache.get("bounds")
-    if box is not None:  # a translation moves the exact box exactly
-        moved = box + m[:3, 3]
-        moved.setflags(write=False)
-        out._cache["bounds"] = moved
-    return out
 
 
 def _center_of(shape: Asset, center: Any, func: str) -> np.ndarray:
