@@ -30,9 +30,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from adsl.errors import AdslError, JointError
 from adsl_mcp.config import ServerConfig
 from adsl_mcp.edits import apply_edits
-from adsl_mcp.exceptions import UserError
+from adsl_mcp.errors import UserError
 from adsl_mcp.models import ErrorInfo
 from adsl_mcp.store import Store, VersionRecord, atomic_write
 
@@ -351,7 +352,7 @@ class App:
 
         try:
             report = check_constraints(self.scene(rec.asset_id, rec.version), constraints, defaults=defaults)
-        except (ValueError, TypeError, KeyError) as exc:
+        except AdslError as exc:  # anything else raised by a checker is a bug: an internal error
             raise UserError(f"constraints are invalid: {exc}. See the constraint vocabulary in the "
                             "check_constraints description (or adsl://docs/reference).") from exc
         return report.model_dump(mode="json")
@@ -438,11 +439,11 @@ def _link_or_copy(src: Path, dst: Path) -> None:
 
 def _render(scene: Scene, folder: Path, **params: Any):
     """Render views and write them as ``folder/<i>.png``; returns the RenderedViews."""
-    from adsl.render import RenderUnavailable, render_views, to_png
+    from adsl.render import render_views, to_png
 
     try:
         out = render_views(scene, **params)
-    except (ValueError, RenderUnavailable) as exc:  # bad selector, mode clash, empty scene; no EGL here
+    except AdslError as exc:  # bad selector, mode clash, empty scene; no EGL here
         raise UserError(str(exc)) from exc
     for i, image in enumerate(out.images):
         atomic_write(folder / f"{i}.png", to_png(image))
@@ -471,12 +472,12 @@ def _composite_png(fresh: Any, folder: Path, count: int, legend: dict | None = N
 
 @contextmanager
 def _refusals_as_user_errors(what: str) -> Iterator[None]:
-    """Exporters raise ValueError for assets they cannot write (e.g. no geometry): the caller's to fix."""
+    """Exporters raise an AdslError for assets they cannot write (e.g. no geometry): the caller's to fix."""
     try:
         yield
     except UserError:
         raise
-    except ValueError as exc:
+    except AdslError as exc:
         raise UserError(f"{what}: {exc}") from exc
 
 
@@ -492,7 +493,7 @@ def _resolve_joints(scene: Scene, values: Mapping[str, float]) -> dict[str, floa
     for name, q in values.items():
         try:
             joint = find_joint(scene, name)
-        except ValueError as exc:
+        except JointError as exc:
             names = [j.name for j in scene.joints]
             if any(n.rsplit("/", 1)[-1] == name for n in names):  # ambiguous: the message lists the candidates
                 raise UserError(f"joint_values[{name!r}]: {exc}; give the full name") from None

@@ -7,7 +7,7 @@ import re
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from adsl_mcp.exceptions import UserError
+from adsl_mcp.errors import UserError
 
 __all__ = ["apply_edits"]
 

@@ -1,11 +1,14 @@
-"""One place that turns exceptions into what an agent reads.
+"""The server's errors, and the one place that turns exceptions into what an agent reads.
 
-Requests the caller can fix (unknown asset, bad argument, failed version,
-edit that does not match) become ``ToolError``s carrying our message
+Every error the caller can fix is an :class:`adsl.errors.AdslError`: the
+language's own (bad DSL arguments, selectors, joints, exports, geometry) and
+the server's :class:`UserError` (unknown asset, bad argument, failed version,
+edit that does not match). Those become ``ToolError``s carrying our message
 unchanged: MCP clients get ``isError: true`` with that text. Anything else is
 a bug: it is logged with an id and reported as "internal error <id>", so the
 agent knows not to retry the same call blindly and the operator can find the
-traceback in the server's stderr log.
+traceback in the server's stderr log. The type alone decides, never the
+message.
 """
 
 from __future__ import annotations
@@ -17,25 +20,23 @@ from contextlib import contextmanager
 
 from mcp.server.mcpserver.exceptions import ResourceError, ResourceNotFoundError, ToolError
 
-from adsl_mcp.exceptions import UserError
-from adsl_mcp.store import StoreError
+from adsl.errors import AdslError
 
 log = logging.getLogger("adsl_mcp")
 
-__all__ = ["tool_errors", "resource_errors", "USER_ERRORS"]
-
-USER_ERRORS = (UserError, StoreError)
+__all__ = ["UserError", "tool_errors", "resource_errors", "incident_message"]
 
 
-def _user_error_types() -> tuple[type[BaseException], ...]:
-    extra: list[type[BaseException]] = []
-    try:  # the language's own errors (bad DSL arguments, geometry failures)
-        from adsl.errors import AdslError
+class UserError(AdslError):
+    """A request the caller can fix; the message says how."""
 
-        extra.append(AdslError)
-    except ImportError:
-        pass
-    return USER_ERRORS + tuple(extra)
+
+def incident_message(where: str, exc: BaseException) -> str:
+    """Log ``exc`` under a fresh incident id and say so, for an error that is ours."""
+    incident = secrets.token_hex(4)
+    log.error("internal error %s in %s", incident, where, exc_info=exc)
+    return (f"internal error {incident} in {where} ({type(exc).__name__}: {exc}). This is a server bug, "
+            "not a problem with your program; retrying the same call will likely fail the same way.")
 
 
 @contextmanager
@@ -45,15 +46,10 @@ def tool_errors(tool: str) -> Iterator[None]:
         yield
     except ToolError:
         raise
-    except _user_error_types() as exc:
+    except AdslError as exc:
         raise ToolError(str(exc)) from exc
     except Exception as exc:
-        incident = secrets.token_hex(4)
-        log.exception("internal error %s in tool %s", incident, tool)
-        raise ToolError(
-            f"internal error {incident} in {tool} ({type(exc).__name__}: {exc}). This is a server bug, "
-            "not a problem with your program; retrying the same call will likely fail the same way."
-        ) from exc
+        raise ToolError(incident_message(tool, exc)) from exc
 
 
 @contextmanager
@@ -63,7 +59,7 @@ def resource_errors(uri: str) -> Iterator[None]:
         yield
     except ResourceError:
         raise
-    except _user_error_types() as exc:
+    except AdslError as exc:
         raise ResourceNotFoundError(f"{uri}: {exc}") from exc
     except FileNotFoundError as exc:
         raise ResourceNotFoundError(f"{uri}: not found") from exc

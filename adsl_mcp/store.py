@@ -37,6 +37,7 @@ from pathlib import Path
 from typing import Any
 
 from adsl.atomic import atomic_write
+from adsl_mcp.errors import UserError
 
 __all__ = [
     "Store",
@@ -86,12 +87,12 @@ class StoreError(Exception):
     """Base class of store failures; the message says what to do."""
 
 
-class UnknownAssetError(StoreError, KeyError):
+class UnknownAssetError(StoreError, UserError, KeyError):
     def __str__(self) -> str:  # KeyError would repr() the message
         return self.args[0] if self.args else "unknown asset"
 
 
-class UnknownVersionError(StoreError, KeyError):
+class UnknownVersionError(StoreError, UserError, KeyError):
     def __str__(self) -> str:
         return self.args[0] if self.args else "unknown version"
 

@@ -15,6 +15,7 @@ from adsl.checks.context import DEEP_OVERLAP, Context, listing
 from adsl.checks.hints import fmt_volume, name_of, place_hint, separation
 from adsl.checks.schema import Verdict
 from adsl.checks.select import match_path
+from adsl.errors import JointError
 from adsl.scene import JointSpec, Scene
 
 __all__ = [
@@ -33,10 +34,6 @@ __all__ = [
 
 _AXIS_VECTORS = {"+x": (1, 0, 0), "-x": (-1, 0, 0), "+y": (0, 1, 0), "-y": (0, -1, 0),
                  "+z": (0, 0, 1), "-z": (0, 0, -1)}  # fmt: skip
-
-
-class JointError(ValueError):
-    """No joint of that name; the message lists the closest names."""
 
 
 def find_joint(scene: Scene, name: str) -> JointSpec:

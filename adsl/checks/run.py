@@ -11,7 +11,7 @@ from adsl.checks.context import Context
 from adsl.checks.defaults import default_verdicts
 from adsl.checks.geometry import Geometry, geometry_of
 from adsl.checks.schema import Report, Verdict, _Base, _model_of, parse_constraint
-from adsl.checks.select import SelectorError
+from adsl.errors import ConstraintError, JointError, SelectorError
 from adsl.scene import Scene
 
 __all__ = ["as_scene", "check_constraints", "default_checks", "run_constraint"]
@@ -71,7 +71,7 @@ def run_constraint(geo: Geometry, constraint) -> Verdict:
         if rest and _matches(geo, rest):  # 'Chair/seat' or 'scene/seat': the root has no segment
             hint = f"Paths start below the root asset: drop the leading '{head}/' and write {rest!r}."
         return ctx.verdict(False, str(exc) + ".", parts=[], expected="at least one matching part", hint=hint)
-    except joints.JointError as exc:
+    except JointError as exc:
         return ctx.verdict(False, str(exc) + ".", expected="an existing joint",
                            hint="Name the joint as created (joint_name= or the child part's name).")  # fmt: skip
 
@@ -115,11 +115,11 @@ def _items(constraints: Any) -> list[Any]:
         try:
             constraints = json.loads(constraints)
         except json.JSONDecodeError as exc:
-            raise ValueError(f"constraints: not valid JSON ({exc})") from None
+            raise ConstraintError(f"constraints: not valid JSON ({exc})") from None
     if isinstance(constraints, dict) or hasattr(constraints, "kind"):
         return [constraints]
     if not isinstance(constraints, Iterable):
-        raise ValueError(
+        raise ConstraintError(
             f"constraints must be a list of constraint objects, got {type(constraints).__name__}"
         )
     return list(constraints)

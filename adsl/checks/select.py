@@ -16,16 +16,9 @@ from dataclasses import dataclass
 from fnmatch import fnmatchcase
 from functools import lru_cache
 
+from adsl.errors import SelectorError
+
 __all__ = ["Node", "PathIndex", "SelectorError", "match_path"]
-
-
-class SelectorError(ValueError):
-    """A selector matched nothing; the message lists the closest paths."""
-
-    def __init__(self, selector: str, message: str, closest: list[str]):
-        super().__init__(message)
-        self.selector = selector
-        self.closest = closest
 
 
 @dataclass(frozen=True)

@@ -14,6 +14,7 @@ import shutil
 from collections.abc import Mapping
 
 from adsl.atomic import temp_beside
+from adsl.errors import DslTypeError, ExportError
 
 __all__ = ["output_path", "write_files", "publish_tree"]
 
@@ -25,16 +26,16 @@ def output_path(path, suffixes: tuple[str, ...], what: str) -> str:
     Nothing is created here: directories appear only when files are written.
     """
     if not isinstance(path, (str, os.PathLike)):
-        raise TypeError(f"{what}: path must be a str or os.PathLike, got {type(path).__name__}")
+        raise DslTypeError(f"{what}: path must be a str or os.PathLike, got {type(path).__name__}")
     path = os.path.abspath(os.fspath(path))
     suffix = os.path.splitext(path)[1].lower()
     if suffix not in suffixes:
-        raise ValueError(
+        raise ExportError(
             f"{what}: path {path!r} has suffix {suffix or '(none)'!r}; "
             f"use one of {', '.join(suffixes)}"
         )
     if os.path.isdir(path):
-        raise ValueError(f"{what}: path {path!r} is a directory; give a file name")
+        raise ExportError(f"{what}: path {path!r} is a directory; give a file name")
     return path
 
 

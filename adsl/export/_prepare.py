@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from adsl.errors import ExportError
 from adsl.scene import Scene
 
 __all__ = ["scene_for_export", "unit_scale", "UNIT_SCALE"]
@@ -22,7 +23,7 @@ UNIT_SCALE = {"m": 1.0, "cm": 0.01, "mm": 0.001, "in": 0.0254, "ft": 0.3048}
 def unit_scale(units: str, what: str) -> float:
     """Metres per ``units``; a clear error for an unknown unit."""
     if units not in UNIT_SCALE:
-        raise ValueError(f"{what}: units {units!r} is not one of {sorted(UNIT_SCALE)}")
+        raise ExportError(f"{what}: units {units!r} is not one of {sorted(UNIT_SCALE)}")
     return UNIT_SCALE[units]
 
 
@@ -38,14 +39,14 @@ def scene_for_export(obj, what: str) -> Scene:
 
         scene = as_scene(obj)
     if scene.emptied:
-        raise ValueError(
+        raise ExportError(
             f"{what}: part {scene.emptied[0]!r} is an empty boolean result (a difference that removed "
             "everything or an intersection of disjoint shapes)"
             + (f", and so are {list(scene.emptied[1:])}" if len(scene.emptied) > 1 else "")
             + "; fix or remove it before exporting"
         )
     if not scene.parts or scene.is_empty:
-        raise ValueError(
+        raise ExportError(
             f"{what}: asset {scene.label!r} has no geometry; attach at least one part "
             "(e.g. Cube(...)) before exporting"
         )
@@ -54,7 +55,7 @@ def scene_for_export(obj, what: str) -> Scene:
     links = {link.name for link in scene.links}
     for part in scene.parts:
         if part.link not in links:
-            raise ValueError(
+            raise ExportError(
                 f"{what}: part {part.path!r} belongs to unknown link {part.link!r}; "
                 f"links are {sorted(links)}"
             )
@@ -65,23 +66,23 @@ def scene_for_export(obj, what: str) -> Scene:
 
 def _check_part(part, what: str) -> None:
     if not len(part.faces):
-        raise ValueError(
+        raise ExportError(
             f"{what}: part {part.path!r} has no triangles (an empty boolean result, e.g. a "
             "difference that removed everything or an intersection of disjoint shapes); "
             "fix or remove that part"
         )
     if not np.isfinite(part.vertices).all():
-        raise ValueError(
+        raise ExportError(
             f"{what}: part {part.path!r} has non-finite (NaN or infinite) vertex coordinates; "
             "check the sizes and offsets used to build it"
         )
     if part.faces.min() < 0 or part.faces.max() >= len(part.vertices):
-        raise ValueError(
+        raise ExportError(
             f"{what}: part {part.path!r} has face indices outside 0..{len(part.vertices) - 1}"
         )
     rgba = (*part.color, part.alpha)
     if not all(np.isfinite(c) and 0.0 <= c <= 1.0 for c in rgba):
-        raise ValueError(
+        raise ExportError(
             f"{what}: part {part.path!r} has colour/alpha {rgba}; each channel must be in [0, 1]"
         )
 
@@ -89,13 +90,13 @@ def _check_part(part, what: str) -> None:
 def _check_joint(joint, links: set[str], what: str) -> None:
     for end in (joint.parent, joint.child):
         if end not in links:
-            raise ValueError(
+            raise ExportError(
                 f"{what}: joint {joint.name!r} connects unknown link {end!r}; links are {sorted(links)}"
             )
     if not (np.isfinite(joint.origin).all() and np.isfinite(joint.axis).all()):
-        raise ValueError(f"{what}: joint {joint.name!r} has a non-finite origin or axis")
+        raise ExportError(f"{what}: joint {joint.name!r} has a non-finite origin or axis")
     if not np.isfinite(joint.initial):
-        raise ValueError(f"{what}: joint {joint.name!r} has non-finite initial value {joint.initial}")
+        raise ExportError(f"{what}: joint {joint.name!r} has non-finite initial value {joint.initial}")
     rot = joint.origin[:3, :3]
     rigid = (
         np.allclose(rot.T @ rot, np.eye(3), atol=RIGID_TOL)
@@ -103,21 +104,21 @@ def _check_joint(joint, links: set[str], what: str) -> None:
         and np.allclose(joint.origin[3], (0, 0, 0, 1), atol=RIGID_TOL)
     )
     if not rigid:
-        raise ValueError(
+        raise ExportError(
             f"{what}: joint {joint.name!r} has an origin that is not a rigid motion "
             "(it scales, shears or mirrors); give the joint a translation/rotation origin"
         )
     if joint.joint_type != "fixed" and not np.linalg.norm(joint.axis) > 1e-12:
-        raise ValueError(
+        raise ExportError(
             f"{what}: {joint.joint_type} joint {joint.name!r} has a zero axis; give a direction "
             "such as axis='+z' or (0, 0, 1)"
         )
     if joint.limit is not None and not np.isfinite(joint.limit).all():
-        raise ValueError(
+        raise ExportError(
             f"{what}: joint {joint.name!r} has non-finite limit {joint.limit}; use finite "
             "bounds, or no limit for a continuous joint"
         )
     if joint.limit is not None and not joint.limit[0] <= joint.limit[1]:
-        raise ValueError(
+        raise ExportError(
             f"{what}: joint {joint.name!r} has limit {joint.limit} with lower > upper"
         )

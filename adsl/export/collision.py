@@ -27,6 +27,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from adsl.errors import ExportError
+
 __all__ = ["COLLISION_MODES", "GEOM_KINDS", "Geom", "check_mode", "geom_counts", "part_geoms"]
 
 COLLISION_MODES = ("auto", "convex", "mesh")
@@ -62,7 +64,7 @@ class Geom:
 
 def check_mode(mode, what: str) -> str:
     if mode not in COLLISION_MODES:
-        raise ValueError(
+        raise ExportError(
             f"{what}: collision must be one of {', '.join(map(repr, COLLISION_MODES))}, got {mode!r} "
             "('auto': exact primitives, else convex pieces; 'convex': convex meshes only; "
             "'mesh': one mesh per link)"

@@ -57,6 +57,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from adsl.errors import ExportError
 from adsl.export._frames import apply, quaternion_xyzw
 from adsl.export._io import output_path, write_files
 from adsl.export._prepare import scene_for_export, unit_scale
@@ -211,7 +212,7 @@ class _GlbWriter:
         walk(root)
         index = {name: i for i, name in enumerate(order)}
         if len(index) != len(nodes):
-            raise ValueError(
+            raise ExportError(
                 "glb_bytes: the scene's part paths and its link tree contradict each other "
                 "(a link hangs below one of its own descendants)"
             )

@@ -15,18 +15,11 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 
+from adsl.errors import URDFLintError
+
 __all__ = ["lint_urdf", "URDFLintError", "is_closed"]
 
 JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
-
-
-class URDFLintError(ValueError):
-    """A URDF failed :func:`lint_urdf`; ``problems`` lists every finding."""
-
-    def __init__(self, path: str, problems: list[str]):
-        self.path, self.problems = path, problems
-        lines = "\n  - ".join(problems)
-        super().__init__(f"URDF {os.path.basename(path)!r} failed lint ({len(problems)}):\n  - {lines}")
 
 
 def lint_urdf(path, *, check_meshes: bool = True) -> dict:

@@ -26,6 +26,7 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 
+from adsl.errors import ExportError
 from adsl.export._frames import fmt, quaternion_xyzw
 from adsl.export._io import output_path, publish_tree
 from adsl.export.collision import Geom
@@ -80,7 +81,7 @@ def to_mjcf(
     """The MJCF text :func:`export_mjcf` would write as ``<name>.xml`` (its mesh
     files resolve only once the bundle is written)."""
     if not isinstance(name, str) or not name.strip():
-        raise ValueError(f"to_mjcf: name must be a non-empty file stem, got {name!r}")
+        raise ExportError(f"to_mjcf: name must be a non-empty file stem, got {name!r}")
     model = model_for(obj, "to_mjcf", density, units, True, collision)
     return mjcf_xml(model, mesh_paths(model, name), actuators=actuators, free_base=free_base).decode("utf-8")
 

@@ -45,6 +45,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from adsl.errors import ExportError
 from adsl.export._frames import apply, fmt, rpy
 from adsl.export._io import output_path, publish_tree
 from adsl.export._prepare import scene_for_export, unit_scale
@@ -100,7 +101,7 @@ def to_urdf(
     are relative to where that URDF would be written, so they resolve only
     once :func:`export_urdf` has written the bundle there."""
     if not isinstance(name, str) or not name.strip():
-        raise ValueError(f"to_urdf: name must be a non-empty file stem, got {name!r}")
+        raise ExportError(f"to_urdf: name must be a non-empty file stem, got {name!r}")
     model = model_for(obj, "to_urdf", density, units, merge_fixed, collision)
     return urdf_xml(model, mesh_paths(model, name)).decode("utf-8")
 
@@ -111,7 +112,7 @@ def model_for(obj, func: str, density, units, merge_fixed: bool, collision: str 
     scene = scene_for_export(obj, func)
     real = isinstance(density, numbers.Real) and not isinstance(density, bool)
     if not (real and math.isfinite(density) and density > 0):
-        raise ValueError(f"{func}: density must be a positive number in kg/m^3, got {density!r}")
+        raise ExportError(f"{func}: density must be a positive number in kg/m^3, got {density!r}")
     scale = unit_scale(units if units is not None else scene.units, func)
     return build_model(scene, scale=scale, density=float(density), merge_fixed=merge_fixed, collision=collision)
 
@@ -258,7 +259,7 @@ def build_model(
             limit = None
         if kind == "prismatic":
             if limit is None:
-                raise ValueError(
+                raise ExportError(
                     f"export_urdf: prismatic joint {j.name!r} has no limit; URDF needs one, "
                     "give it limit=(lower, upper)"
                 )
@@ -299,18 +300,18 @@ def _parent_joints(scene: Scene) -> dict:
     joint_of = {}
     for j in scene.joints:
         if j.child in joint_of:
-            raise ValueError(
+            raise ExportError(
                 f"export_urdf: link {j.child!r} is the child of two joints "
                 f"({joint_of[j.child].name!r} and {j.name!r}); a URDF must be a tree"
             )
         joint_of[j.child] = j
     for link in scene.links:
         if link.name != ROOT_LINK and link.name not in joint_of:
-            raise ValueError(
+            raise ExportError(
                 f"export_urdf: link {link.name!r} is not attached to the tree by any joint"
             )
     if ROOT_LINK in joint_of:
-        raise ValueError(f"export_urdf: the root link {ROOT_LINK!r} cannot be a joint child")
+        raise ExportError(f"export_urdf: the root link {ROOT_LINK!r} cannot be a joint child")
     return joint_of
 
 
@@ -319,7 +320,7 @@ def _rate(value, default: float, name: str, joint: str) -> float:
         return default
     value = float(value)
     if not (math.isfinite(value) and value >= 0):
-        raise ValueError(
+        raise ExportError(
             f"export_urdf: joint {joint!r} has {name} {value}; URDF needs a finite value >= 0 "
             "(or leave it unset for the default)"
         )
@@ -351,7 +352,7 @@ def _mass_properties(link: UrdfLink) -> None:
             meshes = [merged]
         props = mass_properties(np.concatenate([v[f] for v, f in meshes]), density=density)
         if not props.volume > 0:
-            raise ValueError(
+            raise ExportError(
                 f"export_urdf: link {link.name!r} has non-positive volume {props.volume:.3g} "
                 "(inside-out or flat parts); it cannot get a mass"
             )

@@ -30,6 +30,8 @@ from collections.abc import Callable
 from concurrent.futures import Future
 from typing import Any
 
+from adsl.errors import RenderUnavailable
+
 __all__ = ["load_pyrender", "run_on_gl_thread", "GLContext", "RenderUnavailable", "EGL_HELP"]
 
 _pyrender = None
@@ -38,10 +40,6 @@ _import_lock = threading.Lock()
 
 EGL_HELP = ("install 'pyrender' with pip and the Debian packages libegl1 libegl-mesa0 libgl1-mesa-dri "
             "libgles2 (Mesa's CPU renderer; no GPU or display needed)")
-
-
-class RenderUnavailable(RuntimeError):
-    """The machine cannot render offscreen (no usable EGL driver)."""
 
 
 def load_pyrender():

@@ -108,7 +108,7 @@ def extract_revision(text: str, program: str | None) -> str:
     if edits is None:
         return extract_program(text)
     from adsl_mcp.edits import apply_edits
-    from adsl_mcp.exceptions import UserError
+    from adsl_mcp.errors import UserError
 
     def plain(edit: dict[str, Any]) -> dict[str, str]:
         old, new = str(edit["old"]), str(edit["new"])

@@ -100,7 +100,7 @@ def register(mcp: MCPServer, app: App) -> None:
                 import difflib
 
                 close = difflib.get_close_matches(part, scene.node_paths, n=5, cutoff=0.3)
-                from adsl_mcp.exceptions import UserError
+                from adsl_mcp.errors import UserError
 
                 raise UserError(f"part {part!r} matches no node; closest paths: {close or scene.node_paths[:8]}")
             page = listed[offset:offset + limit]

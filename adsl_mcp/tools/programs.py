@@ -12,8 +12,7 @@ from pydantic import Field
 from adsl_mcp import docs
 from adsl_mcp.app import App, Execution
 from adsl_mcp.edits import apply_edits
-from adsl_mcp.errors import tool_errors
-from adsl_mcp.exceptions import UserError
+from adsl_mcp.errors import UserError, tool_errors
 from adsl_mcp.models import (
     AssetList,
     AssetSummary,
