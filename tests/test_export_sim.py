@@ -225,3 +225,29 @@ def test_every_example_loads_in_mujoco_and_pybullet(tmp_path, path):
         pybullet.stepSimulation(physicsClientId=client)
     finally:
         pybullet.disconnect(client)
+
+
+def test_a_primitive_matrix_that_lies_about_the_mesh_is_ignored():
+    part, _ = _single(Cube(0.2))
+    wrong = part.primitive.copy()
+    wrong[:3, :3] *= 3  # claims a box three times the mesh
+    (g,) = part_geoms(part.path, part.kind, wrong, part.vertices, part.faces, "auto")
+    assert g.kind == "box" and np.allclose(g.size, 0.2)  # from the mesh's own planes, not the claim
+
+
+def test_convex_mode_writes_only_convex_meshes(tmp_path):
+    scene = _example("cabinet")
+    path = export_urdf(scene, tmp_path / "robot.urdf", collision="convex")
+    side = json.load(open(tmp_path / "robot.joint_states.json"))
+    assert side["collision"] == {"convex": 7 + 4 + 2 * 7}
+    assert drop_ball(path, *DRAWER[:2])[2] == pytest.approx(DRAWER[2], abs=2e-3)
+
+
+def test_a_slow_decomposition_falls_back_to_the_hull(monkeypatch):
+    from adsl.export import collision
+
+    monkeypatch.setattr(collision, "DECOMPOSE_SECONDS", 0.0)
+    monkeypatch.setattr(collision, "_CACHE", collision.OrderedDict())
+    ring = boolean_difference(Cylinder(0.1, height=0.05), Cylinder(0.07, height=0.2))
+    _, pieces = _single(ring)
+    assert len(pieces) == 1 and pieces[0].kind == "convex"

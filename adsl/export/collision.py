@@ -12,7 +12,8 @@ collides with exactly:
 * a convex solid (a cone, a rounded cube, a squashed sphere) is its own hull;
 * anything else is split into convex pieces by CoACD (V-HACD when CoACD is
   missing), bounded to :data:`MAX_HULLS` hulls of :data:`MAX_HULL_VERTICES`
-  vertices and cached per part geometry.
+  vertices and :data:`DECOMPOSE_SECONDS` (it runs in a child process that is
+  killed then; the part falls back to its convex hull), and cached per part geometry.
 
 Modes: ``"auto"`` (the above), ``"convex"`` (the same pieces, all written as
 convex meshes) and ``"mesh"`` (one mesh per link, the old behaviour).
@@ -38,6 +39,7 @@ MAX_HULL_VERTICES = 64
 MAX_BOXES = 64  # exact boxes per rectilinear part before falling back to hulls
 MAX_GRID = 40  # distinct plane positions per axis for the box split
 COACD_THRESHOLD = 0.08  # concavity per hull, relative to the part's size
+DECOMPOSE_SECONDS = 30.0  # a decomposition still running then is abandoned for the part's single hull
 _ORTHO_TOL = 1e-9
 _CACHE: OrderedDict[str, list[tuple[np.ndarray, np.ndarray]]] = OrderedDict()
 _CACHE_SIZE = 512
@@ -86,6 +88,8 @@ def part_geoms(path: str, kind: str, unit_frame: np.ndarray | None, vertices: np
     (:attr:`adsl.scene.Part.primitive`), ``kind`` its primitive kind.
     """
     exact = exact_primitive(kind, unit_frame) if unit_frame is not None else None
+    if exact is not None and not _fits_unit_shape(kind, unit_frame, vertices):
+        exact = None  # the matrix does not describe this mesh (a scene from elsewhere): use the mesh
     if exact is not None:
         if mode == "auto":
             return [Geom(exact[0], path, exact[1], exact[2])]
@@ -128,6 +132,18 @@ def exact_primitive(kind: str, m: np.ndarray):
         return None  # an elliptic cylinder
     pose[:3, 3] = m[:3, 3] + 0.5 * m[:3, 2]  # the unit cylinder runs z in [0, 1]
     return "cylinder", pose, (float(norms[0]), float(norms[2]))
+
+
+def _fits_unit_shape(kind: str, m: np.ndarray, vertices: np.ndarray, tol: float = 1e-6) -> bool:
+    """Whether the mesh lies on the unit shape ``m`` maps (inscribed, reaching its extremes)."""
+    local = (vertices - m[:3, 3]) @ np.linalg.inv(m[:3, :3]).T
+    if kind == "cube":
+        extent = np.abs(local).max(axis=0)
+        return bool((np.abs(extent - 0.5) <= tol).all())
+    radial = np.linalg.norm(local if kind == "sphere" else local[:, :2], axis=1)
+    if not (radial.max() <= 1 + tol and radial.max() >= 1 - tol):
+        return False
+    return kind == "sphere" or bool(abs(local[:, 2].min()) <= tol and abs(local[:, 2].max() - 1) <= tol)
 
 
 # -- exact boxes for rectilinear solids ------------------------------------
@@ -248,19 +264,56 @@ def _decompose(vertices: np.ndarray, faces: np.ndarray) -> list[tuple[np.ndarray
     volume = _volume(vertices, faces)
     if volume > 0 and _volume(hv, hf) <= volume * (1 + 1e-6):
         return [_capped(hv, hf)]
+    raw = _bounded(_raw_pieces, vertices, faces)
+    hulls = [_capped(*_hull(np.asarray(v, dtype=np.float64))) for v, _ in raw or () if len(v) >= 4]
+    return hulls or [_capped(hv, hf)]
+
+
+def _raw_pieces(vertices: np.ndarray, faces: np.ndarray) -> list:
     try:
         import coacd
     except ImportError:
-        raw = _vhacd(vertices, faces)
-    else:
-        coacd.set_log_level("error")
-        raw = coacd.run_coacd(
-            coacd.Mesh(vertices, faces), threshold=COACD_THRESHOLD, max_convex_hull=MAX_HULLS,
-            max_ch_vertex=MAX_HULL_VERTICES, preprocess_mode="off", resolution=800,
-            mcts_iterations=30, mcts_nodes=8, mcts_max_depth=2, seed=0,
-        )
-    hulls = [_capped(*_hull(np.asarray(v, dtype=np.float64))) for v, _ in raw if len(v) >= 4]
-    return hulls or [_capped(hv, hf)]
+        return _vhacd(vertices, faces)
+    coacd.set_log_level("error")
+    return [(np.asarray(v), np.asarray(f)) for v, f in coacd.run_coacd(
+        coacd.Mesh(vertices, faces), threshold=COACD_THRESHOLD, max_convex_hull=MAX_HULLS,
+        max_ch_vertex=MAX_HULL_VERTICES, preprocess_mode="off", resolution=800,
+        mcts_iterations=30, mcts_nodes=8, mcts_max_depth=2, seed=0,
+    )]
+
+
+def _bounded(fn, *args):
+    """``fn(*args)`` in a forked child killed after :data:`DECOMPOSE_SECONDS`
+    (None then, or when it fails); in-process where fork is unavailable."""
+    import multiprocessing as mp
+
+    if "fork" not in mp.get_all_start_methods():
+        return fn(*args)
+    ctx = mp.get_context("fork")
+    receive, send = ctx.Pipe(duplex=False)
+    child = ctx.Process(target=_child, args=(send, fn, args), daemon=True)
+    child.start()
+    send.close()
+    try:
+        if receive.poll(DECOMPOSE_SECONDS):
+            return receive.recv()
+        return None
+    except EOFError:
+        return None
+    finally:
+        receive.close()
+        if child.is_alive():
+            child.kill()
+        child.join()
+
+
+def _child(send, fn, args) -> None:
+    try:
+        send.send(fn(*args))
+    except BaseException:
+        send.send(None)
+    finally:
+        send.close()
 
 
 def _vhacd(vertices, faces):
