@@ -1,4 +1,4 @@
-"""The ``adsl`` command line: run programs, list examples, open the viewer.
+"""The ``adsl`` command line: run programs, batch them, list examples, open the viewer.
 
 ``adsl run FILE --out DIR [--render] [--export glb,urdf] [--check c.json]``
 runs a program through the same sandbox as the MCP server and writes::
@@ -55,7 +55,7 @@ class Progress:
 
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="adsl", description="aDSL: run, render, check and export 3D-asset programs.")
-    sub = p.add_subparsers(dest="command", required=True, metavar="{run,examples,view}")
+    sub = p.add_subparsers(dest="command", required=True, metavar="{run,batch,examples,view}")
 
     run = sub.add_parser("run", help="run a program and write its scene, views, exports and report",
                          description="Run an aDSL program in the sandbox and write the results to --out.")
@@ -80,6 +80,8 @@ def _parser() -> argparse.ArgumentParser:
     ex = sub.add_parser("examples", help="list the bundled example programs (or print one)")
     ex.add_argument("name", nargs="?", help="print this example's program")
 
+    sub.add_parser("batch", help="many prompts or programs into one dataset (see `adsl batch --help`)",
+                   add_help=False)
     sub.add_parser("view", help="open the interactive 3D viewer (see `adsl view --help`)", add_help=False)
     return p
 
@@ -88,6 +90,10 @@ def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv[:1] == ["view"]:
         return _view(argv[1:])
+    if argv[:1] == ["batch"]:
+        from adsl_mcp.batch.cli import main as batch_main
+
+        return batch_main(argv[1:])
     try:
         args = _parser().parse_args(argv)
     except SystemExit as exc:  # --help (0) or a usage error (2), already printed
@@ -139,9 +145,9 @@ def resolve_program(spec: str) -> Path:
 def _run(args: argparse.Namespace) -> int:
     from adsl_mcp.app import EXPORT_FORMATS, App, UserError
     from adsl_mcp.config import ServerConfig, limits_from_args
+    from adsl_mcp.pipeline import export_formats, write_version
 
-    formats = [f.strip().lower().lstrip(".") for f in args.export.split(",") if f.strip()]
-    bad = [f for f in formats if f not in EXPORT_FORMATS]
+    formats, bad = export_formats(args.export)
     if bad:
         print(f"adsl run: --export {','.join(bad)} is not supported; choose from {','.join(EXPORT_FORMATS)}",
               file=sys.stderr)
@@ -188,27 +194,12 @@ def _run(args: argparse.Namespace) -> int:
                 print(f"stdout:\n{ex.stdout}", file=sys.stderr)
             return EXIT_PROGRAM
         rid, ver = ex.record.asset_id, ex.record.version
-        shutil.copyfile(app.store.artifact_path(rid, ver, "scene.adsl"), out / "scene.adsl")
         report = ex.report
         if constraints is not None:
             progress.step(f"checking {len(constraints)} constraint(s)")
             report = app.check(rid, constraints, ver, defaults=True)
-        (out / "report.json").write_text(json.dumps(report, indent=1))
-        if args.render:
-            progress.step(f"rendering 8 views at {args.size}px")
-            rendered = app.render(rid, ver, size=args.size, mode=args.mode, composite=True)
-            (out / "views").mkdir(exist_ok=True)
-            for i, path in enumerate(rendered.files):
-                shutil.copyfile(path, out / "views" / f"view_{i}.png")
-            shutil.copyfile(rendered.composite, out / "views.png")
-        for fmt in formats:
-            progress.step(f"exporting {fmt}")
-            exported = app.export(rid, fmt, ver, args.collision if fmt in ("urdf", "mjcf") else "auto")
-            if fmt in ("urdf", "mjcf"):
-                shutil.copytree(exported.root, out / fmt, dirs_exist_ok=True)
-            else:  # every file: an OBJ comes with its .mtl
-                for path in exported.files:
-                    shutil.copyfile(path, out / path.name)
+        write_version(app, rid, ver, out, report=report, render=args.render, size=args.size, mode=args.mode,
+                      formats=formats, collision=args.collision, step=progress.step)
         progress.done()
         return _summary(ex, report, out, constraints is not None, args.workspace)
     except (UserError, FileNotFoundError) as exc:

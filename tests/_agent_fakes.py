@@ -12,6 +12,7 @@ from __future__ import annotations
 import base64
 import json
 import threading
+import time
 from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -43,6 +44,11 @@ class Script:
     answers: dict[str, list[Answer]]
     calls: list[Call] = field(default_factory=list)
     _queues: dict[str, deque] = field(default_factory=dict)
+    delay: float = 0.0  # seconds each HTTP answer takes (to see calls overlap)
+    fail_first: int = 0  # the first N HTTP requests are refused with fail_status ...
+    fail_status: int = 429  # ... as a rate-limited or overloaded server does
+    spans: list[tuple[float, float]] = field(default_factory=list)  # (start, end) of each answered request
+    requests: int = 0  # HTTP requests received, refused ones included
 
     def __post_init__(self) -> None:
         self._queues = {role: deque(items) for role, items in self.answers.items()}
@@ -111,6 +117,13 @@ class _Handler(BaseHTTPRequestHandler):
 
     def do_POST(self) -> None:
         body = json.loads(self.rfile.read(int(self.headers["Content-Length"])))
+        start = time.monotonic()
+        with self.script._lock:
+            number = self.script.requests
+            self.script.requests += 1
+        if number < self.script.fail_first:
+            return self._send(self.script.fail_status, {"error": {
+                "message": "Rate limit reached; try again later.", "type": "rate_limit_error", "code": None}})
         if self.flavour == "openai":
             assert self.path.endswith("/chat/completions"), self.path
             if self.strict_limits and "max_tokens" in body:  # as OpenAI's reasoning models answer
@@ -131,6 +144,9 @@ class _Handler(BaseHTTPRequestHandler):
             reply = {"id": "msg_1", "type": "message", "role": "assistant", "model": body["model"],
                      "content": [{"type": "text", "text": text}], "stop_reason": "end_turn",
                      "stop_sequence": None, "usage": {"input_tokens": 13, "output_tokens": 5}}
+        time.sleep(self.script.delay)
+        with self.script._lock:
+            self.script.spans.append((start, time.monotonic()))
         self._send(200, reply)
 
     def _send(self, status: int, reply: dict) -> None:

@@ -1,0 +1,55 @@
+"""A stored version written out as plain files.
+
+The step after a program ran, shared by ``adsl run`` and ``adsl batch``:
+the scene, the check report, the views and the chosen exports of one
+version, copied from the store into a folder a user keeps.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+__all__ = ["export_formats", "write_version"]
+
+
+def export_formats(spec: str) -> tuple[list[str], list[str]]:
+    """``"glb, URDF,.obj"`` as (known formats, unknown ones), lower case, in order."""
+    from adsl_mcp.app import EXPORT_FORMATS
+
+    formats = [f.strip().lower().lstrip(".") for f in spec.split(",") if f.strip()]
+    return [f for f in formats if f in EXPORT_FORMATS], [f for f in formats if f not in EXPORT_FORMATS]
+
+
+def write_version(app: Any, asset_id: str, version: int, out: Path, *, report: dict,
+                  render: bool = False, size: int = 512, mode: str = "shaded", each_view: bool = True,
+                  formats: Sequence[str] = (), collision: str = "auto", step: Any = None) -> None:
+    """Write ``scene.adsl``, ``report.json``, the views and the exports of one version to ``out``.
+
+    ``each_view`` keeps ``views/view_i.png`` beside the composite ``views.png``;
+    ``collision`` is the URDF/MJCF collision mode (see ``App.export``);
+    ``step(label)`` is called before each slow step (progress display).
+    """
+    step = step or (lambda label: None)
+    out.mkdir(parents=True, exist_ok=True)
+    shutil.copyfile(app.store.artifact_path(asset_id, version, "scene.adsl"), out / "scene.adsl")
+    (out / "report.json").write_text(json.dumps(report, indent=1))
+    if render:
+        step(f"rendering 8 views at {size}px")
+        rendered = app.render(asset_id, version, size=size, mode=mode, composite=True)
+        if each_view:
+            (out / "views").mkdir(exist_ok=True)
+            for i, path in enumerate(rendered.files):
+                shutil.copyfile(path, out / "views" / f"view_{i}.png")
+        shutil.copyfile(rendered.composite, out / "views.png")
+    for fmt in formats:
+        step(f"exporting {fmt}")
+        exported = app.export(asset_id, fmt, version, collision)
+        if exported.root.name == fmt:  # a folder of its own (URDF or MJCF + link meshes)
+            shutil.copytree(exported.root, out / fmt, dirs_exist_ok=True)
+        else:  # every file: an OBJ comes with its .mtl
+            for path in exported.files:
+                shutil.copyfile(path, out / path.name)
