@@ -31,7 +31,7 @@ ROOT = Path(__file__).resolve().parents[1]
 TIMINGS = ("seconds",)
 BROKEN = {
     "syntax_error": "from adsl import *\nscene = Cube((1, 1, 1)\n",
-    "name_error": "from adsl import *\nscene = Torus(1, 0.2)\nscene = Cubee(1)\n",
+    "name_error": "from adsl import *\nscene = Cubee(1)\n",
     "bad_argument": "from adsl import *\nscene = Cube(-1)\n",
     "no_scene": "from adsl import *\nbox = Cube(1)\n",
     "endless": "from adsl import *\nwhile True:\n    pass\n",
