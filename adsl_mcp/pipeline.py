@@ -33,6 +33,8 @@ def write_version(app: Any, asset_id: str, version: int, out: Path, *, report: d
     ``collision`` is the URDF/MJCF collision mode (see ``App.export``);
     ``step(label)`` is called before each slow step (progress display).
     """
+    from adsl_mcp.app import BUNDLE_FORMATS
+
     step = step or (lambda label: None)
     out.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(app.store.artifact_path(asset_id, version, "scene.adsl"), out / "scene.adsl")
@@ -48,7 +50,7 @@ def write_version(app: Any, asset_id: str, version: int, out: Path, *, report: d
     for fmt in formats:
         step(f"exporting {fmt}")
         exported = app.export(asset_id, fmt, version, collision)
-        if exported.root.name == fmt:  # a folder of its own (URDF or MJCF + link meshes)
+        if fmt in BUNDLE_FORMATS:  # a folder of its own (URDF or MJCF + link meshes)
             shutil.copytree(exported.root, out / fmt, dirs_exist_ok=True)
         else:  # every file: an OBJ comes with its .mtl
             for path in exported.files:
