@@ -75,8 +75,9 @@ def corpus(tmp_path_factory) -> Path:
 @pytest.fixture(scope="module")
 def local_dataset(corpus, tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("local") / "ds"
+    # mesh collision: convex decomposition of every curved part is the exporter's cost, not the batch's
     assert batch_main([str(corpus), "--out", str(out), "--render", "--size", "64", "--export", "glb,urdf",
-                       "--workers", "2", "--timeout", "3", "-q"]) == 1  # six broken programs
+                       "--collision", "mesh", "--workers", "2", "--timeout", "3", "-q"]) == 1  # six broken programs
     return out
 
 
@@ -108,7 +109,8 @@ def test_ray_engine_gives_the_same_dataset(corpus, local_dataset, tmp_path):
     except ImportError:
         missing_tool("Ray (pip install -e '.[ray]')")
     out = tmp_path / "ds"
-    job = Job(mode="run", out=str(out), render=True, size=64, formats=("glb", "urdf"), limits={"timeout": 3.0})
+    job = Job(mode="run", out=str(out), render=True, size=64, formats=("glb", "urdf"), collision="mesh",
+              limits={"timeout": 3.0})
     result = run_batch(job, load_items(corpus, "run"), RayEngine(2))
     assert not result.interrupted
     assert _index(out) == _index(local_dataset)

@@ -63,6 +63,8 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--price-out", type=_non_negative, help="US dollars per million output tokens")
     p.add_argument("--export", default="glb", metavar="FORMATS",
                    help="comma-separated export formats for each item (default glb)")
+    p.add_argument("--collision", default="auto", choices=("auto", "convex", "mesh"),
+                   help="URDF/MJCF collision shapes (as in `adsl run`; default auto)")
     p.add_argument("--render", action="store_true", help="write each item's 8-view composite views.png")
     p.add_argument("--size", type=_positive, default=256, help="pixels per view with --render (default 256)")
     p.add_argument("--max-rounds", type=_positive, default=4, help="agent rounds per prompt (create; default 4)")
@@ -102,7 +104,7 @@ def main(argv: list[str] | None = None) -> int:
         except NotConfigured as exc:
             return _usage(f"--mode create needs a model endpoint: {exc}")
     job = Job(mode=args.mode, out=str(args.out.resolve()), render=args.render, size=args.size,
-              formats=tuple(formats), max_rounds=args.max_rounds,
+              formats=tuple(formats), collision=args.collision, max_rounds=args.max_rounds,
               limits={k: v for k, v in limits_from_args(args).items() if v is not None}, llm_env=llm_env,
               price_in=args.price_in, price_out=args.price_out, retries=args.retries)
     limits = {"concurrency": args.concurrency, "rpm": args.rpm or 0}

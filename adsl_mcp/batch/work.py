@@ -42,6 +42,7 @@ class Job:
     render: bool = False
     size: int = 512
     formats: tuple[str, ...] = ()
+    collision: str = "auto"  # URDF/MJCF collision shapes (see App.export)
     max_rounds: int = 4
     limits: dict[str, Any] = field(default_factory=dict)  # ServerConfig sandbox limits
     llm_env: dict[str, str] = field(default_factory=dict)  # ADSL_LLM_* for create
@@ -192,7 +193,7 @@ def _write(job: Job, app: Any, asset_id: str, version: int, folder: Path, report
     from adsl_mcp.pipeline import write_version
 
     write_version(app, asset_id, version, folder, report=report, render=job.render, size=job.size,
-                  each_view=False, formats=job.formats)
+                  each_view=False, formats=job.formats, collision=job.collision)
     (folder / "scene.adsl").unlink(missing_ok=True)  # the store's format; the exports are the dataset
 
 
