@@ -4,8 +4,9 @@
 every role gets it, every round. *Transient* memory is only the latest
 program and the latest feedback on it: older programs, old debugger output
 and old renders are never sent again. The critics keep a short textual
-record of their earlier verdicts so their advice stays consistent, and the
-renders of a round are dropped when the round ends.
+record of their earlier verdicts so their advice stays consistent. A round's
+images (:class:`Looks`) go to its critics and then to the next Coder call
+only; the program carries line numbers everywhere, the same for every role.
 
 Each ``*_input`` method gives one role's prompt values (the placeholders of
 its prompt file: request, plan, program, feedback, ...) and its user turn
