@@ -8,7 +8,6 @@ cheap inside the sandbox.
 
 from adsl.core import *  # noqa: F403
 from adsl.core import __all__ as _core_all
-from adsl.scene import Scene
 
 # name -> module that defines it; imported lazily by __getattr__.
 _LAZY = {
@@ -23,8 +22,9 @@ _LAZY = {
 }
 
 # The lazy names stay out of __all__: a star-import would otherwise load the
-# renderer and exporters into every sandboxed program.
-__all__ = list(_core_all) + ["Scene"]
+# renderer and the checker into every sandboxed program. adsl.__all__ is
+# exactly adsl.core.__all__ (tests/test_structure.py says so).
+__all__ = list(_core_all)
 
 
 def __getattr__(name):

@@ -1,8 +1,7 @@
 """The public aDSL surface: ``from adsl.core import *`` (or ``from adsl import *``).
 
-Grouped as the paper's operator families. Exporters are thin wrappers that
-import :mod:`adsl.export` only when called, so importing the language stays
-light.
+Grouped as the paper's operator families. Every name is the defining
+module's own object (no wrappers), exporters included.
 """
 
 from __future__ import annotations
@@ -23,6 +22,7 @@ from adsl.bounds import (
 )
 from adsl.contact import drop_onto
 from adsl.curves import spline_points
+from adsl.export import export_glb, export_mesh, export_urdf, to_urdf
 from adsl.joints import Joint
 from adsl.layout import (
     align_anchors,
@@ -64,6 +64,7 @@ from adsl.profiles import (
     profile_intersection,
     profile_union,
 )
+from adsl.scene import Scene
 from adsl.transforms import (
     rotate_shape,
     rotation_matrix,
@@ -76,7 +77,7 @@ from adsl.transforms import (
 
 __all__ = [
     # types and hierarchy
-    "P", "T", "Asset", "Joint", "concat_shapes",
+    "P", "T", "Asset", "Joint", "Scene", "concat_shapes",
     # primitives
     "Cube", "Sphere", "Cylinder", "Cone", "RoundedCube", "cube", "sphere", "cylinder", "cone", "rounded_cube",
     "Torus", "Capsule", "Tube", "torus", "capsule", "tube",
@@ -94,41 +95,9 @@ __all__ = [
     "drop_onto",
     "align_centers", "align_anchors", "place_on_axis", "offset_from",
     "distribute_along_axis", "stack_shapes", "grid_shapes", "radial_shapes",
-    # exporters (URDF and GLB load adsl.export on first call)
+    # exporters
     "export_glb", "export_mesh", "export_urdf", "to_urdf", "export_manifest",
     # profiles and the solids made from them (adsl/docs/shapes.md)
     "Polygon", "Circle", "Rectangle", "offset_profile", "profile_union", "profile_difference",
     "profile_intersection", "spline_points", "extrude", "revolve", "loft", "sweep", "hull",
 ]  # fmt: skip
-
-
-def export_glb(shape, path, **kwargs) -> str:
-    """Write ``shape`` as a binary glTF file at ``path`` (see :mod:`adsl.export`)."""
-    from adsl.export import export_glb as _export_glb
-
-    return _export_glb(shape, path, **kwargs)
-
-
-def export_mesh(shape, path) -> str:
-    """Write ``shape`` as one mesh file whose format follows the suffix of
-    ``path``: ``.obj`` (with its ``.mtl``), ``.stl``, ``.ply`` or ``.glb``."""
-    from adsl.export import export_mesh as _export_mesh
-
-    return _export_mesh(shape, path)
-
-
-def export_urdf(shape, path, **kwargs) -> str:
-    """Write ``shape`` as URDF plus link meshes at ``path`` (see :mod:`adsl.export`)."""
-    from adsl.export import export_urdf as _export_urdf
-
-    return _export_urdf(shape, path, **kwargs)
-
-
-def to_urdf(shape, *, name: str = "robot", density: float = 1000.0, units: str | None = None,
-            merge_fixed: bool = True) -> str:
-    """The URDF text ``export_urdf`` would write as ``<name>.urdf``, without
-    writing files; its mesh paths are relative to where ``export_urdf`` would
-    put that URDF (see :func:`adsl.export.to_urdf`)."""
-    from adsl.export import to_urdf as _to_urdf
-
-    return _to_urdf(shape, name=name, density=density, units=units, merge_fixed=merge_fixed)

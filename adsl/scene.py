@@ -360,7 +360,8 @@ class Scene:
         come from an untrusted program); raises ``ValueError`` on anything else."""
         from adsl.scene_decode import decode_scene
 
-        return decode_scene(data, max_parts=max_parts, max_triangles=max_triangles)
+        return decode_scene(data, (SCENE_FORMAT_VERSION, cls, Part, Link, JointSpec),
+                            max_parts=max_parts, max_triangles=max_triangles)
 
     def save(self, path) -> str:
         """Write :meth:`to_bytes` atomically to ``path``; returns the path."""

@@ -165,10 +165,13 @@ def mesh_arrays(z: zipfile.ZipFile, i: int, where: str) -> tuple[np.ndarray, np.
 # -- the file ------------------------------------------------------------------
 
 
-def decode_scene(data: bytes, *, max_parts: int | None = None, max_triangles: int | None = None):
+def decode_scene(data: bytes, types, *, max_parts: int | None = None, max_triangles: int | None = None):
     """The :class:`~adsl.scene.Scene` in ``data``; raises :class:`SceneRejected`
-    (or ``ValueError`` for a file that is not a scene at all)."""
-    from adsl.scene import SCENE_FORMAT_VERSION, JointSpec, Link, Part, Scene
+    (or ``ValueError`` for a file that is not a scene at all). ``types`` is
+    ``(format version, Scene, Part, Link, JointSpec)``, given by
+    :meth:`adsl.scene.Scene.from_bytes` (so this module never imports that one).
+    Every array of the result is read-only."""
+    SCENE_FORMAT_VERSION, Scene, Part, Link, JointSpec = types
 
     try:
         z = zipfile.ZipFile(io.BytesIO(data))
@@ -243,6 +246,10 @@ def decode_scene(data: bytes, *, max_parts: int | None = None, max_triangles: in
     labels = entries(header.get("labels", {}), "labels", 2 * parts_in_file * MAX_PATH_DEPTH + 1, dict)
     labels = {path(key, "a labels key"): text(value, f"labels[{_short(key)}]") for key, value in labels.items()}
     emptied = entries(header.get("emptied", []), "emptied", parts_in_file + MAX_JOINTS + 1000)
+    for item in (*parts, *joints):  # the decoded scene is a value: nobody edits its arrays in place
+        for value in vars(item).values():
+            if isinstance(value, np.ndarray):
+                value.setflags(write=False)
     return Scene(
         label=text(header.get("label"), "the scene label"), parts=tuple(parts), links=tuple(links),
         joints=tuple(joints), labels=labels, units=text(header.get("units", "m"), "units"),

@@ -162,7 +162,7 @@ class App:
         self, source: str, result: Any, *, asset_id: str | None, name: str | None,
         parent: int | None = None, progress: Progress | None = None,
     ) -> Execution:
-        """Check and store a finished sandbox ``RunResult`` as a new version (blocking)."""
+        """Check and store a finished ``SandboxRun`` as a new version (blocking)."""
         error = _error_info(result.error) if not result.ok else None
         if error is not None and error.type in INFRASTRUCTURE_ERRORS:
             # Not the program's fault: store nothing, tell the caller what is wrong.

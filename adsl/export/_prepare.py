@@ -122,3 +122,8 @@ def _check_joint(joint, links: set[str], what: str) -> None:
         raise ExportError(
             f"{what}: joint {joint.name!r} has limit {joint.limit} with lower > upper"
         )
+
+
+def material_name(color, alpha: float) -> str:
+    """The name every exporter gives the material of one colour: ``rgba_<8 hex digits>``."""
+    return "rgba_" + "".join(f"{round(c * 255):02x}" for c in (*color, alpha))

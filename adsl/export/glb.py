@@ -60,8 +60,7 @@ import numpy as np
 from adsl.errors import ExportError
 from adsl.export._frames import apply, quaternion_xyzw
 from adsl.export._io import output_path, write_files
-from adsl.export._prepare import scene_for_export, unit_scale
-from adsl.export.mesh import material_name
+from adsl.export._prepare import material_name, scene_for_export, unit_scale
 from adsl.materials import MATERIALS
 from adsl.scene import ROOT_LINK, Scene
 from adsl.shading import split_by_normals

@@ -18,7 +18,7 @@ from typing import NamedTuple
 import numpy as np
 
 from adsl.export._io import output_path, write_files
-from adsl.export._prepare import scene_for_export
+from adsl.export._prepare import material_name, scene_for_export
 
 __all__ = ["export_mesh", "Piece", "obj_and_mtl", "stl_bytes", "ply_bytes", "MESH_SUFFIXES"]
 
@@ -56,11 +56,6 @@ def export_mesh(obj, path) -> str:
     else:
         write_files({path: ply_bytes(pieces, scene.label)})
     return path
-
-
-def material_name(color, alpha: float) -> str:
-    """The name every exporter gives the material of one colour: ``rgba_<8 hex digits>``."""
-    return "rgba_" + "".join(f"{round(c * 255):02x}" for c in (*color, alpha))
 
 
 def obj_and_mtl(pieces: Sequence[Piece], mtl_filename: str, title: str = "") -> tuple[bytes, bytes]:

@@ -10,7 +10,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from adsl.errors import DslArgumentError
-from adsl.render.legend import legend_panel, mark_parts, numbered
+from adsl.render.legend import _font, legend_panel, mark_parts, numbered
 
 __all__ = ["compose_grid", "to_png", "save_views"]
 
@@ -27,15 +27,6 @@ def _images_and_labels(views) -> tuple[list[np.ndarray], list[str]]:
         n = len(images)
         labels = [view_caption(k, 360.0 * k / n) for k in range(n)]
     return images, labels
-
-
-def _font(size_px: int):
-    from PIL import ImageFont
-
-    try:
-        return ImageFont.load_default(size=size_px)
-    except TypeError:  # Pillow < 10.1 or no FreeType: the fixed bitmap font
-        return ImageFont.load_default()
 
 
 def _label_tile(tile: np.ndarray, text: str) -> np.ndarray:

@@ -29,9 +29,12 @@ def numbered(legend: Mapping[str, RGB]) -> dict[str, int]:
 
 
 def _font(size_px: int):
-    from adsl.render.grid import _font
+    from PIL import ImageFont
 
-    return _font(size_px)
+    try:
+        return ImageFont.load_default(size=size_px)
+    except TypeError:  # Pillow < 10.1 or no FreeType: the fixed bitmap font
+        return ImageFont.load_default()
 
 
 def mark_parts(tile: np.ndarray, legend: Mapping[str, RGB], numbers: Mapping[str, int]) -> np.ndarray:

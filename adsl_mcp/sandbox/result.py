@@ -65,7 +65,7 @@ class ProgramError(BaseModel):
 
 
 @dataclass
-class RunResult:
+class SandboxRun:
     """Outcome of one :meth:`Sandbox.run`."""
 
     ok: bool
@@ -81,4 +81,4 @@ class RunResult:
             if self.scene is not None
             else repr(self.error and self.error.type)
         )
-        return f"RunResult(ok={self.ok}, {what}, {self.seconds:.3f}s, layers={self.layers})"
+        return f"SandboxRun(ok={self.ok}, {what}, {self.seconds:.3f}s, layers={self.layers})"

@@ -1,4 +1,4 @@
-"""The public API: ``Sandbox(config).run(source) -> RunResult``."""
+"""The public API: ``Sandbox(config).run(source) -> SandboxRun``."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ import time
 
 from adsl_mcp.sandbox import diagnostics, protocol
 from adsl_mcp.sandbox.config import SandboxConfig
-from adsl_mcp.sandbox.result import ProgramError, RunResult
+from adsl_mcp.sandbox.result import ProgramError, SandboxRun
 from adsl_mcp.sandbox.supervisor import Outcome, Zygote, ZygoteDied, supervise
 
 log = logging.getLogger("adsl_mcp.sandbox")
@@ -99,7 +99,7 @@ class Sandbox:
         return self._zygote.proc.pid if self._zygote is not None and self._zygote.alive else None
 
     # -- running -------------------------------------------------------------
-    def run(self, source: str, *, timeout: float | None = None) -> RunResult:
+    def run(self, source: str, *, timeout: float | None = None) -> SandboxRun:
         """Execute ``source`` in a fresh sandboxed process and return its scene
         or a diagnosed error. Never raises for anything the program does."""
         if not isinstance(source, str):
@@ -155,7 +155,7 @@ class Sandbox:
             return self._failed("SandboxError", f"the sandboxed process's result could not be read: "
                                 f"{type(exc).__name__}", started)
 
-    async def arun(self, source: str, *, timeout: float | None = None) -> RunResult:
+    async def arun(self, source: str, *, timeout: float | None = None) -> SandboxRun:
         """:meth:`run` without blocking the event loop."""
         return await asyncio.to_thread(self.run, source, timeout=timeout)
 
@@ -179,15 +179,15 @@ class Sandbox:
             pass
 
     # -- classification --------------------------------------------------------
-    def _failed(self, kind: str, message: str, started: float, hint: str | None = None) -> RunResult:
-        return RunResult(
+    def _failed(self, kind: str, message: str, started: float, hint: str | None = None) -> SandboxRun:
+        return SandboxRun(
             ok=False,
             error=ProgramError(type=kind, message=message, hint=hint),
             seconds=time.monotonic() - started,
             layers=self.layers,
         )
 
-    def _result(self, outcome: Outcome, source: str, timeout: float, started: float) -> RunResult:
+    def _result(self, outcome: Outcome, source: str, timeout: float, started: float) -> SandboxRun:
         stdout = outcome.stdout.decode("utf-8", errors="replace")
         if outcome.stdout_truncated:
             stdout += f"\n[output truncated: the program printed more than {self.config.max_output} bytes]"
@@ -219,7 +219,7 @@ class Sandbox:
                 error = ProgramError(
                     type="SandboxError", message=f"the sandboxed process returned an unreadable scene: {exc}"
                 )
-        return RunResult(
+        return SandboxRun(
             ok=error is None,
             scene=scene,
             stdout=stdout,
