@@ -293,3 +293,16 @@ def test_rate_limits_are_retried_with_backoff_and_counted():
     assert (usage.calls, usage.retries, usage.input_tokens, usage.output_tokens) == (1, 3, 11, 7)
     error, usage, requests = anyio.run(ask, 3, 2)  # more refusals than retries: the item's error
     assert isinstance(error, BackendError) and "429" in str(error) and requests == 3 and usage.calls == 0
+
+
+def test_readme_batch_commands_use_real_flags():
+    import shlex
+
+    from adsl_mcp.batch.cli import parser
+
+    text = (ROOT / "README.md").read_text().replace("\\\n", " ")
+    commands = [line.split("#")[0] for line in text.splitlines() if line.startswith("adsl batch ")]
+    assert len(commands) >= 4
+    for command in commands:
+        args = parser().parse_args(shlex.split(command)[2:])  # argparse exits (fails the test) on a bad flag
+        assert args.out is not None
