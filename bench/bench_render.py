@@ -156,7 +156,7 @@ def figures(out_dir: str) -> None:
             namespace: dict = {}
             exec(docs.example_source(example), namespace)
             tiles.append(render_views(namespace["scene"], size=256)[1])
-        out.append(("render_gallery.png", compose_grid(tiles, labels=False, columns=5)))
+        out.append(("render_gallery.png", compose_grid(tiles, labels=False, columns=4)))
     for name, image in out:
         path = os.path.join(out_dir, name)
         with open(path, "wb") as fh:
