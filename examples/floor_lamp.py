@@ -1,5 +1,8 @@
-"""Floor lamp: a lathed domed base, a tube pole, a socket and bulb, a torus spider ring on
-three spokes, and a lathed shade (an open curve with wall=) dropped onto the ring with drop_onto."""
+"""Floor lamp: a lathed base and shade (wall=), a Tube pole, a Torus spider ring; drop_onto seats the shade.
+
+The shade is an open curve with wall=, dropped with drop_onto until its inner wall rests on the
+spider ring, which three spokes hold at the socket.
+"""
 
 import math
 

@@ -1,6 +1,7 @@
-"""Fruit bowl: a lathed bowl (wall=) on a foot ring (Tube), fruit dropped in one by one with
-drop_onto onto the bowl and the fruit already in it: oranges, a pear (hull of two spheres),
-a plum (Capsule) and a banana swept along a spline arc."""
+"""Fruit bowl: a lathed bowl on a Tube foot; oranges, a hull pear, a Capsule plum and a swept banana dropped in.
+
+Each piece falls with drop_onto onto the bowl and the fruit already in it, so nothing floats or overlaps.
+"""
 
 from adsl import *
 

@@ -1,5 +1,8 @@
-"""Coffee mug: a lathed body hollowed by wall=, a handle swept along a spline and slid
-against the body with drop_onto, and the coffee dropped onto the inner floor."""
+"""Coffee mug: a lathed body hollowed by wall=, a swept handle and the coffee placed with drop_onto.
+
+The handle is swept along a spline, built a little away and slid against the body along -x; the
+coffee is dropped onto the inner floor.
+"""
 
 from adsl import *
 

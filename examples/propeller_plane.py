@@ -1,6 +1,8 @@
-"""Toy propeller plane: a lofted fuselage, tapered extruded wings and tail with airfoil
-sections, all one solid (boolean_union); torus wheels; a spinner and twisted blades on a
-continuous joint about the nose."""
+"""Toy propeller plane: a lofted fuselage, tapered extruded wings, Torus wheels, a spinning propeller.
+
+Fuselage, airfoil wings, stabilisers and fin are one solid (boolean_union); the spinner and twisted,
+tapered blades turn on a continuous joint about the nose.
+"""
 
 from adsl import *
 

@@ -1,5 +1,8 @@
-"""Vase of flowers: a spline lathe profile hollowed by wall=, stems swept along splines and
-dropped onto the vase's inner floor with drop_onto, flower heads dropped onto the stem tips."""
+"""Vase of flowers: a spline lathe hollowed by wall=, swept stems and flowers placed with drop_onto.
+
+The stems are swept along splines and dropped onto the vase's inner floor; each flower head is dropped
+onto its stem's tip.
+"""
 
 from adsl import *
 

@@ -1,5 +1,8 @@
-"""Wine glass: a solid lathe for the foot and stem, a spline bowl hollowed by wall=,
-and the wine, lathed from the bowl's inner outline, dropped into it with drop_onto."""
+"""Wine glass: a lathed foot and stem, a spline bowl hollowed by wall=, the wine dropped in with drop_onto.
+
+The wine is lathed from the bowl's outline pulled in past the wall and dropped until it meets the
+inner surface.
+"""
 
 import numpy as np
 
