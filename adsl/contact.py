@@ -46,12 +46,29 @@ def drop_onto(shape: Asset, target: Asset, axis: Any = "-z", offset: float = 0.0
     func = "drop_onto"
     shape = ensure_asset(shape, func)
     target = ensure_asset(target, func)
+    if _contains(target, shape):
+        raise DslArgumentError(
+            f"{func}: the target {target.label!r} contains the shape {shape.label!r} itself, so it would always "
+            f"touch; pass what it should rest on (e.g. scene['table'], or an Asset holding those parts)"
+        )
     d = parse_axis(axis, "axis", func)
     gap = finite(offset, "offset", func)
     t = contact_distance(shape, target, d, func, axis_text=axis)
     from adsl.transforms import translated
 
     return translated(shape, d * (t - gap))
+
+
+def _contains(root: Asset, node: Asset) -> bool:
+    """Is ``node`` ``root`` or anywhere below it (parts, operands, joint children)?"""
+    stack = [root]
+    while stack:
+        here = stack.pop()
+        if here is node:
+            return True
+        stack.extend(here._parts.values())
+        stack.extend(j.child for j in here._joints.values())
+    return False
 
 
 class _Body:

@@ -134,10 +134,14 @@ def test_curved_on_curved_touches_where_smooth_edges_cross():
     ("drop_onto(Sphere(0.1), board(), offset='1cm')", TypeError, r"drop_onto: offset must be a number, got '1cm'"),
     ("drop_onto(Sphere(0.1), Asset('Empty'))", ValueError, r"drop_onto: target 'Empty' has no geometry"),
     ("drop_onto(Sphere(0.1), (0, 0, 0))", TypeError, r"drop_onto"),
+    ("drop_onto(room['ball'], room)", ValueError, r"drop_onto: the target 'Room' contains the shape 'Sphere' itself"),
 ])  # fmt: skip
 def test_bad_calls_say_what_is_wrong(call, error, text):
     with pytest.raises(error, match=text):
-        eval(call, {**vars(adsl), "board": board})
+        room = Asset("Room")
+        room.attach_part("floor", Cube((2, 2, 0.1)))
+        room.attach_part("ball", Sphere(0.1, center=(0, 0, 1)))
+        eval(call, {**vars(adsl), "board": board, "room": room})
 
 
 def test_the_checks_offer_drop_onto_for_a_part_over_a_slope():
