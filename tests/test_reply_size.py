@@ -70,3 +70,17 @@ async def test_a_long_part_list_is_summed_up_by_group(server):
     for row in range(1, 5):
         assert f"  books/row_{row}/* [13 parts, cube]: min (-0.480, -0.120, " in text
     assert "books/row_1/part_0" not in text and "inspect_asset(part='path/*')" in text
+
+
+async def test_a_check_that_cannot_fail_says_so_in_the_reply(server, desk):
+    # a passed check is only named, unless the checker has something to add: then its note is shown
+    async with Client(server) as c:
+        r = await c.call_tool("check_constraints", {"asset_id": desk, "constraints": [
+            {"id": "tray-inside", "kind": "inside", "a": "keyboard_tray", "b": "."},
+            {"id": "top", "kind": "exists", "part": "desktop"}]})
+    text = r.content[0].text
+    assert r.structured_content["passed_ids"] == ["tray-inside", "top"]
+    assert "  PASS inside [tray-inside]: keyboard_tray is part of ., so inside its box: this check cannot fail." \
+        in text
+    assert "      note: Name the part that should hold them as b (a cavity, a shelf)." in text
+    assert "PASS exists" not in text and text.endswith("  passed (2): tray-inside, top")

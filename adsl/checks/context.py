@@ -81,12 +81,13 @@ class Context:
         expected: str | None = None,
         parts: list[str] | None = None,
         hint: str | None = None,
+        note: str | None = None,
     ) -> Verdict:
         c = self.constraint
         if not passed and measured is not None and getattr(c, "kind", None) in LENGTH_KINDS and "tol " not in message:
-            note = f"tol {self.f(self.tol)}"
+            tol_note = f"tol {self.f(self.tol)}"
             body = message.rstrip(".")
-            message = (body[:-1] + f"; {note})." if body.endswith(")") else body + f" ({note}).")
+            message = (body[:-1] + f"; {tol_note})." if body.endswith(")") else body + f" ({tol_note}).")
         if isinstance(measured, (np.floating, np.integer)):
             measured = measured.item()
         if isinstance(measured, float) and np.isfinite(measured):
@@ -100,7 +101,7 @@ class Context:
             expected=expected,
             parts=list(dict.fromkeys(parts or [])),
             message=message,
-            hint=None if passed else hint,
+            hint=note if passed else hint,  # a pass keeps only a note (e.g. "this check cannot fail")
         )
 
 

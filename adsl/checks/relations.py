@@ -261,8 +261,9 @@ def check_inside(ctx: Context) -> Verdict:
     nodes = ctx.nodes(c.a)
     if all(set(n.leaves) <= set(b_leaves) for n in nodes):
         return ctx.verdict(True, f"{listing([n.path for n in nodes])} {'is' if len(nodes) == 1 else 'are'} part of "
-                           f"{c.b}, so inside its box: this check cannot fail. Name the part that should hold "
-                           "them as b (a cavity, a shelf).", measured=0.0, expected=f"protrusion <= {ctx.f(ctx.tol)}",
+                           f"{c.b}, so inside its box: this check cannot fail.",
+                           note="Name the part that should hold them as b (a cavity, a shelf).",
+                           measured=0.0, expected=f"protrusion <= {ctx.f(ctx.tol)}",
                            parts=[n.path for n in nodes])  # fmt: skip
     for node in nodes:
         a_box = ctx.box(node.leaves)

@@ -232,7 +232,7 @@ def check_symmetric(ctx: Context) -> Verdict:
     expected = f"mirror distance <= {ctx.f(tol)}"
     if c.about is None and len(leaves) == 1 and geo.is_box[leaves[0]]:
         return ctx.verdict(True, f"{c.part} is one box, symmetric about its own centre ({plane}): this check "
-                           "cannot fail; give about= or select several parts to compare.",
+                           "cannot fail.", note="Give about= or select several parts to compare.",
                            measured=0.0, expected=expected, parts=[n.path for n in nodes])  # fmt: skip
     points, owner = surface_points(geo, leaves)
     points[:, k] = 2 * about - points[:, k]
