@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from adsl.errors import DslArgumentError, DslTypeError
+from adsl.solids import DEFAULT_TOLERANCE, segments_for
 
 __all__ = ["max_turn", "point_array", "rotation_minimising_frames", "spline_points"]
 
@@ -56,8 +57,6 @@ def _short(value: Any) -> str:
 def max_turn(tolerance: float) -> float:
     """Largest angle (radians) a tessellated curve may turn between samples:
     the angle of one segment of a circle tessellated to ``tolerance``."""
-    from adsl.solids import segments_for
-
     return 2.0 * math.pi / segments_for("cylinder", tolerance)
 
 
@@ -149,8 +148,6 @@ def spline_points(points: Any, samples: int | None = None, *, closed: bool = Fal
 def _adaptive_params(pts: np.ndarray, closed: bool, spans: int) -> tuple[np.ndarray, np.ndarray]:
     """(span, t) of samples placed so the curve turns by at most ``max_turn``
     between neighbours: equal steps of turning within each span."""
-    from adsl.solids import DEFAULT_TOLERANCE
-
     k = 32
     grid = np.arange(k + 1) / k
     dense = _catmull_rom(pts, closed, np.tile(grid, spans), np.repeat(np.arange(spans), k + 1))

@@ -1,9 +1,9 @@
 """Solids made from 2D profiles: extrude, revolve (a lathe), hull, and the leaf record they share.
 
 Each solid is one leaf of the asset tree, like a primitive: its node holds a
-:class:`ProfileSolid`, an immutable record with the same interface as
-:class:`adsl.primitives.Primitive` (``xform``, ``matrix``, ``support``,
-``bounds``, ``transformed``), so bounds, anchors, layouts, booleans, checks,
+:class:`ProfileSolid`, an immutable :class:`adsl.solids.AffineLeaf` (the leaf
+protocol of :mod:`adsl.asset`: ``xform``, ``matrix``, ``support``, ``bounds``,
+``transformed``, ``template``), so bounds, anchors, layouts, booleans, checks,
 rendering and exports treat it like any other solid. Its mesh is built in a
 canonical frame (the profile's plane is xy, the solid's axis is +z) once per
 tolerance and shared by every transformed copy.
@@ -26,10 +26,11 @@ from manifold3d import Error, Manifold
 
 from adsl.asset import Asset
 from adsl.axes import alpha01, as_vec3, color3, finite, is_number, parse_axis, positive, rotation3
+from adsl.booleans import _boolean, _operands
 from adsl.curves import point_array
 from adsl.errors import DslArgumentError, DslTypeError, GeometryError
 from adsl.profiles import Profile, as_profile, offset_profile, polygon, profile_union
-from adsl.solids import AffineLeaf
+from adsl.solids import DEFAULT_TOLERANCE, AffineLeaf, _arrays, segments_for
 
 __all__ = ["MeshBody", "ProfileSolid", "SolidLeaf", "extrude", "hull", "placement", "revolve", "shell_profile"]
 
@@ -48,8 +49,6 @@ class MeshBody:
         """(vertices, faces, deviation, manifold), canonical frame."""
         out = self.cache.get(tolerance)
         if out is None:
-            from adsl.solids import _arrays
-
             man, deviation = self.build(tolerance)
             status = man.status()
             if status != Error.NoError or man.is_empty():
@@ -66,8 +65,6 @@ class MeshBody:
         """Support points for ``(k, 3)`` canonical-frame directions."""
         if self.custom_support is not None:
             return self.custom_support(dirs)
-        from adsl.solids import DEFAULT_TOLERANCE
-
         return vertex_support(self.template(DEFAULT_TOLERANCE)[0], dirs)
 
 
@@ -142,8 +139,6 @@ class SolidLeaf(Asset):
         local.setflags(write=False)
         self._set_leaf(ProfileSolid(kind, MappingProxyType(params), eye, local, local,
                                     color3(color, "color", func), alpha01(alpha, "alpha", func), body))
-        from adsl.solids import DEFAULT_TOLERANCE
-
         body.template(DEFAULT_TOLERANCE)  # built now, so a bad solid fails at the call that made it
 
 
@@ -167,8 +162,6 @@ def placement(center: Any, axis: Any, func: str) -> np.ndarray:
 
 
 def _segments(tolerance: float) -> int:
-    from adsl.solids import segments_for
-
     return segments_for("cylinder", tolerance)
 
 
@@ -408,7 +401,5 @@ def _check_half_plane(pts: np.ndarray, func: str) -> None:
 # -- hull --------------------------------------------------------------------------------------
 def hull(*shapes: Asset) -> Asset:
     """One solid: the convex hull of every shape (parts ``op_0``, ``op_1``, ...), like a boolean."""
-    from adsl.booleans import _boolean, _operands
-
     ops = _operands("hull", shapes, 1)
     return _boolean("hull", [(f"op_{i}", s) for i, s in enumerate(ops)])

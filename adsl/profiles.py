@@ -21,6 +21,7 @@ from manifold3d import CrossSection, JoinType, OpType
 from adsl.axes import finite, is_number, non_negative, positive
 from adsl.curves import point_array
 from adsl.errors import DslArgumentError, DslTypeError
+from adsl.solids import DEFAULT_TOLERANCE, segments_for
 
 __all__ = [
     "Circle",
@@ -37,14 +38,10 @@ __all__ = [
 
 
 def _segments(tolerance: float) -> int:
-    from adsl.solids import segments_for
-
     return segments_for("cylinder", tolerance)
 
 
 def _default_tolerance() -> float:
-    from adsl.solids import DEFAULT_TOLERANCE
-
     return DEFAULT_TOLERANCE
 
 
