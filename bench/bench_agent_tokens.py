@@ -18,7 +18,7 @@ posed views, and a ``create_asset`` reply (its text and its structured
 content) of at most 4k characters. "cacheable" is the part of the input that
 is the same prompt head (role line + DSL docs) in every call of a role.
 
-    python bench/bench_agent_tokens.py [--scenario table|cabinet|image|all] [--view-size 256]
+    python bench/bench_agent_tokens.py [--scenario table|cabinet|image|all] [--view-size 224]
 """
 
 from __future__ import annotations
@@ -286,7 +286,8 @@ async def run_all(scenarios: list[str], view_size: int, trace_path: str | None) 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--scenario", choices=("table", "cabinet", "image", "all"), default="all")
-    p.add_argument("--view-size", type=int, default=256, help="pixels per view in the critics' grid")
+    p.add_argument("--view-size", type=int, default=AppEnvironment.VIEW_SIZE,
+                   help="pixels per view in the critics' grid")
     p.add_argument("--trace", default=None, help="also write each run's trace JSON here (.<scenario> added)")
     args = p.parse_args()
     scenarios = ["table", "cabinet", "image"] if args.scenario == "all" else [args.scenario]

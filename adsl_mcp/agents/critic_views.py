@@ -184,7 +184,7 @@ def reference_pair(reference: ImagePart, view_png: Any, mask_png: Any, view: int
     return _png_part(compose_grid(_Captioned(tiles, captions), columns=2))
 
 
-def camera_text(views: int = 8, elevation: float = 15.0, view_size: int = 256) -> str:
+def camera_text(view_size: int, views: int = 8, elevation: float = 15.0) -> str:
     """How the renders the critics compare with the reference are made, from the renderer's constants."""
     from adsl.render.camera import DEFAULT_MARGIN, DEFAULT_YFOV
 

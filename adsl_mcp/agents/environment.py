@@ -97,7 +97,9 @@ def overall_size(scene: Any) -> list[float] | None:
 class AppEnvironment:
     """The loop's environment over the server's ``App``: real sandbox, store, checker and renderer."""
 
-    VIEW_SIZE = 256  # pixels per view; the 8-view grid is then about 1036 x 516 (~700 image tokens)
+    # Pixels per view: the 8-view grid is then 908 x 452 (~550 image tokens at w*h/750), which keeps a
+    # round with posed views of four joints within 15k input tokens; parts stay legible.
+    VIEW_SIZE = 224
 
     def __init__(self, app: Any, *, view_size: int = VIEW_SIZE):
         self.app = app

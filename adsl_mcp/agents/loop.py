@@ -34,7 +34,7 @@ from pydantic import BaseModel
 from adsl_mcp.agents.answers import AnswerError, extract_revision, parse_answer
 from adsl_mcp.agents.backends import Backend, BackendError, ImagePart, Message
 from adsl_mcp.agents.critic_views import camera_text
-from adsl_mcp.agents.environment import Environment, Execution
+from adsl_mcp.agents.environment import AppEnvironment, Environment, Execution
 from adsl_mcp.agents.memory import CheckSummary, Memory, RoleInput
 from adsl_mcp.agents.roles import ROLES, CodeCritique, DebugDecision, ImageCritique, ObjectPlan, system_prompt
 from adsl_mcp.agents.trace import Trace
@@ -165,7 +165,7 @@ class AgentLoop:
     async def make_plan(self, memory: Memory, trace: Trace) -> ObjectPlan:
         await self._note("planning")
         try:
-            camera = camera_text(view_size=getattr(self.env, "view_size", 256))
+            camera = camera_text(view_size=getattr(self.env, "view_size", AppEnvironment.VIEW_SIZE))
             plan = await self._ask(trace, "planner", 0, memory.planner_input(camera), memory.articulated)
         except AnswerError as exc:
             raise PlanningFailed(f"the Planner gave no valid plan: {exc}") from None
