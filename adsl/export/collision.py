@@ -292,7 +292,12 @@ def _bounded(fn, *args):
     ctx = mp.get_context("fork")
     receive, send = ctx.Pipe(duplex=False)
     child = ctx.Process(target=_child, args=(send, fn, args), daemon=True)
-    child.start()
+    try:
+        child.start()
+    except OSError:  # no fork here (a restricted worker): run it in this process
+        send.close()
+        receive.close()
+        return fn(*args)
     send.close()
     try:
         if receive.poll(DECOMPOSE_SECONDS):
