@@ -58,7 +58,7 @@ def _ring_mesh(rings: list[np.ndarray], caps: tuple[list, list] | None, closed: 
 
 def _signed_area(c: np.ndarray) -> float:
     x, y = c[:, 0], c[:, 1]
-    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+    return 0.5 * float(x[:-1] @ y[1:] - y[:-1] @ x[1:] + x[-1] * y[0] - y[-1] * x[0])
 
 
 # -- loft ------------------------------------------------------------------------------------
@@ -77,7 +77,7 @@ def _single_outline(p: Profile, func: str, name: str, tolerance: float) -> np.nd
 def _start_at_angle_zero(c: np.ndarray) -> np.ndarray:
     """The outline re-started at the point where a ray from its centroid along +x leaves it."""
     centre = c.mean(axis=0)
-    a, b = c, np.roll(c, -1, axis=0)
+    a, b = c, np.concatenate((c[1:], c[:1]))
     dy = b[:, 1] - a[:, 1]
     with np.errstate(divide="ignore", invalid="ignore"):
         t = (centre[1] - a[:, 1]) / dy
@@ -112,7 +112,8 @@ def _common_params(outlines: list[np.ndarray]) -> np.ndarray:
     count = max(len(c) for c in outlines)
     corners = [np.zeros(1)]  # every section starts at its +x point
     for c in outlines:
-        before, after = c - np.roll(c, 1, axis=0), np.roll(c, -1, axis=0) - c
+        after = np.concatenate((c[1:], c[:1])) - c
+        before = np.concatenate((after[-1:], after[:-1]))
         cos = np.einsum("ij,ij->i", before, after) / np.maximum(
             np.linalg.norm(before, axis=1) * np.linalg.norm(after, axis=1), 1e-300)
         corners.append(_arc_params(c)[cos < math.cos(math.radians(20))])
@@ -217,8 +218,6 @@ def loft(profiles: Any, heights: Any, *, smooth: bool = True, center: Any = (0, 
                 inner.append(offset_profile(p, -w))
             except DslArgumentError:
                 raise DslArgumentError(f"{f}: wall={w:g} fills the whole of profiles[{i}]; use a thinner wall") from None
-    for i, p in enumerate(sections):
-        _single_outline(p, f, f"profiles[{i}]", 0.005)
 
     def stack(profs: list[Profile], tolerance: float, name: str) -> np.ndarray:
         outlines = [_start_at_angle_zero(_single_outline(p, f, f"{name}[{i}]", tolerance)) for i, p in enumerate(profs)]
