@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from adsl.choices import AXIS_NAMES
 from adsl.errors import DslArgumentError, DslTypeError
 
 __all__ = [
@@ -26,7 +27,6 @@ __all__ = [
     "AXIS_NAMES",
 ]
 
-AXIS_NAMES = ("+x", "-x", "+y", "-y", "+z", "-z")
 _DIRECTION_WORDS = {"up": "+z", "down": "-z", "right": "+x", "left": "-x", "back": "+y", "front": "-y"}
 _AXIS_VECTORS = {
     "x": (0, 1.0), "+x": (0, 1.0), "-x": (0, -1.0),

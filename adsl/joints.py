@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from adsl.axes import as_matrix4, as_vec3, finite, joint_motion, parse_axis, suggest
+from adsl.choices import JOINT_TYPES, LIMIT_SLACK
 from adsl.errors import DslArgumentError, DslTypeError
 
 if TYPE_CHECKING:
@@ -27,8 +28,7 @@ if TYPE_CHECKING:
 
 __all__ = ["Joint", "JOINT_TYPES", "normalize_limit", "as_origin"]
 
-JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed")
-_SLACK = 1e-9
+_SLACK = LIMIT_SLACK
 
 
 def as_origin(origin: Any, func: str) -> np.ndarray:

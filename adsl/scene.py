@@ -31,22 +31,26 @@ geometry, that part's path is the root's label.
 
 from __future__ import annotations
 
+import difflib
 import io
 import json
+import math
 import zipfile
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
+from typing import Any
 
 import numpy as np
 
 from adsl.axes import joint_motion
+from adsl.choices import JOINT_TYPES, LIMIT_SLACK
+from adsl.errors import DslArgumentError, JointError
 
 __all__ = ["Part", "Link", "JointSpec", "Scene", "SCENE_FORMAT_VERSION"]
 
 SCENE_FORMAT_VERSION = 1
 ROOT_LINK = "base"
 DEFAULT_DENSITY = 1000.0  # kg/m^3 (water) for a part without its own density
-JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed")
 
 
 @dataclass(frozen=True, eq=False)
@@ -196,6 +200,60 @@ class Scene:
             if j.name == name:
                 return j
         raise KeyError(f"no joint {name!r}; joints are {[j.name for j in self.joints]}")
+
+    def find_joint(self, name: str) -> JointSpec:
+        """The joint called ``name``; a nested joint (``cabinet/drawer``) may also
+        be named by its last segment (``drawer``) when that is unambiguous.
+        Raises :class:`~adsl.errors.JointError` listing the closest names."""
+        for j in self.joints:
+            if j.name == name:
+                return j
+        short = [j for j in self.joints if j.name.rsplit("/", 1)[-1] == name]
+        if len(short) == 1:
+            return short[0]
+        names = [j.name for j in self.joints]
+        if len(short) > 1:
+            raise JointError(f"joint {name!r} is ambiguous: it could be {', '.join(j.name for j in short)}")
+        if not names:
+            raise JointError(f"joint {name!r} does not exist: the asset has no joints")
+        close = difflib.get_close_matches(name, names, n=3, cutoff=0.3)
+        raise JointError(f"joint {name!r} does not exist; " + (f"closest: {', '.join(close)}; " if close else "")
+                         + f"joints are {', '.join(names)}")
+
+    def resolve_joint_values(self, values: Mapping[str, Any], func: str = "joint_values") -> dict[str, float]:
+        """``values`` keyed by full joint names, each checked: the one place that
+        maps short and long joint names and checks limits (render, checks and the
+        server all call it). Unknown, ambiguous or repeated names raise
+        :class:`~adsl.errors.JointError`; a non-finite value or one outside the
+        limit (by more than ``LIMIT_SLACK``) a ``DslArgumentError``."""
+        if not isinstance(values, Mapping):
+            raise DslArgumentError(f"{func}: joint_values must be a mapping of joint name to value, got {values!r}")
+        names = [j.name for j in self.joints]
+        out: dict[str, float] = {}
+        for name, q in values.items():
+            try:
+                joint = self.find_joint(str(name))
+            except JointError as exc:
+                if sum(j.name.rsplit("/", 1)[-1] == str(name) for j in self.joints) > 1:
+                    raise JointError(f"{func}: joint_values[{name!r}]: {exc}; give the full name") from None
+                close = difflib.get_close_matches(str(name), names, n=3)
+                hint = f"; did you mean {', '.join(map(repr, close))}?" if close else ""
+                listing = ", ".join(map(repr, names)) if names else "none (the asset has no joints)"
+                raise JointError(f"{func}: joint_values names unknown joint {name!r}{hint} joints are: {listing} "
+                                 "(a nested one may be named by its last segment)") from None
+            if joint.name in out:
+                raise JointError(f"{func}: joint_values names joint {joint.name!r} twice (the last time as "
+                                 f"{name!r}); give each joint one value")
+            try:
+                value = float(q)
+            except (TypeError, ValueError):
+                value = math.nan
+            if not math.isfinite(value):
+                raise DslArgumentError(f"{func}: joint_values[{name!r}] must be a finite number, got {q!r}")
+            if joint.limit is not None and not joint.limit[0] - LIMIT_SLACK <= value <= joint.limit[1] + LIMIT_SLACK:
+                raise DslArgumentError(_outside_limit(func, str(name), joint, value))
+            out[joint.name] = value
+        return out
 
     @property
     def paths(self) -> list[str]:
@@ -412,3 +470,15 @@ def _moved_bounds(part: Part, delta: np.ndarray, moved_vertices: np.ndarray) -> 
     lo = moved_vertices.min(axis=0) - part.deviation
     hi = moved_vertices.max(axis=0) + part.deviation
     return np.stack([lo, hi])
+
+
+def _outside_limit(func: str, name: str, joint: JointSpec, q: float) -> str:
+    """Why ``q`` is refused, with the unit, and the radians when ``q`` looks like degrees."""
+    lo, hi = joint.limit
+    unit = "m" if joint.joint_type == "prismatic" else "rad"
+    degrees = ""
+    if unit == "rad" and abs(q) > 2 * math.pi:  # beyond a full turn: most likely meant in degrees
+        degrees = f" ({q:g} degrees = {math.radians(q):.4g} rad)"
+    of = f" of joint {joint.name!r}" if name != joint.name else ""  # named by its last segment
+    return (f"{func}: joint_values[{name!r}] = {q:g} {unit} is outside the joint's limit [{lo:g}, {hi:g}]{of}"
+            f"{degrees}; pass a value from {lo:.4g} to {hi:.4g}")

@@ -20,6 +20,7 @@ import numpy as np
 from manifold3d import CrossSection, Manifold, OpType
 
 from adsl import derived
+from adsl.choices import BOOLEAN_MODES
 from adsl.errors import DslArgumentError, GeometryError
 from adsl.walks import posed_leaves
 
@@ -343,7 +344,7 @@ def _affine(m: np.ndarray) -> np.ndarray:
 
 
 _OPS = {"union": OpType.Add, "intersection": OpType.Intersect}
-_MODES = ("union", "intersection", "difference", "xor", "hull")
+_MODES = BOOLEAN_MODES
 
 
 def boolean_solid(node, tolerance: float) -> Solid:

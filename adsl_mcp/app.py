@@ -18,7 +18,6 @@ from __future__ import annotations
 import hashlib
 import json
 import logging
-import math
 import os
 import shutil
 import tempfile
@@ -30,7 +29,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from adsl.errors import AdslError, JointError
+from adsl.choices import RENDER_MODES
+from adsl.errors import AdslError
 from adsl_mcp.config import ServerConfig
 from adsl_mcp.edits import apply_edits
 from adsl_mcp.errors import UserError
@@ -38,7 +38,7 @@ from adsl_mcp.models import ErrorInfo
 from adsl_mcp.store import Store, VersionRecord, atomic_write
 
 if TYPE_CHECKING:
-    from adsl.scene import JointSpec, Scene
+    from adsl.scene import Scene
 
 log = logging.getLogger("adsl_mcp")
 
@@ -51,7 +51,6 @@ MIME = {
     ".urdf": "application/xml", ".png": "image/png", ".json": "application/json", ".py": "text/x-python",
     ".mtl": "text/plain", ".dae": "model/vnd.collada+xml", ".xml": "application/xml",
 }
-RENDER_MODES = ("shaded", "parts", "depth")
 SCENE_CACHE_COUNT = 32  # decoded scenes kept in memory ...
 SCENE_CACHE_TRIANGLES = 4_000_000  # ... and at most this many triangles between them (~300 MB)
 DIGEST_CACHE_COUNT = 4096  # scene digests and finished renders remembered for reuse across versions
@@ -274,7 +273,7 @@ class App:
         if mode not in RENDER_MODES:
             raise UserError(f"mode must be one of {', '.join(RENDER_MODES)}; got {mode!r}")
         scene = self.scene(rec.asset_id, rec.version)
-        joint_values = _resolve_joints(scene, joint_values or {})
+        joint_values = scene.resolve_joint_values(joint_values or {})
         highlight = list(highlight or [])
         params = dict(views=views, elevation=float(elevation), size=size, mode=mode,
                       joint_values=joint_values, highlight=highlight)
@@ -479,47 +478,6 @@ def _refusals_as_user_errors(what: str) -> Iterator[None]:
         raise
     except AdslError as exc:
         raise UserError(f"{what}: {exc}") from exc
-
-
-def _resolve_joints(scene: Scene, values: Mapping[str, float]) -> dict[str, float]:
-    """``values`` keyed by full joint names, after checking each name and limit.
-
-    A nested joint may be named by its last segment (``elbow`` for
-    ``arm/elbow``) when that is unambiguous, the same rule the checks use.
-    """
-    from adsl.checks.joints import find_joint
-
-    resolved: dict[str, float] = {}
-    for name, q in values.items():
-        try:
-            joint = find_joint(scene, name)
-        except JointError as exc:
-            names = [j.name for j in scene.joints]
-            if any(n.rsplit("/", 1)[-1] == name for n in names):  # ambiguous: the message lists the candidates
-                raise UserError(f"joint_values[{name!r}]: {exc}; give the full name") from None
-            raise UserError(f"joint_values names unknown joint {name!r}; this asset's joints are "
-                            f"{names or 'none'} (a nested one may be named by its last segment)") from None
-        if joint.name in resolved:
-            raise UserError(f"joint_values names joint {joint.name!r} twice (the last time as {name!r}); "
-                            "give each joint one value")
-        q = float(q)
-        if joint.limit is not None and not (joint.limit[0] - 1e-9 <= q <= joint.limit[1] + 1e-9):
-            raise UserError(_outside_limit(name, joint, q))
-        resolved[joint.name] = q
-    return resolved
-
-
-def _outside_limit(name: str, joint: JointSpec, q: float) -> str:
-    """Why ``q`` is refused, with the unit, and the radians when ``q`` looks like degrees."""
-    lo, hi = joint.limit
-    unit = "metres"
-    if joint.joint_type != "prismatic":
-        unit = "radians"
-        if abs(q) > 2 * math.pi:  # beyond a full turn: most likely meant in degrees
-            unit += f"; {q:g} degrees = {math.radians(q):.4g}"
-    of = f" for joint {joint.name!r}" if name != joint.name else ""  # named by its last segment
-    return (f"joint_values[{name!r}] = {q:g} is outside its limit [{lo:.4g}, {hi:.4g}] ({unit}){of}; "
-            f"pass a value from {lo:.4g} to {hi:.4g}")
 
 
 def _default_report(scene: Scene) -> dict:

@@ -54,7 +54,7 @@ def nodes(scene: Scene, selector: str | None = None) -> list[NodeInfo]:
     ``selector`` keeps the nodes whose path matches the glob (per segment,
     ``**`` for any depth) and their descendants.
     """
-    from adsl.checks.select import PathIndex
+    from adsl.select import PathIndex
 
     leaves = {p.path: p for p in scene.parts}
     index = PathIndex(scene.paths, scene.label)  # node path -> the leaf parts under it, built once
@@ -84,7 +84,7 @@ def nodes(scene: Scene, selector: str | None = None) -> list[NodeInfo]:
 
 def _selected(path: str, selector: str) -> bool:
     """``selector`` matches ``path`` or one of its ancestors (the checker's own glob rules)."""
-    from adsl.checks.select import match_path
+    from adsl.select import match_path
 
     segments = path.split("/")
     return any(match_path(selector, "/".join(segments[:i])) for i in range(1, len(segments) + 1))
@@ -92,7 +92,7 @@ def _selected(path: str, selector: str) -> bool:
 
 def glob_match(path: str, selector: str) -> bool:
     """Per-segment glob with ``**`` spanning any number of segments."""
-    from adsl.checks.select import match_path
+    from adsl.select import match_path
 
     return match_path(selector, path)
 

@@ -20,7 +20,7 @@ from adsl.checks.schema import (
     constraint_schema,
     parse_constraint,
 )
-from adsl.checks.select import SelectorError
+from adsl.select import SelectorError
 
 __all__ = [
     "KINDS",

@@ -10,7 +10,7 @@ import numpy as np
 from adsl.checks.geometry import Geometry
 from adsl.checks.hints import fmt
 from adsl.checks.schema import Verdict
-from adsl.checks.select import Node, SelectorError
+from adsl.select import Node, SelectorError
 
 __all__ = ["MAX_LISTED", "Context"]
 

@@ -20,8 +20,8 @@ from collections.abc import Iterable, Mapping, Sequence
 import numpy as np
 
 from adsl.checks import budget
-from adsl.checks.select import PathIndex
 from adsl.scene import Scene
+from adsl.select import PathIndex
 
 __all__ = ["Geometry", "box_distance", "geometry_of"]
 

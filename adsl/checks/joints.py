@@ -6,7 +6,6 @@ same kinematics drive the checks, the renders and the URDF export.
 
 from __future__ import annotations
 
-import difflib
 import math
 
 import numpy as np
@@ -14,9 +13,9 @@ import numpy as np
 from adsl.checks.context import DEEP_OVERLAP, Context, listing
 from adsl.checks.hints import fmt_volume, name_of, place_hint, separation
 from adsl.checks.schema import Verdict
-from adsl.checks.select import match_path
 from adsl.errors import JointError
 from adsl.scene import JointSpec, Scene
+from adsl.select import match_path
 
 __all__ = [
     "JointError",
@@ -37,25 +36,9 @@ _AXIS_VECTORS = {"+x": (1, 0, 0), "-x": (-1, 0, 0), "+y": (0, 1, 0), "-y": (0, -
 
 
 def find_joint(scene: Scene, name: str) -> JointSpec:
-    """The joint called ``name``; a nested joint (``cabinet/drawer``) may also
-    be named by its last segment (``drawer``) when that is unambiguous."""
-    for j in scene.joints:
-        if j.name == name:
-            return j
-    short = [j for j in scene.joints if j.name.rsplit("/", 1)[-1] == name]
-    if len(short) == 1:
-        return short[0]
-    names = [j.name for j in scene.joints]
-    if len(short) > 1:
-        raise JointError(f"joint {name!r} is ambiguous: it could be {', '.join(j.name for j in short)}")
-    if not names:
-        raise JointError(f"joint {name!r} does not exist: the asset has no joints")
-    close = difflib.get_close_matches(name, names, n=3, cutoff=0.3)
-    raise JointError(
-        f"joint {name!r} does not exist; "
-        + (f"closest: {', '.join(close)}; " if close else "")
-        + f"joints are {listing(names)}"
-    )
+    """The joint called ``name`` (:meth:`adsl.scene.Scene.find_joint`: a nested
+    joint may also be named by its last segment when that is unambiguous)."""
+    return scene.find_joint(name)
 
 
 def find_joints(scene: Scene, name: str) -> list[JointSpec]:

@@ -24,6 +24,8 @@ from pydantic import (
     model_validator,
 )
 
+from adsl.choices import AXIS_NAMES, JointType, SignedAxis
+
 __all__ = [
     "KINDS",
     "Constraint",
@@ -36,7 +38,7 @@ __all__ = [
 ]
 
 Severity = Literal["error", "warning"]
-SIGNED_AXES = ("+x", "-x", "+y", "-y", "+z", "-z")
+SIGNED_AXES = AXIS_NAMES
 
 
 def _signed_axis(value: Any) -> Any:
@@ -55,7 +57,7 @@ def _unsigned_axis(value: Any) -> Any:
 
 
 SignedAxis = Annotated[
-    Literal["+x", "-x", "+y", "-y", "+z", "-z"],
+    SignedAxis,
     BeforeValidator(_signed_axis),
     WithJsonSchema({"type": "string", "enum": [*SIGNED_AXES, "x", "y", "z"],
                     "description": "signed axis; bare 'x' means '+x'"}),
@@ -295,7 +297,6 @@ class EvenlySpaced(_Base):
     axis: Axis
 
 
-JointType = Literal["revolute", "continuous", "prismatic", "fixed"]
 
 
 class Joint(_Base):

@@ -11,8 +11,8 @@ from adsl.checks import moves
 from adsl.checks.context import Context, listing
 from adsl.checks.hints import name_of
 from adsl.checks.schema import Verdict
-from adsl.checks.select import SelectorError
 from adsl.scene import DEFAULT_DENSITY
+from adsl.select import SelectorError
 
 __all__ = [
     "check_connected",

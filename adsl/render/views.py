@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from adsl.choices import RENDER_MODES
 from adsl.errors import DslArgumentError, DslLookupError
 from adsl.materials import MATERIALS
 from adsl.render._gl import load_pyrender, run_on_gl_thread
@@ -20,7 +21,7 @@ from adsl.scene import Scene
 
 __all__ = ["RenderedViews", "render_views", "view_caption", "warm_up", "MODES"]
 
-MODES = ("shaded", "parts", "depth")
+MODES = RENDER_MODES
 MAX_VIEWS = 64
 # 4x multisampled colour + depth at 2048² is already ~130 MB on the CPU.
 SIZE_RANGE = (16, 2048)
@@ -133,29 +134,7 @@ def _pose(scene: Scene, joint_values) -> Scene:
         raise DslArgumentError(
             f"render_views: joint_values must be a mapping of joint name to value, got {joint_values!r}"
         )
-    names = [j.name for j in scene.joints]
-    for name, q in joint_values.items():
-        if name not in names:
-            close = difflib.get_close_matches(str(name), names, n=3)
-            hint = f"; did you mean {', '.join(map(repr, close))}?" if close else ""
-            listing = ", ".join(map(repr, names)) if names else "none (the asset has no joints)"
-            raise DslLookupError(
-                f"render_views: joint_values names unknown joint {name!r}{hint} joints are: {listing}"
-            )
-        joint = scene.joint(name)
-        try:
-            value = float(q)
-        except (TypeError, ValueError):
-            value = math.nan
-        if not math.isfinite(value):
-            raise DslArgumentError(f"render_views: joint_values[{name!r}] must be a finite number, got {q!r}")
-        if joint.limit is not None and not joint.limit[0] - 1e-9 <= value <= joint.limit[1] + 1e-9:
-            lo, hi = joint.limit
-            unit = "m" if joint.joint_type == "prismatic" else "rad"
-            raise DslArgumentError(
-                f"render_views: joint_values[{name!r}] = {value:g} {unit} is outside the joint's "
-                f"limit [{lo:g}, {hi:g}]"
-            )
+    joint_values = scene.resolve_joint_values(joint_values, "render_views")
     return scene.posed(dict(joint_values))
 
 
@@ -168,7 +147,7 @@ def match_parts(scene: Scene, highlight, argument: str = "highlight") -> list[st
     the closest paths when a selector matches nothing; messages call the
     selectors by ``argument``.
     """
-    from adsl.checks.select import PathIndex, SelectorError
+    from adsl.select import PathIndex, SelectorError
 
     selectors = [highlight] if isinstance(highlight, str) else list(highlight)
     if not selectors or not all(isinstance(p, str) and p.strip("/ ") for p in selectors):

@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from typing import Annotated
 
 import numpy as np
 from mcp.server.mcpserver import Context, MCPServer
 from mcp.types import CallToolResult
 from pydantic import Field
 
+from adsl.choices import RenderMode
 from adsl_mcp.app import App
 from adsl_mcp.errors import tool_errors
 from adsl_mcp.models import Frame, RenderResult
@@ -63,7 +64,7 @@ def register(mcp: MCPServer, app: App) -> None:
         views: Annotated[int, Field(ge=1, le=16, description="Number of views, evenly spaced in azimuth.")] = 8,
         elevation: Annotated[float, Field(ge=-89, le=89, description="Camera elevation, degrees.")] = 15.0,
         size: Annotated[int, Field(ge=64, le=2048, description="Pixel size of each (square) view.")] = 1024,
-        mode: Annotated[Literal["shaded", "parts", "depth"], Field(description=(
+        mode: Annotated[RenderMode, Field(description=(
             "shaded: lit material colours on a floor at z = 0 with shadows (a gap under a part means it "
             "floats; anything below z = 0 is dimmed under a see-through floor); parts: one flat colour per part (legend "
             "in the result); depth: grey by distance (near is dark)."))] = "shaded",
