@@ -220,14 +220,17 @@ class Scene:
         raise JointError(f"joint {name!r} does not exist; " + (f"closest: {', '.join(close)}; " if close else "")
                          + f"joints are {', '.join(names)}")
 
-    def resolve_joint_values(self, values: Mapping[str, Any], func: str = "joint_values") -> dict[str, float]:
+    def resolve_joint_values(self, values: Mapping[str, Any], func: str | None = None) -> dict[str, float]:
         """``values`` keyed by full joint names, each checked: the one place that
         maps short and long joint names and checks limits (render, checks and the
         server all call it). Unknown, ambiguous or repeated names raise
         :class:`~adsl.errors.JointError`; a non-finite value or one outside the
-        limit (by more than ``LIMIT_SLACK``) a ``DslArgumentError``."""
+        limit (by more than ``LIMIT_SLACK``) a ``DslArgumentError``. ``func``
+        names the calling function in the messages (``render_views``); without
+        it they are worded for an agent's tool call."""
+        where = f"{func}: " if func else ""
         if not isinstance(values, Mapping):
-            raise DslArgumentError(f"{func}: joint_values must be a mapping of joint name to value, got {values!r}")
+            raise DslArgumentError(f"{where}joint_values must be a mapping of joint name to value, got {values!r}")
         names = [j.name for j in self.joints]
         out: dict[str, float] = {}
         for name, q in values.items():
@@ -235,23 +238,19 @@ class Scene:
                 joint = self.find_joint(str(name))
             except JointError as exc:
                 if sum(j.name.rsplit("/", 1)[-1] == str(name) for j in self.joints) > 1:
-                    raise JointError(f"{func}: joint_values[{name!r}]: {exc}; give the full name") from None
-                close = difflib.get_close_matches(str(name), names, n=3)
-                hint = f"; did you mean {', '.join(map(repr, close))}?" if close else ""
-                listing = ", ".join(map(repr, names)) if names else "none (the asset has no joints)"
-                raise JointError(f"{func}: joint_values names unknown joint {name!r}{hint} joints are: {listing} "
-                                 "(a nested one may be named by its last segment)") from None
+                    raise JointError(f"{where}joint_values[{name!r}]: {exc}; give the full name") from None
+                raise JointError(where + _unknown_joint(str(name), names, func)) from None
             if joint.name in out:
-                raise JointError(f"{func}: joint_values names joint {joint.name!r} twice (the last time as "
+                raise JointError(f"{where}joint_values names joint {joint.name!r} twice (the last time as "
                                  f"{name!r}); give each joint one value")
             try:
                 value = float(q)
             except (TypeError, ValueError):
                 value = math.nan
             if not math.isfinite(value):
-                raise DslArgumentError(f"{func}: joint_values[{name!r}] must be a finite number, got {q!r}")
+                raise DslArgumentError(f"{where}joint_values[{name!r}] must be a finite number, got {q!r}")
             if joint.limit is not None and not joint.limit[0] - LIMIT_SLACK <= value <= joint.limit[1] + LIMIT_SLACK:
-                raise DslArgumentError(_outside_limit(func, str(name), joint, value))
+                raise DslArgumentError(where + _outside_limit(str(name), joint, value, func))
             out[joint.name] = value
         return out
 
@@ -472,13 +471,27 @@ def _moved_bounds(part: Part, delta: np.ndarray, moved_vertices: np.ndarray) -> 
     return np.stack([lo, hi])
 
 
-def _outside_limit(func: str, name: str, joint: JointSpec, q: float) -> str:
+def _unknown_joint(name: str, names: list[str], func: str | None) -> str:
+    if func:  # a DSL call: the closest names, then every one
+        close = difflib.get_close_matches(name, names, n=3)
+        hint = f"; did you mean {', '.join(map(repr, close))}?" if close else ""
+        listing = ", ".join(map(repr, names)) if names else "none (the asset has no joints)"
+        return f"joint_values names unknown joint {name!r}{hint} joints are: {listing}"
+    return (f"joint_values names unknown joint {name!r}; this asset's joints are {names or 'none'} "
+            "(a nested one may be named by its last segment)")
+
+
+def _outside_limit(name: str, joint: JointSpec, q: float, func: str | None) -> str:
     """Why ``q`` is refused, with the unit, and the radians when ``q`` looks like degrees."""
     lo, hi = joint.limit
-    unit = "m" if joint.joint_type == "prismatic" else "rad"
-    degrees = ""
-    if unit == "rad" and abs(q) > 2 * math.pi:  # beyond a full turn: most likely meant in degrees
-        degrees = f" ({q:g} degrees = {math.radians(q):.4g} rad)"
-    of = f" of joint {joint.name!r}" if name != joint.name else ""  # named by its last segment
-    return (f"{func}: joint_values[{name!r}] = {q:g} {unit} is outside the joint's limit [{lo:g}, {hi:g}]{of}"
-            f"{degrees}; pass a value from {lo:.4g} to {hi:.4g}")
+    if func:  # a DSL call
+        unit = "m" if joint.joint_type == "prismatic" else "rad"
+        return f"joint_values[{name!r}] = {q:g} {unit} is outside the joint's limit [{lo:g}, {hi:g}]"
+    unit = "metres"
+    if joint.joint_type != "prismatic":
+        unit = "radians"
+        if abs(q) > 2 * math.pi:  # beyond a full turn: most likely meant in degrees
+            unit += f"; {q:g} degrees = {math.radians(q):.4g}"
+    of = f" for joint {joint.name!r}" if name != joint.name else ""  # named by its last segment
+    return (f"joint_values[{name!r}] = {q:g} is outside its limit [{lo:.4g}, {hi:.4g}] ({unit}){of}; "
+            f"pass a value from {lo:.4g} to {hi:.4g}")
