@@ -4,7 +4,13 @@
 every tool as plain (blocking) methods, so they are testable without MCP and
 shared by the CLI. Tools call them off the event loop.
 
-Caching: each stored version's Scene is decoded once (LRU in memory); every
+Post-processing: default checks, ``check_constraints``, renders and exports
+of a program's scene (untrusted data) run in worker processes
+(:mod:`adsl_mcp.postpool`) with a time budget, a memory limit and crash
+containment, never in this process.
+
+Caching: each stored version's Scene is decoded once (LRU in memory, bounded
+by bytes); every
 render and export is written once into the version's directory and served
 from there afterwards (per-key locks stop two concurrent calls from doing the
 same work twice in one process; atomic writes make it safe across processes).
@@ -20,17 +26,15 @@ import json
 import logging
 import os
 import shutil
-import tempfile
 import threading
 from collections import OrderedDict
-from collections.abc import Callable, Iterator, Mapping, Sequence
-from contextlib import contextmanager
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from adsl.choices import RENDER_MODES
-from adsl.errors import AdslError
+from adsl_mcp.composite import composite_png
 from adsl_mcp.config import ServerConfig
 from adsl_mcp.edits import apply_edits
 from adsl_mcp.errors import UserError
@@ -52,9 +56,8 @@ MIME = {
     ".mtl": "text/plain", ".dae": "model/vnd.collada+xml", ".xml": "application/xml",
 }
 SCENE_CACHE_COUNT = 32  # decoded scenes kept in memory ...
-SCENE_CACHE_TRIANGLES = 4_000_000  # ... and at most this many triangles between them (~300 MB)
+SCENE_CACHE_BYTES = 192 << 20  # ... and at most this many bytes of arrays between them
 DIGEST_CACHE_COUNT = 4096  # scene digests and finished renders remembered for reuse across versions
-MAX_COMPOSITE = 2048  # px, longest side of a composite handed to a model
 STANDARD_VIEWS = dict(views=8, elevation=15.0, size=512, mode="shaded")
 
 # Sandbox failures that say nothing about the program itself.
@@ -110,6 +113,7 @@ class App:
         self.store = store or Store(self.config.workspace)
         self._sandbox = None
         self._sandbox_lock = threading.Lock()
+        self._post = None
         self._scenes: OrderedDict[tuple[str, int], Scene] = OrderedDict()
         self._scenes_lock = threading.Lock()
         self._digests: dict[tuple[str, int], str] = {}  # (asset, version) -> scene.adsl sha256
@@ -127,13 +131,27 @@ class App:
                 self._sandbox = Sandbox(sandbox_config(self.config))
             return self._sandbox
 
+    @property
+    def post(self):
+        """The post-processing worker pool (workers start on first use)."""
+        with self._sandbox_lock:
+            if self._post is None:
+                from adsl_mcp.postpool import PostPool
+
+                self._post = PostPool(int(os.environ.get("ADSL_MCP_POST_WORKERS", "0")) or None)
+            return self._post
+
     def warm_up(self) -> None:
-        """Start the sandbox in the background so the first program runs fast."""
+        """Start the sandbox and one post-processing worker in the background, so the first program runs fast."""
         def start() -> None:
             try:
                 _ = self.sandbox  # the property starts the zygote
             except Exception:  # reported again, with context, on first use
                 log.exception("sandbox start-up failed")
+            try:
+                self.post.warm_up()
+            except Exception:
+                log.exception("post-processing worker start-up failed")
 
         threading.Thread(target=start, name="adsl-warm-up", daemon=True).start()
 
@@ -142,6 +160,9 @@ class App:
             if self._sandbox is not None:
                 self._sandbox.close()
                 self._sandbox = None
+            if self._post is not None:
+                self._post.close()
+                self._post = None
 
     def _lock(self, key: str) -> threading.Lock:
         with self._locks_guard:
@@ -177,11 +198,9 @@ class App:
         if good:
             if progress:
                 progress(0.5, "running default checks")
-            try:
-                report = _default_report(scene)
-            except Exception:  # a checker bug must not lose the program's result
-                log.exception("default checks crashed; storing the version without a report")
             files["scene.adsl"] = scene.to_bytes()
+            digest = _content_digest(files["scene.adsl"])
+            report = self._default_report(digest, scene_bytes=files["scene.adsl"])
             if report is not None:
                 files["report.json"] = json.dumps(report, indent=1)
         layers = list(getattr(result, "layers", []) or [])
@@ -198,7 +217,7 @@ class App:
         if good:
             self._remember(rec.asset_id, rec.version, scene)
             with self._scenes_lock:  # the bytes are in hand: no need to read the file back to hash it
-                _bounded_put(self._digests, (rec.asset_id, rec.version), _content_digest(files["scene.adsl"]))
+                _bounded_put(self._digests, (rec.asset_id, rec.version), digest)
         return Execution(rec, error, result.stdout or "", float(result.seconds or 0.0),
                          scene if good else None, report, layers)
 
@@ -244,21 +263,40 @@ class App:
             return scene
 
     def _remember(self, asset_id: str, version: int, scene: Scene) -> None:
-        """Keep decoded scenes, newest last, within a count and a triangle budget."""
+        """Keep decoded scenes, newest last, within a count and a byte budget."""
         with self._scenes_lock:
             self._scenes[(asset_id, version)] = scene
             self._scenes.move_to_end((asset_id, version))
             while len(self._scenes) > 1 and (
                 len(self._scenes) > SCENE_CACHE_COUNT
-                or sum(s.triangle_count for s in self._scenes.values()) > SCENE_CACHE_TRIANGLES
+                or sum(map(_scene_bytes, self._scenes.values())) > SCENE_CACHE_BYTES
             ):
                 self._scenes.popitem(last=False)
+
+    def _scene_file(self, rec: VersionRecord) -> dict:
+        """How a worker finds a stored version's scene: its digest and file."""
+        return dict(digest=self._scene_digest(rec.asset_id, rec.version),
+                    scene_path=self.store.artifact_path(rec.asset_id, rec.version, "scene.adsl"))
+
+    def _default_report(self, digest: str, *, scene_bytes: bytes = b"", scene_path: Path | None = None) -> dict | None:
+        """The default checks' report, from a worker; a stopped worker yields a failed report saying why."""
+        from adsl_mcp.postpool import PostProcessFailed
+
+        try:
+            return self.post.call("default_checks", digest=digest, scene_bytes=scene_bytes, scene_path=scene_path)
+        except PostProcessFailed as exc:
+            return _unfinished_report(str(exc))
+        except Exception:  # a checker bug must not lose the program's result
+            log.exception("default checks crashed; storing the version without a report")
+            return None
 
     def report(self, asset_id: str, version: int | None = None) -> dict:
         rec = self.ok_version(asset_id, version)
         data = self.store.read_json(rec.asset_id, rec.version, "report.json")
         if data is None:  # stored by an older build, or the checker crashed then
-            data = _default_report(self.scene(rec.asset_id, rec.version))
+            data = self._default_report(**self._scene_file(rec))
+            if data is None:
+                raise UserError("the default checks failed on this version (see the server log)")
             self.store.write_artifact(rec.asset_id, rec.version, "report.json", json.dumps(data, indent=1))
         return data
 
@@ -284,20 +322,18 @@ class App:
         meta_path = folder / "meta.json"
         with self._lock(f"render:{rec.asset_id}:{rec.version}:{key}"):
             meta = json.loads(meta_path.read_text()) if meta_path.exists() else None
-            fresh = None  # the RenderedViews when rendered now (saves decoding the PNGs again)
             content = None if meta else (self._scene_digest(rec.asset_id, rec.version), key)
             if meta is None:
                 meta = self._reuse_render(content, folder)
             if meta is None:
-                fresh = _render(scene, folder, views=views, elevation=float(elevation), size=size, mode=mode,
-                                joint_values=joint_values or None, highlight=highlight or None, frame=frame or None)
-                legend = getattr(fresh, "legend", None)
-                meta = {"azimuths": [float(a) for a in fresh.azimuths], "count": len(fresh.images),
-                        "legend": {k: [int(c) for c in rgb] for k, rgb in legend.items()} if legend else None}
+                meta = self.post.call("render", **self._scene_file(rec), folder=str(folder), composite=composite,
+                                      params=dict(views=views, elevation=float(elevation), size=size, mode=mode,
+                                                  joint_values=joint_values or None, highlight=highlight or None,
+                                                  frame=frame or None))
                 atomic_write(meta_path, json.dumps(meta))
             comp = folder / "composite.png"
-            if composite and not comp.exists():
-                atomic_write(comp, _composite_png(fresh, folder, meta["count"], meta.get("legend")))
+            if composite and not comp.exists():  # views rendered earlier without one: from our own PNGs
+                atomic_write(comp, composite_png(None, folder, meta["count"], meta.get("legend")))
             if content is not None:
                 with self._scenes_lock:
                     _bounded_put(self._rendered, content, folder)
@@ -347,14 +383,11 @@ class App:
     def check(self, asset_id: str, constraints: list[dict], version: int | None = None,
               defaults: bool = False) -> dict:
         rec = self.ok_version(asset_id, version)
-        from adsl.checks import check_constraints
-
         try:
-            report = check_constraints(self.scene(rec.asset_id, rec.version), constraints, defaults=defaults)
-        except AdslError as exc:  # anything else raised by a checker is a bug: an internal error
-            raise UserError(f"constraints are invalid: {exc}. See the constraint vocabulary in the "
-                            "check_constraints description (or adsl://docs/reference).") from exc
-        return report.model_dump(mode="json")
+            constraints = json.loads(json.dumps(constraints, default=_plain))
+        except (TypeError, ValueError) as exc:
+            raise UserError(f"constraints are invalid: {exc}. Pass a list of constraint objects (JSON).") from exc
+        return self.post.call("check", **self._scene_file(rec), constraints=constraints, defaults=bool(defaults))
 
     # -- exports -------------------------------------------------------------
     def export(self, asset_id: str, fmt: str, version: int | None = None, collision: str = "auto") -> Exported:
@@ -370,46 +403,26 @@ class App:
         rec = self.ok_version(asset_id, version)
         exports = self.store.artifact_path(rec.asset_id, rec.version, "exports")
         lock = f"export:{rec.asset_id}:{rec.version}:{fmt}:{collision}"
-        with self._lock(lock), _refusals_as_user_errors(f"export {fmt}"):
+        with self._lock(lock):
             if fmt in BUNDLE_FORMATS:
                 main = BUNDLE_FORMATS[fmt]
                 root = exports / (fmt if collision == "auto" else f"{fmt}-{collision}")
                 if not (root / main).exists():
-                    self._export_dir(rec, root, main, collision)
+                    self._export(rec, fmt, root, main=main, collision=collision)
                 files = sorted(p for p in root.rglob("*") if p.is_file())
                 # the main file first, then its sidecar JSON beside it, then the meshes
                 files.sort(key=lambda p: (p.name != main, p.parent != root))
                 return Exported(fmt, files, root)
             target = exports / f"scene.{fmt}"
             if not target.exists():
-                self._export_file(rec, target)
+                self._export(rec, fmt, target)
             # OBJ colours live in a material library written beside it.
             companions = [target.with_suffix(".mtl")] if fmt == "obj" else []
             return Exported(fmt, [target, *(p for p in companions if p.exists())], exports)
 
-    def _export_file(self, rec: VersionRecord, target: Path) -> None:
-        from adsl.export import export_glb, export_mesh
-
-        # The exporters write atomically themselves (temp file + rename), and
-        # an OBJ must keep its own name so its .mtl reference stays valid.
-        target.parent.mkdir(parents=True, exist_ok=True)
-        scene = self.scene(rec.asset_id, rec.version)
-        (export_glb if target.suffix == ".glb" else export_mesh)(scene, target)
-
-    def _export_dir(self, rec: VersionRecord, root: Path, main: str, collision: str) -> None:
-        from adsl.export import export_mjcf, export_urdf
-
-        root.parent.mkdir(parents=True, exist_ok=True)
-        tmp = Path(tempfile.mkdtemp(dir=root.parent, prefix=f".{root.name}-"))
-        try:
-            writer = export_urdf if main.endswith(".urdf") else export_mjcf
-            writer(self.scene(rec.asset_id, rec.version), tmp / main, collision=collision)
-            if root.exists():  # a half-made directory from a killed process
-                shutil.rmtree(root)
-            os.replace(tmp, root)
-        finally:
-            if tmp.exists():
-                shutil.rmtree(tmp, ignore_errors=True)
+    def _export(self, rec: VersionRecord, fmt: str, target: Path, **options: str) -> None:
+        """Write the export in a worker, atomically (a file, or a bundle directory)."""
+        self.post.call("export", **self._scene_file(rec), format=fmt, target=str(target), options=options)
 
 
 def _bounded_put(table: dict, key: Any, value: Any, limit: int = DIGEST_CACHE_COUNT) -> None:
@@ -436,54 +449,25 @@ def _link_or_copy(src: Path, dst: Path) -> None:
     os.replace(tmp, dst)
 
 
-def _render(scene: Scene, folder: Path, **params: Any):
-    """Render views and write them as ``folder/<i>.png``; returns the RenderedViews."""
-    from adsl.render import render_views, to_png
-
-    try:
-        out = render_views(scene, **params)
-    except AdslError as exc:  # bad selector, mode clash, empty scene; no EGL here
-        raise UserError(str(exc)) from exc
-    for i, image in enumerate(out.images):
-        atomic_write(folder / f"{i}.png", to_png(image))
-    return out
+def _scene_bytes(scene: Scene) -> int:
+    return sum(p.vertices.nbytes + p.faces.nbytes for p in scene.parts)
 
 
-def _composite_png(fresh: Any, folder: Path, count: int, legend: dict | None = None) -> bytes:
-    """One labelled grid of the views (parts mode: with the parts' key), scaled to at most
-    MAX_COMPOSITE pixels."""
-    import numpy as np
-    from PIL import Image as PILImage
-
-    from adsl.render import compose_grid, to_png
-
-    if fresh is not None:
-        grid = compose_grid(fresh)
-    else:
-        grid = compose_grid([np.asarray(PILImage.open(folder / f"{i}.png").convert("RGB")) for i in range(count)],
-                            legend=legend)
-    scale = MAX_COMPOSITE / max(grid.shape[:2])
-    if scale < 1:  # keep the image a model sees within sane pixel and byte budgets
-        size = (round(grid.shape[1] * scale), round(grid.shape[0] * scale))
-        grid = np.asarray(PILImage.fromarray(grid).resize(size, PILImage.LANCZOS))
-    return to_png(grid)
+def _plain(value: Any) -> Any:
+    """JSON form of a constraint model (the CLI and agents may pass pydantic objects)."""
+    if hasattr(value, "model_dump"):
+        return value.model_dump(mode="json", exclude_none=True)
+    raise TypeError(f"{type(value).__name__} is not a constraint object")
 
 
-@contextmanager
-def _refusals_as_user_errors(what: str) -> Iterator[None]:
-    """Exporters raise an AdslError for assets they cannot write (e.g. no geometry): the caller's to fix."""
-    try:
-        yield
-    except UserError:
-        raise
-    except AdslError as exc:
-        raise UserError(f"{what}: {exc}") from exc
+def _unfinished_report(why: str) -> dict:
+    """A failed report for default checks that were stopped: nothing unchecked passes."""
+    from adsl.checks.schema import Report, Verdict
 
-
-def _default_report(scene: Scene) -> dict:
-    from adsl.checks import default_checks
-
-    return default_checks(scene).model_dump(mode="json")
+    return Report.from_verdicts([Verdict(
+        id="default:unfinished", kind="budget", passed=False, severity="error", message=why,
+        hint="The program ran; only its checks were stopped. Simplify the scene and run it again.",
+    )]).model_dump(mode="json")
 
 
 def _error_info(error: Any) -> ErrorInfo:

@@ -8,7 +8,12 @@ load too). Prints latency percentiles and checks that every call succeeded
 and every version was stored exactly once.
 
     python bench/bench_server_load.py [--clients 8] [--calls 25] [--render] [--workers N]
-                                      [--servers 2 --shared-asset]
+                                      [--post-workers N] [--servers 2 --shared-asset]
+    python bench/bench_server_load.py --render --scaling 1,2   # the same load per pool size
+
+``--post-workers N`` sizes the pool of post-processing workers (default checks,
+renders) per server; ``--scaling`` repeats the run for each listed pool size,
+so the render-on throughput can be compared as the pool grows.
 
 ``--servers N`` starts N server processes on one workspace (clients spread
 round-robin); ``--shared-asset`` makes every client add versions to one
@@ -49,11 +54,13 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
-def start_server(port: int, workspace: str, workers: int | None) -> subprocess.Popen:
+def start_server(port: int, workspace: str, workers: int | None, post_workers: int | None = None) -> subprocess.Popen:
     cmd = [sys.executable, "-m", "adsl_mcp", "--transport", "http", "--port", str(port), "--workspace", workspace]
     if workers:
         cmd += ["--workers", str(workers)]
     env = dict(os.environ, PYTHONPATH=str(ROOT))
+    if post_workers:
+        env["ADSL_MCP_POST_WORKERS"] = str(post_workers)
     proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     url = f"http://127.0.0.1:{port}/mcp"
     deadline = time.time() + 90
@@ -119,15 +126,23 @@ def main() -> int:
     p.add_argument("--workers", type=int, default=None, help="sandbox workers per server (default: one per CPU)")
     p.add_argument("--servers", type=int, default=1, help="server processes sharing one workspace")
     p.add_argument("--shared-asset", action="store_true", help="all clients add versions to one asset")
+    p.add_argument("--post-workers", type=int, default=None,
+                   help="post-processing workers per server (default: one per CPU)")
+    p.add_argument("--scaling", default=None, help="comma-separated pool sizes: one run per size")
     args = p.parse_args()
     warnings.filterwarnings("ignore")
+    sizes = [int(n) for n in args.scaling.split(",")] if args.scaling else [args.post_workers]
+    return max(one_load(args, size) for size in sizes)
+
+
+def one_load(args, post_workers: int | None) -> int:
     with tempfile.TemporaryDirectory(prefix="adsl-bench-") as workspace:
         ports = [free_port() for _ in range(args.servers)]
-        servers = [start_server(port, workspace, args.workers) for port in ports]
+        servers = [start_server(port, workspace, args.workers, post_workers) for port in ports]
         try:
             urls = [f"http://127.0.0.1:{port}/mcp" for port in ports]
-            for url in urls:  # warm-up: sandbox zygote, renderer
-                _, _, warm, _ = anyio.run(run, [url], 1, 1, args.render)
+            for url in urls:  # warm-up: sandbox zygote, post-processing workers, renderer
+                _, _, warm, _ = anyio.run(run, [url], max(1, post_workers or 1), 1, args.render)
             shared = warm[0][0] if args.shared_asset and warm else None
             latencies, errors, ids, wall = anyio.run(run, urls, args.clients, args.calls, args.render, shared)
         finally:
@@ -140,9 +155,10 @@ def main() -> int:
             per_asset.setdefault(asset_id, []).append(version)
         first = {a: (2 if a == shared else 1) for a in per_asset}  # the shared asset's v1 is the warm-up
         gaps = [a for a, v in per_asset.items() if sorted(v) != list(range(first[a], first[a] + len(v)))]
+    pool = post_workers or os.cpu_count()
     print(f"adsl-mcp HTTP load: {args.clients} clients x {args.calls} run_program calls on {args.servers} "
           f"server(s){', one shared asset' if shared else ''} (render={'on' if args.render else 'off'}, "
-          f"{os.cpu_count()} CPUs)")
+          f"{pool} post-processing workers, {os.cpu_count()} CPUs)")
     print(f"{'calls':>6} {'errors':>6} {'p50 ms':>8} {'p95 ms':>8} {'max ms':>8} {'mean ms':>8} {'calls/s':>8}")
     if latencies:
         p50, p95 = percentile(latencies, 50) * 1e3, percentile(latencies, 95) * 1e3

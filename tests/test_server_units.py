@@ -75,7 +75,7 @@ def test_anchors_lie_on_the_box_faces(lo, size):
         assert np.allclose(point[others], ((lo + hi) / 2)[others], atol=1e-4)
 
 
-def test_scene_cache_respects_its_triangle_budget(tmp_path, monkeypatch):
+def test_scene_cache_respects_its_byte_budget(tmp_path, monkeypatch):
     import trimesh
 
     from adsl.scene import Scene
@@ -83,11 +83,11 @@ def test_scene_cache_respects_its_triangle_budget(tmp_path, monkeypatch):
     from adsl_mcp.app import App
     from adsl_mcp.config import ServerConfig
 
-    monkeypatch.setattr(app_module, "SCENE_CACHE_TRIANGLES", 30)
+    monkeypatch.setattr(app_module, "SCENE_CACHE_BYTES", 1000)
     app = App(ServerConfig(workspace=tmp_path))
-    box = Scene.from_meshes({"box": trimesh.creation.box()})  # 12 triangles
+    box = Scene.from_meshes({"box": trimesh.creation.box()})  # 8 vertices + 12 triangles: 480 bytes
     for v in range(1, 5):
         app._remember("a", v, box)
-    assert list(app._scenes) == [("a", 3), ("a", 4)]  # 24 triangles fit, 36 would not
+    assert list(app._scenes) == [("a", 3), ("a", 4)]  # 960 bytes fit, 1440 would not
     app._remember("big", 1, Scene.from_meshes({"s": trimesh.creation.icosphere(3)}))
     assert list(app._scenes) == [("big", 1)]  # the newest always stays
