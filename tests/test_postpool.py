@@ -128,7 +128,7 @@ def test_out_of_memory_is_a_clear_error():
         ball = trimesh.creation.icosphere(subdivisions=7)  # 328k triangles
         big = Scene.from_meshes({f"s{i}": ball.copy().apply_translation((i * 0.5, 0, 1)) for i in range(6)})
         digest, data = _bytes(big)
-        with pytest.raises(PostProcessFailed, match="ran out of memory|crashed|exited"):
+        with pytest.raises(PostProcessFailed, match=r"ran out of memory \(limit 400 MiB per worker\)|crashed"):
             pool.call("default_checks", digest=digest, scene_bytes=data)
         digest, data = _bytes(_box())
         assert pool.call("default_checks", digest=digest, scene_bytes=data)["passed"]
@@ -137,7 +137,7 @@ def test_out_of_memory_is_a_clear_error():
 
 
 def test_two_calls_run_at_once_on_two_workers(pool):
-    digest, data = _bytes(_pile(30))
+    digest, data = _bytes(_pile(8))  # well within the checks' own time budget: both reports agree
     results = []
     threads = [threading.Thread(target=lambda: results.append(
         pool.call("default_checks", digest=digest, scene_bytes=data))) for _ in range(2)]
