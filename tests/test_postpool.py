@@ -137,7 +137,7 @@ def test_out_of_memory_is_a_clear_error():
 
 
 def test_two_calls_run_at_once_on_two_workers(pool):
-    digest, data = _bytes(_pile(8))  # well within the checks' own time budget: both reports agree
+    digest, data = _bytes(_box())  # far within the checks' own time budget: both reports agree
     results = []
     threads = [threading.Thread(target=lambda: results.append(
         pool.call("default_checks", digest=digest, scene_bytes=data))) for _ in range(2)]
