@@ -29,7 +29,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from adsl_mcp.errors import UserError
-from adsl_mcp.postwork import read_frame, write_frame
+from adsl_mcp.postwork import OUT_OF_MEMORY_STATUS, read_frame, write_frame
 
 log = logging.getLogger("adsl_mcp.postpool")
 
@@ -203,6 +203,8 @@ class PostPool:
         except (EOFError, OSError, ValueError):
             why = self._death(worker)
             self._replace(worker, why)
+            if why == f"exited with status {OUT_OF_MEMORY_STATUS}":
+                raise PostProcessFailed(op, self._memory_message(op)) from None
             raise PostProcessFailed(op, f"{STEP_NAMES[op]} failed: the worker process {why}; {SIMPLER}. "
                                     "The server is unaffected.") from None
         finally:
@@ -218,13 +220,15 @@ class PostPool:
         message = str(reply.get("message", ""))[:4000]
         if kind == "memory":
             self._replace(worker, "ran out of memory")
-            raise PostProcessFailed(op, f"{STEP_NAMES[op]} ran out of memory (limit {self.memory >> 20} MiB per "
-                                    f"worker); {SIMPLER}.")
+            raise PostProcessFailed(op, self._memory_message(op))
         self._release(worker)
         if kind == "user":
             raise UserError(message)
         # A bug in a checker, renderer or exporter: an internal error, not the caller's to fix.
         raise RuntimeError(f"{STEP_NAMES[op]} failed inside the post-processing worker: {message}")
+
+    def _memory_message(self, op: str) -> str:
+        return f"{STEP_NAMES[op]} ran out of memory (limit {self.memory >> 20} MiB per worker); {SIMPLER}."
 
     def _replace(self, worker: _Worker, why: str) -> None:
         log.warning("post-processing worker %s %s; replacing it", worker.proc.pid, why)

@@ -200,12 +200,17 @@ def _preload() -> None:
     threading.Thread(target=warm_gl, name="adsl-gl-warm-up", daemon=True).start()
 
 
+OUT_OF_MEMORY_STATUS = 3  # the exit status that says so, should even the reply fail
+_OOM_BODY = json.dumps({"ok": False, "kind": "memory", "message": "ran out of memory"}).encode()
+_OOM_FRAME = _JSON_LEN.pack(len(_OOM_BODY)) + _OOM_BODY + _PAYLOAD_LEN.pack(0)  # built now: no allocation later
+
+
 def _out_of_memory(reply_fd: int) -> None:
     """State after a failed allocation is not to be trusted: answer, then leave to be replaced."""
     try:
-        write_frame(reply_fd, {"ok": False, "kind": "memory", "message": "ran out of memory"})
+        os.write(reply_fd, _OOM_FRAME)
     finally:
-        os._exit(3)
+        os._exit(OUT_OF_MEMORY_STATUS)
 
 
 def main() -> None:
