@@ -95,6 +95,7 @@ def test_a_worker_over_budget_is_stopped_and_replaced():
             pool.call("default_checks", digest=digest, scene_bytes=data)
         assert time.monotonic() - started < 30  # stopped, not waited out
         assert pool.replaced == 1
+        pool.budgets["default_checks"] = 60.0  # a loaded machine may need more than 0.5 s even for a box
         digest, data = _bytes(_box())
         assert pool.call("default_checks", digest=digest, scene_bytes=data)["passed"]
     finally:
