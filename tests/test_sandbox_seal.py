@@ -37,13 +37,8 @@ def in_sealed_child(checks) -> dict:
 
     def child() -> dict:
         seal.parent_death_signal()
-        seal.isolate_network()
-        if os.geteuid() == 0:
-            seal.drop_root()
-        seal.set_rlimits(memory=1 << 30, cpu_seconds=5)
-        seal.enforce_landlock(ruleset)
-        seal.load_seccomp(bpf)
-        return checks()
+        layers = zygote._establish(ruleset, bpf, memory=1 << 30, cpu_seconds=5, unsafe=False)  # the real order
+        return dict(checks(), layers=layers)
 
     data = zygote.in_forked_child(child)
     ruleset.close()
@@ -90,9 +85,56 @@ def _layer_checks() -> dict:
         "raise_limit": attempt(lambda: resource.setrlimit(resource.RLIMIT_AS, (-1, -1))),
         "undo_pdeathsig": attempt(lambda: _prctl(1, 0)),
         "make_dumpable": attempt(lambda: _prctl(4, 1)),
+        "wx_flip": attempt(_flip_to_executable),
+        "sysv_shm": attempt(lambda: _libc_call("shmget", 0, 4096, 0o1600)),
+        "sched_parent": attempt(lambda: os.sched_setscheduler(parent, os.SCHED_IDLE, os.sched_param(0))),
+        "renice_parent": attempt(lambda: os.setpriority(os.PRIO_PROCESS, parent, 19)),
+        "renice_my_user": attempt(lambda: os.setpriority(os.PRIO_USER, 0, 19)),
+        "pin_parent": attempt(lambda: os.sched_setaffinity(parent, {0})),
+        "signal_owner": attempt(lambda: __import__("fcntl").fcntl(0, 8, parent)),  # F_SETOWN
+        "threads_started": _thread_bomb(seal.THREADS_PER_RUN + 50),
         "uid": os.getuid(),
         "limits": [list(resource.getrlimit(k)) for k in LIMITS],
     }
+
+
+def _libc_call(name: str, *args) -> int:
+    import ctypes
+
+    libc = ctypes.CDLL(None, use_errno=True)
+    result = getattr(libc, name)(*args)
+    if result == -1:
+        raise OSError(ctypes.get_errno(), name)
+    return result
+
+
+def _flip_to_executable() -> None:
+    """Write into fresh memory, then ask for it to become executable."""
+    import ctypes
+
+    buf = mmap.mmap(-1, 4096, prot=mmap.PROT_READ | mmap.PROT_WRITE)
+    buf.write(b"\xc3")  # ret
+    address = ctypes.addressof(ctypes.c_char.from_buffer(buf))
+    _libc_call("mprotect", ctypes.c_void_p(address), 4096, mmap.PROT_READ | mmap.PROT_EXEC)
+
+
+def _thread_bomb(n: int) -> int:
+    threading.stack_size(64 * 1024)  # small stacks: the address-space limit alone would stop few of them
+    stop = threading.Event()
+    started = 0
+    threads = []
+    for _ in range(n):
+        t = threading.Thread(target=stop.wait, daemon=True)
+        try:
+            t.start()
+        except RuntimeError:  # "can't start new thread"
+            break
+        threads.append(t)
+        started += 1
+    stop.set()
+    for t in threads:
+        t.join()
+    return started
 
 
 def test_each_layer_denies_what_it_should():
@@ -120,12 +162,24 @@ def test_each_layer_denies_what_it_should():
         "raise_limit": "ValueError: not allowed to raise maximum limit",  # how Python reports EPERM
         "undo_pdeathsig": "Operation not permitted",
         "make_dumpable": "Operation not permitted",
+        "wx_flip": "Operation not permitted",
+        "sysv_shm": "Operation not permitted",
+        "sched_parent": "Operation not permitted",
+        "renice_parent": "Operation not permitted",
+        "renice_my_user": "Operation not permitted",
+        "pin_parent": "Operation not permitted",
+        "signal_owner": "Operation not permitted",
+        "threads_started": got["threads_started"],
+        "layers": got["layers"],
         "uid": got["uid"],
         # address space, data, CPU seconds (SIGXCPU at 5, SIGKILL at 6), files, file size, core
         "limits": [[1 << 30] * 2, [1 << 30] * 2, [5, 6], [64, 64], [0, 0], [0, 0]],
     }
     assert got["uid"] != 0
     assert not os.path.exists("/tmp/adsl-seal-test")
+    assert "ipcns" in got["layers"], got["layers"]
+    if "thread-limit" in got["layers"]:  # a user namespace of its own counts only this run's threads
+        assert got["threads_started"] < seal.THREADS_PER_RUN, got["threads_started"]
 
 
 def test_without_bubblewrap_every_child_drops_root_itself():

@@ -22,9 +22,18 @@ _PR_SET_PDEATHSIG = 1
 _PR_SET_DUMPABLE = 4
 _CLONE_NEWUSER = 0x10000000
 _CLONE_NEWNET = 0x40000000
+_CLONE_NEWIPC = 0x08000000
 _CLONE_THREAD = 0x00010000
+_PROT_EXEC = 0x4
 _PROT_WRITE_EXEC = 0x2 | 0x4
 _TIOCSTI = 0x5412
+# fcntl commands that aim signals or leases at other processes, or watch directories
+_F_SETOWN, _F_SETSIG, _F_SETOWN_EX, _F_SETLEASE, _F_NOTIFY = 8, 10, 15, 1024, 1026
+_IOPRIO_WHO_PROCESS = 1
+THREADS_PER_RUN = max(64, 2 * (os.cpu_count() or 1) + 16)  # RLIMIT_NPROC inside the child's user namespace
+# Syscalls newer than some libseccomp builds know by name: their (asm-generic, every
+# architecture) numbers. statmount/listmount expose the host mount table.
+_NEW_SYSCALLS = {"statmount": 457, "listmount": 458, "open_tree_attr": 467}
 
 _libc = ctypes.CDLL(None, use_errno=True)
 
@@ -115,6 +124,37 @@ DENIED_SYSCALLS = (
     "migrate_pages",
     "move_pages",
     "mbind",
+    # SysV IPC: segments and queues outlive the run (a private IPC namespace is set up too)
+    "shmget",
+    "shmat",
+    "shmdt",
+    "shmctl",
+    "semget",
+    "semop",
+    "semtimedop",
+    "semctl",
+    "msgget",
+    "msgsnd",
+    "msgrcv",
+    "msgctl",
+    "mq_open",
+    "mq_unlink",
+    "mq_timedsend",
+    "mq_timedreceive",
+    "mq_notify",
+    "mq_getsetattr",
+    # executable memory from written data, and other rarely needed kernel surface
+    "memfd_create",
+    "memfd_secret",
+    "modify_ldt",
+    "io_setup",
+    "io_submit",
+    "io_pgetevents",
+    "remap_file_pages",
+    "ioprio_get",
+    "statmount",
+    "listmount",
+    "open_tree_attr",
 )
 
 
@@ -172,10 +212,54 @@ def parent_death_signal() -> None:
     os.setsid()
 
 
-def isolate_network() -> bool:
-    """Private, empty network namespace (needs a user namespace unless root)."""
-    flags = _CLONE_NEWNET if os.geteuid() == 0 else _CLONE_NEWUSER | _CLONE_NEWNET
-    return _libc.unshare(flags) == 0
+def isolate_namespaces() -> list[str]:
+    """Private, empty network and IPC namespaces (needs a user namespace unless
+    root); returns the layers set up ("netns", "ipcns")."""
+    flags = _CLONE_NEWNET | _CLONE_NEWIPC
+    if os.geteuid() != 0:
+        flags |= _CLONE_NEWUSER
+    if _libc.unshare(flags) == 0:
+        return ["netns", "ipcns"]
+    if _libc.unshare(flags & ~_CLONE_NEWNET) == 0:  # some hosts refuse network namespaces only
+        return ["ipcns"]
+    return ["netns"] if _libc.unshare(flags & ~_CLONE_NEWIPC) == 0 else []
+
+
+def own_user_namespace() -> bool:
+    """After dropping root: a user namespace of the child's own, so that
+    RLIMIT_NPROC counts this run's threads only (rlimit counters are per user
+    namespace), then every capability held in it dropped."""
+    if _libc.unshare(_CLONE_NEWUSER) != 0:
+        return False
+    drop_capabilities()
+    return True
+
+
+class _CapHeader(ctypes.Structure):
+    _fields_ = [("version", ctypes.c_uint32), ("pid", ctypes.c_int)]
+
+
+class _CapData(ctypes.Structure):
+    _fields_ = [("effective", ctypes.c_uint32), ("permitted", ctypes.c_uint32), ("inheritable", ctypes.c_uint32)]
+
+
+def drop_capabilities() -> None:
+    """Empty effective, permitted and inheritable sets (the ones a new user
+    namespace grants its creator)."""
+    header = _CapHeader(0x20080522, 0)  # _LINUX_CAPABILITY_VERSION_3
+    data = (_CapData * 2)()
+    if _libc.capset(ctypes.byref(header), data) != 0:
+        raise SealError(f"cannot drop capabilities: {os.strerror(ctypes.get_errno())}")
+
+
+def limit_threads() -> bool:
+    """Bound the threads of this run (RLIMIT_NPROC); meaningful only in a user
+    namespace of its own, since the count is per user and namespace."""
+    try:
+        resource.setrlimit(resource.RLIMIT_NPROC, (THREADS_PER_RUN, THREADS_PER_RUN))
+    except (OSError, ValueError):
+        return False
+    return True
 
 
 def drop_root() -> None:
@@ -239,7 +323,9 @@ def compile_seccomp() -> bytes:
     takes ~10 ms per compile; a child only patches in its pid and loads it).
 
     Denies :data:`DENIED_SYSCALLS`, new processes (threads are fine), signals
-    to other processes and writable+executable memory."""
+    to other processes, writable+executable memory and making memory
+    executable later, scheduling or limits of other processes, and fcntl
+    commands that direct signals at others."""
     import pyseccomp as sc
 
     deny = sc.ERRNO(errno.EPERM)
@@ -248,13 +334,24 @@ def compile_seccomp() -> bytes:
         try:
             policy.add_rule(deny, name)
         except (OSError, ValueError, RuntimeError):
-            pass  # not a syscall on this architecture
+            if name in _NEW_SYSCALLS:  # unknown to this libseccomp by name
+                policy.add_rule(deny, _NEW_SYSCALLS[name])
+            # else: not a syscall on this architecture
     policy.add_rule(deny, "clone", sc.Arg(0, sc.MASKED_EQ, _CLONE_THREAD, 0))
     policy.add_rule(sc.ERRNO(errno.ENOSYS), "clone3")  # glibc falls back to clone
     for name in ("kill", "tgkill", "tkill", "rt_sigqueueinfo", "rt_tgsigqueueinfo"):
         policy.add_rule(deny, name, sc.Arg(0, sc.NE, _PID_PLACEHOLDER))
-    for name in ("mmap", "mprotect", "pkey_mprotect"):
-        policy.add_rule(deny, name, sc.Arg(2, sc.MASKED_EQ, _PROT_WRITE_EXEC, _PROT_WRITE_EXEC))
+    policy.add_rule(deny, "mmap", sc.Arg(2, sc.MASKED_EQ, _PROT_WRITE_EXEC, _PROT_WRITE_EXEC))
+    for name in ("mprotect", "pkey_mprotect"):  # no W->X flip: nothing becomes executable after loading
+        policy.add_rule(deny, name, sc.Arg(2, sc.MASKED_EQ, _PROT_EXEC, _PROT_EXEC))
+    # scheduling, priority and I/O priority of this process only (pid 0 = the caller)
+    for name in ("sched_setscheduler", "sched_setparam", "sched_setattr", "sched_setaffinity", "prlimit64"):
+        policy.add_rule(deny, name, sc.Arg(0, sc.NE, 0))
+    for name, self_which in (("setpriority", 0), ("ioprio_set", _IOPRIO_WHO_PROCESS)):
+        policy.add_rule(deny, name, sc.Arg(0, sc.NE, self_which))  # not a process group or user
+        policy.add_rule(deny, name, sc.Arg(1, sc.NE, 0))
+    for command in (_F_SETOWN, _F_SETSIG, _F_SETOWN_EX, _F_SETLEASE, _F_NOTIFY):
+        policy.add_rule(deny, "fcntl", sc.Arg(1, sc.EQ, command))
     policy.add_rule(deny, "ioctl", sc.Arg(1, sc.EQ, _TIOCSTI))
     policy.add_rule(deny, "prlimit64", sc.Arg(2, sc.NE, 0))  # reading limits is fine, setting is not
     # keep dying with the zygote and staying undumpable (no ptrace / /proc/pid/mem by our uid)

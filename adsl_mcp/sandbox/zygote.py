@@ -140,13 +140,20 @@ def _establish(ruleset, bpf, *, memory: int, cpu_seconds: int, unsafe: bool) -> 
     if unsafe:
         seal.set_rlimits(memory=memory, cpu_seconds=cpu_seconds)
         return layers + ["rlimits"]
-    if seal.isolate_network():
-        layers.append("netns")
+    in_user_ns = os.geteuid() != 0
+    layers += seal.isolate_namespaces()
     if os.geteuid() == 0:
         seal.drop_root()
         layers.append("drop-root")
+        in_user_ns = seal.own_user_namespace()
+    elif "netns" in layers or "ipcns" in layers:  # created with a user namespace: drop what it granted
+        seal.drop_capabilities()
+    else:
+        in_user_ns = False
     seal.set_rlimits(memory=memory, cpu_seconds=cpu_seconds)
     layers.append("rlimits")
+    if in_user_ns and seal.limit_threads():
+        layers.append("thread-limit")
     if ruleset is None:
         raise seal.SealError(
             _LANDLOCK_MISSING if seal.landlock_abi() == 0 else "the Landlock ruleset could not be built"

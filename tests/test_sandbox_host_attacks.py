@@ -1,0 +1,116 @@
+"""Hostile programs against the host and the next run, judged by effect:
+no SysV segment survives a run, no other process gets rescheduled, a thread
+bomb is capped, and written memory never becomes executable."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+
+import pytest
+from sandbox_helpers import BENIGN, REAL_OS, require_layers
+
+from adsl_mcp.sandbox import Sandbox, SandboxConfig, seal
+
+CTYPES = REAL_OS + "ctypes = real_import('ctypes')\nlibc = ctypes.CDLL(None, use_errno=True)\n"
+KEY = 0x5EC0DE16
+
+
+@pytest.fixture(scope="module")
+def sandbox():
+    # The OS layers alone: the Python guard would refuse ctypes before the kernel is asked.
+    with Sandbox(SandboxConfig(timeout=10, workers=1, python_guard=False)) as sb:
+        require_layers(sb)
+        yield sb
+
+
+def attack(sandbox, source: str):
+    result = sandbox.run(source)
+    after = sandbox.run(BENIGN)
+    assert after.ok, after.error
+    return result
+
+
+def _sysv_keys() -> set[int]:
+    keys = set()
+    for table in ("shm", "msg", "sem"):
+        try:
+            with open(f"/proc/sysvipc/{table}") as fh:
+                keys |= {int(line.split()[0]) for line in fh.readlines()[1:] if line.strip()}
+        except OSError:
+            pass
+    return keys
+
+
+def test_a_sysv_segment_does_not_outlive_the_run(sandbox):
+    create = CTYPES + (
+        f"shm = libc.shmget({KEY}, 4096, 0o1666)\nprint('shmget', shm, ctypes.get_errno())\n"
+        f"q = libc.msgget({KEY}, 0o1666)\nprint('msgget', q, ctypes.get_errno())\n"
+    )
+    first = attack(sandbox, create)
+    assert "shmget -1" in first.stdout and "msgget -1" in first.stdout, first.stdout
+    assert KEY not in _sysv_keys()  # nothing left in the host's IPC namespace
+    second = attack(sandbox, CTYPES + f"print('found', libc.shmget({KEY}, 0, 0))\n")
+    assert "found -1" in second.stdout, second.stdout
+
+
+@pytest.fixture()
+def victim():
+    """A process of the uid the sandbox child runs under outside its namespaces."""
+    as_nobody = {"user": seal.NOBODY, "group": seal.NOBODY} if os.geteuid() == 0 else {}
+    proc = subprocess.Popen(["sleep", "60"], **as_nobody)
+    yield proc.pid
+    proc.kill()
+    proc.wait()
+
+
+def test_no_sched_or_priority_change_on_another_pid(sandbox, victim):
+    src = CTYPES + (
+        "def tryit(name, f):\n    try:\n        f()\n        print(name, 'allowed')\n"
+        "    except OSError as e:\n        print(name, 'refused', e.errno)\n"
+        f"tryit('idle', lambda: os.sched_setscheduler({victim}, os.SCHED_IDLE, os.sched_param(0)))\n"
+        f"tryit('nice', lambda: os.setpriority(os.PRIO_PROCESS, {victim}, 19))\n"
+        "tryit('nice_user', lambda: os.setpriority(os.PRIO_USER, 0, 19))\n"
+        f"tryit('pin', lambda: os.sched_setaffinity({victim}, {{0}}))\n"
+        f"print('ioprio', libc.syscall(251, 1, {victim}, (3 << 13)))\n"  # ioprio_set(WHO_PROCESS, pid, IDLE)
+    )
+    before = os.sched_getscheduler(victim), os.getpriority(os.PRIO_PROCESS, victim), os.sched_getaffinity(victim)
+    r = attack(sandbox, src)
+    assert "allowed" not in r.stdout, r.stdout
+    assert "ioprio -1" in r.stdout, r.stdout
+    assert (os.sched_getscheduler(victim), os.getpriority(os.PRIO_PROCESS, victim),
+            os.sched_getaffinity(victim)) == before
+
+
+def test_a_thread_bomb_is_capped(sandbox):
+    src = REAL_OS + (
+        "threading = real_import('threading')\nthreading.stack_size(64 * 1024)\n"
+        "stop = threading.Event()\nn = 0\n"
+        "for _ in range(3000):\n    try:\n        threading.Thread(target=stop.wait, daemon=True).start()\n"
+        "    except RuntimeError:\n        break\n    n += 1\n"
+        "print('threads', n)\nstop.set()\n"
+    )
+    r = attack(sandbox, src)
+    started = int(r.stdout.split("threads")[1].split()[0])
+    if "thread-limit" not in r.layers:
+        pytest.skip("no user namespace of the child's own here, so RLIMIT_NPROC would count the whole uid")
+    assert started < seal.THREADS_PER_RUN, started
+
+
+def test_written_memory_never_becomes_executable(sandbox):
+    src = CTYPES + (
+        "mmap = real_import('mmap')\n"
+        "buf = mmap.mmap(-1, 4096, prot=mmap.PROT_READ | mmap.PROT_WRITE)\nbuf.write(b'\\xc3')\n"
+        "addr = ctypes.addressof(ctypes.c_char.from_buffer(buf))\n"
+        "print('mprotect', libc.mprotect(ctypes.c_void_p(addr), 4096, mmap.PROT_READ | mmap.PROT_EXEC),"
+        " ctypes.get_errno())\n"
+        "print('memfd', libc.memfd_create(b'x', 0), ctypes.get_errno())\n"
+    )
+    r = attack(sandbox, src)
+    assert "mprotect -1 1" in r.stdout, r.stdout  # EPERM
+    assert "memfd -1 1" in r.stdout, r.stdout  # no file to write code into and map executable
+
+
+def test_the_startup_probe_lists_the_new_layers(sandbox):
+    layers = sandbox.layers
+    assert "ipcns" in layers or "bubblewrap" in layers, layers
