@@ -15,6 +15,7 @@ from mcp import Client
 
 from adsl.checks import run as checks_run
 from adsl.errors import AdslError, DslArgumentError, JointError, RenderUnavailable, SelectorError
+from adsl_mcp.errors import UserError
 
 BOX = "from adsl import *\nscene = Cube((1, 1, 1), center=(0, 0, 0.5))\n"
 INCIDENT = re.compile(r"internal error [0-9a-f]{8} in check_constraints \(")
@@ -41,12 +42,27 @@ def _raising(exc: BaseException):
     return checker
 
 
+def _worker_reporting(app, monkeypatch, exc: BaseException) -> None:
+    """Checks run in a post-processing worker (adsl_mcp.postpool): make the
+    pool answer as it does when a checker raises ``exc`` there."""
+    from adsl_mcp.postwork import UserFacing
+
+    def call(op, **kwargs):
+        if isinstance(exc, AdslError):
+            raise UserError(str(UserFacing(f"constraints are invalid: {exc}")))
+        raise RuntimeError(f"check_constraints failed inside the post-processing worker: "
+                           f"{type(exc).__name__}: {exc}")
+
+    monkeypatch.setattr(app.post, "call", call)
+
+
 @pytest.mark.parametrize("bug", [ZeroDivisionError("division by zero"), ValueError("a numpy shape bug"),
                                  KeyError("verdict"), TypeError("unsupported operand")],
                          ids=["ZeroDivisionError", "ValueError", "KeyError", "TypeError"])
 async def test_a_checker_bug_reaches_the_client_as_an_internal_error_with_an_incident_id(
-        server, box, monkeypatch, bug):
+        server, app, box, monkeypatch, bug):
     monkeypatch.setitem(checks_run.CHECKERS, "exists", _raising(bug))
+    _worker_reporting(app, monkeypatch, bug)
     is_error, text = await _check(server, box)
     assert is_error
     assert INCIDENT.search(text), text
@@ -54,8 +70,9 @@ async def test_a_checker_bug_reaches_the_client_as_an_internal_error_with_an_inc
     assert "constraints are invalid" not in text
 
 
-async def test_an_adsl_error_from_a_checker_is_the_callers_to_fix(server, box, monkeypatch):
+async def test_an_adsl_error_from_a_checker_is_the_callers_to_fix(server, app, box, monkeypatch):
     monkeypatch.setitem(checks_run.CHECKERS, "exists", _raising(DslArgumentError("exists: part must be a path")))
+    _worker_reporting(app, monkeypatch, DslArgumentError("exists: part must be a path"))
     is_error, text = await _check(server, box)
     assert is_error
     assert "constraints are invalid: exists: part must be a path" in text
