@@ -153,6 +153,9 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--unsafe-no-sandbox", action="store_true",
                    help="DANGEROUS: run programs without the OS isolation layers (Landlock, seccomp, dropped "
                         "privileges, no network); only for trusted programs on a single-user machine")
+    p.add_argument("--check-sandbox", action="store_true",
+                   help="print the isolation layers every program gets on this machine, run a trial program, "
+                        "and exit (status 1 when the sandbox is incomplete)")
     p.add_argument("--log-level", default="warning", choices=["debug", "info", "warning", "error"],
                    help="stderr log level (default warning)")
     p.add_argument("--claude-desktop-config", action="store_true",
@@ -228,6 +231,15 @@ def main(argv: list[str] | None = None) -> None:
     problem = limits_problem(config)
     if problem:
         parser.error(f"invalid sandbox limit ({problem})")
+    if args.check_sandbox:
+        from adsl_mcp.app import sandbox_config
+        from adsl_mcp.sandbox import Sandbox
+        from adsl_mcp.sandbox.sandbox import check_report
+
+        with Sandbox(sandbox_config(config)) as sandbox:
+            ok, text = check_report(sandbox)
+        print(text)
+        sys.exit(0 if ok else 1)
     if args.transport == "http" and args.host in ("0.0.0.0", "::") and not args.allowed_host:
         log.warning("listening on %s, but only loopback Host headers are accepted; add --allowed-host "
                     "NAME:PORT for each name clients use (HTTP mode has no authentication)", args.host)

@@ -11,6 +11,7 @@ import threading
 import numpy as np
 import pytest
 import trimesh
+from external_tools import missing_tool
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
@@ -25,6 +26,20 @@ from adsl.scene import JointSpec, Link, Part, Scene
 SIZE = 128
 ROOT = str(__import__("pathlib").Path(__file__).resolve().parents[1])
 WHITE = np.array([255, 255, 255], dtype=np.uint8)
+
+
+@pytest.fixture(scope="module", autouse=True)
+def egl_driver():
+    """Skip (fail in CI) where no EGL driver can render, with the packages that provide one."""
+    from adsl.render import RenderUnavailable
+
+    tiny = Scene("probe", (Part("p", "base", np.eye(3, dtype=float).tolist() + [[0, 0, 0]],
+                                np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])),))
+    try:
+        render_views(tiny, views=1, size=16)
+    except RenderUnavailable as exc:
+        missing_tool(f"no EGL driver here ({str(exc)[:160]}); install Mesa's: "
+                     "sudo apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri libgles2")
 
 
 def box(extents, center):

@@ -137,7 +137,40 @@ def _thread_bomb(n: int) -> int:
     return started
 
 
+def _unreadable_reason() -> str | None:
+    """Why children that drop to nobody cannot read the interpreter here (root only)."""
+    if os.geteuid() != 0:
+        return None
+    blocked = seal.unreadable_paths(seal.library_paths())
+    if not blocked:
+        return None
+    return (f"the interpreter's files are not readable by uid {seal.NOBODY}, which sandboxed children run as: "
+            f"{blocked[0]}; the server warns at start-up. Use a Python outside root's private home, or let "
+            "others search the blocking directory (chmod o+x)")
+
+
+def test_unreadable_trees_are_named_with_what_blocks_them():
+    import shutil
+    import tempfile
+    from pathlib import Path
+
+    base = Path(tempfile.mkdtemp(prefix="adsl-perm-", dir="/tmp"))  # /tmp: searchable by everyone
+    try:
+        base.chmod(0o755)
+        private = base / "home"
+        (private / "lib").mkdir(parents=True)
+        private.chmod(0o700)
+        blocked = seal.unreadable_paths([str(private / "lib")], uid=12345, gid=12345)
+        private.chmod(0o755)
+        assert blocked == [f"{private / 'lib'} (blocked by {private}, mode 700)"]
+        assert seal.unreadable_paths([str(private / "lib")], uid=12345, gid=12345) == []
+    finally:
+        shutil.rmtree(base, ignore_errors=True)
+
+
 def test_each_layer_denies_what_it_should():
+    if (reason := _unreadable_reason()) is not None:
+        pytest.skip(reason)
     # Fork from a fresh interpreter: this pytest process may already own
     # threads (the renderer's GL thread) whose locks a forked child inherits.
     here = os.path.dirname(os.path.abspath(__file__))

@@ -61,7 +61,9 @@ class Sandbox:
                 if self.problems:
                     log.error("sandbox unavailable: %s", "; ".join(self.problems))
                 else:
-                    log.info("sandbox ready, layers: %s", ", ".join(self.layers))
+                    log.info("sandbox ready, layers: %s; %s", ", ".join(self.layers), landlock_features(info))
+                for warning in self.warnings:
+                    log.warning("sandbox: %s", warning)
                 for missing in info.get("missing", []):
                     log.debug("zygote could not preload %s", missing)
             return self._zygote
@@ -73,6 +75,26 @@ class Sandbox:
         if zygote is None:
             return []
         return ["supervisor", "zygote"] + [name for name in zygote.info.get("layers", []) if name != "process"]
+
+    @property
+    def warnings(self) -> list[str]:
+        """What works less well than it should here (the sandbox still runs)."""
+        out = []
+        info = self._zygote.info if self._zygote is not None else {}
+        layers = set(info.get("layers", []))
+        if "drop-root" in layers and "bubblewrap" not in layers:
+            from adsl_mcp.sandbox.seal import NOBODY, library_paths, unreadable_paths
+
+            blocked = unreadable_paths(library_paths())
+            if blocked:
+                out.append(f"the interpreter's files are not readable by uid {NOBODY}, which children run as: "
+                           f"{blocked[0]}; a program that imports a module the zygote did not preload will fail. "
+                           "Use a Python outside root's private home, or allow others to search that directory")
+        abi = int(info.get("landlock_abi") or 0)
+        if 0 < abi < 6:
+            out.append(f"Landlock ABI {abi} has no signal or abstract-socket scoping; seccomp still refuses "
+                       "signals, sockets and fcntl F_SETOWN towards other processes")
+        return out
 
     @property
     def problems(self) -> list[str]:
@@ -262,3 +284,26 @@ class Sandbox:
             message="the sandboxed process ended without a result (the sandbox worker restarted)",
             hint="run the program again; if this repeats, simplify it",
         )
+
+
+def landlock_features(info: dict) -> str:
+    """What the running kernel's Landlock enforces, by ABI version."""
+    abi = int(info.get("landlock_abi") or 0)
+    if abi <= 0:
+        return "Landlock unavailable"
+    features = ["filesystem"] + (["TCP bind/connect"] if abi >= 4 else []) + (
+        ["signal and abstract-socket scoping"] if abi >= 6 else [])
+    return f"Landlock ABI {abi}: {', '.join(features)}"
+
+
+def check_report(sandbox: Sandbox) -> tuple[bool, str]:
+    """``adsl-mcp --check-sandbox``: the layers every run gets here, and a trial run."""
+    from adsl_mcp.sandbox.seal import THREADS_PER_RUN
+
+    lines = [f"layers: {', '.join(sandbox.layers) or 'none'}", landlock_features(sandbox.info)]
+    if "thread-limit" in sandbox.layers:
+        lines.append(f"threads per run: at most {THREADS_PER_RUN} (RLIMIT_NPROC in the run's own user namespace)")
+    lines += [f"problem: {p}" for p in sandbox.problems] + [f"warning: {w}" for w in sandbox.warnings]
+    result = sandbox.run("from adsl import *\nscene = cube((1, 1, 1))\n", timeout=30)
+    lines.append("trial run: ok" if result.ok else f"trial run failed: {result.error}")
+    return result.ok and not sandbox.problems, "\n".join(lines)

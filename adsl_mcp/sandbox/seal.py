@@ -184,6 +184,29 @@ def library_paths() -> list[str]:
     return sorted(p for p in paths if os.path.exists(p))
 
 
+def unreadable_paths(paths: list[str], uid: int = NOBODY, gid: int = NOBODY) -> list[str]:
+    """Library paths that ``uid`` cannot reach through the file permissions
+    (a directory on the way without search permission for it, e.g. a Python
+    under root's 0700 home), each with the directory that blocks it."""
+    def allows(path: str, bits: int) -> bool:
+        st = os.stat(path)
+        shift = 6 if st.st_uid == uid else 3 if st.st_gid == gid else 0
+        return (st.st_mode >> shift) & bits == bits
+
+    blocked = []
+    for path in paths:
+        parts = os.path.abspath(path).split(os.sep)
+        for k in range(2, len(parts)):
+            ancestor = os.sep.join(parts[:k]) or os.sep
+            if not allows(ancestor, 0o1):
+                blocked.append(f"{path} (blocked by {ancestor}, mode {os.stat(ancestor).st_mode & 0o777:o})")
+                break
+        else:
+            if not allows(path, 0o5 if os.path.isdir(path) else 0o4):
+                blocked.append(f"{path} (mode {os.stat(path).st_mode & 0o777:o})")
+    return blocked
+
+
 def landlock_abi() -> int:
     try:
         import landlockpy
