@@ -250,7 +250,7 @@ def test_create_respects_the_concurrency_and_rate_limits(tmp_path):
         os.environ.update(env)
         try:
             job = Job(mode="create", out=str(out), formats=("glb",), max_rounds=2, llm_env=dict(env))
-            result = run_batch(job, load_items(prompts, "create"), LocalEngine(4, concurrency=2, rpm=6,
+            result = run_batch(job, load_items(prompts, "create"), LocalEngine(4, concurrency=2, rpm=4,
                                                                               rpm_window=2.0))
         finally:
             for k, v in old.items():
@@ -267,8 +267,10 @@ def test_create_respects_the_concurrency_and_rate_limits(tmp_path):
         running += step
         peak = max(peak, running)
     assert peak <= 2  # four workers asked at once; the gate never let a third in
+    # At most 4 starts per 2 s at the gate. The server sees each start a little later (the first call of a
+    # worker opens its connection), so count over 1.5 s: unthrottled, two streams of 0.5 s calls put 6 there.
     starts = [s for s, _ in spans]
-    assert all(sum(1 for t in starts if a <= t < a + 2.0 - 0.05) <= 6 for a in starts)  # rpm per window
+    assert max(sum(1 for t in starts if a <= t < a + 1.5) for a in starts) <= 4
 
 
 def test_rate_limits_are_retried_with_backoff_and_counted():
