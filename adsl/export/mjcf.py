@@ -30,8 +30,8 @@ from adsl.errors import ExportError
 from adsl.export._frames import fmt, quaternion_xyzw
 from adsl.export._io import output_path, publish_tree
 from adsl.export.collision import Geom
-from adsl.export.mesh import Piece, material_name, obj_and_mtl, stl_bytes
-from adsl.export.urdf import UrdfModel, dominant_color, mesh_paths, model_for, sidecar_json
+from adsl.export.mesh import material_name
+from adsl.export.urdf import UrdfModel, dominant_color, link_mesh_files, mesh_paths, model_for, sidecar_json
 from adsl.scene import DEFAULT_DENSITY
 
 __all__ = ["ARMATURE", "SERVO_HZ", "export_mjcf", "to_mjcf"]
@@ -89,18 +89,8 @@ def to_mjcf(
 def mjcf_files(model: UrdfModel, stem: str, *, actuators: bool = True, free_base: bool = False,
                servo_hz: float = SERVO_HZ) -> dict[str, bytes]:
     """``{relative path: bytes}`` of the bundle; the MJCF last (it names the others)."""
-    files: dict[str, bytes] = {}
     paths = mesh_paths(model, stem)
-    for link in model.links:
-        if link.name not in paths:
-            continue
-        visual, collision = paths[link.name]
-        obj, mtl = obj_and_mtl(link.pieces, f"{link.name}.mtl", link.name)
-        files[visual[: -len(".obj")] + ".mtl"] = mtl
-        files[visual] = obj
-        for geom, rel in zip(link.geoms, collision, strict=True):
-            if rel is not None:
-                files[rel] = stl_bytes([Piece(geom.part, geom.vertices, geom.faces, (1, 1, 1), 1.0)], link.name)
+    files = link_mesh_files(model, paths)
     files[stem + ".joint_states.json"] = sidecar_json(model)
     files[stem + ".xml"] = mjcf_xml(model, paths, actuators=actuators, free_base=free_base, servo_hz=servo_hz)
     return files

@@ -389,19 +389,25 @@ def _any_overlap(pieces: list[np.ndarray]) -> bool:
 
 
 # -- files ---------------------------------------------------------------
-def _write_bundle(model: UrdfModel, staging: str, stem: str) -> list[str]:
+def link_mesh_files(model: UrdfModel, paths: dict[str, tuple[str, list[str | None]]]) -> dict[str, bytes]:
+    """``{relative path: bytes}`` of every link's visual OBJ+MTL and collision STLs (URDF and MJCF share them)."""
     files: dict[str, bytes] = {}
-    mesh_files = mesh_paths(model, stem)
     for link in model.links:
-        if link.name not in mesh_files:
+        if link.name not in paths:
             continue
-        visual, collision = mesh_files[link.name]
+        visual, collision = paths[link.name]
         obj, mtl = obj_and_mtl(link.pieces, f"{link.name}.mtl", link.name)
         files[visual[: -len(".obj")] + ".mtl"] = mtl
         files[visual] = obj
         for geom, rel in zip(link.geoms, collision, strict=True):
             if rel is not None:
                 files[rel] = stl_bytes([Piece(geom.part, geom.vertices, geom.faces, (1, 1, 1), 1.0)], link.name)
+    return files
+
+
+def _write_bundle(model: UrdfModel, staging: str, stem: str) -> list[str]:
+    mesh_files = mesh_paths(model, stem)
+    files = link_mesh_files(model, mesh_files)
     files[stem + ".joint_states.json"] = sidecar_json(model)
     files[stem + ".urdf"] = urdf_xml(model, mesh_files)
     for rel, data in files.items():
