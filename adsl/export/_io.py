@@ -11,12 +11,13 @@ from __future__ import annotations
 
 import os
 import shutil
+import tempfile
 from collections.abc import Mapping
 
 from adsl.atomic import temp_beside
 from adsl.errors import DslTypeError, ExportError
 
-__all__ = ["output_path", "write_files", "publish_tree"]
+__all__ = ["output_path", "publish_tree", "write_bundle", "write_files"]
 
 
 def output_path(path, suffixes: tuple[str, ...], what: str) -> str:
@@ -74,3 +75,27 @@ def publish_tree(staging: str, target: str, relpaths: list[str]) -> None:
             os.replace(os.path.join(staging, rel), dest)
     finally:
         shutil.rmtree(staging, ignore_errors=True)
+
+
+def write_bundle(path: str, files: dict[str, bytes], check=None) -> None:
+    """Write a bundle of ``files`` (path relative to ``path``'s folder -> bytes,
+    the main file last) so that it appears complete or not at all.
+
+    The files are staged in a hidden folder beside ``path``; ``check(staging)``
+    (a linter) may refuse them by raising, and nothing is published then.
+    """
+    target = os.path.dirname(path)
+    os.makedirs(target, exist_ok=True)
+    staging = tempfile.mkdtemp(dir=target, prefix=f".{os.path.basename(path)}-")
+    try:
+        for rel, data in files.items():
+            full = os.path.join(staging, rel)
+            os.makedirs(os.path.dirname(full), exist_ok=True)
+            with open(full, "wb") as fh:
+                fh.write(data)
+        if check is not None:
+            check(staging)
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
+    publish_tree(staging, target, list(files))

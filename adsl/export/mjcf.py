@@ -20,15 +20,13 @@ from __future__ import annotations
 
 import math
 import os
-import shutil
-import tempfile
 import xml.etree.ElementTree as ET
 
 import numpy as np
 
 from adsl.errors import ExportError
 from adsl.export._frames import fmt, quaternion_xyzw
-from adsl.export._io import output_path, publish_tree
+from adsl.export._io import output_path, write_bundle
 from adsl.export.collision import Geom
 from adsl.export.mesh import material_name
 from adsl.export.urdf import UrdfModel, dominant_color, link_mesh_files, mesh_paths, model_for, sidecar_json
@@ -57,20 +55,7 @@ def export_mjcf(
     path = output_path(path, (".xml",), "export_mjcf")
     model = model_for(obj, "export_mjcf", density, units, True, collision)
     stem = os.path.splitext(os.path.basename(path))[0]
-    target = os.path.dirname(path)
-    os.makedirs(target, exist_ok=True)
-    staging = tempfile.mkdtemp(dir=target, prefix=f".{stem}.mjcf-")
-    try:
-        files = mjcf_files(model, stem, actuators=actuators, free_base=free_base)
-        for rel, data in files.items():
-            full = os.path.join(staging, rel)
-            os.makedirs(os.path.dirname(full), exist_ok=True)
-            with open(full, "wb") as fh:
-                fh.write(data)
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
-    publish_tree(staging, target, list(files))
+    write_bundle(path, mjcf_files(model, stem, actuators=actuators, free_base=free_base))
     return path
 
 

@@ -38,8 +38,6 @@ import math
 import numbers
 import os
 import re
-import shutil
-import tempfile
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field, replace
 
@@ -47,7 +45,7 @@ import numpy as np
 
 from adsl.errors import ExportError
 from adsl.export._frames import apply, fmt, rpy
-from adsl.export._io import output_path, publish_tree
+from adsl.export._io import output_path, write_bundle
 from adsl.export._prepare import scene_for_export, unit_scale
 from adsl.export.collision import Geom, check_mode, geom_counts, part_geoms
 from adsl.export.lint import lint_urdf
@@ -79,16 +77,8 @@ def export_urdf(
     path = output_path(path, (".urdf",), "export_urdf")
     model = model_for(obj, "export_urdf", density, units, merge_fixed, collision)
     stem = os.path.splitext(os.path.basename(path))[0]
-    target = os.path.dirname(path)
-    os.makedirs(target, exist_ok=True)
-    staging = tempfile.mkdtemp(dir=target, prefix=f".{stem}.urdf-")
-    try:
-        relpaths = _write_bundle(model, staging, stem)
-        lint_urdf(os.path.join(staging, stem + ".urdf"))
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
-    publish_tree(staging, target, relpaths)
+    write_bundle(path, _bundle_files(model, stem),
+                 check=lambda staging: lint_urdf(os.path.join(staging, stem + ".urdf")))
     return path
 
 
@@ -405,17 +395,12 @@ def link_mesh_files(model: UrdfModel, paths: dict[str, tuple[str, list[str | Non
     return files
 
 
-def _write_bundle(model: UrdfModel, staging: str, stem: str) -> list[str]:
+def _bundle_files(model: UrdfModel, stem: str) -> dict[str, bytes]:
     mesh_files = mesh_paths(model, stem)
     files = link_mesh_files(model, mesh_files)
     files[stem + ".joint_states.json"] = sidecar_json(model)
-    files[stem + ".urdf"] = urdf_xml(model, mesh_files)
-    for rel, data in files.items():
-        full = os.path.join(staging, rel)
-        os.makedirs(os.path.dirname(full), exist_ok=True)
-        with open(full, "wb") as fh:
-            fh.write(data)
-    return list(files)  # the URDF last: it appears only once its meshes are in place
+    files[stem + ".urdf"] = urdf_xml(model, mesh_files)  # last: it appears only once its meshes are in place
+    return files
 
 
 def sidecar_json(model: UrdfModel) -> bytes:
