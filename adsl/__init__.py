@@ -6,8 +6,6 @@ own modules and are loaded on first use, so importing the language stays
 cheap inside the sandbox.
 """
 
-from adsl.core import *  # noqa: F403
-from adsl.core import __all__ as _core_all
 
 # name -> module that defines it; imported lazily by __getattr__.
 _LAZY = {
@@ -21,18 +19,38 @@ _LAZY = {
     "evaluate": "adsl.evaluate",
 }
 
-# The lazy names stay out of __all__: a star-import would otherwise load the
-# renderer and the checker into every sandboxed program. adsl.__all__ is
-# exactly adsl.core.__all__ (tests/test_structure.py says so).
-__all__ = list(_core_all)
 
 
 def __getattr__(name):
-    module = _LAZY.get(name)
-    if module is None:
-        raise AttributeError(f"module 'adsl' has no attribute {name!r}")
+    """The modelling API is loaded on first use: ``import adsl.scene`` (a
+    trusted process decoding a scene) must not pay for the geometry kernel.
+    ``__all__`` is ``adsl.core.__all__`` exactly, so ``from adsl import *``
+    loads the language and nothing else (tests/test_structure.py)."""
     import importlib
 
-    value = getattr(importlib.import_module(module), name)
+    module = _LAZY.get(name)
+    if module is not None:
+        value = getattr(importlib.import_module(module), name)
+    elif (name.startswith("__") and name != "__all__") or name in _submodules():
+        # a submodule: `from adsl import derived` falls back to importing it
+        raise AttributeError(f"module 'adsl' has no attribute {name!r}")
+    else:
+        core = importlib.import_module("adsl.core")
+        if name == "__all__":
+            value = list(core.__all__)
+        elif name in core.__all__:
+            value = getattr(core, name)
+        else:
+            raise AttributeError(f"module 'adsl' has no attribute {name!r}")
     globals()[name] = value
     return value
+
+
+def _submodules() -> set[str]:
+    import pkgutil
+
+    return {m.name for m in pkgutil.iter_modules(__path__)}
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__getattr__("__all__")) | set(_LAZY))

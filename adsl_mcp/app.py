@@ -39,6 +39,8 @@ from adsl_mcp.config import ServerConfig
 from adsl_mcp.edits import apply_edits
 from adsl_mcp.errors import UserError
 from adsl_mcp.models import ErrorInfo
+from adsl_mcp.postpool import pool_size
+from adsl_mcp.postwork import WARM_KINDS
 from adsl_mcp.store import Store, VersionRecord, atomic_write
 
 if TYPE_CHECKING:
@@ -108,12 +110,14 @@ def _key(**params: Any) -> str:
 class App:
     """Store + sandbox + caches; one per server process."""
 
-    def __init__(self, config: ServerConfig | None = None, store: Store | None = None):
+    def __init__(self, config: ServerConfig | None = None, store: Store | None = None, post=None):
+        """``post``: a :class:`~adsl_mcp.postpool.PostPool` already started (the
+        CLI starts its workers before it imports this module); made on first use otherwise."""
         self.config = config or ServerConfig()
         self.store = store or Store(self.config.workspace)
         self._sandbox = None
         self._sandbox_lock = threading.Lock()
-        self._post = None
+        self._post = post
         self._scenes: OrderedDict[tuple[str, int], Scene] = OrderedDict()
         self._scenes_lock = threading.Lock()
         self._digests: dict[tuple[str, int], str] = {}  # (asset, version) -> scene.adsl sha256
@@ -138,7 +142,7 @@ class App:
             if self._post is None:
                 from adsl_mcp.postpool import PostPool
 
-                self._post = PostPool(int(os.environ.get("ADSL_MCP_POST_WORKERS", "0")) or None)
+                self._post = PostPool(pool_size())
             return self._post
 
     def warm_up(self) -> None:
@@ -148,10 +152,7 @@ class App:
                 _ = self.sandbox  # the property starts the zygote
             except Exception:  # reported again, with context, on first use
                 log.exception("sandbox start-up failed")
-            try:
-                self.post.warm_up()
-            except Exception:
-                log.exception("post-processing worker start-up failed")
+            self.post.start_workers(WARM_KINDS, always=False)
 
         threading.Thread(target=start, name="adsl-warm-up", daemon=True).start()
 

@@ -143,6 +143,19 @@ def resolve_program(spec: str) -> Path:
 
 
 def _run(args: argparse.Namespace) -> int:
+    # The post-processing workers start first, beside everything below: one
+    # loads the checkers and exporters, one (for --render) brings up GL.
+    from adsl_mcp.postpool import PostPool, pool_size
+
+    post = PostPool(pool_size())
+    post.start_workers(("checks",), *([("gl",)] if args.render else []))
+    try:
+        return _run_with(args, post)
+    finally:
+        post.close()
+
+
+def _run_with(args: argparse.Namespace, post) -> int:
     from adsl_mcp.app import EXPORT_FORMATS, App, UserError
     from adsl_mcp.config import ServerConfig, limits_from_args
     from adsl_mcp.pipeline import export_formats, write_version
@@ -176,7 +189,7 @@ def _run(args: argparse.Namespace) -> int:
         from dataclasses import replace
 
         config = replace(config, workspace=Path(scratch))
-    app = App(config)
+    app = App(config, post=post)
     out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)
     try:

@@ -18,8 +18,6 @@ import secrets
 from collections.abc import Iterator
 from contextlib import contextmanager
 
-from mcp.server.mcpserver.exceptions import ResourceError, ResourceNotFoundError, ToolError
-
 from adsl.errors import AdslError
 
 log = logging.getLogger("adsl_mcp")
@@ -42,6 +40,8 @@ def incident_message(where: str, exc: BaseException) -> str:
 @contextmanager
 def tool_errors(tool: str) -> Iterator[None]:
     """Run a tool body; translate its failures for the agent."""
+    from mcp.server.mcpserver.exceptions import ToolError  # here, so the CLI never loads the MCP SDK
+
     try:
         yield
     except ToolError:
@@ -55,6 +55,8 @@ def tool_errors(tool: str) -> Iterator[None]:
 @contextmanager
 def resource_errors(uri: str) -> Iterator[None]:
     """Run a resource read; unknown things are 'not found', bugs are logged."""
+    from mcp.server.mcpserver.exceptions import ResourceError, ResourceNotFoundError
+
     try:
         yield
     except ResourceError:

@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import shutil
 from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Any
 
@@ -39,19 +40,30 @@ def write_version(app: Any, asset_id: str, version: int, out: Path, *, report: d
     out.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(app.store.artifact_path(asset_id, version, "scene.adsl"), out / "scene.adsl")
     (out / "report.json").write_text(json.dumps(report, indent=1))
-    if render:
-        step(f"rendering 8 views at {size}px")
-        rendered = app.render(asset_id, version, size=size, mode=mode, composite=True)
-        if each_view:
-            (out / "views").mkdir(exist_ok=True)
-            for i, path in enumerate(rendered.files):
-                shutil.copyfile(path, out / "views" / f"view_{i}.png")
-        shutil.copyfile(rendered.composite, out / "views.png")
-    for fmt in formats:
-        step(f"exporting {fmt}")
-        exported = app.export(asset_id, fmt, version, collision)
-        if fmt in BUNDLE_FORMATS:  # a folder of its own (URDF or MJCF + link meshes)
-            shutil.copytree(exported.root, out / fmt, dirs_exist_ok=True)
-        else:  # every file: an OBJ comes with its .mtl
-            for path in exported.files:
-                shutil.copyfile(path, out / path.name)
+
+    def export_all() -> None:
+        for fmt in formats:
+            exported = app.export(asset_id, fmt, version, collision)
+            if fmt in BUNDLE_FORMATS:  # a folder of its own (URDF or MJCF + link meshes)
+                shutil.copytree(exported.root, out / fmt, dirs_exist_ok=True)
+            else:  # every file: an OBJ comes with its .mtl
+                for path in exported.files:
+                    shutil.copyfile(path, out / path.name)
+
+    with ThreadPoolExecutor(max_workers=1) as pool:
+        # The exports go to another worker than the render (App.start_for_one_run), so both run at once.
+        exports = pool.submit(export_all) if render and formats else None
+        if render:
+            step(f"rendering 8 views at {size}px")
+            rendered = app.render(asset_id, version, size=size, mode=mode, composite=True)
+            if each_view:
+                (out / "views").mkdir(exist_ok=True)
+                for i, path in enumerate(rendered.files):
+                    shutil.copyfile(path, out / "views" / f"view_{i}.png")
+            shutil.copyfile(rendered.composite, out / "views.png")
+        if formats:
+            step(f"exporting {', '.join(formats)}")
+            if exports is None:
+                export_all()
+            else:
+                exports.result()

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from adsl_mcp.errors import UserError
-from adsl_mcp.postwork import OUT_OF_MEMORY_STATUS, read_frame, write_frame
+from adsl_mcp.postwork import OUT_OF_MEMORY_STATUS, WARM_KINDS, read_frame, write_frame
 
 log = logging.getLogger("adsl_mcp.postpool")
 
@@ -60,10 +60,21 @@ class PostProcessFailed(UserError):
 class _Worker:
     proc: subprocess.Popen
     recent: OrderedDict  # digests whose scenes it holds, newest last
+    warm: frozenset = frozenset(WARM_KINDS)  # what it loaded before its first call
+
+    @property
+    def render_only(self) -> bool:
+        """Started to render alone: its trimesh lacks SciPy (adsl.render._gl.declare_render_only)."""
+        return self.warm == frozenset({"gl"})
 
     @property
     def alive(self) -> bool:
         return self.proc.poll() is None
+
+
+def pool_size() -> int | None:
+    """Workers per pool from ``ADSL_MCP_POST_WORKERS`` (None: one per CPU, at most 8)."""
+    return int(os.environ.get("ADSL_MCP_POST_WORKERS", "0")) or None
 
 
 class PostPool:
@@ -78,18 +89,19 @@ class PostPool:
         self._cond = threading.Condition()
         self._closed = False
         self._busy: set[_Worker] = set()
+        self._starting: list[frozenset] = []  # what the workers that warm_up is starting are for
         self.replaced = 0  # workers killed or lost and replaced (for tests and logs)
 
     # -- lifecycle -------------------------------------------------------------
-    def _spawn(self) -> _Worker:
+    def _spawn(self, warm: tuple[str, ...] = WARM_KINDS) -> _Worker:
         root = str(Path(__file__).resolve().parents[1])
         env = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, [root, os.environ.get("PYTHONPATH")])),
                    OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", MKL_NUM_THREADS="1")  # fmt: skip
         proc = subprocess.Popen(
-            [sys.executable, "-m", "adsl_mcp.postwork", str(self.memory)],
+            [sys.executable, "-m", "adsl_mcp.postwork", str(self.memory), ",".join(warm)],
             stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env, cwd="/", start_new_session=True,
         )  # fmt: skip
-        worker = _Worker(proc, OrderedDict())
+        worker = _Worker(proc, OrderedDict(), frozenset(warm))
         try:
             hello, _ = self._receive(worker, time.monotonic() + _START_TIMEOUT)
         except (TimeoutError, EOFError, ValueError, OSError) as exc:
@@ -98,20 +110,40 @@ class PostPool:
         log.info("post-processing worker %s ready", hello.get("pid"))
         return worker
 
-    def warm_up(self) -> None:
-        """Start one worker now (in the caller's thread) if none is running."""
+    def warm_up(self, warm: tuple[str, ...] = WARM_KINDS, *, always: bool = False) -> None:
+        """Start a worker that loads ``warm`` now (in the caller's thread) if
+        none is running, or with ``always`` if the pool has room.
+
+        ``adsl run --render`` starts one for ``("gl",)`` and one for
+        ``("checks",)`` side by side with the sandbox: the render then waits
+        for neither the checkers' imports nor the other way round."""
         with self._cond:
-            if self._count or self._closed:
+            if self._closed or (self._count and not always) or self._count >= self.size:
                 return
             self._count += 1
+            self._starting.append(frozenset(warm))
         try:
-            worker = self._spawn()
+            worker = self._spawn(warm)
         except RuntimeError:
             with self._cond:
                 self._count -= 1
-                self._cond.notify()
+                self._starting.remove(frozenset(warm))
+                self._cond.notify_all()
             raise
+        with self._cond:
+            self._starting.remove(frozenset(warm))
         self._release(worker)
+
+    def start_workers(self, *warms: tuple[str, ...], always: bool = True) -> None:
+        """:meth:`warm_up` for each of ``warms`` at once, each in a thread of its own."""
+        def start(warm: tuple[str, ...]) -> None:
+            try:
+                self.warm_up(warm, always=always)
+            except Exception:  # reported again, with context, on first use
+                log.exception("post-processing worker start-up failed")
+
+        for warm in warms:
+            threading.Thread(target=start, args=(warm,), name=f"adsl-post-start-{warm[0]}", daemon=True).start()
 
     def close(self) -> None:
         with self._cond:
@@ -135,9 +167,15 @@ class PostPool:
         worker.proc.wait()
 
     # -- checkout --------------------------------------------------------------
-    def _acquire(self, digest: str | None) -> _Worker | None:
-        """An idle worker (preferring one that holds ``digest``), or None when
-        the caller should start a new one."""
+    def _acquire(self, digest: str | None, need: str) -> _Worker | None:
+        """An idle worker, or None when the caller should start a new one.
+
+        Preferred: one warmed for ``need`` that holds ``digest``, then one
+        warmed for it, then one holding the scene, then any (a render right
+        after the checks goes to the worker whose GL context is up); never a
+        render-only worker for anything but a render. While
+        no idle worker is warmed for ``need`` but one for it is starting,
+        wait for that one rather than warm another from cold."""
         with self._cond:
             while True:
                 if self._closed:
@@ -145,10 +183,15 @@ class PostPool:
                 alive = [w for w in self._idle if w.alive]
                 self._count -= len(self._idle) - len(alive)  # died while idle
                 self._idle = alive
-                if self._idle:
-                    pick = next((w for w in self._idle if digest in w.recent), self._idle[-1])
+                fit = [w for w in self._idle if need == "gl" or not w.render_only]
+                pick = max(reversed(fit), key=lambda w: (need in w.warm, digest in w.recent), default=None)
+                awaited = any(need in warm for warm in self._starting)
+                if pick is not None and (need in pick.warm or not awaited):
                     self._idle.remove(pick)
                     return pick
+                if awaited:
+                    self._cond.wait()
+                    continue
                 if self._count < self.size:
                     self._count += 1
                     return None
@@ -162,7 +205,7 @@ class PostPool:
                     self._kill(worker)
             else:
                 self._idle.append(worker)
-            self._cond.notify()
+            self._cond.notify_all()
 
     def busy_pids(self) -> list[int]:
         """Pids of the workers running a call now."""
@@ -177,7 +220,7 @@ class PostPool:
         own refusal) and :class:`PostProcessFailed` when the step was stopped.
         """
         budget = self.budgets[op]
-        worker = self._acquire(digest)
+        worker = self._acquire(digest, "gl" if op == "render" else "checks")
         if worker is None:
             try:
                 worker = self._spawn()

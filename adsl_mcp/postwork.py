@@ -28,11 +28,15 @@ import sys
 import tempfile
 import traceback
 from collections import OrderedDict
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 _JSON_LEN = struct.Struct("<I")
 _PAYLOAD_LEN = struct.Struct("<Q")
 MAX_REQUEST_JSON = 16 << 20
+# zlib level of the view PNGs: level 6 takes twice as long for a file about a
+# third smaller (8 views at 1024²: 0.42 s vs 0.23 s on this project's machine).
+PNG_LEVEL = 3
 SCENE_CACHE_BYTES = int(os.environ.get("ADSL_MCP_POST_CACHE_MB", "256")) << 20
 
 
@@ -132,15 +136,19 @@ def render(scene, request: dict) -> dict:
         out = render_views(scene, **params)
     except AdslError as exc:  # bad selector, mode clash, empty scene; no EGL here
         raise UserFacing(str(exc)) from exc
-    for i, image in enumerate(out.images):
-        atomic_write(folder / f"{i}.png", to_png(image))
     legend = getattr(out, "legend", None)
     meta = {"azimuths": [float(a) for a in out.azimuths], "count": len(out.images),
             "legend": {k: [int(c) for c in rgb] for k, rgb in legend.items()} if legend else None}  # fmt: skip
+    jobs = [(folder / f"{i}.png", lambda image=image: to_png(image, compress_level=PNG_LEVEL))
+            for i, image in enumerate(out.images)]  # fmt: skip
     if request.get("composite"):
         from adsl_mcp.composite import composite_png
 
-        atomic_write(folder / "composite.png", composite_png(out, folder, meta["count"]))
+        jobs.insert(0, (folder / "composite.png", lambda: composite_png(out, folder, meta["count"])))
+    # zlib lets go of the GIL: the PNGs encode on every core at once.
+    with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
+        for path, data in zip([p for p, _ in jobs], pool.map(lambda job: job[1](), jobs), strict=True):
+            atomic_write(path, data)
     return meta
 
 
@@ -173,31 +181,44 @@ def export(scene, fmt: str, target: Path, main: str | None = None, collision: st
         raise UserFacing(f"export {fmt}: {exc}") from exc
 
 
-def _preload() -> None:
-    """Import the checkers and exporters before the first call, so a call's
-    budget measures its work, not one-time imports; the GL context is made in
-    the background (a worker that never renders does not wait for it)."""
+WARM_KINDS = ("checks", "gl")  # what a worker loads before its first call
+
+
+def _preload(kinds: tuple[str, ...]) -> None:
+    """Load before the first call what the worker is for, so a call's budget
+    measures its work, not one-time imports.
+
+    ``checks``: the checkers and exporters (coal and manifold3d), before the
+    worker says it is ready. ``gl``: pyrender, the GL context and the
+    shaders, in the background (a first render waits for it there; a worker
+    that never renders does not); with ``gl`` alone (a worker started to
+    render beside one for the checks) only the shaded mode's shaders."""
     import threading
-
-    import adsl.checks  # coal and manifold3d load on first use, below
-    import adsl.export  # noqa: F401
-    from adsl.checks.geometry import Geometry  # noqa: F401
-    from adsl.solids import manifold_from_mesh  # noqa: F401
-
-    try:
-        import coal  # noqa: F401
-    except ImportError:
-        pass
 
     def warm_gl() -> None:
         try:
+            if "checks" not in kinds:  # a render-only worker (postpool sends it nothing else)
+                from adsl.render._gl import declare_render_only
+
+                declare_render_only()
             from adsl.render import warm_up
 
-            warm_up(size=256)
+            warm_up(size=256, modes=("shaded",) if "checks" not in kinds else None)
         except Exception:  # no EGL here: the first render says so
             pass
 
-    threading.Thread(target=warm_gl, name="adsl-gl-warm-up", daemon=True).start()
+    if "checks" in kinds:
+        import adsl.checks  # coal and manifold3d load on first use, below
+        import adsl.export  # noqa: F401
+        from adsl.checks.geometry import Geometry  # noqa: F401
+        from adsl.solids import manifold_from_mesh  # noqa: F401
+
+        try:
+            import coal  # noqa: F401
+        except ImportError:
+            pass
+    if "gl" in kinds:
+        threading.Thread(target=warm_gl, name="adsl-gl-warm-up", daemon=True).start()
 
 
 OUT_OF_MEMORY_STATUS = 3  # the exit status that says so, should even the reply fail
@@ -216,6 +237,8 @@ def _out_of_memory(reply_fd: int) -> None:
 def main() -> None:
     """Serve requests on stdin/stdout until stdin closes."""
     memory = int(sys.argv[1]) if len(sys.argv) > 1 else 0
+    kinds = tuple(k for k in (sys.argv[2] if len(sys.argv) > 2 else ",".join(WARM_KINDS)).split(",")
+                  if k in WARM_KINDS)  # fmt: skip
     if memory:
         resource.setrlimit(resource.RLIMIT_AS, (memory, memory))
     resource.setrlimit(resource.RLIMIT_CORE, (0, 0))
@@ -224,8 +247,8 @@ def main() -> None:
     os.dup2(2, 1)
     sys.stdout = sys.stderr
     worker = Worker()
-    _preload()
-    write_frame(reply_fd, {"ok": True, "value": "ready", "pid": os.getpid()})
+    _preload(kinds)
+    write_frame(reply_fd, {"ok": True, "value": "ready", "pid": os.getpid(), "warm": list(kinds)})
     while True:
         try:
             request, payload = read_frame(request_fd)

@@ -23,16 +23,20 @@ is needed.
 
 from __future__ import annotations
 
+import importlib.abc
 import os
 import queue
+import sys
 import threading
 from collections.abc import Callable
 from concurrent.futures import Future
 from typing import Any
 
+import numpy as np
+
 from adsl.errors import RenderUnavailable
 
-__all__ = ["load_pyrender", "run_on_gl_thread", "GLContext", "RenderUnavailable", "EGL_HELP"]
+__all__ = ["declare_render_only", "load_pyrender", "run_on_gl_thread", "GLContext", "RenderUnavailable", "EGL_HELP"]
 
 _pyrender = None
 _import_lock = threading.Lock()
@@ -40,6 +44,28 @@ _import_lock = threading.Lock()
 
 EGL_HELP = ("install 'pyrender' with pip and the Debian packages libegl1 libegl-mesa0 libgl1-mesa-dri "
             "libgles2 (Mesa's CPU renderer; no GPU or display needed)")
+
+
+_render_only = False
+
+
+def declare_render_only() -> None:
+    """Say that this process only renders: pyrender's trimesh then loads as
+    it does where SciPy is not installed (a configuration trimesh supports:
+    its SciPy features raise ImportError when called, and pyrender's
+    rendering calls none). That halves the cost of importing pyrender, 1.3 s
+    to 0.7 s on this project's machine, all of it on the path to a cold
+    render. Call it before the first render, in a process that does nothing
+    else with trimesh (the render-only post-processing worker does)."""
+    global _render_only
+    _render_only = True
+
+
+class _WithoutScipy(importlib.abc.MetaPathFinder):
+    def find_spec(self, name, path=None, target=None):
+        if name == "scipy" or name.startswith("scipy."):
+            raise ModuleNotFoundError(f"No module named {name!r} (left out of this render-only process)", name=name)
+        return None
 
 
 def load_pyrender():
@@ -58,10 +84,16 @@ def load_pyrender():
 
             if not hasattr(np, "infty"):
                 np.infty = np.inf
+            without_scipy = _WithoutScipy() if _render_only and "trimesh" not in sys.modules else None
+            if without_scipy is not None:
+                sys.meta_path.insert(0, without_scipy)
             try:
                 import pyrender
             except ImportError as exc:  # pragma: no cover - depends on the machine
                 raise ImportError(f"adsl.render needs pyrender and an EGL driver ({exc}); {EGL_HELP}") from exc
+            finally:
+                if without_scipy is not None:  # SciPy itself stays importable (the parts legend uses it)
+                    sys.meta_path.remove(without_scipy)
             _pyrender = pyrender
     return _pyrender
 
@@ -92,6 +124,25 @@ class GLContext:
             self._renderer.viewport_height = height
         return self._renderer
 
+    def render_color(self, scene, flags):
+        """(h, w, 3) uint8 colour of ``scene``, without pyrender's depth read-back.
+
+        pyrender always reads the depth buffer back and converts it to
+        distances in numpy, about a fifth of a shaded 1024² view on llvmpipe;
+        shaded views need only the colour. So the renderer's read-back is
+        swapped, for this call only, for one that resolves and reads the
+        colour attachment alone."""
+        renderer = self._renderer
+        inner = getattr(renderer, "_renderer", None)
+        if inner is None or not hasattr(inner, "_main_fb_ms"):  # another pyrender: its own read-back
+            return np.array(renderer.render(scene, flags=flags)[0][..., :3])
+        inner._read_main_framebuffer = lambda _scene, _flags: (_read_color(inner), None)
+        try:
+            color, _ = renderer.render(scene, flags=flags)
+        finally:
+            del inner._read_main_framebuffer
+        return color
+
     def release_buffers(self) -> None:
         """Free the GPU copies of the last job's meshes and textures now,
         rather than at the next job (they can be hundreds of MB)."""
@@ -118,6 +169,19 @@ class GLContext:
     @property
     def live(self) -> bool:
         return self._renderer is not None
+
+
+def _read_color(inner) -> np.ndarray:
+    """Resolve the multisampled colour buffer of pyrender's renderer ``inner`` and read it, top row first."""
+    from OpenGL import GL
+
+    width, height = inner._main_fb_dims
+    GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, inner._main_fb_ms)
+    GL.glBindFramebuffer(GL.GL_DRAW_FRAMEBUFFER, inner._main_fb)
+    GL.glBlitFramebuffer(0, 0, width, height, 0, 0, width, height, GL.GL_COLOR_BUFFER_BIT, GL.GL_LINEAR)
+    GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, inner._main_fb)
+    pixels = GL.glReadPixels(0, 0, width, height, GL.GL_RGB, GL.GL_UNSIGNED_BYTE)
+    return np.frombuffer(pixels, dtype=np.uint8).reshape(height, width, 3)[::-1].copy()
 
 
 class _GLThread:

@@ -245,9 +245,7 @@ def _render_job(ctx, gl: GlScene, framing: Framing, azimuths, elevation, size, m
                     color = _depth_image(depth, framing, background)
                     depths.append(np.array(depth, dtype=np.float32))
                 else:
-                    f = flags.SHADOWS_DIRECTIONAL if shadows else flags.NONE
-                    color, _ = renderer.render(gl.scene, flags=f)
-                    color = np.array(color[..., :3])
+                    color = ctx.render_color(gl.scene, flags.SHADOWS_DIRECTIONAL if shadows else flags.NONE)
             finally:
                 if gizmo_node is not None:
                     gl.scene.remove_node(gizmo_node)
@@ -366,12 +364,13 @@ def render_views(
     )
 
 
-def warm_up(size: int = 1024) -> float:
+def warm_up(size: int = 1024, modes: Sequence[str] | None = None) -> float:
     """Import pyrender, create the GL context and compile the shaders now.
 
     A server can call this at start-up (in a thread) so that the first real
-    ``render_views`` does not pay the 1-2 s of one-time setup. Returns the
-    seconds it took.
+    ``render_views`` does not pay the 1-2 s of one-time setup. ``modes``
+    limits the shaders compiled to those modes (default: every mode, and
+    the highlight). Returns the seconds it took.
     """
     import time
 
@@ -387,7 +386,8 @@ def warm_up(size: int = 1024) -> float:
             Part("glass", "base", half + [1.5, 0.0, 0.0], faces, alpha=0.5),
         ),
     )
-    for mode in MODES:
+    for mode in MODES if modes is None else modes:
         render_views(scene, views=1, size=size, mode=mode)
-    render_views(scene, views=1, size=size, highlight="solid")
+    if modes is None:
+        render_views(scene, views=1, size=size, highlight="solid")
     return time.perf_counter() - start

@@ -32,7 +32,6 @@ PRELOAD = (
     "numpy.polynomial",
     "numpy.ma",
     "manifold3d",
-    "trimesh",
     "adsl.core",
     "adsl.evaluate",
     "adsl.scene",
