@@ -26,6 +26,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+os.environ["ADSL_CACHE_DIR"] = "off"  # "cold" means decomposed here, not read from an earlier run's store
 
 from adsl.checks import check_constraints  # noqa: E402
 from adsl.evaluate import evaluate  # noqa: E402

@@ -8,12 +8,17 @@ sets ``APP_WORKERS = n`` for more sandbox workers, or defines its own
 from __future__ import annotations
 
 import os
+import tempfile
 
 import pytest
 from hypothesis import settings
 
 # CI runs the property tests on fixed examples (derived from each test's name),
 # so a landing never depends on a lucky draw; locally they explore at random.
+# Stored convex decompositions (adsl.export.hull_store): one fresh store per
+# test session, shared by its worker processes, never the user's own.
+os.environ.setdefault("ADSL_CACHE_DIR", tempfile.mkdtemp(prefix="adsl-test-cache-"))
+
 settings.register_profile("ci", derandomize=True, print_blob=True)
 if os.environ.get("HYPOTHESIS_PROFILE"):
     settings.load_profile(os.environ["HYPOTHESIS_PROFILE"])

@@ -248,6 +248,7 @@ def test_a_slow_decomposition_falls_back_to_the_hull(monkeypatch):
 
     monkeypatch.setattr(collision, "DECOMPOSE_SECONDS", 0.0)
     monkeypatch.setattr(collision, "_CACHE", collision.OrderedDict())
+    monkeypatch.setenv("ADSL_CACHE_DIR", "off")
     ring = boolean_difference(Cylinder(0.1, height=0.05), Cylinder(0.07, height=0.2))
     _, pieces = _single(ring)
     assert len(pieces) == 1 and pieces[0].kind == "convex"

@@ -29,6 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from adsl.errors import ExportError
+from adsl.export import hull_store
 
 __all__ = ["COLLISION_MODES", "GEOM_KINDS", "Geom", "check_mode", "geom_counts", "part_geoms"]
 
@@ -250,7 +251,12 @@ def convex_pieces(vertices: np.ndarray, faces: np.ndarray) -> list[tuple[np.ndar
     key = hashlib.sha256(local.round(12).tobytes() + np.ascontiguousarray(faces).tobytes()).hexdigest()
     hulls = _CACHE.get(key)
     if hulls is None:
-        hulls = _decompose(local, faces)
+        stored = _stored_key(key)
+        hulls = hull_store.load(stored)
+        if hulls is None:
+            hulls, complete = _decompose(local, faces)
+            if complete:  # a timed-out fallback is not kept: another run may have the time
+                hull_store.store(stored, hulls)
         _CACHE[key] = hulls
         while len(_CACHE) > _CACHE_SIZE:
             _CACHE.popitem(last=False)
@@ -259,14 +265,32 @@ def convex_pieces(vertices: np.ndarray, faces: np.ndarray) -> list[tuple[np.ndar
     return [(v + origin, f) for v, f in hulls]
 
 
-def _decompose(vertices: np.ndarray, faces: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+def _stored_key(key: str) -> str:
+    """The on-disk key: the geometry's, and every setting the result depends on."""
+    global _SETTINGS
+    if _SETTINGS is None:
+        from importlib.metadata import PackageNotFoundError, version
+
+        try:
+            tool = f"coacd {version('coacd')}"
+        except PackageNotFoundError:
+            tool = "vhacdx"
+        _SETTINGS = f"1 {tool} {COACD_THRESHOLD} {MAX_HULLS} {MAX_HULL_VERTICES}"
+    return hashlib.sha256(f"{key} {_SETTINGS}".encode()).hexdigest()
+
+
+_SETTINGS: str | None = None
+
+
+def _decompose(vertices: np.ndarray, faces: np.ndarray) -> tuple[list[tuple[np.ndarray, np.ndarray]], bool]:
+    """(hulls, complete): complete unless the decomposition was stopped or failed."""
     hv, hf = _hull(vertices)
     volume = _volume(vertices, faces)
     if volume > 0 and _volume(hv, hf) <= volume * (1 + 1e-6):
-        return [_capped(hv, hf)]
+        return [_capped(hv, hf)], True
     raw = _bounded(_raw_pieces, vertices, faces)
     hulls = [_capped(*_hull(np.asarray(v, dtype=np.float64))) for v, _ in raw or () if len(v) >= 4]
-    return hulls or [_capped(hv, hf)]
+    return (hulls, True) if hulls else ([_capped(hv, hf)], False)
 
 
 def _raw_pieces(vertices: np.ndarray, faces: np.ndarray) -> list:
