@@ -12,10 +12,21 @@ import numpy as np
 from adsl.errors import DslArgumentError
 from adsl.render.legend import _font, legend_panel, mark_parts, numbered
 
-__all__ = ["compose_grid", "to_png", "save_views"]
+__all__ = ["compose_grid", "grid_width", "to_png", "save_views"]
 
 _GAP = 4  # pixels between tiles
 _GAP_RGB = (200, 200, 200)
+
+
+def grid_columns(n: int) -> int:
+    """Columns of the default grid of ``n`` views (2 x 4 for 8)."""
+    return min(n, 4) if n <= 8 else math.ceil(math.sqrt(n))
+
+
+def grid_width(n: int, tile: int, columns: int | None = None) -> int:
+    """Pixel width of a grid of ``n`` square tiles of side ``tile`` (no legend)."""
+    columns = min(columns or grid_columns(n), n)
+    return columns * tile + (columns - 1) * _GAP
 
 
 def _images_and_labels(views) -> tuple[list[np.ndarray], list[str]]:
@@ -66,7 +77,7 @@ def compose_grid(views_or_images, labels: bool = True, columns: int | None = Non
         )
     n = len(images)
     if columns is None:
-        columns = min(n, 4) if n <= 8 else math.ceil(math.sqrt(n))
+        columns = grid_columns(n)
     if isinstance(columns, bool) or not isinstance(columns, int) or columns < 1:
         raise DslArgumentError(f"compose_grid: columns must be a positive integer, got {columns!r}")
     columns = min(columns, n)
