@@ -2,37 +2,36 @@
 
 from adsl import *
 
-W, D, H, T = 1.0, 0.3, 1.2, 0.02  # outer size and board thickness, metres
-WOOD = (0.6, 0.42, 0.26)
-COLORS = [(0.7, 0.15, 0.15), (0.15, 0.35, 0.65), (0.2, 0.55, 0.3), (0.85, 0.7, 0.25), (0.4, 0.25, 0.5)]
+WIDTH, DEPTH, HEIGHT, BOARD = 1.0, 0.3, 1.2, 0.02  # metres
+OAK = (0.55, 0.4, 0.25)
+SPINES = [(0.7, 0.15, 0.15), (0.15, 0.35, 0.65), (0.2, 0.55, 0.3), (0.85, 0.7, 0.25)]
 
 shelf = Asset("shelf_with_wheel")
-shelf.attach_part("left_side", Cube((T, D, H), center=(-W / 2 + T / 2, 0, H / 2), color=WOOD))
-shelf.attach_part("right_side", Cube((T, D, H), center=(W / 2 - T / 2, 0, H / 2), color=WOOD))
-inner_w = W - 2 * T
-shelf.attach_part("back", Cube((inner_w, T, H), center=(0, D / 2 - T / 2, H / 2), color=WOOD))
+carcass = Asset("carcass")
+for name, x in (("left", -1), ("right", 1)):
+    carcass.attach_part(name, Cube((BOARD, DEPTH, HEIGHT), color=OAK,
+                                   center=(x * (WIDTH - BOARD) / 2, 0, HEIGHT / 2)))
+span = WIDTH - 2 * BOARD
+carcass.attach_part("back", Cube((span, BOARD, HEIGHT), center=(0, (DEPTH - BOARD) / 2, HEIGHT / 2), color=OAK))
+levels = [BOARD / 2 + i * (HEIGHT - BOARD) / 4 for i in range(5)]
+for i, z in enumerate(levels):
+    carcass.attach_part(f"board_{i}", Cube((span, DEPTH - BOARD, BOARD), center=(0, -BOARD / 2, z), color=OAK))
+shelf.attach_part("carcass", carcass)
 
-# Bottom, three middle boards and the top, between the sides and in front of the back.
-boards = distribute_along_axis(
-    [Cube((inner_w, D - T, T), center=(0, -T / 2, T / 2), color=WOOD) for _ in range(5)],
-    axis="+z", spacing=(H - T) / 4,
-)
-shelf.attach_part("boards", boards)
-
-# Nine books standing on each of the lower four boards, pushed against the left side: 36 parts.
+# Four rows of nine books standing on the lower boards from the left side: 36 parts.
 books = Asset("books")
-for row, board in enumerate(list(boards.parts.values())[:4], 1):
-    sizes = [(0.03 + 0.006 * (k % 3), 0.2 - 0.01 * (k % 2), 0.2 + 0.02 * ((k * 7 + row) % 4)) for k in range(9)]
-    volumes = [Cube(size, center=(0, 0, size[2] / 2), color=COLORS[(k + row) % len(COLORS)])
-               for k, size in enumerate(sizes)]
-    line = align_anchors(stack_shapes(volumes, axis="+x"), board, anchor="left_front_bottom",
-                         target_anchor="left_front_top", offset=(0, 0.03, 0))
-    books.attach_part(f"row_{row}", line)
+for row, z in enumerate(levels[:4]):
+    x = -span / 2
+    for k in range(9):
+        w, h = 0.032 + 0.005 * (k % 2), 0.21 + 0.015 * ((3 * k + row) % 5)
+        books.attach_part(f"book_{row}_{k}", Cube((w, 0.19, h), center=(x + w / 2, -0.03, z + BOARD / 2 + h / 2),
+                                                  color=SPINES[(k + row) % len(SPINES)]))
+        x += w
 shelf.attach_part("books", books)
 
 # A wheel standing on the floor right of the shelf, turning about its axle (along y).
 R = 0.25
-AXLE = (W / 2 + R + 0.05, 0.0, R)
+AXLE = (WIDTH / 2 + R + 0.05, 0.0, R)
 wheel = Asset("wheel")
 wheel.attach_part("tire", Torus(R - 0.03, 0.03, center=AXLE, axis="y", color=(0.08, 0.08, 0.08)))
 wheel.attach_part("hub", Cylinder(0.04, height=0.06, axis="y", center=AXLE, color=(0.5, 0.5, 0.55)))
@@ -43,7 +42,7 @@ wheel.attach_part("spokes", radial_shapes(
 ))
 shelf.attach_part("wheel", wheel)
 # The arm that carries the axle: from the right side to the back face of the hub.
-shelf.attach_part("arm", Cube((AXLE[0] - W / 2 + 0.04, 0.02, 0.04), center=((AXLE[0] + W / 2 + 0.04) / 2, 0.04, R),
+shelf.attach_part("arm", Cube((AXLE[0] - WIDTH / 2 + 0.04, 0.02, 0.04), center=((AXLE[0] + WIDTH / 2 + 0.04) / 2, 0.04, R),
                               color=(0.3, 0.3, 0.32)))
 shelf.revolute("wheel", axis="+y", origin=AXLE, limit=None)
 
