@@ -6,6 +6,7 @@ own modules and are loaded on first use, so importing the language stays
 cheap inside the sandbox.
 """
 
+import functools
 
 # name -> module that defines it; imported lazily by __getattr__.
 _LAZY = {
@@ -31,25 +32,25 @@ def __getattr__(name):
     module = _LAZY.get(name)
     if module is not None:
         value = getattr(importlib.import_module(module), name)
-    elif (name.startswith("__") and name != "__all__") or name in _submodules():
-        # a submodule: `from adsl import derived` falls back to importing it
+        globals()[name] = value
+        return value
+    if name.startswith("__") and name != "__all__":
         raise AttributeError(f"module 'adsl' has no attribute {name!r}")
-    else:
+    if "Asset" not in globals() and name not in _submodules():
+        # The whole API at once: later names are plain module attributes.
         core = importlib.import_module("adsl.core")
-        if name == "__all__":
-            value = list(core.__all__)
-        elif name in core.__all__:
-            value = getattr(core, name)
-        else:
-            raise AttributeError(f"module 'adsl' has no attribute {name!r}")
-    globals()[name] = value
-    return value
+        globals().update({n: getattr(core, n) for n in core.__all__}, __all__=list(core.__all__))
+    if name in globals():
+        return globals()[name]
+    # not an API name; a submodule (`from adsl import derived`) is then imported by the caller
+    raise AttributeError(f"module 'adsl' has no attribute {name!r}")
 
 
-def _submodules() -> set[str]:
+@functools.cache
+def _submodules() -> frozenset[str]:
     import pkgutil
 
-    return {m.name for m in pkgutil.iter_modules(__path__)}
+    return frozenset(m.name for m in pkgutil.iter_modules(__path__))
 
 
 def __dir__():
