@@ -248,6 +248,13 @@ def main() -> None:
     sys.stdout = sys.stderr
     worker = Worker()
     _preload(kinds)
+    try:
+        _serve(worker, kinds, request_fd, reply_fd)
+    except BrokenPipeError:  # the pool is gone (a CLI that stopped at a usage error): nobody to tell
+        os._exit(0)
+
+
+def _serve(worker: Worker, kinds: tuple[str, ...], request_fd: int, reply_fd: int) -> None:
     write_frame(reply_fd, {"ok": True, "value": "ready", "pid": os.getpid(), "warm": list(kinds)})
     while True:
         try:
