@@ -119,6 +119,7 @@ class GLContext:
                     f"offscreen rendering is not available on this machine: EGL could not be set up "
                     f"({type(exc).__name__}: {exc}); {EGL_HELP}. Everything except images works without it"
                 ) from exc
+            _use_fast_shadows(self._renderer)
         elif (self._renderer.viewport_width, self._renderer.viewport_height) != (width, height):
             self._renderer.viewport_width = width
             self._renderer.viewport_height = height
@@ -169,6 +170,21 @@ class GLContext:
     @property
     def live(self) -> bool:
         return self._renderer is not None
+
+
+def _use_fast_shadows(renderer) -> None:
+    """Give a new renderer pyrender's shaders with the one-tap shadow filter (adsl.render.shaders)."""
+    from pyrender.shader_program import ShaderProgramCache
+
+    from adsl.render.shaders import shader_dir
+
+    inner = getattr(renderer, "_renderer", None)
+    cache = getattr(inner, "_program_cache", None)
+    if isinstance(cache, ShaderProgramCache):
+        folder = shader_dir(cache.shader_dir)
+        if folder is not None:
+            cache.clear()
+            inner._program_cache = ShaderProgramCache(shader_dir=folder)
 
 
 def _read_color(inner) -> np.ndarray:

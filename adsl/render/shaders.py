@@ -1,0 +1,65 @@
+"""pyrender's own shaders, with a cheaper shadow filter.
+
+pyrender softens shadow edges with a 3 x 3 grid of bilinear shadow-map
+lookups: 36 texture fetches for every fragment of every lit part, about half
+of the GPU time of a shaded 1024² view on llvmpipe. With the 2048² shadow
+map pyrender uses, one bilinear lookup (4 fetches) already gives a smooth
+edge; the images differ by under 0.1 grey level on average (tests/
+test_render.py holds that). So the renderer is given a shader directory
+that is pyrender's own, file for file (links), except that ``mesh.frag``
+gets its ``PCF`` function reduced to that single lookup, rewritten at run
+time from the installed pyrender's source.
+
+Where that source does not have the function as expected (another pyrender
+version), or no directory can be written, the stock shaders are used.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import logging
+import os
+import re
+from pathlib import Path
+
+__all__ = ["shader_dir"]
+
+log = logging.getLogger("adsl.render")
+
+_PCF = re.compile(r"float PCF\(sampler2D depths, vec2 size, vec2 uv, float compare\)\s*\{.*?\n\}", re.S)
+_ONE_TAP = ("float PCF(sampler2D depths, vec2 size, vec2 uv, float compare){\n"
+            "    return texture2DShadowLerp(depths, size, uv, compare);  // adsl: one bilinear tap\n}")  # fmt: skip
+_made: dict[str, str | None] = {}
+
+
+def shader_dir(stock: str) -> str | None:
+    """A directory of pyrender's shaders from ``stock`` with the one-tap
+    shadow filter, made once per variant under the user's cache; None: use ``stock``."""
+    if stock in _made:
+        return _made[stock]
+    _made[stock] = None
+    try:
+        source = Path(stock, "mesh.frag").read_text()
+    except OSError:
+        return None
+    variant, count = _PCF.subn(_ONE_TAP, source, count=1)
+    if count != 1 or "texture2DShadowLerp(" not in source:
+        log.debug("pyrender's mesh.frag has no PCF function as expected; stock shaders")
+        return None
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    folder = Path(base, "adsl", "shaders", hashlib.sha256(f"{stock}\n{variant}".encode()).hexdigest()[:16])
+    try:
+        if not (folder / "mesh.frag").exists():
+            folder.mkdir(parents=True, exist_ok=True)
+            for name in os.listdir(stock):
+                link = folder / name
+                if name != "mesh.frag" and not link.exists():
+                    link.symlink_to(Path(stock, name))
+            tmp = folder / f".mesh.frag.{os.getpid()}"
+            tmp.write_text(variant)
+            os.replace(tmp, folder / "mesh.frag")  # last: its presence says the folder is complete
+    except OSError as exc:
+        log.debug("cannot write the shader variant in %s (%s); stock shaders", folder, exc)
+        return None
+    _made[stock] = str(folder)
+    return _made[stock]
