@@ -54,6 +54,16 @@ def test_the_package_still_gives_the_whole_api_and_its_submodules():
     assert "no attribute 'no_such_name'" in out.stdout
 
 
+def test_a_urdf_and_mjcf_export_loads_no_mesh_library(tmp_path):
+    loaded = _modules_after(
+        "import runpy\nfrom adsl.evaluate import as_scene\nfrom adsl.export import export_mjcf, export_urdf\n"
+        "s = as_scene(runpy.run_path('examples/cabinet.py')['scene'])\n"
+        f"export_urdf(s, {str(tmp_path / 'u' / 'r.urdf')!r}); export_mjcf(s, {str(tmp_path / 'm' / 'r.xml')!r})"
+    )
+    assert (tmp_path / "u" / "r.urdf").exists() and (tmp_path / "m" / "r.xml").exists()
+    assert "trimesh" not in loaded and "scipy" not in loaded
+
+
 def test_the_sandbox_zygote_does_not_preload_trimesh():
     from adsl_mcp.sandbox.zygote import PRELOAD
 

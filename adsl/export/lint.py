@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 import os
 import xml.etree.ElementTree as ET
+from collections.abc import Mapping
 
 import numpy as np
 
@@ -22,9 +23,14 @@ __all__ = ["lint_urdf", "URDFLintError", "is_closed"]
 JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
 
 
-def lint_urdf(path, *, check_meshes: bool = True) -> dict:
+def lint_urdf(path, *, check_meshes: bool = True, meshes: Mapping[str, tuple] | None = None) -> dict:
     """Check the URDF at ``path``; raise :class:`URDFLintError` listing all
-    problems, or return ``{"links": n, "joints": m, "root": name}``."""
+    problems, or return ``{"links": n, "joints": m, "root": name}``.
+
+    ``meshes`` (``{filename as in the URDF: (vertices, faces)}``): the
+    arrays an exporter has just written to those files; each such file must
+    exist, and its closure is checked on the arrays instead of reading the
+    file back (a fresh export then loads no mesh library)."""
     path = os.fspath(path)
     try:
         robot = ET.parse(path).getroot()
@@ -39,7 +45,7 @@ def lint_urdf(path, *, check_meshes: bool = True) -> dict:
     joint_names = [j.get("name", "") for j in robot.findall("joint")]
     _unique("joint", joint_names, problems)
     for link in links:
-        _lint_link(link, os.path.dirname(os.path.abspath(path)), problems, check_meshes)
+        _lint_link(link, os.path.dirname(os.path.abspath(path)), problems, check_meshes, meshes or {})
     parent_of: dict[str, str] = {}
     for joint in robot.findall("joint"):
         _lint_joint(joint, set(link_names), parent_of, problems)
@@ -78,7 +84,7 @@ def _lint_origin(el, what: str, problems: list[str]) -> None:
         _floats(origin.get("rpy", "0 0 0"), 3, f"{what} origin rpy", problems)
 
 
-def _lint_link(link, base_dir: str, problems: list[str], check_meshes: bool) -> None:
+def _lint_link(link, base_dir: str, problems: list[str], check_meshes: bool, meshes: Mapping[str, tuple]) -> None:
     name = link.get("name", "")
     inertial = link.find("inertial")
     if inertial is not None:
@@ -94,7 +100,7 @@ def _lint_link(link, base_dir: str, problems: list[str], check_meshes: bool) -> 
             _lint_origin(element, f"link {name!r} {kind}", problems)
             mesh = element.find("geometry/mesh")
             if mesh is not None and check_meshes:
-                _lint_mesh(mesh.get("filename", ""), base_dir, f"link {name!r} {kind}", problems)
+                _lint_mesh(mesh.get("filename", ""), base_dir, f"link {name!r} {kind}", problems, meshes)
 
 
 def _lint_inertia(el, name: str, problems: list[str]) -> None:
@@ -120,7 +126,7 @@ def _lint_inertia(el, name: str, problems: list[str]) -> None:
         problems.append(f"link {name!r} inertia breaks the triangle inequality (principal {principal})")
 
 
-def _lint_mesh(filename: str, base_dir: str, what: str, problems: list[str]) -> None:
+def _lint_mesh(filename: str, base_dir: str, what: str, problems: list[str], meshes: Mapping[str, tuple]) -> None:
     if filename.startswith("file://"):
         filename = filename[len("file://"):]
     if "://" in filename:
@@ -130,16 +136,20 @@ def _lint_mesh(filename: str, base_dir: str, what: str, problems: list[str]) -> 
     if not os.path.isfile(full):
         problems.append(f"{what} mesh {filename!r} does not exist")
         return
-    import trimesh
+    if filename in meshes:
+        vertices, faces = meshes[filename]
+    else:
+        import trimesh
 
-    try:
-        mesh = trimesh.load(full, force="mesh", process=False)
-    except Exception as exc:  # any loader failure is a lint finding, not a crash
-        problems.append(f"{what} mesh {filename!r} cannot be read: {exc}")
-        return
-    if not len(mesh.faces):
+        try:
+            mesh = trimesh.load(full, force="mesh", process=False)
+        except Exception as exc:  # any loader failure is a lint finding, not a crash
+            problems.append(f"{what} mesh {filename!r} cannot be read: {exc}")
+            return
+        vertices, faces = mesh.vertices, mesh.faces
+    if not len(faces):
         problems.append(f"{what} mesh {filename!r} has no triangles")
-    elif not is_closed(mesh.vertices, mesh.faces):
+    elif not is_closed(vertices, faces):
         problems.append(f"{what} mesh {filename!r} is not watertight (it has open or mis-oriented edges)")
 
 
@@ -150,9 +160,9 @@ def is_closed(vertices: np.ndarray, faces: np.ndarray) -> bool:
     ``is_watertight`` it also holds for closed parts that touch at an edge or
     a vertex (where an edge is shared by four faces, not two).
     """
-    from trimesh.grouping import unique_rows
-
-    _, inverse = unique_rows(np.asarray(vertices, dtype=np.float64), digits=9)
+    # Vertices equal to 9 decimals are one vertex (as trimesh's unique_rows(digits=9)).
+    keys = np.round(np.asarray(vertices, dtype=np.float64) * 1e9).astype(np.int64)
+    _, inverse = np.unique(keys, axis=0, return_inverse=True)
     f = np.asarray(inverse).reshape(-1)[faces]
     f = f[(f[:, 0] != f[:, 1]) & (f[:, 1] != f[:, 2]) & (f[:, 2] != f[:, 0])]
     edges = np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]).astype(np.int64)

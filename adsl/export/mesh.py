@@ -20,7 +20,7 @@ import numpy as np
 from adsl.export._io import output_path, write_files
 from adsl.export._prepare import material_name, scene_for_export
 
-__all__ = ["export_mesh", "Piece", "obj_and_mtl", "stl_bytes", "ply_bytes", "MESH_SUFFIXES"]
+__all__ = ["export_mesh", "Piece", "concatenate_pieces", "obj_and_mtl", "stl_bytes", "ply_bytes", "MESH_SUFFIXES"]
 
 MESH_SUFFIXES = (".obj", ".stl", ".ply", ".glb")
 
@@ -89,7 +89,8 @@ def _obj_name(name: str) -> str:
     return "_".join(name.split()) or "part"
 
 
-def _concatenate(pieces: Sequence[Piece]) -> tuple[np.ndarray, np.ndarray]:
+def concatenate_pieces(pieces: Sequence[Piece]) -> tuple[np.ndarray, np.ndarray]:
+    """All pieces as one (vertices, faces) mesh, in order."""
     vertices = np.concatenate([p.vertices for p in pieces]).astype(np.float64)
     offsets = np.cumsum([0] + [len(p.vertices) for p in pieces[:-1]])
     faces = np.concatenate([p.faces + o for p, o in zip(pieces, offsets, strict=False)])
@@ -98,7 +99,7 @@ def _concatenate(pieces: Sequence[Piece]) -> tuple[np.ndarray, np.ndarray]:
 
 def stl_bytes(pieces: Sequence[Piece], title: str = "") -> bytes:
     """Binary STL of all pieces (float32 triangles with unit face normals)."""
-    vertices, faces = _concatenate(pieces)
+    vertices, faces = concatenate_pieces(pieces)
     tri = vertices[faces]
     normals = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
     length = np.linalg.norm(normals, axis=1, keepdims=True)
@@ -114,7 +115,7 @@ def stl_bytes(pieces: Sequence[Piece], title: str = "") -> bytes:
 
 def ply_bytes(pieces: Sequence[Piece], title: str = "") -> bytes:
     """Binary little-endian PLY with per-vertex RGBA colours (uchar)."""
-    vertices, faces = _concatenate(pieces)
+    vertices, faces = concatenate_pieces(pieces)
     vertex = np.zeros(
         len(vertices),
         dtype=[("x", "<f4"), ("y", "<f4"), ("z", "<f4"),

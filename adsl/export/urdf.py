@@ -49,7 +49,8 @@ from adsl.export._io import output_path, write_bundle
 from adsl.export._prepare import scene_for_export, unit_scale
 from adsl.export.collision import Geom, check_mode, geom_counts, part_geoms
 from adsl.export.lint import lint_urdf
-from adsl.export.mesh import Piece, material_name, obj_and_mtl, stl_bytes
+from adsl.export.mesh import Piece, concatenate_pieces, material_name, obj_and_mtl, stl_bytes
+from adsl.mass import mass_properties
 from adsl.materials import MATERIALS
 from adsl.scene import DEFAULT_DENSITY, ROOT_LINK, Scene
 
@@ -77,8 +78,10 @@ def export_urdf(
     path = output_path(path, (".urdf",), "export_urdf")
     model = model_for(obj, "export_urdf", density, units, merge_fixed, collision)
     stem = os.path.splitext(os.path.basename(path))[0]
-    write_bundle(path, _bundle_files(model, stem),
-                 check=lambda staging: lint_urdf(os.path.join(staging, stem + ".urdf")))
+    paths = mesh_paths(model, stem)
+    write_bundle(path, _bundle_files(model, stem, paths),
+                 check=lambda staging: lint_urdf(os.path.join(staging, stem + ".urdf"),
+                                                 meshes=link_mesh_arrays(model, paths)))
     return path
 
 
@@ -229,7 +232,7 @@ def build_model(
     for link in links.values():
         _mass_properties(link)
         if collision == "mesh" and link.pieces:
-            v, f = _concatenated(link.pieces)
+            v, f = concatenate_pieces(link.pieces)
             link.geoms = [Geom("mesh", link.name, np.eye(4), (), v, f)]
     joints = []
     for j in scene.joints:
@@ -280,12 +283,6 @@ def build_model(
     )
 
 
-def _concatenated(pieces: list[Piece]) -> tuple[np.ndarray, np.ndarray]:
-    offsets = np.cumsum([0] + [len(p.vertices) for p in pieces[:-1]])
-    return (np.concatenate([p.vertices for p in pieces]),
-            np.concatenate([p.faces + o for p, o in zip(pieces, offsets, strict=True)]))
-
-
 def _parent_joints(scene: Scene) -> dict:
     joint_of = {}
     for j in scene.joints:
@@ -322,8 +319,6 @@ def _mass_properties(link: UrdfLink) -> None:
         # A frame without geometry: a tiny mass keeps physics engines happy.
         link.mass, link.inertia = 1e-6, np.eye(3) * 1e-9
         return
-    from trimesh.triangles import mass_properties
-
     from adsl.solids import union_mesh
 
     by_density: dict[float, list[Piece]] = {}
@@ -346,14 +341,13 @@ def _mass_properties(link: UrdfLink) -> None:
                 f"export_urdf: link {link.name!r} has non-positive volume {props.volume:.3g} "
                 "(inside-out or flat parts); it cannot get a mass"
             )
-        bodies.append((float(props.mass), np.asarray(props.center_mass, dtype=float),
-                       np.asarray(props.inertia, dtype=float)))
+        bodies.append((props.mass, props.center, props.inertia))
     if len(bodies) == 1:
         link.mass, link.center, link.inertia = bodies[0]
         return
     link.mass = sum(m for m, _, _ in bodies)
     link.center = sum(m * c for m, c, _ in bodies) / link.mass
-    # trimesh gives each inertia about that body's own centre of mass: move each
+    # Each inertia is about that body's own centre of mass: move each
     # to the link's centre (parallel-axis theorem) before adding them up.
     link.inertia = np.zeros((3, 3))
     for m, c, inertia in bodies:
@@ -379,6 +373,20 @@ def _any_overlap(pieces: list[np.ndarray]) -> bool:
 
 
 # -- files ---------------------------------------------------------------
+def link_mesh_arrays(model: UrdfModel, paths: dict[str, tuple[str, list[str | None]]]) -> dict[str, tuple]:
+    """``{relative path: (vertices, faces)}`` of the meshes :func:`link_mesh_files` writes, for the lint."""
+    arrays: dict[str, tuple] = {}
+    for link in model.links:
+        if link.name not in paths:
+            continue
+        visual, collision = paths[link.name]
+        arrays[visual] = concatenate_pieces(link.pieces)
+        for geom, rel in zip(link.geoms, collision, strict=True):
+            if rel is not None:
+                arrays[rel] = (geom.vertices, geom.faces)
+    return arrays
+
+
 def link_mesh_files(model: UrdfModel, paths: dict[str, tuple[str, list[str | None]]]) -> dict[str, bytes]:
     """``{relative path: bytes}`` of every link's visual OBJ+MTL and collision STLs (URDF and MJCF share them)."""
     files: dict[str, bytes] = {}
@@ -395,8 +403,7 @@ def link_mesh_files(model: UrdfModel, paths: dict[str, tuple[str, list[str | Non
     return files
 
 
-def _bundle_files(model: UrdfModel, stem: str) -> dict[str, bytes]:
-    mesh_files = mesh_paths(model, stem)
+def _bundle_files(model: UrdfModel, stem: str, mesh_files) -> dict[str, bytes]:
     files = link_mesh_files(model, mesh_files)
     files[stem + ".joint_states.json"] = sidecar_json(model)
     files[stem + ".urdf"] = urdf_xml(model, mesh_files)  # last: it appears only once its meshes are in place
