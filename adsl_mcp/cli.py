@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import shutil
 import sys
 import tempfile
@@ -245,5 +246,18 @@ def _summary(ex, report: dict, out: Path, checked: bool, workspace: Path | None)
     return EXIT_OK if report.get("passed", True) else EXIT_CHECKS
 
 
+def console() -> None:
+    """The ``adsl`` command. After ``adsl run`` it leaves at once: every file
+    is written and closed and the workers are stopped, so the interpreter's
+    teardown (0.05-0.1 s of module clean-up) would add nothing but time."""
+    argv = sys.argv[1:]
+    code = main(argv)
+    if argv[:1] == ["run"]:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    sys.exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    console()
