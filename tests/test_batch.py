@@ -205,7 +205,8 @@ def _cli(prompts: Path, out: Path, fake: FakeEndpoint, *extra: str) -> subproces
     env = {**os.environ, **fake.env(), "PYTHONPATH": str(ROOT)}
     return subprocess.Popen([sys.executable, "-m", "adsl_mcp.cli", "batch", str(prompts), "--mode", "create",
                              "--out", str(out), "--export", "glb", "--max-rounds", "2", "-q", *extra],
-                            env=env, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            env=env, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)  # its own group: a kill reaches the pool's children too
 
 
 def test_create_resumes_after_a_kill_without_losing_or_repeating(tmp_path):
@@ -219,7 +220,7 @@ def test_create_resumes_after_a_kill_without_losing_or_repeating(tmp_path):
             assert first.poll() is None, first.communicate()
             assert time.monotonic() < deadline, "no progress"
             time.sleep(0.2)
-        first.send_signal(signal.SIGKILL)
+        os.killpg(first.pid, signal.SIGKILL)  # the batch and its worker processes, as a crash of the host would
         first.wait(30)
         done_before = {p.parent.name for p in out.glob("items/*/record.json")}
         assert 4 <= len(done_before) < 12
