@@ -373,33 +373,34 @@ def _any_overlap(pieces: list[np.ndarray]) -> bool:
 
 
 # -- files ---------------------------------------------------------------
-def link_mesh_arrays(model: UrdfModel, paths: dict[str, tuple[str, list[str | None]]]) -> dict[str, tuple]:
-    """``{relative path: (vertices, faces)}`` of the meshes :func:`link_mesh_files` writes, for the lint."""
-    arrays: dict[str, tuple] = {}
+def _link_meshes(model: UrdfModel, paths: dict[str, tuple[str, list[str | None]]]):
+    """``(relative path, link, pieces, is_visual)`` for every mesh file of every
+    link: its visual OBJ first, then its collision STLs."""
     for link in model.links:
         if link.name not in paths:
             continue
         visual, collision = paths[link.name]
-        arrays[visual] = concatenate_pieces(link.pieces)
+        yield visual, link, link.pieces, True
         for geom, rel in zip(link.geoms, collision, strict=True):
             if rel is not None:
-                arrays[rel] = (geom.vertices, geom.faces)
-    return arrays
+                yield rel, link, [Piece(geom.part, geom.vertices, geom.faces, (1, 1, 1), 1.0)], False
+
+
+def link_mesh_arrays(model: UrdfModel, paths: dict[str, tuple[str, list[str | None]]]) -> dict[str, tuple]:
+    """``{relative path: (vertices, faces)}`` of the meshes :func:`link_mesh_files` writes, for the lint."""
+    return {rel: concatenate_pieces(pieces) for rel, _, pieces, _ in _link_meshes(model, paths)}
 
 
 def link_mesh_files(model: UrdfModel, paths: dict[str, tuple[str, list[str | None]]]) -> dict[str, bytes]:
     """``{relative path: bytes}`` of every link's visual OBJ+MTL and collision STLs (URDF and MJCF share them)."""
     files: dict[str, bytes] = {}
-    for link in model.links:
-        if link.name not in paths:
-            continue
-        visual, collision = paths[link.name]
-        obj, mtl = obj_and_mtl(link.pieces, f"{link.name}.mtl", link.name)
-        files[visual[: -len(".obj")] + ".mtl"] = mtl
-        files[visual] = obj
-        for geom, rel in zip(link.geoms, collision, strict=True):
-            if rel is not None:
-                files[rel] = stl_bytes([Piece(geom.part, geom.vertices, geom.faces, (1, 1, 1), 1.0)], link.name)
+    for rel, link, pieces, is_visual in _link_meshes(model, paths):
+        if is_visual:
+            obj, mtl = obj_and_mtl(pieces, f"{link.name}.mtl", link.name)
+            files[rel[: -len(".obj")] + ".mtl"] = mtl
+            files[rel] = obj
+        else:
+            files[rel] = stl_bytes(pieces, link.name)
     return files
 
 
