@@ -251,9 +251,13 @@ def console() -> None:
     is written and closed and the workers are stopped, so the interpreter's
     teardown (0.05-0.1 s of module clean-up) would add nothing but time."""
     argv = sys.argv[1:]
-    code = main(argv)
-    if argv[:1] == ["run"]:
+    try:
+        code = main(argv)
         sys.stdout.flush()
+    except BrokenPipeError:  # stdout closed early (`adsl run ... | head -1`): nobody left to tell
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # so the exit's own flush is quiet
+        code = 1
+    if argv[:1] == ["run"]:
         sys.stderr.flush()
         os._exit(code)
     sys.exit(code)

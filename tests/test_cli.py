@@ -95,3 +95,17 @@ def test_console_entry_and_view_delegation():
     r = subprocess.run([sys.executable, "-m", "adsl_mcp.cli", "--help"], capture_output=True, text=True,
                        cwd=ROOT, timeout=60)
     assert r.returncode == 0 and all(cmd in r.stdout for cmd in ("run", "examples", "view"))
+
+
+def test_a_reader_that_stops_early_gets_no_traceback():
+    """`adsl examples | head -1`: the pipe is closed under the CLI; it stops quietly."""
+    import os
+
+    read, write = os.pipe()
+    os.close(read)  # every write now fails as it does once `head` has gone
+    try:
+        proc = subprocess.run([sys.executable, "-m", "adsl_mcp.cli", "examples"], cwd=ROOT, stdout=write,
+                              stderr=subprocess.PIPE, timeout=60)  # fmt: skip
+    finally:
+        os.close(write)
+    assert b"Traceback" not in proc.stderr and proc.returncode == 1, proc.stderr[-500:]
