@@ -14,6 +14,7 @@ swept by one, so their supports are sums of two simple supports.
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from collections.abc import Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
@@ -40,7 +41,7 @@ __all__ = [
 ]  # fmt: skip
 
 @dataclass(frozen=True, eq=False)
-class Primitive(AffineLeaf):
+class Primitive(AffineLeaf, ABC):
     """One primitive solid: ``world = xform @ local`` (read-only values).
 
     The base of every analytic leaf kind, and the extension point for new
@@ -76,17 +77,17 @@ class Primitive(AffineLeaf):
 
     # -- what a kind provides -------------------------------------------------
     @staticmethod
+    @abstractmethod
     def local_frame(params: Mapping[str, Any]) -> np.ndarray:
         """4x4 from the unit shape to the primitive's own frame."""
-        raise NotImplementedError
 
+    @abstractmethod
     def unit_support(self, dirs: np.ndarray) -> np.ndarray:
         """Support points of the unit shape for ``(k, 3)`` local directions."""
-        raise NotImplementedError
 
+    @abstractmethod
     def template(self, tolerance: float) -> Template:
         """The unit shape tessellated within ``tolerance`` (relative)."""
-        raise NotImplementedError
 
     # -- shared by every kind -------------------------------------------------
     def transformed(self, m: np.ndarray) -> Primitive:
