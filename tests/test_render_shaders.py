@@ -70,3 +70,18 @@ def test_the_variant_draws_the_stock_picture_within_a_tenth_of_a_grey_level(tabl
 def test_an_unexpected_pyrender_shader_falls_back_to_stock(tmp_path):
     (tmp_path / "mesh.frag").write_text("void main() {}\n")
     assert shader_dir(str(tmp_path)) is None
+
+
+def test_the_variant_goes_under_the_user_cache_and_off_keeps_nothing(tmp_path, monkeypatch):
+    import shutil
+
+    pyrender_shaders = Path(__import__("pyrender").__file__).parent / "shaders"
+    first, second = tmp_path / "stock_a", tmp_path / "stock_b"
+    shutil.copytree(pyrender_shaders, first)
+    shutil.copytree(pyrender_shaders, second)
+    monkeypatch.setenv("ADSL_CACHE_DIR", "off")
+    assert shader_dir(str(first)) is None
+    monkeypatch.setenv("ADSL_CACHE_DIR", str(tmp_path / "cache"))
+    folder = Path(shader_dir(str(second)))
+    assert folder.parent == tmp_path / "cache" / "shaders"
+    assert (folder / "mesh.vert").resolve() == (second / "mesh.vert").resolve()

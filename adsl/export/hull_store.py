@@ -7,8 +7,8 @@ result is written once under the user's cache directory, keyed by the part's
 geometry and the decomposition's settings, and read back by any later
 process instead of decomposing again.
 
-Where: ``$ADSL_CACHE_DIR/hulls`` (``ADSL_CACHE_DIR=off`` keeps nothing on
-disk), else ``$XDG_CACHE_HOME/adsl/hulls``, else ``~/.cache/adsl/hulls``.
+Where: ``hulls`` under :func:`adsl.user_cache.cache_dir` (``~/.cache/adsl``;
+``ADSL_CACHE_DIR=off`` keeps nothing on disk).
 A file that cannot be read or does not hold valid hulls is ignored and
 computed afresh; a directory that cannot be written costs only the speed.
 """
@@ -21,24 +21,15 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["cache_dir", "load", "store"]
+from adsl.user_cache import cache_dir
+
+__all__ = ["load", "store"]
 
 MAX_FILE_BYTES = 8 << 20  # 16 hulls of 64 vertices are ~30 kB; anything far larger is not ours
 
 
-def cache_dir() -> Path | None:
-    """The directory for stored decompositions, or None when disabled."""
-    root = os.environ.get("ADSL_CACHE_DIR")
-    if root is None:
-        base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-        root = os.path.join(base, "adsl")
-    elif root.strip().lower() in ("", "off", "0", "none"):
-        return None
-    return Path(root) / "hulls"
-
-
 def _path(key: str) -> Path | None:
-    root = cache_dir()
+    root = cache_dir("hulls")
     return None if root is None else root / key[:2] / f"{key}.npz"
 
 

@@ -1,17 +1,20 @@
 """pyrender's own shaders, with a cheaper shadow filter.
 
 pyrender softens shadow edges with a 3 x 3 grid of bilinear shadow-map
-lookups: 36 texture fetches for every fragment of every lit part, about half
-of the GPU time of a shaded 1024² view on llvmpipe. With the 2048² shadow
+lookups: 36 texture fetches for every fragment of every lit part, about a
+third of the time of a shaded 1024² view on llvmpipe. With the 2048² shadow
 map pyrender uses, one bilinear lookup (4 fetches) already gives a smooth
-edge; the images differ by under 0.1 grey level on average (tests/
-test_render.py holds that). So the renderer is given a shader directory
+edge; the images differ by under 0.1 grey level on average
+(tests/test_render_shaders.py holds that), and 8 shaded views of
+TableWithBooks at 1024² take 0.47 s instead of 0.73 s (medians of 5,
+alternating, on this project's machine). So the renderer is given a shader directory
 that is pyrender's own, file for file (links), except that ``mesh.frag``
 gets its ``PCF`` function reduced to that single lookup, rewritten at run
 time from the installed pyrender's source.
 
-Where that source does not have the function as expected (another pyrender
-version), or no directory can be written, the stock shaders are used.
+The variant lives in ``shaders`` under :func:`adsl.user_cache.cache_dir`.
+Where the source does not have the function as expected (another pyrender
+version), or the cache is off or cannot be written, the stock shaders are used.
 """
 
 from __future__ import annotations
@@ -21,6 +24,8 @@ import logging
 import os
 import re
 from pathlib import Path
+
+from adsl.user_cache import cache_dir
 
 __all__ = ["shader_dir"]
 
@@ -46,8 +51,10 @@ def shader_dir(stock: str) -> str | None:
     if count != 1 or "texture2DShadowLerp(" not in source:
         log.debug("pyrender's mesh.frag has no PCF function as expected; stock shaders")
         return None
-    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    folder = Path(base, "adsl", "shaders", hashlib.sha256(f"{stock}\n{variant}".encode()).hexdigest()[:16])
+    root = cache_dir("shaders")
+    if root is None:  # ADSL_CACHE_DIR=off: nothing on disk, so pyrender's own files
+        return None
+    folder = root / hashlib.sha256(f"{stock}\n{variant}".encode()).hexdigest()[:16]
     try:
         if not (folder / "mesh.frag").exists():
             folder.mkdir(parents=True, exist_ok=True)
