@@ -40,7 +40,6 @@ from adsl_mcp.edits import apply_edits
 from adsl_mcp.errors import UserError
 from adsl_mcp.models import ErrorInfo
 from adsl_mcp.postpool import pool_size
-from adsl_mcp.postwork import WARM_KINDS
 from adsl_mcp.store import Store, VersionRecord, atomic_write
 
 if TYPE_CHECKING:
@@ -152,7 +151,10 @@ class App:
                 _ = self.sandbox  # the property starts the zygote
             except Exception:  # reported again, with context, on first use
                 log.exception("sandbox start-up failed")
-            self.post.start_workers(WARM_KINDS, always=False)
+            try:
+                self.post.warm_up()
+            except Exception:
+                log.exception("post-processing worker start-up failed")
 
         threading.Thread(target=start, name="adsl-warm-up", daemon=True).start()
 

@@ -134,11 +134,11 @@ class PostPool:
             self._starting.remove(frozenset(warm))
         self._release(worker)
 
-    def start_workers(self, *warms: tuple[str, ...], always: bool = True) -> None:
+    def start_workers(self, *warms: tuple[str, ...]) -> None:
         """:meth:`warm_up` for each of ``warms`` at once, each in a thread of its own."""
         def start(warm: tuple[str, ...]) -> None:
             try:
-                self.warm_up(warm, always=always)
+                self.warm_up(warm, always=True)
             except Exception:  # reported again, with context, on first use
                 log.exception("post-processing worker start-up failed")
 
