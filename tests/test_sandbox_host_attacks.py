@@ -98,15 +98,22 @@ def test_a_thread_bomb_is_capped(sandbox):
 
 
 def test_written_memory_never_becomes_executable(sandbox):
+    # libc's mmap through ctypes, not Python's mmap module: an attack may only use
+    # what the zygote has loaded (a child cannot read lib-dynload when root's
+    # home, where the interpreter lives, is closed to the uid it runs as).
     src = CTYPES + (
-        "mmap = real_import('mmap')\n"
-        "buf = mmap.mmap(-1, 4096, prot=mmap.PROT_READ | mmap.PROT_WRITE)\nbuf.write(b'\\xc3')\n"
-        "addr = ctypes.addressof(ctypes.c_char.from_buffer(buf))\n"
-        "print('mprotect', libc.mprotect(ctypes.c_void_p(addr), 4096, mmap.PROT_READ | mmap.PROT_EXEC),"
-        " ctypes.get_errno())\n"
+        "PROT_READ, PROT_WRITE, PROT_EXEC, MAP_PRIVATE, MAP_ANONYMOUS = 1, 2, 4, 0x02, 0x20\n"
+        "libc.mmap.restype = ctypes.c_void_p\n"
+        "libc.mmap.argtypes = [ctypes.c_void_p, ctypes.c_size_t, ctypes.c_int, ctypes.c_int, ctypes.c_int,"
+        " ctypes.c_long]\n"
+        "addr = libc.mmap(None, 4096, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0)\n"
+        "ctypes.memmove(addr, b'\\xc3', 1)\n"
+        "print('mapped', addr not in (None, ctypes.c_void_p(-1).value))\n"
+        "print('mprotect', libc.mprotect(ctypes.c_void_p(addr), 4096, PROT_READ | PROT_EXEC), ctypes.get_errno())\n"
         "print('memfd', libc.memfd_create(b'x', 0), ctypes.get_errno())\n"
     )
     r = attack(sandbox, src)
+    assert "mapped True" in r.stdout, (r.stdout, r.error)  # the attack itself ran
     assert "mprotect -1 1" in r.stdout, r.stdout  # EPERM
     assert "memfd -1 1" in r.stdout, r.stdout  # no file to write code into and map executable
 
