@@ -14,14 +14,17 @@ import sys
 import warnings
 from pathlib import Path
 
+import anyio
 from mcp import MCPDeprecationWarning, MCPError
 from mcp.server.mcpserver import MCPServer
 from mcp.server.mcpserver.exceptions import ToolError, UnexpectedToolError
+from mcp.server.subscriptions import InMemorySubscriptionBus
 from pydantic import ValidationError
 
 from adsl_mcp import __version__
 from adsl_mcp.app import App
 from adsl_mcp.config import LIMIT_FLAGS, ServerConfig, add_limit_arguments, limits_from_args
+from adsl_mcp.subscriptions import Subscriptions, asset_uri
 
 __all__ = ["build_server", "main", "INSTRUCTIONS", "TOOL_NAMES"]
 
@@ -71,6 +74,20 @@ class AdslServer(MCPServer):
                 raise ToolError(explain_tool_arguments(name, tool.parameters, arguments, cause)) from cause
             raise
 
+    async def list_resources(self):
+        """The fixed resources, then the 100 most recently updated assets (the
+        list changes when an asset appears; subscribers are told)."""
+        from mcp.types import Resource
+
+        fixed = await super().list_resources()
+        app = getattr(self, "adsl_app", None)
+        if app is None:
+            return fixed
+        rows, _ = await anyio.to_thread.run_sync(lambda: app.store.list_assets(limit=100))
+        return fixed + [Resource(uri=asset_uri(a.asset_id), name=a.asset_id, title=a.name, mime_type="application/json",
+                                 description=f"{a.name}: latest v{a.latest} ({a.latest_status}), {a.versions} versions")
+                        for a in rows]
+
     async def get_prompt(self, name, arguments=None, context=None):
         from adsl_mcp.tools.arguments import explain_prompt_arguments, explain_unknown
 
@@ -88,9 +105,11 @@ def build_server(config: ServerConfig | None = None, *, app: App | None = None) 
     """A ready MCP server over one ``App`` (store + sandbox); the app is ``server.adsl_app``."""
     config = config or ServerConfig()
     app = app or App(config)
+    bus = InMemorySubscriptionBus()
+    subscriptions = Subscriptions(bus)
     server = AdslServer(
         "adsl", title="aDSL 3D modelling", version=__version__, instructions=INSTRUCTIONS,
-        log_level=config.log_level.upper(),
+        log_level=config.log_level.upper(), subscriptions=bus, middleware=[subscriptions],
     )
     from adsl_mcp import resources, roles
     from adsl_mcp.tools import register_all
@@ -100,8 +119,33 @@ def build_server(config: ServerConfig | None = None, *, app: App | None = None) 
     resources.register_completions(server, app)
     roles.register(server)
     _register_addons(server, app)
+    _serve_subscriptions(server, app, subscriptions)
     server.adsl_app = app  # for callers that need to close it (main, tests)
     return server
+
+
+def _serve_subscriptions(server: MCPServer, app: App, subscriptions: Subscriptions) -> None:
+    """``resources/subscribe`` and ``unsubscribe`` (protocol versions up to 2025-11-25; later
+    ones listen on the bus), fed by every version the app's store commits. MCPServer has no
+    public way to add a spec method's handler, so they go on its low-level server (which then
+    advertises ``resources.subscribe``)."""
+    from mcp.types import SubscribeRequestParams, UnsubscribeRequestParams
+
+    lowlevel = server._lowlevel_server
+    lowlevel.add_request_handler("resources/subscribe", SubscribeRequestParams, subscriptions.subscribe)
+    lowlevel.add_request_handler("resources/unsubscribe", UnsubscribeRequestParams, subscriptions.unsubscribe)
+    import weakref
+
+    # Weakly: a test may build many servers over one App; a dropped one must not be kept alive by its store.
+    alive = weakref.WeakMethod(subscriptions.version_stored)
+
+    def version_stored(record, new_asset: bool) -> None:
+        notify = alive()
+        if notify is not None:
+            notify(record, new_asset)
+
+    app.store.add_listener(version_stored)
+    server.adsl_subscriptions = subscriptions
 
 
 def _register_addons(server: MCPServer, app: App) -> None:

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import difflib
 import json
+import logging
 import os
 import re
 import secrets
@@ -31,7 +32,7 @@ import sqlite3
 import tempfile
 import threading
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -54,6 +55,9 @@ __all__ = [
 ASSET_ID_PATTERN = r"^[a-z0-9][a-z0-9_-]{0,63}$"
 _ASSET_ID_RE = re.compile(ASSET_ID_PATTERN)
 _SCHEMA_VERSION = 1
+log = logging.getLogger("adsl_mcp.store")
+# Told of every version this Store object commits: (the new version, whether it made a new asset).
+VersionListener = Callable[["VersionRecord", bool], None]
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
@@ -170,6 +174,7 @@ class Store:
         (self.root / "staging").mkdir(exist_ok=True)
         self.index_path = self.root / "index.sqlite"
         self._local = threading.local()
+        self._listeners: list[VersionListener] = []
         self._sweep_staging()
         with self._connect() as db:
             db.execute("PRAGMA journal_mode=WAL")
@@ -205,6 +210,27 @@ class Store:
                     shutil.rmtree(entry, ignore_errors=True)
             except FileNotFoundError:
                 pass
+
+    # -- change listeners ----------------------------------------------
+    def add_listener(self, listener: VersionListener) -> Callable[[], None]:
+        """Call ``listener(record, new_asset)`` after each version this object
+        stores (in the writing thread; a listener that raises is logged and the
+        write stands). Returns the call that removes it. Versions another
+        process writes into the same workspace are not seen."""
+        self._listeners.append(listener)
+
+        def remove() -> None:
+            if listener in self._listeners:
+                self._listeners.remove(listener)
+
+        return remove
+
+    def _announce(self, record: VersionRecord, new_asset: bool) -> None:
+        for listener in list(self._listeners):
+            try:
+                listener(record, new_asset)
+            except Exception:
+                log.exception("a version listener failed for %s v%d", record.asset_id, record.version)
 
     # -- paths -----------------------------------------------------------
     def asset_dir(self, asset_id: str) -> Path:
@@ -299,7 +325,9 @@ class Store:
             except BaseException:
                 db.execute("ROLLBACK")
                 raise
-        return self.get_version(asset_id, n)
+        record = self.get_version(asset_id, n)
+        self._announce(record, new_asset=n == 1)
+        return record
 
     def _new_id(self, db: sqlite3.Connection, name: str) -> str:
         base = _slug(name)
