@@ -13,6 +13,7 @@ from adsl_mcp import docs
 from adsl_mcp.app import App, Execution
 from adsl_mcp.edits import apply_edits
 from adsl_mcp.errors import UserError, tool_errors
+from adsl_mcp.image_budget import fit_images
 from adsl_mcp.models import (
     AssetList,
     AssetSummary,
@@ -46,7 +47,6 @@ from adsl_mcp.tools._common import (
     Steps,
     asset_uri,
     in_thread,
-    png_content,
     respond,
     version_uri,
     viewer_meta,
@@ -204,11 +204,14 @@ async def finish_run(app: App, ex: Execution, steps: Steps, *, render: bool, vie
             log.warning("render after run failed: %s", exc, exc_info=not isinstance(exc, UserError))
             lines.append(f"render failed ({type(exc).__name__}: {exc}); call render_views to retry.")
         else:
-            images.append(png_content(rendered.composite.read_bytes()))
+            fitted = await in_thread(fit_images, [rendered.composite.read_bytes()])
+            images.extend(fitted.contents)
             model.rendered = True
             lines.append(f"image: {len(rendered.files)} views (azimuths "
                          f"{', '.join(f'{a:g}' for a in rendered.azimuths)} deg, elevation 15 deg), "
                          "left to right, top to bottom.")
+            if fitted.note:
+                lines.append(fitted.note)
     if ex.stdout.strip():
         lines.append(f"stdout:\n{_clip(ex.stdout, STDOUT_CHARS)}")
     if not model.checks.passed:

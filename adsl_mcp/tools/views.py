@@ -12,9 +12,10 @@ from pydantic import Field
 from adsl.choices import RenderMode
 from adsl_mcp.app import App
 from adsl_mcp.errors import tool_errors
+from adsl_mcp.image_budget import fit_images
 from adsl_mcp.models import Frame, RenderResult
 from adsl_mcp.summaries import fmt_vec
-from adsl_mcp.tools._common import CACHES, Steps, in_thread, png_content, respond, version_uri
+from adsl_mcp.tools._common import CACHES, Steps, in_thread, respond, version_uri
 from adsl_mcp.tools.programs import AssetId
 
 Version = Annotated[int | None, Field(ge=1, description="Version number; omit for the latest.")]
@@ -101,9 +102,10 @@ def register(mcp: MCPServer, app: App) -> None:
                                  azimuths=out.azimuths, joint_values=out.joint_values, legend=out.legend,
                                  frame=framed, view_uris=uris, composite=composite)
             if composite or not out.legend:
-                images = [png_content(p.read_bytes()) for p in ([out.composite] if composite else out.files)]
+                pngs = [p.read_bytes() for p in ([out.composite] if composite else out.files)]
             else:  # parts mode, one image a view: number the parts on each, and add the key
-                images = [png_content(data) for data in await in_thread(_keyed_pngs, out.files, out.legend)]
+                pngs = await in_thread(_keyed_pngs, out.files, out.legend)
+            fitted = await in_thread(fit_images, pngs)
             pose = f", pose {out.joint_values}" if out.joint_values else ""  # by full joint name
             count = len(out.files)
             grid = " (one grid, left to right, top to bottom)" if composite and count > 1 else ""
@@ -117,4 +119,6 @@ def register(mcp: MCPServer, app: App) -> None:
                          "the image edges, and what lies in front of it is cut away")
             if out.legend:
                 text += "\n" + legend_note(len(out.legend), composite)
-            return respond(model, text, images)
+            if fitted.note:
+                text += "\n" + fitted.note
+            return respond(model, text, fitted.contents)
