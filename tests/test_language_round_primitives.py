@@ -129,14 +129,23 @@ def torus_at(center, axis, big, small):
     return at
 
 
-def sphere_at(center, r):
-    pole, e1, e2 = _frame((0.36, 0.48, 0.8))  # poles off the axes, where extremes would sit on them
+def sphere_at(center, r, pole=(0.36, 0.48, 0.8)):
+    pole, e1, e2 = _frame(pole)
 
     def at(a, b):
         return np.asarray(center) + r * (np.outer(np.cos(b) * np.cos(a), e1) + np.outer(np.cos(b) * np.sin(a), e2)
                                          + np.outer(np.sin(b), pole))
 
     return at
+
+
+def sphere_charts(center, r):
+    """A sphere as two latitude-longitude charts with perpendicular poles. Near a
+    chart's pole the longitude hardly moves the point, so a grid search there can
+    settle off the extreme (by ~1e-4 for a sphere under a shear); every extreme
+    is at least 45 degrees from one of the two poles, where its chart is well
+    conditioned. The poles are off the axes, where extremes would sit on them."""
+    return [sphere_at(center, r, (0.36, 0.48, 0.8)), sphere_at(center, r, (0.8, -0.6, 0.0))]
 
 
 def extent(surfaces, m, d):
@@ -184,7 +193,7 @@ def test_capsule_bounds_are_exact_under_random_transforms(m, r, k, p0, axis, alo
     u = np.asarray(axis) / np.linalg.norm(axis)
     shape = transform_shape(Capsule(r, p0, p0 + u * r * k), m)
     # a capsule is the hull of its two end balls
-    _assert_bounds_exact(shape, [sphere_at(p0 + r * u, r), sphere_at(p0 + (k - 1) * r * u, r)], m, along)
+    _assert_bounds_exact(shape, [*sphere_charts(p0 + r * u, r), *sphere_charts(p0 + (k - 1) * r * u, r)], m, along)
 
 
 @FAST
@@ -272,6 +281,7 @@ def cart() -> Asset:
     return cart
 
 
+@pytest.mark.slow
 def test_round_primitives_go_through_layouts_booleans_and_exports(tmp_path):
     asset = cart()
     scene = evaluate(asset)
