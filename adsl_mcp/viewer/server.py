@@ -5,6 +5,7 @@ Routes (``prefix`` defaults to ``/view``)::
     {prefix}/{asset_id}/                the page
     {prefix}/{asset_id}/manifest.json   the viewer manifest (?version=N)
     {prefix}/{asset_id}/asset.glb       the asset as binary glTF (?version=N)
+    {prefix}/{asset_id}/versions.json   the version history (what a page that follows the latest polls)
     {prefix}/_static/...                viewer.js, CSS and the vendored three.js
 
 The same route list serves the stand-alone ``adsl view`` server and is added
@@ -65,12 +66,16 @@ def _guarded(endpoint: Endpoint, security: Security | None) -> Endpoint:
     return checked
 
 
-def page_html(*, static: str, asset_id: str, version: int | None = None, glb: bool = False) -> str:
+def page_html(*, static: str, asset_id: str, version: int | None = None, glb: bool = False,
+              follow: bool = False) -> str:
     """The viewer page with its static base URL and data URLs filled in; with
-    ``glb`` the page loads ``asset.glb`` itself instead of the manifest."""
+    ``glb`` the page loads ``asset.glb`` itself instead of the manifest; with
+    ``follow`` it polls ``versions.json`` and shows each new version."""
     config = {"asset_id": asset_id, "manifest": "manifest.json", "download": "asset.glb", "version": version}
     if glb:
         config["glb"] = "asset.glb"
+    if follow:
+        config["versions"] = "versions.json"
     config = json.dumps(config).replace("<", "\\u003c")
     template = (STATIC_DIR / "index.html").read_text("utf-8")
     return template.replace("{{static}}", static).replace("{{config}}", config)
@@ -112,7 +117,8 @@ def routes_for(lookup: Lookup, prefix: str = "/view", *, security: Security | No
             version = _version_param(request)
         except ViewerError as exc:
             return PlainTextResponse(str(exc), status_code=exc.status)
-        html = page_html(static="../_static", asset_id=source.asset_id, version=version, glb=source.is_glb)
+        html = page_html(static="../_static", asset_id=source.asset_id, version=version, glb=source.is_glb,
+                         follow=source.grows)
         return Response(html, media_type="text/html; charset=utf-8", headers={"Cache-Control": "no-store"})
 
     async def manifest(request: Request) -> Response:
@@ -133,12 +139,21 @@ def routes_for(lookup: Lookup, prefix: str = "/view", *, security: Security | No
         return Response(data, media_type="model/gltf-binary",
                         headers={"Content-Disposition": f'attachment; filename="{name}"', "Cache-Control": "no-store"})
 
+    async def versions(request: Request) -> Response:
+        try:
+            source = lookup(request.path_params["asset_id"])
+            history = await run_in_threadpool(source.versions)
+        except ViewerError as exc:
+            return PlainTextResponse(str(exc), status_code=exc.status)
+        return JSONResponse({"asset_id": source.asset_id, "versions": history}, headers={"Cache-Control": "no-store"})
+
     endpoints = {
         f"{prefix}/_static/{{path:path}}": static,
         f"{prefix}/{{asset_id}}": page_redirect,
         f"{prefix}/{{asset_id}}/": page,
         f"{prefix}/{{asset_id}}/manifest.json": manifest,
         f"{prefix}/{{asset_id}}/asset.glb": glb,
+        f"{prefix}/{{asset_id}}/versions.json": versions,
     }
     return [Route(path, _guarded(endpoint, security), methods=["GET"]) for path, endpoint in endpoints.items()]
 

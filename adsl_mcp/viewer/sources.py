@@ -32,6 +32,7 @@ class SceneSource(abc.ABC):
 
     asset_id: str
     is_glb = False  # True: the page loads the GLB itself (no manifest)
+    grows = False  # True: new versions can appear while a page is open (the page then follows the latest)
 
     @abc.abstractmethod
     def versions(self) -> list[dict[str, Any]]:
@@ -110,6 +111,8 @@ _CACHE_LOCK = threading.Lock()
 
 class StoreSource(SceneSource):
     """One asset of an :class:`adsl_mcp.store.Store`, with its version history."""
+
+    grows = True
 
     def __init__(self, store, asset_id: str):
         from adsl_mcp.store import UnknownAssetError

@@ -34,7 +34,19 @@ async function fetchGlb() {
   return manifestFromGltf(gltf, { assetId: config.asset_id });
 }
 
-const viewer = new Viewer(document.getElementById('app'), { loadVersion: fetchManifest });
+// The newest version that ran, from the cheap versions list (null: none did).
+async function latestVersion() {
+  const { versions } = await (await fetchOk(withVersion(config.versions, null))).json();
+  const ok = versions.filter((v) => v.status === 'ok');
+  return ok.length ? ok[ok.length - 1].version : null;
+}
+
+// A page opened without ?version= follows the asset: each new stored version appears.
+const viewer = new Viewer(document.getElementById('app'), {
+  loadVersion: fetchManifest,
+  latestVersion: config.versions ? latestVersion : undefined,
+  follow: config.version === null || config.version === undefined,
+});
 exposeApi(viewer);
 (config.glb ? fetchGlb() : fetchManifest(config.version ?? null))
   .then((manifest) => viewer.load(manifest))

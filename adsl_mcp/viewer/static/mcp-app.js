@@ -2,6 +2,9 @@
 // iframe and talks JSON-RPC over postMessage (MCP Apps, SEP-1865). The tool
 // result names the asset; the manifest comes inline (_meta["adsl/viewer"] or
 // structuredContent.viewer) or is read through the host with resources/read.
+// The App follows the asset: it re-reads adsl://assets/<id> (the asset's
+// history) every few seconds, and at once when the host forwards
+// notifications/resources/updated for it, and shows each new version.
 import { Viewer, exposeApi } from './viewer.js';
 
 const PROTOCOL_VERSION = '2026-01-26';
@@ -28,11 +31,28 @@ async function readManifest(assetId, version) {
   return JSON.parse(item.text !== undefined ? item.text : atob(item.blob));
 }
 
+function assetUri(assetId) {
+  return `adsl://assets/${encodeURIComponent(assetId)}`;
+}
+
+// The newest version of the shown asset that ran (null: none did).
+async function latestVersion() {
+  if (!current) return null;
+  const result = await request('resources/read', { uri: assetUri(current.asset_id) });
+  const item = (result && result.contents || [])[0];
+  if (!item) return null;
+  const ok = (JSON.parse(item.text !== undefined ? item.text : atob(item.blob)).versions || []).filter((v) => v.status === 'ok');
+  return ok.length ? ok[ok.length - 1].version : null;
+}
+
 const viewer = new Viewer(document.getElementById('app'), {
   loadVersion: (version) => {
     if (!current) throw new Error('no asset shown yet');
     return readManifest(current.asset_id, version).then((m) => { current.version = version; return m; });
   },
+  latestVersion,
+  follow: true,
+  followEvery: 3000, // each check is a round trip through the host
 });
 exposeApi(viewer);
 viewer.status.textContent = 'waiting for the tool result…';
@@ -108,6 +128,9 @@ window.addEventListener('message', (event) => {
       break;
     case 'ui/notifications/tool-cancelled':
       viewer.showError(`the tool call was cancelled${msg.params && msg.params.reason ? ': ' + msg.params.reason : ''}`);
+      break;
+    case 'notifications/resources/updated':
+      if (current && msg.params && msg.params.uri === assetUri(current.asset_id)) viewer.checkLatest();
       break;
     case 'ui/resource-teardown':
     case 'ping':

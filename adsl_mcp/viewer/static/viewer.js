@@ -1,6 +1,7 @@
 // The aDSL asset viewer: draws a viewer manifest (see adsl_mcp/viewer/manifest.py)
 // in three.js, Z-up like aDSL, with a part tree, one slider per joint, picking,
-// a shaded / part-colour toggle and a version picker.
+// a shaded / part-colour toggle, a version picker and "follow latest", which
+// shows each new version of the asset as it is stored.
 //
 // State for tests and scripts lives on window.adslViewer (see exposeApi()).
 
@@ -33,9 +34,15 @@ function el(tag, attrs = {}, ...children) {
 }
 
 export class Viewer {
-  constructor(root, { loadVersion } = {}) {
+  // loadVersion(n) -> manifest of version n; latestVersion() -> the newest version
+  // that ran (a number, or null when none did). With both, `follow` starts the
+  // viewer following the latest version, checked every `followEvery` ms.
+  constructor(root, { loadVersion, latestVersion, follow = false, followEvery = 1500 } = {}) {
     this.root = root;
     this.loadVersionHook = loadVersion;
+    this.latestHook = loadVersion && latestVersion;
+    this.followEvery = followEvery;
+    this.following = false;
     this.manifest = null;
     this.values = {};
     this.mode = 'shaded';
@@ -48,6 +55,7 @@ export class Viewer {
     this._needsRender = true;
     this._buildDom();
     this._buildThree();
+    if (this.latestHook) this.setFollow(follow);
   }
 
   // -- DOM ------------------------------------------------------------------
@@ -61,7 +69,14 @@ export class Viewer {
     this.versionBox = el('label', { class: 'versions hidden' }, 'version ');
     this.versionSelect = el('select', { id: 'version-select' });
     this.versionBox.append(this.versionSelect);
-    this.versionSelect.addEventListener('change', () => this.loadVersion(Number(this.versionSelect.value)));
+    this.versionSelect.addEventListener('change', () => {
+      this.setFollow(false); // a version picked by hand stays until "follow latest" is ticked again
+      this.loadVersion(Number(this.versionSelect.value));
+    });
+    this.followToggle = el('input', { type: 'checkbox', id: 'follow-latest' });
+    this.followToggle.addEventListener('change', () => this.setFollow(this.followToggle.checked));
+    this.followBox = el('label', { class: 'follow hidden', title: 'show each new version as soon as it is stored' },
+      this.followToggle, ' follow latest');
     this.modeButton = el('button', { id: 'mode-toggle', type: 'button', text: 'part colours' });
     this.modeButton.addEventListener('click', () => this.setMode(this.mode === 'shaded' ? 'parts' : 'shaded'));
     this.resetButton = el('button', { id: 'reset-joints', type: 'button', text: 'reset pose' });
@@ -72,7 +87,7 @@ export class Viewer {
     this.status = el('div', { class: 'status', id: 'status', text: 'loading…' });
     const tools = el('div', { class: 'tools' }, this.modeButton, this.resetButton);
     this.tools = tools;
-    this.side.append(this.title, this.stats, this.versionBox, tools, this.jointsBox, this.treeBox);
+    this.side.append(this.title, this.stats, this.versionBox, this.followBox, tools, this.jointsBox, this.treeBox);
     this.viewport.append(this.info, this.status);
     r.append(this.side, this.viewport);
   }
@@ -246,6 +261,33 @@ export class Viewer {
     this._buildTree();
     this._showInfo();
     this.requestRender();
+  }
+
+  // -- following the latest version -------------------------------------------
+  setFollow(on) {
+    this.following = Boolean(on && this.latestHook);
+    this.followToggle.checked = this.following;
+    this.followBox.classList.toggle('hidden', !this.latestHook);
+    clearInterval(this._followTimer);
+    this._followTimer = null;
+    if (!this.following) return;
+    this._followTimer = setInterval(() => { if (!document.hidden) this.checkLatest(); }, this.followEvery);
+    this.checkLatest();
+  }
+
+  // Ask for the newest version and show it if it is not the one shown. A failed
+  // check (the server went away) is retried on the next tick.
+  async checkLatest() {
+    if (!this.following || this._checking || !this.manifest) return;
+    this._checking = true;
+    try {
+      const latest = await this.latestHook();
+      if (this.following && latest && latest !== this.manifest.asset_version) await this.loadVersion(latest);
+    } catch (err) {
+      this.lastFollowError = String(err.message || err);
+    } finally {
+      this._checking = false;
+    }
   }
 
   async loadVersion(version) {
@@ -570,6 +612,8 @@ export function exposeApi(viewer) {
     setMode: (mode) => viewer.setMode(mode),
     screenPoint: (path) => viewer.screenPoint(path),
     loadVersion: (v) => viewer.loadVersion(v),
+    get following() { return viewer.following; },
+    setFollow: (on) => viewer.setFollow(on),
     frameAll: () => viewer.frameAll(),
   };
   window.adslViewer = api;
