@@ -11,6 +11,9 @@ import re
 import pytest
 from mcp import Client
 
+# slow: runs programs through a real App (sandbox, worker pool, renders)
+pytestmark = pytest.mark.slow
+
 
 def text_of(result) -> str:
     return "\n".join(c.text for c in result.content if c.type == "text")

@@ -18,6 +18,9 @@ from adsl_mcp.agents.backends import (
     backend_from_env,
 )
 
+# slow: SDK round trips with images: 10-17 s a test
+pytestmark = pytest.mark.slow
+
 SYSTEM = "role: planner\nYou plan."
 
 

@@ -18,7 +18,8 @@ from adsl_mcp.app import App
 from adsl_mcp.config import ServerConfig
 from adsl_mcp.server import build_server
 
-pytestmark = pytest.mark.anyio
+# slow: the agent loop over a real App: up to 28 s a test
+pytestmark = [pytest.mark.slow, pytest.mark.anyio]
 ENV_VARS = ("ADSL_LLM_PROVIDER", "ADSL_LLM_BASE_URL", "ADSL_LLM_API_KEY", "ADSL_LLM_MODEL", "ADSL_LLM_TIMEOUT",
             # credentials the SDKs find on their own
             "OPENAI_API_KEY", "OPENAI_ADMIN_KEY", "ANTHROPIC_API_KEY", "ANTHROPIC_AUTH_TOKEN", "ANTHROPIC_PROFILE",

@@ -11,6 +11,9 @@ from adsl_mcp.agents.backends import ImagePart
 from adsl_mcp.agents.memory import CheckSummary, Looks, Memory
 from adsl_mcp.agents.roles import ROLES, CodeCritique, ImageCritique, ObjectPlan, system_prompt
 
+# slow: a sandbox and renders for every role
+pytestmark = pytest.mark.slow
+
 PLAN = ObjectPlan(object_name="stool", components=[{"name": "seat", "description": "disc"}],
                   relations=["the legs splay outwards", {"kind": "count", "part": "leg_*", "n": 3}],
                   constraints=[{"kind": "grounded"}], critic_checklist=["three legs"])

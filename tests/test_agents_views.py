@@ -29,7 +29,8 @@ from adsl_mcp.app import App
 from adsl_mcp.config import ServerConfig
 from adsl_mcp.server import build_server
 
-pytestmark = pytest.mark.anyio
+# slow: renders of every judged view: 20+ s a test
+pytestmark = [pytest.mark.slow, pytest.mark.anyio]
 
 
 @pytest.fixture

@@ -4,6 +4,11 @@ from __future__ import annotations
 
 import os
 
+import pytest
+
+# slow: renders through a real App
+pytestmark = pytest.mark.slow
+
 PROGRAM = """from adsl import *
 box = Asset("box")
 box.attach_part("body", Cube(({w}, 0.2, 0.1), center=(0, 0, 0.05), color=(0.2, 0.5, 0.8)))

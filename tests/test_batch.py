@@ -27,6 +27,9 @@ from adsl_mcp.batch.limits import Gate
 from adsl_mcp.batch.run import DatasetInUse, run_batch
 from adsl_mcp.batch.work import Job
 
+# slow: whole batch runs: 10-106 s a test
+pytestmark = pytest.mark.slow
+
 ROOT = Path(__file__).resolve().parents[1]
 TIMINGS = ("seconds",)
 BROKEN = {

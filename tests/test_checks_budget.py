@@ -7,6 +7,7 @@ import itertools
 import time
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -15,6 +16,9 @@ from adsl.checks import budget, default_checks
 from adsl.checks.context import DEEP_OVERLAP
 from adsl.checks.geometry import Geometry
 from adsl.evaluate import evaluate
+
+# slow: piles of up to 1000 overlapping parts checked to their deadline: 4-25 s a test
+pytestmark = pytest.mark.slow
 
 
 def pile(n: int, spread: float = 0.3, seed: int = 0):

@@ -573,6 +573,7 @@ def _shifted(scene, offset):
     return replace(scene, parts=parts)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(n for n in CASES if n not in JOINTED))
 def test_verdicts_do_not_depend_on_where_the_asset_stands(name):
     # Sliding the whole asset across the floor (x, y) must not change any verdict.

@@ -12,6 +12,9 @@ from adsl import Asset, Cube, Cylinder, Sphere
 from adsl.checks import check_constraints
 from adsl.evaluate import evaluate
 
+# slow: MuJoCo settles every example: 7-45 s a test
+pytestmark = pytest.mark.slow
+
 pytest.importorskip("mujoco")
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))

@@ -77,6 +77,7 @@ names = st.text(alphabet="abc_1", min_size=1, max_size=4)
 paths = st.lists(names, min_size=1, max_size=4).map("/".join)
 
 
+@pytest.mark.slow
 @given(paths)
 def test_a_path_matches_itself_and_double_star(path):
     assert match_path(path, path)
@@ -93,6 +94,7 @@ def test_star_matches_exactly_one_segment(a, b):
     assert match_path(pattern, a) == (a.count("/") == b.count("/"))
 
 
+@pytest.mark.slow
 @given(st.lists(paths, min_size=1, max_size=8, unique=True))
 def test_double_star_selects_disjoint_innermost_nodes(path_list):
     leaves = [p for p in path_list if not any(q.startswith(p + "/") for q in path_list)]

@@ -7,10 +7,14 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
 from PIL import Image
 
 from adsl_mcp import docs
 from adsl_mcp.cli import main
+
+# slow: the adsl command in subprocesses, with renders
+pytestmark = pytest.mark.slow
 
 ROOT = Path(__file__).resolve().parents[1]
 

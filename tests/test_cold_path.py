@@ -20,6 +20,9 @@ from adsl import Asset, Cube
 from adsl.evaluate import evaluate
 from adsl_mcp.postpool import PostPool, _Worker
 
+# slow: fresh interpreters measure what each entry point imports
+pytestmark = pytest.mark.slow
+
 ROOT = Path(__file__).resolve().parents[1]
 
 

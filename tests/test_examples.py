@@ -8,6 +8,9 @@ from adsl_mcp import docs
 from adsl_mcp.app import App
 from adsl_mcp.config import ServerConfig
 
+# slow: every example through the sandbox
+pytestmark = pytest.mark.slow
+
 NAMES = docs.example_names()
 FAMILIES = {  # operator families the examples must cover between them
     "stack_shapes", "distribute_along_axis", "grid_shapes", "radial_shapes", "align_anchors", "place_on_axis",

@@ -10,6 +10,9 @@ import trimesh
 
 from adsl_mcp import docs
 
+# slow: every example through the sandbox
+pytestmark = pytest.mark.slow
+
 PROMISES = {
     "vase": [{"kind": "contact", "a": "stem_*", "b": "body"}, {"kind": "contact", "a": "flower_*", "b": "stem_*"},
              {"kind": "count", "part": "flower_*", "n": 3}, {"kind": "no_overlap"}],

@@ -97,6 +97,7 @@ def test_urdf_units_from_a_centimetre_scene(tmp_path):
 angles = st.floats(-math.pi, math.pi, allow_nan=False)
 
 
+@pytest.mark.slow
 @settings(max_examples=200, deadline=None)
 @given(angles, st.floats(-math.pi / 2, math.pi / 2), angles)
 def test_rpy_reproduces_the_rotation(roll, pitch, yaw):
@@ -106,6 +107,7 @@ def test_rpy_reproduces_the_rotation(roll, pitch, yaw):
     assert np.allclose(back, rot, atol=1e-9)
 
 
+@pytest.mark.slow
 @settings(max_examples=200, deadline=None)
 @given(st.lists(st.floats(-1, 1), min_size=3, max_size=3), angles)
 def test_quaternion_reproduces_the_rotation(axis, angle):

@@ -15,6 +15,9 @@ from adsl.core import Asset
 from adsl.evaluate import evaluate
 from adsl.export import export_glb, export_mesh, export_urdf, lint_urdf
 
+# slow: every example to every format, validated: 29-88 s a test
+pytestmark = pytest.mark.slow
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 EXAMPLES = sorted(glob.glob(os.path.join(ROOT, "examples", "*.py")))
 NODE = shutil.which("node") is not None and os.path.isdir(os.path.join(ROOT, "node_modules", "gltf-validator"))

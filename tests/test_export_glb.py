@@ -58,6 +58,7 @@ def _accessor(data: bytes, doc: dict, index: int) -> np.ndarray:
     return np.frombuffer(binary, dtype="<f4", count=3 * acc["count"], offset=start).reshape(-1, 3)
 
 
+@pytest.mark.slow
 @needs(HAVE_VALIDATOR, "node or node_modules/gltf-validator missing (npm ci)")
 def test_khronos_validator_reports_no_errors_or_warnings(tmp_path):
     files = [export_glb(make(), tmp_path / f"{name}.glb") for name, make in scenes.ALL.items()]
@@ -69,6 +70,7 @@ def test_khronos_validator_reports_no_errors_or_warnings(tmp_path):
         assert report["errors"] == 0 and report["warnings"] == 0, report
 
 
+@pytest.mark.slow
 @needs(HAVE_THREE, "node or node_modules/three missing (npm ci)")
 def test_three_js_loads_upright_with_paths_and_transparency(tmp_path):
     names = sorted(scenes.ALL)

@@ -12,6 +12,9 @@ import pytest
 
 from adsl.core import *
 
+# slow: a URDF export round trip through a real App
+pytestmark = pytest.mark.slow
+
 
 def _hinged_box():
     box = Asset("Box")

@@ -19,6 +19,9 @@ from adsl.export import export_mjcf, export_urdf
 from adsl.export.collision import exact_primitive, part_geoms, winding_numbers
 from adsl.transforms import rotate_shape
 
+# slow: convex decompositions and MuJoCo loads
+pytestmark = pytest.mark.slow
+
 mujoco = pytest.importorskip("mujoco")
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))

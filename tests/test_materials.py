@@ -17,6 +17,9 @@ from adsl.export import export_mjcf, export_urdf, glb_bytes
 from adsl.materials import MATERIALS, mass_note
 from adsl.scene import Scene
 
+# slow: renders
+pytestmark = pytest.mark.slow
+
 
 def _one(shape, label="a"):
     asset = Asset(label)

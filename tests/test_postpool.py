@@ -16,6 +16,9 @@ from adsl.evaluate import evaluate
 from adsl_mcp.errors import UserError
 from adsl_mcp.postpool import PostPool, PostProcessFailed
 
+# slow: starts, crashes and replaces worker processes
+pytestmark = pytest.mark.slow
+
 
 def _bytes(scene) -> tuple[str, bytes]:
     import hashlib

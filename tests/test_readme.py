@@ -3,6 +3,8 @@
 import re
 from pathlib import Path
 
+import pytest
+
 from adsl.checks import default_checks
 from adsl.evaluate import evaluate
 
@@ -28,6 +30,7 @@ def _tools_table() -> list[str]:
     return [row.split("|")[1] for row in section.splitlines() if row.startswith("| `")]
 
 
+@pytest.mark.slow
 async def test_every_signature_in_the_tools_table_is_the_tools_own(tmp_path):
     from mcp import Client
 

@@ -23,6 +23,9 @@ from adsl.render.colors import HIGHLIGHT_RGB, id_palette
 from adsl.render.views import match_parts
 from adsl.scene import JointSpec, Link, Part, Scene
 
+# slow: renders
+pytestmark = pytest.mark.slow
+
 SIZE = 128
 ROOT = str(__import__("pathlib").Path(__file__).resolve().parents[1])
 WHITE = np.array([255, 255, 255], dtype=np.uint8)

@@ -13,6 +13,9 @@ from adsl.render import render_views
 from adsl.render._scene import ground_for, split_at_height
 from adsl.scene import Scene
 
+# slow: renders
+pytestmark = pytest.mark.slow
+
 SIZE = 128
 WHITE = np.array([255, 255, 255], dtype=np.uint8)
 

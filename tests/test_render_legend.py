@@ -16,6 +16,9 @@ from adsl.render import compose_grid, render_views
 from adsl.render.legend import MAX_KEYED, keyed_views, legend_panel, mark_parts, numbered
 from adsl.scene import Scene
 
+# slow: renders through a real App
+pytestmark = pytest.mark.slow
+
 SIZE = 192
 
 

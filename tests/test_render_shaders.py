@@ -13,6 +13,9 @@ from adsl.render import RenderUnavailable, render_views
 from adsl.render._gl import run_on_gl_thread
 from adsl.render.shaders import shader_dir
 
+# slow: renders
+pytestmark = pytest.mark.slow
+
 ROOT = Path(__file__).resolve().parents[1]
 
 

@@ -11,6 +11,11 @@ import os
 import subprocess
 import sys
 
+import pytest
+
+# slow: a server without EGL in a subprocess
+pytestmark = pytest.mark.slow
+
 PROBE = r"""
 import asyncio, json, sys, tempfile
 from mcp import Client

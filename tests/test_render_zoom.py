@@ -15,6 +15,9 @@ from PIL import Image
 from adsl.render import render_views
 from adsl.scene import Scene
 
+# slow: renders through a real App
+pytestmark = pytest.mark.slow
+
 SIZE = 128
 
 

@@ -11,6 +11,9 @@ from mcp import Client
 
 from adsl_mcp import docs
 
+# slow: a real App and server
+pytestmark = pytest.mark.slow
+
 
 def chars(result) -> int:
     text = sum(len(b.text) for b in result.content if b.type == "text")

@@ -13,6 +13,9 @@ from sandbox_helpers import BENIGN, REAL_OS, Listener, remove, require_layers, w
 
 from adsl_mcp.sandbox import Sandbox, SandboxConfig
 
+# slow: hostile programs against a live sandbox
+pytestmark = pytest.mark.slow
+
 SECRET = "adsl-secret-" + secrets.token_hex(8)
 
 

@@ -12,6 +12,9 @@ import adsl
 from adsl_mcp.sandbox import ProgramError, Sandbox, SandboxConfig
 from adsl_mcp.sandbox.diagnostics import signature_of
 
+# slow: programs through a live sandbox
+pytestmark = pytest.mark.slow
+
 
 @pytest.fixture(scope="module")
 def sandbox():

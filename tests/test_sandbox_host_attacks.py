@@ -12,6 +12,9 @@ from sandbox_helpers import BENIGN, REAL_OS, require_layers
 
 from adsl_mcp.sandbox import Sandbox, SandboxConfig, seal
 
+# slow: hostile programs against a live sandbox
+pytestmark = pytest.mark.slow
+
 CTYPES = REAL_OS + "ctypes = real_import('ctypes')\nlibc = ctypes.CDLL(None, use_errno=True)\n"
 KEY = 0x5EC0DE16
 

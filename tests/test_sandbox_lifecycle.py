@@ -16,6 +16,9 @@ from sandbox_helpers import BENIGN, REAL_OS, require_layers, zygote_process
 from adsl_mcp.sandbox import Sandbox, SandboxConfig
 from adsl_mcp.sandbox.config import parse_bytes
 
+# slow: starts, times out and restarts sandboxes
+pytestmark = pytest.mark.slow
+
 SPIN = "import math\nt = 0.0\nfor i in range(1_000_000):\n    t += math.sqrt(i)\n"
 
 

@@ -16,6 +16,9 @@ from adsl.scene import Part, Scene
 from adsl.scene_decode import MAX_LABEL, MAX_PATH_DEPTH, SceneRejected, loads_bounded
 from adsl_mcp.sandbox import Sandbox, SandboxConfig, protocol
 
+# slow: hostile programs against a live sandbox
+pytestmark = pytest.mark.slow
+
 TETRA = "[[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]]"
 
 

@@ -16,7 +16,8 @@ from sandbox_helpers import BENIGN, require_layers
 
 from adsl_mcp.sandbox import Sandbox, SandboxConfig, seal, zygote
 
-pytestmark = pytest.mark.skipif(seal.landlock_abi() == 0, reason="needs Landlock (Linux >= 5.13)")
+# slow: the OS layers in fresh processes
+pytestmark = [pytest.mark.slow, pytest.mark.skipif(seal.landlock_abi() == 0, reason="needs Landlock (Linux >= 5.13)")]
 
 
 LIMITS = (

@@ -11,6 +11,9 @@ from mcp import Client, MCPError
 
 from adsl_mcp.tools.arguments import describe
 
+# slow: a real App and server
+pytestmark = pytest.mark.slow
+
 
 async def call(server, tool: str, arguments: dict) -> str:
     async with Client(server) as c:

@@ -10,6 +10,9 @@ from adsl_mcp.config import LIMIT_FLAGS
 from adsl_mcp.sandbox.config import LIMIT_VARIABLES, SandboxConfig, parse_limit
 from adsl_mcp.server import _parser, config_from_args
 
+# slow: starts sandboxes with each configuration
+pytestmark = pytest.mark.slow
+
 MiB = 1 << 20
 
 THREE_PARTS = (

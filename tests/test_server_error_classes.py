@@ -17,6 +17,9 @@ from adsl.checks import run as checks_run
 from adsl.errors import AdslError, DslArgumentError, JointError, RenderUnavailable, SelectorError
 from adsl_mcp.errors import UserError
 
+# slow: a real App and server
+pytestmark = pytest.mark.slow
+
 BOX = "from adsl import *\nscene = Cube((1, 1, 1), center=(0, 0, 0.5))\n"
 INCIDENT = re.compile(r"internal error [0-9a-f]{8} in check_constraints \(")
 

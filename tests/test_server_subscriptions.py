@@ -11,7 +11,8 @@ from mcp import Client, MCPDeprecationWarning
 from mcp.shared.subscriptions import ResourcesListChanged, ResourceUpdated
 
 warnings.filterwarnings("ignore", category=MCPDeprecationWarning)
-pytestmark = pytest.mark.filterwarnings("ignore::mcp.MCPDeprecationWarning")  # resources/subscribe is the 2025 way
+# slow: a real App and server
+pytestmark = [pytest.mark.slow, pytest.mark.filterwarnings("ignore::mcp.MCPDeprecationWarning")]  # resources/subscribe is the 2025 way
 
 BOX = "from adsl import *\nscene = cube((1, 1, 1))\n"
 TALL = "from adsl import *\nscene = cube((1, 1, 2))\n"

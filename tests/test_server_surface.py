@@ -11,6 +11,9 @@ from adsl_mcp.config import ServerConfig
 from adsl_mcp.roles import ROLES, load_prompt
 from adsl_mcp.server import TOOL_NAMES, build_server
 
+# slow: a real App and server
+pytestmark = pytest.mark.slow
+
 warnings.filterwarnings("ignore", category=MCPDeprecationWarning)
 MODES = pytest.mark.parametrize("mode", ["legacy", "auto"])  # 2025-11-25 handshake / 2026-07-28
 

@@ -21,6 +21,9 @@ from adsl_mcp.app import App
 from adsl_mcp.config import ServerConfig
 from adsl_mcp.server import build_server
 
+# slow: a real App and server, with renders
+pytestmark = pytest.mark.slow
+
 warnings.filterwarnings("ignore", category=MCPDeprecationWarning)
 MODES = pytest.mark.parametrize("mode", ["legacy", "auto"])
 APP_WORKERS = 2  # the conftest app fixture: concurrent calls need two sandbox workers

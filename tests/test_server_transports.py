@@ -20,6 +20,9 @@ from mcp import Client, MCPDeprecationWarning, StdioServerParameters
 
 from adsl_mcp.server import TOOL_NAMES
 
+# slow: the server over stdio and HTTP in subprocesses, and the MCP Inspector
+pytestmark = pytest.mark.slow
+
 warnings.filterwarnings("ignore", category=MCPDeprecationWarning)
 ROOT = Path(__file__).resolve().parents[1]
 INSPECTOR = ROOT / "node_modules" / ".bin" / "mcp-inspector"

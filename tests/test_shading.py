@@ -11,6 +11,9 @@ from adsl import *
 from adsl.evaluate import evaluate
 from adsl.shading import CREASE_DEGREES, corner_normals, split_by_normals
 
+# slow: renders
+pytestmark = pytest.mark.slow
+
 
 def _mesh(shape, tolerance=0.005):
     part = evaluate(shape, tolerance).parts[0]

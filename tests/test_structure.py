@@ -148,6 +148,7 @@ def _documented_tools() -> set[str]:
     return names
 
 
+@pytest.mark.slow
 async def test_the_mcp_tool_list_is_exactly_the_documented_list(tmp_path):
     from mcp import Client
 

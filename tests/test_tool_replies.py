@@ -15,6 +15,9 @@ from mcp import Client
 
 from adsl_mcp import docs
 
+# slow: a real App and server, with renders
+pytestmark = pytest.mark.slow
+
 # A lamp whose upper arm hangs on the lower arm: joints "lower_arm" and "lower_arm/upper_arm".
 DESK_LAMP = """from adsl import *
 

@@ -23,6 +23,9 @@ from external_tools import missing_tool
 
 from adsl.scene import Scene
 
+# slow: headless Chromium: 18-50 s a test
+pytestmark = pytest.mark.slow
+
 ROOT = Path(__file__).resolve().parents[1]
 DRIVER = ROOT / "tests" / "viewer_driver.mjs"
 CHROMIUM = os.environ.get("CHROMIUM", "/usr/bin/chromium")

@@ -18,6 +18,9 @@ import pytest
 from adsl.scene import ROOT_LINK, Part, Scene
 from adsl_mcp.store import Store
 
+# slow: the viewer server in a subprocess
+pytestmark = pytest.mark.slow
+
 ROOT = Path(__file__).resolve().parents[1]
 ALLOWED = "viewer.test"  # a name an operator exposes with --allowed-host
 

@@ -19,6 +19,9 @@ from adsl.scene import JointSpec, Link, Part, Scene
 from adsl_mcp.viewer import UI_MIME_TYPE, UI_URI, ui_meta, viewer_manifest, viewer_resource_uri
 from adsl_mcp.viewer.manifest import decode_array
 
+# slow: a real App and server, the viewer in subprocesses
+pytestmark = pytest.mark.slow
+
 ROOT = Path(__file__).resolve().parents[1]
 STATIC = ROOT / "adsl_mcp" / "viewer" / "static"
 
