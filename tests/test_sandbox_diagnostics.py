@@ -9,8 +9,8 @@ import pytest
 from sandbox_helpers import require_layers
 
 import adsl
+from adsl.suggestions import signature_of
 from adsl_mcp.sandbox import ProgramError, Sandbox, SandboxConfig
-from adsl_mcp.sandbox.diagnostics import signature_of
 
 # slow: programs through a live sandbox
 pytestmark = pytest.mark.slow

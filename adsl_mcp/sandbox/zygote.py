@@ -47,6 +47,7 @@ PRELOAD = (
     "landlockpy",
     "pyseccomp",
     "adsl_mcp.sandbox.worker",
+    "adsl.suggestions",
     "adsl_mcp.sandbox.diagnostics",
     "adsl_mcp.sandbox.guard",
 )
