@@ -79,6 +79,7 @@ def test_valid_examples_parse_and_roundtrip(example):
     assert parse_constraint(json.dumps(example)) == model
 
 
+@pytest.mark.slow
 def test_constraint_schema_is_valid_json_schema_covering_every_kind():
     schema = constraint_schema()
     json.dumps(schema)  # plain JSON

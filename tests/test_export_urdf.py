@@ -226,6 +226,7 @@ def test_lint_failure_publishes_nothing(tmp_path):
     assert os.listdir(tmp_path) == []
 
 
+@pytest.mark.slow
 def test_bad_arguments(tmp_path):
     scene = scenes.table()
     with pytest.raises(ValueError, match="density must be a positive number.*-1"):
@@ -294,6 +295,7 @@ _coord = st.floats(-1.0, 1.0, allow_nan=False)
     st.tuples(_coord, _coord, _coord).filter(lambda a: np.linalg.norm(a) > 0.1),
     st.sampled_from(["revolute", "prismatic", "continuous"]), st.floats(-0.9, 0.9),
 )
+@pytest.mark.slow
 def test_random_joint_frames_match_in_mujoco(tmp_path_factory, euler, offset, axis, kind, q):
     mujoco = pytest.importorskip("mujoco")
     origin = trimesh.transformations.euler_matrix(*euler, "sxyz")

@@ -27,6 +27,7 @@ def _files(store):
     return sorted(store.rglob("*.npz")) if store.exists() else []
 
 
+@pytest.mark.slow
 def test_a_decomposition_is_stored_once_and_read_back_by_a_fresh_cache(store, monkeypatch):
     v, f = _ring()
     first = collision.convex_pieces(v, f)
@@ -39,6 +40,7 @@ def test_a_decomposition_is_stored_once_and_read_back_by_a_fresh_cache(store, mo
         assert np.allclose(a + 0.5, b) and (fa == fb).all()
 
 
+@pytest.mark.slow
 def test_a_damaged_or_forged_file_is_ignored_and_rewritten(store, monkeypatch):
     v, f = _ring()
     expected = collision.convex_pieces(v, f)
@@ -55,6 +57,7 @@ def test_a_damaged_or_forged_file_is_ignored_and_rewritten(store, monkeypatch):
         assert hull_store.load(path.stem) is not None  # recomputed and stored again
 
 
+@pytest.mark.slow
 def test_off_keeps_nothing_on_disk_and_a_stopped_decomposition_is_not_kept(store, monkeypatch):
     v, f = _ring()
     monkeypatch.setenv("ADSL_CACHE_DIR", "off")

@@ -151,6 +151,7 @@ def test_cone_rejects_bad_arguments_by_name(call, error, text):
 
 
 # -- exact geometry ------------------------------------------------------------------
+@pytest.mark.slow
 @FAST
 @given(placed_cones(), directions)
 def test_cone_exact_bounds_equal_the_bounds_of_its_rims(cone, direction):
@@ -174,6 +175,7 @@ def test_cone_support_ties_are_the_middle_of_the_supporting_set():
         _close(shape_support(frustum, d), shape_support(Cylinder(0.5, height=2.0), d), 1e-12)
 
 
+@pytest.mark.slow
 @FAST
 @given(placed_cones(), st.sampled_from([0.02, 0.005, 0.001]))
 def test_cone_mesh_lies_on_the_surface_within_the_tolerance(cone, tolerance):
@@ -210,6 +212,7 @@ def test_cone_mesh_is_a_closed_solid_with_the_frustum_volume(r0, r1):
 
 
 # -- placement -----------------------------------------------------------------------
+@pytest.mark.slow
 @FAST
 @given(placed_cones())
 def test_cone_stacked_on_a_box_touches_it(cone):
@@ -247,6 +250,7 @@ def lamp() -> Asset:
     return lamp
 
 
+@pytest.mark.slow
 def test_cone_goes_through_booleans_checks_and_exports(tmp_path):
     asset = lamp()
     scene = evaluate(asset)

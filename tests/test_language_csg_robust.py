@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
@@ -119,6 +120,7 @@ def _rotated(tree, axis, angle, center, where: str):
     return turn(_build(tree, lambda s: s)) if where == "boolean" else _build(tree, turn)
 
 
+@pytest.mark.slow
 @FAST
 @given(expressions(), axes, angles, centers, st.sampled_from(["boolean", "operands"]))
 def test_rotated_coplanar_boolean_has_the_exact_bounds_and_surface(tree, axis, angle, center, where):
@@ -135,6 +137,7 @@ def test_rotated_coplanar_boolean_has_the_exact_bounds_and_surface(tree, axis, a
     assert math.isclose(_mesh_area(shape), _exact_area(lines, inside), rel_tol=1e-9)
 
 
+@pytest.mark.slow
 @FAST
 @given(expressions(), axes, angles, centers)
 def test_rotating_before_or_after_the_first_evaluation_gives_the_same_solid(tree, axis, angle, center):
@@ -154,6 +157,7 @@ def _half_cylinder_support(d: np.ndarray) -> float:
     return disc + 0.5 * abs(c)
 
 
+@pytest.mark.slow
 @FAST
 @given(axes, angles, st.sampled_from(["boolean", "operands"]))
 def test_rotated_half_cylinder_is_within_its_tessellation_of_the_true_box(axis, angle, where):

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -49,6 +50,7 @@ def _mesh_box(shape):
     return part.vertices.min(axis=0), part.vertices.max(axis=0), part.deviation
 
 
+@pytest.mark.slow
 @FAST
 @given(solids())
 def test_language_exact_bounds_enclose_mesh_tightly(shape):
@@ -60,6 +62,7 @@ def test_language_exact_bounds_enclose_mesh_tightly(shape):
     assert np.all(mlo - lo <= dev + slack) and np.all(hi - mhi <= dev + slack)
 
 
+@pytest.mark.slow
 @FAST
 @given(solids(), solids())
 def test_language_align_bottom_on_top_touches(a, b):
@@ -71,6 +74,7 @@ def test_language_align_bottom_on_top_touches(a, b):
     assert abs(shape_center(placed)[0] - shape_center(b)[0]) < 1e-9
 
 
+@pytest.mark.slow
 @FAST
 @given(st.lists(solids(), min_size=2, max_size=4), st.floats(0, 0.5), st.sampled_from(["+x", "-y", "+z", "-z"]))
 def test_language_stack_gaps(shapes, gap, axis):
@@ -123,6 +127,7 @@ def test_language_radial_radii_and_angles(n, radius, axis, start, sweep, center)
             np.testing.assert_allclose(rel, radius * (math.cos(theta) * zero + math.sin(theta) * second), atol=1e-9)
 
 
+@pytest.mark.slow
 @FAST
 @given(solids(), directions, angles, points, st.floats(0.5, 2.0))
 def test_language_transforms_compose(shape, axis, angle, offset, factor):
@@ -139,6 +144,7 @@ def test_language_transforms_compose(shape, axis, angle, offset, factor):
     np.testing.assert_allclose(np.stack(shape_aabb(back)), np.stack(shape_aabb(shape)), atol=1e-9)
 
 
+@pytest.mark.slow
 @FAST
 @given(directions, angles, directions, points, st.floats(-2, 2), st.sampled_from(["revolute", "prismatic"]))
 def test_language_scene_pose_matches_joint_meaning(frame_axis, frame_angle, axis, pivot, q, kind):

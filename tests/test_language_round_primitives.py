@@ -178,6 +178,7 @@ def _assert_bounds_exact(shape, surfaces, m, along):
     np.testing.assert_allclose(shape_bounds_along(shape, d), extent(surfaces, m, d), rtol=0, atol=1e-9 * scale)
 
 
+@pytest.mark.slow
 @FAST
 @given(affine(), st.floats(0.2, 1.5), st.floats(0.05, 0.9), directions, directions)
 def test_torus_bounds_are_exact_under_random_transforms(m, big, ratio, axis, along):
@@ -186,6 +187,7 @@ def test_torus_bounds_are_exact_under_random_transforms(m, big, ratio, axis, alo
     _assert_bounds_exact(shape, [torus_at((0.1, -0.2, 0.3), axis, big, small)], m, along)
 
 
+@pytest.mark.slow
 @FAST
 @given(affine(), st.floats(0.05, 0.5), st.floats(2.0, 6.0), points, directions, directions)
 def test_capsule_bounds_are_exact_under_random_transforms(m, r, k, p0, axis, along):
@@ -196,6 +198,7 @@ def test_capsule_bounds_are_exact_under_random_transforms(m, r, k, p0, axis, alo
     _assert_bounds_exact(shape, [*sphere_charts(p0 + r * u, r), *sphere_charts(p0 + (k - 1) * r * u, r)], m, along)
 
 
+@pytest.mark.slow
 @FAST
 @given(affine(), st.floats(0.05, 1.0), st.floats(0.05, 0.95), points, directions, st.floats(0.05, 2.0), directions)
 def test_tube_bounds_are_exact_under_random_transforms(m, r, ratio, c, axis, h, along):
@@ -223,6 +226,7 @@ def _mesh(shape, tolerance=0.005):
     return part, trimesh.Trimesh(part.vertices, part.faces)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("tolerance", [0.02, 0.004])
 @pytest.mark.parametrize("big, small", [(1.0, 0.25), (0.5, 0.02), (0.3, 0.28)])
 def test_torus_mesh_is_closed_within_the_tolerance_of_pappus_volume(big, small, tolerance):
@@ -240,6 +244,7 @@ def test_torus_mesh_is_closed_within_the_tolerance_of_pappus_volume(big, small, 
     assert closest.max() <= part.deviation * (1 + 1e-6)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("r, length", [(0.2, 1.0), (0.05, 0.1), (0.3, 2.0)])
 def test_capsule_mesh_is_closed_and_has_the_closed_form_volume(r, length):
     part, mesh = _mesh(Capsule(r, height=length))

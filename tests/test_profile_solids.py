@@ -113,6 +113,7 @@ def test_sweep_volumes_follow_pappus():
     assert volume(bent, FINE) == pytest.approx(math.pi * (0.05**2 - 0.04**2) * 2, rel=1e-3)
 
 
+@pytest.mark.slow
 def test_walls_are_uniform_shells():
     t = 0.01
     channel = extrude([(-0.1, 0.1), (-0.1, -0.1), (0.1, -0.1), (0.1, 0.1)], 1.0, wall=t)  # a U, open at the top

@@ -139,6 +139,7 @@ def _verify(root: Path) -> int:
     return count
 
 
+@pytest.mark.slow
 def test_sigkill_leaves_index_and_committed_versions_intact(tmp_path):
     asset = Store(tmp_path).add_version("scene = 0\n", name="crash").asset_id
     env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[1]))

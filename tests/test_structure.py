@@ -93,12 +93,14 @@ def _all_imports(path: Path) -> set[str]:
     return names
 
 
+@pytest.mark.slow
 def test_adsl_never_imports_mcp_or_adsl_mcp():
     bad = {name: sorted(m for m in _all_imports(path) if m.split(".")[0] in ("mcp", "adsl_mcp"))
            for name, path in _modules("adsl").items()}
     assert {k: v for k, v in bad.items() if v} == {}
 
 
+@pytest.mark.slow
 def test_no_import_cycles_among_adsl_modules_counting_function_local_imports():
     known = _modules("adsl")
     graph = {name: _imports(name, path, known) for name, path in known.items()}
