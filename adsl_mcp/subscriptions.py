@@ -21,7 +21,6 @@ from __future__ import annotations
 import asyncio
 import logging
 import threading
-import weakref
 from typing import Any
 
 from mcp.server.subscriptions import ResourcesListChanged, ResourceUpdated, SubscriptionBus
@@ -48,16 +47,16 @@ class Subscriptions:
     """``resources/subscribe`` bookkeeping per session, and the fan-out of changes.
 
     Any URI may be watched, also one that does not exist yet (an asset id
-    chosen before its first run); a session's subscriptions end with it.
+    chosen before its first run). A connection's subscriptions end when a
+    notification to it fails (the client went away).
     """
 
     def __init__(self, bus: SubscriptionBus):
         self._bus = bus
         self._lock = threading.Lock()
-        # connection -> (its event loop, a session to send on, the URIs it watches);
-        # a closed connection drops out with its last reference.
-        self._watchers: weakref.WeakKeyDictionary[Any, tuple[asyncio.AbstractEventLoop, Any, set[str]]] = (
-            weakref.WeakKeyDictionary())
+        # connection -> (its event loop, a session to send on, the URIs it watches). Not a weak
+        # mapping: the session refers to its connection, so the key would never be freed anyway.
+        self._watchers: dict[Any, tuple[asyncio.AbstractEventLoop, Any, set[str]]] = {}
         self._loop: asyncio.AbstractEventLoop | None = None  # where the listen streams live
         self._tasks: set[asyncio.Future] = set()  # sends in flight (a bare task may be collected mid-way)
 
@@ -78,12 +77,6 @@ class Subscriptions:
             if entry is not None:
                 entry[2].discard(str(params.uri))
         return EmptyResult()
-
-    def watched(self, session) -> set[str]:
-        """The URIs the connection of ``session`` watches."""
-        with self._lock:
-            entry = self._watchers.get(_connection(session))
-            return set(entry[2]) if entry else set()
 
     # -- changes -------------------------------------------------------------
     def version_stored(self, record: VersionRecord, new_asset: bool) -> None:

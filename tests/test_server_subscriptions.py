@@ -126,3 +126,16 @@ async def test_resources_list_names_the_stored_assets(server, mode):
         assert entry.title == "listed box" and "latest v1 (ok)" in entry.description
         body = (await c.read_resource(f"adsl://assets/{made}")).contents[0].text
         assert f'"asset_id": "{made}"' in body
+
+
+async def test_a_subscriber_that_went_away_does_not_stop_the_others(server):
+    async with Client(server, mode="legacy") as gone:
+        await gone.subscribe_resource("adsl://assets")
+    inbox = Inbox()
+    async with Client(server, mode="legacy", message_handler=inbox) as c:
+        await c.subscribe_resource("adsl://assets")
+        await _run(c, BOX, name="after-a-close")  # the closed client's notification fails quietly
+        await inbox.wait_for(1)
+        await _run(c, BOX, name="and-again")
+        await inbox.wait_for(2)
+    assert inbox.uris() == ["adsl://assets", "adsl://assets"]
