@@ -28,18 +28,19 @@ import os
 import shutil
 import threading
 from collections import OrderedDict
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from adsl.choices import RENDER_MODES
+from adsl.choices import EXPORT_FORMATS
 from adsl_mcp.composite import composite_png
 from adsl_mcp.config import ServerConfig
 from adsl_mcp.edits import apply_edits
 from adsl_mcp.errors import UserError
 from adsl_mcp.models import ErrorInfo
 from adsl_mcp.postpool import pool_size
+from adsl_mcp.requests import STANDARD_RENDER, CheckRequest, ExportRequest, RenderRequest, RunRequest
 from adsl_mcp.store import Store, VersionRecord, atomic_write
 
 if TYPE_CHECKING:
@@ -47,9 +48,9 @@ if TYPE_CHECKING:
 
 log = logging.getLogger("adsl_mcp")
 
-__all__ = ["App", "Execution", "Rendered", "Exported", "UserError", "EXPORT_FORMATS", "apply_edits"]
+__all__ = ["App", "Execution", "Rendered", "Exported", "UserError", "EXPORT_FORMATS", "apply_edits",
+           "RunRequest", "RenderRequest", "CheckRequest", "ExportRequest"]
 
-EXPORT_FORMATS = ("glb", "obj", "stl", "ply", "urdf", "mjcf")
 BUNDLE_FORMATS = {"urdf": "robot.urdf", "mjcf": "robot.xml"}  # directories: the main file, meshes, sidecar
 MIME = {
     ".glb": "model/gltf-binary", ".obj": "model/obj", ".stl": "model/stl", ".ply": "application/ply",
@@ -59,12 +60,12 @@ MIME = {
 SCENE_CACHE_COUNT = 32  # decoded scenes kept in memory ...
 SCENE_CACHE_BYTES = 192 << 20  # ... and at most this many bytes of arrays between them
 DIGEST_CACHE_COUNT = 4096  # scene digests and finished renders remembered for reuse across versions
-STANDARD_VIEWS = dict(views=8, elevation=15.0, size=512, mode="shaded")
 
 # Sandbox failures that say nothing about the program itself.
 INFRASTRUCTURE_ERRORS = ("SandboxUnavailable", "SandboxError")
 
 Progress = Callable[[float, str], None]
+RUN_STEPS = 3  # a run's progress goes from 0 to this (sandbox, checks and store, stored)
 
 
 @dataclass
@@ -78,6 +79,7 @@ class Execution:
     scene: Scene | None = None
     report: dict | None = None
     layers: list[str] = field(default_factory=list)
+    sandbox_error: Any = None  # the sandbox's own error report (with the traceback), when it failed
 
     @property
     def ok(self) -> bool:
@@ -200,7 +202,7 @@ class App:
         files: dict[str, bytes | str] = {}
         if good:
             if progress:
-                progress(0.5, "running default checks")
+                progress(1.5, "running default checks")
             files["scene.adsl"] = scene.to_bytes()
             digest = _content_digest(files["scene.adsl"])
             report = self._default_report(digest, scene_bytes=files["scene.adsl"])
@@ -222,18 +224,52 @@ class App:
             with self._scenes_lock:  # the bytes are in hand: no need to read the file back to hash it
                 _bounded_put(self._digests, (rec.asset_id, rec.version), digest)
         return Execution(rec, error, result.stdout or "", float(result.seconds or 0.0),
-                         scene if good else None, report, layers)
+                         scene if good else None, report, layers, sandbox_error=result.error)
 
-    def run(self, source: str, *, asset_id: str | None = None, name: str | None = None,
-            parent: int | None = None, progress: Progress | None = None) -> Execution:
-        """Run ``source`` in the sandbox and store it (blocking; used by the CLI)."""
-        self.check_source(source)
-        if asset_id is not None:
-            self.store.get_asset(asset_id)
+    # A run's steps, shared by run and arun; ``progress`` hears of them in units
+    # of RUN_STEPS (0: sandbox, 1: checks and store, 2: stored / physics).
+    def _admit(self, request: RunRequest, progress: Progress | None) -> Any:
+        """Check the request before anything runs; the sandbox (its first use starts it)."""
+        self.check_source(request.source)
+        if request.asset_id is not None:
+            self.store.get_asset(request.asset_id)
         if progress:
-            progress(0.0, "running program in the sandbox")
-        result = self.sandbox.run(source)
-        return self.record_run(source, result, asset_id=asset_id, name=name, parent=parent, progress=progress)
+            progress(0.0, "running the program in the sandbox")
+        return self.sandbox
+
+    def _store(self, request: RunRequest, result: Any, progress: Progress | None) -> Execution:
+        """Check and store the sandbox's result; then the physics checks, when asked for."""
+        if progress:
+            progress(1.0, "checking and storing")
+        ex = self.record_run(request.source, result, asset_id=request.asset_id, name=request.name,
+                             parent=request.parent, progress=progress)
+        if progress:
+            progress(2.0, "stored")
+        if request.physics and ex.ok:
+            if progress:
+                progress(2.0, "physics checks in MuJoCo")
+            moving = any(j.joint_type != "fixed" for j in ex.scene.joints)
+            sims = [{"kind": "sim_stands"}] + ([{"kind": "sim_joint", "name": "*"}] if moving else [])
+            ex.report = self.check(CheckRequest(asset_id=ex.record.asset_id, version=ex.record.version,
+                                                constraints=sims, defaults=True))
+        return ex
+
+    def run(self, request: RunRequest | str, *, progress: Progress | None = None, **fields: Any) -> Execution:
+        """Run a program in the sandbox and store it (blocking). ``request`` may be the
+        source itself, with the other :class:`RunRequest` fields as keywords."""
+        request = _as(RunRequest, request, "source", fields)
+        sandbox = self._admit(request, progress)
+        return self._store(request, sandbox.run(request.source), progress)
+
+    async def arun(self, request: RunRequest, *, progress: Progress | None = None) -> Execution:
+        """:meth:`run` for an event loop: the same steps, the blocking ones in threads
+        (``progress`` is then called from those threads)."""
+        import anyio
+
+        request = _as(RunRequest, request, "source", {})
+        sandbox = await anyio.to_thread.run_sync(self._admit, request, progress)
+        result = await sandbox.arun(request.source)
+        return await anyio.to_thread.run_sync(self._store, request, result, progress)
 
     # -- stored versions ---------------------------------------------------
     def ok_version(self, asset_id: str, version: int | None = None) -> VersionRecord:
@@ -304,23 +340,21 @@ class App:
         return data
 
     # -- rendering ---------------------------------------------------------
-    def render(
-        self, asset_id: str, version: int | None = None, *, views: int = 8, elevation: float = 15.0,
-        size: int = 512, mode: str = "shaded", joint_values: Mapping[str, float] | None = None,
-        highlight: Sequence[str] | None = None, composite: bool = True, frame: str | None = None,
-    ) -> Rendered:
-        """Render (or fetch the cached) views of a stored version (``frame``: zoom onto a selector)."""
-        rec = self.ok_version(asset_id, version)
-        if mode not in RENDER_MODES:
-            raise UserError(f"mode must be one of {', '.join(RENDER_MODES)}; got {mode!r}")
+    def render(self, request: RenderRequest | str, version: int | None = None, **options: Any) -> Rendered:
+        """Render (or fetch the cached) views of a stored version. ``request`` may be
+        the asset id, with ``version`` and the other :class:`RenderRequest` fields as keywords."""
+        request = _as(RenderRequest, request, "asset_id", dict(options, version=version))
+        rec = self.ok_version(request.asset_id, request.version)
         scene = self.scene(rec.asset_id, rec.version)
-        joint_values = scene.resolve_joint_values(joint_values or {})
-        highlight = list(highlight or [])
-        params = dict(views=views, elevation=float(elevation), size=size, mode=mode,
+        joint_values = scene.resolve_joint_values(request.joint_values or {})
+        highlight = list(request.highlight or [])
+        views, elevation, size, mode = request.views, float(request.elevation), request.size, request.mode
+        frame, composite = request.frame, request.composite
+        params = dict(views=views, elevation=elevation, size=size, mode=mode,
                       joint_values=joint_values, highlight=highlight)
         if frame:
             params["frame"] = frame  # only when set: the keys of earlier renders stay valid
-        key = "std" if params == dict(STANDARD_VIEWS, joint_values={}, highlight=[]) else _key(**params)
+        key = "std" if params == dict(STANDARD_RENDER, joint_values={}, highlight=[]) else _key(**params)
         folder = self.store.artifact_path(rec.asset_id, rec.version, "views" if key == "std" else f"views/{key}")
         meta_path = folder / "meta.json"
         with self._lock(f"render:{rec.asset_id}:{rec.version}:{key}"):
@@ -330,7 +364,7 @@ class App:
                 meta = self._reuse_render(content, folder)
             if meta is None:
                 meta = self.post.call("render", **self._scene_file(rec), folder=str(folder), composite=composite,
-                                      params=dict(views=views, elevation=float(elevation), size=size, mode=mode,
+                                      params=dict(views=views, elevation=elevation, size=size, mode=mode,
                                                   joint_values=joint_values or None, highlight=highlight or None,
                                                   frame=frame or None))
                 atomic_write(meta_path, json.dumps(meta))
@@ -383,27 +417,35 @@ class App:
         return meta
 
     # -- checks --------------------------------------------------------------
-    def check(self, asset_id: str, constraints: list[dict], version: int | None = None,
-              defaults: bool = False) -> dict:
-        rec = self.ok_version(asset_id, version)
+    def check(self, request: CheckRequest | str, constraints: Sequence[Any] | None = None,
+              version: int | None = None, defaults: bool = False) -> dict:
+        """Verify constraints on a stored version in a worker. ``request`` may be the asset id,
+        with the constraints (JSON objects or the checks' pydantic models) and the rest after it."""
+        if not isinstance(request, CheckRequest):
+            try:  # the CLI and the agents may pass pydantic constraint objects
+                constraints = json.loads(json.dumps(list(constraints or []), default=_plain))
+            except (TypeError, ValueError) as exc:
+                raise UserError(f"constraints are invalid: {exc}. Pass a list of constraint objects (JSON).") from exc
+            request = CheckRequest.of(asset_id=request, version=version, constraints=constraints, defaults=defaults)
+        rec = self.ok_version(request.asset_id, request.version)
         try:
-            constraints = json.loads(json.dumps(constraints, default=_plain))
+            constraints = json.loads(json.dumps(request.constraints))
         except (TypeError, ValueError) as exc:
             raise UserError(f"constraints are invalid: {exc}. Pass a list of constraint objects (JSON).") from exc
-        return self.post.call("check", **self._scene_file(rec), constraints=constraints, defaults=bool(defaults))
+        return self.post.call("check", **self._scene_file(rec), constraints=constraints,
+                              defaults=request.defaults)
 
     # -- exports -------------------------------------------------------------
-    def export(self, asset_id: str, fmt: str, version: int | None = None, collision: str = "auto") -> Exported:
-        """``collision`` (URDF/MJCF only): ``auto`` exact primitives else convex pieces,
-        ``convex`` or ``mesh`` (one hull-colliding mesh per link)."""
-        from adsl.export.collision import COLLISION_MODES
-
-        fmt = fmt.lower().lstrip(".")
-        if fmt not in EXPORT_FORMATS:
-            raise UserError(f"format must be one of {', '.join(EXPORT_FORMATS)}; got {fmt!r}")
-        if collision not in COLLISION_MODES:
-            raise UserError(f"collision must be one of {', '.join(COLLISION_MODES)}; got {collision!r}")
-        rec = self.ok_version(asset_id, version)
+    def export(self, request: ExportRequest | str, fmt: str | None = None, version: int | None = None,
+               collision: str = "auto") -> Exported:
+        """A stored version's export, written once by a worker. ``request`` may be the asset
+        id, with the format, version and collision mode (urdf/mjcf: ``auto`` exact primitives
+        else convex pieces, ``convex``, or ``mesh``: one hull-colliding mesh per link) after it."""
+        if not isinstance(request, ExportRequest):
+            fmt = fmt.lower().lstrip(".") if isinstance(fmt, str) else fmt
+            request = ExportRequest.of(asset_id=request, format=fmt, version=version, collision=collision)
+        fmt, collision = request.format, request.collision
+        rec = self.ok_version(request.asset_id, request.version)
         exports = self.store.artifact_path(rec.asset_id, rec.version, "exports")
         lock = f"export:{rec.asset_id}:{rec.version}:{fmt}:{collision}"
         with self._lock(lock):
@@ -426,6 +468,15 @@ class App:
     def _export(self, rec: VersionRecord, fmt: str, target: Path, **options: str) -> None:
         """Write the export in a worker, atomically (a file, or a bundle directory)."""
         self.post.call("export", **self._scene_file(rec), format=fmt, target=str(target), options=options)
+
+
+def _as(kind: type, request: Any, first: str, fields: dict[str, Any]) -> Any:
+    """``request`` itself when it is a ``kind``, else the ``kind`` whose field ``first`` it is."""
+    if isinstance(request, kind):
+        if any(v is not None for v in fields.values()):
+            raise TypeError(f"pass either a {kind.__name__} or its fields, not both")
+        return request
+    return kind.of(**{first: request}, **{k: v for k, v in fields.items() if v is not None})
 
 
 def _bounded_put(table: dict, key: Any, value: Any, limit: int = DIGEST_CACHE_COUNT) -> None:

@@ -22,6 +22,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from adsl.choices import COLLISION_MODES, EXPORT_FORMATS, VIEW_SIZE
 from adsl_mcp import docs
 from adsl_mcp.config import add_limit_arguments
 
@@ -63,12 +64,12 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("file", help="program file, or the name of a bundled example (see `adsl examples`)")
     run.add_argument("--out", required=True, type=Path, help="output directory (created if missing)")
     run.add_argument("--render", action="store_true", help="write 8 views and a composite image")
-    run.add_argument("--size", type=int, default=512, help="pixel size of each view (default 512)")
+    run.add_argument("--size", type=int, default=VIEW_SIZE, help=f"pixel size of each view (default {VIEW_SIZE})")
     run.add_argument("--mode", default="shaded", choices=["shaded", "parts", "depth"],
                      help="render mode (default shaded)")
     run.add_argument("--export", default="", metavar="FORMATS",
                      help="comma-separated export formats: glb,urdf,mjcf,obj,stl,ply")
-    run.add_argument("--collision", default="auto", choices=("auto", "convex", "mesh"),
+    run.add_argument("--collision", default="auto", choices=COLLISION_MODES,
                      help="URDF/MJCF collision shapes: auto (exact primitives, else convex pieces; default), "
                           "convex (convex meshes only) or mesh (one mesh per link, as simulators' hulls)")
     run.add_argument("--check", type=Path, metavar="CONSTRAINTS.json",
@@ -157,9 +158,10 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _run_with(args: argparse.Namespace, post) -> int:
-    from adsl_mcp.app import EXPORT_FORMATS, App, UserError
+    from adsl_mcp.app import App, UserError
     from adsl_mcp.config import ServerConfig, limits_from_args
     from adsl_mcp.pipeline import export_formats, write_version
+    from adsl_mcp.requests import CheckRequest, RunRequest
 
     formats, bad = export_formats(args.export)
     if bad:
@@ -196,7 +198,7 @@ def _run_with(args: argparse.Namespace, post) -> int:
     try:
         source = program.read_text("utf-8")
         progress.step(f"running {program.name} in the sandbox")
-        ex = app.run(source, name=program.stem)
+        ex = app.run(RunRequest.of(source=source, name=program.stem))
         shutil.copyfile(app.store.artifact_path(ex.record.asset_id, ex.record.version, "program.py"),
                         out / "program.py")
         if not ex.ok:
@@ -211,7 +213,7 @@ def _run_with(args: argparse.Namespace, post) -> int:
         report = ex.report
         if constraints is not None:
             progress.step(f"checking {len(constraints)} constraint(s)")
-            report = app.check(rid, constraints, ver, defaults=True)
+            report = app.check(CheckRequest.of(asset_id=rid, version=ver, constraints=constraints, defaults=True))
         write_version(app, rid, ver, out, report=report, render=args.render, size=args.size, mode=args.mode,
                       formats=formats, collision=args.collision, step=progress.step)
         progress.done()

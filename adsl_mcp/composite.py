@@ -24,8 +24,7 @@ def composite_png(fresh: Any, folder: Path, count: int, legend: dict | None = No
     import numpy as np
     from PIL import Image as PILImage
 
-    from adsl.render import compose_grid, to_png
-    from adsl.render.grid import grid_width
+    from adsl.render.grid import compose_grid, grid_width, to_png
 
     if fresh is not None:
         images, legend = list(fresh.images), getattr(fresh, "legend", None)

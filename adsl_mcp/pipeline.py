@@ -14,19 +14,21 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Any
 
+from adsl.choices import VIEW_COUNT, VIEW_SIZE
+
 __all__ = ["export_formats", "write_version"]
 
 
 def export_formats(spec: str) -> tuple[list[str], list[str]]:
     """``"glb, URDF,.obj"`` as (known formats, unknown ones), lower case, in order."""
-    from adsl_mcp.app import EXPORT_FORMATS
+    from adsl.choices import EXPORT_FORMATS
 
     formats = [f.strip().lower().lstrip(".") for f in spec.split(",") if f.strip()]
     return [f for f in formats if f in EXPORT_FORMATS], [f for f in formats if f not in EXPORT_FORMATS]
 
 
 def write_version(app: Any, asset_id: str, version: int, out: Path, *, report: dict,
-                  render: bool = False, size: int = 512, mode: str = "shaded", each_view: bool = True,
+                  render: bool = False, size: int = VIEW_SIZE, mode: str = "shaded", each_view: bool = True,
                   formats: Sequence[str] = (), collision: str = "auto", step: Any = None) -> None:
     """Write ``scene.adsl``, ``report.json``, the views and the exports of one version to ``out``.
 
@@ -35,6 +37,7 @@ def write_version(app: Any, asset_id: str, version: int, out: Path, *, report: d
     ``step(label)`` is called before each slow step (progress display).
     """
     from adsl_mcp.app import BUNDLE_FORMATS
+    from adsl_mcp.requests import ExportRequest, RenderRequest
 
     step = step or (lambda label: None)
     out.mkdir(parents=True, exist_ok=True)
@@ -43,7 +46,7 @@ def write_version(app: Any, asset_id: str, version: int, out: Path, *, report: d
 
     def export_all() -> None:
         for fmt in formats:
-            exported = app.export(asset_id, fmt, version, collision)
+            exported = app.export(ExportRequest.of(asset_id=asset_id, version=version, format=fmt, collision=collision))
             if fmt in BUNDLE_FORMATS:  # a folder of its own (URDF or MJCF + link meshes)
                 shutil.copytree(exported.root, out / fmt, dirs_exist_ok=True)
             else:  # every file: an OBJ comes with its .mtl
@@ -54,8 +57,8 @@ def write_version(app: Any, asset_id: str, version: int, out: Path, *, report: d
         # The exports go to another worker than the render (App.start_for_one_run), so both run at once.
         exports = pool.submit(export_all) if render and formats else None
         if render:
-            step(f"rendering 8 views at {size}px")
-            rendered = app.render(asset_id, version, size=size, mode=mode, composite=True)
+            step(f"rendering {VIEW_COUNT} views at {size}px")
+            rendered = app.render(RenderRequest.of(asset_id=asset_id, version=version, size=size, mode=mode))
             if each_view:
                 (out / "views").mkdir(exist_ok=True)
                 for i, path in enumerate(rendered.files):

@@ -60,24 +60,24 @@ class AdslServer(MCPServer):
         except UnexpectedToolError:
             raise
         except ToolError as exc:
-            tool = self._tool_manager.get_tool(name)
+            tools = {t.name: t for t in await self.list_tools()}  # the public listing, as a client sees it
+            tool = tools.get(name)
             if tool is None:
-                raise ToolError(explain_unknown("tool", name, (t.name for t in self._tool_manager.list_tools()))) \
-                    from exc
+                raise ToolError(explain_unknown("tool", name, tools)) from exc
             cause = exc.__cause__
             # Only the SDK's own argument check (its generated model is "<tool>Arguments");
             # a ValidationError a tool raises on purpose keeps its text.
             if isinstance(cause, ValidationError) and cause.title == f"{name}Arguments":
-                raise ToolError(explain_tool_arguments(name, tool.parameters, arguments, cause)) from cause
+                raise ToolError(explain_tool_arguments(name, tool.input_schema, arguments, cause)) from cause
             raise
 
     async def get_prompt(self, name, arguments=None, context=None):
         from adsl_mcp.tools.arguments import explain_prompt_arguments, explain_unknown
 
-        prompt = self._prompt_manager.get_prompt(name)
+        prompts = {p.name: p for p in await self.list_prompts()}
+        prompt = prompts.get(name)
         if prompt is None:
-            known = (p.name for p in self._prompt_manager.list_prompts())
-            raise MCPError(_INVALID_PARAMS, explain_unknown("prompt", name, known))
+            raise MCPError(_INVALID_PARAMS, explain_unknown("prompt", name, prompts))
         problem = explain_prompt_arguments(name, prompt.arguments or [], arguments or {})
         if problem:
             raise MCPError(_INVALID_PARAMS, problem)

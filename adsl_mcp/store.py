@@ -9,6 +9,8 @@ Layout under the workspace directory::
         report.json                   default-check report (ok versions)
         run.json                      stdout, error, timings
         views/, exports/              derived artifacts, written on demand
+    assets/<asset_id>/<file>          asset-level files (the agents' trace.json,
+                                      reference images), see write_files
     staging/                          half-written versions (safe to delete)
 
 Crash safety: a version's files are written into ``staging/`` first, the
@@ -22,6 +24,7 @@ across threads and processes alike.
 from __future__ import annotations
 
 import difflib
+import fcntl
 import json
 import os
 import re
@@ -31,7 +34,8 @@ import sqlite3
 import tempfile
 import threading
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator, Mapping
+from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -54,6 +58,8 @@ __all__ = [
 ASSET_ID_PATTERN = r"^[a-z0-9][a-z0-9_-]{0,63}$"
 _ASSET_ID_RE = re.compile(ASSET_ID_PATTERN)
 _SCHEMA_VERSION = 1
+_VERSION_DIR = re.compile(r"^v\d+$")
+_ASSET_LOCK = ".lock"  # the asset-level files' lock (flock), in the asset's directory
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
@@ -314,6 +320,49 @@ class Store:
         self.get_version(asset_id, version)
         return atomic_write(self.version_dir(asset_id, version) / _safe_rel(rel), data)
 
+    # -- asset-level files (not part of any version) ------------------------
+    def write_files(self, asset_id: str, files: Mapping[str, bytes | str], *, replacing: str | None = None) -> None:
+        """Write files beside the asset's versions, each atomically and all under the
+        asset's lock; first remove the old files matching the glob ``replacing``."""
+        with self._asset_lock(asset_id) as folder:
+            if replacing is not None:
+                for old in folder.glob(_asset_rel(replacing)):
+                    if old.is_file() and old.name != _ASSET_LOCK:
+                        old.unlink()
+            for rel, data in files.items():
+                atomic_write(folder / _asset_rel(rel), data)
+
+    def write_file(self, asset_id: str, rel: str, data: bytes | str) -> Path:
+        """One asset-level file, written atomically under the asset's lock."""
+        self.write_files(asset_id, {rel: data})
+        return self.asset_dir(asset_id) / _asset_rel(rel)
+
+    def update_file(self, asset_id: str, rel: str, change: Callable[[bytes | None], bytes | str]) -> Path:
+        """Read-modify-write of an asset-level file: ``change`` gets the current bytes
+        (None when there is no file) and returns the new content, all under the asset's
+        lock, so two writers (threads or processes) never lose each other's change."""
+        path = self.asset_dir(asset_id) / _asset_rel(rel)
+        with self._asset_lock(asset_id):
+            try:
+                current = path.read_bytes()
+            except FileNotFoundError:
+                current = None
+            atomic_write(path, change(current))
+        return path
+
+    @contextmanager
+    def _asset_lock(self, asset_id: str) -> Iterator[Path]:
+        """Hold the asset's lock: an flock on its lock file, taken through a fresh open file
+        each time, so it excludes other threads of this process as well as other processes."""
+        self.get_asset(asset_id)  # an unknown asset is the caller's error, not a new folder
+        folder = self.asset_dir(asset_id)
+        with open(folder / _ASSET_LOCK, "a") as handle:
+            fcntl.flock(handle, fcntl.LOCK_EX)
+            try:
+                yield folder
+            finally:
+                fcntl.flock(handle, fcntl.LOCK_UN)
+
     def artifact_path(self, asset_id: str, version: int, rel: str) -> Path:
         return self.version_dir(asset_id, version) / _safe_rel(rel)
 
@@ -423,6 +472,14 @@ def _safe_rel(rel: str) -> str:
     if not parts or Path(rel).is_absolute() or any(p in ("..", "") for p in parts):
         raise ValueError(f"artifact path {rel!r} must be relative and stay inside the version")
     return str(Path(*parts))
+
+
+def _asset_rel(rel: str) -> str:
+    """An asset-level file's path: inside the asset, beside (never inside) its versions."""
+    rel = _safe_rel(rel)
+    if _VERSION_DIR.match(Path(rel).parts[0]) or rel == _ASSET_LOCK:
+        raise ValueError(f"asset file {rel!r} would overwrite a version or the asset's lock")
+    return rel
 
 
 def _asset(row: sqlite3.Row) -> AssetRecord:

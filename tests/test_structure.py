@@ -122,6 +122,39 @@ def test_no_module_is_over_600_lines(package):
     assert long == {}
 
 
+# Inside adsl_mcp, geometry code on program data runs only in post-processing workers: only
+# the worker side imports the checks, exporters and renderer. Everyone else may import the
+# pieces that touch no geometry: the constraint schema, and the image and selector helpers.
+WORKER_SIDE = {"adsl_mcp.postwork"}
+GEOMETRY_PACKAGES = ("adsl.checks", "adsl.export", "adsl.render")
+NO_GEOMETRY = {"adsl.checks.schema", "adsl.render.grid", "adsl.render.legend", "adsl.render.camera",
+               "adsl.render.colors", "adsl.render.selection"}
+
+
+def _geometry_imports(path: Path) -> set[str]:
+    """The checks, exporter and renderer modules ``path`` imports (``from adsl import render`` too)."""
+    found = set(_all_imports(path))
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.ImportFrom) and node.module == "adsl" and not node.level:
+            found.update(f"adsl.{alias.name}" for alias in node.names)
+    return {m for m in found if m not in NO_GEOMETRY
+            and any(m == p or m.startswith(p + ".") for p in GEOMETRY_PACKAGES)}
+
+
+def test_only_the_worker_side_of_adsl_mcp_imports_checks_exporters_and_the_renderer():
+    bad = {name: sorted(found) for name, path in _modules("adsl_mcp").items()
+           if name not in WORKER_SIDE and (found := _geometry_imports(path))}
+    assert bad == {}
+    assert _geometry_imports(_modules("adsl_mcp")["adsl_mcp.postwork"])  # the rule sees real imports
+
+
+def test_the_geometry_import_rule_sees_a_function_local_import(tmp_path):
+    module = tmp_path / "m.py"
+    module.write_text("def f():\n    from adsl.render import to_png\n    from adsl.render.grid import to_png\n"
+                      "    from adsl import export, Cube\n")
+    assert _geometry_imports(module) == {"adsl.render", "adsl.export"}
+
+
 def test_adsl_all_is_adsl_core_all_and_names_the_real_objects():
     import adsl
     import adsl.core

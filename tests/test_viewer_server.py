@@ -207,7 +207,7 @@ def test_store_source_picks_the_latest_working_version(store):
 
     v1 = store.add_version("# 1", name="box", files={"scene.adsl": _hinged_scene().to_bytes()})
     store.add_version("# 2", asset_id=v1.asset_id, status="failed", error_type="NameError", error_message="name 'cubee' is not defined")
-    source = StoreSource(store, v1.asset_id)
+    source = StoreSource(_app(store), v1.asset_id)
     m = source.manifest()
     assert m["asset_version"] == 1
     assert [(v["version"], v["status"]) for v in m["versions"]] == [(1, "ok"), (2, "failed")]
@@ -218,7 +218,7 @@ def test_store_source_picks_the_latest_working_version(store):
     store.add_version("# 3", asset_id=v1.asset_id, files={"scene.adsl": _hinged_scene().to_bytes()})
     assert source.manifest(1)["versions"][-1]["version"] == 3  # history is fresh, mesh cached
     with pytest.raises(ViewerError, match="unknown asset_id 'nope'") as err:
-        StoreSource(store, "nope")
+        StoreSource(_app(store), "nope")
     assert err.value.status == 404
 
 
@@ -227,14 +227,23 @@ def test_store_source_explains_an_asset_that_never_ran(store):
 
     rec = store.add_version("x", name="broken", status="failed", error_type="SyntaxError", error_message="bad")
     with pytest.raises(ViewerError, match="no version that ran successfully; fix the program"):
-        StoreSource(store, rec.asset_id).manifest()
+        StoreSource(_app(store), rec.asset_id).manifest()
 
 
-def test_viewer_routes_need_a_store():
+def _app(store):
+    from adsl_mcp.app import App
+    from adsl_mcp.config import ServerConfig
+
+    return App(ServerConfig(workspace=store.root), store)
+
+
+def test_viewer_routes_need_the_app(store):
     from adsl_mcp.viewer import viewer_routes
 
-    with pytest.raises(TypeError, match="needs the server App or a Store, got int"):
+    with pytest.raises(TypeError, match="needs the server App, got int"):
         viewer_routes(3)
+    with pytest.raises(TypeError, match="needs the server App, got Store"):
+        viewer_routes(store)
 
 
 # -- the CLI ----------------------------------------------------------------------

@@ -28,12 +28,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from adsl.choices import COLLISION_MODES
 from adsl.errors import ExportError
 from adsl.export import hull_store
 
 __all__ = ["COLLISION_MODES", "GEOM_KINDS", "Geom", "check_mode", "geom_counts", "part_geoms"]
 
-COLLISION_MODES = ("auto", "convex", "mesh")
 GEOM_KINDS = ("box", "cylinder", "sphere", "convex", "mesh")
 MAX_HULLS = 16  # convex pieces per part from the decomposition
 MAX_HULL_VERTICES = 64

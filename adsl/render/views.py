@@ -10,13 +10,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from adsl.choices import RENDER_MODES
-from adsl.errors import DslArgumentError, DslLookupError
+from adsl.choices import RENDER_MODES, VIEW_COUNT, VIEW_ELEVATION, VIEW_SIZE_MAX, VIEW_SIZE_MIN
+from adsl.errors import DslArgumentError
 from adsl.materials import MATERIALS
 from adsl.render._gl import load_pyrender, run_on_gl_thread
 from adsl.render._scene import GlScene, PartStyle, build_gl_scene, gizmo_extent, ground_for
 from adsl.render.camera import Framing, frame_points, orbit_azimuths, orbit_direction, orbit_pose
 from adsl.render.colors import GHOST_ALPHA, GHOST_RGB, HIGHLIGHT_RGB, id_palette, parse_color
+from adsl.render.selection import match_parts
 from adsl.scene import Scene
 
 __all__ = ["RenderedViews", "render_views", "view_caption", "warm_up", "MODES"]
@@ -24,7 +25,7 @@ __all__ = ["RenderedViews", "render_views", "view_caption", "warm_up", "MODES"]
 MODES = RENDER_MODES
 MAX_VIEWS = 64
 # 4x multisampled colour + depth at 2048² is already ~130 MB on the CPU.
-SIZE_RANGE = (16, 2048)
+SIZE_RANGE = (VIEW_SIZE_MIN, VIEW_SIZE_MAX)
 ELEVATION_RANGE = (-89.0, 89.0)
 # Depth images: near surfaces dark, far ones light (they fade toward the
 # background the way distant things do).
@@ -138,37 +139,6 @@ def _pose(scene: Scene, joint_values) -> Scene:
     return scene.posed(dict(joint_values))
 
 
-def match_parts(scene: Scene, highlight, argument: str = "highlight") -> list[str]:
-    """Leaf part paths selected by ``highlight``, in scene order.
-
-    ``highlight`` is one selector or a list of them, in the constraint
-    checker's selector language (``table/leg_2``, ``table`` for everything
-    under it, ``table/leg_*``, ``**/handle``). Raises ``DslLookupError`` naming
-    the closest paths when a selector matches nothing; messages call the
-    selectors by ``argument``.
-    """
-    from adsl.select import PathIndex, SelectorError
-
-    selectors = [highlight] if isinstance(highlight, str) else list(highlight)
-    if not selectors or not all(isinstance(p, str) and p.strip("/ ") for p in selectors):
-        raise DslArgumentError(
-            f"render_views: {argument} must be a part path or selector like 'table/leg_*', got {highlight!r}"
-        )
-    index = PathIndex(scene.paths, scene.label)
-    chosen: set[int] = set()
-    for selector in selectors:
-        try:
-            nodes = index.select(selector)
-        except SelectorError as exc:
-            shown = ", ".join(map(repr, exc.closest)) or "(the scene has no parts)"
-            raise DslLookupError(
-                f"render_views: {argument} {selector!r} matches no part; closest paths: {shown}"
-            ) from None
-        for node in nodes:
-            chosen.update(node.leaves)
-    return [p for i, p in enumerate(scene.paths) if i in chosen]
-
-
 def _styles(scene: Scene, highlighted: list[str], background) -> list[PartStyle]:
     ids = id_palette(len(scene.parts), avoid=[background])
     lit = set(highlighted)
@@ -257,8 +227,8 @@ def _render_job(ctx, gl: GlScene, framing: Framing, azimuths, elevation, size, m
 
 def render_views(
     asset_or_scene,
-    views: int = 8,
-    elevation: float = 15.0,
+    views: int = VIEW_COUNT,
+    elevation: float = VIEW_ELEVATION,
     size: int = 1024,
     mode: str = "shaded",
     joint_values: Mapping[str, float] | None = None,

@@ -97,7 +97,7 @@ class _Captioned(list):
 
 
 def _png_part(array: np.ndarray) -> ImagePart:
-    from adsl.render import to_png
+    from adsl.render.grid import to_png
 
     return ImagePart(to_png(array), "image/png", width=int(array.shape[1]), height=int(array.shape[0]))
 
@@ -112,7 +112,7 @@ def _load(path: Any) -> np.ndarray:
 def posed_composite(app: Any, asset_id: str, version: int, poses: Sequence[Pose],
                     size: int = POSE_SIZE) -> ImagePart | None:
     """The posed tiles (front and right view of each pose) in one captioned grid, or None."""
-    from adsl.render import compose_grid
+    from adsl.render.grid import compose_grid
 
     if not poses:
         return None
@@ -167,7 +167,7 @@ def reference_pair(reference: ImagePart, view_png: Any, mask_png: Any, view: int
     """
     from PIL import Image
 
-    from adsl.render import compose_grid
+    from adsl.render.grid import compose_grid
 
     with Image.open(io.BytesIO(reference.data)) as img:
         ref = np.asarray(img.convert("RGB"))

@@ -21,6 +21,7 @@ import anyio
 from adsl_mcp.agents.backends import ImagePart
 from adsl_mcp.agents.critic_views import joint_poses, posed_composite, reference_pair
 from adsl_mcp.agents.memory import CheckSummary, Looks
+from adsl_mcp.requests import CheckRequest, RenderRequest, RunRequest
 
 __all__ = ["Execution", "Environment", "AppEnvironment", "TRACE_FILE", "read_trace", "summarize_verdicts"]
 
@@ -106,28 +107,24 @@ class AppEnvironment:
         self.view_size = view_size
 
     async def execute(self, source: str, *, asset_id: str | None, name: str | None) -> Execution:
-        app = self.app
-        app.check_source(source)
-        result = await app.sandbox.arun(source)
-        rec = await anyio.to_thread.run_sync(
-            lambda: app.record_run(source, result, asset_id=asset_id, name=name))
-        if rec.ok:
-            return Execution(True, rec.record.asset_id, rec.record.version, scene=rec.scene,
-                             default_report=rec.report, seconds=rec.seconds)
+        ex = await self.app.arun(RunRequest.of(source=source, asset_id=asset_id, name=name))
+        rec = ex.record
+        if ex.ok:
+            return Execution(True, rec.asset_id, rec.version, scene=ex.scene, default_report=ex.report,
+                             seconds=ex.seconds)
         # The sandbox's error carries the traceback; the stored ErrorInfo does not. A
         # program that ran but assigned no `scene` has only the stored one.
-        full, summary = error_texts(result.error if result.error is not None else rec.error)
-        return Execution(False, rec.record.asset_id, rec.record.version, error=full, error_summary=summary,
-                         seconds=rec.seconds)
+        full, summary = error_texts(ex.sandbox_error if ex.sandbox_error is not None else ex.error)
+        return Execution(False, rec.asset_id, rec.version, error=full, error_summary=summary, seconds=ex.seconds)
 
     async def check(self, run: Execution, constraints: list[dict[str, Any]]) -> CheckSummary:
+        """The stored default checks plus ``constraints``, checked in a post-processing worker
+        (a crash or an overrun there is an exception here, and the server goes on)."""
         verdicts = list((run.default_report or {}).get("verdicts", []))
         if constraints:
-            from adsl.checks import check_constraints
-
-            report = await anyio.to_thread.run_sync(
-                lambda: check_constraints(run.scene, constraints, defaults=False))
-            verdicts += report.model_dump(mode="json")["verdicts"]
+            request = CheckRequest.of(asset_id=run.asset_id, version=run.version, constraints=list(constraints))
+            report = await anyio.to_thread.run_sync(self.app.check, request)
+            verdicts += report["verdicts"]
         summary = summarize_verdicts(verdicts, overall_size(run.scene))
         data = json.dumps({"passed": summary.passed, "summary": summary.summary, "size": summary.size,
                            "verdicts": verdicts}, indent=1)
@@ -144,7 +141,7 @@ class AppEnvironment:
         def work() -> Looks:
             from PIL import Image
 
-            out = app.render(asset_id, version, views=8, size=self.view_size, composite=True)
+            out = app.render(RenderRequest(asset_id=asset_id, version=version, size=self.view_size))
             data = out.composite.read_bytes()
             with Image.open(io.BytesIO(data)) as img:  # the bytes in hand, not a second read
                 width, height = img.size
@@ -157,8 +154,8 @@ class AppEnvironment:
                 log.exception("posed views of %s v%s failed", asset_id, version)
             if reference is not None:
                 try:
-                    mask = app.render(asset_id, version, views=8, size=self.view_size, mode="parts",
-                                      composite=False)
+                    mask = app.render(RenderRequest(asset_id=asset_id, version=version, size=self.view_size,
+                                                    mode="parts", composite=False))
                     looks.pair = reference_pair(reference, out.files[reference_view],
                                                 mask.files[reference_view], reference_view)
                 except Exception:
@@ -168,21 +165,17 @@ class AppEnvironment:
         return await anyio.to_thread.run_sync(work)
 
     async def save_trace(self, asset_id: str, run: dict[str, Any]) -> None:
-        path = self.app.store.asset_dir(asset_id) / TRACE_FILE
-
-        def work() -> None:
-            from adsl_mcp.store import atomic_write
-
+        def append(current: bytes | None) -> str:
             runs = []
-            if path.is_file():
+            if current:
                 try:
-                    runs = json.loads(path.read_text(encoding="utf-8")).get("runs", [])
+                    runs = json.loads(current).get("runs", [])
                 except (ValueError, AttributeError):
                     runs = []  # a damaged trace must not block the next run
             runs.append(run)
-            atomic_write(path, json.dumps({"asset_id": asset_id, "runs": runs}, indent=1, default=str))
+            return json.dumps({"asset_id": asset_id, "runs": runs}, indent=1, default=str)
 
-        await anyio.to_thread.run_sync(work)
+        await anyio.to_thread.run_sync(self.app.store.update_file, asset_id, TRACE_FILE, append)
 
 
 def read_trace(store: Any, asset_id: str) -> dict[str, Any] | None:

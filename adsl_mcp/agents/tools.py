@@ -208,13 +208,8 @@ def _save_references(app: Any, asset_id: str | None, images: list[ImagePart]) ->
     """Keep a create_asset run's reference images with the asset, for later edits and critiques."""
     if not asset_id or not images:
         return
-    from adsl_mcp.store import atomic_write
-
-    folder = app.store.asset_dir(asset_id)
-    for old in folder.glob(f"{REFERENCE_PREFIX}*"):
-        old.unlink()
-    for i, img in enumerate(images):
-        atomic_write(folder / f"{REFERENCE_PREFIX}{i}.{img.mime_type.rsplit('/', 1)[-1]}", img.data)
+    files = {f"{REFERENCE_PREFIX}{i}.{img.mime_type.rsplit('/', 1)[-1]}": img.data for i, img in enumerate(images)}
+    app.store.write_files(asset_id, files, replacing=f"{REFERENCE_PREFIX}*")
 
 
 def _stored_references(app: Any, asset_id: str) -> list[ImagePart]:

@@ -11,6 +11,7 @@ import os
 import sys
 from pathlib import Path
 
+from adsl.choices import COLLISION_MODES, EXPORT_FORMATS
 from adsl_mcp.config import add_limit_arguments, limits_from_args
 
 __all__ = ["main"]
@@ -63,7 +64,7 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--price-out", type=_non_negative, help="US dollars per million output tokens")
     p.add_argument("--export", default="glb", metavar="FORMATS",
                    help="comma-separated export formats for each item (default glb)")
-    p.add_argument("--collision", default="auto", choices=("auto", "convex", "mesh"),
+    p.add_argument("--collision", default="auto", choices=COLLISION_MODES,
                    help="URDF/MJCF collision shapes (as in `adsl run`; default auto)")
     p.add_argument("--render", action="store_true", help="write each item's 8-view composite views.png")
     p.add_argument("--size", type=_positive, default=256, help="pixels per view with --render (default 256)")
@@ -79,7 +80,6 @@ def main(argv: list[str] | None = None) -> int:
         args = parser().parse_args(argv)
     except SystemExit as exc:
         return exc.code if isinstance(exc.code, int) else EXIT_USAGE
-    from adsl_mcp.app import EXPORT_FORMATS
     from adsl_mcp.batch.engines import LocalEngine, RayEngine
     from adsl_mcp.batch.items import BatchInputError, load_items
     from adsl_mcp.batch.run import DatasetInUse, Progress, run_batch

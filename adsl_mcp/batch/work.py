@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from adsl.choices import VIEW_SIZE
 from adsl_mcp.batch.items import Item, Mode
 
 __all__ = ["ITEMS_DIR", "PARTIAL_PREFIX", "RECORD_FILE", "Job", "build_item", "crash_record", "item_dir",
@@ -40,7 +41,7 @@ class Job:
     mode: Mode
     out: str  # the dataset folder
     render: bool = False
-    size: int = 512
+    size: int = VIEW_SIZE
     formats: tuple[str, ...] = ()
     collision: str = "auto"  # URDF/MJCF collision shapes (see App.export)
     max_rounds: int = 4
@@ -198,9 +199,11 @@ def _write(job: Job, app: Any, asset_id: str, version: int, folder: Path, report
 
 
 def _run_program(job: Job, item: Item, folder: Path, record: dict) -> None:
+    from adsl_mcp.requests import RunRequest
+
     app = _app(job)
     (folder / "program.py").write_text(item.source or "", "utf-8")
-    ex = app.run(item.source or "", name=item.id)
+    ex = app.run(RunRequest.of(source=item.source or "", name=item.id))
     if not ex.ok:
         err = ex.error
         _fail(record, getattr(err, "type", None) or "ProgramError", _error_line(err))

@@ -12,6 +12,7 @@ from pydantic import BeforeValidator, Field
 from adsl_mcp.app import App
 from adsl_mcp.errors import tool_errors
 from adsl_mcp.models import CheckResult, InspectResult, Verdict
+from adsl_mcp.requests import CheckRequest
 from adsl_mcp.summaries import checks_head, failures, fmt_vec, joint_infos, named, nodes, noted, tally, verdict_lines
 from adsl_mcp.tools._common import READ_ONLY, Steps, in_thread, respond, viewer_meta
 from adsl_mcp.tools.programs import AssetId
@@ -70,7 +71,9 @@ def register(mcp: MCPServer, app: App) -> None:
             steps = Steps(ctx, 1)
             await steps(0, f"checking {len(constraints)} constraint(s)")
             rec = await in_thread(app.ok_version, asset_id, version)
-            report = await in_thread(app.check, asset_id, constraints, rec.version, include_defaults)
+            request = CheckRequest.of(asset_id=asset_id, version=rec.version, constraints=constraints,
+                                      defaults=include_defaults)
+            report = await in_thread(app.check, request)
             checks = named([Verdict(**v) for v in report.get("verdicts", [])], len(constraints))
             model = CheckResult(asset_id=asset_id, version=rec.version, **dict(tally(checks)))
             lines = [f"{asset_id} v{rec.version}: {'PASSED' if model.passed else 'FAILED'}: {checks_head(model)}"]

@@ -4,15 +4,17 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Annotated, Literal
+from typing import Annotated
 
 from mcp.server.mcpserver import Context, MCPServer
 from mcp.types import CallToolResult, ResourceLink
 from pydantic import Field
 
+from adsl.choices import CollisionMode, ExportFormat
 from adsl_mcp.app import MIME, App
 from adsl_mcp.errors import tool_errors
 from adsl_mcp.models import ExportFile, ExportResult
+from adsl_mcp.requests import ExportRequest
 from adsl_mcp.tools._common import CACHES, Steps, in_thread, respond, version_uri
 from adsl_mcp.tools.programs import AssetId
 from adsl_mcp.tools.views import Version
@@ -38,13 +40,13 @@ def register(mcp: MCPServer, app: App) -> None:
     @mcp.tool(title="Export an asset", annotations=CACHES)
     async def export_asset(
         asset_id: AssetId,
-        format: Annotated[Literal["glb", "obj", "stl", "ply", "urdf", "mjcf"], Field(description=(
+        format: Annotated[ExportFormat, Field(description=(
             "glb: one binary glTF with colours and the part hierarchy; obj/stl/ply: a single mesh; "
             "urdf: robot.urdf plus meshes, with joints, limits and inertials; mjcf: robot.xml for MuJoCo, "
             "the same bodies with damping and a position actuator per joint."))],
         ctx: Context,
         version: Version = None,
-        collision: Annotated[Literal["auto", "convex", "mesh"], Field(description=(
+        collision: Annotated[CollisionMode, Field(description=(
             "urdf/mjcf collision shapes: auto = exact boxes/cylinders/spheres, else convex pieces (things "
             "can go into drawers); convex = convex meshes only; mesh = one mesh per link (simulators "
             "collide with its hull)."))] = "auto",
@@ -55,7 +57,8 @@ def register(mcp: MCPServer, app: App) -> None:
             steps = Steps(ctx, 1)
             await steps(0, f"exporting {format}")
             rec = await in_thread(app.ok_version, asset_id, version)
-            out = await in_thread(app.export, asset_id, format, rec.version, collision)
+            request = ExportRequest.of(asset_id=asset_id, version=rec.version, format=format, collision=collision)
+            out = await in_thread(app.export, request)
             files = []
             for path in out.files:
                 rel = path.relative_to(out.root).as_posix()

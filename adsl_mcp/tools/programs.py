@@ -9,8 +9,9 @@ from mcp.server.mcpserver import Context, MCPServer
 from mcp.types import CallToolResult
 from pydantic import Field
 
+from adsl.choices import VIEW_COUNT, VIEW_ELEVATION, VIEW_SIZE, VIEW_SIZE_MIN
 from adsl_mcp import docs
-from adsl_mcp.app import App, Execution
+from adsl_mcp.app import RUN_STEPS, App, Execution
 from adsl_mcp.edits import apply_edits
 from adsl_mcp.errors import UserError, tool_errors
 from adsl_mcp.models import (
@@ -26,6 +27,7 @@ from adsl_mcp.models import (
     Verdict,
     VersionSummary,
 )
+from adsl_mcp.requests import RenderRequest, RunRequest
 from adsl_mcp.store import ASSET_ID_PATTERN
 from adsl_mcp.summaries import (
     box,
@@ -58,11 +60,12 @@ AssetId = Annotated[str, Field(pattern=ASSET_ID_PATTERN, description="Asset id f
 Source = Annotated[str, Field(min_length=1, description=(
     "A complete aDSL program (Python): `from adsl import *`, build the asset, and end by assigning "
     "the root to `scene`. See get_dsl_reference."))]
-Render = Annotated[bool, Field(description="Also return the 8-view composite image of the result.")]
+Render = Annotated[bool, Field(description=f"Also return the {VIEW_COUNT}-view composite image of the result.")]
 TEXT_PARTS = 25  # part lines in a run's text; past that, sibling parts are summed up as groups
 STDOUT_CHARS = 4000  # of the program's own output, in the text (the only place it is sent)
 
-ViewSize = Annotated[int, Field(ge=64, le=1024, description="Pixel size of each view in the composite.")]
+# At most 1024 px: eight views of that are what a reply's image budget allows (render_views goes further).
+ViewSize = Annotated[int, Field(ge=VIEW_SIZE_MIN, le=1024, description="Pixel size of each view in the composite.")]
 Physics = Annotated[bool, Field(description=(
     "Also run the MuJoCo physics checks (sim_stands; sim_joint on every joint): slower, off by default."))]
 
@@ -89,7 +92,7 @@ def register(mcp: MCPServer, app: App) -> None:
             "Store the result as a new version of this asset; omit to create a new asset."))] = None,
         name: Annotated[str | None, Field(max_length=120, description="Human name for a new asset.")] = None,
         render: Render = True,
-        view_size: ViewSize = 512,
+        view_size: ViewSize = VIEW_SIZE,
         physics: Physics = False,
     ) -> Annotated[CallToolResult, RunResult]:
         """Execute an aDSL program in the sandbox and store it as a new version. Returns diagnostics
@@ -97,8 +100,8 @@ def register(mcp: MCPServer, app: App) -> None:
         (floating parts, interpenetration, grounding, joints) and, with render, the 8-view image.
         A failed run is stored too (status failed) and returned with isError, so edit_program can fix it."""
         with tool_errors("run_program"):
-            return await _run(app, ctx, source, asset_id=asset_id, name=name, parent=None,
-                              render=render, view_size=view_size, physics=physics)
+            request = RunRequest.of(source=source, asset_id=asset_id, name=name, physics=physics)
+            return await _run(app, ctx, request, render=render, view_size=view_size)
 
     @mcp.tool(title="Edit and re-run a program", annotations=APPENDS, meta=viewer_meta())
     async def edit_program(
@@ -108,7 +111,7 @@ def register(mcp: MCPServer, app: App) -> None:
             'occur exactly once, unless the edit sets "count" (n or "all") to replace every match.'))],
         ctx: Context,
         render: Render = True,
-        view_size: ViewSize = 512,
+        view_size: ViewSize = VIEW_SIZE,
         from_version: Annotated[int | None, Field(ge=1, description=(
             "Edit this version's program instead of the latest (e.g. to go back to the last working one)."))] = None,
     ) -> Annotated[CallToolResult, RunResult]:
@@ -120,8 +123,8 @@ def register(mcp: MCPServer, app: App) -> None:
             base = await in_thread(app.store.get_version, asset_id, from_version)
             source = await in_thread(app.store.read_program, asset_id, base.version)
             new_source = apply_edits(source, [e.model_dump(exclude_none=True) for e in edits])
-            return await _run(app, ctx, new_source, asset_id=asset_id, name=None, parent=base.version,
-                              render=render, view_size=view_size)
+            request = RunRequest.of(source=new_source, asset_id=asset_id, parent=base.version)
+            return await _run(app, ctx, request, render=render, view_size=view_size)
 
     @mcp.tool(title="Get a stored program", annotations=READ_ONLY)
     async def get_program(
@@ -167,26 +170,9 @@ def register(mcp: MCPServer, app: App) -> None:
             return respond(model, "\n".join(lines))
 
 
-async def _run(app: App, ctx: Context, source: str, *, asset_id: str | None, name: str | None,
-               parent: int | None, render: bool, view_size: int, physics: bool = False) -> CallToolResult:
-    steps = Steps(ctx, 4 if render else 3)
-    app.check_source(source)
-    if asset_id is not None:
-        await in_thread(app.store.get_asset, asset_id)
-    await steps(0, "running the program in the sandbox")
-    sandbox = await in_thread(lambda: app.sandbox)  # first use starts the worker pool
-    result = await sandbox.arun(source)
-    await steps(1, "checking and storing")
-    ex = await in_thread(app.record_run, source, result, asset_id=asset_id, name=name, parent=parent,
-                         progress=steps.threaded(1.0))
-    await steps(2, "stored")
-    if physics and ex.ok:
-        from dataclasses import replace
-
-        await steps(2, "physics checks in MuJoCo")
-        sims = [{"kind": "sim_stands"}] + ([{"kind": "sim_joint", "name": "*"}]
-                                           if any(j.joint_type != "fixed" for j in ex.scene.joints) else [])
-        ex = replace(ex, report=await in_thread(app.check, ex.record.asset_id, sims, ex.record.version, True))
+async def _run(app: App, ctx: Context, request: RunRequest, *, render: bool, view_size: int) -> CallToolResult:
+    steps = Steps(ctx, RUN_STEPS + render)
+    ex = await app.arun(request, progress=steps.threaded())
     return await finish_run(app, ex, steps, render=render, view_size=view_size)
 
 
@@ -197,9 +183,10 @@ async def finish_run(app: App, ex: Execution, steps: Steps, *, render: bool, vie
     model, lines = _ok_result(app, ex)
     images = []
     if render:
-        await steps(3, "rendering 8 views")
+        await steps(RUN_STEPS, f"rendering {VIEW_COUNT} views")
         try:
-            rendered = await in_thread(app.render, model.asset_id, model.version, size=view_size, composite=True)
+            request = RenderRequest(asset_id=model.asset_id, version=model.version, size=view_size)
+            rendered = await in_thread(app.render, request)
         except Exception as exc:  # the run itself succeeded; say why there is no picture
             log.warning("render after run failed: %s", exc, exc_info=not isinstance(exc, UserError))
             lines.append(f"render failed ({type(exc).__name__}: {exc}); call render_views to retry.")
@@ -207,7 +194,7 @@ async def finish_run(app: App, ex: Execution, steps: Steps, *, render: bool, vie
             images.append(png_content(rendered.composite.read_bytes()))
             model.rendered = True
             lines.append(f"image: {len(rendered.files)} views (azimuths "
-                         f"{', '.join(f'{a:g}' for a in rendered.azimuths)} deg, elevation 15 deg), "
+                         f"{', '.join(f'{a:g}' for a in rendered.azimuths)} deg, elevation {VIEW_ELEVATION:g} deg), "
                          "left to right, top to bottom.")
     if ex.stdout.strip():
         lines.append(f"stdout:\n{_clip(ex.stdout, STDOUT_CHARS)}")
@@ -259,7 +246,7 @@ def _ok_result(app: App, ex: Execution) -> tuple[RunResult, list[str]]:
 
     links = ResourceLinks(program=uri("program.py"), report=uri("report.json"), scene_glb=uri("scene.glb"),
                           robot_urdf=uri("robot.urdf") if scene.joints else None,
-                          views=[uri(f"views/{i}.png") for i in range(8)])
+                          views=[uri(f"views/{i}.png") for i in range(VIEW_COUNT)])
     b = scene.bounds
     model = RunResult(
         ok=True, asset_id=rec.asset_id, version=rec.version, parent=rec.parent, status="ok",

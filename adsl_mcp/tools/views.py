@@ -9,15 +9,18 @@ from mcp.server.mcpserver import Context, MCPServer
 from mcp.types import CallToolResult
 from pydantic import Field
 
-from adsl.choices import RenderMode
+from adsl.choices import VIEW_COUNT, VIEW_ELEVATION, RenderMode
 from adsl_mcp.app import App
 from adsl_mcp.errors import tool_errors
 from adsl_mcp.models import Frame, RenderResult
+from adsl_mcp.requests import RenderRequest, ViewCount, ViewElevation, ViewSize
 from adsl_mcp.summaries import fmt_vec
 from adsl_mcp.tools._common import CACHES, Steps, in_thread, png_content, respond, version_uri
 from adsl_mcp.tools.programs import AssetId
 
 Version = Annotated[int | None, Field(ge=1, description="Version number; omit for the latest.")]
+# A render the agent asks for is a closer look than the standard views a run shows (VIEW_SIZE).
+CLOSER_LOOK_SIZE = 1024
 
 
 def legend_note(parts: int, composite: bool) -> str:
@@ -32,7 +35,7 @@ def legend_note(parts: int, composite: bool) -> str:
 
 def _frame(app: App, asset_id: str, version: int, selector: str, pose: dict[str, float]) -> Frame:
     """The parts ``selector`` framed (at the rendered pose) and their box."""
-    from adsl.render.views import match_parts
+    from adsl.render.selection import match_parts
 
     scene = app.scene(asset_id, version)
     scene = scene.posed(pose) if pose else scene
@@ -48,7 +51,7 @@ def _keyed_pngs(files, legend) -> list[bytes]:
     import numpy as np
     from PIL import Image
 
-    from adsl.render import to_png
+    from adsl.render.grid import to_png
     from adsl.render.legend import keyed_views
 
     views = [np.asarray(Image.open(p).convert("RGB")) for p in files]
@@ -61,9 +64,9 @@ def register(mcp: MCPServer, app: App) -> None:
         asset_id: AssetId,
         ctx: Context,
         version: Version = None,
-        views: Annotated[int, Field(ge=1, le=16, description="Number of views, evenly spaced in azimuth.")] = 8,
-        elevation: Annotated[float, Field(ge=-89, le=89, description="Camera elevation, degrees.")] = 15.0,
-        size: Annotated[int, Field(ge=64, le=2048, description="Pixel size of each (square) view.")] = 1024,
+        views: ViewCount = VIEW_COUNT,
+        elevation: ViewElevation = VIEW_ELEVATION,
+        size: ViewSize = CLOSER_LOOK_SIZE,
         mode: Annotated[RenderMode, Field(description=(
             "shaded: lit material colours on a floor at z = 0 with shadows (a gap under a part means it "
             "floats; anything below z = 0 is dimmed under a see-through floor); parts: one flat colour per part (legend "
@@ -88,9 +91,10 @@ def register(mcp: MCPServer, app: App) -> None:
             steps = Steps(ctx, 2)
             await steps(0, f"rendering {views} views at {size}px")
             rec = await in_thread(app.ok_version, asset_id, version)
-            out = await in_thread(app.render, asset_id, rec.version, views=views, elevation=elevation, size=size,
-                                  mode=mode, joint_values=joint_values, highlight=highlight, composite=composite,
-                                  frame=frame)
+            request = RenderRequest.of(asset_id=asset_id, version=rec.version, views=views, elevation=elevation,
+                                       size=size, mode=mode, joint_values=joint_values, highlight=highlight,
+                                       composite=composite, frame=frame)
+            out = await in_thread(app.render, request)
             framed = await in_thread(_frame, app, asset_id, rec.version, frame, out.joint_values) if frame else None
             await steps(1, "encoding")
             if out.key == "std":

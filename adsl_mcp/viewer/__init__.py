@@ -97,7 +97,7 @@ def register(mcp, app) -> None:
         except ValueError:
             raise ResourceError(f"version must be an integer, got {version!r}") from None
         try:
-            return json.dumps(StoreSource(store, asset_id).manifest(n), separators=(",", ":"))
+            return json.dumps(StoreSource(app, asset_id).manifest(n), separators=(",", ":"))
         except ViewerError as exc:
             raise ResourceNotFoundError(str(exc)) from None
 

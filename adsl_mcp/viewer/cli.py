@@ -85,7 +85,10 @@ def resolve_target(target: str, workspace: Path | None = None, *, unsafe: bool =
     tried = f"there is no asset store at {root}"
     if (root / "index.sqlite").exists():
         try:
-            return StoreSource(Store(root), target)
+            from adsl_mcp.app import App
+            from adsl_mcp.config import ServerConfig
+
+            return StoreSource(App(ServerConfig(workspace=root), Store(root)), target)
         except ViewerError as exc:
             tried = f"the store at {root} says: {exc}"
     example = target.removesuffix(".py")
@@ -100,12 +103,13 @@ def resolve_target(target: str, workspace: Path | None = None, *, unsafe: bool =
 
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
+    source = None
     try:
         source = resolve_target(args.target, args.workspace, unsafe=args.unsafe_no_sandbox)
         if isinstance(source, StoreSource):
             from .server import store_lookup
 
-            lookup = store_lookup(source.store)
+            lookup = store_lookup(source.app)
         else:
             from .server import single_scene_lookup
 
@@ -136,6 +140,9 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     except KeyboardInterrupt:
         pass
+    finally:
+        if isinstance(source, StoreSource):
+            source.app.close()  # its post-processing workers
     return 0
 
 

@@ -143,19 +143,17 @@ def routes_for(lookup: Lookup, prefix: str = "/view", *, security: Security | No
     return [Route(path, _guarded(endpoint, security), methods=["GET"]) for path, endpoint in endpoints.items()]
 
 
-def store_lookup(store) -> Lookup:
-    """Resolve asset ids against an :class:`adsl_mcp.store.Store`."""
-    return lambda asset_id: StoreSource(store, asset_id)
+def store_lookup(app) -> Lookup:
+    """Resolve asset ids against the store of the server's ``App``."""
+    return lambda asset_id: StoreSource(app, asset_id)
 
 
 def viewer_routes(app, prefix: str = "/view", *, security: Security | None = None) -> list[Route]:
-    """Routes for the MCP server's HTTP app: ``app`` is the server's ``App``
-    (anything with a ``store``) or a ``Store`` itself; ``security`` as in
-    :func:`routes_for`."""
-    store = getattr(app, "store", app)
-    if not hasattr(store, "get_asset"):
-        raise TypeError(f"viewer_routes needs the server App or a Store, got {type(app).__name__}")
-    return routes_for(store_lookup(store), prefix, security=security)
+    """Routes for the MCP server's HTTP app: ``app`` is the server's ``App``;
+    ``security`` as in :func:`routes_for`."""
+    if not hasattr(getattr(app, "store", None), "get_asset") or not hasattr(app, "export"):
+        raise TypeError(f"viewer_routes needs the server App, got {type(app).__name__}")
+    return routes_for(store_lookup(app), prefix, security=security)
 
 
 def mcp_security(mcp) -> Security:

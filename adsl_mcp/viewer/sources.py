@@ -1,7 +1,10 @@
 """Where the viewer's scenes come from: one in-memory scene, or a stored asset.
 
 A source answers two questions, both cheap after the first call: which
-versions exist, and the viewer manifest of one of them.
+versions exist, and the viewer manifest of one of them. A stored asset is
+read through the server's ``App``: its decoded-scene cache, and the GLB
+export a post-processing worker wrote once per version (geometry code never
+runs on program data in the server process).
 """
 
 from __future__ import annotations
@@ -46,10 +49,27 @@ class SceneSource(abc.ABC):
         """The binary glTF of one version (the latest when None)."""
 
 
-def _glb_of(scene: Scene) -> bytes:
-    from adsl.export import glb_bytes
+_POOL: list = []  # the post-processing pool of a process that serves single scenes (adsl view FILE)
 
-    return glb_bytes(scene)
+
+def _glb_of(scene: Scene) -> bytes:
+    """A single scene's GLB, written by a post-processing worker like every export."""
+    import atexit
+    import hashlib
+    import tempfile
+
+    from adsl_mcp.postpool import PostPool
+
+    with _CACHE_LOCK:
+        if not _POOL:
+            _POOL.append(PostPool(1))
+            atexit.register(_POOL[0].close)
+    data = scene.to_bytes()
+    with tempfile.TemporaryDirectory(prefix="adsl-view-") as tmp:
+        target = Path(tmp, "scene.glb")
+        _POOL[0].call("export", digest=hashlib.sha256(data).hexdigest(), scene_bytes=data, format="glb",
+                      target=str(target), options={})
+        return target.read_bytes()
 
 
 class StaticSource(SceneSource):
@@ -109,12 +129,15 @@ _CACHE_LOCK = threading.Lock()
 
 
 class StoreSource(SceneSource):
-    """One asset of an :class:`adsl_mcp.store.Store`, with its version history."""
+    """One stored asset, with its version history, read through an :class:`adsl_mcp.app.App`."""
 
-    def __init__(self, store, asset_id: str):
+    def __init__(self, app, asset_id: str):
         from adsl_mcp.store import UnknownAssetError
 
-        self.store = store
+        if not hasattr(app, "export"):
+            raise TypeError(f"StoreSource reads through the server App, got {type(app).__name__}")
+        self.app = app
+        self.store = store = app.store
         self.asset_id = asset_id
         try:
             self.record = store.get_asset(asset_id)
@@ -137,18 +160,25 @@ class StoreSource(SceneSource):
             )
         return ok[-1]
 
-    def scene_path(self, version: int) -> Path:
-        return self.store.artifact_path(self.asset_id, version, "scene.adsl")
-
     def _scene(self, version: int) -> Scene:
-        path = self.scene_path(version)
-        if not path.exists():
+        if not self.store.artifact_path(self.asset_id, version, "scene.adsl").exists():
             raise ViewerError(f"version {version} of {self.asset_id!r} has no stored scene", status=404)
-        return Scene.load(path)
+        return self.app.scene(self.asset_id, version)
 
     def glb(self, version: int | None = None) -> bytes:
+        """The version's ``scene.glb`` export (made by a worker on first request, then reused)."""
+        from adsl_mcp.errors import UserError
+        from adsl_mcp.postpool import PostProcessFailed
+        from adsl_mcp.requests import ExportRequest
+
         version = self._ok_version(version)
-        return _glb_of(self._scene(version))
+        try:
+            exported = self.app.export(ExportRequest(asset_id=self.asset_id, version=version, format="glb"))
+        except PostProcessFailed as exc:
+            raise ViewerError(str(exc), status=503) from None
+        except UserError as exc:
+            raise ViewerError(str(exc), status=404) from None
+        return exported.files[0].read_bytes()
 
     def _ok_version(self, version: int | None) -> int:
         from adsl_mcp.store import UnknownVersionError
