@@ -38,7 +38,7 @@ async def test_a_renamed_argument_is_spotted(server):
 async def test_a_wrong_value_shows_the_value_and_the_accepted_range(server):
     text = await call(server, "render_views", {"asset_id": "x", "size": "big"})
     assert '- `size` = "big": input should be a valid integer' in text
-    assert "It takes an integer from 64 to 2048 (default 1024): Pixel size of each (square) view." in text
+    assert "It takes an integer from 16 to 2048 (default 1024): Pixel size of each (square) view." in text
     text = await call(server, "list_assets", {"limit": -3})
     assert "- `limit` = -3: input should be greater than or equal to 1. It takes an integer from 1 to 500" in text
 
