@@ -1,15 +1,192 @@
 """aDSL: a relational 3D modelling language for agents.
 
-``from adsl import *`` gives the whole modelling API (the same names as
-``from adsl.core import *``). Rendering, checking and exporting live in their
-own modules and are loaded on first use, so importing the language stays
-cheap inside the sandbox.
+``from adsl import *`` gives the whole modelling API, the names of
+:data:`__all__` (exactly ``adsl.core.__all__``; a test holds them equal).
+
+The names are written out below, and imported as usual for type checkers and
+IDEs, but at run time ``adsl.core`` (and with it the geometry kernel) is
+imported on the first use of one of them: a process that only decodes scenes
+(``import adsl.scene``: the server, the CLI, the viewer) must not pay for it
+(tests/test_cold_path.py). Rendering, checking and evaluation stay in their
+own modules; their main functions are reachable from here too.
 """
 
-import functools
+from __future__ import annotations
 
-# name -> module that defines it; imported lazily by __getattr__.
-_LAZY = {
+import importlib
+from typing import TYPE_CHECKING
+
+__all__ = [
+    "P",
+    "T",
+    "Asset",
+    "Joint",
+    "Scene",
+    "concat_shapes",
+    "Cube",
+    "Sphere",
+    "Cylinder",
+    "Cone",
+    "RoundedCube",
+    "cube",
+    "sphere",
+    "cylinder",
+    "cone",
+    "rounded_cube",
+    "Torus",
+    "Capsule",
+    "Tube",
+    "torus",
+    "capsule",
+    "tube",
+    "set_link_color",
+    "get_link_rgba",
+    "set_density",
+    "set_material",
+    "as_vec3",
+    "parse_axis",
+    "unsigned_axis_name",
+    "axis_index",
+    "boolean_union",
+    "boolean_intersection",
+    "boolean_difference",
+    "boolean_xor",
+    "translation_matrix",
+    "scaling_matrix",
+    "rotation_matrix",
+    "transform_shape",
+    "translate_shape",
+    "scale_shape",
+    "rotate_shape",
+    "shape_aabb",
+    "shape_min",
+    "shape_max",
+    "shape_size",
+    "shape_center",
+    "shape_anchor",
+    "shape_support",
+    "shape_bounds_along",
+    "shape_extent_along",
+    "drop_onto",
+    "align_centers",
+    "align_anchors",
+    "place_on_axis",
+    "offset_from",
+    "distribute_along_axis",
+    "stack_shapes",
+    "grid_shapes",
+    "radial_shapes",
+    "export_glb",
+    "export_mesh",
+    "export_urdf",
+    "to_urdf",
+    "export_manifest",
+    "Polygon",
+    "Circle",
+    "Rectangle",
+    "offset_profile",
+    "profile_union",
+    "profile_difference",
+    "profile_intersection",
+    "spline_points",
+    "extrude",
+    "revolve",
+    "loft",
+    "sweep",
+    "hull",
+]
+
+if TYPE_CHECKING:
+    from adsl.checks import check_constraints as check_constraints
+    from adsl.checks import constraint_schema as constraint_schema
+    from adsl.checks import default_checks as default_checks
+    from adsl.core import (
+        Asset,
+        Capsule,
+        Circle,
+        Cone,
+        Cube,
+        Cylinder,
+        Joint,
+        P,
+        Polygon,
+        Rectangle,
+        RoundedCube,
+        Scene,
+        Sphere,
+        T,
+        Torus,
+        Tube,
+        align_anchors,
+        align_centers,
+        as_vec3,
+        axis_index,
+        boolean_difference,
+        boolean_intersection,
+        boolean_union,
+        boolean_xor,
+        capsule,
+        concat_shapes,
+        cone,
+        cube,
+        cylinder,
+        distribute_along_axis,
+        drop_onto,
+        export_glb,
+        export_manifest,
+        export_mesh,
+        export_urdf,
+        extrude,
+        get_link_rgba,
+        grid_shapes,
+        hull,
+        loft,
+        offset_from,
+        offset_profile,
+        parse_axis,
+        place_on_axis,
+        profile_difference,
+        profile_intersection,
+        profile_union,
+        radial_shapes,
+        revolve,
+        rotate_shape,
+        rotation_matrix,
+        rounded_cube,
+        scale_shape,
+        scaling_matrix,
+        set_density,
+        set_link_color,
+        set_material,
+        shape_aabb,
+        shape_anchor,
+        shape_bounds_along,
+        shape_center,
+        shape_extent_along,
+        shape_max,
+        shape_min,
+        shape_size,
+        shape_support,
+        sphere,
+        spline_points,
+        stack_shapes,
+        sweep,
+        to_urdf,
+        torus,
+        transform_shape,
+        translate_shape,
+        translation_matrix,
+        tube,
+        unsigned_axis_name,
+    )
+    from adsl.evaluate import evaluate as evaluate
+    from adsl.render import compose_grid as compose_grid
+    from adsl.render import render_views as render_views
+    from adsl.render import save_views as save_views
+    from adsl.render import to_png as to_png
+
+# Names from modules other than adsl.core (not in __all__: ``import *`` gives the language only).
+_ELSEWHERE = {
     "render_views": "adsl.render",
     "compose_grid": "adsl.render",
     "save_views": "adsl.render",
@@ -19,39 +196,21 @@ _LAZY = {
     "constraint_schema": "adsl.checks",
     "evaluate": "adsl.evaluate",
 }
+_API = frozenset(__all__)
 
 
-
-def __getattr__(name):
-    """The modelling API is loaded on first use: ``import adsl.scene`` (a
-    trusted process decoding a scene) must not pay for the geometry kernel.
-    ``__all__`` is ``adsl.core.__all__`` exactly, so ``from adsl import *``
-    loads the language and nothing else (tests/test_structure.py)."""
-    import importlib
-
-    module = _LAZY.get(name)
-    if module is not None:
-        value = getattr(importlib.import_module(module), name)
-        globals()[name] = value
-        return value
-    if name.startswith("__") and name != "__all__":
+def __getattr__(name: str):
+    """Import the module defining ``name`` on first use, then keep the name here."""
+    if name in _API:
+        module = "adsl.core"
+    elif name in _ELSEWHERE:
+        module = _ELSEWHERE[name]
+    else:  # a submodule (``from adsl import derived``) is imported by the caller after this
         raise AttributeError(f"module 'adsl' has no attribute {name!r}")
-    if "Asset" not in globals() and name not in _submodules():
-        # The whole API at once: later names are plain module attributes.
-        core = importlib.import_module("adsl.core")
-        globals().update({n: getattr(core, n) for n in core.__all__}, __all__=list(core.__all__))
-    if name in globals():
-        return globals()[name]
-    # not an API name; a submodule (`from adsl import derived`) is then imported by the caller
-    raise AttributeError(f"module 'adsl' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
 
 
-@functools.cache
-def _submodules() -> frozenset[str]:
-    import pkgutil
-
-    return frozenset(m.name for m in pkgutil.iter_modules(__path__))
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__getattr__("__all__")) | set(_LAZY))
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | _API | set(_ELSEWHERE))

@@ -1,4 +1,6 @@
-"""The shadow filter variant of pyrender's shaders: in use, and the same picture."""
+"""The hooks into pyrender (adsl/render/_gl.py) are in use, and fail here, not
+silently, when a pyrender release no longer fits them; the shipped shaders
+draw pyrender's own picture."""
 
 from __future__ import annotations
 
@@ -10,8 +12,7 @@ import pytest
 
 from adsl.evaluate import as_scene
 from adsl.render import RenderUnavailable, render_views
-from adsl.render._gl import run_on_gl_thread
-from adsl.render.shaders import shader_dir
+from adsl.render._gl import PYRENDER_VERSION, SHADER_DIR, run_on_gl_thread
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -28,60 +29,58 @@ def table():
     return scene
 
 
-def _program_dir(ctx) -> str:
-    return ctx._renderer._renderer._program_cache.shader_dir
+def _stock() -> Path:
+    return Path(__import__("pyrender").__file__).parent / "shaders"
+
+
+def _inner(ctx):
+    return ctx._renderer._renderer
 
 
 def _use(ctx, folder: str) -> None:
     from pyrender.shader_program import ShaderProgramCache
 
-    inner = ctx._renderer._renderer
+    inner = _inner(ctx)
     inner._program_cache.clear()
     inner._program_cache = ShaderProgramCache(shader_dir=folder)
 
 
-def test_the_renderer_draws_with_the_one_tap_variant(table):
-    folder = Path(run_on_gl_thread(_program_dir))
-    stock = Path(__import__("pyrender").__file__).parent / "shaders"
-    assert folder != stock and "one bilinear tap" in (folder / "mesh.frag").read_text()
-    variant, original = (folder / "mesh.frag").read_text(), (stock / "mesh.frag").read_text()
-    # only the PCF function differs
+def test_every_hook_is_in_use(table):
+    import pyrender
+
+    assert pyrender.__version__ == PYRENDER_VERSION  # pyproject pins it; the hooks fit that version only
+    assert np.infty == np.inf
+    inner = run_on_gl_thread(_inner)
+    assert type(inner).__mro__[1] is pyrender.Renderer  # our subclass, not pyrender's own
+    assert Path(inner._program_cache.shader_dir) == SHADER_DIR
+    before = inner.color_reads
+    render_views(table, views=2, size=64)  # shaded: the colour alone is read back
+    assert inner.color_reads == before + 2
+    depth = render_views(table, views=1, size=64, mode="depth")  # depth still gets pyrender's read-back
+    assert inner.color_reads == before + 2 and depth.depths is not None
+
+
+def test_the_shipped_shaders_are_the_pinned_pyrenders_but_the_shadow_filter():
+    stock = _stock()
+    ours = {p.name for p in SHADER_DIR.iterdir()} - {"LICENSE.pyrender"}
+    assert ours == {p.name for p in stock.iterdir() if p.is_file()}
+    for name in sorted(ours - {"mesh.frag"}):
+        assert (SHADER_DIR / name).read_text() == (stock / name).read_text(), name
+    variant, original = (SHADER_DIR / "mesh.frag").read_text(), (stock / "mesh.frag").read_text()
     head = original.index("float PCF(")
     assert variant[:head] == original[:head]
     assert variant[variant.index("float shadow_calc("):] == original[original.index("float shadow_calc("):]
-    assert {p.name for p in folder.iterdir()} == {p.name for p in stock.iterdir()}
+    assert "one bilinear tap" in variant[head:]
 
 
-def test_the_variant_draws_the_stock_picture_within_a_tenth_of_a_grey_level(table):
-    folder = run_on_gl_thread(_program_dir)
-    stock = str(Path(__import__("pyrender").__file__).parent / "shaders")
+def test_the_shipped_shaders_draw_the_stock_picture_within_a_tenth_of_a_grey_level(table):
     fast = render_views(table, views=2, size=256)
-    run_on_gl_thread(_use, stock)
+    run_on_gl_thread(_use, str(_stock()))
     try:
         slow = render_views(table, views=2, size=256)
     finally:
-        run_on_gl_thread(_use, folder)
+        run_on_gl_thread(_use, str(SHADER_DIR))
     for a, b in zip(fast.images, slow.images, strict=True):
         diff = np.abs(a.astype(int) - b.astype(int))
         assert diff.mean() < 0.1 and diff.max() < 64
         assert (a != 255).any()  # not an empty picture on both sides
-
-
-def test_an_unexpected_pyrender_shader_falls_back_to_stock(tmp_path):
-    (tmp_path / "mesh.frag").write_text("void main() {}\n")
-    assert shader_dir(str(tmp_path)) is None
-
-
-def test_the_variant_goes_under_the_user_cache_and_off_keeps_nothing(tmp_path, monkeypatch):
-    import shutil
-
-    pyrender_shaders = Path(__import__("pyrender").__file__).parent / "shaders"
-    first, second = tmp_path / "stock_a", tmp_path / "stock_b"
-    shutil.copytree(pyrender_shaders, first)
-    shutil.copytree(pyrender_shaders, second)
-    monkeypatch.setenv("ADSL_CACHE_DIR", "off")
-    assert shader_dir(str(first)) is None
-    monkeypatch.setenv("ADSL_CACHE_DIR", str(tmp_path / "cache"))
-    folder = Path(shader_dir(str(second)))
-    assert folder.parent == tmp_path / "cache" / "shaders"
-    assert (folder / "mesh.vert").resolve() == (second / "mesh.vert").resolve()

@@ -169,6 +169,16 @@ def test_adsl_all_is_adsl_core_all_and_names_the_real_objects():
         assert getattr(adsl, name) is getattr(adsl.core, name), name
 
 
+def test_type_checkers_see_every_name_of_the_front_door():
+    """adsl/__init__.py imports each API name from adsl.core for type checkers and IDEs."""
+    import adsl
+
+    tree = ast.parse((ROOT / "adsl" / "__init__.py").read_text(encoding="utf-8"))
+    imported = {alias.name for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)
+                and node.module == "adsl.core" for alias in node.names}  # fmt: skip
+    assert imported == set(adsl.__all__)
+
+
 def _documented_tools() -> set[str]:
     """Tool names in the README's tools table (first column, backticked)."""
     text = (ROOT / "README.md").read_text(encoding="utf-8")

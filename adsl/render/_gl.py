@@ -19,24 +19,48 @@ process that has rendered: use ``spawn``/``forkserver`` or a subprocess
 System packages (Debian/Ubuntu): ``libegl1 libegl-mesa0 libgl1-mesa-dri
 libgles2`` give EGL with Mesa's llvmpipe CPU rasteriser; no GPU or display
 is needed.
+
+This module is where adsl touches pyrender beyond its public scene API, all
+of it for the pinned version (:data:`PYRENDER_VERSION`; pyproject pins it):
+
+* ``np.infty``, which pyrender still uses and numpy 2 removed, is restored;
+* SciPy can be hidden while pyrender imports (:func:`declare_render_only`);
+* the renderer is a subclass (:class:`_Renderer`) that draws with the
+  shaders shipped in ``glsl/`` and can read back the colour alone.
+
+The shaders are pyrender's own, file for file, except for the shadow filter
+in ``mesh.frag``: pyrender softens shadow edges with a 3 x 3 grid of bilinear
+shadow-map lookups (36 texture fetches for every lit fragment, about a third
+of a shaded 1024² view on llvmpipe); with its 2048² shadow map one bilinear
+lookup already gives a smooth edge. The pictures differ by under 0.1 grey
+level on average, and 8 shaded views of TableWithBooks at 1024² take 0.47 s
+instead of 0.73 s (tests/test_render_shaders.py holds both the picture and
+that every hook is in use; a new pyrender fails those tests, not silently).
 """
 
 from __future__ import annotations
 
 import importlib.abc
+import logging
 import os
 import queue
 import sys
 import threading
 from collections.abc import Callable
 from concurrent.futures import Future
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from adsl.errors import RenderUnavailable
 
-__all__ = ["declare_render_only", "load_pyrender", "run_on_gl_thread", "GLContext", "RenderUnavailable", "EGL_HELP"]
+__all__ = ["declare_render_only", "load_pyrender", "run_on_gl_thread", "GLContext", "RenderUnavailable", "EGL_HELP",
+           "PYRENDER_VERSION", "SHADER_DIR"]
+
+log = logging.getLogger("adsl.render")
+PYRENDER_VERSION = "0.1.45"  # the version whose internals and shaders this module fits
+SHADER_DIR = Path(__file__).with_name("glsl")  # that version's shaders, with the one-tap shadow filter
 
 _pyrender = None
 _import_lock = threading.Lock()
@@ -73,6 +97,7 @@ def load_pyrender():
 
     Sets ``PYOPENGL_PLATFORM=egl`` unless the caller chose a platform, and
     restores ``np.infty``, which pyrender 0.1.45 still uses (numpy 2 removed it).
+    Another pyrender version renders with its own shaders and read-back, and says so in the log.
     """
     global _pyrender
     if _pyrender is not None:
@@ -80,8 +105,6 @@ def load_pyrender():
     with _import_lock:
         if _pyrender is None:
             os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
-            import numpy as np
-
             if not hasattr(np, "infty"):
                 np.infty = np.inf
             without_scipy = _WithoutScipy() if _render_only and "trimesh" not in sys.modules else None
@@ -94,8 +117,59 @@ def load_pyrender():
             finally:
                 if without_scipy is not None:  # SciPy itself stays importable (the parts legend uses it)
                     sys.meta_path.remove(without_scipy)
+            if pyrender.__version__ != PYRENDER_VERSION:
+                log.warning("pyrender %s is not the pinned %s: rendering with its own shaders and read-back "
+                            "(slower shadows)", pyrender.__version__, PYRENDER_VERSION)
             _pyrender = pyrender
     return _pyrender
+
+
+_renderer_classes: tuple[type, type] | None = None
+
+
+def renderer_classes() -> tuple[type, type]:
+    """(offscreen renderer, inner renderer) classes to draw with: our subclasses for
+    the pinned pyrender, pyrender's own for any other version."""
+    global _renderer_classes
+    if _renderer_classes is None:
+        pyrender = load_pyrender()
+        if pyrender.__version__ != PYRENDER_VERSION:
+            _renderer_classes = (pyrender.OffscreenRenderer, pyrender.Renderer)
+        else:
+            _renderer_classes = _subclasses(pyrender)
+    return _renderer_classes
+
+
+def _subclasses(pyrender) -> tuple[type, type]:
+    from pyrender.shader_program import ShaderProgramCache
+
+    class Renderer(pyrender.Renderer):
+        """pyrender's renderer, drawing with our shaders; ``color_only`` skips the depth read-back.
+
+        pyrender always reads the depth buffer back and converts it to
+        distances in numpy, about a fifth of a shaded 1024² view on llvmpipe;
+        shaded views need only the colour."""
+
+        def __init__(self, viewport_width, viewport_height, point_size=1.0):
+            super().__init__(viewport_width, viewport_height, point_size)
+            self._program_cache = ShaderProgramCache(shader_dir=str(SHADER_DIR))
+            self.color_only = False
+            self.color_reads = 0  # read-backs of the colour alone (the hooks' test counts them)
+
+        def _read_main_framebuffer(self, scene, flags):
+            if not self.color_only:
+                return super()._read_main_framebuffer(scene, flags)
+            self.color_reads += 1
+            return _read_color(self), None
+
+    class OffscreenRenderer(pyrender.OffscreenRenderer):
+        """pyrender's offscreen renderer around :class:`Renderer`."""
+
+        def _create(self):
+            super()._create()  # the platform and context; its renderer holds no GL objects yet
+            self._renderer = Renderer(self.viewport_width, self.viewport_height, self.point_size)
+
+    return OffscreenRenderer, Renderer
 
 
 class GLContext:
@@ -111,37 +185,29 @@ class GLContext:
         renderer is made only the first time (or after a failure).
         """
         if self._renderer is None:
-            pyrender = load_pyrender()
+            offscreen, _ = renderer_classes()
             try:
-                self._renderer = pyrender.OffscreenRenderer(width, height)
+                self._renderer = offscreen(width, height)
             except Exception as exc:  # no EGL device or driver: pyrender's own words are cryptic
                 raise RenderUnavailable(
                     f"offscreen rendering is not available on this machine: EGL could not be set up "
                     f"({type(exc).__name__}: {exc}); {EGL_HELP}. Everything except images works without it"
                 ) from exc
-            _use_fast_shadows(self._renderer)
         elif (self._renderer.viewport_width, self._renderer.viewport_height) != (width, height):
             self._renderer.viewport_width = width
             self._renderer.viewport_height = height
         return self._renderer
 
     def render_color(self, scene, flags):
-        """(h, w, 3) uint8 colour of ``scene``, without pyrender's depth read-back.
-
-        pyrender always reads the depth buffer back and converts it to
-        distances in numpy, about a fifth of a shaded 1024² view on llvmpipe;
-        shaded views need only the colour. So the renderer's read-back is
-        swapped, for this call only, for one that resolves and reads the
-        colour attachment alone."""
-        renderer = self._renderer
-        inner = getattr(renderer, "_renderer", None)
-        if inner is None or not hasattr(inner, "_main_fb_ms"):  # another pyrender: its own read-back
-            return np.array(renderer.render(scene, flags=flags)[0][..., :3])
-        inner._read_main_framebuffer = lambda _scene, _flags: (_read_color(inner), None)
+        """(h, w, 3) uint8 colour of ``scene``, without pyrender's depth read-back where our renderer is in use."""
+        inner = self._renderer._renderer
+        if not hasattr(inner, "color_only"):  # another pyrender: its own read-back
+            return np.array(self._renderer.render(scene, flags=flags)[0][..., :3])
+        inner.color_only = True
         try:
-            color, _ = renderer.render(scene, flags=flags)
+            color, _ = self._renderer.render(scene, flags=flags)
         finally:
-            del inner._read_main_framebuffer
+            inner.color_only = False
         return color
 
     def release_buffers(self) -> None:
@@ -170,21 +236,6 @@ class GLContext:
     @property
     def live(self) -> bool:
         return self._renderer is not None
-
-
-def _use_fast_shadows(renderer) -> None:
-    """Give a new renderer pyrender's shaders with the one-tap shadow filter (adsl.render.shaders)."""
-    from pyrender.shader_program import ShaderProgramCache
-
-    from adsl.render.shaders import shader_dir
-
-    inner = getattr(renderer, "_renderer", None)
-    cache = getattr(inner, "_program_cache", None)
-    if isinstance(cache, ShaderProgramCache):
-        folder = shader_dir(cache.shader_dir)
-        if folder is not None:
-            cache.clear()
-            inner._program_cache = ShaderProgramCache(shader_dir=folder)
 
 
 def _read_color(inner) -> np.ndarray:
