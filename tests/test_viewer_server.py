@@ -267,13 +267,17 @@ def test_cli_says_what_it_could_not_open(tmp_path, capsys):
 def test_cli_resolves_stored_assets_then_examples(tmp_path):
     from adsl_mcp.store import Store
     from adsl_mcp.viewer.cli import resolve_target
-    from adsl_mcp.viewer.sources import StaticSource, StoreSource, ViewerError
+    from adsl_mcp.viewer.sources import StoreSource, ViewerError
 
     store = Store(tmp_path / "ws")
     rec = store.add_version("# box", name="box", files={"scene.adsl": _hinged_scene().to_bytes()})
     assert isinstance(resolve_target(rec.asset_id, tmp_path / "ws"), StoreSource)
     example = resolve_target("laptop", tmp_path / "ws", unsafe=True)  # bundled, trusted
-    assert isinstance(example, StaticSource) and example.scene.joints
+    try:  # run through an App over a scratch store, so the viewer reads it like a stored asset
+        assert isinstance(example, StoreSource) and example.manifest()["joints"]
+        assert example.glb()[:4] == b"glTF"  # written by a post-processing worker
+    finally:
+        example.app.close()
     with pytest.raises(ViewerError, match="the store at .* says: unknown asset_id 'nope'"):
         resolve_target("nope", tmp_path / "ws")
 

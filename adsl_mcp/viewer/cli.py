@@ -37,24 +37,33 @@ def _slug(name: str) -> str:
     return re.sub(r"[^a-z0-9_-]+", "-", name.lower()).strip("-")[:64] or "scene"
 
 
-def _run_program(path: Path, unsafe: bool = False):
-    """Evaluate an untrusted program in the sandbox; never in this process."""
+def _run_program(path: Path, unsafe: bool = False) -> StoreSource:
+    """Run an untrusted program through an ``App`` over a scratch store (removed at exit):
+    in the sandbox, never in this process, and its GLB made by a worker."""
+    import atexit
+    import shutil
+    import tempfile
+
+    from adsl_mcp.app import App
+    from adsl_mcp.config import ServerConfig
+    from adsl_mcp.errors import UserError
+    from adsl_mcp.requests import RunRequest
+
+    scratch = Path(tempfile.mkdtemp(prefix="adsl-view-"))
+    atexit.register(shutil.rmtree, scratch, ignore_errors=True)
+    app = App(ServerConfig(workspace=scratch, workers=1, unsafe_no_sandbox=unsafe))
     try:
-        from adsl_mcp.sandbox import Sandbox, SandboxConfig
-    except ImportError as exc:
-        raise ViewerError(f"cannot run {path}: the sandbox is not available ({exc})") from None
-    sandbox = Sandbox(SandboxConfig(workers=1, unsafe_no_sandbox=unsafe))
-    try:
-        result = sandbox.run(path.read_text("utf-8"))
-    finally:
-        sandbox.close()
-    if not result.ok or result.scene is None:
-        err = result.error
-        where = f" (line {err.line})" if err is not None and err.line else ""
-        what = f"{err.type}: {err.message}{where}" if err is not None else "the program produced no scene"
-        hint = f"\nhint: {err.hint}" if err is not None and err.hint else ""
-        raise ViewerError(f"{path} failed: {what}{hint}")
-    return result.scene
+        ex = app.run(RunRequest.of(source=path.read_text("utf-8"), name=_slug(path.stem)))
+    except UserError as exc:
+        app.close()
+        raise ViewerError(f"cannot run {path}: {exc}") from None
+    if not ex.ok:
+        app.close()
+        err = ex.error
+        where = f" (line {err.line})" if err.line else ""
+        hint = f"\nhint: {err.hint}" if err.hint else ""
+        raise ViewerError(f"{path} failed: {err.type}: {err.message}{where}{hint}")
+    return StoreSource(app, ex.record.asset_id)
 
 
 def resolve_target(target: str, workspace: Path | None = None, *, unsafe: bool = False) -> SceneSource:
@@ -62,7 +71,7 @@ def resolve_target(target: str, workspace: Path | None = None, *, unsafe: bool =
     path = Path(target)
     if path.is_file():
         if path.suffix == ".py":
-            return StaticSource(_run_program(path, unsafe), _slug(path.stem))
+            return _run_program(path, unsafe)
         if path.suffix == ".adsl":
             from adsl.scene import Scene
 
@@ -93,7 +102,7 @@ def resolve_target(target: str, workspace: Path | None = None, *, unsafe: bool =
             tried = f"the store at {root} says: {exc}"
     example = target.removesuffix(".py")
     if example in docs.example_names():
-        return StaticSource(_run_program(docs.examples_dir() / f"{example}.py", unsafe), _slug(example))
+        return _run_program(docs.examples_dir() / f"{example}.py", unsafe)
     raise ViewerError(
         f"{target!r} is not a file, a stored asset or a bundled example ({tried}). "
         f"Pass a .py/.adsl/.glb file, --workspace DIR for another store, or an example: "
