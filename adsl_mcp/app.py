@@ -21,15 +21,12 @@ instead of rendering again.
 
 from __future__ import annotations
 
-import hashlib
 import json
 import logging
-import os
-import shutil
 import threading
 from collections import OrderedDict
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -40,7 +37,17 @@ from adsl_mcp.edits import apply_edits
 from adsl_mcp.errors import UserError
 from adsl_mcp.models import ErrorInfo
 from adsl_mcp.postpool import pool_size
+from adsl_mcp.render_files import Rendered, content_digest, link_render, render_key
 from adsl_mcp.requests import STANDARD_RENDER, CheckRequest, ExportRequest, RenderRequest, RunRequest
+from adsl_mcp.runs import (
+    INFRASTRUCTURE_ERRORS,
+    RUN_STEPS,
+    Execution,
+    Progress,
+    error_info,
+    limits_problem,
+    sandbox_config,
+)
 from adsl_mcp.store import Store, VersionRecord, atomic_write
 
 if TYPE_CHECKING:
@@ -48,8 +55,8 @@ if TYPE_CHECKING:
 
 log = logging.getLogger("adsl_mcp")
 
-__all__ = ["App", "Execution", "Rendered", "Exported", "UserError", "EXPORT_FORMATS", "apply_edits",
-           "RunRequest", "RenderRequest", "CheckRequest", "ExportRequest"]
+__all__ = ["App", "Execution", "Rendered", "Exported", "UserError", "EXPORT_FORMATS", "RUN_STEPS", "apply_edits",
+           "limits_problem", "sandbox_config", "RunRequest", "RenderRequest", "CheckRequest", "ExportRequest"]
 
 BUNDLE_FORMATS = {"urdf": "robot.urdf", "mjcf": "robot.xml"}  # directories: the main file, meshes, sidecar
 MIME = {
@@ -61,51 +68,12 @@ SCENE_CACHE_COUNT = 32  # decoded scenes kept in memory ...
 SCENE_CACHE_BYTES = 192 << 20  # ... and at most this many bytes of arrays between them
 DIGEST_CACHE_COUNT = 4096  # scene digests and finished renders remembered for reuse across versions
 
-# Sandbox failures that say nothing about the program itself.
-INFRASTRUCTURE_ERRORS = ("SandboxUnavailable", "SandboxError")
-
-Progress = Callable[[float, str], None]
-RUN_STEPS = 3  # a run's progress goes from 0 to this (sandbox, checks and store, stored)
-
-
-@dataclass
-class Execution:
-    """A program run and the version it was stored as."""
-
-    record: VersionRecord
-    error: ErrorInfo | None
-    stdout: str
-    seconds: float
-    scene: Scene | None = None
-    report: dict | None = None
-    layers: list[str] = field(default_factory=list)
-    sandbox_error: Any = None  # the sandbox's own error report (with the traceback), when it failed
-
-    @property
-    def ok(self) -> bool:
-        return self.error is None
-
-
-@dataclass
-class Rendered:
-    files: list[Path]  # one PNG per view
-    composite: Path | None
-    azimuths: list[float]
-    legend: dict[str, tuple[int, int, int]] | None
-    key: str
-    joint_values: dict[str, float] = field(default_factory=dict)  # the pose, by full joint name
-
 
 @dataclass
 class Exported:
     format: str
     files: list[Path]  # main file first
     root: Path  # directory the files are relative to
-
-
-def _key(**params: Any) -> str:
-    blob = json.dumps(params, sort_keys=True, default=str)
-    return hashlib.sha256(blob.encode()).hexdigest()[:12]
 
 
 class App:
@@ -188,7 +156,7 @@ class App:
         parent: int | None = None, progress: Progress | None = None,
     ) -> Execution:
         """Check and store a finished ``SandboxRun`` as a new version (blocking)."""
-        error = _error_info(result.error) if not result.ok else None
+        error = error_info(result.error) if not result.ok else None
         if error is not None and error.type in INFRASTRUCTURE_ERRORS:
             # Not the program's fault: store nothing, tell the caller what is wrong.
             raise UserError(f"{error.type}: {error.message}. Nothing was stored."
@@ -204,7 +172,7 @@ class App:
             if progress:
                 progress(1.5, "running default checks")
             files["scene.adsl"] = scene.to_bytes()
-            digest = _content_digest(files["scene.adsl"])
+            digest = content_digest(files["scene.adsl"])
             report = self._default_report(digest, scene_bytes=files["scene.adsl"])
             if report is not None:
                 files["report.json"] = json.dumps(report, indent=1)
@@ -354,7 +322,7 @@ class App:
                       joint_values=joint_values, highlight=highlight)
         if frame:
             params["frame"] = frame  # only when set: the keys of earlier renders stay valid
-        key = "std" if params == dict(STANDARD_RENDER, joint_values={}, highlight=[]) else _key(**params)
+        key = "std" if params == dict(STANDARD_RENDER, joint_values={}, highlight=[]) else render_key(**params)
         folder = self.store.artifact_path(rec.asset_id, rec.version, "views" if key == "std" else f"views/{key}")
         meta_path = folder / "meta.json"
         with self._lock(f"render:{rec.asset_id}:{rec.version}:{key}"):
@@ -384,7 +352,7 @@ class App:
         with self._scenes_lock:
             digest = self._digests.get(key)
         if digest is None:
-            digest = _content_digest(self.store.artifact_path(asset_id, version, "scene.adsl").read_bytes())
+            digest = content_digest(self.store.artifact_path(asset_id, version, "scene.adsl").read_bytes())
             with self._scenes_lock:
                 _bounded_put(self._digests, key, digest)
         return digest
@@ -402,19 +370,7 @@ class App:
             donor = self._rendered.get(content)
         if donor is None or donor == folder:
             return None
-        try:
-            meta = json.loads((donor / "meta.json").read_text())
-            names = [f"{i}.png" for i in range(meta["count"])]
-            if (donor / "composite.png").exists():
-                names.append("composite.png")
-            folder.mkdir(parents=True, exist_ok=True)
-            for name in names:
-                _link_or_copy(donor / name, folder / name)
-        except (OSError, ValueError, KeyError):  # the donor went away or is damaged: render afresh
-            log.debug("could not reuse the render in %s", donor, exc_info=True)
-            return None
-        atomic_write(folder / "meta.json", json.dumps(meta))
-        return meta
+        return link_render(donor, folder)
 
     # -- checks --------------------------------------------------------------
     def check(self, request: CheckRequest | str, constraints: Sequence[Any] | None = None,
@@ -487,22 +443,6 @@ def _bounded_put(table: dict, key: Any, value: Any, limit: int = DIGEST_CACHE_CO
         del table[next(iter(table))]
 
 
-def _content_digest(data: bytes) -> str:
-    """SHA-256 of a scene file: ``Scene.to_bytes`` is deterministic (fixed zip
-    timestamps), so equal scenes have equal files."""
-    return hashlib.sha256(data).hexdigest()
-
-
-def _link_or_copy(src: Path, dst: Path) -> None:
-    """Hard-link ``src`` to ``dst`` (replacing it), copying where links are not possible."""
-    tmp = dst.with_name(f".{dst.name}.{os.getpid()}.{threading.get_ident()}.tmp")
-    try:
-        os.link(src, tmp)
-    except OSError:
-        shutil.copyfile(src, tmp)
-    os.replace(tmp, dst)
-
-
 def _scene_bytes(scene: Scene) -> int:
     return sum(p.vertices.nbytes + p.faces.nbytes for p in scene.parts)
 
@@ -524,34 +464,3 @@ def _unfinished_report(why: str) -> dict:
     )]).model_dump(mode="json")
 
 
-def _error_info(error: Any) -> ErrorInfo:
-    if error is None:
-        return ErrorInfo(type="Error", message="the program failed without an error report")
-    data = error.model_dump() if hasattr(error, "model_dump") else dict(error)
-    return ErrorInfo(type=data.get("type") or "Error", message=data.get("message") or "",
-                     line=data.get("line"), code=data.get("code"), hint=data.get("hint"))
-
-
-def limits_problem(config: ServerConfig) -> str | None:
-    """Why the configured sandbox limits are invalid, or None when they are fine."""
-    from pydantic import ValidationError
-
-    try:
-        sandbox_config(config)
-    except ValidationError as exc:
-        return "; ".join(f"{'.'.join(map(str, e['loc']))}: {e['msg']}" for e in exc.errors())
-    except ValueError as exc:
-        return str(exc)
-    return None
-
-
-def sandbox_config(config: ServerConfig):
-    """The sandbox's config: our explicit settings over its environment defaults."""
-    from adsl_mcp.sandbox import SandboxConfig
-
-    return SandboxConfig.from_env(
-        timeout=config.timeout, workers=config.workers, unsafe_no_sandbox=config.unsafe_no_sandbox or None,
-        bubblewrap=config.bubblewrap,
-        memory=None if config.memory_mb is None else int(config.memory_mb) << 20,
-        max_output=config.max_output, max_parts=config.max_parts, max_triangles=config.max_triangles,
-    )
