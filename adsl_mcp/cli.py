@@ -22,7 +22,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from adsl.choices import COLLISION_MODES, EXPORT_FORMATS, VIEW_SIZE
+from adsl.choices import COLLISION_MODES, EXPORT_FORMATS, VIEW_COUNT, VIEW_SIZE
 from adsl_mcp import docs
 from adsl_mcp.config import add_limit_arguments
 
@@ -63,7 +63,7 @@ def _parser() -> argparse.ArgumentParser:
                          description="Run an aDSL program in the sandbox and write the results to --out.")
     run.add_argument("file", help="program file, or the name of a bundled example (see `adsl examples`)")
     run.add_argument("--out", required=True, type=Path, help="output directory (created if missing)")
-    run.add_argument("--render", action="store_true", help="write 8 views and a composite image")
+    run.add_argument("--render", action="store_true", help=f"write {VIEW_COUNT} views and a composite image")
     run.add_argument("--size", type=int, default=VIEW_SIZE, help=f"pixel size of each view (default {VIEW_SIZE})")
     run.add_argument("--mode", default="shaded", choices=["shaded", "parts", "depth"],
                      help="render mode (default shaded)")

@@ -13,6 +13,7 @@ import anyio
 from mcp.server.mcpserver import MCPServer
 from mcp.server.mcpserver.exceptions import ResourceNotFoundError
 
+from adsl.choices import VIEW_COUNT, VIEW_SIZE
 from adsl_mcp import docs
 from adsl_mcp.app import MIME, App
 from adsl_mcp.errors import resource_errors
@@ -157,7 +158,7 @@ def register(mcp: MCPServer, app: App) -> None:
             files = app.export(asset_id, "obj" if ext == "mtl" else ext, _version(n)).files
             return next(f for f in files if f.suffix == f".{ext}").read_bytes()
 
-    @mcp.resource(f"{V}/views/{{i}}.png", name="view", title="Standard view (512 px, shaded)", mime_type="image/png")
+    @mcp.resource(f"{V}/views/{{i}}.png", name="view", title=f"Standard view ({VIEW_SIZE} px, shaded)", mime_type="image/png")
     def view(asset_id: str, n: str, i: str) -> bytes:
         with resource_errors(f"{asset_id} v{n} views/{i}.png"):
             out = app.render(asset_id, _version(n), composite=False)
@@ -254,7 +255,7 @@ def _candidates(app: App, template: str, name: str, known: dict[str, str]) -> li
         except KeyError:
             return []
     if name == "i":
-        return [str(i) for i in range(8)]
+        return [str(i) for i in range(VIEW_COUNT)]
     return []
 
 

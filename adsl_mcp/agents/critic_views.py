@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from adsl.choices import VIEW_COUNT, VIEW_ELEVATION
 from adsl_mcp.agents.backends import ImagePart
 
 __all__ = ["POSE_SIZE", "POSE_VIEWS", "Pose", "camera_text", "joint_poses", "posed_composite", "reference_pair"]
@@ -184,7 +185,7 @@ def reference_pair(reference: ImagePart, view_png: Any, mask_png: Any, view: int
     return _png_part(compose_grid(_Captioned(tiles, captions), columns=2))
 
 
-def camera_text(view_size: int, views: int = 8, elevation: float = 15.0) -> str:
+def camera_text(view_size: int, views: int = VIEW_COUNT, elevation: float = VIEW_ELEVATION) -> str:
     """How the renders the critics compare with the reference are made, from the renderer's constants."""
     from adsl.render.camera import DEFAULT_MARGIN, DEFAULT_YFOV
 

@@ -197,7 +197,7 @@ async def _respond(app: Any, result: LoopResult, max_rounds: int) -> CallToolRes
     if best is not None:
         try:
             rendered = await anyio.to_thread.run_sync(
-                lambda: app.render(out.asset_id, out.version, views=8, size=AppEnvironment.VIEW_SIZE))
+                lambda: app.render(out.asset_id, out.version, size=AppEnvironment.VIEW_SIZE))
             extra.append(png_content(rendered.composite.read_bytes()))
         except Exception:  # the image is a courtesy; the result stands without it
             pass
