@@ -217,6 +217,13 @@ def test_store_source_picks_the_latest_working_version(store):
         source.manifest(9)
     store.add_version("# 3", asset_id=v1.asset_id, files={"scene.adsl": _hinged_scene().to_bytes()})
     assert source.manifest(1)["versions"][-1]["version"] == 3  # history is fresh, mesh cached
+    try:  # the GLB is the version's export, written once by a post-processing worker and then served
+        data = source.glb(1)
+        assert data[:4] == b"glTF" and data == store.artifact_path(v1.asset_id, 1, "exports/scene.glb").read_bytes()
+        with pytest.raises(ViewerError, match="version 2 of .* failed to run"):
+            source.glb(2)
+    finally:
+        source.app.close()
     with pytest.raises(ViewerError, match="unknown asset_id 'nope'") as err:
         StoreSource(_app(store), "nope")
     assert err.value.status == 404
