@@ -21,25 +21,33 @@ instead of rendering again.
 
 from __future__ import annotations
 
-import hashlib
 import json
 import logging
-import os
-import shutil
 import threading
 from collections import OrderedDict
-from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from adsl.choices import RENDER_MODES
+from adsl.choices import EXPORT_FORMATS
 from adsl_mcp.composite import composite_png
 from adsl_mcp.config import ServerConfig
 from adsl_mcp.edits import apply_edits
 from adsl_mcp.errors import UserError
 from adsl_mcp.models import ErrorInfo
 from adsl_mcp.postpool import pool_size
+from adsl_mcp.render_files import Rendered, content_digest, link_render, render_key
+from adsl_mcp.requests import STANDARD_RENDER, CheckRequest, ExportRequest, RenderRequest, RunRequest
+from adsl_mcp.runs import (
+    INFRASTRUCTURE_ERRORS,
+    RUN_STEPS,
+    Execution,
+    Progress,
+    error_info,
+    limits_problem,
+    sandbox_config,
+)
 from adsl_mcp.store import Store, VersionRecord, atomic_write
 
 if TYPE_CHECKING:
@@ -47,9 +55,9 @@ if TYPE_CHECKING:
 
 log = logging.getLogger("adsl_mcp")
 
-__all__ = ["App", "Execution", "Rendered", "Exported", "UserError", "EXPORT_FORMATS", "apply_edits"]
+__all__ = ["App", "Execution", "Rendered", "Exported", "UserError", "EXPORT_FORMATS", "RUN_STEPS", "apply_edits",
+           "limits_problem", "sandbox_config", "RunRequest", "RenderRequest", "CheckRequest", "ExportRequest"]
 
-EXPORT_FORMATS = ("glb", "obj", "stl", "ply", "urdf", "mjcf")
 BUNDLE_FORMATS = {"urdf": "robot.urdf", "mjcf": "robot.xml"}  # directories: the main file, meshes, sidecar
 MIME = {
     ".glb": "model/gltf-binary", ".obj": "model/obj", ".stl": "model/stl", ".ply": "application/ply",
@@ -59,39 +67,6 @@ MIME = {
 SCENE_CACHE_COUNT = 32  # decoded scenes kept in memory ...
 SCENE_CACHE_BYTES = 192 << 20  # ... and at most this many bytes of arrays between them
 DIGEST_CACHE_COUNT = 4096  # scene digests and finished renders remembered for reuse across versions
-STANDARD_VIEWS = dict(views=8, elevation=15.0, size=512, mode="shaded")
-
-# Sandbox failures that say nothing about the program itself.
-INFRASTRUCTURE_ERRORS = ("SandboxUnavailable", "SandboxError")
-
-Progress = Callable[[float, str], None]
-
-
-@dataclass
-class Execution:
-    """A program run and the version it was stored as."""
-
-    record: VersionRecord
-    error: ErrorInfo | None
-    stdout: str
-    seconds: float
-    scene: Scene | None = None
-    report: dict | None = None
-    layers: list[str] = field(default_factory=list)
-
-    @property
-    def ok(self) -> bool:
-        return self.error is None
-
-
-@dataclass
-class Rendered:
-    files: list[Path]  # one PNG per view
-    composite: Path | None
-    azimuths: list[float]
-    legend: dict[str, tuple[int, int, int]] | None
-    key: str
-    joint_values: dict[str, float] = field(default_factory=dict)  # the pose, by full joint name
 
 
 @dataclass
@@ -99,11 +74,6 @@ class Exported:
     format: str
     files: list[Path]  # main file first
     root: Path  # directory the files are relative to
-
-
-def _key(**params: Any) -> str:
-    blob = json.dumps(params, sort_keys=True, default=str)
-    return hashlib.sha256(blob.encode()).hexdigest()[:12]
 
 
 class App:
@@ -186,7 +156,7 @@ class App:
         parent: int | None = None, progress: Progress | None = None,
     ) -> Execution:
         """Check and store a finished ``SandboxRun`` as a new version (blocking)."""
-        error = _error_info(result.error) if not result.ok else None
+        error = error_info(result.error) if not result.ok else None
         if error is not None and error.type in INFRASTRUCTURE_ERRORS:
             # Not the program's fault: store nothing, tell the caller what is wrong.
             raise UserError(f"{error.type}: {error.message}. Nothing was stored."
@@ -200,9 +170,9 @@ class App:
         files: dict[str, bytes | str] = {}
         if good:
             if progress:
-                progress(0.5, "running default checks")
+                progress(1.5, "running default checks")
             files["scene.adsl"] = scene.to_bytes()
-            digest = _content_digest(files["scene.adsl"])
+            digest = content_digest(files["scene.adsl"])
             report = self._default_report(digest, scene_bytes=files["scene.adsl"])
             if report is not None:
                 files["report.json"] = json.dumps(report, indent=1)
@@ -222,18 +192,52 @@ class App:
             with self._scenes_lock:  # the bytes are in hand: no need to read the file back to hash it
                 _bounded_put(self._digests, (rec.asset_id, rec.version), digest)
         return Execution(rec, error, result.stdout or "", float(result.seconds or 0.0),
-                         scene if good else None, report, layers)
+                         scene if good else None, report, layers, sandbox_error=result.error)
 
-    def run(self, source: str, *, asset_id: str | None = None, name: str | None = None,
-            parent: int | None = None, progress: Progress | None = None) -> Execution:
-        """Run ``source`` in the sandbox and store it (blocking; used by the CLI)."""
-        self.check_source(source)
-        if asset_id is not None:
-            self.store.get_asset(asset_id)
+    # A run's steps, shared by run and arun; ``progress`` hears of them in units
+    # of RUN_STEPS (0: sandbox, 1: checks and store, 2: stored / physics).
+    def _admit(self, request: RunRequest, progress: Progress | None) -> Any:
+        """Check the request before anything runs; the sandbox (its first use starts it)."""
+        self.check_source(request.source)
+        if request.asset_id is not None:
+            self.store.get_asset(request.asset_id)
         if progress:
-            progress(0.0, "running program in the sandbox")
-        result = self.sandbox.run(source)
-        return self.record_run(source, result, asset_id=asset_id, name=name, parent=parent, progress=progress)
+            progress(0.0, "running the program in the sandbox")
+        return self.sandbox
+
+    def _store(self, request: RunRequest, result: Any, progress: Progress | None) -> Execution:
+        """Check and store the sandbox's result; then the physics checks, when asked for."""
+        if progress:
+            progress(1.0, "checking and storing")
+        ex = self.record_run(request.source, result, asset_id=request.asset_id, name=request.name,
+                             parent=request.parent, progress=progress)
+        if progress:
+            progress(2.0, "stored")
+        if request.physics and ex.ok:
+            if progress:
+                progress(2.0, "physics checks in MuJoCo")
+            moving = any(j.joint_type != "fixed" for j in ex.scene.joints)
+            sims = [{"kind": "sim_stands"}] + ([{"kind": "sim_joint", "name": "*"}] if moving else [])
+            ex.report = self.check(CheckRequest(asset_id=ex.record.asset_id, version=ex.record.version,
+                                                constraints=sims, defaults=True))
+        return ex
+
+    def run(self, request: RunRequest | str, *, progress: Progress | None = None, **fields: Any) -> Execution:
+        """Run a program in the sandbox and store it (blocking). ``request`` may be the
+        source itself, with the other :class:`RunRequest` fields as keywords."""
+        request = _as(RunRequest, request, "source", fields)
+        sandbox = self._admit(request, progress)
+        return self._store(request, sandbox.run(request.source), progress)
+
+    async def arun(self, request: RunRequest, *, progress: Progress | None = None) -> Execution:
+        """:meth:`run` for an event loop: the same steps, the blocking ones in threads
+        (``progress`` is then called from those threads)."""
+        import anyio
+
+        request = _as(RunRequest, request, "source", {})
+        sandbox = await anyio.to_thread.run_sync(self._admit, request, progress)
+        result = await sandbox.arun(request.source)
+        return await anyio.to_thread.run_sync(self._store, request, result, progress)
 
     # -- stored versions ---------------------------------------------------
     def ok_version(self, asset_id: str, version: int | None = None) -> VersionRecord:
@@ -304,23 +308,21 @@ class App:
         return data
 
     # -- rendering ---------------------------------------------------------
-    def render(
-        self, asset_id: str, version: int | None = None, *, views: int = 8, elevation: float = 15.0,
-        size: int = 512, mode: str = "shaded", joint_values: Mapping[str, float] | None = None,
-        highlight: Sequence[str] | None = None, composite: bool = True, frame: str | None = None,
-    ) -> Rendered:
-        """Render (or fetch the cached) views of a stored version (``frame``: zoom onto a selector)."""
-        rec = self.ok_version(asset_id, version)
-        if mode not in RENDER_MODES:
-            raise UserError(f"mode must be one of {', '.join(RENDER_MODES)}; got {mode!r}")
+    def render(self, request: RenderRequest | str, version: int | None = None, **options: Any) -> Rendered:
+        """Render (or fetch the cached) views of a stored version. ``request`` may be
+        the asset id, with ``version`` and the other :class:`RenderRequest` fields as keywords."""
+        request = _as(RenderRequest, request, "asset_id", dict(options, version=version))
+        rec = self.ok_version(request.asset_id, request.version)
         scene = self.scene(rec.asset_id, rec.version)
-        joint_values = scene.resolve_joint_values(joint_values or {})
-        highlight = list(highlight or [])
-        params = dict(views=views, elevation=float(elevation), size=size, mode=mode,
+        joint_values = scene.resolve_joint_values(request.joint_values or {})
+        highlight = list(request.highlight or [])
+        views, elevation, size, mode = request.views, float(request.elevation), request.size, request.mode
+        frame, composite = request.frame, request.composite
+        params = dict(views=views, elevation=elevation, size=size, mode=mode,
                       joint_values=joint_values, highlight=highlight)
         if frame:
             params["frame"] = frame  # only when set: the keys of earlier renders stay valid
-        key = "std" if params == dict(STANDARD_VIEWS, joint_values={}, highlight=[]) else _key(**params)
+        key = "std" if params == dict(STANDARD_RENDER, joint_values={}, highlight=[]) else render_key(**params)
         folder = self.store.artifact_path(rec.asset_id, rec.version, "views" if key == "std" else f"views/{key}")
         meta_path = folder / "meta.json"
         with self._lock(f"render:{rec.asset_id}:{rec.version}:{key}"):
@@ -330,7 +332,7 @@ class App:
                 meta = self._reuse_render(content, folder)
             if meta is None:
                 meta = self.post.call("render", **self._scene_file(rec), folder=str(folder), composite=composite,
-                                      params=dict(views=views, elevation=float(elevation), size=size, mode=mode,
+                                      params=dict(views=views, elevation=elevation, size=size, mode=mode,
                                                   joint_values=joint_values or None, highlight=highlight or None,
                                                   frame=frame or None))
                 atomic_write(meta_path, json.dumps(meta))
@@ -350,7 +352,7 @@ class App:
         with self._scenes_lock:
             digest = self._digests.get(key)
         if digest is None:
-            digest = _content_digest(self.store.artifact_path(asset_id, version, "scene.adsl").read_bytes())
+            digest = content_digest(self.store.artifact_path(asset_id, version, "scene.adsl").read_bytes())
             with self._scenes_lock:
                 _bounded_put(self._digests, key, digest)
         return digest
@@ -368,42 +370,38 @@ class App:
             donor = self._rendered.get(content)
         if donor is None or donor == folder:
             return None
-        try:
-            meta = json.loads((donor / "meta.json").read_text())
-            names = [f"{i}.png" for i in range(meta["count"])]
-            if (donor / "composite.png").exists():
-                names.append("composite.png")
-            folder.mkdir(parents=True, exist_ok=True)
-            for name in names:
-                _link_or_copy(donor / name, folder / name)
-        except (OSError, ValueError, KeyError):  # the donor went away or is damaged: render afresh
-            log.debug("could not reuse the render in %s", donor, exc_info=True)
-            return None
-        atomic_write(folder / "meta.json", json.dumps(meta))
-        return meta
+        return link_render(donor, folder)
 
     # -- checks --------------------------------------------------------------
-    def check(self, asset_id: str, constraints: list[dict], version: int | None = None,
-              defaults: bool = False) -> dict:
-        rec = self.ok_version(asset_id, version)
+    def check(self, request: CheckRequest | str, constraints: Sequence[Any] | None = None,
+              version: int | None = None, defaults: bool = False) -> dict:
+        """Verify constraints on a stored version in a worker. ``request`` may be the asset id,
+        with the constraints (JSON objects or the checks' pydantic models) and the rest after it."""
+        if not isinstance(request, CheckRequest):
+            try:  # the CLI and the agents may pass pydantic constraint objects
+                constraints = json.loads(json.dumps(list(constraints or []), default=_plain))
+            except (TypeError, ValueError) as exc:
+                raise UserError(f"constraints are invalid: {exc}. Pass a list of constraint objects (JSON).") from exc
+            request = CheckRequest.of(asset_id=request, version=version, constraints=constraints, defaults=defaults)
+        rec = self.ok_version(request.asset_id, request.version)
         try:
-            constraints = json.loads(json.dumps(constraints, default=_plain))
+            constraints = json.loads(json.dumps(request.constraints))
         except (TypeError, ValueError) as exc:
             raise UserError(f"constraints are invalid: {exc}. Pass a list of constraint objects (JSON).") from exc
-        return self.post.call("check", **self._scene_file(rec), constraints=constraints, defaults=bool(defaults))
+        return self.post.call("check", **self._scene_file(rec), constraints=constraints,
+                              defaults=request.defaults)
 
     # -- exports -------------------------------------------------------------
-    def export(self, asset_id: str, fmt: str, version: int | None = None, collision: str = "auto") -> Exported:
-        """``collision`` (URDF/MJCF only): ``auto`` exact primitives else convex pieces,
-        ``convex`` or ``mesh`` (one hull-colliding mesh per link)."""
-        from adsl.export.collision import COLLISION_MODES
-
-        fmt = fmt.lower().lstrip(".")
-        if fmt not in EXPORT_FORMATS:
-            raise UserError(f"format must be one of {', '.join(EXPORT_FORMATS)}; got {fmt!r}")
-        if collision not in COLLISION_MODES:
-            raise UserError(f"collision must be one of {', '.join(COLLISION_MODES)}; got {collision!r}")
-        rec = self.ok_version(asset_id, version)
+    def export(self, request: ExportRequest | str, fmt: str | None = None, version: int | None = None,
+               collision: str = "auto") -> Exported:
+        """A stored version's export, written once by a worker. ``request`` may be the asset
+        id, with the format, version and collision mode (urdf/mjcf: ``auto`` exact primitives
+        else convex pieces, ``convex``, or ``mesh``: one hull-colliding mesh per link) after it."""
+        if not isinstance(request, ExportRequest):
+            fmt = fmt.lower().lstrip(".") if isinstance(fmt, str) else fmt
+            request = ExportRequest.of(asset_id=request, format=fmt, version=version, collision=collision)
+        fmt, collision = request.format, request.collision
+        rec = self.ok_version(request.asset_id, request.version)
         exports = self.store.artifact_path(rec.asset_id, rec.version, "exports")
         lock = f"export:{rec.asset_id}:{rec.version}:{fmt}:{collision}"
         with self._lock(lock):
@@ -428,28 +426,21 @@ class App:
         self.post.call("export", **self._scene_file(rec), format=fmt, target=str(target), options=options)
 
 
+def _as(kind: type, request: Any, first: str, fields: dict[str, Any]) -> Any:
+    """``request`` itself when it is a ``kind``, else the ``kind`` whose field ``first`` it is."""
+    if isinstance(request, kind):
+        if any(v is not None for v in fields.values()):
+            raise TypeError(f"pass either a {kind.__name__} or its fields, not both")
+        return request
+    return kind.of(**{first: request}, **{k: v for k, v in fields.items() if v is not None})
+
+
 def _bounded_put(table: dict, key: Any, value: Any, limit: int = DIGEST_CACHE_COUNT) -> None:
     """Insert into a small in-memory index, dropping the oldest entries past ``limit``."""
     table.pop(key, None)
     table[key] = value
     while len(table) > limit:
         del table[next(iter(table))]
-
-
-def _content_digest(data: bytes) -> str:
-    """SHA-256 of a scene file: ``Scene.to_bytes`` is deterministic (fixed zip
-    timestamps), so equal scenes have equal files."""
-    return hashlib.sha256(data).hexdigest()
-
-
-def _link_or_copy(src: Path, dst: Path) -> None:
-    """Hard-link ``src`` to ``dst`` (replacing it), copying where links are not possible."""
-    tmp = dst.with_name(f".{dst.name}.{os.getpid()}.{threading.get_ident()}.tmp")
-    try:
-        os.link(src, tmp)
-    except OSError:
-        shutil.copyfile(src, tmp)
-    os.replace(tmp, dst)
 
 
 def _scene_bytes(scene: Scene) -> int:
@@ -473,34 +464,3 @@ def _unfinished_report(why: str) -> dict:
     )]).model_dump(mode="json")
 
 
-def _error_info(error: Any) -> ErrorInfo:
-    if error is None:
-        return ErrorInfo(type="Error", message="the program failed without an error report")
-    data = error.model_dump() if hasattr(error, "model_dump") else dict(error)
-    return ErrorInfo(type=data.get("type") or "Error", message=data.get("message") or "",
-                     line=data.get("line"), code=data.get("code"), hint=data.get("hint"))
-
-
-def limits_problem(config: ServerConfig) -> str | None:
-    """Why the configured sandbox limits are invalid, or None when they are fine."""
-    from pydantic import ValidationError
-
-    try:
-        sandbox_config(config)
-    except ValidationError as exc:
-        return "; ".join(f"{'.'.join(map(str, e['loc']))}: {e['msg']}" for e in exc.errors())
-    except ValueError as exc:
-        return str(exc)
-    return None
-
-
-def sandbox_config(config: ServerConfig):
-    """The sandbox's config: our explicit settings over its environment defaults."""
-    from adsl_mcp.sandbox import SandboxConfig
-
-    return SandboxConfig.from_env(
-        timeout=config.timeout, workers=config.workers, unsafe_no_sandbox=config.unsafe_no_sandbox or None,
-        bubblewrap=config.bubblewrap,
-        memory=None if config.memory_mb is None else int(config.memory_mb) << 20,
-        max_output=config.max_output, max_parts=config.max_parts, max_triangles=config.max_triangles,
-    )

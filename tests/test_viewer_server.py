@@ -210,7 +210,7 @@ def test_store_source_picks_the_latest_working_version(store):
 
     v1 = store.add_version("# 1", name="box", files={"scene.adsl": _hinged_scene().to_bytes()})
     store.add_version("# 2", asset_id=v1.asset_id, status="failed", error_type="NameError", error_message="name 'cubee' is not defined")
-    source = StoreSource(store, v1.asset_id)
+    source = StoreSource(_app(store), v1.asset_id)
     m = source.manifest()
     assert m["asset_version"] == 1
     assert [(v["version"], v["status"]) for v in m["versions"]] == [(1, "ok"), (2, "failed")]
@@ -220,8 +220,15 @@ def test_store_source_picks_the_latest_working_version(store):
         source.manifest(9)
     store.add_version("# 3", asset_id=v1.asset_id, files={"scene.adsl": _hinged_scene().to_bytes()})
     assert source.manifest(1)["versions"][-1]["version"] == 3  # history is fresh, mesh cached
+    try:  # the GLB is the version's export, written once by a post-processing worker and then served
+        data = source.glb(1)
+        assert data[:4] == b"glTF" and data == store.artifact_path(v1.asset_id, 1, "exports/scene.glb").read_bytes()
+        with pytest.raises(ViewerError, match="version 2 of .* failed to run"):
+            source.glb(2)
+    finally:
+        source.app.close()
     with pytest.raises(ViewerError, match="unknown asset_id 'nope'") as err:
-        StoreSource(store, "nope")
+        StoreSource(_app(store), "nope")
     assert err.value.status == 404
 
 
@@ -230,14 +237,23 @@ def test_store_source_explains_an_asset_that_never_ran(store):
 
     rec = store.add_version("x", name="broken", status="failed", error_type="SyntaxError", error_message="bad")
     with pytest.raises(ViewerError, match="no version that ran successfully; fix the program"):
-        StoreSource(store, rec.asset_id).manifest()
+        StoreSource(_app(store), rec.asset_id).manifest()
 
 
-def test_viewer_routes_need_a_store():
+def _app(store):
+    from adsl_mcp.app import App
+    from adsl_mcp.config import ServerConfig
+
+    return App(ServerConfig(workspace=store.root), store)
+
+
+def test_viewer_routes_need_the_app(store):
     from adsl_mcp.viewer import viewer_routes
 
-    with pytest.raises(TypeError, match="needs the server App or a Store, got int"):
+    with pytest.raises(TypeError, match="needs the server App, got int"):
         viewer_routes(3)
+    with pytest.raises(TypeError, match="needs the server App, got Store"):
+        viewer_routes(store)
 
 
 # -- the CLI ----------------------------------------------------------------------
@@ -261,13 +277,17 @@ def test_cli_says_what_it_could_not_open(tmp_path, capsys):
 def test_cli_resolves_stored_assets_then_examples(tmp_path):
     from adsl_mcp.store import Store
     from adsl_mcp.viewer.cli import resolve_target
-    from adsl_mcp.viewer.sources import StaticSource, StoreSource, ViewerError
+    from adsl_mcp.viewer.sources import StoreSource, ViewerError
 
     store = Store(tmp_path / "ws")
     rec = store.add_version("# box", name="box", files={"scene.adsl": _hinged_scene().to_bytes()})
     assert isinstance(resolve_target(rec.asset_id, tmp_path / "ws"), StoreSource)
     example = resolve_target("laptop", tmp_path / "ws", unsafe=True)  # bundled, trusted
-    assert isinstance(example, StaticSource) and example.scene.joints
+    try:  # run through an App over a scratch store, so the viewer reads it like a stored asset
+        assert isinstance(example, StoreSource) and example.manifest()["joints"]
+        assert example.glb()[:4] == b"glTF"  # written by a post-processing worker
+    finally:
+        example.app.close()
     with pytest.raises(ViewerError, match="the store at .* says: unknown asset_id 'nope'"):
         resolve_target("nope", tmp_path / "ws")
 

@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from adsl.choices import VIEW_COUNT, VIEW_ELEVATION
 from adsl_mcp.agents.backends import ImagePart
 
 __all__ = ["POSE_SIZE", "POSE_VIEWS", "Pose", "camera_text", "joint_poses", "posed_composite", "reference_pair"]
@@ -97,7 +98,7 @@ class _Captioned(list):
 
 
 def _png_part(array: np.ndarray) -> ImagePart:
-    from adsl.render import to_png
+    from adsl.render.grid import to_png
 
     return ImagePart(to_png(array), "image/png", width=int(array.shape[1]), height=int(array.shape[0]))
 
@@ -112,7 +113,7 @@ def _load(path: Any) -> np.ndarray:
 def posed_composite(app: Any, asset_id: str, version: int, poses: Sequence[Pose],
                     size: int = POSE_SIZE) -> ImagePart | None:
     """The posed tiles (front and right view of each pose) in one captioned grid, or None."""
-    from adsl.render import compose_grid
+    from adsl.render.grid import compose_grid
 
     if not poses:
         return None
@@ -167,7 +168,7 @@ def reference_pair(reference: ImagePart, view_png: Any, mask_png: Any, view: int
     """
     from PIL import Image
 
-    from adsl.render import compose_grid
+    from adsl.render.grid import compose_grid
 
     with Image.open(io.BytesIO(reference.data)) as img:
         ref = np.asarray(img.convert("RGB"))
@@ -184,7 +185,7 @@ def reference_pair(reference: ImagePart, view_png: Any, mask_png: Any, view: int
     return _png_part(compose_grid(_Captioned(tiles, captions), columns=2))
 
 
-def camera_text(view_size: int, views: int = 8, elevation: float = 15.0) -> str:
+def camera_text(view_size: int, views: int = VIEW_COUNT, elevation: float = VIEW_ELEVATION) -> str:
     """How the renders the critics compare with the reference are made, from the renderer's constants."""
     from adsl.render.camera import DEFAULT_MARGIN, DEFAULT_YFOV
 

@@ -197,7 +197,7 @@ async def _respond(app: Any, result: LoopResult, max_rounds: int) -> CallToolRes
     if best is not None:
         try:
             rendered = await anyio.to_thread.run_sync(
-                lambda: app.render(out.asset_id, out.version, views=8, size=AppEnvironment.VIEW_SIZE))
+                lambda: app.render(out.asset_id, out.version, size=AppEnvironment.VIEW_SIZE))
             extra.append(png_content(rendered.composite.read_bytes()))
         except Exception:  # the image is a courtesy; the result stands without it
             pass
@@ -208,13 +208,8 @@ def _save_references(app: Any, asset_id: str | None, images: list[ImagePart]) ->
     """Keep a create_asset run's reference images with the asset, for later edits and critiques."""
     if not asset_id or not images:
         return
-    from adsl_mcp.store import atomic_write
-
-    folder = app.store.asset_dir(asset_id)
-    for old in folder.glob(f"{REFERENCE_PREFIX}*"):
-        old.unlink()
-    for i, img in enumerate(images):
-        atomic_write(folder / f"{REFERENCE_PREFIX}{i}.{img.mime_type.rsplit('/', 1)[-1]}", img.data)
+    files = {f"{REFERENCE_PREFIX}{i}.{img.mime_type.rsplit('/', 1)[-1]}": img.data for i, img in enumerate(images)}
+    app.store.write_files(asset_id, files, replacing=f"{REFERENCE_PREFIX}*")
 
 
 def _stored_references(app: Any, asset_id: str) -> list[ImagePart]:
