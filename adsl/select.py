@@ -18,7 +18,7 @@ from functools import lru_cache
 
 from adsl.errors import SelectorError
 
-__all__ = ["Node", "PathIndex", "SelectorError", "match_path"]
+__all__ = ["Node", "PathIndex", "SelectorError", "match_path", "matching_paths"]
 
 
 @dataclass(frozen=True)
@@ -29,8 +29,16 @@ class Node:
     leaves: tuple[int, ...]
 
 
+MAX_SELECTOR_CHARS = 500
+MAX_SELECTOR_SEGMENTS = 64
+MAX_DEEP_SEGMENTS = 8  # '**' in one selector; matching is polynomial, this keeps it small
+
+
 @lru_cache(maxsize=4096)
 def _segments(selector: str) -> tuple[str, ...]:
+    if len(selector) > MAX_SELECTOR_CHARS:
+        raise SelectorError(selector[:60] + "...", f"selector is {len(selector)} characters, over the limit of "
+                            f"{MAX_SELECTOR_CHARS}; name a shorter path or use '**'", [])
     parts = [s for s in selector.strip().strip("/").split("/") if s]
     while len(parts) > 1 and parts[0] == ".":  # './leg_1' is 'leg_1'
         parts.pop(0)
@@ -39,12 +47,23 @@ def _segments(selector: str) -> tuple[str, ...]:
     for s in parts:
         if not (s == "**" and out and out[-1] == "**"):
             out.append(s)
+    deep = out.count("**")
+    if len(out) > MAX_SELECTOR_SEGMENTS or deep > MAX_DEEP_SEGMENTS:
+        raise SelectorError(selector, f"selector {selector!r} has {len(out)} segments ({deep} of them '**'); "
+                            f"at most {MAX_SELECTOR_SEGMENTS} segments and {MAX_DEEP_SEGMENTS} '**' are "
+                            "accepted: one '**' already spans any depth", [])
     return tuple(out)
 
 
 def match_path(selector: str, path: str) -> bool:
     """True when ``selector`` matches the node path ``path``."""
-    return _match(_segments(selector), tuple(path.split("/")))
+    pattern = _segments(selector)
+    state = _start(pattern)
+    for seg in path.split("/"):
+        state = _step(pattern, state, seg)
+        if not state:
+            return False
+    return len(pattern) in state
 
 
 @lru_cache(maxsize=4096)
@@ -55,14 +74,53 @@ def _glob(segment: str):
     return re.compile(fnmatch.translate(segment)).match
 
 
-def _match(pattern: tuple[str, ...], segs: tuple[str, ...]) -> bool:
-    if not pattern:
-        return not segs
-    head = pattern[0]
-    if head == "**":
-        rest = pattern[1:]
-        return any(_match(rest, segs[i:]) for i in range(len(segs) + 1))
-    return bool(segs) and bool(_glob(head)(segs[0])) and _match(pattern[1:], segs[1:])
+# Matching runs the selector as a small automaton: a state is the set of how
+# many pattern segments the path read so far can have used up. Each path
+# segment costs O(pattern length), so no selector can make it exponential,
+# and PathIndex steps every node from its parent's state.
+def _close(pattern: tuple[str, ...], state: set[int]) -> frozenset[int]:
+    """Add the positions reached by letting each '**' match nothing."""
+    todo = list(state)
+    while todo:
+        i = todo.pop()
+        if i < len(pattern) and pattern[i] == "**" and i + 1 not in state:
+            state.add(i + 1)
+            todo.append(i + 1)
+    return frozenset(state)
+
+
+def _start(pattern: tuple[str, ...]) -> frozenset[int]:
+    return _close(pattern, {0})
+
+
+def _step(pattern: tuple[str, ...], state: frozenset[int], seg: str) -> frozenset[int]:
+    nxt = set()
+    for i in state:
+        if i == len(pattern):
+            continue
+        if pattern[i] == "**":
+            nxt.add(i)  # '**' takes this segment and may take more
+        elif _glob(pattern[i])(seg):
+            nxt.add(i + 1)
+    return _close(pattern, nxt)
+
+
+def matching_paths(selector: str, paths: list[str]) -> list[str]:
+    """The node ``paths`` that ``selector`` matches; every parent must be listed before its children."""
+    return _matching(_segments(selector), paths)
+
+
+def _matching(pattern: tuple[str, ...], paths: list[str]) -> list[str]:
+    """The node ``paths`` (every parent listed before its children) that ``pattern`` matches."""
+    states: dict[str, frozenset[int]] = {}
+    start, done, hits = _start(pattern), len(pattern), []
+    for path in paths:
+        parent, _, seg = path.rpartition("/")
+        before = states.get(parent, start) if parent else start
+        states[path] = state = _step(pattern, before, seg) if before else before
+        if done in state:
+            hits.append(path)
+    return hits
 
 
 class PathIndex:
@@ -101,7 +159,7 @@ class PathIndex:
         if not segs:
             raise SelectorError(selector, "empty selector: name a part path such as 'leg_1', '**' for every "
                                 "part, or '.' for the whole asset", [])  # fmt: skip
-        hits = [p for p in self.leaves if _match(segs, tuple(p.split("/")))]
+        hits = _matching(segs, list(self.leaves))
         if not hits and self.part_paths and self._is_root(segs):
             # '.' or the root's own label: the whole asset as one node
             root = [Node(self.label or ".", tuple(range(len(self.part_paths))))]
@@ -110,7 +168,7 @@ class PathIndex:
         if not hits and len(segs) > 1 and self.label and fnmatchcase(self.label.lower(), segs[0].lower()):
             # Agents often prefix the root asset's own label ("table/leg_1"),
             # which is not a path segment: accept that spelling too.
-            hits = [p for p in self.leaves if _match(segs[1:], tuple(p.split("/")))]
+            hits = _matching(segs[1:], list(self.leaves))
         if not hits:
             closest = self.closest(selector)
             shown = ", ".join(closest) if closest else "(the scene has no parts)"

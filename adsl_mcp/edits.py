@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import difflib
+import heapq
 import re
 from collections.abc import Mapping, Sequence
 from typing import Any
@@ -12,9 +13,16 @@ from adsl_mcp.errors import UserError
 __all__ = ["apply_edits"]
 
 
-def apply_edits(source: str, edits: Sequence[Mapping[str, Any]]) -> str:
+MAX_RESULT_CHARS = 200_000  # the server's default max_source_chars; callers pass their own
+
+
+def apply_edits(source: str, edits: Sequence[Mapping[str, Any]], *, max_chars: int = MAX_RESULT_CHARS) -> str:
     """Apply exact ``{old, new}`` replacements in order; each ``old`` must match once, or
-    ``count`` times when the edit has a ``count`` (n or ``"all"``; every match is replaced)."""
+    ``count`` times when the edit has a ``count`` (n or ``"all"``; every match is replaced).
+
+    The size of each result is worked out before it is built, so an edit that
+    would grow the program past ``max_chars`` costs nothing but its refusal.
+    """
     if not edits:
         raise UserError("edits is empty: pass at least one {old, new} replacement")
     text = source
@@ -22,6 +30,7 @@ def apply_edits(source: str, edits: Sequence[Mapping[str, Any]]) -> str:
         old, new, count = edit["old"], edit["new"], edit.get("count")
         if count is None:
             _require_matches(text, old, i, 1, _occurrences(text, old))
+            _require_size(text, old, new, 1, i, max_chars)
             text = text.replace(old, new, 1)
             continue
         if not (count == "all" or (type(count) is int and count >= 1)):
@@ -29,8 +38,19 @@ def apply_edits(source: str, edits: Sequence[Mapping[str, Any]]) -> str:
         starts = _occurrences(text, old, overlapping=False)  # the matches str.replace replaces
         wanted = (len(starts) or 1) if count == "all" else count  # "all" still needs one match
         _require_matches(text, old, i, wanted, starts)
+        _require_size(text, old, new, len(starts), i, max_chars)
         text = text.replace(old, new)
     return text
+
+
+def _require_size(text: str, old: str, new: str, matches: int, i: int, max_chars: int) -> None:
+    size = len(text) + matches * (len(new) - len(old))
+    if size > max_chars:
+        raise UserError(
+            f"edits[{i}] would make the program {size} characters ({matches} match(es) of a {len(old)}-character "
+            f"`old` replaced by a {len(new)}-character `new`), over the limit of {max_chars}. Nothing was stored; "
+            "use a loop or a helper function instead of repeating text."
+        )
 
 
 def _require_matches(text: str, old: str, i: int, wanted: int, starts: list[int]) -> None:
@@ -44,6 +64,8 @@ def _require_matches(text: str, old: str, i: int, wanted: int, starts: list[int]
         near = near_miss(text, old)
         if near:
             fix = f"{fix}. {near}"
+        elif len(old) > MAX_NEAR_OLD:
+            fix = f"{fix}; an `old` of a line or two is easier to copy exactly"
     else:
         lines = [text.count("\n", 0, at) + 1 for at in starts]
         shown = ", ".join(map(str, lines[:10])) + (", ..." if count > 10 else "")
@@ -73,26 +95,39 @@ def _occurrences(text: str, old: str, overlapping: bool = True) -> list[int]:
 
 
 MAX_NEAR_LINES = 3000  # longer programs are not searched for a near miss
+MAX_NEAR_OLD = 600  # characters of `old`; difflib's alignment grows about as its cube
+NEAR_SCAN_CHARS = 2_000_000  # characters of windows the cheap trigram pass reads at most
+NEAR_ALIGNED = 3  # windows aligned with difflib: the ones sharing the most trigrams with `old`
 MIN_SIMILARITY = 0.6  # below this, no passage is close enough to be the one meant
 
 
 def near_miss(text: str, old: str) -> str | None:
     """The passage of ``text`` closest to ``old`` and how the two differ, or None when none is close.
 
-    Windows of as many lines as ``old`` are compared with it; within the best
-    window the aligned span is the passage. The difference is named when it
-    is whitespace, quotes or numbers, and otherwise shown as the first edits.
+    Windows of as many lines as ``old`` are ranked by the trigrams they share
+    with it; only the best few are aligned with difflib, and the aligned span
+    of the best is the passage. The difference is named when it is whitespace,
+    quotes or numbers, and otherwise shown as the first edits. The work is
+    bounded (``MAX_NEAR_OLD``, ``NEAR_SCAN_CHARS``, ``NEAR_ALIGNED``) because
+    this runs on the server for any text a client sends.
     """
     lines = text.splitlines(keepends=True)
-    if not old.strip() or len(lines) > MAX_NEAR_LINES:
+    if not old.strip() or len(lines) > MAX_NEAR_LINES or len(old) > MAX_NEAR_OLD:
         return None
     span = old.count("\n") + 1
     grams = _trigrams(old)
-    best = None  # (similarity, line number, passage)
+    ranked, scanned = [], 0  # (shared trigrams, first line, window)
     for first in range(max(1, len(lines) - span + 1)):
         window = "".join(lines[first:first + span])
-        if len(grams & _trigrams(window)) < MIN_SIMILARITY / 2 * len(grams):  # cheap: most windows share little
-            continue
+        scanned += len(window)
+        if scanned > NEAR_SCAN_CHARS:
+            break
+        shared = len(grams & _trigrams(window))
+        if shared >= MIN_SIMILARITY / 2 * len(grams):  # cheap: most windows share little
+            ranked.append((shared, -first, window))
+    best = None  # (similarity, line number, passage)
+    for _, first, window in heapq.nlargest(NEAR_ALIGNED, ranked):
+        first = -first
         matcher = difflib.SequenceMatcher(None, window, old, autojunk=False)
         blocks = [b for b in matcher.get_matching_blocks() if b.size]
         if not blocks:

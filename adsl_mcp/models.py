@@ -22,11 +22,16 @@ class _Model(BaseModel):
 
 
 # -- inputs ------------------------------------------------------------------
+MAX_EDITS = 100  # edits in one edit_program call
+MAX_EDIT_CHARS = 200_000  # of one `old` or `new`: the default longest program
+
+
 class Edit(_Model):
     """One exact search/replace on the program text."""
 
-    old: str = Field(min_length=1, description="Exact text to find; it must occur exactly once unless count is set.")
-    new: str = Field(description="Replacement text (may be empty to delete).")
+    old: str = Field(min_length=1, max_length=MAX_EDIT_CHARS,
+                     description="Exact text to find; it must occur exactly once unless count is set.")
+    new: str = Field(max_length=MAX_EDIT_CHARS, description="Replacement text (may be empty to delete).")
     count: Annotated[int, Field(ge=1)] | Literal["all"] | None = Field(None, description=(
         'Replace every match: a number n (old must occur exactly n times) or "all". '
         "Omit to require exactly one match."))

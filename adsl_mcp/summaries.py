@@ -48,46 +48,51 @@ def anchors(lo: np.ndarray, hi: np.ndarray) -> AnchorSet:
     )
 
 
-def nodes(scene: Scene, selector: str | None = None) -> list[NodeInfo]:
-    """Every hierarchy node (containers and leaf parts) in tree order.
+def nodes(scene: Scene, selector: str | None = None, offset: int = 0,
+          limit: int | None = None) -> tuple[list[NodeInfo], int]:
+    """One page of the hierarchy nodes (containers and leaf parts) in tree order, and how many there are.
 
     ``selector`` keeps the nodes whose path matches the glob (per segment,
-    ``**`` for any depth) and their descendants.
+    ``**`` for any depth) and their descendants. Only the page is built
+    (boxes, anchors, counts): a scene's node count is parts x depth, and
+    a client asks for one page of it.
     """
-    from adsl.select import PathIndex
+    from adsl.select import PathIndex, matching_paths
 
-    leaves = {p.path: p for p in scene.parts}
     index = PathIndex(scene.paths, scene.label)  # node path -> the leaf parts under it, built once
     order = index.node_paths
-    children: dict[str, list[str]] = {path: [] for path in order}
-    for path in order:
-        if "/" in path:
-            children[path.rsplit("/", 1)[0]].append(path)
+    if selector:
+        kept = set(matching_paths(selector, order))
+        for path in order:  # and their descendants (parents come first in ``order``)
+            if path not in kept and "/" in path and path.rsplit("/", 1)[0] in kept:
+                kept.add(path)
+        order = [path for path in order if path in kept]
+    total = len(order)
+    page = order[offset:] if limit is None else order[offset:offset + limit]
+    wanted = set(page)
+    children: dict[str, list[str]] = {path: [] for path in page}
+    for path in index.node_paths:
+        parent = path.rpartition("/")[0]
+        if parent in wanted:
+            children[parent].append(path)
+    leaves = {p.path: p for p in scene.parts}
+    lows = np.array([p.bounds[0] for p in scene.parts]).reshape(-1, 3)
+    highs = np.array([p.bounds[1] for p in scene.parts]).reshape(-1, 3)
+    triangles = np.array([p.triangle_count for p in scene.parts])
     out = []
-    for path in order:
-        if selector and not _selected(path, selector):
-            continue
-        under = [scene.parts[i] for i in index.leaves[path]]
-        lo = np.min([p.bounds[0] for p in under], axis=0)
-        hi = np.max([p.bounds[1] for p in under], axis=0)
+    for path in page:
+        under = list(index.leaves[path])
+        lo, hi = lows[under].min(axis=0), highs[under].max(axis=0)
         leaf = leaves.get(path)
         out.append(
             NodeInfo(
                 path=path, label=scene.labels.get(path, ""), is_part=leaf is not None,
                 link=leaf.link if leaf else None, kind=leaf.kind if leaf else None,
-                children=children.get(path, []), min=_v(lo), max=_v(hi), size=_v(hi - lo),
-                anchors=anchors(lo, hi), triangles=sum(p.triangle_count for p in under), parts=len(under),
+                children=children[path], min=_v(lo), max=_v(hi), size=_v(hi - lo),
+                anchors=anchors(lo, hi), triangles=int(triangles[under].sum()), parts=len(under),
             )
         )
-    return out
-
-
-def _selected(path: str, selector: str) -> bool:
-    """``selector`` matches ``path`` or one of its ancestors (the checker's own glob rules)."""
-    from adsl.select import match_path
-
-    segments = path.split("/")
-    return any(match_path(selector, "/".join(segments[:i])) for i in range(1, len(segments) + 1))
+    return out, total
 
 
 def glob_match(path: str, selector: str) -> bool:

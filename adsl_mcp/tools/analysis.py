@@ -9,6 +9,7 @@ from mcp.server.mcpserver import Context, MCPServer
 from mcp.types import CallToolResult
 from pydantic import BeforeValidator, Field
 
+from adsl.select import MAX_SELECTOR_CHARS
 from adsl_mcp.app import App
 from adsl_mcp.errors import tool_errors
 from adsl_mcp.models import CheckResult, InspectResult, Verdict
@@ -84,7 +85,7 @@ def register(mcp: MCPServer, app: App) -> None:
     async def inspect_asset(
         asset_id: AssetId,
         version: Version = None,
-        part: Annotated[str | None, Field(description=(
+        part: Annotated[str | None, Field(max_length=MAX_SELECTOR_CHARS, description=(
             "Only this node and its descendants (a path selector with globs, e.g. 'table/leg_*').")) ] = None,
         offset: Annotated[int, Field(ge=0, description="Skip this many nodes (paging).")] = 0,
         limit: Annotated[int, Field(ge=1, le=1000, description="List at most this many nodes.")] = 200,
@@ -95,22 +96,19 @@ def register(mcp: MCPServer, app: App) -> None:
         with tool_errors("inspect_asset"):
             rec = await in_thread(app.ok_version, asset_id, version)
             scene = await in_thread(app.scene, asset_id, rec.version)
-            listed = await in_thread(nodes, scene, part)
-            if part and not listed:
-                import difflib
-
-                close = difflib.get_close_matches(part, scene.node_paths, n=5, cutoff=0.3)
+            page, total = await in_thread(nodes, scene, part, offset, limit)
+            if part and not total:
                 from adsl_mcp.errors import UserError
 
-                raise UserError(f"part {part!r} matches no node; closest paths: {close or scene.node_paths[:8]}")
-            page = listed[offset:offset + limit]
-            nxt = offset + len(page) if offset + len(page) < len(listed) else None
+                close = await in_thread(_closest_nodes, scene, part)
+                raise UserError(f"part {part!r} matches no node; closest paths: {close}")
+            nxt = offset + len(page) if offset + len(page) < total else None
             b = scene.bounds
             model = InspectResult(
                 asset_id=asset_id, version=rec.version, label=scene.label, part_count=len(scene.parts),
                 triangle_count=scene.triangle_count, bounds=(tuple(map(float, b[0])), tuple(map(float, b[1]))),
                 links=[link.name for link in scene.links], joints=joint_infos(scene), nodes=page,
-                nodes_truncated=len(listed) - len(page), next_offset=nxt,
+                nodes_truncated=total - len(page), next_offset=nxt,
             )
             from adsl.materials import mass_note
 
@@ -127,3 +125,11 @@ def register(mcp: MCPServer, app: App) -> None:
             if nxt is not None:
                 lines.append(f"more: inspect_asset(asset_id={asset_id!r}, offset={nxt})")
             return respond(model, "\n".join(lines))
+
+
+def _closest_nodes(scene, part: str, searched: int = 5000) -> list[str]:
+    """Node paths that look like ``part``; difflib reads at most the first ``searched`` of them."""
+    import difflib
+
+    paths = scene.node_paths
+    return difflib.get_close_matches(part, paths[:searched], n=5, cutoff=0.3) or paths[:8]

@@ -14,6 +14,7 @@ from adsl_mcp.app import App, Execution
 from adsl_mcp.edits import apply_edits
 from adsl_mcp.errors import UserError, tool_errors
 from adsl_mcp.models import (
+    MAX_EDITS,
     AssetList,
     AssetSummary,
     DslReference,
@@ -103,7 +104,7 @@ def register(mcp: MCPServer, app: App) -> None:
     @mcp.tool(title="Edit and re-run a program", annotations=APPENDS, meta=viewer_meta())
     async def edit_program(
         asset_id: AssetId,
-        edits: Annotated[list[Edit], Field(min_length=1, description=(
+        edits: Annotated[list[Edit], Field(min_length=1, max_length=MAX_EDITS, description=(
             "Exact replacements applied in order to the asset's latest program; each `old` must "
             'occur exactly once, unless the edit sets "count" (n or "all") to replace every match.'))],
         ctx: Context,
@@ -119,7 +120,9 @@ def register(mcp: MCPServer, app: App) -> None:
         with tool_errors("edit_program"):
             base = await in_thread(app.store.get_version, asset_id, from_version)
             source = await in_thread(app.store.read_program, asset_id, base.version)
-            new_source = apply_edits(source, [e.model_dump(exclude_none=True) for e in edits])
+            # off the event loop: matching and the near-miss search are bounded but not free
+            new_source = await in_thread(apply_edits, source, [e.model_dump(exclude_none=True) for e in edits],
+                                         max_chars=app.config.max_source_chars)
             return await _run(app, ctx, new_source, asset_id=asset_id, name=None, parent=base.version,
                               render=render, view_size=view_size)
 

@@ -1,0 +1,162 @@
+"""The trusted side under hostile requests, judged by effect (issue 29): a near-miss
+edit does not stall another session, a growing edit is refused before it is built,
+a selector cannot make matching exponential, and inspect_asset builds one page."""
+
+from __future__ import annotations
+
+import time
+import tracemalloc
+
+import anyio
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+from mcp import Client
+
+from adsl.errors import SelectorError
+from adsl import select
+from adsl.select import PathIndex, match_path
+from adsl_mcp.edits import apply_edits
+
+ROWS = [f"part_{i} = Cube(({i % 7 + 1}, 2, 3), center=(0, {i}, 0.5)).color('red')  # row {i}\n" for i in range(300)]
+COMMENTED = "from adsl import *\n" + "".join("# " + row for row in ROWS) + "scene = Cube((1, 1, 1))\n"
+MAX_DEEP_SEGMENTS = getattr(select, "MAX_DEEP_SEGMENTS", 8)
+NEAR_MISS = "".join("# " + row for row in ROWS[100:106]).replace("Cube", "Cubo")  # ~450 characters
+
+
+def _nested(depth: int, label: str = "a") -> str:
+    return ("from adsl import *\nnode = Cube((0.1, 0.1, 0.1), center=(0, 0, 0.05))\n"
+            f"for i in range({depth}):\n    outer = Asset(label='{label}')\n    outer.attach_part('{label}', node)\n"
+            "    node = outer\nscene = node\n")
+
+
+@pytest.fixture(scope="module")
+def commented(app):
+    ex = app.run(COMMENTED, name="commented")
+    assert ex.ok, ex.error
+    return ex.record.asset_id
+
+
+async def test_a_near_miss_edit_does_not_stall_another_session(server, commented):
+    """A 450-character `old` that nearly matches took 10 s of the event loop before."""
+    waited = {}
+
+    async def editor():
+        async with Client(server) as c:
+            r = await c.call_tool("edit_program", {"asset_id": commented, "edits": [{"old": NEAR_MISS, "new": "x"}]})
+        waited["edit"] = r
+
+    async def bystander():
+        async with Client(server) as c:
+            await anyio.sleep(0.05)  # the edit is under way
+            started = time.monotonic()
+            r = await c.call_tool("list_assets", {})
+            waited["list"] = time.monotonic() - started
+            assert not r.is_error
+
+    async with anyio.create_task_group() as tg:
+        tg.start_soon(editor)
+        tg.start_soon(bystander)
+    assert waited["edit"].is_error
+    text = waited["edit"].content[0].text
+    assert "closest passage, at line 102" in text and "'o' is 'e'" in text, text  # the hint survives the budget
+    assert waited["list"] < 3.0, waited  # generous: it was the edit's full 10 s before
+
+
+def test_a_growing_count_all_edit_is_refused_before_it_is_built():
+    source = "x;" * 20_000
+    tracemalloc.start()
+    try:
+        with pytest.raises(Exception, match=r"would make the program 400000000 characters .*limit of 200000"):
+            apply_edits(source, [{"old": "x;", "new": "y" * 20_000, "count": "all"}])
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 5_000_000, peak  # the 400 MB string was built before
+
+
+def test_a_single_replacement_past_the_limit_is_refused_too():
+    with pytest.raises(Exception, match="limit of 100"):
+        apply_edits("a = 1\n", [{"old": "1", "new": "2" * 200}], max_chars=100)
+
+
+async def test_edit_program_caps_old_and_new_in_its_schema(server, commented):
+    async with Client(server) as c:
+        r = await c.call_tool("edit_program", {"asset_id": commented, "edits": [{"old": "x" * 200_001, "new": ""}]})
+    assert r.is_error and "old" in r.content[0].text and "200000" in r.content[0].text
+
+
+def _reference_match(pattern: tuple[str, ...], segs: tuple[str, ...]) -> bool:
+    """The old recursive matcher, exponential but plainly right, for small cases."""
+    from fnmatch import fnmatchcase
+
+    if not pattern:
+        return not segs
+    if pattern[0] == "**":
+        return any(_reference_match(pattern[1:], segs[i:]) for i in range(len(segs) + 1))
+    return bool(segs) and fnmatchcase(segs[0], pattern[0]) and _reference_match(pattern[1:], segs[1:])
+
+
+segment = st.sampled_from(["a", "b", "a*", "?", "**", "[ab]", "c"])
+
+
+@given(pattern=st.lists(segment, min_size=1, max_size=7), path=st.lists(st.sampled_from("abc"), min_size=1, max_size=7))
+def test_the_selector_automaton_agrees_with_the_recursive_definition(pattern, path):
+    from adsl.select import _segments
+
+    selector = "/".join(pattern)
+    if selector.strip("/") in ("", ".") or _segments(selector).count("**") > MAX_DEEP_SEGMENTS:
+        return
+    assert match_path(selector, "/".join(path)) == _reference_match(_segments(selector), tuple(path))
+    index = PathIndex(["/".join(path)])
+    expected = [p for p in index.leaves if _reference_match(_segments(selector), tuple(p.split("/")))]
+    try:
+        got = [n.path for n in index.select(selector)]
+    except SelectorError:
+        got = []
+    ancestors = {"/".join(p.split("/")[:k]) for p in expected for k in range(1, p.count("/") + 1)}
+    assert got == [p for p in expected if p not in ancestors]
+
+
+def test_a_selector_with_too_many_deep_segments_is_refused_by_name():
+    selector = "/".join(["**", "a"] * (MAX_DEEP_SEGMENTS + 1))
+    with pytest.raises(SelectorError, match=r"at most 64 segments and 8 '\*\*'"):
+        match_path(selector, "a/b")
+
+
+async def test_a_backtracking_selector_on_a_deep_asset_returns(server, app):
+    """7 '**' over 24 levels: minutes of recursion per call before; now a prompt 'matches no node'."""
+    ex = app.run(_nested(24), name="deep")
+    assert ex.ok, ex.error
+    selector = "/".join(["**", "a"] * 7) + "/**/b"
+    async with Client(server) as c:
+        with anyio.fail_after(60):
+            r = await c.call_tool("inspect_asset", {"asset_id": ex.record.asset_id, "part": selector})
+            hit = await c.call_tool("inspect_asset", {"asset_id": ex.record.asset_id,
+                                                      "part": "/".join(["**", "a"] * 7), "limit": 1})
+    assert r.is_error and "matches no node" in r.content[0].text, r.content[0].text
+    assert not hit.is_error and hit.structured_content["nodes"][0]["path"] == "/".join(["a"] * 7)
+
+
+@pytest.mark.slow
+async def test_inspect_asset_builds_only_the_page_it_returns(server, app):
+    """600 parts at 24 levels: 14 400 nodes; limit=1 used to build (and anchor) every one."""
+    source = ("from adsl import *\nroot = Asset(label='deep')\nfor k in range(600):\n"
+              "    node = Cube((0.01, 0.01, 0.01), center=(k * 0.02, 0, 0.005))\n"
+              "    for i in range(23):\n        outer = Asset(label='g')\n        outer.attach_part(f'g{i}', node)\n"
+              "        node = outer\n    root.attach_part(f'p{k}', node)\nscene = root\n")
+    ex = app.run(source, name="wide-deep")
+    assert ex.ok, ex.error
+    asset = ex.record.asset_id
+    async with Client(server) as c:
+        await c.call_tool("inspect_asset", {"asset_id": asset, "limit": 1, "part": "p0"})  # the scene is loaded
+        started = time.process_time()
+        first = await c.call_tool("inspect_asset", {"asset_id": asset, "limit": 1})
+        spent = time.process_time() - started
+        tail = await c.call_tool("inspect_asset", {"asset_id": asset, "part": "p599/**", "offset": 23, "limit": 5})
+    out = first.structured_content
+    assert out["nodes_truncated"] == 600 * 24 - 1 and out["next_offset"] == 1, out
+    assert [n["path"] for n in out["nodes"]] == ["p0"] and out["nodes"][0]["parts"] == 1
+    leaf = tail.structured_content["nodes"]
+    assert [n["path"].count("/") for n in leaf] == [23] and leaf[0]["is_part"]
+    assert spent < 3.0, spent  # generous; building every node took ~10 s
