@@ -4,8 +4,15 @@ a selector cannot make matching exponential, and inspect_asset builds one page."
 
 from __future__ import annotations
 
+import os
+import socket
+import subprocess
+import sys
 import time
 import tracemalloc
+import urllib.error
+import urllib.request
+from pathlib import Path
 
 import anyio
 import pytest
@@ -13,11 +20,12 @@ from hypothesis import given
 from hypothesis import strategies as st
 from mcp import Client
 
-from adsl.errors import SelectorError
 from adsl import select
+from adsl.errors import SelectorError
 from adsl.select import PathIndex, match_path
 from adsl_mcp.edits import apply_edits
 
+ROOT = Path(__file__).resolve().parents[1]
 ROWS = [f"part_{i} = Cube(({i % 7 + 1}, 2, 3), center=(0, {i}, 0.5)).color('red')  # row {i}\n" for i in range(300)]
 COMMENTED = "from adsl import *\n" + "".join("# " + row for row in ROWS) + "scene = Cube((1, 1, 1))\n"
 MAX_DEEP_SEGMENTS = getattr(select, "MAX_DEEP_SEGMENTS", 8)
@@ -30,37 +38,80 @@ def _nested(depth: int, label: str = "a") -> str:
             "    node = outer\nscene = node\n")
 
 
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _start_http(workspace, *options: str) -> tuple[subprocess.Popen, str]:
+    """The real entry point over streamable HTTP: one event loop shared by every session."""
+    port = _free_port()
+    env = {k: v for k, v in os.environ.items() if k in ("HOME", "PATH", "LANG", "PYOPENGL_PLATFORM", "ADSL_CACHE_DIR")}
+    proc = subprocess.Popen([sys.executable, "-m", "adsl_mcp", "--transport", "http", "--port", str(port),
+                             "--workspace", str(workspace), *options],
+                            env=env | {"PYTHONPATH": str(ROOT)}, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    url = f"http://127.0.0.1:{port}/mcp"
+    deadline = time.time() + 60
+    while time.time() < deadline:
+        try:
+            urllib.request.urlopen(url, timeout=1)
+        except urllib.error.HTTPError:
+            return proc, url  # up: a bare GET without a session is refused
+        except OSError:
+            if proc.poll() is not None:
+                raise RuntimeError(proc.stderr.read().decode()) from None
+            time.sleep(0.2)
+    proc.kill()
+    raise RuntimeError("the HTTP server did not come up in 60 s")
+
+
 @pytest.fixture(scope="module")
-def commented(app):
-    ex = app.run(COMMENTED, name="commented")
-    assert ex.ok, ex.error
-    return ex.record.asset_id
+def http_url(tmp_path_factory):
+    proc, url = _start_http(tmp_path_factory.mktemp("http"))
+    yield url
+    proc.terminate()
+    proc.wait(20)
 
 
-async def test_a_near_miss_edit_does_not_stall_another_session(server, commented):
+@pytest.fixture(scope="module")
+def commented(http_url):
+    async def store():
+        async with Client(http_url) as c:
+            r = await c.call_tool("run_program", {"source": COMMENTED, "render": False})
+        assert not r.is_error, r.content[0].text
+        return r.structured_content["asset_id"]
+
+    return anyio.run(store)
+
+
+async def test_a_near_miss_edit_does_not_stall_another_session(http_url, commented):
     """A 450-character `old` that nearly matches took 10 s of the event loop before."""
-    waited = {}
+    ready, done, slowest, result = anyio.Event(), anyio.Event(), [0.0], {}
 
     async def editor():
-        async with Client(server) as c:
-            r = await c.call_tool("edit_program", {"asset_id": commented, "edits": [{"old": NEAR_MISS, "new": "x"}]})
-        waited["edit"] = r
+        async with Client(http_url) as c:
+            await ready.wait()
+            result["edit"] = await c.call_tool("edit_program", {"asset_id": commented,
+                                                                "edits": [{"old": NEAR_MISS, "new": "x"}]})
+        done.set()
 
     async def bystander():
-        async with Client(server) as c:
-            await anyio.sleep(0.05)  # the edit is under way
-            started = time.monotonic()
-            r = await c.call_tool("list_assets", {})
-            waited["list"] = time.monotonic() - started
-            assert not r.is_error
+        async with Client(http_url) as c:
+            ready.set()
+            while not done.is_set():  # another session's calls for as long as the edit runs
+                started = time.monotonic()
+                assert not (await c.call_tool("list_assets", {"limit": 1})).is_error
+                slowest[0] = max(slowest[0], time.monotonic() - started)
+                await anyio.sleep(0.02)
 
     async with anyio.create_task_group() as tg:
         tg.start_soon(editor)
         tg.start_soon(bystander)
-    assert waited["edit"].is_error
-    text = waited["edit"].content[0].text
+    assert result["edit"].is_error
+    text = result["edit"].content[0].text
     assert "closest passage, at line 102" in text and "'o' is 'e'" in text, text  # the hint survives the budget
-    assert waited["list"] < 3.0, waited  # generous: it was the edit's full 10 s before
+    assert slowest[0] < 3.0, slowest  # generous: it was the edit's full 10 s before
 
 
 def test_a_growing_count_all_edit_is_refused_before_it_is_built():
@@ -80,8 +131,8 @@ def test_a_single_replacement_past_the_limit_is_refused_too():
         apply_edits("a = 1\n", [{"old": "1", "new": "2" * 200}], max_chars=100)
 
 
-async def test_edit_program_caps_old_and_new_in_its_schema(server, commented):
-    async with Client(server) as c:
+async def test_edit_program_caps_old_and_new_in_its_schema(http_url, commented):
+    async with Client(http_url) as c:
         r = await c.call_tool("edit_program", {"asset_id": commented, "edits": [{"old": "x" * 200_001, "new": ""}]})
     assert r.is_error and "old" in r.content[0].text and "200000" in r.content[0].text
 
@@ -140,10 +191,10 @@ async def test_a_backtracking_selector_on_a_deep_asset_returns(server, app):
 
 @pytest.mark.slow
 async def test_inspect_asset_builds_only_the_page_it_returns(server, app):
-    """600 parts at 24 levels: 14 400 nodes; limit=1 used to build (and anchor) every one."""
-    source = ("from adsl import *\nroot = Asset(label='deep')\nfor k in range(600):\n"
+    """1000 parts at 30 levels: 30 000 nodes; limit=1 used to build (and anchor) every one."""
+    source = ("from adsl import *\nroot = Asset(label='deep')\nfor k in range(1000):\n"
               "    node = Cube((0.01, 0.01, 0.01), center=(k * 0.02, 0, 0.005))\n"
-              "    for i in range(23):\n        outer = Asset(label='g')\n        outer.attach_part(f'g{i}', node)\n"
+              "    for i in range(29):\n        outer = Asset(label='g')\n        outer.attach_part(f'g{i}', node)\n"
               "        node = outer\n    root.attach_part(f'p{k}', node)\nscene = root\n")
     ex = app.run(source, name="wide-deep")
     assert ex.ok, ex.error
@@ -153,10 +204,10 @@ async def test_inspect_asset_builds_only_the_page_it_returns(server, app):
         started = time.process_time()
         first = await c.call_tool("inspect_asset", {"asset_id": asset, "limit": 1})
         spent = time.process_time() - started
-        tail = await c.call_tool("inspect_asset", {"asset_id": asset, "part": "p599/**", "offset": 23, "limit": 5})
+        tail = await c.call_tool("inspect_asset", {"asset_id": asset, "part": "p999/**", "offset": 29, "limit": 5})
     out = first.structured_content
-    assert out["nodes_truncated"] == 600 * 24 - 1 and out["next_offset"] == 1, out
+    assert out["nodes_truncated"] == 1000 * 30 - 1 and out["next_offset"] == 1, out
     assert [n["path"] for n in out["nodes"]] == ["p0"] and out["nodes"][0]["parts"] == 1
     leaf = tail.structured_content["nodes"]
-    assert [n["path"].count("/") for n in leaf] == [23] and leaf[0]["is_part"]
+    assert [n["path"].count("/") for n in leaf] == [29] and leaf[0]["is_part"]
     assert spent < 3.0, spent  # generous; building every node took ~10 s
