@@ -46,6 +46,9 @@ SIMPLER = ("simplify the scene: fewer parts, fewer triangles (fewer segments on 
 MAX_REPLY_JSON = 64 << 20  # a report or render meta; generous
 _START_TIMEOUT = 120.0
 _REMEMBERED = 8  # digests per worker tracked for routing
+# A call that finds every worker taken waits at most this long, then fails
+# with "busy" instead of queueing behind other sessions' 60 s steps.
+QUEUE_WAIT = float(os.environ.get("ADSL_MCP_POST_QUEUE_WAIT", "15"))
 
 
 class PostProcessFailed(UserError):
@@ -80,8 +83,11 @@ def pool_size() -> int | None:
 class PostPool:
     """A bounded set of post-processing worker processes (thread-safe)."""
 
-    def __init__(self, size: int | None = None, *, memory: int = 3 * GiB, budgets: dict | None = None):
+    def __init__(self, size: int | None = None, *, memory: int = 3 * GiB, budgets: dict | None = None,
+                 queue_wait: float = QUEUE_WAIT):
         self.size = max(1, int(size or min(os.cpu_count() or 1, 8)))
+        self.queue_wait = float(queue_wait)
+        self._others = 0  # calls other than default_checks holding a worker: they may not take the last one
         self.memory = int(memory)
         self.budgets = dict(BUDGETS, **(budgets or {}))
         self._idle: list[_Worker] = []
@@ -167,8 +173,12 @@ class PostPool:
         worker.proc.wait()
 
     # -- checkout --------------------------------------------------------------
-    def _acquire(self, digest: str | None, need: str) -> _Worker | None:
+    def _acquire(self, digest: str | None, need: str, op: str = "default_checks") -> _Worker | None:
         """An idle worker, or None when the caller should start a new one.
+
+        With more than one worker, calls other than the default checks leave
+        one free, so a run's checks never queue behind renders and exports.
+        Waiting past ``queue_wait`` raises :class:`PostProcessFailed` ("busy").
 
         Preferred: one warmed for ``need`` that holds ``digest``, then one
         warmed for it, then one holding the scene, then any (a render right
@@ -176,10 +186,24 @@ class PostPool:
         render-only worker for anything but a render. While
         no idle worker is warmed for ``need`` but one for it is starting,
         wait for that one rather than warm another from cold."""
+        deadline = time.monotonic() + self.queue_wait
+        reserved = op != "default_checks" and self.size > 1
+
+        def wait() -> None:
+            left = deadline - time.monotonic()
+            if left > 0:
+                self._cond.wait(left)  # the caller's loop looks again, and comes back here once time is up
+                return
+            raise PostProcessFailed(op, f"busy: every post-processing worker ({self.size}) has been in use "
+                                        f"by other calls for {self.queue_wait:g} s; retry in a moment")
+
         with self._cond:
             while True:
                 if self._closed:
                     raise RuntimeError("the post-processing pool is closed")
+                if reserved and self._others >= self.size - 1:
+                    wait()
+                    continue
                 alive = [w for w in self._idle if w.alive]
                 self._count -= len(self._idle) - len(alive)  # died while idle
                 self._idle = alive
@@ -188,14 +212,16 @@ class PostPool:
                 awaited = any(need in warm for warm in self._starting)
                 if pick is not None and (need in pick.warm or not awaited):
                     self._idle.remove(pick)
+                    self._others += reserved
                     return pick
-                if awaited:
+                if awaited:  # a worker is starting (imports): not "busy", however long it takes
                     self._cond.wait()
                     continue
                 if self._count < self.size:
                     self._count += 1
+                    self._others += reserved
                     return None
-                self._cond.wait()
+                wait()
 
     def _release(self, worker: _Worker | None) -> None:
         with self._cond:
@@ -219,8 +245,17 @@ class PostPool:
         Raises :class:`UserError` for what the caller can fix (the worker's
         own refusal) and :class:`PostProcessFailed` when the step was stopped.
         """
-        budget = self.budgets[op]
-        worker = self._acquire(digest, "gl" if op == "render" else "checks")
+        worker = self._acquire(digest, "gl" if op == "render" else "checks", op)
+        try:
+            return self._call(worker, op, digest, scene_path, scene_bytes, params)
+        finally:
+            if op != "default_checks" and self.size > 1:
+                with self._cond:
+                    self._others -= 1
+                    self._cond.notify_all()
+
+    def _call(self, worker: _Worker | None, op: str, digest: str, scene_path: Path | None, scene_bytes: bytes,
+              params: dict) -> object:
         if worker is None:
             try:
                 worker = self._spawn()
@@ -228,28 +263,13 @@ class PostPool:
                 self._release(None)
                 raise
         request = dict(params, op=op, digest=digest)
-        payload = scene_bytes
-        if digest in worker.recent:
-            payload = b""
-        elif scene_path is not None:
-            request["scene_path"] = str(scene_path)
-            payload = b""
-        started = time.monotonic()
-        self._busy.add(worker)
+        if scene_path is not None:
+            request["scene_path"] = str(scene_path)  # always: read only if the worker has dropped the scene
         try:
-            write_frame(worker.proc.stdin.fileno(), request, payload)
-            reply, _ = self._receive(worker, started + budget)
-        except TimeoutError:
-            self._replace(worker, f"it ran over its {budget:g} s budget")
-            raise PostProcessFailed(op, f"{STEP_NAMES[op]} did not finish within the {budget:g} s budget, so "
-                                    f"it was stopped; {SIMPLER}.") from None
-        except (EOFError, OSError, ValueError):
-            why = self._death(worker)
-            self._replace(worker, why)
-            if why == f"exited with status {OUT_OF_MEMORY_STATUS}":
-                raise PostProcessFailed(op, self._memory_message(op)) from None
-            raise PostProcessFailed(op, f"{STEP_NAMES[op]} failed: the worker process {why}; {SIMPLER}. "
-                                    "The server is unaffected.") from None
+            reply = self._exchange(worker, op, request, b"" if digest in worker.recent or scene_path else scene_bytes)
+            if reply.get("kind") == "missing":  # the worker evicted it by bytes since it was sent
+                worker.recent.pop(digest, None)
+                reply = self._exchange(worker, op, request, scene_bytes)
         finally:
             self._busy.discard(worker)
         if reply.get("ok"):
@@ -269,6 +289,28 @@ class PostPool:
             raise UserError(message)
         # A bug in a checker, renderer or exporter: an internal error, not the caller's to fix.
         raise RuntimeError(f"{STEP_NAMES[op]} failed inside the post-processing worker: {message}")
+
+    def _exchange(self, worker: _Worker, op: str, request: dict, payload: bytes) -> dict:
+        """Send one request and wait for its reply within the step's budget; a
+        worker that overruns it, dies or garbles its reply is replaced."""
+        budget = self.budgets[op]
+        started = time.monotonic()
+        self._busy.add(worker)
+        try:
+            write_frame(worker.proc.stdin.fileno(), request, payload)
+            reply, _ = self._receive(worker, started + budget)
+        except TimeoutError:
+            self._replace(worker, f"it ran over its {budget:g} s budget")
+            raise PostProcessFailed(op, f"{STEP_NAMES[op]} did not finish within the {budget:g} s budget, so "
+                                    f"it was stopped; {SIMPLER}.") from None
+        except (EOFError, OSError, ValueError):
+            why = self._death(worker)
+            self._replace(worker, why)
+            if why == f"exited with status {OUT_OF_MEMORY_STATUS}":
+                raise PostProcessFailed(op, self._memory_message(op)) from None
+            raise PostProcessFailed(op, f"{STEP_NAMES[op]} failed: the worker process {why}; {SIMPLER}. "
+                                    "The server is unaffected.") from None
+        return reply
 
     def _memory_message(self, op: str) -> str:
         return f"{STEP_NAMES[op]} ran out of memory (limit {self.memory >> 20} MiB per worker); {SIMPLER}."

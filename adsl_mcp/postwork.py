@@ -13,8 +13,10 @@ payload (scene bytes, or nothing). No pickle crosses.
 
 Requests: ``{"op", "digest", "scene_path"?, ...params}`` with the scene as
 the payload when it has no file yet. Replies: ``{"ok": true, "value": ...}``
-or ``{"ok": false, "kind": "user" | "memory" | "internal", "message"}``.
-Decoded scenes are kept per worker in an LRU bounded by bytes.
+or ``{"ok": false, "kind": "user" | "memory" | "internal" | "missing", "message"}``.
+Decoded scenes are kept per worker in an LRU bounded by bytes; a request that
+names a scene by digest alone which the worker has since dropped gets
+``missing``, and the pool sends the scene again.
 """
 
 from __future__ import annotations
@@ -77,6 +79,10 @@ class UserFacing(Exception):
     """A refusal the caller can fix (a bad selector, an empty scene): its text goes back as is."""
 
 
+class SceneMissing(Exception):
+    """The request named a scene by digest alone, and this worker no longer holds it."""
+
+
 class Worker:
     def __init__(self) -> None:
         self._scenes: OrderedDict[str, tuple[object, int]] = OrderedDict()
@@ -88,6 +94,8 @@ class Worker:
         if hit is not None:
             self._scenes.move_to_end(digest)
             return hit[0]
+        if not payload and not request.get("scene_path"):
+            raise SceneMissing(digest)  # evicted since the pool last sent it: the pool sends it again
         from adsl.scene import Scene
 
         data = payload or Path(request["scene_path"]).read_bytes()
@@ -268,6 +276,8 @@ def _serve(worker: Worker, kinds: tuple[str, ...], request_fd: int, reply_fd: in
             reply = {"ok": True, "value": value}
         except UserFacing as exc:
             reply = {"ok": False, "kind": "user", "message": str(exc)}
+        except SceneMissing:
+            reply = {"ok": False, "kind": "missing", "message": "scene not held"}
         except MemoryError:
             _out_of_memory(reply_fd)
         except Exception as exc:

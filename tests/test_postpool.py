@@ -147,3 +147,50 @@ def test_two_calls_run_at_once_on_two_workers(pool):
     for t in threads:
         t.join(120)
     assert len(results) == 2 and results[0] == results[1]
+
+
+@pytest.mark.slow
+def test_a_worker_that_dropped_a_scene_gets_it_again(monkeypatch, tmp_path):
+    """Another client's large scenes push the victim's out of the worker's byte-bounded
+    cache; the pool still believed the worker held it and sent neither bytes nor path."""
+    monkeypatch.setenv("ADSL_MCP_POST_CACHE_MB", "1")
+    victim_digest, victim = _bytes(_box())
+    path = tmp_path / "scene.adsl"
+    path.write_bytes(victim)
+    p = PostPool(1)
+    try:
+        p.call("default_checks", digest=victim_digest, scene_bytes=victim)
+        for n in (900, 901):  # over 1 MiB each: the worker keeps only the newest
+            digest, data = _bytes(_pile(n))
+            p.call("default_checks", digest=digest, scene_bytes=data)
+        assert p.call("default_checks", digest=victim_digest, scene_bytes=victim)["verdicts"]
+        for n in (902, 903):
+            digest, data = _bytes(_pile(n))
+            p.call("default_checks", digest=digest, scene_bytes=data)
+        assert p.call("default_checks", digest=victim_digest, scene_path=path)["verdicts"]
+    finally:
+        p.close()
+
+
+@pytest.mark.slow
+def test_a_call_that_finds_every_worker_busy_fails_fast_and_one_is_kept_for_the_default_checks():
+    """Two workers: a long check holds one, the other stays for the default checks,
+    and a second check waits at most queue_wait for it, then says "busy"."""
+    digest, data = _bytes(_pile(400))
+    box_digest, box = _bytes(_box())
+    p = PostPool(2, queue_wait=1.0, budgets={"check": 30.0})
+    slow = [{"kind": "not_overlapping", "a": "**", "b": "**"}]
+    try:
+        p.call("default_checks", digest=box_digest, scene_bytes=box)  # one worker up
+        holder = threading.Thread(target=lambda: p.call("check", digest=digest, scene_bytes=data,
+                                                        constraints=slow, defaults=True))
+        holder.start()
+        time.sleep(0.5)  # the long check holds a worker
+        started = time.monotonic()
+        with pytest.raises(PostProcessFailed, match="busy"):
+            p.call("check", digest=box_digest, scene_bytes=box, constraints=[], defaults=False)
+        assert time.monotonic() - started < 10  # not the holder's whole run
+        assert p.call("default_checks", digest=box_digest, scene_bytes=box)["verdicts"]  # the kept worker
+        holder.join()
+    finally:
+        p.close()
