@@ -79,8 +79,12 @@ def loads_bounded(raw: bytes | str, *, max_depth: int, what: str = "JSON") -> ob
 # -- field checks --------------------------------------------------------------
 
 
-def text(value: object, what: str, *, limit: int = MAX_LABEL, empty: bool = True) -> str:
-    """A string of at most ``limit`` characters."""
+_CONTROL = re.compile("[\x00-\x1f\x7f-\x9f\u2028\u2029]")  # C0, DEL, C1 and the Unicode line breaks
+
+
+def text(value: object, what: str, *, limit: int = MAX_LABEL, empty: bool = True, inert: bool = True) -> str:
+    """A string of at most ``limit`` characters; ``inert`` turns control characters into spaces
+    (a label printed in a terminal or written into a text format must not act there)."""
     if not isinstance(value, str):
         raise SceneRejected(f"{what} must be a string, got {type(value).__name__} {_short(value)}")
     if len(value) > limit:
@@ -89,7 +93,7 @@ def text(value: object, what: str, *, limit: int = MAX_LABEL, empty: bool = True
         )
     if not empty and not value:
         raise SceneRejected(f"{what} is empty")
-    return value
+    return _CONTROL.sub(" ", value) if inert else value
 
 
 def path(value: object, what: str) -> str:
@@ -100,7 +104,7 @@ def path(value: object, what: str) -> str:
             f"{what} {_short(value)} is {depth} levels deep; at most {MAX_PATH_DEPTH} are allowed "
             "(nest fewer sub-assets)"
         )
-    return text(value, what, limit=MAX_PATH)
+    return text(value, what, limit=MAX_PATH, inert=False)  # a key: changing it could merge two parts
 
 
 def number(value: object, what: str, *, low: float = -math.inf, high: float = math.inf) -> float:

@@ -15,6 +15,7 @@ import urllib.request
 from pathlib import Path
 
 import anyio
+import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
@@ -211,3 +212,32 @@ async def test_inspect_asset_builds_only_the_page_it_returns(server, app):
     leaf = tail.structured_content["nodes"]
     assert [n["path"].count("/") for n in leaf] == [29] and leaf[0]["is_part"]
     assert spent < 3.0, spent  # generous; building every node took ~10 s
+
+
+# -- text out of a run is inert ------------------------------------------------
+EVIL_LABEL = "chair\nmtllib /abs/evil.mtl\nv 9 9 9\nv 9 9 8\n\x1b]52;c;aGk=\x07"
+
+
+def _obj_vertices(path) -> np.ndarray:
+    rows = [line.split()[1:4] for line in path.read_text().splitlines() if line.startswith("v ")]
+    return np.array(rows, dtype=float)
+
+
+@pytest.mark.parametrize("decoded", [False, True], ids=["in-process", "decoded"])
+def test_a_label_cannot_inject_obj_statements(tmp_path, decoded):
+    from adsl import Asset, Cube
+    from adsl.evaluate import evaluate
+    from adsl.export import export_mesh
+    from adsl.scene import Scene
+
+    asset = Asset(label=EVIL_LABEL)
+    asset.attach_part("seat", Cube((1, 1, 0.1), center=(0, 0, 0.05)))
+    scene = evaluate(asset)
+    if decoded:  # what the server holds: the sandbox's bytes, decoded
+        scene = Scene.from_bytes(scene.to_bytes())
+        assert "\n" not in scene.label and "\x1b" not in scene.label and scene.label.startswith("chair ")
+    export_mesh(scene, tmp_path / "a.obj")
+    text = (tmp_path / "a.obj").read_text()
+    assert [line for line in text.splitlines() if line.startswith("mtllib")] == ["mtllib a.mtl"]
+    checked = np.unique(np.round(scene.parts[0].vertices, 6), axis=0)
+    assert np.array_equal(np.unique(np.round(_obj_vertices(tmp_path / "a.obj"), 6), axis=0), checked)

@@ -61,7 +61,8 @@ def export_mesh(obj, path) -> str:
 def obj_and_mtl(pieces: Sequence[Piece], mtl_filename: str, title: str = "") -> tuple[bytes, bytes]:
     """Wavefront OBJ text referencing ``mtl_filename``, and that MTL's text."""
     out = io.StringIO()
-    out.write(f"# {title or 'aDSL asset'}: written by adsl-mcp (Z-up, scene units)\n")
+    # One line whatever the label holds: a newline would start OBJ statements of its own.
+    out.write(f"# {' '.join((title or 'aDSL asset').split())}: written by adsl-mcp (Z-up, scene units)\n")
     out.write(f"mtllib {mtl_filename}\n")
     materials: dict[str, tuple] = {}
     offset = 1  # OBJ indices are 1-based and global across objects
