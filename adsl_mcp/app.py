@@ -289,9 +289,10 @@ class App:
             return self.post.call("default_checks", digest=digest, scene_bytes=scene_bytes, scene_path=scene_path)
         except PostProcessFailed as exc:
             return _unfinished_report(str(exc))
-        except Exception:  # a checker bug must not lose the program's result
-            log.exception("default checks crashed; storing the version without a report")
-            return None
+        except Exception as exc:  # a checker bug must not lose the program's result, nor pass it unchecked
+            log.exception("default checks crashed; storing the version with a failed report")
+            return _unfinished_report(f"the default checks failed ({type(exc).__name__}), so this version is "
+                                      "unchecked; the server's log has the details")
 
     def report(self, asset_id: str, version: int | None = None) -> dict:
         rec = self.ok_version(asset_id, version)

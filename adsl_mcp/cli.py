@@ -208,7 +208,7 @@ def _run_with(args: argparse.Namespace, post) -> int:
                 print(f"stdout:\n{ex.stdout}", file=sys.stderr)
             return EXIT_PROGRAM
         rid, ver = ex.record.asset_id, ex.record.version
-        report = ex.report
+        report = ex.report or {"passed": False, "verdicts": [], "summary": "default checks unavailable (see the log)"}
         if constraints is not None:
             progress.step(f"checking {len(constraints)} constraint(s)")
             report = app.check(rid, constraints, ver, defaults=True)

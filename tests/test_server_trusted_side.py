@@ -4,6 +4,7 @@ a selector cannot make matching exponential, and inspect_asset builds one page."
 
 from __future__ import annotations
 
+import json
 import os
 import socket
 import subprocess
@@ -241,3 +242,35 @@ def test_a_label_cannot_inject_obj_statements(tmp_path, decoded):
     assert [line for line in text.splitlines() if line.startswith("mtllib")] == ["mtllib a.mtl"]
     checked = np.unique(np.round(scene.parts[0].vertices, 6), axis=0)
     assert np.array_equal(np.unique(np.round(_obj_vertices(tmp_path / "a.obj"), 6), axis=0), checked)
+
+
+# -- fail closed ---------------------------------------------------------------
+HUGE = ("from adsl import *\nroot = Asset(label='huge')\nroot.attach_part('huge', Cube(1e300, center=(0, 0, 5e299)))\n"
+        "root.attach_part('small', Cube(1, center=(0, 0, 0.5)))\nscene = root\n")
+
+
+def test_a_default_check_that_raises_is_a_failed_verdict_naming_it(app):
+    ex = app.run(HUGE, name="huge")
+    assert ex.ok, ex.error
+    assert ex.report is not None and ex.report["passed"] is False
+    broken = [v for v in ex.report["verdicts"] if "could not be computed" in v["message"]]
+    assert broken and all(not v["passed"] and v["severity"] == "error" for v in broken)
+    assert broken[0]["kind"] in broken[0]["message"]  # it names the check
+
+
+@pytest.mark.slow
+def test_adsl_run_and_batch_fail_a_scene_whose_checks_raise(tmp_path):
+    program = tmp_path / "huge.py"
+    program.write_text(HUGE)
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    run = subprocess.run([sys.executable, "-m", "adsl_mcp.cli", "run", str(program), "--out", str(tmp_path / "out")],
+                         capture_output=True, text=True, env=env, timeout=300)
+    assert run.returncode == 3 and "Traceback" not in run.stderr, run.stderr  # EXIT_CHECKS
+    assert "checks: FAILED" in run.stdout
+    programs = tmp_path / "programs"
+    programs.mkdir()
+    (programs / "huge.py").write_text(HUGE)
+    subprocess.run([sys.executable, "-m", "adsl_mcp.cli", "batch", str(programs), "--out", str(tmp_path / "set"),
+                    "--mode", "run", "-q"], capture_output=True, text=True, env=env, timeout=300)
+    record = json.loads(next((tmp_path / "set").rglob("record.json")).read_text())
+    assert record["checks_failed"] >= 1, record

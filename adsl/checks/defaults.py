@@ -57,26 +57,47 @@ def _default_verdicts(geo: Geometry) -> list[Verdict]:
     out = [_not_empty(geo)]
     if geo.scene.is_empty:
         return out
-    out.append(_degenerate(geo))
-    overlaps = _overlaps(geo)  # first: under a budget, interpenetration matters most (and primes contacts)
-    out.append(_within_budget(geo, floating_verdict(_ctx(geo, "connected", "connected"), list(range(geo.n)),
-                                                    ground=True)))  # fmt: skip
-    out.extend(overlaps)
-    out.append(_on_floor(geo))
-    out.append(_near_floor(geo))
+
+    def run(kind: str, id: str, check, *args):
+        return _guarded(geo, kind, id, check, *args)
+
+    out.append(run("degenerate", "degenerate", _degenerate, geo))
+    # first: under a budget, interpenetration matters most (and primes contacts)
+    overlaps = run("not_overlapping", "overlaps", _overlaps, geo)
+    out.append(run("connected", "connected", lambda: _within_budget(geo, floating_verdict(
+        _ctx(geo, "connected", "connected"), list(range(geo.n)), ground=True))))
+    out.extend(overlaps if isinstance(overlaps, list) else [overlaps])
+    out.append(run("on_floor", "on_floor", _on_floor, geo))
+    out.append(run("near_floor", "near_floor", _near_floor, geo))
     for j in geo.scene.joints:
-        form = _joint_form(geo, j)
+        form = run("joint", f"joint:{j.name}", _joint_form, geo, j)
         out.append(form)
-        if (units := _degrees_for_radians(geo, j)) is not None:  # listed only when it fires
-            out.append(units)
-        attached = attached_verdict(_ctx(geo, "attached", f"attached:{j.name}"), j)
+        if (units := run("joint_units", f"units:{j.name}", _degrees_for_radians, geo, j)) is not None:
+            out.append(units)  # listed only when it fires
+        attached = run("attached", f"attached:{j.name}",
+                       lambda j=j: attached_verdict(_ctx(geo, "attached", f"attached:{j.name}"), j))
         out.append(attached)
         # A limit in degrees would make every pose below, and its advice, wrong too.
         if form.passed and units is None and j.joint_type != "fixed":
-            out.append(_motion_clearance(geo, j))
+            out.append(run("joint_clearance", f"clearance:{j.name}", _motion_clearance, geo, j))
             if attached.passed:
-                out.append(attached_verdict(_ctx(geo, "attached", f"detaches:{j.name}", "warning"), j, "limits"))
+                out.append(run("attached", f"detaches:{j.name}", lambda j=j: attached_verdict(
+                    _ctx(geo, "attached", f"detaches:{j.name}", "warning"), j, "limits")))
     return out
+
+
+def _guarded(geo: Geometry, kind: str, id: str, check, *args):
+    """``check(*args)``, or a failed error verdict naming the check when it raises: a
+    check that cannot decide must not leave the report without it (or without a report)."""
+    try:
+        return check(*args)
+    except MemoryError:
+        raise  # the worker answers "out of memory" and is replaced
+    except Exception as exc:
+        return _ctx(geo, kind, id).verdict(
+            False, f"the {kind} check could not be computed on this scene ({type(exc).__name__}: {exc}).",
+            hint="Look for parts of extreme size or position (e.g. a scale of 1e300) and bring them to "
+                 "the asset's scale; then re-run.")
 
 
 def _motion_clearance(geo: Geometry, j) -> Verdict:

@@ -74,6 +74,12 @@ def run_constraint(geo: Geometry, constraint) -> Verdict:
     except JointError as exc:
         return ctx.verdict(False, str(exc) + ".", expected="an existing joint",
                            hint="Name the joint as created (joint_name= or the child part's name).")  # fmt: skip
+    except MemoryError:
+        raise
+    except (ArithmeticError, ValueError) as exc:  # numbers the checker cannot handle (1e300, overflow): no pass
+        return ctx.verdict(False, f"the {constraint.kind} check could not be computed on this scene "
+                           f"({type(exc).__name__}: {exc}).", hint="Look for parts of extreme size or position "
+                           "(e.g. a scale of 1e300) and bring them to the asset's scale; then re-run.")
 
 
 def _matches(geo: Geometry, selector: str) -> bool:

@@ -173,7 +173,11 @@ def _fail(record: dict, error_type: str, message: str) -> None:
 
 
 def _count_checks(record: dict, report: dict | None) -> None:
-    for v in (report or {}).get("verdicts", []):
+    if not report:  # no report is not a pass: nothing was checked
+        record["checks_failed"] += 1
+        _fail(record, "ChecksUnavailable", "the default checks produced no report, so the item is unchecked")
+        return
+    for v in report.get("verdicts", []):
         if v.get("passed"):
             record["checks_passed"] += 1
         elif v.get("severity", "error") == "warning":
