@@ -25,7 +25,7 @@ import os
 import re
 from pathlib import Path
 
-from adsl.user_cache import cache_dir
+from adsl.user_cache import private_dir, write_private
 
 __all__ = ["shader_dir"]
 
@@ -51,22 +51,35 @@ def shader_dir(stock: str) -> str | None:
     if count != 1 or "texture2DShadowLerp(" not in source:
         log.debug("pyrender's mesh.frag has no PCF function as expected; stock shaders")
         return None
-    root = cache_dir("shaders")
-    if root is None:  # ADSL_CACHE_DIR=off: nothing on disk, so pyrender's own files
+    name = hashlib.sha256(f"{stock}\n{variant}".encode()).hexdigest()[:16]
+    folder = private_dir("shaders", name)  # None: off, or not safely ours (pyrender's own files then)
+    if folder is None:
         return None
-    folder = root / hashlib.sha256(f"{stock}\n{variant}".encode()).hexdigest()[:16]
     try:
-        if not (folder / "mesh.frag").exists():
-            folder.mkdir(parents=True, exist_ok=True)
-            for name in os.listdir(stock):
-                link = folder / name
-                if name != "mesh.frag" and not link.exists():
-                    link.symlink_to(Path(stock, name))
-            tmp = folder / f".mesh.frag.{os.getpid()}"
-            tmp.write_text(variant)
-            os.replace(tmp, folder / "mesh.frag")  # last: its presence says the folder is complete
+        _complete(folder, stock, variant)
     except OSError as exc:
         log.debug("cannot write the shader variant in %s (%s); stock shaders", folder, exc)
         return None
     _made[stock] = str(folder)
     return _made[stock]
+
+
+def _complete(folder: Path, stock: str, variant: str) -> None:
+    """Make ``folder`` hold links to ``stock``'s shaders and ``variant`` as mesh.frag,
+    checking what is there first: a file edited or a link turned elsewhere since is
+    replaced, so a render never compiles a shader other than these."""
+    for name in os.listdir(stock):
+        if name == "mesh.frag":
+            continue
+        link, target = folder / name, os.path.join(stock, name)
+        if not (link.is_symlink() and os.readlink(link) == target):
+            tmp = folder / f".{name}.{os.urandom(6).hex()}"
+            tmp.symlink_to(target)
+            os.replace(tmp, link)
+    frag = folder / "mesh.frag"
+    try:
+        if not frag.is_symlink() and frag.read_text() == variant:
+            return
+    except (OSError, UnicodeDecodeError):
+        pass
+    write_private(frag, variant.encode())
