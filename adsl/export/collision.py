@@ -252,11 +252,11 @@ def convex_pieces(vertices: np.ndarray, faces: np.ndarray) -> list[tuple[np.ndar
     hulls = _CACHE.get(key)
     if hulls is None:
         stored = _stored_key(key)
-        hulls = hull_store.load(stored)
+        hulls = hull_store.load(stored, geometry=key, extent=local.max(axis=0))
         if hulls is None:
             hulls, complete = _decompose(local, faces)
             if complete:  # a timed-out fallback is not kept: another run may have the time
-                hull_store.store(stored, hulls)
+                hull_store.store(stored, hulls, geometry=key)
         _CACHE[key] = hulls
         while len(_CACHE) > _CACHE_SIZE:
             _CACHE.popitem(last=False)
