@@ -218,7 +218,7 @@ def decode_scene(data: bytes, types, *, max_parts: int | None = None, max_triang
         name, where, parent = row
         links.append(Link(
             text(name, f"links[{k}].name", empty=False), path(where, f"links[{k}].path"),
-            None if parent is None else text(parent, f"links[{k}].parent_joint", limit=MAX_PATH),
+            None if parent is None else text(parent, f"links[{k}].parent_joint", limit=MAX_PATH, inert=False),
         ))  # fmt: skip
     link_names = {link.name for link in links}
     joints = []

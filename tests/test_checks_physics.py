@@ -108,3 +108,16 @@ def test_bad_physics_constraints_are_named(cabinet):
     assert invalid.kind == "invalid" and "part" in invalid.message
     assert not missing.passed and "drawer" in missing.message
     assert negative.kind == "invalid" and "max_tilt_deg" in negative.message
+
+
+def test_a_jammed_door_with_nan_limits_does_not_pass():
+    """NaN limits made every |q - target| > tol comparison false: a jammed door passed."""
+    import dataclasses
+    import math
+
+    scene = _wrong_hinge_cabinet()
+    forged = dataclasses.replace(scene, joints=tuple(
+        dataclasses.replace(j, limit=(math.nan, math.nan)) if j.name == "door_left" else j for j in scene.joints))
+    verdict = _verdict(forged, {"kind": "sim_joint", "name": "door_left"})
+    assert not verdict.passed, verdict.message
+    assert "limit" in verdict.message

@@ -220,6 +220,9 @@ def _drive(ctx: Context, sim: _Sim, j) -> Verdict:
     act = m.actuator(m.joint(jid).name).id
     adr = m.jnt_qposadr[jid]
     lo, hi = j.limit if j.limit is not None else (0.0, 2 * math.pi)
+    if not (math.isfinite(lo) and math.isfinite(hi)):  # NaN compares false: every target would "pass"
+        return ctx.verdict(False, f"joint {label!r} has a limit of ({lo}, {hi}), which cannot be driven.",
+                           expected="finite limits", hint="Give the joint finite limits (lower < upper).")
     unit = 1.0 if j.joint_type != "prismatic" else sim.scale
     lo_m, hi_m = lo * unit, hi * unit
     tol = max(0.035 if j.joint_type != "prismatic" else 0.002, 0.03 * (hi_m - lo_m))
