@@ -114,3 +114,24 @@ def test_written_memory_never_becomes_executable(sandbox):
 def test_the_startup_probe_lists_the_new_layers(sandbox):
     layers = sandbox.layers
     assert "ipcns" in layers or "bubblewrap" in layers, layers
+
+
+def test_no_signal_reaches_another_process_of_the_same_uid(sandbox, victim):
+    """seccomp keeps kill/tgkill/tkill/rt_sigqueueinfo to the child's own pid and refuses
+    pidfd_send_signal, so this holds even where Landlock cannot scope signals (ABI < 6)."""
+    src = CTYPES + (
+        "def tryit(name, f):\n    try:\n        r = f()\n        print(name, 'sent' if r in (None, 0) else f'ret {r}')\n"
+        "    except OSError as e:\n        print(name, 'refused', e.errno)\n"
+        f"tryit('kill', lambda: os.kill({victim}, 15))\n"
+        "tryit('kill_all', lambda: os.kill(-1, 15))\n"
+        f"print('tgkill', libc.syscall(234, {victim}, {victim}, 15))\n"
+        f"print('tkill', libc.syscall(200, {victim}, 15))\n"
+        f"print('sigqueue', libc.syscall(129, {victim}, 15, 0))\n"
+        f"print('pidfd_open', libc.syscall(434, {victim}, 0))\n"
+        f"print('pidfd_send', libc.syscall(424, 3, 15, 0, 0))\n"
+    )
+    r = attack(sandbox, src)
+    assert "sent" not in r.stdout, r.stdout
+    os.kill(victim, 0)  # still there
+    with open(f"/proc/{victim}/stat") as fh:
+        assert fh.read().split()[2] != "Z"
