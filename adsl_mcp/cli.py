@@ -251,6 +251,9 @@ def console() -> None:
     is written and closed and the workers are stopped, so the interpreter's
     teardown (0.05-0.1 s of module clean-up) would add nothing but time."""
     argv = sys.argv[1:]
+    from adsl_mcp.terminal import InertStream
+
+    sys.stdout, sys.stderr = InertStream(sys.stdout), InertStream(sys.stderr)  # a run's text cannot steer the terminal
     try:
         code = main(argv)
         sys.stdout.flush()

@@ -333,3 +333,23 @@ def test_a_planted_link_or_edited_shader_in_the_cache_is_replaced(tmp_path, monk
     _variant_folder(tmp_path / "cache")
     assert (folder / "mesh.frag").read_text() == expected
     shaders._made.clear()
+
+
+def test_the_cli_prints_a_runs_text_inert(tmp_path):
+    """OSC 52 (clipboard), a title and cursor moves, from the program's output, its
+    exception text and its part names, reach the terminal as visible text."""
+    bad = "\x1b]52;c;aGVsbG8=\x07\x1b]0;owned\x07\x1b[2J\x9b31m"
+    program = tmp_path / "noisy.py"
+    program.write_text("from adsl import *\n"
+                       f"print({bad!r})\nroot = Asset(label={bad!r})\n"
+                       f"root.attach_part('a', Cube(1, center=(0, 0, 0.5)))\n"
+                       f"root.attach_part('b', Cube(1, center=(5, 0, 3)))\nscene = root\n")
+    failing = tmp_path / "failing.py"
+    failing.write_text(f"from adsl import *\nraise ValueError({bad!r})\n")
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    for path in (program, failing):
+        r = subprocess.run([sys.executable, "-m", "adsl_mcp.cli", "run", str(path), "--out", str(tmp_path / path.stem)],
+                           capture_output=True, env=env, timeout=300)
+        out = r.stdout + r.stderr
+        assert b"\x1b" not in out and b"\x07" not in out and "\x9b".encode() not in out, out
+    assert b"\\x1b]52;c;" in out, out  # the exception text still shown, as text
