@@ -22,6 +22,7 @@ from pydantic import ValidationError
 from adsl_mcp import __version__
 from adsl_mcp.app import App
 from adsl_mcp.config import LIMIT_FLAGS, ServerConfig, add_limit_arguments, limits_from_args
+from adsl_mcp.http_limits import add_http_arguments, http_limits_from_args, serve
 
 __all__ = ["build_server", "main", "INSTRUCTIONS", "TOOL_NAMES"]
 
@@ -148,6 +149,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--stateless", action="store_true",
                    help="HTTP without sessions (any worker serves any request; no server-to-client requests)")
     add_limit_arguments(p)
+    add_http_arguments(p)
     p.add_argument("--workers", type=_workers, default=None,
                    help="programs run at the same time, 1 to 256 (default: one per CPU)")
     p.add_argument("--unsafe-no-sandbox", action="store_true",
@@ -251,8 +253,8 @@ def main(argv: list[str] | None = None) -> None:
         else:
             print(f"adsl-mcp: serving http://{args.host}:{args.port}{args.path} "
                   f"(workspace {server.adsl_app.store.root})", file=sys.stderr, flush=True)
-            server.run("streamable-http", host=args.host, port=args.port, streamable_http_path=args.path,
-                       stateless_http=args.stateless, transport_security=_transport_security(args))
+            serve(server, http_limits_from_args(args), host=args.host, port=args.port, path=args.path,
+                  stateless=args.stateless, transport_security=_transport_security(args))
     except KeyboardInterrupt:
         pass
     finally:

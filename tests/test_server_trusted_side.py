@@ -353,3 +353,71 @@ def test_the_cli_prints_a_runs_text_inert(tmp_path):
         out = r.stdout + r.stderr
         assert b"\x1b" not in out and b"\x07" not in out and "\x9b".encode() not in out, out
     assert b"\\x1b]52;c;" in out, out  # the exception text still shown, as text
+
+
+# -- HTTP limits -------------------------------------------------------------------
+def _initialize(url: str) -> int:
+    """One raw initialize POST (no client that would close the session again); its status."""
+    body = json.dumps({"jsonrpc": "2.0", "id": 1, "method": "initialize", "params": {
+        "protocolVersion": "2025-06-18", "capabilities": {}, "clientInfo": {"name": "probe", "version": "0"}}})
+    request = urllib.request.Request(url, body.encode(), {"Content-Type": "application/json",
+                                                          "Accept": "application/json, text/event-stream"})
+    try:
+        with urllib.request.urlopen(request, timeout=20) as r:
+            return r.status
+    except urllib.error.HTTPError as exc:
+        return exc.code
+
+
+@pytest.mark.slow
+def test_half_open_connections_are_closed_and_new_clients_get_in(tmp_path):
+    """1 100 connections that send nothing, against a server with the usual 1 024 descriptors:
+    uvicorn waited for their headers forever, so no later client was ever served."""
+    import resource
+
+    soft, hard = resource.getrlimit(resource.RLIMIT_NOFILE)
+    resource.setrlimit(resource.RLIMIT_NOFILE, (min(1024, hard), hard))  # inherited by the server
+    try:
+        proc, url = _start_http(tmp_path)
+    finally:
+        resource.setrlimit(resource.RLIMIT_NOFILE, (max(soft, min(hard, 4096)), hard))
+    port = int(url.rsplit(":", 1)[1].split("/")[0])
+    idle = []
+    try:
+        for _ in range(1100):
+            s = socket.socket()
+            s.settimeout(5)
+            try:
+                s.connect(("127.0.0.1", port))
+            except OSError:
+                s.close()
+                break
+            idle.append(s)
+        assert len(idle) > 1024
+        deadline = time.monotonic() + 60
+        status = None
+        while time.monotonic() < deadline and status != 200:
+            try:
+                status = _initialize(url)
+            except OSError:
+                time.sleep(1)
+        assert status == 200
+    finally:
+        for s in idle:
+            s.close()
+        proc.terminate()
+        proc.wait(20)
+        resource.setrlimit(resource.RLIMIT_NOFILE, (soft, hard))
+
+
+@pytest.mark.slow
+def test_the_session_cap_and_idle_expiry_are_settings(tmp_path):
+    proc, url = _start_http(tmp_path, "--max-sessions", "3", "--session-idle-timeout", "2")
+    try:
+        assert [_initialize(url) for _ in range(3)] == [200, 200, 200]
+        assert _initialize(url) == 503  # the cap, with the three still open
+        time.sleep(3.5)  # they expire
+        assert _initialize(url) == 200
+    finally:
+        proc.terminate()
+        proc.wait(20)
