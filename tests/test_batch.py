@@ -309,3 +309,25 @@ def test_readme_batch_commands_use_real_flags():
     for command in commands:
         args = parser().parse_args(shlex.split(command)[2:])  # argparse exits (fails the test) on a bad flag
         assert args.out is not None
+
+
+def test_input_lines_cannot_name_files_outside_their_folder(tmp_path):
+    """A dataset is made to be shared: a line naming /etc/... or ../.. copied that file into it."""
+    secret = tmp_path / "secret.txt"
+    secret.write_text("from adsl import *\n# private\nscene = Cube(1)\n")
+    (tmp_path / "in").mkdir()
+    (tmp_path / "in" / "ok.py").write_text("from adsl import *\nscene = Cube(1)\n")
+    lines = tmp_path / "in" / "items.jsonl"
+    for name in (str(secret), "../secret.txt"):
+        lines.write_text(json.dumps({"id": "a", "path": name}) + "\n")
+        with pytest.raises(BatchInputError, match="outside the input file's folder"):
+            load_items(lines, "run")
+        assert "# private" in load_items(lines, "run", outside_paths=True)[0].source
+    lines.write_text(json.dumps({"id": "a", "request": "a chair", "image": "../secret.txt"}) + "\n")
+    with pytest.raises(BatchInputError, match="image '../secret.txt' is outside"):
+        load_items(lines, "create")
+    lines.write_text(json.dumps({"id": "a", "path": "ok.py"}) + "\n")
+    assert load_items(lines, "run")[0].source.startswith("from adsl")
+    lines.write_text("[" * 100_000 + "]" * 100_000 + "\n")
+    with pytest.raises(BatchInputError):
+        load_items(lines, "run")

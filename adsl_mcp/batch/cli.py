@@ -68,6 +68,8 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--render", action="store_true", help="write each item's 8-view composite views.png")
     p.add_argument("--size", type=_positive, default=256, help="pixels per view with --render (default 256)")
     p.add_argument("--max-rounds", type=_positive, default=4, help="agent rounds per prompt (create; default 4)")
+    p.add_argument("--outside-paths", action="store_true",
+                   help="let input lines name programs and images outside the input file's folder")
     p.add_argument("--resume", action="store_true", help="keep finished items, redo partial ones, do the rest")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress display; only the final summary")
     add_limit_arguments(p)
@@ -92,7 +94,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.address and args.engine != "ray":
         return _usage("--address is the Ray cluster's address: it needs --engine ray")
     try:
-        items = load_items(args.input, args.mode)
+        items = load_items(args.input, args.mode, outside_paths=args.outside_paths)
     except BatchInputError as exc:
         return _usage(str(exc))
     llm_env = {k: v for k, v in os.environ.items() if k.startswith(("ADSL_LLM_", "OPENAI_", "ANTHROPIC_"))}

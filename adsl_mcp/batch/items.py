@@ -39,8 +39,12 @@ class Item(BaseModel):
     path: str | None = None  # run: where the program came from (informational)
 
 
-def load_items(source: Path, mode: Mode) -> list[Item]:
+def load_items(source: Path, mode: Mode, *, outside_paths: bool = False) -> list[Item]:
     """The items of ``source`` for ``mode``, in input order.
+
+    A line's ``path`` or ``image`` must lie in the input file's folder (after
+    links), unless ``outside_paths``: a dataset is made to be shared, and a line
+    naming ``/etc/...`` or ``../..`` would copy that file into it.
 
     Raises:
         BatchInputError: unreadable input, a bad line, a duplicate id, or nothing to do.
@@ -50,7 +54,7 @@ def load_items(source: Path, mode: Mode) -> list[Item]:
         items = [Item(id=_folder_id(p), source=p.read_text("utf-8"), path=str(p))
                  for p in sorted(source.glob("*.py")) if not p.name.startswith("_")]
     elif source.is_file():
-        items = list(_jsonl_items(source, mode))
+        items = list(_jsonl_items(source, mode, outside_paths))
     else:
         raise BatchInputError(f"INPUT {str(source)!r} does not exist; give a JSONL file"
                               + (" or a folder of .py programs" if mode == "run" else " of prompts"))
@@ -70,7 +74,7 @@ def _folder_id(path: Path) -> str:
     return stem[:100]
 
 
-def _jsonl_items(path: Path, mode: Mode):
+def _jsonl_items(path: Path, mode: Mode, outside_paths: bool = False):
     try:
         lines = path.read_text("utf-8").splitlines()
     except (OSError, UnicodeDecodeError) as exc:
@@ -83,12 +87,25 @@ def _jsonl_items(path: Path, mode: Mode):
             data = json.loads(line)
         except json.JSONDecodeError as exc:
             raise BatchInputError(f"{where}: not JSON ({exc.msg} at column {exc.colno})") from None
+        except RecursionError:
+            raise BatchInputError(f"{where}: the JSON is nested too deeply; an item is one flat object") from None
         if not isinstance(data, dict):
             raise BatchInputError(f"{where}: each line must be a JSON object, got {type(data).__name__}")
-        yield _item(data, mode, where, path.parent)
+        yield _item(data, mode, where, path.parent, outside_paths)
 
 
-def _item(data: dict, mode: Mode, where: str, base: Path) -> Item:
+def _inside(base: Path, name: object, where: str, what: str, outside_paths: bool) -> Path:
+    """``name`` (relative to ``base``, or absolute) as a path, refused outside ``base`` unless allowed."""
+    if not isinstance(name, str):
+        raise BatchInputError(f"{where}: {what} must be a string path, got {type(name).__name__}")
+    path = Path(name) if Path(name).is_absolute() else base / name
+    if not outside_paths and not path.resolve().is_relative_to(base.resolve()):
+        raise BatchInputError(f"{where}: {what} {name!r} is outside the input file's folder {str(base)!r}; "
+                              "move it there, or pass --outside-paths to read it anyway")
+    return path
+
+
+def _item(data: dict, mode: Mode, where: str, base: Path, outside_paths: bool = False) -> Item:
     if not _ID.match(str(data.get("id", ""))):
         raise BatchInputError(f"{where}: id {data.get('id')!r} must be 1-100 characters of letters, digits, "
                               "'.', '_' or '-', starting with a letter or digit")
@@ -96,11 +113,11 @@ def _item(data: dict, mode: Mode, where: str, base: Path) -> Item:
         if "request" not in data:
             raise BatchInputError(f"{where}: a create item needs \"request\" (the object to build)")
         image = data.get("image")
-        if isinstance(image, str) and not image.startswith("data:") and not Path(image).is_absolute():
-            data = {**data, "image": str(base / image)}
+        if isinstance(image, str) and not image.startswith("data:"):
+            data = {**data, "image": str(_inside(base, image, where, "image", outside_paths))}
     else:
         if "source" not in data and "path" in data:
-            program = Path(data["path"]) if Path(data["path"]).is_absolute() else base / data["path"]
+            program = _inside(base, data["path"], where, "path", outside_paths)
             try:
                 data = {**data, "source": program.read_text("utf-8")}
             except OSError as exc:
