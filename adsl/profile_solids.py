@@ -254,6 +254,9 @@ def _scale2(value: Any, func: str) -> tuple[float, float]:
     return s
 
 
+MAX_TWIST = 36_000.0  # degrees: 100 turns; far more would need more divisions than the kernel counts
+
+
 def extrude(profile: Any, height: float, *, scale_top: Any = 1.0, twist: float = 0.0,
             center: Any = (0, 0, 0), axis: Any = "z", wall: float | None = None,
             color: Any = (1, 1, 1), alpha: float | None = None,
@@ -281,6 +284,9 @@ def extrude(profile: Any, height: float, *, scale_top: Any = 1.0, twist: float =
     h = positive(height, "height", f)
     st = _scale2(scale_top, f)
     tw = finite(twist, "twist", f)
+    if abs(tw) > MAX_TWIST:
+        raise DslArgumentError(f"{f}: twist must be within +-{MAX_TWIST:g} degrees ({MAX_TWIST / 360:g} turns), "
+                               f"got {tw:g}")
     prof = as_profile(profile, f) if wall is None else _wall_profile(profile, wall, f, axis_closes=False)
     lo, hi = prof.bounds
     reach = float(np.abs(np.stack([lo, hi])).max())

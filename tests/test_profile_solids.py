@@ -285,3 +285,12 @@ def test_loft_between_a_disk_and_a_concave_star_is_a_closed_solid():
         part = evaluate(shape).parts[0]
         assert closed_edges(part.vertices, part.faces)
         assert 0 < manifold_from_mesh(part.vertices, part.faces).volume() < math.pi * 0.01 * 0.3
+
+
+def test_an_absurd_twist_is_a_dsl_error_naming_it():
+    """twist=1e308 asked the kernel for more divisions than an int holds: a bare TypeError."""
+    from adsl.errors import DslArgumentError
+
+    with pytest.raises(DslArgumentError, match=r"extrude: twist must be within \+-36000 degrees"):
+        extrude(Rectangle(1), 2, twist=1e308)
+    assert volume(extrude(Rectangle(1), 2, twist=-3600)) == pytest.approx(2.0, rel=0.05)  # ten turns still build
