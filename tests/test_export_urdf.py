@@ -340,3 +340,17 @@ def test_odd_file_names_and_bad_rates(tmp_path):
     bad = replace(scene, joints=(replace(scene.joints[0], effort=-3.0),))
     with pytest.raises(ValueError, match="joint 'lid' has effort -3.0"):
         export_urdf(bad, tmp_path / "bad.urdf")
+
+
+def test_a_250_character_link_name_still_exports(tmp_path):
+    """The link's mesh file was named after it in full: past 255 bytes, an OSError traceback."""
+    long = "l" * 250
+    base = scenes.laptop()
+    parts = tuple(replace(p, link=long) if p.link == "lid" else p for p in base.parts)
+    links = tuple(replace(link, name=long) if link.name == "lid" else link for link in base.links)
+    joints = tuple(replace(j, child=long) for j in base.joints)
+    scene = replace(base, parts=parts, links=links, joints=joints)
+    out = export_urdf(scene, tmp_path / "bundle" / "robot.urdf")
+    names = [p.name for p in (tmp_path / "bundle").rglob("*") if p.is_file()]
+    assert max(len(n) for n in names) < 200 and str(out).endswith("robot.urdf")
+    lint_urdf(tmp_path / "bundle" / "robot.urdf")

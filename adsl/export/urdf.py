@@ -175,12 +175,15 @@ def sanitize(name: str) -> str:
     return re.sub(r"[^A-Za-z0-9_-]", "_", name).strip("_")
 
 
+MAX_NAME = 120  # characters of a link or joint name: <link>_hull_<i>.stl stays far below 255 bytes
+
+
 class _Names:
     def __init__(self):
         self.used: set[str] = set()
 
     def take(self, raw: str, fallback: str) -> str:
-        base = sanitize(raw) or fallback
+        base = (sanitize(raw) or fallback)[:MAX_NAME]
         name, i = base, 1
         while name in self.used:
             name, i = f"{base}_{i}", i + 1
