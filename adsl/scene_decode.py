@@ -36,6 +36,7 @@ __all__ = [
     "loads_bounded",
 ]
 
+SPARE_VERTICES = 64  # vertices a part may hold beyond three per triangle
 MAX_LABEL = 256  # characters in a label, a link or joint name, a kind, a unit
 MAX_PATH = 1024  # characters in a node path ...
 MAX_PATH_DEPTH = 48  # ... and "/"-separated levels
@@ -154,6 +155,9 @@ def mesh_arrays(z: zipfile.ZipFile, i: int, where: str) -> tuple[np.ndarray, np.
     if len(fraw) % (3 * width):
         raise SceneRejected(f"{where}: face data is {len(fraw)} bytes, not a whole number of triangles")
     faces = np.frombuffer(fraw, dtype=f"<i{width}").reshape(-1, 3)
+    if len(vertices) > 3 * len(faces) + SPARE_VERTICES:  # no face uses them: bytes for the server to hold
+        raise SceneRejected(f"{where} has {len(vertices)} vertices for {len(faces)} triangles; a mesh needs at "
+                            "most three per triangle")
     if not np.isfinite(vertices).all():
         raise SceneRejected(f"{where} has NaN or infinite vertex coordinates; give every size a finite value")
     if len(faces):

@@ -421,3 +421,23 @@ def test_the_session_cap_and_idle_expiry_are_settings(tmp_path):
     finally:
         proc.terminate()
         proc.wait(20)
+
+
+def test_the_decoder_bounds_vertices_by_faces():
+    """A part of one triangle and a million unreferenced vertices is refused, not held."""
+    import dataclasses
+
+    from adsl import Asset, Cube
+    from adsl.evaluate import evaluate
+    from adsl.scene import Scene
+    from adsl.scene_decode import SceneRejected
+
+    asset = Asset(label="a")
+    asset.attach_part("a", Cube(1))
+    scene = evaluate(asset)
+    part = scene.parts[0]
+    bloated = dataclasses.replace(part, vertices=np.vstack([part.vertices, np.zeros((1_000_000, 3))]))
+    data = dataclasses.replace(scene, parts=(bloated,)).to_bytes()
+    with pytest.raises(SceneRejected, match="1000008 vertices for 12 triangles"):
+        Scene.from_bytes(data)
+    assert Scene.from_bytes(scene.to_bytes()).parts[0].vertices.shape == part.vertices.shape
