@@ -212,7 +212,7 @@ async def test_inspect_asset_builds_only_the_page_it_returns(server, app):
     assert [n["path"] for n in out["nodes"]] == ["p0"] and out["nodes"][0]["parts"] == 1
     leaf = tail.structured_content["nodes"]
     assert [n["path"].count("/") for n in leaf] == [29] and leaf[0]["is_part"]
-    assert spent < 3.0, spent  # generous; building every node took ~10 s
+    assert spent < 2.0, spent  # generous: 0.15 s here; building every node took 4.9 s
 
 
 # -- text out of a run is inert ------------------------------------------------
