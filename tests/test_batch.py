@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 import os
 import re
+import shutil
 import signal
 import subprocess
 import sys
@@ -331,3 +332,25 @@ def test_input_lines_cannot_name_files_outside_their_folder(tmp_path):
     lines.write_text("[" * 100_000 + "]" * 100_000 + "\n")
     with pytest.raises(BatchInputError):
         load_items(lines, "run")
+
+
+def test_resume_redoes_items_whose_record_is_forged_or_a_link(tmp_path):
+    """--resume over a record of the wrong types or a planted link ended in a traceback."""
+    (tmp_path / "in").mkdir()
+    for name in ("a", "b"):
+        (tmp_path / "in" / f"{name}.py").write_text("from adsl import *\nscene = Cube(1, center=(0, 0, 0.5))\n")
+    out = tmp_path / "ds"
+    items = load_items(tmp_path / "in", "run")
+    run_batch(Job(mode="run", out=str(out)), items, LocalEngine(1))
+    (out / "items" / "a" / "record.json").write_text(json.dumps({"id": "a", "status": "ok", "checks_failed": "x"}))
+    outside = tmp_path / "elsewhere"
+    outside.mkdir()
+    (outside / "keep.txt").write_text("keep")
+    shutil.rmtree(out / "items" / "b")
+    (out / "items" / "b").symlink_to(outside)
+    result = run_batch(Job(mode="run", out=str(out)), items, LocalEngine(1), resume=True)
+    assert result.skipped == 0 and not result.interrupted
+    assert (outside / "keep.txt").read_text() == "keep"  # the link was replaced, not followed
+    assert not (out / "items" / "b").is_symlink()
+    for name in ("a", "b"):
+        assert json.loads((out / "items" / name / "record.json").read_text())["status"] == "ok"

@@ -56,12 +56,24 @@ def item_dir(out: str | Path, item_id: str) -> Path:
     return Path(out) / ITEMS_DIR / item_id
 
 
+_COUNTS = ("checks_passed", "checks_failed", "warnings", "model_calls", "tokens_in", "tokens_out")
+
+
 def read_record(out: str | Path, item_id: str) -> dict | None:
-    """The finished item's record, or None when it has not finished (or its record is damaged)."""
+    """The finished item's record, or None when it has not finished, or its record is damaged,
+    of the wrong shape or reached through a link (then the item is done again)."""
+    folder = item_dir(out, item_id)
+    path = folder / RECORD_FILE
     try:
-        return json.loads((item_dir(out, item_id) / RECORD_FILE).read_text("utf-8"))
-    except (OSError, ValueError):
+        if folder.is_symlink() or path.is_symlink():
+            return None
+        record = json.loads(path.read_text("utf-8"))
+    except (OSError, ValueError, RecursionError):
         return None
+    if not (isinstance(record, dict) and record.get("id") == item_id and isinstance(record.get("status"), str)
+            and all(type(record.get(k, 0)) is int for k in _COUNTS)):
+        return None
+    return record
 
 
 _APP: Any = None
@@ -151,7 +163,9 @@ def unpack_item(out: str | Path, item_id: str, packed: bytes) -> None:
 
 
 def _finish(partial: Path, final: Path) -> None:
-    if final.exists():  # a forced re-run replaces the old folder
+    if final.is_symlink():  # planted: replace the link, never what it points at
+        final.unlink()
+    elif final.exists():  # a forced re-run replaces the old folder
         shutil.rmtree(final)
     os.replace(partial, final)
 
