@@ -36,6 +36,7 @@ __all__ = [
     "loads_bounded",
 ]
 
+SPARE_VERTICES = 64  # vertices a part may hold beyond three per triangle
 MAX_LABEL = 256  # characters in a label, a link or joint name, a kind, a unit
 MAX_PATH = 1024  # characters in a node path ...
 MAX_PATH_DEPTH = 48  # ... and "/"-separated levels
@@ -79,8 +80,12 @@ def loads_bounded(raw: bytes | str, *, max_depth: int, what: str = "JSON") -> ob
 # -- field checks --------------------------------------------------------------
 
 
-def text(value: object, what: str, *, limit: int = MAX_LABEL, empty: bool = True) -> str:
-    """A string of at most ``limit`` characters."""
+_CONTROL = re.compile("[\x00-\x1f\x7f-\x9f\u2028\u2029]")  # C0, DEL, C1 and the Unicode line breaks
+
+
+def text(value: object, what: str, *, limit: int = MAX_LABEL, empty: bool = True, inert: bool = True) -> str:
+    """A string of at most ``limit`` characters; ``inert`` turns control characters into spaces
+    (a label printed in a terminal or written into a text format must not act there)."""
     if not isinstance(value, str):
         raise SceneRejected(f"{what} must be a string, got {type(value).__name__} {_short(value)}")
     if len(value) > limit:
@@ -89,7 +94,7 @@ def text(value: object, what: str, *, limit: int = MAX_LABEL, empty: bool = True
         )
     if not empty and not value:
         raise SceneRejected(f"{what} is empty")
-    return value
+    return _CONTROL.sub(" ", value) if inert else value
 
 
 def path(value: object, what: str) -> str:
@@ -100,7 +105,7 @@ def path(value: object, what: str) -> str:
             f"{what} {_short(value)} is {depth} levels deep; at most {MAX_PATH_DEPTH} are allowed "
             "(nest fewer sub-assets)"
         )
-    return text(value, what, limit=MAX_PATH)
+    return text(value, what, limit=MAX_PATH, inert=False)  # a key: changing it could merge two parts
 
 
 def number(value: object, what: str, *, low: float = -math.inf, high: float = math.inf) -> float:
@@ -150,6 +155,9 @@ def mesh_arrays(z: zipfile.ZipFile, i: int, where: str) -> tuple[np.ndarray, np.
     if len(fraw) % (3 * width):
         raise SceneRejected(f"{where}: face data is {len(fraw)} bytes, not a whole number of triangles")
     faces = np.frombuffer(fraw, dtype=f"<i{width}").reshape(-1, 3)
+    if len(vertices) > 3 * len(faces) + SPARE_VERTICES:  # no face uses them: bytes for the server to hold
+        raise SceneRejected(f"{where} has {len(vertices)} vertices for {len(faces)} triangles; a mesh needs at "
+                            "most three per triangle")
     if not np.isfinite(vertices).all():
         raise SceneRejected(f"{where} has NaN or infinite vertex coordinates; give every size a finite value")
     if len(faces):
@@ -214,7 +222,7 @@ def decode_scene(data: bytes, types, *, max_parts: int | None = None, max_triang
         name, where, parent = row
         links.append(Link(
             text(name, f"links[{k}].name", empty=False), path(where, f"links[{k}].path"),
-            None if parent is None else text(parent, f"links[{k}].parent_joint", limit=MAX_PATH),
+            None if parent is None else text(parent, f"links[{k}].parent_joint", limit=MAX_PATH, inert=False),
         ))  # fmt: skip
     link_names = {link.name for link in links}
     joints = []

@@ -210,7 +210,7 @@ def _run_with(args: argparse.Namespace, post) -> int:
                 print(f"stdout:\n{ex.stdout}", file=sys.stderr)
             return EXIT_PROGRAM
         rid, ver = ex.record.asset_id, ex.record.version
-        report = ex.report
+        report = ex.report or {"passed": False, "verdicts": [], "summary": "default checks unavailable (see the log)"}
         if constraints is not None:
             progress.step(f"checking {len(constraints)} constraint(s)")
             report = app.check(CheckRequest.of(asset_id=rid, version=ver, constraints=constraints, defaults=True))
@@ -253,6 +253,9 @@ def console() -> None:
     is written and closed and the workers are stopped, so the interpreter's
     teardown (0.05-0.1 s of module clean-up) would add nothing but time."""
     argv = sys.argv[1:]
+    from adsl_mcp.terminal import InertStream
+
+    sys.stdout, sys.stderr = InertStream(sys.stdout), InertStream(sys.stderr)  # a run's text cannot steer the terminal
     try:
         code = main(argv)
         sys.stdout.flush()
