@@ -24,8 +24,8 @@ from pydantic import ValidationError
 from adsl_mcp import __version__
 from adsl_mcp.app import App
 from adsl_mcp.config import LIMIT_FLAGS, ServerConfig, add_limit_arguments, limits_from_args
-from adsl_mcp.subscriptions import Subscriptions, asset_uri
 from adsl_mcp.http_limits import add_http_arguments, http_limits_from_args, serve
+from adsl_mcp.subscriptions import Subscriptions, asset_uri
 
 __all__ = ["build_server", "main", "INSTRUCTIONS", "TOOL_NAMES"]
 

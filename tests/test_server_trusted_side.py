@@ -277,62 +277,17 @@ def test_adsl_run_and_batch_fail_a_scene_whose_checks_raise(tmp_path):
 
 
 # -- caches you can trust -------------------------------------------------------
-def _stock_shaders() -> str:
-    import pyrender
-
-    return os.path.join(os.path.dirname(pyrender.__file__), "shaders")
-
-
-def _variant_folder(root: Path) -> Path:
-    """The folder shader_dir uses under ``root`` (made once, then planted by the test)."""
-    from adsl.render import shaders
-
-    shaders._made.clear()
-    os.environ["ADSL_CACHE_DIR"] = str(root)
-    made = shaders.shader_dir(_stock_shaders())
-    assert made is not None
-    return Path(made)
-
-
-def test_the_shader_variant_is_not_written_through_links_in_a_shared_folder(tmp_path, monkeypatch):
-    from adsl.render import shaders
-
-    monkeypatch.setenv("ADSL_CACHE_DIR", str(tmp_path / "probe"))
-    name = _variant_folder(tmp_path / "probe").name
-    victim = tmp_path / "victim.conf"
-    victim.write_text("root-owned settings\n")
-    shared = tmp_path / "shared"  # a cache folder another user can write
-    (shared / "shaders" / name).mkdir(parents=True)
-    for folder in (shared, shared / "shaders", shared / "shaders" / name):
-        folder.chmod(0o777)
-    (shared / "shaders" / name / f".mesh.frag.{os.getpid()}").symlink_to(victim)  # the old fixed temp name
-    monkeypatch.setenv("ADSL_CACHE_DIR", str(shared))
-    shaders._made.clear()
-    made = shaders.shader_dir(_stock_shaders())
-    assert victim.read_text() == "root-owned settings\n"  # the variant went through the link before
-    assert made is None  # refused: pyrender's own shaders
-
-
-def test_a_planted_link_or_edited_shader_in_the_cache_is_replaced(tmp_path, monkeypatch):
-    from adsl.render import shaders
+def test_no_shader_is_read_from_or_written_to_a_cache_folder(tmp_path, monkeypatch):
+    """The shaders ship inside the package: a planted link or edited file in a cache folder is never used."""
+    import adsl
+    from adsl.render import _gl
 
     monkeypatch.setenv("ADSL_CACHE_DIR", str(tmp_path / "cache"))
-    folder = _variant_folder(tmp_path / "cache")
-    expected = (folder / "mesh.frag").read_text()
-    victim = tmp_path / "victim.conf"
-    victim.write_text("keep\n")
-    (folder / "mesh.frag").unlink()
-    (folder / "mesh.frag").symlink_to(victim)
-    (folder / "mesh.vert").unlink()
-    (folder / "mesh.vert").symlink_to(victim)
-    assert Path(_variant_folder(tmp_path / "cache")) == folder
-    assert victim.read_text() == "keep\n"
-    assert not (folder / "mesh.frag").is_symlink() and (folder / "mesh.frag").read_text() == expected
-    assert os.readlink(folder / "mesh.vert") == os.path.join(_stock_shaders(), "mesh.vert")
-    (folder / "mesh.frag").write_text(expected.replace("return", "discard; return", 1))  # an edit
-    _variant_folder(tmp_path / "cache")
-    assert (folder / "mesh.frag").read_text() == expected
-    shaders._made.clear()
+    package = Path(adsl.__file__).resolve().parent
+    assert _gl.SHADER_DIR.resolve().is_relative_to(package)
+    assert not any(p.is_symlink() for p in _gl.SHADER_DIR.iterdir())
+    assert not (tmp_path / "cache").exists() or not any((tmp_path / "cache").rglob("*.frag"))
+
 
 
 def test_the_cli_prints_a_runs_text_inert(tmp_path):
