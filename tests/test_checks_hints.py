@@ -79,13 +79,6 @@ def _failed(report) -> set[str]:
     return {v.id for v in report.verdicts if not v.passed}
 
 
-def _statement(hint: str) -> str:
-    """The statement a hint ends with (after its last ': ')."""
-    code = hint.rsplit(": ", 1)[1].rstrip(".")
-    assert code.startswith("scene"), hint
-    return code
-
-
 CASES = {
     "drawer_in_cavity": (DRAWER_IN_CAVITY, None, "default:connected", "rest it on body's surface"),
     "spoke_in_shade": (SPOKE_IN_SHADE, {"kind": "contact", "a": "spoke", "b": "shade"}, "c", "shorten"),
@@ -127,7 +120,7 @@ scene = d
 """
 
 CASES["lopsided_desk"] = (LOPSIDED_DESK, {"kind": "symmetric", "part": ".", "plane": "x"}, "c",
-                          "mirror it in place of leg")
+                          "no safe automatic fix")
 
 
 @pytest.mark.parametrize("name", sorted(CASES))
@@ -139,7 +132,11 @@ def test_every_hint_applied_fixes_its_check_and_breaks_nothing(name):
     assert not verdict.passed, verdict.message
     assert words in verdict.hint, verdict.hint
     assert "floor" not in verdict.hint.split(":")[0] or name == "drawer_in_cavity", verdict.hint
-    fixed = program + _statement(verdict.hint) + "\n"
+    if verdict.fix is None:  # the hint says why it has no edit, and proposes no deletion
+        assert "detach" not in verdict.hint and "no safe automatic fix" in verdict.hint, verdict.hint
+        return
+    assert verdict.hint.endswith(verdict.fix), (verdict.hint, verdict.fix)
+    fixed = program + verdict.fix + "\n"
     after = check_constraints(_run(fixed), constraints)
     now = {v.id: v for v in after.verdicts}
     assert now[check_id].passed, (verdict.hint, now[check_id].message)

@@ -82,6 +82,7 @@ class Context:
         parts: list[str] | None = None,
         hint: str | None = None,
         note: str | None = None,
+        fix: str | None = None,
     ) -> Verdict:
         c = self.constraint
         if not passed and measured is not None and getattr(c, "kind", None) in LENGTH_KINDS and "tol " not in message:
@@ -102,6 +103,7 @@ class Context:
             parts=list(dict.fromkeys(parts or [])),
             message=message,
             hint=note if passed else hint,  # a pass keeps only a note (e.g. "this check cannot fail")
+            fix=None if passed else (fix if fix is not None else getattr(hint, "fix", None)),
         )
 
 

@@ -293,9 +293,10 @@ def _on_floor(geo: Geometry) -> Verdict:
         return ctx.verdict(True, "the asset rests on z = 0.", measured=zmin, expected=expected)
     return ctx.verdict(False, f"the asset's lowest point is z = {ctx.f(zmin)}, not 0.", measured=zmin,
                        expected=expected,
-                       hint=f"Stand it on the floor: place_on_axis(asset, 0.0, axis='+z') "
-                            f"(or translate_shape(asset, (0, 0, {-zmin:.6g}))). A wall-mounted or hanging "
-                            "object may stay where it is: this is only a warning.")  # fmt: skip
+                       hint=f"Stand it on the floor (in a program, place_on_axis(asset, 0.0, axis='+z')); a "
+                            "wall-mounted or hanging object may stay where it is: this is only a warning. In place: "
+                            f"{moves.move_statement('.', (0, 0, -zmin))}",
+                       fix=moves.move_statement(".", (0, 0, -zmin)))  # fmt: skip
 
 
 def _near_floor(geo: Geometry) -> Verdict:

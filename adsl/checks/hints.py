@@ -12,9 +12,33 @@ import re
 
 import numpy as np
 
-__all__ = ["drop_hint", "fmt", "name_of", "place_hint", "separation", "side_words", "unpenetrate_hint"]
+__all__ = ["NO_SAFE_FIX", "Hint", "with_fix", "drop_hint", "fmt", "name_of", "place_hint", "separation", "side_words", "unpenetrate_hint"]
 
 _AXES = "xyz"
+NO_SAFE_FIX = "no safe automatic fix"  # said by every hint that leaves the repair to the designer
+
+
+class Hint(str):
+    """A hint's prose that carries its exact repair, ``fix``: statements to
+    append to the program (after ``scene = ...``), or None when the repair is a
+    design choice. A verdict built from it reports both."""
+
+    fix: str | None
+
+    def __new__(cls, text: str, fix: str | None = None) -> Hint:
+        out = super().__new__(cls, text)
+        out.fix = fix
+        return out
+
+    def prefixed(self, text: str) -> Hint:
+        """The same fix after more prose."""
+        return Hint(text + self, self.fix)
+
+
+def with_fix(text: str, code: str | None) -> Hint:
+    """``text`` ending with ``code`` (the one statement it suggests), as a :class:`Hint`."""
+    return Hint(f"{text}: {code}" if code else text, code)
+
 # (word when a is on the negative side, word when on the positive side)
 _SIDE_WORDS = {0: ("left of", "right of"), 1: ("in front of", "behind"), 2: ("below", "above")}
 

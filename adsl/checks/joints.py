@@ -10,8 +10,9 @@ import math
 
 import numpy as np
 
+from adsl.checks import moves
 from adsl.checks.context import DEEP_OVERLAP, Context, listing
-from adsl.checks.hints import fmt_volume, name_of, place_hint, separation
+from adsl.checks.hints import Hint, fmt_volume, name_of, place_hint, separation, with_fix
 from adsl.checks.schema import Verdict
 from adsl.errors import JointError
 from adsl.scene import JointSpec, Scene
@@ -366,7 +367,8 @@ def clearance_verdict(ctx: Context, j: JointSpec, deep: float | None = None) -> 
         def collides(q: float) -> bool:
             return bool(_collisions(geo, j.name, [q], mov, rest, at_rest, limit, relative))
 
-        hint += _safe_range(j, [float(s) for s in qs], set(bad), collides)
+        safe = _safe_range(j, [float(s) for s in qs], set(bad), collides)
+        hint = Hint(hint + safe, getattr(safe, "fix", None))
     smaller = float(np.abs(geo.volumes[[i, k]]).min())
     frac = vol / smaller if smaller > 0 else math.inf
     verdict = ctx.verdict(
@@ -417,7 +419,8 @@ def _safe_range(j: JointSpec, qs: list[float], bad: set[float], collides) -> str
     span = qs[-1] - qs[0]
     if hi is None or lo is None or hi - lo <= 0.05 * span:  # a sliver of the range is no advice
         return ""
-    return f" Or keep the axis and shrink the range to limit=({lo:.4g}, {hi:.4g}) (collision-free)."
+    return with_fix(f" Or keep the axis and shrink the range to limit=({lo:.4g}, {hi:.4g}) (collision-free)",
+                    moves.joint_statement(j.name, (lo, hi)))
 
 
 def check_attached(ctx: Context) -> Verdict:
@@ -541,8 +544,10 @@ def _detach_hint(ctx: Context, j: JointSpec, a: str, b: str, loose, child, paren
     new_lo = last_attached(max(down)) if down else j.limit[0]
     new_hi = last_attached(min(up)) if up else j.limit[1]
     shrink = f"shrink the range to what stays attached: limit=({new_lo:.4g}, {new_hi:.4g})"
+    fix = moves.joint_statement(j.name, (new_lo, new_hi))
     if j.joint_type == "revolute":  # a hinge keeps contact only if its line lies on both parts
-        return (f"Put the hinge line on the edge where {na} meets {nb} at rest (the joint origin must lie on "
-                f"both parts, e.g. the door's back edge against the side, not its front corner), or {shrink}.")
-    return (f"Lengthen the overlap between {na} and {nb} (or the guide it runs in) so they still meet over the "
-            f"whole range, or {shrink}.")
+        return with_fix(f"Put the hinge line on the edge where {na} meets {nb} at rest (the joint origin must lie "
+                        f"on both parts, e.g. the door's back edge against the side, not its front corner), or "
+                        f"{shrink}", fix)
+    return with_fix(f"Lengthen the overlap between {na} and {nb} (or the guide it runs in) so they still meet over "
+                    f"the whole range, or {shrink}", fix)

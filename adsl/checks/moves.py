@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from adsl.checks.hints import drop_hint
+from adsl.checks.hints import NO_SAFE_FIX, Hint, drop_hint, with_fix
 
 __all__ = ["Move", "advance", "clear_overlap", "overlap_after", "reach", "touches_after"]
 
@@ -39,28 +39,30 @@ class Move:
 
 
 def reach(path: str) -> str:
-    """How any program reaches a part: through its root, ``scene["books"]["part_3"]``
+    """How any program reaches a part: through its root, ``scene["books/row/part_3"]``
     (a loop or a layout leaves no variable holding it)."""
-    return "scene" + "".join(f"[{seg!r}]" for seg in path.split("/"))
+    return f"scene[{path!r}]"
 
 
-def _parent(path: str) -> tuple[str, str]:
-    head, _, name = path.rpartition("/")
-    return ("scene" if not head else reach(head)), name
+def _vec(v) -> tuple[float, ...]:
+    return tuple(round(float(x), 6) + 0.0 for x in v)
 
 
 def move_statement(path: str, offset) -> str:
-    """``scene[...].attach_part(name, translate_shape(scene[...].detach_part(name), offset))``."""
-    parent, name = _parent(path)
-    off = tuple(round(float(v), 6) + 0.0 for v in offset)
-    return f"{parent}.attach_part({name!r}, translate_shape({parent}.detach_part({name!r}), {off}))"
+    """``scene.move_part(path, offset)``: moves it in place, its joints and children along."""
+    return f"scene.move_part({path!r}, {_vec(offset)})"
 
 
 def scale_statement(path: str, scale, center) -> str:
-    parent, name = _parent(path)
-    s = tuple(round(float(v), 6) + 0.0 for v in scale)
-    c = tuple(round(float(v), 6) + 0.0 for v in center)
-    return f"{parent}.attach_part({name!r}, scale_shape({parent}.detach_part({name!r}), {s}, center={c}))"
+    """``scene.resize_part(path, scale, center=...)``: a small resize in place."""
+    return f"scene.resize_part({path!r}, {_vec(scale)}, center={_vec(center)})"
+
+
+def joint_statement(name: str, limit: tuple[float, float]) -> str:
+    """``scene["cabinet"].joints["drawer"].limit = (lo, hi)``: a joint edited in place."""
+    head, _, short = name.rpartition("/")
+    owner = reach(head) if head else "scene"
+    return f"{owner}.joints[{short!r}].limit = ({float(limit[0]):.6g}, {float(limit[1]):.6g})"
 
 
 def _moved(geo, i: int, offset: np.ndarray):
@@ -196,14 +198,14 @@ def floating_plan(geo, tol: float, movers: list[int], path: str, main: list[int]
     the gap to the nearest part; the floor only when it is nearer than any part."""
     dist, pair = geo.group_distance(movers, main)
     if pair is None:
-        return "Attach it to the main body.", None
+        return Hint(f"Attach it to the main body ({NO_SAFE_FIX}: nothing to measure against)."), None
     nearest = geo.scene.parts[pair[1]].path
     what = label or path
     floor = float(geo.union_bounds(movers)[0, 2]) if ground else np.inf
     if 0 < floor < dist - tol:
         move = Move(path, (0.0, 0.0, -floor))
-        return (f"{what} is nearest the floor ({_fmt(floor, tol)} above it; the nearest part, {nearest}, is "
-                f"{_fmt(dist, tol)} away): rest it on the floor: {move.code()}", move)  # fmt: skip
+        return with_fix(f"{what} is nearest the floor ({_fmt(floor, tol)} above it; the nearest part, {nearest}, is "
+                        f"{_fmt(dist, tol)} away): rest it on the floor", move.code()), move  # fmt: skip
     main_arr = np.asarray(main, dtype=np.int64)
     down = advance(geo, movers, main_arr, AXIS_DIRECTIONS["-z"], 4 * dist + tol, tol)
     if down is not None:
@@ -212,17 +214,18 @@ def floating_plan(geo, tol: float, movers: list[int], path: str, main: list[int]
         where = geo.scene.parts[onto].path if onto is not None else nearest
         move = Move(path, tuple(offset))
         side = "" if where == nearest else f" (the nearest part, {nearest}, is {_fmt(dist, tol)} away at its side)"
-        return (f"{what} floats {_fmt(down, tol)} above {where}{side}: rest it on {where}'s surface "
-                f"(in a program, {drop_hint(path, where, 2, False)}): {move.code()}", move)  # fmt: skip
+        return with_fix(f"{what} floats {_fmt(down, tol)} above {where}{side}: rest it on {where}'s surface "
+                        f"(in a program, {drop_hint(path, where, 2, False)})", move.code()), move  # fmt: skip
     closing = geo.closing_move(*pair)
     n = float(np.linalg.norm(closing))
     if n > 0:
         t = advance(geo, movers, main_arr, closing / n, 2 * dist + tol, tol)
         if t is not None:
             move = Move(path, tuple(closing / n * t))
-            return (f"{what} is {_fmt(dist, tol)} from {nearest}, the nearest part of the main piece: move it "
-                    f"against {nearest}: {move.code()}", move)  # fmt: skip
-    return f"{what} is {_fmt(dist, tol)} from {nearest}, the nearest part of the main piece: move it against it.", None
+            return with_fix(f"{what} is {_fmt(dist, tol)} from {nearest}, the nearest part of the main piece: "
+                            f"move it against {nearest}", move.code()), move  # fmt: skip
+    return Hint(f"{what} is {_fmt(dist, tol)} from {nearest}, the nearest part of the main piece, and no straight "
+                f"move brings it there ({NO_SAFE_FIX}): move or reshape it against {nearest}."), None
 
 
 def penetration_plan(geo, tol: float, a: tuple[str, list[int]], b: tuple[str, list[int]],
@@ -252,8 +255,9 @@ def penetration_plan(geo, tol: float, a: tuple[str, list[int]], b: tuple[str, li
     if valid:
         t, _, name, path, other_path, _, offset = valid[0]
         move = Move(path, tuple(offset))
-        return (f"Pull {path} out of {other_path} along {name} by {_fmt(t, tol)} (the shortest move that clears "
-                f"it without running into another part or leaving what it rests on): {move.code()}", move)
+        return with_fix(f"Pull {path} out of {other_path} along {name} by {_fmt(t, tol)} (the shortest move that "
+                        "clears it without running into another part or leaving what it rests on)",
+                        move.code()), move
     mine = [o for o in options if o[3] == a[0]]
     if mine:
         t, _, name, path, other_path, mover, offset = min(mine, key=lambda o: o[0])
@@ -265,8 +269,8 @@ def penetration_plan(geo, tol: float, a: tuple[str, list[int]], b: tuple[str, li
             scale[k] = (ext - t) / ext
             centre = box.mean(axis=0)
             centre[k] = box[0, k] if name[0] == "-" else box[1, k]  # keep the face away from the overlap
-            return (f"{path} pokes {_fmt(t, tol)} into {other_path} and no move clears it without hitting or "
-                    f"leaving another part: shorten it there by that much: "
-                    f"{scale_statement(path, scale, centre)}", None)  # fmt: skip
-    return (f"No single move pulls {a[0]} out of {b[0]} without hitting or leaving another part: make one of "
-            "them smaller where they meet.", None)
+            return with_fix(f"{path} pokes {_fmt(t, tol)} into {other_path} and no move clears it without "
+                            "hitting or leaving another part: shorten it there by that much",
+                            scale_statement(path, scale, centre)), None  # fmt: skip
+    return Hint(f"No single move pulls {a[0]} out of {b[0]} without hitting or leaving another part "
+                f"({NO_SAFE_FIX}): make one of them smaller where they meet, or union them."), None

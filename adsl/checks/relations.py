@@ -13,12 +13,15 @@ import numpy as np
 from adsl.checks import moves
 from adsl.checks.context import DEEP_OVERLAP, Context, listing
 from adsl.checks.hints import (
+    NO_SAFE_FIX,
+    Hint,
     anchors_for,
     drop_hint,
     fmt_volume,
     gap_hint,
     name_of,
     place_hint,
+    with_fix,
 )
 from adsl.checks.schema import Verdict, anchor_fractions
 
@@ -48,11 +51,14 @@ def _first_failure(ctx: Context, failures: list[tuple[float, str, str, list[str]
         return ctx.verdict(True, passed_msg, measured=ok_measured, expected=expected, parts=parts)
     failures.sort(key=lambda f: -abs(f[0]))
     measured, message, hint, fparts = failures[0]
+    # one fix for every failing match (the verdict names them all), when each has one
+    fixes = [getattr(f[2], "fix", None) for f in failures]
+    fix = "; ".join(dict.fromkeys(fixes)) if all(fixes) else None
     if len(failures) > 1:
         others = [f[3][0] for f in failures[1:]]
         message += f" ({len(failures)} of {total} fail; also {listing(others, 4)})"
     return ctx.verdict(False, message + ".", measured=measured, expected=expected,
-                       parts=fparts + [p for f in failures[1:] for p in f[3]], hint=hint)  # fmt: skip
+                       parts=fparts + [p for f in failures[1:] for p in f[3]], hint=hint, fix=fix)  # fmt: skip
 
 
 def check_contact(ctx: Context) -> Verdict:
@@ -74,8 +80,8 @@ def check_contact(ctx: Context) -> Verdict:
                                              movable_b=False)  # fmt: skip
             failures.append((depth, f"{node.path} penetrates {other} by {ctx.f(depth)} "
                              f"(overlap volume {fmt_volume(vol)})",
-                             f"If the overlap is intended (a part set into another), give this constraint "
-                             f"tol >= {depth:.4g}. Otherwise: {plan}",
+                             plan.prefixed(f"If the overlap is intended (a part set into another), give this "
+                                           f"constraint tol >= {depth:.4g}. Otherwise: "),
                              [node.path, other]))  # fmt: skip
         elif dist > t and vol <= 0:
             msg, hint = gap_hint(node.path, near, a_box, geo.bounds[pair[1]], ctx.tol, dist,
@@ -107,12 +113,15 @@ def _close_gap(ctx: Context, node, near: str, b_leaves, offset: np.ndarray) -> s
         scale[k] = (ext + abs(offset[k])) / ext
         centre = box.mean(axis=0)
         centre[k] = box[0, k] if offset[k] > 0 else box[1, k]  # the end that stays
-        return (f"Lengthen it by {ctx.f(abs(offset[k]))} towards {near}, keeping its other end where it is "
-                f"(moving it would pull it off what holds it): "
-                f"{moves.scale_statement(node.path, scale, centre)}")
-    return (f"Move it against {near} (exactly, along the nearest points; in a program "
-            f"{drop_hint(node.path, near, k, bool(offset[k] > 0))} follows sloped and curved surfaces): "
-            f"{moves.Move(node.path, tuple(offset)).code()}")
+        if 0.5 <= scale[k] <= 2.0:
+            return with_fix(f"Lengthen it by {ctx.f(abs(offset[k]))} towards {near}, keeping its other end where "
+                            "it is (moving it would pull it off what holds it)",
+                            moves.scale_statement(node.path, scale, centre))
+        return Hint(f"It is {ctx.f(abs(offset[k]))} short of {near} but held where it is; closing that would take "
+                    f"{scale[k]:.3g} times its length ({NO_SAFE_FIX}): a design choice.")
+    return with_fix(f"Move it against {near} (exactly, along the nearest points; in a program "
+                    f"{drop_hint(node.path, near, k, bool(offset[k] > 0))} follows sloped and curved surfaces)",
+                    moves.Move(node.path, tuple(offset)).code())
 
 
 def check_supported_by(ctx: Context) -> Verdict:
@@ -147,27 +156,53 @@ def check_supported_by(ctx: Context) -> Verdict:
         if not foot:
             msg = f"{node.path} is not over {other}: their footprints across {c.axis[1]} do not overlap"
             mine, theirs = anchors_for(k, s > 0)
-            hint = (f"Centre it over the support: align_anchors({name_of(node.path)}, {name_of(other)}, "
-                    f"anchor='{mine}', target_anchor='{theirs}').")  # fmt: skip
+            hint = Hint(f"Centre it over the support: align_anchors({name_of(node.path)}, {name_of(other)}, "
+                        f"anchor='{mine}', target_anchor='{theirs}') ({NO_SAFE_FIX}: moving it sideways may "
+                        "pull it off what it sits in).")  # fmt: skip
         elif gap > 0:
             msg = f"{node.path} hovers {ctx.f(gap)} {up} {other}"
             down = np.zeros(3)
             down[k] = -s
             t = moves.advance(geo, list(node.leaves), [j], down, 2 * gap + ctx.tol, ctx.tol)
             drop = drop_hint(node.path, other, k, s < 0)
-            hint = (f"Rest it on {other}'s surface (exactly {ctx.f(t)} along {'-' if s > 0 else '+'}{c.axis[1]}; "
-                    f"in a program, {drop}): {moves.Move(node.path, tuple(down * t)).code()}" if t is not None else
-                    f"Rest it on the support with {place_hint(node.path, other, k, s > 0)} "
-                    f"(or stack_shapes for a pile); {drop} meets its real surface where it is sloped or curved.")  # fmt: skip
+            hint = (with_fix(f"Rest it on {other}'s surface (exactly {ctx.f(t)} along "
+                             f"{'-' if s > 0 else '+'}{c.axis[1]}; in a program, {drop})",
+                             moves.Move(node.path, tuple(down * t)).code()) if t is not None else
+                    Hint(f"Rest it on the support with {place_hint(node.path, other, k, s > 0)} "
+                         f"(or stack_shapes for a pile); {drop} meets its real surface where it is sloped or curved."))  # fmt: skip
         else:
             msg = (f"{node.path} sinks {ctx.f(-gap)} into {other} "
                    f"(its lowest point along {c.axis} is below {other}'s surface)")
-            hint = (f"Rest it on the surface with {place_hint(node.path, other, k, s > 0)}, or with "
-                    f"{drop_hint(node.path, other, k, s < 0)} where that surface is sloped or curved.")
+            hint = _lift_out(ctx, node, other, j, k, s)
         failures.append((gap, msg, hint, [node.path, other]))
     return _first_failure(ctx, failures, len(a_nodes), f"|gap| <= {ctx.f(ctx.tol)} with overlapping footprints",
                           f"{listing([n.path for n in a_nodes])} rest{'s' if len(a_nodes) == 1 else ''} on {c.b}.",
                           [n.path for n in a_nodes] + [c.b])  # fmt: skip
+
+
+def _lift_out(ctx: Context, node, other: str, j: int, k: int, s: float) -> Hint:
+    """A part sunk into its support rises, exactly, until it only touches it."""
+    up = np.zeros(3)
+    up[k] = s
+    t = moves.clear_overlap(ctx.geo, list(node.leaves), [j], up, ctx.tol)
+    if t is None:
+        return Hint(f"No straight move along {'+' if s > 0 else '-'}{_AXES[k]} lifts {node.path} out of {other} "
+                    f"({NO_SAFE_FIX}): reshape one of them where they meet.")
+    return with_fix(f"Lift it out of {other} by exactly {ctx.f(t)} (in a program, "
+                    f"{drop_hint(node.path, other, k, s < 0)} rests it on the real surface)",
+                    moves.Move(node.path, tuple(up * t)).code())
+
+
+def _move_in(ctx: Context, node, b: str, a_box: np.ndarray, b_box: np.ndarray) -> Hint:
+    """The smallest move that brings ``a``'s box inside ``b``'s on every axis, when it fits."""
+    size, room = a_box[1] - a_box[0], b_box[1] - b_box[0]
+    if (size > room + ctx.tol).any():
+        k = int(np.argmax(size - room))
+        return Hint(f"{node.path} is {ctx.f(float(size[k]))} along {_AXES[k]}, larger than {b} "
+                    f"({ctx.f(float(room[k]))}), so no move puts it inside ({NO_SAFE_FIX}): resize one of them.")
+    shift = np.maximum(0.0, b_box[0] - a_box[0]) - np.maximum(0.0, a_box[1] - b_box[1])
+    return with_fix(f"Move it in by {tuple(round(float(v), 6) + 0.0 for v in shift)}",
+                    moves.Move(node.path, tuple(shift)).code())
 
 
 def check_direction(ctx: Context) -> Verdict:
@@ -193,7 +228,10 @@ def check_direction(ctx: Context) -> Verdict:
                 else f"{node.path} is only {ctx.f(gap)} {word} {c.b}"  # fmt: skip
         else:
             msg = f"{node.path} is {ctx.f(gap)} {word} {c.b}, more than gap_max {ctx.f(c.gap_max)}"
-        hint = f"Use {place_hint(node.path, c.b, k, positive, want)}."
+        offset = np.zeros(3)
+        offset[k] = (want - gap) * (1.0 if positive else -1.0)
+        hint = with_fix(f"Use {place_hint(node.path, c.b, k, positive, want)}, or in place",
+                        moves.Move(node.path, tuple(offset)).code())
         failures.append((gap, msg, hint, [node.path]))
     return _first_failure(ctx, failures, len(a_nodes), expected,
                           f"{listing([n.path for n in a_nodes])} {'is' if len(a_nodes) == 1 else 'are'} {word} {c.b}"
@@ -243,9 +281,10 @@ def check_aligned(ctx: Context) -> Verdict:
             continue
         bad = ", ".join(f"{_AXES[k]} by {ctx.f(diff[k])}" for k in axes if abs(diff[k]) > ctx.tol)
         offset = tuple(0.0 if k in axes else round(float(diff[k]), 6) for k in range(3))
-        hint = (f"align_anchors({name_of(node.path)}, {name_of(c.b)}, anchor='{c.anchor}', "
-                f"target_anchor='{target}', offset={offset}) fixes {'/'.join(c.axes)} "
-                "and keeps the other axes.")  # fmt: skip
+        shift = tuple(-float(diff[k]) if k in axes else 0.0 for k in range(3))
+        hint = with_fix(f"align_anchors({name_of(node.path)}, {name_of(c.b)}, anchor='{c.anchor}', "
+                        f"target_anchor='{target}', offset={offset}) fixes {'/'.join(c.axes)} "
+                        "and keeps the other axes; in place", moves.Move(node.path, shift).code())  # fmt: skip
         failures.append((err, f"{node.path}'s {c.anchor} is off {c.b}'s {target}: {bad}", hint, [node.path]))
     nodes = ctx.nodes(c.a)
     return _first_failure(ctx, failures, len(nodes), f"|difference| <= {ctx.f(ctx.tol)} on {'/'.join(c.axes)}",
@@ -275,8 +314,7 @@ def check_inside(ctx: Context) -> Verdict:
         move = [0.0, 0.0, 0.0]
         move[k % 3] = round(float(out[k] if k < 3 else -out[k]), 6)
         failures.append((float(out[k]), f"{node.path} sticks out of {c.b} by {ctx.f(out[k])} on {side}",
-                         f"Move it in with translate_shape({name_of(node.path)}, {tuple(move)}) "
-                         "or make it smaller with scale_shape.", [node.path]))  # fmt: skip
+                         _move_in(ctx, node, c.b, a_box, b_box), [node.path]))  # fmt: skip
     return _first_failure(ctx, failures, len(nodes), f"protrusion <= {ctx.f(ctx.tol)}",
                           f"{listing([n.path for n in nodes])} inside {c.b}.",
                           [n.path for n in nodes] + [c.b])  # fmt: skip

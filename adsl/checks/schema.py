@@ -490,6 +490,9 @@ class Verdict(BaseModel):
     parts: list[str] = Field(default_factory=list)
     message: str
     hint: str | None = None
+    # The repair as code: statements to append to the program after its ``scene = ...`` line
+    # (they edit ``scene`` in place with move_part / resize_part / joint fields). None: no safe fix.
+    fix: str | None = None
 
 
 class Report(BaseModel):

@@ -9,10 +9,10 @@ import numpy as np
 
 from adsl.checks import moves
 from adsl.checks.context import Context, listing
-from adsl.checks.hints import name_of
+from adsl.checks.hints import NO_SAFE_FIX, Hint, name_of, with_fix
 from adsl.checks.schema import Verdict
 from adsl.scene import DEFAULT_DENSITY
-from adsl.select import SelectorError
+from adsl.select import SelectorError, match_path
 
 __all__ = [
     "check_connected",
@@ -95,6 +95,7 @@ def check_size(ctx: Context) -> Verdict:
 
 
 MAX_RESCALE = 4.0  # a per-part scale factor beyond this (or below its inverse) is not a resize
+SMALL_RESCALE = (2 / 3, 1.5)  # the factors a hint applies by itself; beyond them the size is a design choice
 
 
 def _size_hint(ctx: Context, nodes, bad: list[str], k: int, ext: float, target: float, path: str) -> str:
@@ -117,12 +118,17 @@ def _size_hint(ctx: Context, nodes, bad: list[str], k: int, ext: float, target: 
         if not sane:
             return (f"{matched}, and {path} would need {factor:.3g} times its size. To size the whole asset "
                     f"(it spans {ctx.f(span)} along {c.axis}), write {whole}.")  # fmt: skip
-    if not sane:
-        return (f"{path} would need {factor:.3g} times its size along {c.axis}: more likely the selector names "
-                "the wrong part than the part needs a resize.")  # fmt: skip
+    if not SMALL_RESCALE[0] <= factor <= SMALL_RESCALE[1]:
+        why = ("more likely the selector names the wrong part than the part needs a resize" if not sane
+               else "a change that large is a redesign")
+        return Hint(f"{path} would need {factor:.3g} times its size along {c.axis}: {why} ({NO_SAFE_FIX}).")
     scale = [1.0, 1.0, 1.0]
-    scale[k] = round(factor, 4)
-    return f"Resize it: scale_shape({name_of(path)}, {tuple(scale)}) gives {ctx.f(target)}, or build it with that size."
+    scale[k] = factor
+    box = ctx.box(ctx.leaves(path))
+    centre = box.mean(axis=0)
+    centre[2] = box[0, 2]  # it keeps standing where it stands
+    return with_fix(f"Resize it in place to {ctx.f(target)} (x{factor:.4g} along {c.axis}, its bottom kept), or "
+                    "build it with that size", moves.scale_statement(path, scale, centre))
 
 
 def check_evenly_spaced(ctx: Context) -> Verdict:
@@ -150,17 +156,24 @@ def check_evenly_spaced(ctx: Context) -> Verdict:
     ideal = x[0] + np.arange(len(x)) * (x[-1] - x[0]) / (len(x) - 1)
     off = x - ideal
     w = int(np.argmax(np.abs(off)))
-    move = [0.0, 0.0, 0.0]
-    move[k] = round(float(-off[w]), 6)
+    # every part of a row moves with it (a grid's column), each off part to its even position
+    fix = []
+    for (v, _), o in zip(rows, off, strict=True):
+        if abs(o) > ctx.tol / 4:
+            move = np.zeros(3)
+            move[k] = -o
+            fix += [moves.Move(n.path, tuple(move)).code() for n in nodes
+                    if abs(float(ctx.box(n.leaves)[:, k].mean()) - v) <= ctx.tol]
     names = ", ".join(name_of(p) for p in paths)
     return ctx.verdict(
         False,
         f"gaps along {c.axis} range from {ctx.f(gaps.min())} to {ctx.f(gaps.max())}; "
         f"{paths[w]} is {ctx.f(off[w])} off the even position.",
         measured=spread, expected=expected, parts=paths,
-        hint=f"Respace them: distribute_along_axis([{names}], axis='+{c.axis}', "
-             f"spacing={float(ideal[1] - ideal[0]):.6g}), "
-             f"or move the outlier with translate_shape({name_of(paths[w])}, {tuple(move)}).",
+        hint=f"Respace them evenly ({float(ideal[1] - ideal[0]):.6g} apart along {c.axis}, the ends kept; with "
+             f"the layout operator, distribute_along_axis([{names}], axis='+{c.axis}', "
+             f"spacing={float(ideal[1] - ideal[0]):.6g})): {'; '.join(fix)}",
+        fix="; ".join(fix),
     )  # fmt: skip
 
 
@@ -254,29 +267,66 @@ def check_symmetric(ctx: Context) -> Verdict:
     others = [p for p in bad if p != culprit]
     also = f"; also unmatched: {listing(others, 4)}" if others else ""
     whole = "the asset" if c.part in (".", geo.index.label) else c.part
-    scale, centre = ["1", "1", "1"], ["0", "0", "0"]
-    scale[k], centre[k] = "-1", _plain(about, ctx.tol)
     return ctx.verdict(
         False,
         f"{culprit} has no mirror image across {plane}: mirrored, its surface lies up to {ctx.f(err)} from any "
         f"surface of {whole} (at ({mirrored_at})){partner}{also}.",
         measured=err, expected=expected, parts=[culprit] + others,
-        hint=_mirror_hint(culprit, others, scale, centre),
+        hint=_mirror_hint(ctx, culprit, others, k, about, whole == "the asset"),
     )  # fmt: skip
 
 
-def _mirror_hint(culprit: str, others: list[str], scale: list[str], centre: list[str]) -> str:
-    """Mirror the unmatched part onto the other side, in place of the part
-    there that has no partner either (the thin leg facing a pedestal)."""
-    parent, name = moves._parent(culprit)
-    mirrored = (f"{parent}.attach_part({name + '_mirrored'!r}, scale_shape({moves.reach(culprit)}, "
-                f"({', '.join(scale)}), center=({', '.join(centre)})))")
-    if others:
-        o_parent, o_name = moves._parent(others[0])
-        return (f"If {culprit} is right, mirror it in place of {others[0]} (or move and resize that part to the "
-                f"mirrored position): {o_parent}.detach_part({o_name!r}); {mirrored}")
-    return (f"If {culprit} is right, give it a mirrored partner (or move it onto the plane; a part meant to be "
-            f"one-sided, such as a backrest across y, needs no such check): {mirrored}")
+def _mirror_hint(ctx: Context, culprit: str, others: list[str], k: int, about: float, whole: bool) -> Hint:
+    """A mirrored partner for one unmatched part, named so the same selector
+    matches it and only where it overlaps nothing; for an asymmetry spread
+    over several parts (or the whole asset), the list of them and no edit:
+    which side is right is a design choice, and no part is ever deleted."""
+    c = ctx.constraint
+    if whole or others:
+        return Hint(f"Parts without a mirror partner across {c.plane} = {_plain(about, ctx.tol)}: "
+                    f"{listing([culprit] + others, 6)} ({NO_SAFE_FIX}: which side is right is a design choice). "
+                    "Mirror the right ones with scale_shape(part, -1 along the plane's axis, center=a point on the "
+                    "plane), or move them so each has a partner.")
+    head, _, name = culprit.rpartition("/")
+    partner = f"{name}_mirrored"
+    siblings = {p.rsplit("/", 1)[-1] for p in ctx.geo.index.node_paths if p.rpartition("/")[0] == head}
+    while partner in siblings:
+        partner += "_"
+    path = f"{head}/{partner}" if head else partner
+    if not match_path(c.part, path):
+        return Hint(f"If {culprit} is right, it needs a mirrored partner, but a new part {path!r} would not match "
+                    f"the selector {c.part!r} ({NO_SAFE_FIX}): select both sides (e.g. a glob) or move it onto the "
+                    "plane.")
+    scale, centre = [1, 1, 1], [0.0, 0.0, 0.0]
+    scale[k], centre[k] = -1, float(about)
+    clash = _mirror_overlap(ctx, culprit, k, about)
+    if clash is not None:
+        return Hint(f"If {culprit} is right, its mirror image would overlap {clash[0]} ({clash[1]:.0%} of the part; "
+                    f"{NO_SAFE_FIX}): move {clash[0]} or {culprit} first.")
+    target = moves.reach(head) if head else "scene"
+    code = (f"{target}.attach_part({partner!r}, scale_shape({moves.reach(culprit)}, {tuple(scale)}, "
+            f"center={tuple(centre)}))")
+    return with_fix(f"If {culprit} is right, give it a mirrored partner {path!r} (the selector matches it and it "
+                    "overlaps nothing; a one-sided part such as a backrest needs no such check)", code)
+
+
+def _mirror_overlap(ctx: Context, culprit: str, k: int, about: float) -> tuple[str, float] | None:
+    """The part the mirrored ``culprit`` would overlap most (and by what share of it), or None."""
+    geo = ctx.geo
+    mine = ctx.leaves(culprit)
+    m = np.eye(4)[:3]
+    m[k, k], m[k, 3] = -1.0, 2 * about
+    vol = float(sum(abs(geo.volumes[i]) for i in mine)) or 1.0
+    box = geo.union_bounds(mine)
+    box[:, k] = np.sort(2 * about - box[:, k])
+    worst = None
+    for j in range(geo.n):
+        if not geo.valid[j] or (np.minimum(box[1], geo.bounds[j, 1]) - np.maximum(box[0], geo.bounds[j, 0]) <= 0).any():
+            continue
+        share = sum(float((geo.manifold(i).transform(m) ^ geo.manifold(j)).volume()) for i in mine) / vol
+        if share > 1e-3 and (worst is None or share > worst[1]):
+            worst = (ctx.path(j), share)
+    return worst
 
 
 def _plain(x: float, tol: float) -> str:
@@ -304,18 +354,30 @@ def floating_verdict(ctx: Context, leaves: list[int], ground: bool) -> Verdict:
     main, floating = comps[0], comps[1:]
     groups = "; ".join("[" + listing([ctx.path(i) for i in cp], 4) + "]" for cp in floating[:5])
     everything_floating = {i for cp in floating for i in cp}
-    comp = floating[0]
-    # one move for the whole piece: its outermost containers that float as a whole
-    paths = list(dict.fromkeys(_mover(ctx, ctx.path(i), geo.bounds[i], everything_floating)[0] for i in comp))
-    whole = len(paths) > 1 or paths[0] != ctx.path(comp[0])
-    label = f"the whole group {' + '.join(paths)}" if whole else paths[0]
-    movers = sorted({i for p in paths for i in ctx.leaves(p)})
-    hint, move = moves.floating_plan(geo, ctx.tol, movers, paths[0], main, ground, label=label)
-    if move is not None and len(paths) > 1:
-        hint += "; " + "; ".join(moves.Move(p, move.offset).code() for p in paths[1:])
+    plans = [_floating_plan(ctx, comp, everything_floating, main, ground) for comp in floating[:5]]
+    hint = plans[0]
+    fixes = [p.fix for p in plans]
+    if len(plans) > 1 and all(fixes) and len(floating) <= 5:  # one edit for every floating piece
+        hint = Hint(f"{hint} (and likewise for the other pieces)", "; ".join(dict.fromkeys(fixes)))
+    elif len(plans) > 1:
+        hint = Hint(str(hint))  # a partial fix would leave the check failing
     return ctx.verdict(False, f"{len(floating)} group{'s' if len(floating) > 1 else ''} of parts float free of "
                        f"the main piece: {groups}.", measured=len(comps), expected="1 component",
                        parts=[ctx.path(i) for cp in floating for i in cp], hint=hint)  # fmt: skip
+
+
+def _floating_plan(ctx: Context, comp: list[int], everything_floating: set[int], main: list[int],
+                   ground: bool) -> Hint:
+    """The repair of one floating piece: one move of its outermost floating containers."""
+    paths = list(dict.fromkeys(_mover(ctx, ctx.path(i), ctx.geo.bounds[i], everything_floating)[0] for i in comp))
+    whole = len(paths) > 1 or paths[0] != ctx.path(comp[0])
+    label = f"the whole group {' + '.join(paths)}" if whole else paths[0]
+    movers = sorted({i for p in paths for i in ctx.leaves(p)})
+    hint, move = moves.floating_plan(ctx.geo, ctx.tol, movers, paths[0], main, ground, label=label)
+    if move is not None and len(paths) > 1:
+        rest = "; ".join(moves.Move(p, move.offset).code() for p in paths[1:])
+        hint = Hint(f"{hint}; {rest}", f"{hint.fix}; {rest}")
+    return hint
 
 
 def _mover(ctx: Context, path: str, box: np.ndarray, floating: set[int]) -> tuple[str, np.ndarray, bool]:
@@ -377,8 +439,8 @@ def check_grounded(ctx: Context) -> Verdict:
         if others:
             message += f" (also {listing(others, 4)})"
     if path is None or (len(nodes) == 1 and len(bad) == 1 and path == (ctx.geo.index.label or ".")):
-        hint = (f"Put it on the floor with place_on_axis(asset, {c.z:g}, axis='+z') "
-                f"or translate_shape(asset, (0, 0, {-dz:.6g})).")
+        hint = with_fix(f"Put it on the floor (in a program, place_on_axis(asset, {c.z:g}, axis='+z')); in place",
+                        moves.move_statement(".", (0, 0, -dz)))
     elif len(nodes) > 1 and abs(dz) > 0.5 * float(np.ptp(ctx.box(_leaves_of(ctx, path))[:, 2])):
         hint = (f"{path} is {ctx.f(abs(dz))} {where} the floor, more than half its own height: it is likely not "
                 f"meant to stand there, so narrow the selector {c.part!r} to the parts that should (e.g. the legs).")
