@@ -102,10 +102,10 @@ caster = Asset("Caster")
 caster.attach_part("plate", Cube((0.08, 0.08, 0.01), center=(0, 0, 0.125)))
 caster.attach_part("hood", boolean_difference(Cube((0.05, 0.09, 0.06), center=(0, 0, 0.09)),
                                               Cube((0.04, 0.1, 0.06), center=(0, 0, 0.08))))
-wheel = Cylinder(0.04, height=0.03, center=(0, 0, 0.04), axis="x")  # its top 1.5 cm into the hood's roof
+wheel = Cylinder(0.04, height=0.03, center=(0, 0, 0.075), axis="x")  # its top 5 mm into the hood's roof
 caster.attach_part("wheel", wheel)
-caster.revolute("wheel", axis="+x", origin=(0, 0, 0.04), limit=None)
-caster.attach_part("axle", Cylinder(0.004, height=0.05, center=(0, 0, 0.04), axis="x"))
+caster.revolute("wheel", axis="+x", origin=(0, 0, 0.075), limit=None)
+caster.attach_part("axle", Cylinder(0.004, height=0.05, center=(0, 0, 0.075), axis="x"))
 scene = caster
 """
 
@@ -186,13 +186,13 @@ scene = cab
 
 HINGES = HEAD + """
 cab = Asset("Cupboard")
-cab.attach_part("back", Cube((0.8, 0.02, 0.6), center=(0, 0.19, 0.3)))
-cab.attach_part("side_l", Cube((0.02, 0.4, 0.6), center=(-0.39, 0, 0.3)))
-cab.attach_part("side_r", Cube((0.02, 0.4, 0.6), center=(0.39, 0, 0.3)))
+cab.attach_part("back", Cube((0.8, 0.02, 0.6), center=(0, 0.21, 0.3)))
+cab.attach_part("side_l", Cube((0.02, 0.45, 0.6), center=(-0.39, -0.025, 0.3)))  # beside the doors' edges
+cab.attach_part("side_r", Cube((0.02, 0.45, 0.6), center=(0.39, -0.025, 0.3)))
 cab.attach_part("door_l", Cube((0.38, 0.02, 0.58), center=(-0.19, -0.21, 0.3)))
 cab.attach_part("door_r", Cube((0.38, 0.02, 0.58), center=(0.19, -0.21, 0.3)))
-cab.revolute("door_l", axis="-z", origin=(-0.38, -0.21, 0), limit=(0.0, 3.1))  # past the side panel
-cab.revolute("door_r", axis="+z", origin=(0.38, -0.21, 0), limit=(0.0, 3.1))
+cab.revolute("door_l", axis="-z", origin=(-0.38, -0.22, 0), limit=(0.0, 3.1))  # swings into the side panel
+cab.revolute("door_r", axis="+z", origin=(0.38, -0.22, 0), limit=(0.0, 3.1))
 scene = cab
 """
 
@@ -203,7 +203,7 @@ arm = Asset("arm")
 arm.attach_part("link", Cube((0.04, 0.04, 0.3), center=(0, 0, 0.25)))
 arm.attach_part("tool", Cube((0.06, 0.06, 0.02), center=(0, 0, 0.41 + 0.01)))  # floats 1 cm above the link
 robot.attach_part("arm", rotate_shape(arm, axis="+y", angle=30, center=(0, 0, 0.1)))
-robot.revolute("arm", axis="+z", origin=(0, 0, 0.1), limit=(-1.0, 1.0), initial=0.5)
+robot.revolute("arm", axis="+y", origin=(0, 0, 0.1), limit=(-1.0, 1.0), initial=0.5)  # posed: turned 29 deg more
 scene = robot
 """
 
@@ -220,8 +220,8 @@ ISSUE_CASES: dict[str, tuple[str, list[dict]]] = {
     "book_row": (BOOK_ROW, [{"kind": "no_overlap", "a": "books/row/*", "b": "books/row/*", "id": "books"},
                             {"kind": "size", "part": "books/row/part_3", "axis": "z", "min": 0.5, "id": "tall"}]),
     "slats": (SLATS, [{"kind": "evenly_spaced", "part": "slat_*", "axis": "x", "id": "even"}]),
-    "drawer_limit": (DRAWER_LIMIT, [{"kind": "attached", "joint": "drawer", "at": "limits", "id": "runs"}]),
-    "identical_hinges": (HINGES, [{"kind": "joint_clearance", "joint": "door_*", "id": "swing"}]),
+    "drawer_limit": (DRAWER_LIMIT, [{"kind": "attached", "name": "drawer", "at": "limits", "id": "runs"}]),
+    "identical_hinges": (HINGES, [{"kind": "joint_clearance", "name": "door_*", "id": "swing"}]),
     "rotated_subtree": (ROTATED_SUBTREE, []),
 }
 

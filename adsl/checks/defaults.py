@@ -19,7 +19,7 @@ import numpy as np
 from adsl.checks import budget, moves
 from adsl.checks.context import DEEP_OVERLAP, Context, listing
 from adsl.checks.geometry import Geometry
-from adsl.checks.hints import fmt_volume, name_of, names, unpenetrate_hint
+from adsl.checks.hints import NO_SAFE_FIX, Hint, fmt_volume, name_of, names, unpenetrate_hint
 from adsl.checks.joints import attached_verdict, clearance_verdict
 from adsl.checks.schema import JointClearance, Severity, Verdict
 from adsl.checks.structure import floating_verdict
@@ -236,7 +236,7 @@ def _shallow_hint(geo: Geometry, i: int, j: int, inter, exact: bool = False) -> 
     a, b = geo.scene.parts[i].path, geo.scene.parts[j].path
     apart = _apart(geo, i, j, inter, exact)
     if geo.scene.parts[i].link == geo.scene.parts[j].link:
-        return _same_link_union(a, b) + " Otherwise: " + apart
+        return apart.prefixed(_same_link_union(a, b) + " Otherwise: ")
     return apart
 
 
@@ -246,14 +246,14 @@ def _deep_overlap_hint(geo: Geometry, i: int, j: int, inter, exact: bool = False
     along the joint axis (a piston in its column) needs a bore instead."""
     scene = geo.scene
     a, b = scene.parts[i].path, scene.parts[j].path
-    apart = _apart(geo, i, j, inter, exact)
     if scene.parts[i].link == scene.parts[j].link:
-        return _same_link_union(a, b) + " Otherwise: " + apart
+        return _apart(geo, i, j, inter, exact).prefixed(_same_link_union(a, b) + " Otherwise: ")
     joint = _joint_between(scene, scene.parts[i].link, scene.parts[j].link)
-    moves = f" (joint {joint.name!r} moves one against the other)" if joint else ""
-    links = f"They are on different links{moves}, so they cannot be unioned into one solid"
-    if joint is None or joint.joint_type == "fixed":
-        return f"{apart} {links}."
+    moving = f" (joint {joint.name!r} moves one against the other)" if joint else ""
+    links = f"They are on different links{moving}, so they cannot be unioned into one solid"
+    apart = _link_apart(geo, i, j, exact) or _apart(geo, i, j, inter, exact)
+    if joint is None or joint.joint_type == "fixed" or apart.fix:
+        return Hint(f"{links}. {apart}", apart.fix)
     axis = scene.link_frames(None)[joint.parent][:3, :3] @ joint.axis
     k = int(np.argmax(np.abs(axis)))
     inner, outer = (i, j) if abs(geo.volumes[i]) <= abs(geo.volumes[j]) else (j, i)
@@ -263,9 +263,31 @@ def _deep_overlap_hint(geo: Geometry, i: int, j: int, inter, exact: bool = False
     if not nested:
         return f"{apart} {links}."
     ni, no = names(scene.parts[inner].path, scene.parts[outer].path)
-    return (f"{links}. {ni} runs inside {no} along the joint axis: hollow {no} so {ni} slides or turns in a "
-            f"bore: {no} = boolean_difference({no}, <a copy of {ni}>) (the same size keeps their surfaces "
-            "in contact).")
+    return Hint(f"{links}. {ni} runs inside {no} along the joint axis ({NO_SAFE_FIX}: a design choice): hollow "
+                f"{no} so {ni} slides or turns in a bore: {no} = boolean_difference({no}, <a copy of {ni}>) (the "
+                "same size keeps their surfaces in contact).")
+
+
+def _link_apart(geo: Geometry, i: int, j: int, exact: bool) -> Hint | None:
+    """For parts on two links: the move of the whole jointed link (a
+    propeller with its hub and blades, its joint along) that clears them."""
+    if not exact or budget.current().spent:
+        return None
+    scene = geo.scene
+    paths = {link.name: link.path for link in scene.links}
+    options = []
+    for x, y in ((i, j), (j, i)):
+        link_path = paths.get(scene.parts[x].link, "")
+        if not link_path:
+            continue
+        movers = [k for k, p in enumerate(scene.parts) if p.link == scene.parts[x].link]
+        if sum(len(scene.parts[k].faces) for k in movers) + len(scene.parts[y].faces) > 4 * EXACT_PLAN_TRIANGLES:
+            continue
+        hint, move = moves.penetration_plan(geo, geo.tol, (link_path, movers), (scene.parts[y].path, [y]),
+                                            movable_b=False)  # fmt: skip
+        if move is not None:
+            options.append((float(np.linalg.norm(move.offset)), hint))
+    return min(options, key=lambda o: o[0])[1] if options else None
 
 
 def _joint_between(scene, a: str, b: str):

@@ -163,15 +163,15 @@ def names(a: str, b: str) -> tuple[str, str]:
 
 def unpenetrate_hint(
     a: str, b: str, a_box: np.ndarray, b_box: np.ndarray, inter: np.ndarray | None
-) -> str:
+) -> Hint:
     """Hint to pull ``a`` out of ``b`` along the intersection's thinnest axis."""
     if inter is None:
         inter = np.stack([np.maximum(a_box[0], b_box[0]), np.minimum(a_box[1], b_box[1])])
     ext = inter[1] - inter[0]
     k = int(np.argmin(ext))
     positive = bool((a_box[0, k] + a_box[1, k]) >= (b_box[0, k] + b_box[1, k]))
-    return (
+    return Hint(
         f"Separate them along {_AXES[k]} (the overlap is thinnest there): "
         f"{place_hint(a, b, k, positive)} makes them touch without overlapping; "
-        "or shorten the part that pokes through."
+        f"or shorten the part that pokes through ({NO_SAFE_FIX}: the exact move was not searched)."
     )

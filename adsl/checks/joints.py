@@ -12,7 +12,7 @@ import numpy as np
 
 from adsl.checks import moves
 from adsl.checks.context import DEEP_OVERLAP, Context, listing
-from adsl.checks.hints import Hint, fmt_volume, name_of, place_hint, separation, with_fix
+from adsl.checks.hints import NO_SAFE_FIX, Hint, fmt_volume, name_of, place_hint, separation, with_fix
 from adsl.checks.schema import Verdict
 from adsl.errors import JointError
 from adsl.scene import JointSpec, Scene
@@ -84,8 +84,9 @@ def over_joints(ctx: Context, check) -> Verdict:
     message = first.message.rstrip(".")
     if len(bad) > 1:
         message += f" ({len(bad)} of {len(joints)} joints fail; also {listing([j.name for j, _ in bad[1:]], 4)})"
+    fixes = [v.fix for _, v in bad]  # one edit for every failing joint, when each has one
     return first.model_copy(update={"message": message + ".", "parts": list(dict.fromkeys(
-        p for _, v in bad for p in v.parts))})
+        p for _, v in bad for p in v.parts)), "fix": "; ".join(fixes) if all(fixes) else None})
 
 
 def moving_links(scene: Scene, joint: JointSpec) -> set[str]:
@@ -369,6 +370,9 @@ def clearance_verdict(ctx: Context, j: JointSpec, deep: float | None = None) -> 
 
         safe = _safe_range(j, [float(s) for s in qs], set(bad), collides)
         hint = Hint(hint + safe, getattr(safe, "fix", None))
+    if not getattr(hint, "fix", None):
+        hint = Hint(f"{hint} ({NO_SAFE_FIX}: no collision-free range around rest; where the joint goes is a "
+                    "design choice)")
     smaller = float(np.abs(geo.volumes[[i, k]]).min())
     frac = vol / smaller if smaller > 0 else math.inf
     verdict = ctx.verdict(

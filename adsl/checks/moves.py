@@ -33,9 +33,35 @@ class Move:
     path: str
     offset: tuple[float, float, float]
 
-    def code(self) -> str:
-        """The statement that applies it to the program's ``scene``."""
-        return move_statement(self.path, self.offset)
+    def code(self, scene=None) -> str:
+        """The statement that applies it to the program's ``scene``. The
+        offset is measured at the initial pose; with ``scene``, it is turned
+        into the construction frame the program builds in (a part on a link
+        posed by a joint's ``initial`` value moves by the unturned offset)."""
+        offset = np.asarray(self.offset, dtype=float)
+        if scene is not None:
+            offset = construction_rotation(scene, self.path).T @ offset
+        return move_statement(self.path, offset)
+
+
+def construction_rotation(scene, path: str) -> np.ndarray:
+    """The rotation from construction to initial pose of the link that holds
+    the node at ``path`` (its parent's link: a jointed node moves with its
+    joint, so only the links above it turn the offset)."""
+    if not scene.joints or not any(j.initial for j in scene.joints):
+        return np.eye(3)
+    parent = path.rpartition("/")[0]
+    best = None
+    for link in scene.links:  # the deepest link whose node contains the parent
+        p = link.path
+        if p == "" or parent == p or parent.startswith(p + "/"):
+            if best is None or len(p) > len(best.path):
+                best = link
+    if best is None:
+        return np.eye(3)
+    zero = scene.link_frames({j.name: 0.0 for j in scene.joints})[best.name]
+    now = scene.link_frames(None)[best.name]
+    return (now @ np.linalg.inv(zero))[:3, :3]
 
 
 def reach(path: str) -> str:
@@ -205,7 +231,7 @@ def floating_plan(geo, tol: float, movers: list[int], path: str, main: list[int]
     if 0 < floor < dist - tol:
         move = Move(path, (0.0, 0.0, -floor))
         return with_fix(f"{what} is nearest the floor ({_fmt(floor, tol)} above it; the nearest part, {nearest}, is "
-                        f"{_fmt(dist, tol)} away): rest it on the floor", move.code()), move  # fmt: skip
+                        f"{_fmt(dist, tol)} away): rest it on the floor", move.code(geo.scene)), move  # fmt: skip
     main_arr = np.asarray(main, dtype=np.int64)
     down = advance(geo, movers, main_arr, AXIS_DIRECTIONS["-z"], 4 * dist + tol, tol)
     if down is not None:
@@ -215,7 +241,7 @@ def floating_plan(geo, tol: float, movers: list[int], path: str, main: list[int]
         move = Move(path, tuple(offset))
         side = "" if where == nearest else f" (the nearest part, {nearest}, is {_fmt(dist, tol)} away at its side)"
         return with_fix(f"{what} floats {_fmt(down, tol)} above {where}{side}: rest it on {where}'s surface "
-                        f"(in a program, {drop_hint(path, where, 2, False)})", move.code()), move  # fmt: skip
+                        f"(in a program, {drop_hint(path, where, 2, False)})", move.code(geo.scene)), move  # fmt: skip
     closing = geo.closing_move(*pair)
     n = float(np.linalg.norm(closing))
     if n > 0:
@@ -223,7 +249,7 @@ def floating_plan(geo, tol: float, movers: list[int], path: str, main: list[int]
         if t is not None:
             move = Move(path, tuple(closing / n * t))
             return with_fix(f"{what} is {_fmt(dist, tol)} from {nearest}, the nearest part of the main piece: "
-                            f"move it against {nearest}", move.code()), move  # fmt: skip
+                            f"move it against {nearest}", move.code(geo.scene)), move  # fmt: skip
     return Hint(f"{what} is {_fmt(dist, tol)} from {nearest}, the nearest part of the main piece, and no straight "
                 f"move brings it there ({NO_SAFE_FIX}): move or reshape it against {nearest}."), None
 
@@ -257,7 +283,7 @@ def penetration_plan(geo, tol: float, a: tuple[str, list[int]], b: tuple[str, li
         move = Move(path, tuple(offset))
         return with_fix(f"Pull {path} out of {other_path} along {name} by {_fmt(t, tol)} (the shortest move that "
                         "clears it without running into another part or leaving what it rests on)",
-                        move.code()), move
+                        move.code(geo.scene)), move
     mine = [o for o in options if o[3] == a[0]]
     if mine:
         t, _, name, path, other_path, mover, offset = min(mine, key=lambda o: o[0])

@@ -121,7 +121,7 @@ def _close_gap(ctx: Context, node, near: str, b_leaves, offset: np.ndarray) -> s
                     f"{scale[k]:.3g} times its length ({NO_SAFE_FIX}): a design choice.")
     return with_fix(f"Move it against {near} (exactly, along the nearest points; in a program "
                     f"{drop_hint(node.path, near, k, bool(offset[k] > 0))} follows sloped and curved surfaces)",
-                    moves.Move(node.path, tuple(offset)).code())
+                    moves.Move(node.path, tuple(offset)).code(ctx.geo.scene))
 
 
 def check_supported_by(ctx: Context) -> Verdict:
@@ -167,7 +167,7 @@ def check_supported_by(ctx: Context) -> Verdict:
             drop = drop_hint(node.path, other, k, s < 0)
             hint = (with_fix(f"Rest it on {other}'s surface (exactly {ctx.f(t)} along "
                              f"{'-' if s > 0 else '+'}{c.axis[1]}; in a program, {drop})",
-                             moves.Move(node.path, tuple(down * t)).code()) if t is not None else
+                             moves.Move(node.path, tuple(down * t)).code(ctx.geo.scene)) if t is not None else
                     Hint(f"Rest it on the support with {place_hint(node.path, other, k, s > 0)} "
                          f"(or stack_shapes for a pile); {drop} meets its real surface where it is sloped or curved."))  # fmt: skip
         else:
@@ -190,7 +190,7 @@ def _lift_out(ctx: Context, node, other: str, j: int, k: int, s: float) -> Hint:
                     f"({NO_SAFE_FIX}): reshape one of them where they meet.")
     return with_fix(f"Lift it out of {other} by exactly {ctx.f(t)} (in a program, "
                     f"{drop_hint(node.path, other, k, s < 0)} rests it on the real surface)",
-                    moves.Move(node.path, tuple(up * t)).code())
+                    moves.Move(node.path, tuple(up * t)).code(ctx.geo.scene))
 
 
 def _move_in(ctx: Context, node, b: str, a_box: np.ndarray, b_box: np.ndarray) -> Hint:
@@ -202,7 +202,7 @@ def _move_in(ctx: Context, node, b: str, a_box: np.ndarray, b_box: np.ndarray) -
                     f"({ctx.f(float(room[k]))}), so no move puts it inside ({NO_SAFE_FIX}): resize one of them.")
     shift = np.maximum(0.0, b_box[0] - a_box[0]) - np.maximum(0.0, a_box[1] - b_box[1])
     return with_fix(f"Move it in by {tuple(round(float(v), 6) + 0.0 for v in shift)}",
-                    moves.Move(node.path, tuple(shift)).code())
+                    moves.Move(node.path, tuple(shift)).code(ctx.geo.scene))
 
 
 def check_direction(ctx: Context) -> Verdict:
@@ -231,7 +231,7 @@ def check_direction(ctx: Context) -> Verdict:
         offset = np.zeros(3)
         offset[k] = (want - gap) * (1.0 if positive else -1.0)
         hint = with_fix(f"Use {place_hint(node.path, c.b, k, positive, want)}, or in place",
-                        moves.Move(node.path, tuple(offset)).code())
+                        moves.Move(node.path, tuple(offset)).code(ctx.geo.scene))
         failures.append((gap, msg, hint, [node.path]))
     return _first_failure(ctx, failures, len(a_nodes), expected,
                           f"{listing([n.path for n in a_nodes])} {'is' if len(a_nodes) == 1 else 'are'} {word} {c.b}"
@@ -284,7 +284,7 @@ def check_aligned(ctx: Context) -> Verdict:
         shift = tuple(-float(diff[k]) if k in axes else 0.0 for k in range(3))
         hint = with_fix(f"align_anchors({name_of(node.path)}, {name_of(c.b)}, anchor='{c.anchor}', "
                         f"target_anchor='{target}', offset={offset}) fixes {'/'.join(c.axes)} "
-                        "and keeps the other axes; in place", moves.Move(node.path, shift).code())  # fmt: skip
+                        "and keeps the other axes; in place", moves.Move(node.path, shift).code(ctx.geo.scene))  # fmt: skip
         failures.append((err, f"{node.path}'s {c.anchor} is off {c.b}'s {target}: {bad}", hint, [node.path]))
     nodes = ctx.nodes(c.a)
     return _first_failure(ctx, failures, len(nodes), f"|difference| <= {ctx.f(ctx.tol)} on {'/'.join(c.axes)}",

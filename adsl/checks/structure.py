@@ -162,7 +162,7 @@ def check_evenly_spaced(ctx: Context) -> Verdict:
         if abs(o) > ctx.tol / 4:
             move = np.zeros(3)
             move[k] = -o
-            fix += [moves.Move(n.path, tuple(move)).code() for n in nodes
+            fix += [moves.Move(n.path, tuple(move)).code(ctx.geo.scene) for n in nodes
                     if abs(float(ctx.box(n.leaves)[:, k].mean()) - v) <= ctx.tol]
     names = ", ".join(name_of(p) for p in paths)
     return ctx.verdict(
@@ -375,7 +375,7 @@ def _floating_plan(ctx: Context, comp: list[int], everything_floating: set[int],
     movers = sorted({i for p in paths for i in ctx.leaves(p)})
     hint, move = moves.floating_plan(ctx.geo, ctx.tol, movers, paths[0], main, ground, label=label)
     if move is not None and len(paths) > 1:
-        rest = "; ".join(moves.Move(p, move.offset).code() for p in paths[1:])
+        rest = "; ".join(moves.Move(p, move.offset).code(ctx.geo.scene) for p in paths[1:])
         hint = Hint(f"{hint}; {rest}", f"{hint.fix}; {rest}")
     return hint
 
