@@ -1,0 +1,312 @@
+"""Verdicts on curved, hollow, one-piece and moving parts (issue 23).
+
+Each case is a small program of the kind new users built (a one-piece carcass
+with a drawer bay, a laptop base with key pockets, a teapot with a hinged lid,
+a guitar, a car body, a propeller...), with the claims they sent and the
+verdict a careful person gives. Every case here gave the wrong verdict on the
+checker that decided on bounding boxes; ``bench/bench_verdicts.py`` prints the
+false passes and false alarms of this corpus by kind.
+"""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from adsl.checks import check_constraints
+from adsl.core import (
+    Asset,
+    Cube,
+    Cylinder,
+    Sphere,
+    Tube,
+    boolean_difference,
+    boolean_union,
+    rotate_shape,
+    translate_shape,
+)
+
+CASES: dict[str, callable] = {}
+
+
+def case(fn):
+    CASES[fn.__name__] = fn
+    return fn
+
+
+# -- builders ---------------------------------------------------------------
+def carcass(drawer_gap: float = 0.0, drawer_depth: float = 0.44) -> Asset:
+    """A one-piece carcass with a bay cut open at the front, and a drawer on the bay's floor (z = 0.1)."""
+    a = Asset("Cabinet")
+    body = boolean_difference(Cube((0.5, 0.5, 0.6), center=(0, 0, 0.3)),
+                              Cube((0.44, 0.5, 0.2), center=(0, -0.03, 0.2)))  # fmt: skip
+    a.attach_part("body", body)
+    a.attach_part("drawer", Cube((0.42, drawer_depth, 0.15),
+                                 center=(0, 0.22 - drawer_depth / 2, 0.175 + drawer_gap)))  # fmt: skip
+    a.prismatic("drawer", axis="-y", limit=(0.0, 0.3))
+    return a
+
+
+def laptop_base(keys: int = 6, sunk: float = 0.0) -> Asset:
+    """A slab with key pockets 3 mm deep; each key stands on its pocket's floor."""
+    a = Asset("Laptop")
+    pockets = [Cube((0.018, 0.018, 0.004), center=(-0.1 + 0.04 * k, 0.0, 0.0145)) for k in range(keys)]
+    a.attach_part("base", boolean_difference(Cube((0.3, 0.2, 0.015), center=(0, 0, 0.0075)), *pockets))
+    for k in range(keys):
+        a.attach_part(f"key_{k}", Cube((0.015, 0.015, 0.004), center=(-0.1 + 0.04 * k, 0.0, 0.0145 - sunk)))
+    return a
+
+
+def teapot(lid_lift: float = 0.0) -> Asset:
+    """A hollow pot whose spout rises above the rim; a lid on the rim, hinged at its back edge."""
+    a = Asset("Teapot")
+    pot = boolean_union(Tube(0.1, 0.094, height=0.15, center=(0, 0, 0.075)),
+                        Cylinder(0.1, height=0.01, center=(0, 0, 0.005)),
+                        Cylinder(0.015, height=0.13, center=(0.13, 0, 0.115)))  # spout top z = 0.18
+    a.attach_part("body", pot)
+    a.attach_part("lid", Cylinder(0.1, height=0.01, center=(0, 0, 0.155 + lid_lift)))
+    a.revolute("lid", axis="-x", origin=(0, 0.1, 0.15), limit=(0.0, 2.1))
+    return a
+
+
+def guitar(pickguard: bool = False) -> Asset:
+    """A round body and a neck whose end touches the body's curved flank above its widest point."""
+    a = Asset("Guitar")
+    a.attach_part("body", Sphere(0.2, center=(0, 0, 0.2)))
+    x0 = math.sqrt(0.2**2 - 0.05**2)  # where the sphere's surface meets z = 0.25 at y = 0
+    a.attach_part("neck", Cube((0.4, 0.04, 0.03), center=(x0 + 0.2, 0, 0.265)))
+    if pickguard:
+        top = 0.2 + math.sqrt(0.2**2 - 2 * 0.05**2)  # the sphere's surface over (0.05, 0.05)
+        a.attach_part("pickguard", Cube((0.02, 0.02, 0.0006), center=(0.05, 0.05, top + 0.0003)))
+    return a
+
+
+def car() -> Asset:
+    """A body with an open wheel well, an axle through it, glass and a headlight on its outer surface."""
+    a = Asset("Car")
+    shell = boolean_difference(Cube((1.0, 0.5, 0.3), center=(0, 0, 0.25)),
+                               Cube((0.2, 0.2, 0.2), center=(0.3, -0.2, 0.1)))  # well open below and at the side
+    a.attach_part("body", shell)
+    a.attach_part("axle", Cylinder(0.02, height=0.4, center=(0.3, -0.2, 0.15), axis="y"))  # pokes out at y = -0.4
+    a.attach_part("glass", Cube((0.3, 0.004, 0.1), center=(-0.1, -0.252, 0.3)))  # on the flank, outside it
+    a.attach_part("headlight", Cube((0.004, 0.1, 0.05), center=(0.502, 0.1, 0.3)))  # a skin on the front face
+    return a
+
+
+def shade_lamp() -> Asset:
+    a = Asset("Lamp")
+    a.attach_part("base", Cylinder(0.1, height=0.02, center=(0, 0, 0.01)))
+    a.attach_part("rod", Cylinder(0.01, height=0.5, center=(0, 0, 0.27)))
+    a.attach_part("shade", Tube(0.12, 0.115, height=0.15, center=(0, 0, 0.45)))
+    a.attach_part("bulb", Sphere(0.03, center=(0, 0, 0.45)))
+    return a
+
+
+def shelf() -> Asset:
+    a = Asset("Shelf")
+    a.attach_part("case", boolean_difference(Cube((0.8, 0.3, 0.6), center=(0, 0, 0.3)),
+                                             Cube((0.76, 0.3, 0.56), center=(0, -0.02, 0.3))))  # fmt: skip
+    a.attach_part("book", Cube((0.04, 0.2, 0.25), center=(0, 0, 0.145)))
+    return a
+
+
+def propeller(hub_z: float = 0.1) -> Asset:
+    """A spinning hub with two blades near the floor: the blades pass through z = 0 each turn."""
+    a = Asset("Fan")
+    a.attach_part("mast", Cube((0.04, 0.04, hub_z), center=(0, 0.03, hub_z / 2)))
+    rotor = Asset("rotor")
+    rotor.attach_part("hub", Cylinder(0.02, height=0.02, center=(0, 0, hub_z), axis="y"))
+    rotor.attach_part("blade_a", Cube((0.3, 0.01, 0.03), center=(0.15, 0, hub_z)))
+    rotor.attach_part("blade_b", Cube((0.3, 0.01, 0.03), center=(-0.15, 0, hub_z)))
+    a.attach_part("rotor", rotor)
+    a.revolute("rotor", axis="+y", origin=(0, 0, hub_z), limit=None)
+    return a
+
+
+def wheel() -> Asset:
+    """A wheel with eight spokes spinning on an axle (continuous), set on a stand."""
+    a = Asset("Cart")
+    a.attach_part("stand", Cube((0.05, 0.05, 0.3), center=(0, 0.05, 0.15)))
+    w = Asset("wheel")
+    for k in range(7):  # an odd spoke count: the spokes' box is not centred on the axle
+        ang = 2 * math.pi * k / 7
+        w.attach_part(f"spoke_{k}", rotate_shape(Cube((0.2, 0.01, 0.01), center=(0.1, 0, 0)), "+y",
+                                                 math.degrees(ang), center=(0, 0, 0)))  # fmt: skip
+    w = translate_shape(w, (0, 0, 0.3))
+    a.attach_part("wheel", w)
+    a.revolute("wheel", axis="+y", origin=(0, 0, 0.3), limit=None)
+    return a
+
+
+def arms(xs=(0.07, -0.07, -0.07)) -> Asset:
+    a = Asset("Chair")
+    a.attach_part("seat", Cube((0.3, 0.3, 0.05), center=(0, 0, 0.025)))
+    for k, x in enumerate(xs):
+        a.attach_part(f"arm_{k}", Cube((0.02, 0.02, 0.1), center=(x, -0.1 + 0.1 * k, 0.1)))
+    return a
+
+
+def stretchers() -> Asset:
+    """Four legs, two stretchers each joining one pair of legs: the stretchers never touch each other."""
+    a = Asset("Stool")
+    a.attach_part("top", Cube((0.4, 0.4, 0.03), center=(0, 0, 0.465)))
+    for k, (x, y) in enumerate([(-0.18, -0.18), (0.18, -0.18), (-0.18, 0.18), (0.18, 0.18)]):
+        a.attach_part(f"leg_{k}", Cube((0.04, 0.04, 0.45), center=(x, y, 0.225)))
+    a.attach_part("stretcher_front", Cube((0.32, 0.02, 0.02), center=(0, -0.18, 0.15)))
+    a.attach_part("stretcher_back", Cube((0.32, 0.02, 0.02), center=(0, 0.18, 0.15)))
+    return a
+
+
+def pedestal() -> Asset:
+    """A desk pedestal whose drawer is driven through the back panel at the end of its range."""
+    a = Asset("Pedestal")
+    a.attach_part("bottom", Cube((0.4, 0.5, 0.02), center=(0, 0, 0.01)))
+    a.attach_part("back", Cube((0.4, 0.02, 0.4), center=(0, 0.24, 0.22)))
+    a.attach_part("drawer", Cube((0.36, 0.3, 0.15), center=(0, 0.05, 0.095)))
+    a.prismatic("drawer", axis="+y", limit=(0.0, 0.25))  # +y runs into the back panel
+    return a
+
+
+# -- cases: (asset, [(constraint, expected passed)]) -----------------------
+@case
+def drawer_on_bay_floor():
+    return carcass(), [
+        ({"kind": "supported_by", "a": "drawer", "b": "body"}, True),
+        ({"kind": "inside", "a": "drawer", "b": "body"}, True),
+    ]
+
+
+@case
+def drawer_hovering_in_bay():
+    return carcass(drawer_gap=0.02), [({"kind": "supported_by", "a": "drawer", "b": "body"}, False)]
+
+
+@case
+def keys_in_pockets():
+    return laptop_base(), [({"kind": "supported_by", "a": "key_*", "b": "base"}, True)]
+
+
+@case
+def keys_sunk_in_pockets():
+    return laptop_base(sunk=0.002), [({"kind": "supported_by", "a": "key_*", "b": "base"}, False)]
+
+
+@case
+def lid_on_rim_beside_a_spout():
+    return teapot(), [({"kind": "supported_by", "a": "lid", "b": "body"}, True)]
+
+
+@case
+def neck_touching_a_curved_body():
+    return guitar(), [
+        ({"kind": "right_of", "a": "neck", "b": "body"}, True),
+        ({"kind": "contact", "a": "neck", "b": "body"}, True),
+        ({"kind": "left_of", "a": "neck", "b": "body"}, False),
+    ]
+
+
+@case
+def arms_sharing_a_position():
+    return arms(), [({"kind": "evenly_spaced", "part": "arm_*", "axis": "x"}, False)]
+
+
+@case
+def handles_stacked_at_one_x():
+    return arms(xs=(0.05, 0.05, 0.05)), [({"kind": "evenly_spaced", "part": "arm_*", "axis": "x"}, False)]
+
+
+@case
+def continuous_joint_claimed_revolute():
+    return propeller(hub_z=0.4), [
+        ({"kind": "joint", "name": "rotor", "type": "revolute"}, False),
+        ({"kind": "joint", "name": "rotor", "type": "continuous"}, True),
+    ]
+
+
+@case
+def propeller_through_the_floor():
+    return propeller(), [({"kind": "joint_clearance", "name": "rotor"}, False)]
+
+
+@case
+def drawer_clear_of_its_runners_at_the_limit():
+    a = Asset("Desk")
+    a.attach_part("runner", Cube((0.4, 0.3, 0.02), center=(0, 0, 0.01)))
+    a.attach_part("drawer", Cube((0.3, 0.3, 0.1), center=(0, 0, 0.07)))
+    a.prismatic("drawer", axis="-y", limit=(0.0, 0.308))  # at 0.308 it has left the runner by 8 mm
+    return a, [({"kind": "attached", "name": "drawer", "at": "limits"}, False)]
+
+
+@case
+def thin_pickguard_on_one_side():
+    return guitar(pickguard=True), [
+        ({"kind": "symmetric", "part": "**", "plane": "y", "about": 0.0, "tol": 0.00005}, False),
+        ({"kind": "symmetric", "part": "**", "plane": "y", "about": 0.0, "tol": 0.00002}, False),
+        ({"kind": "symmetric", "part": "**", "plane": "y", "about": 0.0, "tol": 0.002}, True),
+    ]
+
+
+@case
+def spinning_wheel_is_not_a_translation():
+    return wheel(), [
+        ({"kind": "joint_motion", "name": "wheel", "part": "wheel/spoke_*", "direction": "-z"}, False),
+        ({"kind": "joint_motion", "name": "wheel", "part": "wheel/spoke_*", "direction": "+x"}, False),
+    ]
+
+
+@case
+def car_parts_not_inside_the_body():
+    return car(), [
+        ({"kind": "inside", "a": "axle", "b": "body"}, False),
+        ({"kind": "inside", "a": "glass", "b": "body"}, False),
+        ({"kind": "inside", "a": "headlight", "b": "body"}, False),
+        ({"kind": "inside", "a": "headlight", "b": "body", "mode": "box"}, True),
+    ]
+
+
+@case
+def held_things_inside():
+    return shade_lamp(), [({"kind": "inside", "a": "bulb", "b": "shade"}, True)]
+
+
+@case
+def book_inside_its_shelf():
+    return shelf(), [
+        ({"kind": "inside", "a": "book", "b": "case"}, True),
+        ({"kind": "supported_by", "a": "book", "b": "case"}, True),
+    ]
+
+
+@case
+def stretchers_do_not_touch_each_other():
+    return stretchers(), [
+        ({"kind": "connected", "part": "stretcher_*"}, False),
+        ({"kind": "connected", "part": "leg_*|stretcher_*|top"}, True),
+    ]
+
+
+CASE_DEFAULTS = {
+    # case -> default-check ids that must fail, with their severity
+    "drawer_through_the_back": {"default:clearance:drawer": "error"},
+}
+
+
+def _check(asset, constraints):
+    report = check_constraints(asset, [c for c, _ in constraints], defaults=False)
+    return report.verdicts
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_case_verdicts(name):
+    asset, constraints = CASES[name]()
+    verdicts = _check(asset, constraints)
+    wrong = [(c, v.message) for (c, want), v in zip(constraints, verdicts, strict=True) if v.passed != want]
+    assert not wrong, wrong
+
+
+def test_a_sweep_through_a_fixed_part_fails_the_report():
+    report = check_constraints(pedestal(), [])
+    v = {v.id: v for v in report.verdicts}["default:clearance:drawer"]
+    assert not v.passed and v.severity == "error", v
+    assert not report.passed
