@@ -230,20 +230,23 @@ ISSUE_CASES: dict[str, tuple[str, list[dict]]] = {
 PERTURBATIONS = {"lifted": (0.0, 0.0, 0.02), "shifted": (0.015, 0.0, 0.0)}
 
 
+def perturbed_names() -> list[str]:
+    """``example:perturbation`` for every shipped example (cheap: nothing runs)."""
+    return [f"{p.stem}:{k}" for p in sorted(EXAMPLES.glob("*.py")) for k in PERTURBATIONS]
+
+
+def perturbed_case(name: str) -> tuple[str, list[dict]]:
+    """The example with one of its parts (the middle one of its parts list,
+    a stable choice) lifted 2 cm or shifted 1.5 cm along x."""
+    stem, kind = name.split(":")
+    source = (EXAMPLES / f"{stem}.py").read_text()
+    paths = _part_paths(source)
+    target = paths[len(paths) // 2]
+    return source.rstrip("\n") + f"\nscene.move_part({target!r}, {PERTURBATIONS[kind]})\n", []
+
+
 def perturbed_cases() -> dict[str, tuple[str, list[dict]]]:
-    """Each example with one of its parts (the middle one of its parts
-    list, a stable choice) lifted 2 cm or shifted 1.5 cm along x."""
-    cases = {}
-    for path in sorted(EXAMPLES.glob("*.py")):
-        source = path.read_text()
-        scene_parts = _part_paths(source)
-        if len(scene_parts) < 2:
-            continue
-        target = scene_parts[len(scene_parts) // 2]
-        for name, offset in PERTURBATIONS.items():
-            cases[f"{path.stem}:{name}"] = (
-                source.rstrip("\n") + f"\nscene.move_part({target!r}, {offset})\n", [])
-    return cases
+    return {name: perturbed_case(name) for name in perturbed_names()}
 
 
 def _part_paths(source: str) -> list[str]:

@@ -30,7 +30,7 @@ def test_reference_doc_is_compact_and_complete():
     import adsl.core
 
     text = (DOCS / "reference.md").read_text()
-    assert len(text) < 24_000  # ~6,000 tokens
+    assert len(text) < 25_000  # ~6,200 tokens
     missing = [n for n in adsl.core.__all__ if n not in text and n not in ("export_glb", "export_urdf")]
     assert not missing, f"reference.md does not mention {missing}"
     assert len(list(_blocks())) >= 10

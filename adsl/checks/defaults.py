@@ -200,7 +200,8 @@ def _within_budget(geo: Geometry, verdict: Verdict) -> Verdict:
     return _ctx(geo, "connected", "connected", "warning").verdict(
         False, f"too many touching parts to check in {budget.current().seconds:g} s: {assumed} pairs were taken "
                "as touching because their boxes meet, so a part may still float.", measured=assumed,
-        expected="every contact tested", hint="Union parts that form one solid (boolean_union), or use fewer parts.",
+        expected="every contact tested", hint="Union parts that form one solid (boolean_union), or use fewer parts "
+                                             f"({NO_SAFE_FIX}: nothing was measured to fix).",
     )  # fmt: skip
 
 
@@ -357,13 +358,19 @@ def _near_floor(geo: Geometry) -> Verdict:
     paths = [geo.scene.parts[i].path for i in hanging]
     listed = listing([f"{p} {ctx.f(float(low[i]))} above it" for p, i in zip(paths, hanging, strict=True)], 5)
     first = paths[0]
+    box, drop = geo.bounds[hanging[0]], float(low[hanging[0]])
+    height_i = float(box[1, 2] - box[0, 2])
+    factor = (height_i + drop) / height_i if height_i > 0 else math.inf
+    fix = (moves.scale_statement(first, (1.0, 1.0, factor), (*box.mean(axis=0)[:2], box[1, 2]))
+           if len(hanging) == 1 and factor <= 1.5 else None)
     return ctx.verdict(
         False, f"{len(hanging)} part{'s' if len(hanging) > 1 else ''} almost reach{'es' if len(hanging) == 1 else ''}"
         f" the floor while others stand on it: {listed} (tol {ctx.f(ctx.tol)}).",
         measured=float(low[hanging[0]]), expected=expected, parts=paths,
         hint=f"If {name_of(first)} should stand on the floor, make it {low[hanging[0]]:.4g} longer at its bottom "
              "(keeping its top where it is, so it stays attached), or lower what holds it with it; if it is meant "
-             "to hang clear, ignore this warning.",
+             "to hang clear, ignore this warning." + (f" In place: {fix}" if fix else f" ({NO_SAFE_FIX} here.)"),
+        fix=fix,
     )  # fmt: skip
 
 

@@ -295,6 +295,13 @@ def penetration_plan(geo, tol: float, a: tuple[str, list[int]], b: tuple[str, li
             scale[k] = (ext - t) / ext
             centre = box.mean(axis=0)
             centre[k] = box[0, k] if name[0] == "-" else box[1, k]  # keep the face away from the overlap
+            m = np.eye(4)
+            m[:3, :3], m[:3, 3] = np.diag(scale), centre - np.asarray(scale) * centre
+            shrunk = sum(float((geo.manifold(i).transform(m[:3]) ^ geo.manifold(j)).volume())
+                         for i in mover for j in b[1] if i != j)
+            if shrunk > tol**3:  # a curved part shortened along one axis may still poke in
+                return Hint(f"No single move or resize pulls {a[0]} out of {b[0]} without hitting or leaving "
+                            f"another part ({NO_SAFE_FIX}): reshape one of them where they meet."), None
             return with_fix(f"{path} pokes {_fmt(t, tol)} into {other_path} and no move clears it without "
                             "hitting or leaving another part: shorten it there by that much",
                             scale_statement(path, scale, centre)), None  # fmt: skip

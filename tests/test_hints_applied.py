@@ -1,0 +1,52 @@
+"""Every hint of the failure corpus (tests/hint_corpus.py) is applied
+blindly: its ``fix`` is appended to the program and the program runs again.
+The check that produced it must pass, no check may fail that passed before,
+and the parts and joints stay as they were (a mirrored partner adds the one
+part its fix attaches). A failure without a fix must say it has no safe fix."""
+
+from __future__ import annotations
+
+import pytest
+from hint_corpus import ISSUE_CASES, apply_every_hint, perturbed_case, perturbed_names, run
+
+
+def _describe(outcomes) -> str:
+    return "\n".join(f"{o.check}: fix={o.fix!r} passed={o.passed} new={o.new_failures} counts={o.counts} "
+                     f"error={o.error}" for o in outcomes if not o.ok)
+
+
+@pytest.mark.parametrize("name", sorted(ISSUE_CASES))
+def test_issue_case_hints_apply_and_succeed(name):
+    program, constraints = ISSUE_CASES[name]
+    outcomes = apply_every_hint(name, program, constraints)
+    assert outcomes, "the case must fail something"
+    assert all(o.ok for o in outcomes), _describe(outcomes)
+
+
+def test_no_hint_detaches_or_deletes():
+    for name, (program, constraints) in ISSUE_CASES.items():
+        for o in apply_every_hint(name, program, constraints):
+            assert o.fix is None or ("detach" not in o.fix and "scale_shape(scene" not in o.fix.split("attach_part")[0]), o
+
+
+def test_move_part_keeps_the_propeller_joint():
+    scene = run(ISSUE_CASES["propeller_overlap"][0] + "scene.move_part('propeller', (-0.01, 0, 0))\n")
+    joint = scene.joints["propeller"]
+    assert joint.child is scene["propeller"] and abs(joint.origin[0, 3] + 0.01) < 1e-12
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", perturbed_names())
+def test_perturbed_example_hints_apply_and_succeed(name):
+    program, constraints = perturbed_case(name)
+    outcomes = apply_every_hint(name, program, constraints)
+    bad = [o for o in outcomes if not o.ok]
+    if name in KNOWN_BAD:
+        pytest.xfail(KNOWN_BAD[name])
+    assert not bad, _describe(outcomes)
+
+
+KNOWN_BAD = {  # found by this corpus and not yet fixed (see notes/issue-24.md)
+    "laptop:lifted": "moving the trackpad back is checked at rest only: the lid's sweep then grazes it",
+    "laptop:shifted": "moving the trackpad back is checked at rest only: the lid's sweep then grazes it",
+}
