@@ -26,7 +26,7 @@ from adsl.axes import finite, parse_axis
 from adsl.errors import DslArgumentError
 from adsl.solids import manifold_from_mesh
 
-__all__ = ["contact_distance", "drop_onto"]
+__all__ = ["contact_distance", "drop_onto", "parts_contact_distance"]
 
 # An edge whose two faces meet at more than this is a crease whose crossings
 # are events of their own (box edges, rims); below it the surface is smooth.
@@ -80,6 +80,16 @@ class _Body:
         parts = evaluate(shape).parts
         if not parts:
             raise DslArgumentError(f"{func}: {role} {shape.label!r} has no geometry (an empty Asset)")
+        self._build(parts, shape.label)
+
+    @classmethod
+    def of_parts(cls, parts, label: str) -> _Body:
+        """A body from evaluated parts (anything with ``vertices``, ``faces``, ``deviation``)."""
+        body = cls.__new__(cls)
+        body._build(list(parts), label)
+        return body
+
+    def _build(self, parts, label: str) -> None:
         pieces = [manifold_from_mesh(p.vertices, p.faces) for p in parts]
         self.manifold = pieces[0] if len(pieces) == 1 else Manifold.batch_boolean(pieces, OpType.Add)
         mesh = self.manifold.to_mesh64()
@@ -88,8 +98,8 @@ class _Body:
         self.edges, crease = _edges(self.vertices, self.faces)
         self.creases = self.vertices[self.edges[crease]]
         self.volume = self.manifold.volume()
-        self.deviation = max(p.deviation for p in parts)
-        self.label = shape.label
+        self.deviation = max(max(p.deviation, 0.0) for p in parts)
+        self.label = label
 
     def facing(self, d: np.ndarray) -> np.ndarray:
         """Per vertex: does any face around it look along ``d``? Only such a
@@ -197,7 +207,22 @@ def _perpendicular(d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def contact_distance(shape: Asset, target: Asset, d: np.ndarray, func: str = "contact_distance",
                      axis_text: Any = None) -> float:
     """How far ``shape`` moves along unit ``d`` to rest on ``target`` (negative: it backs out)."""
-    a, b = _Body(shape, func, "shape"), _Body(target, func, "target")
+    return _contact(_Body(shape, func, "shape"), _Body(target, func, "target"), d, func, axis_text)
+
+
+def parts_contact_distance(moving, fixed, d: np.ndarray) -> float | None:
+    """:func:`contact_distance` between evaluated parts (the checker's solids,
+    at any pose): how far ``moving`` travels along unit ``d`` until its
+    surface meets ``fixed``'s; negative when it must back out; None when
+    moving along ``d`` never brings them into contact."""
+    try:
+        return _contact(_Body.of_parts(moving, "moving"), _Body.of_parts(fixed, "fixed"),
+                        np.asarray(d, dtype=float), "contact")  # fmt: skip
+    except DslArgumentError:
+        return None
+
+
+def _contact(a: _Body, b: _Body, d: np.ndarray, func: str, axis_text: Any = None) -> float:
     e1, e2 = _perpendicular(d)
     pa, pb = a.vertices @ d, b.vertices @ d
     reach = float(max(pa.max(), pb.max()) - min(pa.min(), pb.min())) * 2 + 1.0

@@ -116,58 +116,95 @@ def _close_gap(ctx: Context, node, near: str, b_leaves, offset: np.ndarray) -> s
 
 
 def check_supported_by(ctx: Context) -> Verdict:
+    """``a`` rests on the surface of ``b`` under it: slid along -axis, its
+    surface meets ``b``'s at once (exact first contact on the meshes, as
+    ``drop_onto`` finds it), and the two do not interpenetrate. A drawer on
+    the floor of its bay and a key in its pocket rest on the bay's and the
+    pocket's floor, however high the rest of the support reaches."""
     c, geo = ctx.constraint, ctx.geo
     k, s = _AXES.index(c.axis[1]), (1.0 if c.axis[0] == "+" else -1.0)
     perp = [i for i in range(3) if i != k]
     a_nodes, b_leaves = ctx.nodes(c.a), ctx.leaves(c.b)
     up = "above" if s > 0 else "below"
-    failures = []
+    down = np.zeros(3)
+    down[k] = -s
+    failures, surfaces = [], []
     b_all = np.asarray(b_leaves, dtype=np.int64)
     for node in a_nodes:
         a_box = ctx.box(node.leaves)
-        low = a_box[0, k] if s > 0 else a_box[1, k]
         bs = b_all[~np.isin(b_all, node.leaves)]
         if not len(bs):
             failures.append((0.0, f"{node.path}: {c.b} has no other part to rest on",
                              "Name a supporting part.", [node.path]))  # fmt: skip
             continue
-        # Every candidate support at once: height gap, footprint overlap, tolerance.
         bb = geo.bounds[bs]
-        gaps = s * (low - (bb[:, 1, k] if s > 0 else bb[:, 0, k]))
         foot = np.ones(len(bs), dtype=bool)
         for p in perp:
             foot &= np.minimum(a_box[1, p], bb[:, 1, p]) - np.maximum(a_box[0, p], bb[:, 0, p]) > 0
-        t = ctx.tol + ctx.deviation(node.leaves) + geo.deviation[bs]
-        near = np.flatnonzero(foot & (np.abs(gaps) <= t))
-        if any(geo.group_distance(node.leaves, [int(bs[m])])[0] <= t[m] for m in near):
+        t = ctx.tol + ctx.deviation(node.leaves) + float(geo.deviation[bs].max(initial=0.0))
+        under = bs[foot]
+        vol, depth, worst = geo.group_overlap(node.leaves, [int(j) for j in under])
+        if vol > 0 and depth > t:
+            other = ctx.path(worst[1])
+            failures.append((-depth, f"{node.path} sinks {ctx.f(depth)} into {other} (they interpenetrate: "
+                             f"overlap volume {fmt_volume(vol)})",
+                             f"Rest it on the surface with {drop_hint(node.path, other, k, s < 0)} (real "
+                             f"surfaces: pockets, rims and sloped or curved tops).", [node.path, other]))  # fmt: skip
             continue
-        best = int(np.lexsort((np.abs(gaps), ~foot))[0])
-        gap, j, foot = float(gaps[best]), int(bs[best]), bool(foot[best])
+        gap = _first_contact(geo, node.leaves, under, down) if len(under) else None
+        if gap is not None and gap <= t:
+            j = _touched(geo, node.leaves, under, down * max(gap, 0.0))
+            surfaces.append(f"{ctx.path(j)} at {c.axis[1]} = {ctx.f(a_box[0 if s > 0 else 1, k])}")
+            continue
+        if gap is None:
+            failures.append(_not_over(ctx, node, c, bs, k, s))
+            continue
+        j = _touched(geo, node.leaves, under, down * gap)
         other = ctx.path(j)
-        if not foot:
-            msg = f"{node.path} is not over {other}: their footprints across {c.axis[1]} do not overlap"
-            mine, theirs = anchors_for(k, s > 0)
-            hint = (f"Centre it over the support: align_anchors({name_of(node.path)}, {name_of(other)}, "
-                    f"anchor='{mine}', target_anchor='{theirs}').")  # fmt: skip
-        elif gap > 0:
-            msg = f"{node.path} hovers {ctx.f(gap)} {up} {other}"
-            down = np.zeros(3)
-            down[k] = -s
-            t = moves.advance(geo, list(node.leaves), [j], down, 2 * gap + ctx.tol, ctx.tol)
-            drop = drop_hint(node.path, other, k, s < 0)
-            hint = (f"Rest it on {other}'s surface (exactly {ctx.f(t)} along {'-' if s > 0 else '+'}{c.axis[1]}; "
-                    f"in a program, {drop}): {moves.Move(node.path, tuple(down * t)).code()}" if t is not None else
-                    f"Rest it on the support with {place_hint(node.path, other, k, s > 0)} "
-                    f"(or stack_shapes for a pile); {drop} meets its real surface where it is sloped or curved.")  # fmt: skip
-        else:
-            msg = (f"{node.path} sinks {ctx.f(-gap)} into {other} "
-                   f"(its lowest point along {c.axis} is below {other}'s surface)")
-            hint = (f"Rest it on the surface with {place_hint(node.path, other, k, s > 0)}, or with "
-                    f"{drop_hint(node.path, other, k, s < 0)} where that surface is sloped or curved.")
-        failures.append((gap, msg, hint, [node.path, other]))
-    return _first_failure(ctx, failures, len(a_nodes), f"|gap| <= {ctx.f(ctx.tol)} with overlapping footprints",
-                          f"{listing([n.path for n in a_nodes])} rest{'s' if len(a_nodes) == 1 else ''} on {c.b}.",
-                          [n.path for n in a_nodes] + [c.b])  # fmt: skip
+        drop = drop_hint(node.path, other, k, s < 0)
+        hint = (f"Rest it on {other}'s surface (exactly {ctx.f(gap)} along {'-' if s > 0 else '+'}{c.axis[1]}; "
+                f"in a program, {drop}): {moves.Move(node.path, tuple(down * gap)).code()}")  # fmt: skip
+        failures.append((gap, f"{node.path} hovers {ctx.f(gap)} {up} the surface of {other} under it", hint,
+                         [node.path, other]))  # fmt: skip
+    where = f" (on {listing(surfaces, 3)})" if surfaces else ""
+    return _first_failure(ctx, failures, len(a_nodes),
+                          f"first contact along -{c.axis} within {ctx.f(ctx.tol)}, no interpenetration",
+                          f"{listing([n.path for n in a_nodes])} rest{'s' if len(a_nodes) == 1 else ''} on "
+                          f"{c.b}{where}.", [n.path for n in a_nodes] + [c.b])  # fmt: skip
+
+
+def _first_contact(geo, movers, targets, direction: np.ndarray) -> float | None:
+    """Exact distance the parts ``movers`` travel along ``direction`` before
+    their surface meets that of ``targets`` (None: never)."""
+    from adsl.contact import parts_contact_distance
+
+    parts = geo.scene.parts
+    return parts_contact_distance([parts[i] for i in movers], [parts[int(j)] for j in targets], direction)
+
+
+def _touched(geo, movers, targets, offset: np.ndarray) -> int:
+    """Which of ``targets`` the movers touch once shifted by ``offset`` (the nearest)."""
+    mover_ids = np.asarray(list(movers), dtype=np.int64)
+    return min((moves.group_distance_after(geo, mover_ids, np.asarray([int(j)]), offset), int(j))
+               for j in targets)[1]  # fmt: skip
+
+
+def _not_over(ctx: Context, node, c, bs, k: int, s: float):
+    """Nothing of ``b`` lies under ``a``: say where ``b`` is instead (above it: a hanging claim)."""
+    geo = ctx.geo
+    mine, theirs = anchors_for(k, s > 0)
+    centre = (f"centre it over the support: align_anchors({name_of(node.path)}, {name_of(c.b)}, "
+              f"anchor='{mine}', target_anchor='{theirs}').")  # fmt: skip
+    back = np.zeros(3)
+    back[k] = s
+    if _first_contact(geo, node.leaves, bs, back) is not None:
+        flipped = ("-" if s > 0 else "+") + c.axis[1]
+        return (0.0, f"{node.path} is not on {c.b}: {c.b} is {'above' if s > 0 else 'below'} it, not under it "
+                f"along {c.axis}", f"If {node.path} hangs from {c.b}, claim supported_by with axis "
+                f"'{flipped}'; otherwise {centre}", [node.path, c.b])  # fmt: skip
+    toward = ("-" if s > 0 else "+") + c.axis[1]
+    return (0.0, f"{node.path} is not over {c.b}: moving it along {toward} never meets {c.b}'s surface",
+            centre[0].upper() + centre[1:], [node.path, c.b])  # fmt: skip
 
 
 def check_direction(ctx: Context) -> Verdict:
@@ -184,6 +221,8 @@ def check_direction(ctx: Context) -> Verdict:
     for node in a_nodes:
         a_box = ctx.box(node.leaves)
         gap = float(a_box[0, k] - b_box[1, k]) if positive else float(b_box[0, k] - a_box[1, k])
+        if gap < lo:  # the boxes say no; the solids may still lie on that side (a neck on a curved body)
+            gap = _solid_gap(ctx, node.leaves, b_leaves, k, positive, gap)
         gaps.append(gap)
         if gap >= lo and (hi is None or gap <= hi):
             continue
@@ -199,6 +238,24 @@ def check_direction(ctx: Context) -> Verdict:
                           f"{listing([n.path for n in a_nodes])} {'is' if len(a_nodes) == 1 else 'are'} {word} {c.b}"
                           f" (gap {ctx.f(min(gaps))}).",
                           [n.path for n in a_nodes] + [c.b], ok_measured=round(min(gaps), 9))  # fmt: skip
+
+
+def _solid_gap(ctx: Context, a_leaves, b_leaves, k: int, positive: bool, box_gap: float) -> float:
+    """The gap along the axis between the solids where their boxes overlap
+    along it: ``a`` lies on the claimed side when, slid toward ``b``, it
+    meets ``b``'s surface (at that distance) and, slid away, it never does,
+    and they do not interpenetrate. Otherwise the box gap stands."""
+    geo = ctx.geo
+    near = [j for j in b_leaves if j not in set(a_leaves)]
+    vol, depth, _ = geo.group_overlap(a_leaves, near)
+    if not near or (vol > 0 and depth > ctx.tol + ctx.deviation(list(a_leaves) + near)):
+        return box_gap
+    toward = np.zeros(3)
+    toward[k] = -1.0 if positive else 1.0
+    if _first_contact(geo, a_leaves, near, -toward) is not None:
+        return box_gap  # part of b lies beyond a on the claimed side
+    meet = _first_contact(geo, a_leaves, near, toward)
+    return box_gap if meet is None else max(float(meet), 0.0)
 
 
 _OPPOSITE = {"above": "below", "below": "above", "left_of": "right of", "right_of": "left of",
@@ -221,8 +278,9 @@ def _wrong_side(ctx: Context, node, b: str, b_leaves, a_box, b_box, k: int, posi
         return (f"{node.path} is not {word} {b}: they interpenetrate (overlap volume {fmt_volume(vol)}); "
                 f"their {_AXES[k]} ranges share {ctx.f(shared)}")
     dist = ctx.geo.group_distance(node.leaves, b_leaves)[0]
-    return (f"{node.path} is not {word} {b}: their {_AXES[k]} ranges share {ctx.f(shared)}, but they do not "
-            f"touch ({ctx.f(dist)} apart: side by side, not stacked)")
+    apart = "they touch side by side" if dist <= ctx.tol else f"they are {ctx.f(dist)} apart, side by side"
+    return (f"{node.path} is not {word} {b}: their {_AXES[k]} ranges share {ctx.f(shared)} and {apart}, "
+            f"not one {word} the other")
 
 
 def check_aligned(ctx: Context) -> Verdict:
