@@ -142,10 +142,19 @@ def _ray_events(points: np.ndarray, body: _Body, d: np.ndarray, reach: float) ->
     return np.asarray(index, dtype=np.int64), np.asarray(shift, dtype=np.float64)
 
 
-def _edge_events(moving: np.ndarray, fixed: np.ndarray, d: np.ndarray, e1: np.ndarray, e2: np.ndarray) -> np.ndarray:
-    """Shifts ``t`` at which a ``moving`` edge moved by ``t * d`` crosses a ``fixed`` edge."""
+def _edge_events(moving: np.ndarray, fixed: np.ndarray, d: np.ndarray, e1: np.ndarray, e2: np.ndarray,
+                 upto: float = np.inf) -> np.ndarray:
+    """Shifts ``t`` at which a ``moving`` edge moved by ``t * d`` crosses a ``fixed`` edge
+    (only pairs that can cross at ``t <= upto``)."""
     if not len(moving) or not len(fixed):
         return np.zeros(0)
+    if np.isfinite(upto):  # a pair crosses at t >= (nearest fixed end - farthest moving end) along d
+        far = (moving @ d).max(axis=1)
+        near = (fixed @ d).min(axis=1)
+        moving = moving[far >= near.min() - upto]
+        fixed = fixed[near <= far.max() + upto] if len(moving) else fixed[:0]
+        if not len(moving) or not len(fixed):
+            return np.zeros(0)
     basis = np.stack([e1, e2], axis=1)
     a2, b2 = moving @ basis, fixed @ basis  # (k, 2, 2) ends in the plane across d
 
@@ -257,6 +266,17 @@ def _contact(a: _Body, b: _Body, d: np.ndarray, func: str, axis_text: Any = None
         smooth = smooth[smooth >= -eps]
         if len(smooth):
             first = min(first, float(smooth.min()))
+        if _overlaps(a, b, d * first):
+            # The vertices that met first are not where the surfaces meet (a flat strip onto a lying
+            # cylinder: its corners reach the curve, but its face crosses the cylinder's smooth ridge
+            # earlier, where neither mesh has a vertex): solve every leading edge pair that can cross
+            # before ``first``.
+            lead_a = a.edges[a.facing(d)[a.edges].any(axis=1)]
+            lead_b = b.edges[b.facing(-d)[b.edges].any(axis=1)]
+            crossing = _edge_events(a.vertices[lead_a], b.vertices[lead_b], d, e1, e2, upto=first + eps)
+            crossing = crossing[crossing >= -eps]
+            if len(crossing):
+                first = min(first, float(crossing.min()))
         return first if first > eps else 0.0
     # it starts inside the target: back out to the nearest free place behind
     behind = np.unique(events[events <= eps])[::-1]

@@ -116,6 +116,55 @@ def test_dropped_rotated_boxes_touch_without_overlapping(shape, target, axis):
     assert solid(rest).min_gap(solid(target), 1.0) < 1e-9
 
 
+def test_a_strip_dropped_onto_a_lying_cylinder_touches_its_ridge():
+    """Issue 24: the strip's corners meet the curve late; its face meets the ridge first."""
+    cylinder = Cylinder(0.1, height=0.4, axis="x", center=(0, 0, 0.1))
+    rest = drop_onto(Cube((0.3, 0.01, 0.18), center=(0, 0.5, 0.1)), cylinder, axis="-y")
+    assert abs(shape_min(rest)[1] - 0.1) < 1e-9
+    assert overlap(rest, cylinder) == 0.0
+    assert overlap(rest, cylinder, (0, -1e-5, 0)) > 0
+
+
+def _target(kind: str, size: float, tilt: float):
+    """Curved (lying cylinder, sphere, torus), tilted (a board) and concave (a bowl, a U-channel) targets."""
+    shape = {
+        "lying_cylinder": lambda: Cylinder(size, height=1.0, axis="x"),
+        "sphere": lambda: Sphere(size),
+        "torus": lambda: Torus(size, size / 3, axis="z"),
+        "board": lambda: Cube((1.0, 0.6, 0.05)),
+        "bowl": lambda: boolean_difference(Sphere(size), Sphere(0.8 * size, center=(0, 0, 0.3 * size)),
+                                           Cube((3 * size,) * 3, center=(0, 0, 1.5 * size))),
+        "channel": lambda: boolean_difference(Cube((1.0, 3 * size, size)),
+                                              Cylinder(size, height=1.2, axis="x", center=(0, 0, size / 2))),
+    }[kind]()
+    return rotate_shape(shape, "x", tilt, center=(0, 0, 0))
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.sampled_from(["lying_cylinder", "sphere", "torus", "board", "bowl", "channel"]),
+       st.floats(0.1, 0.3), st.floats(-35, 35),
+       st.tuples(st.floats(0.05, 0.5), st.floats(0.005, 0.05), st.floats(0.05, 0.4)),
+       st.floats(-0.08, 0.08), st.floats(-60, 60), st.sampled_from(["-z", "-y", (0.2, -0.1, -1.0)]))
+def test_drop_onto_curved_tilted_and_concave_targets_touches_with_zero_overlap(kind, size, tilt, strip, x, turn,
+                                                                                  axis):
+    """Flat strips and slabs (their corners or edges reach the target before
+    any of its vertices is under them) end touching: no overlap volume, and a
+    hair further along the axis they would overlap."""
+    target = _target(kind, size, tilt)
+    d = parse_axis(axis)
+    slab = rotate_shape(Cube(strip), "z", turn)
+    start = translate_shape(slab, tuple(np.array([x, 0.0, 0.0]) - 2.0 * d))  # 2 m back along the axis
+    try:
+        rest = drop_onto(start, target, axis=axis)
+    except ValueError as exc:  # it may pass beside or through the target: then it must say so
+        assert "never touches" in str(exc)
+        return
+    scale = min(np.prod(shape_size(start)), np.prod(shape_size(target)))
+    assert overlap(rest, target) <= 1e-9 * scale
+    assert overlap(rest, target, 1e-5 * d) > 0
+    assert solid(rest).min_gap(solid(target), 1.0) < 1e-9
+
+
 def test_curved_on_curved_touches_where_smooth_edges_cross():
     rest = drop_onto(Capsule(0.05, height=0.4, axis="x", center=(0.1, 0.05, 1)), Torus(0.3, 0.1, axis="y"))
     ring = Torus(0.3, 0.1, axis="y")
