@@ -40,13 +40,5 @@ def test_move_part_keeps_the_propeller_joint():
 def test_perturbed_example_hints_apply_and_succeed(name):
     program, constraints = perturbed_case(name)
     outcomes = apply_every_hint(name, program, constraints)
-    bad = [o for o in outcomes if not o.ok]
-    if name in KNOWN_BAD:
-        pytest.xfail(KNOWN_BAD[name])
-    assert not bad, _describe(outcomes)
+    assert all(o.ok for o in outcomes), _describe(outcomes)
 
-
-KNOWN_BAD = {  # found by this corpus and not yet fixed (see notes/issue-24.md)
-    "laptop:lifted": "moving the trackpad back is checked at rest only: the lid's sweep then grazes it",
-    "laptop:shifted": "moving the trackpad back is checked at rest only: the lid's sweep then grazes it",
-}

@@ -140,14 +140,56 @@ def advance(geo, movers, targets, direction: np.ndarray, limit: float, tol: floa
     if not len(targets):
         return None
     t = 0.0
+    graze = (tol**3) * 1e-3  # an overlap below this is surfaces sliding past each other, not a landing
     for _ in range(_ADVANCE_STEPS):
         dist = group_distance_after(geo, movers, targets, t * d)
         if dist <= tol / 4:
-            return t
-        t += dist
+            if overlap_after(geo, movers, targets, (t + tol) * d) > graze:
+                return _last_free(geo, movers, targets, d, t, t + tol, graze)
+            t += tol  # touching only at a zero-clearance opening (a trackpad into its pocket): keep going
+        else:
+            t += dist
         if t > limit:
             return None
     return None
+
+
+def _last_free(geo, movers, targets, d: np.ndarray, free: float, blocked: float, graze: float) -> float:
+    """The travel in ``[free, blocked]`` where the movers start to overlap (bisection on the volume)."""
+    if overlap_after(geo, movers, targets, free * d) > graze:
+        return free
+    for _ in range(_BISECTIONS):
+        mid = (free + blocked) / 2
+        free, blocked = (free, mid) if overlap_after(geo, movers, targets, mid * d) > graze else (mid, blocked)
+    return free
+
+
+SWEEP_SAMPLES = 9  # poses per joint at which a repair move must not add a collision
+
+
+def sweeps_clear(geo, movers, offset: np.ndarray, tol: float) -> bool:
+    """After the move, no joint drives a part of another link into the moved
+    parts more than before it (a trackpad pulled up out of its pocket would
+    stop the lid closing), over both limits and poses between. Joints that
+    move the movers themselves are left out (the offset would turn with them)."""
+    from adsl.checks.joints import moving_links
+
+    scene = geo.scene
+    mine = {scene.parts[i].link for i in movers}
+    for j in scene.joints:
+        if j.joint_type == "fixed" or mine & moving_links(scene, j):
+            continue
+        if j.limit is not None:
+            qs = np.linspace(j.limit[0], j.limit[1], SWEEP_SAMPLES)
+        else:
+            qs = j.initial + np.linspace(0, 2 * np.pi, SWEEP_SAMPLES, endpoint=False)
+        moved = moving_links(scene, j)
+        others = [k for k, p in enumerate(scene.parts) if p.link in moved and geo.valid[k]]
+        for q in qs:
+            posed = geo.at({j.name: float(q)})
+            if overlap_after(posed, movers, others, offset) > overlap_after(posed, movers, others, np.zeros(3)) + tol**3:
+                return False
+    return True
 
 
 def overlap_after(geo, movers, others, offset: np.ndarray) -> float:
@@ -234,6 +276,8 @@ def floating_plan(geo, tol: float, movers: list[int], path: str, main: list[int]
                         f"{_fmt(dist, tol)} away): rest it on the floor", move.code(geo.scene)), move  # fmt: skip
     main_arr = np.asarray(main, dtype=np.int64)
     down = advance(geo, movers, main_arr, AXIS_DIRECTIONS["-z"], 4 * dist + tol, tol)
+    if down is not None and not sweeps_clear(geo, movers, np.array([0.0, 0.0, -down]), tol):
+        down = None  # resting there would be in a moving part's way
     if down is not None:
         offset = np.array([0.0, 0.0, -down])
         onto = _landed_on(geo, movers, main_arr, offset, tol)
@@ -246,7 +290,7 @@ def floating_plan(geo, tol: float, movers: list[int], path: str, main: list[int]
     n = float(np.linalg.norm(closing))
     if n > 0:
         t = advance(geo, movers, main_arr, closing / n, 2 * dist + tol, tol)
-        if t is not None:
+        if t is not None and sweeps_clear(geo, movers, closing / n * t, tol):
             move = Move(path, tuple(closing / n * t))
             return with_fix(f"{what} is {_fmt(dist, tol)} from {nearest}, the nearest part of the main piece: "
                             f"move it against {nearest}", move.code(geo.scene)), move  # fmt: skip
@@ -272,12 +316,15 @@ def penetration_plan(geo, tol: float, a: tuple[str, list[int]], b: tuple[str, li
                 continue
             offset = d * t
             slack = tol + float(geo.deviation[mover].max(initial=0.0))
-            ok = (t <= 2 * depth + tol  # a slide far out sideways is not a repair
+            box = geo.union_bounds(mover)
+            reach = max(2 * depth, 0.5 * float(np.abs((box[1] - box[0]) @ d))) + tol
+            ok = (t <= reach  # a slide far out sideways (more than half the part) is not a repair
                   and all(group_distance_after(geo, mover, np.array([j]), offset) <= slack + geo.deviation[j]
                           for j in touched)
                   and overlap_after(geo, mover, others, offset) <= before + tol**3)  # fmt: skip
             options.append((t, ok, name, path, other_path, mover, offset))
-    valid = sorted((o for o in options if o[1]), key=lambda o: o[0])
+    clear = (o for o in sorted((o for o in options if o[1]), key=lambda o: o[0]) if sweeps_clear(geo, o[5], o[6], tol))
+    valid = [o for o in [next(clear, None)] if o is not None]
     if valid:
         t, _, name, path, other_path, _, offset = valid[0]
         move = Move(path, tuple(offset))
