@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 import pytest
 
 from adsl.checks import check_constraints, default_checks, parse_constraint
@@ -37,18 +36,11 @@ def test_a_part_that_comes_off_at_the_end_of_its_range_is_flagged():
     assert v.message == "joint 'lift' at 0.12: lift/piston no longer touches column (gap 0.0700; tol 0.0008)."
     assert v.measured == pytest.approx(0.07)
     assert v.parts == ["lift/piston", "column"]
-    # the largest upper limit that keeps it attached: 0.05 plus the play allowed in motion
+    # the largest upper limit that keeps it attached, measured at that pose: 0.05 within tol
     assert "Lengthen the overlap between piston and column" in v.hint
     upper = float(v.hint.rsplit("limit=(0, ", 1)[1].rstrip(").").strip())
-    assert 0.05 <= upper <= 0.05 + motion_play(gas_lift()) + report_tol(gas_lift())
-
-
-def motion_play(asset) -> float:
-    from adsl.checks.joints import MOTION_PLAY
-    from adsl.evaluate import as_scene
-
-    box = as_scene(asset).bounds
-    return MOTION_PLAY * float(np.linalg.norm(box[1] - box[0]))
+    contact_tol = float(v.expected.split("<= ", 1)[1].split()[0])  # tol plus both parts' tessellation error
+    assert 0.05 <= upper <= 0.05 + contact_tol
 
 
 def test_a_small_gap_in_motion_is_hinge_play_not_a_part_coming_off():

@@ -70,15 +70,20 @@ def teapot(lid_lift: float = 0.0) -> Asset:
     return a
 
 
-def guitar(pickguard: bool = False) -> Asset:
+def guitar() -> Asset:
     """A round body and a neck whose end touches the body's curved flank above its widest point."""
     a = Asset("Guitar")
     a.attach_part("body", Sphere(0.2, center=(0, 0, 0.2)))
     x0 = math.sqrt(0.2**2 - 0.05**2)  # where the sphere's surface meets z = 0.25 at y = 0
     a.attach_part("neck", Cube((0.4, 0.04, 0.03), center=(x0 + 0.2, 0, 0.265)))
-    if pickguard:
-        top = 0.2 + math.sqrt(0.2**2 - 2 * 0.05**2)  # the sphere's surface over (0.05, 0.05)
-        a.attach_part("pickguard", Cube((0.02, 0.02, 0.0006), center=(0.05, 0.05, top + 0.0003)))
+    return a
+
+
+def guitar_top(pickguard: float = 0.0006) -> Asset:
+    """A flat guitar top (symmetric across y = 0) with a thin pickguard on one side of it."""
+    a = Asset("Guitar")
+    a.attach_part("top", Cylinder(0.2, height=0.1, center=(0, 0, 0.05)))
+    a.attach_part("pickguard", Cube((0.06, 0.06, pickguard), center=(0.05, 0.08, 0.1 + pickguard / 2)))
     return a
 
 
@@ -231,19 +236,20 @@ def propeller_through_the_floor():
 
 @case
 def drawer_clear_of_its_runners_at_the_limit():
-    a = Asset("Desk")
-    a.attach_part("runner", Cube((0.4, 0.3, 0.02), center=(0, 0, 0.01)))
-    a.attach_part("drawer", Cube((0.3, 0.3, 0.1), center=(0, 0, 0.07)))
-    a.prismatic("drawer", axis="-y", limit=(0.0, 0.308))  # at 0.308 it has left the runner by 8 mm
+    a = Asset("Desk")  # desk-sized (2 m diagonal): a few millimetres are not play in its scale
+    a.attach_part("runner", Cube((1.6, 0.6, 0.02), center=(0, 0, 0.01)))
+    a.attach_part("drawer", Cube((1.2, 0.6, 0.6), center=(0, 0, 0.32)))
+    a.attach_part("top", Cube((1.6, 0.6, 0.02), center=(0, 0, 0.63)))
+    a.prismatic("drawer", axis="-y", limit=(0.0, 0.608))  # at 0.608 it has left the runner by 8 mm
     return a, [({"kind": "attached", "name": "drawer", "at": "limits"}, False)]
 
 
 @case
 def thin_pickguard_on_one_side():
-    return guitar(pickguard=True), [
+    return guitar_top(), [
         ({"kind": "symmetric", "part": "**", "plane": "y", "about": 0.0, "tol": 0.00005}, False),
         ({"kind": "symmetric", "part": "**", "plane": "y", "about": 0.0, "tol": 0.00002}, False),
-        ({"kind": "symmetric", "part": "**", "plane": "y", "about": 0.0, "tol": 0.002}, True),
+        ({"kind": "symmetric", "part": "top", "plane": "y", "about": 0.0, "tol": 0.00005}, True),
     ]
 
 
@@ -261,7 +267,20 @@ def car_parts_not_inside_the_body():
         ({"kind": "inside", "a": "axle", "b": "body"}, False),
         ({"kind": "inside", "a": "glass", "b": "body"}, False),
         ({"kind": "inside", "a": "headlight", "b": "body"}, False),
-        ({"kind": "inside", "a": "headlight", "b": "body", "mode": "box"}, True),
+        ({"kind": "inside", "a": "headlight", "b": "body", "mode": "box"}, False),
+    ]
+
+
+@case
+def badge_in_the_corner_of_an_l():
+    """Within the L's box, outside the region it encloses: inside only in box mode."""
+    a = Asset("Bracket")
+    a.attach_part("body", boolean_union(Cube((0.4, 0.1, 0.05), center=(0, 0, 0.025)),
+                                        Cube((0.05, 0.1, 0.4), center=(-0.175, 0, 0.2))))  # fmt: skip
+    a.attach_part("badge", Cube((0.04, 0.04, 0.04), center=(0.17, 0, 0.37)))
+    return a, [
+        ({"kind": "inside", "a": "badge", "b": "body"}, False),
+        ({"kind": "inside", "a": "badge", "b": "body", "mode": "box"}, True),
     ]
 
 
@@ -282,7 +301,9 @@ def book_inside_its_shelf():
 def stretchers_do_not_touch_each_other():
     return stretchers(), [
         ({"kind": "connected", "part": "stretcher_*"}, False),
-        ({"kind": "connected", "part": "leg_*|stretcher_*|top"}, True),
+        ({"kind": "connected", "part": "**"}, True),
+        ({"kind": "connected", "part": "[ls]*", "ground": False}, False),  # front and back pairs: two pieces
+        ({"kind": "connected", "part": "[ls]*"}, True),  # joined through the floor the legs stand on
     ]
 
 
@@ -303,6 +324,13 @@ def test_case_verdicts(name):
     verdicts = _check(asset, constraints)
     wrong = [(c, v.message) for (c, want), v in zip(constraints, verdicts, strict=True) if v.passed != want]
     assert not wrong, wrong
+
+
+@pytest.mark.parametrize("tol", [0.00002, 0.00005, 0.0002, 0.0005, 0.0007, 0.002])
+def test_symmetric_tol_bounds_the_reported_deviation(tol):
+    v = _check(guitar_top(), [({"kind": "symmetric", "part": "**", "plane": "y", "about": 0.0, "tol": tol}, None)])[0]
+    assert v.passed == (v.measured <= tol), (tol, v.measured, v.message)
+    assert v.measured == pytest.approx(0.0006, abs=0.0001)  # the pickguard's thickness, whatever the tol
 
 
 def test_a_sweep_through_a_fixed_part_fails_the_report():

@@ -479,13 +479,16 @@ class Geometry:
             return True
         return self.overlap(i, j)[0] > 0.0
 
-    def components(self, tol: float, ground: float | None = 0.0) -> list[list[int]]:
-        """Connected components of the contact graph over all parts.
+    def components(self, tol: float, ground: float | None = 0.0,
+                   among: tuple[int, ...] | None = None) -> list[list[int]]:
+        """Connected components of the contact graph over all parts (or only
+        the parts ``among``: then no other part bridges them).
 
         With ``ground`` a z value, parts resting on that plane (lowest point
         within tolerance of it) are joined through the floor.
         """
-        key = (tol, ground)
+        key = (tol, ground, among)
+        nodes = range(self.n) if among is None else among
         if key in self._components:
             return self._components[key]
         parent = list(range(self.n + 1))  # index n is the floor
@@ -499,21 +502,22 @@ class Geometry:
         margin = tol + 2.0 * float(self.deviation.max(initial=0.0))
         limit = budget.current()
         assumed = limit.assumed
-        pairs = budget.deepest_first(self, self.near_pair_array(range(self.n), margin=margin))
+        pairs = budget.deepest_first(self, self.near_pair_array(nodes, margin=margin))
         for k, (i, j) in enumerate(budget.rows(pairs)):
             if limit.spent:  # out of time: boxes that meet are taken as touching (and counted)
                 parent = budget.join_untested(limit, [find(x) for x in parent], pairs[k:])
                 break
             if find(i) != find(j) and self.touching(i, j, tol):
                 parent[find(i)] = find(j)
+        kept = [i for i in nodes if self.valid[i]]
         if ground is not None:
-            for i in np.flatnonzero(self.valid).tolist():
+            for i in kept:
                 # Resting means the lowest point is at the floor: a part that pokes
                 # through it (a leg sunk into the ground, short of the top) is not held.
                 if abs(self.bounds[i, 0, 2] - ground) <= tol + float(self.deviation[i]):
                     parent[find(i)] = find(self.n)
         groups: dict[int, list[int]] = {}
-        for i in np.flatnonzero(self.valid).tolist():
+        for i in kept:
             groups.setdefault(find(i), []).append(i)
         floor = find(self.n)
         # The floor's component (or the largest) first: the others "float".

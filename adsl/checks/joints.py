@@ -24,6 +24,7 @@ __all__ = [
     "check_joint",
     "check_joint_clearance",
     "check_joint_motion",
+    "check_swing",
     "clearance_verdict",
     "find_joint",
     "find_joints",
@@ -173,11 +174,13 @@ def _joint_one(ctx: Context, j: JointSpec) -> Verdict:
     c, scene = ctx.constraint, ctx.geo.scene
     problems, hints = [], []
     if c.type is not None:
-        same = j.joint_type == c.type or (c.type == "revolute" and j.joint_type == "continuous")
-        same |= c.type == "continuous" and j.joint_type == "revolute" and j.limit is None
-        if not same:
-            problems.append(f"type is {j.joint_type}, expected {c.type}")
-            hints.append(f"create it with {c.type}(...)" if c.type != "continuous" else "use revolute(..., limit=None)")
+        # a revolute joint has a limit, a continuous one spins freely: a hinge left unlimited is not revolute
+        got = "continuous" if j.joint_type in ("revolute", "continuous") and j.limit is None else j.joint_type
+        if got != c.type:
+            problems.append(f"type is {got}" + (" (no limit)" if got == "continuous" else "") + f", expected {c.type}")
+            hints.append("give it a limit: revolute(..., limit=(lower, upper))" if c.type == "revolute" and
+                         got == "continuous" else "use revolute(..., limit=None)" if c.type == "continuous"
+                         else f"create it with {c.type}(...)")  # fmt: skip
     measured, sense = None, ""
     if c.axis is not None:
         line = isinstance(c.axis, str) and c.axis in ("x", "y", "z")
@@ -194,6 +197,20 @@ def _joint_one(ctx: Context, j: JointSpec) -> Verdict:
             wanted = f"the {c.axis} line (either sense)" if line else axis_name(want)
             problems.append(f"axis is {axis_name(got)} (world, zero pose), expected {wanted} ({angle:.1f} deg off)")
             hints.append(_axis_hint(c.axis, want, got, angle))
+    if c.limit is not None:
+        ltol = c.limit_tol or (0.01 if j.joint_type in ("revolute", "continuous") else ctx.tol)
+        unit = "rad" if j.joint_type in ("revolute", "continuous") else "m"
+        if j.limit is None:
+            problems.append(f"it has no limit, expected ({c.limit[0]:.4g}, {c.limit[1]:.4g}) {unit}")
+            hints.append(f"pass limit=({c.limit[0]:.4g}, {c.limit[1]:.4g})")
+        else:
+            off = max(abs(j.limit[0] - c.limit[0]), abs(j.limit[1] - c.limit[1]))
+            measured = off if measured is None else measured
+            if off > ltol:
+                deg = f" ({math.degrees(j.limit[0]):.0f} to {math.degrees(j.limit[1]):.0f} deg)" if unit == "rad" else ""
+                problems.append(f"limit is ({j.limit[0]:.4g}, {j.limit[1]:.4g}) {unit}{deg}, expected "
+                                f"({c.limit[0]:.4g}, {c.limit[1]:.4g}) within {ltol:g}")
+                hints.append(f"pass limit=({c.limit[0]:.4g}, {c.limit[1]:.4g})")
     if not problems:
         axis = axis_name(world_axis(scene, j))
         return ctx.verdict(True, f"joint {joint_label(ctx, j)!r} ({j.joint_type}, axis {axis}{sense}) as expected.",
@@ -253,6 +270,13 @@ def _motion_one(ctx: Context, j: JointSpec) -> Verdict:
     span = f"from {pose_words(j, q0)} to {pose_words(j, q1)}"
     failures = []
     for node in nodes:
+        if j.joint_type in ("revolute", "continuous") and (spin := _spins_in_place(g0, j, node.leaves)):
+            failures.append((0.0, f"{node.path} turns about joint {label!r}'s axis, which passes through it "
+                             f"({spin}): a rotation, not a move toward {c.direction}",
+                             f"Claim which way it turns instead: {{'kind': 'swing', 'name': {j.name!r}, "
+                             f"'part': {node.path!r}, 'direction': ...}} (the point farthest from the axis "
+                             "moves that way as the joint opens)."))  # fmt: skip
+            continue
         move = _centre(g1, node.leaves) - _centre(g0, node.leaves)
         along = float(move @ d)
         if along > ctx.tol:
@@ -274,6 +298,105 @@ def _motion_one(ctx: Context, j: JointSpec) -> Verdict:
     measured, msg, hint = min(failures, key=lambda f: f[0])
     return ctx.verdict(False, msg + ".", measured=measured, expected=expected,
                        parts=[n.path for n in nodes], hint=hint)  # fmt: skip
+
+
+def _axis_line(geo, j: JointSpec) -> tuple[np.ndarray, np.ndarray]:
+    """A point on the joint's axis and its unit direction, in world coordinates at this pose."""
+    frames = geo.scene.link_frames(None)
+    child = frames[j.child]
+    a = child[:3, :3] @ np.asarray(j.axis_local, dtype=float)
+    n = np.linalg.norm(a)
+    return child[:3, 3].copy(), (a / n if n > 0 else a)
+
+
+def _spins_in_place(geo, j: JointSpec, leaves) -> str:
+    """Non-empty when the part turns about an axis through itself (a wheel on
+    its axle, a knob): its centre of volume lies within a quarter of its reach
+    from the axis, so its box centre's shift says nothing about a direction."""
+    origin, axis = _axis_line(geo, j)
+    pts = np.concatenate([np.asarray(geo.scene.parts[i].vertices, dtype=float) for i in leaves])
+
+    def off_axis(p):
+        r = p - origin
+        return np.linalg.norm(r - np.outer(r @ axis, axis), axis=-1)
+
+    ids = list(leaves)
+    w = np.abs(geo.volumes[ids])
+    centre = (geo.centroids[ids] * w[:, None]).sum(axis=0) / w.sum() if w.sum() > 0 else pts.mean(axis=0)
+    reach = float(off_axis(pts).max())
+    near = float(off_axis(centre[None])[0])
+    return f"its centre is {near:.3g} from the axis, its reach {reach:.3g}" if reach > 0 and near < 0.25 * reach else ""
+
+
+def check_swing(ctx: Context) -> Verdict:
+    return over_joints(ctx, _swing_one)
+
+
+def _swing_one(ctx: Context, j: JointSpec) -> Verdict:
+    """The rotation sense: the velocity, as the joint starts to open, of the
+    part's point farthest from the axis (its highest point, or for a
+    vertical axis its frontmost, when it turns about an axis through itself)."""
+    c, geo = ctx.constraint, ctx.geo
+    label = joint_label(ctx, j)
+    nodes = ctx.nodes(c.part)
+    if j.joint_type not in ("revolute", "continuous"):
+        return ctx.verdict(False, f"joint {label!r} is {j.joint_type}: it does not turn.", parts=[n.path for n in nodes],
+                           hint="For a slide, claim joint_motion (the part moves along a direction).")  # fmt: skip
+    q0 = motion_start(j, c.start, c.at)
+    q1 = _value(j, c.at, q0)
+    if abs(q1 - q0) <= 1e-12:
+        return ctx.verdict(False, f"joint {label!r} starts at {pose_words(j, q0)}, which is also the target {c.at!r}.",
+                           parts=[n.path for n in nodes], hint="Pass a different at= (or start=).")  # fmt: skip
+    g0 = geo.at({j.name: q0}) if abs(q0 - j.initial) > 1e-12 else geo
+    origin, axis = _axis_line(g0, j)
+    sense = 1.0 if q1 > q0 else -1.0
+    d = np.asarray(_AXIS_VECTORS[c.direction], dtype=float)
+    moving = moving_links(geo.scene, j)
+    failures, seen = [], []
+    for node in nodes:
+        if not any(geo.scene.parts[i].link in moving for i in node.leaves):
+            failures.append((-1.0, f"{node.path} does not move with joint {label!r}",
+                             f"Make {name_of(node.path)} part of the child that {label!r} turns."))  # fmt: skip
+            continue
+        pts = np.concatenate([np.asarray(g0.scene.parts[i].vertices, dtype=float) for i in node.leaves])
+        r = pts - origin
+        radial = r - np.outer(r @ axis, axis)
+        if _spins_in_place(g0, j, node.leaves):
+            up = np.array([0.0, -1.0, 0.0]) if abs(axis[2]) > 0.9 else np.array([0.0, 0.0, 1.0])
+            w, which = int(np.argmax(pts @ up)), ("frontmost" if up[1] else "highest")
+        else:
+            w, which = int(np.argmax(np.linalg.norm(radial, axis=1))), "farthest from the axis"
+        v = sense * np.cross(axis, radial[w])
+        speed = float(np.linalg.norm(v))
+        cos = float(v @ d) / speed if speed > 0 else 0.0
+        heading = axis_name(_nearest_axis(v)) if speed > 0 else "nowhere"
+        where = ", ".join(ctx.f(x) for x in pts[w])
+        if cos >= _SWING_COS:
+            seen.append(f"{node.path}'s {which} point ({where}) heads {heading}")
+            continue
+        failures.append((cos, f"as {label!r} opens from {pose_words(j, q0)} toward {pose_words(j, q1)}, "
+                         f"{node.path}'s {which} point ({where}) moves toward {heading}, not {c.direction} "
+                         f"({math.degrees(math.acos(max(-1.0, min(1.0, cos)))):.0f} deg off)",
+                         _flip_advice(j) if cos < -_SWING_COS else
+                         f"The part turns sideways to {c.direction}: choose the joint axis so the turn carries it "
+                         f"toward {c.direction} (right-hand rule around the axis)."))  # fmt: skip
+    expected = f"velocity of that point within {math.degrees(math.acos(_SWING_COS)):.0f} deg of {c.direction}"
+    if not failures:
+        return ctx.verdict(True, f"as {label!r} opens, {listing(seen, 3)}.", expected=expected,
+                           parts=[n.path for n in nodes])  # fmt: skip
+    cos, msg, hint = min(failures, key=lambda f: f[0])
+    return ctx.verdict(False, msg + ".", measured=round(cos, 6), expected=expected, parts=[n.path for n in nodes],
+                       hint=hint)  # fmt: skip
+
+
+_SWING_COS = math.cos(math.radians(80))  # "toward" a direction: within 80 deg of it
+
+
+def _nearest_axis(v: np.ndarray) -> np.ndarray:
+    k = int(np.argmax(np.abs(v)))
+    out = np.zeros(3)
+    out[k] = math.copysign(1.0, v[k])
+    return out
 
 
 def _motion_hint(ctx: Context, j: JointSpec, leaves, q0: float, q1: float, d: np.ndarray) -> str:
@@ -338,22 +461,30 @@ def clearance_verdict(ctx: Context, j: JointSpec, deep: float | None = None) -> 
         return ctx.verdict(True, f"joint {joint_label(ctx, j)!r}: nothing to collide ({why}).",
                            expected=expected)  # fmt: skip
     at_rest = {pair: geo.overlap(*pair)[0] for pair in geo.near_pairs(mov, rest)}
+    # An asset standing on the floor cannot swing through it: the floor is an obstacle too.
+    ok = geo.valid
+    floor = bool(ok.any()) and abs(float(geo.bounds[ok, 0, 2].min())) <= ctx.tol
+    if floor:
+        at_rest.update({(i, FLOOR): _below_floor(geo, i) for i in mov})
     qs = _samples(j, c.samples)
     # With the default limit, also a tenth of the smaller part (see no_overlap).
     relative = None if c.max_volume is not None else DEEP_OVERLAP
-    hits = _collisions(geo, j.name, qs, mov, rest, at_rest, limit, relative)
+    hits = _collisions(geo, j.name, qs, mov, rest, at_rest, limit, relative, floor)
     if not hits:
         return ctx.verdict(True, f"joint {joint_label(ctx, j)!r} moves through [{qs[0]:g}, {qs[-1]:g}] without hitting anything "
                            f"({len(qs)} poses).", measured=0.0, expected=expected)  # fmt: skip
     q, vol, (i, k) = max(hits, key=lambda h: h[1])
-    a, b = geo.scene.parts[i].path, geo.scene.parts[k].path
-    if geo.scene.parts[i].link not in moving:
+    a, b = geo.scene.parts[i].path, ("the floor (z = 0)" if k == FLOOR else geo.scene.parts[k].path)
+    if k != FLOOR and geo.scene.parts[i].link not in moving:
         a, b = b, a
     bad = sorted(h[0] for h in hits)
     first = min(bad, key=lambda x: abs(x - j.initial))
     # Advise flipping only when the mirrored motion is actually free.
-    mirrored = _collisions(geo, j.name, -qs, mov, rest, at_rest, limit, relative)  # the same range, axis negated
-    if not mirrored:
+    mirrored = _collisions(geo, j.name, -qs, mov, rest, at_rest, limit, relative, floor)  # the range, axis negated
+    if k == FLOOR and j.limit is None:
+        hint = (f"{name_of(a)} passes {ctx.f(-_lowest(geo, j, qs, mov))} below the floor as it turns: raise its "
+                "axis (and what holds it) so its reach clears z = 0, or shorten it.")  # fmt: skip
+    elif not mirrored:
         hint = _flip_advice(j)
     elif j.joint_type == "prismatic":  # where a slide's origin sits does not matter, only its path
         hint = (f"{name_of(a)} runs into {name_of(b)} whichever way it slides: open the pocket it moves in "
@@ -364,10 +495,10 @@ def clearance_verdict(ctx: Context, j: JointSpec, deep: float | None = None) -> 
                 f"{a} meets {b}, or add clearance (round the ends, leave a gap).")  # fmt: skip
     if j.limit is not None:
         def collides(q: float) -> bool:
-            return bool(_collisions(geo, j.name, [q], mov, rest, at_rest, limit, relative))
+            return bool(_collisions(geo, j.name, [q], mov, rest, at_rest, limit, relative, floor))
 
         hint += _safe_range(j, [float(s) for s in qs], set(bad), collides)
-    smaller = float(np.abs(geo.volumes[[i, k]]).min())
+    smaller = float(np.abs(geo.volumes[[i] if k == FLOOR else [i, k]]).min())
     frac = vol / smaller if smaller > 0 else math.inf
     verdict = ctx.verdict(
         False,
@@ -381,17 +512,36 @@ def clearance_verdict(ctx: Context, j: JointSpec, deep: float | None = None) -> 
     return verdict
 
 
-def _collisions(geo, name, qs, mov, rest, at_rest, limit,
-                relative: float | None = None) -> list[tuple[float, float, tuple[int, int]]]:
+FLOOR = -1  # stands for the floor plane z = 0 in a collision pair
+
+
+def _below_floor(geo, i: int) -> float:
+    """Volume of part ``i`` below z = 0 at this pose."""
+    if geo.bounds[i, 0, 2] >= 0.0:
+        return 0.0
+    m = geo.manifold(i)
+    return max(float(m.volume()) - float(m.trim_by_plane((0.0, 0.0, 1.0), 0.0).volume()), 0.0)
+
+
+def _lowest(geo, j: JointSpec, qs, mov) -> float:
+    return min(float(geo.at({j.name: float(q)}).bounds[mov, 0, 2].min()) for q in qs)
+
+
+def _collisions(geo, name, qs, mov, rest, at_rest, limit, relative: float | None = None,
+                floor: bool = False) -> list[tuple[float, float, tuple[int, int]]]:
     """``(q, excess volume, pair)`` for each sampled value where moving parts
-    run into static ones beyond their rest-pose overlap."""
+    run into static ones (or, with ``floor``, below z = 0) beyond their
+    rest-pose overlap; the floor's index in a pair is :data:`FLOOR`."""
     hits = []
     for q in qs:
         g = geo.at({name: float(q)})
         worst = None
-        for pair in g.near_pairs(mov, rest):
-            excess = g.overlap(*pair)[0] - at_rest.get(pair, 0.0)
-            bar = limit if relative is None else min(limit, relative * float(np.abs(geo.volumes[list(pair)]).min()))
+        pairs = g.near_pairs(mov, rest) + ([(i, FLOOR) for i in mov if g.bounds[i, 0, 2] < 0.0] if floor else [])
+        for pair in pairs:
+            now = _below_floor(g, pair[0]) if pair[1] == FLOOR else g.overlap(*pair)[0]
+            excess = now - at_rest.get(pair, 0.0)
+            sizes = [pair[0]] if pair[1] == FLOOR else list(pair)
+            bar = limit if relative is None else min(limit, relative * float(np.abs(geo.volumes[sizes]).min()))
             if excess > bar and (worst is None or excess > worst[1]):
                 worst = (float(q), excess, pair)
         if worst:
@@ -452,22 +602,15 @@ def _attach_poses(j: JointSpec, at: str) -> list[float]:
     return [float(q) for q in qs if abs(q - j.initial) > 1e-12]
 
 
-MOTION_PLAY = 0.005  # away from rest, a gap up to this fraction of the asset's diagonal is a hinge's play
-
-
-def _gap(ctx: Context, j: JointSpec, q: float, child: list[int], parent: list[int]):
-    """``(touching, distance, pair)`` between the child and parent links at ``q``.
-
-    At rest they must touch within tol; posed, a gap of a few millimetres on a
-    wardrobe (``MOTION_PLAY`` of its size) is the play real hinges and slides
-    have, not a part coming off."""
+def _gap(ctx: Context, j: JointSpec, q: float, child: list[int], parent: list[int], play: float = 0.0):
+    """``(touching, distance, pair)`` between the child and parent links at
+    ``q``, measured at that pose: they touch within tol there, plus ``play``
+    (the gap they already had at rest: a door hung 2 mm proud stays 2 mm off
+    as it opens), so a drawer 8 mm clear of its runners has come off them."""
     at_rest = abs(q - j.initial) <= 1e-12
     geo = ctx.geo if at_rest else ctx.geo.at({j.name: q})
     dist, pair = geo.group_distance(child, parent)
-    t = geo.contact_tol(pair[0], pair[1], ctx.tol) if pair else ctx.tol
-    if not at_rest:
-        box = ctx.geo.scene.bounds
-        t = max(t, MOTION_PLAY * float(np.linalg.norm(box[1] - box[0])))
+    t = (geo.contact_tol(pair[0], pair[1], ctx.tol) if pair else ctx.tol) + play
     touching = dist <= t or geo.group_overlap(child, parent)[0] > 0
     return touching, dist, pair
 
@@ -496,9 +639,12 @@ def attached_verdict(ctx: Context, j: JointSpec, at: str = "rest") -> Verdict:
                  "origin on the hinge or slide line where they meet.",
         )  # fmt: skip
     qs = _attach_poses(j, at)
-    loose = [(q, d, p) for q in qs for ok, d, p in [_gap(ctx, j, q, child, parent)] if not ok]
+    posed = [(q, *_gap(ctx, j, q, child, parent, dist)) for q in qs]
+    loose = [(q, d, p) for q, ok, d, p in posed if not ok]
     if not loose:
-        return ctx.verdict(True, f"joint {j.name!r}: {a} touches {b} {_where(j, at)}.", measured=dist,
+        widest = max([dist] + [d for _, _, d, _ in posed])
+        gap = f" (largest gap {ctx.f(widest)})" if widest > ctx.tol / 10 else ""
+        return ctx.verdict(True, f"joint {j.name!r}: {a} touches {b} {_where(j, at)}{gap}.", measured=widest,
                            expected=expected, parts=[a, b])  # fmt: skip
     q, gap, (i, k) = max(loose, key=lambda x: x[1])
     a, b = geo.scene.parts[i].path, geo.scene.parts[k].path
@@ -506,7 +652,7 @@ def attached_verdict(ctx: Context, j: JointSpec, at: str = "rest") -> Verdict:
     also = f"; also detached at {', '.join(others)}" if others else ""
     return ctx.verdict(
         False, f"joint {j.name!r} at {q:.4g}: {a} no longer touches {b} (gap {ctx.f(gap)}){also}.",
-        measured=gap, expected=expected, parts=[a, b], hint=_detach_hint(ctx, j, a, b, loose, child, parent),
+        measured=gap, expected=expected, parts=[a, b], hint=_detach_hint(ctx, j, a, b, loose, child, parent, dist),
     )  # fmt: skip
 
 
@@ -526,14 +672,14 @@ def _where(j: JointSpec, at: str) -> str:
     return f"at rest and at {RANGE_SAMPLES} poses over its limit {span}"
 
 
-def _detach_hint(ctx: Context, j: JointSpec, a: str, b: str, loose, child, parent) -> str:
+def _detach_hint(ctx: Context, j: JointSpec, a: str, b: str, loose, child, parent, play: float = 0.0) -> str:
     """Lengthen the overlap, or the limit that keeps the child attached (found by bisection)."""
     na, nb = name_of(a), name_of(b)
     if j.limit is None:
         return (f"{na} swings away from {nb} as the joint turns, so the joint axis misses where they meet: put "
                 f"the joint origin on the axle or pivot line through their contact.")  # fmt: skip
     def last_attached(bad: float) -> float:
-        return _last_good(j.initial, bad, lambda q: not _gap(ctx, j, q, child, parent)[0])
+        return _last_good(j.initial, bad, lambda q: not _gap(ctx, j, q, child, parent, play)[0])
 
     # from rest towards the nearest detached pose on each side
     up = [x[0] for x in loose if x[0] > j.initial]

@@ -312,32 +312,69 @@ def check_aligned(ctx: Context) -> Verdict:
 
 
 def check_inside(ctx: Context) -> Verdict:
+    """``a`` within the region ``b`` encloses: its convex hull (the bay a
+    drawer sits in, the shelf's box, a shade's open cone), measured as the
+    largest distance of ``a``'s vertices outside the hull's planes (exact for
+    a polyhedron in a convex region). ``mode: "box"`` keeps the box test."""
     c = ctx.constraint
     b_leaves = ctx.leaves(c.b)
     b_box = ctx.box(b_leaves)
     failures = []
     nodes = ctx.nodes(c.a)
+    region = "box" if c.mode == "box" else "hull"
     if all(set(n.leaves) <= set(b_leaves) for n in nodes):
         return ctx.verdict(True, f"{listing([n.path for n in nodes])} {'is' if len(nodes) == 1 else 'are'} part of "
-                           f"{c.b}, so inside its box: this check cannot fail.",
+                           f"{c.b}, so inside its {region}: this check cannot fail.",
                            note="Name the part that should hold them as b (a cavity, a shelf).",
                            measured=0.0, expected=f"protrusion <= {ctx.f(ctx.tol)}",
                            parts=[n.path for n in nodes])  # fmt: skip
+    planes = None if c.mode == "box" else _hull_planes(ctx.geo, b_leaves)
     for node in nodes:
         a_box = ctx.box(node.leaves)
         out = np.concatenate([b_box[0] - a_box[0], a_box[1] - b_box[1]])  # -x -y -z +x +y +z
         k = int(np.argmax(out))
-        if out[k] <= ctx.tol:
-            continue
-        side = ("-" if k < 3 else "+") + _AXES[k % 3]
         move = [0.0, 0.0, 0.0]
-        move[k % 3] = round(float(out[k] if k < 3 else -out[k]), 6)
-        failures.append((float(out[k]), f"{node.path} sticks out of {c.b} by {ctx.f(out[k])} on {side}",
+        if out[k] > ctx.tol or planes is None:
+            worst, side = float(out[k]), ("-" if k < 3 else "+") + _AXES[k % 3]
+            move[k % 3] = round(float(out[k] if k < 3 else -out[k]), 6)
+        else:  # within the box: how far outside the hull
+            pts = np.concatenate([_vertices(ctx.geo, i) for i in node.leaves])
+            dist = pts @ planes[:, :3].T - planes[:, 3]
+            w = np.unravel_index(int(np.argmax(dist)), dist.shape)
+            worst = float(dist[w])
+            normal = planes[w[1], :3]
+            side = f"near ({', '.join(ctx.f(x) for x in pts[w[0]])})"
+            move = [round(float(-x * worst), 6) for x in normal]
+        if worst <= ctx.tol + ctx.deviation(list(node.leaves) + list(b_leaves)):
+            continue
+        where = f"on {side}" if side[0] in "+-" else side
+        failures.append((worst, f"{node.path} sticks out of {c.b}'s {region} by {ctx.f(worst)} {where}",
                          f"Move it in with translate_shape({name_of(node.path)}, {tuple(move)}) "
-                         "or make it smaller with scale_shape.", [node.path]))  # fmt: skip
-    return _first_failure(ctx, failures, len(nodes), f"protrusion <= {ctx.f(ctx.tol)}",
-                          f"{listing([n.path for n in nodes])} inside {c.b}.",
+                         "or make it smaller with scale_shape; a part on b's outer surface is not inside it "
+                         "(claim contact instead).", [node.path]))  # fmt: skip
+    return _first_failure(ctx, failures, len(nodes), f"protrusion from b's {region} <= {ctx.f(ctx.tol)}",
+                          f"{listing([n.path for n in nodes])} inside {c.b} ({region}).",
                           [n.path for n in nodes] + [c.b])  # fmt: skip
+
+
+def _vertices(geo, i: int) -> np.ndarray:
+    return np.asarray(geo.scene.parts[i].vertices, dtype=float)
+
+
+def _hull_planes(geo, leaves) -> np.ndarray:
+    """``(k, 4)`` outward unit normals and offsets ``n . p = d`` of the convex hull of the parts."""
+    from manifold3d import Manifold
+
+    pts = np.concatenate([_vertices(geo, i) for i in leaves])
+    mesh = Manifold.hull_points(pts).to_mesh()
+    v = np.asarray(mesh.vert_properties, dtype=float)[:, :3]
+    f = np.asarray(mesh.tri_verts, dtype=np.int64)
+    n = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
+    length = np.linalg.norm(n, axis=1)
+    keep = length > 1e-15
+    n = n[keep] / length[keep, None]
+    d = np.einsum("ij,ij->i", n, v[f[keep, 0]])
+    return np.column_stack([n, d])
 
 
 def check_no_overlap(ctx: Context) -> Verdict:

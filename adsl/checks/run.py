@@ -34,6 +34,7 @@ CHECKERS = {
     "joint_motion": joints.check_joint_motion,
     "joint_clearance": joints.check_joint_clearance,
     "attached": joints.check_attached,
+    "swing": joints.check_swing,
     **{kind: relations.check_direction for kind in relations.DIRECTIONS},
     **{kind: (lambda ctx, k=kind: _physics(k, ctx)) for kind in ("sim_stands", "sim_joint", "sim_contains")},
 }

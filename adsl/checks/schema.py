@@ -165,10 +165,12 @@ class Contact(_Pair):
 
 
 class SupportedBy(_Pair):
-    """Every match of ``a`` rests on ``b`` along ``axis``."""
+    """Every match of ``a`` rests on the surface of ``b`` directly under it (exact first contact along -axis,
+    no interpenetration): a drawer on its bay's floor, a key in its pocket, a lid on a rim. ``axis: '-z'``
+    means ``a`` hangs from ``b`` above it."""
 
     kind: Literal["supported_by"]
-    axis: SignedAxis = "+z"
+    axis: SignedAxis = Field("+z", description="'+z': a stands on b; '-z': a hangs from b")
 
 
 class _Directional(_Pair):
@@ -223,9 +225,11 @@ class Aligned(_Pair):
 
 
 class Inside(_Pair):
-    """``a`` lies within ``b``'s bounding box."""
+    """``a`` lies within the region ``b`` encloses: its convex hull (a drawer in its bay, a book on a shelf,
+    a bulb in its shade), within tol; a skin on ``b``'s outer surface is not inside."""
 
     kind: Literal["inside"]
+    mode: Literal["hull", "box"] = Field("hull", description="'box': within b's bounding box instead")
 
 
 class NoOverlap(_Base):
@@ -238,7 +242,8 @@ class NoOverlap(_Base):
 
 
 class Connected(_Base):
-    """The matched parts lie in one component of the contact graph."""
+    """The matched parts form one piece among themselves: their own contacts join them all (parts outside
+    the selector do not bridge them; with ``ground``, the floor does)."""
 
     kind: Literal["connected"]
     part: Selector = "**"
@@ -290,17 +295,29 @@ class Size(_Base):
 
 
 class EvenlySpaced(_Base):
-    """The matched parts' centres along ``axis`` have equal gaps."""
+    """The matched parts' centres along ``axis`` have equal gaps and no two coincide (members may share a
+    position only as the rows of a regular grid); with ``around``, their angles about that axis split the
+    full turn evenly (blades, spokes, chair arms)."""
 
     kind: Literal["evenly_spaced"]
     part: Selector
-    axis: Axis
+    axis: Axis | None = None
+    around: Axis | None = Field(None, description="instead of axis: spacing by angle about this axis")
+    center: tuple[Length, Length, Length] | None = Field(
+        None, description="a point on the 'around' axis; default the members' mean centre")
+
+    @model_validator(mode="after")
+    def _one_axis(self) -> EvenlySpaced:
+        if (self.axis is None) == (self.around is None):
+            raise ValueError("evenly_spaced takes either 'axis' (along it) or 'around' (about it)")
+        return self
 
 
 
 
 class Joint(_Base):
-    """A joint with this name exists, with this type and axis."""
+    """A joint with this name exists, with this type ('revolute' has a limit, 'continuous' spins freely),
+    axis and limits."""
 
     kind: Literal["joint"]
     name: str = Field(min_length=1, description="joint name or glob ('wheel_*'): each match is checked")
@@ -308,6 +325,16 @@ class Joint(_Base):
     axis: JointAxis | tuple[float, float, float] | None = Field(
         None, description="world direction at the zero pose: '+x', 'x' (either sense) or a 3-vector"
     )
+    limit: tuple[Length, Length] | None = Field(
+        None, description="(lower, upper) in joint units (rad for revolute, m for prismatic), each within "
+        "limit_tol")
+    limit_tol: float | None = Field(None, gt=0, description="default 0.01 rad (revolute) or tol (prismatic)")
+
+    @model_validator(mode="after")
+    def _limit_order(self) -> Joint:
+        if self.limit is not None and self.limit[0] > self.limit[1]:
+            raise ValueError(f"limit lower {self.limit[0]:g} is greater than upper {self.limit[1]:g}")
+        return self
 
     @field_validator("axis")
     @classmethod
@@ -355,6 +382,48 @@ class Attached(_Base):
     )
 
 
+class Swing(_Base):
+    """Rotation sense: as the joint opens (from ``start`` toward ``at``), the point of ``part`` farthest from
+    the joint axis moves toward ``direction`` (a lid's front edge goes up, a door's handle edge comes out)."""
+
+    kind: Literal["swing"]
+    name: str = Field(min_length=1, description="joint name or glob")
+    part: Selector
+    direction: SignedAxis
+    at: JointValue = Field("upper", description="the pose the motion goes toward")
+    start: JointValue | Literal["rest"] | None = Field(None, description="default as joint_motion")
+
+
+class Facing(_Base):
+    """A face of ``part`` points along ``direction`` within ``angle``: the named face (the part's side that
+    looks toward ``face`` at rest, turned with its joints), or else its thinnest axis, signed away from what
+    it is attached to (a screen faces the user, a seat faces up)."""
+
+    kind: Literal["facing"]
+    part: Selector
+    direction: SignedAxis
+    face: SignedAxis | None = Field(None, description="the part's face that looks this way at rest")
+    angle: float = Field(15.0, gt=0, le=180, description="allowed angle, degrees")
+    at: dict[str, Length] = Field(default_factory=dict, description="joint values first, e.g. {'lid': 1.9}")
+
+
+class Varies(_Base):
+    """The matched parts differ: their sizes along ``axis`` (max - min), or their colours (largest RGB
+    distance, 0..1.73), spread by at least ``min`` (books of varied heights and colours)."""
+
+    kind: Literal["varies"]
+    part: Selector
+    axis: Axis | None = None
+    color: bool = Field(False, description="compare colours instead of sizes")
+    min: float = Field(gt=0, description="smallest spread: a length along axis, or an RGB distance")
+
+    @model_validator(mode="after")
+    def _one_measure(self) -> Varies:
+        if (self.axis is None) == (not self.color):
+            raise ValueError("varies takes either 'axis' (sizes along it) or 'color': true")
+        return self
+
+
 class SimStands(_Base):
     """Physics (MuJoCo): dropped 1 cm onto a floor, joints locked at rest, the asset settles upright in place."""
 
@@ -387,7 +456,7 @@ class SimContains(_Base):
 _MODELS = (
     Exists, Count, Contact, SupportedBy, Above, Below, LeftOf, RightOf, InFrontOf, Behind,
     Aligned, Inside, NoOverlap, Connected, Grounded, Stable, Symmetric, Size, EvenlySpaced,
-    Joint, JointMotion, JointClearance, Attached, SimStands, SimJoint, SimContains,
+    Joint, JointMotion, JointClearance, Attached, Swing, Facing, Varies, SimStands, SimJoint, SimContains,
 )  # fmt: skip
 PHYSICS_KINDS = ("sim_stands", "sim_joint", "sim_contains")  # need MuJoCo; off unless asked for
 KINDS: tuple[str, ...] = tuple(m.model_fields["kind"].annotation.__args__[0] for m in _MODELS)
@@ -422,6 +491,8 @@ KIND_SYNONYMS = {
     "touches": ["contact"], "adjacent": ["contact"], "in_front": ["in_front_of"], "front_of": ["in_front_of"],
     "within": ["inside"], "contains": ["inside"], "no_collision": ["no_overlap"], "collision": ["no_overlap"],
     "floating": ["connected"], "on_ground": ["grounded"], "on_floor": ["grounded"], "hinge": ["joint"],
+    "hangs_from": ["supported_by"], "hanging": ["supported_by"], "faces": ["facing"], "orientation": ["facing"],
+    "variety": ["varies"], "varied": ["varies"], "rotation": ["swing"], "rotates": ["swing"], "opens": ["swing"],
 }  # fmt: skip
 
 

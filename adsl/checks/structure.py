@@ -8,7 +8,7 @@ import math
 import numpy as np
 
 from adsl.checks import moves
-from adsl.checks.context import Context, listing
+from adsl.checks.context import MAX_LISTED, Context, listing
 from adsl.checks.hints import name_of
 from adsl.checks.schema import Verdict
 from adsl.scene import DEFAULT_DENSITY
@@ -127,25 +127,38 @@ def _size_hint(ctx: Context, nodes, bad: list[str], k: int, ext: float, target: 
 
 def check_evenly_spaced(ctx: Context) -> Verdict:
     c = ctx.constraint
+    if c.around is not None:
+        return _evenly_around(ctx)
     k = _AXES.index(c.axis)
     nodes = ctx.nodes(c.part)
     centres = sorted((float(ctx.box(n.leaves)[:, k].mean()), n.path) for n in nodes)
-    # Parts sharing a position along the axis (a grid's row) count once.
-    rows: list[tuple[float, str]] = []
+    # Parts sharing a position along the axis form one row; rows of a regular grid share it evenly.
+    rows: list[list[tuple[float, str]]] = []
+    same = min(ctx.tol, ctx.geo.tol)  # one position: a wide tol loosens the gaps, not what counts as coinciding
     for v, p in centres:
-        if not rows or v - rows[-1][0] > ctx.tol:
-            rows.append((v, p))
-    paths = [p for _, p in rows]
+        if rows and v - rows[-1][0][0] <= same:
+            rows[-1].append((v, p))
+        else:
+            rows.append([(v, p)])
+    paths = [r[0][1] for r in rows]
+    x = np.array([r[0][0] for r in rows])
+    positions = _positions(ctx, c.axis, [(float(np.mean([v for v, _ in r])), [p for _, p in r]) for r in rows])
+    expected = f"gap spread <= {ctx.f(ctx.tol)}, no two members at one position"
+    counts = {len(r) for r in rows}
+    if len(nodes) > 1 and (len(rows) < 2 or len(counts) > 1):
+        shared = [r for r in rows if len(r) > 1]
+        return ctx.verdict(False, f"{sum(len(r) for r in shared)} of {len(nodes)} members share a position along "
+                           f"{c.axis}: {positions}.", measured=float(len(nodes) - len(rows)), expected=expected,
+                           parts=[p for r in shared for _, p in r],
+                           hint=f"Spread them out: distribute_along_axis([{', '.join(name_of(p) for _, p in centres)}"
+                                f"], axis='+{c.axis}', spacing=<gap>) gives each its own position.")  # fmt: skip
     if len(rows) < 3:
-        return ctx.verdict(True, f"{len(rows)} position(s) along {c.axis}: spacing is trivially even.",
-                           measured=0.0, expected=f"gap spread <= {ctx.f(ctx.tol)}",
-                           parts=[p for _, p in centres])  # fmt: skip
-    x = np.array([v for v, _ in rows])
+        return ctx.verdict(True, f"{len(rows)} position(s) along {c.axis} ({positions}): spacing is trivially even.",
+                           measured=0.0, expected=expected, parts=[p for _, p in centres])  # fmt: skip
     gaps = np.diff(x)
     spread = float(gaps.max() - gaps.min())
-    expected = f"gap spread <= {ctx.f(ctx.tol)}"
     if spread <= ctx.tol:
-        return ctx.verdict(True, f"{len(x)} parts evenly spaced {ctx.f(gaps.mean())} along {c.axis}.",
+        return ctx.verdict(True, f"{len(x)} parts evenly spaced {ctx.f(gaps.mean())} along {c.axis} ({positions}).",
                            measured=spread, expected=expected, parts=paths)  # fmt: skip
     ideal = x[0] + np.arange(len(x)) * (x[-1] - x[0]) / (len(x) - 1)
     off = x - ideal
@@ -156,12 +169,73 @@ def check_evenly_spaced(ctx: Context) -> Verdict:
     return ctx.verdict(
         False,
         f"gaps along {c.axis} range from {ctx.f(gaps.min())} to {ctx.f(gaps.max())}; "
-        f"{paths[w]} is {ctx.f(off[w])} off the even position.",
+        f"{paths[w]} is {ctx.f(off[w])} off the even position ({positions}).",
         measured=spread, expected=expected, parts=paths,
         hint=f"Respace them: distribute_along_axis([{names}], axis='+{c.axis}', "
              f"spacing={float(ideal[1] - ideal[0]):.6g}), "
              f"or move the outlier with translate_shape({name_of(paths[w])}, {tuple(move)}).",
     )  # fmt: skip
+
+
+def _positions(ctx: Context, what: str, items: list[tuple[float, list[str]]], unit: str = "") -> str:
+    """``x: leg_0 -0.45, leg_1+leg_3 0.45``: each position with the members at it."""
+    shown = [f"{'+'.join(paths[:3])}{'+...' if len(paths) > 3 else ''} {ctx.f(v) if not unit else f'{v:.1f}'}"
+             f"{unit}" for v, paths in items[:MAX_LISTED]]  # fmt: skip
+    more = f" ... and {len(items) - MAX_LISTED} more" if len(items) > MAX_LISTED else ""
+    return f"{what} at " + ", ".join(shown) + more
+
+
+def _evenly_around(ctx: Context) -> Verdict:
+    """Angles of the members' volume centres about the axis split the full
+    turn into equal gaps; the spread is measured as arc length at their mean
+    radius, so ``tol`` stays a length."""
+    c, geo = ctx.constraint, ctx.geo
+    k = _AXES.index(c.around)
+    nodes = ctx.nodes(c.part)
+    cents = np.array([_centroid(geo, n.leaves) for n in nodes])
+    centre = np.asarray(c.center, dtype=float) if c.center is not None else cents.mean(axis=0)
+    u, v = [i for i in range(3) if i != k]
+    rel = cents - centre
+    radius = np.hypot(rel[:, u], rel[:, v])
+    angles = np.degrees(np.arctan2(rel[:, v], rel[:, u])) % 360.0
+    order = np.argsort(angles)
+    paths = [nodes[i].path for i in order]
+    listed = _positions(ctx, f"angles about {c.around}", [(float(angles[i]), [nodes[i].path]) for i in order], " deg")
+    expected = f"arc gap spread <= {ctx.f(ctx.tol)}, no member on the axis, none coinciding"
+    if len(nodes) < 2:
+        return ctx.verdict(True, f"{len(nodes)} member: spacing around {c.around} is trivially even.",
+                           measured=0.0, expected=expected, parts=paths)  # fmt: skip
+    on_axis = [nodes[i].path for i in np.flatnonzero(radius <= ctx.tol)]
+    if on_axis:
+        return ctx.verdict(False, f"{listing(on_axis, 4)} lie{'s' if len(on_axis) == 1 else ''} on the axis "
+                           f"{c.around} through ({', '.join(ctx.f(x) for x in centre)}): no angle to space.",
+                           measured=0.0, expected=expected, parts=on_axis,
+                           hint="Give center= the point the members turn about (the hub's centre).")  # fmt: skip
+    a = angles[order]
+    gaps = np.diff(np.append(a, a[0] + 360.0))
+    r = float(radius.mean())
+    arc = np.radians(gaps) * r
+    spread = float(arc.max() - arc.min())
+    if arc.min() <= ctx.tol:
+        w = int(np.argmin(arc))
+        return ctx.verdict(False, f"{paths[w]} and {paths[(w + 1) % len(paths)]} share an angle about "
+                           f"{c.around} ({listed}).", measured=spread, expected=expected, parts=paths,
+                           hint=f"Place them with radial_shapes([...], radius={r:.4g}, axis='+{c.around}') "
+                                "so each gets its own angle.")  # fmt: skip
+    if spread <= ctx.tol:
+        return ctx.verdict(True, f"{len(nodes)} parts evenly spaced {360.0 / len(nodes):.1f} deg around "
+                           f"{c.around} ({listed}).", measured=spread, expected=expected, parts=paths)  # fmt: skip
+    return ctx.verdict(False, f"angular gaps about {c.around} range from {gaps.min():.1f} to {gaps.max():.1f} deg "
+                       f"(arcs {ctx.f(arc.min())} to {ctx.f(arc.max())} at radius {ctx.f(r)}; {listed}).",
+                       measured=spread, expected=expected, parts=paths,
+                       hint=f"Respace them with radial_shapes([...], radius={r:.4g}, axis='+{c.around}'), which "
+                            f"puts {len(nodes)} members {360.0 / len(nodes):.4g} deg apart.")  # fmt: skip
+
+
+def _centroid(geo, leaves) -> np.ndarray:
+    ids = list(leaves)
+    w = np.abs(geo.volumes[ids])
+    return (geo.centroids[ids] * w[:, None]).sum(axis=0) / w.sum() if w.sum() > 0 else geo.centroids[ids].mean(axis=0)
 
 
 def _mirror_errors(boxes: np.ndarray, k: int, about: float) -> tuple[np.ndarray, np.ndarray]:
@@ -182,6 +256,13 @@ def surface_points(geo, leaves, budget: int = SYMMETRY_SAMPLES) -> tuple[np.ndar
     """``(points, part)``: every part's vertices (thinned to a few hundred)
     plus points spread over its faces by area, so the middle of a large face
     is sampled too. Deterministic."""
+    points, owner, _ = _surface_samples(geo, leaves, budget)
+    return points, owner
+
+
+def _surface_samples(geo, leaves, budget: int = SYMMETRY_SAMPLES):
+    """:func:`surface_points` plus, per point, its triangle (-1 for a vertex,
+    which lies on the true surface)."""
     rng = np.random.default_rng(0)
     parts = [geo.scene.parts[i] for i in leaves]
     areas = []
@@ -189,9 +270,10 @@ def surface_points(geo, leaves, budget: int = SYMMETRY_SAMPLES) -> tuple[np.ndar
         tri = p.vertices[p.faces]
         areas.append(np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1) / 2)
     total = float(sum(a.sum() for a in areas)) or 1.0
-    pts, owner = [], []
+    pts, owner, tris = [], [], []
     for i, p, area in zip(leaves, parts, areas, strict=True):
         v = p.vertices[:: max(1, len(p.vertices) // _VERTICES_PER_PART)]
+        tris.append(np.full(len(v), -1))
         n = int(max(16, budget * float(area.sum()) / total))
         if not geo.is_box[i]:
             n = min(n, _FACE_POINTS_PER_MESH)
@@ -202,9 +284,70 @@ def surface_points(geo, leaves, budget: int = SYMMETRY_SAMPLES) -> tuple[np.ndar
             r[flip] = 1 - r[flip]
             tri = p.vertices[p.faces[t]]
             v = np.concatenate([v, tri[:, 0] + r[:, :1] * (tri[:, 1] - tri[:, 0]) + r[:, 1:] * (tri[:, 2] - tri[:, 0])])
+            tris.append(t)
         pts.append(v)
         owner.append(np.full(len(v), i))
-    return np.concatenate(pts), np.concatenate(owner)
+    return np.concatenate(pts), np.concatenate(owner), np.concatenate(tris)
+
+
+def _curved_triangles(geo, i: int) -> np.ndarray:
+    """Per triangle of part ``i``: does it lie on a curved stretch (a
+    neighbour across an edge bends away by a little, as facets of a curve
+    do)? Only there may the mesh stand off the true surface by the
+    tessellation error; flat faces, meeting at creases, are exact."""
+    cache = geo._base.__dict__.setdefault("_curved", {})
+    if i not in cache:
+        p = geo._base.scene.parts[i]
+        v, f = np.asarray(p.vertices, dtype=float), np.asarray(p.faces, dtype=np.int64)
+        n = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
+        n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
+        half = np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]])
+        owner = np.tile(np.arange(len(f)), 3)
+        key = np.sort(half, axis=1)
+        order = np.lexsort((key[:, 1], key[:, 0]))
+        key, owner = key[order], owner[order]
+        twin = np.flatnonzero(np.all(key[:-1] == key[1:], axis=1))
+        a, b = owner[twin], owner[twin + 1]
+        cos = np.einsum("ij,ij->i", n[a], n[b])
+        bent = (cos < 1 - 1e-9) & (cos > _CREASE_COS)  # a smooth bend, not a crease (a rim, a box edge)
+        curved = np.zeros(len(f), dtype=bool)
+        curved[a[bent]] = True
+        curved[b[bent]] = True
+        cache[i] = curved
+    return cache[i]
+
+
+_CREASE_COS = math.cos(math.radians(30.0))  # neighbours meeting at more than this form an edge of the solid
+
+
+def _nearest_triangle(geo, j: int, point: np.ndarray) -> int:
+    import coal
+
+    res = coal.DistanceResult()
+    coal.distance(coal.Sphere(1e-12), coal.Transform3s(np.eye(3), np.asarray(point, dtype=float)), geo._bvh(j),
+                  geo._transform(j), coal.DistanceRequest(), res)  # fmt: skip
+    return int(res.b2)
+
+
+def _mirror_deviation(geo, dist, nearest, owner, tris, points, tol: float) -> np.ndarray:
+    """Mirror distance less what tessellation can explain at each point: the
+    nearest surface's error where that surface is curved, and the sample's
+    own where it was taken inside a curved triangle. Flat faces allow nothing,
+    so a 0.6 mm pickguard on a flat top is never hidden by the round sides'
+    tessellation. Only points that could exceed ``tol`` are examined."""
+    out, dev, best = dist.copy(), geo.deviation, -np.inf
+    for w in np.argsort(-dist):
+        if dist[w] <= max(best, tol):
+            break  # the raw distance bounds the net one: nothing further can exceed tol or the worst found
+        allow = 0.0
+        j, i = int(nearest[w]), int(owner[w])
+        if j >= 0 and dev[j] > 0 and not geo.is_box[j] and _curved_triangles(geo, j)[_nearest_triangle(geo, j, points[w])]:
+            allow += dev[j]
+        if tris[w] >= 0 and dev[i] > 0 and _curved_triangles(geo, i)[int(tris[w])]:
+            allow += dev[i]
+        out[w] = max(float(dist[w]) - allow, 0.0)
+        best = max(best, out[w])
+    return out
 
 
 def check_symmetric(ctx: Context) -> Verdict:
@@ -234,9 +377,12 @@ def check_symmetric(ctx: Context) -> Verdict:
         return ctx.verdict(True, f"{c.part} is one box, symmetric about its own centre ({plane}): this check "
                            "cannot fail.", note="Give about= or select several parts to compare.",
                            measured=0.0, expected=expected, parts=[n.path for n in nodes])  # fmt: skip
-    points, owner = surface_points(geo, leaves)
+    points, owner, tris = _surface_samples(geo, leaves)
     points[:, k] = 2 * about - points[:, k]
     dist, nearest = geo.surface_distance(points, leaves)
+    dist = _mirror_deviation(geo, dist, nearest, owner, tris, points, ctx.tol)
+    tol = ctx.tol  # the deviation is net of tessellation: tol bounds it exactly
+    expected = f"mirror deviation <= {ctx.f(tol)}"
     w = int(np.argmax(dist))
     err = float(dist[w])
     if err <= tol:
@@ -290,8 +436,10 @@ def floating_verdict(ctx: Context, leaves: list[int], ground: bool) -> Verdict:
     geo = ctx.geo
     wanted = set(leaves)
 
+    among = None if len(wanted) == geo.n else tuple(sorted(wanted))  # a subset must hold together by itself
+
     def pieces(floor):
-        comps = [[i for i in comp if i in wanted] for comp in geo.components(ctx.tol, floor)]
+        comps = [[i for i in comp if i in wanted] for comp in geo.components(ctx.tol, floor, among)]
         return [cp for cp in comps if cp]
 
     comps = pieces(0.0 if ground else None)
