@@ -258,6 +258,10 @@ def spinning_wheel_is_not_a_translation():
     return wheel(), [
         ({"kind": "joint_motion", "name": "wheel", "part": "wheel/spoke_*", "direction": "-z"}, False),
         ({"kind": "joint_motion", "name": "wheel", "part": "wheel/spoke_*", "direction": "+x"}, False),
+        ({"kind": "joint_motion", "name": "wheel", "part": "wheel", "direction": "-z"}, False),
+        ({"kind": "joint_motion", "name": "wheel", "part": "wheel", "direction": "-x"}, False),
+        ({"kind": "swing", "name": "wheel", "part": "wheel", "direction": "-x"}, False),
+        ({"kind": "swing", "name": "wheel", "part": "wheel", "direction": "+x"}, True),  # about +y the top goes +x
     ]
 
 
@@ -307,10 +311,119 @@ def stretchers_do_not_touch_each_other():
     ]
 
 
-CASE_DEFAULTS = {
-    # case -> default-check ids that must fail, with their severity
-    "drawer_through_the_back": {"default:clearance:drawer": "error"},
-}
+# -- the kinds users asked for ---------------------------------------------
+def laptop() -> Asset:
+    """A base and a lid hinged at its back edge; the screen is set on the lid's inner face."""
+    a = Asset("Laptop")
+    a.attach_part("base", Cube((0.3, 0.2, 0.015), center=(0, 0, 0.0075)))
+    lid = Asset("lid")
+    lid.attach_part("shell", Cube((0.3, 0.2, 0.005), center=(0, 0, 0.0185)))
+    lid.attach_part("screen", Cube((0.26, 0.16, 0.001), center=(0, 0, 0.0155)))  # under the shell, on the keys
+    a.attach_part("lid", lid)
+    a.revolute("lid", axis="-x", origin=(0, 0.1, 0.015), limit=(0.0, math.radians(110)))
+    return a
+
+
+@case
+def screen_faces_the_user_when_open():
+    return laptop(), [
+        ({"kind": "facing", "part": "lid/screen", "direction": "-y", "angle": 25, "at": {"lid": math.radians(110)}},
+         True),
+        ({"kind": "facing", "part": "lid/screen", "direction": "+y", "angle": 25, "at": {"lid": math.radians(110)}},
+         False),
+        ({"kind": "facing", "part": "lid/screen", "direction": "-z"}, True),  # shut, it faces the keys
+        ({"kind": "facing", "part": "lid/screen", "direction": "-y", "face": "-z", "angle": 25,
+          "at": {"lid": math.radians(110)}}, True),
+        ({"kind": "facing", "part": "lid/screen", "direction": "-y", "face": "-z"}, False),
+    ]
+
+
+@case
+def lid_swings_up_and_back():
+    return laptop(), [
+        ({"kind": "swing", "name": "lid", "part": "lid/shell", "direction": "+z"}, True),
+        ({"kind": "swing", "name": "lid", "part": "lid/shell", "direction": "-z"}, False),
+        ({"kind": "joint", "name": "lid", "type": "revolute", "limit": [0, math.radians(110)]}, True),
+        ({"kind": "joint", "name": "lid", "limit": [0, math.radians(120)]}, False),
+    ]
+
+
+def bookshelf(heights=(0.2, 0.25, 0.18, 0.22), colors=((0.8, 0.1, 0.1), (0.1, 0.3, 0.8), (0.9, 0.8, 0.2),
+                                                         (0.2, 0.6, 0.3))) -> Asset:  # fmt: skip
+    a = Asset("Shelf")
+    a.attach_part("board", Cube((0.6, 0.2, 0.02), center=(0, 0, 0.01)))
+    for k, (h, col) in enumerate(zip(heights, colors, strict=True)):
+        a.attach_part(f"book_{k}", Cube((0.04, 0.15, h), center=(-0.2 + 0.06 * k, 0, 0.02 + h / 2), color=col))
+    return a
+
+
+@case
+def books_of_varied_heights_and_colours():
+    return bookshelf(), [
+        ({"kind": "varies", "part": "book_*", "axis": "z", "min": 0.05}, True),
+        ({"kind": "varies", "part": "book_*", "color": True, "min": 0.5}, True),
+        ({"kind": "varies", "part": "book_*", "axis": "x", "min": 0.01}, False),
+    ]
+
+
+@case
+def identical_books_do_not_vary():
+    return bookshelf(heights=(0.2,) * 4, colors=((0.5, 0.3, 0.2),) * 4), [
+        ({"kind": "varies", "part": "book_*", "axis": "z", "min": 0.02}, False),
+        ({"kind": "varies", "part": "book_*", "color": True, "min": 0.1}, False),
+    ]
+
+
+def fan(angles=(0, 72, 144, 216, 288)) -> Asset:
+    a = Asset("Fan")
+    a.attach_part("hub", Cylinder(0.03, height=0.02, center=(0, 0, 0.5)))
+    for k, ang in enumerate(angles):
+        a.attach_part(f"blade_{k}", rotate_shape(Cube((0.2, 0.04, 0.005), center=(0.13, 0, 0.5)), "+z", ang,
+                                                 center=(0, 0, 0.5)))  # fmt: skip
+    return a
+
+
+@case
+def blades_evenly_around_the_hub():
+    return fan(), [
+        ({"kind": "evenly_spaced", "part": "blade_*", "around": "z"}, True),
+        ({"kind": "evenly_spaced", "part": "blade_*", "around": "z", "center": [0, 0, 0.5]}, True),
+    ]
+
+
+@case
+def blades_bunched_on_one_side():
+    return fan(angles=(0, 60, 120, 180, 240)), [
+        ({"kind": "evenly_spaced", "part": "blade_*", "around": "z", "center": [0, 0, 0.5]}, False),
+    ]
+
+
+@case
+def blades_sharing_an_angle():
+    return fan(angles=(0, 90, 90, 180, 270)), [
+        ({"kind": "evenly_spaced", "part": "blade_*", "around": "z", "center": [0, 0, 0.5]}, False),
+    ]
+
+
+def pendant(cord_gap: float = 0.0) -> Asset:
+    a = Asset("Pendant")
+    a.attach_part("rod", Cube((0.6, 0.03, 0.03), center=(0, 0, 1.5)))
+    a.attach_part("cord", Cylinder(0.004, height=0.5, center=(0, 0, 1.235 - cord_gap)))
+    a.attach_part("shade", Tube(0.1, 0.095, height=0.12, center=(0, 0, 0.925 - cord_gap)))
+    return a
+
+
+@case
+def lamp_hangs_from_its_rod():
+    return pendant(), [
+        ({"kind": "supported_by", "a": "cord", "b": "rod", "axis": "-z"}, True),
+        ({"kind": "supported_by", "a": "cord", "b": "rod"}, False),  # nothing under it: the failure says hang
+    ]
+
+
+@case
+def cord_short_of_its_rod():
+    return pendant(cord_gap=0.01), [({"kind": "supported_by", "a": "cord", "b": "rod", "axis": "-z"}, False)]
 
 
 def _check(asset, constraints):
@@ -331,6 +444,21 @@ def test_symmetric_tol_bounds_the_reported_deviation(tol):
     v = _check(guitar_top(), [({"kind": "symmetric", "part": "**", "plane": "y", "about": 0.0, "tol": tol}, None)])[0]
     assert v.passed == (v.measured <= tol), (tol, v.measured, v.message)
     assert v.measured == pytest.approx(0.0006, abs=0.0001)  # the pickguard's thickness, whatever the tol
+
+
+def test_a_standing_claim_under_a_hanging_part_suggests_the_hanging_one():
+    v = _check(pendant(), [({"kind": "supported_by", "a": "cord", "b": "rod"}, None)])[0]
+    assert not v.passed and "rod is above it" in v.message and "axis '-z'" in v.hint, v
+
+
+def test_rotation_claims_point_to_swing():
+    v = _check(wheel(), [({"kind": "joint_motion", "name": "wheel", "part": "wheel", "direction": "-z"}, None)])[0]
+    assert not v.passed and "a rotation" in v.message and "'kind': 'swing'" in v.hint, v
+
+
+def test_evenly_spaced_lists_the_positions():
+    v = _check(arms(), [({"kind": "evenly_spaced", "part": "arm_*", "axis": "x"}, None)])[0]
+    assert "arm_1+arm_2 -0.0700" in v.message and "arm_0 0.0700" in v.message, v.message
 
 
 def test_a_sweep_through_a_fixed_part_fails_the_report():

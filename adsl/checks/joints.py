@@ -363,19 +363,19 @@ def _swing_one(ctx: Context, j: JointSpec) -> Verdict:
         radial = r - np.outer(r @ axis, axis)
         if _spins_in_place(g0, j, node.leaves):
             up = np.array([0.0, -1.0, 0.0]) if abs(axis[2]) > 0.9 else np.array([0.0, 0.0, 1.0])
-            w, which = int(np.argmax(pts @ up)), ("frontmost" if up[1] else "highest")
+            w, which = int(np.argmax(pts @ up)), ("frontmost point" if up[1] else "highest point")
         else:
-            w, which = int(np.argmax(np.linalg.norm(radial, axis=1))), "farthest from the axis"
+            w, which = int(np.argmax(np.linalg.norm(radial, axis=1))), "point farthest from the axis"
         v = sense * np.cross(axis, radial[w])
         speed = float(np.linalg.norm(v))
         cos = float(v @ d) / speed if speed > 0 else 0.0
         heading = axis_name(_nearest_axis(v)) if speed > 0 else "nowhere"
         where = ", ".join(ctx.f(x) for x in pts[w])
         if cos >= _SWING_COS:
-            seen.append(f"{node.path}'s {which} point ({where}) heads {heading}")
+            seen.append(f"the {which} of {node.path} ({where}) heads {heading}")
             continue
         failures.append((cos, f"as {label!r} opens from {pose_words(j, q0)} toward {pose_words(j, q1)}, "
-                         f"{node.path}'s {which} point ({where}) moves toward {heading}, not {c.direction} "
+                         f"the {which} of {node.path} ({where}) moves toward {heading}, not {c.direction} "
                          f"({math.degrees(math.acos(max(-1.0, min(1.0, cos)))):.0f} deg off)",
                          _flip_advice(j) if cos < -_SWING_COS else
                          f"The part turns sideways to {c.direction}: choose the joint axis so the turn carries it "

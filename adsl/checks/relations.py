@@ -166,11 +166,16 @@ def check_supported_by(ctx: Context) -> Verdict:
                 f"in a program, {drop}): {moves.Move(node.path, tuple(down * gap)).code()}")  # fmt: skip
         failures.append((gap, f"{node.path} hovers {ctx.f(gap)} {up} the surface of {other} under it", hint,
                          [node.path, other]))  # fmt: skip
-    where = f" (on {listing(surfaces, 3)})" if surfaces else ""
+    where = f" ({'on' if s > 0 else 'from'} {listing(surfaces, 3)})" if surfaces else ""
     return _first_failure(ctx, failures, len(a_nodes),
                           f"first contact along -{c.axis} within {ctx.f(ctx.tol)}, no interpenetration",
-                          f"{listing([n.path for n in a_nodes])} rest{'s' if len(a_nodes) == 1 else ''} on "
-                          f"{c.b}{where}.", [n.path for n in a_nodes] + [c.b])  # fmt: skip
+                          f"{listing([n.path for n in a_nodes])} {_rests(len(a_nodes), s)} {c.b}{where}.",
+                          [n.path for n in a_nodes] + [c.b])  # fmt: skip
+
+
+def _rests(n: int, s: float) -> str:
+    verb = "rest" if s > 0 else "hang"
+    return (verb + ("s" if n == 1 else "")) + (" on" if s > 0 else " from")
 
 
 def _first_contact(geo, movers, targets, direction: np.ndarray) -> float | None:

@@ -6,7 +6,7 @@ import json
 from collections.abc import Iterable
 from typing import Any
 
-from adsl.checks import joints, relations, structure
+from adsl.checks import joints, orientation, relations, structure
 from adsl.checks.context import Context
 from adsl.checks.defaults import default_verdicts
 from adsl.checks.geometry import Geometry, geometry_of
@@ -35,6 +35,8 @@ CHECKERS = {
     "joint_clearance": joints.check_joint_clearance,
     "attached": joints.check_attached,
     "swing": joints.check_swing,
+    "facing": orientation.check_facing,
+    "varies": structure.check_varies,
     **{kind: relations.check_direction for kind in relations.DIRECTIONS},
     **{kind: (lambda ctx, k=kind: _physics(k, ctx)) for kind in ("sim_stands", "sim_joint", "sim_contains")},
 }

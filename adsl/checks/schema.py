@@ -170,7 +170,7 @@ class SupportedBy(_Pair):
     means ``a`` hangs from ``b`` above it."""
 
     kind: Literal["supported_by"]
-    axis: SignedAxis = Field("+z", description="'+z': a stands on b; '-z': a hangs from b")
+    axis: SignedAxis = "+z"
 
 
 class _Directional(_Pair):

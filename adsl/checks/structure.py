@@ -18,6 +18,7 @@ __all__ = [
     "check_connected",
     "check_count",
     "check_evenly_spaced",
+    "check_varies",
     "check_exists",
     "check_grounded",
     "check_size",
@@ -236,6 +237,52 @@ def _centroid(geo, leaves) -> np.ndarray:
     ids = list(leaves)
     w = np.abs(geo.volumes[ids])
     return (geo.centroids[ids] * w[:, None]).sum(axis=0) / w.sum() if w.sum() > 0 else geo.centroids[ids].mean(axis=0)
+
+
+def check_varies(ctx: Context) -> Verdict:
+    """The matched parts differ: the spread (max - min) of their sizes along
+    ``axis``, or the largest RGB distance between their colours (each part's
+    volume-weighted mean colour), is at least ``min``."""
+    c, geo = ctx.constraint, ctx.geo
+    nodes = ctx.nodes(c.part)
+    paths = [n.path for n in nodes]
+    what = f"sizes along {c.axis}" if c.axis else "colours"
+    expected = f"spread of {what} >= {c.min:g}"
+    if len(nodes) < 2:
+        return ctx.verdict(False, f"{c.part} matches {len(nodes)} part: nothing to vary.", measured=0.0,
+                           expected=expected, parts=paths, hint="Select the set of parts that should differ.")
+    if c.axis:
+        k = _AXES.index(c.axis)
+        values = np.array([float(np.ptp(ctx.box(n.leaves)[:, k])) for n in nodes])
+        spread = float(values.max() - values.min())
+        lo, hi = int(values.argmin()), int(values.argmax())
+        detail = f"{paths[lo]} {ctx.f(values[lo])} to {paths[hi]} {ctx.f(values[hi])}"
+        shown = ctx.f(spread)
+        fix = (f"Vary them: scale_shape each by a different factor along {c.axis} (e.g. heights from "
+               f"{values.mean() * 0.8:.4g} to {values.mean() * 1.2:.4g}), keeping their bases where they are.")
+    else:
+        cols = []
+        for n in nodes:
+            ids = list(n.leaves)
+            w = np.abs(geo.volumes[ids]) + 1e-300
+            cols.append((np.array([geo.scene.parts[i].color for i in ids]) * w[:, None]).sum(axis=0) / w.sum())
+        cols = np.array(cols)
+        dist = np.linalg.norm(cols[:, None] - cols[None], axis=-1)
+        lo, hi = np.unravel_index(int(np.argmax(dist)), dist.shape)
+        spread = float(dist[lo, hi])
+        detail = (f"most different: {paths[lo]} {_rgb(cols[lo])} and {paths[hi]} {_rgb(cols[hi])}"
+                  if spread > 0 else f"all {_rgb(cols[0])}")
+        fix = "Give them different colours: set_link_color or color= per part (e.g. from a small palette)."
+        shown = f"{spread:.3g}"
+    if spread >= c.min:
+        return ctx.verdict(True, f"{len(nodes)} parts' {what} spread {shown} ({detail}).", measured=spread,
+                           expected=expected, parts=paths)  # fmt: skip
+    return ctx.verdict(False, f"{len(nodes)} parts' {what} spread only {shown} ({detail}).", measured=spread,
+                       expected=expected, parts=paths, hint=fix)  # fmt: skip
+
+
+def _rgb(c) -> str:
+    return "(" + ", ".join(f"{x:.2f}" for x in c) + ")"
 
 
 def _mirror_errors(boxes: np.ndarray, k: int, about: float) -> tuple[np.ndarray, np.ndarray]:
