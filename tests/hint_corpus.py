@@ -207,7 +207,27 @@ robot.revolute("arm", axis="+y", origin=(0, 0, 0.1), limit=(-1.0, 1.0), initial=
 scene = robot
 """
 
+FAN = HEAD + """
+fan = Asset("Fan")
+fan.attach_part("hub", Cylinder(0.03, height=0.02, center=(0, 0, 0.01)))
+for i, angle in enumerate([0, 72, 150, 216, 288]):  # blade 2 is 6 degrees off
+    blade = Cube((0.12, 0.03, 0.004), center=(0.03 + 0.06 - 0.001, 0, 0.01))
+    fan.attach_part(f"blade_{i}", rotate_shape(blade, "+z", angle, center=(0, 0, 0)))
+scene = fan
+"""
+
+TRAY = HEAD + """
+tray = Asset("Tray")
+tray.attach_part("box", boolean_difference(Cube((0.3, 0.2, 0.05), center=(0, 0, 0.025)),
+                                           Cube((0.28, 0.18, 0.05), center=(0, 0, 0.035))))
+tray.attach_part("spoon", Cube((0.16, 0.02, 0.01), center=(0.08, 0, 0.015)))  # 3 cm past the rim
+scene = tray
+"""
+
 ISSUE_CASES: dict[str, tuple[str, list[dict]]] = {
+    "fan_blades": (FAN, [{"kind": "evenly_spaced", "part": "blade_*", "around": "z", "center": [0, 0, 0.01],
+                          "id": "radial"}]),
+    "spoon_in_tray": (TRAY, [{"kind": "inside", "a": "spoon", "b": "box", "id": "in"}]),
     "propeller_overlap": (PROPELLER_OVERLAP, []),
     "caster_hood": (CASTER_HOOD, []),
     "teapot_handle_and_lid": (TEAPOT, [{"kind": "supported_by", "a": "lid", "b": "body", "id": "lid"},

@@ -20,6 +20,7 @@ from adsl.checks.hints import NO_SAFE_FIX, Hint, drop_hint, with_fix
 __all__ = ["Move", "advance", "clear_overlap", "overlap_after", "reach", "touches_after"]
 
 _ADVANCE_STEPS = 64  # conservative-advancement iterations before giving up
+_SCAN_STEPS = 16  # coarse samples along a clearing direction before bisecting
 _BISECTIONS = 18  # halvings of a clearing distance (to 4e-6 of the search range)
 AXIS_DIRECTIONS = {name: np.array(v, dtype=float) for name, v in (
     ("-z", (0, 0, -1)), ("+z", (0, 0, 1)), ("-x", (-1, 0, 0)), ("+x", (1, 0, 0)),
@@ -217,9 +218,15 @@ def clear_overlap(geo, movers, obstacles, direction: np.ndarray, tol: float) -> 
     def clear(t: float) -> bool:
         return overlap_after(geo, movers, obstacles, t * d) <= eps
 
-    if clear(0.0) or not clear(span):
+    if clear(0.0):
         return None
-    ok, bad = span, 0.0
+    # the first clear place on a coarse scan, then bisection: far along, the part may run into the
+    # obstacle's other side (a spoon slid back into its tray meets the far wall)
+    steps = np.linspace(0.0, span, _SCAN_STEPS + 1)[1:]
+    ok = next((float(t) for t in steps if clear(float(t))), None)
+    if ok is None:
+        return None
+    bad = ok - span / _SCAN_STEPS
     for _ in range(_BISECTIONS):
         mid = (ok + bad) / 2
         ok, bad = (mid, bad) if clear(mid) else (ok, mid)
@@ -317,8 +324,12 @@ def penetration_plan(geo, tol: float, a: tuple[str, list[int]], b: tuple[str, li
             offset = d * t
             slack = tol + float(geo.deviation[mover].max(initial=0.0))
             box = geo.union_bounds(mover)
-            reach = max(2 * depth, 0.5 * float(np.abs((box[1] - box[0]) @ d))) + tol
+            own = 0.5 * float(np.abs((box[1] - box[0]) @ d)) if mover is a[1] else 0.0  # the smaller part only
+            reach = max(2 * depth, own) + tol
+            start = overlap_after(geo, mover, obstacle, np.zeros(3))
             ok = (t <= reach  # a slide far out sideways (more than half the part) is not a repair
+                  # nor a path through the obstacle's material (a spoon out through the tray's floor)
+                  and all(overlap_after(geo, mover, obstacle, d * t * f) <= start + tol**3 for f in (0.25, 0.5, 0.75))
                   and all(group_distance_after(geo, mover, np.array([j]), offset) <= slack + geo.deviation[j]
                           for j in touched)
                   and overlap_after(geo, mover, others, offset) <= before + tol**3)  # fmt: skip

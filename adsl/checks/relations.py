@@ -175,11 +175,16 @@ def check_supported_by(ctx: Context) -> Verdict:
                         moves.Move(node.path, tuple(down * gap)).code(ctx.geo.scene))  # fmt: skip
         failures.append((gap, f"{node.path} hovers {ctx.f(gap)} {up} the surface of {other} under it", hint,
                          [node.path, other]))  # fmt: skip
-    where = f" (on {listing(surfaces, 3)})" if surfaces else ""
+    where = f" ({'on' if s > 0 else 'from'} {listing(surfaces, 3)})" if surfaces else ""
     return _first_failure(ctx, failures, len(a_nodes),
                           f"first contact along -{c.axis} within {ctx.f(ctx.tol)}, no interpenetration",
-                          f"{listing([n.path for n in a_nodes])} rest{'s' if len(a_nodes) == 1 else ''} on "
-                          f"{c.b}{where}.", [n.path for n in a_nodes] + [c.b])  # fmt: skip
+                          f"{listing([n.path for n in a_nodes])} {_rests(len(a_nodes), s)} {c.b}{where}.",
+                          [n.path for n in a_nodes] + [c.b])  # fmt: skip
+
+
+def _rests(n: int, s: float) -> str:
+    verb = "rest" if s > 0 else "hang"
+    return (verb + ("s" if n == 1 else "")) + (" on" if s > 0 else " from")
 
 
 def _first_contact(geo, movers, targets, direction: np.ndarray) -> float | None:
@@ -351,31 +356,76 @@ def check_aligned(ctx: Context) -> Verdict:
 
 
 def check_inside(ctx: Context) -> Verdict:
+    """``a`` within the region ``b`` encloses: its convex hull (the bay a
+    drawer sits in, the shelf's box, a shade's open cone), measured as the
+    largest distance of ``a``'s vertices outside the hull's planes (exact for
+    a polyhedron in a convex region). ``mode: "box"`` keeps the box test."""
     c = ctx.constraint
     b_leaves = ctx.leaves(c.b)
     b_box = ctx.box(b_leaves)
     failures = []
     nodes = ctx.nodes(c.a)
+    region = "box" if c.mode == "box" else "hull"
     if all(set(n.leaves) <= set(b_leaves) for n in nodes):
         return ctx.verdict(True, f"{listing([n.path for n in nodes])} {'is' if len(nodes) == 1 else 'are'} part of "
-                           f"{c.b}, so inside its box: this check cannot fail.",
+                           f"{c.b}, so inside its {region}: this check cannot fail.",
                            note="Name the part that should hold them as b (a cavity, a shelf).",
                            measured=0.0, expected=f"protrusion <= {ctx.f(ctx.tol)}",
                            parts=[n.path for n in nodes])  # fmt: skip
+    planes = None if c.mode == "box" else _hull_planes(ctx.geo, b_leaves)
     for node in nodes:
         a_box = ctx.box(node.leaves)
         out = np.concatenate([b_box[0] - a_box[0], a_box[1] - b_box[1]])  # -x -y -z +x +y +z
         k = int(np.argmax(out))
-        if out[k] <= ctx.tol:
-            continue
-        side = ("-" if k < 3 else "+") + _AXES[k % 3]
         move = [0.0, 0.0, 0.0]
-        move[k % 3] = round(float(out[k] if k < 3 else -out[k]), 6)
-        failures.append((float(out[k]), f"{node.path} sticks out of {c.b} by {ctx.f(out[k])} on {side}",
-                         _move_in(ctx, node, c.b, a_box, b_box), [node.path]))  # fmt: skip
-    return _first_failure(ctx, failures, len(nodes), f"protrusion <= {ctx.f(ctx.tol)}",
-                          f"{listing([n.path for n in nodes])} inside {c.b}.",
+        if out[k] > ctx.tol or planes is None:
+            worst, side = float(out[k]), ("-" if k < 3 else "+") + _AXES[k % 3]
+            move[k % 3] = round(float(out[k] if k < 3 else -out[k]), 6)
+        else:  # within the box: how far outside the hull
+            pts = np.concatenate([_vertices(ctx.geo, i) for i in node.leaves])
+            dist = pts @ planes[:, :3].T - planes[:, 3]
+            w = np.unravel_index(int(np.argmax(dist)), dist.shape)
+            worst = float(dist[w])
+            normal = planes[w[1], :3]
+            side = f"near ({', '.join(ctx.f(x) for x in pts[w[0]])})"
+            move = [round(float(-x * worst), 6) for x in normal]
+        if worst <= ctx.tol + ctx.deviation(list(node.leaves) + list(b_leaves)):
+            continue
+        where = f"on {side}" if side[0] in "+-" else side
+        if side[0] in "+-":
+            hint = _move_in(ctx, node, c.b, a_box, b_box)
+        else:  # outside the hull: along the plane's normal, if that brings every point in
+            moved = pts + np.asarray(move)
+            inside = (moved @ planes[:, :3].T - planes[:, 3]).max() <= ctx.tol
+            hint = (with_fix(f"Move it in along the surface normal by {ctx.f(worst)}",
+                             moves.Move(node.path, tuple(move)).code(ctx.geo.scene)) if inside else
+                    Hint(f"No straight move brings {node.path} inside {c.b}'s {region} ({NO_SAFE_FIX}): make it "
+                         "smaller, or claim contact if it sits on b's outer surface."))
+        failures.append((worst, f"{node.path} sticks out of {c.b}'s {region} by {ctx.f(worst)} {where}",
+                         hint, [node.path]))  # fmt: skip
+    return _first_failure(ctx, failures, len(nodes), f"protrusion from b's {region} <= {ctx.f(ctx.tol)}",
+                          f"{listing([n.path for n in nodes])} inside {c.b} ({region}).",
                           [n.path for n in nodes] + [c.b])  # fmt: skip
+
+
+def _vertices(geo, i: int) -> np.ndarray:
+    return np.asarray(geo.scene.parts[i].vertices, dtype=float)
+
+
+def _hull_planes(geo, leaves) -> np.ndarray:
+    """``(k, 4)`` outward unit normals and offsets ``n . p = d`` of the convex hull of the parts."""
+    from manifold3d import Manifold
+
+    pts = np.concatenate([_vertices(geo, i) for i in leaves])
+    mesh = Manifold.hull_points(pts).to_mesh()
+    v = np.asarray(mesh.vert_properties, dtype=float)[:, :3]
+    f = np.asarray(mesh.tri_verts, dtype=np.int64)
+    n = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
+    length = np.linalg.norm(n, axis=1)
+    keep = length > 1e-15
+    n = n[keep] / length[keep, None]
+    d = np.einsum("ij,ij->i", n, v[f[keep, 0]])
+    return np.column_stack([n, d])
 
 
 def check_no_overlap(ctx: Context) -> Verdict:
