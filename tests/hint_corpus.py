@@ -224,7 +224,28 @@ tray.attach_part("spoon", Cube((0.16, 0.02, 0.01), center=(0.08, 0, 0.015)))  # 
 scene = tray
 """
 
+TURNED_CHEST = HEAD + """
+chest = Asset("Chest")
+chest.attach_part("body", Cube((0.6, 0.4, 0.3), center=(0, 0, 0.15)))
+chest.attach_part("lid", Cube((0.6, 0.4, 0.03), center=(0, 0, 0.315)))
+chest.revolute("lid", axis="+y", origin=(0, 0.2, 0.3), limit=(0.0, 1.5))  # should turn about the back edge (x)
+scene = rotate_shape(chest, "+z", 30, center=(0, 0, 0))  # the whole chest, turned: its back edge is not along x
+"""
+
+INWARD_DOOR = HEAD + """
+cab = Asset("Cupboard")
+cab.attach_part("carcass", boolean_difference(Cube((0.6, 0.4, 0.8), center=(0, 0, 0.4)),
+                                              Cube((0.56, 0.4, 0.76), center=(0, -0.02, 0.4))))
+cab.attach_part("door", Cube((0.6, 0.02, 0.8), center=(0, -0.21, 0.4)))
+cab.revolute("door", axis="+z", origin=(-0.3, -0.2, 0), limit=(0.0, 1.6))  # opens into the carcass
+scene = cab
+"""
+
 ISSUE_CASES: dict[str, tuple[str, list[dict]]] = {
+    "turned_subtree_axis": (TURNED_CHEST, [{"kind": "joint", "name": "lid", "type": "revolute",
+                                            "axis": [0.866025, 0.5, 0.0], "id": "hinge"}]),
+    "inward_door": (INWARD_DOOR, [{"kind": "joint_motion", "name": "door", "part": "door", "direction": "-y",
+                                   "id": "opens-out"}]),
     "fan_blades": (FAN, [{"kind": "evenly_spaced", "part": "blade_*", "around": "z", "center": [0, 0, 0.01],
                           "id": "radial"}]),
     "spoon_in_tray": (TRAY, [{"kind": "inside", "a": "spoon", "b": "box", "id": "in"}]),

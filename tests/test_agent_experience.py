@@ -146,7 +146,7 @@ scene = shelf
     assert v["hint"] == (
         "the whole group books floats 0.0100 above board: rest it on board's surface "
         "(in a program, drop_onto(books, board, axis='-z')): "
-        "scene.attach_part('books', translate_shape(scene.detach_part('books'), (0.0, 0.0, -0.01)))"
+        "scene.move_part('books', (0.0, 0.0, -0.01))"
     )
 
 

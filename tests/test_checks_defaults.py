@@ -44,7 +44,7 @@ def test_floating_part_is_named_with_the_gap_and_an_operator_hint():
     contact = _by_id(report)["c"]
     assert contact.measured == pytest.approx(0.05)
     assert contact.message == "leg is 0.0500 below top (gap; tol 0.0014)."
-    assert contact.hint.endswith("translate_shape(scene.detach_part('leg'), (0.0, 0.0, 0.05)))")
+    assert contact.hint.endswith("scene.move_part('leg', (0.0, 0.0, 0.05))") and contact.fix == "scene.move_part('leg', (0.0, 0.0, 0.05))"
     assert not report.passed
 
 
@@ -60,7 +60,7 @@ def test_deep_overlap_is_an_error_and_shallow_a_warning():
     assert not deep.passed and deep.severity == "error"
     assert deep.parts == ["deep", "slab"] and deep.measured == pytest.approx(0.004)
     assert "50% of the smaller part" in deep.message
-    assert "scene.attach_part('deep', translate_shape(scene.detach_part('deep'), (0.0, 0.0, 0.1)))" in deep.hint
+    assert deep.fix == "scene.move_part('deep', (0.0, 0.0, 0.099999))" and deep.hint.endswith(deep.fix)
     shallow = ids["default:overlap:shallow"]
     assert not shallow.passed and shallow.severity == "warning"
     assert "shallow / slab" in shallow.message or "slab / shallow" in shallow.message
@@ -272,7 +272,7 @@ def test_a_book_above_its_shelf_is_dropped_onto_it_not_pushed_to_the_wall():
     # the wall is nearer, but the book hangs over the shelf: rest it there (exactly 0.036 down)
     assert v.hint == ("book floats 0.0360 above shelf (the nearest part, side_left, is 0.0100 away at its side): "
                       "rest it on shelf's surface (in a program, drop_onto(book, shelf, axis='-z')): "
-                      "scene.attach_part('book', translate_shape(scene.detach_part('book'), (0.0, 0.0, -0.036)))")
+                      "scene.move_part('book', (0.0, 0.0, -0.036))")
 
 
 def test_a_floating_part_is_sent_to_its_nearest_neighbour_and_to_the_floor_only_when_nearer():
@@ -281,7 +281,7 @@ def test_a_floating_part_is_sent_to_its_nearest_neighbour_and_to_the_floor_only_
     s.attach_part("c", Cube(0.2, center=(0.35, 0, 0.5)))  # 0.4 above the floor, 0.05 beside b
     v = _connected(s)
     assert v.hint == ("c is 0.0500 from b, the nearest part of the main piece: move it against b: "
-                      "scene.attach_part('c', translate_shape(scene.detach_part('c'), (-0.05, 0.0, 0.0)))")
+                      "scene.move_part('c', (-0.05, 0.0, 0.0))")
     low = Asset("S")
     low.attach_part("b", Cube(0.4, center=(0, 0, 0.2)))
     low.attach_part("c", Cube(0.2, center=(0.6, 0, 0.13)))  # 0.03 above the floor, 0.3 from b
@@ -295,7 +295,7 @@ def test_a_short_leg_under_its_top_is_still_sent_to_the_top():
     t.attach_part("top", Cube((1, 0.6, 0.05), center=(0, 0, 0.725)))
     t.attach_part("leg", Cube((0.05, 0.05, 0.6), center=(0, 0, 0.35)))  # 0.05 short of both
     v = _connected(t)
-    assert "floor" not in v.hint and v.hint.endswith("translate_shape(scene.detach_part('leg'), (0.0, 0.0, 0.05)))")
+    assert "floor" not in v.hint and v.hint.endswith("scene.move_part('leg', (0.0, 0.0, 0.05))")
 
 
 def test_connected_says_when_only_the_floor_joins_the_parts():
@@ -339,7 +339,8 @@ def test_a_size_over_many_parts_points_at_the_whole_asset_not_a_40x_rescale():
     # one part a little short still gets its exact rescale
     (v,) = check_constraints(_wall_cabinet(), [{"kind": "size", "part": "top", "axis": "x", "min": 0.79}],
                              defaults=False).verdicts  # fmt: skip
-    assert v.hint.startswith("Resize it: scale_shape(top, (1.034, 1.0, 1.0)) gives 0.7900")
+    assert v.hint.startswith("Resize it in place to 0.7900 (x1.034 along x, its bottom kept)")
+    assert v.fix.startswith("scene.resize_part('top', (1.034031, 1.0, 1.0)")
 
 
 def test_an_empty_selector_names_the_whole_asset_spelling():

@@ -38,7 +38,7 @@ def test_a_part_that_comes_off_at_the_end_of_its_range_is_flagged():
     assert v.parts == ["lift/piston", "column"]
     # the largest upper limit that keeps it attached, measured at that pose: 0.05 within tol
     assert "Lengthen the overlap between piston and column" in v.hint
-    upper = float(v.hint.rsplit("limit=(0, ", 1)[1].rstrip(").").strip())
+    upper = float(v.fix.rsplit("limit = (0, ", 1)[1].rstrip(")"))  # the exact edit, also quoted in the hint
     contact_tol = float(v.expected.split("<= ", 1)[1].split()[0])  # tol plus both parts' tessellation error
     assert 0.05 <= upper <= 0.05 + contact_tol
 
@@ -151,8 +151,9 @@ def test_overlap_across_a_joint_not_along_its_axis_suggests_moving_a_part():
     c.attach_part("knob", Cube((0.1, 0.1, 0.1), center=(0, -0.2, 0.4)))  # on the body, into the door
     (v,) = [v for v in default_checks(c).verdicts if v.id == "default:overlap:knob|left_door"]
     assert "union them" not in v.hint and "bore" not in v.hint
-    assert v.hint.endswith("They are on different links (joint 'left_door' moves one against the other), "
-                           "so they cannot be unioned into one solid.")  # fmt: skip
+    assert v.hint.startswith("They are on different links (joint 'left_door' moves one against the other), "
+                             "so they cannot be unioned into one solid. ")  # fmt: skip
+    assert v.fix and "detach" not in v.fix and v.hint.endswith(v.fix)
 
 
 def test_overlap_within_one_link_still_suggests_a_union():

@@ -42,7 +42,7 @@ def test_a_gap_in_the_stack_is_measured(dims, gap):
     assert not v.passed and v.measured == pytest.approx(gap, abs=1e-9)
     # the exact drop onto the box below, reachable from the program's scene
     offset = float(v.hint.rsplit("(0.0, 0.0, ", 1)[1].split(")")[0])
-    assert "scene['stack'].attach_part('part_1', translate_shape(scene['stack'].detach_part('part_1')" in v.hint
+    assert v.fix.startswith("scene.move_part('stack/part_1', (0.0, 0.0, ") and v.hint.endswith(v.fix)
     assert offset == pytest.approx(-gap, abs=1e-6)
     assert not report.passed  # the floating boxes also fail the default connected check
 

@@ -146,7 +146,9 @@ def test_symmetric_measures_the_geometry_not_the_box(make, plane, low, high):
         return
     assert not v.passed
     assert low <= v.measured <= high, v.message
-    assert "e-1" not in v.hint and "center=(0, 0, 0)" in v.hint, v.hint  # no float noise
+    assert "e-1" not in v.hint, v.hint  # no float noise
+    # the whole asset: the parts without a partner, and no edit (which side is right is a design choice)
+    assert v.fix is None and "no safe automatic fix" in v.hint and "detach" not in v.hint, v.hint
 
 
 def test_one_box_is_trivially_symmetric_and_says_so():

@@ -252,24 +252,28 @@ def _deep_overlap_hint(geo: Geometry, i: int, j: int, inter, exact: bool = False
     joint = _joint_between(scene, scene.parts[i].link, scene.parts[j].link)
     moving = f" (joint {joint.name!r} moves one against the other)" if joint else ""
     links = f"They are on different links{moving}, so they cannot be unioned into one solid"
-    apart = _link_apart(geo, i, j, exact) or _apart(geo, i, j, inter, exact)
-    if joint is None or joint.joint_type == "fixed" or apart.fix:
+    nested, axis = False, None
+    if joint is not None and joint.joint_type != "fixed":
+        axis = scene.link_frames(None)[joint.parent][:3, :3] @ joint.axis
+        k = int(np.argmax(np.abs(axis)))
+        inner, outer = (i, j) if abs(geo.volumes[i]) <= abs(geo.volumes[j]) else (j, i)
+        bi, bo, t = geo.bounds[inner], geo.bounds[outer], geo.tol
+        nested = abs(axis[k]) > 1 - 1e-6 and all(
+            bi[0, m] >= bo[0, m] - t and bi[1, m] <= bo[1, m] + t for m in range(3) if m != k)
+    # a part nested along the joint axis may only back out along it (a hub off its nose), never sideways
+    # out of its bore (a piston out of its column)
+    apart = _link_apart(geo, i, j, exact, along=axis if nested else None)
+    if apart is None and not nested:
+        apart = _apart(geo, i, j, inter, exact)
+    if apart is not None:
         return Hint(f"{links}. {apart}", apart.fix)
-    axis = scene.link_frames(None)[joint.parent][:3, :3] @ joint.axis
-    k = int(np.argmax(np.abs(axis)))
-    inner, outer = (i, j) if abs(geo.volumes[i]) <= abs(geo.volumes[j]) else (j, i)
-    bi, bo, t = geo.bounds[inner], geo.bounds[outer], geo.tol
-    nested = abs(axis[k]) > 1 - 1e-6 and all(
-        bi[0, m] >= bo[0, m] - t and bi[1, m] <= bo[1, m] + t for m in range(3) if m != k)
-    if not nested:
-        return f"{apart} {links}."
     ni, no = names(scene.parts[inner].path, scene.parts[outer].path)
     return Hint(f"{links}. {ni} runs inside {no} along the joint axis ({NO_SAFE_FIX}: a design choice): hollow "
                 f"{no} so {ni} slides or turns in a bore: {no} = boolean_difference({no}, <a copy of {ni}>) (the "
                 "same size keeps their surfaces in contact).")
 
 
-def _link_apart(geo: Geometry, i: int, j: int, exact: bool) -> Hint | None:
+def _link_apart(geo: Geometry, i: int, j: int, exact: bool, along: np.ndarray | None = None) -> Hint | None:
     """For parts on two links: the move of the whole jointed link (a
     propeller with its hub and blades, its joint along) that clears them."""
     if not exact or budget.current().spent:
@@ -286,7 +290,7 @@ def _link_apart(geo: Geometry, i: int, j: int, exact: bool) -> Hint | None:
             continue
         hint, move = moves.penetration_plan(geo, geo.tol, (link_path, movers), (scene.parts[y].path, [y]),
                                             movable_b=False)  # fmt: skip
-        if move is not None:
+        if move is not None and (along is None or np.linalg.norm(np.cross(move.offset, along)) <= 1e-9):
             options.append((float(np.linalg.norm(move.offset)), hint))
     return min(options, key=lambda o: o[0])[1] if options else None
 

@@ -106,8 +106,7 @@ def moving_links(scene: Scene, joint: JointSpec) -> set[str]:
 
 def world_axis(scene: Scene, joint: JointSpec) -> np.ndarray:
     """The joint axis in world coordinates at the zero (construction) pose."""
-    frames = scene.link_frames({j.name: 0.0 for j in scene.joints})
-    a = frames[joint.parent][:3, :3] @ joint.axis
+    a = _zero_frames(scene)[joint.parent][:3, :3] @ joint.axis
     n = np.linalg.norm(a)
     return a / n if n > 0 else a
 
@@ -154,7 +153,7 @@ def pose_words(joint: JointSpec, q: float) -> str:
     return f"{q:.4g}" + (f" ({', '.join(what)})" if what else "")
 
 
-def _flip_advice(joint: JointSpec) -> str:
+def _flip_advice(joint: JointSpec, scene: Scene) -> Hint:
     local = joint.axis_local
     n = np.linalg.norm(local)
     name = axis_name(local / n) if n > 0 else "?"
@@ -164,8 +163,9 @@ def _flip_advice(joint: JointSpec) -> str:
            if lim else "negated joint values")  # fmt: skip
     call = "prismatic" if joint.joint_type == "prismatic" else "revolute"
     extra = "; or let towards=<target part> pick the sign" if call == "prismatic" else ""
-    return (f"Reverse the motion of joint {joint.name!r}: {call}(..., axis='{flipped}') with the same limits, "
-            f"or keep axis='{name}' with {neg}{extra}.")  # fmt: skip
+    return with_fix(f"Reverse the motion of joint {joint.name!r}: {call}(..., axis='{flipped}') with the same "
+                    f"limits, or keep axis='{name}' with {neg}{extra}; in place",
+                    moves.joint_statement(joint.name, axis=-world_axis(scene, joint)))  # fmt: skip
 
 
 def check_joint(ctx: Context) -> Verdict:
@@ -174,12 +174,13 @@ def check_joint(ctx: Context) -> Verdict:
 
 def _joint_one(ctx: Context, j: JointSpec) -> Verdict:
     c, scene = ctx.constraint, ctx.geo.scene
-    problems, hints = [], []
+    problems, hints, fixes = [], [], []
     if c.type is not None:
         # a revolute joint has a limit, a continuous one spins freely: a hinge left unlimited is not revolute
         got = "continuous" if j.joint_type in ("revolute", "continuous") and j.limit is None else j.joint_type
         if got != c.type:
             problems.append(f"type is {got}" + (" (no limit)" if got == "continuous" else "") + f", expected {c.type}")
+            fixes.append(None)  # a different kind of joint is a design choice
             hints.append("give it a limit: revolute(..., limit=(lower, upper))" if c.type == "revolute" and
                          got == "continuous" else "use revolute(..., limit=None)" if c.type == "continuous"
                          else f"create it with {c.type}(...)")  # fmt: skip
@@ -198,13 +199,18 @@ def _joint_one(ctx: Context, j: JointSpec) -> Verdict:
         if angle > 0.5:
             wanted = f"the {c.axis} line (either sense)" if line else axis_name(want)
             problems.append(f"axis is {axis_name(got)} (world, zero pose), expected {wanted} ({angle:.1f} deg off)")
-            hints.append(_axis_hint(c.axis, want, got, angle))
+            # the program's joint stores its axis in world terms (zero pose); revolute(axis=...) takes it
+            # in the joint's frame, which a rotated subtree turns
+            frame = _zero_frames(scene)[j.parent] @ j.origin
+            hints.append(_axis_hint(c.axis, frame[:3, :3].T @ want, got, angle))
+            fixes.append(moves.joint_statement(j.name, axis=want))
     if c.limit is not None:
         ltol = c.limit_tol or (0.01 if j.joint_type in ("revolute", "continuous") else ctx.tol)
         unit = "rad" if j.joint_type in ("revolute", "continuous") else "m"
         if j.limit is None:
             problems.append(f"it has no limit, expected ({c.limit[0]:.4g}, {c.limit[1]:.4g}) {unit}")
             hints.append(f"pass limit=({c.limit[0]:.4g}, {c.limit[1]:.4g})")
+            fixes.append(moves.joint_statement(j.name, c.limit))
         else:
             off = max(abs(j.limit[0] - c.limit[0]), abs(j.limit[1] - c.limit[1]))
             measured = off if measured is None else measured
@@ -213,20 +219,34 @@ def _joint_one(ctx: Context, j: JointSpec) -> Verdict:
                 problems.append(f"limit is ({j.limit[0]:.4g}, {j.limit[1]:.4g}) {unit}{deg}, expected "
                                 f"({c.limit[0]:.4g}, {c.limit[1]:.4g}) within {ltol:g}")
                 hints.append(f"pass limit=({c.limit[0]:.4g}, {c.limit[1]:.4g})")
+                fixes.append(moves.joint_statement(j.name, c.limit))
     if not problems:
         axis = axis_name(world_axis(scene, j))
         return ctx.verdict(True, f"joint {joint_label(ctx, j)!r} ({j.joint_type}, axis {axis}{sense}) as expected.",
                            measured=measured, parts=[j.path] if j.path else [])  # fmt: skip
     return ctx.verdict(False, f"joint {joint_label(ctx, j)!r}: " + "; ".join(problems) + ".", measured=measured,
                        expected=", ".join(filter(None, [c.type, c.axis if isinstance(c.axis, str) else None])) or None,
-                       parts=[j.path] if j.path else [], hint=_sentence("; ".join(hints)))  # fmt: skip
+                       parts=[j.path] if j.path else [], hint=_joint_hint(hints, fixes))  # fmt: skip
+
+
+def _zero_frames(scene: Scene) -> dict[str, np.ndarray]:
+    return scene.link_frames({j.name: 0.0 for j in scene.joints})
+
+
+def _joint_hint(hints: list[str], fixes: list[str | None]) -> Hint:
+    """The prose of every problem, with one edit that fixes them all when each has one."""
+    text = _sentence("; ".join(hints))
+    if all(fixes):
+        fix = "; ".join(fixes)
+        return Hint(f"{text[:-1]}; in place: {fix}", fix)
+    return Hint(f"{text[:-1]} ({NO_SAFE_FIX}: the kind of joint is a design choice).")
 
 
 def _axis_hint(axis, want: np.ndarray, got: np.ndarray, angle: float) -> str:
     """How to match the axis; a reversed one is the same line, and flipping
     it changes which way the part opens, so confirm the motion first."""
     if not isinstance(axis, str):
-        return f"pass axis={tuple(want)}"
+        return f"pass axis={tuple(round(float(v), 6) + 0.0 for v in want)}"
     name = axis_name(want)
     if axis in ("x", "y", "z"):
         return f"pass axis='{name}' (or '-{axis}' for the opposite sense)"
@@ -379,9 +399,10 @@ def _swing_one(ctx: Context, j: JointSpec) -> Verdict:
         failures.append((cos, f"as {label!r} opens from {pose_words(j, q0)} toward {pose_words(j, q1)}, "
                          f"the {which} of {node.path} ({where}) moves toward {heading}, not {c.direction} "
                          f"({math.degrees(math.acos(max(-1.0, min(1.0, cos)))):.0f} deg off)",
-                         _flip_advice(j) if cos < -_SWING_COS else
+                         _flip_advice(j, ctx.geo.scene) if cos < -_SWING_COS else
                          f"The part turns sideways to {c.direction}: choose the joint axis so the turn carries it "
-                         f"toward {c.direction} (right-hand rule around the axis)."))  # fmt: skip
+                         f"toward {c.direction} (right-hand rule around the axis; {NO_SAFE_FIX}: which axis is a "
+                         "design choice)."))  # fmt: skip
     expected = f"velocity of that point within {math.degrees(math.acos(_SWING_COS)):.0f} deg of {c.direction}"
     if not failures:
         return ctx.verdict(True, f"as {label!r} opens, {listing(seen, 3)}.", expected=expected,
@@ -415,18 +436,22 @@ def _motion_hint(ctx: Context, j: JointSpec, leaves, q0: float, q1: float, d: np
     lower = j.limit[0] if j.limit is not None else None
     if c.start is not None and lower is not None and abs(q0 - lower) > 1e-9 and abs(q1 - lower) > 1e-9 \
             and along(lower, q1) > ctx.tol:  # fmt: skip
-        return (f"From the lower limit ({lower:g}) to {q1:g} the part does move toward {c.direction}; "
+        return Hint(f"From the lower limit ({lower:g}) to {q1:g} the part does move toward {c.direction}; "
                 f"it starts at {q0:g}, already past that motion. Leave start out to test the whole "
-                "range from the lower limit.")
+                f"range from the lower limit ({NO_SAFE_FIX} in the model: the claim is what to change).")
     flip = along(q0, -q1 if abs(q0) <= 1e-12 else 2 * q0 - q1) > ctx.tol
     if j.limit is not None and along(q1, q0) > ctx.tol:
         back = (f"From {pose_words(j, q1)} to {pose_words(j, q0)} it does move toward {c.direction}: if "
                 f"{q1:g} is the closed pose, test at={_end_word(j, q0)!r} (start={_end_word(j, q1)!r}).")
-        return back + (" If it should open the other way from the closed pose: " + _flip_advice(j) if flip else "")
+        if flip:
+            return _flip_advice(j, ctx.geo.scene).prefixed(back + " If it should open the other way from the closed "
+                                                          "pose: ")
+        return Hint(f"{back} ({NO_SAFE_FIX} in the model: the claim's start and at are what to change)")
     if flip:
-        return _flip_advice(j)
-    return (f"The motion is sideways to {c.direction}: choose the joint axis so it moves toward {c.direction} "
-            "(revolute: the right-hand rule around the axis; prismatic: along the axis).")
+        return _flip_advice(j, ctx.geo.scene)
+    return Hint(f"The motion is sideways to {c.direction}: choose the joint axis so it moves toward {c.direction} "
+                f"(revolute: the right-hand rule around the axis; prismatic: along the axis; {NO_SAFE_FIX}: which "
+                "axis is a design choice).")
 
 
 def _end_word(j: JointSpec, q: float):
@@ -487,7 +512,7 @@ def clearance_verdict(ctx: Context, j: JointSpec, deep: float | None = None) -> 
         hint = (f"{name_of(a)} passes {ctx.f(-_lowest(geo, j, qs, mov))} below the floor as it turns: raise its "
                 "axis (and what holds it) so its reach clears z = 0, or shorten it.")  # fmt: skip
     elif not mirrored:
-        hint = _flip_advice(j)
+        hint = _flip_advice(j, ctx.geo.scene)
     elif j.joint_type == "prismatic":  # where a slide's origin sits does not matter, only its path
         hint = (f"{name_of(a)} runs into {name_of(b)} whichever way it slides: open the pocket it moves in "
                 f"along the joint axis (cut it with a copy of {name_of(a)} extended past {name_of(b)}'s face), "
@@ -500,7 +525,7 @@ def clearance_verdict(ctx: Context, j: JointSpec, deep: float | None = None) -> 
             return bool(_collisions(geo, j.name, [q], mov, rest, at_rest, limit, relative, floor))
 
         safe = _safe_range(j, [float(s) for s in qs], set(bad), collides)
-        hint = Hint(hint + safe, getattr(safe, "fix", None))
+        hint = Hint(hint + safe, getattr(hint, "fix", None) or getattr(safe, "fix", None))
     if not getattr(hint, "fix", None):
         hint = Hint(f"{hint} ({NO_SAFE_FIX}: no collision-free range around rest; where the joint goes is a "
                     "design choice)")
@@ -583,13 +608,16 @@ def check_attached(ctx: Context) -> Verdict:
 
 
 RANGE_SAMPLES = 9  # poses of attached(at="range"): both limits and seven between
-_BISECTIONS = 12  # halvings when searching where a joint's trouble starts
+_BISECTIONS = 30  # at most this many halvings when searching where a joint's trouble starts
+_RESOLUTION = 1e-5  # ... down to this (radians or metres); a limit fix is rounded to 1e-4, toward rest
 
 
 def _last_good(ok: float, bad: float, fails) -> float:
     """The value nearest ``bad`` (to 1/4096 of the interval) from which ``ok`` is
     reached without ``fails``: where a collision or a detachment begins."""
-    for _ in range(_BISECTIONS):
+    for _ in range(_BISECTIONS):  # to a fixed resolution, so any two sweeps of one joint meet at one value
+        if abs(bad - ok) <= _RESOLUTION:
+            break
         mid = (ok + bad) / 2
         ok, bad = (ok, mid) if fails(mid) else (mid, bad)
     return ok

@@ -11,6 +11,7 @@ what it touched and sits in nothing new.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -85,11 +86,15 @@ def scale_statement(path: str, scale, center) -> str:
     return f"scene.resize_part({path!r}, {_vec(scale)}, center={_vec(center)})"
 
 
-def joint_statement(name: str, limit: tuple[float, float]) -> str:
-    """``scene["cabinet"].joints["drawer"].limit = (lo, hi)``: a joint edited in place."""
+def joint_statement(name: str, limit: tuple[float, float] | None = None, *, axis=None) -> str:
+    """``scene["cabinet"].joints["drawer"].limit = (lo, hi)`` (or ``.axis = (x, y, z)``, in the
+    parent's frame as the joint stores it): a joint edited in place."""
     head, _, short = name.rpartition("/")
-    owner = reach(head) if head else "scene"
-    return f"{owner}.joints[{short!r}].limit = ({float(limit[0]):.6g}, {float(limit[1]):.6g})"
+    joint = f"{reach(head) if head else 'scene'}.joints[{short!r}]"
+    if axis is not None:
+        return f"{joint}.axis = {tuple(round(float(v), 6) + 0.0 for v in axis)}"
+    lo, hi = math.ceil(float(limit[0]) * 1e4) / 1e4, math.floor(float(limit[1]) * 1e4) / 1e4  # toward rest
+    return f"{joint}.limit = ({lo:g}, {hi:g})"
 
 
 def _moved(geo, i: int, offset: np.ndarray):
@@ -140,19 +145,25 @@ def advance(geo, movers, targets, direction: np.ndarray, limit: float, tol: floa
     targets = targets[near]
     if not len(targets):
         return None
-    t = 0.0
+    t, touched, step = 0.0, None, tol
     graze = (tol**3) * 1e-3  # an overlap below this is surfaces sliding past each other, not a landing
+    length = float(np.abs((hi - lo) @ d))  # a step no longer than the movers cannot jump over anything
     for _ in range(_ADVANCE_STEPS):
         dist = group_distance_after(geo, movers, targets, t * d)
         if dist <= tol / 4:
-            if overlap_after(geo, movers, targets, (t + tol) * d) > graze:
-                return _last_free(geo, movers, targets, d, t, t + tol, graze)
-            t += tol  # touching only at a zero-clearance opening (a trackpad into its pocket): keep going
+            if overlap_after(geo, movers, targets, (t + step) * d) > graze:
+                return _last_free(geo, movers, targets, d, t, t + step, graze)
+            # touching, but free to go on: a zero-clearance opening (a trackpad into its flush pocket) leads
+            # to a landing further on; a face sliding over another (a cube over a table's edge) to none,
+            # and then the first touch is the answer
+            touched = t if touched is None else touched
+            t += step
+            step = min(2 * step, max(length, tol))
         else:
             t += dist
         if t > limit:
-            return None
-    return None
+            break
+    return touched
 
 
 def _last_free(geo, movers, targets, d: np.ndarray, free: float, blocked: float, graze: float) -> float:
