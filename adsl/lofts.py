@@ -348,10 +348,13 @@ def _check_folds(rings, d, pts, length, before, after, reach, closed, func):
             i = int(bad[0])
             k = (i + 1) % len(pts)
             turn = math.acos(float(np.clip(before[k] @ after[k], -1, 1))) if k < len(before) else 0.0
-            radius = (length[i] / max(turn, 1e-12))
+            # a bend radius only where the path turns: on a straight run the fold comes from a turn nearby
+            # (a radius of 1e+10 would mislead)
+            bend = (f"its bend radius there is about {length[i] / turn:.3g}" if turn > 1e-6 else
+                    "the turn near it is too sharp for the segment lengths there")
             raise DslArgumentError(
                 f"{func}: the path bends tighter than the profile near path[{k}] = "
-                f"{tuple(np.round(pts[k], 6).tolist())}: its bend radius there is about {radius:.3g} "
+                f"{tuple(np.round(pts[k], 6).tolist())}: {bend} "
                 f"but the profile reaches {reach:.3g} from the path, so the swept solid would pass through "
                 f"itself; bend more gently (spread the turn over more points or a larger radius) or use "
                 f"a smaller profile"

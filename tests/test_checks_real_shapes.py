@@ -466,3 +466,14 @@ def test_a_sweep_through_a_fixed_part_fails_the_report():
     v = {v.id: v for v in report.verdicts}["default:clearance:drawer"]
     assert not v.passed and v.severity == "error", v
     assert not report.passed
+
+
+def test_a_check_that_did_not_finish_is_not_run_never_passed():
+    from adsl.checks.run import with_not_run
+
+    report = check_constraints(carcass(), []).model_dump(mode="json")
+    assert report["passed"]
+    out = with_not_run(report, [{"kind": "sim_stands"}], "physics did not finish within the 60 s budget")
+    v = out["verdicts"][-1]
+    assert not out["passed"] and not v["passed"] and v["severity"] == "error"
+    assert v["message"].startswith("not run: physics did not finish")

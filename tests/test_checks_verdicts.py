@@ -167,7 +167,7 @@ def car_and_shelf():
 @pytest.mark.parametrize("constraint, words", [
     ({"kind": "above", "a": "wheel", "b": "cabin"}, "wheel is below cabin, not above it: 0.0000 apart along z"),
     ({"kind": "above", "a": "board_b", "b": "board_a"}, "they are 0.3400 apart, side by side"),
-    ({"kind": "below", "a": "peg", "b": "cabin"}, "they interpenetrate (overlap volume"),
+    ({"kind": "below", "a": "peg", "b": "cabin"}, "they interpenetrate by 0.1000 (overlap volume"),
 ])  # fmt: skip
 def test_directional_verdicts_never_call_a_separation_an_overlap(constraint, words):
     v = _one(car_and_shelf(), constraint)

@@ -198,7 +198,7 @@ def check_sim_joint(ctx: Context) -> Verdict:
     # must not jam on friction the joint's own constraint makes unbounded; what
     # blocks a motion is a part in its way, and that still pushes back.
     sim.model.geom_condim[:] = 1
-    verdicts = [_drive(ctx, sim, j) for j in joints]
+    verdicts = [_unless_contradicted(ctx, j, _drive(ctx, sim, j)) for j in joints]
     bad = [v for v in verdicts if not v.passed]
     if len(verdicts) == 1:
         return verdicts[0]
@@ -260,6 +260,30 @@ def _drive(ctx: Context, sim: _Sim, j) -> Verdict:
                                     "limit, or the clearance around it.")  # fmt: skip
     return ctx.verdict(True, f"in MuJoCo joint {label!r} reaches all {samples} targets from {pose_words(j, lo)} "
                        f"to {pose_words(j, hi)}.", measured=float(d.qpos[adr]) / unit, expected=expected, parts=parts)
+
+
+def _unless_contradicted(ctx: Context, j, verdict: Verdict) -> Verdict:
+    """A jam that the exact sweep on the real solids does not see is most
+    likely the export's simplified collision shapes (primitives and convex
+    pieces fill a notch or opening a hinge barrel sits in): say so, and name
+    the collision mode, rather than send the agent to move a correct part."""
+    if verdict.passed:
+        return verdict
+    from adsl.checks.joints import clearance_verdict
+    from adsl.checks.schema import JointClearance
+
+    sweep = JointClearance(kind="joint_clearance", name=j.name, samples=max(8, ctx.constraint.samples))
+    exact = clearance_verdict(Context.of(ctx.geo, sweep), j)
+    if not exact.passed:
+        return verdict
+    note = (f" The exact check on the solids disagrees: joint_clearance finds no collision over the same range "
+            f"({exact.message.rstrip('.')}), so the likely cause is the collision mode 'auto' of the physics "
+            "model (exact primitives, else convex pieces, which can fill the opening a part moves in).")
+    return verdict.model_copy(update={
+        "message": verdict.message.rstrip(".") + "." + note,
+        "hint": "Trust the exact checks for the geometry. sim_joint always simulates collision 'auto'; for a "
+                "simulator, export with collision='mesh', or split the concave part so each piece's convex hull "
+                "leaves the opening free."})
 
 
 def _urdf_joint(sim: _Sim, j) -> str:

@@ -278,9 +278,10 @@ def _wrong_side(ctx: Context, node, b: str, b_leaves, a_box, b_box, k: int, posi
     if beyond >= -ctx.tol:
         return f"{node.path} is {_OPPOSITE[c.kind]} {b}, not {word} it: {ctx.f(max(beyond, 0.0))} apart along {_AXES[k]}"
     shared = float(min(a_box[1, k], b_box[1, k]) - max(a_box[0, k], b_box[0, k]))
-    vol = ctx.geo.group_overlap(node.leaves, b_leaves)[0]
-    if vol > 0:
-        return (f"{node.path} is not {word} {b}: they interpenetrate (overlap volume {fmt_volume(vol)}); "
+    vol, depth, _ = ctx.geo.group_overlap(node.leaves, b_leaves)
+    if vol > 0 and depth > ctx.tol:  # a sliver below tol is contact, not interpenetration
+        return (f"{node.path} is not {word} {b}: they interpenetrate by {ctx.f(depth)} (overlap volume "
+                f"{fmt_volume(vol)}); "
                 f"their {_AXES[k]} ranges share {ctx.f(shared)}")
     dist = ctx.geo.group_distance(node.leaves, b_leaves)[0]
     apart = "they touch side by side" if dist <= ctx.tol else f"they are {ctx.f(dist)} apart, side by side"

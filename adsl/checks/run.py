@@ -14,7 +14,7 @@ from adsl.checks.schema import Report, Verdict, _Base, _model_of, parse_constrai
 from adsl.errors import ConstraintError, JointError, SelectorError
 from adsl.scene import Scene
 
-__all__ = ["as_scene", "check_constraints", "default_checks", "run_constraint"]
+__all__ = ["as_scene", "check_constraints", "default_checks", "not_run", "run_constraint", "with_not_run"]
 
 CHECKERS = {
     "exists": structure.check_exists,
@@ -50,6 +50,26 @@ def _physics(kind: str, ctx: Context) -> Verdict:
         return getattr(physics, f"check_{kind}")(ctx)
     except physics.PhysicsUnavailable as exc:
         return ctx.verdict(False, f"{exc}.", parts=[], hint="Install the [sim] extra, or drop the sim_* checks.")
+
+
+def not_run(constraints: Iterable[Any], why: str) -> list[Verdict]:
+    """Verdicts for checks that did not finish (a time-out, a stopped
+    worker): failed errors that say "not run", never passes."""
+    out = []
+    for c in constraints:
+        kind = c.get("kind", "invalid") if isinstance(c, dict) else getattr(c, "kind", "invalid")
+        cid = c.get("id") if isinstance(c, dict) else getattr(c, "id", None)
+        out.append(Verdict(id=cid or f"{kind}:not_run", kind=str(kind), passed=False, severity="error",
+                           message=f"not run: {why.rstrip('.')}.",
+                           hint="Nothing was decided: run this check again on a simpler scene (fewer or coarser "
+                                "parts) or on its own."))  # fmt: skip
+    return out
+
+
+def with_not_run(report: dict | None, constraints: Iterable[Any], why: str) -> dict:
+    """``report`` (a dumped Report) plus a not-run verdict for each of ``constraints``."""
+    verdicts = [Verdict(**v) for v in (report or {}).get("verdicts", [])] + not_run(constraints, why)
+    return Report.from_verdicts(verdicts).model_dump(mode="json")
 
 
 def as_scene(asset_or_scene: Any) -> Scene:

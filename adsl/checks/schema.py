@@ -328,7 +328,8 @@ class Joint(_Base):
     limit: tuple[Length, Length] | None = Field(
         None, description="(lower, upper) in joint units (rad for revolute, m for prismatic), each within "
         "limit_tol")
-    limit_tol: float | None = Field(None, gt=0, description="default 0.01 rad (revolute) or tol (prismatic)")
+    limit_tol: float | None = Field(None, gt=0, description="default 0.01 rad (revolute) or tol (prismatic)",
+                                    json_schema_extra={"x-unit": "joint units"})
 
     @model_validator(mode="after")
     def _limit_order(self) -> Joint:
@@ -403,7 +404,7 @@ class Facing(_Base):
     part: Selector
     direction: SignedAxis
     face: SignedAxis | None = Field(None, description="the part's face that looks this way at rest")
-    angle: float = Field(15.0, gt=0, le=180, description="allowed angle, degrees")
+    angle: float = Field(15.0, gt=0, le=180, description="allowed angle", json_schema_extra={"x-unit": "deg"})
     at: dict[str, Length] = Field(default_factory=dict, description="joint values first, e.g. {'lid': 1.9}")
 
 
@@ -415,7 +416,7 @@ class Varies(_Base):
     part: Selector
     axis: Axis | None = None
     color: bool = Field(False, description="compare colours instead of sizes")
-    min: float = Field(gt=0, description="smallest spread: a length along axis, or an RGB distance")
+    min: float = Field(gt=0, description="smallest spread", json_schema_extra={"x-unit": "m along axis, or RGB distance 0..1.73 with color"})
 
     @model_validator(mode="after")
     def _one_measure(self) -> Varies:
@@ -428,9 +429,10 @@ class SimStands(_Base):
     """Physics (MuJoCo): dropped 1 cm onto a floor, joints locked at rest, the asset settles upright in place."""
 
     kind: Literal["sim_stands"]
-    max_tilt_deg: float = Field(3.0, gt=0, le=90, description="allowed tilt after settling")
+    max_tilt_deg: float = Field(3.0, gt=0, le=90, description="allowed tilt after settling",
+                                json_schema_extra={"x-unit": "deg"})
     max_shift: Length | None = Field(None, gt=0, description="allowed sliding (scene units); default 5 mm")
-    seconds: float = Field(2.0, gt=0, le=10, description="simulated time")
+    seconds: float = Field(2.0, gt=0, le=10, description="simulated time", json_schema_extra={"x-unit": "s"})
 
 
 class SimJoint(_Base):

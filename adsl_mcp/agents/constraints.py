@@ -87,7 +87,7 @@ def _type_text(name: str, prop: dict[str, Any]) -> str:
         elif "enum" in p:
             out.append("|".join(f'"{v}"' for v in p["enum"]))
         elif p.get("type") == "array" and "prefixItems" in p:
-            out.append("[x, y, z] vector")
+            out.append("[x, y, z] vector" if len(p["prefixItems"]) == 3 else "[lower, upper] pair")
         elif p.get("type") == "array":
             items = p.get("items", {})
             out.append(f'list of {"|".join(map(repr, items.get("enum", []))) or "values"}'.replace("'", '"'))
@@ -98,8 +98,8 @@ def _type_text(name: str, prop: dict[str, Any]) -> str:
             out.append("integer" + (f" {lo}..{hi}" if hi is not None else f" >= {lo}" if lo is not None else ""))
         elif p.get("type") == "number":
             words = {str(v) for a in _alternatives(prop) for v in a.get("enum", [])}
-            unit = ("m³" if name in _VOLUME_FIELDS
-                    else "joint value: rad (revolute) or m (prismatic)" if words & _POSE_WORDS else "m")
+            unit = (prop.get("x-unit") or p.get("x-unit") or ("m³" if name in _VOLUME_FIELDS
+                    else "joint value: rad (revolute) or m (prismatic)" if words & _POSE_WORDS else "m"))
             out.append(f"number, {unit}")
         else:
             out.append(p.get("type", "value"))

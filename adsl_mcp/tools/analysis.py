@@ -31,13 +31,14 @@ def _as_list(value: Any) -> Any:
 CONSTRAINTS_HELP = (
     "Constraints to verify, each a JSON object with a `kind` (optional `id`, `tol`). Parts are path "
     "selectors with globs ('table/leg_*', '**'; '.' is the whole asset). Kinds: exists{part}; count{part,n|min,max}; contact{a,b}; "
-    "supported_by{a,b,axis?}; above/below/left_of/right_of/in_front_of/behind{a,b,gap_min?,gap_max?}; "
-    "aligned{a,b,axes ('xz' or ['x','z']),anchor?}; inside{a,b}; no_overlap{a,b,max_volume?}; "
+    "supported_by{a,b,axis? ('-z': hangs from b)}; above/below/left_of/right_of/in_front_of/behind{a,b,gap_min?,gap_max?}; "
+    "aligned{a,b,axes ('xz' or ['x','z']),anchor?}; inside{a,b,mode? (hull|box)}; no_overlap{a,b,max_volume?}; "
     "connected{part?}; grounded{part?,z?}; stable{part?}; symmetric{part,plane (mirror normal: x|y|z),about?}; "
-    "size{part,axis,min?,max?}; evenly_spaced{part,axis}; "
-    "joint{name,type?,axis? ('+z' strict, 'z' either sense)}; joint_motion{name,part,direction,at?,start? "
+    "size{part,axis,min?,max?}; evenly_spaced{part,axis|around,center?}; varies{part,axis|color,min}; "
+    "joint{name,type?,axis? ('+z' strict, 'z' either sense),limit?}; joint_motion{name,part,direction,at?,start? "
     "(default: from the lower limit to the upper, whatever the rest pose)}; joint_clearance{name,samples?}; "
-    "attached{name,at? (rest|limits|range)}; joint names take globs ('wheel_*'). A glob checks every match. "
+    "attached{name,at? (rest|limits|range)}; swing{name,part,direction} (which way it turns); "
+    "facing{part,direction,face?,angle?,at?}; joint names take globs ('wheel_*'). A glob checks every match. "
     "Directions: +x right, +y back, +z up."
 )
 

@@ -26,6 +26,7 @@ from adsl_mcp.models import (
     Verdict,
     VersionSummary,
 )
+from adsl_mcp.postpool import PostProcessFailed
 from adsl_mcp.store import ASSET_ID_PATTERN
 from adsl_mcp.summaries import (
     box,
@@ -186,7 +187,13 @@ async def _run(app: App, ctx: Context, source: str, *, asset_id: str | None, nam
         await steps(2, "physics checks in MuJoCo")
         sims = [{"kind": "sim_stands"}] + ([{"kind": "sim_joint", "name": "*"}]
                                            if any(j.joint_type != "fixed" for j in ex.scene.joints) else [])
-        ex = replace(ex, report=await in_thread(app.check, ex.record.asset_id, sims, ex.record.version, True))
+        try:
+            report = await in_thread(app.check, ex.record.asset_id, sims, ex.record.version, True)
+        except PostProcessFailed as exc:  # a physics check that did not finish is not run, never passed
+            from adsl.checks.run import with_not_run
+
+            report = with_not_run(ex.report, sims, str(exc))
+        ex = replace(ex, report=report)
     return await finish_run(app, ex, steps, render=render, view_size=view_size)
 
 
