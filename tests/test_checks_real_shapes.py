@@ -477,3 +477,17 @@ def test_a_check_that_did_not_finish_is_not_run_never_passed():
     v = out["verdicts"][-1]
     assert not out["passed"] and not v["passed"] and v["severity"] == "error"
     assert v["message"].startswith("not run: physics did not finish")
+
+
+def test_a_sweep_that_peaks_between_the_default_samples_is_still_an_error():
+    """At the 5 default poses the drawer only grazes the post (5 % of it at 0.25); between them it runs
+    right through it: the collision is an error, and the reply fails."""
+    a = Asset("Pedestal")
+    a.attach_part("bottom", Cube((0.4, 0.5, 0.02), center=(0, 0, 0.01)))
+    a.attach_part("post", Cube((0.1, 0.01, 0.15), center=(0, 0.2045, 0.095)))
+    a.attach_part("drawer", Cube((0.36, 0.1, 0.15), center=(0, -0.1, 0.095)))
+    a.prismatic("drawer", axis="+y", limit=(0.0, 0.5))
+    report = check_constraints(a, [])
+    v = {v.id: v for v in report.verdicts}["default:clearance:drawer"]
+    assert not v.passed and v.severity == "error", v.message
+    assert not report.passed

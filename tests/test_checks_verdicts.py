@@ -26,7 +26,7 @@ def short_leg_table(short=0.01):
     return t
 
 
-def toy_plane(tail_gap=0.041):
+def toy_plane(tail_gap=0.012):
     """Main wheels on the floor; the tail wheel hangs ``tail_gap`` above it on its strut."""
     p = Asset("Plane")
     p.attach_part("fuselage", Cube((0.6, 0.1, 0.1), center=(0, 0, 0.16)))
@@ -67,6 +67,11 @@ def test_the_defaults_warn_about_a_part_that_stops_just_short_of_the_floor(make,
     assert report.passed  # a warning only
     fixed = default_checks(make(0.0))
     assert {v.id: v for v in fixed.verdicts}["default:near_floor"].passed
+
+
+def test_a_part_hanging_well_clear_of_the_floor_is_deliberate():
+    # 4.1 cm on a 33 cm plane (12 % of its height): visibly clear, so no "almost reaches" warning
+    assert {v.id: v for v in default_checks(toy_plane(0.041)).verdicts}["default:near_floor"].passed
 
 
 def laptop(initial):

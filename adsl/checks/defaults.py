@@ -26,7 +26,10 @@ from adsl.checks.structure import floating_verdict
 
 __all__ = ["DEEP_OVERLAP", "MAX_PAIR_VERDICTS", "default_verdicts"]
 
-NEAR_FLOOR = 0.15  # a part this close to the floor (fraction of the asset's height) likely meant to reach it
+# A part this close to the floor (fraction of the asset's height) likely meant to reach it: a leg 1 cm short
+# on a table, a tail wheel just clear. Farther up, a gap is visible and deliberate (landing-gear struts that
+# hang 12 % of the model's height above the floor): no warning.
+NEAR_FLOOR = 0.05
 SHALLOW_OVERLAP = 0.05  # ... above this fraction (or tol^3 * 1000 in volume), a warning
 EXACT_PLAN_TRIANGLES = 4000  # ... of pairs this small (larger ones get the box-based advice)
 EXACT_PLANS = 3  # deep pairs whose hint is searched on the solids (each costs a few hundred booleans)

@@ -473,6 +473,19 @@ def clearance_verdict(ctx: Context, j: JointSpec, deep: float | None = None) -> 
     if not hits:
         return ctx.verdict(True, f"joint {joint_label(ctx, j)!r} moves through [{qs[0]:g}, {qs[-1]:g}] without hitting anything "
                            f"({len(qs)} poses).", measured=0.0, expected=expected)  # fmt: skip
+    sampled = len(qs)
+    if deep is not None and j.limit is not None:
+        # A coarse sweep can land between the worst poses: before calling a collision shallow (a warning),
+        # look between the samples, so a drawer driven 12 % through a panel is an error wherever it peaks.
+        def fraction(h) -> float:
+            ids = [h[2][0]] if h[2][1] == FLOOR else list(h[2])
+            smallest = float(np.abs(geo.volumes[ids]).min())
+            return h[1] / smallest if smallest > 0 else math.inf
+
+        if max(fraction(h) for h in hits) <= deep:
+            finer = np.setdiff1d(np.linspace(j.limit[0], j.limit[1], 4 * (len(qs) - 1) + 1), qs)
+            hits = hits + _collisions(geo, j.name, finer, mov, rest, at_rest, limit, relative, floor)
+            sampled += len(finer)
     q, vol, (i, k) = max(hits, key=lambda h: h[1])
     a, b = geo.scene.parts[i].path, ("the floor (z = 0)" if k == FLOOR else geo.scene.parts[k].path)
     if k != FLOOR and geo.scene.parts[i].link not in moving:
@@ -502,7 +515,7 @@ def clearance_verdict(ctx: Context, j: JointSpec, deep: float | None = None) -> 
     frac = vol / smaller if smaller > 0 else math.inf
     verdict = ctx.verdict(
         False,
-        f"joint {joint_label(ctx, j)!r} drives {a} into {b}: {len(hits)} of {len(qs)} sampled poses collide, the nearest "
+        f"joint {joint_label(ctx, j)!r} drives {a} into {b}: {len(hits)} of {sampled} sampled poses collide, the nearest "
         f"to rest at {first:.4g}, the worst at {q:.4g} (new overlap volume {fmt_volume(vol)}, "
         f"{frac:.0%} of the smaller part).",
         measured=vol, expected=expected, parts=[a, b], hint=hint,
