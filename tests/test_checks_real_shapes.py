@@ -24,6 +24,7 @@ from adsl.core import (
     boolean_difference,
     boolean_union,
     rotate_shape,
+    scale_shape,
     translate_shape,
 )
 
@@ -88,14 +89,16 @@ def guitar_top(pickguard: float = 0.0006) -> Asset:
 
 
 def car() -> Asset:
-    """A body with an open wheel well, an axle through it, glass and a headlight on its outer surface."""
+    """A rounded (ellipsoid) body with a wheel well; an axle reaching out of the well to the wheel, glass
+    laid on the curved roof and a headlight skin on the curved nose: all inside the body's box, none inside
+    the body (its solid, or the region its surface encloses)."""
     a = Asset("Car")
-    shell = boolean_difference(Cube((1.0, 0.5, 0.3), center=(0, 0, 0.25)),
-                               Cube((0.2, 0.2, 0.2), center=(0.3, -0.2, 0.1)))  # well open below and at the side
-    a.attach_part("body", shell)
-    a.attach_part("axle", Cylinder(0.02, height=0.4, center=(0.3, -0.2, 0.15), axis="y"))  # pokes out at y = -0.4
-    a.attach_part("glass", Cube((0.3, 0.004, 0.1), center=(-0.1, -0.252, 0.3)))  # on the flank, outside it
-    a.attach_part("headlight", Cube((0.004, 0.1, 0.05), center=(0.502, 0.1, 0.3)))  # a skin on the front face
+    shell = scale_shape(Sphere(0.5, center=(0, 0, 0)), (1.0, 0.5, 0.3))
+    shell = translate_shape(shell, (0, 0, 0.3))  # x +-0.5, y +-0.25, z 0.15..0.45
+    a.attach_part("body", boolean_difference(shell, Cylinder(0.08, height=0.2, center=(0.3, -0.25, 0.2), axis="y")))
+    a.attach_part("axle", Cylinder(0.01, height=0.22, center=(0.3, -0.11, 0.2), axis="y"))  # out to y = -0.22
+    a.attach_part("glass", Cube((0.2, 0.15, 0.004), center=(0, 0, 0.446)))
+    a.attach_part("headlight", Cube((0.004, 0.06, 0.03), center=(0.462, 0.1, 0.3)))
     return a
 
 
@@ -271,7 +274,7 @@ def car_parts_not_inside_the_body():
         ({"kind": "inside", "a": "axle", "b": "body"}, False),
         ({"kind": "inside", "a": "glass", "b": "body"}, False),
         ({"kind": "inside", "a": "headlight", "b": "body"}, False),
-        ({"kind": "inside", "a": "headlight", "b": "body", "mode": "box"}, False),
+        ({"kind": "inside", "a": "headlight", "b": "body", "mode": "box"}, True),  # the box test, by name
     ]
 
 
