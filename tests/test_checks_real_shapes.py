@@ -24,6 +24,7 @@ from adsl.core import (
     boolean_difference,
     boolean_union,
     rotate_shape,
+    scale_shape,
     translate_shape,
 )
 
@@ -88,14 +89,16 @@ def guitar_top(pickguard: float = 0.0006) -> Asset:
 
 
 def car() -> Asset:
-    """A body with an open wheel well, an axle through it, glass and a headlight on its outer surface."""
+    """A rounded (ellipsoid) body with a wheel well; an axle reaching out of the well to the wheel, glass
+    laid on the curved roof and a headlight skin on the curved nose: all inside the body's box, none inside
+    the body (its solid, or the region its surface encloses)."""
     a = Asset("Car")
-    shell = boolean_difference(Cube((1.0, 0.5, 0.3), center=(0, 0, 0.25)),
-                               Cube((0.2, 0.2, 0.2), center=(0.3, -0.2, 0.1)))  # well open below and at the side
-    a.attach_part("body", shell)
-    a.attach_part("axle", Cylinder(0.02, height=0.4, center=(0.3, -0.2, 0.15), axis="y"))  # pokes out at y = -0.4
-    a.attach_part("glass", Cube((0.3, 0.004, 0.1), center=(-0.1, -0.252, 0.3)))  # on the flank, outside it
-    a.attach_part("headlight", Cube((0.004, 0.1, 0.05), center=(0.502, 0.1, 0.3)))  # a skin on the front face
+    shell = scale_shape(Sphere(0.5, center=(0, 0, 0)), (1.0, 0.5, 0.3))
+    shell = translate_shape(shell, (0, 0, 0.3))  # x +-0.5, y +-0.25, z 0.15..0.45
+    a.attach_part("body", boolean_difference(shell, Cylinder(0.08, height=0.2, center=(0.3, -0.25, 0.2), axis="y")))
+    a.attach_part("axle", Cylinder(0.01, height=0.22, center=(0.3, -0.11, 0.2), axis="y"))  # out to y = -0.22
+    a.attach_part("glass", Cube((0.2, 0.15, 0.004), center=(0, 0, 0.446)))
+    a.attach_part("headlight", Cube((0.004, 0.06, 0.03), center=(0.462, 0.1, 0.3)))
     return a
 
 
@@ -271,7 +274,7 @@ def car_parts_not_inside_the_body():
         ({"kind": "inside", "a": "axle", "b": "body"}, False),
         ({"kind": "inside", "a": "glass", "b": "body"}, False),
         ({"kind": "inside", "a": "headlight", "b": "body"}, False),
-        ({"kind": "inside", "a": "headlight", "b": "body", "mode": "box"}, False),
+        ({"kind": "inside", "a": "headlight", "b": "body", "mode": "box"}, True),  # the box test, by name
     ]
 
 
@@ -465,4 +468,29 @@ def test_a_sweep_through_a_fixed_part_fails_the_report():
     report = check_constraints(pedestal(), [])
     v = {v.id: v for v in report.verdicts}["default:clearance:drawer"]
     assert not v.passed and v.severity == "error", v
+    assert not report.passed
+
+
+def test_a_check_that_did_not_finish_is_not_run_never_passed():
+    from adsl.checks.run import with_not_run
+
+    report = check_constraints(carcass(), []).model_dump(mode="json")
+    assert report["passed"]
+    out = with_not_run(report, [{"kind": "sim_stands"}], "physics did not finish within the 60 s budget")
+    v = out["verdicts"][-1]
+    assert not out["passed"] and not v["passed"] and v["severity"] == "error"
+    assert v["message"].startswith("not run: physics did not finish")
+
+
+def test_a_sweep_that_peaks_between_the_default_samples_is_still_an_error():
+    """At the 5 default poses the drawer only grazes the post (5 % of it at 0.25); between them it runs
+    right through it: the collision is an error, and the reply fails."""
+    a = Asset("Pedestal")
+    a.attach_part("bottom", Cube((0.4, 0.5, 0.02), center=(0, 0, 0.01)))
+    a.attach_part("post", Cube((0.1, 0.01, 0.15), center=(0, 0.2045, 0.095)))
+    a.attach_part("drawer", Cube((0.36, 0.1, 0.15), center=(0, -0.1, 0.095)))
+    a.prismatic("drawer", axis="+y", limit=(0.0, 0.5))
+    report = check_constraints(a, [])
+    v = {v.id: v for v in report.verdicts}["default:clearance:drawer"]
+    assert not v.passed and v.severity == "error", v.message
     assert not report.passed
