@@ -323,9 +323,9 @@ def _on_floor(geo: Geometry) -> Verdict:
         return ctx.verdict(True, "the asset rests on z = 0.", measured=zmin, expected=expected)
     return ctx.verdict(False, f"the asset's lowest point is z = {ctx.f(zmin)}, not 0.", measured=zmin,
                        expected=expected,
-                       hint=f"Stand it on the floor (in a program, place_on_axis(asset, 0.0, axis='+z')); a "
-                            "wall-mounted or hanging object may stay where it is: this is only a warning. In place: "
-                            f"{moves.move_statement('.', (0, 0, -zmin))}",
+                       hint=f"Stand it on the floor: {moves.move_statement('.', (0, 0, -zmin))} (in a program, "
+                            "place_on_axis(asset, 0.0, axis='+z')). A wall-mounted or hanging object may stay where "
+                            "it is: this is only a warning.",
                        fix=moves.move_statement(".", (0, 0, -zmin)))  # fmt: skip
 
 

@@ -557,10 +557,11 @@ def floating_verdict(ctx: Context, leaves: list[int], ground: bool) -> Verdict:
     plans = [_floating_plan(ctx, comp, everything_floating, main, ground) for comp in floating[:5]]
     hint = plans[0]
     fixes = [p.fix for p in plans]
-    if len(plans) > 1 and all(fixes) and len(floating) <= 5:  # one edit for every floating piece
-        hint = Hint(f"{hint} (and likewise for the other pieces)", "; ".join(dict.fromkeys(fixes)))
-    elif len(plans) > 1:
-        hint = Hint(str(hint))  # a partial fix would leave the check failing
+    distinct = list(dict.fromkeys(fixes))  # pieces in one floating container share its one move
+    if len(distinct) > 1 and all(fixes) and len(floating) <= 5:  # one edit for every floating piece
+        hint = Hint(f"{hint} (and likewise for the other pieces)", "; ".join(distinct))
+    elif len(distinct) > 1:
+        hint = Hint(f"{hint} ({NO_SAFE_FIX} for all {len(floating)} pieces at once: fix them one by one)")
     return ctx.verdict(False, f"{len(floating)} group{'s' if len(floating) > 1 else ''} of parts float free of "
                        f"the main piece: {groups}.", measured=len(comps), expected="1 component",
                        parts=[ctx.path(i) for cp in floating for i in cp], hint=hint)  # fmt: skip
