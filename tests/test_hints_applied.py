@@ -42,3 +42,22 @@ def test_perturbed_example_hints_apply_and_succeed(name):
     outcomes = apply_every_hint(name, program, constraints)
     assert all(o.ok for o in outcomes), _describe(outcomes)
 
+
+
+async def test_an_agent_applies_a_fix_with_one_edit_and_keeps_the_joint(server):
+    """Through the MCP tools: the failed check carries ``fix``; appending it
+    with edit_program clears the overlap and the propeller keeps its joint."""
+    from mcp import Client
+
+    async with Client(server) as c:
+        first = await c.call_tool("run_program", {"source": ISSUE_CASES["propeller_overlap"][0], "render": False})
+        failed = {f["id"]: f for f in first.structured_content["checks"]["failed"]}
+        fix = failed["default:overlap:body|propeller/hub"]["fix"]
+        assert fix == "scene.move_part('propeller', (-0.01, 0.0, 0.0))"
+        second = await c.call_tool("edit_program", {
+            "asset_id": first.structured_content["asset_id"], "render": False,
+            "edits": [{"old": "scene = plane\n", "new": f"scene = plane\n{fix}\n"}]})
+    checks = second.structured_content["checks"]
+    assert "default:overlap:body|propeller/hub" not in {f["id"] for f in checks["failed"]}
+    text = "\n".join(b.text for b in second.content if getattr(b, "text", None))
+    assert "joint propeller: continuous base -> propeller at (-0.010, 0.000, 0.300)" in text
