@@ -57,7 +57,13 @@ def _counts(asset) -> tuple[int, int]:
 
 
 def failed(report) -> dict[str, object]:
-    return {v.id or v.kind: v for v in report.verdicts if not v.passed}
+    """Failed verdicts by id, leaving out the checker's own time-budget notices
+    (which pairs it had time to test depends on the machine's load, not on the model)."""
+    return {v.id or v.kind: v for v in report.verdicts if not v.passed and not _budget_notice(v)}
+
+
+def _budget_notice(v) -> bool:
+    return v.id == "default:overlap:budget" or v.message.startswith("too many touching parts to check")
 
 
 def apply_every_hint(case: str, program: str, constraints: list[dict]) -> list[Outcome]:

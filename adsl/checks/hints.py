@@ -78,10 +78,14 @@ _GENERIC = re.compile(r"(part|op)_\d+")  # names the layout operators and boolea
 
 def name_of(path: str) -> str:
     """How an agent most likely refers to a part: its last segment, or
-    ``container['part_2']`` for the generic names layouts generate."""
+    ``scene['books/row/part_2']`` for the generic names layouts and loops
+    generate (no variable holds those). A glob names no one part, so it is
+    written as a placeholder, never as something that reads like a variable."""
+    if any(ch in path for ch in "*?["):
+        return f"<the parts {path!r} matches>"
     segments = path.split("/")
-    if len(segments) > 1 and _GENERIC.fullmatch(segments[-1]):
-        return f"{segments[-2]}['{segments[-1]}']"
+    if _GENERIC.fullmatch(segments[-1]):
+        return f"scene[{path!r}]"
     return segments[-1] or path
 
 
@@ -156,8 +160,8 @@ def gap_hint(
 def names(a: str, b: str) -> tuple[str, str]:
     """Short names for two parts, kept distinct when their last segments clash."""
     na, nb = name_of(a), name_of(b)
-    if na == nb and a != b:
-        return a.replace("/", "_"), b.replace("/", "_")
+    if na == nb and a != b:  # two parts of one name: the paths tell them apart
+        return f"scene[{a!r}]", f"scene[{b!r}]"
     return na, nb
 
 
