@@ -26,7 +26,7 @@ from adsl.axes import finite, parse_axis
 from adsl.errors import DslArgumentError
 from adsl.solids import manifold_from_mesh
 
-__all__ = ["contact_distance", "drop_onto", "parts_contact_distance"]
+__all__ = ["contact_body", "contact_distance", "drop_onto", "parts_contact_distance"]
 
 # An edge whose two faces meet at more than this is a crease whose crossings
 # are events of their own (box edges, rims); below it the surface is smooth.
@@ -210,14 +210,23 @@ def contact_distance(shape: Asset, target: Asset, d: np.ndarray, func: str = "co
     return _contact(_Body(shape, func, "shape"), _Body(target, func, "target"), d, func, axis_text)
 
 
+def contact_body(parts, label: str = "parts") -> _Body:
+    """The union of evaluated parts (anything with ``vertices``, ``faces``,
+    ``deviation``) as a body :func:`parts_contact_distance` takes; build it
+    once to measure many parts against the same support."""
+    return _Body.of_parts(parts, label)
+
+
 def parts_contact_distance(moving, fixed, d: np.ndarray) -> float | None:
-    """:func:`contact_distance` between evaluated parts (the checker's solids,
-    at any pose): how far ``moving`` travels along unit ``d`` until its
-    surface meets ``fixed``'s; negative when it must back out; None when
-    moving along ``d`` never brings them into contact."""
+    """:func:`contact_distance` between evaluated parts or bodies from
+    :func:`contact_body` (the checker's solids, at any pose): how far
+    ``moving`` travels along unit ``d`` until its surface meets ``fixed``'s;
+    negative when it must back out; None when moving along ``d`` never brings
+    them into contact."""
+    a = moving if isinstance(moving, _Body) else _Body.of_parts(moving, "moving")
+    b = fixed if isinstance(fixed, _Body) else _Body.of_parts(fixed, "fixed")
     try:
-        return _contact(_Body.of_parts(moving, "moving"), _Body.of_parts(fixed, "fixed"),
-                        np.asarray(d, dtype=float), "contact")  # fmt: skip
+        return _contact(a, b, np.asarray(d, dtype=float), "contact")
     except DslArgumentError:
         return None
 

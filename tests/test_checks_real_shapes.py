@@ -494,3 +494,19 @@ def test_a_sweep_that_peaks_between_the_default_samples_is_still_an_error():
     v = {v.id: v for v in report.verdicts}["default:clearance:drawer"]
     assert not v.passed and v.severity == "error", v.message
     assert not report.passed
+
+
+@pytest.mark.slow
+def test_the_rates_command_prints_no_false_pass_and_no_false_alarm():
+    import json
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parent.parent
+    out = subprocess.run([sys.executable, str(root / "bench" / "bench_verdicts.py"), "--json"], capture_output=True,
+                         text=True, timeout=600, env=dict(os.environ, PYTHONPATH=str(root)), check=True)  # fmt: skip
+    totals = json.loads(out.stdout)["totals"]
+    assert totals["claims"] >= 190 and totals["wrong"] >= 80
+    assert totals["false_passes"] == 0 and totals["false_alarms"] == 0, totals

@@ -143,13 +143,20 @@ def check_supported_by(ctx: Context) -> Verdict:
             foot &= np.minimum(a_box[1, p], bb[:, 1, p]) - np.maximum(a_box[0, p], bb[:, 0, p]) > 0
         t = ctx.tol + ctx.deviation(node.leaves) + float(geo.deviation[bs].max(initial=0.0))
         under = bs[foot]
-        vol, depth, worst = geo.group_overlap(node.leaves, [int(j) for j in under])
+        # Only supports reaching a's height range can touch it or be sunk into (not the shelves below)
+        ub = geo.bounds[under]
+        band = under[(ub[:, 0, k] <= a_box[1, k] + t) & (ub[:, 1, k] >= a_box[0, k] - t)]
+        vol, depth, worst = _overlap(geo, node.leaves, band)
         if vol > 0 and depth > t:
             other = ctx.path(worst[1])
             failures.append((-depth, f"{node.path} sinks {ctx.f(depth)} into {other} (they interpenetrate: "
                              f"overlap volume {fmt_volume(vol)})",
                              f"Rest it on the surface with {drop_hint(node.path, other, k, s < 0)} (real "
                              f"surfaces: pockets, rims and sloped or curved tops).", [node.path, other]))  # fmt: skip
+            continue
+        if len(band) and _rests_within(geo, node.leaves, band, down, t, vol):
+            j = _touched(geo, node.leaves, band, down * t)
+            surfaces.append(f"{ctx.path(j)} at {c.axis[1]} = {ctx.f(a_box[0 if s > 0 else 1, k])}")
             continue
         gap = _first_contact(geo, node.leaves, under, down) if len(under) else None
         if gap is not None and gap <= t:
@@ -178,17 +185,86 @@ def _rests(n: int, s: float) -> str:
     return (verb + ("s" if n == 1 else "")) + (" on" if s > 0 else " from")
 
 
+def _overlap(geo, movers, targets) -> tuple[float, float, tuple[int, int] | None]:
+    """``(volume, depth, worst pair)`` of the movers' interpenetration with a few targets (pairwise,
+    each pair cached; cheaper than a broad phase for the one or two supports at a part's height)."""
+    total, depth, worst, worst_vol = 0.0, 0.0, None, 0.0
+    for i in movers:
+        for j in targets:
+            vol, dep, _ = geo.overlap_box(int(i), int(j))
+            total += vol
+            depth = max(depth, dep)
+            if vol > worst_vol:
+                worst, worst_vol = (int(i), int(j)), vol
+    return total, depth, worst
+
+
+def _rests_within(geo, movers, targets, down: np.ndarray, t: float, volume: float) -> bool:
+    """Moved ``t`` along ``down``, do the movers sink into the targets? Then
+    they meet at once along it: the definition of resting, decided with one
+    intersection per pair. Sliding along a wall adds no volume; a face, an
+    edge or even a sphere's point on a surface adds some (``t³`` scale)."""
+    if t <= 0:
+        return False
+    movers = [int(i) for i in movers]
+    if geo.is_box[movers].all() and geo.is_box[np.asarray(targets, dtype=np.int64)].all():
+        gap = _box_first_contact(geo, movers, [int(j) for j in targets], down)
+        return gap is not None and gap <= t
+    return moves.overlap_after(geo, list(movers), [int(j) for j in targets], down * t) - volume > 1e-3 * t**3
+
+
 def _first_contact(geo, movers, targets, direction: np.ndarray) -> float | None:
-    """Exact distance the parts ``movers`` travel along ``direction`` before
-    their surface meets that of ``targets`` (None: never)."""
+    """Exact distance the parts ``movers`` travel along ``direction`` (an
+    axis) before their surface meets that of ``targets`` (None: never): in
+    closed form when all are axis-aligned boxes, else on the meshes."""
     from adsl.contact import parts_contact_distance
 
-    parts = geo.scene.parts
-    return parts_contact_distance([parts[i] for i in movers], [parts[int(j)] for j in targets], direction)
+    movers, targets = [int(i) for i in movers], [int(j) for j in targets]
+    if not targets:
+        return None
+    if geo.is_box[movers].all() and geo.is_box[targets].all():
+        return _box_first_contact(geo, movers, targets, np.asarray(direction, dtype=float))
+    return parts_contact_distance(_body(geo, movers), _body(geo, targets), direction)
+
+
+def _box_first_contact(geo, movers, targets, d: np.ndarray) -> float | None:
+    """First contact of boxes sliding along the axis ``d``: over the pairs
+    whose footprints across it overlap with positive area, the smallest gap
+    ahead (negative when they already overlap along it)."""
+    k = int(np.argmax(np.abs(d)))
+    sign = 1.0 if d[k] > 0 else -1.0
+    perp = [i for i in range(3) if i != k]
+    a, b = geo.bounds[movers][:, None], geo.bounds[targets][None, :]
+    foot = np.ones((len(movers), len(targets)), dtype=bool)
+    for p in perp:
+        foot &= np.minimum(a[..., 1, p], b[..., 1, p]) - np.maximum(a[..., 0, p], b[..., 0, p]) > 0
+    lead = a[..., 1, k] if sign > 0 else -a[..., 0, k]  # the mover's leading face
+    face = b[..., 0, k] if sign > 0 else -b[..., 1, k]  # the target's face toward it
+    trail = b[..., 1, k] if sign > 0 else -b[..., 0, k]  # targets wholly behind the mover never meet it
+    back = a[..., 0, k] if sign > 0 else -a[..., 1, k]
+    ahead = foot & (trail > back)
+    return float((face - lead)[ahead].min()) if ahead.any() else None
+
+
+def _body(geo, ids: list[int]):
+    """The contact body of parts ``ids``, cached on the rest-pose geometry
+    (supports are measured against many parts: the books on one shelf)."""
+    from adsl.contact import contact_body
+
+    parts = [geo.scene.parts[i] for i in ids]
+    if geo._base is not geo:
+        return contact_body(parts)
+    cache = geo.__dict__.setdefault("_contact_bodies", {})
+    key = tuple(ids)
+    if key not in cache:
+        cache[key] = contact_body(parts)
+    return cache[key]
 
 
 def _touched(geo, movers, targets, offset: np.ndarray) -> int:
     """Which of ``targets`` the movers touch once shifted by ``offset`` (the nearest)."""
+    if len(targets) == 1:
+        return int(targets[0])
     mover_ids = np.asarray(list(movers), dtype=np.int64)
     return min((moves.group_distance_after(geo, mover_ids, np.asarray([int(j)]), offset), int(j))
                for j in targets)[1]  # fmt: skip
