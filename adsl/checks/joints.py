@@ -11,7 +11,7 @@ import math
 import numpy as np
 
 from adsl.checks.context import DEEP_OVERLAP, Context, listing
-from adsl.checks.hints import fmt_volume, name_of, place_hint, separation
+from adsl.checks.hints import fmt, fmt_volume, name_of, place_hint, separation
 from adsl.checks.schema import Verdict
 from adsl.errors import JointError
 from adsl.scene import JointSpec, Scene
@@ -271,8 +271,8 @@ def _motion_one(ctx: Context, j: JointSpec) -> Verdict:
     failures = []
     for node in nodes:
         if j.joint_type in ("revolute", "continuous") and (spin := _spins_in_place(g0, j, node.leaves)):
-            failures.append((0.0, f"{node.path} turns about joint {label!r}'s axis, which passes through it "
-                             f"({spin}): a rotation, not a move toward {c.direction}",
+            failures.append((0.0, f"{node.path} turns about the axis of joint {label!r}, which passes through "
+                             f"it ({spin}): a rotation, not a move toward {c.direction}",
                              f"Claim which way it turns instead: {{'kind': 'swing', 'name': {j.name!r}, "
                              f"'part': {node.path!r}, 'direction': ...}} (the point farthest from the axis "
                              "moves that way as the joint opens)."))  # fmt: skip
@@ -325,7 +325,9 @@ def _spins_in_place(geo, j: JointSpec, leaves) -> str:
     centre = (geo.centroids[ids] * w[:, None]).sum(axis=0) / w.sum() if w.sum() > 0 else pts.mean(axis=0)
     reach = float(off_axis(pts).max())
     near = float(off_axis(centre[None])[0])
-    return f"its centre is {near:.3g} from the axis, its reach {reach:.3g}" if reach > 0 and near < 0.25 * reach else ""
+    if reach <= 0 or near >= 0.25 * reach:
+        return ""
+    return f"its centre is {fmt(near, 1e-3 * reach)} from the axis, its reach {fmt(reach, 1e-3 * reach)}"
 
 
 def check_swing(ctx: Context) -> Verdict:
@@ -363,19 +365,19 @@ def _swing_one(ctx: Context, j: JointSpec) -> Verdict:
         radial = r - np.outer(r @ axis, axis)
         if _spins_in_place(g0, j, node.leaves):
             up = np.array([0.0, -1.0, 0.0]) if abs(axis[2]) > 0.9 else np.array([0.0, 0.0, 1.0])
-            w, which = int(np.argmax(pts @ up)), ("frontmost point" if up[1] else "highest point")
+            w, which = int(np.argmax(pts @ up)), ("frontmost point of {}" if up[1] else "highest point of {}")
         else:
-            w, which = int(np.argmax(np.linalg.norm(radial, axis=1))), "point farthest from the axis"
+            w, which = int(np.argmax(np.linalg.norm(radial, axis=1))), "point of {} farthest from the axis"
         v = sense * np.cross(axis, radial[w])
         speed = float(np.linalg.norm(v))
         cos = float(v @ d) / speed if speed > 0 else 0.0
         heading = axis_name(_nearest_axis(v)) if speed > 0 else "nowhere"
         where = ", ".join(ctx.f(x) for x in pts[w])
         if cos >= _SWING_COS:
-            seen.append(f"the {which} of {node.path} ({where}) heads {heading}")
+            seen.append(f"the {which.format(node.path)} ({where}) heads {heading}")
             continue
         failures.append((cos, f"as {label!r} opens from {pose_words(j, q0)} toward {pose_words(j, q1)}, "
-                         f"the {which} of {node.path} ({where}) moves toward {heading}, not {c.direction} "
+                         f"the {which.format(node.path)} ({where}) moves toward {heading}, not {c.direction} "
                          f"({math.degrees(math.acos(max(-1.0, min(1.0, cos)))):.0f} deg off)",
                          _flip_advice(j) if cos < -_SWING_COS else
                          f"The part turns sideways to {c.direction}: choose the joint axis so the turn carries it "

@@ -171,7 +171,8 @@ def check_supported_by(ctx: Context) -> Verdict:
         drop = drop_hint(node.path, other, k, s < 0)
         hint = (f"Rest it on {other}'s surface (exactly {ctx.f(gap)} along {'-' if s > 0 else '+'}{c.axis[1]}; "
                 f"in a program, {drop}): {moves.Move(node.path, tuple(down * gap)).code()}")  # fmt: skip
-        failures.append((gap, f"{node.path} hovers {ctx.f(gap)} {up} the surface of {other} under it", hint,
+        failures.append((gap, f"{node.path} hovers {ctx.f(gap)} {up} the surface of {other} "
+                         f"{'under' if s > 0 else 'over'} it", hint,
                          [node.path, other]))  # fmt: skip
     where = f" ({'on' if s > 0 else 'from'} {listing(surfaces, 3)})" if surfaces else ""
     return _first_failure(ctx, failures, len(a_nodes),
