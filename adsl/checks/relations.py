@@ -132,7 +132,7 @@ def check_supported_by(ctx: Context) -> Verdict:
     b_all = np.asarray(b_leaves, dtype=np.int64)
     for node in a_nodes:
         a_box = ctx.box(node.leaves)
-        bs = b_all[~np.isin(b_all, node.leaves)]
+        bs = b_all[b_all != node.leaves[0]] if len(node.leaves) == 1 else b_all[~np.isin(b_all, node.leaves)]
         if not len(bs):
             failures.append((0.0, f"{node.path}: {c.b} has no other part to rest on",
                              "Name a supporting part.", [node.path]))  # fmt: skip
