@@ -80,7 +80,7 @@ async def test_a_check_that_cannot_fail_says_so_in_the_reply(server, desk):
             {"id": "top", "kind": "exists", "part": "desktop"}]})
     text = r.content[0].text
     assert r.structured_content["passed_ids"] == ["tray-inside", "top"]
-    assert "  PASS inside [tray-inside]: keyboard_tray is part of ., so inside its box: this check cannot fail." \
+    assert "  PASS inside [tray-inside]: keyboard_tray is part of ., so inside its hull: this check cannot fail." \
         in text
     assert "      note: Name the part that should hold them as b (a cavity, a shelf)." in text
     assert "PASS exists" not in text and text.endswith("  passed (2): tray-inside, top")
