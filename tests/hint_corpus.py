@@ -247,7 +247,18 @@ cab.revolute("door", axis="+z", origin=(-0.3, -0.2, 0), limit=(0.0, 1.6))  # ope
 scene = cab
 """
 
+OFF_DOOR = HEAD + """
+cab = Asset("Wardrobe")
+cab.attach_part("body", Cube((0.8, 0.5, 1.6), center=(0, 0, 0.8)))
+door = Asset("door")
+door.attach_part("panel", Cube((0.8, 0.02, 1.6), center=(0, -0.25 - 0.01 - 0.003, 0.8)))  # built 3 mm off the front
+door.attach_part("knob", Sphere(0.02, center=(0.35, -0.25 - 0.02 - 0.003 - 0.02, 0.9)))
+cab.revolute(door, axis="+z", origin=(-0.4, -0.25 - 0.003, 0), limit=(0.0, 1.5), joint_name="door")
+scene = cab
+"""
+
 ISSUE_CASES: dict[str, tuple[str, list[dict]]] = {
+    "door_built_off_its_body": (OFF_DOOR, []),
     "turned_subtree_axis": (TURNED_CHEST, [{"kind": "joint", "name": "lid", "type": "revolute",
                                             "axis": [0.866025, 0.5, 0.0], "id": "hinge"}]),
     "inward_door": (INWARD_DOOR, [{"kind": "joint_motion", "name": "door", "part": "door", "direction": "-y",

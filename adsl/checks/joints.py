@@ -12,7 +12,7 @@ import numpy as np
 
 from adsl.checks import moves
 from adsl.checks.context import DEEP_OVERLAP, Context, listing
-from adsl.checks.hints import NO_SAFE_FIX, Hint, fmt_volume, name_of, place_hint, separation, with_fix
+from adsl.checks.hints import NO_SAFE_FIX, Hint, fmt, fmt_volume, name_of, place_hint, separation, with_fix
 from adsl.checks.schema import Verdict
 from adsl.errors import JointError
 from adsl.scene import JointSpec, Scene
@@ -293,8 +293,8 @@ def _motion_one(ctx: Context, j: JointSpec) -> Verdict:
     failures = []
     for node in nodes:
         if j.joint_type in ("revolute", "continuous") and (spin := _spins_in_place(g0, j, node.leaves)):
-            failures.append((0.0, f"{node.path} turns about joint {label!r}'s axis, which passes through it "
-                             f"({spin}): a rotation, not a move toward {c.direction}",
+            failures.append((0.0, f"{node.path} turns about the axis of joint {label!r}, which passes through "
+                             f"it ({spin}): a rotation, not a move toward {c.direction}",
                              f"Claim which way it turns instead: {{'kind': 'swing', 'name': {j.name!r}, "
                              f"'part': {node.path!r}, 'direction': ...}} (the point farthest from the axis "
                              "moves that way as the joint opens)."))  # fmt: skip
@@ -347,7 +347,9 @@ def _spins_in_place(geo, j: JointSpec, leaves) -> str:
     centre = (geo.centroids[ids] * w[:, None]).sum(axis=0) / w.sum() if w.sum() > 0 else pts.mean(axis=0)
     reach = float(off_axis(pts).max())
     near = float(off_axis(centre[None])[0])
-    return f"its centre is {near:.3g} from the axis, its reach {reach:.3g}" if reach > 0 and near < 0.25 * reach else ""
+    if reach <= 0 or near >= 0.25 * reach:
+        return ""
+    return f"its centre is {fmt(near, 1e-3 * reach)} from the axis, its reach {fmt(reach, 1e-3 * reach)}"
 
 
 def check_swing(ctx: Context) -> Verdict:
@@ -385,19 +387,19 @@ def _swing_one(ctx: Context, j: JointSpec) -> Verdict:
         radial = r - np.outer(r @ axis, axis)
         if _spins_in_place(g0, j, node.leaves):
             up = np.array([0.0, -1.0, 0.0]) if abs(axis[2]) > 0.9 else np.array([0.0, 0.0, 1.0])
-            w, which = int(np.argmax(pts @ up)), ("frontmost point" if up[1] else "highest point")
+            w, which = int(np.argmax(pts @ up)), ("frontmost point of {}" if up[1] else "highest point of {}")
         else:
-            w, which = int(np.argmax(np.linalg.norm(radial, axis=1))), "point farthest from the axis"
+            w, which = int(np.argmax(np.linalg.norm(radial, axis=1))), "point of {} farthest from the axis"
         v = sense * np.cross(axis, radial[w])
         speed = float(np.linalg.norm(v))
         cos = float(v @ d) / speed if speed > 0 else 0.0
         heading = axis_name(_nearest_axis(v)) if speed > 0 else "nowhere"
         where = ", ".join(ctx.f(x) for x in pts[w])
         if cos >= _SWING_COS:
-            seen.append(f"the {which} of {node.path} ({where}) heads {heading}")
+            seen.append(f"the {which.format(node.path)} ({where}) heads {heading}")
             continue
         failures.append((cos, f"as {label!r} opens from {pose_words(j, q0)} toward {pose_words(j, q1)}, "
-                         f"the {which} of {node.path} ({where}) moves toward {heading}, not {c.direction} "
+                         f"the {which.format(node.path)} ({where}) moves toward {heading}, not {c.direction} "
                          f"({math.degrees(math.acos(max(-1.0, min(1.0, cos)))):.0f} deg off)",
                          _flip_advice(j, ctx.geo.scene) if cos < -_SWING_COS else
                          f"The part turns sideways to {c.direction}: choose the joint axis so the turn carries it "
@@ -683,8 +685,7 @@ def attached_verdict(ctx: Context, j: JointSpec, at: str = "rest") -> Verdict:
         return ctx.verdict(
             False, f"joint {j.name!r}: the moving part {a} floats {ctx.f(dist)} from {b} at rest.",
             measured=dist, expected=expected, parts=[a, b],
-            hint=f"Build the child touching its parent (e.g. {place_hint(a, b, k, positive)}) and put the joint "
-                 "origin on the hinge or slide line where they meet.",
+            hint=_reattach_hint(ctx, j, child, parent, pair, dist, a, b, place_hint(a, b, k, positive)),
         )  # fmt: skip
     qs = _attach_poses(j, at)
     posed = [(q, *_gap(ctx, j, q, child, parent, dist)) for q in qs]
@@ -702,6 +703,22 @@ def attached_verdict(ctx: Context, j: JointSpec, at: str = "rest") -> Verdict:
         False, f"joint {j.name!r} at {q:.4g}: {a} no longer touches {b} (gap {ctx.f(gap)}){also}.",
         measured=gap, expected=expected, parts=[a, b], hint=_detach_hint(ctx, j, a, b, loose, child, parent, dist),
     )  # fmt: skip
+
+
+def _reattach_hint(ctx: Context, j: JointSpec, child, parent, pair, dist: float, a: str, b: str, place: str) -> Hint:
+    """Move the whole jointed link (its joint origin along) against its parent, exactly, when one straight
+    move does it; the hinge line stays the designer's choice."""
+    geo = ctx.geo
+    text = (f"Build the child touching its parent (e.g. {place}) and put the joint origin on the hinge or slide "
+            "line where they meet")
+    link_path = next((link.path for link in geo.scene.links if link.name == j.child), "")
+    closing = geo.closing_move(*pair)
+    n = float(np.linalg.norm(closing))
+    t = moves.advance(geo, child, np.asarray(parent), closing / n, 2 * dist + ctx.tol, ctx.tol) if n else None
+    if not link_path or t is None or not moves.sweeps_clear(geo, child, closing / n * t, ctx.tol):
+        return Hint(f"{text} ({NO_SAFE_FIX}: no straight move of the link closes the gap).")
+    move = moves.Move(link_path, tuple(closing / n * t))
+    return with_fix(f"{text}; the link and its joint move together against {b}", move.code(geo.scene))
 
 
 _AT_WORDS = {"limits": "at both ends of its limit", "range": "over its whole range"}
