@@ -285,7 +285,7 @@ ISSUE_CASES: dict[str, tuple[str, list[dict]]] = {
 
 
 # -- failures made by moving parts of every example ------------------------------
-PERTURBATIONS = {"lifted": (0.0, 0.0, 0.02), "shifted": (0.015, 0.0, 0.0)}
+PERTURBATIONS = {"lifted": (0.0, 0.0, 0.02), "shifted": (0.015, 0.0, 0.0), "sunk": (0.0, 0.0, -0.01)}
 
 
 def perturbed_names() -> list[str]:
@@ -295,11 +295,12 @@ def perturbed_names() -> list[str]:
 
 def perturbed_case(name: str) -> tuple[str, list[dict]]:
     """The example with one of its parts (the middle one of its parts list,
-    a stable choice) lifted 2 cm or shifted 1.5 cm along x."""
+    a stable choice) lifted 2 cm or shifted 1.5 cm along x, or its last part
+    sunk 1 cm."""
     stem, kind = name.split(":")
     source = (EXAMPLES / f"{stem}.py").read_text()
     paths = _part_paths(source)
-    target = paths[len(paths) // 2]
+    target = paths[-1] if kind == "sunk" else paths[len(paths) // 2]  # the last part sinks into what holds it
     return source.rstrip("\n") + f"\nscene.move_part({target!r}, {PERTURBATIONS[kind]})\n", []
 
 

@@ -345,7 +345,9 @@ def penetration_plan(geo, tol: float, a: tuple[str, list[int]], b: tuple[str, li
                           for j in touched)
                   and overlap_after(geo, mover, others, offset) <= before + tol**3)  # fmt: skip
             options.append((t, ok, name, path, other_path, mover, offset))
-    clear = (o for o in sorted((o for o in options if o[1]), key=lambda o: o[0]) if sweeps_clear(geo, o[5], o[6], tol))
+    # the shortest move, the smaller part's when the two are about as short (coffee up, not the mug down)
+    order = sorted((o for o in options if o[1]), key=lambda o: o[0] - (tol if o[3] == a[0] else 0.0))
+    clear = (o for o in order if sweeps_clear(geo, o[5], o[6], tol))
     valid = [o for o in [next(clear, None)] if o is not None]
     if valid:
         t, _, name, path, other_path, _, offset = valid[0]
