@@ -100,7 +100,8 @@ async def test_constraint_missing_field_hint_lists_the_kinds_fields(server, chai
     # constraint_schema() is a Python function an MCP agent cannot call: name the fields instead
     assert v["hint"] == (
         "Fix the named field. supported_by needs a, b; optional: axis, id, tol, severity, description. "
-        "(Every match of `a` rests on `b` along `axis`.)"
+        "(Every match of `a` rests on the surface of `b` under it along `axis` (a drawer on its bay's floor); "
+        "`'-z'`: `a` hangs from `b`.)"
     )
 
 

@@ -165,9 +165,8 @@ class Contact(_Pair):
 
 
 class SupportedBy(_Pair):
-    """Every match of ``a`` rests on the surface of ``b`` directly under it (exact first contact along -axis,
-    no interpenetration): a drawer on its bay's floor, a key in its pocket, a lid on a rim. ``axis: '-z'``
-    means ``a`` hangs from ``b`` above it."""
+    """Every match of ``a`` rests on the surface of ``b`` under it along ``axis`` (a drawer on its bay's floor);
+    ``'-z'``: ``a`` hangs from ``b``."""
 
     kind: Literal["supported_by"]
     axis: SignedAxis = "+z"
