@@ -128,7 +128,7 @@ def check_supported_by(ctx: Context) -> Verdict:
     up = "above" if s > 0 else "below"
     down = np.zeros(3)
     down[k] = -s
-    failures, surfaces = [], []
+    failures, surfaces, rested = [], [], 0
     b_all = np.asarray(b_leaves, dtype=np.int64)
     for node in a_nodes:
         a_box = ctx.box(node.leaves)
@@ -155,8 +155,10 @@ def check_supported_by(ctx: Context) -> Verdict:
                              f"surfaces: pockets, rims and sloped or curved tops).", [node.path, other]))  # fmt: skip
             continue
         if len(band) and _rests_within(geo, node.leaves, band, down, t, vol):
-            j = _touched(geo, node.leaves, band, down * t)
-            surfaces.append(f"{ctx.path(j)} at {c.axis[1]} = {ctx.f(a_box[0 if s > 0 else 1, k])}")
+            rested += 1
+            if len(surfaces) < 3:  # the message names a few
+                j = _touched(geo, node.leaves, band, down * t)
+                surfaces.append(f"{ctx.path(j)} at {c.axis[1]} = {ctx.f(a_box[0 if s > 0 else 1, k])}")
             continue
         gap = _first_contact(geo, node.leaves, under, down) if len(under) else None
         if gap is not None and gap <= t:
@@ -174,7 +176,8 @@ def check_supported_by(ctx: Context) -> Verdict:
         failures.append((gap, f"{node.path} hovers {ctx.f(gap)} {up} the surface of {other} "
                          f"{'under' if s > 0 else 'over'} it", hint,
                          [node.path, other]))  # fmt: skip
-    where = f" ({'on' if s > 0 else 'from'} {listing(surfaces, 3)})" if surfaces else ""
+    more = f" ... and {rested - len(surfaces)} more" if rested > len(surfaces) else ""
+    where = f" ({'on' if s > 0 else 'from'} {', '.join(surfaces)}{more})" if surfaces else ""
     return _first_failure(ctx, failures, len(a_nodes),
                           f"first contact along -{c.axis} within {ctx.f(ctx.tol)}, no interpenetration",
                           f"{listing([n.path for n in a_nodes])} {_rests(len(a_nodes), s)} {c.b}{where}.",
@@ -235,6 +238,13 @@ def _box_first_contact(geo, movers, targets, d: np.ndarray) -> float | None:
     k = int(np.argmax(np.abs(d)))
     sign = 1.0 if d[k] > 0 else -1.0
     perp = [i for i in range(3) if i != k]
+    if len(movers) == 1 and len(targets) == 1:  # the common case (a book on its shelf), without numpy overhead
+        (alo, ahi), (blo, bhi) = geo.bounds[movers[0]].tolist(), geo.bounds[targets[0]].tolist()
+        if any(min(ahi[p], bhi[p]) - max(alo[p], blo[p]) <= 0 for p in perp):
+            return None
+        if sign > 0:
+            return blo[k] - ahi[k] if bhi[k] > alo[k] else None
+        return alo[k] - bhi[k] if blo[k] < ahi[k] else None
     a, b = geo.bounds[movers][:, None], geo.bounds[targets][None, :]
     foot = np.ones((len(movers), len(targets)), dtype=bool)
     for p in perp:
