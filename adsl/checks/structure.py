@@ -559,7 +559,8 @@ def floating_verdict(ctx: Context, leaves: list[int], ground: bool) -> Verdict:
     fixes = [p.fix for p in plans]
     distinct = list(dict.fromkeys(fixes))  # pieces in one floating container share its one move
     if len(distinct) > 1 and all(fixes) and len(floating) <= 5:  # one edit for every floating piece
-        hint = Hint(f"{hint} (and likewise for the other pieces)", "; ".join(distinct))
+        others = "; ".join(f for f in distinct if f != hint.fix)
+        hint = Hint(f"{hint}; the other pieces likewise: {others}", "; ".join(distinct))
     elif len(distinct) > 1:
         hint = Hint(f"{hint} ({NO_SAFE_FIX} for all {len(floating)} pieces at once: fix them one by one)")
     return ctx.verdict(False, f"{len(floating)} group{'s' if len(floating) > 1 else ''} of parts float free of "
