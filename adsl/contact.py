@@ -26,7 +26,7 @@ from adsl.axes import finite, parse_axis
 from adsl.errors import DslArgumentError
 from adsl.solids import manifold_from_mesh
 
-__all__ = ["contact_distance", "drop_onto"]
+__all__ = ["contact_body", "contact_distance", "drop_onto", "parts_contact_distance"]
 
 # An edge whose two faces meet at more than this is a crease whose crossings
 # are events of their own (box edges, rims); below it the surface is smooth.
@@ -80,6 +80,16 @@ class _Body:
         parts = evaluate(shape).parts
         if not parts:
             raise DslArgumentError(f"{func}: {role} {shape.label!r} has no geometry (an empty Asset)")
+        self._build(parts, shape.label)
+
+    @classmethod
+    def of_parts(cls, parts, label: str) -> _Body:
+        """A body from evaluated parts (anything with ``vertices``, ``faces``, ``deviation``)."""
+        body = cls.__new__(cls)
+        body._build(list(parts), label)
+        return body
+
+    def _build(self, parts, label: str) -> None:
         pieces = [manifold_from_mesh(p.vertices, p.faces) for p in parts]
         self.manifold = pieces[0] if len(pieces) == 1 else Manifold.batch_boolean(pieces, OpType.Add)
         mesh = self.manifold.to_mesh64()
@@ -88,8 +98,8 @@ class _Body:
         self.edges, crease = _edges(self.vertices, self.faces)
         self.creases = self.vertices[self.edges[crease]]
         self.volume = self.manifold.volume()
-        self.deviation = max(p.deviation for p in parts)
-        self.label = shape.label
+        self.deviation = max(max(p.deviation, 0.0) for p in parts)
+        self.label = label
 
     def facing(self, d: np.ndarray) -> np.ndarray:
         """Per vertex: does any face around it look along ``d``? Only such a
@@ -132,10 +142,19 @@ def _ray_events(points: np.ndarray, body: _Body, d: np.ndarray, reach: float) ->
     return np.asarray(index, dtype=np.int64), np.asarray(shift, dtype=np.float64)
 
 
-def _edge_events(moving: np.ndarray, fixed: np.ndarray, d: np.ndarray, e1: np.ndarray, e2: np.ndarray) -> np.ndarray:
-    """Shifts ``t`` at which a ``moving`` edge moved by ``t * d`` crosses a ``fixed`` edge."""
+def _edge_events(moving: np.ndarray, fixed: np.ndarray, d: np.ndarray, e1: np.ndarray, e2: np.ndarray,
+                 upto: float = np.inf) -> np.ndarray:
+    """Shifts ``t`` at which a ``moving`` edge moved by ``t * d`` crosses a ``fixed`` edge
+    (only pairs that can cross at ``t <= upto``)."""
     if not len(moving) or not len(fixed):
         return np.zeros(0)
+    if np.isfinite(upto):  # a pair crosses at t >= (nearest fixed end - farthest moving end) along d
+        far = (moving @ d).max(axis=1)
+        near = (fixed @ d).min(axis=1)
+        moving = moving[far >= near.min() - upto]
+        fixed = fixed[near <= far.max() + upto] if len(moving) else fixed[:0]
+        if not len(moving) or not len(fixed):
+            return np.zeros(0)
     basis = np.stack([e1, e2], axis=1)
     a2, b2 = moving @ basis, fixed @ basis  # (k, 2, 2) ends in the plane across d
 
@@ -197,7 +216,31 @@ def _perpendicular(d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def contact_distance(shape: Asset, target: Asset, d: np.ndarray, func: str = "contact_distance",
                      axis_text: Any = None) -> float:
     """How far ``shape`` moves along unit ``d`` to rest on ``target`` (negative: it backs out)."""
-    a, b = _Body(shape, func, "shape"), _Body(target, func, "target")
+    return _contact(_Body(shape, func, "shape"), _Body(target, func, "target"), d, func, axis_text)
+
+
+def contact_body(parts, label: str = "parts") -> _Body:
+    """The union of evaluated parts (anything with ``vertices``, ``faces``,
+    ``deviation``) as a body :func:`parts_contact_distance` takes; build it
+    once to measure many parts against the same support."""
+    return _Body.of_parts(parts, label)
+
+
+def parts_contact_distance(moving, fixed, d: np.ndarray) -> float | None:
+    """:func:`contact_distance` between evaluated parts or bodies from
+    :func:`contact_body` (the checker's solids, at any pose): how far
+    ``moving`` travels along unit ``d`` until its surface meets ``fixed``'s;
+    negative when it must back out; None when moving along ``d`` never brings
+    them into contact."""
+    a = moving if isinstance(moving, _Body) else _Body.of_parts(moving, "moving")
+    b = fixed if isinstance(fixed, _Body) else _Body.of_parts(fixed, "fixed")
+    try:
+        return _contact(a, b, np.asarray(d, dtype=float), "contact")
+    except DslArgumentError:
+        return None
+
+
+def _contact(a: _Body, b: _Body, d: np.ndarray, func: str, axis_text: Any = None) -> float:
     e1, e2 = _perpendicular(d)
     pa, pb = a.vertices @ d, b.vertices @ d
     reach = float(max(pa.max(), pb.max()) - min(pa.min(), pb.min())) * 2 + 1.0
@@ -232,6 +275,17 @@ def contact_distance(shape: Asset, target: Asset, d: np.ndarray, func: str = "co
         smooth = smooth[smooth >= -eps]
         if len(smooth):
             first = min(first, float(smooth.min()))
+        if _overlaps(a, b, d * first):
+            # The vertices that met first are not where the surfaces meet (a flat strip onto a lying
+            # cylinder: its corners reach the curve, but its face crosses the cylinder's smooth ridge
+            # earlier, where neither mesh has a vertex): solve every leading edge pair that can cross
+            # before ``first``.
+            lead_a = a.edges[a.facing(d)[a.edges].any(axis=1)]
+            lead_b = b.edges[b.facing(-d)[b.edges].any(axis=1)]
+            crossing = _edge_events(a.vertices[lead_a], b.vertices[lead_b], d, e1, e2, upto=first + eps)
+            crossing = crossing[crossing >= -eps]
+            if len(crossing):
+                first = min(first, float(crossing.min()))
         return first if first > eps else 0.0
     # it starts inside the target: back out to the nearest free place behind
     behind = np.unique(events[events <= eps])[::-1]

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 import pytest
 
 from adsl.checks import check_constraints, default_checks, parse_constraint
@@ -37,18 +36,11 @@ def test_a_part_that_comes_off_at_the_end_of_its_range_is_flagged():
     assert v.message == "joint 'lift' at 0.12: lift/piston no longer touches column (gap 0.0700; tol 0.0008)."
     assert v.measured == pytest.approx(0.07)
     assert v.parts == ["lift/piston", "column"]
-    # the largest upper limit that keeps it attached: 0.05 plus the play allowed in motion
+    # the largest upper limit that keeps it attached, measured at that pose: 0.05 within tol
     assert "Lengthen the overlap between piston and column" in v.hint
-    upper = float(v.hint.rsplit("limit=(0, ", 1)[1].rstrip(").").strip())
-    assert 0.05 <= upper <= 0.05 + motion_play(gas_lift()) + report_tol(gas_lift())
-
-
-def motion_play(asset) -> float:
-    from adsl.checks.joints import MOTION_PLAY
-    from adsl.evaluate import as_scene
-
-    box = as_scene(asset).bounds
-    return MOTION_PLAY * float(np.linalg.norm(box[1] - box[0]))
+    upper = float(v.fix.rsplit("limit = (0, ", 1)[1].rstrip(")"))  # the exact edit, also quoted in the hint
+    contact_tol = float(v.expected.split("<= ", 1)[1].split()[0])  # tol plus both parts' tessellation error
+    assert 0.05 <= upper <= 0.05 + contact_tol
 
 
 def test_a_small_gap_in_motion_is_hinge_play_not_a_part_coming_off():
@@ -159,8 +151,9 @@ def test_overlap_across_a_joint_not_along_its_axis_suggests_moving_a_part():
     c.attach_part("knob", Cube((0.1, 0.1, 0.1), center=(0, -0.2, 0.4)))  # on the body, into the door
     (v,) = [v for v in default_checks(c).verdicts if v.id == "default:overlap:knob|left_door"]
     assert "union them" not in v.hint and "bore" not in v.hint
-    assert v.hint.endswith("They are on different links (joint 'left_door' moves one against the other), "
-                           "so they cannot be unioned into one solid.")  # fmt: skip
+    assert v.hint.startswith("They are on different links (joint 'left_door' moves one against the other), "
+                             "so they cannot be unioned into one solid. ")  # fmt: skip
+    assert v.fix and "detach" not in v.fix and v.hint.endswith(v.fix)
 
 
 def test_overlap_within_one_link_still_suggests_a_union():

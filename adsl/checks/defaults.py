@@ -19,14 +19,17 @@ import numpy as np
 from adsl.checks import budget, moves
 from adsl.checks.context import DEEP_OVERLAP, Context, listing
 from adsl.checks.geometry import Geometry
-from adsl.checks.hints import fmt_volume, name_of, names, unpenetrate_hint
+from adsl.checks.hints import NO_SAFE_FIX, Hint, fmt_volume, name_of, names, unpenetrate_hint
 from adsl.checks.joints import attached_verdict, clearance_verdict
 from adsl.checks.schema import JointClearance, Severity, Verdict
 from adsl.checks.structure import floating_verdict
 
 __all__ = ["DEEP_OVERLAP", "MAX_PAIR_VERDICTS", "default_verdicts"]
 
-NEAR_FLOOR = 0.15  # a part this close to the floor (fraction of the asset's height) likely meant to reach it
+# A part this close to the floor (fraction of the asset's height) likely meant to reach it: a leg 1 cm short
+# on a table, a tail wheel just clear. Farther up, a gap is visible and deliberate (landing-gear struts that
+# hang 12 % of the model's height above the floor): no warning.
+NEAR_FLOOR = 0.05
 SHALLOW_OVERLAP = 0.05  # ... above this fraction (or tol^3 * 1000 in volume), a warning
 EXACT_PLAN_TRIANGLES = 4000  # ... of pairs this small (larger ones get the box-based advice)
 EXACT_PLANS = 3  # deep pairs whose hint is searched on the solids (each costs a few hundred booleans)
@@ -221,7 +224,8 @@ def _within_budget(geo: Geometry, verdict: Verdict) -> Verdict:
     return _ctx(geo, "connected", "connected", "warning").verdict(
         False, f"too many touching parts to check in {budget.current().seconds:g} s: {assumed} pairs were taken "
                "as touching because their boxes meet, so a part may still float.", measured=assumed,
-        expected="every contact tested", hint="Union parts that form one solid (boolean_union), or use fewer parts.",
+        expected="every contact tested", hint="Union parts that form one solid (boolean_union), or use fewer parts "
+                                             f"({NO_SAFE_FIX}: nothing was measured to fix).",
     )  # fmt: skip
 
 
@@ -257,7 +261,7 @@ def _shallow_hint(geo: Geometry, i: int, j: int, inter, exact: bool = False) -> 
     a, b = geo.scene.parts[i].path, geo.scene.parts[j].path
     apart = _apart(geo, i, j, inter, exact)
     if geo.scene.parts[i].link == geo.scene.parts[j].link:
-        return _same_link_union(a, b) + " Otherwise: " + apart
+        return apart.prefixed(_same_link_union(a, b) + " Otherwise: ")
     return apart
 
 
@@ -267,26 +271,52 @@ def _deep_overlap_hint(geo: Geometry, i: int, j: int, inter, exact: bool = False
     along the joint axis (a piston in its column) needs a bore instead."""
     scene = geo.scene
     a, b = scene.parts[i].path, scene.parts[j].path
-    apart = _apart(geo, i, j, inter, exact)
     if scene.parts[i].link == scene.parts[j].link:
-        return _same_link_union(a, b) + " Otherwise: " + apart
+        return _apart(geo, i, j, inter, exact).prefixed(_same_link_union(a, b) + " Otherwise: ")
     joint = _joint_between(scene, scene.parts[i].link, scene.parts[j].link)
-    moves = f" (joint {joint.name!r} moves one against the other)" if joint else ""
-    links = f"They are on different links{moves}, so they cannot be unioned into one solid"
-    if joint is None or joint.joint_type == "fixed":
-        return f"{apart} {links}."
-    axis = scene.link_frames(None)[joint.parent][:3, :3] @ joint.axis
-    k = int(np.argmax(np.abs(axis)))
-    inner, outer = (i, j) if abs(geo.volumes[i]) <= abs(geo.volumes[j]) else (j, i)
-    bi, bo, t = geo.bounds[inner], geo.bounds[outer], geo.tol
-    nested = abs(axis[k]) > 1 - 1e-6 and all(
-        bi[0, m] >= bo[0, m] - t and bi[1, m] <= bo[1, m] + t for m in range(3) if m != k)
-    if not nested:
-        return f"{apart} {links}."
+    moving = f" (joint {joint.name!r} moves one against the other)" if joint else ""
+    links = f"They are on different links{moving}, so they cannot be unioned into one solid"
+    nested, axis = False, None
+    if joint is not None and joint.joint_type != "fixed":
+        axis = scene.link_frames(None)[joint.parent][:3, :3] @ joint.axis
+        k = int(np.argmax(np.abs(axis)))
+        inner, outer = (i, j) if abs(geo.volumes[i]) <= abs(geo.volumes[j]) else (j, i)
+        bi, bo, t = geo.bounds[inner], geo.bounds[outer], geo.tol
+        nested = abs(axis[k]) > 1 - 1e-6 and all(
+            bi[0, m] >= bo[0, m] - t and bi[1, m] <= bo[1, m] + t for m in range(3) if m != k)
+    # a part nested along the joint axis may only back out along it (a hub off its nose), never sideways
+    # out of its bore (a piston out of its column)
+    apart = _link_apart(geo, i, j, exact, along=axis if nested else None)
+    if apart is None and not nested:
+        apart = _apart(geo, i, j, inter, exact)
+    if apart is not None:
+        return Hint(f"{links}. {apart}", apart.fix)
     ni, no = names(scene.parts[inner].path, scene.parts[outer].path)
-    return (f"{links}. {ni} runs inside {no} along the joint axis: hollow {no} so {ni} slides or turns in a "
-            f"bore: {no} = boolean_difference({no}, <a copy of {ni}>) (the same size keeps their surfaces "
-            "in contact).")
+    return Hint(f"{links}. {ni} runs inside {no} along the joint axis ({NO_SAFE_FIX}: a design choice): hollow "
+                f"{no} so {ni} slides or turns in a bore: {no} = boolean_difference({no}, <a copy of {ni}>) (the "
+                "same size keeps their surfaces in contact).")
+
+
+def _link_apart(geo: Geometry, i: int, j: int, exact: bool, along: np.ndarray | None = None) -> Hint | None:
+    """For parts on two links: the move of the whole jointed link (a
+    propeller with its hub and blades, its joint along) that clears them."""
+    if not exact or budget.current().spent:
+        return None
+    scene = geo.scene
+    paths = {link.name: link.path for link in scene.links}
+    options = []
+    for x, y in ((i, j), (j, i)):
+        link_path = paths.get(scene.parts[x].link, "")
+        if not link_path:
+            continue
+        movers = [k for k, p in enumerate(scene.parts) if p.link == scene.parts[x].link]
+        if sum(len(scene.parts[k].faces) for k in movers) + len(scene.parts[y].faces) > 4 * EXACT_PLAN_TRIANGLES:
+            continue
+        hint, move = moves.penetration_plan(geo, geo.tol, (link_path, movers), (scene.parts[y].path, [y]),
+                                            movable_b=False)  # fmt: skip
+        if move is not None and (along is None or np.linalg.norm(np.cross(move.offset, along)) <= 1e-9):
+            options.append((float(np.linalg.norm(move.offset)), hint))
+    return min(options, key=lambda o: o[0])[1] if options else None
 
 
 def _joint_between(scene, a: str, b: str):
@@ -314,9 +344,10 @@ def _on_floor(geo: Geometry) -> Verdict:
         return ctx.verdict(True, "the asset rests on z = 0.", measured=zmin, expected=expected)
     return ctx.verdict(False, f"the asset's lowest point is z = {ctx.f(zmin)}, not 0.", measured=zmin,
                        expected=expected,
-                       hint=f"Stand it on the floor: place_on_axis(asset, 0.0, axis='+z') "
-                            f"(or translate_shape(asset, (0, 0, {-zmin:.6g}))). A wall-mounted or hanging "
-                            "object may stay where it is: this is only a warning.")  # fmt: skip
+                       hint=f"Stand it on the floor: {moves.move_statement('.', (0, 0, -zmin))} (in a program, "
+                            "place_on_axis(asset, 0.0, axis='+z')). A wall-mounted or hanging object may stay where "
+                            "it is: this is only a warning.",
+                       fix=moves.move_statement(".", (0, 0, -zmin)))  # fmt: skip
 
 
 def _near_floor(geo: Geometry) -> Verdict:
@@ -355,13 +386,19 @@ def _near_floor(geo: Geometry) -> Verdict:
     paths = [geo.scene.parts[i].path for i in hanging]
     listed = listing([f"{p} {ctx.f(float(low[i]))} above it" for p, i in zip(paths, hanging, strict=True)], 5)
     first = paths[0]
+    box, drop = geo.bounds[hanging[0]], float(low[hanging[0]])
+    height_i = float(box[1, 2] - box[0, 2])
+    factor = (height_i + drop) / height_i if height_i > 0 else math.inf
+    fix = (moves.scale_statement(first, (1.0, 1.0, factor), (*box.mean(axis=0)[:2], box[1, 2]))
+           if len(hanging) == 1 and factor <= 1.5 else None)
     return ctx.verdict(
         False, f"{len(hanging)} part{'s' if len(hanging) > 1 else ''} almost reach{'es' if len(hanging) == 1 else ''}"
         f" the floor while others stand on it: {listed} (tol {ctx.f(ctx.tol)}).",
         measured=float(low[hanging[0]]), expected=expected, parts=paths,
         hint=f"If {name_of(first)} should stand on the floor, make it {low[hanging[0]]:.4g} longer at its bottom "
              "(keeping its top where it is, so it stays attached), or lower what holds it with it; if it is meant "
-             "to hang clear, ignore this warning.",
+             "to hang clear, ignore this warning." + (f" In place: {fix}" if fix else f" ({NO_SAFE_FIX} here.)"),
+        fix=fix,
     )  # fmt: skip
 
 

@@ -12,9 +12,33 @@ import re
 
 import numpy as np
 
-__all__ = ["drop_hint", "fmt", "name_of", "place_hint", "separation", "side_words", "unpenetrate_hint"]
+__all__ = ["NO_SAFE_FIX", "Hint", "with_fix", "drop_hint", "fmt", "name_of", "place_hint", "separation", "side_words", "unpenetrate_hint"]
 
 _AXES = "xyz"
+NO_SAFE_FIX = "no safe automatic fix"  # said by every hint that leaves the repair to the designer
+
+
+class Hint(str):
+    """A hint's prose that carries its exact repair, ``fix``: statements to
+    append to the program (after ``scene = ...``), or None when the repair is a
+    design choice. A verdict built from it reports both."""
+
+    fix: str | None
+
+    def __new__(cls, text: str, fix: str | None = None) -> Hint:
+        out = super().__new__(cls, text)
+        out.fix = fix
+        return out
+
+    def prefixed(self, text: str) -> Hint:
+        """The same fix after more prose."""
+        return Hint(text + self, self.fix)
+
+
+def with_fix(text: str, code: str | None) -> Hint:
+    """``text`` ending with ``code`` (the one statement it suggests), as a :class:`Hint`."""
+    return Hint(f"{text}: {code}" if code else text, code)
+
 # (word when a is on the negative side, word when on the positive side)
 _SIDE_WORDS = {0: ("left of", "right of"), 1: ("in front of", "behind"), 2: ("below", "above")}
 
@@ -54,10 +78,14 @@ _GENERIC = re.compile(r"(part|op)_\d+")  # names the layout operators and boolea
 
 def name_of(path: str) -> str:
     """How an agent most likely refers to a part: its last segment, or
-    ``container['part_2']`` for the generic names layouts generate."""
+    ``scene['books/row/part_2']`` for the generic names layouts and loops
+    generate (no variable holds those). A glob names no one part, so it is
+    written as a placeholder, never as something that reads like a variable."""
+    if any(ch in path for ch in "*?["):
+        return f"<the parts {path!r} matches>"
     segments = path.split("/")
-    if len(segments) > 1 and _GENERIC.fullmatch(segments[-1]):
-        return f"{segments[-2]}['{segments[-1]}']"
+    if _GENERIC.fullmatch(segments[-1]):
+        return f"scene[{path!r}]"
     return segments[-1] or path
 
 
@@ -132,22 +160,22 @@ def gap_hint(
 def names(a: str, b: str) -> tuple[str, str]:
     """Short names for two parts, kept distinct when their last segments clash."""
     na, nb = name_of(a), name_of(b)
-    if na == nb and a != b:
-        return a.replace("/", "_"), b.replace("/", "_")
+    if na == nb and a != b:  # two parts of one name: the paths tell them apart
+        return f"scene[{a!r}]", f"scene[{b!r}]"
     return na, nb
 
 
 def unpenetrate_hint(
     a: str, b: str, a_box: np.ndarray, b_box: np.ndarray, inter: np.ndarray | None
-) -> str:
+) -> Hint:
     """Hint to pull ``a`` out of ``b`` along the intersection's thinnest axis."""
     if inter is None:
         inter = np.stack([np.maximum(a_box[0], b_box[0]), np.minimum(a_box[1], b_box[1])])
     ext = inter[1] - inter[0]
     k = int(np.argmin(ext))
     positive = bool((a_box[0, k] + a_box[1, k]) >= (b_box[0, k] + b_box[1, k]))
-    return (
+    return Hint(
         f"Separate them along {_AXES[k]} (the overlap is thinnest there): "
         f"{place_hint(a, b, k, positive)} makes them touch without overlapping; "
-        "or shorten the part that pokes through."
+        f"or shorten the part that pokes through ({NO_SAFE_FIX}: the exact move was not searched)."
     )

@@ -10,8 +10,9 @@ import math
 
 import numpy as np
 
+from adsl.checks import moves
 from adsl.checks.context import DEEP_OVERLAP, Context, listing
-from adsl.checks.hints import fmt_volume, name_of, place_hint, separation
+from adsl.checks.hints import NO_SAFE_FIX, Hint, fmt, fmt_volume, name_of, place_hint, separation, with_fix
 from adsl.checks.schema import Verdict
 from adsl.errors import JointError
 from adsl.scene import JointSpec, Scene
@@ -24,6 +25,7 @@ __all__ = [
     "check_joint",
     "check_joint_clearance",
     "check_joint_motion",
+    "check_swing",
     "clearance_verdict",
     "find_joint",
     "find_joints",
@@ -83,8 +85,9 @@ def over_joints(ctx: Context, check) -> Verdict:
     message = first.message.rstrip(".")
     if len(bad) > 1:
         message += f" ({len(bad)} of {len(joints)} joints fail; also {listing([j.name for j, _ in bad[1:]], 4)})"
+    fixes = [v.fix for _, v in bad]  # one edit for every failing joint, when each has one
     return first.model_copy(update={"message": message + ".", "parts": list(dict.fromkeys(
-        p for _, v in bad for p in v.parts))})
+        p for _, v in bad for p in v.parts)), "fix": "; ".join(fixes) if all(fixes) else None})
 
 
 def moving_links(scene: Scene, joint: JointSpec) -> set[str]:
@@ -103,8 +106,7 @@ def moving_links(scene: Scene, joint: JointSpec) -> set[str]:
 
 def world_axis(scene: Scene, joint: JointSpec) -> np.ndarray:
     """The joint axis in world coordinates at the zero (construction) pose."""
-    frames = scene.link_frames({j.name: 0.0 for j in scene.joints})
-    a = frames[joint.parent][:3, :3] @ joint.axis
+    a = _zero_frames(scene)[joint.parent][:3, :3] @ joint.axis
     n = np.linalg.norm(a)
     return a / n if n > 0 else a
 
@@ -151,7 +153,7 @@ def pose_words(joint: JointSpec, q: float) -> str:
     return f"{q:.4g}" + (f" ({', '.join(what)})" if what else "")
 
 
-def _flip_advice(joint: JointSpec) -> str:
+def _flip_advice(joint: JointSpec, scene: Scene) -> Hint:
     local = joint.axis_local
     n = np.linalg.norm(local)
     name = axis_name(local / n) if n > 0 else "?"
@@ -161,8 +163,9 @@ def _flip_advice(joint: JointSpec) -> str:
            if lim else "negated joint values")  # fmt: skip
     call = "prismatic" if joint.joint_type == "prismatic" else "revolute"
     extra = "; or let towards=<target part> pick the sign" if call == "prismatic" else ""
-    return (f"Reverse the motion of joint {joint.name!r}: {call}(..., axis='{flipped}') with the same limits, "
-            f"or keep axis='{name}' with {neg}{extra}.")  # fmt: skip
+    return with_fix(f"Reverse the motion of joint {joint.name!r}: {call}(..., axis='{flipped}') with the same "
+                    f"limits, or keep axis='{name}' with {neg}{extra}; in place",
+                    moves.joint_statement(joint.name, axis=-world_axis(scene, joint)))  # fmt: skip
 
 
 def check_joint(ctx: Context) -> Verdict:
@@ -171,13 +174,16 @@ def check_joint(ctx: Context) -> Verdict:
 
 def _joint_one(ctx: Context, j: JointSpec) -> Verdict:
     c, scene = ctx.constraint, ctx.geo.scene
-    problems, hints = [], []
+    problems, hints, fixes = [], [], []
     if c.type is not None:
-        same = j.joint_type == c.type or (c.type == "revolute" and j.joint_type == "continuous")
-        same |= c.type == "continuous" and j.joint_type == "revolute" and j.limit is None
-        if not same:
-            problems.append(f"type is {j.joint_type}, expected {c.type}")
-            hints.append(f"create it with {c.type}(...)" if c.type != "continuous" else "use revolute(..., limit=None)")
+        # a revolute joint has a limit, a continuous one spins freely: a hinge left unlimited is not revolute
+        got = "continuous" if j.joint_type in ("revolute", "continuous") and j.limit is None else j.joint_type
+        if got != c.type:
+            problems.append(f"type is {got}" + (" (no limit)" if got == "continuous" else "") + f", expected {c.type}")
+            fixes.append(None)  # a different kind of joint is a design choice
+            hints.append("give it a limit: revolute(..., limit=(lower, upper))" if c.type == "revolute" and
+                         got == "continuous" else "use revolute(..., limit=None)" if c.type == "continuous"
+                         else f"create it with {c.type}(...)")  # fmt: skip
     measured, sense = None, ""
     if c.axis is not None:
         line = isinstance(c.axis, str) and c.axis in ("x", "y", "z")
@@ -193,21 +199,54 @@ def _joint_one(ctx: Context, j: JointSpec) -> Verdict:
         if angle > 0.5:
             wanted = f"the {c.axis} line (either sense)" if line else axis_name(want)
             problems.append(f"axis is {axis_name(got)} (world, zero pose), expected {wanted} ({angle:.1f} deg off)")
-            hints.append(_axis_hint(c.axis, want, got, angle))
+            # the program's joint stores its axis in world terms (zero pose); revolute(axis=...) takes it
+            # in the joint's frame, which a rotated subtree turns
+            frame = _zero_frames(scene)[j.parent] @ j.origin
+            hints.append(_axis_hint(c.axis, frame[:3, :3].T @ want, got, angle))
+            fixes.append(moves.joint_statement(j.name, axis=want))
+    if c.limit is not None:
+        ltol = c.limit_tol or (0.01 if j.joint_type in ("revolute", "continuous") else ctx.tol)
+        unit = "rad" if j.joint_type in ("revolute", "continuous") else "m"
+        if j.limit is None:
+            problems.append(f"it has no limit, expected ({c.limit[0]:.4g}, {c.limit[1]:.4g}) {unit}")
+            hints.append(f"pass limit=({c.limit[0]:.4g}, {c.limit[1]:.4g})")
+            fixes.append(moves.joint_statement(j.name, c.limit))
+        else:
+            off = max(abs(j.limit[0] - c.limit[0]), abs(j.limit[1] - c.limit[1]))
+            measured = off if measured is None else measured
+            if off > ltol:
+                deg = f" ({math.degrees(j.limit[0]):.0f} to {math.degrees(j.limit[1]):.0f} deg)" if unit == "rad" else ""
+                problems.append(f"limit is ({j.limit[0]:.4g}, {j.limit[1]:.4g}) {unit}{deg}, expected "
+                                f"({c.limit[0]:.4g}, {c.limit[1]:.4g}) within {ltol:g}")
+                hints.append(f"pass limit=({c.limit[0]:.4g}, {c.limit[1]:.4g})")
+                fixes.append(moves.joint_statement(j.name, c.limit))
     if not problems:
         axis = axis_name(world_axis(scene, j))
         return ctx.verdict(True, f"joint {joint_label(ctx, j)!r} ({j.joint_type}, axis {axis}{sense}) as expected.",
                            measured=measured, parts=[j.path] if j.path else [])  # fmt: skip
     return ctx.verdict(False, f"joint {joint_label(ctx, j)!r}: " + "; ".join(problems) + ".", measured=measured,
                        expected=", ".join(filter(None, [c.type, c.axis if isinstance(c.axis, str) else None])) or None,
-                       parts=[j.path] if j.path else [], hint=_sentence("; ".join(hints)))  # fmt: skip
+                       parts=[j.path] if j.path else [], hint=_joint_hint(hints, fixes))  # fmt: skip
+
+
+def _zero_frames(scene: Scene) -> dict[str, np.ndarray]:
+    return scene.link_frames({j.name: 0.0 for j in scene.joints})
+
+
+def _joint_hint(hints: list[str], fixes: list[str | None]) -> Hint:
+    """The prose of every problem, with one edit that fixes them all when each has one."""
+    text = _sentence("; ".join(hints))
+    if all(fixes):
+        fix = "; ".join(fixes)
+        return Hint(f"{text[:-1]}; in place: {fix}", fix)
+    return Hint(f"{text[:-1]} ({NO_SAFE_FIX}: the kind of joint is a design choice).")
 
 
 def _axis_hint(axis, want: np.ndarray, got: np.ndarray, angle: float) -> str:
     """How to match the axis; a reversed one is the same line, and flipping
     it changes which way the part opens, so confirm the motion first."""
     if not isinstance(axis, str):
-        return f"pass axis={tuple(want)}"
+        return f"pass axis={tuple(round(float(v), 6) + 0.0 for v in want)}"
     name = axis_name(want)
     if axis in ("x", "y", "z"):
         return f"pass axis='{name}' (or '-{axis}' for the opposite sense)"
@@ -253,6 +292,13 @@ def _motion_one(ctx: Context, j: JointSpec) -> Verdict:
     span = f"from {pose_words(j, q0)} to {pose_words(j, q1)}"
     failures = []
     for node in nodes:
+        if j.joint_type in ("revolute", "continuous") and (spin := _spins_in_place(g0, j, node.leaves)):
+            failures.append((0.0, f"{node.path} turns about the axis of joint {label!r}, which passes through "
+                             f"it ({spin}): a rotation, not a move toward {c.direction}",
+                             f"Claim which way it turns instead: {{'kind': 'swing', 'name': {j.name!r}, "
+                             f"'part': {node.path!r}, 'direction': ...}} (the point farthest from the axis "
+                             "moves that way as the joint opens)."))  # fmt: skip
+            continue
         move = _centre(g1, node.leaves) - _centre(g0, node.leaves)
         along = float(move @ d)
         if along > ctx.tol:
@@ -276,6 +322,108 @@ def _motion_one(ctx: Context, j: JointSpec) -> Verdict:
                        parts=[n.path for n in nodes], hint=hint)  # fmt: skip
 
 
+def _axis_line(geo, j: JointSpec) -> tuple[np.ndarray, np.ndarray]:
+    """A point on the joint's axis and its unit direction, in world coordinates at this pose."""
+    frames = geo.scene.link_frames(None)
+    child = frames[j.child]
+    a = child[:3, :3] @ np.asarray(j.axis_local, dtype=float)
+    n = np.linalg.norm(a)
+    return child[:3, 3].copy(), (a / n if n > 0 else a)
+
+
+def _spins_in_place(geo, j: JointSpec, leaves) -> str:
+    """Non-empty when the part turns about an axis through itself (a wheel on
+    its axle, a knob): its centre of volume lies within a quarter of its reach
+    from the axis, so its box centre's shift says nothing about a direction."""
+    origin, axis = _axis_line(geo, j)
+    pts = np.concatenate([np.asarray(geo.scene.parts[i].vertices, dtype=float) for i in leaves])
+
+    def off_axis(p):
+        r = p - origin
+        return np.linalg.norm(r - np.outer(r @ axis, axis), axis=-1)
+
+    ids = list(leaves)
+    w = np.abs(geo.volumes[ids])
+    centre = (geo.centroids[ids] * w[:, None]).sum(axis=0) / w.sum() if w.sum() > 0 else pts.mean(axis=0)
+    reach = float(off_axis(pts).max())
+    near = float(off_axis(centre[None])[0])
+    if reach <= 0 or near >= 0.25 * reach:
+        return ""
+    return f"its centre is {fmt(near, 1e-3 * reach)} from the axis, its reach {fmt(reach, 1e-3 * reach)}"
+
+
+def check_swing(ctx: Context) -> Verdict:
+    return over_joints(ctx, _swing_one)
+
+
+def _swing_one(ctx: Context, j: JointSpec) -> Verdict:
+    """The rotation sense: the velocity, as the joint starts to open, of the
+    part's point farthest from the axis (its highest point, or for a
+    vertical axis its frontmost, when it turns about an axis through itself)."""
+    c, geo = ctx.constraint, ctx.geo
+    label = joint_label(ctx, j)
+    nodes = ctx.nodes(c.part)
+    if j.joint_type not in ("revolute", "continuous"):
+        return ctx.verdict(False, f"joint {label!r} is {j.joint_type}: it does not turn.", parts=[n.path for n in nodes],
+                           hint="For a slide, claim joint_motion (the part moves along a direction).")  # fmt: skip
+    q0 = motion_start(j, c.start, c.at)
+    q1 = _value(j, c.at, q0)
+    if abs(q1 - q0) <= 1e-12:
+        return ctx.verdict(False, f"joint {label!r} starts at {pose_words(j, q0)}, which is also the target {c.at!r}.",
+                           parts=[n.path for n in nodes], hint="Pass a different at= (or start=).")  # fmt: skip
+    g0 = geo.at({j.name: q0}) if abs(q0 - j.initial) > 1e-12 else geo
+    origin, axis = _axis_line(g0, j)
+    sense = 1.0 if q1 > q0 else -1.0
+    d = np.asarray(_AXIS_VECTORS[c.direction], dtype=float)
+    moving = moving_links(geo.scene, j)
+    failures, seen = [], []
+    for node in nodes:
+        if not any(geo.scene.parts[i].link in moving for i in node.leaves):
+            failures.append((-1.0, f"{node.path} does not move with joint {label!r}",
+                             f"Make {name_of(node.path)} part of the child that {label!r} turns."))  # fmt: skip
+            continue
+        pts = np.concatenate([np.asarray(g0.scene.parts[i].vertices, dtype=float) for i in node.leaves])
+        r = pts - origin
+        radial = r - np.outer(r @ axis, axis)
+        if _spins_in_place(g0, j, node.leaves):
+            up = np.array([0.0, -1.0, 0.0]) if abs(axis[2]) > 0.9 else np.array([0.0, 0.0, 1.0])
+            w, which = int(np.argmax(pts @ up)), ("frontmost point of {}" if up[1] else "highest point of {}")
+        else:
+            w, which = int(np.argmax(np.linalg.norm(radial, axis=1))), "point of {} farthest from the axis"
+        v = sense * np.cross(axis, radial[w])
+        speed = float(np.linalg.norm(v))
+        cos = float(v @ d) / speed if speed > 0 else 0.0
+        heading = axis_name(_nearest_axis(v)) if speed > 0 else "nowhere"
+        where = ", ".join(ctx.f(x) for x in pts[w])
+        if cos >= _SWING_COS:
+            seen.append(f"the {which.format(node.path)} ({where}) heads {heading}")
+            continue
+        failures.append((cos, f"as {label!r} opens from {pose_words(j, q0)} toward {pose_words(j, q1)}, "
+                         f"the {which.format(node.path)} ({where}) moves toward {heading}, not {c.direction} "
+                         f"({math.degrees(math.acos(max(-1.0, min(1.0, cos)))):.0f} deg off)",
+                         _flip_advice(j, ctx.geo.scene) if cos < -_SWING_COS else
+                         f"The part turns sideways to {c.direction}: choose the joint axis so the turn carries it "
+                         f"toward {c.direction} (right-hand rule around the axis; {NO_SAFE_FIX}: which axis is a "
+                         "design choice)."))  # fmt: skip
+    expected = f"velocity of that point within {math.degrees(math.acos(_SWING_COS)):.0f} deg of {c.direction}"
+    if not failures:
+        return ctx.verdict(True, f"as {label!r} opens, {listing(seen, 3)}.", expected=expected,
+                           parts=[n.path for n in nodes])  # fmt: skip
+    cos, msg, hint = min(failures, key=lambda f: f[0])
+    return ctx.verdict(False, msg + ".", measured=round(cos, 6), expected=expected, parts=[n.path for n in nodes],
+                       hint=hint)  # fmt: skip
+
+
+_SWING_COS = math.cos(math.radians(80))  # "toward" a direction: within 80 deg of it
+
+
+def _nearest_axis(v: np.ndarray) -> np.ndarray:
+    k = int(np.argmax(np.abs(v)))
+    out = np.zeros(3)
+    out[k] = math.copysign(1.0, v[k])
+    return out
+
+
 def _motion_hint(ctx: Context, j: JointSpec, leaves, q0: float, q1: float, d: np.ndarray) -> str:
     """Why the motion went wrong: the start is already past the turn, the
     range runs the other way (a limit whose closed end is the upper one), the
@@ -290,18 +438,22 @@ def _motion_hint(ctx: Context, j: JointSpec, leaves, q0: float, q1: float, d: np
     lower = j.limit[0] if j.limit is not None else None
     if c.start is not None and lower is not None and abs(q0 - lower) > 1e-9 and abs(q1 - lower) > 1e-9 \
             and along(lower, q1) > ctx.tol:  # fmt: skip
-        return (f"From the lower limit ({lower:g}) to {q1:g} the part does move toward {c.direction}; "
+        return Hint(f"From the lower limit ({lower:g}) to {q1:g} the part does move toward {c.direction}; "
                 f"it starts at {q0:g}, already past that motion. Leave start out to test the whole "
-                "range from the lower limit.")
+                f"range from the lower limit ({NO_SAFE_FIX} in the model: the claim is what to change).")
     flip = along(q0, -q1 if abs(q0) <= 1e-12 else 2 * q0 - q1) > ctx.tol
     if j.limit is not None and along(q1, q0) > ctx.tol:
         back = (f"From {pose_words(j, q1)} to {pose_words(j, q0)} it does move toward {c.direction}: if "
                 f"{q1:g} is the closed pose, test at={_end_word(j, q0)!r} (start={_end_word(j, q1)!r}).")
-        return back + (" If it should open the other way from the closed pose: " + _flip_advice(j) if flip else "")
+        if flip:
+            return _flip_advice(j, ctx.geo.scene).prefixed(back + " If it should open the other way from the closed "
+                                                          "pose: ")
+        return Hint(f"{back} ({NO_SAFE_FIX} in the model: the claim's start and at are what to change)")
     if flip:
-        return _flip_advice(j)
-    return (f"The motion is sideways to {c.direction}: choose the joint axis so it moves toward {c.direction} "
-            "(revolute: the right-hand rule around the axis; prismatic: along the axis).")
+        return _flip_advice(j, ctx.geo.scene)
+    return Hint(f"The motion is sideways to {c.direction}: choose the joint axis so it moves toward {c.direction} "
+                f"(revolute: the right-hand rule around the axis; prismatic: along the axis; {NO_SAFE_FIX}: which "
+                "axis is a design choice).")
 
 
 def _end_word(j: JointSpec, q: float):
@@ -338,23 +490,44 @@ def clearance_verdict(ctx: Context, j: JointSpec, deep: float | None = None) -> 
         return ctx.verdict(True, f"joint {joint_label(ctx, j)!r}: nothing to collide ({why}).",
                            expected=expected)  # fmt: skip
     at_rest = {pair: geo.overlap(*pair)[0] for pair in geo.near_pairs(mov, rest)}
+    # An asset standing on the floor cannot swing through it: the floor is an obstacle too.
+    ok = geo.valid
+    floor = bool(ok.any()) and abs(float(geo.bounds[ok, 0, 2].min())) <= ctx.tol
+    if floor:
+        at_rest.update({(i, FLOOR): _below_floor(geo, i) for i in mov})
     qs = _samples(j, c.samples)
     # With the default limit, also a tenth of the smaller part (see no_overlap).
     relative = None if c.max_volume is not None else DEEP_OVERLAP
-    hits = _collisions(geo, j.name, qs, mov, rest, at_rest, limit, relative)
+    hits = _collisions(geo, j.name, qs, mov, rest, at_rest, limit, relative, floor)
     if not hits:
         return ctx.verdict(True, f"joint {joint_label(ctx, j)!r} moves through [{qs[0]:g}, {qs[-1]:g}] without hitting anything "
                            f"({len(qs)} poses).", measured=0.0, expected=expected)  # fmt: skip
+    sampled = len(qs)
+    if deep is not None and j.limit is not None:
+        # A coarse sweep can land between the worst poses: before calling a collision shallow (a warning),
+        # look between the samples, so a drawer driven 12 % through a panel is an error wherever it peaks.
+        def fraction(h) -> float:
+            ids = [h[2][0]] if h[2][1] == FLOOR else list(h[2])
+            smallest = float(np.abs(geo.volumes[ids]).min())
+            return h[1] / smallest if smallest > 0 else math.inf
+
+        if max(fraction(h) for h in hits) <= deep:
+            finer = np.setdiff1d(np.linspace(j.limit[0], j.limit[1], 4 * (len(qs) - 1) + 1), qs)
+            hits = hits + _collisions(geo, j.name, finer, mov, rest, at_rest, limit, relative, floor)
+            sampled += len(finer)
     q, vol, (i, k) = max(hits, key=lambda h: h[1])
-    a, b = geo.scene.parts[i].path, geo.scene.parts[k].path
-    if geo.scene.parts[i].link not in moving:
+    a, b = geo.scene.parts[i].path, ("the floor (z = 0)" if k == FLOOR else geo.scene.parts[k].path)
+    if k != FLOOR and geo.scene.parts[i].link not in moving:
         a, b = b, a
     bad = sorted(h[0] for h in hits)
     first = min(bad, key=lambda x: abs(x - j.initial))
     # Advise flipping only when the mirrored motion is actually free.
-    mirrored = _collisions(geo, j.name, -qs, mov, rest, at_rest, limit, relative)  # the same range, axis negated
-    if not mirrored:
-        hint = _flip_advice(j)
+    mirrored = _collisions(geo, j.name, -qs, mov, rest, at_rest, limit, relative, floor)  # the range, axis negated
+    if k == FLOOR and j.limit is None:
+        hint = (f"{name_of(a)} passes {ctx.f(-_lowest(geo, j, qs, mov))} below the floor as it turns: raise its "
+                "axis (and what holds it) so its reach clears z = 0, or shorten it.")  # fmt: skip
+    elif not mirrored:
+        hint = _flip_advice(j, ctx.geo.scene)
     elif j.joint_type == "prismatic":  # where a slide's origin sits does not matter, only its path
         hint = (f"{name_of(a)} runs into {name_of(b)} whichever way it slides: open the pocket it moves in "
                 f"along the joint axis (cut it with a copy of {name_of(a)} extended past {name_of(b)}'s face), "
@@ -364,14 +537,18 @@ def clearance_verdict(ctx: Context, j: JointSpec, deep: float | None = None) -> 
                 f"{a} meets {b}, or add clearance (round the ends, leave a gap).")  # fmt: skip
     if j.limit is not None:
         def collides(q: float) -> bool:
-            return bool(_collisions(geo, j.name, [q], mov, rest, at_rest, limit, relative))
+            return bool(_collisions(geo, j.name, [q], mov, rest, at_rest, limit, relative, floor))
 
-        hint += _safe_range(j, [float(s) for s in qs], set(bad), collides)
-    smaller = float(np.abs(geo.volumes[[i, k]]).min())
+        safe = _safe_range(j, [float(s) for s in qs], set(bad), collides)
+        hint = Hint(hint + safe, getattr(hint, "fix", None) or getattr(safe, "fix", None))
+    if not getattr(hint, "fix", None):
+        hint = Hint(f"{hint} ({NO_SAFE_FIX}: no collision-free range around rest; where the joint goes is a "
+                    "design choice)")
+    smaller = float(np.abs(geo.volumes[[i] if k == FLOOR else [i, k]]).min())
     frac = vol / smaller if smaller > 0 else math.inf
     verdict = ctx.verdict(
         False,
-        f"joint {joint_label(ctx, j)!r} drives {a} into {b}: {len(hits)} of {len(qs)} sampled poses collide, the nearest "
+        f"joint {joint_label(ctx, j)!r} drives {a} into {b}: {len(hits)} of {sampled} sampled poses collide, the nearest "
         f"to rest at {first:.4g}, the worst at {q:.4g} (new overlap volume {fmt_volume(vol)}, "
         f"{frac:.0%} of the smaller part).",
         measured=vol, expected=expected, parts=[a, b], hint=hint,
@@ -381,17 +558,36 @@ def clearance_verdict(ctx: Context, j: JointSpec, deep: float | None = None) -> 
     return verdict
 
 
-def _collisions(geo, name, qs, mov, rest, at_rest, limit,
-                relative: float | None = None) -> list[tuple[float, float, tuple[int, int]]]:
+FLOOR = -1  # stands for the floor plane z = 0 in a collision pair
+
+
+def _below_floor(geo, i: int) -> float:
+    """Volume of part ``i`` below z = 0 at this pose."""
+    if geo.bounds[i, 0, 2] >= 0.0:
+        return 0.0
+    m = geo.manifold(i)
+    return max(float(m.volume()) - float(m.trim_by_plane((0.0, 0.0, 1.0), 0.0).volume()), 0.0)
+
+
+def _lowest(geo, j: JointSpec, qs, mov) -> float:
+    return min(float(geo.at({j.name: float(q)}).bounds[mov, 0, 2].min()) for q in qs)
+
+
+def _collisions(geo, name, qs, mov, rest, at_rest, limit, relative: float | None = None,
+                floor: bool = False) -> list[tuple[float, float, tuple[int, int]]]:
     """``(q, excess volume, pair)`` for each sampled value where moving parts
-    run into static ones beyond their rest-pose overlap."""
+    run into static ones (or, with ``floor``, below z = 0) beyond their
+    rest-pose overlap; the floor's index in a pair is :data:`FLOOR`."""
     hits = []
     for q in qs:
         g = geo.at({name: float(q)})
         worst = None
-        for pair in g.near_pairs(mov, rest):
-            excess = g.overlap(*pair)[0] - at_rest.get(pair, 0.0)
-            bar = limit if relative is None else min(limit, relative * float(np.abs(geo.volumes[list(pair)]).min()))
+        pairs = g.near_pairs(mov, rest) + ([(i, FLOOR) for i in mov if g.bounds[i, 0, 2] < 0.0] if floor else [])
+        for pair in pairs:
+            now = _below_floor(g, pair[0]) if pair[1] == FLOOR else g.overlap(*pair)[0]
+            excess = now - at_rest.get(pair, 0.0)
+            sizes = [pair[0]] if pair[1] == FLOOR else list(pair)
+            bar = limit if relative is None else min(limit, relative * float(np.abs(geo.volumes[sizes]).min()))
             if excess > bar and (worst is None or excess > worst[1]):
                 worst = (float(q), excess, pair)
         if worst:
@@ -417,7 +613,8 @@ def _safe_range(j: JointSpec, qs: list[float], bad: set[float], collides) -> str
     span = qs[-1] - qs[0]
     if hi is None or lo is None or hi - lo <= 0.05 * span:  # a sliver of the range is no advice
         return ""
-    return f" Or keep the axis and shrink the range to limit=({lo:.4g}, {hi:.4g}) (collision-free)."
+    return with_fix(f" Or keep the axis and shrink the range to limit=({lo:.4g}, {hi:.4g}) (collision-free)",
+                    moves.joint_statement(j.name, (lo, hi)))
 
 
 def check_attached(ctx: Context) -> Verdict:
@@ -426,13 +623,16 @@ def check_attached(ctx: Context) -> Verdict:
 
 
 RANGE_SAMPLES = 9  # poses of attached(at="range"): both limits and seven between
-_BISECTIONS = 12  # halvings when searching where a joint's trouble starts
+_BISECTIONS = 30  # at most this many halvings when searching where a joint's trouble starts
+_RESOLUTION = 1e-5  # ... down to this (radians or metres); a limit fix is rounded to 1e-4, toward rest
 
 
 def _last_good(ok: float, bad: float, fails) -> float:
     """The value nearest ``bad`` (to 1/4096 of the interval) from which ``ok`` is
     reached without ``fails``: where a collision or a detachment begins."""
-    for _ in range(_BISECTIONS):
+    for _ in range(_BISECTIONS):  # to a fixed resolution, so any two sweeps of one joint meet at one value
+        if abs(bad - ok) <= _RESOLUTION:
+            break
         mid = (ok + bad) / 2
         ok, bad = (ok, mid) if fails(mid) else (mid, bad)
     return ok
@@ -452,22 +652,15 @@ def _attach_poses(j: JointSpec, at: str) -> list[float]:
     return [float(q) for q in qs if abs(q - j.initial) > 1e-12]
 
 
-MOTION_PLAY = 0.005  # away from rest, a gap up to this fraction of the asset's diagonal is a hinge's play
-
-
-def _gap(ctx: Context, j: JointSpec, q: float, child: list[int], parent: list[int]):
-    """``(touching, distance, pair)`` between the child and parent links at ``q``.
-
-    At rest they must touch within tol; posed, a gap of a few millimetres on a
-    wardrobe (``MOTION_PLAY`` of its size) is the play real hinges and slides
-    have, not a part coming off."""
+def _gap(ctx: Context, j: JointSpec, q: float, child: list[int], parent: list[int], play: float = 0.0):
+    """``(touching, distance, pair)`` between the child and parent links at
+    ``q``, measured at that pose: they touch within tol there, plus ``play``
+    (the gap they already had at rest: a door hung 2 mm proud stays 2 mm off
+    as it opens), so a drawer 8 mm clear of its runners has come off them."""
     at_rest = abs(q - j.initial) <= 1e-12
     geo = ctx.geo if at_rest else ctx.geo.at({j.name: q})
     dist, pair = geo.group_distance(child, parent)
-    t = geo.contact_tol(pair[0], pair[1], ctx.tol) if pair else ctx.tol
-    if not at_rest:
-        box = ctx.geo.scene.bounds
-        t = max(t, MOTION_PLAY * float(np.linalg.norm(box[1] - box[0])))
+    t = (geo.contact_tol(pair[0], pair[1], ctx.tol) if pair else ctx.tol) + play
     touching = dist <= t or geo.group_overlap(child, parent)[0] > 0
     return touching, dist, pair
 
@@ -492,13 +685,15 @@ def attached_verdict(ctx: Context, j: JointSpec, at: str = "rest") -> Verdict:
         return ctx.verdict(
             False, f"joint {j.name!r}: the moving part {a} floats {ctx.f(dist)} from {b} at rest.",
             measured=dist, expected=expected, parts=[a, b],
-            hint=f"Build the child touching its parent (e.g. {place_hint(a, b, k, positive)}) and put the joint "
-                 "origin on the hinge or slide line where they meet.",
+            hint=_reattach_hint(ctx, j, child, parent, pair, dist, a, b, place_hint(a, b, k, positive)),
         )  # fmt: skip
     qs = _attach_poses(j, at)
-    loose = [(q, d, p) for q in qs for ok, d, p in [_gap(ctx, j, q, child, parent)] if not ok]
+    posed = [(q, *_gap(ctx, j, q, child, parent, dist)) for q in qs]
+    loose = [(q, d, p) for q, ok, d, p in posed if not ok]
     if not loose:
-        return ctx.verdict(True, f"joint {j.name!r}: {a} touches {b} {_where(j, at)}.", measured=dist,
+        widest = max([dist] + [d for _, _, d, _ in posed])
+        gap = f" (largest gap {ctx.f(widest)})" if widest > ctx.tol / 10 else ""
+        return ctx.verdict(True, f"joint {j.name!r}: {a} touches {b} {_where(j, at)}{gap}.", measured=widest,
                            expected=expected, parts=[a, b])  # fmt: skip
     q, gap, (i, k) = max(loose, key=lambda x: x[1])
     a, b = geo.scene.parts[i].path, geo.scene.parts[k].path
@@ -506,8 +701,24 @@ def attached_verdict(ctx: Context, j: JointSpec, at: str = "rest") -> Verdict:
     also = f"; also detached at {', '.join(others)}" if others else ""
     return ctx.verdict(
         False, f"joint {j.name!r} at {q:.4g}: {a} no longer touches {b} (gap {ctx.f(gap)}){also}.",
-        measured=gap, expected=expected, parts=[a, b], hint=_detach_hint(ctx, j, a, b, loose, child, parent),
+        measured=gap, expected=expected, parts=[a, b], hint=_detach_hint(ctx, j, a, b, loose, child, parent, dist),
     )  # fmt: skip
+
+
+def _reattach_hint(ctx: Context, j: JointSpec, child, parent, pair, dist: float, a: str, b: str, place: str) -> Hint:
+    """Move the whole jointed link (its joint origin along) against its parent, exactly, when one straight
+    move does it; the hinge line stays the designer's choice."""
+    geo = ctx.geo
+    text = (f"Build the child touching its parent (e.g. {place}) and put the joint origin on the hinge or slide "
+            "line where they meet")
+    link_path = next((link.path for link in geo.scene.links if link.name == j.child), "")
+    closing = geo.closing_move(*pair)
+    n = float(np.linalg.norm(closing))
+    t = moves.advance(geo, child, np.asarray(parent), closing / n, 2 * dist + ctx.tol, ctx.tol) if n else None
+    if not link_path or t is None or not moves.sweeps_clear(geo, child, closing / n * t, ctx.tol):
+        return Hint(f"{text} ({NO_SAFE_FIX}: no straight move of the link closes the gap).")
+    move = moves.Move(link_path, tuple(closing / n * t))
+    return with_fix(f"{text}; the link and its joint move together against {b}", move.code(geo.scene))
 
 
 _AT_WORDS = {"limits": "at both ends of its limit", "range": "over its whole range"}
@@ -526,14 +737,14 @@ def _where(j: JointSpec, at: str) -> str:
     return f"at rest and at {RANGE_SAMPLES} poses over its limit {span}"
 
 
-def _detach_hint(ctx: Context, j: JointSpec, a: str, b: str, loose, child, parent) -> str:
+def _detach_hint(ctx: Context, j: JointSpec, a: str, b: str, loose, child, parent, play: float = 0.0) -> str:
     """Lengthen the overlap, or the limit that keeps the child attached (found by bisection)."""
     na, nb = name_of(a), name_of(b)
     if j.limit is None:
         return (f"{na} swings away from {nb} as the joint turns, so the joint axis misses where they meet: put "
                 f"the joint origin on the axle or pivot line through their contact.")  # fmt: skip
     def last_attached(bad: float) -> float:
-        return _last_good(j.initial, bad, lambda q: not _gap(ctx, j, q, child, parent)[0])
+        return _last_good(j.initial, bad, lambda q: not _gap(ctx, j, q, child, parent, play)[0])
 
     # from rest towards the nearest detached pose on each side
     up = [x[0] for x in loose if x[0] > j.initial]
@@ -541,8 +752,10 @@ def _detach_hint(ctx: Context, j: JointSpec, a: str, b: str, loose, child, paren
     new_lo = last_attached(max(down)) if down else j.limit[0]
     new_hi = last_attached(min(up)) if up else j.limit[1]
     shrink = f"shrink the range to what stays attached: limit=({new_lo:.4g}, {new_hi:.4g})"
+    fix = moves.joint_statement(j.name, (new_lo, new_hi))
     if j.joint_type == "revolute":  # a hinge keeps contact only if its line lies on both parts
-        return (f"Put the hinge line on the edge where {na} meets {nb} at rest (the joint origin must lie on "
-                f"both parts, e.g. the door's back edge against the side, not its front corner), or {shrink}.")
-    return (f"Lengthen the overlap between {na} and {nb} (or the guide it runs in) so they still meet over the "
-            f"whole range, or {shrink}.")
+        return with_fix(f"Put the hinge line on the edge where {na} meets {nb} at rest (the joint origin must lie "
+                        f"on both parts, e.g. the door's back edge against the side, not its front corner), or "
+                        f"{shrink}", fix)
+    return with_fix(f"Lengthen the overlap between {na} and {nb} (or the guide it runs in) so they still meet over "
+                    f"the whole range, or {shrink}", fix)

@@ -8,16 +8,17 @@ import math
 import numpy as np
 
 from adsl.checks import moves
-from adsl.checks.context import Context, listing
-from adsl.checks.hints import name_of
+from adsl.checks.context import MAX_LISTED, Context, listing
+from adsl.checks.hints import NO_SAFE_FIX, Hint, name_of, with_fix
 from adsl.checks.schema import Verdict
 from adsl.scene import DEFAULT_DENSITY
-from adsl.select import SelectorError
+from adsl.select import SelectorError, match_path
 
 __all__ = [
     "check_connected",
     "check_count",
     "check_evenly_spaced",
+    "check_varies",
     "check_exists",
     "check_grounded",
     "check_size",
@@ -95,6 +96,7 @@ def check_size(ctx: Context) -> Verdict:
 
 
 MAX_RESCALE = 4.0  # a per-part scale factor beyond this (or below its inverse) is not a resize
+SMALL_RESCALE = (2 / 3, 1.5)  # the factors a hint applies by itself; beyond them the size is a design choice
 
 
 def _size_hint(ctx: Context, nodes, bad: list[str], k: int, ext: float, target: float, path: str) -> str:
@@ -117,51 +119,188 @@ def _size_hint(ctx: Context, nodes, bad: list[str], k: int, ext: float, target: 
         if not sane:
             return (f"{matched}, and {path} would need {factor:.3g} times its size. To size the whole asset "
                     f"(it spans {ctx.f(span)} along {c.axis}), write {whole}.")  # fmt: skip
-    if not sane:
-        return (f"{path} would need {factor:.3g} times its size along {c.axis}: more likely the selector names "
-                "the wrong part than the part needs a resize.")  # fmt: skip
+    if not SMALL_RESCALE[0] <= factor <= SMALL_RESCALE[1]:
+        why = ("more likely the selector names the wrong part than the part needs a resize" if not sane
+               else "a change that large is a redesign")
+        return Hint(f"{path} would need {factor:.3g} times its size along {c.axis}: {why} ({NO_SAFE_FIX}).")
     scale = [1.0, 1.0, 1.0]
-    scale[k] = round(factor, 4)
-    return f"Resize it: scale_shape({name_of(path)}, {tuple(scale)}) gives {ctx.f(target)}, or build it with that size."
+    scale[k] = factor
+    box = ctx.box(ctx.leaves(path))
+    centre = box.mean(axis=0)
+    centre[2] = box[0, 2]  # it keeps standing where it stands
+    return with_fix(f"Resize it in place to {ctx.f(target)} (x{factor:.4g} along {c.axis}, its bottom kept), or "
+                    "build it with that size", moves.scale_statement(path, scale, centre))
 
 
 def check_evenly_spaced(ctx: Context) -> Verdict:
     c = ctx.constraint
+    if c.around is not None:
+        return _evenly_around(ctx)
     k = _AXES.index(c.axis)
     nodes = ctx.nodes(c.part)
     centres = sorted((float(ctx.box(n.leaves)[:, k].mean()), n.path) for n in nodes)
-    # Parts sharing a position along the axis (a grid's row) count once.
-    rows: list[tuple[float, str]] = []
+    # Parts sharing a position along the axis form one row; rows of a regular grid share it evenly.
+    rows: list[list[tuple[float, str]]] = []
+    same = min(ctx.tol, ctx.geo.tol)  # one position: a wide tol loosens the gaps, not what counts as coinciding
     for v, p in centres:
-        if not rows or v - rows[-1][0] > ctx.tol:
-            rows.append((v, p))
-    paths = [p for _, p in rows]
+        if rows and v - rows[-1][0][0] <= same:
+            rows[-1].append((v, p))
+        else:
+            rows.append([(v, p)])
+    paths = [r[0][1] for r in rows]
+    x = np.array([r[0][0] for r in rows])
+    positions = _positions(ctx, c.axis, [(float(np.mean([v for v, _ in r])), [p for _, p in r]) for r in rows])
+    expected = f"gap spread <= {ctx.f(ctx.tol)}, no two members at one position"
+    counts = {len(r) for r in rows}
+    if len(nodes) > 1 and (len(rows) < 2 or len(counts) > 1):
+        shared = [r for r in rows if len(r) > 1]
+        return ctx.verdict(False, f"{sum(len(r) for r in shared)} of {len(nodes)} members share a position along "
+                           f"{c.axis}: {positions}.", measured=float(len(nodes) - len(rows)), expected=expected,
+                           parts=[p for r in shared for _, p in r],
+                           hint=f"Spread them out: distribute_along_axis([{', '.join(name_of(p) for _, p in centres)}"
+                                f"], axis='+{c.axis}', spacing=<gap>) gives each its own position ({NO_SAFE_FIX}: the "
+                                "spacing is a design choice).")  # fmt: skip
     if len(rows) < 3:
-        return ctx.verdict(True, f"{len(rows)} position(s) along {c.axis}: spacing is trivially even.",
-                           measured=0.0, expected=f"gap spread <= {ctx.f(ctx.tol)}",
-                           parts=[p for _, p in centres])  # fmt: skip
-    x = np.array([v for v, _ in rows])
+        return ctx.verdict(True, f"{len(rows)} position(s) along {c.axis} ({positions}): spacing is trivially even.",
+                           measured=0.0, expected=expected, parts=[p for _, p in centres])  # fmt: skip
     gaps = np.diff(x)
     spread = float(gaps.max() - gaps.min())
-    expected = f"gap spread <= {ctx.f(ctx.tol)}"
     if spread <= ctx.tol:
-        return ctx.verdict(True, f"{len(x)} parts evenly spaced {ctx.f(gaps.mean())} along {c.axis}.",
+        return ctx.verdict(True, f"{len(x)} parts evenly spaced {ctx.f(gaps.mean())} along {c.axis} ({positions}).",
                            measured=spread, expected=expected, parts=paths)  # fmt: skip
     ideal = x[0] + np.arange(len(x)) * (x[-1] - x[0]) / (len(x) - 1)
     off = x - ideal
     w = int(np.argmax(np.abs(off)))
-    move = [0.0, 0.0, 0.0]
-    move[k] = round(float(-off[w]), 6)
+    # every part of a row moves with it (a grid's column), each off part to its even position
+    fix = []
+    for row, o in zip(rows, off, strict=True):
+        if abs(o) > ctx.tol / 4:
+            move = np.zeros(3)
+            move[k] = -o
+            fix += [moves.Move(p, tuple(move)).code(ctx.geo.scene) for _, p in row]
     names = ", ".join(name_of(p) for p in paths)
     return ctx.verdict(
         False,
         f"gaps along {c.axis} range from {ctx.f(gaps.min())} to {ctx.f(gaps.max())}; "
-        f"{paths[w]} is {ctx.f(off[w])} off the even position.",
+        f"{paths[w]} is {ctx.f(off[w])} off the even position ({positions}).",
         measured=spread, expected=expected, parts=paths,
-        hint=f"Respace them: distribute_along_axis([{names}], axis='+{c.axis}', "
-             f"spacing={float(ideal[1] - ideal[0]):.6g}), "
-             f"or move the outlier with translate_shape({name_of(paths[w])}, {tuple(move)}).",
+        hint=f"Respace them evenly ({float(ideal[1] - ideal[0]):.6g} apart along {c.axis}, the ends kept; with "
+             f"the layout operator, distribute_along_axis([{names}], axis='+{c.axis}', "
+             f"spacing={float(ideal[1] - ideal[0]):.6g})): {'; '.join(fix)}",
+        fix="; ".join(fix),
     )  # fmt: skip
+
+
+def _positions(ctx: Context, what: str, items: list[tuple[float, list[str]]], unit: str = "") -> str:
+    """``x: leg_0 -0.45, leg_1+leg_3 0.45``: each position with the members at it."""
+    shown = [f"{'+'.join(paths[:3])}{'+...' if len(paths) > 3 else ''} {ctx.f(v) if not unit else f'{v:.1f}'}"
+             f"{unit}" for v, paths in items[:MAX_LISTED]]  # fmt: skip
+    more = f" ... and {len(items) - MAX_LISTED} more" if len(items) > MAX_LISTED else ""
+    return f"{what} at " + ", ".join(shown) + more
+
+
+def _evenly_around(ctx: Context) -> Verdict:
+    """Angles of the members' volume centres about the axis split the full
+    turn into equal gaps; the spread is measured as arc length at their mean
+    radius, so ``tol`` stays a length."""
+    c, geo = ctx.constraint, ctx.geo
+    k = _AXES.index(c.around)
+    nodes = ctx.nodes(c.part)
+    cents = np.array([_centroid(geo, n.leaves) for n in nodes])
+    centre = np.asarray(c.center, dtype=float) if c.center is not None else cents.mean(axis=0)
+    u, v = [i for i in range(3) if i != k]
+    rel = cents - centre
+    radius = np.hypot(rel[:, u], rel[:, v])
+    angles = np.degrees(np.arctan2(rel[:, v], rel[:, u])) % 360.0
+    order = np.argsort(angles)
+    paths = [nodes[i].path for i in order]
+    listed = _positions(ctx, f"angles about {c.around}", [(float(angles[i]), [nodes[i].path]) for i in order], " deg")
+    expected = f"arc gap spread <= {ctx.f(ctx.tol)}, no member on the axis, none coinciding"
+    if len(nodes) < 2:
+        return ctx.verdict(True, f"{len(nodes)} member: spacing around {c.around} is trivially even.",
+                           measured=0.0, expected=expected, parts=paths)  # fmt: skip
+    on_axis = [nodes[i].path for i in np.flatnonzero(radius <= ctx.tol)]
+    if on_axis:
+        return ctx.verdict(False, f"{listing(on_axis, 4)} lie{'s' if len(on_axis) == 1 else ''} on the axis "
+                           f"{c.around} through ({', '.join(ctx.f(x) for x in centre)}): no angle to space.",
+                           measured=0.0, expected=expected, parts=on_axis,
+                           hint="Give center= the point the members turn about (the hub's centre).")  # fmt: skip
+    a = angles[order]
+    gaps = np.diff(np.append(a, a[0] + 360.0))
+    r = float(radius.mean())
+    arc = np.radians(gaps) * r
+    spread = float(arc.max() - arc.min())
+    if arc.min() <= ctx.tol:
+        w = int(np.argmin(arc))
+        return ctx.verdict(False, f"{paths[w]} and {paths[(w + 1) % len(paths)]} share an angle about "
+                           f"{c.around} ({listed}).", measured=spread, expected=expected, parts=paths,
+                           hint=f"Place them with radial_shapes([...], radius={r:.4g}, axis='+{c.around}') "
+                                "so each gets its own angle.")  # fmt: skip
+    if spread <= ctx.tol:
+        return ctx.verdict(True, f"{len(nodes)} parts evenly spaced {360.0 / len(nodes):.1f} deg around "
+                           f"{c.around} ({listed}).", measured=spread, expected=expected, parts=paths)  # fmt: skip
+    sense = float(np.cross(np.eye(3)[u], np.eye(3)[v])[k])  # angles grow about +axis, or -axis for y
+    turns = [(nodes[i].path, sense * (a[0] + m * 360.0 / len(nodes) - a[m])) for m, i in enumerate(order)]
+    fix = "; ".join(f"scene.move_part({p!r}, axis='+{c.around}', angle={t:.6g}, "
+                    f"center={tuple(round(float(x), 6) + 0.0 for x in centre)})" for p, t in turns if abs(t) > 1e-6)
+    return ctx.verdict(False, f"angular gaps about {c.around} range from {gaps.min():.1f} to {gaps.max():.1f} deg "
+                       f"(arcs {ctx.f(arc.min())} to {ctx.f(arc.max())} at radius {ctx.f(r)}; {listed}).",
+                       measured=spread, expected=expected, parts=paths,
+                       hint=Hint(f"Respace them with radial_shapes([...], radius={r:.4g}, axis='+{c.around}'), "
+                                 f"which puts {len(nodes)} members {360.0 / len(nodes):.4g} deg apart; in place, "
+                                 f"{paths[0]} kept: {fix}", fix))  # fmt: skip
+
+
+def _centroid(geo, leaves) -> np.ndarray:
+    ids = list(leaves)
+    w = np.abs(geo.volumes[ids])
+    return (geo.centroids[ids] * w[:, None]).sum(axis=0) / w.sum() if w.sum() > 0 else geo.centroids[ids].mean(axis=0)
+
+
+def check_varies(ctx: Context) -> Verdict:
+    """The matched parts differ: the spread (max - min) of their sizes along
+    ``axis``, or the largest RGB distance between their colours (each part's
+    volume-weighted mean colour), is at least ``min``."""
+    c, geo = ctx.constraint, ctx.geo
+    nodes = ctx.nodes(c.part)
+    paths = [n.path for n in nodes]
+    what = f"sizes along {c.axis}" if c.axis else "colours"
+    expected = f"spread of {what} >= {c.min:g}"
+    if len(nodes) < 2:
+        return ctx.verdict(False, f"{c.part} matches {len(nodes)} part: nothing to vary.", measured=0.0,
+                           expected=expected, parts=paths, hint="Select the set of parts that should differ.")
+    if c.axis:
+        k = _AXES.index(c.axis)
+        values = np.array([float(np.ptp(ctx.box(n.leaves)[:, k])) for n in nodes])
+        spread = float(values.max() - values.min())
+        lo, hi = int(values.argmin()), int(values.argmax())
+        detail = f"{paths[lo]} {ctx.f(values[lo])} to {paths[hi]} {ctx.f(values[hi])}"
+        shown = ctx.f(spread)
+        fix = (f"Vary them: scale_shape each by a different factor along {c.axis} (e.g. heights from "
+               f"{values.mean() * 0.8:.4g} to {values.mean() * 1.2:.4g}), keeping their bases where they are.")
+    else:
+        cols = []
+        for n in nodes:
+            ids = list(n.leaves)
+            w = np.abs(geo.volumes[ids]) + 1e-300
+            cols.append((np.array([geo.scene.parts[i].color for i in ids]) * w[:, None]).sum(axis=0) / w.sum())
+        cols = np.array(cols)
+        dist = np.linalg.norm(cols[:, None] - cols[None], axis=-1)
+        lo, hi = np.unravel_index(int(np.argmax(dist)), dist.shape)
+        spread = float(dist[lo, hi])
+        detail = (f"most different: {paths[lo]} {_rgb(cols[lo])} and {paths[hi]} {_rgb(cols[hi])}"
+                  if spread > 0 else f"all {_rgb(cols[0])}")
+        fix = "Give them different colours: set_link_color or color= per part (e.g. from a small palette)."
+        shown = f"{spread:.3g}"
+    if spread >= c.min:
+        return ctx.verdict(True, f"{len(nodes)} parts' {what} spread {shown} ({detail}).", measured=spread,
+                           expected=expected, parts=paths)  # fmt: skip
+    return ctx.verdict(False, f"{len(nodes)} parts' {what} spread only {shown} ({detail}).", measured=spread,
+                       expected=expected, parts=paths, hint=fix)  # fmt: skip
+
+
+def _rgb(c) -> str:
+    return "(" + ", ".join(f"{x:.2f}" for x in c) + ")"
 
 
 def _mirror_errors(boxes: np.ndarray, k: int, about: float) -> tuple[np.ndarray, np.ndarray]:
@@ -182,6 +321,13 @@ def surface_points(geo, leaves, budget: int = SYMMETRY_SAMPLES) -> tuple[np.ndar
     """``(points, part)``: every part's vertices (thinned to a few hundred)
     plus points spread over its faces by area, so the middle of a large face
     is sampled too. Deterministic."""
+    points, owner, _ = _surface_samples(geo, leaves, budget)
+    return points, owner
+
+
+def _surface_samples(geo, leaves, budget: int = SYMMETRY_SAMPLES):
+    """:func:`surface_points` plus, per point, its triangle (-1 for a vertex,
+    which lies on the true surface)."""
     rng = np.random.default_rng(0)
     parts = [geo.scene.parts[i] for i in leaves]
     areas = []
@@ -189,9 +335,10 @@ def surface_points(geo, leaves, budget: int = SYMMETRY_SAMPLES) -> tuple[np.ndar
         tri = p.vertices[p.faces]
         areas.append(np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1) / 2)
     total = float(sum(a.sum() for a in areas)) or 1.0
-    pts, owner = [], []
+    pts, owner, tris = [], [], []
     for i, p, area in zip(leaves, parts, areas, strict=True):
         v = p.vertices[:: max(1, len(p.vertices) // _VERTICES_PER_PART)]
+        tris.append(np.full(len(v), -1))
         n = int(max(16, budget * float(area.sum()) / total))
         if not geo.is_box[i]:
             n = min(n, _FACE_POINTS_PER_MESH)
@@ -202,9 +349,70 @@ def surface_points(geo, leaves, budget: int = SYMMETRY_SAMPLES) -> tuple[np.ndar
             r[flip] = 1 - r[flip]
             tri = p.vertices[p.faces[t]]
             v = np.concatenate([v, tri[:, 0] + r[:, :1] * (tri[:, 1] - tri[:, 0]) + r[:, 1:] * (tri[:, 2] - tri[:, 0])])
+            tris.append(t)
         pts.append(v)
         owner.append(np.full(len(v), i))
-    return np.concatenate(pts), np.concatenate(owner)
+    return np.concatenate(pts), np.concatenate(owner), np.concatenate(tris)
+
+
+def _curved_triangles(geo, i: int) -> np.ndarray:
+    """Per triangle of part ``i``: does it lie on a curved stretch (a
+    neighbour across an edge bends away by a little, as facets of a curve
+    do)? Only there may the mesh stand off the true surface by the
+    tessellation error; flat faces, meeting at creases, are exact."""
+    cache = geo._base.__dict__.setdefault("_curved", {})
+    if i not in cache:
+        p = geo._base.scene.parts[i]
+        v, f = np.asarray(p.vertices, dtype=float), np.asarray(p.faces, dtype=np.int64)
+        n = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
+        n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
+        half = np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]])
+        owner = np.tile(np.arange(len(f)), 3)
+        key = np.sort(half, axis=1)
+        order = np.lexsort((key[:, 1], key[:, 0]))
+        key, owner = key[order], owner[order]
+        twin = np.flatnonzero(np.all(key[:-1] == key[1:], axis=1))
+        a, b = owner[twin], owner[twin + 1]
+        cos = np.einsum("ij,ij->i", n[a], n[b])
+        bent = (cos < 1 - 1e-9) & (cos > _CREASE_COS)  # a smooth bend, not a crease (a rim, a box edge)
+        curved = np.zeros(len(f), dtype=bool)
+        curved[a[bent]] = True
+        curved[b[bent]] = True
+        cache[i] = curved
+    return cache[i]
+
+
+_CREASE_COS = math.cos(math.radians(30.0))  # neighbours meeting at more than this form an edge of the solid
+
+
+def _nearest_triangle(geo, j: int, point: np.ndarray) -> int:
+    import coal
+
+    res = coal.DistanceResult()
+    coal.distance(coal.Sphere(1e-12), coal.Transform3s(np.eye(3), np.asarray(point, dtype=float)), geo._bvh(j),
+                  geo._transform(j), coal.DistanceRequest(), res)  # fmt: skip
+    return int(res.b2)
+
+
+def _mirror_deviation(geo, dist, nearest, owner, tris, points, tol: float) -> np.ndarray:
+    """Mirror distance less what tessellation can explain at each point: the
+    nearest surface's error where that surface is curved, and the sample's
+    own where it was taken inside a curved triangle. Flat faces allow nothing,
+    so a 0.6 mm pickguard on a flat top is never hidden by the round sides'
+    tessellation. Only points that could exceed ``tol`` are examined."""
+    out, dev, best = dist.copy(), geo.deviation, -np.inf
+    for w in np.argsort(-dist):
+        if dist[w] <= max(best, tol):
+            break  # the raw distance bounds the net one: nothing further can exceed tol or the worst found
+        allow = 0.0
+        j, i = int(nearest[w]), int(owner[w])
+        if j >= 0 and dev[j] > 0 and not geo.is_box[j] and _curved_triangles(geo, j)[_nearest_triangle(geo, j, points[w])]:
+            allow += dev[j]
+        if tris[w] >= 0 and dev[i] > 0 and _curved_triangles(geo, i)[int(tris[w])]:
+            allow += dev[i]
+        out[w] = max(float(dist[w]) - allow, 0.0)
+        best = max(best, out[w])
+    return out
 
 
 def check_symmetric(ctx: Context) -> Verdict:
@@ -234,9 +442,12 @@ def check_symmetric(ctx: Context) -> Verdict:
         return ctx.verdict(True, f"{c.part} is one box, symmetric about its own centre ({plane}): this check "
                            "cannot fail.", note="Give about= or select several parts to compare.",
                            measured=0.0, expected=expected, parts=[n.path for n in nodes])  # fmt: skip
-    points, owner = surface_points(geo, leaves)
+    points, owner, tris = _surface_samples(geo, leaves)
     points[:, k] = 2 * about - points[:, k]
     dist, nearest = geo.surface_distance(points, leaves)
+    dist = _mirror_deviation(geo, dist, nearest, owner, tris, points, ctx.tol)
+    tol = ctx.tol  # the deviation is net of tessellation: tol bounds it exactly
+    expected = f"mirror deviation <= {ctx.f(tol)}"
     w = int(np.argmax(dist))
     err = float(dist[w])
     if err <= tol:
@@ -254,29 +465,66 @@ def check_symmetric(ctx: Context) -> Verdict:
     others = [p for p in bad if p != culprit]
     also = f"; also unmatched: {listing(others, 4)}" if others else ""
     whole = "the asset" if c.part in (".", geo.index.label) else c.part
-    scale, centre = ["1", "1", "1"], ["0", "0", "0"]
-    scale[k], centre[k] = "-1", _plain(about, ctx.tol)
     return ctx.verdict(
         False,
         f"{culprit} has no mirror image across {plane}: mirrored, its surface lies up to {ctx.f(err)} from any "
         f"surface of {whole} (at ({mirrored_at})){partner}{also}.",
         measured=err, expected=expected, parts=[culprit] + others,
-        hint=_mirror_hint(culprit, others, scale, centre),
+        hint=_mirror_hint(ctx, culprit, others, k, about, whole == "the asset"),
     )  # fmt: skip
 
 
-def _mirror_hint(culprit: str, others: list[str], scale: list[str], centre: list[str]) -> str:
-    """Mirror the unmatched part onto the other side, in place of the part
-    there that has no partner either (the thin leg facing a pedestal)."""
-    parent, name = moves._parent(culprit)
-    mirrored = (f"{parent}.attach_part({name + '_mirrored'!r}, scale_shape({moves.reach(culprit)}, "
-                f"({', '.join(scale)}), center=({', '.join(centre)})))")
-    if others:
-        o_parent, o_name = moves._parent(others[0])
-        return (f"If {culprit} is right, mirror it in place of {others[0]} (or move and resize that part to the "
-                f"mirrored position): {o_parent}.detach_part({o_name!r}); {mirrored}")
-    return (f"If {culprit} is right, give it a mirrored partner (or move it onto the plane; a part meant to be "
-            f"one-sided, such as a backrest across y, needs no such check): {mirrored}")
+def _mirror_hint(ctx: Context, culprit: str, others: list[str], k: int, about: float, whole: bool) -> Hint:
+    """A mirrored partner for one unmatched part, named so the same selector
+    matches it and only where it overlaps nothing; for an asymmetry spread
+    over several parts (or the whole asset), the list of them and no edit:
+    which side is right is a design choice, and no part is ever deleted."""
+    c = ctx.constraint
+    if whole or others:
+        return Hint(f"Parts without a mirror partner across {c.plane} = {_plain(about, ctx.tol)}: "
+                    f"{listing([culprit] + others, 6)} ({NO_SAFE_FIX}: which side is right is a design choice). "
+                    "Mirror the right ones with scale_shape(part, -1 along the plane's axis, center=a point on the "
+                    "plane), or move them so each has a partner.")
+    head, _, name = culprit.rpartition("/")
+    partner = f"{name}_mirrored"
+    siblings = {p.rsplit("/", 1)[-1] for p in ctx.geo.index.node_paths if p.rpartition("/")[0] == head}
+    while partner in siblings:
+        partner += "_"
+    path = f"{head}/{partner}" if head else partner
+    if not match_path(c.part, path):
+        return Hint(f"If {culprit} is right, it needs a mirrored partner, but a new part {path!r} would not match "
+                    f"the selector {c.part!r} ({NO_SAFE_FIX}): select both sides (e.g. a glob) or move it onto the "
+                    "plane.")
+    scale, centre = [1, 1, 1], [0.0, 0.0, 0.0]
+    scale[k], centre[k] = -1, float(about)
+    clash = _mirror_overlap(ctx, culprit, k, about)
+    if clash is not None:
+        return Hint(f"If {culprit} is right, its mirror image would overlap {clash[0]} ({clash[1]:.0%} of the part; "
+                    f"{NO_SAFE_FIX}): move {clash[0]} or {culprit} first.")
+    target = moves.reach(head) if head else "scene"
+    code = (f"{target}.attach_part({partner!r}, scale_shape({moves.reach(culprit)}, {tuple(scale)}, "
+            f"center={tuple(centre)}))")
+    return with_fix(f"If {culprit} is right, give it a mirrored partner {path!r} (the selector matches it and it "
+                    "overlaps nothing; a one-sided part such as a backrest needs no such check)", code)
+
+
+def _mirror_overlap(ctx: Context, culprit: str, k: int, about: float) -> tuple[str, float] | None:
+    """The part the mirrored ``culprit`` would overlap most (and by what share of it), or None."""
+    geo = ctx.geo
+    mine = ctx.leaves(culprit)
+    m = np.eye(4)[:3]
+    m[k, k], m[k, 3] = -1.0, 2 * about
+    vol = float(sum(abs(geo.volumes[i]) for i in mine)) or 1.0
+    box = geo.union_bounds(mine)
+    box[:, k] = np.sort(2 * about - box[:, k])
+    worst = None
+    for j in range(geo.n):
+        if not geo.valid[j] or (np.minimum(box[1], geo.bounds[j, 1]) - np.maximum(box[0], geo.bounds[j, 0]) <= 0).any():
+            continue
+        share = sum(float((geo.manifold(i).transform(m) ^ geo.manifold(j)).volume()) for i in mine) / vol
+        if share > 1e-3 and (worst is None or share > worst[1]):
+            worst = (ctx.path(j), share)
+    return worst
 
 
 def _plain(x: float, tol: float) -> str:
@@ -290,8 +538,10 @@ def floating_verdict(ctx: Context, leaves: list[int], ground: bool) -> Verdict:
     geo = ctx.geo
     wanted = set(leaves)
 
+    among = None if len(wanted) == geo.n else tuple(sorted(wanted))  # a subset must hold together by itself
+
     def pieces(floor):
-        comps = [[i for i in comp if i in wanted] for comp in geo.components(ctx.tol, floor)]
+        comps = [[i for i in comp if i in wanted] for comp in geo.components(ctx.tol, floor, among)]
         return [cp for cp in comps if cp]
 
     comps = pieces(0.0 if ground else None)
@@ -304,18 +554,32 @@ def floating_verdict(ctx: Context, leaves: list[int], ground: bool) -> Verdict:
     main, floating = comps[0], comps[1:]
     groups = "; ".join("[" + listing([ctx.path(i) for i in cp], 4) + "]" for cp in floating[:5])
     everything_floating = {i for cp in floating for i in cp}
-    comp = floating[0]
-    # one move for the whole piece: its outermost containers that float as a whole
-    paths = list(dict.fromkeys(_mover(ctx, ctx.path(i), geo.bounds[i], everything_floating)[0] for i in comp))
-    whole = len(paths) > 1 or paths[0] != ctx.path(comp[0])
-    label = f"the whole group {' + '.join(paths)}" if whole else paths[0]
-    movers = sorted({i for p in paths for i in ctx.leaves(p)})
-    hint, move = moves.floating_plan(geo, ctx.tol, movers, paths[0], main, ground, label=label)
-    if move is not None and len(paths) > 1:
-        hint += "; " + "; ".join(moves.Move(p, move.offset).code() for p in paths[1:])
+    plans = [_floating_plan(ctx, comp, everything_floating, main, ground) for comp in floating[:5]]
+    hint = plans[0]
+    fixes = [p.fix for p in plans]
+    distinct = list(dict.fromkeys(fixes))  # pieces in one floating container share its one move
+    if len(distinct) > 1 and all(fixes) and len(floating) <= 5:  # one edit for every floating piece
+        others = "; ".join(f for f in distinct if f != hint.fix)
+        hint = Hint(f"{hint}; the other pieces likewise: {others}", "; ".join(distinct))
+    elif len(distinct) > 1:
+        hint = Hint(f"{hint} ({NO_SAFE_FIX} for all {len(floating)} pieces at once: fix them one by one)")
     return ctx.verdict(False, f"{len(floating)} group{'s' if len(floating) > 1 else ''} of parts float free of "
                        f"the main piece: {groups}.", measured=len(comps), expected="1 component",
                        parts=[ctx.path(i) for cp in floating for i in cp], hint=hint)  # fmt: skip
+
+
+def _floating_plan(ctx: Context, comp: list[int], everything_floating: set[int], main: list[int],
+                   ground: bool) -> Hint:
+    """The repair of one floating piece: one move of its outermost floating containers."""
+    paths = list(dict.fromkeys(_mover(ctx, ctx.path(i), ctx.geo.bounds[i], everything_floating)[0] for i in comp))
+    whole = len(paths) > 1 or paths[0] != ctx.path(comp[0])
+    label = f"the whole group {' + '.join(paths)}" if whole else paths[0]
+    movers = sorted({i for p in paths for i in ctx.leaves(p)})
+    hint, move = moves.floating_plan(ctx.geo, ctx.tol, movers, paths[0], main, ground, label=label)
+    if move is not None and len(paths) > 1:
+        rest = "; ".join(moves.Move(p, move.offset).code(ctx.geo.scene) for p in paths[1:])
+        hint = Hint(f"{hint}; {rest}", f"{hint.fix}; {rest}")
+    return hint
 
 
 def _mover(ctx: Context, path: str, box: np.ndarray, floating: set[int]) -> tuple[str, np.ndarray, bool]:
@@ -377,8 +641,8 @@ def check_grounded(ctx: Context) -> Verdict:
         if others:
             message += f" (also {listing(others, 4)})"
     if path is None or (len(nodes) == 1 and len(bad) == 1 and path == (ctx.geo.index.label or ".")):
-        hint = (f"Put it on the floor with place_on_axis(asset, {c.z:g}, axis='+z') "
-                f"or translate_shape(asset, (0, 0, {-dz:.6g})).")
+        hint = with_fix(f"Put it on the floor (in a program, place_on_axis(asset, {c.z:g}, axis='+z')); in place",
+                        moves.move_statement(".", (0, 0, -dz)))
     elif len(nodes) > 1 and abs(dz) > 0.5 * float(np.ptp(ctx.box(_leaves_of(ctx, path))[:, 2])):
         hint = (f"{path} is {ctx.f(abs(dz))} {where} the floor, more than half its own height: it is likely not "
                 f"meant to stand there, so narrow the selector {c.part!r} to the parts that should (e.g. the legs).")
