@@ -245,26 +245,31 @@ class Asset:
 
     # -- joints (mutating) ----------------------------------------------------
     def revolute(self, child, *, axis=(0, 0, 1), limit=(-math.pi, math.pi), origin=(0, 0, 0),
-                 initial=0.0, joint_name=None, effort=None, velocity=None) -> Asset:
+                 initial=0.0, joint_name=None, effort=None, velocity=None, damping=None,
+                 friction=None) -> Asset:
         """Joint ``child`` (a part name or an Asset) by a hinge; returns the child link.
 
         ``axis`` is in the joint frame (``origin``'s rotation applied); angles in
         radians; ``limit=None`` or ``(-inf, inf)`` makes it continuous.
+        ``damping`` (N*m*s/rad) and ``friction`` (N*m) are the hinge's losses
+        in a simulator (default: set by the exporter from what the joint carries).
         """
         return self._ergonomic_joint("revolute", child, axis=axis, limit=limit, origin=origin,
                                      initial=initial, joint_name=joint_name, effort=effort,
-                                     velocity=velocity)
+                                     velocity=velocity, damping=damping, friction=friction)
 
     def prismatic(self, child, *, axis=(0, 0, 1), limit=(0.0, 1.0), origin=None, initial=0.0,
-                  towards=None, joint_name=None, effort=None, velocity=None) -> Asset:
+                  towards=None, joint_name=None, effort=None, velocity=None, damping=None,
+                  friction=None) -> Asset:
         """Joint ``child`` by a slider along ``axis`` (joint frame); returns the child link.
 
         ``towards`` (a sibling name, an Asset, a point or ``'origin'``) flips the
-        axis so positive motion heads toward that target.
+        axis so positive motion heads toward that target. ``damping`` (N*s/m)
+        and ``friction`` (N) are the slide's losses in a simulator.
         """
         return self._ergonomic_joint("prismatic", child, axis=axis, limit=limit, origin=origin,
                                      initial=initial, joint_name=joint_name, effort=effort,
-                                     velocity=velocity, towards=towards)
+                                     velocity=velocity, towards=towards, damping=damping, friction=friction)
 
     def fixed(self, child, *, joint_name=None, origin=None) -> Asset:
         """Make ``child`` its own rigidly fixed link; returns the child link."""
@@ -273,7 +278,7 @@ class Asset:
 
     def attach_joint(self, joint_name, child_link, *, joint_type="revolute", axis=(0, 0, 1),
                      origin=None, limit=None, initial=0.0, effort=None,
-                     velocity=None) -> Asset:
+                     velocity=None, damping=None, friction=None) -> Asset:
         """Low-level joint: ``axis`` is in the **parent** frame; returns the child link."""
         func = "attach_joint"
         if isinstance(child_link, str):
@@ -288,7 +293,7 @@ class Asset:
         self._check_new_child_name(joint_name, func, allow=joint_name if own_part else replacing)
         if self._boolean is not None:
             raise DslArgumentError(f"{func}: {self._label!r} is a boolean result; joints go on a container")
-        joint = Joint(joint_name, joint_type, axis, origin, limit, initial, effort, velocity)
+        joint = Joint(joint_name, joint_type, axis, origin, limit, initial, effort, velocity, damping, friction)
         child = ensure_asset(child_link, func, "child_link", default_label=joint_name)
         part_name = next((n for n, c in self._parts.items() if c is child), None)
         if part_name is not None:  # one of our own parts becomes the link: move it, do not copy
@@ -303,7 +308,8 @@ class Asset:
 
     def _ergonomic_joint(self, joint_type: str, child: Any, *, axis: Any, limit: Any, origin: Any,
                          initial: float, joint_name: str | None = None, effort: float | None = None,
-                         velocity: float | None = None, towards: Any = None) -> Asset:
+                         velocity: float | None = None, towards: Any = None, damping: float | None = None,
+                         friction: float | None = None) -> Asset:
         """``revolute``/``prismatic``/``fixed``: ``child`` is a part name or an
         Asset, ``axis`` is in the joint frame."""
         func = f"Asset.{joint_type}"
@@ -327,7 +333,7 @@ class Asset:
         if towards is not None:
             parent_axis = self._toward(parent_axis, frame, towards, link, func)
         # Validate everything before touching the tree, so a bad call changes nothing.
-        Joint(joint_name, joint_type, parent_axis, frame, limit, initial, effort, velocity)
+        Joint(joint_name, joint_type, parent_axis, frame, limit, initial, effort, velocity, damping, friction)
         if name is not None and name != joint_name:  # renaming: free the old name first
             self._check_new_child_name(joint_name, func)
             self._release(name)
@@ -336,7 +342,7 @@ class Asset:
             link._parent = None
         return self.attach_joint(joint_name, link, joint_type=joint_type, axis=parent_axis,
                                  origin=frame, limit=limit, initial=initial, effort=effort,
-                                 velocity=velocity)
+                                 velocity=velocity, damping=damping, friction=friction)
 
     def _toward(self, axis: np.ndarray, frame: np.ndarray, towards: Any, link: Asset,
                 func: str) -> np.ndarray:

@@ -104,6 +104,8 @@ class _Builder:
                 initial=joint.initial,
                 effort=joint.effort,
                 velocity=joint.velocity,
+                damping=joint.damping,
+                friction=joint.friction,
                 path=node_path,
             )
         )

@@ -91,18 +91,23 @@ def _optional_rate(value: Any, name: str, func: str) -> float | None:
     return out
 
 
-_SPEC_FIELDS = ("name", "joint_type", "axis", "origin", "limit", "initial", "effort", "velocity")
+_SPEC_FIELDS = ("name", "joint_type", "axis", "origin", "limit", "initial", "effort", "velocity", "damping",
+                "friction")
 
 
 class Joint:
     """A joint spec: type, unit ``axis`` and ``origin`` (4x4) in the parent's
     zero-pose coordinates, ``limit`` (radians or scene units, ``None`` when
     unlimited), ``initial`` value, optional ``effort`` and ``velocity``.
-    ``child``/``parent`` are set once attached."""
+    ``child``/``parent`` are set once attached. ``damping`` (N*s/m or
+    N*m*s/rad) and ``friction`` (N or N*m, dry friction) are the joint's own
+    losses in a simulator; ``None`` leaves them to the exporter's defaults
+    (:mod:`adsl.export.dynamics`)."""
 
     def __init__(self, name: str, joint_type: str = "revolute", axis: Any = (0, 0, 1),
                  origin: Any = None, limit: Any = None, initial: float = 0.0,
-                 effort: float | None = None, velocity: float | None = None) -> None:
+                 effort: float | None = None, velocity: float | None = None,
+                 damping: float | None = None, friction: float | None = None) -> None:
         func = f"joint {name!r}"
         if not isinstance(joint_type, str) or joint_type.strip().lower() not in JOINT_TYPES:
             raise DslArgumentError(
@@ -129,6 +134,8 @@ class Joint:
             )
         self.effort = _optional_rate(effort, "effort", func)
         self.velocity = _optional_rate(velocity, "velocity", func)
+        self.damping = _optional_rate(damping, "damping", func)
+        self.friction = _optional_rate(friction, "friction", func)
         self.axis.setflags(write=False)  # shared with cached Scenes: never edit in place
         self.origin.setflags(write=False)
         self.child: Asset | None = None
@@ -195,7 +202,7 @@ class Joint:
         return {
             "name": self.name, "joint_type": self.joint_type, "axis": self.axis.tolist(),
             "origin": self.origin.tolist(), "limit": self.limit, "initial": self.initial,
-            "effort": self.effort, "velocity": self.velocity,
+            "effort": self.effort, "velocity": self.velocity, "damping": self.damping, "friction": self.friction,
         }  # fmt: skip
 
     def __repr__(self) -> str:

@@ -8,7 +8,7 @@ its manifests can read ours::
                      "xform": 4x4 rows, "color": [r, g, b], "alpha": null}],
      "children": {"lid": {...}},
      "joints": {"hinge": {"spec": {"name", "joint_type", "axis", "origin", "limit",
-                                   "initial", "effort", "velocity"},
+                                   "initial", "effort", "velocity", "damping", "friction"},
                           "child": {...}}},
      "link_color": null or [r, g, b, a],
      "density": kg/m^3}                      # only on nodes given one by set_density

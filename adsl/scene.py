@@ -144,6 +144,8 @@ class JointSpec:
     initial: float = 0.0
     effort: float | None = None
     velocity: float | None = None
+    damping: float | None = None  # N*s/m or N*m*s/rad; None: the exporter's default
+    friction: float | None = None  # N or N*m of dry joint friction; None: the exporter's default
     path: str = ""  # hierarchy path of the child node
 
     def __post_init__(self) -> None:
@@ -377,6 +379,8 @@ class Scene:
                     "initial": j.initial,
                     "effort": j.effort,
                     "velocity": j.velocity,
+                    "damping": j.damping,
+                    "friction": j.friction,
                     "path": j.path,
                 }
                 for j in self.joints

@@ -290,6 +290,8 @@ def _joint(JointSpec, j: object, k: int, link_names: set[str]):
             initial=float(numbers([j.get("initial", 0.0)], f"{where}: initial", (1,), finite=False)[0]),
             effort=_maybe(j.get("effort"), f"{where}: effort"),
             velocity=_maybe(j.get("velocity"), f"{where}: velocity"),
+            damping=_maybe(j.get("damping"), f"{where}: damping"),
+            friction=_maybe(j.get("friction"), f"{where}: friction"),
             path=path(j.get("path", ""), f"{where}: path"),
         )  # fmt: skip
     except ValueError as exc:  # an unknown joint_type

@@ -108,3 +108,42 @@ def test_bad_physics_constraints_are_named(cabinet):
     assert invalid.kind == "invalid" and "part" in invalid.message
     assert not missing.passed and "drawer" in missing.message
     assert negative.kind == "invalid" and "max_tilt_deg" in negative.message
+
+
+def _old_export(xml: bytes) -> bytes:
+    """What the MJCF exporter wrote before joint dynamics and contact excludes: no
+    parent excludes, joint damping critical for a 2 Hz servo (armature 0.01 added
+    to the load), no joint friction, servo gains without kv or a force limit."""
+    import xml.etree.ElementTree as ET
+
+    root = ET.fromstring(xml)
+    root.remove(root.find("contact"))
+    ET.SubElement(root.find("default"), "joint", armature="0.01")
+    omega = 2 * 3.141592653589793 * 2.0
+    load = {}
+    for act in root.iter("position"):  # the exported kp is the load times the new servo's omega^2
+        load[act.get("joint")] = float(act.get("kp")) / (2 * 3.141592653589793 * 10.0) ** 2 + 0.01
+        act.set("kp", repr(load[act.get("joint")] * omega**2))
+        del act.attrib["kv"], act.attrib["forcerange"]
+    for joint in root.iter("joint"):
+        if joint.get("name") in load:
+            joint.set("damping", repr(2 * load[joint.get("name")] * omega))
+            del joint.attrib["frictionloss"]
+    return ET.tostring(root)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("example", ["cabinet", "propeller_plane"])
+def test_the_joint_check_fails_the_old_export_and_passes_the_new(example, monkeypatch):
+    """The check loads the file the exporter writes: under the old export settings the
+    drawers and the propeller lock on friction against their carcass, as in a user's MuJoCo."""
+    from adsl.export import mjcf
+
+    scene = evaluate(runpy.run_path(os.path.join(ROOT, "examples", f"{example}.py"))["scene"])
+    new = _verdict(scene, {"kind": "sim_joint"})
+    assert new.passed, new.message
+    writer = mjcf.mjcf_xml
+    monkeypatch.setattr(mjcf, "mjcf_xml", lambda *a, **k: _old_export(writer(*a, **k)))
+    old = _verdict(scene, {"kind": "sim_joint"})
+    assert not old.passed, old.message
+    assert "jams" in old.message or "too weak" in old.message

@@ -1,16 +1,22 @@
 """Physics checks in MuJoCo: the asset as a simulator sees it.
 
-Each builds the MJCF export's model in memory (the same bodies, masses and
-collision geoms; contacts between a link and its parent are kept, so a door
-hitting its carcass counts) and answers in the usual verdict format:
+Each loads the very MJCF that ``export_mjcf`` writes (compiled from the same
+text and mesh bytes: bodies, masses, collision geoms and their friction,
+joint damping and friction, the position servos with their effort limits,
+and the contact excludes between each body and its parent), adds a floor
+plane, and answers in the usual verdict format. What a check adds to the
+file is said in its verdict:
 
-* ``sim_stands``: the asset, its joints locked at rest, dropped 1 cm onto a
-  floor as a free body, settles: it tilts less than ``max_tilt_deg``, slides
-  less than ``max_shift`` and neither sinks nor flies off.
-* ``sim_joint``: a stiff position servo drives each selected joint from its
-  lower to its upper limit in ``samples`` steps (the other joints held at
-  rest); at every step the joint must reach its target without its links
-  pressing into the rest. A jam names the pose and the parts in contact.
+* ``sim_stands``: the asset exported with ``base="free"``, its joints held at
+  their initial values by the exported servos, dropped 1 cm onto a floor,
+  settles: it tilts less than ``max_tilt_deg``, slides less than
+  ``max_shift`` and neither sinks nor flies off.
+* ``sim_joint``: the exported servo of each selected joint is sent from its
+  lower to its upper limit in ``samples`` steps, the target moving at most at
+  the joint's ``velocity`` (the other joints held at rest); at every step the
+  joint must reach its target without its links pressing into the rest (its
+  parent excepted, as in the file). A jam names the pose and the parts in
+  contact, or says the drive is too weak for the load (raise ``effort``).
 * ``sim_contains``: with the joints posed at ``at``, a small ball dropped
   above the container part comes to rest in it (``mode="inside"``: below its
   rim, touching it) or on it (``mode="on"``: a shelf board).
@@ -21,7 +27,7 @@ MuJoCo is optional (``pip install 'adsl-mcp[sim]'``) and imported on first use.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -31,11 +37,11 @@ from adsl.checks.schema import Verdict
 
 __all__ = ["PhysicsUnavailable", "check_sim_contains", "check_sim_joint", "check_sim_stands"]
 
-STIFF_HZ = 20.0  # the checks' servos: stiff enough that friction and gravity barely deflect them
 DROP = 0.01  # m: sim_stands starts this far above the floor
 SETTLE = 2.0  # s of simulated time for a drop
 PRESS_DEPTH = 0.003  # m: contacts deeper than this between a moving link and the rest count as collisions
-STEP_RAMP, STEP_HOLD = 0.15, 0.15  # s per sim_joint target: ramp there, then hold
+STEP_RAMP, STEP_HOLD = 0.15, 0.15  # s per sim_joint target: ramp there (at least), then hold (at least)
+HOLD_MAX = 2.0  # s: a target not reached this long after its ramp is missed
 
 
 class PhysicsUnavailable(RuntimeError):
@@ -60,23 +66,21 @@ class _Sim:
     geom_part: dict[int, str]  # geom id -> part path (collision geoms only)
     body_links: dict[int, str]  # body id -> DSL link merged into it (the body's own)
     link_body: dict[str, int]  # DSL link -> body id
+    urdf: object  # the exporter's UrdfModel
 
 
-def _build(scene, *, free_base: bool = False, rigid: bool = False, edit=None) -> _Sim:
-    """MuJoCo model of ``scene`` through the MJCF exporter, plus a floor plane."""
+def _build(scene, *, base: str = "auto", edit=None) -> _Sim:
+    """The MJCF ``export_mjcf(scene, ..., base=base)`` writes, compiled, plus a floor plane."""
     mujoco = _mujoco()
     from adsl.export._prepare import UNIT_SCALE
     from adsl.export.mjcf import mjcf_files
     from adsl.export.urdf import build_model
 
     scale = UNIT_SCALE.get(scene.units, 1.0)
-    if rigid:  # every joint locked at its rest value: one rigid body
-        scene = replace(scene, joints=tuple(replace(j, joint_type="fixed", limit=None) for j in scene.joints))
     model = build_model(scene, scale=scale)
-    files = mjcf_files(model, "sim", actuators=True, free_base=free_base, servo_hz=STIFF_HZ)
+    files = mjcf_files(model, "sim", base=base)
     xml = files.pop("sim.xml").decode("utf-8")
     spec = mujoco.MjSpec.from_string(xml, assets={k: v for k, v in files.items() if not k.endswith(".json")})
-    spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_FILTERPARENT
     spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 1])
     if edit is not None:
         edit(spec, mujoco)
@@ -90,7 +94,7 @@ def _build(scene, *, free_base: bool = False, rigid: bool = False, edit=None) ->
     body_links = {compiled.body(urdf).id: dsl for urdf, dsl in model.link_frames.items()}
     if compiled.nkey:
         mujoco.mj_resetDataKeyframe(compiled, data, 0)
-    return _Sim(compiled, data, scale, geom_part, body_links, link_body)
+    return _Sim(compiled, data, scale, geom_part, body_links, link_body, model)
 
 
 def _step(sim: _Sim, seconds: float) -> None:
@@ -118,6 +122,28 @@ def _contacts(sim: _Sim, moving_bodies: set[int] | None = None, min_depth: float
     return sorted(out, reverse=True)
 
 
+def _excluded_overlaps(sim: _Sim, pairs: list[tuple[int, int]], min_depth: float):
+    """``[(depth m, part a, part b)]`` of geom pairs the file excludes from contact
+    (a body and its parent) that interpenetrate deeper than ``min_depth``: measured,
+    not simulated, so a door swinging through its carcass is still seen."""
+    mujoco = _mujoco()
+    out = []
+    for g1, g2 in pairs:
+        depth = -mujoco.mj_geomDistance(sim.model, sim.data, g1, g2, 0.0, None)
+        if depth > min_depth:
+            out.append((depth, sim.geom_part.get(g1, "?"), sim.geom_part.get(g2, "?")))
+    return sorted(out, reverse=True)
+
+
+def _parent_pairs(sim: _Sim, child_body: int) -> list[tuple[int, int]]:
+    """Collision geom pairs between ``child_body`` and its parent body."""
+    m = sim.model
+    parent = int(m.body_parentid[child_body])
+    geoms = [g for g in sim.geom_part if m.geom_bodyid[g] == child_body]
+    others = [g for g in sim.geom_part if m.geom_bodyid[g] == parent]
+    return [(a, b) for a in geoms for b in others]
+
+
 def _contact_words(contacts, scale: float, ctx: Context) -> str:
     pairs = list(dict.fromkeys(f"{a} against {b}" for _, a, b in contacts))
     return f"{listing(pairs, 4)} (deepest {ctx.f(contacts[0][0] / scale)})"
@@ -135,7 +161,7 @@ def check_sim_stands(ctx: Context) -> Verdict:
 
     scale = _scale(scene)
     lift["dz"] = DROP - float(scene.bounds[0][2]) * scale
-    sim = _build(scene, free_base=True, rigid=True, edit=raise_up)
+    sim = _build(scene, base="free", edit=raise_up)
     base = sim.model.body(lift["body"]).id
     _mujoco().mj_forward(sim.model, sim.data)
     start_pos, start_rot = sim.data.xpos[base].copy(), sim.data.xmat[base].reshape(3, 3).copy()
@@ -169,7 +195,8 @@ def check_sim_stands(ctx: Context) -> Verdict:
                            measured=measured, expected=expected, parts=parts,
                            hint="Its centre of mass is outside what it stands on: widen or weigh down the base "
                                 "(material='steel' or set_density on it), or lighten the top.")  # fmt: skip
-    return ctx.verdict(True, f"in MuJoCo, dropped 1 cm onto a floor, the asset settles: tilt {tilt:.2f} deg, "
+    return ctx.verdict(True, f"in MuJoCo (the MJCF exported with base='free', its servos holding the initial "
+                       f"pose), dropped 1 cm onto a floor, the asset settles: tilt {tilt:.2f} deg, "
                        f"slide {ctx.f(shift)}.", measured=measured, expected=expected, parts=parts)
 
 
@@ -194,17 +221,13 @@ def check_sim_joint(ctx: Context) -> Verdict:
         return ctx.verdict(False, f"no moving joint matches {ctx.constraint.name!r}.", parts=[],
                            hint="Name a revolute or prismatic joint (or '*' for all).")
     sim = _build(scene)
-    # Frictionless contacts: a joint guides its link, so a drawer resting on its board
-    # must not jam on friction the joint's own constraint makes unbounded; what
-    # blocks a motion is a part in its way, and that still pushes back.
-    sim.model.geom_condim[:] = 1
     verdicts = [_drive(ctx, sim, j) for j in joints]
     bad = [v for v in verdicts if not v.passed]
     if len(verdicts) == 1:
         return verdicts[0]
     if not bad:
-        return ctx.verdict(True, f"in MuJoCo all {len(joints)} joints reach every target through their range "
-                           f"({listing([j.name for j in joints])}).", parts=[p for v in verdicts for p in v.parts])
+        return ctx.verdict(True, f"in MuJoCo, driven by the exported servos, all {len(joints)} joints reach every "
+                           f"target through their range ({listing([j.name for j in joints])}).", parts=[p for v in verdicts for p in v.parts])
     first = bad[0]
     more = f" ({len(bad) - 1} more joint(s) fail too)" if len(bad) > 1 else ""
     return ctx.verdict(False, first.message.rstrip(".") + more + ".", measured=first.measured,
@@ -226,7 +249,8 @@ def _drive(ctx: Context, sim: _Sim, j) -> Verdict:
     moving = {sim.link_body[name] for name in moving_links(ctx.geo.scene, j)}
     d.qpos[adr], d.ctrl[act] = lo_m, lo_m
     mujoco.mj_forward(m, d)
-    start = _contacts(sim, moving, PRESS_DEPTH)
+    excluded = _parent_pairs(sim, int(m.jnt_bodyid[jid]))
+    start = _contacts(sim, moving, PRESS_DEPTH) + _excluded_overlaps(sim, excluded, PRESS_DEPTH)
     parts = sorted({p.path for p in ctx.geo.scene.parts if p.link in moving_links(ctx.geo.scene, j)})
     expected = f"reaches every target from {pose_words(j, lo)} to {pose_words(j, hi)} within {tol:.3g}"
     if start:
@@ -234,32 +258,49 @@ def _drive(ctx: Context, sim: _Sim, j) -> Verdict:
                            f"{_contact_words(start, sim.scale, ctx)}.", parts=parts, expected=expected,
                            hint="Its links interpenetrate at the lower limit: move them apart or change the limit.")
     _step(sim, 0.2)
+    urdf = next(u for u in sim.urdf.joints if u.name == m.joint(jid).name)
     samples = ctx.constraint.samples
     previous = lo_m
+    dof = m.jnt_dofadr[jid]
     for k in range(1, samples + 1):
         target = lo_m + (hi_m - lo_m) * k / samples
-        steps = max(1, int(STEP_RAMP / m.opt.timestep))
+        # The target moves no faster than the joint's velocity limit, as a controller would send it.
+        steps = max(1, int(max(STEP_RAMP, abs(target - previous) / max(urdf.velocity, 1e-6)) / m.opt.timestep))
         for s in range(steps):
             d.ctrl[act] = previous + (target - previous) * (s + 1) / steps
             mujoco.mj_step(m, d)
         _step(sim, STEP_HOLD)
+        for _ in range(int(HOLD_MAX / m.opt.timestep)):
+            if abs(float(d.qpos[adr]) - target) <= 0.5 * tol and abs(float(d.qvel[dof])) < 0.05:
+                break
+            mujoco.mj_step(m, d)
         previous = target
         q = float(d.qpos[adr])
-        pressing = _contacts(sim, moving, PRESS_DEPTH)
+        pressing = sorted(_contacts(sim, moving, PRESS_DEPTH) + _excluded_overlaps(sim, excluded, PRESS_DEPTH),
+                          reverse=True)
         if abs(q - target) > tol or pressing:
             q_dsl, t_dsl = q / unit, target / unit
             what = (f"stops at {q_dsl:.4g} short of the target {t_dsl:.4g}" if abs(q - target) > tol
                     else f"reaches {t_dsl:.4g} only by pushing into the rest")
             contacts = pressing or _contacts(sim, moving, 0.0)
-            against = f": {_contact_words(contacts, sim.scale, ctx)}" if contacts else " (no contact: the drive is too weak)"
-            return ctx.verdict(False, f"in MuJoCo joint {label!r} jams: driven from {pose_words(j, lo)} towards "
-                               f"{pose_words(j, hi)}, it {what}{against}.", measured=q_dsl, expected=expected,
-                               parts=parts + sorted({b for _, _, b in contacts}),
-                               hint="The moving part runs into the named part: check the hinge edge and axis sign "
-                                    "(a door hinges on its outer edge and swings away from the carcass), the "
-                                    "limit, or the clearance around it.")  # fmt: skip
-    return ctx.verdict(True, f"in MuJoCo joint {label!r} reaches all {samples} targets from {pose_words(j, lo)} "
-                       f"to {pose_words(j, hi)}.", measured=float(d.qpos[adr]) / unit, expected=expected, parts=parts)
+            if contacts:
+                return ctx.verdict(False, f"in MuJoCo joint {label!r} jams: driven from {pose_words(j, lo)} "
+                                   f"towards {pose_words(j, hi)}, it {what}: "
+                                   f"{_contact_words(contacts, sim.scale, ctx)}.", measured=q_dsl,
+                                   expected=expected, parts=parts + sorted({b for _, _, b in contacts}),
+                                   hint="The moving part runs into the named part: check the hinge edge and axis "
+                                        "sign (a door hinges on its outer edge and swings away from the carcass), "
+                                        "the limit, or the clearance around it.")  # fmt: skip
+            force = "N" if j.joint_type == "prismatic" else "N*m"
+            return ctx.verdict(False, f"in MuJoCo joint {label!r} is too weak for its load: the exported servo "
+                               f"(effort {urdf.effort:g} {force}), driven from {pose_words(j, lo)} towards "
+                               f"{pose_words(j, hi)}, {what} without touching anything.", measured=q_dsl,
+                               expected=expected, parts=parts,
+                               hint=f"Give the joint a larger effort= (now {urdf.effort:g} {force}; it must "
+                                    "beat gravity on what the joint carries), or lighten the moving part.")
+    return ctx.verdict(True, f"in MuJoCo, driven by the exported servo (effort {urdf.effort:g}), joint {label!r} "
+                       f"reaches all {samples} targets from {pose_words(j, lo)} to {pose_words(j, hi)}.",
+                       measured=float(d.qpos[adr]) / unit, expected=expected, parts=parts)
 
 
 def _urdf_joint(sim: _Sim, j) -> str:
@@ -294,15 +335,17 @@ def check_sim_contains(ctx: Context) -> Verdict:
         body.add_freejoint()
         body.add_geom(name="probe", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[radius * scale, 0, 0], density=1000)
 
-    sim = _build(posed, edit=add_probe)
+    sim = _build(scene, edit=add_probe)
     m, d = sim.model, sim.data
-    for jname, q in values.items():
+    for jname, q in scene.joint_values(values).items():
         j = scene.joint(jname)
+        if j.joint_type == "fixed":
+            continue
         unit = scale if j.joint_type == "prismatic" else 1.0
         jid = m.joint(_urdf_joint(sim, j)).id
         d.qpos[m.jnt_qposadr[jid]] = q * unit
         d.ctrl[m.actuator(m.joint(jid).name).id] = q * unit
-    # The posed scene already moved the parts; its joints' rest values are the posed ones.
+    _mujoco().mj_forward(m, d)
     probe = m.body("probe").id
     _step(sim, SETTLE)
     at = d.xpos[probe] / scale

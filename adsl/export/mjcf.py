@@ -8,12 +8,22 @@ The bundle written for ``robot.xml``::
 
 It is built from the same :func:`~adsl.export.urdf.build_model` as the URDF:
 the same bodies, joint frames, masses, inertias and collision geoms, so both
-files place every link alike at the same joint values. Joints get limits and
-a small armature; each moving joint's damping is critical for a position
-servo of natural frequency :data:`SERVO_HZ` on what it carries, and with
-``actuators=True`` that servo is written as a ``<position>`` actuator. The
-root body is fixed to the world (as MuJoCo does with a URDF) unless
-``free_base=True``. A keyframe ``initial`` holds the DSL's initial joint values.
+files place every link alike at the same joint values. Joints get limits,
+physical damping and dry friction (``frictionloss``), and with
+``actuators=True`` a position servo each (``kp``, ``kv``, ``forcerange`` from
+the joint's effort): see :mod:`adsl.export.dynamics`. ``actuators=False``
+writes passive joints. MuJoCo has no joint velocity limit; the joint's
+``velocity`` is kept in the URDF's ``<limit>`` only.
+
+Contacts are those of a hand-written MJCF: a ``<contact><exclude>`` per
+joint drops contacts between each body and its parent (a drawer slides on
+the carcass it hangs from; MuJoCo's own parent filter skips a root welded to
+the world), and every other pair collides. ``base`` chooses the root:
+``"fixed"`` to the world, ``"free"`` (a free joint, as for an object put on a
+table), or ``"auto"``: free when the asset stands on wheels (a continuous,
+horizontal joint whose link reaches the asset's lowest point), else fixed.
+Each collision geom carries its part's friction. A keyframe ``initial``
+holds the DSL's initial joint values.
 """
 
 from __future__ import annotations
@@ -25,17 +35,17 @@ import xml.etree.ElementTree as ET
 import numpy as np
 
 from adsl.errors import ExportError
-from adsl.export._frames import fmt, quaternion_xyzw
+from adsl.export._frames import apply, fmt, quaternion_xyzw
 from adsl.export._io import output_path, write_bundle
 from adsl.export.collision import Geom
+from adsl.export.dynamics import SERVO_HZ, joint_dynamics, zero_frames
 from adsl.export.mesh import material_name
 from adsl.export.urdf import UrdfModel, dominant_color, link_mesh_files, mesh_paths, model_for, sidecar_json
 from adsl.scene import DEFAULT_DENSITY
 
-__all__ = ["ARMATURE", "SERVO_HZ", "export_mjcf", "to_mjcf"]
+__all__ = ["BASES", "SERVO_HZ", "export_mjcf", "root_is_free", "to_mjcf"]
 
-SERVO_HZ = 2.0  # natural frequency of the default position servo
-ARMATURE = 0.01  # kg*m^2 (or kg) of reflected rotor inertia: keeps light links stable
+BASES = ("auto", "fixed", "free")
 TIMESTEP = 0.002
 DEFAULT_FRICTION = (1.0, 0.005, 0.0001)  # MuJoCo's own defaults: sliding, torsional, rolling
 _JOINT_TYPES = {"revolute": "hinge", "continuous": "hinge", "prismatic": "slide"}
@@ -43,52 +53,80 @@ _JOINT_TYPES = {"revolute": "hinge", "continuous": "hinge", "prismatic": "slide"
 
 def export_mjcf(
     obj, path, *, density: float = DEFAULT_DENSITY, units: str | None = None, collision: str = "auto",
-    actuators: bool = True, free_base: bool = False,
+    actuators: bool = True, base: str = "auto",
 ) -> str:
     """Write ``obj`` (Asset or Scene) as an MJCF bundle at ``path`` (``.xml``).
 
     ``density``, ``units`` and ``collision`` mean what they do for
     :func:`~adsl.export.urdf.export_urdf`. ``actuators`` adds a position
-    actuator per moving joint; ``free_base`` gives the root body a free
-    joint instead of fixing it to the world. Returns the MJCF path.
+    actuator per moving joint (``False``: passive joints); ``base`` is
+    ``"auto"``, ``"fixed"`` (root welded to the world) or ``"free"`` (a free
+    joint). Returns the MJCF path.
     """
     path = output_path(path, (".xml",), "export_mjcf")
+    _check_base(base, "export_mjcf")
     model = model_for(obj, "export_mjcf", density, units, True, collision)
     stem = os.path.splitext(os.path.basename(path))[0]
-    write_bundle(path, mjcf_files(model, stem, actuators=actuators, free_base=free_base))
+    write_bundle(path, mjcf_files(model, stem, actuators=actuators, base=base))
     return path
 
 
 def to_mjcf(
     obj, *, name: str = "robot", density: float = DEFAULT_DENSITY, units: str | None = None,
-    collision: str = "auto", actuators: bool = True, free_base: bool = False,
+    collision: str = "auto", actuators: bool = True, base: str = "auto",
 ) -> str:
     """The MJCF text :func:`export_mjcf` would write as ``<name>.xml`` (its mesh
     files resolve only once the bundle is written)."""
     if not isinstance(name, str) or not name.strip():
         raise ExportError(f"to_mjcf: name must be a non-empty file stem, got {name!r}")
+    _check_base(base, "to_mjcf")
     model = model_for(obj, "to_mjcf", density, units, True, collision)
-    return mjcf_xml(model, mesh_paths(model, name), actuators=actuators, free_base=free_base).decode("utf-8")
+    return mjcf_xml(model, mesh_paths(model, name), actuators=actuators, base=base).decode("utf-8")
 
 
-def mjcf_files(model: UrdfModel, stem: str, *, actuators: bool = True, free_base: bool = False,
-               servo_hz: float = SERVO_HZ) -> dict[str, bytes]:
+def _check_base(base, func: str) -> None:
+    if base not in BASES:
+        raise ExportError(f"{func}: base must be one of {', '.join(map(repr, BASES))}, got {base!r}")
+
+
+def mjcf_files(model: UrdfModel, stem: str, *, actuators: bool = True, base: str = "auto") -> dict[str, bytes]:
     """``{relative path: bytes}`` of the bundle; the MJCF last (it names the others)."""
     paths = mesh_paths(model, stem)
     files = link_mesh_files(model, paths)
     files[stem + ".joint_states.json"] = sidecar_json(model)
-    files[stem + ".xml"] = mjcf_xml(model, paths, actuators=actuators, free_base=free_base, servo_hz=servo_hz)
+    files[stem + ".xml"] = mjcf_xml(model, paths, actuators=actuators, base=base)
     return files
 
 
-def mjcf_xml(model: UrdfModel, paths, *, actuators: bool = True, free_base: bool = False,
-             servo_hz: float = SERVO_HZ) -> bytes:
+def root_is_free(model: UrdfModel, base: str = "auto") -> bool:
+    """Whether ``base`` gives the root body a free joint (see the module doc for ``"auto"``)."""
+    if base != "auto":
+        return base == "free"
+    frames = zero_frames(model)
+    lowest = {link.name: min((float((apply(frames[link.name], p.vertices))[:, 2].min()) for p in link.pieces),
+                             default=math.inf) for link in model.links}
+    floor = min(lowest.values())
+    below: dict[str, list[str]] = {}
+    for j in model.joints:
+        below.setdefault(j.parent, []).append(j.child)
+
+    def reach(name: str) -> float:
+        return min([lowest[name], *(reach(c) for c in below.get(name, []))])
+
+    for j in model.joints:
+        axis = frames[j.child][:3, :3] @ j.axis
+        if j.joint_type == "continuous" and abs(axis[2]) < 0.1 and reach(j.child) < floor + 1e-3:
+            return True
+    return False
+
+
+def mjcf_xml(model: UrdfModel, paths, *, actuators: bool = True, base: str = "auto") -> bytes:
     """The MJCF document for ``model``; ``paths`` is :func:`~adsl.export.urdf.mesh_paths`."""
+    free_base = root_is_free(model, base)
     root = ET.Element("mujoco", model=model.name)
     ET.SubElement(root, "compiler", angle="radian", autolimits="true", meshdir=".")
     ET.SubElement(root, "option", timestep=fmt(TIMESTEP), integrator="implicitfast")
     default = ET.SubElement(root, "default")
-    ET.SubElement(default, "joint", armature=fmt(ARMATURE))
     ET.SubElement(default, "geom", friction=fmt(*DEFAULT_FRICTION))
     visual_class = ET.SubElement(default, "default", {"class": "visual"})
     ET.SubElement(visual_class, "geom", contype="0", conaffinity="0", group="2", density="0")
@@ -111,29 +149,36 @@ def mjcf_xml(model: UrdfModel, paths, *, actuators: bool = True, free_base: bool
     for j in model.joints:
         children.setdefault(j.parent, []).append(j)
     links = {link.name: link for link in model.links}
-    servo = servo_gains(model, servo_hz)
-    base = model.links[0]
-    base_el = _body(world, base, np.eye(4), paths)
+    dynamics = joint_dynamics(model)
+    root_link = model.links[0]
+    base_el = _body(world, root_link, np.eye(4), paths)
     if free_base:
-        ET.SubElement(base_el, "freejoint", name=f"{base.name}_free")
+        ET.SubElement(base_el, "freejoint", name=f"{root_link.name}_free")
 
     def grow(parent_el, link_name: str) -> None:
         for j in children.get(link_name, []):
             el = _body(parent_el, links[j.child], j.origin, paths)
             if j.joint_type != "fixed":
+                dyn = dynamics[j.name]
                 attrs = {"name": j.name, "type": _JOINT_TYPES[j.joint_type], "axis": fmt(*j.axis),
-                         "damping": fmt(servo[j.name][1])}
+                         "damping": fmt(dyn.damping), "frictionloss": fmt(dyn.friction)}
                 if j.limit is not None:
                     attrs["range"] = fmt(*j.limit)
                 ET.SubElement(el, "joint", attrs)
             grow(el, j.child)
 
-    grow(base_el, base.name)
+    grow(base_el, root_link.name)
+    if model.joints:  # each body's contacts with its parent: the joint guides it there
+        contact = ET.SubElement(root, "contact")
+        for j in model.joints:
+            ET.SubElement(contact, "exclude", body1=j.parent, body2=j.child)
     moving = [j for j in model.joints if j.joint_type != "fixed"]
     if actuators and moving:
         act = ET.SubElement(root, "actuator")
         for j in moving:
-            attrs = {"name": j.name, "joint": j.name, "kp": fmt(servo[j.name][0])}
+            dyn = dynamics[j.name]
+            attrs = {"name": j.name, "joint": j.name, "kp": fmt(dyn.kp), "kv": fmt(dyn.kv),
+                     "forcerange": fmt(-j.effort, j.effort)}
             if j.limit is not None:
                 attrs["ctrlrange"] = fmt(*j.limit)
             ET.SubElement(act, "position", attrs)
@@ -177,54 +222,3 @@ def _geom_attrs(geom: Geom, mesh: str, name: str) -> dict[str, str]:
     if geom.kind == "cylinder":
         return {**attrs, "type": "cylinder", "size": fmt(geom.size[0], 0.5 * geom.size[1])}
     return {**attrs, "type": "sphere", "size": fmt(geom.size[0])}
-
-
-def servo_gains(model: UrdfModel, hz: float = SERVO_HZ) -> dict[str, tuple[float, float]]:
-    """Joint -> (kp, damping): a critically damped servo of ``hz`` on
-    the mass (prismatic) or inertia about the axis (revolute) the joint moves."""
-    frames = _zero_frames(model)
-    links = {link.name: link for link in model.links}
-    below: dict[str, list[str]] = {}
-    for j in model.joints:
-        below.setdefault(j.parent, []).append(j.child)
-
-    def subtree(name: str) -> list[str]:
-        return [name, *(n for child in below.get(name, []) for n in subtree(child))]
-
-    omega = 2 * math.pi * hz
-    gains = {}
-    for j in model.joints:
-        frame = frames[j.child]
-        axis = frame[:3, :3] @ j.axis
-        origin = frame[:3, 3]
-        carried = 0.0
-        for name in subtree(j.child):
-            link = links[name]
-            f = frames[name]
-            if j.joint_type == "prismatic":
-                carried += link.mass
-                continue
-            rot = f[:3, :3]
-            r = f[:3, :3] @ link.center + f[:3, 3] - origin
-            r_perp = r - np.dot(r, axis) * axis
-            carried += float(axis @ (rot @ link.inertia @ rot.T) @ axis) + link.mass * float(r_perp @ r_perp)
-        carried = max(carried, 1e-6) + ARMATURE
-        gains[j.name] = (carried * omega**2, 2 * carried * omega)
-    return gains
-
-
-def _zero_frames(model: UrdfModel) -> dict[str, np.ndarray]:
-    """Link -> 4x4 in the root frame at zero joint values."""
-    frames = {model.links[0].name: np.eye(4)}
-    pending = list(model.joints)
-    while pending:
-        rest = []
-        for j in pending:
-            if j.parent in frames:
-                frames[j.child] = frames[j.parent] @ j.origin
-            else:
-                rest.append(j)
-        if len(rest) == len(pending):
-            break
-        pending = rest
-    return frames

@@ -25,7 +25,11 @@ inertia tensor about it, in the link frame. A part weighs its own density
 density that interpenetrate are weighed as their union.
 Everything is written in metres; ``units`` names the scene's unit.
 
-Friction from the parts' materials goes into PyBullet's ``<contact>`` extension.
+Friction from the parts' materials goes into PyBullet's ``<contact>`` extension
+(one value per link: the format's limit; the MJCF has one per geom). Each
+moving joint's ``<dynamics>`` holds its damping and dry friction
+(:mod:`adsl.export.dynamics`). Whether the root link is fixed to the world is
+the loader's choice in URDF (PyBullet's ``useFixedBase``).
 Collision geometry follows ``collision`` (:mod:`adsl.export.collision`):
 ``"auto"`` writes exact boxes, cylinders and spheres where the parts are
 such, and convex pieces elsewhere; the sidecar JSON counts them.
@@ -150,6 +154,8 @@ class UrdfJoint:
     effort: float
     velocity: float
     initial: float
+    damping: float | None = None  # the DSL's, SI; None: adsl.export.dynamics's default
+    friction: float | None = None
 
 
 @dataclass
@@ -271,6 +277,8 @@ def build_model(
                 effort=_rate(j.effort, DEFAULT_EFFORT, "effort", j.name),
                 velocity=_rate(j.velocity, DEFAULT_VELOCITY, "velocity", j.name),
                 initial=initial,
+                damping=_rate(j.damping, None, "damping", j.name),
+                friction=_rate(j.friction, None, "friction", j.name),
             )
         )
     return UrdfModel(
@@ -302,7 +310,7 @@ def _parent_joints(scene: Scene) -> dict:
     return joint_of
 
 
-def _rate(value, default: float, name: str, joint: str) -> float:
+def _rate(value, default: float | None, name: str, joint: str) -> float | None:
     if value is None:
         return default
     value = float(value)
@@ -431,6 +439,9 @@ def sidecar_json(model: UrdfModel) -> bytes:
 
 def urdf_xml(model: UrdfModel, mesh_files: dict[str, tuple[str, list[str | None]]]) -> bytes:
     """The URDF document for ``model``; ``mesh_files`` is :func:`mesh_paths`."""
+    from adsl.export.dynamics import joint_dynamics
+
+    dynamics = joint_dynamics(model)
     robot = ET.Element("robot", name=model.name)
     for link in model.links:
         el = ET.SubElement(robot, "link", name=link.name)
@@ -469,6 +480,7 @@ def urdf_xml(model: UrdfModel, mesh_files: dict[str, tuple[str, list[str | None]
         if j.limit is not None:
             limit = {"lower": fmt(j.limit[0]), "upper": fmt(j.limit[1]), **limit}
         ET.SubElement(el, "limit", **limit)
+        ET.SubElement(el, "dynamics", damping=fmt(dynamics[j.name].damping), friction=fmt(dynamics[j.name].friction))
     ET.indent(robot)
     return b'<?xml version="1.0"?>\n' + ET.tostring(robot, encoding="utf-8") + b"\n"
 
