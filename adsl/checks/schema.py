@@ -356,7 +356,8 @@ class Attached(_Base):
 
 
 class SimStands(_Base):
-    """Physics (MuJoCo): dropped 1 cm onto a floor, joints locked at rest, the asset settles upright in place."""
+    """Physics (MuJoCo, the exported MJCF with a free base): dropped 1 cm onto a floor, its servos holding the
+    initial pose, the asset settles upright in place."""
 
     kind: Literal["sim_stands"]
     max_tilt_deg: float = Field(3.0, gt=0, le=90, description="allowed tilt after settling")
@@ -365,8 +366,9 @@ class SimStands(_Base):
 
 
 class SimJoint(_Base):
-    """Physics (MuJoCo): a position servo drives each matched joint through its range; it reaches every
-    target without pressing into other parts (a jam names the parts in contact)."""
+    """Physics (MuJoCo, the exported MJCF): its position servo (force capped at the joint's effort) drives each
+    matched joint through its range; it reaches every target without pressing into other parts (a jam names
+    the parts in contact; a servo too weak for the load says so)."""
 
     kind: Literal["sim_joint"]
     name: str = Field("*", min_length=1, description="joint name or glob; '*' is every joint")
