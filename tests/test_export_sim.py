@@ -251,4 +251,21 @@ def test_a_slow_decomposition_falls_back_to_the_hull(monkeypatch):
     monkeypatch.setenv("ADSL_CACHE_DIR", "off")
     ring = boolean_difference(Cylinder(0.1, height=0.05), Cylinder(0.07, height=0.2))
     _, pieces = _single(ring)
-    assert len(pieces) == 1 and pieces[0].kind == "convex"
+    assert len(pieces) == 1 and pieces[0].kind == "convex" and not pieces[0].complete
+
+
+def test_a_timed_out_decomposition_is_reported_in_the_export_and_the_reply(tmp_path, monkeypatch):
+    from adsl.export import collision
+    from adsl_mcp.tools.exports import sim_summary
+
+    monkeypatch.setattr(collision, "DECOMPOSE_SECONDS", 0.0)
+    monkeypatch.setattr(collision, "_CACHE", collision.OrderedDict())
+    monkeypatch.setenv("ADSL_CACHE_DIR", "off")
+    asset = Asset("Ring")
+    asset.attach_part("ring", boolean_difference(Cylinder(0.1, height=0.05), Cylinder(0.07, height=0.2)))
+    asset.attach_part("foot", Cube(0.05, center=(0, 0, -0.05)))
+    export_urdf(asset, tmp_path / "robot.urdf")
+    side = json.load(open(tmp_path / "robot.joint_states.json"))
+    assert side["collision_incomplete"] == ["ring"]
+    text = sim_summary(side)
+    assert "ring" in text and "timed out" in text and "one convex hull" in text

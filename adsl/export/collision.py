@@ -13,7 +13,9 @@ collides with exactly:
 * anything else is split into convex pieces by CoACD (V-HACD when CoACD is
   missing), bounded to :data:`MAX_HULLS` hulls of :data:`MAX_HULL_VERTICES`
   vertices and :data:`DECOMPOSE_SECONDS` (it runs in a child process that is
-  killed then; the part falls back to its convex hull), and cached per part geometry.
+  killed then; the part falls back to its convex hull, and its geoms say so:
+  ``complete=False``, which the export's sidecar and reply report), and cached
+  per part geometry.
 
 Modes: ``"auto"`` (the above), ``"convex"`` (the same pieces, all written as
 convex meshes) and ``"mesh"`` (one mesh per link, the old behaviour).
@@ -31,7 +33,7 @@ import numpy as np
 from adsl.errors import ExportError
 from adsl.export import hull_store
 
-__all__ = ["COLLISION_MODES", "GEOM_KINDS", "Geom", "check_mode", "geom_counts", "part_geoms"]
+__all__ = ["COLLISION_MODES", "GEOM_KINDS", "Geom", "check_mode", "geom_counts", "incomplete_parts", "part_geoms"]
 
 COLLISION_MODES = ("auto", "convex", "mesh")
 GEOM_KINDS = ("box", "cylinder", "sphere", "convex", "mesh")
@@ -42,7 +44,7 @@ MAX_GRID = 40  # distinct plane positions per axis for the box split
 COACD_THRESHOLD = 0.08  # concavity per hull, relative to the part's size
 DECOMPOSE_SECONDS = 30.0  # a decomposition still running then is abandoned for the part's single hull
 _ORTHO_TOL = 1e-9
-_CACHE: OrderedDict[str, list[tuple[np.ndarray, np.ndarray]]] = OrderedDict()
+_CACHE: OrderedDict[str, tuple[list[tuple[np.ndarray, np.ndarray]], bool]] = OrderedDict()
 _CACHE_SIZE = 512
 
 
@@ -63,6 +65,7 @@ class Geom:
     vertices: np.ndarray | None = None
     faces: np.ndarray | None = None
     friction: float | None = None  # sliding coefficient from the part's material; None: the engine's default
+    complete: bool = True  # False: the decomposition ran out of time and this is the part's whole hull
 
 
 def check_mode(mode, what: str) -> str:
@@ -100,7 +103,13 @@ def part_geoms(path: str, kind: str, unit_frame: np.ndarray | None, vertices: np
         if mode == "auto":
             return [Geom("box", path, pose, size) for pose, size in boxes]
         return [_box_mesh(path, pose, size) for pose, size in boxes]
-    return [Geom("convex", path, np.eye(4), (), v, f) for v, f in convex_pieces(vertices, faces)]
+    pieces, complete = decomposed(vertices, faces)
+    return [Geom("convex", path, np.eye(4), (), v, f, complete=complete) for v, f in pieces]
+
+
+def incomplete_parts(geoms) -> list[str]:
+    """Parts whose decomposition timed out (each collides as its single convex hull), in order."""
+    return list(dict.fromkeys(g.part for g in geoms if not g.complete))
 
 
 # -- exact primitives ------------------------------------------------------
@@ -246,23 +255,31 @@ def _hull_geom(path: str, vertices: np.ndarray, faces) -> Geom:
 def convex_pieces(vertices: np.ndarray, faces: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
     """Convex hulls covering the solid: itself when convex, else a bounded
     decomposition (cached by geometry, translation-invariant)."""
+    return decomposed(vertices, faces)[0]
+
+
+def decomposed(vertices: np.ndarray, faces: np.ndarray) -> tuple[list[tuple[np.ndarray, np.ndarray]], bool]:
+    """(:func:`convex_pieces`, complete): ``complete`` is False when the
+    decomposition timed out or failed and the pieces are the one hull."""
     origin = vertices.min(axis=0)
     local = np.ascontiguousarray(vertices - origin)
     key = hashlib.sha256(local.round(12).tobytes() + np.ascontiguousarray(faces).tobytes()).hexdigest()
-    hulls = _CACHE.get(key)
-    if hulls is None:
+    entry = _CACHE.get(key)
+    if entry is None:
         stored = _stored_key(key)
         hulls = hull_store.load(stored)
+        complete = True
         if hulls is None:
             hulls, complete = _decompose(local, faces)
             if complete:  # a timed-out fallback is not kept: another run may have the time
                 hull_store.store(stored, hulls)
-        _CACHE[key] = hulls
+        entry = _CACHE[key] = (hulls, complete)
         while len(_CACHE) > _CACHE_SIZE:
             _CACHE.popitem(last=False)
     else:
         _CACHE.move_to_end(key)
-    return [(v + origin, f) for v, f in hulls]
+    hulls, complete = entry
+    return [(v + origin, f) for v, f in hulls], complete
 
 
 def _stored_key(key: str) -> str:

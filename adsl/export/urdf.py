@@ -51,7 +51,7 @@ from adsl.errors import ExportError
 from adsl.export._frames import apply, fmt, rpy
 from adsl.export._io import output_path, write_bundle
 from adsl.export._prepare import scene_for_export, unit_scale
-from adsl.export.collision import Geom, check_mode, geom_counts, part_geoms
+from adsl.export.collision import Geom, check_mode, geom_counts, incomplete_parts, part_geoms
 from adsl.export.lint import lint_urdf
 from adsl.export.mesh import Piece, concatenate_pieces, material_name, obj_and_mtl, stl_bytes
 from adsl.mass import mass_properties
@@ -170,6 +170,11 @@ class UrdfModel:
     @property
     def collision_counts(self) -> dict[str, int]:
         return geom_counts(g for link in self.links for g in link.geoms)
+
+    @property
+    def collision_incomplete(self) -> list[str]:
+        """Parts whose convex decomposition timed out: each collides as its one hull."""
+        return incomplete_parts(g for link in self.links for g in link.geoms)
 
     @property
     def mass(self) -> float:
@@ -430,6 +435,7 @@ def sidecar_json(model: UrdfModel) -> bytes:
             "links": model.link_names,
             "link_frames": model.link_frames,
             "collision": model.collision_counts,
+            "collision_incomplete": model.collision_incomplete,
             "mass_kg": round(model.mass, 6),
             "default_density_parts": model.default_density_parts,
         },

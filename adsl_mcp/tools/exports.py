@@ -86,6 +86,11 @@ def sim_summary(side: dict) -> str:
     """Collision geoms by kind, the total mass and (once) the parts weighed at the default density."""
     counts = ", ".join(f"{n} {kind}" for kind, n in side.get("collision", {}).items()) or "unknown"
     text = f"collision geoms: {counts}; total mass {side.get('mass_kg', 0):.3g} kg"
+    late = side.get("collision_incomplete", [])
+    if late:
+        names = ", ".join(late[:3]) + (f" and {len(late) - 3} more" if len(late) > 3 else "")
+        text += (f"; WARNING: the convex decomposition of {len(late)} part(s) timed out, so each collides as "
+                 f"one convex hull (its openings closed): {names}; export again (finished pieces are cached)")
     unset = side.get("default_density_parts", [])
     if unset:
         names = ", ".join(unset[:3]) + (f" and {len(unset) - 3} more" if len(unset) > 3 else "")
