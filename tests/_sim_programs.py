@@ -37,3 +37,14 @@ def cart() -> Asset:
         cart.attach_part(name, Cylinder(r, height=width, center=(x, y, r), axis="x", material="rubber"))
         cart.revolute(name, axis="+x", origin=(x, y, r), limit=None)
     return cart
+
+
+def salad_bowl() -> Asset:
+    """A wide ceramic salad bowl: a spline outline hollowed by wall=, on a foot ring."""
+    from adsl import Tube, revolve, spline_points
+
+    bowl = Asset(label="SaladBowl")
+    bowl.attach_part("foot", Tube(0.06, 0.05, height=0.01, center=(0, 0, 0.005), material="ceramic"))
+    outline = spline_points([(0, 0.01), (0.07, 0.012), (0.13, 0.04), (0.15, 0.09)], 24)
+    bowl.attach_part("bowl", revolve(outline, wall=0.005, material="ceramic"))
+    return bowl

@@ -367,6 +367,7 @@ def check_sim_contains(ctx: Context) -> Verdict:
     return ctx.verdict(False, f"in MuJoCo the ball dropped into {c.part} ends at {where}, {ctx.f(drift)} from "
                        f"where it fell, resting on {on}.", measured=at.tolist(), expected=expected,
                        parts=sorted(container),
-                       hint="The container's collision shape is closed over its opening (export with "
-                            "collision='auto'), the opening is covered at this pose (pass at= to open it), or "
-                            "the drop point misses it (pass drop=).")  # fmt: skip
+                       hint="Either the container's collision pieces bridge its opening (a free-form part gets "
+                            "at most 16 convex pieces; a vessel built with revolve(..., wall=) or Tube gets ring "
+                            "pieces that follow its wall), the opening is covered at this pose (pass at= to open "
+                            "it), or the drop point misses it (pass drop=).")  # fmt: skip
