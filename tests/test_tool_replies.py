@@ -248,3 +248,30 @@ async def test_every_exported_file_is_served_as_its_link_says(server, lamp, fmt,
                 assert contents.text and len(contents.text.encode()) == link.size, link.uri
             else:
                 assert len(base64.b64decode(contents.blob)) == link.size, link.uri
+
+
+MUG = """from adsl import *
+mug = Asset("Mug")
+mug.attach_part("body", revolve([(0, 0), (0.04, 0), (0.04, 0.1)], wall=0.004, material="ceramic"))
+scene = mug
+"""
+
+
+@pytest.mark.parametrize("collision", ["auto", "mesh"])
+async def test_export_counts_collision_files_instead_of_listing_them(server, app, collision):
+    mug = stored(app, MUG)
+    async with Client(server) as c:
+        r = await c.call_tool("export_asset", {"asset_id": mug, "format": "urdf", "collision": collision})
+        assert not r.is_error, text_of(r)
+        names = [f["name"] for f in r.structured_content["files"]]
+        assert not [n for n in names if n.endswith(".stl")], names
+        counts = r.structured_content["collision_files"]
+        assert counts == ({"convex": r.structured_content["collision"]["convex"]} if collision == "auto"
+                          else {"mesh": 1})
+        assert r.structured_content["collision_bytes"] > 0
+        assert "are not listed: the main file names each" in text_of(r)
+        assert len(text_of(r)) + len(json.dumps(r.structured_content)) < 3000
+        urdf = (await c.read_resource(r.structured_content["files"][0]["uri"])).contents[0].text
+        hull = urdf.split('filename="')[-1].split('"')[0]  # the last collision mesh the URDF names
+        base = r.structured_content["files"][0]["uri"].rsplit("/", 1)[0]
+        assert (await c.read_resource(f"{base}/{hull}")).contents[0].blob  # resolved against robot.urdf's URI

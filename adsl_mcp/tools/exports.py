@@ -57,8 +57,15 @@ def register(mcp: MCPServer, app: App) -> None:
             rec = await in_thread(app.ok_version, asset_id, version)
             out = await in_thread(app.export, asset_id, format, rec.version, collision)
             files = []
+            hulls: dict[str, int] = {}
+            hull_bytes = 0
             for path in out.files:
                 rel = path.relative_to(out.root).as_posix()
+                kind = collision_file_kind(rel) if format in ("urdf", "mjcf") else None
+                if kind is not None:  # counted, not listed: a bookshelf has hundreds; the main file names them
+                    hulls[kind] = hulls.get(kind, 0) + 1
+                    hull_bytes += path.stat().st_size
+                    continue
                 files.append(ExportFile(name=rel, uri=export_uri(asset_id, rec.version, format, rel, collision),
                                         mime_type=MIME.get(path.suffix.lower(), "application/octet-stream"),
                                         bytes=path.stat().st_size))
@@ -66,6 +73,7 @@ def register(mcp: MCPServer, app: App) -> None:
             if format in ("urdf", "mjcf"):
                 side = _sidecar(out.files)
                 model.collision, model.mass_kg = side.get("collision"), side.get("mass_kg")
+                model.collision_files, model.collision_bytes = hulls, hull_bytes
             links = [ResourceLink(type="resource_link", name=f.name, uri=f.uri, mime_type=f.mime_type, size=f.bytes)
                      for f in files]
             text = f"{asset_id} v{rec.version} exported as {format}: " + ", ".join(
@@ -73,8 +81,19 @@ def register(mcp: MCPServer, app: App) -> None:
             if len(files) > 12:
                 text += f", ... {len(files) - 12} more"
             if format in ("urdf", "mjcf"):
+                if hulls:
+                    counts = ", ".join(f"{n} {k}" for k, n in hulls.items())
+                    text += (f"\ncollision files ({counts}; {hull_bytes} bytes) are not listed: the main file "
+                             "names each, relative to its URI")
                 text += "\n" + sim_summary(side) + "\n" + urdf_names(out.files)
             return respond(model, text, links)
+
+
+def collision_file_kind(rel: str) -> str | None:
+    """``"convex"`` for a collision hull STL, ``"mesh"`` for a whole-link collision STL, else None."""
+    if not rel.endswith(".stl"):
+        return None
+    return "convex" if "_hull_" in rel.rsplit("/", 1)[-1] else "mesh"
 
 
 def _sidecar(files: list[Path]) -> dict:
