@@ -2,6 +2,10 @@
 
 Run from the repo root: ``nice python bench/bench_sim.py [--repeat 3]``.
 
+* cold export: each example's first ``export_urdf`` + ``export_mjcf`` in a
+  fresh process (hull store off, so every decomposition runs), after the
+  program is evaluated and the exporters imported: what ``adsl run ...
+  --export urdf,mjcf`` pays on a new machine (target: <= 3 s per example);
 * collision: the ``collision="auto"`` geoms of every example's parts, cold
   (decomposition cache emptied) and warm (cached), with the geoms by kind
   (target: cabinet cold < 2 s);
@@ -55,11 +59,42 @@ def _timed(fn):
     return time.perf_counter() - t0, out
 
 
+_COLD = """
+import os, runpy, sys, tempfile, time
+sys.path.insert(0, {root!r})
+from adsl.evaluate import evaluate
+from adsl.export import export_mjcf, export_urdf
+scene = evaluate(runpy.run_path({path!r})["scene"])
+with tempfile.TemporaryDirectory() as tmp:
+    t0 = time.perf_counter()
+    export_urdf(scene, os.path.join(tmp, "urdf", "robot.urdf"))
+    export_mjcf(scene, os.path.join(tmp, "mjcf", "robot.xml"))
+    print(time.perf_counter() - t0)
+"""
+
+
+def cold_exports(examples: list[str]) -> None:
+    import subprocess
+
+    print(f"{'example':<16} {'cold urdf+mjcf s':>17}")
+    env = {**os.environ, "ADSL_CACHE_DIR": "off", "PYTHONPATH": str(ROOT)}
+    for path in examples:
+        out = subprocess.run([sys.executable, "-c", _COLD.format(root=str(ROOT), path=path)], env=env,
+                             capture_output=True, text=True, timeout=600)
+        took = out.stdout.strip().splitlines()[-1] if out.returncode == 0 else "error: " + out.stderr[-200:]
+        print(f"{os.path.basename(path)[:-3]:<16} {float(took) if took[0].isdigit() else took:>17}")
+    print()
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--cold-only", action="store_true", help="only the cold export table")
     args = parser.parse_args()
     examples = sorted(glob.glob(str(ROOT / "examples" / "*.py")))
+    cold_exports(examples)
+    if args.cold_only:
+        return
     scenes = {os.path.basename(p)[:-3]: evaluate(runpy.run_path(p)["scene"]) for p in examples}
     _collision(scenes["chair"])  # imports (manifold3d, numpy paths) out of the first row
     print(f"{'example':<16} {'parts':>5} {'cold s':>7} {'warm ms':>8} {'mjcf ms':>8}  geoms")
