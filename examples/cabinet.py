@@ -8,7 +8,7 @@ GAP = 0.003                          # clearance around fronts
 WOOD, FRONT, METAL = (0.82, 0.74, 0.6), (0.93, 0.93, 0.9), (0.55, 0.55, 0.58)
 FRONT_Y = -D / 2                     # the carcass's front plane
 
-cabinet = Asset("cabinet")
+cabinet = Asset("cabinet", material="wood")  # every board; the handles are steel
 
 # Carcass: sides on the floor, horizontal boards between them, a back board behind.
 inner_w = W - 2 * T
@@ -29,7 +29,7 @@ def with_handle(panel, size, where, inset=0.04):
     part = Asset("front")
     part.attach_part("panel", panel)
     offset = {"left": (inset, 0, 0), "right": (-inset, 0, 0), "top": (0, 0, -inset)}[where]
-    handle = align_anchors(Cube(size, color=METAL), panel, anchor=f"back_{where}", target_anchor=f"front_{where}",
+    handle = align_anchors(Cube(size, color=METAL, material="steel"), panel, anchor=f"back_{where}", target_anchor=f"front_{where}",
                            offset=offset)
     part.attach_part("handle", handle)
     return part

@@ -1,4 +1,7 @@
-"""Office desk: panel legs, a modesty panel and a drawer pedestal (align_anchors, stack_shapes)."""
+"""Office desk: panel legs, a modesty panel and a drawer pedestal (align_anchors, stack_shapes).
+
+The pedestal is a solid block with fixed drawer fronts: nothing here moves (cabinet.py has prismatic drawers).
+"""
 
 from adsl import *
 
@@ -30,7 +33,7 @@ pedestal = align_anchors(pedestal, right, anchor="right", target_anchor="left",
 pedestal = offset_from(pedestal, None, (None, None, shape_min(top)[2] - pedestal_size[2] / 2))
 desk.attach_part("pedestal", pedestal)
 
-# Three drawer fronts stacked downwards on the pedestal's face, each with a bar handle.
+# Three fixed drawer fronts (no joints) stacked downwards on the pedestal's face, each with a bar handle.
 drawers = Asset("drawers")
 fronts = stack_shapes([Cube((0.4, 0.018, 0.14), color=WOOD) for _ in range(3)], axis="-z", gap=0.006)
 fronts = align_anchors(fronts, pedestal, anchor="back_top", target_anchor="front_top", offset=(0, 0, -0.006))

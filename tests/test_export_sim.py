@@ -90,8 +90,11 @@ def test_sidecar_counts_collision_geoms_and_mass(cabinet):
     assert side["collision"] == {"box": 7 + 4 + 2 * 7}
     mesh = json.load(open(cabinet["urdf_mesh"][: -len(".urdf")] + ".joint_states.json"))
     assert mesh["collision"] == {"mesh": 5}
-    volume = sum(p.volume() for p in _example("cabinet").parts)
-    assert side["mass_kg"] == pytest.approx(1000 * volume, rel=1e-6)
+    from adsl.materials import MATERIALS
+
+    parts = _example("cabinet").parts
+    assert all(p.material for p in parts)  # wood boards, steel handles
+    assert side["mass_kg"] == pytest.approx(sum(p.volume() * MATERIALS[p.material].density for p in parts), rel=1e-6)
 
 
 def _single(shape):
@@ -120,7 +123,8 @@ def test_convex_and_concave_parts():
     assert [g.kind for g in egg] == ["convex"]  # squashed: no longer a sphere
     ring = boolean_difference(Cylinder(0.1, height=0.05), Cylinder(0.06, height=0.2))
     _, pieces = _single(ring)
-    assert 3 <= len(pieces) <= 16 and {g.kind for g in pieces} == {"convex"}
+    assert 3 <= len(pieces) <= 400 and {g.kind for g in pieces} == {"convex"}  # ring segments (a lathe)
+    assert min(np.linalg.norm(g.vertices[:, :2], axis=1).min() for g in pieces) > 0.06 - 1e-3  # wall not thickened
     hole = np.array([[0.0, 0.0, 0.0]])  # the ring's hole stays open
     for g in pieces:
         tri = g.vertices[g.faces]
@@ -249,8 +253,8 @@ def test_a_slow_decomposition_falls_back_to_the_hull(monkeypatch):
     monkeypatch.setattr(collision, "DECOMPOSE_SECONDS", 0.0)
     monkeypatch.setattr(collision, "_CACHE", collision.OrderedDict())
     monkeypatch.setenv("ADSL_CACHE_DIR", "off")
-    ring = boolean_difference(Cylinder(0.1, height=0.05), Cylinder(0.07, height=0.2))
-    _, pieces = _single(ring)
+    plate = boolean_difference(Cube((0.2, 0.2, 0.05)), Cylinder(0.07, height=0.2))  # for CoACD: no lathe, no boxes
+    _, pieces = _single(plate)
     assert len(pieces) == 1 and pieces[0].kind == "convex" and not pieces[0].complete
 
 
@@ -262,7 +266,7 @@ def test_a_timed_out_decomposition_is_reported_in_the_export_and_the_reply(tmp_p
     monkeypatch.setattr(collision, "_CACHE", collision.OrderedDict())
     monkeypatch.setenv("ADSL_CACHE_DIR", "off")
     asset = Asset("Ring")
-    asset.attach_part("ring", boolean_difference(Cylinder(0.1, height=0.05), Cylinder(0.07, height=0.2)))
+    asset.attach_part("ring", boolean_difference(Cube((0.2, 0.2, 0.05)), Cylinder(0.07, height=0.2)))
     asset.attach_part("foot", Cube(0.05, center=(0, 0, -0.05)))
     export_urdf(asset, tmp_path / "robot.urdf")
     side = json.load(open(tmp_path / "robot.joint_states.json"))

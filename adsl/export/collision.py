@@ -10,8 +10,9 @@ collides with exactly:
 * a solid whose faces all lie on three perpendicular plane families (an open
   drawer, a notched board) is cut into exact boxes along those planes;
 * a convex solid (a cone, a rounded cube, a squashed sphere) is its own hull;
-* a solid of revolution (a lathe, a ``wall=`` shell, a tube, a torus) is cut
-  into convex ring segments of its own profile (:mod:`adsl.export.lathe`),
+* a solid of revolution (a lathe, a ``wall=`` shell, a tube, a torus, a
+  boolean of them such as a wheel rim) is cut into convex ring segments of its
+  own profile (:mod:`adsl.export.lathe`, which recognises one from its mesh),
   within a millimetre of its surface;
 * anything else is split into convex pieces by CoACD (V-HACD when CoACD is
   missing), bounded to :data:`MAX_HULLS` hulls of :data:`MAX_HULL_VERTICES`
@@ -46,7 +47,6 @@ MAX_BOXES = 64  # exact boxes per rectilinear part before falling back to hulls
 MAX_GRID = 40  # distinct plane positions per axis for the box split
 COACD_THRESHOLD = 0.08  # concavity per hull, relative to the part's size
 DECOMPOSE_SECONDS = 30.0  # a decomposition still running then is abandoned for the part's single hull
-LATHE_KINDS = ("revolve", "tube", "torus")  # solids of revolution: pieces from the profile (adsl.export.lathe)
 _ORTHO_TOL = 1e-9
 _CACHE: OrderedDict[str, tuple[list[tuple[np.ndarray, np.ndarray]], bool]] = OrderedDict()
 _CACHE_SIZE = 512
@@ -107,7 +107,7 @@ def part_geoms(path: str, kind: str, unit_frame: np.ndarray | None, vertices: np
         if mode == "auto":
             return [Geom("box", path, pose, size) for pose, size in boxes]
         return [_box_mesh(path, pose, size) for pose, size in boxes]
-    if kind in LATHE_KINDS and not _is_convex(vertices, faces):
+    if not _is_convex(vertices, faces):  # a lathe, or a boolean of lathes (a rim, a hub): ring pieces
         from adsl.export.lathe import lathe_pieces
 
         lathe = lathe_pieces(vertices, faces)
