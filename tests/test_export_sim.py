@@ -248,10 +248,11 @@ def test_convex_mode_writes_only_convex_meshes(tmp_path):
 
 
 def test_a_slow_decomposition_falls_back_to_the_hull(monkeypatch):
-    from adsl.export import collision
+    from adsl.export import collision, slabs
 
     monkeypatch.setattr(collision, "DECOMPOSE_SECONDS", 0.0)
     monkeypatch.setattr(collision, "_CACHE", collision.OrderedDict())
+    monkeypatch.setattr(slabs, "MAX_PIECES", 0)  # leave the plate to CoACD
     monkeypatch.setenv("ADSL_CACHE_DIR", "off")
     plate = boolean_difference(Cube((0.2, 0.2, 0.05)), Cylinder(0.07, height=0.2))  # for CoACD: no lathe, no boxes
     _, pieces = _single(plate)
@@ -259,11 +260,12 @@ def test_a_slow_decomposition_falls_back_to_the_hull(monkeypatch):
 
 
 def test_a_timed_out_decomposition_is_reported_in_the_export_and_the_reply(tmp_path, monkeypatch):
-    from adsl.export import collision
+    from adsl.export import collision, slabs
     from adsl_mcp.tools.exports import sim_summary
 
     monkeypatch.setattr(collision, "DECOMPOSE_SECONDS", 0.0)
     monkeypatch.setattr(collision, "_CACHE", collision.OrderedDict())
+    monkeypatch.setattr(slabs, "MAX_PIECES", 0)
     monkeypatch.setenv("ADSL_CACHE_DIR", "off")
     asset = Asset("Ring")
     asset.attach_part("ring", boolean_difference(Cube((0.2, 0.2, 0.05)), Cylinder(0.07, height=0.2)))
@@ -273,3 +275,18 @@ def test_a_timed_out_decomposition_is_reported_in_the_export_and_the_reply(tmp_p
     assert side["collision_incomplete"] == ["ring"]
     text = sim_summary(side)
     assert "ring" in text and "timed out" in text and "one convex hull" in text
+
+
+def test_a_swept_handle_is_halved_into_pieces_that_keep_its_opening():
+    from adsl.export.collision import _volume
+
+    handle = next(p for p in _example("mug").parts if p.path == "handle")
+    geoms = part_geoms(handle.path, handle.kind, None, handle.vertices, handle.faces, "auto")
+    assert 2 <= len(geoms) <= 48 and all(g.kind == "convex" and g.complete for g in geoms)
+    tri = handle.vertices[handle.faces]
+    area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1).sum()
+    added = sum(_volume(g.vertices, g.faces) for g in geoms) - _volume(handle.vertices, handle.faces)
+    assert added / (area / 2) < 1e-3  # mean thickness added to its surface
+    opening = (handle.bounds[0] + handle.bounds[1]) / 2  # inside the handle's loop, outside its bar
+    assert winding_numbers(opening[None], tri)[0] < 0.5
+    assert all(winding_numbers(opening[None], g.vertices[g.faces])[0] < 0.5 for g in geoms)

@@ -14,7 +14,9 @@ collides with exactly:
   boolean of them such as a wheel rim) is cut into convex ring segments of its
   own profile (:mod:`adsl.export.lathe`, which recognises one from its mesh),
   within a millimetre of its surface;
-* anything else is split into convex pieces by CoACD (V-HACD when CoACD is
+* a tube, handle or bent bar (a sweep) is halved across its long axis until
+  each piece is nearly convex (:mod:`adsl.export.slabs`, at most 48 pieces);
+* anything else (a plate with holes) is split into convex pieces by CoACD (V-HACD when CoACD is
   missing), bounded to :data:`MAX_HULLS` hulls of :data:`MAX_HULL_VERTICES`
   vertices and :data:`DECOMPOSE_SECONDS` (it runs in a child process that is
   killed then; the part falls back to its convex hull, and its geoms say so:
@@ -113,6 +115,11 @@ def part_geoms(path: str, kind: str, unit_frame: np.ndarray | None, vertices: np
         lathe = lathe_pieces(vertices, faces)
         if lathe is not None:
             return [_hull_geom(path, points, None) for points in lathe]
+        from adsl.export.slabs import slab_pieces
+
+        slabs = slab_pieces(vertices, faces)
+        if slabs is not None:
+            return [Geom("convex", path, np.eye(4), (), *_capped(*_hull(points))) for points in slabs]
     pieces, complete = decomposed(vertices, faces)
     return [Geom("convex", path, np.eye(4), (), v, f, complete=complete) for v, f in pieces]
 

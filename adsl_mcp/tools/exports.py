@@ -76,8 +76,12 @@ def register(mcp: MCPServer, app: App) -> None:
                 model.collision_files, model.collision_bytes = hulls, hull_bytes
             links = [ResourceLink(type="resource_link", name=f.name, uri=f.uri, mime_type=f.mime_type, size=f.bytes)
                      for f in files]
-            text = f"{asset_id} v{rec.version} exported as {format}: " + ", ".join(
-                f"{f.name} ({f.bytes} bytes) -> {f.uri}" for f in files[:12])
+            # One base URI instead of a URI per file: each file's URI is the base plus its name.
+            base = files[0].uri[: -len(files[0].name)] if files and files[0].uri.endswith(files[0].name) else None
+            shown = (f"{f.name} ({f.bytes} bytes)" if base and f.uri == base + f.name else
+                     f"{f.name} ({f.bytes} bytes) -> {f.uri}" for f in files[:12])
+            where = f" under {base}" if base else ""
+            text = f"{asset_id} v{rec.version} exported as {format}{where}: " + ", ".join(shown)
             if len(files) > 12:
                 text += f", ... {len(files) - 12} more"
             if format in ("urdf", "mjcf"):
