@@ -290,3 +290,18 @@ def test_a_swept_handle_is_halved_into_pieces_that_keep_its_opening():
     opening = (handle.bounds[0] + handle.bounds[1]) / 2  # inside the handle's loop, outside its bar
     assert winding_numbers(opening[None], tri)[0] < 0.5
     assert all(winding_numbers(opening[None], g.vertices[g.faces])[0] < 0.5 for g in geoms)
+
+
+def test_mjcf_gives_each_colour_of_a_link_its_own_visual_geom(tmp_path):
+    scene = _example("laptop")
+    model = mujoco.MjModel.from_xml_path(export_mjcf(scene, tmp_path / "robot.xml"))
+    several = 0
+    for link in {p.link for p in scene.parts}:
+        colours = {(tuple(round(c, 4) for c in p.color), round(p.alpha, 4)) for p in scene.parts if p.link == link}
+        several += len(colours) > 1
+        body = 1 if link == "base" else model.body(link).id  # body 1: the root
+        visual = [g for g in range(model.ngeom) if model.geom_bodyid[g] == body and model.geom_group[g] == 2]
+        rgba = {tuple(round(float(x), 4) for x in model.mat_rgba[model.geom_matid[g]]) for g in visual}
+        assert len(visual) == len(colours)
+        assert rgba == {(*c, a) for c, a in colours}
+    assert several  # the laptop's screen and keyboard differ from their shells

@@ -3,7 +3,8 @@
 The bundle written for ``robot.xml``::
 
     robot.xml                       the MJCF model
-    meshes/robot/<link>.obj         visual mesh per link (group 2, no contacts)
+    meshes/robot/<link>.obj         visual mesh per link (group 2, no contacts), shared with the URDF
+    meshes/robot/<link>_visual_<k>.obj  a link of several colours: one mesh per colour
     meshes/robot/<link>_hull_<i>.stl  convex collision pieces
 
 It is built from the same :func:`~adsl.export.urdf.build_model` as the URDF:
@@ -39,8 +40,8 @@ from adsl.export._frames import apply, fmt, quaternion_xyzw
 from adsl.export._io import output_path, write_bundle
 from adsl.export.collision import Geom
 from adsl.export.dynamics import SERVO_HZ, joint_dynamics, zero_frames
-from adsl.export.mesh import material_name
-from adsl.export.urdf import UrdfModel, dominant_color, link_mesh_files, mesh_paths, model_for, sidecar_json
+from adsl.export.mesh import material_name, obj_and_mtl
+from adsl.export.urdf import UrdfModel, link_mesh_files, mesh_paths, model_for, sidecar_json
 from adsl.scene import DEFAULT_DENSITY
 
 __all__ = ["BASES", "SERVO_HZ", "export_mjcf", "root_is_free", "to_mjcf"]
@@ -89,10 +90,31 @@ def _check_base(base, func: str) -> None:
         raise ExportError(f"{func}: base must be one of {', '.join(map(repr, BASES))}, got {base!r}")
 
 
+def visual_meshes(link, paths):
+    """``[(mesh name, file, colour, alpha, pieces)]`` of a link's visual geoms: one per
+    colour, since an MJCF geom has one material (``pieces`` None: the link's shared OBJ)."""
+    visual = paths[link.name][0]
+    groups: dict[tuple, list] = {}
+    for piece in link.pieces:
+        groups.setdefault((tuple(piece.color), piece.alpha), []).append(piece)
+    if len(groups) == 1:
+        ((color, alpha),) = groups
+        return [(f"{link.name}_visual", visual, color, alpha, None)]
+    stem = visual[: -len(".obj")]
+    return [(f"{link.name}_visual_{k}", f"{stem}_visual_{k}.obj", color, alpha, pieces)
+            for k, ((color, alpha), pieces) in enumerate(groups.items())]
+
+
 def mjcf_files(model: UrdfModel, stem: str, *, actuators: bool = True, base: str = "auto") -> dict[str, bytes]:
     """``{relative path: bytes}`` of the bundle; the MJCF last (it names the others)."""
     paths = mesh_paths(model, stem)
     files = link_mesh_files(model, paths)
+    for link in model.links:
+        if link.name in paths:
+            for name, rel, _, _, pieces in visual_meshes(link, paths):
+                if pieces is not None:
+                    mtl = rel.rsplit("/", 1)[-1][: -len(".obj")] + ".mtl"
+                    files[rel], files[rel[: -len(".obj")] + ".mtl"] = obj_and_mtl(pieces, mtl, name)
     files[stem + ".joint_states.json"] = sidecar_json(model)
     files[stem + ".xml"] = mjcf_xml(model, paths, actuators=actuators, base=base)
     return files
@@ -136,11 +158,11 @@ def mjcf_xml(model: UrdfModel, paths, *, actuators: bool = True, base: str = "au
     for link in model.links:
         if link.name not in paths:
             continue
-        visual, collision = paths[link.name]
-        ET.SubElement(asset, "mesh", name=f"{link.name}_visual", file=visual)
-        color, alpha = dominant_color(link.pieces)
-        if asset.find(f"material[@name='{material_name(color, alpha)}']") is None:
-            ET.SubElement(asset, "material", name=material_name(color, alpha), rgba=fmt(*color, alpha))
+        _, collision = paths[link.name]
+        for name, rel, color, alpha, _ in visual_meshes(link, paths):
+            ET.SubElement(asset, "mesh", name=name, file=rel)
+            if asset.find(f"material[@name='{material_name(color, alpha)}']") is None:
+                ET.SubElement(asset, "material", name=material_name(color, alpha), rgba=fmt(*color, alpha))
         for i, rel in enumerate(collision):
             if rel is not None:
                 ET.SubElement(asset, "mesh", name=f"{link.name}_hull_{i}", file=rel)
@@ -201,9 +223,9 @@ def _body(parent_el, link, pose: np.ndarray, paths) -> ET.Element:
                   fullinertia=fmt(i[0, 0], i[1, 1], i[2, 2], i[0, 1], i[0, 2], i[1, 2]))
     if link.name not in paths:
         return el
-    color, alpha = dominant_color(link.pieces)
-    ET.SubElement(el, "geom", {"class": "visual", "type": "mesh", "mesh": f"{link.name}_visual",
-                               "material": material_name(color, alpha)})
+    for name, _, color, alpha, _ in visual_meshes(link, paths):
+        ET.SubElement(el, "geom", {"class": "visual", "type": "mesh", "mesh": name,
+                                   "material": material_name(color, alpha)})
     for i, geom in enumerate(link.geoms):
         ET.SubElement(el, "geom", _geom_attrs(geom, f"{link.name}_hull_{i}", f"{link.name}_collision_{i}"))
     return el
