@@ -22,7 +22,7 @@ keyway = Cube((0.008, 0.02, 1.0), center=(0, BORE_R, 0.2))
 groove = boolean_difference(Cylinder(0.055, height=0.004, center=(0, 0, PLATE_T)),
                             Cylinder(0.05, height=0.01, center=(0, 0, PLATE_T)))
 
-flange = Asset("flange")
+flange = Asset("flange", material="steel")
 flange.attach_part("body", boolean_difference(body, bore, bolt_holes, keyway, groove))
 
 scene = flange
