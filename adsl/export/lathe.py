@@ -89,8 +89,11 @@ def _revolution(vertices: np.ndarray, faces: np.ndarray):
     first = np.flatnonzero(profile_id == ring[0])
     angles = np.sort(np.mod(theta[first] - theta[first[0]], 2 * math.pi)) + theta[first[0]]
     # Every ring must sit at the same angles.
-    step = np.mod(theta[~on_axis][:, None] - angles[None, :] + math.pi, 2 * math.pi) - math.pi
-    if (np.abs(step).min(axis=1) * np.maximum(r[~on_axis], tol) > 10 * tol).any():
+    ring_at = np.append(angles - angles[0], 2 * math.pi)
+    rel = np.mod(theta[~on_axis] - angles[0], 2 * math.pi)
+    k = np.clip(np.searchsorted(ring_at, rel), 1, len(angles))
+    miss = np.minimum(ring_at[k] - rel, rel - ring_at[k - 1])  # to the nearest ring angle
+    if (np.abs(miss) * r[~on_axis] > 10 * tol).any():
         return None
     # The profile: the mesh cut by the meridian half-plane midway between two ring
     # angles. There every ring chord crosses at r cos(step / 2), and the section is
