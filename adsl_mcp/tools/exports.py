@@ -41,7 +41,8 @@ def register(mcp: MCPServer, app: App) -> None:
         format: Annotated[Literal["glb", "obj", "stl", "ply", "urdf", "mjcf"], Field(description=(
             "glb: one binary glTF with colours and the part hierarchy; obj/stl/ply: a single mesh; "
             "urdf: robot.urdf plus meshes, with joints, limits and inertials; mjcf: robot.xml for MuJoCo, "
-            "the same bodies with damping and a position actuator per joint."))],
+            "the same bodies, joint damping and friction, a position servo per joint capped at its effort, no "
+            "contacts between a body and its parent, the root fixed (free when it stands on wheels)."))],
         ctx: Context,
         version: Version = None,
         collision: Annotated[Literal["auto", "convex", "mesh"], Field(description=(
