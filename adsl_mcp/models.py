@@ -207,10 +207,10 @@ class ExportResult(_Model):
     files: list[ExportFile]
     collision: dict[str, int] | None = Field(None, description="URDF/MJCF: collision geoms written, by kind.")
     mass_kg: float | None = Field(None, description="URDF/MJCF: total mass of the bodies.")
-    collision_files: dict[str, int] | None = Field(None, description=(
-        "URDF/MJCF: collision mesh files not listed in files, by kind (convex: <link>_hull_<i>.stl, mesh: "
-        "<link>.stl); each is named in the main file, relative to its URI."))
-    collision_bytes: int | None = Field(None, description="URDF/MJCF: total size of those collision files.")
+    mesh_files: dict[str, int] | None = Field(None, description=(
+        "URDF/MJCF: mesh files not listed in files, by kind (visual: <link>*.obj/.mtl, convex: "
+        "<link>_hull_<i>.stl, mesh: <link>.stl); the main file names each, relative to its URI."))
+    mesh_bytes: int | None = Field(None, description="URDF/MJCF: total size of those mesh files.")
 
 
 class AssetSummary(_Model):

@@ -231,7 +231,7 @@ async def test_export_every_format_as_readable_resource_links(server, laptop, mo
                 assert mtl.mime_type == "text/plain" and "newmtl" in mtl.text
         r = await c.call_tool("export_asset", {"asset_id": laptop, "format": "urdf"})
         files = r.structured_content["files"]
-        assert files[0]["name"] == "robot.urdf" and len(files) > 2
+        assert files[0]["name"] == "robot.urdf" and r.structured_content["mesh_files"]["visual"] >= 2
         urdf = (await c.read_resource(files[0]["uri"])).contents[0].text
         assert "<robot" in urdf and 'type="revolute"' in urdf
         for f in files[1:]:

@@ -258,17 +258,17 @@ scene = mug
 
 
 @pytest.mark.parametrize("collision", ["auto", "mesh"])
-async def test_export_counts_collision_files_instead_of_listing_them(server, app, collision):
+async def test_export_counts_mesh_files_instead_of_listing_them(server, app, collision):
     mug = stored(app, MUG)
     async with Client(server) as c:
         r = await c.call_tool("export_asset", {"asset_id": mug, "format": "urdf", "collision": collision})
         assert not r.is_error, text_of(r)
         names = [f["name"] for f in r.structured_content["files"]]
-        assert not [n for n in names if n.endswith(".stl")], names
-        counts = r.structured_content["collision_files"]
-        assert counts == ({"convex": r.structured_content["collision"]["convex"]} if collision == "auto"
-                          else {"mesh": 1})
-        assert r.structured_content["collision_bytes"] > 0
+        assert names == ["robot.urdf", "robot.joint_states.json"], names
+        counts = r.structured_content["mesh_files"]
+        assert counts == ({"visual": 2, "convex": r.structured_content["collision"]["convex"]}
+                          if collision == "auto" else {"visual": 2, "mesh": 1})
+        assert r.structured_content["mesh_bytes"] > 0
         assert "are not listed: the main file names each" in text_of(r)
         assert len(text_of(r)) + len(json.dumps(r.structured_content)) < 3000
         urdf = (await c.read_resource(r.structured_content["files"][0]["uri"])).contents[0].text

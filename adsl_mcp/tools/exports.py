@@ -62,8 +62,8 @@ def register(mcp: MCPServer, app: App) -> None:
             hull_bytes = 0
             for path in out.files:
                 rel = path.relative_to(out.root).as_posix()
-                kind = collision_file_kind(rel) if format in ("urdf", "mjcf") else None
-                if kind is not None:  # counted, not listed: a bookshelf has hundreds; the main file names them
+                kind = mesh_file_kind(rel) if format in ("urdf", "mjcf") else None
+                if kind is not None:  # counted, not listed: a vase has hundreds; the main file names them
                     hulls[kind] = hulls.get(kind, 0) + 1
                     hull_bytes += path.stat().st_size
                     continue
@@ -74,7 +74,7 @@ def register(mcp: MCPServer, app: App) -> None:
             if format in ("urdf", "mjcf"):
                 side = _sidecar(out.files)
                 model.collision, model.mass_kg = side.get("collision"), side.get("mass_kg")
-                model.collision_files, model.collision_bytes = hulls, hull_bytes
+                model.mesh_files, model.mesh_bytes = hulls, hull_bytes
             links = [ResourceLink(type="resource_link", name=f.name, uri=f.uri, mime_type=f.mime_type, size=f.bytes)
                      for f in files]
             # One base URI instead of a URI per file: each file's URI is the base plus its name.
@@ -88,16 +88,19 @@ def register(mcp: MCPServer, app: App) -> None:
             if format in ("urdf", "mjcf"):
                 if hulls:
                     counts = ", ".join(f"{n} {k}" for k, n in hulls.items())
-                    text += (f"\ncollision files ({counts}; {hull_bytes} bytes) are not listed: the main file "
+                    text += (f"\nmesh files ({counts}; {hull_bytes} bytes) are not listed: the main file "
                              "names each, relative to its URI")
                 text += "\n" + sim_summary(side) + "\n" + urdf_names(out.files)
             return respond(model, text, links)
 
 
-def collision_file_kind(rel: str) -> str | None:
-    """``"convex"`` for a collision hull STL, ``"mesh"`` for a whole-link collision STL, else None."""
-    if not rel.endswith(".stl"):
+def mesh_file_kind(rel: str) -> str | None:
+    """A bundle's mesh file: ``"visual"`` (OBJ/MTL), ``"convex"`` (a collision hull STL) or
+    ``"mesh"`` (a whole-link collision STL); None for the main file and the sidecar."""
+    if not rel.startswith("meshes/"):
         return None
+    if rel.endswith((".obj", ".mtl")):
+        return "visual"
     return "convex" if "_hull_" in rel.rsplit("/", 1)[-1] else "mesh"
 
 
