@@ -8,7 +8,7 @@ GAP = 0.003                          # clearance around fronts
 WOOD, FRONT, METAL = (0.82, 0.74, 0.6), (0.93, 0.93, 0.9), (0.55, 0.55, 0.58)
 FRONT_Y = -D / 2                     # the carcass's front plane
 
-cabinet = Asset("cabinet")
+cabinet = Asset("cabinet", material="wood")  # every board; the handles are steel
 
 # Carcass: sides on the floor, horizontal boards between them, a back board behind.
 inner_w = W - 2 * T
@@ -29,7 +29,7 @@ def with_handle(panel, size, where, inset=0.04):
     part = Asset("front")
     part.attach_part("panel", panel)
     offset = {"left": (inset, 0, 0), "right": (-inset, 0, 0), "top": (0, 0, -inset)}[where]
-    handle = align_anchors(Cube(size, color=METAL), panel, anchor=f"back_{where}", target_anchor=f"front_{where}",
+    handle = align_anchors(Cube(size, color=METAL, material="steel"), panel, anchor=f"back_{where}", target_anchor=f"front_{where}",
                            offset=offset)
     part.attach_part("handle", handle)
     return part
@@ -42,8 +42,8 @@ left = with_handle(front_panel(-W / 2 + GAP, -GAP, z0, z1), (0.015, 0.02, 0.15),
 right = with_handle(front_panel(GAP, W / 2 - GAP, z0, z1), (0.015, 0.02, 0.15), "left")
 cabinet.attach_part("door_left", left)
 cabinet.attach_part("door_right", right)
-cabinet.revolute("door_left", axis="-z", origin=(-W / 2 + GAP, FRONT_Y, 0), limit=(0.0, 1.9))
-cabinet.revolute("door_right", axis="+z", origin=(W / 2 - GAP, FRONT_Y, 0), limit=(0.0, 1.9))
+cabinet.revolute("door_left", axis="-z", origin=(-W / 2, FRONT_Y, 0), limit=(0.0, 1.9))  # clear past 90 deg
+cabinet.revolute("door_right", axis="+z", origin=(W / 2, FRONT_Y, 0), limit=(0.0, 1.9))
 
 
 def drawer(z_bottom, z_top):

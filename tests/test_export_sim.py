@@ -93,8 +93,11 @@ def test_sidecar_counts_collision_geoms_and_mass(cabinet):
     assert side["collision"] == {"box": 7 + 4 + 2 * 7}
     mesh = json.load(open(cabinet["urdf_mesh"][: -len(".urdf")] + ".joint_states.json"))
     assert mesh["collision"] == {"mesh": 5}
-    volume = sum(p.volume() for p in _example("cabinet").parts)
-    assert side["mass_kg"] == pytest.approx(1000 * volume, rel=1e-6)
+    from adsl.materials import MATERIALS
+
+    parts = _example("cabinet").parts
+    assert all(p.material for p in parts)  # wood boards, steel handles
+    assert side["mass_kg"] == pytest.approx(sum(p.volume() * MATERIALS[p.material].density for p in parts), rel=1e-6)
 
 
 def _single(shape):
@@ -123,7 +126,8 @@ def test_convex_and_concave_parts():
     assert [g.kind for g in egg] == ["convex"]  # squashed: no longer a sphere
     ring = boolean_difference(Cylinder(0.1, height=0.05), Cylinder(0.06, height=0.2))
     _, pieces = _single(ring)
-    assert 3 <= len(pieces) <= 16 and {g.kind for g in pieces} == {"convex"}
+    assert 3 <= len(pieces) <= 400 and {g.kind for g in pieces} == {"convex"}  # ring segments (a lathe)
+    assert min(np.linalg.norm(g.vertices[:, :2], axis=1).min() for g in pieces) > 0.06 - 1e-3  # wall not thickened
     hole = np.array([[0.0, 0.0, 0.0]])  # the ring's hole stays open
     for g in pieces:
         tri = g.vertices[g.faces]
@@ -247,11 +251,60 @@ def test_convex_mode_writes_only_convex_meshes(tmp_path):
 
 
 def test_a_slow_decomposition_falls_back_to_the_hull(monkeypatch):
-    from adsl.export import collision
+    from adsl.export import collision, slabs
 
     monkeypatch.setattr(collision, "DECOMPOSE_SECONDS", 0.0)
     monkeypatch.setattr(collision, "_CACHE", collision.OrderedDict())
+    monkeypatch.setattr(slabs, "MAX_PIECES", 0)  # leave the plate to CoACD
     monkeypatch.setenv("ADSL_CACHE_DIR", "off")
-    ring = boolean_difference(Cylinder(0.1, height=0.05), Cylinder(0.07, height=0.2))
-    _, pieces = _single(ring)
-    assert len(pieces) == 1 and pieces[0].kind == "convex"
+    plate = boolean_difference(Cube((0.2, 0.2, 0.05)), Cylinder(0.07, height=0.2))  # for CoACD: no lathe, no boxes
+    _, pieces = _single(plate)
+    assert len(pieces) == 1 and pieces[0].kind == "convex" and not pieces[0].complete
+
+
+def test_a_timed_out_decomposition_is_reported_in_the_export_and_the_reply(tmp_path, monkeypatch):
+    from adsl.export import collision, slabs
+    from adsl_mcp.tools.exports import sim_summary
+
+    monkeypatch.setattr(collision, "DECOMPOSE_SECONDS", 0.0)
+    monkeypatch.setattr(collision, "_CACHE", collision.OrderedDict())
+    monkeypatch.setattr(slabs, "MAX_PIECES", 0)
+    monkeypatch.setenv("ADSL_CACHE_DIR", "off")
+    asset = Asset("Ring")
+    asset.attach_part("ring", boolean_difference(Cube((0.2, 0.2, 0.05)), Cylinder(0.07, height=0.2)))
+    asset.attach_part("foot", Cube(0.05, center=(0, 0, -0.05)))
+    export_urdf(asset, tmp_path / "robot.urdf")
+    side = json.load(open(tmp_path / "robot.joint_states.json"))
+    assert side["collision_incomplete"] == ["ring"]
+    text = sim_summary(side)
+    assert "ring" in text and "timed out" in text and "one convex hull" in text
+
+
+def test_a_swept_handle_is_halved_into_pieces_that_keep_its_opening():
+    from adsl.export.collision import _volume
+
+    handle = next(p for p in _example("mug").parts if p.path == "handle")
+    geoms = part_geoms(handle.path, handle.kind, None, handle.vertices, handle.faces, "auto")
+    assert 2 <= len(geoms) <= 48 and all(g.kind == "convex" and g.complete for g in geoms)
+    tri = handle.vertices[handle.faces]
+    area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1).sum()
+    added = sum(_volume(g.vertices, g.faces) for g in geoms) - _volume(handle.vertices, handle.faces)
+    assert added / (area / 2) < 1e-3  # mean thickness added to its surface
+    opening = (handle.bounds[0] + handle.bounds[1]) / 2  # inside the handle's loop, outside its bar
+    assert winding_numbers(opening[None], tri)[0] < 0.5
+    assert all(winding_numbers(opening[None], g.vertices[g.faces])[0] < 0.5 for g in geoms)
+
+
+def test_mjcf_gives_each_colour_of_a_link_its_own_visual_geom(tmp_path):
+    scene = _example("laptop")
+    model = mujoco.MjModel.from_xml_path(export_mjcf(scene, tmp_path / "robot.xml"))
+    several = 0
+    for link in {p.link for p in scene.parts}:
+        colours = {(tuple(round(c, 4) for c in p.color), round(p.alpha, 4)) for p in scene.parts if p.link == link}
+        several += len(colours) > 1
+        body = 1 if link == "base" else model.body(link).id  # body 1: the root
+        visual = [g for g in range(model.ngeom) if model.geom_bodyid[g] == body and model.geom_group[g] == 2]
+        rgba = {tuple(round(float(x), 4) for x in model.mat_rgba[model.geom_matid[g]]) for g in visual}
+        assert len(visual) == len(colours)
+        assert rgba == {(*c, a) for c, a in colours}
+    assert several  # the laptop's screen and keyboard differ from their shells

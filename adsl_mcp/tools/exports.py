@@ -43,7 +43,8 @@ def register(mcp: MCPServer, app: App) -> None:
         format: Annotated[ExportFormat, Field(description=(
             "glb: one binary glTF with colours and the part hierarchy; obj/stl/ply: a single mesh; "
             "urdf: robot.urdf plus meshes, with joints, limits and inertials; mjcf: robot.xml for MuJoCo, "
-            "the same bodies with damping and a position actuator per joint."))],
+            "the same bodies, joint damping and friction, a position servo per joint capped at its effort, no "
+            "contacts between a body and its parent, the root fixed (free when it stands on wheels)."))],
         ctx: Context,
         version: Version = None,
         collision: Annotated[CollisionMode, Field(description=(
@@ -60,8 +61,15 @@ def register(mcp: MCPServer, app: App) -> None:
             request = ExportRequest.of(asset_id=asset_id, version=rec.version, format=format, collision=collision)
             out = await in_thread(app.export, request)
             files = []
+            hulls: dict[str, int] = {}
+            hull_bytes = 0
             for path in out.files:
                 rel = path.relative_to(out.root).as_posix()
+                kind = mesh_file_kind(rel) if format in ("urdf", "mjcf") else None
+                if kind is not None:  # counted, not listed: a vase has hundreds; the main file names them
+                    hulls[kind] = hulls.get(kind, 0) + 1
+                    hull_bytes += path.stat().st_size
+                    continue
                 files.append(ExportFile(name=rel, uri=export_uri(asset_id, rec.version, format, rel, collision),
                                         mime_type=MIME.get(path.suffix.lower(), "application/octet-stream"),
                                         bytes=path.stat().st_size))
@@ -69,15 +77,34 @@ def register(mcp: MCPServer, app: App) -> None:
             if format in ("urdf", "mjcf"):
                 side = _sidecar(out.files)
                 model.collision, model.mass_kg = side.get("collision"), side.get("mass_kg")
+                model.mesh_files, model.mesh_bytes = hulls, hull_bytes
             links = [ResourceLink(type="resource_link", name=f.name, uri=f.uri, mime_type=f.mime_type, size=f.bytes)
                      for f in files]
-            text = f"{asset_id} v{rec.version} exported as {format}: " + ", ".join(
-                f"{f.name} ({f.bytes} bytes) -> {f.uri}" for f in files[:12])
+            # One base URI instead of a URI per file: each file's URI is the base plus its name.
+            base = files[0].uri[: -len(files[0].name)] if files and files[0].uri.endswith(files[0].name) else None
+            shown = (f"{f.name} ({f.bytes} bytes)" if base and f.uri == base + f.name else
+                     f"{f.name} ({f.bytes} bytes) -> {f.uri}" for f in files[:12])
+            where = f" under {base}" if base else ""
+            text = f"{asset_id} v{rec.version} exported as {format}{where}: " + ", ".join(shown)
             if len(files) > 12:
                 text += f", ... {len(files) - 12} more"
             if format in ("urdf", "mjcf"):
+                if hulls:
+                    counts = ", ".join(f"{n} {k}" for k, n in hulls.items())
+                    text += (f"\nmesh files ({counts}; {hull_bytes} bytes) are not listed: the main file "
+                             "names each, relative to its URI")
                 text += "\n" + sim_summary(side) + "\n" + urdf_names(out.files)
             return respond(model, text, links)
+
+
+def mesh_file_kind(rel: str) -> str | None:
+    """A bundle's mesh file: ``"visual"`` (OBJ/MTL), ``"convex"`` (a collision hull STL) or
+    ``"mesh"`` (a whole-link collision STL); None for the main file and the sidecar."""
+    if not rel.startswith("meshes/"):
+        return None
+    if rel.endswith((".obj", ".mtl")):
+        return "visual"
+    return "convex" if "_hull_" in rel.rsplit("/", 1)[-1] else "mesh"
 
 
 def _sidecar(files: list[Path]) -> dict:
@@ -89,6 +116,11 @@ def sim_summary(side: dict) -> str:
     """Collision geoms by kind, the total mass and (once) the parts weighed at the default density."""
     counts = ", ".join(f"{n} {kind}" for kind, n in side.get("collision", {}).items()) or "unknown"
     text = f"collision geoms: {counts}; total mass {side.get('mass_kg', 0):.3g} kg"
+    late = side.get("collision_incomplete", [])
+    if late:
+        names = ", ".join(late[:3]) + (f" and {len(late) - 3} more" if len(late) > 3 else "")
+        text += (f"; WARNING: the convex decomposition of {len(late)} part(s) timed out, so each collides as "
+                 f"one convex hull (its openings closed): {names}; export again (finished pieces are cached)")
     unset = side.get("default_density_parts", [])
     if unset:
         names = ", ".join(unset[:3]) + (f" and {len(unset) - 3} more" if len(unset) > 3 else "")
