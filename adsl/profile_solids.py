@@ -44,6 +44,10 @@ class MeshBody:
         self.build = build
         self.custom_support = support
         self.cache: dict[float, tuple] = {}
+        # What :mod:`adsl.rounding` rounds exactly in 2D: (profile, height) of a straight
+        # prism centred on z = 0, or the (r, z) profile of a full revolution.
+        self.prism: tuple[Profile, float] | None = None
+        self.lathe: Profile | None = None
 
     def template(self, tolerance: float):
         """(vertices, faces, deviation, manifold), canonical frame."""
@@ -300,7 +304,10 @@ def extrude(profile: Any, height: float, *, scale_top: Any = 1.0, twist: float =
     params = {"height": h, "scale_top": st[0] if st[0] == st[1] else list(st), "twist": tw, "profile": prof.describe()}
     if wall is not None:
         params["wall"] = float(wall)
-    return SolidLeaf("extrude", params, MeshBody(f, build), placement(center, axis, f), color, alpha, f, material)
+    body = MeshBody(f, build)
+    if tw == 0 and st == (1.0, 1.0):
+        body.prism = (prof, h)
+    return SolidLeaf("extrude", params, body, placement(center, axis, f), color, alpha, f, material)
 
 
 def _subdivided(section, longest: float):
@@ -384,6 +391,8 @@ def revolve(profile: Any, *, angle: float = 360.0, center: Any = (0, 0, 0), axis
     if wall is not None:
         params["wall"] = float(wall)
     body = MeshBody(f, build, support if a == 360 else None)
+    if a == 360:
+        body.lathe = prof
     return SolidLeaf("revolve", params, body, placement(center, axis, f), color, alpha, f, material)
 
 
