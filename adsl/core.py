@@ -22,6 +22,7 @@ from adsl.bounds import (
 )
 from adsl.contact import drop_onto
 from adsl.curves import spline_points
+from adsl.deform import bend, taper, twist
 from adsl.export import export_glb, export_mesh, export_urdf, to_urdf
 from adsl.joints import Joint
 from adsl.layout import (
@@ -64,7 +65,9 @@ from adsl.profiles import (
     profile_intersection,
     profile_union,
 )
+from adsl.rounding import blend, fillet, round_edges, smooth
 from adsl.scene import Scene
+from adsl.text import text_profile
 from adsl.transforms import (
     rotate_shape,
     rotation_matrix,
@@ -100,4 +103,6 @@ __all__ = [
     # profiles and the solids made from them (adsl/docs/shapes.md)
     "Polygon", "Circle", "Rectangle", "offset_profile", "profile_union", "profile_difference",
     "profile_intersection", "spline_points", "extrude", "revolve", "loft", "sweep", "hull",
+    # rounded, blended and deformed solids, lettering
+    "round_edges", "fillet", "blend", "smooth", "bend", "twist", "taper", "text_profile",
 ]  # fmt: skip

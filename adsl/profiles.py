@@ -131,10 +131,8 @@ class Profile:
         if self._op == "offset":
             base, delta = self._args
             return {"offset": {"profile": base.describe(), "delta": delta}}
-        if self._op == "text":
-            from adsl.text import text_describe
-
-            return text_describe(self._args)
+        if self._op == "drawn":  # made by another module (adsl.text): it keeps its own record
+            return dict(self._args[1])
         return {self._op: [p.describe() for p in self._args]}
 
 
@@ -148,8 +146,8 @@ def _curve_radius(p: Profile) -> float:
         return max(_curve_radius(p._args[0]), abs(p._args[1]))
     if p._op == "polygon":
         return 0.0
-    if p._op == "text":  # a letter's bowl is about half a capital's height across
-        return p._args[1] / 2
+    if p._op == "drawn":
+        return p._args[2]
     return max(_curve_radius(q) for q in p._args)
 
 
@@ -169,10 +167,8 @@ def _build(op: str, args: tuple, n: int, tolerance: float | None) -> CrossSectio
         disks = [CrossSection.circle(r, n).translate((sx * inner[0] + c[0], sy * inner[1] + c[1]))
                  for sx in (-1, 1) for sy in (-1, 1)]
         return CrossSection.batch_hull(disks)
-    if op == "text":
-        from adsl.text import text_section
-
-        return text_section(*args, steps=max(3, n // 8))
+    if op == "drawn":  # (draw(segments) -> CrossSection, record, largest curve radius)
+        return args[0](n)
     if op == "offset":
         base, delta = args
         return base.cross_section(tolerance).offset(delta, JoinType.Round, 2.0, n).simplify()

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import functools
 from importlib import resources
-from typing import Any
+from types import MappingProxyType
 
 import numpy as np
 from manifold3d import CrossSection
@@ -130,7 +130,13 @@ def text_profile(text: str, size: float, *, align: str = "left", line_spacing: f
             f"{f}: the bundled font has no glyph for {', '.join(repr(c) for c in missing)}; it covers Latin-1 "
             f"letters, digits and common punctuation"
         )
-    return Profile("text", (text, s, align, spacing))
+    record = {"text": {"text": text, "size": s, "align": align, "line_spacing": spacing}}
+
+    def draw(segments: int) -> CrossSection:
+        return text_section(text, s, align, spacing, steps=max(3, segments // 8))
+
+    # a letter's bowl is about half a capital's height across
+    return Profile("drawn", (draw, MappingProxyType(record), s / 2))
 
 
 def text_section(text: str, size: float, align: str, spacing: float, steps: int) -> CrossSection:
@@ -148,8 +154,3 @@ def text_section(text: str, size: float, align: str, spacing: float, steps: int)
         y = -row * spacing * cap
         contours.extend((c + (shift, y)) * scale for c in placed)
     return CrossSection(contours) if contours else CrossSection()
-
-
-def text_describe(args: tuple) -> dict[str, Any]:
-    text, size, align, spacing = args
-    return {"text": {"text": text, "size": size, "align": align, "line_spacing": spacing}}
