@@ -161,7 +161,8 @@ def bend(shape: Asset, angle: float, axis: Any = "z", toward: Any = "+x") -> Ass
                 f"use |angle| < {math.degrees(length / thick):.3g}"
             )
         n = segments_for("cylinder", tolerance)
-        edge = max(abs(radius) - float(np.abs(inward).max()), 1e-12) * 2 * math.pi / n
+        pieces = max(1, math.ceil(abs(a) / (360 / n)))  # along the arc, as many as a circle of n would have
+        edge = min(length / pieces, max(abs(radius) - float(np.abs(inward).max()), 1e-12) * 2 * math.pi / n)
 
         def warp(p: np.ndarray) -> np.ndarray:
             r = p - origin

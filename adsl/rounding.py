@@ -297,9 +297,10 @@ def fillet(shape: Asset, radius: float) -> Asset:
     leaves = posed_leaves(shape)
     if len(leaves) > 1:
         return _blend_all([_posed_copy(leaf, pose) for leaf, pose in leaves], r, f, "fillet")
-    if shape._boolean == "union" or (leaves and leaves[0][0]._boolean == "union"):
-        node = leaves[0][0] if leaves else shape
-        return _blend_all(list(node._parts.values()), r, f, "fillet")
+    if leaves and (leaves[0][1] is not None or leaves[0][0] is not shape):
+        shape = _posed_copy(*leaves[0])  # the one solid of an Asset, as its own node
+    if shape._boolean == "union":
+        return _blend_all(list(shape._parts.values()), r, f, "fillet")
     form = _canonical(shape, f)
     if form is not None and form[0] == "smooth":
         return shape.copy()
@@ -454,9 +455,9 @@ def _trilinear(values: np.ndarray, lo: np.ndarray, spacing: float):
 # -- smooth -------------------------------------------------------------------------------------
 def smooth(shape: Asset, *, rounding: float = 0.25, sharp_angle: float = 180.0) -> Asset:
     """``shape`` as a smooth subdivision surface: every edge sharper than
-    ``sharp_angle`` degrees stays a crease, the others round off over about
-    ``rounding`` (0 to 1) of each face's width. A box becomes a cushion that
-    bulges slightly between its corners (a unit cube: about 9 % more volume)."""
+    ``sharp_angle`` degrees stays a crease, the others round off over a band
+    about ``rounding`` (0.05 to 1) of the shape's thinnest extent wide. A box
+    becomes a cushion that bulges a little beyond its faces."""
     f = "smooth"
     shape = frozen(shape, f)
     amount = finite(rounding, "rounding", f)
@@ -465,17 +466,20 @@ def smooth(shape: Asset, *, rounding: float = 0.25, sharp_angle: float = 180.0) 
     angle = finite(sharp_angle, "sharp_angle", f)
     if not 0 < angle <= 180:
         raise DslArgumentError(f"{f}: sharp_angle must be in (0, 180] degrees, got {sharp_angle!r}")
-    splits = max(1, round(1 / amount))
 
     def build(tolerance: float) -> tuple[Manifold, float]:
         man = shape_manifold(shape, tolerance, f)
-        if man.num_tri() * splits * splits > 400_000:
+        b = np.asarray(man.bounding_box())
+        # Edges of one length everywhere: the curved band along each crease is
+        # about one edge wide, the same on a thin slab as on a big block.
+        edge = amount * float((b[3:] - b[:3]).min())
+        estimate = man.num_tri() + 4 * man.surface_area() / (edge * edge)
+        if estimate > 400_000:
             raise DslArgumentError(
-                f"{f}: {shape.label!r} has {man.num_tri()} triangles; with rounding={amount:g} the surface "
-                f"would need over 400000: use a coarser input (smooth works on a few boxes), or a larger rounding"
+                f"{f}: with rounding={amount:g} the surface of {shape.label!r} would need about {int(estimate)} "
+                f"triangles (over 400000); use a larger rounding or a coarser input"
             )
-        base = man.refine(splits) if splits > 1 else man
-        out = base.calculate_normals(angle).smooth_by_normals()
+        out = man.refine_to_length(edge).calculate_normals(angle).smooth_by_normals()
         size = size_of(man)
         return out.refine_to_tolerance(tolerance * size), tolerance * size
 
