@@ -209,7 +209,7 @@ def shell_profile(curve: Any, wall: float, func: str, *, axis_closes: bool) -> P
     # Regions beyond the closing edges keep the inner offset from sealing them.
     n = len(ring)
     sign = 1.0 if _ccw(ring) else -1.0
-    beyond = []
+    beyond, openings = [], []
     for k in range(len(c) - 1, n):  # closing edges: ring[k] -> ring[k + 1]
         a, b = ring[k], ring[(k + 1) % n]
         edge = b - a
@@ -220,7 +220,31 @@ def shell_profile(curve: Any, wall: float, func: str, *, axis_closes: bool) -> P
         along = edge / length * 3 * w
         beyond.append(polygon([a - along, b + along, b + along + out * 3 * w, a - along + out * 3 * w],
                               (), func, "profile"))
-    return _hollow(region, profile_union(region, *beyond), w, func)
+        if not (axis_closes and max(abs(a[0]), abs(b[0])) <= 1e-9 * scale):
+            openings.append(beyond[-1])  # an open end (a rim, a chord), not the axis
+    hollow = _hollow(region, profile_union(region, *beyond), w, func)
+    _check_open_cavity(region, profile_union(region, *beyond), openings, w, func)
+    return hollow
+
+
+def _check_open_cavity(region: Profile, extended: Profile, openings: list[Profile], w: float, func: str) -> None:
+    """Refuse a wall that closes the inside off from the open end somewhere
+    (a narrow neck filled solid): every part of the cavity must reach an opening."""
+    if not openings:
+        return
+    cavity = offset_profile(extended, -w).cross_section() ^ region.cross_section()
+    mouths = profile_union(*openings).cross_section()
+    for inside in cavity.decompose():
+        if inside.area() <= 1e-12 * max(region.area, 1e-300):
+            continue
+        if (inside.offset(w * 1e-3) ^ mouths).area() <= 0:
+            lo, hi = np.asarray(inside.bounds()).reshape(2, 2)
+            raise DslArgumentError(
+                f"{func}: wall={w:g} closes the inside off from the open end: the shell is too narrow for "
+                f"that wall somewhere between the cavity at ({lo[0]:.4g}..{hi[0]:.4g}, {lo[1]:.4g}.."
+                f"{hi[1]:.4g}) and the open end, which would be filled solid; use a wall thinner than "
+                f"{'the narrowest radius (a neck)' if func == 'revolve' else 'half the narrowest width'}"
+            )
 
 
 def _ccw(ring: np.ndarray) -> bool:

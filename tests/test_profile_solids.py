@@ -235,6 +235,9 @@ def test_bounds_stay_exact_under_rotation(name, axis, angle, stretch):
         (lambda: extrude([(0, 0), (1, 0), (2, 0)], 1), "zero area"),
         (lambda: extrude([(-0.1, 0), (0, -0.1), (0.1, 0)], 1, wall=0.2), "wall=0.2 fills the whole profile"),
         (lambda: revolve([(0, 0), (0.1, 0), (0.1, 0.2)], wall=-1), "wall must be > 0"),
+        # a bottle whose 17 mm neck a 50 mm wall would fill solid, sealing the belly's cavity
+        (lambda: revolve([(0, 0), (0.08, 0), (0.09, 0.1), (0.06, 0.2), (0.017, 0.25), (0.017, 0.32)], wall=0.05),
+         "wall=0.05 closes the inside off from the open end"),
         (lambda: loft([Rectangle(1)], [0]), "needs at least 2 sections, got 1"),
         (lambda: loft([Rectangle(1), Rectangle(1)], [0, 1, 2]), "one height per profile: 2 profiles but 3 heights"),
         (lambda: loft([Rectangle(1), Rectangle(1)], [1, 1]), r"heights must increase strictly, but heights\[0\] = 1"),
