@@ -42,7 +42,8 @@ from adsl.solids import segments_for
 __all__ = ["blend", "fillet", "round_edges", "smooth"]
 
 _SMOOTH_KINDS = ("sphere", "capsule", "torus", "rounded_cube")
-_MAX_GRID_POINTS = 120_000  # a blend's level-set grid (the work stays well under a second)
+_MAX_GRID_POINTS = 120_000
+_MAX_PIECES = 64  # convex pieces of a prism's eroded profile (one hull each, then a union)  # a blend's level-set grid (the work stays well under a second)
 
 
 # -- round_edges -------------------------------------------------------------------------
@@ -166,22 +167,34 @@ def _opened_prism(section: CrossSection, z0: float, z1: float, r: float, n: int,
             f"use a radius below half of its narrowest width"
         )
     ball = _ball(r, n)
-    return _prism_sum(inner, z0 + r, z1 - r, ball)
+    return _prism_sum(inner, z0 + r, z1 - r, ball, func)
 
 
-def _prism_sum(inner: CrossSection, z0: float, z1: float, ball: np.ndarray) -> Manifold:
+def _prism_sum(inner: CrossSection, z0: float, z1: float, ball: np.ndarray, func: str) -> Manifold:
     """The prism ``inner`` x [z0, z1] dilated by the ball (its vertex set ``ball``)."""
     polys = [np.asarray(c, dtype=np.float64) for c in inner.to_polygons()]
     if len(polys) == 1 and abs(inner.hull().area() - inner.area()) <= 1e-9 * inner.area():
         pieces = [polys[0]]
     else:
         verts = np.vstack(polys)
+        if len(verts) > 4 * _MAX_PIECES:
+            raise _too_many(func, len(verts))
         pieces = [verts[c] for c in _convex_pieces(verts, np.asarray(triangulate(polys)).tolist())]
+        if len(pieces) > _MAX_PIECES:
+            raise _too_many(func, len(pieces))
     hulls = []
     for pts in pieces:
         corners = np.vstack([np.column_stack([pts, np.full(len(pts), z)]) for z in (z0, z1)])
         hulls.append(Manifold.hull_points((corners[:, None, :] + ball[None, :, :]).reshape(-1, 3)))
     return hulls[0] if len(hulls) == 1 else Manifold.batch_boolean(hulls, OpType.Add)
+
+
+def _too_many(func: str, count: int) -> DslArgumentError:
+    return DslArgumentError(
+        f"{func}: this profile has too many inside corners to round in 3D (its eroded outline has {count} corners or "
+        f"convex pieces; at most {_MAX_PIECES} pieces are rounded); round its outline in 2D instead, "
+        f"extrude(offset_profile(offset_profile(profile, -r), r), h), or round a simpler profile"
+    )
 
 
 def _convex_pieces(verts: np.ndarray, tris: list[list[int]]) -> list[list[int]]:
