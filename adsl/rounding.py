@@ -271,7 +271,6 @@ def _is_convex(man: Manifold) -> bool:
 def _opened_convex(man: Manifold, r: float, n: int, func: str) -> Manifold:
     """Opening of a convex solid: its face planes moved in by ``r`` bound the eroded
     solid, whose vertices' ball copies hull into the result."""
-    from scipy.optimize import linprog
     from scipy.spatial import HalfspaceIntersection
 
     mesh = man.to_mesh64()
@@ -284,15 +283,16 @@ def _opened_convex(man: Manifold, r: float, n: int, func: str) -> Manifold:
     offset = np.einsum("ij,ij->i", normal, tri[keep, 0])
     planes = np.unique(np.round(np.column_stack([normal, offset]), 12), axis=0)
     a, b = planes[:, :3], planes[:, 3] - r
-    # Chebyshev centre: the deepest point of the eroded solid, an interior point for qhull.
-    res = linprog([0, 0, 0, -1], A_ub=np.column_stack([a, np.ones(len(a))]), b_ub=b,
-                  bounds=[(None, None)] * 3 + [(0, None)], method="highs")
-    if not res.success or res.x[3] <= 1e-9 * size_of(man):
+    # The volume centroid is the interior point qhull needs: inside the eroded solid
+    # whenever the ball fits around it (always, for the usual rounding radii).
+    signed = np.einsum("ij,ij->i", tri[:, 0], np.cross(tri[:, 1], tri[:, 2]))
+    centroid = (signed[:, None] * tri.sum(axis=1)).sum(axis=0) / (4 * signed.sum())
+    if float((b - a @ centroid).min()) <= 1e-9 * size_of(man):
         raise DslArgumentError(
-            f"{func}: radius={r:g} is too large for this solid (a ball of that radius does not fit inside "
-            f"it); use a smaller radius"
+            f"{func}: radius={r:g} is too large for this solid (a ball of that radius around its centre does "
+            f"not fit inside it); use a smaller radius"
         )
-    inner = HalfspaceIntersection(np.column_stack([a, -b]), res.x[:3]).intersections
+    inner = HalfspaceIntersection(np.column_stack([a, -b]), centroid).intersections
     ball = _ball(r, n)
     return Manifold.hull_points((inner[:, None, :] + ball[None, :, :]).reshape(-1, 3))
 

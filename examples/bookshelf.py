@@ -1,10 +1,27 @@
-"""Bookshelf: shelves spread with distribute_along_axis, rows of books with stack_shapes."""
+"""Bookshelf: shelves spread with distribute_along_axis, rows of books with stack_shapes,
+each book with slightly rounded covers and its title in raised gold letters down the spine."""
 
 from adsl import *
 
 W, D, H, T = 0.9, 0.3, 1.5, 0.02  # outer size and board thickness
 WOOD = (0.6, 0.42, 0.26)
 COLORS = [(0.7, 0.15, 0.15), (0.15, 0.35, 0.65), (0.2, 0.55, 0.3), (0.85, 0.7, 0.25), (0.4, 0.25, 0.5)]
+GOLD = (0.9, 0.75, 0.35)
+TITLES = ["MOBY DICK", "EMMA", "ULYSSES", "DUNE", "BEOWULF", "WALDEN", "IVANHOE", "HAMLET", "ODYSSEY",
+          "DRACULA", "CANDIDE", "PERSUASION", "MIDDLEMARCH", "WAVERLEY"]
+
+
+def book(size, color, title):
+    """A book standing on z=0 with its spine toward -y, titled top to bottom."""
+    cover = round_edges(Cube(size, center=(0, 0, size[2] / 2), color=color), 0.002)
+    letters = extrude(text_profile(title, size=min(0.45 * size[0], 0.011), align="center"), 0.001,
+                      axis="-y", color=GOLD)
+    letters = rotate_shape(letters, "y", 90)  # runs down the spine, as English spines read
+    b = Asset("book")
+    b.attach_part("cover", cover)
+    b.attach_part("title", align_anchors(letters, cover, anchor="back", target_anchor="front"))
+    return b
+
 
 shelf = Asset("bookshelf")
 shelf.attach_part("left_side", Cube((T, D, H), center=(-W / 2 + T / 2, 0, H / 2), color=WOOD))
@@ -26,7 +43,7 @@ for row, board in enumerate(list(boards.parts.values())[:3], 1):
              for k in range(8 + row)]
     # stack_shapes only moves along its axis, so give every book its bottom at z=0 first:
     # books of different heights then all stand on the board instead of hovering.
-    volumes = [Cube(size, center=(0, 0, size[2] / 2), color=COLORS[(k + row) % len(COLORS)])
+    volumes = [book(size, COLORS[(k + row) % len(COLORS)], TITLES[(k + 3 * row) % len(TITLES)])
                for k, size in enumerate(sizes)]
     line = stack_shapes(volumes, axis="+x")
     line = align_anchors(line, board, anchor="left_front_bottom", target_anchor="left_front_top",

@@ -1,4 +1,5 @@
-"""Dining chair: legs at the seat corners, a slatted back from distribute_along_axis."""
+"""Dining chair: legs at the seat corners, a slatted back from distribute_along_axis,
+rounded edges everywhere a hand or a leg would touch, and a soft cushion."""
 
 from adsl import *
 
@@ -7,26 +8,29 @@ SEAT_H = 0.45
 WOOD, DARK = (0.68, 0.5, 0.32), (0.45, 0.32, 0.2)
 
 chair = Asset("chair")
-seat = chair.attach_part("seat", Cube(SEAT, center=(0, 0, SEAT_H - SEAT[2] / 2), color=WOOD))
+seat = chair.attach_part("seat", round_edges(Cube(SEAT, center=(0, 0, SEAT_H - SEAT[2] / 2), color=WOOD), 0.008))
+cushion = smooth(Cube((0.40, 0.38, 0.04), color=(0.55, 0.16, 0.14)), rounding=0.6)
+chair.attach_part("cushion", align_anchors(cushion, seat, anchor="bottom", target_anchor="top"))
 
 leg = (0.04, 0.04, SEAT_H - SEAT[2])
 for i, corner in enumerate(["left_front", "right_front", "right_back", "left_back"], 1):
     chair.attach_part(f"leg_{i}", align_anchors(
-        Cube(leg, color=DARK), seat, anchor=f"{corner}_top", target_anchor=f"{corner}_bottom"))
+        round_edges(Cube(leg, color=DARK), 0.006), seat, anchor=f"{corner}_top", target_anchor=f"{corner}_bottom"))
 
 # Back: two posts on the rear corners of the seat, a top rail across them,
 # and three slats between the seat and the rail.
 back = Asset("back")
 post = (0.04, 0.04, 0.45)
 left_post = back.attach_part("post_left", align_anchors(
-    Cube(post, color=DARK), seat, anchor="left_back_bottom", target_anchor="left_back_top"))
+    round_edges(Cube(post, color=DARK), 0.006), seat, anchor="left_back_bottom", target_anchor="left_back_top"))
 right_post = back.attach_part("post_right", align_anchors(
-    Cube(post, color=DARK), seat, anchor="right_back_bottom", target_anchor="right_back_top"))
+    round_edges(Cube(post, color=DARK), 0.006), seat, anchor="right_back_bottom", target_anchor="right_back_top"))
 rail_w = shape_min(right_post)[0] - shape_max(left_post)[0]
 rail = back.attach_part("top_rail", align_anchors(
-    Cube((rail_w, 0.03, 0.08), color=WOOD), left_post, anchor="left_top", target_anchor="right_top"))
+    round_edges(Cube((rail_w, 0.03, 0.08), color=WOOD), 0.008), left_post, anchor="left_top", target_anchor="right_top"))
 slat_h = shape_min(rail)[2] - shape_max(seat)[2]
-slats = distribute_along_axis([Cube((0.04, 0.02, slat_h), color=WOOD) for _ in range(3)], axis="+x", spacing=0.11)
+slats = distribute_along_axis([round_edges(Cube((0.04, 0.02, slat_h), color=WOOD), 0.005) for _ in range(3)],
+                              axis="+x", spacing=0.11)
 slats = align_anchors(slats, rail, anchor="top", target_anchor="bottom")  # hang them from the rail's centre
 back.attach_part("slats", slats)
 chair.attach_part("back", back)

@@ -40,7 +40,7 @@ def test_example_runs_and_passes_default_checks(app, name):
 # What each example promises beyond the default checks (the default checks cannot see a
 # book hovering beside a touching neighbour, for instance).
 PROMISES = {
-    "bookshelf": [{"kind": "supported_by", "a": "books/**", "b": "boards/*"}],
+    "bookshelf": [{"kind": "supported_by", "a": "books/**/cover", "b": "boards/*"}],  # titles sit on the spines
     "table_with_books": [{"kind": "supported_by", "a": "books", "b": "table/tabletop"},
                          {"kind": "count", "part": "table/leg_*", "n": 4}],
     "laptop": [{"kind": "joint", "name": "lid", "type": "revolute"},

@@ -35,6 +35,9 @@ PRELOAD = (
     "adsl.core",
     "adsl.evaluate",
     "adsl.scene",
+    "scipy.spatial",  # adsl.rounding: blends' distance queries, convex erosion
+    "fontTools.ttLib",  # adsl.text: the bundled font, parsed in warm_up
+    "fontTools.pens.basePen",
     *sorted(ALLOWED_MODULES),
     "collections.abc",
     "difflib",
@@ -80,6 +83,9 @@ def warm_up() -> str | None:
         top = rotate_shape(cube((0.2, 0.2, 0.2), color=(0.5, 0.5, 0.5)), axis="+z", angle=15.0)
         root.attach_part("top", align_anchors(top, base, anchor="bottom", target_anchor="top"))
         Scene.from_bytes(evaluate(root).to_bytes())
+        from adsl.text import text_profile
+
+        text_profile("Ag\u00e9", 1.0).cross_section()  # the font in memory; composite glyphs' modules imported
         import numpy as np
 
         np.random.default_rng(0).uniform(-1.0, 1.0, 3)
