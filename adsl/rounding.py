@@ -406,7 +406,7 @@ def _seam_fill(a: Manifold, b: Manifold, r: float, tolerance: float) -> Manifold
         return None
     shape = tuple(len(x) for x in axes)
     values = (-field).reshape(shape)  # manifold3d's level sets are positive inside
-    shrink = spacing / 2  # away from the seam the level set must lie inside a or b
+    shrink = 0.75 * spacing  # away from the seam the level set must lie inside a or b (samples err by ~spacing / 2)
     sample = _trilinear(values, lo, spacing)
     bounds = [*(lo + spacing / 2), *(hi - spacing / 2)]
     piece = Manifold.level_set(sample, bounds, spacing, shrink, max(tolerance * r, spacing / 20))
