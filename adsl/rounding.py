@@ -256,11 +256,19 @@ def _opened_lathe(section: CrossSection, r: float, n: int, *, opening: bool, fun
                 f"{func}: radius={r:g} is too large for a profile {float((hi - lo).min()):g} across; use a "
                 f"radius below half of its thinnest wall"
             )
-        out = moved.offset(r, JoinType.Round, quality=n)
+        out = full - _corners(full - moved.offset(r, JoinType.Round, quality=n), r)
     else:
-        out = full.offset(r, JoinType.Round, quality=n).offset(-r, JoinType.Round, quality=n)
+        out = full + _corners(full.offset(r, JoinType.Round, quality=n).offset(-r, JoinType.Round, quality=n) - full, r)
     big = 4 * float(np.abs(np.concatenate([lo, hi])).max()) + 4 * r
     return out ^ CrossSection.square((big, 2 * big)).translate((0.0, -big))
+
+
+def _corners(change: CrossSection, r: float) -> CrossSection:
+    """The pieces of ``change`` (what opening or closing removes or adds) at
+    corners, without the slivers the two offsets leave along smooth stretches
+    of the outline: keeping those stretches' own vertices keeps them smooth."""
+    pieces = [p for p in change.decompose() if p.area() > 1e-3 * r * r]
+    return CrossSection.batch_boolean(pieces, OpType.Add) if pieces else CrossSection()
 
 
 def _is_convex(man: Manifold) -> bool:

@@ -14,7 +14,7 @@ bouquet = Asset("vase")
 # The flat foot is a straight segment, so the spline cannot dip below the floor.
 outline = [(0, 0), *spline_points([(0.055, 0), (0.09, 0.06), (0.085, 0.15), (0.045, 0.24), (0.034, 0.29),
                                    (0.048, 0.33)])]
-body = bouquet.attach_part("body", revolve(outline, wall=0.005, color=GLAZE))
+body = bouquet.attach_part("body", round_edges(revolve(outline, wall=0.005, color=GLAZE), 0.002))  # a rolled lip
 
 # Three stems rise through the neck and lean out above the lip; each is swept
 # along a spline and then dropped straight down until it stands on the inner floor.
