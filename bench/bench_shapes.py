@@ -65,7 +65,7 @@ def _gear(teeth: int = 200, points: int = 2500) -> Polygon:
 
 
 _GEAR = _gear()  # extruded: ~10k triangles
-_VASE_10K = spline_points(_VASE_CTRL, samples=1200)  # revolved: ~10k triangles at a coarse tolerance
+_VASE_10K = spline_points(_VASE_CTRL, samples=80)  # revolved with wall=: ~10k triangles
 
 
 def round_cylinder() -> Asset:
@@ -80,7 +80,7 @@ def round_bracket() -> Asset:
 
 
 def round_vase() -> Asset:
-    """round_edges of a 1200-point revolve (the 2D lathe path)."""
+    """round_edges of an 80-point revolve with a wall (the 2D lathe path)."""
     return round_edges(revolve(_VASE_10K, wall=0.004), 0.001)
 
 
