@@ -240,3 +240,22 @@ def test_operator_results_export_and_render_like_any_solid(tmp_path):
 
     loaded = trimesh.load(path)
     assert len(loaded.geometry) == 2
+
+
+def test_the_sandbox_runs_every_operator(app):
+    """The zygote preloads what the operators import lazily (scipy.spatial, fontTools, the font):
+    a child may not load modules or read package files."""
+    source = """
+from adsl import *
+pot = blend(Sphere(0.1), Cylinder(0.015, (0.07, 0, 0), (0.17, 0, 0.06)), radius=0.015)
+gem = round_edges(hull(Sphere(0.02), Cube(0.05, center=(0.04, 0, 0))), 0.005)
+label = extrude(text_profile("Caf\\u00e9 8", 0.01), 0.001)
+scene = Asset("all")
+scene.attach_part("pot", pot)
+scene.attach_part("gem", place_on_axis(translate_shape(gem, (0.4, 0, 0)), 0.0, axis="+z"))
+scene.attach_part("label", place_on_axis(translate_shape(label, (0, 0.3, 0)), 0.0, axis="+z"))
+scene.attach_part("cushion", place_on_axis(translate_shape(smooth(Cube((0.2, 0.2, 0.05))), (0.5, 0.5, 0)), 0.0, axis="+z"))
+scene.attach_part("horn", place_on_axis(translate_shape(bend(taper(Cube((0.02, 0.02, 0.3)), 0.3), 60), (-0.5, 0, 0)), 0.0, axis="+z"))
+"""
+    ex = app.run(source, name="operators")
+    assert ex.ok, ex.error
