@@ -227,6 +227,7 @@ def loft(profiles: Any, heights: Any, *, smooth: bool = True, center: Any = (0, 
     def build(tolerance: float):
         outer = stack(sections, tolerance, "profiles")
         rings, _ = _smooth_stack(outer, z, smooth, tolerance)
+        _check_pinch(rings, outer, z, f)
         parts, bottom, top = [rings], [rings[0, :, :2]], [rings[-1, :, :2]]
         if inner is not None:
             hole = stack(inner, tolerance, "inner sections")[:, ::-1]
@@ -243,6 +244,33 @@ def loft(profiles: Any, heights: Any, *, smooth: bool = True, center: Any = (0, 
     if wall is not None:
         params["wall"] = float(wall)
     return SolidLeaf("loft", params, MeshBody(f, build), placement(center, axis, f), color, alpha, f, material)
+
+
+def _ring_areas(rings: np.ndarray) -> np.ndarray:
+    x, y = rings[..., 0], rings[..., 1]
+    return 0.5 * (np.sum(x * np.roll(y, -1, axis=-1), axis=-1) - np.sum(y * np.roll(x, -1, axis=-1), axis=-1))
+
+
+def _check_pinch(rings: np.ndarray, sections: np.ndarray, z: np.ndarray, func: str) -> None:
+    """Refuse a loft whose surface pinches between sections: where the outlines
+    are matched badly (a section mirrored or turned against its neighbour) the
+    in-between rings cross themselves and their area collapses. The straight
+    bands between rings are checked at their middles too."""
+    rings = np.concatenate([rings, (rings[:-1] + rings[1:]) / 2])
+    # sizes (square roots of areas) vary linearly between similar sections: a cone's middle has
+    # a quarter of its base's area, not half
+    expected = np.interp(rings[:, 0, 2], z, np.sqrt(np.abs(_ring_areas(sections)))) ** 2
+    got = _ring_areas(rings)
+    bad = np.flatnonzero(got < 0.5 * expected)
+    if len(bad):
+        k = int(bad[np.argmin(got[bad] / expected[bad])])
+        i = int(np.clip(np.searchsorted(z, rings[k, 0, 2]) - 1, 0, len(z) - 2))
+        raise DslArgumentError(
+            f"{func}: the surface pinches between profiles[{i}] and profiles[{i + 1}]: at height "
+            f"{rings[k, 0, 2]:.4g} its section has {max(got[k], 0.0) / expected[k]:.0%} of the area between "
+            f"theirs. Sections are matched from the point straight along +x from each centre, going "
+            f"counter-clockwise: give them the same orientation (not mirrored or turned), or add a section between"
+        )
 
 
 def _resample_heights(rings: np.ndarray, z: np.ndarray) -> np.ndarray:

@@ -239,6 +239,10 @@ def test_bounds_stay_exact_under_rotation(name, axis, angle, stretch):
         (lambda: revolve([(0, 0), (0.08, 0), (0.09, 0.1), (0.06, 0.2), (0.017, 0.25), (0.017, 0.32)], wall=0.05),
          "wall=0.05 closes the inside off from the open end"),
         (lambda: loft([Rectangle(1)], [0]), "needs at least 2 sections, got 1"),
+        # an L lofted into its mirror image: the matched outlines cross and the middle collapses
+        (lambda: loft([Polygon([(0, 0), (1, 0), (1, 0.3), (0.3, 0.3), (0.3, 1), (0, 1)]),
+                       Polygon([(1, 1), (0.7, 1), (0.7, 0.3), (0, 0.3), (0, 0), (1, 0)])], [0, 0.5], smooth=False),
+         r"the surface pinches between profiles\[0\] and profiles\[1\]"),
         (lambda: loft([Rectangle(1), Rectangle(1)], [0, 1, 2]), "one height per profile: 2 profiles but 3 heights"),
         (lambda: loft([Rectangle(1), Rectangle(1)], [1, 1]), r"heights must increase strictly, but heights\[0\] = 1"),
         (lambda: loft([Rectangle(1), Rectangle(1) - Rectangle(0.5)], [0, 1]), r"profiles\[1\] has a hole"),
