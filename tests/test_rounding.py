@@ -49,6 +49,7 @@ def test_round_edges_of_a_box_is_the_rounded_cube(size, frac):
     assert np.allclose(np.stack(shape_aabb(rounded)), [np.negative(size) / 2, np.array(size) / 2], atol=1e-12)
 
 
+@pytest.mark.slow
 @SETTINGS
 @given(euler=angles, frac=st.floats(0.05, 0.4))
 def test_round_edges_bounds_are_exact_under_rotation(euler, frac):
@@ -108,6 +109,7 @@ def test_fillet_fills_the_inside_corner_by_the_closed_form():
     assert added == pytest.approx((1 - math.pi / 4) * r * r * h, rel=0.02)
 
 
+@pytest.mark.slow
 @SETTINGS
 @given(offset=st.floats(0.0, 0.05), tilt=st.floats(0, 60), r=st.floats(0.01, 0.03))
 def test_blend_is_closed_contains_both_inputs_and_fills_the_seam(offset, tilt, r):
@@ -242,6 +244,7 @@ def test_operator_results_export_and_render_like_any_solid(tmp_path):
     assert len(loaded.geometry) == 2
 
 
+@pytest.mark.slow
 def test_the_sandbox_runs_every_operator(app):
     """The zygote preloads what the operators import lazily (scipy.spatial, fontTools, the font):
     a child may not load modules or read package files."""
