@@ -53,9 +53,17 @@ MATERIALS = MappingProxyType({m.name: m for m in (
     Material("fabric", 300.0, 0.6, (0.45, 0.5, 0.6), 1.0, 0.0),
     Material("paper", 800.0, 0.4, (0.96, 0.95, 0.9), 0.9, 0.0),
     Material("light", 2500.0, 0.4, (1.0, 0.97, 0.88), 0.2, 0.0, emissive=(1.0, 0.9, 0.7)),
+    # Finishes: the same bulk stuff as a preset above, a different surface.
+    Material("chrome", 7850.0, 0.5, (0.82, 0.83, 0.85), 0.08, 1.0),
+    Material("brushed_metal", 7850.0, 0.6, (0.7, 0.71, 0.73), 0.5, 1.0),
+    Material("glazed_ceramic", 2400.0, 0.4, (0.93, 0.93, 0.9), 0.1, 0.0),
+    Material("leather", 860.0, 0.6, (0.42, 0.26, 0.15), 0.6, 0.0),
+    Material("tinted_glass", 2500.0, 0.4, (0.45, 0.55, 0.5), 0.05, 0.0, alpha=0.5, transmission=0.7),
+    Material("screen", 2500.0, 0.4, (0.03, 0.035, 0.045), 0.15, 0.0),
 )})  # fmt: skip
 _ALIASES = {"aluminum": "aluminium", "iron": "steel", "metal": "steel", "bulb": "light", "cloth": "fabric",
-            "porcelain": "ceramic", "timber": "wood"}
+            "porcelain": "ceramic", "timber": "wood", "clear_glass": "glass", "glaze": "glazed_ceramic",
+            "brushed_aluminium": "brushed_metal", "display": "screen"}
 
 
 def material(name, func: str = "material") -> Material:

@@ -141,3 +141,45 @@ def test_stable_check_weighs_materials():
 
     assert stable(lamp("steel", "fabric"))
     assert not stable(lamp("fabric", "steel"))
+
+
+def _luminance_per_part(scene, size=256):
+    """{part path: luminances of its pixels} in one shaded front view."""
+    from adsl.render import render_views
+
+    kw = dict(views=1, size=size, elevation=20.0)
+    shaded = np.asarray(render_views(scene, **kw).images[0])[..., :3].astype(float).mean(axis=2)
+    ids = render_views(scene, mode="parts", **kw)
+    out = {}
+    for path, rgb in ids.legend.items():
+        mask = (np.asarray(ids.images[0])[..., :3] == np.asarray(rgb, np.uint8)).all(axis=2)
+        out[path] = shaded[mask]
+    return out
+
+
+def test_chrome_and_rubber_of_one_colour_render_differently():
+    asset = Asset("pair")
+    for name, x in (("chrome", 0.0), ("rubber", 0.3)):
+        asset.attach_part(name, Sphere(0.1, center=(x, 0, 0.12), color=(0.6, 0.6, 0.62), material=name))
+    pixels = _luminance_per_part(evaluate(asset))
+    chrome, rubber = pixels["chrome"], pixels["rubber"]
+    assert len(chrome) > 500 and len(rubber) > 500
+    # Chrome: near-white highlights and a studio's dark band; rubber: a soft matte gradient.
+    assert chrome.max() > rubber.max() + 40
+    assert np.percentile(chrome, 5) < np.percentile(rubber, 5) - 20
+
+
+def test_finish_presets_reach_the_glb():
+    asset = Asset("set")
+    for i, name in enumerate(("chrome", "brushed_metal", "glazed_ceramic", "leather", "tinted_glass", "screen")):
+        asset.attach_part(name, Cube(0.1, center=(0.2 * i, 0, 0.05), material=name))
+    doc = _gltf(glb_bytes(evaluate(asset)))
+    for name in ("chrome", "brushed_metal", "glazed_ceramic", "leather", "tinted_glass", "screen"):
+        (mat,) = [m for m in doc["materials"] if m["name"].endswith("_" + name)]
+        pbr, preset = mat["pbrMetallicRoughness"], MATERIALS[name]
+        assert (pbr["metallicFactor"], pbr["roughnessFactor"]) == (preset.metalness, preset.roughness)
+        assert pbr["baseColorFactor"][3] == pytest.approx(preset.alpha)
+    assert MATERIALS["chrome"].roughness < MATERIALS["brushed_metal"].roughness
+    tinted = next(m for m in doc["materials"] if m["name"].endswith("_tinted_glass"))
+    assert tinted["alphaMode"] == "BLEND" and "KHR_materials_transmission" in tinted["extensions"]
+    assert evaluate(_one(Cube(0.1, material="clear_glass"))).parts[0].material == "glass"

@@ -221,6 +221,30 @@ def _unlit_by_key(normals: np.ndarray) -> np.ndarray:
     return (tilted / np.linalg.norm(tilted, axis=1, keepdims=True)).astype(normals.dtype)
 
 
+def studio_reflection(normals: np.ndarray, roughness: float) -> np.ndarray:
+    """(n,) colour factors for a metal's corners: what a studio would show in it.
+
+    pyrender has no environment map, so a metal (no diffuse part) shows only
+    its two highlights on flat ambient and reads as dull grey plastic. This
+    bakes a world-fixed studio into its vertex colours: a bright softbox
+    overhead, a dark horizon band and the light floor below, blurred more the
+    rougher the surface (so chrome shows a crisp band, brushed metal a soft
+    gradient). It follows the normal, not the reflected view ray, so it costs
+    nothing per view; for the 8 orbiting views that ride at one height the two
+    differ little."""
+    # Elevation (degrees) of the view ray reflected off the corner, for a
+    # camera at the standard views' 15°: a face tilted up by t reflects at 2t - 15.
+    reflected = 2.0 * np.degrees(np.arcsin(np.clip(normals[:, 2], -1.0, 1.0))) - 15.0
+    width = 4.0 + 40.0 * roughness
+
+    def step(edge):  # 0 below edge - width, 1 above edge + width, smooth between
+        t = np.clip((reflected - edge + width) / (2.0 * width), 0.0, 1.0)
+        return t * t * (3.0 - 2.0 * t)
+
+    floor, horizon, sky = 0.9, 0.3, 1.6
+    return floor + (horizon - floor) * step(-6.0) + (sky - horizon) * step(20.0)
+
+
 def _part_arrays(style: PartStyle, center: np.ndarray, floor_z: float | None = None):
     """Corners, smooth-with-creases normals and linear RGBA vertex colours of one part.
 
@@ -236,7 +260,12 @@ def _part_arrays(style: PartStyle, center: np.ndarray, floor_z: float | None = N
         buried = (1.0 - _BURIED_MIX) * np.asarray(style.rgb) + _BURIED_MIX * np.asarray(_BURIED_RGB)
         buried_rgba = np.float32([*srgb_to_linear(buried), style.alpha])
         colors = np.repeat(np.where(below[:, None], buried_rgba, rgba), 3, axis=0)
-    return tri.reshape(-1, 3), normals.reshape(-1, 3), colors
+    normals = normals.reshape(-1, 3)
+    metalness, roughness = style.look[0], style.look[1]
+    if metalness > 0:
+        gain = 1.0 + metalness * (studio_reflection(normals, roughness) - 1.0)
+        colors[:, :3] = np.minimum(colors[:, :3] * gain[:, None], 1.0)
+    return tri.reshape(-1, 3), normals, colors
 
 
 def _is_closed_outward(style: PartStyle) -> bool:
