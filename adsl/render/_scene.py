@@ -8,6 +8,7 @@ camera and the lights that follow it.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -47,6 +48,10 @@ _KEY_OFFSET_DEG = (22.5, 50.0)
 _FILL_INTENSITY = 1.0
 _FILL_OFFSET_DEG = (-60.0, 10.0)
 _AMBIENT = 0.30
+# The key light's shadow map, in scene diagonals: half its width (the
+# bounding sphere's radius, a hair more) and its depth range (pyrender's: 1 and 10).
+_SHADOW_HALF_WIDTH = 0.51
+_SHADOW_DEPTH_RANGE = 20.0
 
 
 @dataclass
@@ -295,6 +300,22 @@ def _node(pyrender, name, arrays, pose, *, translucent: bool, double_sided: bool
     return pyrender.Node(name=name, mesh=pyrender.Mesh([primitive], name=name), matrix=pose)
 
 
+def _inward_faces(style: PartStyle, center: np.ndarray) -> np.ndarray:
+    """(m,) True for faces turned toward the part's centre: a shell's inner walls."""
+    tri = style.vertices[style.faces]
+    normal = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    return np.einsum("ij,ij->i", normal, tri.mean(axis=1) - center) < 0
+
+
+def _translucent_node(pyrender, style: PartStyle, name: str, anchor, floor_z, double_sided: bool = False):
+    """One node for ``style`` placed at ``anchor`` (pyrender sorts translucent nodes by position)."""
+    pose = np.eye(4)
+    pose[:3, 3] = anchor
+    translucent = style.alpha < 1.0
+    return _node(pyrender, name, _part_arrays(style, np.asarray(anchor), floor_z), pose,
+                 translucent=translucent, double_sided=double_sided, look=style.look)
+
+
 def part_nodes(
     pyrender, styles: list[PartStyle], *, merge_opaque: bool, floor_z: float | None = None
 ) -> list[tuple[object, PartStyle | None]]:
@@ -308,6 +329,8 @@ def part_nodes(
     """
     out = []
     merged: dict[tuple, list] = {}
+    drawn = [s.vertices for s in styles if len(s.faces)]
+    reach = float(np.ptp(np.vstack(drawn), axis=0).max()) if drawn else 1.0
     for style in styles:
         if not len(style.faces):
             continue
@@ -317,13 +340,19 @@ def part_nodes(
             merged.setdefault((double_sided, style.look), []).append(_part_arrays(style, np.zeros(3), floor_z))
             continue
         center = (style.vertices.min(axis=0) + style.vertices.max(axis=0)) / 2.0
-        pose = np.eye(4)
-        pose[:3, 3] = center
-        node = _node(
-            pyrender, style.path, _part_arrays(style, center, floor_z), pose,
-            translucent=translucent, double_sided=double_sided, look=style.look,
-        )
-        out.append((node, style))
+        inner = _inward_faces(style, center) if translucent and not double_sided else None
+        if inner is not None and inner.any() and not inner.all():
+            # A hollow translucent part (a glass bowl): its inner walls go in a
+            # node anchored far below, so they are drawn before every other
+            # translucent node; the wine inside and then the outer walls blend
+            # over them. In one node, triangle order decides, and outer walls
+            # drawn first hide the inner ones behind them in streaks.
+            anchor = center - np.array([0.0, 0.0, 50.0 * reach])
+            for part, name, where in ((inner, "_inner", anchor), (~inner, "", center)):
+                piece = dataclasses.replace(style, faces=style.faces[part])
+                out.append((_translucent_node(pyrender, piece, style.path + name, where, floor_z), style))
+            continue
+        out.append((_translucent_node(pyrender, style, style.path, center, floor_z, double_sided), style))
     for i, ((double_sided, look), chunks) in enumerate(sorted(merged.items(), key=lambda kv: repr(kv[0]))):
         arrays = tuple(np.concatenate(column) for column in zip(*chunks, strict=False))
         name = ("_opaque_parts_2sided" if double_sided else "_opaque_parts") + (f"_{i}" if i else "")
@@ -426,6 +455,37 @@ def gizmo_extent(scene: Scene) -> np.ndarray:
     return origin + np.vstack([np.zeros(3), length * np.eye(3)])
 
 
+_KEY_LIGHT_CLASS = None
+
+
+def _key_light_class(pyrender):
+    """pyrender's DirectionalLight with a shadow map fitted to the scene.
+
+    pyrender's own shadow camera is a square twice the scene's diagonal wide
+    (2 scene radii of margin), with a depth range of ten diagonals. Fitted to
+    the bounding sphere instead, the 2048² map has twice the texels along
+    each side, which halves the depth step a sloped face makes across one
+    texel: the step that, beyond the shader's bias, shows as acne at grazing
+    light on smooth thin shells (a vase neck, a glass bowl). The depth range
+    grows to twenty diagonals, doubling the bias in world units; at its
+    smallest that is still under a thousandth of the diagonal of the scene, too
+    little to lift a shadow visibly off its caster."""
+    global _KEY_LIGHT_CLASS
+    if _KEY_LIGHT_CLASS is None:
+
+        class FittedShadowLight(pyrender.DirectionalLight):
+            def _get_shadow_camera(self, scene_scale):
+                # pyrender places the shadow camera one diagonal behind the
+                # centroid, so the scene's depths are 0.5..1.5 diagonals.
+                return pyrender.OrthographicCamera(
+                    znear=0.01 * scene_scale, zfar=_SHADOW_DEPTH_RANGE * scene_scale,
+                    xmag=_SHADOW_HALF_WIDTH * scene_scale, ymag=_SHADOW_HALF_WIDTH * scene_scale,
+                )
+
+        _KEY_LIGHT_CLASS = FittedShadowLight
+    return _KEY_LIGHT_CLASS
+
+
 def build_gl_scene(
     scene: Scene,
     styles: list[PartStyle],
@@ -460,7 +520,7 @@ def build_gl_scene(
             yfov=framing.yfov, znear=framing.znear, zfar=framing.zfar, aspectRatio=1.0
         )
     )
-    key = gl.add(pyrender.DirectionalLight(color=np.ones(3), intensity=_KEY_INTENSITY))
+    key = gl.add(_key_light_class(pyrender)(color=np.ones(3), intensity=_KEY_INTENSITY))
     # A point light for the fill: only directional lights cast shadows, so
     # this one adds light without a second shadow pass. Intensity falls off
     # with distance squared; scale it to land at the fill level.
