@@ -7,7 +7,7 @@
                        v
                render + checks -> image critic -> code critic
                        | approved and no error-severity check fails -> stop
-                       v
+                       v   (a plan constraint the Code Critic overrules no longer counts)
                      code (next round)
 
 A *round* is one Coder answer, its execution and, when it runs, its
@@ -37,6 +37,7 @@ from adsl_mcp.agents.critic_views import camera_text
 from adsl_mcp.agents.environment import AppEnvironment, Environment, Execution
 from adsl_mcp.agents.memory import CheckSummary, Memory, RoleInput
 from adsl_mcp.agents.roles import ROLES, CodeCritique, DebugDecision, ImageCritique, ObjectPlan, system_prompt
+from adsl_mcp.agents.rulings import Ruling, demote, rule
 from adsl_mcp.agents.trace import Trace
 from adsl_mcp.app import UserError
 
@@ -55,11 +56,12 @@ class PlanningFailed(RuntimeError):
 class Critique:
     """One round's review: checker verdicts and both critics."""
 
-    approved: bool  # the Code Critic approved and no error-severity check failed
-    checks: CheckSummary
+    approved: bool  # the Code Critic approved and no error-severity check failed (overruled ones aside)
+    checks: CheckSummary  # overruled constraints already moved to the warnings
     image_critic: ImageCritique | None
     code_critic: CodeCritique | None
     error: str | None = None  # why a stage could not run
+    rulings: list[Ruling] = field(default_factory=list)  # this round's overrules, accepted or refused
 
     def to_json(self) -> dict[str, Any]:
         return {
@@ -67,6 +69,7 @@ class Critique:
             "checks": asdict(self.checks),
             "image_critic": self.image_critic.model_dump() if self.image_critic else None,
             "code_critic": self.code_critic.model_dump() if self.code_critic else None,
+            "rulings": [r.to_json() for r in self.rulings],
             "error": self.error,
         }
 
@@ -111,6 +114,7 @@ class LoopResult:
     plan: ObjectPlan | None
     history: list[RoundRecord] = field(default_factory=list)
     trace: Trace | None = None
+    overruled: list[Ruling] = field(default_factory=list)  # every accepted overrule of the run, in order
 
 
 class AgentLoop:
@@ -183,6 +187,7 @@ class AgentLoop:
         except Exception as exc:  # a checker bug must not end the loop; the model hears of it
             log.exception("checker failed")
             checks = CheckSummary(passed=False, failing=[{"id": "checker", "message": f"the checker failed: {exc}"}])
+        checks = demote(checks, memory.overruled)  # earlier rounds' rulings stand
         try:
             memory.looks = await self.env.render(
                 run, constraints=constraints, reference=memory.reference_images[0] if memory.reference_images
@@ -205,8 +210,17 @@ class AgentLoop:
                                    memory.code_critic_input(round_no, checks, image), memory.articulated)
         except AnswerError as exc:
             errors.append(f"code critic: {exc}")
+        rulings = rule(code.overrule, checks, round_no) if code is not None else []
+        for r in rulings:
+            trace.rulings.append(r.to_json())
+            if r.accepted:
+                memory.overruled[r.id] = r.reason
+            await self._note(f"round {round_no}: {r.text()}")
+        checks = demote(checks, memory.overruled)
         approved = bool(code is not None and code.approved and checks.passed)
-        return Critique(approved, checks, image, code, error="; ".join(errors) or None)
+        if approved and memory.overruled and image is not None and not image.approved:
+            approved = False  # passing only by an overrule needs both critics' approval
+        return Critique(approved, checks, image, code, error="; ".join(errors) or None, rulings=rulings)
 
     async def _debug(self, memory: Memory, trace: Trace, round_no: int, run: Execution) -> DebugDecision | None:
         await self._note(f"round {round_no}: debugger")
@@ -261,7 +275,7 @@ class AgentLoop:
                 record.critique = await self.critique(memory, trace, round_no, run)
                 checks = record.critique.checks
                 memory.after_critique(round_no, checks, record.critique.image_critic,
-                                      record.critique.code_critic)
+                                      record.critique.code_critic, record.critique.rulings)
                 if record.critique.error:
                     memory.feedback = (memory.feedback or "") + f"\n({record.critique.error})"
                 memory.end_round()
@@ -290,9 +304,11 @@ class AgentLoop:
             asset_id=best.asset_id if best else None, version=best.version if best else None,
             approved=bool(best and best.approved), rounds=len(history),
             best_round=best.round if best else None, failing=best.failing if best else [],
-            stopped=stopped, plan=memory.plan, history=history, trace=trace)
+            stopped=stopped, plan=memory.plan, history=history, trace=trace,
+            overruled=[r for h in history if h.critique for r in h.critique.rulings if r.accepted])
         trace.result = {"asset_id": result.asset_id, "version": result.version, "approved": result.approved,
-                        "rounds": result.rounds, "best_round": result.best_round, "stopped": stopped}
+                        "rounds": result.rounds, "best_round": result.best_round, "stopped": stopped,
+                        "overruled": [r.text() for r in result.overruled]}
         return result
 
     async def _finish(self, trace: Trace, result: LoopResult | None, asset_id: str | None) -> None:

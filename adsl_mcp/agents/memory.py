@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import difflib
 import json
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -170,6 +171,10 @@ class Memory:
     # the critics' textual record across rounds
     critic_log: list[str] = field(default_factory=list)
     corrections: list[str] = field(default_factory=list)
+    # the Code Critic's accepted overrules, constraint id -> reason (they stay demoted for the run),
+    # and the last round's refused ones (the Code Critic hears why)
+    overruled: dict[str, str] = field(default_factory=dict)
+    refused: list[str] = field(default_factory=list)
 
     # -- persistent context --------------------------------------------
     def plan_text(self, *, checklist_only: bool = False, constraints: bool = True) -> str:
@@ -277,6 +282,8 @@ class Memory:
     def code_critic_input(self, round_no: int, checks: CheckSummary, image: ImageCritique | None) -> RoleInput:
         assert self.program is not None and self.looks is not None
         review = image.model_dump_json() if image is not None else "(the Image Critic gave no usable review)"
+        if self.refused:
+            review += "\nYour earlier overrules that were refused:\n" + "\n".join(f"- {r}" for r in self.refused)
         program = numbered(self.program)
         if changes := self._changes():
             program += f"\n\n{changes}"
@@ -293,7 +300,7 @@ class Memory:
         self.feedback = text
 
     def after_critique(self, round_no: int, checks: CheckSummary, image: ImageCritique | None,
-                       code: CodeCritique | None) -> None:
+                       code: CodeCritique | None, rulings: Sequence[Any] = ()) -> None:
         if image is not None:
             verdict = "approved" if image.approved else "; ".join(image.required_changes) or "revise"
             seen = f" (saw: {_short('; '.join(image.observations), 240)})" if image.observations else ""
@@ -309,9 +316,17 @@ class Memory:
         if image is not None and image.observations:
             lines.append("The Image Critic observed:")
             lines += [f"- {o}" for o in image.observations]
+        if code is not None and code.observations:  # an approving critic's reading matters too
+            lines.append("The Code Critic observed:")
+            lines += [f"- {o}" for o in code.observations]
         if code is not None and code.image_critic_corrections:
             lines.append("The Code Critic overruled:")
             lines += [f"- {c}" for c in code.image_critic_corrections]
+        accepted = [r for r in rulings if r.accepted]
+        if accepted:
+            lines.append("Constraints ruled mis-specified (now warnings; do not bend the asset to them):")
+            lines += [f"- [{r.id}] {r.reason}" for r in accepted]
+        self.refused = [r.text() for r in rulings if not r.accepted]
         if not checks.passed or checks.warnings:
             lines.append(checks.text(passes=False))  # the Coder fixes failures; the passes are for the critics
         self.feedback = "\n".join(lines) or "No changes requested."

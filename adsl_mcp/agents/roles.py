@@ -19,7 +19,7 @@ from typing import Any
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 __all__ = [
-    "Component", "ObjectPlan", "PlannerAnswer", "DebugDecision", "ImageCritique", "CodeCritique",
+    "Component", "ObjectPlan", "PlannerAnswer", "DebugDecision", "ImageCritique", "CodeCritique", "Overrule",
     "Role", "ROLES", "SystemPrompt", "system_prompt",
 ]
 
@@ -120,10 +120,25 @@ class ImageCritique(_Answer):
     _lists = field_validator("observations", "required_changes", mode="before")(_as_list)
 
 
+class Overrule(_Answer):
+    """The Code Critic's ruling that a failed plan constraint is itself wrong, not the asset."""
+
+    id: str = Field(min_length=1, description="the failed constraint's id, as the checker printed it")
+    reason: str = Field(min_length=1, description="why the constraint is mis-specified, citing the measured values")
+
+
 class CodeCritique(ImageCritique):
     image_critic_corrections: list[str] = Field(default_factory=list)
+    overrule: list[Overrule] = Field(
+        default_factory=list,
+        description="failed plan constraints that are mis-specified (never default: checks), each with its reason")
 
     _corrections = field_validator("image_critic_corrections", mode="before")(_as_list)
+
+    @field_validator("overrule", mode="before")
+    @classmethod
+    def _one_ruling(cls, value: Any) -> Any:
+        return [value] if isinstance(value, dict) else value
 
     @model_validator(mode="after")
     def _no_approval_with_changes(self) -> CodeCritique:

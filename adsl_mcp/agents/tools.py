@@ -66,6 +66,8 @@ class AgentResult(BaseModel):
     exports: dict[str, str] = Field(default_factory=dict, description="format -> resource URI (made on first read)")
     size: list[float] | None = Field(None, description="the best version's overall size, x, y, z in metres")
     failing: list[dict[str, Any]] = Field(description="failing constraints of the best round, with hints")
+    overruled: list[str] = Field(
+        default_factory=list, description="plan constraints the Code Critic ruled mis-specified: id, reason, round")
     plan: str | None = Field(description="the plan in one line; the whole plan is at plan_uri")
     plan_uri: str | None
     history: list[RoundSummary]
@@ -148,7 +150,8 @@ def _summary(result: LoopResult, max_rounds: int) -> AgentResult:
         best_round=result.best_round, stopped=result.stopped,
         program_uri=version_uri(aid, version, "program.py") if aid and version else None,
         exports=exports, size=best.critique.checks.size if ran and best.critique else None,
-        failing=result.failing, plan=plan_summary(result.plan) if result.plan else None,
+        failing=result.failing, overruled=[r.text().removeprefix("overruled: ") for r in result.overruled],
+        plan=plan_summary(result.plan) if result.plan else None,
         plan_uri=f"adsl://assets/{aid}/{PLAN_FILE}" if aid and result.plan else None,
         history=history, input_tokens=tokens,
         trace_uri=f"adsl://assets/{aid}/{TRACE_FILE}" if aid else None)
@@ -180,6 +183,8 @@ def _text(out: AgentResult) -> str:
         lines.append(f"- round {h.round}: v{h.version} {state}{extra}" + (", approved" if h.approved else ""))
     for f in out.failing:
         lines.append(f"  failing [{f.get('id') or f.get('kind')}] {f.get('message', '')}")
+    for o in out.overruled:
+        lines.append(f"overruled: {o}")
     if out.plan:
         lines.append(f"Plan: {out.plan}" + (f" ({out.plan_uri})" if out.plan_uri else ""))
     if out.input_tokens:

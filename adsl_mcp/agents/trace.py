@@ -71,6 +71,7 @@ class Trace:
     result: dict[str, Any] | None = None
     asset_id: str | None = None  # set once the first version is stored
     articulated: bool = False
+    rulings: list[dict[str, Any]] = field(default_factory=list)  # the Code Critic's overrules, accepted or refused
 
     def record(self, role: str, round_no: int, attempt: int, system: str, messages: Sequence[Message],
                completion: Completion, *, values: Mapping[str, str] | None = None) -> CallRecord:
@@ -108,7 +109,7 @@ class Trace:
             "version": TRACE_VERSION, "kind": self.kind, "request": self.request,
             "backend": self.backend, "started": self.started, "articulated": self.articulated,
             "plan": self.plan,
-            "rounds": self.rounds, "calls": calls,
+            "rounds": self.rounds, "rulings": self.rulings, "calls": calls,
             "input_tokens_est_by_round": {str(k): v for k, v in self.input_by_round().items()},
             "result": self.result,
         }
