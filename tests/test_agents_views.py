@@ -25,6 +25,7 @@ from test_agents_loop import (
     use,
 )
 
+from adsl_mcp.agents.critic_views import POSE_SIZE
 from adsl_mcp.app import App
 from adsl_mcp.config import ServerConfig
 from adsl_mcp.server import build_server
@@ -80,13 +81,14 @@ async def test_critics_of_an_articulated_asset_see_each_joint_posed(server, monk
         call = script.by_role(role)[0]
         assert call.images == 2, role  # the 8-view grid at rest, then the posed composite
         seen = "\n".join(call.texts)
-        # the limit the main grid does not show, and the value the plan's joint_motion names
-        assert "Posed views" in seen and "lid 1.5 rad (upper)" in seen and "lid 1.2 rad (plan)" in seen, seen
-        grid, posed = (_image(p) for p in call.pictures)
-        assert posed.shape[0] < grid.shape[0] and posed.shape[1] < grid.shape[1]  # the smaller second image
-        assert posed.shape[:2] == (192, 4 * 192 + 3 * 4)  # two poses, front and right view each
-        upper_front, plan_front = posed[:, :192], posed[:, 2 * 196:2 * 196 + 192]
-        assert np.abs(upper_front.astype(int) - plan_front.astype(int)).sum() > 0  # really two poses
+        # the limit the main grid does not show, and the value the plan's joint_motion names, both
+        # seen along the hinge (about x: from the right)
+        assert "Posed views" in seen and "lid 1.5 rad (upper), from the right, along the hinge axis" in seen, seen
+        assert "lid 1.2 rad (plan), from the right" in seen, seen
+        _grid, posed = (_image(p) for p in call.pictures)
+        assert posed.shape[:2] == (POSE_SIZE, 2 * POSE_SIZE + 4)  # two poses, one large tile each
+        upper, plan = posed[:, :POSE_SIZE], posed[:, POSE_SIZE + 4:]
+        assert np.abs(upper.astype(int) - plan.astype(int)).sum() > 0  # really two poses
     text = r.content[0].text
     assert "round 1 (of at most 2)" in text
     out = r.structured_content
@@ -172,3 +174,67 @@ async def test_an_image_request_shows_the_reference_to_every_judging_role(server
     assert not edit.is_error, edit.content[0].text
     assert edit_coder.pictures[-1] == reference
     assert "The reference image (left)" in "\n".join(script.by_role("code_critic")[-1].texts)
+
+
+FLAP_BOX = """from adsl import *
+box = Asset("box")
+box.attach_part("body", Cube((0.4, 0.3, 0.3), center=(0, 0, 0.15)))
+side = Asset("side")
+side.attach_part("flap", Cube((0.02, 0.3, 0.28), center=(0.21, 0, 0.15)))
+box.attach_part("side", side)
+box.revolute("side", axis="+y", origin=(0.22, 0, 0.01), limit=(0.0, 1.2))
+box.attach_part("drawer", Cube((0.3, 0.28, 0.08), center=(0, -0.02, 0.2)))
+box.prismatic("drawer", axis="-y", limit=(0.0, 0.2))
+scene = box
+"""
+
+
+async def test_posed_tiles_look_along_each_hinge_and_across_each_slide(server, monkeypatch):
+    plan = {"object_name": "box", "components": [{"name": "body", "description": "box"},
+                                                 {"name": "side", "description": "flap hinged about y"},
+                                                 {"name": "drawer", "description": "slides out to the front"}],
+            "constraints": [{"id": "flap", "kind": "joint", "name": "side", "type": "revolute", "axis": "y"}],
+            "critic_checklist": ["the side flap folds out about its bottom edge", "the drawer slides out"]}
+    script = Script({"planner": [json.dumps(plan)], "coder": [coder(FLAP_BOX)],
+                     "image_critic": [APPROVE], "code_critic": [APPROVE_CODE]})
+    with FakeEndpoint(script, "openai") as fake:
+        use(monkeypatch, fake)
+        async with Client(server) as client:
+            r = await client.call_tool("create_asset", {"request": "a box with a side flap and a drawer",
+                                                        "articulated": True, "max_rounds": 1})
+    assert not r.is_error, r.content[0].text
+    seen = "\n".join(script.by_role("image_critic")[0].texts)
+    captions = seen.split("Posed views")[1]
+    # A hinge about y is seen from the front (along its axis); a slide along y from the side.
+    assert "side 1.2 rad (upper), from the front, along the hinge axis" in captions, captions
+    assert "drawer 0.2 m (upper), from the right, across the slide" in captions, captions
+    posed = _image(script.by_role("image_critic")[0].pictures[1])
+    assert posed.shape[0] >= 384 and posed.shape[1] >= 2 * 384
+
+
+LAMP_ARMS = """from adsl import *
+lamp = Asset("lamp")
+lamp.attach_part("base", Cube((0.2, 0.2, 0.03), center=(0, 0, 0.015)))
+lower = Asset("lower_arm")
+lower.attach_part("rod", Cube((0.02, 0.02, 0.3), center=(0, 0, 0.18)))
+upper = Asset("upper_arm")
+upper.attach_part("rod", Cube((0.02, 0.02, 0.3), center=(0, 0, 0.48)))
+lower.attach_part("upper_arm", upper)
+lower.revolute("upper_arm", axis="+x", origin=(0, 0, 0.33), limit=(-1.0, 1.0))
+lamp.attach_part("lower_arm", lower)
+lamp.revolute("lower_arm", axis="+y", origin=(0, 0, 0.03), limit=(-0.5, 0.5))
+scene = lamp
+"""
+
+
+async def test_posed_captions_name_the_joints_full_path_and_upper_limits_come_first(app):
+    from adsl_mcp.agents.critic_views import joint_poses, upper_pose
+
+    rec = app.run(LAMP_ARMS, name="lamp").record
+    scene = app.scene(rec.asset_id, rec.version)
+    labels = [p.label for p in joint_poses(scene)]
+    assert labels == ["lower_arm 0.5 rad (upper), from the front, along the hinge axis",
+                      "lower_arm/upper_arm 1 rad (upper), from the right, along the hinge axis",
+                      "lower_arm -0.5 rad (lower), from the front, along the hinge axis",
+                      "lower_arm/upper_arm -1 rad (lower), from the right, along the hinge axis"]
+    assert upper_pose(scene) == {"lower_arm": 0.5, "lower_arm/upper_arm": 1.0}

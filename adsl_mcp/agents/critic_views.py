@@ -1,10 +1,13 @@
 """What the critics look at besides the 8-view grid, and the camera the Planner is told about.
 
-* **Posed views**: a small second composite showing each moving joint at its
-  limits (and at any value the plan's ``joint_motion`` checks name), every
-  tile captioned with its pose, so "the lid opens upward" is judged on a
-  picture of the open lid rather than on the closed one. Front and side view
-  of each pose for one or two poses, the side view alone for more.
+* **Posed views**: a second composite showing the moving joints away from
+  rest (each joint's upper limit first, then the values the plan's
+  ``joint_motion`` checks name, then the other limits), one tile per pose,
+  every tile taken where its motion shows: looking along a revolute joint's
+  axis (a hinge about y from the front, about x from the right, about z from
+  above) and across a prismatic joint's travel (a slide along y from the
+  right), captioned with the joint's full path, its value and that view. So
+  "the arm folds upward" is judged on a picture of the fold, not on its edge.
 * **Reference pair**: for an image-conditioned request, the reference next
   to the asset's view that the plan says matches it, both cropped to the
   object and padded to one aspect ratio, so proportions compare directly.
@@ -26,24 +29,73 @@ import numpy as np
 
 from adsl_mcp.agents.backends import ImagePart
 
-__all__ = ["POSE_SIZE", "POSE_VIEWS", "Pose", "camera_text", "joint_poses", "posed_composite", "reference_pair"]
+__all__ = ["POSE_SIZE", "MAX_POSES", "Pose", "PoseView", "camera_text", "joint_poses", "pose_view",
+           "posed_composite", "reference_pair", "upper_pose"]
 
-POSE_SIZE = 192  # pixels per posed tile: enough to read an angle, about 50 image tokens each
-POSE_VIEWS = (0, 1)  # of a 4-view orbit: the front, and the right side (+x) where hinges show their angle
-MAX_POSES = 6
+POSE_SIZE = 384  # pixels per posed tile: an angle and a gap read at a glance, about 200 image tokens
+MAX_POSES = 4  # one row of tiles, about 800 image tokens per critic
 PAIR_HEIGHT = 320  # pixels of the reference pair
 _SAME = 1e-6
 
 
 @dataclass(frozen=True)
+class PoseView:
+    """Where a posed tile is taken from: view ``index`` of a 4-view orbit at ``elevation``."""
+
+    index: int  # 0 front (from -y), 1 right (from +x), 2 back, 3 left
+    elevation: float
+    side: str  # "front", "right", "above", ...
+    why: str  # "along the hinge axis" | "across the slide"
+
+
+@dataclass(frozen=True)
 class Pose:
-    label: str  # "lid 1.5 rad (upper)"
+    label: str  # "lid 1.5 rad (upper), from the right, along the hinge axis"
     values: dict[str, float]
+    view: PoseView = PoseView(1, 15.0, "right", "")
+
+    @property
+    def tile_caption(self) -> str:  # the label as drawn on the tile: short enough to fit
+        return self.label.split(",")[0] + f", {self.view.side}"
+
+
+_SIDES = ("front", "right", "back", "left")
+_CARDINAL = np.array([(0.0, -1.0, 0.0), (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (-1.0, 0.0, 0.0)])  # camera sides
+_TOWARD_VIEWER = np.array([0.5, -1.0, 0.0])  # of the two ends of an axis, look from the front-right one
+_STEEP = 0.7  # an axis steeper than this (|z| of the unit axis) is looked at from above
+ABOVE_ELEVATION = 75.0  # "from above": steep enough to see a swing about z, shallow enough to read depth
+_ELEVATION = 15.0
+
+
+def _world_axis(scene: Any, joint: Any) -> np.ndarray:
+    """The joint's axis in world coordinates at rest (it is stored in the parent link's frame)."""
+    try:
+        frame = scene.link_frames()[joint.parent]
+        axis = frame[:3, :3] @ np.asarray(joint.axis, dtype=float)
+    except Exception:  # an unusual link layout: the stored axis is the world axis at zero pose
+        axis = np.asarray(joint.axis, dtype=float)
+    n = float(np.linalg.norm(axis))
+    return axis / n if n > 0 else np.array([1.0, 0.0, 0.0])
+
+
+def pose_view(scene: Any, joint: Any) -> PoseView:
+    """Where the joint's motion shows: along a revolute axis, across a prismatic travel."""
+    axis = _world_axis(scene, joint)
+    if joint.joint_type == "prismatic":
+        # Across the travel: a slide along y is seen from the side; along x or z, from the front.
+        if abs(axis[1]) > max(abs(axis[0]), abs(axis[2])):
+            return PoseView(1, _ELEVATION, "right", "across the slide")
+        return PoseView(0, _ELEVATION, "front", "across the slide")
+    if abs(axis[2]) > _STEEP:
+        return PoseView(0, ABOVE_ELEVATION, "above", "along the hinge axis")
+    look = axis if axis @ _TOWARD_VIEWER >= 0 else -axis  # the end of the axis the camera sits at
+    index = int(np.argmax(_CARDINAL @ look))
+    return PoseView(index, _ELEVATION, _SIDES[index], "along the hinge axis")
 
 
 def _fmt(joint: Any, value: float) -> str:
     unit = "m" if joint.joint_type == "prismatic" else "rad"
-    return f"{joint.name.rsplit('/', 1)[-1]} {value:.3g} {unit}"
+    return f"{joint.name} {value:.3g} {unit}"  # the full path, as the verdicts name the joint
 
 
 def _named_values(constraints: Iterable[dict[str, Any]], joint: Any) -> list[float]:
@@ -61,28 +113,49 @@ def _named_values(constraints: Iterable[dict[str, Any]], joint: Any) -> list[flo
     return out
 
 
-def joint_poses(scene: Any, constraints: Iterable[dict[str, Any]] = ()) -> list[Pose]:
-    """One pose per limit of every moving joint (the rest pose is in the main grid), plus
-    the values the plan's joint_motion checks name; continuous joints a quarter turn each way."""
+def _limits(joint: Any) -> list[tuple[float, str]]:
+    if joint.limit is not None:
+        lo, hi = joint.limit
+        return [(hi, "upper"), (lo, "lower")]
+    return [(joint.initial + math.pi / 2, "+90°"), (joint.initial - math.pi / 2, "-90°")]
+
+
+def joint_poses(scene: Any, constraints: Iterable[dict[str, Any]] = (), limit: int = MAX_POSES) -> list[Pose]:
+    """Posed views of the moving joints away from rest (the rest pose is in the main grid).
+
+    Every joint's first limit away from rest comes first (its upper limit, or a quarter turn for a
+    continuous joint), then the values the plan's joint_motion checks name, then the other limits,
+    up to ``limit`` poses; each pose is taken from where its joint's motion shows.
+    """
     constraints = list(constraints)
-    poses: list[Pose] = []
-    for joint in scene.joints:
-        if joint.joint_type == "fixed":
-            continue
-        if joint.limit is not None:
-            lo, hi = joint.limit
-            ends = [(lo, "lower"), (hi, "upper")]
-        else:
-            ends = [(joint.initial - math.pi / 2, "-90°"), (joint.initial + math.pi / 2, "+90°")]
-        named = [(v, "plan") for v in _named_values(constraints, joint)
-                 if joint.limit is None or joint.limit[0] - _SAME <= v <= joint.limit[1] + _SAME]
-        seen = [joint.initial]
-        for value, why in ends + named:
-            if any(abs(value - s) <= _SAME for s in seen):
-                continue
-            seen.append(value)
-            poses.append(Pose(f"{_fmt(joint, value)} ({why})", {joint.name: float(value)}))
-    return poses[:MAX_POSES]
+    moving = [j for j in scene.joints if j.joint_type != "fixed"]
+    seen: dict[str, list[float]] = {j.name: [j.initial] for j in moving}
+    tiers: list[list[Pose]] = [[], [], []]
+
+    def add(tier: int, joint: Any, value: float, why: str) -> bool:
+        if any(abs(value - s) <= _SAME for s in seen[joint.name]):
+            return False
+        seen[joint.name].append(value)
+        view = pose_view(scene, joint)
+        label = f"{_fmt(joint, value)} ({why}), from the {view.side}, {view.why}"
+        tiers[tier].append(Pose(label, {joint.name: float(value)}, view))
+        return True
+
+    for joint in moving:
+        limits = _limits(joint)
+        first = next((i for i, (v, _) in enumerate(limits) if add(0, joint, v, limits[i][1])), None)
+        for v in _named_values(constraints, joint):
+            if joint.limit is None or joint.limit[0] - _SAME <= v <= joint.limit[1] + _SAME:
+                add(1, joint, v, "plan")
+        for i, (v, why) in enumerate(limits):
+            if i != first:
+                add(2, joint, v, why)
+    return [p for tier in tiers for p in tier][:limit]
+
+
+def upper_pose(scene: Any) -> dict[str, float]:
+    """Every moving joint at its upper limit (a continuous one a quarter turn on): the asset opened."""
+    return {j.name: float(_limits(j)[0][0]) for j in scene.joints if j.joint_type != "fixed"}
 
 
 class _Captioned(list):
@@ -111,21 +184,18 @@ def _load(path: Any) -> np.ndarray:
 
 def posed_composite(app: Any, asset_id: str, version: int, poses: Sequence[Pose],
                     size: int = POSE_SIZE) -> ImagePart | None:
-    """The posed tiles (front and right view of each pose) in one captioned grid, or None."""
+    """One tile per pose, each from its joint's view, in one captioned row; None without poses."""
     from adsl.render import compose_grid
 
     if not poses:
         return None
-    images, captions = [], []
-    # Two views of each pose while that fits in one row; past two poses, the side view alone,
-    # where hinges show their angle and slides their travel.
-    views = POSE_VIEWS if len(poses) <= 2 else POSE_VIEWS[1:]
+    images = []
     for pose in poses:
-        rendered = app.render(asset_id, version, views=4, size=size, joint_values=pose.values, composite=False)
-        for k in views:
-            images.append(_load(rendered.files[k]))
-            captions.append(f"{pose.label} {'front' if k == 0 else 'right'}")
-    return _png_part(compose_grid(_Captioned(images, captions), columns=min(4, len(images))))
+        rendered = app.render(asset_id, version, views=4, elevation=pose.view.elevation, size=size,
+                              joint_values=pose.values, composite=False)
+        images.append(_load(rendered.files[pose.view.index]))
+    captions = [p.tile_caption for p in poses]
+    return _png_part(compose_grid(_Captioned(images, captions), columns=min(MAX_POSES, len(images))))
 
 
 def _foreground_box(image: np.ndarray, background: np.ndarray, threshold: float = 24.0) -> tuple[int, int, int, int]:

@@ -143,8 +143,8 @@ class Looks:
             out += [f"Reference images ({len(reference)}):", *reference]
         out += ["The renders (8 views at rest):", self.grid]
         if self.posed is not None:
-            out += ["Posed views (each moving joint at its limits, every tile captioned with its pose and "
-                    f"view, 'right' looking from +x): {'; '.join(self.poses)}", self.posed]
+            out += ["Posed views, one tile per pose, each taken where its motion shows (along a hinge's "
+                    "axis, across a slide): " + "; ".join(self.poses), self.posed]
         return out
 
 
