@@ -4,6 +4,7 @@ store; only the model is scripted (behind the real SDKs)."""
 
 from __future__ import annotations
 
+import base64
 import io
 import json
 
@@ -210,6 +211,12 @@ async def test_posed_tiles_look_along_each_hinge_and_across_each_slide(server, m
     assert "drawer 0.2 m (upper), from the right, across the slide" in captions, captions
     posed = _image(script.by_role("image_critic")[0].pictures[1])
     assert posed.shape[0] >= 384 and posed.shape[1] >= 2 * 384
+    # The reply shows the asset at rest and opened (every joint at its upper limit).
+    images = [b for b in r.content if b.type == "image"]
+    assert len(images) == 2
+    rest, opened = (_image(base64.b64decode(b.data)) for b in images)
+    assert opened.shape[1] < rest.shape[1] * 0.6 or opened.shape[0] < rest.shape[0]  # the smaller of the two
+    assert np.abs(opened[:, :200].astype(int) - rest[: opened.shape[0], :200].astype(int)).sum() > 0
 
 
 LAMP_ARMS = """from adsl import *

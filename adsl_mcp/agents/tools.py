@@ -6,6 +6,7 @@ return a clear error and the rest of the server works as before.
 
 from __future__ import annotations
 
+import logging
 from typing import Annotated, Any
 
 import anyio
@@ -27,6 +28,8 @@ from adsl_mcp.tools._common import png_content, respond, version_uri, viewer_met
 from adsl_mcp.tools.exports import export_uri
 
 __all__ = ["register", "AgentResult", "CritiqueResult", "RoundSummary", "plan_summary"]
+
+log = logging.getLogger(__name__)
 
 PLAN_FILE = "plan.json"
 REFERENCE_PREFIX = "reference_"  # the create_asset run's reference images, kept beside the trace
@@ -194,8 +197,20 @@ def _text(out: AgentResult) -> str:
     return "\n".join(lines)
 
 
+def _opened(app: Any, asset_id: str, version: int) -> bytes | None:
+    """Four views of the asset with every moving joint at its upper limit, or None when nothing moves."""
+    from adsl_mcp.agents.critic_views import upper_pose
+
+    values = upper_pose(app.scene(asset_id, version))
+    if not values:
+        return None
+    rendered = app.render(asset_id, version, views=4, size=AppEnvironment.VIEW_SIZE, joint_values=values)
+    return rendered.composite.read_bytes()
+
+
 async def _respond(app: Any, result: LoopResult, max_rounds: int) -> CallToolResult:
-    """Structured result, its text account and the best version's 8-view grid (already rendered)."""
+    """Structured result, its text account and the best version's 8-view grid (already rendered);
+    for an articulated asset also four views of it opened (every joint at its upper limit)."""
     out = _summary(result, max_rounds)
     extra = []
     best = next((r for r in result.history if r.version == out.version and r.executed), None)
@@ -204,8 +219,12 @@ async def _respond(app: Any, result: LoopResult, max_rounds: int) -> CallToolRes
             rendered = await anyio.to_thread.run_sync(
                 lambda: app.render(out.asset_id, out.version, views=8, size=AppEnvironment.VIEW_SIZE))
             extra.append(png_content(rendered.composite.read_bytes()))
-        except Exception:  # the image is a courtesy; the result stands without it
-            pass
+            if best.joints:
+                opened = await anyio.to_thread.run_sync(lambda: _opened(app, out.asset_id, out.version))
+                if opened is not None:
+                    extra.append(png_content(opened))
+        except Exception:  # the images are a courtesy; the result stands without them
+            log.exception("reply images of %s v%s failed", out.asset_id, out.version)
     return respond(out, _text(out), extra)
 
 
