@@ -6,19 +6,21 @@ renderer and store; only the model is scripted. Three scenarios:
 * ``table``   rigid: a program that fails to run, one the critics send back, one they approve;
 * ``cabinet`` articulated (two doors, two drawers): the critics also get the posed views;
 * ``image``   image-conditioned: a 768 px reference goes to the Planner, both critics (beside
-  the matching view) and every Coder call.
+  the matching view) and every Coder call;
+* ``box``     articulated like the relay's real requests: a lid hinged about y (its first program
+  hinges it the wrong way) and a drawer on a prismatic joint, a 45-line program.
 
 Input size is what the loop sends each call: system prompt plus messages,
 text estimated at characters / 4 tokens, each image at width * height / 750
 tokens (Anthropic's published rule for images within 1568 px; OpenAI's
 high-detail rule, 85 + 170 per 512 px tile after scaling the short side to
 at most 768 px, is printed beside it for the per-round totals). The paper
-reports about 31k input tokens per round; our target is at most 15k with
+reports about 31k input tokens per round; our target is at most 12k with
 posed views, and a ``create_asset`` reply (its text and its structured
 content) of at most 4k characters. "cacheable" is the part of the input that
 is the same prompt head (role line + DSL docs) in every call of a role.
 
-    python bench/bench_agent_tokens.py [--scenario table|cabinet|image|all] [--view-size 224]
+    python bench/bench_agent_tokens.py [--scenario table|cabinet|image|box|all] [--view-size 224]
 """
 
 from __future__ import annotations
@@ -44,7 +46,8 @@ from adsl_mcp.app import App
 from adsl_mcp.config import ServerConfig
 
 PAPER_TOKENS_PER_ROUND = 31_000
-TARGET = 15_000
+TARGET = 12_000
+SCENARIOS = ("table", "cabinet", "image", "box")
 REPLY_TARGET = 4_000
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -53,6 +56,9 @@ TABLE_REQUEST = ("A wooden table, 1.0 m by 0.6 m and 0.75 m tall, with four squa
 CABINET_REQUEST = ("A cabinet 0.8 m wide, 0.45 m deep and 0.9 m tall: two hinged doors on top that swing "
                    "outwards, two drawers below that slide out to the front.")
 IMAGE_REQUEST = "Recreate the object in the reference image: a table with a pile of books on it."
+BOX_REQUEST = ("A wooden sewing box 0.4 m wide, 0.28 m deep and 0.22 m tall: a lid hinged along its left edge that "
+               "opens upward to about 100 degrees, with a small metal knob, and a shallow drawer at the bottom of "
+               "the front that slides out about 0.2 m.")
 
 
 def example_program() -> str:
@@ -126,6 +132,39 @@ CABINET_PLAN = {
 }
 
 
+BOX_PLAN = {
+    "object_name": "sewing_box",
+    "components": [
+        {"name": "floor", "description": "0.4 x 0.28 x 0.012 m board on the ground, light wood"},
+        {"name": "wall_left", "description": "0.012 m board standing on the floor's left edge; also wall_right, "
+                                             "wall_back and a wall_front above the drawer bay"},
+        {"name": "shelf", "description": "board over the drawer bay, 0.07 m above the floor"},
+        {"name": "lid", "description": "0.4 x 0.28 x 0.012 m board on the walls, hinged along its left edge"},
+        {"name": "knob", "parent": "lid", "description": "0.012 m metal sphere near the lid's right edge"},
+        {"name": "drawer", "description": "open tray in the bay with a metal pull on its front"},
+    ],
+    "relations": ["the lid turns about a hinge line along y on the top of the left wall; positive values lift "
+                  "its right edge (revolute joint 'lid', 0 to 1.75 rad)",
+                  "the drawer slides out of the front along -y on the floor (prismatic joint 'drawer', 0 to 0.2 m)"],
+    "constraints": [
+        {"id": "width", "kind": "size", "part": ".", "axis": "x", "min": 0.39, "max": 0.41},
+        {"id": "height", "kind": "size", "part": ".", "axis": "z", "min": 0.21, "max": 0.23},
+        {"id": "lid-hinge", "kind": "joint", "name": "lid", "type": "revolute", "axis": "y"},
+        {"id": "lid-opens-up", "kind": "joint_motion", "name": "lid", "part": "lid", "direction": "+z"},
+        {"id": "lid-clear", "kind": "joint_clearance", "name": "lid"},
+        {"id": "drawer-slide", "kind": "joint", "name": "drawer", "type": "prismatic", "axis": "-y"},
+        {"id": "drawer-out", "kind": "joint_motion", "name": "drawer", "part": "drawer", "direction": "-y"},
+        {"id": "drawer-clear", "kind": "joint_clearance", "name": "drawer"},
+        {"id": "drawer-stays", "kind": "attached", "name": "drawer", "at": "limits"},
+        {"id": "knob-on-lid", "kind": "contact", "a": "lid/knob", "b": "lid/board"},
+        {"id": "on-floor", "kind": "grounded"},
+    ],
+    "critic_checklist": ["the lid opens upward about its left edge to about 100 degrees",
+                         "the drawer slides straight out of the front", "a small metal knob on the lid",
+                         "warm wood colours"],
+}
+
+
 def fence(program: str) -> str:
     return f"Here is the program:\n\n```python\n{program}```\n"
 
@@ -166,6 +205,20 @@ def cabinet_answers() -> dict[str, list[str]]:
     revise_code = {"approved": False, "observations": ["door_right uses axis '-z' at the right edge"],
                    "required_changes": ["line 46: use axis=\"+z\" for door_right"], "image_critic_corrections": []}
     return {"planner": [json.dumps(CABINET_PLAN, indent=1)], "coder": [fence(wrong), fence(good)],
+            "image_critic": [json.dumps(revise_img), json.dumps(OK)],
+            "code_critic": [json.dumps(revise_code), json.dumps(OK_CODE)]}
+
+
+def box_answers() -> dict[str, list[str]]:
+    good = (ROOT / "bench" / "programs" / "sewing_box.py").read_text()
+    wrong = good.replace('box.revolute("lid", axis="-y"', 'box.revolute("lid", axis="+y"')
+    revise_img = {"approved": False, "observations": ["the drawer slides out to the front",
+                                                      "seen from the front at 1.75 rad the lid swings down into the box"],
+                  "required_changes": ["make the lid open upward about its left edge"]}
+    revise_code = {"approved": False, "observations": ["line 28 hinges the lid about +y, which lowers its right edge"],
+                   "required_changes": ["line 28: use axis=\"-y\" for the lid so positive values lift it"],
+                   "image_critic_corrections": []}
+    return {"planner": [json.dumps(BOX_PLAN, indent=1)], "coder": [fence(wrong), fence(good)],
             "image_critic": [json.dumps(revise_img), json.dumps(OK)],
             "code_critic": [json.dumps(revise_code), json.dumps(OK_CODE)]}
 
@@ -221,11 +274,14 @@ async def run(scenario: str, view_size: int, trace_path: str | None) -> dict:
             elif scenario == "cabinet":
                 loop = AgentLoop(ScriptedBackend(cabinet_answers()), env)
                 result = await loop.create(CABINET_REQUEST, max_rounds=4, articulated=True)
+            elif scenario == "box":
+                loop = AgentLoop(ScriptedBackend(box_answers()), env)
+                result = await loop.create(BOX_REQUEST, max_rounds=4, articulated=True)
             else:
                 ref = await anyio.to_thread.run_sync(reference_image, app)
                 loop = AgentLoop(ScriptedBackend(image_answers()), env)
                 result = await loop.create(IMAGE_REQUEST, images=[ref], max_rounds=4)
-            max_rounds = {"table": 5, "cabinet": 4, "image": 4}[scenario]
+            max_rounds = {"table": 5, "cabinet": 4, "image": 4, "box": 4}[scenario]
             out = _summary(result, max_rounds)
         finally:
             app.close()
@@ -285,12 +341,12 @@ async def run_all(scenarios: list[str], view_size: int, trace_path: str | None) 
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--scenario", choices=("table", "cabinet", "image", "all"), default="all")
+    p.add_argument("--scenario", choices=(*SCENARIOS, "all"), default="all")
     p.add_argument("--view-size", type=int, default=AppEnvironment.VIEW_SIZE,
                    help="pixels per view in the critics' grid")
     p.add_argument("--trace", default=None, help="also write each run's trace JSON here (.<scenario> added)")
     args = p.parse_args()
-    scenarios = ["table", "cabinet", "image"] if args.scenario == "all" else [args.scenario]
+    scenarios = list(SCENARIOS) if args.scenario == "all" else [args.scenario]
     anyio.run(run_all, scenarios, args.view_size, args.trace)
 
 

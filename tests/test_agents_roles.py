@@ -26,12 +26,12 @@ def test_system_prompts_come_from_the_shared_prompt_files(role):
     assert first_line in text  # the server's MCP prompt for this role, not a copy
     assert "REQUEST-TEXT" in text or (role == "debugger" and "$request" not in text)
     assert "Answer format:" in text
-    # Full docs for the Planner and Coder, the signature summary for the Debugger
-    # and Code Critic, none for the Image Critic; never the notes on the paper.
+    # Every rule and signature for the Coder, the API summary for the Planner, the Debugger
+    # and the Code Critic, none for the Image Critic; never the notes on the paper.
     has_prose = "Children are reachable as" in text  # prose of the hierarchy section
     has_signatures = "Asset.attach_part(name, shape)" in text
     level = ROLES[role].reference
-    assert (has_prose, has_signatures) == {"full": (True, True), "summary": (False, True), "none": (False, False)}[level]
+    assert (has_prose, has_signatures) == {"coder": (True, True), "summary": (False, True), "none": (False, False)}[level]
     assert "Differences from the paper" not in text
 
 

@@ -62,7 +62,8 @@ def merge_duplicates(constraints: list[dict[str, Any]]) -> list[dict[str, Any]]:
 
 _SELECTOR = "path selector"  # how the checker's schema describes a part selector
 _SIGNED = "signed axis"
-_VOLUME_FIELDS = {"max_volume"}  # the other numbers are lengths, or joint values where a pose is named
+_VOLUME_FIELDS = {"max_volume"}  # the other numbers are lengths, or joint values where a pose is named,
+_TIME_FIELDS = {"seconds"}  # ... or angles (names ending in _deg) and times
 _POSE_WORDS = {"upper", "lower", "rest"}
 
 
@@ -98,7 +99,8 @@ def _type_text(name: str, prop: dict[str, Any]) -> str:
             out.append("integer" + (f" {lo}..{hi}" if hi is not None else f" >= {lo}" if lo is not None else ""))
         elif p.get("type") == "number":
             words = {str(v) for a in _alternatives(prop) for v in a.get("enum", [])}
-            unit = ("m³" if name in _VOLUME_FIELDS
+            unit = ("m³" if name in _VOLUME_FIELDS else "degrees" if name.endswith("_deg")
+                    else "s" if name in _TIME_FIELDS
                     else "joint value: rad (revolute) or m (prismatic)" if words & _POSE_WORDS else "m")
             out.append(f"number, {unit}")
         else:

@@ -50,13 +50,11 @@ class PoseView:
 
 @dataclass(frozen=True)
 class Pose:
-    label: str  # "lid 1.5 rad (upper), from the right, along the hinge axis"
+    label: str  # "lid 1.5 rad (upper), from the right, along the hinge axis" (the critics read it)
     values: dict[str, float]
     view: PoseView = PoseView(1, 15.0, "right", "")
 
-    @property
-    def tile_caption(self) -> str:  # the label as drawn on the tile: short enough to fit
-        return self.label.split(",")[0] + f", {self.view.side}"
+    caption: str = ""  # as drawn on the tile: short enough to fit ("lid 1.5 rad, right")
 
 
 _SIDES = ("front", "right", "back", "left")
@@ -120,37 +118,60 @@ def _limits(joint: Any) -> list[tuple[float, str]]:
     return [(joint.initial + math.pi / 2, "+90°"), (joint.initial - math.pi / 2, "-90°")]
 
 
+def _group_label(entries: list[tuple[Any, float, str, PoseView]]) -> str:
+    """One joint: ``lid 1.5 rad (upper), from the right, along the hinge axis``; several seen from one
+    side: ``door_l 1.9 rad (upper, along its hinge axis) and door_r ..., from above``."""
+    view = entries[0][3]
+    if len(entries) == 1:
+        joint, value, why, _ = entries[0]
+        return f"{_fmt(joint, value)} ({why}), from the {view.side}, {view.why}"
+    parts = [f"{_fmt(j, v)} ({why}, {pv.why.replace('the ', 'its ')})" for j, v, why, pv in entries]
+    return " and ".join(parts) + f", from the {view.side}"
+
+
+def _pose(entries: list[tuple[Any, float, str, PoseView]]) -> Pose:
+    view = entries[0][3]
+    caption = " + ".join(_fmt(j, v) for j, v, _, _ in entries) + f", {view.side}"
+    return Pose(_group_label(entries), {j.name: float(v) for j, v, _, _ in entries}, view, caption)
+
+
 def joint_poses(scene: Any, constraints: Iterable[dict[str, Any]] = (), limit: int = MAX_POSES) -> list[Pose]:
     """Posed views of the moving joints away from rest (the rest pose is in the main grid).
 
-    Every joint's first limit away from rest comes first (its upper limit, or a quarter turn for a
-    continuous joint), then the values the plan's joint_motion checks name, then the other limits,
-    up to ``limit`` poses; each pose is taken from where its joint's motion shows.
+    First every joint at its first limit away from rest (its upper limit, or a quarter turn for a
+    continuous joint), the joints seen from the same side sharing one tile; then the values the
+    plan's joint_motion checks name, one joint per tile; then the other limits, grouped again;
+    at most ``limit`` tiles, each taken from where its joints' motion shows.
     """
     constraints = list(constraints)
     moving = [j for j in scene.joints if j.joint_type != "fixed"]
+    views = {j.name: pose_view(scene, j) for j in moving}
     seen: dict[str, list[float]] = {j.name: [j.initial] for j in moving}
-    tiers: list[list[Pose]] = [[], [], []]
 
-    def add(tier: int, joint: Any, value: float, why: str) -> bool:
+    def fresh(joint: Any, value: float) -> bool:
         if any(abs(value - s) <= _SAME for s in seen[joint.name]):
             return False
         seen[joint.name].append(value)
-        view = pose_view(scene, joint)
-        label = f"{_fmt(joint, value)} ({why}), from the {view.side}, {view.why}"
-        tiers[tier].append(Pose(label, {joint.name: float(value)}, view))
         return True
 
+    def grouped(entries: list[tuple[Any, float, str]]) -> list[Pose]:
+        groups: dict[tuple[int, float], list[tuple[Any, float, str, PoseView]]] = {}
+        for joint, value, why in entries:
+            view = views[joint.name]
+            groups.setdefault((view.index, view.elevation), []).append((joint, value, why, view))
+        return [_pose(g) for g in groups.values()]
+
+    first, named, other = [], [], []
     for joint in moving:
         limits = _limits(joint)
-        first = next((i for i, (v, _) in enumerate(limits) if add(0, joint, v, limits[i][1])), None)
+        chosen = next((i for i, (v, _) in enumerate(limits) if fresh(joint, v)), None)
+        if chosen is not None:
+            first.append((joint, *limits[chosen]))
         for v in _named_values(constraints, joint):
-            if joint.limit is None or joint.limit[0] - _SAME <= v <= joint.limit[1] + _SAME:
-                add(1, joint, v, "plan")
-        for i, (v, why) in enumerate(limits):
-            if i != first:
-                add(2, joint, v, why)
-    return [p for tier in tiers for p in tier][:limit]
+            if (joint.limit is None or joint.limit[0] - _SAME <= v <= joint.limit[1] + _SAME) and fresh(joint, v):
+                named.append(_pose([(joint, v, "plan", views[joint.name])]))
+        other += [(joint, v, why) for i, (v, why) in enumerate(limits) if i != chosen and fresh(joint, v)]
+    return [*grouped(first), *named, *grouped(other)][:limit]
 
 
 def upper_pose(scene: Any) -> dict[str, float]:
@@ -194,7 +215,7 @@ def posed_composite(app: Any, asset_id: str, version: int, poses: Sequence[Pose]
         rendered = app.render(asset_id, version, views=4, elevation=pose.view.elevation, size=size,
                               joint_values=pose.values, composite=False)
         images.append(_load(rendered.files[pose.view.index]))
-    captions = [p.tile_caption for p in poses]
+    captions = [p.caption or p.label for p in poses]
     return _png_part(compose_grid(_Captioned(images, captions), columns=min(MAX_POSES, len(images))))
 
 

@@ -134,14 +134,18 @@ class Looks:
     poses: list[str] = field(default_factory=list)  # the posed tiles' captions, one per pose
     pair: ImagePart | None = None
 
-    def parts(self, reference: list[ImagePart]) -> list[str | ImagePart]:
+    def parts(self, reference: list[ImagePart], *, grid: bool = True) -> list[str | ImagePart]:
+        """The images with their captions; without ``grid`` the rest views are left out when there is
+        another view to show (the Code Critic reads the program; the Image Critic reads the grid)."""
+        grid = grid or (self.pair is None and self.posed is None)
         out: list[str | ImagePart] = []
         if self.pair is not None:
             out += ["The reference image (left) beside the matching view of the asset (right), both cropped "
                     "to the object and padded to one aspect ratio:", self.pair]
         elif reference:
             out += [f"Reference images ({len(reference)}):", *reference]
-        out += ["The renders (8 views at rest):", self.grid]
+        if grid:
+            out += ["The renders (8 views at rest):", self.grid]
         if self.posed is not None:
             out += ["Posed views, one tile per pose, each taken where its motion shows (along a hinge's "
                     "axis, across a slide): " + "; ".join(self.poses), self.posed]
@@ -248,8 +252,8 @@ class Memory:
             feedback = f"Your last answer could not be used: {self.rejected}\n\n{feedback}"
         values = {"request": self.request, "plan": self.plan_text(), "program": program, "feedback": feedback}
         turn = f"Round {round_no} (of at most {self.max_rounds}). Answer in the format given above."
-        if self.coder_looks is not None:
-            images = ["What the critics saw of your latest program:", *self.coder_looks.parts([])]
+        if self.coder_looks is not None:  # the rest views; the critics' words cover the posed ones
+            images = ["The 8 views at rest the critics saw of your latest program:", self.coder_looks.grid]
             images += self._images("Reference images")
         else:
             images = self._images("Reference images")
@@ -290,7 +294,7 @@ class Memory:
         values = {"request": self.request, "plan": self.plan_text(constraints=False), "program": program,
                   "checks": checks.text(), "feedback": review}
         turn = f"Round {round_no} (of at most {self.max_rounds}); program lines are numbered."
-        return RoleInput(values, [Message("user", [turn, *self.looks.parts(self.reference_images)])])
+        return RoleInput(values, [Message("user", [turn, *self.looks.parts(self.reference_images, grid=False)])])
 
     # -- feedback from each stage ----------------------------------------
     def after_debug(self, error: str, decision: DebugDecision | None) -> None:

@@ -1,12 +1,22 @@
-"""The DSL documentation each role gets, cut to what it needs.
+"""The DSL documentation each role gets, cut to what it needs and complete in itself.
 
-The Planner and the Coder get the full reference (the Coder also the
-worked example; revising a program it wrote, the reference without its
-example programs); the Debugger and the Code Critic get an API summary (the
-conventions, every signature block and the pitfalls), about a fifth of the
-size; the Image Critic gets none. Sections no model needs (how we differ from
-the paper's implementation) are always left out, and the articulation
-section only goes to articulated runs.
+The models behind the loop have no tools: whatever a role needs must be in
+its prompt, and nothing may point to a document it cannot read. From the
+package reference (``adsl/docs/reference.md``) this module builds:
+
+* ``coder``: every rule and signature, the example programs left out (the
+  worked example, a whole program, comes with the Coder's first round);
+* ``summary``: the conventions, every signature block, the articulation
+  rules and the pitfalls (the API's meaning, not its examples), for the
+  Planner, the Debugger and the Code Critic;
+* ``full``: the reference as served to tool-using hosts, for comparison.
+
+Every level carries a compact shapes section (how ``revolve``, ``extrude``,
+``sweep``, ``spline_points`` and ``wall=`` place and orient what they make);
+an example's lead-in sentence ("A drawer that slides out ...:") goes with
+its example; pointers to resources are dropped; sections no model needs (how
+we differ from the paper, how to evaluate outside the host) are left out;
+the articulation section only goes to articulated runs.
 """
 
 from __future__ import annotations
@@ -15,12 +25,35 @@ import logging
 import re
 from functools import lru_cache
 
-__all__ = ["full_reference", "api_summary", "worked_example", "reference_for"]
+__all__ = ["full_reference", "coder_reference", "api_summary", "worked_example", "reference_for", "SHAPES_BRIEF"]
 
 log = logging.getLogger(__name__)
 
-_NEVER = ("Differences from",)  # section titles (prefixes) no model needs
-_ALWAYS_WHOLE = ("Conventions", "Pitfalls", "Errors")  # kept in full in the summary
+_NEVER = ("Differences from", "Evaluation")  # section titles (prefixes) no loop model needs
+_ALWAYS_WHOLE = ("Conventions", "Pitfalls")  # kept in full in the summary
+_AFTER_SHAPES = "Profiles and profile solids"  # the shapes brief follows this section
+
+# How the profile solids place and orient what they make: what the Coder got wrong without
+# the shapes document (tested against the DSL in tests/test_agents_prompts.py).
+SHAPES_BRIEF = """\
+## Profile solids: placement and orientation
+- `spline_points(points)` returns a numpy array, one row per point ((x, y) or (x, y, z)), passing
+  through every control point; use it as a profile, a `wall=` curve or a sweep path, and wrap a
+  closed one in `Polygon(...)` for an outline.
+- `revolve(profile)`: the profile is in the (r, z) half-plane, r >= 0 the distance from the axis,
+  z the height along it measured from `center` (not centred: a profile from z = 0 up stands on
+  `center`); points at r = 0 close the solid on the axis.
+- `extrude(profile, height)` is centred on `center` along `axis`, like `Cylinder(height=...)`;
+  `loft` heights are measured from `center`.
+- `wall=t` with an open point curve: the curve is the outer surface and the wall lies inside it;
+  for `revolve` an end on the axis becomes a floor, an end off the axis an open rim.
+- `sweep(profile, path)`: the profile's origin rides on the path and the profile stays
+  perpendicular to it without twisting; a profile with a hole makes a pipe; corners are mitred.
+- `hull(*shapes)` is one convex solid around its operands.
+"""
+
+# Sentences that send the model to a document it cannot open (it has no tools).
+_POINTER = re.compile(r"\s*(?:Read|See|Call)\b[^.\n]*`(?:adsl://|get_dsl_reference)[^.]*\.")
 
 
 def _sections(text: str) -> tuple[str, list[tuple[str, str]]]:
@@ -55,18 +88,36 @@ def full_reference(articulated: bool) -> str:
     if text is None:
         return "(the aDSL reference is not installed; use only names from `from adsl import *`)"
     preamble, sections = _sections(text)
-    kept = [f"## {t}\n{b}" for t, b in sections if _keep(t, articulated)]
+    kept = []
+    for title, body in sections:
+        if _keep(title, articulated):
+            kept.append(f"## {title}\n{_POINTER.sub('', body)}")
+            if title.startswith(_AFTER_SHAPES):
+                kept.append(SHAPES_BRIEF + "\n")
     return (preamble + "".join(kept)).strip() + "\n"
 
 
 _EXAMPLES = re.compile(r"```python\n.*?```\n?", flags=re.DOTALL)
+# An example with the paragraph that leads into it ("A drawer that slides out of the front:"):
+# without the example the lead-in would dangle.
+# A paragraph right after it that varies it ("With `axis="+x"` the same lid ...") goes too.
+_LED_EXAMPLE = re.compile(r"(?:^[^\n`#-][^\n]*\n)*^[^\n]*:[ \t]*\n\n?```python\n.*?```\n?"
+                          r"(?:\n?^With [^\n]*the same[^\n]*\n(?:^[^\n]+\n)*)?",
+                          flags=re.DOTALL | re.MULTILINE)
+
+
+def _without_examples(text: str) -> str:
+    text = _EXAMPLES.sub("", _LED_EXAMPLE.sub("", text))
+    return re.sub(r"\n{3,}", "\n\n", text)
 
 
 @lru_cache(maxsize=2)
-def prose_reference(articulated: bool) -> str:
-    """The full reference without its example programs: every rule and signature, no illustrations
-    (for a Coder revising a program it already wrote)."""
-    return re.sub(r"\n{3,}", "\n\n", _EXAMPLES.sub("", full_reference(articulated)))
+def coder_reference(articulated: bool) -> str:
+    """Every rule and signature without the example programs (the worked example is the Coder's)."""
+    return _without_examples(full_reference(articulated))
+
+
+prose_reference = coder_reference  # the older name
 
 
 @lru_cache(maxsize=2)
@@ -82,13 +133,12 @@ def api_summary(articulated: bool) -> str:
             continue
         if title.startswith(_ALWAYS_WHOLE):
             out.append(f"## {title}\n{body.strip()}")
-            continue
-        if "rticulat" in title:
-            out.append(f"## {title}\n{_EXAMPLES.sub('', body).strip()}")
-            continue
-        blocks = re.findall(r"```text\n(.*?)```", body, flags=re.DOTALL)
-        if blocks:
+        elif "rticulat" in title:
+            out.append(f"## {title}\n{_without_examples(body).strip()}")
+        elif blocks := re.findall(r"```text\n(.*?)```", body, flags=re.DOTALL):
             out.append(f"## {title}\n" + "".join(blocks).strip())
+        if title.startswith(_AFTER_SHAPES):
+            out.append(SHAPES_BRIEF.strip())
     return "\n\n".join(out) + "\n"
 
 
@@ -98,11 +148,11 @@ def worked_example() -> str:
 
 
 def reference_for(level: str, articulated: bool) -> str:
-    """``full`` | ``prose`` | ``summary`` | ``none``."""
+    """``full`` | ``coder`` (``prose``) | ``summary`` | ``none``."""
     if level == "full":
         return full_reference(articulated)
-    if level == "prose":
-        return prose_reference(articulated)
+    if level in ("coder", "prose"):
+        return coder_reference(articulated)
     if level == "summary":
         return api_summary(articulated)
     return ""

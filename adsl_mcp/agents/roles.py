@@ -121,17 +121,15 @@ class ImageCritique(_Answer):
 
 
 class Overrule(_Answer):
-    """The Code Critic's ruling that a failed plan constraint is itself wrong, not the asset."""
-
-    id: str = Field(min_length=1, description="the failed constraint's id, as the checker printed it")
-    reason: str = Field(min_length=1, description="why the constraint is mis-specified, citing the measured values")
+    # The Code Critic's ruling that a failed plan constraint is itself wrong, not the asset (its
+    # prompt says when; a docstring here would repeat that in every answer schema).
+    id: str = Field(min_length=1)
+    reason: str = Field(min_length=1)
 
 
 class CodeCritique(ImageCritique):
     image_critic_corrections: list[str] = Field(default_factory=list)
-    overrule: list[Overrule] = Field(
-        default_factory=list,
-        description="failed plan constraints that are mis-specified (never default: checks), each with its reason")
+    overrule: list[Overrule] = Field(default_factory=list)
 
     _corrections = field_validator("image_critic_corrections", mode="before")(_as_list)
 
@@ -155,13 +153,13 @@ class Role:
 
     name: str
     schema: type[BaseModel] | None  # None: answers with a Python block (Coder)
-    reference: str  # DSL docs in its prompt: full | summary | none
+    reference: str  # DSL docs in its prompt: coder | summary | none (see adsl_mcp.agents.reference)
     max_tokens: int
 
 
 ROLES: dict[str, Role] = {
-    "planner": Role("planner", PlannerAnswer, "full", 4096),
-    "coder": Role("coder", None, "full", 8192),
+    "planner": Role("planner", PlannerAnswer, "summary", 4096),
+    "coder": Role("coder", None, "coder", 8192),
     "debugger": Role("debugger", DebugDecision, "summary", 2048),
     "image_critic": Role("image_critic", ImageCritique, "none", 2048),
     "code_critic": Role("code_critic", CodeCritique, "summary", 2048),
@@ -172,7 +170,7 @@ _CODER_FORMAT = (
     "Answer format: the complete program in exactly one ```python fenced block (text outside it is "
     "ignored). When revising, you may instead answer with one ```json block holding a list of exact "
     'edits to your latest program, [{"old": "...", "new": "..."}], each `old` copied exactly and '
-    "occurring exactly once. There are no tools in this conversation: edit_program here means that list."
+    "occurring exactly once. This conversation has no tools: answer with text only."
 )
 
 
@@ -223,12 +221,12 @@ def _docs_block(role: str, articulated: bool, revising: bool = False) -> str:
     level = ROLES[role].reference
     if level == "none":
         return ""
-    if revising and level == "full":  # it has followed the examples once already
-        level = "prose"
-    title = {"full": "aDSL reference", "prose": "aDSL reference (rules and signatures; example programs left out)",
-             "summary": "aDSL API summary (signatures, conventions, pitfalls)"}[level]
+    if revising and level == "coder":  # it has applied the rules once: the signatures and rules remain
+        level = "summary"
+    title = {"coder": "aDSL reference (every rule and signature)",
+             "summary": "aDSL API summary (conventions, signatures, rules, pitfalls)"}[level]
     block = f"# {title}\n\n{reference_for(level, articulated).strip()}\n"
-    if role == "coder" and level == "full":
+    if role == "coder" and not revising:  # one whole program to follow; a revising Coder has its own
         block += f"\n# Worked example (its classes are illustrations; write your own)\n\n{worked_example().strip()}\n"
     if role == "planner":
         from adsl_mcp.agents.constraints import vocabulary_text
@@ -245,7 +243,7 @@ def system_prompt(role: str, values: Mapping[str, Any], *, articulated: bool = F
 
     The docs sit in the stable head (see :class:`SystemPrompt`); the template's own
     ``$dsl_reference`` / ``$dsl_example`` slots point there. A Coder ``revising`` its
-    own program gets the reference without its example programs and no worked example.
+    own program gets the API summary and no worked example.
     """
     from adsl_mcp.roles import load_prompt
 
