@@ -8,7 +8,8 @@ renderer and store; only the model is scripted. Three scenarios:
 * ``image``   image-conditioned: a 768 px reference goes to the Planner, both critics (beside
   the matching view) and every Coder call;
 * ``box``     articulated like the relay's real requests: a lid hinged about y (its first program
-  hinges it the wrong way) and a drawer on a prismatic joint, a 45-line program.
+  hinges it the wrong way) and a drawer on a prismatic joint, a 45-line program; the plan's
+  height forgets the knob on the lid, and the Code Critic overrules it.
 
 Input size is what the loop sends each call: system prompt plus messages,
 text estimated at characters / 4 tokens, each image at width * height / 750
@@ -218,9 +219,13 @@ def box_answers() -> dict[str, list[str]]:
     revise_code = {"approved": False, "observations": ["line 28 hinges the lid about +y, which lowers its right edge"],
                    "required_changes": ["line 28: use axis=\"-y\" for the lid so positive values lift it"],
                    "image_critic_corrections": []}
+    # The plan's height includes the knob the request puts on the lid: a wrong constraint, overruled.
+    overrule = dict(OK_CODE, overrule=[{"id": "height", "reason": (
+        "the box is 0.22 m tall as asked (H = 0.22, line 5); the measured 0.244 m adds the 0.024 m knob "
+        "the request puts on the lid")}])
     return {"planner": [json.dumps(BOX_PLAN, indent=1)], "coder": [fence(wrong), fence(good)],
             "image_critic": [json.dumps(revise_img), json.dumps(OK)],
-            "code_critic": [json.dumps(revise_code), json.dumps(OK_CODE)]}
+            "code_critic": [json.dumps(revise_code), json.dumps(overrule)]}
 
 
 def image_answers() -> dict[str, list[str]]:

@@ -31,7 +31,8 @@ def test_system_prompts_come_from_the_shared_prompt_files(role):
     has_prose = "Children are reachable as" in text  # prose of the hierarchy section
     has_signatures = "Asset.attach_part(name, shape)" in text
     level = ROLES[role].reference
-    assert (has_prose, has_signatures) == {"coder": (True, True), "summary": (False, True), "none": (False, False)}[level]
+    assert (has_prose, has_signatures) == {"coder": (True, True), "summary": (False, True), "critic": (False, True),
+                                     "none": (False, False)}[level]
     assert "Differences from the paper" not in text
 
 

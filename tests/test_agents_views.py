@@ -78,16 +78,19 @@ async def test_critics_of_an_articulated_asset_see_each_joint_posed(server, monk
             r = await client.call_tool("create_asset", {"request": "a chest with a lid", "articulated": True,
                                                         "max_rounds": 2})
     assert not r.is_error, r.content[0].text
+    # The Image Critic gets the 8-view grid at rest, then the posed composite; the Code Critic,
+    # who reads the program, the posed composite alone.
+    assert script.by_role("image_critic")[0].images == 2 and script.by_role("code_critic")[0].images == 1
     for role in ("image_critic", "code_critic"):
         call = script.by_role(role)[0]
-        assert call.images == 2, role  # the 8-view grid at rest, then the posed composite
         seen = "\n".join(call.texts)
         # the limit the main grid does not show, and the value the plan's joint_motion names, both
         # seen along the hinge (about x: from the right)
         assert "Posed views" in seen and "lid 1.5 rad (upper), from the right, along the hinge axis" in seen, seen
         assert "lid 1.2 rad (plan), from the right" in seen, seen
-        _grid, posed = (_image(p) for p in call.pictures)
-        assert posed.shape[:2] == (POSE_SIZE, 2 * POSE_SIZE + 4)  # two poses, one large tile each
+        posed = _image(call.pictures[-1])
+        # two poses, one large tile each (cut to the rows that show something)
+        assert posed.shape[1] == 2 * POSE_SIZE + 4 and 0.6 * POSE_SIZE < posed.shape[0] <= POSE_SIZE
         upper, plan = posed[:, :POSE_SIZE], posed[:, POSE_SIZE + 4:]
         assert np.abs(upper.astype(int) - plan.astype(int)).sum() > 0  # really two poses
     text = r.content[0].text
@@ -135,16 +138,19 @@ async def test_an_image_request_shows_the_reference_to_every_judging_role(server
     assert "reference_view" in planner.seen
     first_coder, revising_coder, edit_coder = script.by_role("coder")
     assert first_coder.pictures == [reference]
-    # Both critics get the reference beside view 1, both cropped to the object, then the grid.
+    # Both critics get the reference beside view 1, both cropped to the object; the Image Critic
+    # then the grid (the Code Critic reads the program instead).
     for call in script.by_role("image_critic") + script.by_role("code_critic"):
-        assert call.images == 2 and "The reference image (left)" in "\n".join(call.texts)
+        assert call.images == (2 if call.role == "image_critic" else 1), call.role
+        assert "The reference image (left)" in "\n".join(call.texts)
         pair = _image(call.pictures[0])
         left, right = pair[:, : pair.shape[1] // 2], pair[:, pair.shape[1] // 2:]
         assert _blue(left).mean() > 0.3 and not _blue(right).any()  # the reference cropped to its object
         assert pair.shape[0] == 320
-    # The revising Coder sees what the critics saw, the reference, the observations and numbered lines.
-    assert revising_coder.images == 3 and revising_coder.pictures[-1] == reference
-    assert "What the critics saw" in revising_coder.seen
+    # The revising Coder sees the rest views the critics saw, the reference, the observations and
+    # numbered lines.
+    assert revising_coder.images == 2 and revising_coder.pictures[-1] == reference
+    assert "The 8 views at rest the critics saw" in revising_coder.seen
     assert "one corner has no leg" in revising_coder.seen  # the Image Critic's observation
     assert "4| table.attach_part(\"top\"" in revising_coder.seen
     # Critics get verdicts, not counts: failures with measured values, passes, the overall size.
@@ -210,7 +216,7 @@ async def test_posed_tiles_look_along_each_hinge_and_across_each_slide(server, m
     assert "side 1.2 rad (upper), from the front, along the hinge axis" in captions, captions
     assert "drawer 0.2 m (upper), from the right, across the slide" in captions, captions
     posed = _image(script.by_role("image_critic")[0].pictures[1])
-    assert posed.shape[0] >= 384 and posed.shape[1] >= 2 * 384
+    assert posed.shape[1] >= 2 * 384  # two tiles, each 384 px wide
     # The reply shows the asset at rest and opened (every joint at its upper limit).
     images = [b for b in r.content if b.type == "image"]
     assert len(images) == 2

@@ -215,8 +215,23 @@ def posed_composite(app: Any, asset_id: str, version: int, poses: Sequence[Pose]
         rendered = app.render(asset_id, version, views=4, elevation=pose.view.elevation, size=size,
                               joint_values=pose.values, composite=False)
         images.append(_load(rendered.files[pose.view.index]))
+    images = _same_rows(images)
     captions = [p.caption or p.label for p in poses]
     return _png_part(compose_grid(_Captioned(images, captions), columns=min(MAX_POSES, len(images))))
+
+
+def _same_rows(images: list[np.ndarray], caption_rows: int = 24) -> list[np.ndarray]:
+    """The tiles cut to the rows where any of them shows something (the asset, its floor and
+    shadow), keeping the top rows for the caption: image tokens go by area, and a wide asset
+    leaves bands of empty background above and below."""
+    top, bottom = images[0].shape[0], 0
+    for image in images:
+        t, b, _, _ = _foreground_box(image, image[-1, -1])
+        top, bottom = min(top, t), max(bottom, b)
+    if bottom - top >= images[0].shape[0] - caption_rows:
+        return images
+    top = max(0, top - caption_rows)
+    return [np.ascontiguousarray(image[top:bottom]) for image in images]
 
 
 def _foreground_box(image: np.ndarray, background: np.ndarray, threshold: float = 24.0) -> tuple[int, int, int, int]:

@@ -5,10 +5,13 @@ its prompt, and nothing may point to a document it cannot read. From the
 package reference (``adsl/docs/reference.md``) this module builds:
 
 * ``coder``: every rule and signature, the example programs left out (the
-  worked example, a whole program, comes with the Coder's first round);
+  Coder's first round also gets one whole program: the worked example, or
+  for an articulated request the articulation section's own examples);
 * ``summary``: the conventions, every signature block, the articulation
   rules and the pitfalls (the API's meaning, not its examples), for the
-  Planner, the Debugger and the Code Critic;
+  Planner, the Debugger and a Coder revising its program;
+* ``critic``: the summary without the articulation rules a reviewer never
+  applies (renaming, link bookkeeping), for the Code Critic;
 * ``full``: the reference as served to tool-using hosts, for comparison.
 
 Every level carries a compact shapes section (how ``revolve``, ``extrude``,
@@ -29,7 +32,7 @@ __all__ = ["full_reference", "coder_reference", "api_summary", "worked_example",
 
 log = logging.getLogger(__name__)
 
-_NEVER = ("Differences from", "Evaluation")  # section titles (prefixes) no loop model needs
+_NEVER = ("Differences from", "Evaluation", "Errors")  # section titles (prefixes) no loop model needs
 _ALWAYS_WHOLE = ("Conventions", "Pitfalls")  # kept in full in the summary
 _AFTER_SHAPES = "Profiles and profile solids"  # the shapes brief follows this section
 
@@ -111,10 +114,16 @@ def _without_examples(text: str) -> str:
     return re.sub(r"\n{3,}", "\n\n", text)
 
 
-@lru_cache(maxsize=2)
-def coder_reference(articulated: bool) -> str:
-    """Every rule and signature without the example programs (the worked example is the Coder's)."""
-    return _without_examples(full_reference(articulated))
+@lru_cache(maxsize=4)
+def coder_reference(articulated: bool, joint_examples: bool = False) -> str:
+    """Every rule and signature without the example programs (the worked example is the Coder's);
+    with ``joint_examples`` the articulation section keeps its own small programs (for an
+    articulated request they show more of what matters than the worked example)."""
+    if not (articulated and joint_examples):
+        return _without_examples(full_reference(articulated))
+    preamble, sections = _sections(full_reference(articulated))
+    kept = [f"## {t}\n{b if 'rticulat' in t else _without_examples(b)}" for t, b in sections]
+    return re.sub(r"\n{3,}", "\n\n", _without_examples(preamble) + "".join(kept))
 
 
 prose_reference = coder_reference  # the older name
@@ -142,17 +151,42 @@ def api_summary(articulated: bool) -> str:
     return "\n\n".join(out) + "\n"
 
 
+# Articulation rules about writing joints that a reviewer of joint direction and pivot never needs.
+_WRITER_ONLY = ("- Given a part name, `joint_name=`", "- **Every link needs", "- `towards`", "- Joints can be nested",
+                "- Bounds, anchors and layouts see")
+
+
+_PROFILE_SOLIDS = re.compile(r"\b(?:revolve|extrude|loft|sweep|hull|spline_points)\s*\(")
+
+
+def uses_profile_solids(program: str) -> bool:
+    return bool(_PROFILE_SOLIDS.search(program))
+
+
+@lru_cache(maxsize=4)
+def critic_reference(articulated: bool, profile_solids: bool = True) -> str:
+    """The API summary less the articulation rules only a writer of joints applies, and less the
+    shapes section when the reviewed program makes no profile solid (their signatures stay)."""
+    text = api_summary(articulated)
+    if not profile_solids:
+        text = text.replace(SHAPES_BRIEF.strip() + "\n\n", "")
+    bullets = re.split(r"(?m)^(?=- |\n)", text)
+    return "".join(b for b in bullets if not b.startswith(_WRITER_ONLY))
+
+
 @lru_cache(maxsize=1)
 def worked_example() -> str:
     return _read("example") or ""
 
 
 def reference_for(level: str, articulated: bool) -> str:
-    """``full`` | ``coder`` (``prose``) | ``summary`` | ``none``."""
+    """``full`` | ``coder`` (``prose``) | ``summary`` | ``critic`` | ``none``."""
     if level == "full":
         return full_reference(articulated)
     if level in ("coder", "prose"):
         return coder_reference(articulated)
     if level == "summary":
         return api_summary(articulated)
+    if level == "critic":
+        return critic_reference(articulated)
     return ""

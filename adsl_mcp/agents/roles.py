@@ -153,7 +153,7 @@ class Role:
 
     name: str
     schema: type[BaseModel] | None  # None: answers with a Python block (Coder)
-    reference: str  # DSL docs in its prompt: coder | summary | none (see adsl_mcp.agents.reference)
+    reference: str  # DSL docs in its prompt: coder | summary | critic | none (see adsl_mcp.agents.reference)
     max_tokens: int
 
 
@@ -162,15 +162,17 @@ ROLES: dict[str, Role] = {
     "coder": Role("coder", None, "coder", 8192),
     "debugger": Role("debugger", DebugDecision, "summary", 2048),
     "image_critic": Role("image_critic", ImageCritique, "none", 2048),
-    "code_critic": Role("code_critic", CodeCritique, "summary", 2048),
+    "code_critic": Role("code_critic", CodeCritique, "critic", 2048),
 }
 
 _RIGID = "This asset is rigid: add no joints."
-_CODER_FORMAT = (
-    "Answer format: the complete program in exactly one ```python fenced block (text outside it is "
-    "ignored). When revising, you may instead answer with one ```json block holding a list of exact "
-    'edits to your latest program, [{"old": "...", "new": "..."}], each `old` copied exactly and '
-    "occurring exactly once. This conversation has no tools: answer with text only."
+_CODER_FORMAT = ("Answer format: the complete program in exactly one ```python fenced block (text outside it "
+                 "is ignored). This conversation has no tools: answer with text only.")
+_REVISING_FORMAT = (
+    " Better, change your latest program with small exact edits instead of rewriting it: one ```json "
+    'block holding a list [{"old": "...", "new": "..."}], each `old` copied exactly from the program and '
+    "occurring in it exactly once. The `  12| ` prefixes of the listing are for citing lines only: never "
+    "copy them into an edit."
 )
 
 
@@ -189,10 +191,10 @@ def _schema_text(schema: type[BaseModel]) -> str:
     return json.dumps(_untitled(schema.model_json_schema()), separators=(",", ":"))
 
 
-def answer_format(role: str) -> str:
+def answer_format(role: str, revising: bool = False) -> str:
     spec = ROLES[role]
     if spec.schema is None:
-        return _CODER_FORMAT
+        return _CODER_FORMAT + (_REVISING_FORMAT if revising else "")
     return ("Answer format: one JSON object, no prose around it, matching this JSON schema:\n"
             + _schema_text(spec.schema))
 
@@ -215,16 +217,23 @@ class SystemPrompt(str):
 _POINTER = "(given at the top of this prompt)"
 
 
-def _docs_block(role: str, articulated: bool, revising: bool = False) -> str:
-    from adsl_mcp.agents.reference import reference_for, worked_example
+def _docs_block(role: str, articulated: bool, revising: bool = False, program: str | None = None) -> str:
+    from adsl_mcp.agents.reference import critic_reference, reference_for, uses_profile_solids, worked_example
 
     level = ROLES[role].reference
     if level == "none":
         return ""
+    if level == "critic" and program is not None and not uses_profile_solids(program):
+        return f"# aDSL API summary (conventions, signatures, rules, pitfalls)\n\n{critic_reference(articulated, False)}"
     if revising and level == "coder":  # it has applied the rules once: the signatures and rules remain
         level = "summary"
     title = {"coder": "aDSL reference (every rule and signature)",
-             "summary": "aDSL API summary (conventions, signatures, rules, pitfalls)"}[level]
+             "summary": "aDSL API summary (conventions, signatures, rules, pitfalls)",
+             "critic": "aDSL API summary (conventions, signatures, rules, pitfalls)"}[level]
+    if role == "coder" and not revising and articulated:  # the joint examples are the ones to follow
+        from adsl_mcp.agents.reference import coder_reference
+
+        return f"# {title}, with its articulation examples\n\n{coder_reference(True, joint_examples=True).strip()}\n"
     block = f"# {title}\n\n{reference_for(level, articulated).strip()}\n"
     if role == "coder" and not revising:  # one whole program to follow; a revising Coder has its own
         block += f"\n# Worked example (its classes are illustrations; write your own)\n\n{worked_example().strip()}\n"
@@ -247,11 +256,11 @@ def system_prompt(role: str, values: Mapping[str, Any], *, articulated: bool = F
     """
     from adsl_mcp.roles import load_prompt
 
-    head = f"role: {role}\n\n" + _docs_block(role, articulated, revising) + "\n---\n\n"
+    head = f"role: {role}\n\n" + _docs_block(role, articulated, revising, values.get("program")) + "\n---\n\n"
     example = _POINTER if role != "coder" or not revising else "(left out: you have written your program)"
     filled = {"dsl_reference": _POINTER, "dsl_example": example, **values}
     tail = [load_prompt(role).render(**filled).strip()]
     if role in ("planner", "coder") and not articulated:
         tail.append(_RIGID)
-    tail.append(answer_format(role))
+    tail.append(answer_format(role, revising))
     return SystemPrompt(head, "\n\n".join(tail) + "\n")
