@@ -5,8 +5,11 @@ every role gets it, every round. *Transient* memory is only the latest
 program and the latest feedback on it: older programs, old debugger output
 and old renders are never sent again. The critics keep a short textual
 record of their earlier verdicts so their advice stays consistent. A round's
-images (:class:`Looks`) go to its critics and then to the next Coder call
-only; the program carries line numbers everywhere, the same for every role.
+images (:class:`Looks`) go to its critics (the Image Critic all of them, the
+Code Critic the posed views or the reference pair it checks the program
+against) and its rest views to the next Coder call only; the program carries
+line numbers everywhere, the same for every role. An approving Code Critic's
+observations and its overrulings reach the Coder too.
 
 Each ``*_input`` method gives one role's prompt values (the placeholders of
 its prompt file: request, plan, program, feedback, ...) and its user turn
