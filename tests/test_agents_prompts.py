@@ -126,3 +126,24 @@ def test_what_the_shapes_section_says_is_what_the_dsl_does():
     rod = sweep(Circle(0.01), [(0.3, 0.2, 0.0), (0.3, 0.2, 0.5)])
     assert np.allclose(shape_min(rod), (0.29, 0.19, 0.0), atol=1e-6)
     assert np.allclose(shape_max(rod), (0.31, 0.21, 0.5), atol=1e-6)
+
+
+def test_each_role_gets_a_reference_cut_to_its_job():
+    from adsl_mcp.agents.reference import api_summary, coder_reference, critic_reference, full_reference
+
+    for articulated in (False, True):
+        full = full_reference(articulated)
+        for cut in (coder_reference(articulated), api_summary(articulated), critic_reference(articulated)):
+            assert "```python" not in cut and len(cut) < 0.75 * len(full)
+        assert len(critic_reference(articulated, False)) < len(critic_reference(articulated)) <= len(
+            api_summary(articulated))
+    joint_examples = coder_reference(True, joint_examples=True)
+    assert joint_examples.count("```python") >= 2 and "## Profiles" in joint_examples
+    # The Code Critic judges joints: it keeps the pivot and direction rules, not the bookkeeping.
+    critic = critic_reference(True)
+    assert "Positive revolute values turn right-handed" in critic and "`origin` is the hinge" in critic
+    assert "joint_name=` **renames" not in critic
+    # Every cut keeps the shapes section (the critic's when the program makes a profile solid).
+    for cut in (coder_reference(False), api_summary(False), critic_reference(False)):
+        assert "z the height along it measured from `center`" in cut
+    assert "Profile solids: placement" not in critic_reference(False, False)
