@@ -128,3 +128,24 @@ def test_rulings_need_a_failed_plan_constraint_and_a_measurement():
     assert demote(checks, {"default:connected": "x"}).failing == checks.failing  # never demoted
     one = CodeCritique.model_validate({"approved": True, "overrule": {"id": "a", "reason": "b 1"}})
     assert one.overrule == [Overrule(id="a", reason="b 1")]
+
+
+async def test_passing_by_an_overrule_needs_the_image_critic_too(server, monkeypatch):
+    doubt = json.dumps({"approved": False, "observations": ["the top looks thin"],
+                        "required_changes": ["make the top thicker"]})
+    script = Script({"planner": [WRONG_PLAN], "coder": [coder(table()), coder(table())],
+                     "image_critic": [doubt, APPROVE], "code_critic": [OVERRULE_CODE,
+                                                                      OVERRULE_CODE.replace('"overrule"', '"x"')]})
+    with FakeEndpoint(script, "openai") as fake:
+        use(monkeypatch, fake)
+        async with Client(server) as client:
+            r = await client.call_tool("create_asset", {"request": "a four-legged table 0.75 m tall",
+                                                        "max_rounds": 3})
+    out = r.structured_content
+    # Round 1: the Code Critic overruled, but the Image Critic did not approve: go on. Round 2: the
+    # ruling stands (the constraint is a warning now), both approve.
+    assert out["approved"] and out["rounds"] == 2 and out["history"][0]["approved"] is False
+    assert out["overruled"] == [f"table-height: {RULING} (round 1)"]
+    round2 = script.by_role("code_critic")[1].seen
+    assert "FAILED [table-height]" not in round2 and "warning [table-height] overruled by the Code Critic" in round2
+    assert "do not bend the asset to them" in script.by_role("coder")[1].seen
