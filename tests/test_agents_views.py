@@ -4,6 +4,7 @@ store; only the model is scripted (behind the real SDKs)."""
 
 from __future__ import annotations
 
+import base64
 import io
 import json
 
@@ -25,6 +26,7 @@ from test_agents_loop import (
     use,
 )
 
+from adsl_mcp.agents.critic_views import POSE_SIZE
 from adsl_mcp.app import App
 from adsl_mcp.config import ServerConfig
 from adsl_mcp.server import build_server
@@ -77,17 +79,21 @@ async def test_critics_of_an_articulated_asset_see_each_joint_posed(server, monk
             r = await client.call_tool("create_asset", {"request": "a chest with a lid", "articulated": True,
                                                         "max_rounds": 2})
     assert not r.is_error, r.content[0].text
+    # The Image Critic gets the 8-view grid at rest, then the posed composite; the Code Critic,
+    # who reads the program, the posed composite alone.
+    assert script.by_role("image_critic")[0].images == 2 and script.by_role("code_critic")[0].images == 1
     for role in ("image_critic", "code_critic"):
         call = script.by_role(role)[0]
-        assert call.images == 2, role  # the 8-view grid at rest, then the posed composite
         seen = "\n".join(call.texts)
-        # the limit the main grid does not show, and the value the plan's joint_motion names
-        assert "Posed views" in seen and "lid 1.5 rad (upper)" in seen and "lid 1.2 rad (plan)" in seen, seen
-        grid, posed = (_image(p) for p in call.pictures)
-        assert posed.shape[0] < grid.shape[0] and posed.shape[1] < grid.shape[1]  # the smaller second image
-        assert posed.shape[:2] == (192, 4 * 192 + 3 * 4)  # two poses, front and right view each
-        upper_front, plan_front = posed[:, :192], posed[:, 2 * 196:2 * 196 + 192]
-        assert np.abs(upper_front.astype(int) - plan_front.astype(int)).sum() > 0  # really two poses
+        # the limit the main grid does not show, and the value the plan's joint_motion names, both
+        # seen along the hinge (about x: from the right)
+        assert "Posed views" in seen and "lid 1.5 rad (upper), from the right, along the hinge axis" in seen, seen
+        assert "lid 1.2 rad (plan), from the right" in seen, seen
+        posed = _image(call.pictures[-1])
+        # two poses, one large tile each (cut to the rows that show something)
+        assert posed.shape[1] == 2 * POSE_SIZE + 4 and 0.6 * POSE_SIZE < posed.shape[0] <= POSE_SIZE
+        upper, plan = posed[:, :POSE_SIZE], posed[:, POSE_SIZE + 4:]
+        assert np.abs(upper.astype(int) - plan.astype(int)).sum() > 0  # really two poses
     text = r.content[0].text
     assert "round 1 (of at most 2)" in text
     out = r.structured_content
@@ -133,16 +139,19 @@ async def test_an_image_request_shows_the_reference_to_every_judging_role(server
     assert "reference_view" in planner.seen
     first_coder, revising_coder, edit_coder = script.by_role("coder")
     assert first_coder.pictures == [reference]
-    # Both critics get the reference beside view 1, both cropped to the object, then the grid.
+    # Both critics get the reference beside view 1, both cropped to the object; the Image Critic
+    # then the grid (the Code Critic reads the program instead).
     for call in script.by_role("image_critic") + script.by_role("code_critic"):
-        assert call.images == 2 and "The reference image (left)" in "\n".join(call.texts)
+        assert call.images == (2 if call.role == "image_critic" else 1), call.role
+        assert "The reference image (left)" in "\n".join(call.texts)
         pair = _image(call.pictures[0])
         left, right = pair[:, : pair.shape[1] // 2], pair[:, pair.shape[1] // 2:]
         assert _blue(left).mean() > 0.3 and not _blue(right).any()  # the reference cropped to its object
         assert pair.shape[0] == 320
-    # The revising Coder sees what the critics saw, the reference, the observations and numbered lines.
-    assert revising_coder.images == 3 and revising_coder.pictures[-1] == reference
-    assert "What the critics saw" in revising_coder.seen
+    # The revising Coder sees the rest views the critics saw, the reference, the observations and
+    # numbered lines.
+    assert revising_coder.images == 2 and revising_coder.pictures[-1] == reference
+    assert "The 8 views at rest the critics saw" in revising_coder.seen
     assert "one corner has no leg" in revising_coder.seen  # the Image Critic's observation
     assert "4| table.attach_part(\"top\"" in revising_coder.seen
     # Critics get verdicts, not counts: failures with measured values, passes, the overall size.
@@ -173,3 +182,73 @@ async def test_an_image_request_shows_the_reference_to_every_judging_role(server
     assert not edit.is_error, edit.content[0].text
     assert edit_coder.pictures[-1] == reference
     assert "The reference image (left)" in "\n".join(script.by_role("code_critic")[-1].texts)
+
+
+FLAP_BOX = """from adsl import *
+box = Asset("box")
+box.attach_part("body", Cube((0.4, 0.3, 0.3), center=(0, 0, 0.15)))
+side = Asset("side")
+side.attach_part("flap", Cube((0.02, 0.3, 0.28), center=(0.21, 0, 0.15)))
+box.attach_part("side", side)
+box.revolute("side", axis="+y", origin=(0.22, 0, 0.01), limit=(0.0, 1.2))
+box.attach_part("drawer", Cube((0.3, 0.28, 0.08), center=(0, -0.02, 0.2)))
+box.prismatic("drawer", axis="-y", limit=(0.0, 0.2))
+scene = box
+"""
+
+
+async def test_posed_tiles_look_along_each_hinge_and_across_each_slide(server, monkeypatch):
+    plan = {"object_name": "box", "components": [{"name": "body", "description": "box"},
+                                                 {"name": "side", "description": "flap hinged about y"},
+                                                 {"name": "drawer", "description": "slides out to the front"}],
+            "constraints": [{"id": "flap", "kind": "joint", "name": "side", "type": "revolute", "axis": "y"}],
+            "critic_checklist": ["the side flap folds out about its bottom edge", "the drawer slides out"]}
+    script = Script({"planner": [json.dumps(plan)], "coder": [coder(FLAP_BOX)],
+                     "image_critic": [APPROVE], "code_critic": [APPROVE_CODE]})
+    with FakeEndpoint(script, "openai") as fake:
+        use(monkeypatch, fake)
+        async with Client(server) as client:
+            r = await client.call_tool("create_asset", {"request": "a box with a side flap and a drawer",
+                                                        "articulated": True, "max_rounds": 1})
+    assert not r.is_error, r.content[0].text
+    seen = "\n".join(script.by_role("image_critic")[0].texts)
+    captions = seen.split("Posed views")[1]
+    # A hinge about y is seen from the front (along its axis); a slide along y from the side.
+    assert "side 1.2 rad (upper), from the front, along the hinge axis" in captions, captions
+    assert "drawer 0.2 m (upper), from the right, across the slide" in captions, captions
+    posed = _image(script.by_role("image_critic")[0].pictures[1])
+    assert posed.shape[1] >= 2 * 384  # two tiles, each 384 px wide
+    # The reply shows the asset at rest and opened (every joint at its upper limit).
+    images = [b for b in r.content if b.type == "image"]
+    assert len(images) == 2
+    rest, opened = (_image(base64.b64decode(b.data)) for b in images)
+    assert opened.shape[1] < rest.shape[1] * 0.6 or opened.shape[0] < rest.shape[0]  # the smaller of the two
+    assert np.abs(opened[:, :200].astype(int) - rest[: opened.shape[0], :200].astype(int)).sum() > 0
+
+
+LAMP_ARMS = """from adsl import *
+lamp = Asset("lamp")
+lamp.attach_part("base", Cube((0.2, 0.2, 0.03), center=(0, 0, 0.015)))
+lower = Asset("lower_arm")
+lower.attach_part("rod", Cube((0.02, 0.02, 0.3), center=(0, 0, 0.18)))
+upper = Asset("upper_arm")
+upper.attach_part("rod", Cube((0.02, 0.02, 0.3), center=(0, 0, 0.48)))
+lower.attach_part("upper_arm", upper)
+lower.revolute("upper_arm", axis="+x", origin=(0, 0, 0.33), limit=(-1.0, 1.0))
+lamp.attach_part("lower_arm", lower)
+lamp.revolute("lower_arm", axis="+y", origin=(0, 0, 0.03), limit=(-0.5, 0.5))
+scene = lamp
+"""
+
+
+async def test_posed_captions_name_the_joints_full_path_and_upper_limits_come_first(app):
+    from adsl_mcp.agents.critic_views import joint_poses, upper_pose
+
+    rec = app.run(LAMP_ARMS, name="lamp").record
+    scene = app.scene(rec.asset_id, rec.version)
+    labels = [p.label for p in joint_poses(scene)]
+    assert labels == ["lower_arm 0.5 rad (upper), from the front, along the hinge axis",
+                      "lower_arm/upper_arm 1 rad (upper), from the right, along the hinge axis",
+                      "lower_arm -0.5 rad (lower), from the front, along the hinge axis",
+                      "lower_arm/upper_arm -1 rad (lower), from the right, along the hinge axis"]
+    assert upper_pose(scene) == {"lower_arm": 0.5, "lower_arm/upper_arm": 1.0}

@@ -5,8 +5,11 @@ every role gets it, every round. *Transient* memory is only the latest
 program and the latest feedback on it: older programs, old debugger output
 and old renders are never sent again. The critics keep a short textual
 record of their earlier verdicts so their advice stays consistent. A round's
-images (:class:`Looks`) go to its critics and then to the next Coder call
-only; the program carries line numbers everywhere, the same for every role.
+images (:class:`Looks`) go to its critics (the Image Critic all of them, the
+Code Critic the posed views or the reference pair it checks the program
+against) and its rest views to the next Coder call only; the program carries
+line numbers everywhere, the same for every role. An approving Code Critic's
+observations and its overrulings reach the Coder too.
 
 Each ``*_input`` method gives one role's prompt values (the placeholders of
 its prompt file: request, plan, program, feedback, ...) and its user turn
@@ -17,6 +20,7 @@ from __future__ import annotations
 
 import difflib
 import json
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -133,17 +137,21 @@ class Looks:
     poses: list[str] = field(default_factory=list)  # the posed tiles' captions, one per pose
     pair: ImagePart | None = None
 
-    def parts(self, reference: list[ImagePart]) -> list[str | ImagePart]:
+    def parts(self, reference: list[ImagePart], *, grid: bool = True) -> list[str | ImagePart]:
+        """The images with their captions; without ``grid`` the rest views are left out when there is
+        another view to show (the Code Critic reads the program; the Image Critic reads the grid)."""
+        grid = grid or (self.pair is None and self.posed is None)
         out: list[str | ImagePart] = []
         if self.pair is not None:
             out += ["The reference image (left) beside the matching view of the asset (right), both cropped "
                     "to the object and padded to one aspect ratio:", self.pair]
         elif reference:
             out += [f"Reference images ({len(reference)}):", *reference]
-        out += ["The renders (8 views at rest):", self.grid]
+        if grid:
+            out += ["The renders (8 views at rest):", self.grid]
         if self.posed is not None:
-            out += ["Posed views (each moving joint at its limits, every tile captioned with its pose and "
-                    f"view, 'right' looking from +x): {'; '.join(self.poses)}", self.posed]
+            out += ["Posed views, one tile per pose, each taken where its motion shows (along a hinge's "
+                    "axis, across a slide): " + "; ".join(self.poses), self.posed]
         return out
 
 
@@ -170,6 +178,10 @@ class Memory:
     # the critics' textual record across rounds
     critic_log: list[str] = field(default_factory=list)
     corrections: list[str] = field(default_factory=list)
+    # the Code Critic's accepted overrules, constraint id -> reason (they stay demoted for the run),
+    # and the last round's refused ones (the Code Critic hears why)
+    overruled: dict[str, str] = field(default_factory=dict)
+    refused: list[str] = field(default_factory=list)
 
     # -- persistent context --------------------------------------------
     def plan_text(self, *, checklist_only: bool = False, constraints: bool = True) -> str:
@@ -243,8 +255,8 @@ class Memory:
             feedback = f"Your last answer could not be used: {self.rejected}\n\n{feedback}"
         values = {"request": self.request, "plan": self.plan_text(), "program": program, "feedback": feedback}
         turn = f"Round {round_no} (of at most {self.max_rounds}). Answer in the format given above."
-        if self.coder_looks is not None:
-            images = ["What the critics saw of your latest program:", *self.coder_looks.parts([])]
+        if self.coder_looks is not None:  # the rest views; the critics' words cover the posed ones
+            images = ["The 8 views at rest the critics saw of your latest program:", self.coder_looks.grid]
             images += self._images("Reference images")
         else:
             images = self._images("Reference images")
@@ -277,13 +289,15 @@ class Memory:
     def code_critic_input(self, round_no: int, checks: CheckSummary, image: ImageCritique | None) -> RoleInput:
         assert self.program is not None and self.looks is not None
         review = image.model_dump_json() if image is not None else "(the Image Critic gave no usable review)"
+        if self.refused:
+            review += "\nYour earlier overrules that were refused:\n" + "\n".join(f"- {r}" for r in self.refused)
         program = numbered(self.program)
         if changes := self._changes():
             program += f"\n\n{changes}"
         values = {"request": self.request, "plan": self.plan_text(constraints=False), "program": program,
                   "checks": checks.text(), "feedback": review}
         turn = f"Round {round_no} (of at most {self.max_rounds}); program lines are numbered."
-        return RoleInput(values, [Message("user", [turn, *self.looks.parts(self.reference_images)])])
+        return RoleInput(values, [Message("user", [turn, *self.looks.parts(self.reference_images, grid=False)])])
 
     # -- feedback from each stage ----------------------------------------
     def after_debug(self, error: str, decision: DebugDecision | None) -> None:
@@ -293,7 +307,7 @@ class Memory:
         self.feedback = text
 
     def after_critique(self, round_no: int, checks: CheckSummary, image: ImageCritique | None,
-                       code: CodeCritique | None) -> None:
+                       code: CodeCritique | None, rulings: Sequence[Any] = ()) -> None:
         if image is not None:
             verdict = "approved" if image.approved else "; ".join(image.required_changes) or "revise"
             seen = f" (saw: {_short('; '.join(image.observations), 240)})" if image.observations else ""
@@ -309,9 +323,17 @@ class Memory:
         if image is not None and image.observations:
             lines.append("The Image Critic observed:")
             lines += [f"- {o}" for o in image.observations]
+        if code is not None and code.observations:  # an approving critic's reading matters too
+            lines.append("The Code Critic observed:")
+            lines += [f"- {o}" for o in code.observations]
         if code is not None and code.image_critic_corrections:
             lines.append("The Code Critic overruled:")
             lines += [f"- {c}" for c in code.image_critic_corrections]
+        accepted = [r for r in rulings if r.accepted]
+        if accepted:
+            lines.append("Constraints ruled mis-specified (now warnings; do not bend the asset to them):")
+            lines += [f"- [{r.id}] {r.reason}" for r in accepted]
+        self.refused = [r.text() for r in rulings if not r.accepted]
         if not checks.passed or checks.warnings:
             lines.append(checks.text(passes=False))  # the Coder fixes failures; the passes are for the critics
         self.feedback = "\n".join(lines) or "No changes requested."
