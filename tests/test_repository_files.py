@@ -11,7 +11,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 # Pictures the README shows; nothing else binary belongs in the tree.
-BINARY_ALLOWED = ("docs/*.png",)
+BINARY_ALLOWED = ("docs/*.png", "adsl/fonts/*.ttf")  # documentation images; the bundled font text_profile reads
 MAX_BINARY_BYTES = 512 * 1024
 # The largest text file is the vendored three.js (1.3 MB); a text file far past
 # that is generated data, which the tests should build instead.
