@@ -403,7 +403,7 @@ class Facing(_Base):
     part: Selector
     direction: SignedAxis
     face: SignedAxis | None = Field(None, description="the part's face that looks this way at rest")
-    angle: float = Field(15.0, gt=0, le=180, description="allowed angle", json_schema_extra={"x-unit": "deg"})
+    angle: float = Field(15.0, gt=0, le=180, description="allowed angle", json_schema_extra={"x-unit": "degrees"})
     at: dict[str, Length] = Field(default_factory=dict, description="joint values first, e.g. {'lid': 1.9}")
 
 
@@ -430,7 +430,7 @@ class SimStands(_Base):
 
     kind: Literal["sim_stands"]
     max_tilt_deg: float = Field(3.0, gt=0, le=90, description="allowed tilt after settling",
-                                json_schema_extra={"x-unit": "deg"})
+                                json_schema_extra={"x-unit": "degrees"})
     max_shift: Length | None = Field(None, gt=0, description="allowed sliding (scene units); default 5 mm")
     seconds: float = Field(2.0, gt=0, le=10, description="simulated time", json_schema_extra={"x-unit": "s"})
 
