@@ -13,8 +13,9 @@ Every coordinate in one tree is in the same frame: the zero-pose
 link frames are derived when the tree is evaluated, so nested joints can be
 created in any order.
 
-This module owns the tree: every edit of a node's fields goes through it and
-bumps the version numbers :mod:`adsl.derived` keys its cache by.
+This module owns the tree: every edit of a node's fields goes through it (or
+the in-place edits it inherits from :mod:`adsl.editing`) and bumps the
+version numbers :mod:`adsl.derived` keys its cache by.
 
 A leaf solid is any object with the **leaf protocol**: ``kind`` (a string),
 ``boolean_mode`` (``None`` except for booleans), ``transformed(matrix)`` and
@@ -34,12 +35,13 @@ from typing import Any
 import numpy as np
 
 from adsl import derived
-from adsl.axes import alpha01, as_vec3, color3, finite, is_number, parse_axis, rotation3, suggest
+from adsl.axes import alpha01, as_vec3, color3, is_number, parse_axis, suggest
+from adsl.editing import InPlaceEditing
 from adsl.errors import DslArgumentError, DslLookupError, DslTypeError
 from adsl.joints import Joint, as_origin
 from adsl.materials import material as material_preset
 from adsl.materials import material_name
-from adsl.walks import box_center, iter_nodes
+from adsl.walks import box_center, children_of, iter_nodes
 
 __all__ = ["Asset", "concat_shapes", "set_link_color", "get_link_rgba", "set_density", "set_material", "ensure_asset"]
 
@@ -65,7 +67,7 @@ class _view:
         return self if obj is None else self.func(obj)
 
 
-class Asset:
+class Asset(InPlaceEditing):
     """A hierarchical geometry container with uniquely named parts and joints.
 
     ``Asset(label)`` is an empty container. Subclasses build themselves in
@@ -149,13 +151,13 @@ class Asset:
         """The child ``name``, or the node at a path below this one
         (``scene["books/row/part_16"]``: part and joint names joined by ``/``,
         as checks and the Scene name parts)."""
-        children = _children(self)
+        children = children_of(self)
         if name in children:
             return children[name]
         if isinstance(name, str) and "/" in name.strip("/"):
             node: Asset = self
             for i, segment in enumerate(name.strip("/").split("/")):
-                kids = _children(node)
+                kids = children_of(node)
                 if segment not in kids:
                     where = "/".join(name.strip("/").split("/")[:i]) or "the root"
                     raise DslLookupError(f"path {name!r}: below {where}, {node._missing(segment, kids)}")
@@ -232,7 +234,7 @@ class Asset:
     def detach_part(self, name: str) -> Asset:
         """Remove the part (or jointed child) ``name`` and return it, unparented."""
         if name not in self._parts and name not in self._joints:
-            raise DslLookupError(f"detach_part: {self._missing(name, _children(self))}")
+            raise DslLookupError(f"detach_part: {self._missing(name, children_of(self))}")
         return self._release(name)
 
     def detach_joint(self, name: str) -> Asset:
@@ -244,76 +246,6 @@ class Asset:
                 f"{suggest(name, names)}"
             )
         return self._release(name)
-
-    # -- editing in place (keeps joints, joint origins and children) ----------
-    def move_part(self, path: str, offset: Any = (0.0, 0.0, 0.0), *, axis: Any = None, angle: float | None = None,
-                  center: Any = None) -> Asset:
-        """Move the node at ``path`` (a part, a container or a jointed link,
-        ``"door/handle"``) in place by ``offset``, after turning it by ``angle``
-        degrees about ``axis`` through ``center`` (default: its box centre).
-        Everything below it moves along: its parts, the joints inside it and,
-        for a jointed link, the joint that holds it (origin and axis), so no
-        joint is lost. Returns the moved node (the same object)."""
-        func = "move_part"
-        node, parent, name = self._node_at(path, func)
-        m = np.eye(4)
-        if (axis is None) != (angle is None):
-            raise DslTypeError(f"{func}: give axis= and angle= (degrees) together to turn it, got "
-                               f"axis={axis!r}, angle={angle!r}")
-        if axis is not None:
-            from adsl.bounds import shape_center
-
-            r = rotation3(parse_axis(axis, "axis", func), finite(angle, "angle", func))
-            c = shape_center(node) if center is None else as_vec3(center, "center", func)
-            m[:3, :3], m[:3, 3] = r, c - r @ c
-        m[:3, 3] += as_vec3(offset, "offset", func)
-        return self._transform_in_place(node, parent, name, m)
-
-    def resize_part(self, path: str, scale: Any, *, center: Any = None) -> Asset:
-        """Scale the node at ``path`` in place by ``scale`` (a number or 3
-        factors, each in [1/4, 4]) about ``center`` (default: its box centre),
-        keeping its joints and children like :meth:`move_part`. Meant for a
-        small correction (a leg 4 mm short); a larger change is a redesign."""
-        from adsl.bounds import shape_center
-
-        func = "resize_part"
-        node, parent, name = self._node_at(path, func)
-        s = np.full(3, finite(scale, "scale", func)) if is_number(scale) else as_vec3(scale, "scale", func)
-        if not np.all((s >= 0.25) & (s <= 4.0)):
-            raise DslArgumentError(f"{func}: scale factors must each be in [0.25, 4] (a resize, not a redesign; "
-                                   f"build the part at its new size instead), got {tuple(s.tolist())}")
-        c = shape_center(node) if center is None else as_vec3(center, "center", func)
-        m = np.eye(4)
-        m[:3, :3], m[:3, 3] = np.diag(s), c - s * c
-        return self._transform_in_place(node, parent, name, m)
-
-    def _node_at(self, path: Any, func: str) -> tuple[Asset, Asset | None, str | None]:
-        """The node at ``path`` below this one, its parent and its name there."""
-        if not isinstance(path, str) or not path.strip("/ "):
-            raise DslTypeError(f"{func}: path must be a part path such as 'door/handle' (or '.' for this whole "
-                               f"asset), got {path!r}")
-        if path.strip() == ".":
-            return self, None, None
-        node = self[path.strip("/")]
-        parent = node._parent
-        name = next((n for n, c in _children(parent).items() if c is node), None) if parent is not None else None
-        return node, parent, name
-
-    def _transform_in_place(self, node: Asset, parent: Asset | None, name: str | None, m: np.ndarray) -> Asset:
-        """Map every solid, joint origin and axis of ``node``'s subtree by ``m``,
-        and the joint holding ``node`` when it is a jointed link, in place: the
-        program's variables keep naming the same nodes."""
-        for n in iter_nodes(node):
-            if n._leaf is not None:
-                n._leaf = n._leaf.transformed(m)
-            for jname, joint in list(n._joints.items()):
-                n._joints[jname] = joint.transformed(m).bound(joint.child, n, n._touch)
-            n._version += 1
-        if parent is not None and name in parent._joints:
-            joint = parent._joints[name]
-            parent._joints[name] = joint.transformed(m).bound(node, parent, parent._touch)
-        node._touch()
-        return node
 
     def copy(self) -> Asset:
         """A deep copy of this subtree (same classes, joints and attributes), unparented."""
@@ -400,7 +332,7 @@ class Asset:
         if isinstance(child, str):
             name = child
             if name not in self._parts and name not in self._joints:
-                names = list(_children(self))
+                names = list(children_of(self))
                 raise DslLookupError(
                     f"{func}: {self._label!r} has no part {name!r} to joint; parts are {names}"
                     f"{suggest(name, names)} (attach it first or pass the Asset with joint_name=)"
@@ -411,7 +343,7 @@ class Asset:
             link = ensure_asset(child, func, "child")
             if joint_name is None:
                 raise DslTypeError(f"{func}: joint_name= is required when child is an Asset")
-            name = next((n for n, c in _children(self).items() if c is link), None)
+            name = next((n for n, c in children_of(self).items() if c is link), None)
         if towards is not None:
             parent_axis = self._toward(parent_axis, frame, towards, link, func)
         # Validate everything before touching the tree, so a bad call changes nothing.
@@ -431,7 +363,7 @@ class Asset:
         """Flip ``axis`` so that it points from the joint origin toward ``towards``."""
         if isinstance(towards, str):
             key = towards.strip()
-            siblings = {n: c for n, c in _children(self).items() if c is not link}
+            siblings = {n: c for n, c in children_of(self).items() if c is not link}
             if key.lower() in ("origin", "parent", "parent_origin"):
                 target = np.zeros(3)
             elif key in siblings:
@@ -512,10 +444,6 @@ class Asset:
         while node is not None:
             node._version += 1
             node = node._parent
-
-
-def _children(node: Asset) -> dict[str, Asset]:
-    return {**node._parts, **{n: j.child for n, j in node._joints.items()}}
 
 
 def is_solid(node: Asset) -> bool:

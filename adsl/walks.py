@@ -19,7 +19,13 @@ if TYPE_CHECKING:
     from adsl.asset import Asset
     from adsl.joints import Joint
 
-__all__ = ["Posed", "box_center", "exact_box", "iter_nodes", "posed_leaves", "walk_posed"]
+__all__ = ["Posed", "box_center", "children_of", "exact_box", "iter_nodes", "posed_leaves", "walk_posed"]
+
+
+def children_of(node: Asset) -> dict[str, Asset]:
+    """Every direct child by name, parts first then joint children (read from
+    the tree itself, so a subclass attribute named ``children`` cannot hide one)."""
+    return {**node._parts, **{n: j.child for n, j in node._joints.items()}}
 
 
 def iter_nodes(node: Asset, *, joints: bool = True) -> Iterable[Asset]:
