@@ -1,4 +1,5 @@
-"""Joint kinds: joint, joint_motion, joint_clearance, attached.
+"""Joint kinds: joint, joint_clearance, attached (joint_motion and swing are
+in :mod:`adsl.checks.motion`; joint selection and axes in :mod:`adsl.checks.kinematics`).
 
 Motion is sampled through ``Scene.posed`` (via :meth:`Geometry.at`), so the
 same kinematics drive the checks, the renders and the URDF export.
@@ -11,161 +12,30 @@ import math
 import numpy as np
 
 from adsl.checks import moves
-from adsl.checks.context import DEEP_OVERLAP, Context, listing
-from adsl.checks.hints import NO_SAFE_FIX, Hint, fmt, fmt_volume, name_of, place_hint, separation, with_fix
+from adsl.checks.context import DEEP_OVERLAP, Context
+from adsl.checks.hints import NO_SAFE_FIX, Hint, fmt_volume, name_of, place_hint, separation, with_fix
+from adsl.checks.kinematics import (
+    AXIS_VECTORS,
+    axis_name,
+    joint_label,
+    moving_links,
+    over_joints,
+    world_axis,
+    zero_frames,
+)
+from adsl.checks.motion import flip_advice
 from adsl.checks.schema import Verdict
 from adsl.errors import JointError
-from adsl.scene import JointSpec, Scene
-from adsl.select import match_path
+from adsl.scene import JointSpec
 
 __all__ = [
-    "JointError",
-    "axis_name",
+    "JointError",  # raised by the joint selection; still importable from here
+    "attached_verdict",
     "check_attached",
     "check_joint",
     "check_joint_clearance",
-    "check_joint_motion",
-    "check_swing",
     "clearance_verdict",
-    "find_joint",
-    "find_joints",
-    "moving_links",
-    "world_axis",
 ]  # fmt: skip
-
-_AXIS_VECTORS = {"+x": (1, 0, 0), "-x": (-1, 0, 0), "+y": (0, 1, 0), "-y": (0, -1, 0),
-                 "+z": (0, 0, 1), "-z": (0, 0, -1)}  # fmt: skip
-
-
-def find_joint(scene: Scene, name: str) -> JointSpec:
-    """The joint called ``name`` (:meth:`adsl.scene.Scene.find_joint`: a nested
-    joint may also be named by its last segment when that is unambiguous)."""
-    return scene.find_joint(name)
-
-
-def find_joints(scene: Scene, name: str) -> list[JointSpec]:
-    """Every joint ``name`` selects: an exact name, or a glob in the part
-    selector grammar (``wheel_*``, ``**/door``), matched against the joint's
-    full name and, for names without ``/``, its last segment."""
-    if not is_glob(name):
-        return [find_joint(scene, name)]
-    hits = [j for j in scene.joints
-            if match_path(name, j.name) or ("/" not in name and match_path(name, j.name.rsplit("/", 1)[-1]))]
-    if hits:
-        return hits
-    names = [j.name for j in scene.joints]
-    if not names:
-        raise JointError(f"joint selector {name!r} matches nothing: the asset has no joints")
-    raise JointError(f"joint selector {name!r} matches no joint; joints are {listing(names)}")
-
-
-def is_glob(name: str) -> bool:
-    return any(ch in name for ch in "*?[")
-
-
-def joint_label(ctx: Context, j: JointSpec) -> str:
-    """How a verdict names the joint: as the constraint did, or (for a glob) in full."""
-    name = getattr(ctx.constraint, "name", None)
-    return j.name if not name or is_glob(name) else name
-
-
-def over_joints(ctx: Context, check) -> Verdict:
-    """Run ``check(ctx, joint)`` for every joint the constraint's ``name``
-    selects: it passes when every one passes, and a failure names the others."""
-    joints = find_joints(ctx.geo.scene, ctx.constraint.name)
-    verdicts = [check(ctx, j) for j in joints]
-    if len(verdicts) == 1:
-        return verdicts[0]
-    bad = [(j, v) for j, v in zip(joints, verdicts, strict=True) if not v.passed]
-    if not bad:
-        return ctx.verdict(True, f"all {len(joints)} joints matching {ctx.constraint.name!r} pass "
-                           f"({listing([j.name for j in joints])}).", expected=verdicts[0].expected,
-                           parts=[p for v in verdicts for p in v.parts])  # fmt: skip
-    first = bad[0][1]
-    message = first.message.rstrip(".")
-    if len(bad) > 1:
-        message += f" ({len(bad)} of {len(joints)} joints fail; also {listing([j.name for j, _ in bad[1:]], 4)})"
-    fixes = [v.fix for _, v in bad]  # one edit for every failing joint, when each has one
-    return first.model_copy(update={"message": message + ".", "parts": list(dict.fromkeys(
-        p for _, v in bad for p in v.parts)), "fix": "; ".join(fixes) if all(fixes) else None})
-
-
-def moving_links(scene: Scene, joint: JointSpec) -> set[str]:
-    """The joint's child link and every link below it."""
-    children: dict[str, list[str]] = {}
-    for j in scene.joints:
-        children.setdefault(j.parent, []).append(j.child)
-    out, todo = set(), [joint.child]
-    while todo:
-        link = todo.pop()
-        if link not in out:
-            out.add(link)
-            todo.extend(children.get(link, []))
-    return out
-
-
-def world_axis(scene: Scene, joint: JointSpec) -> np.ndarray:
-    """The joint axis in world coordinates at the zero (construction) pose."""
-    a = _zero_frames(scene)[joint.parent][:3, :3] @ joint.axis
-    n = np.linalg.norm(a)
-    return a / n if n > 0 else a
-
-
-def axis_name(v: np.ndarray) -> str:
-    """'+x' for a cardinal direction, else the rounded vector."""
-    for name, u in _AXIS_VECTORS.items():
-        if np.dot(v, u) > 1 - 1e-9:
-            return name
-    return str(tuple(round(float(c), 4) for c in v))
-
-
-def _value(joint: JointSpec, which, start: float) -> float:
-    if not isinstance(which, str):
-        return float(which)
-    if which == "rest":
-        return joint.initial
-    if joint.limit is not None:
-        return joint.limit[1] if which == "upper" else joint.limit[0]
-    step = math.pi / 2 if joint.joint_type in ("revolute", "continuous") else 1.0
-    return start + (step if which == "upper" else -step)
-
-
-def motion_start(joint: JointSpec, start, at) -> float:
-    """Where ``joint_motion`` starts. By default the end of the limit opposite
-    to ``at`` (the lower limit for the default ``at='upper'``: the shut lid,
-    the closed door), whatever pose the joint rests in; without a limit, rest."""
-    if start is not None:
-        return _value(joint, start, joint.initial)
-    if joint.limit is None:
-        return joint.initial
-    lo, hi = joint.limit
-    target = _value(joint, at, joint.initial)
-    return hi if abs(target - lo) <= 1e-12 else lo
-
-
-def pose_words(joint: JointSpec, q: float) -> str:
-    """``0 (lower limit)``, ``1.85 (rest)``: a joint value and what it is."""
-    what = []
-    if joint.limit is not None:
-        what += [w for w, v in zip(("lower limit", "upper limit"), joint.limit, strict=True) if abs(q - v) <= 1e-12]
-    if abs(q - joint.initial) <= 1e-12:
-        what.append("rest")
-    return f"{q:.4g}" + (f" ({', '.join(what)})" if what else "")
-
-
-def _flip_advice(joint: JointSpec, scene: Scene) -> Hint:
-    local = joint.axis_local
-    n = np.linalg.norm(local)
-    name = axis_name(local / n) if n > 0 else "?"
-    flipped = ("-" + name[1:] if name.startswith("+") else "+" + name[1:]) if name[0] in "+-" else "the negated axis"
-    lim = joint.limit
-    neg = (f"limit=({0.0 - lim[1]:g}, {0.0 - lim[0]:g}) and initial={0.0 - joint.initial:g}"
-           if lim else "negated joint values")  # fmt: skip
-    call = "prismatic" if joint.joint_type == "prismatic" else "revolute"
-    extra = "; or let towards=<target part> pick the sign" if call == "prismatic" else ""
-    return with_fix(f"Reverse the motion of joint {joint.name!r}: {call}(..., axis='{flipped}') with the same "
-                    f"limits, or keep axis='{name}' with {neg}{extra}; in place",
-                    moves.joint_statement(joint.name, axis=-world_axis(scene, joint)))  # fmt: skip
 
 
 def check_joint(ctx: Context) -> Verdict:
@@ -188,7 +58,7 @@ def _joint_one(ctx: Context, j: JointSpec) -> Verdict:
     if c.axis is not None:
         line = isinstance(c.axis, str) and c.axis in ("x", "y", "z")
         signed = "+" + c.axis if line else c.axis
-        want = np.asarray(_AXIS_VECTORS[signed] if isinstance(c.axis, str) else c.axis, dtype=float)
+        want = np.asarray(AXIS_VECTORS[signed] if isinstance(c.axis, str) else c.axis, dtype=float)
         want /= np.linalg.norm(want)
         got = world_axis(scene, j)
         cos = float(np.clip(np.dot(got, want), -1.0, 1.0))
@@ -201,7 +71,7 @@ def _joint_one(ctx: Context, j: JointSpec) -> Verdict:
             problems.append(f"axis is {axis_name(got)} (world, zero pose), expected {wanted} ({angle:.1f} deg off)")
             # the program's joint stores its axis in world terms (zero pose); revolute(axis=...) takes it
             # in the joint's frame, which a rotated subtree turns
-            frame = _zero_frames(scene)[j.parent] @ j.origin
+            frame = zero_frames(scene)[j.parent] @ j.origin
             hints.append(_axis_hint(c.axis, frame[:3, :3].T @ want, got, angle))
             fixes.append(moves.joint_statement(j.name, axis=want))
     if c.limit is not None:
@@ -227,10 +97,6 @@ def _joint_one(ctx: Context, j: JointSpec) -> Verdict:
     return ctx.verdict(False, f"joint {joint_label(ctx, j)!r}: " + "; ".join(problems) + ".", measured=measured,
                        expected=", ".join(filter(None, [c.type, c.axis if isinstance(c.axis, str) else None])) or None,
                        parts=[j.path] if j.path else [], hint=_joint_hint(hints, fixes))  # fmt: skip
-
-
-def _zero_frames(scene: Scene) -> dict[str, np.ndarray]:
-    return scene.link_frames({j.name: 0.0 for j in scene.joints})
 
 
 def _joint_hint(hints: list[str], fixes: list[str | None]) -> Hint:
@@ -260,208 +126,6 @@ def _axis_hint(axis, want: np.ndarray, got: np.ndarray, angle: float) -> str:
 
 def _sentence(text: str) -> str:
     return text[:1].upper() + text[1:] + "."
-
-
-def _centre(geo, leaves) -> np.ndarray:
-    return geo.union_bounds(list(leaves)).mean(axis=0)
-
-
-def check_joint_motion(ctx: Context) -> Verdict:
-    return over_joints(ctx, _motion_one)
-
-
-def _motion_one(ctx: Context, j: JointSpec) -> Verdict:
-    c, geo = ctx.constraint, ctx.geo
-    label = joint_label(ctx, j)
-    nodes = ctx.nodes(c.part)
-    moving = moving_links(geo.scene, j)
-    if is_glob(c.name):  # a joint glob: each joint moves its own matches
-        nodes = [n for n in nodes if any(geo.scene.parts[i].link in moving for i in n.leaves)] or nodes
-    if j.joint_type == "fixed":
-        return ctx.verdict(False, f"joint {label!r} is fixed: nothing moves.", parts=[n.path for n in nodes],
-                           hint="Use revolute(...) or prismatic(...) for a moving part.")  # fmt: skip
-    q0 = motion_start(j, c.start, c.at)
-    q1 = _value(j, c.at, q0)
-    if abs(q1 - q0) <= 1e-12:
-        return ctx.verdict(False, f"joint {label!r} starts at {pose_words(j, q0)}, which is also the target "
-                           f"{c.at!r}: no motion to test.", parts=[n.path for n in nodes],
-                           hint="Pass a different at= (or start=), e.g. start='lower', at='upper'.")  # fmt: skip
-    g0 = geo.at({j.name: q0}) if abs(q0 - j.initial) > 1e-12 else geo
-    g1 = geo.at({j.name: q1}) if abs(q1 - j.initial) > 1e-12 else geo
-    d = np.asarray(_AXIS_VECTORS[c.direction], dtype=float)
-    span = f"from {pose_words(j, q0)} to {pose_words(j, q1)}"
-    failures = []
-    for node in nodes:
-        if j.joint_type in ("revolute", "continuous") and (spin := _spins_in_place(g0, j, node.leaves)):
-            failures.append((0.0, f"{node.path} turns about the axis of joint {label!r}, which passes through "
-                             f"it ({spin}): a rotation, not a move toward {c.direction}",
-                             f"Claim which way it turns instead: {{'kind': 'swing', 'name': {j.name!r}, "
-                             f"'part': {node.path!r}, 'direction': ...}} (the point farthest from the axis "
-                             "moves that way as the joint opens)."))  # fmt: skip
-            continue
-        move = _centre(g1, node.leaves) - _centre(g0, node.leaves)
-        along = float(move @ d)
-        if along > ctx.tol:
-            continue
-        if not any(geo.scene.parts[i].link in moving for i in node.leaves):
-            failures.append((0.0, f"{node.path} does not move with joint {label!r} "
-                             "(it is not in the joint's child link)",
-                             f"Make {name_of(node.path)} part of the child that {label!r} moves."))  # fmt: skip
-            continue
-        vec = ", ".join(ctx.f(v) for v in move)
-        msg = (f"moving {label!r} {span} moves {node.path}'s centre by ({vec}): "
-               f"{ctx.f(along)} along {c.direction}, expected > {ctx.f(ctx.tol)}")
-        failures.append((along, msg, _motion_hint(ctx, j, node.leaves, q0, q1, d)))
-    expected = f"displacement along {c.direction} > {ctx.f(ctx.tol)} {span}"
-    if not failures:
-        return ctx.verdict(True, f"{listing([n.path for n in nodes])} move{'s' if len(nodes) == 1 else ''} "
-                           f"toward {c.direction} when {label!r} goes {span}.",
-                           expected=expected, parts=[n.path for n in nodes])  # fmt: skip
-    measured, msg, hint = min(failures, key=lambda f: f[0])
-    return ctx.verdict(False, msg + ".", measured=measured, expected=expected,
-                       parts=[n.path for n in nodes], hint=hint)  # fmt: skip
-
-
-def _axis_line(geo, j: JointSpec) -> tuple[np.ndarray, np.ndarray]:
-    """A point on the joint's axis and its unit direction, in world coordinates at this pose."""
-    frames = geo.scene.link_frames(None)
-    child = frames[j.child]
-    a = child[:3, :3] @ np.asarray(j.axis_local, dtype=float)
-    n = np.linalg.norm(a)
-    return child[:3, 3].copy(), (a / n if n > 0 else a)
-
-
-def _spins_in_place(geo, j: JointSpec, leaves) -> str:
-    """Non-empty when the part turns about an axis through itself (a wheel on
-    its axle, a knob): its centre of volume lies within a quarter of its reach
-    from the axis, so its box centre's shift says nothing about a direction."""
-    origin, axis = _axis_line(geo, j)
-    pts = np.concatenate([np.asarray(geo.scene.parts[i].vertices, dtype=float) for i in leaves])
-
-    def off_axis(p):
-        r = p - origin
-        return np.linalg.norm(r - np.outer(r @ axis, axis), axis=-1)
-
-    ids = list(leaves)
-    w = np.abs(geo.volumes[ids])
-    centre = (geo.centroids[ids] * w[:, None]).sum(axis=0) / w.sum() if w.sum() > 0 else pts.mean(axis=0)
-    reach = float(off_axis(pts).max())
-    near = float(off_axis(centre[None])[0])
-    if reach <= 0 or near >= 0.25 * reach:
-        return ""
-    return f"its centre is {fmt(near, 1e-3 * reach)} from the axis, its reach {fmt(reach, 1e-3 * reach)}"
-
-
-def check_swing(ctx: Context) -> Verdict:
-    return over_joints(ctx, _swing_one)
-
-
-def _swing_one(ctx: Context, j: JointSpec) -> Verdict:
-    """The rotation sense: the velocity, as the joint starts to open, of the
-    part's point farthest from the axis (its highest point, or for a
-    vertical axis its frontmost, when it turns about an axis through itself)."""
-    c, geo = ctx.constraint, ctx.geo
-    label = joint_label(ctx, j)
-    nodes = ctx.nodes(c.part)
-    if j.joint_type not in ("revolute", "continuous"):
-        return ctx.verdict(False, f"joint {label!r} is {j.joint_type}: it does not turn.", parts=[n.path for n in nodes],
-                           hint="For a slide, claim joint_motion (the part moves along a direction).")  # fmt: skip
-    q0 = motion_start(j, c.start, c.at)
-    q1 = _value(j, c.at, q0)
-    if abs(q1 - q0) <= 1e-12:
-        return ctx.verdict(False, f"joint {label!r} starts at {pose_words(j, q0)}, which is also the target {c.at!r}.",
-                           parts=[n.path for n in nodes], hint="Pass a different at= (or start=).")  # fmt: skip
-    g0 = geo.at({j.name: q0}) if abs(q0 - j.initial) > 1e-12 else geo
-    origin, axis = _axis_line(g0, j)
-    sense = 1.0 if q1 > q0 else -1.0
-    d = np.asarray(_AXIS_VECTORS[c.direction], dtype=float)
-    moving = moving_links(geo.scene, j)
-    failures, seen = [], []
-    for node in nodes:
-        if not any(geo.scene.parts[i].link in moving for i in node.leaves):
-            failures.append((-1.0, f"{node.path} does not move with joint {label!r}",
-                             f"Make {name_of(node.path)} part of the child that {label!r} turns."))  # fmt: skip
-            continue
-        pts = np.concatenate([np.asarray(g0.scene.parts[i].vertices, dtype=float) for i in node.leaves])
-        r = pts - origin
-        radial = r - np.outer(r @ axis, axis)
-        if _spins_in_place(g0, j, node.leaves):
-            up = np.array([0.0, -1.0, 0.0]) if abs(axis[2]) > 0.9 else np.array([0.0, 0.0, 1.0])
-            w, which = int(np.argmax(pts @ up)), ("frontmost point of {}" if up[1] else "highest point of {}")
-        else:
-            w, which = int(np.argmax(np.linalg.norm(radial, axis=1))), "point of {} farthest from the axis"
-        v = sense * np.cross(axis, radial[w])
-        speed = float(np.linalg.norm(v))
-        cos = float(v @ d) / speed if speed > 0 else 0.0
-        heading = axis_name(_nearest_axis(v)) if speed > 0 else "nowhere"
-        where = ", ".join(ctx.f(x) for x in pts[w])
-        if cos >= _SWING_COS:
-            seen.append(f"the {which.format(node.path)} ({where}) heads {heading}")
-            continue
-        failures.append((cos, f"as {label!r} opens from {pose_words(j, q0)} toward {pose_words(j, q1)}, "
-                         f"the {which.format(node.path)} ({where}) moves toward {heading}, not {c.direction} "
-                         f"({math.degrees(math.acos(max(-1.0, min(1.0, cos)))):.0f} deg off)",
-                         _flip_advice(j, ctx.geo.scene) if cos < -_SWING_COS else
-                         f"The part turns sideways to {c.direction}: choose the joint axis so the turn carries it "
-                         f"toward {c.direction} (right-hand rule around the axis; {NO_SAFE_FIX}: which axis is a "
-                         "design choice)."))  # fmt: skip
-    expected = f"velocity of that point within {math.degrees(math.acos(_SWING_COS)):.0f} deg of {c.direction}"
-    if not failures:
-        return ctx.verdict(True, f"as {label!r} opens, {listing(seen, 3)}.", expected=expected,
-                           parts=[n.path for n in nodes])  # fmt: skip
-    cos, msg, hint = min(failures, key=lambda f: f[0])
-    return ctx.verdict(False, msg + ".", measured=round(cos, 6), expected=expected, parts=[n.path for n in nodes],
-                       hint=hint)  # fmt: skip
-
-
-_SWING_COS = math.cos(math.radians(80))  # "toward" a direction: within 80 deg of it
-
-
-def _nearest_axis(v: np.ndarray) -> np.ndarray:
-    k = int(np.argmax(np.abs(v)))
-    out = np.zeros(3)
-    out[k] = math.copysign(1.0, v[k])
-    return out
-
-
-def _motion_hint(ctx: Context, j: JointSpec, leaves, q0: float, q1: float, d: np.ndarray) -> str:
-    """Why the motion went wrong: the start is already past the turn, the
-    range runs the other way (a limit whose closed end is the upper one), the
-    axis sign is reversed, or the axis is perpendicular to the intent."""
-    geo, c = ctx.geo, ctx.constraint
-
-    def along(a: float, b: float) -> float:
-        ga = geo if abs(a - j.initial) <= 1e-12 else geo.at({j.name: a})
-        gb = geo if abs(b - j.initial) <= 1e-12 else geo.at({j.name: b})
-        return float((_centre(gb, leaves) - _centre(ga, leaves)) @ d)
-
-    lower = j.limit[0] if j.limit is not None else None
-    if c.start is not None and lower is not None and abs(q0 - lower) > 1e-9 and abs(q1 - lower) > 1e-9 \
-            and along(lower, q1) > ctx.tol:  # fmt: skip
-        return Hint(f"From the lower limit ({lower:g}) to {q1:g} the part does move toward {c.direction}; "
-                f"it starts at {q0:g}, already past that motion. Leave start out to test the whole "
-                f"range from the lower limit ({NO_SAFE_FIX} in the model: the claim is what to change).")
-    flip = along(q0, -q1 if abs(q0) <= 1e-12 else 2 * q0 - q1) > ctx.tol
-    if j.limit is not None and along(q1, q0) > ctx.tol:
-        back = (f"From {pose_words(j, q1)} to {pose_words(j, q0)} it does move toward {c.direction}: if "
-                f"{q1:g} is the closed pose, test at={_end_word(j, q0)!r} (start={_end_word(j, q1)!r}).")
-        if flip:
-            return _flip_advice(j, ctx.geo.scene).prefixed(back + " If it should open the other way from the closed "
-                                                          "pose: ")
-        return Hint(f"{back} ({NO_SAFE_FIX} in the model: the claim's start and at are what to change)")
-    if flip:
-        return _flip_advice(j, ctx.geo.scene)
-    return Hint(f"The motion is sideways to {c.direction}: choose the joint axis so it moves toward {c.direction} "
-                f"(revolute: the right-hand rule around the axis; prismatic: along the axis; {NO_SAFE_FIX}: which "
-                "axis is a design choice).")
-
-
-def _end_word(j: JointSpec, q: float):
-    if j.limit is not None and abs(q - j.limit[0]) <= 1e-12:
-        return "lower"
-    if j.limit is not None and abs(q - j.limit[1]) <= 1e-12:
-        return "upper"
-    return round(q, 6)
 
 
 def _samples(j: JointSpec, n: int) -> np.ndarray:
@@ -527,7 +191,7 @@ def clearance_verdict(ctx: Context, j: JointSpec, deep: float | None = None) -> 
         hint = (f"{name_of(a)} passes {ctx.f(-_lowest(geo, j, qs, mov))} below the floor as it turns: raise its "
                 "axis (and what holds it) so its reach clears z = 0, or shorten it.")  # fmt: skip
     elif not mirrored:
-        hint = _flip_advice(j, ctx.geo.scene)
+        hint = flip_advice(j, ctx.geo.scene)
     elif j.joint_type == "prismatic":  # where a slide's origin sits does not matter, only its path
         hint = (f"{name_of(a)} runs into {name_of(b)} whichever way it slides: open the pocket it moves in "
                 f"along the joint axis (cut it with a copy of {name_of(a)} extended past {name_of(b)}'s face), "

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from adsl.checks.hints import NO_SAFE_FIX, Hint, drop_hint, with_fix
+from adsl.checks.kinematics import moving_links
 
 __all__ = ["Move", "advance", "clear_overlap", "overlap_after", "reach", "touches_after"]
 
@@ -184,8 +185,6 @@ def sweeps_clear(geo, movers, offset: np.ndarray, tol: float) -> bool:
     parts more than before it (a trackpad pulled up out of its pocket would
     stop the lid closing), over both limits and poses between. Joints that
     move the movers themselves are left out (the offset would turn with them)."""
-    from adsl.checks.joints import moving_links
-
     scene = geo.scene
     mine = {scene.parts[i].link for i in movers}
     for j in scene.joints:

@@ -32,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from adsl.checks.context import Context, listing
-from adsl.checks.joints import find_joints, joint_label, moving_links, pose_words
+from adsl.checks.kinematics import find_joints, joint_label, moving_links, pose_words
 from adsl.checks.schema import Verdict
 
 __all__ = ["PhysicsUnavailable", "check_sim_contains", "check_sim_joint", "check_sim_stands"]

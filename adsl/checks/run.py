@@ -6,7 +6,7 @@ import json
 from collections.abc import Iterable
 from typing import Any
 
-from adsl.checks import joints, orientation, relations, structure
+from adsl.checks import joints, motion, orientation, relations, structure, symmetry
 from adsl.checks.context import Context
 from adsl.checks.defaults import default_verdicts
 from adsl.checks.geometry import Geometry, geometry_of
@@ -27,14 +27,14 @@ CHECKERS = {
     "connected": structure.check_connected,
     "grounded": structure.check_grounded,
     "stable": structure.check_stable,
-    "symmetric": structure.check_symmetric,
+    "symmetric": symmetry.check_symmetric,
     "size": structure.check_size,
     "evenly_spaced": structure.check_evenly_spaced,
     "joint": joints.check_joint,
-    "joint_motion": joints.check_joint_motion,
+    "joint_motion": motion.check_joint_motion,
     "joint_clearance": joints.check_joint_clearance,
     "attached": joints.check_attached,
-    "swing": joints.check_swing,
+    "swing": motion.check_swing,
     "facing": orientation.check_facing,
     "varies": structure.check_varies,
     **{kind: relations.check_direction for kind in relations.DIRECTIONS},
