@@ -42,8 +42,9 @@ left = with_handle(front_panel(-W / 2 + GAP, -GAP, z0, z1), (0.015, 0.02, 0.15),
 right = with_handle(front_panel(GAP, W / 2 - GAP, z0, z1), (0.015, 0.02, 0.15), "left")
 cabinet.attach_part("door_left", left)
 cabinet.attach_part("door_right", right)
-cabinet.revolute("door_left", axis="-z", origin=(-W / 2, FRONT_Y, 0), limit=(0.0, 1.9))  # clear past 90 deg
-cabinet.revolute("door_right", axis="+z", origin=(W / 2, FRONT_Y, 0), limit=(0.0, 1.9))
+# Each door turns about its back outer edge, so it stays on the carcass; a quarter turn keeps it clear of the side.
+cabinet.revolute("door_left", axis="-z", origin=(-W / 2 + GAP, FRONT_Y, 0), limit=(0.0, 1.5708))
+cabinet.revolute("door_right", axis="+z", origin=(W / 2 - GAP, FRONT_Y, 0), limit=(0.0, 1.5708))
 
 
 def drawer(z_bottom, z_top):

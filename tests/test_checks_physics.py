@@ -59,7 +59,7 @@ def test_a_closed_drawer_keeps_the_ball_out(cabinet):
 
 def _wrong_hinge_cabinet():
     source = open(CABINET).read()
-    right = 'cabinet.revolute("door_left", axis="-z", origin=(-W / 2, FRONT_Y, 0)'
+    right = 'cabinet.revolute("door_left", axis="-z", origin=(-W / 2 + GAP, FRONT_Y, 0)'
     assert right in source
     ns: dict = {}
     exec(compile(source.replace(right, 'cabinet.revolute("door_left", axis="-z", origin=(-GAP, FRONT_Y, 0)'),
