@@ -317,7 +317,8 @@ def _lift_out(ctx: Context, node, other: str, j: int, k: int, s: float) -> Hint:
     if t is None:
         return Hint(f"No straight move along {'+' if s > 0 else '-'}{_AXES[k]} lifts {node.path} out of {other} "
                     f"({NO_SAFE_FIX}): reshape one of them where they meet.")
-    return with_fix(f"Lift it out of {other} by exactly {ctx.f(t)} (in a program, "
+    verb = "Lift" if s > 0 else "Lower"  # a part claimed to hang from b leaves it downwards
+    return with_fix(f"{verb} it out of {other} by exactly {ctx.f(t)} (in a program, "
                     f"{drop_hint(node.path, other, k, s < 0)} rests it on the real surface)",
                     moves.Move(node.path, tuple(up * t)).code(ctx.geo.scene))
 
