@@ -21,7 +21,7 @@ A leaf solid is any object with the **leaf protocol**: ``kind`` (a string),
 ``boolean_mode`` (``None`` except for booleans), ``transformed(matrix)`` and
 ``leaf_bounds(node, pose)``, ``leaf_support(node, directions, pose)``,
 ``leaf_piece(node, pose, tolerance)``, ``leaf_part(node, pose, tolerance)``.
-:class:`adsl.primitives.Primitive` and :class:`adsl.solids.BooleanLeaf`
+:class:`adsl.primitive_leaf.Primitive` and :class:`adsl.csg.BooleanLeaf`
 implement it; a new kind of solid implements it and is found everywhere.
 """
 
@@ -103,7 +103,7 @@ class Asset(InPlaceEditing):
 
     @property
     def _primitive(self):
-        """The node's primitive solid (``adsl.primitives.Primitive``) or None."""
+        """The node's primitive solid (``adsl.primitive_leaf.Primitive``) or None."""
         leaf = self._leaf
         return leaf if leaf is not None and leaf.boolean_mode is None else None
 

@@ -9,8 +9,8 @@ first use and cached.
 from __future__ import annotations
 
 from adsl.asset import Asset, ensure_asset
+from adsl.csg import BooleanLeaf
 from adsl.errors import DslTypeError
-from adsl.solids import BooleanLeaf
 
 __all__ = ["boolean_union", "boolean_intersection", "boolean_difference", "boolean_xor"]
 

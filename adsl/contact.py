@@ -24,7 +24,7 @@ from manifold3d import Manifold, OpType
 from adsl.asset import Asset, ensure_asset
 from adsl.axes import finite, parse_axis
 from adsl.errors import DslArgumentError
-from adsl.solids import manifold_from_mesh
+from adsl.meshes import manifold_from_mesh
 
 __all__ = ["contact_body", "contact_distance", "drop_onto", "parts_contact_distance"]
 

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from adsl.errors import DslArgumentError, DslTypeError
-from adsl.solids import DEFAULT_TOLERANCE, segments_for
+from adsl.tessellation import DEFAULT_TOLERANCE, segments_for
 
 __all__ = ["max_turn", "point_array", "rotation_minimising_frames", "spline_points"]
 

@@ -21,7 +21,7 @@ from adsl.asset import Asset
 from adsl.axes import finite, is_number, parse_axis
 from adsl.errors import DslArgumentError, DslTypeError
 from adsl.solid_ops import frozen, operated, shape_manifold
-from adsl.solids import segments_for
+from adsl.tessellation import segments_for
 
 __all__ = ["bend", "taper", "twist"]
 

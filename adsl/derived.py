@@ -26,7 +26,7 @@ BOUNDS = "bounds"  # (2, 3) read-only exact box
 
 
 def solid_key(tolerance: float) -> tuple[str, float]:
-    """Key of a boolean node's evaluated :class:`adsl.solids.Solid`."""
+    """Key of a boolean node's evaluated :class:`adsl.csg.Solid`."""
     return ("solid", tolerance)
 
 

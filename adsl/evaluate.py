@@ -17,7 +17,7 @@ from adsl.asset import Asset, solid_density
 from adsl.errors import DslTypeError
 from adsl.materials import DEFAULT_COLOR, MATERIALS, solid_material
 from adsl.scene import ROOT_LINK, JointSpec, Link, Part, Scene
-from adsl.solids import DEFAULT_TOLERANCE, check_tolerance
+from adsl.tessellation import DEFAULT_TOLERANCE, check_tolerance
 from adsl.walks import walk_posed
 
 __all__ = ["evaluate", "as_scene"]

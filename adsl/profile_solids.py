@@ -1,7 +1,7 @@
 """Solids made from 2D profiles: extrude, revolve (a lathe), hull, and the leaf record they share.
 
 Each solid is one leaf of the asset tree, like a primitive: its node holds a
-:class:`ProfileSolid`, an immutable :class:`adsl.solids.AffineLeaf` (the leaf
+:class:`ProfileSolid`, an immutable :class:`adsl.leaves.AffineLeaf` (the leaf
 protocol of :mod:`adsl.asset`: ``xform``, ``matrix``, ``support``, ``bounds``,
 ``transformed``, ``template``), so bounds, anchors, layouts, booleans, checks,
 rendering and exports treat it like any other solid. Its mesh is built in a
@@ -29,8 +29,10 @@ from adsl.axes import alpha01, as_vec3, color3, finite, is_number, parse_axis, p
 from adsl.booleans import _boolean, _operands
 from adsl.curves import point_array
 from adsl.errors import DslArgumentError, DslTypeError, GeometryError
+from adsl.leaves import AffineLeaf
+from adsl.meshes import mesh_arrays
 from adsl.profiles import Profile, as_profile, offset_profile, polygon, profile_union
-from adsl.solids import DEFAULT_TOLERANCE, AffineLeaf, _arrays, segments_for
+from adsl.tessellation import DEFAULT_TOLERANCE, segments_for
 
 __all__ = ["MeshBody", "ProfileSolid", "SolidLeaf", "extrude", "hull", "placement", "revolve", "shell_profile"]
 
@@ -60,7 +62,7 @@ class MeshBody:
                     f"{self.func}: the geometry kernel could not build this solid "
                     f"({'empty result' if status == Error.NoError else status.name}); check the profile "
                     f"and the numbers given", status=status.name)
-            v, f = _arrays(man)
+            v, f = mesh_arrays(man)
             out = (v, f, float(deviation), man)
             self.cache[tolerance] = out
         return out

@@ -21,7 +21,7 @@ from manifold3d import CrossSection, JoinType, OpType
 from adsl.axes import finite, is_number, non_negative, positive
 from adsl.curves import point_array
 from adsl.errors import DslArgumentError, DslTypeError
-from adsl.solids import DEFAULT_TOLERANCE, segments_for
+from adsl.tessellation import DEFAULT_TOLERANCE, segments_for
 
 __all__ = [
     "Circle",

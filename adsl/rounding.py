@@ -37,7 +37,7 @@ from adsl.asset import Asset, ensure_asset
 from adsl.axes import finite, positive
 from adsl.errors import DslArgumentError, DslTypeError
 from adsl.solid_ops import frozen, operated, shape_manifold, size_of
-from adsl.solids import segments_for
+from adsl.tessellation import segments_for
 
 __all__ = ["blend", "fillet", "round_edges", "smooth"]
 

@@ -26,7 +26,7 @@ __all__ = ["frozen", "operated", "shape_manifold", "size_of"]
 def shape_manifold(shape: Asset, tolerance: float, func: str) -> Manifold:
     """Every solid of ``shape`` unioned into one manifold, in the shape's frame."""
     from adsl.booleans import boolean_union
-    from adsl.solids import boolean_solid
+    from adsl.csg import boolean_solid
 
     node = boolean_union(shape)  # a copy of ``shape`` when it already has a parent; inputs never move
     man = boolean_solid(node, tolerance).manifold

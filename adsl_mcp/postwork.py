@@ -219,7 +219,7 @@ def _preload(kinds: tuple[str, ...]) -> None:
         import adsl.checks  # coal and manifold3d load on first use, below
         import adsl.export  # noqa: F401
         from adsl.checks.geometry import Geometry  # noqa: F401
-        from adsl.solids import manifold_from_mesh  # noqa: F401
+        from adsl.meshes import manifold_from_mesh  # noqa: F401
 
         try:
             import coal  # noqa: F401

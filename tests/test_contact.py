@@ -16,7 +16,7 @@ import adsl
 from adsl import *
 from adsl.checks import check_constraints
 from adsl.evaluate import evaluate
-from adsl.solids import manifold_from_mesh
+from adsl.meshes import manifold_from_mesh
 
 FAST = settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 

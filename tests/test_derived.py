@@ -18,8 +18,9 @@ from adsl.core import (
     transform_shape,
     translate_shape,
 )
+from adsl.csg import boolean_solid
 from adsl.evaluate import evaluate
-from adsl.solids import DEFAULT_TOLERANCE, boolean_solid
+from adsl.tessellation import DEFAULT_TOLERANCE
 from adsl.walks import iter_nodes
 
 

@@ -391,7 +391,8 @@ def test_language_subclass_attributes_may_shadow_views():
 
 
 def test_language_boolean_solid_cached_once_and_invalidated():
-    from adsl.solids import DEFAULT_TOLERANCE, boolean_solid
+    from adsl.csg import boolean_solid
+    from adsl.tessellation import DEFAULT_TOLERANCE
 
     cutter = Cube(0.5, center=(0.5, 0, 0))
     block = boolean_difference(Cube(1), cutter)

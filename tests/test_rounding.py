@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 from adsl import *
 from adsl.errors import DslArgumentError
 from adsl.evaluate import evaluate
-from adsl.solids import manifold_from_mesh
+from adsl.meshes import manifold_from_mesh
 
 SETTINGS = settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 

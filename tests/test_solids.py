@@ -1,4 +1,4 @@
-"""adsl.solids: templates within tolerance, boolean solids, the leaf protocol."""
+"""adsl.tessellation and adsl.csg: templates within tolerance, boolean solids, the leaf protocol."""
 
 from __future__ import annotations
 
@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 
 from adsl.core import Cube, Cylinder, Sphere, boolean_difference, boolean_intersection, rotate_shape
+from adsl.csg import BooleanLeaf, boolean_solid
 from adsl.errors import DslArgumentError
-from adsl.solids import DEFAULT_TOLERANCE, BooleanLeaf, Template, boolean_solid, check_tolerance, segments_for
+from adsl.tessellation import DEFAULT_TOLERANCE, Template, check_tolerance, segments_for
 
 
 @pytest.mark.parametrize("tolerance", [0.05, 0.01, 0.002])

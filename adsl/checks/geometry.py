@@ -202,7 +202,7 @@ class Geometry:
         base = self._base
         m = base._manifolds.get(i)
         if m is None:
-            from adsl.solids import manifold_from_mesh  # manifold3d loads on first use
+            from adsl.meshes import manifold_from_mesh  # manifold3d loads on first use
 
             p = base.scene.parts[i]
             m = base._manifolds[i] = manifold_from_mesh(p.vertices, p.faces)
@@ -224,7 +224,7 @@ class Geometry:
             else:
                 cache[i] = _unpaired_edges(p.faces)
                 if cache[i]:  # maybe only a triangle soup: merge and look again
-                    from adsl.solids import merge_duplicate_vertices
+                    from adsl.meshes import merge_duplicate_vertices
 
                     cache[i] = _unpaired_edges(merge_duplicate_vertices(p.vertices, p.faces)[1])
         return cache[i]

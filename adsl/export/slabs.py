@@ -24,7 +24,7 @@ def slab_pieces(vertices: np.ndarray, faces: np.ndarray, gap: float = GAP, max_p
     max_pieces = MAX_PIECES if max_pieces is None else max_pieces
     from manifold3d import Error
 
-    from adsl.solids import manifold_from_mesh
+    from adsl.meshes import manifold_from_mesh
 
     solid = manifold_from_mesh(vertices, faces)
     if solid.status() != Error.NoError or solid.is_empty():

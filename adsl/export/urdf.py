@@ -335,7 +335,7 @@ def _mass_properties(link: UrdfLink) -> None:
         # A frame without geometry: a tiny mass keeps physics engines happy.
         link.mass, link.inertia = 1e-6, np.eye(3) * 1e-9
         return
-    from adsl.solids import union_mesh
+    from adsl.csg import union_mesh
 
     by_density: dict[float, list[Piece]] = {}
     for piece, density in zip(link.pieces, link.densities, strict=True):
