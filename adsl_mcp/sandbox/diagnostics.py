@@ -3,150 +3,28 @@
 Every error names the line of the *program* (never our library), shows
 the traceback trimmed to the program's own frames and adds a hint: the
 closest DSL name for a typo, the real signature for a bad call, the fix
-for a missing ``scene``. Functions return plain dicts (the child sends
+for a missing ``scene`` (frames: :mod:`.tracebacks`, call hints:
+:mod:`.call_hints`). Functions return plain dicts (the child sends
 them as JSON); the supervisor builds the pydantic model.
 """
 
 from __future__ import annotations
 
-import builtins
-import re
 import traceback
 
-from adsl.suggestions import attribute_hint, closest, dsl_namespace, name_hint, signature_of
+from adsl.suggestions import attribute_hint, name_hint
+from adsl_mcp.sandbox.call_hints import dsl_call_hint, quoted_name, signature_hint
+from adsl_mcp.sandbox.tracebacks import format_traceback, program_frames, program_line, user_frames
 
-PROGRAM_FILE = "program.py"
 _GIB = 1 << 30
-
-_SIGNATURE_MESSAGES = (
-    re.compile(r"^(?P<func>[\w.<>]+)\(\) got an unexpected keyword argument '(?P<kw>\w+)'"),
-    re.compile(r"^(?P<func>[\w.<>]+)\(\) missing \d+ required"),
-    re.compile(r"^(?P<func>[\w.<>]+)\(\) takes .* positional argument"),
-    re.compile(r"^(?P<func>[\w.<>]+)\(\) got multiple values for argument"),
-    re.compile(r"^(?P<func>[\w.<>]+)\(\) got some positional-only arguments"),
-)
 
 
 def _size(n: int) -> str:
     return f"{n / _GIB:.3g} GiB" if n >= _GIB else f"{n / (1 << 20):.0f} MiB"
 
 
-# -- tracebacks -----------------------------------------------------------
-
-
-def _frames(exc: BaseException) -> list[traceback.FrameSummary]:
-    return list(traceback.extract_tb(exc.__traceback__))
-
-
-def _user_frames(frames: list[traceback.FrameSummary]) -> list[traceback.FrameSummary]:
-    return [f for f in frames if f.filename == PROGRAM_FILE]
-
-
-def _library_of(frame: traceback.FrameSummary) -> str:
-    path = frame.filename.replace("\\", "/")
-    for marker in ("/site-packages/", "/dist-packages/"):
-        if marker in path:
-            return path.split(marker, 1)[1].split("/", 1)[0]
-    if "/adsl/" in path:
-        return "adsl"
-    return "the Python library"
-
-
-def format_traceback(exc: BaseException, frames: list[traceback.FrameSummary] | None = None) -> str:
-    frames = _frames(exc) if frames is None else frames
-    user = _user_frames(frames)
-    lines = ["Traceback (most recent call last):\n"]
-    lines += traceback.StackSummary.from_list(user).format()
-    if frames and frames[-1].filename != PROGRAM_FILE:
-        hidden = len(frames) - (frames.index(user[-1]) + 1 if user else 0)
-        lines.append(f"  [{hidden} frame(s) inside {_library_of(frames[-1])} omitted]\n")
-    lines += traceback.format_exception_only(type(exc), exc)
-    return "".join(lines)
-
-
-def _where(frames: list[traceback.FrameSummary]) -> tuple[int | None, str | None]:
-    user = _user_frames(frames)
-    if not user:
-        return None, None
-    return user[-1].lineno, (user[-1].line or "").strip() or None
-
-
 def _error(kind: str, message: str, *, line=None, code=None, hint=None, tb="") -> dict:
     return {"type": kind, "message": message, "line": line, "code": code, "hint": hint, "traceback": tb}
-
-
-# -- names and signatures ---------------------------------------------------
-
-
-def _resolve(dotted: str, namespace: dict):
-    """``Book.__init__`` / ``cube`` / ``Asset.attach_part`` -> the object."""
-    parts = dotted.split(".")
-    for scope in (namespace, dsl_namespace(), builtins.__dict__):
-        obj = scope.get(parts[0])
-        if obj is None:
-            continue
-        try:
-            for attr in parts[1:]:
-                obj = getattr(obj, attr)
-        except AttributeError:
-            continue
-        if isinstance(obj, type):
-            obj = obj.__init__
-        return obj
-    return None
-
-
-def _signature_hint(message: str, namespace: dict) -> str | None:
-    for pattern in _SIGNATURE_MESSAGES:
-        match = pattern.match(message)
-        if match is None:
-            continue
-        called = match.group("func")
-        func = _resolve(called, namespace)
-        sig = signature_of(func, called.removesuffix(".__init__")) if func is not None else None
-        if sig is None:
-            return None
-        hint = f"The signature is {sig}."
-        keyword = match.groupdict().get("kw")
-        if keyword:
-            import inspect
-
-            names = list(inspect.signature(func).parameters)
-            close = closest(keyword, names)
-            if close:
-                hint = f"Did you mean `{close[0]}=`? " + hint
-        return hint
-    return None
-
-
-def _dsl_call_hint(frames: list[traceback.FrameSummary]) -> str | None:
-    """For an error raised inside adsl: name the DSL function the program
-    called and show its signature."""
-    user = _user_frames(frames)
-    if not user or frames[-1].filename == PROGRAM_FILE:
-        return None
-    entry = frames[frames.index(user[-1]) + 1]
-    if _library_of(entry) != "adsl":
-        return None
-    dsl = dsl_namespace()
-    name = entry.name
-    asset = dsl.get("Asset")
-    method = getattr(asset, name, None) if name not in dsl and not name.startswith("_") else None
-    if method is not None:  # an Asset method such as attach_part
-        dsl = {**dsl, name: method}
-    elif name not in dsl:  # e.g. a class's __init__: take the DSL call on the program's line
-        on_line = [n for n in dsl if re.search(rf"\b{re.escape(n)}\s*\(", user[-1].line or "")]
-        name = on_line[0] if on_line else name
-    func = dsl.get(name)
-    sig = signature_of(func, name) if func is not None else None
-    called = f"`{name}`" if func is not None else "an aDSL function"
-    hint = (
-        f"the arguments passed to {called} at line {user[-1].lineno} were rejected; "
-        "change the argument the message names to a value in the range it gives"
-    )
-    if sig:
-        hint += f". Signature: {sig}"
-    return hint
 
 
 # -- the entry points -----------------------------------------------------
@@ -171,8 +49,8 @@ def describe(exc: BaseException, source: str, namespace: dict, limits: dict) -> 
             tb="".join(traceback.format_exception_only(type(exc), exc)),
         )
 
-    frames = _frames(exc)
-    line, code = _where(frames)
+    frames = program_frames(exc)
+    line, code = program_line(frames)
     tb = format_traceback(exc, frames)
     kind = type(exc).__name__
     message = str(exc)
@@ -189,7 +67,7 @@ def describe(exc: BaseException, source: str, namespace: dict, limits: dict) -> 
             hint="build fewer or smaller arrays/parts; a mesh needs far fewer than millions of elements",
         )
     if isinstance(exc, RecursionError):
-        func = _user_frames(frames)[-1].name if _user_frames(frames) else None
+        func = user_frames(frames)[-1].name if user_frames(frames) else None
         return _error(
             "RecursionError",
             f"maximum recursion depth exceeded{f' in `{func}`' if func else ''}",
@@ -219,7 +97,7 @@ def describe(exc: BaseException, source: str, namespace: dict, limits: dict) -> 
     if isinstance(exc, ImportError) and "not allowed in aDSL programs" in message:
         hint = "remove this import; everything needed comes from `from adsl import *` and numpy"
     elif isinstance(exc, NameError):
-        name = getattr(exc, "name", None) or _quoted(message)
+        name = getattr(exc, "name", None) or quoted_name(message)
         hint = name_hint(name, namespace, code) if name else None
     elif isinstance(exc, AttributeError):
         hint = attribute_hint(exc)
@@ -228,21 +106,16 @@ def describe(exc: BaseException, source: str, namespace: dict, limits: dict) -> 
                 "use one of the names the message lists, or index step by step for deeper parts "
                 "(asset['table']['leg_1'])")
     if hint is None and isinstance(exc, TypeError):
-        hint = _signature_hint(message, namespace)
+        hint = signature_hint(message, namespace)
     if hint is None and isinstance(exc, (ValueError, TypeError, LookupError)):
-        hint = _dsl_call_hint(frames)
+        hint = dsl_call_hint(frames)
     return _error(kind, message, line=line, code=code, hint=hint, tb=tb)
-
-
-def _quoted(message: str) -> str | None:
-    match = re.search(r"'([^']+)'", message)
-    return match.group(1) if match else None
 
 
 def limit_error(kind: str, exc: BaseException, source: str, limits: dict) -> dict:
     """The program was interrupted by its time (or CPU) budget."""
-    frames = _frames(exc)
-    line, code = _where(frames)
+    frames = program_frames(exc)
+    line, code = program_line(frames)
     return timeout_error(
         limits["timeout"], line, code, cpu=kind == "CpuLimit", tb=format_traceback(exc, frames)
     )
@@ -307,20 +180,8 @@ def too_big(kind: str, count: int, limit: int, what: str) -> dict:
     )
 
 
+
 # -- supervisor-side (no exception object, only what the parent saw) -------
-
-_FAULT_LINE = re.compile(r'File "' + re.escape(PROGRAM_FILE) + r'", line (\d+)')
-
-
-def line_from_dump(dump: str, source: str) -> tuple[int | None, str | None]:
-    """Innermost program line in a faulthandler dump (first listed frame)."""
-    match = _FAULT_LINE.search(dump)
-    if not match:
-        return None, None
-    line = int(match.group(1))
-    lines = source.splitlines()
-    return line, (lines[line - 1].strip() if 0 < line <= len(lines) else None)
-
 
 def crash_error(signal_name: str, line=None, code=None) -> dict:
     where = f" at line {line}" if line else ""

@@ -9,7 +9,7 @@ import signal
 import threading
 import time
 
-from adsl_mcp.sandbox import diagnostics, protocol
+from adsl_mcp.sandbox import diagnostics, protocol, tracebacks
 from adsl_mcp.sandbox.config import SandboxConfig
 from adsl_mcp.sandbox.result import ProgramError, SandboxRun
 from adsl_mcp.sandbox.supervisor import Outcome, Zygote, ZygoteDied, supervise
@@ -251,7 +251,7 @@ class Sandbox:
         )
 
     def _classify(self, outcome: Outcome, header: dict, source: str, timeout: float) -> ProgramError | None:
-        line, code = diagnostics.line_from_dump(outcome.diag, source)
+        line, code = tracebacks.line_from_dump(outcome.diag, source)
         if outcome.killed_for == "timeout":
             return ProgramError(**diagnostics.timeout_error(timeout, line, code))
         if outcome.killed_for == "output":

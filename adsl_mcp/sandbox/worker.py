@@ -18,9 +18,9 @@ import sys
 import time
 import types
 
-from adsl_mcp.sandbox import diagnostics, guard, protocol, seal
+from adsl_mcp.sandbox import diagnostics, guard, protocol, seal, tracebacks
 
-PROGRAM_FILE = diagnostics.PROGRAM_FILE
+PROGRAM_FILE = tracebacks.PROGRAM_FILE
 
 
 class TimeLimit(BaseException):

@@ -51,6 +51,8 @@ PRELOAD = (
     "pyseccomp",
     "adsl_mcp.sandbox.worker",
     "adsl.suggestions",
+    "adsl_mcp.sandbox.tracebacks",
+    "adsl_mcp.sandbox.call_hints",
     "adsl_mcp.sandbox.diagnostics",
     "adsl_mcp.sandbox.guard",
 )
