@@ -129,8 +129,10 @@ def test_no_module_is_over_600_lines(package):
 # pieces that touch no geometry: the constraint schema, and the image and selector helpers.
 WORKER_SIDE = {"adsl_mcp.postwork"}
 GEOMETRY_PACKAGES = ("adsl.checks", "adsl.export", "adsl.render")
-NO_GEOMETRY = {"adsl.checks.schema", "adsl.render.grid", "adsl.render.legend", "adsl.render.camera",
-               "adsl.render.colors", "adsl.render.selection"}
+NO_GEOMETRY = {"adsl.checks.schema", "adsl.checks.constraint_fields", "adsl.checks.relation_kinds",
+               "adsl.checks.joint_kinds", "adsl.checks.physics_kinds", "adsl.checks.verdicts",
+               "adsl.render.grid", "adsl.render.legend", "adsl.render.camera", "adsl.render.colors",
+               "adsl.render.selection"}
 
 
 def _geometry_imports(path: Path) -> set[str]:

@@ -9,7 +9,7 @@ import numpy as np
 
 from adsl.checks.geometry import Geometry
 from adsl.checks.hints import fmt
-from adsl.checks.schema import Verdict
+from adsl.checks.verdicts import Verdict
 from adsl.select import Node, SelectorError
 
 __all__ = ["MAX_LISTED", "Context"]

@@ -17,12 +17,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from adsl.checks import budget, moves
+from adsl.checks.constraint_fields import Severity
 from adsl.checks.context import DEEP_OVERLAP, Context, listing
 from adsl.checks.geometry import Geometry
 from adsl.checks.hints import NO_SAFE_FIX, Hint, fmt_volume, name_of, names, unpenetrate_hint
+from adsl.checks.joint_kinds import JointClearance
 from adsl.checks.joints import attached_verdict, clearance_verdict
-from adsl.checks.schema import JointClearance, Severity, Verdict
 from adsl.checks.structure import floating_verdict
+from adsl.checks.verdicts import Verdict
 
 __all__ = ["DEEP_OVERLAP", "MAX_PAIR_VERDICTS", "default_verdicts"]
 

@@ -24,7 +24,7 @@ from adsl.checks.kinematics import (
     zero_frames,
 )
 from adsl.checks.motion import flip_advice
-from adsl.checks.schema import Verdict
+from adsl.checks.verdicts import Verdict
 from adsl.errors import JointError
 from adsl.scene import JointSpec
 

@@ -9,7 +9,7 @@ import math
 import numpy as np
 
 from adsl.checks.context import Context, listing
-from adsl.checks.schema import Verdict
+from adsl.checks.verdicts import Verdict
 from adsl.errors import JointError
 from adsl.scene import JointSpec, Scene
 from adsl.select import match_path

@@ -23,7 +23,7 @@ from adsl.checks.kinematics import (
     pose_words,
     world_axis,
 )
-from adsl.checks.schema import Verdict
+from adsl.checks.verdicts import Verdict
 from adsl.scene import JointSpec, Scene
 
 __all__ = ["check_joint_motion", "check_swing", "flip_advice"]

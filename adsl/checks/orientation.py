@@ -16,8 +16,8 @@ import numpy as np
 from adsl.checks.context import Context, listing
 from adsl.checks.hints import name_of
 from adsl.checks.kinematics import axis_name
-from adsl.checks.schema import Verdict
 from adsl.checks.symmetry import surface_points
+from adsl.checks.verdicts import Verdict
 
 __all__ = ["check_facing", "thinnest_axis"]
 

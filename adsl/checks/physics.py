@@ -33,7 +33,7 @@ import numpy as np
 
 from adsl.checks.context import Context, listing
 from adsl.checks.kinematics import find_joints, joint_label, moving_links, pose_words
-from adsl.checks.schema import Verdict
+from adsl.checks.verdicts import Verdict
 
 __all__ = ["PhysicsUnavailable", "check_sim_contains", "check_sim_joint", "check_sim_stands"]
 
@@ -313,8 +313,8 @@ def _unless_contradicted(ctx: Context, j, verdict: Verdict) -> Verdict:
     the collision mode, rather than send the agent to move a correct part."""
     if verdict.passed:
         return verdict
+    from adsl.checks.joint_kinds import JointClearance
     from adsl.checks.joints import clearance_verdict
-    from adsl.checks.schema import JointClearance
 
     sweep = JointClearance(kind="joint_clearance", name=j.name, samples=max(8, ctx.constraint.samples))
     exact = clearance_verdict(Context.of(ctx.geo, sweep), j)

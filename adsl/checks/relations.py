@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from adsl.checks import moves
+from adsl.checks.constraint_fields import anchor_fractions
 from adsl.checks.context import DEEP_OVERLAP, Context, listing
 from adsl.checks.hints import (
     NO_SAFE_FIX,
@@ -23,7 +24,7 @@ from adsl.checks.hints import (
     place_hint,
     with_fix,
 )
-from adsl.checks.schema import Verdict, anchor_fractions
+from adsl.checks.verdicts import Verdict
 
 __all__ = [
     "DIRECTIONS",

@@ -7,10 +7,12 @@ from collections.abc import Iterable
 from typing import Any
 
 from adsl.checks import joints, motion, orientation, relations, structure, symmetry
+from adsl.checks.constraint_fields import _Base
 from adsl.checks.context import Context
 from adsl.checks.defaults import default_verdicts
 from adsl.checks.geometry import Geometry, geometry_of
-from adsl.checks.schema import Report, Verdict, _Base, _model_of, parse_constraint
+from adsl.checks.schema import _model_of, parse_constraint
+from adsl.checks.verdicts import Report, Verdict
 from adsl.errors import ConstraintError, JointError, SelectorError
 from adsl.scene import Scene
 

@@ -11,7 +11,7 @@ import numpy as np
 from adsl.checks import moves
 from adsl.checks.context import MAX_LISTED, Context, listing
 from adsl.checks.hints import NO_SAFE_FIX, Hint, name_of, with_fix
-from adsl.checks.schema import Verdict
+from adsl.checks.verdicts import Verdict
 from adsl.scene import DEFAULT_DENSITY
 from adsl.select import SelectorError
 

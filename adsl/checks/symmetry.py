@@ -12,7 +12,7 @@ import numpy as np
 from adsl.checks import moves
 from adsl.checks.context import Context, listing
 from adsl.checks.hints import NO_SAFE_FIX, Hint, with_fix
-from adsl.checks.schema import Verdict
+from adsl.checks.verdicts import Verdict
 from adsl.select import match_path
 
 __all__ = ["SYMMETRY_SAMPLES", "check_symmetric", "surface_points"]
