@@ -56,7 +56,7 @@ def test_round_edges_bounds_are_exact_under_rotation(euler, frac):
     base = extrude(Polygon([(0, 0), (0.3, 0), (0.3, 0.1), (0.1, 0.1), (0.1, 0.3), (0, 0.3)]), 0.08)
     r = frac * 0.08
     turned = rotate_shape(round_edges(base, r), euler=euler)
-    assert np.allclose(np.stack(shape_aabb(turned)), mesh_box(turned), atol=1e-12)
+    assert np.allclose(np.stack(shape_aabb(turned)), mesh_box(turned), rtol=0, atol=1e-9)  # 1 nm: rounding of the rotated vertices
     # rounding then turning is turning then rounding
     assert volume(round_edges(rotate_shape(base, euler=euler), r)) == pytest.approx(volume(turned), rel=1e-6)
 
