@@ -17,13 +17,13 @@ def book(size, color, title):
     letters = extrude(text_profile(title, size=min(0.45 * size[0], 0.011), align="center"), 0.001,
                       axis="-y", color=GOLD)
     letters = rotate_shape(letters, "y", 90)  # runs down the spine, as English spines read
-    b = Asset("book")
+    b = Asset("book", material="paper")
     b.attach_part("cover", cover)
     b.attach_part("title", align_anchors(letters, cover, anchor="back", target_anchor="front"))
     return b
 
 
-shelf = Asset("bookshelf")
+shelf = Asset("bookshelf", material="wood")  # the books are paper
 shelf.attach_part("left_side", Cube((T, D, H), center=(-W / 2 + T / 2, 0, H / 2), color=WOOD))
 shelf.attach_part("right_side", Cube((T, D, H), center=(W / 2 - T / 2, 0, H / 2), color=WOOD))
 inner_w = W - 2 * T

@@ -7,9 +7,9 @@ SEAT = (0.45, 0.45, 0.04)
 SEAT_H = 0.45
 WOOD, DARK = (0.68, 0.5, 0.32), (0.45, 0.32, 0.2)
 
-chair = Asset("chair")
+chair = Asset("chair", material="wood")  # the cushion is fabric
 seat = chair.attach_part("seat", round_edges(Cube(SEAT, center=(0, 0, SEAT_H - SEAT[2] / 2), color=WOOD), 0.008))
-cushion = smooth(Cube((0.40, 0.38, 0.04), color=(0.55, 0.16, 0.14)), rounding=0.6)
+cushion = smooth(Cube((0.40, 0.38, 0.04), color=(0.55, 0.16, 0.14), material="fabric"), rounding=0.6)
 chair.attach_part("cushion", align_anchors(cushion, seat, anchor="bottom", target_anchor="top"))
 
 leg = (0.04, 0.04, SEAT_H - SEAT[2])

@@ -10,13 +10,15 @@ from adsl import *
 
 BRASS, CLOTH, GLASS = (0.75, 0.6, 0.32), (0.95, 0.9, 0.78), (1.0, 0.97, 0.85)
 
-lamp = Asset("floor_lamp")
+lamp = Asset("floor_lamp", material="steel")  # brass-coloured; socket, bulb and shade below
 base = lamp.attach_part("base", revolve(spline_points([(0, 0.04), (0.05, 0.038), (0.13, 0.018), (0.16, 0.006)])
                                         .tolist() + [(0.16, 0), (0, 0)], color=BRASS))
 pole = lamp.attach_part("pole", place_on_axis(Tube(0.012, 0.009, height=1.35, color=BRASS), base, axis="+z"))
-socket = lamp.attach_part("socket", place_on_axis(Cylinder(0.02, height=0.06, color=(0.2, 0.2, 0.2)), pole,
-                                                  axis="+z"))
-lamp.attach_part("bulb", place_on_axis(Sphere(0.045, color=GLASS, alpha=0.9), socket, axis="+z"))
+socket = Cylinder(0.02, height=0.06, color=(0.2, 0.2, 0.2), material="plastic")
+socket = lamp.attach_part("socket", place_on_axis(socket, pole, axis="+z"))
+# A bulb is a thin glass skin around gas: the solid sphere weighs what it would (about 40 g).
+bulb = set_density(Sphere(0.045, color=GLASS, alpha=0.9, material="light"), 100)
+lamp.attach_part("bulb", place_on_axis(bulb, socket, axis="+z"))
 
 # The spider: a ring around the socket held by three spokes that meet the socket's side and the ring.
 ring_z, ring_r, wire = shape_center(socket)[2], 0.18, 0.004
@@ -31,7 +33,7 @@ for i in range(3):
 # The shade: a drum that narrows upward, made from its outer outline and a wall; built
 # above the lamp and dropped until its inner wall sits on the spider ring.
 outline = spline_points([(0.2, 0), (0.19, 0.12), (0.16, 0.22), (0.12, 0.27)])
-shade = translate_shape(revolve(outline, wall=0.003, color=CLOTH), (0, 0, ring_z + 0.3))
+shade = translate_shape(revolve(outline, wall=0.003, color=CLOTH, material="fabric"), (0, 0, ring_z + 0.3))
 lamp.attach_part("shade", drop_onto(shade, ring))
 
 scene = lamp

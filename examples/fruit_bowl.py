@@ -5,7 +5,7 @@ Each piece falls with drop_onto onto the bowl and the fruit already in it, so no
 
 from adsl import *
 
-bowl_set = Asset("fruit_bowl")
+bowl_set = Asset("fruit_bowl", material="wood")  # the fruit weighs about as much as water
 foot = bowl_set.attach_part("foot", Tube(0.06, 0.05, height=0.012, center=(0, 0, 0.006), color=(0.55, 0.35, 0.2)))
 outline = [(0, 0), *spline_points([(0.07, 0), (0.13, 0.03), (0.16, 0.075), (0.17, 0.085)])]
 bowl = bowl_set.attach_part("bowl", place_on_axis(revolve(outline, wall=0.006, color=(0.62, 0.4, 0.24)), foot,
@@ -24,7 +24,7 @@ for name, piece in fruit:
     resting = Asset("resting")
     for existing in ["bowl", *(n for n, _ in fruit if n in bowl_set.parts)]:
         resting.attach_part(existing, bowl_set[existing])
-    bowl_set.attach_part(name, drop_onto(piece, resting))
+    bowl_set.attach_part(name, set_density(drop_onto(piece, resting), 950))
 bowl_set["pear"].set_link_color((0.7, 0.8, 0.25))
 
 scene = bowl_set

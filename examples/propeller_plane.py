@@ -26,11 +26,14 @@ fin = extrude([(0.74, 0.0), (0.9, 0.0), (0.9, 0.14), (0.84, 0.14)], 0.012, axis=
 struts = [Cylinder(0.008, (0.16, s * 0.09, Z), (0.16, s * 0.12, 0.14)) for s in (1, -1)]
 skid = Cylinder(0.006, (0.82, 0, Z), (0.86, 0, 0.006))
 
-plane = Asset("propeller_plane")
-plane.attach_part("airframe", boolean_union(fuselage, *wings, *stabilisers, fin, *struts, skid))  # the loft's colour
+# A toy of moulded plastic; the airframe is a solid standing in for a thin shell (about 1.5 kg).
+plane = Asset("propeller_plane", material="plastic")
+airframe = boolean_union(fuselage, *wings, *stabilisers, fin, *struts, skid)
+plane.attach_part("airframe", set_density(airframe, 120))  # the loft's colour
 for side, s in (("left", 1), ("right", -1)):
     # the tyre's top touches the strut's end; its bottom is on the floor
-    plane.attach_part(f"wheel_{side}", Torus(0.05, 0.02, (0.16, s * 0.12, 0.07), axis="y", color=RUBBER))
+    tyre = Torus(0.05, 0.02, (0.16, s * 0.12, 0.07), axis="y", color=RUBBER, material="rubber")
+    plane.attach_part(f"wheel_{side}", tyre)
 
 # The propeller: a spinner cone against the flat nose and three twisted, tapered blades.
 spinner = Cone(0.04, 0.0, (0, 0, Z), (-0.07, 0, Z), color=TRIM)

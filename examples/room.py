@@ -5,19 +5,22 @@ from adsl import *
 ROOM_W, ROOM_D, WALL_H, T = 4.0, 3.0, 2.4, 0.1
 FLOOR, WALL, RUG = (0.62, 0.48, 0.34), (0.92, 0.9, 0.86), (0.55, 0.2, 0.2)
 FABRIC, WOOD = (0.3, 0.38, 0.5), (0.45, 0.3, 0.18)
+BRICK = "ceramic"  # fired clay: plastered brick walls
 
-room = Asset("living_room")
+room = Asset("living_room", material="wood")  # floor, table and frames; walls, rug, sofa and lamp below
 floor = room.attach_part("floor", Cube((ROOM_W, ROOM_D, 0.05), center=(0, 0, 0.025), color=FLOOR))
 back_wall = room.attach_part("back_wall", place_on_axis(
-    Cube((ROOM_W, T, WALL_H), center=(0, ROOM_D / 2 - T / 2, 0), color=WALL), floor, axis="+z"))
+    Cube((ROOM_W, T, WALL_H), center=(0, ROOM_D / 2 - T / 2, 0), color=WALL, material=BRICK), floor, axis="+z"))
 left_wall = room.attach_part("left_wall", place_on_axis(
-    Cube((T, ROOM_D - T, WALL_H), center=(-ROOM_W / 2 + T / 2, -T / 2, 0), color=WALL), floor, axis="+z"))
+    Cube((T, ROOM_D - T, WALL_H), center=(-ROOM_W / 2 + T / 2, -T / 2, 0), color=WALL, material=BRICK), floor,
+    axis="+z"))
 
-rug = room.attach_part("rug", place_on_axis(Cube((2.0, 1.4, 0.01), center=(0.2, -0.2, 0), color=RUG), floor,
-                                            axis="+z"))
+rug = Cube((2.0, 1.4, 0.01), center=(0.2, -0.2, 0), color=RUG, material="fabric")
+rug = room.attach_part("rug", place_on_axis(rug, floor, axis="+z"))
 
 # Sofa against the back wall: a seat block, a back cushion and two arms.
-sofa = Asset("sofa")
+# Upholstery on a frame, mostly foam and air: 90 kg/m^3 makes the solid blocks a 70 kg sofa.
+sofa = set_density(Asset("sofa", material="fabric"), 90)
 seat = sofa.attach_part("seat", Cube((1.8, 0.8, 0.42), center=(0.2, 0, 0.21), color=FABRIC))
 sofa.attach_part("backrest", align_anchors(Cube((1.8, 0.2, 0.4), color=FABRIC), seat,
                                            anchor="back_bottom", target_anchor="back_top"))
@@ -41,10 +44,11 @@ table = offset_from(table, None, (0.2, -0.55, shape_center(table)[2]))
 room.attach_part("coffee_table", table)
 
 # Floor lamp in the corner between the sofa and the left wall.
-lamp = Asset("floor_lamp")
+lamp = Asset("floor_lamp", material="aluminium")
 foot = lamp.attach_part("foot", Cylinder(0.15, height=0.03, center=(0, 0, 0.015), color=(0.2, 0.2, 0.2)))
 pole = lamp.attach_part("pole", place_on_axis(Cylinder(0.015, height=1.5, color=(0.2, 0.2, 0.2)), foot, axis="+z"))
-lamp.attach_part("shade", place_on_axis(Cylinder(0.2, height=0.3, color=(0.95, 0.9, 0.75)), pole, axis="+z"))
+shade = Cylinder(0.2, height=0.3, color=(0.95, 0.9, 0.75), material="fabric")  # solid, but a shade is a thin skin
+lamp.attach_part("shade", place_on_axis(set_density(shade, 10), pole, axis="+z"))
 lamp = place_on_axis(lamp, floor, axis="+z")
 lamp = offset_from(lamp, None, (-1.5, 1.0, shape_center(lamp)[2]))
 room.attach_part("floor_lamp", lamp)

@@ -7,7 +7,7 @@ class Table(Asset):
     """A rectangular table: a top resting on four legs set in from the corners."""
 
     def __init__(self, top=(1.2, 0.7, 0.04), leg=(0.06, 0.06, 0.71), inset=0.03):
-        super().__init__("table")
+        super().__init__("table", material="wood")
         self.tabletop = self.attach_part(
             "tabletop", Cube(top, center=(0, 0, leg[2] + top[2] / 2), color=(0.55, 0.35, 0.2)))
         # corner anchor -> which way to move inwards from that corner
@@ -21,7 +21,8 @@ class Table(Asset):
 
 def book_stack(books):
     """Books piled bottom-up from (size, colour, twist in degrees) triples."""
-    volumes = [rotate_shape(Cube(size, color=color), axis="+z", angle=twist) for size, color, twist in books]
+    volumes = [rotate_shape(Cube(size, color=color, material="paper"), axis="+z", angle=twist)
+               for size, color, twist in books]
     return stack_shapes(volumes, axis="+z")
 
 

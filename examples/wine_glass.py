@@ -11,7 +11,7 @@ from adsl import *
 GLASS, WINE = (0.85, 0.92, 0.95), (0.45, 0.04, 0.12)
 WALL = 0.0015
 
-glass = Asset("wine_glass")
+glass = Asset("wine_glass", material="glass")  # the wine is set to its own density below
 # Foot and stem: one closed (r, z) profile, points on the axis close it.
 stem_profile = [(0, 0), (0.036, 0), (0.036, 0.002), (0.012, 0.006), (0.004, 0.014), (0.0035, 0.09),
                 (0.008, 0.1), (0, 0.1)]
@@ -28,6 +28,6 @@ inside = inside[inside[:, 1] <= 0.06]
 inside[:, 0] = np.maximum(inside[:, 0] - 3 * WALL, 0.0)
 wine = revolve([(0, 0), *[tuple(p) for p in inside[1:]], (0, inside[-1, 1])], color=WINE, alpha=0.9)
 wine = translate_shape(wine, (0, 0, shape_min(bowl)[2] + 0.01))
-glass.attach_part("wine", drop_onto(wine, bowl))
+glass.attach_part("wine", set_density(drop_onto(wine, bowl), 990))
 
 scene = glass
