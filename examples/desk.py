@@ -54,7 +54,7 @@ desk.attach_part("pedestal", pedestal)
 floors = [rails[1] + BOARD / 2, rails[0] + BOARD / 2, z0 + BOARD]
 ceilings = [z1, rails[1] - BOARD / 2, rails[0] - BOARD / 2]
 box_depth = y1 - BOARD - 0.01 - y0
-for i, (b0, b1) in enumerate(zip(floors, ceilings), 1):
+for i, (b0, b1) in enumerate(zip(floors, ceilings, strict=True), 1):
     drawer = desk.attach_part(f"drawer_{i}", Asset(f"drawer_{i}"))
     box = board((x0 + BOARD + 0.005, x1 - 0.005), (y0, y0 + box_depth), (b0, b1 - 0.01))
     cavity = translate_shape(scale_shape(box, (0.94, 0.97, 1.0)), (0, 0, 0.012))  # 8-12 mm walls, a 12 mm floor
