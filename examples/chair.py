@@ -10,7 +10,8 @@ WOOD, DARK = (0.68, 0.5, 0.32), (0.45, 0.32, 0.2)
 chair = Asset("chair", material="wood")  # the cushion is fabric
 seat = chair.attach_part("seat", round_edges(Cube(SEAT, center=(0, 0, SEAT_H - SEAT[2] / 2), color=WOOD), 0.008))
 cushion = smooth(Cube((0.40, 0.38, 0.04), color=(0.55, 0.16, 0.14), material="fabric"), rounding=0.6)
-chair.attach_part("cushion", align_anchors(cushion, seat, anchor="bottom", target_anchor="top"))
+chair.attach_part("cushion", align_anchors(cushion, seat, anchor="bottom", target_anchor="top",
+                                            offset=(0, -0.012, 0)))  # clear of the back posts
 
 leg = (0.04, 0.04, SEAT_H - SEAT[2])
 for i, corner in enumerate(["left_front", "right_front", "right_back", "left_back"], 1):

@@ -28,7 +28,7 @@ from _sim_programs import cart, hinged_box  # noqa: E402
 
 pytestmark = pytest.mark.slow
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-JOINTED = ["cabinet", "laptop", "propeller_plane", "hinged_box", "cart"]
+JOINTED = ["cabinet", "desk", "laptop", "propeller_plane", "hinged_box", "cart"]
 HAND = 10.0  # N: a hand's pull on a drawer, or at a door's or lid's far edge
 PUSH = 5.0  # N on the cart
 ANGLE_TOL, SLIDE_TOL = 0.035, 0.005
