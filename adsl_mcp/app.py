@@ -48,6 +48,7 @@ from adsl_mcp.runs import (
     limits_problem,
     sandbox_config,
 )
+from adsl_mcp.session_slots import SessionSlots
 from adsl_mcp.store import Store, VersionRecord, atomic_write
 
 if TYPE_CHECKING:
@@ -79,12 +80,16 @@ class Exported:
 class App:
     """Store + sandbox + caches; one per server process."""
 
-    def __init__(self, config: ServerConfig | None = None, store: Store | None = None, post=None):
+    def __init__(self, config: ServerConfig | None = None, store: Store | None = None, post=None, *,
+                 sandbox=None, principal: str | None = None):
         """``post``: a :class:`~adsl_mcp.postpool.PostPool` already started (the
-        CLI starts its workers before it imports this module); made on first use otherwise."""
+        CLI starts its workers before it imports this module); made on first use otherwise.
+        ``sandbox``: one shared with other apps. ``principal``: the user this app's store
+        belongs to in multi-user mode (:mod:`adsl_mcp.principals`)."""
         self.config = config or ServerConfig()
         self.store = store or Store(self.config.workspace)
-        self._sandbox = None
+        self.principal = principal
+        self._sandbox = sandbox
         self._sandbox_lock = threading.Lock()
         self._post = post
         self._scenes: OrderedDict[tuple[str, int], Scene] = OrderedDict()
@@ -93,6 +98,7 @@ class App:
         self._rendered: dict[tuple[str, str], Path] = {}  # (scene digest, render key) -> finished views folder
         self._locks: dict[str, threading.Lock] = {}
         self._locks_guard = threading.Lock()
+        self.slots = SessionSlots(self.config.session_post_calls)  # per-session cap on post-processing calls
 
     # -- lifecycle -------------------------------------------------------
     @property
@@ -219,7 +225,7 @@ class App:
             moving = any(j.joint_type != "fixed" for j in ex.scene.joints)
             sims = [{"kind": "sim_stands"}] + ([{"kind": "sim_joint", "name": "*"}] if moving else [])
             ex.report = self.check(CheckRequest(asset_id=ex.record.asset_id, version=ex.record.version,
-                                                constraints=sims, defaults=True))
+                                                constraints=sims, defaults=True, session=request.session))
         return ex
 
     def run(self, request: RunRequest | str, *, progress: Progress | None = None, **fields: Any) -> Execution:
@@ -332,10 +338,11 @@ class App:
             if meta is None:
                 meta = self._reuse_render(content, folder)
             if meta is None:
-                meta = self.post.call("render", **self._scene_file(rec), folder=str(folder), composite=composite,
-                                      params=dict(views=views, elevation=elevation, size=size, mode=mode,
-                                                  joint_values=joint_values or None, highlight=highlight or None,
-                                                  frame=frame or None))
+                with self.slots.hold(request.session, "views"):
+                    meta = self.post.call("render", **self._scene_file(rec), folder=str(folder), composite=composite,
+                                          params=dict(views=views, elevation=elevation, size=size, mode=mode,
+                                                      joint_values=joint_values or None,
+                                                      highlight=highlight or None, frame=frame or None))
                 atomic_write(meta_path, json.dumps(meta))
             comp = folder / "composite.png"
             if composite and not comp.exists():  # views rendered earlier without one: from our own PNGs
@@ -389,8 +396,9 @@ class App:
             constraints = json.loads(json.dumps(request.constraints))
         except (TypeError, ValueError) as exc:
             raise UserError(f"constraints are invalid: {exc}. Pass a list of constraint objects (JSON).") from exc
-        return self.post.call("check", **self._scene_file(rec), constraints=constraints,
-                              defaults=request.defaults)
+        with self.slots.hold(request.session, "checks"):
+            return self.post.call("check", **self._scene_file(rec), constraints=constraints,
+                                  defaults=request.defaults)
 
     # -- exports -------------------------------------------------------------
     def export(self, request: ExportRequest | str, fmt: str | None = None, version: int | None = None,
@@ -410,21 +418,22 @@ class App:
                 main = BUNDLE_FORMATS[fmt]
                 root = exports / (fmt if collision == "auto" else f"{fmt}-{collision}")
                 if not (root / main).exists():
-                    self._export(rec, fmt, root, main=main, collision=collision)
+                    self._export(rec, fmt, root, request.session, main=main, collision=collision)
                 files = sorted(p for p in root.rglob("*") if p.is_file())
                 # the main file first, then its sidecar JSON beside it, then the meshes
                 files.sort(key=lambda p: (p.name != main, p.parent != root))
                 return Exported(fmt, files, root)
             target = exports / f"scene.{fmt}"
             if not target.exists():
-                self._export(rec, fmt, target)
+                self._export(rec, fmt, target, request.session)
             # OBJ colours live in a material library written beside it.
             companions = [target.with_suffix(".mtl")] if fmt == "obj" else []
             return Exported(fmt, [target, *(p for p in companions if p.exists())], exports)
 
-    def _export(self, rec: VersionRecord, fmt: str, target: Path, **options: str) -> None:
+    def _export(self, rec: VersionRecord, fmt: str, target: Path, session: str | None, **options: str) -> None:
         """Write the export in a worker, atomically (a file, or a bundle directory)."""
-        self.post.call("export", **self._scene_file(rec), format=fmt, target=str(target), options=options)
+        with self.slots.hold(session, "export"):
+            self.post.call("export", **self._scene_file(rec), format=fmt, target=str(target), options=options)
 
 
 def _as(kind: type, request: Any, first: str, fields: dict[str, Any]) -> Any:

@@ -41,6 +41,10 @@ class ServerConfig:
     log_level : Python logging level name for the server's stderr log.
     max_source_chars : longest program accepted, characters.
     max_parts_listed : per-part boxes returned inline before paging.
+    session_post_calls : post-processing calls (checks, renders, exports,
+        physics) one MCP session may have running at once; more fail at once
+        with "busy" (``--session-post-calls``; calls without a session, from
+        the CLI or batch, are not capped).
     """
 
     workspace: Path | None = None
@@ -55,6 +59,7 @@ class ServerConfig:
     log_level: str = "warning"
     max_source_chars: int = 200_000
     max_parts_listed: int = 60
+    session_post_calls: int = 2  # adsl_mcp.session_slots.SESSION_POST_CALLS
 
 
 class LimitFlag(NamedTuple):

@@ -44,6 +44,9 @@ ViewElevation = Annotated[float, Field(ge=-89, le=89, description="Camera elevat
 ViewSize = Annotated[int, Field(ge=VIEW_SIZE_MIN, le=VIEW_SIZE_MAX, description="Pixel size of each (square) view.")]
 AssetId = Annotated[str, Field(pattern=ASSET_ID_PATTERN)]
 Version = Annotated[int | None, Field(ge=1)]
+# The MCP session asking, for the per-session cap on concurrent post-processing
+# calls (adsl_mcp.session_slots); None (CLI, batch, stdio) is not capped.
+Session = Annotated[str | None, Field(max_length=200)]
 
 
 class Request(BaseModel):
@@ -67,6 +70,7 @@ class RunRequest(Request):
     name: Annotated[str | None, Field(max_length=120)] = None
     parent: Annotated[int | None, Field(ge=1)] = None  # the version the source was edited from
     physics: bool = False  # also the MuJoCo checks (sim_stands, sim_joint on moving joints)
+    session: Session = None
 
 
 class RenderRequest(Request):
@@ -82,6 +86,7 @@ class RenderRequest(Request):
     highlight: list[str] | None = None
     composite: bool = True
     frame: Annotated[str | None, Field(min_length=1, max_length=300)] = None
+    session: Session = None
 
 
 class CheckRequest(Request):
@@ -91,6 +96,7 @@ class CheckRequest(Request):
     version: Version = None
     constraints: list[dict[str, Any]]
     defaults: bool = False  # also the default checks
+    session: Session = None
 
 
 class ExportRequest(Request):
@@ -100,6 +106,7 @@ class ExportRequest(Request):
     version: Version = None
     format: ExportFormat
     collision: CollisionMode = "auto"  # urdf/mjcf only
+    session: Session = None
 
 
 # The standard views every run is shown with, and cached under ``views/``.

@@ -196,6 +196,9 @@ def _parser() -> argparse.ArgumentParser:
     add_http_arguments(p)
     p.add_argument("--workers", type=_workers, default=None,
                    help="programs run at the same time, 1 to 256 (default: one per CPU)")
+    p.add_argument("--session-post-calls", type=_session_calls, default=2, metavar="N",
+                   help="checks, renders, exports and physics runs one MCP session may have running at once; "
+                        "more fail at once with 'busy' (default 2)")
     p.add_argument("--unsafe-no-sandbox", action="store_true",
                    help="DANGEROUS: run programs without the OS isolation layers (Landlock, seccomp, dropped "
                         "privileges, no network); only for trusted programs on a single-user machine")
@@ -217,6 +220,16 @@ def _workers(text: str) -> int:
         raise argparse.ArgumentTypeError(f"{text!r} is not a whole number of programs: give 1 to 256") from None
     if not 1 <= value <= 256:
         raise argparse.ArgumentTypeError(f"{text!r} is out of range: give 1 to 256 programs at once")
+    return value
+
+
+def _session_calls(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number of calls: give 1 to 64") from None
+    if not 1 <= value <= 64:
+        raise argparse.ArgumentTypeError(f"{text!r} is out of range: give 1 to 64 calls per session")
     return value
 
 
@@ -242,7 +255,7 @@ def desktop_config(args: argparse.Namespace) -> dict:
 def config_from_args(args: argparse.Namespace) -> ServerConfig:
     return ServerConfig(
         workspace=args.workspace, workers=args.workers, unsafe_no_sandbox=args.unsafe_no_sandbox,
-        log_level=args.log_level, **limits_from_args(args),
+        log_level=args.log_level, session_post_calls=args.session_post_calls, **limits_from_args(args),
     )
 
 

@@ -73,6 +73,25 @@ class Steps:
         return report
 
 
+def session_of(ctx: Context | None, principal: str | None = None) -> str | None:
+    """Who a tool call counts against for the per-session cap on post-processing calls.
+
+    A legacy streamable-HTTP session (its ``Mcp-Session-Id``, which the SDK's transport has
+    already matched to a live session), else the authenticated principal (``--auth-tokens``:
+    protocol 2026-07-28 requests carry no session, so the principal is the unit), else nobody:
+    stdio has one client, and an unauthenticated 2026-07-28 request has no identity to count.
+    """
+    if ctx is None:
+        return None
+    try:
+        headers = ctx.headers or {}
+    except ValueError:  # called outside a request
+        headers = {}
+    if headers.get("mcp-session-id"):
+        return f"session {headers['mcp-session-id']}"
+    return f"principal {principal}" if principal else None
+
+
 async def in_thread(fn: Callable[..., Any], *args: Any, **kwargs: Any) -> Any:
     """Run blocking work off the event loop."""
     return await anyio.to_thread.run_sync(lambda: fn(*args, **kwargs))

@@ -15,7 +15,7 @@ from adsl_mcp.errors import tool_errors
 from adsl_mcp.models import CheckResult, InspectResult, Verdict
 from adsl_mcp.requests import CheckRequest
 from adsl_mcp.summaries import checks_head, failures, fmt_vec, joint_infos, named, nodes, noted, tally, verdict_lines
-from adsl_mcp.tools._common import READ_ONLY, Steps, in_thread, respond, viewer_meta
+from adsl_mcp.tools._common import READ_ONLY, Steps, in_thread, respond, session_of, viewer_meta
 from adsl_mcp.tools.programs import AssetId
 from adsl_mcp.tools.views import Version
 
@@ -74,7 +74,7 @@ def register(mcp: MCPServer, app: App) -> None:
             await steps(0, f"checking {len(constraints)} constraint(s)")
             rec = await in_thread(app.ok_version, asset_id, version)
             request = CheckRequest.of(asset_id=asset_id, version=rec.version, constraints=constraints,
-                                      defaults=include_defaults)
+                                      defaults=include_defaults, session=session_of(ctx, app.principal))
             report = await in_thread(app.check, request)
             checks = named([Verdict(**v) for v in report.get("verdicts", [])], len(constraints))
             model = CheckResult(asset_id=asset_id, version=rec.version, **dict(tally(checks)))

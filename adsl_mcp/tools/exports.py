@@ -15,7 +15,7 @@ from adsl_mcp.app import MIME, App
 from adsl_mcp.errors import tool_errors
 from adsl_mcp.models import ExportFile, ExportResult
 from adsl_mcp.requests import ExportRequest
-from adsl_mcp.tools._common import CACHES, Steps, in_thread, respond, version_uri
+from adsl_mcp.tools._common import CACHES, Steps, in_thread, respond, session_of, version_uri
 from adsl_mcp.tools.programs import AssetId
 from adsl_mcp.tools.views import Version
 
@@ -58,7 +58,8 @@ def register(mcp: MCPServer, app: App) -> None:
             steps = Steps(ctx, 1)
             await steps(0, f"exporting {format}")
             rec = await in_thread(app.ok_version, asset_id, version)
-            request = ExportRequest.of(asset_id=asset_id, version=rec.version, format=format, collision=collision)
+            request = ExportRequest.of(asset_id=asset_id, version=rec.version, format=format, collision=collision,
+                                       session=session_of(ctx, app.principal))
             out = await in_thread(app.export, request)
             files = []
             hulls: dict[str, int] = {}

@@ -51,6 +51,7 @@ from adsl_mcp.tools._common import (
     asset_uri,
     in_thread,
     respond,
+    session_of,
     version_uri,
     viewer_meta,
 )
@@ -101,7 +102,8 @@ def register(mcp: MCPServer, app: App) -> None:
         (floating parts, interpenetration, grounding, joints) and, with render, the 8-view image.
         A failed run is stored too (status failed) and returned with isError, so edit_program can fix it."""
         with tool_errors("run_program"):
-            request = RunRequest.of(source=source, asset_id=asset_id, name=name, physics=physics)
+            request = RunRequest.of(source=source, asset_id=asset_id, name=name, physics=physics,
+                                    session=session_of(ctx, app.principal))
             return await _run(app, ctx, request, render=render, view_size=view_size)
 
     @mcp.tool(title="Edit and re-run a program", annotations=APPENDS, meta=viewer_meta())
@@ -126,7 +128,8 @@ def register(mcp: MCPServer, app: App) -> None:
             # off the event loop: matching and the near-miss search are bounded but not free
             new_source = await in_thread(apply_edits, source, [e.model_dump(exclude_none=True) for e in edits],
                                          max_chars=app.config.max_source_chars)
-            request = RunRequest.of(source=new_source, asset_id=asset_id, parent=base.version)
+            request = RunRequest.of(source=new_source, asset_id=asset_id, parent=base.version,
+                                    session=session_of(ctx, app.principal))
             return await _run(app, ctx, request, render=render, view_size=view_size)
 
     @mcp.tool(title="Get a stored program", annotations=READ_ONLY)
@@ -188,7 +191,8 @@ async def finish_run(app: App, ex: Execution, steps: Steps, *, render: bool, vie
     if render:
         await steps(RUN_STEPS, f"rendering {VIEW_COUNT} views")
         try:
-            request = RenderRequest(asset_id=model.asset_id, version=model.version, size=view_size)
+            request = RenderRequest(asset_id=model.asset_id, version=model.version, size=view_size,
+                                    session=session_of(steps.ctx, app.principal))
             rendered = await in_thread(app.render, request)
         except Exception as exc:  # the run itself succeeded; say why there is no picture
             log.warning("render after run failed: %s", exc, exc_info=not isinstance(exc, UserError))

@@ -16,7 +16,7 @@ from adsl_mcp.image_budget import fit_images
 from adsl_mcp.models import Frame, RenderResult
 from adsl_mcp.requests import RenderRequest, ViewCount, ViewElevation, ViewSize
 from adsl_mcp.summaries import fmt_vec
-from adsl_mcp.tools._common import CACHES, Steps, in_thread, respond, version_uri
+from adsl_mcp.tools._common import CACHES, Steps, in_thread, respond, session_of, version_uri
 from adsl_mcp.tools.programs import AssetId
 
 Version = Annotated[int | None, Field(ge=1, description="Version number; omit for the latest.")]
@@ -94,7 +94,7 @@ def register(mcp: MCPServer, app: App) -> None:
             rec = await in_thread(app.ok_version, asset_id, version)
             request = RenderRequest.of(asset_id=asset_id, version=rec.version, views=views, elevation=elevation,
                                        size=size, mode=mode, joint_values=joint_values, highlight=highlight,
-                                       composite=composite, frame=frame)
+                                       composite=composite, frame=frame, session=session_of(ctx, app.principal))
             out = await in_thread(app.render, request)
             framed = await in_thread(_frame, app, asset_id, rec.version, frame, out.joint_values) if frame else None
             await steps(1, "encoding")
