@@ -89,15 +89,25 @@ def guarded_protocol(limits: HttpLimits):
     return Guarded
 
 
-def serve(server, limits: HttpLimits, *, host: str, port: int, path: str, stateless: bool, transport_security) -> None:
-    """Serve ``server`` (an MCPServer) over streamable HTTP within ``limits``."""
+def serve(server, limits: HttpLimits, *, host: str, port: int, path: str, stateless: bool, transport_security,
+          tokens: dict[str, str] | None = None) -> None:
+    """Serve ``server`` (an MCPServer) over streamable HTTP within ``limits``; with ``tokens``
+    (``{token: principal}``), each principal gets its own server and store (:mod:`adsl_mcp.principals`)."""
     import anyio
     import uvicorn
 
-    app = server.streamable_http_app(streamable_http_path=path, stateless_http=stateless,
-                                     transport_security=transport_security, host=host,
-                                     session_idle_timeout=limits.session_idle_timeout,
-                                     max_sessions=limits.max_sessions)
+    def asgi(mcp_server):
+        return mcp_server.streamable_http_app(streamable_http_path=path, stateless_http=stateless,
+                                              transport_security=transport_security, host=host,
+                                              session_idle_timeout=limits.session_idle_timeout,
+                                              max_sessions=limits.max_sessions)
+
+    if tokens:
+        from adsl_mcp.principals import MultiUserApp, principal_server
+
+        app = MultiUserApp(tokens, lambda name: asgi(principal_server(server, name)))
+    else:
+        app = asgi(server)
     # asyncio accepts up to ``backlog`` connections per wake-up before any of them is set up (and
     # closed if over the cap): a backlog the size of the cap keeps a burst below the descriptor limit.
     config = uvicorn.Config(app, host=host, port=port, log_config=None, http=guarded_protocol(limits),

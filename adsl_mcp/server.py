@@ -196,6 +196,10 @@ def _parser() -> argparse.ArgumentParser:
     add_http_arguments(p)
     p.add_argument("--workers", type=_workers, default=None,
                    help="programs run at the same time, 1 to 256 (default: one per CPU)")
+    p.add_argument("--auth-tokens", type=Path, default=None, metavar="FILE",
+                   help="HTTP multi-user mode: FILE (chmod 600) has lines 'NAME TOKEN'; each request needs "
+                        "'Authorization: Bearer TOKEN' (else 401) and each NAME sees only its own store, "
+                        "WORKSPACE/principals/NAME")
     p.add_argument("--session-post-calls", type=_session_calls, default=2, metavar="N",
                    help="checks, renders, exports and physics runs one MCP session may have running at once; "
                         "more fail at once with 'busy' (default 2)")
@@ -301,17 +305,28 @@ def main(argv: list[str] | None = None) -> None:
         sys.exit(0 if ok else 1)
     if args.transport == "http" and args.host in ("0.0.0.0", "::") and not args.allowed_host:
         log.warning("listening on %s, but only loopback Host headers are accepted; add --allowed-host "
-                    "NAME:PORT for each name clients use (HTTP mode has no authentication)", args.host)
+                    "NAME:PORT for each name clients use (without --auth-tokens, HTTP has no authentication)", args.host)
+    tokens = None
+    if args.auth_tokens is not None:
+        from adsl_mcp.principals import TokenFileError, read_tokens
+
+        if args.transport != "http":
+            parser.error("--auth-tokens needs --transport http (stdio has one user)")
+        try:
+            tokens = read_tokens(args.auth_tokens)
+        except TokenFileError as exc:
+            parser.error(str(exc))
     server = build_server(config)
     server.adsl_app.warm_up()
     try:
         if args.transport == "stdio":
             server.run("stdio")
         else:
+            users = f", {len(set(tokens.values()))} principals, bearer tokens required" if tokens else ""
             print(f"adsl-mcp: serving http://{args.host}:{args.port}{args.path} "
-                  f"(workspace {server.adsl_app.store.root})", file=sys.stderr, flush=True)
+                  f"(workspace {server.adsl_app.store.root}{users})", file=sys.stderr, flush=True)
             serve(server, http_limits_from_args(args), host=args.host, port=args.port, path=args.path,
-                  stateless=args.stateless, transport_security=_transport_security(args))
+                  stateless=args.stateless, transport_security=_transport_security(args), tokens=tokens)
     except KeyboardInterrupt:
         pass
     finally:
