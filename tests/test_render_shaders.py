@@ -12,7 +12,7 @@ import pytest
 
 from adsl.evaluate import as_scene
 from adsl.render import RenderUnavailable, render_views
-from adsl.render._gl import PYRENDER_VERSION, SHADER_DIR, run_on_gl_thread
+from adsl.render._gl import PYRENDER_VERSION, SHADER_DIR, fitted_shadow_light, run_on_gl_thread
 
 # slow: renders
 pytestmark = pytest.mark.slow
@@ -56,6 +56,7 @@ def test_every_hook_is_in_use(table):
     inner = run_on_gl_thread(_inner)
     assert type(inner).__mro__[1] is pyrender.Renderer  # our subclass, not pyrender's own
     assert Path(inner._program_cache.shader_dir) == SHADER_DIR
+    assert fitted_shadow_light().__mro__[1] is pyrender.DirectionalLight  # the shadow map fitted to the scene
     before = inner.color_reads
     render_views(table, views=2, size=64)  # shaded: the colour alone is read back
     assert inner.color_reads == before + 2

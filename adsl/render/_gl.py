@@ -55,7 +55,7 @@ import numpy as np
 
 from adsl.errors import RenderUnavailable
 
-__all__ = ["declare_render_only", "load_pyrender", "run_on_gl_thread", "GLContext", "RenderUnavailable", "EGL_HELP",
+__all__ = ["declare_render_only", "fitted_shadow_light", "load_pyrender", "run_on_gl_thread", "GLContext", "RenderUnavailable", "EGL_HELP",
            "PYRENDER_VERSION", "SHADER_DIR"]
 
 log = logging.getLogger("adsl.render")
@@ -170,6 +170,46 @@ def _subclasses(pyrender) -> tuple[type, type]:
             self._renderer = Renderer(self.viewport_width, self.viewport_height, self.point_size)
 
     return OffscreenRenderer, Renderer
+
+
+# The key light's shadow map, in scene diagonals: half its width (the
+# bounding sphere's radius, a hair more) and its depth range (pyrender's: 1 and 10).
+_SHADOW_HALF_WIDTH = 0.51
+_SHADOW_DEPTH_RANGE = 20.0
+_fitted_light: type | None = None
+
+
+def fitted_shadow_light() -> type:
+    """pyrender's DirectionalLight with a shadow map fitted to the scene (the pinned
+    pyrender only; any other version gets its own light).
+
+    pyrender's own shadow camera is a square twice the scene's diagonal wide
+    (2 scene radii of margin), with a depth range of ten diagonals. Fitted to
+    the bounding sphere instead, the 2048² map has twice the texels along
+    each side, which halves the depth step a sloped face makes across one
+    texel: the step that, beyond the shader's bias, shows as acne at grazing
+    light on smooth thin shells (a vase neck, a glass bowl). The depth range
+    grows to twenty diagonals, doubling the bias in world units; at its
+    smallest that is still under a thousandth of the diagonal of the scene, too
+    little to lift a shadow visibly off its caster."""
+    global _fitted_light
+    if _fitted_light is None:
+        pyrender = load_pyrender()
+        if pyrender.__version__ != PYRENDER_VERSION:
+            _fitted_light = pyrender.DirectionalLight
+        else:
+
+            class FittedShadowLight(pyrender.DirectionalLight):
+                def _get_shadow_camera(self, scene_scale):
+                    # pyrender places the shadow camera one diagonal behind the
+                    # centroid, so the scene's depths are 0.5..1.5 diagonals.
+                    return pyrender.OrthographicCamera(
+                        znear=0.01 * scene_scale, zfar=_SHADOW_DEPTH_RANGE * scene_scale,
+                        xmag=_SHADOW_HALF_WIDTH * scene_scale, ymag=_SHADOW_HALF_WIDTH * scene_scale,
+                    )
+
+            _fitted_light = FittedShadowLight
+    return _fitted_light
 
 
 class GLContext:

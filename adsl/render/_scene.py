@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from adsl.render._gl import load_pyrender
+from adsl.render._gl import fitted_shadow_light, load_pyrender
 from adsl.render.camera import Framing, look_at, orbit_direction
 from adsl.render.colors import srgb_to_linear
 from adsl.scene import Scene
@@ -48,10 +48,6 @@ _KEY_OFFSET_DEG = (22.5, 50.0)
 _FILL_INTENSITY = 1.0
 _FILL_OFFSET_DEG = (-60.0, 10.0)
 _AMBIENT = 0.30
-# The key light's shadow map, in scene diagonals: half its width (the
-# bounding sphere's radius, a hair more) and its depth range (pyrender's: 1 and 10).
-_SHADOW_HALF_WIDTH = 0.51
-_SHADOW_DEPTH_RANGE = 20.0
 
 
 @dataclass
@@ -455,37 +451,6 @@ def gizmo_extent(scene: Scene) -> np.ndarray:
     return origin + np.vstack([np.zeros(3), length * np.eye(3)])
 
 
-_KEY_LIGHT_CLASS = None
-
-
-def _key_light_class(pyrender):
-    """pyrender's DirectionalLight with a shadow map fitted to the scene.
-
-    pyrender's own shadow camera is a square twice the scene's diagonal wide
-    (2 scene radii of margin), with a depth range of ten diagonals. Fitted to
-    the bounding sphere instead, the 2048² map has twice the texels along
-    each side, which halves the depth step a sloped face makes across one
-    texel: the step that, beyond the shader's bias, shows as acne at grazing
-    light on smooth thin shells (a vase neck, a glass bowl). The depth range
-    grows to twenty diagonals, doubling the bias in world units; at its
-    smallest that is still under a thousandth of the diagonal of the scene, too
-    little to lift a shadow visibly off its caster."""
-    global _KEY_LIGHT_CLASS
-    if _KEY_LIGHT_CLASS is None:
-
-        class FittedShadowLight(pyrender.DirectionalLight):
-            def _get_shadow_camera(self, scene_scale):
-                # pyrender places the shadow camera one diagonal behind the
-                # centroid, so the scene's depths are 0.5..1.5 diagonals.
-                return pyrender.OrthographicCamera(
-                    znear=0.01 * scene_scale, zfar=_SHADOW_DEPTH_RANGE * scene_scale,
-                    xmag=_SHADOW_HALF_WIDTH * scene_scale, ymag=_SHADOW_HALF_WIDTH * scene_scale,
-                )
-
-        _KEY_LIGHT_CLASS = FittedShadowLight
-    return _KEY_LIGHT_CLASS
-
-
 def build_gl_scene(
     scene: Scene,
     styles: list[PartStyle],
@@ -520,7 +485,7 @@ def build_gl_scene(
             yfov=framing.yfov, znear=framing.znear, zfar=framing.zfar, aspectRatio=1.0
         )
     )
-    key = gl.add(_key_light_class(pyrender)(color=np.ones(3), intensity=_KEY_INTENSITY))
+    key = gl.add(fitted_shadow_light()(color=np.ones(3), intensity=_KEY_INTENSITY))
     # A point light for the fill: only directional lights cast shadows, so
     # this one adds light without a second shadow pass. Intensity falls off
     # with distance squared; scale it to land at the fill level.
