@@ -272,10 +272,12 @@ def test_create_respects_the_concurrency_and_rate_limits(tmp_path):
         running += step
         peak = max(peak, running)
     assert peak <= 2  # four workers asked at once; the gate never let a third in
-    # At most 4 starts per 2 s at the gate. The server sees each start a little later (the first call of a
-    # worker opens its connection), so count over 1.5 s: unthrottled, two streams of 0.5 s calls put 6 there.
+    # At most 4 starts per 2 s window: the 13th of 16 starts cannot come before three windows (6 s) after the
+    # first. Unthrottled, two streams of eight 0.5 s calls start within about 3.5 s. A busy machine only
+    # stretches the span, so this bound cannot fail by load (a count inside a short window did); the gate's
+    # own per-window count is held by test_gate_bounds_calls_at_once_and_per_window.
     starts = [s for s, _ in spans]
-    assert max(sum(1 for t in starts if a <= t < a + 1.5) for a in starts) <= 4
+    assert max(starts) - min(starts) >= 5.0, f"16 starts within {max(starts) - min(starts):.2f} s: not throttled"
 
 
 def test_rate_limits_are_retried_with_backoff_and_counted():
