@@ -1,11 +1,15 @@
 """Simulation benchmark: collision geometry per example, MJCF export, physics checks on the cabinet.
 
-Run from the repo root: ``nice python bench/bench_sim.py [--repeat 3]``.
+Run from the repo root: ``nice python bench/bench_sim.py [--repeat 3] [--cold-only] [--cli] [EXAMPLE ...]``.
 
 * cold export: each example's first ``export_urdf`` + ``export_mjcf`` in a
-  fresh process (hull store off, so every decomposition runs), after the
-  program is evaluated and the exporters imported: what ``adsl run ...
-  --export urdf,mjcf`` pays on a new machine (target: <= 3 s per example);
+  fresh process whose on-disk caches (``ADSL_CACHE_DIR``, ``XDG_CACHE_HOME``:
+  the hull store and anything else :mod:`adsl.user_cache` keeps) are a new
+  empty folder, after the program is evaluated and the exporters imported;
+  per example: the time spent on collision pieces, the whole export, MuJoCo's
+  first compile of the file (after importing it) and the pieces by kind. With
+  ``--cli`` also ``adsl run X --export urdf,mjcf`` as a user runs it (another
+  fresh cache): the whole run and its export step (target: <= 3 s per example);
 * collision: the ``collision="auto"`` geoms of every example's parts, cold
   (decomposition cache emptied) and warm (cached), with the geoms by kind
   (target: cabinet cold < 2 s);
@@ -21,6 +25,7 @@ from __future__ import annotations
 import argparse
 import glob
 import os
+import re
 import runpy
 import statistics
 import sys
@@ -60,39 +65,98 @@ def _timed(fn):
 
 
 _COLD = """
-import os, runpy, sys, tempfile, time
+import json, os, runpy, sys, time
 sys.path.insert(0, {root!r})
+t0 = time.perf_counter()
 from adsl.evaluate import evaluate
-from adsl.export import export_mjcf, export_urdf
+from adsl.export import export_mjcf, export_urdf, urdf
 scene = evaluate(runpy.run_path({path!r})["scene"])
-with tempfile.TemporaryDirectory() as tmp:
-    t0 = time.perf_counter()
-    export_urdf(scene, os.path.join(tmp, "urdf", "robot.urdf"))
-    export_mjcf(scene, os.path.join(tmp, "mjcf", "robot.xml"))
-    print(time.perf_counter() - t0)
+spent = [0.0]
+part_geoms = urdf.part_geoms
+
+def timed_part_geoms(*args):  # the time the exporters spend on collision pieces
+    t = time.perf_counter()
+    try:
+        return part_geoms(*args)
+    finally:
+        spent[0] += time.perf_counter() - t
+
+urdf.part_geoms = timed_part_geoms
+tmp = {tmp!r}
+t1 = time.perf_counter()
+export_urdf(scene, os.path.join(tmp, "urdf", "robot.urdf"))
+export_mjcf(scene, os.path.join(tmp, "mjcf", "robot.xml"))
+t2 = time.perf_counter()
+import mujoco
+t3 = time.perf_counter()
+mujoco.MjModel.from_xml_path(os.path.join(tmp, "mjcf", "robot.xml"))
+t4 = time.perf_counter()
+side = json.load(open(os.path.join(tmp, "mjcf", "robot.joint_states.json")))
+print(json.dumps({{"collision": spent[0], "export": t2 - t1, "compile": t4 - t3, "pieces": side["collision"],
+                  "incomplete": side["collision_incomplete"]}}))
 """
 
+_CLI_EXPORT = re.compile(r"exporting [a-z, ]+ \(([0-9.]+) s\)")
 
-def cold_exports(examples: list[str]) -> None:
+
+def _cold_env(cache: str) -> dict[str, str]:
+    """The environment of a cold run: every on-disk cache adsl reads (the hull store and
+    anything else under :mod:`adsl.user_cache`) in a fresh empty folder."""
+    env = {k: v for k, v in os.environ.items() if k not in ("ADSL_CACHE_DIR", "XDG_CACHE_HOME")}
+    return {**env, "ADSL_CACHE_DIR": cache, "XDG_CACHE_HOME": cache, "PYTHONPATH": str(ROOT)}
+
+
+def cold_exports(examples: list[str], cli: bool) -> None:
+    """One fresh process per example, its caches in a new empty folder: the first
+    ``export_urdf`` + ``export_mjcf`` a new user pays, and the first MuJoCo compile of it."""
+    import json
     import subprocess
 
-    print(f"{'example':<16} {'cold urdf+mjcf s':>17}")
-    env = {**os.environ, "ADSL_CACHE_DIR": "off", "PYTHONPATH": str(ROOT)}
+    head = f"{'example':<16} {'collision s':>11} {'export s':>9} {'compile s':>9}"
+    print(head + (f" {'adsl run s':>10} {'its export s':>12}" if cli else "") + "  pieces")
     for path in examples:
-        out = subprocess.run([sys.executable, "-c", _COLD.format(root=str(ROOT), path=path)], env=env,
-                             capture_output=True, text=True, timeout=600)
-        took = out.stdout.strip().splitlines()[-1] if out.returncode == 0 else "error: " + out.stderr[-200:]
-        print(f"{os.path.basename(path)[:-3]:<16} {float(took) if took[0].isdigit() else took:>17}")
+        name = os.path.basename(path)[:-3]
+        with tempfile.TemporaryDirectory(prefix="adsl-cold-") as tmp:
+            cache = os.path.join(tmp, "cache")
+            out = subprocess.run([sys.executable, "-c", _COLD.format(root=str(ROOT), path=path, tmp=tmp)],
+                                 env=_cold_env(cache), capture_output=True, text=True, timeout=600)
+            if out.returncode != 0:
+                print(f"{name:<16} error: {out.stderr.strip()[-300:]}")
+                continue
+            row = json.loads(out.stdout.strip().splitlines()[-1])
+            line = f"{name:<16} {row['collision']:>11.2f} {row['export']:>9.2f} {row['compile']:>9.2f}"
+            if cli:
+                line += _cli_run(path, tmp)
+            kinds = ", ".join(f"{n} {k}" for k, n in row["pieces"].items())
+            late = f"  (timed out: {', '.join(row['incomplete'])})" if row["incomplete"] else ""
+            print(f"{line}  {kinds}{late}", flush=True)
     print()
+
+
+def _cli_run(path: str, tmp: str) -> str:
+    """``adsl run PATH --export urdf,mjcf`` with a second fresh cache: (whole run, its export step)."""
+    import subprocess
+
+    t0 = time.perf_counter()
+    out = subprocess.run([sys.executable, "-m", "adsl_mcp.cli", "run", path, "--out", os.path.join(tmp, "run"),
+                          "--export", "urdf,mjcf"], env=_cold_env(os.path.join(tmp, "cli-cache")),
+                         capture_output=True, text=True, timeout=600)
+    took = time.perf_counter() - t0
+    found = _CLI_EXPORT.search(out.stdout + out.stderr)
+    return f" {took:>10.2f} {float(found.group(1)) if found else float('nan'):>12.2f}"
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--cold-only", action="store_true", help="only the cold export table")
+    parser.add_argument("--cli", action="store_true", help="also time `adsl run X --export urdf,mjcf`, cold")
+    parser.add_argument("examples", nargs="*", help="example names (default: all)")
     args = parser.parse_args()
     examples = sorted(glob.glob(str(ROOT / "examples" / "*.py")))
-    cold_exports(examples)
+    if args.examples:
+        examples = [p for p in examples if os.path.basename(p)[:-3] in args.examples]
+    cold_exports(examples, args.cli)
     if args.cold_only:
         return
     scenes = {os.path.basename(p)[:-3]: evaluate(runpy.run_path(p)["scene"]) for p in examples}
