@@ -250,15 +250,18 @@ def test_convex_mode_writes_only_convex_meshes(tmp_path):
     assert drop_ball(path, *DRAWER[:2])[2] == pytest.approx(DRAWER[2], abs=2e-3)
 
 
+# For CoACD: no boxes, lathe, prism layers or thin pieces (and the tests turn slabs off).
+FREE_FORM = boolean_difference(Sphere(0.1), Cube(0.1, center=(0.05, 0.05, 0.05)))
+
+
 def test_a_slow_decomposition_falls_back_to_the_hull(monkeypatch):
     from adsl.export import collision, slabs
 
     monkeypatch.setattr(collision, "DECOMPOSE_SECONDS", 0.0)
     monkeypatch.setattr(collision, "_CACHE", collision.OrderedDict())
-    monkeypatch.setattr(slabs, "MAX_PIECES", 0)  # leave the plate to CoACD
+    monkeypatch.setattr(slabs, "MAX_PIECES", 0)  # leave the part to CoACD
     monkeypatch.setenv("ADSL_CACHE_DIR", "off")
-    plate = boolean_difference(Cube((0.2, 0.2, 0.05)), Cylinder(0.07, height=0.2))  # for CoACD: no lathe, no boxes
-    _, pieces = _single(plate)
+    _, pieces = _single(FREE_FORM)
     assert len(pieces) == 1 and pieces[0].kind == "convex" and not pieces[0].complete
 
 
@@ -271,7 +274,7 @@ def test_a_timed_out_decomposition_is_reported_in_the_export_and_the_reply(tmp_p
     monkeypatch.setattr(slabs, "MAX_PIECES", 0)
     monkeypatch.setenv("ADSL_CACHE_DIR", "off")
     asset = Asset("Ring")
-    asset.attach_part("ring", boolean_difference(Cube((0.2, 0.2, 0.05)), Cylinder(0.07, height=0.2)))
+    asset.attach_part("ring", FREE_FORM)
     asset.attach_part("foot", Cube(0.05, center=(0, 0, -0.05)))
     export_urdf(asset, tmp_path / "robot.urdf")
     side = json.load(open(tmp_path / "robot.joint_states.json"))
@@ -308,3 +311,72 @@ def test_mjcf_gives_each_colour_of_a_link_its_own_visual_geom(tmp_path):
         assert len(visual) == len(colours)
         assert rgba == {(*c, a) for c, a in colours}
     assert several  # the laptop's screen and keyboard differ from their shells
+
+
+def _inside_hull(points: np.ndarray, g) -> np.ndarray:
+    """Which points lie inside the convex geom ``g`` (its triangles' planes, outward normals)."""
+    tri = g.vertices[g.faces]
+    n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    return ((points[:, None, :] - tri[None, :, 0]) * n[None]).sum(axis=-1).max(axis=1) < -1e-12
+
+
+def _covers_within(part, geoms, tol: float) -> None:
+    """The pieces fill the part (their volume is at least its volume) and add less than ``tol``
+    of mean thickness to its surface."""
+    from adsl.export.collision import _volume
+
+    tri = part.vertices[part.faces]
+    area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1).sum()
+    volume = _volume(part.vertices, part.faces)
+    total = sum(_volume(g.vertices, g.faces) for g in geoms)
+    assert total >= volume * (1 - 1e-6) and (total - volume) / (area / 2) < tol, (total, volume)
+
+
+def test_the_flange_is_cut_into_prism_layers_that_keep_its_bolt_holes_and_bore_open(monkeypatch):
+    from adsl.export import collision
+
+    monkeypatch.setattr(collision, "_CACHE", collision.OrderedDict())
+    monkeypatch.setattr(collision, "_raw_pieces", lambda *a: pytest.fail("CoACD ran on the flange"))
+    (body,) = _example("flange").parts
+    geoms = part_geoms(body.path, body.kind, None, body.vertices, body.faces, "auto")
+    assert 20 <= len(geoms) <= 400 and all(g.kind == "convex" and g.complete for g in geoms)
+    _covers_within(body, geoms, 2e-4)
+    # Down each bolt hole's axis (radius 7 mm at 68 mm) and the bore's: no piece reaches in by 1 mm.
+    z = np.linspace(0.001, 0.013, 7)
+    axes = [(0.068 * math.cos(a), 0.068 * math.sin(a)) for a in np.radians(np.arange(0, 360, 60))]
+    for cx, cy, r in [(x, y, 0.007) for x, y in axes] + [(0.0, 0.0, 0.022)]:
+        ring = np.array([(cx + (r - 1e-3) * math.cos(t), cy + (r - 1e-3) * math.sin(t), h)
+                         for t in np.linspace(0, 2 * math.pi, 24, endpoint=False) for h in z])
+        hits = np.any([_inside_hull(ring, g) for g in geoms], axis=0)
+        assert not hits.any(), (cx, cy, ring[hits][:3])
+
+
+@settings(max_examples=8, deadline=None)
+@given(st.integers(1, 5), st.floats(0.004, 0.015), st.floats(0.005, 0.03))
+def test_a_plate_with_holes_is_covered_by_prisms_with_the_holes_open(holes, radius, thickness):
+    from adsl import radial_shapes
+    from adsl.export.collision import Geom, convex_cover
+
+    plate = Cube((0.2, 0.12, thickness), center=(0, 0, thickness / 2))
+    cut = radial_shapes([Cylinder(radius, height=1.0) for _ in range(holes)], radius=0.045, axis="+z")
+    part = _single(boolean_difference(plate, cut))[0]
+    pieces, complete = convex_cover(part.vertices, part.faces)
+    geoms = [Geom("convex", "p", np.eye(4), (), v, f) for v, f in pieces]
+    assert complete and len(geoms) <= 400
+    _covers_within(part, geoms, 1e-3)
+    for k in range(holes):
+        a = 2 * math.pi * k / holes
+        axis = np.array([(0.045 * math.cos(a), 0.045 * math.sin(a), h) for h in np.linspace(0, thickness, 5)])
+        assert not np.any([_inside_hull(axis, g) for g in geoms])
+
+
+def test_raised_letters_collide_as_one_hull_per_glyph():
+    scene = _example("bookshelf")
+    title = next(p for p in scene.parts if p.path.endswith("title"))
+    from adsl.meshes import manifold_from_mesh
+
+    glyphs = len(manifold_from_mesh(title.vertices, title.faces).decompose())
+    geoms = part_geoms(title.path, title.kind, None, title.vertices, title.faces, "auto")
+    assert len(geoms) == glyphs and all(g.kind == "convex" for g in geoms)
+    lo, hi = title.bounds
+    assert all((g.vertices >= lo - 1e-9).all() and (g.vertices <= hi + 1e-9).all() for g in geoms)

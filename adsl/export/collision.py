@@ -47,6 +47,7 @@ MAX_HULLS = 16  # convex pieces per part from the decomposition
 MAX_HULL_VERTICES = 64
 MAX_BOXES = 64  # exact boxes per rectilinear part before falling back to hulls
 MAX_GRID = 40  # distinct plane positions per axis for the box split
+THIN = 1e-3  # m: a part this thin across its largest face collides as its pieces' hulls
 COACD_THRESHOLD = 0.08  # concavity per hull, relative to the part's size
 DECOMPOSE_SECONDS = 30.0  # a decomposition still running then is abandoned for the part's single hull
 _ORTHO_TOL = 1e-9
@@ -109,18 +110,7 @@ def part_geoms(path: str, kind: str, unit_frame: np.ndarray | None, vertices: np
         if mode == "auto":
             return [Geom("box", path, pose, size) for pose, size in boxes]
         return [_box_mesh(path, pose, size) for pose, size in boxes]
-    if not _is_convex(vertices, faces):  # a lathe, or a boolean of lathes (a rim, a hub): ring pieces
-        from adsl.export.lathe import lathe_pieces
-
-        lathe = lathe_pieces(vertices, faces)
-        if lathe is not None:
-            return [_hull_geom(path, points, None) for points in lathe]
-        from adsl.export.slabs import slab_pieces
-
-        slabs = slab_pieces(vertices, faces)
-        if slabs is not None:
-            return [Geom("convex", path, np.eye(4), (), *_capped(*_hull(points))) for points in slabs]
-    pieces, complete = decomposed(vertices, faces)
+    pieces, complete = convex_cover(vertices, faces)
     return [Geom("convex", path, np.eye(4), (), v, f, complete=complete) for v, f in pieces]
 
 
@@ -275,12 +265,103 @@ def convex_pieces(vertices: np.ndarray, faces: np.ndarray) -> list[tuple[np.ndar
     return decomposed(vertices, faces)[0]
 
 
+def convex_cover(vertices: np.ndarray, faces: np.ndarray) -> tuple[list[tuple[np.ndarray, np.ndarray]], bool]:
+    """``(hulls, complete)`` covering a solid that is not an exact primitive or boxes:
+    itself when convex, else pieces from its construction (lathe rings, prism layers,
+    slabs), else CoACD. Cached in this process by geometry (translation-invariant),
+    so the URDF and the MJCF of one export share the work."""
+    origin = vertices.min(axis=0)
+    local = np.ascontiguousarray(vertices - origin)
+    key = "cover " + _geometry_key(local, faces)
+    entry = _CACHE.get(key)
+    if entry is None:
+        entry = _CACHE[key] = _cover(local, faces)
+        while len(_CACHE) > _CACHE_SIZE:
+            _CACHE.popitem(last=False)
+    else:
+        _CACHE.move_to_end(key)
+    hulls, complete = entry
+    return [(v + origin, f) for v, f in hulls], complete
+
+
+def _cover(vertices: np.ndarray, faces: np.ndarray) -> tuple[list[tuple[np.ndarray, np.ndarray]], bool]:
+    if _is_convex(vertices, faces):
+        return [_capped(*_hull(vertices))], True
+    thin = _thin_components(vertices, faces)
+    if thin is not None:  # raised letters, a decal: each glyph's hull
+        return [_capped(*_hull(points)) for points in thin], True
+    from adsl.export.lathe import lathe_pieces
+
+    lathe = lathe_pieces(vertices, faces)
+    if lathe is not None:  # a lathe, or a boolean of lathes (a rim, a hub): ring pieces
+        return [_hull(points) for points in lathe], True
+    from adsl.export.prisms import prism_pieces
+
+    prisms = prism_pieces(vertices, faces, _block_pieces)
+    if prisms is not None:  # a plate with holes, an extruded profile: exact prism layers
+        return [_capped(*_hull(points)) for points in prisms[0]], prisms[1]
+    slabs = _slabs(vertices, faces)
+    if slabs is not None:
+        return [_capped(*_hull(points)) for points in slabs], True
+    return decomposed(vertices, faces)
+
+
+def _thin_components(vertices: np.ndarray, faces: np.ndarray):
+    """The vertices of each connected piece of a part no thicker than
+    :data:`THIN` across its flattest direction (raised or engraved letters, a
+    decal, a sheet), else None. Each piece collides as its hull: it stays
+    within that thickness of the face it lies on, though a glyph's counter
+    (the inside of an O) is filled."""
+    if len(vertices) < 4:
+        return None
+    flattest = np.linalg.eigh(np.cov((vertices - vertices.mean(axis=0)).T))[1][:, 0]
+    if float(np.ptp(vertices @ flattest)) > THIN * (1 + 1e-6):
+        return None
+    from adsl.meshes import manifold_from_mesh
+
+    solid = manifold_from_mesh(vertices, faces)
+    if solid.is_empty():
+        return None
+    return [np.asarray(c.to_mesh64().vert_properties, dtype=np.float64)[:, :3] for c in solid.decompose()] or None
+
+
+def _slabs(vertices: np.ndarray, faces: np.ndarray):
+    """Slab pieces within :data:`adsl.export.slabs.GAP`, else (a union of lofts, wings and
+    struts) within twice that in up to four times as many pieces, else None."""
+    from adsl.export import slabs
+
+    found = slabs.slab_pieces(vertices, faces)
+    if found is None and slabs.MAX_PIECES > 0:
+        found = slabs.slab_pieces(vertices, faces, gap=2 * slabs.GAP, max_pieces=4 * slabs.MAX_PIECES)
+    return found
+
+
+def _block_pieces(vertices: np.ndarray, faces: np.ndarray):
+    """Point sets covering a block cut from a prism (a rounded crown): as :func:`_cover`
+    without the prism step."""
+    if _is_convex(vertices, faces):
+        return [vertices], True
+    from adsl.export.lathe import lathe_pieces
+
+    pieces = lathe_pieces(vertices, faces)
+    if pieces is None:
+        pieces = _slabs(vertices, faces)
+    if pieces is not None:
+        return pieces, True
+    hulls, complete = decomposed(vertices, faces)
+    return [v for v, _ in hulls], complete
+
+
+def _geometry_key(local: np.ndarray, faces: np.ndarray) -> str:
+    return hashlib.sha256(local.round(12).tobytes() + np.ascontiguousarray(faces).tobytes()).hexdigest()
+
+
 def decomposed(vertices: np.ndarray, faces: np.ndarray) -> tuple[list[tuple[np.ndarray, np.ndarray]], bool]:
     """(:func:`convex_pieces`, complete): ``complete`` is False when the
     decomposition timed out or failed and the pieces are the one hull."""
     origin = vertices.min(axis=0)
     local = np.ascontiguousarray(vertices - origin)
-    key = hashlib.sha256(local.round(12).tobytes() + np.ascontiguousarray(faces).tobytes()).hexdigest()
+    key = _geometry_key(local, faces)
     entry = _CACHE.get(key)
     if entry is None:
         stored = _stored_key(key)

@@ -3,9 +3,10 @@
 A part that is neither boxes nor a lathe (a swept handle, a banana, a bent
 stem) is cut in half across its longest axis until every connected piece is
 nearly convex: its hull adds at most :data:`GAP` of mean thickness over the
-piece's surface. Each cut follows the solid exactly (manifold3d's plane
-split), so the pieces' hulls hug the solid; a piece that will not converge
-within :data:`MAX_PIECES` leaves the part to CoACD.
+piece's surface, and it has no through-hole (genus 0: a hull would close
+it). Each cut follows the solid exactly (manifold3d's plane split), so the
+pieces' hulls hug the solid; a piece that will not converge within
+:data:`MAX_PIECES` leaves the part to the caller (a coarser pass, then CoACD).
 """
 
 from __future__ import annotations
@@ -39,7 +40,7 @@ def slab_pieces(vertices: np.ndarray, faces: np.ndarray, gap: float = GAP, max_p
                 continue
             hull = piece.hull()
             points = np.asarray(piece.to_mesh().vert_properties, dtype=np.float64)[:, :3]
-            if hull.volume() - volume <= gap * area / 2:
+            if hull.volume() - volume <= gap * area / 2 and piece.genus() == 0:
                 done.append(points)
             else:
                 centre = points.mean(axis=0)
