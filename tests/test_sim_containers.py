@@ -1,8 +1,12 @@
 """Containers hold what is dropped into them, with the default collision, in MuJoCo and PyBullet.
 
-A ball dropped on the axis of each lathed vessel (the cabinet's open drawer is
-tests/test_export_sim.py's) must come to rest on the inner floor, within 2 mm: the collision
-pieces are the vessel's own walls, not hulls that close or thicken them.
+A 6 mm ball and an 8 mm cube dropped from 2 cm above the rim of each lathed vessel (on its axis,
+contents taken out) and of the cabinet's and the desk's open drawers must come to rest on the inner
+floor, within 2 mm: the collision pieces are the vessel's own walls, not hulls that close or thicken
+them, and contacts are stiff enough that a fall of up to 0.35 m does not sink through a 4 mm floor.
+MuJoCo loads the exported MJCF as it is (its timestep and contact settings); PyBullet loads the URDF,
+stepped at 1 ms (a URDF cannot carry a timestep, and at PyBullet's default 1/240 s the cube falling
+into the vase crosses its floor in one step).
 """
 
 from __future__ import annotations
@@ -16,7 +20,7 @@ import numpy as np
 import pytest
 
 from adsl.evaluate import evaluate
-from adsl.export import export_urdf
+from adsl.export import export_mjcf, export_urdf
 
 mujoco = pytest.importorskip("mujoco")
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -26,22 +30,29 @@ pytestmark = pytest.mark.slow
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 VESSELS = [("fruit_bowl", "bowl"), ("mug", "body"), ("wine_glass", "bowl"), ("vase", "body"),
            ("salad_bowl", "bowl")]
-BALL = 0.006  # m: fits the vase's neck
+DRAWERS = [("cabinet", "drawer_upper", 0.25), ("desk", "drawer_1", 0.3)]  # example, drawer, opened by (m)
+BALL = 0.006  # m radius: fits the vase's neck
+CUBE = 0.004  # m half side
+PROBES = [("ball", BALL), ("cube", CUBE)]
+
+
+def _program(example: str):
+    return salad_bowl() if example == "salad_bowl" else runpy.run_path(
+        os.path.join(ROOT, "examples", f"{example}.py"))["scene"]
 
 
 def _vessel(example: str, part: str):
     """The scene with only the vessel (and what it stands on), contents taken out."""
-    asset = salad_bowl() if example == "salad_bowl" else runpy.run_path(
-        os.path.join(ROOT, "examples", f"{example}.py"))["scene"]
-    scene = evaluate(asset)
+    scene = evaluate(_program(example))
     keep = [p for p in scene.parts if p.path == part]
     assert keep, [p.path for p in scene.parts]
     return replace(scene, parts=tuple(keep), joints=()), keep[0]
 
 
-def _inner_floor(part) -> tuple[np.ndarray, float]:
-    """(axis x, y) and the height of the highest surface on the vertical through it: the inner floor."""
-    xy = (part.bounds[0][:2] + part.bounds[1][:2]) / 2
+def _inner_floor(part, xy=None) -> tuple[np.ndarray, float]:
+    """(x, y: the box's centre unless given) and the height of the highest surface on the vertical
+    through it: the inner floor."""
+    xy = (part.bounds[0][:2] + part.bounds[1][:2]) / 2 if xy is None else np.asarray(xy)
     tri = part.vertices[part.faces]
     a, b, c = tri[:, 0], tri[:, 1], tri[:, 2]
     v0, v1, p = (b - a)[:, :2], (c - a)[:, :2], xy - a[:, :2]
@@ -54,73 +65,88 @@ def _inner_floor(part) -> tuple[np.ndarray, float]:
     return xy, float(z.max())
 
 
-@pytest.fixture(scope="module", params=VESSELS, ids=[v[0] for v in VESSELS])
-def vessel(request, tmp_path_factory):
-    scene, part = _vessel(*request.param)
-    xy, floor = _inner_floor(part)
-    out = tmp_path_factory.mktemp(request.param[0])
-    # From 2 cm above the floor: a 1.5 m/s fall from above a tall rim outruns MuJoCo's default
-    # soft contact (0.02 s time constant) on a 4 mm floor, whatever the collision pieces.
-    drop = (*xy, floor + 0.02)
-    return {"urdf": export_urdf(scene, out / "robot.urdf"), "drop": drop, "rest": floor + BALL}
+def _container(name: str):
+    """(scene, joint values, x, y of the drop, inner floor z, rim z)."""
+    drawer = next((d for d in DRAWERS if d[0] == name), None)
+    if drawer is None:
+        scene, part = _vessel(name, dict(VESSELS)[name])
+        xy, floor = _inner_floor(part)
+        return scene, {}, xy, floor, float(part.bounds[1][2])
+    example, joint, opened = drawer
+    scene = evaluate(_program(example))
+    box = next(p for p in scene.parts if p.path == f"{joint}/box")
+    (slide,) = [j for j in scene.joints if j.name == joint]
+    axis = slide.axis / np.linalg.norm(slide.axis)
+    assert abs(axis[2]) < 1e-9
+    lo, hi = box.bounds
+    # Over the drawer's floor, 12 cm behind its front wall once pulled out: clear of the carcass above.
+    front = lo[:2] if axis[1] < 0 else hi[:2]
+    xy = np.array([(lo[0] + hi[0]) / 2, front[1] - np.sign(axis[1]) * 0.12])
+    _, floor = _inner_floor(box, xy)
+    return scene, {joint: opened}, xy + opened * axis[:2], floor, float(hi[2])
 
 
-def test_a_ball_rests_on_the_inner_floor_in_mujoco(vessel):
-    spec = mujoco.MjSpec.from_file(str(vessel["urdf"]))
-    body = spec.worldbody.add_body(name="probe", pos=list(vessel["drop"]))
+CONTAINERS = [v[0] for v in VESSELS] + [d[0] for d in DRAWERS]
+
+
+@pytest.fixture(scope="module", params=CONTAINERS)
+def container(request, tmp_path_factory):
+    scene, joints, xy, floor, rim = _container(request.param)
+    out = tmp_path_factory.mktemp(request.param)
+    return {"mjcf": export_mjcf(scene, out / "mjcf" / "robot.xml"), "urdf": export_urdf(scene, out / "urdf" / "robot.urdf"),
+            "joints": joints, "xy": xy, "floor": floor, "rim": rim}
+
+
+def _drop_at(container, size: float) -> tuple[float, float, float]:
+    return (*container["xy"], container["rim"] + 0.02 + size)
+
+
+@pytest.mark.parametrize(("probe", "size"), PROBES, ids=[p[0] for p in PROBES])
+def test_a_ball_and_a_cube_dropped_over_the_rim_rest_on_the_inner_floor_in_mujoco(container, probe, size):
+    spec = mujoco.MjSpec.from_file(str(container["mjcf"]))
+    body = spec.worldbody.add_body(name="probe", pos=list(_drop_at(container, size)))
     body.add_freejoint()
-    body.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[BALL, 0, 0], density=1000)
+    kind = mujoco.mjtGeom.mjGEOM_SPHERE if probe == "ball" else mujoco.mjtGeom.mjGEOM_BOX
+    body.add_geom(type=kind, size=[size, 0, 0] if probe == "ball" else [size] * 3, density=1000)
     model = spec.compile()
     data = mujoco.MjData(model)
-    for _ in range(int(2.0 / model.opt.timestep)):
+    for name, q in container["joints"].items():  # the exported servo holds the drawer open
+        data.qpos[model.jnt_qposadr[model.joint(name).id]] = q
+        data.ctrl[model.actuator(name).id] = q
+    for _ in range(int(3.0 / model.opt.timestep)):
         mujoco.mj_step(model, data)
     at = data.xpos[model.body("probe").id]
-    assert at[2] == pytest.approx(vessel["rest"], abs=2e-3), (at, vessel["rest"])
-    assert np.hypot(*(at[:2] - vessel["drop"][:2])) < 0.02
+    assert at[2] == pytest.approx(container["floor"] + size, abs=2e-3), (at, container["floor"])
+    assert np.hypot(*(at[:2] - container["xy"])) < 0.03
 
 
-def test_a_ball_rests_on_the_inner_floor_in_pybullet(vessel):
+@pytest.mark.parametrize(("probe", "size"), PROBES, ids=[p[0] for p in PROBES])
+def test_a_ball_and_a_cube_dropped_over_the_rim_rest_on_the_inner_floor_in_pybullet(container, probe, size):
     pb = pytest.importorskip("pybullet")
     client = pb.connect(pb.DIRECT)
     try:
         pb.setGravity(0, 0, -9.81, physicsClientId=client)
-        # 1 ms steps: at PyBullet's default 1/240 s a ball falling into a vase crosses a 5 mm floor in one step.
         pb.setPhysicsEngineParameter(fixedTimeStep=0.001, physicsClientId=client)
-        pb.loadURDF(str(vessel["urdf"]), useFixedBase=True, physicsClientId=client)
-        shape = pb.createCollisionShape(pb.GEOM_SPHERE, radius=BALL, physicsClientId=client)
-        ball = pb.createMultiBody(0.01, shape, basePosition=vessel["drop"], physicsClientId=client)
-        for _ in range(2000):
-            pb.stepSimulation(physicsClientId=client)
-        at = np.array(pb.getBasePositionAndOrientation(ball, physicsClientId=client)[0])
-    finally:
-        pb.disconnect(client)
-    assert at[2] == pytest.approx(vessel["rest"], abs=2e-3), (at, vessel["rest"])
-
-
-def test_a_ball_rests_in_the_open_drawer_in_pybullet(tmp_path):
-    """The cabinet's upper drawer pulled 0.25 m open, held by its motor: a 2 cm ball lands on its floor."""
-    pb = pytest.importorskip("pybullet")
-    scene = evaluate(runpy.run_path(os.path.join(ROOT, "examples", "cabinet.py"))["scene"])
-    urdf = export_urdf(scene, tmp_path / "robot.urdf")
-    client = pb.connect(pb.DIRECT)
-    try:
-        pb.setGravity(0, 0, -9.81, physicsClientId=client)
-        pb.setPhysicsEngineParameter(fixedTimeStep=0.001, physicsClientId=client)
-        body = pb.loadURDF(str(urdf), useFixedBase=True, physicsClientId=client)
+        body = pb.loadURDF(str(container["urdf"]), useFixedBase=True, physicsClientId=client)
         names = {pb.getJointInfo(body, k, physicsClientId=client)[1].decode(): k
                  for k in range(pb.getNumJoints(body, physicsClientId=client))}
-        k = names["drawer_upper"]
-        pb.resetJointState(body, k, 0.25, physicsClientId=client)
-        pb.setJointMotorControl2(body, k, pb.POSITION_CONTROL, targetPosition=0.25, force=1000,
-                                 physicsClientId=client)
-        shape = pb.createCollisionShape(pb.GEOM_SPHERE, radius=0.02, physicsClientId=client)
-        ball = pb.createMultiBody(0.03, shape, basePosition=(0.0, -0.3, 0.4), physicsClientId=client)
-        for _ in range(2000):
+        for name, q in container["joints"].items():
+            pb.resetJointState(body, names[name], q, physicsClientId=client)
+            pb.setJointMotorControl2(body, names[name], pb.POSITION_CONTROL, targetPosition=q, force=1000,
+                                     physicsClientId=client)
+        if probe == "ball":
+            shape = pb.createCollisionShape(pb.GEOM_SPHERE, radius=size, physicsClientId=client)
+        else:
+            shape = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=[size] * 3, physicsClientId=client)
+        mass = 1000 * (4 / 3 * np.pi * size**3 if probe == "ball" else 8 * size**3)
+        thing = pb.createMultiBody(mass, shape, basePosition=_drop_at(container, size), physicsClientId=client)
+        for _ in range(3000):
             pb.stepSimulation(physicsClientId=client)
-        at = np.array(pb.getBasePositionAndOrientation(ball, physicsClientId=client)[0])
+        at = np.array(pb.getBasePositionAndOrientation(thing, physicsClientId=client)[0])
     finally:
         pb.disconnect(client)
-    assert at[2] == pytest.approx(0.271 + 0.02, abs=2e-3), at  # the drawer floor's top, examples/cabinet.py
+    assert at[2] == pytest.approx(container["floor"] + size, abs=2e-3), (at, container["floor"])
+    assert np.hypot(*(at[:2] - container["xy"])) < 0.03
 
 
 @pytest.mark.parametrize(("example", "part"), VESSELS, ids=[v[0] for v in VESSELS])

@@ -165,9 +165,18 @@ def check_sim_stands(ctx: Context) -> Verdict:
     base = sim.model.body(lift["body"]).id
     _mujoco().mj_forward(sim.model, sim.data)
     start_pos, start_rot = sim.data.xpos[base].copy(), sim.data.xmat[base].reshape(3, 3).copy()
-    _step(sim, c.seconds)
+
+    def tilt_of(rot: np.ndarray) -> float:
+        return math.degrees(math.acos(np.clip(((start_rot.T @ rot).trace() - 1) / 2, -1.0, 1.0)))
+
+    fell = None  # the up axis when it first tilted past the limit: the way it fell (it may roll on after)
+    for _ in range(20):
+        _step(sim, c.seconds / 20)
+        rot = sim.data.xmat[base].reshape(3, 3)
+        if fell is None and tilt_of(rot) > c.max_tilt_deg:
+            fell = rot[:, 2].copy()
     pos, rot = sim.data.xpos[base], sim.data.xmat[base].reshape(3, 3)
-    tilt = math.degrees(math.acos(np.clip(((start_rot.T @ rot).trace() - 1) / 2, -1.0, 1.0)))
+    tilt = tilt_of(rot)
     shift = float(np.linalg.norm((pos - start_pos)[:2])) / sim.scale
     sink = (start_pos[2] - DROP - pos[2]) / sim.scale  # below resting on the floor
     speed = float(np.linalg.norm(sim.data.qvel[:3])) / sim.scale
@@ -175,7 +184,10 @@ def check_sim_stands(ctx: Context) -> Verdict:
     parts = [p.path for p in scene.parts]
     expected = f"tilt < {c.max_tilt_deg:g} deg, slide < {ctx.f(max_shift)}, at rest after {c.seconds:g} s"
     measured = [round(tilt, 3), shift]
-    if not np.isfinite(pos).all() or pos[2] - start_pos[2] > 0.05 or speed > 1.0 / sim.scale:
+    # Risen by more than its own size: thrown up. (One that tips over can lift its frame's origin
+    # a few cm, as the lamp's base does lying on its rim: that is tipping, judged below.)
+    size = float(np.linalg.norm(scene.bounds[1] - scene.bounds[0])) * scale
+    if not np.isfinite(pos).all() or pos[2] - start_pos[2] > max(0.05, size) or speed > 1.0 / sim.scale:
         return ctx.verdict(False, f"in MuJoCo the asset flies off or never settles (moving at {speed:.3g} units/s "
                            f"after {c.seconds:g} s).", measured=measured, expected=expected, parts=parts,
                            hint="Parts that interpenetrate push each other apart in a simulator: separate them "
@@ -185,7 +197,7 @@ def check_sim_stands(ctx: Context) -> Verdict:
                            expected=expected, parts=parts,
                            hint="Its collision geometry misses its lowest parts; export with collision='auto'.")
     if tilt > c.max_tilt_deg or shift > max_shift:
-        axis = rot[:, 2] - start_rot[:, 2]
+        axis = (fell if fell is not None else rot[:, 2]) - start_rot[:, 2]
         toward = _compass(axis)
         low = _contacts(sim)
         feet = listing(sorted({a for _, a, b in low if b == "floor"} | {b for _, a, b in low if a == "floor"}) or

@@ -25,6 +25,13 @@ table), or ``"auto"``: free when the asset stands on wheels (a continuous,
 horizontal joint whose link reaches the asset's lowest point), else fixed.
 Each collision geom carries its part's friction. A keyframe ``initial``
 holds the DSL's initial joint values.
+
+Contacts are stiff: the collision geoms have ``solref`` :data:`CONTACT_TIME`
+(0.004 s, twice the timestep, the stiffest MuJoCo keeps stable; its default
+0.02 s lets a light object falling at 2.5 m/s sink 18 mm, through a 4 mm
+bowl floor or a 12 mm drawer bottom) and ``priority="1"``, so a contact
+with anything added to the model (a ball, a gripper's finger) uses them
+rather than the average with the other geom's default.
 """
 
 from __future__ import annotations
@@ -48,6 +55,7 @@ __all__ = ["BASES", "SERVO_HZ", "export_mjcf", "root_is_free", "to_mjcf"]
 
 BASES = ("auto", "fixed", "free")
 TIMESTEP = 0.002
+CONTACT_TIME = 2 * TIMESTEP  # s: the collision geoms' solref time constant (see the module doc)
 DEFAULT_FRICTION = (1.0, 0.005, 0.0001)  # MuJoCo's own defaults: sliding, torsional, rolling
 _JOINT_TYPES = {"revolute": "hinge", "continuous": "hinge", "prismatic": "slide"}
 
@@ -153,7 +161,8 @@ def mjcf_xml(model: UrdfModel, paths, *, actuators: bool = True, base: str = "au
     visual_class = ET.SubElement(default, "default", {"class": "visual"})
     ET.SubElement(visual_class, "geom", contype="0", conaffinity="0", group="2", density="0")
     collision_class = ET.SubElement(default, "default", {"class": "collision"})
-    ET.SubElement(collision_class, "geom", group="3", rgba="0.5 0.6 0.7 1")
+    ET.SubElement(collision_class, "geom", group="3", rgba="0.5 0.6 0.7 1", solref=fmt(CONTACT_TIME, 1.0),
+                  priority="1")
     asset = ET.SubElement(root, "asset")
     for link in model.links:
         if link.name not in paths:
