@@ -9,6 +9,7 @@ import runpy
 import shutil
 import subprocess
 
+import numpy as np
 import pytest
 
 from adsl.core import Asset
@@ -51,3 +52,25 @@ def test_example_exports_everywhere(tmp_path, path):
                              capture_output=True, text=True, timeout=60)
         report = json.loads(run.stdout)
         assert report["errors"] == 0 and report["warnings"] == 0, report
+
+
+@pytest.mark.parametrize("path", EXAMPLES, ids=[os.path.basename(p)[:-3] for p in EXAMPLES])
+def test_every_part_of_every_example_says_what_it_is_made_of(path):
+    scene = evaluate(_asset(path))
+    unset = [p.path for p in scene.parts if p.material is None and p.density is None]
+    assert not unset, unset
+
+
+def test_the_cabinet_doors_swing_to_their_limit_without_entering_the_carcass():
+    from adsl.checks.geometry import Geometry
+
+    scene = evaluate(_asset(os.path.join(ROOT, "examples", "cabinet.py")))
+    for door in ("door_left", "door_right"):
+        (joint,) = [j for j in scene.joints if j.name == door]
+        moving = [i for i, p in enumerate(scene.parts) if p.link == door]
+        fixed = [i for i, p in enumerate(scene.parts) if p.link == scene.parts[0].link]
+        assert moving and fixed
+        for angle in np.linspace(joint.limit[0], joint.limit[1], 13):
+            geo = Geometry(scene.posed({door: float(angle)}))
+            worst = max(geo.overlap(i, j)[0] for i in moving for j in fixed)
+            assert worst <= 1e-9, (door, angle, worst)  # m^3: not a cubic millimetre shared
