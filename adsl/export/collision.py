@@ -14,14 +14,25 @@ collides with exactly:
   boolean of them such as a wheel rim) is cut into convex ring segments of its
   own profile (:mod:`adsl.export.lathe`, which recognises one from its mesh),
   within a millimetre of its surface;
+* a part under 1 mm thick (raised letters, a decal) is the hull of each of its
+  connected pieces (each glyph);
+* a stacked prism (a plate with bolt holes, a flange, an extruded profile:
+  faces parallel or perpendicular to one axis over at least half its height)
+  is cut into layers whose sections are split into convex polygons and
+  extruded, exact but for dents under 1 mm; its curved layers (a rounded
+  crown) go through the next steps as one block (:mod:`adsl.export.prisms`);
 * a tube, handle or bent bar (a sweep) is halved across its long axis until
-  each piece is nearly convex (:mod:`adsl.export.slabs`, at most 48 pieces);
-* anything else (a plate with holes) is split into convex pieces by CoACD (V-HACD when CoACD is
+  each piece is nearly convex (:mod:`adsl.export.slabs`, at most 48 pieces
+  adding 0.5 mm, else 192 adding 1 mm: a union of a loft, wings and struts);
+* anything else is split into convex pieces by CoACD (V-HACD when CoACD is
   missing), bounded to :data:`MAX_HULLS` hulls of :data:`MAX_HULL_VERTICES`
   vertices and :data:`DECOMPOSE_SECONDS` (it runs in a child process that is
   killed then; the part falls back to its convex hull, and its geoms say so:
-  ``complete=False``, which the export's sidecar and reply report), and cached
-  per part geometry.
+  ``complete=False``, which the export's sidecar and reply report), and kept
+  in the hull store (:mod:`adsl.export.hull_store`).
+
+Every part's pieces are cached in the process by geometry, so one export's
+URDF and MJCF compute them once.
 
 Modes: ``"auto"`` (the above), ``"convex"`` (the same pieces, all written as
 convex meshes) and ``"mesh"`` (one mesh per link, the old behaviour).
