@@ -74,3 +74,17 @@ def test_the_cabinet_doors_swing_to_their_limit_without_entering_the_carcass():
             geo = Geometry(scene.posed({door: float(angle)}))
             worst = max(geo.overlap(i, j)[0] for i in moving for j in fixed)
             assert worst <= 1e-9, (door, angle, worst)  # m^3: not a cubic millimetre shared
+
+
+@pytest.mark.parametrize("path", EXAMPLES, ids=[os.path.basename(p)[:-3] for p in EXAMPLES])
+def test_no_example_needs_coacd(path, monkeypatch):
+    """Every example's collision pieces come from its parts' construction (boxes, lathe rings,
+    prism layers, glyph hulls, slabs): none is left to the slow, coarse decomposition."""
+    from adsl.export import collision
+    from adsl.export.urdf import build_model
+
+    monkeypatch.setattr(collision, "_CACHE", collision.OrderedDict())
+    monkeypatch.setenv("ADSL_CACHE_DIR", "off")
+    monkeypatch.setattr(collision, "_raw_pieces", lambda *a: pytest.fail(f"CoACD ran on {os.path.basename(path)}"))
+    model = build_model(evaluate(_asset(path)))
+    assert not model.collision_incomplete
