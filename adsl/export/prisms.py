@@ -19,9 +19,10 @@ from itertools import pairwise
 
 import numpy as np
 
-__all__ = ["MAX_PIECES", "prism_pieces"]
+__all__ = ["DENT", "MAX_PIECES", "MAX_SECTION_POINTS", "prism_pieces"]
 
 MAX_PIECES = 400  # convex pieces over all prism layers; past this the part goes the general way
+MAX_SECTION_POINTS = 4000  # a layer's section beyond this goes the general way (the dent filling is quadratic)
 DENT = 1e-3  # m: a section's dents (a bolt hole's facets) shallower than this are filled before partitioning
 _PARALLEL = 1e-6  # |cos| tolerance of "parallel" and "perpendicular" to the axis
 
@@ -108,6 +109,8 @@ def _along(vertices, faces, tri, n, axis, rest, dent):
             complete = complete and got[1]
             continue
         polygons = solid.slice((z0 + z1) / 2).to_polygons()
+        if sum(len(p) for p in polygons) > MAX_SECTION_POINTS:
+            return None
         for piece in convex_partition([_fill_dents(p, dent) for p in polygons]):
             out.append(np.concatenate([np.column_stack([piece, np.full(len(piece), z)]) for z in (z0, z1)]) @ frame.T)
         if len(out) > MAX_PIECES:
