@@ -33,15 +33,33 @@ def _modules_after(code: str) -> set[str]:
     return set(out.stdout.split())
 
 
-def test_the_cli_and_its_app_never_load_the_mcp_sdk_or_the_geometry_kernel():
+def _third_party(loaded: set[str]) -> set[str]:
+    """The top-level third-party packages among ``loaded``, less what the interpreter starts with."""
+    start = _modules_after("pass")
+    return {m.split(".")[0] for m in loaded - start
+            if m.split(".")[0] not in sys.stdlib_module_names and m.split(".")[0] not in ("adsl", "adsl_mcp")}  # fmt: skip
+
+
+# A scene-decoding process (the server, the CLI, a worker before its first job) runs
+# adsl/__init__, which imports the modelling API: our own modules, numpy and the geometry
+# kernel's extension. Each further library here would be paid by every such process.
+FRONT_DOOR_LIBRARIES = {"numpy", "manifold3d"}
+
+
+def test_the_front_door_loads_no_library_but_numpy_and_the_geometry_kernel():
+    assert _third_party(_modules_after("import adsl")) == FRONT_DOOR_LIBRARIES
+
+
+def test_decoding_a_scene_loads_no_more_than_the_front_door():
+    loaded = _modules_after("import adsl.scene, adsl.scene_decode, adsl.choices")
+    assert _third_party(loaded) == FRONT_DOOR_LIBRARIES
+
+
+def test_the_cli_and_its_app_never_load_the_mcp_sdk_the_renderer_or_the_mesh_and_physics_libraries():
     loaded = _modules_after("import adsl_mcp.cli, adsl_mcp.app, adsl_mcp.pipeline, adsl_mcp.postpool")
     assert not {m for m in loaded if m == "mcp" or m.startswith("mcp.")}
-    assert not loaded & {"manifold3d", "adsl.core", "trimesh", "scipy", "pyrender"}
-
-
-def test_decoding_a_scene_does_not_load_the_modelling_api():
-    loaded = _modules_after("import adsl.scene, adsl.scene_decode, adsl.choices")
-    assert "adsl.core" not in loaded and "manifold3d" not in loaded
+    assert not _third_party(loaded) & {"trimesh", "scipy", "pyrender", "OpenGL", "fontTools", "coal", "mujoco"}
+    assert not loaded & {"adsl.render._gl", "adsl.checks.geometry", "adsl.evaluate"}
 
 
 def test_the_package_still_gives_the_whole_api_and_its_submodules():
@@ -50,7 +68,6 @@ def test_the_package_still_gives_the_whole_api_and_its_submodules():
          "from adsl import *\nimport adsl, adsl.core\nfrom adsl import derived, select\n"
          "assert Cube is adsl.core.Cube and adsl.__all__ == adsl.core.__all__\n"
          "assert derived.__name__ == 'adsl.derived' and select.__name__ == 'adsl.select'\n"
-         "assert adsl.render_views.__module__.startswith('adsl.render')\n"
          "assert set(adsl.core.__all__) <= set(dir(adsl))\n"
          "try:\n    adsl.no_such_name\nexcept AttributeError as e:\n    print(e)\n"],
         cwd=ROOT, capture_output=True, text=True, check=True)  # fmt: skip

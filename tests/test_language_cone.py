@@ -15,6 +15,7 @@ from hypothesis import strategies as st
 import adsl
 import adsl.core
 from adsl import *
+from adsl.checks import default_checks
 from adsl.evaluate import evaluate
 
 FAST = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -261,7 +262,7 @@ def test_cone_goes_through_booleans_checks_and_exports(tmp_path):
     # the cutter sinks 0.01 below the shade, so it removes its own part from z = 0 to 0.14
     shell = outer - frustum_volume(0.11 - 0.08 / 0.15 * 0.01, 0.03, 0.14)
     assert abs(mesh.volume - shell) < 0.02 * outer
-    report = adsl.default_checks(asset)
+    report = default_checks(asset)
     failed = [v.id for v in report.verdicts if not v.passed and v.severity == "error"]
     assert not failed, report
     glb = trimesh.load(adsl.export_glb(asset, tmp_path / "lamp.glb"))

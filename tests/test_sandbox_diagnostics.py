@@ -31,7 +31,7 @@ def sig(name: str) -> str:
 def in_process_error(expression: str) -> str:
     """The DSL's own message for a bad call, raised here in process."""
     try:
-        eval(expression, {name: getattr(adsl, name) for name in adsl.__all__})  # adsl loads its API lazily
+        eval(expression, {name: getattr(adsl, name) for name in adsl.__all__})  # as `from adsl import *`
     except (TypeError, ValueError) as exc:
         return str(exc)
     raise AssertionError(f"{expression} did not fail")

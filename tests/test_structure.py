@@ -173,14 +173,18 @@ def test_adsl_all_is_adsl_core_all_and_names_the_real_objects():
         assert getattr(adsl, name) is getattr(adsl.core, name), name
 
 
-def test_type_checkers_see_every_name_of_the_front_door():
-    """adsl/__init__.py imports each API name from adsl.core for type checkers and IDEs."""
+def test_the_front_door_is_plain_imports_of_every_name():
+    """adsl/__init__.py imports each API name from adsl.core at module level, as type
+    checkers, IDEs and readers expect: no ``__getattr__``, no ``TYPE_CHECKING`` block."""
     import adsl
 
     tree = ast.parse((ROOT / "adsl" / "__init__.py").read_text(encoding="utf-8"))
-    imported = {alias.name for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)
+    imported = {alias.name for node in tree.body if isinstance(node, ast.ImportFrom)
                 and node.module == "adsl.core" for alias in node.names}  # fmt: skip
     assert imported == set(adsl.__all__)
+    defined = {node.name for node in tree.body if isinstance(node, ast.FunctionDef)}
+    assert not defined & {"__getattr__", "__dir__"}
+    assert "TYPE_CHECKING" not in ast.unparse(tree)
 
 
 def _documented_tools() -> set[str]:

@@ -20,6 +20,7 @@ from collections.abc import Iterable, Mapping, Sequence
 import numpy as np
 
 from adsl.checks import budget
+from adsl.meshes import manifold_from_mesh
 from adsl.scene import Scene
 from adsl.select import PathIndex
 
@@ -202,8 +203,6 @@ class Geometry:
         base = self._base
         m = base._manifolds.get(i)
         if m is None:
-            from adsl.meshes import manifold_from_mesh  # manifold3d loads on first use
-
             p = base.scene.parts[i]
             m = base._manifolds[i] = manifold_from_mesh(p.vertices, p.faces)
         d = self._delta.get(i)
