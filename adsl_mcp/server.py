@@ -127,9 +127,10 @@ def build_server(config: ServerConfig | None = None, *, app: App | None = None) 
 
 def _serve_subscriptions(server: MCPServer, app: App, subscriptions: Subscriptions) -> None:
     """``resources/subscribe`` and ``unsubscribe`` (protocol versions up to 2025-11-25; later
-    ones listen on the bus), fed by every version the app's store commits. MCPServer has no
-    public way to add a spec method's handler, so they go on its low-level server (which then
-    advertises ``resources.subscribe``)."""
+    ones listen on the bus), fed by every version the app's store commits. They go on the
+    private low-level server (which then advertises ``resources.subscribe``): in mcp 2.4.1 only
+    the low-level ``Server(on_subscribe_resource=...)`` takes them, MCPServer neither passes
+    them through nor exposes that server, and ``Extension.methods()`` refuses spec methods."""
     from mcp.types import SubscribeRequestParams, UnsubscribeRequestParams
 
     lowlevel = server._lowlevel_server

@@ -135,6 +135,7 @@ class Subscriptions:
 
 def _connection(session):
     """What a session belongs to: the SDK builds a new ``ServerSession`` proxy for
-    every request, over one connection object per client (2.4: a private field,
-    with no public accessor; the subscription tests fail if it moves)."""
+    every request, over one connection object per client (2.4.1: a private field; the
+    handler's ServerRequestContext has no ``connection`` and the session no accessor
+    for it; the subscription tests fail if it moves)."""
     return session._connection
