@@ -34,10 +34,12 @@ def _modules_after(code: str) -> set[str]:
 
 
 def _third_party(loaded: set[str]) -> set[str]:
-    """The top-level third-party packages among ``loaded``, less what the interpreter starts with."""
+    """The top-level third-party packages among ``loaded``, less what the interpreter starts with
+    (private helper modules such as ``_sysconfigdata_*`` left out: a library shows by its package)."""
     start = _modules_after("pass")
-    return {m.split(".")[0] for m in loaded - start
-            if m.split(".")[0] not in sys.stdlib_module_names and m.split(".")[0] not in ("adsl", "adsl_mcp")}  # fmt: skip
+    tops = {m.split(".")[0] for m in loaded - start}
+    ours = ("adsl", "adsl_mcp")
+    return {m for m in tops if m not in sys.stdlib_module_names and m not in ours and not m.startswith("_")}
 
 
 # A scene-decoding process (the server, the CLI, a worker before its first job) runs
