@@ -30,7 +30,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["BEARING", "DECAY_S", "PIN_RADIUS", "SERVO_HZ", "JointDynamics", "joint_dynamics", "zero_frames"]
+from adsl.axes import joint_motion
+
+__all__ = ["BEARING", "DECAY_S", "PIN_RADIUS", "SERVO_HZ", "JointDynamics", "joint_dynamics", "posed_frames", "zero_frames"]
 
 SERVO_HZ = 10.0  # natural frequency of the exported position servo: holds a lid within ~1 degree of gravity sag
 DECAY_S = {"prismatic": 1.0, "revolute": 1.0, "continuous": 20.0}  # s: load / damping
@@ -95,13 +97,20 @@ def joint_dynamics(model, hz: float = SERVO_HZ) -> dict[str, JointDynamics]:
 
 def zero_frames(model) -> dict[str, np.ndarray]:
     """Link -> 4x4 in the root frame at zero joint values."""
+    return posed_frames(model, {})
+
+
+def posed_frames(model, values: dict[str, float]) -> dict[str, np.ndarray]:
+    """Link -> 4x4 in the root frame with each joint at ``values[joint name]`` (0 if absent):
+    a child sits at ``parent @ origin @ motion(q)``, the URDF/MJCF rule."""
     frames = {model.links[0].name: np.eye(4)}
     pending = list(model.joints)
     while pending:
         rest = []
         for j in pending:
             if j.parent in frames:
-                frames[j.child] = frames[j.parent] @ j.origin
+                q = values.get(j.name, 0.0)
+                frames[j.child] = frames[j.parent] @ j.origin @ joint_motion(j.joint_type, j.axis, q)
             else:
                 rest.append(j)
         if len(rest) == len(pending):
