@@ -35,8 +35,8 @@ SignedAxis = Literal["+x", "-x", "+y", "-y", "+z", "-z"]
 JointType = Literal["revolute", "continuous", "prismatic", "fixed"]
 BooleanMode = Literal["union", "intersection", "difference", "xor", "hull"]
 RenderMode = Literal["shaded", "parts", "depth"]
-# glb: the scene with colours and hierarchy; obj/stl/ply: one mesh; urdf/mjcf: robot bundles.
-ExportFormat = Literal["glb", "obj", "stl", "ply", "urdf", "mjcf"]
+# glb: the scene with colours and hierarchy; obj/stl/ply: one mesh; urdf/mjcf/usd: robot bundles.
+ExportFormat = Literal["glb", "obj", "stl", "ply", "urdf", "mjcf", "usd"]
 # Robot collision shapes: exact primitives else convex pieces, convex pieces only, or one mesh per link.
 CollisionMode = Literal["auto", "convex", "mesh"]
 

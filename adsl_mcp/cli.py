@@ -5,7 +5,8 @@ runs a program through the same sandbox as the MCP server and writes::
 
     DIR/program.py   DIR/scene.adsl   DIR/report.json
     DIR/views/view_0.png .. view_7.png   DIR/views.png   (--render)
-    DIR/scene.glb  DIR/scene.obj  DIR/urdf/robot.urdf + meshes  DIR/mjcf/robot.xml + meshes   (--export)
+    DIR/scene.glb  DIR/scene.obj  DIR/urdf/robot.urdf + meshes  DIR/mjcf/robot.xml + meshes
+    DIR/usd/robot.usda   (--export)
 
 Exit status: 0 success, 1 the program failed, 2 bad usage, 3 a check
 failed (an error-severity default check, or a --check constraint).
@@ -68,7 +69,7 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--mode", default="shaded", choices=["shaded", "parts", "depth"],
                      help="render mode (default shaded)")
     run.add_argument("--export", default="", metavar="FORMATS",
-                     help="comma-separated export formats: glb,urdf,mjcf,obj,stl,ply")
+                     help="comma-separated export formats: glb,urdf,mjcf,usd,obj,stl,ply")
     run.add_argument("--collision", default="auto", choices=COLLISION_MODES,
                      help="URDF/MJCF collision shapes: auto (exact primitives, else convex pieces; default), "
                           "convex (convex meshes only) or mesh (one mesh per link, as simulators' hulls)")

@@ -162,7 +162,7 @@ def render(scene, request: dict) -> dict:
 
 def export(scene, fmt: str, target: Path, main: str | None = None, collision: str = "auto") -> None:
     """Write ``scene`` as ``fmt`` at ``target`` atomically: a file, or for a
-    bundle format (URDF, MJCF) a directory holding ``main``, meshes and sidecar."""
+    bundle format (URDF, MJCF, USD) a directory holding ``main``, meshes and sidecar."""
     from adsl.errors import AdslError
     from adsl.export import export_glb, export_mesh
 
@@ -173,11 +173,11 @@ def export(scene, fmt: str, target: Path, main: str | None = None, collision: st
             # an OBJ must keep its own name so its .mtl reference stays valid.
             (export_glb if fmt == "glb" else export_mesh)(scene, target)
             return
-        from adsl.export import export_mjcf, export_urdf
+        from adsl.export import export_mjcf, export_urdf, export_usd
 
         tmp = Path(tempfile.mkdtemp(dir=target.parent, prefix=f".{target.name}-"))
         try:
-            writer = export_urdf if main.endswith(".urdf") else export_mjcf
+            writer = {".urdf": export_urdf, ".xml": export_mjcf, ".usda": export_usd}[Path(main).suffix]
             writer(scene, tmp / main, collision=collision)
             if target.exists():  # a half-made directory from a killed process
                 shutil.rmtree(target)

@@ -113,6 +113,12 @@ def register(mcp: MCPServer, app: App) -> None:
         with resource_errors(f"{asset_id} v{n} robot.xml"):
             return app.export(asset_id, "mjcf", _version(n)).files[0].read_text("utf-8")
 
+    @mcp.resource(f"{V}/robot.usda", name="robot_usd", title="USD stage (Isaac Sim, Omniverse) of a version",
+                  mime_type="model/vnd.usda")
+    def robot_usd(asset_id: str, n: str) -> str:
+        with resource_errors(f"{asset_id} v{n} robot.usda"):
+            return app.export(asset_id, "usd", _version(n)).files[0].read_text("utf-8")
+
     _register_typed_exports(mcp, app)  # before the catch-all templates below, which would match them too
 
     @mcp.resource(f"{V}/collision/{{mode}}/{{file}}", name="sim_bundle_file", title="URDF/MJCF with another collision mode",
@@ -189,7 +195,7 @@ def _register_typed_exports(mcp: MCPServer, app: App) -> None:
                          title=f"URDF/MJCF link mesh (.{ext})", mime_type=mime)(link_mesh)
             mcp.resource(f"{V}/collision/{{mode}}/meshes/{{folder}}/{{stem}}.{ext}", name=f"sim_bundle_mesh_{ext}",
                          title=f"URDF/MJCF link mesh (.{ext}) with another collision mode", mime_type=mime)(other_mesh)
-    for name in ("robot.urdf", "robot.xml", "robot.joint_states.json"):
+    for name in ("robot.urdf", "robot.xml", "robot.usda", "robot.joint_states.json"):
         mcp.resource(f"{V}/collision/{{mode}}/{name}", name=f"sim_bundle_{name.replace('.', '_')}",
                      title=f"{name} with another collision mode",
                      mime_type=MIME[name[name.rindex("."):]])(_bundle_text(app, name))
@@ -274,8 +280,9 @@ def _pick(files, i: str):
 
 
 def _urdf_member(app: App, asset_id: str, version: int, rel: str, collision: str = "auto") -> bytes:
-    """A file of the URDF bundle (the MJCF bundle's meshes and sidecar are the same files)."""
-    out = app.export(asset_id, "mjcf" if rel == "robot.xml" else "urdf", version, collision)
+    """A file of the URDF bundle (the MJCF and USD bundles' meshes and sidecar are the same files)."""
+    fmt = {"robot.xml": "mjcf", "robot.usda": "usd"}.get(rel, "urdf")
+    out = app.export(asset_id, fmt, version, collision)
     for path in out.files:
         if path.relative_to(out.root).as_posix() == rel:
             return path.read_bytes()

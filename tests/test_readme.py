@@ -59,7 +59,7 @@ def test_the_export_formats_are_the_ones_export_asset_takes():
     listed = re.findall(r"`([a-z]+)`", row.split("|")[2])
     assert listed == list(EXPORT_FORMATS)
     intro = README.read_text(encoding="utf-8").split("\n\n", 2)[1]  # the opening paragraph
-    named = {f.lower() for f in re.findall(r"\b(GLB|OBJ|STL|PLY|URDF|MJCF)\b", intro)}
+    named = {f.lower() for f in re.findall(r"\b(GLB|OBJ|STL|PLY|URDF|MJCF|USD)\b", intro)}
     assert named == set(EXPORT_FORMATS), named
 
 

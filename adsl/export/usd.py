@@ -268,7 +268,6 @@ class _Writer:
     def __init__(self, stage, root_path, looks: dict[str, str | None]):
         self.px = px = _pxr()
         self.stage, self.looks = stage, looks
-        px = self.px
         self.looks_path = px.UsdGeom.Scope.Define(stage, root_path.AppendChild("Looks")).GetPath()
         self.materials: dict[tuple, object] = {}
         self.root_path = root_path

@@ -1,4 +1,4 @@
-"""The export_asset tool: GLB / OBJ / STL / PLY / URDF / MJCF files as resource links."""
+"""The export_asset tool: GLB / OBJ / STL / PLY / URDF / MJCF / USD files as resource links."""
 
 from __future__ import annotations
 
@@ -28,12 +28,16 @@ def export_uri(asset_id: str, version: int, fmt: str, rel: str, collision: str =
     filenames against its URI finds them, and the sidecar sits beside it.
     An MJCF bundle has the same mesh files as the URDF, so it shares their
     URIs; bundles with another ``collision`` mode live under ``collision/<mode>/``.
+    The USD stage (``robot.usda``) holds its meshes inline and has the same sidecar.
     """
-    if fmt in ("urdf", "mjcf"):
+    if fmt in SIM_FORMATS:
         return version_uri(asset_id, version, rel if collision == "auto" else f"collision/{collision}/{rel}")
     if fmt == "glb":
         return version_uri(asset_id, version, "scene.glb")
     return version_uri(asset_id, version, f"exports/{rel}")
+
+
+SIM_FORMATS = ("urdf", "mjcf", "usd")  # robot bundles: a main file, a sidecar JSON, (urdf/mjcf) mesh files
 
 
 def register(mcp: MCPServer, app: App) -> None:
@@ -44,11 +48,12 @@ def register(mcp: MCPServer, app: App) -> None:
             "glb: one binary glTF with colours and the part hierarchy; obj/stl/ply: a single mesh; "
             "urdf: robot.urdf plus meshes, with joints, limits and inertials; mjcf: robot.xml for MuJoCo, "
             "the same bodies, joint damping and friction, a position servo per joint capped at its effort, no "
-            "contacts between a body and its parent, the root fixed (free when it stands on wheels)."))],
+            "contacts between a body and its parent, the root fixed (free when it stands on wheels); usd: robot.usda for Isaac Sim / Omniverse (UsdPhysics), "
+            "the MJCF's bodies, masses, collision pieces, friction and servos as drives, meshes inline."))],
         ctx: Context,
         version: Version = None,
         collision: Annotated[CollisionMode, Field(description=(
-            "urdf/mjcf collision shapes: auto = exact boxes/cylinders/spheres, else convex pieces (things "
+            "urdf/mjcf/usd collision shapes: auto = exact boxes/cylinders/spheres, else convex pieces (things "
             "can go into drawers); convex = convex meshes only; mesh = one mesh per link (simulators "
             "collide with its hull)."))] = "auto",
     ) -> Annotated[CallToolResult, ExportResult]:
@@ -66,7 +71,7 @@ def register(mcp: MCPServer, app: App) -> None:
             hull_bytes = 0
             for path in out.files:
                 rel = path.relative_to(out.root).as_posix()
-                kind = mesh_file_kind(rel) if format in ("urdf", "mjcf") else None
+                kind = mesh_file_kind(rel) if format in SIM_FORMATS else None
                 if kind is not None:  # counted, not listed: a vase has hundreds; the main file names them
                     hulls[kind] = hulls.get(kind, 0) + 1
                     hull_bytes += path.stat().st_size
@@ -75,7 +80,7 @@ def register(mcp: MCPServer, app: App) -> None:
                                         mime_type=MIME.get(path.suffix.lower(), "application/octet-stream"),
                                         bytes=path.stat().st_size))
             model = ExportResult(asset_id=asset_id, version=rec.version, format=format, files=files)
-            if format in ("urdf", "mjcf"):
+            if format in SIM_FORMATS:
                 side = _sidecar(out.files)
                 model.collision, model.mass_kg = side.get("collision"), side.get("mass_kg")
                 model.mesh_files, model.mesh_bytes = hulls, hull_bytes
@@ -89,7 +94,7 @@ def register(mcp: MCPServer, app: App) -> None:
             text = f"{asset_id} v{rec.version} exported as {format}{where}: " + ", ".join(shown)
             if len(files) > 12:
                 text += f", ... {len(files) - 12} more"
-            if format in ("urdf", "mjcf"):
+            if format in SIM_FORMATS:
                 if hulls:
                     counts = ", ".join(f"{n} {k}" for k, n in hulls.items())
                     text += (f"\nmesh files ({counts}; {hull_bytes} bytes) are not listed: the main file "
