@@ -28,7 +28,7 @@ def test_defaults_are_given_once():
                                                                           "shaded")
     assert STANDARD_RENDER == dict(views=VIEW_COUNT, elevation=VIEW_ELEVATION, size=VIEW_SIZE, mode="shaded")
     assert ExportRequest(asset_id="a", format="glb").collision == COLLISION_MODES[0] == "auto"
-    assert set(EXPORT_FORMATS) == {"glb", "obj", "stl", "ply", "urdf", "mjcf"}
+    assert set(EXPORT_FORMATS) == {"glb", "obj", "stl", "ply", "urdf", "mjcf", "usd"}
 
 
 @pytest.mark.parametrize(("kind", "fields", "needles"), [
