@@ -179,7 +179,9 @@ def mismatches(usd_path: str, mjcf_path: str, tol: float = 2e-5) -> list[str]:
         close(f"{name} mass", link["mass"], model.body_mass[b], atol=1e-9)
         close(f"{name} centre of mass", link["com"], data.xipos[b])
         rot = data.ximat[b].reshape(3, 3)
-        close(f"{name} inertia", link["inertia"], rot @ np.diag(model.body_inertia[b]) @ rot.T, atol=1e-9, rtol=1e-4)
+        # float32 moments and axes: 1e-5 of the largest moment (a 0.1 % change still fails)
+        close(f"{name} inertia", link["inertia"], rot @ np.diag(model.body_inertia[b]) @ rot.T,
+              atol=1e-5 * float(model.body_inertia[b].max()), rtol=0.0)
         geoms = [g for g in range(model.ngeom) if model.geom_bodyid[g] == b and model.geom_contype[g]]
         if len(geoms) != len(link["colliders"]):
             out.append(f"{name}: {len(link['colliders'])} usd colliders != {len(geoms)} mjcf collision geoms")
@@ -380,3 +382,47 @@ def test_every_example_validates_and_reads_back_as_its_mjcf(tmp_path, name):
         run = subprocess.run([checker, usd], capture_output=True, text=True, timeout=300)
         assert run.returncode == 0, run.stdout + run.stderr
     assert mismatches(usd, mjcf) == []
+
+
+# -- through the MCP server ------------------------------------------------
+PROGRAM = "from adsl import *\n" + BOX + "scene = box\n"
+
+
+@pytest.mark.slow
+async def test_export_asset_usd_returns_a_stage_that_opens(server, app, tmp_path):
+    from mcp import Client
+
+    ex = app.run(PROGRAM)
+    assert ex.ok, ex.error
+    async with Client(server) as c:
+        r = await c.call_tool("export_asset", {"asset_id": ex.record.asset_id, "format": "usd"})
+        text = "\n".join(part.text for part in r.content if part.type == "text")
+        assert not r.is_error, text
+        files = r.structured_content["files"]
+        assert [f["name"] for f in files] == ["robot.usda", "robot.joint_states.json"], files
+        assert files[0]["mime_type"] == "model/vnd.usda"
+        assert r.structured_content["mass_kg"] > 0 and "total mass" in text
+        body = (await c.read_resource(files[0]["uri"])).contents[0].text
+        again = await c.call_tool("export_asset", {"asset_id": ex.record.asset_id, "format": "usd"})
+        assert again.structured_content["files"] == files  # written once, then reused from the store
+        bad = await c.call_tool("export_asset", {"asset_id": ex.record.asset_id, "format": "usdz"})
+        assert bad.is_error and "'usd'" in bad.content[0].text
+    (tmp_path / "robot.usda").write_text(body, encoding="utf-8")
+    stage = Usd.Stage.Open(str(tmp_path / "robot.usda"))
+    assert validation_errors(stage) == []
+    joints = {p.GetName(): p.GetTypeName() for p in stage.Traverse() if p.IsA(UsdPhysics.Joint)}
+    assert joints == {"world_fixed": "PhysicsFixedJoint", "lid": "PhysicsRevoluteJoint",
+                      "lid_knob": "PhysicsRevoluteJoint", "tray": "PhysicsPrismaticJoint"}
+
+
+@pytest.mark.slow
+async def test_export_asset_usd_of_a_scene_without_solids_says_why(server, app):
+    from mcp import Client
+
+    ex = app.run("from adsl import *\nscene = Asset('Empty')\n")
+    if not ex.ok:  # the run itself refuses an empty scene: nothing to export, and it says so
+        assert "geometry" in str(ex.error) or "empty" in str(ex.error).lower(), ex.error
+        return
+    async with Client(server) as c:
+        r = await c.call_tool("export_asset", {"asset_id": ex.record.asset_id, "format": "usd"})
+    assert r.is_error and "no geometry" in r.content[0].text, r.content[0].text

@@ -233,11 +233,11 @@ def test_near_miss_names_the_line_and_passage():
 
 
 # -- 7. exported files are served under the media type their links give ---------
-TEXT_TYPES = ("model/obj", "text/plain", "application/xml", "application/json")
+TEXT_TYPES = ("model/obj", "text/plain", "application/xml", "application/json", "model/vnd.usda")
 
 
 @pytest.mark.parametrize("fmt, collision", [("obj", "auto"), ("stl", "auto"), ("urdf", "auto"), ("mjcf", "auto"),
-                                            ("urdf", "mesh")])
+                                            ("urdf", "mesh"), ("usd", "auto"), ("usd", "mesh")])
 async def test_every_exported_file_is_served_as_its_link_says(server, lamp, fmt, collision):
     async with Client(server) as c:
         r = await c.call_tool("export_asset", {"asset_id": lamp, "format": fmt, "collision": collision})

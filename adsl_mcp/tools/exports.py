@@ -99,7 +99,7 @@ def register(mcp: MCPServer, app: App) -> None:
                     counts = ", ".join(f"{n} {k}" for k, n in hulls.items())
                     text += (f"\nmesh files ({counts}; {hull_bytes} bytes) are not listed: the main file "
                              "names each, relative to its URI")
-                text += "\n" + sim_summary(side) + "\n" + urdf_names(out.files)
+                text += "\n" + sim_summary(side) + "\n" + urdf_names(out.files, format)
             return respond(model, text, links)
 
 
@@ -135,8 +135,9 @@ def sim_summary(side: dict) -> str:
     return text
 
 
-def urdf_names(files: list[Path]) -> str:
-    """How the DSL's link and joint names became URDF names, from the export's sidecar JSON.
+def urdf_names(files: list[Path], fmt: str = "urdf") -> str:
+    """How the DSL's link and joint names became URDF names, from the export's sidecar JSON
+    (MJCF bodies and USD prims take the same names).
 
     URDF names allow no '/', and the root link takes the asset's name, so an
     agent needs this map to find its joints in robot.urdf.
@@ -157,7 +158,8 @@ def urdf_names(files: list[Path]) -> str:
             lines.append(f"  {kind}: " + ", ".join(renamed[:20]) + (", ..." if len(renamed) > 20 else ""))
     if len(set(links.values())) < len(links):
         lines.append("  links joined by a fixed joint are merged into one URDF link")
-    head = f"URDF names (DSL -> URDF; full map in {sidecar.name}: links, dsl_joint_names):"
+    kind = {"mjcf": "MJCF", "usd": "USD prim"}.get(fmt, "URDF")
+    head = f"{kind} names (DSL -> {kind}; full map in {sidecar.name}: links, dsl_joint_names):"
     if not lines:
         return f"{head} every link and joint keeps its DSL name"
     return "\n".join([head, *lines, "  other names are unchanged"])
