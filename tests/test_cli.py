@@ -27,7 +27,7 @@ def test_run_writes_program_scene_views_exports_and_report(tmp_path, capsys):
     ]))
     out = tmp_path / "out"
     rc = main(["run", str(ROOT / "examples" / "laptop"), "--out", str(out), "--render", "--size", "64",
-               "--export", "glb,urdf,obj,stl", "--check", str(checks), "-q"])
+               "--export", "glb,urdf,obj,stl,usd", "--check", str(checks), "-q"])
     assert rc == 0, capsys.readouterr()
     assert (out / "program.py").read_text() == docs.example_source("laptop")
     assert (out / "scene.adsl").stat().st_size > 0
@@ -39,6 +39,7 @@ def test_run_writes_program_scene_views_exports_and_report(tmp_path, capsys):
     assert "mtllib scene.mtl" in (out / "scene.obj").read_text()
     assert "newmtl" in (out / "scene.mtl").read_text()  # the OBJ's colours travel with it
     assert 'type="revolute"' in (out / "urdf" / "robot.urdf").read_text()
+    assert 'def PhysicsRevoluteJoint "lid"' in (out / "usd" / "robot.usda").read_text()
     report = json.loads((out / "report.json").read_text())
     ids = {v["id"] for v in report["verdicts"]}
     assert {"lid-hinge", "on-floor"} <= ids and any(i.startswith("default:") for i in ids)
