@@ -279,6 +279,38 @@ def test_a_wrong_value_in_the_stage_is_caught(tmp_path, what):
     assert found and all(what.split()[0] in f or what == "axis" for f in found), found
 
 
+@pytest.mark.parametrize("collision", ["mesh", "convex"])
+def test_other_collision_modes_match_the_mjcf(tmp_path, collision):
+    usd, mjcf = _both(_box(), tmp_path, collision=collision)
+    assert validation_errors(Usd.Stage.Open(usd)) == []
+    assert mismatches(usd, mjcf) == []
+
+
+def test_a_scene_in_centimetres_is_written_in_metres(tmp_path):
+    metres = usd_readback(export_usd(_box(), tmp_path / "m" / "a.usda"))
+    cm = usd_readback(export_usd(_box(), tmp_path / "cm" / "a.usda", units="cm"))
+    assert UsdGeom.GetStageMetersPerUnit(cm["stage"]) == 1.0
+    for name, link in metres["links"].items():
+        assert cm["links"][name]["pose"][:3, 3] == pytest.approx(0.01 * link["pose"][:3, 3], abs=1e-9)
+        assert cm["links"][name]["mass"] == pytest.approx(1e-6 * link["mass"], rel=1e-5)
+    assert cm["joints"]["tray"]["limit"] == pytest.approx((0.0, 0.002), abs=1e-9)
+
+
+def test_names_usd_does_not_allow_become_valid_prims(tmp_path):
+    odd = Asset("3-Drawer chest")
+    odd.attach_part("body", Cube((0.4, 0.3, 0.2), center=(0, 0, 0.1)))
+    odd.attach_part("1st-drawer", Cube((0.3, 0.02, 0.1), center=(0, -0.16, 0.1)))
+    odd.prismatic("1st-drawer", axis="-y", limit=(0, 0.2))
+    odd.attach_part("Looks", Cube((0.05, 0.05, 0.05), center=(0, 0, 0.225)))  # the materials scope's name
+    odd.revolute("Looks", axis="+z", origin=(0, 0, 0.2))
+    usd, mjcf = _both(odd, tmp_path)
+    stage = Usd.Stage.Open(usd)
+    assert validation_errors(stage) == []
+    assert mismatches(usd, mjcf) == []
+    names = {p.GetName() for p in stage.GetDefaultPrim().GetChildren()}
+    assert stage.GetDefaultPrim().GetName() == "_3_Drawer_chest" and {"Looks", "Looks_1", "_1st_drawer"} <= names
+
+
 def test_passive_and_free_options_match_the_mjcf(tmp_path):
     usd, mjcf = _both(_box(), tmp_path, actuators=False, base="free")
     assert mismatches(usd, mjcf) == []

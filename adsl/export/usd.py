@@ -62,6 +62,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 from types import SimpleNamespace
 
 import numpy as np
@@ -88,13 +89,13 @@ _AXES = "XYZ"
 def _pxr():
     """The pxr modules (``px.Gf``, ``px.Usd``, ...), or an error that says how to get them."""
     try:
-        from pxr import Gf, Sdf, Tf, Usd, UsdGeom, UsdPhysics, UsdShade, Vt
+        from pxr import Gf, Sdf, Usd, UsdGeom, UsdPhysics, UsdShade, Vt
     except ImportError as exc:
         raise ExportError(
             "export_usd: USD export needs usd-core (the pxr module), which is not installed; "
             "pip install adsl-mcp[usd]"
         ) from exc
-    return SimpleNamespace(Gf=Gf, Sdf=Sdf, Tf=Tf, Usd=Usd, UsdGeom=UsdGeom, UsdPhysics=UsdPhysics, UsdShade=UsdShade,
+    return SimpleNamespace(Gf=Gf, Sdf=Sdf, Usd=Usd, UsdGeom=UsdGeom, UsdPhysics=UsdPhysics, UsdShade=UsdShade,
                            Vt=Vt)
 
 
@@ -146,8 +147,8 @@ def usd_stage(model: UrdfModel, looks: dict[str, str | None] | None = None, *, a
     px.UsdGeom.SetStageUpAxis(stage, px.UsdGeom.Tokens.z)
     px.UsdGeom.SetStageMetersPerUnit(stage, 1.0)
     px.UsdPhysics.SetStageKilogramsPerUnit(stage, 1.0)
-    root_path = px.Sdf.Path("/" + _Names(px.Tf).take(model.name, "asset"))
-    names = _Names(px.Tf, reserved=("Looks", "joints"))  # the asset prim's children
+    root_path = px.Sdf.Path("/" + _Names().take(model.name, "asset"))
+    names = _Names(reserved=("Looks", "joints"))  # the asset prim's children
     asset = px.UsdGeom.Xform.Define(stage, root_path)
     stage.SetDefaultPrim(asset.GetPrim())
     asset.GetPrim().SetCustomDataByKey("adsl:sidecar", sidecar_json(model).decode("utf-8"))
@@ -164,7 +165,7 @@ def usd_stage(model: UrdfModel, looks: dict[str, str | None] | None = None, *, a
         link_paths[link.name] = writer.link(link, frames[link.name], names.take(link.name, "link"))
     root_link = stage.GetPrimAtPath(link_paths[model.links[0].name])
     joints = px.UsdGeom.Scope.Define(stage, root_path.AppendChild("joints")).GetPath()
-    joint_names = _Names(px.Tf)
+    joint_names = _Names()
     if free_base:
         px.UsdPhysics.ArticulationRootAPI.Apply(root_link)
     else:
@@ -249,12 +250,13 @@ def _quatd(Gf, rot: np.ndarray):
 class _Names:
     """Valid, unique USD prim names (letters, digits, ``_``; no leading digit)."""
 
-    def __init__(self, Tf, reserved: tuple[str, ...] = ()):
-        self.Tf = Tf
+    def __init__(self, reserved: tuple[str, ...] = ()):
         self.used: set[str] = set(reserved)
 
     def take(self, raw: str, fallback: str) -> str:
-        base = self.Tf.MakeValidIdentifier(raw.replace("/", "_")) if raw else fallback
+        base = re.sub(r"[^A-Za-z0-9_]", "_", raw) or fallback
+        if base[0].isdigit():  # "1st_drawer" -> "_1st_drawer", keeping the digit
+            base = "_" + base
         name, i = base, 1
         while name in self.used:
             name, i = f"{base}_{i}", i + 1
@@ -287,7 +289,7 @@ class _Writer:
         mass.CreateDiagonalInertiaAttr(px.Gf.Vec3f(*map(float, moments)))
         mass.CreatePrincipalAxesAttr(_quatf(px.Gf, axes))
         if link.pieces:
-            names = _Names(px.Tf)
+            names = _Names()
             visuals = px.UsdGeom.Scope.Define(self.stage, xform.GetPath().AppendChild("visuals")).GetPath()
             for piece in link.pieces:
                 mesh = self._mesh(visuals.AppendChild(names.take(piece.name, "part")), piece.vertices, piece.faces)
