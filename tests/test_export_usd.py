@@ -22,7 +22,7 @@ from adsl.export.usd import axis_frame, principal_inertia
 
 pxr = pytest.importorskip("pxr")
 mujoco = pytest.importorskip("mujoco")
-from pxr import Gf, Usd, UsdGeom, UsdPhysics, UsdShade, UsdValidation  # noqa: E402
+from pxr import Gf, Usd, UsdGeom, UsdPhysics, UsdShade, UsdUtils, UsdValidation  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 EXAMPLES = sorted(os.path.basename(p)[:-3] for p in glob.glob(os.path.join(ROOT, "examples", "*.py")))
@@ -60,10 +60,19 @@ def _both(scene, out, **options) -> tuple[str, str]:
 
 
 def validation_errors(stage) -> list[str]:
-    """What USD's validators (the checks ``usdchecker`` runs) find, as ``name: message``."""
+    """What USD's validators find, as ``type name: message``: every validator of the
+    UsdValidation framework (stage metadata, physics bodies, joints, articulations and
+    colliders, shading, geometry), which replaces ``usdchecker``'s ComplianceChecker; that
+    one runs too where the installed USD still has it (usd-core 26.11 has not)."""
     validators = UsdValidation.ValidationRegistry().GetOrLoadAllValidators()
-    return [f"{e.GetType()} {e.GetName()}: {e.GetMessage()}"
-            for e in UsdValidation.ValidationContext(validators).Validate(stage)]
+    found = [f"{e.GetType()} {e.GetName()}: {e.GetMessage()}"
+             for e in UsdValidation.ValidationContext(validators).Validate(stage)]
+    legacy = getattr(UsdUtils, "ComplianceChecker", None)
+    if legacy is not None and stage.GetRootLayer().realPath:
+        checker = legacy()
+        checker.CheckCompliance(stage.GetRootLayer().realPath)
+        found += [*checker.GetErrors(), *checker.GetFailedChecks()]
+    return found
 
 
 # -- reading both files back ------------------------------------------------
@@ -137,7 +146,7 @@ def usd_readback(path: str) -> dict:
                 shape["points"] = np.array(UsdGeom.Mesh(prim).GetPointsAttr().Get())
                 shape["approximation"] = UsdPhysics.MeshCollisionAPI(prim).GetApproximationAttr().Get()
             if kind != T.MeshShape:
-                shape["pos"] = np.array(desc.localPos)
+                shape["pos"], shape["rot"] = np.array(desc.localPos), _quat(desc.localRot)
             shapes[str(prim_path)] = shape
     articulations = parsed.get(T.Articulation, ([], []))[1]
     return dict(stage=stage, links=links, joints=joints, fixed_to_world=fixed_to_world, shapes=shapes,
@@ -207,6 +216,9 @@ def mismatches(usd_path: str, mjcf_path: str, tol: float = 2e-5) -> list[str]:
                 size = model.geom_size[g][: len(shape["half"])]
                 close(f"{path} size", shape["half"], size)
                 close(f"{path} centre", shape["pos"], model.geom_pos[g])
+                rot = np.zeros(9)
+                mujoco.mju_quat2Mat(rot, model.geom_quat[g])
+                close(f"{path} orientation", shape["rot"], rot.reshape(3, 3), atol=1e-6)
     moving = [j for j in range(model.njnt) if model.jnt_type[j] != mujoco.mjtJoint.mjJNT_FREE]
     if sorted(model.joint(j).name for j in moving) != sorted(usd["joints"]):
         return out + [f"joints: usd {sorted(usd['joints'])} != mjcf {sorted(model.joint(j).name for j in moving)}"]
