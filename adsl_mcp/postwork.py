@@ -175,6 +175,8 @@ def export(scene, fmt: str, target: Path, main: str | None = None, collision: st
             return
         from adsl.export import export_mjcf, export_urdf, export_usd
 
+        if fmt == "usd":
+            _imports_settled()
         tmp = Path(tempfile.mkdtemp(dir=target.parent, prefix=f".{target.name}-"))
         try:
             writer = {".urdf": export_urdf, ".xml": export_mjcf, ".usda": export_usd}[Path(main).suffix]
@@ -226,7 +228,20 @@ def _preload(kinds: tuple[str, ...]) -> None:
         except ImportError:
             pass
     if "gl" in kinds:
-        threading.Thread(target=warm_gl, name="adsl-gl-warm-up", daemon=True).start()
+        global _GL_WARM_UP
+        _GL_WARM_UP = threading.Thread(target=warm_gl, name="adsl-gl-warm-up", daemon=True)
+        _GL_WARM_UP.start()
+
+
+_GL_WARM_UP = None  # the background GL warm-up thread, while it may still be importing
+
+
+def _imports_settled() -> None:
+    """Wait for the GL warm-up's imports to finish. usd-core's extension modules take the
+    GIL inside their dlopen initialisers, so importing pxr while another thread loads an
+    extension module deadlocks both (seen: a 6-part box's USD export stalled 60 s)."""
+    if _GL_WARM_UP is not None:
+        _GL_WARM_UP.join()
 
 
 OUT_OF_MEMORY_STATUS = 3  # the exit status that says so, should even the reply fail

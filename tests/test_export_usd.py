@@ -354,6 +354,33 @@ def test_looks_are_preview_surfaces_with_the_part_presets(tmp_path):
     assert UsdGeom.Imageable(stage.GetPrimAtPath("/Box/tray/collisions/box_0")).GetPurposeAttr().Get() == "guide"
 
 
+def test_visual_normals_are_sharp_on_a_box_and_smooth_on_a_sphere(tmp_path):
+    from adsl import Sphere
+
+    thing = Asset("Thing")
+    thing.attach_part("block", Cube((0.2, 0.2, 0.2), center=(0, 0, 0.1)))
+    thing.attach_part("ball", Sphere(0.1, center=(0, 0, 0.3)))
+    stage = Usd.Stage.Open(export_usd(thing, tmp_path / "t.usda"))
+
+    def corners(name):
+        mesh = UsdGeom.Mesh(stage.GetPrimAtPath(f"/Thing/Thing/visuals/{name}"))
+        normals = UsdGeom.PrimvarsAPI(mesh).GetPrimvar("normals")
+        assert normals.GetInterpolation() == UsdGeom.Tokens.faceVarying
+        points = np.array(mesh.GetPointsAttr().Get())
+        faces = np.array(mesh.GetFaceVertexIndicesAttr().Get()).reshape(-1, 3)
+        return points, faces, np.array(normals.ComputeFlattened()).reshape(-1, 3, 3)
+
+    points, faces, normals = corners("block")
+    tri = points[faces]
+    face = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    face /= np.linalg.norm(face, axis=1, keepdims=True)
+    assert np.abs(normals - face[:, None, :]).max() < 1e-6  # every corner of a box face points out of it
+    points, faces, normals = corners("ball")
+    radial = points[faces] - np.array([0, 0, 0.3])
+    radial /= np.linalg.norm(radial, axis=2, keepdims=True)
+    assert np.einsum("ijk,ijk->ij", normals, radial).min() > 0.98  # a sphere shades as one smooth surface
+
+
 def test_glass_is_see_through():
     from adsl.export.urdf import build_model
     from adsl.export.usd import usd_stage

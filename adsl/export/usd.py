@@ -13,7 +13,8 @@ gets one object. The stage::
     /<asset>                    Xform, the default prim (a reference to the file brings the asset)
         Looks/                  UsdPreviewSurface materials, one per colour and preset; physics materials
         <link>                  Xform at its initial pose; RigidBodyAPI, MassAPI
-            visuals/<part>      Mesh per part, smooth normals split at creases, bound to its look
+            visuals/<part>      Mesh per part, indexed normals smooth across curves and sharp at creases,
+                                bound to its look
             collisions/<k>      Cube / Cylinder / Sphere, or a Mesh with MeshCollisionAPI convexHull;
                                 purpose "guide" (not rendered), bound to a physics material
         joints/<joint>          RevoluteJoint / PrismaticJoint / FixedJoint (+ DriveAPI)
@@ -76,7 +77,7 @@ from adsl.export.mjcf import DEFAULT_FRICTION, _check_base, root_is_free
 from adsl.export.urdf import UrdfModel, model_for, sidecar_json
 from adsl.materials import MATERIALS
 from adsl.scene import DEFAULT_DENSITY
-from adsl.shading import corner_normals
+from adsl.shading import split_by_normals
 
 __all__ = ["USD_SUFFIXES", "export_usd", "usd_stage"]
 
@@ -87,7 +88,11 @@ _AXES = "XYZ"
 
 
 def _pxr():
-    """The pxr modules (``px.Gf``, ``px.Usd``, ...), or an error that says how to get them."""
+    """The pxr modules (``px.Gf``, ``px.Usd``, ...), or an error that says how to get them.
+
+    The first call imports usd-core: do it while no other thread imports an extension
+    module (its initialisers take the GIL inside dlopen, and both threads would wait
+    forever); the post-processing worker waits for its GL warm-up first."""
     try:
         from pxr import Gf, Sdf, Usd, UsdGeom, UsdPhysics, UsdShade, Vt
     except ImportError as exc:
@@ -294,9 +299,13 @@ class _Writer:
             for piece in link.pieces:
                 mesh = self._mesh(visuals.AppendChild(names.take(piece.name, "part")), piece.vertices, piece.faces)
                 mesh.GetPrim().SetCustomDataByKey("adsl:part", piece.name)
-                normals = corner_normals(piece.vertices, piece.faces).reshape(-1, 3)
-                mesh.CreateNormalsAttr(px.Vt.Vec3fArray.FromNumpy(normals.astype(np.float32)))
-                mesh.SetNormalsInterpolation(px.UsdGeom.Tokens.faceVarying)
+                # one normal per (vertex, smoothing group), indexed per corner: smooth curves, sharp
+                # creases, and each distinct normal stored once
+                _, corners, normals = split_by_normals(piece.vertices, piece.faces)
+                primvar = px.UsdGeom.PrimvarsAPI(mesh).CreatePrimvar(
+                    "normals", px.Sdf.ValueTypeNames.Normal3fArray, px.UsdGeom.Tokens.faceVarying)
+                primvar.Set(px.Vt.Vec3fArray.FromNumpy(normals.astype(np.float32)))
+                primvar.SetIndices(px.Vt.IntArray.FromNumpy(corners.astype(np.int32).ravel()))
                 mesh.CreateDisplayColorAttr([px.Gf.Vec3f(*map(float, piece.color))])
                 if piece.alpha < 1.0:
                     mesh.CreateDisplayOpacityAttr([float(piece.alpha)])
