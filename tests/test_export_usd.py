@@ -117,8 +117,10 @@ def usd_readback(path: str) -> dict:
                 continue
             parent, child = link_of[str(desc.body0)], link_of[str(desc.body1)]
             frame0 = links[parent]["pose"][:3, :3] @ _quat(desc.localPose0Orientation)
+            frame1 = links[child]["pose"][:3, :3] @ _quat(desc.localPose1Orientation)
             pose0, pose1 = links[parent]["pose"], links[child]["pose"]
             entry = dict(kind=kind, parent=parent, child=child, drive=None,  # the joint's point on each body
+                         frame0=frame0, frame1=frame1, k=None if kind == T.FixedJoint else "XYZ".index(str(desc.axis)[-1]),
                          anchor=pose0[:3, :3] @ np.array(desc.localPose0Position) + pose0[:3, 3],
                          anchor1=pose1[:3, :3] @ np.array(desc.localPose1Position) + pose1[:3, 3])
             if kind != T.FixedJoint:
@@ -233,8 +235,15 @@ def mismatches(usd_path: str, mjcf_path: str, tol: float = 2e-5) -> list[str]:
             out.append(f"{name}: usd {joint['parent']} -> {joint['child']}, mjcf {parent} -> {model.body(child).name}")
         close(f"{name} axis", joint["axis"], data.xaxis[j], atol=1e-6)
         close(f"{name} anchor", joint["anchor"], data.xanchor[j])
-        slide = data.xaxis[j] * data.qpos[model.jnt_qposadr[j]] if joint["kind"] == T.PrismaticJoint else 0.0
+        q = data.qpos[model.jnt_qposadr[j]]
+        slide = data.xaxis[j] * q if joint["kind"] == T.PrismaticJoint else 0.0
         close(f"{name} anchor on the child", joint["anchor1"], data.xanchor[j] + slide)
+        # the two joint frames agree with the authored poses (PhysX would snap the bodies otherwise)
+        turn = np.eye(3)
+        if joint["kind"] == T.RevoluteJoint:
+            a, b = (joint["k"] + 1) % 3, (joint["k"] + 2) % 3  # right-handed about X, Y or Z
+            turn[a, a], turn[a, b], turn[b, a], turn[b, b] = math.cos(q), -math.sin(q), math.sin(q), math.cos(q)
+        close(f"{name} joint frames", joint["frame0"] @ turn, joint["frame1"], atol=1e-6)
         if model.jnt_limited[j]:
             if joint["limit"] is None:
                 out.append(f"{name}: no usd limit, mjcf {model.jnt_range[j].tolist()}")
