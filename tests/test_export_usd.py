@@ -500,9 +500,8 @@ async def test_export_asset_usd_of_a_scene_without_solids_says_why(server, app):
     from mcp import Client
 
     ex = app.run("from adsl import *\nscene = Asset('Empty')\n")
-    if not ex.ok:  # the run itself refuses an empty scene: nothing to export, and it says so
-        assert "geometry" in str(ex.error) or "empty" in str(ex.error).lower(), ex.error
-        return
+    assert ex.ok, ex.error  # an empty asset runs; only its export is refused
     async with Client(server) as c:
         r = await c.call_tool("export_asset", {"asset_id": ex.record.asset_id, "format": "usd"})
-    assert r.is_error and "no geometry" in r.content[0].text, r.content[0].text
+    assert r.is_error and "export usd: export_usd: asset 'Empty' has no geometry; attach at least one part" in (
+        r.content[0].text), r.content[0].text
