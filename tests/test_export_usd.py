@@ -505,3 +505,13 @@ async def test_export_asset_usd_of_a_scene_without_solids_says_why(server, app):
         r = await c.call_tool("export_asset", {"asset_id": ex.record.asset_id, "format": "usd"})
     assert r.is_error and "export usd: export_usd: asset 'Empty' has no geometry; attach at least one part" in (
         r.content[0].text), r.content[0].text
+
+
+def test_only_the_usd_exporter_imports_pxr():
+    import re
+    from pathlib import Path
+
+    importers = [str(p.relative_to(ROOT)) for package in ("adsl", "adsl_mcp")
+                 for p in sorted(Path(ROOT, package).rglob("*.py"))
+                 if re.search(r"^\s*(from pxr\b|import pxr\b)", p.read_text(encoding="utf-8"), re.M)]
+    assert importers == ["adsl/export/usd.py"], importers
