@@ -102,6 +102,9 @@ __all__ = [
     "twist",
     "taper",
     "text_profile",
+    "set_texture",
+    "decal",
+    "picture",
 ]
 
 if TYPE_CHECKING:
@@ -140,6 +143,7 @@ if TYPE_CHECKING:
         cone,
         cube,
         cylinder,
+        decal,
         distribute_along_axis,
         drop_onto,
         export_glb,
@@ -155,6 +159,7 @@ if TYPE_CHECKING:
         offset_from,
         offset_profile,
         parse_axis,
+        picture,
         place_on_axis,
         profile_difference,
         profile_intersection,
@@ -170,6 +175,7 @@ if TYPE_CHECKING:
         set_density,
         set_link_color,
         set_material,
+        set_texture,
         shape_aabb,
         shape_anchor,
         shape_bounds_along,

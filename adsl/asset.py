@@ -48,7 +48,7 @@ __all__ = ["Asset", "concat_shapes", "set_link_color", "get_link_rgba", "set_den
 # The tree's own fields; every other instance attribute belongs to a user
 # subclass and is carried over (with Asset references remapped) by copies.
 _TREE = ("_parts", "_joints", "_parent", "_leaf", "_version", "_derived")
-_INTERNAL = frozenset((*_TREE, "_label", "_link_color", "_link_alpha", "_density", "_material"))
+_INTERNAL = frozenset((*_TREE, "_label", "_link_color", "_link_alpha", "_density", "_material", "_textures"))
 
 
 class _view:
@@ -85,6 +85,7 @@ class Asset(InPlaceEditing):
         self._link_color: tuple[float, float, float] | None = None
         self._link_alpha: float | None = None
         self._density: float | None = None  # kg/m^3 for the solids below; None: inherited
+        self._textures: tuple = ()  # adsl.scene.Texture pictures on the solids below (adsl.textures)
         self._parent: Asset | None = None
         self._version = 0
 
@@ -568,6 +569,8 @@ def _rebuild(node: Asset, matrix: np.ndarray | None, memo: dict[int, Asset]) -> 
     new.__dict__.update({k: v for k, v in node.__dict__.items() if k not in _TREE})
     leaf = node._leaf
     new._leaf = leaf if matrix is None or leaf is None else leaf.transformed(matrix)
+    if matrix is not None and node._textures:  # pictures stay where they were put on the surface
+        new._textures = tuple(t.moved(matrix) for t in node._textures)
     new._parent = None
     new._version = 0
     new._parts = {}

@@ -16,6 +16,7 @@ __all__ = [
     "COLLISION_MODES",
     "EXPORT_FORMATS",
     "JOINT_TYPES",
+    "PROJECTIONS",
     "LIMIT_SLACK",
     "RENDER_MODES",
     "VIEW_COUNT",
@@ -41,6 +42,8 @@ ExportFormat = Literal["glb", "obj", "stl", "ply", "urdf", "mjcf"]
 CollisionMode = Literal["auto", "convex", "mesh"]
 
 AXIS_NAMES: tuple[str, ...] = get_args(SignedAxis)
+# How a picture is laid on a surface (adsl.textures).
+PROJECTIONS = ("planar", "box", "cylindrical")
 JOINT_TYPES: tuple[str, ...] = get_args(JointType)
 BOOLEAN_MODES: tuple[str, ...] = get_args(BooleanMode)
 RENDER_MODES: tuple[str, ...] = get_args(RenderMode)

@@ -37,6 +37,7 @@ from adsl.layout import (
 )
 from adsl.lofts import loft, sweep
 from adsl.manifest import export_manifest
+from adsl.pictures import picture
 from adsl.primitives import (
     Capsule,
     Cone,
@@ -68,6 +69,7 @@ from adsl.profiles import (
 from adsl.rounding import blend, fillet, round_edges, smooth
 from adsl.scene import Scene
 from adsl.text import text_profile
+from adsl.textures import decal, set_texture
 from adsl.transforms import (
     rotate_shape,
     rotation_matrix,
@@ -105,4 +107,6 @@ __all__ = [
     "profile_intersection", "spline_points", "extrude", "revolve", "loft", "sweep", "hull",
     # rounded, blended and deformed solids, lettering
     "round_edges", "fillet", "blend", "smooth", "bend", "twist", "taper", "text_profile",
+    # pictures on surfaces (adsl/docs/shapes.md)
+    "set_texture", "decal", "picture",
 ]  # fmt: skip

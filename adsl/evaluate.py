@@ -47,6 +47,17 @@ def as_scene(obj: Any, tolerance: float = DEFAULT_TOLERANCE) -> Scene:
     )
 
 
+def solid_textures(node: Asset, inherited: tuple) -> tuple:
+    """The pictures on the solid ``node``: those from above, then a boolean's
+    first operands' (innermost first), then its own; the last is on top."""
+    chain = []
+    n = node
+    while n is not None:
+        chain.append(n._textures)
+        n = next(iter(n._parts.values()), None) if n._leaf is not None and n._leaf.boolean_mode else None
+    return (*inherited, *(t for own in reversed(chain) for t in own))
+
+
 def _readonly(a: np.ndarray) -> np.ndarray:
     a = np.ascontiguousarray(a)
     a.setflags(write=False)
@@ -66,11 +77,11 @@ class _Builder:
     def scene(self) -> Scene:
         # Per visited path: (link name, zero-pose world frame of that link, density and
         # material inherited below; jointed children inherit them too).
-        context: dict[tuple[str, ...], tuple[str, np.ndarray, float | None, str | None]] = {}
+        context: dict[tuple[str, ...], tuple[str, np.ndarray, float | None, str | None, tuple]] = {}
         for visit in walk_posed(self.root):
             node, path = visit.node, visit.path
-            link, link_frame, density, material = (context[path[:-1]] if path
-                                                   else (ROOT_LINK, np.eye(4), None, None))
+            link, link_frame, density, material, textures = (context[path[:-1]] if path
+                                                             else (ROOT_LINK, np.eye(4), None, None, ()))
             key = "/".join(path)
             if visit.joint is not None:
                 link = self.add_joint(visit.joint, key, link, link_frame)
@@ -78,12 +89,13 @@ class _Builder:
             self.labels[key] = node.label
             if node._leaf is not None:
                 self.add_part(node, key or node.label, link, visit.pose, solid_density(node, density),
-                              solid_material(node, material))
+                              solid_material(node, material), solid_textures(node, textures))
             if node._density is not None:
                 density = node._density
             if node._material is not None:
                 material = node._material
-            context[path] = (link, link_frame, density, material)
+            textures = (*textures, *node._textures)
+            context[path] = (link, link_frame, density, material, textures)
         return Scene(label=self.root.label, parts=tuple(self.parts), links=tuple(self.links),
                      joints=tuple(self.joints), labels=self.labels, emptied=tuple(self.emptied))
 
@@ -120,7 +132,7 @@ class _Builder:
         return name
 
     def add_part(self, node: Asset, path: str, link: str, pose: np.ndarray | None,
-                 density: float | None, material: str | None = None) -> None:
+                 density: float | None, material: str | None = None, textures: tuple = ()) -> None:
         mesh = node._leaf.leaf_part(node, pose, self.tol)
         if mesh is None:  # the solid is empty (a boolean removed everything): no part, but the checks say so
             self.emptied.append(path)
@@ -147,5 +159,6 @@ class _Builder:
                 density=density if density is not None or material is None else MATERIALS[material].density,
                 primitive=mesh.unit_frame,
                 material=material,
+                textures=textures if pose is None else tuple(t.moved(pose) for t in textures),
             )
         )

@@ -43,14 +43,43 @@ from typing import Any
 import numpy as np
 
 from adsl.axes import joint_motion
-from adsl.choices import JOINT_TYPES, LIMIT_SLACK
+from adsl.choices import JOINT_TYPES, LIMIT_SLACK, PROJECTIONS
 from adsl.errors import DslArgumentError, JointError
 
-__all__ = ["Part", "Link", "JointSpec", "Scene", "SCENE_FORMAT_VERSION"]
+__all__ = ["Part", "Link", "JointSpec", "Scene", "Texture", "SCENE_FORMAT_VERSION", "PROJECTIONS"]
 
 SCENE_FORMAT_VERSION = 1
 ROOT_LINK = "base"
 DEFAULT_DENSITY = 1000.0  # kg/m^3 (water) for a part without its own density
+
+
+@dataclass(frozen=True, eq=False)
+class Texture:
+    """A picture on a part's surface (:mod:`adsl.textures` computes the UVs from it).
+
+    ``frame`` maps texture space to the world at the initial pose: planar and
+    box projections read ``(u, v)`` off its local coordinates, a cylindrical one
+    ``u = 0.5 + turns * angle / 2pi`` about its local z and ``v`` = local z.
+    A ``decal`` is one copy on the faces that face it (clipped to the unit
+    square; the rest keeps the part's colour); otherwise the picture repeats
+    over every face."""
+
+    picture: np.ndarray  # (h, w, 4) uint8 sRGB + alpha, read-only; shared between parts
+    projection: str  # planar | box | cylindrical
+    frame: np.ndarray  # (4, 4) texture space -> world
+    decal: bool = False
+    turns: float = 1.0  # cylindrical: copies of the picture around the axis (a decal: 1 / its share)
+
+    def __post_init__(self) -> None:
+        if self.projection not in PROJECTIONS:
+            raise ValueError(f"texture projection {self.projection!r} is not one of {PROJECTIONS}")
+        frame = np.asarray(self.frame, dtype=np.float64).reshape(4, 4)
+        object.__setattr__(self, "frame", frame)
+        object.__setattr__(self, "turns", float(self.turns))
+
+    def moved(self, matrix: np.ndarray) -> Texture:
+        """The same picture carried along by the world move ``matrix``."""
+        return replace(self, frame=np.asarray(matrix, dtype=np.float64) @ self.frame)
 
 
 @dataclass(frozen=True, eq=False)
@@ -73,8 +102,10 @@ class Part:
     # Exporters turn it into exact collision shapes.
     primitive: np.ndarray | None = None
     material: str | None = None  # preset name (adsl.materials); its density is already in ``density``
+    textures: tuple[Texture, ...] = ()  # bottom first; a later one covers what it claims
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "textures", tuple(self.textures))
         v = np.ascontiguousarray(self.vertices, dtype=np.float64).reshape(-1, 3)
         f = np.ascontiguousarray(self.faces, dtype=np.int64).reshape(-1, 3)
         object.__setattr__(self, "vertices", v)
@@ -340,7 +371,8 @@ class Scene:
                 continue
             v = p.vertices @ delta[:3, :3].T + delta[:3, 3]
             prim = None if p.primitive is None else delta @ p.primitive
-            parts.append(replace(p, vertices=v, bounds=_moved_bounds(p, delta, v), primitive=prim))
+            parts.append(replace(p, vertices=v, bounds=_moved_bounds(p, delta, v), primitive=prim,
+                                 textures=tuple(t.moved(delta) for t in p.textures)))
         initial = self.joint_values(joint_values)
         joints = tuple(replace(j, initial=initial[j.name]) for j in self.joints)
         return replace(self, parts=tuple(parts), joints=joints)
@@ -359,6 +391,13 @@ class Scene:
     # -- serialisation -------------------------------------------------
     def to_bytes(self) -> bytes:
         """Compact, pickle-free encoding (a zip of one JSON header + arrays)."""
+        pictures: dict[int, int] = {}  # id(array) -> index: parts sharing a picture store it once
+        shared: list[np.ndarray] = []
+        for p in self.parts:
+            for t in p.textures:
+                if id(t.picture) not in pictures:
+                    pictures[id(t.picture)] = len(shared)
+                    shared.append(t.picture)
         header = {
             "format": "adsl-scene",
             "version": SCENE_FORMAT_VERSION,
@@ -366,6 +405,7 @@ class Scene:
             "units": self.units,
             "labels": self.labels,
             "emptied": list(self.emptied),
+            "pictures": [list(a.shape[:2]) for a in shared],
             "links": [[link.name, link.path, link.parent_joint] for link in self.links],
             "joints": [
                 {
@@ -398,6 +438,9 @@ class Scene:
                     "density": p.density,
                     "primitive": None if p.primitive is None else p.primitive.tolist(),
                     "material": p.material,
+                    **({"textures": [
+                        {"picture": pictures[id(t.picture)], "projection": t.projection, "frame": t.frame.tolist(),
+                         "decal": t.decal, "turns": t.turns} for t in p.textures]} if p.textures else {}),
                 }
                 for p in self.parts
             ],
@@ -413,6 +456,8 @@ class Scene:
             for i, p in enumerate(self.parts):
                 put(f"{i}.v", p.vertices.astype("<f8").tobytes())
                 put(f"{i}.f", p.faces.astype("<i4" if len(p.vertices) < 2**31 else "<i8").tobytes())
+            for k, a in enumerate(shared):
+                put(f"picture{k}.rgba", np.ascontiguousarray(a, dtype=np.uint8).tobytes())
         return buf.getvalue()
 
     @classmethod
@@ -421,7 +466,7 @@ class Scene:
         come from an untrusted program); raises ``ValueError`` on anything else."""
         from adsl.scene_decode import decode_scene
 
-        return decode_scene(data, (SCENE_FORMAT_VERSION, cls, Part, Link, JointSpec),
+        return decode_scene(data, (SCENE_FORMAT_VERSION, cls, Part, Link, JointSpec, Texture),
                             max_parts=max_parts, max_triangles=max_triangles)
 
     def save(self, path) -> str:

@@ -179,7 +179,7 @@ def decode_scene(data: bytes, types, *, max_parts: int | None = None, max_triang
     ``(format version, Scene, Part, Link, JointSpec)``, given by
     :meth:`adsl.scene.Scene.from_bytes` (so this module never imports that one).
     Every array of the result is read-only."""
-    SCENE_FORMAT_VERSION, Scene, Part, Link, JointSpec = types
+    SCENE_FORMAT_VERSION, Scene, Part, Link, JointSpec, Texture = types
 
     try:
         z = zipfile.ZipFile(io.BytesIO(data))
@@ -228,6 +228,7 @@ def decode_scene(data: bytes, types, *, max_parts: int | None = None, max_triang
     joints = []
     for k, j in enumerate(entries(header.get("joints"), "joints", MAX_JOINTS)):
         joints.append(_joint(JointSpec, j, k, link_names))
+    pictures = _pictures(z, infos, header.get("pictures", []))
     parts = []
     for i, p in enumerate(part_rows):
         if not isinstance(p, dict):
@@ -248,13 +249,14 @@ def decode_scene(data: bytes, types, *, max_parts: int | None = None, max_triang
             density=optional_number(p.get("density"), f"{where}: density", low=0.0),
             primitive=None if p.get("primitive") is None else numbers(p["primitive"], f"{where}: primitive", (4, 4)),
             material=_material(p.get("material"), where),
+            textures=_textures(Texture, p.get("textures", []), pictures, where),
         ))  # fmt: skip
         if max_triangles is not None and sum(len(q.faces) for q in parts) > max_triangles:
             raise SceneRejected(f"the scene has more than the limit of {max_triangles} triangles")
     labels = entries(header.get("labels", {}), "labels", 2 * parts_in_file * MAX_PATH_DEPTH + 1, dict)
     labels = {path(key, "a labels key"): text(value, f"labels[{_short(key)}]") for key, value in labels.items()}
     emptied = entries(header.get("emptied", []), "emptied", parts_in_file + MAX_JOINTS + 1000)
-    for item in (*parts, *joints):  # the decoded scene is a value: nobody edits its arrays in place
+    for item in (*parts, *joints, *(t for p in parts for t in p.textures)):  # the decoded scene is a value: nobody edits its arrays in place
         for value in vars(item).values():
             if isinstance(value, np.ndarray):
                 value.setflags(write=False)
@@ -263,6 +265,69 @@ def decode_scene(data: bytes, types, *, max_parts: int | None = None, max_triang
         joints=tuple(joints), labels=labels, units=text(header.get("units", "m"), "units"),
         emptied=tuple(path(e, f"emptied[{k}]") for k, e in enumerate(emptied)),
     )  # fmt: skip
+
+
+def _pictures(z: zipfile.ZipFile, infos: dict, rows: object) -> list[np.ndarray]:
+    """The scene's shared pictures: each (h, w, 4) uint8 within the size bounds,
+    all of them within the byte budget, checked before any is read."""
+    from adsl.pictures import MAX_PICTURE_BYTES, MAX_PICTURES, MAX_SIDE
+
+    rows = entries(rows, "pictures", MAX_PICTURES)
+    sizes = []
+    for k, row in enumerate(rows):
+        if not (isinstance(row, list) and len(row) == 2 and all(isinstance(n, int) and not isinstance(n, bool)
+                                                                 for n in row)):
+            raise SceneRejected(f"pictures[{k}] must be [height, width] in pixels, got {_short(row)}")
+        h, w = row
+        if not (1 <= h <= MAX_SIDE and 1 <= w <= MAX_SIDE):
+            raise SceneRejected(f"pictures[{k}] is {w} x {h} pixels; each side must be 1 to {MAX_SIDE}")
+        info = infos.get(f"picture{k}.rgba")
+        if info is None or info.file_size != h * w * 4:
+            raise SceneRejected(f"pictures[{k}] should hold {h * w * 4} bytes of RGBA pixels, but holds "
+                                f"{None if info is None else info.file_size}")
+        sizes.append((h, w))
+    total = sum(4 * h * w for h, w in sizes)
+    if total > MAX_PICTURE_BYTES:
+        raise SceneRejected(f"the scene's pictures take {total} bytes as RGBA, more than the {MAX_PICTURE_BYTES} "
+                            "allowed; use fewer or smaller pictures")
+    out = []
+    for k, (h, w) in enumerate(sizes):
+        a = np.frombuffer(z.read(f"picture{k}.rgba"), dtype=np.uint8).reshape(h, w, 4).copy()
+        a.setflags(write=False)
+        out.append(a)
+    return out
+
+
+MAX_TEXTURES = 16  # per part: a base texture and a few decals
+
+
+def _textures(Texture, rows: object, pictures: list[np.ndarray], where: str) -> tuple:
+    from adsl.choices import PROJECTIONS
+
+    out = []
+    for k, t in enumerate(entries(rows, f"{where}: textures", MAX_TEXTURES)):
+        what = f"{where}: textures[{k}]"
+        if not isinstance(t, dict):
+            raise SceneRejected(f"{what} must be an object, got {_short(t)}")
+        index = t.get("picture")
+        if isinstance(index, bool) or not isinstance(index, int) or not 0 <= index < len(pictures):
+            raise SceneRejected(f"{what}: picture {_short(index)} is not one of the scene's {len(pictures)} "
+                                "pictures")
+        projection = t.get("projection")
+        if projection not in PROJECTIONS:
+            raise SceneRejected(f"{what}: projection {_short(projection)} is not one of {', '.join(PROJECTIONS)}")
+        frame = numbers(t.get("frame"), f"{what}: frame", (4, 4))
+        if not np.allclose(frame[3], (0.0, 0.0, 0.0, 1.0)):
+            raise SceneRejected(f"{what}: frame must be affine (last row 0 0 0 1), got {frame[3].tolist()}")
+        scale = float(np.abs(frame[:3, :3]).max())
+        if not (scale > 0 and abs(np.linalg.det(frame[:3, :3])) > (1e-9 * scale) ** 3):
+            raise SceneRejected(f"{what}: frame is singular (a zero-sized picture); every axis needs a length")
+        decal = t.get("decal", False)
+        if not isinstance(decal, bool):
+            raise SceneRejected(f"{what}: decal must be true or false, got {_short(decal)}")
+        turns = number(t.get("turns", 1.0), f"{what}: turns", low=1e-3, high=1e4)
+        out.append(Texture(pictures[index], projection, frame, decal, turns))
+    return tuple(out)
 
 
 def _material(value: object, where: str) -> str | None:

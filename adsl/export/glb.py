@@ -62,8 +62,10 @@ from adsl.export._frames import apply, quaternion_xyzw
 from adsl.export._io import output_path, write_files
 from adsl.export._prepare import material_name, scene_for_export, unit_scale
 from adsl.materials import MATERIALS
+from adsl.pictures import png_bytes
 from adsl.scene import ROOT_LINK, Scene
 from adsl.shading import split_by_normals
+from adsl.textures import picture_over, textured_pieces, wrap_modes
 
 __all__ = ["export_glb", "glb_bytes", "Y_UP_ROTATION"]
 
@@ -109,6 +111,10 @@ class _GlbWriter:
         self.bin = bytearray()
         self.buffer_views: list[dict] = []
         self.accessors: list[dict] = []
+        self.images: list[dict] = []
+        self.textures: list[dict] = []
+        self.samplers: list[dict] = []
+        self.image_index: dict[tuple, int] = {}  # (picture, colour, wrap) -> texture index
 
     # -- node tree -----------------------------------------------------
     def _tree(self) -> tuple[str, dict[str, _Node]]:
@@ -166,7 +172,14 @@ class _GlbWriter:
         self.bin.extend(data)
         return len(self.buffer_views) - 1
 
-    def _primitive(self, vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray) -> dict:
+    def _primitive(self, vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray,
+                   uv: np.ndarray | None = None) -> dict:
+        texcoord = None
+        if uv is not None:
+            t = np.ascontiguousarray(uv, dtype="<f4")
+            self.accessors.append({"bufferView": self._view(t.tobytes(), _ARRAY_BUFFER), "componentType": _FLOAT,
+                                   "count": len(t), "type": "VEC2"})
+            texcoord = len(self.accessors) - 1
         n = np.ascontiguousarray(normals, dtype="<f4")
         self.accessors.append(
             {"bufferView": self._view(n.tobytes(), _ARRAY_BUFFER), "componentType": _FLOAT, "count": len(n),
@@ -196,7 +209,34 @@ class _GlbWriter:
             }
         )
         count = len(self.accessors)
-        return {"attributes": {"POSITION": count - 2, "NORMAL": count - 3}, "indices": count - 1}
+        attributes = {"POSITION": count - 2, "NORMAL": count - 3}
+        if texcoord is not None:
+            attributes["TEXCOORD_0"] = texcoord
+        return {"attributes": attributes, "indices": count - 1}
+
+    def _picture_material(self, part, texture) -> dict:
+        """A material showing ``texture``'s picture over the part's colour (one image per
+        distinct picture and colour, PNG in the binary buffer)."""
+        key = (id(texture.picture), tuple(part.color), wrap_modes(texture))
+        if key not in self.image_index:
+            png = png_bytes(picture_over(texture, part.color))
+            self.buffer_views.append({"buffer": 0, "byteOffset": self._align(), "byteLength": len(png)})
+            self.bin.extend(png)
+            self.images.append({"bufferView": len(self.buffer_views) - 1, "mimeType": "image/png"})
+            wrap_s, wrap_t = wrap_modes(texture)
+            sampler = {"magFilter": 9729, "minFilter": 9987, "wrapS": wrap_s, "wrapT": wrap_t}  # linear, mipmapped
+            if sampler not in self.samplers:
+                self.samplers.append(sampler)
+            self.textures.append({"sampler": self.samplers.index(sampler), "source": len(self.images) - 1})
+            self.image_index[key] = len(self.textures) - 1
+        mat = _material((1.0, 1.0, 1.0), part.alpha, part.material)
+        mat["name"] = f"picture{self.image_index[key]}" + (f"_{part.material}" if part.material else "")
+        mat["pbrMetallicRoughness"]["baseColorTexture"] = {"index": self.image_index[key]}
+        return mat
+
+    def _align(self) -> int:
+        self.bin.extend(b"\0" * (-len(self.bin) % 4))
+        return len(self.bin)
 
     # -- document ------------------------------------------------------
     def build(self) -> bytes:
@@ -239,15 +279,22 @@ class _GlbWriter:
                 # Stored in the frame of the node's link (the part's, unless the
                 # scene's paths and links disagree), so the world pose is exact.
                 to_link = np.linalg.inv(self.frames[node.link])
-                vertices, faces, normals = split_by_normals(part.vertices, part.faces)
-                prim = self._primitive(apply(to_link, vertices), faces, normals @ to_link[:3, :3].T)
                 key = (*part.color, part.alpha, part.material)
-                if key not in material_index:
-                    material_index[key] = len(materials)
-                    materials.append(_material(part.color, part.alpha, part.material))
-                prim["material"] = material_index[key]
+                prims = []
+                for vertices, faces, normals, uv, texture in _pieces(part):
+                    prim = self._primitive(apply(to_link, vertices), faces, normals @ to_link[:3, :3].T,
+                                           None if uv is None else np.column_stack([uv[:, 0], 1.0 - uv[:, 1]]))
+                    if texture is None:
+                        if key not in material_index:
+                            material_index[key] = len(materials)
+                            materials.append(_material(part.color, part.alpha, part.material))
+                        prim["material"] = material_index[key]
+                    else:  # glTF puts v = 0 at the image's top row
+                        prim["material"] = len(materials)
+                        materials.append(self._picture_material(part, texture))
+                    prims.append(prim)
                 entry["mesh"] = len(meshes)
-                meshes.append({"name": part.path, "primitives": [prim]})
+                meshes.append({"name": part.path, "primitives": prims})
                 extras = entry.setdefault("extras", {}).setdefault("adsl", {})
                 extras.update(path=part.path, link=part.link, kind=part.kind, label=part.label)
             gltf_nodes.append(entry)
@@ -259,6 +306,7 @@ class _GlbWriter:
             "meshes": meshes,
             "materials": materials,
             **({"extensionsUsed": [TRANSMISSION]} if any("extensions" in m for m in materials) else {}),
+            **({"images": self.images, "textures": self.textures, "samplers": self.samplers} if self.images else {}),
             "accessors": self.accessors,
             "bufferViews": self.buffer_views,
             "buffers": [{"byteLength": len(self.bin)}],
@@ -292,6 +340,34 @@ class _GlbWriter:
             "limit": list(j.limit) if j.limit is not None else None,
             "initial": j.initial,
         }
+
+
+def _pieces(part):
+    """(vertices, faces, normals, uv or None, texture or None) per primitive of ``part``:
+    one for an untextured part; with pictures, the uncovered rest and one per picture,
+    each vertex stored once per distinct (normal, uv)."""
+    if not part.textures:
+        vertices, faces, normals = split_by_normals(part.vertices, part.faces)
+        return [(vertices, faces, normals, None, None)]
+    (corners, normals), pieces = textured_pieces(part.vertices, part.faces, part.textures)
+    out = [(*_weld(corners, normals), None, None)] if len(corners) else []
+    out += [(*_weld(c, n, uv), texture) for texture, c, n, uv in pieces]
+    return out
+
+
+def _weld(corners: np.ndarray, normals: np.ndarray, uv: np.ndarray | None = None):
+    """Indexed (vertices, faces, normals[, uv]) from (m, 3, *) corner arrays, merging equal corners."""
+    columns = [corners.reshape(-1, 3), normals.reshape(-1, 3)] + ([] if uv is None else [uv.reshape(-1, 2)])
+    flat = np.concatenate(columns, axis=1)
+    scale = np.maximum(np.abs(flat).max(axis=0), 1e-30)
+    key = np.round(flat / scale * 1e7).astype(np.int64)
+    _, first, inverse = np.unique(key, axis=0, return_index=True, return_inverse=True)
+    n = columns[1][first]
+    zero = np.linalg.norm(n, axis=1) < 0.5
+    n[zero] = (0.0, 0.0, 1.0)
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    out = (columns[0][first], inverse.reshape(-1, 3), n)
+    return out if uv is None else (*out, columns[2][first])
 
 
 def _trs(matrix: np.ndarray) -> tuple[list[float], list[float]]:

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from adsl.render._gl import fitted_shadow_light, load_pyrender
+from adsl.render._textured import textured_node
 from adsl.render.camera import Framing, look_at, orbit_direction
 from adsl.render.colors import srgb_to_linear
 from adsl.scene import Scene
@@ -61,6 +62,12 @@ class PartStyle:
     alpha: float
     id_rgb: tuple[int, int, int] = (0, 0, 0)  # parts-mode colour
     look: tuple = (0.0, 0.8, None)  # (metalness, roughness, emissive rgb or None) from a material preset
+    # A piece of a textured part (adsl.render._textured): its corner normals (m, 3, 3), worked
+    # out on the whole part; its picture and UVs (m, 3, 2); culling decided on the whole part.
+    normals: np.ndarray | None = None
+    texture: object | None = None
+    uv: np.ndarray | None = None
+    double_sided: bool | None = None
 
 
 @dataclass
@@ -251,7 +258,10 @@ def _part_arrays(style: PartStyle, center: np.ndarray, floor_z: float | None = N
 
     With ``floor_z``, what lies under the floor is cut off and drawn in the
     buried colour, so a sunk part reads as sunk from any side."""
-    tri, normals = _shaded_triangles(style.vertices, style.faces, center)
+    if style.normals is None:
+        tri, normals = _shaded_triangles(style.vertices, style.faces, center)
+    else:
+        tri, normals = (style.vertices - center)[style.faces].astype(np.float32), style.normals.astype(np.float32)
     rgba = np.float32([*srgb_to_linear(style.rgb), style.alpha])
     if floor_z is None:
         colors = np.tile(rgba, (3 * len(tri), 1))
@@ -330,8 +340,11 @@ def part_nodes(
     for style in styles:
         if not len(style.faces):
             continue
-        double_sided = not _is_closed_outward(style)
+        double_sided = not _is_closed_outward(style) if style.double_sided is None else style.double_sided
         translucent = style.alpha < 1.0
+        if style.texture is not None:
+            out.append((textured_node(pyrender, style, studio_reflection), style))
+            continue
         if merge_opaque and not translucent:
             merged.setdefault((double_sided, style.look), []).append(_part_arrays(style, np.zeros(3), floor_z))
             continue

@@ -15,6 +15,7 @@ from adsl.errors import DslArgumentError
 from adsl.materials import MATERIALS
 from adsl.render._gl import load_pyrender, run_on_gl_thread
 from adsl.render._scene import GlScene, PartStyle, build_gl_scene, gizmo_extent, ground_for
+from adsl.render._textured import split_textured
 from adsl.render.camera import Framing, frame_points, orbit_azimuths, orbit_direction, orbit_pose
 from adsl.render.colors import GHOST_ALPHA, GHOST_RGB, HIGHLIGHT_RGB, id_palette, parse_color
 from adsl.render.selection import match_parts
@@ -139,7 +140,7 @@ def _pose(scene: Scene, joint_values) -> Scene:
     return scene.posed(dict(joint_values))
 
 
-def _styles(scene: Scene, highlighted: list[str], background) -> list[PartStyle]:
+def _styles(scene: Scene, highlighted: list[str], background, pictures: bool = True) -> list[PartStyle]:
     ids = id_palette(len(scene.parts), avoid=[background])
     lit = set(highlighted)
     styles = []
@@ -151,7 +152,11 @@ def _styles(scene: Scene, highlighted: list[str], background) -> list[PartStyle]
         if part.material is not None and not highlighted:
             preset = MATERIALS[part.material]
             look = (preset.metalness, preset.roughness, preset.emissive if any(preset.emissive) else None)
-        styles.append(PartStyle(part.path, part.vertices, part.faces, rgb, alpha, id_rgb, look))
+        style = PartStyle(part.path, part.vertices, part.faces, rgb, alpha, id_rgb, look)
+        if part.textures and pictures and not highlighted:
+            styles.extend(split_textured(part, style))
+        else:
+            styles.append(style)
     return styles
 
 
@@ -305,7 +310,7 @@ def render_views(
     framed = match_parts(scene, frame, argument="frame") if frame is not None else []
     azimuths = orbit_azimuths(views)
     framing = _framing(scene, azimuths, elevation, gizmo, framed)
-    styles = _styles(scene, highlighted, bg)
+    styles = _styles(scene, highlighted, bg, pictures=mode == "shaded")
     gl = build_gl_scene(
         scene,
         styles,

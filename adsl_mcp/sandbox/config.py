@@ -154,5 +154,8 @@ class SandboxConfig(BaseModel):
     @property
     def max_result(self) -> int:
         """Largest encoded scene accepted from a child, bytes (worst case:
-        three unshared float64 vertices and one int32 face row per triangle)."""
-        return self.max_triangles * 96 + self.max_parts * 2048 + MiB
+        three unshared float64 vertices and one int32 face row per triangle,
+        plus the most picture bytes a scene may hold)."""
+        from adsl.pictures import MAX_PICTURE_BYTES
+
+        return self.max_triangles * 96 + self.max_parts * 2048 + MiB + MAX_PICTURE_BYTES

@@ -1,0 +1,72 @@
+"""Textured parts in the renderer: one style per picture, drawn with pyrender's base-colour texture.
+
+A part with pictures (:mod:`adsl.textures`) is shared out into a plain piece,
+drawn like any part (merged with the other opaque ones), and one piece per
+picture, each its own node with ``TEXCOORD_0`` and a ``baseColorTexture``.
+The picture is laid over the part's colour first, so a label's transparent
+background shows the can under it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from adsl.scene import Part
+from adsl.textures import picture_over, textured_pieces, wrap_modes
+
+__all__ = ["split_textured", "textured_node"]
+
+def split_textured(part: Part, style):
+    """``style`` (a :class:`~adsl.render._scene.PartStyle` of ``part``) as one
+    style per piece: the uncovered part first, then a textured style per picture."""
+    closed = _closed_outward(part)
+    (corners, normals), pieces = textured_pieces(part.vertices, part.faces, part.textures)
+
+    def piece(c, n, **extra):
+        return dataclasses.replace(style, vertices=c.reshape(-1, 3), faces=np.arange(3 * len(c)).reshape(-1, 3),
+                                   normals=n, double_sided=not closed, **extra)
+
+    out = [piece(corners, normals)] if len(corners) else []
+    for k, (texture, c, n, uv) in enumerate(pieces):
+        out.append(piece(c, n, texture=texture, uv=uv, path=f"{style.path}#picture{k}"))
+    return out
+
+
+def _closed_outward(part: Part) -> bool:
+    tri = part.vertices[part.faces]
+    return bool(np.einsum("ij,ij->i", tri[:, 0], np.cross(tri[:, 1], tri[:, 2])).sum() > 0)
+
+
+def textured_node(pyrender, style, studio_gain=None):
+    """A pyrender node for a textured style, placed at its centre (translucent
+    nodes are sorted by position). ``studio_gain(normals, roughness)`` gives a
+    metal's baked reflection, as for untextured parts."""
+    center = (style.vertices.min(axis=0) + style.vertices.max(axis=0)) / 2.0
+    positions = (style.vertices - center).astype(np.float32)
+    normals = np.asarray(style.normals, dtype=np.float32).reshape(-1, 3)
+    uv = np.asarray(style.uv, dtype=np.float64).reshape(-1, 2)
+    texcoords = uv.astype(np.float32)  # v up: pyrender flips the image rows on upload, as GL wants
+    colors = np.tile(np.float32([1.0, 1.0, 1.0, style.alpha]), (len(positions), 1))
+    metalness, roughness, emissive = style.look
+    if metalness > 0 and studio_gain is not None:
+        gain = 1.0 + metalness * (studio_gain(normals, roughness) - 1.0)
+        colors[:, :3] = np.minimum(colors[:, :3] * gain[:, None], 1.0)
+    wrap_s, wrap_t = wrap_modes(style.texture)
+    texture = pyrender.Texture(
+        source=picture_over(style.texture, style.rgb), source_channels="RGB",
+        sampler=pyrender.Sampler(wrapS=wrap_s, wrapT=wrap_t),
+    )
+    translucent = style.alpha < 1.0
+    material = pyrender.MetallicRoughnessMaterial(
+        baseColorFactor=[1.0, 1.0, 1.0, 1.0], baseColorTexture=texture,
+        metallicFactor=metalness, roughnessFactor=roughness,
+        alphaMode="BLEND" if translucent else "OPAQUE", doubleSided=bool(style.double_sided),
+        emissiveFactor=None if emissive is None else [float(e) for e in emissive],
+    )
+    primitive = pyrender.Primitive(positions=positions, normals=normals, texcoord_0=texcoords, color_0=colors,
+                                   material=material, mode=pyrender.constants.GLTF.TRIANGLES)
+    pose = np.eye(4)
+    pose[:3, 3] = center
+    return pyrender.Node(name=style.path, mesh=pyrender.Mesh([primitive], name=style.path), matrix=pose)
