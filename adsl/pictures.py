@@ -32,7 +32,7 @@ from adsl.errors import DslArgumentError, DslTypeError
 
 __all__ = [
     "MAX_SIDE", "MAX_PICTURES", "MAX_PICTURE_BYTES", "PATTERNS", "as_picture", "picture", "picture_names",
-    "provide_pictures", "decode_image", "png_bytes",
+    "provide_pictures", "check_pictures", "decode_image", "png_bytes",
 ]
 
 MAX_SIDE = 1024  # pixels on a side of one picture
@@ -78,17 +78,31 @@ def as_picture(value: Any, name: str = "picture", func: str = "picture") -> np.n
     return _readonly(rgba.astype(np.uint8, copy=True))
 
 
-def provide_pictures(pictures: Mapping[str, np.ndarray]) -> None:
+def provide_pictures(pictures: Mapping[str, Any]) -> None:
     """Make the host's pictures available to :func:`picture` by name (the
     sandbox and the CLI call this before a program runs)."""
-    checked = {}
-    for key, value in pictures.items():
-        if not isinstance(key, str) or not key.isidentifier() or key in PATTERNS:
-            raise DslArgumentError(f"pictures: name {key!r} must be a Python identifier that is not a built-in "
-                                   f"pattern ({', '.join(PATTERNS)})")
-        checked[key] = as_picture(value, f"pictures[{key!r}]", "pictures")
     global _host
-    _host = MappingProxyType(checked)
+    _host = MappingProxyType(check_pictures(pictures))
+
+
+def check_pictures(pictures: Mapping[str, Any]) -> dict[str, np.ndarray]:
+    """The host's pictures as checked RGBA arrays: names a program can write,
+    at most MAX_PICTURES of them and MAX_PICTURE_BYTES in all."""
+    if not isinstance(pictures, Mapping):
+        raise DslArgumentError(f"pictures must be a mapping of name to image, got {type(pictures).__name__}")
+    if len(pictures) > MAX_PICTURES:
+        raise DslArgumentError(f"pictures has {len(pictures)} images; at most {MAX_PICTURES}")
+    out = {}
+    for name, value in pictures.items():
+        if not (isinstance(name, str) and name.isidentifier() and len(name) <= 64) or name in PATTERNS:
+            raise DslArgumentError(f"pictures: name {str(name)[:80]!r} must be a Python identifier of at most 64 "
+                                   f"characters and not a built-in pattern ({', '.join(PATTERNS)})")
+        out[name] = as_picture(value, f"pictures[{name!r}]", "pictures")
+    total = sum(a.nbytes for a in out.values())
+    if total > MAX_PICTURE_BYTES:
+        raise DslArgumentError(f"pictures take {total} bytes as RGBA, more than the {MAX_PICTURE_BYTES} allowed; "
+                               "pass fewer or smaller images")
+    return out
 
 
 def picture_names() -> list[str]:

@@ -35,6 +35,7 @@ from adsl_mcp.composite import composite_png
 from adsl_mcp.config import ServerConfig
 from adsl_mcp.edits import apply_edits
 from adsl_mcp.errors import UserError
+from adsl_mcp.host_pictures import decode_pictures, picture_files, stored_pictures
 from adsl_mcp.models import ErrorInfo
 from adsl_mcp.postpool import pool_size
 from adsl_mcp.render_files import Rendered, content_digest, link_render, render_key
@@ -159,9 +160,10 @@ class App:
 
     def record_run(
         self, source: str, result: Any, *, asset_id: str | None, name: str | None,
-        parent: int | None = None, progress: Progress | None = None,
+        parent: int | None = None, progress: Progress | None = None, pictures: dict | None = None,
     ) -> Execution:
-        """Check and store a finished ``SandboxRun`` as a new version (blocking)."""
+        """Check and store a finished ``SandboxRun`` as a new version (blocking);
+        ``pictures`` (name -> RGBA array) are stored with it for later runs."""
         error = error_info(result.error) if not result.ok else None
         if error is not None and error.type in INFRASTRUCTURE_ERRORS:
             # Not the program's fault: store nothing, tell the caller what is wrong.
@@ -182,6 +184,7 @@ class App:
             report = self._default_report(digest, scene_bytes=files["scene.adsl"])
             if report is not None:
                 files["report.json"] = json.dumps(report, indent=1)
+        files.update(picture_files(pictures or {}))
         layers = list(getattr(result, "layers", []) or [])
         files["run.json"] = json.dumps({"stdout": result.stdout or "", "seconds": result.seconds,
                                         "error": error.model_dump() if error else None, "layers": layers}, indent=1)
@@ -211,12 +214,22 @@ class App:
             progress(0.0, "running the program in the sandbox")
         return self.sandbox
 
-    def _store(self, request: RunRequest, result: Any, progress: Progress | None) -> Execution:
+    def pictures_for(self, request: RunRequest) -> dict:
+        """The images the run's program may name: the request's, else those the
+        version it continues (its parent, or the asset's latest) ran with."""
+        if request.pictures is not None:
+            return decode_pictures(request.pictures)
+        if request.asset_id is None:
+            return {}
+        rec = self.store.get_version(request.asset_id, request.parent)
+        return stored_pictures(self.store.version_dir(rec.asset_id, rec.version))
+
+    def _store(self, request: RunRequest, result: Any, progress: Progress | None, pictures: dict) -> Execution:
         """Check and store the sandbox's result; then the physics checks, when asked for."""
         if progress:
             progress(1.0, "checking and storing")
         ex = self.record_run(request.source, result, asset_id=request.asset_id, name=request.name,
-                             parent=request.parent, progress=progress)
+                             parent=request.parent, progress=progress, pictures=pictures)
         if progress:
             progress(2.0, "stored")
         if request.physics and ex.ok:
@@ -233,7 +246,8 @@ class App:
         source itself, with the other :class:`RunRequest` fields as keywords."""
         request = _as(RunRequest, request, "source", fields)
         sandbox = self._admit(request, progress)
-        return self._store(request, sandbox.run(request.source), progress)
+        pictures = self.pictures_for(request)
+        return self._store(request, sandbox.run(request.source, pictures=pictures), progress, pictures)
 
     async def arun(self, request: RunRequest, *, progress: Progress | None = None) -> Execution:
         """:meth:`run` for an event loop: the same steps, the blocking ones in threads
@@ -242,8 +256,9 @@ class App:
 
         request = _as(RunRequest, request, "source", {})
         sandbox = await anyio.to_thread.run_sync(self._admit, request, progress)
-        result = await sandbox.arun(request.source)
-        return await anyio.to_thread.run_sync(self._store, request, result, progress)
+        pictures = await anyio.to_thread.run_sync(self.pictures_for, request)
+        result = await sandbox.arun(request.source, pictures=pictures)
+        return await anyio.to_thread.run_sync(self._store, request, result, progress, pictures)
 
     # -- stored versions ---------------------------------------------------
     def ok_version(self, asset_id: str, version: int | None = None) -> VersionRecord:

@@ -74,6 +74,9 @@ def _parser() -> argparse.ArgumentParser:
                           "convex (convex meshes only) or mesh (one mesh per link, as simulators' hulls)")
     run.add_argument("--check", type=Path, metavar="CONSTRAINTS.json",
                      help="JSON list of constraints to verify (added to report.json)")
+    run.add_argument("--picture", action="append", default=[], metavar="NAME=FILE",
+                     help="an image (PNG, JPEG or WebP, <= 1024 px a side) the program reads as picture('NAME'); "
+                          "repeatable")
     run.add_argument("--workspace", type=Path, help="also keep the run in this asset store")
     add_limit_arguments(run)
     run.add_argument("--unsafe-no-sandbox", action="store_true", help="run without isolation (trusted code only)")
@@ -144,6 +147,21 @@ def resolve_program(spec: str) -> Path:
     raise FileNotFoundError(f"no program file {spec!r} (and no example of that name; examples: {names})")
 
 
+def _picture_args(specs: list[str]) -> dict[str, str] | None:
+    """``--picture NAME=FILE`` options as the run request's base64 pictures."""
+    import base64
+
+    from adsl_mcp.app import UserError
+
+    out = {}
+    for spec in specs:
+        name, sep, file = spec.partition("=")
+        if not sep or not name or not file:
+            raise UserError(f"--picture {spec!r} must be NAME=FILE, e.g. --picture painting=photo.png")
+        out[name] = base64.b64encode(Path(file).read_bytes()).decode("ascii")
+    return out or None
+
+
 def _run(args: argparse.Namespace) -> int:
     # The post-processing workers start first, beside everything below: one
     # loads the checkers and exporters, one (for --render) brings up GL.
@@ -197,8 +215,9 @@ def _run_with(args: argparse.Namespace, post) -> int:
     out.mkdir(parents=True, exist_ok=True)
     try:
         source = program.read_text("utf-8")
+        pictures = _picture_args(args.picture)
         progress.step(f"running {program.name} in the sandbox")
-        ex = app.run(RunRequest.of(source=source, name=program.stem))
+        ex = app.run(RunRequest.of(source=source, name=program.stem, pictures=pictures))
         shutil.copyfile(app.store.artifact_path(ex.record.asset_id, ex.record.version, "program.py"),
                         out / "program.py")
         if not ex.ok:

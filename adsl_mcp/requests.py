@@ -71,6 +71,9 @@ class RunRequest(Request):
     parent: Annotated[int | None, Field(ge=1)] = None  # the version the source was edited from
     physics: bool = False  # also the MuJoCo checks (sim_stands, sim_joint on moving joints)
     session: Session = None
+    # Images by name for ``picture(name)``: base64 PNG/JPEG/WebP (adsl_mcp.host_pictures).
+    # None: those the parent version (or the asset's latest) ran with.
+    pictures: Annotated[dict[str, str] | None, Field(max_length=64)] = None
 
 
 class RenderRequest(Request):

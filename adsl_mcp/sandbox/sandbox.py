@@ -8,11 +8,17 @@ import os
 import signal
 import threading
 import time
+from collections.abc import Mapping
+from typing import TYPE_CHECKING
 
+from adsl.pictures import check_pictures
 from adsl_mcp.sandbox import diagnostics, protocol, tracebacks
 from adsl_mcp.sandbox.config import SandboxConfig
 from adsl_mcp.sandbox.result import ProgramError, SandboxRun
 from adsl_mcp.sandbox.supervisor import Outcome, Zygote, ZygoteDied, supervise
+
+if TYPE_CHECKING:
+    import numpy as np
 
 log = logging.getLogger("adsl_mcp.sandbox")
 
@@ -121,11 +127,15 @@ class Sandbox:
         return self._zygote.proc.pid if self._zygote is not None and self._zygote.alive else None
 
     # -- running -------------------------------------------------------------
-    def run(self, source: str, *, timeout: float | None = None) -> SandboxRun:
+    def run(self, source: str, *, timeout: float | None = None,
+            pictures: Mapping[str, np.ndarray] | None = None) -> SandboxRun:
         """Execute ``source`` in a fresh sandboxed process and return its scene
-        or a diagnosed error. Never raises for anything the program does."""
+        or a diagnosed error. Never raises for anything the program does.
+        ``pictures`` (name -> image array) are what ``picture(name)`` returns in
+        the program; a bad one raises ``DslArgumentError`` naming it."""
         if not isinstance(source, str):
             raise TypeError(f"run: source must be a str of Python code, got {type(source).__name__}")
+        pictures = check_pictures(pictures or {})  # the child trusts what it gets
         timeout = self.config.timeout if timeout is None else float(timeout)
         if not 0 < timeout <= 3600:
             raise ValueError(f"run: timeout must be in (0, 3600] seconds, got {timeout}")
@@ -163,7 +173,7 @@ class Sandbox:
                         hint="this is a server problem, not a program error; try again shortly",
                     )
                 try:
-                    outcome = supervise(zygote, source, self.config, timeout)
+                    outcome = supervise(zygote, source, self.config, timeout, pictures)
                     break
                 except ZygoteDied:
                     if attempt:
@@ -177,9 +187,10 @@ class Sandbox:
             return self._failed("SandboxError", f"the sandboxed process's result could not be read: "
                                 f"{type(exc).__name__}", started)
 
-    async def arun(self, source: str, *, timeout: float | None = None) -> SandboxRun:
+    async def arun(self, source: str, *, timeout: float | None = None,
+                   pictures: Mapping[str, np.ndarray] | None = None) -> SandboxRun:
         """:meth:`run` without blocking the event loop."""
-        return await asyncio.to_thread(self.run, source, timeout=timeout)
+        return await asyncio.to_thread(self.run, source, timeout=timeout, pictures=pictures)
 
     def close(self) -> None:
         with self._lock:

@@ -21,8 +21,11 @@ import subprocess
 import sys
 import threading
 import time
+from collections.abc import Mapping
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
+
+import numpy as np
 
 from adsl_mcp.sandbox import protocol
 from adsl_mcp.sandbox.config import SandboxConfig
@@ -293,8 +296,10 @@ class Outcome:
     seconds: float = 0.0
 
 
-def supervise(zygote: Zygote, source: str, config: SandboxConfig, timeout: float) -> Outcome:
-    """Run ``source`` in a fresh child and watch it until it is gone."""
+def supervise(zygote: Zygote, source: str, config: SandboxConfig, timeout: float,
+              pictures: Mapping[str, np.ndarray] | None = None) -> Outcome:
+    """Run ``source`` in a fresh child and watch it until it is gone. ``pictures``
+    (checked (h, w, 4) uint8 arrays by name) follow the program in its memfd."""
     code_fd = os.memfd_create("program", os.MFD_CLOEXEC | os.MFD_ALLOW_SEALING)
     pipes = [os.pipe2(os.O_CLOEXEC) for _ in range(3)]  # out, result, diag
     parent_ends = [r for r, _ in pipes]
@@ -305,7 +310,13 @@ def supervise(zygote: Zygote, source: str, config: SandboxConfig, timeout: float
     try:
         data = source.encode("utf-8", errors="replace")
         protocol.write_all(code_fd, data)
+        shapes = []
+        for name, rgba in (pictures or {}).items():
+            protocol.write_all(code_fd, np.ascontiguousarray(rgba, dtype=np.uint8).tobytes())
+            shapes.append([name, int(rgba.shape[0]), int(rgba.shape[1])])
         request = {
+            "source_bytes": len(data),
+            "pictures": shapes,
             "timeout": timeout,
             "memory": config.memory,
             "max_parts": config.max_parts,

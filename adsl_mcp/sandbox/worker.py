@@ -50,8 +50,10 @@ def run_child(request: dict, fds: list[int], *, ruleset, paths: list[str], estab
     os.dup2(out_fd, 1)
     os.dup2(out_fd, 2)
     os.close(out_fd)
-    source = _read_all(code_fd)
+    raw = _read_all(code_fd)
     os.close(code_fd)
+    cut = int(request.get("source_bytes", len(raw)))
+    source, picture_bytes = raw[:cut].decode("utf-8", errors="replace"), raw[cut:]
     timeout = float(request["timeout"])
     header: dict = {"ok": False, "layers": [], "error": None}
     scene_bytes = b""
@@ -68,6 +70,7 @@ def run_child(request: dict, fds: list[int], *, ruleset, paths: list[str], estab
     if request.get("python_guard", True):
         header["layers"].append("python-guard")
     try:
+        _provide_pictures(request.get("pictures") or [], picture_bytes)
         header["error"], scene_bytes = _execute(source, request, started, diag_fd, paths)
     except BaseException as exc:  # a failure of ours, not the program's
         header["error"] = {
@@ -180,13 +183,30 @@ def _asset_type():
     return Asset
 
 
-def _read_all(fd: int) -> str:
+def _read_all(fd: int) -> bytes:
     chunks = []
     offset = 0
     while chunk := os.pread(fd, 1 << 20, offset):
         chunks.append(chunk)
         offset += len(chunk)
-    return b"".join(chunks).decode("utf-8", errors="replace")
+    return b"".join(chunks)
+
+
+def _provide_pictures(shapes: list, data: bytes) -> None:
+    """The host's pictures (checked by the supervisor, RGBA rows after the program)
+    as arrays that ``picture(name)`` returns."""
+    if not shapes:
+        return
+    import numpy as np
+
+    from adsl.pictures import provide_pictures
+
+    pictures, offset = {}, 0
+    for name, h, w in shapes:
+        size = int(h) * int(w) * 4
+        pictures[str(name)] = np.frombuffer(data, dtype=np.uint8, count=size, offset=offset).reshape(h, w, 4)
+        offset += size
+    provide_pictures(pictures)
 
 
 def _finish(res_fd: int, header: dict, scene_bytes: bytes) -> None:

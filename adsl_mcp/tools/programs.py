@@ -96,6 +96,10 @@ def register(mcp: MCPServer, app: App) -> None:
         render: Render = True,
         view_size: ViewSize = VIEW_SIZE,
         physics: Physics = False,
+        pictures: Annotated[dict[str, str] | None, Field(max_length=64, description=(
+            "Images the program reads by name with picture('name') (for decal / set_texture): "
+            "name -> base64 PNG, JPEG or WebP (a data: URL is fine), at most 1024 px a side. "
+            "Stored with the version; omitted, a new version of an asset keeps the ones it had."))] = None,
     ) -> Annotated[CallToolResult, RunResult]:
         """Execute an aDSL program in the sandbox and store it as a new version. Returns diagnostics
         (error type, line, hint) when it fails, else the part boxes, joints, the default checks
@@ -103,7 +107,7 @@ def register(mcp: MCPServer, app: App) -> None:
         A failed run is stored too (status failed) and returned with isError, so edit_program can fix it."""
         with tool_errors("run_program"):
             request = RunRequest.of(source=source, asset_id=asset_id, name=name, physics=physics,
-                                    session=session_of(ctx, app.principal))
+                                    session=session_of(ctx, app.principal), pictures=pictures)
             return await _run(app, ctx, request, render=render, view_size=view_size)
 
     @mcp.tool(title="Edit and re-run a program", annotations=APPENDS, meta=viewer_meta())
