@@ -24,6 +24,7 @@ __all__ = ["app_html", "bundle_modules"]
 _MODULES = (
     ("three", "vendor/three.module.min.js"),
     ("OrbitControls", "vendor/addons/controls/OrbitControls.js"),
+    ("RoomEnvironment", "vendor/addons/environments/RoomEnvironment.js"),
     ("kinematics", "kinematics.js"),
     ("mesh", "mesh.js"),
     ("viewer", "viewer.js"),

@@ -19,7 +19,10 @@ from typing import Any
 
 import numpy as np
 
+from adsl.materials import MATERIALS
+from adsl.pictures import png_bytes
 from adsl.scene import Scene
+from adsl.textures import picture_over, textured_pieces, wrap_modes
 
 __all__ = ["MANIFEST_FORMAT", "MANIFEST_VERSION", "viewer_manifest", "decode_array"]
 
@@ -66,24 +69,28 @@ def viewer_manifest(
     inverse_rest = {name: np.linalg.inv(frame) for name, frame in rest.items()}
 
     parts = []
+    pictures: list[dict[str, Any]] = []
+    picture_index: dict[tuple, int] = {}
     for p in scene.parts:
         to_link = inverse_rest.get(p.link, np.eye(4))
-        local = p.vertices @ to_link[:3, :3].T + to_link[:3, 3]
-        parts.append(
-            {
-                "path": p.path,
-                "link": p.link,
-                "kind": p.kind,
-                "label": p.label,
-                "color": [round(c, 6) for c in p.color],
-                "alpha": p.alpha,
-                "box": p.bounds.tolist(),
-                "deviation": p.deviation,
-                "triangles": p.triangle_count,
-                "positions": _b64(local, "<f4"),
-                "indices": _b64(p.faces, "<u4"),
-            }
-        )
+        entry = {
+            "path": p.path,
+            "link": p.link,
+            "kind": p.kind,
+            "label": p.label,
+            "color": [round(c, 6) for c in p.color],
+            "alpha": p.alpha,
+            "material": _look(p.material),
+            "box": p.bounds.tolist(),
+            "deviation": p.deviation,
+            "triangles": p.triangle_count,
+        }
+        if p.textures:
+            entry.update(_textured(p, to_link, pictures, picture_index))
+        else:
+            local = p.vertices @ to_link[:3, :3].T + to_link[:3, 3]
+            entry.update(positions=_b64(local, "<f4"), indices=_b64(p.faces, "<u4"))
+        parts.append(entry)
     joints = []
     for j in scene.joints:
         span = _joint_range(j)
@@ -118,4 +125,42 @@ def viewer_manifest(
         "parts": parts,
         "labels": dict(scene.labels),
         "triangles": scene.triangle_count,
+        "pictures": pictures,
     }
+
+
+def _look(preset: str | None) -> dict[str, Any]:
+    """The PBR values the GLB gives the part (adsl.export.glb), for MeshPhysicalMaterial."""
+    look = MATERIALS.get(preset) if preset else None
+    if look is None:
+        return {"metalness": 0.0, "roughness": 0.6, "transmission": 0.0, "emissive": [0.0, 0.0, 0.0]}
+    return {"metalness": look.metalness, "roughness": look.roughness, "transmission": look.transmission,
+            "emissive": list(look.emissive)}
+
+
+def _textured(part, to_link: np.ndarray, pictures: list, index: dict) -> dict[str, Any]:
+    """A textured part as pieces (adsl.textures): corners with their normals and
+    UVs (v up, as three.js wants with flipY), one group per picture, the pictures
+    as PNG data URLs shared across parts (laid over the part's colour)."""
+    (corners, normals), pieces = textured_pieces(part.vertices, part.faces, part.textures)
+    chunks = [(corners, normals, np.zeros((len(corners), 3, 2)), None)] if len(corners) else []
+    chunks += [(c, n, uv, t) for t, c, n, uv in pieces]
+    groups, start = [], 0
+    for c, _, _, texture in chunks:
+        k = None
+        if texture is not None:
+            key = (id(texture.picture), tuple(part.color), wrap_modes(texture))
+            if key not in index:
+                png = png_bytes(picture_over(texture, part.color))
+                index[key] = len(pictures)
+                pictures.append({"src": "data:image/png;base64," + base64.b64encode(png).decode("ascii"),
+                                 "wrap": list(wrap_modes(texture))})
+            k = index[key]
+        groups.append({"start": start, "count": 3 * len(c), "picture": k})
+        start += 3 * len(c)
+    positions = np.concatenate([c for c, *_ in chunks]).reshape(-1, 3)
+    local = positions @ to_link[:3, :3].T + to_link[:3, 3]
+    local_normals = np.concatenate([n for _, n, *_ in chunks]).reshape(-1, 3) @ to_link[:3, :3].T
+    uv = np.concatenate([u for _, _, u, _ in chunks]).reshape(-1, 2)
+    return {"positions": _b64(local, "<f4"), "indices": _b64(np.arange(len(local)), "<u4"),
+            "normals": _b64(local_normals, "<f4"), "uv": _b64(uv, "<f4"), "groups": groups}

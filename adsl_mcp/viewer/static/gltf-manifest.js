@@ -66,32 +66,66 @@ export function manifestFromGltf(gltf, { assetId = null } = {}) {
     joints.push(joint);
   }
 
-  const parts = [];
-  const seen = new Map();
+  // Every glTF mesh under one tagged node is one part: a textured aDSL part is
+  // exported as several primitives (the uncovered rest and one per picture), which
+  // three.js loads as sibling meshes; they become the part's groups again.
+  const byPath = new Map();
   root.traverse((o) => {
     if (!o.isMesh) return;
     let tagged = o;
     while (tagged && !(tagged.userData.adsl && tagged.userData.adsl.path) && tagged !== root) tagged = tagged.parent;
     const x = (tagged && tagged.userData.adsl) || {};
-    let path = x.path || o.name || `mesh_${parts.length}`;
-    const n = seen.get(path) || 0;
-    seen.set(path, n + 1);
-    if (n) path = `${path}#${n}`;
-    const link = linkNodes.has(x.link) ? x.link : 'base';
-    const local = multiply(invertRigid(linkFrames.get(link)), frameOf(o));
-    const positions = transformed(o.geometry.attributes.position.array, local);
-    const m = Array.isArray(o.material) ? o.material[0] : o.material;
-    parts.push({
-      path, link, kind: x.kind || 'mesh', label: x.label || '',
-      color: m && m.color ? [m.color.r, m.color.g, m.color.b] : [0.8, 0.8, 0.8],
-      alpha: m && m.transparent ? m.opacity : 1,
-      box: boxOf(positions, linkFrames.get(link)),
-      deviation: 0,
-      triangles: indicesOf(o.geometry).length / 3,
-      positions,
-      indices: indicesOf(o.geometry),
-    });
+    let path = x.path || o.name || `mesh_${byPath.size}`;
+    if (!x.path && byPath.has(path)) path = `${path}#${byPath.size}`;
+    if (!byPath.has(path)) byPath.set(path, { x, meshes: [] });
+    byPath.get(path).meshes.push(o);
   });
+  const parts = [];
+  for (const [path, { x, meshes }] of byPath) {
+    const link = linkNodes.has(x.link) ? x.link : 'base';
+    const m0 = Array.isArray(meshes[0].material) ? meshes[0].material[0] : meshes[0].material;
+    const plain = meshes.find((o) => !o.material.map) || meshes[0];
+    const base = Array.isArray(plain.material) ? plain.material[0] : plain.material;
+    const look = { metalness: base.metalness ?? 0, roughness: base.roughness ?? 0.6, transmission: base.transmission ?? 0,
+      emissive: base.emissive ? [base.emissive.r, base.emissive.g, base.emissive.b] : [0, 0, 0] };
+    const part = {
+      path, link, kind: x.kind || 'mesh', label: x.label || '',
+      color: base && base.color && !base.map ? [base.color.r, base.color.g, base.color.b] : [0.8, 0.8, 0.8],
+      alpha: m0 && m0.transparent ? m0.opacity : 1,
+      material: look,
+    };
+    const local = (o) => multiply(invertRigid(linkFrames.get(link)), frameOf(o));
+    if (meshes.length === 1 && !meshes[0].material.map) {
+      part.positions = transformed(meshes[0].geometry.attributes.position.array, local(meshes[0]));
+      part.indices = indicesOf(meshes[0].geometry);
+    } else {
+      const pos = [], nor = [], uv = [], groups = [];
+      let corners = 0;
+      for (const o of meshes) {
+        const g = o.geometry, idx = indicesOf(g), m = local(o);
+        const p = transformed(g.attributes.position.array, m);
+        const rot = [...m.slice(0, 3), 0, ...m.slice(4, 7), 0, ...m.slice(8, 11), 0, 0, 0, 0, 1];
+        const n = g.attributes.normal ? transformed(g.attributes.normal.array, rot) : new Float32Array(p.length);
+        const t = g.attributes.uv ? g.attributes.uv.array : new Float32Array((p.length / 3) * 2);
+        for (const i of idx) {
+          pos.push(p[3 * i], p[3 * i + 1], p[3 * i + 2]);
+          nor.push(n[3 * i], n[3 * i + 1], n[3 * i + 2]);
+          uv.push(t[2 * i], t[2 * i + 1]);
+        }
+        groups.push({ start: corners, count: idx.length, map: o.material.map || null });
+        corners += idx.length;
+      }
+      part.positions = Float32Array.from(pos);
+      part.normals = Float32Array.from(nor);
+      part.uv = Float32Array.from(uv);
+      part.indices = Uint32Array.from({ length: corners }, (_, i) => i);
+      part.groups = groups;
+    }
+    part.box = boxOf(part.positions, linkFrames.get(link));
+    part.deviation = 0;
+    part.triangles = part.indices.length / 3;
+    parts.push(part);
+  }
   const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
   for (const p of parts) for (let i = 0; i < 3; i++) { lo[i] = Math.min(lo[i], p.box[0][i]); hi[i] = Math.max(hi[i], p.box[1][i]); }
   return {
@@ -99,7 +133,7 @@ export function manifestFromGltf(gltf, { assetId = null } = {}) {
     label: (info && info.label) || root.name || 'glTF', units: (info && info.units) || 'm',
     bounds: parts.length ? [lo, hi] : [[0, 0, 0], [0, 0, 0]],
     links: [...linkNodes.keys()].map((name) => ({ name, path: name === 'base' ? '' : name, parent_joint: name === 'base' ? null : linkNodes.get(name).userData.adsl.joint })),
-    joints, parts, labels: {},
+    joints, parts, labels: {}, pictures: [],
     triangles: parts.reduce((s, p) => s + p.triangles, 0),
   };
 }

@@ -61,3 +61,25 @@ export function creasedGeometry(positions, indices, crease = Math.PI / 6) {
   g.computeBoundingSphere();
   return g;
 }
+
+// Geometry of a part with pictures: its corners come with their own normals and
+// UVs (worked out on the server, adsl.textures), one group per piece, so the
+// mesh draws each piece with its own material.
+export function pieceGeometry(p, positions, indices) {
+  const normals = typeof p.normals === 'string' ? decode(p.normals, Float32Array) : p.normals;
+  const uv = typeof p.uv === 'string' ? decode(p.uv, Float32Array) : p.uv;
+  const n = indices.length;
+  const pos = new Float32Array(n * 3), nor = new Float32Array(n * 3), tex = new Float32Array(n * 2);
+  for (let i = 0; i < n; i++) {
+    const v = indices[i];
+    for (let k = 0; k < 3; k++) { pos[i * 3 + k] = positions[v * 3 + k]; nor[i * 3 + k] = normals[v * 3 + k]; }
+    tex[i * 2] = uv[v * 2]; tex[i * 2 + 1] = uv[v * 2 + 1];
+  }
+  const g = new THREE.BufferGeometry();
+  g.setAttribute('position', new THREE.BufferAttribute(pos, 3));
+  g.setAttribute('normal', new THREE.BufferAttribute(nor, 3));
+  g.setAttribute('uv', new THREE.BufferAttribute(tex, 2));
+  (p.groups || [{ start: 0, count: n }]).forEach((group, k) => g.addGroup(group.start, group.count, k));
+  g.computeBoundingSphere();
+  return g;
+}

@@ -7,8 +7,9 @@
 
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+import { RoomEnvironment } from 'three/addons/environments/RoomEnvironment.js';
 import { linkFrames, invertRigid, multiply, isPureTranslation } from './kinematics.js';
-import { creasedGeometry, decode, partColour } from './mesh.js';
+import { creasedGeometry, decode, partColour, pieceGeometry } from './mesh.js';
 
 const BACKGROUND = 0xf3f4f6;
 const HOVER_EMISSIVE = new THREE.Color(0x2f6fff);
@@ -102,6 +103,13 @@ export class Viewer {
     this.viewport.prepend(this.canvas);
 
     this.scene = new THREE.Scene();
+    // A studio room for reflections: metals mirror it and glass refracts it, as the
+    // GLB's metallic / roughness / transmission values mean (image-based light).
+    const pmrem = new THREE.PMREMGenerator(renderer);
+    this.scene.environment = pmrem.fromScene(new RoomEnvironment(), 0, 0.1, 100, { size: 64 }).texture;
+    this.scene.environmentIntensity = 0.5;
+    pmrem.dispose();
+    this._pending = 0; // pictures still loading: the page is ready once they are drawn
     this.camera = new THREE.PerspectiveCamera(35, 1, 0.01, 1000);
     this.camera.up.set(0, 0, 1); // aDSL is Z-up; set before the controls read it
     this.camera.position.set(2, -3, 2);
@@ -147,7 +155,7 @@ export class Viewer {
       if (this._needsRender) {
         this._needsRender = false;
         this._render();
-        if (this.manifest && !this.ready) this._markReady();
+        if (this.manifest && !this.ready && !this._pending) this._markReady();
       }
       requestAnimationFrame(loop);
     };
@@ -229,7 +237,10 @@ export class Viewer {
     this.manifest = manifest;
     this.ready = false;
     this.status.classList.remove('error');
-    for (const m of this.meshes.values()) { m.geometry.dispose(); m.material.dispose(); }
+    for (const m of this.meshes.values()) {
+      m.geometry.dispose();
+      for (const mat of materialsOf(m)) { mat.map?.dispose(); mat.dispose(); }
+    }
     this.assetGroup.clear();
     this.meshes.clear();
     this.selected = null;
@@ -243,9 +254,8 @@ export class Viewer {
       // base64 from a served manifest, typed arrays from a loaded glTF
       const positions = typeof p.positions === 'string' ? decode(p.positions, Float32Array) : p.positions;
       const indices = typeof p.indices === 'string' ? decode(p.indices, Uint32Array) : p.indices;
-      const geometry = creasedGeometry(positions, indices);
-      const material = new THREE.MeshStandardMaterial({ roughness: 0.65, metalness: 0.05 });
-      const mesh = new THREE.Mesh(geometry, material);
+      const geometry = p.normals ? pieceGeometry(p, positions, indices) : creasedGeometry(positions, indices);
+      const mesh = new THREE.Mesh(geometry, this._materials(p, manifest));
       mesh.matrixAutoUpdate = false;
       mesh.userData = { path: p.path, part: p, index: i };
       mesh.name = p.path;
@@ -261,6 +271,36 @@ export class Viewer {
     this._buildTree();
     this._showInfo();
     this.requestRender();
+  }
+
+  // One MeshPhysicalMaterial per piece of the part (one for a part without
+  // pictures), with the PBR values the GLB carries; a piece with a picture maps it.
+  _materials(p, manifest) {
+    const look = p.material || { metalness: 0.05, roughness: 0.65, transmission: 0, emissive: [0, 0, 0] };
+    const make = (map) => {
+      const m = new THREE.MeshPhysicalMaterial({
+        metalness: look.metalness, roughness: look.roughness, transmission: look.transmission || 0,
+        thickness: look.transmission ? 0.002 : 0,
+      });
+      m.userData.glow = new THREE.Color(...(look.emissive || [0, 0, 0]));
+      m.userData.picture = map || null;
+      return m;
+    };
+    if (!p.groups) return make(null);
+    return p.groups.map((g) => make(g.map || (g.picture === null || g.picture === undefined ? null
+      : this._texture(manifest.pictures[g.picture]))));
+  }
+
+  _texture(picture) {
+    this._pending++;
+    const done = () => { this._pending = Math.max(0, this._pending - 1); this.requestRender(); };
+    const texture = new THREE.TextureLoader().load(picture.src, done, undefined, done);
+    texture.colorSpace = THREE.SRGBColorSpace;
+    const wrap = (w) => (w === 10497 ? THREE.RepeatWrapping : THREE.ClampToEdgeWrapping);
+    texture.wrapS = wrap(picture.wrap[0]);
+    texture.wrapT = wrap(picture.wrap[1]);
+    texture.anisotropy = 4;
+    return texture;
   }
 
   // -- following the latest version -------------------------------------------
@@ -484,8 +524,11 @@ export class Viewer {
     const selected = new Set(this.partsUnder(this.selected));
     for (const [path, mesh] of this.meshes) {
       const e = selected.has(path) ? SELECT_EMISSIVE : hovered.has(path) ? HOVER_EMISSIVE : null;
-      mesh.material.emissive.set(e || 0x000000);
-      mesh.material.emissiveIntensity = e === SELECT_EMISSIVE ? 0.45 : e ? 0.25 : 0;
+      for (const m of materialsOf(mesh)) {
+        const glow = this.mode === 'shaded' ? m.userData.glow : null;
+        m.emissive.copy(e || glow || new THREE.Color(0x000000));
+        m.emissiveIntensity = e === SELECT_EMISSIVE ? 0.45 : e ? 0.25 : glow && glow.getHex() ? 1 : 0;
+      }
     }
     this.requestRender();
   }
@@ -572,13 +615,19 @@ export class Viewer {
   _applyMode() {
     for (const mesh of this.meshes.values()) {
       const p = mesh.userData.part;
-      mesh.material.color.copy(this._displayColour(mesh));
-      const see = this.mode === 'shaded' && p.alpha < 1;
-      mesh.material.transparent = see;
-      mesh.material.opacity = see ? p.alpha : 1;
-      mesh.material.depthWrite = !see;
-      mesh.material.needsUpdate = true;
+      const shaded = this.mode === 'shaded';
+      for (const m of materialsOf(mesh)) {
+        // a picture is already laid over the part's colour; part-colour mode hides it
+        m.map = shaded ? m.userData.picture : null;
+        m.color.copy(m.map ? new THREE.Color(0xffffff) : this._displayColour(mesh));
+        const see = shaded && p.alpha < 1;
+        m.transparent = see;
+        m.opacity = see ? p.alpha : 1;
+        m.depthWrite = !see;
+        m.needsUpdate = true;
+      }
     }
+    this._applyHighlight();
   }
 
   setMode(mode) {
@@ -594,6 +643,10 @@ export class Viewer {
 }
 
 // The scripting surface tests and users drive (window.adslViewer).
+function materialsOf(mesh) {
+  return Array.isArray(mesh.material) ? mesh.material : [mesh.material];
+}
+
 export function exposeApi(viewer) {
   const api = {
     viewer,
