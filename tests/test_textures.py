@@ -20,6 +20,7 @@ import pytest
 from external_tools import needs
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from test_export_glb import HAVE_VALIDATOR, VALIDATE
 
 from adsl import Asset, Cube, Cylinder, Sphere, decal, picture, rotate_shape, set_texture, translate_shape
 from adsl.errors import DslArgumentError, DslTypeError
@@ -28,8 +29,6 @@ from adsl.pictures import MAX_SIDE, as_picture, png_bytes
 from adsl.scene import Scene
 from adsl.scene_decode import SceneRejected
 from adsl.textures import _split, texture_uv, textured_pieces
-
-from test_export_glb import HAVE_VALIDATOR, VALIDATE
 
 
 def _area(corners: np.ndarray) -> float:
@@ -62,7 +61,7 @@ def test_a_decal_covers_exactly_its_rectangle_inside_the_unit_square(w, h, fw, f
     extent = {"x": (h, (w + h) / 2), "y": (w, (w + h) / 2), "z": (w, h)}[side[1]]
     size = (fw * extent[0], fh * extent[1])
     part, (base, _), pieces = pieces_of(decal(box, halves(), side=side, size=size))
-    (texture, corners, normals, uv), = pieces
+    (_, corners, normals, uv), = pieces
     assert uv.min() >= -1e-9 and uv.max() <= 1 + 1e-9
     assert _area(corners) == pytest.approx(size[0] * size[1], rel=1e-6)
     # clipping loses and adds nothing: the pieces tile the part's surface
@@ -118,8 +117,8 @@ def test_box_projection_keeps_the_picture_unstretched(tile, size):
 
 
 def test_a_label_wraps_once_round_without_a_seam_streak():
-    _, (base, _), pieces = pieces_of(decal(Cylinder(radius=0.05, height=0.2), "checker", side="around"))
-    texture, corners, normals, uv = pieces[0]
+    _, _, pieces = pieces_of(decal(Cylinder(radius=0.05, height=0.2), "checker", side="around"))
+    _, corners, normals, uv = pieces[0]
     span = uv[..., 0].max(axis=1) - uv[..., 0].min(axis=1)
     assert span.max() < 0.1, "a triangle across the seam would sample the whole picture"
     assert uv[..., 0].max() - uv[..., 0].min() == pytest.approx(1.0, abs=0.05)
