@@ -482,3 +482,50 @@ def test_mcp_app_follows_the_asset_through_the_host(tmp_path):
     assert out["first"] == [1, True]
     assert out["parts"] == 4
     assert "resources/read" in out["log"]
+
+
+def test_pictures_and_metals_show_in_the_viewer(tmp_path):
+    """A decal's colours appear on the canvas, from the served manifest and from the
+    exported GLB alike, and a chrome ball reflects the room (not one flat grey)."""
+    from adsl.export import glb_bytes
+
+    program = tmp_path / "shop.py"
+    program.write_text(
+        "from adsl import *\n"
+        "import numpy as np\n"
+        "img = np.zeros((32, 64, 3)); img[:, :32] = (0.95, 0.05, 0.05); img[:, 32:] = (0.05, 0.85, 0.1)\n"
+        'board = decal(Cube((0.3, 0.02, 0.2), center=(-0.2, 0, 0.1), color=(0.9, 0.9, 0.9)), img)\n'
+        'ball = Sphere(radius=0.08, center=(0.2, 0, 0.08), material="chrome")\n'
+        'scene = Asset("shop")\nscene.attach_part("board", board)\nscene.attach_part("ball", ball)\n'
+    )
+    namespace: dict = {}
+    exec(compile(program.read_text(), "shop.py", "exec"), namespace)
+    (tmp_path / "shop.glb").write_bytes(glb_bytes(namespace["scene"]))
+    ball = ("(() => { const v = adslViewer.viewer; const T = v.camera.position.constructor; "
+            "const r = v.canvas.getBoundingClientRect(); const c = new T(0.2, 0, 0.08).project(v.camera); "
+            "const e = new T(0.2, 0, 0.16).project(v.camera); "
+            "return [(c.x + 1) / 2 * r.width, (1 - c.y) / 2 * r.height, Math.abs(e.y - c.y) / 2 * r.height]; })()")
+    for source, args in (("manifest", (str(program), "--unsafe-no-sandbox")), ("glb", (str(tmp_path / "shop.glb"),))):
+        server = Served(*args)
+        try:
+            out = drive({"url": server.url, "steps": [
+                READY, {"op": "frame"},
+                {"op": "screenshot", "selector": "#viewer-canvas", "path": str(tmp_path / f"{source}.png")},
+                {"op": "eval", "name": "ball", "expr": ball},
+                {"op": "eval", "name": "scale", "expr": "adslViewer.viewer.renderer.getPixelRatio()"},
+            ]}, tmp_path)
+        finally:
+            server.close()
+        img = image(tmp_path / f"{source}.png")
+        red = (img[..., 0] > 170) & (img[..., 1] < 80) & (img[..., 2] < 80)
+        green = (img[..., 1] > 150) & (img[..., 0] < 80) & (img[..., 2] < 100)
+        assert red.mean() > 0.002 and green.mean() > 0.002, f"{source}: the decal's two colours show"
+        cols = np.arange(img.shape[1])
+        assert cols[red.any(axis=0)].mean() < cols[green.any(axis=0)].mean(), f"{source}: red on the left"
+        x, y, radius = (v * out["scale"] for v in out["ball"])
+        yy, xx = np.mgrid[: img.shape[0], : img.shape[1]]
+        disc = (xx - x) ** 2 + (yy - y) ** 2 < (0.7 * radius) ** 2
+        lum = img[disc].mean(axis=1)
+        assert disc.sum() > 200
+        # measured: mean 126, std 25; without the room a metal shows only its highlight on black (mean 8)
+        assert lum.mean() > 60 and lum.max() - lum.min() > 120 and lum.std() > 15, f"{source}: chrome reflects the room"
