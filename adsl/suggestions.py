@@ -136,6 +136,15 @@ _PROFILE_NAMES = {
                     ("smooth", "`smooth(shape, rounding=0.25)` turns a few boxes into a smooth surface")),
     **dict.fromkeys(("text", "text3d", "textgeometry", "lettering", "label"),
                     ("text_profile", "`extrude(text_profile('Moby Dick', size=cap_height), depth)` makes letters")),
+    **dict.fromkeys(("texture", "settexture", "applytexture", "addtexture", "uvmap", "materialtexture"),
+                    ("set_texture", "`set_texture(shape, 'wood', tile=0.2)` repeats a picture over the shape "
+                     "(projection='box', 'planar' or 'cylindrical')")),
+    **dict.fromkeys(("sticker", "projectimage", "applydecal", "adddecal", "image", "texturedecal"),
+                    ("decal", "`decal(shape, picture, side='-y')` puts one copy of a picture on one side, or "
+                     "`side='around'` for a label")),
+    **dict.fromkeys(("loadimage", "imread", "readimage", "openimage", "imageopen"),
+                    ("picture", "files cannot be read; `picture('name')` gives a built-in pattern or an image "
+                     "the host passed by that name, and any (h, w, 3) numpy array is a picture too")),
     **dict.fromkeys(("spline", "bspline", "bezier", "catmullrom", "interpolate", "splinecurve"),
                     ("spline_points", "`spline_points(points, samples=None)` gives a smooth curve through the points")),
 }  # fmt: skip

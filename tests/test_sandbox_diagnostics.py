@@ -100,7 +100,8 @@ def test_a_shape_adsl_lacks_gets_its_primitives_and_a_stand_in(sandbox, name, st
 @pytest.mark.parametrize("name, ours", [
     ("linear_extrude", "extrude"), ("rotate_extrude", "revolve"), ("lathe", "revolve"), ("Revolve", "revolve"),
     ("Pipe", "sweep"), ("Sweep", "sweep"), ("Loft", "loft"), ("convex_hull", "hull"), ("polygon", "Polygon"),
-    ("bezier", "spline_points"), ("Extrude", "extrude"),
+    ("bezier", "spline_points"), ("Extrude", "extrude"), ("apply_texture", "set_texture"), ("Sticker", "decal"),
+    ("imread", "picture"),
 ])  # fmt: skip
 def test_other_tools_profile_names_point_at_ours(sandbox, name, ours):
     e = error_of(sandbox, f"from adsl import *\nshape = {name}([(0, 0), (1, 0), (0, 1)], 1)\nscene = shape\n")
