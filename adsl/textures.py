@@ -323,12 +323,25 @@ def textured_pieces(vertices: np.ndarray, faces: np.ndarray, textures, normals: 
             s = offset + sign * attrs[2][..., k]
             attrs, cut = _split(s, attrs)
             keep = [np.concatenate([a, b]) for a, b in zip(keep, cut[:2], strict=True)]
+        attrs = _without_slivers(attrs)
         if len(attrs[0]):
             n = attrs[1] / np.maximum(np.linalg.norm(attrs[1], axis=2, keepdims=True), 1e-300)
             pieces.append((texture, attrs[0], n, attrs[2]))
-        corners, cn = keep
+        corners, cn = _without_slivers(keep)
     pieces.reverse()
     return (corners, cn), pieces
+
+
+def _without_slivers(attributes: list[np.ndarray]) -> list[np.ndarray]:
+    """Drop the zero-area triangles a cut through a corner leaves (pyrender drew a
+    whole textured piece blank in some views when one was among its triangles)."""
+    c = attributes[0]
+    if not len(c):
+        return attributes
+    doubled = np.linalg.norm(np.cross(c[:, 1] - c[:, 0], c[:, 2] - c[:, 0]), axis=1)
+    scale = float(np.abs(c).max()) or 1.0
+    keep = doubled > 1e-12 * scale * scale
+    return attributes if keep.all() else [a[keep] for a in attributes]
 
 
 REPEAT, CLAMP_TO_EDGE = 10497, 33071  # GL / glTF sampler wrap modes

@@ -268,6 +268,24 @@ def test_the_render_shows_the_picture_the_right_way_round():
     assert not ((plain[..., 0] > 150) & (plain[..., 2] < 90)).any()
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("width", [40, 33])
+def test_a_decal_that_fills_its_face_exactly_shows_from_the_front(width):
+    """A 4:3 picture on a 4:3 face: the cuts run through the face's corners (they
+    used to leave zero-area slivers, and pyrender then drew the piece blank in the
+    front view). 33 px rows are not 4-byte aligned as RGB."""
+    from adsl.render import render_views
+
+    pic = halves(round(width * 3 / 4), width)
+    board = decal(Cube((0.8, 0.01, 0.6), center=(0, 0, 0.3), color=(1, 1, 1)), pic)
+    img = render_views(board, views=1, size=160).images[0].astype(int)
+    red = (img[..., 0] > 150) & (img[..., 2] < 90)
+    blue = (img[..., 2] > 150) & (img[..., 0] < 90)
+    assert red.sum() > 300 and blue.sum() > 300
+    cols = np.arange(img.shape[1])
+    assert cols[red.any(axis=0)].max() <= cols[blue.any(axis=0)].min() + 2, "the halves are not skewed"
+
+
 def _textured_assets() -> dict[str, Asset]:
     rgba = np.zeros((16, 16, 4), np.uint8)
     rgba[4:12, 4:12] = (250, 200, 0, 255)  # a yellow square on a transparent ground

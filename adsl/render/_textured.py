@@ -54,8 +54,10 @@ def textured_node(pyrender, style, studio_gain=None):
         gain = 1.0 + metalness * (studio_gain(normals, roughness) - 1.0)
         colors[:, :3] = np.minimum(colors[:, :3] * gain[:, None], 1.0)
     wrap_s, wrap_t = wrap_modes(style.texture)
-    texture = pyrender.Texture(
-        source=picture_over(style.texture, style.rgb), source_channels="RGB",
+    rgb = picture_over(style.texture, style.rgb)
+    opaque = np.concatenate([rgb, np.full((*rgb.shape[:2], 1), 255, np.uint8)], axis=2)
+    texture = pyrender.Texture(  # RGBA: 4-byte texels keep every row aligned for GL, whatever the width
+        source=opaque, source_channels="RGBA",
         sampler=pyrender.Sampler(wrapS=wrap_s, wrapT=wrap_t),
     )
     translucent = style.alpha < 1.0
