@@ -47,15 +47,22 @@ def as_scene(obj: Any, tolerance: float = DEFAULT_TOLERANCE) -> Scene:
     )
 
 
-def solid_textures(node: Asset, inherited: tuple) -> tuple:
-    """The pictures on the solid ``node``: those from above, then a boolean's
-    first operands' (innermost first), then its own; the last is on top."""
-    chain = []
+def solid_textures(node: Asset, inherited: tuple[tuple, ...]) -> tuple:
+    """The pictures on the solid ``node``, bottom first. ``inherited`` holds the
+    ancestors' pictures, one tuple per level from the root down.
+
+    A repeating texture is like a material: the nearest wins (a part's own
+    brushed metal over the table's wood). Decals all show, over every texture,
+    and one put on a whole assembly lies over the parts' own: it was applied
+    after they were built."""
+    levels = list(inherited)
     n = node
-    while n is not None:
-        chain.append(n._textures)
+    while n is not None:  # the solid, then a boolean's first operands (innermost last)
+        levels.append(n._textures)
         n = next(iter(n._parts.values()), None) if n._leaf is not None and n._leaf.boolean_mode else None
-    return (*inherited, *(t for own in reversed(chain) for t in own))
+    tiles = [t for level in levels for t in level if not t.decal]
+    decals = [t for level in reversed(levels) for t in level if t.decal]
+    return (*tiles, *decals)
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
@@ -94,7 +101,7 @@ class _Builder:
                 density = node._density
             if node._material is not None:
                 material = node._material
-            textures = (*textures, *node._textures)
+            textures = (*textures, node._textures) if node._textures else textures
             context[path] = (link, link_frame, density, material, textures)
         return Scene(label=self.root.label, parts=tuple(self.parts), links=tuple(self.links),
                      joints=tuple(self.joints), labels=self.labels, emptied=tuple(self.emptied))

@@ -69,6 +69,7 @@ class Texture:
     frame: np.ndarray  # (4, 4) texture space -> world
     decal: bool = False
     turns: float = 1.0  # cylindrical: copies of the picture around the axis (a decal: 1 / its share)
+    material: str | None = None  # a decal's own finish (a paper label on a metal can); None: the part's
 
     def __post_init__(self) -> None:
         if self.projection not in PROJECTIONS:
@@ -440,7 +441,8 @@ class Scene:
                     "material": p.material,
                     **({"textures": [
                         {"picture": pictures[id(t.picture)], "projection": t.projection, "frame": t.frame.tolist(),
-                         "decal": t.decal, "turns": t.turns} for t in p.textures]} if p.textures else {}),
+                         "decal": t.decal, "turns": t.turns, "material": t.material}
+                        for t in p.textures]} if p.textures else {}),
                 }
                 for p in self.parts
             ],

@@ -326,7 +326,7 @@ def _textures(Texture, rows: object, pictures: list[np.ndarray], where: str) -> 
         if not isinstance(decal, bool):
             raise SceneRejected(f"{what}: decal must be true or false, got {_short(decal)}")
         turns = number(t.get("turns", 1.0), f"{what}: turns", low=1e-3, high=1e4)
-        out.append(Texture(pictures[index], projection, frame, decal, turns))
+        out.append(Texture(pictures[index], projection, frame, decal, turns, _material(t.get("material"), what)))
     return tuple(out)
 
 

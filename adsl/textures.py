@@ -33,6 +33,7 @@ from adsl.asset import Asset, ensure_asset, rebuild
 from adsl.axes import as_vec3, is_number, parse_axis, positive, suggest
 from adsl.choices import PROJECTIONS
 from adsl.errors import DslArgumentError, DslTypeError
+from adsl.materials import material_name
 from adsl.pictures import as_picture, picture
 from adsl.scene import Texture
 from adsl.shading import corner_normals
@@ -165,7 +166,7 @@ def set_texture(shape: Asset, picture: Any, *, projection: str = "box", axis: An
 
 
 def decal(shape: Asset, picture: Any, *, side: Any = "-y", size: Any = None, center: Any = None,
-          axis: Any = "z") -> Asset:
+          axis: Any = "z", material: str | None = None) -> Asset:
     """A copy of ``shape`` with one copy of ``picture`` on one side (a screen, a
     painting, a spine title) or wrapped around it (a can's label).
 
@@ -183,9 +184,13 @@ def decal(shape: Asset, picture: Any, *, side: Any = "-y", size: Any = None, cen
         its height along ``axis`` counts.
     axis : direction
         The axis a label wraps around (only with ``side='around'``).
+    material : preset name, optional
+        The decal's own finish (``'paper'`` for a label on a metal can,
+        ``'screen'`` for a display); by default the part's.
     """
     f = "decal"
     shape = ensure_asset(shape, f)
+    finish = material_name(material, f)
     pic = _picture(picture, f)
     aspect = pic.shape[1] / pic.shape[0]  # width / height
     box = _shape_box(shape, f)
@@ -210,7 +215,7 @@ def decal(shape: Asset, picture: Any, *, side: Any = "-y", size: Any = None, cen
         w = min(w, circumference)
         axis_point = box.mean(axis=0) + along * float((middle - box.mean(axis=0)) @ along)
         frame = _frame((front * radius, right * radius, along * h), axis_point - along * h / 2)
-        texture = Texture(pic, "cylindrical", frame, decal=True, turns=circumference / w)
+        texture = Texture(pic, "cylindrical", frame, decal=True, turns=circumference / w, material=finish)
     else:
         if isinstance(side, str) and side.strip().lower() not in {"x", "y", "z"} | {
                 s + a for s in "+-" for a in "xyz"}:
@@ -220,7 +225,7 @@ def decal(shape: Asset, picture: Any, *, side: Any = "-y", size: Any = None, cen
         right, up = _basis(normal)
         w, h = dimensions(_extent(box, right), _extent(box, up))
         frame = _frame((right * w, up * h, normal), middle - right * w / 2 - up * h / 2)
-        texture = Texture(pic, "planar", frame, decal=True)
+        texture = Texture(pic, "planar", frame, decal=True, material=finish)
     return _with(shape, texture, f)
 
 

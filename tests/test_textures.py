@@ -153,6 +153,23 @@ def test_pictures_on_a_container_cover_the_solids_below_and_the_latest_is_on_top
         assert _area(pieces[1][1]) == pytest.approx(0.15 * 0.2, rel=1e-6)
 
 
+def test_a_decal_on_an_assembly_lies_over_its_parts_textures_and_the_nearest_texture_wins():
+    crate = Asset("crate")
+    crate.attach_part("slat", set_texture(Cube((0.5, 0.02, 0.16), center=(0, 0, 0.08)), "wood"))
+    crate.attach_part("bolt", set_texture(Cube((0.02, 0.02, 0.02), center=(0.3, 0, 0.08)), "brushed_metal"))
+    crate = decal(set_texture(crate, "checker"), picture("label", text="FRAGILE"), side="-y", size=0.3,
+                  material="paper")
+    for part in evaluate(crate).parts:
+        (_, _), pieces = textured_pieces(part.vertices, part.faces, part.textures)
+        kinds = [(t.decal, t.material) for t, *_ in pieces]
+        if part.path == "slat":
+            assert kinds == [(False, None), (True, "paper")]  # its own wood, the label over it
+            assert _area(pieces[1][1]) > 0.3 * 0.05
+        else:
+            assert kinds == [(False, None)]  # the bolt: outside the label, its own brushed metal
+            assert part.textures[-2].picture is picture("brushed_metal")
+
+
 # -- what a program may pass ------------------------------------------------------------------------
 
 
@@ -298,7 +315,7 @@ def _textured_assets() -> dict[str, Asset]:
     return {
         "crate": set_texture(Cube((0.4, 0.4, 0.4), center=(0, 0, 0.2), material="wood"), "wood", tile=0.2),
         "can": decal(Cylinder(radius=0.033, height=0.12, color=(0.8, 0.1, 0.1), material="aluminium"),
-                     picture("label", text="Tomato Soup"), side="around"),
+                     picture("label", text="Tomato Soup"), side="around", material="paper"),
         "log": set_texture(Cylinder(radius=0.1, height=0.8), "wood", projection="cylindrical", tile=0.1),
         "sticker": decal(Sphere(radius=0.1, center=(0, 0, 0.1), color=(0.2, 0.6, 0.3)), rgba, side="-y", size=0.1),
         "glass": decal(Cube((0.3, 0.3, 0.01), center=(0, 0, 0.005), material="glass"), halves(), side="+z"),
@@ -323,7 +340,9 @@ def test_glbs_with_pictures_pass_the_khronos_validator(tmp_path):
     (prim_plain, prim_label) = doc["meshes"][0]["primitives"]
     assert "TEXCOORD_0" in prim_label["attributes"] and "TEXCOORD_0" not in prim_plain["attributes"]
     mat = doc["materials"][prim_label["material"]]["pbrMetallicRoughness"]
-    assert mat["metallicFactor"] == 1.0 and mat["roughnessFactor"] == 0.3  # aluminium, under the label too
+    assert mat["metallicFactor"] == 0.0 and mat["roughnessFactor"] == 0.9  # the label is paper
+    plain = doc["materials"][prim_plain["material"]]["pbrMetallicRoughness"]
+    assert plain["metallicFactor"] == 1.0 and plain["roughnessFactor"] == 0.3  # the can is aluminium
     assert doc["images"][0]["mimeType"] == "image/png" and doc["samplers"][0]["wrapS"] == 10497
 
 

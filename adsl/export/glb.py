@@ -229,8 +229,9 @@ class _GlbWriter:
                 self.samplers.append(sampler)
             self.textures.append({"sampler": self.samplers.index(sampler), "source": len(self.images) - 1})
             self.image_index[key] = len(self.textures) - 1
-        mat = _material((1.0, 1.0, 1.0), part.alpha, part.material)
-        mat["name"] = f"picture{self.image_index[key]}" + (f"_{part.material}" if part.material else "")
+        finish = texture.material or part.material
+        mat = _material((1.0, 1.0, 1.0), part.alpha, finish)
+        mat["name"] = f"picture{self.image_index[key]}" + (f"_{finish}" if finish else "")
         mat["pbrMetallicRoughness"]["baseColorTexture"] = {"index": self.image_index[key]}
         return mat
 

@@ -13,6 +13,7 @@ import dataclasses
 
 import numpy as np
 
+from adsl.materials import MATERIALS
 from adsl.scene import Part
 from adsl.textures import picture_over, textured_pieces, wrap_modes
 
@@ -30,8 +31,15 @@ def split_textured(part: Part, style):
 
     out = [piece(corners, normals)] if len(corners) else []
     for k, (texture, c, n, uv) in enumerate(pieces):
-        out.append(piece(c, n, texture=texture, uv=uv, path=f"{style.path}#picture{k}"))
+        look = style.look if texture.material is None else preset_look(texture.material)
+        out.append(piece(c, n, texture=texture, uv=uv, path=f"{style.path}#picture{k}", look=look))
     return out
+
+
+def preset_look(name: str) -> tuple:
+    """(metalness, roughness, emissive or None) of a material preset, as PartStyle.look."""
+    preset = MATERIALS[name]
+    return preset.metalness, preset.roughness, preset.emissive if any(preset.emissive) else None
 
 
 def _closed_outward(part: Part) -> bool:

@@ -156,7 +156,8 @@ def _textured(part, to_link: np.ndarray, pictures: list, index: dict) -> dict[st
                 pictures.append({"src": "data:image/png;base64," + base64.b64encode(png).decode("ascii"),
                                  "wrap": list(wrap_modes(texture))})
             k = index[key]
-        groups.append({"start": start, "count": 3 * len(c), "picture": k})
+        groups.append({"start": start, "count": 3 * len(c), "picture": k,
+                       **({"material": _look(texture.material)} if texture is not None and texture.material else {})})
         start += 3 * len(c)
     positions = np.concatenate([c for c, *_ in chunks]).reshape(-1, 3)
     local = positions @ to_link[:3, :3].T + to_link[:3, 3]

@@ -112,7 +112,10 @@ export function manifestFromGltf(gltf, { assetId = null } = {}) {
           nor.push(n[3 * i], n[3 * i + 1], n[3 * i + 2]);
           uv.push(t[2 * i], t[2 * i + 1]);
         }
-        groups.push({ start: corners, count: idx.length, map: o.material.map || null });
+        const gm = o.material;
+        groups.push({ start: corners, count: idx.length, map: gm.map || null,
+          material: { metalness: gm.metalness ?? 0, roughness: gm.roughness ?? 0.6, transmission: gm.transmission ?? 0,
+            emissive: gm.emissive ? [gm.emissive.r, gm.emissive.g, gm.emissive.b] : [0, 0, 0] } });
         corners += idx.length;
       }
       part.positions = Float32Array.from(pos);

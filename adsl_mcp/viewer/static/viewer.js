@@ -276,8 +276,8 @@ export class Viewer {
   // One MeshPhysicalMaterial per piece of the part (one for a part without
   // pictures), with the PBR values the GLB carries; a piece with a picture maps it.
   _materials(p, manifest) {
-    const look = p.material || { metalness: 0.05, roughness: 0.65, transmission: 0, emissive: [0, 0, 0] };
-    const make = (map) => {
+    const partLook = p.material || { metalness: 0.05, roughness: 0.65, transmission: 0, emissive: [0, 0, 0] };
+    const make = (map, look = partLook) => {
       const m = new THREE.MeshPhysicalMaterial({
         metalness: look.metalness, roughness: look.roughness, transmission: look.transmission || 0,
         thickness: look.transmission ? 0.002 : 0,
@@ -288,7 +288,7 @@ export class Viewer {
     };
     if (!p.groups) return make(null);
     return p.groups.map((g) => make(g.map || (g.picture === null || g.picture === undefined ? null
-      : this._texture(manifest.pictures[g.picture]))));
+      : this._texture(manifest.pictures[g.picture])), g.material || partLook));
   }
 
   _texture(picture) {
