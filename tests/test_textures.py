@@ -352,3 +352,25 @@ def test_png_bytes_decode_to_the_same_pixels():
     a = np.random.default_rng(1).integers(0, 256, (7, 13, 4), dtype=np.uint8)
     assert np.array_equal(np.asarray(Image.open(io.BytesIO(png_bytes(a)))), a)
     assert math.isfinite(len(png_bytes(a[..., :3])))
+
+
+def test_the_viewer_manifest_carries_pieces_uvs_and_shared_pictures():
+    from adsl_mcp.viewer.manifest import decode_array, viewer_manifest
+
+    shelf = Asset("shelf")
+    for k in range(3):
+        shelf.attach_part(f"book_{k}", decal(Cube((0.03, 0.2, 0.25), center=(0.04 * k, 0, 0.125)), "checker",
+                                             side="-y", material="paper"))
+    shelf.attach_part("board", set_texture(Cube((0.2, 0.2, 0.02), center=(0.04, 0, -0.01), material="steel"), "wood"))
+    manifest = viewer_manifest(evaluate(shelf))
+    assert len(manifest["pictures"]) == 2  # the books share one checker, the board has its wood
+    assert all(p["src"].startswith("data:image/png;base64,") for p in manifest["pictures"])
+    for part in manifest["parts"]:
+        corners = len(decode_array(part["indices"], "<u4", 1))
+        assert len(decode_array(part["uv"], "<f4", 2)) == corners == len(decode_array(part["normals"], "<f4", 3))
+        assert sum(g["count"] for g in part["groups"]) == corners
+        if part["path"].startswith("book"):
+            assert [g["picture"] for g in part["groups"]] == [None, 0]
+            assert part["groups"][1]["material"]["roughness"] == 0.9  # paper on the spine
+        else:
+            assert part["material"]["metalness"] == 1.0 and [g["picture"] for g in part["groups"]] == [1]
