@@ -166,7 +166,7 @@ def set_texture(shape: Asset, picture: Any, *, projection: str = "box", axis: An
 
 
 def decal(shape: Asset, picture: Any, *, side: Any = "-y", size: Any = None, center: Any = None,
-          axis: Any = "z", material: str | None = None) -> Asset:
+          axis: Any = "z", material: str | None = None, depth: Any = None) -> Asset:
     """A copy of ``shape`` with one copy of ``picture`` on one side (a screen, a
     painting, a spine title) or wrapped around it (a can's label).
 
@@ -187,6 +187,10 @@ def decal(shape: Asset, picture: Any, *, side: Any = "-y", size: Any = None, cen
     material : preset name, optional
         The decal's own finish (``'paper'`` for a label on a metal can,
         ``'screen'`` for a display); by default the part's.
+    depth : length, optional
+        How far behind the shape's front (along ``side``) faces still take a flat
+        decal; by default a quarter of the shape's depth, so a crate's far
+        inside wall, seen through a gap, stays bare.
     """
     f = "decal"
     shape = ensure_asset(shape, f)
@@ -224,7 +228,10 @@ def decal(shape: Asset, picture: Any, *, side: Any = "-y", size: Any = None, cen
         normal = parse_axis(side, "side", f)
         right, up = _basis(normal)
         w, h = dimensions(_extent(box, right), _extent(box, up))
-        frame = _frame((right * w, up * h, normal), middle - right * w / 2 - up * h / 2)
+        reach = positive(depth, "depth", f) if depth is not None else max(0.25 * _extent(box, normal), 1e-9)
+        front = float(np.maximum(box[0] * normal, box[1] * normal).sum())  # the box's farthest point along side
+        on_front = middle + normal * (front - float(middle @ normal))
+        frame = _frame((right * w, up * h, normal * reach), on_front - right * w / 2 - up * h / 2)
         texture = Texture(pic, "planar", frame, decal=True, material=finish)
     return _with(shape, texture, f)
 
@@ -312,22 +319,29 @@ def textured_pieces(vertices: np.ndarray, faces: np.ndarray, textures, normals: 
             corners, cn = corners[:0], cn[:0]
             break
         direction = texture.frame[:3, 2] / np.linalg.norm(texture.frame[:3, 2])
-        facing = fn @ direction
+        inverse = np.linalg.inv(texture.frame)
+        local = corners @ inverse[:3, :3].T + inverse[:3, 3]
         if texture.projection == "planar":
-            turned = facing > math.cos(math.radians(_FACING_DEGREES))
-        else:  # around: the sides, not the end caps
-            turned = np.abs(facing) < math.cos(math.radians(90.0 - _FACING_DEGREES / 2))
+            turned = fn @ direction > math.cos(math.radians(_FACING_DEGREES))
+            depth = local[..., 2:3]  # 0 on the shape's front, -1 at the decal's depth behind it
+        else:  # around: the sides turned outward, not the end caps or an inner wall
+            radial = local[..., :2].mean(axis=1)
+            radial = np.column_stack([radial, np.zeros(len(radial))]) @ texture.frame[:3, :3].T
+            radial /= np.maximum(np.linalg.norm(radial, axis=1, keepdims=True), 1e-300)
+            turned = np.einsum("ij,ij->i", fn, radial) > math.cos(math.radians(_FACING_DEGREES))
+            depth = np.zeros((*local.shape[:2], 1))
         keep = [corners[~turned], cn[~turned]]
-        attrs = [corners[turned], cn[turned], uv[turned]]
-        bounds = [(1, 0.0, 1.0), (1, 1.0, -1.0)]  # v >= 0, 1 - v >= 0
+        attrs = [corners[turned], cn[turned], uv[turned], depth[turned]]
+        bounds = [(2, 1, 0.0, 1.0), (2, 1, 1.0, -1.0)]  # v >= 0, 1 - v >= 0
         if texture.projection == "planar" or texture.turns > 1.0 + 1e-9:
-            bounds += [(0, 0.0, 1.0), (0, 1.0, -1.0)]
-        for k, offset, sign in bounds:
+            bounds += [(2, 0, 0.0, 1.0), (2, 0, 1.0, -1.0)]
+        if texture.projection == "planar":
+            bounds.append((3, 0, 1.0, 1.0))  # no deeper than the decal reaches: not the far wall behind a gap
+        for a, k, offset, sign in bounds:
             if not len(attrs[0]):
                 break
-            s = offset + sign * attrs[2][..., k]
-            attrs, cut = _split(s, attrs)
-            keep = [np.concatenate([a, b]) for a, b in zip(keep, cut[:2], strict=True)]
+            attrs, cut = _split(offset + sign * attrs[a][..., k], attrs)
+            keep = [np.concatenate([x, y]) for x, y in zip(keep, cut[:2], strict=True)]
         attrs = _without_slivers(attrs)
         if len(attrs[0]):
             n = attrs[1] / np.maximum(np.linalg.norm(attrs[1], axis=2, keepdims=True), 1e-300)

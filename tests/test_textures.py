@@ -22,7 +22,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from test_export_glb import HAVE_VALIDATOR, VALIDATE
 
-from adsl import Asset, Cube, Cylinder, Sphere, decal, picture, rotate_shape, set_texture, translate_shape
+from adsl import Asset, Cube, Cylinder, Sphere, Tube, decal, picture, rotate_shape, set_texture, translate_shape
 from adsl.errors import DslArgumentError, DslTypeError
 from adsl.evaluate import evaluate
 from adsl.pictures import MAX_SIDE, as_picture, png_bytes
@@ -168,6 +168,24 @@ def test_a_decal_on_an_assembly_lies_over_its_parts_textures_and_the_nearest_tex
         else:
             assert kinds == [(False, None)]  # the bolt: outside the label, its own brushed metal
             assert part.textures[-2].picture is picture("brushed_metal")
+
+
+def test_a_decal_stays_off_far_walls_and_inner_walls():
+    """Seen through a crate's gap, its back wall's inside faces the front too; a cup's inner
+    wall is round as well: neither is the surface the decal is stuck on."""
+    crate = Asset("crate")
+    crate.attach_part("front", Cube((0.5, 0.02, 0.2), center=(0, -0.24, 0.1)))
+    crate.attach_part("back", Cube((0.5, 0.02, 0.3), center=(0, 0.24, 0.15)))
+    crate = decal(crate, "checker", side="-y", size=(0.4, 0.28), center=(0, 0, 0.15))
+    covered = {}
+    for part in evaluate(crate).parts:
+        _, pieces = textured_pieces(part.vertices, part.faces, part.textures)
+        covered[part.path] = sum(_area(c) for _, c, _, _ in pieces)
+    assert covered["front"] == pytest.approx(0.4 * 0.19, rel=1e-6) and covered["back"] == 0  # z from 0.01
+    cup = decal(Tube(outer_radius=0.04, inner_radius=0.037, height=0.1), "checker", side="around", size=(0.2, 0.05))
+    _, _, pieces = pieces_of(cup)
+    radius = np.hypot(pieces[0][1][..., 0], pieces[0][1][..., 1])
+    assert radius.min() > 0.039, "only the outside of the cup"
 
 
 # -- what a program may pass ------------------------------------------------------------------------
