@@ -166,15 +166,17 @@ def _rgba(rgb: np.ndarray) -> np.ndarray:
 
 
 def _noise(h: int, w: int, cells: tuple[int, int], rng: np.random.Generator) -> np.ndarray:
-    """(h, w) smooth value noise in 0..1: a random (cells) grid, bicubically smoothed."""
-    grid = rng.random((cells[0] + 3, cells[1] + 3))
-    y = np.linspace(1.0, cells[0] + 1.0, h, endpoint=False)
-    x = np.linspace(1.0, cells[1] + 1.0, w, endpoint=False)
+    """(h, w) smooth value noise in 0..1 from a random grid of ``cells``, smoothly
+    interpolated and periodic, so a picture made of it tiles without seams."""
+    grid = rng.random(cells)
+    y = np.arange(h) * cells[0] / h
+    x = np.arange(w) * cells[1] / w
     iy, ix = y.astype(int), x.astype(int)
     ty, tx = y - iy, x - ix
     sy, sx = ty * ty * (3 - 2 * ty), tx * tx * (3 - 2 * tx)
-    a, b = grid[np.ix_(iy, ix)], grid[np.ix_(iy, ix + 1)]
-    c, d = grid[np.ix_(iy + 1, ix)], grid[np.ix_(iy + 1, ix + 1)]
+    iy1, ix1 = (iy + 1) % cells[0], (ix + 1) % cells[1]
+    a, b = grid[np.ix_(iy, ix)], grid[np.ix_(iy, ix1)]
+    c, d = grid[np.ix_(iy1, ix)], grid[np.ix_(iy1, ix1)]
     top = a + (b - a) * sx
     return top + ((c + (d - c) * sx) - top) * sy[:, None]
 
@@ -194,8 +196,9 @@ def _pattern(name: str, size: int, fg, bg) -> np.ndarray:
     elif name == "wood":
         # Grain along u: growth rings of a flat-sawn board, wobbling, with fine pores.
         y = np.linspace(0.0, 1.0, n, endpoint=False)[:, None]
-        wobble = 0.35 * _noise(n, n, (3, 2), rng) + 0.05 * _noise(n, n, (24, 3), rng)
-        rings = (y * 9.0 + wobble * 6.0) % 1.0
+        # long, gently drifting grain: the rings bend slowly along u and a little across it
+        wobble = 0.35 * _noise(n, n, (4, 2), rng) + 0.05 * _noise(n, n, (24, 3), rng)
+        rings = (y * 11.0 + wobble * 2.5) % 1.0
         t = np.clip(np.abs(rings - 0.5) * 2.0, 0.0, 1.0) ** 3
         pores = _noise(n, n, (n // 2, 6), rng)
         t = np.clip(0.8 * t + 0.25 * (pores - 0.5) + 0.1, 0.0, 1.0)
