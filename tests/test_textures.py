@@ -392,3 +392,13 @@ def test_the_viewer_manifest_carries_pieces_uvs_and_shared_pictures():
             assert part["groups"][1]["material"]["roughness"] == 0.9  # paper on the spine
         else:
             assert part["material"]["metalness"] == 1.0 and [g["picture"] for g in part["groups"]] == [1]
+
+
+@pytest.mark.parametrize("name", ["wood", "brushed_metal", "fabric", "checker"])
+def test_built_in_patterns_tile_without_a_seam(name):
+    """Across the wrap (last column to first) the picture changes no more than between neighbours."""
+    a = picture(name, size=128)[..., :3].astype(float)
+    inside = np.abs(np.diff(a, axis=1)).mean(axis=(0, 2)).max()
+    assert np.abs(a[:, -1] - a[:, 0]).mean() <= inside + 1e-9
+    inside = np.abs(np.diff(a, axis=0)).mean(axis=(1, 2)).max()
+    assert np.abs(a[-1] - a[0]).mean() <= inside + 1e-9
