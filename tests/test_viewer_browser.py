@@ -496,7 +496,9 @@ def test_pictures_and_metals_show_in_the_viewer(tmp_path):
         "img = np.zeros((32, 64, 3)); img[:, :32] = (0.95, 0.05, 0.05); img[:, 32:] = (0.05, 0.85, 0.1)\n"
         'board = decal(Cube((0.3, 0.02, 0.2), center=(-0.2, 0, 0.1), color=(0.9, 0.9, 0.9)), img)\n'
         'ball = Sphere(radius=0.08, center=(0.2, 0, 0.08), material="chrome")\n'
+        'pane = Cube((0.2, 0.01, 0.2), center=(0.5, 0, 0.1), material="glass")\n'
         'scene = Asset("shop")\nscene.attach_part("board", board)\nscene.attach_part("ball", ball)\n'
+        'scene.attach_part("pane", pane)\n'
     )
     namespace: dict = {}
     exec(compile(program.read_text(), "shop.py", "exec"), namespace)
@@ -513,9 +515,14 @@ def test_pictures_and_metals_show_in_the_viewer(tmp_path):
                 {"op": "screenshot", "selector": "#viewer-canvas", "path": str(tmp_path / f"{source}.png")},
                 {"op": "eval", "name": "ball", "expr": ball},
                 {"op": "eval", "name": "scale", "expr": "adslViewer.viewer.renderer.getPixelRatio()"},
+                {"op": "eval", "name": "glass", "expr": "(m => [m.type, m.transparent, m.opacity, m.transmission])"
+                                                        "(adslViewer.viewer.meshes.get('pane').material)"},
             ]}, tmp_path)
         finally:
             server.close()
+        kind, transparent, opacity, transmission = out["glass"]
+        assert kind == "MeshPhysicalMaterial" and transparent and opacity == pytest.approx(0.3)
+        assert transmission == pytest.approx(0.9)  # the GLB's KHR_materials_transmission
         img = image(tmp_path / f"{source}.png")
         red = (img[..., 0] > 170) & (img[..., 1] < 80) & (img[..., 2] < 80)
         green = (img[..., 1] > 150) & (img[..., 0] < 80) & (img[..., 2] < 100)
