@@ -402,3 +402,27 @@ def test_built_in_patterns_tile_without_a_seam(name):
     assert np.abs(a[:, -1] - a[:, 0]).mean() <= inside + 1e-9
     inside = np.abs(np.diff(a, axis=0)).mean(axis=(1, 2)).max()
     assert np.abs(a[-1] - a[0]).mean() <= inside + 1e-9
+
+
+def test_mjcf_carries_the_pictures_and_mujoco_loads_them(tmp_path):
+    """Each picture becomes a textured visual mesh (OBJ with vt, PNG, material); the
+    physics is that of the plain asset."""
+    import mujoco
+
+    from adsl.export.mjcf import export_mjcf
+
+    assets = _textured_assets()
+    textured = mujoco.MjModel.from_xml_path(export_mjcf(assets["laptop"], tmp_path / "a" / "robot.xml"))
+    plain = Asset("laptop")
+    lid = Asset("lid")
+    lid.attach_part("screen", Cube((0.3, 0.01, 0.2), center=(0, 0, 0.1), color=(0.05, 0.05, 0.05)))
+    plain.attach_part("base", Cube((0.3, 0.2, 0.02), center=(0, 0, 0.01)))
+    plain.attach_part("lid", translate_shape(lid, (0, 0.1, 0.02)))
+    plain.revolute("lid", axis="x", origin=(0, 0.1, 0.02), limit=(-2.0, 0.0), initial=-0.3)
+    reference = mujoco.MjModel.from_xml_path(export_mjcf(plain, tmp_path / "b" / "robot.xml"))
+    assert textured.ntex == 2 and reference.ntex == 0  # brushed metal on the base, the screen on the lid
+    assert np.allclose(textured.body_mass, reference.body_mass)
+    coords = textured.mesh_texcoord
+    assert len(coords) and coords.min() >= -1e-6 and coords[:, 1].max() <= 1 + 1e-6
+    can = mujoco.MjModel.from_xml_path(export_mjcf(assets["can"], tmp_path / "c" / "robot.xml"))
+    assert can.ntex == 1 and (tmp_path / "c" / "meshes" / "robot" / "Cylinder_picture_0.png").is_file()

@@ -33,6 +33,7 @@ class Piece(NamedTuple):
     faces: np.ndarray  # (m, 3) int
     color: tuple[float, float, float]
     alpha: float
+    textures: tuple = ()  # adsl.scene.Texture in this piece's frame (MJCF draws them; other formats keep the colour)
 
 
 def export_mesh(obj, path) -> str:

@@ -40,9 +40,11 @@ from adsl.export._frames import apply, fmt, quaternion_xyzw
 from adsl.export._io import output_path, write_bundle
 from adsl.export.collision import Geom
 from adsl.export.dynamics import SERVO_HZ, joint_dynamics, zero_frames
-from adsl.export.mesh import material_name, obj_and_mtl
+from adsl.export.mesh import Piece, material_name, obj_and_mtl
 from adsl.export.urdf import UrdfModel, link_mesh_files, mesh_paths, model_for, sidecar_json
+from adsl.pictures import png_bytes
 from adsl.scene import DEFAULT_DENSITY
+from adsl.textures import picture_over, textured_pieces
 
 __all__ = ["BASES", "SERVO_HZ", "export_mjcf", "root_is_free", "to_mjcf"]
 
@@ -91,18 +93,51 @@ def _check_base(base, func: str) -> None:
 
 
 def visual_meshes(link, paths):
-    """``[(mesh name, file, colour, alpha, pieces)]`` of a link's visual geoms: one per
-    colour, since an MJCF geom has one material (``pieces`` None: the link's shared OBJ)."""
+    """``[(mesh name, file, colour, alpha, pieces, picture)]`` of a link's visual geoms:
+    one per colour, since an MJCF geom has one material (``pieces`` None: the link's
+    shared OBJ), then one per picture on its parts (``picture``: ``(texture, corners,
+    uv)``, an OBJ with texture coordinates and a PNG beside it; else None)."""
     visual = paths[link.name][0]
-    groups: dict[tuple, list] = {}
-    for piece in link.pieces:
-        groups.setdefault((tuple(piece.color), piece.alpha), []).append(piece)
-    if len(groups) == 1:
-        ((color, alpha),) = groups
-        return [(f"{link.name}_visual", visual, color, alpha, None)]
     stem = visual[: -len(".obj")]
-    return [(f"{link.name}_visual_{k}", f"{stem}_visual_{k}.obj", color, alpha, pieces)
-            for k, ((color, alpha), pieces) in enumerate(groups.items())]
+    plain: list = []
+    pictures: list = []
+    for piece in link.pieces:
+        if not piece.textures:
+            plain.append(piece)
+            continue
+        (corners, _), textured = textured_pieces(piece.vertices, piece.faces, piece.textures)
+        if len(corners):
+            plain.append(Piece(piece.name, corners.reshape(-1, 3), np.arange(3 * len(corners)).reshape(-1, 3),
+                               piece.color, piece.alpha))
+        pictures += [(piece, texture, c, uv) for texture, c, _, uv in textured]
+    groups: dict[tuple, list] = {}
+    for piece in plain:
+        groups.setdefault((tuple(piece.color), piece.alpha), []).append(piece)
+    if len(groups) == 1 and not any(p.textures for p in link.pieces):
+        ((color, alpha),) = groups
+        return [(f"{link.name}_visual", visual, color, alpha, None, None)]
+    out = [(f"{link.name}_visual_{k}", f"{stem}_visual_{k}.obj", color, alpha, pieces, None)
+           for k, ((color, alpha), pieces) in enumerate(groups.items())]
+    out += [(f"{link.name}_picture_{k}", f"{stem}_picture_{k}.obj", piece.color, piece.alpha, None, (texture, c, uv))
+            for k, (piece, texture, c, uv) in enumerate(pictures)]
+    return out
+
+
+def _picture_obj(corners: np.ndarray, uv: np.ndarray, title: str) -> bytes:
+    """An OBJ of (k, 3, 3) corners with texture coordinates (OBJ's v = 0 is the
+    picture's bottom row; MuJoCo flips it to its own image convention on loading)."""
+    v = corners.reshape(-1, 3)
+    t = uv.reshape(-1, 2)
+    idx = np.arange(1, len(v) + 1).reshape(-1, 3)
+    text = (f"# {' '.join(title.split())}: a picture, written by adsl-mcp\n"
+            + "v %.9g %.9g %.9g\n" * len(v) % tuple(v.ravel().tolist())
+            + "vt %.9g %.9g\n" * len(t) % tuple(t.ravel().tolist())
+            + "f %d/%d %d/%d %d/%d\n" * len(idx) % tuple(np.repeat(idx, 2, axis=1).ravel().tolist()))
+    return text.encode("utf-8")
+
+
+def _picture_name(mesh_name: str) -> str:
+    return f"{mesh_name}_texture"
 
 
 def mjcf_files(model: UrdfModel, stem: str, *, actuators: bool = True, base: str = "auto") -> dict[str, bytes]:
@@ -111,10 +146,14 @@ def mjcf_files(model: UrdfModel, stem: str, *, actuators: bool = True, base: str
     files = link_mesh_files(model, paths)
     for link in model.links:
         if link.name in paths:
-            for name, rel, _, _, pieces in visual_meshes(link, paths):
+            for name, rel, color, _, pieces, picture in visual_meshes(link, paths):
                 if pieces is not None:
                     mtl = rel.rsplit("/", 1)[-1][: -len(".obj")] + ".mtl"
                     files[rel], files[rel[: -len(".obj")] + ".mtl"] = obj_and_mtl(pieces, mtl, name)
+                if picture is not None:
+                    texture, corners, uv = picture
+                    files[rel] = _picture_obj(corners, uv, name)
+                    files[rel[: -len(".obj")] + ".png"] = png_bytes(picture_over(texture, color))
     files[stem + ".joint_states.json"] = sidecar_json(model)
     files[stem + ".xml"] = mjcf_xml(model, paths, actuators=actuators, base=base)
     return files
@@ -159,8 +198,17 @@ def mjcf_xml(model: UrdfModel, paths, *, actuators: bool = True, base: str = "au
         if link.name not in paths:
             continue
         _, collision = paths[link.name]
-        for name, rel, color, alpha, _ in visual_meshes(link, paths):
-            ET.SubElement(asset, "mesh", name=name, file=rel)
+        for name, rel, color, alpha, _, picture in visual_meshes(link, paths):
+            if picture is not None:  # a flat decal has no volume (the link's mass comes from its parts)
+                ET.SubElement(asset, "mesh", name=name, file=rel, inertia="shell")
+                ET.SubElement(asset, "texture", name=_picture_name(name), type="2d",
+                              file=rel[: -len(".obj")] + ".png")
+                ET.SubElement(asset, "material", name=_picture_name(name), texture=_picture_name(name),
+                              rgba=fmt(1.0, 1.0, 1.0, alpha))
+                continue
+            # a part's rest around its pictures is an open mesh: only its area is sure to be positive
+            shell = {"inertia": "shell"} if any(p.textures for p in link.pieces) else {}
+            ET.SubElement(asset, "mesh", name=name, file=rel, **shell)
             if asset.find(f"material[@name='{material_name(color, alpha)}']") is None:
                 ET.SubElement(asset, "material", name=material_name(color, alpha), rgba=fmt(*color, alpha))
         for i, rel in enumerate(collision):
@@ -223,9 +271,9 @@ def _body(parent_el, link, pose: np.ndarray, paths) -> ET.Element:
                   fullinertia=fmt(i[0, 0], i[1, 1], i[2, 2], i[0, 1], i[0, 2], i[1, 2]))
     if link.name not in paths:
         return el
-    for name, _, color, alpha, _ in visual_meshes(link, paths):
+    for name, _, color, alpha, _, picture in visual_meshes(link, paths):
         ET.SubElement(el, "geom", {"class": "visual", "type": "mesh", "mesh": name,
-                                   "material": material_name(color, alpha)})
+                                   "material": _picture_name(name) if picture else material_name(color, alpha)})
     for i, geom in enumerate(link.geoms):
         ET.SubElement(el, "geom", _geom_attrs(geom, f"{link.name}_hull_{i}", f"{link.name}_collision_{i}"))
     return el

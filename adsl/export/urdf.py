@@ -233,7 +233,9 @@ def build_model(
         owner = body[part.link]
         to_link = np.linalg.inv(frames[owner])
         local = apply(to_link, part.vertices) * scale
-        links[owner].pieces.append(Piece(part.path, local, part.faces, part.color, part.alpha))
+        into_link = np.diag([scale, scale, scale, 1.0]) @ to_link  # the pictures ride along
+        links[owner].pieces.append(Piece(part.path, local, part.faces, part.color, part.alpha,
+                                         tuple(t.moved(into_link) for t in part.textures)))
         links[owner].densities.append(density if part.density is None else part.density)
         if collision != "mesh":
             unit = None
