@@ -426,3 +426,21 @@ def test_mjcf_carries_the_pictures_and_mujoco_loads_them(tmp_path):
     assert len(coords) and coords.min() >= -1e-6 and coords[:, 1].max() <= 1 + 1e-6
     can = mujoco.MjModel.from_xml_path(export_mjcf(assets["can"], tmp_path / "c" / "robot.xml"))
     assert can.ntex == 1 and (tmp_path / "c" / "meshes" / "robot" / "Cylinder_picture_0.png").is_file()
+
+
+def test_parts_sharing_a_picture_share_one_draw():
+    """Six wooden crates are one textured node (one texture upload, one draw per pass);
+    six different labels stay six."""
+    from adsl.render._gl import load_pyrender
+    from adsl.render._scene import part_nodes
+    from adsl.render.views import _styles
+
+    shop = Asset("shop")
+    for i in range(6):
+        shop.attach_part(f"crate{i}", set_texture(Cube((0.3, 0.3, 0.3), center=(0.4 * i, 0, 0.15)), "wood"))
+        shop.attach_part(f"can{i}", decal(Cylinder(radius=0.05, height=0.15, center=(0.4 * i, 0.4, 0.075)),
+                                          picture("label", text=f"Soup {i}"), side="around"))
+    pyrender = load_pyrender()
+    nodes = part_nodes(pyrender, _styles(evaluate(shop), [], (255, 255, 255)), merge_opaque=True)
+    textured = [n for n, _ in nodes if n.mesh.primitives[0].texcoord_0 is not None]
+    assert len(textured) == 7

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from adsl.render._gl import fitted_shadow_light, load_pyrender
-from adsl.render._textured import textured_node
+from adsl.render._textured import sharing_key, textured_node
 from adsl.render.camera import Framing, look_at, orbit_direction
 from adsl.render.colors import srgb_to_linear
 from adsl.scene import Scene
@@ -335,6 +335,7 @@ def part_nodes(
     """
     out = []
     merged: dict[tuple, list] = {}
+    shared: dict[tuple, list] = {}  # textured opaque styles by picture
     drawn = [s.vertices for s in styles if len(s.faces)]
     reach = float(np.ptp(np.vstack(drawn), axis=0).max()) if drawn else 1.0
     for style in styles:
@@ -343,7 +344,10 @@ def part_nodes(
         double_sided = not _is_closed_outward(style) if style.double_sided is None else style.double_sided
         translucent = style.alpha < 1.0
         if style.texture is not None:
-            out.append((textured_node(pyrender, style, studio_reflection), style))
+            if merge_opaque and not translucent:  # one node per shared picture, as opaque parts share one
+                shared.setdefault(sharing_key(style), []).append(style)
+            else:
+                out.append((textured_node(pyrender, style, studio_reflection), style))
             continue
         if merge_opaque and not translucent:
             merged.setdefault((double_sided, style.look), []).append(_part_arrays(style, np.zeros(3), floor_z))
@@ -362,6 +366,8 @@ def part_nodes(
                 out.append((_translucent_node(pyrender, piece, style.path + name, where, floor_z), style))
             continue
         out.append((_translucent_node(pyrender, style, style.path, center, floor_z, double_sided), style))
+    for group in shared.values():
+        out.append((textured_node(pyrender, group, studio_reflection), None))
     for i, ((double_sided, look), chunks) in enumerate(sorted(merged.items(), key=lambda kv: repr(kv[0]))):
         arrays = tuple(np.concatenate(column) for column in zip(*chunks, strict=False))
         name = ("_opaque_parts_2sided" if double_sided else "_opaque_parts") + (f"_{i}" if i else "")

@@ -17,7 +17,7 @@ from adsl.materials import MATERIALS
 from adsl.scene import Part
 from adsl.textures import picture_over, textured_pieces, wrap_modes
 
-__all__ = ["split_textured", "textured_node"]
+__all__ = ["split_textured", "textured_node", "sharing_key"]
 
 def split_textured(part: Part, style):
     """``style`` (a :class:`~adsl.render._scene.PartStyle` of ``part``) as one
@@ -47,15 +47,26 @@ def _closed_outward(part: Part) -> bool:
     return bool(np.einsum("ij,ij->i", tri[:, 0], np.cross(tri[:, 1], tri[:, 2])).sum() > 0)
 
 
-def textured_node(pyrender, style, studio_gain=None):
-    """A pyrender node for a textured style, placed at its centre (translucent
-    nodes are sorted by position). ``studio_gain(normals, roughness)`` gives a
-    metal's baked reflection, as for untextured parts."""
-    center = (style.vertices.min(axis=0) + style.vertices.max(axis=0)) / 2.0
-    positions = (style.vertices - center).astype(np.float32)
-    normals = np.asarray(style.normals, dtype=np.float32).reshape(-1, 3)
-    uv = np.asarray(style.uv, dtype=np.float64).reshape(-1, 2)
-    texcoords = uv.astype(np.float32)  # v up: pyrender flips the image rows on upload, as GL wants
+def sharing_key(style) -> tuple:
+    """Textured styles with equal keys can share one node: one picture over one
+    colour, one finish, one culling mode (the crates of a shop in one wood)."""
+    return (id(style.texture.picture), tuple(style.rgb), wrap_modes(style.texture), style.look,
+            bool(style.double_sided))
+
+
+def textured_node(pyrender, styles, studio_gain=None):
+    """One pyrender node for textured styles that share a picture (:func:`sharing_key`),
+    placed at their centre (translucent nodes are sorted by position; a translucent
+    style comes alone). ``studio_gain(normals, roughness)`` gives a metal's baked
+    reflection, as for untextured parts."""
+    styles = [styles] if not isinstance(styles, (list, tuple)) else list(styles)
+    style = styles[0]
+    vertices = np.concatenate([s.vertices for s in styles])
+    center = (vertices.min(axis=0) + vertices.max(axis=0)) / 2.0
+    positions = (vertices - center).astype(np.float32)
+    normals = np.concatenate([np.asarray(s.normals, dtype=np.float32).reshape(-1, 3) for s in styles])
+    # v up: pyrender flips the image rows on upload, as GL wants
+    texcoords = np.concatenate([np.asarray(s.uv, dtype=np.float32).reshape(-1, 2) for s in styles])
     colors = np.tile(np.float32([1.0, 1.0, 1.0, style.alpha]), (len(positions), 1))
     metalness, roughness, emissive = style.look
     if metalness > 0 and studio_gain is not None:
