@@ -113,3 +113,17 @@ def test_a_reader_that_stops_early_gets_no_traceback():
     finally:
         os.close(write)
     assert b"Traceback" not in proc.stderr and proc.returncode == 1, proc.stderr[-500:]
+
+
+def test_picture_option_hands_an_image_to_the_program(tmp_path, capsys):
+    from adsl.scene import Scene
+
+    Image.new("RGB", (40, 30), (10, 200, 30)).save(tmp_path / "photo.png")
+    program = tmp_path / "painting.py"
+    program.write_text('from adsl import *\nscene = decal(Cube((0.4, 0.02, 0.3), center=(0, 0, 0.15)), picture("art"))\n')
+    out = tmp_path / "o"
+    assert main(["run", str(program), "--out", str(out), "-q", "--picture", f"art={tmp_path / 'photo.png'}"]) == 0
+    (texture,) = Scene.load(out / "scene.adsl").parts[0].textures
+    assert texture.picture.shape == (30, 40, 4) and tuple(texture.picture[0, 0]) == (10, 200, 30, 255)
+    assert main(["run", str(program), "--out", str(out), "-q", "--picture", "art"]) == 2
+    assert "must be NAME=FILE" in capsys.readouterr().err
