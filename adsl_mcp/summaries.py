@@ -133,6 +133,37 @@ def part_lines(scene: Scene, limit: int) -> list[str]:
     return lines
 
 
+def picture_lines(scene: Scene) -> list[str]:
+    """What the pictures cover, in one line, and a warning per decal that covers no
+    face at all (wrong ``side``, or ``size``/``center`` off the shape): a miss the
+    views may hide. Decals are told apart by picture and placement kind."""
+    textured = [p for p in scene.parts if p.textures]
+    if not textured:
+        return []
+    from adsl.textures import textured_pieces
+
+    shown, decals = 0, {}
+    for part in textured:
+        _, pieces = textured_pieces(part.vertices, part.faces, part.textures)
+        shown += bool(pieces)
+        hit = {id(t) for t, *_ in pieces}
+        for t in part.textures:
+            if t.decal:
+                key = (id(t.picture), t.projection, round(t.turns, 6))
+                entry = decals.setdefault(key, [t, [], False])
+                entry[1].append(part.path)
+                entry[2] = entry[2] or id(t) in hit
+    lines = [f"pictures: shown on {shown} of {len(textured)} parts that carry one"]
+    for t, paths, covered in decals.values():
+        if not covered:
+            h, w = t.picture.shape[:2]
+            where = "around the axis" if t.projection == "cylindrical" else "on the faces turned toward its side"
+            lines.append(f"  warning: a {w} x {h} px decal covers no face of {', '.join(paths[:3])}"
+                         f"{' and more' if len(paths) > 3 else ''}: it goes {where}, within its size and centre; "
+                         "check side=, size= and center=")
+    return lines
+
+
 def _grouped_rows(parts: Sequence[Any], linked: bool, limit: int) -> list[tuple[str, str, np.ndarray, np.ndarray]]:
     """Rows of (path, tag, min, max), the largest sibling groups summed up first until ``limit`` rows
     are enough: groups of one size go together, so like rows (of books, of slats) read alike."""

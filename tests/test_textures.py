@@ -444,3 +444,17 @@ def test_parts_sharing_a_picture_share_one_draw():
     nodes = part_nodes(pyrender, _styles(evaluate(shop), [], (255, 255, 255)), merge_opaque=True)
     textured = [n for n, _ in nodes if n.mesh.primitives[0].texcoord_0 is not None]
     assert len(textured) == 7
+
+
+def test_a_decal_that_misses_its_shape_is_reported():
+    """The run reply says when a decal covers no face (here: centred far beside the board)."""
+    from adsl_mcp.summaries import picture_lines
+
+    shop = Asset("t")
+    shop.attach_part("board", decal(Cube((0.4, 0.02, 0.3), center=(0, 0, 0.15)), "checker", center=(5, 0, 0.15)))
+    shop.attach_part("crate", set_texture(Cube((0.3, 0.3, 0.3), center=(1, 0, 0.15)), "wood"))
+    shop.attach_part("can", decal(Cylinder(radius=0.03, height=0.1, center=(2, 0, 0.05)), "checker", side="around"))
+    lines = picture_lines(evaluate(shop))
+    assert lines[0] == "pictures: shown on 2 of 3 parts that carry one"
+    assert len(lines) == 2 and "covers no face of board" in lines[1] and "center=" in lines[1]
+    assert picture_lines(evaluate(Cube((1, 1, 1)))) == []

@@ -41,6 +41,7 @@ from adsl_mcp.summaries import (
     joint_lines,
     named,
     part_lines,
+    picture_lines,
     tally,
     verdict_lines,
 )
@@ -273,6 +274,7 @@ def _ok_result(app: App, ex: Execution) -> tuple[RunResult, list[str]]:
              f"overall size (x, y, z) = {fmt_vec(b[1] - b[0])}, min corner {fmt_vec(b[0])}, "
              f"max corner {fmt_vec(b[1])}", "parts:"]
     lines += part_lines(scene, min(app.config.max_parts_listed, TEXT_PARTS))
+    lines += picture_lines(scene)
     lines += joint_lines(joint_infos(scene))
     if not ex.report:
         lines.append(f"default checks: FAILED: {report['summary']}")
