@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from adsl.render._gl import fitted_shadow_light, load_pyrender
+from adsl.render._textured import sharing_key, textured_node
 from adsl.render.camera import Framing, look_at, orbit_direction
 from adsl.render.colors import srgb_to_linear
 from adsl.scene import Scene
@@ -61,6 +62,12 @@ class PartStyle:
     alpha: float
     id_rgb: tuple[int, int, int] = (0, 0, 0)  # parts-mode colour
     look: tuple = (0.0, 0.8, None)  # (metalness, roughness, emissive rgb or None) from a material preset
+    # A piece of a textured part (adsl.render._textured): its corner normals (m, 3, 3), worked
+    # out on the whole part; its picture and UVs (m, 3, 2); culling decided on the whole part.
+    normals: np.ndarray | None = None
+    texture: object | None = None
+    uv: np.ndarray | None = None
+    double_sided: bool | None = None
 
 
 @dataclass
@@ -251,7 +258,10 @@ def _part_arrays(style: PartStyle, center: np.ndarray, floor_z: float | None = N
 
     With ``floor_z``, what lies under the floor is cut off and drawn in the
     buried colour, so a sunk part reads as sunk from any side."""
-    tri, normals = _shaded_triangles(style.vertices, style.faces, center)
+    if style.normals is None:
+        tri, normals = _shaded_triangles(style.vertices, style.faces, center)
+    else:
+        tri, normals = (style.vertices - center)[style.faces].astype(np.float32), style.normals.astype(np.float32)
     rgba = np.float32([*srgb_to_linear(style.rgb), style.alpha])
     if floor_z is None:
         colors = np.tile(rgba, (3 * len(tri), 1))
@@ -325,13 +335,20 @@ def part_nodes(
     """
     out = []
     merged: dict[tuple, list] = {}
+    shared: dict[tuple, list] = {}  # textured opaque styles by picture
     drawn = [s.vertices for s in styles if len(s.faces)]
     reach = float(np.ptp(np.vstack(drawn), axis=0).max()) if drawn else 1.0
     for style in styles:
         if not len(style.faces):
             continue
-        double_sided = not _is_closed_outward(style)
+        double_sided = not _is_closed_outward(style) if style.double_sided is None else style.double_sided
         translucent = style.alpha < 1.0
+        if style.texture is not None:
+            if merge_opaque and not translucent:  # one node per shared picture, as opaque parts share one
+                shared.setdefault(sharing_key(style), []).append(style)
+            else:
+                out.append((textured_node(pyrender, style, studio_reflection), style))
+            continue
         if merge_opaque and not translucent:
             merged.setdefault((double_sided, style.look), []).append(_part_arrays(style, np.zeros(3), floor_z))
             continue
@@ -349,6 +366,8 @@ def part_nodes(
                 out.append((_translucent_node(pyrender, piece, style.path + name, where, floor_z), style))
             continue
         out.append((_translucent_node(pyrender, style, style.path, center, floor_z, double_sided), style))
+    for group in shared.values():
+        out.append((textured_node(pyrender, group, studio_reflection), None))
     for i, ((double_sided, look), chunks) in enumerate(sorted(merged.items(), key=lambda kv: repr(kv[0]))):
         arrays = tuple(np.concatenate(column) for column in zip(*chunks, strict=False))
         name = ("_opaque_parts_2sided" if double_sided else "_opaque_parts") + (f"_{i}" if i else "")
