@@ -18,6 +18,7 @@ from adsl.curves import point_array, rotation_minimising_frames
 from adsl.errors import DslArgumentError, DslTypeError
 from adsl.profile_solids import MeshBody, SolidLeaf, placement
 from adsl.profiles import Profile, as_profile, offset_profile
+from adsl.tessellation import chord_error
 
 __all__ = ["loft", "sweep"]
 
@@ -162,7 +163,7 @@ def _smooth_stack(sections: np.ndarray, z: np.ndarray, smooth: bool, tolerance: 
     rings, heights = [], []
     for i in range(len(z) - 1):
         bend = np.linalg.norm((tangents[i] - tangents[i + 1]) * dz[i] / 8, axis=1).max()
-        k = int(np.clip(math.ceil(math.sqrt(bend / (tolerance * size + 1e-300))), 1, 64))
+        k = int(np.clip(math.ceil(math.sqrt(bend / (chord_error(tolerance) + 1e-300 * size))), 1, 64))
         for j in range(k):
             t = j / k
             h00, h10 = 2 * t**3 - 3 * t**2 + 1, t**3 - 2 * t**2 + t
@@ -238,7 +239,7 @@ def loft(profiles: Any, heights: Any, *, smooth: bool = True, center: Any = (0, 
             bottom.append(hole_rings[0, :, :2])
             top.append(hole_rings[-1, :, :2])
         man = _ring_mesh(parts, (bottom, top), closed=False)
-        return man, max(p.deviation(tolerance) for p in sections) + tolerance * float(np.abs(outer).max())
+        return man, max(p.deviation(tolerance) for p in sections) + chord_error(tolerance)
 
     params = {"heights": z.tolist(), "smooth": smooth, "profiles": [p.describe() for p in sections]}
     if wall is not None:

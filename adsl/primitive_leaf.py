@@ -18,7 +18,7 @@ import numpy as np
 
 from adsl.axes import alpha01, color3
 from adsl.leaves import AffineLeaf
-from adsl.tessellation import Template
+from adsl.tessellation import Template, local_tolerance, revolved_counts, segments_for
 
 __all__ = ["Primitive"]
 
@@ -73,6 +73,19 @@ class Primitive(AffineLeaf, ABC):
         """The unit shape tessellated within ``tolerance`` (relative)."""
 
     # -- shared by every kind -------------------------------------------------
+    def segments(self, kind: str, tolerance: float, radius: float = 1.0) -> int:
+        """Segments per turn for a curve of unit-shape ``radius``: ``resolution=``
+        if given, else from its size in the world (joint poses are rigid, so the
+        count does not change with the pose)."""
+        res = self.params.get("resolution")
+        if res is not None:
+            return res
+        return segments_for(kind, local_tolerance(tolerance, radius * self.surface_scale()))
+
+    def counts(self, kind: str, ratio: float, tolerance: float) -> tuple[int, int]:
+        """(around, profile) segments of a revolved unit shape (torus, capsule, tube)."""
+        return revolved_counts(kind, ratio, self.surface_scale(), tolerance, self.params.get("resolution"))
+
     def transformed(self, m: np.ndarray) -> Primitive:
         xform = m @ self.xform
         matrix = m @ self.matrix

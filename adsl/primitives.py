@@ -14,6 +14,7 @@ import numpy as np
 from adsl.asset import Asset
 from adsl.axes import as_vec3, is_number, non_negative, parse_axis, positive
 from adsl.errors import DslArgumentError, DslTypeError
+from adsl.tessellation import check_resolution
 from adsl.unit_shapes import (
     CapsuleSolid,
     ConeSolid,
@@ -44,6 +45,13 @@ def _size3(scale: Any, func: str, name: str = "scale") -> np.ndarray:
     return size
 
 
+def _set_resolution(params: dict, resolution: Any, func: str) -> None:
+    """Segments per full turn of the solid's curves, when given (else chosen from its size)."""
+    res = check_resolution(resolution, func)
+    if res is not None:
+        params["resolution"] = res
+
+
 class Cube(Asset):
     """A box with full edge lengths ``scale`` (a number for a cube) centred at ``center``."""
 
@@ -60,10 +68,11 @@ class Sphere(Asset):
 
     def __init__(self, radius: float, center: Any = (0, 0, 0), color: Any = (1, 1, 1),
                  alpha: float | None = None,
-                 material: str | None = None) -> None:
+                 material: str | None = None, resolution: int | None = None) -> None:
         super().__init__(label="Sphere", material=material)
         params = {"center": as_vec3(center, "center", "Sphere"),
                   "radius": positive(radius, "radius", "Sphere")}
+        _set_resolution(params, resolution, "Sphere")
         self._set_leaf(SphereSolid.make(params, color, alpha, "Sphere"))
 
 
@@ -95,12 +104,13 @@ class Cylinder(Asset):
     def __init__(self, radius: float, p0: Any = None, p1: Any = None, *,
                  height: float | None = None, center: Any = (0, 0, 0), axis: Any = "z",
                  color: Any = (1, 1, 1), alpha: float | None = None,
-                 material: str | None = None) -> None:
+                 material: str | None = None, resolution: int | None = None) -> None:
         super().__init__(label="Cylinder", material=material)
         f = "Cylinder"
         r = positive(radius, "radius", f)
         a, b = _axis_ends(f, p0, p1, height, center, axis)
         params = {"p0": a, "p1": b, "radius": r}
+        _set_resolution(params, resolution, f)
         self._set_leaf(CylinderSolid.make(params, color, alpha, f))
 
 
@@ -112,7 +122,7 @@ class Cone(Asset):
     def __init__(self, radius_bottom: float, radius_top: float, p0: Any = None, p1: Any = None, *,
                  height: float | None = None, center: Any = (0, 0, 0), axis: Any = "z",
                  color: Any = (1, 1, 1), alpha: float | None = None,
-                 material: str | None = None) -> None:
+                 material: str | None = None, resolution: int | None = None) -> None:
         super().__init__(label="Cone", material=material)
         f = "Cone"
         r0 = non_negative(radius_bottom, "radius_bottom", f)
@@ -124,6 +134,7 @@ class Cone(Asset):
             )
         a, b = _axis_ends(f, p0, p1, height, center, axis)
         params = {"p0": a, "p1": b, "radius_bottom": r0, "radius_top": r1}
+        _set_resolution(params, resolution, f)
         self._set_leaf(ConeSolid.make(params, color, alpha, f))
 
 
@@ -133,7 +144,7 @@ class RoundedCube(Asset):
 
     def __init__(self, scale: Any, radius: float, center: Any = (0, 0, 0),
                  color: Any = (1, 1, 1), alpha: float | None = None,
-                 material: str | None = None) -> None:
+                 material: str | None = None, resolution: int | None = None) -> None:
         super().__init__(label="RoundedCube", material=material)
         f = "RoundedCube"
         size = _size3(scale, f)
@@ -145,6 +156,7 @@ class RoundedCube(Asset):
         r = min(r, float(size.min() / 2))
         params = {"center": as_vec3(center, "center", f), "size": size, "radius": r,
                   "half": size / 2}
+        _set_resolution(params, resolution, f)
         self._set_leaf(RoundedCubeSolid.make(params, color, alpha, f))
 
 
@@ -154,7 +166,7 @@ class Torus(Asset):
 
     def __init__(self, major_radius: float, minor_radius: float, center: Any = (0, 0, 0), *,
                  axis: Any = "z", color: Any = (1, 1, 1), alpha: float | None = None,
-                 material: str | None = None) -> None:
+                 material: str | None = None, resolution: int | None = None) -> None:
         super().__init__(label="Torus", material=material)
         f = "Torus"
         big = positive(major_radius, "major_radius", f)
@@ -167,6 +179,7 @@ class Torus(Asset):
             )
         params = {"center": as_vec3(center, "center", f), "axis": parse_axis(axis, "axis", f),
                   "major_radius": big, "minor_radius": small}
+        _set_resolution(params, resolution, f)
         self._set_leaf(TorusSolid.make(params, color, alpha, f))
 
 
@@ -179,7 +192,7 @@ class Capsule(Asset):
     def __init__(self, radius: float, p0: Any = None, p1: Any = None, *,
                  height: float | None = None, center: Any = (0, 0, 0), axis: Any = "z",
                  color: Any = (1, 1, 1), alpha: float | None = None,
-                 material: str | None = None) -> None:
+                 material: str | None = None, resolution: int | None = None) -> None:
         super().__init__(label="Capsule", material=material)
         f = "Capsule"
         r = positive(radius, "radius", f)
@@ -193,6 +206,7 @@ class Capsule(Asset):
         if length < 2 * r:
             b = a + (b - a) * (2 * r / length)
         params = {"p0": a, "p1": b, "radius": r}
+        _set_resolution(params, resolution, f)
         self._set_leaf(CapsuleSolid.make(params, color, alpha, f))
 
 
@@ -204,7 +218,7 @@ class Tube(Asset):
     def __init__(self, outer_radius: float, inner_radius: float, p0: Any = None, p1: Any = None, *,
                  height: float | None = None, center: Any = (0, 0, 0), axis: Any = "z",
                  color: Any = (1, 1, 1), alpha: float | None = None,
-                 material: str | None = None) -> None:
+                 material: str | None = None, resolution: int | None = None) -> None:
         super().__init__(label="Tube", material=material)
         f = "Tube"
         outer = positive(outer_radius, "outer_radius", f)
@@ -219,6 +233,7 @@ class Tube(Asset):
             )
         a, b = _axis_ends(f, p0, p1, height, center, axis)
         params = {"p0": a, "p1": b, "outer_radius": outer, "inner_radius": inner}
+        _set_resolution(params, resolution, f)
         self._set_leaf(TubeSolid.make(params, color, alpha, f))
 
 

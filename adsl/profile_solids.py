@@ -32,7 +32,7 @@ from adsl.errors import DslArgumentError, DslTypeError, GeometryError
 from adsl.leaves import AffineLeaf
 from adsl.meshes import mesh_arrays
 from adsl.profiles import Profile, as_profile, offset_profile, polygon, profile_union
-from adsl.tessellation import DEFAULT_TOLERANCE, segments_for
+from adsl.tessellation import DEFAULT_TOLERANCE, check_resolution, circle_segments
 
 __all__ = ["MeshBody", "ProfileSolid", "SolidLeaf", "extrude", "hull", "placement", "revolve", "shell_profile"]
 
@@ -167,8 +167,9 @@ def placement(center: Any, axis: Any, func: str) -> np.ndarray:
     return m
 
 
-def _segments(tolerance: float) -> int:
-    return segments_for("cylinder", tolerance)
+def _segments(radius: float, tolerance: float, resolution: int | None = None) -> int:
+    """Segments per turn about the axis for a solid reaching ``radius`` from it."""
+    return circle_segments(radius, tolerance, resolution)
 
 
 # -- walls -----------------------------------------------------------------------------
@@ -290,7 +291,7 @@ MAX_TWIST = 36_000.0  # degrees: 100 turns; far more would need more divisions t
 def extrude(profile: Any, height: float, *, scale_top: Any = 1.0, twist: float = 0.0,
             center: Any = (0, 0, 0), axis: Any = "z", wall: float | None = None,
             color: Any = (1, 1, 1), alpha: float | None = None,
-            material: str | None = None) -> Asset:
+            material: str | None = None, resolution: int | None = None) -> Asset:
     """A prism: ``profile`` (xy) swept ``height`` along ``axis``, centred on ``center``.
 
     Parameters
@@ -309,8 +310,12 @@ def extrude(profile: Any, height: float, *, scale_top: Any = 1.0, twist: float =
     wall : float, optional
         Make a shell of this thickness from an open curve ``profile`` (a list of
         points), inside the curve and its closing chord, open along the chord.
+    resolution : int, optional
+        Divisions per full turn of ``twist`` (default: from the profile's reach
+        and the chord tolerance); the profile's own curves follow their sizes.
     """
     f = "extrude"
+    res = check_resolution(resolution, f)
     h = positive(height, "height", f)
     st = _scale2(scale_top, f)
     tw = finite(twist, "twist", f)
@@ -322,7 +327,7 @@ def extrude(profile: Any, height: float, *, scale_top: Any = 1.0, twist: float =
     reach = float(np.abs(np.stack([lo, hi])).max())
 
     def build(tolerance: float) -> tuple[Manifold, float]:
-        n = _segments(tolerance)
+        n = _segments(reach, tolerance, res)
         divisions = 0 if tw == 0 else math.ceil(abs(tw) / (360.0 / n))
         section = prof.cross_section(tolerance)
         if tw:  # short edges, so the twisted sides stay close to the true helicoid
@@ -334,6 +339,8 @@ def extrude(profile: Any, height: float, *, scale_top: Any = 1.0, twist: float =
         return man, dev
 
     params = {"height": h, "scale_top": st[0] if st[0] == st[1] else list(st), "twist": tw, "profile": prof.describe()}
+    if res is not None:
+        params["resolution"] = res
     if wall is not None:
         params["wall"] = float(wall)
     body = MeshBody(f, build)
@@ -366,7 +373,7 @@ def _wall_profile(profile: Any, wall: Any, func: str, *, axis_closes: bool) -> P
 # -- revolve --------------------------------------------------------------------------------
 def revolve(profile: Any, *, angle: float = 360.0, center: Any = (0, 0, 0), axis: Any = "z",
             wall: float | None = None, color: Any = (1, 1, 1), alpha: float | None = None,
-            material: str | None = None) -> Asset:
+            material: str | None = None, resolution: int | None = None) -> Asset:
     """A lathe: ``profile`` in the (r, z) half-plane turned ``angle`` degrees about ``axis``.
 
     Parameters
@@ -382,8 +389,12 @@ def revolve(profile: Any, *, angle: float = 360.0, center: Any = (0, 0, 0), axis
         From an open curve (a list of points, e.g. ``spline_points(...)``)
         make a shell of this thickness inside it: the curve is the outer
         surface, an end on the axis is closed, an end off it is an open rim.
+    resolution : int, optional
+        Segments per full turn about the axis (a multiple of 4, 8..1024);
+        default: enough for the chord tolerance at the widest radius.
     """
     f = "revolve"
+    res = check_resolution(resolution, f)
     a = finite(angle, "angle", f)
     if not 0 < a <= 360:
         raise DslArgumentError(f"{f}: angle must be in (0, 360] degrees, got {angle!r}")
@@ -402,7 +413,7 @@ def revolve(profile: Any, *, angle: float = 360.0, center: Any = (0, 0, 0), axis
     outline = np.vstack(prof.contours())
 
     def build(tolerance: float) -> tuple[Manifold, float]:
-        n = _segments(tolerance)
+        n = _segments(float(hi[0]), tolerance, res)
         man = Manifold.revolve(prof.cross_section(tolerance), n, a)
         return man, max(prof.deviation(tolerance), float(hi[0]) * (1 - math.cos(math.pi / n)))
 
@@ -420,6 +431,8 @@ def revolve(profile: Any, *, angle: float = 360.0, center: Any = (0, 0, 0), axis
         return np.column_stack([unit * r_mid[:, None], z_mid])
 
     params = {"angle": a, "profile": prof.describe()}
+    if res is not None:
+        params["resolution"] = res
     if wall is not None:
         params["wall"] = float(wall)
     body = MeshBody(f, build, support if a == 360 else None)

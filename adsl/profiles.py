@@ -21,7 +21,7 @@ from manifold3d import CrossSection, JoinType, OpType
 from adsl.axes import finite, is_number, non_negative, positive
 from adsl.curves import point_array
 from adsl.errors import DslArgumentError, DslTypeError
-from adsl.tessellation import DEFAULT_TOLERANCE, segments_for
+from adsl.tessellation import DEFAULT_TOLERANCE, circle_segments
 
 __all__ = [
     "Circle",
@@ -37,12 +37,13 @@ __all__ = [
 ]
 
 
-def _segments(tolerance: float) -> int:
-    return segments_for("cylinder", tolerance)
+def _segments(radius: float, tolerance: float) -> int:
+    """Segments per turn of an arc of ``radius``: each curve its own count, from its size."""
+    return circle_segments(radius, tolerance)
 
 
-def _default_tolerance() -> float:
-    return DEFAULT_TOLERANCE
+def _sag(radius: float, tolerance: float) -> float:
+    return radius * (1.0 - math.cos(math.pi / _segments(radius, tolerance))) if radius > 0 else 0.0
 
 
 class Profile:
@@ -59,16 +60,16 @@ class Profile:
     def __init__(self, op: str, args: tuple) -> None:
         self._op = op
         self._args = args
-        self._cache: dict[int, CrossSection] = {}
+        self._cache: dict[float, CrossSection] = {}
 
     # -- tessellation ------------------------------------------------------------
     def cross_section(self, tolerance: float | None = None) -> CrossSection:
         """The manifold3d ``CrossSection`` with curves tessellated to ``tolerance``."""
-        n = _segments(_default_tolerance() if tolerance is None else tolerance)
-        cs = self._cache.get(n)
+        tol = DEFAULT_TOLERANCE if tolerance is None else tolerance
+        cs = self._cache.get(tol)
         if cs is None:
-            cs = _build(self._op, self._args, n, tolerance)
-            self._cache[n] = cs
+            cs = _build(self._op, self._args, tol)
+            self._cache[tol] = cs
         return cs
 
     def contours(self, tolerance: float | None = None) -> list[np.ndarray]:
@@ -77,8 +78,7 @@ class Profile:
 
     def deviation(self, tolerance: float | None = None) -> float:
         """Largest gap between the tessellated and the true outline (0 for polygons)."""
-        n = _segments(_default_tolerance() if tolerance is None else tolerance)
-        return _curve_radius(self) * (1.0 - math.cos(math.pi / n))
+        return _curve_deviation(self, DEFAULT_TOLERANCE if tolerance is None else tolerance)
 
     @property
     def area(self) -> float:
@@ -151,27 +151,39 @@ def _curve_radius(p: Profile) -> float:
     return max(_curve_radius(q) for q in p._args)
 
 
-def _build(op: str, args: tuple, n: int, tolerance: float | None) -> CrossSection:
+def _curve_deviation(p: Profile, tolerance: float) -> float:
+    """Largest chord sag over the profile's arcs, each tessellated for its own radius."""
+    if p._op in ("circle", "rectangle", "drawn"):
+        return _sag(_curve_radius(p), tolerance)
+    if p._op == "offset":
+        return max(_curve_deviation(p._args[0], tolerance), _sag(abs(p._args[1]), tolerance))
+    if p._op == "polygon":
+        return 0.0
+    return max(_curve_deviation(q, tolerance) for q in p._args)
+
+
+def _build(op: str, args: tuple, tolerance: float) -> CrossSection:
     if op == "polygon":
         outer, holes = args
         cs = CrossSection([outer])
         return cs if not holes else cs - CrossSection(list(holes))
     if op == "circle":
         r, c = args
-        return CrossSection.circle(r, n).translate(tuple(c))
+        return CrossSection.circle(r, _segments(r, tolerance)).translate(tuple(c))
     if op == "rectangle":
         size, c, r = args
         if r == 0:
             return CrossSection.square(tuple(size), True).translate(tuple(c))
         inner = size / 2 - r
+        n = _segments(r, tolerance)
         disks = [CrossSection.circle(r, n).translate((sx * inner[0] + c[0], sy * inner[1] + c[1]))
                  for sx in (-1, 1) for sy in (-1, 1)]
         return CrossSection.batch_hull(disks)
     if op == "drawn":  # (draw(segments) -> CrossSection, record, largest curve radius)
-        return args[0](n)
+        return args[0](_segments(args[2], tolerance))
     if op == "offset":
         base, delta = args
-        return base.cross_section(tolerance).offset(delta, JoinType.Round, 2.0, n).simplify()
+        return base.cross_section(tolerance).offset(delta, JoinType.Round, 2.0, _segments(abs(delta), tolerance)).simplify()
     parts = [p.cross_section(tolerance) for p in args]
     mode = {"union": OpType.Add, "difference": OpType.Subtract, "intersection": OpType.Intersect}[op]
     return CrossSection.batch_boolean(parts, mode)

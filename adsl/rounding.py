@@ -37,7 +37,7 @@ from adsl.asset import Asset, ensure_asset
 from adsl.axes import finite, positive
 from adsl.errors import DslArgumentError, DslTypeError
 from adsl.solid_ops import frozen, operated, shape_manifold, size_of
-from adsl.tessellation import segments_for
+from adsl.tessellation import circle_segments, local_tolerance, segments_for
 
 __all__ = ["blend", "fillet", "round_edges", "smooth"]
 
@@ -62,7 +62,7 @@ def round_edges(shape: Asset, radius: float) -> Asset:
         return shape.copy()
 
     def build(tolerance: float) -> tuple[Manifold, float]:
-        n = segments_for("sphere", tolerance)
+        n = segments_for("sphere", local_tolerance(tolerance, r))  # the ball's own size, like RoundedCube's
         if form is not None:
             kind, data, matrix, scale = form
             rc = r / scale
@@ -70,8 +70,9 @@ def round_edges(shape: Asset, radius: float) -> Asset:
                 section, z0, z1 = data(tolerance)
                 local = _opened_prism(section, z0, z1, rc, n, f)
             else:
-                local = Manifold.revolve(_opened_lathe(data(tolerance), rc, n, opening=True, func=f),
-                                         segments_for("cylinder", tolerance))
+                section = data(tolerance)
+                around = circle_segments(section.bounds()[2] * scale, tolerance)  # as many as the revolve's
+                local = Manifold.revolve(_opened_lathe(section, rc, n, opening=True, func=f), around)
             return local.transform(np.ascontiguousarray(matrix[:3, :4])), tolerance * r
         man = shape_manifold(shape, tolerance, f)
         if not _is_convex(man):
@@ -109,8 +110,8 @@ def _canonical(shape: Asset, func: str):
         radius, length = float(p["radius"]), float(np.linalg.norm(np.subtract(p["p1"], p["p0"])))
         matrix = leaf.matrix @ np.diag([1 / radius, 1 / radius, 1 / length, 1.0])
 
-        def data(tol, radius=radius, length=length):
-            return CrossSection.circle(radius, segments_for("cylinder", tol)), 0.0, length
+        def data(tol, radius=radius, length=length, leaf=leaf):
+            return CrossSection.circle(radius, leaf.segments("cylinder", tol)), 0.0, length
     elif kind == "cone":
         r0, r1 = float(p["radius_bottom"]), float(p["radius_top"])
         length = float(np.linalg.norm(np.subtract(p["p1"], p["p0"])))

@@ -1,8 +1,21 @@
 """Tessellation: segment counts and cached unit templates within a tolerance.
 
 Primitive meshes come from cached unit templates mapped by the primitive's
-affine matrix (no kernel call per part). ``tolerance`` is relative: the mesh
-of a curved surface stays within ``tolerance * radius`` of the true surface.
+affine matrix (no kernel call per part).
+
+One visual tolerance sets every segment count: the chord error, the largest
+gap between a tessellated curve and the true one, in scene units. The
+``tolerance`` argument is that chord error relative to a reference radius of
+4 cm (``REFERENCE_RADIUS``), so the default 0.005 allows 0.2 mm: a fifth of a
+pixel when a 1 m asset fills a 1024-pixel view and about half a pixel in a
+close-up of a 40 cm lamp shade, and the layer height of a 3D print. Each
+curve then gets the segments its own radius needs (:func:`circle_segments`):
+a 3 mm wire ring is cheap and a 40 cm shade smooth, and a 4 cm part keeps the
+32 segments it had when the tolerance was relative to each radius. Counts
+stay within ``MIN_SEGMENTS`` (so a tiny rod still reads round) and
+``MAX_SEGMENTS`` (so a huge one cannot cost millions of triangles; its
+deviation then grows past the chord error, and every part reports its true
+deviation to the checks). A solid's ``resolution=`` overrides the count.
 """
 
 from __future__ import annotations
@@ -20,8 +33,13 @@ from adsl.meshes import mesh_arrays
 __all__ = [
     "DEFAULT_TOLERANCE",
     "Template",
+    "check_resolution",
     "check_tolerance",
+    "chord_error",
+    "circle_segments",
+    "local_tolerance",
     "cone_template",
+    "revolved_counts",
     "revolved_template",
     "rounded_template",
     "segments_for",
@@ -29,14 +47,56 @@ __all__ = [
 ]
 
 DEFAULT_TOLERANCE = 0.005
-_MAX_SEGMENTS = 512
+REFERENCE_RADIUS = 0.04  # scene units (m): the chord error is tolerance * this
+MIN_SEGMENTS = 12
+MAX_SEGMENTS = 256
+MAX_RESOLUTION = 1024
+_MAX_SEGMENTS = 512  # the sphere search's cap
+
+
+def chord_error(tolerance: float) -> float:
+    """The visual tolerance in scene units: largest gap allowed between a
+    tessellated curve and the true one."""
+    return tolerance * REFERENCE_RADIUS
+
+
+def local_tolerance(tolerance: float, radius: float) -> float:
+    """The chord error of ``tolerance`` relative to a curve of ``radius``
+    (scene units), within what ``MIN_SEGMENTS``..``MAX_SEGMENTS`` can reach."""
+    rel = chord_error(tolerance) / max(float(radius), 1e-300)
+    return float(min(max(rel, 1.0 - math.cos(math.pi / MAX_SEGMENTS)), 1.0 - math.cos(math.pi / MIN_SEGMENTS)))
+
+
+def circle_segments(radius: float, tolerance: float, resolution: int | None = None) -> int:
+    """Segments (a multiple of 4, so a circle's extremes are vertices and its
+    box exact) of a full circle of ``radius`` within the chord error; a given
+    ``resolution`` wins."""
+    if resolution is not None:
+        return int(resolution)
+    return _circle_segments(local_tolerance(tolerance, radius))
+
+
+def check_resolution(resolution, func: str) -> int | None:
+    """``resolution=`` of a curved solid: ``None`` (from the size) or segments
+    per full turn, a multiple of 4 from 8 to ``MAX_RESOLUTION``."""
+    if resolution is None:
+        return None
+    if isinstance(resolution, bool) or not isinstance(resolution, (int, np.integer)) or not (
+            8 <= resolution <= MAX_RESOLUTION and resolution % 4 == 0):
+        raise DslArgumentError(
+            f"{func}: resolution is the number of segments per full turn of its curves, a multiple of 4 from 8 "
+            f"to {MAX_RESOLUTION} (e.g. 64), or None to choose it from the size; got {resolution!r}"
+        )
+    return int(resolution)
 
 
 def check_tolerance(tolerance: float) -> float:
     t = float(tolerance)
     if not (math.isfinite(t) and 1e-5 <= t <= 0.2):
         raise DslArgumentError(
-            f"evaluate: tolerance is relative to the radius and must be in [1e-05, 0.2], got {tolerance!r}"
+            f"evaluate: tolerance is the chord error relative to a {REFERENCE_RADIUS * 100:g} cm radius (the default "
+            f"{DEFAULT_TOLERANCE:g} allows {chord_error(DEFAULT_TOLERANCE) * 1000:g} mm) and must be in [1e-05, 0.2], "
+            f"got {tolerance!r}"
         )
     return t
 
@@ -51,11 +111,11 @@ class Template(NamedTuple):
     manifold: Manifold
 
 
-@lru_cache(maxsize=64)
+@lru_cache(maxsize=1024)
 def segments_for(kind: str, tolerance: float) -> int:
     """Circular segment count (a multiple of 4) keeping ``kind``'s relative
     tessellation error within ``tolerance``."""
-    n = 4 * max(2, math.ceil(math.pi / math.acos(1.0 - tolerance) / 4))
+    n = _circle_segments(tolerance)
     if kind in ("cylinder", "cone"):  # flat facets: only the rim polygon deviates
         return n
     while n < _MAX_SEGMENTS and unit_template("sphere", n).deviation > tolerance:
@@ -66,7 +126,7 @@ def segments_for(kind: str, tolerance: float) -> int:
 def _circle_segments(tolerance: float) -> int:
     """Segments (a multiple of 4, at most the cap) of a regular polygon
     inscribed in a unit circle whose chord sag ``1 - cos(pi / n)`` is within ``tolerance``."""
-    n = 4 * max(2, math.ceil(math.pi / math.acos(1.0 - min(tolerance, 0.5)) / 4))
+    n = 4 * max(2, math.ceil(math.pi / math.acos(1.0 - min(tolerance, 0.5)) / 4 - 1e-9))
     return min(n, _MAX_SEGMENTS)
 
 
@@ -74,25 +134,37 @@ def _sag(n: int) -> float:
     return 1.0 - math.cos(math.pi / n)
 
 
+def revolved_counts(kind: str, ratio: float, scale: float, tolerance: float,
+                    resolution: int | None = None) -> tuple[int, int]:
+    """(around, profile) segment counts of a torus, capsule or tube whose unit
+    shape is stretched by ``scale``: the chord error is split between the
+    profile's arcs and the revolution at the widest radius."""
+    if resolution is not None:
+        return resolution, resolution
+    if kind == "tube":
+        return circle_segments(scale, tolerance), 0
+    if kind == "torus":  # unit major radius 1, minor ``ratio``
+        return (circle_segments(scale * (1 + ratio), tolerance / 2),
+                circle_segments(scale * ratio, tolerance / 2))
+    n = circle_segments(scale, tolerance / 2)  # capsule of unit radius
+    return n, n
+
+
 @lru_cache(maxsize=256)
-def revolved_template(kind: str, ratio: float, tolerance: float) -> Template:
+def revolved_template(kind: str, ratio: float, n: int, m: int) -> Template:
     """A unit torus, capsule or tube revolved from its (r, z) profile with
-    manifold3d. The profile's vertices lie on the true outline and every
-    revolved band is a ring of flat trapezoids, so the gap to the surface is
-    at most the profile's chord sag plus the revolution's sag at the widest
-    radius; the segment counts split the tolerance between the two."""
+    manifold3d, ``n`` segments around and ``m`` along the profile's arcs. The
+    profile's vertices lie on the true outline and every revolved band is a
+    ring of flat trapezoids, so the gap to the surface is at most the
+    profile's chord sag plus the revolution's sag at the widest radius."""
     if kind == "tube":  # flat profile: only the revolution sags
-        n = _circle_segments(tolerance)
         outline = [(ratio, 0.0), (1.0, 0.0), (1.0, 1.0), (ratio, 1.0)]
         deviation = _sag(n)
-    elif kind == "torus":  # relative to the minor radius, which ``ratio`` is
-        m = _circle_segments(tolerance / 2)
-        n = _circle_segments(ratio * tolerance / (2 * (1 + ratio)))
+    elif kind == "torus":  # relative to the major radius 1; ``ratio`` is the minor one
         a = 2 * math.pi * np.arange(m) / m
         outline = np.column_stack([1 + ratio * np.cos(a), ratio * np.sin(a)])
         deviation = ratio * _sag(m) + (1 + ratio) * _sag(n)
     else:  # capsule of radius 1 and length ``ratio``: two quarter arcs joined by the side
-        n = m = _circle_segments(tolerance / 2)
         a = np.linspace(-math.pi / 2, 0.0, m // 4 + 1)
         bottom = np.column_stack([np.cos(a), 1 + np.sin(a)])
         top = np.column_stack([np.cos(a[::-1]), ratio - 1 - np.sin(a[::-1])])

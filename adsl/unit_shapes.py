@@ -18,7 +18,12 @@ from typing import Any, ClassVar
 import numpy as np
 
 from adsl.primitive_leaf import Primitive
-from adsl.tessellation import cone_template, revolved_template, rounded_template, segments_for, unit_template
+from adsl.tessellation import (
+    cone_template,
+    revolved_template,
+    rounded_template,
+    unit_template,
+)
 
 __all__ = [
     "CubeSolid", "SphereSolid", "CylinderSolid", "ConeSolid", "RoundedCubeSolid", "TorusSolid", "CapsuleSolid",
@@ -112,7 +117,7 @@ class SphereSolid(Primitive):
         return _unit_dirs(dirs)[1]
 
     def template(self, tolerance):
-        return unit_template("sphere", segments_for("sphere", tolerance))
+        return unit_template("sphere", self.segments("sphere", tolerance))
 
 
 @dataclass(frozen=True, eq=False)
@@ -133,7 +138,7 @@ class CylinderSolid(Primitive):
         return np.column_stack([xy, z])
 
     def template(self, tolerance):
-        return unit_template("cylinder", segments_for("cylinder", tolerance))
+        return unit_template("cylinder", self.segments("cylinder", tolerance))
 
 
 @dataclass(frozen=True, eq=False)
@@ -160,7 +165,7 @@ class ConeSolid(Primitive):
         return np.column_stack([xy * r[:, None], z])
 
     def template(self, tolerance):
-        return cone_template(*cone_end_radii(self.params), segments_for("cone", tolerance))
+        return cone_template(*cone_end_radii(self.params), self.segments("cone", tolerance))
 
 
 @dataclass(frozen=True, eq=False)
@@ -183,7 +188,7 @@ class RoundedCubeSolid(Primitive):
     def template(self, tolerance):
         h, r = self.params["half"], self.params["radius"]
         return rounded_template(float(h[0]), float(h[1]), float(h[2]), float(r),
-                                segments_for("sphere", tolerance))
+                                self.segments("sphere", tolerance, float(r)))
 
 
 def _uniform_frame(origin: np.ndarray, axis: np.ndarray, r: float) -> np.ndarray:
@@ -217,7 +222,7 @@ class TorusSolid(Primitive):
         return np.column_stack([xy, np.zeros(len(dirs))]) + self.ratio * ball
 
     def template(self, tolerance):
-        return revolved_template("torus", self.ratio, tolerance)
+        return revolved_template("torus", self.ratio, *self.counts("torus", self.ratio, tolerance))
 
 
 @dataclass(frozen=True, eq=False)
@@ -241,7 +246,7 @@ class CapsuleSolid(Primitive):
         return np.column_stack([np.zeros((len(dirs), 2)), z]) + ball
 
     def template(self, tolerance):
-        return revolved_template("capsule", self.ratio, tolerance)
+        return revolved_template("capsule", self.ratio, *self.counts("capsule", self.ratio, tolerance))
 
 
 @dataclass(frozen=True, eq=False)
@@ -255,4 +260,5 @@ class TubeSolid(CylinderSolid):
         return _round_frame(p["p0"], p["p1"], p["outer_radius"])
 
     def template(self, tolerance):
-        return revolved_template("tube", self.params["inner_radius"] / self.params["outer_radius"], tolerance)
+        ratio = self.params["inner_radius"] / self.params["outer_radius"]
+        return revolved_template("tube", ratio, *self.counts("tube", ratio, tolerance))

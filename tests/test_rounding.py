@@ -216,7 +216,8 @@ def test_text_profile_area_is_plausible_and_scales_with_size_squared(size, word)
     lo, hi = p.bounds
     box = float(np.prod(hi - lo))
     assert 0.1 * box < p.area < 0.7 * box  # ink covers a fraction of the line's box
-    assert p.area == pytest.approx(text_profile(word, 1.0).area * size * size, rel=1e-9)
+    # curves are flattened for their own size (a 1 m word gets more points per curve than a 1 cm one)
+    assert p.area == pytest.approx(text_profile(word, 1.0).area * size * size, rel=5e-3)
     assert hi[0] - lo[0] > len(word) * 0.4 * size
 
 
