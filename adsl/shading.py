@@ -7,17 +7,38 @@ Curved surfaces (a sphere, a lathe, a torus) then shade as one smooth
 surface, while box edges, cylinder rims and a vase's lip stay sharp. The
 renderer uses the corner normals directly; the GLB exporter splits each
 vertex into one copy per distinct normal.
+
+Boolean seams need one more rule. Where a rod pierces a tessellated cone, the
+kernel puts the seam's vertices *inside* the cone's flat facets: such a
+vertex sits on a straight line through one plane (its coplanar faces span
+about half a turn), and the rod's faces on the other side of the line may be
+within the crease angle. Averaging them bends the cone's normal toward the
+rod's at the seam, and the long facet triangles carry that down to the rim
+(pleats). So where the faces within ``SEAM_DEGREES`` of a corner's face (its
+own surface: one tessellation step of a 30-segment circle) span at least
+``_T_DEGREES`` around the vertex, a face further off is across a seam and
+not averaged; a corner left with only
+its own plane then takes the normals of its facet's other corners, spread
+over a few rounds, so the cone shades as if the rod were not there and the
+seam stays sharp. A fold between two facets of one surface (a straight
+profile segment with a point in the middle) bends by one step and is still
+averaged; a real flat face keeps its one normal.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["CREASE_DEGREES", "corner_normals", "split_by_normals"]
+__all__ = ["CREASE_DEGREES", "SEAM_DEGREES", "corner_normals", "split_by_normals"]
 
 #: Faces meeting at more than this stay sharp. A tessellated curve bends by
 #: 360/segments per edge (11 deg at 32 segments); box edges and rims bend 90.
 CREASE_DEGREES = 35.0
+#: At a vertex inside a flat facet, faces beyond this are across a boolean seam.
+SEAM_DEGREES = 12.0
+_T_DEGREES = 150.0  # a surface spanning this much around a vertex passes through it
+_COPLANAR = 1.0 - 1e-8  # cos of 0.008 deg: one facet (tessellation steps are >= 1.4 deg)
+_SPREAD_ROUNDS = 6  # facet-to-facet steps a seam normal is spread over
 
 
 def corner_normals(vertices: np.ndarray, faces: np.ndarray, crease_degrees: float = CREASE_DEGREES) -> np.ndarray:
@@ -46,15 +67,33 @@ def corner_normals(vertices: np.ndarray, faces: np.ndarray, crease_degrees: floa
     j = np.repeat(start[group], reps) + (np.arange(reps.sum()) - np.repeat(np.cumsum(reps) - reps, reps))
     ci, cj = order[i], order[j]
     ni, nj = normal[corner_face[ci]], normal[corner_face[cj]]
-    keep = np.einsum("ij,ij->i", ni, nj) >= np.cos(np.radians(crease_degrees))
-    ci, cj = ci[keep], cj[keep]
-    out = np.zeros((len(corner_vertex), 3))
-    contribution = normal[corner_face[cj]] * weight[cj, None]
-    for k in range(3):
-        out[:, k] = np.bincount(ci, weights=contribution[:, k], minlength=len(corner_vertex))
-    length = np.linalg.norm(out, axis=1, keepdims=True)
-    out = np.divide(out, length, out=np.zeros_like(out), where=length > 1e-300)
+    cos = np.einsum("ij,ij->i", ni, nj)
+    size = len(corner_vertex)
+    coplanar = cos >= _COPLANAR
+    near = cos >= np.cos(np.radians(SEAM_DEGREES))
+    span = np.bincount(ci[near], weights=weight[cj[near]], minlength=size)
+    on_surface = span >= np.radians(_T_DEGREES)  # the corner's own surface covers half a turn around its vertex
+    keep = (cos >= np.cos(np.radians(crease_degrees))) & (~on_surface[ci] | near)
+    out = _gathered(ci[keep], normal[corner_face[cj[keep]]] * weight[cj[keep], None], size)
+    cut = np.zeros(size, dtype=bool)
+    cut[ci[~keep & (cos >= np.cos(np.radians(crease_degrees)))]] = True  # a seam left out
+    flat = cut & (np.einsum("ij,ij->i", out, normal[corner_face]) >= _COPLANAR)
+    if flat.any():
+        ci, cj = ci[coplanar], cj[coplanar]
+        for _ in range(_SPREAD_ROUNDS):
+            facet = out.reshape(-1, 3, 3).sum(axis=1)  # each face's corners together
+            spread = _gathered(ci, facet[corner_face[cj]] * weight[cj, None], size)
+            out[flat] = spread[flat]
     return out.reshape(-1, 3, 3)
+
+
+def _gathered(ci: np.ndarray, values: np.ndarray, size: int) -> np.ndarray:
+    """Unit sums of ``values`` grouped by ``ci`` (zero where they cancel)."""
+    out = np.zeros((size, 3))
+    for k in range(3):
+        out[:, k] = np.bincount(ci, weights=values[:, k], minlength=size)
+    length = np.linalg.norm(out, axis=1, keepdims=True)
+    return np.divide(out, length, out=np.zeros_like(out), where=length > 1e-300)
 
 
 def split_by_normals(vertices: np.ndarray, faces: np.ndarray, crease_degrees: float = CREASE_DEGREES):

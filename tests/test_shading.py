@@ -62,7 +62,7 @@ def test_round_surfaces_get_their_true_normals_and_rims_stay_sharp():
 
 @pytest.mark.parametrize("crease", [10.0, CREASE_DEGREES])
 def test_the_crease_angle_decides_what_is_smoothed(crease):
-    v, f = _mesh(Cylinder(0.5, height=1.0), tolerance=0.05)  # 12 segments: 30 degrees per facet
+    v, f = _mesh(Cylinder(0.5, height=1.0, resolution=12))  # 30 degrees per facet
     sv, _, _ = split_by_normals(v, f, crease)
     # below a facet step every facet is flat (3 copies of a rim vertex: two facets and the cap); else 2
     assert len(sv) == (3 if crease < 30 else 2) * len(v)
@@ -106,3 +106,37 @@ def test_rendered_curves_come_closer_to_the_fine_mesh_than_flat_shading(monkeypa
 
     monkeypatch.setattr(scene_module, "corner_normals", flat)
     assert smooth < 0.75 * error()
+
+
+def _cone_side_error(shape, slope: float) -> np.ndarray:
+    """Angle (deg) between each corner normal on a cone's side and the true cone normal there."""
+    p = evaluate(shape).parts[0]
+    tri = p.vertices[p.faces]
+    fn = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    fn /= np.linalg.norm(fn, axis=1, keepdims=True)
+    side = np.abs(np.arcsin(fn[:, 2]) - slope) < np.radians(1)
+    pts = tri[side]
+    radial = pts[..., :2] / np.linalg.norm(pts[..., :2], axis=-1, keepdims=True)
+    true = np.concatenate([radial * np.cos(slope), np.full(pts.shape[:2] + (1,), np.sin(slope))], axis=-1)
+    got = corner_normals(p.vertices, p.faces)[side]
+    return np.degrees(np.arccos(np.clip(np.einsum("ijk,ijk->ij", got, true), -1, 1)))
+
+
+def test_rods_unioned_through_a_cone_leave_no_pleats_and_a_sharp_seam():
+    # The seam's vertices lie inside the cone's flat facets; before, the rods' faces (20-35 deg off)
+    # were averaged into them and the long facet triangles carried the bend to the rim (up to 15.6 deg).
+    cone = Cone(0.2, 0.1, height=0.3, center=(0, 0, 0.15), resolution=48)
+    rods = [Cylinder(0.01, height=0.4, center=(0.13 * np.cos(a), 0.13 * np.sin(a), 0.2))
+            for a in np.linspace(0, 2 * np.pi, 9)[:-1]]
+    err = _cone_side_error(boolean_union(cone, *rods), np.arctan(1 / 3))
+    step = 360 / 48
+    assert err.max() < 0.6 * step  # within the facets' own interpolation error (half a step)
+    # a bare cone is as good: the seam rule changes nothing where there is no seam
+    assert _cone_side_error(cone, np.arctan(1 / 3)).max() < 1e-4
+
+
+def test_a_point_in_the_middle_of_a_straight_profile_edge_stays_smooth():
+    plain = revolve([(0, 0), (0.2, 0), (0.1, 0.3), (0, 0.3)], resolution=64)
+    split = revolve([(0, 0), (0.2, 0), (0.15, 0.15), (0.1, 0.3), (0, 0.3)], resolution=64)
+    for shape in (plain, split):
+        assert _cone_side_error(shape, np.arctan(1 / 3)).max() < 1e-4
