@@ -75,9 +75,37 @@ def _single_outline(p: Profile, func: str, name: str, tolerance: float) -> np.nd
     return c if _signed_area(c) > 0 else c[::-1]
 
 
+def _centroid(c: np.ndarray) -> np.ndarray:
+    """The area centroid of a closed outline (not the vertex mean, which follows
+    how densely each stretch is sampled: a flat edge of 2 points against a curve
+    of 30 would pull it toward the curve)."""
+    x, y = c[:, 0], c[:, 1]
+    xn, yn = np.roll(x, -1), np.roll(y, -1)
+    cross = x * yn - xn * y
+    area = cross.sum() / 2
+    if abs(area) <= 1e-300:
+        return c.mean(axis=0)
+    return np.array([((x + xn) * cross).sum(), ((y + yn) * cross).sum()]) / (6 * area)
+
+
+def _normalised(c: np.ndarray) -> np.ndarray:
+    """The outline about its centroid, scaled to a unit box on each axis: sections
+    that differ only in size (or in aspect, a neck wider than it is deep at the heel)
+    become one shape, so their arc-length positions match point for point."""
+    return (c - _centroid(c)) / np.maximum(np.ptp(c, axis=0), 1e-300)
+
+
+def _restart(c: np.ndarray, k: int, t: float) -> np.ndarray:
+    """The outline re-started at the point ``t`` of the way along edge ``k``."""
+    if t < 1e-12:
+        return np.roll(c, -k, axis=0)
+    hit = c[k] + t * (c[(k + 1) % len(c)] - c[k])
+    return np.vstack([hit, c[k + 1:], c[:k + 1]])
+
+
 def _start_at_angle_zero(c: np.ndarray) -> np.ndarray:
     """The outline re-started at the point where a ray from its centroid along +x leaves it."""
-    centre = c.mean(axis=0)
+    centre = _centroid(c)
     a, b = c, np.concatenate((c[1:], c[:1]))
     dy = b[:, 1] - a[:, 1]
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -87,11 +115,30 @@ def _start_at_angle_zero(c: np.ndarray) -> np.ndarray:
     if not ok.any():
         return c
     k = int(np.flatnonzero(ok)[np.argmax(x[ok])])
-    hit = np.array([x[k], centre[1]])
-    tk = float(t[k])
-    if tk < 1e-12:
-        return np.roll(c, -k, axis=0)
-    return np.vstack([hit, c[k + 1:], c[:k + 1]])
+    return _restart(c, k, float(t[k]))
+
+
+_ALIGN_SAMPLES = 128
+_ALIGN_MARGIN = 0.05  # keep the +x start unless another start matches the section below 5 % better
+
+
+def _aligned(below: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """``c`` re-started where it matches ``below`` with the least twist: of every
+    start along it, the one whose normalised outline, point by point at equal
+    arc length, lies closest to ``below``'s. Each starts at its +x point; that
+    start is kept unless another is clearly better, so a circle (which matches
+    itself at any start) is not turned."""
+    even = np.arange(_ALIGN_SAMPLES) / _ALIGN_SAMPLES
+    p, q = _sample(below, even, normalised=True), _sample(c, even, normalised=True)
+    shifted = q[(np.arange(_ALIGN_SAMPLES)[:, None] + np.arange(_ALIGN_SAMPLES)[None, :]) % _ALIGN_SAMPLES]
+    cost = ((shifted - p[None, :, :]) ** 2).sum(axis=(1, 2))  # cost[s]: c started s samples on
+    best = int(np.argmin(cost))
+    if cost[0] <= cost[best] * (1 + _ALIGN_MARGIN) + 1e-12:
+        return c
+    s = np.append(_arc_params(_normalised(c)), 1.0)
+    k = int(np.clip(np.searchsorted(s, even[best], side="right") - 1, 0, len(c) - 1))
+    t = (even[best] - s[k]) / max(s[k + 1] - s[k], 1e-300)
+    return _restart(c, k, float(np.clip(t, 0.0, 1.0 - 1e-12)))
 
 
 def _arc_params(c: np.ndarray) -> np.ndarray:
@@ -100,9 +147,11 @@ def _arc_params(c: np.ndarray) -> np.ndarray:
     return s / step.sum()
 
 
-def _sample(c: np.ndarray, params: np.ndarray) -> np.ndarray:
-    ring = np.vstack([c, c[:1]])
-    s = np.append(_arc_params(c), 1.0)
+def _sample(c: np.ndarray, params: np.ndarray, normalised: bool = False) -> np.ndarray:
+    """Points at ``params`` (fractions of the normalised outline's length) along ``c``."""
+    shape = _normalised(c)
+    ring = np.vstack([shape, shape[:1]]) if normalised else np.vstack([c, c[:1]])
+    s = np.append(_arc_params(shape), 1.0)
     return np.column_stack([np.interp(params, s, ring[:, 0]), np.interp(params, s, ring[:, 1])])
 
 
@@ -117,7 +166,7 @@ def _common_params(outlines: list[np.ndarray]) -> np.ndarray:
         before = np.concatenate((after[-1:], after[:-1]))
         cos = np.einsum("ij,ij->i", before, after) / np.maximum(
             np.linalg.norm(before, axis=1) * np.linalg.norm(after, axis=1), 1e-300)
-        corners.append(_arc_params(c)[cos < math.cos(math.radians(20))])
+        corners.append(_arc_params(_normalised(c))[cos < math.cos(math.radians(20))])
     fixed = np.sort(np.concatenate(corners))
     fixed = fixed[np.concatenate([[True], np.diff(fixed) > 1e-9])]
     even = np.arange(count) / count
@@ -188,8 +237,11 @@ def loft(profiles: Any, heights: Any, *, smooth: bool = True, center: Any = (0, 
     ----------
     profiles : list of Profile or (n, 2) points, at least 2
         Sections, each one outline without holes, in the plane perpendicular
-        to ``axis``; they are resampled to one common vertex count, matched
-        from the point on each outline straight along +x from its centre.
+        to ``axis``; they are resampled to one common vertex count and matched
+        by arc length (each scaled to a unit box first, so sections that differ
+        only in size or aspect match point for point), from the point straight
+        along +x from the first one's centroid and, for the others, from the
+        start that twists least against the section below.
     heights : list of float, scene units
         Strictly increasing positions of the sections along ``axis`` from ``center``.
     smooth : bool
@@ -222,6 +274,8 @@ def loft(profiles: Any, heights: Any, *, smooth: bool = True, center: Any = (0, 
 
     def stack(profs: list[Profile], tolerance: float, name: str) -> np.ndarray:
         outlines = [_start_at_angle_zero(_single_outline(p, f, f"{name}[{i}]", tolerance)) for i, p in enumerate(profs)]
+        for i in range(1, len(outlines)):
+            outlines[i] = _aligned(outlines[i - 1], outlines[i])
         params = _common_params(outlines)
         return np.stack([_sample(c, params) for c in outlines])
 
@@ -269,8 +323,9 @@ def _check_pinch(rings: np.ndarray, sections: np.ndarray, z: np.ndarray, func: s
         raise DslArgumentError(
             f"{func}: the surface pinches between profiles[{i}] and profiles[{i + 1}]: at height "
             f"{rings[k, 0, 2]:.4g} its section has {max(got[k], 0.0) / expected[k]:.0%} of the area between "
-            f"theirs. Sections are matched from the point straight along +x from each centre, going "
-            f"counter-clockwise: give them the same orientation (not mirrored or turned), or add a section between"
+            f"theirs. Sections are matched point by point along their outlines from the start that twists "
+            f"least, and these cannot be matched without crossing (one is a mirror image of the other?): "
+            f"add a section between, or draw them alike"
         )
 
 

@@ -240,10 +240,6 @@ def test_bounds_stay_exact_under_rotation(name, axis, angle, stretch):
         (lambda: revolve([(0, 0), (0.08, 0), (0.09, 0.1), (0.06, 0.2), (0.017, 0.25), (0.017, 0.32)], wall=0.05),
          "wall=0.05 closes the inside off from the open end"),
         (lambda: loft([Rectangle(1)], [0]), "needs at least 2 sections, got 1"),
-        # an L lofted into its mirror image: the matched outlines cross and the middle collapses
-        (lambda: loft([Polygon([(0, 0), (1, 0), (1, 0.3), (0.3, 0.3), (0.3, 1), (0, 1)]),
-                       Polygon([(1, 1), (0.7, 1), (0.7, 0.3), (0, 0.3), (0, 0), (1, 0)])], [0, 0.5], smooth=False),
-         r"the surface pinches between profiles\[0\] and profiles\[1\]"),
         (lambda: loft([Rectangle(1), Rectangle(1)], [0, 1, 2]), "one height per profile: 2 profiles but 3 heights"),
         (lambda: loft([Rectangle(1), Rectangle(1)], [1, 1]), r"heights must increase strictly, but heights\[0\] = 1"),
         (lambda: loft([Rectangle(1), Rectangle(1) - Rectangle(0.5)], [0, 1]), r"profiles\[1\] has a hole"),
@@ -302,3 +298,46 @@ def test_an_absurd_twist_is_a_dsl_error_naming_it():
     with pytest.raises(DslArgumentError, match=r"extrude: twist must be within \+-36000 degrees"):
         extrude(Rectangle(1), 2, twist=1e308)
     assert volume(extrude(Rectangle(1), 2, twist=-3600)) == pytest.approx(2.0, rel=0.05)  # ten turns still build
+
+
+# -- loft correspondence ------------------------------------------------------------------------------
+def _star_outline(amps, phases, n, start, skew, scale, reverse):
+    """A smooth star-shaped outline sampled by n points, unevenly (skew), from angle ``start``."""
+    t = 2 * np.pi * np.arange(n) / n
+    t = t + skew * np.sin(t) + start
+    r = 1 + sum(a * np.cos((j + 2) * t + p) for j, (a, p) in enumerate(zip(amps, phases, strict=True)))
+    c = 0.05 * np.column_stack([r * np.cos(t) * scale[0], r * np.sin(t) * scale[1]])
+    return c[::-1] if reverse else c
+
+
+def _polygon_area(c):
+    x, y = c[:, 0], c[:, 1]
+    return 0.5 * abs(x @ np.roll(y, -1) - y @ np.roll(x, -1))
+
+
+sampling = st.tuples(st.integers(40, 160), st.floats(0, 2 * np.pi), st.floats(0, 0.9), st.booleans())
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(amps=st.lists(st.floats(0, 0.35), min_size=1, max_size=3), phase=st.floats(0, 2 * np.pi),
+       low=sampling, high=sampling, sx=st.floats(0.5, 2), sy=st.floats(0.5, 2))
+def test_a_loft_between_sections_that_differ_only_in_size_does_not_twist(amps, phase, low, high, sx, sy):
+    # the guitar neck: two sections of one shape (the heel wider and deeper than the nut), each drawn
+    # with its own point count, start, orientation and uneven spacing; the straight loft's middle must
+    # be the same shape at the mean size. A twisted or pinched middle loses area (up to 11 % before).
+    phases = [phase * (j + 1) for j in range(len(amps))]
+    a = _star_outline(amps, phases, low[0], low[1], low[2], (1, 1), low[3])
+    b = _star_outline(amps, phases, high[0], high[1], high[2], (sx, sy), high[3])
+    part = evaluate(loft([Polygon(a), Polygon(b)], [0, 1], smooth=False)).parts[0]
+    middle = manifold_from_mesh(part.vertices, part.faces).slice(0.5).area()
+    shape = (_polygon_area(a) + _polygon_area(b) / (sx * sy)) / 2  # the shape's area at scale 1
+    assert middle == pytest.approx(shape * (1 + sx) / 2 * (1 + sy) / 2, rel=0.015)
+
+
+def test_loft_pinch_check_refuses_collapsing_rings():
+    from adsl.lofts import _check_pinch
+
+    square = np.array([(1, 0), (0, 1), (-1, 0), (0, -1)], dtype=float)
+    rings = np.stack([np.column_stack([square, np.zeros(4)]), np.column_stack([-square, np.ones(4)])])
+    with pytest.raises(DslArgumentError, match=r"the surface pinches between profiles\[0\] and profiles\[1\]"):
+        _check_pinch(rings, np.stack([square, -square]), np.array([0.0, 1.0]), "loft")
