@@ -57,30 +57,56 @@ def test_every_hook_is_in_use(table):
     assert type(inner).__mro__[1] is pyrender.Renderer  # our subclass, not pyrender's own
     assert Path(inner._program_cache.shader_dir) == SHADER_DIR
     assert fitted_shadow_light().__mro__[1] is pyrender.DirectionalLight  # the shadow map fitted to the scene
-    before = inner.color_reads
+    before, drawn = inner.color_reads, inner.shadow_draws
     render_views(table, views=2, size=64)  # shaded: the colour alone is read back
     assert inner.color_reads == before + 2
+    assert inner.shadow_draws > drawn  # the shadow pass goes through the hook that lightens translucent shadows
     depth = render_views(table, views=1, size=64, mode="depth")  # depth still gets pyrender's read-back
     assert inner.color_reads == before + 2 and depth.depths is not None
 
 
-def test_the_shipped_shaders_are_the_pinned_pyrenders_but_the_shadow_filter():
+def _changed_blocks(ours: str, stock: str) -> list[str]:
+    """Each changed stretch of ``ours`` with the 12 lines above it (where its "adsl" comment sits)."""
+    import difflib
+
+    a, b = stock.splitlines(), ours.splitlines()
+    return ["\n".join(b[max(0, j1 - 12):j2]) for tag, _i1, _i2, j1, j2 in
+            difflib.SequenceMatcher(None, a, b, autojunk=False).get_opcodes() if tag != "equal"]
+
+
+def test_the_shipped_shaders_are_the_pinned_pyrenders_but_the_marked_edits():
+    # the edits: the one-tap shadow filter, the sky-ground ambient (mesh.frag) and the
+    # partial shadows of translucent parts (mesh_depth.frag); each changed block says "adsl"
     stock = _stock()
     ours = {p.name for p in SHADER_DIR.iterdir()} - {"LICENSE.pyrender"}
     assert ours == {p.name for p in stock.iterdir() if p.is_file()}
-    for name in sorted(ours - {"mesh.frag"}):
+    edited = {"mesh.frag", "mesh_depth.frag"}
+    for name in sorted(ours - edited):
         assert (SHADER_DIR / name).read_text() == (stock / name).read_text(), name
-    variant, original = (SHADER_DIR / "mesh.frag").read_text(), (stock / "mesh.frag").read_text()
-    head = original.index("float PCF(")
-    assert variant[:head] == original[:head]
-    assert variant[variant.index("float shadow_calc("):] == original[original.index("float shadow_calc("):]
-    assert "one bilinear tap" in variant[head:]
+    for name in sorted(edited):
+        blocks = _changed_blocks((SHADER_DIR / name).read_text(), (stock / name).read_text())
+        assert blocks, name
+        for block in blocks:
+            assert "adsl" in block or not block.strip(), (name, block)
+    assert "one bilinear tap" in (SHADER_DIR / "mesh.frag").read_text()
 
 
-def test_the_shipped_shaders_draw_the_stock_picture_within_a_tenth_of_a_grey_level(table):
-    fast = render_views(table, views=2, size=256)
-    run_on_gl_thread(_use, str(_stock()))
+def _flat_ambient_shaders(folder: Path) -> str:
+    """Our shaders with the stock flat ambient (the one edit that changes every picture)."""
+    for p in SHADER_DIR.iterdir():
+        (folder / p.name).write_text(p.read_text())
+    frag = (folder / "mesh.frag").read_text()
+    hemisphere = "mix(GROUND_AMBIENT, SKY_AMBIENT, 0.5 + 0.5 * n.z)"
+    assert frag.count(hemisphere) == 1
+    (folder / "mesh.frag").write_text(frag.replace(hemisphere, "1.0"))
+    return str(folder)
+
+
+def test_the_shipped_shaders_draw_the_stock_picture_within_a_tenth_of_a_grey_level(table, tmp_path):
+    run_on_gl_thread(_use, _flat_ambient_shaders(tmp_path))
     try:
+        fast = render_views(table, views=2, size=256)
+        run_on_gl_thread(_use, str(_stock()))
         slow = render_views(table, views=2, size=256)
     finally:
         run_on_gl_thread(_use, str(SHADER_DIR))

@@ -28,7 +28,12 @@ of it for the pinned version (:data:`PYRENDER_VERSION`; pyproject pins it):
 * the renderer is a subclass (:class:`_Renderer`) that draws with the
   shaders shipped in ``glsl/`` and can read back the colour alone.
 
-The shaders are pyrender's own, file for file, except for the shadow filter
+The shaders are pyrender's own, file for file, except for three edits marked
+"adsl": a sky-ground ambient in ``mesh.frag`` (a face's ambient light grows from
+0.85 to 1.25 times the scene's as it turns from the floor to the sky), partial
+shadows of translucent parts (``mesh_depth.frag`` leaves out ``1 - opacity`` of
+their shadow-map texels in a 2 x 2 pattern, which four half-texel taps average
+where the first tap lands between lit and shadowed), and the shadow filter
 in ``mesh.frag``: pyrender softens shadow edges with a 3 x 3 grid of bilinear
 shadow-map lookups (36 texture fetches for every lit fragment, about a third
 of a shaded 1024² view on llvmpipe); with its 2048² shadow map one bilinear
@@ -155,6 +160,21 @@ def _subclasses(pyrender) -> tuple[type, type]:
             self._program_cache = ShaderProgramCache(shader_dir=str(SHADER_DIR))
             self.color_only = False
             self.color_reads = 0  # read-backs of the colour alone (the hooks' test counts them)
+            self.in_shadow_pass = False
+            self.shadow_draws = 0  # primitives drawn into shadow maps (the hooks' test counts them)
+
+        def _shadow_mapping_pass(self, scene, light_node, flags):
+            self.in_shadow_pass = True
+            try:
+                super()._shadow_mapping_pass(scene, light_node, flags)
+            finally:
+                self.in_shadow_pass = False
+
+        def _bind_and_draw_primitive(self, primitive, pose, program, flags):
+            if self.in_shadow_pass:  # the depth shader's share of texels a translucent part leaves out
+                program.set_uniform("shadow_gap", shadow_gap(primitive))
+                self.shadow_draws += 1
+            super()._bind_and_draw_primitive(primitive, pose, program, flags)
 
         def _read_main_framebuffer(self, scene, flags):
             if not self.color_only:
@@ -170,6 +190,21 @@ def _subclasses(pyrender) -> tuple[type, type]:
             self._renderer = Renderer(self.viewport_width, self.viewport_height, self.point_size)
 
     return OffscreenRenderer, Renderer
+
+
+#: How much light a translucent part lets through to its shadow, per unit of
+#: transparency: a glass of alpha 0.3 casts a shadow 30 % as dark as an opaque part's.
+def shadow_gap(primitive) -> float:
+    """Fraction of a primitive's texels left out of the shadow map: ``1 - opacity``
+    for a blended (translucent) one, 0 for an opaque one."""
+    material = primitive.material
+    if getattr(material, "alphaMode", "OPAQUE") != "BLEND":
+        return 0.0
+    opacity = float(material.baseColorFactor[3])
+    colors = primitive.color_0
+    if colors is not None and np.shape(colors)[-1] == 4:
+        opacity *= float(np.mean(colors[:, 3]))
+    return float(np.clip(1.0 - opacity, 0.0, 1.0))
 
 
 # The key light's shadow map, in scene diagonals: half its width (the

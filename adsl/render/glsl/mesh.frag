@@ -1,4 +1,6 @@
 #version 330 core
+#define SKY_AMBIENT 1.25    // adsl: ambient multiplier for a face looking straight up
+#define GROUND_AMBIENT 0.85 // adsl: ... and straight down (the floor's bounce)
 ///////////////////////////////////////////////////////////////////////////////
 // Structs
 ///////////////////////////////////////////////////////////////////////////////
@@ -282,8 +284,19 @@ float texture2DShadowLerp(sampler2D depths, vec2 size, vec2 uv, float compare) {
 }
 
 float PCF(sampler2D depths, vec2 size, vec2 uv, float compare){
-    // adsl: one bilinear tap instead of a 3 x 3 grid (see adsl/render/_gl.py)
-    return texture2DShadowLerp(depths, size, uv, compare);
+    // adsl: one bilinear tap instead of a 3 x 3 grid (see adsl/render/_gl.py).
+    // Where it lands between lit and shadowed (a shadow's edge, or the partial
+    // shadow of a translucent part, whose texels alternate in 2 x 2 blocks, see
+    // mesh_depth.frag), four taps half a texel apart, which average that out.
+    float s = texture2DShadowLerp(depths, size, uv, compare);
+    if (s > 0.0 && s < 1.0) {
+        vec2 h = 0.5 / size;
+        s = 0.25 * (texture2DShadowLerp(depths, size, uv + vec2(-h.x, -h.y), compare)
+                    + texture2DShadowLerp(depths, size, uv + vec2(h.x, -h.y), compare)
+                    + texture2DShadowLerp(depths, size, uv + vec2(-h.x, h.y), compare)
+                    + texture2DShadowLerp(depths, size, uv + vec2(h.x, h.y), compare));
+    }
+    return s;
 }
 
 float shadow_calc(mat4 light_matrix, sampler2D shadow_map, float nl)
@@ -413,7 +426,10 @@ void main()
 #endif
         color.xyz += res;
     }
-    color.xyz += base_color.xyz * ambient_light;
+    // Sky-ground ambient (adsl): light from the bright sky above and, a little
+    // less, bounced off the light floor below, so faces the lights miss are
+    // shaded by which way they face instead of one flat grey.
+    color.xyz += base_color.xyz * ambient_light * mix(GROUND_AMBIENT, SKY_AMBIENT, 0.5 + 0.5 * n.z);
 
     // Calculate lighting from environment
 #ifdef USE_IBL
