@@ -79,10 +79,11 @@ def vertex_support(v: np.ndarray, dirs: np.ndarray) -> np.ndarray:
     proj = v @ dirs.T  # (n, k)
     best = proj.max(axis=0)
     scale = np.maximum(1.0, np.abs(proj).max(axis=0))
-    near = proj >= best - 1e-9 * scale
-    lo = np.where(near[:, :, None], v[:, None, :], np.inf).min(axis=0)
-    hi = np.where(near[:, :, None], v[:, None, :], -np.inf).max(axis=0)
-    return (lo + hi) / 2
+    out = np.empty((dirs.shape[0], 3))
+    for j in range(dirs.shape[0]):  # the ties are few: pick them per direction, not as an (n, k, 3) mask
+        tied = v[proj[:, j] >= best[j] - 1e-9 * scale[j]]
+        out[j] = (tied.min(axis=0) + tied.max(axis=0)) / 2
+    return out
 
 
 @dataclass(frozen=True, eq=False)
