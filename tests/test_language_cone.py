@@ -16,6 +16,7 @@ import adsl
 import adsl.core
 from adsl import *
 from adsl.evaluate import evaluate
+from adsl.tessellation import local_tolerance
 
 FAST = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
@@ -181,7 +182,8 @@ def test_cone_support_ties_are_the_middle_of_the_supporting_set():
 def test_cone_mesh_lies_on_the_surface_within_the_tolerance(cone, tolerance):
     part = evaluate(cone.shape, tolerance).parts[0]
     stretch = np.linalg.norm(cone.matrix[:3, :3], 2)
-    assert part.deviation <= tolerance * max(cone.r0, cone.r1) * stretch * (1 + 1e-9)
+    radius = max(cone.r0, cone.r1) * stretch  # the chord error, in the clamped segment counts' reach
+    assert part.deviation <= local_tolerance(tolerance, radius) * radius * (1 + 1e-9)
     # every vertex is a point of the true solid's boundary (rim, cap or apex)
     back = (part.vertices - cone.matrix[:3, 3]) @ np.linalg.inv(cone.matrix[:3, :3]).T - cone.p0
     axis, _, _ = cone.frame()

@@ -16,6 +16,7 @@ from hypothesis import strategies as st
 import adsl
 from adsl import *
 from adsl.evaluate import evaluate
+from adsl.tessellation import local_tolerance
 
 FAST = settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
@@ -233,8 +234,12 @@ def test_torus_mesh_is_closed_within_the_tolerance_of_pappus_volume(big, small, 
     part, mesh = _mesh(Torus(big, small, axis=(1, 1, 0)), tolerance)
     assert mesh.is_watertight and mesh.is_winding_consistent
     exact = 2 * math.pi**2 * big * small**2
-    assert exact * (1 - tolerance) ** 2 * (1 - 2 * tolerance) <= mesh.volume <= exact  # inscribed
-    assert part.deviation <= tolerance * small * (1 + 1e-9)
+    rel = part.deviation / small
+    assert exact * (1 - rel) ** 2 * (1 - 2 * rel) <= mesh.volume <= exact  # inscribed
+    # half the chord error each for the tube's circle and the turn around the axis (counts clamped)
+    allowed = (local_tolerance(tolerance / 2, small) * small
+               + local_tolerance(tolerance / 2, big + small) * (big + small))
+    assert part.deviation <= allowed * (1 + 1e-9)
     # every vertex lies on the true surface, and the surface is within the deviation of the mesh
     u = np.array([1.0, 1.0, 0]) / math.sqrt(2)
     axial = part.vertices @ u
@@ -250,8 +255,8 @@ def test_capsule_mesh_is_closed_and_has_the_closed_form_volume(r, length):
     part, mesh = _mesh(Capsule(r, height=length))
     assert mesh.is_watertight and mesh.is_winding_consistent
     exact = math.pi * r * r * (length - 2 * r) + 4 / 3 * math.pi * r**3
-    assert exact * (1 - 0.005) ** 3 <= mesh.volume <= exact
-    assert part.deviation <= 0.005 * r * (1 + 1e-9)
+    assert exact * (1 - part.deviation / r) ** 3 <= mesh.volume <= exact
+    assert part.deviation <= 2 * local_tolerance(0.005 / 2, r) * r * (1 + 1e-9)
     closest = trimesh.proximity.closest_point(mesh, capsule_surface((0, 0, -length / 2), (0, 0, length / 2), r, 50))[1]
     assert closest.max() <= part.deviation * (1 + 1e-6)
 
@@ -263,8 +268,8 @@ def test_tube_mesh_is_a_closed_ring_with_the_annulus_volume(outer, inner, h):
     n = len(np.unique(np.round(np.arctan2(part.vertices[:, 1], part.vertices[:, 0]), 9)))
     polygon = n / 2 * math.sin(2 * math.pi / n)  # area of the inscribed unit n-gon
     assert mesh.volume == pytest.approx(polygon * (outer**2 - inner**2) * h, rel=1e-9)
-    assert math.pi * (outer**2 - inner**2) * h * (1 - 0.005) ** 2 <= mesh.volume
-    assert part.deviation <= 0.005 * outer * (1 + 1e-9)
+    assert math.pi * (outer**2 - inner**2) * h * (1 - part.deviation / outer) ** 2 <= mesh.volume
+    assert part.deviation <= local_tolerance(0.005, outer) * outer * (1 + 1e-9)
 
 
 # -- the part pipeline -----------------------------------------------------------------------
