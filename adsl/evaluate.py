@@ -26,8 +26,10 @@ __all__ = ["evaluate", "as_scene"]
 def evaluate(asset: Asset, tolerance: float = DEFAULT_TOLERANCE) -> Scene:
     """The :class:`~adsl.scene.Scene` of ``asset`` (cached until the tree changes).
 
-    ``tolerance`` bounds the mesh-to-surface distance of curved solids
-    relative to their radius (0.005 = 0.5 %).
+    ``tolerance`` sets the chord error, the largest mesh-to-surface gap of
+    curved solids: ``tolerance`` times a 4 cm reference radius (the default
+    0.005 allows 0.2 mm), each curve cut into as many segments as its own size
+    needs (see :mod:`adsl.tessellation`).
     """
     if not isinstance(asset, Asset):
         raise DslTypeError(f"evaluate: expected an Asset, got {type(asset).__name__}")

@@ -70,7 +70,8 @@ class Primitive(AffineLeaf, ABC):
 
     @abstractmethod
     def template(self, tolerance: float) -> Template:
-        """The unit shape tessellated within ``tolerance`` (relative)."""
+        """The unit shape tessellated for the chord error of ``tolerance`` at its world size
+        (its deviation relative to the unit shape)."""
 
     # -- shared by every kind -------------------------------------------------
     def segments(self, kind: str, tolerance: float, radius: float = 1.0) -> int:
