@@ -11,8 +11,17 @@ __all__ = ["manifold_from_mesh", "merge_duplicate_vertices", "mesh_arrays"]
 def mesh_arrays(man: Manifold) -> tuple[np.ndarray, np.ndarray]:
     """Read-only float64 vertices and int64 faces of a manifold."""
     mesh = man.to_mesh64()
-    v = np.ascontiguousarray(np.asarray(mesh.vert_properties)[:, :3], dtype=np.float64)
-    f = np.ascontiguousarray(np.asarray(mesh.tri_verts), dtype=np.int64)
+    v = np.asarray(mesh.vert_properties)[:, :3]
+    f = np.asarray(mesh.tri_verts, dtype=np.int64)
+    if man.num_prop() > 0 and len(mesh.merge_from_vert):
+        # vertex properties (normals from smooth) split a vertex where they differ, which would
+        # leave the mesh open along creases: join each copy back to the vertex it came from
+        remap = np.arange(len(v))
+        remap[np.asarray(mesh.merge_from_vert, dtype=np.int64)] = np.asarray(mesh.merge_to_vert, dtype=np.int64)
+        used, f = np.unique(remap[f], return_inverse=True)
+        v, f = v[used], f.reshape(-1, 3)
+    v = np.ascontiguousarray(v, dtype=np.float64)
+    f = np.ascontiguousarray(f, dtype=np.int64)
     v.setflags(write=False)
     f.setflags(write=False)
     return v, f

@@ -263,3 +263,13 @@ scene.attach_part("horn", place_on_axis(translate_shape(bend(taper(Cube((0.02, 0
 """
     ex = app.run(source, name="operators")
     assert ex.ok, ex.error
+
+
+def test_smooth_with_creases_gives_a_closed_part_mesh():
+    # the kernel's normals split each crease vertex in two; the part mesh must join them again
+    import trimesh
+
+    part = evaluate(smooth(Cube((0.3, 0.2, 0.1)), sharp_angle=60)).parts[0]
+    mesh = trimesh.Trimesh(part.vertices, part.faces, process=False)
+    assert mesh.is_watertight and mesh.is_winding_consistent
+    assert len(np.unique(part.vertices.round(12), axis=0)) == len(part.vertices)
