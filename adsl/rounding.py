@@ -336,13 +336,15 @@ def fillet(shape: Asset, radius: float) -> Asset:
     def build(tolerance: float) -> tuple[Manifold, float]:
         kind, data, matrix, scale = form
         rc = r / scale
-        n = segments_for("cylinder", tolerance)
+        n = circle_segments(r, tolerance)  # the fillet's own radius, like round_edges' ball
         if kind == "prism":
             section, z0, z1 = data(tolerance)
             closed = section.offset(rc, JoinType.Round, quality=n).offset(-rc, JoinType.Round, quality=n)
             local = Manifold.extrude(closed, z1 - z0).translate((0.0, 0.0, z0))
         else:
-            local = Manifold.revolve(_opened_lathe(data(tolerance), rc, n, opening=False, func=f), n)
+            section = data(tolerance)
+            around = circle_segments(section.bounds()[2] * scale, tolerance)  # as many as the revolve's
+            local = Manifold.revolve(_opened_lathe(section, rc, n, opening=False, func=f), around)
         return local.transform(np.ascontiguousarray(matrix[:3, :4])), tolerance * r
 
     return operated("fillet", f, shape, {"radius": r}, build)
@@ -502,6 +504,9 @@ def smooth(shape: Asset, *, rounding: float = 0.25, sharp_angle: float = 180.0) 
                 f"triangles (over 400000); use a larger rounding or a coarser input"
             )
         out = man.refine_to_length(edge).calculate_normals(angle).smooth_by_normals()
+        # the normals have set the tangents; carried as properties through the refinement they would
+        # cost time and split every crease vertex in the result
+        out = out.set_properties(0, lambda pos, old: ())
         size = size_of(man)
         return out.refine_to_tolerance(tolerance * size), tolerance * size
 

@@ -41,8 +41,13 @@ _COPLANAR = 1.0 - 1e-8  # cos of 0.008 deg: one facet (tessellation steps are >=
 _SPREAD_ROUNDS = 6  # facet-to-facet steps a seam normal is spread over
 
 
-def corner_normals(vertices: np.ndarray, faces: np.ndarray, crease_degrees: float = CREASE_DEGREES) -> np.ndarray:
-    """(m, 3, 3) unit normals of every triangle corner (zero for a corner of a zero-area triangle)."""
+def corner_normals(vertices: np.ndarray, faces: np.ndarray, crease_degrees: float = CREASE_DEGREES,
+                   seams: bool = False) -> np.ndarray:
+    """(m, 3, 3) unit normals of every triangle corner (zero for a corner of a zero-area triangle).
+
+    ``seams``: the mesh comes from a boolean, so apply the seam rule (only a
+    boolean has seams; a coarse sweep's 30-degree facet steps next to a flat
+    side would otherwise be taken for one)."""
     v = np.asarray(vertices, dtype=np.float64)
     f = np.asarray(faces, dtype=np.int64)
     if not len(f):
@@ -73,7 +78,7 @@ def corner_normals(vertices: np.ndarray, faces: np.ndarray, crease_degrees: floa
     near = cos >= np.cos(np.radians(SEAM_DEGREES))
     span = np.bincount(ci[near], weights=weight[cj[near]], minlength=size)
     on_surface = span >= np.radians(_T_DEGREES)  # the corner's own surface covers half a turn around its vertex
-    keep = (cos >= np.cos(np.radians(crease_degrees))) & (~on_surface[ci] | near)
+    keep = (cos >= np.cos(np.radians(crease_degrees))) & (~(on_surface[ci] & seams) | near)
     out = _gathered(ci[keep], normal[corner_face[cj[keep]]] * weight[cj[keep], None], size)
     cut = np.zeros(size, dtype=bool)
     cut[ci[~keep & (cos >= np.cos(np.radians(crease_degrees)))]] = True  # a seam left out
@@ -96,11 +101,12 @@ def _gathered(ci: np.ndarray, values: np.ndarray, size: int) -> np.ndarray:
     return np.divide(out, length, out=np.zeros_like(out), where=length > 1e-300)
 
 
-def split_by_normals(vertices: np.ndarray, faces: np.ndarray, crease_degrees: float = CREASE_DEGREES):
+def split_by_normals(vertices: np.ndarray, faces: np.ndarray, crease_degrees: float = CREASE_DEGREES,
+                     seams: bool = False):
     """(vertices, faces, normals) with each vertex repeated once per distinct
     corner normal, for formats with one normal per vertex (glTF)."""
     f = np.asarray(faces, dtype=np.int64)
-    normals = corner_normals(vertices, f, crease_degrees).reshape(-1, 3)
+    normals = corner_normals(vertices, f, crease_degrees, seams).reshape(-1, 3)
     if not len(f):
         return np.asarray(vertices), f, np.zeros((len(vertices), 3))
     key = np.column_stack([f.ravel(), np.round(normals * 1e6).astype(np.int64)])

@@ -100,7 +100,7 @@ def test_rendered_curves_come_closer_to_the_fine_mesh_than_flat_shading(monkeypa
 
     smooth = error()
 
-    def flat(v, f, *args):
+    def flat(v, f, *args, **kwargs):
         face = np.cross(v[f][:, 1] - v[f][:, 0], v[f][:, 2] - v[f][:, 0])
         return np.repeat((face / np.linalg.norm(face, axis=1, keepdims=True))[:, None], 3, axis=1)
 
@@ -118,7 +118,7 @@ def _cone_side_error(shape, slope: float) -> np.ndarray:
     pts = tri[side]
     radial = pts[..., :2] / np.linalg.norm(pts[..., :2], axis=-1, keepdims=True)
     true = np.concatenate([radial * np.cos(slope), np.full(pts.shape[:2] + (1,), np.sin(slope))], axis=-1)
-    got = corner_normals(p.vertices, p.faces)[side]
+    got = corner_normals(p.vertices, p.faces, seams=p.kind == "boolean")[side]
     return np.degrees(np.arccos(np.clip(np.einsum("ijk,ijk->ij", got, true), -1, 1)))
 
 
@@ -128,9 +128,13 @@ def test_rods_unioned_through_a_cone_leave_no_pleats_and_a_sharp_seam():
     cone = Cone(0.2, 0.1, height=0.3, center=(0, 0, 0.15), resolution=48)
     rods = [Cylinder(0.01, height=0.4, center=(0.13 * np.cos(a), 0.13 * np.sin(a), 0.2))
             for a in np.linspace(0, 2 * np.pi, 9)[:-1]]
-    err = _cone_side_error(boolean_union(cone, *rods), np.arctan(1 / 3))
+    union = boolean_union(cone, *rods)
+    err = _cone_side_error(union, np.arctan(1 / 3))
     step = 360 / 48
     assert err.max() < 0.6 * step  # within the facets' own interpolation error (half a step)
+    part = evaluate(union).parts[0]  # without the seam rule the pleats are back
+    saved = corner_normals(part.vertices, part.faces, seams=True)
+    assert not np.allclose(saved, corner_normals(part.vertices, part.faces))
     # a bare cone is as good: the seam rule changes nothing where there is no seam
     assert _cone_side_error(cone, np.arctan(1 / 3)).max() < 1e-4
 
@@ -140,3 +144,13 @@ def test_a_point_in_the_middle_of_a_straight_profile_edge_stays_smooth():
     split = revolve([(0, 0), (0.2, 0), (0.15, 0.15), (0.1, 0.3), (0, 0.3)], resolution=64)
     for shape in (plain, split):
         assert _cone_side_error(shape, np.arctan(1 / 3)).max() < 1e-4
+
+
+def test_a_coarse_sweep_keeps_its_rounded_corners_smooth():
+    # a handle's rounded-rectangle section at 12 segments per turn: 30-degree steps from its flat sides.
+    # Only a boolean's mesh gets the seam rule; with it here, every vertex where a flat side meets an
+    # arc would split into two normals (540 GLB vertices instead of 304: a crease along the handle)
+    path = [(0, 0, 0), (0.05, 0, 0.02), (0.08, 0, 0.06), (0.05, 0, 0.1), (0, 0, 0.12)]
+    v, f = _mesh(sweep(Rectangle((0.012, 0.02), radius=0.005), spline_points(path)))
+    plain, with_seams = (len(split_by_normals(v, f, seams=s)[0]) for s in (False, True))
+    assert plain < 1.2 * len(v) < with_seams  # only the two end caps' rims split

@@ -239,7 +239,7 @@ class _GlbWriter:
                 # Stored in the frame of the node's link (the part's, unless the
                 # scene's paths and links disagree), so the world pose is exact.
                 to_link = np.linalg.inv(self.frames[node.link])
-                vertices, faces, normals = split_by_normals(part.vertices, part.faces)
+                vertices, faces, normals = split_by_normals(part.vertices, part.faces, seams=part.kind == "boolean")
                 prim = self._primitive(apply(to_link, vertices), faces, normals @ to_link[:3, :3].T)
                 key = (*part.color, part.alpha, part.material)
                 if key not in material_index:

@@ -61,6 +61,7 @@ class PartStyle:
     alpha: float
     id_rgb: tuple[int, int, int] = (0, 0, 0)  # parts-mode colour
     look: tuple = (0.0, 0.8, None)  # (metalness, roughness, emissive rgb or None) from a material preset
+    seams: bool = False  # a boolean's mesh: its seams stay sharp (adsl.shading)
 
 
 @dataclass
@@ -147,11 +148,11 @@ def ground_radii(scene: Scene) -> tuple[float, float, float]:
     return ground.z, ground.inner, ground.outer
 
 
-def _shaded_triangles(vertices: np.ndarray, faces: np.ndarray, center: np.ndarray):
+def _shaded_triangles(vertices: np.ndarray, faces: np.ndarray, center: np.ndarray, seams: bool = False):
     """(m, 3, 3) corners relative to ``center`` and (m, 3, 3) unit corner
     normals: smooth across curved surfaces, sharp at creases."""
     tri = (vertices - center)[faces].astype(np.float32)
-    return tri, corner_normals(vertices, faces).astype(np.float32)
+    return tri, corner_normals(vertices, faces, seams=seams).astype(np.float32)
 
 
 def split_at_height(tri: np.ndarray, normals: np.ndarray, z: float):
@@ -251,7 +252,7 @@ def _part_arrays(style: PartStyle, center: np.ndarray, floor_z: float | None = N
 
     With ``floor_z``, what lies under the floor is cut off and drawn in the
     buried colour, so a sunk part reads as sunk from any side."""
-    tri, normals = _shaded_triangles(style.vertices, style.faces, center)
+    tri, normals = _shaded_triangles(style.vertices, style.faces, center, style.seams)
     rgba = np.float32([*srgb_to_linear(style.rgb), style.alpha])
     if floor_z is None:
         colors = np.tile(rgba, (3 * len(tri), 1))

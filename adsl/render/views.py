@@ -151,7 +151,8 @@ def _styles(scene: Scene, highlighted: list[str], background) -> list[PartStyle]
         if part.material is not None and not highlighted:
             preset = MATERIALS[part.material]
             look = (preset.metalness, preset.roughness, preset.emissive if any(preset.emissive) else None)
-        styles.append(PartStyle(part.path, part.vertices, part.faces, rgb, alpha, id_rgb, look))
+        styles.append(PartStyle(part.path, part.vertices, part.faces, rgb, alpha, id_rgb, look,
+                                seams=part.kind == "boolean"))
     return styles
 
 
