@@ -64,7 +64,7 @@ from adsl.export._prepare import material_name, scene_for_export, unit_scale
 from adsl.materials import MATERIALS
 from adsl.pictures import png_bytes
 from adsl.scene import ROOT_LINK, Scene
-from adsl.shading import split_by_normals
+from adsl.shading import corner_normals, split_by_normals
 from adsl.textures import picture_over, textured_pieces, wrap_modes
 
 __all__ = ["export_glb", "glb_bytes", "Y_UP_ROTATION"]
@@ -348,9 +348,10 @@ def _pieces(part):
     one for an untextured part; with pictures, the uncovered rest and one per picture,
     each vertex stored once per distinct (normal, uv)."""
     if not part.textures:
-        vertices, faces, normals = split_by_normals(part.vertices, part.faces)
+        vertices, faces, normals = split_by_normals(part.vertices, part.faces, seams=part.kind == "boolean")
         return [(vertices, faces, normals, None, None)]
-    (corners, normals), pieces = textured_pieces(part.vertices, part.faces, part.textures)
+    part_normals = corner_normals(part.vertices, part.faces, seams=part.kind == "boolean")
+    (corners, normals), pieces = textured_pieces(part.vertices, part.faces, part.textures, part_normals)
     out = [(*_weld(corners, normals), None, None)] if len(corners) else []
     out += [(*_weld(c, n, uv), texture) for texture, c, n, uv in pieces]
     return out

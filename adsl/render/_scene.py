@@ -48,7 +48,7 @@ _KEY_INTENSITY = 2.4
 _KEY_OFFSET_DEG = (22.5, 50.0)
 _FILL_INTENSITY = 1.0
 _FILL_OFFSET_DEG = (-60.0, 10.0)
-_AMBIENT = 0.30
+_AMBIENT = 0.36
 
 
 @dataclass
@@ -68,6 +68,7 @@ class PartStyle:
     texture: object | None = None
     uv: np.ndarray | None = None
     double_sided: bool | None = None
+    seams: bool = False  # a boolean's mesh: its seams stay sharp (adsl.shading)
 
 
 @dataclass
@@ -154,11 +155,11 @@ def ground_radii(scene: Scene) -> tuple[float, float, float]:
     return ground.z, ground.inner, ground.outer
 
 
-def _shaded_triangles(vertices: np.ndarray, faces: np.ndarray, center: np.ndarray):
+def _shaded_triangles(vertices: np.ndarray, faces: np.ndarray, center: np.ndarray, seams: bool = False):
     """(m, 3, 3) corners relative to ``center`` and (m, 3, 3) unit corner
     normals: smooth across curved surfaces, sharp at creases."""
     tri = (vertices - center)[faces].astype(np.float32)
-    return tri, corner_normals(vertices, faces).astype(np.float32)
+    return tri, corner_normals(vertices, faces, seams=seams).astype(np.float32)
 
 
 def split_at_height(tri: np.ndarray, normals: np.ndarray, z: float):
@@ -259,7 +260,7 @@ def _part_arrays(style: PartStyle, center: np.ndarray, floor_z: float | None = N
     With ``floor_z``, what lies under the floor is cut off and drawn in the
     buried colour, so a sunk part reads as sunk from any side."""
     if style.normals is None:
-        tri, normals = _shaded_triangles(style.vertices, style.faces, center)
+        tri, normals = _shaded_triangles(style.vertices, style.faces, center, style.seams)
     else:
         tri, normals = (style.vertices - center)[style.faces].astype(np.float32), style.normals.astype(np.float32)
     rgba = np.float32([*srgb_to_linear(style.rgb), style.alpha])

@@ -15,6 +15,7 @@ import numpy as np
 
 from adsl.materials import MATERIALS
 from adsl.scene import Part
+from adsl.shading import corner_normals
 from adsl.textures import picture_over, textured_pieces, wrap_modes
 
 __all__ = ["split_textured", "textured_node", "sharing_key"]
@@ -23,7 +24,8 @@ def split_textured(part: Part, style):
     """``style`` (a :class:`~adsl.render._scene.PartStyle` of ``part``) as one
     style per piece: the uncovered part first, then a textured style per picture."""
     closed = _closed_outward(part)
-    (corners, normals), pieces = textured_pieces(part.vertices, part.faces, part.textures)
+    part_normals = corner_normals(part.vertices, part.faces, seams=part.kind == "boolean")
+    (corners, normals), pieces = textured_pieces(part.vertices, part.faces, part.textures, part_normals)
 
     def piece(c, n, **extra):
         return dataclasses.replace(style, vertices=c.reshape(-1, 3), faces=np.arange(3 * len(c)).reshape(-1, 3),

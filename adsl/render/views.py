@@ -152,7 +152,8 @@ def _styles(scene: Scene, highlighted: list[str], background, pictures: bool = T
         if part.material is not None and not highlighted:
             preset = MATERIALS[part.material]
             look = (preset.metalness, preset.roughness, preset.emissive if any(preset.emissive) else None)
-        style = PartStyle(part.path, part.vertices, part.faces, rgb, alpha, id_rgb, look)
+        style = PartStyle(part.path, part.vertices, part.faces, rgb, alpha, id_rgb, look,
+                          seams=part.kind == "boolean")
         if part.textures and pictures and not highlighted:
             styles.extend(split_textured(part, style))
         else:
