@@ -28,6 +28,8 @@ PROMISES = {
                         {"kind": "contact", "a": "propeller", "b": "airframe"},
                         {"kind": "contact", "a": "wheel_*", "b": "airframe"},
                         {"kind": "symmetric", "part": "wheel_*", "plane": "y"}, {"kind": "no_overlap"}],
+    "teapot": [{"kind": "supported_by", "a": "lid", "b": "body"}, {"kind": "aligned", "a": "lid", "b": "body",
+                                                                   "axes": ["y"]}, {"kind": "no_overlap"}],
     "fruit_bowl": [{"kind": "supported_by", "a": "bowl", "b": "foot"}, {"kind": "contact", "a": "orange_*", "b": "bowl"},
                    {"kind": "count", "part": "orange_*", "n": 2}, {"kind": "no_overlap"}],
 }
@@ -64,7 +66,8 @@ def test_example_keeps_its_promises(scenes, name):
 
 
 @pytest.mark.parametrize("name, part", [("vase", "body"), ("wine_glass", "bowl"), ("mug", "body"),
-                                        ("floor_lamp", "shade"), ("fruit_bowl", "bowl")])
+                                        ("floor_lamp", "shade"), ("fruit_bowl", "bowl"),
+                                        ("teapot", "body")])
 def test_vessels_are_hollow_closed_solids(scenes, name, part):
     p = scenes[name].part(part)
     mesh = trimesh.Trimesh(p.vertices, p.faces)
