@@ -1,25 +1,36 @@
-"""Bookshelf: shelves spread with distribute_along_axis, rows of books with stack_shapes,
-each book with slightly rounded covers and its title in raised gold letters down the spine."""
+"""Bookshelf: shelves spread with distribute_along_axis, rows of books with stack_shapes. Each book is a
+hardback: a cover wrapped round a rounded spine with the boards standing proud of a cream page block, and its
+title in raised letters down the spine between two bands, gold on dark cloth and dark on light cloth."""
 
 from adsl import *
 
 W, D, H, T = 0.9, 0.3, 1.5, 0.02  # outer size and board thickness
 WOOD = (0.6, 0.42, 0.26)
-COLORS = [(0.7, 0.15, 0.15), (0.15, 0.35, 0.65), (0.2, 0.55, 0.3), (0.85, 0.7, 0.25), (0.4, 0.25, 0.5)]
-GOLD = (0.9, 0.75, 0.35)
+GOLD, INK, PAGES = (0.9, 0.75, 0.35), (0.1, 0.08, 0.06), (0.93, 0.9, 0.8)
+CLOTHS = [((0.55, 0.1, 0.1), GOLD), ((0.12, 0.25, 0.5), GOLD), ((0.15, 0.4, 0.25), GOLD),
+          ((0.88, 0.74, 0.35), INK), ((0.35, 0.2, 0.45), GOLD), ((0.85, 0.82, 0.72), INK), ((0.12, 0.12, 0.14), GOLD)]
 TITLES = ["MOBY DICK", "EMMA", "ULYSSES", "DUNE", "BEOWULF", "WALDEN", "IVANHOE", "HAMLET", "ODYSSEY",
           "DRACULA", "CANDIDE", "PERSUASION", "MIDDLEMARCH", "WAVERLEY"]
+BOARD = 0.0025  # cover board thickness; the boards stand this far proud of the pages at the top and bottom
 
 
-def book(size, color, title):
-    """A book standing on z=0 with its spine toward -y, titled top to bottom."""
-    cover = round_edges(Cube(size, center=(0, 0, size[2] / 2), color=color), 0.002)
-    letters = extrude(text_profile(title, size=min(0.45 * size[0], 0.011), align="center"), 0.001,
-                      axis="-y", color=GOLD)
-    letters = rotate_shape(letters, "y", 90)  # runs down the spine, as English spines read
+def book(size, cloth, ink, title):
+    """A hardback standing on z=0 with its spine toward -y, titled top to bottom."""
+    w, d, h = size
     b = Asset("book", material="paper")
-    b.attach_part("cover", cover)
-    b.attach_part("title", align_anchors(letters, cover, anchor="back", target_anchor="front"))
+    # Top view: the cover is a U (two boards and the spine, round-cornered at the spine), open at the fore-edge.
+    outer = Rectangle((w, d), radius=0.25 * w)  # the spine is flat across the lettering
+    block = offset_profile(outer, -BOARD)  # the pages fill the cover's inside, short of the boards' edges
+    hole = profile_union(block, Rectangle((w - 2 * BOARD, d), center=(0, d / 2)))
+    cover = b.attach_part("cover", extrude(profile_difference(outer, hole), h, center=(0, 0, h / 2), color=cloth))
+    b.attach_part("pages", extrude(block, h - 2 * BOARD, center=(0, 0, h / 2), color=PAGES))
+    # Title and bands on the xz plane, 0.6 mm proud of the spine.
+    size = min(0.42 * w, 0.011)
+    letters = rotate_shape(extrude(text_profile(title, size=size, align="center"), 0.0006, axis="-y"), "y", 90)
+    lettering = [align_anchors(letters, cover, anchor="back", target_anchor="front")]  # reads top to bottom
+    for z in (0.025, h - 0.025):
+        lettering.append(Cube((0.5 * w, 0.0006, 0.0015), center=(0, -d / 2 - 0.0003, z)))
+    b.attach_part("title", set_link_color(boolean_union(*lettering), ink))
     return b
 
 
@@ -43,7 +54,7 @@ for row, board in enumerate(list(boards.parts.values())[:3], 1):
              for k in range(8 + row)]
     # stack_shapes only moves along its axis, so give every book its bottom at z=0 first:
     # books of different heights then all stand on the board instead of hovering.
-    volumes = [book(size, COLORS[(k + row) % len(COLORS)], TITLES[(k + 3 * row) % len(TITLES)])
+    volumes = [book(size, *CLOTHS[(k + 2 * row) % len(CLOTHS)], TITLES[(k + 3 * row) % len(TITLES)])
                for k, size in enumerate(sizes)]
     line = stack_shapes(volumes, axis="+x")
     line = align_anchors(line, board, anchor="left_front_bottom", target_anchor="left_front_top",
