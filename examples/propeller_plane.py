@@ -1,7 +1,8 @@
 """Toy propeller plane: a lofted fuselage, tapered extruded wings, Torus wheels, a spinning propeller.
 
 Fuselage, airfoil wings (blended in at the root), stabilisers and a rounded fin are one solid; the lathed
-spinner, flush with the cowling, and the twisted, tapered blades turn on a continuous joint about the nose.
+spinner, flush with the cowling, and the twisted, tapered blades turn on a continuous joint about the nose;
+a tinted canopy sits on the fuselage.
 """
 
 from adsl import *
@@ -38,6 +39,11 @@ for side, s in (("left", 1), ("right", -1)):
     # the tyre's top touches the strut's end; its bottom is on the floor
     tyre = Torus(0.05, 0.02, (0.16, s * 0.12, 0.07), axis="y", color=RUBBER, material="rubber")
     plane.attach_part(f"wheel_{side}", tyre)
+
+# A tinted bubble canopy behind the cowling: an ellipsoid with the fuselage cut out of it, so it sits on the skin.
+bubble = scale_shape(Sphere(0.05, center=(0.33, 0, Z + 0.06), color=(0.12, 0.17, 0.25), material="tinted_glass"),
+                     (2.2, 0.8, 1.1))
+plane.attach_part("canopy", boolean_difference(bubble, fuselage))
 
 # The propeller: a lathed spinner whose base meets the cowling flush, and three twisted, tapered blades.
 spinner = revolve(spline_points([(NOSE_R, 0), (0.04, 0.02), (0.03, 0.05), (0.012, 0.072), (0, 0.078)]), axis="-x",
