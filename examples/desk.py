@@ -11,7 +11,8 @@ BOARD = 0.025  # panel thickness
 WOOD, METAL = (0.76, 0.6, 0.42), (0.72, 0.72, 0.74)
 
 desk = Asset("desk", material="wood")  # every board; the handles are steel
-top = desk.attach_part("desktop", Cube((WIDTH, DEPTH, BOARD), center=(0, 0, HEIGHT - BOARD / 2), color=WOOD))
+top = desk.attach_part("desktop", round_edges(Cube((WIDTH, DEPTH, BOARD), center=(0, 0, HEIGHT - BOARD / 2), color=WOOD),
+                                             0.006))  # eased edges, the box unchanged
 
 # Side panels hang from the top, 2 cm in from each end.
 panel = (BOARD, DEPTH - 0.04, HEIGHT - BOARD)
@@ -54,15 +55,18 @@ desk.attach_part("pedestal", pedestal)
 floors = [rails[1] + BOARD / 2, rails[0] + BOARD / 2, z0 + BOARD]
 ceilings = [z1, rails[1] - BOARD / 2, rails[0] - BOARD / 2]
 box_depth = y1 - BOARD - 0.01 - y0
+# A bar pull: a steel rod bent into a flat U whose two legs stand off the drawer front.
+PULL = sweep(Circle(0.005), [(-0.065, 0.0, 0), (-0.065, -0.02, 0), (-0.06, -0.028, 0), (0.06, -0.028, 0),
+                             (0.065, -0.02, 0), (0.065, 0.0, 0)], color=METAL, material="steel")
 for i, (b0, b1) in enumerate(zip(floors, ceilings, strict=True), 1):
     drawer = desk.attach_part(f"drawer_{i}", Asset(f"drawer_{i}"))
     box = board((x0 + BOARD + 0.005, x1 - 0.005), (y0, y0 + box_depth), (b0, b1 - 0.01))
     cavity = translate_shape(scale_shape(box, (0.94, 0.97, 1.0)), (0, 0, 0.012))  # 8-12 mm walls, a 12 mm floor
     drawer.attach_part("box", boolean_difference(box, cavity))
     f_top = z1 - GAP - (i - 1) * (FRONT_H + GAP)
-    front = drawer.attach_part("front", board((x0 + 0.01, x1 - 0.01), (y0 - 0.018, y0), (f_top - FRONT_H, f_top)))
-    handle = align_anchors(Cylinder(0.007, height=0.14, axis="x", color=METAL, material="steel"), front,
-                           anchor="back", target_anchor="front")
+    front = drawer.attach_part("front", round_edges(
+        board((x0 + 0.01, x1 - 0.01), (y0 - 0.018, y0), (f_top - FRONT_H, f_top)), 0.003))
+    handle = align_anchors(PULL, front, anchor="back", target_anchor="front")
     drawer.attach_part("handle", handle)
     # Out along -y by up to 0.4 m of the box's 0.55 m: the rest stays on its runners.
     desk.prismatic(f"drawer_{i}", axis="-y", limit=(0.0, 0.4))
