@@ -18,15 +18,16 @@ left_wall = room.attach_part("left_wall", place_on_axis(
 rug = Cube((2.0, 1.4, 0.01), center=(0.2, -0.2, 0), color=RUG, material="fabric")
 rug = room.attach_part("rug", place_on_axis(rug, floor, axis="+z"))
 
-# Sofa against the back wall: a seat block, a back cushion and two arms.
+# Sofa against the back wall: a seat block, a back cushion and two arms, upholstered: every block has
+# well-rounded edges (round_edges keeps its box, so the blocks still meet face to face).
 # Upholstery on a frame, mostly foam and air: 90 kg/m^3 makes the solid blocks a 70 kg sofa.
 sofa = set_density(Asset("sofa", material="fabric"), 90)
-seat = sofa.attach_part("seat", Cube((1.8, 0.8, 0.42), center=(0.2, 0, 0.21), color=FABRIC))
-sofa.attach_part("backrest", align_anchors(Cube((1.8, 0.2, 0.4), color=FABRIC), seat,
+seat = sofa.attach_part("seat", round_edges(Cube((1.8, 0.8, 0.42), center=(0.2, 0, 0.21), color=FABRIC), 0.05))
+sofa.attach_part("backrest", align_anchors(round_edges(Cube((1.8, 0.2, 0.4), color=FABRIC), 0.07), seat,
                                            anchor="back_bottom", target_anchor="back_top"))
 for side in ("left", "right"):
     other = "right" if side == "left" else "left"
-    sofa.attach_part(f"arm_{side}", align_anchors(Cube((0.18, 0.8, 0.22), color=FABRIC), seat,
+    sofa.attach_part(f"arm_{side}", align_anchors(round_edges(Cube((0.18, 0.8, 0.22), color=FABRIC), 0.06), seat,
                                                   anchor=f"{other}_bottom", target_anchor=f"{side}_bottom",
                                                   offset=(0, 0, 0.2)))
 sofa = place_on_axis(sofa, floor, axis="+z")
@@ -35,7 +36,7 @@ room.attach_part("sofa", sofa)
 
 # Coffee table standing on the rug in front of the sofa.
 table = Asset("coffee_table")
-top = table.attach_part("top", Cube((1.0, 0.5, 0.03), center=(0, 0, 0.385), color=WOOD))
+top = table.attach_part("top", round_edges(Cube((1.0, 0.5, 0.03), center=(0, 0, 0.385), color=WOOD), 0.008))
 for i, corner in enumerate(("left_front", "right_front", "right_back", "left_back"), 1):
     table.attach_part(f"leg_{i}", align_anchors(Cube((0.04, 0.04, 0.37), color=WOOD), top,
                                                 anchor=f"{corner}_top", target_anchor=f"{corner}_bottom"))
