@@ -1,4 +1,4 @@
-"""Bookshelf: shelves spread with distribute_along_axis, rows of books with stack_shapes. Each book is a
+"""Bookshelf: shelves spread with distribute_along_axis, rows of books and a pile with stack_shapes. Each book is a
 hardback: a cover wrapped round a rounded spine with the boards standing proud of a cream page block, and its
 title in raised letters down the spine between two bands, gold on dark cloth and dark on light cloth."""
 
@@ -35,17 +35,25 @@ def book(size, cloth, ink, title):
 
 
 shelf = Asset("bookshelf", material="wood")  # the books are paper
-shelf.attach_part("left_side", Cube((T, D, H), center=(-W / 2 + T / 2, 0, H / 2), color=WOOD))
-shelf.attach_part("right_side", Cube((T, D, H), center=(W / 2 - T / 2, 0, H / 2), color=WOOD))
+EASE = 0.003  # the sides' and boards' edges are eased (round_edges keeps their boxes, so they still meet flush)
+shelf.attach_part("left_side", round_edges(Cube((T, D, H), center=(-W / 2 + T / 2, 0, H / 2), color=WOOD), EASE))
+shelf.attach_part("right_side", round_edges(Cube((T, D, H), center=(W / 2 - T / 2, 0, H / 2), color=WOOD), EASE))
 inner_w = W - 2 * T
 shelf.attach_part("back", Cube((inner_w, T, H), center=(0, D / 2 - T / 2, H / 2), color=WOOD))
 
 # Bottom, three middle shelves and the top, evenly spaced between the sides and in front of the back.
 boards = distribute_along_axis(
-    [Cube((inner_w, D - T, T), center=(0, -T / 2, T / 2), color=WOOD) for _ in range(5)],
+    [round_edges(Cube((inner_w, D - T, T), center=(0, -T / 2, T / 2), color=WOOD), EASE) for _ in range(5)],
     axis="+z", spacing=(H - T) / 4,
 )
 shelf.attach_part("boards", boards)
+
+# Three more lie in a pile on the fourth board, spines out, the largest at the bottom.
+lying = [rotate_shape(book(size, *CLOTHS[k], TITLES[k + 5]), "y", -90)  # titles read left to right
+         for k, size in enumerate([(0.045, 0.21, 0.3), (0.035, 0.2, 0.27), (0.03, 0.18, 0.24)])]
+pile = align_anchors(stack_shapes(lying, axis="+z"), list(boards.parts.values())[3], anchor="right_front_bottom",
+                     target_anchor="right_front_top", offset=(-0.04, 0.03, 0))
+shelf.attach_part("pile", pile)
 
 # Books standing on the bottom three boards, pushed against the left side.
 books = Asset("books")

@@ -45,7 +45,10 @@ def test_perturbed_example_hints_apply_and_succeed(name):
     assert all(o.ok for o in outcomes), _describe(outcomes)
 
 
-KNOWN_BAD = {  # found by this corpus, not fixed yet (notes/issue-24.md)
+KNOWN_BAD = {  # found by this corpus, not fixed yet (notes/issue-24.md, notes/issue-u26model.md)
+    "bookshelf:shifted": "a hardback's cover is a U round its page block: shifted 1.5 cm it overlaps its own pages, "
+                         "and the overlap hint shrinks the cover to 58 % of its width instead of moving it back, "
+                         "which disconnects it (default:connected)",
     "wine_glass:sunk": "the wine pulled out of the stem leaves a shallow overlap with the bowl (it was deep): "
                        "the shallow warning, one verdict for every pair, still fails",
 }
