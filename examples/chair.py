@@ -1,4 +1,4 @@
-"""Dining chair: legs at the seat corners, a slatted back from distribute_along_axis,
+"""Dining chair: legs at the seat corners braced by stretchers, a slatted back from distribute_along_axis,
 rounded edges everywhere a hand or a leg would touch, and a soft cushion."""
 
 from adsl import *
@@ -14,9 +14,18 @@ chair.attach_part("cushion", align_anchors(cushion, seat, anchor="bottom", targe
                                             offset=(0, -0.012, 0)))  # clear of the back posts
 
 leg = (0.04, 0.04, SEAT_H - SEAT[2])
-for i, corner in enumerate(["left_front", "right_front", "right_back", "left_back"], 1):
-    chair.attach_part(f"leg_{i}", align_anchors(
-        round_edges(Cube(leg, color=DARK), 0.006), seat, anchor=f"{corner}_top", target_anchor=f"{corner}_bottom"))
+legs = [chair.attach_part(f"leg_{i}", align_anchors(
+    round_edges(Cube(leg, color=DARK), 0.006), seat, anchor=f"{corner}_top", target_anchor=f"{corner}_bottom"))
+    for i, corner in enumerate(["left_front", "right_front", "right_back", "left_back"], 1)]
+# Stretchers brace the legs: one along each side low down, one across the front a little higher,
+# each spanning exactly between the legs' inner faces.
+(x0, y0, _), (x1, y1, _) = shape_max(legs[0]), shape_min(legs[2])  # inner corners: front-left, back-right leg
+side_x = [shape_center(legs[k])[0] for k in (0, 1)]
+front_y = shape_center(legs[0])[1]
+for name, size, center in (("stretcher_left", (0.018, y1 - y0, 0.024), (side_x[0], (y0 + y1) / 2, 0.14)),
+                           ("stretcher_right", (0.018, y1 - y0, 0.024), (side_x[1], (y0 + y1) / 2, 0.14)),
+                           ("stretcher_front", (x1 - x0, 0.018, 0.024), ((x0 + x1) / 2, front_y, 0.2))):
+    chair.attach_part(name, round_edges(Cube(size, center=center, color=DARK), 0.004))
 
 # Back: two posts on the rear corners of the seat, a top rail across them,
 # and three slats between the seat and the rail.
