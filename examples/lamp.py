@@ -5,7 +5,7 @@ from adsl import *
 BRASS, CLOTH, GLASS = (0.78, 0.62, 0.3), (0.93, 0.88, 0.75), (1.0, 0.97, 0.8)
 
 lamp = Asset("lamp", material="steel")  # brass-coloured; socket, bulb and shade below
-base = lamp.attach_part("base", Cylinder(0.09, height=0.025, center=(0, 0, 0.0125), color=BRASS))
+base = lamp.attach_part("base", round_edges(Cylinder(0.09, height=0.025, center=(0, 0, 0.0125), color=BRASS), 0.008))
 stem = lamp.attach_part("stem", place_on_axis(Cylinder(0.008, height=0.36, color=BRASS), base, axis="+z"))
 socket = Cylinder(0.016, height=0.03, color=(0.2, 0.2, 0.2), material="plastic")
 socket = lamp.attach_part("socket", place_on_axis(socket, stem, axis="+z"))
