@@ -11,8 +11,8 @@ BOARD = 0.025  # panel thickness
 WOOD, METAL = (0.76, 0.6, 0.42), (0.72, 0.72, 0.74)
 
 desk = Asset("desk", material="wood")  # every board; the handles are steel
-top = desk.attach_part("desktop", round_edges(Cube((WIDTH, DEPTH, BOARD), center=(0, 0, HEIGHT - BOARD / 2), color=WOOD),
-                                             0.006))  # eased edges, the box unchanged
+top = desk.attach_part("desktop", round_edges(  # eased edges, the box unchanged
+    Cube((WIDTH, DEPTH, BOARD), center=(0, 0, HEIGHT - BOARD / 2), color=WOOD), 0.006))
 
 # Side panels hang from the top, 2 cm in from each end.
 panel = (BOARD, DEPTH - 0.04, HEIGHT - BOARD)

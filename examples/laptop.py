@@ -34,6 +34,7 @@ ROWS = [
      (">", 1)],
 ]
 top = shape_min(well)[2]
+legend_z = top + CAP_H + 0.00005  # printed 0.1 mm proud of the caps
 row_y = shape_max(well)[1] - 0.0025  # back edge of the function row
 caps, legends = [], []
 for r, row in enumerate(ROWS):
@@ -45,15 +46,15 @@ for r, row in enumerate(ROWS):
         if legend == "^v":  # the up and down arrows share one key slot, half height each
             pieces = [((cx, y + U / 4), (U - GAP, U / 2 - GAP)), ((cx, y - U / 4), (U - GAP, U / 2 - GAP))]
         for center, size in pieces:
-            caps.append(extrude(Rectangle(size, radius=0.0018), CAP_H, scale_top=0.92, center=(*center, top + CAP_H / 2),
-                                color=BLACK, material="plastic"))
+            caps.append(extrude(Rectangle(size, radius=0.0018), CAP_H, scale_top=0.92,
+                                center=(*center, top + CAP_H / 2), color=BLACK, material="plastic"))
         if legend == "^v":  # the font has no arrows: draw them as triangles
             legends += [extrude(Polygon([(-0.0016, -s * 0.001), (0.0016, -s * 0.001), (0, s * 0.0012)]), 0.0001,
-                                center=(cx, y + s * U / 4, top + CAP_H + 0.00005), color=INK, material="plastic") for s in (1, -1)]
+                                center=(cx, y + s * U / 4, legend_z), color=INK, material="plastic") for s in (1, -1)]
         elif legend:
             size = 0.0042 if len(legend) == 1 else 0.0027
             text = text_profile(legend, size=size, align="center")
-            legends.append(extrude(text, 0.0001, center=(cx, y - size / 2, top + CAP_H + 0.00005), color=INK, material="plastic"))
+            legends.append(extrude(text, 0.0001, center=(cx, y - size / 2, legend_z), color=INK, material="plastic"))
         x += width * U
     row_y -= depth
 laptop.attach_part("keyboard", boolean_union(*caps))
