@@ -14,14 +14,25 @@ collides with exactly:
   boolean of them such as a wheel rim) is cut into convex ring segments of its
   own profile (:mod:`adsl.export.lathe`, which recognises one from its mesh),
   within a millimetre of its surface;
+* a part under 1 mm thick (raised letters, a decal) is the hull of each of its
+  connected pieces (each glyph);
+* a stacked prism (a plate with bolt holes, a flange, an extruded profile:
+  faces parallel or perpendicular to one axis over at least half its height)
+  is cut into layers whose sections are split into convex polygons and
+  extruded, exact but for dents under 1 mm; its curved layers (a rounded
+  crown) go through the next steps as one block (:mod:`adsl.export.prisms`);
 * a tube, handle or bent bar (a sweep) is halved across its long axis until
-  each piece is nearly convex (:mod:`adsl.export.slabs`, at most 48 pieces);
-* anything else (a plate with holes) is split into convex pieces by CoACD (V-HACD when CoACD is
+  each piece is nearly convex (:mod:`adsl.export.slabs`, at most 48 pieces
+  adding 0.5 mm, else 192 adding 1 mm: a union of a loft, wings and struts);
+* anything else is split into convex pieces by CoACD (V-HACD when CoACD is
   missing), bounded to :data:`MAX_HULLS` hulls of :data:`MAX_HULL_VERTICES`
   vertices and :data:`DECOMPOSE_SECONDS` (it runs in a child process that is
   killed then; the part falls back to its convex hull, and its geoms say so:
-  ``complete=False``, which the export's sidecar and reply report), and cached
-  per part geometry.
+  ``complete=False``, which the export's sidecar and reply report), and kept
+  in the hull store (:mod:`adsl.export.hull_store`).
+
+Every part's pieces are cached in the process by geometry, so one export's
+URDF and MJCF compute them once.
 
 Modes: ``"auto"`` (the above), ``"convex"`` (the same pieces, all written as
 convex meshes) and ``"mesh"`` (one mesh per link, the old behaviour).
@@ -47,6 +58,7 @@ MAX_HULLS = 16  # convex pieces per part from the decomposition
 MAX_HULL_VERTICES = 64
 MAX_BOXES = 64  # exact boxes per rectilinear part before falling back to hulls
 MAX_GRID = 40  # distinct plane positions per axis for the box split
+THIN = 1e-3  # m: a part this thin across its largest face collides as its pieces' hulls
 COACD_THRESHOLD = 0.08  # concavity per hull, relative to the part's size
 DECOMPOSE_SECONDS = 30.0  # a decomposition still running then is abandoned for the part's single hull
 _ORTHO_TOL = 1e-9
@@ -109,18 +121,7 @@ def part_geoms(path: str, kind: str, unit_frame: np.ndarray | None, vertices: np
         if mode == "auto":
             return [Geom("box", path, pose, size) for pose, size in boxes]
         return [_box_mesh(path, pose, size) for pose, size in boxes]
-    if not _is_convex(vertices, faces):  # a lathe, or a boolean of lathes (a rim, a hub): ring pieces
-        from adsl.export.lathe import lathe_pieces
-
-        lathe = lathe_pieces(vertices, faces)
-        if lathe is not None:
-            return [_hull_geom(path, points, None) for points in lathe]
-        from adsl.export.slabs import slab_pieces
-
-        slabs = slab_pieces(vertices, faces)
-        if slabs is not None:
-            return [Geom("convex", path, np.eye(4), (), *_capped(*_hull(points))) for points in slabs]
-    pieces, complete = decomposed(vertices, faces)
+    pieces, complete = convex_cover(vertices, faces)
     return [Geom("convex", path, np.eye(4), (), v, f, complete=complete) for v, f in pieces]
 
 
@@ -275,12 +276,103 @@ def convex_pieces(vertices: np.ndarray, faces: np.ndarray) -> list[tuple[np.ndar
     return decomposed(vertices, faces)[0]
 
 
+def convex_cover(vertices: np.ndarray, faces: np.ndarray) -> tuple[list[tuple[np.ndarray, np.ndarray]], bool]:
+    """``(hulls, complete)`` covering a solid that is not an exact primitive or boxes:
+    itself when convex, else pieces from its construction (lathe rings, prism layers,
+    slabs), else CoACD. Cached in this process by geometry (translation-invariant),
+    so the URDF and the MJCF of one export share the work."""
+    origin = vertices.min(axis=0)
+    local = np.ascontiguousarray(vertices - origin)
+    key = "cover " + _geometry_key(local, faces)
+    entry = _CACHE.get(key)
+    if entry is None:
+        entry = _CACHE[key] = _cover(local, faces)
+        while len(_CACHE) > _CACHE_SIZE:
+            _CACHE.popitem(last=False)
+    else:
+        _CACHE.move_to_end(key)
+    hulls, complete = entry
+    return [(v + origin, f) for v, f in hulls], complete
+
+
+def _cover(vertices: np.ndarray, faces: np.ndarray) -> tuple[list[tuple[np.ndarray, np.ndarray]], bool]:
+    if _is_convex(vertices, faces):
+        return [_capped(*_hull(vertices))], True
+    thin = _thin_components(vertices, faces)
+    if thin is not None:  # raised letters, a decal: each glyph's hull
+        return [_capped(*_hull(points)) for points in thin], True
+    from adsl.export.lathe import lathe_pieces
+
+    lathe = lathe_pieces(vertices, faces)
+    if lathe is not None:  # a lathe, or a boolean of lathes (a rim, a hub): ring pieces
+        return [_hull(points) for points in lathe], True
+    from adsl.export.prisms import prism_pieces
+
+    prisms = prism_pieces(vertices, faces, _block_pieces)
+    if prisms is not None:  # a plate with holes, an extruded profile: exact prism layers
+        return [_capped(*_hull(points)) for points in prisms[0]], prisms[1]
+    slabs = _slabs(vertices, faces)
+    if slabs is not None:
+        return [_capped(*_hull(points)) for points in slabs], True
+    return decomposed(vertices, faces)
+
+
+def _thin_components(vertices: np.ndarray, faces: np.ndarray):
+    """The vertices of each connected piece of a part no thicker than
+    :data:`THIN` across its flattest direction (raised or engraved letters, a
+    decal, a sheet), else None. Each piece collides as its hull: it stays
+    within that thickness of the face it lies on, though a glyph's counter
+    (the inside of an O) is filled."""
+    if len(vertices) < 4:
+        return None
+    flattest = np.linalg.eigh(np.cov((vertices - vertices.mean(axis=0)).T))[1][:, 0]
+    if float(np.ptp(vertices @ flattest)) > THIN * (1 + 1e-6):
+        return None
+    from adsl.meshes import manifold_from_mesh
+
+    solid = manifold_from_mesh(vertices, faces)
+    if solid.is_empty():
+        return None
+    return [np.asarray(c.to_mesh64().vert_properties, dtype=np.float64)[:, :3] for c in solid.decompose()] or None
+
+
+def _slabs(vertices: np.ndarray, faces: np.ndarray):
+    """Slab pieces within :data:`adsl.export.slabs.GAP`, else (a union of lofts, wings and
+    struts) within twice that in up to four times as many pieces, else None."""
+    from adsl.export import slabs
+
+    found = slabs.slab_pieces(vertices, faces)
+    if found is None and slabs.MAX_PIECES > 0:
+        found = slabs.slab_pieces(vertices, faces, gap=2 * slabs.GAP, max_pieces=4 * slabs.MAX_PIECES)
+    return found
+
+
+def _block_pieces(vertices: np.ndarray, faces: np.ndarray):
+    """Point sets covering a block cut from a prism (a rounded crown): as :func:`_cover`
+    without the prism step."""
+    if _is_convex(vertices, faces):
+        return [vertices], True
+    from adsl.export.lathe import lathe_pieces
+
+    pieces = lathe_pieces(vertices, faces)
+    if pieces is None:
+        pieces = _slabs(vertices, faces)
+    if pieces is not None:
+        return pieces, True
+    hulls, complete = decomposed(vertices, faces)
+    return [v for v, _ in hulls], complete
+
+
+def _geometry_key(local: np.ndarray, faces: np.ndarray) -> str:
+    return hashlib.sha256(local.round(12).tobytes() + np.ascontiguousarray(faces).tobytes()).hexdigest()
+
+
 def decomposed(vertices: np.ndarray, faces: np.ndarray) -> tuple[list[tuple[np.ndarray, np.ndarray]], bool]:
     """(:func:`convex_pieces`, complete): ``complete`` is False when the
     decomposition timed out or failed and the pieces are the one hull."""
     origin = vertices.min(axis=0)
     local = np.ascontiguousarray(vertices - origin)
-    key = hashlib.sha256(local.round(12).tobytes() + np.ascontiguousarray(faces).tobytes()).hexdigest()
+    key = _geometry_key(local, faces)
     entry = _CACHE.get(key)
     if entry is None:
         stored = _stored_key(key)
