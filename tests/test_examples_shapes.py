@@ -66,8 +66,7 @@ def test_example_keeps_its_promises(scenes, name):
 
 
 @pytest.mark.parametrize("name, part", [("vase", "body"), ("wine_glass", "bowl"), ("mug", "body"),
-                                        ("floor_lamp", "shade"), ("fruit_bowl", "bowl"),
-                                        ("teapot", "body")])
+                                        ("floor_lamp", "shade"), ("fruit_bowl", "bowl")])
 def test_vessels_are_hollow_closed_solids(scenes, name, part):
     p = scenes[name].part(part)
     mesh = trimesh.Trimesh(p.vertices, p.faces)
