@@ -162,7 +162,7 @@ def render(scene, request: dict) -> dict:
 
 def export(scene, fmt: str, target: Path, main: str | None = None, collision: str = "auto") -> None:
     """Write ``scene`` as ``fmt`` at ``target`` atomically: a file, or for a
-    bundle format (URDF, MJCF) a directory holding ``main``, meshes and sidecar."""
+    bundle format (URDF, MJCF, USD) a directory holding ``main``, meshes and sidecar."""
     from adsl.errors import AdslError
     from adsl.export import export_glb, export_mesh
 
@@ -173,11 +173,13 @@ def export(scene, fmt: str, target: Path, main: str | None = None, collision: st
             # an OBJ must keep its own name so its .mtl reference stays valid.
             (export_glb if fmt == "glb" else export_mesh)(scene, target)
             return
-        from adsl.export import export_mjcf, export_urdf
+        from adsl.export import export_mjcf, export_urdf, export_usd
 
+        if fmt == "usd":
+            _imports_settled()
         tmp = Path(tempfile.mkdtemp(dir=target.parent, prefix=f".{target.name}-"))
         try:
-            writer = export_urdf if main.endswith(".urdf") else export_mjcf
+            writer = {".urdf": export_urdf, ".xml": export_mjcf, ".usda": export_usd}[Path(main).suffix]
             writer(scene, tmp / main, collision=collision)
             if target.exists():  # a half-made directory from a killed process
                 shutil.rmtree(target)
@@ -226,7 +228,20 @@ def _preload(kinds: tuple[str, ...]) -> None:
         except ImportError:
             pass
     if "gl" in kinds:
-        threading.Thread(target=warm_gl, name="adsl-gl-warm-up", daemon=True).start()
+        global _GL_WARM_UP
+        _GL_WARM_UP = threading.Thread(target=warm_gl, name="adsl-gl-warm-up", daemon=True)
+        _GL_WARM_UP.start()
+
+
+_GL_WARM_UP = None  # the background GL warm-up thread, while it may still be importing
+
+
+def _imports_settled() -> None:
+    """Wait for the GL warm-up's imports to finish. usd-core's extension modules take the
+    GIL inside their dlopen initialisers, so importing pxr while another thread loads an
+    extension module deadlocks both (seen: a 6-part box's USD export stalled 60 s)."""
+    if _GL_WARM_UP is not None:
+        _GL_WARM_UP.join()
 
 
 OUT_OF_MEMORY_STATUS = 3  # the exit status that says so, should even the reply fail
