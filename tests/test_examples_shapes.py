@@ -28,6 +28,8 @@ PROMISES = {
                         {"kind": "contact", "a": "propeller", "b": "airframe"},
                         {"kind": "contact", "a": "wheel_*", "b": "airframe"},
                         {"kind": "symmetric", "part": "wheel_*", "plane": "y"}, {"kind": "no_overlap"}],
+    "teapot": [{"kind": "supported_by", "a": "lid", "b": "body"}, {"kind": "aligned", "a": "lid", "b": "body",
+                                                                   "axes": ["y"]}, {"kind": "no_overlap"}],
     "fruit_bowl": [{"kind": "supported_by", "a": "bowl", "b": "foot"}, {"kind": "contact", "a": "orange_*", "b": "bowl"},
                    {"kind": "count", "part": "orange_*", "n": 2}, {"kind": "no_overlap"}],
 }
