@@ -274,10 +274,17 @@ def _pick(files, i: str):
 
 
 def _urdf_member(app: App, asset_id: str, version: int, rel: str, collision: str = "auto") -> bytes:
-    """A file of the URDF bundle (the MJCF bundle's meshes and sidecar are the same files)."""
+    """A file of the URDF bundle, or of the MJCF bundle for what only the MJCF writes (a link's
+    per-colour visual meshes): both share one base URI, so every file either names resolves there."""
     out = app.export(asset_id, "mjcf" if rel == "robot.xml" else "urdf", version, collision)
-    for path in out.files:
-        if path.relative_to(out.root).as_posix() == rel:
-            return path.read_bytes()
+    found = _member(out, rel)
+    if found is None and rel.startswith("meshes/"):
+        found = _member(out := app.export(asset_id, "mjcf", version, collision), rel)
+    if found is not None:
+        return found.read_bytes()
     names = [p.relative_to(out.root).as_posix() for p in out.files]
-    raise ResourceNotFoundError(f"the URDF export has no file {rel!r}; it has {names}")
+    raise ResourceNotFoundError(f"the {out.format.upper()} export has no file {rel!r}; it has {names}")
+
+
+def _member(out, rel: str):
+    return next((p for p in out.files if p.relative_to(out.root).as_posix() == rel), None)

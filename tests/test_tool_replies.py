@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import base64
 import json
+import posixpath
+import re
 
 import pytest
 from mcp import Client
@@ -278,3 +280,32 @@ async def test_export_counts_mesh_files_instead_of_listing_them(server, app, col
         hull = urdf.split('filename="')[-1].split('"')[0]  # the last collision mesh the URDF names
         base = r.structured_content["files"][0]["uri"].rsplit("/", 1)[0]
         assert (await c.read_resource(f"{base}/{hull}")).contents[0].blob  # resolved against robot.urdf's URI
+
+
+# One link of two colours: the MJCF gives each colour its own visual mesh, which the URDF has not.
+TWO_COLOUR_LID = """from adsl import *
+box = Asset("Box", material="wood")
+box.attach_part("base", Cube((0.2, 0.2, 0.1), center=(0, 0, 0.05)))
+lid = Asset("lid")
+lid.attach_part("panel", Cube((0.2, 0.2, 0.01), center=(0, 0, 0.105), material="wood"))
+lid.attach_part("knob", Cylinder(0.01, height=0.01, center=(0, -0.07, 0.115), material="steel"))
+box.attach_part("lid", lid)
+box.revolute("lid", axis="-x", origin=(0, 0.1, 0.1), limit=(0.0, 1.8))
+scene = box
+"""
+
+
+@pytest.mark.parametrize("collision", ["auto", "mesh"])
+async def test_every_mesh_the_mjcf_names_resolves_against_its_uri(server, app, collision):
+    box = stored(app, TWO_COLOUR_LID)
+    async with Client(server) as c:
+        r = await c.call_tool("export_asset", {"asset_id": box, "format": "mjcf", "collision": collision})
+        assert not r.is_error, text_of(r)
+        main = r.structured_content["files"][0]
+        xml = (await c.read_resource(main["uri"])).contents[0].text
+        names = re.findall(r'<mesh [^>]*file="([^"]+)"', xml)
+        assert any("_visual_1." in n for n in names), names  # the per-colour meshes are there to fetch
+        base = main["uri"][: -len(main["name"])]
+        for name in names:
+            contents = (await c.read_resource(base + posixpath.normpath(name))).contents[0]
+            assert getattr(contents, "text", None) or getattr(contents, "blob", None), name
