@@ -5,6 +5,7 @@ from __future__ import annotations
 import glob
 import os
 import runpy
+import sys
 
 import pytest
 
@@ -74,6 +75,17 @@ def test_door_hinged_on_the_wrong_edge_jams_against_the_carcass():
     carcass = {"side_left", "top", "middle", "back"}
     assert carcass & set(verdict.parts), verdict.parts
     assert "hinge" in verdict.hint
+
+
+def test_the_wheels_of_a_cart_turn_through_their_range_on_a_stand():
+    """Driving one wheel of a cart standing on the floor rolls and turns the cart against its other
+    wheels; it used to stall short of a target and blame the floor."""
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    from _sim_programs import cart
+
+    verdict = _verdict(evaluate(cart()), {"kind": "sim_joint", "name": "wheel_*"})
+    assert verdict.passed, verdict.message
+    assert "on a stand" in verdict.message and "floor (deepest" not in verdict.message
 
 
 def _lamp(base_radius: float, head: float):

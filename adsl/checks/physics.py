@@ -42,6 +42,7 @@ SETTLE = 2.0  # s of simulated time for a drop
 PRESS_DEPTH = 0.003  # m: contacts deeper than this between a moving link and the rest count as collisions
 STEP_RAMP, STEP_HOLD = 0.15, 0.15  # s per sim_joint target: ramp there (at least), then hold (at least)
 HOLD_MAX = 2.0  # s: a target not reached this long after its ramp is missed
+STAND_NOTE = " (held on a stand 1 cm above the floor: the file lets it roll free on its wheels)."
 
 
 class PhysicsUnavailable(RuntimeError):
@@ -67,21 +68,30 @@ class _Sim:
     body_links: dict[int, str]  # body id -> DSL link merged into it (the body's own)
     link_body: dict[str, int]  # DSL link -> body id
     urdf: object  # the exporter's UrdfModel
+    on_stand: bool = False  # a root that rolls on wheels in the file, held fixed DROP above the floor
 
 
-def _build(scene, *, base: str = "auto", edit=None) -> _Sim:
-    """The MJCF ``export_mjcf(scene, ..., base=base)`` writes, compiled, plus a floor plane."""
+def _build(scene, *, base: str = "auto", edit=None, stand: bool = False) -> _Sim:
+    """The MJCF ``export_mjcf(scene, ..., base=base)`` writes, compiled, plus a floor plane.
+
+    With ``stand``, an asset whose root the file sets free on its wheels is held fixed
+    ``DROP`` above the floor instead, as on a test stand: driving one wheel of a cart on a
+    floor would roll and turn the cart against its other wheels, not test the joint."""
     mujoco = _mujoco()
     from adsl.export._prepare import UNIT_SCALE
-    from adsl.export.mjcf import mjcf_files
+    from adsl.export.mjcf import mjcf_files, root_is_free
     from adsl.export.urdf import build_model
 
     scale = UNIT_SCALE.get(scene.units, 1.0)
     model = build_model(scene, scale=scale)
-    files = mjcf_files(model, "sim", base=base)
+    on_stand = stand and root_is_free(model, base)
+    files = mjcf_files(model, "sim", base="fixed" if on_stand else base)
     xml = files.pop("sim.xml").decode("utf-8")
     spec = mujoco.MjSpec.from_string(xml, assets={k: v for k, v in files.items() if not k.endswith(".json")})
     spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 1])
+    if on_stand:
+        root = spec.worldbody.first_body()
+        root.pos = [root.pos[0], root.pos[1], root.pos[2] + DROP]
     if edit is not None:
         edit(spec, mujoco)
     compiled = spec.compile()
@@ -94,7 +104,7 @@ def _build(scene, *, base: str = "auto", edit=None) -> _Sim:
     body_links = {compiled.body(urdf).id: dsl for urdf, dsl in model.link_frames.items()}
     if compiled.nkey:
         mujoco.mj_resetDataKeyframe(compiled, data, 0)
-    return _Sim(compiled, data, scale, geom_part, body_links, link_body, model)
+    return _Sim(compiled, data, scale, geom_part, body_links, link_body, model, on_stand)
 
 
 def _step(sim: _Sim, seconds: float) -> None:
@@ -232,14 +242,17 @@ def check_sim_joint(ctx: Context) -> Verdict:
     if not joints:
         return ctx.verdict(False, f"no moving joint matches {ctx.constraint.name!r}.", parts=[],
                            hint="Name a revolute or prismatic joint (or '*' for all).")
-    sim = _build(scene)
+    sim = _build(scene, stand=True)
     verdicts = [_unless_contradicted(ctx, j, _drive(ctx, sim, j)) for j in joints]
+    if sim.on_stand:  # said once, on the verdict the agent reads
+        verdicts = [v.model_copy(update={"message": v.message.rstrip(".") + STAND_NOTE}) for v in verdicts]
     bad = [v for v in verdicts if not v.passed]
     if len(verdicts) == 1:
         return verdicts[0]
     if not bad:
         return ctx.verdict(True, f"in MuJoCo, driven by the exported servos, all {len(joints)} joints reach every "
-                           f"target through their range ({listing([j.name for j in joints])}).", parts=[p for v in verdicts for p in v.parts])
+                           f"target through their range ({listing([j.name for j in joints])})"
+                           f"{STAND_NOTE if sim.on_stand else '.'}", parts=[p for v in verdicts for p in v.parts])
     first = bad[0]
     more = f" ({len(bad) - 1} more joint(s) fail too)" if len(bad) > 1 else ""
     return ctx.verdict(False, first.message.rstrip(".") + more + ".", measured=first.measured,
