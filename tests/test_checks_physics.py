@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import glob
 import os
+import re
 import runpy
 import sys
 
@@ -86,6 +87,21 @@ def test_the_wheels_of_a_cart_turn_through_their_range_on_a_stand():
     verdict = _verdict(evaluate(cart()), {"kind": "sim_joint", "name": "wheel_*"})
     assert verdict.passed, verdict.message
     assert "on a stand" in verdict.message and "floor (deepest" not in verdict.message
+
+
+def test_a_too_weak_lid_servo_gets_the_effort_that_lifts_it():
+    """The hint names an effort; applied, the check passes. (It used to be replaced by a note blaming
+    the collision mode, since the exact sweep finds no collision: nothing was touching.)"""
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    from _sim_programs import hinged_box
+
+    weak = _verdict(evaluate(hinged_box(effort=0.2)), {"kind": "sim_joint", "name": "lid"})
+    assert not weak.passed and "too weak" in weak.message, weak.message
+    assert "collision" not in weak.message + weak.hint, weak.hint
+    effort = float(re.search(r"effort=([0-9.]+)", weak.hint).group(1))
+    assert 0.2 < effort < 3, weak.hint  # the lid's weight on its 0.1 m lever is about 0.5 N*m
+    fixed = _verdict(evaluate(hinged_box(effort=effort)), {"kind": "sim_joint", "name": "lid"})
+    assert fixed.passed, fixed.message
 
 
 def _lamp(base_radius: float, head: float):

@@ -42,6 +42,7 @@ SETTLE = 2.0  # s of simulated time for a drop
 PRESS_DEPTH = 0.003  # m: contacts deeper than this between a moving link and the rest count as collisions
 STEP_RAMP, STEP_HOLD = 0.15, 0.15  # s per sim_joint target: ramp there (at least), then hold (at least)
 HOLD_MAX = 2.0  # s: a target not reached this long after its ramp is missed
+EFFORT_MARGIN = 1.5  # the effort a too-weak hint asks for: the holding load and half again, to move it too
 STAND_NOTE = " (held on a stand 1 cm above the floor: the file lets it roll free on its wheels)."
 
 
@@ -243,7 +244,7 @@ def check_sim_joint(ctx: Context) -> Verdict:
         return ctx.verdict(False, f"no moving joint matches {ctx.constraint.name!r}.", parts=[],
                            hint="Name a revolute or prismatic joint (or '*' for all).")
     sim = _build(scene, stand=True)
-    verdicts = [_unless_contradicted(ctx, j, _drive(ctx, sim, j)) for j in joints]
+    verdicts = [_drive(ctx, sim, j) for j in joints]
     if sim.on_stand:  # said once, on the verdict the agent reads
         verdicts = [v.model_copy(update={"message": v.message.rstrip(".") + STAND_NOTE}) for v in verdicts]
     bad = [v for v in verdicts if not v.passed]
@@ -282,9 +283,10 @@ def _drive(ctx: Context, sim: _Sim, j) -> Verdict:
     parts = sorted({p.path for p in ctx.geo.scene.parts if p.link in moving_links(ctx.geo.scene, j)})
     expected = f"reaches every target from {pose_words(j, lo)} to {pose_words(j, hi)} within {tol:.3g}"
     if start:
-        return ctx.verdict(False, f"joint {label!r} at {pose_words(j, lo)} already presses "
-                           f"{_contact_words(start, sim.scale, ctx)}.", parts=parts, expected=expected,
-                           hint="Its links interpenetrate at the lower limit: move them apart or change the limit.")
+        return _unless_contradicted(ctx, j, ctx.verdict(
+            False, f"joint {label!r} at {pose_words(j, lo)} already presses {_contact_words(start, sim.scale, ctx)}.",
+            parts=parts, expected=expected,
+            hint="Its links interpenetrate at the lower limit: move them apart or change the limit."))
     _step(sim, 0.2)
     urdf = next(u for u in sim.urdf.joints if u.name == m.joint(jid).name)
     samples = ctx.constraint.samples
@@ -312,23 +314,50 @@ def _drive(ctx: Context, sim: _Sim, j) -> Verdict:
                     else f"reaches {t_dsl:.4g} only by pushing into the rest")
             contacts = pressing or _contacts(sim, moving, 0.0)
             if contacts:
-                return ctx.verdict(False, f"in MuJoCo joint {label!r} jams: driven from {pose_words(j, lo)} "
+                return _unless_contradicted(ctx, j, ctx.verdict(
+                                   False, f"in MuJoCo joint {label!r} jams: driven from {pose_words(j, lo)} "
                                    f"towards {pose_words(j, hi)}, it {what}: "
                                    f"{_contact_words(contacts, sim.scale, ctx)}.", measured=q_dsl,
                                    expected=expected, parts=parts + sorted({b for _, _, b in contacts}),
                                    hint="The moving part runs into the named part: check the hinge edge and axis "
                                         "sign (a door hinges on its outer edge and swings away from the carcass), "
-                                        "the limit, or the clearance around it.")  # fmt: skip
+                                        "the limit, or the clearance around it."))  # fmt: skip
             force = "N" if j.joint_type == "prismatic" else "N*m"
+            load = _holding_load(sim, jid, np.linspace(lo_m, hi_m, samples + 1))
             return ctx.verdict(False, f"in MuJoCo joint {label!r} is too weak for its load: the exported servo "
                                f"(effort {urdf.effort:g} {force}), driven from {pose_words(j, lo)} towards "
-                               f"{pose_words(j, hi)}, {what} without touching anything.", measured=q_dsl,
+                               f"{pose_words(j, hi)}, {what} without touching anything; holding it needs up to "
+                               f"{load:.3g} {force} (gravity and joint friction).", measured=q_dsl,
                                expected=expected, parts=parts,
-                               hint=f"Give the joint a larger effort= (now {urdf.effort:g} {force}; it must "
-                                    "beat gravity on what the joint carries), or lighten the moving part.")
+                               hint=f"Give the joint effort={_round_up(EFFORT_MARGIN * load)} (now "
+                                    f"{urdf.effort:g} {force}), or lighten the moving part.")
     return ctx.verdict(True, f"in MuJoCo, driven by the exported servo (effort {urdf.effort:g}), joint {label!r} "
                        f"reaches all {samples} targets from {pose_words(j, lo)} to {pose_words(j, hi)}.",
                        measured=float(d.qpos[adr]) / unit, expected=expected, parts=parts)
+
+
+def _holding_load(sim: _Sim, jid: int, targets) -> float:
+    """The largest force or torque (SI) the joint's servo must give to hold each target still:
+    gravity on everything the joint carries plus the joint's dry friction (no motion, no contacts)."""
+    mujoco = _mujoco()
+    m = sim.model
+    d = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d, 0) if m.nkey else mujoco.mj_resetData(m, d)
+    adr, dof = m.jnt_qposadr[jid], m.jnt_dofadr[jid]
+    load = 0.0
+    for q in targets:
+        d.qpos[adr] = q
+        mujoco.mj_forward(m, d)
+        load = max(load, abs(float(d.qfrc_bias[dof])))
+    return load + float(m.dof_frictionloss[dof])
+
+
+def _round_up(x: float) -> float:
+    """``x`` rounded up to two significant digits: an effort to write in a program."""
+    if x <= 0:
+        return 0.1
+    step = 10.0 ** (math.floor(math.log10(x)) - 1)
+    return float(f"{math.ceil(x / step - 1e-9) * step:.2g}")
 
 
 def _unless_contradicted(ctx: Context, j, verdict: Verdict) -> Verdict:
