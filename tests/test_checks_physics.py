@@ -104,6 +104,35 @@ def test_a_too_weak_lid_servo_gets_the_effort_that_lifts_it():
     assert fixed.passed, fixed.message
 
 
+def _bay_with_drawer(width: float):
+    """A 0.4 m wide bay between two side panels and a drawer box ``width`` wide sliding out -y."""
+    bay = Asset("bay", material="wood")
+    bay.attach_part("bottom", Cube((0.44, 0.4, 0.02), center=(0, 0, 0.01)))
+    for name, x in (("side_left", -0.21), ("side_right", 0.21)):
+        bay.attach_part(name, Cube((0.02, 0.4, 0.2), center=(x, 0, 0.12)))
+    drawer = Asset("drawer", material="wood")
+    drawer.attach_part("floor", Cube((width, 0.36, 0.01), center=(0, 0, 0.025)))
+    for name, x in (("left", -width / 2 + 0.005), ("right", width / 2 - 0.005)):
+        drawer.attach_part(name, Cube((0.01, 0.36, 0.1), center=(x, 0, 0.08)))
+    drawer.attach_part("front", Cube((0.44, 0.02, 0.2), center=(0, -0.21, 0.12)))
+    bay.attach_part("drawer", drawer)
+    bay.prismatic("drawer", axis="-y", limit=(0.0, 0.25))
+    return evaluate(bay)
+
+
+def test_a_drawer_built_into_its_bay_jams_and_the_hint_clears_it():
+    """The file excludes a drawer's contacts with its carcass, so a simulator slides it through the
+    side panels; sim_joint passed a drawer 2 mm into each (it counted only contacts deeper than 3 mm)."""
+    wide = _verdict(_bay_with_drawer(0.404), {"kind": "sim_joint", "name": "drawer"})
+    assert not wide.passed and "already presses" in wide.message, wide.message
+    assert {"side_left", "side_right"} <= set(wide.parts), wide.parts
+    assert "collision" not in wide.message + wide.hint, wide.message  # real solids overlap: not the shapes
+    depth = float(re.search(r"built ([0-9.]+) into", wide.hint).group(1))
+    assert depth == pytest.approx(0.002, abs=2e-4)
+    fixed = _verdict(_bay_with_drawer(0.404 - 2 * depth), {"kind": "sim_joint", "name": "drawer"})
+    assert fixed.passed, fixed.message
+
+
 def _lamp(base_radius: float, head: float):
     lamp = Asset("lamp")
     lamp.attach_part("base", Cylinder(base_radius, height=0.02, center=(0, 0, 0.01), material="plastic"))

@@ -40,6 +40,9 @@ __all__ = ["PhysicsUnavailable", "check_sim_contains", "check_sim_joint", "check
 DROP = 0.01  # m: sim_stands starts this far above the floor
 SETTLE = 2.0  # s of simulated time for a drop
 PRESS_DEPTH = 0.003  # m: contacts deeper than this between a moving link and the rest count as collisions
+# m: a moving link measured this deep in its parent (the file excludes that contact, so the simulator never
+# pushes them apart) is built into it, as a drawer wider than its bay: the collision pieces fit within 1 mm
+PARENT_DEPTH = 0.001
 STEP_RAMP, STEP_HOLD = 0.15, 0.15  # s per sim_joint target: ramp there (at least), then hold (at least)
 HOLD_MAX = 2.0  # s: a target not reached this long after its ramp is missed
 EFFORT_MARGIN = 1.5  # the effort a too-weak hint asks for: the holding load and half again, to move it too
@@ -279,14 +282,16 @@ def _drive(ctx: Context, sim: _Sim, j) -> Verdict:
     d.qpos[adr], d.ctrl[act] = lo_m, lo_m
     mujoco.mj_forward(m, d)
     excluded = _parent_pairs(sim, int(m.jnt_bodyid[jid]))
-    start = _contacts(sim, moving, PRESS_DEPTH) + _excluded_overlaps(sim, excluded, PRESS_DEPTH)
+    start = _contacts(sim, moving, PRESS_DEPTH) + _excluded_overlaps(sim, excluded, PARENT_DEPTH)
     parts = sorted({p.path for p in ctx.geo.scene.parts if p.link in moving_links(ctx.geo.scene, j)})
     expected = f"reaches every target from {pose_words(j, lo)} to {pose_words(j, hi)} within {tol:.3g}"
     if start:
+        depth, a, b = start[0]
         return _unless_contradicted(ctx, j, ctx.verdict(
             False, f"joint {label!r} at {pose_words(j, lo)} already presses {_contact_words(start, sim.scale, ctx)}.",
-            parts=parts, expected=expected,
-            hint="Its links interpenetrate at the lower limit: move them apart or change the limit."))
+            parts=parts + sorted({b for _, _, b in start}), expected=expected,
+            hint=f"{a} is built {ctx.f(depth / sim.scale)} into {b} at the lower limit: make it smaller or move it "
+                 "clear there (no_overlap gives the exact edit), or change the limit."))
     _step(sim, 0.2)
     urdf = next(u for u in sim.urdf.joints if u.name == m.joint(jid).name)
     samples = ctx.constraint.samples
@@ -306,7 +311,7 @@ def _drive(ctx: Context, sim: _Sim, j) -> Verdict:
             mujoco.mj_step(m, d)
         previous = target
         q = float(d.qpos[adr])
-        pressing = sorted(_contacts(sim, moving, PRESS_DEPTH) + _excluded_overlaps(sim, excluded, PRESS_DEPTH),
+        pressing = sorted(_contacts(sim, moving, PRESS_DEPTH) + _excluded_overlaps(sim, excluded, PARENT_DEPTH),
                           reverse=True)
         if abs(q - target) > tol or pressing:
             q_dsl, t_dsl = q / unit, target / unit
@@ -372,7 +377,7 @@ def _unless_contradicted(ctx: Context, j, verdict: Verdict) -> Verdict:
 
     sweep = JointClearance(kind="joint_clearance", name=j.name, samples=max(8, ctx.constraint.samples))
     exact = clearance_verdict(Context.of(ctx.geo, sweep), j)
-    if not exact.passed:
+    if not exact.passed or _overlaps_at_rest(ctx, j, verdict.parts):
         return verdict
     note = (f" The exact check on the solids disagrees: joint_clearance finds no collision over the same range "
             f"({exact.message.rstrip('.')}), so the likely cause is the collision mode 'auto' of the physics "
@@ -382,6 +387,18 @@ def _unless_contradicted(ctx: Context, j, verdict: Verdict) -> Verdict:
         "hint": "Trust the exact checks for the geometry. sim_joint always simulates collision 'auto'; for a "
                 "simulator, export with collision='mesh', or split the concave part so each piece's convex hull "
                 "leaves the opening free."})
+
+
+def _overlaps_at_rest(ctx: Context, j, parts: list[str]) -> bool:
+    """Whether a moving part of ``j`` already interpenetrates one of ``parts`` on the real solids
+    (deeper than PARENT_DEPTH): joint_clearance counts only new overlap, so it passes a drawer
+    built wider than its bay, which is a real jam and not the collision shapes."""
+    geo = ctx.geo
+    moving = moving_links(geo.scene, j)
+    named = set(parts)
+    mov = [i for i, p in enumerate(geo.scene.parts) if p.link in moving]
+    rest = [i for i, p in enumerate(geo.scene.parts) if p.link not in moving and p.path in named]
+    return any(geo.overlap(a, b)[1] > PARENT_DEPTH / _scale(geo.scene) for a, b in geo.near_pairs(mov, rest))
 
 
 def _urdf_joint(sim: _Sim, j) -> str:
