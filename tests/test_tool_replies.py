@@ -208,6 +208,16 @@ async def test_constraint_help_names_the_new_options(server):
     assert "'.' is the whole asset" in text and "rest|limits|range" in text and "'z' either sense" in text
 
 
+async def test_constraint_help_names_every_kind(server):
+    """An agent learns the kinds from this description: the physics kinds were missing from it."""
+    from adsl.checks.schema import KINDS
+
+    async with Client(server) as c:
+        tool = {t.name: t for t in (await c.list_tools()).tools}["check_constraints"]
+    text = tool.input_schema["properties"]["constraints"]["description"]
+    assert [k for k in KINDS if not re.search(rf"(?<![a-z_]){k}(?![a-z_])", text)] == []
+
+
 # -- 6. an edit that misses by a space, a quote or a digit ------------------------
 @pytest.mark.parametrize("old, says", [
     ('shelf.attach_part("post_l", Cube((0.02, 0.3, 0.62), center=(-0.31, 0, 0.31)))',  # an extra space

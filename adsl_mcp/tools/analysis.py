@@ -40,7 +40,10 @@ CONSTRAINTS_HELP = (
     "joint{name,type?,axis? ('+z' strict, 'z' either sense),limit?}; joint_motion{name,part,direction,at?,start? "
     "(default: from the lower limit to the upper, whatever the rest pose)}; joint_clearance{name,samples?}; "
     "attached{name,at? (rest|limits|range)}; swing{name,part,direction} (which way it turns); "
-    "facing{part,direction,face?,angle?,at?}; joint names take globs ('wheel_*'). A glob checks every match. "
+    "facing{part,direction,face?,angle?,at?}; physics in MuJoCo on the exported MJCF (slower): "
+    "sim_stands{max_tilt_deg?,max_shift?}; sim_joint{name? (its servo through the range),samples?}; "
+    "sim_contains{part,at? (joint values),mode? (inside|on),radius?,drop?} (a ball dropped in stays). "
+    "Joint names take globs ('wheel_*'). A glob checks every match. "
     "Directions: +x right, +y back, +z up."
 )
 
