@@ -133,6 +133,20 @@ def test_a_drawer_built_into_its_bay_jams_and_the_hint_clears_it():
     assert fixed.passed, fixed.message
 
 
+def test_a_ball_on_the_floor_board_says_why_inside_fails_and_the_hint_passes():
+    """Named by its floor board alone, an open box holds the ball above that board's top: the verdict
+    said only where the ball was, resting on that very board, and failed."""
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    from _sim_programs import hinged_box
+
+    box = evaluate(hinged_box())
+    board = _verdict(box, {"kind": "sim_contains", "part": "floor"})
+    assert not board.passed and "not below the top of floor" in board.message, board.message
+    assert "'.' with at=" in board.hint and "mode='on'" in board.hint
+    assert _verdict(box, {"kind": "sim_contains", "part": ".", "at": {"lid": 1.8}}).passed
+    assert _verdict(box, {"kind": "sim_contains", "part": "floor", "mode": "on"}).passed
+
+
 def _lamp(base_radius: float, head: float):
     lamp = Asset("lamp")
     lamp.attach_part("base", Cylinder(base_radius, height=0.02, center=(0, 0, 0.01), material="plastic"))

@@ -462,8 +462,17 @@ def check_sim_contains(ctx: Context) -> Verdict:
                            f"{c.part} at {where}, touching {on}.", measured=at.tolist(), expected=expected,
                            parts=sorted(container))
     drift = float(np.linalg.norm(at[:2] - drop[:2]))
-    return ctx.verdict(False, f"in MuJoCo the ball dropped into {c.part} ends at {where}, {ctx.f(drift)} from "
-                       f"where it fell, resting on {on}.", measured=at.tolist(), expected=expected,
+    on_it = any(t in container for t in touching)
+    why = ("it is still moving" if in_xy and top_ok and on_it and not rests else
+           f"it is not below the top of {c.part} (z {ctx.f(box[1][2])}): 'inside' means below the rim of the "
+           "part named" if in_xy and on_it and not top_ok else "")
+    message = (f"in MuJoCo the ball dropped into {c.part} ends at {where}, {ctx.f(drift)} from where it fell, "
+               f"resting on {on}" + (f"; {why}." if why else "."))
+    if why.startswith("it is not below"):  # it lies on the named part: the selector names the floor, not the vessel
+        return ctx.verdict(False, message, measured=at.tolist(), expected=expected, parts=sorted(container),
+                           hint="Name the whole container (the group of its floor and walls, or '.' with at= "
+                                "opening its lid), or pass mode='on' for a ball lying on top of this part.")
+    return ctx.verdict(False, message, measured=at.tolist(), expected=expected,
                        parts=sorted(container),
                        hint="Either the container's collision pieces bridge its opening (a free-form part gets "
                             "at most 16 convex pieces; a vessel built with revolve(..., wall=) or Tube gets ring "
