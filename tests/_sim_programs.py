@@ -7,8 +7,9 @@ import math
 from adsl import Asset, Cube, Cylinder
 
 
-def hinged_box(effort: float = 3) -> Asset:
-    """A wooden box open at the top, its lid hinged along the back edge (opens to 110 degrees)."""
+def hinged_box(effort: float = 3, hinge: str = "back") -> Asset:
+    """A wooden box open at the top, its lid hinged along the back edge (opens to 110 degrees);
+    ``hinge="front"`` puts the hinge on the wrong edge, so the lid swings down into the box."""
     w, d, h, t = 0.3, 0.2, 0.12, 0.01
     wall = h - t
     box = Asset(label="HingedBox")
@@ -22,7 +23,7 @@ def hinged_box(effort: float = 3) -> Asset:
     ]:
         box.attach_part(name, Cube(size, center=center, material="wood"))
     # Opening turns the lid about the back top edge; about -x its front rises.
-    box.revolute("lid", axis="-x", origin=(0, d / 2, h + 0.0005), limit=(0.0, math.radians(110)), effort=effort)
+    box.revolute("lid", axis="-x", origin=(0, d / 2 if hinge == "back" else -d / 2, h + 0.0005), limit=(0.0, math.radians(110)), effort=effort)
     return box
 
 

@@ -147,6 +147,19 @@ def test_a_ball_on_the_floor_board_says_why_inside_fails_and_the_hint_passes():
     assert _verdict(box, {"kind": "sim_contains", "part": "floor", "mode": "on"}).passed
 
 
+def test_a_lid_hinged_on_the_wrong_edge_jams_with_the_exact_repair():
+    """The jam's hint was prose ('check the hinge edge and axis sign'); the exact sweep knows the fix."""
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    from _sim_programs import hinged_box
+
+    box = hinged_box(hinge="front")
+    wrong = _verdict(evaluate(box), {"kind": "sim_joint", "name": "lid"})
+    assert not wrong.passed and "jams" in wrong.message and "lid against front" in wrong.message
+    assert "axis='+x'" in wrong.hint and wrong.fix, wrong.hint
+    exec(wrong.fix, {"scene": box})  # the fix edits the program's scene in place
+    assert _verdict(evaluate(box), {"kind": "sim_joint", "name": "lid"}).passed
+
+
 def _lamp(base_radius: float, head: float):
     lamp = Asset("lamp")
     lamp.attach_part("base", Cylinder(base_radius, height=0.02, center=(0, 0, 0.01), material="plastic"))

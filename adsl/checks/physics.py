@@ -377,6 +377,8 @@ def _unless_contradicted(ctx: Context, j, verdict: Verdict) -> Verdict:
 
     sweep = JointClearance(kind="joint_clearance", name=j.name, samples=max(8, ctx.constraint.samples))
     exact = clearance_verdict(Context.of(ctx.geo, sweep), j)
+    if not exact.passed and exact.fix:  # the sweep on the solids knows the exact repair (flip the axis ...)
+        return verdict.model_copy(update={"hint": exact.hint, "fix": exact.fix})
     if not exact.passed or _overlaps_at_rest(ctx, j, verdict.parts):
         return verdict
     note = (f" The exact check on the solids disagrees: joint_clearance finds no collision over the same range "
