@@ -191,7 +191,7 @@ def test_a_sweep_that_only_grazes_the_body_is_a_warning():
 def test_defaults_pass_a_joint_that_moves_freely():
     # The same hinge, opened the right way round.
     v = _by_id(default_checks(_jointed(axis=(-1, 0, 0))))["default:clearance:lid"]
-    assert v.passed and "without hitting anything (5 poses)" in v.message
+    assert v.passed and "without hitting anything new (5 poses)" in v.message
 
 
 def test_clearance_without_a_free_direction_suggests_the_origin():

@@ -120,6 +120,15 @@ def _bay_with_drawer(width: float):
     return evaluate(bay)
 
 
+def test_joint_clearance_says_a_drawer_is_built_into_its_bay():
+    """joint_clearance judges only new overlap, so it passes a drawer wider than its bay: its message
+    said "without hitting anything" and nothing more."""
+    wide = _verdict(_bay_with_drawer(0.404), {"kind": "joint_clearance", "name": "drawer"})
+    assert wide.passed and "already overlap at rest" in wide.message and "side_" in wide.message, wide.message
+    fits = _verdict(_bay_with_drawer(0.4), {"kind": "joint_clearance", "name": "drawer"})
+    assert fits.passed and "already overlap" not in fits.message, fits.message
+
+
 def test_a_drawer_built_into_its_bay_jams_and_the_hint_clears_it():
     """The file excludes a drawer's contacts with its carcass, so a simulator slides it through the
     side panels; sim_joint passed a drawer 2 mm into each (it counted only contacts deeper than 3 mm)."""

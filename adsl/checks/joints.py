@@ -164,8 +164,13 @@ def clearance_verdict(ctx: Context, j: JointSpec, deep: float | None = None) -> 
     relative = None if c.max_volume is not None else DEEP_OVERLAP
     hits = _collisions(geo, j.name, qs, mov, rest, at_rest, limit, relative, floor)
     if not hits:
+        # Only new overlap counts here; one already there at rest (a drawer built into its bay) is said, not judged.
+        built_in = sorted(((v, pair) for pair, v in at_rest.items() if pair[1] != FLOOR and v > limit), reverse=True)
+        a, b = (geo.scene.parts[i].path for i in built_in[0][1]) if built_in else ("", "")
+        also = f"; {a} and {b} already overlap at rest ({fmt_volume(built_in[0][0])}: no_overlap judges that)" if (
+            built_in) else ""
         return ctx.verdict(True, f"joint {joint_label(ctx, j)!r} moves through [{qs[0]:g}, {qs[-1]:g}] without hitting anything "
-                           f"({len(qs)} poses).", measured=0.0, expected=expected)  # fmt: skip
+                           f"new ({len(qs)} poses){also}.", measured=0.0, expected=expected)  # fmt: skip
     sampled = len(qs)
     if deep is not None and j.limit is not None:
         # A coarse sweep can land between the worst poses: before calling a collision shallow (a warning),
