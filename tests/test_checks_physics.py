@@ -151,9 +151,11 @@ def test_a_ball_on_the_floor_board_says_why_inside_fails_and_the_hint_passes():
     box = evaluate(hinged_box())
     board = _verdict(box, {"kind": "sim_contains", "part": "floor"})
     assert not board.passed and "not below the top of floor" in board.message, board.message
-    assert "'.' with at=" in board.hint and "mode='on'" in board.hint
+    assert "name the whole container" in board.hint and "mode='on'" in board.hint
     assert _verdict(box, {"kind": "sim_contains", "part": ".", "at": {"lid": 1.8}}).passed
     assert _verdict(box, {"kind": "sim_contains", "part": "floor", "mode": "on"}).passed
+    closed = _verdict(box, {"kind": "sim_contains", "part": "."})
+    assert not closed.passed and "resting on lid" in closed.message and "pass at=" in closed.hint
 
 
 def test_a_lid_hinged_on_the_wrong_edge_jams_with_the_exact_repair():

@@ -467,13 +467,15 @@ def check_sim_contains(ctx: Context) -> Verdict:
     on_it = any(t in container for t in touching)
     why = ("it is still moving" if in_xy and top_ok and on_it and not rests else
            f"it is not below the top of {c.part} (z {ctx.f(box[1][2])}): 'inside' means below the rim of the "
-           "part named" if in_xy and on_it and not top_ok else "")
+           "part named" if in_xy and on_it and not top_ok else
+           f"it does not touch {c.part}" if not on_it else "")
     message = (f"in MuJoCo the ball dropped into {c.part} ends at {where}, {ctx.f(drift)} from where it fell, "
                f"resting on {on}" + (f"; {why}." if why else "."))
-    if why.startswith("it is not below"):  # it lies on the named part: the selector names the floor, not the vessel
+    if why.startswith("it is not below"):  # it lies on top of the named part: its floor alone, or a closed lid
         return ctx.verdict(False, message, measured=at.tolist(), expected=expected, parts=sorted(container),
-                           hint="Name the whole container (the group of its floor and walls, or '.' with at= "
-                                "opening its lid), or pass mode='on' for a ball lying on top of this part.")
+                           hint="If a lid or cover closes it, pass at= to open it; if the part is only its floor, "
+                                "name the whole container (the group of floor and walls, or '.'); mode='on' "
+                                "checks a ball lying on top (a shelf).")
     return ctx.verdict(False, message, measured=at.tolist(), expected=expected,
                        parts=sorted(container),
                        hint="Either the container's collision pieces bridge its opening (a free-form part gets "
