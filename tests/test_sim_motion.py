@@ -104,6 +104,16 @@ def test_the_root_is_free_only_on_wheels(exported):
     assert root_is_free(exported["model"]) == (exported["name"] == "cart")
 
 
+def test_the_passive_file_is_the_actuated_one_without_its_actuators(exported):
+    """export_asset serves only the actuated MJCF and tells a user to delete <actuator> (and the
+    keyframe's ctrl) for passive joints: that must give the actuators=False export exactly."""
+    actuated, passive = ET.parse(exported["mjcf"]).getroot(), ET.parse(exported["passive"]).getroot()
+    actuated.remove(actuated.find("actuator"))
+    for key in [*actuated.iter("key"), *passive.iter("key")]:
+        key.attrib.pop("ctrl", None)
+    assert ET.tostring(actuated) == ET.tostring(passive)
+
+
 def test_exported_servos_drive_every_joint_to_its_limits(exported):
     model, data = _load(exported["mjcf"])
     hold = _lifted(exported, model, data)

@@ -44,7 +44,8 @@ def register(mcp: MCPServer, app: App) -> None:
             "glb: one binary glTF with colours and the part hierarchy; obj/stl/ply: a single mesh; "
             "urdf: robot.urdf plus meshes, with joints, limits and inertials; mjcf: robot.xml for MuJoCo, "
             "the same bodies, joint damping and friction, a position servo per joint capped at its effort, no "
-            "contacts between a body and its parent, the root fixed (free when it stands on wheels)."))],
+            "contacts between a body and its parent, the root fixed (free when it stands on wheels); for passive "
+            "joints delete its <actuator> block and the keyframe's ctrl (the servo gains live there only)."))],
         ctx: Context,
         version: Version = None,
         collision: Annotated[CollisionMode, Field(description=(
