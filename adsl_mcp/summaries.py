@@ -171,11 +171,15 @@ def _group_row(parent: str, group: Sequence[Any], linked: bool) -> tuple[str, st
 
 def joint_lines(joints: Iterable[JointInfo]) -> list[str]:
     """``joint lid: revolute base -> lid at (...), axis (...), limit [lo, hi], initial q``."""
+    from adsl.scene import ROOT_LINK
+
     lines = []
     for j in joints:
         lim = f", limit [{j.limit[0]:.4g}, {j.limit[1]:.4g}]" if j.limit else ""
         rest = f", initial {j.initial:.4g}" if j.initial else ""
-        lines.append(f"joint {j.name}: {j.type} {j.parent} -> {j.child} at {fmt_vec(j.origin)}, "
+        # origin and axis are in the parent link's frame: on a nested joint that is not the program's numbers
+        frame = f" in {j.parent}'s frame" if j.parent != ROOT_LINK else ""
+        lines.append(f"joint {j.name}: {j.type} {j.parent} -> {j.child} at {fmt_vec(j.origin)}{frame}, "
                      f"axis {fmt_vec(j.axis)}{lim}{rest}")
     return lines
 

@@ -319,3 +319,12 @@ async def test_every_mesh_the_mjcf_names_resolves_against_its_uri(server, app, c
         for name in names:
             contents = (await c.read_resource(base + posixpath.normpath(name))).contents[0]
             assert getattr(contents, "text", None) or getattr(contents, "blob", None), name
+
+
+async def test_a_nested_joint_line_says_its_origin_is_in_the_parent_frame(server):
+    """The upper arm's hinge is written at z = 0.32; its parent link starts at 0.02, and the reply's 0.300
+    read as a wrong hinge height."""
+    r = await call(server, "run_program", {"source": DESK_LAMP, "render": False})
+    text = text_of(r)
+    assert "-> lower_arm/upper_arm at (0.000, 0.000, 0.300) in lower_arm's frame, axis" in text, text
+    assert "joint lower_arm: revolute base -> lower_arm at (0.000, 0.000, 0.020), axis" in text
