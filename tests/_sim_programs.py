@@ -49,3 +49,66 @@ def salad_bowl() -> Asset:
     outline = spline_points([(0, 0.01), (0.07, 0.012), (0.13, 0.04), (0.15, 0.09)], 24)
     bowl.attach_part("bowl", revolve(outline, wall=0.005, material="ceramic"))
     return bowl
+
+
+def nightstand() -> Asset:
+    """A nightstand on four legs: an 18 mm carcass with a rail between two bays, and two drawers (open
+    boxes with a front and a steel bar handle), 5 mm clear of the sides, sliding 0.3 m out toward -y."""
+    from adsl import boolean_union, set_material
+
+    w, d, h, t, leg = 0.45, 0.40, 0.55, 0.018, 0.10
+    ns = Asset("Nightstand", material="wood")
+    for i, (x, y) in enumerate([(sx * (w / 2 - 0.02), sy * (d / 2 - 0.02)) for sy in (-1, 1) for sx in (-1, 1)]):
+        ns.attach_part(f"leg_{i}", Cylinder(0.015, height=leg, center=(x, y, leg / 2)))
+    inner = h - 2 * t
+    ns.attach_part("bottom", Cube((w, d, t), center=(0, 0, leg + t / 2)))
+    ns.attach_part("top", Cube((w, d, t), center=(0, 0, leg + h - t / 2)))
+    for side, x in (("side_left", -w / 2 + t / 2), ("side_right", w / 2 - t / 2)):
+        ns.attach_part(side, Cube((t, d, inner), center=(x, 0, leg + t + inner / 2)))
+    ns.attach_part("back", Cube((w - 2 * t, t, inner), center=(0, d / 2 - t / 2, leg + t + inner / 2)))
+    bay = (inner - t) / 2
+    rail_z = leg + t + bay + t / 2
+    ns.attach_part("rail", Cube((w - 2 * t, d - t, t), center=(0, -t / 2, rail_z)))
+    dw, dd, wall, dh = w - 2 * t - 0.01, d - t - 0.03, 0.01, bay - 0.01
+    yc = -d / 2 + 0.005 + dd / 2
+    for k, z in enumerate([rail_z + t / 2, leg + t]):  # drawer_1 on top
+        dr = Asset(f"drawer_{k + 1}", material="wood")
+        zc = z + wall + (dh - wall) / 2
+        dr.attach_part("floor", Cube((dw, dd, wall), center=(0, yc, z + wall / 2)))
+        for name, x in (("left", -dw / 2 + wall / 2), ("right", dw / 2 - wall / 2)):
+            dr.attach_part(name, Cube((wall, dd, dh - wall), center=(x, yc, zc)))
+        for name, y in (("rear", yc + dd / 2 - wall / 2), ("inner_front", yc - dd / 2 + wall / 2)):
+            dr.attach_part(name, Cube((dw - 2 * wall, wall, dh - wall), center=(0, y, zc)))
+        dr.attach_part("front", Cube((w - 0.006, t, bay + t - 0.006), center=(0, -d / 2 - t / 2, z + (bay + t) / 2 - 0.007)))
+        hz, hy = z + bay / 2, -d / 2 - t - 0.025
+        bar = Cylinder(0.006, p0=(-0.06, hy, hz), p1=(0.06, hy, hz))
+        posts = [Cylinder(0.005, p0=(sx, -d / 2 - t, hz), p1=(sx, hy, hz)) for sx in (-0.055, 0.055)]
+        dr.attach_part("handle", set_material(boolean_union(bar, *posts), "steel"))
+        ns.attach_part(f"drawer_{k + 1}", dr)
+        ns.prismatic(f"drawer_{k + 1}", axis="-y", limit=(0.0, 0.30))
+    return ns
+
+
+def desk_fan() -> Asset:
+    """A desk fan: a steel base, a pole, a head oscillating +-40 degrees about z and a three-blade
+    plastic rotor turning freely about the head's -y axis (nested joints)."""
+    from adsl import rotate_shape
+
+    fan = Asset("DeskFan")
+    fan.attach_part("base", Cylinder(0.1, height=0.03, center=(0, 0, 0.015), material="steel"))
+    fan.attach_part("pole", Cylinder(0.012, height=0.25, center=(0, 0, 0.155), material="aluminium"))
+    head = Asset("head", material="plastic")
+    z = 0.335  # the rotor's axis height
+    head.attach_part("yoke", Cylinder(0.02, height=0.01, center=(0, 0, 0.285)))
+    head.attach_part("motor", Cylinder(0.045, height=0.09, center=(0, 0.01, z), axis="y"))
+    head.attach_part("shaft", Cylinder(0.006, height=0.02, center=(0, -0.045, z), axis="y", material="steel"))
+    rotor = Asset("rotor", material="plastic")
+    rotor.attach_part("hub", Cylinder(0.025, height=0.03, center=(0, -0.07, z), axis="y"))
+    for i in range(3):
+        blade = rotate_shape(Cube((0.05, 0.003, 0.085), center=(0, -0.07, z + 0.0675)), "+z", 25)  # pitch
+        rotor.attach_part(f"blade_{i}", rotate_shape(blade, "-y", 120 * i, center=(0, -0.07, z)))
+    head.attach_part("rotor", rotor)
+    head.revolute("rotor", axis="-y", origin=(0, -0.055, z), limit=None)
+    fan.attach_part("head", head)
+    fan.revolute("head", axis="+z", origin=(0, 0, 0.28), limit=(-math.radians(40), math.radians(40)))
+    return fan

@@ -24,21 +24,22 @@ from adsl.export.urdf import build_model
 
 mujoco = pytest.importorskip("mujoco")
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _sim_programs import cart, hinged_box  # noqa: E402
+from _sim_programs import cart, desk_fan, hinged_box, nightstand  # noqa: E402
 
 pytestmark = pytest.mark.slow
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-JOINTED = ["cabinet", "desk", "laptop", "propeller_plane", "hinged_box", "cart"]
+JOINTED = ["cabinet", "desk", "laptop", "propeller_plane", "hinged_box", "cart", "nightstand", "desk_fan"]
 HAND = 10.0  # N: a hand's pull on a drawer, or at a door's or lid's far edge
 PUSH = 5.0  # N on the cart
 ANGLE_TOL, SLIDE_TOL = 0.035, 0.005
 
 
+PROGRAMS = {"hinged_box": hinged_box, "cart": cart, "nightstand": nightstand, "desk_fan": desk_fan}
+
+
 def _scene(name: str):
-    if name == "hinged_box":
-        return evaluate(hinged_box())
-    if name == "cart":
-        return evaluate(cart())
+    if name in PROGRAMS:
+        return evaluate(PROGRAMS[name]())
     return evaluate(runpy.run_path(os.path.join(ROOT, "examples", f"{name}.py"))["scene"])
 
 
