@@ -40,8 +40,13 @@ __all__ = ["PhysicsUnavailable", "check_sim_contains", "check_sim_joint", "check
 DROP = 0.01  # m: sim_stands starts this far above the floor
 SETTLE = 2.0  # s of simulated time for a drop
 PRESS_DEPTH = 0.003  # m: contacts deeper than this between a moving link and the rest count as collisions
+# m: a moving link measured this deep in its parent (the file excludes that contact, so the simulator never
+# pushes them apart) is built into it, as a drawer wider than its bay: the collision pieces fit within 1 mm
+PARENT_DEPTH = 0.001
 STEP_RAMP, STEP_HOLD = 0.15, 0.15  # s per sim_joint target: ramp there (at least), then hold (at least)
 HOLD_MAX = 2.0  # s: a target not reached this long after its ramp is missed
+EFFORT_MARGIN = 1.5  # the effort a too-weak hint asks for: the holding load and half again, to move it too
+STAND_NOTE = " (held on a stand 1 cm above the floor: the file lets it roll free on its wheels)."
 
 
 class PhysicsUnavailable(RuntimeError):
@@ -67,21 +72,30 @@ class _Sim:
     body_links: dict[int, str]  # body id -> DSL link merged into it (the body's own)
     link_body: dict[str, int]  # DSL link -> body id
     urdf: object  # the exporter's UrdfModel
+    on_stand: bool = False  # a root that rolls on wheels in the file, held fixed DROP above the floor
 
 
-def _build(scene, *, base: str = "auto", edit=None) -> _Sim:
-    """The MJCF ``export_mjcf(scene, ..., base=base)`` writes, compiled, plus a floor plane."""
+def _build(scene, *, base: str = "auto", edit=None, stand: bool = False) -> _Sim:
+    """The MJCF ``export_mjcf(scene, ..., base=base)`` writes, compiled, plus a floor plane.
+
+    With ``stand``, an asset whose root the file sets free on its wheels is held fixed
+    ``DROP`` above the floor instead, as on a test stand: driving one wheel of a cart on a
+    floor would roll and turn the cart against its other wheels, not test the joint."""
     mujoco = _mujoco()
     from adsl.export._prepare import UNIT_SCALE
-    from adsl.export.mjcf import mjcf_files
+    from adsl.export.mjcf import mjcf_files, root_is_free
     from adsl.export.urdf import build_model
 
     scale = UNIT_SCALE.get(scene.units, 1.0)
     model = build_model(scene, scale=scale)
-    files = mjcf_files(model, "sim", base=base)
+    on_stand = stand and root_is_free(model, base)
+    files = mjcf_files(model, "sim", base="fixed" if on_stand else base)
     xml = files.pop("sim.xml").decode("utf-8")
     spec = mujoco.MjSpec.from_string(xml, assets={k: v for k, v in files.items() if not k.endswith(".json")})
     spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 1])
+    if on_stand:
+        root = spec.worldbody.first_body()
+        root.pos = [root.pos[0], root.pos[1], root.pos[2] + DROP]
     if edit is not None:
         edit(spec, mujoco)
     compiled = spec.compile()
@@ -94,7 +108,7 @@ def _build(scene, *, base: str = "auto", edit=None) -> _Sim:
     body_links = {compiled.body(urdf).id: dsl for urdf, dsl in model.link_frames.items()}
     if compiled.nkey:
         mujoco.mj_resetDataKeyframe(compiled, data, 0)
-    return _Sim(compiled, data, scale, geom_part, body_links, link_body, model)
+    return _Sim(compiled, data, scale, geom_part, body_links, link_body, model, on_stand)
 
 
 def _step(sim: _Sim, seconds: float) -> None:
@@ -232,14 +246,17 @@ def check_sim_joint(ctx: Context) -> Verdict:
     if not joints:
         return ctx.verdict(False, f"no moving joint matches {ctx.constraint.name!r}.", parts=[],
                            hint="Name a revolute or prismatic joint (or '*' for all).")
-    sim = _build(scene)
-    verdicts = [_unless_contradicted(ctx, j, _drive(ctx, sim, j)) for j in joints]
+    sim = _build(scene, stand=True)
+    verdicts = [_drive(ctx, sim, j) for j in joints]
+    if sim.on_stand:  # said once, on the verdict the agent reads
+        verdicts = [v.model_copy(update={"message": v.message.rstrip(".") + STAND_NOTE}) for v in verdicts]
     bad = [v for v in verdicts if not v.passed]
     if len(verdicts) == 1:
         return verdicts[0]
     if not bad:
         return ctx.verdict(True, f"in MuJoCo, driven by the exported servos, all {len(joints)} joints reach every "
-                           f"target through their range ({listing([j.name for j in joints])}).", parts=[p for v in verdicts for p in v.parts])
+                           f"target through their range ({listing([j.name for j in joints])})"
+                           f"{STAND_NOTE if sim.on_stand else '.'}", parts=[p for v in verdicts for p in v.parts])
     first = bad[0]
     more = f" ({len(bad) - 1} more joint(s) fail too)" if len(bad) > 1 else ""
     return ctx.verdict(False, first.message.rstrip(".") + more + ".", measured=first.measured,
@@ -265,13 +282,16 @@ def _drive(ctx: Context, sim: _Sim, j) -> Verdict:
     d.qpos[adr], d.ctrl[act] = lo_m, lo_m
     mujoco.mj_forward(m, d)
     excluded = _parent_pairs(sim, int(m.jnt_bodyid[jid]))
-    start = _contacts(sim, moving, PRESS_DEPTH) + _excluded_overlaps(sim, excluded, PRESS_DEPTH)
+    start = _contacts(sim, moving, PRESS_DEPTH) + _excluded_overlaps(sim, excluded, PARENT_DEPTH)
     parts = sorted({p.path for p in ctx.geo.scene.parts if p.link in moving_links(ctx.geo.scene, j)})
     expected = f"reaches every target from {pose_words(j, lo)} to {pose_words(j, hi)} within {tol:.3g}"
     if start:
-        return ctx.verdict(False, f"joint {label!r} at {pose_words(j, lo)} already presses "
-                           f"{_contact_words(start, sim.scale, ctx)}.", parts=parts, expected=expected,
-                           hint="Its links interpenetrate at the lower limit: move them apart or change the limit.")
+        depth, a, b = start[0]
+        return _unless_contradicted(ctx, j, ctx.verdict(
+            False, f"joint {label!r} at {pose_words(j, lo)} already presses {_contact_words(start, sim.scale, ctx)}.",
+            parts=parts + sorted({b for _, _, b in start}), expected=expected,
+            hint=f"{a} is built {ctx.f(depth / sim.scale)} into {b} at the lower limit: make it smaller or move it "
+                 "clear there (no_overlap gives the exact edit), or change the limit."))
     _step(sim, 0.2)
     urdf = next(u for u in sim.urdf.joints if u.name == m.joint(jid).name)
     samples = ctx.constraint.samples
@@ -291,7 +311,7 @@ def _drive(ctx: Context, sim: _Sim, j) -> Verdict:
             mujoco.mj_step(m, d)
         previous = target
         q = float(d.qpos[adr])
-        pressing = sorted(_contacts(sim, moving, PRESS_DEPTH) + _excluded_overlaps(sim, excluded, PRESS_DEPTH),
+        pressing = sorted(_contacts(sim, moving, PRESS_DEPTH) + _excluded_overlaps(sim, excluded, PARENT_DEPTH),
                           reverse=True)
         if abs(q - target) > tol or pressing:
             q_dsl, t_dsl = q / unit, target / unit
@@ -299,23 +319,50 @@ def _drive(ctx: Context, sim: _Sim, j) -> Verdict:
                     else f"reaches {t_dsl:.4g} only by pushing into the rest")
             contacts = pressing or _contacts(sim, moving, 0.0)
             if contacts:
-                return ctx.verdict(False, f"in MuJoCo joint {label!r} jams: driven from {pose_words(j, lo)} "
+                return _unless_contradicted(ctx, j, ctx.verdict(
+                                   False, f"in MuJoCo joint {label!r} jams: driven from {pose_words(j, lo)} "
                                    f"towards {pose_words(j, hi)}, it {what}: "
                                    f"{_contact_words(contacts, sim.scale, ctx)}.", measured=q_dsl,
                                    expected=expected, parts=parts + sorted({b for _, _, b in contacts}),
                                    hint="The moving part runs into the named part: check the hinge edge and axis "
                                         "sign (a door hinges on its outer edge and swings away from the carcass), "
-                                        "the limit, or the clearance around it.")  # fmt: skip
+                                        "the limit, or the clearance around it."))  # fmt: skip
             force = "N" if j.joint_type == "prismatic" else "N*m"
+            load = _holding_load(sim, jid, np.linspace(lo_m, hi_m, samples + 1))
             return ctx.verdict(False, f"in MuJoCo joint {label!r} is too weak for its load: the exported servo "
                                f"(effort {urdf.effort:g} {force}), driven from {pose_words(j, lo)} towards "
-                               f"{pose_words(j, hi)}, {what} without touching anything.", measured=q_dsl,
+                               f"{pose_words(j, hi)}, {what} without touching anything; holding it needs up to "
+                               f"{load:.3g} {force} (gravity and joint friction).", measured=q_dsl,
                                expected=expected, parts=parts,
-                               hint=f"Give the joint a larger effort= (now {urdf.effort:g} {force}; it must "
-                                    "beat gravity on what the joint carries), or lighten the moving part.")
+                               hint=f"Give the joint effort={_round_up(EFFORT_MARGIN * load)} (now "
+                                    f"{urdf.effort:g} {force}), or lighten the moving part.")
     return ctx.verdict(True, f"in MuJoCo, driven by the exported servo (effort {urdf.effort:g}), joint {label!r} "
                        f"reaches all {samples} targets from {pose_words(j, lo)} to {pose_words(j, hi)}.",
                        measured=float(d.qpos[adr]) / unit, expected=expected, parts=parts)
+
+
+def _holding_load(sim: _Sim, jid: int, targets) -> float:
+    """The largest force or torque (SI) the joint's servo must give to hold each target still:
+    gravity on everything the joint carries plus the joint's dry friction (no motion, no contacts)."""
+    mujoco = _mujoco()
+    m = sim.model
+    d = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d, 0) if m.nkey else mujoco.mj_resetData(m, d)
+    adr, dof = m.jnt_qposadr[jid], m.jnt_dofadr[jid]
+    load = 0.0
+    for q in targets:
+        d.qpos[adr] = q
+        mujoco.mj_forward(m, d)
+        load = max(load, abs(float(d.qfrc_bias[dof])))
+    return load + float(m.dof_frictionloss[dof])
+
+
+def _round_up(x: float) -> float:
+    """``x`` rounded up to two significant digits: an effort to write in a program."""
+    if x <= 0:
+        return 0.1
+    step = 10.0 ** (math.floor(math.log10(x)) - 1)
+    return float(f"{math.ceil(x / step - 1e-9) * step:.2g}")
 
 
 def _unless_contradicted(ctx: Context, j, verdict: Verdict) -> Verdict:
@@ -330,7 +377,9 @@ def _unless_contradicted(ctx: Context, j, verdict: Verdict) -> Verdict:
 
     sweep = JointClearance(kind="joint_clearance", name=j.name, samples=max(8, ctx.constraint.samples))
     exact = clearance_verdict(Context.of(ctx.geo, sweep), j)
-    if not exact.passed:
+    if not exact.passed and exact.fix:  # the sweep on the solids knows the exact repair (flip the axis ...)
+        return verdict.model_copy(update={"hint": exact.hint, "fix": exact.fix})
+    if not exact.passed or _overlaps_at_rest(ctx, j, verdict.parts):
         return verdict
     note = (f" The exact check on the solids disagrees: joint_clearance finds no collision over the same range "
             f"({exact.message.rstrip('.')}), so the likely cause is the collision mode 'auto' of the physics "
@@ -340,6 +389,18 @@ def _unless_contradicted(ctx: Context, j, verdict: Verdict) -> Verdict:
         "hint": "Trust the exact checks for the geometry. sim_joint always simulates collision 'auto'; for a "
                 "simulator, export with collision='mesh', or split the concave part so each piece's convex hull "
                 "leaves the opening free."})
+
+
+def _overlaps_at_rest(ctx: Context, j, parts: list[str]) -> bool:
+    """Whether a moving part of ``j`` already interpenetrates one of ``parts`` on the real solids
+    (deeper than PARENT_DEPTH): joint_clearance counts only new overlap, so it passes a drawer
+    built wider than its bay, which is a real jam and not the collision shapes."""
+    geo = ctx.geo
+    moving = moving_links(geo.scene, j)
+    named = set(parts)
+    mov = [i for i, p in enumerate(geo.scene.parts) if p.link in moving]
+    rest = [i for i, p in enumerate(geo.scene.parts) if p.link not in moving and p.path in named]
+    return any(geo.overlap(a, b)[1] > PARENT_DEPTH / _scale(geo.scene) for a, b in geo.near_pairs(mov, rest))
 
 
 def _urdf_joint(sim: _Sim, j) -> str:
@@ -403,8 +464,19 @@ def check_sim_contains(ctx: Context) -> Verdict:
                            f"{c.part} at {where}, touching {on}.", measured=at.tolist(), expected=expected,
                            parts=sorted(container))
     drift = float(np.linalg.norm(at[:2] - drop[:2]))
-    return ctx.verdict(False, f"in MuJoCo the ball dropped into {c.part} ends at {where}, {ctx.f(drift)} from "
-                       f"where it fell, resting on {on}.", measured=at.tolist(), expected=expected,
+    on_it = any(t in container for t in touching)
+    why = ("it is still moving" if in_xy and top_ok and on_it and not rests else
+           f"it is not below the top of {c.part} (z {ctx.f(box[1][2])}): 'inside' means below the rim of the "
+           "part named" if in_xy and on_it and not top_ok else
+           f"it does not touch {c.part}" if not on_it else "")
+    message = (f"in MuJoCo the ball dropped into {c.part} ends at {where}, {ctx.f(drift)} from where it fell, "
+               f"resting on {on}" + (f"; {why}." if why else "."))
+    if why.startswith("it is not below"):  # it lies on top of the named part: its floor alone, or a closed lid
+        return ctx.verdict(False, message, measured=at.tolist(), expected=expected, parts=sorted(container),
+                           hint="If a lid or cover closes it, pass at= to open it; if the part is only its floor, "
+                                "name the whole container (the group of floor and walls, or '.'); mode='on' "
+                                "checks a ball lying on top (a shelf).")
+    return ctx.verdict(False, message, measured=at.tolist(), expected=expected,
                        parts=sorted(container),
                        hint="Either the container's collision pieces bridge its opening (a free-form part gets "
                             "at most 16 convex pieces; a vessel built with revolve(..., wall=) or Tube gets ring "

@@ -48,8 +48,10 @@ def register(mcp: MCPServer, app: App) -> None:
             "glb: one binary glTF with colours and the part hierarchy; obj/stl/ply: a single mesh; "
             "urdf: robot.urdf plus meshes, with joints, limits and inertials; mjcf: robot.xml for MuJoCo, "
             "the same bodies, joint damping and friction, a position servo per joint capped at its effort, no "
-            "contacts between a body and its parent, the root fixed (free when it stands on wheels); usd: robot.usda for Isaac Sim / Omniverse (UsdPhysics), "
-            "the MJCF's bodies, masses, collision pieces, friction and servos as drives, meshes inline."))],
+            "contacts between a body and its parent, the root fixed (free when it stands on wheels); for passive "
+            "joints delete its <actuator> block and the keyframe's ctrl (the servo gains live there only); "
+            "usd: robot.usda for Isaac Sim / Omniverse (UsdPhysics), the MJCF's bodies, masses, collision pieces, "
+            "friction and servos as drives, meshes inline."))],
         ctx: Context,
         version: Version = None,
         collision: Annotated[CollisionMode, Field(description=(
