@@ -17,12 +17,12 @@ import pytest
 
 from adsl import Asset, Cube, Cylinder
 from adsl.evaluate import evaluate
-from adsl.export import export_mjcf, export_usd
+from adsl.export import export_mjcf, export_urdf, export_usd
 from adsl.export.usd import axis_frame, principal_inertia
 
 pxr = pytest.importorskip("pxr")
 mujoco = pytest.importorskip("mujoco")
-from pxr import Gf, Usd, UsdGeom, UsdPhysics, UsdShade, UsdUtils, UsdValidation  # noqa: E402
+from pxr import Gf, Sdf, Usd, UsdGeom, UsdPhysics, UsdShade, UsdUtils, UsdValidation  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 EXAMPLES = sorted(os.path.basename(p)[:-3] for p in glob.glob(os.path.join(ROOT, "examples", "*.py")))
@@ -57,6 +57,16 @@ def _example(name: str):
 def _both(scene, out, **options) -> tuple[str, str]:
     return (export_usd(scene, out / "robot.usda", **options),
             export_mjcf(scene, out / "robot.xml", **options))
+
+
+def urdf_velocities(scene, out, **options) -> dict[str, float]:
+    """Each moving joint's velocity limit as the URDF writes it (MuJoCo has none)."""
+    import xml.etree.ElementTree as ET
+
+    options = {k: v for k, v in options.items() if k in ("collision", "units", "density")}
+    root = ET.parse(export_urdf(scene, out / "urdf" / "robot.urdf", **options)).getroot()
+    return {j.get("name"): float(j.find("limit").get("velocity")) for j in root.iter("joint")
+            if j.find("limit") is not None}
 
 
 def validation_errors(stage) -> list[str]:
@@ -130,6 +140,7 @@ def usd_readback(path: str) -> dict:
                 if desc.drive.enabled:
                     entry["drive"] = dict(kp=desc.drive.stiffness / scale, kd=desc.drive.damping / scale,
                                           effort=desc.drive.forceLimit)
+                entry["physx"] = physx_joint(prim, "angular" if kind == T.RevoluteJoint else "linear", scale)
             joints[prim.GetCustomDataByKey("adsl:name")] = entry
     shapes = {}
     for kind in (T.CubeShape, T.CylinderShape, T.SphereShape, T.MeshShape):
@@ -155,13 +166,29 @@ def usd_readback(path: str) -> dict:
                 articulations=articulations)
 
 
+def physx_joint(prim, instance: str, scale: float) -> dict:
+    """The PhysxSchema joint values by name (usd-core has no PhysxSchema), in SI units and radians."""
+    schemas = list(prim.GetMetadata("apiSchemas").GetAddedOrExplicitItems())
+
+    def value(name):  # nan where it is missing, so any comparison with it fails
+        attr = prim.GetAttribute(name)
+        return attr.Get() if attr and attr.HasAuthoredValue() else math.nan
+
+    axis = f"physxJointAxis:{instance}:"
+    return dict(applied="PhysxJointAPI" in schemas and f"PhysxJointAxisAPI:{instance}" in schemas,
+                velocity=value("physxJoint:maxJointVelocity") * scale, armature=value("physxJoint:armature"),
+                friction=(value(axis + "staticFrictionEffort"), value(axis + "dynamicFrictionEffort")),
+                coefficient=value("physxJoint:jointFriction"))
+
+
 _MJ_KINDS = {int(mujoco.mjtJoint.mjJNT_HINGE): T.RevoluteJoint, int(mujoco.mjtJoint.mjJNT_SLIDE): T.PrismaticJoint}
 _MJ_SHAPES = {int(mujoco.mjtGeom.mjGEOM_BOX): T.CubeShape, int(mujoco.mjtGeom.mjGEOM_CYLINDER): T.CylinderShape,
               int(mujoco.mjtGeom.mjGEOM_SPHERE): T.SphereShape, int(mujoco.mjtGeom.mjGEOM_MESH): T.MeshShape}
 
 
-def mismatches(usd_path: str, mjcf_path: str, tol: float = 2e-5) -> list[str]:
-    """Every difference between the USD stage and the MJCF model at the ``initial`` keyframe."""
+def mismatches(usd_path: str, mjcf_path: str, tol: float = 2e-5, velocities: dict | None = None) -> list[str]:
+    """Every difference between the USD stage and the MJCF model at the ``initial`` keyframe
+    (and the URDF's joint ``velocities``, where given: the MJCF has no velocity limit)."""
     usd = usd_readback(usd_path)
     model = mujoco.MjModel.from_xml_path(mjcf_path)
     data = mujoco.MjData(model)
@@ -252,13 +279,25 @@ def mismatches(usd_path: str, mjcf_path: str, tol: float = 2e-5) -> list[str]:
         elif joint["limit"] is not None and np.isfinite(joint["limit"]).any():
             out.append(f"{name}: usd limit {joint['limit']}, mjcf none")
         actuator = next((a for a in range(model.nu) if model.actuator_trnid[a][0] == j), None)
-        if (actuator is None) != (joint["drive"] is None):
-            out.append(f"{name}: usd drive {joint['drive']}, mjcf actuator {actuator}")
-        elif actuator is not None:
-            kp, kv = model.actuator_gainprm[actuator][0], -model.actuator_biasprm[actuator][2]
+        dof = model.jnt_dofadr[j]
+        if joint["drive"] is None:  # PhysX damps only through a drive: a passive joint has one too
+            out.append(f"{name}: no usd drive (mjcf damping {model.dof_damping[dof]}, actuator {actuator})")
+        else:
+            kp = kv = 0.0
+            effort = math.inf  # a passive damper has no force bound, as MuJoCo's joint damping has none
+            if actuator is not None:
+                kp, kv = model.actuator_gainprm[actuator][0], -model.actuator_biasprm[actuator][2]
+                effort = model.actuator_forcerange[actuator][1]
             close(f"{name} stiffness", joint["drive"]["kp"], kp, atol=1e-9)
-            close(f"{name} damping", joint["drive"]["kd"], kv + model.dof_damping[model.jnt_dofadr[j]], atol=1e-9)
-            close(f"{name} max force", joint["drive"]["effort"], model.actuator_forcerange[actuator][1], atol=1e-9)
+            close(f"{name} damping", joint["drive"]["kd"], kv + model.dof_damping[dof], atol=1e-9)
+            close(f"{name} max force", joint["drive"]["effort"], effort, atol=1e-9)
+        physx = joint["physx"]
+        if not physx["applied"] or not math.isnan(physx["coefficient"]):  # a coefficient, not N*m: unset
+            out.append(f"{name}: PhysX joint schemas {physx}")
+        close(f"{name} friction", physx["friction"], [model.dof_frictionloss[dof]] * 2, atol=1e-7)
+        close(f"{name} armature", physx["armature"], model.dof_armature[dof], atol=1e-9)
+        if velocities is not None:
+            close(f"{name} velocity", physx["velocity"], velocities[name], atol=1e-6)
     return out
 
 
@@ -266,7 +305,7 @@ def mismatches(usd_path: str, mjcf_path: str, tol: float = 2e-5) -> list[str]:
 def test_a_hand_made_box_reads_back_as_its_mjcf(tmp_path):
     usd, mjcf = _both(_box(), tmp_path)
     assert validation_errors(Usd.Stage.Open(usd)) == []
-    assert mismatches(usd, mjcf) == []
+    assert mismatches(usd, mjcf, velocities=urdf_velocities(_box(), tmp_path)) == []
     back = usd_readback(usd)
     assert {n: j["kind"] for n, j in back["joints"].items()} == {
         "lid": T.RevoluteJoint, "lid_knob": T.RevoluteJoint, "tray": T.PrismaticJoint}
@@ -274,30 +313,46 @@ def test_a_hand_made_box_reads_back_as_its_mjcf(tmp_path):
     assert back["fixed_to_world"] == ["Box"]  # a box is fixed to the world; only a wheeled asset goes free
 
 
-@pytest.mark.parametrize("what", ["mass", "limit", "axis", "friction", "stiffness"])
-def test_a_wrong_value_in_the_stage_is_caught(tmp_path, what):
+LID = "/Box/joints/lid"
+TAMPER = {  # what to change -> the words its mismatch must name
+    "mass": ("mass", lambda st: _scale(UsdPhysics.MassAPI(st.GetPrimAtPath("/Box/lid")).GetMassAttr())),
+    "limit": ("limit", lambda st: _scale(UsdPhysics.RevoluteJoint(st.GetPrimAtPath(LID)).GetUpperLimitAttr())),
+    "axis": ("", lambda st: UsdPhysics.RevoluteJoint(st.GetPrimAtPath(LID)).GetAxisAttr().Set("Y")),
+    "contact friction": ("friction", lambda st: _physics_material(st).GetAttribute("physics:dynamicFriction").Set(0.61)),
+    "stiffness": ("stiffness", lambda st: _scale(UsdPhysics.DriveAPI(st.GetPrimAtPath(LID), "angular").GetStiffnessAttr(),
+                                                 add=1e-4)),  # a passive drive's 0 becomes 1e-4
+    "damping": ("damping", lambda st: _scale(UsdPhysics.DriveAPI(st.GetPrimAtPath(LID), "angular").GetDampingAttr())),
+    "joint friction": ("lid friction", lambda st: _scale(
+        st.GetPrimAtPath(LID).GetAttribute("physxJointAxis:angular:dynamicFrictionEffort"))),
+    "velocity": ("velocity", lambda st: _scale(st.GetPrimAtPath(LID).GetAttribute("physxJoint:maxJointVelocity"))),
+    "armature": ("armature", lambda st: st.GetPrimAtPath(LID).GetAttribute("physxJoint:armature").Set(0.001)),
+    "friction coefficient": ("PhysX joint schemas", lambda st: st.GetPrimAtPath(LID).CreateAttribute(
+        "physxJoint:jointFriction", Sdf.ValueTypeNames.Float).Set(0.1)),
+}
+
+
+def _scale(attr, by: float = 1.01, add: float = 0.0) -> None:
+    attr.Set(attr.Get() * by + add)
+
+
+def _physics_material(stage):
+    knob = next(p for p in stage.Traverse() if p.GetName().startswith("cylinder_"))
+    return UsdShade.MaterialBindingAPI(knob).GetDirectBinding("physics").GetMaterial().GetPrim()
+
+
+@pytest.mark.parametrize("actuators", [True, False], ids=["servo", "passive"])
+@pytest.mark.parametrize("what", list(TAMPER))
+def test_a_wrong_value_in_the_stage_is_caught(tmp_path, what, actuators):
     """The read-back comparison is strict: one value changed by 1 % (or one axis flipped) fails it."""
-    usd, mjcf = _both(_box(), tmp_path)
+    usd, mjcf = _both(_box(), tmp_path, actuators=actuators)
+    velocities = urdf_velocities(_box(), tmp_path)
+    assert mismatches(usd, mjcf, velocities=velocities) == []
     stage = Usd.Stage.Open(usd)
-    lid = stage.GetPrimAtPath("/Box/joints/lid")
-    if what == "mass":
-        attr = UsdPhysics.MassAPI(stage.GetPrimAtPath("/Box/lid")).GetMassAttr()
-        attr.Set(attr.Get() * 1.01)
-    elif what == "limit":
-        attr = UsdPhysics.RevoluteJoint(lid).GetUpperLimitAttr()
-        attr.Set(attr.Get() * 1.01)
-    elif what == "axis":
-        UsdPhysics.RevoluteJoint(lid).GetAxisAttr().Set("Y")
-    elif what == "friction":
-        knob = next(p for p in stage.Traverse() if p.GetName().startswith("cylinder_"))
-        material = UsdShade.MaterialBindingAPI(knob).GetDirectBinding("physics").GetMaterial()
-        material.GetPrim().GetAttribute("physics:dynamicFriction").Set(0.61)
-    else:
-        attr = UsdPhysics.DriveAPI(lid, "angular").GetStiffnessAttr()
-        attr.Set(attr.Get() * 1.01)
+    words, change = TAMPER[what]
+    change(stage)
     stage.GetRootLayer().Save()
-    found = mismatches(usd, mjcf)
-    assert found and all(what.split()[0] in f or what == "axis" for f in found), found
+    found = mismatches(usd, mjcf, velocities=velocities)
+    assert found and all(words in f for f in found), found
 
 
 @pytest.mark.parametrize("collision", ["mesh", "convex"])
@@ -334,10 +389,15 @@ def test_names_usd_does_not_allow_become_valid_prims(tmp_path):
 
 def test_passive_and_free_options_match_the_mjcf(tmp_path):
     usd, mjcf = _both(_box(), tmp_path, actuators=False, base="free")
-    assert mismatches(usd, mjcf) == []
+    assert mismatches(usd, mjcf, velocities=urdf_velocities(_box(), tmp_path)) == []
     back = usd_readback(usd)
     assert back["links"]["Box"]["free"] and back["fixed_to_world"] == []
-    assert all(j["drive"] is None for j in back["joints"].values())
+    model = mujoco.MjModel.from_xml_path(mjcf)
+    assert model.nu == 0
+    for name, joint in back["joints"].items():  # a passive joint: a zero-stiffness, unbounded damper
+        damping = model.dof_damping[model.jnt_dofadr[model.joint(name).id]]
+        assert damping > 0 and joint["drive"] == {"kp": 0.0, "kd": pytest.approx(damping, rel=1e-6),
+                                                  "effort": math.inf}
 
 
 def test_the_stage_says_z_up_metres_kilograms_and_has_a_default_prim_and_scene(tmp_path):
@@ -455,13 +515,14 @@ def test_without_usd_core_the_error_says_what_to_install(tmp_path):
 @pytest.mark.slow
 @pytest.mark.parametrize("name", EXAMPLES)
 def test_every_example_validates_and_reads_back_as_its_mjcf(tmp_path, name):
-    usd, mjcf = _both(_example(name), tmp_path)
+    scene = _example(name)
+    usd, mjcf = _both(scene, tmp_path)
     assert validation_errors(Usd.Stage.Open(usd)) == []
     checker = shutil.which("usdchecker")
     if checker:  # not shipped with usd-core's wheel; run it where a full USD build provides it
         run = subprocess.run([checker, usd], capture_output=True, text=True, timeout=300)
         assert run.returncode == 0, run.stdout + run.stderr
-    assert mismatches(usd, mjcf) == []
+    assert mismatches(usd, mjcf, velocities=urdf_velocities(scene, tmp_path)) == []
 
 
 # -- through the MCP server ------------------------------------------------

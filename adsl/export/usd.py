@@ -36,18 +36,24 @@ Z up, metres and kilograms (``metersPerUnit`` and ``kilogramsPerUnit`` 1).
   (``localRot0``/``localRot1``). Revolute limits are in degrees, as USD asks;
   a continuous joint has none. ``collisionEnabled`` is false, which drops
   contacts between a body and its parent as the MJCF's ``<exclude>`` does.
-* **Drives** (``actuators=True``): a force drive per moving joint, the MJCF
-  servo's ``kp`` as stiffness and its ``kv`` plus the joint's own damping as
-  damping (PhysX articulations damp a joint only through its drive),
-  ``maxForce`` the effort. Angular gains are per degree, as USD asks
-  (``kp * pi / 180``). ``actuators=False``: no drives, so no viscous damping
-  either.
-* **Not written** (they need PhysX's own ``PhysxSchema``, which usd-core does
-  not have): a passive joint's damping, dry joint friction
-  (``physxJoint:jointFriction`` is a unitless coefficient in PhysX, not the
-  MJCF's N or N*m), the velocity limit (``physxJoint:maxJointVelocity``) and
-  armature. They are kept in each joint's ``customData`` (``adsl:damping``,
-  ``adsl:friction``, ``adsl:velocity``, SI units) for a loader to apply.
+* **Damping and drives.** PhysX damps an articulation joint only through
+  its drive, so every moving joint has a ``force`` DriveAPI whose damping
+  is the MJCF's total: ``actuators=False`` writes stiffness 0 and damping
+  = the joint's damping (a viscous damper, no force bound);
+  ``actuators=True`` writes the MJCF servo's ``kp`` as stiffness, its
+  ``kv`` + the joint damping as damping, ``maxForce`` the effort and the
+  initial value as target. Angular gains are per degree, as USD asks
+  (``kp * pi / 180``).
+* **PhysX joint attributes** (omni.physx's ``PhysxSchema``; usd-core has no
+  such plugin, so they are authored by name, and UsdPhysics and USD's
+  validators pass over them): ``PhysxJointAPI`` with
+  ``physxJoint:maxJointVelocity`` (the joint's ``velocity``, deg/s or m/s)
+  and ``physxJoint:armature`` (0, as in the MJCF; kg*m^2 or kg);
+  ``PhysxJointAxisAPI:angular`` / ``:linear`` with ``staticFrictionEffort``
+  = ``dynamicFrictionEffort`` = the MJCF's ``frictionloss`` (N*m or N,
+  PhysX 5.6's Coulomb joint friction). ``physxJoint:jointFriction`` is not
+  written: it is a unitless coefficient on the force the joint carries, not
+  a friction torque. ``customData`` keeps ``adsl:initial``, ``adsl:name``.
 * **Collision.** The MJCF's pieces: exact boxes, cylinders and spheres as
   ``Cube`` / ``Cylinder`` / ``Sphere`` prims, convex pieces as meshes with
   the ``convexHull`` approximation (``collision="mesh"``'s one link mesh too:
@@ -210,19 +216,47 @@ def usd_stage(model: UrdfModel, looks: dict[str, str | None] | None = None, *, a
             joint.CreateLowerLimitAttr(float(j.limit[0] * to_usd))
             joint.CreateUpperLimitAttr(float(j.limit[1] * to_usd))
         dyn = dynamics[j.name]
-        prim.SetCustomDataByKey("adsl:damping", float(dyn.damping))
-        prim.SetCustomDataByKey("adsl:friction", float(dyn.friction))
-        prim.SetCustomDataByKey("adsl:velocity", float(j.velocity))
         prim.SetCustomDataByKey("adsl:initial", float(j.initial))
+        # PhysX damps an articulation joint only through a drive: a passive joint gets a
+        # zero-stiffness drive (a viscous damper), a servo adds its kv to the same damping
+        drive = px.UsdPhysics.DriveAPI.Apply(prim, "angular" if angular else "linear")
+        drive.CreateTypeAttr("force")
+        drive.CreateDampingAttr(float((dyn.damping + (dyn.kv if actuators else 0.0)) / to_usd))
+        drive.CreateTargetVelocityAttr(0.0)
         if actuators:
-            drive = px.UsdPhysics.DriveAPI.Apply(prim, "angular" if angular else "linear")
-            drive.CreateTypeAttr("force")
             drive.CreateStiffnessAttr(float(dyn.kp / to_usd))
-            drive.CreateDampingAttr(float((dyn.kv + dyn.damping) / to_usd))
             drive.CreateMaxForceAttr(float(j.effort))
             drive.CreateTargetPositionAttr(float(j.initial * to_usd))
-            drive.CreateTargetVelocityAttr(0.0)
+        else:
+            drive.CreateStiffnessAttr(0.0)  # no maxForce: a damper, unbounded as the MJCF's joint damping is
+        _physx_joint(px, prim, angular, dyn.friction, j.velocity * to_usd)
     return stage
+
+
+# PhysX's own joint attributes (omni.physx's PhysxSchema; usd-core has no such plugin, so they
+# are authored by name: a PhysX reader resolves them, UsdPhysics and the validators ignore them)
+PHYSX_JOINT_API = "PhysxJointAPI"
+PHYSX_AXIS_API = "PhysxJointAxisAPI"
+ARMATURE = 0.0  # the MJCF adds none (see adsl.export.dynamics)
+
+
+def _physx_joint(px, prim, angular: bool, friction: float, max_velocity: float) -> None:
+    """Velocity limit, armature and dry friction of one moving joint, in PhysX's terms.
+
+    ``physxJoint:maxJointVelocity`` is deg/s (m/s sliding); ``physxJoint:armature`` is
+    kg*m^2 (kg sliding), the MJCF's ``armature``. PhysX's ``physxJoint:jointFriction`` is a
+    unitless coefficient on the force the joint transmits, not the MJCF's constant
+    ``frictionloss``; that one is PhysX 5.6's per-axis Coulomb effort
+    (``physxJointAxis:<axis>:staticFrictionEffort`` / ``dynamicFrictionEffort``, N*m or N),
+    so ``jointFriction`` stays unauthored (0)."""
+    float_t = px.Sdf.ValueTypeNames.Float
+    instance = "angular" if angular else "linear"
+    prim.AddAppliedSchema(PHYSX_JOINT_API)
+    prim.AddAppliedSchema(f"{PHYSX_AXIS_API}:{instance}")
+    prim.CreateAttribute("physxJoint:maxJointVelocity", float_t, custom=False).Set(float(max_velocity))
+    prim.CreateAttribute("physxJoint:armature", float_t, custom=False).Set(ARMATURE)
+    for effort in ("staticFrictionEffort", "dynamicFrictionEffort"):
+        prim.CreateAttribute(f"physxJointAxis:{instance}:{effort}", float_t, custom=False).Set(float(friction))
 
 
 def axis_frame(axis: np.ndarray) -> tuple[str, np.ndarray]:
