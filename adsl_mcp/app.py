@@ -59,11 +59,12 @@ log = logging.getLogger("adsl_mcp")
 __all__ = ["App", "Execution", "Rendered", "Exported", "UserError", "EXPORT_FORMATS", "RUN_STEPS", "apply_edits",
            "limits_problem", "sandbox_config", "RunRequest", "RenderRequest", "CheckRequest", "ExportRequest"]
 
-BUNDLE_FORMATS = {"urdf": "robot.urdf", "mjcf": "robot.xml", "usd": "robot.usda"}  # directories: the main file, meshes, sidecar
+BUNDLE_FORMATS = {"urdf": "robot.urdf", "mjcf": "robot.xml", "usd": "robot.usdc"}  # directories: the main file, meshes, sidecar
 MIME = {
     ".glb": "model/gltf-binary", ".obj": "model/obj", ".stl": "model/stl", ".ply": "application/ply",
     ".urdf": "application/xml", ".png": "image/png", ".json": "application/json", ".py": "text/x-python",
     ".mtl": "text/plain", ".dae": "model/vnd.collada+xml", ".xml": "application/xml", ".usda": "model/vnd.usda",
+    ".usdc": "application/octet-stream",  # binary USD crate: IANA registers only the text form, usda
 }
 SCENE_CACHE_COUNT = 32  # decoded scenes kept in memory ...
 SCENE_CACHE_BYTES = 192 << 20  # ... and at most this many bytes of arrays between them

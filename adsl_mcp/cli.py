@@ -6,7 +6,7 @@ runs a program through the same sandbox as the MCP server and writes::
     DIR/program.py   DIR/scene.adsl   DIR/report.json
     DIR/views/view_0.png .. view_7.png   DIR/views.png   (--render)
     DIR/scene.glb  DIR/scene.obj  DIR/urdf/robot.urdf + meshes  DIR/mjcf/robot.xml + meshes
-    DIR/usd/robot.usda   (--export)
+    DIR/usd/robot.usdc (binary USD)   (--export)
 
 Exit status: 0 success, 1 the program failed, 2 bad usage, 3 a check
 failed (an error-severity default check, or a --check constraint).

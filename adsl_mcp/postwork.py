@@ -179,7 +179,7 @@ def export(scene, fmt: str, target: Path, main: str | None = None, collision: st
             _imports_settled()
         tmp = Path(tempfile.mkdtemp(dir=target.parent, prefix=f".{target.name}-"))
         try:
-            writer = {".urdf": export_urdf, ".xml": export_mjcf, ".usda": export_usd}[Path(main).suffix]
+            writer = {".urdf": export_urdf, ".xml": export_mjcf, ".usdc": export_usd}[Path(main).suffix]
             writer(scene, tmp / main, collision=collision)
             if target.exists():  # a half-made directory from a killed process
                 shutil.rmtree(target)

@@ -113,11 +113,11 @@ def register(mcp: MCPServer, app: App) -> None:
         with resource_errors(f"{asset_id} v{n} robot.xml"):
             return app.export(asset_id, "mjcf", _version(n)).files[0].read_text("utf-8")
 
-    @mcp.resource(f"{V}/robot.usda", name="robot_usd", title="USD stage (Isaac Sim, Omniverse) of a version",
-                  mime_type="model/vnd.usda")
-    def robot_usd(asset_id: str, n: str) -> str:
-        with resource_errors(f"{asset_id} v{n} robot.usda"):
-            return app.export(asset_id, "usd", _version(n)).files[0].read_text("utf-8")
+    @mcp.resource(f"{V}/robot.usdc", name="robot_usd", title="USD stage (binary crate; Isaac Sim, Omniverse) of a version",
+                  mime_type=MIME[".usdc"])
+    def robot_usd(asset_id: str, n: str) -> bytes:
+        with resource_errors(f"{asset_id} v{n} robot.usdc"):
+            return app.export(asset_id, "usd", _version(n)).files[0].read_bytes()
 
     _register_typed_exports(mcp, app)  # before the catch-all templates below, which would match them too
 
@@ -195,10 +195,10 @@ def _register_typed_exports(mcp: MCPServer, app: App) -> None:
                          title=f"URDF/MJCF link mesh (.{ext})", mime_type=mime)(link_mesh)
             mcp.resource(f"{V}/collision/{{mode}}/meshes/{{folder}}/{{stem}}.{ext}", name=f"sim_bundle_mesh_{ext}",
                          title=f"URDF/MJCF link mesh (.{ext}) with another collision mode", mime_type=mime)(other_mesh)
-    for name in ("robot.urdf", "robot.xml", "robot.usda", "robot.joint_states.json"):
+    for name in ("robot.urdf", "robot.xml", "robot.usdc", "robot.joint_states.json"):
         mcp.resource(f"{V}/collision/{{mode}}/{name}", name=f"sim_bundle_{name.replace('.', '_')}",
                      title=f"{name} with another collision mode",
-                     mime_type=MIME[name[name.rindex("."):]])(_bundle_text(app, name))
+                     mime_type=MIME[name[name.rindex("."):]])(_bundle_file(app, name))
 
 
 def _readers(app: App, ext: str):
@@ -227,10 +227,13 @@ def _readers(app: App, ext: str):
     return export_file, link_mesh, other_mesh
 
 
-def _bundle_text(app: App, name: str):
-    def bundle_file(asset_id: str, n: str, mode: str) -> str:
+def _bundle_file(app: App, name: str):
+    binary = name.endswith(".usdc")  # the USD crate; the rest of a bundle's top level is text
+
+    def bundle_file(asset_id: str, n: str, mode: str) -> str | bytes:
         with resource_errors(f"{asset_id} v{n} collision/{mode}/{name}"):
-            return _urdf_member(app, asset_id, _version(n), name, mode).decode("utf-8")
+            data = _urdf_member(app, asset_id, _version(n), name, mode)
+            return data if binary else data.decode("utf-8")
 
     return bundle_file
 
@@ -281,7 +284,7 @@ def _pick(files, i: str):
 
 def _urdf_member(app: App, asset_id: str, version: int, rel: str, collision: str = "auto") -> bytes:
     """A file of the URDF bundle (the MJCF and USD bundles' meshes and sidecar are the same files)."""
-    fmt = {"robot.xml": "mjcf", "robot.usda": "usd"}.get(rel, "urdf")
+    fmt = {"robot.xml": "mjcf", "robot.usdc": "usd"}.get(rel, "urdf")
     out = app.export(asset_id, fmt, version, collision)
     for path in out.files:
         if path.relative_to(out.root).as_posix() == rel:

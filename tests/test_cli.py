@@ -39,7 +39,10 @@ def test_run_writes_program_scene_views_exports_and_report(tmp_path, capsys):
     assert "mtllib scene.mtl" in (out / "scene.obj").read_text()
     assert "newmtl" in (out / "scene.mtl").read_text()  # the OBJ's colours travel with it
     assert 'type="revolute"' in (out / "urdf" / "robot.urdf").read_text()
-    assert 'def PhysicsRevoluteJoint "lid"' in (out / "usd" / "robot.usda").read_text()
+    from pxr import Usd, UsdPhysics
+
+    stage = Usd.Stage.Open(str(out / "usd" / "robot.usdc"))  # the binary crate, as the MCP tool writes it
+    assert UsdPhysics.RevoluteJoint(stage.GetPrimAtPath(f"{stage.GetDefaultPrim().GetPath()}/joints/lid"))
     report = json.loads((out / "report.json").read_text())
     ids = {v["id"] for v in report["verdicts"]}
     assert {"lid-hinge", "on-floor"} <= ids and any(i.startswith("default:") for i in ids)

@@ -531,6 +531,8 @@ PROGRAM = "from adsl import *\n" + BOX + "scene = box\n"
 
 @pytest.mark.slow
 async def test_export_asset_usd_returns_a_stage_that_opens(server, app, tmp_path):
+    import base64
+
     from mcp import Client
 
     ex = app.run(PROGRAM)
@@ -540,20 +542,23 @@ async def test_export_asset_usd_returns_a_stage_that_opens(server, app, tmp_path
         text = "\n".join(part.text for part in r.content if part.type == "text")
         assert not r.is_error, text
         files = r.structured_content["files"]
-        assert [f["name"] for f in files] == ["robot.usda", "robot.joint_states.json"], files
-        assert files[0]["mime_type"] == "model/vnd.usda"
+        assert [f["name"] for f in files] == ["robot.usdc", "robot.joint_states.json"], files
+        assert files[0]["mime_type"] == "application/octet-stream"  # the binary crate (IANA has only usda)
         assert r.structured_content["mass_kg"] > 0 and "total mass" in text
-        body = (await c.read_resource(files[0]["uri"])).contents[0].text
+        body = base64.b64decode((await c.read_resource(files[0]["uri"])).contents[0].blob)
         again = await c.call_tool("export_asset", {"asset_id": ex.record.asset_id, "format": "usd"})
         assert again.structured_content["files"] == files  # written once, then reused from the store
         bad = await c.call_tool("export_asset", {"asset_id": ex.record.asset_id, "format": "usdz"})
         assert bad.is_error and "'usd'" in bad.content[0].text
-    (tmp_path / "robot.usda").write_text(body, encoding="utf-8")
-    stage = Usd.Stage.Open(str(tmp_path / "robot.usda"))
+    assert body[:8] == b"PXR-USDC"
+    (tmp_path / "robot.usdc").write_bytes(body)
+    stage = Usd.Stage.Open(str(tmp_path / "robot.usdc"))
     assert validation_errors(stage) == []
     joints = {p.GetName(): p.GetTypeName() for p in stage.Traverse() if p.IsA(UsdPhysics.Joint)}
     assert joints == {"world_fixed": "PhysicsFixedJoint", "lid": "PhysicsRevoluteJoint",
                       "lid_knob": "PhysicsRevoluteJoint", "tray": "PhysicsPrismaticJoint"}
+    mjcf = export_mjcf(_box(), tmp_path / "mjcf" / "robot.xml")  # the served stage against the MJCF
+    assert mismatches(str(tmp_path / "robot.usdc"), mjcf, velocities=urdf_velocities(_box(), tmp_path)) == []
 
 
 @pytest.mark.slow

@@ -288,7 +288,7 @@ async def test_resources(server, laptop, mode):
         listed = {r.uri for r in (await c.list_resources()).resources}
         assert {"adsl://docs/reference", "adsl://docs/example", "adsl://examples/cabinet", "adsl://assets"} <= listed
         templates = {t.uri_template for t in (await c.list_resource_templates()).resource_templates}
-        for suffix in ("program.py", "scene.glb", "robot.urdf", "robot.usda", "views/{i}.png", "report.json"):
+        for suffix in ("program.py", "scene.glb", "robot.urdf", "robot.usdc", "views/{i}.png", "report.json"):
             assert f"adsl://assets/{{asset_id}}/v/{{n}}/{suffix}" in templates
         ref = (await c.read_resource("adsl://docs/reference")).contents[0]
         assert ref.mime_type == "text/markdown" and ref.text == docs.reference()

@@ -233,7 +233,7 @@ def test_near_miss_names_the_line_and_passage():
 
 
 # -- 7. exported files are served under the media type their links give ---------
-TEXT_TYPES = ("model/obj", "text/plain", "application/xml", "application/json", "model/vnd.usda")
+TEXT_TYPES = ("model/obj", "text/plain", "application/xml", "application/json")
 
 
 @pytest.mark.parametrize("fmt, collision", [("obj", "auto"), ("stl", "auto"), ("urdf", "auto"), ("mjcf", "auto"),

@@ -28,7 +28,7 @@ def export_uri(asset_id: str, version: int, fmt: str, rel: str, collision: str =
     filenames against its URI finds them, and the sidecar sits beside it.
     An MJCF bundle has the same mesh files as the URDF, so it shares their
     URIs; bundles with another ``collision`` mode live under ``collision/<mode>/``.
-    The USD stage (``robot.usda``) holds its meshes inline and has the same sidecar.
+    The USD stage (``robot.usdc``, binary crate) holds its meshes inline and has the same sidecar.
     """
     if fmt in SIM_FORMATS:
         return version_uri(asset_id, version, rel if collision == "auto" else f"collision/{collision}/{rel}")
@@ -48,8 +48,8 @@ def register(mcp: MCPServer, app: App) -> None:
             "glb: one binary glTF with colours and the part hierarchy; obj/stl/ply: a single mesh; "
             "urdf: robot.urdf plus meshes, with joints, limits and inertials; mjcf: robot.xml for MuJoCo, "
             "the same bodies, joint damping and friction, a position servo per joint capped at its effort, no "
-            "contacts between a body and its parent, the root fixed (free when it stands on wheels); usd: robot.usda for Isaac Sim / Omniverse (UsdPhysics), "
-            "the MJCF's bodies, masses, collision pieces, friction and servos as drives, meshes inline."))],
+            "contacts between a body and its parent, the root fixed (free when it stands on wheels); usd: robot.usdc (binary) for Isaac Sim / Omniverse (UsdPhysics + PhysX joint attributes), "
+            "the MJCF's bodies, masses, collision pieces, friction, servos and damping as drives, meshes inline."))],
         ctx: Context,
         version: Version = None,
         collision: Annotated[CollisionMode, Field(description=(
