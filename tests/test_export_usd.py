@@ -525,6 +525,18 @@ def test_every_example_validates_and_reads_back_as_its_mjcf(tmp_path, name):
     assert mismatches(usd, mjcf, velocities=urdf_velocities(scene, tmp_path)) == []
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["cabinet", "desk", "propeller_plane"])
+def test_passive_examples_damp_their_joints_as_the_mjcf(tmp_path, name):
+    """Without servos each moving joint still has its drive: stiffness 0, the MJCF's joint damping."""
+    scene = _example(name)
+    usd, mjcf = _both(scene, tmp_path, actuators=False)
+    assert validation_errors(Usd.Stage.Open(usd)) == []
+    assert mismatches(usd, mjcf, velocities=urdf_velocities(scene, tmp_path)) == []
+    drives = [j["drive"] for j in usd_readback(usd)["joints"].values()]
+    assert drives and all(d["kp"] == 0.0 and d["kd"] > 0 and d["effort"] == math.inf for d in drives)
+
+
 # -- through the MCP server ------------------------------------------------
 PROGRAM = "from adsl import *\n" + BOX + "scene = box\n"
 
