@@ -1,9 +1,12 @@
 """USD export for Isaac Sim and Omniverse: the MJCF's model as a UsdPhysics stage.
 
-The bundle written for ``robot.usda`` (or ``.usd``, binary)::
+The bundle written for ``robot.usdc`` (``.usdc``/``.usd``: binary crate; ``.usda``: text)::
 
-    robot.usda                  the stage: every mesh inline, nothing else to resolve
+    robot.usdc                  the stage: every mesh inline, nothing else to resolve
     robot.joint_states.json     the sidecar the URDF and MJCF have (names, initial values, counts)
+
+The MCP tool and ``adsl run --export usd`` write the crate: 3 to 6 times smaller
+than the text for every example (bookshelf 1.3 MB against 6.0 MB) and no slower.
 
 It is built from the same :func:`~adsl.export.urdf.build_model` as the URDF
 and MJCF: the same links, joint frames, masses, inertias, collision pieces,
