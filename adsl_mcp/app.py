@@ -9,9 +9,8 @@ of a program's scene (untrusted data) run in worker processes
 (:mod:`adsl_mcp.postpool`) with a time budget, a memory limit and crash
 containment, never in this process.
 
-Caching: each stored version's Scene is decoded once (LRU in memory, bounded
-by bytes); every
-render and export is written once into the version's directory and served
+Caching: each stored version's Scene is decoded once (in memory, bounded:
+:mod:`adsl_mcp.scene_memory`); every render and export is written once into the version's directory and served
 from there afterwards (per-key locks stop two concurrent calls from doing the
 same work twice in one process; atomic writes make it safe across processes).
 A version whose scene is byte-identical to one already rendered in this
@@ -24,7 +23,6 @@ from __future__ import annotations
 import json
 import logging
 import threading
-from collections import OrderedDict
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -49,6 +47,7 @@ from adsl_mcp.runs import (
     limits_problem,
     sandbox_config,
 )
+from adsl_mcp.scene_memory import SceneMemory
 from adsl_mcp.session_slots import SessionSlots
 from adsl_mcp.store import Store, VersionRecord, atomic_write
 
@@ -67,9 +66,6 @@ MIME = {
     ".mtl": "text/plain", ".dae": "model/vnd.collada+xml", ".xml": "application/xml", ".usda": "model/vnd.usda",
     ".usdc": "application/octet-stream",  # binary USD crate: IANA registers only the text form, usda
 }
-SCENE_CACHE_COUNT = 32  # decoded scenes kept in memory ...
-SCENE_CACHE_BYTES = 192 << 20  # ... and at most this many bytes of arrays between them
-DIGEST_CACHE_COUNT = 4096  # scene digests and finished renders remembered for reuse across versions
 
 
 @dataclass
@@ -94,10 +90,7 @@ class App:
         self._sandbox = sandbox
         self._sandbox_lock = threading.Lock()
         self._post = post
-        self._scenes: OrderedDict[tuple[str, int], Scene] = OrderedDict()
-        self._scenes_lock = threading.Lock()
-        self._digests: dict[tuple[str, int], str] = {}  # (asset, version) -> scene.adsl sha256
-        self._rendered: dict[tuple[str, str], Path] = {}  # (scene digest, render key) -> finished views folder
+        self.memory = SceneMemory()  # decoded scenes, scene digests, finished renders
         self._locks: dict[str, threading.Lock] = {}
         self._locks_guard = threading.Lock()
         self.slots = SessionSlots(self.config.session_post_calls)  # per-session cap on post-processing calls
@@ -198,9 +191,8 @@ class App:
             triangles=scene.triangle_count if good else 0,
         )
         if good:
-            self._remember(rec.asset_id, rec.version, scene)
-            with self._scenes_lock:  # the bytes are in hand: no need to read the file back to hash it
-                _bounded_put(self._digests, (rec.asset_id, rec.version), digest)
+            self.memory.remember((rec.asset_id, rec.version), scene)
+            self.memory.remember_digest((rec.asset_id, rec.version), digest)  # the bytes are in hand: no re-read
         return Execution(rec, error, result.stdout or "", float(result.seconds or 0.0),
                          scene if good else None, report, layers, sandbox_error=result.error)
 
@@ -277,30 +269,17 @@ class App:
     def scene(self, asset_id: str, version: int | None = None) -> Scene:
         rec = self.ok_version(asset_id, version)
         key = (rec.asset_id, rec.version)
-        with self._scenes_lock:
-            if key in self._scenes:
-                self._scenes.move_to_end(key)
-                return self._scenes[key]
-        with self._lock(f"scene:{key}"):
-            with self._scenes_lock:
-                if key in self._scenes:
-                    return self._scenes[key]
-            from adsl.scene import Scene
-
-            scene = Scene.load(self.store.artifact_path(*key, "scene.adsl"))
-            self._remember(*key, scene)
+        scene = self.memory.scene(key)
+        if scene is not None:
             return scene
+        with self._lock(f"scene:{key}"):
+            scene = self.memory.scene(key)
+            if scene is None:
+                from adsl.scene import Scene
 
-    def _remember(self, asset_id: str, version: int, scene: Scene) -> None:
-        """Keep decoded scenes, newest last, within a count and a byte budget."""
-        with self._scenes_lock:
-            self._scenes[(asset_id, version)] = scene
-            self._scenes.move_to_end((asset_id, version))
-            while len(self._scenes) > 1 and (
-                len(self._scenes) > SCENE_CACHE_COUNT
-                or sum(map(_scene_bytes, self._scenes.values())) > SCENE_CACHE_BYTES
-            ):
-                self._scenes.popitem(last=False)
+                scene = Scene.load(self.store.artifact_path(*key, "scene.adsl"))
+                self.memory.remember(key, scene)
+            return scene
 
     def _scene_file(self, rec: VersionRecord) -> dict:
         """How a worker finds a stored version's scene: its digest and file."""
@@ -364,22 +343,14 @@ class App:
             if composite and not comp.exists():  # views rendered earlier without one: from our own PNGs
                 atomic_write(comp, composite_png(None, folder, meta["count"], meta.get("legend")))
             if content is not None:
-                with self._scenes_lock:
-                    _bounded_put(self._rendered, content, folder)
+                self.memory.remember_render(content, folder)
         legend = {k: tuple(v) for k, v in meta["legend"].items()} if meta.get("legend") else None
         return Rendered([folder / f"{i}.png" for i in range(meta["count"])], comp if composite else None,
                         meta["azimuths"], legend, key, joint_values)
 
     def _scene_digest(self, asset_id: str, version: int) -> str:
         """Hash of a version's stored scene content: versions with equal digests render identically."""
-        key = (asset_id, version)
-        with self._scenes_lock:
-            digest = self._digests.get(key)
-        if digest is None:
-            digest = content_digest(self.store.artifact_path(asset_id, version, "scene.adsl").read_bytes())
-            with self._scenes_lock:
-                _bounded_put(self._digests, key, digest)
-        return digest
+        return self.memory.digest((asset_id, version), self.store.artifact_path(asset_id, version, "scene.adsl"))
 
     def _reuse_render(self, content: tuple[str, str], folder: Path) -> dict | None:
         """Link the finished views of another version with the same scene into ``folder``.
@@ -390,8 +361,7 @@ class App:
         immutable, so hard links are safe; meta.json is written last, as the
         marker that the folder is complete.
         """
-        with self._scenes_lock:
-            donor = self._rendered.get(content)
+        donor = self.memory.rendered(content)
         if donor is None or donor == folder:
             return None
         return link_render(donor, folder)
@@ -459,18 +429,6 @@ def _as(kind: type, request: Any, first: str, fields: dict[str, Any]) -> Any:
             raise TypeError(f"pass either a {kind.__name__} or its fields, not both")
         return request
     return kind.of(**{first: request}, **{k: v for k, v in fields.items() if v is not None})
-
-
-def _bounded_put(table: dict, key: Any, value: Any, limit: int = DIGEST_CACHE_COUNT) -> None:
-    """Insert into a small in-memory index, dropping the oldest entries past ``limit``."""
-    table.pop(key, None)
-    table[key] = value
-    while len(table) > limit:
-        del table[next(iter(table))]
-
-
-def _scene_bytes(scene: Scene) -> int:
-    return sum(p.vertices.nbytes + p.faces.nbytes for p in scene.parts)
 
 
 def _plain(value: Any) -> Any:

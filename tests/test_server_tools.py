@@ -59,7 +59,7 @@ async def test_run_program_returns_boxes_checks_image_and_progress(server, mode)
     out = r.structured_content
     assert out["ok"] is True and out["version"] == 1 and out["parent"] is None and out["status"] == "ok"
     assert out["asset_id"].startswith("my-laptop-")
-    assert out["part_count"] == 5 and out["joint_count"] == 1
+    assert out["part_count"] == 6 and out["joint_count"] == 1
     text = r.content[0].text
     assert r.content[0].type == "text" and text.startswith("OK: stored")
     # the text carries the parts and joints (each once); the structured content only counts them
@@ -171,19 +171,19 @@ async def test_render_views_modes_pose_and_errors(server, laptop, mode):
 async def test_check_constraints_verdicts_and_bad_input(server, laptop, mode):
     constraints = [
         {"id": "hinge", "kind": "joint", "name": "lid", "type": "revolute"},
-        {"id": "five", "kind": "count", "part": "**", "n": 5},
+        {"id": "six", "kind": "count", "part": "**", "n": 6},
         {"id": "too-tall", "kind": "size", "part": "base", "axis": "z", "min": 0.5},
     ]
     async with Client(server, mode=mode) as c:
         r = await c.call_tool("check_constraints", {"asset_id": laptop, "constraints": constraints})
         assert not r.is_error
         out = r.structured_content
-        assert out["passed_ids"] == ["hinge", "five"] and out["total"] == 3
+        assert out["passed_ids"] == ["hinge", "six"] and out["total"] == 3
         (failed,) = out["failed"]
         assert (failed["id"], failed["kind"], failed["severity"]) == ("too-tall", "size", "error")
         assert "message" not in failed and "hint" not in failed  # the prose is in the text, once
         assert out["passed"] is False and "FAIL error size [too-tall]: " in r.content[0].text
-        assert r.content[0].text.endswith("  passed (2): hinge, five")
+        assert r.content[0].text.endswith("  passed (2): hinge, six")
         # an unknown kind is a failed verdict that says what the valid kinds are
         r = await c.call_tool("check_constraints", {"asset_id": laptop, "constraints": [{"kind": "levitates"}]})
         (failed,) = r.structured_content["failed"]
@@ -197,7 +197,7 @@ async def test_inspect_asset_hierarchy_anchors_and_filter(server, laptop, mode):
     async with Client(server, mode=mode) as c:
         r = await c.call_tool("inspect_asset", {"asset_id": laptop})
         out = r.structured_content
-        assert not r.is_error and out["part_count"] == 5 and out["links"] == ["base", "lid"]
+        assert not r.is_error and out["part_count"] == 6 and out["links"] == ["base", "lid"]
         nodes = {n["path"]: n for n in out["nodes"]}
         base = nodes["base"]
         assert base["is_part"] and base["anchors"]["bottom"][2] == pytest.approx(0.0, abs=1e-6)

@@ -79,15 +79,12 @@ def test_scene_cache_respects_its_byte_budget(tmp_path, monkeypatch):
     import trimesh
 
     from adsl.scene import Scene
-    from adsl_mcp import app as app_module
-    from adsl_mcp.app import App
-    from adsl_mcp.config import ServerConfig
+    from adsl_mcp.scene_memory import SceneMemory
 
-    monkeypatch.setattr(app_module, "SCENE_CACHE_BYTES", 1000)
-    app = App(ServerConfig(workspace=tmp_path))
+    memory = SceneMemory(scene_bytes=1000)
     box = Scene.from_meshes({"box": trimesh.creation.box()})  # 8 vertices + 12 triangles: 480 bytes
     for v in range(1, 5):
-        app._remember("a", v, box)
-    assert list(app._scenes) == [("a", 3), ("a", 4)]  # 960 bytes fit, 1440 would not
-    app._remember("big", 1, Scene.from_meshes({"s": trimesh.creation.icosphere(3)}))
-    assert list(app._scenes) == [("big", 1)]  # the newest always stays
+        memory.remember(("a", v), box)
+    assert memory.scenes() == [("a", 3), ("a", 4)]  # 960 bytes fit, 1440 would not
+    memory.remember(("big", 1), Scene.from_meshes({"s": trimesh.creation.icosphere(3)}))
+    assert memory.scenes() == [("big", 1)]  # the newest always stays
