@@ -27,8 +27,9 @@ def hinged_box(effort: float = 3, hinge: str = "back") -> Asset:
     return box
 
 
-def cart() -> Asset:
-    """A plastic cart of about 4.5 kg: a deck on four rubber wheels, each on a continuous axle along x."""
+def cart(axis: str = "+x") -> Asset:
+    """A plastic cart of about 4.5 kg: a deck on four rubber wheels, each on a continuous axle along x
+    (``axis="+y"`` turns each wheel about the wrong axis, into the deck)."""
     cart = Asset(label="Cart")
     cart.attach_part("deck", Cube((0.4, 0.3, 0.02), center=(0, 0, 0.07), material="plastic"))
     cart.attach_part("load", Cube((0.3, 0.2, 0.018), center=(0, 0, 0.089), material="plastic"))
@@ -36,7 +37,7 @@ def cart() -> Asset:
     for i, (x, y) in enumerate([(-0.21, -0.1), (0.21, -0.1), (-0.21, 0.1), (0.21, 0.1)]):
         name = f"wheel_{i}"
         cart.attach_part(name, Cylinder(r, height=width, center=(x, y, r), axis="x", material="rubber"))
-        cart.revolute(name, axis="+x", origin=(x, y, r), limit=None)
+        cart.revolute(name, axis=axis, origin=(x, y, r), limit=None)
     return cart
 
 

@@ -171,6 +171,21 @@ def test_a_lid_hinged_on_the_wrong_edge_jams_with_the_exact_repair():
     assert _verdict(evaluate(box), {"kind": "sim_joint", "name": "lid"}).passed
 
 
+def test_a_wheel_turning_about_the_wrong_axis_gets_its_axle_as_the_fix():
+    """A wheel turning about y sweeps into the deck; the hint said to move the hinge line (no fix)."""
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    from _sim_programs import cart
+
+    wrong = cart(axis="+y")
+    for kind in ("joint_clearance", "sim_joint"):
+        v = _verdict(evaluate(wrong), {"kind": kind, "name": "wheel_0"})
+        assert not v.passed and "axis='+x'" in v.hint and v.fix, (kind, v.hint)
+    exec(v.fix, {"scene": wrong})
+    fixed = evaluate(wrong)
+    assert _verdict(fixed, {"kind": "sim_joint", "name": "wheel_0"}).passed
+    assert _verdict(fixed, {"kind": "joint_clearance", "name": "wheel_0"}).passed
+
+
 def _lamp(base_radius: float, head: float):
     lamp = Asset("lamp")
     lamp.attach_part("base", Cylinder(base_radius, height=0.02, center=(0, 0, 0.01), material="plastic"))

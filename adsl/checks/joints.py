@@ -197,6 +197,11 @@ def clearance_verdict(ctx: Context, j: JointSpec, deep: float | None = None) -> 
                 "axis (and what holds it) so its reach clears z = 0, or shorten it.")  # fmt: skip
     elif not mirrored:
         hint = flip_advice(j, ctx.geo.scene)
+    elif j.limit is None and (turn := _axis_that_clears(geo, j, qs, mov, rest, limit, relative, floor)) is not None:
+        local = j.origin[:3, :3].T @ turn  # the DSL's axis= is in the joint frame
+        hint = with_fix(f"{name_of(a)} hits {name_of(b)} turning a full circle about its axis; about "
+                        f"'{axis_name(local)}' (its own axle) it clears everything: revolute(..., "
+                        f"axis='{axis_name(local)}'); in place", moves.joint_statement(j.name, axis=turn))
     elif j.joint_type == "prismatic":  # where a slide's origin sits does not matter, only its path
         hint = (f"{name_of(a)} runs into {name_of(b)} whichever way it slides: open the pocket it moves in "
                 f"along the joint axis (cut it with a copy of {name_of(a)} extended past {name_of(b)}'s face), "
@@ -262,6 +267,27 @@ def _collisions(geo, name, qs, mov, rest, at_rest, limit, relative: float | None
         if worst:
             hits.append(worst)
     return hits
+
+
+def _axis_that_clears(geo, j: JointSpec, qs, mov, rest, limit, relative, floor) -> np.ndarray | None:
+    """For a continuous joint that collides: a cardinal axis of its parent's frame about which the
+    same parts turn a full circle without collision (a wheel set on the wrong axis), else None."""
+    import dataclasses
+
+    from adsl.checks.geometry import Geometry
+
+    scene = geo.scene
+    for turn in np.eye(3):
+        if abs(abs(float(turn @ j.axis)) - 1.0) < 1e-6:
+            continue  # the axis it has (either sense collides: the mirrored sweep was tried)
+        joints = tuple(dataclasses.replace(k, axis=turn) if k.name == j.name else k for k in scene.joints)
+        other = Geometry(dataclasses.replace(scene, joints=joints))
+        at_rest = {pair: other.overlap(*pair)[0] for pair in other.near_pairs(mov, rest)}
+        if floor:
+            at_rest.update({(i, FLOOR): _below_floor(other, i) for i in mov})
+        if not _collisions(other, j.name, qs, mov, rest, at_rest, limit, relative, floor):
+            return turn
+    return None
 
 
 def _safe_range(j: JointSpec, qs: list[float], bad: set[float], collides) -> str:
