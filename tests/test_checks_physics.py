@@ -180,9 +180,11 @@ def test_a_wheel_turning_about_the_wrong_axis_gets_its_axle_as_the_fix():
     for kind in ("joint_clearance", "sim_joint"):
         v = _verdict(evaluate(wrong), {"kind": kind, "name": "wheel_0"})
         assert not v.passed and "axis='+x'" in v.hint and v.fix, (kind, v.hint)
-    exec(v.fix, {"scene": wrong})
+    every = _verdict(evaluate(wrong), {"kind": "sim_joint", "name": "wheel_*"})
+    assert every.fix.count(".axis = (1.0, 0.0, 0.0)") == 4, every.fix  # one statement per wheel
+    exec(every.fix, {"scene": wrong})
     fixed = evaluate(wrong)
-    assert _verdict(fixed, {"kind": "sim_joint", "name": "wheel_0"}).passed
+    assert _verdict(fixed, {"kind": "sim_joint", "name": "wheel_*"}).passed
     assert _verdict(fixed, {"kind": "joint_clearance", "name": "wheel_0"}).passed
 
 

@@ -259,8 +259,10 @@ def check_sim_joint(ctx: Context) -> Verdict:
                            f"{STAND_NOTE if sim.on_stand else '.'}", parts=[p for v in verdicts for p in v.parts])
     first = bad[0]
     more = f" ({len(bad) - 1} more joint(s) fail too)" if len(bad) > 1 else ""
+    fixes = [v.fix for v in bad]  # one edit for every failing joint, when each has one (as over_joints does)
     return ctx.verdict(False, first.message.rstrip(".") + more + ".", measured=first.measured,
-                       expected=first.expected, parts=[p for v in bad for p in v.parts], hint=first.hint)
+                       expected=first.expected, parts=[p for v in bad for p in v.parts], hint=first.hint,
+                       fix="; ".join(fixes) if all(fixes) else None)
 
 
 def _drive(ctx: Context, sim: _Sim, j) -> Verdict:
@@ -288,7 +290,8 @@ def _drive(ctx: Context, sim: _Sim, j) -> Verdict:
     if start:
         depth, a, b = start[0]
         return _unless_contradicted(ctx, j, ctx.verdict(
-            False, f"joint {label!r} at {pose_words(j, lo)} already presses {_contact_words(start, sim.scale, ctx)}.",
+            False, f"in MuJoCo joint {label!r} at {pose_words(j, lo)} already presses "
+                   f"{_contact_words(start, sim.scale, ctx)}.",
             parts=parts + sorted({b for _, _, b in start}), expected=expected,
             hint=f"{a} is built {ctx.f(depth / sim.scale)} into {b} at the lower limit: make it smaller or move it "
                  "clear there (no_overlap gives the exact edit), or change the limit."))
