@@ -188,6 +188,13 @@ def test_a_wheel_turning_about_the_wrong_axis_gets_its_axle_as_the_fix():
     assert _verdict(fixed, {"kind": "joint_clearance", "name": "wheel_0"}).passed
 
 
+def test_a_bad_field_of_a_kind_without_required_fields_reads_right():
+    block = Asset("block")
+    block.attach_part("cube", Cube(0.1, center=(0, 0, 0.05)))
+    v = _verdict(evaluate(block), {"kind": "sim_stands", "max_tilt_deg": 0})  # it said "needs ; optional: ..."
+    assert "sim_stands has only optional fields: max_tilt_deg, max_shift, seconds" in v.hint, v.hint
+
+
 def _lamp(base_radius: float, head: float):
     lamp = Asset("lamp")
     lamp.attach_part("base", Cylinder(base_radius, height=0.02, center=(0, 0, 0.01), material="plastic"))

@@ -135,7 +135,8 @@ def _fields_hint(item: Any) -> str:
     # the kind's own options first, then the ones every kind shares
     optional = sorted((n for n, f in fields.items() if not f.is_required()), key=lambda n: n in _Base.model_fields)
     purpose = " ".join((model.__doc__ or "").replace("``", "`").split())
-    return (f"Fix the named field. {item['kind']} needs {', '.join(required)}; optional: "
+    needs = f"needs {', '.join(required)}; optional:" if required else "has only optional fields:"
+    return (f"Fix the named field. {item['kind']} {needs} "
             f"{', '.join(optional)}." + (f" ({purpose})" if purpose else ""))  # fmt: skip
 
 
