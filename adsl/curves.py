@@ -3,7 +3,7 @@
 ``spline_points`` is the one public name: a centripetal Catmull-Rom curve
 through control points (it never overshoots into loops or cusps the way a
 uniform one can). The rest serves the profile solids: checked point arrays,
-the turning-angle rule that picks sample counts, and rotation-minimising
+the chord-error rule that picks sample counts, and rotation-minimising
 frames for sweeps.
 """
 
@@ -15,9 +15,9 @@ from typing import Any
 import numpy as np
 
 from adsl.errors import DslArgumentError, DslTypeError
-from adsl.tessellation import DEFAULT_TOLERANCE, segments_for
+from adsl.tessellation import DEFAULT_TOLERANCE, MAX_SEGMENTS, MIN_SEGMENTS, chord_error
 
-__all__ = ["max_turn", "point_array", "rotation_minimising_frames", "spline_points"]
+__all__ = ["point_array", "rotation_minimising_frames", "spline_points"]
 
 
 def point_array(points: Any, func: str, name: str = "points", *, dims: tuple[int, ...] = (2,),
@@ -52,12 +52,6 @@ def point_array(points: Any, func: str, name: str = "points", *, dims: tuple[int
 def _short(value: Any) -> str:
     text = repr(value)
     return text if len(text) <= 80 else text[:77] + "..."
-
-
-def max_turn(tolerance: float) -> float:
-    """Largest angle (radians) a tessellated curve may turn between samples:
-    the angle of one segment of a circle tessellated to ``tolerance``."""
-    return 2.0 * math.pi / segments_for("cylinder", tolerance)
 
 
 def _drop_repeats(pts: np.ndarray, closed: bool) -> np.ndarray:
@@ -104,9 +98,9 @@ def spline_points(points: Any, samples: int | None = None, *, closed: bool = Fal
     samples : int, optional
         How many points to return in total (>= the number of control points;
         each control point is one of them). ``None`` picks enough that the
-        curve turns at most as much between two samples as one segment of a
-        circle at the default tolerance, so a revolved or swept spline looks
-        smooth.
+        curve stays within the default chord error (0.2 mm) of the smooth
+        one, 12 to 256 per full turn, so a revolved or swept spline looks
+        smooth at any size.
     closed : bool
         Join the last control point back to the first smoothly (a loop; the
         first point is not repeated at the end).
@@ -146,23 +140,34 @@ def spline_points(points: Any, samples: int | None = None, *, closed: bool = Fal
 
 
 def _adaptive_params(pts: np.ndarray, closed: bool, spans: int) -> tuple[np.ndarray, np.ndarray]:
-    """(span, t) of samples placed so the curve turns by at most ``max_turn``
-    between neighbours: equal steps of turning within each span."""
+    """(span, t) of samples bowing equally away from the curve within each span,
+    as many as keep the chord error within the default tolerance's (see :mod:`adsl.tessellation`);
+    equal steps of turning where the 12..256-per-turn limits decide instead."""
     k = 32
     grid = np.arange(k + 1) / k
     dense = _catmull_rom(pts, closed, np.tile(grid, spans), np.repeat(np.arange(spans), k + 1))
-    d = np.diff(dense.reshape(spans, k + 1, -1), axis=1)
-    d /= np.maximum(np.linalg.norm(d, axis=2, keepdims=True), 1e-300)
+    d_raw = np.diff(dense.reshape(spans, k + 1, -1), axis=1)
+    d = d_raw / np.maximum(np.linalg.norm(d_raw, axis=2, keepdims=True), 1e-300)
     turn = np.arccos(np.clip(np.einsum("sij,sij->si", d[:, 1:], d[:, :-1]), -1.0, 1.0))
     # turning so far at each grid point (a vertex's turn is spread over its two halves)
     step = np.concatenate([turn[:, :1] / 2, (turn[:, 1:] + turn[:, :-1]) / 2, turn[:, -1:] / 2], axis=1)
     cum = np.concatenate([np.zeros((spans, 1)), np.cumsum(step, axis=1)], axis=1) + 1e-12 * grid
-    limit = max_turn(DEFAULT_TOLERANCE)
+    # Like every curve: pieces short enough that the chord error stays within the default tolerance's,
+    # 12 to 256 per full turn. A piece of length l turning by a bows out by about l * a / 8, so equal
+    # bows come from equal steps of the integral of sqrt(turn * length) (aiming at half the error).
+    seg = np.linalg.norm(d_raw, axis=2)  # (spans, k) grid step lengths
+    bow = np.concatenate([np.zeros((spans, 1)), np.cumsum(np.sqrt(step * seg), axis=1)], axis=1) + 1e-12 * grid
+    chord = chord_error(DEFAULT_TOLERANCE)
+    coarse, fine = 2 * math.pi / MIN_SEGMENTS, 2 * math.pi / MAX_SEGMENTS
     spans_out, ts = [], []
     for s in range(spans):
-        count = max(1, math.ceil(cum[s, -1] / limit - 1e-9))
-        levels = cum[s, -1] * np.arange(count) / count
-        ts.append(np.interp(levels, cum[s], grid))
+        total = cum[s, -1]
+        by_chord = math.ceil(bow[s, -1] / math.sqrt(4 * chord) - 1e-9)
+        low, high = math.ceil(total / coarse - 1e-9), math.ceil(total / fine - 1e-9)
+        count = max(1, min(max(by_chord, low), high))
+        measure = bow[s] if low <= by_chord <= high else cum[s]
+        levels = measure[-1] * np.arange(count) / count
+        ts.append(np.interp(levels, measure, grid))
         spans_out.append(np.full(count, s))
     return np.concatenate(spans_out), np.concatenate(ts)
 

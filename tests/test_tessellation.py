@@ -78,3 +78,22 @@ def test_profile_curves_each_get_their_own_count():
     big, small = Circle(0.3), Circle(0.003)
     assert len(big.contours()[0]) > 3 * len(small.contours()[0])
     assert (big | small).deviation() <= CHORD
+
+
+def _gap_to_polyline(points: np.ndarray, line: np.ndarray) -> float:
+    a, b = line[:-1], line[1:]
+    ab = b - a
+    t = np.clip(np.einsum("pij,ij->pi", points[:, None, :] - a[None], ab) / np.einsum("ij,ij->i", ab, ab), 0, 1)
+    near = a[None] + t[..., None] * ab[None]
+    return float(np.linalg.norm(points[:, None, :] - near, axis=2).min(axis=1).max())
+
+
+@pytest.mark.parametrize("scale", [0.01, 0.05, 0.25, 0.6, 2.0])
+def test_spline_samples_follow_the_chord_error_at_any_size(scale):
+    ctrl = np.array([(0, 0), (0.2, 0), (0.32, 0.24), (0.16, 0.8), (0.2, 1.0)]) * scale
+    pts = spline_points(ctrl)
+    true = spline_points(ctrl, samples=4000)
+    # within the chord error at any size (the old 32-per-turn angle rule: 18 points always, 0.81 mm at
+    # 0.25 m and 6.5 mm at 2 m; now 9 points at 1 cm, 33 at 0.25 m, 90 at 2 m)
+    assert _gap_to_polyline(true, pts) <= 1.1 * CHORD
+    assert len(pts) > len(spline_points(ctrl / 10)) or scale < 0.05  # a small curve needs fewer points
