@@ -81,8 +81,10 @@ def _matrix(gf_matrix) -> np.ndarray:
 
 
 def _quat(q) -> np.ndarray:
+    # From the components, not through Gf.Rotation: its angle is acos(w), which turns a float32 w near 1
+    # (a principal frame turned by 2 mrad) into an error of 5e-5 rad (the laptop's base link).
     w, (x, y, z) = q.GetReal(), q.GetImaginary()
-    return np.array(Gf.Matrix3d(Gf.Rotation(Gf.Quatd(w, x, y, z)))).T
+    return np.array(Gf.Matrix3d().SetRotate(Gf.Quatd(w, x, y, z).GetNormalized())).T
 
 
 def usd_readback(path: str) -> dict:
