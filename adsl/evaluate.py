@@ -26,8 +26,10 @@ __all__ = ["evaluate", "as_scene"]
 def evaluate(asset: Asset, tolerance: float = DEFAULT_TOLERANCE) -> Scene:
     """The :class:`~adsl.scene.Scene` of ``asset`` (cached until the tree changes).
 
-    ``tolerance`` bounds the mesh-to-surface distance of curved solids
-    relative to their radius (0.005 = 0.5 %).
+    ``tolerance`` sets the chord error, the largest mesh-to-surface gap of
+    curved solids: ``tolerance`` times a 4 cm reference radius (the default
+    0.005 allows 0.2 mm), each curve cut into as many segments as its own size
+    needs (see :mod:`adsl.tessellation`).
     """
     if not isinstance(asset, Asset):
         raise DslTypeError(f"evaluate: expected an Asset, got {type(asset).__name__}")
@@ -45,6 +47,24 @@ def as_scene(obj: Any, tolerance: float = DEFAULT_TOLERANCE) -> Scene:
         f"expected an Asset or a Scene, got {type(obj).__name__}; build the model with the DSL "
         f"and pass the Asset (e.g. the program's `scene` variable)"
     )
+
+
+def solid_textures(node: Asset, inherited: tuple[tuple, ...]) -> tuple:
+    """The pictures on the solid ``node``, bottom first. ``inherited`` holds the
+    ancestors' pictures, one tuple per level from the root down.
+
+    A repeating texture is like a material: the nearest wins (a part's own
+    brushed metal over the table's wood). Decals all show, over every texture,
+    and one put on a whole assembly lies over the parts' own: it was applied
+    after they were built."""
+    levels = list(inherited)
+    n = node
+    while n is not None:  # the solid, then a boolean's first operands (innermost last)
+        levels.append(n._textures)
+        n = next(iter(n._parts.values()), None) if n._leaf is not None and n._leaf.boolean_mode else None
+    tiles = [t for level in levels for t in level if not t.decal]
+    decals = [t for level in reversed(levels) for t in level if t.decal]
+    return (*tiles, *decals)
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
@@ -66,11 +86,11 @@ class _Builder:
     def scene(self) -> Scene:
         # Per visited path: (link name, zero-pose world frame of that link, density and
         # material inherited below; jointed children inherit them too).
-        context: dict[tuple[str, ...], tuple[str, np.ndarray, float | None, str | None]] = {}
+        context: dict[tuple[str, ...], tuple[str, np.ndarray, float | None, str | None, tuple]] = {}
         for visit in walk_posed(self.root):
             node, path = visit.node, visit.path
-            link, link_frame, density, material = (context[path[:-1]] if path
-                                                   else (ROOT_LINK, np.eye(4), None, None))
+            link, link_frame, density, material, textures = (context[path[:-1]] if path
+                                                             else (ROOT_LINK, np.eye(4), None, None, ()))
             key = "/".join(path)
             if visit.joint is not None:
                 link = self.add_joint(visit.joint, key, link, link_frame)
@@ -78,12 +98,13 @@ class _Builder:
             self.labels[key] = node.label
             if node._leaf is not None:
                 self.add_part(node, key or node.label, link, visit.pose, solid_density(node, density),
-                              solid_material(node, material))
+                              solid_material(node, material), solid_textures(node, textures))
             if node._density is not None:
                 density = node._density
             if node._material is not None:
                 material = node._material
-            context[path] = (link, link_frame, density, material)
+            textures = (*textures, node._textures) if node._textures else textures
+            context[path] = (link, link_frame, density, material, textures)
         return Scene(label=self.root.label, parts=tuple(self.parts), links=tuple(self.links),
                      joints=tuple(self.joints), labels=self.labels, emptied=tuple(self.emptied))
 
@@ -120,7 +141,7 @@ class _Builder:
         return name
 
     def add_part(self, node: Asset, path: str, link: str, pose: np.ndarray | None,
-                 density: float | None, material: str | None = None) -> None:
+                 density: float | None, material: str | None = None, textures: tuple = ()) -> None:
         mesh = node._leaf.leaf_part(node, pose, self.tol)
         if mesh is None:  # the solid is empty (a boolean removed everything): no part, but the checks say so
             self.emptied.append(path)
@@ -147,5 +168,6 @@ class _Builder:
                 density=density if density is not None or material is None else MATERIALS[material].density,
                 primitive=mesh.unit_frame,
                 material=material,
+                textures=textures if pose is None else tuple(t.moved(pose) for t in textures),
             )
         )

@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import glob
 import os
+import re
 import runpy
+import sys
 
 import pytest
 
@@ -74,6 +76,99 @@ def test_door_hinged_on_the_wrong_edge_jams_against_the_carcass():
     carcass = {"side_left", "top", "middle", "back"}
     assert carcass & set(verdict.parts), verdict.parts
     assert "hinge" in verdict.hint
+
+
+def test_the_wheels_of_a_cart_turn_through_their_range_on_a_stand():
+    """Driving one wheel of a cart standing on the floor rolls and turns the cart against its other
+    wheels; it used to stall short of a target and blame the floor."""
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    from _sim_programs import cart
+
+    verdict = _verdict(evaluate(cart()), {"kind": "sim_joint", "name": "wheel_*"})
+    assert verdict.passed, verdict.message
+    assert "on a stand" in verdict.message and "floor (deepest" not in verdict.message
+
+
+def test_a_too_weak_lid_servo_gets_the_effort_that_lifts_it():
+    """The hint names an effort; applied, the check passes. (It used to be replaced by a note blaming
+    the collision mode, since the exact sweep finds no collision: nothing was touching.)"""
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    from _sim_programs import hinged_box
+
+    weak = _verdict(evaluate(hinged_box(effort=0.2)), {"kind": "sim_joint", "name": "lid"})
+    assert not weak.passed and "too weak" in weak.message, weak.message
+    assert "collision" not in weak.message + weak.hint, weak.hint
+    effort = float(re.search(r"effort=([0-9.]+)", weak.hint).group(1))
+    assert 0.2 < effort < 3, weak.hint  # the lid's weight on its 0.1 m lever is about 0.5 N*m
+    fixed = _verdict(evaluate(hinged_box(effort=effort)), {"kind": "sim_joint", "name": "lid"})
+    assert fixed.passed, fixed.message
+
+
+def _bay_with_drawer(width: float):
+    """A 0.4 m wide bay between two side panels and a drawer box ``width`` wide sliding out -y."""
+    bay = Asset("bay", material="wood")
+    bay.attach_part("bottom", Cube((0.44, 0.4, 0.02), center=(0, 0, 0.01)))
+    for name, x in (("side_left", -0.21), ("side_right", 0.21)):
+        bay.attach_part(name, Cube((0.02, 0.4, 0.2), center=(x, 0, 0.12)))
+    drawer = Asset("drawer", material="wood")
+    drawer.attach_part("floor", Cube((width, 0.36, 0.01), center=(0, 0, 0.025)))
+    for name, x in (("left", -width / 2 + 0.005), ("right", width / 2 - 0.005)):
+        drawer.attach_part(name, Cube((0.01, 0.36, 0.1), center=(x, 0, 0.08)))
+    drawer.attach_part("front", Cube((0.44, 0.02, 0.2), center=(0, -0.21, 0.12)))
+    bay.attach_part("drawer", drawer)
+    bay.prismatic("drawer", axis="-y", limit=(0.0, 0.25))
+    return evaluate(bay)
+
+
+def test_joint_clearance_says_a_drawer_is_built_into_its_bay():
+    """joint_clearance judges only new overlap, so it passes a drawer wider than its bay: its message
+    said "without hitting anything" and nothing more."""
+    wide = _verdict(_bay_with_drawer(0.404), {"kind": "joint_clearance", "name": "drawer"})
+    assert wide.passed and "already overlap at rest" in wide.message and "side_" in wide.message, wide.message
+    fits = _verdict(_bay_with_drawer(0.4), {"kind": "joint_clearance", "name": "drawer"})
+    assert fits.passed and "already overlap" not in fits.message, fits.message
+
+
+def test_a_drawer_built_into_its_bay_jams_and_the_hint_clears_it():
+    """The file excludes a drawer's contacts with its carcass, so a simulator slides it through the
+    side panels; sim_joint passed a drawer 2 mm into each (it counted only contacts deeper than 3 mm)."""
+    wide = _verdict(_bay_with_drawer(0.404), {"kind": "sim_joint", "name": "drawer"})
+    assert not wide.passed and "already presses" in wide.message, wide.message
+    assert {"side_left", "side_right"} <= set(wide.parts), wide.parts
+    assert "collision" not in wide.message + wide.hint, wide.message  # real solids overlap: not the shapes
+    depth = float(re.search(r"built ([0-9.]+) into", wide.hint).group(1))
+    assert depth == pytest.approx(0.002, abs=2e-4)
+    fixed = _verdict(_bay_with_drawer(0.404 - 2 * depth), {"kind": "sim_joint", "name": "drawer"})
+    assert fixed.passed, fixed.message
+
+
+def test_a_ball_on_the_floor_board_says_why_inside_fails_and_the_hint_passes():
+    """Named by its floor board alone, an open box holds the ball above that board's top: the verdict
+    said only where the ball was, resting on that very board, and failed."""
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    from _sim_programs import hinged_box
+
+    box = evaluate(hinged_box())
+    board = _verdict(box, {"kind": "sim_contains", "part": "floor"})
+    assert not board.passed and "not below the top of floor" in board.message, board.message
+    assert "name the whole container" in board.hint and "mode='on'" in board.hint
+    assert _verdict(box, {"kind": "sim_contains", "part": ".", "at": {"lid": 1.8}}).passed
+    assert _verdict(box, {"kind": "sim_contains", "part": "floor", "mode": "on"}).passed
+    closed = _verdict(box, {"kind": "sim_contains", "part": "."})
+    assert not closed.passed and "resting on lid" in closed.message and "pass at=" in closed.hint
+
+
+def test_a_lid_hinged_on_the_wrong_edge_jams_with_the_exact_repair():
+    """The jam's hint was prose ('check the hinge edge and axis sign'); the exact sweep knows the fix."""
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    from _sim_programs import hinged_box
+
+    box = hinged_box(hinge="front")
+    wrong = _verdict(evaluate(box), {"kind": "sim_joint", "name": "lid"})
+    assert not wrong.passed and "jams" in wrong.message and "lid against front" in wrong.message
+    assert "axis='+x'" in wrong.hint and wrong.fix, wrong.hint
+    exec(wrong.fix, {"scene": box})  # the fix edits the program's scene in place
+    assert _verdict(evaluate(box), {"kind": "sim_joint", "name": "lid"}).passed
 
 
 def _lamp(base_radius: float, head: float):

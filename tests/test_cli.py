@@ -39,7 +39,10 @@ def test_run_writes_program_scene_views_exports_and_report(tmp_path, capsys):
     assert "mtllib scene.mtl" in (out / "scene.obj").read_text()
     assert "newmtl" in (out / "scene.mtl").read_text()  # the OBJ's colours travel with it
     assert 'type="revolute"' in (out / "urdf" / "robot.urdf").read_text()
-    assert 'def PhysicsRevoluteJoint "lid"' in (out / "usd" / "robot.usda").read_text()
+    from pxr import Usd, UsdPhysics
+
+    stage = Usd.Stage.Open(str(out / "usd" / "robot.usdc"))  # the binary crate, as the MCP tool writes it
+    assert UsdPhysics.RevoluteJoint(stage.GetPrimAtPath(f"{stage.GetDefaultPrim().GetPath()}/joints/lid"))
     report = json.loads((out / "report.json").read_text())
     ids = {v["id"] for v in report["verdicts"]}
     assert {"lid-hinge", "on-floor"} <= ids and any(i.startswith("default:") for i in ids)
@@ -114,3 +117,17 @@ def test_a_reader_that_stops_early_gets_no_traceback():
     finally:
         os.close(write)
     assert b"Traceback" not in proc.stderr and proc.returncode == 1, proc.stderr[-500:]
+
+
+def test_picture_option_hands_an_image_to_the_program(tmp_path, capsys):
+    from adsl.scene import Scene
+
+    Image.new("RGB", (40, 30), (10, 200, 30)).save(tmp_path / "photo.png")
+    program = tmp_path / "painting.py"
+    program.write_text('from adsl import *\nscene = decal(Cube((0.4, 0.02, 0.3), center=(0, 0, 0.15)), picture("art"))\n')
+    out = tmp_path / "o"
+    assert main(["run", str(program), "--out", str(out), "-q", "--picture", f"art={tmp_path / 'photo.png'}"]) == 0
+    (texture,) = Scene.load(out / "scene.adsl").parts[0].textures
+    assert texture.picture.shape == (30, 40, 4) and tuple(texture.picture[0, 0]) == (10, 200, 30, 255)
+    assert main(["run", str(program), "--out", str(out), "-q", "--picture", "art"]) == 2
+    assert "must be NAME=FILE" in capsys.readouterr().err

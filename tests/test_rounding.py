@@ -216,7 +216,8 @@ def test_text_profile_area_is_plausible_and_scales_with_size_squared(size, word)
     lo, hi = p.bounds
     box = float(np.prod(hi - lo))
     assert 0.1 * box < p.area < 0.7 * box  # ink covers a fraction of the line's box
-    assert p.area == pytest.approx(text_profile(word, 1.0).area * size * size, rel=1e-9)
+    # curves are flattened for their own size (a 1 m word gets more points per curve than a 1 cm one)
+    assert p.area == pytest.approx(text_profile(word, 1.0).area * size * size, rel=5e-3)
     assert hi[0] - lo[0] > len(word) * 0.4 * size
 
 
@@ -262,3 +263,13 @@ scene.attach_part("horn", place_on_axis(translate_shape(bend(taper(Cube((0.02, 0
 """
     ex = app.run(source, name="operators")
     assert ex.ok, ex.error
+
+
+def test_smooth_with_creases_gives_a_closed_part_mesh():
+    # the kernel's normals split each crease vertex in two; the part mesh must join them again
+    import trimesh
+
+    part = evaluate(smooth(Cube((0.3, 0.2, 0.1)), sharp_angle=60)).parts[0]
+    mesh = trimesh.Trimesh(part.vertices, part.faces, process=False)
+    assert mesh.is_watertight and mesh.is_winding_consistent
+    assert len(np.unique(part.vertices.round(12), axis=0)) == len(part.vertices)

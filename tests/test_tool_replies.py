@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import base64
 import json
+import posixpath
+import re
 
 import pytest
 from mcp import Client
@@ -206,6 +208,16 @@ async def test_constraint_help_names_the_new_options(server):
     assert "'.' is the whole asset" in text and "rest|limits|range" in text and "'z' either sense" in text
 
 
+async def test_constraint_help_names_every_kind(server):
+    """An agent learns the kinds from this description: the physics kinds were missing from it."""
+    from adsl.checks.schema import KINDS
+
+    async with Client(server) as c:
+        tool = {t.name: t for t in (await c.list_tools()).tools}["check_constraints"]
+    text = tool.input_schema["properties"]["constraints"]["description"]
+    assert [k for k in KINDS if not re.search(rf"(?<![a-z_]){k}(?![a-z_])", text)] == []
+
+
 # -- 6. an edit that misses by a space, a quote or a digit ------------------------
 @pytest.mark.parametrize("old, says", [
     ('shelf.attach_part("post_l", Cube((0.02, 0.3, 0.62), center=(-0.31, 0, 0.31)))',  # an extra space
@@ -233,7 +245,7 @@ def test_near_miss_names_the_line_and_passage():
 
 
 # -- 7. exported files are served under the media type their links give ---------
-TEXT_TYPES = ("model/obj", "text/plain", "application/xml", "application/json", "model/vnd.usda")
+TEXT_TYPES = ("model/obj", "text/plain", "application/xml", "application/json")
 
 
 @pytest.mark.parametrize("fmt, collision", [("obj", "auto"), ("stl", "auto"), ("urdf", "auto"), ("mjcf", "auto"),
@@ -278,3 +290,41 @@ async def test_export_counts_mesh_files_instead_of_listing_them(server, app, col
         hull = urdf.split('filename="')[-1].split('"')[0]  # the last collision mesh the URDF names
         base = r.structured_content["files"][0]["uri"].rsplit("/", 1)[0]
         assert (await c.read_resource(f"{base}/{hull}")).contents[0].blob  # resolved against robot.urdf's URI
+
+
+# One link of two colours: the MJCF gives each colour its own visual mesh, which the URDF has not.
+TWO_COLOUR_LID = """from adsl import *
+box = Asset("Box", material="wood")
+box.attach_part("base", Cube((0.2, 0.2, 0.1), center=(0, 0, 0.05)))
+lid = Asset("lid")
+lid.attach_part("panel", Cube((0.2, 0.2, 0.01), center=(0, 0, 0.105), material="wood"))
+lid.attach_part("knob", Cylinder(0.01, height=0.01, center=(0, -0.07, 0.115), material="steel"))
+box.attach_part("lid", lid)
+box.revolute("lid", axis="-x", origin=(0, 0.1, 0.1), limit=(0.0, 1.8))
+scene = box
+"""
+
+
+@pytest.mark.parametrize("collision", ["auto", "mesh"])
+async def test_every_mesh_the_mjcf_names_resolves_against_its_uri(server, app, collision):
+    box = stored(app, TWO_COLOUR_LID)
+    async with Client(server) as c:
+        r = await c.call_tool("export_asset", {"asset_id": box, "format": "mjcf", "collision": collision})
+        assert not r.is_error, text_of(r)
+        main = r.structured_content["files"][0]
+        xml = (await c.read_resource(main["uri"])).contents[0].text
+        names = re.findall(r'<mesh [^>]*file="([^"]+)"', xml)
+        assert any("_visual_1." in n for n in names), names  # the per-colour meshes are there to fetch
+        base = main["uri"][: -len(main["name"])]
+        for name in names:
+            contents = (await c.read_resource(base + posixpath.normpath(name))).contents[0]
+            assert getattr(contents, "text", None) or getattr(contents, "blob", None), name
+
+
+async def test_a_nested_joint_line_says_its_origin_is_in_the_parent_frame(server):
+    """The upper arm's hinge is written at z = 0.32; its parent link starts at 0.02, and the reply's 0.300
+    read as a wrong hinge height."""
+    r = await call(server, "run_program", {"source": DESK_LAMP, "render": False})
+    text = text_of(r)
+    assert "-> lower_arm/upper_arm at (0.000, 0.000, 0.300) in lower_arm's frame, axis" in text, text
+    assert "joint lower_arm: revolute base -> lower_arm at (0.000, 0.000, 0.020), axis" in text
