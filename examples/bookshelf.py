@@ -1,11 +1,13 @@
 """Bookshelf: shelves spread with distribute_along_axis, rows of books and a pile with stack_shapes. Each book is a
 hardback: a cover wrapped round a rounded spine with the boards standing proud of a cream page block, and its
-title in raised letters down the spine between two bands, gold on dark cloth and dark on light cloth."""
+title in raised letters down the spine between two bands, gold on dark cloth and dark on light cloth. The case
+shows wood grain (set_texture), running up the sides and along the boards."""
 
 from adsl import *
 
 W, D, H, T = 0.9, 0.3, 1.5, 0.02  # outer size and board thickness
 WOOD = (0.6, 0.42, 0.26)
+GRAIN = picture("wood", color=(0.66, 0.47, 0.3), background=(0.5, 0.34, 0.2))  # light and dark grain
 GOLD, INK, PAGES = (0.9, 0.75, 0.35), (0.1, 0.08, 0.06), (0.93, 0.9, 0.8)
 CLOTHS = [((0.55, 0.1, 0.1), GOLD), ((0.12, 0.25, 0.5), GOLD), ((0.15, 0.4, 0.25), GOLD),
           ((0.88, 0.74, 0.35), INK), ((0.35, 0.2, 0.45), GOLD), ((0.85, 0.82, 0.72), INK), ((0.12, 0.12, 0.14), GOLD)]
@@ -36,14 +38,17 @@ def book(size, cloth, ink, title):
 
 shelf = Asset("bookshelf", material="wood")  # the books are paper
 EASE = 0.003  # the sides' and boards' edges are eased (round_edges keeps their boxes, so they still meet flush)
-shelf.attach_part("left_side", round_edges(Cube((T, D, H), center=(-W / 2 + T / 2, 0, H / 2), color=WOOD), EASE))
-shelf.attach_part("right_side", round_edges(Cube((T, D, H), center=(W / 2 - T / 2, 0, H / 2), color=WOOD), EASE))
+for name, x in (("left_side", -W / 2 + T / 2), ("right_side", W / 2 - T / 2)):  # the grain runs up the sides
+    side = round_edges(Cube((T, D, H), center=(x, 0, H / 2), color=WOOD), EASE)
+    shelf.attach_part(name, set_texture(side, GRAIN, axis="z", tile=0.6))
 inner_w = W - 2 * T
-shelf.attach_part("back", Cube((inner_w, T, H), center=(0, D / 2 - T / 2, H / 2), color=WOOD))
+shelf.attach_part("back", set_texture(Cube((inner_w, T, H), center=(0, D / 2 - T / 2, H / 2), color=WOOD), GRAIN,
+                                      axis="z", tile=0.6))
 
 # Bottom, three middle shelves and the top, evenly spaced between the sides and in front of the back.
 boards = distribute_along_axis(
-    [round_edges(Cube((inner_w, D - T, T), center=(0, -T / 2, T / 2), color=WOOD), EASE) for _ in range(5)],
+    [set_texture(round_edges(Cube((inner_w, D - T, T), center=(0, -T / 2, T / 2), color=WOOD), EASE), GRAIN, tile=0.6)
+     for _ in range(5)],
     axis="+z", spacing=(H - T) / 4,
 )
 shelf.attach_part("boards", boards)

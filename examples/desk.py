@@ -1,4 +1,4 @@
-"""Office desk: panel legs, a modesty panel and a pedestal of three drawers (align_anchors, prismatic).
+"""Office desk: veneered panel legs, a modesty panel and a pedestal of three drawers (align_anchors, prismatic).
 
 The pedestal is a carcass of boards with three bays; each drawer is an open box resting on the board
 below its bay, with a front and a bar handle, sliding out along -y on a prismatic joint.
@@ -9,21 +9,30 @@ from adsl import *
 WIDTH, DEPTH, HEIGHT = 1.4, 0.7, 0.75
 BOARD = 0.025  # panel thickness
 WOOD, METAL = (0.76, 0.6, 0.42), (0.72, 0.72, 0.74)
+VENEER = picture("wood", color=(0.78, 0.62, 0.44), background=(0.64, 0.48, 0.31))
+
+
+def veneered(shape, along="x"):
+    """The board with wood grain running ``along`` it (one picture copy per 80 cm: few seams)."""
+    return set_texture(shape, VENEER, axis=along, tile=0.8)
+
 
 desk = Asset("desk", material="wood")  # every board; the handles are steel
-top = desk.attach_part("desktop", round_edges(  # eased edges, the box unchanged
-    Cube((WIDTH, DEPTH, BOARD), center=(0, 0, HEIGHT - BOARD / 2), color=WOOD), 0.006))
+top = desk.attach_part("desktop", veneered(round_edges(  # eased edges, the box unchanged
+    Cube((WIDTH, DEPTH, BOARD), center=(0, 0, HEIGHT - BOARD / 2), color=WOOD), 0.006)))
 
 # Side panels hang from the top, 2 cm in from each end.
 panel = (BOARD, DEPTH - 0.04, HEIGHT - BOARD)
 left = desk.attach_part("left_panel", align_anchors(
-    Cube(panel, color=WOOD), top, anchor="left_top", target_anchor="left_bottom", offset=(0.02, 0, 0)))
+    veneered(Cube(panel, color=WOOD), "z"), top, anchor="left_top", target_anchor="left_bottom",
+    offset=(0.02, 0, 0)))
 right = desk.attach_part("right_panel", align_anchors(
-    Cube(panel, color=WOOD), top, anchor="right_top", target_anchor="right_bottom", offset=(-0.02, 0, 0)))
+    veneered(Cube(panel, color=WOOD), "z"), top, anchor="right_top", target_anchor="right_bottom",
+    offset=(-0.02, 0, 0)))
 
 # The modesty panel spans exactly between the side panels, set 5 cm in from the back.
 span = shape_min(right)[0] - shape_max(left)[0]
-modesty = align_anchors(Cube((span, BOARD, 0.35), color=WOOD), top,
+modesty = align_anchors(veneered(Cube((span, BOARD, 0.35), color=WOOD)), top,
                         anchor="back_top", target_anchor="back_bottom", offset=(0, -0.05, 0))
 desk.attach_part("modesty_panel", modesty)
 
@@ -37,7 +46,8 @@ pedestal = Asset("pedestal")
 
 def board(x, y, z):
     """A board filling [x0, x1] x [y0, y1] x [z0, z1] (each argument a (low, high) pair)."""
-    return Cube(tuple(b - a for a, b in (x, y, z)), center=tuple((a + b) / 2 for a, b in (x, y, z)), color=WOOD)
+    size, center = tuple(b - a for a, b in (x, y, z)), tuple((a + b) / 2 for a, b in (x, y, z))
+    return veneered(Cube(size, center=center, color=WOOD))
 
 
 pedestal.attach_part("side", board((x0, x0 + BOARD), (y0, y1), (z0, z1)))

@@ -1,5 +1,5 @@
 """Laptop: a keyboard of tapered, round-cornered keycaps with printed legends set in a well, a trackpad
-flush in its pocket, a screen in the lid, and the lid on a revolute hinge."""
+flush in its pocket, a screen showing a desktop in the lid, and the lid on a revolute hinge."""
 
 from adsl import *
 
@@ -65,6 +65,7 @@ lid = Asset("lid")
 shell = extrude(Rectangle((W, D), radius=CORNER), LID_T, center=(0, 0, BASE_T + LID_T / 2), color=ALU)
 screen = align_anchors(Cube((0.29, 0.19, 0.001), color=SCREEN, material="screen"), shell, anchor="bottom",
                        target_anchor="bottom")
+screen = decal(screen, "screen", side="-z", size=(0.29, 0.19))  # facing down while the lid is shut; it opens upright
 lid.attach_part("shell", boolean_difference(shell, screen))
 lid.attach_part("screen", screen)
 laptop.attach_part("lid", lid)
