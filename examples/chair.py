@@ -19,7 +19,11 @@ def grained(shape, grain, along):
 chair = Asset("chair", material="wood")  # the cushion is fabric
 seat = chair.attach_part("seat", grained(round_edges(Cube(SEAT, center=(0, 0, SEAT_H - SEAT[2] / 2), color=WOOD),
                                                     0.008), OAK, "x"))
-cushion = smooth(Cube((0.40, 0.38, 0.04), color=(0.55, 0.16, 0.14), material="fabric"), rounding=0.6)
+# The cushion: a loft through round-cornered sections, widest a little above the seat and domed on top.
+sections = [Rectangle((0.38, 0.36), radius=0.03), Rectangle((0.40, 0.38), radius=0.035),
+            Rectangle((0.398, 0.378), radius=0.04), Rectangle((0.37, 0.35), radius=0.05),
+            Rectangle((0.3, 0.28), radius=0.08)]
+cushion = loft(sections, [0, 0.012, 0.03, 0.045, 0.052], color=(0.55, 0.16, 0.14), material="fabric")
 cushion = set_texture(cushion, CLOTH, tile=0.08)
 chair.attach_part("cushion", align_anchors(cushion, seat, anchor="bottom", target_anchor="top",
                                             offset=(0, -0.012, 0)))  # clear of the back posts
