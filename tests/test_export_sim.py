@@ -307,9 +307,12 @@ def test_mjcf_gives_each_colour_of_a_link_its_own_visual_geom(tmp_path):
         several += len(colours) > 1
         body = 1 if link == "base" else model.body(link).id  # body 1: the root
         visual = [g for g in range(model.ngeom) if model.geom_bodyid[g] == body and model.geom_group[g] == 2]
-        rgba = {tuple(round(float(x), 4) for x in model.mat_rgba[model.geom_matid[g]]) for g in visual}
-        assert len(visual) == len(colours)
+        pictured = [g for g in visual if (np.asarray(model.mat_texid[model.geom_matid[g]]) >= 0).any()]
+        plain = [g for g in visual if g not in pictured]  # a picture on a part is a textured piece of its own
+        rgba = {tuple(round(float(x), 4) for x in model.mat_rgba[model.geom_matid[g]]) for g in plain}
+        assert len(plain) == len(colours)
         assert rgba == {(*c, a) for c, a in colours}
+        assert len(pictured) == sum(len(p.textures) > 0 for p in scene.parts if p.link == link)
     assert several  # the laptop's screen and keyboard differ from their shells
 
 
