@@ -16,10 +16,9 @@ bulb = lamp.attach_part("bulb", place_on_axis(bulb, socket, axis="+z"))
 # The shade is an open tube centred on the bulb, held by a cross bar (the harp)
 # that rests on the socket and reaches the shade's inner wall on both sides.
 outer, wall, tall = 0.13, 0.004, 0.2
-# Both walls get the same segment count, so the tube is still one lathe (its collision rings follow it).
 shade = boolean_difference(
-    Cylinder(outer, height=tall, color=CLOTH, material="fabric", resolution=96),
-    Cylinder(outer - wall, height=tall * 1.5, resolution=96),
+    Cylinder(outer, height=tall, color=CLOTH, material="fabric"),
+    Cylinder(outer - wall, height=tall * 1.5),
 )
 shade = align_centers(shade, bulb, axes=("x", "y", "z"))
 lamp.attach_part("shade", shade)

@@ -10,7 +10,7 @@ import runpy
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from adsl import Asset, Cone, Cube, Cylinder, Sphere, boolean_difference, scale_shape, translate_shape
@@ -134,6 +134,46 @@ def test_convex_and_concave_parts():
         assert winding_numbers(hole, tri)[0] < 0.5
     # Every piece stays close to the ring: no hull reaches across the hole.
     assert max(np.linalg.norm(g.vertices[:, :2], axis=1).max() for g in pieces) < 0.1 + 1e-3
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    outer=st.floats(0.01, 0.3),
+    wall=st.floats(0.05, 0.6),
+    height=st.floats(0.02, 0.4),
+    tilt=st.floats(0.0, 90.0),
+)
+def test_a_boolean_tube_is_a_lathe_when_its_walls_have_different_segment_counts(outer, wall, height, tilt):
+    """Tessellation by size gives a Cylinder - Cylinder's two walls their own counts; its
+    rings are still one surface of revolution, so the pieces are its ring segments."""
+    from adsl.export.lathe import SAGITTA, lathe_pieces
+
+    inner = outer * (1 - wall)
+    tube = boolean_difference(Cylinder(outer, height=height), Cylinder(inner, height=2 * height))
+    tube = rotate_shape(tube, axis="x", angle=tilt)
+    part = _single(tube)[0]
+    radius = np.linalg.norm(np.cross(part.vertices, [0.0, -math.sin(math.radians(tilt)), math.cos(math.radians(tilt))]), axis=1)
+    counts = np.unique(np.round(radius / outer, 6), return_counts=True)[1]
+    assume(len(set(counts.tolist())) > 1)  # the case the recogniser used to reject
+    pieces = lathe_pieces(part.vertices, part.faces)
+    assert pieces is not None
+    axis = np.array([0.0, -math.sin(math.radians(tilt)), math.cos(math.radians(tilt))])
+    points = np.concatenate(pieces)
+    r = np.linalg.norm(np.cross(points, axis), axis=1)
+    sag = outer * (1 - math.cos(math.pi / 12))  # the coarsest ring's chord sag (12 segments a turn)
+    assert r.min() >= inner - SAGITTA - 1e-9 and r.max() <= outer + 1e-9  # the wall is not thickened
+    assert np.abs(points @ axis).max() <= height / 2 + 1e-9
+    _, geoms = _single(tube)
+    assert {g.kind for g in geoms} == {"convex"}
+    hole, mid_wall = np.zeros((1, 3)), (0.5 * (inner + outer) * np.array([[1.0, 0.0, 0.0]]))
+    assert all(winding_numbers(hole, g.vertices[g.faces])[0] < 0.5 for g in geoms)  # the hole stays open
+    assert any(winding_numbers(mid_wall, g.vertices[g.faces])[0] > 0.5 for g in geoms)  # the wall is covered
+    assert sum(_hull_volume(g) for g in geoms) == pytest.approx(part.volume(), rel=0.02, abs=2 * math.pi * outer * height * sag)
+
+
+def _hull_volume(g) -> float:
+    tri = g.vertices[g.faces]
+    return float(np.einsum("ij,ij->i", tri[:, 0], np.cross(tri[:, 1], tri[:, 2])).sum() / 6)
 
 
 @settings(max_examples=40, deadline=None)
@@ -306,7 +346,8 @@ def test_mjcf_gives_each_colour_of_a_link_its_own_visual_geom(tmp_path):
         colours = {(tuple(round(c, 4) for c in p.color), round(p.alpha, 4)) for p in scene.parts if p.link == link}
         several += len(colours) > 1
         body = 1 if link == "base" else model.body(link).id  # body 1: the root
-        visual = [g for g in range(model.ngeom) if model.geom_bodyid[g] == body and model.geom_group[g] == 2]
+        visual = [g for g in range(model.ngeom) if model.geom_bodyid[g] == body and model.geom_group[g] == 2
+                  and not (model.mat_texid[model.geom_matid[g]] >= 0).any()]  # a picture (the screen's) is its own geom
         rgba = {tuple(round(float(x), 4) for x in model.mat_rgba[model.geom_matid[g]]) for g in visual}
         assert len(visual) == len(colours)
         assert rgba == {(*c, a) for c, a in colours}

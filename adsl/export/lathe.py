@@ -80,42 +80,46 @@ def _revolution(vertices: np.ndarray, faces: np.ndarray):
     key[on_axis, 0] = 0
     _, profile_id, counts = np.unique(key, axis=0, return_inverse=True, return_counts=True)
     profile_id = profile_id.ravel()
-    ring = [i for i in range(len(counts)) if not on_axis[np.argmax(profile_id == i)]]
-    if not ring:
+    rings = [np.flatnonzero(profile_id == i) for i in range(len(counts))]
+    rings = [idx for idx in rings if not on_axis[idx[0]]]
+    if not rings:
         return None
-    n = int(counts[ring[0]])
-    if n < 3 or any(counts[i] != n for i in ring):
-        return None
-    first = np.flatnonzero(profile_id == ring[0])
-    angles = np.sort(np.mod(theta[first] - theta[first[0]], 2 * math.pi)) + theta[first[0]]
-    # Every ring must sit at the same angles.
-    ring_at = np.append(angles - angles[0], 2 * math.pi)
-    rel = np.mod(theta[~on_axis] - angles[0], 2 * math.pi)
-    k = np.clip(np.searchsorted(ring_at, rel), 1, len(angles))
-    miss = np.minimum(ring_at[k] - rel, rel - ring_at[k - 1])  # to the nearest ring angle
-    if (np.abs(miss) * r[~on_axis] > 10 * tol).any():
-        return None
-    # The profile: the mesh cut by the meridian half-plane midway between two ring
-    # angles. There every ring chord crosses at r cos(step / 2), and the section is
-    # the profile (with collinear extra points) scaled by that factor in r.
-    half = 0.5 * (angles[1] - angles[0])
-    mid = angles[0] + half
+    # Each ring is a regular polygon of its own: size-based tessellation gives the
+    # inner and outer wall of a tube different counts, so only the spacing is checked.
+    for idx in rings:
+        n = len(idx)
+        if n < 3:
+            return None
+        at = np.sort(np.mod(theta[idx] - theta[idx[0]], 2 * math.pi))
+        if (np.abs(at - np.arange(n) * (2 * math.pi / n)) * r[idx[0]] > 10 * tol).any():
+            return None
+    # The pieces are swept at the angles of the finest ring: every other ring's
+    # vertices then lie within their own chord sag of the sweep.
+    finest = max(rings, key=len)
+    angles = np.sort(np.mod(theta[finest] - theta[finest[0]], 2 * math.pi)) + theta[finest[0]]
+    # The profile: the mesh cut by a meridian plane through no vertex. Each crossing
+    # lies on an edge between two profile points; read at the same fraction of the
+    # edge in (r, z), it lies on the profile itself (collinear extra points dropped).
+    spokes = np.sort(np.mod(theta[~on_axis], math.pi))
+    gaps = np.diff(np.append(spokes, spokes[0] + math.pi))
+    widest = int(np.argmax(gaps))
+    mid = spokes[widest] + 0.5 * gaps[widest]
     d = math.cos(mid) * u + math.sin(mid) * w
     normal = np.cross(axis, d)
-    loops = _section(local, faces, normal, d, axis, tol)
+    loops = _section(local, faces, normal, d, np.column_stack([r, z]), tol)
     loops = [loop for loop in loops if loop[:, 0].max() > tol]
     if len(loops) != 1:
         return None
     profile = _clip_half_plane(loops[0], tol)
     if profile is None or len(profile) < 3:
         return None
-    profile[:, 0] /= math.cos(half)
     return centre, (u, w, axis), profile, angles
 
 
-def _section(local, faces, normal, d, axis, tol):
-    """Closed loops ``(k, 2)`` of (along ``d``, along ``axis``) where the plane through
-    the origin with ``normal`` cuts the mesh."""
+def _section(local, faces, normal, d, rz, tol):
+    """Closed loops ``(k, 2)`` where the plane through the origin with ``normal`` cuts
+    the mesh, each point as (r, z) interpolated along its edge from the vertices' ``rz``,
+    r negative on the far side of the axis (against ``d``)."""
     dist = local @ normal
     side = dist >= 0
     s = side[faces]
@@ -125,7 +129,9 @@ def _section(local, faces, normal, d, axis, tol):
     da, db = dist[a], dist[b]
     t = np.where(crosses, da / np.where(crosses, da - db, 1.0), 0.0)
     p = local[a] + t[..., None] * (local[b] - local[a])
-    flat = np.stack([p @ d, p @ axis], axis=-1)[crosses].reshape(-1, 2, 2)  # two crossings per face
+    along = rz[a] + t[..., None] * (rz[b] - rz[a])
+    along[..., 0] *= np.where(p @ d >= 0, 1.0, -1.0)
+    flat = along[crosses].reshape(-1, 2, 2)  # two crossings per face
     flat = flat[np.linalg.norm(flat[:, 0] - flat[:, 1], axis=1) > tol]
     segments = [(tuple(map(float, x)), tuple(map(float, y))) for x, y in flat]
     if not segments:
