@@ -65,13 +65,20 @@ def _inner_floor(part, xy=None) -> tuple[np.ndarray, float]:
     return xy, float(z.max())
 
 
+def _floor_reach(part, xy, floor: float) -> float:
+    """How far from (x, y) a probe may end up, still on the floor: 3 cm, or farther to the edge
+    of a flat floor (its farthest vertex at the floor's height), where a bouncing cube may slide."""
+    at = part.vertices[np.abs(part.vertices[:, 2] - floor) < 1e-6]
+    return max(0.03, float(np.hypot(*(at[:, :2] - xy).T).max(initial=0.0)))
+
+
 def _container(name: str):
-    """(scene, joint values, x, y of the drop, inner floor z, rim z)."""
+    """(scene, joint values, x, y of the drop, inner floor z, rim z, the floor's reach from x, y)."""
     drawer = next((d for d in DRAWERS if d[0] == name), None)
     if drawer is None:
         scene, part = _vessel(name, dict(VESSELS)[name])
         xy, floor = _inner_floor(part)
-        return scene, {}, xy, floor, float(part.bounds[1][2])
+        return scene, {}, xy, floor, float(part.bounds[1][2]), _floor_reach(part, xy, floor)
     example, joint, opened = drawer
     scene = evaluate(_program(example))
     box = next(p for p in scene.parts if p.path == f"{joint}/box")
@@ -83,7 +90,7 @@ def _container(name: str):
     front = lo[:2] if axis[1] < 0 else hi[:2]
     xy = np.array([(lo[0] + hi[0]) / 2, front[1] - np.sign(axis[1]) * 0.12])
     _, floor = _inner_floor(box, xy)
-    return scene, {joint: opened}, xy + opened * axis[:2], floor, float(hi[2])
+    return scene, {joint: opened}, xy + opened * axis[:2], floor, float(hi[2]), _floor_reach(box, xy, floor)
 
 
 CONTAINERS = [v[0] for v in VESSELS] + [d[0] for d in DRAWERS]
@@ -91,10 +98,10 @@ CONTAINERS = [v[0] for v in VESSELS] + [d[0] for d in DRAWERS]
 
 @pytest.fixture(scope="module", params=CONTAINERS)
 def container(request, tmp_path_factory):
-    scene, joints, xy, floor, rim = _container(request.param)
+    scene, joints, xy, floor, rim, reach = _container(request.param)
     out = tmp_path_factory.mktemp(request.param)
     return {"mjcf": export_mjcf(scene, out / "mjcf" / "robot.xml"), "urdf": export_urdf(scene, out / "urdf" / "robot.urdf"),
-            "joints": joints, "xy": xy, "floor": floor, "rim": rim}
+            "joints": joints, "xy": xy, "floor": floor, "rim": rim, "reach": reach}
 
 
 def _drop_at(container, size: float) -> tuple[float, float, float]:
@@ -117,7 +124,7 @@ def test_a_ball_and_a_cube_dropped_over_the_rim_rest_on_the_inner_floor_in_mujoc
         mujoco.mj_step(model, data)
     at = data.xpos[model.body("probe").id]
     assert at[2] == pytest.approx(container["floor"] + size, abs=2e-3), (at, container["floor"])
-    assert np.hypot(*(at[:2] - container["xy"])) < 0.03
+    assert np.hypot(*(at[:2] - container["xy"])) < container["reach"]  # over the floor, not out
 
 
 @pytest.mark.parametrize(("probe", "size"), PROBES, ids=[p[0] for p in PROBES])
@@ -146,7 +153,7 @@ def test_a_ball_and_a_cube_dropped_over_the_rim_rest_on_the_inner_floor_in_pybul
     finally:
         pb.disconnect(client)
     assert at[2] == pytest.approx(container["floor"] + size, abs=2e-3), (at, container["floor"])
-    assert np.hypot(*(at[:2] - container["xy"])) < 0.03
+    assert np.hypot(*(at[:2] - container["xy"])) < container["reach"]  # over the floor, not out
 
 
 @pytest.mark.parametrize(("example", "part"), VESSELS, ids=[v[0] for v in VESSELS])

@@ -338,12 +338,13 @@ def _thin_components(vertices: np.ndarray, faces: np.ndarray):
 
 def _slabs(vertices: np.ndarray, faces: np.ndarray):
     """Slab pieces within :data:`adsl.export.slabs.GAP`, else (a union of lofts, wings and
-    struts) within twice that in up to four times as many pieces, else None."""
+    struts) within twice that in up to :func:`adsl.export.slabs.coarse_budget` pieces, else None."""
     from adsl.export import slabs
 
     found = slabs.slab_pieces(vertices, faces)
-    if found is None and slabs.MAX_PIECES > 0:
-        found = slabs.slab_pieces(vertices, faces, gap=2 * slabs.GAP, max_pieces=4 * slabs.MAX_PIECES)
+    budget = slabs.coarse_budget(len(faces))
+    if found is None and budget > 0:
+        found = slabs.slab_pieces(vertices, faces, gap=2 * slabs.GAP, max_pieces=budget)
     return found
 
 

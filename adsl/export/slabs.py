@@ -13,10 +13,21 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["GAP", "MAX_PIECES", "slab_pieces"]
+__all__ = ["COARSE_MAX_PIECES", "GAP", "MAX_PIECES", "coarse_budget", "slab_pieces"]
 
 GAP = 5e-4  # m: mean thickness a piece's hull may add to it
 MAX_PIECES = 48
+TRIANGLES_PER_PIECE = 8  # the coarse pass allows one piece per this many triangles...
+COARSE_MAX_PIECES = 512  # ...up to this many, so MuJoCo compiles the part in well under a second
+
+
+def coarse_budget(n_triangles: int) -> int:
+    """Pieces allowed to the coarse pass (twice :data:`GAP`): four times :data:`MAX_PIECES`, or
+    more for a finely tessellated part. Tessellation by size gives a union of lofts and wings
+    more facets to follow (the plane's airframe: 2.4k triangles, 203 pieces at 1 mm)."""
+    if MAX_PIECES <= 0:  # slabs are turned off
+        return 0
+    return min(COARSE_MAX_PIECES, max(4 * MAX_PIECES, n_triangles // TRIANGLES_PER_PIECE))
 
 
 def slab_pieces(vertices: np.ndarray, faces: np.ndarray, gap: float = GAP, max_pieces: int | None = None):
