@@ -411,6 +411,28 @@ def test_a_plate_with_holes_is_covered_by_prisms_with_the_holes_open(holes, radi
         assert not np.any([_inside_hull(axis, g) for g in geoms])
 
 
+@settings(max_examples=8, deadline=None)
+@given(st.floats(0.02, 0.06), st.floats(0.12, 0.3), st.floats(0.15, 0.4))
+def test_an_extruded_rounded_u_is_one_prism_layer_along_its_extrusion(width, depth, height):
+    """A book's cover (a U round-cornered at the spine, extruded): its boards' large faces are
+    not the axis to cut along; along the extrusion it is one exact layer of a few pieces."""
+    from adsl import Rectangle, extrude, offset_profile, profile_difference, profile_union
+    from adsl.export.collision import Geom, convex_cover
+
+    board = 0.0025
+    outer = Rectangle((width, depth), radius=0.25 * width)
+    hole = profile_union(offset_profile(outer, -board), Rectangle((width - 2 * board, depth), center=(0, depth / 2)))
+    part = _single(extrude(profile_difference(outer, hole), height, center=(0, 0, height / 2)))[0]
+    pieces, complete = convex_cover(part.vertices, part.faces)
+    geoms = [Geom("convex", "p", np.eye(4), (), v, f) for v, f in pieces]
+    assert complete and len(geoms) <= 16  # the boards' axis made 132 (the spine's corners as slabs)
+    for g in geoms:  # each piece spans the whole height: cut along the extrusion
+        assert np.ptp(g.vertices[:, 2]) == pytest.approx(height, rel=1e-9)
+    _covers_within(part, geoms, 1e-3)
+    inside = np.array([[0.0, 0.0, height / 2], [0.0, depth / 4, height / 2]])  # the pages' room stays open
+    assert not np.any([_inside_hull(inside, g) for g in geoms])
+
+
 def test_raised_letters_collide_as_one_hull_per_glyph():
     scene = _example("bookshelf")
     title = next(p for p in scene.parts if p.path.endswith("title"))

@@ -41,27 +41,43 @@ def prism_pieces(vertices: np.ndarray, faces: np.ndarray, rest, dent: float = DE
     if not keep.any():
         return None
     n = normal[keep] / area[keep, None]
+    # The axis with the most prism height first: an extruded U (a book's cover) is one exact
+    # layer along its extrusion, but its boards' large faces would cut its curved spine into a
+    # block for the slower general path.
+    candidates = []
     for axis in _candidate_axes(n, area[keep]):
-        found = _along(vertices, faces, tri[keep], n, axis, rest, dent)
+        layers = _layers(vertices, tri[keep], n, axis)
+        if layers is not None:
+            candidates.append((axis, layers))
+    candidates.sort(key=lambda c: -_prism_share(c[1]))
+    for axis, layers in candidates:
+        found = _along(vertices, faces, axis, layers, rest, dent)
         if found is not None:
             return found
     return None
 
 
-def _candidate_axes(n: np.ndarray, area: np.ndarray):
-    """The normals of the largest flat faces, one per direction (a plate's face first)."""
+def _candidate_axes(n: np.ndarray, area: np.ndarray) -> list[np.ndarray]:
+    """The normals of the largest flat faces, one per direction (a plate's face first), and the
+    direction across the two largest: an extrusion's axis, whose end faces are cut into small
+    triangles (a rounded U's)."""
     tried: list[np.ndarray] = []
     for i in np.argsort(-area)[:64]:
         a = n[i]
         if any(abs(float(a @ t)) > 1 - _PARALLEL for t in tried):
             continue
         tried.append(a)
-        yield a
         if len(tried) == 3:
-            return
+            break
+    if len(tried) >= 2:
+        across = np.cross(tried[0], tried[1])
+        if np.linalg.norm(across) > 1e-6 and not any(abs(float(across @ t)) > 1 - _PARALLEL for t in tried):
+            tried.append(across / np.linalg.norm(across))
+    return tried
 
 
-def _along(vertices, faces, tri, n, axis, rest, dent):
+def _layers(vertices, tri, n, axis):
+    """``[(z0, z1, curved)]`` along ``axis`` when prism layers fill at least half the height, else None."""
     cos = n @ axis
     flat = np.abs(cos) > 1 - _PARALLEL
     slanted = ~flat & (np.abs(cos) > _PARALLEL)
@@ -83,9 +99,15 @@ def _along(vertices, faces, tri, n, axis, rest, dent):
             layers[-1] = (layers[-1][0], z1, True)  # one block for consecutive curved layers
         else:
             layers.append((z0, z1, curved))
-    prism_height = sum(z1 - z0 for z0, z1, curved in layers if not curved)
-    if prism_height < 0.5 * height:
-        return None
+    return layers if _prism_share(layers) >= 0.5 else None
+
+
+def _prism_share(layers) -> float:
+    """The fraction of the height in prism (not curved) layers."""
+    return sum(z1 - z0 for z0, z1, curved in layers if not curved) / (layers[-1][1] - layers[0][0])
+
+
+def _along(vertices, faces, axis, layers, rest, dent):
     frame = _frame(axis)
     from adsl.meshes import manifold_from_mesh
 
