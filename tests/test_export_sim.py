@@ -10,7 +10,7 @@ import runpy
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from adsl import Asset, Cone, Cube, Cylinder, Sphere, boolean_difference, scale_shape, translate_shape
@@ -134,6 +134,46 @@ def test_convex_and_concave_parts():
         assert winding_numbers(hole, tri)[0] < 0.5
     # Every piece stays close to the ring: no hull reaches across the hole.
     assert max(np.linalg.norm(g.vertices[:, :2], axis=1).max() for g in pieces) < 0.1 + 1e-3
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    outer=st.floats(0.01, 0.3),
+    wall=st.floats(0.05, 0.6),
+    height=st.floats(0.02, 0.4),
+    tilt=st.floats(0.0, 90.0),
+)
+def test_a_boolean_tube_is_a_lathe_when_its_walls_have_different_segment_counts(outer, wall, height, tilt):
+    """Tessellation by size gives a Cylinder - Cylinder's two walls their own counts; its
+    rings are still one surface of revolution, so the pieces are its ring segments."""
+    from adsl.export.lathe import SAGITTA, lathe_pieces
+
+    inner = outer * (1 - wall)
+    tube = boolean_difference(Cylinder(outer, height=height), Cylinder(inner, height=2 * height))
+    tube = rotate_shape(tube, axis="x", angle=tilt)
+    part = _single(tube)[0]
+    radius = np.linalg.norm(np.cross(part.vertices, [0.0, -math.sin(math.radians(tilt)), math.cos(math.radians(tilt))]), axis=1)
+    counts = np.unique(np.round(radius / outer, 6), return_counts=True)[1]
+    assume(len(set(counts.tolist())) > 1)  # the case the recogniser used to reject
+    pieces = lathe_pieces(part.vertices, part.faces)
+    assert pieces is not None
+    axis = np.array([0.0, -math.sin(math.radians(tilt)), math.cos(math.radians(tilt))])
+    points = np.concatenate(pieces)
+    r = np.linalg.norm(np.cross(points, axis), axis=1)
+    sag = outer * (1 - math.cos(math.pi / 12))  # the coarsest ring's chord sag (12 segments a turn)
+    assert r.min() >= inner - SAGITTA - 1e-9 and r.max() <= outer + 1e-9  # the wall is not thickened
+    assert np.abs(points @ axis).max() <= height / 2 + 1e-9
+    _, geoms = _single(tube)
+    assert {g.kind for g in geoms} == {"convex"}
+    hole, mid_wall = np.zeros((1, 3)), (0.5 * (inner + outer) * np.array([[1.0, 0.0, 0.0]]))
+    assert all(winding_numbers(hole, g.vertices[g.faces])[0] < 0.5 for g in geoms)  # the hole stays open
+    assert any(winding_numbers(mid_wall, g.vertices[g.faces])[0] > 0.5 for g in geoms)  # the wall is covered
+    assert sum(_hull_volume(g) for g in geoms) == pytest.approx(part.volume(), rel=0.02, abs=2 * math.pi * outer * height * sag)
+
+
+def _hull_volume(g) -> float:
+    tri = g.vertices[g.faces]
+    return float(np.einsum("ij,ij->i", tri[:, 0], np.cross(tri[:, 1], tri[:, 2])).sum() / 6)
 
 
 @settings(max_examples=40, deadline=None)
@@ -371,6 +411,28 @@ def test_a_plate_with_holes_is_covered_by_prisms_with_the_holes_open(holes, radi
         a = 2 * math.pi * k / holes
         axis = np.array([(0.045 * math.cos(a), 0.045 * math.sin(a), h) for h in np.linspace(0, thickness, 5)])
         assert not np.any([_inside_hull(axis, g) for g in geoms])
+
+
+@settings(max_examples=8, deadline=None)
+@given(st.floats(0.02, 0.06), st.floats(0.12, 0.3), st.floats(0.15, 0.4))
+def test_an_extruded_rounded_u_is_one_prism_layer_along_its_extrusion(width, depth, height):
+    """A book's cover (a U round-cornered at the spine, extruded): its boards' large faces are
+    not the axis to cut along; along the extrusion it is one exact layer of a few pieces."""
+    from adsl import Rectangle, extrude, offset_profile, profile_difference, profile_union
+    from adsl.export.collision import Geom, convex_cover
+
+    board = 0.0025
+    outer = Rectangle((width, depth), radius=0.25 * width)
+    hole = profile_union(offset_profile(outer, -board), Rectangle((width - 2 * board, depth), center=(0, depth / 2)))
+    part = _single(extrude(profile_difference(outer, hole), height, center=(0, 0, height / 2)))[0]
+    pieces, complete = convex_cover(part.vertices, part.faces)
+    geoms = [Geom("convex", "p", np.eye(4), (), v, f) for v, f in pieces]
+    assert complete and len(geoms) <= 16  # the boards' axis made 132 (the spine's corners as slabs)
+    for g in geoms:  # each piece spans the whole height: cut along the extrusion
+        assert np.ptp(g.vertices[:, 2]) == pytest.approx(height, rel=1e-9)
+    _covers_within(part, geoms, 1e-3)
+    inside = np.array([[0.0, 0.0, height / 2], [0.0, depth / 4, height / 2]])  # the pages' room stays open
+    assert not np.any([_inside_hull(inside, g) for g in geoms])
 
 
 def test_raised_letters_collide_as_one_hull_per_glyph():
