@@ -161,11 +161,16 @@ def test_a_boolean_tube_is_a_lathe_when_its_walls_have_different_segment_counts(
     points = np.concatenate(pieces)
     r = np.linalg.norm(np.cross(points, axis), axis=1)
     sag = outer * (1 - math.cos(math.pi / 12))  # the coarsest ring's chord sag (12 segments a turn)
-    assert r.min() >= inner - SAGITTA - 1e-9 and r.max() <= outer + 1e-9  # the wall is not thickened
-    assert np.abs(points @ axis).max() <= height / 2 + 1e-9
+    eps = 1e-6 * max(outer, height)  # the recogniser's own tolerance: pieces are read back from crossings
+    assert r.min() >= inner - SAGITTA - eps and r.max() <= outer + eps  # the wall is not thickened
+    assert np.abs(points @ axis).max() <= height / 2 + eps
     _, geoms = _single(tube)
     assert {g.kind for g in geoms} == {"convex"}
-    hole, mid_wall = np.zeros((1, 3)), (0.5 * (inner + outer) * np.array([[1.0, 0.0, 0.0]]))
+    # mid-wall, a little off the seam angle, where two ring segments meet (a probe on their shared face
+    # is in neither); (x, y, 0) of the tube's frame turned by the same tilt about x
+    off, t = 0.01, math.radians(tilt)
+    hole = np.zeros((1, 3))
+    mid_wall = 0.5 * (inner + outer) * np.array([[math.cos(off), math.sin(off) * math.cos(t), math.sin(off) * math.sin(t)]])
     assert all(winding_numbers(hole, g.vertices[g.faces])[0] < 0.5 for g in geoms)  # the hole stays open
     assert any(winding_numbers(mid_wall, g.vertices[g.faces])[0] > 0.5 for g in geoms)  # the wall is covered
     assert sum(_hull_volume(g) for g in geoms) == pytest.approx(part.volume(), rel=0.02, abs=2 * math.pi * outer * height * sag)

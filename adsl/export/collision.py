@@ -281,18 +281,7 @@ def convex_cover(vertices: np.ndarray, faces: np.ndarray) -> tuple[list[tuple[np
     itself when convex, else pieces from its construction (lathe rings, prism layers,
     slabs), else CoACD. Cached in this process by geometry (translation-invariant),
     so the URDF and the MJCF of one export share the work."""
-    origin = vertices.min(axis=0)
-    local = np.ascontiguousarray(vertices - origin)
-    key = "cover " + _geometry_key(local, faces)
-    entry = _CACHE.get(key)
-    if entry is None:
-        entry = _CACHE[key] = _cover(local, faces)
-        while len(_CACHE) > _CACHE_SIZE:
-            _CACHE.popitem(last=False)
-    else:
-        _CACHE.move_to_end(key)
-    hulls, complete = entry
-    return [(v + origin, f) for v, f in hulls], complete
+    return _cached("cover ", vertices, faces, lambda local, key: _cover(local, faces))
 
 
 def _cover(vertices: np.ndarray, faces: np.ndarray) -> tuple[list[tuple[np.ndarray, np.ndarray]], bool]:
@@ -371,19 +360,28 @@ def _geometry_key(local: np.ndarray, faces: np.ndarray) -> str:
 def decomposed(vertices: np.ndarray, faces: np.ndarray) -> tuple[list[tuple[np.ndarray, np.ndarray]], bool]:
     """(:func:`convex_pieces`, complete): ``complete`` is False when the
     decomposition timed out or failed and the pieces are the one hull."""
-    origin = vertices.min(axis=0)
-    local = np.ascontiguousarray(vertices - origin)
-    key = _geometry_key(local, faces)
-    entry = _CACHE.get(key)
-    if entry is None:
+    def decompose(local: np.ndarray, key: str):
         stored = _stored_key(key)
         hulls = hull_store.load(stored, geometry=key, extent=local.max(axis=0))
-        complete = True
-        if hulls is None:
-            hulls, complete = _decompose(local, faces)
-            if complete:  # a timed-out fallback is not kept: another run may have the time
-                hull_store.store(stored, hulls, geometry=key)
-        entry = _CACHE[key] = (hulls, complete)
+        if hulls is not None:
+            return hulls, True
+        hulls, complete = _decompose(local, faces)
+        if complete:  # a timed-out fallback is not kept: another run may have the time
+            hull_store.store(stored, hulls, geometry=key)
+        return hulls, complete
+
+    return _cached("", vertices, faces, decompose)
+
+
+def _cached(kind: str, vertices: np.ndarray, faces: np.ndarray, make) -> tuple[list, bool]:
+    """``make(local vertices, geometry key)`` once per geometry in this process (LRU), moved
+    back to where ``vertices`` lie: the result depends on the shape, not on its position."""
+    origin = vertices.min(axis=0)
+    local = np.ascontiguousarray(vertices - origin)
+    key = kind + _geometry_key(local, faces)
+    entry = _CACHE.get(key)
+    if entry is None:
+        entry = _CACHE[key] = make(local, key[len(kind):])
         while len(_CACHE) > _CACHE_SIZE:
             _CACHE.popitem(last=False)
     else:

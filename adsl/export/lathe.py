@@ -76,8 +76,10 @@ def _revolution(vertices: np.ndarray, faces: np.ndarray):
     r = np.hypot(x, y)
     on_axis = r <= tol
     theta = np.arctan2(y, x)
-    key = np.round(np.column_stack([r, z]) / tol).astype(np.int64)
-    key[on_axis, 0] = 0
+    # Rings by (r, z) within tol: gaps between sorted values, not rounding, which would
+    # split a ring whose radii straddle a rounding boundary in two.
+    key = np.column_stack([_clusters(r, tol), _clusters(z, tol)])
+    key[on_axis, 0] = -1
     _, profile_id, counts = np.unique(key, axis=0, return_inverse=True, return_counts=True)
     profile_id = profile_id.ravel()
     rings = [np.flatnonzero(profile_id == i) for i in range(len(counts))]
@@ -114,6 +116,14 @@ def _revolution(vertices: np.ndarray, faces: np.ndarray):
     if profile is None or len(profile) < 3:
         return None
     return centre, (u, w, axis), profile, angles
+
+
+def _clusters(values: np.ndarray, tol: float) -> np.ndarray:
+    """A label per value: equal for values chained by gaps of at most ``tol``."""
+    order = np.argsort(values, kind="stable")
+    labels = np.empty(len(values), dtype=np.int64)
+    labels[order] = np.concatenate([[0], np.cumsum(np.diff(values[order]) > tol)])
+    return labels
 
 
 def _section(local, faces, normal, d, rz, tol):
