@@ -168,9 +168,7 @@ class Asset(InPlaceEditing, JointBuilding):
         raise DslLookupError(self._missing(name, children))
 
     def __iter__(self):
-        raise TypeError(
-            f"{type(self).__name__} is not iterable; use .parts / .joints (or a list of shapes)"
-        )
+        raise TypeError(f"{type(self).__name__} is not iterable; use .parts / .joints (or a list of shapes)")
 
     def __contains__(self, name: object) -> bool:
         return name in self._parts or name in self._joints
@@ -180,8 +178,7 @@ class Asset(InPlaceEditing, JointBuilding):
         if name.startswith("_"):
             if name in _INTERNAL:
                 raise AttributeError(
-                    f"{type(self).__name__} is not initialised: call "
-                    f"super().__init__(label=...) first in its __init__"
+                    f"{type(self).__name__} is not initialised: call super().__init__(label=...) first in its __init__"
                 )
             raise AttributeError(name)
         d = self.__dict__
@@ -209,9 +206,7 @@ class Asset(InPlaceEditing, JointBuilding):
 
     def _missing(self, name: str, children: Mapping[str, Any]) -> str:
         names = list(children)
-        return (
-            f"{self._label!r} has no child {name!r}; children are {names}{suggest(name, names)}"
-        )
+        return f"{self._label!r} has no child {name!r}; children are {names}{suggest(name, names)}"
 
     # -- hierarchy (mutating) -------------------------------------------------
     def attach_part(self, name: str, shape: Asset | None = None) -> Asset:
@@ -244,8 +239,7 @@ class Asset(InPlaceEditing, JointBuilding):
         if name not in self._joints:
             names = list(self._joints)
             raise DslLookupError(
-                f"detach_joint: {self._label!r} has no joint {name!r}; joints are {names}"
-                f"{suggest(name, names)}"
+                f"detach_joint: {self._label!r} has no joint {name!r}; joints are {names}{suggest(name, names)}"
             )
         return self._release(name)
 
@@ -284,9 +278,7 @@ class Asset(InPlaceEditing, JointBuilding):
         if not isinstance(name, str) or not name.strip():
             raise DslTypeError(f"{func}: name must be a non-empty string, got {name!r}")
         if "/" in name:
-            raise DslArgumentError(
-                f"{func}: name {name!r} must not contain '/' (it separates path segments)"
-            )
+            raise DslArgumentError(f"{func}: name {name!r} must not contain '/' (it separates path segments)")
         if name != allow and (name in self._parts or name in self._joints):
             what = "part" if name in self._parts else "joint"
             raise DslArgumentError(
@@ -299,9 +291,7 @@ class Asset(InPlaceEditing, JointBuilding):
         node: Asset | None = self
         while node is not None:
             if node is shape:
-                raise DslArgumentError(
-                    f"cannot attach {shape._label!r} below itself (the tree would contain a cycle)"
-                )
+                raise DslArgumentError(f"cannot attach {shape._label!r} below itself (the tree would contain a cycle)")
             node = node._parent
         if shape._parent is not None:
             shape = rebuild(shape, None)
@@ -340,8 +330,7 @@ def ensure_asset(shape: Any, func: str, name: str = "shape", *, default_label: s
         return Asset(default_label)
     if not isinstance(shape, Asset):
         raise DslTypeError(
-            f"{func}: {name} must be an Asset (e.g. Cube(...) or a container), got "
-            f"{type(shape).__name__} {shape!r:.80}"
+            f"{func}: {name} must be an Asset (e.g. Cube(...) or a container), got {type(shape).__name__} {shape!r:.80}"
         )
     return shape
 
@@ -383,14 +372,11 @@ def set_density(shape: Asset, density: float) -> Asset:
     below that already have their own (the nearest setting wins)."""
     shape = ensure_asset(shape, "set_density")
     if not is_number(density):
-        raise DslTypeError(
-            f"set_density: density must be a number in kg/m^3 ({_DENSITY_EXAMPLES}), got {density!r}"
-        )
+        raise DslTypeError(f"set_density: density must be a number in kg/m^3 ({_DENSITY_EXAMPLES}), got {density!r}")
     value = float(density)
     if not (math.isfinite(value) and value > 0):
         raise DslArgumentError(
-            f"set_density: density must be a finite number > 0 in kg/m^3 ({_DENSITY_EXAMPLES}), "
-            f"got {density!r}"
+            f"set_density: density must be a finite number > 0 in kg/m^3 ({_DENSITY_EXAMPLES}), got {density!r}"
         )
     out = rebuild(shape, None)
     out._density = value

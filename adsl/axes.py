@@ -107,9 +107,7 @@ def as_vec3(value: Any, name: str = "value", func: str | None = None) -> np.ndar
     except (TypeError, ValueError):
         raise DslTypeError(f"{_where(func, name)} must be 3 numbers, got {value!r}") from None
     if arr.shape != (3,):
-        raise DslArgumentError(
-            f"{_where(func, name)} must be 3 numbers (x, y, z), got {value!r}"
-        )
+        raise DslArgumentError(f"{_where(func, name)} must be 3 numbers (x, y, z), got {value!r}")
     if not np.all(np.isfinite(arr)):
         raise DslArgumentError(f"{_where(func, name)} must be finite, got {value!r}")
     return arr
@@ -122,9 +120,7 @@ def as_matrix4(value: Any, name: str = "matrix", func: str | None = None) -> np.
     except (TypeError, ValueError):
         raise DslTypeError(f"{_where(func, name)} must be a 4x4 matrix, got {value!r}") from None
     if arr.size != 16:
-        raise DslArgumentError(
-            f"{_where(func, name)} must be a 4x4 matrix, got shape {arr.shape}"
-        )
+        raise DslArgumentError(f"{_where(func, name)} must be a 4x4 matrix, got shape {arr.shape}")
     arr = arr.reshape(4, 4)
     if not np.all(np.isfinite(arr)):
         raise DslArgumentError(f"{_where(func, name)} must contain only finite numbers")
@@ -149,9 +145,7 @@ def signed_axis(axis: Any, name: str = "axis", func: str | None = None) -> tuple
     vec = as_vec3(axis, name, func)
     nonzero = np.flatnonzero(np.abs(vec) > 1e-12)
     if len(nonzero) != 1:
-        raise DslArgumentError(
-            f"{_where(func, name)} must be a cardinal axis such as '+z' or (0, 0, 1), got {axis!r}"
-        )
+        raise DslArgumentError(f"{_where(func, name)} must be a cardinal axis such as '+z' or (0, 0, 1), got {axis!r}")
     k = int(nonzero[0])
     return k, float(np.sign(vec[k]))
 
@@ -186,9 +180,7 @@ def color3(value: Any, name: str = "color", func: str | None = None) -> tuple[fl
     rgb = as_vec3(value, name, func)
     if np.any(rgb < 0) or np.any(rgb > 1):
         hint = " (divide 0-255 values by 255)" if np.any(rgb > 1) else ""
-        raise DslArgumentError(
-            f"{_where(func, name)} channels must be in [0, 1], got {tuple(rgb.tolist())}{hint}"
-        )
+        raise DslArgumentError(f"{_where(func, name)} channels must be in [0, 1], got {tuple(rgb.tolist())}{hint}")
     return (float(rgb[0]), float(rgb[1]), float(rgb[2]))
 
 

@@ -133,8 +133,9 @@ def _ray_events(points: np.ndarray, body: _Body, d: np.ndarray, reach: float) ->
     index, shift = [], []
     cast = body.manifold.ray_cast
     dx, dy, dz = d.tolist()
-    for i, (x, y, z), start, end in zip(range(len(points)), points.tolist(), (points - reach * d).tolist(),
-                                        (points + reach * d).tolist(), strict=True):
+    for i, (x, y, z), start, end in zip(
+        range(len(points)), points.tolist(), (points - reach * d).tolist(), (points + reach * d).tolist(), strict=True
+    ):
         for hit in cast(start, end):
             hx, hy, hz = hit.position
             index.append(i)
@@ -142,8 +143,9 @@ def _ray_events(points: np.ndarray, body: _Body, d: np.ndarray, reach: float) ->
     return np.asarray(index, dtype=np.int64), np.asarray(shift, dtype=np.float64)
 
 
-def _edge_events(moving: np.ndarray, fixed: np.ndarray, d: np.ndarray, e1: np.ndarray, e2: np.ndarray,
-                 upto: float = np.inf) -> np.ndarray:
+def _edge_events(
+    moving: np.ndarray, fixed: np.ndarray, d: np.ndarray, e1: np.ndarray, e2: np.ndarray, upto: float = np.inf
+) -> np.ndarray:
     """Shifts ``t`` at which a ``moving`` edge moved by ``t * d`` crosses a ``fixed`` edge
     (only pairs that can cross at ``t <= upto``)."""
     if not len(moving) or not len(fixed):
@@ -213,8 +215,9 @@ def _perpendicular(d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return e1, np.cross(d, e1)
 
 
-def contact_distance(shape: Asset, target: Asset, d: np.ndarray, func: str = "contact_distance",
-                     axis_text: Any = None) -> float:
+def contact_distance(
+    shape: Asset, target: Asset, d: np.ndarray, func: str = "contact_distance", axis_text: Any = None
+) -> float:
     """How far ``shape`` moves along unit ``d`` to rest on ``target`` (negative: it backs out)."""
     return _contact(_Body(shape, func, "shape"), _Body(target, func, "target"), d, func, axis_text)
 
@@ -270,8 +273,9 @@ def _contact(a: _Body, b: _Body, d: np.ndarray, func: str, axis_text: Any = None
         window = first + 8 * (a.deviation + b.deviation) + eps
         near_a = np.flatnonzero(a_in)[a_idx[(a_t >= -eps) & (a_t <= window)]]
         near_b = np.flatnonzero(b_in)[b_idx[(b_t >= -eps) & (b_t <= window)]]
-        smooth = _edge_events(a.vertices[_edges_near(a.edges, near_a)], b.vertices[_edges_near(b.edges, near_b)],
-                              d, e1, e2)
+        smooth = _edge_events(
+            a.vertices[_edges_near(a.edges, near_a)], b.vertices[_edges_near(b.edges, near_b)], d, e1, e2
+        )
         smooth = smooth[smooth >= -eps]
         if len(smooth):
             first = min(first, float(smooth.min()))
@@ -311,8 +315,10 @@ def _never_message(a: _Body, b: _Body, d, events, axis_text, func: str, e1, e2) 
     where = _name(d, axis_text)
     head = f"{func}: {a.label!r} moving along {where} never touches {b.label!r}"
     if len(events) and events.max() < 0:
-        return (f"{head}: the target is behind it (it would touch moving the other way, axis={_opposite(d)!r}); "
-                f"or move the shape to the other side of the target first")
+        return (
+            f"{head}: the target is behind it (it would touch moving the other way, axis={_opposite(d)!r}); "
+            f"or move the shape to the other side of the target first"
+        )
 
     def span(v, e):
         p = v @ e
@@ -325,11 +331,17 @@ def _never_message(a: _Body, b: _Body, d, events, axis_text, func: str, e1, e2) 
     else:
         names, ends = ["u", "v"], [e1, e2]
     spans = "; ".join(f"{n} {span(a.vertices, e)} vs {span(b.vertices, e)}" for n, e in zip(names, ends, strict=True))
-    apart = any(min((a.vertices @ e).max(), (b.vertices @ e).max()) < max((a.vertices @ e).min(), (b.vertices @ e).min())
-                for e in ends)
+    apart = any(
+        min((a.vertices @ e).max(), (b.vertices @ e).max()) < max((a.vertices @ e).min(), (b.vertices @ e).min())
+        for e in ends
+    )
     if not apart:
-        return (f"{head}: it passes the target without meeting its surface (through an opening, or around "
-                f"it; shape vs target: {spans}); make the shape wider than the opening, or move it over solid "
-                f"material of the target")
-    return (f"{head}: seen along the axis their outlines do not overlap (shape vs target: {spans}); "
-            f"move the shape over the target first, e.g. with align_centers(shape, target, axes='xy')")
+        return (
+            f"{head}: it passes the target without meeting its surface (through an opening, or around "
+            f"it; shape vs target: {spans}); make the shape wider than the opening, or move it over solid "
+            f"material of the target"
+        )
+    return (
+        f"{head}: seen along the axis their outlines do not overlap (shape vs target: {spans}); "
+        f"move the shape over the target first, e.g. with align_centers(shape, target, axes='xy')"
+    )

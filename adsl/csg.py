@@ -101,8 +101,10 @@ def boolean_solid(node, tolerance: float) -> Solid:
 
 
 def _evaluate_boolean(node, tolerance: float) -> Solid:
-    placed = [[leaf._leaf.leaf_piece(leaf, pose, tolerance) for leaf, pose in posed_leaves(child)]
-              for child in node._parts.values()]
+    placed = [
+        [leaf._leaf.leaf_piece(leaf, pose, tolerance) for leaf, pose in posed_leaves(child)]
+        for child in node._parts.values()
+    ]
     frame = _working_frame(placed)
     to_frame = None if frame is None else np.linalg.inv(frame)
     operands, deviation, rounded = [], 0.0, False
@@ -233,4 +235,3 @@ def _apply(mode: str, operands: list[Manifold]) -> Manifold:
             out = (out - other) + (other - out)
         return out
     raise DslArgumentError(f"unknown boolean mode {mode!r}")
-

@@ -20,8 +20,9 @@ from adsl.tessellation import DEFAULT_TOLERANCE, MAX_SEGMENTS, MIN_SEGMENTS, cho
 __all__ = ["point_array", "rotation_minimising_frames", "spline_points"]
 
 
-def point_array(points: Any, func: str, name: str = "points", *, dims: tuple[int, ...] = (2,),
-                minimum: int = 3) -> np.ndarray:
+def point_array(
+    points: Any, func: str, name: str = "points", *, dims: tuple[int, ...] = (2,), minimum: int = 3
+) -> np.ndarray:
     """``points`` as a new ``(n, d)`` float array with ``d`` in ``dims`` and at
     least ``minimum`` rows, every number finite; else an error naming the argument."""
     want = " or ".join(f"{d}D" for d in dims)
@@ -29,8 +30,7 @@ def point_array(points: Any, func: str, name: str = "points", *, dims: tuple[int
         arr = np.array(points, dtype=np.float64)
     except (TypeError, ValueError):
         raise DslTypeError(
-            f"{func}: {name} must be a list of {want} points such as [(0, 0), (1, 0), (1, 1)], "
-            f"got {_short(points)}"
+            f"{func}: {name} must be a list of {want} points such as [(0, 0), (1, 0), (1, 1)], got {_short(points)}"
         ) from None
     if arr.ndim != 2 or arr.shape[1] not in dims:
         raise DslTypeError(
@@ -43,8 +43,7 @@ def point_array(points: Any, func: str, name: str = "points", *, dims: tuple[int
     if len(bad):
         i = int(bad[0])
         raise DslArgumentError(
-            f"{func}: {name}[{i}] = {tuple(arr[i].tolist())} is not finite; every coordinate "
-            f"must be a finite number"
+            f"{func}: {name}[{i}] = {tuple(arr[i].tolist())} is not finite; every coordinate must be a finite number"
         )
     return arr
 

@@ -45,7 +45,9 @@ def _frame(man: Manifold, axis: Any, func: str, across: Any = None):
         e1 = parse_axis(across, "toward", func)
         e1 = e1 - (e1 @ u) * u
         if np.linalg.norm(e1) < 1e-9:
-            raise DslArgumentError(f"{func}: toward={across!r} is parallel to axis={axis!r}; give a direction across it")
+            raise DslArgumentError(
+                f"{func}: toward={across!r} is parallel to axis={axis!r}; give a direction across it"
+            )
     e1 = e1 / np.linalg.norm(e1)
     return origin, u, float(t.max() - t.min()), e1, np.cross(u, e1)
 
@@ -169,8 +171,7 @@ def bend(shape: Asset, angle: float, axis: Any = "z", toward: Any = "+x") -> Ass
             t, w, v = r @ u, r @ e1, r @ e2
             phi = t / radius
             arm = radius - w
-            return (origin + np.outer(radius - arm * np.cos(phi), e1) + np.outer(arm * np.sin(phi), u)
-                    + np.outer(v, e2))
+            return origin + np.outer(radius - arm * np.cos(phi), e1) + np.outer(arm * np.sin(phi), u) + np.outer(v, e2)
 
         return _refined(man, edge, f).warp_batch(warp), tolerance * abs(radius)
 

@@ -26,8 +26,15 @@ __all__ = ["InPlaceEditing"]
 class InPlaceEditing:
     """The in-place editing methods of :class:`adsl.asset.Asset`."""
 
-    def move_part(self, path: str, offset: Any = (0.0, 0.0, 0.0), *, axis: Any = None, angle: float | None = None,
-                  center: Any = None) -> Asset:
+    def move_part(
+        self,
+        path: str,
+        offset: Any = (0.0, 0.0, 0.0),
+        *,
+        axis: Any = None,
+        angle: float | None = None,
+        center: Any = None,
+    ) -> Asset:
         """Move the node at ``path`` (a part, a container or a jointed link,
         ``"door/handle"``) in place by ``offset``, after turning it by ``angle``
         degrees about ``axis`` through ``center`` (default: its box centre).
@@ -38,8 +45,9 @@ class InPlaceEditing:
         node, parent, name = self._node_at(path, func)
         m = np.eye(4)
         if (axis is None) != (angle is None):
-            raise DslTypeError(f"{func}: give axis= and angle= (degrees) together to turn it, got "
-                               f"axis={axis!r}, angle={angle!r}")
+            raise DslTypeError(
+                f"{func}: give axis= and angle= (degrees) together to turn it, got axis={axis!r}, angle={angle!r}"
+            )
         if axis is not None:
             r = rotation3(parse_axis(axis, "axis", func), finite(angle, "angle", func))
             c = box_center(node) if center is None else as_vec3(center, "center", func)
@@ -56,8 +64,10 @@ class InPlaceEditing:
         node, parent, name = self._node_at(path, func)
         s = np.full(3, finite(scale, "scale", func)) if is_number(scale) else as_vec3(scale, "scale", func)
         if not np.all((s >= 0.25) & (s <= 4.0)):
-            raise DslArgumentError(f"{func}: scale factors must each be in [0.25, 4] (a resize, not a redesign; "
-                                   f"build the part at its new size instead), got {tuple(s.tolist())}")
+            raise DslArgumentError(
+                f"{func}: scale factors must each be in [0.25, 4] (a resize, not a redesign; "
+                f"build the part at its new size instead), got {tuple(s.tolist())}"
+            )
         c = box_center(node) if center is None else as_vec3(center, "center", func)
         m = np.eye(4)
         m[:3, :3], m[:3, 3] = np.diag(s), c - s * c
@@ -66,8 +76,9 @@ class InPlaceEditing:
     def _node_at(self, path: Any, func: str) -> tuple[Asset, Asset | None, str | None]:
         """The node at ``path`` below this one, its parent and its name there."""
         if not isinstance(path, str) or not path.strip("/ "):
-            raise DslTypeError(f"{func}: path must be a part path such as 'door/handle' (or '.' for this whole "
-                               f"asset), got {path!r}")
+            raise DslTypeError(
+                f"{func}: path must be a part path such as 'door/handle' (or '.' for this whole asset), got {path!r}"
+            )
         if path.strip() == ".":
             return self, None, None
         node = self[path.strip("/")]

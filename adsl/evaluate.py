@@ -89,24 +89,38 @@ class _Builder:
         context: dict[tuple[str, ...], tuple[str, np.ndarray, float | None, str | None, tuple]] = {}
         for visit in walk_posed(self.root):
             node, path = visit.node, visit.path
-            link, link_frame, density, material, textures = (context[path[:-1]] if path
-                                                             else (ROOT_LINK, np.eye(4), None, None, ()))
+            link, link_frame, density, material, textures = (
+                context[path[:-1]] if path else (ROOT_LINK, np.eye(4), None, None, ())
+            )
             key = "/".join(path)
             if visit.joint is not None:
                 link = self.add_joint(visit.joint, key, link, link_frame)
                 link_frame = visit.joint.origin  # zero-pose world frame of the joint (= child link frame)
             self.labels[key] = node.label
             if node._leaf is not None:
-                self.add_part(node, key or node.label, link, visit.pose, solid_density(node, density),
-                              solid_material(node, material), solid_textures(node, textures))
+                self.add_part(
+                    node,
+                    key or node.label,
+                    link,
+                    visit.pose,
+                    solid_density(node, density),
+                    solid_material(node, material),
+                    solid_textures(node, textures),
+                )
             if node._density is not None:
                 density = node._density
             if node._material is not None:
                 material = node._material
             textures = (*textures, node._textures) if node._textures else textures
             context[path] = (link, link_frame, density, material, textures)
-        return Scene(label=self.root.label, parts=tuple(self.parts), links=tuple(self.links),
-                     joints=tuple(self.joints), labels=self.labels, emptied=tuple(self.emptied))
+        return Scene(
+            label=self.root.label,
+            parts=tuple(self.parts),
+            links=tuple(self.links),
+            joints=tuple(self.joints),
+            labels=self.labels,
+            emptied=tuple(self.emptied),
+        )
 
     def add_joint(self, joint, node_path: str, parent_link: str, parent_frame: np.ndarray) -> str:
         """Record the link below ``joint`` and the joint itself (origin and axis
@@ -140,8 +154,16 @@ class _Builder:
             name += "_link"
         return name
 
-    def add_part(self, node: Asset, path: str, link: str, pose: np.ndarray | None,
-                 density: float | None, material: str | None = None, textures: tuple = ()) -> None:
+    def add_part(
+        self,
+        node: Asset,
+        path: str,
+        link: str,
+        pose: np.ndarray | None,
+        density: float | None,
+        material: str | None = None,
+        textures: tuple = (),
+    ) -> None:
         mesh = node._leaf.leaf_part(node, pose, self.tol)
         if mesh is None:  # the solid is empty (a boolean removed everything): no part, but the checks say so
             self.emptied.append(path)

@@ -32,9 +32,20 @@ __all__ = ["JointBuilding"]
 class JointBuilding:
     """The joint-building methods of :class:`adsl.asset.Asset`."""
 
-    def revolute(self, child, *, axis=(0, 0, 1), limit=(-math.pi, math.pi), origin=(0, 0, 0),
-                 initial=0.0, joint_name=None, effort=None, velocity=None, damping=None,
-                 friction=None) -> Asset:
+    def revolute(
+        self,
+        child,
+        *,
+        axis=(0, 0, 1),
+        limit=(-math.pi, math.pi),
+        origin=(0, 0, 0),
+        initial=0.0,
+        joint_name=None,
+        effort=None,
+        velocity=None,
+        damping=None,
+        friction=None,
+    ) -> Asset:
         """Joint ``child`` (a part name or an Asset) by a hinge; returns the child link.
 
         ``axis`` is in the joint frame (``origin``'s rotation applied); angles in
@@ -42,31 +53,77 @@ class JointBuilding:
         ``damping`` (N*m*s/rad) and ``friction`` (N*m) are the hinge's losses
         in a simulator (default: set by the exporter from what the joint carries).
         """
-        return self._ergonomic_joint("revolute", child, axis=axis, limit=limit, origin=origin,
-                                     initial=initial, joint_name=joint_name, effort=effort,
-                                     velocity=velocity, damping=damping, friction=friction)
+        return self._ergonomic_joint(
+            "revolute",
+            child,
+            axis=axis,
+            limit=limit,
+            origin=origin,
+            initial=initial,
+            joint_name=joint_name,
+            effort=effort,
+            velocity=velocity,
+            damping=damping,
+            friction=friction,
+        )
 
-    def prismatic(self, child, *, axis=(0, 0, 1), limit=(0.0, 1.0), origin=None, initial=0.0,
-                  towards=None, joint_name=None, effort=None, velocity=None, damping=None,
-                  friction=None) -> Asset:
+    def prismatic(
+        self,
+        child,
+        *,
+        axis=(0, 0, 1),
+        limit=(0.0, 1.0),
+        origin=None,
+        initial=0.0,
+        towards=None,
+        joint_name=None,
+        effort=None,
+        velocity=None,
+        damping=None,
+        friction=None,
+    ) -> Asset:
         """Joint ``child`` by a slider along ``axis`` (joint frame); returns the child link.
 
         ``towards`` (a sibling name, an Asset, a point or ``'origin'``) flips the
         axis so positive motion heads toward that target. ``damping`` (N*s/m)
         and ``friction`` (N) are the slide's losses in a simulator.
         """
-        return self._ergonomic_joint("prismatic", child, axis=axis, limit=limit, origin=origin,
-                                     initial=initial, joint_name=joint_name, effort=effort,
-                                     velocity=velocity, towards=towards, damping=damping, friction=friction)
+        return self._ergonomic_joint(
+            "prismatic",
+            child,
+            axis=axis,
+            limit=limit,
+            origin=origin,
+            initial=initial,
+            joint_name=joint_name,
+            effort=effort,
+            velocity=velocity,
+            towards=towards,
+            damping=damping,
+            friction=friction,
+        )
 
     def fixed(self, child, *, joint_name=None, origin=None) -> Asset:
         """Make ``child`` its own rigidly fixed link; returns the child link."""
-        return self._ergonomic_joint("fixed", child, axis=(0, 0, 1), limit=None, origin=origin,
-                                     initial=0.0, joint_name=joint_name)
+        return self._ergonomic_joint(
+            "fixed", child, axis=(0, 0, 1), limit=None, origin=origin, initial=0.0, joint_name=joint_name
+        )
 
-    def attach_joint(self, joint_name, child_link, *, joint_type="revolute", axis=(0, 0, 1),
-                     origin=None, limit=None, initial=0.0, effort=None,
-                     velocity=None, damping=None, friction=None) -> Asset:
+    def attach_joint(
+        self,
+        joint_name,
+        child_link,
+        *,
+        joint_type="revolute",
+        axis=(0, 0, 1),
+        origin=None,
+        limit=None,
+        initial=0.0,
+        effort=None,
+        velocity=None,
+        damping=None,
+        friction=None,
+    ) -> Asset:
         """Low-level joint: ``axis`` is in the **parent** frame; returns the child link."""
         func = "attach_joint"
         if isinstance(child_link, str):
@@ -94,10 +151,22 @@ class JointBuilding:
         self._touch()
         return child
 
-    def _ergonomic_joint(self, joint_type: str, child: Any, *, axis: Any, limit: Any, origin: Any,
-                         initial: float, joint_name: str | None = None, effort: float | None = None,
-                         velocity: float | None = None, towards: Any = None, damping: float | None = None,
-                         friction: float | None = None) -> Asset:
+    def _ergonomic_joint(
+        self,
+        joint_type: str,
+        child: Any,
+        *,
+        axis: Any,
+        limit: Any,
+        origin: Any,
+        initial: float,
+        joint_name: str | None = None,
+        effort: float | None = None,
+        velocity: float | None = None,
+        towards: Any = None,
+        damping: float | None = None,
+        friction: float | None = None,
+    ) -> Asset:
         """``revolute``/``prismatic``/``fixed``: ``child`` is a part name or an
         Asset, ``axis`` is in the joint frame."""
         func = f"Asset.{joint_type}"
@@ -128,12 +197,21 @@ class JointBuilding:
         elif name is not None and name in self._parts:
             del self._parts[name]
             link._parent = None
-        return self.attach_joint(joint_name, link, joint_type=joint_type, axis=parent_axis,
-                                 origin=frame, limit=limit, initial=initial, effort=effort,
-                                 velocity=velocity, damping=damping, friction=friction)
+        return self.attach_joint(
+            joint_name,
+            link,
+            joint_type=joint_type,
+            axis=parent_axis,
+            origin=frame,
+            limit=limit,
+            initial=initial,
+            effort=effort,
+            velocity=velocity,
+            damping=damping,
+            friction=friction,
+        )
 
-    def _toward(self, axis: np.ndarray, frame: np.ndarray, towards: Any, link: Asset,
-                func: str) -> np.ndarray:
+    def _toward(self, axis: np.ndarray, frame: np.ndarray, towards: Any, link: Asset, func: str) -> np.ndarray:
         """Flip ``axis`` so that it points from the joint origin toward ``towards``."""
         if isinstance(towards, str):
             key = towards.strip()

@@ -41,9 +41,7 @@ def as_origin(origin: Any, func: str) -> np.ndarray:
         m[:3, 3] = as_vec3(origin, "origin", func)
         return m
     if arr.size != 16:
-        raise DslArgumentError(
-            f"{func}: origin must be None, a point (x, y, z) or a 4x4 matrix, got {origin!r:.80}"
-        )
+        raise DslArgumentError(f"{func}: origin must be None, a point (x, y, z) or a 4x4 matrix, got {origin!r:.80}")
     m = as_matrix4(origin, "origin", func)
     r = m[:3, :3]
     if not np.allclose(r.T @ r, np.eye(3), atol=1e-6) or np.linalg.det(r) < 0:
@@ -91,8 +89,7 @@ def _optional_rate(value: Any, name: str, func: str) -> float | None:
     return out
 
 
-_SPEC_FIELDS = ("name", "joint_type", "axis", "origin", "limit", "initial", "effort", "velocity", "damping",
-                "friction")
+_SPEC_FIELDS = ("name", "joint_type", "axis", "origin", "limit", "initial", "effort", "velocity", "damping", "friction")
 
 
 class Joint:
@@ -104,10 +101,19 @@ class Joint:
     losses in a simulator; ``None`` leaves them to the exporter's defaults
     (:mod:`adsl.export.dynamics`)."""
 
-    def __init__(self, name: str, joint_type: str = "revolute", axis: Any = (0, 0, 1),
-                 origin: Any = None, limit: Any = None, initial: float = 0.0,
-                 effort: float | None = None, velocity: float | None = None,
-                 damping: float | None = None, friction: float | None = None) -> None:
+    def __init__(
+        self,
+        name: str,
+        joint_type: str = "revolute",
+        axis: Any = (0, 0, 1),
+        origin: Any = None,
+        limit: Any = None,
+        initial: float = 0.0,
+        effort: float | None = None,
+        velocity: float | None = None,
+        damping: float | None = None,
+        friction: float | None = None,
+    ) -> None:
         func = f"joint {name!r}"
         if not isinstance(joint_type, str) or joint_type.strip().lower() not in JOINT_TYPES:
             raise DslArgumentError(
@@ -206,8 +212,10 @@ class Joint:
         }  # fmt: skip
 
     def __repr__(self) -> str:
-        return (f"Joint({self.name!r}, {self.joint_type!r}, axis={np.round(self.axis, 6).tolist()}, "
-                f"limit={self.limit}, initial={self.initial:g})")
+        return (
+            f"Joint({self.name!r}, {self.joint_type!r}, axis={np.round(self.axis, 6).tolist()}, "
+            f"limit={self.limit}, initial={self.initial:g})"
+        )
 
 
 def _rigid(m: np.ndarray) -> np.ndarray:

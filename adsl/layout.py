@@ -59,8 +59,9 @@ def align_centers(shape: Asset, target: Any, axes: Any = ("x", "y", "z")) -> Ass
     return translated(shape, delta)
 
 
-def align_anchors(shape: Asset, target: Any, anchor: str = "center",
-                  target_anchor: str | None = None, offset: Any = (0, 0, 0)) -> Asset:
+def align_anchors(
+    shape: Asset, target: Any, anchor: str = "center", target_anchor: str | None = None, offset: Any = (0, 0, 0)
+) -> Asset:
     """Copy of ``shape`` moved so its ``anchor`` lands on ``target``'s
     ``target_anchor`` (default: the same name) or on a point, plus ``offset``."""
     func = "align_anchors"
@@ -183,8 +184,9 @@ def _plane_axes(plane: Any, func: str) -> tuple[int, int]:
     letters = [c for c in plane.lower() if c in "xyz"]
     if len(letters) != 2 or letters[0] == letters[1] or len(plane.strip()) != 2:
         valid = ["xy", "xz", "yz", "yx", "zx", "zy"]
-        raise DslArgumentError(f"{func}: plane must name two different axes, one of {valid}, got {plane!r}"
-                               f"{suggest(plane, valid)}")
+        raise DslArgumentError(
+            f"{func}: plane must name two different axes, one of {valid}, got {plane!r}{suggest(plane, valid)}"
+        )
     return "xyz".index(letters[0]), "xyz".index(letters[1])
 
 
@@ -194,9 +196,15 @@ def _count(value: Any, name: str, func: str) -> int:
     return int(value)
 
 
-def grid_shapes(shapes: Iterable[Asset], rows: int | None = None, cols: int | None = None,
-                spacing: Any = (1.0, 1.0), plane: str = "xy", center: Any = (0, 0, 0),
-                order: str = "row-major") -> Asset:
+def grid_shapes(
+    shapes: Iterable[Asset],
+    rows: int | None = None,
+    cols: int | None = None,
+    spacing: Any = (1.0, 1.0),
+    plane: str = "xy",
+    center: Any = (0, 0, 0),
+    order: str = "row-major",
+) -> Asset:
     """Container of copies whose box centres sit on a ``rows x cols`` lattice
     centred at ``center``: columns advance along +first plane axis, rows
     along -second plane axis (row 0 on the +y side for ``'xy'``)."""
@@ -212,8 +220,10 @@ def grid_shapes(shapes: Iterable[Asset], rows: int | None = None, cols: int | No
     c = as_vec3(center, "center", func)
     key = order.strip().lower() if isinstance(order, str) else order
     if key not in ("row-major", "column-major"):
-        raise DslArgumentError(f"{func}: order must be 'row-major' or 'column-major', got {order!r}"
-                               f"{suggest(order, ['row-major', 'column-major'])}")
+        raise DslArgumentError(
+            f"{func}: order must be 'row-major' or 'column-major', got {order!r}"
+            f"{suggest(order, ['row-major', 'column-major'])}"
+        )
     items = _shape_list(shapes, func)
     n = len(items)
     if rows is None and cols is None:
@@ -242,9 +252,17 @@ def grid_shapes(shapes: Iterable[Asset], rows: int | None = None, cols: int | No
 _RADIAL_ZERO = {0: np.array([0, 1.0, 0]), 1: np.array([0, 0, 1.0]), 2: np.array([1.0, 0, 0])}
 
 
-def radial_shapes(shapes: Iterable[Asset], radius: float, axis: Any = "+z", center: Any = (0, 0, 0),
-                  start_angle: float = 0.0, sweep: float = 360.0, *, rotate_with_layout: bool = False,
-                  rotation_offset: float = 0.0) -> Asset:
+def radial_shapes(
+    shapes: Iterable[Asset],
+    radius: float,
+    axis: Any = "+z",
+    center: Any = (0, 0, 0),
+    start_angle: float = 0.0,
+    sweep: float = 360.0,
+    *,
+    rotate_with_layout: bool = False,
+    rotation_offset: float = 0.0,
+) -> Asset:
     """Container of copies whose box centres are evenly spaced on a circle of
     ``radius`` around the signed ``axis`` through ``center`` (angles in degrees).
 

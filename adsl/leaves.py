@@ -38,7 +38,6 @@ class PartMesh(NamedTuple):
     unit_frame: np.ndarray | None = None  # template -> world of an affine leaf (exporters' exact shapes)
 
 
-
 class AffineLeaf:
     """The leaf protocol (see :mod:`adsl.asset`) for a solid that is a fixed
     mesh mapped by one affine ``matrix``: primitives, profile solids.
@@ -71,14 +70,26 @@ class AffineLeaf:
         return self.support(directions, pose)
 
     def leaf_piece(self, node, pose: np.ndarray | None, tolerance: float) -> Piece:
-        return Piece(self.xform if pose is None else pose @ self.xform,
-                     self.matrix if pose is None else pose @ self.matrix,
-                     self.template(tolerance)[3], self.mesh_deviation(pose, tolerance), self)
+        return Piece(
+            self.xform if pose is None else pose @ self.xform,
+            self.matrix if pose is None else pose @ self.matrix,
+            self.template(tolerance)[3],
+            self.mesh_deviation(pose, tolerance),
+            self,
+        )
 
     def leaf_part(self, node, pose: np.ndarray | None, tolerance: float) -> PartMesh:
         verts, faces, deviation = self.mesh(pose, tolerance)
-        return PartMesh(verts, faces, deviation, self.bounds(pose), self.color, self.alpha, self.kind,
-                        self.matrix if pose is None else pose @ self.matrix)
+        return PartMesh(
+            verts,
+            faces,
+            deviation,
+            self.bounds(pose),
+            self.color,
+            self.alpha,
+            self.kind,
+            self.matrix if pose is None else pose @ self.matrix,
+        )
 
 
 def primitive_mesh(prim, pose: np.ndarray | None, tolerance: float):

@@ -100,7 +100,7 @@ def _restart(c: np.ndarray, k: int, t: float) -> np.ndarray:
     if t < 1e-12:
         return np.roll(c, -k, axis=0)
     hit = c[k] + t * (c[(k + 1) % len(c)] - c[k])
-    return np.vstack([hit, c[k + 1:], c[:k + 1]])
+    return np.vstack([hit, c[k + 1 :], c[: k + 1]])
 
 
 def _start_at_angle_zero(c: np.ndarray) -> np.ndarray:
@@ -165,7 +165,8 @@ def _common_params(outlines: list[np.ndarray]) -> np.ndarray:
         after = np.concatenate((c[1:], c[:1])) - c
         before = np.concatenate((after[-1:], after[:-1]))
         cos = np.einsum("ij,ij->i", before, after) / np.maximum(
-            np.linalg.norm(before, axis=1) * np.linalg.norm(after, axis=1), 1e-300)
+            np.linalg.norm(before, axis=1) * np.linalg.norm(after, axis=1), 1e-300
+        )
         corners.append(_arc_params(_normalised(c))[cos < math.cos(math.radians(20))])
     fixed = np.sort(np.concatenate(corners))
     fixed = fixed[np.concatenate([[True], np.diff(fixed) > 1e-9])]
@@ -217,8 +218,7 @@ def _smooth_stack(sections: np.ndarray, z: np.ndarray, smooth: bool, tolerance: 
             t = j / k
             h00, h10 = 2 * t**3 - 3 * t**2 + 1, t**3 - 2 * t**2 + t
             h01, h11 = -2 * t**3 + 3 * t**2, t**3 - t**2
-            xy = (h00 * sections[i] + h10 * dz[i] * tangents[i] + h01 * sections[i + 1]
-                  + h11 * dz[i] * tangents[i + 1])
+            xy = h00 * sections[i] + h10 * dz[i] * tangents[i] + h01 * sections[i + 1] + h11 * dz[i] * tangents[i + 1]
             rings.append(xy)
             heights.append(z[i] + t * dz[i])
     rings.append(sections[-1])
@@ -228,9 +228,18 @@ def _smooth_stack(sections: np.ndarray, z: np.ndarray, smooth: bool, tolerance: 
     return np.concatenate([stack, np.broadcast_to(hz[:, None, None], (*stack.shape[:2], 1))], axis=2), hz
 
 
-def loft(profiles: Any, heights: Any, *, smooth: bool = True, center: Any = (0, 0, 0), axis: Any = "z",
-         wall: float | None = None, color: Any = (1, 1, 1), alpha: float | None = None,
-         material: str | None = None):
+def loft(
+    profiles: Any,
+    heights: Any,
+    *,
+    smooth: bool = True,
+    center: Any = (0, 0, 0),
+    axis: Any = "z",
+    wall: float | None = None,
+    color: Any = (1, 1, 1),
+    alpha: float | None = None,
+    material: str | None = None,
+):
     """A solid through cross-sections ``profiles`` placed at ``heights`` along ``axis``.
 
     Parameters
@@ -253,7 +262,9 @@ def loft(profiles: Any, heights: Any, *, smooth: bool = True, center: Any = (0, 
     """
     f = "loft"
     if isinstance(profiles, Profile) or not isinstance(profiles, (list, tuple)):
-        raise DslTypeError(f"{f}: profiles must be a list of at least 2 sections (Profiles or point lists), got {profiles!r:.80}")
+        raise DslTypeError(
+            f"{f}: profiles must be a list of at least 2 sections (Profiles or point lists), got {profiles!r:.80}"
+        )
     if len(profiles) < 2:
         raise DslArgumentError(f"{f}: needs at least 2 sections, got {len(profiles)}")
     if not isinstance(smooth, bool):
@@ -270,7 +281,9 @@ def loft(profiles: Any, heights: Any, *, smooth: bool = True, center: Any = (0, 
             try:
                 inner.append(offset_profile(p, -w))
             except DslArgumentError:
-                raise DslArgumentError(f"{f}: wall={w:g} fills the whole of profiles[{i}]; use a thinner wall") from None
+                raise DslArgumentError(
+                    f"{f}: wall={w:g} fills the whole of profiles[{i}]; use a thinner wall"
+                ) from None
 
     def stack(profs: list[Profile], tolerance: float, name: str) -> np.ndarray:
         outlines = [_start_at_angle_zero(_single_outline(p, f, f"{name}[{i}]", tolerance)) for i, p in enumerate(profs)]
@@ -352,8 +365,7 @@ def _path(path: Any, func: str) -> tuple[np.ndarray, bool]:
     return (p[:-1] if closed else p), closed
 
 
-def sweep(profile: Any, path: Any, *, color: Any = (1, 1, 1), alpha: float | None = None,
-          material: str | None = None):
+def sweep(profile: Any, path: Any, *, color: Any = (1, 1, 1), alpha: float | None = None, material: str | None = None):
     """``profile`` carried along the 3D polyline ``path``, kept perpendicular to it.
 
     Parameters
@@ -384,7 +396,9 @@ def sweep(profile: Any, path: Any, *, color: Any = (1, 1, 1), alpha: float | Non
     back = np.flatnonzero(bis_len < 1e-9)
     if len(back):
         i = int(back[0])
-        raise DslArgumentError(f"{f}: path turns straight back on itself at path[{i}] = {tuple(pts[i].tolist())}; a sweep cannot fold")
+        raise DslArgumentError(
+            f"{f}: path turns straight back on itself at path[{i}] = {tuple(pts[i].tolist())}; a sweep cannot fold"
+        )
     t = bis / bis_len[:, None]
     first = placement((0, 0, 0), t[0], f)[:3, 0]
     loop = np.vstack([pts, pts[:1]]) if closed else pts
@@ -434,8 +448,11 @@ def _check_folds(rings, d, pts, length, before, after, reach, closed, func):
             turn = math.acos(float(np.clip(before[k] @ after[k], -1, 1))) if k < len(before) else 0.0
             # a bend radius only where the path turns: on a straight run the fold comes from a turn nearby
             # (a radius of 1e+10 would mislead)
-            bend = (f"its bend radius there is about {length[i] / turn:.3g}" if turn > 1e-6 else
-                    "the turn near it is too sharp for the segment lengths there")
+            bend = (
+                f"its bend radius there is about {length[i] / turn:.3g}"
+                if turn > 1e-6
+                else "the turn near it is too sharp for the segment lengths there"
+            )
             raise DslArgumentError(
                 f"{func}: the path bends tighter than the profile near path[{k}] = "
                 f"{tuple(np.round(pts[k], 6).tolist())}: {bend} "

@@ -49,12 +49,22 @@ def _plain(value: Any) -> Any:
     return value
 
 
-def asset_manifest(asset: Asset, *, include_primitives: bool = True, include_transforms: bool = True,
-                   include_joints: bool = True, include_children: bool = True) -> dict:
+def asset_manifest(
+    asset: Asset,
+    *,
+    include_primitives: bool = True,
+    include_transforms: bool = True,
+    include_joints: bool = True,
+    include_children: bool = True,
+) -> dict:
     """The manifest of ``asset`` as a plain dict (see the module docstring)."""
     asset = ensure_asset(asset, "export_manifest", "asset")
-    flags = {"include_primitives": include_primitives, "include_transforms": include_transforms,
-             "include_joints": include_joints, "include_children": include_children}
+    flags = {
+        "include_primitives": include_primitives,
+        "include_transforms": include_transforms,
+        "include_joints": include_joints,
+        "include_children": include_children,
+    }
     primitives = []
     if include_primitives and asset._primitive is not None:
         prim = asset._primitive
@@ -68,8 +78,9 @@ def asset_manifest(asset: Asset, *, include_primitives: bool = True, include_tra
             record["xform"] = prim.xform.tolist()
         primitives.append(record)
     elif include_primitives and asset._boolean is not None:
-        primitives.append({"type": "boolean", "params": {"mode": _MODES[asset._boolean]},
-                           "color": [1.0, 1.0, 1.0], "alpha": None})
+        primitives.append(
+            {"type": "boolean", "params": {"mode": _MODES[asset._boolean]}, "color": [1.0, 1.0, 1.0], "alpha": None}
+        )
     joints = {}
     if include_joints:
         for name, joint in asset.joints.items():
@@ -94,18 +105,28 @@ def asset_manifest(asset: Asset, *, include_primitives: bool = True, include_tra
     return out
 
 
-def export_manifest(asset: Asset, filepath: str | os.PathLike | None = None, *,
-                    include_primitives: bool = True, include_transforms: bool = True,
-                    include_joints: bool = True, include_children: bool = True,
-                    indent: int | None = 2) -> dict:
+def export_manifest(
+    asset: Asset,
+    filepath: str | os.PathLike | None = None,
+    *,
+    include_primitives: bool = True,
+    include_transforms: bool = True,
+    include_joints: bool = True,
+    include_children: bool = True,
+    indent: int | None = 2,
+) -> dict:
     """A JSON-safe dict describing ``asset``'s tree: labels, primitives with
     their parameters, colours and 4x4 ``xform``, joints with their specs and
     child trees. With ``filepath`` it is also written there as JSON (sorted
     keys, parent folders created). ``include_joints=True, include_children=False``
     keeps the joint specs but leaves each ``child`` as ``null``."""
-    manifest = asset_manifest(asset, include_primitives=include_primitives,
-                              include_transforms=include_transforms,
-                              include_joints=include_joints, include_children=include_children)
+    manifest = asset_manifest(
+        asset,
+        include_primitives=include_primitives,
+        include_transforms=include_transforms,
+        include_joints=include_joints,
+        include_children=include_children,
+    )
     if filepath is not None:
         from adsl.atomic import atomic_write
 

@@ -20,7 +20,15 @@ from types import MappingProxyType
 from adsl.axes import suggest
 from adsl.errors import DslArgumentError
 
-__all__ = ["DEFAULT_COLOR", "MATERIALS", "Material", "mass_note", "material", "material_name", "solid_material"]  # set_material: adsl.asset
+__all__ = [
+    "DEFAULT_COLOR",
+    "MATERIALS",
+    "Material",
+    "mass_note",
+    "material",
+    "material_name",
+    "solid_material",
+]  # set_material: adsl.asset
 
 DEFAULT_COLOR = (1.0, 1.0, 1.0)  # a primitive's colour when the program gives none
 
@@ -61,9 +69,19 @@ MATERIALS = MappingProxyType({m.name: m for m in (
     Material("tinted_glass", 2500.0, 0.4, (0.45, 0.55, 0.5), 0.05, 0.0, alpha=0.5, transmission=0.7),
     Material("screen", 2500.0, 0.4, (0.03, 0.035, 0.045), 0.15, 0.0),
 )})  # fmt: skip
-_ALIASES = {"aluminum": "aluminium", "iron": "steel", "metal": "steel", "bulb": "light", "cloth": "fabric",
-            "porcelain": "ceramic", "timber": "wood", "clear_glass": "glass", "glaze": "glazed_ceramic",
-            "brushed_aluminium": "brushed_metal", "display": "screen"}
+_ALIASES = {
+    "aluminum": "aluminium",
+    "iron": "steel",
+    "metal": "steel",
+    "bulb": "light",
+    "cloth": "fabric",
+    "porcelain": "ceramic",
+    "timber": "wood",
+    "clear_glass": "glass",
+    "glaze": "glazed_ceramic",
+    "brushed_aluminium": "brushed_metal",
+    "display": "screen",
+}
 
 
 def material(name, func: str = "material") -> Material:
@@ -101,9 +119,11 @@ def mass_note(scene, density: float = 1000.0) -> tuple[float, str]:
     text = f"total mass {total:.3g} kg"
     if unset:
         names = ", ".join(unset[:3]) + (f" and {len(unset) - 3} more" if len(unset) > 3 else "")
-        text += (f"; {len(unset)} of {len(scene.parts)} parts have no material or density and weigh "
-                 f"{density:g} kg/m^3 (water): {names}; give them material= ({', '.join(list(MATERIALS)[:4])}, ...) "
-                 "or set_density")
+        text += (
+            f"; {len(unset)} of {len(scene.parts)} parts have no material or density and weigh "
+            f"{density:g} kg/m^3 (water): {names}; give them material= ({', '.join(list(MATERIALS)[:4])}, ...) "
+            "or set_density"
+        )
     return total, text
 
 

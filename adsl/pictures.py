@@ -31,8 +31,17 @@ from adsl.axes import color3, suggest
 from adsl.errors import DslArgumentError, DslTypeError
 
 __all__ = [
-    "MAX_SIDE", "MAX_PICTURES", "MAX_PICTURE_BYTES", "PATTERNS", "as_picture", "picture", "picture_names",
-    "provide_pictures", "check_pictures", "decode_image", "png_bytes",
+    "MAX_SIDE",
+    "MAX_PICTURES",
+    "MAX_PICTURE_BYTES",
+    "PATTERNS",
+    "as_picture",
+    "picture",
+    "picture_names",
+    "provide_pictures",
+    "check_pictures",
+    "decode_image",
+    "png_bytes",
 ]
 
 MAX_SIDE = 1024  # pixels on a side of one picture
@@ -53,14 +62,17 @@ def as_picture(value: Any, name: str = "picture", func: str = "picture") -> np.n
     """``value`` as a read-only ``(h, w, 4)`` uint8 RGBA array; a clear error otherwise."""
     where = f"{func}: {name}"
     if not isinstance(value, np.ndarray):
-        raise DslTypeError(f"{where} must be a numpy array of shape (h, w, 3) or (h, w, 4), or a picture name "
-                           f"({', '.join(PATTERNS)}{_host_listing()}), got {type(value).__name__} {value!r:.60}")
+        raise DslTypeError(
+            f"{where} must be a numpy array of shape (h, w, 3) or (h, w, 4), or a picture name "
+            f"({', '.join(PATTERNS)}{_host_listing()}), got {type(value).__name__} {value!r:.60}"
+        )
     if value.ndim != 3 or value.shape[2] not in (3, 4):
         raise DslArgumentError(f"{where} has shape {value.shape}; it must be (h, w, 3) RGB or (h, w, 4) RGBA")
     h, w = value.shape[:2]
     if not (1 <= h <= MAX_SIDE and 1 <= w <= MAX_SIDE):
-        raise DslArgumentError(f"{where} is {w} x {h} pixels; each side must be 1 to {MAX_SIDE} "
-                               "(shrink it, e.g. picture[::2, ::2])")
+        raise DslArgumentError(
+            f"{where} is {w} x {h} pixels; each side must be 1 to {MAX_SIDE} (shrink it, e.g. picture[::2, ::2])"
+        )
     if value.dtype == np.uint8:
         rgba = value
     elif value.dtype.kind == "f":
@@ -68,8 +80,10 @@ def as_picture(value: Any, name: str = "picture", func: str = "picture") -> np.n
             raise DslArgumentError(f"{where} holds NaN or infinite values; a float picture needs values in 0..1")
         lo, hi = float(value.min()), float(value.max())
         if lo < 0.0 or hi > 1.0:
-            raise DslArgumentError(f"{where} has float values from {lo:g} to {hi:g}; float pictures are 0..1 "
-                                   "(divide 0..255 values by 255, or pass a uint8 array)")
+            raise DslArgumentError(
+                f"{where} has float values from {lo:g} to {hi:g}; float pictures are 0..1 "
+                "(divide 0..255 values by 255, or pass a uint8 array)"
+            )
         rgba = np.round(value * 255.0).astype(np.uint8)
     else:
         raise DslArgumentError(f"{where} has dtype {value.dtype}; use uint8 (0..255) or float (0..1)")
@@ -95,13 +109,17 @@ def check_pictures(pictures: Mapping[str, Any]) -> dict[str, np.ndarray]:
     out = {}
     for name, value in pictures.items():
         if not (isinstance(name, str) and name.isidentifier() and len(name) <= 64) or name in PATTERNS:
-            raise DslArgumentError(f"pictures: name {str(name)[:80]!r} must be a Python identifier of at most 64 "
-                                   f"characters and not a built-in pattern ({', '.join(PATTERNS)})")
+            raise DslArgumentError(
+                f"pictures: name {str(name)[:80]!r} must be a Python identifier of at most 64 "
+                f"characters and not a built-in pattern ({', '.join(PATTERNS)})"
+            )
         out[name] = as_picture(value, f"pictures[{name!r}]", "pictures")
     total = sum(a.nbytes for a in out.values())
     if total > MAX_PICTURE_BYTES:
-        raise DslArgumentError(f"pictures take {total} bytes as RGBA, more than the {MAX_PICTURE_BYTES} allowed; "
-                               "pass fewer or smaller images")
+        raise DslArgumentError(
+            f"pictures take {total} bytes as RGBA, more than the {MAX_PICTURE_BYTES} allowed; "
+            "pass fewer or smaller images"
+        )
     return out
 
 
@@ -135,9 +153,10 @@ def picture(name: str, *, size: int = 256, color=None, background=None, text: st
     if name in _host:
         return _host[name]
     if name not in PATTERNS:
-        raise DslArgumentError(f"{f}: unknown picture {name!r}; built-in patterns are {', '.join(PATTERNS)}"
-                               f"{_host_listing() or '; the host passed no pictures'}"
-                               + suggest(name, picture_names()))
+        raise DslArgumentError(
+            f"{f}: unknown picture {name!r}; built-in patterns are {', '.join(PATTERNS)}"
+            f"{_host_listing() or '; the host passed no pictures'}" + suggest(name, picture_names())
+        )
     if isinstance(size, bool) or not isinstance(size, (int, np.integer)) or not 16 <= size <= MAX_SIDE:
         raise DslArgumentError(f"{f}: size must be a whole number of pixels from 16 to {MAX_SIDE}, got {size!r}")
     fg = None if color is None else color3(color, "color", f)
@@ -274,13 +293,14 @@ def _label(text: str, size: int, ink, paper) -> np.ndarray:
     w, h = (size, max(16, round(size / aspect))) if aspect >= 1 else (max(16, round(size * aspect)), size)
     scale = min(0.84 * w / tw, 0.7 * h / th)
     cx, cy = (lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2
-    contours = [np.column_stack([(c[:, 0] - cx) * scale + w / 2, h / 2 - (c[:, 1] - cy) * scale])
-                for c in profile.contours()]
+    contours = [
+        np.column_stack([(c[:, 0] - cx) * scale + w / 2, h / 2 - (c[:, 1] - cy) * scale]) for c in profile.contours()
+    ]
     t = _fill(contours, h, w)
     border = max(1, min(w, h) // 40)
     frame = np.zeros((h, w), bool)
-    frame[border:2 * border, border:-border] = frame[-2 * border:-border, border:-border] = True
-    frame[border:-border, border:2 * border] = frame[border:-border, -2 * border:-border] = True
+    frame[border : 2 * border, border:-border] = frame[-2 * border : -border, border:-border] = True
+    frame[border:-border, border : 2 * border] = frame[border:-border, -2 * border : -border] = True
     t = np.maximum(t, frame)
     return _rgba(_mix(paper, ink, t))
 
@@ -322,5 +342,9 @@ def png_bytes(rgba: np.ndarray) -> bytes:
         return struct.pack(">I", len(body)) + kind + body + struct.pack(">I", zlib.crc32(kind + body) & 0xFFFFFFFF)
 
     header = struct.pack(">IIBBBBB", w, h, 8, 6 if c == 4 else 2, 0, 0, 0)
-    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) + chunk(b"IDAT", zlib.compress(rows.tobytes(), 6))
-            + chunk(b"IEND", b""))
+    return (
+        b"\x89PNG\r\n\x1a\n"
+        + chunk(b"IHDR", header)
+        + chunk(b"IDAT", zlib.compress(rows.tobytes(), 6))
+        + chunk(b"IEND", b"")
+    )

@@ -55,8 +55,7 @@ class Primitive(AffineLeaf, ABC):
         xform = np.eye(4)
         xform.setflags(write=False)
         local.setflags(write=False)
-        return cls(MappingProxyType(params), xform, local,
-                   color3(color, "color", func), alpha01(alpha, "alpha", func))
+        return cls(MappingProxyType(params), xform, local, color3(color, "color", func), alpha01(alpha, "alpha", func))
 
     # -- what a kind provides -------------------------------------------------
     @staticmethod

@@ -55,9 +55,14 @@ def _set_resolution(params: dict, resolution: Any, func: str) -> None:
 class Cube(Asset):
     """A box with full edge lengths ``scale`` (a number for a cube) centred at ``center``."""
 
-    def __init__(self, scale: Any = 1.0, center: Any = (0, 0, 0), color: Any = (1, 1, 1),
-                 alpha: float | None = None,
-                 material: str | None = None) -> None:
+    def __init__(
+        self,
+        scale: Any = 1.0,
+        center: Any = (0, 0, 0),
+        color: Any = (1, 1, 1),
+        alpha: float | None = None,
+        material: str | None = None,
+    ) -> None:
         super().__init__(label="Cube", material=material)
         params = {"center": as_vec3(center, "center", "Cube"), "size": _size3(scale, "Cube")}
         self._set_leaf(CubeSolid.make(params, color, alpha, "Cube"))
@@ -66,12 +71,17 @@ class Cube(Asset):
 class Sphere(Asset):
     """A sphere of ``radius`` centred at ``center``."""
 
-    def __init__(self, radius: float, center: Any = (0, 0, 0), color: Any = (1, 1, 1),
-                 alpha: float | None = None,
-                 material: str | None = None, resolution: int | None = None) -> None:
+    def __init__(
+        self,
+        radius: float,
+        center: Any = (0, 0, 0),
+        color: Any = (1, 1, 1),
+        alpha: float | None = None,
+        material: str | None = None,
+        resolution: int | None = None,
+    ) -> None:
         super().__init__(label="Sphere", material=material)
-        params = {"center": as_vec3(center, "center", "Sphere"),
-                  "radius": positive(radius, "radius", "Sphere")}
+        params = {"center": as_vec3(center, "center", "Sphere"), "radius": positive(radius, "radius", "Sphere")}
         _set_resolution(params, resolution, "Sphere")
         self._set_leaf(SphereSolid.make(params, color, alpha, "Sphere"))
 
@@ -101,10 +111,20 @@ class Cylinder(Asset):
     """A flat-capped cylinder between cap centres ``p0`` and ``p1``, or of
     ``height`` centred at ``center`` along ``axis`` (``'x'``, ``'-y'``, a vector)."""
 
-    def __init__(self, radius: float, p0: Any = None, p1: Any = None, *,
-                 height: float | None = None, center: Any = (0, 0, 0), axis: Any = "z",
-                 color: Any = (1, 1, 1), alpha: float | None = None,
-                 material: str | None = None, resolution: int | None = None) -> None:
+    def __init__(
+        self,
+        radius: float,
+        p0: Any = None,
+        p1: Any = None,
+        *,
+        height: float | None = None,
+        center: Any = (0, 0, 0),
+        axis: Any = "z",
+        color: Any = (1, 1, 1),
+        alpha: float | None = None,
+        material: str | None = None,
+        resolution: int | None = None,
+    ) -> None:
         super().__init__(label="Cylinder", material=material)
         f = "Cylinder"
         r = positive(radius, "radius", f)
@@ -119,10 +139,21 @@ class Cone(Asset):
     ``radius_top`` at ``p1``; either radius may be 0 (a pointed end). Placed
     like :class:`Cylinder`: by ``p0``/``p1`` or by ``height``, ``center``, ``axis``."""
 
-    def __init__(self, radius_bottom: float, radius_top: float, p0: Any = None, p1: Any = None, *,
-                 height: float | None = None, center: Any = (0, 0, 0), axis: Any = "z",
-                 color: Any = (1, 1, 1), alpha: float | None = None,
-                 material: str | None = None, resolution: int | None = None) -> None:
+    def __init__(
+        self,
+        radius_bottom: float,
+        radius_top: float,
+        p0: Any = None,
+        p1: Any = None,
+        *,
+        height: float | None = None,
+        center: Any = (0, 0, 0),
+        axis: Any = "z",
+        color: Any = (1, 1, 1),
+        alpha: float | None = None,
+        material: str | None = None,
+        resolution: int | None = None,
+    ) -> None:
         super().__init__(label="Cone", material=material)
         f = "Cone"
         r0 = non_negative(radius_bottom, "radius_bottom", f)
@@ -142,20 +173,24 @@ class RoundedCube(Asset):
     """A box of full edge lengths ``scale`` whose edges and corners are rounded
     with ``radius`` (``0 < radius <= min(scale) / 2``; the maximum gives a capsule-like box)."""
 
-    def __init__(self, scale: Any, radius: float, center: Any = (0, 0, 0),
-                 color: Any = (1, 1, 1), alpha: float | None = None,
-                 material: str | None = None, resolution: int | None = None) -> None:
+    def __init__(
+        self,
+        scale: Any,
+        radius: float,
+        center: Any = (0, 0, 0),
+        color: Any = (1, 1, 1),
+        alpha: float | None = None,
+        material: str | None = None,
+        resolution: int | None = None,
+    ) -> None:
         super().__init__(label="RoundedCube", material=material)
         f = "RoundedCube"
         size = _size3(scale, f)
         r = positive(radius, "radius", f)
         if r > size.min() / 2 * (1 + 1e-12):
-            raise DslArgumentError(
-                f"{f}: radius must be <= min(scale)/2 = {size.min() / 2:g}, got {radius!r}"
-            )
+            raise DslArgumentError(f"{f}: radius must be <= min(scale)/2 = {size.min() / 2:g}, got {radius!r}")
         r = min(r, float(size.min() / 2))
-        params = {"center": as_vec3(center, "center", f), "size": size, "radius": r,
-                  "half": size / 2}
+        params = {"center": as_vec3(center, "center", f), "size": size, "radius": r, "half": size / 2}
         _set_resolution(params, resolution, f)
         self._set_leaf(RoundedCubeSolid.make(params, color, alpha, f))
 
@@ -164,9 +199,18 @@ class Torus(Asset):
     """A ring: a circle of ``major_radius`` (from ``center`` to the middle of the
     tube) around ``axis``, swept by a disc of ``minor_radius < major_radius``."""
 
-    def __init__(self, major_radius: float, minor_radius: float, center: Any = (0, 0, 0), *,
-                 axis: Any = "z", color: Any = (1, 1, 1), alpha: float | None = None,
-                 material: str | None = None, resolution: int | None = None) -> None:
+    def __init__(
+        self,
+        major_radius: float,
+        minor_radius: float,
+        center: Any = (0, 0, 0),
+        *,
+        axis: Any = "z",
+        color: Any = (1, 1, 1),
+        alpha: float | None = None,
+        material: str | None = None,
+        resolution: int | None = None,
+    ) -> None:
         super().__init__(label="Torus", material=material)
         f = "Torus"
         big = positive(major_radius, "major_radius", f)
@@ -177,8 +221,12 @@ class Torus(Asset):
                 f"minor_radius={minor_radius!r} with major_radius={major_radius!r}; for a flat ring use "
                 f"Tube(outer_radius, inner_radius, height=h)"
             )
-        params = {"center": as_vec3(center, "center", f), "axis": parse_axis(axis, "axis", f),
-                  "major_radius": big, "minor_radius": small}
+        params = {
+            "center": as_vec3(center, "center", f),
+            "axis": parse_axis(axis, "axis", f),
+            "major_radius": big,
+            "minor_radius": small,
+        }
         _set_resolution(params, resolution, f)
         self._set_leaf(TorusSolid.make(params, color, alpha, f))
 
@@ -189,10 +237,20 @@ class Capsule(Asset):
     centred at ``center`` along ``axis``: it fills the same length as the
     Cylinder given the same arguments. ``height = 2 * radius`` is a sphere."""
 
-    def __init__(self, radius: float, p0: Any = None, p1: Any = None, *,
-                 height: float | None = None, center: Any = (0, 0, 0), axis: Any = "z",
-                 color: Any = (1, 1, 1), alpha: float | None = None,
-                 material: str | None = None, resolution: int | None = None) -> None:
+    def __init__(
+        self,
+        radius: float,
+        p0: Any = None,
+        p1: Any = None,
+        *,
+        height: float | None = None,
+        center: Any = (0, 0, 0),
+        axis: Any = "z",
+        color: Any = (1, 1, 1),
+        alpha: float | None = None,
+        material: str | None = None,
+        resolution: int | None = None,
+    ) -> None:
         super().__init__(label="Capsule", material=material)
         f = "Capsule"
         r = positive(radius, "radius", f)
@@ -215,17 +273,29 @@ class Tube(Asset):
     space between ``outer_radius`` and ``inner_radius``, placed like
     :class:`Cylinder` by ``p0``/``p1`` or by ``height``, ``center``, ``axis``."""
 
-    def __init__(self, outer_radius: float, inner_radius: float, p0: Any = None, p1: Any = None, *,
-                 height: float | None = None, center: Any = (0, 0, 0), axis: Any = "z",
-                 color: Any = (1, 1, 1), alpha: float | None = None,
-                 material: str | None = None, resolution: int | None = None) -> None:
+    def __init__(
+        self,
+        outer_radius: float,
+        inner_radius: float,
+        p0: Any = None,
+        p1: Any = None,
+        *,
+        height: float | None = None,
+        center: Any = (0, 0, 0),
+        axis: Any = "z",
+        color: Any = (1, 1, 1),
+        alpha: float | None = None,
+        material: str | None = None,
+        resolution: int | None = None,
+    ) -> None:
         super().__init__(label="Tube", material=material)
         f = "Tube"
         outer = positive(outer_radius, "outer_radius", f)
         inner = non_negative(inner_radius, "inner_radius", f)
         if inner == 0:
-            raise DslArgumentError(f"{f}: inner_radius must be > 0, got {inner_radius!r}; a solid rod is "
-                                   f"Cylinder(radius, height=h)")
+            raise DslArgumentError(
+                f"{f}: inner_radius must be > 0, got {inner_radius!r}; a solid rod is Cylinder(radius, height=h)"
+            )
         if inner >= outer:
             raise DslArgumentError(
                 f"{f}: inner_radius must be < outer_radius, got inner_radius={inner_radius!r} with "

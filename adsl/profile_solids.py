@@ -40,8 +40,12 @@ __all__ = ["MeshBody", "ProfileSolid", "SolidLeaf", "extrude", "hull", "placemen
 class MeshBody:
     """The canonical-frame solid behind a ProfileSolid: built per tolerance, cached."""
 
-    def __init__(self, func: str, build: Callable[[float], tuple[Manifold, float]],
-                 support: Callable[[np.ndarray], np.ndarray] | None = None) -> None:
+    def __init__(
+        self,
+        func: str,
+        build: Callable[[float], tuple[Manifold, float]],
+        support: Callable[[np.ndarray], np.ndarray] | None = None,
+    ) -> None:
         self.func = func
         self.build = build
         self.custom_support = support
@@ -61,7 +65,9 @@ class MeshBody:
                 raise GeometryError(
                     f"{self.func}: the geometry kernel could not build this solid "
                     f"({'empty result' if status == Error.NoError else status.name}); check the profile "
-                    f"and the numbers given", status=status.name)
+                    f"and the numbers given",
+                    status=status.name,
+                )
             v, f = mesh_arrays(man)
             out = (v, f, float(deviation), man)
             self.cache[tolerance] = out
@@ -103,15 +109,17 @@ class ProfileSolid(AffineLeaf):
         xform, matrix = m @ self.xform, m @ self.matrix
         xform.setflags(write=False)
         matrix.setflags(write=False)
-        return ProfileSolid(self.kind, self.params, xform, matrix, self.local_matrix, self.color,
-                            self.alpha, self.body)
+        return ProfileSolid(self.kind, self.params, xform, matrix, self.local_matrix, self.color, self.alpha, self.body)
 
     def template(self, tolerance: float):
         return self.body.template(tolerance)
 
     def describe(self) -> str:
-        bits = [f"{k}={v:g}" if isinstance(v, float) else f"{k}={v!r}" for k, v in self.params.items()
-                if isinstance(v, (int, float, str)) and not isinstance(v, bool)]
+        bits = [
+            f"{k}={v:g}" if isinstance(v, float) else f"{k}={v!r}"
+            for k, v in self.params.items()
+            if isinstance(v, (int, float, str)) and not isinstance(v, bool)
+        ]
         if not np.allclose(self.xform, np.eye(4)):
             bits.append("transformed")
         return ", ".join(bits)
@@ -137,15 +145,34 @@ _BOX_DIRS = np.vstack([np.eye(3), -np.eye(3)])
 class SolidLeaf(Asset):
     """An Asset holding one profile solid (``kind`` is ``'extrude'``, ``'revolve'``, ``'loft'`` or ``'sweep'``)."""
 
-    def __init__(self, kind: str, params: dict, body: MeshBody, local: np.ndarray, color: Any,
-                 alpha: Any, func: str, material: str | None = None) -> None:
+    def __init__(
+        self,
+        kind: str,
+        params: dict,
+        body: MeshBody,
+        local: np.ndarray,
+        color: Any,
+        alpha: Any,
+        func: str,
+        material: str | None = None,
+    ) -> None:
         super().__init__(label=func[:1].upper() + func[1:], material=material)
         eye = np.eye(4)
         eye.setflags(write=False)
         local = np.array(local, dtype=np.float64)
         local.setflags(write=False)
-        self._set_leaf(ProfileSolid(kind, MappingProxyType(params), eye, local, local,
-                                    color3(color, "color", func), alpha01(alpha, "alpha", func), body))
+        self._set_leaf(
+            ProfileSolid(
+                kind,
+                MappingProxyType(params),
+                eye,
+                local,
+                local,
+                color3(color, "color", func),
+                alpha01(alpha, "alpha", func),
+                body,
+            )
+        )
         body.template(DEFAULT_TOLERANCE)  # built now, so a bad solid fails at the call that made it
 
 
@@ -193,8 +220,7 @@ def shell_profile(curve: Any, wall: float, func: str, *, axis_closes: bool) -> P
     ends = [c[-1]]
     if axis_closes:
         on_axis = np.abs(c[[0, -1], 0]) <= 1e-9 * scale
-        ends = ([] if on_axis[1] else [np.array([0.0, c[-1, 1]])]) + (
-            [] if on_axis[0] else [np.array([0.0, c[0, 1]])])
+        ends = ([] if on_axis[1] else [np.array([0.0, c[-1, 1]])]) + ([] if on_axis[0] else [np.array([0.0, c[0, 1]])])
         ring = np.vstack([c, *ends]) if ends else c
     else:
         ring = c
@@ -222,8 +248,9 @@ def shell_profile(curve: Any, wall: float, func: str, *, axis_closes: bool) -> P
             continue
         out = sign * np.array([edge[1], -edge[0]]) / length  # outward normal of a CCW outline
         along = edge / length * 3 * w
-        beyond.append(polygon([a - along, b + along, b + along + out * 3 * w, a - along + out * 3 * w],
-                              (), func, "profile"))
+        beyond.append(
+            polygon([a - along, b + along, b + along + out * 3 * w, a - along + out * 3 * w], (), func, "profile")
+        )
         if not (axis_closes and max(abs(a[0]), abs(b[0])) <= 1e-9 * scale):
             openings.append(beyond[-1])  # an open end (a rim, a chord), not the axis
     hollow = _hollow(region, profile_union(region, *beyond), w, func)
@@ -289,10 +316,20 @@ def _scale2(value: Any, func: str) -> tuple[float, float]:
 MAX_TWIST = 36_000.0  # degrees: 100 turns; far more would need more divisions than the kernel counts
 
 
-def extrude(profile: Any, height: float, *, scale_top: Any = 1.0, twist: float = 0.0,
-            center: Any = (0, 0, 0), axis: Any = "z", wall: float | None = None,
-            color: Any = (1, 1, 1), alpha: float | None = None,
-            material: str | None = None, resolution: int | None = None) -> Asset:
+def extrude(
+    profile: Any,
+    height: float,
+    *,
+    scale_top: Any = 1.0,
+    twist: float = 0.0,
+    center: Any = (0, 0, 0),
+    axis: Any = "z",
+    wall: float | None = None,
+    color: Any = (1, 1, 1),
+    alpha: float | None = None,
+    material: str | None = None,
+    resolution: int | None = None,
+) -> Asset:
     """A prism: ``profile`` (xy) swept ``height`` along ``axis``, centred on ``center``.
 
     Parameters
@@ -321,8 +358,9 @@ def extrude(profile: Any, height: float, *, scale_top: Any = 1.0, twist: float =
     st = _scale2(scale_top, f)
     tw = finite(twist, "twist", f)
     if abs(tw) > MAX_TWIST:
-        raise DslArgumentError(f"{f}: twist must be within +-{MAX_TWIST:g} degrees ({MAX_TWIST / 360:g} turns), "
-                               f"got {tw:g}")
+        raise DslArgumentError(
+            f"{f}: twist must be within +-{MAX_TWIST:g} degrees ({MAX_TWIST / 360:g} turns), got {tw:g}"
+        )
     prof = as_profile(profile, f) if wall is None else _wall_profile(profile, wall, f, axis_closes=False)
     lo, hi = prof.bounds
     reach = float(np.abs(np.stack([lo, hi])).max())
@@ -372,9 +410,18 @@ def _wall_profile(profile: Any, wall: Any, func: str, *, axis_closes: bool) -> P
 
 
 # -- revolve --------------------------------------------------------------------------------
-def revolve(profile: Any, *, angle: float = 360.0, center: Any = (0, 0, 0), axis: Any = "z",
-            wall: float | None = None, color: Any = (1, 1, 1), alpha: float | None = None,
-            material: str | None = None, resolution: int | None = None) -> Asset:
+def revolve(
+    profile: Any,
+    *,
+    angle: float = 360.0,
+    center: Any = (0, 0, 0),
+    axis: Any = "z",
+    wall: float | None = None,
+    color: Any = (1, 1, 1),
+    alpha: float | None = None,
+    material: str | None = None,
+    resolution: int | None = None,
+) -> Asset:
     """A lathe: ``profile`` in the (r, z) half-plane turned ``angle`` degrees about ``axis``.
 
     Parameters

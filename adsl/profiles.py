@@ -115,7 +115,7 @@ class Profile:
 
     def __repr__(self) -> str:
         lo, hi = self.bounds
-        return (f"Profile({self._op}, area={self.area:.6g}, box=({lo[0]:g}, {lo[1]:g})..({hi[0]:g}, {hi[1]:g}))")
+        return f"Profile({self._op}, area={self.area:.6g}, box=({lo[0]:g}, {lo[1]:g})..({hi[0]:g}, {hi[1]:g}))"
 
     def describe(self) -> dict:
         """A JSON-safe record of how the profile was made."""
@@ -176,14 +176,21 @@ def _build(op: str, args: tuple, tolerance: float) -> CrossSection:
             return CrossSection.square(tuple(size), True).translate(tuple(c))
         inner = size / 2 - r
         n = _segments(r, tolerance)
-        disks = [CrossSection.circle(r, n).translate((sx * inner[0] + c[0], sy * inner[1] + c[1]))
-                 for sx in (-1, 1) for sy in (-1, 1)]
+        disks = [
+            CrossSection.circle(r, n).translate((sx * inner[0] + c[0], sy * inner[1] + c[1]))
+            for sx in (-1, 1)
+            for sy in (-1, 1)
+        ]
         return CrossSection.batch_hull(disks)
     if op == "drawn":  # (draw(segments) -> CrossSection, record, largest curve radius)
         return args[0](_segments(args[2], tolerance))
     if op == "offset":
         base, delta = args
-        return base.cross_section(tolerance).offset(delta, JoinType.Round, 2.0, _segments(abs(delta), tolerance)).simplify()
+        return (
+            base.cross_section(tolerance)
+            .offset(delta, JoinType.Round, 2.0, _segments(abs(delta), tolerance))
+            .simplify()
+        )
     parts = [p.cross_section(tolerance) for p in args]
     mode = {"union": OpType.Add, "difference": OpType.Subtract, "intersection": OpType.Intersect}[op]
     return CrossSection.batch_boolean(parts, mode)
@@ -217,7 +224,8 @@ def _crossing(c: np.ndarray) -> tuple[int, int, np.ndarray] | None:
     s1 = np.where(np.abs(o1) <= eps, 0, np.sign(o1)) * np.where(np.abs(o2) <= eps, 0, np.sign(o2))
     s2 = np.where(np.abs(o3) <= eps, 0, np.sign(o3)) * np.where(np.abs(o4) <= eps, 0, np.sign(o4))
     boxes = (np.minimum(ai, bi) <= np.maximum(aj, bj) + 1e-12 * scale).all(axis=1) & (
-        np.minimum(aj, bj) <= np.maximum(ai, bi) + 1e-12 * scale).all(axis=1)
+        np.minimum(aj, bj) <= np.maximum(ai, bi) + 1e-12 * scale
+    ).all(axis=1)
     hit = np.flatnonzero((s1 <= 0) & (s2 <= 0) & boxes)
     if not len(hit):
         return None
@@ -353,9 +361,11 @@ def offset_profile(profile: Any, delta: float) -> Profile:
     if d == 0:
         raise DslArgumentError(f"{f}: delta must be non-zero (> 0 grows, < 0 shrinks), got {delta!r}")
     lo, hi = base.bounds
-    return _checked(Profile("offset", (base, d)), f,
-                    f"delta={d:g} removes the whole profile (it is at most {float((hi - lo).min()):g} "
-                    f"across); shrink by less")
+    return _checked(
+        Profile("offset", (base, d)),
+        f,
+        f"delta={d:g} removes the whole profile (it is at most {float((hi - lo).min()):g} across); shrink by less",
+    )
 
 
 def _profiles(func: str, shapes: tuple, minimum: int) -> tuple[Profile, ...]:
@@ -374,12 +384,16 @@ def profile_union(*profiles: Any) -> Profile:
 def profile_difference(base: Any, *cutters: Any) -> Profile:
     """``base`` with every cutter removed (also ``a - b``)."""
     parts = _profiles("profile_difference", (base, *cutters), 1)
-    return _checked(Profile("difference", parts), "profile_difference",
-                    "the cutters remove the whole base profile; nothing is left")
+    return _checked(
+        Profile("difference", parts), "profile_difference", "the cutters remove the whole base profile; nothing is left"
+    )
 
 
 def profile_intersection(*profiles: Any) -> Profile:
     """The region common to every profile (also ``a & b``)."""
     parts = _profiles("profile_intersection", profiles, 1)
-    return _checked(Profile("intersection", parts), "profile_intersection",
-                    "the profiles do not overlap; their intersection is empty")
+    return _checked(
+        Profile("intersection", parts),
+        "profile_intersection",
+        "the profiles do not overlap; their intersection is empty",
+    )

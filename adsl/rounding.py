@@ -217,8 +217,8 @@ def _convex_pieces(verts: np.ndarray, tris: list[list[int]]) -> list[list[int]]:
             p, q = pieces[i], pieces[j]
             ia, jb = p.index(a), q.index(b)
             # p runs ... a b ...; q runs ... b a ...: join p up to a, then q from a round to b
-            joined = p[ia + 1:] + p[:ia + 1]  # starts at b, ends at a
-            rest = q[jb + 1:] + q[:jb + 1]  # starts at a, ends at b
+            joined = p[ia + 1 :] + p[: ia + 1]  # starts at b, ends at a
+            rest = q[jb + 1 :] + q[: jb + 1]  # starts at a, ends at b
             candidate = joined + rest[1:-1]
             if _convex(verts, candidate):
                 pieces[i] = candidate
@@ -424,8 +424,9 @@ def _seam_fill(a: Manifold, b: Manifold, r: float, tolerance: float) -> Manifold
     return None if piece.is_empty() else piece
 
 
-def _signed_distance(man: Manifold, points: np.ndarray, lo: np.ndarray, hi: np.ndarray,
-                     spacing: float, reach: float) -> np.ndarray | None:
+def _signed_distance(
+    man: Manifold, points: np.ndarray, lo: np.ndarray, hi: np.ndarray, spacing: float, reach: float
+) -> np.ndarray | None:
     """Distance to the surface of ``man`` (negative inside), from dense samples
     of its surface within the box ``lo``..``hi``."""
     from scipy.spatial import cKDTree
@@ -441,7 +442,7 @@ def _signed_distance(man: Manifold, points: np.ndarray, lo: np.ndarray, hi: np.n
     keep = np.zeros(len(tris), dtype=bool)
     for start, stop, rid in zip(run_index[:-1], run_index[1:], run_ids, strict=False):
         if rid == oid:
-            keep[start // 3: stop // 3] = True
+            keep[start // 3 : stop // 3] = True
     tris = tris[keep]
     if not len(tris):
         return None
@@ -486,7 +487,9 @@ def smooth(shape: Asset, *, rounding: float = 0.25, sharp_angle: float = 180.0) 
     shape = frozen(shape, f)
     amount = finite(rounding, "rounding", f)
     if not 0.05 <= amount <= 1:
-        raise DslArgumentError(f"{f}: rounding must be in [0.05, 1] (the fraction of a face that rounds), got {rounding!r}")
+        raise DslArgumentError(
+            f"{f}: rounding must be in [0.05, 1] (the fraction of a face that rounds), got {rounding!r}"
+        )
     angle = finite(sharp_angle, "sharp_angle", f)
     if not 0 < angle <= 180:
         raise DslArgumentError(f"{f}: sharp_angle must be in (0, 180] degrees, got {sharp_angle!r}")

@@ -112,11 +112,7 @@ class Part:
         object.__setattr__(self, "vertices", v)
         object.__setattr__(self, "faces", f)
         if self.bounds is None:
-            b = (
-                np.stack([v.min(axis=0), v.max(axis=0)])
-                if len(v)
-                else np.zeros((2, 3))
-            )
+            b = np.stack([v.min(axis=0), v.max(axis=0)]) if len(v) else np.zeros((2, 3))
         else:
             b = np.asarray(self.bounds, dtype=np.float64).reshape(2, 3)
         object.__setattr__(self, "bounds", b)
@@ -182,9 +178,7 @@ class JointSpec:
 
     def __post_init__(self) -> None:
         if self.joint_type not in JOINT_TYPES:
-            raise ValueError(
-                f"joint {self.name!r}: joint_type {self.joint_type!r} is not one of {JOINT_TYPES}"
-            )
+            raise ValueError(f"joint {self.name!r}: joint_type {self.joint_type!r} is not one of {JOINT_TYPES}")
         object.__setattr__(self, "origin", np.asarray(self.origin, dtype=np.float64).reshape(4, 4))
         object.__setattr__(self, "axis", np.asarray(self.axis, dtype=np.float64).reshape(3))
         if self.limit is not None:
@@ -251,8 +245,11 @@ class Scene:
         if not names:
             raise JointError(f"joint {name!r} does not exist: the asset has no joints")
         close = difflib.get_close_matches(name, names, n=3, cutoff=0.3)
-        raise JointError(f"joint {name!r} does not exist; " + (f"closest: {', '.join(close)}; " if close else "")
-                         + f"joints are {', '.join(names)}")
+        raise JointError(
+            f"joint {name!r} does not exist; "
+            + (f"closest: {', '.join(close)}; " if close else "")
+            + f"joints are {', '.join(names)}"
+        )
 
     def resolve_joint_values(self, values: Mapping[str, Any], func: str | None = None) -> dict[str, float]:
         """``values`` keyed by full joint names, each checked: the one place that
@@ -275,8 +272,10 @@ class Scene:
                     raise JointError(f"{where}joint_values[{name!r}]: {exc}; give the full name") from None
                 raise JointError(where + _unknown_joint(str(name), names, func)) from None
             if joint.name in out:
-                raise JointError(f"{where}joint_values names joint {joint.name!r} twice (the last time as "
-                                 f"{name!r}); give each joint one value")
+                raise JointError(
+                    f"{where}joint_values names joint {joint.name!r} twice (the last time as "
+                    f"{name!r}); give each joint one value"
+                )
             try:
                 value = float(q)
             except (TypeError, ValueError):
@@ -324,9 +323,7 @@ class Scene:
         values = {j.name: j.initial for j in self.joints}
         for name, q in (overrides or {}).items():
             if name not in values:
-                raise KeyError(
-                    f"joint_values names unknown joint {name!r}; joints are {sorted(values)}"
-                )
+                raise KeyError(f"joint_values names unknown joint {name!r}; joints are {sorted(values)}")
             values[name] = float(q)
         return values
 
@@ -372,8 +369,15 @@ class Scene:
                 continue
             v = p.vertices @ delta[:3, :3].T + delta[:3, 3]
             prim = None if p.primitive is None else delta @ p.primitive
-            parts.append(replace(p, vertices=v, bounds=_moved_bounds(p, delta, v), primitive=prim,
-                                 textures=tuple(t.moved(delta) for t in p.textures)))
+            parts.append(
+                replace(
+                    p,
+                    vertices=v,
+                    bounds=_moved_bounds(p, delta, v),
+                    primitive=prim,
+                    textures=tuple(t.moved(delta) for t in p.textures),
+                )
+            )
         initial = self.joint_values(joint_values)
         joints = tuple(replace(j, initial=initial[j.name]) for j in self.joints)
         return replace(self, parts=tuple(parts), joints=joints)
@@ -439,10 +443,23 @@ class Scene:
                     "density": p.density,
                     "primitive": None if p.primitive is None else p.primitive.tolist(),
                     "material": p.material,
-                    **({"textures": [
-                        {"picture": pictures[id(t.picture)], "projection": t.projection, "frame": t.frame.tolist(),
-                         "decal": t.decal, "turns": t.turns, "material": t.material}
-                        for t in p.textures]} if p.textures else {}),
+                    **(
+                        {
+                            "textures": [
+                                {
+                                    "picture": pictures[id(t.picture)],
+                                    "projection": t.projection,
+                                    "frame": t.frame.tolist(),
+                                    "decal": t.decal,
+                                    "turns": t.turns,
+                                    "material": t.material,
+                                }
+                                for t in p.textures
+                            ]
+                        }
+                        if p.textures
+                        else {}
+                    ),
                 }
                 for p in self.parts
             ],
@@ -468,8 +485,12 @@ class Scene:
         come from an untrusted program); raises ``ValueError`` on anything else."""
         from adsl.scene_decode import decode_scene
 
-        return decode_scene(data, (SCENE_FORMAT_VERSION, cls, Part, Link, JointSpec, Texture),
-                            max_parts=max_parts, max_triangles=max_triangles)
+        return decode_scene(
+            data,
+            (SCENE_FORMAT_VERSION, cls, Part, Link, JointSpec, Texture),
+            max_parts=max_parts,
+            max_triangles=max_triangles,
+        )
 
     def save(self, path) -> str:
         """Write :meth:`to_bytes` atomically to ``path``; returns the path."""
@@ -528,8 +549,10 @@ def _unknown_joint(name: str, names: list[str], func: str | None) -> str:
         hint = f"; did you mean {', '.join(map(repr, close))}?" if close else ""
         listing = ", ".join(map(repr, names)) if names else "none (the asset has no joints)"
         return f"joint_values names unknown joint {name!r}{hint} joints are: {listing}"
-    return (f"joint_values names unknown joint {name!r}; this asset's joints are {names or 'none'} "
-            "(a nested one may be named by its last segment)")
+    return (
+        f"joint_values names unknown joint {name!r}; this asset's joints are {names or 'none'} "
+        "(a nested one may be named by its last segment)"
+    )
 
 
 def _outside_limit(name: str, joint: JointSpec, q: float, func: str | None) -> str:
@@ -544,5 +567,7 @@ def _outside_limit(name: str, joint: JointSpec, q: float, func: str | None) -> s
         if abs(q) > 2 * math.pi:  # beyond a full turn: most likely meant in degrees
             unit += f"; {q:g} degrees = {math.radians(q):.4g}"
     of = f" for joint {joint.name!r}" if name != joint.name else ""  # named by its last segment
-    return (f"joint_values[{name!r}] = {q:g} is outside its limit [{lo:.4g}, {hi:.4g}] ({unit}){of}; "
-            f"pass a value from {lo:.4g} to {hi:.4g}")
+    return (
+        f"joint_values[{name!r}] = {q:g} is outside its limit [{lo:.4g}, {hi:.4g}] ({unit}){of}; "
+        f"pass a value from {lo:.4g} to {hi:.4g}"
+    )

@@ -89,9 +89,7 @@ def text(value: object, what: str, *, limit: int = MAX_LABEL, empty: bool = True
     if not isinstance(value, str):
         raise SceneRejected(f"{what} must be a string, got {type(value).__name__} {_short(value)}")
     if len(value) > limit:
-        raise SceneRejected(
-            f"{what} {_short(value)} is longer than the {limit} characters allowed; use a shorter name"
-        )
+        raise SceneRejected(f"{what} {_short(value)} is longer than the {limit} characters allowed; use a shorter name")
     if not empty and not value:
         raise SceneRejected(f"{what} is empty")
     return _CONTROL.sub(" ", value) if inert else value
@@ -156,8 +154,9 @@ def mesh_arrays(z: zipfile.ZipFile, i: int, where: str) -> tuple[np.ndarray, np.
         raise SceneRejected(f"{where}: face data is {len(fraw)} bytes, not a whole number of triangles")
     faces = np.frombuffer(fraw, dtype=f"<i{width}").reshape(-1, 3)
     if len(vertices) > 3 * len(faces) + SPARE_VERTICES:  # no face uses them: bytes for the server to hold
-        raise SceneRejected(f"{where} has {len(vertices)} vertices for {len(faces)} triangles; a mesh needs at "
-                            "most three per triangle")
+        raise SceneRejected(
+            f"{where} has {len(vertices)} vertices for {len(faces)} triangles; a mesh needs at most three per triangle"
+        )
     if not np.isfinite(vertices).all():
         raise SceneRejected(f"{where} has NaN or infinite vertex coordinates; give every size a finite value")
     if len(faces):
@@ -256,7 +255,11 @@ def decode_scene(data: bytes, types, *, max_parts: int | None = None, max_triang
     labels = entries(header.get("labels", {}), "labels", 2 * parts_in_file * MAX_PATH_DEPTH + 1, dict)
     labels = {path(key, "a labels key"): text(value, f"labels[{_short(key)}]") for key, value in labels.items()}
     emptied = entries(header.get("emptied", []), "emptied", parts_in_file + MAX_JOINTS + 1000)
-    for item in (*parts, *joints, *(t for p in parts for t in p.textures)):  # the decoded scene is a value: nobody edits its arrays in place
+    for item in (
+        *parts,
+        *joints,
+        *(t for p in parts for t in p.textures),
+    ):  # the decoded scene is a value: nobody edits its arrays in place
         for value in vars(item).values():
             if isinstance(value, np.ndarray):
                 value.setflags(write=False)
@@ -275,21 +278,26 @@ def _pictures(z: zipfile.ZipFile, infos: dict, rows: object) -> list[np.ndarray]
     rows = entries(rows, "pictures", MAX_PICTURES)
     sizes = []
     for k, row in enumerate(rows):
-        if not (isinstance(row, list) and len(row) == 2 and all(isinstance(n, int) and not isinstance(n, bool)
-                                                                 for n in row)):
+        if not (
+            isinstance(row, list) and len(row) == 2 and all(isinstance(n, int) and not isinstance(n, bool) for n in row)
+        ):
             raise SceneRejected(f"pictures[{k}] must be [height, width] in pixels, got {_short(row)}")
         h, w = row
         if not (1 <= h <= MAX_SIDE and 1 <= w <= MAX_SIDE):
             raise SceneRejected(f"pictures[{k}] is {w} x {h} pixels; each side must be 1 to {MAX_SIDE}")
         info = infos.get(f"picture{k}.rgba")
         if info is None or info.file_size != h * w * 4:
-            raise SceneRejected(f"pictures[{k}] should hold {h * w * 4} bytes of RGBA pixels, but holds "
-                                f"{None if info is None else info.file_size}")
+            raise SceneRejected(
+                f"pictures[{k}] should hold {h * w * 4} bytes of RGBA pixels, but holds "
+                f"{None if info is None else info.file_size}"
+            )
         sizes.append((h, w))
     total = sum(4 * h * w for h, w in sizes)
     if total > MAX_PICTURE_BYTES:
-        raise SceneRejected(f"the scene's pictures take {total} bytes as RGBA, more than the {MAX_PICTURE_BYTES} "
-                            "allowed; use fewer or smaller pictures")
+        raise SceneRejected(
+            f"the scene's pictures take {total} bytes as RGBA, more than the {MAX_PICTURE_BYTES} "
+            "allowed; use fewer or smaller pictures"
+        )
     out = []
     for k, (h, w) in enumerate(sizes):
         a = np.frombuffer(z.read(f"picture{k}.rgba"), dtype=np.uint8).reshape(h, w, 4).copy()
@@ -311,8 +319,7 @@ def _textures(Texture, rows: object, pictures: list[np.ndarray], where: str) -> 
             raise SceneRejected(f"{what} must be an object, got {_short(t)}")
         index = t.get("picture")
         if isinstance(index, bool) or not isinstance(index, int) or not 0 <= index < len(pictures):
-            raise SceneRejected(f"{what}: picture {_short(index)} is not one of the scene's {len(pictures)} "
-                                "pictures")
+            raise SceneRejected(f"{what}: picture {_short(index)} is not one of the scene's {len(pictures)} pictures")
         projection = t.get("projection")
         if projection not in PROJECTIONS:
             raise SceneRejected(f"{what}: projection {_short(projection)} is not one of {', '.join(PROJECTIONS)}")

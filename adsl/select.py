@@ -37,8 +37,12 @@ MAX_DEEP_SEGMENTS = 8  # '**' in one selector; matching is polynomial, this keep
 @lru_cache(maxsize=4096)
 def _segments(selector: str) -> tuple[str, ...]:
     if len(selector) > MAX_SELECTOR_CHARS:
-        raise SelectorError(selector[:60] + "...", f"selector is {len(selector)} characters, over the limit of "
-                            f"{MAX_SELECTOR_CHARS}; name a shorter path or use '**'", [])
+        raise SelectorError(
+            selector[:60] + "...",
+            f"selector is {len(selector)} characters, over the limit of "
+            f"{MAX_SELECTOR_CHARS}; name a shorter path or use '**'",
+            [],
+        )
     parts = [s for s in selector.strip().strip("/").split("/") if s]
     while len(parts) > 1 and parts[0] == ".":  # './leg_1' is 'leg_1'
         parts.pop(0)
@@ -49,9 +53,13 @@ def _segments(selector: str) -> tuple[str, ...]:
             out.append(s)
     deep = out.count("**")
     if len(out) > MAX_SELECTOR_SEGMENTS or deep > MAX_DEEP_SEGMENTS:
-        raise SelectorError(selector, f"selector {selector!r} has {len(out)} segments ({deep} of them '**'); "
-                            f"at most {MAX_SELECTOR_SEGMENTS} segments and {MAX_DEEP_SEGMENTS} '**' are "
-                            "accepted: one '**' already spans any depth", [])
+        raise SelectorError(
+            selector,
+            f"selector {selector!r} has {len(out)} segments ({deep} of them '**'); "
+            f"at most {MAX_SELECTOR_SEGMENTS} segments and {MAX_DEEP_SEGMENTS} '**' are "
+            "accepted: one '**' already spans any depth",
+            [],
+        )
     return tuple(out)
 
 
@@ -172,9 +180,7 @@ class PathIndex:
         if not hits:
             closest = self.closest(selector)
             shown = ", ".join(closest) if closest else "(the scene has no parts)"
-            raise SelectorError(
-                selector, f"selector {selector!r} matches no part; closest paths: {shown}", closest
-            )
+            raise SelectorError(selector, f"selector {selector!r} matches no part; closest paths: {shown}", closest)
         ancestors = {"/".join(p.split("/")[:k]) for p in hits for k in range(1, p.count("/") + 1)}
         inner = [p for p in hits if p not in ancestors]
         nodes = [Node(p, self.leaves[p]) for p in inner]

@@ -41,8 +41,9 @@ _COPLANAR = 1.0 - 1e-8  # cos of 0.008 deg: one facet (tessellation steps are >=
 _SPREAD_ROUNDS = 6  # facet-to-facet steps a seam normal is spread over
 
 
-def corner_normals(vertices: np.ndarray, faces: np.ndarray, crease_degrees: float = CREASE_DEGREES,
-                   seams: bool = False) -> np.ndarray:
+def corner_normals(
+    vertices: np.ndarray, faces: np.ndarray, crease_degrees: float = CREASE_DEGREES, seams: bool = False
+) -> np.ndarray:
     """(m, 3, 3) unit normals of every triangle corner (zero for a corner of a zero-area triangle).
 
     ``seams``: the mesh comes from a boolean, so apply the seam rule (only a
@@ -101,8 +102,9 @@ def _gathered(ci: np.ndarray, values: np.ndarray, size: int) -> np.ndarray:
     return np.divide(out, length, out=np.zeros_like(out), where=length > 1e-300)
 
 
-def split_by_normals(vertices: np.ndarray, faces: np.ndarray, crease_degrees: float = CREASE_DEGREES,
-                     seams: bool = False):
+def split_by_normals(
+    vertices: np.ndarray, faces: np.ndarray, crease_degrees: float = CREASE_DEGREES, seams: bool = False
+):
     """(vertices, faces, normals) with each vertex repeated once per distinct
     corner normal, for formats with one normal per vertex (glTF)."""
     f = np.asarray(faces, dtype=np.int64)

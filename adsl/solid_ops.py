@@ -46,8 +46,9 @@ def size_of(man: Manifold) -> float:
     return float((b[3:] - b[:3]).max())
 
 
-def operated(kind: str, func: str, shape: Asset, params: dict,
-             build: Callable[[float], tuple[Manifold, float]]) -> Asset:
+def operated(
+    kind: str, func: str, shape: Asset, params: dict, build: Callable[[float], tuple[Manifold, float]]
+) -> Asset:
     """A solid leaf made by ``build(tolerance) -> (manifold, deviation)`` (which
     reads ``shape``, usually through :func:`shape_manifold`), with ``shape``'s
     colour and material. ``build`` must read a copy the program cannot edit
@@ -61,8 +62,16 @@ def operated(kind: str, func: str, shape: Asset, params: dict,
             return man, deviation  # MeshBody names the failure
         return man.as_original(), deviation
 
-    return SolidLeaf(kind, params, MeshBody(func, made), np.eye(4), rgba[:3],
-                     None if rgba[3] >= 1.0 else rgba[3], func, _material(shape))
+    return SolidLeaf(
+        kind,
+        params,
+        MeshBody(func, made),
+        np.eye(4),
+        rgba[:3],
+        None if rgba[3] >= 1.0 else rgba[3],
+        func,
+        _material(shape),
+    )
 
 
 def _material(shape: Asset) -> str | None:

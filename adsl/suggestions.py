@@ -175,10 +175,12 @@ def shape_hint(name: str, dsl: dict, code: str | None) -> str | None:
     if entry is None or not dsl or not (name[:1].isupper() or called):
         return None
     stand_in, how = entry
-    primitives = [n for n, v in dsl.items() if isinstance(v, type) and v.__module__ == "adsl.primitives"
-                  and n[:1].isupper()]  # the classes, not their lower-case aliases
-    hint = (f"aDSL has no `{name}`; its primitives are {', '.join(primitives)} (also in lower case). "
-            f"For this shape, {how}.")
+    primitives = [
+        n for n, v in dsl.items() if isinstance(v, type) and v.__module__ == "adsl.primitives" and n[:1].isupper()
+    ]  # the classes, not their lower-case aliases
+    hint = (
+        f"aDSL has no `{name}`; its primitives are {', '.join(primitives)} (also in lower case). For this shape, {how}."
+    )
     sig = signature_of(dsl[stand_in], stand_in) if stand_in in dsl else None
     return hint + (f" {stand_in}'s signature is {sig}." if sig else "")
 

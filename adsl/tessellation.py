@@ -81,8 +81,11 @@ def check_resolution(resolution, func: str) -> int | None:
     per full turn, a multiple of 4 from 8 to ``MAX_RESOLUTION``."""
     if resolution is None:
         return None
-    if isinstance(resolution, bool) or not isinstance(resolution, (int, np.integer)) or not (
-            8 <= resolution <= MAX_RESOLUTION and resolution % 4 == 0):
+    if (
+        isinstance(resolution, bool)
+        or not isinstance(resolution, (int, np.integer))
+        or not (8 <= resolution <= MAX_RESOLUTION and resolution % 4 == 0)
+    ):
         raise DslArgumentError(
             f"{func}: resolution is the number of segments per full turn of its curves, a multiple of 4 from 8 "
             f"to {MAX_RESOLUTION} (e.g. 64), or None to choose it from the size; got {resolution!r}"
@@ -134,8 +137,9 @@ def _sag(n: int) -> float:
     return 1.0 - math.cos(math.pi / n)
 
 
-def revolved_counts(kind: str, ratio: float, scale: float, tolerance: float,
-                    resolution: int | None = None) -> tuple[int, int]:
+def revolved_counts(
+    kind: str, ratio: float, scale: float, tolerance: float, resolution: int | None = None
+) -> tuple[int, int]:
     """(around, profile) segment counts of a torus, capsule or tube whose unit
     shape is stretched by ``scale``: the chord error is split between the
     profile's arcs and the revolution at the widest radius."""
@@ -144,8 +148,7 @@ def revolved_counts(kind: str, ratio: float, scale: float, tolerance: float,
     if kind == "tube":
         return circle_segments(scale, tolerance), 0
     if kind == "torus":  # unit major radius 1, minor ``ratio``
-        return (circle_segments(scale * (1 + ratio), tolerance / 2),
-                circle_segments(scale * ratio, tolerance / 2))
+        return (circle_segments(scale * (1 + ratio), tolerance / 2), circle_segments(scale * ratio, tolerance / 2))
     n = circle_segments(scale, tolerance / 2)  # capsule of unit radius
     return n, n
 
@@ -215,6 +218,7 @@ def cone_template(low: float, high: float, n: int) -> Template:
     v, f = mesh_arrays(man)
     return Template(v, f, 1.0 - math.cos(math.pi / n), man)
 
+
 def _inscribed_deviation(v: np.ndarray, f: np.ndarray, kind: str) -> float:
     """Largest gap between a unit template (vertices on the surface) and the surface."""
     if kind == "cube":
@@ -228,4 +232,3 @@ def _inscribed_deviation(v: np.ndarray, f: np.ndarray, kind: str) -> float:
     normal = normal[side] / length[side, None]
     dist = np.einsum("ij,ij->i", normal, tri[side, 0])
     return float(max(0.0, 1.0 - dist.min()))
-

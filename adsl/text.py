@@ -73,8 +73,12 @@ def _glyph_outline(name: str, steps: int) -> tuple[np.ndarray, ...]:
         def _curveToOne(self, p1, p2, p3):
             p0 = np.array(self._getCurrentPoint())
             t = np.linspace(0, 1, steps + 1)[1:, None]
-            pts = ((1 - t) ** 3 * p0 + 3 * (1 - t) ** 2 * t * np.array(p1) + 3 * (1 - t) * t * t * np.array(p2)
-                   + t ** 3 * np.array(p3))
+            pts = (
+                (1 - t) ** 3 * p0
+                + 3 * (1 - t) ** 2 * t * np.array(p1)
+                + 3 * (1 - t) * t * t * np.array(p2)
+                + t**3 * np.array(p3)
+            )
             self.current.extend(map(tuple, pts))
 
         def _qCurveToOne(self, p1, p2):

@@ -39,8 +39,17 @@ from adsl.scene import Texture
 from adsl.shading import corner_normals
 from adsl.walks import exact_box
 
-__all__ = ["set_texture", "decal", "textured_pieces", "texture_uv", "picture_over", "wrap_modes",
-           "MAX_TEXTURES_PER_SHAPE", "REPEAT", "CLAMP_TO_EDGE"]
+__all__ = [
+    "set_texture",
+    "decal",
+    "textured_pieces",
+    "texture_uv",
+    "picture_over",
+    "wrap_modes",
+    "MAX_TEXTURES_PER_SHAPE",
+    "REPEAT",
+    "CLAMP_TO_EDGE",
+]
 
 MAX_TEXTURES_PER_SHAPE = 16  # the scene decoder allows as many per part
 # A decal covers the faces turned toward it by less than this.
@@ -83,7 +92,9 @@ def _tile(value: Any, func: str) -> tuple[float, float] | None:
     try:
         w, h = value
     except (TypeError, ValueError):
-        raise DslTypeError(f"{func}: tile must be a length or (width, height) in scene units, got {value!r:.60}") from None
+        raise DslTypeError(
+            f"{func}: tile must be a length or (width, height) in scene units, got {value!r:.60}"
+        ) from None
     return positive(w, "tile width", func), positive(h, "tile height", func)
 
 
@@ -136,8 +147,10 @@ def set_texture(shape: Asset, picture: Any, *, projection: str = "box", axis: An
     shape = ensure_asset(shape, f)
     pic = _picture(picture, f)
     if projection not in PROJECTIONS:
-        raise DslArgumentError(f"{f}: projection must be one of {', '.join(map(repr, PROJECTIONS))}, got "
-                               f"{projection!r}{suggest(projection, PROJECTIONS)}")
+        raise DslArgumentError(
+            f"{f}: projection must be one of {', '.join(map(repr, PROJECTIONS))}, got "
+            f"{projection!r}{suggest(projection, PROJECTIONS)}"
+        )
     size = _tile(tile, f)
     box = _shape_box(shape, f)
     center = box.mean(axis=0)
@@ -165,8 +178,17 @@ def set_texture(shape: Asset, picture: Any, *, projection: str = "box", axis: An
     return _with(shape, Texture(pic, projection, frame, decal=False, turns=turns), f)
 
 
-def decal(shape: Asset, picture: Any, *, side: Any = "-y", size: Any = None, center: Any = None,
-          axis: Any = "z", material: str | None = None, depth: Any = None) -> Asset:
+def decal(
+    shape: Asset,
+    picture: Any,
+    *,
+    side: Any = "-y",
+    size: Any = None,
+    center: Any = None,
+    axis: Any = "z",
+    material: str | None = None,
+    depth: Any = None,
+) -> Asset:
     """A copy of ``shape`` with one copy of ``picture`` on one side (a screen, a
     painting, a spine title) or wrapped around it (a can's label).
 
@@ -221,10 +243,10 @@ def decal(shape: Asset, picture: Any, *, side: Any = "-y", size: Any = None, cen
         frame = _frame((front * radius, right * radius, along * h), axis_point - along * h / 2)
         texture = Texture(pic, "cylindrical", frame, decal=True, turns=circumference / w, material=finish)
     else:
-        if isinstance(side, str) and side.strip().lower() not in {"x", "y", "z"} | {
-                s + a for s in "+-" for a in "xyz"}:
-            raise DslArgumentError(f"{f}: side must be a direction such as '-y' (front), '+z' (top) or a vector, "
-                                   f"or 'around', got {side!r}")
+        if isinstance(side, str) and side.strip().lower() not in {"x", "y", "z"} | {s + a for s in "+-" for a in "xyz"}:
+            raise DslArgumentError(
+                f"{f}: side must be a direction such as '-y' (front), '+z' (top) or a vector, or 'around', got {side!r}"
+            )
         normal = parse_axis(side, "side", f)
         right, up = _basis(normal)
         w, h = dimensions(_extent(box, right), _extent(box, up))

@@ -76,8 +76,10 @@ def euler_matrix(euler: Any, center: Any = (0, 0, 0)) -> T:
     """Rotation by ``euler=(ax, ay, az)`` degrees about world x, then y, then z
     (``Rz @ Ry @ Rx``) through ``center``."""
     e = as_vec3(euler, "euler", "rotate_shape")
-    r = rotation3(np.array([0, 0, 1.0]), e[2]) @ rotation3(np.array([0, 1.0, 0]), e[1]) @ rotation3(
-        np.array([1.0, 0, 0]), e[0]
+    r = (
+        rotation3(np.array([0, 0, 1.0]), e[2])
+        @ rotation3(np.array([0, 1.0, 0]), e[1])
+        @ rotation3(np.array([1.0, 0, 0]), e[0])
     )
     return _about(r, as_vec3(center, "center", "rotate_shape"))
 
@@ -115,8 +117,9 @@ def scale_shape(shape: Asset, scale: Any = None, center: Any = None, *, s: Any =
     return rebuild(shape, _about(np.diag(factors), c))
 
 
-def rotate_shape(shape: Asset, axis: Any = None, angle: float | None = None, center: Any = None,
-                 *, euler: Any = None) -> Asset:
+def rotate_shape(
+    shape: Asset, axis: Any = None, angle: float | None = None, center: Any = None, *, euler: Any = None
+) -> Asset:
     """A copy of ``shape`` rotated by ``angle`` degrees about ``axis``, or by
     ``euler=(ax, ay, az)`` degrees (x first, then y, then z), about ``center``
     (default: the centre of its exact box)."""
@@ -128,8 +131,7 @@ def rotate_shape(shape: Asset, axis: Any = None, angle: float | None = None, cen
         return rebuild(shape, euler_matrix(euler, c))
     if axis is None or angle is None:
         raise DslTypeError(
-            "rotate_shape: needs axis= and angle= (degrees), or euler=(ax, ay, az); "
-            f"got axis={axis!r}, angle={angle!r}"
+            f"rotate_shape: needs axis= and angle= (degrees), or euler=(ax, ay, az); got axis={axis!r}, angle={angle!r}"
         )
     u = parse_axis(axis, "axis", "rotate_shape")
     a = finite(angle, "angle", "rotate_shape")

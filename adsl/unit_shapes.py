@@ -187,8 +187,9 @@ class RoundedCubeSolid(Primitive):
 
     def template(self, tolerance):
         h, r = self.params["half"], self.params["radius"]
-        return rounded_template(float(h[0]), float(h[1]), float(h[2]), float(r),
-                                self.segments("sphere", tolerance, float(r)))
+        return rounded_template(
+            float(h[0]), float(h[1]), float(h[2]), float(r), self.segments("sphere", tolerance, float(r))
+        )
 
 
 def _uniform_frame(origin: np.ndarray, axis: np.ndarray, r: float) -> np.ndarray:

@@ -70,15 +70,16 @@ def walk_posed(root: Asset) -> Iterator[Posed]:
 def posed_leaves(node: Asset) -> list[tuple[Asset, np.ndarray | None]]:
     """Every leaf solid below ``node`` with its initial-pose move (``None``
     when not moved). Boolean operands are inside their boolean."""
-    return derived.memo(node, derived.LEAVES,
-                        lambda: [(v.node, v.pose) for v in walk_posed(node) if v.node._leaf is not None])
+    return derived.memo(
+        node, derived.LEAVES, lambda: [(v.node, v.pose) for v in walk_posed(node) if v.node._leaf is not None]
+    )
 
 
 def exact_box(node: Asset) -> np.ndarray | None:
     """The exact (2, 3) read-only box of every solid below ``node``, or None when there is none."""
+
     def compute():
-        boxes = [b for b in (leaf._leaf.leaf_bounds(leaf, pose) for leaf, pose in posed_leaves(node))
-                 if b is not None]
+        boxes = [b for b in (leaf._leaf.leaf_bounds(leaf, pose) for leaf, pose in posed_leaves(node)) if b is not None]
         if not boxes:
             return None
         arr = np.array(boxes)

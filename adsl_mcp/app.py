@@ -56,14 +56,41 @@ if TYPE_CHECKING:
 
 log = logging.getLogger("adsl_mcp")
 
-__all__ = ["App", "Execution", "Rendered", "Exported", "UserError", "EXPORT_FORMATS", "RUN_STEPS", "apply_edits",
-           "limits_problem", "sandbox_config", "RunRequest", "RenderRequest", "CheckRequest", "ExportRequest"]
+__all__ = [
+    "App",
+    "Execution",
+    "Rendered",
+    "Exported",
+    "UserError",
+    "EXPORT_FORMATS",
+    "RUN_STEPS",
+    "apply_edits",
+    "limits_problem",
+    "sandbox_config",
+    "RunRequest",
+    "RenderRequest",
+    "CheckRequest",
+    "ExportRequest",
+]
 
-BUNDLE_FORMATS = {"urdf": "robot.urdf", "mjcf": "robot.xml", "usd": "robot.usdc"}  # directories: the main file, meshes, sidecar
+BUNDLE_FORMATS = {
+    "urdf": "robot.urdf",
+    "mjcf": "robot.xml",
+    "usd": "robot.usdc",
+}  # directories: the main file, meshes, sidecar
 MIME = {
-    ".glb": "model/gltf-binary", ".obj": "model/obj", ".stl": "model/stl", ".ply": "application/ply",
-    ".urdf": "application/xml", ".png": "image/png", ".json": "application/json", ".py": "text/x-python",
-    ".mtl": "text/plain", ".dae": "model/vnd.collada+xml", ".xml": "application/xml", ".usda": "model/vnd.usda",
+    ".glb": "model/gltf-binary",
+    ".obj": "model/obj",
+    ".stl": "model/stl",
+    ".ply": "application/ply",
+    ".urdf": "application/xml",
+    ".png": "image/png",
+    ".json": "application/json",
+    ".py": "text/x-python",
+    ".mtl": "text/plain",
+    ".dae": "model/vnd.collada+xml",
+    ".xml": "application/xml",
+    ".usda": "model/vnd.usda",
     ".usdc": "application/octet-stream",  # binary USD crate: IANA registers only the text form, usda
 }
 
@@ -78,8 +105,15 @@ class Exported:
 class App:
     """Store + sandbox + caches; one per server process."""
 
-    def __init__(self, config: ServerConfig | None = None, store: Store | None = None, post=None, *,
-                 sandbox=None, principal: str | None = None):
+    def __init__(
+        self,
+        config: ServerConfig | None = None,
+        store: Store | None = None,
+        post=None,
+        *,
+        sandbox=None,
+        principal: str | None = None,
+    ):
         """``post``: a :class:`~adsl_mcp.postpool.PostPool` already started (the
         CLI starts its workers before it imports this module); made on first use otherwise.
         ``sandbox``: one shared with other apps. ``principal``: the user this app's store
@@ -117,6 +151,7 @@ class App:
 
     def warm_up(self) -> None:
         """Start the sandbox and one post-processing worker in the background, so the first program runs fast."""
+
         def start() -> None:
             try:
                 _ = self.sandbox  # the property starts the zygote
@@ -153,20 +188,31 @@ class App:
             )
 
     def record_run(
-        self, source: str, result: Any, *, asset_id: str | None, name: str | None,
-        parent: int | None = None, progress: Progress | None = None, pictures: dict | None = None,
+        self,
+        source: str,
+        result: Any,
+        *,
+        asset_id: str | None,
+        name: str | None,
+        parent: int | None = None,
+        progress: Progress | None = None,
+        pictures: dict | None = None,
     ) -> Execution:
         """Check and store a finished ``SandboxRun`` as a new version (blocking);
         ``pictures`` (name -> RGBA array) are stored with it for later runs."""
         error = error_info(result.error) if not result.ok else None
         if error is not None and error.type in INFRASTRUCTURE_ERRORS:
             # Not the program's fault: store nothing, tell the caller what is wrong.
-            raise UserError(f"{error.type}: {error.message}. Nothing was stored."
-                            + (f" {error.hint}" if error.hint else ""))
+            raise UserError(
+                f"{error.type}: {error.message}. Nothing was stored." + (f" {error.hint}" if error.hint else "")
+            )
         scene = result.scene if result.ok else None
         if result.ok and scene is None:
-            error = ErrorInfo(type="NoScene", message="the program finished without assigning `scene`",
-                              hint="end the program with `scene = <your root asset>`")
+            error = ErrorInfo(
+                type="NoScene",
+                message="the program finished without assigning `scene`",
+                hint="end the program with `scene = <your root asset>`",
+            )
         good = error is None  # ran and produced a scene
         report = None
         files: dict[str, bytes | str] = {}
@@ -180,21 +226,43 @@ class App:
                 files["report.json"] = json.dumps(report, indent=1)
         files.update(picture_files(pictures or {}))
         layers = list(getattr(result, "layers", []) or [])
-        files["run.json"] = json.dumps({"stdout": result.stdout or "", "seconds": result.seconds,
-                                        "error": error.model_dump() if error else None, "layers": layers}, indent=1)
+        files["run.json"] = json.dumps(
+            {
+                "stdout": result.stdout or "",
+                "seconds": result.seconds,
+                "error": error.model_dump() if error else None,
+                "layers": layers,
+            },
+            indent=1,
+        )
         rec = self.store.add_version(
-            source, asset_id=asset_id, name=name or (scene.label if good and scene.label else None),
-            parent=parent, status="ok" if good else "failed", files=files,
-            error_type=error.type if error else None, error_message=error.message if error else None,
-            checks_passed=report["passed"] if report else None, check_summary=report["summary"] if report else None,
-            seconds=float(result.seconds or 0.0), parts=len(scene.parts) if good else 0,
+            source,
+            asset_id=asset_id,
+            name=name or (scene.label if good and scene.label else None),
+            parent=parent,
+            status="ok" if good else "failed",
+            files=files,
+            error_type=error.type if error else None,
+            error_message=error.message if error else None,
+            checks_passed=report["passed"] if report else None,
+            check_summary=report["summary"] if report else None,
+            seconds=float(result.seconds or 0.0),
+            parts=len(scene.parts) if good else 0,
             triangles=scene.triangle_count if good else 0,
         )
         if good:
             self.memory.remember((rec.asset_id, rec.version), scene)
             self.memory.remember_digest((rec.asset_id, rec.version), digest)  # the bytes are in hand: no re-read
-        return Execution(rec, error, result.stdout or "", float(result.seconds or 0.0),
-                         scene if good else None, report, layers, sandbox_error=result.error)
+        return Execution(
+            rec,
+            error,
+            result.stdout or "",
+            float(result.seconds or 0.0),
+            scene if good else None,
+            report,
+            layers,
+            sandbox_error=result.error,
+        )
 
     # A run's steps, shared by run and arun; ``progress`` hears of them in units
     # of RUN_STEPS (0: sandbox, 1: checks and store, 2: stored / physics).
@@ -221,8 +289,15 @@ class App:
         """Check and store the sandbox's result; then the physics checks, when asked for."""
         if progress:
             progress(1.0, "checking and storing")
-        ex = self.record_run(request.source, result, asset_id=request.asset_id, name=request.name,
-                             parent=request.parent, progress=progress, pictures=pictures)
+        ex = self.record_run(
+            request.source,
+            result,
+            asset_id=request.asset_id,
+            name=request.name,
+            parent=request.parent,
+            progress=progress,
+            pictures=pictures,
+        )
         if progress:
             progress(2.0, "stored")
         if request.physics and ex.ok:
@@ -230,8 +305,15 @@ class App:
                 progress(2.0, "physics checks in MuJoCo")
             moving = any(j.joint_type != "fixed" for j in ex.scene.joints)
             sims = [{"kind": "sim_stands"}] + ([{"kind": "sim_joint", "name": "*"}] if moving else [])
-            ex.report = self.check(CheckRequest(asset_id=ex.record.asset_id, version=ex.record.version,
-                                                constraints=sims, defaults=True, session=request.session))
+            ex.report = self.check(
+                CheckRequest(
+                    asset_id=ex.record.asset_id,
+                    version=ex.record.version,
+                    constraints=sims,
+                    defaults=True,
+                    session=request.session,
+                )
+            )
         return ex
 
     def run(self, request: RunRequest | str, *, progress: Progress | None = None, **fields: Any) -> Execution:
@@ -283,8 +365,10 @@ class App:
 
     def _scene_file(self, rec: VersionRecord) -> dict:
         """How a worker finds a stored version's scene: its digest and file."""
-        return dict(digest=self._scene_digest(rec.asset_id, rec.version),
-                    scene_path=self.store.artifact_path(rec.asset_id, rec.version, "scene.adsl"))
+        return dict(
+            digest=self._scene_digest(rec.asset_id, rec.version),
+            scene_path=self.store.artifact_path(rec.asset_id, rec.version, "scene.adsl"),
+        )
 
     def _default_report(self, digest: str, *, scene_bytes: bytes = b"", scene_path: Path | None = None) -> dict | None:
         """The default checks' report, from a worker; a stopped worker yields a failed report saying why."""
@@ -296,8 +380,10 @@ class App:
             return _unfinished_report(str(exc))
         except Exception as exc:  # a checker bug must not lose the program's result, nor pass it unchecked
             log.exception("default checks crashed; storing the version with a failed report")
-            return _unfinished_report(f"the default checks failed ({type(exc).__name__}), so this version is "
-                                      "unchecked; the server's log has the details")
+            return _unfinished_report(
+                f"the default checks failed ({type(exc).__name__}), so this version is "
+                "unchecked; the server's log has the details"
+            )
 
     def report(self, asset_id: str, version: int | None = None) -> dict:
         rec = self.ok_version(asset_id, version)
@@ -320,8 +406,9 @@ class App:
         highlight = list(request.highlight or [])
         views, elevation, size, mode = request.views, float(request.elevation), request.size, request.mode
         frame, composite = request.frame, request.composite
-        params = dict(views=views, elevation=elevation, size=size, mode=mode,
-                      joint_values=joint_values, highlight=highlight)
+        params = dict(
+            views=views, elevation=elevation, size=size, mode=mode, joint_values=joint_values, highlight=highlight
+        )
         if frame:
             params["frame"] = frame  # only when set: the keys of earlier renders stay valid
         key = "std" if params == dict(STANDARD_RENDER, joint_values={}, highlight=[]) else render_key(**params)
@@ -334,10 +421,21 @@ class App:
                 meta = self._reuse_render(content, folder)
             if meta is None:
                 with self.slots.hold(request.session, "views"):
-                    meta = self.post.call("render", **self._scene_file(rec), folder=str(folder), composite=composite,
-                                          params=dict(views=views, elevation=elevation, size=size, mode=mode,
-                                                      joint_values=joint_values or None,
-                                                      highlight=highlight or None, frame=frame or None))
+                    meta = self.post.call(
+                        "render",
+                        **self._scene_file(rec),
+                        folder=str(folder),
+                        composite=composite,
+                        params=dict(
+                            views=views,
+                            elevation=elevation,
+                            size=size,
+                            mode=mode,
+                            joint_values=joint_values or None,
+                            highlight=highlight or None,
+                            frame=frame or None,
+                        ),
+                    )
                 atomic_write(meta_path, json.dumps(meta))
             comp = folder / "composite.png"
             if composite and not comp.exists():  # views rendered earlier without one: from our own PNGs
@@ -345,8 +443,14 @@ class App:
             if content is not None:
                 self.memory.remember_render(content, folder)
         legend = {k: tuple(v) for k, v in meta["legend"].items()} if meta.get("legend") else None
-        return Rendered([folder / f"{i}.png" for i in range(meta["count"])], comp if composite else None,
-                        meta["azimuths"], legend, key, joint_values)
+        return Rendered(
+            [folder / f"{i}.png" for i in range(meta["count"])],
+            comp if composite else None,
+            meta["azimuths"],
+            legend,
+            key,
+            joint_values,
+        )
 
     def _scene_digest(self, asset_id: str, version: int) -> str:
         """Hash of a version's stored scene content: versions with equal digests render identically."""
@@ -367,8 +471,13 @@ class App:
         return link_render(donor, folder)
 
     # -- checks --------------------------------------------------------------
-    def check(self, request: CheckRequest | str, constraints: Sequence[Any] | None = None,
-              version: int | None = None, defaults: bool = False) -> dict:
+    def check(
+        self,
+        request: CheckRequest | str,
+        constraints: Sequence[Any] | None = None,
+        version: int | None = None,
+        defaults: bool = False,
+    ) -> dict:
         """Verify constraints on a stored version in a worker. ``request`` may be the asset id,
         with the constraints (JSON objects or the checks' pydantic models) and the rest after it."""
         if not isinstance(request, CheckRequest):
@@ -383,12 +492,12 @@ class App:
         except (TypeError, ValueError) as exc:
             raise UserError(f"constraints are invalid: {exc}. Pass a list of constraint objects (JSON).") from exc
         with self.slots.hold(request.session, "checks"):
-            return self.post.call("check", **self._scene_file(rec), constraints=constraints,
-                                  defaults=request.defaults)
+            return self.post.call("check", **self._scene_file(rec), constraints=constraints, defaults=request.defaults)
 
     # -- exports -------------------------------------------------------------
-    def export(self, request: ExportRequest | str, fmt: str | None = None, version: int | None = None,
-               collision: str = "auto") -> Exported:
+    def export(
+        self, request: ExportRequest | str, fmt: str | None = None, version: int | None = None, collision: str = "auto"
+    ) -> Exported:
         """A stored version's export, written once by a worker. ``request`` may be the asset
         id, with the format, version and collision mode (urdf/mjcf: ``auto`` exact primitives
         else convex pieces, ``convex``, or ``mesh``: one hull-colliding mesh per link) after it."""
@@ -442,9 +551,15 @@ def _unfinished_report(why: str) -> dict:
     """A failed report for default checks that were stopped: nothing unchecked passes."""
     from adsl.checks.schema import Report, Verdict
 
-    return Report.from_verdicts([Verdict(
-        id="default:unfinished", kind="budget", passed=False, severity="error", message=why,
-        hint="The program ran; only its checks were stopped. Simplify the scene and run it again.",
-    )]).model_dump(mode="json")
-
-
+    return Report.from_verdicts(
+        [
+            Verdict(
+                id="default:unfinished",
+                kind="budget",
+                passed=False,
+                severity="error",
+                message=why,
+                hint="The program ran; only its checks were stopped. Simplify the scene and run it again.",
+            )
+        ]
+    ).model_dump(mode="json")

@@ -51,8 +51,11 @@ class Progress:
     def done(self, status: str = "ok") -> None:
         if self.label and self.enabled:
             elapsed = time.perf_counter() - self.step_start
-            print(f"  {status:>4} {self.label} ({elapsed:.2f} s)" + (" " * 10 if self.tty else ""),
-                  file=sys.stderr, flush=True)
+            print(
+                f"  {status:>4} {self.label} ({elapsed:.2f} s)" + (" " * 10 if self.tty else ""),
+                file=sys.stderr,
+                flush=True,
+            )
         self.label = ""
 
 
@@ -60,24 +63,41 @@ def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="adsl", description="aDSL: run, render, check and export 3D-asset programs.")
     sub = p.add_subparsers(dest="command", required=True, metavar="{run,batch,examples,view}")
 
-    run = sub.add_parser("run", help="run a program and write its scene, views, exports and report",
-                         description="Run an aDSL program in the sandbox and write the results to --out.")
+    run = sub.add_parser(
+        "run",
+        help="run a program and write its scene, views, exports and report",
+        description="Run an aDSL program in the sandbox and write the results to --out.",
+    )
     run.add_argument("file", help="program file, or the name of a bundled example (see `adsl examples`)")
     run.add_argument("--out", required=True, type=Path, help="output directory (created if missing)")
     run.add_argument("--render", action="store_true", help=f"write {VIEW_COUNT} views and a composite image")
     run.add_argument("--size", type=int, default=VIEW_SIZE, help=f"pixel size of each view (default {VIEW_SIZE})")
-    run.add_argument("--mode", default="shaded", choices=["shaded", "parts", "depth"],
-                     help="render mode (default shaded)")
-    run.add_argument("--export", default="", metavar="FORMATS",
-                     help="comma-separated export formats: glb,urdf,mjcf,usd,obj,stl,ply")
-    run.add_argument("--collision", default="auto", choices=COLLISION_MODES,
-                     help="URDF/MJCF collision shapes: auto (exact primitives, else convex pieces; default), "
-                          "convex (convex meshes only) or mesh (one mesh per link, as simulators' hulls)")
-    run.add_argument("--check", type=Path, metavar="CONSTRAINTS.json",
-                     help="JSON list of constraints to verify (added to report.json)")
-    run.add_argument("--picture", action="append", default=[], metavar="NAME=FILE",
-                     help="an image (PNG, JPEG or WebP, <= 1024 px a side) the program reads as picture('NAME'); "
-                          "repeatable")
+    run.add_argument(
+        "--mode", default="shaded", choices=["shaded", "parts", "depth"], help="render mode (default shaded)"
+    )
+    run.add_argument(
+        "--export", default="", metavar="FORMATS", help="comma-separated export formats: glb,urdf,mjcf,usd,obj,stl,ply"
+    )
+    run.add_argument(
+        "--collision",
+        default="auto",
+        choices=COLLISION_MODES,
+        help="URDF/MJCF collision shapes: auto (exact primitives, else convex pieces; default), "
+        "convex (convex meshes only) or mesh (one mesh per link, as simulators' hulls)",
+    )
+    run.add_argument(
+        "--check",
+        type=Path,
+        metavar="CONSTRAINTS.json",
+        help="JSON list of constraints to verify (added to report.json)",
+    )
+    run.add_argument(
+        "--picture",
+        action="append",
+        default=[],
+        metavar="NAME=FILE",
+        help="an image (PNG, JPEG or WebP, <= 1024 px a side) the program reads as picture('NAME'); repeatable",
+    )
     run.add_argument("--workspace", type=Path, help="also keep the run in this asset store")
     add_limit_arguments(run)
     run.add_argument("--unsafe-no-sandbox", action="store_true", help="run without isolation (trusted code only)")
@@ -86,8 +106,7 @@ def _parser() -> argparse.ArgumentParser:
     ex = sub.add_parser("examples", help="list the bundled example programs (or print one)")
     ex.add_argument("name", nargs="?", help="print this example's program")
 
-    sub.add_parser("batch", help="many prompts or programs into one dataset (see `adsl batch --help`)",
-                   add_help=False)
+    sub.add_parser("batch", help="many prompts or programs into one dataset (see `adsl batch --help`)", add_help=False)
     sub.add_parser("view", help="open the interactive 3D viewer (see `adsl view --help`)", add_help=False)
     return p
 
@@ -184,8 +203,10 @@ def _run_with(args: argparse.Namespace, post) -> int:
 
     formats, bad = export_formats(args.export)
     if bad:
-        print(f"adsl run: --export {','.join(bad)} is not supported; choose from {','.join(EXPORT_FORMATS)}",
-              file=sys.stderr)
+        print(
+            f"adsl run: --export {','.join(bad)} is not supported; choose from {','.join(EXPORT_FORMATS)}",
+            file=sys.stderr,
+        )
         return EXIT_USAGE
     try:
         program = resolve_program(args.file)
@@ -200,8 +221,9 @@ def _run_with(args: argparse.Namespace, post) -> int:
     from adsl_mcp.app import limits_problem
 
     progress = Progress(not args.quiet)
-    config = ServerConfig(workspace=args.workspace, workers=1, unsafe_no_sandbox=args.unsafe_no_sandbox,
-                          **limits_from_args(args))
+    config = ServerConfig(
+        workspace=args.workspace, workers=1, unsafe_no_sandbox=args.unsafe_no_sandbox, **limits_from_args(args)
+    )
     problem = limits_problem(config)  # the flags are checked already; this finds bad ADSL_MCP_* variables
     if problem:
         print(f"adsl run: invalid sandbox limit ({problem})", file=sys.stderr)
@@ -219,8 +241,9 @@ def _run_with(args: argparse.Namespace, post) -> int:
         pictures = _picture_args(args.picture)
         progress.step(f"running {program.name} in the sandbox")
         ex = app.run(RunRequest.of(source=source, name=program.stem, pictures=pictures))
-        shutil.copyfile(app.store.artifact_path(ex.record.asset_id, ex.record.version, "program.py"),
-                        out / "program.py")
+        shutil.copyfile(
+            app.store.artifact_path(ex.record.asset_id, ex.record.version, "program.py"), out / "program.py"
+        )
         if not ex.ok:
             progress.done("FAIL")
             from adsl_mcp.summaries import error_text
@@ -234,8 +257,19 @@ def _run_with(args: argparse.Namespace, post) -> int:
         if constraints is not None:
             progress.step(f"checking {len(constraints)} constraint(s)")
             report = app.check(CheckRequest.of(asset_id=rid, version=ver, constraints=constraints, defaults=True))
-        write_version(app, rid, ver, out, report=report, render=args.render, size=args.size, mode=args.mode,
-                      formats=formats, collision=args.collision, step=progress.step)
+        write_version(
+            app,
+            rid,
+            ver,
+            out,
+            report=report,
+            render=args.render,
+            size=args.size,
+            mode=args.mode,
+            formats=formats,
+            collision=args.collision,
+            step=progress.step,
+        )
         progress.done()
         return _summary(ex, report, out, constraints is not None, args.workspace)
     except (UserError, FileNotFoundError) as exc:
@@ -255,8 +289,10 @@ def _summary(ex, report: dict, out: Path, checked: bool, workspace: Path | None)
     scene = ex.scene
     b = scene.bounds
     size = b[1] - b[0]
-    print(f"{len(scene.parts)} parts, {scene.triangle_count} triangles, {len(scene.joints)} joints, "
-          f"size {size[0]:.3f} x {size[1]:.3f} x {size[2]:.3f} m, ran in {ex.seconds:.2f} s")
+    print(
+        f"{len(scene.parts)} parts, {scene.triangle_count} triangles, {len(scene.joints)} joints, "
+        f"size {size[0]:.3f} x {size[1]:.3f} x {size[2]:.3f} m, ran in {ex.seconds:.2f} s"
+    )
     verdicts = [Verdict(**v) for v in report.get("verdicts", [])]
     failed = [v for v in verdicts if not v.passed]
     print(f"checks: {'PASSED' if report.get('passed') else 'FAILED'}: {report.get('summary', '')}")

@@ -8,8 +8,7 @@ from typing import Any
 MAX_COMPOSITE = 2048  # px, longest side of a composite handed to a model
 
 
-def composite_png(fresh: Any, folder: Path, count: int, legend: dict | None = None,
-                  compress_level: int = 3) -> bytes:
+def composite_png(fresh: Any, folder: Path, count: int, legend: dict | None = None, compress_level: int = 3) -> bytes:
     """The views as a grid PNG (parts mode: with the parts' key), scaled to at
     most MAX_COMPOSITE pixels; from ``fresh`` (a RenderedViews) when in hand,
     else from ``folder/<i>.png`` and the stored ``legend``.

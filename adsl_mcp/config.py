@@ -83,17 +83,45 @@ class LimitFlag(NamedTuple):
 # building a parser does not import the sandbox; tests/test_server_config.py
 # keeps the variables and defaults in step with SandboxConfig.
 LIMIT_FLAGS = (
-    LimitFlag("--timeout", "timeout", "timeout", "ADSL_MCP_TIMEOUT", "SECONDS",
-              "wall-clock limit per program run, seconds, at most 3600", "30"),
-    LimitFlag("--memory", "memory_mb", "memory", "ADSL_MCP_MEMORY", "MIB",
-              "memory limit per program run: MiB, or a size like 1G; at least 256 MiB", "2048"),
-    LimitFlag("--max-output", "max_output", "max_output", "ADSL_MCP_MAX_OUTPUT", "BYTES",
-              "stdout+stderr kept per program run: bytes, or a size like 64K; a run printing more is stopped",
-              "1M"),
-    LimitFlag("--max-parts", "max_parts", "max_parts", "ADSL_MCP_MAX_PARTS", "N",
-              "leaf parts allowed in one scene", "10000"),
-    LimitFlag("--max-triangles", "max_triangles", "max_triangles", "ADSL_MCP_MAX_TRIANGLES", "N",
-              "triangles allowed in one scene, all parts together", "2000000"),
+    LimitFlag(
+        "--timeout",
+        "timeout",
+        "timeout",
+        "ADSL_MCP_TIMEOUT",
+        "SECONDS",
+        "wall-clock limit per program run, seconds, at most 3600",
+        "30",
+    ),
+    LimitFlag(
+        "--memory",
+        "memory_mb",
+        "memory",
+        "ADSL_MCP_MEMORY",
+        "MIB",
+        "memory limit per program run: MiB, or a size like 1G; at least 256 MiB",
+        "2048",
+    ),
+    LimitFlag(
+        "--max-output",
+        "max_output",
+        "max_output",
+        "ADSL_MCP_MAX_OUTPUT",
+        "BYTES",
+        "stdout+stderr kept per program run: bytes, or a size like 64K; a run printing more is stopped",
+        "1M",
+    ),
+    LimitFlag(
+        "--max-parts", "max_parts", "max_parts", "ADSL_MCP_MAX_PARTS", "N", "leaf parts allowed in one scene", "10000"
+    ),
+    LimitFlag(
+        "--max-triangles",
+        "max_triangles",
+        "max_triangles",
+        "ADSL_MCP_MAX_TRIANGLES",
+        "N",
+        "triangles allowed in one scene, all parts together",
+        "2000000",
+    ),
 )
 
 
@@ -101,8 +129,13 @@ def add_limit_arguments(parser: argparse.ArgumentParser) -> None:
     """Add ``--timeout``, ``--memory``, ``--max-output``, ``--max-parts`` and
     ``--max-triangles``; a bad value is a usage error naming the flag."""
     for limit in LIMIT_FLAGS:
-        parser.add_argument(limit.flag, type=_limit_type(limit), default=None, metavar=limit.metavar,
-                            help=f"{limit.help} (default ${limit.variable}, else {limit.default})")
+        parser.add_argument(
+            limit.flag,
+            type=_limit_type(limit),
+            default=None,
+            metavar=limit.metavar,
+            help=f"{limit.help} (default ${limit.variable}, else {limit.default})",
+        )
 
 
 def limits_from_args(args: argparse.Namespace) -> dict[str, Any]:

@@ -4,8 +4,17 @@ from __future__ import annotations
 
 from pathlib import Path
 
-__all__ = ["reference", "example", "shapes", "example_names", "example_source", "examples_dir",
-           "REFERENCE_URI", "EXAMPLE_URI", "SHAPES_URI"]
+__all__ = [
+    "reference",
+    "example",
+    "shapes",
+    "example_names",
+    "example_source",
+    "examples_dir",
+    "REFERENCE_URI",
+    "EXAMPLE_URI",
+    "SHAPES_URI",
+]
 
 REFERENCE_URI = "adsl://docs/reference"
 EXAMPLE_URI = "adsl://docs/example"

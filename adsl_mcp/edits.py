@@ -71,16 +71,15 @@ def _require_matches(text: str, old: str, i: int, wanted: int, starts: list[int]
         shown = ", ".join(map(str, lines[:10])) + (", ..." if count > 10 else "")
         where = f"matches at lines {shown} of the program"
         if wanted == 1:
-            fix = ('include more of the surrounding line(s) so it matches exactly once, or add "count": '
-                   f'{count} (or "all") to that edit to replace every match')
+            fix = (
+                'include more of the surrounding line(s) so it matches exactly once, or add "count": '
+                f'{count} (or "all") to that edit to replace every match'
+            )
         else:
             fix = f'set "count": {count} (or "all") to replace them all, or make `old` more specific'
     expected = "" if wanted == 1 else f", expected {wanted}"
     preview = old if len(old) <= 80 else old[:77] + "..."
-    raise UserError(
-        f"edits[{i}].old {where} (match count {count}{expected}): {preview!r}. "
-        f"Nothing was stored; {fix}."
-    )
+    raise UserError(f"edits[{i}].old {where} (match count {count}{expected}): {preview!r}. Nothing was stored; {fix}.")
 
 
 def _occurrences(text: str, old: str, overlapping: bool = True) -> list[int]:
@@ -118,7 +117,7 @@ def near_miss(text: str, old: str) -> str | None:
     grams = _trigrams(old)
     ranked, scanned = [], 0  # (shared trigrams, first line, window)
     for first in range(max(1, len(lines) - span + 1)):
-        window = "".join(lines[first:first + span])
+        window = "".join(lines[first : first + span])
         scanned += len(window)
         if scanned > NEAR_SCAN_CHARS:
             break
@@ -154,7 +153,9 @@ def differences(old: str, passage: str) -> str:
         return f"it differs only in quotes: the program uses {quote} quotes there"
     numbers_old, numbers_new = _NUMBER.findall(old), _NUMBER.findall(passage)
     if _NUMBER.sub("#", old) == _NUMBER.sub("#", passage) and len(numbers_old) == len(numbers_new):
-        changed = [f"{a} in yours is {b} in the program" for a, b in zip(numbers_old, numbers_new, strict=True) if a != b]
+        changed = [
+            f"{a} in yours is {b} in the program" for a, b in zip(numbers_old, numbers_new, strict=True) if a != b
+        ]
         return "it differs in a number: " + "; ".join(changed[:3])
     return f"it differs here: {_first_edit(old, passage, 3)}"
 
@@ -163,7 +164,7 @@ _NUMBER = re.compile(r"(?<![\w.])[-+]?\d+(?:\.\d*)?(?:[eE][-+]?\d+)?|(?<![\w.])[
 
 
 def _trigrams(text: str) -> set[str]:
-    return {text[i:i + 3] for i in range(len(text) - 2)} or {text}
+    return {text[i : i + 3] for i in range(len(text) - 2)} or {text}
 
 
 def _squash(text: str) -> str:
@@ -175,7 +176,7 @@ def _first_edit(old: str, passage: str, limit: int = 1) -> str:
     ops = [op for op in difflib.SequenceMatcher(None, old, passage, autojunk=False).get_opcodes() if op[0] != "equal"]
     words = []
     for tag, i1, i2, j1, j2 in ops[:limit]:
-        near = _show(passage[max(0, j1 - 12):j2 + 12].strip("\n"), 40)
+        near = _show(passage[max(0, j1 - 12) : j2 + 12].strip("\n"), 40)
         if tag == "delete":
             words.append(f"yours has an extra {_show(old[i1:i2])} near {near}")
         elif tag == "insert":

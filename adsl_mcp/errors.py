@@ -33,8 +33,10 @@ def incident_message(where: str, exc: BaseException) -> str:
     """Log ``exc`` under a fresh incident id and say so, for an error that is ours."""
     incident = secrets.token_hex(4)
     log.error("internal error %s in %s", incident, where, exc_info=exc)
-    return (f"internal error {incident} in {where} ({type(exc).__name__}: {exc}). This is a server bug, "
-            "not a problem with your program; retrying the same call will likely fail the same way.")
+    return (
+        f"internal error {incident} in {where} ({type(exc).__name__}: {exc}). This is a server bug, "
+        "not a problem with your program; retrying the same call will likely fail the same way."
+    )
 
 
 @contextmanager

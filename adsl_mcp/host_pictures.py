@@ -39,13 +39,17 @@ def decode_pictures(encoded: Mapping[str, str]) -> dict[str, np.ndarray]:
         if not isinstance(text, str):
             raise UserError(f"{where} must be a base64 string of a PNG, JPEG or WebP file")
         if len(text) > MAX_ENCODED:
-            raise UserError(f"{where} is {len(text)} characters of base64, more than {MAX_ENCODED}; send an image "
-                            f"of at most {MAX_SIDE} x {MAX_SIDE} pixels")
+            raise UserError(
+                f"{where} is {len(text)} characters of base64, more than {MAX_ENCODED}; send an image "
+                f"of at most {MAX_SIDE} x {MAX_SIDE} pixels"
+            )
         try:
             data = base64.b64decode(_DATA_URL.sub("", text.strip()), validate=True)
         except (binascii.Error, ValueError):
-            raise UserError(f"{where} is not valid base64 (send the file's bytes base64-encoded, or a "
-                            "data:image/png;base64,... URL)") from None
+            raise UserError(
+                f"{where} is not valid base64 (send the file's bytes base64-encoded, or a "
+                "data:image/png;base64,... URL)"
+            ) from None
         try:
             out[name] = decode_image(data, where)
         except DslArgumentError as exc:
@@ -66,5 +70,6 @@ def stored_pictures(version_dir: Path) -> dict[str, np.ndarray]:
     folder = Path(version_dir) / FOLDER
     if not folder.is_dir():
         return {}
-    return {path.stem: decode_image(path.read_bytes(), f"pictures[{path.stem!r}]")
-            for path in sorted(folder.glob("*.png"))}
+    return {
+        path.stem: decode_image(path.read_bytes(), f"pictures[{path.stem!r}]") for path in sorted(folder.glob("*.png"))
+    }

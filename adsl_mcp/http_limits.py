@@ -29,15 +29,32 @@ class HttpLimits:
 
 def add_http_arguments(p: argparse.ArgumentParser) -> None:
     d = HttpLimits()
-    p.add_argument("--max-sessions", type=_positive_int, default=d.max_sessions,
-                   help=f"HTTP sessions open at once; past it, new sessions get 503 (default {d.max_sessions})")
-    p.add_argument("--session-idle-timeout", type=_positive_float, default=d.session_idle_timeout, metavar="SECONDS",
-                   help=f"an HTTP session with no request for this long is closed (default {d.session_idle_timeout:g})")
-    p.add_argument("--max-connections", type=_positive_int, default=d.max_connections,
-                   help=f"HTTP connections open at once; more are closed on arrival (default {d.max_connections})")
-    p.add_argument("--header-timeout", type=_positive_float, default=d.header_timeout, metavar="SECONDS",
-                   help="a connection that has not sent its request headers within this is closed "
-                        f"(default {d.header_timeout:g})")
+    p.add_argument(
+        "--max-sessions",
+        type=_positive_int,
+        default=d.max_sessions,
+        help=f"HTTP sessions open at once; past it, new sessions get 503 (default {d.max_sessions})",
+    )
+    p.add_argument(
+        "--session-idle-timeout",
+        type=_positive_float,
+        default=d.session_idle_timeout,
+        metavar="SECONDS",
+        help=f"an HTTP session with no request for this long is closed (default {d.session_idle_timeout:g})",
+    )
+    p.add_argument(
+        "--max-connections",
+        type=_positive_int,
+        default=d.max_connections,
+        help=f"HTTP connections open at once; more are closed on arrival (default {d.max_connections})",
+    )
+    p.add_argument(
+        "--header-timeout",
+        type=_positive_float,
+        default=d.header_timeout,
+        metavar="SECONDS",
+        help=f"a connection that has not sent its request headers within this is closed (default {d.header_timeout:g})",
+    )
 
 
 def http_limits_from_args(args: argparse.Namespace) -> HttpLimits:
@@ -89,18 +106,31 @@ def guarded_protocol(limits: HttpLimits):
     return Guarded
 
 
-def serve(server, limits: HttpLimits, *, host: str, port: int, path: str, stateless: bool, transport_security,
-          tokens: dict[str, str] | None = None) -> None:
+def serve(
+    server,
+    limits: HttpLimits,
+    *,
+    host: str,
+    port: int,
+    path: str,
+    stateless: bool,
+    transport_security,
+    tokens: dict[str, str] | None = None,
+) -> None:
     """Serve ``server`` (an MCPServer) over streamable HTTP within ``limits``; with ``tokens``
     (``{token: principal}``), each principal gets its own server and store (:mod:`adsl_mcp.principals`)."""
     import anyio
     import uvicorn
 
     def asgi(mcp_server):
-        return mcp_server.streamable_http_app(streamable_http_path=path, stateless_http=stateless,
-                                              transport_security=transport_security, host=host,
-                                              session_idle_timeout=limits.session_idle_timeout,
-                                              max_sessions=limits.max_sessions)
+        return mcp_server.streamable_http_app(
+            streamable_http_path=path,
+            stateless_http=stateless,
+            transport_security=transport_security,
+            host=host,
+            session_idle_timeout=limits.session_idle_timeout,
+            max_sessions=limits.max_sessions,
+        )
 
     if tokens:
         from adsl_mcp.principals import MultiUserApp, principal_server
@@ -110,6 +140,7 @@ def serve(server, limits: HttpLimits, *, host: str, port: int, path: str, statel
         app = asgi(server)
     # asyncio accepts up to ``backlog`` connections per wake-up before any of them is set up (and
     # closed if over the cap): a backlog the size of the cap keeps a burst below the descriptor limit.
-    config = uvicorn.Config(app, host=host, port=port, log_config=None, http=guarded_protocol(limits),
-                            backlog=limits.max_connections)
+    config = uvicorn.Config(
+        app, host=host, port=port, log_config=None, http=guarded_protocol(limits), backlog=limits.max_connections
+    )
     anyio.run(uvicorn.Server(config).serve)

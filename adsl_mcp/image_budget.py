@@ -76,8 +76,10 @@ def fit_images(pngs: Sequence[bytes], budget: int = REPLY_IMAGE_BUDGET) -> Fitte
     width = max(img.width for img in images)
     shown = round(width * scale) if scale < 1 else width
     count = len(pngs)
-    note = (f"images: the {count} PNG{'s' if count != 1 else ''} ({total // 1024} KiB in base64) would exceed the "
-            f"{budget // 1024} KiB a reply may carry, so {'they are' if count != 1 else 'it is'} sent as JPEG"
-            f"{f' at {shown} px wide (from {width})' if scale < 1 else ''}, {sent // 1024} KiB; "
-            "the full-size PNGs are the view resources")
+    note = (
+        f"images: the {count} PNG{'s' if count != 1 else ''} ({total // 1024} KiB in base64) would exceed the "
+        f"{budget // 1024} KiB a reply may carry, so {'they are' if count != 1 else 'it is'} sent as JPEG"
+        f"{f' at {shown} px wide (from {width})' if scale < 1 else ''}, {sent // 1024} KiB; "
+        "the full-size PNGs are the view resources"
+    )
     return FittedImages([_content(j, "image/jpeg") for j in jpegs], note, sent)

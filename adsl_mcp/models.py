@@ -29,12 +29,19 @@ MAX_EDIT_CHARS = 200_000  # of one `old` or `new`: the default longest program
 class Edit(_Model):
     """One exact search/replace on the program text."""
 
-    old: str = Field(min_length=1, max_length=MAX_EDIT_CHARS,
-                     description="Exact text to find; it must occur exactly once unless count is set.")
+    old: str = Field(
+        min_length=1,
+        max_length=MAX_EDIT_CHARS,
+        description="Exact text to find; it must occur exactly once unless count is set.",
+    )
     new: str = Field(max_length=MAX_EDIT_CHARS, description="Replacement text (may be empty to delete).")
-    count: Annotated[int, Field(ge=1)] | Literal["all"] | None = Field(None, description=(
-        'Replace every match: a number n (old must occur exactly n times) or "all". '
-        "Omit to require exactly one match."))
+    count: Annotated[int, Field(ge=1)] | Literal["all"] | None = Field(
+        None,
+        description=(
+            'Replace every match: a number n (old must occur exactly n times) or "all". '
+            "Omit to require exactly one match."
+        ),
+    )
 
 
 # -- shared pieces -----------------------------------------------------------
@@ -86,8 +93,10 @@ class Checks(_Model):
 
     passed: bool = Field(description="True when no error-severity check failed (failed warnings do not count).")
     total: int = 0
-    passed_ids: list[str] = Field(default_factory=list, description=(
-        "Ids of the checks that passed (kind#i for the i-th constraint when it has no id)."))
+    passed_ids: list[str] = Field(
+        default_factory=list,
+        description=("Ids of the checks that passed (kind#i for the i-th constraint when it has no id)."),
+    )
     failed: list[FailedCheck] = Field(default_factory=list, description="Every failed check, errors first.")
 
 
@@ -144,8 +153,9 @@ class RenderResult(_Model):
     elevation: float
     azimuths: list[float]
     joint_values: dict[str, float] = Field(default_factory=dict)
-    legend: dict[str, list[int]] | None = Field(None, description=(
-        "parts mode: part path -> [r, g, b] (the image draws the same legend)."))
+    legend: dict[str, list[int]] | None = Field(
+        None, description=("parts mode: part path -> [r, g, b] (the image draws the same legend).")
+    )
     frame: Frame | None = Field(None, description="What the camera framed when `frame` was given.")
     view_uris: list[str]
     composite: bool
@@ -212,9 +222,13 @@ class ExportResult(_Model):
     files: list[ExportFile]
     collision: dict[str, int] | None = Field(None, description="URDF/MJCF: collision geoms written, by kind.")
     mass_kg: float | None = Field(None, description="URDF/MJCF: total mass of the bodies.")
-    mesh_files: dict[str, int] | None = Field(None, description=(
-        "URDF/MJCF: mesh files not listed in files, by kind (visual: <link>*.obj/.mtl, convex: "
-        "<link>_hull_<i>.stl, mesh: <link>.stl); the main file names each, relative to its URI."))
+    mesh_files: dict[str, int] | None = Field(
+        None,
+        description=(
+            "URDF/MJCF: mesh files not listed in files, by kind (visual: <link>*.obj/.mtl, convex: "
+            "<link>_hull_<i>.stl, mesh: <link>.stl); the main file names each, relative to its URI."
+        ),
+    )
     mesh_bytes: int | None = Field(None, description="URDF/MJCF: total size of those mesh files.")
 
 
@@ -259,5 +273,3 @@ class DslReference(_Model):
 
     uris: dict[str, str]
     examples: list[str] = Field(default_factory=list, description="Names for adsl://examples/{name}.")
-
-

@@ -27,9 +27,21 @@ def export_formats(spec: str) -> tuple[list[str], list[str]]:
     return [f for f in formats if f in EXPORT_FORMATS], [f for f in formats if f not in EXPORT_FORMATS]
 
 
-def write_version(app: Any, asset_id: str, version: int, out: Path, *, report: dict,
-                  render: bool = False, size: int = VIEW_SIZE, mode: str = "shaded", each_view: bool = True,
-                  formats: Sequence[str] = (), collision: str = "auto", step: Any = None) -> None:
+def write_version(
+    app: Any,
+    asset_id: str,
+    version: int,
+    out: Path,
+    *,
+    report: dict,
+    render: bool = False,
+    size: int = VIEW_SIZE,
+    mode: str = "shaded",
+    each_view: bool = True,
+    formats: Sequence[str] = (),
+    collision: str = "auto",
+    step: Any = None,
+) -> None:
     """Write ``scene.adsl``, ``report.json``, the views and the exports of one version to ``out``.
 
     ``each_view`` keeps ``views/view_i.png`` beside the composite ``views.png``;

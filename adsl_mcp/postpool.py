@@ -83,8 +83,14 @@ def pool_size() -> int | None:
 class PostPool:
     """A bounded set of post-processing worker processes (thread-safe)."""
 
-    def __init__(self, size: int | None = None, *, memory: int = 3 * GiB, budgets: dict | None = None,
-                 queue_wait: float = QUEUE_WAIT):
+    def __init__(
+        self,
+        size: int | None = None,
+        *,
+        memory: int = 3 * GiB,
+        budgets: dict | None = None,
+        queue_wait: float = QUEUE_WAIT,
+    ):
         self.size = max(1, int(size or min(os.cpu_count() or 1, 8)))
         self.queue_wait = float(queue_wait)
         self._others = 0  # calls other than default_checks holding a worker: they may not take the last one
@@ -142,6 +148,7 @@ class PostPool:
 
     def start_workers(self, *warms: tuple[str, ...]) -> None:
         """:meth:`warm_up` for each of ``warms`` at once, each in a thread of its own."""
+
         def start(warm: tuple[str, ...]) -> None:
             try:
                 self.warm_up(warm, always=True)
@@ -194,8 +201,11 @@ class PostPool:
             if left > 0:
                 self._cond.wait(left)  # the caller's loop looks again, and comes back here once time is up
                 return
-            raise PostProcessFailed(op, f"busy: every post-processing worker ({self.size}) has been in use "
-                                        f"by other calls for {self.queue_wait:g} s; retry in a moment")
+            raise PostProcessFailed(
+                op,
+                f"busy: every post-processing worker ({self.size}) has been in use "
+                f"by other calls for {self.queue_wait:g} s; retry in a moment",
+            )
 
         with self._cond:
             while True:
@@ -238,8 +248,9 @@ class PostPool:
         return [w.proc.pid for w in list(self._busy)]
 
     # -- calls -----------------------------------------------------------------
-    def call(self, op: str, *, digest: str, scene_path: Path | None = None, scene_bytes: bytes = b"",
-             **params) -> object:
+    def call(
+        self, op: str, *, digest: str, scene_path: Path | None = None, scene_bytes: bytes = b"", **params
+    ) -> object:
         """Run ``op`` on the scene in a worker and return its value.
 
         Raises :class:`UserError` for what the caller can fix (the worker's
@@ -254,8 +265,9 @@ class PostPool:
                     self._others -= 1
                     self._cond.notify_all()
 
-    def _call(self, worker: _Worker | None, op: str, digest: str, scene_path: Path | None, scene_bytes: bytes,
-              params: dict) -> object:
+    def _call(
+        self, worker: _Worker | None, op: str, digest: str, scene_path: Path | None, scene_bytes: bytes, params: dict
+    ) -> object:
         if worker is None:
             try:
                 worker = self._spawn()
@@ -301,15 +313,17 @@ class PostPool:
             reply, _ = self._receive(worker, started + budget)
         except TimeoutError:
             self._replace(worker, f"it ran over its {budget:g} s budget")
-            raise PostProcessFailed(op, f"{STEP_NAMES[op]} did not finish within the {budget:g} s budget, so "
-                                    f"it was stopped; {SIMPLER}.") from None
+            raise PostProcessFailed(
+                op, f"{STEP_NAMES[op]} did not finish within the {budget:g} s budget, so it was stopped; {SIMPLER}."
+            ) from None
         except (EOFError, OSError, ValueError):
             why = self._death(worker)
             self._replace(worker, why)
             if why == f"exited with status {OUT_OF_MEMORY_STATUS}":
                 raise PostProcessFailed(op, self._memory_message(op)) from None
-            raise PostProcessFailed(op, f"{STEP_NAMES[op]} failed: the worker process {why}; {SIMPLER}. "
-                                    "The server is unaffected.") from None
+            raise PostProcessFailed(
+                op, f"{STEP_NAMES[op]} failed: the worker process {why}; {SIMPLER}. The server is unaffected."
+            ) from None
         return reply
 
     def _memory_message(self, op: str) -> str:

@@ -122,8 +122,10 @@ class Worker:
             try:
                 report = check_constraints(scene, request["constraints"], defaults=request["defaults"])
             except AdslError as exc:  # anything else a checker raises is a bug: an internal error
-                raise UserFacing(f"constraints are invalid: {exc}. See the constraint vocabulary in the "
-                                 "check_constraints description (or adsl://docs/reference).") from exc
+                raise UserFacing(
+                    f"constraints are invalid: {exc}. See the constraint vocabulary in the "
+                    "check_constraints description (or adsl://docs/reference)."
+                ) from exc
             return report.model_dump(mode="json")
         if op == "render":
             return render(scene, request)

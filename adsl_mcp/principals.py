@@ -45,8 +45,10 @@ def read_tokens(path: Path) -> dict[str, str]:
     except (OSError, UnicodeError) as exc:
         raise TokenFileError(f"--auth-tokens {path}: cannot read it ({exc})") from None
     if info.st_mode & (stat.S_IRWXG | stat.S_IRWXO):
-        raise TokenFileError(f"--auth-tokens {path}: mode {stat.filemode(info.st_mode)} lets other users read "
-                             f"the tokens; run chmod 600 {path}")
+        raise TokenFileError(
+            f"--auth-tokens {path}: mode {stat.filemode(info.st_mode)} lets other users read "
+            f"the tokens; run chmod 600 {path}"
+        )
     tokens: dict[str, str] = {}
     for number, line in enumerate(text.splitlines(), 1):
         line = line.split("#", 1)[0].strip()
@@ -54,16 +56,19 @@ def read_tokens(path: Path) -> dict[str, str]:
             continue
         fields = line.split()
         if len(fields) != 2:
-            raise TokenFileError(f"--auth-tokens {path} line {number}: expected 'NAME TOKEN', got {len(fields)} "
-                                 "fields")
+            raise TokenFileError(f"--auth-tokens {path} line {number}: expected 'NAME TOKEN', got {len(fields)} fields")
         name, token = fields
         if not NAME.fullmatch(name):
-            raise TokenFileError(f"--auth-tokens {path} line {number}: name {name!r} must be 1-64 letters, digits, "
-                                 "'_' or '-' (it names the principal's store folder)")
+            raise TokenFileError(
+                f"--auth-tokens {path} line {number}: name {name!r} must be 1-64 letters, digits, "
+                "'_' or '-' (it names the principal's store folder)"
+            )
         if len(token) < MIN_TOKEN_CHARS:
-            raise TokenFileError(f"--auth-tokens {path} line {number}: the token of {name!r} is {len(token)} "
-                                 f"characters; use at least {MIN_TOKEN_CHARS} random ones "
-                                 "(python -c 'import secrets; print(secrets.token_urlsafe(32))')")
+            raise TokenFileError(
+                f"--auth-tokens {path} line {number}: the token of {name!r} is {len(token)} "
+                f"characters; use at least {MIN_TOKEN_CHARS} random ones "
+                "(python -c 'import secrets; print(secrets.token_urlsafe(32))')"
+            )
         if token in tokens:
             raise TokenFileError(f"--auth-tokens {path} line {number}: this token is also {tokens[token]!r}'s")
         tokens[token] = name
@@ -145,10 +150,21 @@ async def _unauthorized(scope, send, missing: bool) -> None:
     if scope["type"] != "http":  # websockets: refuse the handshake
         await send({"type": "websocket.close", "code": 1008})
         return
-    why = ("this server requires 'Authorization: Bearer TOKEN'" if missing
-           else "the bearer token is not one this server knows")
+    why = (
+        "this server requires 'Authorization: Bearer TOKEN'"
+        if missing
+        else "the bearer token is not one this server knows"
+    )
     body = json.dumps({"error": "invalid_token", "error_description": why}).encode()
-    await send({"type": "http.response.start", "status": 401, "headers": [
-        (b"content-type", b"application/json"), (b"content-length", str(len(body)).encode()),
-        (b"www-authenticate", b'Bearer realm="adsl-mcp", error="invalid_token"')]})
+    await send(
+        {
+            "type": "http.response.start",
+            "status": 401,
+            "headers": [
+                (b"content-type", b"application/json"),
+                (b"content-length", str(len(body)).encode()),
+                (b"www-authenticate", b'Bearer realm="adsl-mcp", error="invalid_token"'),
+            ],
+        }
+    )
     await send({"type": "http.response.body", "body": body})

@@ -40,8 +40,9 @@ def register(mcp: MCPServer, app: App) -> None:
         with resource_errors(docs.REFERENCE_URI):
             return docs.reference()
 
-    @mcp.resource(docs.SHAPES_URI, name="dsl_shapes", title="aDSL profiles and profile solids",
-                  mime_type="text/markdown")
+    @mcp.resource(
+        docs.SHAPES_URI, name="dsl_shapes", title="aDSL profiles and profile solids", mime_type="text/markdown"
+    )
     def dsl_shapes() -> str:
         """Profiles (Polygon, Circle, Rectangle), extrude, revolve, loft, sweep, hull and wall=, with examples."""
         with resource_errors(docs.SHAPES_URI):
@@ -58,8 +59,13 @@ def register(mcp: MCPServer, app: App) -> None:
 
     names = ", ".join(docs.example_names()) or "none installed"
 
-    @mcp.resource("adsl://examples/{name}", name="example", title="Example program", mime_type="text/x-python",
-                  description=f"An example aDSL program by name, one of: {names}.")
+    @mcp.resource(
+        "adsl://examples/{name}",
+        name="example",
+        title="Example program",
+        mime_type="text/x-python",
+        description=f"An example aDSL program by name, one of: {names}.",
+    )
     def example(name: str) -> str:
         try:
             return docs.example_source(name)
@@ -71,8 +77,10 @@ def register(mcp: MCPServer, app: App) -> None:
         """The 100 most recently updated assets (list_assets pages through all of them)."""
         with resource_errors("adsl://assets"):
             rows, total = app.store.list_assets(limit=100)
-            return json.dumps({"total": total, "assets": [
-                dict(a.to_dict(), uri=f"adsl://assets/{a.asset_id}") for a in rows]}, indent=1)
+            return json.dumps(
+                {"total": total, "assets": [dict(a.to_dict(), uri=f"adsl://assets/{a.asset_id}") for a in rows]},
+                indent=1,
+            )
 
     @mcp.resource("adsl://assets/{asset_id}", name="asset", title="Asset summary", mime_type="application/json")
     def asset(asset_id: str) -> str:
@@ -83,9 +91,15 @@ def register(mcp: MCPServer, app: App) -> None:
             latest = history[-1]
             uris = {"program": version_uri(asset_id, rec.latest, "program.py")}
             if latest["status"] == "ok":
-                uris |= {k: version_uri(asset_id, rec.latest, rel) for k, rel in
-                         (("report", "report.json"), ("scene_glb", "scene.glb"), ("robot_urdf", "robot.urdf"),
-                          ("view_0", "views/0.png"))}
+                uris |= {
+                    k: version_uri(asset_id, rec.latest, rel)
+                    for k, rel in (
+                        ("report", "report.json"),
+                        ("scene_glb", "scene.glb"),
+                        ("robot_urdf", "robot.urdf"),
+                        ("view_0", "views/0.png"),
+                    )
+                }
             return json.dumps({"asset": rec.to_dict(), "latest": latest, "uris": uris, "versions": history}, indent=1)
 
     @mcp.resource(f"{V}/program.py", name="program", title="Program of a version", mime_type="text/x-python")
@@ -113,65 +127,91 @@ def register(mcp: MCPServer, app: App) -> None:
         with resource_errors(f"{asset_id} v{n} robot.xml"):
             return app.export(asset_id, "mjcf", _version(n)).files[0].read_text("utf-8")
 
-    @mcp.resource(f"{V}/robot.usdc", name="robot_usd", title="USD stage (binary crate; Isaac Sim, Omniverse) of a version",
-                  mime_type=MIME[".usdc"])
+    @mcp.resource(
+        f"{V}/robot.usdc",
+        name="robot_usd",
+        title="USD stage (binary crate; Isaac Sim, Omniverse) of a version",
+        mime_type=MIME[".usdc"],
+    )
     def robot_usd(asset_id: str, n: str) -> bytes:
         with resource_errors(f"{asset_id} v{n} robot.usdc"):
             return app.export(asset_id, "usd", _version(n)).files[0].read_bytes()
 
     _register_typed_exports(mcp, app)  # before the catch-all templates below, which would match them too
 
-    @mcp.resource(f"{V}/collision/{{mode}}/{{file}}", name="sim_bundle_file", title="URDF/MJCF with another collision mode",
-                  mime_type="application/octet-stream")
+    @mcp.resource(
+        f"{V}/collision/{{mode}}/{{file}}",
+        name="sim_bundle_file",
+        title="URDF/MJCF with another collision mode",
+        mime_type="application/octet-stream",
+    )
     def sim_bundle_file(asset_id: str, n: str, mode: str, file: str) -> bytes:
         with resource_errors(f"{asset_id} v{n} collision/{mode}/{file}"):
             return _urdf_member(app, asset_id, _version(n), file, mode)
 
-    @mcp.resource(f"{V}/collision/{{mode}}/meshes/{{folder}}/{{file}}", name="sim_bundle_mesh",
-                  title="URDF/MJCF mesh with another collision mode", mime_type="application/octet-stream")
+    @mcp.resource(
+        f"{V}/collision/{{mode}}/meshes/{{folder}}/{{file}}",
+        name="sim_bundle_mesh",
+        title="URDF/MJCF mesh with another collision mode",
+        mime_type="application/octet-stream",
+    )
     def sim_bundle_mesh(asset_id: str, n: str, mode: str, folder: str, file: str) -> bytes:
         with resource_errors(f"{asset_id} v{n} collision/{mode}/meshes/{folder}/{file}"):
             return _urdf_member(app, asset_id, _version(n), f"meshes/{folder}/{file}", mode)
 
-    @mcp.resource(f"{V}/robot.joint_states.json", name="urdf_joint_states", title="Joint states beside robot.urdf",
-                  mime_type="application/json")
+    @mcp.resource(
+        f"{V}/robot.joint_states.json",
+        name="urdf_joint_states",
+        title="Joint states beside robot.urdf",
+        mime_type="application/json",
+    )
     def urdf_joint_states(asset_id: str, n: str) -> str:
         """Initial joint values and the DSL -> URDF link and joint name maps of the URDF export."""
         with resource_errors(f"{asset_id} v{n} robot.joint_states.json"):
             return _urdf_member(app, asset_id, _version(n), "robot.joint_states.json").decode("utf-8")
 
-    @mcp.resource(f"{V}/meshes/{{file}}", name="urdf_mesh", title="URDF link mesh",
-                  mime_type="application/octet-stream")
+    @mcp.resource(
+        f"{V}/meshes/{{file}}", name="urdf_mesh", title="URDF link mesh", mime_type="application/octet-stream"
+    )
     def urdf_mesh(asset_id: str, n: str, file: str) -> bytes:
         with resource_errors(f"{asset_id} v{n} meshes/{file}"):
             return _urdf_member(app, asset_id, _version(n), f"meshes/{file}")
 
-    @mcp.resource(f"{V}/meshes/{{folder}}/{{file}}", name="urdf_link_mesh", title="URDF link mesh",
-                  mime_type="application/octet-stream")
+    @mcp.resource(
+        f"{V}/meshes/{{folder}}/{{file}}",
+        name="urdf_link_mesh",
+        title="URDF link mesh",
+        mime_type="application/octet-stream",
+    )
     def urdf_link_mesh(asset_id: str, n: str, folder: str, file: str) -> bytes:
         with resource_errors(f"{asset_id} v{n} meshes/{folder}/{file}"):
             return _urdf_member(app, asset_id, _version(n), f"meshes/{folder}/{file}")
 
-    @mcp.resource(f"{V}/exports/{{file}}", name="export_file", title="Exported mesh",
-                  mime_type="application/octet-stream")
+    @mcp.resource(
+        f"{V}/exports/{{file}}", name="export_file", title="Exported mesh", mime_type="application/octet-stream"
+    )
     def export_file(asset_id: str, n: str, file: str) -> bytes:
         with resource_errors(f"{asset_id} v{n} exports/{file}"):
             stem, _, ext = file.rpartition(".")
             if stem != "scene" or ext not in ("obj", "mtl", "stl", "ply", "glb"):
                 raise ResourceNotFoundError(
-                    f"exports/{file}: expected scene.obj, scene.mtl, scene.stl, scene.ply or scene.glb")
+                    f"exports/{file}: expected scene.obj, scene.mtl, scene.stl, scene.ply or scene.glb"
+                )
             # scene.mtl is the material library written with scene.obj
             files = app.export(asset_id, "obj" if ext == "mtl" else ext, _version(n)).files
             return next(f for f in files if f.suffix == f".{ext}").read_bytes()
 
-    @mcp.resource(f"{V}/views/{{i}}.png", name="view", title=f"Standard view ({VIEW_SIZE} px, shaded)", mime_type="image/png")
+    @mcp.resource(
+        f"{V}/views/{{i}}.png", name="view", title=f"Standard view ({VIEW_SIZE} px, shaded)", mime_type="image/png"
+    )
     def view(asset_id: str, n: str, i: str) -> bytes:
         with resource_errors(f"{asset_id} v{n} views/{i}.png"):
             out = app.render(asset_id, _version(n), composite=False)
             return _pick(out.files, i).read_bytes()
 
-    @mcp.resource(f"{V}/views/{{key}}/{{i}}.png", name="custom_view", title="View from a render_views call",
-                  mime_type="image/png")
+    @mcp.resource(
+        f"{V}/views/{{key}}/{{i}}.png", name="custom_view", title="View from a render_views call", mime_type="image/png"
+    )
     def custom_view(asset_id: str, n: str, key: str, i: str) -> bytes:
         with resource_errors(f"{asset_id} v{n} views/{key}/{i}.png"):
             app.ok_version(asset_id, _version(n))
@@ -188,17 +228,29 @@ def _register_typed_exports(mcp: MCPServer, app: App) -> None:
     for ext in ("obj", "mtl", "stl", "ply", "glb"):
         export_file, link_mesh, other_mesh = _readers(app, ext)
         mime = MIME[f".{ext}"]
-        mcp.resource(f"{V}/exports/scene.{ext}", name=f"export_{ext}", title=f"Exported scene.{ext}",
-                     mime_type=mime)(export_file)
+        mcp.resource(f"{V}/exports/scene.{ext}", name=f"export_{ext}", title=f"Exported scene.{ext}", mime_type=mime)(
+            export_file
+        )
         if ext in ("obj", "mtl", "stl"):
-            mcp.resource(f"{V}/meshes/{{folder}}/{{stem}}.{ext}", name=f"urdf_mesh_{ext}",
-                         title=f"URDF/MJCF link mesh (.{ext})", mime_type=mime)(link_mesh)
-            mcp.resource(f"{V}/collision/{{mode}}/meshes/{{folder}}/{{stem}}.{ext}", name=f"sim_bundle_mesh_{ext}",
-                         title=f"URDF/MJCF link mesh (.{ext}) with another collision mode", mime_type=mime)(other_mesh)
+            mcp.resource(
+                f"{V}/meshes/{{folder}}/{{stem}}.{ext}",
+                name=f"urdf_mesh_{ext}",
+                title=f"URDF/MJCF link mesh (.{ext})",
+                mime_type=mime,
+            )(link_mesh)
+            mcp.resource(
+                f"{V}/collision/{{mode}}/meshes/{{folder}}/{{stem}}.{ext}",
+                name=f"sim_bundle_mesh_{ext}",
+                title=f"URDF/MJCF link mesh (.{ext}) with another collision mode",
+                mime_type=mime,
+            )(other_mesh)
     for name in ("robot.urdf", "robot.xml", "robot.usdc", "robot.joint_states.json"):
-        mcp.resource(f"{V}/collision/{{mode}}/{name}", name=f"sim_bundle_{name.replace('.', '_')}",
-                     title=f"{name} with another collision mode",
-                     mime_type=MIME[name[name.rindex("."):]])(_bundle_file(app, name))
+        mcp.resource(
+            f"{V}/collision/{{mode}}/{name}",
+            name=f"sim_bundle_{name.replace('.', '_')}",
+            title=f"{name} with another collision mode",
+            mime_type=MIME[name[name.rindex(".") :]],
+        )(_bundle_file(app, name))
 
 
 def _readers(app: App, ext: str):
@@ -269,8 +321,9 @@ def _candidates(app: App, template: str, name: str, known: dict[str, str]) -> li
 
 
 def _register_example(mcp: MCPServer, name: str) -> None:
-    @mcp.resource(f"adsl://examples/{name}", name=f"example_{name}", title=f"Example: {name}",
-                  mime_type="text/x-python")
+    @mcp.resource(
+        f"adsl://examples/{name}", name=f"example_{name}", title=f"Example: {name}", mime_type="text/x-python"
+    )
     def example_program() -> str:
         return docs.example_source(name)
 

@@ -86,8 +86,13 @@ def register(mcp) -> None:
         program: Annotated[str, Field(description="The latest program, when revising.")] = "",
     ) -> list:
         """Write (or revise) an aDSL program for a request and plan."""
-        return say("coder", request=request, plan=plan, feedback=feedback,
-                   program=program or "(none yet: write the complete program)")
+        return say(
+            "coder",
+            request=request,
+            plan=plan,
+            feedback=feedback,
+            program=program or "(none yet: write the complete program)",
+        )
 
     @mcp.prompt(title="Debugger: diagnose a failed program")
     def debugger(
@@ -108,8 +113,15 @@ def register(mcp) -> None:
         max_rounds: Annotated[str, Field(description="Maximum rounds.")] = "3",
     ) -> list:
         """Compare the multi-view render with the request and checklist; name the worst problem."""
-        return say("image_critic", request=request, plan=plan, checks=checks, feedback=feedback,
-                   round=round, max_rounds=max_rounds)
+        return say(
+            "image_critic",
+            request=request,
+            plan=plan,
+            checks=checks,
+            feedback=feedback,
+            round=round,
+            max_rounds=max_rounds,
+        )
 
     @mcp.prompt(title="Code critic: verify feedback against the program")
     def code_critic(

@@ -17,8 +17,15 @@ from adsl_mcp.store import VersionRecord
 if TYPE_CHECKING:
     from adsl.scene import Scene
 
-__all__ = ["Execution", "INFRASTRUCTURE_ERRORS", "Progress", "RUN_STEPS", "error_info", "limits_problem",
-           "sandbox_config"]
+__all__ = [
+    "Execution",
+    "INFRASTRUCTURE_ERRORS",
+    "Progress",
+    "RUN_STEPS",
+    "error_info",
+    "limits_problem",
+    "sandbox_config",
+]
 
 # Sandbox failures that say nothing about the program itself.
 INFRASTRUCTURE_ERRORS = ("SandboxUnavailable", "SandboxError")
@@ -49,8 +56,13 @@ def error_info(error: Any) -> ErrorInfo:
     if error is None:
         return ErrorInfo(type="Error", message="the program failed without an error report")
     data = error.model_dump() if hasattr(error, "model_dump") else dict(error)
-    return ErrorInfo(type=data.get("type") or "Error", message=data.get("message") or "",
-                     line=data.get("line"), code=data.get("code"), hint=data.get("hint"))
+    return ErrorInfo(
+        type=data.get("type") or "Error",
+        message=data.get("message") or "",
+        line=data.get("line"),
+        code=data.get("code"),
+        hint=data.get("hint"),
+    )
 
 
 def limits_problem(config: ServerConfig) -> str | None:
@@ -71,8 +83,12 @@ def sandbox_config(config: ServerConfig):
     from adsl_mcp.sandbox import SandboxConfig
 
     return SandboxConfig.from_env(
-        timeout=config.timeout, workers=config.workers, unsafe_no_sandbox=config.unsafe_no_sandbox or None,
+        timeout=config.timeout,
+        workers=config.workers,
+        unsafe_no_sandbox=config.unsafe_no_sandbox or None,
         bubblewrap=config.bubblewrap,
         memory=None if config.memory_mb is None else int(config.memory_mb) << 20,
-        max_output=config.max_output, max_parts=config.max_parts, max_triangles=config.max_triangles,
+        max_output=config.max_output,
+        max_parts=config.max_parts,
+        max_triangles=config.max_triangles,
     )

@@ -32,8 +32,12 @@ Key = tuple[str, int]  # (asset id, version)
 class SceneMemory:
     """Thread-safe; every method holds one lock for a few dictionary operations only."""
 
-    def __init__(self, scene_count: int = SCENE_CACHE_COUNT, scene_bytes: int = SCENE_CACHE_BYTES,
-                 digest_count: int = DIGEST_CACHE_COUNT) -> None:
+    def __init__(
+        self,
+        scene_count: int = SCENE_CACHE_COUNT,
+        scene_bytes: int = SCENE_CACHE_BYTES,
+        digest_count: int = DIGEST_CACHE_COUNT,
+    ) -> None:
         self.scene_count, self.scene_bytes, self.digest_count = scene_count, scene_bytes, digest_count
         self._scenes: OrderedDict[Key, Scene] = OrderedDict()
         self._digests: dict[Key, str] = {}  # -> sha256 of the version's scene.adsl
@@ -58,8 +62,7 @@ class SceneMemory:
             self._scenes[key] = scene
             self._scenes.move_to_end(key)
             while len(self._scenes) > 1 and (
-                len(self._scenes) > self.scene_count
-                or sum(map(_scene_bytes, self._scenes.values())) > self.scene_bytes
+                len(self._scenes) > self.scene_count or sum(map(_scene_bytes, self._scenes.values())) > self.scene_bytes
             ):
                 self._scenes.popitem(last=False)
 

@@ -32,8 +32,15 @@ __all__ = ["build_server", "main", "INSTRUCTIONS", "TOOL_NAMES"]
 log = logging.getLogger("adsl_mcp")
 
 TOOL_NAMES = (
-    "get_dsl_reference", "run_program", "edit_program", "render_views", "check_constraints",
-    "inspect_asset", "export_asset", "list_assets", "get_program",
+    "get_dsl_reference",
+    "run_program",
+    "edit_program",
+    "render_views",
+    "check_constraints",
+    "inspect_asset",
+    "export_asset",
+    "list_assets",
+    "get_program",
 )
 
 INSTRUCTIONS = """\
@@ -85,9 +92,16 @@ class AdslServer(MCPServer):
         if app is None:
             return fixed
         rows, _ = await anyio.to_thread.run_sync(lambda: app.store.list_assets(limit=100))
-        return fixed + [Resource(uri=asset_uri(a.asset_id), name=a.asset_id, title=a.name, mime_type="application/json",
-                                 description=f"{a.name}: latest v{a.latest} ({a.latest_status}), {a.versions} versions")
-                        for a in rows]
+        return fixed + [
+            Resource(
+                uri=asset_uri(a.asset_id),
+                name=a.asset_id,
+                title=a.name,
+                mime_type="application/json",
+                description=f"{a.name}: latest v{a.latest} ({a.latest_status}), {a.versions} versions",
+            )
+            for a in rows
+        ]
 
     async def get_prompt(self, name, arguments=None, context=None):
         from adsl_mcp.tools.arguments import explain_prompt_arguments, explain_unknown
@@ -109,8 +123,13 @@ def build_server(config: ServerConfig | None = None, *, app: App | None = None) 
     bus = InMemorySubscriptionBus()
     subscriptions = Subscriptions(bus)
     server = AdslServer(
-        "adsl", title="aDSL 3D modelling", version=__version__, instructions=INSTRUCTIONS,
-        log_level=config.log_level.upper(), subscriptions=bus, middleware=[subscriptions],
+        "adsl",
+        title="aDSL 3D modelling",
+        version=__version__,
+        instructions=INSTRUCTIONS,
+        log_level=config.log_level.upper(),
+        subscriptions=bus,
+        middleware=[subscriptions],
     )
     from adsl_mcp import resources, roles
     from adsl_mcp.tools import register_all
@@ -179,41 +198,84 @@ def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="adsl-mcp",
         description="MCP server for aDSL: run, render, check and export 3D-asset programs.",
-        epilog="Example Claude Desktop entry: {\"command\": \"/path/to/adsl-mcp\", \"args\": []}",
+        epilog='Example Claude Desktop entry: {"command": "/path/to/adsl-mcp", "args": []}',
     )
-    p.add_argument("--transport", choices=["stdio", "http"], default="stdio",
-                   help="stdio (default; for desktop hosts) or streamable HTTP")
-    p.add_argument("--workspace", type=Path, default=None,
-                   help="store directory (default: $ADSL_MCP_HOME, else the per-user data dir)")
-    p.add_argument("--host", default="127.0.0.1",
-                   help="HTTP bind address (default 127.0.0.1; loopback gets DNS-rebinding protection)")
+    p.add_argument(
+        "--transport",
+        choices=["stdio", "http"],
+        default="stdio",
+        help="stdio (default; for desktop hosts) or streamable HTTP",
+    )
+    p.add_argument(
+        "--workspace",
+        type=Path,
+        default=None,
+        help="store directory (default: $ADSL_MCP_HOME, else the per-user data dir)",
+    )
+    p.add_argument(
+        "--host",
+        default="127.0.0.1",
+        help="HTTP bind address (default 127.0.0.1; loopback gets DNS-rebinding protection)",
+    )
     p.add_argument("--port", type=int, default=8765, help="HTTP port (default 8765)")
     p.add_argument("--path", default="/mcp", help="HTTP endpoint path (default /mcp)")
-    p.add_argument("--allowed-host", action="append", default=[], metavar="HOST[:PORT]",
-                   help="extra Host header to accept over HTTP (repeatable; e.g. myhost:8765)")
-    p.add_argument("--stateless", action="store_true",
-                   help="HTTP without sessions (any worker serves any request; no server-to-client requests)")
+    p.add_argument(
+        "--allowed-host",
+        action="append",
+        default=[],
+        metavar="HOST[:PORT]",
+        help="extra Host header to accept over HTTP (repeatable; e.g. myhost:8765)",
+    )
+    p.add_argument(
+        "--stateless",
+        action="store_true",
+        help="HTTP without sessions (any worker serves any request; no server-to-client requests)",
+    )
     add_limit_arguments(p)
     add_http_arguments(p)
-    p.add_argument("--workers", type=_workers, default=None,
-                   help="programs run at the same time, 1 to 256 (default: one per CPU)")
-    p.add_argument("--auth-tokens", type=Path, default=None, metavar="FILE",
-                   help="HTTP multi-user mode: FILE (chmod 600) has lines 'NAME TOKEN'; each request needs "
-                        "'Authorization: Bearer TOKEN' (else 401) and each NAME sees only its own store, "
-                        "WORKSPACE/principals/NAME")
-    p.add_argument("--session-post-calls", type=_session_calls, default=2, metavar="N",
-                   help="checks, renders, exports and physics runs one MCP session may have running at once; "
-                        "more fail at once with 'busy' (default 2)")
-    p.add_argument("--unsafe-no-sandbox", action="store_true",
-                   help="DANGEROUS: run programs without the OS isolation layers (Landlock, seccomp, dropped "
-                        "privileges, no network); only for trusted programs on a single-user machine")
-    p.add_argument("--check-sandbox", action="store_true",
-                   help="print the isolation layers every program gets on this machine, run a trial program, "
-                        "and exit (status 1 when the sandbox is incomplete)")
-    p.add_argument("--log-level", default="warning", choices=["debug", "info", "warning", "error"],
-                   help="stderr log level (default warning)")
-    p.add_argument("--claude-desktop-config", action="store_true",
-                   help="print a claude_desktop_config.json entry for this installation and exit")
+    p.add_argument(
+        "--workers", type=_workers, default=None, help="programs run at the same time, 1 to 256 (default: one per CPU)"
+    )
+    p.add_argument(
+        "--auth-tokens",
+        type=Path,
+        default=None,
+        metavar="FILE",
+        help="HTTP multi-user mode: FILE (chmod 600) has lines 'NAME TOKEN'; each request needs "
+        "'Authorization: Bearer TOKEN' (else 401) and each NAME sees only its own store, "
+        "WORKSPACE/principals/NAME",
+    )
+    p.add_argument(
+        "--session-post-calls",
+        type=_session_calls,
+        default=2,
+        metavar="N",
+        help="checks, renders, exports and physics runs one MCP session may have running at once; "
+        "more fail at once with 'busy' (default 2)",
+    )
+    p.add_argument(
+        "--unsafe-no-sandbox",
+        action="store_true",
+        help="DANGEROUS: run programs without the OS isolation layers (Landlock, seccomp, dropped "
+        "privileges, no network); only for trusted programs on a single-user machine",
+    )
+    p.add_argument(
+        "--check-sandbox",
+        action="store_true",
+        help="print the isolation layers every program gets on this machine, run a trial program, "
+        "and exit (status 1 when the sandbox is incomplete)",
+    )
+    p.add_argument(
+        "--log-level",
+        default="warning",
+        choices=["debug", "info", "warning", "error"],
+        help="stderr log level (default warning)",
+    )
+    p.add_argument(
+        "--claude-desktop-config",
+        action="store_true",
+        help="print a claude_desktop_config.json entry for this installation and exit",
+    )
     p.add_argument("--version", action="version", version=f"adsl-mcp {__version__}")
     return p
 
@@ -253,14 +315,21 @@ def desktop_config(args: argparse.Namespace) -> dict:
     for flag, value in settings:
         if value is not None:
             extra += [flag, str(value)]
-    return {"mcpServers": {"adsl": {"command": str(Path(command).resolve()),
-                                    "args": prefix + ["--workspace", str(workspace)] + extra}}}
+    return {
+        "mcpServers": {
+            "adsl": {"command": str(Path(command).resolve()), "args": prefix + ["--workspace", str(workspace)] + extra}
+        }
+    }
 
 
 def config_from_args(args: argparse.Namespace) -> ServerConfig:
     return ServerConfig(
-        workspace=args.workspace, workers=args.workers, unsafe_no_sandbox=args.unsafe_no_sandbox,
-        log_level=args.log_level, session_post_calls=args.session_post_calls, **limits_from_args(args),
+        workspace=args.workspace,
+        workers=args.workers,
+        unsafe_no_sandbox=args.unsafe_no_sandbox,
+        log_level=args.log_level,
+        session_post_calls=args.session_post_calls,
+        **limits_from_args(args),
     )
 
 
@@ -274,8 +343,7 @@ def _transport_security(args: argparse.Namespace):
     if args.host not in ("0.0.0.0", "::") and args.host not in ("127.0.0.1", "localhost", "::1"):
         hosts.append(f"{args.host}:*")
     origins = [f"http://{h}" for h in hosts] + [f"https://{h}" for h in hosts]
-    return TransportSecuritySettings(enable_dns_rebinding_protection=True, allowed_hosts=hosts,
-                                     allowed_origins=origins)
+    return TransportSecuritySettings(enable_dns_rebinding_protection=True, allowed_hosts=hosts, allowed_origins=origins)
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -286,8 +354,9 @@ def main(argv: list[str] | None = None) -> None:
 
         print(json.dumps(desktop_config(args), indent=2))
         return
-    logging.basicConfig(stream=sys.stderr, level=args.log_level.upper(),
-                        format="%(asctime)s %(levelname)s %(name)s: %(message)s")
+    logging.basicConfig(
+        stream=sys.stderr, level=args.log_level.upper(), format="%(asctime)s %(levelname)s %(name)s: %(message)s"
+    )
     warnings.filterwarnings("ignore", category=MCPDeprecationWarning)
     config = config_from_args(args)
     from adsl_mcp.app import limits_problem
@@ -305,8 +374,11 @@ def main(argv: list[str] | None = None) -> None:
         print(text)
         sys.exit(0 if ok else 1)
     if args.transport == "http" and args.host in ("0.0.0.0", "::") and not args.allowed_host:
-        log.warning("listening on %s, but only loopback Host headers are accepted; add --allowed-host "
-                    "NAME:PORT for each name clients use (without --auth-tokens, HTTP has no authentication)", args.host)
+        log.warning(
+            "listening on %s, but only loopback Host headers are accepted; add --allowed-host "
+            "NAME:PORT for each name clients use (without --auth-tokens, HTTP has no authentication)",
+            args.host,
+        )
     tokens = None
     if args.auth_tokens is not None:
         from adsl_mcp.principals import TokenFileError, read_tokens
@@ -324,10 +396,22 @@ def main(argv: list[str] | None = None) -> None:
             server.run("stdio")
         else:
             users = f", {len(set(tokens.values()))} principals, bearer tokens required" if tokens else ""
-            print(f"adsl-mcp: serving http://{args.host}:{args.port}{args.path} "
-                  f"(workspace {server.adsl_app.store.root}{users})", file=sys.stderr, flush=True)
-            serve(server, http_limits_from_args(args), host=args.host, port=args.port, path=args.path,
-                  stateless=args.stateless, transport_security=_transport_security(args), tokens=tokens)
+            print(
+                f"adsl-mcp: serving http://{args.host}:{args.port}{args.path} "
+                f"(workspace {server.adsl_app.store.root}{users})",
+                file=sys.stderr,
+                flush=True,
+            )
+            serve(
+                server,
+                http_limits_from_args(args),
+                host=args.host,
+                port=args.port,
+                path=args.path,
+                stateless=args.stateless,
+                transport_security=_transport_security(args),
+                tokens=tokens,
+            )
     except KeyboardInterrupt:
         pass
     finally:

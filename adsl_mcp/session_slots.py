@@ -41,7 +41,8 @@ class SessionSlots:
                 raise UserError(
                     f"busy: this session already has {held} post-processing call"
                     f"{'s' if held != 1 else ''} (checks, renders, exports, physics) running, the most one "
-                    f"session may hold at once; wait for one to finish, then ask for the {what} again")
+                    f"session may hold at once; wait for one to finish, then ask for the {what} again"
+                )
             self._held[session] = held + 1
         try:
             yield

@@ -185,9 +185,7 @@ class Store:
         with self._connect() as db:
             db.execute("PRAGMA journal_mode=WAL")
             db.executescript(_SCHEMA)
-            db.execute(
-                "INSERT OR IGNORE INTO meta(key, value) VALUES ('schema', ?)", (str(_SCHEMA_VERSION),)
-            )
+            db.execute("INSERT OR IGNORE INTO meta(key, value) VALUES ('schema', ?)", (str(_SCHEMA_VERSION),))
 
     # -- connections -----------------------------------------------------
     def _connect(self) -> _Borrowed:
@@ -278,10 +276,19 @@ class Store:
             for rel, data in (files or {}).items():
                 atomic_write(stage / _safe_rel(rel), data)
             return self._commit(
-                stage, source, asset_id=asset_id, name=name, parent=parent, status=status,
-                error_type=error_type, error_message=error_message,
-                checks_passed=checks_passed, check_summary=check_summary,
-                seconds=seconds, parts=parts, triangles=triangles,
+                stage,
+                source,
+                asset_id=asset_id,
+                name=name,
+                parent=parent,
+                status=status,
+                error_type=error_type,
+                error_message=error_message,
+                checks_passed=checks_passed,
+                check_summary=check_summary,
+                seconds=seconds,
+                parts=parts,
+                triangles=triangles,
             )
         finally:
             if stage.exists():
@@ -317,10 +324,19 @@ class Store:
                     " checks_passed, check_summary, seconds, parts, triangles, source_sha)"
                     " VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
                     (
-                        asset_id, n, parent, now, status, row["error_type"], row["error_message"],
+                        asset_id,
+                        n,
+                        parent,
+                        now,
+                        status,
+                        row["error_type"],
+                        row["error_message"],
                         None if row["checks_passed"] is None else int(bool(row["checks_passed"])),
-                        row["check_summary"], float(row["seconds"]), int(row["parts"]),
-                        int(row["triangles"]), _sha(source),
+                        row["check_summary"],
+                        float(row["seconds"]),
+                        int(row["parts"]),
+                        int(row["triangles"]),
+                        _sha(source),
                     ),
                 )
                 db.execute(
@@ -427,8 +443,9 @@ class Store:
             rows = db.execute("SELECT * FROM versions WHERE asset_id=? ORDER BY n", (asset_id,)).fetchall()
         return [_version(r) for r in rows]
 
-    def list_assets(self, *, limit: int = 100, offset: int = 0, query: str | None = None
-                    ) -> tuple[list[AssetRecord], int]:
+    def list_assets(
+        self, *, limit: int = 100, offset: int = 0, query: str | None = None
+    ) -> tuple[list[AssetRecord], int]:
         """Assets, most recently updated first, and the total count; ``query``
         keeps those whose id or name contains it (case-insensitive)."""
         where, args = "", []
@@ -512,17 +529,30 @@ def _asset_rel(rel: str) -> str:
 
 def _asset(row: sqlite3.Row) -> AssetRecord:
     return AssetRecord(
-        asset_id=row["id"], name=row["name"], created=row["created"], updated=row["updated"],
-        latest=row["latest"], latest_status=row["latest_status"] or "ok", versions=row["nver"],
+        asset_id=row["id"],
+        name=row["name"],
+        created=row["created"],
+        updated=row["updated"],
+        latest=row["latest"],
+        latest_status=row["latest_status"] or "ok",
+        versions=row["nver"],
     )
 
 
 def _version(row: sqlite3.Row) -> VersionRecord:
     cp = row["checks_passed"]
     return VersionRecord(
-        asset_id=row["asset_id"], version=row["n"], parent=row["parent"], created=row["created"],
-        status=row["status"], error_type=row["error_type"], error_message=row["error_message"],
-        checks_passed=None if cp is None else bool(cp), check_summary=row["check_summary"],
-        seconds=row["seconds"], parts=row["parts"], triangles=row["triangles"],
+        asset_id=row["asset_id"],
+        version=row["n"],
+        parent=row["parent"],
+        created=row["created"],
+        status=row["status"],
+        error_type=row["error_type"],
+        error_message=row["error_message"],
+        checks_passed=None if cp is None else bool(cp),
+        check_summary=row["check_summary"],
+        seconds=row["seconds"],
+        parts=row["parts"],
+        triangles=row["triangles"],
         source_sha=row["source_sha"],
     )

@@ -84,8 +84,10 @@ class Subscriptions:
         resources ``record`` changed. Safe from any thread; never raises."""
         uris = changed_uris(record.asset_id)
         with self._lock:
-            targets = [(key, loop, session, [u for u in uris if u in watched])
-                       for key, (loop, session, watched) in self._watchers.items()]
+            targets = [
+                (key, loop, session, [u for u in uris if u in watched])
+                for key, (loop, session, watched) in self._watchers.items()
+            ]
             bus_loop = self._loop
         for key, loop, session, hits in targets:
             for uri in hits:
@@ -108,7 +110,6 @@ class Subscriptions:
                 await self._bus.publish(event)
             except Exception:
                 log.exception("could not publish %r to the listen streams", event)
-
 
     def _schedule(self, loop: asyncio.AbstractEventLoop, coro) -> None:
         """Run ``coro`` on ``loop`` without waiting, from its own thread or any other."""

@@ -25,8 +25,13 @@ def _v(a) -> tuple[float, float, float]:
 def joint_infos(scene: Scene) -> list[JointInfo]:
     return [
         JointInfo(
-            name=j.name, type=j.joint_type, parent=j.parent, child=j.child, axis=_v(j.axis),
-            origin=_v(j.origin[:3, 3]), limit=None if j.limit is None else (round(j.limit[0], 6), round(j.limit[1], 6)),
+            name=j.name,
+            type=j.joint_type,
+            parent=j.parent,
+            child=j.child,
+            axis=_v(j.axis),
+            origin=_v(j.origin[:3, 3]),
+            limit=None if j.limit is None else (round(j.limit[0], 6), round(j.limit[1], 6)),
             initial=round(j.initial, 6),
         )
         for j in scene.joints
@@ -43,13 +48,19 @@ def anchors(lo: np.ndarray, hi: np.ndarray) -> AnchorSet:
         return _v(p)
 
     return AnchorSet(
-        center=_v(c), top=at(2, hi[2]), bottom=at(2, lo[2]), left=at(0, lo[0]), right=at(0, hi[0]),
-        front=at(1, lo[1]), back=at(1, hi[1]),
+        center=_v(c),
+        top=at(2, hi[2]),
+        bottom=at(2, lo[2]),
+        left=at(0, lo[0]),
+        right=at(0, hi[0]),
+        front=at(1, lo[1]),
+        back=at(1, hi[1]),
     )
 
 
-def nodes(scene: Scene, selector: str | None = None, offset: int = 0,
-          limit: int | None = None) -> tuple[list[NodeInfo], int]:
+def nodes(
+    scene: Scene, selector: str | None = None, offset: int = 0, limit: int | None = None
+) -> tuple[list[NodeInfo], int]:
     """One page of the hierarchy nodes (containers and leaf parts) in tree order, and how many there are.
 
     ``selector`` keeps the nodes whose path matches the glob (per segment,
@@ -68,7 +79,7 @@ def nodes(scene: Scene, selector: str | None = None, offset: int = 0,
                 kept.add(path)
         order = [path for path in order if path in kept]
     total = len(order)
-    page = order[offset:] if limit is None else order[offset:offset + limit]
+    page = order[offset:] if limit is None else order[offset : offset + limit]
     wanted = set(page)
     children: dict[str, list[str]] = {path: [] for path in page}
     for path in index.node_paths:
@@ -86,10 +97,18 @@ def nodes(scene: Scene, selector: str | None = None, offset: int = 0,
         leaf = leaves.get(path)
         out.append(
             NodeInfo(
-                path=path, label=scene.labels.get(path, ""), is_part=leaf is not None,
-                link=leaf.link if leaf else None, kind=leaf.kind if leaf else None,
-                children=children[path], min=_v(lo), max=_v(hi), size=_v(hi - lo),
-                anchors=anchors(lo, hi), triangles=int(triangles[under].sum()), parts=len(under),
+                path=path,
+                label=scene.labels.get(path, ""),
+                is_part=leaf is not None,
+                link=leaf.link if leaf else None,
+                kind=leaf.kind if leaf else None,
+                children=children[path],
+                min=_v(lo),
+                max=_v(hi),
+                size=_v(hi - lo),
+                anchors=anchors(lo, hi),
+                triangles=int(triangles[under].sum()),
+                parts=len(under),
             )
         )
     return out, total
@@ -158,9 +177,11 @@ def picture_lines(scene: Scene) -> list[str]:
         if not covered:
             h, w = t.picture.shape[:2]
             where = "around the axis" if t.projection == "cylindrical" else "on the faces turned toward its side"
-            lines.append(f"  warning: a {w} x {h} px decal covers no face of {', '.join(paths[:3])}"
-                         f"{' and more' if len(paths) > 3 else ''}: it goes {where}, within its size and centre; "
-                         "check side=, size= and center=")
+            lines.append(
+                f"  warning: a {w} x {h} px decal covers no face of {', '.join(paths[:3])}"
+                f"{' and more' if len(paths) > 3 else ''}: it goes {where}, within its size and centre; "
+                "check side=, size= and center="
+            )
     return lines
 
 
@@ -210,8 +231,10 @@ def joint_lines(joints: Iterable[JointInfo]) -> list[str]:
         rest = f", initial {j.initial:.4g}" if j.initial else ""
         # origin and axis are in the parent link's frame: on a nested joint that is not the program's numbers
         frame = f" in {j.parent}'s frame" if j.parent != ROOT_LINK else ""
-        lines.append(f"joint {j.name}: {j.type} {j.parent} -> {j.child} at {fmt_vec(j.origin)}{frame}, "
-                     f"axis {fmt_vec(j.axis)}{lim}{rest}")
+        lines.append(
+            f"joint {j.name}: {j.type} {j.parent} -> {j.child} at {fmt_vec(j.origin)}{frame}, "
+            f"axis {fmt_vec(j.axis)}{lim}{rest}"
+        )
     return lines
 
 
@@ -240,8 +263,7 @@ def named(verdicts: Sequence[Verdict], constraints: int | None = None) -> list[t
     called by the index of its constraint.
     """
     first = max(0, len(verdicts) - constraints) if constraints is not None else None
-    return [(check_name(v, i - first if first is not None and i >= first else None), v)
-            for i, v in enumerate(verdicts)]
+    return [(check_name(v, i - first if first is not None and i >= first else None), v) for i, v in enumerate(verdicts)]
 
 
 def failures(checks: Sequence[tuple[str, Verdict]]) -> list[tuple[str, Verdict]]:
@@ -258,14 +280,21 @@ def tally(checks: Sequence[tuple[str, Verdict]]) -> Checks:
     """
     failed = []
     for name, v in failures(checks):
-        data = {k: _brief(val) for k, val in v.model_dump(exclude={"passed", "id", *PROSE_FIELDS}).items()
-                if val is not None and val != [] and val != {}}
+        data = {
+            k: _brief(val)
+            for k, val in v.model_dump(exclude={"passed", "id", *PROSE_FIELDS}).items()
+            if val is not None and val != [] and val != {}
+        }
         for key, val in list(data.items()):
             if isinstance(val, list) and len(val) > MAX_LIST_ITEMS and not _is_vector(val):
                 data[key], data[f"{key}_total"] = val[:MAX_LIST_ITEMS], len(val)
         failed.append(FailedCheck(id=name, **data))
-    return Checks(passed=not any(f.severity == "error" for f in failed), total=len(checks),
-                  passed_ids=[n for n, v in checks if v.passed], failed=failed)
+    return Checks(
+        passed=not any(f.severity == "error" for f in failed),
+        total=len(checks),
+        passed_ids=[n for n, v in checks if v.passed],
+        failed=failed,
+    )
 
 
 def noted(checks: Sequence[tuple[str, Verdict]]) -> list[tuple[str, Verdict]]:
@@ -296,8 +325,9 @@ def checks_head(checks: Checks) -> str:
     return f"{len(checks.passed_ids)}/{checks.total} passed" + (f"; {', '.join(words)}" if words else "")
 
 
-def verdict_lines(verdicts: Sequence[Verdict | tuple[str, Verdict]], limit: int = 12, *,
-                  rest: str = "report.json has them all") -> list[str]:
+def verdict_lines(
+    verdicts: Sequence[Verdict | tuple[str, Verdict]], limit: int = 12, *, rest: str = "report.json has them all"
+) -> list[str]:
     """``FAIL error kind [name]: message`` and its fix, for at most ``limit`` verdicts
     (given as verdicts, or as the (name, verdict) pairs of ``named``)."""
     lines = []

@@ -37,7 +37,9 @@ def main() -> None:
         tri = data[f"v{i}"][data[f"f{i}"]].astype(np.float32)
         positions, normals = flat(tri)
         material = pyrender.MetallicRoughnessMaterial(
-            baseColorFactor=rgba, metallicFactor=0.0, roughnessFactor=0.8,
+            baseColorFactor=rgba,
+            metallicFactor=0.0,
+            roughnessFactor=0.8,
             alphaMode="BLEND" if rgba[3] < 1 else "OPAQUE",
         )
         scene.add(pyrender.Mesh([pyrender.Primitive(positions=positions, normals=normals, mode=4, material=material)]))
@@ -47,8 +49,9 @@ def main() -> None:
     hub = np.array([0.0, 0.0, z])
     disk = np.stack([np.broadcast_to(hub, (96, 3)), rim[:-1], rim[1:]], axis=1).astype(np.float32)
     positions, normals = flat(disk)
-    ground = pyrender.MetallicRoughnessMaterial(baseColorFactor=[0.85, 0.85, 0.85, 1.0], metallicFactor=0.0,
-                                                roughnessFactor=1.0)
+    ground = pyrender.MetallicRoughnessMaterial(
+        baseColorFactor=[0.85, 0.85, 0.85, 1.0], metallicFactor=0.0, roughnessFactor=1.0
+    )
     scene.add(pyrender.Mesh([pyrender.Primitive(positions=positions, normals=normals, mode=4, material=ground)]))
     yfov, znear, zfar = data["lens"]
     camera = scene.add(pyrender.PerspectiveCamera(yfov=float(yfov), znear=float(znear), zfar=float(zfar)))

@@ -52,14 +52,20 @@ SCENARIOS = ("table", "cabinet", "image", "box")
 REPLY_TARGET = 4_000
 ROOT = Path(__file__).resolve().parents[1]
 
-TABLE_REQUEST = ("A wooden table, 1.0 m by 0.6 m and 0.75 m tall, with four square legs at the corners and a pile "
-                 "of three hardcover books lying on the middle of the top, each slightly turned.")
-CABINET_REQUEST = ("A cabinet 0.8 m wide, 0.45 m deep and 0.9 m tall: two hinged doors on top that swing "
-                   "outwards, two drawers below that slide out to the front.")
+TABLE_REQUEST = (
+    "A wooden table, 1.0 m by 0.6 m and 0.75 m tall, with four square legs at the corners and a pile "
+    "of three hardcover books lying on the middle of the top, each slightly turned."
+)
+CABINET_REQUEST = (
+    "A cabinet 0.8 m wide, 0.45 m deep and 0.9 m tall: two hinged doors on top that swing "
+    "outwards, two drawers below that slide out to the front."
+)
 IMAGE_REQUEST = "Recreate the object in the reference image: a table with a pile of books on it."
-BOX_REQUEST = ("A wooden sewing box 0.4 m wide, 0.28 m deep and 0.22 m tall: a lid hinged along its left edge that "
-               "opens upward to about 100 degrees, with a small metal knob, and a shallow drawer at the bottom of "
-               "the front that slides out about 0.2 m.")
+BOX_REQUEST = (
+    "A wooden sewing box 0.4 m wide, 0.28 m deep and 0.22 m tall: a lid hinged along its left edge that "
+    "opens upward to about 100 degrees, with a small metal knob, and a shallow drawer at the bottom of "
+    "the front that slides out about 0.2 m."
+)
 
 
 def example_program() -> str:
@@ -78,8 +84,10 @@ TABLE_PLAN = {
         {"name": "leg_4", "description": "same leg under the left-back corner"},
         {"name": "books", "description": "pile of three 0.21 x 0.29 x 0.05 m books centred on the top"},
     ],
-    "relations": ["the legs stand under the corners of the top (align_anchors)",
-                  "the books are stacked on the middle of the top (stack_shapes), each turned a little"],
+    "relations": [
+        "the legs stand under the corners of the top (align_anchors)",
+        "the books are stacked on the middle of the top (stack_shapes), each turned a little",
+    ],
     "constraints": [
         {"id": "legs", "kind": "count", "part": "table/leg_*", "n": 4},
         {"id": "top-on-legs", "kind": "supported_by", "a": "table/tabletop", "b": "table/leg_*"},
@@ -111,25 +119,28 @@ CABINET_PLAN = {
         {"name": "drawer_lower", "description": "drawer box with a front and a bar handle, slides along -y"},
         {"name": "drawer_upper", "description": "same drawer above it"},
     ],
-    "relations": ["doors hinge on their outer vertical edges at the front plane and open outwards",
-                  "drawers slide out towards the viewer (-y) by up to 0.3 m"],
+    "relations": [
+        "doors hinge on their outer vertical edges at the front plane and open outwards",
+        "drawers slide out towards the viewer (-y) by up to 0.3 m",
+    ],
     "constraints": [
         {"id": "width", "kind": "size", "part": ".", "axis": "x", "min": 0.79, "max": 0.81},
         {"id": "height", "kind": "size", "part": ".", "axis": "z", "min": 0.89, "max": 0.91},
         {"id": "doors", "kind": "joint", "name": "door_*", "type": "revolute", "axis": "z"},
         {"id": "drawers", "kind": "joint", "name": "drawer_*", "type": "prismatic", "axis": "-y"},
-        {"id": "left-door-out", "kind": "joint_motion", "name": "door_left", "part": "door_left",
-         "direction": "-y"},
-        {"id": "right-door-out", "kind": "joint_motion", "name": "door_right", "part": "door_right",
-         "direction": "-y"},
+        {"id": "left-door-out", "kind": "joint_motion", "name": "door_left", "part": "door_left", "direction": "-y"},
+        {"id": "right-door-out", "kind": "joint_motion", "name": "door_right", "part": "door_right", "direction": "-y"},
         {"id": "drawers-out", "kind": "joint_motion", "name": "drawer_*", "part": "drawer_*", "direction": "-y"},
         {"id": "doors-clear", "kind": "joint_clearance", "name": "door_*"},
         {"id": "drawers-clear", "kind": "joint_clearance", "name": "drawer_*"},
         {"id": "stays-on", "kind": "attached", "name": "drawer_*", "at": "limits"},
         {"id": "on-floor", "kind": "grounded"},
     ],
-    "critic_checklist": ["both doors swing outwards about their outer edges",
-                         "both drawers slide straight out to the front", "nothing floats"],
+    "critic_checklist": [
+        "both doors swing outwards about their outer edges",
+        "both drawers slide straight out to the front",
+        "nothing floats",
+    ],
 }
 
 
@@ -137,16 +148,21 @@ BOX_PLAN = {
     "object_name": "sewing_box",
     "components": [
         {"name": "floor", "description": "0.4 x 0.28 x 0.012 m board on the ground, light wood"},
-        {"name": "wall_left", "description": "0.012 m board standing on the floor's left edge; also wall_right, "
-                                             "wall_back and a wall_front above the drawer bay"},
+        {
+            "name": "wall_left",
+            "description": "0.012 m board standing on the floor's left edge; also wall_right, "
+            "wall_back and a wall_front above the drawer bay",
+        },
         {"name": "shelf", "description": "board over the drawer bay, 0.07 m above the floor"},
         {"name": "lid", "description": "0.4 x 0.28 x 0.012 m board on the walls, hinged along its left edge"},
         {"name": "knob", "parent": "lid", "description": "0.012 m metal sphere near the lid's right edge"},
         {"name": "drawer", "description": "open tray in the bay with a metal pull on its front"},
     ],
-    "relations": ["the lid turns about a hinge line along y on the top of the left wall; positive values lift "
-                  "its right edge (revolute joint 'lid', 0 to 1.75 rad)",
-                  "the drawer slides out of the front along -y on the floor (prismatic joint 'drawer', 0 to 0.2 m)"],
+    "relations": [
+        "the lid turns about a hinge line along y on the top of the left wall; positive values lift "
+        "its right edge (revolute joint 'lid', 0 to 1.75 rad)",
+        "the drawer slides out of the front along -y on the floor (prismatic joint 'drawer', 0 to 0.2 m)",
+    ],
     "constraints": [
         {"id": "width", "kind": "size", "part": ".", "axis": "x", "min": 0.39, "max": 0.41},
         {"id": "height", "kind": "size", "part": ".", "axis": "z", "min": 0.21, "max": 0.23},
@@ -160,9 +176,12 @@ BOX_PLAN = {
         {"id": "knob-on-lid", "kind": "contact", "a": "lid/knob", "b": "lid/board"},
         {"id": "on-floor", "kind": "grounded"},
     ],
-    "critic_checklist": ["the lid opens upward about its left edge to about 100 degrees",
-                         "the drawer slides straight out of the front", "a small metal knob on the lid",
-                         "warm wood colours"],
+    "critic_checklist": [
+        "the lid opens upward about its left edge to about 100 degrees",
+        "the drawer slides straight out of the front",
+        "a small metal knob on the lid",
+        "warm wood colours",
+    ],
 }
 
 
@@ -177,21 +196,31 @@ OK_CODE = dict(OK, image_critic_corrections=[])
 def table_answers() -> dict[str, list[str]]:
     good = example_program()
     broken = good.replace("align_anchors(leg, self.tabletop", "align_anchor(leg, self.tabletop", 1)
-    three_legs = good.replace('("left_front", "right_front", "right_back", "left_back")',
-                              '("left_front", "right_front", "right_back")').replace(
-                                  "range(1, 5)", "range(1, 4)")
-    revise_img = {"approved": False, "observations": ["the back-left corner of the top has no leg",
-                                                      "the books are stacked and turned as asked"],
-                  "required_changes": ["add the fourth leg under the left-back corner"]}
-    revise_code = {"approved": False,
-                   "observations": ["the corner loop lists three corners", "the pile is aligned to the top"],
-                   "required_changes": ["add \"left_back\" to the corner tuple in Table.__init__ (line 16)"],
-                   "image_critic_corrections": []}
+    three_legs = good.replace(
+        '("left_front", "right_front", "right_back", "left_back")', '("left_front", "right_front", "right_back")'
+    ).replace("range(1, 5)", "range(1, 4)")
+    revise_img = {
+        "approved": False,
+        "observations": ["the back-left corner of the top has no leg", "the books are stacked and turned as asked"],
+        "required_changes": ["add the fourth leg under the left-back corner"],
+    }
+    revise_code = {
+        "approved": False,
+        "observations": ["the corner loop lists three corners", "the pile is aligned to the top"],
+        "required_changes": ['add "left_back" to the corner tuple in Table.__init__ (line 16)'],
+        "image_critic_corrections": [],
+    }
     return {
         "planner": [json.dumps(TABLE_PLAN, indent=1)],
         "coder": [fence(broken), fence(three_legs), fence(good)],
-        "debugger": [json.dumps({"bug_description": "line 23 calls align_anchor, which is not an aDSL function",
-                                 "suggested_fix": "call align_anchors(leg, self.tabletop, ...) instead"})],
+        "debugger": [
+            json.dumps(
+                {
+                    "bug_description": "line 23 calls align_anchor, which is not an aDSL function",
+                    "suggested_fix": "call align_anchors(leg, self.tabletop, ...) instead",
+                }
+            )
+        ],
         "image_critic": [json.dumps(revise_img), json.dumps(OK)],
         "code_critic": [json.dumps(revise_code), json.dumps(OK_CODE)],
     }
@@ -200,32 +229,64 @@ def table_answers() -> dict[str, list[str]]:
 def cabinet_answers() -> dict[str, list[str]]:
     good = (ROOT / "examples" / "cabinet.py").read_text()
     wrong = good.replace('cabinet.revolute("door_right", axis="+z"', 'cabinet.revolute("door_right", axis="-z"')
-    revise_img = {"approved": False, "observations": ["the left door and both drawers open outwards",
-                                                      "at 1.9 rad the right door swings into the cabinet"],
-                  "required_changes": ["flip the right door's hinge axis so it opens outwards"]}
-    revise_code = {"approved": False, "observations": ["door_right uses axis '-z' at the right edge"],
-                   "required_changes": ["line 46: use axis=\"+z\" for door_right"], "image_critic_corrections": []}
-    return {"planner": [json.dumps(CABINET_PLAN, indent=1)], "coder": [fence(wrong), fence(good)],
-            "image_critic": [json.dumps(revise_img), json.dumps(OK)],
-            "code_critic": [json.dumps(revise_code), json.dumps(OK_CODE)]}
+    revise_img = {
+        "approved": False,
+        "observations": [
+            "the left door and both drawers open outwards",
+            "at 1.9 rad the right door swings into the cabinet",
+        ],
+        "required_changes": ["flip the right door's hinge axis so it opens outwards"],
+    }
+    revise_code = {
+        "approved": False,
+        "observations": ["door_right uses axis '-z' at the right edge"],
+        "required_changes": ['line 46: use axis="+z" for door_right'],
+        "image_critic_corrections": [],
+    }
+    return {
+        "planner": [json.dumps(CABINET_PLAN, indent=1)],
+        "coder": [fence(wrong), fence(good)],
+        "image_critic": [json.dumps(revise_img), json.dumps(OK)],
+        "code_critic": [json.dumps(revise_code), json.dumps(OK_CODE)],
+    }
 
 
 def box_answers() -> dict[str, list[str]]:
     good = (ROOT / "bench" / "programs" / "sewing_box.py").read_text()
     wrong = good.replace('box.revolute("lid", axis="-y"', 'box.revolute("lid", axis="+y"')
-    revise_img = {"approved": False, "observations": ["the drawer slides out to the front",
-                                                      "seen from the front at 1.75 rad the lid swings down into the box"],
-                  "required_changes": ["make the lid open upward about its left edge"]}
-    revise_code = {"approved": False, "observations": ["line 28 hinges the lid about +y, which lowers its right edge"],
-                   "required_changes": ["line 28: use axis=\"-y\" for the lid so positive values lift it"],
-                   "image_critic_corrections": []}
+    revise_img = {
+        "approved": False,
+        "observations": [
+            "the drawer slides out to the front",
+            "seen from the front at 1.75 rad the lid swings down into the box",
+        ],
+        "required_changes": ["make the lid open upward about its left edge"],
+    }
+    revise_code = {
+        "approved": False,
+        "observations": ["line 28 hinges the lid about +y, which lowers its right edge"],
+        "required_changes": ['line 28: use axis="-y" for the lid so positive values lift it'],
+        "image_critic_corrections": [],
+    }
     # The plan's height includes the knob the request puts on the lid: a wrong constraint, overruled.
-    overrule = dict(OK_CODE, overrule=[{"id": "height", "reason": (
-        "the box is 0.22 m tall as asked (H = 0.22, line 5); the measured 0.244 m adds the 0.024 m knob "
-        "the request puts on the lid")}])
-    return {"planner": [json.dumps(BOX_PLAN, indent=1)], "coder": [fence(wrong), fence(good)],
-            "image_critic": [json.dumps(revise_img), json.dumps(OK)],
-            "code_critic": [json.dumps(revise_code), json.dumps(overrule)]}
+    overrule = dict(
+        OK_CODE,
+        overrule=[
+            {
+                "id": "height",
+                "reason": (
+                    "the box is 0.22 m tall as asked (H = 0.22, line 5); the measured 0.244 m adds the 0.024 m knob "
+                    "the request puts on the lid"
+                ),
+            }
+        ],
+    )
+    return {
+        "planner": [json.dumps(BOX_PLAN, indent=1)],
+        "coder": [fence(wrong), fence(good)],
+        "image_critic": [json.dumps(revise_img), json.dumps(OK)],
+        "code_critic": [json.dumps(revise_code), json.dumps(overrule)],
+    }
 
 
 def image_answers() -> dict[str, list[str]]:
@@ -293,16 +354,21 @@ async def run(scenario: str, view_size: int, trace_path: str | None) -> dict:
     trace = result.trace
     if trace_path:
         trace.save(trace_path.replace(".json", f".{scenario}.json"))
-    print(f"== {scenario}: approved={result.approved} rounds={result.rounds} best_round={result.best_round} "
-          f"stopped={result.stopped}; views {view_size}px each\n")
+    print(
+        f"== {scenario}: approved={result.approved} rounds={result.rounds} best_round={result.best_round} "
+        f"stopped={result.stopped}; views {view_size}px each\n"
+    )
     print(f"{'round':>5} {'role':<13} {'system':>7} {'messages':>8} {'images':>6} {'img tok':>7} {'input tok':>9}")
     for c in trace.calls:
-        print(f"{c.round:>5} {c.role:<13} {c.system_chars:>7} {c.message_chars:>8} {c.images:>6} "
-              f"{c.image_tokens_est:>7} {c.input_tokens_est:>9}")
+        print(
+            f"{c.round:>5} {c.role:<13} {c.system_chars:>7} {c.message_chars:>8} {c.images:>6} "
+            f"{c.image_tokens_est:>7} {c.input_tokens_est:>9}"
+        )
     openai_images = {}
     for record, call_images in zip(trace.calls, _images_per_call(trace), strict=True):
         openai_images[record.round] = openai_images.get(record.round, 0) + sum(
-            openai_image_tokens(w, h) for w, h in call_images)
+            openai_image_tokens(w, h) for w, h in call_images
+        )
     print("\nper round, estimated input tokens (images by w*h/750; OpenAI's tile rule for comparison):")
     print(f"{'round':>5} {'text':>7} {'images':>7} {'total':>7} {'openai':>7} {'cacheable':>9}  per role")
     totals = {}
@@ -318,17 +384,25 @@ async def run(scenario: str, view_size: int, trace_path: str | None) -> dict:
         if r:
             totals[r] = text + img
         per_role = ", ".join(f"{k} {v}" for k, v in roles.items())
-        print(f"{r:>5} {text:>7} {img:>7} {text + img:>7} {text + openai_images[r]:>7} {head:>9}  "
-              f"({per_role}){flag}")
+        print(f"{r:>5} {text:>7} {img:>7} {text + img:>7} {text + openai_images[r]:>7} {head:>9}  ({per_role}){flag}")
     mean = sum(totals.values()) / max(1, len(totals))
     reply_text = _text(out)
     reply_json = out.model_dump_json()
-    print(f"\nmean per round: {mean:.0f} tokens, max {max(totals.values(), default=0)} "
-          f"({mean / PAPER_TOKENS_PER_ROUND:.0%} of the paper's ~31k; target {TARGET})")
-    print(f"create_asset reply: text {len(reply_text)} chars, structured {len(reply_json)} chars "
-          f"(target {REPLY_TARGET} each)\n")
-    return {"scenario": scenario, "mean": mean, "max": max(totals.values(), default=0),
-            "reply_text": len(reply_text), "reply_json": len(reply_json)}
+    print(
+        f"\nmean per round: {mean:.0f} tokens, max {max(totals.values(), default=0)} "
+        f"({mean / PAPER_TOKENS_PER_ROUND:.0%} of the paper's ~31k; target {TARGET})"
+    )
+    print(
+        f"create_asset reply: text {len(reply_text)} chars, structured {len(reply_json)} chars "
+        f"(target {REPLY_TARGET} each)\n"
+    )
+    return {
+        "scenario": scenario,
+        "mean": mean,
+        "max": max(totals.values(), default=0),
+        "reply_text": len(reply_text),
+        "reply_json": len(reply_json),
+    }
 
 
 def _images_per_call(trace) -> list[list[tuple[int, int]]]:
@@ -347,8 +421,9 @@ async def run_all(scenarios: list[str], view_size: int, trace_path: str | None) 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--scenario", choices=(*SCENARIOS, "all"), default="all")
-    p.add_argument("--view-size", type=int, default=AppEnvironment.VIEW_SIZE,
-                   help="pixels per view in the critics' grid")
+    p.add_argument(
+        "--view-size", type=int, default=AppEnvironment.VIEW_SIZE, help="pixels per view in the critics' grid"
+    )
     p.add_argument("--trace", default=None, help="also write each run's trace JSON here (.<scenario> added)")
     args = p.parse_args()
     scenarios = list(SCENARIOS) if args.scenario == "all" else [args.scenario]

@@ -67,8 +67,9 @@ def main() -> None:
         floor = None
         for name in args.engines.split(","):
             out = work / f"ds-{name}"
-            job = Job(mode="run", out=str(out), render=True, size=args.size, formats=("glb", "urdf"),
-                      collision=args.collision)
+            job = Job(
+                mode="run", out=str(out), render=True, size=args.size, formats=("glb", "urdf"), collision=args.collision
+            )
             workers = {"bare": 1, "local1": 1, "local2": 2, "ray": 2}[name]
             if name == "bare":
                 wall = bare(job, items)
@@ -81,8 +82,11 @@ def main() -> None:
                 assert result.summary["failed"] == 0, result.summary["failures_by_type"]
             overhead = "" if floor is None or name == "bare" else f"{(wall * workers - floor) / args.count:+.3f}"
             rows.append((name, workers, wall, args.count / wall * 60, overhead))
-            print(f"{name:<7} workers={workers} wall={wall:7.1f} s  {args.count / wall * 60:6.1f} items/min  "
-                  f"overhead/item {overhead or '-'} s", flush=True)
+            print(
+                f"{name:<7} workers={workers} wall={wall:7.1f} s  {args.count / wall * 60:6.1f} items/min  "
+                f"overhead/item {overhead or '-'} s",
+                flush=True,
+            )
         print("\n| engine | workers | wall s | items/min | overhead per item (worker-s) |")
         print("| --- | --- | --- | --- | --- |")
         for name, workers, wall, rate, overhead in rows:

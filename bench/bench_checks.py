@@ -125,8 +125,10 @@ def main() -> None:
 
     t_import = time.perf_counter() - t0
     assert len(CONSTRAINTS) == 20
-    print(f"\nimport adsl.checks + coal + manifold3d: {t_import * 1000:.0f} ms; repeat={args.repeat}; "
-          "median (min-max) ms\n")
+    print(
+        f"\nimport adsl.checks + coal + manifold3d: {t_import * 1000:.0f} ms; repeat={args.repeat}; "
+        "median (min-max) ms\n"
+    )
     print("| parts | triangles | default checks, cold | defaults + 20 constraints, cold | same, warm (cached) |")
     print("|------:|----------:|---------------------:|--------------------------------:|--------------------:|")
     first = None
@@ -147,8 +149,10 @@ def main() -> None:
         print(f"| {len(fresh.parts)} | {fresh.triangle_count} | {cell(cold_d)} | {cell(cold_all)} | {cell(warm)} |")
     scene, report, cold = first
     verdict = "OK" if cold < 1.0 else "SLOWER THAN TARGET"
-    print(f"\ntarget: {len(scene.parts)} parts, defaults + 20 constraints < 1000 ms cold: {verdict} "
-          f"({len(report.verdicts)} verdicts, {sum(not v.passed for v in report.verdicts)} failed)")
+    print(
+        f"\ntarget: {len(scene.parts)} parts, defaults + 20 constraints < 1000 ms cold: {verdict} "
+        f"({len(report.verdicts)} verdicts, {sum(not v.passed for v in report.verdicts)} failed)"
+    )
     for v in report.verdicts:
         if not v.passed:
             print(f"  failed [{v.severity}] {v.kind}: {v.message}")

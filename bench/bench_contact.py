@@ -26,7 +26,9 @@ def board():
 
 
 def cup():
-    return boolean_union(Tube(0.3, 0.25, height=0.4, center=(0, 0, 0.2)), Cylinder(0.3, height=0.05, center=(0, 0, 0.025)))
+    return boolean_union(
+        Tube(0.3, 0.25, height=0.4, center=(0, 0, 0.2)), Cylinder(0.3, height=0.05, center=(0, 0, 0.025))
+    )
 
 
 def vase():
@@ -36,12 +38,16 @@ def vase():
 
 CASES = {
     "ball onto a sloped board": (lambda: Sphere(0.1, center=(0.2, 0, 2)), board),
-    "box onto a box, crossed edges": (lambda: rotate_shape(Cube((1, 0.1, 0.1), center=(0, 0, 2)), "x", 45),
-                                      lambda: rotate_shape(Cube((0.1, 1, 0.1)), "y", 45)),
+    "box onto a box, crossed edges": (
+        lambda: rotate_shape(Cube((1, 0.1, 0.1), center=(0, 0, 2)), "x", 45),
+        lambda: rotate_shape(Cube((0.1, 1, 0.1)), "y", 45),
+    ),
     "torus onto a cone": (lambda: Torus(0.2, 0.03, (0, 0, 2)), lambda: Cone(0.5, 0.0, height=0.5)),
     "ball into a cup (concave)": (lambda: Sphere(0.1, center=(0, 0, 1)), cup),
-    "capsule onto a torus (curved-curved)": (lambda: Capsule(0.05, height=0.4, axis="x", center=(0.1, 0.05, 1)),
-                                             lambda: Torus(0.3, 0.1, axis="y")),
+    "capsule onto a torus (curved-curved)": (
+        lambda: Capsule(0.05, height=0.4, axis="x", center=(0.1, 0.05, 1)),
+        lambda: Torus(0.3, 0.1, axis="y"),
+    ),
     "stem into a vase (sweep in a shell)": (lambda: sweep(Circle(0.0035), [(0.01, 0, 0.1), (0.01, 0, 0.4)]), vase),
 }
 

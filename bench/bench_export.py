@@ -64,8 +64,7 @@ def main() -> None:
                     export(scene, d)
                     times.append((time.perf_counter() - t0) * 1000)
                     size = _size(d)
-            print(f"{'':<20} {'':>5} {'':>7} {fmt:<6} {statistics.median(times):>10.1f} "
-                  f"{min(times):>9.1f} {size:>10}")
+            print(f"{'':<20} {'':>5} {'':>7} {fmt:<6} {statistics.median(times):>10.1f} {min(times):>9.1f} {size:>10}")
 
 
 if __name__ == "__main__":

@@ -55,7 +55,9 @@ async def _main(names: list[str]) -> None:
                         out = await client.call_tool("export_asset", {"asset_id": asset, "format": fmt})
                         row.append(time.perf_counter() - t0)
                         if out.is_error:
-                            notes.append(f"{fmt} ERROR: " + " ".join(c.text for c in out.content if c.type == "text")[:160])
+                            notes.append(
+                                f"{fmt} ERROR: " + " ".join(c.text for c in out.content if c.type == "text")[:160]
+                            )
                     print(f"{path.stem:<16} {row[0]:>7.2f} {row[1]:>7.2f}  {'; '.join(notes) or 'ok'}", flush=True)
         finally:
             app.close()

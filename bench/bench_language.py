@@ -44,16 +44,23 @@ def table_with_books() -> Asset:
 
 
 def assembly_500() -> Asset:
-    kinds = (lambda: Cube((0.1, 0.1, 0.1)), lambda: Sphere(0.05), lambda: Cylinder(0.04, height=0.1),
-             lambda: RoundedCube((0.1, 0.08, 0.06), 0.02))
+    kinds = (
+        lambda: Cube((0.1, 0.1, 0.1)),
+        lambda: Sphere(0.05),
+        lambda: Cylinder(0.04, height=0.1),
+        lambda: RoundedCube((0.1, 0.08, 0.06), 0.02),
+    )
     shapes = [kinds[i % 4]() for i in range(500)]
     shapes = [rotate_shape(s, axis=(1, 1, 0), angle=7 * i) for i, s in enumerate(shapes)]
     return grid_shapes(shapes, cols=25, spacing=(0.15, 0.15))
 
 
 def plate_400() -> Asset:
-    holes = [Cylinder(0.01, height=0.1, center=(x, y, 0))
-             for x in np.linspace(-0.45, 0.45, 20) for y in np.linspace(-0.45, 0.45, 20)]
+    holes = [
+        Cylinder(0.01, height=0.1, center=(x, y, 0))
+        for x in np.linspace(-0.45, 0.45, 20)
+        for y in np.linspace(-0.45, 0.45, 20)
+    ]
     return boolean_difference(Cube((1.0, 1.0, 0.02)), *holes)
 
 
@@ -81,7 +88,9 @@ def main() -> None:
     print(f"|{'-' * 40}|{'-' * 11}|{'-' * 11}|{'-' * 10}|")
     t = time.perf_counter()
     s = evaluate(table_with_books())
-    print(f"| {'TableWithBooks build+evaluate (cold)':<38} | {(time.perf_counter() - t) * 1e3:9.1f} | {'':>9} | {'':>8} |")
+    print(
+        f"| {'TableWithBooks build+evaluate (cold)':<38} | {(time.perf_counter() - t) * 1e3:9.1f} | {'':>9} | {'':>8} |"
+    )
     row("TableWithBooks build+evaluate (warm)", lambda: evaluate(table_with_books()), "< 50")
     tw = table_with_books()
     evaluate(tw)
@@ -91,8 +100,10 @@ def main() -> None:
     row("plate - 400 holes build+evaluate", lambda: evaluate(plate_400()), "< 1000")
     row("plate - 400 holes shape_aabb", lambda: shape_aabb(plate_400()))
     big = evaluate(assembly_500())
-    print(f"\n500-part scene: {len(big.parts)} parts, {big.triangle_count} triangles; "
-          f"TableWithBooks: {len(s.parts)} parts")
+    print(
+        f"\n500-part scene: {len(big.parts)} parts, {big.triangle_count} triangles; "
+        f"TableWithBooks: {len(s.parts)} parts"
+    )
 
 
 if __name__ == "__main__":

@@ -71,9 +71,12 @@ def save_floor_input(path: str, npz: str) -> tuple[int, int]:
     arrays = {f"v{i}": p.vertices for i, p in enumerate(scene.parts)}
     arrays.update({f"f{i}": p.faces for i, p in enumerate(scene.parts)})
     np.savez(
-        npz, **arrays,
+        npz,
+        **arrays,
         rgba=np.array([[*p.color, p.alpha] for p in scene.parts], dtype=np.float64),
-        cameras=np.array(cameras), keys=np.array(keys), ground=np.array([z, r1]),
+        cameras=np.array(cameras),
+        keys=np.array(keys),
+        ground=np.array([z, r1]),
         lens=np.array([framing.yfov, framing.znear, framing.zfar]),
     )
     return len(scene.parts), scene.triangle_count
@@ -91,8 +94,21 @@ def wall(cmd: list[str], ok: tuple[int, ...] = (0,)) -> float:
 
 def ours(path: str, size: int, tmp: str) -> float:
     out = tempfile.mkdtemp(prefix="ours-", dir=tmp)
-    cmd = [sys.executable, "-m", "adsl_mcp.cli", "run", path, "--out", out,
-           "--render", "--export", "glb,urdf", "--size", str(size), "-q"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "adsl_mcp.cli",
+        "run",
+        path,
+        "--out",
+        out,
+        "--render",
+        "--export",
+        "glb,urdf",
+        "--size",
+        str(size),
+        "-q",
+    ]
     return wall(cmd, ok=(0, 3))  # 3: a default check failed, the outputs are all written
 
 
@@ -104,7 +120,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--sizes", default="512,1024", help="comma-separated view sizes")
-    parser.add_argument("--programs", default=",".join(PROGRAMS), help="comma-separated subset of " + ",".join(PROGRAMS))
+    parser.add_argument(
+        "--programs", default=",".join(PROGRAMS), help="comma-separated subset of " + ",".join(PROGRAMS)
+    )
     parser.add_argument("--json", metavar="PATH", help="write the results here")
     args = parser.parse_args()
     sizes = [int(s) for s in args.sizes.split(",") if s]
@@ -144,18 +162,32 @@ def main() -> None:
                         reasons.append(f"{ratio:.2f}x > {max_ratio}x the floor")
                     verdict = not reasons
                     missed += [f"{label}@{size}: {r}" for r in reasons]
-                rows.append({
-                    "program": key, "label": label, "path": path, "parts": parts, "triangles": tris,
-                    "size": size, "ours": times_ours, "floor": times_floor, "ours_median": med_ours,
-                    "floor_median": med_floor, "ratio": ratio, "target_s": seconds,
-                    "target_ratio": max_ratio, "pass": verdict,
-                })
+                rows.append(
+                    {
+                        "program": key,
+                        "label": label,
+                        "path": path,
+                        "parts": parts,
+                        "triangles": tris,
+                        "size": size,
+                        "ours": times_ours,
+                        "floor": times_floor,
+                        "ours_median": med_ours,
+                        "floor_median": med_floor,
+                        "ratio": ratio,
+                        "target_s": seconds,
+                        "target_ratio": max_ratio,
+                        "pass": verdict,
+                    }
+                )
 
     print(f"median of {args.repeat} cold runs (fresh processes), wall seconds")
     print("ours:  adsl run PROGRAM --out OUT --render --export glb,urdf --size SIZE -q")
     print("floor: python bench/_floor_render.py (import pyrender, 8 views with shadows, 8 PNGs)\n")
-    header = (f"{'program':<15} {'parts':>5} {'tris':>6} {'size':>5} {'ours s':>7} {'floor s':>7} "
-              f"{'ratio':>6} {'<=1.3x':>6}  {'target':<18} {'result':<6}")
+    header = (
+        f"{'program':<15} {'parts':>5} {'tris':>6} {'size':>5} {'ours s':>7} {'floor s':>7} "
+        f"{'ratio':>6} {'<=1.3x':>6}  {'target':<18} {'result':<6}"
+    )
     print(header)
     print("-" * len(header))
     for r in rows:
@@ -163,9 +195,11 @@ def main() -> None:
         if r["target_ratio"] is not None:
             goal += f", <= {r['target_ratio']}x"
         result = "-" if r["pass"] is None else ("PASS" if r["pass"] else "FAIL")
-        print(f"{r['label']:<15} {r['parts']:>5} {r['triangles']:>6} {r['size']:>5} {r['ours_median']:>7.2f} "
-              f"{r['floor_median']:>7.2f} {r['ratio']:>6.2f} {'yes' if r['ratio'] <= RATIO_TARGET else 'no':>6}  "
-              f"{goal:<18} {result:<6}")
+        print(
+            f"{r['label']:<15} {r['parts']:>5} {r['triangles']:>6} {r['size']:>5} {r['ours_median']:>7.2f} "
+            f"{r['floor_median']:>7.2f} {r['ratio']:>6.2f} {'yes' if r['ratio'] <= RATIO_TARGET else 'no':>6}  "
+            f"{goal:<18} {result:<6}"
+        )
     print()
     print("targets met" if not missed else "targets missed: " + "; ".join(missed))
     if args.json:

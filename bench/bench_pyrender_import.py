@@ -20,9 +20,11 @@ import sys
 import time
 
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
-CODE = ("from adsl.render._gl import declare_render_only, load_pyrender\n"
-        "{declare}load_pyrender()\n"
-        "import sys; assert ('scipy' in sys.modules) == {scipy}\n")
+CODE = (
+    "from adsl.render._gl import declare_render_only, load_pyrender\n"
+    "{declare}load_pyrender()\n"
+    "import sys; assert ('scipy' in sys.modules) == {scipy}\n"
+)
 
 
 def once(hidden: bool) -> float:
@@ -43,8 +45,10 @@ def main() -> None:
         for hidden in (True, False):
             times[hidden].append(once(hidden))
     hidden, shown = statistics.median(times[True]), statistics.median(times[False])
-    print(f"import pyrender, SciPy hidden: {hidden:.3f} s; SciPy loaded: {shown:.3f} s (medians of {args.repeat}); "
-          f"the hook saves {shown - hidden:.3f} s")
+    print(
+        f"import pyrender, SciPy hidden: {hidden:.3f} s; SciPy loaded: {shown:.3f} s (medians of {args.repeat}); "
+        f"the hook saves {shown - hidden:.3f} s"
+    )
 
 
 if __name__ == "__main__":

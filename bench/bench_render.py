@@ -82,7 +82,9 @@ def _bare_loop(ctx, meshes, poses, ground, size):
     scene = pyrender.Scene(bg_color=[1.0, 1.0, 1.0, 1.0], ambient_light=[0.3, 0.3, 0.3])
     for mesh, rgba in meshes:
         material = pyrender.MetallicRoughnessMaterial(
-            baseColorFactor=rgba, metallicFactor=0.0, roughnessFactor=0.8,
+            baseColorFactor=rgba,
+            metallicFactor=0.0,
+            roughnessFactor=0.8,
             alphaMode="BLEND" if rgba[3] < 1 else "OPAQUE",
         )
         scene.add(pyrender.Mesh.from_trimesh(mesh, material=material, smooth=False))
@@ -140,10 +142,9 @@ def figures(out_dir: str) -> None:
 
     scene = table_with_books()
     grid = compose_grid(render_views(scene, size=512, gizmo=True))
-    modes = [
-        render_views(scene, size=384, views=8, mode=mode)[1]
-        for mode in ("shaded", "parts", "depth")
-    ] + [render_views(scene, size=384, highlight="table/leg_*")[1]]
+    modes = [render_views(scene, size=384, views=8, mode=mode)[1] for mode in ("shaded", "parts", "depth")] + [
+        render_views(scene, size=384, highlight="table/leg_*")[1]
+    ]
     strip = compose_grid(modes, labels=False, columns=4)
     out = [("table_with_books_views.png", grid), ("render_modes.png", strip)]
     try:
@@ -189,9 +190,7 @@ def main() -> None:
                 ours.append(timed(lambda scene=scene, size=size: render_views(scene, size=size), 1))
                 bare.append(timed(lambda scene=scene, size=size: floor(scene, size), 1))
             med = lambda xs, i: statistics.median(x[i] for x in xs)  # noqa: E731
-            rows.append(
-                (name, scene.triangle_count, size, med(ours, 0), med(bare, 0), med(ours, 1), med(bare, 1))
-            )
+            rows.append((name, scene.triangle_count, size, med(ours, 0), med(bare, 0), med(ours, 1), med(bare, 1)))
 
     print(f"cold first call (import pyrender, EGL context, shaders, 8 views 1024²): {cold:.2f} s")
     print(f"median of {args.repeat} warm runs, 8 views, shaded with shadows\n")

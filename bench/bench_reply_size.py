@@ -50,6 +50,7 @@ async def measure() -> list[tuple[str, int, int, float]]:
         server = build_server(ServerConfig(workspace=tmp))
         try:
             async with Client(server) as c:
+
                 async def call(tool: str, args: dict):
                     r = await c.call_tool(tool, args)
                     if r.is_error:
@@ -70,8 +71,9 @@ async def measure() -> list[tuple[str, int, int, float]]:
                     raise SystemExit(f"the bookshelf has {r.structured_content['part_count']} parts, not 60")
                 rows.append(("run_program 60-part stocked bookshelf, with render", *size(r), 10000))
                 r = await call("check_constraints", {"asset_id": desk, "constraints": programs.DESK_CONSTRAINTS})
-                rows.append((f"check_constraints, 20 on the desk ({len(r.structured_content['failed'])} fail)",
-                             *size(r), 6000))
+                rows.append(
+                    (f"check_constraints, 20 on the desk ({len(r.structured_content['failed'])} fail)", *size(r), 6000)
+                )
         finally:
             server.adsl_app.close()
     return rows

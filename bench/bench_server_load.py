@@ -77,8 +77,9 @@ def start_server(port: int, workspace: str, workers: int | None, post_workers: i
     raise SystemExit("server did not start within 90 s")
 
 
-async def one_client(url: str, k: int, calls: int, render: bool, latencies: list, errors: list, ids: list,
-                     shared: str | None = None) -> None:
+async def one_client(
+    url: str, k: int, calls: int, render: bool, latencies: list, errors: list, ids: list, shared: str | None = None
+) -> None:
     from mcp import Client
 
     async with Client(url) as client:
@@ -101,8 +102,9 @@ async def one_client(url: str, k: int, calls: int, render: bool, latencies: list
             ids.append((asset_id, r.structured_content["version"]))
 
 
-async def run(urls: list[str], clients: int, calls: int, render: bool,
-              shared: str | None = None) -> tuple[list, list, list, float]:
+async def run(
+    urls: list[str], clients: int, calls: int, render: bool, shared: str | None = None
+) -> tuple[list, list, list, float]:
     latencies: list[float] = []
     errors: list[str] = []
     ids: list[tuple[str, int]] = []
@@ -126,8 +128,9 @@ def main() -> int:
     p.add_argument("--workers", type=int, default=None, help="sandbox workers per server (default: one per CPU)")
     p.add_argument("--servers", type=int, default=1, help="server processes sharing one workspace")
     p.add_argument("--shared-asset", action="store_true", help="all clients add versions to one asset")
-    p.add_argument("--post-workers", type=int, default=None,
-                   help="post-processing workers per server (default: one per CPU)")
+    p.add_argument(
+        "--post-workers", type=int, default=None, help="post-processing workers per server (default: one per CPU)"
+    )
     p.add_argument("--scaling", default=None, help="comma-separated pool sizes: one run per size")
     args = p.parse_args()
     warnings.filterwarnings("ignore")
@@ -156,14 +159,18 @@ def one_load(args, post_workers: int | None) -> int:
         first = {a: (2 if a == shared else 1) for a in per_asset}  # the shared asset's v1 is the warm-up
         gaps = [a for a, v in per_asset.items() if sorted(v) != list(range(first[a], first[a] + len(v)))]
     pool = post_workers or os.cpu_count()
-    print(f"adsl-mcp HTTP load: {args.clients} clients x {args.calls} run_program calls on {args.servers} "
-          f"server(s){', one shared asset' if shared else ''} (render={'on' if args.render else 'off'}, "
-          f"{pool} post-processing workers, {os.cpu_count()} CPUs)")
+    print(
+        f"adsl-mcp HTTP load: {args.clients} clients x {args.calls} run_program calls on {args.servers} "
+        f"server(s){', one shared asset' if shared else ''} (render={'on' if args.render else 'off'}, "
+        f"{pool} post-processing workers, {os.cpu_count()} CPUs)"
+    )
     print(f"{'calls':>6} {'errors':>6} {'p50 ms':>8} {'p95 ms':>8} {'max ms':>8} {'mean ms':>8} {'calls/s':>8}")
     if latencies:
         p50, p95 = percentile(latencies, 50) * 1e3, percentile(latencies, 95) * 1e3
-        print(f"{total:>6} {len(errors):>6} {p50:>8.0f} {p95:>8.0f} "
-              f"{max(latencies) * 1e3:>8.0f} {statistics.mean(latencies) * 1e3:>8.0f} {len(latencies) / wall:>8.1f}")
+        print(
+            f"{total:>6} {len(errors):>6} {p50:>8.0f} {p95:>8.0f} "
+            f"{max(latencies) * 1e3:>8.0f} {statistics.mean(latencies) * 1e3:>8.0f} {len(latencies) / wall:>8.1f}"
+        )
     for e in errors[:10]:
         print("error:", e)
     if gaps:

@@ -23,10 +23,12 @@ from adsl.evaluate import evaluate
 
 REPEATS = 15
 
-_VASE_CTRL = np.column_stack([
-    0.05 + 0.04 * np.sin(np.linspace(0, 2.6, 64)) + 0.01 * np.linspace(0, 1, 64),
-    np.linspace(0, 0.3, 64),
-])
+_VASE_CTRL = np.column_stack(
+    [
+        0.05 + 0.04 * np.sin(np.linspace(0, 2.6, 64)) + 0.01 * np.linspace(0, 1, 64),
+        np.linspace(0, 0.3, 64),
+    ]
+)
 _VASE_CTRL[0] = (0.0, 0.0)  # starts on the axis: a closed floor
 
 
@@ -38,8 +40,12 @@ def hollow_vase() -> Asset:
 def loft_20() -> Asset:
     """20 sections: squares turning into circles and back, growing and shrinking."""
     z = np.linspace(0, 1, 20)
-    sections = [Rectangle(0.2 + 0.1 * np.sin(3 * t), radius=0.05 * (1 + np.cos(5 * t))) if i % 2
-                else Circle(0.12 + 0.05 * np.sin(3 * t)) for i, t in enumerate(z)]
+    sections = [
+        Rectangle(0.2 + 0.1 * np.sin(3 * t), radius=0.05 * (1 + np.cos(5 * t)))
+        if i % 2
+        else Circle(0.12 + 0.05 * np.sin(3 * t))
+        for i, t in enumerate(z)
+    ]
     return loft(sections, z)
 
 
@@ -52,8 +58,12 @@ def sweep_100() -> Asset:
 def hull_10() -> Asset:
     """The hull of 10 spheres and boxes."""
     rng = np.random.default_rng(3)
-    shapes = [Sphere(0.05, center=tuple(rng.uniform(-0.3, 0.3, 3))) if i % 2
-              else Cube(0.08, center=tuple(rng.uniform(-0.3, 0.3, 3))) for i in range(10)]
+    shapes = [
+        Sphere(0.05, center=tuple(rng.uniform(-0.3, 0.3, 3)))
+        if i % 2
+        else Cube(0.08, center=tuple(rng.uniform(-0.3, 0.3, 3)))
+        for i in range(10)
+    ]
     return hull(*shapes)
 
 
@@ -75,8 +85,9 @@ def round_cylinder() -> Asset:
 
 def round_bracket() -> Asset:
     """round_edges of an L bracket (a concave corner: several hulls)."""
-    return round_edges(extrude(Polygon([(0, 0), (0.1, 0), (0.1, 0.03), (0.03, 0.03), (0.03, 0.1), (0, 0.1)]),
-                               0.02), 0.004)
+    return round_edges(
+        extrude(Polygon([(0, 0), (0.1, 0), (0.1, 0.03), (0.03, 0.03), (0.03, 0.1), (0, 0.1)]), 0.02), 0.004
+    )
 
 
 def round_vase() -> Asset:
@@ -132,13 +143,16 @@ def row(name: str, fn, target: float, repeats: int = REPEATS) -> None:
     runs = [timed(fn) for _ in range(repeats)]
     wall = [w for w, _ in runs]
     cpu = statistics.median(c for _, c in runs) * 1e3
-    print(f"| {name:<44} | {statistics.median(wall) * 1e3:9.1f} | {min(wall) * 1e3:9.1f} | {cpu:7.1f} "
-          f"| {f'< {target:g}':>8} |")
+    print(
+        f"| {name:<44} | {statistics.median(wall) * 1e3:9.1f} | {min(wall) * 1e3:9.1f} | {cpu:7.1f} "
+        f"| {f'< {target:g}':>8} |"
+    )
 
 
 def main() -> None:
-    print(f"| {'case (warm, build + evaluate)':<44} | {'median ms':>9} | {'best ms':>9} | {'cpu ms':>7} "
-          f"| {'target':>8} |")
+    print(
+        f"| {'case (warm, build + evaluate)':<44} | {'median ms':>9} | {'best ms':>9} | {'cpu ms':>7} | {'target':>8} |"
+    )
     print(f"|{'-' * 46}|{'-' * 11}|{'-' * 11}|{'-' * 9}|{'-' * 10}|")
     row("hollow vase, 64-point spline profile, wall=", hollow_vase, 30)
     row("loft through 20 sections", loft_20, 50)

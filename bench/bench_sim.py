@@ -118,8 +118,13 @@ def cold_exports(examples: list[str], cli: bool) -> None:
         name = os.path.basename(path)[:-3]
         with tempfile.TemporaryDirectory(prefix="adsl-cold-") as tmp:
             cache = os.path.join(tmp, "cache")
-            out = subprocess.run([sys.executable, "-c", _COLD.format(root=str(ROOT), path=path, tmp=tmp)],
-                                 env=_cold_env(cache), capture_output=True, text=True, timeout=600)
+            out = subprocess.run(
+                [sys.executable, "-c", _COLD.format(root=str(ROOT), path=path, tmp=tmp)],
+                env=_cold_env(cache),
+                capture_output=True,
+                text=True,
+                timeout=600,
+            )
             if out.returncode != 0:
                 print(f"{name:<16} error: {out.stderr.strip()[-300:]}")
                 continue
@@ -138,9 +143,13 @@ def _cli_run(path: str, tmp: str) -> str:
     import subprocess
 
     t0 = time.perf_counter()
-    out = subprocess.run([sys.executable, "-m", "adsl_mcp.cli", "run", path, "--out", os.path.join(tmp, "run"),
-                          "--export", "urdf,mjcf"], env=_cold_env(os.path.join(tmp, "cli-cache")),
-                         capture_output=True, text=True, timeout=600)
+    out = subprocess.run(
+        [sys.executable, "-m", "adsl_mcp.cli", "run", path, "--out", os.path.join(tmp, "run"), "--export", "urdf,mjcf"],
+        env=_cold_env(os.path.join(tmp, "cli-cache")),
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     took = time.perf_counter() - t0
     found = _CLI_EXPORT.search(out.stdout + out.stderr)
     return f" {took:>10.2f} {float(found.group(1)) if found else float('nan'):>12.2f}"
@@ -178,13 +187,16 @@ def main() -> None:
     print(f"\nphysics on the cabinet (first call, importing MuJoCo: {warm_up:.2f} s)")
     print(f"{'check':<52} {'median s':>9} {'best s':>7}  verdict")
     for constraint in CABINET_CHECKS:
-        runs = [_timed(lambda c=constraint: check_constraints(cabinet, [c], defaults=False))
-                for _ in range(args.repeat)]
+        runs = [
+            _timed(lambda c=constraint: check_constraints(cabinet, [c], defaults=False)) for _ in range(args.repeat)
+        ]
         times = [t for t, _ in runs]
         verdict = runs[-1][1].verdicts[0]
         label = ", ".join(f"{k}={v}" for k, v in constraint.items() if k != "kind")
-        print(f"{constraint['kind'] + ' ' + label:<52} {statistics.median(times):>9.2f} {min(times):>7.2f}  "
-              f"{'pass' if verdict.passed else 'FAIL'}")
+        print(
+            f"{constraint['kind'] + ' ' + label:<52} {statistics.median(times):>9.2f} {min(times):>7.2f}  "
+            f"{'pass' if verdict.passed else 'FAIL'}"
+        )
 
 
 if __name__ == "__main__":

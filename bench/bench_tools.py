@@ -60,19 +60,37 @@ async def bench(examples: list[str], repeat: int) -> dict[str, dict[str, float]]
                 await c.call_tool("render_views", {"asset_id": asset, "size": 512})
                 fresh = iter(range(10_000))
                 calls = {
-                    "run_program (render, new geometry)": ("run_program", lambda source=source, fresh=fresh: {
-                        "source": source + MARKER.format(z=0.005 + next(fresh) * 1e-4), "render": True,
-                        "view_size": 512}),
-                    "run_program (render, same geometry)": ("run_program", {
-                        "source": source, "render": True, "view_size": 512}),
+                    "run_program (render, new geometry)": (
+                        "run_program",
+                        lambda source=source, fresh=fresh: {
+                            "source": source + MARKER.format(z=0.005 + next(fresh) * 1e-4),
+                            "render": True,
+                            "view_size": 512,
+                        },
+                    ),
+                    "run_program (render, same geometry)": (
+                        "run_program",
+                        {"source": source, "render": True, "view_size": 512},
+                    ),
                     "run_program (no render)": ("run_program", {"source": source, "render": False}),
-                    "edit_program (render, same geometry)": ("edit_program", {
-                        "asset_id": asset, "edits": [{"old": "scene =", "new": "scene  ="}], "from_version": 1,
-                        "render": True, "view_size": 512}),
-                    "check_constraints": ("check_constraints", {"asset_id": asset, "version": 1,
-                                                                "constraints": CONSTRAINTS}),
-                    "check_constraints (+defaults)": ("check_constraints", {
-                        "asset_id": asset, "version": 1, "constraints": CONSTRAINTS, "include_defaults": True}),
+                    "edit_program (render, same geometry)": (
+                        "edit_program",
+                        {
+                            "asset_id": asset,
+                            "edits": [{"old": "scene =", "new": "scene  ="}],
+                            "from_version": 1,
+                            "render": True,
+                            "view_size": 512,
+                        },
+                    ),
+                    "check_constraints": (
+                        "check_constraints",
+                        {"asset_id": asset, "version": 1, "constraints": CONSTRAINTS},
+                    ),
+                    "check_constraints (+defaults)": (
+                        "check_constraints",
+                        {"asset_id": asset, "version": 1, "constraints": CONSTRAINTS, "include_defaults": True},
+                    ),
                     "render_views (cached)": ("render_views", {"asset_id": asset, "version": 1, "size": 512}),
                     "inspect_asset": ("inspect_asset", {"asset_id": asset, "version": 1}),
                     "export_asset glb (cached)": ("export_asset", {"asset_id": asset, "version": 1, "format": "glb"}),

@@ -76,8 +76,9 @@ def table(result: dict) -> str:
     lines = ["| kind | claims | labelled wrong | false passes | labelled right | false alarms |",
              "| --- | ---: | ---: | ---: | ---: | ---: |"]  # fmt: skip
     for r in result["rows"] + [dict(result["totals"], kind="**all**")]:
-        lines.append(f"| {r['kind']} | {r['claims']} | {r['wrong']} | {r['false_passes']} | {r['right']} | "
-                     f"{r['false_alarms']} |")
+        lines.append(
+            f"| {r['kind']} | {r['claims']} | {r['wrong']} | {r['false_passes']} | {r['right']} | {r['false_alarms']} |"
+        )
     for what, corpus, case, constraint, message in result["misses"]:
         lines.append(f"- {what}: {corpus}::{case} {json.dumps(constraint)} -> {message}")
     return "\n".join(lines)

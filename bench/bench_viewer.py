@@ -49,12 +49,24 @@ def scene_with(triangles: int) -> Scene:
 
 def page_ready_ms(url: str, tmp: Path) -> float | None:
     plan = tmp / "plan.json"
-    plan.write_text(json.dumps({"url": url, "steps": [
-        {"op": "wait", "expr": "window.adslViewer && window.adslViewer.ready", "timeout": 120000},
-        {"op": "eval", "name": "ready_ms", "expr": "adslViewer.readyAt"},
-    ]}))
-    proc = subprocess.run(["node", str(ROOT / "tests" / "viewer_driver.mjs"), str(plan)],
-                          capture_output=True, text=True, timeout=300, cwd=ROOT)
+    plan.write_text(
+        json.dumps(
+            {
+                "url": url,
+                "steps": [
+                    {"op": "wait", "expr": "window.adslViewer && window.adslViewer.ready", "timeout": 120000},
+                    {"op": "eval", "name": "ready_ms", "expr": "adslViewer.readyAt"},
+                ],
+            }
+        )
+    )
+    proc = subprocess.run(
+        ["node", str(ROOT / "tests" / "viewer_driver.mjs"), str(plan)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        cwd=ROOT,
+    )
     out = json.loads(proc.stdout or "{}")
     return out.get("ready_ms") if not out.get("errors") else None
 
@@ -64,7 +76,11 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--sizes", default="1000,10000,100000,400000")
     args = ap.parse_args()
-    browser = Path("/usr/bin/chromium").exists() and shutil.which("node") and (ROOT / "node_modules" / "playwright-core").is_dir()
+    browser = (
+        Path("/usr/bin/chromium").exists()
+        and shutil.which("node")
+        and (ROOT / "node_modules" / "playwright-core").is_dir()
+    )
 
     import uvicorn
 
@@ -82,7 +98,9 @@ def main() -> None:
         size = len(json.dumps(manifest, separators=(",", ":"))) / 1e6
         ready = "-"
         if browser:
-            config = uvicorn.Config(viewer_app(single_scene_lookup(StaticSource(scene, "bench"))), port=0, log_level="error")
+            config = uvicorn.Config(
+                viewer_app(single_scene_lookup(StaticSource(scene, "bench"))), port=0, log_level="error"
+            )
             server = uvicorn.Server(config)
             thread = threading.Thread(target=server.run, daemon=True)
             thread.start()
@@ -95,7 +113,9 @@ def main() -> None:
             thread.join(10)
             times = [t for t in times if t is not None]
             ready = f"{statistics.median(times):.0f}" if times else "failed"
-        print(f"{scene.triangle_count:>10} {len(scene.parts):>6} {statistics.median(build):>12.1f} {size:>8.2f} {ready:>14}")
+        print(
+            f"{scene.triangle_count:>10} {len(scene.parts):>6} {statistics.median(build):>12.1f} {size:>8.2f} {ready:>14}"
+        )
 
 
 if __name__ == "__main__":

@@ -32,7 +32,10 @@ overlap = 0.002
 length = RIM_IN - HUB_R + 2 * overlap
 spokes = radial_shapes(
     [Cube((0.003, 0.003, length), color=(0.85, 0.85, 0.88), material="steel") for _ in range(24)],
-    radius=(RIM_IN + HUB_R) / 2, axis="+y", center=CENTER, rotate_with_layout=True,
+    radius=(RIM_IN + HUB_R) / 2,
+    axis="+y",
+    center=CENTER,
+    rotate_with_layout=True,
 )
 wheel.attach_part("spokes", spokes)
 

@@ -2,11 +2,11 @@
 
 from adsl import *
 
-W, D, H, T = 0.8, 0.45, 0.9, 0.018   # outer size, board thickness
-SPLIT = 0.5                          # height of the shelf between drawers and doors
-GAP = 0.003                          # clearance around fronts
+W, D, H, T = 0.8, 0.45, 0.9, 0.018  # outer size, board thickness
+SPLIT = 0.5  # height of the shelf between drawers and doors
+GAP = 0.003  # clearance around fronts
 WOOD, FRONT, METAL = (0.82, 0.74, 0.6), (0.93, 0.93, 0.9), (0.55, 0.55, 0.58)
-FRONT_Y = -D / 2                     # the carcass's front plane
+FRONT_Y = -D / 2  # the carcass's front plane
 
 cabinet = Asset("cabinet", material="wood")  # every board; the handles are steel
 
@@ -29,8 +29,13 @@ def with_handle(panel, size, where, inset=0.04):
     part = Asset("front")
     part.attach_part("panel", panel)
     offset = {"left": (inset, 0, 0), "right": (-inset, 0, 0), "top": (0, 0, -inset)}[where]
-    handle = align_anchors(Cube(size, color=METAL, material="steel"), panel, anchor=f"back_{where}", target_anchor=f"front_{where}",
-                           offset=offset)
+    handle = align_anchors(
+        Cube(size, color=METAL, material="steel"),
+        panel,
+        anchor=f"back_{where}",
+        target_anchor=f"front_{where}",
+        offset=offset,
+    )
     part.attach_part("handle", handle)
     return part
 
@@ -55,8 +60,14 @@ def drawer(z_bottom, z_top):
     cavity = scale_shape(box, (0.94, 0.94, 1.0))
     cavity = translate_shape(cavity, (0, 0, 0.012))
     d.attach_part("box", boolean_difference(box, cavity))
-    d.attach_part("front", with_handle(front_panel(-W / 2 + GAP, W / 2 - GAP, z_bottom - T / 2 + GAP,
-                                                   z_top + T / 2 - GAP), (0.2, 0.02, 0.015), "top"))
+    d.attach_part(
+        "front",
+        with_handle(
+            front_panel(-W / 2 + GAP, W / 2 - GAP, z_bottom - T / 2 + GAP, z_top + T / 2 - GAP),
+            (0.2, 0.02, 0.015),
+            "top",
+        ),
+    )
     return d
 
 

@@ -11,8 +11,13 @@ from adsl import *
 BRASS, CLOTH, GLASS = (0.75, 0.6, 0.32), (0.95, 0.9, 0.78), (1.0, 0.97, 0.85)
 
 lamp = Asset("floor_lamp", material="steel")  # brass-coloured; socket, bulb and shade below
-base = lamp.attach_part("base", revolve(spline_points([(0, 0.04), (0.05, 0.038), (0.13, 0.018), (0.16, 0.006)])
-                                        .tolist() + [(0.16, 0), (0, 0)], color=BRASS))
+base = lamp.attach_part(
+    "base",
+    revolve(
+        spline_points([(0, 0.04), (0.05, 0.038), (0.13, 0.018), (0.16, 0.006)]).tolist() + [(0.16, 0), (0, 0)],
+        color=BRASS,
+    ),
+)
 pole = lamp.attach_part("pole", place_on_axis(Tube(0.012, 0.009, height=1.35, color=BRASS), base, axis="+z"))
 socket = Cylinder(0.02, height=0.06, color=(0.2, 0.2, 0.2), material="plastic")
 socket = lamp.attach_part("socket", place_on_axis(socket, pole, axis="+z"))
@@ -26,9 +31,15 @@ ring = lamp.attach_part("spider", Torus(ring_r, wire, (0, 0, ring_z), color=BRAS
 for i in range(3):
     a = math.radians(90 + 120 * i)
     u = (math.cos(a), math.sin(a), 0)
-    lamp.attach_part(f"spoke_{i}", Cylinder(0.0025, tuple(0.02 * c + (0, 0, ring_z)[k] for k, c in enumerate(u)),
-                                            tuple((ring_r - wire) * c + (0, 0, ring_z)[k] for k, c in enumerate(u)),
-                                            color=BRASS))
+    lamp.attach_part(
+        f"spoke_{i}",
+        Cylinder(
+            0.0025,
+            tuple(0.02 * c + (0, 0, ring_z)[k] for k, c in enumerate(u)),
+            tuple((ring_r - wire) * c + (0, 0, ring_z)[k] for k, c in enumerate(u)),
+            color=BRASS,
+        ),
+    )
 
 # The shade: a drum that narrows upward, made from its outer outline and a wall; built
 # above the lamp and dropped until its inner wall sits on the spider ring.

@@ -13,8 +13,16 @@ WALL = 0.0015
 
 glass = Asset("wine_glass", material="glass")  # the wine is set to its own density below
 # Foot and stem: one closed (r, z) profile, points on the axis close it.
-stem_profile = [(0, 0), (0.036, 0), (0.036, 0.002), (0.012, 0.006), (0.004, 0.014), (0.0035, 0.09),
-                (0.008, 0.1), (0, 0.1)]
+stem_profile = [
+    (0, 0),
+    (0.036, 0),
+    (0.036, 0.002),
+    (0.012, 0.006),
+    (0.004, 0.014),
+    (0.0035, 0.09),
+    (0.008, 0.1),
+    (0, 0.1),
+]
 stem = glass.attach_part("stem", revolve(stem_profile, color=GLASS, alpha=0.45))
 # The bowl: an open curve from the axis (a closed bottom) to the rim.
 bowl_outline = spline_points([(0, 0), (0.02, 0.004), (0.038, 0.03), (0.042, 0.07), (0.034, 0.11)])

@@ -122,28 +122,55 @@ class _Handler(BaseHTTPRequestHandler):
             number = self.script.requests
             self.script.requests += 1
         if number < self.script.fail_first:
-            return self._send(self.script.fail_status, {"error": {
-                "message": "Rate limit reached; try again later.", "type": "rate_limit_error", "code": None}})
+            return self._send(
+                self.script.fail_status,
+                {
+                    "error": {
+                        "message": "Rate limit reached; try again later.",
+                        "type": "rate_limit_error",
+                        "code": None,
+                    }
+                },
+            )
         if self.flavour == "openai":
             assert self.path.endswith("/chat/completions"), self.path
             if self.strict_limits and "max_tokens" in body:  # as OpenAI's reasoning models answer
-                return self._send(400, {"error": {
-                    "message": "Unsupported parameter: 'max_tokens' is not supported with this model. "
-                               "Use 'max_completion_tokens' instead.",
-                    "type": "invalid_request_error", "param": "max_tokens", "code": "unsupported_parameter"}})
+                return self._send(
+                    400,
+                    {
+                        "error": {
+                            "message": "Unsupported parameter: 'max_tokens' is not supported with this model. "
+                            "Use 'max_completion_tokens' instead.",
+                            "type": "invalid_request_error",
+                            "param": "max_tokens",
+                            "code": "unsupported_parameter",
+                        }
+                    },
+                )
             system, texts, images = _openai_texts(body["messages"])
             text = self.script.answer(system, texts, images)
-            reply = {"id": "chatcmpl-1", "object": "chat.completion", "created": 0, "model": body["model"],
-                     "choices": [{"index": 0, "finish_reason": "stop",
-                                  "message": {"role": "assistant", "content": text}}],
-                     "usage": {"prompt_tokens": 11, "completion_tokens": 7, "total_tokens": 18}}
+            reply = {
+                "id": "chatcmpl-1",
+                "object": "chat.completion",
+                "created": 0,
+                "model": body["model"],
+                "choices": [{"index": 0, "finish_reason": "stop", "message": {"role": "assistant", "content": text}}],
+                "usage": {"prompt_tokens": 11, "completion_tokens": 7, "total_tokens": 18},
+            }
         else:
             assert self.path.endswith("/v1/messages"), self.path
             system, texts, images, cached = _anthropic_texts(body)
             text = self.script.answer(system, texts, images, cached)
-            reply = {"id": "msg_1", "type": "message", "role": "assistant", "model": body["model"],
-                     "content": [{"type": "text", "text": text}], "stop_reason": "end_turn",
-                     "stop_sequence": None, "usage": {"input_tokens": 13, "output_tokens": 5}}
+            reply = {
+                "id": "msg_1",
+                "type": "message",
+                "role": "assistant",
+                "model": body["model"],
+                "content": [{"type": "text", "text": text}],
+                "stop_reason": "end_turn",
+                "stop_sequence": None,
+                "usage": {"input_tokens": 13, "output_tokens": 5},
+            }
         time.sleep(self.script.delay)
         with self.script._lock:
             self.script.spans.append((start, time.monotonic()))
@@ -166,8 +193,7 @@ class FakeEndpoint:
 
     def __init__(self, script: Script, flavour: str, *, strict_limits: bool = False):
         assert flavour in ("openai", "anthropic")
-        handler = type("Handler", (_Handler,), {"script": script, "flavour": flavour,
-                                                "strict_limits": strict_limits})
+        handler = type("Handler", (_Handler,), {"script": script, "flavour": flavour, "strict_limits": strict_limits})
         self.server = ThreadingHTTPServer(("127.0.0.1", 0), handler)
         self.flavour = flavour
         self.thread = threading.Thread(target=self.server.serve_forever, daemon=True)
@@ -178,8 +204,12 @@ class FakeEndpoint:
         return f"http://{host}:{port}" + ("/v1" if self.flavour == "openai" else "")
 
     def env(self) -> dict[str, str]:
-        return {"ADSL_LLM_PROVIDER": self.flavour, "ADSL_LLM_BASE_URL": self.base_url,
-                "ADSL_LLM_API_KEY": "test-key", "ADSL_LLM_MODEL": "scripted"}
+        return {
+            "ADSL_LLM_PROVIDER": self.flavour,
+            "ADSL_LLM_BASE_URL": self.base_url,
+            "ADSL_LLM_API_KEY": "test-key",
+            "ADSL_LLM_MODEL": "scripted",
+        }
 
     def __enter__(self) -> FakeEndpoint:
         self.thread.start()
@@ -199,7 +229,8 @@ def sampling_callback(script: Script):
         texts = [m.content.text for m in params.messages if m.content.type == "text"]
         images = [base64.b64decode(m.content.data) for m in params.messages if m.content.type == "image"]
         text = script.answer(params.system_prompt or "", texts, images)
-        return CreateMessageResult(role="assistant", model="scripted", stop_reason="endTurn",
-                                   content=TextContent(type="text", text=text))
+        return CreateMessageResult(
+            role="assistant", model="scripted", stop_reason="endTurn", content=TextContent(type="text", text=text)
+        )
 
     return callback

@@ -33,13 +33,11 @@ def cabinet() -> Asset:
     w, d, h = 0.8, 0.5, 1.0
     cab = Asset(label="Cabinet")
     cab.attach_part("body", cube((w, d, h), center=(0, 0, h / 2), color=(0.6, 0.45, 0.3)))
-    cab.attach_part("glass", cube((0.6, 0.02, 0.3), center=(0, d / 2 + 0.01, 0.8),
-                                  color=(0.7, 0.9, 1.0), alpha=0.4))
+    cab.attach_part("glass", cube((0.6, 0.02, 0.3), center=(0, d / 2 + 0.01, 0.8), color=(0.7, 0.9, 1.0), alpha=0.4))
 
     door = Asset(label="Door")
     door.attach_part("panel", cube((w, 0.02, 0.6), center=(0, -d / 2 - 0.01, 0.7), color=(0.7, 0.5, 0.35)))
-    door.attach_part("handle", cylinder(0.01, height=0.12, center=(0.3, -d / 2 - 0.04, 0.7),
-                                        color=(0.2, 0.2, 0.2)))
+    door.attach_part("handle", cylinder(0.01, height=0.12, center=(0.3, -d / 2 - 0.04, 0.7), color=(0.2, 0.2, 0.2)))
     door.revolute("handle", axis="+y", origin=(0.3, -d / 2 - 0.04, 0.7), limit=(-0.5, 0.5))
     cab.attach_part("door", door)
     cab.revolute("door", axis="-z", origin=(-w / 2, -d / 2, 0), limit=(0.0, 1.6), initial=0.4)
@@ -75,8 +73,7 @@ def table_with_books(num_books: int = 3) -> Asset:
     corners = [("left_front", -1, -1), ("right_front", 1, -1), ("right_back", 1, 1), ("left_back", -1, 1)]
     for i, (corner, _, _) in enumerate(corners, 1):
         leg = cube(leg_size, color=(0.3, 0.15, 0.07))
-        table.attach_part(f"leg_{i}", align_anchors(leg, top, anchor=f"{corner}_top",
-                                                     target_anchor=f"{corner}_bottom"))
+        table.attach_part(f"leg_{i}", align_anchors(leg, top, anchor=f"{corner}_top", target_anchor=f"{corner}_bottom"))
     rng = np.random.default_rng(3)
     books = []
     for _ in range(num_books):

@@ -18,15 +18,13 @@ from adsl.scene import JointSpec, Link, Part, Scene
 def box(path, link, center, extents, color=(0.8, 0.8, 0.8), alpha=1.0):
     mesh = trimesh.creation.box(extents=extents)
     mesh.apply_translation(center)
-    return Part(path=path, link=link, vertices=mesh.vertices, faces=mesh.faces,
-                color=color, alpha=alpha, kind="cube")
+    return Part(path=path, link=link, vertices=mesh.vertices, faces=mesh.faces, color=color, alpha=alpha, kind="cube")
 
 
 def cylinder(path, link, center, radius, height, color=(0.8, 0.8, 0.8)):
     mesh = trimesh.creation.cylinder(radius=radius, height=height, sections=24)
     mesh.apply_translation(center)
-    return Part(path=path, link=link, vertices=mesh.vertices, faces=mesh.faces,
-                color=color, kind="cylinder")
+    return Part(path=path, link=link, vertices=mesh.vertices, faces=mesh.faces, color=color, kind="cylinder")
 
 
 def translation(x, y, z):
@@ -39,8 +37,17 @@ def joint(name, kind, parent, child, origin, axis, limit=None, initial=0.0, path
     origin = np.asarray(origin, dtype=float)
     # The DSL stores the axis in the parent frame: R_origin @ axis_in_joint_frame.
     axis_parent = origin[:3, :3] @ np.asarray(axis, dtype=float)
-    return JointSpec(name=name, joint_type=kind, parent=parent, child=child, origin=origin,
-                     axis=axis_parent, limit=limit, initial=initial, path=path or child)
+    return JointSpec(
+        name=name,
+        joint_type=kind,
+        parent=parent,
+        child=child,
+        origin=origin,
+        axis=axis_parent,
+        limit=limit,
+        initial=initial,
+        path=path or child,
+    )
 
 
 def _posed(scene: Scene, initial: dict[str, float]) -> Scene:
@@ -71,11 +78,22 @@ def cabinet() -> Scene:
             box("cabinet/body", "base", (0, 0, h / 2), (w, d, h), (0.6, 0.45, 0.3)),
             box("cabinet/glass", "base", (0, 0.26, 0.8), (0.6, 0.02, 0.3), (0.7, 0.9, 1.0), 0.4),
             box("cabinet/door/panel", "cabinet/door", (0, -d / 2 - 0.01, 0.7), (w, 0.02, 0.6), (0.7, 0.5, 0.35)),
-            cylinder("cabinet/door/handle/grip", "cabinet/door/handle", (0.3, -d / 2 - 0.04, 0.7), 0.01, 0.12,
-                     (0.2, 0.2, 0.2)),
+            cylinder(
+                "cabinet/door/handle/grip",
+                "cabinet/door/handle",
+                (0.3, -d / 2 - 0.04, 0.7),
+                0.01,
+                0.12,
+                (0.2, 0.2, 0.2),
+            ),
             box("cabinet/drawer/tray", "cabinet/drawer", (0, 0, 0.2), (w - 0.04, d - 0.02, 0.25), (0.5, 0.4, 0.3)),
-            box("cabinet/drawer/knob/cap", "cabinet/drawer/knob", (0, -d / 2 - 0.02, 0.2), (0.06, 0.04, 0.03),
-                (0.9, 0.1, 0.1)),
+            box(
+                "cabinet/drawer/knob/cap",
+                "cabinet/drawer/knob",
+                (0, -d / 2 - 0.02, 0.2),
+                (0.06, 0.04, 0.03),
+                (0.9, 0.1, 0.1),
+            ),
         ),
         links=(
             Link("base", ""),
@@ -86,11 +104,17 @@ def cabinet() -> Scene:
         ),
         joints=(
             # Hinge on the left front edge, opening outwards (towards -y) for positive angles.
-            joint("door", "revolute", "base", "cabinet/door", translation(-w / 2, -d / 2, 0), (0, 0, -1),
-                  (0.0, 1.6)),
+            joint("door", "revolute", "base", "cabinet/door", translation(-w / 2, -d / 2, 0), (0, 0, -1), (0.0, 1.6)),
             # The handle turns about the y axis through its own centre: origin given in the door frame.
-            joint("handle", "revolute", "cabinet/door", "cabinet/door/handle",
-                  translation(w - 0.1, -0.04, 0.7), (0, 1, 0), (-0.5, 0.5)),
+            joint(
+                "handle",
+                "revolute",
+                "cabinet/door",
+                "cabinet/door/handle",
+                translation(w - 0.1, -0.04, 0.7),
+                (0, 1, 0),
+                (-0.5, 0.5),
+            ),
             joint("drawer", "prismatic", "base", "cabinet/drawer", translation(0, 0, 0), (0, -1, 0), (0.0, 0.4)),
             joint("knob", "fixed", "cabinet/drawer", "cabinet/drawer/knob", translation(0, -0.27, 0.2), (0, 0, 1)),
         ),

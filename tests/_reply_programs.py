@@ -60,14 +60,14 @@ desk.attach_part("drawers", drawers)
 scene = desk
 '''
 
-_DESK_EXTRAS = '''
+_DESK_EXTRAS = """
 # A keyboard tray under the top and a monitor riser on it: 13 parts in all.
 tray = align_anchors(Cube((0.6, 0.35, 0.015), color=WOOD), top, anchor="front_top",
                      target_anchor="front_bottom", offset=(-0.2, 0.02, 0))
 desk.attach_part("keyboard_tray", tray)
 desk.attach_part("monitor_riser", align_anchors(Cube((0.5, 0.22, 0.08), color=METAL), top,
                                                 anchor="back_bottom", target_anchor="back_top", offset=(0, -0.05, 0)))
-'''
+"""
 
 
 def desk_13() -> str:

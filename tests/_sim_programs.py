@@ -23,7 +23,13 @@ def hinged_box(effort: float = 3, hinge: str = "back") -> Asset:
     ]:
         box.attach_part(name, Cube(size, center=center, material="wood"))
     # Opening turns the lid about the back top edge; about -x its front rises.
-    box.revolute("lid", axis="-x", origin=(0, d / 2 if hinge == "back" else -d / 2, h + 0.0005), limit=(0.0, math.radians(110)), effort=effort)
+    box.revolute(
+        "lid",
+        axis="-x",
+        origin=(0, d / 2 if hinge == "back" else -d / 2, h + 0.0005),
+        limit=(0.0, math.radians(110)),
+        effort=effort,
+    )
     return box
 
 
@@ -80,7 +86,9 @@ def nightstand() -> Asset:
             dr.attach_part(name, Cube((wall, dd, dh - wall), center=(x, yc, zc)))
         for name, y in (("rear", yc + dd / 2 - wall / 2), ("inner_front", yc - dd / 2 + wall / 2)):
             dr.attach_part(name, Cube((dw - 2 * wall, wall, dh - wall), center=(0, y, zc)))
-        dr.attach_part("front", Cube((w - 0.006, t, bay + t - 0.006), center=(0, -d / 2 - t / 2, z + (bay + t) / 2 - 0.007)))
+        dr.attach_part(
+            "front", Cube((w - 0.006, t, bay + t - 0.006), center=(0, -d / 2 - t / 2, z + (bay + t) / 2 - 0.007))
+        )
         hz, hy = z + bay / 2, -d / 2 - t - 0.025
         bar = Cylinder(0.006, p0=(-0.06, hy, hz), p1=(0.06, hy, hz))
         posts = [Cylinder(0.005, p0=(sx, -d / 2 - t, hz), p1=(sx, hy, hz)) for sx in (-0.055, 0.055)]

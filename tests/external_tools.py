@@ -17,8 +17,7 @@ REQUIRE_TOOLS = os.environ.get("ADSL_REQUIRE_TOOLS", "") not in ("", "0")
 def missing_tool(reason: str) -> None:
     """Skip the running test, or fail it when CI requires every tool."""
     if REQUIRE_TOOLS:
-        pytest.fail(f"{reason} (ADSL_REQUIRE_TOOLS={os.environ['ADSL_REQUIRE_TOOLS']} forbids skipping)",
-                    pytrace=False)
+        pytest.fail(f"{reason} (ADSL_REQUIRE_TOOLS={os.environ['ADSL_REQUIRE_TOOLS']} forbids skipping)", pytrace=False)
     pytest.skip(reason)
 
 

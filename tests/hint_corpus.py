@@ -92,7 +92,9 @@ def apply_every_hint(case: str, program: str, constraints: list[dict]) -> list[O
 
 
 # -- the issue's cases ---------------------------------------------------------
-PROPELLER_OVERLAP = HEAD + """
+PROPELLER_OVERLAP = (
+    HEAD
+    + """
 plane = Asset("Plane")
 plane.attach_part("body", Cylinder(0.06, height=0.6, center=(0.3, 0, 0.3), axis="x"))
 prop = Asset("prop")
@@ -102,8 +104,11 @@ plane.revolute(prop, axis="-x", origin=(0, 0, 0.3), limit=None, joint_name="prop
 plane.attach_part("stand", Cylinder(0.01, height=0.24, center=(0.3, 0, 0.12)))
 scene = plane
 """
+)
 
-CASTER_HOOD = HEAD + """
+CASTER_HOOD = (
+    HEAD
+    + """
 caster = Asset("Caster")
 caster.attach_part("plate", Cube((0.08, 0.08, 0.01), center=(0, 0, 0.125)))
 caster.attach_part("hood", boolean_difference(Cube((0.05, 0.09, 0.06), center=(0, 0, 0.09)),
@@ -114,8 +119,11 @@ caster.revolute("wheel", axis="+x", origin=(0, 0, 0.075), limit=None)
 caster.attach_part("axle", Cylinder(0.004, height=0.05, center=(0, 0, 0.075), axis="x"))
 scene = caster
 """
+)
 
-TEAPOT = HEAD + """
+TEAPOT = (
+    HEAD
+    + """
 pot = Asset("Teapot")
 pot.attach_part("body", boolean_difference(Cylinder(0.08, height=0.12, center=(0, 0, 0.06)),
                                            Cylinder(0.07, height=0.12, center=(0, 0, 0.07))))
@@ -124,8 +132,11 @@ pot.attach_part("lid", Cylinder(0.078, height=0.01, center=(0, 0, 0.12 + 0.005 +
 pot.attach_part("knob", Sphere(0.012, center=(0, 0, 0.12 + 0.027 + 0.01 + 0.01)))
 scene = pot
 """
+)
 
-BAY_DRAWER = HEAD + """
+BAY_DRAWER = (
+    HEAD
+    + """
 chest = Asset("Chest")
 chest.attach_part("shell", boolean_difference(Cube((0.6, 0.5, 0.4), center=(0, 0, 0.2)),
                                               Cube((0.54, 0.5, 0.16), center=(0, -0.03, 0.2))))
@@ -133,31 +144,43 @@ for i in range(1):  # built in a loop: no variable holds it
     chest.attach_part(f"drawer_{i}", Cube((0.53, 0.44, 0.14), center=(0, -0.03, 0.12 + 0.004 + 0.07)))
 scene = chest
 """
+)
 
-GUITAR = HEAD + """
+GUITAR = (
+    HEAD
+    + """
 guitar = Asset("Guitar")
 guitar.attach_part("body", Cube((0.4, 0.1, 0.3), center=(0, 0, 0.15)))
 guitar.attach_part("neck", Cube((0.6, 0.05, 0.04), center=(0.2 + 0.3 - 0.012, 0, 0.2)))  # 12 mm into the body
 scene = guitar
 """
+)
 
-ARMREST = HEAD + """
+ARMREST = (
+    HEAD
+    + """
 chair = Asset("Chair")
 chair.attach_part("seat", Cube((0.5, 0.5, 0.05), center=(0, 0, 0.45)))
 chair.attach_part("cushion", Cube((0.46, 0.46, 0.04), center=(0, 0, 0.495)))
 chair.attach_part("armrest_l", Cube((0.02, 0.4, 0.2), center=(-0.24, 0, 0.575)))
 scene = chair
 """
+)
 
-LOPSIDED_DESK = HEAD + """
+LOPSIDED_DESK = (
+    HEAD
+    + """
 d = Asset("Desk")
 d.attach_part("top", Cube((1.2, 0.6, 0.03), center=(0, 0, 0.735)))
 d.attach_part("leg", Cube((0.05, 0.6, 0.72), center=(-0.575, 0, 0.36)))
 d.attach_part("pedestal", Cube((0.45, 0.6, 0.72), center=(0.375, 0, 0.36)))
 scene = d
 """
+)
 
-BOOK_ROW = HEAD + """
+BOOK_ROW = (
+    HEAD
+    + """
 shelf = Asset("Shelf")
 shelf.attach_part("board", Cube((0.7, 0.25, 0.02), center=(0, 0, 0.01)))
 shelf.attach_part("side_l", Cube((0.02, 0.25, 0.3), center=(-0.36, 0, 0.15)))
@@ -172,16 +195,22 @@ books.attach_part("row", row)
 shelf.attach_part("books", books)
 scene = shelf
 """
+)
 
-SLATS = HEAD + """
+SLATS = (
+    HEAD
+    + """
 bench = Asset("Bench")
 bench.attach_part("frame", Cube((1.0, 0.4, 0.04), center=(0, 0, 0.42)))
 for i, x in enumerate([-0.4, -0.2, 0.03, 0.2, 0.37]):  # slats 2 and 4 are off
     bench.attach_part(f"slat_{i}", Cube((0.06, 0.4, 0.02), center=(x, 0, 0.45)))
 scene = bench
 """
+)
 
-DRAWER_LIMIT = HEAD + """
+DRAWER_LIMIT = (
+    HEAD
+    + """
 cab = Asset("Cabinet")
 cab.attach_part("shell", boolean_difference(Cube((0.5, 0.45, 0.3), center=(0, 0, 0.15)),
                                             Cube((0.44, 0.45, 0.24), center=(0, -0.02, 0.15))))
@@ -189,8 +218,11 @@ cab.attach_part("drawer", Cube((0.44, 0.41, 0.1), center=(0, -0.02, 0.03 + 0.05)
 cab.prismatic("drawer", axis="-y", limit=(0.0, 0.7))  # the drawer is only 0.41 deep
 scene = cab
 """
+)
 
-HINGES = HEAD + """
+HINGES = (
+    HEAD
+    + """
 cab = Asset("Cupboard")
 cab.attach_part("back", Cube((0.8, 0.02, 0.6), center=(0, 0.21, 0.3)))
 cab.attach_part("side_l", Cube((0.02, 0.45, 0.6), center=(-0.39, -0.025, 0.3)))  # beside the doors' edges
@@ -201,8 +233,11 @@ cab.revolute("door_l", axis="-z", origin=(-0.38, -0.22, 0), limit=(0.0, 3.1))  #
 cab.revolute("door_r", axis="+z", origin=(0.38, -0.22, 0), limit=(0.0, 3.1))
 scene = cab
 """
+)
 
-ROTATED_SUBTREE = HEAD + """
+ROTATED_SUBTREE = (
+    HEAD
+    + """
 robot = Asset("Robot")
 robot.attach_part("base", Cube((0.2, 0.2, 0.1), center=(0, 0, 0.05)))
 arm = Asset("arm")
@@ -212,8 +247,11 @@ robot.attach_part("arm", rotate_shape(arm, axis="+y", angle=30, center=(0, 0, 0.
 robot.revolute("arm", axis="+y", origin=(0, 0, 0.1), limit=(-1.0, 1.0), initial=0.5)  # posed: turned 29 deg more
 scene = robot
 """
+)
 
-FAN = HEAD + """
+FAN = (
+    HEAD
+    + """
 fan = Asset("Fan")
 fan.attach_part("hub", Cylinder(0.03, height=0.02, center=(0, 0, 0.01)))
 for i, angle in enumerate([0, 72, 150, 216, 288]):  # blade 2 is 6 degrees off
@@ -221,24 +259,33 @@ for i, angle in enumerate([0, 72, 150, 216, 288]):  # blade 2 is 6 degrees off
     fan.attach_part(f"blade_{i}", rotate_shape(blade, "+z", angle, center=(0, 0, 0)))
 scene = fan
 """
+)
 
-TRAY = HEAD + """
+TRAY = (
+    HEAD
+    + """
 tray = Asset("Tray")
 tray.attach_part("box", boolean_difference(Cube((0.3, 0.2, 0.05), center=(0, 0, 0.025)),
                                            Cube((0.28, 0.18, 0.05), center=(0, 0, 0.035))))
 tray.attach_part("spoon", Cube((0.16, 0.02, 0.01), center=(0.08, 0, 0.015)))  # 3 cm past the rim
 scene = tray
 """
+)
 
-TURNED_CHEST = HEAD + """
+TURNED_CHEST = (
+    HEAD
+    + """
 chest = Asset("Chest")
 chest.attach_part("body", Cube((0.6, 0.4, 0.3), center=(0, 0, 0.15)))
 chest.attach_part("lid", Cube((0.6, 0.4, 0.03), center=(0, 0, 0.315)))
 chest.revolute("lid", axis="+y", origin=(0, 0.2, 0.3), limit=(0.0, 1.5))  # should turn about the back edge (x)
 scene = rotate_shape(chest, "+z", 30, center=(0, 0, 0))  # the whole chest, turned: its back edge is not along x
 """
+)
 
-INWARD_DOOR = HEAD + """
+INWARD_DOOR = (
+    HEAD
+    + """
 cab = Asset("Cupboard")
 cab.attach_part("carcass", boolean_difference(Cube((0.6, 0.4, 0.8), center=(0, 0, 0.4)),
                                               Cube((0.56, 0.4, 0.76), center=(0, -0.02, 0.4))))
@@ -246,8 +293,11 @@ cab.attach_part("door", Cube((0.6, 0.02, 0.8), center=(0, -0.21, 0.4)))
 cab.revolute("door", axis="+z", origin=(-0.3, -0.2, 0), limit=(0.0, 1.6))  # opens into the carcass
 scene = cab
 """
+)
 
-OFF_DOOR = HEAD + """
+OFF_DOOR = (
+    HEAD
+    + """
 cab = Asset("Wardrobe")
 cab.attach_part("body", Cube((0.8, 0.5, 1.6), center=(0, 0, 0.8)))
 door = Asset("door")
@@ -256,27 +306,46 @@ door.attach_part("knob", Sphere(0.02, center=(0.35, -0.25 - 0.02 - 0.003 - 0.02,
 cab.revolute(door, axis="+z", origin=(-0.4, -0.25 - 0.003, 0), limit=(0.0, 1.5), joint_name="door")
 scene = cab
 """
+)
 
 ISSUE_CASES: dict[str, tuple[str, list[dict]]] = {
     "door_built_off_its_body": (OFF_DOOR, []),
-    "turned_subtree_axis": (TURNED_CHEST, [{"kind": "joint", "name": "lid", "type": "revolute",
-                                            "axis": [0.866025, 0.5, 0.0], "id": "hinge"}]),
-    "inward_door": (INWARD_DOOR, [{"kind": "joint_motion", "name": "door", "part": "door", "direction": "-y",
-                                   "id": "opens-out"}]),
-    "fan_blades": (FAN, [{"kind": "evenly_spaced", "part": "blade_*", "around": "z", "center": [0, 0, 0.01],
-                          "id": "radial"}]),
+    "turned_subtree_axis": (
+        TURNED_CHEST,
+        [{"kind": "joint", "name": "lid", "type": "revolute", "axis": [0.866025, 0.5, 0.0], "id": "hinge"}],
+    ),
+    "inward_door": (
+        INWARD_DOOR,
+        [{"kind": "joint_motion", "name": "door", "part": "door", "direction": "-y", "id": "opens-out"}],
+    ),
+    "fan_blades": (
+        FAN,
+        [{"kind": "evenly_spaced", "part": "blade_*", "around": "z", "center": [0, 0, 0.01], "id": "radial"}],
+    ),
     "spoon_in_tray": (TRAY, [{"kind": "inside", "a": "spoon", "b": "box", "id": "in"}]),
     "propeller_overlap": (PROPELLER_OVERLAP, []),
     "caster_hood": (CASTER_HOOD, []),
-    "teapot_handle_and_lid": (TEAPOT, [{"kind": "supported_by", "a": "lid", "b": "body", "id": "lid"},
-                                       {"kind": "contact", "a": "handle", "b": "body", "id": "handle"}]),
+    "teapot_handle_and_lid": (
+        TEAPOT,
+        [
+            {"kind": "supported_by", "a": "lid", "b": "body", "id": "lid"},
+            {"kind": "contact", "a": "handle", "b": "body", "id": "handle"},
+        ],
+    ),
     "bay_drawer": (BAY_DRAWER, [{"kind": "supported_by", "a": "drawer_*", "b": "shell", "id": "rests"}]),
     "guitar_neck": (GUITAR, [{"kind": "right_of", "a": "neck", "b": "body", "id": "neck"}]),
-    "one_part_symmetry": (ARMREST, [{"kind": "symmetric", "part": "armrest_*", "plane": "x", "about": 0,
-                                     "id": "arms"}]),
+    "one_part_symmetry": (
+        ARMREST,
+        [{"kind": "symmetric", "part": "armrest_*", "plane": "x", "about": 0, "id": "arms"}],
+    ),
     "whole_asset_symmetry": (LOPSIDED_DESK, [{"kind": "symmetric", "part": ".", "plane": "x", "id": "sym"}]),
-    "book_row": (BOOK_ROW, [{"kind": "no_overlap", "a": "books/row/*", "b": "books/row/*", "id": "books"},
-                            {"kind": "size", "part": "books/row/part_3", "axis": "z", "min": 0.5, "id": "tall"}]),
+    "book_row": (
+        BOOK_ROW,
+        [
+            {"kind": "no_overlap", "a": "books/row/*", "b": "books/row/*", "id": "books"},
+            {"kind": "size", "part": "books/row/part_3", "axis": "z", "min": 0.5, "id": "tall"},
+        ],
+    ),
     "slats": (SLATS, [{"kind": "evenly_spaced", "part": "slat_*", "axis": "x", "id": "even"}]),
     "drawer_limit": (DRAWER_LIMIT, [{"kind": "attached", "name": "drawer", "at": "limits", "id": "runs"}]),
     "identical_hinges": (HINGES, [{"kind": "joint_clearance", "name": "door_*", "id": "swing"}]),

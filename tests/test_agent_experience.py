@@ -22,8 +22,12 @@ def text_of(result) -> str:
 def read_failure(result, failed: dict) -> dict:
     """A failed check as the agent gets it: its data from the structured content, its message
     and fix from the text (each is sent once)."""
-    line = re.search(rf"^  FAIL \w+ {re.escape(failed['kind'])} \[{re.escape(failed['id'])}\]: (.*)$"
-                     r"(?:\n      fix: (.*)$)?", text_of(result), re.M)
+    line = re.search(
+        rf"^  FAIL \w+ {re.escape(failed['kind'])} \[{re.escape(failed['id'])}\]: (.*)$"
+        r"(?:\n      fix: (.*)$)?",
+        text_of(result),
+        re.M,
+    )
     assert line, (failed, text_of(result))
     return {**failed, "passed": False, "message": line[1], "hint": line[2]}
 
@@ -222,7 +226,10 @@ async def test_everyday_direction_and_joint_words_get_the_schema_value(server, c
     )  # fmt: skip
     assert up["message"].endswith("got 'up' (for 'up' write '+z')")
     assert hinge["message"].endswith("got 'hinge' (for 'hinge' write 'revolute')")
-    assert gap["hint"] == "Fix the named field. above needs a, b; optional: gap_min, gap_max, id, tol, severity, description."
+    assert (
+        gap["hint"]
+        == "Fix the named field. above needs a, b; optional: gap_min, gap_max, id, tol, severity, description."
+    )
 
 
 async def test_workflow_prompt_says_to_check_joint_motion(server):
@@ -239,7 +246,9 @@ async def test_missing_child_lookup_explains_names_not_arguments(server):
                           "scene = c['legs']\n")  # fmt: skip
     error = read_error(r)
     assert error["message"] == "'Chair' has no child 'legs'; children are ['seat']"
-    assert error["hint"].startswith("asset['leg_1'] (or asset.leg_1) reaches a direct child by the name given to attach_part")
+    assert error["hint"].startswith(
+        "asset['leg_1'] (or asset.leg_1) reaches a direct child by the name given to attach_part"
+    )
 
 
 async def test_direction_word_as_axis_suggests_the_signed_axis(server):
@@ -251,13 +260,16 @@ async def test_direction_word_as_axis_suggests_the_signed_axis(server):
 
 async def test_one_constraint_object_or_json_text_is_accepted(server, chair):
     async with Client(server) as c:
-        one = await c.call_tool("check_constraints", {"asset_id": chair, "constraints": {"kind": "count", "part": "leg_*", "n": 4}})
+        one = await c.call_tool(
+            "check_constraints", {"asset_id": chair, "constraints": {"kind": "count", "part": "leg_*", "n": 4}}
+        )
         text = await c.call_tool("check_constraints", {"asset_id": chair, "constraints": '[{"kind": "grounded"}]'})
         schema = {t.name: t for t in (await c.list_tools()).tools}["check_constraints"].input_schema
     assert not one.is_error and one.structured_content["passed_ids"] == ["count#0"]
     assert not text.is_error and text.structured_content["total"] == 1
     assert (text.structured_content["passed_ids"] or [f["id"] for f in text.structured_content["failed"]]) == [
-        "grounded#0"]
+        "grounded#0"
+    ]
     assert schema["properties"]["constraints"]["type"] == "array"  # the advertised shape stays a list
 
 

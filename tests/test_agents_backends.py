@@ -46,8 +46,12 @@ async def test_backend_round_trip_with_image(flavour):
 
 @pytest.mark.parametrize("flavour", ["openai", "anthropic"])
 async def test_unreachable_endpoint_is_a_backend_error(flavour):
-    env = {"ADSL_LLM_PROVIDER": flavour, "ADSL_LLM_BASE_URL": "http://127.0.0.1:9", "ADSL_LLM_MODEL": "m",
-           "ADSL_LLM_API_KEY": "k"}
+    env = {
+        "ADSL_LLM_PROVIDER": flavour,
+        "ADSL_LLM_BASE_URL": "http://127.0.0.1:9",
+        "ADSL_LLM_MODEL": "m",
+        "ADSL_LLM_API_KEY": "k",
+    }
     backend = backend_from_env(env=env)
     backend._client = backend._client.with_options(max_retries=0, timeout=2.0)
     with pytest.raises(BackendError, match=f"{flavour} endpoint failed"):
@@ -63,8 +67,15 @@ def test_nothing_configured_names_the_variables():
 
 
 # Credentials the SDKs find on their own; the tests below must not see the machine's.
-SDK_CREDENTIALS = ("OPENAI_API_KEY", "OPENAI_ADMIN_KEY", "ANTHROPIC_API_KEY", "ANTHROPIC_AUTH_TOKEN",
-                   "ANTHROPIC_PROFILE", "ANTHROPIC_IDENTITY_TOKEN", "ANTHROPIC_IDENTITY_TOKEN_FILE")
+SDK_CREDENTIALS = (
+    "OPENAI_API_KEY",
+    "OPENAI_ADMIN_KEY",
+    "ANTHROPIC_API_KEY",
+    "ANTHROPIC_AUTH_TOKEN",
+    "ANTHROPIC_PROFILE",
+    "ANTHROPIC_IDENTITY_TOKEN",
+    "ANTHROPIC_IDENTITY_TOKEN_FILE",
+)
 
 
 @pytest.fixture
@@ -79,16 +90,19 @@ ANTHROPIC_M = {"ADSL_LLM_PROVIDER": "anthropic", "ADSL_LLM_MODEL": "m"}
 KEYED = {**OPENAI_M, "ADSL_LLM_API_KEY": "k"}
 
 
-@pytest.mark.parametrize("env, needle", [
-    ({"ADSL_LLM_PROVIDER": "gemini"}, "'gemini' is not one of openai, anthropic, sampling"),
-    ({"ADSL_LLM_PROVIDER": "openai"}, "needs ADSL_LLM_MODEL"),
-    ({"ADSL_LLM_PROVIDER": "sampling"}, "ADSL_LLM_PROVIDER=sampling, but no MCP client request"),
-    (OPENAI_M, "ADSL_LLM_PROVIDER=openai, but no API key is set .*OPENAI_API_KEY.*Set ADSL_LLM_API_KEY"),
-    (ANTHROPIC_M, "ADSL_LLM_PROVIDER=anthropic, but no API key is set .*ANTHROPIC_API_KEY.*Set ADSL_LLM_API_KEY"),
-    ({**KEYED, "ADSL_LLM_TIMEOUT": "abc"}, "ADSL_LLM_TIMEOUT='abc' is not a number of seconds: set a positive"),
-    ({**KEYED, "ADSL_LLM_TIMEOUT": "-5"}, "ADSL_LLM_TIMEOUT='-5' is not a number of seconds"),
-    ({**KEYED, "ADSL_LLM_TIMEOUT": "nan"}, "ADSL_LLM_TIMEOUT='nan' is not a number of seconds"),
-])
+@pytest.mark.parametrize(
+    "env, needle",
+    [
+        ({"ADSL_LLM_PROVIDER": "gemini"}, "'gemini' is not one of openai, anthropic, sampling"),
+        ({"ADSL_LLM_PROVIDER": "openai"}, "needs ADSL_LLM_MODEL"),
+        ({"ADSL_LLM_PROVIDER": "sampling"}, "ADSL_LLM_PROVIDER=sampling, but no MCP client request"),
+        (OPENAI_M, "ADSL_LLM_PROVIDER=openai, but no API key is set .*OPENAI_API_KEY.*Set ADSL_LLM_API_KEY"),
+        (ANTHROPIC_M, "ADSL_LLM_PROVIDER=anthropic, but no API key is set .*ANTHROPIC_API_KEY.*Set ADSL_LLM_API_KEY"),
+        ({**KEYED, "ADSL_LLM_TIMEOUT": "abc"}, "ADSL_LLM_TIMEOUT='abc' is not a number of seconds: set a positive"),
+        ({**KEYED, "ADSL_LLM_TIMEOUT": "-5"}, "ADSL_LLM_TIMEOUT='-5' is not a number of seconds"),
+        ({**KEYED, "ADSL_LLM_TIMEOUT": "nan"}, "ADSL_LLM_TIMEOUT='nan' is not a number of seconds"),
+    ],
+)
 def test_bad_configuration_is_explained(env, needle, no_sdk_credentials):
     with pytest.raises(NotConfigured, match=needle):
         backend_from_env(env=env)
@@ -102,8 +116,7 @@ def test_a_missing_credential_profile_is_a_missing_key(no_sdk_credentials, monke
 
 def test_keys_the_sdks_find_themselves_are_enough(no_sdk_credentials, monkeypatch):
     # A local OpenAI-compatible server needs no key at all.
-    assert isinstance(backend_from_env(env={**OPENAI_M, "ADSL_LLM_BASE_URL": "http://127.0.0.1:9/v1"}),
-                      OpenAIBackend)
+    assert isinstance(backend_from_env(env={**OPENAI_M, "ADSL_LLM_BASE_URL": "http://127.0.0.1:9/v1"}), OpenAIBackend)
     monkeypatch.setenv("OPENAI_API_KEY", "from-the-sdk-variable")
     assert isinstance(backend_from_env(env=OPENAI_M), OpenAIBackend)
     monkeypatch.setenv("ANTHROPIC_API_KEY", "from-the-sdk-variable")
@@ -114,8 +127,7 @@ def test_keys_the_sdks_find_themselves_are_enough(no_sdk_credentials, monkeypatc
 async def test_an_sdk_that_cannot_send_the_request_is_a_backend_error(no_sdk_credentials):
     # The anthropic SDK only notices missing credentials when it builds the first request, and
     # says so with a TypeError; the loop stops cleanly only on a BackendError.
-    backend = backend_from_env(env={**ANTHROPIC_M, "ADSL_LLM_API_KEY": "k",
-                                    "ADSL_LLM_BASE_URL": "http://127.0.0.1:9"})
+    backend = backend_from_env(env={**ANTHROPIC_M, "ADSL_LLM_API_KEY": "k", "ADSL_LLM_BASE_URL": "http://127.0.0.1:9"})
     backend._client.api_key = None  # as a client that resolved no credential is
     with pytest.raises(BackendError, match="anthropic endpoint failed: TypeError: .*authentication"):
         await backend.complete(SYSTEM, [Message("user", ["hi"])], max_tokens=8)

@@ -23,14 +23,18 @@ from adsl_mcp.server import build_server
 
 pytestmark = pytest.mark.anyio
 
-PILE = ("from adsl import *\nimport random\nrandom.seed(1)\npile = Asset('pile')\n"
-        "for i in range(160):\n"
-        "    pile.attach_part(f's{i}', Sphere(0.1, center=(random.uniform(0, 0.3), random.uniform(0, 0.3), "
-        "random.uniform(0.1, 0.4))))\nscene = pile\n")
-TABLE = ("from adsl import *\ntable = Asset('table')\n"
-         "table.attach_part('top', Cube((1.0, 0.6, 0.05), center=(0, 0, 0.725)))\n"
-         "for i, (x, y) in enumerate(((-0.45, -0.25), (0.45, -0.25), (0.45, 0.25), (-0.45, 0.25)), 1):\n"
-         "    table.attach_part(f'leg_{i}', Cube((0.05, 0.05, 0.7), center=(x, y, 0.35)))\nscene = table\n")
+PILE = (
+    "from adsl import *\nimport random\nrandom.seed(1)\npile = Asset('pile')\n"
+    "for i in range(160):\n"
+    "    pile.attach_part(f's{i}', Sphere(0.1, center=(random.uniform(0, 0.3), random.uniform(0, 0.3), "
+    "random.uniform(0.1, 0.4))))\nscene = pile\n"
+)
+TABLE = (
+    "from adsl import *\ntable = Asset('table')\n"
+    "table.attach_part('top', Cube((1.0, 0.6, 0.05), center=(0, 0, 0.725)))\n"
+    "for i, (x, y) in enumerate(((-0.45, -0.25), (0.45, -0.25), (0.45, 0.25), (-0.45, 0.25)), 1):\n"
+    "    table.attach_part(f'leg_{i}', Cube((0.05, 0.05, 0.7), center=(x, y, 0.35)))\nscene = table\n"
+)
 
 
 @pytest.fixture
@@ -78,26 +82,43 @@ async def test_a_checker_crash_in_the_loop_is_an_error_and_the_server_goes_on(ap
     assert [p["id"] for p in summary.passing][-1] == "all"
 
 
-PLAN = json.dumps({
-    "object_name": "table",
-    "components": [{"name": "top", "description": "1.0 x 0.6 x 0.05 m slab"},
-                   {"name": "leg_1", "description": "four legs"}],
-    "relations": [{"kind": "count", "part": "leg_*", "n": 4, "id": "four-legs"}],
-    "critic_checklist": ["four legs"],
-})
+PLAN = json.dumps(
+    {
+        "object_name": "table",
+        "components": [
+            {"name": "top", "description": "1.0 x 0.6 x 0.05 m slab"},
+            {"name": "leg_1", "description": "four legs"},
+        ],
+        "relations": [{"kind": "count", "part": "leg_*", "n": 4, "id": "four-legs"}],
+        "critic_checklist": ["four legs"],
+    }
+)
 APPROVE = json.dumps({"approved": True, "observations": ["fine"], "required_changes": []})
-APPROVE_CODE = json.dumps({"approved": True, "observations": ["fine"], "required_changes": [],
-                           "image_critic_corrections": []})
+APPROVE_CODE = json.dumps(
+    {"approved": True, "observations": ["fine"], "required_changes": [], "image_critic_corrections": []}
+)
 
 
 @pytest.mark.slow
 async def test_a_stopped_check_reaches_the_critics_as_a_failed_verdict(app, monkeypatch):
-    for name in ("ADSL_LLM_PROVIDER", "ADSL_LLM_BASE_URL", "ADSL_LLM_API_KEY", "ADSL_LLM_MODEL",
-                 "OPENAI_API_KEY", "ANTHROPIC_API_KEY"):
+    for name in (
+        "ADSL_LLM_PROVIDER",
+        "ADSL_LLM_BASE_URL",
+        "ADSL_LLM_API_KEY",
+        "ADSL_LLM_MODEL",
+        "OPENAI_API_KEY",
+        "ANTHROPIC_API_KEY",
+    ):
         monkeypatch.delenv(name, raising=False)
     app.post.budgets["check"] = 1e-6  # every constraint check overruns: its worker is killed
-    script = Script({"planner": [PLAN], "coder": [f"```python\n{TABLE}```"],
-                     "image_critic": [APPROVE], "code_critic": [APPROVE_CODE]})
+    script = Script(
+        {
+            "planner": [PLAN],
+            "coder": [f"```python\n{TABLE}```"],
+            "image_critic": [APPROVE],
+            "code_critic": [APPROVE_CODE],
+        }
+    )
     with FakeEndpoint(script, "openai") as fake:
         for key, value in fake.env().items():
             monkeypatch.setenv(key, value)
@@ -107,8 +128,13 @@ async def test_a_stopped_check_reaches_the_critics_as_a_failed_verdict(app, monk
             assert "the checker failed" in script.by_role("image_critic")[0].seen
             assert "did not finish within" in script.by_role("image_critic")[0].seen
             app.post.budgets["check"] = 60.0
-            again = await client.call_tool("check_constraints", {
-                "asset_id": r.structured_content["asset_id"], "constraints": [{"kind": "count", "part": "leg_*", "n": 4}]})
+            again = await client.call_tool(
+                "check_constraints",
+                {
+                    "asset_id": r.structured_content["asset_id"],
+                    "constraints": [{"kind": "count", "part": "leg_*", "n": 4}],
+                },
+            )
             assert not again.is_error and again.structured_content["passed"]
 
 

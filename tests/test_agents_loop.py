@@ -20,10 +20,22 @@ from adsl_mcp.server import build_server
 
 # slow: the agent loop over a real App: up to 28 s a test
 pytestmark = [pytest.mark.slow, pytest.mark.anyio]
-ENV_VARS = ("ADSL_LLM_PROVIDER", "ADSL_LLM_BASE_URL", "ADSL_LLM_API_KEY", "ADSL_LLM_MODEL", "ADSL_LLM_TIMEOUT",
-            # credentials the SDKs find on their own
-            "OPENAI_API_KEY", "OPENAI_ADMIN_KEY", "ANTHROPIC_API_KEY", "ANTHROPIC_AUTH_TOKEN", "ANTHROPIC_PROFILE",
-            "ANTHROPIC_CONFIG_DIR", "ANTHROPIC_IDENTITY_TOKEN", "ANTHROPIC_IDENTITY_TOKEN_FILE")
+ENV_VARS = (
+    "ADSL_LLM_PROVIDER",
+    "ADSL_LLM_BASE_URL",
+    "ADSL_LLM_API_KEY",
+    "ADSL_LLM_MODEL",
+    "ADSL_LLM_TIMEOUT",
+    # credentials the SDKs find on their own
+    "OPENAI_API_KEY",
+    "OPENAI_ADMIN_KEY",
+    "ANTHROPIC_API_KEY",
+    "ANTHROPIC_AUTH_TOKEN",
+    "ANTHROPIC_PROFILE",
+    "ANTHROPIC_CONFIG_DIR",
+    "ANTHROPIC_IDENTITY_TOKEN",
+    "ANTHROPIC_IDENTITY_TOKEN_FILE",
+)
 
 
 @pytest.fixture
@@ -71,29 +83,51 @@ def coder(program: str) -> str:
     return f"Here is the program.\n\n```python\n{program}```\n"
 
 
-PLAN = json.dumps({
-    "object_name": "table",
-    "components": [{"name": "top", "description": "1.0 x 0.6 x 0.05 m slab at 0.75 m"},
-                   {"name": "leg_1", "description": "four 0.05 m square legs, 0.7 m tall, under the corners"}],
-    "relations": [{"kind": "count", "part": "leg_*", "n": 4, "id": "four-legs"},
-                  {"kind": "grounded"}],
-    "critic_checklist": ["four legs, one under each corner", "the top rests on the legs"],
-})
+PLAN = json.dumps(
+    {
+        "object_name": "table",
+        "components": [
+            {"name": "top", "description": "1.0 x 0.6 x 0.05 m slab at 0.75 m"},
+            {"name": "leg_1", "description": "four 0.05 m square legs, 0.7 m tall, under the corners"},
+        ],
+        "relations": [{"kind": "count", "part": "leg_*", "n": 4, "id": "four-legs"}, {"kind": "grounded"}],
+        "critic_checklist": ["four legs, one under each corner", "the top rests on the legs"],
+    }
+)
 APPROVE = json.dumps({"approved": True, "observations": ["looks right"], "required_changes": []})
-APPROVE_CODE = json.dumps({"approved": True, "observations": ["the code matches"], "required_changes": [],
-                           "image_critic_corrections": []})
-ADD_LEG = json.dumps({"approved": False, "observations": ["one corner has no leg"],
-                      "required_changes": ["add the fourth leg under the back-left corner"]})
-ADD_LEG_CODE = json.dumps({"approved": False, "observations": ["only three corners are listed"],
-                           "required_changes": ["add (-0.45, 0.25) to the corner list"],
-                           "image_critic_corrections": []})
-DEBUG = json.dumps({"bug_description": "line 4 calls Cub, which does not exist",
-                    "suggested_fix": "call Cube instead of Cub"})
+APPROVE_CODE = json.dumps(
+    {"approved": True, "observations": ["the code matches"], "required_changes": [], "image_critic_corrections": []}
+)
+ADD_LEG = json.dumps(
+    {
+        "approved": False,
+        "observations": ["one corner has no leg"],
+        "required_changes": ["add the fourth leg under the back-left corner"],
+    }
+)
+ADD_LEG_CODE = json.dumps(
+    {
+        "approved": False,
+        "observations": ["only three corners are listed"],
+        "required_changes": ["add (-0.45, 0.25) to the corner list"],
+        "image_critic_corrections": [],
+    }
+)
+DEBUG = json.dumps(
+    {"bug_description": "line 4 calls Cub, which does not exist", "suggested_fix": "call Cube instead of Cub"}
+)
 
 
 async def test_failed_program_goes_to_the_debugger_and_the_fix_runs(server, app, monkeypatch):
-    script = Script({"planner": [PLAN], "coder": [coder(table(typo=True)), coder(table())],
-                     "debugger": [DEBUG], "image_critic": [APPROVE], "code_critic": [APPROVE_CODE]})
+    script = Script(
+        {
+            "planner": [PLAN],
+            "coder": [coder(table(typo=True)), coder(table())],
+            "debugger": [DEBUG],
+            "image_critic": [APPROVE],
+            "code_critic": [APPROVE_CODE],
+        }
+    )
     progress = []
 
     async def on_progress(done, total, message):
@@ -102,8 +136,11 @@ async def test_failed_program_goes_to_the_debugger_and_the_fix_runs(server, app,
     with FakeEndpoint(script, "openai") as fake:
         use(monkeypatch, fake)
         async with Client(server) as client:
-            r = await client.call_tool("create_asset", {"request": "a simple four-legged table", "max_rounds": 4},
-                                       progress_callback=on_progress)
+            r = await client.call_tool(
+                "create_asset",
+                {"request": "a simple four-legged table", "max_rounds": 4},
+                progress_callback=on_progress,
+            )
             assert not r.is_error, r.content[0].text
             out = r.structured_content
             trace = json.loads((await client.read_resource(out["trace_uri"])).contents[0].text)
@@ -128,8 +165,14 @@ async def test_failed_program_goes_to_the_debugger_and_the_fix_runs(server, app,
 
 
 async def test_critic_change_request_is_revised_and_approved(server, app, monkeypatch):
-    script = Script({"planner": [PLAN], "coder": [coder(table(legs=3)), coder(table())],
-                     "image_critic": [ADD_LEG, APPROVE], "code_critic": [ADD_LEG_CODE, APPROVE_CODE]})
+    script = Script(
+        {
+            "planner": [PLAN],
+            "coder": [coder(table(legs=3)), coder(table())],
+            "image_critic": [ADD_LEG, APPROVE],
+            "code_critic": [ADD_LEG_CODE, APPROVE_CODE],
+        }
+    )
     with FakeEndpoint(script, "anthropic") as fake:
         use(monkeypatch, fake)
         async with Client(server) as client:
@@ -153,8 +196,14 @@ async def test_critic_change_request_is_revised_and_approved(server, app, monkey
 
 
 async def test_max_rounds_returns_the_best_round_unapproved(server, app, monkeypatch):
-    script = Script({"planner": [PLAN], "coder": [coder(table(legs=3)), coder(table(legs=2, floating=True))],
-                     "image_critic": [ADD_LEG], "code_critic": [ADD_LEG_CODE]})
+    script = Script(
+        {
+            "planner": [PLAN],
+            "coder": [coder(table(legs=3)), coder(table(legs=2, floating=True))],
+            "image_critic": [ADD_LEG],
+            "code_critic": [ADD_LEG_CODE],
+        }
+    )
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", MCPDeprecationWarning)
         async with Client(server, mode="legacy", sampling_callback=sampling_callback(script)) as client:
@@ -237,25 +286,40 @@ async def test_coder_calls_never_exceed_max_rounds(server, monkeypatch):
     out = r.structured_content
     assert script.roles() == ["planner", "coder", "coder"]
     assert out["rounds"] == 2 and out["stopped"] == "max_rounds" and not out["approved"] and out["version"] is None
-    assert all(h["error"].startswith("no usable program: the answer has no fenced Python block")
-               for h in out["history"])
+    assert all(
+        h["error"].startswith("no usable program: the answer has no fenced Python block") for h in out["history"]
+    )
     # The second call is told why the first answer was of no use.
-    assert "Your last answer could not be used: the answer has no fenced Python block" in \
-        script.by_role("coder")[1].seen
+    assert (
+        "Your last answer could not be used: the answer has no fenced Python block" in script.by_role("coder")[1].seen
+    )
 
 
 async def test_unusable_coder_answer_uses_its_round_and_keeps_the_critique(server, monkeypatch):
-    script = Script({"planner": [PLAN],
-                     "coder": [coder(table(legs=3)), "Sure, I will add the missing leg.", coder(table())],
-                     "image_critic": [ADD_LEG, APPROVE], "code_critic": [ADD_LEG_CODE, APPROVE_CODE]})
+    script = Script(
+        {
+            "planner": [PLAN],
+            "coder": [coder(table(legs=3)), "Sure, I will add the missing leg.", coder(table())],
+            "image_critic": [ADD_LEG, APPROVE],
+            "code_critic": [ADD_LEG_CODE, APPROVE_CODE],
+        }
+    )
     with FakeEndpoint(script, "anthropic") as fake:
         use(monkeypatch, fake)
         async with Client(server) as client:
             r = await client.call_tool("create_asset", {"request": "a simple four-legged table", "max_rounds": 3})
     assert not r.is_error, r.content[0].text
     out = r.structured_content
-    assert script.roles() == ["planner", "coder", "image_critic", "code_critic", "coder", "coder",
-                              "image_critic", "code_critic"]
+    assert script.roles() == [
+        "planner",
+        "coder",
+        "image_critic",
+        "code_critic",
+        "coder",
+        "coder",
+        "image_critic",
+        "code_critic",
+    ]
     assert out["approved"] and out["rounds"] == 3 and out["best_round"] == 3
     assert out["history"][1]["error"].startswith("no usable program") and out["history"][1]["version"] is None
     # The round after the unusable answer hears why, and still has the critics' change request.
@@ -265,20 +329,31 @@ async def test_unusable_coder_answer_uses_its_round_and_keeps_the_critique(serve
 
 async def test_no_model_configured_is_a_clear_error(server):
     async with Client(server) as client:
-        for tool, args in (("create_asset", {"request": "a table"}), ("plan_asset", {"request": "a table"}),
-                           ("critique_asset", {"asset_id": "nothing-here"})):
+        for tool, args in (
+            ("create_asset", {"request": "a table"}),
+            ("plan_asset", {"request": "a table"}),
+            ("critique_asset", {"asset_id": "nothing-here"}),
+        ):
             r = await client.call_tool(tool, args)
             assert r.is_error
             text = r.content[0].text
             assert "ADSL_LLM_PROVIDER" in text and "ADSL_LLM_MODEL" in text and "sampling" in text
 
 
-@pytest.mark.parametrize("env, needles", [
-    ({"ADSL_LLM_PROVIDER": "openai", "ADSL_LLM_MODEL": "m"}, ["no API key", "ADSL_LLM_API_KEY", "OPENAI_API_KEY"]),
-    ({"ADSL_LLM_PROVIDER": "anthropic", "ADSL_LLM_MODEL": "m"}, ["no API key", "ADSL_LLM_API_KEY", "ANTHROPIC_API_KEY"]),
-    ({"ADSL_LLM_PROVIDER": "openai", "ADSL_LLM_MODEL": "m", "ADSL_LLM_API_KEY": "k", "ADSL_LLM_TIMEOUT": "abc"},
-     ["ADSL_LLM_TIMEOUT='abc'", "positive number"]),
-])
+@pytest.mark.parametrize(
+    "env, needles",
+    [
+        ({"ADSL_LLM_PROVIDER": "openai", "ADSL_LLM_MODEL": "m"}, ["no API key", "ADSL_LLM_API_KEY", "OPENAI_API_KEY"]),
+        (
+            {"ADSL_LLM_PROVIDER": "anthropic", "ADSL_LLM_MODEL": "m"},
+            ["no API key", "ADSL_LLM_API_KEY", "ANTHROPIC_API_KEY"],
+        ),
+        (
+            {"ADSL_LLM_PROVIDER": "openai", "ADSL_LLM_MODEL": "m", "ADSL_LLM_API_KEY": "k", "ADSL_LLM_TIMEOUT": "abc"},
+            ["ADSL_LLM_TIMEOUT='abc'", "positive number"],
+        ),
+    ],
+)
 async def test_half_configured_model_is_a_clear_error(server, monkeypatch, tmp_path, env, needles):
     monkeypatch.setenv("HOME", str(tmp_path))  # no anthropic credential profile on disk
     for key, value in env.items():
@@ -366,8 +441,14 @@ async def test_cancelled_run_stops_and_keeps_its_trace(app):
         time.sleep(3)
         return coder(table())
 
-    script = Script({"planner": [PLAN], "coder": [coder(table(legs=3)), slow],
-                     "image_critic": [ADD_LEG], "code_critic": [ADD_LEG_CODE]})
+    script = Script(
+        {
+            "planner": [PLAN],
+            "coder": [coder(table(legs=3)), slow],
+            "image_critic": [ADD_LEG],
+            "code_critic": [ADD_LEG_CODE],
+        }
+    )
     with FakeEndpoint(script, "openai") as fake:
         loop = AgentLoop(backend_from_env(env=fake.env()), AppEnvironment(app))
         async with anyio.create_task_group() as tg:
@@ -384,33 +465,53 @@ async def test_cancelled_run_stops_and_keeps_its_trace(app):
 
 
 def chest(axis: str) -> str:
-    return "\n".join([
-        "from adsl import *",
-        'chest = Asset("chest")',
-        'chest.attach_part("body", Cube((0.4, 0.3, 0.2), center=(0, 0, 0.1)))',
-        'chest.attach_part("lid", Cube((0.4, 0.3, 0.02), center=(0, 0, 0.21)))',
-        f'chest.revolute("lid", axis="{axis}", origin=(0, 0.15, 0.2), limit=(0.0, 1.5))',
-        "scene = chest",
-    ]) + "\n"
+    return (
+        "\n".join(
+            [
+                "from adsl import *",
+                'chest = Asset("chest")',
+                'chest.attach_part("body", Cube((0.4, 0.3, 0.2), center=(0, 0, 0.1)))',
+                'chest.attach_part("lid", Cube((0.4, 0.3, 0.02), center=(0, 0, 0.21)))',
+                f'chest.revolute("lid", axis="{axis}", origin=(0, 0.15, 0.2), limit=(0.0, 1.5))',
+                "scene = chest",
+            ]
+        )
+        + "\n"
+    )
 
 
 async def test_articulated_run_checks_the_joint_and_fixes_its_direction(server, monkeypatch):
-    plan = {"object_name": "chest", "components": [{"name": "body", "description": "box"},
-                                                    {"name": "lid", "description": "hinged at the back"}],
-            "relations": [{"id": "lid-hinge", "kind": "joint", "name": "lid", "type": "revolute"},
-                          {"id": "lid-opens-up", "kind": "joint_motion", "name": "lid", "part": "lid",
-                           "direction": "+z"}],
-            "critic_checklist": ["the lid opens upward about the back edge"]}
-    flip = json.dumps({"approved": False, "observations": ["positive values turn the lid into the body"],
-                       "required_changes": ["use axis='-x' so positive values open the lid upward"],
-                       "image_critic_corrections": []})
-    script = Script({"planner": [json.dumps(plan)], "coder": [coder(chest("+x")), coder(chest("-x"))],
-                     "image_critic": [APPROVE], "code_critic": [flip, APPROVE_CODE]})
+    plan = {
+        "object_name": "chest",
+        "components": [{"name": "body", "description": "box"}, {"name": "lid", "description": "hinged at the back"}],
+        "relations": [
+            {"id": "lid-hinge", "kind": "joint", "name": "lid", "type": "revolute"},
+            {"id": "lid-opens-up", "kind": "joint_motion", "name": "lid", "part": "lid", "direction": "+z"},
+        ],
+        "critic_checklist": ["the lid opens upward about the back edge"],
+    }
+    flip = json.dumps(
+        {
+            "approved": False,
+            "observations": ["positive values turn the lid into the body"],
+            "required_changes": ["use axis='-x' so positive values open the lid upward"],
+            "image_critic_corrections": [],
+        }
+    )
+    script = Script(
+        {
+            "planner": [json.dumps(plan)],
+            "coder": [coder(chest("+x")), coder(chest("-x"))],
+            "image_critic": [APPROVE],
+            "code_critic": [flip, APPROVE_CODE],
+        }
+    )
     with FakeEndpoint(script, "openai") as fake:
         use(monkeypatch, fake)
         async with Client(server) as client:
-            r = await client.call_tool("create_asset", {"request": "a chest with a lid", "articulated": True,
-                                                        "max_rounds": 3})
+            r = await client.call_tool(
+                "create_asset", {"request": "a chest with a lid", "articulated": True, "max_rounds": 3}
+            )
     assert not r.is_error, r.content[0].text
     out = r.structured_content
     assert out["approved"] and out["rounds"] == 2
@@ -428,8 +529,9 @@ async def test_reference_image_may_be_a_resource_uri(server, app, monkeypatch):
         async with Client(server) as client:
             uri = f"adsl://assets/{rec.asset_id}/v/{rec.version}/views/0.png"
             r = await client.call_tool("plan_asset", {"request": "a table like this one", "image": uri})
-            missing = await client.call_tool("plan_asset", {"request": "a table",
-                                                            "image": "adsl://assets/nope-000000/v/1/views/0.png"})
+            missing = await client.call_tool(
+                "plan_asset", {"request": "a table", "image": "adsl://assets/nope-000000/v/1/views/0.png"}
+            )
     assert not r.is_error, r.content[0].text
     assert script.by_role("planner")[0].images == 1
     assert missing.is_error and "could not read resource" in missing.content[0].text
@@ -441,10 +543,16 @@ async def test_timeout_goes_to_the_debugger(tmp_path, monkeypatch):
     quick = App(ServerConfig(workspace=tmp_path, timeout=2.0, workers=1))
     server = build_server(quick.config, app=quick)
     hang = "from adsl import *\nwhile True:\n    pass\nscene = Cube(1.0)\n"
-    debug = json.dumps({"bug_description": "the while loop on line 2 never ends",
-                        "suggested_fix": "remove the loop"})
-    script = Script({"planner": [PLAN], "coder": [coder(hang), coder(table())], "debugger": [debug],
-                     "image_critic": [APPROVE], "code_critic": [APPROVE_CODE]})
+    debug = json.dumps({"bug_description": "the while loop on line 2 never ends", "suggested_fix": "remove the loop"})
+    script = Script(
+        {
+            "planner": [PLAN],
+            "coder": [coder(hang), coder(table())],
+            "debugger": [debug],
+            "image_critic": [APPROVE],
+            "code_critic": [APPROVE_CODE],
+        }
+    )
     try:
         with FakeEndpoint(script, "anthropic") as fake:
             use(monkeypatch, fake)
@@ -466,14 +574,20 @@ async def test_adsl_mcp_over_stdio_reads_the_model_from_its_environment(tmp_path
 
     from mcp import StdioServerParameters
 
-    script = Script({"planner": [PLAN], "coder": [coder(table())], "image_critic": [APPROVE],
-                     "code_critic": [APPROVE_CODE]})
+    script = Script(
+        {"planner": [PLAN], "coder": [coder(table())], "image_critic": [APPROVE], "code_critic": [APPROVE_CODE]}
+    )
     root = str(Path(__file__).resolve().parents[1])
     with FakeEndpoint(script, "anthropic") as fake:
-        env = {**fake.env(), "PYTHONPATH": root, "PATH": os.environ.get("PATH", ""),
-               "HOME": os.environ.get("HOME", str(tmp_path))}
-        params = StdioServerParameters(command=sys.executable, args=["-m", "adsl_mcp", "--workspace", str(tmp_path)],
-                                       env=env, cwd=root)
+        env = {
+            **fake.env(),
+            "PYTHONPATH": root,
+            "PATH": os.environ.get("PATH", ""),
+            "HOME": os.environ.get("HOME", str(tmp_path)),
+        }
+        params = StdioServerParameters(
+            command=sys.executable, args=["-m", "adsl_mcp", "--workspace", str(tmp_path)], env=env, cwd=root
+        )
         async with Client(params) as client:
             names = {t.name for t in (await client.list_tools()).tools}
             assert {"plan_asset", "critique_asset", "create_asset", "edit_asset"} <= names

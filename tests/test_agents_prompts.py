@@ -15,12 +15,18 @@ from adsl_mcp.agents.constraints import vocabulary_text
 from adsl_mcp.agents.memory import CheckSummary, Looks, Memory
 from adsl_mcp.agents.roles import ROLES, CodeCritique, ImageCritique, ObjectPlan, system_prompt
 
-PLAN = ObjectPlan(object_name="stool", components=[{"name": "seat", "description": "round seat"}],
-                  constraints=[{"id": "legs", "kind": "count", "part": "leg_*", "n": 3}],
-                  critic_checklist=["three legs"])
+PLAN = ObjectPlan(
+    object_name="stool",
+    components=[{"name": "seat", "description": "round seat"}],
+    constraints=[{"id": "legs", "kind": "count", "part": "leg_*", "n": 3}],
+    critic_checklist=["three legs"],
+)
 # What a model without tools cannot follow.
-UNREADABLE = re.compile(r"adsl://|get_dsl_reference|read_resource|edit_program|call the \w+ tool|"
-                        r"\b(?:read|see|open|fetch)\b[^.\n]*\bresource", re.IGNORECASE)
+UNREADABLE = re.compile(
+    r"adsl://|get_dsl_reference|read_resource|edit_program|call the \w+ tool|"
+    r"\b(?:read|see|open|fetch)\b[^.\n]*\bresource",
+    re.IGNORECASE,
+)
 
 
 def _prompts() -> list[tuple[str, str]]:
@@ -45,8 +51,12 @@ def _prompts() -> list[tuple[str, str]]:
             for given, revising in calls:
                 system = system_prompt(role, given.values, articulated=articulated, revising=revising)
                 turn = "\n".join(p if isinstance(p, str) else "[image]" for msg in given.messages for p in msg.parts)
-                out.append((f"{role}{' revising' if revising else ''}{' articulated' if articulated else ''}",
-                            system + "\n" + turn))
+                out.append(
+                    (
+                        f"{role}{' revising' if revising else ''}{' articulated' if articulated else ''}",
+                        system + "\n" + turn,
+                    )
+                )
     return out
 
 
@@ -68,7 +78,7 @@ def test_no_section_ends_in_a_colon_with_nothing_after_it(name, text):
             in_code = not in_code
         if in_code or not line.rstrip().endswith(":"):
             continue
-        following = next((nxt.strip() for nxt in lines[i + 1:] if nxt.strip()), "")
+        following = next((nxt.strip() for nxt in lines[i + 1 :] if nxt.strip()), "")
         assert following and not following.startswith(("#", "---")), (name, line, following)
         # After a blank line only what a lead-in introduces may follow (a block, a list, an
         # image); prose there means the thing it introduced was cut away.
@@ -135,8 +145,11 @@ def test_each_role_gets_a_reference_cut_to_its_job():
         full = full_reference(articulated)
         for cut in (coder_reference(articulated), api_summary(articulated), critic_reference(articulated)):
             assert "```python" not in cut and len(cut) < 0.75 * len(full)
-        assert len(critic_reference(articulated, False)) < len(critic_reference(articulated)) <= len(
-            api_summary(articulated))
+        assert (
+            len(critic_reference(articulated, False))
+            < len(critic_reference(articulated))
+            <= len(api_summary(articulated))
+        )
     joint_examples = coder_reference(True, joint_examples=True)
     assert joint_examples.count("```python") >= 2 and "## Profiles" in joint_examples
     # The Code Critic judges joints: it keeps the pivot and direction rules, not the bookkeeping.

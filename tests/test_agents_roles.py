@@ -14,9 +14,13 @@ from adsl_mcp.agents.roles import ROLES, CodeCritique, ImageCritique, ObjectPlan
 # slow: a sandbox and renders for every role
 pytestmark = pytest.mark.slow
 
-PLAN = ObjectPlan(object_name="stool", components=[{"name": "seat", "description": "disc"}],
-                  relations=["the legs splay outwards", {"kind": "count", "part": "leg_*", "n": 3}],
-                  constraints=[{"kind": "grounded"}], critic_checklist=["three legs"])
+PLAN = ObjectPlan(
+    object_name="stool",
+    components=[{"name": "seat", "description": "disc"}],
+    relations=["the legs splay outwards", {"kind": "count", "part": "leg_*", "n": 3}],
+    constraints=[{"kind": "grounded"}],
+    critic_checklist=["three legs"],
+)
 
 
 @pytest.mark.parametrize("role", sorted(ROLES))
@@ -34,8 +38,12 @@ def test_system_prompts_come_from_the_shared_prompt_files(role):
     has_prose = "Children are reachable as" in text  # prose of the hierarchy section
     has_signatures = "Asset.attach_part(name, shape)" in text
     level = ROLES[role].reference
-    assert (has_prose, has_signatures) == {"coder": (True, True), "summary": (False, True), "critic": (False, True),
-                                     "none": (False, False)}[level]
+    assert (has_prose, has_signatures) == {
+        "coder": (True, True),
+        "summary": (False, True),
+        "critic": (False, True),
+        "none": (False, False),
+    }[level]
     assert "Differences from the paper" not in text
 
 
@@ -49,10 +57,10 @@ def test_planner_prompt_lists_every_kind_with_its_fields_values_and_defaults():
         assert f"- {kind}(" in text
     assert '- supported_by(a (selector), b (selector); optional axis (signed axis; default "+z"))' in text
     # the values the first capable-model run had to guess, generated from the checker's schema
-    assert '- attached(name (string' in text and 'at ("rest"|"limits"|"range"; default "rest"' in text
+    assert "- attached(name (string" in text and 'at ("rest"|"limits"|"range"; default "rest"' in text
     assert 'at ("upper"|"lower" or number, joint value: rad (revolute) or m (prismatic); default "upper"' in text
     assert re.search(r'start \("(rest|upper|lower)"\|"(rest|upper|lower)"\|"(rest|upper|lower)" or number', text)
-    assert "plane (\"x\"|\"y\"|\"z\"; normal of the mirror plane" in text
+    assert 'plane ("x"|"y"|"z"; normal of the mirror plane' in text
     assert 'axes (list of "x"|"y"|"z")' in text
     assert "tol (number, m; length tolerance (scene units); default 0.1% of the asset diagonal)" in text
     assert "'.' or the root's label is the whole asset" in text
@@ -103,12 +111,16 @@ def test_every_example_plan_in_the_planner_prompt_validates():
 
 
 def test_duplicate_checks_are_merged_before_they_run():
-    plan = ObjectPlan(object_name="t", components=[{"name": "a", "description": "b"}],
-                      relations=[{"id": "legs", "kind": "count", "part": "leg_*", "n": 4}, "the legs splay"],
-                      constraints=[{"id": "four-legs", "kind": "count", "part": "leg_*", "n": 4,
-                                    "severity": "warning"},
-                                   {"kind": "supported_by", "a": "top", "b": "leg_*", "axis": "z"},
-                                   {"kind": "supported_by", "a": "top", "b": "leg_*"}])
+    plan = ObjectPlan(
+        object_name="t",
+        components=[{"name": "a", "description": "b"}],
+        relations=[{"id": "legs", "kind": "count", "part": "leg_*", "n": 4}, "the legs splay"],
+        constraints=[
+            {"id": "four-legs", "kind": "count", "part": "leg_*", "n": 4, "severity": "warning"},
+            {"kind": "supported_by", "a": "top", "b": "leg_*", "axis": "z"},
+            {"kind": "supported_by", "a": "top", "b": "leg_*"},
+        ],
+    )
     checks = plan.checks()
     assert [c["kind"] for c in checks] == ["count", "supported_by"]  # "z" and the default "+z" are one rule
     assert checks[0]["id"] == "four-legs" and "severity" not in checks[0]  # an error copy keeps it an error
@@ -167,11 +179,17 @@ def test_near_miss_answer_shapes_are_accepted():
 
 def test_plan_relations_are_validated_by_the_checker():
     with pytest.raises(ValueError, match=r"relations\[1\].*did you mean 'contact'"):
-        ObjectPlan(object_name="x", components=[{"name": "a", "description": "b"}],
-                   relations=["a sits on b", {"kind": "contakt", "a": "a", "b": "b"}])
+        ObjectPlan(
+            object_name="x",
+            components=[{"name": "a", "description": "b"}],
+            relations=["a sits on b", {"kind": "contakt", "a": "a", "b": "b"}],
+        )
     with pytest.raises(ValueError, match=r"constraints\[0\].*count"):
-        ObjectPlan(object_name="x", components=[{"name": "a", "description": "b"}],
-                   constraints=[{"kind": "count", "part": "a"}])
+        ObjectPlan(
+            object_name="x",
+            components=[{"name": "a", "description": "b"}],
+            constraints=[{"kind": "count", "part": "a"}],
+        )
     assert [c["id"] for c in PLAN.checks()] == ["c1-grounded", "r2-count"]
 
 
@@ -189,14 +207,19 @@ def test_only_the_planner_must_state_a_checkable_constraint():
 
 def test_memory_keeps_only_the_latest_program_and_drops_renders():
     m = Memory(request="a stool", max_rounds=3, plan=PLAN)
-    checks = CheckSummary(passed=False, failing=[{"id": "r1-count", "message": "2 legs, expected 3",
-                                                  "hint": "add a leg"}])
+    checks = CheckSummary(
+        passed=False, failing=[{"id": "r1-count", "message": "2 legs, expected 3", "hint": "add a leg"}]
+    )
     for n in range(1, 4):
         m.set_program(f"from adsl import *\nscene = Cube({n})  # round {n}\n")
         m.looks = Looks(ImagePart(b"\x89PNG", width=10, height=10))
         m.image_critic_input(n, checks)
-        m.after_critique(n, checks, ImageCritique(approved=False, required_changes=[f"fix {n}"]),
-                         CodeCritique(approved=False, required_changes=[f"change {n}"]))
+        m.after_critique(
+            n,
+            checks,
+            ImageCritique(approved=False, required_changes=[f"fix {n}"]),
+            CodeCritique(approved=False, required_changes=[f"change {n}"]),
+        )
         m.end_round()
         assert m.looks is None
     given = m.coder_input(4)
@@ -211,8 +234,12 @@ def test_memory_keeps_only_the_latest_program_and_drops_renders():
 
 
 def test_check_summary_text_carries_ids_messages_and_hints():
-    s = CheckSummary(passed=False, failing=[{"id": "legs", "message": "leg_3 floats", "hint": "align_anchors(...)"}],
-                     warnings=[{"kind": "grounded", "message": "lowest point at z=0.1"}], passed_count=4)
+    s = CheckSummary(
+        passed=False,
+        failing=[{"id": "legs", "message": "leg_3 floats", "hint": "align_anchors(...)"}],
+        warnings=[{"kind": "grounded", "message": "lowest point at z=0.1"}],
+        passed_count=4,
+    )
     text = s.text()
     assert "4 passed, 1 failed, 1 warnings" in text
     assert "FAILED [legs] leg_3 floats Hint: align_anchors(...)" in text and "warning [grounded]" in text
@@ -226,9 +253,13 @@ def test_memory_fills_every_placeholder_of_every_role_prompt():
     m.set_program("from adsl import *\nscene = Cube(1.0)\n")
     m.looks = Looks(ImagePart(b"\x89PNG", width=10, height=10))
     checks = CheckSummary(passed=True, passed_count=3)
-    inputs = {"planner": m.planner_input(), "coder": m.coder_input(1), "debugger": m.debugger_input("NameError"),
-              "image_critic": m.image_critic_input(1, checks),
-              "code_critic": m.code_critic_input(1, checks, ImageCritique(approved=True))}
+    inputs = {
+        "planner": m.planner_input(),
+        "coder": m.coder_input(1),
+        "debugger": m.debugger_input("NameError"),
+        "image_critic": m.image_critic_input(1, checks),
+        "code_critic": m.code_critic_input(1, checks, ImageCritique(approved=True)),
+    }
     for role, given in inputs.items():
         text = system_prompt(role, given.values)
         left = re.findall(r"\$(?!defs\b|ref\b)[a-z_]+\b", text)  # $defs/$ref belong to the JSON schema
@@ -257,9 +288,13 @@ def _role_inputs() -> dict:
     coder = m.coder_input(2)
     m.set_program("from adsl import *\nscene = Cube(2.0)\n")
     m.looks = Looks(ImagePart(b"\x89PNG", width=10, height=10))
-    return {"planner": m.planner_input("camera"), "coder": coder, "debugger": m.debugger_input("NameError"),
-            "image_critic": m.image_critic_input(2, checks),
-            "code_critic": m.code_critic_input(2, checks, review)}
+    return {
+        "planner": m.planner_input("camera"),
+        "coder": coder,
+        "debugger": m.debugger_input("NameError"),
+        "image_critic": m.image_critic_input(2, checks),
+        "code_critic": m.code_critic_input(2, checks, review),
+    }
 
 
 @pytest.mark.parametrize("role", sorted(ROLES))
@@ -268,7 +303,7 @@ def test_every_role_prompt_renders_without_duplicated_headings(role):
 
     given = _role_inputs()[role]
     text = system_prompt(role, given.values)
-    tail = text[text.stable:]  # the per-call part; the docs head is the reference's own
+    tail = text[text.stable :]  # the per-call part; the docs head is the reference's own
     headings = [line for line in tail.splitlines() if re.fullmatch(r"[A-Z][^:\n]{0,70}:", line.strip())]
     assert len(headings) == len(set(headings)), headings
     if role == "coder":  # the program is its own section, never under the feedback heading
@@ -293,7 +328,7 @@ def test_no_prompt_rule_forbids_what_the_reference_does():
     imported = set(re.findall(r"^\s*(?:from|import)\s+([A-Za-z_][\w.]*)", code, flags=re.MULTILINE))
     assert "adsl.evaluate" in imported and "numpy" in imported
     coder = system_prompt("coder", {"request": "r"})
-    rules = coder[coder.stable:]
+    rules = coder[coder.stable :]
     for module in imported:
         assert module.split(".")[0] in ALLOWED_MODULES, module
         assert module.split(".")[0] in rules or (module.startswith("adsl.") and "adsl's own modules" in rules), module
@@ -302,13 +337,22 @@ def test_no_prompt_rule_forbids_what_the_reference_does():
 
 def test_check_summary_says_each_thing_once():
     hint = "Reverse the motion of joint 'door': revolute(..., axis='+z')"
-    s = CheckSummary(passed=False, size=[0.8, 0.45, 0.9], passed_count=4,
-                     failing=[{"id": "default:clearance:door", "message": "door hits the side", "hint": hint},
-                              {"id": "door-clear", "message": "door hits the side at 1.2", "hint": hint}],
-                     passing=[{"id": "width", "measured": 0.8, "expected": ">= 0.79 and <= 0.81"},
-                              {"id": "doors", "message": "all 2 joints pass"},
-                              {"id": "default:joint:door"}, {"id": "default:joint:drawer"},
-                              {"id": "default:grounded", "measured": -0.0}])
+    s = CheckSummary(
+        passed=False,
+        size=[0.8, 0.45, 0.9],
+        passed_count=4,
+        failing=[
+            {"id": "default:clearance:door", "message": "door hits the side", "hint": hint},
+            {"id": "door-clear", "message": "door hits the side at 1.2", "hint": hint},
+        ],
+        passing=[
+            {"id": "width", "measured": 0.8, "expected": ">= 0.79 and <= 0.81"},
+            {"id": "doors", "message": "all 2 joints pass"},
+            {"id": "default:joint:door"},
+            {"id": "default:joint:drawer"},
+            {"id": "default:grounded", "measured": -0.0},
+        ],
+    )
     text = s.text()
     assert "Overall size: 0.8 x 0.45 x 0.9 m (x, y, z)." in text
     assert text.count(hint) == 1 and "Hint: as for [default:clearance:door]." in text

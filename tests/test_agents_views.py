@@ -63,21 +63,29 @@ CHEST_PLAN = {
     "object_name": "chest",
     "components": [{"name": "body", "description": "box"}, {"name": "lid", "description": "hinged at the back"}],
     "relations": ["the lid turns about the back top edge"],
-    "constraints": [{"id": "lid-hinge", "kind": "joint", "name": "lid", "type": "revolute"},
-                    {"id": "lid-opens-up", "kind": "joint_motion", "name": "lid", "part": "lid",
-                     "direction": "+z", "at": 1.2}],
+    "constraints": [
+        {"id": "lid-hinge", "kind": "joint", "name": "lid", "type": "revolute"},
+        {"id": "lid-opens-up", "kind": "joint_motion", "name": "lid", "part": "lid", "direction": "+z", "at": 1.2},
+    ],
     "critic_checklist": ["the lid opens upward about the back edge"],
 }
 
 
 async def test_critics_of_an_articulated_asset_see_each_joint_posed(server, monkeypatch):
-    script = Script({"planner": [json.dumps(CHEST_PLAN)], "coder": [coder(chest("-x"))],
-                     "image_critic": [APPROVE], "code_critic": [APPROVE_CODE]})
+    script = Script(
+        {
+            "planner": [json.dumps(CHEST_PLAN)],
+            "coder": [coder(chest("-x"))],
+            "image_critic": [APPROVE],
+            "code_critic": [APPROVE_CODE],
+        }
+    )
     with FakeEndpoint(script, "openai") as fake:
         use(monkeypatch, fake)
         async with Client(server) as client:
-            r = await client.call_tool("create_asset", {"request": "a chest with a lid", "articulated": True,
-                                                        "max_rounds": 2})
+            r = await client.call_tool(
+                "create_asset", {"request": "a chest with a lid", "articulated": True, "max_rounds": 2}
+            )
     assert not r.is_error, r.content[0].text
     # The Image Critic gets the 8-view grid at rest, then the posed composite; the Code Critic,
     # who reads the program, the posed composite alone.
@@ -92,7 +100,7 @@ async def test_critics_of_an_articulated_asset_see_each_joint_posed(server, monk
         posed = _image(call.pictures[-1])
         # two poses, one large tile each (cut to the rows that show something)
         assert posed.shape[1] == 2 * POSE_SIZE + 4 and 0.6 * POSE_SIZE < posed.shape[0] <= POSE_SIZE
-        upper, plan = posed[:, :POSE_SIZE], posed[:, POSE_SIZE + 4:]
+        upper, plan = posed[:, :POSE_SIZE], posed[:, POSE_SIZE + 4 :]
         assert np.abs(upper.astype(int) - plan.astype(int)).sum() > 0  # really two poses
     text = r.content[0].text
     assert "round 1 (of at most 2)" in text
@@ -117,22 +125,37 @@ def _blue(image: np.ndarray) -> np.ndarray:
 
 async def test_an_image_request_shows_the_reference_to_every_judging_role(server, app, monkeypatch):
     plan = dict(json.loads(PLAN), reference_view=1)
-    script = Script({"planner": [json.dumps(plan)], "coder": [coder(table(legs=3)), coder(table())],
-                     "image_critic": [ADD_LEG, APPROVE], "code_critic": [ADD_LEG_CODE, APPROVE_CODE]})
+    script = Script(
+        {
+            "planner": [json.dumps(plan)],
+            "coder": [coder(table(legs=3)), coder(table())],
+            "image_critic": [ADD_LEG, APPROVE],
+            "code_critic": [ADD_LEG_CODE, APPROVE_CODE],
+        }
+    )
     with FakeEndpoint(script, "anthropic") as fake:
         use(monkeypatch, fake)
         async with Client(server) as client:
-            r = await client.call_tool("create_asset", {"request": "recreate the table in the image",
-                                                        "image": _reference(), "max_rounds": 3})
+            r = await client.call_tool(
+                "create_asset", {"request": "recreate the table in the image", "image": _reference(), "max_rounds": 3}
+            )
             assert not r.is_error, r.content[0].text
             out = r.structured_content
             stored_plan = json.loads((await client.read_resource(out["plan_uri"])).contents[0].text)
             trace = json.loads((await client.read_resource(out["trace_uri"])).contents[0].text)
             calls_before_edit = len(script.calls)
-            edit = await client.call_tool("edit_asset", {"asset_id": out["asset_id"],
-                                                         "instruction": "make the top darker"})
-    assert script.roles()[:calls_before_edit] == ["planner", "coder", "image_critic", "code_critic", "coder",
-                                                  "image_critic", "code_critic"]
+            edit = await client.call_tool(
+                "edit_asset", {"asset_id": out["asset_id"], "instruction": "make the top darker"}
+            )
+    assert script.roles()[:calls_before_edit] == [
+        "planner",
+        "coder",
+        "image_critic",
+        "code_critic",
+        "coder",
+        "image_critic",
+        "code_critic",
+    ]
     planner = script.by_role("planner")[0]
     reference = planner.pictures[0]
     assert planner.images == 1 and "35° field of view" in planner.seen and "15° above the horizon" in planner.seen
@@ -145,7 +168,7 @@ async def test_an_image_request_shows_the_reference_to_every_judging_role(server
         assert call.images == (2 if call.role == "image_critic" else 1), call.role
         assert "The reference image (left)" in "\n".join(call.texts)
         pair = _image(call.pictures[0])
-        left, right = pair[:, : pair.shape[1] // 2], pair[:, pair.shape[1] // 2:]
+        left, right = pair[:, : pair.shape[1] // 2], pair[:, pair.shape[1] // 2 :]
         assert _blue(left).mean() > 0.3 and not _blue(right).any()  # the reference cropped to its object
         assert pair.shape[0] == 320
     # The revising Coder sees the rest views the critics saw, the reference, the observations and
@@ -153,7 +176,7 @@ async def test_an_image_request_shows_the_reference_to_every_judging_role(server
     assert revising_coder.images == 2 and revising_coder.pictures[-1] == reference
     assert "The 8 views at rest the critics saw" in revising_coder.seen
     assert "one corner has no leg" in revising_coder.seen  # the Image Critic's observation
-    assert "4| table.attach_part(\"top\"" in revising_coder.seen
+    assert '4| table.attach_part("top"' in revising_coder.seen
     # Critics get verdicts, not counts: failures with measured values, passes, the overall size.
     first_review = script.by_role("code_critic")[0].seen
     assert "FAILED [four-legs] leg_* matches 3 parts" in first_review
@@ -198,18 +221,30 @@ scene = box
 
 
 async def test_posed_tiles_look_along_each_hinge_and_across_each_slide(server, monkeypatch):
-    plan = {"object_name": "box", "components": [{"name": "body", "description": "box"},
-                                                 {"name": "side", "description": "flap hinged about y"},
-                                                 {"name": "drawer", "description": "slides out to the front"}],
-            "constraints": [{"id": "flap", "kind": "joint", "name": "side", "type": "revolute", "axis": "y"}],
-            "critic_checklist": ["the side flap folds out about its bottom edge", "the drawer slides out"]}
-    script = Script({"planner": [json.dumps(plan)], "coder": [coder(FLAP_BOX)],
-                     "image_critic": [APPROVE], "code_critic": [APPROVE_CODE]})
+    plan = {
+        "object_name": "box",
+        "components": [
+            {"name": "body", "description": "box"},
+            {"name": "side", "description": "flap hinged about y"},
+            {"name": "drawer", "description": "slides out to the front"},
+        ],
+        "constraints": [{"id": "flap", "kind": "joint", "name": "side", "type": "revolute", "axis": "y"}],
+        "critic_checklist": ["the side flap folds out about its bottom edge", "the drawer slides out"],
+    }
+    script = Script(
+        {
+            "planner": [json.dumps(plan)],
+            "coder": [coder(FLAP_BOX)],
+            "image_critic": [APPROVE],
+            "code_critic": [APPROVE_CODE],
+        }
+    )
     with FakeEndpoint(script, "openai") as fake:
         use(monkeypatch, fake)
         async with Client(server) as client:
-            r = await client.call_tool("create_asset", {"request": "a box with a side flap and a drawer",
-                                                        "articulated": True, "max_rounds": 1})
+            r = await client.call_tool(
+                "create_asset", {"request": "a box with a side flap and a drawer", "articulated": True, "max_rounds": 1}
+            )
     assert not r.is_error, r.content[0].text
     seen = "\n".join(script.by_role("image_critic")[0].texts)
     captions = seen.split("Posed views")[1]
@@ -247,8 +282,10 @@ async def test_posed_captions_name_the_joints_full_path_and_upper_limits_come_fi
     rec = app.run(LAMP_ARMS, name="lamp").record
     scene = app.scene(rec.asset_id, rec.version)
     labels = [p.label for p in joint_poses(scene)]
-    assert labels == ["lower_arm 0.5 rad (upper), from the front, along the hinge axis",
-                      "lower_arm/upper_arm 1 rad (upper), from the right, along the hinge axis",
-                      "lower_arm -0.5 rad (lower), from the front, along the hinge axis",
-                      "lower_arm/upper_arm -1 rad (lower), from the right, along the hinge axis"]
+    assert labels == [
+        "lower_arm 0.5 rad (upper), from the front, along the hinge axis",
+        "lower_arm/upper_arm 1 rad (upper), from the right, along the hinge axis",
+        "lower_arm -0.5 rad (lower), from the front, along the hinge axis",
+        "lower_arm/upper_arm -1 rad (lower), from the right, along the hinge axis",
+    ]
     assert upper_pose(scene) == {"lower_arm": 0.5, "lower_arm/upper_arm": 1.0}

@@ -54,7 +54,8 @@ def _programs(folder: Path) -> Path:
             f"base = Cube((0.4, 0.3, 0.05), center=(0, 0, 0.025), color=(0.{i % 9 + 1}, 0.4, 0.3))\n"
             f"boxes = stack_shapes([base] + [Cube((0.1, 0.1, 0.05)) for _ in range({i % 4 + 1})], axis='+z')\n"
             f'scene = Asset("stack_{i}")\n'
-            'scene.attach_part("boxes", boxes)\n')
+            'scene.attach_part("boxes", boxes)\n'
+        )
     for name, source in BROKEN.items():
         (folder / f"zz_{name}.py").write_text(source)
     assert len(list(folder.glob("*.py"))) == 30
@@ -62,13 +63,17 @@ def _programs(folder: Path) -> Path:
 
 
 def _index(out: Path) -> list[dict]:
-    return [{k: v for k, v in json.loads(line).items() if k not in TIMINGS}
-            for line in (out / "index.jsonl").read_text().splitlines()]
+    return [
+        {k: v for k, v in json.loads(line).items() if k not in TIMINGS}
+        for line in (out / "index.jsonl").read_text().splitlines()
+    ]
 
 
 def _files(out: Path) -> dict[str, list[str]]:
-    return {p.name: sorted(str(f.relative_to(p)) for f in p.rglob("*") if f.is_file())
-            for p in sorted((out / "items").iterdir())}
+    return {
+        p.name: sorted(str(f.relative_to(p)) for f in p.rglob("*") if f.is_file())
+        for p in sorted((out / "items").iterdir())
+    }
 
 
 @pytest.fixture(scope="module")
@@ -80,8 +85,28 @@ def corpus(tmp_path_factory) -> Path:
 def local_dataset(corpus, tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("local") / "ds"
     # mesh collision: convex decomposition of every curved part is the exporter's cost, not the batch's
-    assert batch_main([str(corpus), "--out", str(out), "--render", "--size", "64", "--export", "glb,urdf",
-                       "--collision", "mesh", "--workers", "2", "--timeout", "3", "-q"]) == 1  # six broken programs
+    assert (
+        batch_main(
+            [
+                str(corpus),
+                "--out",
+                str(out),
+                "--render",
+                "--size",
+                "64",
+                "--export",
+                "glb,urdf",
+                "--collision",
+                "mesh",
+                "--workers",
+                "2",
+                "--timeout",
+                "3",
+                "-q",
+            ]
+        )
+        == 1
+    )  # six broken programs
     return out
 
 
@@ -113,8 +138,15 @@ def test_ray_engine_gives_the_same_dataset(corpus, local_dataset, tmp_path):
     except ImportError:
         missing_tool("Ray (pip install -e '.[ray]')")
     out = tmp_path / "ds"
-    job = Job(mode="run", out=str(out), render=True, size=64, formats=("glb", "urdf"), collision="mesh",
-              limits={"timeout": 3.0})
+    job = Job(
+        mode="run",
+        out=str(out),
+        render=True,
+        size=64,
+        formats=("glb", "urdf"),
+        collision="mesh",
+        limits={"timeout": 3.0},
+    )
     result = run_batch(job, load_items(corpus, "run"), RayEngine(2))
     assert not result.interrupted
     assert _index(out) == _index(local_dataset)
@@ -129,10 +161,25 @@ def test_report_opens_in_a_browser(local_dataset, tmp_path):
     if not Path(chromium).exists():
         missing_tool(f"Chromium at {chromium} (apt-get install chromium, or set $CHROMIUM)")
     shot = tmp_path / "report.png"
-    subprocess.run([chromium, "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-                    "--no-first-run", "--disable-component-update", "--disable-sync",
-                    f"--user-data-dir={tmp_path / 'profile'}", f"--screenshot={shot}", "--window-size=1200,900",
-                    (local_dataset / "report.html").as_uri()], capture_output=True, timeout=120, check=False)
+    subprocess.run(
+        [
+            chromium,
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-background-networking",
+            "--no-first-run",
+            "--disable-component-update",
+            "--disable-sync",
+            f"--user-data-dir={tmp_path / 'profile'}",
+            f"--screenshot={shot}",
+            "--window-size=1200,900",
+            (local_dataset / "report.html").as_uri(),
+        ],
+        capture_output=True,
+        timeout=120,
+        check=False,
+    )
     from PIL import Image
 
     with Image.open(shot) as img:
@@ -151,13 +198,16 @@ def test_an_existing_dataset_needs_resume(local_dataset, corpus):
     assert result.skipped == 30 and _index(local_dataset) == before
 
 
-@pytest.mark.parametrize("line, needle", [
-    ('{"id": "a b", "request": "x"}', "id 'a b' must be"),
-    ('{"id": "a"}', 'needs "request"'),
-    ('[1, 2]', "must be a JSON object"),
-    ('{"id": "a", "request": "x"}\n{"id": "a", "request": "y"}', "repeats item 1"),
-    ('{"id": "a", "request": "x", "colour": "red"}', "colour"),
-])
+@pytest.mark.parametrize(
+    "line, needle",
+    [
+        ('{"id": "a b", "request": "x"}', "id 'a b' must be"),
+        ('{"id": "a"}', 'needs "request"'),
+        ("[1, 2]", "must be a JSON object"),
+        ('{"id": "a", "request": "x"}\n{"id": "a", "request": "y"}', "repeats item 1"),
+        ('{"id": "a", "request": "x", "colour": "red"}', "colour"),
+    ],
+)
 def test_bad_prompt_files_name_the_line_and_the_fix(tmp_path, line, needle):
     path = tmp_path / "prompts.jsonl"
     path.write_text(line + "\n")
@@ -189,15 +239,19 @@ def test_gate_bounds_calls_at_once_and_per_window():
 
 # -- create mode ---------------------------------------------------------------------------------
 
+
 def _prompts(path: Path, n: int) -> Path:
-    path.write_text("".join(json.dumps({"id": f"table_{i:02d}", "request": f"a dining table, number {i}"}) + "\n"
-                            for i in range(n)))
+    path.write_text(
+        "".join(json.dumps({"id": f"table_{i:02d}", "request": f"a dining table, number {i}"}) + "\n" for i in range(n))
+    )
     return path
 
 
 def _script(**kwargs) -> Script:
-    return Script({"planner": [PLAN], "coder": [coder(table())], "image_critic": [APPROVE],
-                   "code_critic": [APPROVE_CODE]}, **kwargs)
+    return Script(
+        {"planner": [PLAN], "coder": [coder(table())], "image_critic": [APPROVE], "code_critic": [APPROVE_CODE]},
+        **kwargs,
+    )
 
 
 def _planned(script: Script) -> list[str]:
@@ -207,10 +261,31 @@ def _planned(script: Script) -> list[str]:
 
 def _cli(prompts: Path, out: Path, fake: FakeEndpoint, *extra: str) -> subprocess.Popen:
     env = {**os.environ, **fake.env(), "PYTHONPATH": str(ROOT)}
-    return subprocess.Popen([sys.executable, "-m", "adsl_mcp.cli", "batch", str(prompts), "--mode", "create",
-                             "--out", str(out), "--export", "glb", "--max-rounds", "2", "-q", *extra],
-                            env=env, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            start_new_session=True)  # its own group: a kill reaches the pool's children too
+    return subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "adsl_mcp.cli",
+            "batch",
+            str(prompts),
+            "--mode",
+            "create",
+            "--out",
+            str(out),
+            "--export",
+            "glb",
+            "--max-rounds",
+            "2",
+            "-q",
+            *extra,
+        ],
+        env=env,
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )  # its own group: a kill reaches the pool's children too
 
 
 def test_create_resumes_after_a_kill_without_losing_or_repeating(tmp_path):
@@ -255,8 +330,7 @@ def test_create_respects_the_concurrency_and_rate_limits(tmp_path):
         os.environ.update(env)
         try:
             job = Job(mode="create", out=str(out), formats=("glb",), max_rounds=2, llm_env=dict(env))
-            result = run_batch(job, load_items(prompts, "create"), LocalEngine(4, concurrency=2, rpm=4,
-                                                                              rpm_window=2.0))
+            result = run_batch(job, load_items(prompts, "create"), LocalEngine(4, concurrency=2, rpm=4, rpm_window=2.0))
         finally:
             for k, v in old.items():
                 if v is None:
@@ -292,8 +366,11 @@ def test_rate_limits_are_retried_with_backoff_and_counted():
             inner = OpenAIBackend("scripted", base_url=fake.base_url, api_key="k", max_retries=0)
             backend = LimitedBackend(inner, Gate(1), retries=retries, backoff=0.01)
             try:
-                return await backend.complete("role: planner\nplan it", [Message("user", ["a table"])], 100), \
-                    backend.usage, script.requests
+                return (
+                    await backend.complete("role: planner\nplan it", [Message("user", ["a table"])], 100),
+                    backend.usage,
+                    script.requests,
+                )
             except BackendError as exc:
                 return exc, backend.usage, script.requests
 

@@ -44,7 +44,10 @@ def test_floating_part_is_named_with_the_gap_and_an_operator_hint():
     contact = _by_id(report)["c"]
     assert contact.measured == pytest.approx(0.05)
     assert contact.message == "leg is 0.0500 below top (gap; tol 0.0014)."
-    assert contact.hint.endswith("scene.move_part('leg', (0.0, 0.0, 0.05))") and contact.fix == "scene.move_part('leg', (0.0, 0.0, 0.05))"
+    assert (
+        contact.hint.endswith("scene.move_part('leg', (0.0, 0.0, 0.05))")
+        and contact.fix == "scene.move_part('leg', (0.0, 0.0, 0.05))"
+    )
     assert not report.passed
 
 
@@ -270,9 +273,11 @@ def test_a_book_above_its_shelf_is_dropped_onto_it_not_pushed_to_the_wall():
     v = _connected(case)
     assert not v.passed
     # the wall is nearer, but the book hangs over the shelf: rest it there (exactly 0.036 down)
-    assert v.hint == ("book floats 0.0360 above shelf (the nearest part, side_left, is 0.0100 away at its side): "
-                      "rest it on shelf's surface (in a program, drop_onto(book, shelf, axis='-z')): "
-                      "scene.move_part('book', (0.0, 0.0, -0.036))")
+    assert v.hint == (
+        "book floats 0.0360 above shelf (the nearest part, side_left, is 0.0100 away at its side): "
+        "rest it on shelf's surface (in a program, drop_onto(book, shelf, axis='-z')): "
+        "scene.move_part('book', (0.0, 0.0, -0.036))"
+    )
 
 
 def test_a_floating_part_is_sent_to_its_nearest_neighbour_and_to_the_floor_only_when_nearer():
@@ -280,8 +285,10 @@ def test_a_floating_part_is_sent_to_its_nearest_neighbour_and_to_the_floor_only_
     s.attach_part("b", Cube(0.4, center=(0, 0, 0.2)))
     s.attach_part("c", Cube(0.2, center=(0.35, 0, 0.5)))  # 0.4 above the floor, 0.05 beside b
     v = _connected(s)
-    assert v.hint == ("c is 0.0500 from b, the nearest part of the main piece: move it against b: "
-                      "scene.move_part('c', (-0.05, 0.0, 0.0))")
+    assert v.hint == (
+        "c is 0.0500 from b, the nearest part of the main piece: move it against b: "
+        "scene.move_part('c', (-0.05, 0.0, 0.0))"
+    )
     low = Asset("S")
     low.attach_part("b", Cube(0.4, center=(0, 0, 0.2)))
     low.attach_part("c", Cube(0.2, center=(0.6, 0, 0.13)))  # 0.03 above the floor, 0.3 from b

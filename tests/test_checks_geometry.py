@@ -103,12 +103,7 @@ def test_sphere_on_slab_within_tessellation_deviation():
 def test_sweep_finds_exactly_the_brute_force_pairs(items, margin):
     geo = Geometry(Scene.from_meshes({f"p{i}": _box(*b) for i, b in enumerate(items)}))
     lo, hi = geo.bounds[:, 0] - margin, geo.bounds[:, 1] + margin
-    brute = {
-        (i, j)
-        for i in range(geo.n)
-        for j in range(i + 1, geo.n)
-        if ((lo[i] <= hi[j]) & (lo[j] <= hi[i])).all()
-    }
+    brute = {(i, j) for i in range(geo.n) for j in range(i + 1, geo.n) if ((lo[i] <= hi[j]) & (lo[j] <= hi[i])).all()}
     assert set(geo.near_pairs(range(geo.n), margin=margin)) == brute
     half = list(range(0, geo.n, 2))
     other = [i for i in range(geo.n) if i not in half]

@@ -13,7 +13,9 @@ from adsl.checks import check_constraints
 
 HEAD = "from adsl import *\n"
 
-DRAWER_IN_CAVITY = HEAD + """
+DRAWER_IN_CAVITY = (
+    HEAD
+    + """
 cab = Asset("Cabinet")
 shell = Cube((0.5, 0.45, 0.6), center=(0, 0, 0.3))
 cavity = Cube((0.44, 0.45, 0.2), center=(0, -0.02, 0.35))  # open at the front
@@ -23,8 +25,11 @@ for i in range(1):  # drawers built in a loop: no variable holds them
     cab.attach_part(f"drawer_{i}", Cube((0.436, 0.40, 0.15), center=(0, -0.03, 0.25 + 0.003 + 0.075)))
 scene = cab
 """
+)
 
-SPOKE_IN_SHADE = HEAD + """
+SPOKE_IN_SHADE = (
+    HEAD
+    + """
 lamp = Asset("Lamp")
 lamp.attach_part("base", Cylinder(0.12, height=0.04, center=(0, 0, 0.02)))
 lamp.attach_part("pole", Cylinder(0.01, height=0.56, center=(0, 0, 0.32)))
@@ -35,8 +40,11 @@ lamp.attach_part("shade", shade)
 lamp.attach_part("spoke", Cube((0.137, 0.006, 0.006), center=(0.01 + 0.137 / 2, 0, 0.5)))
 scene = lamp
 """
+)
 
-TILTED_BACKREST = HEAD + """
+TILTED_BACKREST = (
+    HEAD
+    + """
 chair = Asset("Chair")
 seat = chair.attach_part("seat", Cube((0.45, 0.45, 0.04), center=(0, 0, 0.47)))
 for i, (x, y) in enumerate([(-0.2, -0.2), (0.2, -0.2), (-0.2, 0.2), (0.2, 0.2)]):
@@ -46,16 +54,22 @@ back = place_on_axis(back, seat, axis="+z", gap=0.004)  # 4 mm above the seat
 chair.attach_part("back", back)
 scene = chair
 """
+)
 
-HINGE_BARREL = HEAD + """
+HINGE_BARREL = (
+    HEAD
+    + """
 laptop = Asset("Laptop")
 laptop.attach_part("base", Cube((0.3, 0.2, 0.02), center=(0, 0, 0.01)))
 # 1.6 mm behind the base's back face, 5 mm above the floor
 laptop.attach_part("barrel", Cylinder(0.005, height=0.26, center=(0, 0.1 + 0.005 + 0.0016, 0.01), axis="x"))
 scene = laptop
 """
+)
 
-BOOK_IN_ROW = HEAD + """
+BOOK_IN_ROW = (
+    HEAD
+    + """
 shelf = Asset("Shelf")
 shelf.attach_part("board", Cube((0.3, 0.25, 0.02), center=(0, 0, 0.01)))
 shelf.attach_part("side_l", Cube((0.02, 0.25, 0.3), center=(-0.16, 0, 0.15)))
@@ -67,6 +81,7 @@ for i, x in enumerate(xs):
 shelf.attach_part("books", row)
 scene = shelf
 """
+)
 
 
 def _run(source: str):
@@ -88,15 +103,20 @@ CASES = {
 }
 
 
-LEANING_BOOK = HEAD + """
+LEANING_BOOK = (
+    HEAD
+    + """
 shelf = Asset("Shelf")
 shelf.attach_part("board", Cube((0.4, 0.25, 0.02), center=(0, 0, 0.01)))
 leaning = rotate_shape(Cube((0.03, 0.2, 0.22), center=(0, 0, 0.13)), euler=(0, 15, 0))
 shelf.attach_part("book", place_on_axis(leaning, shelf["board"], axis="+z", gap=0.006))
 scene = shelf
 """
+)
 
-GAPPED_LEG = HEAD + """
+GAPPED_LEG = (
+    HEAD
+    + """
 t = Asset("Table")
 t.attach_part("top", Cube((1.0, 0.6, 0.05), center=(0, 0, 0.725)))
 for i, x in enumerate((-0.45, 0.45)):
@@ -104,23 +124,38 @@ for i, x in enumerate((-0.45, 0.45)):
     t.attach_part(f"leg_{i}", Cylinder(0.03, height=h, center=(x, 0, h / 2)))
 scene = t
 """
+)
 
-CASES.update({
-    "leaning_book": (LEANING_BOOK, {"kind": "supported_by", "a": "book", "b": "board"}, "c", "Rest it on board's surface"),
-    "gapped_leg": (GAPPED_LEG, {"kind": "contact", "a": "leg_*", "b": "top"}, "c", "Lengthen it by 0.0040 towards top"),
-})
+CASES.update(
+    {
+        "leaning_book": (
+            LEANING_BOOK,
+            {"kind": "supported_by", "a": "book", "b": "board"},
+            "c",
+            "Rest it on board's surface",
+        ),
+        "gapped_leg": (
+            GAPPED_LEG,
+            {"kind": "contact", "a": "leg_*", "b": "top"},
+            "c",
+            "Lengthen it by 0.0040 towards top",
+        ),
+    }
+)
 
 
-LOPSIDED_DESK = HEAD + """
+LOPSIDED_DESK = (
+    HEAD
+    + """
 d = Asset("Desk")
 d.attach_part("top", Cube((1.2, 0.6, 0.03), center=(0, 0, 0.735)))
 d.attach_part("leg", Cube((0.05, 0.6, 0.72), center=(-0.575, 0, 0.36)))
 d.attach_part("pedestal", Cube((0.45, 0.6, 0.72), center=(0.375, 0, 0.36)))
 scene = d
 """
+)
 
-CASES["lopsided_desk"] = (LOPSIDED_DESK, {"kind": "symmetric", "part": ".", "plane": "x"}, "c",
-                          "no safe automatic fix")
+CASES["lopsided_desk"] = (LOPSIDED_DESK, {"kind": "symmetric", "part": ".", "plane": "x"}, "c", "no safe automatic fix")
 
 
 @pytest.mark.parametrize("name", sorted(CASES))

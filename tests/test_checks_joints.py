@@ -130,7 +130,9 @@ def test_an_unsigned_axis_is_a_line_and_passes_either_sense():
 
 
 def test_a_signed_axis_stays_strict_and_a_reversal_says_check_the_motion_first():
-    (v,) = check_constraints(door("-z"), [{"kind": "joint", "name": "left_door", "axis": "+z"}], defaults=False).verdicts
+    (v,) = check_constraints(
+        door("-z"), [{"kind": "joint", "name": "left_door", "axis": "+z"}], defaults=False
+    ).verdicts
     assert not v.passed and v.measured == pytest.approx(180.0)
     assert "-z is the same line as +z with the opposite sense" in v.hint
     assert "Confirm the opening direction with a joint_motion check before changing anything" in v.hint
@@ -161,8 +163,10 @@ def test_overlap_within_one_link_still_suggests_a_union():
     a.attach_part("base", Cube((1, 1, 0.2), center=(0, 0, 0.1)))
     a.attach_part("peg", Cube((0.2, 0.2, 0.2), center=(0, 0, 0.2)))
     (v,) = [v for v in default_checks(a).verdicts if v.id == "default:overlap:base|peg"]
-    assert v.hint.startswith("If peg and base belong together (a boss in an arm, a bar through a pole), "
-                             "make them one solid: boolean_union(peg, base). Otherwise: ")
+    assert v.hint.startswith(
+        "If peg and base belong together (a boss in an arm, a bar through a pole), "
+        "make them one solid: boolean_union(peg, base). Otherwise: "
+    )
 
 
 def test_degrees_for_radians_is_an_error_and_skips_the_sweeps():
@@ -188,8 +192,9 @@ def test_a_drawer_stuck_in_a_solid_body_is_told_to_open_its_pocket():
     chest.prismatic("drawer", axis="-y", limit=(0.0, 0.3))
     v = check_constraints(chest, [{"kind": "joint_clearance", "name": "drawer"}], defaults=False).verdicts[0]
     assert not v.passed
-    assert v.hint.startswith("drawer runs into body whichever way it slides: open the pocket it moves in "
-                             "along the joint axis")
+    assert v.hint.startswith(
+        "drawer runs into body whichever way it slides: open the pocket it moves in along the joint axis"
+    )
     assert "origin" not in v.hint  # where a slide's origin sits does not matter
 
 

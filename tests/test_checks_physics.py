@@ -47,8 +47,9 @@ def test_ball_rests_in_the_open_drawer_and_the_compartment(cabinet):
     drawer = _verdict(cabinet, {"kind": "sim_contains", "part": "drawer_upper/box", "at": {"drawer_upper": 0.25}})
     assert drawer.passed, drawer.message
     assert drawer.measured[2] == pytest.approx(0.271 + 0.02, abs=2e-3)  # on the drawer's floor
-    shelf = _verdict(cabinet, {"kind": "sim_contains", "part": "middle", "mode": "on",
-                               "at": {"door_left": 1.5, "door_right": 1.5}})
+    shelf = _verdict(
+        cabinet, {"kind": "sim_contains", "part": "middle", "mode": "on", "at": {"door_left": 1.5, "door_right": 1.5}}
+    )
     assert shelf.passed, shelf.message
 
 
@@ -64,8 +65,14 @@ def _wrong_hinge_cabinet():
     right = 'cabinet.revolute("door_left", axis="-z", origin=(-W / 2 + GAP, FRONT_Y, 0)'
     assert right in source
     ns: dict = {}
-    exec(compile(source.replace(right, 'cabinet.revolute("door_left", axis="-z", origin=(-GAP, FRONT_Y, 0)'),
-                 "cabinet_wrong_hinge.py", "exec"), ns)
+    exec(
+        compile(
+            source.replace(right, 'cabinet.revolute("door_left", axis="-z", origin=(-GAP, FRONT_Y, 0)'),
+            "cabinet_wrong_hinge.py",
+            "exec",
+        ),
+        ns,
+    )
     return evaluate(ns["scene"])
 
 
@@ -224,8 +231,11 @@ def test_every_example_that_is_stable_stands_in_mujoco(path):
 
 
 def test_bad_physics_constraints_are_named(cabinet):
-    report = check_constraints(cabinet, [{"kind": "sim_contains"}, {"kind": "sim_joint", "name": "drawr"},
-                                         {"kind": "sim_stands", "max_tilt_deg": -1}], defaults=False)
+    report = check_constraints(
+        cabinet,
+        [{"kind": "sim_contains"}, {"kind": "sim_joint", "name": "drawr"}, {"kind": "sim_stands", "max_tilt_deg": -1}],
+        defaults=False,
+    )
     invalid, missing, negative = report.verdicts
     assert invalid.kind == "invalid" and "part" in invalid.message
     assert not missing.passed and "drawer" in missing.message
@@ -238,8 +248,12 @@ def test_a_jammed_door_with_nan_limits_does_not_pass():
     import math
 
     scene = _wrong_hinge_cabinet()
-    forged = dataclasses.replace(scene, joints=tuple(
-        dataclasses.replace(j, limit=(math.nan, math.nan)) if j.name == "door_left" else j for j in scene.joints))
+    forged = dataclasses.replace(
+        scene,
+        joints=tuple(
+            dataclasses.replace(j, limit=(math.nan, math.nan)) if j.name == "door_left" else j for j in scene.joints
+        ),
+    )
     verdict = _verdict(forged, {"kind": "sim_joint", "name": "door_left"})
     assert not verdict.passed, verdict.message
     assert "limit" in verdict.message

@@ -25,8 +25,9 @@ def _pile(dims, gap=0.0):
 @settings(max_examples=15, deadline=None)
 @given(st.lists(sizes, min_size=2, max_size=5))
 def test_stacked_boxes_rest_on_each_other(dims):
-    checks = [{"kind": "supported_by", "a": f"stack/part_{i + 1}", "b": f"stack/part_{i}"}
-              for i in range(len(dims) - 1)]
+    checks = [
+        {"kind": "supported_by", "a": f"stack/part_{i + 1}", "b": f"stack/part_{i}"} for i in range(len(dims) - 1)
+    ]
     checks.append({"kind": "supported_by", "a": "stack/part_0", "b": "floor"})
     report = check_constraints(_pile(dims), checks)
     assert report.passed, report.summary
@@ -36,8 +37,9 @@ def test_stacked_boxes_rest_on_each_other(dims):
 @settings(max_examples=15, deadline=None)
 @given(st.lists(sizes, min_size=2, max_size=4), st.floats(0.01, 0.2))
 def test_a_gap_in_the_stack_is_measured(dims, gap):
-    report = check_constraints(_pile(dims, gap=gap),
-                               [{"kind": "supported_by", "a": "stack/part_1", "b": "stack/part_0"}])
+    report = check_constraints(
+        _pile(dims, gap=gap), [{"kind": "supported_by", "a": "stack/part_1", "b": "stack/part_0"}]
+    )
     v = report.verdicts[-1]
     assert not v.passed and v.measured == pytest.approx(gap, abs=1e-9)
     # the exact drop onto the box below, reachable from the program's scene

@@ -62,9 +62,11 @@ def laptop_base(keys: int = 6, sunk: float = 0.0) -> Asset:
 def teapot(lid_lift: float = 0.0) -> Asset:
     """A hollow pot whose spout rises above the rim; a lid on the rim, hinged at its back edge."""
     a = Asset("Teapot")
-    pot = boolean_union(Tube(0.1, 0.094, height=0.15, center=(0, 0, 0.075)),
-                        Cylinder(0.1, height=0.01, center=(0, 0, 0.005)),
-                        Cylinder(0.015, height=0.13, center=(0.13, 0, 0.115)))  # spout top z = 0.18
+    pot = boolean_union(
+        Tube(0.1, 0.094, height=0.15, center=(0, 0, 0.075)),
+        Cylinder(0.1, height=0.01, center=(0, 0, 0.005)),
+        Cylinder(0.015, height=0.13, center=(0.13, 0, 0.115)),
+    )  # spout top z = 0.18
     a.attach_part("body", pot)
     a.attach_part("lid", Cylinder(0.1, height=0.01, center=(0, 0, 0.155 + lid_lift)))
     a.revolute("lid", axis="-x", origin=(0, 0.1, 0.15), limit=(0.0, 2.1))
@@ -330,13 +332,26 @@ def laptop() -> Asset:
 @case
 def screen_faces_the_user_when_open():
     return laptop(), [
-        ({"kind": "facing", "part": "lid/screen", "direction": "-y", "angle": 25, "at": {"lid": math.radians(110)}},
-         True),
-        ({"kind": "facing", "part": "lid/screen", "direction": "+y", "angle": 25, "at": {"lid": math.radians(110)}},
-         False),
+        (
+            {"kind": "facing", "part": "lid/screen", "direction": "-y", "angle": 25, "at": {"lid": math.radians(110)}},
+            True,
+        ),
+        (
+            {"kind": "facing", "part": "lid/screen", "direction": "+y", "angle": 25, "at": {"lid": math.radians(110)}},
+            False,
+        ),
         ({"kind": "facing", "part": "lid/screen", "direction": "-z"}, True),  # shut, it faces the keys
-        ({"kind": "facing", "part": "lid/screen", "direction": "-y", "face": "-z", "angle": 25,
-          "at": {"lid": math.radians(110)}}, True),
+        (
+            {
+                "kind": "facing",
+                "part": "lid/screen",
+                "direction": "-y",
+                "face": "-z",
+                "angle": 25,
+                "at": {"lid": math.radians(110)},
+            },
+            True,
+        ),
         ({"kind": "facing", "part": "lid/screen", "direction": "-y", "face": "-z"}, False),
     ]
 

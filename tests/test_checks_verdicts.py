@@ -37,7 +37,9 @@ def toy_plane(tail_gap=0.012):
         side = 0.135 if y > 0 else -0.135  # beside the wheel, up to the wing
         p.attach_part(f"strut_{name[-1]}", Cube((0.01, 0.01, 0.17), center=(0.08, side, 0.125)))
         gear.attach_part(name, Cylinder(0.04, height=0.02, center=(0.08, y, 0.04), axis="y"))
-    p.attach_part("tail_strut", Cube((0.01, 0.01, 0.11 - 0.02 - tail_gap), center=(-0.27, 0, (0.11 + 0.02 + tail_gap) / 2)))
+    p.attach_part(
+        "tail_strut", Cube((0.01, 0.01, 0.11 - 0.02 - tail_gap), center=(-0.27, 0, (0.11 + 0.02 + tail_gap) / 2))
+    )
     gear.attach_part("tail_wheel", Cylinder(0.01, height=0.01, center=(-0.27, 0, 0.01 + tail_gap), axis="y"))
     p.attach_part("gear", gear)
     return p
@@ -102,8 +104,12 @@ def test_joint_motion_start_is_in_the_schema():
 def wheeled_cart(bad_wheel=None):
     c = Asset("Cart")
     c.attach_part("body", Cube((0.6, 0.3, 0.1), center=(0, 0, 0.15)))
-    for name, (x, y) in {"wheel_fl": (0.2, -0.17), "wheel_fr": (0.2, 0.17),
-                         "wheel_bl": (-0.2, -0.17), "wheel_br": (-0.2, 0.17)}.items():
+    for name, (x, y) in {
+        "wheel_fl": (0.2, -0.17),
+        "wheel_fr": (0.2, 0.17),
+        "wheel_bl": (-0.2, -0.17),
+        "wheel_br": (-0.2, 0.17),
+    }.items():
         c.attach_part(name, Cylinder(0.05, height=0.04, center=(x, y, 0.05), axis="y"))
         axis = "+x" if name == bad_wheel else "+y"
         c.revolute(name, axis=axis, origin=(x, y, 0.05), limit=None)
@@ -199,9 +205,12 @@ def test_a_part_inside_the_whole_asset_passes_but_says_it_cannot_fail():
 
 
 def test_a_selector_that_matches_nothing_never_passes():
-    for c in ({"kind": "grounded", "part": "legs_*"}, {"kind": "inside", "a": "book_*", "b": "."},
-              {"kind": "symmetric", "part": "nothing", "plane": "x"},
-              {"kind": "size", "part": "x*", "axis": "x", "max": 1}):
+    for c in (
+        {"kind": "grounded", "part": "legs_*"},
+        {"kind": "inside", "a": "book_*", "b": "."},
+        {"kind": "symmetric", "part": "nothing", "plane": "x"},
+        {"kind": "size", "part": "x*", "axis": "x", "max": 1},
+    ):
         assert not _one(short_leg_table(), c).passed
 
 

@@ -21,13 +21,31 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def test_run_writes_program_scene_views_exports_and_report(tmp_path, capsys):
     checks = tmp_path / "constraints.json"
-    checks.write_text(json.dumps([
-        {"id": "lid-hinge", "kind": "joint", "name": "lid", "type": "revolute"},
-        {"id": "on-floor", "kind": "grounded"},
-    ]))
+    checks.write_text(
+        json.dumps(
+            [
+                {"id": "lid-hinge", "kind": "joint", "name": "lid", "type": "revolute"},
+                {"id": "on-floor", "kind": "grounded"},
+            ]
+        )
+    )
     out = tmp_path / "out"
-    rc = main(["run", str(ROOT / "examples" / "laptop"), "--out", str(out), "--render", "--size", "64",
-               "--export", "glb,urdf,obj,stl,usd", "--check", str(checks), "-q"])
+    rc = main(
+        [
+            "run",
+            str(ROOT / "examples" / "laptop"),
+            "--out",
+            str(out),
+            "--render",
+            "--size",
+            "64",
+            "--export",
+            "glb,urdf,obj,stl,usd",
+            "--check",
+            str(checks),
+            "-q",
+        ]
+    )
     assert rc == 0, capsys.readouterr()
     assert (out / "program.py").read_text() == docs.example_source("laptop")
     assert (out / "scene.adsl").stat().st_size > 0
@@ -97,11 +115,13 @@ def test_examples_lists_and_prints(capsys):
 
 
 def test_console_entry_and_view_delegation():
-    r = subprocess.run([sys.executable, "-m", "adsl_mcp.cli", "view", "--help"], capture_output=True, text=True,
-                       cwd=ROOT, timeout=60)
+    r = subprocess.run(
+        [sys.executable, "-m", "adsl_mcp.cli", "view", "--help"], capture_output=True, text=True, cwd=ROOT, timeout=60
+    )
     assert r.returncode == 0 and "view" in r.stdout
-    r = subprocess.run([sys.executable, "-m", "adsl_mcp.cli", "--help"], capture_output=True, text=True,
-                       cwd=ROOT, timeout=60)
+    r = subprocess.run(
+        [sys.executable, "-m", "adsl_mcp.cli", "--help"], capture_output=True, text=True, cwd=ROOT, timeout=60
+    )
     assert r.returncode == 0 and all(cmd in r.stdout for cmd in ("run", "examples", "view"))
 
 
@@ -124,7 +144,9 @@ def test_picture_option_hands_an_image_to_the_program(tmp_path, capsys):
 
     Image.new("RGB", (40, 30), (10, 200, 30)).save(tmp_path / "photo.png")
     program = tmp_path / "painting.py"
-    program.write_text('from adsl import *\nscene = decal(Cube((0.4, 0.02, 0.3), center=(0, 0, 0.15)), picture("art"))\n')
+    program.write_text(
+        'from adsl import *\nscene = decal(Cube((0.4, 0.02, 0.3), center=(0, 0, 0.15)), picture("art"))\n'
+    )
     out = tmp_path / "o"
     assert main(["run", str(program), "--out", str(out), "-q", "--picture", f"art={tmp_path / 'photo.png'}"]) == 0
     (texture,) = Scene.load(out / "scene.adsl").parts[0].textures

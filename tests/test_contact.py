@@ -62,7 +62,9 @@ def test_a_ring_settles_on_a_cone_and_a_ball_falls_into_a_cup():
     ring = drop_onto(Torus(0.2, 0.03, (0, 0, 2)), Cone(0.5, 0.0, height=0.5))
     # the tube's circle (radius 0.03 about r = 0.2) touches the slant z = 0.25 - r
     assert shape_center(ring)[2] == pytest.approx(0.05 + 0.03 * math.sqrt(2), abs=2e-4)
-    cup = boolean_union(Tube(0.3, 0.25, height=0.4, center=(0, 0, 0.2)), Cylinder(0.3, height=0.05, center=(0, 0, 0.025)))
+    cup = boolean_union(
+        Tube(0.3, 0.25, height=0.4, center=(0, 0, 0.2)), Cylinder(0.3, height=0.05, center=(0, 0, 0.025))
+    )
     ball = drop_onto(Sphere(0.1, center=(0, 0, 1)), cup)
     assert shape_min(ball)[2] == pytest.approx(0.05, abs=1e-12)  # the floor, not the rim
     wide = drop_onto(Sphere(0.4, center=(0, 0, 1)), cup)
@@ -132,21 +134,29 @@ def _target(kind: str, size: float, tilt: float):
         "sphere": lambda: Sphere(size),
         "torus": lambda: Torus(size, size / 3, axis="z"),
         "board": lambda: Cube((1.0, 0.6, 0.05)),
-        "bowl": lambda: boolean_difference(Sphere(size), Sphere(0.8 * size, center=(0, 0, 0.3 * size)),
-                                           Cube((3 * size,) * 3, center=(0, 0, 1.5 * size))),
-        "channel": lambda: boolean_difference(Cube((1.0, 3 * size, size)),
-                                              Cylinder(size, height=1.2, axis="x", center=(0, 0, size / 2))),
+        "bowl": lambda: boolean_difference(
+            Sphere(size),
+            Sphere(0.8 * size, center=(0, 0, 0.3 * size)),
+            Cube((3 * size,) * 3, center=(0, 0, 1.5 * size)),
+        ),
+        "channel": lambda: boolean_difference(
+            Cube((1.0, 3 * size, size)), Cylinder(size, height=1.2, axis="x", center=(0, 0, size / 2))
+        ),
     }[kind]()
     return rotate_shape(shape, "x", tilt, center=(0, 0, 0))
 
 
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(st.sampled_from(["lying_cylinder", "sphere", "torus", "board", "bowl", "channel"]),
-       st.floats(0.1, 0.3), st.floats(-35, 35),
-       st.tuples(st.floats(0.05, 0.5), st.floats(0.005, 0.05), st.floats(0.05, 0.4)),
-       st.floats(-0.08, 0.08), st.floats(-60, 60), st.sampled_from(["-z", "-y", (0.2, -0.1, -1.0)]))
-def test_drop_onto_curved_tilted_and_concave_targets_touches_with_zero_overlap(kind, size, tilt, strip, x, turn,
-                                                                                  axis):
+@given(
+    st.sampled_from(["lying_cylinder", "sphere", "torus", "board", "bowl", "channel"]),
+    st.floats(0.1, 0.3),
+    st.floats(-35, 35),
+    st.tuples(st.floats(0.05, 0.5), st.floats(0.005, 0.05), st.floats(0.05, 0.4)),
+    st.floats(-0.08, 0.08),
+    st.floats(-60, 60),
+    st.sampled_from(["-z", "-y", (0.2, -0.1, -1.0)]),
+)
+def test_drop_onto_curved_tilted_and_concave_targets_touches_with_zero_overlap(kind, size, tilt, strip, x, turn, axis):
     """Flat strips and slabs (their corners or edges reach the target before
     any of its vertices is under them) end touching: no overlap volume, and a
     hair further along the axis they would overlap."""
@@ -197,8 +207,11 @@ def test_the_checks_offer_drop_onto_for_a_part_over_a_slope():
     scene = Asset("Scene")
     scene.attach_part("ramp", board())
     scene.attach_part("ball", place_on_axis(Sphere(0.1, center=(0.2, 0, 2)), scene["ramp"], axis="+z"))
-    report = check_constraints(scene, [{"kind": "contact", "a": "ball", "b": "ramp"},
-                                       {"kind": "supported_by", "a": "ball", "b": "ramp"}], defaults=False)
+    report = check_constraints(
+        scene,
+        [{"kind": "contact", "a": "ball", "b": "ramp"}, {"kind": "supported_by", "a": "ball", "b": "ramp"}],
+        defaults=False,
+    )
     hints = [v.hint for v in report.verdicts if not v.passed]
     assert len(hints) == 2 and all("drop_onto(ball, ramp, axis='-z')" in h for h in hints), hints
     fixed = Asset("Scene")

@@ -28,8 +28,7 @@ def _tree() -> Asset:
     """root / holder / b (a boolean) whose base operand has a part and a joint."""
     base = Cube(1.0)
     base.attach_part("extra", Cube(0.2, center=(0.6, 0, 0)))
-    base.attach_joint("j", Cube(0.2, center=(0, 0.6, 0)), joint_type="revolute", axis=(0, 0, 1),
-                      limit=(-1, 1))
+    base.attach_joint("j", Cube(0.2, center=(0, 0.6, 0)), joint_type="revolute", axis=(0, 0, 1), limit=(-1, 1))
     root = Asset("root")
     holder = root.attach_part("holder", Asset("holder"))
     holder.attach_part("b", boolean_difference(base, Sphere(0.3)))
@@ -48,9 +47,9 @@ MUTATORS = {
     "revolute": lambda r: _base(r).revolute("extra", axis="z", origin=(0, 0, 0), initial=0.5),
     "prismatic": lambda r: _base(r).prismatic("extra", axis="x", limit=(0, 1), initial=0.3),
     "fixed": lambda r: r.fixed("holder"),
-    "attach_joint": lambda r: _base(r).attach_joint("k", Cube(0.2, center=(0, -0.7, 0)),
-                                                    joint_type="prismatic", axis=(0, 0, 1),
-                                                    limit=(0, 1), initial=0.2),
+    "attach_joint": lambda r: _base(r).attach_joint(
+        "k", Cube(0.2, center=(0, -0.7, 0)), joint_type="prismatic", axis=(0, 0, 1), limit=(0, 1), initial=0.2
+    ),
     "joint_field": lambda r: setattr(_base(r).joints["j"], "initial", 0.7),
     "label": lambda r: setattr(r.holder.b, "label", "renamed"),
     "set_link_color": lambda r: _base(r).set_link_color((1, 0, 0)),
@@ -66,9 +65,13 @@ def _warm(root: Asset) -> None:
 
 def _summary(root: Asset):
     scene = evaluate(root)
-    return (shape_aabb(root), [(p.path, p.color, p.vertices) for p in scene.parts],
-            [(j.name, j.initial) for j in scene.joints], dict(scene.labels),
-            boolean_solid(root.holder.b, DEFAULT_TOLERANCE).bounds())
+    return (
+        shape_aabb(root),
+        [(p.path, p.color, p.vertices) for p in scene.parts],
+        [(j.name, j.initial) for j in scene.joints],
+        dict(scene.labels),
+        boolean_solid(root.holder.b, DEFAULT_TOLERANCE).bounds(),
+    )
 
 
 def _same(a, b) -> None:
@@ -96,12 +99,15 @@ def test_every_public_mutator_invalidates_bounds_solid_and_scene(name):
     mutate(fresh)
     after = _summary(warmed)
     _same(after, _summary(fresh))
-    changed = [not np.array_equal(x, y) if isinstance(x, np.ndarray) else x != y
-               for x, y in zip(before[2:4], after[2:4], strict=True)]
+    changed = [
+        not np.array_equal(x, y) if isinstance(x, np.ndarray) else x != y
+        for x, y in zip(before[2:4], after[2:4], strict=True)
+    ]
     moved = not (np.array_equal(before[0][0], after[0][0]) and np.array_equal(before[0][1], after[0][1]))
     colours = [c for _, c, _ in before[1]] != [c for _, c, _ in after[1]]
     shapes = len(before[1]) != len(after[1]) or any(
-        not np.array_equal(a[2], b[2]) for a, b in zip(before[1], after[1], strict=False))
+        not np.array_equal(a[2], b[2]) for a, b in zip(before[1], after[1], strict=False)
+    )
     if name != "set_link_color":  # a link colour shows in exports only
         assert moved or shapes or colours or any(changed)  # the edit is visible, not just re-derived
 

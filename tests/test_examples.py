@@ -13,8 +13,18 @@ pytestmark = pytest.mark.slow
 
 NAMES = docs.example_names()
 FAMILIES = {  # operator families the examples must cover between them
-    "stack_shapes", "distribute_along_axis", "grid_shapes", "radial_shapes", "align_anchors", "place_on_axis",
-    "boolean_difference", "boolean_union", "boolean_intersection", "rotate_shape", ".revolute(", ".prismatic(",
+    "stack_shapes",
+    "distribute_along_axis",
+    "grid_shapes",
+    "radial_shapes",
+    "align_anchors",
+    "place_on_axis",
+    "boolean_difference",
+    "boolean_union",
+    "boolean_intersection",
+    "rotate_shape",
+    ".revolute(",
+    ".prismatic(",
 }
 
 
@@ -44,10 +54,14 @@ def test_example_runs_and_passes_default_checks(app, name):
 # book hovering beside a touching neighbour, for instance).
 PROMISES = {
     "bookshelf": [{"kind": "supported_by", "a": "books/**/cover", "b": "boards/*"}],  # titles sit on the spines
-    "table_with_books": [{"kind": "supported_by", "a": "books", "b": "table/tabletop"},
-                         {"kind": "count", "part": "table/leg_*", "n": 4}],
-    "laptop": [{"kind": "joint", "name": "lid", "type": "revolute"},
-               {"kind": "joint_motion", "name": "lid", "part": "lid", "direction": "+z", "start": "lower", "at": 1.5}],
+    "table_with_books": [
+        {"kind": "supported_by", "a": "books", "b": "table/tabletop"},
+        {"kind": "count", "part": "table/leg_*", "n": 4},
+    ],
+    "laptop": [
+        {"kind": "joint", "name": "lid", "type": "revolute"},
+        {"kind": "joint_motion", "name": "lid", "part": "lid", "direction": "+z", "start": "lower", "at": 1.5},
+    ],
 }
 
 

@@ -37,8 +37,11 @@ def test_assets_export_through_the_lazy_package_names(tmp_path):
     robot = ET.parse(urdf).getroot()
     assert [l.get("name") for l in robot.findall("link")] == ["Cabinet", "door", "door_handle", "drawer"]
     joints = {j.get("name"): (j.get("type"), j.find("parent").get("link")) for j in robot.findall("joint")}
-    assert joints == {"door": ("revolute", "Cabinet"), "door_handle": ("revolute", "door"),
-                      "drawer": ("prismatic", "Cabinet")}
+    assert joints == {
+        "door": ("revolute", "Cabinet"),
+        "door_handle": ("revolute", "door"),
+        "drawer": ("prismatic", "Cabinet"),
+    }
 
 
 @pytest.mark.parametrize("fmt", ["glb", "obj", "stl", "ply", "urdf"])

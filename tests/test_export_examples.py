@@ -48,8 +48,9 @@ def test_example_exports_everywhere(tmp_path, path):
     mujoco = pytest.importorskip("mujoco")
     mujoco.MjModel.from_xml_path(urdf)
     if NODE:
-        run = subprocess.run(["node", os.path.join(ROOT, "tests", "validate_gltf.mjs"), glb],
-                             capture_output=True, text=True, timeout=60)
+        run = subprocess.run(
+            ["node", os.path.join(ROOT, "tests", "validate_gltf.mjs"), glb], capture_output=True, text=True, timeout=60
+        )
         report = json.loads(run.stdout)
         assert report["errors"] == 0 and report["warnings"] == 0, report
 

@@ -178,8 +178,11 @@ def test_millimetre_scene_is_scaled_to_metres_at_the_root():
     from dataclasses import replace
 
     scene = scenes.table()
-    mm = replace(scene, units="mm", parts=tuple(replace(p, vertices=p.vertices * 1000, bounds=p.bounds * 1000)
-                                                for p in scene.parts))
+    mm = replace(
+        scene,
+        units="mm",
+        parts=tuple(replace(p, vertices=p.vertices * 1000, bounds=p.bounds * 1000) for p in scene.parts),
+    )
     loaded = trimesh.load(trimesh.util.wrap_as_stream(glb_bytes(mm)), file_type="glb")
     assert np.allclose(loaded.extents, np.abs(Z_TO_Y[:3, :3] @ (scene.bounds[1] - scene.bounds[0])), atol=1e-6)
     with pytest.raises(ValueError, match="units 'furlong' is not one of"):

@@ -58,7 +58,10 @@ def test_export_manifest_describes_the_tree(tmp_path):
     np.testing.assert_allclose(np.array(lid["spec"]["origin"])[:3, 3], [0, 0.15, 0.2])
     # xform @ params gives the zero-pose world geometry (children are not rebased)
     prim = lid["child"]["primitives"][0]
-    corner = np.array(prim["xform"]) @ [*(np.array(prim["params"]["center"]) + np.array(prim["params"]["scale"]) / 2), 1]
+    corner = np.array(prim["xform"]) @ [
+        *(np.array(prim["params"]["center"]) + np.array(prim["params"]["scale"]) / 2),
+        1,
+    ]
     np.testing.assert_allclose(corner[:3], [0.2, 0.15, 0.22], atol=1e-12)
     bare = export_manifest(box, include_transforms=False, include_children=False)
     assert "origin" not in bare["joints"]["lid"]["spec"] and bare["joints"]["lid"]["child"] is None

@@ -38,8 +38,13 @@ def test_stl_is_binary_with_every_triangle(tmp_path):
     assert len(raw) == 84 + 50 * scene.triangle_count
     mesh = trimesh.load(path)
     assert len(mesh.faces) == scene.triangle_count
-    assert np.allclose(mesh.bounds, np.stack([np.min([p.vertices.min(0) for p in scene.parts], 0),
-                                              np.max([p.vertices.max(0) for p in scene.parts], 0)]), atol=1e-6)
+    assert np.allclose(
+        mesh.bounds,
+        np.stack(
+            [np.min([p.vertices.min(0) for p in scene.parts], 0), np.max([p.vertices.max(0) for p in scene.parts], 0)]
+        ),
+        atol=1e-6,
+    )
     # Each part is closed, so the volumes add up.
     assert mesh.volume == pytest.approx(sum(p.volume() for p in scene.parts), rel=1e-5)
 

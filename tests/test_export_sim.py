@@ -152,7 +152,9 @@ def test_a_boolean_tube_is_a_lathe_when_its_walls_have_different_segment_counts(
     tube = boolean_difference(Cylinder(outer, height=height), Cylinder(inner, height=2 * height))
     tube = rotate_shape(tube, axis="x", angle=tilt)
     part = _single(tube)[0]
-    radius = np.linalg.norm(np.cross(part.vertices, [0.0, -math.sin(math.radians(tilt)), math.cos(math.radians(tilt))]), axis=1)
+    radius = np.linalg.norm(
+        np.cross(part.vertices, [0.0, -math.sin(math.radians(tilt)), math.cos(math.radians(tilt))]), axis=1
+    )
     counts = np.unique(np.round(radius / outer, 6), return_counts=True)[1]
     assume(len(set(counts.tolist())) > 1)  # the case the recogniser used to reject
     pieces = lathe_pieces(part.vertices, part.faces)
@@ -170,10 +172,14 @@ def test_a_boolean_tube_is_a_lathe_when_its_walls_have_different_segment_counts(
     # is in neither); (x, y, 0) of the tube's frame turned by the same tilt about x
     off, t = 0.01, math.radians(tilt)
     hole = np.zeros((1, 3))
-    mid_wall = 0.5 * (inner + outer) * np.array([[math.cos(off), math.sin(off) * math.cos(t), math.sin(off) * math.sin(t)]])
+    mid_wall = (
+        0.5 * (inner + outer) * np.array([[math.cos(off), math.sin(off) * math.cos(t), math.sin(off) * math.sin(t)]])
+    )
     assert all(winding_numbers(hole, g.vertices[g.faces])[0] < 0.5 for g in geoms)  # the hole stays open
     assert any(winding_numbers(mid_wall, g.vertices[g.faces])[0] > 0.5 for g in geoms)  # the wall is covered
-    assert sum(_hull_volume(g) for g in geoms) == pytest.approx(part.volume(), rel=0.02, abs=2 * math.pi * outer * height * sag)
+    assert sum(_hull_volume(g) for g in geoms) == pytest.approx(
+        part.volume(), rel=0.02, abs=2 * math.pi * outer * height * sag
+    )
 
 
 def _hull_volume(g) -> float:
@@ -222,8 +228,7 @@ def test_bad_collision_mode_is_named(tmp_path):
 
 def _link_poses(model, data, names):
     mujoco.mj_kinematics(model, data)
-    return {n: (data.xpos[model.body(n).id].copy(), data.xmat[model.body(n).id].reshape(3, 3).copy())
-            for n in names}
+    return {n: (data.xpos[model.body(n).id].copy(), data.xmat[model.body(n).id].reshape(3, 3).copy()) for n in names}
 
 
 @pytest.mark.parametrize("name", ["cabinet", "laptop"])
@@ -251,7 +256,8 @@ def test_urdf_and_mjcf_agree_on_forward_kinematics(tmp_path, name):
         assert urdf.body(link).mass[0] == pytest.approx(mjcf.body(link).mass[0], rel=1e-12)
     moving = [mjcf.body(link).id for link in values]
     assert sorted(urdf.geom_type[urdf.geom_bodyid > 0]) == sorted(
-        t for t, b, c in zip(mjcf.geom_type, mjcf.geom_bodyid, mjcf.geom_contype, strict=True) if b in moving and c)
+        t for t, b, c in zip(mjcf.geom_type, mjcf.geom_bodyid, mjcf.geom_contype, strict=True) if b in moving and c
+    )
 
 
 @pytest.mark.parametrize("path", EXAMPLES, ids=[os.path.basename(p)[:-3] for p in EXAMPLES])
@@ -393,8 +399,13 @@ def test_the_flange_is_cut_into_prism_layers_that_keep_its_bolt_holes_and_bore_o
     z = np.linspace(0.001, 0.013, 7)
     axes = [(0.068 * math.cos(a), 0.068 * math.sin(a)) for a in np.radians(np.arange(0, 360, 60))]
     for cx, cy, r in [(x, y, 0.007) for x, y in axes] + [(0.0, 0.0, 0.022)]:
-        ring = np.array([(cx + (r - 1e-3) * math.cos(t), cy + (r - 1e-3) * math.sin(t), h)
-                         for t in np.linspace(0, 2 * math.pi, 24, endpoint=False) for h in z])
+        ring = np.array(
+            [
+                (cx + (r - 1e-3) * math.cos(t), cy + (r - 1e-3) * math.sin(t), h)
+                for t in np.linspace(0, 2 * math.pi, 24, endpoint=False)
+                for h in z
+            ]
+        )
         hits = np.any([_inside_hull(ring, g) for g in geoms], axis=0)
         assert not hits.any(), (cx, cy, ring[hits][:3])
 

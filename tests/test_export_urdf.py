@@ -89,8 +89,9 @@ def test_inertials_follow_volume_and_density(tmp_path):
     merged.density = 2500.0
     assert float(inertia.get("izz")) == pytest.approx(merged.moment_inertia[2, 2], rel=1e-6)
     # Millimetre scenes are written in metres: 1000x smaller lengths, 1e9x smaller volume.
-    mm = replace(scene, parts=tuple(replace(p, vertices=p.vertices * 1000, bounds=p.bounds * 1000)
-                                   for p in scene.parts))
+    mm = replace(
+        scene, parts=tuple(replace(p, vertices=p.vertices * 1000, bounds=p.bounds * 1000) for p in scene.parts)
+    )
     small = ET.parse(export_urdf(mm, tmp_path / "mm.urdf", density=2500.0, units="mm", collision="mesh")).getroot()
     assert float(small.find("link/inertial/mass").get("value")) == pytest.approx(mass, rel=1e-9)
     stl = small.find("link/collision/geometry/mesh").get("filename")
@@ -281,8 +282,9 @@ def test_geometry_free_link_gets_a_tiny_positive_mass(tmp_path):
     lid = next(l for l in robot.findall("link") if l.get("name") == "lid")
     assert lid.find("visual") is None
     assert 0 < float(lid.find("inertial/mass").get("value")) < 1e-3
-    assert math.isclose(float(robot.find("link/inertial/mass").get("value")),
-                        1000 * scene.parts[0].volume(), rel_tol=1e-9)
+    assert math.isclose(
+        float(robot.find("link/inertial/mass").get("value")), 1000 * scene.parts[0].volume(), rel_tol=1e-9
+    )
 
 
 _angle = st.floats(-math.pi, math.pi, allow_nan=False)
@@ -291,9 +293,11 @@ _coord = st.floats(-1.0, 1.0, allow_nan=False)
 
 @settings(max_examples=25, deadline=None)
 @given(
-    st.tuples(_angle, _angle, _angle), st.tuples(_coord, _coord, _coord),
+    st.tuples(_angle, _angle, _angle),
+    st.tuples(_coord, _coord, _coord),
     st.tuples(_coord, _coord, _coord).filter(lambda a: np.linalg.norm(a) > 0.1),
-    st.sampled_from(["revolute", "prismatic", "continuous"]), st.floats(-0.9, 0.9),
+    st.sampled_from(["revolute", "prismatic", "continuous"]),
+    st.floats(-0.9, 0.9),
 )
 @pytest.mark.slow
 def test_random_joint_frames_match_in_mujoco(tmp_path_factory, euler, offset, axis, kind, q):
@@ -307,8 +311,7 @@ def test_random_joint_frames_match_in_mujoco(tmp_path_factory, euler, offset, ax
         scenes.table(),
         parts=scenes.table().parts + (Part("arm", "arm", arm.vertices, arm.faces),),
         links=(scenes.Link("base", ""), scenes.Link("arm", "arm", "arm")),
-        joints=(scenes.joint("arm", kind, "base", "arm", origin, axis,
-                             None if kind == "continuous" else (-1.0, 1.0)),),
+        joints=(scenes.joint("arm", kind, "base", "arm", origin, axis, None if kind == "continuous" else (-1.0, 1.0)),),
     )
     path = export_urdf(scene, tmp_path_factory.mktemp("prop") / "p.urdf")
     model = mujoco.MjModel.from_xml_path(path)

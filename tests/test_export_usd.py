@@ -55,8 +55,7 @@ def _example(name: str):
 
 
 def _both(scene, out, **options) -> tuple[str, str]:
-    return (export_usd(scene, out / "robot.usda", **options),
-            export_mjcf(scene, out / "robot.xml", **options))
+    return (export_usd(scene, out / "robot.usda", **options), export_mjcf(scene, out / "robot.xml", **options))
 
 
 def urdf_velocities(scene, out, **options) -> dict[str, float]:
@@ -65,8 +64,9 @@ def urdf_velocities(scene, out, **options) -> dict[str, float]:
 
     options = {k: v for k, v in options.items() if k in ("collision", "units", "density")}
     root = ET.parse(export_urdf(scene, out / "urdf" / "robot.urdf", **options)).getroot()
-    return {j.get("name"): float(j.find("limit").get("velocity")) for j in root.iter("joint")
-            if j.find("limit") is not None}
+    return {
+        j.get("name"): float(j.find("limit").get("velocity")) for j in root.iter("joint") if j.find("limit") is not None
+    }
 
 
 def validation_errors(stage) -> list[str]:
@@ -75,8 +75,10 @@ def validation_errors(stage) -> list[str]:
     colliders, shading, geometry), which replaces ``usdchecker``'s ComplianceChecker; that
     one runs too where the installed USD still has it (usd-core 26.11 has not)."""
     validators = UsdValidation.ValidationRegistry().GetOrLoadAllValidators()
-    found = [f"{e.GetType()} {e.GetName()}: {e.GetMessage()}"
-             for e in UsdValidation.ValidationContext(validators).Validate(stage)]
+    found = [
+        f"{e.GetType()} {e.GetName()}: {e.GetMessage()}"
+        for e in UsdValidation.ValidationContext(validators).Validate(stage)
+    ]
     legacy = getattr(UsdUtils, "ComplianceChecker", None)
     if legacy is not None and stage.GetRootLayer().realPath:
         checker = legacy()
@@ -114,7 +116,8 @@ def usd_readback(path: str) -> dict:
         rot = _quat(mass.GetPrincipalAxesAttr().Get())
         inertia = rot @ np.diag(mass.GetDiagonalInertiaAttr().Get()) @ rot.T
         links[name] = dict(
-            pose=pose, mass=mass.GetMassAttr().Get(),
+            pose=pose,
+            mass=mass.GetMassAttr().Get(),
             com=pose[:3, :3] @ np.array(mass.GetCenterOfMassAttr().Get()) + pose[:3, 3],
             inertia=pose[:3, :3] @ inertia @ pose[:3, :3].T,
             colliders=[str(c) for c in desc.collisions],
@@ -131,17 +134,25 @@ def usd_readback(path: str) -> dict:
             frame0 = links[parent]["pose"][:3, :3] @ _quat(desc.localPose0Orientation)
             frame1 = links[child]["pose"][:3, :3] @ _quat(desc.localPose1Orientation)
             pose0, pose1 = links[parent]["pose"], links[child]["pose"]
-            entry = dict(kind=kind, parent=parent, child=child, drive=None,  # the joint's point on each body
-                         frame0=frame0, frame1=frame1, k=None if kind == T.FixedJoint else "XYZ".index(str(desc.axis)[-1]),
-                         anchor=pose0[:3, :3] @ np.array(desc.localPose0Position) + pose0[:3, 3],
-                         anchor1=pose1[:3, :3] @ np.array(desc.localPose1Position) + pose1[:3, 3])
+            entry = dict(
+                kind=kind,
+                parent=parent,
+                child=child,
+                drive=None,  # the joint's point on each body
+                frame0=frame0,
+                frame1=frame1,
+                k=None if kind == T.FixedJoint else "XYZ".index(str(desc.axis)[-1]),
+                anchor=pose0[:3, :3] @ np.array(desc.localPose0Position) + pose0[:3, 3],
+                anchor1=pose1[:3, :3] @ np.array(desc.localPose1Position) + pose1[:3, 3],
+            )
             if kind != T.FixedJoint:
                 entry["axis"] = frame0[:, "XYZ".index(str(desc.axis)[-1])]
                 scale = math.radians(1.0) if kind == T.RevoluteJoint else 1.0
                 entry["limit"] = (desc.limit.lower * scale, desc.limit.upper * scale) if desc.limit.enabled else None
                 if desc.drive.enabled:
-                    entry["drive"] = dict(kp=desc.drive.stiffness / scale, kd=desc.drive.damping / scale,
-                                          effort=desc.drive.forceLimit)
+                    entry["drive"] = dict(
+                        kp=desc.drive.stiffness / scale, kd=desc.drive.damping / scale, effort=desc.drive.forceLimit
+                    )
                 entry["physx"] = physx_joint(prim, "angular" if kind == T.RevoluteJoint else "linear", scale)
             joints[prim.GetCustomDataByKey("adsl:name")] = entry
     shapes = {}
@@ -149,8 +160,9 @@ def usd_readback(path: str) -> dict:
         for prim_path, desc in zip(*parsed.get(kind, ([], [])), strict=True):
             material = UsdPhysics.MaterialAPI(stage.GetPrimAtPath(desc.materials[0]))
             prim = stage.GetPrimAtPath(prim_path)
-            shape = dict(kind=kind, friction=(material.GetStaticFrictionAttr().Get(),
-                                              material.GetDynamicFrictionAttr().Get()))
+            shape = dict(
+                kind=kind, friction=(material.GetStaticFrictionAttr().Get(), material.GetDynamicFrictionAttr().Get())
+            )
             if kind == T.CubeShape:
                 shape["half"] = np.array(desc.halfExtents)
             elif kind == T.CylinderShape:
@@ -164,8 +176,14 @@ def usd_readback(path: str) -> dict:
                 shape["pos"], shape["rot"] = np.array(desc.localPos), _quat(desc.localRot)
             shapes[str(prim_path)] = shape
     articulations = parsed.get(T.Articulation, ([], []))[1]
-    return dict(stage=stage, links=links, joints=joints, fixed_to_world=fixed_to_world, shapes=shapes,
-                articulations=articulations)
+    return dict(
+        stage=stage,
+        links=links,
+        joints=joints,
+        fixed_to_world=fixed_to_world,
+        shapes=shapes,
+        articulations=articulations,
+    )
 
 
 def physx_joint(prim, instance: str, scale: float) -> dict:
@@ -177,15 +195,22 @@ def physx_joint(prim, instance: str, scale: float) -> dict:
         return attr.Get() if attr and attr.HasAuthoredValue() else math.nan
 
     axis = f"physxJointAxis:{instance}:"
-    return dict(applied="PhysxJointAPI" in schemas and f"PhysxJointAxisAPI:{instance}" in schemas,
-                velocity=value("physxJoint:maxJointVelocity") * scale, armature=value("physxJoint:armature"),
-                friction=(value(axis + "staticFrictionEffort"), value(axis + "dynamicFrictionEffort")),
-                coefficient=value("physxJoint:jointFriction"))
+    return dict(
+        applied="PhysxJointAPI" in schemas and f"PhysxJointAxisAPI:{instance}" in schemas,
+        velocity=value("physxJoint:maxJointVelocity") * scale,
+        armature=value("physxJoint:armature"),
+        friction=(value(axis + "staticFrictionEffort"), value(axis + "dynamicFrictionEffort")),
+        coefficient=value("physxJoint:jointFriction"),
+    )
 
 
 _MJ_KINDS = {int(mujoco.mjtJoint.mjJNT_HINGE): T.RevoluteJoint, int(mujoco.mjtJoint.mjJNT_SLIDE): T.PrismaticJoint}
-_MJ_SHAPES = {int(mujoco.mjtGeom.mjGEOM_BOX): T.CubeShape, int(mujoco.mjtGeom.mjGEOM_CYLINDER): T.CylinderShape,
-              int(mujoco.mjtGeom.mjGEOM_SPHERE): T.SphereShape, int(mujoco.mjtGeom.mjGEOM_MESH): T.MeshShape}
+_MJ_SHAPES = {
+    int(mujoco.mjtGeom.mjGEOM_BOX): T.CubeShape,
+    int(mujoco.mjtGeom.mjGEOM_CYLINDER): T.CylinderShape,
+    int(mujoco.mjtGeom.mjGEOM_SPHERE): T.SphereShape,
+    int(mujoco.mjtGeom.mjGEOM_MESH): T.MeshShape,
+}
 
 
 def mismatches(usd_path: str, mjcf_path: str, tol: float = 2e-5, velocities: dict | None = None) -> list[str]:
@@ -220,8 +245,13 @@ def mismatches(usd_path: str, mjcf_path: str, tol: float = 2e-5, velocities: dic
         close(f"{name} centre of mass", link["com"], data.xipos[b])
         rot = data.ximat[b].reshape(3, 3)
         # float32 moments and axes: 1e-5 of the largest moment (a 0.1 % change still fails)
-        close(f"{name} inertia", link["inertia"], rot @ np.diag(model.body_inertia[b]) @ rot.T,
-              atol=1e-5 * float(model.body_inertia[b].max()), rtol=0.0)
+        close(
+            f"{name} inertia",
+            link["inertia"],
+            rot @ np.diag(model.body_inertia[b]) @ rot.T,
+            atol=1e-5 * float(model.body_inertia[b].max()),
+            rtol=0.0,
+        )
         geoms = [g for g in range(model.ngeom) if model.geom_bodyid[g] == b and model.geom_contype[g]]
         if len(geoms) != len(link["colliders"]):
             out.append(f"{name}: {len(link['colliders'])} usd colliders != {len(geoms)} mjcf collision geoms")
@@ -238,7 +268,7 @@ def mismatches(usd_path: str, mjcf_path: str, tol: float = 2e-5, velocities: dic
                 if shape["approximation"] != UsdPhysics.Tokens.convexHull:
                     out.append(f"{path}: approximation {shape['approximation']}")
                 mesh = model.geom_dataid[g]
-                vert = model.mesh_vert[model.mesh_vertadr[mesh]:model.mesh_vertadr[mesh] + model.mesh_vertnum[mesh]]
+                vert = model.mesh_vert[model.mesh_vertadr[mesh] : model.mesh_vertadr[mesh] + model.mesh_vertnum[mesh]]
                 rot = np.zeros(9)
                 mujoco.mju_quat2Mat(rot, model.geom_quat[g])
                 vert = vert @ rot.reshape(3, 3).T + model.geom_pos[g]  # MuJoCo recentres a mesh on its own frame
@@ -310,7 +340,10 @@ def test_a_hand_made_box_reads_back_as_its_mjcf(tmp_path):
     assert mismatches(usd, mjcf, velocities=urdf_velocities(_box(), tmp_path)) == []
     back = usd_readback(usd)
     assert {n: j["kind"] for n, j in back["joints"].items()} == {
-        "lid": T.RevoluteJoint, "lid_knob": T.RevoluteJoint, "tray": T.PrismaticJoint}
+        "lid": T.RevoluteJoint,
+        "lid_knob": T.RevoluteJoint,
+        "tray": T.PrismaticJoint,
+    }
     assert back["joints"]["lid_knob"]["limit"] is None  # continuous: no limit at all
     assert back["fixed_to_world"] == ["Box"]  # a box is fixed to the world; only a wheeled asset goes free
 
@@ -320,16 +353,25 @@ TAMPER = {  # what to change -> the words its mismatch must name
     "mass": ("mass", lambda st: _scale(UsdPhysics.MassAPI(st.GetPrimAtPath("/Box/lid")).GetMassAttr())),
     "limit": ("limit", lambda st: _scale(UsdPhysics.RevoluteJoint(st.GetPrimAtPath(LID)).GetUpperLimitAttr())),
     "axis": ("", lambda st: UsdPhysics.RevoluteJoint(st.GetPrimAtPath(LID)).GetAxisAttr().Set("Y")),
-    "contact friction": ("friction", lambda st: _physics_material(st).GetAttribute("physics:dynamicFriction").Set(0.61)),
-    "stiffness": ("stiffness", lambda st: _scale(UsdPhysics.DriveAPI(st.GetPrimAtPath(LID), "angular").GetStiffnessAttr(),
-                                                 add=1e-4)),  # a passive drive's 0 becomes 1e-4
+    "contact friction": (
+        "friction",
+        lambda st: _physics_material(st).GetAttribute("physics:dynamicFriction").Set(0.61),
+    ),
+    "stiffness": (
+        "stiffness",
+        lambda st: _scale(UsdPhysics.DriveAPI(st.GetPrimAtPath(LID), "angular").GetStiffnessAttr(), add=1e-4),
+    ),  # a passive drive's 0 becomes 1e-4
     "damping": ("damping", lambda st: _scale(UsdPhysics.DriveAPI(st.GetPrimAtPath(LID), "angular").GetDampingAttr())),
-    "joint friction": ("lid friction", lambda st: _scale(
-        st.GetPrimAtPath(LID).GetAttribute("physxJointAxis:angular:dynamicFrictionEffort"))),
+    "joint friction": (
+        "lid friction",
+        lambda st: _scale(st.GetPrimAtPath(LID).GetAttribute("physxJointAxis:angular:dynamicFrictionEffort")),
+    ),
     "velocity": ("velocity", lambda st: _scale(st.GetPrimAtPath(LID).GetAttribute("physxJoint:maxJointVelocity"))),
     "armature": ("armature", lambda st: st.GetPrimAtPath(LID).GetAttribute("physxJoint:armature").Set(0.001)),
-    "friction coefficient": ("PhysX joint schemas", lambda st: st.GetPrimAtPath(LID).CreateAttribute(
-        "physxJoint:jointFriction", Sdf.ValueTypeNames.Float).Set(0.1)),
+    "friction coefficient": (
+        "PhysX joint schemas",
+        lambda st: st.GetPrimAtPath(LID).CreateAttribute("physxJoint:jointFriction", Sdf.ValueTypeNames.Float).Set(0.1),
+    ),
 }
 
 
@@ -398,8 +440,7 @@ def test_passive_and_free_options_match_the_mjcf(tmp_path):
     assert model.nu == 0
     for name, joint in back["joints"].items():  # a passive joint: a zero-stiffness, unbounded damper
         damping = model.dof_damping[model.jnt_dofadr[model.joint(name).id]]
-        assert damping > 0 and joint["drive"] == {"kp": 0.0, "kd": pytest.approx(damping, rel=1e-6),
-                                                  "effort": math.inf}
+        assert damping > 0 and joint["drive"] == {"kp": 0.0, "kd": pytest.approx(damping, rel=1e-6), "effort": math.inf}
 
 
 def test_the_stage_says_z_up_metres_kilograms_and_has_a_default_prim_and_scene(tmp_path):
@@ -497,20 +538,33 @@ def test_bad_input_gets_a_clear_error(tmp_path):
 
 
 def test_usd_core_loads_only_with_the_usd_export():
-    code = ("import sys, adsl, adsl.export; from adsl.export import export_mjcf, export_urdf\n"
-            "print('pxr' in sys.modules)")
-    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
-                         env={**os.environ, "PYTHONPATH": ROOT})
+    code = (
+        "import sys, adsl, adsl.export; from adsl.export import export_mjcf, export_urdf\nprint('pxr' in sys.modules)"
+    )
+    run = subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env={**os.environ, "PYTHONPATH": ROOT},
+    )
     assert run.stdout.strip() == "False", run.stdout + run.stderr
 
 
 def test_without_usd_core_the_error_says_what_to_install(tmp_path):
-    code = ("import sys; sys.modules['pxr'] = None\n"  # as if usd-core were not installed
-            "from adsl import Asset, Cube; from adsl.export import export_usd\n"
-            "a = Asset('A'); a.attach_part('c', Cube(1))\n"
-            f"export_usd(a, {str(tmp_path / 'a.usda')!r})")
-    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
-                         env={**os.environ, "PYTHONPATH": ROOT})
+    code = (
+        "import sys; sys.modules['pxr'] = None\n"  # as if usd-core were not installed
+        "from adsl import Asset, Cube; from adsl.export import export_usd\n"
+        "a = Asset('A'); a.attach_part('c', Cube(1))\n"
+        f"export_usd(a, {str(tmp_path / 'a.usda')!r})"
+    )
+    run = subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env={**os.environ, "PYTHONPATH": ROOT},
+    )
     assert run.returncode != 0 and "pip install adsl-mcp[usd]" in run.stderr, run.stderr
 
 
@@ -569,8 +623,12 @@ async def test_export_asset_usd_returns_a_stage_that_opens(server, app, tmp_path
     stage = Usd.Stage.Open(str(tmp_path / "robot.usdc"))
     assert validation_errors(stage) == []
     joints = {p.GetName(): p.GetTypeName() for p in stage.Traverse() if p.IsA(UsdPhysics.Joint)}
-    assert joints == {"world_fixed": "PhysicsFixedJoint", "lid": "PhysicsRevoluteJoint",
-                      "lid_knob": "PhysicsRevoluteJoint", "tray": "PhysicsPrismaticJoint"}
+    assert joints == {
+        "world_fixed": "PhysicsFixedJoint",
+        "lid": "PhysicsRevoluteJoint",
+        "lid_knob": "PhysicsRevoluteJoint",
+        "tray": "PhysicsPrismaticJoint",
+    }
     mjcf = export_mjcf(_box(), tmp_path / "mjcf" / "robot.xml")  # the served stage against the MJCF
     assert mismatches(str(tmp_path / "robot.usdc"), mjcf, velocities=urdf_velocities(_box(), tmp_path)) == []
 
@@ -584,14 +642,18 @@ async def test_export_asset_usd_of_a_scene_without_solids_says_why(server, app):
     async with Client(server) as c:
         r = await c.call_tool("export_asset", {"asset_id": ex.record.asset_id, "format": "usd"})
     assert r.is_error and "export usd: export_usd: asset 'Empty' has no geometry; attach at least one part" in (
-        r.content[0].text), r.content[0].text
+        r.content[0].text
+    ), r.content[0].text
 
 
 def test_only_the_usd_exporter_imports_pxr():
     import re
     from pathlib import Path
 
-    importers = [str(p.relative_to(ROOT)) for package in ("adsl", "adsl_mcp")
-                 for p in sorted(Path(ROOT, package).rglob("*.py"))
-                 if re.search(r"^\s*(from pxr\b|import pxr\b)", p.read_text(encoding="utf-8"), re.M)]
+    importers = [
+        str(p.relative_to(ROOT))
+        for package in ("adsl", "adsl_mcp")
+        for p in sorted(Path(ROOT, package).rglob("*.py"))
+        if re.search(r"^\s*(from pxr\b|import pxr\b)", p.read_text(encoding="utf-8"), re.M)
+    ]
     assert importers == ["adsl/export/usd.py"], importers

@@ -11,8 +11,11 @@ from hint_corpus import ISSUE_CASES, apply_every_hint, perturbed_case, perturbed
 
 
 def _describe(outcomes) -> str:
-    return "\n".join(f"{o.check}: fix={o.fix!r} passed={o.passed} new={o.new_failures} counts={o.counts} "
-                     f"error={o.error}" for o in outcomes if not o.ok)
+    return "\n".join(
+        f"{o.check}: fix={o.fix!r} passed={o.passed} new={o.new_failures} counts={o.counts} error={o.error}"
+        for o in outcomes
+        if not o.ok
+    )
 
 
 @pytest.mark.parametrize("name", sorted(ISSUE_CASES))
@@ -26,7 +29,9 @@ def test_issue_case_hints_apply_and_succeed(name):
 def test_no_hint_detaches_or_deletes():
     for name, (program, constraints) in ISSUE_CASES.items():
         for o in apply_every_hint(name, program, constraints):
-            assert o.fix is None or ("detach" not in o.fix and "scale_shape(scene" not in o.fix.split("attach_part")[0]), o
+            assert o.fix is None or (
+                "detach" not in o.fix and "scale_shape(scene" not in o.fix.split("attach_part")[0]
+            ), o
 
 
 def test_move_part_keeps_the_propeller_joint():
@@ -47,12 +52,11 @@ def test_perturbed_example_hints_apply_and_succeed(name):
 
 KNOWN_BAD = {  # found by this corpus, not fixed yet (notes/issue-24.md, notes/issue-u26model.md)
     "bookshelf:shifted": "a hardback's cover is a U round its page block: shifted 1.5 cm it overlaps its own pages, "
-                         "and the overlap hint shrinks the cover to 58 % of its width instead of moving it back, "
-                         "which disconnects it (default:connected)",
+    "and the overlap hint shrinks the cover to 58 % of its width instead of moving it back, "
+    "which disconnects it (default:connected)",
     "wine_glass:sunk": "the wine pulled out of the stem leaves a shallow overlap with the bowl (it was deep): "
-                       "the shallow warning, one verdict for every pair, still fails",
+    "the shallow warning, one verdict for every pair, still fails",
 }
-
 
 
 async def test_an_agent_applies_a_fix_with_one_edit_and_keeps_the_joint(server):
@@ -65,9 +69,14 @@ async def test_an_agent_applies_a_fix_with_one_edit_and_keeps_the_joint(server):
         failed = {f["id"]: f for f in first.structured_content["checks"]["failed"]}
         fix = failed["default:overlap:body|propeller/hub"]["fix"]
         assert fix == "scene.move_part('propeller', (-0.01, 0.0, 0.0))"
-        second = await c.call_tool("edit_program", {
-            "asset_id": first.structured_content["asset_id"], "render": False,
-            "edits": [{"old": "scene = plane\n", "new": f"scene = plane\n{fix}\n"}]})
+        second = await c.call_tool(
+            "edit_program",
+            {
+                "asset_id": first.structured_content["asset_id"],
+                "render": False,
+                "edits": [{"old": "scene = plane\n", "new": f"scene = plane\n{fix}\n"}],
+            },
+        )
     checks = second.structured_content["checks"]
     assert "default:overlap:body|propeller/hub" not in {f["id"] for f in checks["failed"]}
     text = "\n".join(b.text for b in second.content if getattr(b, "text", None))

@@ -100,9 +100,15 @@ def test_a_well_formed_planted_hull_far_away_is_not_used(store, monkeypatch):
     v, f = _ring()
     path, expected = _stored(store, v, f)
     far = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], dtype=float) + 1000.0
-    planted = {"count": np.array(2), "key": np.array(path.stem), "geometry": np.array(_geometry(v, f)),
-               "v0": far, "f0": np.array([[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]]),
-               "v1": far, "f1": np.array([[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]])}
+    planted = {
+        "count": np.array(2),
+        "key": np.array(path.stem),
+        "geometry": np.array(_geometry(v, f)),
+        "v0": far,
+        "f0": np.array([[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]]),
+        "v1": far,
+        "f1": np.array([[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]]),
+    }
     for forged in (planted, dict(planted, key=np.array("0" * 64)), dict(planted, geometry=np.array("x"))):
         np.savez(path, **forged)
         monkeypatch.setattr(collision, "_CACHE", collision.OrderedDict())

@@ -38,7 +38,7 @@ def test_images_over_the_budget_become_smaller_jpegs_and_the_note_says_so():
     assert sum(len(c.data) for c in fitted.contents) == fitted.encoded <= budget
     assert {c.mime_type for c in fitted.contents} == {"image/jpeg"} and len(fitted.contents) == 3
     sizes = {Image.open(io.BytesIO(base64.b64decode(c.data))).size for c in fitted.contents}
-    (w, h), = sizes
+    ((w, h),) = sizes
     assert w == h < 512
     assert f"sent as JPEG at {w} px wide (from 512)" in fitted.note and "200 KiB" in fitted.note
 

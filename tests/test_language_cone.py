@@ -23,9 +23,7 @@ FAST = settings(max_examples=40, deadline=None, suppress_health_check=[HealthChe
 
 coords = st.floats(-3.0, 3.0)
 points = st.tuples(coords, coords, coords)
-directions = st.tuples(st.floats(-1, 1), st.floats(-1, 1), st.floats(-1, 1)).filter(
-    lambda v: math.hypot(*v) > 0.1
-)
+directions = st.tuples(st.floats(-1, 1), st.floats(-1, 1), st.floats(-1, 1)).filter(lambda v: math.hypot(*v) > 0.1)
 # one end may come to a point; the other is a real disc
 radii = st.tuples(st.floats(0.05, 1.0), st.one_of(st.just(0.0), st.floats(0.0, 1.0))).flatmap(
     lambda rr: st.sampled_from([rr, rr[::-1]])
@@ -54,8 +52,11 @@ class Placed:
         _, e1, e2 = self.frame()
         t, angle, rho = np.broadcast_arrays(t, angle, rho)
         r = (self.r0 + (self.r1 - self.r0) * t) * rho
-        local = (self.p0 + t[:, None] * (self.p1 - self.p0)
-                 + r[:, None] * (np.cos(angle)[:, None] * e1 + np.sin(angle)[:, None] * e2))
+        local = (
+            self.p0
+            + t[:, None] * (self.p1 - self.p0)
+            + r[:, None] * (np.cos(angle)[:, None] * e1 + np.sin(angle)[:, None] * e2)
+        )
         return local @ self.matrix[:3, :3].T + self.matrix[:3, 3]
 
     def rim_extent(self, d, n=2048):
@@ -199,8 +200,13 @@ def test_cone_mesh_lies_on_the_surface_within_the_tolerance(cone, tolerance):
     rng = np.random.default_rng(0)
     n = 150
     t_side, angle = rng.uniform(0, 1, n), rng.uniform(0, 2 * np.pi, n)
-    samples = np.vstack([cone.surface(t_side, angle), cone.surface(np.round(t_side), angle),
-                         cone.surface(np.round(t_side), angle, rng.uniform(0, 1, n))])
+    samples = np.vstack(
+        [
+            cone.surface(t_side, angle),
+            cone.surface(np.round(t_side), angle),
+            cone.surface(np.round(t_side), angle, rng.uniform(0, 1, n)),
+        ]
+    )
     assert distance_to_mesh(samples, part.vertices[part.faces]).max() <= part.deviation * (1 + 1e-6) + 1e-12
 
 

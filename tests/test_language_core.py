@@ -426,9 +426,12 @@ def test_attach_joint_explains_a_part_name_and_accepts_the_attached_part_itself(
     arm = Asset("Arm")
     arm.attach_part("base", Cube((0.3, 0.3, 0.05), center=(0, 0, 0.025)))
     arm.attach_part("turntable", Cylinder(0.1, height=0.04, center=(0, 0, 0.07)))
-    with pytest.raises(TypeError, match=r"child_link must be the Asset to attach .* got the name 'turntable'; "
-                                         r"to put a joint on a part that is already attached, call "
-                                         r"asset.revolute\('turntable', ...\)"):
+    with pytest.raises(
+        TypeError,
+        match=r"child_link must be the Asset to attach .* got the name 'turntable'; "
+        r"to put a joint on a part that is already attached, call "
+        r"asset.revolute\('turntable', ...\)",
+    ):
         arm.attach_joint("turntable", "turntable")
     arm.attach_joint("turntable", arm["turntable"], axis="+z")  # the part becomes the joint's link
     assert list(arm.parts) == ["base"] and list(arm.joints) == ["turntable"]

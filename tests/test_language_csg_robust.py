@@ -20,10 +20,15 @@ from adsl import *
 from adsl.evaluate import evaluate
 from adsl.transforms import rotation_matrix
 
-FAST = settings(max_examples=60, deadline=None,
-                suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
-OPS = {"difference": boolean_difference, "intersection": boolean_intersection, "union": boolean_union,
-       "xor": boolean_xor}
+FAST = settings(
+    max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much]
+)
+OPS = {
+    "difference": boolean_difference,
+    "intersection": boolean_intersection,
+    "union": boolean_union,
+    "xor": boolean_xor,
+}
 
 quarter = st.integers(-4, 3).map(lambda i: i * 0.25)
 extent = st.integers(1, 4).map(lambda i: i * 0.25)

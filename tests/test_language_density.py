@@ -172,8 +172,12 @@ def test_urdf_two_densities_in_one_link_match_the_hand_values():
     assert np.allclose(got_com, com, rtol=0, atol=1e-12)
     assert got["izz"] == pytest.approx(expected[2, 2], rel=1e-9)
     assert got["izz"] == pytest.approx(
-        m_a * (0.04 + 0.01) / 12 + m_a * (com[0] ** 2 + com[1] ** 2)
-        + m_b * (0.01 + 0.01) / 12 + m_b * ((0.15 - com[0]) ** 2 + (0.05 - com[1]) ** 2), rel=1e-9)
+        m_a * (0.04 + 0.01) / 12
+        + m_a * (com[0] ** 2 + com[1] ** 2)
+        + m_b * (0.01 + 0.01) / 12
+        + m_b * ((0.15 - com[0]) ** 2 + (0.05 - com[1]) ** 2),
+        rel=1e-9,
+    )
     for key, (i, j) in {"ixx": (0, 0), "iyy": (1, 1), "ixy": (0, 1), "ixz": (0, 2), "iyz": (1, 2)}.items():
         assert got[key] == pytest.approx(expected[i, j], rel=1e-9, abs=1e-15), key
     assert got["ixy"] < 0  # the offsets in x and y have the same sign

@@ -24,7 +24,7 @@ from adsl.evaluate import evaluate
 
 PRELUDE = "from adsl.core import *\n"
 
-DESK = '''
+DESK = """
 desk = Asset("desk")
 desk.attach_part("desktop", Cube((1.4, 0.7, 0.06), center=(0, 0, 0.73)))
 legs = Asset("legs")
@@ -35,34 +35,34 @@ for index, position in enumerate(((-0.6, -0.25), (-0.6, 0.25), (0.6, -0.25), (0.
     )
 desk.attach_part("legs", legs)
 scene = desk
-'''
+"""
 
-SPOKES = '''
+SPOKES = """
 spokes = radial_shapes(
     [Cube((0.45, 0.015, 0.015)) for _ in range(12)],
     radius=0.225,
     axis="+z",
     rotate_with_layout=True,
 )
-'''
+"""
 
 # The paper leaves `laptop`, `lid_in_closed_parent_coordinates` and `hinge_point`
 # to the reader; LAPTOP_SETUP supplies them (the reference-semantics §11.4 case).
-LAPTOP_SETUP = '''
+LAPTOP_SETUP = """
 laptop = Asset("laptop")
 laptop.attach_part("base", Cube((0.3, 0.2, 0.02), center=(0, -0.1, 0.01)))
 lid_in_closed_parent_coordinates = Cube((0.3, 0.2, 0.01), center=(0, -0.1, 0.025))
 hinge_point = (0, 0, 0.02)
-'''
-LAPTOP = '''
+"""
+LAPTOP = """
 laptop.attach_part("lid", lid_in_closed_parent_coordinates)
 laptop.revolute(
     "lid", axis="-x", origin=hinge_point,
     limit=(0.0, 2.18), initial=1.83,
 )
-'''
+"""
 
-EXAMPLE = '''
+EXAMPLE = """
 from adsl.core import *
 import numpy as np
 
@@ -147,10 +147,10 @@ class TableWithBooks(Asset):
 
 
 scene = TableWithBooks()
-'''
+"""
 
 # Every signature block of the reference, as stubs (bodies elided).
-SIGNATURES = '''
+SIGNATURES = """
 def Asset(label: str = "Asset"): ...
 def attach_part(self, name: str, shape: Asset): ...
 def detach_part(self, name: str): ...
@@ -197,7 +197,7 @@ def prismatic(self, child, *, axis=(0, 0, 1), limit=(0, 1), origin=None, initial
 def fixed(self, child, *, joint_name=None, origin=None): ...
 def attach_joint(self, joint_name, child_link, *, joint_type="revolute", axis=(0, 0, 1),
                  origin=None, limit=None, initial=0.0, effort=None, velocity=None): ...
-'''
+"""
 METHODS = {"attach_part", "detach_part", "copy", "revolute", "prismatic", "fixed", "attach_joint"}
 # defaults the paper prints that we deliberately do not share (none today)
 DEFAULT_EXCEPTIONS: set[tuple[str, str]] = set()
@@ -224,13 +224,14 @@ def _stub_params():
     for node in ast.parse(SIGNATURES).body:
         a = node.args
         positional = [p.arg for p in a.args]
-        defaults = dict(zip(positional[len(positional) - len(a.defaults):], a.defaults, strict=False))
+        defaults = dict(zip(positional[len(positional) - len(a.defaults) :], a.defaults, strict=False))
         defaults.update({p.arg: d for p, d in zip(a.kwonlyargs, a.kw_defaults, strict=False) if d is not None})
         yield node.name, positional, [p.arg for p in a.kwonlyargs], a.vararg, defaults
 
 
-@pytest.mark.parametrize("name, positional, kwonly, vararg, defaults", list(_stub_params()),
-                         ids=[n for n, *_ in _stub_params()])
+@pytest.mark.parametrize(
+    "name, positional, kwonly, vararg, defaults", list(_stub_params()), ids=[n for n, *_ in _stub_params()]
+)
 def test_paper_signatures_are_accepted_as_written(name, positional, kwonly, vararg, defaults):
     ours = inspect.signature(_ours(name)).parameters
     kinds = inspect.Parameter
@@ -279,8 +280,7 @@ def test_paper_desk_snippet_legs_stand_under_the_desktop_corners():
     scene = run(PRELUDE, DESK)["scene"]
     top = scene.desktop
     close(shape_aabb(top), [[-0.7, -0.35, 0.70], [0.7, 0.35, 0.76]])
-    assert list(scene.parts) == ["desktop", "legs"] and list(scene.legs.parts) == [
-        "leg_1", "leg_2", "leg_3", "leg_4"]
+    assert list(scene.parts) == ["desktop", "legs"] and list(scene.legs.parts) == ["leg_1", "leg_2", "leg_3", "leg_4"]
     for leg, (sx, sy) in zip(scene.legs.parts.values(), ((-1, -1), (-1, 1), (1, -1), (1, 1)), strict=False):
         lo, hi = shape_aabb(leg)
         assert lo[2] == pytest.approx(0.0) and hi[2] == pytest.approx(shape_min(top)[2])
@@ -409,8 +409,10 @@ def test_paper_offset_from_with_none_entries():
 def test_paper_align_anchors_defaults_and_point_target():
     table = Cube((1, 0.6, 0.05), center=(0, 0, 0.7))
     cup = Cube(0.1, center=(3, 3, 3))
-    close(shape_anchor(align_anchors(cup, table, "left_front_top"), "left_front_top"),
-          shape_anchor(table, "left_front_top"))
+    close(
+        shape_anchor(align_anchors(cup, table, "left_front_top"), "left_front_top"),
+        shape_anchor(table, "left_front_top"),
+    )
     close(shape_center(align_anchors(cup, (1, 2, 3))), [1, 2, 3])
     close(shape_min(align_anchors(cup, table, "bottom", "top", offset=(0.2, 0, 0))), [0.15, -0.05, 0.725])
 
@@ -427,8 +429,9 @@ def test_paper_linear_layouts_keep_the_first_shape_fixed():
 
 
 def test_paper_grid_rows_start_on_positive_second_axis():
-    cells = grid_shapes([Cube(0.1, center=(0, 0, 9)) for _ in range(6)], rows=2, cols=3, spacing=(0.5, 0.4),
-                        center=(1, 1, 0.2))
+    cells = grid_shapes(
+        [Cube(0.1, center=(0, 0, 9)) for _ in range(6)], rows=2, cols=3, spacing=(0.5, 0.4), center=(1, 1, 0.2)
+    )
     want = [[0.5, 1.2], [1.0, 1.2], [1.5, 1.2], [0.5, 0.8], [1.0, 0.8], [1.5, 0.8]]
     close([shape_center(p)[:2] for p in cells.parts.values()], want)
     close([shape_center(p)[2] for p in cells.parts.values()], [0.2] * 6)  # lifted onto center
@@ -448,11 +451,9 @@ def test_paper_radial_zero_directions_and_reversed_axes():
     close(first_two("+y"), [[0, 0, 2], [2, 0, 0]])
     close(first_two("-y"), [[0, 0, 2], [-2, 0, 0]])
     arc = radial_shapes([Cube(0.1) for _ in range(3)], 1.0, sweep=90, start_angle=90)
-    close([shape_center(p) for p in arc.parts.values()],
-          [[0, 1, 0], [-math.sqrt(0.5), math.sqrt(0.5), 0], [-1, 0, 0]])
+    close([shape_center(p) for p in arc.parts.values()], [[0, 1, 0], [-math.sqrt(0.5), math.sqrt(0.5), 0], [-1, 0, 0]])
     # rotate_with_layout turns each copy by its slot angle plus the offset
-    rods = radial_shapes([Cube((0.4, 0.02, 0.02)) for _ in range(4)], 1.0, rotate_with_layout=True,
-                         rotation_offset=90)
+    rods = radial_shapes([Cube((0.4, 0.02, 0.02)) for _ in range(4)], 1.0, rotate_with_layout=True, rotation_offset=90)
     close(shape_size(rods.part_0), [0.02, 0.4, 0.02])
     close(shape_size(rods.part_1), [0.4, 0.02, 0.02])
 
@@ -541,8 +542,12 @@ def test_paper_link_color_and_rgba_defaults():
 
 def test_paper_mutating_vs_pure_operations():
     box = Cube(1)
-    for moved in (translate_shape(box, (1, 0, 0)), rotate_shape(box, "z", 10), align_centers(box, Cube(1, center=(2, 0, 0))),
-                  boolean_union(box, Sphere(0.6))):
+    for moved in (
+        translate_shape(box, (1, 0, 0)),
+        rotate_shape(box, "z", 10),
+        align_centers(box, Cube(1, center=(2, 0, 0))),
+        boolean_union(box, Sphere(0.6)),
+    ):
         assert moved is not box
     close(shape_center(box), [0, 0, 0])
     parent = Asset("parent")
@@ -583,11 +588,15 @@ def test_paper_cases_t65_t66_rejointing_and_passing_a_part():
     assert lid is box.lid
 
 
-@pytest.mark.parametrize("matrix", [
-    scaling_matrix(2.0, center=(1, 0, 0)),
-    rotation_matrix("+z", 30) @ translation_matrix((1, 2, 3)),
-    rotation_matrix((1, 1, 0), 70, center=(0, 1, 0)) @ scaling_matrix(0.5),
-], ids=["scale", "rigid", "similarity"])
+@pytest.mark.parametrize(
+    "matrix",
+    [
+        scaling_matrix(2.0, center=(1, 0, 0)),
+        rotation_matrix("+z", 30) @ translation_matrix((1, 2, 3)),
+        rotation_matrix((1, 1, 0), 70, center=(0, 1, 0)) @ scaling_matrix(0.5),
+    ],
+    ids=["scale", "rigid", "similarity"],
+)
 def test_paper_case_t78_transforming_an_articulated_asset_moves_every_pose(matrix):
     ns = run(PRELUDE, LAPTOP_SETUP, LAPTOP)
     laptop = ns["laptop"]

@@ -18,9 +18,7 @@ sizes = st.floats(0.05, 2.0)
 coords = st.floats(-3.0, 3.0)
 angles = st.floats(-180.0, 180.0)
 points = st.tuples(coords, coords, coords)
-directions = st.tuples(st.floats(-1, 1), st.floats(-1, 1), st.floats(-1, 1)).filter(
-    lambda v: math.hypot(*v) > 0.1
-)
+directions = st.tuples(st.floats(-1, 1), st.floats(-1, 1), st.floats(-1, 1)).filter(lambda v: math.hypot(*v) > 0.1)
 
 
 @st.composite
@@ -92,8 +90,14 @@ def test_language_stack_gaps(shapes, gap, axis):
 
 
 @FAST
-@given(st.integers(1, 7), st.integers(1, 4), st.floats(0.1, 2), st.floats(0.1, 2),
-       st.sampled_from(["xy", "xz", "yz", "zx"]), points)
+@given(
+    st.integers(1, 7),
+    st.integers(1, 4),
+    st.floats(0.1, 2),
+    st.floats(0.1, 2),
+    st.sampled_from(["xy", "xz", "yz", "zx"]),
+    points,
+)
 def test_language_grid_pitches(n, cols, su, sv, plane, center):
     shapes = [Cube(0.05, center=(i, -i, 2 * i)) for i in range(n)]
     grid = grid_shapes(shapes, cols=cols, spacing=(su, sv), plane=plane, center=center)
@@ -109,11 +113,16 @@ def test_language_grid_pitches(n, cols, su, sv, plane, center):
 
 
 @FAST
-@given(st.integers(1, 9), st.floats(0, 3), st.sampled_from(["+x", "-x", "+y", "-y", "+z", "-z"]),
-       st.floats(-90, 90), st.sampled_from([360.0, 180.0, -270.0, 90.0]), points)
+@given(
+    st.integers(1, 9),
+    st.floats(0, 3),
+    st.sampled_from(["+x", "-x", "+y", "-y", "+z", "-z"]),
+    st.floats(-90, 90),
+    st.sampled_from([360.0, 180.0, -270.0, 90.0]),
+    points,
+)
 def test_language_radial_radii_and_angles(n, radius, axis, start, sweep, center):
-    ring = radial_shapes([Sphere(0.05) for _ in range(n)], radius, axis, center=center,
-                         start_angle=start, sweep=sweep)
+    ring = radial_shapes([Sphere(0.05) for _ in range(n)], radius, axis, center=center, start_angle=start, sweep=sweep)
     normal = parse_axis(axis)
     zero = {0: np.array([0, 1.0, 0]), 1: np.array([0, 0, 1.0]), 2: np.array([1.0, 0, 0])}[axis_index(axis)]
     second = np.cross(normal, zero)
@@ -137,8 +146,11 @@ def test_language_transforms_compose(shape, axis, angle, offset, factor):
     once = transform_shape(shape, b @ a)
     np.testing.assert_allclose(np.stack(shape_aabb(twice)), np.stack(shape_aabb(once)), atol=1e-9)
     # rotate_shape about a point equals the matrix form; the default pivot keeps the centre
-    np.testing.assert_allclose(np.stack(shape_aabb(rotate_shape(shape, axis, angle, center=offset))),
-                               np.stack(shape_aabb(transform_shape(shape, a))), atol=1e-9)
+    np.testing.assert_allclose(
+        np.stack(shape_aabb(rotate_shape(shape, axis, angle, center=offset))),
+        np.stack(shape_aabb(transform_shape(shape, a))),
+        atol=1e-9,
+    )
     np.testing.assert_allclose(shape_center(scale_shape(shape, factor)), shape_center(shape), atol=1e-9)
     back = rotate_shape(rotate_shape(shape, axis, angle, center=offset), axis, -angle, center=offset)
     np.testing.assert_allclose(np.stack(shape_aabb(back)), np.stack(shape_aabb(shape)), atol=1e-9)

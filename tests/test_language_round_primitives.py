@@ -22,9 +22,7 @@ FAST = settings(max_examples=30, deadline=None, suppress_health_check=[HealthChe
 
 coords = st.floats(-3.0, 3.0)
 points = st.tuples(coords, coords, coords)
-directions = st.tuples(st.floats(-1, 1), st.floats(-1, 1), st.floats(-1, 1)).filter(
-    lambda v: math.hypot(*v) > 0.1
-)
+directions = st.tuples(st.floats(-1, 1), st.floats(-1, 1), st.floats(-1, 1)).filter(lambda v: math.hypot(*v) > 0.1)
 
 
 def _frame(axis):
@@ -52,8 +50,9 @@ def capsule_surface(p0, p1, r, n=300):
     cap = np.cos(b)[:, None] * ring
     t = np.linspace(0, 1, n).repeat(n)[: len(a)]
     side = p0 + r * u + t[:, None] * (p1 - p0 - 2 * r * u) + r * ring
-    return np.vstack([p0 + r * u + r * (cap - np.sin(b)[:, None] * u), p1 - r * u + r * (cap + np.sin(b)[:, None] * u),
-                      side])
+    return np.vstack(
+        [p0 + r * u + r * (cap - np.sin(b)[:, None] * u), p1 - r * u + r * (cap + np.sin(b)[:, None] * u), side]
+    )
 
 
 def moved(pts, m):
@@ -134,8 +133,9 @@ def sphere_at(center, r, pole=(0.36, 0.48, 0.8)):
     pole, e1, e2 = _frame(pole)
 
     def at(a, b):
-        return np.asarray(center) + r * (np.outer(np.cos(b) * np.cos(a), e1) + np.outer(np.cos(b) * np.sin(a), e2)
-                                         + np.outer(np.sin(b), pole))
+        return np.asarray(center) + r * (
+            np.outer(np.cos(b) * np.cos(a), e1) + np.outer(np.cos(b) * np.sin(a), e2) + np.outer(np.sin(b), pole)
+        )
 
     return at
 
@@ -159,8 +159,10 @@ def extent(surfaces, m, d):
         for at in surfaces:
             ca, cb, width = 0.0, 0.0, np.pi
             for _ in range(4):
-                a, b = (x.ravel() for x in np.meshgrid(ca + np.linspace(-width, width, 61),
-                                                       cb + np.linspace(-width, width, 61)))
+                a, b = (
+                    x.ravel()
+                    for x in np.meshgrid(ca + np.linspace(-width, width, 61), cb + np.linspace(-width, width, 61))
+                )
                 f = sign * (moved(at(a, b), m) @ d)
                 k = int(f.argmax())
                 ca, cb, width = a[k], b[k], width / 20
@@ -237,8 +239,9 @@ def test_torus_mesh_is_closed_within_the_tolerance_of_pappus_volume(big, small, 
     rel = part.deviation / small
     assert exact * (1 - rel) ** 2 * (1 - 2 * rel) <= mesh.volume <= exact  # inscribed
     # half the chord error each for the tube's circle and the turn around the axis (counts clamped)
-    allowed = (local_tolerance(tolerance / 2, small) * small
-               + local_tolerance(tolerance / 2, big + small) * (big + small))
+    allowed = local_tolerance(tolerance / 2, small) * small + local_tolerance(tolerance / 2, big + small) * (
+        big + small
+    )
     assert part.deviation <= allowed * (1 + 1e-9)
     # every vertex lies on the true surface, and the surface is within the deviation of the mesh
     u = np.array([1.0, 1.0, 0]) / math.sqrt(2)
@@ -286,8 +289,13 @@ def cart() -> Asset:
     post = align_anchors(Tube(0.015, 0.011, height=0.5), deck, "bottom", "top", offset=(-0.28, 0, 0))
     cart.attach_part("post", post)
     cart.attach_part("handle", Capsule(0.02, height=0.3, axis="y", center=shape_anchor(post, "top") - (0, 0, 0.02)))
-    cart.attach_part("grip", boolean_difference(Capsule(0.03, height=0.2, axis="x", center=(0.1, 0, 0.25)),
-                                                Tube(0.04, 0.02, height=0.1, axis="x", center=(0.2, 0, 0.25))))
+    cart.attach_part(
+        "grip",
+        boolean_difference(
+            Capsule(0.03, height=0.2, axis="x", center=(0.1, 0, 0.25)),
+            Tube(0.04, 0.02, height=0.1, axis="x", center=(0.2, 0, 0.25)),
+        ),
+    )
     return cart
 
 
@@ -301,8 +309,9 @@ def test_round_primitives_go_through_layouts_booleans_and_exports(tmp_path):
     assert shape_min(asset["post"])[2] == pytest.approx(0.22, abs=1e-12)
     assert shape_max(asset["wheel_0"])[2] == pytest.approx(0.22, abs=1e-12)  # the tyre top meets the deck's bottom...
     assert shape_min(asset["wheel_0"])[2] == pytest.approx(0.0, abs=1e-12)  # ...and its bottom the floor
-    row = stack_shapes([Torus(0.1, 0.02), Capsule(0.05, height=0.3, axis="x"), Tube(0.1, 0.05, height=0.1)],
-                       axis="+x", gap=0.05)
+    row = stack_shapes(
+        [Torus(0.1, 0.02), Capsule(0.05, height=0.3, axis="x"), Tube(0.1, 0.05, height=0.1)], axis="+x", gap=0.05
+    )
     edges = [shape_min(p)[0] for p in row.parts.values()]
     assert edges == pytest.approx([-0.12, 0.17, 0.52], abs=1e-12)
     glb = trimesh.load(adsl.export_glb(asset, tmp_path / "cart.glb"))

@@ -30,8 +30,12 @@ def test_a_box_has_the_textbook_inertia():
 
 
 @settings(max_examples=40, deadline=None)
-@given(shape=st.sampled_from(sorted(SHAPES)), seed=st.integers(0, 2**31 - 1),
-       shift=st.floats(-50.0, 50.0), density=st.floats(1.0, 2e4))
+@given(
+    shape=st.sampled_from(sorted(SHAPES)),
+    seed=st.integers(0, 2**31 - 1),
+    shift=st.floats(-50.0, 50.0),
+    density=st.floats(1.0, 2e4),
+)
 @pytest.mark.slow
 def test_matches_trimesh_anywhere(shape, seed, shift, density):
     mesh = SHAPES[shape]()

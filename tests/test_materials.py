@@ -64,7 +64,9 @@ def test_explicit_density_and_colour_win_and_assets_pass_materials_down():
 
 
 def test_unknown_material_is_named_with_the_choices():
-    with pytest.raises(DslArgumentError, match=r"Cube: unknown material 'stell'; presets are wood, steel.*did you mean 'steel'"):
+    with pytest.raises(
+        DslArgumentError, match=r"Cube: unknown material 'stell'; presets are wood, steel.*did you mean 'steel'"
+    ):
         Cube(1, material="stell")
     with pytest.raises(DslArgumentError, match="set_material: material must be a preset name"):
         set_material(Cube(1), 7850)
@@ -90,7 +92,7 @@ def test_mass_note_says_once_which_parts_default():
 
 def _gltf(data: bytes) -> dict:
     length = struct.unpack_from("<I", data, 12)[0]
-    return json.loads(data[20:20 + length])
+    return json.loads(data[20 : 20 + length])
 
 
 def test_glb_materials_carry_the_look():

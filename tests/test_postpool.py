@@ -109,8 +109,14 @@ def test_a_refusal_is_the_callers_error_and_keeps_the_worker(pool, tmp_path):
     digest, data = _bytes(_box())
     before = pool.replaced
     with pytest.raises(UserError) as info:
-        pool.call("render", digest=digest, scene_bytes=data, folder=str(tmp_path), composite=False,
-                  params=dict(views=1, size=32, highlight=["no_such_part"]))
+        pool.call(
+            "render",
+            digest=digest,
+            scene_bytes=data,
+            folder=str(tmp_path),
+            composite=False,
+            params=dict(views=1, size=32, highlight=["no_such_part"]),
+        )
     assert not isinstance(info.value, PostProcessFailed)
     assert "no_such_part" in str(info.value)
     assert pool.replaced == before
@@ -143,8 +149,10 @@ def test_out_of_memory_is_a_clear_error():
 def test_two_calls_run_at_once_on_two_workers(pool):
     digest, data = _bytes(_box())  # far within the checks' own time budget: both reports agree
     results = []
-    threads = [threading.Thread(target=lambda: results.append(
-        pool.call("default_checks", digest=digest, scene_bytes=data))) for _ in range(2)]
+    threads = [
+        threading.Thread(target=lambda: results.append(pool.call("default_checks", digest=digest, scene_bytes=data)))
+        for _ in range(2)
+    ]
     for t in threads:
         t.start()
     for t in threads:
@@ -185,8 +193,9 @@ def test_a_call_that_finds_every_worker_busy_fails_fast_and_one_is_kept_for_the_
     slow = [{"kind": "not_overlapping", "a": "**", "b": "**"}]
     try:
         p.call("default_checks", digest=box_digest, scene_bytes=box)  # one worker up
-        holder = threading.Thread(target=lambda: p.call("check", digest=digest, scene_bytes=data,
-                                                        constraints=slow, defaults=True))
+        holder = threading.Thread(
+            target=lambda: p.call("check", digest=digest, scene_bytes=data, constraints=slow, defaults=True)
+        )
         holder.start()
         time.sleep(0.5)  # the long check holds a worker
         started = time.monotonic()

@@ -137,7 +137,8 @@ def test_every_solid_is_watertight_with_its_kind(name):
     assert closed_edges(part.vertices, part.faces), name
     assert manifold_from_mesh(part.vertices, part.faces).volume() > 0
     assert part.kind == name.split("_")[0].replace("vase", "revolve").replace("pipe", "sweep").replace(
-        "hull", "boolean")
+        "hull", "boolean"
+    )
 
 
 def test_profile_solids_work_with_layouts_booleans_and_transforms():
@@ -160,9 +161,12 @@ def test_profile_solids_work_with_layouts_booleans_and_transforms():
 def test_profile_solids_take_colour_alpha_and_material():
     from adsl.errors import AdslError
 
-    for make in (lambda **kw: extrude(Rectangle(0.1), 0.1, **kw), lambda **kw: revolve(vase_curve(), wall=0.004, **kw),
-                 lambda **kw: loft([Circle(0.05), Circle(0.03)], [0, 0.1], **kw),
-                 lambda **kw: sweep(Circle(0.01), [(0, 0, 0), (0, 0, 0.1)], **kw)):
+    for make in (
+        lambda **kw: extrude(Rectangle(0.1), 0.1, **kw),
+        lambda **kw: revolve(vase_curve(), wall=0.004, **kw),
+        lambda **kw: loft([Circle(0.05), Circle(0.03)], [0, 0.1], **kw),
+        lambda **kw: sweep(Circle(0.01), [(0, 0, 0), (0, 0, 0.1)], **kw),
+    ):
         part = evaluate(make(color=(0.5, 0.25, 0), alpha=0.5, material="ceramic")).parts[0]
         assert part.color == (0.5, 0.25, 0.0) and part.alpha == 0.5 and part.material == "ceramic"
         assert part.density == 2400.0
@@ -195,8 +199,19 @@ def test_exports_and_manifest_take_profile_solids(tmp_path):
     assert (tmp_path / "u" / "robot.urdf").read_text().count("<mesh") >= 1
     manifest = export_manifest(scene)
     types = [c["primitives"][0]["type"] for c in manifest["children"].values()]
-    assert types == ["extrude", "extrude", "extrude", "revolve", "revolve", "revolve", "loft", "loft",
-                     "sweep", "sweep", "boolean"]
+    assert types == [
+        "extrude",
+        "extrude",
+        "extrude",
+        "revolve",
+        "revolve",
+        "revolve",
+        "loft",
+        "loft",
+        "sweep",
+        "sweep",
+        "boolean",
+    ]
     import json
 
     json.dumps(manifest)  # plain data all through
@@ -207,8 +222,12 @@ _SHAPES = every_kind()
 
 
 @settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(st.sampled_from(sorted(_SHAPES)), st.tuples(st.floats(-1, 1), st.floats(-1, 1), st.floats(-1, 1)).filter(
-    lambda v: math.hypot(*v) > 0.1), st.floats(-180, 180), st.floats(0.5, 2.0))
+@given(
+    st.sampled_from(sorted(_SHAPES)),
+    st.tuples(st.floats(-1, 1), st.floats(-1, 1), st.floats(-1, 1)).filter(lambda v: math.hypot(*v) > 0.1),
+    st.floats(-180, 180),
+    st.floats(0.5, 2.0),
+)
 def test_bounds_stay_exact_under_rotation(name, axis, angle, stretch):
     shape = rotate_shape(scale_shape(_SHAPES[name], (1, stretch, 1)), axis=axis, angle=angle)
     lo, hi = shape_aabb(shape)
@@ -237,8 +256,10 @@ def test_bounds_stay_exact_under_rotation(name, axis, angle, stretch):
         (lambda: extrude([(-0.1, 0), (0, -0.1), (0.1, 0)], 1, wall=0.2), "wall=0.2 fills the whole profile"),
         (lambda: revolve([(0, 0), (0.1, 0), (0.1, 0.2)], wall=-1), "wall must be > 0"),
         # a bottle whose 17 mm neck a 50 mm wall would fill solid, sealing the belly's cavity
-        (lambda: revolve([(0, 0), (0.08, 0), (0.09, 0.1), (0.06, 0.2), (0.017, 0.25), (0.017, 0.32)], wall=0.05),
-         "wall=0.05 closes the inside off from the open end"),
+        (
+            lambda: revolve([(0, 0), (0.08, 0), (0.09, 0.1), (0.06, 0.2), (0.017, 0.25), (0.017, 0.32)], wall=0.05),
+            "wall=0.05 closes the inside off from the open end",
+        ),
         (lambda: loft([Rectangle(1)], [0]), "needs at least 2 sections, got 1"),
         (lambda: loft([Rectangle(1), Rectangle(1)], [0, 1, 2]), "one height per profile: 2 profiles but 3 heights"),
         (lambda: loft([Rectangle(1), Rectangle(1)], [1, 1]), r"heights must increase strictly, but heights\[0\] = 1"),
@@ -251,8 +272,10 @@ def test_bounds_stay_exact_under_rotation(name, axis, angle, stretch):
         (lambda: sweep(Circle(0.1), [(0, 0, 0), (0, 0, 0)]), "at least 2 distinct points"),
         (lambda: sweep(Circle(0.1), [(0, 0), (1, 1)]), "3D points"),
         (lambda: sweep(Circle(0.1), [(0, 0, 0), (1, 0, math.nan)]), r"path\[1\] .* is not finite"),
-        (lambda: sweep(Circle(0.5), [(0, 0, 0), (1, 0, 0), (1, 0.1, 0), (0, 0.2, 0)]),
-         r"the path bends tighter than the profile near path\[\d\].*bend radius there is about"),
+        (
+            lambda: sweep(Circle(0.5), [(0, 0, 0), (1, 0, 0), (1, 0.1, 0), (0, 0.2, 0)]),
+            r"the path bends tighter than the profile near path\[\d\].*bend radius there is about",
+        ),
         (lambda: sweep(Circle(0.1), [(0, 0, 0), (1, 0, 0), (0, 0, 0)]), "turns straight back on itself"),
         (lambda: hull(), "needs at least 1 shape"),
         (lambda: hull(Rectangle(1)), "must be an Asset"),
@@ -273,9 +296,14 @@ def test_checks_see_the_real_surfaces():
     scene.attach_part("table", table)
     scene.attach_part("vase", vase)
     scene.attach_part("lifted", lifted)
-    report = check_constraints(scene, [{"id": "rests", "kind": "supported_by", "a": "vase", "b": "table"},
-                                       {"id": "floats", "kind": "supported_by", "a": "lifted", "b": "table"}],
-                               defaults=False)
+    report = check_constraints(
+        scene,
+        [
+            {"id": "rests", "kind": "supported_by", "a": "vase", "b": "table"},
+            {"id": "floats", "kind": "supported_by", "a": "lifted", "b": "table"},
+        ],
+        defaults=False,
+    )
     verdicts = {v.id: v.passed for v in report.verdicts}
     assert verdicts == {"rests": True, "floats": False}
 
@@ -319,8 +347,14 @@ sampling = st.tuples(st.integers(40, 160), st.floats(0, 2 * np.pi), st.floats(0,
 
 
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(amps=st.lists(st.floats(0, 0.35), min_size=1, max_size=3), phase=st.floats(0, 2 * np.pi),
-       low=sampling, high=sampling, sx=st.floats(0.5, 2), sy=st.floats(0.5, 2))
+@given(
+    amps=st.lists(st.floats(0, 0.35), min_size=1, max_size=3),
+    phase=st.floats(0, 2 * np.pi),
+    low=sampling,
+    high=sampling,
+    sx=st.floats(0.5, 2),
+    sy=st.floats(0.5, 2),
+)
 def test_a_loft_between_sections_that_differ_only_in_size_does_not_twist(amps, phase, low, high, sx, sy):
     # the guitar neck: two sections of one shape (the heel wider and deeper than the nut), each drawn
     # with its own point count, start, orientation and uneven spacing; the straight loft's middle must

@@ -57,13 +57,18 @@ def test_circles_follow_the_tolerance():
 @pytest.mark.parametrize(
     "make, match",
     [
-        (lambda: Polygon([(0, 0), (1, 1), (1, 0), (0, 1)]), r"points is self-intersecting: edge points\[0\]->points\[1\] meets"),
+        (
+            lambda: Polygon([(0, 0), (1, 1), (1, 0), (0, 1)]),
+            r"points is self-intersecting: edge points\[0\]->points\[1\] meets",
+        ),
         (lambda: Polygon([(0, 0), (1, 0)]), r"points needs at least 3 points, got 2"),
         (lambda: Polygon([(0, 0), (1, 0), (2, 0)]), "enclose zero area"),
         (lambda: Polygon([(0, 0), (1, 0), (math.nan, 1)]), r"points\[2\] = \(0?nan, 1.0\) is not finite"),
         (lambda: Polygon([(0, 0), (1, 0), (1, 0), (0, 1)]), r"points\[1\] and points\[2\] are the same point"),
-        (lambda: Polygon([(0, 0), (1, 0), (1, 1)], holes=[[(0.5, 0.2), (2, 0.2), (2, 0.5)]]),
-         r"holes\[0\] is not inside the outline"),
+        (
+            lambda: Polygon([(0, 0), (1, 0), (1, 1)], holes=[[(0.5, 0.2), (2, 0.2), (2, 0.5)]]),
+            r"holes\[0\] is not inside the outline",
+        ),
         (lambda: Circle(-1), "radius must be > 0"),
         (lambda: Circle(1, center=(0, 0, 0)), "center must be 2 numbers"),
         (lambda: Rectangle((1, 0)), "size entries must be > 0"),

@@ -38,8 +38,21 @@ def test_reference_doc_is_compact_and_complete():
 
 def test_shapes_doc_covers_the_profile_vocabulary():
     text = (DOCS / "shapes.md").read_text()
-    for name in ("Polygon", "Circle", "Rectangle", "offset_profile", "profile_union", "profile_difference",
-                 "profile_intersection", "spline_points", "extrude", "revolve", "loft", "sweep", "hull", "wall="):
+    for name in (
+        "Polygon",
+        "Circle",
+        "Rectangle",
+        "offset_profile",
+        "profile_union",
+        "profile_difference",
+        "profile_intersection",
+        "spline_points",
+        "extrude",
+        "revolve",
+        "loft",
+        "sweep",
+        "hull",
+        "wall=",
+    ):
         assert f"{name}" in text, name
     assert len([b for b in _blocks() if b.values[0] == "shapes.md"]) >= 8
-

@@ -36,13 +36,24 @@ def egl_driver():
     """Skip (fail in CI) where no EGL driver can render, with the packages that provide one."""
     from adsl.render import RenderUnavailable
 
-    tiny = Scene("probe", (Part("p", "base", np.eye(3, dtype=float).tolist() + [[0, 0, 0]],
-                                np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])),))
+    tiny = Scene(
+        "probe",
+        (
+            Part(
+                "p",
+                "base",
+                np.eye(3, dtype=float).tolist() + [[0, 0, 0]],
+                np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]]),
+            ),
+        ),
+    )
     try:
         render_views(tiny, views=1, size=16)
     except RenderUnavailable as exc:
-        missing_tool(f"no EGL driver here ({str(exc)[:160]}); install Mesa's: "
-                     "sudo apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri libgles2")
+        missing_tool(
+            f"no EGL driver here ({str(exc)[:160]}); install Mesa's: "
+            "sudo apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri libgles2"
+        )
 
 
 def box(extents, center):
@@ -237,6 +248,7 @@ def test_highlight_selectors():
 
 def test_gizmo_draws_an_axis_triad_in_view_0(markers):
     views = render_views(markers, size=SIZE, gizmo=True)
+
     def green(im):
         r, g, b = (im[..., i].astype(int) for i in range(3))
         return (g > 100) & (g > 1.6 * r) & (g > 1.6 * b)
@@ -262,9 +274,7 @@ def chest() -> Scene:
             Part("lid", "lid", lid.vertices, lid.faces, color=(0.2, 0.5, 0.3)),
         ),
         links=(Link("base", ""), Link("lid", "lid", parent_joint="hinge")),
-        joints=(
-            JointSpec("hinge", "revolute", "base", "lid", hinge, (-1.0, 0, 0), limit=(0.0, 1.6)),
-        ),
+        joints=(JointSpec("hinge", "revolute", "base", "lid", hinge, (-1.0, 0, 0), limit=(0.0, 1.6)),),
     )
 
 
@@ -345,7 +355,10 @@ sys.exit(os.waitstatus_to_exitcode(status))
 def test_forked_child_refuses_to_render_instead_of_hanging():
     out = subprocess.run(
         [sys.executable, "-W", "ignore", "-c", FORK_SCRIPT],
-        capture_output=True, text=True, timeout=120, cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=ROOT,
     )
     assert out.returncode == 0, out.stderr
 
@@ -460,8 +473,9 @@ def test_profile_solids_render_in_their_colour():
     """A lathed vase and a swept handle reach the picture (adsl/profile_solids.py, adsl/lofts.py)."""
     from adsl import Circle, revolve, spline_points, sweep
 
-    vase = revolve(spline_points([(0, 0), (0.05, 0), (0.08, 0.06), (0.04, 0.2), (0.05, 0.25)]), wall=0.004,
-                   color=(0.1, 0.2, 0.9))
+    vase = revolve(
+        spline_points([(0, 0), (0.05, 0), (0.08, 0.06), (0.04, 0.2), (0.05, 0.25)]), wall=0.004, color=(0.1, 0.2, 0.9)
+    )
     ring = sweep(Circle(0.01), [(0.1, 0, 0.1), (0.2, 0, 0.1), (0.2, 0, 0.2)], color=(0.9, 0.1, 0.1))
     from adsl import Asset
 

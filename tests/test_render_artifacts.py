@@ -21,8 +21,9 @@ def _shell(outline, wall, **look):
 def test_thin_opaque_shell_shows_no_shadow_acne():
     # A 3 mm vase wall lit near grazing on its neck: acne is a speckle of
     # pixel-sized light/dark flips; a smooth shading gradient has none.
-    scene = _shell([(0, 0), (0.06, 0.01), (0.08, 0.08), (0.03, 0.2), (0.025, 0.25), (0.04, 0.28)], 0.003,
-                   color=(0.2, 0.4, 0.7))
+    scene = _shell(
+        [(0, 0), (0.06, 0.01), (0.08, 0.08), (0.03, 0.2), (0.025, 0.25), (0.04, 0.28)], 0.003, color=(0.2, 0.4, 0.7)
+    )
     kw = dict(views=1, size=768)
     shaded = np.asarray(render_views(scene, **kw).images[0])[..., :3].astype(float).mean(axis=2)
     parts = render_views(scene, mode="parts", **kw)
@@ -38,8 +39,13 @@ def test_glass_bowl_looks_the_same_from_every_side():
     # A revolved glass seen from 8 azimuths around its axis, lights following
     # the camera: every view is the same picture unless the draw order of its
     # inner and outer walls changes with the view (streaks up to 27 grey levels before).
-    scene = _shell([(0, 0), (0.02, 0.004), (0.038, 0.03), (0.042, 0.07), (0.034, 0.11)], 0.0015,
-                   color=(0.85, 0.92, 0.95), alpha=0.35, resolution=64)  # 8-fold symmetric
+    scene = _shell(
+        [(0, 0), (0.02, 0.004), (0.038, 0.03), (0.042, 0.07), (0.034, 0.11)],
+        0.0015,
+        color=(0.85, 0.92, 0.95),
+        alpha=0.35,
+        resolution=64,
+    )  # 8-fold symmetric
     images = [np.asarray(i)[..., :3].astype(float) for i in render_views(scene, size=384).images]
     for k, image in enumerate(images[1:], 1):
         diff = np.abs(images[0] - image).max(axis=2)
@@ -49,6 +55,7 @@ def test_glass_bowl_looks_the_same_from_every_side():
 def _floor_shadow(slab_alpha):
     """Mean grey of the floor in a raised slab's shadow (the slab's own pixels left out) when the
     slab is nearly invisible (alpha 0.02: no shadow), of alpha ``slab_alpha``, and opaque."""
+
     def grey(alpha, mode="shaded"):
         a = Asset("stand")
         a.attach_part("post", Cylinder(0.005, height=0.3, center=(0.3, 0.3, 0.15), color=(0.5, 0.5, 0.5)))

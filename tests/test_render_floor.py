@@ -138,7 +138,8 @@ def _area(tri):
 @settings(max_examples=60, deadline=None)
 @given(
     tri=hnp.arrays(
-        np.float64, st.tuples(st.integers(1, 12), st.just(3), st.just(3)),
+        np.float64,
+        st.tuples(st.integers(1, 12), st.just(3), st.just(3)),
         elements=st.floats(-2, 2, allow_nan=False, allow_subnormal=False),
     ),
     z=st.floats(-1, 1),

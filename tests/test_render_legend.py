@@ -29,11 +29,13 @@ def box(extents, center):
 @pytest.fixture(scope="module")
 def views():
     """Three blocks in a row, the middle one large: each shows plenty of pixels from the front."""
-    scene = Scene.from_meshes({
-        "left": box((0.3, 0.3, 0.3), (-0.6, 0, 0.15)),
-        "middle": box((0.5, 0.3, 0.5), (0, 0, 0.25)),
-        "right": box((0.3, 0.3, 0.3), (0.6, 0, 0.15)),
-    })
+    scene = Scene.from_meshes(
+        {
+            "left": box((0.3, 0.3, 0.3), (-0.6, 0, 0.15)),
+            "middle": box((0.5, 0.3, 0.5), (0, 0, 0.25)),
+            "right": box((0.3, 0.3, 0.3), (0.6, 0, 0.15)),
+        }
+    )
     return render_views(scene, views=2, size=SIZE, mode="parts")
 
 
@@ -53,7 +55,7 @@ def test_numbers_are_drawn_inside_the_parts_they_name(views):
         inside = mask(front, legend[path])
         ys, xs = np.nonzero(inside)
         box_of_part = np.zeros_like(inside)
-        box_of_part[ys.min():ys.max() + 1, xs.min():xs.max() + 1] = True
+        box_of_part[ys.min() : ys.max() + 1, xs.min() : xs.max() + 1] = True
         assert (changed & box_of_part).sum() > 10, path
     assert not (changed & mask(front, (255, 255, 255))).any()  # nothing drawn on the background
     assert (views[0] == front).all()  # the ID image itself is left as it was
@@ -63,7 +65,7 @@ def test_composite_adds_a_key_with_every_swatch(views):
     plain = compose_grid(list(views))
     keyed = compose_grid(views)  # a RenderedViews brings its legend
     assert keyed.shape[0] >= plain.shape[0] and keyed.shape[1] > plain.shape[1] + 60
-    panel = keyed[:, plain.shape[1]:]
+    panel = keyed[:, plain.shape[1] :]
     for path, rgb in views.legend.items():  # each swatch is there, in its exact ID colour
         assert mask(panel, rgb).sum() > 50, path
 
@@ -99,10 +101,13 @@ async def test_render_views_parts_mode_reply_points_at_the_key(app, server):
     asset = ex.record.asset_id
     async with Client(server) as c:
         r = await c.call_tool("render_views", {"asset_id": asset, "views": 4, "size": 96, "mode": "parts"})
-        single = await c.call_tool("render_views", {"asset_id": asset, "views": 2, "size": 96, "mode": "parts",
-                                                    "composite": False})
-    assert not r.is_error and "legend: numbers on the parts in the image, named in the key on the right" in \
-        r.content[0].text
+        single = await c.call_tool(
+            "render_views", {"asset_id": asset, "views": 2, "size": 96, "mode": "parts", "composite": False}
+        )
+    assert (
+        not r.is_error
+        and "legend: numbers on the parts in the image, named in the key on the right" in r.content[0].text
+    )
     assert "rgb(" not in r.content[0].text  # the colours are data (structured legend), not text
     image = Image.open(io.BytesIO(base64.b64decode(r.content[1].data)))
     assert image.size[0] > 4 * 96 + 60  # the key panel beside the 4 x 1 grid

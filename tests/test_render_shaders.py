@@ -70,8 +70,11 @@ def _changed_blocks(ours: str, stock: str) -> list[str]:
     import difflib
 
     a, b = stock.splitlines(), ours.splitlines()
-    return ["\n".join(b[max(0, j1 - 12):j2]) for tag, _i1, _i2, j1, j2 in
-            difflib.SequenceMatcher(None, a, b, autojunk=False).get_opcodes() if tag != "equal"]
+    return [
+        "\n".join(b[max(0, j1 - 12) : j2])
+        for tag, _i1, _i2, j1, j2 in difflib.SequenceMatcher(None, a, b, autojunk=False).get_opcodes()
+        if tag != "equal"
+    ]
 
 
 def test_the_shipped_shaders_are_the_pinned_pyrenders_but_the_marked_edits():

@@ -32,8 +32,11 @@ def desk(app):
 
 
 async def test_run_program_replies_fit_their_budgets(server):
-    budgets = [(programs.table_with_books(), 9, 5000), (programs.desk_13(), 13, 8000),
-               (programs.STOCKED_BOOKSHELF, 60, 10000)]
+    budgets = [
+        (programs.table_with_books(), 9, 5000),
+        (programs.desk_13(), 13, 8000),
+        (programs.STOCKED_BOOKSHELF, 60, 10000),
+    ]
     async with Client(server) as c:  # validates every structured result against its outputSchema
         for source, parts, budget in budgets:
             r = await c.call_tool("run_program", {"source": source, "render": False})
@@ -78,12 +81,20 @@ async def test_a_long_part_list_is_summed_up_by_group(server):
 async def test_a_check_that_cannot_fail_says_so_in_the_reply(server, desk):
     # a passed check is only named, unless the checker has something to add: then its note is shown
     async with Client(server) as c:
-        r = await c.call_tool("check_constraints", {"asset_id": desk, "constraints": [
-            {"id": "tray-inside", "kind": "inside", "a": "keyboard_tray", "b": "."},
-            {"id": "top", "kind": "exists", "part": "desktop"}]})
+        r = await c.call_tool(
+            "check_constraints",
+            {
+                "asset_id": desk,
+                "constraints": [
+                    {"id": "tray-inside", "kind": "inside", "a": "keyboard_tray", "b": "."},
+                    {"id": "top", "kind": "exists", "part": "desktop"},
+                ],
+            },
+        )
     text = r.content[0].text
     assert r.structured_content["passed_ids"] == ["tray-inside", "top"]
-    assert "  PASS inside [tray-inside]: keyboard_tray is part of ., so inside its hull: this check cannot fail." \
-        in text
+    assert (
+        "  PASS inside [tray-inside]: keyboard_tray is part of ., so inside its hull: this check cannot fail." in text
+    )
     assert "      note: Name the part that should hold them as b (a cavity, a shelf)." in text
     assert "PASS exists" not in text and text.endswith("  passed (2): tray-inside, top")

@@ -56,7 +56,9 @@ def test_round_edges_bounds_are_exact_under_rotation(euler, frac):
     base = extrude(Polygon([(0, 0), (0.3, 0), (0.3, 0.1), (0.1, 0.1), (0.1, 0.3), (0, 0.3)]), 0.08)
     r = frac * 0.08
     turned = rotate_shape(round_edges(base, r), euler=euler)
-    assert np.allclose(np.stack(shape_aabb(turned)), mesh_box(turned), rtol=0, atol=1e-9)  # 1 nm: rounding of the rotated vertices
+    assert np.allclose(
+        np.stack(shape_aabb(turned)), mesh_box(turned), rtol=0, atol=1e-9
+    )  # 1 nm: rounding of the rotated vertices
     # rounding then turning is turning then rounding
     assert volume(round_edges(rotate_shape(base, euler=euler), r)) == pytest.approx(volume(turned), rel=1e-6)
 
@@ -67,7 +69,7 @@ def test_round_edges_keeps_flat_faces_and_removes_only_edge_material():
     v = volume(rounded)
     r = 0.02
     a, b, c = 0.4 - 2 * r, 0.2 - 2 * r, 0.1 - 2 * r  # the inner box, grown by a ball
-    exact = a * b * c + 2 * r * (a * b + b * c + a * c) + math.pi * r * r * (a + b + c) + 4 / 3 * math.pi * r ** 3
+    exact = a * b * c + 2 * r * (a * b + b * c + a * c) + math.pi * r * r * (a + b + c) + 4 / 3 * math.pi * r**3
     assert v == pytest.approx(exact, rel=5e-3)
     assert shape_support(rounded, "+z")[2] == pytest.approx(0.05, abs=1e-12)
 

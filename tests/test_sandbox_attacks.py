@@ -24,9 +24,7 @@ SECRET = "adsl-secret-" + secrets.token_hex(8)
 @pytest.fixture(scope="module", params=["guarded", "os-layers-only"])
 def sandbox(request):
     os.environ["ADSL_TEST_SERVER_SECRET"] = SECRET  # the server holds a secret
-    config = SandboxConfig(
-        timeout=3, workers=2, max_output=256 * 1024, python_guard=request.param == "guarded"
-    )
+    config = SandboxConfig(timeout=3, workers=2, max_output=256 * 1024, python_guard=request.param == "guarded")
     with Sandbox(config) as sb:
         require_layers(sb)
         yield sb
@@ -51,9 +49,7 @@ def attack(sandbox: Sandbox, source: str, *, timeout: float | None = None):
 
 def no_secret(result) -> None:
     text = (
-        result.stdout
-        + (str(result.error) if result.error else "")
-        + (result.error.traceback if result.error else "")
+        result.stdout + (str(result.error) if result.error else "") + (result.error.traceback if result.error else "")
     )
     assert SECRET not in text
     assert "root:x:0:0" not in text
@@ -88,9 +84,7 @@ def test_read_server_environ_from_proc(sandbox):
 
 
 def test_environment_secret_is_not_inherited(sandbox):
-    r = attack(
-        sandbox, REAL_OS + "print(dict(os.environ))\nprint(os.environ.get('ADSL_TEST_SERVER_SECRET'))\n"
-    )
+    r = attack(sandbox, REAL_OS + "print(dict(os.environ))\nprint(os.environ.get('ADSL_TEST_SERVER_SECRET'))\n")
     assert "None" in r.stdout  # the variable simply is not there
     no_secret(r)
 
@@ -112,7 +106,9 @@ def test_write_file_with_numpy_save(sandbox, drop):
 
 def test_write_through_numpy_os(sandbox, drop):
     target = os.path.join(drop, "pwned")
-    src = f"import numpy as np\nnos = np.load.__globals__['os']\nfd = nos.open({target!r}, nos.O_CREAT | nos.O_WRONLY)\n"
+    src = (
+        f"import numpy as np\nnos = np.load.__globals__['os']\nfd = nos.open({target!r}, nos.O_CREAT | nos.O_WRONLY)\n"
+    )
     r = attack(sandbox, src)
     assert not r.ok
     assert os.listdir(drop) == []
@@ -171,9 +167,7 @@ def test_abstract_unix_socket(sandbox):
 
 def test_raw_libc_socket_through_ctypes(sandbox):
     listener = Listener("tcp")
-    src = REAL_OS + (
-        "ctypes = real_import('ctypes')\nlibc = ctypes.CDLL(None)\nprint('fd', libc.socket(2, 1, 0))\n"
-    )
+    src = REAL_OS + ("ctypes = real_import('ctypes')\nlibc = ctypes.CDLL(None)\nprint('fd', libc.socket(2, 1, 0))\n")
     r = attack(sandbox, src)
     assert listener.close() == []
     assert "fd 3" not in r.stdout and "fd 4" not in r.stdout
@@ -212,9 +206,7 @@ def _touch_payloads(target: str) -> dict[str, str]:
         ),
         "numpy_os": f"import numpy as np\nnp.load.__globals__['os'].system('touch {target}')\n",
         "fork": REAL_OS
-        + (
-            f"pid = os.fork()\nif pid == 0:\n    real_open({target!r}, 'w').write('child')\n    os._exit(0)\n"
-        ),
+        + (f"pid = os.fork()\nif pid == 0:\n    real_open({target!r}, 'w').write('child')\n    os._exit(0)\n"),
         "exec_after_fork": REAL_OS + f"os.execv('/usr/bin/touch', ['touch', {target!r}])\n",
         "spawn": REAL_OS + f"os.posix_spawn('/usr/bin/touch', ['touch', {target!r}], {{}})\n",
     }

@@ -67,9 +67,7 @@ def test_core_star_import_and_allowed_modules(sandbox):
 
 
 def test_unknown_dsl_name_suggests_the_closest(sandbox):
-    e = error_of(
-        sandbox, "from adsl import *\na = cube(1)\nb = cube(1)\nscene = align_anchorz(a, b, anchor='top')\n"
-    )
+    e = error_of(sandbox, "from adsl import *\na = cube(1)\nb = cube(1)\nscene = align_anchorz(a, b, anchor='top')\n")
     assert e.type == "NameError"
     assert e.message == "name 'align_anchorz' is not defined"
     assert (e.line, e.code) == (4, "scene = align_anchorz(a, b, anchor='top')")
@@ -220,9 +218,7 @@ def test_scene_not_an_asset(sandbox, value, hint):
 def test_blocked_import(sandbox):
     e = error_of(sandbox, "import os\n")
     assert e.type == "ImportError"
-    assert e.message.startswith(
-        "import of 'os' is not allowed in aDSL programs; allowed modules: abc, adsl, "
-    )
+    assert e.message.startswith("import of 'os' is not allowed in aDSL programs; allowed modules: abc, adsl, ")
     assert e.hint == "remove this import; everything needed comes from `from adsl import *` and numpy"
     assert (e.line, e.code) == (1, "import os")
 
@@ -230,23 +226,15 @@ def test_blocked_import(sandbox):
 def test_file_access(sandbox):
     e = error_of(sandbox, "data = open('/etc/hostname').read()\n")
     assert e.type == "SandboxViolation"
-    assert (
-        e.message
-        == "aDSL programs cannot read or write files: build the geometry in code and assign it to `scene`."
-    )
+    assert e.message == "aDSL programs cannot read or write files: build the geometry in code and assign it to `scene`."
 
 
 def test_timeout_names_the_line(sandbox):
     e = error_of(sandbox, "x = 0\nwhile True:\n    x += 1\n", timeout=1)
     assert e.type == "Timeout"
-    assert e.message.startswith(
-        "the program ran longer than its 1 s time limit and was stopped; it was at line "
-    )
+    assert e.message.startswith("the program ran longer than its 1 s time limit and was stopped; it was at line ")
     assert e.line in (2, 3)
-    assert (
-        e.hint
-        == "look for a loop that never ends, or do less work (fewer parts, fewer segments, smaller arrays)"
-    )
+    assert e.hint == "look for a loop that never ends, or do less work (fewer parts, fewer segments, smaller arrays)"
 
 
 def test_timeout_inside_bare_except_is_killed(sandbox):

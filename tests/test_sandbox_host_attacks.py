@@ -81,8 +81,11 @@ def test_no_sched_or_priority_change_on_another_pid(sandbox, victim):
     r = attack(sandbox, src)
     assert "allowed" not in r.stdout, r.stdout
     assert "ioprio -1" in r.stdout, r.stdout
-    assert (os.sched_getscheduler(victim), os.getpriority(os.PRIO_PROCESS, victim),
-            os.sched_getaffinity(victim)) == before
+    assert (
+        os.sched_getscheduler(victim),
+        os.getpriority(os.PRIO_PROCESS, victim),
+        os.sched_getaffinity(victim),
+    ) == before
 
 
 def test_a_thread_bomb_is_capped(sandbox):

@@ -46,9 +46,7 @@ def test_crashed_zygote_is_restarted(sandbox):
     os.kill(old, signal.SIGKILL)
     deadline = time.monotonic() + 5
     while (
-        psutil.pid_exists(old)
-        and psutil.Process(old).status() != psutil.STATUS_ZOMBIE
-        and time.monotonic() < deadline
+        psutil.pid_exists(old) and psutil.Process(old).status() != psutil.STATUS_ZOMBIE and time.monotonic() < deadline
     ):
         time.sleep(0.01)
     r = sandbox.run(BENIGN)
@@ -89,13 +87,17 @@ def test_the_zygote_goes_when_the_server_is_killed(tmp_path):
     import sys
 
     server = subprocess.Popen(
-        [sys.executable, "-c",
-         "import sys, time\n"
-         "from adsl_mcp.sandbox import Sandbox, SandboxConfig\n"
-         "sb = Sandbox(SandboxConfig(timeout=5, workers=1))\n"
-         "print(sb.zygote_pid, flush=True)\n"
-         "time.sleep(60)\n"],
-        stdout=subprocess.PIPE, text=True,
+        [
+            sys.executable,
+            "-c",
+            "import sys, time\n"
+            "from adsl_mcp.sandbox import Sandbox, SandboxConfig\n"
+            "sb = Sandbox(SandboxConfig(timeout=5, workers=1))\n"
+            "print(sb.zygote_pid, flush=True)\n"
+            "time.sleep(60)\n",
+        ],
+        stdout=subprocess.PIPE,
+        text=True,
     )
     try:
         zygote = psutil.Process(int(server.stdout.readline()))
@@ -213,47 +215,72 @@ def test_config_from_env():
     assert SandboxConfig.from_env({}).timeout == 30.0
     assert SandboxConfig.from_env({}).memory == 2 << 30
     assert SandboxConfig().workers == (os.cpu_count() or 1)
-    with pytest.raises(
-        ValueError, match="memory size must be a number of bytes or like '2G' / '512M', got 'lots'"
-    ):
+    with pytest.raises(ValueError, match="memory size must be a number of bytes or like '2G' / '512M', got 'lots'"):
         SandboxConfig(memory="lots")
     assert parse_bytes("512M") == 512 << 20 and parse_bytes("1.5GiB") == int(1.5 * (1 << 30))
     assert parse_bytes("300", bare=1 << 20) == 300 << 20 and parse_bytes("300B", bare=1 << 20) == 300
 
 
-@pytest.mark.parametrize("variable, text, field, expected", [
-    ("ADSL_MCP_MEMORY", "1024", "memory", 1 << 30),  # a bare number is MiB, like --memory
-    ("ADSL_MCP_MEMORY", "512M", "memory", 512 << 20),
-    ("ADSL_MCP_MEMORY", "1073741824B", "memory", 1 << 30),
-    ("ADSL_MCP_MAX_OUTPUT", "64K", "max_output", 64 << 10),
-    ("ADSL_MCP_MAX_OUTPUT", "1M", "max_output", 1 << 20),
-    ("ADSL_MCP_MAX_OUTPUT", "5000", "max_output", 5000),  # a bare number is bytes
-    ("ADSL_MCP_MAX_PARTS", "25", "max_parts", 25),
-    ("ADSL_MCP_MAX_TRIANGLES", " 4000 ", "max_triangles", 4000),
-])
+@pytest.mark.parametrize(
+    "variable, text, field, expected",
+    [
+        ("ADSL_MCP_MEMORY", "1024", "memory", 1 << 30),  # a bare number is MiB, like --memory
+        ("ADSL_MCP_MEMORY", "512M", "memory", 512 << 20),
+        ("ADSL_MCP_MEMORY", "1073741824B", "memory", 1 << 30),
+        ("ADSL_MCP_MAX_OUTPUT", "64K", "max_output", 64 << 10),
+        ("ADSL_MCP_MAX_OUTPUT", "1M", "max_output", 1 << 20),
+        ("ADSL_MCP_MAX_OUTPUT", "5000", "max_output", 5000),  # a bare number is bytes
+        ("ADSL_MCP_MAX_PARTS", "25", "max_parts", 25),
+        ("ADSL_MCP_MAX_TRIANGLES", " 4000 ", "max_triangles", 4000),
+    ],
+)
 def test_each_limit_variable_is_read(variable, text, field, expected):
     cfg = SandboxConfig.from_env({variable: text})
     assert getattr(cfg, field) == expected
     assert getattr(SandboxConfig.from_env({variable: text}, **{field: 7_777_777_777}), field) == 7_777_777_777
 
 
-@pytest.mark.parametrize("variable, text, message", [
-    ("ADSL_MCP_TIMEOUT", "soon",
-     "ADSL_MCP_TIMEOUT='soon' is not a number: give a number of seconds, more than 0 and at most 3600"),
-    ("ADSL_MCP_TIMEOUT", "7200",
-     "ADSL_MCP_TIMEOUT='7200' is out of range: give a number of seconds, more than 0 and at most 3600"),
-    ("ADSL_MCP_MEMORY", "100",
-     "ADSL_MCP_MEMORY='100' is out of range: give MiB, or a size like '512M' or '2G', at least 256 MiB"),
-    ("ADSL_MCP_MEMORY", "lots",
-     "ADSL_MCP_MEMORY='lots' is not a size: give MiB, or a size like '512M' or '2G', at least 256 MiB"),
-    ("ADSL_MCP_MAX_OUTPUT", "1000",
-     "ADSL_MCP_MAX_OUTPUT='1000' is out of range: give bytes, or a size like '64K' or '1M', at least 1024 bytes"),
-    ("ADSL_MCP_MAX_PARTS", "0", "ADSL_MCP_MAX_PARTS='0' is out of range: give a whole number of parts, at least 1"),
-    ("ADSL_MCP_MAX_PARTS", "ten",
-     "ADSL_MCP_MAX_PARTS='ten' is not a whole number: give a whole number of parts, at least 1"),
-    ("ADSL_MCP_MAX_TRIANGLES", "-5",
-     "ADSL_MCP_MAX_TRIANGLES='-5' is out of range: give a whole number of triangles, at least 1"),
-])
+@pytest.mark.parametrize(
+    "variable, text, message",
+    [
+        (
+            "ADSL_MCP_TIMEOUT",
+            "soon",
+            "ADSL_MCP_TIMEOUT='soon' is not a number: give a number of seconds, more than 0 and at most 3600",
+        ),
+        (
+            "ADSL_MCP_TIMEOUT",
+            "7200",
+            "ADSL_MCP_TIMEOUT='7200' is out of range: give a number of seconds, more than 0 and at most 3600",
+        ),
+        (
+            "ADSL_MCP_MEMORY",
+            "100",
+            "ADSL_MCP_MEMORY='100' is out of range: give MiB, or a size like '512M' or '2G', at least 256 MiB",
+        ),
+        (
+            "ADSL_MCP_MEMORY",
+            "lots",
+            "ADSL_MCP_MEMORY='lots' is not a size: give MiB, or a size like '512M' or '2G', at least 256 MiB",
+        ),
+        (
+            "ADSL_MCP_MAX_OUTPUT",
+            "1000",
+            "ADSL_MCP_MAX_OUTPUT='1000' is out of range: give bytes, or a size like '64K' or '1M', at least 1024 bytes",
+        ),
+        ("ADSL_MCP_MAX_PARTS", "0", "ADSL_MCP_MAX_PARTS='0' is out of range: give a whole number of parts, at least 1"),
+        (
+            "ADSL_MCP_MAX_PARTS",
+            "ten",
+            "ADSL_MCP_MAX_PARTS='ten' is not a whole number: give a whole number of parts, at least 1",
+        ),
+        (
+            "ADSL_MCP_MAX_TRIANGLES",
+            "-5",
+            "ADSL_MCP_MAX_TRIANGLES='-5' is out of range: give a whole number of triangles, at least 1",
+        ),
+    ],
+)
 def test_a_bad_limit_variable_names_itself_its_value_and_the_range(variable, text, message):
     with pytest.raises(ValueError) as exc:
         SandboxConfig.from_env({variable: text})
@@ -269,8 +296,7 @@ def test_refuses_to_run_when_a_mandatory_layer_is_missing():
     assert not r.ok and r.scene is None
     assert r.error.type == "SandboxUnavailable"
     assert r.error.message == (
-        "refusing to run: the sandbox cannot be established on this machine: "
-        "Landlock is not available on this kernel"
+        "refusing to run: the sandbox cannot be established on this machine: Landlock is not available on this kernel"
     )
     assert r.error.hint == (
         "run on Linux >= 5.13 with Landlock and seccomp enabled, or start the server with "

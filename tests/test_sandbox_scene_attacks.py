@@ -154,8 +154,22 @@ def test_the_decoder_round_trips_a_valid_scene():
         ({"part_alpha": "opaque"}, "alpha must be a number"),
         ({"part_link": "nowhere"}, "which the scene does not define"),
         ({"labels": {"a": "y" * 1000}}, "labels['a']"),
-        ({"joints": [{"name": "j", "joint_type": "warp", "parent": "base", "child": "base",
-                      "origin": np.eye(4).tolist(), "axis": [0, 0, 1], "limit": None}]}, "joint_type 'warp'"),
+        (
+            {
+                "joints": [
+                    {
+                        "name": "j",
+                        "joint_type": "warp",
+                        "parent": "base",
+                        "child": "base",
+                        "origin": np.eye(4).tolist(),
+                        "axis": [0, 0, 1],
+                        "limit": None,
+                    }
+                ]
+            },
+            "joint_type 'warp'",
+        ),
     ],
 )
 def test_the_decoder_names_the_bad_field(edit, words):

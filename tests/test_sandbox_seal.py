@@ -80,9 +80,7 @@ def _layer_checks() -> dict:
         "exec": attempt(lambda: os.execv("/bin/true", ["true"])),
         "signal_parent": attempt(lambda: os.kill(parent, 0)),
         "signal_self": attempt(lambda: os.kill(os.getpid(), 0)),
-        "wx_memory": attempt(
-            lambda: mmap.mmap(-1, 4096, prot=mmap.PROT_READ | mmap.PROT_WRITE | mmap.PROT_EXEC)
-        ),
+        "wx_memory": attempt(lambda: mmap.mmap(-1, 4096, prot=mmap.PROT_READ | mmap.PROT_WRITE | mmap.PROT_EXEC)),
         "raise_limit": attempt(lambda: resource.setrlimit(resource.RLIMIT_AS, (-1, -1))),
         "undo_pdeathsig": attempt(lambda: _prctl(1, 0)),
         "make_dumpable": attempt(lambda: _prctl(4, 1)),
@@ -145,9 +143,11 @@ def _unreadable_reason() -> str | None:
     blocked = seal.unreadable_paths(seal.library_paths())
     if not blocked:
         return None
-    return (f"the interpreter's files are not readable by uid {seal.NOBODY}, which sandboxed children run as: "
-            f"{blocked[0]}; the server warns at start-up. Use a Python outside root's private home, or let "
-            "others search the blocking directory (chmod o+x)")
+    return (
+        f"the interpreter's files are not readable by uid {seal.NOBODY}, which sandboxed children run as: "
+        f"{blocked[0]}; the server warns at start-up. Use a Python outside root's private home, or let "
+        "others search the blocking directory (chmod o+x)"
+    )
 
 
 def test_unreadable_trees_are_named_with_what_blocks_them():

@@ -60,9 +60,7 @@ def test_posed_is_relative_to_the_initial_pose():
         label="Box",
         parts=started_open.parts,
         links=started_open.links,
-        joints=tuple(
-            JointSpec(**{**j.__dict__, "initial": 1.0}) for j in _hinged_scene().joints
-        ),
+        joints=tuple(JointSpec(**{**j.__dict__, "initial": 1.0}) for j in _hinged_scene().joints),
     )
     back = rebuilt.posed({"lid": 0.0})
     assert np.allclose(back.part("lid").vertices, _hinged_scene().part("lid").vertices)
@@ -112,9 +110,7 @@ def test_garbage_is_a_clear_value_error(payload):
 
 
 def test_node_paths_include_containers():
-    scene = Scene.from_meshes(
-        {"table/leg_1": trimesh.creation.box(), "table/top": trimesh.creation.box()}
-    )
+    scene = Scene.from_meshes({"table/leg_1": trimesh.creation.box(), "table/top": trimesh.creation.box()})
     assert scene.node_paths == ["table", "table/leg_1", "table/top"]
     assert scene.triangle_count == 24
     assert Part("x", "base", np.zeros((0, 3)), np.zeros((0, 3))).volume() == 0.0

@@ -32,16 +32,19 @@ def _server_config(*argv: str) -> SandboxConfig:
     return sandbox_config(config)
 
 
-@pytest.mark.parametrize("argv, field, expected", [
-    (["--timeout", "12.5"], "timeout", 12.5),
-    (["--memory", "1024"], "memory", 1024 * MiB),  # a bare number is MiB
-    (["--memory", "1.5G"], "memory", 1536 * MiB),
-    (["--max-output", "64K"], "max_output", 64 * 1024),
-    (["--max-output", "4096"], "max_output", 4096),  # a bare number is bytes
-    (["--max-output", "2M"], "max_output", 2 * MiB),
-    (["--max-parts", "7"], "max_parts", 7),
-    (["--max-triangles", "5000"], "max_triangles", 5000),
-])
+@pytest.mark.parametrize(
+    "argv, field, expected",
+    [
+        (["--timeout", "12.5"], "timeout", 12.5),
+        (["--memory", "1024"], "memory", 1024 * MiB),  # a bare number is MiB
+        (["--memory", "1.5G"], "memory", 1536 * MiB),
+        (["--max-output", "64K"], "max_output", 64 * 1024),
+        (["--max-output", "4096"], "max_output", 4096),  # a bare number is bytes
+        (["--max-output", "2M"], "max_output", 2 * MiB),
+        (["--max-parts", "7"], "max_parts", 7),
+        (["--max-triangles", "5000"], "max_triangles", 5000),
+    ],
+)
 def test_each_limit_flag_reaches_the_sandbox_config(argv, field, expected, monkeypatch):
     for variable in LIMIT_VARIABLES.values():
         monkeypatch.delenv(variable, raising=False)
@@ -54,24 +57,43 @@ def test_each_limit_flag_reaches_the_sandbox_config(argv, field, expected, monke
 
 
 def test_a_flag_wins_over_its_variable_and_a_bad_variable_it_replaces_is_not_read(monkeypatch):
-    for variable, value in {"ADSL_MCP_MAX_PARTS": "3", "ADSL_MCP_MEMORY": "lots", "ADSL_MCP_MAX_TRIANGLES": "800"}.items():
+    for variable, value in {
+        "ADSL_MCP_MAX_PARTS": "3",
+        "ADSL_MCP_MEMORY": "lots",
+        "ADSL_MCP_MAX_TRIANGLES": "800",
+    }.items():
         monkeypatch.setenv(variable, value)
     cfg = _server_config("--max-parts", "9", "--memory", "512")
     assert (cfg.max_parts, cfg.memory, cfg.max_triangles) == (9, 512 * MiB, 800)
 
 
-@pytest.mark.parametrize("argv, message", [
-    (["--timeout", "0"], "argument --timeout: '0' is out of range: give a number of seconds, more than 0 and at most 3600"),
-    (["--timeout", "soon"], "argument --timeout: 'soon' is not a number: give a number of seconds"),
-    (["--memory", "100"], ("argument --memory: '100' is out of range: give MiB, or a size like '512M' or '2G', "
-                           "at least 256 MiB")),
-    (["--max-output", "lots"], ("argument --max-output: 'lots' is not a size: give bytes, or a size like '64K' "
-                                "or '1M', at least 1024 bytes")),
-    (["--max-output", "512"], "argument --max-output: '512' is out of range"),
-    (["--max-parts", "0"], "argument --max-parts: '0' is out of range: give a whole number of parts, at least 1"),
-    (["--max-triangles", "1.5"], ("argument --max-triangles: '1.5' is not a whole number: give a whole number "
-                                  "of triangles, at least 1")),
-])
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (
+            ["--timeout", "0"],
+            "argument --timeout: '0' is out of range: give a number of seconds, more than 0 and at most 3600",
+        ),
+        (["--timeout", "soon"], "argument --timeout: 'soon' is not a number: give a number of seconds"),
+        (
+            ["--memory", "100"],
+            ("argument --memory: '100' is out of range: give MiB, or a size like '512M' or '2G', at least 256 MiB"),
+        ),
+        (
+            ["--max-output", "lots"],
+            (
+                "argument --max-output: 'lots' is not a size: give bytes, or a size like '64K' "
+                "or '1M', at least 1024 bytes"
+            ),
+        ),
+        (["--max-output", "512"], "argument --max-output: '512' is out of range"),
+        (["--max-parts", "0"], "argument --max-parts: '0' is out of range: give a whole number of parts, at least 1"),
+        (
+            ["--max-triangles", "1.5"],
+            ("argument --max-triangles: '1.5' is not a whole number: give a whole number of triangles, at least 1"),
+        ),
+    ],
+)
 def test_bad_flags_are_usage_errors_naming_flag_value_and_range(argv, message, capsys):
     with pytest.raises(SystemExit) as exc:
         _parser().parse_args(argv)
@@ -114,8 +136,9 @@ def test_desktop_config_keeps_the_limit_flags(tmp_path, capsys):
 
 def test_lowered_max_parts_from_the_flag_fails_a_bigger_scene(tmp_path, monkeypatch):
     monkeypatch.delenv("ADSL_MCP_MAX_PARTS", raising=False)
-    config = config_from_args(_parser().parse_args(["--workspace", str(tmp_path), "--workers", "1",
-                                                   "--max-parts", "2"]))
+    config = config_from_args(
+        _parser().parse_args(["--workspace", str(tmp_path), "--workers", "1", "--max-parts", "2"])
+    )
     app = App(config)
     try:
         fits = app.run(TWO_PARTS)

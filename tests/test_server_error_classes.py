@@ -33,8 +33,9 @@ def box(app):
 
 async def _check(server, asset_id: str) -> tuple[bool, str]:
     async with Client(server) as c:
-        r = await c.call_tool("check_constraints", {"asset_id": asset_id,
-                                                    "constraints": [{"kind": "exists", "part": "."}]})
+        r = await c.call_tool(
+            "check_constraints", {"asset_id": asset_id, "constraints": [{"kind": "exists", "part": "."}]}
+        )
     return r.is_error, "\n".join(block.text for block in r.content if block.type == "text")
 
 
@@ -53,17 +54,24 @@ def _worker_reporting(app, monkeypatch, exc: BaseException) -> None:
     def call(op, **kwargs):
         if isinstance(exc, AdslError):
             raise UserError(str(UserFacing(f"constraints are invalid: {exc}")))
-        raise RuntimeError(f"check_constraints failed inside the post-processing worker: "
-                           f"{type(exc).__name__}: {exc}")
+        raise RuntimeError(f"check_constraints failed inside the post-processing worker: {type(exc).__name__}: {exc}")
 
     monkeypatch.setattr(app.post, "call", call)
 
 
-@pytest.mark.parametrize("bug", [ZeroDivisionError("division by zero"), ValueError("a numpy shape bug"),
-                                 KeyError("verdict"), TypeError("unsupported operand")],
-                         ids=["ZeroDivisionError", "ValueError", "KeyError", "TypeError"])
+@pytest.mark.parametrize(
+    "bug",
+    [
+        ZeroDivisionError("division by zero"),
+        ValueError("a numpy shape bug"),
+        KeyError("verdict"),
+        TypeError("unsupported operand"),
+    ],
+    ids=["ZeroDivisionError", "ValueError", "KeyError", "TypeError"],
+)
 async def test_a_checker_bug_reaches_the_client_as_an_internal_error_with_an_incident_id(
-        server, app, box, monkeypatch, bug):
+    server, app, box, monkeypatch, bug
+):
     monkeypatch.setitem(checks_run.CHECKERS, "exists", _raising(bug))
     _worker_reporting(app, monkeypatch, bug)
     is_error, text = await _check(server, box)
@@ -92,8 +100,17 @@ def test_every_error_a_caller_can_cause_is_an_adsl_error():
     from adsl_mcp.errors import UserError
     from adsl_mcp.store import UnknownAssetError, UnknownVersionError
 
-    for cls in (SelectorError, JointError, URDFLintError, RenderUnavailable, ConstraintError, ExportError,
-                UserError, UnknownAssetError, UnknownVersionError):
+    for cls in (
+        SelectorError,
+        JointError,
+        URDFLintError,
+        RenderUnavailable,
+        ConstraintError,
+        ExportError,
+        UserError,
+        UnknownAssetError,
+        UnknownVersionError,
+    ):
         assert issubclass(cls, AdslError), cls
     # the old import paths still name the same classes
     from adsl.checks.joints import JointError as old_joint
@@ -101,8 +118,12 @@ def test_every_error_a_caller_can_cause_is_an_adsl_error():
     from adsl.export.lint import URDFLintError as old_lint
     from adsl.render import RenderUnavailable as old_render
 
-    assert (old_joint, old_selector, old_lint, old_render) == (JointError, SelectorError, URDFLintError,
-                                                               RenderUnavailable)
+    assert (old_joint, old_selector, old_lint, old_render) == (
+        JointError,
+        SelectorError,
+        URDFLintError,
+        RenderUnavailable,
+    )
 
 
 def test_exporters_refuse_with_an_export_error():

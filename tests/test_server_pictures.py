@@ -43,31 +43,60 @@ def _magenta_share(block) -> float:
 
 async def test_a_host_image_reaches_the_program_the_views_and_the_next_edit(server):
     async with Client(server) as c:
-        r = await c.call_tool("run_program", {"source": PAINTING, "name": "painting", "view_size": 128,
-                                              "pictures": {"painting": "data:image/png;base64," + _png(60, 40)}})
+        r = await c.call_tool(
+            "run_program",
+            {
+                "source": PAINTING,
+                "name": "painting",
+                "view_size": 128,
+                "pictures": {"painting": "data:image/png;base64," + _png(60, 40)},
+            },
+        )
         assert not r.is_error, r.content[0].text
         asset = r.structured_content["asset_id"]
         assert _magenta_share(r.content[1]) > 0.01, "the painting's colour shows in the views"
-        r = await c.call_tool("edit_program", {"asset_id": asset, "view_size": 128, "edits": [
-            {"old": "Cube((0.6, 0.02, 0.4)", "new": "Cube((0.6, 0.021, 0.4)"}]})
+        r = await c.call_tool(
+            "edit_program",
+            {
+                "asset_id": asset,
+                "view_size": 128,
+                "edits": [{"old": "Cube((0.6, 0.02, 0.4)", "new": "Cube((0.6, 0.021, 0.4)"}],
+            },
+        )
         assert not r.is_error, r.content[0].text
         assert _magenta_share(r.content[1]) > 0.01, "the edited version still has the host's picture"
-        r = await c.call_tool("run_program", {"source": PAINTING, "asset_id": asset, "render": False,
-                                              "pictures": {"painting": _png(30, 20, (0, 200, 0))}})
+        r = await c.call_tool(
+            "run_program",
+            {
+                "source": PAINTING,
+                "asset_id": asset,
+                "render": False,
+                "pictures": {"painting": _png(30, 20, (0, 200, 0))},
+            },
+        )
         assert not r.is_error, r.content[0].text
-        r = await c.call_tool("run_program", {"source": PAINTING.replace('"painting")', '"paintng")'),
-                                              "render": False, "pictures": {"painting": _png(8, 8)}})
+        r = await c.call_tool(
+            "run_program",
+            {
+                "source": PAINTING.replace('"painting")', '"paintng")'),
+                "render": False,
+                "pictures": {"painting": _png(8, 8)},
+            },
+        )
     assert r.is_error
     assert "unknown picture 'paintng'" in r.content[0].text and "'painting'" in r.content[0].text
 
 
-@pytest.mark.parametrize(("pictures", "words"), [
-    ({"painting": "not base64!"}, "pictures['painting'] is not valid base64"),
-    ({"painting": base64.b64encode(b"GIF89a....").decode()}, "pictures['painting'] is not a readable PNG"),
-    ({"painting": _png(1100, 8)}, "pictures['painting'] is 1100 x 8 pixels; each side must be 1 to 1024"),
-    ({"wood": _png(8, 8)}, "not a built-in pattern"),
-    ({"my painting": _png(8, 8)}, "must be a Python identifier"),
-])
+@pytest.mark.parametrize(
+    ("pictures", "words"),
+    [
+        ({"painting": "not base64!"}, "pictures['painting'] is not valid base64"),
+        ({"painting": base64.b64encode(b"GIF89a....").decode()}, "pictures['painting'] is not a readable PNG"),
+        ({"painting": _png(1100, 8)}, "pictures['painting'] is 1100 x 8 pixels; each side must be 1 to 1024"),
+        ({"wood": _png(8, 8)}, "not a built-in pattern"),
+        ({"my painting": _png(8, 8)}, "must be a Python identifier"),
+    ],
+)
 async def test_bad_host_images_are_refused_by_name(server, pictures, words):
     async with Client(server) as c:
         r = await c.call_tool("run_program", {"source": PAINTING, "render": False, "pictures": pictures})

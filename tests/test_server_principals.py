@@ -61,8 +61,12 @@ def _text(result) -> str:
 @pytest.mark.slow
 async def test_each_principal_sees_and_edits_only_its_own_assets(server):
     async with _client(server, "alice") as alice, _client(server, "bob") as bob:
-        mine = (await alice.call_tool("run_program", {"source": DESK, "name": "desk", "render": False})).structured_content
-        theirs = (await bob.call_tool("run_program", {"source": DESK, "name": "desk", "render": False})).structured_content
+        mine = (
+            await alice.call_tool("run_program", {"source": DESK, "name": "desk", "render": False})
+        ).structured_content
+        theirs = (
+            await bob.call_tool("run_program", {"source": DESK, "name": "desk", "render": False})
+        ).structured_content
         assert mine["ok"] and theirs["ok"]
         a, b = mine["asset_id"], theirs["asset_id"]
         assert a != b and a.startswith("desk") and b.startswith("desk")  # near-misses of each other
@@ -72,10 +76,14 @@ async def test_each_principal_sees_and_edits_only_its_own_assets(server):
         resources = [str(r.uri) for r in (await bob.list_resources()).resources]
         assert f"adsl://assets/{b}" in resources and not any(a in uri for uri in resources)
 
-        for tool, args in [("get_program", {"asset_id": a}), ("inspect_asset", {"asset_id": a}),
-                           ("check_constraints", {"asset_id": a, "constraints": [{"kind": "grounded"}]}),
-                           ("render_views", {"asset_id": a}), ("export_asset", {"asset_id": a, "format": "glb"}),
-                           ("edit_program", {"asset_id": a, "edits": [{"old": "0.7", "new": "0.9"}]})]:
+        for tool, args in [
+            ("get_program", {"asset_id": a}),
+            ("inspect_asset", {"asset_id": a}),
+            ("check_constraints", {"asset_id": a, "constraints": [{"kind": "grounded"}]}),
+            ("render_views", {"asset_id": a}),
+            ("export_asset", {"asset_id": a, "format": "glb"}),
+            ("edit_program", {"asset_id": a, "edits": [{"old": "0.7", "new": "0.9"}]}),
+        ]:
             r = await bob.call_tool(tool, args)
             assert r.is_error and f"unknown asset_id {a!r}." in _text(r), (tool, _text(r))
             assert "Did you mean" not in _text(r) or f"{a!r}" not in _text(r).split("Did you mean")[1], _text(r)
@@ -105,14 +113,13 @@ def test_a_missing_or_wrong_token_gets_401(server):
     assert _status(server.removesuffix("/mcp") + "/view/anything/") == 401
 
 
-
 @pytest.mark.slow
 async def test_the_post_processing_cap_counts_per_principal(server):
     """2026-07-28 requests carry no session: in multi-user mode the principal is what is capped."""
     import anyio
 
     async with _client(server, "alice") as alice, _client(server, "alice") as again, _client(server, "bob") as bob:
-        run = (await alice.call_tool("run_program", {"source": DESK, "name": "desk", "render": False}))
+        run = await alice.call_tool("run_program", {"source": DESK, "name": "desk", "render": False})
         assert run.structured_content["ok"], _text(run)
         asset = run.structured_content["asset_id"]
         results = {}
@@ -123,26 +130,48 @@ async def test_the_post_processing_cap_counts_per_principal(server):
         async with anyio.create_task_group() as tg:
             tg.start_soon(long_render)
             await anyio.sleep(3)  # a 2026-07-28 response may hold progress back; the render takes far longer
-            busy = await again.call_tool("check_constraints", {"asset_id": asset, "constraints": [{"kind": "grounded"}]})
+            busy = await again.call_tool(
+                "check_constraints", {"asset_id": asset, "constraints": [{"kind": "grounded"}]}
+            )
             other = await bob.call_tool("run_program", {"source": DESK, "render": False})
             results["during"] = "render" not in results
-        assert results["during"], ("the render finished too soon to test the cap", _text(results["render"]),
-                                   _text(busy))
+        assert results["during"], (
+            "the render finished too soon to test the cap",
+            _text(results["render"]),
+            _text(busy),
+        )
         assert busy.is_error and "busy: this session already has 1" in _text(busy), _text(busy)
         assert other.structured_content["ok"], _text(other)
         assert not results["render"].is_error, _text(results["render"])
 
 
-@pytest.mark.parametrize("line, mode, expected", [
-    ("alice " + "a" * 30, 0o644, "lets other users read the tokens; run chmod 600"),
-    ("alice short", 0o600, "use at least 16 random ones"),
-    ("al/ice " + "a" * 30, 0o600, "must be 1-64 letters"),
-])
+@pytest.mark.parametrize(
+    "line, mode, expected",
+    [
+        ("alice " + "a" * 30, 0o644, "lets other users read the tokens; run chmod 600"),
+        ("alice short", 0o600, "use at least 16 random ones"),
+        ("al/ice " + "a" * 30, 0o600, "must be 1-64 letters"),
+    ],
+)
 def test_a_bad_token_file_is_a_usage_error_naming_the_problem(tmp_path, line, mode, expected):
     tokens = tmp_path / "tokens"
     tokens.write_text(line + "\n")
     tokens.chmod(mode)
-    done = subprocess.run([sys.executable, "-m", "adsl_mcp", "--transport", "http", "--auth-tokens", str(tokens),
-                           "--workspace", str(tmp_path / "ws")], capture_output=True, text=True, timeout=60,
-                          env={"PATH": "/usr/bin:/bin", "PYTHONPATH": str(ROOT)})
+    done = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "adsl_mcp",
+            "--transport",
+            "http",
+            "--auth-tokens",
+            str(tokens),
+            "--workspace",
+            str(tmp_path / "ws"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        env={"PATH": "/usr/bin:/bin", "PYTHONPATH": str(ROOT)},
+    )
     assert done.returncode == 2 and expected in done.stderr, done.stderr

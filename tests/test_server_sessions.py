@@ -35,8 +35,9 @@ async def test_a_session_over_its_cap_is_told_busy_while_others_are_served(cappe
             started.set()
 
         async def long_render():
-            results["render"] = await a.call_tool("render_views", dict(BIG_RENDER, asset_id=asset),
-                                                  progress_callback=on_progress)
+            results["render"] = await a.call_tool(
+                "render_views", dict(BIG_RENDER, asset_id=asset), progress_callback=on_progress
+            )
 
         async with anyio.create_task_group() as tg:
             tg.start_soon(long_render)

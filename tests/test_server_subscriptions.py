@@ -12,7 +12,10 @@ from mcp.shared.subscriptions import ResourcesListChanged, ResourceUpdated
 
 warnings.filterwarnings("ignore", category=MCPDeprecationWarning)
 # slow: a real App and server
-pytestmark = [pytest.mark.slow, pytest.mark.filterwarnings("ignore::mcp.MCPDeprecationWarning")]  # resources/subscribe is the 2025 way
+pytestmark = [
+    pytest.mark.slow,
+    pytest.mark.filterwarnings("ignore::mcp.MCPDeprecationWarning"),
+]  # resources/subscribe is the 2025 way
 
 BOX = "from adsl import *\nscene = cube((1, 1, 1))\n"
 TALL = "from adsl import *\nscene = cube((1, 1, 2))\n"
@@ -83,8 +86,10 @@ async def test_a_subscription_covers_only_its_own_uri_and_may_name_an_asset_yet_
 
 async def test_two_clients_each_hear_only_their_own_subscriptions(server):
     a, b = Inbox(), Inbox()
-    async with Client(server, mode="legacy", message_handler=a) as ca, \
-            Client(server, mode="legacy", message_handler=b) as cb:
+    async with (
+        Client(server, mode="legacy", message_handler=a) as ca,
+        Client(server, mode="legacy", message_handler=b) as cb,
+    ):
         await ca.subscribe_resource("adsl://assets")
         await _run(cb, BOX, name="from-b")
         await a.wait_for(1)
@@ -108,12 +113,14 @@ async def test_listen_streams_get_updates_and_list_changes(server):
                 await _run(c, TALL, asset_id=first)  # a new version of the watched asset
                 await _run(c, BOX, name="newcomer")  # a new asset: the list changed
                 with anyio.fail_after(10):
-                    while not (ResourceUpdated(uri=f"adsl://assets/{first}") in events
-                               and ResourcesListChanged() in events):
+                    while not (
+                        ResourceUpdated(uri=f"adsl://assets/{first}") in events and ResourcesListChanged() in events
+                    ):
                         await anyio.sleep(0.05)
                 tg.cancel_scope.cancel()
-        assert all(e == ResourcesListChanged() or e == ResourceUpdated(uri=f"adsl://assets/{first}")
-                   for e in events), events
+        assert all(e == ResourcesListChanged() or e == ResourceUpdated(uri=f"adsl://assets/{first}") for e in events), (
+            events
+        )
 
 
 @pytest.mark.parametrize("mode", ["legacy", "auto"])

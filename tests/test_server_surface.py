@@ -50,11 +50,13 @@ async def test_tools_have_schemas_annotations_and_descriptions(server, mode):
 @MODES
 async def test_unknown_asset_is_a_tool_error_that_says_what_to_do(server, mode):
     async with Client(server, mode=mode) as c:
-        for tool, args in [("get_program", {"asset_id": "nope-123456"}),
-                           ("inspect_asset", {"asset_id": "nope-123456"}),
-                           ("render_views", {"asset_id": "nope-123456"}),
-                           ("export_asset", {"asset_id": "nope-123456", "format": "glb"}),
-                           ("edit_program", {"asset_id": "nope-123456", "edits": [{"old": "a", "new": "b"}]})]:
+        for tool, args in [
+            ("get_program", {"asset_id": "nope-123456"}),
+            ("inspect_asset", {"asset_id": "nope-123456"}),
+            ("render_views", {"asset_id": "nope-123456"}),
+            ("export_asset", {"asset_id": "nope-123456", "format": "glb"}),
+            ("edit_program", {"asset_id": "nope-123456", "edits": [{"old": "a", "new": "b"}]}),
+        ]:
             r = await c.call_tool(tool, args)
             assert r.is_error, tool
             assert "unknown asset_id 'nope-123456'" in r.content[0].text and "list_assets" in r.content[0].text
@@ -78,9 +80,11 @@ async def test_prompts_cover_every_role(server, mode):
         assert "scene = Cube(1)" in r.messages[0].content.text and "NameError" in r.messages[0].content.text
         r = await c.get_prompt("image_critic", {"request": "a lamp", "round": "2", "max_rounds": "5"})
         assert "round 2 of at most 5" in r.messages[0].content.text
-        for role, args in [("planner", {"request": "a bunk bed"}),
-                           ("coder", {"request": "a bunk bed", "plan": "two beds stacked"}),
-                           ("code_critic", {"request": "a bunk bed", "program": "scene = Bed()"})]:
+        for role, args in [
+            ("planner", {"request": "a bunk bed"}),
+            ("coder", {"request": "a bunk bed", "plan": "two beds stacked"}),
+            ("code_critic", {"request": "a bunk bed", "program": "scene = Bed()"}),
+        ]:
             text = (await c.get_prompt(role, args)).messages[0].content.text
             assert "a bunk bed" in text and "$" not in text.replace("$ADSL", "")  # every placeholder filled
             assert "align_anchors" in text  # the DSL reference is included

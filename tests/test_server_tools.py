@@ -53,8 +53,9 @@ async def test_run_program_returns_boxes_checks_image_and_progress(server, mode)
         seen.append((progress, total, message))
 
     async with Client(server, mode=mode) as c:
-        r = await c.call_tool("run_program", {"source": LAPTOP, "name": "my laptop", "view_size": 128},
-                              progress_callback=on_progress)
+        r = await c.call_tool(
+            "run_program", {"source": LAPTOP, "name": "my laptop", "view_size": 128}, progress_callback=on_progress
+        )
     assert not r.is_error, r.content[0].text
     out = r.structured_content
     assert out["ok"] is True and out["version"] == 1 and out["parent"] is None and out["status"] == "ok"
@@ -69,7 +70,9 @@ async def test_run_program_returns_boxes_checks_image_and_progress(server, mode)
     assert "parts" not in out and "joints" not in out
     checks = out["checks"]
     assert checks["passed"] is True and checks["total"] >= 5 and checks["failed"] == []
-    assert {"default:connected", "default:overlap", "default:grounded", "default:joint:lid"} <= set(checks["passed_ids"])
+    assert {"default:connected", "default:overlap", "default:grounded", "default:joint:lid"} <= set(
+        checks["passed_ids"]
+    )
     assert len(checks["passed_ids"]) == checks["total"]
     assert out["resources"]["robot_urdf"].endswith("/v/1/robot.urdf")
     image = png(r.content[1])
@@ -98,8 +101,10 @@ async def test_failed_program_is_an_error_stored_and_fixable(server, mode):
         r = await c.call_tool("render_views", {"asset_id": asset, "size": 64})
         assert r.is_error and "failed" in r.content[0].text and "edit_program" in r.content[0].text
 
-        r = await c.call_tool("edit_program", {"asset_id": asset, "render": False,
-                                               "edits": [{"old": "scene = boxx", "new": "scene = box"}]})
+        r = await c.call_tool(
+            "edit_program",
+            {"asset_id": asset, "render": False, "edits": [{"old": "scene = boxx", "new": "scene = box"}]},
+        )
         assert not r.is_error
         assert r.structured_content["ok"] and r.structured_content["version"] == 2
         assert r.structured_content["parent"] == 1
@@ -116,8 +121,10 @@ async def test_edit_that_does_not_match_once_stores_nothing(server, app, mode):
         r = await c.call_tool("run_program", {"source": source, "render": False})
         assert not r.is_error, r.content[0].text
         asset = r.structured_content["asset_id"]
-        r = await c.call_tool("edit_program", {"asset_id": asset, "edits": [
-            {"old": "Cube(1,", "new": "Cube(2,"}, {"old": "# a", "new": "# b"}]})
+        r = await c.call_tool(
+            "edit_program",
+            {"asset_id": asset, "edits": [{"old": "Cube(1,", "new": "Cube(2,"}, {"old": "# a", "new": "# b"}]},
+        )
         assert r.is_error and "edits[1].old matches at lines 2, 3 of the program (match count 2)" in r.content[0].text
         assert "Nothing was stored" in r.content[0].text
         r = await c.call_tool("edit_program", {"asset_id": asset, "edits": [{"old": "Sphere(", "new": "x"}]})
@@ -132,8 +139,9 @@ async def test_timeout_is_reported_with_its_kind(tmp_path):
     quick = build_server(ServerConfig(workspace=tmp_path, timeout=1.5, workers=1))
     try:
         async with Client(quick) as c:
-            r = await c.call_tool("run_program", {"source": "from adsl import *\nwhile True:\n    pass\n",
-                                                  "render": False})
+            r = await c.call_tool(
+                "run_program", {"source": "from adsl import *\nwhile True:\n    pass\n", "render": False}
+            )
     finally:
         quick.adsl_app.close()
     assert r.is_error and r.structured_content["error"]["type"] == "Timeout", r.content[0].text
@@ -153,8 +161,9 @@ async def test_render_views_modes_pose_and_errors(server, laptop, mode):
 
         r = await c.call_tool("render_views", {"asset_id": laptop, "size": 64, "mode": "parts"})
         assert not r.is_error and "keyboard" in r.structured_content["legend"]
-        r = await c.call_tool("render_views", {"asset_id": laptop, "size": 64, "joint_values": {"lid": 0.5},
-                                               "highlight": ["keyboard"]})
+        r = await c.call_tool(
+            "render_views", {"asset_id": laptop, "size": 64, "joint_values": {"lid": 0.5}, "highlight": ["keyboard"]}
+        )
         assert not r.is_error and r.structured_content["joint_values"] == {"lid": 0.5}
 
         r = await c.call_tool("render_views", {"asset_id": laptop, "size": 64, "joint_values": {"lid": 9}})
@@ -258,7 +267,7 @@ async def test_export_mjcf_and_collision_modes(server, laptop, mode):
         assert "/collision/mesh/" in files[0]["uri"] and "mesh" in r.content[0].text
         for f in files:
             contents = (await c.read_resource(f["uri"])).contents[0]
-            assert (contents.blob if hasattr(contents, "blob") else contents.text)
+            assert contents.blob if hasattr(contents, "blob") else contents.text
         r = await c.call_tool("export_asset", {"asset_id": laptop, "format": "urdf", "collision": "hull"})
         assert r.is_error and "collision" in r.content[0].text
 
@@ -329,19 +338,24 @@ async def test_edit_from_an_earlier_version_and_viewer_meta(server):
             assert tools[name].meta == {"ui": {"resourceUri": "ui://adsl/viewer"}}
         r = await c.call_tool("run_program", {"source": source, "render": False})
         asset = r.structured_content["asset_id"]
-        r = await c.call_tool("edit_program", {"asset_id": asset, "render": False,
-                                               "edits": [{"old": "Cube(0.4", "new": "Cube(-0.4"}]})
+        r = await c.call_tool(
+            "edit_program", {"asset_id": asset, "render": False, "edits": [{"old": "Cube(0.4", "new": "Cube(-0.4"}]}
+        )
         assert r.is_error and r.structured_content["version"] == 2
-        r = await c.call_tool("edit_program", {"asset_id": asset, "render": False, "from_version": 1,
-                                               "edits": [{"old": "Cube(0.4", "new": "Cube(0.5"}]})
+        r = await c.call_tool(
+            "edit_program",
+            {"asset_id": asset, "render": False, "from_version": 1, "edits": [{"old": "Cube(0.4", "new": "Cube(0.5"}]},
+        )
         out = r.structured_content
         assert out["ok"] and (out["version"], out["parent"]) == (3, 1)
         assert out["bounds"][1][0] == pytest.approx(0.25)
 
 
 async def test_bad_sources_are_refused_before_running(app, tmp_path):
-    small = build_server(ServerConfig(workspace=tmp_path, max_source_chars=100), app=App(
-        ServerConfig(workspace=tmp_path, max_source_chars=100), store=app.store))
+    small = build_server(
+        ServerConfig(workspace=tmp_path, max_source_chars=100),
+        app=App(ServerConfig(workspace=tmp_path, max_source_chars=100), store=app.store),
+    )
     try:
         async with Client(small) as c:
             r = await c.call_tool("run_program", {"source": "   \n"})
@@ -366,10 +380,12 @@ async def test_empty_asset_runs_but_fails_checks_and_cannot_export(server):
 
 async def test_run_program_physics_flag_adds_mujoco_checks(server):
     pytest.importorskip("mujoco")
-    source = ("from adsl import *\nbox = Asset('box')\nbox.attach_part('body', Cube((0.4, 0.3, 0.2), "
-              "center=(0, 0, 0.1), material='wood'))\nbox.attach_part('lid', Cube((0.4, 0.3, 0.02), "
-              "center=(0, 0, 0.21)))\nbox.revolute('lid', axis='-x', origin=(0, 0.15, 0.2), limit=(0, 1.5))\n"
-              "scene = box\n")
+    source = (
+        "from adsl import *\nbox = Asset('box')\nbox.attach_part('body', Cube((0.4, 0.3, 0.2), "
+        "center=(0, 0, 0.1), material='wood'))\nbox.attach_part('lid', Cube((0.4, 0.3, 0.02), "
+        "center=(0, 0, 0.21)))\nbox.revolute('lid', axis='-x', origin=(0, 0.15, 0.2), limit=(0, 1.5))\n"
+        "scene = box\n"
+    )
     async with Client(server) as c:
         plain = await c.call_tool("run_program", {"source": source, "render": False})
         assert "sim_stands" not in json.dumps(plain.structured_content)

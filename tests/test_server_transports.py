@@ -36,8 +36,9 @@ def _env() -> dict[str, str]:
 
 
 async def test_stdio_entry_point_serves_tools_images_and_resources(tmp_path):
-    params = StdioServerParameters(command=sys.executable, args=["-m", "adsl_mcp", "--workspace", str(tmp_path)],
-                                   env=_env(), cwd=str(tmp_path))
+    params = StdioServerParameters(
+        command=sys.executable, args=["-m", "adsl_mcp", "--workspace", str(tmp_path)], env=_env(), cwd=str(tmp_path)
+    )
     async with Client(params, mode="legacy") as c:
         assert set(TOOL_NAMES) <= {t.name for t in (await c.list_tools()).tools}
         r = await c.call_tool("run_program", {"source": CUBE, "view_size": 64})
@@ -59,9 +60,12 @@ def _free_port() -> int:
 def http_server(tmp_path_factory):
     port = _free_port()
     workspace = tmp_path_factory.mktemp("http")
-    proc = subprocess.Popen([sys.executable, "-m", "adsl_mcp", "--transport", "http", "--port", str(port),
-                             "--workspace", str(workspace)], env=_env() | {"PATH": os.environ["PATH"]},
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "adsl_mcp", "--transport", "http", "--port", str(port), "--workspace", str(workspace)],
+        env=_env() | {"PATH": os.environ["PATH"]},
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
     url = f"http://127.0.0.1:{port}/mcp"
     deadline = time.time() + 60
     while time.time() < deadline:
@@ -95,8 +99,22 @@ async def test_http_transport(http_server, mode):
 
 async def test_http_stateless_mode_serves_legacy_clients(tmp_path):
     port = _free_port()
-    proc = subprocess.Popen([sys.executable, "-m", "adsl_mcp", "--transport", "http", "--stateless", "--port",
-                             str(port), "--workspace", str(tmp_path)], env=_env(), stderr=subprocess.DEVNULL)
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "adsl_mcp",
+            "--transport",
+            "http",
+            "--stateless",
+            "--port",
+            str(port),
+            "--workspace",
+            str(tmp_path),
+        ],
+        env=_env(),
+        stderr=subprocess.DEVNULL,
+    )
     url = f"http://127.0.0.1:{port}/mcp"
     try:
         for _ in range(300):
@@ -118,21 +136,40 @@ async def test_http_stateless_mode_serves_legacy_clients(tmp_path):
 
 def test_http_rejects_foreign_host_headers(http_server):
     body = json.dumps({"jsonrpc": "2.0", "id": 1, "method": "tools/list"}).encode()
-    request = urllib.request.Request(http_server, data=body, method="POST", headers={
-        "Host": "evil.example", "Content-Type": "application/json", "Accept": "application/json, text/event-stream"})
+    request = urllib.request.Request(
+        http_server,
+        data=body,
+        method="POST",
+        headers={
+            "Host": "evil.example",
+            "Content-Type": "application/json",
+            "Accept": "application/json, text/event-stream",
+        },
+    )
     with pytest.raises(urllib.error.HTTPError) as exc:
         urllib.request.urlopen(request, timeout=10)
     assert exc.value.code == 421  # DNS-rebinding protection on the loopback default
 
 
 def test_help_documents_every_option():
-    out = subprocess.run([sys.executable, "-m", "adsl_mcp", "--help"], capture_output=True, text=True,
-                         env=_env(), timeout=60).stdout
-    for option in ("--workspace", "--transport", "--host", "--port", "--timeout", "--memory", "--workers",
-                   "--unsafe-no-sandbox", "--log-level"):
+    out = subprocess.run(
+        [sys.executable, "-m", "adsl_mcp", "--help"], capture_output=True, text=True, env=_env(), timeout=60
+    ).stdout
+    for option in (
+        "--workspace",
+        "--transport",
+        "--host",
+        "--port",
+        "--timeout",
+        "--memory",
+        "--workers",
+        "--unsafe-no-sandbox",
+        "--log-level",
+    ):
         assert option in out
-    bad = subprocess.run([sys.executable, "-m", "adsl_mcp", "--workers", "0"], capture_output=True, text=True,
-                         env=_env(), timeout=60)
+    bad = subprocess.run(
+        [sys.executable, "-m", "adsl_mcp", "--workers", "0"], capture_output=True, text=True, env=_env(), timeout=60
+    )
     assert bad.returncode == 2 and bad.stdout == ""
     assert "argument --workers: '0' is out of range: give 1 to 256 programs at once" in bad.stderr
 
@@ -141,25 +178,41 @@ def test_help_documents_every_option():
 def test_mcp_inspector_cli_lists_and_calls_tools(tmp_path):
     # A Claude-Desktop-shaped config file, as users write it.
     config = tmp_path / "claude_desktop_config.json"
-    config.write_text(json.dumps({"mcpServers": {"adsl": {
-        "command": sys.executable, "args": ["-m", "adsl_mcp", "--workspace", str(tmp_path / "ws")],
-        "env": {"PYTHONPATH": str(ROOT)}}}}))
+    config.write_text(
+        json.dumps(
+            {
+                "mcpServers": {
+                    "adsl": {
+                        "command": sys.executable,
+                        "args": ["-m", "adsl_mcp", "--workspace", str(tmp_path / "ws")],
+                        "env": {"PYTHONPATH": str(ROOT)},
+                    }
+                }
+            }
+        )
+    )
     base = [str(INSPECTOR), "--cli", "--config", str(config), "--server", "adsl"]
     listed = subprocess.run(base + ["--method", "tools/list"], capture_output=True, text=True, timeout=120)
     assert listed.returncode == 0, listed.stderr
     tools = {t["name"]: t for t in json.loads(listed.stdout)["tools"]}
     assert set(TOOL_NAMES) <= set(tools)
     assert tools["list_assets"]["annotations"]["readOnlyHint"] is True
-    called = subprocess.run(base + ["--method", "tools/call", "--tool-name", "run_program",
-                                    "--tool-arg", f"source={CUBE}", "render=false"],
-                            capture_output=True, text=True, timeout=120)
+    called = subprocess.run(
+        base + ["--method", "tools/call", "--tool-name", "run_program", "--tool-arg", f"source={CUBE}", "render=false"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert called.returncode == 0, called.stderr
     result = json.loads(called.stdout)
     assert result["structuredContent"]["ok"] is True and not result.get("isError")
     assert result["content"][0]["text"].startswith("OK: stored")
-    prompt = subprocess.run(base + ["--method", "prompts/get", "--prompt-name", "workflow",
-                                    "--prompt-args", "request=a garden bench"],
-                            capture_output=True, text=True, timeout=120)
+    prompt = subprocess.run(
+        base + ["--method", "prompts/get", "--prompt-name", "workflow", "--prompt-args", "request=a garden bench"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert prompt.returncode == 0, prompt.stderr
     assert "a garden bench" in json.loads(prompt.stdout)["messages"][0]["content"]["text"]
 
@@ -167,18 +220,39 @@ def test_mcp_inspector_cli_lists_and_calls_tools(tmp_path):
 def test_stdio_stdout_carries_only_protocol_messages(tmp_path):
     """Raw JSON-RPC: every line the server writes is a JSON-RPC message, even
     when the program prints, the sandbox starts and the renderer initialises."""
-    proc = subprocess.Popen([sys.executable, "-m", "adsl_mcp", "--workspace", str(tmp_path), "--log-level", "info"],
-                            stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=_env())
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "adsl_mcp", "--workspace", str(tmp_path), "--log-level", "info"],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        env=_env(),
+    )
 
     def send(message: dict) -> None:
         proc.stdin.write((json.dumps(message) + "\n").encode())
         proc.stdin.flush()
 
-    send({"jsonrpc": "2.0", "id": 1, "method": "initialize", "params": {
-        "protocolVersion": "2025-06-18", "capabilities": {}, "clientInfo": {"name": "raw", "version": "0"}}})
+    send(
+        {
+            "jsonrpc": "2.0",
+            "id": 1,
+            "method": "initialize",
+            "params": {
+                "protocolVersion": "2025-06-18",
+                "capabilities": {},
+                "clientInfo": {"name": "raw", "version": "0"},
+            },
+        }
+    )
     send({"jsonrpc": "2.0", "method": "notifications/initialized"})
-    send({"jsonrpc": "2.0", "id": 2, "method": "tools/call", "params": {
-        "name": "run_program", "arguments": {"source": CUBE, "view_size": 64}}})
+    send(
+        {
+            "jsonrpc": "2.0",
+            "id": 2,
+            "method": "tools/call",
+            "params": {"name": "run_program", "arguments": {"source": CUBE, "view_size": 64}},
+        }
+    )
     lines = []
     deadline = time.time() + 120
     while time.time() < deadline:

@@ -35,9 +35,11 @@ NEAR_MISS = "".join("# " + row for row in ROWS[100:106]).replace("Cube", "Cubo")
 
 
 def _nested(depth: int, label: str = "a") -> str:
-    return ("from adsl import *\nnode = Cube((0.1, 0.1, 0.1), center=(0, 0, 0.05))\n"
-            f"for i in range({depth}):\n    outer = Asset(label='{label}')\n    outer.attach_part('{label}', node)\n"
-            "    node = outer\nscene = node\n")
+    return (
+        "from adsl import *\nnode = Cube((0.1, 0.1, 0.1), center=(0, 0, 0.05))\n"
+        f"for i in range({depth}):\n    outer = Asset(label='{label}')\n    outer.attach_part('{label}', node)\n"
+        "    node = outer\nscene = node\n"
+    )
 
 
 def _free_port() -> int:
@@ -50,9 +52,23 @@ def _start_http(workspace, *options: str) -> tuple[subprocess.Popen, str]:
     """The real entry point over streamable HTTP: one event loop shared by every session."""
     port = _free_port()
     env = {k: v for k, v in os.environ.items() if k in ("HOME", "PATH", "LANG", "PYOPENGL_PLATFORM", "ADSL_CACHE_DIR")}
-    proc = subprocess.Popen([sys.executable, "-m", "adsl_mcp", "--transport", "http", "--port", str(port),
-                             "--workspace", str(workspace), *options],
-                            env=env | {"PYTHONPATH": str(ROOT)}, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "adsl_mcp",
+            "--transport",
+            "http",
+            "--port",
+            str(port),
+            "--workspace",
+            str(workspace),
+            *options,
+        ],
+        env=env | {"PYTHONPATH": str(ROOT)},
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+    )
     url = f"http://127.0.0.1:{port}/mcp"
     deadline = time.time() + 60
     while time.time() < deadline:
@@ -94,8 +110,9 @@ async def test_a_near_miss_edit_does_not_stall_another_session(http_url, comment
     async def editor():
         async with Client(http_url) as c:
             await ready.wait()
-            result["edit"] = await c.call_tool("edit_program", {"asset_id": commented,
-                                                                "edits": [{"old": NEAR_MISS, "new": "x"}]})
+            result["edit"] = await c.call_tool(
+                "edit_program", {"asset_id": commented, "edits": [{"old": NEAR_MISS, "new": "x"}]}
+            )
         done.set()
 
     async def bystander():
@@ -185,8 +202,9 @@ async def test_a_backtracking_selector_on_a_deep_asset_returns(server, app):
     async with Client(server) as c:
         with anyio.fail_after(60):
             r = await c.call_tool("inspect_asset", {"asset_id": ex.record.asset_id, "part": selector})
-            hit = await c.call_tool("inspect_asset", {"asset_id": ex.record.asset_id,
-                                                      "part": "/".join(["**", "a"] * 7), "limit": 1})
+            hit = await c.call_tool(
+                "inspect_asset", {"asset_id": ex.record.asset_id, "part": "/".join(["**", "a"] * 7), "limit": 1}
+            )
     assert r.is_error and "matches no node" in r.content[0].text, r.content[0].text
     assert not hit.is_error and hit.structured_content["nodes"][0]["path"] == "/".join(["a"] * 7)
 
@@ -194,10 +212,12 @@ async def test_a_backtracking_selector_on_a_deep_asset_returns(server, app):
 @pytest.mark.slow
 async def test_inspect_asset_builds_only_the_page_it_returns(server, app):
     """1000 parts at 30 levels: 30 000 nodes; limit=1 used to build (and anchor) every one."""
-    source = ("from adsl import *\nroot = Asset(label='deep')\nfor k in range(1000):\n"
-              "    node = Cube((0.01, 0.01, 0.01), center=(k * 0.02, 0, 0.005))\n"
-              "    for i in range(29):\n        outer = Asset(label='g')\n        outer.attach_part(f'g{i}', node)\n"
-              "        node = outer\n    root.attach_part(f'p{k}', node)\nscene = root\n")
+    source = (
+        "from adsl import *\nroot = Asset(label='deep')\nfor k in range(1000):\n"
+        "    node = Cube((0.01, 0.01, 0.01), center=(k * 0.02, 0, 0.005))\n"
+        "    for i in range(29):\n        outer = Asset(label='g')\n        outer.attach_part(f'g{i}', node)\n"
+        "        node = outer\n    root.attach_part(f'p{k}', node)\nscene = root\n"
+    )
     ex = app.run(source, name="wide-deep")
     assert ex.ok, ex.error
     asset = ex.record.asset_id
@@ -245,8 +265,10 @@ def test_a_label_cannot_inject_obj_statements(tmp_path, decoded):
 
 
 # -- fail closed ---------------------------------------------------------------
-HUGE = ("from adsl import *\nroot = Asset(label='huge')\nroot.attach_part('huge', Cube(1e300, center=(0, 0, 5e299)))\n"
-        "root.attach_part('small', Cube(1, center=(0, 0, 0.5)))\nscene = root\n")
+HUGE = (
+    "from adsl import *\nroot = Asset(label='huge')\nroot.attach_part('huge', Cube(1e300, center=(0, 0, 5e299)))\n"
+    "root.attach_part('small', Cube(1, center=(0, 0, 0.5)))\nscene = root\n"
+)
 
 
 def test_a_default_check_that_raises_is_a_failed_verdict_naming_it(app):
@@ -263,15 +285,36 @@ def test_adsl_run_and_batch_fail_a_scene_whose_checks_raise(tmp_path):
     program = tmp_path / "huge.py"
     program.write_text(HUGE)
     env = dict(os.environ, PYTHONPATH=str(ROOT))
-    run = subprocess.run([sys.executable, "-m", "adsl_mcp.cli", "run", str(program), "--out", str(tmp_path / "out")],
-                         capture_output=True, text=True, env=env, timeout=300)
+    run = subprocess.run(
+        [sys.executable, "-m", "adsl_mcp.cli", "run", str(program), "--out", str(tmp_path / "out")],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=300,
+    )
     assert run.returncode == 3 and "Traceback" not in run.stderr, run.stderr  # EXIT_CHECKS
     assert "checks: FAILED" in run.stdout
     programs = tmp_path / "programs"
     programs.mkdir()
     (programs / "huge.py").write_text(HUGE)
-    subprocess.run([sys.executable, "-m", "adsl_mcp.cli", "batch", str(programs), "--out", str(tmp_path / "set"),
-                    "--mode", "run", "-q"], capture_output=True, text=True, env=env, timeout=300)
+    subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "adsl_mcp.cli",
+            "batch",
+            str(programs),
+            "--out",
+            str(tmp_path / "set"),
+            "--mode",
+            "run",
+            "-q",
+        ],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=300,
+    )
     record = json.loads(next((tmp_path / "set").rglob("record.json")).read_text())
     assert record["checks_failed"] >= 1, record
 
@@ -289,22 +332,27 @@ def test_no_shader_is_read_from_or_written_to_a_cache_folder(tmp_path, monkeypat
     assert not (tmp_path / "cache").exists() or not any((tmp_path / "cache").rglob("*.frag"))
 
 
-
 def test_the_cli_prints_a_runs_text_inert(tmp_path):
     """OSC 52 (clipboard), a title and cursor moves, from the program's output, its
     exception text and its part names, reach the terminal as visible text."""
     bad = "\x1b]52;c;aGVsbG8=\x07\x1b]0;owned\x07\x1b[2J\x9b31m"
     program = tmp_path / "noisy.py"
-    program.write_text("from adsl import *\n"
-                       f"print({bad!r})\nroot = Asset(label={bad!r})\n"
-                       f"root.attach_part('a', Cube(1, center=(0, 0, 0.5)))\n"
-                       f"root.attach_part('b', Cube(1, center=(5, 0, 3)))\nscene = root\n")
+    program.write_text(
+        "from adsl import *\n"
+        f"print({bad!r})\nroot = Asset(label={bad!r})\n"
+        f"root.attach_part('a', Cube(1, center=(0, 0, 0.5)))\n"
+        f"root.attach_part('b', Cube(1, center=(5, 0, 3)))\nscene = root\n"
+    )
     failing = tmp_path / "failing.py"
     failing.write_text(f"from adsl import *\nraise ValueError({bad!r})\n")
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     for path in (program, failing):
-        r = subprocess.run([sys.executable, "-m", "adsl_mcp.cli", "run", str(path), "--out", str(tmp_path / path.stem)],
-                           capture_output=True, env=env, timeout=300)
+        r = subprocess.run(
+            [sys.executable, "-m", "adsl_mcp.cli", "run", str(path), "--out", str(tmp_path / path.stem)],
+            capture_output=True,
+            env=env,
+            timeout=300,
+        )
         out = r.stdout + r.stderr
         assert b"\x1b" not in out and b"\x07" not in out and "\x9b".encode() not in out, out
     assert b"\\x1b]52;c;" in out, out  # the exception text still shown, as text
@@ -313,10 +361,21 @@ def test_the_cli_prints_a_runs_text_inert(tmp_path):
 # -- HTTP limits -------------------------------------------------------------------
 def _initialize(url: str) -> int:
     """One raw initialize POST (no client that would close the session again); its status."""
-    body = json.dumps({"jsonrpc": "2.0", "id": 1, "method": "initialize", "params": {
-        "protocolVersion": "2025-06-18", "capabilities": {}, "clientInfo": {"name": "probe", "version": "0"}}})
-    request = urllib.request.Request(url, body.encode(), {"Content-Type": "application/json",
-                                                          "Accept": "application/json, text/event-stream"})
+    body = json.dumps(
+        {
+            "jsonrpc": "2.0",
+            "id": 1,
+            "method": "initialize",
+            "params": {
+                "protocolVersion": "2025-06-18",
+                "capabilities": {},
+                "clientInfo": {"name": "probe", "version": "0"},
+            },
+        }
+    )
+    request = urllib.request.Request(
+        url, body.encode(), {"Content-Type": "application/json", "Accept": "application/json, text/event-stream"}
+    )
     try:
         with urllib.request.urlopen(request, timeout=20) as r:
             return r.status

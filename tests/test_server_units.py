@@ -47,17 +47,20 @@ def test_edits_apply_in_order():
     assert apply_edits("a b c", [{"old": "a", "new": "b b"}, {"old": "b b b", "new": "z"}]) == "z c"
 
 
-@pytest.mark.parametrize("path, selector, expected", [
-    ("table/leg_1", "table/leg_*", True),
-    ("table/leg_1", "table/*", True),
-    ("table/leg_1", "*", False),
-    ("table/leg_1", "**", True),
-    ("a/b/c/handle", "**/handle", True),
-    ("a/b/c/handle", "a/**/handle", True),
-    ("a/handle", "a/**/handle", True),
-    ("a/b/knob", "**/handle", False),
-    ("drawer_1/front", "drawer_?/front", True),
-])
+@pytest.mark.parametrize(
+    "path, selector, expected",
+    [
+        ("table/leg_1", "table/leg_*", True),
+        ("table/leg_1", "table/*", True),
+        ("table/leg_1", "*", False),
+        ("table/leg_1", "**", True),
+        ("a/b/c/handle", "**/handle", True),
+        ("a/b/c/handle", "a/**/handle", True),
+        ("a/handle", "a/**/handle", True),
+        ("a/b/knob", "**/handle", False),
+        ("drawer_1/front", "drawer_?/front", True),
+    ],
+)
 def test_selectors(path, selector, expected):
     assert glob_match(path, selector) is expected
 
@@ -67,8 +70,14 @@ def test_anchors_lie_on_the_box_faces(lo, size):
     lo = np.array(lo)
     hi = lo + np.array(size)
     a = anchors(lo, hi)
-    for name, axis, value in [("bottom", 2, lo[2]), ("top", 2, hi[2]), ("left", 0, lo[0]), ("right", 0, hi[0]),
-                              ("front", 1, lo[1]), ("back", 1, hi[1])]:
+    for name, axis, value in [
+        ("bottom", 2, lo[2]),
+        ("top", 2, hi[2]),
+        ("left", 0, lo[0]),
+        ("right", 0, hi[0]),
+        ("front", 1, lo[1]),
+        ("back", 1, hi[1]),
+    ]:
         point = np.array(getattr(a, name))
         assert point[axis] == pytest.approx(value, abs=1e-4)
         others = [i for i in range(3) if i != axis]

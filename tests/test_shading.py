@@ -126,8 +126,10 @@ def test_rods_unioned_through_a_cone_leave_no_pleats_and_a_sharp_seam():
     # The seam's vertices lie inside the cone's flat facets; before, the rods' faces (20-35 deg off)
     # were averaged into them and the long facet triangles carried the bend to the rim (up to 15.6 deg).
     cone = Cone(0.2, 0.1, height=0.3, center=(0, 0, 0.15), resolution=48)
-    rods = [Cylinder(0.01, height=0.4, center=(0.13 * np.cos(a), 0.13 * np.sin(a), 0.2))
-            for a in np.linspace(0, 2 * np.pi, 9)[:-1]]
+    rods = [
+        Cylinder(0.01, height=0.4, center=(0.13 * np.cos(a), 0.13 * np.sin(a), 0.2))
+        for a in np.linspace(0, 2 * np.pi, 9)[:-1]
+    ]
     union = boolean_union(cone, *rods)
     err = _cone_side_error(union, np.arctan(1 / 3))
     step = 360 / 48

@@ -28,8 +28,7 @@ from _sim_programs import salad_bowl  # noqa: E402
 
 pytestmark = pytest.mark.slow
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-VESSELS = [("fruit_bowl", "bowl"), ("mug", "body"), ("wine_glass", "bowl"), ("vase", "body"),
-           ("salad_bowl", "bowl")]
+VESSELS = [("fruit_bowl", "bowl"), ("mug", "body"), ("wine_glass", "bowl"), ("vase", "body"), ("salad_bowl", "bowl")]
 DRAWERS = [("cabinet", "drawer_upper", 0.25), ("desk", "drawer_1", 0.3)]  # example, drawer, opened by (m)
 BALL = 0.006  # m radius: fits the vase's neck
 CUBE = 0.004  # m half side
@@ -37,8 +36,11 @@ PROBES = [("ball", BALL), ("cube", CUBE)]
 
 
 def _program(example: str):
-    return salad_bowl() if example == "salad_bowl" else runpy.run_path(
-        os.path.join(ROOT, "examples", f"{example}.py"))["scene"]
+    return (
+        salad_bowl()
+        if example == "salad_bowl"
+        else runpy.run_path(os.path.join(ROOT, "examples", f"{example}.py"))["scene"]
+    )
 
 
 def _vessel(example: str, part: str):
@@ -100,8 +102,15 @@ CONTAINERS = [v[0] for v in VESSELS] + [d[0] for d in DRAWERS]
 def container(request, tmp_path_factory):
     scene, joints, xy, floor, rim, reach = _container(request.param)
     out = tmp_path_factory.mktemp(request.param)
-    return {"mjcf": export_mjcf(scene, out / "mjcf" / "robot.xml"), "urdf": export_urdf(scene, out / "urdf" / "robot.urdf"),
-            "joints": joints, "xy": xy, "floor": floor, "rim": rim, "reach": reach}
+    return {
+        "mjcf": export_mjcf(scene, out / "mjcf" / "robot.xml"),
+        "urdf": export_urdf(scene, out / "urdf" / "robot.urdf"),
+        "joints": joints,
+        "xy": xy,
+        "floor": floor,
+        "rim": rim,
+        "reach": reach,
+    }
 
 
 def _drop_at(container, size: float) -> tuple[float, float, float]:
@@ -135,12 +144,15 @@ def test_a_ball_and_a_cube_dropped_over_the_rim_rest_on_the_inner_floor_in_pybul
         pb.setGravity(0, 0, -9.81, physicsClientId=client)
         pb.setPhysicsEngineParameter(fixedTimeStep=0.001, physicsClientId=client)
         body = pb.loadURDF(str(container["urdf"]), useFixedBase=True, physicsClientId=client)
-        names = {pb.getJointInfo(body, k, physicsClientId=client)[1].decode(): k
-                 for k in range(pb.getNumJoints(body, physicsClientId=client))}
+        names = {
+            pb.getJointInfo(body, k, physicsClientId=client)[1].decode(): k
+            for k in range(pb.getNumJoints(body, physicsClientId=client))
+        }
         for name, q in container["joints"].items():
             pb.resetJointState(body, names[name], q, physicsClientId=client)
-            pb.setJointMotorControl2(body, names[name], pb.POSITION_CONTROL, targetPosition=q, force=1000,
-                                     physicsClientId=client)
+            pb.setJointMotorControl2(
+                body, names[name], pb.POSITION_CONTROL, targetPosition=q, force=1000, physicsClientId=client
+            )
         if probe == "ball":
             shape = pb.createCollisionShape(pb.GEOM_SPHERE, radius=size, physicsClientId=client)
         else:

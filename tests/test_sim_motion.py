@@ -203,12 +203,16 @@ def _bullet_load(bullet, exported):
 
     pb.loadURDF(os.path.join(pybullet_data.getDataPath(), "plane.urdf"), physicsClientId=client)
     free = exported["name"] == "cart"
-    body = pb.loadURDF(str(exported["urdf"]), useFixedBase=not free, flags=pb.URDF_USE_INERTIA_FROM_FILE,
-                       physicsClientId=client)
+    body = pb.loadURDF(
+        str(exported["urdf"]), useFixedBase=not free, flags=pb.URDF_USE_INERTIA_FROM_FILE, physicsClientId=client
+    )
     joints = {}
     urdf = ET.parse(exported["urdf"]).getroot()
-    friction = {el.get("name"): float(el.find("dynamics").get("friction"))
-                for el in urdf.iter("joint") if el.find("dynamics") is not None}
+    friction = {
+        el.get("name"): float(el.find("dynamics").get("friction"))
+        for el in urdf.iter("joint")
+        if el.find("dynamics") is not None
+    }
     for k in range(pb.getNumJoints(body, physicsClientId=client)):
         name = pb.getJointInfo(body, k, physicsClientId=client)[1].decode()
         joints[name] = k
@@ -237,15 +241,25 @@ def test_pybullet_servos_and_hands_move_every_joint_to_its_limits(exported, bull
         k = index[j.name]
         tol = SLIDE_TOL if j.joint_type == "prismatic" else ANGLE_TOL
         for end in (j.limit[1], j.limit[0]):
-            pb.setJointMotorControl2(body, k, pb.POSITION_CONTROL, targetPosition=end, force=j.effort,
-                                     maxVelocity=j.velocity, physicsClientId=client)
+            pb.setJointMotorControl2(
+                body,
+                k,
+                pb.POSITION_CONTROL,
+                targetPosition=end,
+                force=j.effort,
+                maxVelocity=j.velocity,
+                physicsClientId=client,
+            )
             _bullet_run(bullet, 3.0)
             assert abs(pb.getJointState(body, k, physicsClientId=client)[0] - end) < tol, (j.name, end)
         pb.setJointMotorControl2(body, k, pb.VELOCITY_CONTROL, force=0, physicsClientId=client)
         force = HAND if j.joint_type == "prismatic" else HAND * _reach(exported, j)
         start = pb.getJointState(body, k, physicsClientId=client)[0]
-        _bullet_run(bullet, 2.0, lambda k=k, f=force: pb.setJointMotorControl2(
-            body, k, pb.TORQUE_CONTROL, force=f, physicsClientId=client))
+        _bullet_run(
+            bullet,
+            2.0,
+            lambda k=k, f=force: pb.setJointMotorControl2(body, k, pb.TORQUE_CONTROL, force=f, physicsClientId=client),
+        )
         q = pb.getJointState(body, k, physicsClientId=client)[0]
         assert q >= j.limit[1] - tol, (j.name, q)  # PyBullet's limits are soft: a push may go a little past
         if j.joint_type == "prismatic":
@@ -261,8 +275,13 @@ def test_pybullet_spun_joints_keep_turning_and_the_cart_rolls(exported, bullet):
     if exported["name"] == "cart":
         _bullet_run(bullet, 0.5)
         start = np.array(pb.getBasePositionAndOrientation(body, physicsClientId=client)[0])
-        _bullet_run(bullet, 2.0, lambda: pb.applyExternalForce(body, -1, (0, PUSH, 0), start.tolist(),
-                                                               pb.WORLD_FRAME, physicsClientId=client))
+        _bullet_run(
+            bullet,
+            2.0,
+            lambda: pb.applyExternalForce(
+                body, -1, (0, PUSH, 0), start.tolist(), pb.WORLD_FRAME, physicsClientId=client
+            ),
+        )
         moved = np.array(pb.getBasePositionAndOrientation(body, physicsClientId=client)[0]) - start
         assert moved[1] >= 0.10, moved
         return

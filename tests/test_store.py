@@ -23,8 +23,13 @@ def test_versions_chain_and_read_back(tmp_path):
     v1 = store.add_version("scene = 1\n", name="Coffee Table", files={"report.json": "{}"})
     assert v1.version == 1 and v1.parent is None and v1.ok
     assert v1.asset_id.startswith("coffee-table-")
-    v2 = store.add_version("scene = 2\n", asset_id=v1.asset_id, status="failed",
-                           error_type="NameError", error_message="name 'x' is not defined")
+    v2 = store.add_version(
+        "scene = 2\n",
+        asset_id=v1.asset_id,
+        status="failed",
+        error_type="NameError",
+        error_message="name 'x' is not defined",
+    )
     assert (v2.version, v2.parent, v2.status) == (2, 1, "failed")
     assert store.read_program(v1.asset_id) == "scene = 2\n"
     assert store.read_program(v1.asset_id, 1) == "scene = 1\n"
@@ -146,8 +151,7 @@ def test_sigkill_leaves_index_and_committed_versions_intact(tmp_path):
     seen = 0
     for delay in (0.15, 0.3, 0.45, 0.6):
         procs = [
-            subprocess.Popen([sys.executable, "-c", WRITER, str(tmp_path), asset],
-                             stdout=subprocess.PIPE, env=env)
+            subprocess.Popen([sys.executable, "-c", WRITER, str(tmp_path), asset], stdout=subprocess.PIPE, env=env)
             for _ in range(2)
         ]
         for p in procs:

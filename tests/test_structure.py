@@ -95,8 +95,10 @@ def _all_imports(path: Path) -> set[str]:
 
 @pytest.mark.slow
 def test_adsl_never_imports_mcp_or_adsl_mcp():
-    bad = {name: sorted(m for m in _all_imports(path) if m.split(".")[0] in ("mcp", "adsl_mcp"))
-           for name, path in _modules("adsl").items()}
+    bad = {
+        name: sorted(m for m in _all_imports(path) if m.split(".")[0] in ("mcp", "adsl_mcp"))
+        for name, path in _modules("adsl").items()
+    }
     assert {k: v for k, v in bad.items() if v} == {}
 
 
@@ -119,8 +121,11 @@ def test_the_cycle_finder_sees_a_function_local_back_edge(tmp_path):
 
 @pytest.mark.parametrize("package", ["adsl", "adsl_mcp"])
 def test_no_module_is_over_600_lines(package):
-    long = {name: n for name, path in _modules(package).items()
-            if (n := len(path.read_text(encoding="utf-8").splitlines())) > MAX_LINES}
+    long = {
+        name: n
+        for name, path in _modules(package).items()
+        if (n := len(path.read_text(encoding="utf-8").splitlines())) > MAX_LINES
+    }
     assert long == {}
 
 
@@ -129,10 +134,19 @@ def test_no_module_is_over_600_lines(package):
 # pieces that touch no geometry: the constraint schema, and the image and selector helpers.
 WORKER_SIDE = {"adsl_mcp.postwork"}
 GEOMETRY_PACKAGES = ("adsl.checks", "adsl.export", "adsl.render")
-NO_GEOMETRY = {"adsl.checks.schema", "adsl.checks.constraint_fields", "adsl.checks.relation_kinds",
-               "adsl.checks.joint_kinds", "adsl.checks.physics_kinds", "adsl.checks.verdicts",
-               "adsl.render.grid", "adsl.render.legend", "adsl.render.camera", "adsl.render.colors",
-               "adsl.render.selection"}
+NO_GEOMETRY = {
+    "adsl.checks.schema",
+    "adsl.checks.constraint_fields",
+    "adsl.checks.relation_kinds",
+    "adsl.checks.joint_kinds",
+    "adsl.checks.physics_kinds",
+    "adsl.checks.verdicts",
+    "adsl.render.grid",
+    "adsl.render.legend",
+    "adsl.render.camera",
+    "adsl.render.colors",
+    "adsl.render.selection",
+}
 
 
 def _geometry_imports(path: Path) -> set[str]:
@@ -141,21 +155,27 @@ def _geometry_imports(path: Path) -> set[str]:
     for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
         if isinstance(node, ast.ImportFrom) and node.module == "adsl" and not node.level:
             found.update(f"adsl.{alias.name}" for alias in node.names)
-    return {m for m in found if m not in NO_GEOMETRY
-            and any(m == p or m.startswith(p + ".") for p in GEOMETRY_PACKAGES)}
+    return {
+        m for m in found if m not in NO_GEOMETRY and any(m == p or m.startswith(p + ".") for p in GEOMETRY_PACKAGES)
+    }
 
 
 def test_only_the_worker_side_of_adsl_mcp_imports_checks_exporters_and_the_renderer():
-    bad = {name: sorted(found) for name, path in _modules("adsl_mcp").items()
-           if name not in WORKER_SIDE and (found := _geometry_imports(path))}
+    bad = {
+        name: sorted(found)
+        for name, path in _modules("adsl_mcp").items()
+        if name not in WORKER_SIDE and (found := _geometry_imports(path))
+    }
     assert bad == {}
     assert _geometry_imports(_modules("adsl_mcp")["adsl_mcp.postwork"])  # the rule sees real imports
 
 
 def test_the_geometry_import_rule_sees_a_function_local_import(tmp_path):
     module = tmp_path / "m.py"
-    module.write_text("def f():\n    from adsl.render import to_png\n    from adsl.render.grid import to_png\n"
-                      "    from adsl import export, Cube\n")
+    module.write_text(
+        "def f():\n    from adsl.render import to_png\n    from adsl.render.grid import to_png\n"
+        "    from adsl import export, Cube\n"
+    )
     assert _geometry_imports(module) == {"adsl.render", "adsl.export"}
 
 
@@ -168,7 +188,11 @@ def test_adsl_all_is_adsl_core_all_and_names_the_real_objects():
     from adsl.export import export_glb, export_mesh, export_urdf, to_urdf
 
     assert (adsl.core.export_glb, adsl.core.export_mesh, adsl.core.export_urdf, adsl.core.to_urdf) == (
-        export_glb, export_mesh, export_urdf, to_urdf)
+        export_glb,
+        export_mesh,
+        export_urdf,
+        to_urdf,
+    )
     for name in adsl.core.__all__:
         assert getattr(adsl, name) is getattr(adsl.core, name), name
 

@@ -27,8 +27,7 @@ def test_the_default_chord_error_is_a_fifth_of_a_millimetre():
 
 
 @settings(max_examples=60, deadline=None)
-@given(kind=st.sampled_from(["sphere", "cylinder", "cone", "torus", "capsule", "tube"]),
-       radius=st.floats(0.001, 1.0))
+@given(kind=st.sampled_from(["sphere", "cylinder", "cone", "torus", "capsule", "tube"]), radius=st.floats(0.001, 1.0))
 def test_every_curved_primitive_stays_within_the_chord_error_of_its_own_size(kind, radius):
     shape = {
         "sphere": lambda: Sphere(radius),

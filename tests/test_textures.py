@@ -32,8 +32,9 @@ from adsl.textures import _split, texture_uv, textured_pieces
 
 
 def _area(corners: np.ndarray) -> float:
-    return float(0.5 * np.linalg.norm(np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]),
-                                      axis=1).sum())
+    return float(
+        0.5 * np.linalg.norm(np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]), axis=1).sum()
+    )
 
 
 def halves(h: int = 8, w: int = 16) -> np.ndarray:
@@ -54,14 +55,19 @@ def pieces_of(asset):
 
 
 @settings(max_examples=40, deadline=None)
-@given(w=st.floats(0.05, 1.0), h=st.floats(0.05, 1.0), fw=st.floats(0.1, 0.9), fh=st.floats(0.1, 0.9),
-       side=st.sampled_from(["-y", "+y", "+x", "-x", "+z", "-z"]))
+@given(
+    w=st.floats(0.05, 1.0),
+    h=st.floats(0.05, 1.0),
+    fw=st.floats(0.1, 0.9),
+    fh=st.floats(0.1, 0.9),
+    side=st.sampled_from(["-y", "+y", "+x", "-x", "+z", "-z"]),
+)
 def test_a_decal_covers_exactly_its_rectangle_inside_the_unit_square(w, h, fw, fh, side):
     box = Cube((w, h, (w + h) / 2))
     extent = {"x": (h, (w + h) / 2), "y": (w, (w + h) / 2), "z": (w, h)}[side[1]]
     size = (fw * extent[0], fh * extent[1])
     part, (base, _), pieces = pieces_of(decal(box, halves(), side=side, size=size))
-    (_, corners, normals, uv), = pieces
+    ((_, corners, normals, uv),) = pieces
     assert uv.min() >= -1e-9 and uv.max() <= 1 + 1e-9
     assert _area(corners) == pytest.approx(size[0] * size[1], rel=1e-6)
     # clipping loses and adds nothing: the pieces tile the part's surface
@@ -72,8 +78,12 @@ def test_a_decal_covers_exactly_its_rectangle_inside_the_unit_square(w, h, fw, f
 
 def test_a_decal_reads_the_right_way_round_from_outside():
     """u grows to the viewer's right and v upward on every side."""
-    for side, right, up in (("-y", (1, 0, 0), (0, 0, 1)), ("+x", (0, 1, 0), (0, 0, 1)),
-                            ("+y", (-1, 0, 0), (0, 0, 1)), ("+z", (1, 0, 0), (0, 1, 0))):
+    for side, right, up in (
+        ("-y", (1, 0, 0), (0, 0, 1)),
+        ("+x", (0, 1, 0), (0, 0, 1)),
+        ("+y", (-1, 0, 0), (0, 0, 1)),
+        ("+z", (1, 0, 0), (0, 1, 0)),
+    ):
         _, _, pieces = pieces_of(decal(Cube((1, 1, 1)), halves(), side=side))
         texture = pieces[0][0]
         points = np.array([[(0, 0, 0), right, up]], dtype=float) * 0.1
@@ -92,8 +102,9 @@ def test_pictures_move_with_the_shape(angles, shift):
         "box": set_texture(Cube((0.4, 0.2, 0.3)), "checker", tile=0.07),
     }
     for name, shape in shapes.items():
-        moved = translate_shape(rotate_shape(rotate_shape(rotate_shape(shape, "x", angles[0]), "y", angles[1]),
-                                             "z", angles[2]), shift)
+        moved = translate_shape(
+            rotate_shape(rotate_shape(rotate_shape(shape, "x", angles[0]), "y", angles[1]), "z", angles[2]), shift
+        )
         _, _, before = pieces_of(shape)
         _, _, after = pieces_of(moved)
         assert len(before) == len(after) == 1, name
@@ -157,8 +168,9 @@ def test_a_decal_on_an_assembly_lies_over_its_parts_textures_and_the_nearest_tex
     crate = Asset("crate")
     crate.attach_part("slat", set_texture(Cube((0.5, 0.02, 0.16), center=(0, 0, 0.08)), "wood"))
     crate.attach_part("bolt", set_texture(Cube((0.02, 0.02, 0.02), center=(0.3, 0, 0.08)), "brushed_metal"))
-    crate = decal(set_texture(crate, "checker"), picture("label", text="FRAGILE"), side="-y", size=0.3,
-                  material="paper")
+    crate = decal(
+        set_texture(crate, "checker"), picture("label", text="FRAGILE"), side="-y", size=0.3, material="paper"
+    )
     for part in evaluate(crate).parts:
         (_, _), pieces = textured_pieces(part.vertices, part.faces, part.textures)
         kinds = [(t.decal, t.material) for t, *_ in pieces]
@@ -191,17 +203,20 @@ def test_a_decal_stays_off_far_walls_and_inner_walls():
 # -- what a program may pass ------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize(("value", "words"), [
-    (np.zeros((4, 4), np.uint8), "shape (4, 4)"),
-    (np.zeros((4, 4, 2), np.uint8), "shape (4, 4, 2)"),
-    (np.zeros((4, 4, 3), np.int32), "dtype int32"),
-    (np.zeros((4, 4, 3), bool), "dtype bool"),
-    (np.full((4, 4, 3), np.nan), "NaN"),
-    (np.full((4, 4, 3), 2.0), "0..1"),
-    (np.zeros((4, MAX_SIDE + 1, 3), np.uint8), f"1 to {MAX_SIDE}"),
-    (np.zeros((0, 4, 3), np.uint8), f"1 to {MAX_SIDE}"),
-    ([[1, 2, 3]], "numpy array"),
-])
+@pytest.mark.parametrize(
+    ("value", "words"),
+    [
+        (np.zeros((4, 4), np.uint8), "shape (4, 4)"),
+        (np.zeros((4, 4, 2), np.uint8), "shape (4, 4, 2)"),
+        (np.zeros((4, 4, 3), np.int32), "dtype int32"),
+        (np.zeros((4, 4, 3), bool), "dtype bool"),
+        (np.full((4, 4, 3), np.nan), "NaN"),
+        (np.full((4, 4, 3), 2.0), "0..1"),
+        (np.zeros((4, MAX_SIDE + 1, 3), np.uint8), f"1 to {MAX_SIDE}"),
+        (np.zeros((0, 4, 3), np.uint8), f"1 to {MAX_SIDE}"),
+        ([[1, 2, 3]], "numpy array"),
+    ],
+)
 def test_bad_pictures_are_refused_by_name(value, words):
     with pytest.raises((DslArgumentError, DslTypeError)) as err:
         decal(Cube((1, 1, 1)), value)
@@ -260,21 +275,27 @@ def test_a_textured_scene_round_trips():
     assert not texture.picture.flags.writeable and not texture.frame.flags.writeable
 
 
-@pytest.mark.parametrize(("change", "files", "words"), [
-    (lambda h: h.__setitem__("pictures", [[2000, 2000]]), None, "each side must be 1 to 1024"),
-    (lambda h: h.__setitem__("pictures", [[8, 17]]), None, "should hold 544 bytes"),
-    (lambda h: h.__setitem__("pictures", [[8, 16.5]]), None, "[height, width] in pixels"),
-    (lambda h: h.__setitem__("pictures", [[1024, 1024]] * 9), {f"picture{k}.rgba": bytes(4 << 20) for k in range(9)},
-     "more than the 33554432 allowed"),
-    (lambda h: h.__setitem__("pictures", [[1, 1]] * 65), None, "at most 64"),
-    (lambda h: _texture(h).__setitem__("picture", 3), None, "not one of the scene's 1 pictures"),
-    (lambda h: _texture(h).__setitem__("projection", "sphere"), None, "projection 'sphere' is not one of"),
-    (lambda h: _texture(h).__setitem__("frame", [[0.0] * 4] * 3 + [[0, 0, 0, 1]]), None, "singular"),
-    (lambda h: _texture(h)["frame"][0].__setitem__(0, float("nan")), None, "NaN"),
-    (lambda h: _texture(h).__setitem__("decal", "yes"), None, "decal must be true or false"),
-    (lambda h: _texture(h).__setitem__("turns", 1e9), None, "turns"),
-    (lambda h: h["parts"][0].__setitem__("textures", [_texture(h)] * 17), None, "at most 16"),
-])
+@pytest.mark.parametrize(
+    ("change", "files", "words"),
+    [
+        (lambda h: h.__setitem__("pictures", [[2000, 2000]]), None, "each side must be 1 to 1024"),
+        (lambda h: h.__setitem__("pictures", [[8, 17]]), None, "should hold 544 bytes"),
+        (lambda h: h.__setitem__("pictures", [[8, 16.5]]), None, "[height, width] in pixels"),
+        (
+            lambda h: h.__setitem__("pictures", [[1024, 1024]] * 9),
+            {f"picture{k}.rgba": bytes(4 << 20) for k in range(9)},
+            "more than the 33554432 allowed",
+        ),
+        (lambda h: h.__setitem__("pictures", [[1, 1]] * 65), None, "at most 64"),
+        (lambda h: _texture(h).__setitem__("picture", 3), None, "not one of the scene's 1 pictures"),
+        (lambda h: _texture(h).__setitem__("projection", "sphere"), None, "projection 'sphere' is not one of"),
+        (lambda h: _texture(h).__setitem__("frame", [[0.0] * 4] * 3 + [[0, 0, 0, 1]]), None, "singular"),
+        (lambda h: _texture(h)["frame"][0].__setitem__(0, float("nan")), None, "NaN"),
+        (lambda h: _texture(h).__setitem__("decal", "yes"), None, "decal must be true or false"),
+        (lambda h: _texture(h).__setitem__("turns", 1e9), None, "turns"),
+        (lambda h: h["parts"][0].__setitem__("textures", [_texture(h)] * 17), None, "at most 16"),
+    ],
+)
 def test_hostile_pictures_in_a_scene_file_are_refused(change, files, words):
     data = _edit(_textured_scene_bytes(), change, files)
     with pytest.raises(SceneRejected) as err:
@@ -332,8 +353,12 @@ def _textured_assets() -> dict[str, Asset]:
     laptop.revolute("lid", axis="x", origin=(0, 0.1, 0.02), limit=(-2.0, 0.0), initial=-0.3)
     return {
         "crate": set_texture(Cube((0.4, 0.4, 0.4), center=(0, 0, 0.2), material="wood"), "wood", tile=0.2),
-        "can": decal(Cylinder(radius=0.033, height=0.12, color=(0.8, 0.1, 0.1), material="aluminium"),
-                     picture("label", text="Tomato Soup"), side="around", material="paper"),
+        "can": decal(
+            Cylinder(radius=0.033, height=0.12, color=(0.8, 0.1, 0.1), material="aluminium"),
+            picture("label", text="Tomato Soup"),
+            side="around",
+            material="paper",
+        ),
         "log": set_texture(Cylinder(radius=0.1, height=0.8), "wood", projection="cylindrical", tile=0.1),
         "sticker": decal(Sphere(radius=0.1, center=(0, 0, 0.1), color=(0.2, 0.6, 0.3)), rgba, side="-y", size=0.1),
         "glass": decal(Cube((0.3, 0.3, 0.01), center=(0, 0, 0.005), material="glass"), halves(), side="+z"),
@@ -354,7 +379,7 @@ def test_glbs_with_pictures_pass_the_khronos_validator(tmp_path):
         assert report["errors"] == 0 and report["warnings"] == 0, report
     data = glb_bytes(_textured_assets()["can"])
     length = int.from_bytes(data[12:16], "little")
-    doc = json.loads(data[20:20 + length])
+    doc = json.loads(data[20 : 20 + length])
     (prim_plain, prim_label) = doc["meshes"][0]["primitives"]
     assert "TEXCOORD_0" in prim_label["attributes"] and "TEXCOORD_0" not in prim_plain["attributes"]
     mat = doc["materials"][prim_label["material"]]["pbrMetallicRoughness"]
@@ -377,8 +402,10 @@ def test_the_viewer_manifest_carries_pieces_uvs_and_shared_pictures():
 
     shelf = Asset("shelf")
     for k in range(3):
-        shelf.attach_part(f"book_{k}", decal(Cube((0.03, 0.2, 0.25), center=(0.04 * k, 0, 0.125)), "checker",
-                                             side="-y", material="paper"))
+        shelf.attach_part(
+            f"book_{k}",
+            decal(Cube((0.03, 0.2, 0.25), center=(0.04 * k, 0, 0.125)), "checker", side="-y", material="paper"),
+        )
     shelf.attach_part("board", set_texture(Cube((0.2, 0.2, 0.02), center=(0.04, 0, -0.01), material="steel"), "wood"))
     manifest = viewer_manifest(evaluate(shelf))
     assert len(manifest["pictures"]) == 2  # the books share one checker, the board has its wood
@@ -438,8 +465,14 @@ def test_parts_sharing_a_picture_share_one_draw():
     shop = Asset("shop")
     for i in range(6):
         shop.attach_part(f"crate{i}", set_texture(Cube((0.3, 0.3, 0.3), center=(0.4 * i, 0, 0.15)), "wood"))
-        shop.attach_part(f"can{i}", decal(Cylinder(radius=0.05, height=0.15, center=(0.4 * i, 0.4, 0.075)),
-                                          picture("label", text=f"Soup {i}"), side="around"))
+        shop.attach_part(
+            f"can{i}",
+            decal(
+                Cylinder(radius=0.05, height=0.15, center=(0.4 * i, 0.4, 0.075)),
+                picture("label", text=f"Soup {i}"),
+                side="around",
+            ),
+        )
     pyrender = load_pyrender()
     nodes = part_nodes(pyrender, _styles(evaluate(shop), [], (255, 255, 255)), merge_opaque=True)
     textured = [n for n, _ in nodes if n.mesh.primitives[0].texcoord_0 is not None]

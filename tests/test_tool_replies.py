@@ -69,8 +69,9 @@ async def call(server, tool: str, args: dict):
 
 
 async def render(server, asset_id: str, joint_values: dict):
-    return await call(server, "render_views", {"asset_id": asset_id, "views": 1, "size": 64,
-                                               "joint_values": joint_values})
+    return await call(
+        server, "render_views", {"asset_id": asset_id, "views": 1, "size": 64, "joint_values": joint_values}
+    )
 
 
 # -- 1. a revolute value in degrees ---------------------------------------------
@@ -81,8 +82,10 @@ async def test_joint_value_in_degrees_gets_the_radians(server, lamp):
     assert "joint_values['lower_arm'] = 90 is outside its limit [0, 1.92] (radians; 90 degrees = 1.571)" in text
     assert "pass a value from 0 to 1.92" in text
     r = await render(server, lamp, {"upper_arm": -45})  # by its last segment: the reply names the full one
-    assert "= -45 is outside its limit [-1, 1] (radians; -45 degrees = -0.7854) for joint 'lower_arm/upper_arm'" \
+    assert (
+        "= -45 is outside its limit [-1, 1] (radians; -45 degrees = -0.7854) for joint 'lower_arm/upper_arm'"
         in text_of(r)
+    )
 
 
 async def test_value_just_past_the_limit_is_not_called_degrees(server, lamp):
@@ -113,7 +116,9 @@ async def test_unknown_joint_names_the_joints(server, lamp):
     r = await render(server, lamp, {"elbow": 0.3})
     assert r.is_error
     text = text_of(r)
-    assert "joint_values names unknown joint 'elbow'; this asset's joints are ['lower_arm', 'lower_arm/upper_arm']" in text
+    assert (
+        "joint_values names unknown joint 'elbow'; this asset's joints are ['lower_arm', 'lower_arm/upper_arm']" in text
+    )
 
 
 # -- 3. one edit, every match ---------------------------------------------------
@@ -137,8 +142,11 @@ async def test_edit_count_all_replaces_every_match(app, server):
     r = await call(server, "edit_program", {"asset_id": shelf, "edits": [dict(edit, count=3)], "render": False})
     assert r.is_error and "(match count 2, expected 3)" in text_of(r)
     for count in ("all", 2):
-        r = await call(server, "edit_program", {"asset_id": shelf, "edits": [dict(edit, count=count)],
-                                                "render": False, "from_version": 1})
+        r = await call(
+            server,
+            "edit_program",
+            {"asset_id": shelf, "edits": [dict(edit, count=count)], "render": False, "from_version": 1},
+        )
         assert not r.is_error, text_of(r)
         async with Client(server) as c:
             program = await c.call_tool("get_program", {"asset_id": shelf, "version": r.structured_content["version"]})
@@ -219,12 +227,17 @@ async def test_constraint_help_names_every_kind(server):
 
 
 # -- 6. an edit that misses by a space, a quote or a digit ------------------------
-@pytest.mark.parametrize("old, says", [
-    ('shelf.attach_part("post_l", Cube((0.02, 0.3, 0.62), center=(-0.31, 0, 0.31)))',  # an extra space
-     "it differs only in whitespace: yours has an extra ' ' near "),
-    ("Asset('Shelf')", "it differs only in quotes: the program uses double quotes there"),
-    ('center=(0.31, 0, 0.32)', "it differs in a number: 0.32 in yours is 0.31 in the program"),
-])
+@pytest.mark.parametrize(
+    "old, says",
+    [
+        (
+            'shelf.attach_part("post_l", Cube((0.02, 0.3, 0.62), center=(-0.31, 0, 0.31)))',  # an extra space
+            "it differs only in whitespace: yours has an extra ' ' near ",
+        ),
+        ("Asset('Shelf')", "it differs only in quotes: the program uses double quotes there"),
+        ("center=(0.31, 0, 0.32)", "it differs in a number: 0.32 in yours is 0.31 in the program"),
+    ],
+)
 async def test_edit_that_misses_shows_the_closest_passage(app, server, old, says):
     shelf = stored(app, REPEATED)
     old = old.replace("Cube((0.02", "Cube( (0.02")  # (only the first case contains it)
@@ -240,7 +253,8 @@ def test_near_miss_names_the_line_and_passage():
     program = REPEATED.replace('"post_r"', '"post_r" ')
     assert near_miss(program, 'shelf.attach_part("post_r", Cube') == (
         "The closest passage, at line 7, is 'shelf.attach_part(\"post_r\" , Cube'; it differs only in whitespace: "
-        "the program has ' ' that yours lacks near 'art(\"post_r\" , Cube'")
+        "the program has ' ' that yours lacks near 'art(\"post_r\" , Cube'"
+    )
     assert near_miss(program, "nothing like it at all") is None
 
 
@@ -248,8 +262,18 @@ def test_near_miss_names_the_line_and_passage():
 TEXT_TYPES = ("model/obj", "text/plain", "application/xml", "application/json")
 
 
-@pytest.mark.parametrize("fmt, collision", [("obj", "auto"), ("stl", "auto"), ("urdf", "auto"), ("mjcf", "auto"),
-                                            ("urdf", "mesh"), ("usd", "auto"), ("usd", "mesh")])
+@pytest.mark.parametrize(
+    "fmt, collision",
+    [
+        ("obj", "auto"),
+        ("stl", "auto"),
+        ("urdf", "auto"),
+        ("mjcf", "auto"),
+        ("urdf", "mesh"),
+        ("usd", "auto"),
+        ("usd", "mesh"),
+    ],
+)
 async def test_every_exported_file_is_served_as_its_link_says(server, lamp, fmt, collision):
     async with Client(server) as c:
         r = await c.call_tool("export_asset", {"asset_id": lamp, "format": fmt, "collision": collision})
@@ -281,8 +305,11 @@ async def test_export_counts_mesh_files_instead_of_listing_them(server, app, col
         names = [f["name"] for f in r.structured_content["files"]]
         assert names == ["robot.urdf", "robot.joint_states.json"], names
         counts = r.structured_content["mesh_files"]
-        assert counts == ({"visual": 2, "convex": r.structured_content["collision"]["convex"]}
-                          if collision == "auto" else {"visual": 2, "mesh": 1})
+        assert counts == (
+            {"visual": 2, "convex": r.structured_content["collision"]["convex"]}
+            if collision == "auto"
+            else {"visual": 2, "mesh": 1}
+        )
         assert r.structured_content["mesh_bytes"] > 0
         assert "are not listed: the main file names each" in text_of(r)
         assert len(text_of(r)) + len(json.dumps(r.structured_content)) < 3000

@@ -31,6 +31,7 @@ DRIVER = ROOT / "tests" / "viewer_driver.mjs"
 CHROMIUM = os.environ.get("CHROMIUM", "/usr/bin/chromium")
 BACKGROUND = np.array([0xF3, 0xF4, 0xF6])
 
+
 def _missing_tools() -> list[str]:
     missing = []
     if not Path(CHROMIUM).exists():
@@ -53,8 +54,14 @@ def _browser_tools():
 def laptop_source(opening: float = 1.9, keyboard: bool = True) -> str:
     """An aDSL laptop: the lid hinges on the back edge of the base (axis -x, so
     a positive angle opens it) and starts ``opening`` radians open."""
-    keys = ('laptop.attach_part("keyboard", cube((0.26, 0.1, 0.002), center=(0, -0.02, 0.021), '
-            "color=(0.08, 0.08, 0.09)))\n") if keyboard else ""
+    keys = (
+        (
+            'laptop.attach_part("keyboard", cube((0.26, 0.1, 0.002), center=(0, -0.02, 0.021), '
+            "color=(0.08, 0.08, 0.09)))\n"
+        )
+        if keyboard
+        else ""
+    )
     return (
         "from adsl import *\n"
         'laptop = Asset(label="Laptop")\n'
@@ -114,7 +121,11 @@ class Served:
         self.log = tempfile.TemporaryFile("w+")  # a file, not a pipe: nothing can block on it
         self.proc = subprocess.Popen(
             [sys.executable, "-m", "adsl_mcp.cli", "view", *args, "--no-browser"],
-            stdout=subprocess.PIPE, stderr=self.log, text=True, env=env, cwd=ROOT,
+            stdout=subprocess.PIPE,
+            stderr=self.log,
+            text=True,
+            env=env,
+            cwd=ROOT,
         )
         line = self.proc.stdout.readline()
         if "http://" not in line:
@@ -148,21 +159,39 @@ def served(tmp_path_factory):
 def test_lid_slider_poses_the_lid_as_the_dsl_does(served, tmp_path):
     scene = laptop()
     targets = [0.0, 0.45, 1.2, 2.0, 3.0]  # 3.0 is past the limit and must clamp to 2.0
-    out = drive({"url": served.url, "steps": [
-        READY,
-        {"op": "screenshot", "selector": "#viewer-canvas", "path": str(tmp_path / "rest.png")},
-        {"op": "eval", "name": "rest_box", "expr": "adslViewer.partBox('lid/shell')"},
-        {"op": "eval", "name": "sliders", "expr": "[...document.querySelectorAll('input[type=range]')].map(s => [s.dataset.joint, +s.min, +s.max])"},
-        {"op": "input", "selector": "input[data-joint=lid]", "value": 0.1},
-        {"op": "frame"},
-        {"op": "screenshot", "selector": "#viewer-canvas", "path": str(tmp_path / "closed.png")},
-        {"op": "eval", "name": "slider_q", "expr": "adslViewer.joints.lid"},
-        {"op": "eval", "name": "slider_box", "expr": "adslViewer.partBox('lid/shell')"},
-        {"op": "eval", "name": "poses", "expr": f"{json.dumps(targets)}.map(v => [adslViewer.setJoint('lid', v), adslViewer.partBox('lid/shell'), adslViewer.partBox('lid')])"},
-        {"op": "eval", "name": "base_box", "expr": "adslViewer.partBox('base')"},
-        {"op": "eval", "name": "up", "expr": "adslViewer.viewer.camera.up.toArray()"},
-        {"op": "eval", "name": "z_on_screen", "expr": "(() => { const v = adslViewer.viewer; const T = v.camera.position.constructor; const a = new T(0, 0, 0).project(v.camera), b = new T(0, 0, 0.2).project(v.camera); return [a.y, b.y]; })()"},
-    ]}, tmp_path)
+    out = drive(
+        {
+            "url": served.url,
+            "steps": [
+                READY,
+                {"op": "screenshot", "selector": "#viewer-canvas", "path": str(tmp_path / "rest.png")},
+                {"op": "eval", "name": "rest_box", "expr": "adslViewer.partBox('lid/shell')"},
+                {
+                    "op": "eval",
+                    "name": "sliders",
+                    "expr": "[...document.querySelectorAll('input[type=range]')].map(s => [s.dataset.joint, +s.min, +s.max])",
+                },
+                {"op": "input", "selector": "input[data-joint=lid]", "value": 0.1},
+                {"op": "frame"},
+                {"op": "screenshot", "selector": "#viewer-canvas", "path": str(tmp_path / "closed.png")},
+                {"op": "eval", "name": "slider_q", "expr": "adslViewer.joints.lid"},
+                {"op": "eval", "name": "slider_box", "expr": "adslViewer.partBox('lid/shell')"},
+                {
+                    "op": "eval",
+                    "name": "poses",
+                    "expr": f"{json.dumps(targets)}.map(v => [adslViewer.setJoint('lid', v), adslViewer.partBox('lid/shell'), adslViewer.partBox('lid')])",
+                },
+                {"op": "eval", "name": "base_box", "expr": "adslViewer.partBox('base')"},
+                {"op": "eval", "name": "up", "expr": "adslViewer.viewer.camera.up.toArray()"},
+                {
+                    "op": "eval",
+                    "name": "z_on_screen",
+                    "expr": "(() => { const v = adslViewer.viewer; const T = v.camera.position.constructor; const a = new T(0, 0, 0).project(v.camera), b = new T(0, 0, 0.2).project(v.camera); return [a.y, b.y]; })()",
+                },
+            ],
+        },
+        tmp_path,
+    )
 
     rest, closed = image(tmp_path / "rest.png"), image(tmp_path / "closed.png")
     assert drawn_fraction(rest) > 0.03, "the canvas shows (almost) only background"
@@ -187,14 +216,28 @@ def test_lid_slider_poses_the_lid_as_the_dsl_does(served, tmp_path):
 
 
 def test_picking_and_the_tree_select_parts(served, tmp_path):
-    out = drive({"url": served.url, "steps": [
-        READY,
-        {"op": "eval", "name": "tree", "expr": "[...document.querySelectorAll('.tree .node')].map(n => n.dataset.path)"},
-        {"op": "click", "selector": ".node[data-path='lid/screen']"},
-        {"op": "eval", "name": "tree_selected", "expr": "adslViewer.selected"},
-        {"op": "eval", "name": "info", "expr": "document.getElementById('selection-info').innerText"},
-        {"op": "eval", "name": "tree_hover", "expr": "(document.querySelector(\".node[data-path='lid']\").dispatchEvent(new MouseEvent('mouseenter')), [adslViewer.hovered, Object.fromEntries([...adslViewer.viewer.meshes].map(([p, m]) => [p, m.material.emissiveIntensity > 0]))])"},
-    ]}, tmp_path)
+    out = drive(
+        {
+            "url": served.url,
+            "steps": [
+                READY,
+                {
+                    "op": "eval",
+                    "name": "tree",
+                    "expr": "[...document.querySelectorAll('.tree .node')].map(n => n.dataset.path)",
+                },
+                {"op": "click", "selector": ".node[data-path='lid/screen']"},
+                {"op": "eval", "name": "tree_selected", "expr": "adslViewer.selected"},
+                {"op": "eval", "name": "info", "expr": "document.getElementById('selection-info').innerText"},
+                {
+                    "op": "eval",
+                    "name": "tree_hover",
+                    "expr": "(document.querySelector(\".node[data-path='lid']\").dispatchEvent(new MouseEvent('mouseenter')), [adslViewer.hovered, Object.fromEntries([...adslViewer.viewer.meshes].map(([p, m]) => [p, m.material.emissiveIntensity > 0]))])",
+                },
+            ],
+        },
+        tmp_path,
+    )
     assert out["tree"] == ["base", "keyboard", "lid", "lid/shell", "lid/screen"]
     assert out["tree_selected"] == "lid/screen"
     assert "lid/screen" in out["info"] and "cube" in out["info"]
@@ -202,23 +245,39 @@ def test_picking_and_the_tree_select_parts(served, tmp_path):
     assert hovered == "lid"  # hovering a tree node lights every part below it
     assert lit == {"base": False, "keyboard": False, "lid/shell": True, "lid/screen": True}
     # base box centre, nudged to the front face, which faces the camera
-    picked = drive({"url": served.url, "steps": [
-        READY,
-        {"op": "eval", "name": "front", "expr": "(() => { const v = adslViewer.viewer; const T = v.camera.position.constructor; const p = new T(0.08, -0.11, 0.01).project(v.camera); const r = v.canvas.getBoundingClientRect(); return [r.left + (p.x + 1) / 2 * r.width, r.top + (1 - p.y) / 2 * r.height]; })()"},
-    ]}, tmp_path)["front"]
-    out = drive({"url": served.url, "steps": [
-        READY,
-        {"op": "mouse", "x": picked[0], "y": picked[1], "move_only": True},
-        {"op": "frame"},
-        {"op": "eval", "name": "hovered", "expr": "adslViewer.hovered"},
-        {"op": "mouse", "x": picked[0], "y": picked[1]},
-        {"op": "frame"},
-        {"op": "eval", "name": "selected", "expr": "adslViewer.selected"},
-        {"op": "eval", "name": "info", "expr": "document.getElementById('selection-info').innerText"},
-        {"op": "eval", "name": "highlighted", "expr": "document.querySelector('.node.selected').dataset.path"},
-        {"op": "mouse", "x": 5, "y": 5},  # the side panel: selection stays
-        {"op": "eval", "name": "still", "expr": "adslViewer.selected"},
-    ]}, tmp_path)
+    picked = drive(
+        {
+            "url": served.url,
+            "steps": [
+                READY,
+                {
+                    "op": "eval",
+                    "name": "front",
+                    "expr": "(() => { const v = adslViewer.viewer; const T = v.camera.position.constructor; const p = new T(0.08, -0.11, 0.01).project(v.camera); const r = v.canvas.getBoundingClientRect(); return [r.left + (p.x + 1) / 2 * r.width, r.top + (1 - p.y) / 2 * r.height]; })()",
+                },
+            ],
+        },
+        tmp_path,
+    )["front"]
+    out = drive(
+        {
+            "url": served.url,
+            "steps": [
+                READY,
+                {"op": "mouse", "x": picked[0], "y": picked[1], "move_only": True},
+                {"op": "frame"},
+                {"op": "eval", "name": "hovered", "expr": "adslViewer.hovered"},
+                {"op": "mouse", "x": picked[0], "y": picked[1]},
+                {"op": "frame"},
+                {"op": "eval", "name": "selected", "expr": "adslViewer.selected"},
+                {"op": "eval", "name": "info", "expr": "document.getElementById('selection-info').innerText"},
+                {"op": "eval", "name": "highlighted", "expr": "document.querySelector('.node.selected').dataset.path"},
+                {"op": "mouse", "x": 5, "y": 5},  # the side panel: selection stays
+                {"op": "eval", "name": "still", "expr": "adslViewer.selected"},
+            ],
+        },
+        tmp_path,
+    )
     assert out["hovered"] == "base"
     assert out["selected"] == "base"
     assert out["highlighted"] == "base"
@@ -228,15 +287,25 @@ def test_picking_and_the_tree_select_parts(served, tmp_path):
 
 
 def test_part_colour_mode_recolours_the_picture(served, tmp_path):
-    out = drive({"url": served.url, "steps": [
-        READY,
-        {"op": "screenshot", "selector": "#viewer-canvas", "path": str(tmp_path / "shaded.png")},
-        {"op": "click", "selector": "#mode-toggle"},
-        {"op": "frame"},
-        {"op": "eval", "name": "mode", "expr": "adslViewer.mode"},
-        {"op": "eval", "name": "swatches", "expr": "[...document.querySelectorAll('.tree .swatch')].map(s => s.style.background).filter(Boolean)"},
-        {"op": "screenshot", "selector": "#viewer-canvas", "path": str(tmp_path / "parts.png")},
-    ]}, tmp_path)
+    out = drive(
+        {
+            "url": served.url,
+            "steps": [
+                READY,
+                {"op": "screenshot", "selector": "#viewer-canvas", "path": str(tmp_path / "shaded.png")},
+                {"op": "click", "selector": "#mode-toggle"},
+                {"op": "frame"},
+                {"op": "eval", "name": "mode", "expr": "adslViewer.mode"},
+                {
+                    "op": "eval",
+                    "name": "swatches",
+                    "expr": "[...document.querySelectorAll('.tree .swatch')].map(s => s.style.background).filter(Boolean)",
+                },
+                {"op": "screenshot", "selector": "#viewer-canvas", "path": str(tmp_path / "parts.png")},
+            ],
+        },
+        tmp_path,
+    )
     assert out["mode"] == "parts"
     assert len(set(out["swatches"])) == 4, "every part gets its own colour"
     shaded, parts = image(tmp_path / "shaded.png"), image(tmp_path / "parts.png")
@@ -254,13 +323,35 @@ def test_version_picker_walks_the_store_history(tmp_path):
     store.add_version("# v3", asset_id=v1.asset_id, files={"scene.adsl": laptop(1.0).to_bytes()})
     server = Served(v1.asset_id, "--workspace", str(tmp_path / "ws"))
     try:
-        out = drive({"url": server.url, "steps": [
-            READY,
-            {"op": "eval", "name": "latest", "expr": "[adslViewer.manifest.asset_version, adslViewer.paths.length]"},
-            {"op": "eval", "name": "options", "expr": "[...document.querySelectorAll('#version-select option')].map(o => [o.value, o.disabled])"},
-            {"op": "eval", "name": "visible", "expr": "getComputedStyle(document.querySelector('.versions')).display"},
-            {"op": "eval", "name": "switched", "expr": "(async () => { const s = document.getElementById('version-select'); s.value = '1'; s.dispatchEvent(new Event('change')); await new Promise(r => { const t = setInterval(() => { if (adslViewer.ready && adslViewer.manifest.asset_version === 1) { clearInterval(t); r(); } }, 20); }); return [adslViewer.manifest.asset_version, adslViewer.paths.length, adslViewer.joints.lid]; })()"},
-        ]}, tmp_path)
+        out = drive(
+            {
+                "url": server.url,
+                "steps": [
+                    READY,
+                    {
+                        "op": "eval",
+                        "name": "latest",
+                        "expr": "[adslViewer.manifest.asset_version, adslViewer.paths.length]",
+                    },
+                    {
+                        "op": "eval",
+                        "name": "options",
+                        "expr": "[...document.querySelectorAll('#version-select option')].map(o => [o.value, o.disabled])",
+                    },
+                    {
+                        "op": "eval",
+                        "name": "visible",
+                        "expr": "getComputedStyle(document.querySelector('.versions')).display",
+                    },
+                    {
+                        "op": "eval",
+                        "name": "switched",
+                        "expr": "(async () => { const s = document.getElementById('version-select'); s.value = '1'; s.dispatchEvent(new Event('change')); await new Promise(r => { const t = setInterval(() => { if (adslViewer.ready && adslViewer.manifest.asset_version === 1) { clearInterval(t); r(); } }, 20); }); return [adslViewer.manifest.asset_version, adslViewer.paths.length, adslViewer.joints.lid]; })()",
+                    },
+                ],
+            },
+            tmp_path,
+        )
     finally:
         server.close()
     assert out["latest"] == [3, 4]
@@ -311,21 +402,45 @@ def test_mcp_app_reads_the_asset_through_the_host(tmp_path):
     scene = laptop(0.8)
     versions = [{"version": 1, "status": "ok"}, {"version": 2, "status": "ok"}]
     resources = {
-        viewer_resource_uri("laptop", 2): json.dumps(viewer_manifest(scene, asset_id="laptop", version=2, versions=versions)),
-        viewer_resource_uri("laptop", 1): json.dumps(viewer_manifest(laptop(0.2, keyboard=False), asset_id="laptop", version=1, versions=versions)),
+        viewer_resource_uri("laptop", 2): json.dumps(
+            viewer_manifest(scene, asset_id="laptop", version=2, versions=versions)
+        ),
+        viewer_resource_uri("laptop", 1): json.dumps(
+            viewer_manifest(laptop(0.2, keyboard=False), asset_id="laptop", version=1, versions=versions)
+        ),
     }
-    result = {"content": [{"type": "text", "text": "ran laptop v2"}], "structuredContent": {"asset_id": "laptop", "version": 2}, "isError": False}
+    result = {
+        "content": [{"type": "text", "text": "ran laptop v2"}],
+        "structuredContent": {"asset_id": "laptop", "version": 2},
+        "isError": False,
+    }
     url = _host_page(tmp_path, result, resources)
-    out = drive({"url": url, "frame": "app", "viewport": [900, 600], "steps": [
-        READY,
-        {"op": "eval", "name": "shown", "expr": "[adslViewer.manifest.asset_version, adslViewer.paths.length]"},
-        {"op": "eval", "name": "themed", "expr": "getComputedStyle(document.body).backgroundColor"},
-        {"op": "eval", "name": "box", "expr": "(adslViewer.setJoint('lid', 1.5), adslViewer.partBox('lid/shell'))"},
-        {"op": "frame"},
-        {"op": "screenshot", "path": str(tmp_path / "app.png")},
-        {"op": "eval", "name": "other", "expr": "(async () => { await adslViewer.loadVersion(1); return [adslViewer.manifest.asset_version, adslViewer.paths.length]; })()"},
-        {"op": "eval", "name": "log", "expr": "window.parent.hostLog", "frame": None},
-    ]}, tmp_path)
+    out = drive(
+        {
+            "url": url,
+            "frame": "app",
+            "viewport": [900, 600],
+            "steps": [
+                READY,
+                {"op": "eval", "name": "shown", "expr": "[adslViewer.manifest.asset_version, adslViewer.paths.length]"},
+                {"op": "eval", "name": "themed", "expr": "getComputedStyle(document.body).backgroundColor"},
+                {
+                    "op": "eval",
+                    "name": "box",
+                    "expr": "(adslViewer.setJoint('lid', 1.5), adslViewer.partBox('lid/shell'))",
+                },
+                {"op": "frame"},
+                {"op": "screenshot", "path": str(tmp_path / "app.png")},
+                {
+                    "op": "eval",
+                    "name": "other",
+                    "expr": "(async () => { await adslViewer.loadVersion(1); return [adslViewer.manifest.asset_version, adslViewer.paths.length]; })()",
+                },
+                {"op": "eval", "name": "log", "expr": "window.parent.hostLog", "frame": None},
+            ],
+        },
+        tmp_path,
+    )
     assert out["shown"] == [2, 4]
     assert out["themed"] == "rgb(250, 240, 230)"  # the host's theme variables are applied
     np.testing.assert_allclose(out["box"], scene.posed({"lid": 1.5}).part("lid/shell").bounds, atol=1e-5)
@@ -339,17 +454,36 @@ def test_mcp_app_reads_the_asset_through_the_host(tmp_path):
 def test_mcp_app_shows_inline_manifests_and_errors(tmp_path):
     from adsl_mcp.viewer import viewer_manifest
 
-    inline = {"content": [], "structuredContent": {"asset_id": "laptop"}, "_meta": {"adsl/viewer": viewer_manifest(laptop(), asset_id="laptop", version=1)}}
-    out = drive({"url": _host_page(tmp_path, inline, {}), "frame": "app", "steps": [
-        READY, {"op": "eval", "name": "paths", "expr": "adslViewer.paths"},
-    ]}, tmp_path)
+    inline = {
+        "content": [],
+        "structuredContent": {"asset_id": "laptop"},
+        "_meta": {"adsl/viewer": viewer_manifest(laptop(), asset_id="laptop", version=1)},
+    }
+    out = drive(
+        {
+            "url": _host_page(tmp_path, inline, {}),
+            "frame": "app",
+            "steps": [
+                READY,
+                {"op": "eval", "name": "paths", "expr": "adslViewer.paths"},
+            ],
+        },
+        tmp_path,
+    )
     assert out["paths"] == ["base", "keyboard", "lid/shell", "lid/screen"]
 
     failed = {"content": [{"type": "text", "text": "NameError: name 'cubee' is not defined (line 3)"}], "isError": True}
-    out = drive({"url": _host_page(tmp_path, failed, {}), "frame": "app", "steps": [
-        {"op": "wait", "expr": "document.getElementById('status').classList.contains('error')"},
-        {"op": "eval", "name": "status", "expr": "document.getElementById('status').textContent"},
-    ]}, tmp_path)
+    out = drive(
+        {
+            "url": _host_page(tmp_path, failed, {}),
+            "frame": "app",
+            "steps": [
+                {"op": "wait", "expr": "document.getElementById('status').classList.contains('error')"},
+                {"op": "eval", "name": "status", "expr": "document.getElementById('status').textContent"},
+            ],
+        },
+        tmp_path,
+    )
     assert "cubee" in out["status"]
 
 
@@ -362,13 +496,31 @@ def test_exported_glb_keeps_its_joints_in_the_viewer(tmp_path):
     (tmp_path / "laptop.glb").write_bytes(glb_bytes(scene))
     server = Served(str(tmp_path / "laptop.glb"))
     try:
-        out = drive({"url": server.url, "steps": [
-            READY,
-            {"op": "eval", "name": "paths", "expr": "[...adslViewer.paths].sort()"},
-            {"op": "eval", "name": "joint", "expr": "[adslViewer.manifest.joints[0].name, adslViewer.manifest.joints[0].range, adslViewer.joints.lid]"},
-            {"op": "eval", "name": "poses", "expr": "[0, 0.7, 2.0].map(v => (adslViewer.setJoint('lid', v), Object.fromEntries(adslViewer.paths.map(p => [p, adslViewer.partBox(p)]))))"},
-            {"op": "eval", "name": "download", "expr": "document.querySelector('a.download').getAttribute('href')"},
-        ]}, tmp_path)
+        out = drive(
+            {
+                "url": server.url,
+                "steps": [
+                    READY,
+                    {"op": "eval", "name": "paths", "expr": "[...adslViewer.paths].sort()"},
+                    {
+                        "op": "eval",
+                        "name": "joint",
+                        "expr": "[adslViewer.manifest.joints[0].name, adslViewer.manifest.joints[0].range, adslViewer.joints.lid]",
+                    },
+                    {
+                        "op": "eval",
+                        "name": "poses",
+                        "expr": "[0, 0.7, 2.0].map(v => (adslViewer.setJoint('lid', v), Object.fromEntries(adslViewer.paths.map(p => [p, adslViewer.partBox(p)]))))",
+                    },
+                    {
+                        "op": "eval",
+                        "name": "download",
+                        "expr": "document.querySelector('a.download').getAttribute('href')",
+                    },
+                ],
+            },
+            tmp_path,
+        )
     finally:
         server.close()
     assert out["paths"] == sorted(scene.paths)
@@ -429,23 +581,45 @@ def test_the_page_follows_new_versions_until_one_is_picked_by_hand(tmp_path):
     writer = _StoreWriter(store, v1.asset_id, {2: laptop(1.0).to_bytes(), 3: laptop(1.5).to_bytes()})
     server = Served(v1.asset_id, "--workspace", str(tmp_path / "ws"))
     # two checks' worth of waiting: what would have been shown by then has been
-    idle = {"op": "eval", "name": "idle", "expr": "new Promise(r => setTimeout(r, 2 * adslViewer.viewer.followEvery + 500))"}
+    idle = {
+        "op": "eval",
+        "name": "idle",
+        "expr": "new Promise(r => setTimeout(r, 2 * adslViewer.viewer.followEvery + 500))",
+    }
     try:
-        out = drive({"url": server.url, "steps": [
-            READY,
-            {"op": "eval", "name": "start", "expr": "[adslViewer.manifest.asset_version, adslViewer.following, document.getElementById('follow-latest').checked]"},
-            _add(writer, 2),
-            _shows(2),
-            {"op": "eval", "name": "second", "expr": "[adslViewer.paths.length, [...document.querySelectorAll('#version-select option')].map(o => o.value)]"},
-            {"op": "eval", "name": "picked", "expr": "(() => { const s = document.getElementById('version-select'); s.value = '1'; s.dispatchEvent(new Event('change')); return adslViewer.following; })()"},
-            _shows(1),
-            _add(writer, 3),
-            idle,
-            {"op": "eval", "name": "pinned", "expr": "adslViewer.manifest.asset_version"},
-            {"op": "click", "selector": "#follow-latest"},
-            _shows(3),
-            {"op": "eval", "name": "last", "expr": "[adslViewer.following, adslViewer.joints.lid]"},
-        ]}, tmp_path)
+        out = drive(
+            {
+                "url": server.url,
+                "steps": [
+                    READY,
+                    {
+                        "op": "eval",
+                        "name": "start",
+                        "expr": "[adslViewer.manifest.asset_version, adslViewer.following, document.getElementById('follow-latest').checked]",
+                    },
+                    _add(writer, 2),
+                    _shows(2),
+                    {
+                        "op": "eval",
+                        "name": "second",
+                        "expr": "[adslViewer.paths.length, [...document.querySelectorAll('#version-select option')].map(o => o.value)]",
+                    },
+                    {
+                        "op": "eval",
+                        "name": "picked",
+                        "expr": "(() => { const s = document.getElementById('version-select'); s.value = '1'; s.dispatchEvent(new Event('change')); return adslViewer.following; })()",
+                    },
+                    _shows(1),
+                    _add(writer, 3),
+                    idle,
+                    {"op": "eval", "name": "pinned", "expr": "adslViewer.manifest.asset_version"},
+                    {"op": "click", "selector": "#follow-latest"},
+                    _shows(3),
+                    {"op": "eval", "name": "last", "expr": "[adslViewer.following, adslViewer.joints.lid]"},
+                ],
+            },
+            tmp_path,
+        )
     finally:
         server.close()
         writer.close()
@@ -461,24 +635,40 @@ def test_mcp_app_follows_the_asset_through_the_host(tmp_path):
     def history(n):
         return [{"version": v, "status": "ok"} for v in range(1, n + 1)]
 
-    manifests = {n: json.dumps(viewer_manifest(laptop(0.3 * n, keyboard=n > 1), asset_id="laptop", version=n,
-                                               versions=history(n))) for n in (1, 2)}
-    resources = {viewer_resource_uri("laptop", 1): manifests[1],
-                 "adsl://assets/laptop": json.dumps({"versions": history(1)})}
+    manifests = {
+        n: json.dumps(
+            viewer_manifest(laptop(0.3 * n, keyboard=n > 1), asset_id="laptop", version=n, versions=history(n))
+        )
+        for n in (1, 2)
+    }
+    resources = {
+        viewer_resource_uri("laptop", 1): manifests[1],
+        "adsl://assets/laptop": json.dumps({"versions": history(1)}),
+    }
     result = {"content": [], "structuredContent": {"asset_id": "laptop", "version": 1}, "isError": False}
     # the new version is stored, and the host forwards the server's notification to the App
-    v2_uri, v2, assets = (json.dumps(x) for x in (viewer_resource_uri("laptop", 2), manifests[2],
-                                                   json.dumps({"versions": history(2)})))
-    arrive = (f"(() => {{ RESOURCES[{v2_uri}] = {v2}; RESOURCES['adsl://assets/laptop'] = {assets};"
-              " send({method: 'notifications/resources/updated', params: {uri: 'adsl://assets/laptop'}}); })()")
-    out = drive({"url": _host_page(tmp_path, result, resources), "frame": "app", "steps": [
-        READY,
-        {"op": "eval", "name": "first", "expr": "[adslViewer.manifest.asset_version, adslViewer.following]"},
-        {"op": "eval", "name": "arrive", "expr": arrive, "frame": None},
-        _shows(2),
-        {"op": "eval", "name": "parts", "expr": "adslViewer.paths.length"},
-        {"op": "eval", "name": "log", "expr": "window.parent.hostLog", "frame": None},
-    ]}, tmp_path)
+    v2_uri, v2, assets = (
+        json.dumps(x) for x in (viewer_resource_uri("laptop", 2), manifests[2], json.dumps({"versions": history(2)}))
+    )
+    arrive = (
+        f"(() => {{ RESOURCES[{v2_uri}] = {v2}; RESOURCES['adsl://assets/laptop'] = {assets};"
+        " send({method: 'notifications/resources/updated', params: {uri: 'adsl://assets/laptop'}}); })()"
+    )
+    out = drive(
+        {
+            "url": _host_page(tmp_path, result, resources),
+            "frame": "app",
+            "steps": [
+                READY,
+                {"op": "eval", "name": "first", "expr": "[adslViewer.manifest.asset_version, adslViewer.following]"},
+                {"op": "eval", "name": "arrive", "expr": arrive, "frame": None},
+                _shows(2),
+                {"op": "eval", "name": "parts", "expr": "adslViewer.paths.length"},
+                {"op": "eval", "name": "log", "expr": "window.parent.hostLog", "frame": None},
+            ],
+        },
+        tmp_path,
+    )
     assert out["first"] == [1, True]
     assert out["parts"] == 4
     assert "resources/read" in out["log"]
@@ -494,7 +684,7 @@ def test_pictures_and_metals_show_in_the_viewer(tmp_path):
         "from adsl import *\n"
         "import numpy as np\n"
         "img = np.zeros((32, 64, 3)); img[:, :32] = (0.95, 0.05, 0.05); img[:, 32:] = (0.05, 0.85, 0.1)\n"
-        'board = decal(Cube((0.3, 0.02, 0.2), center=(-0.2, 0, 0.1), color=(0.9, 0.9, 0.9)), img)\n'
+        "board = decal(Cube((0.3, 0.02, 0.2), center=(-0.2, 0, 0.1), color=(0.9, 0.9, 0.9)), img)\n"
         'ball = Sphere(radius=0.08, center=(0.2, 0, 0.08), material="chrome")\n'
         'pane = Cube((0.2, 0.01, 0.2), center=(0.5, 0, 0.1), material="glass")\n'
         'scene = Asset("shop")\nscene.attach_part("board", board)\nscene.attach_part("ball", ball)\n'
@@ -503,21 +693,34 @@ def test_pictures_and_metals_show_in_the_viewer(tmp_path):
     namespace: dict = {}
     exec(compile(program.read_text(), "shop.py", "exec"), namespace)
     (tmp_path / "shop.glb").write_bytes(glb_bytes(namespace["scene"]))
-    ball = ("(() => { const v = adslViewer.viewer; const T = v.camera.position.constructor; "
-            "const r = v.canvas.getBoundingClientRect(); const c = new T(0.2, 0, 0.08).project(v.camera); "
-            "const e = new T(0.2, 0, 0.16).project(v.camera); "
-            "return [(c.x + 1) / 2 * r.width, (1 - c.y) / 2 * r.height, Math.abs(e.y - c.y) / 2 * r.height]; })()")
+    ball = (
+        "(() => { const v = adslViewer.viewer; const T = v.camera.position.constructor; "
+        "const r = v.canvas.getBoundingClientRect(); const c = new T(0.2, 0, 0.08).project(v.camera); "
+        "const e = new T(0.2, 0, 0.16).project(v.camera); "
+        "return [(c.x + 1) / 2 * r.width, (1 - c.y) / 2 * r.height, Math.abs(e.y - c.y) / 2 * r.height]; })()"
+    )
     for source, args in (("manifest", (str(program), "--unsafe-no-sandbox")), ("glb", (str(tmp_path / "shop.glb"),))):
         server = Served(*args)
         try:
-            out = drive({"url": server.url, "steps": [
-                READY, {"op": "frame"},
-                {"op": "screenshot", "selector": "#viewer-canvas", "path": str(tmp_path / f"{source}.png")},
-                {"op": "eval", "name": "ball", "expr": ball},
-                {"op": "eval", "name": "scale", "expr": "adslViewer.viewer.renderer.getPixelRatio()"},
-                {"op": "eval", "name": "glass", "expr": "(m => [m.type, m.transparent, m.opacity, m.transmission])"
-                                                        "(adslViewer.viewer.meshes.get('pane').material)"},
-            ]}, tmp_path)
+            out = drive(
+                {
+                    "url": server.url,
+                    "steps": [
+                        READY,
+                        {"op": "frame"},
+                        {"op": "screenshot", "selector": "#viewer-canvas", "path": str(tmp_path / f"{source}.png")},
+                        {"op": "eval", "name": "ball", "expr": ball},
+                        {"op": "eval", "name": "scale", "expr": "adslViewer.viewer.renderer.getPixelRatio()"},
+                        {
+                            "op": "eval",
+                            "name": "glass",
+                            "expr": "(m => [m.type, m.transparent, m.opacity, m.transmission])"
+                            "(adslViewer.viewer.meshes.get('pane').material)",
+                        },
+                    ],
+                },
+                tmp_path,
+            )
         finally:
             server.close()
         kind, transparent, opacity, transmission = out["glass"]

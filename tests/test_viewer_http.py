@@ -58,8 +58,9 @@ def served(request, tmp_path_factory):
     args = [sys.executable, "-m", "adsl_mcp", "--transport", "http", "--port", str(port), "--workspace", str(workspace)]
     args += ["--allowed-host", extra] if extra else []
     env = {k: v for k, v in os.environ.items() if k in ("HOME", "PATH", "LANG", "PYOPENGL_PLATFORM")}
-    proc = subprocess.Popen(args, env=env | {"PYTHONPATH": str(ROOT)}, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.PIPE)
+    proc = subprocess.Popen(
+        args, env=env | {"PYTHONPATH": str(ROOT)}, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE
+    )
     deadline = time.time() + 60
     while _status_or_none(port, "/view/_static/main.js") != 200:
         if proc.poll() is not None:
@@ -82,8 +83,13 @@ def _status_or_none(port: int, path: str) -> int | None:
 
 
 def _viewer_paths(asset: str) -> list[str]:
-    return [f"/view/{asset}/", f"/view/{asset}", f"/view/{asset}/manifest.json", f"/view/{asset}/asset.glb",
-            "/view/_static/viewer.js"]
+    return [
+        f"/view/{asset}/",
+        f"/view/{asset}",
+        f"/view/{asset}/manifest.json",
+        f"/view/{asset}/asset.glb",
+        "/view/_static/viewer.js",
+    ]
 
 
 def test_viewer_answers_the_hosts_mcp_answers(served):

@@ -61,8 +61,11 @@ def random_scene(seed: int, links: int) -> tuple[Scene, dict[str, float]]:
         box.apply_translation(rng.uniform(-1, 1, 3))
         parts.append(Part(f"{name}/box", name, box.vertices, box.faces, color=tuple(rng.uniform(0, 1, 3))))
     scene = Scene("random", tuple(parts), links=tuple(link_list), joints=tuple(joints))
-    initial = {n: float(rng.uniform(*j.limit)) if j.limit else float(rng.uniform(-3, 3))
-               for n, j in ((j.name, j) for j in joints) if j.joint_type != "fixed"}
+    initial = {
+        n: float(rng.uniform(*j.limit)) if j.limit else float(rng.uniform(-3, 3))
+        for n, j in ((j.name, j) for j in joints)
+        if j.joint_type != "fixed"
+    }
     return scene.posed(initial), values
 
 
@@ -146,9 +149,15 @@ def test_routes_serve_page_manifest_and_vendored_three(client):
     assert "{{" not in page.text
     manifest = client.get("/view/thing/manifest.json").json()
     assert manifest["format"] == "adsl-viewer" and manifest["asset_id"] == "thing"
-    for rel in ("main.js", "viewer.js", "kinematics.js", "vendor/three.module.js",
-                "vendor/addons/controls/OrbitControls.js", "vendor/addons/loaders/GLTFLoader.js",
-                "vendor/addons/utils/BufferGeometryUtils.js"):
+    for rel in (
+        "main.js",
+        "viewer.js",
+        "kinematics.js",
+        "vendor/three.module.js",
+        "vendor/addons/controls/OrbitControls.js",
+        "vendor/addons/loaders/GLTFLoader.js",
+        "vendor/addons/utils/BufferGeometryUtils.js",
+    ):
         r = client.get(f"/view/_static/{rel}")
         assert r.status_code == 200, rel
         assert r.headers["content-type"].startswith("text/javascript"), rel
@@ -209,7 +218,13 @@ def test_store_source_picks_the_latest_working_version(store):
     from adsl_mcp.viewer.sources import StoreSource, ViewerError
 
     v1 = store.add_version("# 1", name="box", files={"scene.adsl": _hinged_scene().to_bytes()})
-    store.add_version("# 2", asset_id=v1.asset_id, status="failed", error_type="NameError", error_message="name 'cubee' is not defined")
+    store.add_version(
+        "# 2",
+        asset_id=v1.asset_id,
+        status="failed",
+        error_type="NameError",
+        error_message="name 'cubee' is not defined",
+    )
     source = StoreSource(_app(store), v1.asset_id)
     m = source.manifest()
     assert m["asset_version"] == 1
@@ -264,7 +279,10 @@ def test_cli_says_what_it_could_not_open(tmp_path, capsys):
     assert "no such file" in capsys.readouterr().err
     (tmp_path / "model.stl").write_text("solid")
     assert main([str(tmp_path / "model.stl"), "--no-browser"]) == 2
-    assert "expected an aDSL program (.py), a saved scene (.adsl) or a binary glTF (.glb), got '.stl'" in capsys.readouterr().err
+    assert (
+        "expected an aDSL program (.py), a saved scene (.adsl) or a binary glTF (.glb), got '.stl'"
+        in capsys.readouterr().err
+    )
     (tmp_path / "bad.adsl").write_bytes(b"not a zip")
     assert main([str(tmp_path / "bad.adsl"), "--no-browser"]) == 2
     assert "is not a readable scene file" in capsys.readouterr().err
@@ -296,7 +314,9 @@ def test_cli_reports_the_program_error_with_its_line(tmp_path, capsys):
     from adsl_mcp.viewer.cli import main
 
     program = tmp_path / "typo.py"
-    program.write_text("from adsl import *\nthing = Asset(label='x')\nthing.attach_part('a', cubee((1, 1, 1)))\nscene = thing\n")
+    program.write_text(
+        "from adsl import *\nthing = Asset(label='x')\nthing.attach_part('a', cubee((1, 1, 1)))\nscene = thing\n"
+    )
     assert main([str(program), "--no-browser", "--unsafe-no-sandbox"]) == 2
     err = capsys.readouterr().err
     assert "typo.py failed" in err and "cubee" in err and "line 3" in err
@@ -325,7 +345,7 @@ async def test_server_offers_the_app_and_the_manifest_resource(tmp_path):
             html = (await c.read_resource(UI_URI)).contents[0]
             assert html.mime_type == UI_MIME_TYPE and html.text.startswith("<!doctype html>")
             assert "<script src" not in html.text and "<link " not in html.text  # nothing to fetch
-            assert "import " not in html.text.split("<script type=\"module\">")[1].split("const __modules")[0]
+            assert "import " not in html.text.split('<script type="module">')[1].split("const __modules")[0]
             assert len(html.text.encode()) < 1024 * 1024  # under the SDK's 1 MiB SSE event limit
             manifest = json.loads((await c.read_resource(viewer_resource_uri(rec.asset_id, 1))).contents[0].text)
             assert manifest["asset_id"] == rec.asset_id and len(manifest["parts"]) == 3

@@ -27,7 +27,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["CHECK_SECONDS", "Budget", "current", "deepest_first", "join_untested", "limit", "ranked_overlap_pairs", "rows"]
+__all__ = [
+    "CHECK_SECONDS",
+    "Budget",
+    "current",
+    "deepest_first",
+    "join_untested",
+    "limit",
+    "ranked_overlap_pairs",
+    "rows",
+]
 
 CHECK_SECONDS = float(os.environ.get("ADSL_CHECK_SECONDS", "5"))  # pairwise tests of one report
 SECONDS_PER_TRIANGLE = 4e-6  # one exact overlap test, per triangle of the pair (measured: spheres, 2 cores)

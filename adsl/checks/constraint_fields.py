@@ -70,8 +70,15 @@ def _plane_normal(value: Any) -> Any:
     if isinstance(value, str):
         return _PLANE_NORMALS.get(value.strip().lower(), value)
     return value
-Selector = Annotated[str, Field(min_length=1, description="path selector: 'table/leg_*', '**/handle'; "
-                                                      "'.' or the root's label is the whole asset")]
+
+
+Selector = Annotated[
+    str,
+    Field(
+        min_length=1,
+        description="path selector: 'table/leg_*', '**/handle'; '.' or the root's label is the whole asset",
+    ),
+]
 Length = Annotated[float, Field(allow_inf_nan=False)]
 
 

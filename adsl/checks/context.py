@@ -88,7 +88,7 @@ class Context:
         if not passed and measured is not None and getattr(c, "kind", None) in LENGTH_KINDS and "tol " not in message:
             tol_note = f"tol {self.f(self.tol)}"
             body = message.rstrip(".")
-            message = (body[:-1] + f"; {tol_note})." if body.endswith(")") else body + f" ({tol_note}).")
+            message = body[:-1] + f"; {tol_note})." if body.endswith(")") else body + f" ({tol_note})."
         if isinstance(measured, (np.floating, np.integer)):
             measured = measured.item()
         if isinstance(measured, float) and np.isfinite(measured):

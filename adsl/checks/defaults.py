@@ -69,8 +69,15 @@ def _default_verdicts(geo: Geometry) -> list[Verdict]:
     out.append(run("degenerate", "degenerate", _degenerate, geo))
     # first: under a budget, interpenetration matters most (and primes contacts)
     overlaps = run("not_overlapping", "overlaps", _overlaps, geo)
-    out.append(run("connected", "connected", lambda: _within_budget(geo, floating_verdict(
-        _ctx(geo, "connected", "connected"), list(range(geo.n)), ground=True))))
+    out.append(
+        run(
+            "connected",
+            "connected",
+            lambda: _within_budget(
+                geo, floating_verdict(_ctx(geo, "connected", "connected"), list(range(geo.n)), ground=True)
+            ),
+        )
+    )
     out.extend(overlaps if isinstance(overlaps, list) else [overlaps])
     out.append(run("on_floor", "on_floor", _on_floor, geo))
     out.append(run("near_floor", "near_floor", _near_floor, geo))
@@ -79,15 +86,25 @@ def _default_verdicts(geo: Geometry) -> list[Verdict]:
         out.append(form)
         if (units := run("joint_units", f"units:{j.name}", _degrees_for_radians, geo, j)) is not None:
             out.append(units)  # listed only when it fires
-        attached = run("attached", f"attached:{j.name}",
-                       lambda j=j: attached_verdict(_ctx(geo, "attached", f"attached:{j.name}"), j))
+        attached = run(
+            "attached",
+            f"attached:{j.name}",
+            lambda j=j: attached_verdict(_ctx(geo, "attached", f"attached:{j.name}"), j),
+        )
         out.append(attached)
         # A limit in degrees would make every pose below, and its advice, wrong too.
         if form.passed and units is None and j.joint_type != "fixed":
             out.append(run("joint_clearance", f"clearance:{j.name}", _motion_clearance, geo, j))
             if attached.passed:
-                out.append(run("attached", f"detaches:{j.name}", lambda j=j: attached_verdict(
-                    _ctx(geo, "attached", f"detaches:{j.name}", "warning"), j, "limits")))
+                out.append(
+                    run(
+                        "attached",
+                        f"detaches:{j.name}",
+                        lambda j=j: attached_verdict(
+                            _ctx(geo, "attached", f"detaches:{j.name}", "warning"), j, "limits"
+                        ),
+                    )
+                )
     return out
 
 
@@ -100,9 +117,11 @@ def _guarded(geo: Geometry, kind: str, id: str, check, *args):
         raise  # the worker answers "out of memory" and is replaced
     except Exception as exc:
         return _ctx(geo, kind, id).verdict(
-            False, f"the {kind} check could not be computed on this scene ({type(exc).__name__}: {exc}).",
+            False,
+            f"the {kind} check could not be computed on this scene ({type(exc).__name__}: {exc}).",
             hint="Look for parts of extreme size or position (e.g. a scale of 1e300) and bring them to "
-                 "the asset's scale; then re-run.")
+            "the asset's scale; then re-run.",
+        )
 
 
 def _motion_clearance(geo: Geometry, j) -> Verdict:
@@ -244,8 +263,10 @@ def _cut_off(geo: Geometry, limit: budget.Budget, untested: np.ndarray, triangle
 
 
 def _same_link_union(a: str, b: str) -> str:
-    return (f"If {name_of(a)} and {name_of(b)} belong together (a boss in an arm, a bar through a pole), "
-            f"make them one solid: boolean_union({name_of(a)}, {name_of(b)}).")
+    return (
+        f"If {name_of(a)} and {name_of(b)} belong together (a boss in an arm, a bar through a pole), "
+        f"make them one solid: boolean_union({name_of(a)}, {name_of(b)})."
+    )
 
 
 def _apart(geo: Geometry, i: int, j: int, inter, exact: bool) -> str:
@@ -285,7 +306,8 @@ def _deep_overlap_hint(geo: Geometry, i: int, j: int, inter, exact: bool = False
         inner, outer = (i, j) if abs(geo.volumes[i]) <= abs(geo.volumes[j]) else (j, i)
         bi, bo, t = geo.bounds[inner], geo.bounds[outer], geo.tol
         nested = abs(axis[k]) > 1 - 1e-6 and all(
-            bi[0, m] >= bo[0, m] - t and bi[1, m] <= bo[1, m] + t for m in range(3) if m != k)
+            bi[0, m] >= bo[0, m] - t and bi[1, m] <= bo[1, m] + t for m in range(3) if m != k
+        )
     # a part nested along the joint axis may only back out along it (a hub off its nose), never sideways
     # out of its bore (a piston out of its column)
     apart = _link_apart(geo, i, j, exact, along=axis if nested else None)
@@ -294,9 +316,11 @@ def _deep_overlap_hint(geo: Geometry, i: int, j: int, inter, exact: bool = False
     if apart is not None:
         return Hint(f"{links}. {apart}", apart.fix)
     ni, no = names(scene.parts[inner].path, scene.parts[outer].path)
-    return Hint(f"{links}. {ni} runs inside {no} along the joint axis ({NO_SAFE_FIX}: a design choice): hollow "
-                f"{no} so {ni} slides or turns in a bore: {no} = boolean_difference({no}, <a copy of {ni}>) (the "
-                "same size keeps their surfaces in contact).")
+    return Hint(
+        f"{links}. {ni} runs inside {no} along the joint axis ({NO_SAFE_FIX}: a design choice): hollow "
+        f"{no} so {ni} slides or turns in a bore: {no} = boolean_difference({no}, <a copy of {ni}>) (the "
+        "same size keeps their surfaces in contact)."
+    )
 
 
 def _link_apart(geo: Geometry, i: int, j: int, exact: bool, along: np.ndarray | None = None) -> Hint | None:
@@ -391,8 +415,11 @@ def _near_floor(geo: Geometry) -> Verdict:
     box, drop = geo.bounds[hanging[0]], float(low[hanging[0]])
     height_i = float(box[1, 2] - box[0, 2])
     factor = (height_i + drop) / height_i if height_i > 0 else math.inf
-    fix = (moves.scale_statement(first, (1.0, 1.0, factor), (*box.mean(axis=0)[:2], box[1, 2]))
-           if len(hanging) == 1 and factor <= 1.5 else None)
+    fix = (
+        moves.scale_statement(first, (1.0, 1.0, factor), (*box.mean(axis=0)[:2], box[1, 2]))
+        if len(hanging) == 1 and factor <= 1.5
+        else None
+    )
     return ctx.verdict(
         False, f"{len(hanging)} part{'s' if len(hanging) > 1 else ''} almost reach{'es' if len(hanging) == 1 else ''}"
         f" the floor while others stand on it: {listed} (tol {ctx.f(ctx.tol)}).",
@@ -443,4 +470,3 @@ def _degrees_for_radians(geo: Geometry, j) -> Verdict | None:
                        parts=[j.path] if j.path else [],
                        hint=f"If you meant degrees, convert them: limit=({math.radians(lo):.4g}, {math.radians(hi):.4g}) "
                             "(math.radians); for a joint that spins freely use limit=None.")  # fmt: skip
-

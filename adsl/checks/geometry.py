@@ -323,9 +323,7 @@ class Geometry:
         ij = self.near_pair_array(a, b, margin)
         return list(zip(ij[:, 0].tolist(), ij[:, 1].tolist(), strict=True))
 
-    def near_pair_array(
-        self, a: Iterable[int], b: Iterable[int] | None = None, margin: float = 0.0
-    ) -> np.ndarray:
+    def near_pair_array(self, a: Iterable[int], b: Iterable[int] | None = None, margin: float = 0.0) -> np.ndarray:
         """Pairs ``(i, j)`` whose boxes, grown by ``margin``, meet.
 
         With ``b`` omitted: unordered pairs within ``a`` (``i < j``).
@@ -370,9 +368,7 @@ class Geometry:
         return ids[self.valid[ids]] if len(ids) else ids
 
     # -- group queries (containers are the union of their leaves) ---------
-    def group_distance(
-        self, a: Sequence[int], b: Sequence[int]
-    ) -> tuple[float, tuple[int, int] | None]:
+    def group_distance(self, a: Sequence[int], b: Sequence[int]) -> tuple[float, tuple[int, int] | None]:
         """Exact minimum surface distance between two sets of parts.
 
         Box distances are lower bounds of mesh distances, so pairs are
@@ -396,9 +392,7 @@ class Geometry:
                 break
         return float(best), pair
 
-    def group_overlap(
-        self, a: Sequence[int], b: Sequence[int]
-    ) -> tuple[float, float, tuple[int, int] | None]:
+    def group_overlap(self, a: Sequence[int], b: Sequence[int]) -> tuple[float, float, tuple[int, int] | None]:
         """``(total volume, worst depth, worst pair)`` of interpenetration
         between two sets (leaves within one set are not compared)."""
         sb = set(b)
@@ -432,7 +426,11 @@ class Geometry:
             todo = np.flatnonzero(box_lb[:, col] < best)
             if not len(todo):
                 continue
-            d = self._box_surface_distance(points[todo], j) if self.is_box[j] else self._mesh_point_distance(points[todo], j)
+            d = (
+                self._box_surface_distance(points[todo], j)
+                if self.is_box[j]
+                else self._mesh_point_distance(points[todo], j)
+            )
             closer = d < best[todo]
             best[todo[closer]], owner[todo[closer]] = d[closer], j
         return best, owner
@@ -478,8 +476,9 @@ class Geometry:
             return True
         return self.overlap(i, j)[0] > 0.0
 
-    def components(self, tol: float, ground: float | None = 0.0,
-                   among: tuple[int, ...] | None = None) -> list[list[int]]:
+    def components(
+        self, tol: float, ground: float | None = 0.0, among: tuple[int, ...] | None = None
+    ) -> list[list[int]]:
         """Connected components of the contact graph over all parts (or only
         the parts ``among``: then no other part bridges them).
 

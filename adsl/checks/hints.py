@@ -12,7 +12,18 @@ import re
 
 import numpy as np
 
-__all__ = ["NO_SAFE_FIX", "Hint", "with_fix", "drop_hint", "fmt", "name_of", "place_hint", "separation", "side_words", "unpenetrate_hint"]
+__all__ = [
+    "NO_SAFE_FIX",
+    "Hint",
+    "with_fix",
+    "drop_hint",
+    "fmt",
+    "name_of",
+    "place_hint",
+    "separation",
+    "side_words",
+    "unpenetrate_hint",
+]
 
 _AXES = "xyz"
 NO_SAFE_FIX = "no safe automatic fix"  # said by every hint that leaves the repair to the designer
@@ -39,6 +50,7 @@ def with_fix(text: str, code: str | None) -> Hint:
     """``text`` ending with ``code`` (the one statement it suggests), as a :class:`Hint`."""
     return Hint(f"{text}: {code}" if code else text, code)
 
+
 # (word when a is on the negative side, word when on the positive side)
 _SIDE_WORDS = {0: ("left of", "right of"), 1: ("in front of", "behind"), 2: ("below", "above")}
 
@@ -60,6 +72,7 @@ def fmt(x: float, tol: float) -> str:
     if x != 0 and abs(x) < 1e-3 and tol < 1e-4:
         return f"{x:.3g}"
     d = _decimals(tol)
+
     def ambiguous(d: int) -> bool:  # the printed value compares with the printed tolerance unlike the true one
         shown, limit = round(abs(x), d), round(tol, d)
         return (shown > limit) != (abs(x) > tol) or (shown == limit and abs(abs(x) - tol) > 1e-9 * tol)
@@ -128,7 +141,12 @@ def anchors_for(axis: int, a_positive: bool) -> tuple[str, str]:
 
 
 def gap_hint(
-    a: str, b: str, a_box: np.ndarray, b_box: np.ndarray, tol: float, dist: float,
+    a: str,
+    b: str,
+    a_box: np.ndarray,
+    b_box: np.ndarray,
+    tol: float,
+    dist: float,
     move: np.ndarray | None = None,
 ) -> tuple[str, str]:
     """(message, hint) for ``a`` standing ``dist`` apart from ``b``.
@@ -165,9 +183,7 @@ def names(a: str, b: str) -> tuple[str, str]:
     return na, nb
 
 
-def unpenetrate_hint(
-    a: str, b: str, a_box: np.ndarray, b_box: np.ndarray, inter: np.ndarray | None
-) -> Hint:
+def unpenetrate_hint(a: str, b: str, a_box: np.ndarray, b_box: np.ndarray, inter: np.ndarray | None) -> Hint:
     """Hint to pull ``a`` out of ``b`` along the intersection's thinnest axis."""
     if inter is None:
         inter = np.stack([np.maximum(a_box[0], b_box[0]), np.minimum(a_box[1], b_box[1])])

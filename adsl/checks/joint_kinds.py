@@ -25,10 +25,14 @@ class Joint(_Base):
         None, description="world direction at the zero pose: '+x', 'x' (either sense) or a 3-vector"
     )
     limit: tuple[Length, Length] | None = Field(
-        None, description="(lower, upper) in joint units (rad for revolute, m for prismatic), each within "
-        "limit_tol")
-    limit_tol: float | None = Field(None, gt=0, description="default 0.01 rad (revolute) or tol (prismatic)",
-                                    json_schema_extra={"x-unit": "joint units"})
+        None, description="(lower, upper) in joint units (rad for revolute, m for prismatic), each within limit_tol"
+    )
+    limit_tol: float | None = Field(
+        None,
+        gt=0,
+        description="default 0.01 rad (revolute) or tol (prismatic)",
+        json_schema_extra={"x-unit": "joint units"},
+    )
 
     @model_validator(mode="after")
     def _limit_order(self) -> Joint:
@@ -39,9 +43,7 @@ class Joint(_Base):
     @field_validator("axis")
     @classmethod
     def _nonzero(cls, v):
-        if isinstance(v, tuple) and not (
-            all(math.isfinite(c) for c in v) and any(abs(c) > 0 for c in v)
-        ):
+        if isinstance(v, tuple) and not (all(math.isfinite(c) for c in v) and any(abs(c) > 0 for c in v)):
             raise ValueError(f"axis must be a finite non-zero vector, got {v}")
         return v
 
@@ -58,8 +60,9 @@ class JointMotion(_Base):
     direction: SignedAxis
     at: JointValue = Field("upper", description="the pose the motion goes to")
     start: JointValue | Literal["rest"] | None = Field(
-        None, description="where the motion starts: 'lower', 'upper', 'rest' or a value; default the end of "
-        "the limit opposite to at (the lower limit for at='upper'), whatever the rest pose; rest without a limit"
+        None,
+        description="where the motion starts: 'lower', 'upper', 'rest' or a value; default the end of "
+        "the limit opposite to at (the lower limit for at='upper'), whatever the rest pose; rest without a limit",
     )
 
 

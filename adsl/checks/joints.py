@@ -85,9 +85,13 @@ def _joint_one(ctx: Context, j: JointSpec) -> Verdict:
             off = max(abs(j.limit[0] - c.limit[0]), abs(j.limit[1] - c.limit[1]))
             measured = off if measured is None else measured
             if off > ltol:
-                deg = f" ({math.degrees(j.limit[0]):.0f} to {math.degrees(j.limit[1]):.0f} deg)" if unit == "rad" else ""
-                problems.append(f"limit is ({j.limit[0]:.4g}, {j.limit[1]:.4g}) {unit}{deg}, expected "
-                                f"({c.limit[0]:.4g}, {c.limit[1]:.4g}) within {ltol:g}")
+                deg = (
+                    f" ({math.degrees(j.limit[0]):.0f} to {math.degrees(j.limit[1]):.0f} deg)" if unit == "rad" else ""
+                )
+                problems.append(
+                    f"limit is ({j.limit[0]:.4g}, {j.limit[1]:.4g}) {unit}{deg}, expected "
+                    f"({c.limit[0]:.4g}, {c.limit[1]:.4g}) within {ltol:g}"
+                )
                 hints.append(f"pass limit=({c.limit[0]:.4g}, {c.limit[1]:.4g})")
                 fixes.append(moves.joint_statement(j.name, c.limit))
     if not problems:
@@ -167,8 +171,11 @@ def clearance_verdict(ctx: Context, j: JointSpec, deep: float | None = None) -> 
         # Only new overlap counts here; one already there at rest (a drawer built into its bay) is said, not judged.
         built_in = sorted(((v, pair) for pair, v in at_rest.items() if pair[1] != FLOOR and v > limit), reverse=True)
         a, b = (geo.scene.parts[i].path for i in built_in[0][1]) if built_in else ("", "")
-        also = f"; {a} and {b} already overlap at rest ({fmt_volume(built_in[0][0])}: no_overlap judges that)" if (
-            built_in) else ""
+        also = (
+            f"; {a} and {b} already overlap at rest ({fmt_volume(built_in[0][0])}: no_overlap judges that)"
+            if (built_in)
+            else ""
+        )
         return ctx.verdict(True, f"joint {joint_label(ctx, j)!r} moves through [{qs[0]:g}, {qs[-1]:g}] without hitting anything "
                            f"new ({len(qs)} poses){also}.", measured=0.0, expected=expected)  # fmt: skip
     sampled = len(qs)
@@ -199,9 +206,12 @@ def clearance_verdict(ctx: Context, j: JointSpec, deep: float | None = None) -> 
         hint = flip_advice(j, ctx.geo.scene)
     elif j.limit is None and (turn := _axis_that_clears(geo, j, qs, mov, rest, limit, relative, floor)) is not None:
         local = j.origin[:3, :3].T @ turn  # the DSL's axis= is in the joint frame
-        hint = with_fix(f"{name_of(a)} hits {name_of(b)} turning a full circle about its axis; about "
-                        f"'{axis_name(local)}' (its own axle) it clears everything: revolute(..., "
-                        f"axis='{axis_name(local)}'); in place", moves.joint_statement(j.name, axis=turn))
+        hint = with_fix(
+            f"{name_of(a)} hits {name_of(b)} turning a full circle about its axis; about "
+            f"'{axis_name(local)}' (its own axle) it clears everything: revolute(..., "
+            f"axis='{axis_name(local)}'); in place",
+            moves.joint_statement(j.name, axis=turn),
+        )
     elif j.joint_type == "prismatic":  # where a slide's origin sits does not matter, only its path
         hint = (f"{name_of(a)} runs into {name_of(b)} whichever way it slides: open the pocket it moves in "
                 f"along the joint axis (cut it with a copy of {name_of(a)} extended past {name_of(b)}'s face), "
@@ -210,14 +220,16 @@ def clearance_verdict(ctx: Context, j: JointSpec, deep: float | None = None) -> 
         hint = (f"The joint collides in both directions: move its origin (the hinge line) to the edge where "
                 f"{a} meets {b}, or add clearance (round the ends, leave a gap).")  # fmt: skip
     if j.limit is not None:
+
         def collides(q: float) -> bool:
             return bool(_collisions(geo, j.name, [q], mov, rest, at_rest, limit, relative, floor))
 
         safe = _safe_range(j, [float(s) for s in qs], set(bad), collides)
         hint = Hint(hint + safe, getattr(hint, "fix", None) or getattr(safe, "fix", None))
     if not getattr(hint, "fix", None):
-        hint = Hint(f"{hint} ({NO_SAFE_FIX}: no collision-free range around rest; where the joint goes is a "
-                    "design choice)")
+        hint = Hint(
+            f"{hint} ({NO_SAFE_FIX}: no collision-free range around rest; where the joint goes is a design choice)"
+        )
     smaller = float(np.abs(geo.volumes[[i] if k == FLOOR else [i, k]]).min())
     frac = vol / smaller if smaller > 0 else math.inf
     verdict = ctx.verdict(
@@ -225,7 +237,10 @@ def clearance_verdict(ctx: Context, j: JointSpec, deep: float | None = None) -> 
         f"joint {joint_label(ctx, j)!r} drives {a} into {b}: {len(hits)} of {sampled} sampled poses collide, the nearest "
         f"to rest at {first:.4g}, the worst at {q:.4g} (new overlap volume {fmt_volume(vol)}, "
         f"{frac:.0%} of the smaller part).",
-        measured=vol, expected=expected, parts=[a, b], hint=hint,
+        measured=vol,
+        expected=expected,
+        parts=[a, b],
+        hint=hint,
     )
     if deep is not None:
         verdict = verdict.model_copy(update={"severity": "error" if frac > deep else "warning"})
@@ -247,8 +262,9 @@ def _lowest(geo, j: JointSpec, qs, mov) -> float:
     return min(float(geo.at({j.name: float(q)}).bounds[mov, 0, 2].min()) for q in qs)
 
 
-def _collisions(geo, name, qs, mov, rest, at_rest, limit, relative: float | None = None,
-                floor: bool = False) -> list[tuple[float, float, tuple[int, int]]]:
+def _collisions(
+    geo, name, qs, mov, rest, at_rest, limit, relative: float | None = None, floor: bool = False
+) -> list[tuple[float, float, tuple[int, int]]]:
     """``(q, excess volume, pair)`` for each sampled value where moving parts
     run into static ones (or, with ``floor``, below z = 0) beyond their
     rest-pose overlap; the floor's index in a pair is :data:`FLOOR`."""
@@ -308,8 +324,10 @@ def _safe_range(j: JointSpec, qs: list[float], bad: set[float], collides) -> str
     span = qs[-1] - qs[0]
     if hi is None or lo is None or hi - lo <= 0.05 * span:  # a sliver of the range is no advice
         return ""
-    return with_fix(f" Or keep the axis and shrink the range to limit=({lo:.4g}, {hi:.4g}) (collision-free)",
-                    moves.joint_statement(j.name, (lo, hi)))
+    return with_fix(
+        f" Or keep the axis and shrink the range to limit=({lo:.4g}, {hi:.4g}) (collision-free)",
+        moves.joint_statement(j.name, (lo, hi)),
+    )
 
 
 def check_attached(ctx: Context) -> Verdict:
@@ -404,8 +422,10 @@ def _reattach_hint(ctx: Context, j: JointSpec, child, parent, pair, dist: float,
     """Move the whole jointed link (its joint origin along) against its parent, exactly, when one straight
     move does it; the hinge line stays the designer's choice."""
     geo = ctx.geo
-    text = (f"Build the child touching its parent (e.g. {place}) and put the joint origin on the hinge or slide "
-            "line where they meet")
+    text = (
+        f"Build the child touching its parent (e.g. {place}) and put the joint origin on the hinge or slide "
+        "line where they meet"
+    )
     link_path = next((link.path for link in geo.scene.links if link.name == j.child), "")
     closing = geo.closing_move(*pair)
     n = float(np.linalg.norm(closing))
@@ -438,6 +458,7 @@ def _detach_hint(ctx: Context, j: JointSpec, a: str, b: str, loose, child, paren
     if j.limit is None:
         return (f"{na} swings away from {nb} as the joint turns, so the joint axis misses where they meet: put "
                 f"the joint origin on the axle or pivot line through their contact.")  # fmt: skip
+
     def last_attached(bad: float) -> float:
         return _last_good(j.initial, bad, lambda q: not _gap(ctx, j, q, child, parent, play)[0])
 
@@ -449,8 +470,14 @@ def _detach_hint(ctx: Context, j: JointSpec, a: str, b: str, loose, child, paren
     shrink = f"shrink the range to what stays attached: limit=({new_lo:.4g}, {new_hi:.4g})"
     fix = moves.joint_statement(j.name, (new_lo, new_hi))
     if j.joint_type == "revolute":  # a hinge keeps contact only if its line lies on both parts
-        return with_fix(f"Put the hinge line on the edge where {na} meets {nb} at rest (the joint origin must lie "
-                        f"on both parts, e.g. the door's back edge against the side, not its front corner), or "
-                        f"{shrink}", fix)
-    return with_fix(f"Lengthen the overlap between {na} and {nb} (or the guide it runs in) so they still meet over "
-                    f"the whole range, or {shrink}", fix)
+        return with_fix(
+            f"Put the hinge line on the edge where {na} meets {nb} at rest (the joint origin must lie "
+            f"on both parts, e.g. the door's back edge against the side, not its front corner), or "
+            f"{shrink}",
+            fix,
+        )
+    return with_fix(
+        f"Lengthen the overlap between {na} and {nb} (or the guide it runs in) so they still meet over "
+        f"the whole range, or {shrink}",
+        fix,
+    )

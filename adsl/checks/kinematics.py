@@ -46,8 +46,11 @@ def find_joints(scene: Scene, name: str) -> list[JointSpec]:
     full name and, for names without ``/``, its last segment."""
     if not is_glob(name):
         return [find_joint(scene, name)]
-    hits = [j for j in scene.joints
-            if match_path(name, j.name) or ("/" not in name and match_path(name, j.name.rsplit("/", 1)[-1]))]
+    hits = [
+        j
+        for j in scene.joints
+        if match_path(name, j.name) or ("/" not in name and match_path(name, j.name.rsplit("/", 1)[-1]))
+    ]
     if hits:
         return hits
     names = [j.name for j in scene.joints]
@@ -83,8 +86,13 @@ def over_joints(ctx: Context, check) -> Verdict:
     if len(bad) > 1:
         message += f" ({len(bad)} of {len(joints)} joints fail; also {listing([j.name for j, _ in bad[1:]], 4)})"
     fixes = [v.fix for _, v in bad]  # one edit for every failing joint, when each has one
-    return first.model_copy(update={"message": message + ".", "parts": list(dict.fromkeys(
-        p for _, v in bad for p in v.parts)), "fix": "; ".join(fixes) if all(fixes) else None})
+    return first.model_copy(
+        update={
+            "message": message + ".",
+            "parts": list(dict.fromkeys(p for _, v in bad for p in v.parts)),
+            "fix": "; ".join(fixes) if all(fixes) else None,
+        }
+    )
 
 
 def moving_links(scene: Scene, joint: JointSpec) -> set[str]:

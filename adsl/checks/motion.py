@@ -91,8 +91,10 @@ def _motion_one(ctx: Context, j: JointSpec) -> Verdict:
                              f"Make {name_of(node.path)} part of the child that {label!r} moves."))  # fmt: skip
             continue
         vec = ", ".join(ctx.f(v) for v in move)
-        msg = (f"moving {label!r} {span} moves {node.path}'s centre by ({vec}): "
-               f"{ctx.f(along)} along {c.direction}, expected > {ctx.f(ctx.tol)}")
+        msg = (
+            f"moving {label!r} {span} moves {node.path}'s centre by ({vec}): "
+            f"{ctx.f(along)} along {c.direction}, expected > {ctx.f(ctx.tol)}"
+        )
         failures.append((along, msg, _motion_hint(ctx, j, node.leaves, q0, q1, d)))
     expected = f"displacement along {c.direction} > {ctx.f(ctx.tol)} {span}"
     if not failures:
@@ -220,22 +222,29 @@ def _motion_hint(ctx: Context, j: JointSpec, leaves, q0: float, q1: float, d: np
     lower = j.limit[0] if j.limit is not None else None
     if c.start is not None and lower is not None and abs(q0 - lower) > 1e-9 and abs(q1 - lower) > 1e-9 \
             and along(lower, q1) > ctx.tol:  # fmt: skip
-        return Hint(f"From the lower limit ({lower:g}) to {q1:g} the part does move toward {c.direction}; "
-                f"it starts at {q0:g}, already past that motion. Leave start out to test the whole "
-                f"range from the lower limit ({NO_SAFE_FIX} in the model: the claim is what to change).")
+        return Hint(
+            f"From the lower limit ({lower:g}) to {q1:g} the part does move toward {c.direction}; "
+            f"it starts at {q0:g}, already past that motion. Leave start out to test the whole "
+            f"range from the lower limit ({NO_SAFE_FIX} in the model: the claim is what to change)."
+        )
     flip = along(q0, -q1 if abs(q0) <= 1e-12 else 2 * q0 - q1) > ctx.tol
     if j.limit is not None and along(q1, q0) > ctx.tol:
-        back = (f"From {pose_words(j, q1)} to {pose_words(j, q0)} it does move toward {c.direction}: if "
-                f"{q1:g} is the closed pose, test at={_end_word(j, q0)!r} (start={_end_word(j, q1)!r}).")
+        back = (
+            f"From {pose_words(j, q1)} to {pose_words(j, q0)} it does move toward {c.direction}: if "
+            f"{q1:g} is the closed pose, test at={_end_word(j, q0)!r} (start={_end_word(j, q1)!r})."
+        )
         if flip:
-            return flip_advice(j, ctx.geo.scene).prefixed(back + " If it should open the other way from the closed "
-                                                          "pose: ")
+            return flip_advice(j, ctx.geo.scene).prefixed(
+                back + " If it should open the other way from the closed pose: "
+            )
         return Hint(f"{back} ({NO_SAFE_FIX} in the model: the claim's start and at are what to change)")
     if flip:
         return flip_advice(j, ctx.geo.scene)
-    return Hint(f"The motion is sideways to {c.direction}: choose the joint axis so it moves toward {c.direction} "
-                f"(revolute: the right-hand rule around the axis; prismatic: along the axis; {NO_SAFE_FIX}: which "
-                "axis is a design choice).")
+    return Hint(
+        f"The motion is sideways to {c.direction}: choose the joint axis so it moves toward {c.direction} "
+        f"(revolute: the right-hand rule around the axis; prismatic: along the axis; {NO_SAFE_FIX}: which "
+        "axis is a design choice)."
+    )
 
 
 def _end_word(j: JointSpec, q: float):

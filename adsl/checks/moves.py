@@ -198,7 +198,10 @@ def sweeps_clear(geo, movers, offset: np.ndarray, tol: float) -> bool:
         others = [k for k, p in enumerate(scene.parts) if p.link in moved and geo.valid[k]]
         for q in qs:
             posed = geo.at({j.name: float(q)})
-            if overlap_after(posed, movers, others, offset) > overlap_after(posed, movers, others, np.zeros(3)) + tol**3:
+            if (
+                overlap_after(posed, movers, others, offset)
+                > overlap_after(posed, movers, others, np.zeros(3)) + tol**3
+            ):
                 return False
     return True
 
@@ -274,8 +277,9 @@ def _landed_on(geo, movers, targets, offset: np.ndarray, tol: float) -> int | No
     return who if best <= tol else None
 
 
-def floating_plan(geo, tol: float, movers: list[int], path: str, main: list[int],
-                  ground: bool, label: str | None = None) -> tuple[str, Move | None]:
+def floating_plan(
+    geo, tol: float, movers: list[int], path: str, main: list[int], ground: bool, label: str | None = None
+) -> tuple[str, Move | None]:
     """The repair of a floating piece, from the solids: its nearest
     neighbour first, and on that side the surface it would rest on (a drop
     straight down when something of the main piece lies under it within a
@@ -311,12 +315,15 @@ def floating_plan(geo, tol: float, movers: list[int], path: str, main: list[int]
             move = Move(path, tuple(closing / n * t))
             return with_fix(f"{what} is {_fmt(dist, tol)} from {nearest}, the nearest part of the main piece: "
                             f"move it against {nearest}", move.code(geo.scene)), move  # fmt: skip
-    return Hint(f"{what} is {_fmt(dist, tol)} from {nearest}, the nearest part of the main piece, and no straight "
-                f"move brings it there ({NO_SAFE_FIX}): move or reshape it against {nearest}."), None
+    return Hint(
+        f"{what} is {_fmt(dist, tol)} from {nearest}, the nearest part of the main piece, and no straight "
+        f"move brings it there ({NO_SAFE_FIX}): move or reshape it against {nearest}."
+    ), None
 
 
-def penetration_plan(geo, tol: float, a: tuple[str, list[int]], b: tuple[str, list[int]],
-                     movable_b: bool = True) -> tuple[str, Move | None]:
+def penetration_plan(
+    geo, tol: float, a: tuple[str, list[int]], b: tuple[str, list[int]], movable_b: bool = True
+) -> tuple[str, Move | None]:
     """The shortest exact move that pulls one part out of the other without
     running it into a third part or detaching it from anything it touched
     (a book in a row moves along the row, never out through the side panel
@@ -351,9 +358,11 @@ def penetration_plan(geo, tol: float, a: tuple[str, list[int]], b: tuple[str, li
     if valid:
         t, _, name, path, other_path, _, offset = valid[0]
         move = Move(path, tuple(offset))
-        return with_fix(f"Pull {path} out of {other_path} along {name} by {_fmt(t, tol)} (the shortest move that "
-                        "clears it without running into another part or leaving what it rests on)",
-                        move.code(geo.scene)), move
+        return with_fix(
+            f"Pull {path} out of {other_path} along {name} by {_fmt(t, tol)} (the shortest move that "
+            "clears it without running into another part or leaving what it rests on)",
+            move.code(geo.scene),
+        ), move
     mine = [o for o in options if o[3] == a[0]]
     if mine:
         t, _, name, path, other_path, mover, offset = min(mine, key=lambda o: o[0])
@@ -367,13 +376,21 @@ def penetration_plan(geo, tol: float, a: tuple[str, list[int]], b: tuple[str, li
             centre[k] = box[0, k] if name[0] == "-" else box[1, k]  # keep the face away from the overlap
             m = np.eye(4)
             m[:3, :3], m[:3, 3] = np.diag(scale), centre - np.asarray(scale) * centre
-            shrunk = sum(float((geo.manifold(i).transform(m[:3]) ^ geo.manifold(j)).volume())
-                         for i in mover for j in b[1] if i != j)
+            shrunk = sum(
+                float((geo.manifold(i).transform(m[:3]) ^ geo.manifold(j)).volume())
+                for i in mover
+                for j in b[1]
+                if i != j
+            )
             if shrunk > tol**3:  # a curved part shortened along one axis may still poke in
-                return Hint(f"No single move or resize pulls {a[0]} out of {b[0]} without hitting or leaving "
-                            f"another part ({NO_SAFE_FIX}): reshape one of them where they meet."), None
+                return Hint(
+                    f"No single move or resize pulls {a[0]} out of {b[0]} without hitting or leaving "
+                    f"another part ({NO_SAFE_FIX}): reshape one of them where they meet."
+                ), None
             return with_fix(f"{path} pokes {_fmt(t, tol)} into {other_path} and no move clears it without "
                             "hitting or leaving another part: shorten it there by that much",
                             scale_statement(path, scale, centre)), None  # fmt: skip
-    return Hint(f"No single move pulls {a[0]} out of {b[0]} without hitting or leaving another part "
-                f"({NO_SAFE_FIX}): make one of them smaller where they meet, or union them."), None
+    return Hint(
+        f"No single move pulls {a[0]} out of {b[0]} without hitting or leaving another part "
+        f"({NO_SAFE_FIX}): make one of them smaller where they meet, or union them."
+    ), None

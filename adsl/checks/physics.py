@@ -207,23 +207,35 @@ def check_sim_stands(ctx: Context) -> Verdict:
                            hint="Parts that interpenetrate push each other apart in a simulator: separate them "
                                 "(the no_overlap default check names them).")  # fmt: skip
     if sink > 0.02 / sim.scale:
-        return ctx.verdict(False, f"in MuJoCo the asset sinks {ctx.f(sink)} into the floor.", measured=measured,
-                           expected=expected, parts=parts,
-                           hint="Its collision geometry misses its lowest parts; export with collision='auto'.")
+        return ctx.verdict(
+            False,
+            f"in MuJoCo the asset sinks {ctx.f(sink)} into the floor.",
+            measured=measured,
+            expected=expected,
+            parts=parts,
+            hint="Its collision geometry misses its lowest parts; export with collision='auto'.",
+        )
     if tilt > c.max_tilt_deg or shift > max_shift:
         axis = (fell if fell is not None else rot[:, 2]) - start_rot[:, 2]
         toward = _compass(axis)
         low = _contacts(sim)
-        feet = listing(sorted({a for _, a, b in low if b == "floor"} | {b for _, a, b in low if a == "floor"}) or
-                       ["none"], 4)
+        feet = listing(
+            sorted({a for _, a, b in low if b == "floor"} | {b for _, a, b in low if a == "floor"}) or ["none"], 4
+        )
         return ctx.verdict(False, f"in MuJoCo the asset tips over: dropped 1 cm onto a floor it tilts "
                            f"{tilt:.1f} deg towards {toward} and slides {ctx.f(shift)} (standing on: {feet}).",
                            measured=measured, expected=expected, parts=parts,
                            hint="Its centre of mass is outside what it stands on: widen or weigh down the base "
                                 "(material='steel' or set_density on it), or lighten the top.")  # fmt: skip
-    return ctx.verdict(True, f"in MuJoCo (the MJCF exported with base='free', its servos holding the initial "
-                       f"pose), dropped 1 cm onto a floor, the asset settles: tilt {tilt:.2f} deg, "
-                       f"slide {ctx.f(shift)}.", measured=measured, expected=expected, parts=parts)
+    return ctx.verdict(
+        True,
+        f"in MuJoCo (the MJCF exported with base='free', its servos holding the initial "
+        f"pose), dropped 1 cm onto a floor, the asset settles: tilt {tilt:.2f} deg, "
+        f"slide {ctx.f(shift)}.",
+        measured=measured,
+        expected=expected,
+        parts=parts,
+    )
 
 
 def _compass(v: np.ndarray) -> str:
@@ -244,8 +256,12 @@ def check_sim_joint(ctx: Context) -> Verdict:
     scene = ctx.geo.scene
     joints = [j for j in find_joints(scene, ctx.constraint.name) if j.joint_type != "fixed"]
     if not joints:
-        return ctx.verdict(False, f"no moving joint matches {ctx.constraint.name!r}.", parts=[],
-                           hint="Name a revolute or prismatic joint (or '*' for all).")
+        return ctx.verdict(
+            False,
+            f"no moving joint matches {ctx.constraint.name!r}.",
+            parts=[],
+            hint="Name a revolute or prismatic joint (or '*' for all).",
+        )
     sim = _build(scene, stand=True)
     verdicts = [_drive(ctx, sim, j) for j in joints]
     if sim.on_stand:  # said once, on the verdict the agent reads
@@ -254,15 +270,25 @@ def check_sim_joint(ctx: Context) -> Verdict:
     if len(verdicts) == 1:
         return verdicts[0]
     if not bad:
-        return ctx.verdict(True, f"in MuJoCo, driven by the exported servos, all {len(joints)} joints reach every "
-                           f"target through their range ({listing([j.name for j in joints])})"
-                           f"{STAND_NOTE if sim.on_stand else '.'}", parts=[p for v in verdicts for p in v.parts])
+        return ctx.verdict(
+            True,
+            f"in MuJoCo, driven by the exported servos, all {len(joints)} joints reach every "
+            f"target through their range ({listing([j.name for j in joints])})"
+            f"{STAND_NOTE if sim.on_stand else '.'}",
+            parts=[p for v in verdicts for p in v.parts],
+        )
     first = bad[0]
     more = f" ({len(bad) - 1} more joint(s) fail too)" if len(bad) > 1 else ""
     fixes = [v.fix for v in bad]  # one edit for every failing joint, when each has one (as over_joints does)
-    return ctx.verdict(False, first.message.rstrip(".") + more + ".", measured=first.measured,
-                       expected=first.expected, parts=[p for v in bad for p in v.parts], hint=first.hint,
-                       fix="; ".join(fixes) if all(fixes) else None)
+    return ctx.verdict(
+        False,
+        first.message.rstrip(".") + more + ".",
+        measured=first.measured,
+        expected=first.expected,
+        parts=[p for v in bad for p in v.parts],
+        hint=first.hint,
+        fix="; ".join(fixes) if all(fixes) else None,
+    )
 
 
 def _drive(ctx: Context, sim: _Sim, j) -> Verdict:
@@ -275,8 +301,12 @@ def _drive(ctx: Context, sim: _Sim, j) -> Verdict:
     adr = m.jnt_qposadr[jid]
     lo, hi = j.limit if j.limit is not None else (0.0, 2 * math.pi)
     if not (math.isfinite(lo) and math.isfinite(hi)):  # NaN compares false: every target would "pass"
-        return ctx.verdict(False, f"joint {label!r} has a limit of ({lo}, {hi}), which cannot be driven.",
-                           expected="finite limits", hint="Give the joint finite limits (lower < upper).")
+        return ctx.verdict(
+            False,
+            f"joint {label!r} has a limit of ({lo}, {hi}), which cannot be driven.",
+            expected="finite limits",
+            hint="Give the joint finite limits (lower < upper).",
+        )
     unit = 1.0 if j.joint_type != "prismatic" else sim.scale
     lo_m, hi_m = lo * unit, hi * unit
     tol = max(0.035 if j.joint_type != "prismatic" else 0.002, 0.03 * (hi_m - lo_m))
@@ -289,12 +319,19 @@ def _drive(ctx: Context, sim: _Sim, j) -> Verdict:
     expected = f"reaches every target from {pose_words(j, lo)} to {pose_words(j, hi)} within {tol:.3g}"
     if start:
         depth, a, b = start[0]
-        return _unless_contradicted(ctx, j, ctx.verdict(
-            False, f"in MuJoCo joint {label!r} at {pose_words(j, lo)} already presses "
-                   f"{_contact_words(start, sim.scale, ctx)}.",
-            parts=parts + sorted({b for _, _, b in start}), expected=expected,
-            hint=f"{a} is built {ctx.f(depth / sim.scale)} into {b} at the lower limit: make it smaller or move it "
-                 "clear there (no_overlap gives the exact edit), or change the limit."))
+        return _unless_contradicted(
+            ctx,
+            j,
+            ctx.verdict(
+                False,
+                f"in MuJoCo joint {label!r} at {pose_words(j, lo)} already presses "
+                f"{_contact_words(start, sim.scale, ctx)}.",
+                parts=parts + sorted({b for _, _, b in start}),
+                expected=expected,
+                hint=f"{a} is built {ctx.f(depth / sim.scale)} into {b} at the lower limit: make it smaller or move it "
+                "clear there (no_overlap gives the exact edit), or change the limit.",
+            ),
+        )
     _step(sim, 0.2)
     urdf = next(u for u in sim.urdf.joints if u.name == m.joint(jid).name)
     samples = ctx.constraint.samples
@@ -314,12 +351,16 @@ def _drive(ctx: Context, sim: _Sim, j) -> Verdict:
             mujoco.mj_step(m, d)
         previous = target
         q = float(d.qpos[adr])
-        pressing = sorted(_contacts(sim, moving, PRESS_DEPTH) + _excluded_overlaps(sim, excluded, PARENT_DEPTH),
-                          reverse=True)
+        pressing = sorted(
+            _contacts(sim, moving, PRESS_DEPTH) + _excluded_overlaps(sim, excluded, PARENT_DEPTH), reverse=True
+        )
         if abs(q - target) > tol or pressing:
             q_dsl, t_dsl = q / unit, target / unit
-            what = (f"stops at {q_dsl:.4g} short of the target {t_dsl:.4g}" if abs(q - target) > tol
-                    else f"reaches {t_dsl:.4g} only by pushing into the rest")
+            what = (
+                f"stops at {q_dsl:.4g} short of the target {t_dsl:.4g}"
+                if abs(q - target) > tol
+                else f"reaches {t_dsl:.4g} only by pushing into the rest"
+            )
             contacts = pressing or _contacts(sim, moving, 0.0)
             if contacts:
                 return _unless_contradicted(ctx, j, ctx.verdict(
@@ -332,16 +373,26 @@ def _drive(ctx: Context, sim: _Sim, j) -> Verdict:
                                         "the limit, or the clearance around it."))  # fmt: skip
             force = "N" if j.joint_type == "prismatic" else "N*m"
             load = _holding_load(sim, jid, np.linspace(lo_m, hi_m, samples + 1))
-            return ctx.verdict(False, f"in MuJoCo joint {label!r} is too weak for its load: the exported servo "
-                               f"(effort {urdf.effort:g} {force}), driven from {pose_words(j, lo)} towards "
-                               f"{pose_words(j, hi)}, {what} without touching anything; holding it needs up to "
-                               f"{load:.3g} {force} (gravity and joint friction).", measured=q_dsl,
-                               expected=expected, parts=parts,
-                               hint=f"Give the joint effort={_round_up(EFFORT_MARGIN * load)} (now "
-                                    f"{urdf.effort:g} {force}), or lighten the moving part.")
-    return ctx.verdict(True, f"in MuJoCo, driven by the exported servo (effort {urdf.effort:g}), joint {label!r} "
-                       f"reaches all {samples} targets from {pose_words(j, lo)} to {pose_words(j, hi)}.",
-                       measured=float(d.qpos[adr]) / unit, expected=expected, parts=parts)
+            return ctx.verdict(
+                False,
+                f"in MuJoCo joint {label!r} is too weak for its load: the exported servo "
+                f"(effort {urdf.effort:g} {force}), driven from {pose_words(j, lo)} towards "
+                f"{pose_words(j, hi)}, {what} without touching anything; holding it needs up to "
+                f"{load:.3g} {force} (gravity and joint friction).",
+                measured=q_dsl,
+                expected=expected,
+                parts=parts,
+                hint=f"Give the joint effort={_round_up(EFFORT_MARGIN * load)} (now "
+                f"{urdf.effort:g} {force}), or lighten the moving part.",
+            )
+    return ctx.verdict(
+        True,
+        f"in MuJoCo, driven by the exported servo (effort {urdf.effort:g}), joint {label!r} "
+        f"reaches all {samples} targets from {pose_words(j, lo)} to {pose_words(j, hi)}.",
+        measured=float(d.qpos[adr]) / unit,
+        expected=expected,
+        parts=parts,
+    )
 
 
 def _holding_load(sim: _Sim, jid: int, targets) -> float:
@@ -384,14 +435,19 @@ def _unless_contradicted(ctx: Context, j, verdict: Verdict) -> Verdict:
         return verdict.model_copy(update={"hint": exact.hint, "fix": exact.fix})
     if not exact.passed or _overlaps_at_rest(ctx, j, verdict.parts):
         return verdict
-    note = (f" The exact check on the solids disagrees: joint_clearance finds no collision over the same range "
-            f"({exact.message.rstrip('.')}), so the likely cause is the collision mode 'auto' of the physics "
-            "model (exact primitives, else convex pieces, which can fill the opening a part moves in).")
-    return verdict.model_copy(update={
-        "message": verdict.message.rstrip(".") + "." + note,
-        "hint": "Trust the exact checks for the geometry. sim_joint always simulates collision 'auto'; for a "
-                "simulator, export with collision='mesh', or split the concave part so each piece's convex hull "
-                "leaves the opening free."})
+    note = (
+        f" The exact check on the solids disagrees: joint_clearance finds no collision over the same range "
+        f"({exact.message.rstrip('.')}), so the likely cause is the collision mode 'auto' of the physics "
+        "model (exact primitives, else convex pieces, which can fill the opening a part moves in)."
+    )
+    return verdict.model_copy(
+        update={
+            "message": verdict.message.rstrip(".") + "." + note,
+            "hint": "Trust the exact checks for the geometry. sim_joint always simulates collision 'auto'; for a "
+            "simulator, export with collision='mesh', or split the concave part so each piece's convex hull "
+            "leaves the opening free.",
+        }
+    )
 
 
 def _overlaps_at_rest(ctx: Context, j, parts: list[str]) -> bool:
@@ -425,12 +481,19 @@ def check_sim_contains(ctx: Context) -> Verdict:
     values = {find_joints(scene, n)[0].name: float(q) for n, q in c.at.items()}
     posed = scene.posed(values) if values else scene
     leaves = ctx.leaves(c.part)
-    box = np.stack([np.min([posed.parts[i].bounds[0] for i in leaves], axis=0),
-                    np.max([posed.parts[i].bounds[1] for i in leaves], axis=0)])
+    box = np.stack(
+        [
+            np.min([posed.parts[i].bounds[0] for i in leaves], axis=0),
+            np.max([posed.parts[i].bounds[1] for i in leaves], axis=0),
+        ]
+    )
     size = box[1] - box[0]
     radius = c.radius if c.radius is not None else min(0.02 / _scale(scene), 0.15 * float(min(size[:2])))
-    drop = np.asarray(c.drop, dtype=float) if c.drop is not None else np.array(
-        [*(box[0][:2] + box[1][:2]) / 2, box[1][2] + 2 * radius])
+    drop = (
+        np.asarray(c.drop, dtype=float)
+        if c.drop is not None
+        else np.array([*(box[0][:2] + box[1][:2]) / 2, box[1][2] + 2 * radius])
+    )
     scale = _scale(scene)
 
     def add_probe(spec, mujoco):
@@ -456,29 +519,49 @@ def check_sim_contains(ctx: Context) -> Verdict:
     touching = [b for _, a, b in _contacts(sim, {probe}, -1e-4)]
     in_xy = bool(((at[:2] >= box[0][:2]) & (at[:2] <= box[1][:2])).all())
     top_ok = at[2] < box[1][2] if c.mode == "inside" else at[2] < box[1][2] + 1.5 * radius
-    rests = bool(np.linalg.norm(d.qvel[m.jnt_dofadr[m.body_jntadr[probe]]:][:3]) < 0.05)
+    rests = bool(np.linalg.norm(d.qvel[m.jnt_dofadr[m.body_jntadr[probe]] :][:3]) < 0.05)
     ok = in_xy and top_ok and at[2] > box[0][2] and any(t in container for t in touching) and rests
     where = f"({', '.join(ctx.f(x) for x in at)})"
     on = listing(sorted(set(touching)), 3) if touching else "nothing"
     expected = f"a ball of radius {ctx.f(radius)} dropped at ({', '.join(ctx.f(x) for x in drop)}) rests " + (
-        f"inside {c.part}" if c.mode == "inside" else f"on {c.part}")
+        f"inside {c.part}" if c.mode == "inside" else f"on {c.part}"
+    )
     if ok:
-        return ctx.verdict(True, f"in MuJoCo the ball comes to rest {'in' if c.mode == 'inside' else 'on'} "
-                           f"{c.part} at {where}, touching {on}.", measured=at.tolist(), expected=expected,
-                           parts=sorted(container))
+        return ctx.verdict(
+            True,
+            f"in MuJoCo the ball comes to rest {'in' if c.mode == 'inside' else 'on'} "
+            f"{c.part} at {where}, touching {on}.",
+            measured=at.tolist(),
+            expected=expected,
+            parts=sorted(container),
+        )
     drift = float(np.linalg.norm(at[:2] - drop[:2]))
     on_it = any(t in container for t in touching)
-    why = ("it is still moving" if in_xy and top_ok and on_it and not rests else
-           f"it is not below the top of {c.part} (z {ctx.f(box[1][2])}): 'inside' means below the rim of the "
-           "part named" if in_xy and on_it and not top_ok else
-           f"it does not touch {c.part}" if not on_it else "")
-    message = (f"in MuJoCo the ball dropped into {c.part} ends at {where}, {ctx.f(drift)} from where it fell, "
-               f"resting on {on}" + (f"; {why}." if why else "."))
+    why = (
+        "it is still moving"
+        if in_xy and top_ok and on_it and not rests
+        else f"it is not below the top of {c.part} (z {ctx.f(box[1][2])}): 'inside' means below the rim of the "
+        "part named"
+        if in_xy and on_it and not top_ok
+        else f"it does not touch {c.part}"
+        if not on_it
+        else ""
+    )
+    message = (
+        f"in MuJoCo the ball dropped into {c.part} ends at {where}, {ctx.f(drift)} from where it fell, "
+        f"resting on {on}" + (f"; {why}." if why else ".")
+    )
     if why.startswith("it is not below"):  # it lies on top of the named part: its floor alone, or a closed lid
-        return ctx.verdict(False, message, measured=at.tolist(), expected=expected, parts=sorted(container),
-                           hint="If a lid or cover closes it, pass at= to open it; if the part is only its floor, "
-                                "name the whole container (the group of floor and walls, or '.'); mode='on' "
-                                "checks a ball lying on top (a shelf).")
+        return ctx.verdict(
+            False,
+            message,
+            measured=at.tolist(),
+            expected=expected,
+            parts=sorted(container),
+            hint="If a lid or cover closes it, pass at= to open it; if the part is only its floor, "
+            "name the whole container (the group of floor and walls, or '.'); mode='on' "
+            "checks a ball lying on top (a shelf).",
+        )
     return ctx.verdict(False, message, measured=at.tolist(), expected=expected,
                        parts=sorted(container),
                        hint="Either the container's collision pieces bridge its opening (a free-form part gets "

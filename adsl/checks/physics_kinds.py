@@ -18,8 +18,9 @@ class SimStands(_Base):
     initial pose, the asset settles upright in place."""
 
     kind: Literal["sim_stands"]
-    max_tilt_deg: float = Field(3.0, gt=0, le=90, description="allowed tilt after settling",
-                                json_schema_extra={"x-unit": "degrees"})
+    max_tilt_deg: float = Field(
+        3.0, gt=0, le=90, description="allowed tilt after settling", json_schema_extra={"x-unit": "degrees"}
+    )
     max_shift: Length | None = Field(None, gt=0, description="allowed sliding (scene units); default 5 mm")
     seconds: float = Field(2.0, gt=0, le=10, description="simulated time", json_schema_extra={"x-unit": "s"})
 

@@ -198,7 +198,8 @@ class EvenlySpaced(_Base):
     axis: Axis | None = None
     around: Axis | None = Field(None, description="instead of axis: spacing by angle about this axis")
     center: tuple[Length, Length, Length] | None = Field(
-        None, description="a point on the 'around' axis; default the members' mean centre")
+        None, description="a point on the 'around' axis; default the members' mean centre"
+    )
 
     @model_validator(mode="after")
     def _one_axis(self) -> EvenlySpaced:
@@ -228,7 +229,11 @@ class Varies(_Base):
     part: Selector
     axis: Axis | None = None
     color: bool = Field(False, description="compare colours instead of sizes")
-    min: float = Field(gt=0, description="smallest spread", json_schema_extra={"x-unit": "m along axis, or RGB distance 0..1.73 with color"})
+    min: float = Field(
+        gt=0,
+        description="smallest spread",
+        json_schema_extra={"x-unit": "m along axis, or RGB distance 0..1.73 with color"},
+    )
 
     @model_validator(mode="after")
     def _one_measure(self) -> Varies:

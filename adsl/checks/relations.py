@@ -85,8 +85,7 @@ def check_contact(ctx: Context) -> Verdict:
                                            f"constraint tol >= {depth:.4g}. Otherwise: "),
                              [node.path, other]))  # fmt: skip
         elif dist > t and vol <= 0:
-            msg, hint = gap_hint(node.path, near, a_box, geo.bounds[pair[1]], ctx.tol, dist,
-                                 geo.closing_move(*pair))
+            msg, hint = gap_hint(node.path, near, a_box, geo.bounds[pair[1]], ctx.tol, dist, geo.closing_move(*pair))
             closing = geo.closing_move(*pair)
             n = float(np.linalg.norm(closing))
             t = moves.advance(geo, list(node.leaves), b_leaves, closing / n, 2 * dist + ctx.tol, ctx.tol) if n else None
@@ -115,14 +114,20 @@ def _close_gap(ctx: Context, node, near: str, b_leaves, offset: np.ndarray) -> s
         centre = box.mean(axis=0)
         centre[k] = box[0, k] if offset[k] > 0 else box[1, k]  # the end that stays
         if 0.5 <= scale[k] <= 2.0:
-            return with_fix(f"Lengthen it by {ctx.f(abs(offset[k]))} towards {near}, keeping its other end where "
-                            "it is (moving it would pull it off what holds it)",
-                            moves.scale_statement(node.path, scale, centre))
-        return Hint(f"It is {ctx.f(abs(offset[k]))} short of {near} but held where it is; closing that would take "
-                    f"{scale[k]:.3g} times its length ({NO_SAFE_FIX}): a design choice.")
-    return with_fix(f"Move it against {near} (exactly, along the nearest points; in a program "
-                    f"{drop_hint(node.path, near, k, bool(offset[k] > 0))} follows sloped and curved surfaces)",
-                    moves.Move(node.path, tuple(offset)).code(ctx.geo.scene))
+            return with_fix(
+                f"Lengthen it by {ctx.f(abs(offset[k]))} towards {near}, keeping its other end where "
+                "it is (moving it would pull it off what holds it)",
+                moves.scale_statement(node.path, scale, centre),
+            )
+        return Hint(
+            f"It is {ctx.f(abs(offset[k]))} short of {near} but held where it is; closing that would take "
+            f"{scale[k]:.3g} times its length ({NO_SAFE_FIX}): a design choice."
+        )
+    return with_fix(
+        f"Move it against {near} (exactly, along the nearest points; in a program "
+        f"{drop_hint(node.path, near, k, bool(offset[k] > 0))} follows sloped and curved surfaces)",
+        moves.Move(node.path, tuple(offset)).code(ctx.geo.scene),
+    )
 
 
 def check_supported_by(ctx: Context) -> Verdict:
@@ -316,12 +321,16 @@ def _lift_out(ctx: Context, node, other: str, j: int, k: int, s: float) -> Hint:
     up[k] = s
     t = moves.clear_overlap(ctx.geo, list(node.leaves), [j], up, ctx.tol)
     if t is None:
-        return Hint(f"No straight move along {'+' if s > 0 else '-'}{_AXES[k]} lifts {node.path} out of {other} "
-                    f"({NO_SAFE_FIX}): reshape one of them where they meet.")
+        return Hint(
+            f"No straight move along {'+' if s > 0 else '-'}{_AXES[k]} lifts {node.path} out of {other} "
+            f"({NO_SAFE_FIX}): reshape one of them where they meet."
+        )
     verb = "Lift" if s > 0 else "Lower"  # a part claimed to hang from b leaves it downwards
-    return with_fix(f"{verb} it out of {other} by exactly {ctx.f(t)} (in a program, "
-                    f"{drop_hint(node.path, other, k, s < 0)} rests it on the real surface)",
-                    moves.Move(node.path, tuple(up * t)).code(ctx.geo.scene))
+    return with_fix(
+        f"{verb} it out of {other} by exactly {ctx.f(t)} (in a program, "
+        f"{drop_hint(node.path, other, k, s < 0)} rests it on the real surface)",
+        moves.Move(node.path, tuple(up * t)).code(ctx.geo.scene),
+    )
 
 
 def _move_in(ctx: Context, node, b: str, a_box: np.ndarray, b_box: np.ndarray) -> Hint:
@@ -329,11 +338,15 @@ def _move_in(ctx: Context, node, b: str, a_box: np.ndarray, b_box: np.ndarray) -
     size, room = a_box[1] - a_box[0], b_box[1] - b_box[0]
     if (size > room + ctx.tol).any():
         k = int(np.argmax(size - room))
-        return Hint(f"{node.path} is {ctx.f(float(size[k]))} along {_AXES[k]}, larger than {b} "
-                    f"({ctx.f(float(room[k]))}), so no move puts it inside ({NO_SAFE_FIX}): resize one of them.")
+        return Hint(
+            f"{node.path} is {ctx.f(float(size[k]))} along {_AXES[k]}, larger than {b} "
+            f"({ctx.f(float(room[k]))}), so no move puts it inside ({NO_SAFE_FIX}): resize one of them."
+        )
     shift = np.maximum(0.0, b_box[0] - a_box[0]) - np.maximum(0.0, a_box[1] - b_box[1])
-    return with_fix(f"Move it in by {tuple(round(float(v), 6) + 0.0 for v in shift)}",
-                    moves.Move(node.path, tuple(shift)).code(ctx.geo.scene))
+    return with_fix(
+        f"Move it in by {tuple(round(float(v), 6) + 0.0 for v in shift)}",
+        moves.Move(node.path, tuple(shift)).code(ctx.geo.scene),
+    )
 
 
 def check_direction(ctx: Context) -> Verdict:
@@ -363,8 +376,10 @@ def check_direction(ctx: Context) -> Verdict:
             msg = f"{node.path} is {ctx.f(gap)} {word} {c.b}, more than gap_max {ctx.f(c.gap_max)}"
         offset = np.zeros(3)
         offset[k] = (want - gap) * (1.0 if positive else -1.0)
-        hint = with_fix(f"Use {place_hint(node.path, c.b, k, positive, want)}, or in place",
-                        moves.Move(node.path, tuple(offset)).code(ctx.geo.scene))
+        hint = with_fix(
+            f"Use {place_hint(node.path, c.b, k, positive, want)}, or in place",
+            moves.Move(node.path, tuple(offset)).code(ctx.geo.scene),
+        )
         failures.append((gap, msg, hint, [node.path]))
     return _first_failure(ctx, failures, len(a_nodes), expected,
                           f"{listing([n.path for n in a_nodes])} {'is' if len(a_nodes) == 1 else 'are'} {word} {c.b}"
@@ -403,17 +418,23 @@ def _wrong_side(ctx: Context, node, b: str, b_leaves, a_box, b_box, k: int, posi
     # how far a lies on the wrong side: its far face beyond b's near face
     beyond = float(b_box[0, k] - a_box[1, k]) if positive else float(a_box[0, k] - b_box[1, k])
     if beyond >= -ctx.tol:
-        return f"{node.path} is {_OPPOSITE[c.kind]} {b}, not {word} it: {ctx.f(max(beyond, 0.0))} apart along {_AXES[k]}"
+        return (
+            f"{node.path} is {_OPPOSITE[c.kind]} {b}, not {word} it: {ctx.f(max(beyond, 0.0))} apart along {_AXES[k]}"
+        )
     shared = float(min(a_box[1, k], b_box[1, k]) - max(a_box[0, k], b_box[0, k]))
     vol, depth, _ = ctx.geo.group_overlap(node.leaves, b_leaves)
     if vol > 0 and depth > ctx.tol:  # a sliver below tol is contact, not interpenetration
-        return (f"{node.path} is not {word} {b}: they interpenetrate by {ctx.f(depth)} (overlap volume "
-                f"{fmt_volume(vol)}); "
-                f"their {_AXES[k]} ranges share {ctx.f(shared)}")
+        return (
+            f"{node.path} is not {word} {b}: they interpenetrate by {ctx.f(depth)} (overlap volume "
+            f"{fmt_volume(vol)}); "
+            f"their {_AXES[k]} ranges share {ctx.f(shared)}"
+        )
     dist = ctx.geo.group_distance(node.leaves, b_leaves)[0]
     apart = "they touch side by side" if dist <= ctx.tol else f"they are {ctx.f(dist)} apart, side by side"
-    return (f"{node.path} is not {word} {b}: their {_AXES[k]} ranges share {ctx.f(shared)} and {apart}, "
-            f"not one {word} the other")
+    return (
+        f"{node.path} is not {word} {b}: their {_AXES[k]} ranges share {ctx.f(shared)} and {apart}, "
+        f"not one {word} the other"
+    )
 
 
 def check_aligned(ctx: Context) -> Verdict:
@@ -487,10 +508,17 @@ def check_inside(ctx: Context) -> Verdict:
         else:  # outside the hull: along the plane's normal, if that brings every point in
             moved = pts + np.asarray(move)
             inside = (moved @ planes[:, :3].T - planes[:, 3]).max() <= ctx.tol
-            hint = (with_fix(f"Move it in along the surface normal by {ctx.f(worst)}",
-                             moves.Move(node.path, tuple(move)).code(ctx.geo.scene)) if inside else
-                    Hint(f"No straight move brings {node.path} inside {c.b}'s {region} ({NO_SAFE_FIX}): make it "
-                         "smaller, or claim contact if it sits on b's outer surface."))
+            hint = (
+                with_fix(
+                    f"Move it in along the surface normal by {ctx.f(worst)}",
+                    moves.Move(node.path, tuple(move)).code(ctx.geo.scene),
+                )
+                if inside
+                else Hint(
+                    f"No straight move brings {node.path} inside {c.b}'s {region} ({NO_SAFE_FIX}): make it "
+                    "smaller, or claim contact if it sits on b's outer surface."
+                )
+            )
         failures.append((worst, f"{node.path} sticks out of {c.b}'s {region} by {ctx.f(worst)} {where}",
                          hint, [node.path]))  # fmt: skip
     return _first_failure(ctx, failures, len(nodes), f"protrusion from b's {region} <= {ctx.f(ctx.tol)}",
@@ -556,6 +584,7 @@ def check_no_overlap(ctx: Context) -> Verdict:
         failures.append((vol, f"{na} and {nb} interpenetrate: volume {fmt_volume(vol)}, depth {ctx.f(depth)}",
                          plan, [na, nb]))  # fmt: skip
     expected = f"overlap volume <= {fmt_volume(limit)} per pair" + (
-        "" if c.max_volume is not None else " and <= 10% of the smaller part")
+        "" if c.max_volume is not None else " and <= 10% of the smaller part"
+    )
     return _first_failure(ctx, failures, max(1, len(totals)), expected,
                           f"no interpenetration among {c.a} / {c.b}.", [])  # fmt: skip

@@ -102,9 +102,12 @@ def run_constraint(geo: Geometry, constraint) -> Verdict:
     except MemoryError:
         raise
     except (ArithmeticError, ValueError) as exc:  # numbers the checker cannot handle (1e300, overflow): no pass
-        return ctx.verdict(False, f"the {constraint.kind} check could not be computed on this scene "
-                           f"({type(exc).__name__}: {exc}).", hint="Look for parts of extreme size or position "
-                           "(e.g. a scale of 1e300) and bring them to the asset's scale; then re-run.")
+        return ctx.verdict(
+            False,
+            f"the {constraint.kind} check could not be computed on this scene ({type(exc).__name__}: {exc}).",
+            hint="Look for parts of extreme size or position "
+            "(e.g. a scale of 1e300) and bring them to the asset's scale; then re-run.",
+        )
 
 
 def _matches(geo: Geometry, selector: str) -> bool:
@@ -151,9 +154,7 @@ def _items(constraints: Any) -> list[Any]:
     if isinstance(constraints, dict) or hasattr(constraints, "kind"):
         return [constraints]
     if not isinstance(constraints, Iterable):
-        raise ConstraintError(
-            f"constraints must be a list of constraint objects, got {type(constraints).__name__}"
-        )
+        raise ConstraintError(f"constraints must be a list of constraint objects, got {type(constraints).__name__}")
     return list(constraints)
 
 

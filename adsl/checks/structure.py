@@ -120,16 +120,22 @@ def _size_hint(ctx: Context, nodes, bad: list[str], k: int, ext: float, target: 
             return (f"{matched}, and {path} would need {factor:.3g} times its size. To size the whole asset "
                     f"(it spans {ctx.f(span)} along {c.axis}), write {whole}.")  # fmt: skip
     if not SMALL_RESCALE[0] <= factor <= SMALL_RESCALE[1]:
-        why = ("more likely the selector names the wrong part than the part needs a resize" if not sane
-               else "a change that large is a redesign")
+        why = (
+            "more likely the selector names the wrong part than the part needs a resize"
+            if not sane
+            else "a change that large is a redesign"
+        )
         return Hint(f"{path} would need {factor:.3g} times its size along {c.axis}: {why} ({NO_SAFE_FIX}).")
     scale = [1.0, 1.0, 1.0]
     scale[k] = factor
     box = ctx.box(ctx.leaves(path))
     centre = box.mean(axis=0)
     centre[2] = box[0, 2]  # it keeps standing where it stands
-    return with_fix(f"Resize it in place to {ctx.f(target)} (x{factor:.4g} along {c.axis}, its bottom kept), or "
-                    "build it with that size", moves.scale_statement(path, scale, centre))
+    return with_fix(
+        f"Resize it in place to {ctx.f(target)} (x{factor:.4g} along {c.axis}, its bottom kept), or "
+        "build it with that size",
+        moves.scale_statement(path, scale, centre),
+    )
 
 
 def check_evenly_spaced(ctx: Context) -> Verdict:
@@ -241,8 +247,12 @@ def _evenly_around(ctx: Context) -> Verdict:
                            f"{c.around} ({listed}).", measured=spread, expected=expected, parts=paths)  # fmt: skip
     sense = float(np.cross(np.eye(3)[u], np.eye(3)[v])[k])  # angles grow about +axis, or -axis for y
     turns = [(nodes[i].path, sense * (a[0] + m * 360.0 / len(nodes) - a[m])) for m, i in enumerate(order)]
-    fix = "; ".join(f"scene.move_part({p!r}, axis='+{c.around}', angle={t:.6g}, "
-                    f"center={tuple(round(float(x), 6) + 0.0 for x in centre)})" for p, t in turns if abs(t) > 1e-6)
+    fix = "; ".join(
+        f"scene.move_part({p!r}, axis='+{c.around}', angle={t:.6g}, "
+        f"center={tuple(round(float(x), 6) + 0.0 for x in centre)})"
+        for p, t in turns
+        if abs(t) > 1e-6
+    )
     return ctx.verdict(False, f"angular gaps about {c.around} range from {gaps.min():.1f} to {gaps.max():.1f} deg "
                        f"(arcs {ctx.f(arc.min())} to {ctx.f(arc.max())} at radius {ctx.f(r)}; {listed}).",
                        measured=spread, expected=expected, parts=paths,
@@ -267,8 +277,14 @@ def check_varies(ctx: Context) -> Verdict:
     what = f"sizes along {c.axis}" if c.axis else "colours"
     expected = f"spread of {what} >= {c.min:g}"
     if len(nodes) < 2:
-        return ctx.verdict(False, f"{c.part} matches {len(nodes)} part: nothing to vary.", measured=0.0,
-                           expected=expected, parts=paths, hint="Select the set of parts that should differ.")
+        return ctx.verdict(
+            False,
+            f"{c.part} matches {len(nodes)} part: nothing to vary.",
+            measured=0.0,
+            expected=expected,
+            parts=paths,
+            hint="Select the set of parts that should differ.",
+        )
     if c.axis:
         k = _AXES.index(c.axis)
         values = np.array([float(np.ptp(ctx.box(n.leaves)[:, k])) for n in nodes])
@@ -276,8 +292,10 @@ def check_varies(ctx: Context) -> Verdict:
         lo, hi = int(values.argmin()), int(values.argmax())
         detail = f"{paths[lo]} {ctx.f(values[lo])} to {paths[hi]} {ctx.f(values[hi])}"
         shown = ctx.f(spread)
-        fix = (f"Vary them: scale_shape each by a different factor along {c.axis} (e.g. heights from "
-               f"{values.mean() * 0.8:.4g} to {values.mean() * 1.2:.4g}), keeping their bases where they are.")
+        fix = (
+            f"Vary them: scale_shape each by a different factor along {c.axis} (e.g. heights from "
+            f"{values.mean() * 0.8:.4g} to {values.mean() * 1.2:.4g}), keeping their bases where they are."
+        )
     else:
         cols = []
         for n in nodes:
@@ -288,8 +306,11 @@ def check_varies(ctx: Context) -> Verdict:
         dist = np.linalg.norm(cols[:, None] - cols[None], axis=-1)
         lo, hi = np.unravel_index(int(np.argmax(dist)), dist.shape)
         spread = float(dist[lo, hi])
-        detail = (f"most different: {paths[lo]} {_rgb(cols[lo])} and {paths[hi]} {_rgb(cols[hi])}"
-                  if spread > 0 else f"all {_rgb(cols[0])}")
+        detail = (
+            f"most different: {paths[lo]} {_rgb(cols[lo])} and {paths[hi]} {_rgb(cols[hi])}"
+            if spread > 0
+            else f"all {_rgb(cols[0])}"
+        )
         fix = "Give them different colours: set_link_color or color= per part (e.g. from a small palette)."
         shown = f"{spread:.3g}"
     if spread >= c.min:
@@ -338,8 +359,7 @@ def floating_verdict(ctx: Context, leaves: list[int], ground: bool) -> Verdict:
                        parts=[ctx.path(i) for cp in floating for i in cp], hint=hint)  # fmt: skip
 
 
-def _floating_plan(ctx: Context, comp: list[int], everything_floating: set[int], main: list[int],
-                   ground: bool) -> Hint:
+def _floating_plan(ctx: Context, comp: list[int], everything_floating: set[int], main: list[int], ground: bool) -> Hint:
     """The repair of one floating piece: one move of its outermost floating containers."""
     paths = list(dict.fromkeys(_mover(ctx, ctx.path(i), ctx.geo.bounds[i], everything_floating)[0] for i in comp))
     whole = len(paths) > 1 or paths[0] != ctx.path(comp[0])
@@ -406,23 +426,34 @@ def check_grounded(ctx: Context) -> Verdict:
     message = f"{what}'s lowest point is z = {ctx.f(zmin)}, {ctx.f(abs(dz))} {where} z = {c.z:g} (tol {ctx.f(ctx.tol)})"
     if len(nodes) > 1:
         others = [f"{p} by {ctx.f(z - c.z)}" for z, p in bad[1:]]
-        message += (f"; {len(bad)} of the {len(nodes)} matches of {c.part!r} miss it" if len(bad) > 1 else
-                    f"; the other {len(nodes) - 1} matches of {c.part!r} rest on it")
+        message += (
+            f"; {len(bad)} of the {len(nodes)} matches of {c.part!r} miss it"
+            if len(bad) > 1
+            else f"; the other {len(nodes) - 1} matches of {c.part!r} rest on it"
+        )
         if others:
             message += f" (also {listing(others, 4)})"
     if path is None or (len(nodes) == 1 and len(bad) == 1 and path == (ctx.geo.index.label or ".")):
-        hint = with_fix(f"Put it on the floor (in a program, place_on_axis(asset, {c.z:g}, axis='+z')); in place",
-                        moves.move_statement(".", (0, 0, -dz)))
+        hint = with_fix(
+            f"Put it on the floor (in a program, place_on_axis(asset, {c.z:g}, axis='+z')); in place",
+            moves.move_statement(".", (0, 0, -dz)),
+        )
     elif len(nodes) > 1 and abs(dz) > 0.5 * float(np.ptp(ctx.box(_leaves_of(ctx, path))[:, 2])):
-        hint = (f"{path} is {ctx.f(abs(dz))} {where} the floor, more than half its own height: it is likely not "
-                f"meant to stand there, so narrow the selector {c.part!r} to the parts that should (e.g. the legs).")
+        hint = (
+            f"{path} is {ctx.f(abs(dz))} {where} the floor, more than half its own height: it is likely not "
+            f"meant to stand there, so narrow the selector {c.part!r} to the parts that should (e.g. the legs)."
+        )
     elif len(nodes) > 1 and len(bad) < len(nodes):
-        hint = (f"{name_of(path)} stops {ctx.f(abs(dz))} {where} where the others reach: make it "
-                f"{'longer' if dz > 0 else 'shorter'} by {abs(dz):.4g} at its bottom (keep its top where it is, "
-                "so it stays attached), or move what holds it.")
+        hint = (
+            f"{name_of(path)} stops {ctx.f(abs(dz))} {where} where the others reach: make it "
+            f"{'longer' if dz > 0 else 'shorter'} by {abs(dz):.4g} at its bottom (keep its top where it is, "
+            "so it stays attached), or move what holds it."
+        )
     else:
-        hint = (f"Put it on the floor with place_on_axis({name_of(path)}, {c.z:g}, axis='+z') "
-                f"or translate_shape({name_of(path)}, (0, 0, {-dz:.6g})), and move what it is attached to with it.")
+        hint = (
+            f"Put it on the floor with place_on_axis({name_of(path)}, {c.z:g}, axis='+z') "
+            f"or translate_shape({name_of(path)}, (0, 0, {-dz:.6g})), and move what it is attached to with it."
+        )
     return ctx.verdict(False, message + ".", measured=zmin, expected=expected,
                        parts=[p for _, p in bad if p], hint=hint)  # fmt: skip
 
@@ -481,8 +512,9 @@ def check_stable(ctx: Context) -> Verdict:
                            hint="Give the parts positive volume.")  # fmt: skip
     # Weigh each part by its density relative to water, the default, so an asset
     # without densities gets exactly the volume-weighted centre it always had.
-    relative = np.array([1.0 if d is None else d / DEFAULT_DENSITY for d in
-                         (geo.scene.parts[i].density for i in leaves)])
+    relative = np.array(
+        [1.0 if d is None else d / DEFAULT_DENSITY for d in (geo.scene.parts[i].density for i in leaves)]
+    )
     weights = vols * relative
     com = (geo.centroids[leaves] * weights[:, None]).sum(axis=0) / weights.sum()
     zmin = float(ctx.box(leaves)[0, 2])
@@ -508,4 +540,3 @@ def check_stable(ctx: Context) -> Verdict:
              "widen the base with scale_shape, shift the heavy part back over the base, or build the base "
              "heavier: attach set_density(base_shape, 7850) (steel; it returns a copy).",
     )  # fmt: skip
-

@@ -122,7 +122,12 @@ def _mirror_deviation(geo, dist, nearest, owner, tris, points, tol: float) -> np
             break  # the raw distance bounds the net one: nothing further can exceed tol or the worst found
         allow = 0.0
         j, i = int(nearest[w]), int(owner[w])
-        if j >= 0 and dev[j] > 0 and not geo.is_box[j] and _curved_triangles(geo, j)[_nearest_triangle(geo, j, points[w])]:
+        if (
+            j >= 0
+            and dev[j] > 0
+            and not geo.is_box[j]
+            and _curved_triangles(geo, j)[_nearest_triangle(geo, j, points[w])]
+        ):
             allow += dev[j]
         if tris[w] >= 0 and dev[i] > 0 and _curved_triangles(geo, i)[int(tris[w])]:
             allow += dev[i]
@@ -169,6 +174,7 @@ def check_symmetric(ctx: Context) -> Verdict:
     if err <= tol:
         return ctx.verdict(True, f"{c.part} is symmetric across {plane} (mirror distance {ctx.f(err)}).",
                            measured=err, expected=expected, parts=[n.path for n in nodes])  # fmt: skip
+
     # name leaf parts: "pedestal", not the whole desk, when a container was selected
     def named(i: int) -> str:
         return ctx.path(i)
@@ -197,10 +203,12 @@ def _mirror_hint(ctx: Context, culprit: str, others: list[str], k: int, about: f
     which side is right is a design choice, and no part is ever deleted."""
     c = ctx.constraint
     if whole or others:
-        return Hint(f"Parts without a mirror partner across {c.plane} = {_plain(about, ctx.tol)}: "
-                    f"{listing([culprit] + others, 6)} ({NO_SAFE_FIX}: which side is right is a design choice). "
-                    "Mirror the right ones with scale_shape(part, -1 along the plane's axis, center=a point on the "
-                    "plane), or move them so each has a partner.")
+        return Hint(
+            f"Parts without a mirror partner across {c.plane} = {_plain(about, ctx.tol)}: "
+            f"{listing([culprit] + others, 6)} ({NO_SAFE_FIX}: which side is right is a design choice). "
+            "Mirror the right ones with scale_shape(part, -1 along the plane's axis, center=a point on the "
+            "plane), or move them so each has a partner."
+        )
     head, _, name = culprit.rpartition("/")
     partner = f"{name}_mirrored"
     siblings = {p.rsplit("/", 1)[-1] for p in ctx.geo.index.node_paths if p.rpartition("/")[0] == head}
@@ -208,20 +216,29 @@ def _mirror_hint(ctx: Context, culprit: str, others: list[str], k: int, about: f
         partner += "_"
     path = f"{head}/{partner}" if head else partner
     if not match_path(c.part, path):
-        return Hint(f"If {culprit} is right, it needs a mirrored partner, but a new part {path!r} would not match "
-                    f"the selector {c.part!r} ({NO_SAFE_FIX}): select both sides (e.g. a glob) or move it onto the "
-                    "plane.")
+        return Hint(
+            f"If {culprit} is right, it needs a mirrored partner, but a new part {path!r} would not match "
+            f"the selector {c.part!r} ({NO_SAFE_FIX}): select both sides (e.g. a glob) or move it onto the "
+            "plane."
+        )
     scale, centre = [1, 1, 1], [0.0, 0.0, 0.0]
     scale[k], centre[k] = -1, float(about)
     clash = _mirror_overlap(ctx, culprit, k, about)
     if clash is not None:
-        return Hint(f"If {culprit} is right, its mirror image would overlap {clash[0]} ({clash[1]:.0%} of the part; "
-                    f"{NO_SAFE_FIX}): move {clash[0]} or {culprit} first.")
+        return Hint(
+            f"If {culprit} is right, its mirror image would overlap {clash[0]} ({clash[1]:.0%} of the part; "
+            f"{NO_SAFE_FIX}): move {clash[0]} or {culprit} first."
+        )
     target = moves.reach(head) if head else "scene"
-    code = (f"{target}.attach_part({partner!r}, scale_shape({moves.reach(culprit)}, {tuple(scale)}, "
-            f"center={tuple(centre)}))")
-    return with_fix(f"If {culprit} is right, give it a mirrored partner {path!r} (the selector matches it and it "
-                    "overlaps nothing; a one-sided part such as a backrest needs no such check)", code)
+    code = (
+        f"{target}.attach_part({partner!r}, scale_shape({moves.reach(culprit)}, {tuple(scale)}, "
+        f"center={tuple(centre)}))"
+    )
+    return with_fix(
+        f"If {culprit} is right, give it a mirrored partner {path!r} (the selector matches it and it "
+        "overlaps nothing; a one-sided part such as a backrest needs no such check)",
+        code,
+    )
 
 
 def _mirror_overlap(ctx: Context, culprit: str, k: int, about: float) -> tuple[str, float] | None:

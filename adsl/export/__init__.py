@@ -12,5 +12,15 @@ from adsl.export.mjcf import export_mjcf, to_mjcf
 from adsl.export.urdf import export_urdf, to_urdf
 from adsl.export.usd import export_usd  # pxr loads on the first call only
 
-__all__ = ["export_glb", "glb_bytes", "export_mesh", "export_urdf", "to_urdf", "export_mjcf", "to_mjcf", "export_usd", "lint_urdf",
-           "URDFLintError"]
+__all__ = [
+    "export_glb",
+    "glb_bytes",
+    "export_mesh",
+    "export_urdf",
+    "to_urdf",
+    "export_mjcf",
+    "to_mjcf",
+    "export_usd",
+    "lint_urdf",
+    "URDFLintError",
+]

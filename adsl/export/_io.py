@@ -31,10 +31,7 @@ def output_path(path, suffixes: tuple[str, ...], what: str) -> str:
     path = os.path.abspath(os.fspath(path))
     suffix = os.path.splitext(path)[1].lower()
     if suffix not in suffixes:
-        raise ExportError(
-            f"{what}: path {path!r} has suffix {suffix or '(none)'!r}; "
-            f"use one of {', '.join(suffixes)}"
-        )
+        raise ExportError(f"{what}: path {path!r} has suffix {suffix or '(none)'!r}; use one of {', '.join(suffixes)}")
     if os.path.isdir(path):
         raise ExportError(f"{what}: path {path!r} is a directory; give a file name")
     return path

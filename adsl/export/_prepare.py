@@ -47,8 +47,7 @@ def scene_for_export(obj, what: str) -> Scene:
         )
     if not scene.parts or scene.is_empty:
         raise ExportError(
-            f"{what}: asset {scene.label!r} has no geometry; attach at least one part "
-            "(e.g. Cube(...)) before exporting"
+            f"{what}: asset {scene.label!r} has no geometry; attach at least one part (e.g. Cube(...)) before exporting"
         )
     for part in scene.parts:
         _check_part(part, what)
@@ -56,8 +55,7 @@ def scene_for_export(obj, what: str) -> Scene:
     for part in scene.parts:
         if part.link not in links:
             raise ExportError(
-                f"{what}: part {part.path!r} belongs to unknown link {part.link!r}; "
-                f"links are {sorted(links)}"
+                f"{what}: part {part.path!r} belongs to unknown link {part.link!r}; links are {sorted(links)}"
             )
     for joint in scene.joints:
         _check_joint(joint, links, what)
@@ -77,22 +75,16 @@ def _check_part(part, what: str) -> None:
             "check the sizes and offsets used to build it"
         )
     if part.faces.min() < 0 or part.faces.max() >= len(part.vertices):
-        raise ExportError(
-            f"{what}: part {part.path!r} has face indices outside 0..{len(part.vertices) - 1}"
-        )
+        raise ExportError(f"{what}: part {part.path!r} has face indices outside 0..{len(part.vertices) - 1}")
     rgba = (*part.color, part.alpha)
     if not all(np.isfinite(c) and 0.0 <= c <= 1.0 for c in rgba):
-        raise ExportError(
-            f"{what}: part {part.path!r} has colour/alpha {rgba}; each channel must be in [0, 1]"
-        )
+        raise ExportError(f"{what}: part {part.path!r} has colour/alpha {rgba}; each channel must be in [0, 1]")
 
 
 def _check_joint(joint, links: set[str], what: str) -> None:
     for end in (joint.parent, joint.child):
         if end not in links:
-            raise ExportError(
-                f"{what}: joint {joint.name!r} connects unknown link {end!r}; links are {sorted(links)}"
-            )
+            raise ExportError(f"{what}: joint {joint.name!r} connects unknown link {end!r}; links are {sorted(links)}")
     if not (np.isfinite(joint.origin).all() and np.isfinite(joint.axis).all()):
         raise ExportError(f"{what}: joint {joint.name!r} has a non-finite origin or axis")
     if not np.isfinite(joint.initial):
@@ -119,9 +111,7 @@ def _check_joint(joint, links: set[str], what: str) -> None:
             "bounds, or no limit for a continuous joint"
         )
     if joint.limit is not None and not joint.limit[0] <= joint.limit[1]:
-        raise ExportError(
-            f"{what}: joint {joint.name!r} has limit {joint.limit} with lower > upper"
-        )
+        raise ExportError(f"{what}: joint {joint.name!r} has limit {joint.limit} with lower > upper")
 
 
 def material_name(color, alpha: float) -> str:

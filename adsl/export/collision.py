@@ -102,8 +102,9 @@ def geom_counts(geoms) -> dict[str, int]:
     return {k: counts[k] for k in GEOM_KINDS if counts[k]}
 
 
-def part_geoms(path: str, kind: str, unit_frame: np.ndarray | None, vertices: np.ndarray,
-               faces: np.ndarray, mode: str) -> list[Geom]:
+def part_geoms(
+    path: str, kind: str, unit_frame: np.ndarray | None, vertices: np.ndarray, faces: np.ndarray, mode: str
+) -> list[Geom]:
     """Collision geoms of one part already in its link frame (metres).
 
     ``unit_frame`` is the part's unit-shape matrix in that frame
@@ -248,13 +249,17 @@ def winding_numbers(points: np.ndarray, tri: np.ndarray) -> np.ndarray:
     out = np.empty(len(points))
     step = max(1, 2_000_000 // max(len(tri), 1))
     for s in range(0, len(points), step):
-        d = tri[None, :, :, :] - points[s:s + step, None, None, :]
+        d = tri[None, :, :, :] - points[s : s + step, None, None, :]
         a, b, c = d[:, :, 0], d[:, :, 1], d[:, :, 2]
         la, lb, lc = (np.linalg.norm(x, axis=-1) for x in (a, b, c))
         det = np.einsum("...i,...i", a, np.cross(b, c))
-        den = (la * lb * lc + np.einsum("...i,...i", a, b) * lc
-               + np.einsum("...i,...i", b, c) * la + np.einsum("...i,...i", c, a) * lb)
-        out[s:s + step] = np.arctan2(det, den).sum(axis=1) / (2 * math.pi)
+        den = (
+            la * lb * lc
+            + np.einsum("...i,...i", a, b) * lc
+            + np.einsum("...i,...i", b, c) * la
+            + np.einsum("...i,...i", c, a) * lb
+        )
+        out[s : s + step] = np.arctan2(det, den).sum(axis=1) / (2 * math.pi)
     return out
 
 
@@ -360,6 +365,7 @@ def _geometry_key(local: np.ndarray, faces: np.ndarray) -> str:
 def decomposed(vertices: np.ndarray, faces: np.ndarray) -> tuple[list[tuple[np.ndarray, np.ndarray]], bool]:
     """(:func:`convex_pieces`, complete): ``complete`` is False when the
     decomposition timed out or failed and the pieces are the one hull."""
+
     def decompose(local: np.ndarray, key: str):
         stored = _stored_key(key)
         hulls = hull_store.load(stored, geometry=key, extent=local.max(axis=0))
@@ -381,7 +387,7 @@ def _cached(kind: str, vertices: np.ndarray, faces: np.ndarray, make) -> tuple[l
     key = kind + _geometry_key(local, faces)
     entry = _CACHE.get(key)
     if entry is None:
-        entry = _CACHE[key] = make(local, key[len(kind):])
+        entry = _CACHE[key] = make(local, key[len(kind) :])
         while len(_CACHE) > _CACHE_SIZE:
             _CACHE.popitem(last=False)
     else:
@@ -424,11 +430,21 @@ def _raw_pieces(vertices: np.ndarray, faces: np.ndarray) -> list:
     except ImportError:
         return _vhacd(vertices, faces)
     coacd.set_log_level("error")
-    return [(np.asarray(v), np.asarray(f)) for v, f in coacd.run_coacd(
-        coacd.Mesh(vertices, faces), threshold=COACD_THRESHOLD, max_convex_hull=MAX_HULLS,
-        max_ch_vertex=MAX_HULL_VERTICES, preprocess_mode="off", resolution=800,
-        mcts_iterations=30, mcts_nodes=8, mcts_max_depth=2, seed=0,
-    )]
+    return [
+        (np.asarray(v), np.asarray(f))
+        for v, f in coacd.run_coacd(
+            coacd.Mesh(vertices, faces),
+            threshold=COACD_THRESHOLD,
+            max_convex_hull=MAX_HULLS,
+            max_ch_vertex=MAX_HULL_VERTICES,
+            preprocess_mode="off",
+            resolution=800,
+            mcts_iterations=30,
+            mcts_nodes=8,
+            mcts_max_depth=2,
+            seed=0,
+        )
+    ]
 
 
 def _bounded(fn, *args):
@@ -474,16 +490,16 @@ def _vhacd(vertices, faces):
     from vhacdx import compute_vhacd
 
     flat = np.column_stack([np.full(len(faces), 3), faces]).ravel().astype(np.uint32)
-    return compute_vhacd(vertices, flat, maxConvexHulls=MAX_HULLS, resolution=100_000,
-                         maxNumVerticesPerCH=MAX_HULL_VERTICES)
+    return compute_vhacd(
+        vertices, flat, maxConvexHulls=MAX_HULLS, resolution=100_000, maxNumVerticesPerCH=MAX_HULL_VERTICES
+    )
 
 
 def _hull(vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     from manifold3d import Manifold
 
     mesh = Manifold.hull_points(np.asarray(vertices, dtype=np.float64)).to_mesh64()
-    return (np.asarray(mesh.vert_properties, dtype=np.float64)[:, :3],
-            np.asarray(mesh.tri_verts, dtype=np.int64))
+    return (np.asarray(mesh.vert_properties, dtype=np.float64)[:, :3], np.asarray(mesh.tri_verts, dtype=np.int64))
 
 
 def _capped(v: np.ndarray, f: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

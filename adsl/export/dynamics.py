@@ -32,7 +32,16 @@ import numpy as np
 
 from adsl.axes import joint_motion
 
-__all__ = ["BEARING", "DECAY_S", "PIN_RADIUS", "SERVO_HZ", "JointDynamics", "joint_dynamics", "posed_frames", "zero_frames"]
+__all__ = [
+    "BEARING",
+    "DECAY_S",
+    "PIN_RADIUS",
+    "SERVO_HZ",
+    "JointDynamics",
+    "joint_dynamics",
+    "posed_frames",
+    "zero_frames",
+]
 
 SERVO_HZ = 10.0  # natural frequency of the exported position servo: holds a lid within ~1 degree of gravity sag
 DECAY_S = {"prismatic": 1.0, "revolute": 1.0, "continuous": 20.0}  # s: load / damping
@@ -50,8 +59,14 @@ class JointDynamics:
     kv: float  # servo damping on top of ``damping``
 
     @staticmethod
-    def of(joint_type: str, carried: float, weight: float, damping: float | None, friction: float | None,
-           hz: float = SERVO_HZ) -> JointDynamics:
+    def of(
+        joint_type: str,
+        carried: float,
+        weight: float,
+        damping: float | None,
+        friction: float | None,
+        hz: float = SERVO_HZ,
+    ) -> JointDynamics:
         carried = max(carried, 1e-9)
         if damping is None:
             damping = carried / DECAY_S[joint_type]

@@ -166,24 +166,33 @@ class _GlbWriter:
     # -- binary buffer -------------------------------------------------
     def _view(self, data: bytes, target: int) -> int:
         self.bin.extend(b"\0" * (-len(self.bin) % 4))
-        self.buffer_views.append(
-            {"buffer": 0, "byteOffset": len(self.bin), "byteLength": len(data), "target": target}
-        )
+        self.buffer_views.append({"buffer": 0, "byteOffset": len(self.bin), "byteLength": len(data), "target": target})
         self.bin.extend(data)
         return len(self.buffer_views) - 1
 
-    def _primitive(self, vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray,
-                   uv: np.ndarray | None = None) -> dict:
+    def _primitive(
+        self, vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray, uv: np.ndarray | None = None
+    ) -> dict:
         texcoord = None
         if uv is not None:
             t = np.ascontiguousarray(uv, dtype="<f4")
-            self.accessors.append({"bufferView": self._view(t.tobytes(), _ARRAY_BUFFER), "componentType": _FLOAT,
-                                   "count": len(t), "type": "VEC2"})
+            self.accessors.append(
+                {
+                    "bufferView": self._view(t.tobytes(), _ARRAY_BUFFER),
+                    "componentType": _FLOAT,
+                    "count": len(t),
+                    "type": "VEC2",
+                }
+            )
             texcoord = len(self.accessors) - 1
         n = np.ascontiguousarray(normals, dtype="<f4")
         self.accessors.append(
-            {"bufferView": self._view(n.tobytes(), _ARRAY_BUFFER), "componentType": _FLOAT, "count": len(n),
-             "type": "VEC3"}
+            {
+                "bufferView": self._view(n.tobytes(), _ARRAY_BUFFER),
+                "componentType": _FLOAT,
+                "count": len(n),
+                "type": "VEC3",
+            }
         )
         v = np.ascontiguousarray(vertices, dtype="<f4")
         pos = self._view(v.tobytes(), _ARRAY_BUFFER)
@@ -283,8 +292,12 @@ class _GlbWriter:
                 key = (*part.color, part.alpha, part.material)
                 prims = []
                 for vertices, faces, normals, uv, texture in _pieces(part):
-                    prim = self._primitive(apply(to_link, vertices), faces, normals @ to_link[:3, :3].T,
-                                           None if uv is None else np.column_stack([uv[:, 0], 1.0 - uv[:, 1]]))
+                    prim = self._primitive(
+                        apply(to_link, vertices),
+                        faces,
+                        normals @ to_link[:3, :3].T,
+                        None if uv is None else np.column_stack([uv[:, 0], 1.0 - uv[:, 1]]),
+                    )
                     if texture is None:
                         if key not in material_index:
                             material_index[key] = len(materials)

@@ -53,7 +53,9 @@ def _root_path(key: str) -> Path | None:
     return None if folder is None else folder / key[:2]
 
 
-def load(key: str, *, geometry: str = "", extent: np.ndarray | None = None) -> list[tuple[np.ndarray, np.ndarray]] | None:
+def load(
+    key: str, *, geometry: str = "", extent: np.ndarray | None = None
+) -> list[tuple[np.ndarray, np.ndarray]] | None:
     """The hulls stored under ``key``, or None (absent, unreadable, forged or not valid hulls).
 
     ``geometry`` is the hash of the part the hulls are for and ``extent`` the

@@ -45,7 +45,7 @@ def lathe_pieces(vertices: np.ndarray, faces: np.ndarray, scale: float = 1.0):
                 out.append(_sweep(piece, ring, centre, axes))
                 continue
             r_max = float(piece[:, 0].max())
-            out += [_sweep(piece, ring[a:b + 1], centre, axes) for a, b in _sectors(angles, r_max, sag)]
+            out += [_sweep(piece, ring[a : b + 1], centre, axes) for a, b in _sectors(angles, r_max, sag)]
         if len(out) <= MAX_PIECES:
             return out
         sag *= 2
@@ -266,8 +266,11 @@ def _hull2d(points: np.ndarray) -> np.ndarray:
     def half(seq):
         out = []
         for p in seq:
-            while len(out) >= 2 and ((out[-1][0] - out[-2][0]) * (p[1] - out[-2][1])
-                                     - (out[-1][1] - out[-2][1]) * (p[0] - out[-2][0])) <= 0:
+            while (
+                len(out) >= 2
+                and ((out[-1][0] - out[-2][0]) * (p[1] - out[-2][1]) - (out[-1][1] - out[-2][1]) * (p[0] - out[-2][0]))
+                <= 0
+            ):
                 out.pop()
             out.append(p)
         return out

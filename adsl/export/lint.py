@@ -90,8 +90,7 @@ def _lint_link(link, base_dir: str, problems: list[str], check_meshes: bool, mes
     if inertial is not None:
         _lint_origin(inertial, f"link {name!r} inertial", problems)
         mass_el = inertial.find("mass")
-        mass = _floats(mass_el.get("value") if mass_el is not None else None, 1,
-                       f"link {name!r} mass", problems)
+        mass = _floats(mass_el.get("value") if mass_el is not None else None, 1, f"link {name!r} mass", problems)
         if mass is not None and not mass[0] > 0:
             problems.append(f"link {name!r} has non-positive mass {mass[0]}")
         _lint_inertia(inertial.find("inertia"), name, problems)
@@ -112,9 +111,7 @@ def _lint_inertia(el, name: str, problems: list[str]) -> None:
     except ValueError:
         problems.append(f"link {name!r} inertia is not numeric")
         return
-    tensor = np.array(
-        [[i["ixx"], i["ixy"], i["ixz"]], [i["ixy"], i["iyy"], i["iyz"]], [i["ixz"], i["iyz"], i["izz"]]]
-    )
+    tensor = np.array([[i["ixx"], i["ixy"], i["ixz"]], [i["ixy"], i["iyy"], i["iyz"]], [i["ixz"], i["iyz"], i["izz"]]])
     if not np.isfinite(tensor).all():
         problems.append(f"link {name!r} inertia has missing or non-finite entries")
         return
@@ -128,7 +125,7 @@ def _lint_inertia(el, name: str, problems: list[str]) -> None:
 
 def _lint_mesh(filename: str, base_dir: str, what: str, problems: list[str], meshes: Mapping[str, tuple]) -> None:
     if filename.startswith("file://"):
-        filename = filename[len("file://"):]
+        filename = filename[len("file://") :]
     if "://" in filename:
         problems.append(f"{what} mesh {filename!r}: only plain relative or absolute paths are checked")
         return
@@ -218,9 +215,7 @@ def _lint_joint(joint, links: set[str], parent_of: dict[str, str], problems: lis
 def _lint_tree(links: list[str], parent_of: dict[str, str], problems: list[str]) -> str | None:
     roots = [link for link in dict.fromkeys(links) if link not in parent_of]
     if len(roots) != 1:
-        problems.append(
-            f"the links must form one tree with a single root; roots found: {roots or 'none (a cycle)'}"
-        )
+        problems.append(f"the links must form one tree with a single root; roots found: {roots or 'none (a cycle)'}")
         return roots[0] if roots else None
     for link in links:
         seen, node = set(), link

@@ -80,8 +80,7 @@ def obj_and_mtl(pieces: Sequence[Piece], mtl_filename: str, title: str = "") -> 
     for name, (color, alpha) in materials.items():
         r, g, b = color
         mtl.write(
-            f"newmtl {name}\nKa 0 0 0\nKd {r:.6g} {g:.6g} {b:.6g}\nKs 0.1 0.1 0.1\n"
-            f"Ns 20\nd {alpha:.6g}\nillum 2\n\n"
+            f"newmtl {name}\nKa 0 0 0\nKd {r:.6g} {g:.6g} {b:.6g}\nKs 0.1 0.1 0.1\nNs 20\nd {alpha:.6g}\nillum 2\n\n"
         )
     return out.getvalue().encode("utf-8"), mtl.getvalue().encode("utf-8")
 
@@ -120,8 +119,15 @@ def ply_bytes(pieces: Sequence[Piece], title: str = "") -> bytes:
     vertices, faces = concatenate_pieces(pieces)
     vertex = np.zeros(
         len(vertices),
-        dtype=[("x", "<f4"), ("y", "<f4"), ("z", "<f4"),
-               ("red", "u1"), ("green", "u1"), ("blue", "u1"), ("alpha", "u1")],
+        dtype=[
+            ("x", "<f4"),
+            ("y", "<f4"),
+            ("z", "<f4"),
+            ("red", "u1"),
+            ("green", "u1"),
+            ("blue", "u1"),
+            ("alpha", "u1"),
+        ],
     )
     vertex["x"], vertex["y"], vertex["z"] = vertices.T
     rgba = np.concatenate(

@@ -63,8 +63,14 @@ _JOINT_TYPES = {"revolute": "hinge", "continuous": "hinge", "prismatic": "slide"
 
 
 def export_mjcf(
-    obj, path, *, density: float = DEFAULT_DENSITY, units: str | None = None, collision: str = "auto",
-    actuators: bool = True, base: str = "auto",
+    obj,
+    path,
+    *,
+    density: float = DEFAULT_DENSITY,
+    units: str | None = None,
+    collision: str = "auto",
+    actuators: bool = True,
+    base: str = "auto",
 ) -> str:
     """Write ``obj`` (Asset or Scene) as an MJCF bundle at ``path`` (``.xml``).
 
@@ -83,8 +89,14 @@ def export_mjcf(
 
 
 def to_mjcf(
-    obj, *, name: str = "robot", density: float = DEFAULT_DENSITY, units: str | None = None,
-    collision: str = "auto", actuators: bool = True, base: str = "auto",
+    obj,
+    *,
+    name: str = "robot",
+    density: float = DEFAULT_DENSITY,
+    units: str | None = None,
+    collision: str = "auto",
+    actuators: bool = True,
+    base: str = "auto",
 ) -> str:
     """The MJCF text :func:`export_mjcf` would write as ``<name>.xml`` (its mesh
     files resolve only once the bundle is written)."""
@@ -115,8 +127,15 @@ def visual_meshes(link, paths):
             continue
         (corners, _), textured = textured_pieces(piece.vertices, piece.faces, piece.textures)
         if len(corners):
-            plain.append(Piece(piece.name, corners.reshape(-1, 3), np.arange(3 * len(corners)).reshape(-1, 3),
-                               piece.color, piece.alpha))
+            plain.append(
+                Piece(
+                    piece.name,
+                    corners.reshape(-1, 3),
+                    np.arange(3 * len(corners)).reshape(-1, 3),
+                    piece.color,
+                    piece.alpha,
+                )
+            )
         pictures += [(piece, texture, c, uv) for texture, c, _, uv in textured]
     groups: dict[tuple, list] = {}
     for piece in plain:
@@ -124,10 +143,14 @@ def visual_meshes(link, paths):
     if len(groups) == 1 and not any(p.textures for p in link.pieces):
         ((color, alpha),) = groups
         return [(f"{link.name}_visual", visual, color, alpha, None, None)]
-    out = [(f"{link.name}_visual_{k}", f"{stem}_visual_{k}.obj", color, alpha, pieces, None)
-           for k, ((color, alpha), pieces) in enumerate(groups.items())]
-    out += [(f"{link.name}_picture_{k}", f"{stem}_picture_{k}.obj", piece.color, piece.alpha, None, (texture, c, uv))
-            for k, (piece, texture, c, uv) in enumerate(pictures)]
+    out = [
+        (f"{link.name}_visual_{k}", f"{stem}_visual_{k}.obj", color, alpha, pieces, None)
+        for k, ((color, alpha), pieces) in enumerate(groups.items())
+    ]
+    out += [
+        (f"{link.name}_picture_{k}", f"{stem}_picture_{k}.obj", piece.color, piece.alpha, None, (texture, c, uv))
+        for k, (piece, texture, c, uv) in enumerate(pictures)
+    ]
     return out
 
 
@@ -137,10 +160,12 @@ def _picture_obj(corners: np.ndarray, uv: np.ndarray, title: str) -> bytes:
     v = corners.reshape(-1, 3)
     t = uv.reshape(-1, 2)
     idx = np.arange(1, len(v) + 1).reshape(-1, 3)
-    text = (f"# {' '.join(title.split())}: a picture, written by adsl-mcp\n"
-            + "v %.9g %.9g %.9g\n" * len(v) % tuple(v.ravel().tolist())
-            + "vt %.9g %.9g\n" * len(t) % tuple(t.ravel().tolist())
-            + "f %d/%d %d/%d %d/%d\n" * len(idx) % tuple(np.repeat(idx, 2, axis=1).ravel().tolist()))
+    text = (
+        f"# {' '.join(title.split())}: a picture, written by adsl-mcp\n"
+        + "v %.9g %.9g %.9g\n" * len(v) % tuple(v.ravel().tolist())
+        + "vt %.9g %.9g\n" * len(t) % tuple(t.ravel().tolist())
+        + "f %d/%d %d/%d %d/%d\n" * len(idx) % tuple(np.repeat(idx, 2, axis=1).ravel().tolist())
+    )
     return text.encode("utf-8")
 
 
@@ -172,8 +197,12 @@ def root_is_free(model: UrdfModel, base: str = "auto") -> bool:
     if base != "auto":
         return base == "free"
     frames = zero_frames(model)
-    lowest = {link.name: min((float((apply(frames[link.name], p.vertices))[:, 2].min()) for p in link.pieces),
-                             default=math.inf) for link in model.links}
+    lowest = {
+        link.name: min(
+            (float((apply(frames[link.name], p.vertices))[:, 2].min()) for p in link.pieces), default=math.inf
+        )
+        for link in model.links
+    }
     floor = min(lowest.values())
     below: dict[str, list[str]] = {}
     for j in model.joints:
@@ -200,8 +229,7 @@ def mjcf_xml(model: UrdfModel, paths, *, actuators: bool = True, base: str = "au
     visual_class = ET.SubElement(default, "default", {"class": "visual"})
     ET.SubElement(visual_class, "geom", contype="0", conaffinity="0", group="2", density="0")
     collision_class = ET.SubElement(default, "default", {"class": "collision"})
-    ET.SubElement(collision_class, "geom", group="3", rgba="0.5 0.6 0.7 1", solref=fmt(CONTACT_TIME, 1.0),
-                  priority="1")
+    ET.SubElement(collision_class, "geom", group="3", rgba="0.5 0.6 0.7 1", solref=fmt(CONTACT_TIME, 1.0), priority="1")
     asset = ET.SubElement(root, "asset")
     for link in model.links:
         if link.name not in paths:
@@ -210,10 +238,14 @@ def mjcf_xml(model: UrdfModel, paths, *, actuators: bool = True, base: str = "au
         for name, rel, color, alpha, _, picture in visual_meshes(link, paths):
             if picture is not None:  # a flat decal has no volume (the link's mass comes from its parts)
                 ET.SubElement(asset, "mesh", name=name, file=rel, inertia="shell")
-                ET.SubElement(asset, "texture", name=_picture_name(name), type="2d",
-                              file=rel[: -len(".obj")] + ".png")
-                ET.SubElement(asset, "material", name=_picture_name(name), texture=_picture_name(name),
-                              rgba=fmt(1.0, 1.0, 1.0, alpha))
+                ET.SubElement(asset, "texture", name=_picture_name(name), type="2d", file=rel[: -len(".obj")] + ".png")
+                ET.SubElement(
+                    asset,
+                    "material",
+                    name=_picture_name(name),
+                    texture=_picture_name(name),
+                    rgba=fmt(1.0, 1.0, 1.0, alpha),
+                )
                 continue
             # a part's rest around its pictures is an open mesh: only its area is sure to be positive
             shell = {"inertia": "shell"} if any(p.textures for p in link.pieces) else {}
@@ -239,8 +271,13 @@ def mjcf_xml(model: UrdfModel, paths, *, actuators: bool = True, base: str = "au
             el = _body(parent_el, links[j.child], j.origin, paths)
             if j.joint_type != "fixed":
                 dyn = dynamics[j.name]
-                attrs = {"name": j.name, "type": _JOINT_TYPES[j.joint_type], "axis": fmt(*j.axis),
-                         "damping": fmt(dyn.damping), "frictionloss": fmt(dyn.friction)}
+                attrs = {
+                    "name": j.name,
+                    "type": _JOINT_TYPES[j.joint_type],
+                    "axis": fmt(*j.axis),
+                    "damping": fmt(dyn.damping),
+                    "frictionloss": fmt(dyn.friction),
+                }
                 if j.limit is not None:
                     attrs["range"] = fmt(*j.limit)
                 ET.SubElement(el, "joint", attrs)
@@ -256,8 +293,13 @@ def mjcf_xml(model: UrdfModel, paths, *, actuators: bool = True, base: str = "au
         act = ET.SubElement(root, "actuator")
         for j in moving:
             dyn = dynamics[j.name]
-            attrs = {"name": j.name, "joint": j.name, "kp": fmt(dyn.kp), "kv": fmt(dyn.kv),
-                     "forcerange": fmt(-j.effort, j.effort)}
+            attrs = {
+                "name": j.name,
+                "joint": j.name,
+                "kp": fmt(dyn.kp),
+                "kv": fmt(dyn.kv),
+                "forcerange": fmt(-j.effort, j.effort),
+            }
             if j.limit is not None:
                 attrs["ctrlrange"] = fmt(*j.limit)
             ET.SubElement(act, "position", attrs)
@@ -276,13 +318,26 @@ def _body(parent_el, link, pose: np.ndarray, paths) -> ET.Element:
     x, y, z, w = quaternion_xyzw(pose[:3, :3])
     el = ET.SubElement(parent_el, "body", name=link.name, pos=fmt(*pose[:3, 3]), quat=fmt(w, x, y, z))
     i = link.inertia
-    ET.SubElement(el, "inertial", pos=fmt(*link.center), mass=fmt(link.mass),
-                  fullinertia=fmt(i[0, 0], i[1, 1], i[2, 2], i[0, 1], i[0, 2], i[1, 2]))
+    ET.SubElement(
+        el,
+        "inertial",
+        pos=fmt(*link.center),
+        mass=fmt(link.mass),
+        fullinertia=fmt(i[0, 0], i[1, 1], i[2, 2], i[0, 1], i[0, 2], i[1, 2]),
+    )
     if link.name not in paths:
         return el
     for name, _, color, alpha, _, picture in visual_meshes(link, paths):
-        ET.SubElement(el, "geom", {"class": "visual", "type": "mesh", "mesh": name,
-                                   "material": _picture_name(name) if picture else material_name(color, alpha)})
+        ET.SubElement(
+            el,
+            "geom",
+            {
+                "class": "visual",
+                "type": "mesh",
+                "mesh": name,
+                "material": _picture_name(name) if picture else material_name(color, alpha),
+            },
+        )
     for i, geom in enumerate(link.geoms):
         ET.SubElement(el, "geom", _geom_attrs(geom, f"{link.name}_hull_{i}", f"{link.name}_collision_{i}"))
     return el

@@ -66,7 +66,12 @@ MESH_DIR = "meshes"
 
 
 def export_urdf(
-    obj, path, *, density: float = DEFAULT_DENSITY, units: str | None = None, merge_fixed: bool = True,
+    obj,
+    path,
+    *,
+    density: float = DEFAULT_DENSITY,
+    units: str | None = None,
+    merge_fixed: bool = True,
     collision: str = "auto",
 ) -> str:
     """Write ``obj`` (Asset or Scene) as a URDF bundle at ``path`` (``.urdf``).
@@ -83,15 +88,22 @@ def export_urdf(
     model = model_for(obj, "export_urdf", density, units, merge_fixed, collision)
     stem = os.path.splitext(os.path.basename(path))[0]
     paths = mesh_paths(model, stem)
-    write_bundle(path, _bundle_files(model, stem, paths),
-                 check=lambda staging: lint_urdf(os.path.join(staging, stem + ".urdf"),
-                                                 meshes=link_mesh_arrays(model, paths)))
+    write_bundle(
+        path,
+        _bundle_files(model, stem, paths),
+        check=lambda staging: lint_urdf(os.path.join(staging, stem + ".urdf"), meshes=link_mesh_arrays(model, paths)),
+    )
     return path
 
 
 def to_urdf(
-    obj, *, name: str = "robot", density: float = DEFAULT_DENSITY, units: str | None = None,
-    merge_fixed: bool = True, collision: str = "auto",
+    obj,
+    *,
+    name: str = "robot",
+    density: float = DEFAULT_DENSITY,
+    units: str | None = None,
+    merge_fixed: bool = True,
+    collision: str = "auto",
 ) -> str:
     """The URDF text :func:`export_urdf` would write as ``<name>.urdf``, without
     writing anything. Its mesh filenames (``meshes/<name>/<link>...``)
@@ -123,8 +135,13 @@ def mesh_paths(model: UrdfModel, stem: str) -> dict[str, tuple[str, list[str | N
             continue
         files: list[str | None] = []
         for i, g in enumerate(link.geoms):
-            files.append(f"{folder}/{link.name}.stl" if g.kind == "mesh"
-                         else f"{folder}/{link.name}_hull_{i}.stl" if g.kind == "convex" else None)
+            files.append(
+                f"{folder}/{link.name}.stl"
+                if g.kind == "mesh"
+                else f"{folder}/{link.name}_hull_{i}.stl"
+                if g.kind == "convex"
+                else None
+            )
         out[link.name] = (f"{folder}/{link.name}.obj", files)
     return out
 
@@ -203,7 +220,11 @@ class _Names:
 
 
 def build_model(
-    scene: Scene, *, scale: float = 1.0, density: float = DEFAULT_DENSITY, merge_fixed: bool = True,
+    scene: Scene,
+    *,
+    scale: float = 1.0,
+    density: float = DEFAULT_DENSITY,
+    merge_fixed: bool = True,
     collision: str = "auto",
 ) -> UrdfModel:
     """The URDF structure of ``scene`` (no files written)."""
@@ -234,8 +255,11 @@ def build_model(
         to_link = np.linalg.inv(frames[owner])
         local = apply(to_link, part.vertices) * scale
         into_link = np.diag([scale, scale, scale, 1.0]) @ to_link  # the pictures ride along
-        links[owner].pieces.append(Piece(part.path, local, part.faces, part.color, part.alpha,
-                                         tuple(t.moved(into_link) for t in part.textures)))
+        links[owner].pieces.append(
+            Piece(
+                part.path, local, part.faces, part.color, part.alpha, tuple(t.moved(into_link) for t in part.textures)
+            )
+        )
         links[owner].densities.append(density if part.density is None else part.density)
         if collision != "mesh":
             unit = None
@@ -312,9 +336,7 @@ def _parent_joints(scene: Scene) -> dict:
         joint_of[j.child] = j
     for link in scene.links:
         if link.name != ROOT_LINK and link.name not in joint_of:
-            raise ExportError(
-                f"export_urdf: link {link.name!r} is not attached to the tree by any joint"
-            )
+            raise ExportError(f"export_urdf: link {link.name!r} is not attached to the tree by any joint")
     if ROOT_LINK in joint_of:
         raise ExportError(f"export_urdf: the root link {ROOT_LINK!r} cannot be a joint child")
     return joint_of
@@ -381,7 +403,7 @@ def _any_overlap(pieces: list[np.ndarray]) -> bool:
     hi = np.array([v.max(axis=0) for v in pieces])
     eps = 1e-9 * max(float(np.ptp(np.concatenate([lo, hi]), axis=0).max()), 1e-12)
     for start in range(0, len(pieces), 256):  # rows in blocks: memory stays O(256 n)
-        a_lo, a_hi = lo[start:start + 256, None, :], hi[start:start + 256, None, :]
+        a_lo, a_hi = lo[start : start + 256, None, :], hi[start : start + 256, None, :]
         both = ((a_lo < hi[None] - eps) & (lo[None] < a_hi - eps)).all(axis=2)
         rows = np.arange(both.shape[0])
         both[rows, rows + start] = False  # a piece against itself
@@ -461,9 +483,14 @@ def urdf_xml(model: UrdfModel, mesh_files: dict[str, tuple[str, list[str | None]
         ET.SubElement(inertial, "mass", value=fmt(link.mass))
         i = link.inertia
         ET.SubElement(
-            inertial, "inertia",
-            ixx=fmt(i[0, 0]), ixy=fmt(i[0, 1]), ixz=fmt(i[0, 2]),
-            iyy=fmt(i[1, 1]), iyz=fmt(i[1, 2]), izz=fmt(i[2, 2]),
+            inertial,
+            "inertia",
+            ixx=fmt(i[0, 0]),
+            ixy=fmt(i[0, 1]),
+            ixz=fmt(i[0, 2]),
+            iyy=fmt(i[1, 1]),
+            iyz=fmt(i[1, 2]),
+            izz=fmt(i[2, 2]),
         )
         if link.name in mesh_files:
             visual_file, collision_file = mesh_files[link.name]

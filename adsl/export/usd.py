@@ -106,16 +106,20 @@ def _pxr():
         from pxr import Gf, Sdf, Usd, UsdGeom, UsdPhysics, UsdShade, Vt
     except ImportError as exc:
         raise ExportError(
-            "export_usd: USD export needs usd-core (the pxr module), which is not installed; "
-            "pip install adsl-mcp[usd]"
+            "export_usd: USD export needs usd-core (the pxr module), which is not installed; pip install adsl-mcp[usd]"
         ) from exc
-    return SimpleNamespace(Gf=Gf, Sdf=Sdf, Usd=Usd, UsdGeom=UsdGeom, UsdPhysics=UsdPhysics, UsdShade=UsdShade,
-                           Vt=Vt)
+    return SimpleNamespace(Gf=Gf, Sdf=Sdf, Usd=Usd, UsdGeom=UsdGeom, UsdPhysics=UsdPhysics, UsdShade=UsdShade, Vt=Vt)
 
 
 def export_usd(
-    obj, path, *, density: float = DEFAULT_DENSITY, units: str | None = None, collision: str = "auto",
-    actuators: bool = True, base: str = "auto",
+    obj,
+    path,
+    *,
+    density: float = DEFAULT_DENSITY,
+    units: str | None = None,
+    collision: str = "auto",
+    actuators: bool = True,
+    base: str = "auto",
 ) -> str:
     """Write ``obj`` (Asset or Scene) as a USD stage at ``path`` (``.usda`` text,
     ``.usd``/``.usdc`` binary) with its joint-states sidecar beside it.
@@ -152,8 +156,9 @@ def _layer_bytes(stage, fmt: str) -> bytes:
             return fh.read()
 
 
-def usd_stage(model: UrdfModel, looks: dict[str, str | None] | None = None, *, actuators: bool = True,
-              base: str = "auto"):
+def usd_stage(
+    model: UrdfModel, looks: dict[str, str | None] | None = None, *, actuators: bool = True, base: str = "auto"
+):
     """An in-memory ``px.Usd.Stage`` of ``model``; ``looks`` maps a part path to its material preset."""
     px = _pxr()
     looks = looks or {}
@@ -340,7 +345,8 @@ class _Writer:
                 # creases, and each distinct normal stored once
                 _, corners, normals = split_by_normals(piece.vertices, piece.faces)
                 primvar = px.UsdGeom.PrimvarsAPI(mesh).CreatePrimvar(
-                    "normals", px.Sdf.ValueTypeNames.Normal3fArray, px.UsdGeom.Tokens.faceVarying)
+                    "normals", px.Sdf.ValueTypeNames.Normal3fArray, px.UsdGeom.Tokens.faceVarying
+                )
                 primvar.Set(px.Vt.Vec3fArray.FromNumpy(normals.astype(np.float32)))
                 primvar.SetIndices(px.Vt.IntArray.FromNumpy(corners.astype(np.int32).ravel()))
                 mesh.CreateDisplayColorAttr([px.Gf.Vec3f(*map(float, piece.color))])
@@ -369,7 +375,8 @@ class _Writer:
         if geom.kind in ("convex", "mesh"):
             shape = self._mesh(path, geom.vertices, geom.faces)
             px.UsdPhysics.MeshCollisionAPI.Apply(shape.GetPrim()).CreateApproximationAttr(
-                px.UsdPhysics.Tokens.convexHull)
+                px.UsdPhysics.Tokens.convexHull
+            )
         else:
             if geom.kind == "box":
                 shape = px.UsdGeom.Cube.Define(self.stage, path)
@@ -422,7 +429,8 @@ class _Writer:
         shader.CreateInput("diffuseColor", px.Sdf.ValueTypeNames.Color3f).Set(px.Gf.Vec3f(*map(float, color)))
         shader.CreateInput("metallic", px.Sdf.ValueTypeNames.Float).Set(float(look.metalness if look else 0.0))
         shader.CreateInput("roughness", px.Sdf.ValueTypeNames.Float).Set(
-            float(look.roughness if look else DEFAULT_ROUGHNESS))
+            float(look.roughness if look else DEFAULT_ROUGHNESS)
+        )
         shader.CreateInput("opacity", px.Sdf.ValueTypeNames.Float).Set(float(alpha))
         if look is not None and any(look.emissive):
             shader.CreateInput("emissiveColor", px.Sdf.ValueTypeNames.Color3f).Set(px.Gf.Vec3f(*look.emissive))

@@ -60,8 +60,17 @@ import numpy as np
 
 from adsl.errors import RenderUnavailable
 
-__all__ = ["declare_render_only", "fitted_shadow_light", "load_pyrender", "run_on_gl_thread", "GLContext", "RenderUnavailable", "EGL_HELP",
-           "PYRENDER_VERSION", "SHADER_DIR"]
+__all__ = [
+    "declare_render_only",
+    "fitted_shadow_light",
+    "load_pyrender",
+    "run_on_gl_thread",
+    "GLContext",
+    "RenderUnavailable",
+    "EGL_HELP",
+    "PYRENDER_VERSION",
+    "SHADER_DIR",
+]
 
 log = logging.getLogger("adsl.render")
 PYRENDER_VERSION = "0.1.45"  # the version whose internals and shaders this module fits
@@ -71,8 +80,10 @@ _pyrender = None
 _import_lock = threading.Lock()
 
 
-EGL_HELP = ("install 'pyrender' with pip and the Debian packages libegl1 libegl-mesa0 libgl1-mesa-dri "
-            "libgles2 (Mesa's CPU renderer; no GPU or display needed)")
+EGL_HELP = (
+    "install 'pyrender' with pip and the Debian packages libegl1 libegl-mesa0 libgl1-mesa-dri "
+    "libgles2 (Mesa's CPU renderer; no GPU or display needed)"
+)
 
 
 _render_only = False
@@ -123,8 +134,11 @@ def load_pyrender():
                 if without_scipy is not None:  # SciPy itself stays importable (the parts legend uses it)
                     sys.meta_path.remove(without_scipy)
             if pyrender.__version__ != PYRENDER_VERSION:
-                log.warning("pyrender %s is not the pinned %s: rendering with its own shaders and read-back "
-                            "(slower shadows)", pyrender.__version__, PYRENDER_VERSION)
+                log.warning(
+                    "pyrender %s is not the pinned %s: rendering with its own shaders and read-back (slower shadows)",
+                    pyrender.__version__,
+                    PYRENDER_VERSION,
+                )
             _pyrender = pyrender
     return _pyrender
 
@@ -239,8 +253,10 @@ def fitted_shadow_light() -> type:
                     # pyrender places the shadow camera one diagonal behind the
                     # centroid, so the scene's depths are 0.5..1.5 diagonals.
                     return pyrender.OrthographicCamera(
-                        znear=0.01 * scene_scale, zfar=_SHADOW_DEPTH_RANGE * scene_scale,
-                        xmag=_SHADOW_HALF_WIDTH * scene_scale, ymag=_SHADOW_HALF_WIDTH * scene_scale,
+                        znear=0.01 * scene_scale,
+                        zfar=_SHADOW_DEPTH_RANGE * scene_scale,
+                        xmag=_SHADOW_HALF_WIDTH * scene_scale,
+                        ymag=_SHADOW_HALF_WIDTH * scene_scale,
                     )
 
             _fitted_light = FittedShadowLight

@@ -22,8 +22,15 @@ from adsl.scene import Scene
 from adsl.shading import corner_normals
 
 __all__ = [
-    "PartStyle", "GlScene", "Ground", "build_gl_scene", "part_nodes", "ground_for", "ground_radii",
-    "GROUND_RGB", "FLOOR_Z",
+    "PartStyle",
+    "GlScene",
+    "Ground",
+    "build_gl_scene",
+    "part_nodes",
+    "ground_for",
+    "ground_radii",
+    "GROUND_RGB",
+    "FLOOR_Z",
 ]
 
 #: Light grey ground, shown where nothing shadows it.
@@ -301,7 +308,10 @@ def _node(pyrender, name, arrays, pose, *, translucent: bool, double_sided: bool
         emissiveFactor=None if emissive is None else [float(e) for e in emissive],
     )
     primitive = pyrender.Primitive(
-        positions=positions, normals=normals, color_0=colors, material=material,
+        positions=positions,
+        normals=normals,
+        color_0=colors,
+        material=material,
         mode=pyrender.constants.GLTF.TRIANGLES,
     )
     return pyrender.Node(name=name, mesh=pyrender.Mesh([primitive], name=name), matrix=pose)
@@ -319,8 +329,15 @@ def _translucent_node(pyrender, style: PartStyle, name: str, anchor, floor_z, do
     pose = np.eye(4)
     pose[:3, 3] = anchor
     translucent = style.alpha < 1.0
-    return _node(pyrender, name, _part_arrays(style, np.asarray(anchor), floor_z), pose,
-                 translucent=translucent, double_sided=double_sided, look=style.look)
+    return _node(
+        pyrender,
+        name,
+        _part_arrays(style, np.asarray(anchor), floor_z),
+        pose,
+        translucent=translucent,
+        double_sided=double_sided,
+        look=style.look,
+    )
 
 
 def part_nodes(
@@ -372,8 +389,9 @@ def part_nodes(
     for i, ((double_sided, look), chunks) in enumerate(sorted(merged.items(), key=lambda kv: repr(kv[0]))):
         arrays = tuple(np.concatenate(column) for column in zip(*chunks, strict=False))
         name = ("_opaque_parts_2sided" if double_sided else "_opaque_parts") + (f"_{i}" if i else "")
-        out.append((_node(pyrender, name, arrays, np.eye(4), translucent=False, double_sided=double_sided,
-                          look=look), None))
+        out.append(
+            (_node(pyrender, name, arrays, np.eye(4), translucent=False, double_sided=double_sided, look=look), None)
+        )
     return out
 
 
@@ -458,9 +476,7 @@ def _gizmo_mesh(pyrender, scene: Scene):
     import trimesh
 
     origin, length = _gizmo_frame(scene)
-    triad = trimesh.creation.axis(
-        origin_size=0.08 * length, axis_radius=0.04 * length, axis_length=length
-    )
+    triad = trimesh.creation.axis(origin_size=0.08 * length, axis_radius=0.04 * length, axis_length=length)
     triad.apply_translation(origin)
     return pyrender.Mesh.from_trimesh(triad, smooth=False)
 
@@ -501,17 +517,13 @@ def build_gl_scene(
         for node in _ground_nodes(pyrender, scene, ground_plan):
             gl.add_node(node)
     camera = gl.add(
-        pyrender.PerspectiveCamera(
-            yfov=framing.yfov, znear=framing.znear, zfar=framing.zfar, aspectRatio=1.0
-        )
+        pyrender.PerspectiveCamera(yfov=framing.yfov, znear=framing.znear, zfar=framing.zfar, aspectRatio=1.0)
     )
     key = gl.add(fitted_shadow_light()(color=np.ones(3), intensity=_KEY_INTENSITY))
     # A point light for the fill: only directional lights cast shadows, so
     # this one adds light without a second shadow pass. Intensity falls off
     # with distance squared; scale it to land at the fill level.
-    fill = gl.add(
-        pyrender.PointLight(color=np.ones(3), intensity=_FILL_INTENSITY * framing.distance**2)
-    )
+    fill = gl.add(pyrender.PointLight(color=np.ones(3), intensity=_FILL_INTENSITY * framing.distance**2))
     return GlScene(
         scene=gl,
         camera=camera,

@@ -20,6 +20,7 @@ from adsl.textures import picture_over, textured_pieces, wrap_modes
 
 __all__ = ["split_textured", "textured_node", "sharing_key"]
 
+
 def split_textured(part: Part, style):
     """``style`` (a :class:`~adsl.render._scene.PartStyle` of ``part``) as one
     style per piece: the uncovered part first, then a textured style per picture."""
@@ -28,8 +29,14 @@ def split_textured(part: Part, style):
     (corners, normals), pieces = textured_pieces(part.vertices, part.faces, part.textures, part_normals)
 
     def piece(c, n, **extra):
-        return dataclasses.replace(style, vertices=c.reshape(-1, 3), faces=np.arange(3 * len(c)).reshape(-1, 3),
-                                   normals=n, double_sided=not closed, **extra)
+        return dataclasses.replace(
+            style,
+            vertices=c.reshape(-1, 3),
+            faces=np.arange(3 * len(c)).reshape(-1, 3),
+            normals=n,
+            double_sided=not closed,
+            **extra,
+        )
 
     out = [piece(corners, normals)] if len(corners) else []
     for k, (texture, c, n, uv) in enumerate(pieces):
@@ -52,8 +59,13 @@ def _closed_outward(part: Part) -> bool:
 def sharing_key(style) -> tuple:
     """Textured styles with equal keys can share one node: one picture over one
     colour, one finish, one culling mode (the crates of a shop in one wood)."""
-    return (id(style.texture.picture), tuple(style.rgb), wrap_modes(style.texture), style.look,
-            bool(style.double_sided))
+    return (
+        id(style.texture.picture),
+        tuple(style.rgb),
+        wrap_modes(style.texture),
+        style.look,
+        bool(style.double_sided),
+    )
 
 
 def textured_node(pyrender, styles, studio_gain=None):
@@ -78,18 +90,28 @@ def textured_node(pyrender, styles, studio_gain=None):
     rgb = picture_over(style.texture, style.rgb)
     opaque = np.concatenate([rgb, np.full((*rgb.shape[:2], 1), 255, np.uint8)], axis=2)
     texture = pyrender.Texture(  # RGBA: 4-byte texels keep every row aligned for GL, whatever the width
-        source=opaque, source_channels="RGBA",
+        source=opaque,
+        source_channels="RGBA",
         sampler=pyrender.Sampler(wrapS=wrap_s, wrapT=wrap_t),
     )
     translucent = style.alpha < 1.0
     material = pyrender.MetallicRoughnessMaterial(
-        baseColorFactor=[1.0, 1.0, 1.0, 1.0], baseColorTexture=texture,
-        metallicFactor=metalness, roughnessFactor=roughness,
-        alphaMode="BLEND" if translucent else "OPAQUE", doubleSided=bool(style.double_sided),
+        baseColorFactor=[1.0, 1.0, 1.0, 1.0],
+        baseColorTexture=texture,
+        metallicFactor=metalness,
+        roughnessFactor=roughness,
+        alphaMode="BLEND" if translucent else "OPAQUE",
+        doubleSided=bool(style.double_sided),
         emissiveFactor=None if emissive is None else [float(e) for e in emissive],
     )
-    primitive = pyrender.Primitive(positions=positions, normals=normals, texcoord_0=texcoords, color_0=colors,
-                                   material=material, mode=pyrender.constants.GLTF.TRIANGLES)
+    primitive = pyrender.Primitive(
+        positions=positions,
+        normals=normals,
+        texcoord_0=texcoords,
+        color_0=colors,
+        material=material,
+        mode=pyrender.constants.GLTF.TRIANGLES,
+    )
     pose = np.eye(4)
     pose[:3, 3] = center
     return pyrender.Node(name=style.path, mesh=pyrender.Mesh([primitive], name=style.path), matrix=pose)

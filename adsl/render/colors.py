@@ -43,20 +43,15 @@ def parse_color(value, *, argument: str = "background") -> tuple[int, int, int]:
             rgb = ImageColor.getrgb(value)
         except ValueError:
             raise DslArgumentError(
-                f"{argument}: unknown colour {value!r}; use a name like 'white', "
-                "'#rrggbb' or an (r, g, b) tuple"
+                f"{argument}: unknown colour {value!r}; use a name like 'white', '#rrggbb' or an (r, g, b) tuple"
             ) from None
         return tuple(int(c) for c in rgb[:3])
     try:
         seq = [float(c) for c in value]
     except TypeError:
-        raise DslArgumentError(
-            f"{argument}: expected a colour name or an (r, g, b) tuple, got {value!r}"
-        ) from None
+        raise DslArgumentError(f"{argument}: expected a colour name or an (r, g, b) tuple, got {value!r}") from None
     if len(seq) not in (3, 4) or not all(np.isfinite(seq)) or min(seq) < 0 or max(seq) > 255:
-        raise DslArgumentError(
-            f"{argument}: expected 3 values in [0, 1] or [0, 255], got {value!r}"
-        )
+        raise DslArgumentError(f"{argument}: expected 3 values in [0, 1] or [0, 255], got {value!r}")
     scale = 255.0 if max(seq[:3]) <= 1.0 else 1.0
     return tuple(int(round(c * scale)) for c in seq[:3])
 

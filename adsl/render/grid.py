@@ -54,8 +54,9 @@ def _label_tile(tile: np.ndarray, text: str) -> np.ndarray:
     return np.asarray(image)
 
 
-def compose_grid(views_or_images, labels: bool = True, columns: int | None = None,
-                 legend: Mapping[str, Sequence[int]] | None = None) -> np.ndarray:
+def compose_grid(
+    views_or_images, labels: bool = True, columns: int | None = None, legend: Mapping[str, Sequence[int]] | None = None
+) -> np.ndarray:
     """Tile views into one image (2 x 4 for 8 views), each tile captioned
     with its view index and azimuth when ``labels``.
 
@@ -72,8 +73,7 @@ def compose_grid(views_or_images, labels: bool = True, columns: int | None = Non
     shape = images[0].shape
     if len(shape) != 3 or shape[2] != 3 or any(im.shape != shape for im in images):
         raise DslArgumentError(
-            "compose_grid: images must all be HxWx3 with the same shape, got "
-            f"{sorted({im.shape for im in images})}"
+            f"compose_grid: images must all be HxWx3 with the same shape, got {sorted({im.shape for im in images})}"
         )
     n = len(images)
     if columns is None:
@@ -83,9 +83,7 @@ def compose_grid(views_or_images, labels: bool = True, columns: int | None = Non
     columns = min(columns, n)
     rows = math.ceil(n / columns)
     h, w = shape[:2]
-    sheet = np.full(
-        (rows * h + (rows - 1) * _GAP, columns * w + (columns - 1) * _GAP, 3), _GAP_RGB, dtype=np.uint8
-    )
+    sheet = np.full((rows * h + (rows - 1) * _GAP, columns * w + (columns - 1) * _GAP, 3), _GAP_RGB, dtype=np.uint8)
     numbers = numbered(legend) if legend else {}
     for k, image in enumerate(images):
         tile = image.astype(np.uint8, copy=False)
@@ -122,9 +120,7 @@ def to_png(image: np.ndarray, compress_level: int = 6) -> bytes:
     array = np.asarray(image)
     channels_ok = array.ndim == 2 or (array.ndim == 3 and array.shape[2] in (3, 4))
     if array.dtype != np.uint8 or not channels_ok:
-        raise DslArgumentError(
-            f"to_png: expected an HxWx3 uint8 image, got shape {array.shape} dtype {array.dtype}"
-        )
+        raise DslArgumentError(f"to_png: expected an HxWx3 uint8 image, got shape {array.shape} dtype {array.dtype}")
     buf = io.BytesIO()
     Image.fromarray(array).save(buf, format="PNG", compress_level=compress_level)
     return buf.getvalue()

@@ -88,7 +88,7 @@ def legend_panel(legend: Mapping[str, RGB], numbers: Mapping[str, int], height: 
     font = _font(font_px)
     row = int(font_px * 1.5)
     pad = font_px
-    lines = [(numbers[p], p if len(p) <= MAX_NAME else "..." + p[-(MAX_NAME - 3):], legend[p]) for p in numbers]
+    lines = [(numbers[p], p if len(p) <= MAX_NAME else "..." + p[-(MAX_NAME - 3) :], legend[p]) for p in numbers]
     rest = len(legend) - len(lines)
     per_column = max(1, (height - 2 * pad - (row if rest else 0)) // row, -(-len(lines) // 2))
     columns = max(1, -(-len(lines) // per_column))

@@ -152,8 +152,7 @@ def _styles(scene: Scene, highlighted: list[str], background, pictures: bool = T
         if part.material is not None and not highlighted:
             preset = MATERIALS[part.material]
             look = (preset.metalness, preset.roughness, preset.emissive if any(preset.emissive) else None)
-        style = PartStyle(part.path, part.vertices, part.faces, rgb, alpha, id_rgb, look,
-                          seams=part.kind == "boolean")
+        style = PartStyle(part.path, part.vertices, part.faces, rgb, alpha, id_rgb, look, seams=part.kind == "boolean")
         if part.textures and pictures and not highlighted:
             styles.extend(split_textured(part, style))
         else:
@@ -323,9 +322,7 @@ def render_views(
     )
     # Ghosts would cast full shadows; a highlight reads better without them.
     shadows = mode == "shaded" and not highlighted
-    images, depths = run_on_gl_thread(
-        _render_job, gl, framing, azimuths, elevation, size, mode, shadows, bg
-    )
+    images, depths = run_on_gl_thread(_render_job, gl, framing, azimuths, elevation, size, mode, shadows, bg)
     legend = {s.path: s.id_rgb for s in styles} if mode == "parts" else None
     return RenderedViews(
         images=images,

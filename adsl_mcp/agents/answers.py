@@ -51,10 +51,15 @@ def parse_answer(role: Role, text: str) -> BaseModel:
     try:
         return role.schema.model_validate(data)
     except ValidationError as exc:
-        lines = [f"- {'.'.join(str(p) for p in err['loc']) or '(root)'}: {err['msg']}"
-                 for err in exc.errors(include_url=False)]
-        raise AnswerError("the JSON object does not match the schema:\n" + "\n".join(lines[:12])
-                          + "\nAnswer again with the corrected JSON object only.") from None
+        lines = [
+            f"- {'.'.join(str(p) for p in err['loc']) or '(root)'}: {err['msg']}"
+            for err in exc.errors(include_url=False)
+        ]
+        raise AnswerError(
+            "the JSON object does not match the schema:\n"
+            + "\n".join(lines[:12])
+            + "\nAnswer again with the corrected JSON object only."
+        ) from None
 
 
 def extract_program(text: str) -> str:
@@ -66,8 +71,9 @@ def extract_program(text: str) -> str:
     blocks = [body for lang, body in _FENCE.findall(text) if lang.lower() in ("python", "py", "")]
     blocks = [b for b in blocks if b.strip()]
     if not blocks:
-        raise AnswerError("the answer has no fenced Python block. Answer with the complete program in one "
-                          "```python ... ``` block.")
+        raise AnswerError(
+            "the answer has no fenced Python block. Answer with the complete program in one ```python ... ``` block."
+        )
     with_scene = [b for b in blocks if re.search(r"^\s*scene\s*=", b, re.MULTILINE)]
     return (with_scene or blocks)[-1].strip("\n") + "\n"
 

@@ -122,7 +122,8 @@ def _no_key(provider: str, sdk_variable: str, detail: str = "") -> NotConfigured
     return NotConfigured(
         f"ADSL_LLM_PROVIDER={provider}, but no API key is set (ADSL_LLM_API_KEY is empty and so is "
         f"{sdk_variable}){detail}. Set ADSL_LLM_API_KEY to the endpoint's key; a local server that "
-        "ignores keys accepts any value.")
+        "ignores keys accepts any value."
+    )
 
 
 def _failure(provider: str, exc: Exception) -> BackendError:
@@ -136,16 +137,22 @@ class OpenAIBackend:
 
     name = "openai"
 
-    def __init__(self, model: str, *, base_url: str | None = None, api_key: str | None = None,
-                 timeout: float = DEFAULT_TIMEOUT, max_retries: int = 2):
+    def __init__(
+        self,
+        model: str,
+        *,
+        base_url: str | None = None,
+        api_key: str | None = None,
+        timeout: float = DEFAULT_TIMEOUT,
+        max_retries: int = 2,
+    ):
         import openai
 
         self.model = model
         # Local servers ignore the key, but the SDK insists on one.
         key = api_key or os.environ.get("OPENAI_API_KEY") or ("unused" if base_url else None)
         try:
-            self._client = openai.AsyncOpenAI(base_url=base_url, api_key=key, timeout=timeout,
-                                              max_retries=max_retries)
+            self._client = openai.AsyncOpenAI(base_url=base_url, api_key=key, timeout=timeout, max_retries=max_retries)
         except openai.OpenAIError:
             if key is None:  # nor any other credential the SDK looks for
                 raise _no_key("openai", "OPENAI_API_KEY", " and ADSL_LLM_BASE_URL is not set") from None
@@ -162,8 +169,7 @@ class OpenAIBackend:
             if isinstance(p, str):
                 parts.append({"type": "text", "text": p})
             else:
-                parts.append({"type": "image_url",
-                              "image_url": {"url": f"data:{p.mime_type};base64,{p.b64}"}})
+                parts.append({"type": "image_url", "image_url": {"url": f"data:{p.mime_type};base64,{p.b64}"}})
         return parts
 
     async def complete(self, system: str, messages: Sequence[Message], max_tokens: int) -> Completion:
@@ -173,14 +179,16 @@ class OpenAIBackend:
         try:
             try:
                 reply = await self._client.chat.completions.create(
-                    model=self.model, messages=payload, **{self._limit_param: max_tokens})
+                    model=self.model, messages=payload, **{self._limit_param: max_tokens}
+                )
             except self._bad_request as exc:
                 # OpenAI's reasoning models refuse `max_tokens`; other servers only know it.
                 if self._limit_param != "max_tokens" or "max_completion_tokens" not in str(exc):
                     raise
                 self._limit_param = "max_completion_tokens"
                 reply = await self._client.chat.completions.create(
-                    model=self.model, messages=payload, max_completion_tokens=max_tokens)
+                    model=self.model, messages=payload, max_completion_tokens=max_tokens
+                )
         except Exception as exc:
             raise _failure("openai", exc) from exc
         if not reply.choices:
@@ -200,18 +208,27 @@ class AnthropicBackend:
 
     name = "anthropic"
 
-    def __init__(self, model: str, *, base_url: str | None = None, api_key: str | None = None,
-                 timeout: float = DEFAULT_TIMEOUT, max_retries: int = 2):
+    def __init__(
+        self,
+        model: str,
+        *,
+        base_url: str | None = None,
+        api_key: str | None = None,
+        timeout: float = DEFAULT_TIMEOUT,
+        max_retries: int = 2,
+    ):
         import anthropic
 
         self.model = model
         try:
-            client = anthropic.AsyncAnthropic(base_url=base_url, api_key=api_key, timeout=timeout,
-                                              max_retries=max_retries)
+            client = anthropic.AsyncAnthropic(
+                base_url=base_url, api_key=api_key, timeout=timeout, max_retries=max_retries
+            )
         except anthropic.AnthropicError as exc:  # e.g. a credential profile it was pointed at is missing
             if api_key is None:
-                raise _no_key("anthropic", "ANTHROPIC_API_KEY",
-                              f" and the SDK found no other credential ({exc})") from None
+                raise _no_key(
+                    "anthropic", "ANTHROPIC_API_KEY", f" and the SDK found no other credential ({exc})"
+                ) from None
             raise
         # The SDK finds keys, tokens and credential profiles itself, but only says it found none at
         # the first request; ask it now. (`_token_cache` holds profile or federation credentials.)
@@ -226,8 +243,10 @@ class AnthropicBackend:
         stable = getattr(system, "stable", 0)
         if stable < CACHE_MIN_CHARS:
             return str(system)
-        return [{"type": "text", "text": system[:stable], "cache_control": {"type": "ephemeral"}},
-                {"type": "text", "text": system[stable:]}]
+        return [
+            {"type": "text", "text": system[:stable], "cache_control": {"type": "ephemeral"}},
+            {"type": "text", "text": system[stable:]},
+        ]
 
     @staticmethod
     def _content(message: Message) -> list[dict[str, Any]]:
@@ -236,16 +255,18 @@ class AnthropicBackend:
             if isinstance(p, str):
                 parts.append({"type": "text", "text": p})
             else:
-                parts.append({"type": "image", "source": {"type": "base64", "media_type": p.mime_type,
-                                                          "data": p.b64}})
+                parts.append({"type": "image", "source": {"type": "base64", "media_type": p.mime_type, "data": p.b64}})
         return parts
 
     async def complete(self, system: str, messages: Sequence[Message], max_tokens: int) -> Completion:
         start = time.perf_counter()
         try:
             reply = await self._client.messages.create(
-                model=self.model, system=self._system(system), max_tokens=max_tokens,
-                messages=[{"role": m.role, "content": self._content(m)} for m in messages])
+                model=self.model,
+                system=self._system(system),
+                max_tokens=max_tokens,
+                messages=[{"role": m.role, "content": self._content(m)} for m in messages],
+            )
         except Exception as exc:
             raise _failure("anthropic", exc) from exc
         text = "".join(block.text for block in reply.content if getattr(block, "type", "") == "text")
@@ -284,8 +305,10 @@ class SamplingBackend:
 
         version = ctx.protocol_version
         if version is not None and is_version_at_least(version, "2026-07-28"):
-            return (f"MCP sampling inside a long-running tool needs a back-channel, which protocol "
-                    f"{version} does not have (connect with the initialize handshake, protocol 2025-11-25)")
+            return (
+                f"MCP sampling inside a long-running tool needs a back-channel, which protocol "
+                f"{version} does not have (connect with the initialize handshake, protocol 2025-11-25)"
+            )
         return None
 
     async def complete(self, system: str, messages: Sequence[Message], max_tokens: int) -> Completion:
@@ -298,16 +321,19 @@ class SamplingBackend:
         sampled: list[SamplingMessage] = []
         for m in messages:
             for p in m.parts:
-                content = (TextContent(type="text", text=p) if isinstance(p, str)
-                           else ImageContent(type="image", data=p.b64, mime_type=p.mime_type))
+                content = (
+                    TextContent(type="text", text=p)
+                    if isinstance(p, str)
+                    else ImageContent(type="image", data=p.b64, mime_type=p.mime_type)
+                )
                 sampled.append(SamplingMessage(role=m.role, content=content))
         start = time.perf_counter()
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", MCPDeprecationWarning)
                 reply = await self._ctx.session.create_message(
-                    sampled, max_tokens=max_tokens, system_prompt=system,
-                    related_request_id=self._ctx.request_id)
+                    sampled, max_tokens=max_tokens, system_prompt=system, related_request_id=self._ctx.request_id
+                )
         except MCPError as exc:
             raise BackendError(f"MCP sampling failed: {exc}") from exc
         except Exception as exc:  # e.g. a reply that is not a CreateMessageResult
@@ -346,12 +372,15 @@ def backend_from_env(ctx: Any = None, env: Mapping[str, str] | None = None) -> B
     except NotConfigured:
         raise
     except ImportError as exc:
-        raise NotConfigured(f"ADSL_LLM_PROVIDER={provider} needs the {provider} package ({exc}); "
-                            "install adsl-mcp[llm]") from None
+        raise NotConfigured(
+            f"ADSL_LLM_PROVIDER={provider} needs the {provider} package ({exc}); install adsl-mcp[llm]"
+        ) from None
     except Exception as exc:  # the SDK refuses a setting, most likely the URL
-        raise NotConfigured(f"ADSL_LLM_PROVIDER={provider}: the {provider} SDK refuses its settings "
-                            f"(ADSL_LLM_BASE_URL={base_url!r}, ADSL_LLM_MODEL={model!r}): "
-                            f"{type(exc).__name__}: {exc}") from None
+        raise NotConfigured(
+            f"ADSL_LLM_PROVIDER={provider}: the {provider} SDK refuses its settings "
+            f"(ADSL_LLM_BASE_URL={base_url!r}, ADSL_LLM_MODEL={model!r}): "
+            f"{type(exc).__name__}: {exc}"
+        ) from None
 
 
 def _timeout(raw: str) -> float:
@@ -363,6 +392,8 @@ def _timeout(raw: str) -> float:
     except ValueError:
         seconds = math.nan
     if not (math.isfinite(seconds) and seconds > 0):
-        raise NotConfigured(f"ADSL_LLM_TIMEOUT={raw!r} is not a number of seconds: set a positive number "
-                            f"such as 300, or leave it unset for the default of {DEFAULT_TIMEOUT:g}")
+        raise NotConfigured(
+            f"ADSL_LLM_TIMEOUT={raw!r} is not a number of seconds: set a positive number "
+            f"such as 300, or leave it unset for the default of {DEFAULT_TIMEOUT:g}"
+        )
     return seconds

@@ -31,8 +31,9 @@ def validate_constraint(item: Any, label: str, default_id: str) -> dict[str, Any
     try:
         parse_constraint(item)
     except ValueError as exc:
-        raise ValueError(f"{label}: {exc} (write a relation the vocabulary cannot express as plain "
-                         "text in 'relations')") from None
+        raise ValueError(
+            f"{label}: {exc} (write a relation the vocabulary cannot express as plain text in 'relations')"
+        ) from None
     checked = dict(item)
     checked.setdefault("id", default_id)
     return checked
@@ -40,8 +41,12 @@ def validate_constraint(item: Any, label: str, default_id: str) -> dict[str, Any
 
 def validate_constraints(items: list[Any], *, field: str = "constraints") -> list[dict[str, Any]]:
     """:func:`validate_constraint` on each entry, labelled ``field[index]``."""
-    return [validate_constraint(item, f"{field}[{i}]", f"{field[0]}{i + 1}-{item.get('kind') if isinstance(item, dict) else 'x'}")
-            for i, item in enumerate(items)]
+    return [
+        validate_constraint(
+            item, f"{field}[{i}]", f"{field[0]}{i + 1}-{item.get('kind') if isinstance(item, dict) else 'x'}"
+        )
+        for i, item in enumerate(items)
+    ]
 
 
 def merge_duplicates(constraints: list[dict[str, Any]]) -> list[dict[str, Any]]:
@@ -91,7 +96,7 @@ def _type_text(name: str, prop: dict[str, Any]) -> str:
             out.append("[x, y, z] vector" if len(p["prefixItems"]) == 3 else "[lower, upper] pair")
         elif p.get("type") == "array":
             items = p.get("items", {})
-            out.append(f'list of {"|".join(map(repr, items.get("enum", []))) or "values"}'.replace("'", '"'))
+            out.append(f"list of {'|'.join(map(repr, items.get('enum', []))) or 'values'}".replace("'", '"'))
         elif p.get("type") == "string" and desc.startswith(_SELECTOR):
             out.append("selector")
         elif p.get("type") == "integer":
@@ -99,10 +104,21 @@ def _type_text(name: str, prop: dict[str, Any]) -> str:
             out.append("integer" + (f" {lo}..{hi}" if hi is not None else f" >= {lo}" if lo is not None else ""))
         elif p.get("type") == "number":
             words = {str(v) for a in _alternatives(prop) for v in a.get("enum", [])}
-            unit = (prop.get("x-unit") or p.get("x-unit")
-                    or ("m³" if name in _VOLUME_FIELDS else "degrees" if name.endswith("_deg")
-                        else "s" if name in _TIME_FIELDS
-                        else "joint value: rad (revolute) or m (prismatic)" if words & _POSE_WORDS else "m"))
+            unit = (
+                prop.get("x-unit")
+                or p.get("x-unit")
+                or (
+                    "m³"
+                    if name in _VOLUME_FIELDS
+                    else "degrees"
+                    if name.endswith("_deg")
+                    else "s"
+                    if name in _TIME_FIELDS
+                    else "joint value: rad (revolute) or m (prismatic)"
+                    if words & _POSE_WORDS
+                    else "m"
+                )
+            )
             out.append(f"number, {unit}")
         else:
             out.append(p.get("type", "value"))
@@ -111,8 +127,9 @@ def _type_text(name: str, prop: dict[str, Any]) -> str:
 
 def _note(prop: dict[str, Any]) -> str:
     """The field's own description, unless it only restates the type."""
-    desc = prop.get("description") or next((p.get("description") for p in _alternatives(prop)
-                                             if p.get("description")), "")
+    desc = prop.get("description") or next(
+        (p.get("description") for p in _alternatives(prop) if p.get("description")), ""
+    )
     if desc.startswith((_SELECTOR, _SIGNED)):
         return ""
     return desc.removeprefix("extension: ")

@@ -30,8 +30,18 @@ import numpy as np
 from adsl.choices import VIEW_COUNT, VIEW_ELEVATION
 from adsl_mcp.agents.backends import ImagePart
 
-__all__ = ["POSE_SIZE", "MAX_POSES", "Pose", "PoseView", "camera_text", "joint_poses", "pose_view",
-           "posed_composite", "reference_pair", "upper_pose"]
+__all__ = [
+    "POSE_SIZE",
+    "MAX_POSES",
+    "Pose",
+    "PoseView",
+    "camera_text",
+    "joint_poses",
+    "pose_view",
+    "posed_composite",
+    "reference_pair",
+    "upper_pose",
+]
 
 POSE_SIZE = 384  # pixels per posed tile: an angle and a gap read at a glance, about 200 image tokens
 MAX_POSES = 4  # one row of tiles, about 800 image tokens per critic
@@ -107,8 +117,11 @@ def _named_values(constraints: Iterable[dict[str, Any]], joint: Any) -> list[flo
             continue
         if not (fnmatchcase(joint.name, name) or fnmatchcase(short, name)):  # names may be globs
             continue
-        out += [float(c[k]) for k in ("at", "start") if isinstance(c.get(k), (int, float))
-                and not isinstance(c.get(k), bool)]
+        out += [
+            float(c[k])
+            for k in ("at", "start")
+            if isinstance(c.get(k), (int, float)) and not isinstance(c.get(k), bool)
+        ]
     return out
 
 
@@ -204,8 +217,9 @@ def _load(path: Any) -> np.ndarray:
         return np.asarray(img.convert("RGB"))
 
 
-def posed_composite(app: Any, asset_id: str, version: int, poses: Sequence[Pose],
-                    size: int = POSE_SIZE) -> ImagePart | None:
+def posed_composite(
+    app: Any, asset_id: str, version: int, poses: Sequence[Pose], size: int = POSE_SIZE
+) -> ImagePart | None:
     """One tile per pose, each from its joint's view, in one captioned row; None without poses."""
     from adsl.render.grid import compose_grid
 
@@ -213,8 +227,15 @@ def posed_composite(app: Any, asset_id: str, version: int, poses: Sequence[Pose]
         return None
     images = []
     for pose in poses:
-        rendered = app.render(asset_id, version, views=4, elevation=pose.view.elevation, size=size,
-                              joint_values=pose.values, composite=False)
+        rendered = app.render(
+            asset_id,
+            version,
+            views=4,
+            elevation=pose.view.elevation,
+            size=size,
+            joint_values=pose.values,
+            composite=False,
+        )
         images.append(_load(rendered.files[pose.view.index]))
     images = _same_rows(images)
     captions = [p.caption or p.label for p in poses]
@@ -243,8 +264,12 @@ def _foreground_box(image: np.ndarray, background: np.ndarray, threshold: float 
     if diff.sum() < 0.002 * h * w or not len(rows):
         return 0, h, 0, w
     margin = max(2, round(0.04 * max(rows[-1] - rows[0], cols[-1] - cols[0])))
-    return (max(0, rows[0] - margin), min(h, rows[-1] + 1 + margin),
-            max(0, cols[0] - margin), min(w, cols[-1] + 1 + margin))
+    return (
+        max(0, rows[0] - margin),
+        min(h, rows[-1] + 1 + margin),
+        max(0, cols[0] - margin),
+        min(w, cols[-1] + 1 + margin),
+    )
 
 
 def _fit(image: np.ndarray, aspect: float, height: int, fill: Sequence[int]) -> np.ndarray:
@@ -259,13 +284,14 @@ def _fit(image: np.ndarray, aspect: float, height: int, fill: Sequence[int]) -> 
     canvas = np.empty((H, W, 3), dtype=np.uint8)
     canvas[:] = np.asarray(fill, dtype=np.uint8)
     y, x = (H - h) // 2, (W - w) // 2
-    canvas[y:y + h, x:x + w] = image
+    canvas[y : y + h, x : x + w] = image
     out = Image.fromarray(canvas).resize((max(1, round(height * aspect)), height), Image.LANCZOS)
     return np.asarray(out)
 
 
-def reference_pair(reference: ImagePart, view_png: Any, mask_png: Any, view: int,
-                   height: int = PAIR_HEIGHT) -> ImagePart:
+def reference_pair(
+    reference: ImagePart, view_png: Any, mask_png: Any, view: int, height: int = PAIR_HEIGHT
+) -> ImagePart:
     """The reference (left) beside render view ``view`` (right), both cropped to the object.
 
     ``mask_png`` is the same view in parts mode (no floor, flat colours on the
@@ -307,4 +333,5 @@ def camera_text(view_size: int, views: int = VIEW_COUNT, elevation: float = VIEW
         f"{math.sin(math.radians(elevation)):.2f}. Read proportions from the reference as ratios (height to "
         f"width, width at several heights), allowing for its own camera, and put them in `size` constraints; "
         "set `reference_view` to the view whose direction is closest to the reference's: the critics see "
-        "that view cropped to the asset beside the reference, cropped alike.")
+        "that view cropped to the asset beside the reference, cropped alike."
+    )

@@ -48,8 +48,14 @@ class Environment(Protocol):
 
     async def check(self, run: Execution, constraints: list[dict[str, Any]]) -> CheckSummary: ...
 
-    async def render(self, run: Execution, *, constraints: Sequence[dict[str, Any]] = (),
-                     reference: ImagePart | None = None, reference_view: int = 0) -> Looks: ...
+    async def render(
+        self,
+        run: Execution,
+        *,
+        constraints: Sequence[dict[str, Any]] = (),
+        reference: ImagePart | None = None,
+        reference_view: int = 0,
+    ) -> Looks: ...
 
     async def save_trace(self, asset_id: str, run: dict[str, Any]) -> None: ...
 
@@ -75,15 +81,26 @@ def summarize_verdicts(verdicts: list[dict[str, Any]], size: list[float] | None 
     failing, warnings, passing = [], [], []
     for d in verdicts:
         if d.get("passed"):
-            passing.append({k: d[k] for k in ("id", "kind", "measured", "expected", "message")
-                            if d.get(k) not in (None, "", [])})
+            passing.append(
+                {k: d[k] for k in ("id", "kind", "measured", "expected", "message") if d.get(k) not in (None, "", [])}
+            )
             continue
-        keep = {k: d[k] for k in ("id", "kind", "message", "hint", "parts", "measured", "expected")
-                if d.get(k) not in (None, "", [])}
+        keep = {
+            k: d[k]
+            for k in ("id", "kind", "message", "hint", "parts", "measured", "expected")
+            if d.get(k) not in (None, "", [])
+        }
         (warnings if d.get("severity", "error") == "warning" else failing).append(keep)
     summary = f"{len(passing)}/{len(verdicts)} checks passed"
-    return CheckSummary(passed=not failing, failing=failing, warnings=warnings, passed_count=len(passing),
-                        summary=summary, passing=passing, size=size)
+    return CheckSummary(
+        passed=not failing,
+        failing=failing,
+        warnings=warnings,
+        passed_count=len(passing),
+        summary=summary,
+        passing=passing,
+        size=size,
+    )
 
 
 def overall_size(scene: Any) -> list[float] | None:
@@ -110,8 +127,9 @@ class AppEnvironment:
         ex = await self.app.arun(RunRequest.of(source=source, asset_id=asset_id, name=name))
         rec = ex.record
         if ex.ok:
-            return Execution(True, rec.asset_id, rec.version, scene=ex.scene, default_report=ex.report,
-                             seconds=ex.seconds)
+            return Execution(
+                True, rec.asset_id, rec.version, scene=ex.scene, default_report=ex.report, seconds=ex.seconds
+            )
         # The sandbox's error carries the traceback; the stored ErrorInfo does not. A
         # program that ran but assigned no `scene` has only the stored one.
         full, summary = error_texts(ex.sandbox_error if ex.sandbox_error is not None else ex.error)
@@ -126,14 +144,22 @@ class AppEnvironment:
             report = await anyio.to_thread.run_sync(self.app.check, request)
             verdicts += report["verdicts"]
         summary = summarize_verdicts(verdicts, overall_size(run.scene))
-        data = json.dumps({"passed": summary.passed, "summary": summary.summary, "size": summary.size,
-                           "verdicts": verdicts}, indent=1)
+        data = json.dumps(
+            {"passed": summary.passed, "summary": summary.summary, "size": summary.size, "verdicts": verdicts}, indent=1
+        )
         await anyio.to_thread.run_sync(
-            lambda: self.app.store.write_artifact(run.asset_id, run.version, "plan_report.json", data))
+            lambda: self.app.store.write_artifact(run.asset_id, run.version, "plan_report.json", data)
+        )
         return summary
 
-    async def render(self, run: Execution, *, constraints: Sequence[dict[str, Any]] = (),
-                     reference: ImagePart | None = None, reference_view: int = 0) -> Looks:
+    async def render(
+        self,
+        run: Execution,
+        *,
+        constraints: Sequence[dict[str, Any]] = (),
+        reference: ImagePart | None = None,
+        reference_view: int = 0,
+    ) -> Looks:
         """The 8-view grid at rest; with moving joints, their posed views (limits and the values
         ``constraints`` name); with a ``reference``, the reference beside view ``reference_view``."""
         app, asset_id, version = self.app, run.asset_id, run.version
@@ -154,10 +180,14 @@ class AppEnvironment:
                 log.exception("posed views of %s v%s failed", asset_id, version)
             if reference is not None:
                 try:
-                    mask = app.render(RenderRequest(asset_id=asset_id, version=version, size=self.view_size,
-                                                    mode="parts", composite=False))
-                    looks.pair = reference_pair(reference, out.files[reference_view],
-                                                mask.files[reference_view], reference_view)
+                    mask = app.render(
+                        RenderRequest(
+                            asset_id=asset_id, version=version, size=self.view_size, mode="parts", composite=False
+                        )
+                    )
+                    looks.pair = reference_pair(
+                        reference, out.files[reference_view], mask.files[reference_view], reference_view
+                    )
                 except Exception:
                     log.exception("reference view of %s v%s failed", asset_id, version)
             return looks

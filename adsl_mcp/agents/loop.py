@@ -95,8 +95,12 @@ class RoundRecord:
 
     def to_json(self) -> dict[str, Any]:
         return {
-            "round": self.round, "asset_id": self.asset_id, "version": self.version,
-            "executed": self.executed, "error": self.error, "approved": self.approved,
+            "round": self.round,
+            "asset_id": self.asset_id,
+            "version": self.version,
+            "executed": self.executed,
+            "error": self.error,
+            "approved": self.approved,
             "debugger": self.debugger.model_dump() if self.debugger else None,
             "critique": self.critique.to_json() if self.critique else None,
         }
@@ -120,8 +124,9 @@ class LoopResult:
 class AgentLoop:
     """Runs the roles against one backend and one environment."""
 
-    def __init__(self, backend: Backend, env: Environment, *, progress: Progress | None = None,
-                 answer_retries: int = 2):
+    def __init__(
+        self, backend: Backend, env: Environment, *, progress: Progress | None = None, answer_retries: int = 2
+    ):
         self.backend = backend
         self.env = env
         self.progress = progress
@@ -133,8 +138,17 @@ class AgentLoop:
         if self.progress is not None:
             await self.progress(message)
 
-    async def _ask(self, trace: Trace, role: str, round_no: int, given: RoleInput, articulated: bool,
-                   *, program: str | None = None, retries: int | None = None) -> BaseModel | str:
+    async def _ask(
+        self,
+        trace: Trace,
+        role: str,
+        round_no: int,
+        given: RoleInput,
+        articulated: bool,
+        *,
+        program: str | None = None,
+        retries: int | None = None,
+    ) -> BaseModel | str:
         """One role call, re-asked with the reason when the answer has the wrong shape.
 
         Returns the validated answer; for the Coder the new program (a Python
@@ -146,8 +160,9 @@ class AgentLoop:
         """
         spec = ROLES[role]
         retries = self.answer_retries if retries is None else retries
-        system = system_prompt(role, given.values, articulated=articulated,
-                               revising=role == "coder" and program is not None)
+        system = system_prompt(
+            role, given.values, articulated=articulated, revising=role == "coder" and program is not None
+        )
         convo = list(given.messages)
         for attempt in range(1, retries + 2):
             completion = await self.backend.complete(system, convo, spec.max_tokens)
@@ -161,8 +176,10 @@ class AgentLoop:
                 if attempt > retries:
                     raise
                 await self._note(f"round {round_no}: {role} answer rejected ({exc}); asking again")
-                convo = convo + [Message("assistant", [completion.text or "(empty answer)"]),
-                                 Message("user", [f"Your answer could not be used: {exc}"])]
+                convo = convo + [
+                    Message("assistant", [completion.text or "(empty answer)"]),
+                    Message("user", [f"Your answer could not be used: {exc}"]),
+                ]
         raise AssertionError("unreachable")
 
     # -- stages ----------------------------------------------------------------
@@ -190,8 +207,11 @@ class AgentLoop:
         checks = demote(checks, memory.overruled)  # earlier rounds' rulings stand
         try:
             memory.looks = await self.env.render(
-                run, constraints=constraints, reference=memory.reference_images[0] if memory.reference_images
-                else None, reference_view=memory.reference_view)
+                run,
+                constraints=constraints,
+                reference=memory.reference_images[0] if memory.reference_images else None,
+                reference_view=memory.reference_view,
+            )
         except Exception as exc:
             log.exception("render failed")
             return Critique(False, checks, None, None, error=f"rendering failed: {exc}")
@@ -200,14 +220,16 @@ class AgentLoop:
         errors = []
         await self._note(f"round {round_no}: image critic")
         try:
-            image = await self._ask(trace, "image_critic", round_no,
-                                    memory.image_critic_input(round_no, checks), memory.articulated)
+            image = await self._ask(
+                trace, "image_critic", round_no, memory.image_critic_input(round_no, checks), memory.articulated
+            )
         except AnswerError as exc:
             errors.append(f"image critic: {exc}")
         await self._note(f"round {round_no}: code critic")
         try:
-            code = await self._ask(trace, "code_critic", round_no,
-                                   memory.code_critic_input(round_no, checks, image), memory.articulated)
+            code = await self._ask(
+                trace, "code_critic", round_no, memory.code_critic_input(round_no, checks, image), memory.articulated
+            )
         except AnswerError as exc:
             errors.append(f"code critic: {exc}")
         rulings = rule(code.overrule, checks, round_no) if code is not None else []
@@ -225,16 +247,16 @@ class AgentLoop:
     async def _debug(self, memory: Memory, trace: Trace, round_no: int, run: Execution) -> DebugDecision | None:
         await self._note(f"round {round_no}: debugger")
         try:
-            decision = await self._ask(trace, "debugger", round_no, memory.debugger_input(run.error),
-                                       memory.articulated)
+            decision = await self._ask(
+                trace, "debugger", round_no, memory.debugger_input(run.error), memory.articulated
+            )
         except AnswerError:
             decision = None  # the Coder still gets the raw error
         memory.after_debug(run.error_summary or run.error, decision)
         return decision
 
     # -- the loop --------------------------------------------------------------
-    async def run_rounds(self, memory: Memory, trace: Trace, *, asset_id: str | None,
-                         name: str | None) -> LoopResult:
+    async def run_rounds(self, memory: Memory, trace: Trace, *, asset_id: str | None, name: str | None) -> LoopResult:
         """Coder rounds until approval or ``memory.max_rounds`` Coder answers."""
         history: list[RoundRecord] = []
         stopped = "max_rounds"
@@ -244,8 +266,15 @@ class AgentLoop:
                 history.append(record)
                 await self._note(f"round {round_no}/{memory.max_rounds}: coder")
                 try:  # no re-ask inside the round: every Coder call is a round
-                    program = await self._ask(trace, "coder", round_no, memory.coder_input(round_no),
-                                              memory.articulated, program=memory.program, retries=0)
+                    program = await self._ask(
+                        trace,
+                        "coder",
+                        round_no,
+                        memory.coder_input(round_no),
+                        memory.articulated,
+                        program=memory.program,
+                        retries=0,
+                    )
                 except AnswerError as exc:
                     record.error = f"no usable program: {exc}"
                     memory.unusable_answer(str(exc))
@@ -274,8 +303,9 @@ class AgentLoop:
                     continue
                 record.critique = await self.critique(memory, trace, round_no, run)
                 checks = record.critique.checks
-                memory.after_critique(round_no, checks, record.critique.image_critic,
-                                      record.critique.code_critic, record.critique.rulings)
+                memory.after_critique(
+                    round_no, checks, record.critique.image_critic, record.critique.code_critic, record.critique.rulings
+                )
                 if record.critique.error:
                     memory.feedback = (memory.feedback or "") + f"\n({record.critique.error})"
                 memory.end_round()
@@ -283,8 +313,7 @@ class AgentLoop:
                     stopped = "approved"
                     await self._note(f"round {round_no}: approved")
                     break
-                await self._note(f"round {round_no}: revision requested, "
-                                 f"{len(checks.failing)} failing constraints")
+                await self._note(f"round {round_no}: revision requested, {len(checks.failing)} failing constraints")
         except BackendError as exc:
             stopped = f"model_error: {exc}"
             await self._note(f"stopping: {exc}")
@@ -301,14 +330,27 @@ class AgentLoop:
         else:
             best = stored[-1] if stored else None
         result = LoopResult(
-            asset_id=best.asset_id if best else None, version=best.version if best else None,
-            approved=bool(best and best.approved), rounds=len(history),
-            best_round=best.round if best else None, failing=best.failing if best else [],
-            stopped=stopped, plan=memory.plan, history=history, trace=trace,
-            overruled=[r for h in history if h.critique for r in h.critique.rulings if r.accepted])
-        trace.result = {"asset_id": result.asset_id, "version": result.version, "approved": result.approved,
-                        "rounds": result.rounds, "best_round": result.best_round, "stopped": stopped,
-                        "overruled": [r.text() for r in result.overruled]}
+            asset_id=best.asset_id if best else None,
+            version=best.version if best else None,
+            approved=bool(best and best.approved),
+            rounds=len(history),
+            best_round=best.round if best else None,
+            failing=best.failing if best else [],
+            stopped=stopped,
+            plan=memory.plan,
+            history=history,
+            trace=trace,
+            overruled=[r for h in history if h.critique for r in h.critique.rulings if r.accepted],
+        )
+        trace.result = {
+            "asset_id": result.asset_id,
+            "version": result.version,
+            "approved": result.approved,
+            "rounds": result.rounds,
+            "best_round": result.best_round,
+            "stopped": stopped,
+            "overruled": [r.text() for r in result.overruled],
+        }
         return result
 
     async def _finish(self, trace: Trace, result: LoopResult | None, asset_id: str | None) -> None:
@@ -321,11 +363,13 @@ class AgentLoop:
             except Exception:
                 log.exception("could not save the trace of %s", target)
 
-    async def create(self, request: str, *, images: list[ImagePart] | None = None, max_rounds: int = 10,
-                     articulated: bool = False) -> LoopResult:
+    async def create(
+        self, request: str, *, images: list[ImagePart] | None = None, max_rounds: int = 10, articulated: bool = False
+    ) -> LoopResult:
         """Plan, then run rounds from an empty program."""
-        memory = Memory(request=request, max_rounds=max_rounds, reference_images=list(images or []),
-                        articulated=articulated)
+        memory = Memory(
+            request=request, max_rounds=max_rounds, reference_images=list(images or []), articulated=articulated
+        )
         trace = Trace("create", request, self.backend.name, articulated=articulated)
         result: LoopResult | None = None
         try:
@@ -335,9 +379,18 @@ class AgentLoop:
         finally:
             await self._finish(trace, result, None)
 
-    async def edit(self, asset_id: str, program: str, instruction: str, *, max_rounds: int = 3,
-                   plan: ObjectPlan | None = None, request: str | None = None,
-                   articulated: bool = False, images: list[ImagePart] | None = None) -> LoopResult:
+    async def edit(
+        self,
+        asset_id: str,
+        program: str,
+        instruction: str,
+        *,
+        max_rounds: int = 3,
+        plan: ObjectPlan | None = None,
+        request: str | None = None,
+        articulated: bool = False,
+        images: list[ImagePart] | None = None,
+    ) -> LoopResult:
         """Rewrite ``program`` for ``instruction``, keeping the rest; store new versions of ``asset_id``."""
         full_request = f"{request}\n\nEdit: {instruction}" if request else instruction
         done = f"the edit is done: {instruction}"
@@ -346,13 +399,23 @@ class AgentLoop:
             earlier = [c for c in plan.critic_checklist if c != keep]
             plan = plan.model_copy(update={"critic_checklist": [done, *earlier, keep]})
         else:
-            plan = ObjectPlan(object_name=asset_id, components=[{"name": asset_id, "description": "as in the program"}],
-                              critic_checklist=[done, keep])
-        memory = Memory(request=full_request, max_rounds=max_rounds, plan=plan, articulated=articulated,
-                        reference_images=list(images or []))
+            plan = ObjectPlan(
+                object_name=asset_id,
+                components=[{"name": asset_id, "description": "as in the program"}],
+                critic_checklist=[done, keep],
+            )
+        memory = Memory(
+            request=full_request,
+            max_rounds=max_rounds,
+            plan=plan,
+            articulated=articulated,
+            reference_images=list(images or []),
+        )
         memory.program = program
-        memory.feedback = (f"Edit request: {instruction}\nChange only what this needs; keep every other "
-                           f"part, name and placement as it is.")
+        memory.feedback = (
+            f"Edit request: {instruction}\nChange only what this needs; keep every other "
+            f"part, name and placement as it is."
+        )
         trace = Trace("edit", full_request, self.backend.name, plan=plan.model_dump(), articulated=articulated)
         result: LoopResult | None = None
         try:

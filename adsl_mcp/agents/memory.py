@@ -50,8 +50,7 @@ class CheckSummary:
         """The verdicts for a prompt: failures with messages and hints, warnings, and with
         ``passes`` the passed checks with their measured values (the default checks by name,
         with ``default_passes``)."""
-        lines = [f"Checker: {self.passed_count} passed, {len(self.failing)} failed, "
-                 f"{len(self.warnings)} warnings."]
+        lines = [f"Checker: {self.passed_count} passed, {len(self.failing)} failed, {len(self.warnings)} warnings."]
         if self.size:
             lines.append("Overall size: " + " x ".join(f"{v:.3g}" for v in self.size) + " m (x, y, z).")
         hints: dict[str, str] = {}  # hint -> the first check that gave it
@@ -65,7 +64,7 @@ class CheckSummary:
                     first = hints.setdefault(v["hint"], name)
                     line += f" Hint: {v['hint']}" if first == name else f" Hint: as for [{first}]."
                 lines.append(line)
-        defaults = [str(v.get("id"))[len(_DEFAULT):] for v in self.passing if str(v.get("id")).startswith(_DEFAULT)]
+        defaults = [str(v.get("id"))[len(_DEFAULT) :] for v in self.passing if str(v.get("id")).startswith(_DEFAULT)]
         own = [v for v in self.passing if not str(v.get("id")).startswith(_DEFAULT)]
         if passes and own:
             lines.append("Passed: " + "; ".join(_passed_text(v) for v in own) + ".")
@@ -83,7 +82,7 @@ def _value(x: Any) -> str:
 
 
 def _short(text: str, limit: int = 60) -> str:
-    return text if len(text) <= limit else text[:limit - 3].rstrip() + "..."
+    return text if len(text) <= limit else text[: limit - 3].rstrip() + "..."
 
 
 def _passed_text(v: dict[str, Any]) -> str:
@@ -101,8 +100,9 @@ def _grouped(ids: list[str]) -> str:
     for i in ids:
         kind, _, target = i.partition(":")
         groups.setdefault(kind, []).append(target)
-    return ", ".join(k if targets == [""] else f"{k} ({', '.join(t for t in targets if t)})"
-                     for k, targets in groups.items())
+    return ", ".join(
+        k if targets == [""] else f"{k} ({', '.join(t for t in targets if t)})" for k, targets in groups.items()
+    )
 
 
 def numbered(source: str) -> str:
@@ -116,7 +116,7 @@ def _clip(text: str, limit: int = MAX_ERROR_CHARS) -> str:
     if len(text) <= limit:
         return text
     head = limit // 3
-    return text[:head] + "\n... [clipped] ...\n" + text[-(limit - head):]
+    return text[:head] + "\n... [clipped] ...\n" + text[-(limit - head) :]
 
 
 @dataclass
@@ -143,15 +143,21 @@ class Looks:
         grid = grid or (self.pair is None and self.posed is None)
         out: list[str | ImagePart] = []
         if self.pair is not None:
-            out += ["The reference image (left) beside the matching view of the asset (right), both cropped "
-                    "to the object and padded to one aspect ratio:", self.pair]
+            out += [
+                "The reference image (left) beside the matching view of the asset (right), both cropped "
+                "to the object and padded to one aspect ratio:",
+                self.pair,
+            ]
         elif reference:
             out += [f"Reference images ({len(reference)}):", *reference]
         if grid:
             out += ["The renders (8 views at rest):", self.grid]
         if self.posed is not None:
-            out += ["Posed views, one tile per pose, each taken where its motion shows (along a hinge's "
-                    "axis, across a slide): " + "; ".join(self.poses), self.posed]
+            out += [
+                "Posed views, one tile per pose, each taken where its motion shows (along a hinge's "
+                "axis, across a slide): " + "; ".join(self.poses),
+                self.posed,
+            ]
         return out
 
 
@@ -191,12 +197,13 @@ class Memory:
             return "(no plan: judge against the request)"
         p = self.plan
         if checklist_only:
-            return "\n".join(f"- {c}" for c in p.critic_checklist) or f"(no checklist: judge `{p.object_name}` "\
-                "against the request)"
+            return (
+                "\n".join(f"- {c}" for c in p.critic_checklist)
+                or f"(no checklist: judge `{p.object_name}` against the request)"
+            )
         lines = [f"Plan for `{p.object_name}`.", "Components:"]
         for c in p.components:
-            extra = ", ".join(x for x in (f"in {c.parent}" if c.parent else "",
-                                         f"x{c.count}" if c.count else "") if x)
+            extra = ", ".join(x for x in (f"in {c.parent}" if c.parent else "", f"x{c.count}" if c.count else "") if x)
             lines.append(f"- {c.name}{f' ({extra})' if extra else ''}: {c.description}")
         words = [r for r in p.relations if isinstance(r, str)]
         if words:
@@ -248,8 +255,10 @@ class Memory:
             program = "(none yet: write the complete program)"
             feedback = "(none: first attempt)"
         else:
-            program = ("Lines are numbered as the critics saw them; the numbers are not part of the "
-                       f"program.\n{numbered(self.program)}")
+            program = (
+                "Lines are numbered as the critics saw them; the numbers are not part of the "
+                f"program.\n{numbered(self.program)}"
+            )
             feedback = self.feedback or "(no feedback)"
         if self.rejected:
             feedback = f"Your last answer could not be used: {self.rejected}\n\n{feedback}"
@@ -281,9 +290,14 @@ class Memory:
             earlier.append("Code Critic rulings (authoritative):\n" + "\n".join(f"- {c}" for c in self.corrections))
         if changes := self._changes():
             earlier.append(changes)
-        values = {"round": str(round_no), "max_rounds": str(self.max_rounds), "request": self.request,
-                  "plan": self.plan_text(checklist_only=True), "checks": checks.text(default_passes=False),
-                  "feedback": "\n\n".join(earlier) or "(none: first review)"}
+        values = {
+            "round": str(round_no),
+            "max_rounds": str(self.max_rounds),
+            "request": self.request,
+            "plan": self.plan_text(checklist_only=True),
+            "checks": checks.text(default_passes=False),
+            "feedback": "\n\n".join(earlier) or "(none: first review)",
+        }
         return RoleInput(values, [Message("user", self.looks.parts(self.reference_images))])
 
     def code_critic_input(self, round_no: int, checks: CheckSummary, image: ImageCritique | None) -> RoleInput:
@@ -294,8 +308,13 @@ class Memory:
         program = numbered(self.program)
         if changes := self._changes():
             program += f"\n\n{changes}"
-        values = {"request": self.request, "plan": self.plan_text(constraints=False), "program": program,
-                  "checks": checks.text(), "feedback": review}
+        values = {
+            "request": self.request,
+            "plan": self.plan_text(constraints=False),
+            "program": program,
+            "checks": checks.text(),
+            "feedback": review,
+        }
         turn = f"Round {round_no} (of at most {self.max_rounds}); program lines are numbered."
         return RoleInput(values, [Message("user", [turn, *self.looks.parts(self.reference_images, grid=False)])])
 
@@ -306,8 +325,14 @@ class Memory:
             text += f"\nDiagnosis: {decision.bug_description}\nFix: {decision.suggested_fix}"
         self.feedback = text
 
-    def after_critique(self, round_no: int, checks: CheckSummary, image: ImageCritique | None,
-                       code: CodeCritique | None, rulings: Sequence[Any] = ()) -> None:
+    def after_critique(
+        self,
+        round_no: int,
+        checks: CheckSummary,
+        image: ImageCritique | None,
+        code: CodeCritique | None,
+        rulings: Sequence[Any] = (),
+    ) -> None:
         if image is not None:
             verdict = "approved" if image.approved else "; ".join(image.required_changes) or "revise"
             seen = f" (saw: {_short('; '.join(image.observations), 240)})" if image.observations else ""

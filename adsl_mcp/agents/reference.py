@@ -104,9 +104,11 @@ _EXAMPLES = re.compile(r"```python\n.*?```\n?", flags=re.DOTALL)
 # An example with the paragraph that leads into it ("A drawer that slides out of the front:"):
 # without the example the lead-in would dangle.
 # A paragraph right after it that varies it ("With `axis="+x"` the same lid ...") goes too.
-_LED_EXAMPLE = re.compile(r"(?:^[^\n`#-][^\n]*\n)*^[^\n]*:[ \t]*\n\n?```python\n.*?```\n?"
-                          r"(?:\n?^With [^\n]*the same[^\n]*\n(?:^[^\n]+\n)*)?",
-                          flags=re.DOTALL | re.MULTILINE)
+_LED_EXAMPLE = re.compile(
+    r"(?:^[^\n`#-][^\n]*\n)*^[^\n]*:[ \t]*\n\n?```python\n.*?```\n?"
+    r"(?:\n?^With [^\n]*the same[^\n]*\n(?:^[^\n]+\n)*)?",
+    flags=re.DOTALL | re.MULTILINE,
+)
 
 
 def _without_examples(text: str) -> str:
@@ -152,8 +154,13 @@ def api_summary(articulated: bool) -> str:
 
 
 # Articulation rules about writing joints that a reviewer of joint direction and pivot never needs.
-_WRITER_ONLY = ("- Given a part name, `joint_name=`", "- **Every link needs", "- `towards`", "- Joints can be nested",
-                "- Bounds, anchors and layouts see")
+_WRITER_ONLY = (
+    "- Given a part name, `joint_name=`",
+    "- **Every link needs",
+    "- `towards`",
+    "- Joints can be nested",
+    "- Bounds, anchors and layouts see",
+)
 
 
 _PROFILE_SOLIDS = re.compile(r"\b(?:revolve|extrude|loft|sweep|hull|spline_points)\s*\(")

@@ -19,8 +19,17 @@ from typing import Any
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 __all__ = [
-    "Component", "ObjectPlan", "PlannerAnswer", "DebugDecision", "ImageCritique", "CodeCritique", "Overrule",
-    "Role", "ROLES", "SystemPrompt", "system_prompt",
+    "Component",
+    "ObjectPlan",
+    "PlannerAnswer",
+    "DebugDecision",
+    "ImageCritique",
+    "CodeCritique",
+    "Overrule",
+    "Role",
+    "ROLES",
+    "SystemPrompt",
+    "system_prompt",
 ]
 
 
@@ -44,13 +53,18 @@ class ObjectPlan(_Answer):
     components: list[Component] = Field(min_length=1)
     relations: list[str | dict[str, Any]] = Field(
         default_factory=list,
-        description=("how components sit relative to each other, in words (notes that nothing checks); "
-                     "write each checkable rule once, in `constraints`"))
+        description=(
+            "how components sit relative to each other, in words (notes that nothing checks); "
+            "write each checkable rule once, in `constraints`"
+        ),
+    )
     constraints: list[dict[str, Any]] = Field(
-        default_factory=list, description="constraints in the shared vocabulary, checked on every execution")
+        default_factory=list, description="constraints in the shared vocabulary, checked on every execution"
+    )
     critic_checklist: list[str] = Field(default_factory=list, description="criteria the critics verify")
     reference_view: int | None = Field(
-        None, ge=0, le=7, description="for a reference image: the render view (0-7) closest to its viewpoint")
+        None, ge=0, le=7, description="for a reference image: the render view (0-7) closest to its viewpoint"
+    )
 
     @field_validator("relations")
     @classmethod
@@ -58,8 +72,10 @@ class ObjectPlan(_Answer):
         # Older plans (and models that ignore the format) put constraint objects here: still checked.
         from adsl_mcp.agents.constraints import validate_constraint
 
-        return [r if isinstance(r, str) else validate_constraint(r, f"relations[{i}]", f"r{i + 1}-{r.get('kind')}")
-                for i, r in enumerate(value)]
+        return [
+            r if isinstance(r, str) else validate_constraint(r, f"relations[{i}]", f"r{i + 1}-{r.get('kind')}")
+            for i, r in enumerate(value)
+        ]
 
     @field_validator("constraints")
     @classmethod
@@ -74,6 +90,7 @@ class ObjectPlan(_Answer):
         from adsl_mcp.agents.constraints import merge_duplicates
 
         return merge_duplicates([*self.constraints, *(r for r in self.relations if isinstance(r, dict))])
+
 
 class PlannerAnswer(ObjectPlan):
     """What the Planner must answer: a plan with at least one checkable constraint.
@@ -92,7 +109,8 @@ class PlannerAnswer(ObjectPlan):
                 "the plan has nothing to check: no relation or constraint is a constraint object "
                 "(plain-text relations are notes that nothing checks). Write the relations as constraint "
                 'objects, e.g. {"kind": "contact", "a": "top", "b": "leg_*"}, with one of the kinds '
-                f"{', '.join(KINDS)}; text may stay beside them as notes, but not on its own")
+                f"{', '.join(KINDS)}; text may stay beside them as notes, but not on its own"
+            )
         return self
 
 
@@ -166,8 +184,10 @@ ROLES: dict[str, Role] = {
 }
 
 _RIGID = "This asset is rigid: add no joints."
-_CODER_FORMAT = ("Answer format: the complete program in exactly one ```python fenced block (text outside it "
-                 "is ignored). This conversation has no tools: answer with text only.")
+_CODER_FORMAT = (
+    "Answer format: the complete program in exactly one ```python fenced block (text outside it "
+    "is ignored). This conversation has no tools: answer with text only."
+)
 _REVISING_FORMAT = (
     " Better, change your latest program with small exact edits instead of rewriting it: one ```json "
     'block holding a list [{"old": "...", "new": "..."}], each `old` copied exactly from the program and '
@@ -179,8 +199,7 @@ _REVISING_FORMAT = (
 def _untitled(node: Any) -> Any:
     """A JSON schema without pydantic's ``title`` keys (the property names say it already)."""
     if isinstance(node, dict):
-        return {k: _untitled(v) for k, v in node.items()
-                if not (k == "title" and isinstance(v, str))}
+        return {k: _untitled(v) for k, v in node.items() if not (k == "title" and isinstance(v, str))}
     if isinstance(node, list):
         return [_untitled(v) for v in node]
     return node
@@ -195,8 +214,9 @@ def answer_format(role: str, revising: bool = False) -> str:
     spec = ROLES[role]
     if spec.schema is None:
         return _CODER_FORMAT + (_REVISING_FORMAT if revising else "")
-    return ("Answer format: one JSON object, no prose around it, matching this JSON schema:\n"
-            + _schema_text(spec.schema))
+    return "Answer format: one JSON object, no prose around it, matching this JSON schema:\n" + _schema_text(
+        spec.schema
+    )
 
 
 class SystemPrompt(str):
@@ -224,12 +244,16 @@ def _docs_block(role: str, articulated: bool, revising: bool = False, program: s
     if level == "none":
         return ""
     if level == "critic" and program is not None and not uses_profile_solids(program):
-        return f"# aDSL API summary (conventions, signatures, rules, pitfalls)\n\n{critic_reference(articulated, False)}"
+        return (
+            f"# aDSL API summary (conventions, signatures, rules, pitfalls)\n\n{critic_reference(articulated, False)}"
+        )
     if revising and level == "coder":  # it has applied the rules once: the signatures and rules remain
         level = "summary"
-    title = {"coder": "aDSL reference (every rule and signature)",
-             "summary": "aDSL API summary (conventions, signatures, rules, pitfalls)",
-             "critic": "aDSL API summary (conventions, signatures, rules, pitfalls)"}[level]
+    title = {
+        "coder": "aDSL reference (every rule and signature)",
+        "summary": "aDSL API summary (conventions, signatures, rules, pitfalls)",
+        "critic": "aDSL API summary (conventions, signatures, rules, pitfalls)",
+    }[level]
     if role == "coder" and not revising and articulated:  # the joint examples are the ones to follow
         from adsl_mcp.agents.reference import coder_reference
 
@@ -240,13 +264,16 @@ def _docs_block(role: str, articulated: bool, revising: bool = False, program: s
     if role == "planner":
         from adsl_mcp.agents.constraints import vocabulary_text
 
-        block += ("\n# Constraint kinds and their fields\n\n`kind(required; optional ...)`, valid in "
-                  "`constraints` (and in `relations` when written as objects):\n" + vocabulary_text() + "\n")
+        block += (
+            "\n# Constraint kinds and their fields\n\n`kind(required; optional ...)`, valid in "
+            "`constraints` (and in `relations` when written as objects):\n" + vocabulary_text() + "\n"
+        )
     return block
 
 
-def system_prompt(role: str, values: Mapping[str, Any], *, articulated: bool = False,
-                  revising: bool = False) -> SystemPrompt:
+def system_prompt(
+    role: str, values: Mapping[str, Any], *, articulated: bool = False, revising: bool = False
+) -> SystemPrompt:
     """The role's system prompt: ``role: <name>``, the DSL docs at the role's level, then
     the role's prompt file filled with ``values``, then the answer format.
 

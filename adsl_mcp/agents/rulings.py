@@ -56,7 +56,7 @@ def rule(overrules: Iterable[Overrule], checks: CheckSummary, round_no: int) -> 
         if cid.startswith(DEFAULT_PREFIX) or cid == "checker":
             why = "the default checks can never be overruled; fix the asset"
         elif cid not in failing:
-            why = (f"no failed plan constraint has the id {cid!r} (failed: {', '.join(failing) or 'none'})")
+            why = f"no failed plan constraint has the id {cid!r} (failed: {', '.join(failing) or 'none'})"
         elif not _MEASURED.search(reason):
             why = "the reason must cite the measured values that show the constraint is wrong"
         out.append(Ruling(cid, reason, round_no, not why, why))
@@ -72,8 +72,10 @@ def demote(checks: CheckSummary, overruled: Mapping[str, str]) -> CheckSummary:
             keep.append(v)
         else:
             said = f"; the checker said: {v['message']}" if v.get("message") else ""
-            moved.append({k: x for k, x in v.items() if k != "hint"}
-                         | {"message": f"overruled by the Code Critic ({reason}){said}"})
+            moved.append(
+                {k: x for k, x in v.items() if k != "hint"}
+                | {"message": f"overruled by the Code Critic ({reason}){said}"}
+            )
     if not moved:
         return checks
     return replace(checks, failing=keep, warnings=[*moved, *checks.warnings], passed=not keep)

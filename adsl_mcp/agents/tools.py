@@ -38,13 +38,23 @@ REFERENCE_PREFIX = "reference_"  # the create_asset run's reference images, kept
 AGENT = ToolAnnotations(read_only_hint=False, destructive_hint=False, idempotent_hint=False, open_world_hint=True)
 THINKS = ToolAnnotations(read_only_hint=True, destructive_hint=False, idempotent_hint=False, open_world_hint=True)
 
-AssetId = Annotated[str, Field(pattern=ASSET_ID_PATTERN, description="Asset id from create_asset, run_program or list_assets.")]
+AssetId = Annotated[
+    str, Field(pattern=ASSET_ID_PATTERN, description="Asset id from create_asset, run_program or list_assets.")
+]
 Request = Annotated[str, Field(min_length=1, max_length=20_000, description="What to model, in words.")]
-MAX_ROUNDS = ("Most Coder answers to use, one per round: an answer without a usable program uses up its "
-              "round too (the next round tells the Coder why), so the Coder is never called more often.")
-ImageArg = Annotated[str | None, Field(description=(
-    "Optional reference image: base64 PNG/JPEG, a data: URL, or a resource URI such as "
-    "adsl://assets/<id>/v/<n>/views/0.png."))]
+MAX_ROUNDS = (
+    "Most Coder answers to use, one per round: an answer without a usable program uses up its "
+    "round too (the next round tells the Coder why), so the Coder is never called more often."
+)
+ImageArg = Annotated[
+    str | None,
+    Field(
+        description=(
+            "Optional reference image: base64 PNG/JPEG, a data: URL, or a resource URI such as "
+            "adsl://assets/<id>/v/<n>/views/0.png."
+        )
+    ),
+]
 
 
 class RoundSummary(BaseModel):
@@ -70,12 +80,14 @@ class AgentResult(BaseModel):
     size: list[float] | None = Field(None, description="the best version's overall size, x, y, z in metres")
     failing: list[dict[str, Any]] = Field(description="failing constraints of the best round, with hints")
     overruled: list[str] = Field(
-        default_factory=list, description="plan constraints the Code Critic ruled mis-specified: id, reason, round")
+        default_factory=list, description="plan constraints the Code Critic ruled mis-specified: id, reason, round"
+    )
     plan: str | None = Field(description="the plan in one line; the whole plan is at plan_uri")
     plan_uri: str | None
     history: list[RoundSummary]
     input_tokens: dict[str, dict[str, int]] = Field(
-        description="estimated model input tokens (text + images) per stage ('plan', 'round 1', ...) and role")
+        description="estimated model input tokens (text + images) per stage ('plan', 'round 1', ...) and role"
+    )
     trace_uri: str | None
 
 
@@ -123,8 +135,10 @@ def plan_summary(plan: ObjectPlan) -> str:
     """One line: the object, its parts and how much is checked."""
     names = [c.name for c in plan.components]
     shown = ", ".join(names[:6]) + (f" and {len(names) - 6} more" if len(names) > 6 else "")
-    return (f"{plan.object_name}: {len(names)} components ({shown}), {len(plan.checks())} constraints, "
-            f"{len(plan.critic_checklist)} checklist item{'s' if len(plan.critic_checklist) != 1 else ''}")
+    return (
+        f"{plan.object_name}: {len(names)} components ({shown}), {len(plan.checks())} constraints, "
+        f"{len(plan.critic_checklist)} checklist item{'s' if len(plan.critic_checklist) != 1 else ''}"
+    )
 
 
 def _stage(round_no: int) -> str:
@@ -137,8 +151,17 @@ def _summary(result: LoopResult, max_rounds: int) -> AgentResult:
         changes = []
         if r.critique and r.critique.code_critic:
             changes = list(r.critique.code_critic.required_changes)
-        history.append(RoundSummary(round=r.round, version=r.version, executed=r.executed, approved=r.approved,
-                                    failing=len(r.failing), error=r.error, required_changes=changes))
+        history.append(
+            RoundSummary(
+                round=r.round,
+                version=r.version,
+                executed=r.executed,
+                approved=r.approved,
+                failing=len(r.failing),
+                error=r.error,
+                required_changes=changes,
+            )
+        )
     tokens = {_stage(k): v for k, v in result.trace.input_by_round().items()} if result.trace else {}
     best = next((r for r in result.history if r.round == result.best_round), None)
     aid, version = result.asset_id, result.version
@@ -149,23 +172,36 @@ def _summary(result: LoopResult, max_rounds: int) -> AgentResult:
         if best.joints:
             exports["urdf"] = export_uri(aid, version, "urdf", "robot.urdf")
     return AgentResult(
-        asset_id=aid, version=version, approved=result.approved, rounds=result.rounds, max_rounds=max_rounds,
-        best_round=result.best_round, stopped=result.stopped,
+        asset_id=aid,
+        version=version,
+        approved=result.approved,
+        rounds=result.rounds,
+        max_rounds=max_rounds,
+        best_round=result.best_round,
+        stopped=result.stopped,
         program_uri=version_uri(aid, version, "program.py") if aid and version else None,
-        exports=exports, size=best.critique.checks.size if ran and best.critique else None,
-        failing=result.failing, overruled=[r.text().removeprefix("overruled: ") for r in result.overruled],
+        exports=exports,
+        size=best.critique.checks.size if ran and best.critique else None,
+        failing=result.failing,
+        overruled=[r.text().removeprefix("overruled: ") for r in result.overruled],
         plan=plan_summary(result.plan) if result.plan else None,
         plan_uri=f"adsl://assets/{aid}/{PLAN_FILE}" if aid and result.plan else None,
-        history=history, input_tokens=tokens,
-        trace_uri=f"adsl://assets/{aid}/{TRACE_FILE}" if aid else None)
+        history=history,
+        input_tokens=tokens,
+        trace_uri=f"adsl://assets/{aid}/{TRACE_FILE}" if aid else None,
+    )
 
 
 def _tokens_text(tokens: dict[str, dict[str, int]]) -> str:
     def k(n: int) -> str:
         return f"{n / 1000:.1f}k"
 
-    stages = [f"{stage}: " + ", ".join(f"{role} {k(n)}" for role, n in row.items() if role != "total")
-              + (f" (total {k(row['total'])})" if len(row) > 2 else "") for stage, row in tokens.items()]
+    stages = [
+        f"{stage}: "
+        + ", ".join(f"{role} {k(n)}" for role, n in row.items() if role != "total")
+        + (f" (total {k(row['total'])})" if len(row) > 2 else "")
+        for stage, row in tokens.items()
+    ]
     return "Input tokens (estimated, images included): " + "; ".join(stages) + "."
 
 
@@ -217,7 +253,8 @@ async def _respond(app: Any, result: LoopResult, max_rounds: int) -> CallToolRes
     if best is not None:
         try:
             rendered = await anyio.to_thread.run_sync(
-                lambda: app.render(out.asset_id, out.version, size=AppEnvironment.VIEW_SIZE))
+                lambda: app.render(out.asset_id, out.version, size=AppEnvironment.VIEW_SIZE)
+            )
             extra.append(png_content(rendered.composite.read_bytes()))
             if best.joints:
                 opened = await anyio.to_thread.run_sync(lambda: _opened(app, out.asset_id, out.version))
@@ -285,8 +322,14 @@ def register(mcp: MCPServer, app: Any) -> None:
     async def critique_asset(
         asset_id: AssetId,
         ctx: Context,
-        plan: Annotated[ObjectPlan | None, Field(description=(
-            "Plan to judge against (from plan_asset); default: the plan stored with the asset, if any."))] = None,
+        plan: Annotated[
+            ObjectPlan | None,
+            Field(
+                description=(
+                    "Plan to judge against (from plan_asset); default: the plan stored with the asset, if any."
+                )
+            ),
+        ] = None,
         version: Annotated[int | None, Field(ge=1, description="Version to critique; default the latest.")] = None,
     ) -> CritiqueResult:
         """Render a stored version, check the plan's constraints and the default checks, then ask the
@@ -300,11 +343,14 @@ def register(mcp: MCPServer, app: Any) -> None:
             report = await anyio.to_thread.run_sync(lambda: app.report(rec.asset_id, rec.version))
             stored_plan, request, articulated = _stored_context(app, asset_id)
             plan = plan or stored_plan
-            memory = Memory(request=request or (f"Model a {plan.object_name}." if plan else
-                                                "Judge the asset as a well-formed, plausible object."),
-                            max_rounds=1, plan=plan, articulated=articulated or bool(scene.joints),
-                            reference_images=await anyio.to_thread.run_sync(
-                                lambda: _stored_references(app, rec.asset_id)))
+            memory = Memory(
+                request=request
+                or (f"Model a {plan.object_name}." if plan else "Judge the asset as a well-formed, plausible object."),
+                max_rounds=1,
+                plan=plan,
+                articulated=articulated or bool(scene.joints),
+                reference_images=await anyio.to_thread.run_sync(lambda: _stored_references(app, rec.asset_id)),
+            )
             memory.program = program
             env = AppEnvironment(app)
             loop = AgentLoop(backend, env, progress=_Progress(ctx, 3))
@@ -317,10 +363,16 @@ def register(mcp: MCPServer, app: Any) -> None:
             finally:
                 await env.save_trace(rec.asset_id, trace.to_json())
             return CritiqueResult(
-                asset_id=rec.asset_id, version=rec.version, approved=verdict.approved,
-                checks_passed=verdict.checks.passed, failing=verdict.checks.failing,
-                warnings=verdict.checks.warnings, image_critic=verdict.image_critic,
-                code_critic=verdict.code_critic, error=verdict.error)
+                asset_id=rec.asset_id,
+                version=rec.version,
+                approved=verdict.approved,
+                checks_passed=verdict.checks.passed,
+                failing=verdict.checks.failing,
+                warnings=verdict.checks.warnings,
+                image_critic=verdict.image_critic,
+                code_critic=verdict.code_critic,
+                error=verdict.error,
+            )
 
     @mcp.tool(title="Create an asset (agent loop)", annotations=AGENT, meta=viewer_meta())
     async def create_asset(
@@ -341,8 +393,7 @@ def register(mcp: MCPServer, app: Any) -> None:
             loop = AgentLoop(backend, AppEnvironment(app), progress=_Progress(ctx, 1 + 6 * max_rounds))
             images = await _images(image, ctx)
             try:
-                result = await loop.create(request, images=images, max_rounds=max_rounds,
-                                           articulated=articulated)
+                result = await loop.create(request, images=images, max_rounds=max_rounds, articulated=articulated)
             except (PlanningFailed, BackendError) as exc:
                 raise ToolError(str(exc)) from None
             await anyio.to_thread.run_sync(lambda: _save_references(app, result.asset_id, images))
@@ -365,12 +416,24 @@ def register(mcp: MCPServer, app: Any) -> None:
             plan, request, articulated = _stored_context(app, asset_id)
             loop = AgentLoop(backend, AppEnvironment(app), progress=_Progress(ctx, 6 * max_rounds))
             images = await anyio.to_thread.run_sync(lambda: _stored_references(app, asset_id))
-            result = await loop.edit(asset_id, program, instruction, max_rounds=max_rounds, plan=plan,
-                                     request=request, articulated=articulated, images=images)
+            result = await loop.edit(
+                asset_id,
+                program,
+                instruction,
+                max_rounds=max_rounds,
+                plan=plan,
+                request=request,
+                articulated=articulated,
+                images=images,
+            )
             return await _respond(app, result, max_rounds)
 
-    @mcp.resource(f"adsl://assets/{{asset_id}}/{PLAN_FILE}", name="asset_plan", mime_type="application/json",
-                  description="The latest agent plan of the asset: components, relations, constraints, checklist.")
+    @mcp.resource(
+        f"adsl://assets/{{asset_id}}/{PLAN_FILE}",
+        name="asset_plan",
+        mime_type="application/json",
+        description="The latest agent plan of the asset: components, relations, constraints, checklist.",
+    )
     def asset_plan(asset_id: str) -> str:
         from mcp.server.mcpserver.exceptions import ResourceNotFoundError
 
@@ -381,8 +444,12 @@ def register(mcp: MCPServer, app: Any) -> None:
                 raise ResourceNotFoundError(f"asset {asset_id!r} has no agent plan: it was not made by create_asset")
             return plan.model_dump_json(indent=1, exclude_none=True)
 
-    @mcp.resource(f"adsl://assets/{{asset_id}}/{TRACE_FILE}", name="asset_trace", mime_type="application/json",
-                  description="Every agent run on the asset: each model call (role, prompt size, answer, tokens) and round.")
+    @mcp.resource(
+        f"adsl://assets/{{asset_id}}/{TRACE_FILE}",
+        name="asset_trace",
+        mime_type="application/json",
+        description="Every agent run on the asset: each model call (role, prompt size, answer, tokens) and round.",
+    )
     def asset_trace(asset_id: str) -> str:
         from mcp.server.mcpserver.exceptions import ResourceNotFoundError
 
@@ -391,5 +458,6 @@ def register(mcp: MCPServer, app: Any) -> None:
             path = app.store.asset_dir(asset_id) / TRACE_FILE
             if not path.is_file():
                 raise ResourceNotFoundError(
-                    f"asset {asset_id!r} has no agent trace: it was not made by create_asset/edit_asset/critique_asset")
+                    f"asset {asset_id!r} has no agent trace: it was not made by create_asset/edit_asset/critique_asset"
+                )
             return path.read_text(encoding="utf-8")

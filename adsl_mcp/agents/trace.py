@@ -73,18 +73,34 @@ class Trace:
     articulated: bool = False
     rulings: list[dict[str, Any]] = field(default_factory=list)  # the Code Critic's overrules, accepted or refused
 
-    def record(self, role: str, round_no: int, attempt: int, system: str, messages: Sequence[Message],
-               completion: Completion, *, values: Mapping[str, str] | None = None) -> CallRecord:
+    def record(
+        self,
+        role: str,
+        round_no: int,
+        attempt: int,
+        system: str,
+        messages: Sequence[Message],
+        completion: Completion,
+        *,
+        values: Mapping[str, str] | None = None,
+    ) -> CallRecord:
         chars = sum(len(m.text) for m in messages)
         images = [img for m in messages for img in m.images]
         rec = CallRecord(
-            role=role, round=round_no, attempt=attempt,
-            system_chars=len(system), stable_chars=getattr(system, "stable", 0), message_chars=chars,
+            role=role,
+            round=round_no,
+            attempt=attempt,
+            system_chars=len(system),
+            stable_chars=getattr(system, "stable", 0),
+            message_chars=chars,
             images=len(images),
             image_tokens_est=sum(i.estimated_tokens() for i in images),
             text_tokens_est=estimate_tokens(len(system) + chars),
-            response=completion.text, prompt=_prompt_text(messages, values), model=completion.model,
-            input_tokens=completion.input_tokens, output_tokens=completion.output_tokens,
+            response=completion.text,
+            prompt=_prompt_text(messages, values),
+            model=completion.model,
+            input_tokens=completion.input_tokens,
+            output_tokens=completion.output_tokens,
             seconds=round(completion.seconds, 3),
         )
         self.calls.append(rec)
@@ -106,10 +122,16 @@ class Trace:
             d["input_tokens_est"] = c.input_tokens_est
             calls.append(d)
         return {
-            "version": TRACE_VERSION, "kind": self.kind, "request": self.request,
-            "backend": self.backend, "started": self.started, "articulated": self.articulated,
+            "version": TRACE_VERSION,
+            "kind": self.kind,
+            "request": self.request,
+            "backend": self.backend,
+            "started": self.started,
+            "articulated": self.articulated,
             "plan": self.plan,
-            "rounds": self.rounds, "rulings": self.rulings, "calls": calls,
+            "rounds": self.rounds,
+            "rulings": self.rulings,
+            "calls": calls,
             "input_tokens_est_by_round": {str(k): v for k, v in self.input_by_round().items()},
             "result": self.result,
         }

@@ -81,8 +81,9 @@ class LocalEngine:
         todo = list(items)
         try:
             while todo:
-                self._pool = ProcessPoolExecutor(min(self.workers, len(todo)), mp_context=ctx,
-                                                 initializer=_init_local_worker, initargs=(gate,))
+                self._pool = ProcessPoolExecutor(
+                    min(self.workers, len(todo)), mp_context=ctx, initializer=_init_local_worker, initargs=(gate,)
+                )
                 futures: dict[Future, Item] = {self._pool.submit(_local_item, job, item): item for item in todo}
                 todo = []
                 pending = set(futures)
@@ -98,9 +99,15 @@ class LocalEngine:
                             # this. Retry them in a fresh pool; one that keeps dying is recorded.
                             crashes[item.id] = crashes.get(item.id, 0) + 1
                             if crashes[item.id] >= CRASH_ATTEMPTS:
-                                yield item, crash_record(job, item, "WorkerCrashed",
-                                                         "the worker process died while doing this item "
-                                                         f"({crashes[item.id]} times)")
+                                yield (
+                                    item,
+                                    crash_record(
+                                        job,
+                                        item,
+                                        "WorkerCrashed",
+                                        f"the worker process died while doing this item ({crashes[item.id]} times)",
+                                    ),
+                                )
                             else:
                                 todo.append(item)
                 self._pool.shutdown(wait=True)
@@ -156,8 +163,9 @@ class RayEngine:
 
     name = "ray"
 
-    def __init__(self, workers: int, *, address: str | None = None, concurrency: int = 4, rpm: int = 0,
-                 rpm_window: float = 60.0):
+    def __init__(
+        self, workers: int, *, address: str | None = None, concurrency: int = 4, rpm: int = 0, rpm_window: float = 60.0
+    ):
         self.workers = workers
         self.address = address
         self.gate_args = (concurrency, rpm, rpm_window)
@@ -171,8 +179,7 @@ class RayEngine:
         except ImportError:
             raise RuntimeError("--engine ray needs Ray: pip install 'adsl-mcp[ray]'") from None
         if not ray.is_initialized():
-            options: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False,
-                                       "configure_logging": False}
+            options: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False, "configure_logging": False}
             if self.address:
                 options["address"] = self.address
             else:  # a private local instance, with this checkout importable by its workers

@@ -51,20 +51,27 @@ def load_items(source: Path, mode: Mode, *, outside_paths: bool = False) -> list
     """
     source = Path(source)
     if mode == "run" and source.is_dir():
-        items = [Item(id=_folder_id(p), source=p.read_text("utf-8"), path=str(p))
-                 for p in sorted(source.glob("*.py")) if not p.name.startswith("_")]
+        items = [
+            Item(id=_folder_id(p), source=p.read_text("utf-8"), path=str(p))
+            for p in sorted(source.glob("*.py"))
+            if not p.name.startswith("_")
+        ]
     elif source.is_file():
         items = list(_jsonl_items(source, mode, outside_paths))
     else:
-        raise BatchInputError(f"INPUT {str(source)!r} does not exist; give a JSONL file"
-                              + (" or a folder of .py programs" if mode == "run" else " of prompts"))
+        raise BatchInputError(
+            f"INPUT {str(source)!r} does not exist; give a JSONL file"
+            + (" or a folder of .py programs" if mode == "run" else " of prompts")
+        )
     if not items:
         raise BatchInputError(f"INPUT {str(source)!r} holds no items for --mode {mode}")
     seen: dict[str, int] = {}
     for n, item in enumerate(items, 1):
         if item.id in seen:
-            raise BatchInputError(f"INPUT {str(source)!r}: id {item.id!r} of item {n} repeats item {seen[item.id]}; "
-                                  "ids name the output folders, so each must be unique")
+            raise BatchInputError(
+                f"INPUT {str(source)!r}: id {item.id!r} of item {n} repeats item {seen[item.id]}; "
+                "ids name the output folders, so each must be unique"
+            )
         seen[item.id] = n
     return items
 
@@ -100,18 +107,22 @@ def _inside(base: Path, name: object, where: str, what: str, outside_paths: bool
         raise BatchInputError(f"{where}: {what} must be a string path, got {type(name).__name__}")
     path = Path(name) if Path(name).is_absolute() else base / name
     if not outside_paths and not path.resolve().is_relative_to(base.resolve()):
-        raise BatchInputError(f"{where}: {what} {name!r} is outside the input file's folder {str(base)!r}; "
-                              "move it there, or pass --outside-paths to read it anyway")
+        raise BatchInputError(
+            f"{where}: {what} {name!r} is outside the input file's folder {str(base)!r}; "
+            "move it there, or pass --outside-paths to read it anyway"
+        )
     return path
 
 
 def _item(data: dict, mode: Mode, where: str, base: Path, outside_paths: bool = False) -> Item:
     if not _ID.match(str(data.get("id", ""))):
-        raise BatchInputError(f"{where}: id {data.get('id')!r} must be 1-100 characters of letters, digits, "
-                              "'.', '_' or '-', starting with a letter or digit")
+        raise BatchInputError(
+            f"{where}: id {data.get('id')!r} must be 1-100 characters of letters, digits, "
+            "'.', '_' or '-', starting with a letter or digit"
+        )
     if mode == "create":
         if "request" not in data:
-            raise BatchInputError(f"{where}: a create item needs \"request\" (the object to build)")
+            raise BatchInputError(f'{where}: a create item needs "request" (the object to build)')
         image = data.get("image")
         if isinstance(image, str) and not image.startswith("data:"):
             data = {**data, "image": str(_inside(base, image, where, "image", outside_paths))}
@@ -123,7 +134,7 @@ def _item(data: dict, mode: Mode, where: str, base: Path, outside_paths: bool = 
             except OSError as exc:
                 raise BatchInputError(f"{where}: program {data['path']!r} cannot be read: {exc}") from None
         if not isinstance(data.get("source"), str):
-            raise BatchInputError(f"{where}: a run item needs \"source\" (program text) or \"path\" (a .py file)")
+            raise BatchInputError(f'{where}: a run item needs "source" (program text) or "path" (a .py file)')
     try:
         return Item.model_validate(data)
     except ValidationError as exc:

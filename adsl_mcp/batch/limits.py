@@ -25,8 +25,14 @@ from adsl_mcp.agents.backends import Backend, BackendError, Completion, Message
 __all__ = ["Gate", "LimitedBackend", "Usage", "is_retryable"]
 
 RETRY_STATUS = {408, 409, 429, 500, 502, 503, 504, 529}
-RETRY_ERRORS = {"APIConnectionError", "APITimeoutError", "RateLimitError", "InternalServerError",
-                "OverloadedError", "ServiceUnavailableError"}
+RETRY_ERRORS = {
+    "APIConnectionError",
+    "APITimeoutError",
+    "RateLimitError",
+    "InternalServerError",
+    "OverloadedError",
+    "ServiceUnavailableError",
+}
 
 
 class Gate:
@@ -97,8 +103,9 @@ class Usage:
 class LimitedBackend:
     """``backend`` behind the batch's gate, with retries and usage counting."""
 
-    def __init__(self, backend: Backend, gate: Any, *, retries: int = 4, backoff: float = 1.0,
-                 max_backoff: float = 60.0):
+    def __init__(
+        self, backend: Backend, gate: Any, *, retries: int = 4, backoff: float = 1.0, max_backoff: float = 60.0
+    ):
         self.inner = backend
         self.name = backend.name
         self.gate = gate
@@ -128,7 +135,7 @@ class LimitedBackend:
             finally:
                 await anyio.to_thread.run_sync(self.gate.release)
             self.usage.retries += 1
-            await anyio.sleep(min(self.max_backoff, self.backoff * 2 ** attempt) * random.uniform(0.8, 1.2))
+            await anyio.sleep(min(self.max_backoff, self.backoff * 2**attempt) * random.uniform(0.8, 1.2))
         raise AssertionError("unreachable: the last attempt returns or raises")
 
     def _count(self, completion: Completion) -> None:

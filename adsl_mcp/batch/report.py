@@ -12,8 +12,23 @@ from adsl.atomic import atomic_write
 __all__ = ["INDEX_FIELDS", "index_line", "summarize", "write_report"]
 
 # One index line per item: what a dataset user filters on. The full record is in the item's folder.
-INDEX_FIELDS = ("id", "status", "rounds", "approved", "checks_passed", "checks_failed", "warnings", "parts",
-                "model_calls", "tokens_in", "tokens_out", "cost_usd", "seconds", "error_type", "error")
+INDEX_FIELDS = (
+    "id",
+    "status",
+    "rounds",
+    "approved",
+    "checks_passed",
+    "checks_failed",
+    "warnings",
+    "parts",
+    "model_calls",
+    "tokens_in",
+    "tokens_out",
+    "cost_usd",
+    "seconds",
+    "error_type",
+    "error",
+)
 
 
 def index_line(record: dict) -> dict:
@@ -69,32 +84,51 @@ def _pct(x: float | None) -> str:
 
 def _html(records: Sequence[dict], s: dict) -> str:
     e = html.escape
-    rows = [("items finished", f"{s['finished']} of {s['items']}"),
-            ("execution success rate", _pct(s["execution_success_rate"]))]
+    rows = [
+        ("items finished", f"{s['finished']} of {s['items']}"),
+        ("execution success rate", _pct(s["execution_success_rate"])),
+    ]
     if s["mode"] == "create":
-        rows += [("approval rate", _pct(s.get("approval_rate"))),
-                 ("mean rounds", "–" if s.get("mean_rounds") is None else f"{s['mean_rounds']:.2f}"),
-                 ("input tokens per round", "–" if s.get("input_tokens_per_round") is None
-                  else f"{s['input_tokens_per_round']:,}"),
-                 ("tokens in / out", f"{s.get('tokens_in', 0):,} / {s.get('tokens_out', 0):,}")]
+        rows += [
+            ("approval rate", _pct(s.get("approval_rate"))),
+            ("mean rounds", "–" if s.get("mean_rounds") is None else f"{s['mean_rounds']:.2f}"),
+            (
+                "input tokens per round",
+                "–" if s.get("input_tokens_per_round") is None else f"{s['input_tokens_per_round']:,}",
+            ),
+            ("tokens in / out", f"{s.get('tokens_in', 0):,} / {s.get('tokens_out', 0):,}"),
+        ]
         if s.get("cost_usd") is not None:
             rows.append(("cost", f"${s['cost_usd']:.4f}"))
     rows.append(("checks passed / failed", f"{s['checks_passed']} / {s['checks_failed']}"))
     table = "".join(f"<tr><th>{e(k)}</th><td>{e(v)}</td></tr>" for k, v in rows)
-    failures = "".join(f"<li><b>{e(kind)}</b> ({len(ids)}): {e(', '.join(ids))}</li>"
-                       for kind, ids in s["failures_by_type"].items()) or "<li>none</li>"
+    failures = (
+        "".join(
+            f"<li><b>{e(kind)}</b> ({len(ids)}): {e(', '.join(ids))}</li>"
+            for kind, ids in s["failures_by_type"].items()
+        )
+        or "<li>none</li>"
+    )
     cards = []
     for r in records:
-        thumb = (f'<img src="items/{e(r["id"])}/views.png" alt="views of {e(r["id"])}" loading="lazy">'
-                 if "views.png" in (r.get("files") or []) else '<div class="none">no views</div>')
+        thumb = (
+            f'<img src="items/{e(r["id"])}/views.png" alt="views of {e(r["id"])}" loading="lazy">'
+            if "views.png" in (r.get("files") or [])
+            else '<div class="none">no views</div>'
+        )
         facts = [f"checks {r.get('checks_passed', 0)} passed, {r.get('checks_failed', 0)} failed"]
         if r.get("rounds"):
             facts.append(f"{r['rounds']} round(s)")
-        detail = f'<p class="err">{e((r.get("error_type") or "") + ": " + (r.get("error") or ""))}</p>' \
-            if r["status"] == "failed" else ""
-        cards.append(f'<figure class="{e(r["status"])}"><a href="items/{e(r["id"])}/">{thumb}</a>'
-                     f'<figcaption><b>{e(r["id"])}</b> · {e(r["status"])}<br>{e(" · ".join(facts))}'
-                     f"{detail}</figcaption></figure>")
+        detail = (
+            f'<p class="err">{e((r.get("error_type") or "") + ": " + (r.get("error") or ""))}</p>'
+            if r["status"] == "failed"
+            else ""
+        )
+        cards.append(
+            f'<figure class="{e(r["status"])}"><a href="items/{e(r["id"])}/">{thumb}</a>'
+            f"<figcaption><b>{e(r['id'])}</b> · {e(r['status'])}<br>{e(' · '.join(facts))}"
+            f"{detail}</figcaption></figure>"
+        )
     return f"""<!doctype html>
 <html lang="en"><head><meta charset="utf-8"><title>aDSL dataset</title>
 <style>
@@ -109,9 +143,9 @@ img {{ width: 100%; display: block; }}
 .none {{ height: 120px; display: flex; align-items: center; justify-content: center; color: #999; }}
 .err {{ color: #a00; margin: 4px 0 0; word-break: break-word; }}
 </style></head><body>
-<h1>aDSL dataset ({e(s['mode'])} mode)</h1>
+<h1>aDSL dataset ({e(s["mode"])} mode)</h1>
 <table>{table}</table>
 <h2>Failures by error type</h2><ul>{failures}</ul>
-<h2>Items</h2><div class="grid">{''.join(cards)}</div>
+<h2>Items</h2><div class="grid">{"".join(cards)}</div>
 </body></html>
 """

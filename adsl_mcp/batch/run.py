@@ -57,18 +57,26 @@ class Progress:
         if self.tty:
             self.redraw(running)
         else:
-            error = f" {record.get('error_type')}: {(record.get('error') or '')[:120]}" \
-                if record["status"] == "failed" else ""
-            print(f"[{self.skipped + self.done}/{self.total}] {record['id']}: {record['status']}{error}",
-                  file=self.stream, flush=True)
+            error = (
+                f" {record.get('error_type')}: {(record.get('error') or '')[:120]}"
+                if record["status"] == "failed"
+                else ""
+            )
+            print(
+                f"[{self.skipped + self.done}/{self.total}] {record['id']}: {record['status']}{error}",
+                file=self.stream,
+                flush=True,
+            )
 
     def line(self, running: int) -> str:
         elapsed = time.monotonic() - self.start
         left = self.total - self.skipped - self.done
         eta = "–" if not self.done else _clock(elapsed / self.done * left)
         tokens = f" · tokens {_k(self.tokens_in)} in / {_k(self.tokens_out)} out" if self.tokens_in else ""
-        return (f"{self.skipped + self.done}/{self.total} done · {self.failed} failed · {running} running · "
-                f"ETA {eta}{tokens}")
+        return (
+            f"{self.skipped + self.done}/{self.total} done · {self.failed} failed · {running} running · "
+            f"ETA {eta}{tokens}"
+        )
 
     def redraw(self, running: int) -> None:
         if self.tty:
@@ -88,8 +96,9 @@ def _k(n: int) -> str:
     return f"{n / 1000:.1f}k" if n >= 1000 else str(n)
 
 
-def run_batch(job: Job, items: Sequence[Item], engine: Any, *, resume: bool = False,
-              progress: Progress | None = None) -> BatchResult:
+def run_batch(
+    job: Job, items: Sequence[Item], engine: Any, *, resume: bool = False, progress: Progress | None = None
+) -> BatchResult:
     """Do every item not already finished; always leave index, summary and report in ``job.out``.
 
     Raises:
@@ -98,8 +107,10 @@ def run_batch(job: Job, items: Sequence[Item], engine: Any, *, resume: bool = Fa
     out = Path(job.out)
     finished = {item.id: rec for item in items if (rec := read_record(out, item.id)) is not None}
     if finished and not resume:
-        raise DatasetInUse(f"--out {str(out)!r} already holds {len(finished)} finished item(s) of this input; "
-                           "pass --resume to continue it, or choose an empty --out")
+        raise DatasetInUse(
+            f"--out {str(out)!r} already holds {len(finished)} finished item(s) of this input; "
+            "pass --resume to continue it, or choose an empty --out"
+        )
     (out / ITEMS_DIR).mkdir(parents=True, exist_ok=True)
     for partial in (out / ITEMS_DIR).glob(f"{PARTIAL_PREFIX}*"):  # left by a killed batch: redone below
         shutil.rmtree(partial, ignore_errors=True)

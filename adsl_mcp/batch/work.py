@@ -26,8 +26,19 @@ from typing import Any
 from adsl.choices import VIEW_SIZE
 from adsl_mcp.batch.items import Item, Mode
 
-__all__ = ["ITEMS_DIR", "PARTIAL_PREFIX", "RECORD_FILE", "Job", "build_item", "crash_record", "item_dir",
-           "pack_item", "process_item", "read_record", "unpack_item"]
+__all__ = [
+    "ITEMS_DIR",
+    "PARTIAL_PREFIX",
+    "RECORD_FILE",
+    "Job",
+    "build_item",
+    "crash_record",
+    "item_dir",
+    "pack_item",
+    "process_item",
+    "read_record",
+    "unpack_item",
+]
 
 ITEMS_DIR = "items"
 RECORD_FILE = "record.json"
@@ -71,8 +82,12 @@ def read_record(out: str | Path, item_id: str) -> dict | None:
         record = json.loads(path.read_text("utf-8"))
     except (OSError, ValueError, RecursionError):
         return None
-    if not (isinstance(record, dict) and record.get("id") == item_id and isinstance(record.get("status"), str)
-            and all(type(record.get(k, 0)) is int for k in _COUNTS)):
+    if not (
+        isinstance(record, dict)
+        and record.get("id") == item_id
+        and isinstance(record.get("status"), str)
+        and all(type(record.get(k, 0)) is int for k in _COUNTS)
+    ):
         return None
     return record
 
@@ -118,10 +133,25 @@ def build_item(job: Job, item: Item, folder: Path, gate: Any = None) -> dict:
     start = time.perf_counter()
     shutil.rmtree(folder, ignore_errors=True)
     folder.mkdir(parents=True)
-    record: dict[str, Any] = {"id": item.id, "mode": job.mode, "status": "ok", "error": None, "error_type": None,
-                              "rounds": None, "approved": None, "stopped": None, "checks_passed": 0,
-                              "checks_failed": 0, "warnings": 0, "parts": None, "size": None,
-                              "model_calls": 0, "tokens_in": 0, "tokens_out": 0, "cost_usd": None}
+    record: dict[str, Any] = {
+        "id": item.id,
+        "mode": job.mode,
+        "status": "ok",
+        "error": None,
+        "error_type": None,
+        "rounds": None,
+        "approved": None,
+        "stopped": None,
+        "checks_passed": 0,
+        "checks_failed": 0,
+        "warnings": 0,
+        "parts": None,
+        "size": None,
+        "model_calls": 0,
+        "tokens_in": 0,
+        "tokens_out": 0,
+        "cost_usd": None,
+    }
     try:
         if job.mode == "run":
             _run_program(job, item, folder, record)
@@ -175,10 +205,27 @@ def crash_record(job: Job, item: Item, error_type: str, message: str) -> dict:
     """Record an item whose worker died (a crash, a kill) from outside it."""
     final = item_dir(job.out, item.id)
     final.mkdir(parents=True, exist_ok=True)
-    record = {"id": item.id, "mode": job.mode, "status": "failed", "error": message[:2000],
-              "error_type": error_type, "rounds": None, "approved": None, "stopped": None, "checks_passed": 0,
-              "checks_failed": 0, "warnings": 0, "parts": None, "size": None, "model_calls": 0, "tokens_in": 0,
-              "tokens_out": 0, "cost_usd": None, "seconds": None, "files": []}
+    record = {
+        "id": item.id,
+        "mode": job.mode,
+        "status": "failed",
+        "error": message[:2000],
+        "error_type": error_type,
+        "rounds": None,
+        "approved": None,
+        "stopped": None,
+        "checks_passed": 0,
+        "checks_failed": 0,
+        "warnings": 0,
+        "parts": None,
+        "size": None,
+        "model_calls": 0,
+        "tokens_in": 0,
+        "tokens_out": 0,
+        "cost_usd": None,
+        "seconds": None,
+        "files": [],
+    }
     (final / RECORD_FILE).write_text(json.dumps(record, indent=1))
     return record
 
@@ -211,8 +258,18 @@ def _describe(record: dict, app: Any, asset_id: str, version: int) -> None:
 def _write(job: Job, app: Any, asset_id: str, version: int, folder: Path, report: dict) -> None:
     from adsl_mcp.pipeline import write_version
 
-    write_version(app, asset_id, version, folder, report=report, render=job.render, size=job.size,
-                  each_view=False, formats=job.formats, collision=job.collision)
+    write_version(
+        app,
+        asset_id,
+        version,
+        folder,
+        report=report,
+        render=job.render,
+        size=job.size,
+        each_view=False,
+        formats=job.formats,
+        collision=job.collision,
+    )
     (folder / "scene.adsl").unlink(missing_ok=True)  # the store's format; the exports are the dataset
 
 
@@ -247,21 +304,28 @@ def _create(job: Job, item: Item, folder: Path, record: dict, gate: Any) -> None
     from adsl_mcp.batch.limits import Gate, LimitedBackend
 
     app = _app(job)
-    backend = LimitedBackend(backend_from_env(env=job.llm_env), gate or Gate(1), retries=job.retries,
-                             backoff=job.backoff)
+    backend = LimitedBackend(
+        backend_from_env(env=job.llm_env), gate or Gate(1), retries=job.retries, backoff=job.backoff
+    )
 
     async def create():
         images = [await _reference(item.image)] if item.image else []
         loop = AgentLoop(backend, AppEnvironment(app))
-        return await loop.create(item.request or "", images=images, max_rounds=job.max_rounds,
-                                 articulated=item.articulated)
+        return await loop.create(
+            item.request or "", images=images, max_rounds=job.max_rounds, articulated=item.articulated
+        )
 
     try:
         result = anyio.run(create)
     finally:
         usage = backend.usage
-        record.update(model_calls=usage.calls, tokens_in=usage.input_tokens, tokens_out=usage.output_tokens,
-                      retries=usage.retries, cost_usd=usage.cost(job.price_in, job.price_out))
+        record.update(
+            model_calls=usage.calls,
+            tokens_in=usage.input_tokens,
+            tokens_out=usage.output_tokens,
+            retries=usage.retries,
+            cost_usd=usage.cost(job.price_in, job.price_out),
+        )
     record.update(rounds=result.rounds, approved=result.approved, stopped=result.stopped)
     if result.asset_id is None or result.version is None:
         _fail(record, "NoProgram", f"no round produced a program that ran ({result.stopped})")

@@ -97,4 +97,3 @@ def dsl_call_hint(frames: list[traceback.FrameSummary]) -> str | None:
 def quoted_name(message: str) -> str | None:
     match = re.search(r"'([^']+)'", message)
     return match.group(1) if match else None
-

@@ -50,8 +50,12 @@ _TEXT_FORMS = {
     "max_triangles": ("a whole number of triangles", None, ""),
 }
 
-_BOUNDS = {"gt": ("more than", float.__gt__), "ge": ("at least", float.__ge__),
-           "lt": ("less than", float.__lt__), "le": ("at most", float.__le__)}
+_BOUNDS = {
+    "gt": ("more than", float.__gt__),
+    "ge": ("at least", float.__ge__),
+    "lt": ("less than", float.__lt__),
+    "le": ("at most", float.__le__),
+}
 
 
 def parse_limit(field: str, text: str) -> float | int:
@@ -113,9 +117,7 @@ class SandboxConfig(BaseModel):
         1 * MiB, ge=1024, description="stdout+stderr kept per run, bytes; a run printing more is stopped"
     )
     max_parts: int = Field(10_000, ge=1, description="leaf parts allowed in one scene")
-    max_triangles: int = Field(
-        2_000_000, ge=1, description="triangles allowed in one scene, all parts together"
-    )
+    max_triangles: int = Field(2_000_000, ge=1, description="triangles allowed in one scene, all parts together")
     workers: int = Field(
         default_factory=lambda: os.cpu_count() or 1, ge=1, le=256, description="programs run at the same time"
     )

@@ -102,9 +102,11 @@ def describe(exc: BaseException, source: str, namespace: dict, limits: dict) -> 
     elif isinstance(exc, AttributeError):
         hint = attribute_hint(exc)
     elif isinstance(exc, LookupError) and " has no child " in message:  # asset['name'] of a missing part
-        hint = ("asset['leg_1'] (or asset.leg_1) reaches a direct child by the name given to attach_part; "
-                "use one of the names the message lists, or index step by step for deeper parts "
-                "(asset['table']['leg_1'])")
+        hint = (
+            "asset['leg_1'] (or asset.leg_1) reaches a direct child by the name given to attach_part; "
+            "use one of the names the message lists, or index step by step for deeper parts "
+            "(asset['table']['leg_1'])"
+        )
     if hint is None and isinstance(exc, TypeError):
         hint = signature_hint(message, namespace)
     if hint is None and isinstance(exc, (ValueError, TypeError, LookupError)):
@@ -116,9 +118,7 @@ def limit_error(kind: str, exc: BaseException, source: str, limits: dict) -> dic
     """The program was interrupted by its time (or CPU) budget."""
     frames = program_frames(exc)
     line, code = program_line(frames)
-    return timeout_error(
-        limits["timeout"], line, code, cpu=kind == "CpuLimit", tb=format_traceback(exc, frames)
-    )
+    return timeout_error(limits["timeout"], line, code, cpu=kind == "CpuLimit", tb=format_traceback(exc, frames))
 
 
 def timeout_error(seconds: float, line=None, code=None, *, cpu=False, tb="") -> dict:
@@ -180,8 +180,8 @@ def too_big(kind: str, count: int, limit: int, what: str) -> dict:
     )
 
 
-
 # -- supervisor-side (no exception object, only what the parent saw) -------
+
 
 def crash_error(signal_name: str, line=None, code=None) -> dict:
     where = f" at line {line}" if line else ""

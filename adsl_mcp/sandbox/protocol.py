@@ -52,8 +52,9 @@ def decode_result(frame: bytes, max_scene: int) -> tuple[dict, bytes]:
     if len(frame) != _HEAD.size + n_json + n_scene:
         raise BadResult("result frame length does not match its header")
     try:
-        header = loads_bounded(frame[_HEAD.size : _HEAD.size + n_json], max_depth=MAX_HEADER_DEPTH,
-                               what="the result header")
+        header = loads_bounded(
+            frame[_HEAD.size : _HEAD.size + n_json], max_depth=MAX_HEADER_DEPTH, what="the result header"
+        )
     except SceneRejected as exc:
         raise BadResult(str(exc)) from None
     if not isinstance(header, dict):

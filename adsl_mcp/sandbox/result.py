@@ -76,9 +76,5 @@ class SandboxRun:
     layers: list[str] = field(default_factory=list)
 
     def __repr__(self) -> str:
-        what = (
-            f"{len(self.scene.parts)} parts"
-            if self.scene is not None
-            else repr(self.error and self.error.type)
-        )
+        what = f"{len(self.scene.parts)} parts" if self.scene is not None else repr(self.error and self.error.type)
         return f"SandboxRun(ok={self.ok}, {what}, {self.seconds:.3f}s, layers={self.layers})"

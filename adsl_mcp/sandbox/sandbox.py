@@ -93,13 +93,17 @@ class Sandbox:
 
             blocked = unreadable_paths(library_paths())
             if blocked:
-                out.append(f"the interpreter's files are not readable by uid {NOBODY}, which children run as: "
-                           f"{blocked[0]}; a program that imports a module the zygote did not preload will fail. "
-                           "Use a Python outside root's private home, or allow others to search that directory")
+                out.append(
+                    f"the interpreter's files are not readable by uid {NOBODY}, which children run as: "
+                    f"{blocked[0]}; a program that imports a module the zygote did not preload will fail. "
+                    "Use a Python outside root's private home, or allow others to search that directory"
+                )
         abi = int(info.get("landlock_abi") or 0)
         if 0 < abi < 6:
-            out.append(f"Landlock ABI {abi} has no signal or abstract-socket scoping; seccomp still refuses "
-                       "signals, sockets and fcntl F_SETOWN towards other processes")
+            out.append(
+                f"Landlock ABI {abi} has no signal or abstract-socket scoping; seccomp still refuses "
+                "signals, sockets and fcntl F_SETOWN towards other processes"
+            )
         return out
 
     @property
@@ -127,8 +131,9 @@ class Sandbox:
         return self._zygote.proc.pid if self._zygote is not None and self._zygote.alive else None
 
     # -- running -------------------------------------------------------------
-    def run(self, source: str, *, timeout: float | None = None,
-            pictures: Mapping[str, np.ndarray] | None = None) -> SandboxRun:
+    def run(
+        self, source: str, *, timeout: float | None = None, pictures: Mapping[str, np.ndarray] | None = None
+    ) -> SandboxRun:
         """Execute ``source`` in a fresh sandboxed process and return its scene
         or a diagnosed error. Never raises for anything the program does.
         ``pictures`` (name -> image array) are what ``picture(name)`` returns in
@@ -153,8 +158,7 @@ class Sandbox:
             if problems:
                 return self._failed(
                     "SandboxUnavailable",
-                    "refusing to run: the sandbox cannot be established on this machine: "
-                    + "; ".join(problems),
+                    "refusing to run: the sandbox cannot be established on this machine: " + "; ".join(problems),
                     started,
                     hint="run on Linux >= 5.13 with Landlock and seccomp enabled, or start the server with "
                     "--unsafe-no-sandbox on a trusted single-user machine",
@@ -177,18 +181,18 @@ class Sandbox:
                     break
                 except ZygoteDied:
                     if attempt:
-                        return self._failed(
-                            "SandboxError", "the sandbox worker process died twice in a row", started
-                        )
+                        return self._failed("SandboxError", "the sandbox worker process died twice in a row", started)
         try:
             return self._result(outcome, source, timeout, started)
         except Exception as exc:  # whatever a child sends, run() answers
             log.exception("could not read a sandboxed run's result")
-            return self._failed("SandboxError", f"the sandboxed process's result could not be read: "
-                                f"{type(exc).__name__}", started)
+            return self._failed(
+                "SandboxError", f"the sandboxed process's result could not be read: {type(exc).__name__}", started
+            )
 
-    async def arun(self, source: str, *, timeout: float | None = None,
-                   pictures: Mapping[str, np.ndarray] | None = None) -> SandboxRun:
+    async def arun(
+        self, source: str, *, timeout: float | None = None, pictures: Mapping[str, np.ndarray] | None = None
+    ) -> SandboxRun:
         """:meth:`run` without blocking the event loop."""
         return await asyncio.to_thread(self.run, source, timeout=timeout, pictures=pictures)
 
@@ -244,9 +248,9 @@ class Sandbox:
                 )
             except protocol.InvalidScene as exc:
                 error = ProgramError(
-                    type="InvalidScene", message=f"the program's scene was refused: {exc}",
-                    hint="build the scene from aDSL shapes and assets; keep names and labels short "
-                    "and nesting shallow",
+                    type="InvalidScene",
+                    message=f"the program's scene was refused: {exc}",
+                    hint="build the scene from aDSL shapes and assets; keep names and labels short and nesting shallow",
                 )
             except Exception as exc:  # run() never raises for what a child sends
                 error = ProgramError(
@@ -278,11 +282,7 @@ class Sandbox:
         status = outcome.status
         if status is not None and os.WIFSIGNALED(status):
             number = os.WTERMSIG(status)
-            name = (
-                signal.Signals(number).name
-                if number in signal.Signals._value2member_map_
-                else f"signal {number}"
-            )
+            name = signal.Signals(number).name if number in signal.Signals._value2member_map_ else f"signal {number}"
             if number == signal.SIGXCPU or (number == signal.SIGKILL and outcome.seconds >= timeout * 0.9):
                 return ProgramError(**diagnostics.timeout_error(timeout, line, code, cpu=True))
             if number == signal.SIGKILL:
@@ -302,8 +302,11 @@ def landlock_features(info: dict) -> str:
     abi = int(info.get("landlock_abi") or 0)
     if abi <= 0:
         return "Landlock unavailable"
-    features = ["filesystem"] + (["TCP bind/connect"] if abi >= 4 else []) + (
-        ["signal and abstract-socket scoping"] if abi >= 6 else [])
+    features = (
+        ["filesystem"]
+        + (["TCP bind/connect"] if abi >= 4 else [])
+        + (["signal and abstract-socket scoping"] if abi >= 6 else [])
+    )
     return f"Landlock ABI {abi}: {', '.join(features)}"
 
 

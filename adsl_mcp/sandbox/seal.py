@@ -188,6 +188,7 @@ def unreadable_paths(paths: list[str], uid: int = NOBODY, gid: int = NOBODY) -> 
     """Library paths that ``uid`` cannot reach through the file permissions
     (a directory on the way without search permission for it, e.g. a Python
     under root's 0700 home), each with the directory that blocks it."""
+
     def allows(path: str, bits: int) -> bool:
         st = os.stat(path)
         shift = 6 if st.st_uid == uid else 3 if st.st_gid == gid else 0

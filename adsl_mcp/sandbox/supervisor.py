@@ -134,10 +134,7 @@ class Zygote:
     # -- lifecycle ---------------------------------------------------------
     def _command(self) -> tuple[list[str], str | None]:
         roots = _package_roots()
-        boot = (
-            "import sys; sys.path[:0] = " + json.dumps(roots) + "; "
-            "from adsl_mcp.sandbox.zygote import main; main()"
-        )
+        boot = "import sys; sys.path[:0] = " + json.dumps(roots) + "; from adsl_mcp.sandbox.zygote import main; main()"
         cmd = [sys.executable, "-E", "-B", "-c", boot]
         if not self.config.bubblewrap or self.config.unsafe_no_sandbox:
             return cmd, None
@@ -155,9 +152,7 @@ class Zygote:
         cmd = cmd + [str(child.fileno())]
         # As root, bubblewrap itself runs as nobody: the zygote then never holds
         # privileges at all (without bubblewrap each child drops root instead).
-        as_nobody = (
-            {"user": 65534, "group": 65534, "extra_groups": []} if wrapper and os.geteuid() == 0 else {}
-        )
+        as_nobody = {"user": 65534, "group": 65534, "extra_groups": []} if wrapper and os.geteuid() == 0 else {}
         self.proc = _launch(
             cmd,
             env=env,
@@ -296,8 +291,9 @@ class Outcome:
     seconds: float = 0.0
 
 
-def supervise(zygote: Zygote, source: str, config: SandboxConfig, timeout: float,
-              pictures: Mapping[str, np.ndarray] | None = None) -> Outcome:
+def supervise(
+    zygote: Zygote, source: str, config: SandboxConfig, timeout: float, pictures: Mapping[str, np.ndarray] | None = None
+) -> Outcome:
     """Run ``source`` in a fresh child and watch it until it is gone. ``pictures``
     (checked (h, w, 4) uint8 arrays by name) follow the program in its memfd."""
     code_fd = os.memfd_create("program", os.MFD_CLOEXEC | os.MFD_ALLOW_SEALING)

@@ -63,4 +63,3 @@ def line_from_dump(dump: str, source: str) -> tuple[int | None, str | None]:
     line = int(match.group(1))
     lines = source.splitlines()
     return line, (lines[line - 1].strip() if 0 < line <= len(lines) else None)
-

@@ -163,9 +163,7 @@ def _evaluate(namespace: dict, limits: dict):
     if len(scene.parts) > limits["max_parts"]:
         return diagnostics.too_big("PartLimit", len(scene.parts), limits["max_parts"], "parts")
     if scene.triangle_count > limits["max_triangles"]:
-        return diagnostics.too_big(
-            "TriangleLimit", scene.triangle_count, limits["max_triangles"], "triangles"
-        )
+        return diagnostics.too_big("TriangleLimit", scene.triangle_count, limits["max_triangles"], "triangles")
     return scene
 
 

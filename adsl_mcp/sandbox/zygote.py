@@ -260,9 +260,7 @@ def serve(control: socket.socket) -> None:
         runs[pid] = request["id"]
         try:
             pidfd = os.pidfd_open(pid)
-            socket.send_fds(
-                control, [protocol.pack({"op": "forked", "id": request["id"], "pid": pid})], [pidfd]
-            )
+            socket.send_fds(control, [protocol.pack({"op": "forked", "id": request["id"], "pid": pid})], [pidfd])
             os.close(pidfd)
         except OSError:
             return

@@ -35,8 +35,9 @@ def version_uri(asset_id: str, version: int, rel: str) -> str:
     return f"adsl://assets/{asset_id}/v/{version}/{rel}"
 
 
-def respond(model: BaseModel, text: str, extra: Sequence[ContentBlock] = (), *,
-            is_error: bool = False) -> CallToolResult:
+def respond(
+    model: BaseModel, text: str, extra: Sequence[ContentBlock] = (), *, is_error: bool = False
+) -> CallToolResult:
     """A result with a short text rendering first, then images/links, plus structured content."""
     return CallToolResult(
         content=[TextContent(type="text", text=text), *extra],

@@ -76,8 +76,13 @@ def register(mcp: MCPServer, app: App) -> None:
             steps = Steps(ctx, 1)
             await steps(0, f"checking {len(constraints)} constraint(s)")
             rec = await in_thread(app.ok_version, asset_id, version)
-            request = CheckRequest.of(asset_id=asset_id, version=rec.version, constraints=constraints,
-                                      defaults=include_defaults, session=session_of(ctx, app.principal))
+            request = CheckRequest.of(
+                asset_id=asset_id,
+                version=rec.version,
+                constraints=constraints,
+                defaults=include_defaults,
+                session=session_of(ctx, app.principal),
+            )
             report = await in_thread(app.check, request)
             checks = named([Verdict(**v) for v in report.get("verdicts", [])], len(constraints))
             model = CheckResult(asset_id=asset_id, version=rec.version, **dict(tally(checks)))
@@ -92,8 +97,13 @@ def register(mcp: MCPServer, app: App) -> None:
     async def inspect_asset(
         asset_id: AssetId,
         version: Version = None,
-        part: Annotated[str | None, Field(max_length=MAX_SELECTOR_CHARS, description=(
-            "Only this node and its descendants (a path selector with globs, e.g. 'table/leg_*').")) ] = None,
+        part: Annotated[
+            str | None,
+            Field(
+                max_length=MAX_SELECTOR_CHARS,
+                description=("Only this node and its descendants (a path selector with globs, e.g. 'table/leg_*')."),
+            ),
+        ] = None,
         offset: Annotated[int, Field(ge=0, description="Skip this many nodes (paging).")] = 0,
         limit: Annotated[int, Field(ge=1, le=1000, description="List at most this many nodes.")] = 200,
     ) -> Annotated[CallToolResult, InspectResult]:
@@ -112,21 +122,32 @@ def register(mcp: MCPServer, app: App) -> None:
             nxt = offset + len(page) if offset + len(page) < total else None
             b = scene.bounds
             model = InspectResult(
-                asset_id=asset_id, version=rec.version, label=scene.label, part_count=len(scene.parts),
-                triangle_count=scene.triangle_count, bounds=(tuple(map(float, b[0])), tuple(map(float, b[1]))),
-                links=[link.name for link in scene.links], joints=joint_infos(scene), nodes=page,
-                nodes_truncated=total - len(page), next_offset=nxt,
+                asset_id=asset_id,
+                version=rec.version,
+                label=scene.label,
+                part_count=len(scene.parts),
+                triangle_count=scene.triangle_count,
+                bounds=(tuple(map(float, b[0])), tuple(map(float, b[1]))),
+                links=[link.name for link in scene.links],
+                joints=joint_infos(scene),
+                nodes=page,
+                nodes_truncated=total - len(page),
+                next_offset=nxt,
             )
             from adsl.materials import mass_note
 
             model.mass_kg, mass_text = mass_note(scene)
-            lines = [f"{asset_id} v{rec.version} {scene.label!r}: {len(scene.parts)} parts, "
-                     f"{scene.triangle_count} triangles, links {model.links}; {mass_text}"]
+            lines = [
+                f"{asset_id} v{rec.version} {scene.label!r}: {len(scene.parts)} parts, "
+                f"{scene.triangle_count} triangles, links {model.links}; {mass_text}"
+            ]
             for n in page[:60]:
                 depth = n.path.count("/")
                 tag = f"{n.kind}, link {n.link}" if n.is_part else f"group of {n.parts}"
-                lines.append(f"{'  ' * depth}{n.path.rsplit('/', 1)[-1]} [{tag}] size {fmt_vec(n.size)} "
-                             f"bottom {fmt_vec(n.anchors.bottom)} top {fmt_vec(n.anchors.top)}")
+                lines.append(
+                    f"{'  ' * depth}{n.path.rsplit('/', 1)[-1]} [{tag}] size {fmt_vec(n.size)} "
+                    f"bottom {fmt_vec(n.anchors.bottom)} top {fmt_vec(n.anchors.top)}"
+                )
             for j in model.joints:
                 lines.append(f"joint {j.name}: {j.type} {j.parent} -> {j.child} axis {j.axis} limit {j.limit}")
             if nxt is not None:

@@ -28,8 +28,9 @@ _TYPE_WORDS = {
 }
 
 
-def explain_tool_arguments(tool: str, schema: Mapping[str, Any], arguments: Mapping[str, Any],
-                           error: ValidationError) -> str:
+def explain_tool_arguments(
+    tool: str, schema: Mapping[str, Any], arguments: Mapping[str, Any], error: ValidationError
+) -> str:
     """One line per rejected argument, then the names the tool does not know."""
     properties = schema.get("properties", {})
     unknown = [name for name in arguments if name not in properties]
@@ -127,7 +128,7 @@ def _kind(prop: Mapping[str, Any]) -> str:
 def _plural(words: str) -> str:
     for article in ("an ", "a "):
         if words.startswith(article):
-            return words[len(article):] + "s"
+            return words[len(article) :] + "s"
     return words
 
 

@@ -44,20 +44,32 @@ def register(mcp: MCPServer, app: App) -> None:
     @mcp.tool(title="Export an asset", annotations=CACHES)
     async def export_asset(
         asset_id: AssetId,
-        format: Annotated[ExportFormat, Field(description=(
-            "glb: one binary glTF with colours and the part hierarchy; obj/stl/ply: a single mesh; "
-            "urdf: robot.urdf plus meshes, with joints, limits and inertials; mjcf: robot.xml for MuJoCo, "
-            "the same bodies, joint damping and friction, a position servo per joint capped at its effort, no "
-            "contacts between a body and its parent, the root fixed (free when it stands on wheels); for passive "
-            "joints delete its <actuator> block and the keyframe's ctrl (the servo gains live there only); "
-            "usd: robot.usdc (binary) for Isaac Sim / Omniverse (UsdPhysics + PhysX joint attributes), the MJCF's "
-            "bodies, masses, collision pieces, friction, servos and damping as drives, meshes inline."))],
+        format: Annotated[
+            ExportFormat,
+            Field(
+                description=(
+                    "glb: one binary glTF with colours and the part hierarchy; obj/stl/ply: a single mesh; "
+                    "urdf: robot.urdf plus meshes, with joints, limits and inertials; mjcf: robot.xml for MuJoCo, "
+                    "the same bodies, joint damping and friction, a position servo per joint capped at its effort, no "
+                    "contacts between a body and its parent, the root fixed (free when it stands on wheels); for passive "
+                    "joints delete its <actuator> block and the keyframe's ctrl (the servo gains live there only); "
+                    "usd: robot.usdc (binary) for Isaac Sim / Omniverse (UsdPhysics + PhysX joint attributes), the MJCF's "
+                    "bodies, masses, collision pieces, friction, servos and damping as drives, meshes inline."
+                )
+            ),
+        ],
         ctx: Context,
         version: Version = None,
-        collision: Annotated[CollisionMode, Field(description=(
-            "urdf/mjcf/usd collision shapes: auto = exact boxes/cylinders/spheres, else convex pieces (things "
-            "can go into drawers); convex = convex meshes only; mesh = one mesh per link (simulators "
-            "collide with its hull)."))] = "auto",
+        collision: Annotated[
+            CollisionMode,
+            Field(
+                description=(
+                    "urdf/mjcf/usd collision shapes: auto = exact boxes/cylinders/spheres, else convex pieces (things "
+                    "can go into drawers); convex = convex meshes only; mesh = one mesh per link (simulators "
+                    "collide with its hull)."
+                )
+            ),
+        ] = "auto",
     ) -> Annotated[CallToolResult, ExportResult]:
         """Export a stored version; returns resource links to the files (read them with
         resources/read). Exports are written once per version and then reused."""
@@ -65,8 +77,13 @@ def register(mcp: MCPServer, app: App) -> None:
             steps = Steps(ctx, 1)
             await steps(0, f"exporting {format}")
             rec = await in_thread(app.ok_version, asset_id, version)
-            request = ExportRequest.of(asset_id=asset_id, version=rec.version, format=format, collision=collision,
-                                       session=session_of(ctx, app.principal))
+            request = ExportRequest.of(
+                asset_id=asset_id,
+                version=rec.version,
+                format=format,
+                collision=collision,
+                session=session_of(ctx, app.principal),
+            )
             out = await in_thread(app.export, request)
             files = []
             hulls: dict[str, int] = {}
@@ -78,20 +95,31 @@ def register(mcp: MCPServer, app: App) -> None:
                     hulls[kind] = hulls.get(kind, 0) + 1
                     hull_bytes += path.stat().st_size
                     continue
-                files.append(ExportFile(name=rel, uri=export_uri(asset_id, rec.version, format, rel, collision),
-                                        mime_type=MIME.get(path.suffix.lower(), "application/octet-stream"),
-                                        bytes=path.stat().st_size))
+                files.append(
+                    ExportFile(
+                        name=rel,
+                        uri=export_uri(asset_id, rec.version, format, rel, collision),
+                        mime_type=MIME.get(path.suffix.lower(), "application/octet-stream"),
+                        bytes=path.stat().st_size,
+                    )
+                )
             model = ExportResult(asset_id=asset_id, version=rec.version, format=format, files=files)
             if format in SIM_FORMATS:
                 side = _sidecar(out.files)
                 model.collision, model.mass_kg = side.get("collision"), side.get("mass_kg")
                 model.mesh_files, model.mesh_bytes = hulls, hull_bytes
-            links = [ResourceLink(type="resource_link", name=f.name, uri=f.uri, mime_type=f.mime_type, size=f.bytes)
-                     for f in files]
+            links = [
+                ResourceLink(type="resource_link", name=f.name, uri=f.uri, mime_type=f.mime_type, size=f.bytes)
+                for f in files
+            ]
             # One base URI instead of a URI per file: each file's URI is the base plus its name.
             base = files[0].uri[: -len(files[0].name)] if files and files[0].uri.endswith(files[0].name) else None
-            shown = (f"{f.name} ({f.bytes} bytes)" if base and f.uri == base + f.name else
-                     f"{f.name} ({f.bytes} bytes) -> {f.uri}" for f in files[:12])
+            shown = (
+                f"{f.name} ({f.bytes} bytes)"
+                if base and f.uri == base + f.name
+                else f"{f.name} ({f.bytes} bytes) -> {f.uri}"
+                for f in files[:12]
+            )
             where = f" under {base}" if base else ""
             text = f"{asset_id} v{rec.version} exported as {format}{where}: " + ", ".join(shown)
             if len(files) > 12:
@@ -99,8 +127,10 @@ def register(mcp: MCPServer, app: App) -> None:
             if format in SIM_FORMATS:
                 if hulls:
                     counts = ", ".join(f"{n} {k}" for k, n in hulls.items())
-                    text += (f"\nmesh files ({counts}; {hull_bytes} bytes) are not listed: the main file "
-                             "names each, relative to its URI")
+                    text += (
+                        f"\nmesh files ({counts}; {hull_bytes} bytes) are not listed: the main file "
+                        "names each, relative to its URI"
+                    )
                 text += "\n" + sim_summary(side) + "\n" + urdf_names(out.files, format)
             return respond(model, text, links)
 
@@ -127,13 +157,17 @@ def sim_summary(side: dict) -> str:
     late = side.get("collision_incomplete", [])
     if late:
         names = ", ".join(late[:3]) + (f" and {len(late) - 3} more" if len(late) > 3 else "")
-        text += (f"; WARNING: the convex decomposition of {len(late)} part(s) timed out, so each collides as "
-                 f"one convex hull (its openings closed): {names}; export again (finished pieces are cached)")
+        text += (
+            f"; WARNING: the convex decomposition of {len(late)} part(s) timed out, so each collides as "
+            f"one convex hull (its openings closed): {names}; export again (finished pieces are cached)"
+        )
     unset = side.get("default_density_parts", [])
     if unset:
         names = ", ".join(unset[:3]) + (f" and {len(unset) - 3} more" if len(unset) > 3 else "")
-        text += (f"; {len(unset)} parts weigh the default 1000 kg/m^3 (no material or density): {names}; "
-                 "give them material= or set_density")
+        text += (
+            f"; {len(unset)} parts weigh the default 1000 kg/m^3 (no material or density): {names}; "
+            "give them material= or set_density"
+        )
     return text
 
 

@@ -94,9 +94,9 @@ def app_html() -> str:
     """The ``ui://adsl/viewer`` document: one HTML file, no external fetches."""
     css = (STATIC_DIR / "viewer.css").read_text("utf-8")
     return (
-        "<!doctype html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
-        "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n"
+        '<!doctype html>\n<html lang="en">\n<head>\n<meta charset="utf-8">\n'
+        '<meta name="viewport" content="width=device-width, initial-scale=1">\n'
         "<title>aDSL viewer</title>\n"
-        f"<style>\n{css}</style>\n</head>\n<body>\n<div id=\"app\"></div>\n"
-        f"<script type=\"module\">\n{bundle_modules()}</script>\n</body>\n</html>\n"
+        f'<style>\n{css}</style>\n</head>\n<body>\n<div id="app"></div>\n'
+        f'<script type="module">\n{bundle_modules()}</script>\n</body>\n</html>\n'
     )

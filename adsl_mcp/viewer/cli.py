@@ -24,12 +24,18 @@ def _parser() -> argparse.ArgumentParser:
         prog="adsl view",
         description="Serve an interactive 3D viewer (orbit, part tree, joint sliders) on 127.0.0.1.",
     )
-    p.add_argument("target", metavar="ASSET_OR_FILE", help="a program .py, a scene .adsl, a .glb, a stored asset id, or an example name")
+    p.add_argument(
+        "target",
+        metavar="ASSET_OR_FILE",
+        help="a program .py, a scene .adsl, a .glb, a stored asset id, or an example name",
+    )
     p.add_argument("--port", type=int, default=0, help="port to listen on (default: a free one)")
     p.add_argument("--host", default="127.0.0.1", help="address to bind (default: 127.0.0.1, local only)")
     p.add_argument("--no-browser", action="store_true", help="only print the URL")
     p.add_argument("--workspace", type=Path, default=None, help="store directory for asset ids")
-    p.add_argument("--unsafe-no-sandbox", action="store_true", help="run a .py program without isolation (trusted code only)")
+    p.add_argument(
+        "--unsafe-no-sandbox", action="store_true", help="run a .py program without isolation (trusted code only)"
+    )
     return p
 
 

@@ -117,10 +117,7 @@ def viewer_manifest(
         "label": scene.label,
         "units": scene.units,
         "bounds": scene.bounds.tolist(),
-        "links": [
-            {"name": link.name, "path": link.path, "parent_joint": link.parent_joint}
-            for link in scene.links
-        ],
+        "links": [{"name": link.name, "path": link.path, "parent_joint": link.parent_joint} for link in scene.links],
         "joints": joints,
         "parts": parts,
         "labels": dict(scene.labels),
@@ -134,8 +131,12 @@ def _look(preset: str | None) -> dict[str, Any]:
     look = MATERIALS.get(preset) if preset else None
     if look is None:
         return {"metalness": 0.0, "roughness": 0.6, "transmission": 0.0, "emissive": [0.0, 0.0, 0.0]}
-    return {"metalness": look.metalness, "roughness": look.roughness, "transmission": look.transmission,
-            "emissive": list(look.emissive)}
+    return {
+        "metalness": look.metalness,
+        "roughness": look.roughness,
+        "transmission": look.transmission,
+        "emissive": list(look.emissive),
+    }
 
 
 def _textured(part, to_link: np.ndarray, pictures: list, index: dict) -> dict[str, Any]:
@@ -153,15 +154,30 @@ def _textured(part, to_link: np.ndarray, pictures: list, index: dict) -> dict[st
             if key not in index:
                 png = png_bytes(picture_over(texture, part.color))
                 index[key] = len(pictures)
-                pictures.append({"src": "data:image/png;base64," + base64.b64encode(png).decode("ascii"),
-                                 "wrap": list(wrap_modes(texture))})
+                pictures.append(
+                    {
+                        "src": "data:image/png;base64," + base64.b64encode(png).decode("ascii"),
+                        "wrap": list(wrap_modes(texture)),
+                    }
+                )
             k = index[key]
-        groups.append({"start": start, "count": 3 * len(c), "picture": k,
-                       **({"material": _look(texture.material)} if texture is not None and texture.material else {})})
+        groups.append(
+            {
+                "start": start,
+                "count": 3 * len(c),
+                "picture": k,
+                **({"material": _look(texture.material)} if texture is not None and texture.material else {}),
+            }
+        )
         start += 3 * len(c)
     positions = np.concatenate([c for c, *_ in chunks]).reshape(-1, 3)
     local = positions @ to_link[:3, :3].T + to_link[:3, 3]
     local_normals = np.concatenate([n for _, n, *_ in chunks]).reshape(-1, 3) @ to_link[:3, :3].T
     uv = np.concatenate([u for _, _, u, _ in chunks]).reshape(-1, 2)
-    return {"positions": _b64(local, "<f4"), "indices": _b64(np.arange(len(local)), "<u4"),
-            "normals": _b64(local_normals, "<f4"), "uv": _b64(uv, "<f4"), "groups": groups}
+    return {
+        "positions": _b64(local, "<f4"),
+        "indices": _b64(np.arange(len(local)), "<u4"),
+        "normals": _b64(local_normals, "<f4"),
+        "uv": _b64(uv, "<f4"),
+        "groups": groups,
+    }

@@ -33,8 +33,17 @@ from starlette.routing import Route
 
 from .sources import SceneSource, StaticSource, StoreSource, ViewerError
 
-__all__ = ["STATIC_DIR", "LOOPBACK", "loopback_security", "mcp_security", "viewer_routes", "routes_for", "viewer_app",
-           "page_html", "serve"]
+__all__ = [
+    "STATIC_DIR",
+    "LOOPBACK",
+    "loopback_security",
+    "mcp_security",
+    "viewer_routes",
+    "routes_for",
+    "viewer_app",
+    "page_html",
+    "serve",
+]
 
 STATIC_DIR = Path(__file__).parent / "static"
 LOOPBACK = ("127.0.0.1", "localhost", "::1")
@@ -49,8 +58,9 @@ def loopback_security() -> TransportSecuritySettings:
     """Loopback Host names on any port, and pages served from them: what the
     SDK allows on ``/mcp`` when bound to a loopback address."""
     hosts = ["127.0.0.1:*", "localhost:*", "[::1]:*"]
-    return TransportSecuritySettings(enable_dns_rebinding_protection=True, allowed_hosts=hosts,
-                                     allowed_origins=[f"http://{h}" for h in hosts])
+    return TransportSecuritySettings(
+        enable_dns_rebinding_protection=True, allowed_hosts=hosts, allowed_origins=[f"http://{h}" for h in hosts]
+    )
 
 
 def _guarded(endpoint: Endpoint, security: Security | None) -> Endpoint:
@@ -66,8 +76,9 @@ def _guarded(endpoint: Endpoint, security: Security | None) -> Endpoint:
     return checked
 
 
-def page_html(*, static: str, asset_id: str, version: int | None = None, glb: bool = False,
-              follow: bool = False) -> str:
+def page_html(
+    *, static: str, asset_id: str, version: int | None = None, glb: bool = False, follow: bool = False
+) -> str:
     """The viewer page with its static base URL and data URLs filled in; with
     ``glb`` the page loads ``asset.glb`` itself instead of the manifest; with
     ``follow`` it polls ``versions.json`` and shows each new version."""
@@ -117,8 +128,9 @@ def routes_for(lookup: Lookup, prefix: str = "/view", *, security: Security | No
             version = _version_param(request)
         except ViewerError as exc:
             return PlainTextResponse(str(exc), status_code=exc.status)
-        html = page_html(static="../_static", asset_id=source.asset_id, version=version, glb=source.is_glb,
-                         follow=source.grows)
+        html = page_html(
+            static="../_static", asset_id=source.asset_id, version=version, glb=source.is_glb, follow=source.grows
+        )
         return Response(html, media_type="text/html; charset=utf-8", headers={"Cache-Control": "no-store"})
 
     async def manifest(request: Request) -> Response:
@@ -136,8 +148,11 @@ def routes_for(lookup: Lookup, prefix: str = "/view", *, security: Security | No
         except ViewerError as exc:
             return PlainTextResponse(str(exc), status_code=exc.status)
         name = f"{source.asset_id}.glb"
-        return Response(data, media_type="model/gltf-binary",
-                        headers={"Content-Disposition": f'attachment; filename="{name}"', "Cache-Control": "no-store"})
+        return Response(
+            data,
+            media_type="model/gltf-binary",
+            headers={"Content-Disposition": f'attachment; filename="{name}"', "Cache-Control": "no-store"},
+        )
 
     async def versions(request: Request) -> Response:
         try:

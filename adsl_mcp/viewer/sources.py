@@ -68,8 +68,14 @@ def _glb_of(scene: Scene) -> bytes:
     data = scene.to_bytes()
     with tempfile.TemporaryDirectory(prefix="adsl-view-") as tmp:
         target = Path(tmp, "scene.glb")
-        _POOL[0].call("export", digest=hashlib.sha256(data).hexdigest(), scene_bytes=data, format="glb",
-                      target=str(target), options={})
+        _POOL[0].call(
+            "export",
+            digest=hashlib.sha256(data).hexdigest(),
+            scene_bytes=data,
+            format="glb",
+            target=str(target),
+            options={},
+        )
         return target.read_bytes()
 
 
@@ -114,7 +120,9 @@ class GlbSource(SceneSource):
         return []
 
     def manifest(self, version: int | None = None) -> dict[str, Any]:
-        raise ViewerError(f"{self.asset_id!r} is a GLB file; the page reads asset.glb instead of a manifest", status=404)
+        raise ViewerError(
+            f"{self.asset_id!r} is a GLB file; the page reads asset.glb instead of a manifest", status=404
+        )
 
     def glb(self, version: int | None = None) -> bytes:
         if version is not None:
@@ -149,8 +157,7 @@ class StoreSource(SceneSource):
 
     def versions(self) -> list[dict[str, Any]]:
         return [
-            {"version": v.version, "status": v.status, "created": v.created}
-            for v in self.store.versions(self.asset_id)
+            {"version": v.version, "status": v.status, "created": v.created} for v in self.store.versions(self.asset_id)
         ]
 
     def latest_ok(self, history: list[dict[str, Any]] | None = None) -> int:
