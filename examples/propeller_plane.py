@@ -35,9 +35,10 @@ stabilisers = [
     for axis, side in (("y", 1), ("-y", -1))
 ]
 fin = extrude([(0.74, 0.0), (0.9, 0.0), (0.9, 0.14), (0.84, 0.14)], 0.012, axis="-y", center=(0, 0, Z))
-# Main gear struts down to the axles, and a tail skid that reaches the floor.
+# Main gear struts down to the axles, and a tail skid ending in a ball that rests on the floor (a bare
+# cylinder's tilted end would stop 5 mm short, and the plane would tip back onto it).
 struts = [Cylinder(0.008, (0.16, s * 0.09, Z), (0.16, s * 0.12, 0.14)) for s in (1, -1)]
-skid = Cylinder(0.006, (0.82, 0, Z), (0.86, 0, 0.006))
+skid = boolean_union(Cylinder(0.006, (0.82, 0, Z), (0.86, 0, 0.006)), Sphere(0.006, center=(0.86, 0, 0.006)))
 
 # A toy of moulded plastic; the airframe is a solid standing in for a thin shell (about 1.5 kg).
 plane = Asset("propeller_plane", material="plastic")
