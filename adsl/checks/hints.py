@@ -93,7 +93,7 @@ def name_of(path: str) -> str:
     """How an agent most likely refers to a part: its last segment, or
     ``scene['books/row/part_2']`` for the generic names layouts and loops
     generate (no variable holds those). A glob names no one part, so it is
-    written as a placeholder, never as something that reads like a variable."""
+    written ``<the parts 'legs/*' matches>``, which no agent takes for a variable."""
     if any(ch in path for ch in "*?["):
         return f"<the parts {path!r} matches>"
     segments = path.split("/")
